@@ -1,0 +1,4 @@
+//! The voltf application: CLI subcommands and the egui workbench.
+
+pub mod cli;
+pub mod gui;

@@ -1,0 +1,2 @@
+//! `voltf`: the workbench (no subcommand) and its CLI.
+fn main() {}

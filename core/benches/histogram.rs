@@ -1,0 +1,2 @@
+//! Histogram benchmarks (pending).
+fn main() {}

@@ -1,0 +1,90 @@
+//! Errors raised while reading volumes: each names the file and the problem.
+
+use std::path::PathBuf;
+
+/// A volume could not be loaded: `path` is the file (or folder, or `sample:` spec) and
+/// `problem` what was wrong with it.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {problem}", path.display())]
+pub struct LoadError {
+    /// The file, folder or `sample:` spec that failed.
+    pub path: PathBuf,
+    /// What was wrong.
+    pub problem: Problem,
+}
+
+impl LoadError {
+    /// Builds an error for `path`.
+    pub fn new(path: impl Into<PathBuf>, problem: Problem) -> Self {
+        Self {
+            path: path.into(),
+            problem,
+        }
+    }
+
+    /// Shorthand for a [`Problem::Header`] error.
+    pub fn header(path: impl Into<PathBuf>, message: impl Into<String>) -> Self {
+        Self::new(path, Problem::Header(message.into()))
+    }
+}
+
+/// What was wrong with a volume file.
+#[derive(Debug, thiserror::Error)]
+pub enum Problem {
+    /// The operating system could not read the file.
+    #[error("cannot read the file: {0}")]
+    Io(#[from] std::io::Error),
+
+    /// The header is malformed or contradicts itself.
+    #[error("bad header: {0}")]
+    Header(String),
+
+    /// The file ends before all voxels were read.
+    #[error("truncated data: the header needs {expected} bytes of voxel data but only {found} are there")]
+    Truncated {
+        /// Bytes the header asks for.
+        expected: u64,
+        /// Bytes actually present.
+        found: u64,
+    },
+
+    /// There is more data than the header accounts for (the header likely lies).
+    #[error("data size mismatch: the header needs {expected} bytes of voxel data but {found} are there")]
+    SizeMismatch {
+        /// Bytes the header asks for.
+        expected: u64,
+        /// Bytes actually present.
+        found: u64,
+    },
+
+    /// The dimensions are zero, overflow, or exceed the configured [`crate::Limits`].
+    #[error("unacceptable dimensions {dims:?}: {reason}")]
+    Dimensions {
+        /// The dimensions as the file states them.
+        dims: Vec<u64>,
+        /// Why they are refused.
+        reason: String,
+    },
+
+    /// A voxel type, encoding or feature voltf does not read.
+    #[error("unsupported {0}")]
+    Unsupported(String),
+
+    /// Compressed data could not be decoded.
+    #[error("cannot decompress the voxel data: {0}")]
+    Decompress(String),
+
+    /// A DICOM series that does not form one volume.
+    #[error("not one volume: {0}")]
+    Series(String),
+
+    /// The caller cancelled the load.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+impl From<crate::Cancelled> for Problem {
+    fn from(_: crate::Cancelled) -> Self {
+        Self::Cancelled
+    }
+}

@@ -1,0 +1,1 @@
+//! Gradients by central differences (pending).

@@ -1,0 +1,1 @@
+//! 1D and 2D histograms (pending).

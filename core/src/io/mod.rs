@@ -1,0 +1,152 @@
+//! Reading volumes from files (NRRD, MetaImage, NIfTI-1, DICOM series, raw) and built-in
+//! samples, and writing NRRD.
+//!
+//! [`load`] takes what a user types: a file path, a DICOM folder or `sample:NAME?size=N`, and
+//! picks the reader by extension (or by the file's magic bytes when the extension says nothing).
+
+pub mod decode;
+pub mod dicom;
+pub mod metaimage;
+pub mod nifti;
+pub mod nrrd;
+pub mod nrrd_write;
+pub mod raw;
+
+use std::path::{Path, PathBuf};
+
+pub use decode::{Endian, FileType};
+pub use raw::RawSpec;
+
+use crate::{Limits, LoadError, Problem, Progress, Volume};
+
+/// Options for [`load`].
+#[derive(Clone, Debug, Default)]
+pub struct LoadOptions {
+    /// Size limits checked before allocating.
+    pub limits: Limits,
+    /// Layout of a headerless raw file; without it a `.raw` file needs a `.raw.json` sidecar.
+    pub raw: Option<RawSpec>,
+}
+
+/// The file formats voltf reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// NRRD, attached (`.nrrd`) or detached (`.nhdr`).
+    Nrrd,
+    /// MetaImage (`.mha`, or `.mhd` with its data file).
+    MetaImage,
+    /// NIfTI-1 (`.nii`, `.nii.gz`).
+    Nifti,
+    /// A DICOM file or a folder of them.
+    Dicom,
+    /// Headerless raw samples.
+    Raw,
+}
+
+/// Loads a volume from what a user typed: a path to a file, a DICOM folder, or
+/// `sample:NAME[?size=N]`.
+pub fn load(spec: &str, options: &LoadOptions, progress: &Progress) -> Result<Volume, LoadError> {
+    if let Some(rest) = spec.strip_prefix("sample:") {
+        let sample = crate::sample::SampleSpec::parse(rest)
+            .map_err(|message| LoadError::new(spec, Problem::Header(message)))?;
+        return sample.generate(options.limits, progress).map_err(|problem| LoadError::new(spec, problem));
+    }
+    load_path(Path::new(spec), options, progress)
+}
+
+/// Loads a volume from a file or a DICOM folder.
+pub fn load_path(path: &Path, options: &LoadOptions, progress: &Progress) -> Result<Volume, LoadError> {
+    let limits = &options.limits;
+    if let Some(raw) = &options.raw {
+        return raw::read(path, raw, limits, progress);
+    }
+    let meta = std::fs::metadata(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
+    if meta.is_dir() {
+        return dicom::read_folder(path, limits, progress);
+    }
+    let format = match detect_format(path)? {
+        Some(format) => format,
+        None => {
+            return Err(LoadError::new(
+                path,
+                Problem::Unsupported(
+                    "file format: expected .nrrd, .nhdr, .mha, .mhd, .nii, .nii.gz, .dcm, a DICOM folder, \
+                     or .raw with a layout (a .raw.json sidecar or --raw-* flags)"
+                        .into(),
+                ),
+            ));
+        }
+    };
+    match format {
+        Format::Nrrd => nrrd::read(path, limits, progress),
+        Format::MetaImage => metaimage::read(path, limits, progress),
+        Format::Nifti => nifti::read(path, limits, progress),
+        Format::Dicom => dicom::read_series(&[path.to_path_buf()], path, limits, progress),
+        Format::Raw => {
+            let spec = raw::read_sidecar(path)?;
+            raw::read(path, &spec, limits, progress)
+        }
+    }
+}
+
+/// Loads one volume from an explicit list of DICOM slice files.
+pub fn load_dicom_files(files: &[PathBuf], options: &LoadOptions, progress: &Progress) -> Result<Volume, LoadError> {
+    let label = files.first().map_or_else(|| PathBuf::from("(no files)"), Clone::clone);
+    dicom::read_series(files, &label, &options.limits, progress)
+}
+
+/// Picks the format from the extension, falling back to the file's magic bytes.
+pub fn detect_format(path: &Path) -> Result<Option<Format>, LoadError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default();
+    let by_ext = [
+        (".nrrd", Format::Nrrd),
+        (".nhdr", Format::Nrrd),
+        (".mha", Format::MetaImage),
+        (".mhd", Format::MetaImage),
+        (".nii", Format::Nifti),
+        (".nii.gz", Format::Nifti),
+        (".dcm", Format::Dicom),
+        (".dicom", Format::Dicom),
+        (".raw", Format::Raw),
+    ];
+    if let Some((_, f)) = by_ext.iter().find(|(ext, _)| name.ends_with(ext)) {
+        return Ok(Some(*f));
+    }
+    // Sniff the first bytes.
+    let mut head = vec![0u8; 352];
+    let n = {
+        use std::io::Read;
+        let mut file = std::fs::File::open(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
+        let mut got = 0;
+        loop {
+            match file.read(&mut head[got..]) {
+                Ok(0) => break got,
+                Ok(k) => {
+                    got += k;
+                    if got == head.len() {
+                        break got;
+                    }
+                }
+                Err(e) => return Err(LoadError::new(path, Problem::Io(e))),
+            }
+        }
+    };
+    let head = &head[..n];
+    if head.starts_with(b"NRRD") {
+        return Ok(Some(Format::Nrrd));
+    }
+    if head.len() >= 132 && &head[128..132] == b"DICM" {
+        return Ok(Some(Format::Dicom));
+    }
+    if head.len() >= 348 && (&head[344..348] == b"n+1\0" || &head[344..348] == b"ni1\0") {
+        return Ok(Some(Format::Nifti));
+    }
+    let text = String::from_utf8_lossy(head);
+    if text.starts_with("ObjectType") || text.starts_with("NDims") {
+        return Ok(Some(Format::MetaImage));
+    }
+    Ok(None)
+}

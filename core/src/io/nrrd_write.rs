@@ -1,0 +1,1 @@
+//! NRRD writer: not yet written.

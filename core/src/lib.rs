@@ -1,0 +1,24 @@
+//! `voltf-core`: everything voltf computes, with no UI and no GPU.
+//!
+//! Data flows one way through the modules:
+//! file ([`io`]) or built-in [`sample`] → [`Volume`] → [`gradient`] and [`histogram`] →
+//! (later) transfer-function model → tables. No module reaches back up this chain.
+//!
+//! Every long computation takes a [`Progress`] handle so that a caller can show progress and
+//! cancel it from another thread.
+
+pub mod error;
+pub mod gradient;
+pub mod histogram;
+pub mod io;
+pub mod limits;
+pub mod progress;
+pub mod sample;
+pub mod volume;
+pub mod voxel;
+
+pub use error::{LoadError, Problem};
+pub use limits::Limits;
+pub use progress::{Cancelled, Progress};
+pub use volume::{Orientation, Volume};
+pub use voxel::{VoxelData, VoxelType};

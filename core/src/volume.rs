@@ -1,0 +1,206 @@
+//! The [`Volume`]: a 3D scalar grid with spacing, orientation and its finite value range.
+
+use crate::voxel::Voxel;
+use crate::{VoxelData, VoxelType, with_voxels};
+
+/// Where a volume sits in world (patient / scanner) space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Orientation {
+    /// World position of the centre of voxel (0, 0, 0).
+    pub origin: [f64; 3],
+    /// Unit direction of the volume's x, y and z axes in world space (`directions[axis]`).
+    pub directions: [[f64; 3]; 3],
+}
+
+impl Default for Orientation {
+    fn default() -> Self {
+        Self {
+            origin: [0.0; 3],
+            directions: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        }
+    }
+}
+
+/// A scalar volume: `dims[0] × dims[1] × dims[2]` voxels, x fastest in memory.
+///
+/// The voxels keep the type the file stored; [`Volume::range`] is the min/max over the finite
+/// values and [`Volume::nonfinite`] counts NaN/±∞ voxels (which every computation skips).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Volume {
+    name: String,
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    orientation: Option<Orientation>,
+    data: VoxelData,
+    range: [f64; 2],
+    nonfinite: u64,
+}
+
+/// Why [`Volume::new`] refused its arguments (a programming error, not a file problem).
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum VolumeError {
+    /// `dims` multiply to a different count than the data holds.
+    #[error("dimensions {dims:?} need {expected} voxels but the data holds {found}")]
+    Length {
+        /// The dimensions.
+        dims: [usize; 3],
+        /// Their product.
+        expected: usize,
+        /// The data length.
+        found: usize,
+    },
+    /// A spacing is zero, negative or not finite.
+    #[error("spacing {0:?} must be finite and positive on every axis")]
+    Spacing([f64; 3]),
+}
+
+impl Volume {
+    /// Wraps voxel data. Computes the finite value range (one parallel pass).
+    pub fn new(
+        name: impl Into<String>,
+        dims: [usize; 3],
+        spacing: [f64; 3],
+        data: VoxelData,
+    ) -> Result<Self, VolumeError> {
+        let expected = dims[0]
+            .checked_mul(dims[1])
+            .and_then(|n| n.checked_mul(dims[2]));
+        if expected != Some(data.len()) || data.is_empty() {
+            return Err(VolumeError::Length {
+                dims,
+                expected: expected.unwrap_or(usize::MAX),
+                found: data.len(),
+            });
+        }
+        if !spacing.iter().all(|s| s.is_finite() && *s > 0.0) {
+            return Err(VolumeError::Spacing(spacing));
+        }
+        let (range, nonfinite) = with_voxels!(&data, v => finite_range(v));
+        Ok(Self {
+            name: name.into(),
+            dims,
+            spacing,
+            orientation: None,
+            data,
+            range,
+            nonfinite,
+        })
+    }
+
+    /// Sets the world placement.
+    #[must_use]
+    pub fn with_orientation(mut self, orientation: Orientation) -> Self {
+        self.orientation = Some(orientation);
+        self
+    }
+
+    /// The file name (or sample spec) the volume came from.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Voxels along x, y, z.
+    pub fn dims(&self) -> [usize; 3] {
+        self.dims
+    }
+
+    /// Total voxel count.
+    pub fn voxel_count(&self) -> usize {
+        self.data.len()
+    }
+
+    /// Distance between voxel centres along x, y, z, in world units (usually mm).
+    pub fn spacing(&self) -> [f64; 3] {
+        self.spacing
+    }
+
+    /// World placement, when the file gave one.
+    pub fn orientation(&self) -> Option<&Orientation> {
+        self.orientation.as_ref()
+    }
+
+    /// The voxels.
+    pub fn data(&self) -> &VoxelData {
+        &self.data
+    }
+
+    /// The stored voxel type.
+    pub fn voxel_type(&self) -> VoxelType {
+        self.data.voxel_type()
+    }
+
+    /// `[min, max]` over the finite voxels (`[0, 0]` when none is finite).
+    pub fn range(&self) -> [f64; 2] {
+        self.range
+    }
+
+    /// How many voxels are NaN or infinite.
+    pub fn nonfinite(&self) -> u64 {
+        self.nonfinite
+    }
+
+    /// Linear index of voxel (x, y, z).
+    #[inline]
+    pub fn index(&self, x: usize, y: usize, z: usize) -> usize {
+        x + self.dims[0] * (y + self.dims[1] * z)
+    }
+
+    /// The value of voxel (x, y, z) as f64.
+    pub fn value(&self, x: usize, y: usize, z: usize) -> f64 {
+        self.data.value_f64(self.index(x, y, z))
+    }
+}
+
+/// Min/max over the finite values and the count of non-finite ones.
+fn finite_range<T: Voxel>(values: &[T]) -> ([f64; 2], u64) {
+    use rayon::prelude::*;
+    let (lo, hi, bad) = values
+        .par_chunks(1 << 16)
+        .map(|chunk| {
+            let mut lo = f64::INFINITY;
+            let mut hi = f64::NEG_INFINITY;
+            let mut bad = 0u64;
+            for &v in chunk {
+                if v.is_finite() {
+                    let v = v.to_f64();
+                    lo = lo.min(v);
+                    hi = hi.max(v);
+                } else {
+                    bad += 1;
+                }
+            }
+            (lo, hi, bad)
+        })
+        .reduce(
+            || (f64::INFINITY, f64::NEG_INFINITY, 0),
+            |a, b| (a.0.min(b.0), a.1.max(b.1), a.2 + b.2),
+        );
+    if lo > hi {
+        ([0.0, 0.0], bad)
+    } else {
+        ([lo, hi], bad)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn range_skips_nonfinite() {
+        let data = VoxelData::F32(vec![1.0, f32::NAN, -3.0, f32::INFINITY, 2.5, 0.0, 0.0, 0.0]);
+        let v = Volume::new("t", [2, 2, 2], [1.0, 1.0, 2.0], data).unwrap();
+        assert_eq!(v.range(), [-3.0, 2.5]);
+        assert_eq!(v.nonfinite(), 2);
+        assert_eq!(v.value(0, 1, 0), -3.0);
+        assert_eq!(v.index(1, 1, 1), 7);
+    }
+
+    #[test]
+    fn refuses_bad_shapes() {
+        let data = VoxelData::U8(vec![0; 7]);
+        assert!(Volume::new("t", [2, 2, 2], [1.0; 3], data).is_err());
+        let data = VoxelData::U8(vec![0; 8]);
+        assert!(Volume::new("t", [2, 2, 2], [1.0, 0.0, 1.0], data).is_err());
+    }
+}

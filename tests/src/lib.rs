@@ -1,0 +1,1 @@
+//! Shared helpers for voltf's end-to-end tests.
