@@ -1,4 +1,36 @@
-//! The voltf application: CLI subcommands and the egui workbench.
+//! The voltf application: the egui workbench ([`gui`]) and the command-line subcommands
+//! ([`cli`]). `main.rs` only calls [`entry`].
 
+pub mod atomic_write;
 pub mod cli;
 pub mod gui;
+
+use std::process::ExitCode;
+
+/// Parses the command line and runs the workbench (no subcommand) or a CLI subcommand.
+///
+/// Errors print as one line on stderr (`error: …`) and give exit code 1; bad arguments give
+/// clap's message and exit code 2.
+pub fn entry() -> ExitCode {
+    use clap::Parser as _;
+    let args = match cli::Cli::try_parse() {
+        Ok(args) => args,
+        Err(e) => {
+            // Help and version are not errors.
+            let code = if e.use_stderr() { 2 } else { 0 };
+            let _ = e.print();
+            return ExitCode::from(code);
+        }
+    };
+    match cli::run(args) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let message = format!("{e:#}").replace('\n', " ");
+            #[expect(clippy::print_stderr, reason = "the CLI's one-line error contract")]
+            {
+                eprintln!("error: {message}");
+            }
+            ExitCode::from(1)
+        }
+    }
+}

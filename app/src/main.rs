@@ -1,2 +1,5 @@
-//! `voltf`: the workbench (no subcommand) and its CLI.
-fn main() {}
+//! `voltf`: the transfer-function workbench (no subcommand) and its CLI (`voltf --help`).
+
+fn main() -> std::process::ExitCode {
+    voltf::entry()
+}

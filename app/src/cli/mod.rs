@@ -1,1 +1,53 @@
-//! CLI subcommands (pending).
+//! The command-line interface: `voltf [VOLUME]` opens the workbench, subcommands work headless.
+//!
+//! The JSON printed by `info` and written by `histogram` is a contract other tools read; see
+//! the README.
+
+mod convert;
+mod histogram;
+mod info;
+mod volume_args;
+
+pub use volume_args::VolumeArgs;
+
+/// `voltf`: design transfer functions for direct volume rendering.
+#[derive(Debug, clap::Parser)]
+#[command(name = "voltf", version, about, args_conflicts_with_subcommands = true)]
+pub struct Cli {
+    /// Volume to open in the workbench (default `sample:phantom`): a file, a DICOM folder or
+    /// `sample:NAME[?size=N]`.
+    pub volume: Option<String>,
+
+    /// A subcommand; without one the workbench window opens.
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+/// The headless subcommands.
+#[derive(Debug, clap::Subcommand)]
+pub enum Command {
+    /// Print a volume's dimensions, spacing, type and value range as JSON.
+    Info(info::InfoArgs),
+    /// Write the 1D value histogram and the 2D value × gradient-magnitude histogram as JSON.
+    Histogram(histogram::HistogramArgs),
+    /// Save a volume as NRRD (raw or gzip).
+    Convert(convert::ConvertArgs),
+}
+
+/// Runs what the command line asked for.
+pub fn run(cli: Cli) -> anyhow::Result<()> {
+    match cli.command {
+        None => crate::gui::run(cli.volume.as_deref().unwrap_or(crate::gui::DEFAULT_VOLUME)),
+        Some(Command::Info(args)) => info::run(&args),
+        Some(Command::Histogram(args)) => histogram::run(&args),
+        Some(Command::Convert(args)) => convert::run(&args),
+    }
+}
+
+/// Prints one line of output on stdout (the CLI's results go there, errors to stderr).
+fn print_line(text: &str) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    // A closed pipe (e.g. `| head`) is not worth an error message.
+    let _ = writeln!(out, "{text}");
+}

@@ -1,0 +1,56 @@
+//! `voltf histogram VOLUME --bins N --gradient-bins M --out FILE.json`.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use serde_json::json;
+use voltf_core::Progress;
+use voltf_core::histogram::{Histogram1d, Histogram2d, histogram_1d, histogram_2d};
+
+use super::VolumeArgs;
+
+/// Arguments of `voltf histogram`.
+#[derive(Debug, clap::Args)]
+pub struct HistogramArgs {
+    #[command(flatten)]
+    volume: VolumeArgs,
+
+    /// Value bins over [min, max] of the finite voxels.
+    #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=65_536))]
+    bins: u32,
+
+    /// Gradient-magnitude bins over [0, max |∇|].
+    #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(1..=65_536))]
+    gradient_bins: u32,
+
+    /// Output JSON file (written atomically).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// Computes both histograms and writes them.
+pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
+    let progress = Progress::new();
+    let volume = args.volume.load(&progress)?;
+    let h1 = histogram_1d(&volume, args.bins as usize, &progress).context("1D histogram")?;
+    let h2 = histogram_2d(&volume, args.bins as usize, args.gradient_bins as usize, &progress)
+        .context("2D histogram")?;
+    let text = histogram_json(&h1, &h2).to_string();
+    crate::atomic_write::write_atomic(&args.out, text.as_bytes())
+}
+
+/// The `histogram` JSON (the contract in the README): `gradient.counts[g][v]` counts the
+/// voxels in value bin v and gradient bin g.
+pub fn histogram_json(h1: &Histogram1d, h2: &Histogram2d) -> serde_json::Value {
+    let rows: Vec<&[u64]> = h2.counts.chunks(h2.value_bins).collect();
+    json!({
+        "range": h1.range,
+        "bins": h1.counts.len(),
+        "counts": h1.counts,
+        "gradient": {
+            "range": h2.gradient_range,
+            "bins": h2.gradient_bins,
+            "counts": rows,
+        },
+    })
+}

@@ -1,0 +1,88 @@
+//! The `VOLUME` argument shared by every subcommand, with the flags a headerless raw file needs.
+
+use anyhow::Context as _;
+use voltf_core::io::{Endian, LoadOptions, RawSpec};
+use voltf_core::{Progress, Volume, VoxelType};
+
+/// Which volume to read.
+#[derive(Debug, clap::Args)]
+pub struct VolumeArgs {
+    /// A volume file (.nrrd .nhdr .mha .mhd .nii .nii.gz .dcm .raw), a DICOM folder, several
+    /// DICOM files of one series, or `sample:NAME[?size=N]` (hydrogen, marschner-lobb, phantom).
+    #[arg(required = true, num_args = 1..)]
+    pub volume: Vec<String>,
+
+    /// Raw file: voxels along x,y,z (makes VOLUME a headerless raw file).
+    #[arg(long, value_name = "X,Y,Z", value_delimiter = ',', num_args = 3)]
+    pub raw_dims: Option<Vec<u64>>,
+
+    /// Raw file: voxel type.
+    #[arg(long, value_name = "u8|u16|i16|f32", requires = "raw_dims")]
+    pub raw_type: Option<String>,
+
+    /// Raw file: spacing along x,y,z in world units (default 1,1,1).
+    #[arg(long, value_name = "SX,SY,SZ", value_delimiter = ',', num_args = 3, requires = "raw_dims")]
+    pub raw_spacing: Option<Vec<f64>>,
+
+    /// Raw file: byte order.
+    #[arg(long, value_name = "little|big", default_value = "little", requires = "raw_dims")]
+    pub raw_endian: String,
+
+    /// Raw file: bytes to skip before the voxels.
+    #[arg(long, value_name = "BYTES", default_value_t = 0, requires = "raw_dims")]
+    pub raw_header_bytes: u64,
+}
+
+impl VolumeArgs {
+    /// The raw layout given by the `--raw-*` flags, if any.
+    pub fn raw_spec(&self) -> anyhow::Result<Option<RawSpec>> {
+        let Some(dims) = &self.raw_dims else {
+            return Ok(None);
+        };
+        let dims: [u64; 3] = dims
+            .as_slice()
+            .try_into()
+            .context("--raw-dims needs three numbers X,Y,Z")?;
+        let type_name = self
+            .raw_type
+            .as_deref()
+            .context("--raw-type is required with --raw-dims")?;
+        let ty = VoxelType::from_name(type_name)
+            .with_context(|| format!("--raw-type {type_name:?}: expected u8, u16, i16 or f32"))?;
+        let endian = match self.raw_endian.as_str() {
+            "little" => Endian::Little,
+            "big" => Endian::Big,
+            other => anyhow::bail!("--raw-endian {other:?}: expected little or big"),
+        };
+        let spacing = match &self.raw_spacing {
+            None => [1.0; 3],
+            Some(s) => s
+                .as_slice()
+                .try_into()
+                .context("--raw-spacing needs three numbers SX,SY,SZ")?,
+        };
+        Ok(Some(RawSpec {
+            dims,
+            ty,
+            endian,
+            spacing,
+            header_bytes: self.raw_header_bytes,
+        }))
+    }
+
+    /// Loads the volume.
+    pub fn load(&self, progress: &Progress) -> anyhow::Result<Volume> {
+        let options = LoadOptions {
+            raw: self.raw_spec()?,
+            ..LoadOptions::default()
+        };
+        let volume = if self.volume.len() > 1 {
+            anyhow::ensure!(options.raw.is_none(), "--raw-dims takes one file, not {}", self.volume.len());
+            let files: Vec<_> = self.volume.iter().map(std::path::PathBuf::from).collect();
+            voltf_core::io::load_dicom_files(&files, &options, progress)?
+        } else {
+            voltf_core::io::load(&self.volume[0], &options, progress)?
+        };
+        Ok(volume)
+    }
+}

@@ -1,0 +1,233 @@
+//! End-to-end runs of the `voltf` CLI: the JSON contract of `info` and `histogram` on real files
+//! and samples, raw flags, `convert`, and one-line errors with exit codes.
+
+use std::path::Path;
+
+use serde_json::Value;
+use voltf_core::{Progress, Volume, io};
+use voltf_tests::cli::run_voltf;
+use voltf_tests::data::{shared_data, shared_file};
+
+fn stdout_json(args: &[&str]) -> Value {
+    let out = run_voltf(args);
+    assert!(
+        out.status.success(),
+        "voltf {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.lines().count(), 1, "info prints one line: {text}");
+    serde_json::from_str(&text).unwrap()
+}
+
+fn load(spec: &str) -> Volume {
+    io::load(spec, &io::LoadOptions::default(), &Progress::new()).unwrap()
+}
+
+/// Brute-force min/max over finite voxels, independent of `Volume::range`.
+fn brute_range(v: &Volume) -> (f64, f64, u64) {
+    let mut lo = f64::INFINITY;
+    let mut hi = f64::NEG_INFINITY;
+    let mut bad = 0;
+    for i in 0..v.voxel_count() {
+        let x = v.data().value_f64(i);
+        if x.is_finite() {
+            lo = lo.min(x);
+            hi = hi.max(x);
+        } else {
+            bad += 1;
+        }
+    }
+    (lo, hi, bad)
+}
+
+fn assert_info_matches(info: &Value, v: &Volume) {
+    let keys: Vec<&str> = info.as_object().unwrap().keys().map(String::as_str).collect();
+    for key in ["dims", "spacing", "type", "range", "nonfinite"] {
+        assert!(keys.contains(&key), "info lacks {key}: {info}");
+    }
+    let dims: Vec<u64> = info["dims"].as_array().unwrap().iter().map(|d| d.as_u64().unwrap()).collect();
+    assert_eq!(dims, v.dims().map(|d| d as u64));
+    let spacing: Vec<f64> = info["spacing"].as_array().unwrap().iter().map(|d| d.as_f64().unwrap()).collect();
+    for (a, b) in spacing.iter().zip(v.spacing()) {
+        assert!((a - b).abs() < 1e-9, "{spacing:?} vs {:?}", v.spacing());
+    }
+    assert_eq!(info["type"], v.voxel_type().name());
+    let (lo, hi, bad) = brute_range(v);
+    assert_eq!(info["range"][0].as_f64().unwrap(), lo);
+    assert_eq!(info["range"][1].as_f64().unwrap(), hi);
+    assert_eq!(info["nonfinite"].as_u64().unwrap(), bad);
+}
+
+#[test]
+fn info_on_real_files() {
+    let nrrd = shared_file("mri-head-128x128x84.nrrd");
+    let info = stdout_json(&["info", nrrd.to_str().unwrap()]);
+    assert_eq!(info["dims"], serde_json::json!([128, 128, 84]));
+    assert_eq!(info["type"], "u8");
+    assert_info_matches(&info, &load(nrrd.to_str().unwrap()));
+
+    let nii = shared_file("t1-brain.nii.gz");
+    let info = stdout_json(&["info", nii.to_str().unwrap()]);
+    assert_eq!(info["dims"], serde_json::json!([161, 191, 151]));
+    assert_eq!(info["type"], "u8");
+    assert_info_matches(&info, &load(nii.to_str().unwrap()));
+
+    let dicom = shared_data().join("dicom-brain-series");
+    let info = stdout_json(&["info", dicom.to_str().unwrap()]);
+    assert_eq!(info["dims"], serde_json::json!([256, 256, 20]));
+    assert_eq!(info["type"], "i16");
+    assert!((info["spacing"][2].as_f64().unwrap() - 5.0).abs() < 0.05, "{info}");
+    assert_info_matches(&info, &load(dicom.to_str().unwrap()));
+}
+
+#[test]
+fn info_on_samples() {
+    for spec in ["sample:phantom?size=24", "sample:hydrogen?size=20", "sample:marschner-lobb?size=16"] {
+        let info = stdout_json(&["info", spec]);
+        let n = spec.rsplit('=').next().unwrap().parse::<u64>().unwrap();
+        assert_eq!(info["dims"], serde_json::json!([n, n, n]), "{spec}");
+        assert_info_matches(&info, &load(spec));
+    }
+}
+
+/// numpy.histogram's rule, brute force: edges by linspace, last bin closed.
+fn brute_histogram(values: &[f64], bins: usize, lo: f64, hi: f64) -> Vec<u64> {
+    let (lo, hi) = if lo == hi { (lo - 0.5, hi + 0.5) } else { (lo, hi) };
+    let edges: Vec<f64> = (0..=bins)
+        .map(|i| if i == bins { hi } else { lo + (hi - lo) / bins as f64 * i as f64 })
+        .collect();
+    let mut counts = vec![0u64; bins];
+    for &x in values {
+        if !x.is_finite() || x < lo || x > hi {
+            continue;
+        }
+        // The last i with edges[i] <= x, clamped into the last bin.
+        let i = edges.partition_point(|&e| e <= x).saturating_sub(1).min(bins - 1);
+        counts[i] += 1;
+    }
+    counts
+}
+
+#[test]
+fn histogram_contract() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("h.json");
+    let nrrd = shared_file("mri-head-128x128x84.nrrd");
+    let run = run_voltf(&[
+        "histogram",
+        nrrd.to_str().unwrap(),
+        "--bins",
+        "64",
+        "--gradient-bins",
+        "32",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let h: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v = load(nrrd.to_str().unwrap());
+    let (lo, hi, _) = brute_range(&v);
+    assert_eq!(h["range"], serde_json::json!([lo, hi]));
+    assert_eq!(h["bins"], 64);
+    let counts: Vec<u64> = h["counts"].as_array().unwrap().iter().map(|c| c.as_u64().unwrap()).collect();
+    let values: Vec<f64> = (0..v.voxel_count()).map(|i| v.data().value_f64(i)).collect();
+    assert_eq!(counts, brute_histogram(&values, 64, lo, hi));
+
+    let g = &h["gradient"];
+    assert_eq!(g["bins"], 32);
+    assert_eq!(g["range"][0].as_f64().unwrap(), 0.0);
+    assert!(g["range"][1].as_f64().unwrap() > 0.0);
+    let rows = g["counts"].as_array().unwrap();
+    assert_eq!(rows.len(), 32);
+    let mut per_value = vec![0u64; 64];
+    for row in rows {
+        let row = row.as_array().unwrap();
+        assert_eq!(row.len(), 64);
+        for (v, c) in row.iter().enumerate() {
+            per_value[v] += c.as_u64().unwrap();
+        }
+    }
+    // Summing the 2D histogram over gradient bins gives the 1D histogram back.
+    assert_eq!(per_value, counts);
+}
+
+#[test]
+fn histogram_defaults_to_256_bins() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("h.json");
+    let run = run_voltf(&["histogram", "sample:phantom?size=16", "--out", out.to_str().unwrap()]);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let h: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(h["bins"], 256);
+    assert_eq!(h["counts"].as_array().unwrap().len(), 256);
+    assert_eq!(h["gradient"]["bins"], 256);
+    assert_eq!(h["gradient"]["counts"].as_array().unwrap().len(), 256);
+    let total: u64 = h["counts"].as_array().unwrap().iter().map(|c| c.as_u64().unwrap()).sum();
+    assert_eq!(total, 16 * 16 * 16);
+}
+
+#[test]
+fn raw_flags_and_convert_round_trip() {
+    let dir = tempfile::tempdir().unwrap();
+    let raw = dir.path().join("ramp.raw");
+    let values: Vec<u16> = (0..4 * 3 * 2).map(|i| 1000 + 7 * i).collect();
+    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_be_bytes()).collect();
+    std::fs::write(&raw, bytes).unwrap();
+    let raw_s = raw.to_str().unwrap();
+    let flags = ["--raw-dims", "4,3,2", "--raw-type", "u16", "--raw-spacing", "0.5,0.5,2", "--raw-endian", "big"];
+    let mut args = vec!["info", raw_s];
+    args.extend(flags);
+    let info = stdout_json(&args);
+    assert_eq!(info["dims"], serde_json::json!([4, 3, 2]));
+    assert_eq!(info["spacing"], serde_json::json!([0.5, 0.5, 2.0]));
+    assert_eq!(info["type"], "u16");
+    assert_eq!(info["range"], serde_json::json!([1000, 1000 + 7 * 23]));
+
+    let nrrd = dir.path().join("ramp.nrrd");
+    let mut args = vec!["convert", raw_s];
+    args.extend(flags);
+    args.extend(["--out", nrrd.to_str().unwrap(), "--gzip"]);
+    let run = run_voltf(&args);
+    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let back = load(nrrd.to_str().unwrap());
+    assert_eq!(back.data(), &voltf_core::VoxelData::U16(values));
+    assert_eq!(back.spacing(), [0.5, 0.5, 2.0]);
+}
+
+fn assert_one_line_error(args: &[&str], must_contain: &str) {
+    let out = run_voltf(args);
+    assert_eq!(out.status.code(), Some(1), "voltf {args:?} should fail with 1");
+    let err = String::from_utf8_lossy(&out.stderr);
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "one line of error, got: {err}");
+    assert!(lines[0].starts_with("error: "), "{err}");
+    assert!(lines[0].contains(must_contain), "{err} should name {must_contain}");
+    assert!(out.stdout.is_empty());
+}
+
+#[test]
+fn bad_input_fails_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    // A truncated attached NRRD.
+    let bad = dir.path().join("short.nrrd");
+    let mut bytes = b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n\n".to_vec();
+    bytes.extend([0u8; 10]);
+    std::fs::write(&bad, bytes).unwrap();
+    assert_one_line_error(&["info", bad.to_str().unwrap()], "short.nrrd");
+
+    let missing = dir.path().join("nope.nrrd");
+    assert_one_line_error(&["info", missing.to_str().unwrap()], "nope.nrrd");
+    assert_one_line_error(&["info", "sample:teapot"], "sample:teapot");
+
+    let out_json = dir.path().join("x.json");
+    assert_one_line_error(
+        &["histogram", bad.to_str().unwrap(), "--out", out_json.to_str().unwrap()],
+        "short.nrrd",
+    );
+    assert!(!Path::new(&out_json).exists(), "no output on failure");
+
+    // Bad arguments are clap's business: exit code 2.
+    let out = run_voltf(&["histogram", "sample:phantom", "--bins", "zero"]);
+    assert_eq!(out.status.code(), Some(2));
+}
