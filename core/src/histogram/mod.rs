@@ -1,1 +1,20 @@
-//! 1D and 2D histograms (pending).
+//! 1D and 2D histograms of a volume, with numpy's exact bin semantics.
+//!
+//! - [`histogram_1d`]: value counts (`numpy.histogram`);
+//! - [`histogram_2d`]: value × gradient-magnitude counts (`numpy.histogram2d`), the plane a
+//!   2D transfer function is drawn on (Kniss et al.; Kindlmann & Durkin);
+//! - [`log_normalized`] and [`percentile_range`] for display.
+//!
+//! [`edges`] holds the bin rule both share; `counter` the per-thread counting tables.
+//! Counts are exact u64. Both histograms run in parallel (rayon), report progress and stop
+//! between chunks once cancelled.
+
+mod counter;
+mod display;
+pub mod edges;
+mod one_d;
+mod two_d;
+
+pub use display::{log_normalized, percentile_range};
+pub use one_d::{Histogram1d, histogram_1d};
+pub use two_d::{Histogram2d, MAX_BINS, histogram_2d};

@@ -1,0 +1,278 @@
+//! The 2D value × gradient-magnitude histogram, with
+//! `numpy.histogram2d(values, gmag, bins=[N, M], range=[[min, max], [0, gmax]])` semantics.
+//!
+//! Two streaming passes over z slabs, each slab reading its z−1/z+1 neighbour slices straight
+//! from the volume (no gradient volume is ever stored):
+//! 1. the largest squared gradient magnitude (`gmax` must be known before any bin can be
+//!    placed);
+//! 2. per row: squared magnitudes s (autovectorized f64), a vectorized f32 first guess of
+//!    each gradient bin, then a scalar pass that corrects the guess against exact thresholds
+//!    on s (so no f64 sqrt is taken: `√s ≥ e ⇔ s ≥ threshold(e)`), looks the value bin up
+//!    (a table for integer voxels) and counts into per-thread interleaved tables.
+
+use rayon::prelude::*;
+
+use super::counter::{Counter, add_counts};
+use super::edges::{UniformBins, sqrt_threshold};
+use crate::gradient::{for_each_squared_row, max_squared_in, slab_slices};
+use crate::voxel::Voxel;
+use crate::{Cancelled, Progress, Volume, VoxelData};
+
+/// Voxel counts over value bins × gradient-magnitude bins.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Histogram2d {
+    /// Outer edges of the value axis (as [`super::Histogram1d::range`]).
+    pub value_range: [f64; 2],
+    /// Outer edges of the gradient-magnitude axis: `[0, gmax]`, or `[−0.5, 0.5]` when every
+    /// gradient is 0 (numpy's degenerate rule).
+    pub gradient_range: [f64; 2],
+    /// Bins along the value axis (N).
+    pub value_bins: usize,
+    /// Bins along the gradient axis (M).
+    pub gradient_bins: usize,
+    /// `counts[g * value_bins + v]`: row g is gradient bin g.
+    pub counts: Vec<u64>,
+}
+
+impl Histogram2d {
+    /// Voxels in value bin `v` and gradient bin `g`.
+    pub fn count(&self, v: usize, g: usize) -> u64 {
+        assert!(
+            v < self.value_bins && g < self.gradient_bins,
+            "bin ({v}, {g}) out of range"
+        );
+        self.counts[g * self.value_bins + v]
+    }
+
+    /// The `value_bins + 1` value-axis edges.
+    pub fn value_edges(&self) -> Vec<f64> {
+        super::edges::linspace(
+            self.value_range[0],
+            self.value_range[1],
+            self.value_bins + 1,
+        )
+    }
+
+    /// The `gradient_bins + 1` gradient-axis edges.
+    pub fn gradient_edges(&self) -> Vec<f64> {
+        let [lo, hi] = self.gradient_range;
+        super::edges::linspace(lo, hi, self.gradient_bins + 1)
+    }
+
+    /// Voxels counted: those with a finite value and a finite gradient.
+    pub fn total(&self) -> u64 {
+        self.counts.iter().sum()
+    }
+}
+
+/// Largest accepted bin count per axis: keeps the f32 first guess within one bin.
+pub const MAX_BINS: usize = 1 << 20;
+
+/// The 2D histogram of (value, |∇|) over the voxels whose value and gradient are finite.
+///
+/// The value axis is [`Volume::range`] and the gradient axis `[0, gmax]` with `gmax` the
+/// largest counted magnitude ([`crate::gradient::max_gradient_magnitude`]); the gradient is
+/// [`crate::gradient`]'s (`numpy.gradient` in physical units). Equal to `numpy.histogram2d`
+/// on those values and magnitudes as f64. Progress counts two units per slice (one per pass);
+/// cancellation is checked between slabs.
+///
+/// # Panics
+/// When a bin count is 0 or above [`MAX_BINS`].
+pub fn histogram_2d(
+    volume: &Volume,
+    value_bins: usize,
+    gradient_bins: usize,
+    progress: &Progress,
+) -> Result<Histogram2d, Cancelled> {
+    assert!(
+        (1..=MAX_BINS).contains(&value_bins) && (1..=MAX_BINS).contains(&gradient_bins),
+        "bin counts must be from 1 to {MAX_BINS}"
+    );
+    let nz = volume.dims()[2] as u64;
+    progress.set_total(2 * nz);
+    let max_squared = max_squared_in(volume, progress)?;
+    let values = UniformBins::new(volume.range(), value_bins);
+    let gradients = UniformBins::new([0.0, max_squared.sqrt()], gradient_bins);
+    let plan = Plan::new(&values, &gradients, max_squared);
+    let counts = match volume.data() {
+        VoxelData::U8(v) => {
+            let lut = value_lut::<u8>(&values, 256, |key| key as f64);
+            count_2d(volume, v, &plan, progress, |x| {
+                Some(lut[x as usize] as usize)
+            })?
+        }
+        VoxelData::U16(v) => {
+            let lut = value_lut::<u16>(&values, 65_536, |key| key as f64);
+            count_2d(volume, v, &plan, progress, |x| {
+                Some(lut[x as usize] as usize)
+            })?
+        }
+        VoxelData::I16(v) => {
+            let lut = value_lut::<i16>(&values, 65_536, |key| f64::from(key as i32 - 32_768));
+            count_2d(volume, v, &plan, progress, |x| {
+                Some(lut[(x as u16 ^ 0x8000) as usize] as usize)
+            })?
+        }
+        VoxelData::F32(v) => count_2d(volume, v, &plan, progress, |x| {
+            // Finite values lie within the edges: they span the finite range.
+            x.is_finite().then(|| values.bin_fast(f64::from(x)))
+        })?,
+    };
+    Ok(Histogram2d {
+        value_range: values.range(),
+        gradient_range: gradients.range(),
+        value_bins,
+        gradient_bins,
+        counts,
+    })
+}
+
+/// Value bin of every integer key (keys ascending with the values), for table lookups.
+fn value_lut<T>(values: &UniformBins, keys: usize, value: impl Fn(usize) -> f64) -> Vec<u32> {
+    let [lo, hi] = values.range();
+    let e = values.edges();
+    let n = values.bins();
+    let mut bin = 0;
+    (0..keys)
+        .map(|key| {
+            let x = value(key);
+            if x < lo || x > hi {
+                // No voxel has this value (the range spans them all): any bin will do.
+                return 0;
+            }
+            while bin + 1 < n && x >= e[bin + 1] {
+                bin += 1;
+            }
+            bin as u32
+        })
+        .collect()
+}
+
+/// Everything the gradient-bin computation needs, derived once from `gmax`.
+struct Plan {
+    value_bins: usize,
+    gradient_bins: usize,
+    /// `thresholds[j]`: the smallest s with `√s ≥ edge[j]`; `thresholds[M] = ∞` closes the
+    /// last bin (every counted s has `√s ≤ gmax = edge[M]`).
+    thresholds: Vec<f64>,
+    /// First guess of a gradient bin: `base + ⌊√(f32(s · scale)) · bins_f32⌋`.
+    scale: f64,
+    bins_f32: f32,
+    base: usize,
+}
+
+impl Plan {
+    fn new(values: &UniformBins, gradients: &UniformBins, max_squared: f64) -> Self {
+        let m = gradients.bins();
+        let mut thresholds: Vec<f64> = gradients
+            .edges()
+            .iter()
+            .map(|&e| sqrt_threshold(e))
+            .collect();
+        thresholds[m] = f64::INFINITY;
+        let degenerate = max_squared <= 0.0;
+        Self {
+            value_bins: values.bins(),
+            gradient_bins: m,
+            thresholds,
+            // In the degenerate case every counted s is 0: its bin is fixed.
+            scale: if degenerate { 0.0 } else { 1.0 / max_squared },
+            bins_f32: if degenerate { 0.0 } else { m as f32 },
+            base: if degenerate {
+                gradients.bin(0.0).unwrap_or(0)
+            } else {
+                0
+            },
+        }
+    }
+
+    /// Vectorizable first guesses for a row of squared magnitudes (exact within a bin).
+    #[inline]
+    fn guess_row(&self, squared: &[f64], guesses: &mut [u32]) {
+        let (scale, bins) = (self.scale, self.bins_f32);
+        for (g, &s) in guesses.iter_mut().zip(squared) {
+            // `as` saturates (NaN → 0); the caller skips non-finite s anyway.
+            *g = (((s * scale) as f32).sqrt() * bins) as u32;
+        }
+    }
+
+    /// The exact gradient bin of squared magnitude `s` from its guess.
+    #[inline]
+    fn gradient_bin(&self, s: f64, guess: u32) -> usize {
+        let t = &self.thresholds;
+        let mut g = (guess as usize).min(self.gradient_bins - 1) + self.base;
+        while g > 0 && s < t[g] {
+            g -= 1;
+        }
+        while s >= t[g + 1] {
+            g += 1;
+        }
+        g
+    }
+}
+
+/// Interleaved sub-tables per thread for the 2D scatter.
+const WAYS: usize = 2;
+
+/// Pass 2 over all slabs in parallel; `value_bin(v)` is `None` for voxels not counted.
+fn count_2d<T: Voxel>(
+    volume: &Volume,
+    voxels: &[T],
+    plan: &Plan,
+    progress: &Progress,
+    value_bin: impl Fn(T) -> Option<usize> + Sync,
+) -> Result<Vec<u64>, Cancelled> {
+    let dims = volume.dims();
+    let spacing = volume.spacing();
+    let nz = dims[2];
+    let slab = slab_slices(dims);
+    let cells = plan.value_bins * plan.gradient_bins;
+    let counts = (0..nz.div_ceil(slab))
+        .into_par_iter()
+        .try_fold(
+            || (Counter::<WAYS>::new(cells), vec![0u32; dims[0]]),
+            |(mut counter, mut guesses), item| {
+                progress.check()?;
+                let z_range = item * slab..((item + 1) * slab).min(nz);
+                let slices = z_range.len() as u64;
+                for_each_squared_row(voxels, dims, spacing, z_range, |_, _, row, squared| {
+                    plan.guess_row(squared, &mut guesses);
+                    let [a, b] = counter.tables(row.len());
+                    let cell = |x: usize| {
+                        let s = squared[x];
+                        let Some(v) = value_bin(row[x]) else {
+                            return None;
+                        };
+                        // `s < ∞` is false for NaN too: skips gradients touching NaN/±∞.
+                        if !(s < f64::INFINITY) {
+                            return None;
+                        }
+                        Some(plan.gradient_bin(s, guesses[x]) * plan.value_bins + v)
+                    };
+                    let pairs = row.len() / 2;
+                    for i in 0..pairs {
+                        if let Some(c) = cell(2 * i) {
+                            a[c] += 1;
+                        }
+                        if let Some(c) = cell(2 * i + 1) {
+                            b[c] += 1;
+                        }
+                    }
+                    if row.len() % 2 == 1
+                        && let Some(c) = cell(row.len() - 1)
+                    {
+                        a[c] += 1;
+                    }
+                });
+                progress.advance(slices);
+                Ok((counter, guesses))
+            },
+        )
+        .map(|state| state.map(|(counter, _)| counter.finish()))
+        .try_reduce(Vec::new, |a, b| Ok(add_counts(a, b)))?;
+    Ok(if counts.is_empty() {
+        vec![0; cells]
+    } else {
+        counts
+    })
+}
