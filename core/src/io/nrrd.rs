@@ -1,10 +1,752 @@
-//! Reader: not yet written.
+//! NRRD reader: attached (`.nrrd`) and detached (`.nhdr` + data file) headers, raw, gzip and
+//! text encodings, every NRRD scalar type, `spacings` or `space directions` / `space origin`.
+//!
+//! The header is parsed completely and the dimensions are checked against the [`Limits`]
+//! before any voxel buffer is allocated; the voxels are then read with
+//! [`read_voxels`], which refuses truncated data and data the header does not account for.
+//!
+//! Dimension 4 is accepted when its first (fastest) or last axis has size 1, since the voxel
+//! layout is then that of a 3D volume.
 
-use std::path::Path;
+use std::fs::File;
+use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
 
-use crate::{Limits, LoadError, Problem, Progress, Volume};
+use crate::io::decode::{Backing, DataSpec, Endian, FileType, read_voxels};
+use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
 
-/// Reads a volume.
-pub fn read(path: &Path, _limits: &Limits, _progress: &Progress) -> Result<Volume, LoadError> {
-    Err(LoadError::new(path, Problem::Unsupported("format (reader pending)".into())))
+/// Longest header accepted, in bytes: real NRRD headers are a few hundred bytes, and the cap
+/// keeps a binary file without a blank line from being read as one huge header.
+const MAX_HEADER_BYTES: u64 = 1 << 20;
+
+/// How the voxel data is encoded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Encoding {
+    Raw,
+    Gzip,
+    Text,
+}
+
+/// The fields of a NRRD header that voltf uses, as written (per-axis lists not yet reduced to
+/// three axes).
+#[derive(Debug, Default)]
+struct Header {
+    ty: Option<FileType>,
+    dimension: Option<usize>,
+    sizes: Option<Vec<u64>>,
+    /// `None` entries are `nan` (unknown) spacings.
+    spacings: Option<Vec<Option<f64>>>,
+    /// `None` entries are `none` (non-spatial axes).
+    directions: Option<Vec<Option<Vec<f64>>>>,
+    origin: Option<Vec<f64>>,
+    space_dimension: Option<usize>,
+    encoding: Option<Encoding>,
+    endian: Option<Endian>,
+    byte_skip: i64,
+    line_skip: u64,
+    data_file: Option<String>,
+}
+
+/// Reads a NRRD volume: an attached-header `.nrrd` file or a detached `.nhdr` header whose
+/// `data file:` (relative to the header's folder) holds the voxels.
+pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
+    progress
+        .check()
+        .map_err(|c| LoadError::new(path, c.into()))?;
+    let file = File::open(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
+    let mut reader = BufReader::new(file);
+    let (header, header_len) = parse_header(path, &mut reader)?;
+
+    // Everything about the shape is known now: check it before touching the data.
+    let Some(ty) = header.ty else {
+        return Err(LoadError::header(path, "missing `type` field"));
+    };
+    let Some(dimension) = header.dimension else {
+        return Err(LoadError::header(path, "missing `dimension` field"));
+    };
+    let Some(sizes) = &header.sizes else {
+        return Err(LoadError::header(path, "missing `sizes` field"));
+    };
+    if sizes.len() != dimension {
+        return Err(LoadError::header(
+            path,
+            format!(
+                "`sizes` lists {} axes but `dimension` is {dimension}",
+                sizes.len()
+            ),
+        ));
+    }
+    let keep = spatial_axes(path, sizes)?;
+    let dims3 = [sizes[keep[0]], sizes[keep[1]], sizes[keep[2]]];
+    let count = limits
+        .check_dims(&dims3)
+        .map_err(|problem| LoadError::new(path, problem))?;
+    let (spacing, orientation) = geometry(path, &header, dimension, keep)?;
+    let Some(encoding) = header.encoding else {
+        return Err(LoadError::header(path, "missing `encoding` field"));
+    };
+    let spec = DataSpec {
+        count,
+        ty,
+        endian: header.endian.unwrap_or_default(),
+    };
+    if spec.byte_len().is_none() {
+        return Err(LoadError::header(
+            path,
+            "the voxel data size overflows 64 bits",
+        ));
+    }
+
+    let data = match &header.data_file {
+        None => read_data(path, reader, header_len, &header, encoding, &spec, progress)?,
+        Some(name) => {
+            let data_path = data_file_path(path, name)?;
+            let file = File::open(&data_path).map_err(|e| {
+                LoadError::header(
+                    path,
+                    format!(
+                        "cannot open the data file {} named by `data file:`: {e}",
+                        data_path.display()
+                    ),
+                )
+            })?;
+            read_data(
+                &data_path,
+                BufReader::new(file),
+                0,
+                &header,
+                encoding,
+                &spec,
+                progress,
+            )?
+        }
+    };
+
+    let dims = dims3.map(|d| d as usize); // Bounded by `check_dims`.
+    let volume = Volume::new(file_name(path), dims, spacing, data)
+        .map_err(|e| LoadError::header(path, e.to_string()))?;
+    Ok(match orientation {
+        Some(o) => volume.with_orientation(o),
+        None => volume,
+    })
+}
+
+/// The name a volume read from `path` gets: its file name.
+pub(crate) fn file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+/// Reads one header line (without its line ending), counting the bytes consumed; `None` at the
+/// end of the file.
+pub(crate) fn next_line(
+    path: &Path,
+    reader: &mut impl BufRead,
+    consumed: &mut u64,
+) -> Result<Option<String>, LoadError> {
+    let left = MAX_HEADER_BYTES.saturating_sub(*consumed);
+    let mut buf = Vec::new();
+    let n = reader
+        .by_ref()
+        .take(left)
+        .read_until(b'\n', &mut buf)
+        .map_err(|e| LoadError::new(path, Problem::Io(e)))?;
+    *consumed += n as u64;
+    if buf.last() == Some(&b'\n') {
+        buf.pop();
+        if buf.last() == Some(&b'\r') {
+            buf.pop();
+        }
+    } else if n as u64 == left {
+        return Err(LoadError::header(
+            path,
+            format!(
+                "the header is longer than {MAX_HEADER_BYTES} bytes (is this really a text header?)"
+            ),
+        ));
+    } else if n == 0 {
+        return Ok(None);
+    }
+    Ok(Some(String::from_utf8_lossy(&buf).into_owned()))
+}
+
+/// Parses the magic and the header lines up to the blank line (or the end of a detached
+/// header). Returns the header and its length in bytes.
+fn parse_header(path: &Path, reader: &mut impl BufRead) -> Result<(Header, u64), LoadError> {
+    let mut consumed = 0;
+    let Some(magic) = next_line(path, reader, &mut consumed)? else {
+        return Err(LoadError::header(path, "the file is empty"));
+    };
+    let magic = magic.trim_end();
+    let version_ok = magic
+        .strip_prefix("NRRD000")
+        .is_some_and(|v| v.len() == 1 && v.bytes().all(|b| b.is_ascii_digit()));
+    if !version_ok {
+        let shown: String = magic.chars().take(16).collect();
+        return Err(LoadError::header(
+            path,
+            format!("not a NRRD file: the first line is `{shown}`, expected `NRRD0001`…`NRRD0005`"),
+        ));
+    }
+    let mut header = Header::default();
+    let mut line_no = 1;
+    while let Some(line) = next_line(path, reader, &mut consumed)? {
+        line_no += 1;
+        if line.trim().is_empty() {
+            break;
+        }
+        if line.starts_with('#') {
+            continue;
+        }
+        let Some(colon) = line.find(':') else {
+            let shown: String = line.chars().take(40).collect();
+            return Err(LoadError::header(
+                path,
+                format!(
+                    "line {line_no}: `{shown}` is neither a `field: value` line, a `key:=value` line nor a `#` comment"
+                ),
+            ));
+        };
+        if line[colon + 1..].starts_with('=') {
+            continue; // key:=value pairs carry nothing voltf uses.
+        }
+        let field = line[..colon].trim().to_ascii_lowercase();
+        let value = line[colon + 1..].trim();
+        parse_field(&mut header, &field, value).map_err(|problem| {
+            let problem = match problem {
+                Problem::Header(message) => Problem::Header(format!("line {line_no}: {message}")),
+                other => other,
+            };
+            LoadError::new(path, problem)
+        })?;
+    }
+    Ok((header, consumed))
+}
+
+/// Stores one `field: value` line in `header`; unknown fields are ignored.
+fn parse_field(header: &mut Header, field: &str, value: &str) -> Result<(), Problem> {
+    match field {
+        "type" => header.ty = Some(parse_type(value)?),
+        "encoding" => {
+            header.encoding = Some(match value.to_ascii_lowercase().as_str() {
+                "raw" => Encoding::Raw,
+                "gzip" | "gz" => Encoding::Gzip,
+                "text" | "txt" | "ascii" => Encoding::Text,
+                other => {
+                    return Err(Problem::Unsupported(format!(
+                        "NRRD encoding `{other}` (voltf reads raw, gzip and text)"
+                    )));
+                }
+            });
+        }
+        _ => parse_basic_field(header, field, value).map_err(Problem::Header)?,
+    }
+    Ok(())
+}
+
+/// Stores one `field: value` line whose only failure is a malformed value.
+fn parse_basic_field(header: &mut Header, field: &str, value: &str) -> Result<(), String> {
+    match field {
+        "dimension" => {
+            header.dimension = Some(
+                value
+                    .parse()
+                    .map_err(|_| format!("dimension `{value}` is not a whole number"))?,
+            );
+        }
+        "sizes" => {
+            let sizes = value
+                .split_whitespace()
+                .map(|t| {
+                    t.parse::<u64>().map_err(|_| {
+                        format!("sizes: `{t}` is not a whole number that fits 64 bits")
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            header.sizes = Some(sizes);
+        }
+        "spacings" => {
+            let spacings = value
+                .split_whitespace()
+                .map(|t| match t.parse::<f64>() {
+                    Ok(s) if s.is_nan() => Ok(None),
+                    Ok(s) => Ok(Some(s)),
+                    Err(_) => Err(format!("spacings: `{t}` is not a number")),
+                })
+                .collect::<Result<Vec<_>, _>>()?;
+            header.spacings = Some(spacings);
+        }
+        "space directions" => header.directions = Some(parse_vectors(value, true)?),
+        "space origin" => {
+            let mut vectors = parse_vectors(value, false)?;
+            let (Some(Some(origin)), None) = (vectors.pop(), vectors.pop()) else {
+                return Err(format!(
+                    "space origin `{value}` is not one vector like `(0,0,0)`"
+                ));
+            };
+            header.origin = Some(origin);
+        }
+        "space" => header.space_dimension = Some(space_dimension(value)?),
+        "space dimension" => {
+            header.space_dimension = Some(
+                value
+                    .parse()
+                    .map_err(|_| format!("space dimension `{value}` is not a whole number"))?,
+            );
+        }
+        "endian" => {
+            header.endian = Some(match value.to_ascii_lowercase().as_str() {
+                "little" => Endian::Little,
+                "big" => Endian::Big,
+                other => return Err(format!("endian `{other}` is neither `little` nor `big`")),
+            });
+        }
+        "byte skip" => {
+            header.byte_skip = value
+                .parse()
+                .ok()
+                .filter(|&n: &i64| n >= -1)
+                .ok_or_else(|| format!("byte skip `{value}` is not a whole number ≥ -1"))?;
+        }
+        "line skip" => {
+            header.line_skip = value
+                .parse()
+                .map_err(|_| format!("line skip `{value}` is not a whole number ≥ 0"))?;
+        }
+        "data file" | "datafile" => header.data_file = Some(value.to_owned()),
+        _ => {}
+    }
+    Ok(())
+}
+
+/// Maps every NRRD spelling of a scalar type to a [`FileType`].
+fn parse_type(value: &str) -> Result<FileType, Problem> {
+    let normal = value
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ")
+        .to_ascii_lowercase();
+    Ok(match normal.as_str() {
+        "signed char" | "int8" | "int8_t" => FileType::I8,
+        "uchar" | "unsigned char" | "uint8" | "uint8_t" => FileType::U8,
+        "short" | "short int" | "signed short" | "signed short int" | "int16" | "int16_t" => {
+            FileType::I16
+        }
+        "ushort" | "unsigned short" | "unsigned short int" | "uint16" | "uint16_t" => FileType::U16,
+        "int" | "signed int" | "int32" | "int32_t" => FileType::I32,
+        "uint" | "unsigned int" | "uint32" | "uint32_t" => FileType::U32,
+        "longlong"
+        | "long long"
+        | "long long int"
+        | "signed long long"
+        | "signed long long int"
+        | "int64"
+        | "int64_t" => FileType::I64,
+        "ulonglong" | "unsigned long long" | "unsigned long long int" | "uint64" | "uint64_t" => {
+            FileType::U64
+        }
+        "float" => FileType::F32,
+        "double" => FileType::F64,
+        _ => return Err(Problem::Unsupported(format!("NRRD type `{value}`"))),
+    })
+}
+
+/// The dimension of a named NRRD `space`.
+fn space_dimension(value: &str) -> Result<usize, String> {
+    match value.to_ascii_lowercase().as_str() {
+        "right-anterior-superior"
+        | "ras"
+        | "left-anterior-superior"
+        | "las"
+        | "left-posterior-superior"
+        | "lps"
+        | "scanner-xyz"
+        | "3d-right-handed"
+        | "3d-left-handed" => Ok(3),
+        "right-anterior-superior-time"
+        | "rast"
+        | "left-anterior-superior-time"
+        | "last"
+        | "left-posterior-superior-time"
+        | "lpst"
+        | "scanner-xyz-time"
+        | "3d-right-handed-time"
+        | "3d-left-handed-time" => Ok(4),
+        _ => Err(format!("unknown space `{value}`")),
+    }
+}
+
+/// Parses `(a,b,c) (d,e,f) none …`; `none` is allowed only when `allow_none`.
+fn parse_vectors(value: &str, allow_none: bool) -> Result<Vec<Option<Vec<f64>>>, String> {
+    let mut out = Vec::new();
+    let mut rest = value.trim_start();
+    while !rest.is_empty() {
+        if let Some(after) = rest.strip_prefix("none") {
+            if !allow_none {
+                return Err(format!("`none` is not allowed in `{value}`"));
+            }
+            out.push(None);
+            rest = after.trim_start();
+            continue;
+        }
+        let Some(inner) = rest.strip_prefix('(') else {
+            return Err(format!("`{value}` is not a list of vectors like `(1,0,0)`"));
+        };
+        let Some(close) = inner.find(')') else {
+            return Err(format!("unclosed `(` in `{value}`"));
+        };
+        let vector = inner[..close]
+            .split(',')
+            .map(|t| {
+                let t = t.trim();
+                t.parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| format!("`{t}` in `{value}` is not a finite number"))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        out.push(Some(vector));
+        rest = inner[close + 1..].trim_start();
+    }
+    Ok(out)
+}
+
+/// Which three axes of `sizes` are the volume's x, y, z (dropping a size-1 axis of a 4D file).
+fn spatial_axes(path: &Path, sizes: &[u64]) -> Result<[usize; 3], LoadError> {
+    match sizes.len() {
+        3 => Ok([0, 1, 2]),
+        4 if sizes[0] == 1 => Ok([1, 2, 3]),
+        4 if sizes[3] == 1 => Ok([0, 1, 2]),
+        n => Err(LoadError::new(
+            path,
+            Problem::Unsupported(format!(
+                "NRRD dimension {n} with sizes {sizes:?}: voltf reads 3D volumes (or 4D with a first or last axis of size 1)"
+            )),
+        )),
+    }
+}
+
+/// Spacing and (when the header places the volume in space) orientation of the kept axes.
+fn geometry(
+    path: &Path,
+    header: &Header,
+    dimension: usize,
+    keep: [usize; 3],
+) -> Result<([f64; 3], Option<Orientation>), LoadError> {
+    let bad = |message: String| LoadError::header(path, message);
+    if let Some(n) = header.space_dimension
+        && n != 3
+    {
+        return Err(LoadError::new(
+            path,
+            Problem::Unsupported(format!("NRRD space of dimension {n} (voltf needs 3)")),
+        ));
+    }
+    let origin = match &header.origin {
+        None => None,
+        Some(o) => {
+            let Ok(origin) = <[f64; 3]>::try_from(o.as_slice()) else {
+                return Err(bad(format!(
+                    "space origin has {} components, expected 3",
+                    o.len()
+                )));
+            };
+            Some(origin)
+        }
+    };
+    if let Some(directions) = &header.directions {
+        if directions.len() != dimension {
+            return Err(bad(format!(
+                "`space directions` lists {} axes but `dimension` is {dimension}",
+                directions.len()
+            )));
+        }
+        let mut spacing = [1.0; 3];
+        let mut units = [[0.0; 3]; 3];
+        for (i, &axis) in keep.iter().enumerate() {
+            let Some(vector) = &directions[axis] else {
+                return Err(bad(format!(
+                    "space directions: axis {axis} is `none` but is a spatial axis"
+                )));
+            };
+            let Ok(vector) = <[f64; 3]>::try_from(vector.as_slice()) else {
+                return Err(bad(format!(
+                    "space directions: axis {axis} has {} components, expected 3",
+                    vector.len()
+                )));
+            };
+            let length = vector.iter().map(|c| c * c).sum::<f64>().sqrt();
+            if !(length.is_finite() && length > 0.0) {
+                return Err(bad(format!(
+                    "space directions: axis {axis} has zero length"
+                )));
+            }
+            spacing[i] = length;
+            units[i] = vector.map(|c| c / length);
+        }
+        let orientation = Orientation {
+            origin: origin.unwrap_or([0.0; 3]),
+            directions: units,
+        };
+        return Ok((spacing, Some(orientation)));
+    }
+    let mut spacing = [1.0; 3];
+    if let Some(spacings) = &header.spacings {
+        if spacings.len() != dimension {
+            return Err(bad(format!(
+                "`spacings` lists {} axes but `dimension` is {dimension}",
+                spacings.len()
+            )));
+        }
+        for (i, &axis) in keep.iter().enumerate() {
+            // `nan` means unknown: keep 1. A negative spacing only flips the axis.
+            if let Some(s) = spacings[axis] {
+                if !(s.is_finite() && s != 0.0) {
+                    return Err(bad(format!("spacings: axis {axis} has spacing {s}")));
+                }
+                spacing[i] = s.abs();
+            }
+        }
+    }
+    let orientation = origin.map(|origin| Orientation {
+        origin,
+        ..Orientation::default()
+    });
+    Ok((spacing, orientation))
+}
+
+/// Resolves a `data file:` value against the header's folder.
+fn data_file_path(path: &Path, name: &str) -> Result<PathBuf, LoadError> {
+    if name == "LIST" || name.starts_with("LIST ") || name.contains('%') {
+        return Err(LoadError::new(
+            path,
+            Problem::Unsupported(format!(
+                "multi-file NRRD data (`data file: {name}`): voltf reads one data file"
+            )),
+        ));
+    }
+    if name.is_empty() {
+        return Err(LoadError::header(path, "`data file:` is empty"));
+    }
+    let name = Path::new(name);
+    if name.is_absolute() {
+        return Ok(name.to_path_buf());
+    }
+    let folder = path.parent().unwrap_or_else(|| Path::new(""));
+    Ok(folder.join(name))
+}
+
+/// Reads the voxels from `reader`, which is positioned `start` bytes into `path` (after an
+/// attached header, or at the start of a detached data file).
+fn read_data(
+    path: &Path,
+    mut reader: BufReader<File>,
+    start: u64,
+    header: &Header,
+    encoding: Encoding,
+    spec: &DataSpec,
+    progress: &Progress,
+) -> Result<VoxelData, LoadError> {
+    let io_err = |e| LoadError::new(path, Problem::Io(e));
+    let file_len = reader.get_ref().metadata().map_err(io_err)?.len();
+    let mut pos = start;
+    for skipped in 0..header.line_skip {
+        let n = reader.skip_until(b'\n').map_err(io_err)?;
+        if n == 0 {
+            return Err(LoadError::header(
+                path,
+                format!(
+                    "`line skip: {}` but the data ends after {skipped} lines",
+                    header.line_skip
+                ),
+            ));
+        }
+        pos += n as u64;
+    }
+    let remaining = file_len.saturating_sub(pos);
+    // Checked by the caller.
+    let expected = spec.byte_len().unwrap_or(u64::MAX);
+    match encoding {
+        Encoding::Raw => {
+            let skip = if header.byte_skip == -1 {
+                // The data is the last `expected` bytes of the file.
+                let Some(skip) = remaining.checked_sub(expected) else {
+                    return Err(LoadError::new(
+                        path,
+                        Problem::Truncated {
+                            expected,
+                            found: remaining,
+                        },
+                    ));
+                };
+                skip
+            } else {
+                header.byte_skip as u64
+            };
+            if skip > remaining {
+                return Err(LoadError::new(
+                    path,
+                    Problem::Truncated { expected, found: 0 },
+                ));
+            }
+            reader.seek(SeekFrom::Start(pos + skip)).map_err(io_err)?;
+            let available = remaining - skip;
+            read_voxels(path, reader, spec, Backing::Raw { available }, progress)
+        }
+        Encoding::Gzip => {
+            if header.byte_skip < 0 {
+                return Err(LoadError::header(
+                    path,
+                    "`byte skip: -1` needs raw encoding",
+                ));
+            }
+            let mut decoder = EarlyEnd(flate2::bufread::MultiGzDecoder::new(reader));
+            // With compression the byte skip counts decompressed bytes.
+            let skip = header.byte_skip as u64;
+            let skipped = std::io::copy(&mut (&mut decoder).take(skip), &mut std::io::sink())
+                .map_err(|e| LoadError::new(path, Problem::Decompress(e.to_string())))?;
+            if skipped < skip {
+                return Err(LoadError::new(
+                    path,
+                    Problem::Truncated { expected, found: 0 },
+                ));
+            }
+            read_voxels(
+                path,
+                decoder,
+                spec,
+                Backing::Compressed {
+                    compressed: remaining,
+                },
+                progress,
+            )
+        }
+        Encoding::Text => {
+            if header.byte_skip < 0 {
+                return Err(LoadError::header(
+                    path,
+                    "`byte skip: -1` needs raw encoding",
+                ));
+            }
+            let skip = (header.byte_skip as u64).min(remaining);
+            reader.seek_relative(skip as i64).map_err(io_err)?;
+            read_text_voxels(path, reader, remaining - skip, spec, progress)
+        }
+    }
+}
+
+/// Reads `spec.count` whitespace- (or comma-) separated numbers from `reader`, which holds
+/// `available` bytes, and stores them as [`read_voxels`] would (`spec.endian` is ignored).
+pub(crate) fn read_text_voxels(
+    path: &Path,
+    reader: impl Read,
+    available: u64,
+    spec: &DataSpec,
+    progress: &Progress,
+) -> Result<VoxelData, LoadError> {
+    // Every number takes at least one character and one separator (the last may lack it).
+    if spec.count > available.saturating_add(1) / 2 {
+        return Err(LoadError::new(
+            path,
+            Problem::Truncated {
+                expected: spec.count.saturating_mul(2).saturating_sub(1),
+                found: available,
+            },
+        ));
+    }
+    let mut text = Vec::new();
+    reader
+        .take(available)
+        .read_to_end(&mut text)
+        .map_err(|e| LoadError::new(path, Problem::Io(e)))?;
+    progress
+        .check()
+        .map_err(|c| LoadError::new(path, c.into()))?;
+    let size = spec.ty.size_bytes();
+    // Bounded by the check above: at most 4 bytes of binary per byte of text.
+    let mut bytes = Vec::with_capacity(spec.count as usize * size);
+    let mut found = 0u64;
+    let tokens = text
+        .split(|b| b.is_ascii_whitespace() || *b == b',')
+        .filter(|t| !t.is_empty());
+    for token in tokens {
+        found += 1;
+        if found > spec.count {
+            continue; // Counted for the error below.
+        }
+        let token = String::from_utf8_lossy(token);
+        push_text_sample(&mut bytes, spec.ty, &token).ok_or_else(|| {
+            LoadError::header(
+                path,
+                format!(
+                    "text data: value {found} `{token}` is not a valid {:?} sample",
+                    spec.ty
+                ),
+            )
+        })?;
+    }
+    if found != spec.count {
+        return Err(LoadError::header(
+            path,
+            format!(
+                "text data holds {found} values but the header needs {}",
+                spec.count
+            ),
+        ));
+    }
+    let native = DataSpec {
+        endian: Endian::native(),
+        ..*spec
+    };
+    let available = bytes.len() as u64;
+    read_voxels(
+        path,
+        bytes.as_slice(),
+        &native,
+        Backing::Raw { available },
+        progress,
+    )
+}
+
+/// Parses one text sample of type `ty` and appends its native-endian bytes.
+fn push_text_sample(bytes: &mut Vec<u8>, ty: FileType, token: &str) -> Option<()> {
+    macro_rules! push {
+        ($t:ty) => {
+            bytes.extend_from_slice(&token.parse::<$t>().ok()?.to_ne_bytes())
+        };
+    }
+    match ty {
+        FileType::I8 => push!(i8),
+        FileType::U8 => push!(u8),
+        FileType::I16 => push!(i16),
+        FileType::U16 => push!(u16),
+        FileType::I32 => push!(i32),
+        FileType::U32 => push!(u32),
+        FileType::I64 => push!(i64),
+        FileType::U64 => push!(u64),
+        FileType::F32 => push!(f32),
+        FileType::F64 => push!(f64),
+    }
+    Some(())
+}
+
+/// Wraps a decompressor so that a compressed stream cut short reads as a decompression error
+/// ("ends early") rather than as an operating-system read error.
+pub(crate) struct EarlyEnd<R>(pub(crate) R);
+
+impl<R: Read> Read for EarlyEnd<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.0.read(buf).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("the compressed stream ends early (truncated file?): {e}"),
+                )
+            } else {
+                e
+            }
+        })
+    }
 }
