@@ -1,5 +1,8 @@
-//! MetaImage reader: `.mha` and `.mhd` files of every element type, both byte orders, zlib
+//! `MetaImage` reader: `.mha` and `.mhd` files of every element type, both byte orders, zlib
 //! compression, header skips, orientation, and bad inputs (each error must name its file).
+
+// Exact comparisons are the point here: decoded voxels, spacings and ranges must be bit-exact.
+#![allow(clippy::float_cmp)]
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -21,14 +24,14 @@ fn mha(dir: &Path, name: &str, lines: &[&str], data: &[u8]) -> PathBuf {
         bytes.push(b'\n');
     }
     bytes.extend_from_slice(data);
-    std::fs::write(&path, bytes).unwrap();
+    std::fs::write(&path, bytes).expect("write the test file");
     path
 }
 
 fn zlib(data: &[u8]) -> Vec<u8> {
     let mut enc = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
-    enc.write_all(data).unwrap();
-    enc.finish().unwrap()
+    enc.write_all(data).expect("zlib into memory");
+    enc.finish().expect("zlib into memory")
 }
 
 fn fails(path: &Path, name: &str) -> LoadError {

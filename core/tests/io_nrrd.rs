@@ -1,6 +1,9 @@
 //! NRRD reader and writer: the real MRI head in `shared/data`, hand-written files of every
 //! type, encoding and layout, bad inputs (each error must name its file), and round trips.
 
+// Exact comparisons are the point here: decoded voxels, spacings and ranges must be bit-exact.
+#![allow(clippy::float_cmp)]
+
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -24,14 +27,14 @@ fn attached(dir: &Path, name: &str, header: &[&str], data: &[u8]) -> PathBuf {
     let mut bytes = header.join("\n").into_bytes();
     bytes.extend_from_slice(b"\n\n");
     bytes.extend_from_slice(data);
-    std::fs::write(&path, bytes).unwrap();
+    std::fs::write(&path, bytes).expect("write the test file");
     path
 }
 
 fn gzip(data: &[u8]) -> Vec<u8> {
     let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
-    enc.write_all(data).unwrap();
-    enc.finish().unwrap()
+    enc.write_all(data).expect("gzip into memory");
+    enc.finish().expect("gzip into memory")
 }
 
 /// Asserts that reading `path` fails, that the message names `name`, and returns the error.
@@ -39,7 +42,6 @@ fn fails(path: &Path, name: &str) -> LoadError {
     let Err(e) = load(path) else {
         panic!("{} unexpectedly loaded", path.display());
     };
-    eprintln!("{e}");
     assert!(
         e.to_string().contains(name),
         "error does not name {name}: {e}"
@@ -87,7 +89,8 @@ fn real_mri_head_matches_independent_decode() {
     assert_eq!(volume.nonfinite(), 0);
     let sum: u64 = voxels.iter().map(|&v| u64::from(v)).sum();
     assert_eq!(sum, 19_284_185);
-    assert_eq!(voxels.iter().filter(|&&v| v == 0).count(), 182_549);
+    let zeros: usize = voxels.iter().map(|&v| usize::from(v == 0)).sum();
+    assert_eq!(zeros, 182_549);
     assert_eq!(volume.value(64, 64, 42), 65.0);
     assert!(volume.value(0, 0, 0) < 10.0, "the corner is background");
 }
@@ -1019,8 +1022,8 @@ fn round_trip_raw_and_gzip() {
     // No temporary files are left behind.
     let leftovers: Vec<_> = std::fs::read_dir(dir.path())
         .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n.starts_with('.') || n.ends_with(".tmp"))
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_none_or(|x| x != "nrrd"))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }

@@ -1,6 +1,9 @@
 //! Headerless raw volumes: explicit layouts, `.raw.json` sidecars (read, written, refused), and
 //! size errors (each must name its file).
 
+// Exact comparisons are the point here: decoded voxels, spacings and ranges must be bit-exact.
+#![allow(clippy::float_cmp)]
+
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -10,7 +13,7 @@ use voltf_core::{Limits, Problem, Progress, VoxelData, VoxelType};
 
 fn write(dir: &Path, name: &str, data: &[u8]) -> PathBuf {
     let path = dir.join(name);
-    std::fs::write(&path, data).unwrap();
+    std::fs::write(&path, data).expect("write the test file");
     path
 }
 

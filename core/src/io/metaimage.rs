@@ -1,4 +1,4 @@
-//! MetaImage reader: `.mha` (voxels after `ElementDataFile = LOCAL`) and `.mhd` with a separate
+//! `MetaImage` reader: `.mha` (voxels after `ElementDataFile = LOCAL`) and `.mhd` with a separate
 //! data file (relative to the header's folder); raw or zlib-compressed (`CompressedData = True`),
 //! binary or ASCII, either byte order.
 //!
@@ -23,7 +23,7 @@ enum DataFile {
     Separate(PathBuf),
 }
 
-/// The keys of a MetaImage header that voltf uses.
+/// The keys of a `MetaImage` header that voltf uses.
 #[derive(Debug, Default)]
 struct Header {
     ndims: Option<usize>,
@@ -37,11 +37,11 @@ struct Header {
     compressed: bool,
     compressed_size: Option<u64>,
     binary: bool,
-    header_size: Option<i64>,
+    data_offset: Option<i64>,
     channels: Option<u64>,
 }
 
-/// Reads a MetaImage volume (`.mha` or `.mhd`).
+/// Reads a `MetaImage` volume (`.mha` or `.mhd`).
 pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
     progress
         .check()
@@ -220,7 +220,7 @@ fn parse_key(header: &mut Header, key: &str, value: &str) -> Result<(), Problem>
         "compresseddata" => header.compressed = boolean(value)?,
         "compresseddatasize" => header.compressed_size = Some(whole(value)?),
         "headersize" => {
-            header.header_size = Some(value.parse::<i64>().ok().filter(|&n| n >= -1).ok_or_else(
+            header.data_offset = Some(value.parse::<i64>().ok().filter(|&n| n >= -1).ok_or_else(
                 || header_err(format!("HeaderSize = `{value}` is not a whole number ≥ -1")),
             )?);
         }
@@ -404,7 +404,7 @@ fn read_data(
         }
         return Ok(data);
     }
-    let skip = match header.header_size {
+    let skip = match header.data_offset {
         Some(-1) => {
             // The data is the last `expected` bytes of the file.
             let Some(skip) = remaining.checked_sub(expected) else {

@@ -5,6 +5,10 @@
 //! before any voxel buffer is allocated; the voxels are then read with
 //! [`read_voxels`], which refuses truncated data and data the header does not account for.
 //!
+//! `space directions` give each axis's spacing (the vector's length) and direction (the unit
+//! vector); they and `space origin` are kept in the coordinates of the file's `space` as written
+//! (no conversion between RAS and LPS).
+//!
 //! Dimension 4 is accepted when its first (fastest) or last axis has size 1, since the voxel
 //! layout is then that of a 3D volume.
 

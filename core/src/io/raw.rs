@@ -41,6 +41,7 @@ pub struct RawSpec {
 
 impl RawSpec {
     /// A layout of `dims` voxels of type `ty`: little-endian, spacing 1, no header.
+    #[must_use]
     pub fn new(dims: [u64; 3], ty: VoxelType) -> Self {
         Self {
             dims,
@@ -122,6 +123,7 @@ pub fn read(
 }
 
 /// The sidecar path for a raw file: its full name with `.json` appended.
+#[must_use]
 pub fn sidecar_path(raw_path: &Path) -> PathBuf {
     let mut name = OsString::from(raw_path.as_os_str());
     name.push(".json");
