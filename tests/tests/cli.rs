@@ -5,8 +5,11 @@ use std::path::Path;
 
 use serde_json::Value;
 use voltf_core::{Progress, Volume, io};
-use voltf_tests::cli::run_voltf;
 use voltf_tests::data::{shared_data, shared_file};
+
+fn run_voltf(args: &[&str]) -> std::process::Output {
+    voltf_tests::cli::run(voltf_tests::voltf_exe!(), args)
+}
 
 fn stdout_json(args: &[&str]) -> Value {
     let out = run_voltf(args);

@@ -39,7 +39,7 @@ fn volume_texture_round_trip() {
         wgpu::util::TextureDataOrder::LayerMajor,
         bytemuck::cast_slice(&values),
     );
-    let size_bytes = std::mem::size_of_val(values.as_slice()) as u64;
+    let size_bytes = size_of_val(values.as_slice()) as u64;
     let out = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("probe out"),
         size: size_bytes,
@@ -92,7 +92,7 @@ fn volume_texture_round_trip() {
     let slice = readback.slice(..);
     slice.map_async(wgpu::MapMode::Read, |r| r.expect("map failed"));
     gpu.wait();
-    let got: Vec<f32> = bytemuck::cast_slice(&slice.get_mapped_range()).to_vec();
+    let got: Vec<f32> = bytemuck::cast_slice(&slice.get_mapped_range().expect("mapped range")).to_vec();
     assert_eq!(got.len(), values.len());
     for (i, (g, want)) in got.iter().zip(&values).enumerate() {
         assert!(g.to_bits() == want.to_bits(), "texel {i}: got {g}, want {want}");

@@ -4,7 +4,6 @@
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use voltf_tests::cli::voltf_exe;
 use voltf_tests::gpu::gpu_required;
 
 #[test]
@@ -18,7 +17,7 @@ fn window_opens_on_the_sample_and_closes() {
         );
         return;
     }
-    let mut child = Command::new(voltf_exe())
+    let mut child = Command::new(voltf_tests::voltf_exe!())
         .arg("sample:phantom?size=32")
         .env("VOLTF_SMOKE_EXIT", "1")
         .stdout(Stdio::null())

@@ -13,7 +13,7 @@ pub struct VolumeArgs {
     pub volume: Vec<String>,
 
     /// Raw file: voxels along x,y,z (makes VOLUME a headerless raw file).
-    #[arg(long, value_name = "X,Y,Z", value_delimiter = ',', num_args = 3)]
+    #[arg(long, value_name = "X,Y,Z", value_delimiter = ',')]
     pub raw_dims: Option<Vec<u64>>,
 
     /// Raw file: voxel type.
@@ -21,7 +21,7 @@ pub struct VolumeArgs {
     pub raw_type: Option<String>,
 
     /// Raw file: spacing along x,y,z in world units (default 1,1,1).
-    #[arg(long, value_name = "SX,SY,SZ", value_delimiter = ',', num_args = 3, requires = "raw_dims")]
+    #[arg(long, value_name = "SX,SY,SZ", value_delimiter = ',', requires = "raw_dims")]
     pub raw_spacing: Option<Vec<f64>>,
 
     /// Raw file: byte order.

@@ -39,23 +39,22 @@ fn colour_image(histogram: &Histogram2d) -> egui::ColorImage {
     egui::ColorImage::new([w, h], pixels)
 }
 
-/// Draws the histogram image with value on x and |∇| on y.
+/// Draws the histogram image with value on x and gradient magnitude on y, in data units.
 pub fn histogram_2d_ui(ui: &mut egui::Ui, histogram: &Histogram2d, image: &HistogramImage) {
     let Some(texture) = &image.texture else { return };
     let [lo, hi] = histogram.value_range;
     let [g0, g1] = histogram.gradient_range;
-    // Plot units differ wildly between the axes; draw in normalized [0,1]² and label by hand.
+    let (width, height) = ((hi - lo).max(f64::MIN_POSITIVE), (g1 - g0).max(f64::MIN_POSITIVE));
     Plot::new("histogram_2d")
-        .data_aspect(0.5)
         .allow_scroll(false)
-        .x_axis_label(format!("value ({lo} … {hi})"))
-        .y_axis_label(format!("|∇| ({g0:.3} … {g1:.3} per mm)"))
+        .x_axis_label("value")
+        .y_axis_label("gradient magnitude (per mm)")
         .show(ui, |plot_ui| {
             plot_ui.image(PlotImage::new(
                 "counts",
                 texture.id(),
-                PlotPoint::new(0.5, 0.5),
-                [1.0, 1.0],
+                PlotPoint::new(lo + width / 2.0, g0 + height / 2.0),
+                [width as f32, height as f32],
             ));
         });
 }

@@ -27,6 +27,6 @@ pub fn info_ui(ui: &mut egui::Ui, loaded: &Loaded) {
             format!("{:.1} MiB", (v.voxel_count() * v.voxel_type().size_bytes()) as f64 / (1024.0 * 1024.0)),
         );
         let g = loaded.histogram_2d.gradient_range[1];
-        row("max |∇|", format!("{g:.4} per mm"));
+        row("max gradient", format!("{g:.4} per mm"));
     });
 }
