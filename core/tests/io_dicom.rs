@@ -3,9 +3,12 @@
 //! and small series written here with `dicom-object` for ordering, rescale, padding, transfer
 //! syntaxes and the ways a series can fail to form one volume.
 
+// Exact values are the point of these tests; helpers outside #[test] fns unwrap as tests do.
+#![allow(clippy::float_cmp, clippy::unwrap_used)]
+
 use std::path::{Path, PathBuf};
 
-use dicom_core::value::PrimitiveValue;
+use dicom_core::value::{PixelFragmentSequence, PrimitiveValue};
 use dicom_core::{DataElement, VR};
 use dicom_dictionary_std::{tags, uids};
 use dicom_object::{FileMetaTableBuilder, InMemDicomObject, OpenFileOptions};
@@ -162,13 +165,13 @@ fn the_padded_real_file_reads_alone() {
     assert!(v.range()[1] > v.range()[0]);
 }
 
-/// One synthetic slice.
+/// One synthetic slice file.
 #[derive(Clone)]
 struct Slice {
     series: &'static str,
     rows: u16,
     columns: u16,
-    /// z of ImagePositionPatient (None: no position/orientation attributes).
+    /// z of `ImagePositionPatient` (`None`: no position/orientation attributes).
     z: Option<f64>,
     instance: i32,
     rescale: Option<(f64, f64)>,
@@ -177,6 +180,34 @@ struct Slice {
     /// Sample values, rows × columns.
     pixels: Vec<i32>,
     transfer_syntax: &'static str,
+    /// Write the pixels RLE-compressed (16-bit only), under the RLE Lossless syntax.
+    rle: bool,
+}
+
+/// RLE Lossless (PS3.5 annex G) of 16-bit samples: two segments (high bytes, then low
+/// bytes), each a series of literal runs.
+fn rle_encode(samples: &[u16]) -> Vec<u8> {
+    let segment = |bytes: Vec<u8>| {
+        let mut out = Vec::new();
+        for run in bytes.chunks(128) {
+            out.push((run.len() - 1) as u8);
+            out.extend_from_slice(run);
+        }
+        if out.len() % 2 == 1 {
+            out.push(0);
+        }
+        out
+    };
+    let high = segment(samples.iter().map(|v| (v >> 8) as u8).collect());
+    let low = segment(samples.iter().map(|&v| v as u8).collect());
+    let mut header = [0u32; 16];
+    header[0] = 2;
+    header[1] = 64;
+    header[2] = 64 + high.len() as u32;
+    let mut out: Vec<u8> = header.iter().flat_map(|v| v.to_le_bytes()).collect();
+    out.extend(high);
+    out.extend(low);
+    out
 }
 
 impl Slice {
@@ -195,6 +226,7 @@ impl Slice {
                 .map(|i| fill + i)
                 .collect(),
             transfer_syntax: uids::EXPLICIT_VR_LITTLE_ENDIAN,
+            rle: false,
         }
     }
 
@@ -258,7 +290,14 @@ impl Slice {
                 format!("{intercept}"),
             ));
         }
-        let pixel = if self.bits == 8 {
+        let pixel = if self.rle {
+            let samples: Vec<u16> = self.pixels.iter().map(|&v| v as u16).collect();
+            DataElement::new(
+                tags::PIXEL_DATA,
+                VR::OB,
+                PixelFragmentSequence::new_fragments(vec![rle_encode(&samples)]),
+            )
+        } else if self.bits == 8 {
             DataElement::new(
                 tags::PIXEL_DATA,
                 VR::OB,
@@ -272,8 +311,13 @@ impl Slice {
             )
         };
         obj.put(pixel);
+        let syntax = if self.rle {
+            uids::RLE_LOSSLESS
+        } else {
+            self.transfer_syntax
+        };
         let file = obj
-            .with_meta(FileMetaTableBuilder::new().transfer_syntax(self.transfer_syntax))
+            .with_meta(FileMetaTableBuilder::new().transfer_syntax(syntax))
             .unwrap();
         file.write_to_file(path).unwrap();
     }
@@ -420,6 +464,18 @@ fn implicit_vr_and_trailing_padding_are_read() {
     assert_eq!(v.value(0, 0, 0), -50.0);
     assert_eq!(v.value(0, 0, 1), 50.0);
     assert_eq!(v.spacing()[2], 3.0);
+}
+
+#[test]
+fn compressed_slices_are_decoded() {
+    let mut slices = [Slice::new(1.0, 2, -300), Slice::new(0.0, 1, 1000)];
+    slices[0].rle = true;
+    let dir = write_series(&slices, &["1.dcm", "2.dcm"]);
+    let v = folder(dir.path()).unwrap();
+    assert_eq!(v.voxel_type(), VoxelType::I16);
+    let want: Vec<f64> = (0..12).map(|i| f64::from(-300 + i)).collect();
+    assert_eq!(slice_values(&v, 1), want);
+    assert_eq!(v.value(0, 0, 0), 1000.0);
 }
 
 #[test]

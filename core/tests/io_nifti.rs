@@ -2,6 +2,9 @@
 //! `shared/data` checked against an independent decode, and small files written here by hand
 //! for every datatype, byte order, scaling, compression and the ways a file can be broken.
 
+// Exact values are the point of these tests; helpers outside #[test] fns unwrap as tests do.
+#![allow(clippy::float_cmp, clippy::unwrap_used)]
+
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
@@ -159,13 +162,15 @@ fn real_t1_brain_matches_an_independent_decode() {
     );
 }
 
+/// Encodes one sample value as a datatype's little-endian bytes.
+type Encode = fn(f64) -> Vec<u8>;
+
 #[test]
 fn every_datatype_reads_in_its_storage_type() {
     let dir = tempfile::tempdir().unwrap();
     let n = 2 * 3 * 4;
     let ramp = |i: usize| i as f64 - 5.0; // -5 ..= 18
     // (code, bitpix, bytes of sample i, expected storage)
-    type Encode = fn(f64) -> Vec<u8>;
     let cases: [(i16, i16, Encode, VoxelType); 8] = [
         (2, 8, |v| vec![(v + 5.0) as u8], VoxelType::U8),
         (4, 16, |v| (v as i16).to_le_bytes().to_vec(), VoxelType::I16),

@@ -9,27 +9,27 @@
 //!
 //! Rules:
 //! * In a folder, every regular file is tried (not sub-folders). Files without the `DICM`
-//!   marker and DICOM files without pixel data (DICOMDIR, reports, ...) are skipped quietly; a
+//!   marker and DICOM files without pixel data (`DICOMDIR`, reports, ...) are skipped quietly; a
 //!   file that claims to be DICOM but does not parse is an error. A folder with no image is an
 //!   error. In an explicit file list every file must be a DICOM image.
-//! * All slices must belong to one series (SeriesInstanceUID): when several are present the
+//! * All slices must belong to one series (`SeriesInstanceUID`): when several are present the
 //!   error lists each with its slice count instead of guessing which one was meant.
-//! * Slices must share Rows, Columns, BitsAllocated, PixelRepresentation, PixelSpacing and
-//!   ImageOrientationPatient; SamplesPerPixel must be 1, BitsAllocated 8 or 16.
-//! * Order: by the projection of ImagePositionPatient on the slice normal (row cosine × column
-//!   cosine) when every slice has both; else by SliceLocation; else by InstanceNumber; else by
+//! * Slices must share `Rows`, `Columns`, `BitsAllocated`, `PixelRepresentation`,
+//!   `PixelSpacing` and `ImageOrientationPatient`; `SamplesPerPixel` must be 1, `BitsAllocated` 8 or 16.
+//! * Order: by the projection of `ImagePositionPatient` on the slice normal (row cosine × column
+//!   cosine) when every slice has both; else by `SliceLocation`; else by `InstanceNumber`; else by
 //!   file name. Two slices at the same position (or with the same key) are an error.
-//! * Spacing: x = PixelSpacing\[1\] (column spacing), y = PixelSpacing\[0\] (row spacing), 1 when
-//!   absent; z = the median gap between sorted positions, else SpacingBetweenSlices, else
-//!   SliceThickness, else 1. A gap more than 1.5× or less than 0.5× the median means a slice
+//! * Spacing: x = `PixelSpacing[1]` (column spacing), y = `PixelSpacing[0]` (row spacing), 1 when
+//!   absent; z = the median gap between sorted positions, else `SpacingBetweenSlices`, else
+//!   `SliceThickness`, else 1. A gap more than 1.5× or less than 0.5× the median means a slice
 //!   is missing (or a second stack is mixed in) and is an error.
-//! * Values: stored type u8, u16 or i16 (8-bit signed is widened to i16); bits above BitsStored
-//!   are masked (and the sign extended). RescaleSlope / RescaleIntercept are applied with
+//! * Values: stored type u8, u16 or i16 (8-bit signed is widened to i16); bits above `BitsStored`
+//!   are masked (and the sign extended). `RescaleSlope` / `RescaleIntercept` are applied with
 //!   [`decode::rescale`] when all slices share them, else each slice is rescaled into f32.
-//! * Placement: origin = the first sorted slice's ImagePositionPatient, directions = row
+//! * Placement: origin = the first sorted slice's `ImagePositionPatient`, directions = row
 //!   cosine, column cosine and normal (DICOM patient space, LPS).
-//! * A single file with NumberOfFrames > 1 reads as a volume of its frames (spacing from
-//!   SpacingBetweenSlices / SliceThickness); multi-frame files in a series are unsupported.
+//! * A single file with `NumberOfFrames` > 1 reads as a volume of its frames (spacing from
+//!   `SpacingBetweenSlices` / `SliceThickness`); multi-frame files in a series are unsupported.
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -50,7 +50,7 @@ const SAME_POSITION_MM: f64 = 1e-3;
 /// Tolerance on direction cosines shared by the slices.
 const COSINE_TOLERANCE: f64 = 1e-3;
 
-/// Relative tolerance on PixelSpacing shared by the slices.
+/// Relative tolerance on `PixelSpacing` shared by the slices.
 const SPACING_TOLERANCE: f64 = 1e-4;
 
 /// Transfer syntax UIDs whose pixel data this reader takes straight from the file.
@@ -165,8 +165,7 @@ fn read_files(
         progress.check().map_err(cancelled)?;
         match read_slice_header(path)? {
             Parsed::Image(slice) => slices.push(*slice),
-            Parsed::NotDicom if in_folder => {}
-            Parsed::NotImage if in_folder => {}
+            Parsed::NotDicom | Parsed::NotImage if in_folder => {}
             Parsed::NotDicom => {
                 return Err(LoadError::header(
                     path,
@@ -787,7 +786,7 @@ fn read_pixels(slice: &Slice, voxels: usize, raw: &mut Vec<u8>) -> Result<(), Lo
 }
 
 /// Writes one slice's samples into `data[start..start + len]`, masking the bits above
-/// BitsStored and extending the sign of signed samples.
+/// `BitsStored` and extending the sign of signed samples.
 fn store(
     data: &mut VoxelData,
     start: usize,

@@ -18,7 +18,7 @@
 //!   non-zero (slope 1 and intercept 0 change nothing).
 //! * Placement: the sform (`srow_*`) when `sform_code > 0`, else the qform quaternion (with
 //!   `pixdim[0]` as qfac) when `qform_code > 0`, else none. The origin is the translation and
-//!   the directions the normalised columns, in the file's own world space (NIfTI's RAS+).
+//!   the directions the normalised columns, in the file's own world space (`RAS+` by the standard).
 
 use std::fs::File;
 use std::io::{BufReader, Read};
@@ -62,15 +62,12 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
             progress,
         )?
     };
-    let data = if layout.rescale {
-        decode::rescale(
-            data,
-            f64::from(header.scl_slope),
-            f64::from(header.scl_inter),
-        )
-    } else {
-        data
-    };
+    // `rescale` leaves the data alone for a zero or non-finite slope and for (1, 0).
+    let data = decode::rescale(
+        data,
+        f64::from(header.scl_slope),
+        f64::from(header.scl_inter),
+    );
     let volume = Volume::new(name, layout.dims, layout.spacing, data)
         .map_err(|e| LoadError::header(path, e.to_string()))?;
     Ok(match orientation(&header) {
@@ -114,11 +111,11 @@ fn image_path(path: &Path) -> Result<PathBuf, LoadError> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
     let lower = name.to_ascii_lowercase();
-    let stem_len = if lower.ends_with(".hdr.gz") {
-        name.len() - 7
-    } else if lower.ends_with(".hdr") {
-        name.len() - 4
-    } else {
+    // ASCII lower-casing keeps byte lengths, so the stem's length carries over to `name`.
+    let Some(stem_len) = [".hdr.gz", ".hdr"]
+        .iter()
+        .find_map(|suffix| lower.strip_suffix(suffix).map(str::len))
+    else {
         return Err(LoadError::header(
             path,
             "the magic \"ni1\" says the voxels are in a separate .img file, but this file is not named .hdr",
@@ -211,7 +208,6 @@ struct Layout {
     spacing: [f64; 3],
     spec: DataSpec,
     vox_offset: u64,
-    rescale: bool,
 }
 
 impl Layout {
@@ -308,13 +304,6 @@ impl Layout {
             ))));
         };
 
-        let slope = f64::from(h.scl_slope);
-        let inter = f64::from(h.scl_inter);
-        let rescale = slope.is_finite()
-            && slope != 0.0
-            && inter.is_finite()
-            && !(slope == 1.0 && inter == 0.0);
-
         let endian = match h.endianness {
             nifti::Endianness::Little => Endian::Little,
             nifti::Endianness::Big => Endian::Big,
@@ -324,7 +313,6 @@ impl Layout {
             spacing,
             spec: DataSpec { count, ty, endian },
             vox_offset,
-            rescale,
         })
     }
 }
