@@ -18,7 +18,7 @@
 use rayon::prelude::*;
 
 use crate::voxel::Voxel;
-use crate::{Cancelled, Progress, Volume, with_voxels};
+use crate::{Cancelled, Progress, Volume, VoxelData, with_voxels};
 
 /// How one axis of a difference is formed at index `i`: `(f[hi] − f[lo]) / divisor`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -288,6 +288,176 @@ pub(crate) fn for_each_squared_row<T: Voxel>(
     }
 }
 
+/// Whether the f32 fast kernels are safe for an integer volume with this value range and
+/// spacing: every nonzero squared term stays far inside f32's normal range, so the f32
+/// squared magnitude is within 8 ulps (relative) of the exact one. Callers then correct the
+/// rare results the error could affect (see `histogram::two_d` and [`max_gradient_magnitude`]).
+pub(crate) fn f32_fast_path_ok(range: [f64; 2], spacing: [f64; 3]) -> bool {
+    let largest_difference = range[1] - range[0];
+    let largest_scale = spacing.iter().map(|h| 1.0 / h).fold(0.0, f64::max);
+    let smallest_scale = spacing
+        .iter()
+        .map(|h| 0.5 / h)
+        .fold(f64::INFINITY, f64::min);
+    largest_difference < f64::from(1u32 << 24)
+        && 3.0 * (largest_difference * largest_scale).powi(2) < 1e30
+        && smallest_scale.powi(2) > 1e-30
+}
+
+/// The x-axis scales of the f32 kernel: `[1/h, 1/(2h)]`.
+pub(crate) fn f32_x_scales(spacing: [f64; 3]) -> [f32; 2] {
+    [(1.0 / spacing[0]) as f32, (0.5 / spacing[0]) as f32]
+}
+
+/// Approximate squared magnitudes of one row in f32 (relative error ≤ 8 ulps under
+/// [`f32_fast_path_ok`]): four to sixteen voxels per instruction where f64 does two to eight.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+))]
+pub(crate) fn approx_squared_row<T: Voxel>(
+    rows: &RowNeighbours<'_, T>,
+    x_scales: [f32; 2],
+    out: &mut [f32],
+) {
+    let nx = out.len();
+    let [x_border, x_interior] = x_scales;
+    let y = (1.0 / rows.y_divisor) as f32;
+    let z = (1.0 / rows.z_divisor) as f32;
+    let f = |v: T| v.to_f32();
+    let (c, yh, yl, zh, zl) = (
+        &rows.centre[..nx],
+        &rows.y_hi[..nx],
+        &rows.y_lo[..nx],
+        &rows.z_hi[..nx],
+        &rows.z_lo[..nx],
+    );
+    let edge = |i: usize, hi: usize, lo: usize| {
+        let gx = (f(c[hi]) - f(c[lo])) * x_border;
+        let gy = (f(yh[i]) - f(yl[i])) * y;
+        let gz = (f(zh[i]) - f(zl[i])) * z;
+        gx * gx + gy * gy + gz * gz
+    };
+    if nx == 1 {
+        out[0] = edge(0, 0, 0);
+        return;
+    }
+    out[0] = edge(0, 1, 0);
+    out[nx - 1] = edge(nx - 1, nx - 1, nx - 2);
+    if nx < 3 {
+        return;
+    }
+    let m = nx - 2;
+    let (c_hi, c_lo) = (&c[2..2 + m], &c[..m]);
+    let (yh, yl, zh, zl) = (&yh[1..=m], &yl[1..=m], &zh[1..=m], &zl[1..=m]);
+    let out = &mut out[1..=m];
+    for i in 0..m {
+        let gx = (f(c_hi[i]) - f(c_lo[i])) * x_interior;
+        let gy = (f(yh[i]) - f(yl[i])) * y;
+        let gz = (f(zh[i]) - f(zl[i])) * z;
+        out[i] = gx * gx + gy * gy + gz * gz;
+    }
+}
+
+/// The exact squared magnitude of voxel `x` of a row (numpy's formula with true divisions,
+/// which equal the kernels' reciprocal multiplications for power-of-two spacings).
+pub(crate) fn exact_squared_at<T: Voxel>(rows: &RowNeighbours<'_, T>, x: usize, hx: f64) -> f64 {
+    let c = rows.centre;
+    let sx = stencil(x, c.len(), hx);
+    let gx = if sx.hi == sx.lo {
+        0.0
+    } else {
+        (c[sx.hi].to_f64() - c[sx.lo].to_f64()) / sx.divisor
+    };
+    let gy = (rows.y_hi[x].to_f64() - rows.y_lo[x].to_f64()) / rows.y_divisor;
+    let gz = (rows.z_hi[x].to_f64() - rows.z_lo[x].to_f64()) / rows.z_divisor;
+    gx * gx + gy * gy + gz * gz
+}
+
+/// Calls `visit(rows, approx)` for every row of slices `z_range` with the f32 squared
+/// magnitudes of [`approx_squared_row`].
+pub(crate) fn for_each_approx_row<T: Voxel>(
+    voxels: &[T],
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    z_range: std::ops::Range<usize>,
+    mut visit: impl FnMut(&RowNeighbours<'_, T>, &[f32]),
+) {
+    let [nx, ny, _] = dims;
+    let mut out = vec![0.0f32; nx];
+    let zeros = vec![<T as bytemuck::Zeroable>::zeroed(); nx];
+    let x_scales = f32_x_scales(spacing);
+    for z in z_range {
+        for y in 0..ny {
+            let rows = row_neighbours(voxels, &zeros, dims, spacing, y, z);
+            approx_squared_row(&rows, x_scales, &mut out);
+            visit(&rows, &out);
+        }
+    }
+}
+
+/// Largest of a row of non-negative f32 values, in a shape that vectorizes.
+fn row_max(values: &[f32]) -> f32 {
+    let mut lanes = [0.0f32; 16];
+    let mut chunks = values.chunks_exact(16);
+    for chunk in &mut chunks {
+        for (lane, &v) in lanes.iter_mut().zip(chunk) {
+            *lane = if v > *lane { v } else { *lane };
+        }
+    }
+    let tail = chunks.remainder().iter().copied().fold(0.0, f32::max);
+    lanes.iter().copied().fold(tail, f32::max)
+}
+
+/// Exact largest squared magnitude of an integer volume via the f32 kernel: the f32 maximum
+/// of every row first, then the exact f64 maximum over the few rows whose f32 maximum comes
+/// within 2⁻¹⁸ of the largest (no other row can hold the exact maximum: the f32 error is
+/// below 2⁻²⁰).
+fn max_squared_integer_fast<T: Voxel>(
+    voxels: &[T],
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    progress: &Progress,
+) -> Result<f64, Cancelled> {
+    let [_, ny, nz] = dims;
+    let slab = slab_slices(dims);
+    let mut row_maxima = vec![0.0f32; ny * nz];
+    row_maxima
+        .par_chunks_mut(slab * ny)
+        .enumerate()
+        .try_for_each(|(item, maxima)| {
+            progress.check()?;
+            let z_range = item * slab..((item + 1) * slab).min(nz);
+            let slices = z_range.len() as u64;
+            let mut next = maxima.iter_mut();
+            for_each_approx_row(voxels, dims, spacing, z_range, |_, approx| {
+                if let Some(m) = next.next() {
+                    *m = row_max(approx);
+                }
+            });
+            progress.advance(slices);
+            Ok(())
+        })?;
+    let largest = row_maxima.iter().copied().fold(0.0f32, f32::max);
+    if largest == 0.0 {
+        // Every nonzero term is ≥ 10⁻³⁰ in f32: all gradients are exactly 0.
+        return Ok(0.0);
+    }
+    let cut = largest * (1.0 - 1.0 / 262_144.0);
+    let mut out = vec![0.0; dims[0]];
+    let zeros = vec![<T as bytemuck::Zeroable>::zeroed(); dims[0]];
+    let mut best = 0.0f64;
+    for (row, _) in row_maxima.iter().enumerate().filter(|&(_, &m)| m >= cut) {
+        let (y, z) = (row % ny, row / ny);
+        let rows = row_neighbours(voxels, &zeros, dims, spacing, y, z);
+        for x in 0..dims[0] {
+            out[x] = exact_squared_at(&rows, x, spacing[0]);
+        }
+        best = out.iter().copied().fold(best, f64::max);
+    }
+    Ok(best)
+}
+
 /// Slices per parallel work item in whole-volume passes: enough work to amortize a task,
 /// few enough items to balance two to a few dozen threads.
 pub(crate) fn slab_slices(dims: [usize; 3]) -> usize {
@@ -325,7 +495,14 @@ pub fn max_gradient_magnitude(volume: &Volume, progress: &Progress) -> Result<f6
 /// [`max_gradient_magnitude`]; sqrt is monotonic, so its root is the largest magnitude).
 /// Advances `progress` by one unit per slice without setting its total.
 pub(crate) fn max_squared_in(volume: &Volume, progress: &Progress) -> Result<f64, Cancelled> {
-    with_voxels!(volume.data(), v => max_squared_typed(v, volume.dims(), volume.spacing(), progress))
+    let (dims, spacing) = (volume.dims(), volume.spacing());
+    let fast = f32_fast_path_ok(volume.range(), spacing);
+    match volume.data() {
+        VoxelData::U8(v) if fast => max_squared_integer_fast(v, dims, spacing, progress),
+        VoxelData::U16(v) if fast => max_squared_integer_fast(v, dims, spacing, progress),
+        VoxelData::I16(v) if fast => max_squared_integer_fast(v, dims, spacing, progress),
+        data => with_voxels!(data, v => max_squared_typed(v, dims, spacing, progress)),
+    }
 }
 
 fn max_squared_typed<T: Voxel>(

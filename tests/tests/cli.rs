@@ -80,7 +80,9 @@ fn info_on_real_files() {
     let info = stdout_json(&["info", dicom.to_str().unwrap()]);
     assert_eq!(info["dims"], serde_json::json!([256, 256, 20]));
     assert_eq!(info["type"], "i16");
-    assert!((info["spacing"][2].as_f64().unwrap() - 5.0).abs() < 0.05, "{info}");
+    // Slices are 5 mm thick but their positions lie about 6.97 mm apart: spacing comes from positions.
+    let dz = info["spacing"][2].as_f64().unwrap();
+    assert!((6.9..7.05).contains(&dz), "{info}");
     assert_info_matches(&info, &load(dicom.to_str().unwrap()));
 }
 

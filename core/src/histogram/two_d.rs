@@ -14,7 +14,10 @@ use rayon::prelude::*;
 
 use super::counter::{Counter, add_counts};
 use super::edges::{UniformBins, sqrt_threshold};
-use crate::gradient::{for_each_squared_row, max_squared_in, slab_slices};
+use crate::gradient::{
+    exact_squared_at, f32_fast_path_ok, for_each_approx_row, for_each_squared_row, max_squared_in,
+    slab_slices,
+};
 use crate::voxel::Voxel;
 use crate::{Cancelled, Progress, Volume, VoxelData};
 
@@ -97,20 +100,16 @@ pub fn histogram_2d(
     let counts = match volume.data() {
         VoxelData::U8(v) => {
             let lut = value_lut::<u8>(&values, 256, |key| key as f64);
-            count_2d(volume, v, &plan, progress, |x| {
-                Some(lut[x as usize] as usize)
-            })?
+            count_integer(volume, v, &plan, progress, |x| lut[x as usize] as usize)?
         }
         VoxelData::U16(v) => {
             let lut = value_lut::<u16>(&values, 65_536, |key| key as f64);
-            count_2d(volume, v, &plan, progress, |x| {
-                Some(lut[x as usize] as usize)
-            })?
+            count_integer(volume, v, &plan, progress, |x| lut[x as usize] as usize)?
         }
         VoxelData::I16(v) => {
             let lut = value_lut::<i16>(&values, 65_536, |key| f64::from(key as i32 - 32_768));
-            count_2d(volume, v, &plan, progress, |x| {
-                Some(lut[(x as u16 ^ 0x8000) as usize] as usize)
+            count_integer(volume, v, &plan, progress, |x| {
+                lut[(x as u16 ^ 0x8000) as usize] as usize
             })?
         }
         VoxelData::F32(v) => count_2d(volume, v, &plan, progress, |x| {
@@ -186,6 +185,45 @@ impl Plan {
         }
     }
 
+    /// Vectorizable exact gradient bins from f32 squared magnitudes (within 8 ulps of the
+    /// exact ones): the bin, or [`UNSURE`] when the f32 error could cross an edge.
+    ///
+    /// q = √(s·scale)·M carries a relative error below 7·2⁻²⁴, so below M·2⁻²¹ absolute,
+    /// while edge j sits at q = j within M·2⁻⁵⁰; a fraction of q further than
+    /// `margin = M·2⁻¹⁹` from an integer therefore fixes the bin. s = 0 is exact in f32.
+    #[inline]
+    fn sure_bins_row(&self, approx: &[f32], codes: &mut [u32]) {
+        let m = self.gradient_bins as u32;
+        if self.bins_f32 == 0.0 {
+            // Degenerate: every gradient is exactly 0, in bin `base`.
+            codes.fill(self.base as u32);
+            return;
+        }
+        let scale = self.scale as f32;
+        let bins = self.bins_f32;
+        let margin = bins / 524_288.0;
+        for (code, &s) in codes.iter_mut().zip(approx) {
+            let q = (s * scale).sqrt() * bins;
+            // ⌊q⌋ without a float-to-int conversion (which does not vectorize on baseline
+            // x86-64): adding 2²³ rounds q to an integer in the low mantissa bits
+            // (0 ≤ q < 2²² since M ≤ 2²⁰), and one comparison turns rounding into floor.
+            let shifted = q + 8_388_608.0;
+            let rounded = shifted - 8_388_608.0;
+            let over = rounded > q;
+            let whole = (shifted.to_bits() & 0x007F_FFFF) - u32::from(over);
+            let floor = if over { rounded - 1.0 } else { rounded };
+            let fraction = q - floor;
+            let sure = (fraction > margin && fraction < 1.0 - margin && whole < m) || s == 0.0;
+            *code = if sure { whole } else { UNSURE };
+        }
+    }
+
+    /// The first guess for one squared magnitude (the scalar twin of `guess_row`).
+    #[inline]
+    fn guess(&self, s: f64) -> u32 {
+        (((s * self.scale) as f32).sqrt() * self.bins_f32) as u32
+    }
+
     /// Vectorizable first guesses for a row of squared magnitudes (exact within a bin).
     #[inline]
     fn guess_row(&self, squared: &[f64], guesses: &mut [u32]) {
@@ -211,8 +249,74 @@ impl Plan {
     }
 }
 
+/// Marks a gradient bin the f32 fast path could not settle.
+const UNSURE: u32 = u32::MAX;
+
+/// Pass 2 for integer volumes: f32 kernels settle nearly every gradient bin; the rest (near
+/// an edge) are recomputed exactly. Falls back to [`count_2d`] when f32 could over- or
+/// underflow.
+fn count_integer<T: Voxel>(
+    volume: &Volume,
+    voxels: &[T],
+    plan: &Plan,
+    progress: &Progress,
+    value_bin: impl Fn(T) -> usize + Sync,
+) -> Result<Vec<u64>, Cancelled> {
+    let dims = volume.dims();
+    let spacing = volume.spacing();
+    if !f32_fast_path_ok(volume.range(), spacing) {
+        return count_2d(volume, voxels, plan, progress, |v| Some(value_bin(v)));
+    }
+    let nz = dims[2];
+    let slab = slab_slices(dims);
+    let cells = plan.value_bins * plan.gradient_bins;
+    let counts = (0..nz.div_ceil(slab))
+        .into_par_iter()
+        .try_fold(
+            || (Counter::<WAYS>::new(cells), vec![0u32; dims[0]]),
+            |(mut counter, mut codes), item| {
+                progress.check()?;
+                let z_range = item * slab..((item + 1) * slab).min(nz);
+                let slices = z_range.len() as u64;
+                for_each_approx_row(voxels, dims, spacing, z_range, |rows, approx| {
+                    plan.sure_bins_row(approx, &mut codes);
+                    let row = rows.centre;
+                    // Settle the rare unsure bins first, so the scatter below is branch-free.
+                    for (x, code) in codes.iter_mut().enumerate() {
+                        if *code == UNSURE {
+                            let s = exact_squared_at(rows, x, spacing[0]);
+                            *code = plan.gradient_bin(s, plan.guess(s)) as u32;
+                        }
+                    }
+                    let n = plan.value_bins;
+                    let [a, b, c, d] = counter.tables(row.len());
+                    let mut quads = codes.chunks_exact(4).zip(row.chunks_exact(4));
+                    for (g, v) in &mut quads {
+                        a[g[0] as usize * n + value_bin(v[0])] += 1;
+                        b[g[1] as usize * n + value_bin(v[1])] += 1;
+                        c[g[2] as usize * n + value_bin(v[2])] += 1;
+                        d[g[3] as usize * n + value_bin(v[3])] += 1;
+                    }
+                    let done = row.len() / 4 * 4;
+                    for (&g, &v) in codes[done..].iter().zip(&row[done..]) {
+                        a[g as usize * n + value_bin(v)] += 1;
+                    }
+                });
+                progress.advance(slices);
+                Ok((counter, codes))
+            },
+        )
+        .map(|state| state.map(|(counter, _)| counter.finish()))
+        .try_reduce(Vec::new, |a, b| Ok(add_counts(a, b)))?;
+    Ok(if counts.is_empty() {
+        vec![0; cells]
+    } else {
+        counts
+    })
+}
+
 /// Interleaved sub-tables per thread for the 2D scatter.
-const WAYS: usize = 2;
+const WAYS: usize = 4;
 
 /// Pass 2 over all slabs in parallel; `value_bin(v)` is `None` for voxels not counted.
 fn count_2d<T: Voxel>(
@@ -237,7 +341,7 @@ fn count_2d<T: Voxel>(
                 let slices = z_range.len() as u64;
                 for_each_squared_row(voxels, dims, spacing, z_range, |_, _, row, squared| {
                     plan.guess_row(squared, &mut guesses);
-                    let [a, b] = counter.tables(row.len());
+                    let [a, b, ..] = counter.tables(row.len());
                     let cell = |x: usize| {
                         let s = squared[x];
                         let Some(v) = value_bin(row[x]) else {
@@ -275,4 +379,31 @@ fn count_2d<T: Voxel>(
     } else {
         counts
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn guesses_are_close() {
+        let v = crate::sample::generate(crate::sample::SampleKind::Phantom, 64);
+        let ms = max_squared_in(&v, &Progress::new()).unwrap();
+        let values = UniformBins::new(v.range(), 256);
+        let gradients = UniformBins::new([0.0, ms.sqrt()], 256);
+        let plan = Plan::new(&values, &gradients, ms);
+        let mut worst = 0i64;
+        for s in [0.0, ms * 0.001, ms * 0.25, ms * 0.5, ms] {
+            let mut g = [0u32];
+            plan.guess_row(&[s], &mut g);
+            let exact = plan.gradient_bin(s, g[0]);
+            eprintln!(
+                "s {s} guess {} exact {exact} bin {:?}",
+                g[0],
+                gradients.bin(s.sqrt())
+            );
+            worst = worst.max((i64::from(g[0]) - exact as i64).abs());
+        }
+        assert!(worst <= 1);
+    }
 }

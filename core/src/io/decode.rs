@@ -301,10 +301,11 @@ fn convert(bytes: &[u8], ty: FileType, endian: Endian, storage: VoxelType) -> Vo
 /// Applies `value · slope + intercept` (NIfTI `scl_*`, DICOM rescale), keeping the integer type
 /// when the result still fits it exactly, converting to f32 otherwise.
 pub fn rescale(data: VoxelData, slope: f64, intercept: f64) -> VoxelData {
-    if !slope.is_finite() || !intercept.is_finite() || slope == 0.0 {
-        return data;
-    }
-    if slope == 1.0 && intercept == 0.0 {
+    // Exact comparisons on purpose: slope 0 means "no scaling" in NIfTI, and only the exact
+    // identity may skip the conversion.
+    #[expect(clippy::float_cmp, reason = "exact sentinel values")]
+    let identity = slope == 0.0 || (slope == 1.0 && intercept == 0.0);
+    if !slope.is_finite() || !intercept.is_finite() || identity {
         return data;
     }
     let integral = slope.fract() == 0.0 && intercept.fract() == 0.0;

@@ -64,18 +64,15 @@ pub fn load_path(path: &Path, options: &LoadOptions, progress: &Progress) -> Res
     if meta.is_dir() {
         return dicom::read_folder(path, limits, progress);
     }
-    let format = match detect_format(path)? {
-        Some(format) => format,
-        None => {
-            return Err(LoadError::new(
-                path,
-                Problem::Unsupported(
-                    "file format: expected .nrrd, .nhdr, .mha, .mhd, .nii, .nii.gz, .dcm, a DICOM folder, \
-                     or .raw with a layout (a .raw.json sidecar or --raw-* flags)"
-                        .into(),
-                ),
-            ));
-        }
+    let Some(format) = detect_format(path)? else {
+        return Err(LoadError::new(
+            path,
+            Problem::Unsupported(
+                "file format: expected .nrrd, .nhdr, .mha, .mhd, .nii, .nii.gz, .hdr, .dcm, a DICOM folder, \
+                 or .raw with a layout (a .raw.json sidecar or --raw-* flags)"
+                    .into(),
+            ),
+        ));
     };
     match format {
         Format::Nrrd => nrrd::read(path, limits, progress),
@@ -108,6 +105,8 @@ pub fn detect_format(path: &Path) -> Result<Option<Format>, LoadError> {
         (".mhd", Format::MetaImage),
         (".nii", Format::Nifti),
         (".nii.gz", Format::Nifti),
+        (".hdr", Format::Nifti),
+        (".hdr.gz", Format::Nifti),
         (".dcm", Format::Dicom),
         (".dicom", Format::Dicom),
         (".raw", Format::Raw),

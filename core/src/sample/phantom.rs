@@ -147,6 +147,19 @@ pub const CENTRES: [(&str, [f64; 3], f64); 5] = [
 ];
 
 impl Shape {
+    /// The centre and a radius (in the max norm) outside which the shape is surely absent.
+    fn bounds(&self) -> ([f64; 3], f64) {
+        match *self {
+            Self::Sphere { centre, radius } => (centre, radius),
+            Self::Ellipsoid { centre, axes } => (centre, axes[0].max(axes[1]).max(axes[2])),
+            Self::Shell {
+                centre,
+                axes,
+                thickness,
+            } => (centre, axes[0].max(axes[1]).max(axes[2]) + thickness),
+        }
+    }
+
     fn distance(&self, q: [f64; 3]) -> f64 {
         match *self {
             Self::Sphere { centre, radius } => length(sub(q, centre)) - radius,
@@ -202,6 +215,12 @@ pub fn material(q: [f64; 3], unit_physical: f64) -> f64 {
     let cutoff = 9.0 * BLUR_WIDTH / unit_physical;
     let mut value = AIR;
     for (shape, material) in &LAYERS {
+        // A cheap box test first: most voxels are far from most shapes.
+        let (centre, radius) = shape.bounds();
+        let reach = radius + cutoff;
+        if (0..3).any(|a| (q[a] - centre[a]).abs() > reach) {
+            continue;
+        }
         let d = shape.distance(q);
         if d > cutoff {
             continue;
