@@ -191,7 +191,10 @@ pub(crate) fn row_neighbours<'a, T>(
 ///
 /// `x` holds the x-axis divisors. Monomorphized per voxel type and division strategy so the
 /// interior loop autovectorizes.
-#[inline]
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+))]
 pub(crate) fn squared_magnitude_row<T: Voxel, D: Divide>(
     rows: &RowNeighbours<'_, T>,
     x: [D; 2],
@@ -397,6 +400,10 @@ pub(crate) fn for_each_approx_row<T: Voxel>(
 }
 
 /// Largest of a row of non-negative f32 values, in a shape that vectorizes.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+))]
 fn row_max(values: &[f32]) -> f32 {
     let mut lanes = [0.0f32; 16];
     let mut chunks = values.chunks_exact(16);

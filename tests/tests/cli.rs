@@ -133,7 +133,7 @@ fn histogram_contract() {
     let h: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let v = load(nrrd.to_str().unwrap());
     let (lo, hi, _) = brute_range(&v);
-    assert_eq!(h["range"], serde_json::json!([lo, hi]));
+    assert_eq!(h["range"], serde_json::json!([lo as i64, hi as i64]), "integer volumes give an integer range");
     assert_eq!(h["bins"], 64);
     let counts: Vec<u64> = h["counts"].as_array().unwrap().iter().map(|c| c.as_u64().unwrap()).collect();
     let values: Vec<f64> = (0..v.voxel_count()).map(|i| v.data().value_f64(i)).collect();

@@ -35,7 +35,14 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
     let h1 = histogram_1d(&volume, args.bins as usize, &progress).context("1D histogram")?;
     let h2 = histogram_2d(&volume, args.bins as usize, args.gradient_bins as usize, &progress)
         .context("2D histogram")?;
-    let text = histogram_json(&h1, &h2).to_string();
+    let mut json = histogram_json(&h1, &h2);
+    // Integer volumes report an integer range, like `voltf info` (unless numpy's degenerate
+    // rule widened a constant volume's range by ±0.5).
+    let [lo, hi] = h1.range;
+    if volume.voxel_type() != voltf_core::VoxelType::F32 && lo.fract() == 0.0 && hi.fract() == 0.0 {
+        json["range"] = json!([lo as i64, hi as i64]);
+    }
+    let text = json.to_string();
     crate::atomic_write::write_atomic(&args.out, text.as_bytes())
 }
 

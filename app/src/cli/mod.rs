@@ -4,8 +4,8 @@
 //! the README.
 
 mod convert;
-mod histogram;
-mod info;
+pub mod histogram;
+pub mod info;
 mod volume_args;
 
 pub use volume_args::VolumeArgs;

@@ -192,30 +192,14 @@ impl Plan {
     /// while edge j sits at q = j within M·2⁻⁵⁰; a fraction of q further than
     /// `margin = M·2⁻¹⁹` from an integer therefore fixes the bin. s = 0 is exact in f32.
     #[inline]
-    fn sure_bins_row(&self, approx: &[f32], codes: &mut [u32]) {
+    fn sure_bins_row(&self, approx: &[f32], codes: &mut [u32]) -> bool {
         let m = self.gradient_bins as u32;
         if self.bins_f32 == 0.0 {
             // Degenerate: every gradient is exactly 0, in bin `base`.
             codes.fill(self.base as u32);
-            return;
+            return false;
         }
-        let scale = self.scale as f32;
-        let bins = self.bins_f32;
-        let margin = bins / 524_288.0;
-        for (code, &s) in codes.iter_mut().zip(approx) {
-            let q = (s * scale).sqrt() * bins;
-            // ⌊q⌋ without a float-to-int conversion (which does not vectorize on baseline
-            // x86-64): adding 2²³ rounds q to an integer in the low mantissa bits
-            // (0 ≤ q < 2²² since M ≤ 2²⁰), and one comparison turns rounding into floor.
-            let shifted = q + 8_388_608.0;
-            let rounded = shifted - 8_388_608.0;
-            let over = rounded > q;
-            let whole = (shifted.to_bits() & 0x007F_FFFF) - u32::from(over);
-            let floor = if over { rounded - 1.0 } else { rounded };
-            let fraction = q - floor;
-            let sure = (fraction > margin && fraction < 1.0 - margin && whole < m) || s == 0.0;
-            *code = if sure { whole } else { UNSURE };
-        }
+        sure_bins(approx, codes, self.scale as f32, self.bins_f32, m)
     }
 
     /// The first guess for one squared magnitude (the scalar twin of `guess_row`).
@@ -249,6 +233,33 @@ impl Plan {
     }
 }
 
+/// The loop of [`Plan::sure_bins_row`]; returns whether any bin is [`UNSURE`]. Compiled for
+/// AVX-512 and AVX2 as well, picked at run time.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+))]
+fn sure_bins(approx: &[f32], codes: &mut [u32], scale: f32, bins: f32, m: u32) -> bool {
+    let margin = bins / 524_288.0;
+    let mut any_unsure = false;
+    for (code, &s) in codes.iter_mut().zip(approx) {
+        let q = (s * scale).sqrt() * bins;
+        // ⌊q⌋ without a float-to-int conversion (which does not vectorize on baseline
+        // x86-64): adding 2²³ rounds q to an integer in the low mantissa bits
+        // (0 ≤ q < 2²² since M ≤ 2²⁰), and one comparison turns rounding into floor.
+        let shifted = q + 8_388_608.0;
+        let rounded = shifted - 8_388_608.0;
+        let over = rounded > q;
+        let whole = (shifted.to_bits() & 0x007F_FFFF) - u32::from(over);
+        let floor = if over { rounded - 1.0 } else { rounded };
+        let fraction = q - floor;
+        let sure = (fraction > margin && fraction < 1.0 - margin && whole < m) || s == 0.0;
+        any_unsure |= !sure;
+        *code = if sure { whole } else { UNSURE };
+    }
+    any_unsure
+}
+
 /// Marks a gradient bin the f32 fast path could not settle.
 const UNSURE: u32 = u32::MAX;
 
@@ -279,13 +290,14 @@ fn count_integer<T: Voxel>(
                 let z_range = item * slab..((item + 1) * slab).min(nz);
                 let slices = z_range.len() as u64;
                 for_each_approx_row(voxels, dims, spacing, z_range, |rows, approx| {
-                    plan.sure_bins_row(approx, &mut codes);
                     let row = rows.centre;
                     // Settle the rare unsure bins first, so the scatter below is branch-free.
-                    for (x, code) in codes.iter_mut().enumerate() {
-                        if *code == UNSURE {
-                            let s = exact_squared_at(rows, x, spacing[0]);
-                            *code = plan.gradient_bin(s, plan.guess(s)) as u32;
+                    if plan.sure_bins_row(approx, &mut codes) {
+                        for (x, code) in codes.iter_mut().enumerate() {
+                            if *code == UNSURE {
+                                let s = exact_squared_at(rows, x, spacing[0]);
+                                *code = plan.gradient_bin(s, plan.guess(s)) as u32;
+                            }
                         }
                     }
                     let n = plan.value_bins;
