@@ -241,7 +241,9 @@ impl Plan {
 ))]
 fn sure_bins(approx: &[f32], codes: &mut [u32], scale: f32, bins: f32, m: u32) -> bool {
     let margin = bins / 524_288.0;
-    let mut any_unsure = false;
+    // Bitwise `&`/`|` and a counter rather than `&&`/`||` and a flag: branch-free, so the loop
+    // vectorizes.
+    let mut unsure = 0u32;
     for (code, &s) in codes.iter_mut().zip(approx) {
         let q = (s * scale).sqrt() * bins;
         // ⌊q⌋ without a float-to-int conversion (which does not vectorize on baseline
@@ -253,11 +255,11 @@ fn sure_bins(approx: &[f32], codes: &mut [u32], scale: f32, bins: f32, m: u32) -
         let whole = (shifted.to_bits() & 0x007F_FFFF) - u32::from(over);
         let floor = if over { rounded - 1.0 } else { rounded };
         let fraction = q - floor;
-        let sure = (fraction > margin && fraction < 1.0 - margin && whole < m) || s == 0.0;
-        any_unsure |= !sure;
+        let sure = ((fraction > margin) & (fraction < 1.0 - margin) & (whole < m)) | (s == 0.0);
+        unsure += u32::from(!sure);
         *code = if sure { whole } else { UNSURE };
     }
-    any_unsure
+    unsure > 0
 }
 
 /// Marks a gradient bin the f32 fast path could not settle.
