@@ -112,14 +112,14 @@ pub(crate) struct ByReciprocal(f64);
 pub(crate) struct ByDivision(f64);
 
 impl Divide for ByReciprocal {
-    #[inline(always)]
+    #[inline]
     fn apply(self, d: f64) -> f64 {
         d * self.0
     }
 }
 
 impl Divide for ByDivision {
-    #[inline(always)]
+    #[inline]
     fn apply(self, d: f64) -> f64 {
         d / self.0
     }
@@ -457,8 +457,8 @@ fn max_squared_integer_fast<T: Voxel>(
     for (row, _) in row_maxima.iter().enumerate().filter(|&(_, &m)| m >= cut) {
         let (y, z) = (row % ny, row / ny);
         let rows = row_neighbours(voxels, &zeros, dims, spacing, y, z);
-        for x in 0..dims[0] {
-            out[x] = exact_squared_at(&rows, x, spacing[0]);
+        for (x, o) in out.iter_mut().enumerate() {
+            *o = exact_squared_at(&rows, x, spacing[0]);
         }
         best = out.iter().copied().fold(best, f64::max);
     }
@@ -572,6 +572,7 @@ pub fn magnitude_volume(volume: &Volume, progress: &Progress) -> Result<Vec<f32>
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact results are the point
 mod tests {
     use super::*;
     use crate::VoxelData;

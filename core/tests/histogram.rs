@@ -2,6 +2,9 @@
 //! with numpy's formulas written out (linspace edges, searchsorted by binary search,
 //! `np.gradient` with true divisions).
 
+// Bit-exact float comparisons are the point of these tests, and helpers panic like tests.
+#![allow(clippy::float_cmp, clippy::unwrap_used)]
+
 use voltf_core::gradient::{gradient_at, magnitude_slice, max_gradient_magnitude};
 use voltf_core::histogram::{
     Histogram1d, Histogram2d, histogram_1d, histogram_2d, log_normalized, percentile_range,
@@ -47,7 +50,7 @@ fn ref_bin(edges: &[f64], x: f64) -> Option<usize> {
     // Binary search for the number of edges ≤ x.
     let (mut lo, mut hi) = (0usize, edges.len());
     while lo < hi {
-        let mid = (lo + hi) / 2;
+        let mid = usize::midpoint(lo, hi);
         if edges[mid] <= x {
             lo = mid + 1;
         } else {
@@ -218,7 +221,7 @@ fn same(a: &[f64], b: &[f64]) -> bool {
 // ---------------------------------------------------------------------------------------------
 // Test volumes.
 
-/// SplitMix64: small, deterministic, good enough for test data.
+/// `SplitMix64`: small, deterministic, good enough for test data.
 struct Rng(u64);
 
 impl Rng {

@@ -1,5 +1,8 @@
 //! The built-in samples: sizes, types, determinism, hand-checked values and spec parsing.
 
+// Bit-exact float comparisons are the point of these tests, and helpers panic like tests.
+#![allow(clippy::float_cmp, clippy::unwrap_used)]
+
 use voltf_core::sample::{SampleKind, SampleSpec, generate, hydrogen, marschner_lobb, phantom};
 use voltf_core::{Limits, Problem, Progress, VoxelType};
 
@@ -112,7 +115,7 @@ fn parse_specs() {
         "phantom?size=-4",
     ] {
         let err = SampleSpec::parse(bad).unwrap_err();
-        assert!(err.contains("2") && err.contains("1024"), "{bad}: {err}");
+        assert!(err.contains('2') && err.contains("1024"), "{bad}: {err}");
     }
     assert!(SampleSpec::parse("phantom?size=8&size=9").is_err());
     assert!(SampleSpec::parse("").is_err());

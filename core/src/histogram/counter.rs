@@ -38,7 +38,7 @@ impl<const WAYS: usize> Counter<WAYS> {
             self.spill();
         }
         assert!(
-            increments <= u64::from(u32::MAX),
+            u32::try_from(increments).is_ok(),
             "count at most u32::MAX keys at once"
         );
         self.pending += increments;

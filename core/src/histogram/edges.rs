@@ -136,6 +136,7 @@ pub fn sqrt_threshold(edge: f64) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact results are the point
 mod tests {
     use super::*;
 

@@ -99,15 +99,15 @@ pub fn histogram_2d(
     let plan = Plan::new(&values, &gradients, max_squared);
     let counts = match volume.data() {
         VoxelData::U8(v) => {
-            let lut = value_lut::<u8>(&values, 256, |key| key as f64);
+            let lut = value_lut(&values, 256, |key| key as f64);
             count_integer(volume, v, &plan, progress, |x| lut[x as usize] as usize)?
         }
         VoxelData::U16(v) => {
-            let lut = value_lut::<u16>(&values, 65_536, |key| key as f64);
+            let lut = value_lut(&values, 65_536, |key| key as f64);
             count_integer(volume, v, &plan, progress, |x| lut[x as usize] as usize)?
         }
         VoxelData::I16(v) => {
-            let lut = value_lut::<i16>(&values, 65_536, |key| f64::from(key as i32 - 32_768));
+            let lut = value_lut(&values, 65_536, |key| f64::from(key as i32 - 32_768));
             count_integer(volume, v, &plan, progress, |x| {
                 lut[(x as u16 ^ 0x8000) as usize] as usize
             })?
@@ -127,7 +127,7 @@ pub fn histogram_2d(
 }
 
 /// Value bin of every integer key (keys ascending with the values), for table lookups.
-fn value_lut<T>(values: &UniformBins, keys: usize, value: impl Fn(usize) -> f64) -> Vec<u32> {
+fn value_lut(values: &UniformBins, keys: usize, value: impl Fn(usize) -> f64) -> Vec<u32> {
     let [lo, hi] = values.range();
     let e = values.edges();
     let n = values.bins();
@@ -239,6 +239,7 @@ impl Plan {
     "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
 ))]
+#[allow(clippy::needless_bitwise_bool)] // on purpose: see the comment in the body
 fn sure_bins(approx: &[f32], codes: &mut [u32], scale: f32, bins: f32, m: u32) -> bool {
     let margin = bins / 524_288.0;
     // Bitwise `&`/`|` and a counter rather than `&&`/`||` and a flag: branch-free, so the loop
@@ -293,17 +294,23 @@ fn count_integer<T: Voxel>(
                 let slices = z_range.len() as u64;
                 for_each_approx_row(voxels, dims, spacing, z_range, |rows, approx| {
                     let row = rows.centre;
-                    // Settle the rare unsure bins first, so the scatter below is branch-free.
-                    if plan.sure_bins_row(approx, &mut codes) {
-                        for (x, code) in codes.iter_mut().enumerate() {
-                            if *code == UNSURE {
-                                let s = exact_squared_at(rows, x, spacing[0]);
-                                *code = plan.gradient_bin(s, plan.guess(s)) as u32;
-                            }
-                        }
-                    }
+                    let any_unsure = plan.sure_bins_row(approx, &mut codes);
                     let n = plan.value_bins;
                     let [a, b, c, d] = counter.tables(row.len());
+                    if any_unsure {
+                        // Rare (near a bin edge): settle each unsure bin exactly.
+                        for (x, (&code, &v)) in codes.iter().zip(row).enumerate() {
+                            let g = if code == UNSURE {
+                                let s = exact_squared_at(rows, x, spacing[0]);
+                                plan.gradient_bin(s, plan.guess(s))
+                            } else {
+                                code as usize
+                            };
+                            a[g * n + value_bin(v)] += 1;
+                        }
+                        return;
+                    }
+                    // The common case: a branch-free scatter over four sub-tables.
                     let mut quads = codes.chunks_exact(4).zip(row.chunks_exact(4));
                     for (g, v) in &mut quads {
                         a[g[0] as usize * n + value_bin(v[0])] += 1;
@@ -358,11 +365,9 @@ fn count_2d<T: Voxel>(
                     let [a, b, ..] = counter.tables(row.len());
                     let cell = |x: usize| {
                         let s = squared[x];
-                        let Some(v) = value_bin(row[x]) else {
-                            return None;
-                        };
-                        // `s < ∞` is false for NaN too: skips gradients touching NaN/±∞.
-                        if !(s < f64::INFINITY) {
+                        let v = value_bin(row[x])?;
+                        // s ≥ 0, so this skips exactly the gradients touching NaN/±∞.
+                        if !s.is_finite() {
                             return None;
                         }
                         Some(plan.gradient_bin(s, guesses[x]) * plan.value_bins + v)
@@ -396,6 +401,7 @@ fn count_2d<T: Voxel>(
 }
 
 #[cfg(test)]
+#[allow(clippy::float_cmp)] // exact results are the point
 mod tests {
     use super::*;
 

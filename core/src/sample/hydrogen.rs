@@ -1,4 +1,4 @@
-//! `sample:hydrogen`: the probability density |ψ|² of a hydrogen 3d_z² orbital, as u8.
+//! `sample:hydrogen`: the probability density |ψ|² of a hydrogen `3d_z²` orbital, as u8.
 //!
 //! ψ₃₂₀ ∝ r² e^(−r/3) (3cos²θ − 1) = e^(−r/3) (3z² − r²) in Bohr radii, so
 //! |ψ|² ∝ e^(−2r/3) (3z² − r²)²: two lobes along z, a torus around the equator, and two nodal
@@ -7,7 +7,7 @@
 //!
 //! The density spans many decades, so it is stored on a log scale:
 //! `255 · (1 + log10(ρ/ρ_max) / 5)`, rounded and clamped to 0..=255: 255 at the densest point
-//! (r = 6 on the z axis), 0 on the nodal surfaces and where ρ < 10⁻⁵ ρ_max.
+//! (r = 6 on the z axis), 0 on the nodal surfaces and where ρ < 10⁻⁵ `ρ_max`.
 
 use super::{fill_slices, unit_coordinate};
 use crate::{Cancelled, Progress};

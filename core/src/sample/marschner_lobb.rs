@@ -1,7 +1,7 @@
 //! `sample:marschner-lobb`: the Marschner–Lobb test signal, as f32 in [0, 1].
 //!
 //! ρ(x, y, z) = (1 − sin(πz/2) + α (1 + ρᵣ(√(x² + y²)))) / (2 (1 + α)), with
-//! ρᵣ(r) = cos(2π f_M cos(πr/2)), f_M = 6 and α = 1/4 (Marschner & Lobb 1994), sampled on
+//! ρᵣ(r) = cos(2π `f_M` cos(πr/2)), `f_M` = 6 and α = 1/4 (Marschner & Lobb 1994), sampled on
 //! [−1, 1]³ with both ends included and a spacing of 1 per voxel. The signal lies in [0, 1]
 //! and is stored as f32 so that reconstruction filters are judged on the signal, not on
 //! quantization. Its iso-surface ρ = ½ shows each filter's aliasing.

@@ -235,7 +235,7 @@ pub fn material(q: [f64; 3], unit_physical: f64) -> f64 {
     value
 }
 
-/// Deterministic noise in [−1, 1) from the voxel coordinates (a SplitMix64 finalizer).
+/// Deterministic noise in [−1, 1) from the voxel coordinates (a `SplitMix64` finalizer).
 pub fn noise(x: usize, y: usize, z: usize) -> f64 {
     let mut h = (x as u64) ^ ((y as u64) << 21) ^ ((z as u64) << 42);
     h = h.wrapping_add(0x9E37_79B9_7F4A_7C15);
