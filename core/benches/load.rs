@@ -32,7 +32,9 @@ fn decompress_only(path: &Path, bytes: usize) -> usize {
         }
     }
     let mut out = vec![0u8; bytes];
-    flate2::read::MultiGzDecoder::new(reader).read_exact(&mut out).unwrap();
+    flate2::read::MultiGzDecoder::new(reader)
+        .read_exact(&mut out)
+        .unwrap();
     out.len()
 }
 
@@ -53,7 +55,9 @@ fn bench_load(c: &mut Criterion) {
     group.bench_function("io::load", |b| {
         b.iter(|| load(&path_str, &LoadOptions::default(), &Progress::new()).unwrap());
     });
-    group.bench_function("decompress_only", |b| b.iter(|| decompress_only(&path, bytes)));
+    group.bench_function("decompress_only", |b| {
+        b.iter(|| decompress_only(&path, bytes))
+    });
     group.finish();
 }
 

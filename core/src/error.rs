@@ -40,7 +40,9 @@ pub enum Problem {
     Header(String),
 
     /// The file ends before all voxels were read.
-    #[error("truncated data: the header needs {expected} bytes of voxel data but only {found} are there")]
+    #[error(
+        "truncated data: the header needs {expected} bytes of voxel data but only {found} are there"
+    )]
     Truncated {
         /// Bytes the header asks for.
         expected: u64,
@@ -49,7 +51,9 @@ pub enum Problem {
     },
 
     /// There is more data than the header accounts for (the header likely lies).
-    #[error("data size mismatch: the header needs {expected} bytes of voxel data but {found} are there")]
+    #[error(
+        "data size mismatch: the header needs {expected} bytes of voxel data but {found} are there"
+    )]
     SizeMismatch {
         /// Bytes the header asks for.
         expected: u64,

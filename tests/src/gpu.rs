@@ -36,12 +36,12 @@ pub fn test_gpu(test_name: &str) -> Option<TestGpu> {
                 "{test_name}: {REQUIRE_GPU_VAR}=1 but no usable wgpu adapter: {why}. \
                  Install Mesa's lavapipe (apt-get install mesa-vulkan-drivers)."
             );
-            eprintln!(
+            loud_skip_notice(&format!(
                 "\n==============================================================\n\
                  SKIPPING GPU TEST {test_name}: no wgpu adapter ({why}).\n\
                  Set {REQUIRE_GPU_VAR}=1 to make this a failure.\n\
                  ==============================================================\n"
-            );
+            ));
             None
         }
     }
@@ -90,4 +90,10 @@ impl TestGpu {
             })
             .expect("device poll failed");
     }
+}
+
+/// Prints a skip notice on stderr, where cargo test shows it even for passing tests.
+#[expect(clippy::print_stderr, reason = "a skipped GPU test must say so loudly")]
+pub fn loud_skip_notice(text: &str) {
+    eprintln!("{text}");
 }

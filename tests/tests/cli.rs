@@ -1,6 +1,12 @@
 //! End-to-end runs of the `voltf` CLI: the JSON contract of `info` and `histogram` on real files
 //! and samples, raw flags, `convert`, and one-line errors with exit codes.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact values are the point"
+)]
+
 use std::path::Path;
 
 use serde_json::Value;
@@ -45,13 +51,28 @@ fn brute_range(v: &Volume) -> (f64, f64, u64) {
 }
 
 fn assert_info_matches(info: &Value, v: &Volume) {
-    let keys: Vec<&str> = info.as_object().unwrap().keys().map(String::as_str).collect();
+    let keys: Vec<&str> = info
+        .as_object()
+        .unwrap()
+        .keys()
+        .map(String::as_str)
+        .collect();
     for key in ["dims", "spacing", "type", "range", "nonfinite"] {
         assert!(keys.contains(&key), "info lacks {key}: {info}");
     }
-    let dims: Vec<u64> = info["dims"].as_array().unwrap().iter().map(|d| d.as_u64().unwrap()).collect();
+    let dims: Vec<u64> = info["dims"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d.as_u64().unwrap())
+        .collect();
     assert_eq!(dims, v.dims().map(|d| d as u64));
-    let spacing: Vec<f64> = info["spacing"].as_array().unwrap().iter().map(|d| d.as_f64().unwrap()).collect();
+    let spacing: Vec<f64> = info["spacing"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|d| d.as_f64().unwrap())
+        .collect();
     for (a, b) in spacing.iter().zip(v.spacing()) {
         assert!((a - b).abs() < 1e-9, "{spacing:?} vs {:?}", v.spacing());
     }
@@ -88,7 +109,11 @@ fn info_on_real_files() {
 
 #[test]
 fn info_on_samples() {
-    for spec in ["sample:phantom?size=24", "sample:hydrogen?size=20", "sample:marschner-lobb?size=16"] {
+    for spec in [
+        "sample:phantom?size=24",
+        "sample:hydrogen?size=20",
+        "sample:marschner-lobb?size=16",
+    ] {
         let info = stdout_json(&["info", spec]);
         let n = spec.rsplit('=').next().unwrap().parse::<u64>().unwrap();
         assert_eq!(info["dims"], serde_json::json!([n, n, n]), "{spec}");
@@ -98,9 +123,19 @@ fn info_on_samples() {
 
 /// numpy.histogram's rule, brute force: edges by linspace, last bin closed.
 fn brute_histogram(values: &[f64], bins: usize, lo: f64, hi: f64) -> Vec<u64> {
-    let (lo, hi) = if lo == hi { (lo - 0.5, hi + 0.5) } else { (lo, hi) };
+    let (lo, hi) = if lo == hi {
+        (lo - 0.5, hi + 0.5)
+    } else {
+        (lo, hi)
+    };
     let edges: Vec<f64> = (0..=bins)
-        .map(|i| if i == bins { hi } else { lo + (hi - lo) / bins as f64 * i as f64 })
+        .map(|i| {
+            if i == bins {
+                hi
+            } else {
+                lo + (hi - lo) / bins as f64 * i as f64
+            }
+        })
         .collect();
     let mut counts = vec![0u64; bins];
     for &x in values {
@@ -108,7 +143,10 @@ fn brute_histogram(values: &[f64], bins: usize, lo: f64, hi: f64) -> Vec<u64> {
             continue;
         }
         // The last i with edges[i] <= x, clamped into the last bin.
-        let i = edges.partition_point(|&e| e <= x).saturating_sub(1).min(bins - 1);
+        let i = edges
+            .partition_point(|&e| e <= x)
+            .saturating_sub(1)
+            .min(bins - 1);
         counts[i] += 1;
     }
     counts
@@ -129,14 +167,29 @@ fn histogram_contract() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let h: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let v = load(nrrd.to_str().unwrap());
     let (lo, hi, _) = brute_range(&v);
-    assert_eq!(h["range"], serde_json::json!([lo as i64, hi as i64]), "integer volumes give an integer range");
+    assert_eq!(
+        h["range"],
+        serde_json::json!([lo as i64, hi as i64]),
+        "integer volumes give an integer range"
+    );
     assert_eq!(h["bins"], 64);
-    let counts: Vec<u64> = h["counts"].as_array().unwrap().iter().map(|c| c.as_u64().unwrap()).collect();
-    let values: Vec<f64> = (0..v.voxel_count()).map(|i| v.data().value_f64(i)).collect();
+    let counts: Vec<u64> = h["counts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_u64().unwrap())
+        .collect();
+    let values: Vec<f64> = (0..v.voxel_count())
+        .map(|i| v.data().value_f64(i))
+        .collect();
     assert_eq!(counts, brute_histogram(&values, 64, lo, hi));
 
     let g = &h["gradient"];
@@ -161,14 +214,28 @@ fn histogram_contract() {
 fn histogram_defaults_to_256_bins() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("h.json");
-    let run = run_voltf(&["histogram", "sample:phantom?size=16", "--out", out.to_str().unwrap()]);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    let run = run_voltf(&[
+        "histogram",
+        "sample:phantom?size=16",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let h: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(h["bins"], 256);
     assert_eq!(h["counts"].as_array().unwrap().len(), 256);
     assert_eq!(h["gradient"]["bins"], 256);
     assert_eq!(h["gradient"]["counts"].as_array().unwrap().len(), 256);
-    let total: u64 = h["counts"].as_array().unwrap().iter().map(|c| c.as_u64().unwrap()).sum();
+    let total: u64 = h["counts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c.as_u64().unwrap())
+        .sum();
     assert_eq!(total, 16 * 16 * 16);
 }
 
@@ -180,7 +247,16 @@ fn raw_flags_and_convert_round_trip() {
     let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_be_bytes()).collect();
     std::fs::write(&raw, bytes).unwrap();
     let raw_s = raw.to_str().unwrap();
-    let flags = ["--raw-dims", "4,3,2", "--raw-type", "u16", "--raw-spacing", "0.5,0.5,2", "--raw-endian", "big"];
+    let flags = [
+        "--raw-dims",
+        "4,3,2",
+        "--raw-type",
+        "u16",
+        "--raw-spacing",
+        "0.5,0.5,2",
+        "--raw-endian",
+        "big",
+    ];
     let mut args = vec!["info", raw_s];
     args.extend(flags);
     let info = stdout_json(&args);
@@ -194,7 +270,11 @@ fn raw_flags_and_convert_round_trip() {
     args.extend(flags);
     args.extend(["--out", nrrd.to_str().unwrap(), "--gzip"]);
     let run = run_voltf(&args);
-    assert!(run.status.success(), "{}", String::from_utf8_lossy(&run.stderr));
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let back = load(nrrd.to_str().unwrap());
     assert_eq!(back.data(), &voltf_core::VoxelData::U16(values));
     assert_eq!(back.spacing(), [0.5, 0.5, 2.0]);
@@ -202,12 +282,19 @@ fn raw_flags_and_convert_round_trip() {
 
 fn assert_one_line_error(args: &[&str], must_contain: &str) {
     let out = run_voltf(args);
-    assert_eq!(out.status.code(), Some(1), "voltf {args:?} should fail with 1");
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "voltf {args:?} should fail with 1"
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
     assert_eq!(lines.len(), 1, "one line of error, got: {err}");
     assert!(lines[0].starts_with("error: "), "{err}");
-    assert!(lines[0].contains(must_contain), "{err} should name {must_contain}");
+    assert!(
+        lines[0].contains(must_contain),
+        "{err} should name {must_contain}"
+    );
     assert!(out.stdout.is_empty());
 }
 
@@ -216,7 +303,8 @@ fn bad_input_fails_with_one_line() {
     let dir = tempfile::tempdir().unwrap();
     // A truncated attached NRRD.
     let bad = dir.path().join("short.nrrd");
-    let mut bytes = b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n\n".to_vec();
+    let mut bytes =
+        b"NRRD0004\ntype: uchar\ndimension: 3\nsizes: 4 4 4\nencoding: raw\n\n".to_vec();
     bytes.extend([0u8; 10]);
     std::fs::write(&bad, bytes).unwrap();
     assert_one_line_error(&["info", bad.to_str().unwrap()], "short.nrrd");
@@ -227,7 +315,12 @@ fn bad_input_fails_with_one_line() {
 
     let out_json = dir.path().join("x.json");
     assert_one_line_error(
-        &["histogram", bad.to_str().unwrap(), "--out", out_json.to_str().unwrap()],
+        &[
+            "histogram",
+            bad.to_str().unwrap(),
+            "--out",
+            out_json.to_str().unwrap(),
+        ],
         "short.nrrd",
     );
     assert!(!Path::new(&out_json).exists(), "no output on failure");

@@ -1,6 +1,12 @@
 //! Proves the GPU test helper end to end: a volume uploaded as a 3D texture reads back unchanged
 //! through a compute shader from `shaders/`.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact values are the point"
+)]
+
 use voltf_tests::gpu::test_gpu;
 use wgpu::util::DeviceExt;
 
@@ -15,7 +21,8 @@ fn volume_texture_round_trip() {
     let dims = [9u32, 7, 5];
     let values: Vec<f32> = (0..dims[2])
         .flat_map(|z| {
-            (0..dims[1]).flat_map(move |y| (0..dims[0]).map(move |x| (x + 10 * y + 100 * z) as f32 + 0.5))
+            (0..dims[1])
+                .flat_map(move |y| (0..dims[0]).map(move |x| (x + 10 * y + 100 * z) as f32 + 0.5))
         })
         .collect();
 
@@ -84,7 +91,11 @@ fn volume_texture_round_trip() {
         let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor::default());
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &bind_group, &[]);
-        pass.dispatch_workgroups(dims[0].div_ceil(4), dims[1].div_ceil(4), dims[2].div_ceil(4));
+        pass.dispatch_workgroups(
+            dims[0].div_ceil(4),
+            dims[1].div_ceil(4),
+            dims[2].div_ceil(4),
+        );
     }
     encoder.copy_buffer_to_buffer(&out, 0, &readback, 0, size_bytes);
     gpu.queue.submit([encoder.finish()]);
@@ -92,9 +103,13 @@ fn volume_texture_round_trip() {
     let slice = readback.slice(..);
     slice.map_async(wgpu::MapMode::Read, |r| r.expect("map failed"));
     gpu.wait();
-    let got: Vec<f32> = bytemuck::cast_slice(&slice.get_mapped_range().expect("mapped range")).to_vec();
+    let got: Vec<f32> =
+        bytemuck::cast_slice(&slice.get_mapped_range().expect("mapped range")).to_vec();
     assert_eq!(got.len(), values.len());
     for (i, (g, want)) in got.iter().zip(&values).enumerate() {
-        assert!(g.to_bits() == want.to_bits(), "texel {i}: got {g}, want {want}");
+        assert!(
+            g.to_bits() == want.to_bits(),
+            "texel {i}: got {g}, want {want}"
+        );
     }
 }

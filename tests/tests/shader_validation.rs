@@ -1,6 +1,12 @@
 //! Every WGSL file in `shaders/` parses and validates with naga on the CPU, so a broken shader
 //! fails CI without a GPU.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact values are the point"
+)]
+
 use std::path::PathBuf;
 
 fn shader_files() -> Vec<PathBuf> {
@@ -36,7 +42,11 @@ fn every_shader_validates() {
             failures.push(format!("{}: {}", path.display(), e.emit_to_string(&source)));
         }
     }
-    assert!(failures.is_empty(), "invalid shaders:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "invalid shaders:\n{}",
+        failures.join("\n")
+    );
 }
 
 #[test]

@@ -1,5 +1,11 @@
-//! egui_kittest tests of the workbench window: opening a volume in the background shows its
+//! `egui_kittest` tests of the workbench window: opening a volume in the background shows its
 //! metadata and histograms; a bad path shows an error instead of panicking.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact values are the point"
+)]
 
 use std::time::{Duration, Instant};
 
@@ -10,14 +16,20 @@ use voltf::gui::Workbench;
 fn harness() -> Harness<'static, Workbench> {
     Harness::builder()
         .with_size(egui::vec2(1200.0, 800.0))
-        .build_ui_state(|ui, workbench: &mut Workbench| workbench.ui(ui), Workbench::default())
+        .build_ui_state(
+            |ui, workbench: &mut Workbench| workbench.ui(ui),
+            Workbench::default(),
+        )
 }
 
 /// Steps the UI until the background load finishes (loading is asynchronous by design).
 fn wait_idle(harness: &mut Harness<'_, Workbench>) {
     let start = Instant::now();
     while harness.state().is_busy() {
-        assert!(start.elapsed() < Duration::from_secs(120), "load did not finish");
+        assert!(
+            start.elapsed() < Duration::from_mins(2),
+            "load did not finish"
+        );
         harness.step();
         std::thread::sleep(Duration::from_millis(5));
     }

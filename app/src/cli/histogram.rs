@@ -33,8 +33,13 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
     let volume = args.volume.load(&progress)?;
     let h1 = histogram_1d(&volume, args.bins as usize, &progress).context("1D histogram")?;
-    let h2 = histogram_2d(&volume, args.bins as usize, args.gradient_bins as usize, &progress)
-        .context("2D histogram")?;
+    let h2 = histogram_2d(
+        &volume,
+        args.bins as usize,
+        args.gradient_bins as usize,
+        &progress,
+    )
+    .context("2D histogram")?;
     let mut json = histogram_json(&h1, &h2);
     // Integer volumes report an integer range, like `voltf info` (unless numpy's degenerate
     // rule widened a constant volume's range by ±0.5).

@@ -21,11 +21,21 @@ pub struct VolumeArgs {
     pub raw_type: Option<String>,
 
     /// Raw file: spacing along x,y,z in world units (default 1,1,1).
-    #[arg(long, value_name = "SX,SY,SZ", value_delimiter = ',', requires = "raw_dims")]
+    #[arg(
+        long,
+        value_name = "SX,SY,SZ",
+        value_delimiter = ',',
+        requires = "raw_dims"
+    )]
     pub raw_spacing: Option<Vec<f64>>,
 
     /// Raw file: byte order.
-    #[arg(long, value_name = "little|big", default_value = "little", requires = "raw_dims")]
+    #[arg(
+        long,
+        value_name = "little|big",
+        default_value = "little",
+        requires = "raw_dims"
+    )]
     pub raw_endian: String,
 
     /// Raw file: bytes to skip before the voxels.
@@ -77,7 +87,11 @@ impl VolumeArgs {
             ..LoadOptions::default()
         };
         let volume = if self.volume.len() > 1 {
-            anyhow::ensure!(options.raw.is_none(), "--raw-dims takes one file, not {}", self.volume.len());
+            anyhow::ensure!(
+                options.raw.is_none(),
+                "--raw-dims takes one file, not {}",
+                self.volume.len()
+            );
             let files: Vec<_> = self.volume.iter().map(std::path::PathBuf::from).collect();
             voltf_core::io::load_dicom_files(&files, &options, progress)?
         } else {

@@ -9,7 +9,10 @@ pub fn histogram_1d_ui(ui: &mut egui::Ui, histogram: &Histogram1d, log_scale: bo
     let bins = histogram.counts.len().max(1);
     let width = (hi - lo) / bins as f64;
     let heights: Vec<f64> = if log_scale {
-        log_normalized(&histogram.counts).into_iter().map(f64::from).collect()
+        log_normalized(&histogram.counts)
+            .into_iter()
+            .map(f64::from)
+            .collect()
     } else {
         histogram.counts.iter().map(|&c| c as f64).collect()
     };
@@ -26,7 +29,11 @@ pub fn histogram_1d_ui(ui: &mut egui::Ui, histogram: &Histogram1d, log_scale: bo
         .height(height.max(80.0))
         .allow_scroll(false)
         .x_axis_label("value")
-        .y_axis_label(if log_scale { "log(1 + count), normalized" } else { "voxels" })
+        .y_axis_label(if log_scale {
+            "log(1 + count), normalized"
+        } else {
+            "voxels"
+        })
         .show(ui, |plot_ui| {
             plot_ui.line(Line::new("voxels", points).fill(0.0));
         });

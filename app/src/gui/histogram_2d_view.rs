@@ -41,10 +41,15 @@ fn colour_image(histogram: &Histogram2d) -> egui::ColorImage {
 
 /// Draws the histogram image with value on x and gradient magnitude on y, in data units.
 pub fn histogram_2d_ui(ui: &mut egui::Ui, histogram: &Histogram2d, image: &HistogramImage) {
-    let Some(texture) = &image.texture else { return };
+    let Some(texture) = &image.texture else {
+        return;
+    };
     let [lo, hi] = histogram.value_range;
     let [g0, g1] = histogram.gradient_range;
-    let (width, height) = ((hi - lo).max(f64::MIN_POSITIVE), (g1 - g0).max(f64::MIN_POSITIVE));
+    let (width, height) = (
+        (hi - lo).max(f64::MIN_POSITIVE),
+        (g1 - g0).max(f64::MIN_POSITIVE),
+    );
     Plot::new("histogram_2d")
         .allow_scroll(false)
         .x_axis_label("value")

@@ -71,9 +71,9 @@ impl<T: Send + 'static> Job<T> {
         match self.receiver.try_recv() {
             Ok(result) => JobState::Done(result),
             Err(mpsc::TryRecvError::Empty) => JobState::Running,
-            Err(mpsc::TryRecvError::Disconnected) => {
-                JobState::Done(Err(anyhow::anyhow!("the background job stopped unexpectedly")))
-            }
+            Err(mpsc::TryRecvError::Disconnected) => JobState::Done(Err(anyhow::anyhow!(
+                "the background job stopped unexpectedly"
+            ))),
         }
     }
 

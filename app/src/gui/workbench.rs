@@ -3,9 +3,9 @@
 use std::sync::Arc;
 
 use anyhow::Context as _;
+use voltf_core::Volume;
 use voltf_core::histogram::{Histogram1d, Histogram2d, histogram_1d, histogram_2d};
 use voltf_core::io::LoadOptions;
-use voltf_core::Volume;
 
 use super::job::{Job, JobContext, JobState};
 use super::{histogram_1d_view, histogram_2d_view, info_panel};
@@ -51,7 +51,9 @@ impl Workbench {
             old.cancel();
         }
         let source = source.to_owned();
-        match Job::spawn("voltf-load", ctx, move |job| load_with_histograms(&source, job)) {
+        match Job::spawn("voltf-load", ctx, move |job| {
+            load_with_histograms(&source, job)
+        }) {
             Ok(job) => self.job = Some(job),
             Err(e) => self.error = Some(format!("{e:#}")),
         }
@@ -85,14 +87,21 @@ impl Workbench {
             };
             let height = (ui.available_height() - 24.0) / 2.0;
             ui.heading("Value histogram");
-            histogram_1d_view::histogram_1d_ui(ui, &loaded.histogram_1d, self.log_scale, height * 0.8);
+            histogram_1d_view::histogram_1d_ui(
+                ui,
+                &loaded.histogram_1d,
+                self.log_scale,
+                height * 0.8,
+            );
             ui.heading("Value × gradient magnitude");
-            self.histogram_2d_image.update(ui.ctx(), &loaded.histogram_2d);
+            self.histogram_2d_image
+                .update(ui.ctx(), &loaded.histogram_2d);
             histogram_2d_view::histogram_2d_ui(ui, &loaded.histogram_2d, &self.histogram_2d_image);
         });
 
         if self.job.is_some() {
-            ui.ctx().request_repaint_after(std::time::Duration::from_millis(50));
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(50));
         }
     }
 
@@ -125,7 +134,11 @@ impl Workbench {
         ui.horizontal(|ui| {
             if let Some(job) = &self.job {
                 ui.label(job.stage());
-                ui.add(egui::ProgressBar::new(job.fraction()).desired_width(240.0).show_percentage());
+                ui.add(
+                    egui::ProgressBar::new(job.fraction())
+                        .desired_width(240.0)
+                        .show_percentage(),
+                );
                 if ui.button("Cancel").on_hover_text("Stop loading").clicked() {
                     job.cancel();
                 }

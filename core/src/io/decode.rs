@@ -319,10 +319,14 @@ pub fn rescale(data: VoxelData, slope: f64, intercept: f64) -> VoxelData {
             VoxelData::U8(v) if fits_i16(0.0, 255.0) => {
                 return VoxelData::I16(v.iter().map(|&x| map(f64::from(x)) as i16).collect());
             }
-            VoxelData::I16(v) if fits_i16(-32768.0, 32767.0) || {
-                let (lo, hi) = v.iter().fold((i16::MAX, i16::MIN), |(a, b), &x| (a.min(x), b.max(x)));
-                fits_i16(f64::from(lo), f64::from(hi))
-            } => {
+            VoxelData::I16(v)
+                if fits_i16(-32768.0, 32767.0) || {
+                    let (lo, hi) = v
+                        .iter()
+                        .fold((i16::MAX, i16::MIN), |(a, b), &x| (a.min(x), b.max(x)));
+                    fits_i16(f64::from(lo), f64::from(hi))
+                } =>
+            {
                 return VoxelData::I16(v.iter().map(|&x| map(f64::from(x)) as i16).collect());
             }
             _ => {}
@@ -360,7 +364,10 @@ mod tests {
             ty: FileType::U16,
             endian: Endian::Big,
         };
-        assert_eq!(read(&[1, 2, 0, 5], spec).unwrap(), VoxelData::U16(vec![258, 5]));
+        assert_eq!(
+            read(&[1, 2, 0, 5], spec).unwrap(),
+            VoxelData::U16(vec![258, 5])
+        );
         let spec = DataSpec {
             count: 2,
             ty: FileType::I8,
@@ -386,7 +393,16 @@ mod tests {
             endian: Endian::Little,
         };
         let e = read(&[0; 7], spec).unwrap_err();
-        assert!(matches!(e.problem, Problem::Truncated { expected: 8, found: 7 }), "{e}");
+        assert!(
+            matches!(
+                e.problem,
+                Problem::Truncated {
+                    expected: 8,
+                    found: 7
+                }
+            ),
+            "{e}"
+        );
         assert!(e.to_string().starts_with("t.raw: truncated"), "{e}");
         let e = read(&[0; 9], spec).unwrap_err();
         assert!(matches!(e.problem, Problem::SizeMismatch { .. }), "{e}");
@@ -399,7 +415,16 @@ mod tests {
             &Progress::new(),
         )
         .unwrap_err();
-        assert!(matches!(e.problem, Problem::Truncated { expected: 8, found: 3 }), "{e}");
+        assert!(
+            matches!(
+                e.problem,
+                Problem::Truncated {
+                    expected: 8,
+                    found: 3
+                }
+            ),
+            "{e}"
+        );
     }
 
     #[test]

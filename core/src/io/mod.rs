@@ -49,13 +49,19 @@ pub fn load(spec: &str, options: &LoadOptions, progress: &Progress) -> Result<Vo
     if let Some(rest) = spec.strip_prefix("sample:") {
         let sample = crate::sample::SampleSpec::parse(rest)
             .map_err(|message| LoadError::new(spec, Problem::Header(message)))?;
-        return sample.generate(options.limits, progress).map_err(|problem| LoadError::new(spec, problem));
+        return sample
+            .generate(options.limits, progress)
+            .map_err(|problem| LoadError::new(spec, problem));
     }
     load_path(Path::new(spec), options, progress)
 }
 
 /// Loads a volume from a file or a DICOM folder.
-pub fn load_path(path: &Path, options: &LoadOptions, progress: &Progress) -> Result<Volume, LoadError> {
+pub fn load_path(
+    path: &Path,
+    options: &LoadOptions,
+    progress: &Progress,
+) -> Result<Volume, LoadError> {
     let limits = &options.limits;
     if let Some(raw) = &options.raw {
         return raw::read(path, raw, limits, progress);
@@ -87,8 +93,14 @@ pub fn load_path(path: &Path, options: &LoadOptions, progress: &Progress) -> Res
 }
 
 /// Loads one volume from an explicit list of DICOM slice files.
-pub fn load_dicom_files(files: &[PathBuf], options: &LoadOptions, progress: &Progress) -> Result<Volume, LoadError> {
-    let label = files.first().map_or_else(|| PathBuf::from("(no files)"), Clone::clone);
+pub fn load_dicom_files(
+    files: &[PathBuf],
+    options: &LoadOptions,
+    progress: &Progress,
+) -> Result<Volume, LoadError> {
+    let label = files
+        .first()
+        .map_or_else(|| PathBuf::from("(no files)"), Clone::clone);
     dicom::read_series(files, &label, &options.limits, progress)
 }
 
@@ -118,7 +130,8 @@ pub fn detect_format(path: &Path) -> Result<Option<Format>, LoadError> {
     let mut head = vec![0u8; 352];
     let n = {
         use std::io::Read;
-        let mut file = std::fs::File::open(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
+        let mut file =
+            std::fs::File::open(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
         let mut got = 0;
         loop {
             match file.read(&mut head[got..]) {
