@@ -41,7 +41,7 @@ use dicom_object::file::ReadPreamble;
 use dicom_object::{DefaultDicomObject, OpenFileOptions, Tag};
 use dicom_pixeldata::PixelDecoder;
 
-use super::decode::{self, Endian};
+use super::decode::{self, Endian, read_full};
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData, VoxelType};
 
 /// Two slice positions closer than this (in mm along the normal) are the same position.
@@ -848,18 +848,4 @@ fn rescale_slices(data: VoxelData, slices: &[Slice], per_slice: usize) -> VoxelD
         }
     }
     VoxelData::F32(out)
-}
-
-/// Like `read_exact` but returns how much it got before the end of the file.
-fn read_full(reader: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
-    let mut got = 0;
-    while got < buf.len() {
-        match reader.read(&mut buf[got..]) {
-            Ok(0) => break,
-            Ok(n) => got += n,
-            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(e),
-        }
-    }
-    Ok(got)
 }

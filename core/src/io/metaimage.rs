@@ -257,24 +257,7 @@ fn data_file(path: &Path, value: &str) -> Result<DataFile, LoadError> {
     if value.eq_ignore_ascii_case("local") {
         return Ok(DataFile::Local);
     }
-    let upper = value.to_ascii_uppercase();
-    if upper == "LIST" || upper.starts_with("LIST ") || value.contains('%') {
-        return Err(LoadError::new(
-            path,
-            Problem::Unsupported(format!(
-                "multi-file MetaImage data (`ElementDataFile = {value}`): voltf reads one data file"
-            )),
-        ));
-    }
-    if value.is_empty() {
-        return Err(LoadError::header(path, "`ElementDataFile` is empty"));
-    }
-    let name = Path::new(value);
-    if name.is_absolute() {
-        return Ok(DataFile::Separate(name.to_path_buf()));
-    }
-    let folder = path.parent().unwrap_or_else(|| Path::new(""));
-    Ok(DataFile::Separate(folder.join(name)))
+    super::resolve_data_file(path, value, "ElementDataFile =", "MetaImage").map(DataFile::Separate)
 }
 
 /// The first three of `ElementSpacing` (or `ElementSize`), 1 when absent.

@@ -104,7 +104,7 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
     let data = match &header.data_file {
         None => read_data(path, reader, header_len, &header, encoding, &spec, progress)?,
         Some(name) => {
-            let data_path = data_file_path(path, name)?;
+            let data_path = super::resolve_data_file(path, name, "data file:", "NRRD")?;
             let file = File::open(&data_path).map_err(|e| {
                 LoadError::header(
                     path,
@@ -519,27 +519,6 @@ fn geometry(
         ..Orientation::default()
     });
     Ok((spacing, orientation))
-}
-
-/// Resolves a `data file:` value against the header's folder.
-fn data_file_path(path: &Path, name: &str) -> Result<PathBuf, LoadError> {
-    if name == "LIST" || name.starts_with("LIST ") || name.contains('%') {
-        return Err(LoadError::new(
-            path,
-            Problem::Unsupported(format!(
-                "multi-file NRRD data (`data file: {name}`): voltf reads one data file"
-            )),
-        ));
-    }
-    if name.is_empty() {
-        return Err(LoadError::header(path, "`data file:` is empty"));
-    }
-    let name = Path::new(name);
-    if name.is_absolute() {
-        return Ok(name.to_path_buf());
-    }
-    let folder = path.parent().unwrap_or_else(|| Path::new(""));
-    Ok(folder.join(name))
 }
 
 /// Reads the voxels from `reader`, which is positioned `start` bytes into `path` (after an
