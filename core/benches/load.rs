@@ -3,6 +3,11 @@
 //!
 //! `cargo bench -p voltf-core --bench load` (set `VOLTF_BENCH_LOAD_SIZE` for another size).
 
+#![allow(
+    clippy::unwrap_used,
+    reason = "benchmark setup: a failure should stop the run"
+)]
+
 use std::io::{BufRead as _, BufReader, Read as _};
 use std::path::Path;
 
@@ -56,7 +61,7 @@ fn bench_load(c: &mut Criterion) {
         b.iter(|| load(&path_str, &LoadOptions::default(), &Progress::new()).unwrap());
     });
     group.bench_function("decompress_only", |b| {
-        b.iter(|| decompress_only(&path, bytes))
+        b.iter(|| decompress_only(&path, bytes));
     });
     group.finish();
 }

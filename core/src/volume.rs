@@ -183,6 +183,7 @@ fn finite_range<T: Voxel>(values: &[T]) -> ([f64; 2], u64) {
 }
 
 #[cfg(test)]
+#[expect(clippy::float_cmp, reason = "exact values are the point")]
 mod tests {
     use super::*;
 

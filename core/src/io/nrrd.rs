@@ -14,7 +14,7 @@
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::io::decode::{Backing, DataSpec, Endian, FileType, read_voxels};
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
