@@ -122,6 +122,10 @@ pub enum Backing {
 /// Deflate cannot expand more than about 1032:1; anything claiming more is a lying header.
 const MAX_DEFLATE_RATIO: u64 = 1032;
 
+/// Capacity of the buffered readers in front of voxel data: large reads keep an inflater fed
+/// in big pieces (8 KiB reads cost about 30 % on a gzip NRRD).
+pub const READ_BUFFER_BYTES: usize = 1 << 20;
+
 /// Bytes read between progress updates and cancellation checks.
 const CHUNK_BYTES: usize = 8 << 20;
 

@@ -47,7 +47,7 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
         .check()
         .map_err(|c| LoadError::new(path, c.into()))?;
     let file = File::open(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
-    let mut reader = BufReader::new(file);
+    let mut reader = BufReader::with_capacity(super::decode::READ_BUFFER_BYTES, file);
     let (header, data_file, header_len) = parse_header(path, &mut reader)?;
     let bad = |message: String| LoadError::header(path, message);
 
@@ -113,7 +113,14 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
                     data_path.display()
                 ))
             })?;
-            read_data(data_path, BufReader::new(file), 0, &header, &spec, progress)?
+            read_data(
+                data_path,
+                BufReader::with_capacity(super::decode::READ_BUFFER_BYTES, file),
+                0,
+                &header,
+                &spec,
+                progress,
+            )?
         }
     };
 

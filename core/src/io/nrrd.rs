@@ -58,7 +58,7 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
         .check()
         .map_err(|c| LoadError::new(path, c.into()))?;
     let file = File::open(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
-    let mut reader = BufReader::new(file);
+    let mut reader = BufReader::with_capacity(super::decode::READ_BUFFER_BYTES, file);
     let (header, header_len) = parse_header(path, &mut reader)?;
 
     // Everything about the shape is known now: check it before touching the data.
@@ -116,7 +116,7 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
             })?;
             read_data(
                 &data_path,
-                BufReader::new(file),
+                BufReader::with_capacity(super::decode::READ_BUFFER_BYTES, file),
                 0,
                 &header,
                 encoding,

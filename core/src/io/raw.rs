@@ -106,7 +106,7 @@ pub fn read(
     let Some(available) = len.checked_sub(spec.header_bytes) else {
         return Err(err(Problem::Truncated { expected, found: 0 }));
     };
-    let mut reader = BufReader::new(file);
+    let mut reader = BufReader::with_capacity(super::decode::READ_BUFFER_BYTES, file);
     reader
         .seek(SeekFrom::Start(spec.header_bytes))
         .map_err(|e| err(Problem::Io(e)))?;
