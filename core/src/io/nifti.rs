@@ -95,7 +95,7 @@ fn open_stream(path: &Path) -> Result<(Stream, u64), LoadError> {
     let gz = path
         .file_name()
         .is_some_and(|n| n.to_string_lossy().to_ascii_lowercase().ends_with(".gz"));
-    let reader = BufReader::with_capacity(super::decode::READ_BUFFER_BYTES, file);
+    let reader = BufReader::with_capacity(decode::READ_BUFFER_BYTES, file);
     let inner: Box<dyn Read> = if gz {
         Box::new(MultiGzDecoder::new(reader))
     } else {
