@@ -298,17 +298,15 @@ fn count_integer<T: Voxel>(
                     let n = plan.value_bins;
                     let [a, b, c, d] = counter.tables(row.len());
                     if any_unsure {
-                        // Rare (near a bin edge): settle each unsure bin exactly.
-                        for (x, (&code, &v)) in codes.iter().zip(row).enumerate() {
-                            let g = if code == UNSURE {
+                        // Rare (near a bin edge): settle each unsure bin exactly, in place, so
+                        // the row still takes the fast scatter below. (A whole-row scalar
+                        // fallback here cost ~40 % of rows on the 512³ phantom.)
+                        for (x, code) in codes.iter_mut().enumerate() {
+                            if *code == UNSURE {
                                 let s = exact_squared_at(rows, x, spacing[0]);
-                                plan.gradient_bin(s, plan.guess(s))
-                            } else {
-                                code as usize
-                            };
-                            a[g * n + value_bin(v)] += 1;
+                                *code = plan.gradient_bin(s, plan.guess(s)) as u32;
+                            }
                         }
-                        return;
                     }
                     // The common case: a branch-free scatter over four sub-tables.
                     let mut quads = codes.chunks_exact(4).zip(row.chunks_exact(4));
