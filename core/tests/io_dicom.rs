@@ -603,3 +603,59 @@ fn limits_and_cancellation() {
     dicom::read_folder(dir.path(), &Limits::default(), &progress).unwrap();
     assert!((progress.fraction() - 1.0).abs() < 1e-6);
 }
+
+/// One explicit-VR little-endian element (long form for the VRs that have it).
+fn explicit_element(group: u16, element: u16, vr: [u8; 2], value: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    out.extend(group.to_le_bytes());
+    out.extend(element.to_le_bytes());
+    out.extend(vr);
+    if matches!(&vr, b"OB" | b"OW" | b"UN" | b"SQ" | b"UT") {
+        out.extend([0, 0]);
+        out.extend((value.len() as u32).to_le_bytes());
+    } else {
+        out.extend((value.len() as u16).to_le_bytes());
+    }
+    out.extend(value);
+    out
+}
+
+#[test]
+fn a_lying_element_length_is_refused_before_allocating() {
+    // A 300-byte file whose private UN element claims 4 GiB: the reader must say so, not try
+    // to allocate it (dicom-object would).
+    let sop = b"1.2.840.10008.5.1.4.1.1.4\0";
+    let mut meta_body = explicit_element(0x0002, 0x0001, *b"OB", &[0, 1]);
+    meta_body.extend(explicit_element(0x0002, 0x0002, *b"UI", sop));
+    meta_body.extend(explicit_element(0x0002, 0x0003, *b"UI", b"1.2.3.4\0"));
+    meta_body.extend(explicit_element(
+        0x0002,
+        0x0010,
+        *b"UI",
+        b"1.2.840.10008.1.2.1\0",
+    ));
+    let mut bytes = vec![0u8; 128];
+    bytes.extend(b"DICM");
+    bytes.extend(explicit_element(
+        0x0002,
+        0x0000,
+        *b"UL",
+        &(meta_body.len() as u32).to_le_bytes(),
+    ));
+    bytes.extend(meta_body);
+    bytes.extend(explicit_element(0x0008, 0x0016, *b"UI", sop));
+    bytes.extend([0x09, 0x00, 0x10, 0x10]);
+    bytes.extend(b"UN\0\0");
+    bytes.extend(0xFFFF_FFF0u32.to_le_bytes());
+    bytes.extend(b"abc");
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("lying.dcm");
+    std::fs::write(&path, &bytes).unwrap();
+    let err = series(std::slice::from_ref(&path)).unwrap_err();
+    assert_names(&err, &path);
+    let text = err.to_string();
+    assert!(
+        text.contains("(0009,1010) declares 4294967280 bytes"),
+        "{text}"
+    );
+}

@@ -306,8 +306,13 @@ fn read_slice_header(path: &Path) -> Result<Parsed, LoadError> {
         return Ok(Parsed::NotDicom);
     };
     file.seek(SeekFrom::Start(start)).map_err(io)?;
+    let file_len = file.metadata().map_err(io)?.len();
+    let mut reader = BufReader::new(file);
+    // No declared length may exceed the file before dicom-object allocates it.
+    super::dicom_scan::check_declared_lengths(path, &mut reader, file_len)?;
+    reader.seek(SeekFrom::Start(start)).map_err(io)?;
     let mut counter = ByteCounter {
-        inner: BufReader::new(file),
+        inner: reader,
         count: 0,
     };
     let obj = OpenFileOptions::new()

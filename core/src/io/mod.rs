@@ -6,6 +6,7 @@
 
 pub mod decode;
 pub mod dicom;
+mod dicom_scan;
 pub mod metaimage;
 pub mod nifti;
 pub mod nrrd;
