@@ -52,6 +52,12 @@ fn opening_a_sample_shows_its_metadata() {
     harness.get_by_label("Value histogram");
     harness.get_by_label("Value × gradient magnitude");
     harness.get_by_label_contains("Loaded sample:phantom");
+
+    // "Zoom to data" is a toggle the plots follow.
+    assert!(!harness.state().zoom_to_data);
+    harness.get_by_label("zoom to data").click();
+    harness.run_steps(2);
+    assert!(harness.state().zoom_to_data);
 }
 
 #[test]

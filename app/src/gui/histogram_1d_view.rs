@@ -3,8 +3,15 @@
 use egui_plot::{Line, Plot, PlotPoints};
 use voltf_core::histogram::{Histogram1d, log_normalized};
 
-/// Draws `histogram` (optionally log-scaled) at `height` points tall.
-pub fn histogram_1d_ui(ui: &mut egui::Ui, histogram: &Histogram1d, log_scale: bool, height: f32) {
+/// Draws `histogram` (optionally log-scaled) at `height` points tall; `value_range` limits the
+/// value axis ("zoom to data").
+pub fn histogram_1d_ui(
+    ui: &mut egui::Ui,
+    histogram: &Histogram1d,
+    log_scale: bool,
+    value_range: Option<[f64; 2]>,
+    height: f32,
+) {
     let [lo, hi] = histogram.range;
     let bins = histogram.counts.len().max(1);
     let width = (hi - lo) / bins as f64;
@@ -35,6 +42,9 @@ pub fn histogram_1d_ui(ui: &mut egui::Ui, histogram: &Histogram1d, log_scale: bo
             "voxels"
         })
         .show(ui, |plot_ui| {
+            if let Some([lo, hi]) = value_range {
+                plot_ui.set_plot_bounds_x(lo..=hi);
+            }
             plot_ui.line(Line::new("voxels", points).fill(0.0));
         });
 }

@@ -39,8 +39,14 @@ fn colour_image(histogram: &Histogram2d) -> egui::ColorImage {
     egui::ColorImage::new([w, h], pixels)
 }
 
-/// Draws the histogram image with value on x and gradient magnitude on y, in data units.
-pub fn histogram_2d_ui(ui: &mut egui::Ui, histogram: &Histogram2d, image: &HistogramImage) {
+/// Draws the histogram image with value on x and gradient magnitude on y, in data units;
+/// `value_range` limits the value axis ("zoom to data").
+pub fn histogram_2d_ui(
+    ui: &mut egui::Ui,
+    histogram: &Histogram2d,
+    image: &HistogramImage,
+    value_range: Option<[f64; 2]>,
+) {
     let Some(texture) = &image.texture else {
         return;
     };
@@ -55,6 +61,9 @@ pub fn histogram_2d_ui(ui: &mut egui::Ui, histogram: &Histogram2d, image: &Histo
         .x_axis_label("value")
         .y_axis_label("gradient magnitude (per mm)")
         .show(ui, |plot_ui| {
+            if let Some([lo, hi]) = value_range {
+                plot_ui.set_plot_bounds_x(lo..=hi);
+            }
             plot_ui.image(PlotImage::new(
                 "counts",
                 texture.id(),

@@ -4,11 +4,16 @@ use std::sync::Arc;
 
 use anyhow::Context as _;
 use voltf_core::Volume;
-use voltf_core::histogram::{Histogram1d, Histogram2d, histogram_1d, histogram_2d};
+use voltf_core::histogram::{
+    Histogram1d, Histogram2d, histogram_1d, histogram_2d, percentile_range,
+};
 use voltf_core::io::LoadOptions;
 
 use super::job::{Job, JobContext, JobState};
 use super::{histogram_1d_view, histogram_2d_view, info_panel};
+
+/// Fraction of the voxels "zoom to data" keeps in view.
+const ZOOM_FRACTION: f64 = 0.99;
 
 /// Histogram bins along the value axis.
 const VALUE_BINS: usize = 256;
@@ -36,6 +41,8 @@ pub struct Workbench {
     pub loaded: Option<Loaded>,
     /// Show histogram counts as log(1 + count).
     pub log_scale: bool,
+    /// Limit the value axes to the central 99 % of the voxels.
+    pub zoom_to_data: bool,
     /// The last error, shown in the status line.
     pub error: Option<String>,
     job: Option<Job<Loaded>>,
@@ -86,17 +93,26 @@ impl Workbench {
                 return;
             };
             let height = (ui.available_height() - 24.0) / 2.0;
+            let value_range = self
+                .zoom_to_data
+                .then(|| percentile_range(&loaded.histogram_1d, ZOOM_FRACTION));
             ui.heading("Value histogram");
             histogram_1d_view::histogram_1d_ui(
                 ui,
                 &loaded.histogram_1d,
                 self.log_scale,
+                value_range,
                 height * 0.8,
             );
             ui.heading("Value × gradient magnitude");
             self.histogram_2d_image
                 .update(ui.ctx(), &loaded.histogram_2d);
-            histogram_2d_view::histogram_2d_ui(ui, &loaded.histogram_2d, &self.histogram_2d_image);
+            histogram_2d_view::histogram_2d_ui(
+                ui,
+                &loaded.histogram_2d,
+                &self.histogram_2d_image,
+                value_range,
+            );
         });
 
         if self.job.is_some() {
@@ -127,6 +143,8 @@ impl Workbench {
             ui.separator();
             ui.checkbox(&mut self.log_scale, "log scale")
                 .on_hover_text("Show histogram counts as log(1 + count)");
+            ui.checkbox(&mut self.zoom_to_data, "zoom to data")
+                .on_hover_text("Limit the value axes to the central 99 % of the voxels");
         });
     }
 
