@@ -126,6 +126,19 @@ const MAX_DEFLATE_RATIO: u64 = 1032;
 /// in big pieces (8 KiB reads cost about 30 % on a gzip NRRD).
 pub const READ_BUFFER_BYTES: usize = 1 << 20;
 
+/// Opens a volume file for reading through a [`READ_BUFFER_BYTES`] buffer, after checking for
+/// cancellation: the common start of the header-and-data readers.
+pub(crate) fn open_buffered(
+    path: &Path,
+    progress: &Progress,
+) -> Result<std::io::BufReader<std::fs::File>, LoadError> {
+    progress
+        .check()
+        .map_err(|c| LoadError::new(path, c.into()))?;
+    let file = std::fs::File::open(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
+    Ok(std::io::BufReader::with_capacity(READ_BUFFER_BYTES, file))
+}
+
 /// Bytes read between progress updates and cancellation checks.
 const CHUNK_BYTES: usize = 8 << 20;
 

@@ -43,11 +43,7 @@ struct Header {
 
 /// Reads a `MetaImage` volume (`.mha` or `.mhd`).
 pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
-    progress
-        .check()
-        .map_err(|c| LoadError::new(path, c.into()))?;
-    let file = File::open(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
-    let mut reader = BufReader::with_capacity(super::decode::READ_BUFFER_BYTES, file);
+    let mut reader = super::decode::open_buffered(path, progress)?;
     let (header, data_file, header_len) = parse_header(path, &mut reader)?;
     let bad = |message: String| LoadError::header(path, message);
 

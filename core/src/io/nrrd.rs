@@ -54,11 +54,7 @@ struct Header {
 /// Reads a NRRD volume: an attached-header `.nrrd` file or a detached `.nhdr` header whose
 /// `data file:` (relative to the header's folder) holds the voxels.
 pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
-    progress
-        .check()
-        .map_err(|c| LoadError::new(path, c.into()))?;
-    let file = File::open(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
-    let mut reader = BufReader::with_capacity(super::decode::READ_BUFFER_BYTES, file);
+    let mut reader = super::decode::open_buffered(path, progress)?;
     let (header, header_len) = parse_header(path, &mut reader)?;
 
     // Everything about the shape is known now: check it before touching the data.
