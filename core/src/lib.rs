@@ -2,7 +2,7 @@
 //!
 //! Data flows one way through the modules:
 //! file ([`io`]) or built-in [`sample`] → [`Volume`] → [`gradient`] and [`histogram`] →
-//! (later) transfer-function model → tables. No module reaches back up this chain.
+//! transfer-function model ([`tf`], carried in [`preset`]s) → tables. No module reaches back up this chain.
 //!
 //! Every long computation takes a [`Progress`] handle so that a caller can show progress and
 //! cancel it from another thread.
@@ -12,8 +12,10 @@ pub mod gradient;
 pub mod histogram;
 pub mod io;
 pub mod limits;
+pub mod preset;
 pub mod progress;
 pub mod sample;
+pub mod tf;
 pub mod volume;
 pub mod voxel;
 

@@ -1,0 +1,40 @@
+//! The transfer-function model: what the user edits, before any table is computed.
+//!
+//! - [`one_d`]: the 1D TF over data values — colour nodes and opacity nodes kept apart as
+//!   ParaView/VTK keep them, with vtkPiecewiseFunction's midpoint/sharpness curve, colour
+//!   interpolation spaces ([`color_space`]), additive Gaussian opacity primitives ([`gaussian`]),
+//!   and rasterization to lookup tables ([`lut`]).
+//! - [`colormap`]: the library of named colour maps.
+//! - [`two_d`]: the 2D TF over (value, gradient magnitude): Kniss-style widgets, their
+//!   rasterization, hit-testing and handles.
+//! - [`iso`]: the iso-surface table (value, front colour, back colour).
+//!
+//! Positions are data values (the scalar as the volume stores it after rescale), gradient
+//! magnitudes are data units per world unit, colours are linear floats in [0, 1].
+
+pub mod color_space;
+pub mod colormap;
+pub mod gaussian;
+pub mod iso;
+pub mod lut;
+pub mod one_d;
+pub mod opacity;
+pub mod two_d;
+
+pub use color_space::ColorSpace;
+pub use gaussian::Gaussian;
+pub use iso::{IsoSurface, IsoTable};
+pub use lut::Lut1d;
+pub use one_d::{ColorNode, OpacityNode, Tf1d};
+pub use two_d::{Tf2d, Widget2d, WidgetShape};
+
+/// The largest opacity used when converting to extinction, so that σ stays finite.
+pub const MAX_OPACITY: f64 = 1.0 - 1e-6;
+
+/// Extinction coefficient σ (per world unit) of an opacity `a` defined per
+/// `opacity_unit_distance` world units, as VTK's ScalarOpacityUnitDistance means it:
+/// σ = −ln(1 − min(a, 1 − 10⁻⁶)) / unit.
+pub fn extinction(a: f64, opacity_unit_distance: f64) -> f64 {
+    let a = a.clamp(0.0, MAX_OPACITY);
+    -(1.0 - a).ln() / opacity_unit_distance
+}

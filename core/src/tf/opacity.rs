@@ -1,0 +1,1 @@
+//! vtkPiecewiseFunction's evaluation of opacity nodes with midpoint and sharpness.
