@@ -14,6 +14,7 @@
 pub mod error;
 pub mod format;
 pub mod inviwo;
+mod model;
 pub mod native;
 pub mod paraview;
 pub mod render;
@@ -24,9 +25,15 @@ pub mod voreen;
 
 pub use error::{PresetError, PresetProblem};
 pub use format::PresetFormat;
-pub use render::{Light, PreintegrationMode, PreintegrationSettings, RenderSettings, Shading, Technique};
+pub use render::{
+    Light, PreintegrationMode, PreintegrationSettings, RenderSettings, Shading, Technique,
+};
 
-use crate::tf::{IsoSurface, Tf1d, Tf2d};
+
+
+pub use model::MAX_TABLE_SIZE;
+
+use crate::tf::{IsoSurface, Tf1d, Tf2d, WidgetShape};
 
 /// Whether the positions in a preset are data values or fractions of the value range.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]

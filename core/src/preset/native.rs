@@ -1,1 +1,129 @@
-//! (being written)
+//! voltf's own preset file: JSON with `"format": "voltf-preset"`, lossless.
+//!
+//! The keys are a contract other tools write (schema in `docs/PRESET_FORMAT.md`):
+//! `format` and `version` are required, `midpoint`/`sharpness` default to 0.5/0, an absent
+//! `value_range` means "the volume's range", and an unknown key anywhere is an error that names it.
+
+use serde::{Deserialize, Serialize};
+
+use super::{Imported, Positions, Preset, PresetProblem, RenderSettings};
+use crate::tf::{IsoSurface, Tf1d, Tf2d};
+
+/// The `format` value of a native preset.
+pub const FORMAT_TAG: &str = "voltf-preset";
+
+/// The newest `version` this build reads and the one it writes.
+pub const VERSION: u64 = 1;
+
+fn default_unit_distance() -> f64 {
+    1.0
+}
+
+fn is_absolute(p: &Positions) -> bool {
+    *p == Positions::Absolute
+}
+
+/// The file as serde sees it. Kept apart from [`Preset`] so that the in-memory model can change
+/// without changing the contract.
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct NativeFile {
+    format: String,
+    version: u64,
+    #[serde(default)]
+    name: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    value_range: Option<[f64; 2]>,
+    #[serde(default, skip_serializing_if = "is_absolute")]
+    positions: Positions,
+    #[serde(default = "default_unit_distance")]
+    opacity_unit_distance: f64,
+    #[serde(default)]
+    tf1d: Tf1d,
+    #[serde(default)]
+    tf2d: Tf2d,
+    #[serde(default)]
+    iso: Vec<IsoSurface>,
+    #[serde(default)]
+    render: RenderSettings,
+}
+
+/// Reads a native preset. The `format` tag and `version` are checked before the schema, so that
+/// a file from a newer voltf says so instead of complaining about a field it does not know.
+pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
+    let value: serde_json::Value = serde_json::from_str(text)?;
+    let Some(object) = value.as_object() else {
+        return Err(PresetProblem::Invalid(
+            "a voltf preset is a JSON object".to_owned(),
+        ));
+    };
+    match object.get("format") {
+        None => {
+            return Err(PresetProblem::key(
+                "format",
+                format!("missing; a voltf preset starts with \"format\": \"{FORMAT_TAG}\""),
+            ));
+        }
+        Some(serde_json::Value::String(tag)) if tag == FORMAT_TAG => {}
+        Some(other) => {
+            return Err(PresetProblem::key(
+                "format",
+                format!("is {other}, expected \"{FORMAT_TAG}\""),
+            ));
+        }
+    }
+    let Some(version) = object.get("version") else {
+        return Err(PresetProblem::key("version", "missing"));
+    };
+    let Some(version) = version.as_u64() else {
+        return Err(PresetProblem::key(
+            "version",
+            format!("is {version}, expected a positive integer"),
+        ));
+    };
+    if version > VERSION {
+        return Err(PresetProblem::Version {
+            found: version,
+            supported: VERSION,
+        });
+    }
+    if version == 0 {
+        return Err(PresetProblem::key("version", "is 0; versions start at 1"));
+    }
+    // Parse the text again (not the Value) so serde's errors carry line and column.
+    let file: NativeFile = serde_json::from_str(text)?;
+    let preset = Preset {
+        name: file.name,
+        value_range: file.value_range,
+        positions: file.positions,
+        opacity_unit_distance: file.opacity_unit_distance,
+        tf1d: file.tf1d,
+        tf2d: file.tf2d,
+        iso: file.iso,
+        render: file.render,
+    }
+    .normalized()?;
+    Ok(vec![Imported {
+        preset,
+        dropped: Vec::new(),
+    }])
+}
+
+/// Writes a native preset: pretty JSON, every field, nothing dropped.
+pub fn write(preset: &Preset) -> Result<String, PresetProblem> {
+    let file = NativeFile {
+        format: FORMAT_TAG.to_owned(),
+        version: VERSION,
+        name: preset.name.clone(),
+        value_range: preset.value_range,
+        positions: preset.positions,
+        opacity_unit_distance: preset.opacity_unit_distance,
+        tf1d: preset.tf1d.clone(),
+        tf2d: preset.tf2d.clone(),
+        iso: preset.iso.clone(),
+        render: preset.render,
+    };
+    let mut text = serde_json::to_string_pretty(&file)?;
+    text.push('\n');
+    Ok(text)
+}

@@ -1,0 +1,129 @@
+//! Reading and writing preset files in any format: dispatch, selection by name, atomic saves.
+
+use std::io::Write as _;
+use std::path::Path;
+
+use super::format::read_text;
+use super::{
+    Exported, Imported, Preset, PresetError, PresetFormat, PresetProblem, inviwo, native, paraview,
+    slicer_vp_json, slicer_xml, tuvok, voreen,
+};
+
+impl PresetFormat {
+    /// Parses `text` as this format.
+    pub fn parse(self, text: &str) -> Result<Vec<Imported>, PresetProblem> {
+        match self {
+            Self::Native => native::read(text),
+            Self::Paraview => paraview::read(text),
+            Self::SlicerXml => slicer_xml::read(text),
+            Self::SlicerVpJson => slicer_vp_json::read(text),
+            Self::Voreen => voreen::read(text),
+            Self::Inviwo => inviwo::read(text),
+            Self::Tuvok1dt => tuvok::read(text),
+        }
+    }
+
+    /// Encodes `preset` in this format, saying what the format cannot hold.
+    pub fn encode(self, preset: &Preset) -> Result<Exported, PresetProblem> {
+        match self {
+            Self::Native => Ok(Exported {
+                text: native::write(preset)?,
+                dropped: Vec::new(),
+            }),
+            Self::Paraview => paraview::write(preset),
+            Self::Tuvok1dt => tuvok::write(preset),
+            _ => Err(PresetProblem::Format(format!(
+                "voltf reads {} presets but does not write them; write native (.json), \
+                 paraview (.json) or tuvok-1dt (.1dt)",
+                self.name()
+            ))),
+        }
+    }
+}
+
+/// Reads every preset in `path`, in file order; `format` `None` detects it.
+pub fn read_file(path: &Path, format: Option<PresetFormat>) -> Result<Vec<Imported>, PresetError> {
+    let text = read_text(path)?;
+    let err = |p| PresetError::new(path, p);
+    let format = match format {
+        Some(f) => f,
+        None => detect(path, &text).map_err(err)?,
+    };
+    let presets = format.parse(&text).map_err(err)?;
+    if presets.is_empty() {
+        return Err(err(PresetProblem::Empty));
+    }
+    Ok(presets)
+}
+
+/// Picks the preset called `name` (exact match, then case-insensitive), or the first one when
+/// `name` is `None`.
+pub fn select(presets: Vec<Imported>, name: Option<&str>) -> Result<Imported, PresetProblem> {
+    let Some(name) = name else {
+        return presets.into_iter().next().ok_or(PresetProblem::Empty);
+    };
+    let index = presets
+        .iter()
+        .position(|p| p.preset.name == name)
+        .or_else(|| {
+            presets
+                .iter()
+                .position(|p| p.preset.name.eq_ignore_ascii_case(name))
+        });
+    match index {
+        Some(i) => Ok(presets.into_iter().nth(i).ok_or(PresetProblem::Empty)?),
+        None => Err(PresetProblem::NotFound {
+            name: name.to_owned(),
+            available: presets.into_iter().map(|p| p.preset.name).collect(),
+        }),
+    }
+}
+
+/// Reads the preset `name` (or the first) from `path`.
+pub fn load(
+    path: &Path,
+    format: Option<PresetFormat>,
+    name: Option<&str>,
+) -> Result<Imported, PresetError> {
+    let presets = read_file(path, format)?;
+    select(presets, name).map_err(|p| PresetError::new(path, p))
+}
+
+/// The format to write `path` in: `format` if given, else by extension (`.1dt` → Tuvok,
+/// anything else → native).
+pub fn format_for_writing(
+    path: &Path,
+    format: Option<PresetFormat>,
+) -> Result<PresetFormat, PresetError> {
+    let format = format.unwrap_or_else(|| match PresetFormat::from_extension(path) {
+        Some(PresetFormat::Tuvok1dt) => PresetFormat::Tuvok1dt,
+        Some(other) => other,
+        None => PresetFormat::Native,
+    });
+    if format.writable() {
+        Ok(format)
+    } else {
+        Err(PresetError::new(
+            path,
+            PresetProblem::Format(format!(
+                "voltf does not write {format} presets; write native (.json), paraview \
+                 (--to paraview) or tuvok-1dt (.1dt)"
+            )),
+        ))
+    }
+}
+
+/// Writes `preset` to `path` atomically (temp file in the same folder, fsync, rename), so a crash
+/// mid-save never leaves a half-written preset. Returns what the format could not hold.
+pub fn write_file(
+    path: &Path,
+    preset: &Preset,
+    format: PresetFormat,
+) -> Result<Vec<String>, PresetError> {
+    let exported = format
+        .encode(preset)
+        .map_err(|p| PresetError::new(path, p))?;
+    crate::io::nrrd_write::write_atomically(path, |out| out.write_all(exported.text.as_bytes()))
+        .map_err(|e| PresetError::new(path, PresetProblem::Io(e.source)))?;
+    Ok(exported.dropped)
+}

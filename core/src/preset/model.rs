@@ -1,0 +1,110 @@
+//! Checks and conversions on a whole [`Preset`]: validation, sorting, resolving relative
+//! positions against a value range.
+
+use super::{Positions, Preset, PresetProblem, WidgetShape};
+use crate::tf::IsoTable;
+
+/// The largest pre-integrated table size a preset may ask for.
+pub const MAX_TABLE_SIZE: usize = 4096;
+
+impl Preset {
+    /// Checks every number a renderer or table builder relies on; the error names the key.
+    pub fn validate(&self) -> Result<(), PresetProblem> {
+        if let Some([lo, hi]) = self.value_range
+            && !(lo.is_finite() && hi.is_finite() && lo < hi)
+        {
+            return Err(PresetProblem::key(
+                "value_range",
+                format!("[{lo}, {hi}] is not a finite range with low < high"),
+            ));
+        }
+        let unit = self.opacity_unit_distance;
+        if !(unit.is_finite() && unit > 0.0) {
+            return Err(PresetProblem::key(
+                "opacity_unit_distance",
+                format!("{unit} is not a positive distance"),
+            ));
+        }
+        let step = self.render.step;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(PresetProblem::key(
+                "render.step",
+                format!("{step} is not a positive step"),
+            ));
+        }
+        let size = self.render.preintegration.size;
+        if !(2..=MAX_TABLE_SIZE).contains(&size) {
+            return Err(PresetProblem::key(
+                "render.preintegration.size",
+                format!("{size} is outside 2..={MAX_TABLE_SIZE}"),
+            ));
+        }
+        // HOLD: tf1d / tf2d validation joins here.
+        IsoTable::new(self.iso.clone()).map_err(|e| PresetProblem::key("iso", e.to_string()))?;
+        Ok(())
+    }
+
+    /// Validates, then sorts the node lists and the iso-surfaces by value (stable), the form
+    /// every reader returns.
+    pub fn normalized(mut self) -> Result<Self, PresetProblem> {
+        self.validate()?;
+        // HOLD: self.tf1d.sort()
+        self.tf1d.colors.sort_by(|a, b| a.x.total_cmp(&b.x));
+        self.tf1d.opacity.sort_by(|a, b| a.x.total_cmp(&b.x));
+        self.iso.sort_by(|a, b| a.value.total_cmp(&b.value));
+        Ok(self)
+    }
+
+    /// The value range the tables span: the preset's own, or else `volume_range`.
+    pub fn domain(&self, volume_range: [f64; 2]) -> [f64; 2] {
+        self.value_range.unwrap_or(volume_range)
+    }
+
+    /// This preset with absolute positions: relative ones (fractions of the value range) are
+    /// mapped onto [`Preset::domain`]`(volume_range)`; absolute presets come back unchanged.
+    pub fn resolved(&self, volume_range: [f64; 2]) -> Self {
+        if self.positions == Positions::Absolute {
+            return self.clone();
+        }
+        let [lo, hi] = self.domain(volume_range);
+        let span = hi - lo;
+        let at = |t: f64| lo + t * span;
+        let mut out = self.clone();
+        out.positions = Positions::Absolute;
+        // HOLD: self.tf1d.rescaled([0.0, 1.0], [lo, hi])
+        for c in &mut out.tf1d.colors {
+            c.x = at(c.x);
+        }
+        for o in &mut out.tf1d.opacity {
+            o.x = at(o.x);
+        }
+        for g in &mut out.tf1d.gaussians {
+            g.position = at(g.position);
+            g.width *= span;
+        }
+        for widget in &mut out.tf2d.widgets {
+            match &mut widget.shape {
+                WidgetShape::Triangle {
+                    value, half_width, ..
+                } => {
+                    *value = at(*value);
+                    *half_width *= span;
+                }
+                WidgetShape::Box { value, .. } => *value = value.map(at),
+                WidgetShape::Ellipse { center, radii, .. } => {
+                    center[0] = at(center[0]);
+                    radii[0] *= span;
+                }
+                WidgetShape::Polygon { points } => {
+                    for p in points {
+                        p[0] = at(p[0]);
+                    }
+                }
+            }
+        }
+        for iso in &mut out.iso {
+            iso.value = at(iso.value);
+        }
+        out
+    }
+}
