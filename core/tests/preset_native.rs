@@ -1,0 +1,339 @@
+//! The native preset format: the issue's example parses as written, every field round-trips
+//! exactly, and bad files get errors that name the key.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "tests compare exact round trips and panic on failure"
+)]
+
+use voltf_core::preset::{
+    Light, Positions, PreintegrationMode, Preset, PresetProblem, Technique, native,
+};
+use voltf_core::tf::{
+    ColorNode, ColorSpace, Gaussian, IsoSurface, OpacityNode, Tf1d, Tf2d, Widget2d, WidgetShape,
+};
+
+/// The example from the issue, verbatim: other tools write exactly this.
+const ISSUE_EXAMPLE: &str = r#"{
+  "format": "voltf-preset", "version": 1, "name": "CT bone and skin",
+  "value_range": [-1024, 3071],
+  "opacity_unit_distance": 1.0,
+  "tf1d": {
+    "color_space": "rgb",
+    "colors":  [{"x": -1024, "rgb": [0, 0, 0]}, {"x": 3071, "rgb": [1, 1, 1]}],
+    "opacity": [{"x": -1024, "a": 0}, {"x": 3071, "a": 1, "midpoint": 0.5, "sharpness": 0}],
+    "gaussians": []
+  },
+  "tf2d": { "widgets": [] },
+  "iso": [{"value": 500, "front": [1, 0.9, 0.8, 1], "back": [0.8, 0.2, 0.2, 1], "enabled": true}],
+  "render": { "technique": "preintegrated", "step": 0.5, "shading": {} }
+}"#;
+
+fn read_one(text: &str) -> Result<Preset, PresetProblem> {
+    let mut all = native::read(text)?;
+    assert_eq!(all.len(), 1);
+    let imported = all.remove(0);
+    assert!(imported.dropped.is_empty(), "native drops nothing");
+    Ok(imported.preset)
+}
+
+fn rich_preset() -> Preset {
+    let mut p = Preset {
+        name: "every field — ünïcode too".to_owned(),
+        value_range: Some([-1024.0, 3071.0]),
+        opacity_unit_distance: 2.5,
+        ..Preset::default()
+    };
+    p.tf1d = Tf1d {
+        color_space: ColorSpace::Diverging,
+        colors: vec![
+            ColorNode {
+                x: -1024.0,
+                rgb: [0.1 + 0.2, 0.0, 1.0 / 3.0],
+            },
+            ColorNode {
+                x: 3071.0,
+                rgb: [1.0, 0.5, 0.25],
+            },
+        ],
+        opacity: vec![
+            OpacityNode::linear(-1024.0, 0.0),
+            OpacityNode {
+                x: 200.125,
+                a: 0.3,
+                midpoint: 0.25,
+                sharpness: 0.75,
+            },
+            OpacityNode::linear(3071.0, 1.0),
+        ],
+        gaussians: vec![Gaussian {
+            position: 400.0,
+            height: 0.6,
+            width: 120.0,
+            x_bias: -0.2,
+            y_bias: 1.5,
+        }],
+    };
+    let color = [0.9, 0.8, 0.7];
+    p.tf2d = Tf2d {
+        widgets: vec![
+            Widget2d {
+                shape: WidgetShape::Triangle {
+                    value: 300.0,
+                    gradient_top: 80.0,
+                    half_width: 50.0,
+                    gradient_bottom: 5.0,
+                },
+                color,
+                opacity: 0.5,
+                softness: 0.25,
+            },
+            Widget2d {
+                shape: WidgetShape::Box {
+                    value: [0.0, 100.0],
+                    gradient: [0.0, 10.0],
+                },
+                color,
+                opacity: 1.0,
+                softness: 0.0,
+            },
+            Widget2d {
+                shape: WidgetShape::Ellipse {
+                    center: [1000.0, 30.0],
+                    radii: [200.0, 12.0],
+                    rotation: 0.7,
+                },
+                color,
+                opacity: 0.2,
+                softness: 1.0,
+            },
+            Widget2d {
+                shape: WidgetShape::Polygon {
+                    points: vec![[0.0, 0.0], [10.0, 0.0], [5.0, 7.5]],
+                },
+                color,
+                opacity: 0.9,
+                softness: 0.1,
+            },
+        ],
+    };
+    p.iso = vec![
+        IsoSurface {
+            value: -500.0,
+            front: [0.0, 0.5, 1.0, 0.25],
+            back: [1.0, 1.0, 1.0, 1.0],
+            enabled: false,
+        },
+        IsoSurface {
+            value: 500.0,
+            front: [1.0, 0.9, 0.8, 1.0],
+            back: [0.8, 0.2, 0.2, 1.0],
+            enabled: true,
+        },
+    ];
+    p.render.technique = Technique::Tf2d;
+    p.render.step = 0.25;
+    p.render.jitter = true;
+    p.render.background = [0.1, 0.2, 0.3];
+    p.render.shading.enabled = true;
+    p.render.shading.shininess = 64.0;
+    p.render.shading.light = Light::Fixed {
+        direction: [0.0, -1.0, 0.5],
+    };
+    p.render.preintegration.mode = PreintegrationMode::Fast;
+    p.render.preintegration.size = 1024;
+    p
+}
+
+#[test]
+fn the_issue_example_reads_as_written() {
+    let p = read_one(ISSUE_EXAMPLE).unwrap();
+    assert_eq!(p.name, "CT bone and skin");
+    assert_eq!(p.value_range, Some([-1024.0, 3071.0]));
+    assert_eq!(p.opacity_unit_distance, 1.0);
+    assert_eq!(p.positions, Positions::Absolute);
+    assert_eq!(p.tf1d.color_space, ColorSpace::Rgb);
+    assert_eq!(p.tf1d.colors.len(), 2);
+    assert_eq!(p.tf1d.colors[1].rgb, [1.0, 1.0, 1.0]);
+    // midpoint/sharpness default to 0.5/0 where the file leaves them out.
+    assert_eq!(p.tf1d.opacity[0], OpacityNode::linear(-1024.0, 0.0));
+    assert_eq!(p.tf1d.opacity[1], OpacityNode::linear(3071.0, 1.0));
+    assert_eq!(p.iso.len(), 1);
+    assert_eq!(p.iso[0].front, [1.0, 0.9, 0.8, 1.0]);
+    assert!(p.iso[0].enabled);
+    assert_eq!(p.render.technique, Technique::Preintegrated);
+    assert_eq!(p.render.step, 0.5);
+    // "shading": {} takes every default.
+    assert_eq!(p.render.shading, Default::default());
+}
+
+#[test]
+fn minimal_file_takes_documented_defaults() {
+    let p = read_one(r#"{"format": "voltf-preset", "version": 1}"#).unwrap();
+    assert_eq!(p.value_range, None, "absent value_range means the volume's range");
+    assert_eq!(p.opacity_unit_distance, 1.0);
+    assert!(p.tf1d.colors.is_empty() && p.tf2d.widgets.is_empty() && p.iso.is_empty());
+    assert_eq!(p, Preset::default());
+}
+
+#[test]
+fn every_field_round_trips_exactly() {
+    let original = rich_preset();
+    let text = native::write(&original).unwrap();
+    let back = read_one(&text).unwrap();
+    assert_eq!(back, original);
+    // And the text is a fixed point: writing what was read gives the same bytes.
+    assert_eq!(native::write(&back).unwrap(), text);
+}
+
+#[test]
+fn reading_sorts_nodes_and_iso_surfaces() {
+    let text = r#"{"format": "voltf-preset", "version": 1,
+        "tf1d": {"opacity": [{"x": 5, "a": 1}, {"x": 1, "a": 0}],
+                 "colors": [{"x": 9, "rgb": [1, 1, 1]}, {"x": -3, "rgb": [0, 0, 0]}]},
+        "iso": [{"value": 7, "front": [1,1,1,1], "back": [1,1,1,1]},
+                {"value": 2, "front": [0,0,0,1], "back": [0,0,0,1]}]}"#;
+    let p = read_one(text).unwrap();
+    let xs: Vec<f64> = p.tf1d.opacity.iter().map(|n| n.x).collect();
+    assert_eq!(xs, [1.0, 5.0]);
+    let xs: Vec<f64> = p.tf1d.colors.iter().map(|n| n.x).collect();
+    assert_eq!(xs, [-3.0, 9.0]);
+    let vs: Vec<f64> = p.iso.iter().map(|n| n.value).collect();
+    assert_eq!(vs, [2.0, 7.0]);
+    assert!(p.iso.iter().all(|i| i.enabled), "enabled defaults to true");
+}
+
+fn error_of(text: &str) -> String {
+    match native::read(text) {
+        Ok(_) => panic!("accepted: {text}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn missing_format_is_a_clear_error() {
+    let e = error_of(r#"{"version": 1, "name": "x"}"#);
+    assert!(e.contains("format") && e.contains("missing"), "{e}");
+    let e = error_of(r#"{"format": "something-else", "version": 1}"#);
+    assert!(e.contains("format") && e.contains("something-else"), "{e}");
+}
+
+#[test]
+fn newer_version_is_a_clear_error() {
+    let Err(PresetProblem::Version { found, supported }) =
+        native::read(r#"{"format": "voltf-preset", "version": 2, "future_field": 1}"#)
+    else {
+        panic!("a newer version must be refused as such");
+    };
+    assert_eq!((found, supported), (2, 1));
+    let e = error_of(r#"{"format": "voltf-preset"}"#);
+    assert!(e.contains("version"), "{e}");
+    let e = error_of(r#"{"format": "voltf-preset", "version": "one"}"#);
+    assert!(e.contains("version"), "{e}");
+}
+
+#[test]
+fn unknown_fields_are_errors_naming_the_field() {
+    for (text, field) in [
+        (r#"{"format": "voltf-preset", "version": 1, "colour_map": 3}"#, "colour_map"),
+        (
+            r#"{"format": "voltf-preset", "version": 1, "tf1d": {"colours": []}}"#,
+            "colours",
+        ),
+        (
+            r#"{"format": "voltf-preset", "version": 1,
+                "tf1d": {"opacity": [{"x": 0, "a": 0, "alpha": 1}]}}"#,
+            "alpha",
+        ),
+        (
+            r#"{"format": "voltf-preset", "version": 1, "render": {"shading": {"glossy": true}}}"#,
+            "glossy",
+        ),
+        (
+            r#"{"format": "voltf-preset", "version": 1, "tf2d": {"widgets": [{"shape":
+                {"kind": "box", "value": [0, 1], "gradient": [0, 1], "angle": 3},
+                "color": [1, 1, 1], "opacity": 1}]}}"#,
+            "angle",
+        ),
+    ] {
+        let e = error_of(text);
+        assert!(e.contains(field), "{field}: {e}");
+        assert!(e.contains("line"), "serde names the line: {e}");
+    }
+}
+
+#[test]
+fn malformed_and_invalid_values_are_refused() {
+    let e = error_of(r#"{"format": "voltf-preset", "version": 1, "name": "x""#);
+    assert!(e.contains("line 1"), "{e}");
+    for (text, key) in [
+        (
+            r#"{"format": "voltf-preset", "version": 1, "value_range": [5, 1]}"#,
+            "value_range",
+        ),
+        (
+            r#"{"format": "voltf-preset", "version": 1, "opacity_unit_distance": 0}"#,
+            "opacity_unit_distance",
+        ),
+        (
+            r#"{"format": "voltf-preset", "version": 1, "render": {"step": -1}}"#,
+            "render.step",
+        ),
+        (
+            r#"{"format": "voltf-preset", "version": 1,
+                "render": {"preintegration": {"size": 100000}}}"#,
+            "render.preintegration.size",
+        ),
+        (
+            r#"{"format": "voltf-preset", "version": 1,
+                "iso": [{"value": 1, "front": [1, 1, 2, 1], "back": [0, 0, 0, 0]}]}"#,
+            "iso",
+        ),
+        (
+            r#"{"format": "voltf-preset", "version": 1, "render": {"technique": "raytrace"}}"#,
+            "raytrace",
+        ),
+    ] {
+        let e = error_of(text);
+        assert!(e.contains(key), "{key}: {e}");
+    }
+}
+
+#[test]
+fn relative_positions_resolve_against_the_value_range() {
+    let mut p = rich_preset();
+    p.positions = Positions::Relative;
+    p.value_range = None;
+    p.tf1d.colors = vec![
+        ColorNode {
+            x: 0.0,
+            rgb: [0.0; 3],
+        },
+        ColorNode {
+            x: 0.25,
+            rgb: [1.0; 3],
+        },
+    ];
+    p.tf1d.gaussians[0].position = 0.5;
+    p.tf1d.gaussians[0].width = 0.125;
+    p.iso[1].value = 0.75;
+    let text = native::write(&p).unwrap();
+    assert!(text.contains(r#""positions": "relative""#), "{text}");
+    let p = read_one(&text).unwrap();
+    let r = p.resolved([100.0, 500.0]);
+    assert_eq!(r.positions, Positions::Absolute);
+    assert_eq!(r.tf1d.colors[0].x, 100.0);
+    assert_eq!(r.tf1d.colors[1].x, 200.0);
+    assert_eq!(r.tf1d.gaussians[0].position, 300.0);
+    assert_eq!(r.tf1d.gaussians[0].width, 50.0);
+    assert_eq!(r.iso[1].value, 400.0);
+    let WidgetShape::Box { value, gradient } = r.tf2d.widgets[1].shape else {
+        panic!("box stays a box");
+    };
+    assert_eq!(value, [100.0, 100.0 + 100.0 * 400.0]);
+    assert_eq!(gradient, [0.0, 10.0], "gradients are not value positions");
+    // Absolute presets are left alone.
+    let a = rich_preset();
+    assert_eq!(a.resolved([0.0, 1.0]), a);
+}
