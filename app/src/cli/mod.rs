@@ -6,6 +6,7 @@
 mod convert;
 pub mod histogram;
 pub mod info;
+pub mod preset;
 mod volume_args;
 
 pub use volume_args::VolumeArgs;
@@ -32,6 +33,8 @@ pub enum Command {
     Histogram(histogram::HistogramArgs),
     /// Save a volume as NRRD (raw or gzip).
     Convert(convert::ConvertArgs),
+    /// List, show, convert and rasterize transfer-function presets.
+    Preset(preset::PresetArgs),
 }
 
 /// Runs what the command line asked for.
@@ -41,6 +44,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Info(args)) => info::run(&args),
         Some(Command::Histogram(args)) => histogram::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
+        Some(Command::Preset(args)) => preset::run(&args),
     }
 }
 
