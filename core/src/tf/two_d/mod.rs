@@ -1,5 +1,55 @@
 //! The 2D transfer function over (value, gradient magnitude): widgets, rasterization,
-//! hit-testing and handles.
+//! hit-testing and handles (Kniss et al.'s direct-manipulation widgets; `../shared/SCIENCE.md`,
+//! "Multi-dimensional transfer functions").
+//!
+//! # Coordinates
+//! Widgets live in *data coordinates*: value in data units × gradient magnitude in data units
+//! per world unit. A [`Domain2d`] (normally value range × [0, max |∇|]) defines the
+//! *normalized plane* `u = (v − v_lo)/(v_hi − v_lo)`, `w = (g − g_lo)/(g_hi − g_lo)`, the unit
+//! square the editor draws. Everything that needs one length scale for both axes is measured
+//! there: an ellipse's rotation (so a 45° ellipse looks 45° in the editor whatever the units),
+//! a polygon's distances to its boundary, and hit-test tolerances. Boxes and triangles are
+//! axis-aligned ratios and do not depend on the domain.
+//!
+//! # Coverage of one widget
+//! Each shape defines a normalized distance d at a point: 0 at its centre (or axis), 1 on its
+//! hard boundary, above 1 outside ([`Widget2d::distance`] lists the formulas). With softness
+//! s ∈ [0, 1], the fraction of the shape's "radius" taken by the ramp, the weight is
+//! 1 for d ≤ 1 − s and clamp((1 − d)/s, 0, 1) beyond ([`edge_weight`]); s = 0 is a hard edge,
+//! and a point on the hard boundary counts as inside (up to [`BOUNDARY_TOLERANCE`]).
+//! - Triangle: `d = max(|v − value| / (half_width · g/gradient_top), |g − g_m| / h)`, where
+//!   `g_m` and `h` are the centre and half-height of the band `[gradient_bottom, gradient_top]`: the
+//!   second term is what lets the soft edge fade the top and bottom edges too, with a ramp of
+//!   s·h at each.
+//! - Polygon: d = 1 − δ/R, with δ the signed distance to the boundary in the normalized plane
+//!   (positive inside, even-odd rule) and R its inscribed radius there, found by Mapbox's
+//!   polylabel search to 0.1 % (a lower bound of the true radius); so the ramp is a band of
+//!   width s·R along the boundary.
+//!
+//! # Combination of overlapping widgets
+//! With `a_k = opacity_k · weight_k` at the point, `a = min(1, Σ_k a_k)` and the colour is the
+//! opacity-weighted mean `Σ_k a_k c_k / Σ_k a_k` (black where `Σ_k a_k = 0`), non-premultiplied.
+//! The sum, not "over" compositing, keeps the result independent of widget order, and the
+//! mean keeps colours inside [0, 1] where widgets overlap.
+//!
+//! # Editing
+//! [`Widget2d::handles`], [`Tf2d::hit_test`], [`Widget2d::drag`] and [`Widget2d::outline`] are
+//! pure functions, so the UI only draws what they return and forwards pointer drags.
+
+mod coverage;
+mod domain;
+mod handles;
+mod hit;
+mod polygon;
+mod raster;
+mod validate;
+
+pub use coverage::{BOUNDARY_TOLERANCE, edge_weight};
+pub use domain::Domain2d;
+pub use handles::{Handle, HandleId, HandleKind, ROTATE_HANDLE_OFFSET, Side};
+pub use hit::{Hit, HitTarget};
+pub use raster::Table2d;
+pub use validate::Tf2dError;
 
 use serde::{Deserialize, Serialize};
 
@@ -67,4 +117,84 @@ pub struct Tf2d {
     /// The widgets, in drawing order.
     #[serde(default)]
     pub widgets: Vec<Widget2d>,
+}
+
+/// Colour of a new widget: white.
+pub const DEFAULT_COLOR: [f64; 3] = [1.0; 3];
+/// Opacity of a new widget.
+pub const DEFAULT_OPACITY: f64 = 0.5;
+/// Softness of a new widget: a quarter of its radius fades out.
+pub const DEFAULT_SOFTNESS: f64 = 0.25;
+
+impl Widget2d {
+    /// A widget of `shape` with the default colour, opacity and softness.
+    pub fn new(shape: WidgetShape) -> Self {
+        Self {
+            shape,
+            color: DEFAULT_COLOR,
+            opacity: DEFAULT_OPACITY,
+            softness: DEFAULT_SOFTNESS,
+        }
+    }
+
+    /// A Kniss boundary triangle with its apex at (`value`, 0), `half_width` on each side at
+    /// `gradient_top`, and no bottom cut-off.
+    pub fn triangle(value: f64, gradient_top: f64, half_width: f64) -> Self {
+        Self::new(WidgetShape::Triangle {
+            value,
+            gradient_top,
+            half_width,
+            gradient_bottom: 0.0,
+        })
+    }
+
+    /// An axis-aligned box over the value range `value` × gradient range `gradient` (each end
+    /// pair is sorted).
+    pub fn boxed(value: [f64; 2], gradient: [f64; 2]) -> Self {
+        let sorted = |r: [f64; 2]| [r[0].min(r[1]), r[0].max(r[1])];
+        Self::new(WidgetShape::Box {
+            value: sorted(value),
+            gradient: sorted(gradient),
+        })
+    }
+
+    /// An ellipse at `center` with `radii` (value radius, gradient radius, data units),
+    /// rotated by `rotation` radians counter-clockwise in the normalized plane.
+    pub fn ellipse(center: [f64; 2], radii: [f64; 2], rotation: f64) -> Self {
+        Self::new(WidgetShape::Ellipse {
+            center,
+            radii,
+            rotation,
+        })
+    }
+
+    /// A polygon through `points` (value, gradient magnitude), in order.
+    pub fn polygon(points: Vec<[f64; 2]>) -> Self {
+        Self::new(WidgetShape::Polygon { points })
+    }
+
+    /// This widget with colour `color` (linear RGB in [0, 1]).
+    pub fn with_color(mut self, color: [f64; 3]) -> Self {
+        self.color = color;
+        self
+    }
+
+    /// This widget with peak opacity `opacity`.
+    pub fn with_opacity(mut self, opacity: f64) -> Self {
+        self.opacity = opacity;
+        self
+    }
+
+    /// This widget with soft-edge fraction `softness`.
+    pub fn with_softness(mut self, softness: f64) -> Self {
+        self.softness = softness;
+        self
+    }
+}
+
+impl Tf2d {
+    /// A TF of `widgets`, in drawing order.
+    pub fn new(widgets: Vec<Widget2d>) -> Self {
+        Self { widgets }
+    }
 }
