@@ -1,1 +1,117 @@
 //! vtkPiecewiseFunction's evaluation of opacity nodes with midpoint and sharpness.
+//!
+//! A port of `vtkPiecewiseFunction::GetTable` (`Common/DataModel/vtkPiecewiseFunction.cxx`,
+//! which `GetValue` calls with one sample), clamping on:
+//! - before the first node the first node's opacity holds, after the last the last one's; no
+//!   nodes give 0;
+//! - a value exactly on a node takes that node's opacity (VTK advances past a node only while
+//!   x > node.x, so x = x₂ ends the interval with s = 1);
+//! - between nodes i and i + 1 the curve is shaped by node i's `midpoint` and `sharpness`.
+
+use super::OpacityNode;
+
+/// The opacity of `nodes` (sorted by `x`) at data value `x`, as `vtkPiecewiseFunction::GetValue`
+/// computes it. A NaN `x` gives the first node's opacity, as in VTK (no comparison moves it
+/// past a node).
+pub fn opacity_at(nodes: &[OpacityNode], x: f64) -> f64 {
+    evaluate(nodes, upper_index(nodes, x), x)
+}
+
+/// The number of nodes strictly left of `x`: VTK's `idx` after its `while (x > Nodes[idx]->X)`
+/// loop, found by bisection.
+fn upper_index(nodes: &[OpacityNode], x: f64) -> usize {
+    nodes.partition_point(|n| n.x < x)
+}
+
+/// The opacity at `x`, given `idx` = the number of nodes strictly left of `x`.
+fn evaluate(nodes: &[OpacityNode], idx: usize, x: f64) -> f64 {
+    let (Some(first), Some(last)) = (nodes.first(), nodes.last()) else {
+        return 0.0;
+    };
+    if idx == 0 {
+        return first.a;
+    }
+    let (Some(n1), Some(n2)) = (nodes.get(idx - 1), nodes.get(idx)) else {
+        return last.a;
+    };
+    segment_value(n1, n2, x)
+}
+
+/// The curve from `n1` to `n2` at `x` (n1.x < x ≤ n2.x), shaped by `n1`'s midpoint and sharpness:
+/// the body of the interpolation branch of `vtkPiecewiseFunction::GetTable`.
+pub fn segment_value(n1: &OpacityNode, n2: &OpacityNode, x: f64) -> f64 {
+    let (y1, y2) = (n1.a, n2.a);
+    // VTK moves the midpoint away from the ends to avoid dividing by zero below.
+    let midpoint = n1.midpoint.clamp(0.00001, 0.99999);
+    let sharpness = n1.sharpness;
+
+    // A first normalized position in [0, 1], then remapped linearly so that s = 0.5 falls on the
+    // midpoint, where the curve passes through (y1 + y2)/2.
+    let mut s = (x - n1.x) / (n2.x - n1.x);
+    s = if s < midpoint {
+        0.5 * s / midpoint
+    } else {
+        0.5 + 0.5 * (s - midpoint) / (1.0 - midpoint)
+    };
+
+    // Nearly full sharpness: piecewise constant, switching at the midpoint.
+    if sharpness > 0.99 {
+        return if s < 0.5 { y1 } else { y2 };
+    }
+    // Nearly no sharpness: piecewise linear.
+    if sharpness < 0.01 {
+        return (1.0 - s) * y1 + s * y2;
+    }
+
+    // In between, VTK's modified Hermite curve: first compress s towards the ends so the curve
+    // gets closer to a step as sharpness grows …
+    let exponent = 1.0 + 10.0 * sharpness;
+    if s < 0.5 {
+        s = 0.5 * (s * 2.0).powf(exponent);
+    } else if s > 0.5 {
+        s = 1.0 - 0.5 * ((1.0 - s) * 2.0).powf(exponent);
+    }
+    // … then a cubic Hermite with one tangent at both ends, (1 − sharpness)(y2 − y1).
+    let ss = s * s;
+    let sss = ss * s;
+    let h1 = 2.0 * sss - 3.0 * ss + 1.0;
+    let h2 = -2.0 * sss + 3.0 * ss;
+    let h3 = sss - 2.0 * ss + s;
+    let h4 = sss - ss;
+    let t = (1.0 - sharpness) * (y2 - y1);
+    let value = h1 * y1 + h2 * y2 + h3 * t + h4 * t;
+    // VTK's final check that the curve stays within the two opacities.
+    value.clamp(y1.min(y2), y1.max(y2))
+}
+
+/// Evaluates sorted opacity nodes at a sequence of positions, remembering the interval of the
+/// last one so that increasing positions (a LUT's texels) take one sweep over the nodes, as
+/// `vtkPiecewiseFunction::GetTable` does. Positions out of order are still right (the cursor
+/// falls back to bisection).
+#[derive(Clone, Debug)]
+pub struct OpacityCursor<'a> {
+    nodes: &'a [OpacityNode],
+    /// The number of nodes strictly left of the last position.
+    idx: usize,
+}
+
+impl<'a> OpacityCursor<'a> {
+    /// A cursor at the start of `nodes` (sorted by `x`).
+    pub fn new(nodes: &'a [OpacityNode]) -> Self {
+        Self { nodes, idx: 0 }
+    }
+
+    /// The opacity at `x`; the same value as [`opacity_at`].
+    pub fn opacity_at(&mut self, x: f64) -> f64 {
+        let behind = self.idx > 0 && !self.nodes.get(self.idx - 1).is_some_and(|n| n.x < x);
+        if behind {
+            // x moved left of the interval (or is NaN): start over.
+            self.idx = upper_index(self.nodes, x);
+        } else {
+            while self.nodes.get(self.idx).is_some_and(|n| x > n.x) {
+                self.idx += 1;
+            }
+        }
+        evaluate(self.nodes, self.idx, x)
+    }
+}
