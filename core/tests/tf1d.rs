@@ -530,7 +530,7 @@ fn sort_is_stable() {
     let a: Vec<(f64, f64)> = tf.opacity.iter().map(|n| (n.x, n.a)).collect();
     assert_eq!(a, [(1.0, 0.2), (3.0, 0.4), (5.0, 0.1), (5.0, 0.3)]);
     assert_eq!(tf.colors[0].x, -1.0);
-    assert!(tf.validate().is_ok());
+    assert!(tf.is_sorted());
 }
 
 #[test]
@@ -578,20 +578,13 @@ fn validate_names_the_node_and_field() {
         "opacity node 0: x = inf is not a finite number"
     );
 
+    // Order is left to `sort`, so that a reader can validate before sorting.
     let mut tf = good.clone();
     tf.opacity[4].x = 25.0;
-    let err = tf.validate().unwrap_err();
-    assert!(
-        matches!(
-            err,
-            TfError::Unsorted {
-                item: TfItem::OpacityNode,
-                index: 4,
-                ..
-            }
-        ),
-        "{err}"
-    );
+    assert_eq!(tf.validate(), Ok(()));
+    assert!(!tf.is_sorted());
+    tf.sort();
+    assert!(tf.is_sorted());
 
     let mut tf = good.clone();
     tf.opacity[2].a = 1.01;
@@ -678,6 +671,7 @@ fn rescaled_reversed_mirrors_the_function() {
     };
     let flipped = tf.rescaled([0.0, 20.0], [20.0, 0.0]);
     assert!(flipped.validate().is_ok(), "{:?}", flipped.validate());
+    assert!(flipped.is_sorted());
     for i in 0..=200 {
         let x = f64::from(i) / 10.0;
         let (a, b) = (tf.rgba_at(x), flipped.rgba_at(20.0 - x));

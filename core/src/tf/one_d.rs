@@ -257,26 +257,23 @@ impl Tf1d {
         self.opacity.sort_by(|a, b| a.x.total_cmp(&b.x));
     }
 
-    /// Checks what evaluation relies on and the ranges the fields document: finite positions,
-    /// colours, opacities, midpoints and sharpnesses in [0, 1], nodes sorted by `x`, Gaussian
-    /// widths finite and ≥ 0, heights in [0, 1], `x_bias` in [−1, 1] and `y_bias` in [0, 2].
-    /// The first problem found is returned, naming the node and the field.
+    /// Checks the ranges the fields document: finite positions, colours, opacities, midpoints
+    /// and sharpnesses in [0, 1], Gaussian widths finite and ≥ 0, heights in [0, 1], `x_bias` in
+    /// [−1, 1] and `y_bias` in [0, 2]. The first problem found is returned, naming the node and
+    /// the field.
+    ///
+    /// Node order is not checked, so that a reader can validate what it read and then
+    /// [`Tf1d::sort`]; evaluation assumes sorted nodes ([`Tf1d::is_sorted`]).
     pub fn validate(&self) -> Result<(), TfError> {
         use TfItem::{ColorNode as C, Gaussian as G, OpacityNode as O};
-        let mut previous = f64::NEG_INFINITY;
         for (index, node) in self.colors.iter().enumerate() {
             finite(C, index, "x", node.x)?;
-            sorted(C, index, node.x, previous)?;
-            previous = node.x;
             for (field, value) in ["rgb[0]", "rgb[1]", "rgb[2]"].into_iter().zip(node.rgb) {
                 in_range(C, index, field, value, [0.0, 1.0])?;
             }
         }
-        let mut previous = f64::NEG_INFINITY;
         for (index, node) in self.opacity.iter().enumerate() {
             finite(O, index, "x", node.x)?;
-            sorted(O, index, node.x, previous)?;
-            previous = node.x;
             in_range(O, index, "a", node.a, [0.0, 1.0])?;
             in_range(O, index, "midpoint", node.midpoint, [0.0, 1.0])?;
             in_range(O, index, "sharpness", node.sharpness, [0.0, 1.0])?;
@@ -295,6 +292,12 @@ impl Tf1d {
             in_range(G, index, "y_bias", g.y_bias, [0.0, 2.0])?;
         }
         Ok(())
+    }
+
+    /// Whether both node lists are sorted by `x` (equal positions allowed), as evaluation
+    /// assumes.
+    pub fn is_sorted(&self) -> bool {
+        self.colors.is_sorted_by(|a, b| a.x <= b.x) && self.opacity.is_sorted_by(|a, b| a.x <= b.x)
     }
 
     /// The data value span of the colour and opacity nodes together, `[min x, max x]`; `None`
@@ -433,21 +436,6 @@ pub enum TfError {
         /// The largest allowed value.
         max: f64,
     },
-    /// A node lies left of the node before it.
-    #[error(
-        "{item} {index}: x = {x} is less than the previous node's x = {previous} \
-         (nodes must be sorted by x; Tf1d::sort sorts them)"
-    )]
-    Unsorted {
-        /// Colour or opacity node.
-        item: TfItem,
-        /// Its index in its list.
-        index: usize,
-        /// Its position.
-        x: f64,
-        /// The position of the node before it.
-        previous: f64,
-    },
     /// A Gaussian has a negative width.
     #[error("Gaussian {index}: width = {value} is negative")]
     NegativeWidth {
@@ -467,19 +455,6 @@ fn finite(item: TfItem, index: usize, field: &'static str, value: f64) -> Result
             index,
             field,
             value,
-        })
-    }
-}
-
-fn sorted(item: TfItem, index: usize, x: f64, previous: f64) -> Result<(), TfError> {
-    if x >= previous {
-        Ok(())
-    } else {
-        Err(TfError::Unsorted {
-            item,
-            index,
-            x,
-            previous,
         })
     }
 }
