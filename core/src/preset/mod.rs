@@ -13,6 +13,7 @@
 
 pub mod error;
 pub mod format;
+mod interchange_util;
 pub mod inviwo;
 mod model;
 pub mod native;
