@@ -50,54 +50,162 @@ fn ratio(num: f64, den: f64) -> f64 {
     }
 }
 
+/// The map from data coordinates to the normalized plane, as multiplications: the per-texel
+/// loops use it instead of [`Domain2d::to_normalized`]'s divisions.
+#[derive(Clone, Copy)]
+struct Normalizer {
+    origin: [f64; 2],
+    inv_extent: [f64; 2],
+}
+
+impl Normalizer {
+    fn new(domain: &Domain2d) -> Self {
+        let [ev, eg] = domain.extent();
+        Self {
+            origin: [domain.value[0], domain.gradient[0]],
+            inv_extent: [1.0 / ev, 1.0 / eg],
+        }
+    }
+
+    #[inline]
+    fn apply(&self, p: [f64; 2]) -> [f64; 2] {
+        [
+            (p[0] - self.origin[0]) * self.inv_extent[0],
+            (p[1] - self.origin[1]) * self.inv_extent[1],
+        ]
+    }
+}
+
+/// One prepared shape's normalized distance.
+trait Distance {
+    /// The normalized shape distance d at `p` (data coordinates).
+    fn distance(&self, p: [f64; 2]) -> f64;
+}
+
+/// See [`WidgetShape::Triangle`].
+pub(super) struct TriangleShape {
+    value: f64,
+    half_width: f64,
+    gradient_top: f64,
+    band_center: f64,
+    band_half: f64,
+}
+
+impl Distance for TriangleShape {
+    #[inline]
+    fn distance(&self, p: [f64; 2]) -> f64 {
+        // The apex sits at |∇| = 0, so the width grows in proportion to g; a triangle whose top
+        // is at 0 is only its top edge, of full width.
+        let fraction = if self.gradient_top > 0.0 {
+            p[1].max(0.0) / self.gradient_top
+        } else {
+            1.0
+        };
+        let across = ratio((p[0] - self.value).abs(), self.half_width * fraction);
+        let along = ratio((p[1] - self.band_center).abs(), self.band_half);
+        across.max(along)
+    }
+}
+
+/// See [`WidgetShape::Box`].
+pub(super) struct BoxShape {
+    center: [f64; 2],
+    half: [f64; 2],
+}
+
+impl Distance for BoxShape {
+    #[inline]
+    fn distance(&self, p: [f64; 2]) -> f64 {
+        let dv = ratio((p[0] - self.center[0]).abs(), self.half[0]);
+        let dg = ratio((p[1] - self.center[1]).abs(), self.half[1]);
+        dv.max(dg)
+    }
+}
+
+/// An ellipse with its centre and radii in the normalized plane.
+pub(super) struct EllipseShape {
+    normalizer: Normalizer,
+    center: [f64; 2],
+    radii: [f64; 2],
+    cos: f64,
+    sin: f64,
+}
+
+impl Distance for EllipseShape {
+    #[inline]
+    fn distance(&self, p: [f64; 2]) -> f64 {
+        let q = self.normalizer.apply(p);
+        let (dx, dy) = (q[0] - self.center[0], q[1] - self.center[1]);
+        // Rotate the offset by −rotation into the ellipse's own frame.
+        let x = ratio((self.cos * dx + self.sin * dy).abs(), self.radii[0]);
+        let y = ratio((-self.sin * dx + self.cos * dy).abs(), self.radii[1]);
+        // No overflow guard (hypot) needed: normalized offsets are small, and ∞ stays ∞.
+        (x * x + y * y).sqrt()
+    }
+}
+
+/// A polygon with its vertices in the normalized plane and its inscribed radius there.
+pub(super) struct PolygonShape {
+    normalizer: Normalizer,
+    points: Vec<[f64; 2]>,
+    inradius: f64,
+}
+
+impl Distance for PolygonShape {
+    #[inline]
+    fn distance(&self, p: [f64; 2]) -> f64 {
+        let signed = signed_distance(&self.points, self.normalizer.apply(p));
+        if self.inradius > 0.0 {
+            1.0 - signed / self.inradius
+        } else if signed >= 0.0 {
+            1.0
+        } else {
+            f64::INFINITY
+        }
+    }
+}
+
 /// A widget's shape with everything that does not depend on the sample point computed once:
 /// the per-texel loop of the rasterizer and single queries share this code, so both give
 /// bit-identical results.
 pub(super) enum Prepared {
     /// See [`WidgetShape::Triangle`].
-    Triangle {
-        value: f64,
-        half_width: f64,
-        gradient_top: f64,
-        band_center: f64,
-        band_half: f64,
-    },
+    Triangle(TriangleShape),
     /// See [`WidgetShape::Box`].
-    Box { center: [f64; 2], half: [f64; 2] },
-    /// Centre and radii in the normalized plane.
-    Ellipse {
-        domain: Domain2d,
-        center: [f64; 2],
-        radii: [f64; 2],
-        cos: f64,
-        sin: f64,
-    },
-    /// Vertices in the normalized plane and their inscribed radius there.
-    Polygon {
-        domain: Domain2d,
-        points: Vec<[f64; 2]>,
-        inradius: f64,
-    },
+    Box(BoxShape),
+    /// See [`WidgetShape::Ellipse`].
+    Ellipse(EllipseShape),
+    /// See [`WidgetShape::Polygon`].
+    Polygon(PolygonShape),
+}
+
+/// Calls `f(i, d)` for each sample (`values[i]`, `g`) of one table row.
+#[inline]
+fn each_in_row<S: Distance>(shape: &S, g: f64, values: &[f64], f: &mut impl FnMut(usize, f64)) {
+    for (i, &v) in values.iter().enumerate() {
+        f(i, shape.distance([v, g]));
+    }
 }
 
 impl Prepared {
     /// Prepares `shape` for queries over `domain`. `with_inradius: false` skips the polygon's
     /// inscribed-circle search, for callers that only test inside/outside.
     pub(super) fn new(shape: &WidgetShape, domain: &Domain2d, with_inradius: bool) -> Self {
+        let normalizer = Normalizer::new(domain);
         match shape {
             &WidgetShape::Triangle {
                 value,
                 gradient_top,
                 half_width,
                 gradient_bottom,
-            } => Self::Triangle {
+            } => Self::Triangle(TriangleShape {
                 value,
                 half_width: half_width.abs(),
                 gradient_top,
                 band_center: 0.5 * (gradient_bottom + gradient_top),
                 band_half: 0.5 * (gradient_top - gradient_bottom).abs(),
-            },
-            WidgetShape::Box { value, gradient } => Self::Box {
+            }),
+            WidgetShape::Box { value, gradient } => Self::Box(BoxShape {
                 center: [
                     0.5 * (value[0] + value[1]),
                     0.5 * (gradient[0] + gradient[1]),
@@ -106,33 +214,33 @@ impl Prepared {
                     0.5 * (value[1] - value[0]).abs(),
                     0.5 * (gradient[1] - gradient[0]).abs(),
                 ],
-            },
+            }),
             &WidgetShape::Ellipse {
                 center,
                 radii,
                 rotation,
             } => {
-                let radii = domain.lengths_to_normalized([radii[0].abs(), radii[1].abs()]);
-                Self::Ellipse {
-                    domain: *domain,
-                    center: domain.to_normalized(center),
-                    radii,
-                    cos: rotation.cos(),
-                    sin: rotation.sin(),
-                }
+                let (sin, cos) = rotation.sin_cos();
+                Self::Ellipse(EllipseShape {
+                    normalizer,
+                    center: normalizer.apply(center),
+                    radii: domain.lengths_to_normalized([radii[0].abs(), radii[1].abs()]),
+                    cos,
+                    sin,
+                })
             }
             WidgetShape::Polygon { points } => {
-                let points: Vec<_> = points.iter().map(|&p| domain.to_normalized(p)).collect();
+                let points: Vec<_> = points.iter().map(|&p| normalizer.apply(p)).collect();
                 let inradius = if with_inradius {
                     inradius(&points)
                 } else {
                     0.0
                 };
-                Self::Polygon {
-                    domain: *domain,
+                Self::Polygon(PolygonShape {
+                    normalizer,
                     points,
                     inradius,
-                }
+                })
             }
         }
     }
@@ -141,57 +249,21 @@ impl Prepared {
     /// the boundary, above 1 outside. See [`Widget2d::distance`].
     pub(super) fn distance(&self, p: [f64; 2]) -> f64 {
         match self {
-            &Self::Triangle {
-                value,
-                half_width,
-                gradient_top,
-                band_center,
-                band_half,
-            } => {
-                // The apex sits at |∇| = 0, so the width grows in proportion to g; a triangle
-                // whose top is at 0 is only its top edge, of full width.
-                let fraction = if gradient_top > 0.0 {
-                    p[1].max(0.0) / gradient_top
-                } else {
-                    1.0
-                };
-                let across = ratio((p[0] - value).abs(), half_width * fraction);
-                let along = ratio((p[1] - band_center).abs(), band_half);
-                across.max(along)
-            }
-            Self::Box { center, half } => {
-                let dv = ratio((p[0] - center[0]).abs(), half[0]);
-                let dg = ratio((p[1] - center[1]).abs(), half[1]);
-                dv.max(dg)
-            }
-            Self::Ellipse {
-                domain,
-                center,
-                radii,
-                cos,
-                sin,
-            } => {
-                let q = domain.to_normalized(p);
-                let (dx, dy) = (q[0] - center[0], q[1] - center[1]);
-                // Rotate the offset by −rotation into the ellipse's own frame.
-                let x = cos * dx + sin * dy;
-                let y = -sin * dx + cos * dy;
-                ratio(x.abs(), radii[0]).hypot(ratio(y.abs(), radii[1]))
-            }
-            Self::Polygon {
-                domain,
-                points,
-                inradius,
-            } => {
-                let signed = signed_distance(points, domain.to_normalized(p));
-                if *inradius > 0.0 {
-                    1.0 - signed / inradius
-                } else if signed >= 0.0 {
-                    1.0
-                } else {
-                    f64::INFINITY
-                }
-            }
+            Self::Triangle(s) => s.distance(p),
+            Self::Box(s) => s.distance(p),
+            Self::Ellipse(s) => s.distance(p),
+            Self::Polygon(s) => s.distance(p),
+        }
+    }
+
+    /// Calls `f(i, d)` with the distance at (`values[i]`, `g`) for each i: the same numbers as
+    /// [`Self::distance`], with the shape dispatched once per row instead of once per texel.
+    pub(super) fn for_each_in_row(&self, g: f64, values: &[f64], mut f: impl FnMut(usize, f64)) {
+        match self {
+            Self::Triangle(s) => each_in_row(s, g, values, &mut f),
+            Self::Box(s) => each_in_row(s, g, values, &mut f),
+            Self::Ellipse(s) => each_in_row(s, g, values, &mut f),
+            Self::Polygon(s) => each_in_row(s, g, values, &mut f),
         }
     }
 
@@ -199,8 +271,8 @@ impl Prepared {
     pub(super) fn contains(&self, p: [f64; 2]) -> bool {
         match self {
             // A polygon's inside test needs no inscribed radius, which may not be computed.
-            Self::Polygon { domain, points, .. } => {
-                signed_distance(points, domain.to_normalized(p)) >= -BOUNDARY_TOLERANCE
+            Self::Polygon(s) => {
+                signed_distance(&s.points, s.normalizer.apply(p)) >= -BOUNDARY_TOLERANCE
             }
             _ => self.distance(p) <= 1.0 + BOUNDARY_TOLERANCE,
         }

@@ -4,8 +4,9 @@
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
 
-/// Distance from `p` to the segment `a`–`b`.
-fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+/// Squared distance from `p` to the segment `a`–`b`.
+#[inline]
+fn segment_distance2(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     let ab = [b[0] - a[0], b[1] - a[1]];
     let ap = [p[0] - a[0], p[1] - a[1]];
     let len2 = ab[0] * ab[0] + ab[1] * ab[1];
@@ -14,7 +15,8 @@ fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
     } else {
         0.0
     };
-    (ap[0] - t * ab[0]).hypot(ap[1] - t * ab[1])
+    let (x, y) = (ap[0] - t * ab[0], ap[1] - t * ab[1]);
+    x * x + y * y
 }
 
 /// Signed distance from `p` to the boundary of the closed polygon `points`: positive inside,
@@ -24,11 +26,12 @@ pub(super) fn signed_distance(points: &[[f64; 2]], p: [f64; 2]) -> f64 {
     let Some(&last) = points.last() else {
         return f64::NEG_INFINITY;
     };
-    let mut distance = f64::INFINITY;
+    // Squared, so that one square root serves all edges.
+    let mut distance2 = f64::INFINITY;
     let mut inside = false;
     let mut a = last;
     for &b in points {
-        distance = distance.min(segment_distance(p, a, b));
+        distance2 = distance2.min(segment_distance2(p, a, b));
         // Crossing test with the half-open rule on the gradient axis, so a ray through a vertex
         // is counted once.
         if (a[1] > p[1]) != (b[1] > p[1]) {
@@ -39,6 +42,7 @@ pub(super) fn signed_distance(points: &[[f64; 2]], p: [f64; 2]) -> f64 {
         }
         a = b;
     }
+    let distance = distance2.sqrt();
     if inside { distance } else { -distance }
 }
 

@@ -34,10 +34,12 @@ impl Table2d {
     /// The table as tightly packed 8-bit RGBA (4 bytes per entry, same order), each channel
     /// round(255 · clamp(x, 0, 1)), ready for an `Rgba8Unorm` texture upload.
     pub fn to_rgba8(&self) -> Vec<u8> {
+        // A flat slice iterator has an exact length, so this allocates once and vectorizes;
+        // x + 0.5 truncated is round() for non-negative x, and NaN clamps to NaN and casts to 0.
         self.rgba
+            .as_flattened()
             .iter()
-            .flatten()
-            .map(|&x| (x.clamp(0.0, 1.0) * 255.0).round() as u8)
+            .map(|&x| (x.clamp(0.0, 1.0) * 255.0 + 0.5) as u8)
             .collect()
     }
 }
@@ -115,10 +117,10 @@ impl Tf2d {
                             continue;
                         }
                         let (i0, i1) = job.columns;
-                        for (a, &v) in acc[i0..i1].iter_mut().zip(&values[i0..i1]) {
-                            let weight = edge_weight(job.shape.distance([v, g]), job.softness);
-                            a.add(job.opacity * weight, job.color);
-                        }
+                        let acc = &mut acc[i0..i1];
+                        job.shape.for_each_in_row(g, &values[i0..i1], |i, d| {
+                            acc[i].add(job.opacity * edge_weight(d, job.softness), job.color);
+                        });
                     }
                     for (out, a) in row.iter_mut().zip(acc.iter()) {
                         *out = a.finish().map(|x| x as f32);
