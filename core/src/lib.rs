@@ -12,6 +12,7 @@ pub mod gradient;
 pub mod histogram;
 pub mod io;
 pub mod limits;
+pub mod preint;
 pub mod preset;
 pub mod progress;
 pub mod sample;

@@ -165,13 +165,16 @@ fn the_issue_example_reads_as_written() {
     assert_eq!(p.render.technique, Technique::Preintegrated);
     assert_eq!(p.render.step, 0.5);
     // "shading": {} takes every default.
-    assert_eq!(p.render.shading, Default::default());
+    assert_eq!(p.render.shading, voltf_core::preset::Shading::default());
 }
 
 #[test]
 fn minimal_file_takes_documented_defaults() {
     let p = read_one(r#"{"format": "voltf-preset", "version": 1}"#).unwrap();
-    assert_eq!(p.value_range, None, "absent value_range means the volume's range");
+    assert_eq!(
+        p.value_range, None,
+        "absent value_range means the volume's range"
+    );
     assert_eq!(p.opacity_unit_distance, 1.0);
     assert!(p.tf1d.colors.is_empty() && p.tf2d.widgets.is_empty() && p.iso.is_empty());
     assert_eq!(p, Preset::default());
@@ -236,7 +239,10 @@ fn newer_version_is_a_clear_error() {
 #[test]
 fn unknown_fields_are_errors_naming_the_field() {
     for (text, field) in [
-        (r#"{"format": "voltf-preset", "version": 1, "colour_map": 3}"#, "colour_map"),
+        (
+            r#"{"format": "voltf-preset", "version": 1, "colour_map": 3}"#,
+            "colour_map",
+        ),
         (
             r#"{"format": "voltf-preset", "version": 1, "tf1d": {"colours": []}}"#,
             "colours",

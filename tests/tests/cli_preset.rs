@@ -28,12 +28,19 @@ fn ok_stdout(args: &[&str]) -> String {
 
 fn one_line_error(args: &[&str], must_contain: &str) {
     let out = run_voltf(args);
-    assert_eq!(out.status.code(), Some(1), "voltf {args:?} should fail with 1");
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "voltf {args:?} should fail with 1"
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
     assert_eq!(lines.len(), 1, "one line of error, got: {err}");
     assert!(lines[0].starts_with("error: "), "{err}");
-    assert!(lines[0].contains(must_contain), "{err} should name {must_contain}");
+    assert!(
+        lines[0].contains(must_contain),
+        "{err} should name {must_contain}"
+    );
     assert!(out.stdout.is_empty());
 }
 
@@ -89,9 +96,13 @@ fn convert_paraview_to_native_and_back() {
         "--name",
         "jet",
     ]);
-    let expected = files::load(&shared_file("paraview-colormaps-sample.json"), None, Some("jet"))
-        .unwrap()
-        .preset;
+    let expected = files::load(
+        &shared_file("paraview-colormaps-sample.json"),
+        None,
+        Some("jet"),
+    )
+    .unwrap()
+    .preset;
     let converted = files::load(&native_path, Some(PresetFormat::Native), None)
         .unwrap()
         .preset;
@@ -105,7 +116,10 @@ fn convert_paraview_to_native_and_back() {
         "paraview",
     ]);
     let text = std::fs::read_to_string(&paraview_path).unwrap();
-    assert!(text.trim_start().starts_with('['), "ParaView files are arrays");
+    assert!(
+        text.trim_start().starts_with('['),
+        "ParaView files are arrays"
+    );
     let back = files::load(&paraview_path, None, None).unwrap().preset;
     assert_eq!(back.tf1d, expected.tf1d);
     assert_eq!(back.name, "jet");
@@ -133,7 +147,16 @@ fn lut_writes_texel_centres_as_little_endian_f32() {
     std::fs::write(&preset, RAMP).unwrap();
     let out = dir.path().join("lut.f32");
     ok_stdout(&[
-        "preset", "lut", s(&preset), "--size", "4", "--range", "0", "100", "--out", s(&out),
+        "preset",
+        "lut",
+        s(&preset),
+        "--size",
+        "4",
+        "--range",
+        "0",
+        "100",
+        "--out",
+        s(&out),
     ]);
     // Texel centres x = 0 + 100 (k + 0.5) / 4 = 12.5, 37.5, 62.5, 87.5; the ramp's value there
     // is x / 100 on every channel.
@@ -145,7 +168,16 @@ fn lut_writes_texel_centres_as_little_endian_f32() {
     assert_eq!(values, expected);
     // A range wider than the nodes clamps to the end values: centres at -50 and 150.
     ok_stdout(&[
-        "preset", "lut", s(&preset), "--size", "2", "--range", "-100", "200", "--out", s(&out),
+        "preset",
+        "lut",
+        s(&preset),
+        "--size",
+        "2",
+        "--range",
+        "-100",
+        "200",
+        "--out",
+        s(&out),
     ]);
     assert_eq!(read_f32s(&out), [0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0]);
 }
@@ -156,16 +188,31 @@ fn lut_places_relative_presets_on_the_range() {
     let preset = dir.path().join("rel.json");
     std::fs::write(
         &preset,
-        RAMP.replace(r#""name": "ramp","#, r#""name": "rel", "positions": "relative","#)
-            .replace(r#""x": 100"#, r#""x": 1"#),
+        RAMP.replace(
+            r#""name": "ramp","#,
+            r#""name": "rel", "positions": "relative","#,
+        )
+        .replace(r#""x": 100"#, r#""x": 1"#),
     )
     .unwrap();
     let out = dir.path().join("lut.f32");
     ok_stdout(&[
-        "preset", "lut", s(&preset), "--size", "2", "--range", "1000", "3000", "--out", s(&out),
+        "preset",
+        "lut",
+        s(&preset),
+        "--size",
+        "2",
+        "--range",
+        "1000",
+        "3000",
+        "--out",
+        s(&out),
     ]);
     // Nodes at 1000 and 3000; centres at 1500 and 2500 → 0.25 and 0.75.
-    assert_eq!(read_f32s(&out), [0.25, 0.25, 0.25, 0.25, 0.75, 0.75, 0.75, 0.75]);
+    assert_eq!(
+        read_f32s(&out),
+        [0.25, 0.25, 0.25, 0.25, 0.75, 0.75, 0.75, 0.75]
+    );
 }
 
 #[test]
@@ -205,8 +252,11 @@ fn preset_errors_are_one_line_naming_the_file() {
         "Viridis (matplotlib)",
     );
     let bad = dir.path().join("bad.json");
-    std::fs::write(&bad, r#"{"format": "voltf-preset", "version": 1, "tf1d": {"colours": []}}"#)
-        .unwrap();
+    std::fs::write(
+        &bad,
+        r#"{"format": "voltf-preset", "version": 1, "tf1d": {"colours": []}}"#,
+    )
+    .unwrap();
     one_line_error(&["preset", "show", s(&bad)], "colours");
     let newer = dir.path().join("newer.json");
     std::fs::write(&newer, r#"{"format": "voltf-preset", "version": 9}"#).unwrap();

@@ -93,16 +93,22 @@ impl PresetInput {
 fn parse_format(name: &str) -> Result<PresetFormat, String> {
     PresetFormat::from_name(name).ok_or_else(|| {
         let names: Vec<&str> = PresetFormat::ALL.iter().map(|f| f.name()).collect();
-        format!("unknown preset format {name:?}; one of {}", names.join(", "))
+        format!(
+            "unknown preset format {name:?}; one of {}",
+            names.join(", ")
+        )
     })
 }
 
 /// Notes on stderr, one line each, so stdout stays the result.
 fn print_dropped(path: &Path, what: &str, dropped: &[String]) {
     for note in dropped {
-        #[expect(clippy::print_stderr, reason = "lossy conversions say what they dropped")]
+        #[expect(
+            clippy::print_stderr,
+            reason = "lossy conversions say what they dropped"
+        )]
         {
-            eprintln!("note: {} ({what}): dropped {note}", path.display());
+            eprintln!("note: {} ({what}): {note}", path.display());
         }
     }
 }
@@ -124,8 +130,9 @@ pub fn run(args: &PresetArgs) -> anyhow::Result<()> {
             Ok(())
         }
         PresetCommand::Convert { input, out, to } => {
-            let imported = input.load()?;
+            // Refuse an unwritable output before reading anything.
             let format = preset::files::format_for_writing(out, *to)?;
+            let imported = input.load()?;
             let dropped = preset::files::write_file(out, &imported.preset, format)?;
             print_dropped(out, "export", &dropped);
             Ok(())

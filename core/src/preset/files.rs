@@ -3,7 +3,7 @@
 use std::io::Write as _;
 use std::path::Path;
 
-use super::format::read_text;
+use super::format::{detect, read_text};
 use super::{
     Exported, Imported, Preset, PresetError, PresetFormat, PresetProblem, inviwo, native, paraview,
     slicer_vp_json, slicer_xml, tuvok, voreen,
@@ -49,9 +49,26 @@ pub fn read_file(path: &Path, format: Option<PresetFormat>) -> Result<Vec<Import
         Some(f) => f,
         None => detect(path, &text).map_err(err)?,
     };
-    let presets = format.parse(&text).map_err(err)?;
+    let mut presets = format.parse(&text).map_err(err)?;
     if presets.is_empty() {
         return Err(err(PresetProblem::Empty));
+    }
+    // Voreen, Inviwo and Tuvok files carry no name: the file's stem is the one users know.
+    let stem = path
+        .file_name()
+        .map(|n| n.to_string_lossy())
+        .map(|n| {
+            let n = n.strip_suffix(".vp.json").unwrap_or(&n).to_owned();
+            match n.rsplit_once('.') {
+                Some((stem, _)) if !stem.is_empty() => stem.to_owned(),
+                _ => n,
+            }
+        })
+        .unwrap_or_default();
+    for imported in &mut presets {
+        if imported.preset.name.is_empty() {
+            imported.preset.name.clone_from(&stem);
+        }
     }
     Ok(presets)
 }

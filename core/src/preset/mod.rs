@@ -12,6 +12,7 @@
 //! [`Exported::dropped`]) rather than losing it silently.
 
 pub mod error;
+pub mod files;
 pub mod format;
 mod interchange_util;
 pub mod inviwo;
@@ -29,8 +30,6 @@ pub use format::PresetFormat;
 pub use render::{
     Light, PreintegrationMode, PreintegrationSettings, RenderSettings, Shading, Technique,
 };
-
-
 
 pub use model::MAX_TABLE_SIZE;
 

@@ -39,7 +39,12 @@ impl Preset {
                 format!("{size} is outside 2..={MAX_TABLE_SIZE}"),
             ));
         }
-        // HOLD: tf1d / tf2d validation joins here.
+        self.tf1d
+            .validate()
+            .map_err(|e| PresetProblem::key("tf1d", e.to_string()))?;
+        self.tf2d
+            .validate()
+            .map_err(|e| PresetProblem::key("tf2d", e.to_string()))?;
         IsoTable::new(self.iso.clone()).map_err(|e| PresetProblem::key("iso", e.to_string()))?;
         Ok(())
     }
@@ -48,9 +53,7 @@ impl Preset {
     /// every reader returns.
     pub fn normalized(mut self) -> Result<Self, PresetProblem> {
         self.validate()?;
-        // HOLD: self.tf1d.sort()
-        self.tf1d.colors.sort_by(|a, b| a.x.total_cmp(&b.x));
-        self.tf1d.opacity.sort_by(|a, b| a.x.total_cmp(&b.x));
+        self.tf1d.sort();
         self.iso.sort_by(|a, b| a.value.total_cmp(&b.value));
         Ok(self)
     }
@@ -71,17 +74,7 @@ impl Preset {
         let at = |t: f64| lo + t * span;
         let mut out = self.clone();
         out.positions = Positions::Absolute;
-        // HOLD: self.tf1d.rescaled([0.0, 1.0], [lo, hi])
-        for c in &mut out.tf1d.colors {
-            c.x = at(c.x);
-        }
-        for o in &mut out.tf1d.opacity {
-            o.x = at(o.x);
-        }
-        for g in &mut out.tf1d.gaussians {
-            g.position = at(g.position);
-            g.width *= span;
-        }
+        out.tf1d = self.tf1d.rescaled([0.0, 1.0], [lo, hi]);
         for widget in &mut out.tf2d.widgets {
             match &mut widget.shape {
                 WidgetShape::Triangle {

@@ -19,6 +19,10 @@ fn default_unit_distance() -> f64 {
     1.0
 }
 
+#[expect(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "serde's skip_serializing_if passes a reference"
+)]
 fn is_absolute(p: &Positions) -> bool {
     *p == Positions::Absolute
 }
@@ -123,7 +127,74 @@ pub fn write(preset: &Preset) -> Result<String, PresetProblem> {
         iso: preset.iso.clone(),
         render: preset.render,
     };
-    let mut text = serde_json::to_string_pretty(&file)?;
+    let value = serde_json::to_value(&file)?;
+    let mut text = String::new();
+    write_value(&mut text, &value, 0)?;
     text.push('\n');
     Ok(text)
+}
+
+/// Widest line a nested value is kept on before it is broken over several lines.
+const LINE_WIDTH: usize = 96;
+
+/// Pretty JSON for people: small objects and arrays (a node, a colour) on one line, larger
+/// ones one member per line, two-space indents. serde_json's pretty printer puts every number
+/// of every colour on its own line, which makes presets unreadable in a diff.
+fn write_value(
+    out: &mut String,
+    value: &serde_json::Value,
+    indent: usize,
+) -> serde_json::Result<()> {
+    use serde_json::Value;
+    let compact = one_line(value)?;
+    let fits = indent + compact.len() <= LINE_WIDTH;
+    match value {
+        Value::Array(items) if !(fits || items.is_empty()) => {
+            out.push_str("[\n");
+            for (k, item) in items.iter().enumerate() {
+                push_indent(out, indent + 2);
+                write_value(out, item, indent + 2)?;
+                out.push_str(if k + 1 < items.len() { ",\n" } else { "\n" });
+            }
+            push_indent(out, indent);
+            out.push(']');
+        }
+        Value::Object(members) if !(fits && indent > 0) && !members.is_empty() => {
+            out.push_str("{\n");
+            for (k, (key, item)) in members.iter().enumerate() {
+                push_indent(out, indent + 2);
+                out.push_str(&serde_json::to_string(key)?);
+                out.push_str(": ");
+                write_value(out, item, indent + 2)?;
+                out.push_str(if k + 1 < members.len() { ",\n" } else { "\n" });
+            }
+            push_indent(out, indent);
+            out.push('}');
+        }
+        _ => out.push_str(&compact),
+    }
+    Ok(())
+}
+
+fn push_indent(out: &mut String, indent: usize) {
+    out.extend(std::iter::repeat_n(' ', indent));
+}
+
+/// `value` on one line with a space after each comma and colon.
+fn one_line(value: &serde_json::Value) -> serde_json::Result<String> {
+    use serde_json::Value;
+    Ok(match value {
+        Value::Array(items) => {
+            let parts: serde_json::Result<Vec<String>> = items.iter().map(one_line).collect();
+            format!("[{}]", parts?.join(", "))
+        }
+        Value::Object(members) => {
+            let parts: serde_json::Result<Vec<String>> = members
+                .iter()
+                .map(|(k, v)| Ok(format!("{}: {}", serde_json::to_string(k)?, one_line(v)?)))
+                .collect();
+            format!("{{{}}}", parts?.join(", "))
+        }
+        other => serde_json::to_string(other)?,
+    })
 }

@@ -1,0 +1,148 @@
+//! Pre-integrated classification (§8 of the report): the table of segment colour and opacity
+//! for every (front scalar, back scalar) pair, exact or fast.
+//!
+//! For a 1D TF (colour c, opacity a per `opacity_unit_distance` u, σ = −ln(1 − min(a, 1−10⁻⁶))/u),
+//! a value range [lo, hi], a table size N and a segment length d (world units):
+//! - entry (i, j) has front scalar s_f = lo + (hi−lo)(i+½)/N and back scalar
+//!   s_b = lo + (hi−lo)(j+½)/N;
+//! - α = 1 − exp(−d ∫₀¹ σ(s(w)) dw), C = d ∫₀¹ σ(s(w)) c(s(w)) exp(−d ∫₀^w σ) dw with
+//!   s(w) = (1−w)s_f + w·s_b;
+//! - premultiplied RGBA, stored row-major with the back index as the row: entry (i, j) at
+//!   offset ((j·N) + i)·4.
+//!
+//! The TF enters as a [`Lut1d`] read with linear interpolation between texel centres — the
+//! classification the post-classified renderer applies — so the table is exact *for that
+//! function*. [`exact`] explains the O(N²) method and its error bound; [`fast`] is the
+//! Engel–Kraus–Ertl approximation.
+
+mod composite;
+mod exact;
+mod fast;
+mod fine;
+mod sampled;
+
+pub use crate::preset::PreintegrationMode;
+use crate::tf::Lut1d;
+
+/// The smallest and largest table sizes N.
+pub const SIZE_RANGE: std::ops::RangeInclusive<usize> = 2..=4096;
+
+/// What to compute.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PreintParams {
+    /// Table size N (N × N entries).
+    pub size: usize,
+    /// Data-value range [lo, hi] the table spans.
+    pub range: [f64; 2],
+    /// Segment length d, world units (the ray-casting step).
+    pub step_len_world: f64,
+    /// World distance over which an opacity `a` of the TF is reached.
+    pub opacity_unit_distance: f64,
+    /// Exact or fast.
+    pub mode: PreintegrationMode,
+    /// Fast mode only: clamp colour channels to α (hides colour bleeding).
+    pub clamp_fast: bool,
+}
+
+/// Why a table could not be computed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PreintError {
+    /// N outside [`SIZE_RANGE`].
+    #[error("table size {0} is outside 2..=4096")]
+    Size(usize),
+    /// The range is not finite with lo < hi.
+    #[error("value range [{0}, {1}] is not finite with low < high")]
+    Range(f64, f64),
+    /// The step or unit distance is not a positive number.
+    #[error("{what} {value} is not a positive length")]
+    Length {
+        /// Which length.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The TF table is empty.
+    #[error("the transfer function table is empty")]
+    EmptyTf,
+}
+
+/// A pre-integrated table: N × N premultiplied RGBA, row = back index.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PreintTable {
+    /// N.
+    pub size: usize,
+    /// The parameters it was computed with.
+    pub params: PreintParams,
+    /// Entry (i, j) at index j·N + i.
+    pub rgba: Vec<[f32; 4]>,
+    /// Fast mode: entries whose colour exceeded α on some channel (before clamping); 0 in
+    /// exact mode.
+    pub bleeding_entries: usize,
+}
+
+impl PreintTable {
+    /// Entry with front index `i` and back index `j`.
+    pub fn at(&self, i: usize, j: usize) -> [f32; 4] {
+        self.rgba[j * self.size + i]
+    }
+
+    /// The front or back scalar of index `i`: lo + (hi − lo)(i + ½)/N.
+    pub fn scalar_at(&self, i: usize) -> f64 {
+        let [lo, hi] = self.params.range;
+        lo + (hi - lo) * (i as f64 + 0.5) / self.size as f64
+    }
+
+    /// N·N·4 little-endian `f32`, in the documented layout.
+    pub fn to_f32_le_bytes(&self) -> Vec<u8> {
+        self.rgba
+            .iter()
+            .flatten()
+            .flat_map(|v| v.to_le_bytes())
+            .collect()
+    }
+}
+
+/// Computes the table for `lut` (opacities per `params.opacity_unit_distance`).
+pub fn preintegrate(lut: &Lut1d, params: &PreintParams) -> Result<PreintTable, PreintError> {
+    let size = params.size;
+    if !SIZE_RANGE.contains(&size) {
+        return Err(PreintError::Size(size));
+    }
+    let [lo, hi] = params.range;
+    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+        return Err(PreintError::Range(lo, hi));
+    }
+    for (what, value) in [
+        ("step length", params.step_len_world),
+        ("opacity unit distance", params.opacity_unit_distance),
+    ] {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(PreintError::Length { what, value });
+        }
+    }
+    if lut.is_empty() {
+        return Err(PreintError::EmptyTf);
+    }
+    let tf = sampled::SampledTf::new(lut, params.opacity_unit_distance);
+    let mut table = vec![[0.0f64; 4]; size * size];
+    let bleeding_entries = match params.mode {
+        PreintegrationMode::Exact => {
+            exact::exact_table(&tf, params.range, size, params.step_len_world, &mut table);
+            0
+        }
+        PreintegrationMode::Fast => fast::fast_table(
+            &tf,
+            params.range,
+            size,
+            params.step_len_world,
+            params.clamp_fast,
+            &mut table,
+        ),
+    };
+    Ok(PreintTable {
+        size,
+        params: *params,
+        rgba: table.iter().map(|c| c.map(|v| v as f32)).collect(),
+        bleeding_entries,
+    })
+}
