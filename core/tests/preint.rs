@@ -119,18 +119,11 @@ fn test_tfs() -> Vec<(&'static str, Lut1d)> {
 }
 
 fn table(lut: &Lut1d, size: usize, d: f64, mode: PreintegrationMode) -> PreintTable {
-    preintegrate(
-        lut,
-        &PreintParams {
-            size,
-            range: lut.range,
-            step_len_world: d,
-            opacity_unit_distance: 1.0,
-            mode,
-            clamp_fast: false,
-        },
-    )
-    .unwrap()
+    let params = PreintParams {
+        mode,
+        ..PreintParams::new(size, lut.range, d)
+    };
+    preintegrate(lut, &[], &params).unwrap()
 }
 
 fn texel_width(lut: &Lut1d) -> f64 {

@@ -16,13 +16,16 @@
 //! Engel–Kraus–Ertl approximation.
 
 mod composite;
+pub mod engine;
 mod exact;
 mod fast;
 mod fine;
+pub mod output;
 mod sampled;
 
 pub use crate::preset::PreintegrationMode;
-use crate::tf::Lut1d;
+use crate::Progress;
+use crate::tf::{IsoSurface, Lut1d};
 
 /// The smallest and largest table sizes N.
 pub const SIZE_RANGE: std::ops::RangeInclusive<usize> = 2..=4096;
@@ -42,6 +45,37 @@ pub struct PreintParams {
     pub mode: PreintegrationMode,
     /// Fast mode only: clamp colour channels to α (hides colour bleeding).
     pub clamp_fast: bool,
+    /// Scale opacity by the scalar difference across the segment (the report's Fig. 40).
+    pub gradient_weighting: Option<GradientWeighting>,
+}
+
+impl PreintParams {
+    /// Exact mode, no clamping, no weighting.
+    pub fn new(size: usize, range: [f64; 2], step_len_world: f64) -> Self {
+        Self {
+            size,
+            range,
+            step_len_world,
+            opacity_unit_distance: 1.0,
+            mode: PreintegrationMode::Exact,
+            clamp_fast: false,
+            gradient_weighting: None,
+        }
+    }
+}
+
+/// Opacity weighting by directional gradient (the report's Fig. 40): entries far from the
+/// diagonal, where the scalar changes a lot over one step, keep their opacity; homogeneous
+/// ones near the diagonal are faded.
+///
+/// weight = w_min + (1 − w_min)·min(1, |s_b − s_f| / full_at); the entry's premultiplied RGBA
+/// is multiplied by the weight, so colour ≤ α still holds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GradientWeighting {
+    /// Weight of homogeneous segments (s_f = s_b), in [0, 1].
+    pub min_weight: f64,
+    /// Scalar difference |s_b − s_f| (data units) from which the full weight applies; > 0.
+    pub full_at: f64,
 }
 
 /// Why a table could not be computed.
@@ -64,6 +98,23 @@ pub enum PreintError {
     /// The TF table is empty.
     #[error("the transfer function table is empty")]
     EmptyTf,
+    /// Gradient weighting parameters out of range.
+    #[error("gradient weighting: min_weight {min_weight} must be in [0, 1] and full_at {full_at} positive")]
+    Weighting {
+        /// The minimum weight given.
+        min_weight: f64,
+        /// The full-weight difference given.
+        full_at: f64,
+    },
+    /// The caller cancelled the computation.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+impl From<crate::Cancelled> for PreintError {
+    fn from(_: crate::Cancelled) -> Self {
+        Self::Cancelled
+    }
 }
 
 /// A pre-integrated table: N × N premultiplied RGBA, row = back index.
@@ -102,8 +153,24 @@ impl PreintTable {
     }
 }
 
-/// Computes the table for `lut` (opacities per `params.opacity_unit_distance`).
-pub fn preintegrate(lut: &Lut1d, params: &PreintParams) -> Result<PreintTable, PreintError> {
+/// Computes the table for `lut` (opacities per `params.opacity_unit_distance`) with the enabled
+/// `iso` surfaces painted in.
+pub fn preintegrate(
+    lut: &Lut1d,
+    iso: &[IsoSurface],
+    params: &PreintParams,
+) -> Result<PreintTable, PreintError> {
+    preintegrate_with_progress(lut, iso, params, &Progress::new())
+}
+
+/// [`preintegrate`], reporting progress to `progress` and stopping with
+/// [`PreintError::Cancelled`] soon after it is cancelled.
+pub fn preintegrate_with_progress(
+    lut: &Lut1d,
+    iso: &[IsoSurface],
+    params: &PreintParams,
+    progress: &Progress,
+) -> Result<PreintTable, PreintError> {
     let size = params.size;
     if !SIZE_RANGE.contains(&size) {
         return Err(PreintError::Size(size));
@@ -123,6 +190,16 @@ pub fn preintegrate(lut: &Lut1d, params: &PreintParams) -> Result<PreintTable, P
     if lut.is_empty() {
         return Err(PreintError::EmptyTf);
     }
+    if let Some(w) = params.gradient_weighting
+        && !((0.0..=1.0).contains(&w.min_weight) && w.full_at.is_finite() && w.full_at > 0.0)
+    {
+        return Err(PreintError::Weighting {
+            min_weight: w.min_weight,
+            full_at: w.full_at,
+        });
+    }
+    let _ = iso; // TODO(issue 4): paint iso-surfaces.
+    progress.check()?;
     let tf = sampled::SampledTf::new(lut, params.opacity_unit_distance);
     let mut table = vec![[0.0f64; 4]; size * size];
     let bleeding_entries = match params.mode {

@@ -1,0 +1,1 @@
+//! (being written) The table engine.
