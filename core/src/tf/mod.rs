@@ -10,7 +10,10 @@
 //! - [`iso`]: the iso-surface table (value, front colour, back colour).
 //!
 //! Positions are data values (the scalar as the volume stores it after rescale), gradient
-//! magnitudes are data units per world unit, colours are linear floats in [0, 1].
+//! magnitudes are data units per world unit. Colours are floats in [0, 1] meant as VTK means
+//! them: display RGB, which the Lab and Diverging interpolations decode with the sRGB curve
+//! (as `vtkMath::RGBToLab` does), and which are otherwise used as given — emission in the
+//! renderer, interpolation in RGB and HSV.
 
 pub mod color_space;
 pub mod colormap;
@@ -25,8 +28,8 @@ pub use color_space::ColorSpace;
 pub use gaussian::Gaussian;
 pub use iso::{IsoSurface, IsoTable};
 pub use lut::Lut1d;
-pub use one_d::{ColorNode, OpacityNode, Tf1d};
-pub use two_d::{Tf2d, Widget2d, WidgetShape};
+pub use one_d::{ColorNode, OpacityNode, Tf1d, TfError};
+pub use two_d::{Domain2d, Table2d, Tf2d, Tf2dError, Widget2d, WidgetShape};
 
 /// The largest opacity used when converting to extinction, so that σ stays finite.
 pub const MAX_OPACITY: f64 = 1.0 - 1e-6;
