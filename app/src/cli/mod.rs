@@ -6,6 +6,7 @@
 mod convert;
 pub mod histogram;
 pub mod info;
+pub mod preintegrate;
 pub mod preset;
 mod volume_args;
 
@@ -35,6 +36,8 @@ pub enum Command {
     Convert(convert::ConvertArgs),
     /// List, show, convert and rasterize transfer-function presets.
     Preset(preset::PresetArgs),
+    /// Write a preset's pre-integrated table (N×N premultiplied RGBA, raw f32 or PNG).
+    Preintegrate(preintegrate::PreintegrateArgs),
 }
 
 /// Runs what the command line asked for.
@@ -45,6 +48,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Histogram(args)) => histogram::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),
         Some(Command::Preset(args)) => preset::run(&args),
+        Some(Command::Preintegrate(args)) => preintegrate::run(&args),
     }
 }
 

@@ -1,0 +1,291 @@
+//! `voltf preintegrate --preset P --step D --out FILE`: the pre-integrated table of a preset's
+//! 1D TF (and iso-surfaces) as raw little-endian f32, or as a PNG to look at.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context as _;
+use voltf_core::preint::{self, PreintParams, PreintTable, PreintegrationMode};
+use voltf_core::preset::{self, Positions, Preset, PresetFormat};
+
+use super::print_line;
+
+/// The size of the 1D TF table the pre-integrator integrates: at least this many entries, and
+/// never fewer than the pre-integrated table's N.
+pub const MIN_LUT_SIZE: usize = 1024;
+
+/// Arguments of `voltf preintegrate`.
+#[derive(Debug, clap::Args)]
+#[command(after_long_help = OUTPUT_HELP)]
+pub struct PreintegrateArgs {
+    /// Preset file: native voltf JSON or any format `preset` reads.
+    #[arg(long)]
+    preset: PathBuf,
+
+    /// Input format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
+    /// default by extension, and for `.json` by content.
+    #[arg(long, value_parser = parse_format)]
+    from: Option<PresetFormat>,
+
+    /// Which preset of a file that holds several (default: the first).
+    #[arg(long)]
+    name: Option<String>,
+
+    /// Table size N (N × N entries); default the preset's `render.preintegration.size`.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(2..=4096))]
+    size: Option<u32>,
+
+    /// Exact (with attenuation inside the segment) or fast (Engel–Kraus–Ertl); default the
+    /// preset's `render.preintegration.mode`.
+    #[arg(long, value_parser = parse_mode)]
+    mode: Option<PreintegrationMode>,
+
+    /// Segment length d in world units (the ray-casting step; opacities are per the preset's
+    /// `opacity_unit_distance`).
+    #[arg(long, value_parser = parse_step, allow_negative_numbers = true)]
+    step: f64,
+
+    /// Value range LO HI the table spans (relative presets are placed on it unless they carry
+    /// their own `value_range`); default the preset's `value_range`, else the TF's node span
+    /// ([0, 1] for relative presets).
+    #[arg(long, num_args = 2, value_names = ["LO", "HI"], allow_negative_numbers = true)]
+    range: Vec<f64>,
+
+    /// Leave the preset's iso-surfaces out of the table.
+    #[arg(long)]
+    no_iso: bool,
+
+    /// Fast mode: clamp colour channels to α (hides colour bleeding).
+    #[arg(long)]
+    clamp: bool,
+
+    /// Print `preintegrate: N×N MODE in X.XX ms` (the table computation alone) on stdout.
+    #[arg(long)]
+    time: bool,
+
+    /// Output file, written atomically: N·N·4 little-endian f32, or a PNG when it ends in
+    /// `.png` (see below).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+/// The output layouts, shown by `voltf preintegrate --help`.
+const OUTPUT_HELP: &str = "\
+Output:
+  Entry (i, j) has front scalar s_f = LO + (HI - LO)(i + 0.5)/N and back scalar
+  s_b = LO + (HI - LO)(j + 0.5)/N.
+  Raw (any name not ending in .png): N*N*4 little-endian f32, premultiplied RGBA; entry (i, j)
+  starts at float ((j*N) + i)*4, i.e. rows are back indices.
+  PNG: N x N RGBA8 with straight (non-premultiplied) alpha, as PNG defines it: colour C/alpha
+  (clamped to [0, 1]) and alpha, rounded to 8 bits. Column x = i (s_f grows to the right), row
+  from the top y = N - 1 - j (s_b grows upwards): j = 0 is the BOTTOM row, so the image reads
+  like a plot with s_f on x and s_b on y.
+
+The TF enters as its 1D table of max(N, 1024) entries over [LO, HI], read with linear
+interpolation between texel centres, as the renderer's 1D texture is: the table is exact for
+that function.";
+
+fn parse_format(name: &str) -> Result<PresetFormat, String> {
+    PresetFormat::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = PresetFormat::ALL.iter().map(|f| f.name()).collect();
+        format!(
+            "unknown preset format {name:?}; one of {}",
+            names.join(", ")
+        )
+    })
+}
+
+fn parse_mode(name: &str) -> Result<PreintegrationMode, String> {
+    match name {
+        "exact" => Ok(PreintegrationMode::Exact),
+        "fast" => Ok(PreintegrationMode::Fast),
+        _ => Err(format!("unknown mode {name:?}; one of exact, fast")),
+    }
+}
+
+fn parse_step(text: &str) -> Result<f64, String> {
+    let step: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    if step.is_finite() && step > 0.0 {
+        Ok(step)
+    } else {
+        Err("need a positive length in world units".to_owned())
+    }
+}
+
+fn mode_name(mode: PreintegrationMode) -> &'static str {
+    match mode {
+        PreintegrationMode::Exact => "exact",
+        PreintegrationMode::Fast => "fast",
+    }
+}
+
+/// Notes on stderr, one line each, so stdout stays the result.
+fn note(path: &Path, text: &str) {
+    #[expect(
+        clippy::print_stderr,
+        reason = "notes say what was dropped or approximated"
+    )]
+    {
+        eprintln!("note: {}: {text}", path.display());
+    }
+}
+
+/// The range the table spans: `--range`, else the preset's `value_range`, else (absolute
+/// presets) the TF's node span or (relative presets) [0, 1], the fractions' own domain.
+fn table_range(args: &PreintegrateArgs, preset: &Preset) -> anyhow::Result<[f64; 2]> {
+    let [lo, hi] = if args.range.is_empty() {
+        if let Some(range) = preset.value_range {
+            range
+        } else if preset.positions == Positions::Relative {
+            [0.0, 1.0]
+        } else {
+            let Some(span) = preset.tf1d.node_span() else {
+                anyhow::bail!(
+                    "{}: the preset has no value_range and its TF no nodes; pass --range LO HI",
+                    args.preset.display()
+                );
+            };
+            anyhow::ensure!(
+                span[0] < span[1],
+                "{}: the preset has no value_range and its TF nodes span only {}; pass --range \
+                 LO HI",
+                args.preset.display(),
+                span[0]
+            );
+            span
+        }
+    } else {
+        let &[lo, hi] = args.range.as_slice() else {
+            anyhow::bail!("--range takes two numbers, LO HI");
+        };
+        anyhow::ensure!(
+            lo.is_finite() && hi.is_finite() && lo < hi,
+            "--range {lo} {hi}: need finite numbers with LO < HI"
+        );
+        [lo, hi]
+    };
+    Ok([lo, hi])
+}
+
+/// The PNG pixels (RGBA8, rows from the top): pixel (x, y) is entry (x, N − 1 − y), with
+/// straight alpha.
+pub fn png_rgba8(table: &PreintTable) -> Vec<u8> {
+    let n = table.size;
+    let mut pixels = Vec::with_capacity(n * n * 4);
+    for y in 0..n {
+        let j = n - 1 - y;
+        for i in 0..n {
+            pixels.extend(straight_rgba8(table.at(i, j)));
+        }
+    }
+    pixels
+}
+
+/// One premultiplied entry as straight-alpha RGBA8: C/α clamped to [0, 1] (0 where α = 0), and
+/// α, each rounded to the nearest of 256 levels.
+pub fn straight_rgba8(rgba: [f32; 4]) -> [u8; 4] {
+    let alpha = rgba[3].clamp(0.0, 1.0);
+    let level = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
+    let colour = |c: f32| if alpha > 0.0 { level(c / alpha) } else { 0 };
+    [
+        colour(rgba[0]),
+        colour(rgba[1]),
+        colour(rgba[2]),
+        level(alpha),
+    ]
+}
+
+fn encode_png(table: &PreintTable) -> anyhow::Result<Vec<u8>> {
+    use image::ImageEncoder as _;
+    let side = u32::try_from(table.size).context("table too large for a PNG")?;
+    let mut bytes = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut bytes).write_image(
+        &png_rgba8(table),
+        side,
+        side,
+        image::ExtendedColorType::Rgba8,
+    )?;
+    Ok(bytes)
+}
+
+/// Computes the table and writes it.
+pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
+    let imported = preset::files::load(&args.preset, args.from, args.name.as_deref())?;
+    for dropped in &imported.dropped {
+        note(&args.preset, &format!("(import) {dropped}"));
+    }
+    let range = table_range(args, &imported.preset)?;
+    let preset = imported.preset.resolved(range);
+    let size = args
+        .size
+        .map_or(preset.render.preintegration.size, |n| n as usize);
+    let mode = args.mode.unwrap_or(preset.render.preintegration.mode);
+    let lut = preset.tf1d.lut(range, size.max(MIN_LUT_SIZE));
+    let iso = if args.no_iso {
+        &[][..]
+    } else {
+        preset.iso.as_slice()
+    };
+    let params = PreintParams {
+        opacity_unit_distance: preset.opacity_unit_distance,
+        mode,
+        clamp_fast: args.clamp,
+        ..PreintParams::new(size, range, args.step)
+    };
+
+    let start = Instant::now();
+    let table = preint::preintegrate(&lut, iso, &params).with_context(|| {
+        format!(
+            "{}: cannot pre-integrate preset {:?}",
+            args.preset.display(),
+            preset.name
+        )
+    })?;
+    let elapsed = start.elapsed();
+
+    match mode {
+        PreintegrationMode::Fast => {
+            let action = if args.clamp {
+                "clamped to α (--clamp)"
+            } else {
+                "left as computed; --clamp clamps them"
+            };
+            note(
+                &args.preset,
+                &format!(
+                    "fast pre-integration: {} of {} entries bleed (colour > α on some channel), \
+                     {action}",
+                    table.bleeding_entries,
+                    size * size
+                ),
+            );
+        }
+        PreintegrationMode::Exact if args.clamp => {
+            note(
+                &args.preset,
+                "--clamp has no effect in exact mode (colour never exceeds α)",
+            );
+        }
+        PreintegrationMode::Exact => {}
+    }
+
+    let is_png = args
+        .out
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    let bytes = if is_png {
+        encode_png(&table).with_context(|| format!("{}: cannot encode PNG", args.out.display()))?
+    } else {
+        table.to_f32_le_bytes()
+    };
+    crate::atomic_write::write_atomic(&args.out, &bytes)?;
+
+    if args.time {
+        print_line(&format!(
+            "preintegrate: {size}×{size} {} in {:.2} ms",
+            mode_name(mode),
+            elapsed.as_secs_f64() * 1e3
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,139 @@
+//! Pre-integration benchmarks: exact and fast tables of 256² and 1024² entries for a CT-like
+//! TF (seven opacity nodes, a Gaussian, six colour nodes over [−1024, 3071]), and an exact 256²
+//! table for a seeded random TF (64 opacity and 32 colour nodes, the high-frequency case of the
+//! report's Fig. 39). The TF enters as a LUT of N entries over the range; d = 1 world unit,
+//! opacity unit distance 1. Run with `cargo bench -p voltf-core --bench preint`; throughput is
+//! reported in table entries per second.
+
+use std::hint::black_box;
+use std::time::Duration;
+
+use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use voltf_core::preint::{PreintParams, PreintegrationMode, preintegrate};
+use voltf_core::tf::{ColorNode, ColorSpace, Gaussian, Lut1d, OpacityNode, Tf1d};
+
+/// The data range of the table, as for a CT volume in Hounsfield units.
+const RANGE: [f64; 2] = [-1024.0, 3071.0];
+
+/// Segment length, world units.
+const STEP_LEN_WORLD: f64 = 1.0;
+
+/// Air transparent, fat and soft tissue faint, a Gaussian on contrast-enhanced vessels, bone
+/// nearly opaque.
+fn ct_tf() -> Tf1d {
+    let opacity = [
+        (-1024.0, 0.0),
+        (-500.0, 0.0),
+        (-100.0, 0.05),
+        (40.0, 0.12),
+        (200.0, 0.02),
+        (700.0, 0.85),
+        (3071.0, 0.95),
+    ]
+    .into_iter()
+    .map(|(x, a)| OpacityNode::linear(x, a))
+    .collect();
+    let colors = [
+        (-1024.0, [0.0, 0.0, 0.0]),
+        (-100.0, [0.9, 0.75, 0.45]),
+        (40.0, [0.75, 0.25, 0.2]),
+        (300.0, [0.95, 0.55, 0.45]),
+        (700.0, [1.0, 0.95, 0.85]),
+        (3071.0, [1.0, 1.0, 1.0]),
+    ]
+    .into_iter()
+    .map(|(x, rgb)| ColorNode { x, rgb })
+    .collect();
+    Tf1d {
+        color_space: ColorSpace::Rgb,
+        colors,
+        opacity,
+        gaussians: vec![Gaussian::new(250.0, 0.4, 60.0)],
+    }
+}
+
+/// SplitMix64: a fixed seed gives the same TF on every run.
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn next_unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// 64 opacity nodes and 32 colour nodes at random values and heights, evenly spread on average.
+fn random_tf(seed: u64) -> Tf1d {
+    // Node k of `count` lies at a random place in the k-th of `count` equal parts of the range,
+    // so the nodes come out sorted.
+    fn at(k: usize, count: usize, rng: &mut SplitMix64) -> f64 {
+        let t = (k as f64 + rng.next_unit()) / count as f64;
+        RANGE[0] + t * (RANGE[1] - RANGE[0])
+    }
+    let mut rng = SplitMix64(seed);
+    let opacity = (0..64)
+        .map(|k| {
+            let x = at(k, 64, &mut rng);
+            OpacityNode::linear(x, rng.next_unit())
+        })
+        .collect();
+    let colors = (0..32)
+        .map(|k| ColorNode {
+            x: at(k, 32, &mut rng),
+            rgb: [rng.next_unit(), rng.next_unit(), rng.next_unit()],
+        })
+        .collect();
+    Tf1d {
+        color_space: ColorSpace::Rgb,
+        colors,
+        opacity,
+        gaussians: Vec::new(),
+    }
+}
+
+fn bench_table(
+    c: &mut Criterion,
+    group_name: &str,
+    tf: &Tf1d,
+    cases: &[(PreintegrationMode, usize)],
+) {
+    let mut group = c.benchmark_group(group_name);
+    group
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    for &(mode, n) in cases {
+        let lut: Lut1d = tf.lut(RANGE, n);
+        let params = PreintParams {
+            mode,
+            ..PreintParams::new(n, RANGE, STEP_LEN_WORLD)
+        };
+        let mode_name = match mode {
+            PreintegrationMode::Exact => "exact",
+            PreintegrationMode::Fast => "fast",
+        };
+        group.throughput(Throughput::Elements((n * n) as u64));
+        group.bench_function(format!("{mode_name}_{n}"), |b| {
+            b.iter(|| preintegrate(black_box(&lut), &[], black_box(&params)));
+        });
+    }
+    group.finish();
+}
+
+fn tables(c: &mut Criterion) {
+    use PreintegrationMode::{Exact, Fast};
+    bench_table(
+        c,
+        "preint_ct",
+        &ct_tf(),
+        &[(Exact, 256), (Exact, 1024), (Fast, 256), (Fast, 1024)],
+    );
+    bench_table(c, "preint_random", &random_tf(0x5eed), &[(Exact, 256)]);
+}
+
+criterion_group!(benches, tables);
+criterion_main!(benches);
