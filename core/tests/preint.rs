@@ -175,15 +175,23 @@ fn exact_matches_the_dense_reference() {
 }
 
 #[test]
-#[ignore = "diagnostic"]
-fn diag_random() {
-    let (_, lut) = test_tfs().remove(4);
-    let t = table(&lut, 64, 1.0, PreintegrationMode::Exact);
-    for (i, j) in [(0, 63), (63, 0)] {
-        for m in [2048, 8192, 65536] {
-            let want = reference(&lut, t.scalar_at(i), t.scalar_at(j), 1.0, 1.0, m);
-            println!("({i},{j}) {m} want {want:?}");
+#[ignore = "diagnostic timing; the real figures come from cargo bench"]
+fn diag_timing() {
+    for (name, lut) in test_tfs() {
+        for size in [256, 1024] {
+            let lut = lut_from(lut.range, size, |s| {
+                let [r, g, b, a] = lut_at(&lut, s);
+                [r as f32, g as f32, b as f32, a as f32]
+            });
+            for mode in [PreintegrationMode::Exact, PreintegrationMode::Fast] {
+                let t0 = std::time::Instant::now();
+                let reps = 5;
+                for _ in 0..reps {
+                    std::hint::black_box(table(&lut, size, 1.0, mode));
+                }
+                let ms = t0.elapsed().as_secs_f64() * 1e3 / f64::from(reps);
+                println!("{name} {size} {mode:?}: {ms:.2} ms");
+            }
         }
-        println!("got {:?}", t.at(i, j));
     }
 }

@@ -24,12 +24,15 @@
 
 use rayon::prelude::*;
 
-use super::composite::{Rgba, over, sliding_windows};
+use super::composite::{CLEAR, Px, WindowScratch, over, sliding_windows};
 use super::fine::FineIntegrals;
+use super::iso::IsoPaint;
+use super::medium::{CellScratch, Level, Medium};
 use super::sampled::SampledTf;
+use crate::{Cancelled, Progress};
 
 /// Cells per bin on the nearest diagonal for a smooth, moderate TF (K above).
-const BASE_CELLS_PER_BIN: usize = 32;
+const BASE_CELLS_PER_BIN: usize = 8;
 
 /// The largest optical depth one cell may have, before the rule K/2^⌊log₂ n⌋ is refined.
 const MAX_CELL_DEPTH: f64 = 1.0;
@@ -82,137 +85,179 @@ impl CellPlan {
     }
 }
 
+/// Buffers one worker reuses from diagonal to diagonal.
+#[derive(Default)]
+struct Scratch {
+    blocks_forward: Vec<Px>,
+    blocks_backward: Vec<Px>,
+    windows: WindowScratch,
+    cells: CellScratch,
+}
+
 /// One diagonal's entries: `forward[i]` is entry (i, i+n), `backward[j]` entry (j+n, j).
 struct Diagonal {
-    forward: Vec<Rgba>,
-    backward: Vec<Rgba>,
+    n: usize,
+    forward: Vec<Px>,
+    backward: Vec<Px>,
+}
+
+/// What an exact table is computed from.
+pub(crate) struct ExactInput<'a> {
+    pub tf: &'a SampledTf<'a>,
+    pub range: [f64; 2],
+    pub size: usize,
+    pub step_len_world: f64,
+    pub iso: &'a IsoPaint,
 }
 
 /// Computes the exact N × N table (premultiplied RGBA) into `out` (row = back index j).
 pub(crate) fn exact_table(
-    tf: &SampledTf<'_>,
-    range: [f64; 2],
-    size: usize,
-    step_len_world: f64,
-    out: &mut [Rgba],
-) {
+    input: &ExactInput<'_>,
+    progress: &Progress,
+    out: &mut [Px],
+) -> Result<(), Cancelled> {
+    let ExactInput {
+        tf,
+        range,
+        size,
+        step_len_world,
+        iso,
+    } = *input;
     debug_assert_eq!(out.len(), size * size);
     let plan = CellPlan::new(tf, range, size, step_len_world);
     let fine = FineIntegrals::new(tf, range, size, plan.finest);
     let bin_width = (range[1] - range[0]) / size as f64;
+    progress.set_total(size as u64);
     for i in 0..size {
         let s = range[0] + bin_width * (i as f64 + 0.5);
         out[i * size + i] = homogeneous(tf, s, step_len_world);
     }
-    let diagonals: Vec<(usize, Diagonal)> = (1..size)
+    progress.advance(1);
+    // One level per distinct cells-per-bin; diagonals share them.
+    let mut per_bin: Vec<usize> = (1..size).map(|n| plan.cells_per_bin(n)).collect();
+    per_bin.sort_unstable();
+    per_bin.dedup();
+    let levels: Vec<Level> = per_bin
+        .par_iter()
+        .map(|&k| Level::new(&fine, size, k))
+        .collect();
+    let level_of = |k: usize| levels.iter().find(|l| l.cells_per_bin == k);
+    let diagonals: Vec<Option<Diagonal>> = (1..size)
         .into_par_iter()
-        .map(|n| {
-            let cells = plan.cells_per_bin(n);
-            (
-                n,
-                diagonal(
-                    &fine,
-                    size,
-                    n,
-                    cells,
-                    step_len_world / (n as f64 * bin_width),
-                ),
-            )
+        .map_init(Scratch::default, |scratch, n| {
+            if progress.is_cancelled() {
+                return None;
+            }
+            let k = plan.cells_per_bin(n);
+            let level = level_of(k)?;
+            let medium = Medium::new(&fine, tf, range, size, n, k, step_len_world);
+            let d = diagonal(&medium, level, n, iso, scratch);
+            progress.advance(1);
+            Some(d)
         })
         .collect();
-    for (n, d) in diagonals {
-        for (i, &v) in d.forward.iter().enumerate() {
-            out[(i + n) * size + i] = v;
-        }
-        for (j, &v) in d.backward.iter().enumerate() {
-            out[j * size + j + n] = v;
-        }
+    progress.check()?;
+    let diagonals: Vec<Diagonal> = diagonals.into_iter().flatten().collect();
+    if diagonals.len() != size - 1 {
+        return Err(Cancelled);
     }
+    scatter(&diagonals, size, out);
+    Ok(())
+}
+
+/// Rows of the table per scatter tile: the 64 rows' current cache lines stay in L1 while every
+/// diagonal writes its run of entries into them.
+const SCATTER_ROWS: usize = 64;
+
+/// Copies the diagonals into the row-major table (row = back index j), in parallel tiles of
+/// rows, reading each diagonal in contiguous runs.
+#[inline(never)]
+fn scatter(diagonals: &[Diagonal], size: usize, out: &mut [Px]) {
+    out.par_chunks_mut(size * SCATTER_ROWS)
+        .enumerate()
+        .for_each(|(tile, rows)| {
+            let j0 = tile * SCATTER_ROWS;
+            let j1 = j0 + rows.len() / size;
+            for d in diagonals {
+                let n = d.n;
+                // Forward entries (i, i+n) live in row j = i+n; backward (j+n, j) in row j.
+                for j in j0.max(n)..j1 {
+                    rows[(j - j0) * size + j - n] = d.forward[j - n];
+                }
+                for j in j0..j1.min(size - n) {
+                    rows[(j - j0) * size + j + n] = d.backward[j];
+                }
+            }
+        });
 }
 
 /// A segment of constant scalar s: α = 1 − exp(−σ(s)·d), C = c(s)·α — the opacity-corrected TF.
-pub(crate) fn homogeneous(tf: &SampledTf<'_>, s: f64, step_len_world: f64) -> Rgba {
+pub(crate) fn homogeneous(tf: &SampledTf<'_>, s: f64, step_len_world: f64) -> Px {
     let o = tf.optical(s);
     let alpha = -(-o.sigma * step_len_world).exp_m1();
     [
-        o.color[0] * alpha,
-        o.color[1] * alpha,
-        o.color[2] * alpha,
-        alpha,
+        (o.color[0] * alpha) as f32,
+        (o.color[1] * alpha) as f32,
+        (o.color[2] * alpha) as f32,
+        alpha as f32,
     ]
 }
 
-/// Diagonal n: `ray_per_value` = d / (n·Δ) converts ∫σ ds over data values into optical depth
-/// along the ray.
+/// Diagonal n: blocks (one per pair of neighbouring bins, both directions), windows of n
+/// blocks, then the iso-surface crossings repainted.
+#[inline(never)]
 fn diagonal(
-    fine: &FineIntegrals,
-    size: usize,
+    medium: &Medium<'_>,
+    level: &Level,
     n: usize,
-    cells_per_bin: usize,
-    ray_per_value: f64,
+    iso: &IsoPaint,
+    scratch: &mut Scratch,
 ) -> Diagonal {
-    let fine_per_cell = fine.cells_per_bin / cells_per_bin;
-    let blocks = size - 1;
-    let mut forward_blocks = Vec::with_capacity(blocks);
-    let mut backward_blocks = Vec::with_capacity(blocks);
-    let mut forward_cells: Vec<Rgba> = Vec::with_capacity(cells_per_bin);
-    let mut backward_cells: Vec<Rgba> = Vec::with_capacity(cells_per_bin);
-    for b in 0..blocks {
-        forward_cells.clear();
-        backward_cells.clear();
-        let start = fine.center(b);
-        for c in 0..cells_per_bin {
-            let a = start + c * fine_per_cell;
-            let (depth, emission) = fine.between(a, a + fine_per_cell);
-            let tau = ray_per_value * depth;
-            let alpha = -(-tau).exp_m1();
-            if depth <= 0.0 {
-                forward_cells.push([0.0; 4]);
-                backward_cells.push([0.0; 4]);
-                continue;
-            }
-            let w = alpha / depth;
-            let mean = [emission[0] * w, emission[1] * w, emission[2] * w];
-            let (c0, c1) = (fine.color[a], fine.color[a + fine_per_cell]);
-            let phi = linear_color_correction(tau);
-            forward_cells.push(std::array::from_fn(|k| {
-                if k == 3 {
-                    alpha
-                } else {
-                    mean[k] + phi * (c1[k] - c0[k])
-                }
-            }));
-            backward_cells.push(std::array::from_fn(|k| {
-                if k == 3 {
-                    alpha
-                } else {
-                    mean[k] + phi * (c0[k] - c1[k])
-                }
-            }));
+    let k = medium.cells_per_bin;
+    let Scratch {
+        blocks_forward,
+        blocks_backward,
+        windows,
+        cells,
+    } = scratch;
+    level.cells(medium.ray_per_value, cells);
+    blocks_forward.clear();
+    blocks_backward.clear();
+    if k == 1 {
+        blocks_forward.extend_from_slice(&cells.forward);
+        blocks_backward.extend_from_slice(&cells.backward);
+    } else {
+        for (f, r) in cells
+            .forward
+            .chunks_exact(k)
+            .zip(cells.backward.chunks_exact(k))
+        {
+            // Backward composites run from the block's far end: bwd = cell over bwd.
+            blocks_forward.push(f.iter().fold(CLEAR, |acc, &c| over(acc, c)));
+            blocks_backward.push(r.iter().rev().fold(CLEAR, |acc, &c| over(acc, c)));
         }
-        forward_blocks.push(forward_cells.iter().fold([0.0; 4], |acc, &c| over(acc, c)));
-        backward_blocks.push(
-            backward_cells
-                .iter()
-                .rev()
-                .fold([0.0; 4], |acc, &c| over(acc, c)),
-        );
     }
     let mut forward = Vec::new();
     let mut backward = Vec::new();
-    sliding_windows(&forward_blocks, n, false, &mut forward);
-    sliding_windows(&backward_blocks, n, true, &mut backward);
-    Diagonal { forward, backward }
-}
-
-/// The first-order effect of colour changing across a cell of optical depth τ: with colour
-/// c̄ + δ(t − ½) along the cell (t from entry to exit) and uniform extinction,
-/// C = c̄·α + δ·φ(τ) with φ(τ) = (1 − e^{−τ}(1 + τ))/τ − α/2 = −τ²/12 + τ³/24 − …: the front
-/// of the cell, seen through less of it, counts more.
-fn linear_color_correction(tau: f64) -> f64 {
-    if tau < 1e-3 {
-        return tau * tau * (-1.0 / 12.0 + tau / 24.0);
+    sliding_windows(
+        blocks_forward,
+        blocks_backward,
+        n,
+        windows,
+        &mut forward,
+        &mut backward,
+    );
+    iso.paint(
+        medium,
+        n,
+        blocks_forward,
+        blocks_backward,
+        &mut forward,
+        &mut backward,
+    );
+    Diagonal {
+        n,
+        forward,
+        backward,
     }
-    let e = (-tau).exp();
-    (1.0 - e * (1.0 + tau)) / tau - 0.5 * (1.0 - e)
 }

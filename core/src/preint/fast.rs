@@ -4,62 +4,190 @@
 //! α = 1 − exp(−d·(T(s_b) − T(s_f))/(s_b − s_f)) is exact; the colour
 //! C ≈ d·(K(s_b) − K(s_f))/(s_b − s_f) ignores that the medium in front of a point dims it, so
 //! it can exceed α for dense TFs — the colour-bleeding artifact, counted and optionally clamped.
+//! Iso-surfaces cut a segment into pieces, each approximated the same way and composited with
+//! the surfaces in ray order.
 
-use super::composite::Rgba;
+use rayon::prelude::*;
+
+use super::composite::{Px, over};
 use super::exact::homogeneous;
-use super::fine::FineIntegrals;
+use super::fastmath::exp_neg;
+use super::iso::IsoPaint;
 use super::sampled::SampledTf;
 
-/// Cells per bin for the integral functions (Simpson on half bins).
-const CELLS_PER_BIN: usize = 2;
+/// What a fast table is computed from.
+pub(crate) struct FastInput<'a> {
+    pub tf: &'a SampledTf<'a>,
+    pub range: [f64; 2],
+    pub size: usize,
+    pub step_len_world: f64,
+    pub iso: &'a IsoPaint,
+    pub clamp: bool,
+}
+
+/// One piece without inner attenuation: `scale` = d/|s_b − s_f|, `dt`/`dk` the (signed alike)
+/// differences of T and K across it.
+#[inline]
+fn piece(scale: f64, dt: f64, dk: [f64; 3]) -> ([f64; 3], f64) {
+    let alpha = -(-scale * dt).exp_m1();
+    ([scale * dk[0], scale * dk[1], scale * dk[2]], alpha)
+}
 
 /// Computes the fast table into `out` (row = back index j); returns how many entries had a
 /// colour channel above α before any clamping, and clamps them when `clamp` is set.
-pub(crate) fn fast_table(
-    tf: &SampledTf<'_>,
-    range: [f64; 2],
-    size: usize,
-    step_len_world: f64,
-    clamp: bool,
-    out: &mut [Rgba],
-) -> usize {
+pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
+    let FastInput {
+        tf,
+        range,
+        size,
+        step_len_world,
+        iso,
+        ..
+    } = *input;
     debug_assert_eq!(out.len(), size * size);
-    let fine = FineIntegrals::new(tf, range, size, CELLS_PER_BIN);
     let bin_width = (range[1] - range[0]) / size as f64;
-    let centers: Vec<(f64, [f64; 3])> = (0..size)
-        .map(|i| {
-            let g = fine.center(i);
-            (fine.depth[g], fine.emission[g])
-        })
+    let center = |i: usize| range[0] + bin_width * (i as f64 + 0.5);
+    let integrals: Vec<(f64, [f64; 3])> = (0..size).map(|i| tf.integral_to(center(i))).collect();
+    let iso_integrals: Vec<(f64, [f64; 3])> =
+        iso.values().iter().map(|&v| tf.integral_to(v)).collect();
+    // d / (n·Δ) for every distance n; the diagonal's entry is replaced below.
+    let scales: Vec<f64> = (0..size)
+        .map(|n| step_len_world / (n.max(1) as f64 * bin_width))
         .collect();
-    let mut bleeding = 0;
-    for (j, row) in out.chunks_exact_mut(size).enumerate() {
-        let (tb, kb) = centers[j];
+    out.par_chunks_exact_mut(size)
+        .enumerate()
+        .map_init(
+            || (vec![0.0f32; size], vec![0.0f32; size]),
+            |(tau, decay), (j, row)| {
+                fast_row(
+                    input,
+                    &integrals,
+                    &iso_integrals,
+                    &scales,
+                    j,
+                    (tau, decay),
+                    row,
+                )
+            },
+        )
+        .sum()
+}
+
+/// Row j (back index) of the fast table; returns its count of bleeding entries.
+fn fast_row(
+    input: &FastInput<'_>,
+    integrals: &[(f64, [f64; 3])],
+    iso_integrals: &[(f64, [f64; 3])],
+    scales: &[f64],
+    j: usize,
+    (tau, decay): (&mut [f32], &mut [f32]),
+    row: &mut [Px],
+) -> usize {
+    let FastInput {
+        tf,
+        range,
+        size,
+        step_len_world,
+        iso,
+        clamp,
+    } = *input;
+    let bin_width = (range[1] - range[0]) / size as f64;
+    let (tb, kb) = integrals[j];
+    // Optical depth of every entry of the row; the exponentials in one batch so they vectorize.
+    for (i, t) in tau.iter_mut().enumerate() {
+        *t = (scales[i.abs_diff(j)] * (tb - integrals[i].0).abs()) as f32;
+    }
+    for (e, &t) in decay.iter_mut().zip(tau.iter()) {
+        *e = exp_neg(t);
+    }
+    for (i, entry) in row.iter_mut().enumerate() {
+        let scale = scales[i.abs_diff(j)];
+        let kf = integrals[i].1;
+        *entry = [
+            (scale * (kb[0] - kf[0]).abs()) as f32,
+            (scale * (kb[1] - kf[1]).abs()) as f32,
+            (scale * (kb[2] - kf[2]).abs()) as f32,
+            1.0 - decay[i],
+        ];
+    }
+    row[j] = homogeneous(tf, range[0] + bin_width * (j as f64 + 0.5), step_len_world);
+    if !iso.is_empty() {
         for (i, entry) in row.iter_mut().enumerate() {
-            if i == j {
-                *entry = homogeneous(tf, range[0] + bin_width * (i as f64 + 0.5), step_len_world);
+            let crossings = iso.crossings(i, j);
+            if crossings.is_empty() {
                 continue;
             }
-            let (tf_, kf) = centers[i];
-            // d / (s_b − s_f) with the sign folded in: both differences flip together.
-            let scale = step_len_world / ((j as f64 - i as f64) * bin_width);
-            let alpha = -(-scale * (tb - tf_)).exp_m1();
-            let mut c = [
-                scale * (kb[0] - kf[0]),
-                scale * (kb[1] - kf[1]),
-                scale * (kb[2] - kf[2]),
-                alpha,
+            let (color, alpha) = composite_with_surfaces(
+                scales[i.abs_diff(j)],
+                integrals[i],
+                integrals[j],
+                iso_integrals,
+                crossings,
+                iso,
+                j > i,
+            );
+            *entry = [
+                color[0] as f32,
+                color[1] as f32,
+                color[2] as f32,
+                alpha as f32,
             ];
-            if c[..3].iter().any(|&v| v > alpha) {
-                bleeding += 1;
-                if clamp {
-                    for v in &mut c[..3] {
-                        *v = v.min(alpha);
-                    }
+        }
+    }
+    let mut bleeding = 0;
+    for entry in row.iter_mut() {
+        if entry[..3].iter().any(|&v| v > entry[3]) {
+            bleeding += 1;
+            if clamp {
+                let a = entry[3];
+                for v in &mut entry[..3] {
+                    *v = v.min(a);
                 }
             }
-            *entry = c;
         }
     }
     bleeding
+}
+
+/// Pieces between the segment's ends and the crossed surfaces (indices `crossings`, ascending),
+/// composited with the surfaces in ray order.
+fn composite_with_surfaces(
+    scale: f64,
+    start: (f64, [f64; 3]),
+    end: (f64, [f64; 3]),
+    iso_integrals: &[(f64, [f64; 3])],
+    crossings: std::ops::Range<usize>,
+    iso: &IsoPaint,
+    forward: bool,
+) -> ([f64; 3], f64) {
+    let order: Vec<usize> = if forward {
+        crossings.collect()
+    } else {
+        crossings.rev().collect()
+    };
+    let mut acc: Px = [0.0; 4];
+    let mut from = start;
+    let medium = |a: (f64, [f64; 3]), b: (f64, [f64; 3])| {
+        let (c, alpha) = piece(
+            scale,
+            (b.0 - a.0).abs(),
+            std::array::from_fn(|k| (b.1[k] - a.1[k]).abs()),
+        );
+        [c[0] as f32, c[1] as f32, c[2] as f32, alpha as f32]
+    };
+    for a in order {
+        acc = over(acc, medium(from, iso_integrals[a]));
+        let surface = if forward {
+            iso.front()[a]
+        } else {
+            iso.back()[a]
+        };
+        acc = over(acc, surface);
+        from = iso_integrals[a];
+    }
+    acc = over(acc, medium(from, end));
+    (
+        [f64::from(acc[0]), f64::from(acc[1]), f64::from(acc[2])],
+        f64::from(acc[3]),
+    )
 }

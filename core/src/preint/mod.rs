@@ -19,12 +19,15 @@ mod composite;
 pub mod engine;
 mod exact;
 mod fast;
+mod fastmath;
 mod fine;
+mod iso;
+mod medium;
 pub mod output;
 mod sampled;
 
-pub use crate::preset::PreintegrationMode;
 use crate::Progress;
+pub use crate::preset::PreintegrationMode;
 use crate::tf::{IsoSurface, Lut1d};
 
 /// The smallest and largest table sizes N.
@@ -99,13 +102,18 @@ pub enum PreintError {
     #[error("the transfer function table is empty")]
     EmptyTf,
     /// Gradient weighting parameters out of range.
-    #[error("gradient weighting: min_weight {min_weight} must be in [0, 1] and full_at {full_at} positive")]
+    #[error(
+        "gradient weighting: min_weight {min_weight} must be in [0, 1] and full_at {full_at} positive"
+    )]
     Weighting {
         /// The minimum weight given.
         min_weight: f64,
         /// The full-weight difference given.
         full_at: f64,
     },
+    /// An iso-surface is not finite or has a colour outside [0, 1].
+    #[error("{0}")]
+    Iso(crate::tf::iso::IsoError),
     /// The caller cancelled the computation.
     #[error("cancelled")]
     Cancelled,
@@ -198,28 +206,68 @@ pub fn preintegrate_with_progress(
             full_at: w.full_at,
         });
     }
-    let _ = iso; // TODO(issue 4): paint iso-surfaces.
+    crate::tf::IsoTable::new(iso.to_vec()).map_err(PreintError::Iso)?;
     progress.check()?;
     let tf = sampled::SampledTf::new(lut, params.opacity_unit_distance);
-    let mut table = vec![[0.0f64; 4]; size * size];
+    let bin_width = (hi - lo) / size as f64;
+    let centers: Vec<f64> = (0..size)
+        .map(|i| lo + bin_width * (i as f64 + 0.5))
+        .collect();
+    let iso = iso::IsoPaint::new(iso, centers);
+    let mut rgba = vec![[0.0f32; 4]; size * size];
     let bleeding_entries = match params.mode {
         PreintegrationMode::Exact => {
-            exact::exact_table(&tf, params.range, size, params.step_len_world, &mut table);
+            let input = exact::ExactInput {
+                tf: &tf,
+                range: params.range,
+                size,
+                step_len_world: params.step_len_world,
+                iso: &iso,
+            };
+            exact::exact_table(&input, progress, &mut rgba)?;
             0
         }
-        PreintegrationMode::Fast => fast::fast_table(
-            &tf,
-            params.range,
-            size,
-            params.step_len_world,
-            params.clamp_fast,
-            &mut table,
-        ),
+        PreintegrationMode::Fast => {
+            let input = fast::FastInput {
+                tf: &tf,
+                range: params.range,
+                size,
+                step_len_world: params.step_len_world,
+                iso: &iso,
+                clamp: params.clamp_fast,
+            };
+            fast::fast_table(&input, &mut rgba)
+        }
     };
+    if let Some(w) = params.gradient_weighting {
+        apply_gradient_weighting(&mut rgba, size, bin_width, w);
+    }
     Ok(PreintTable {
         size,
         params: *params,
-        rgba: table.iter().map(|c| c.map(|v| v as f32)).collect(),
+        rgba,
         bleeding_entries,
     })
+}
+
+/// Multiplies entry (i, j)'s premultiplied RGBA by
+/// w_min + (1 − w_min)·min(1, |i − j|·Δ / full_at).
+fn apply_gradient_weighting(
+    rgba: &mut [[f32; 4]],
+    size: usize,
+    bin_width: f64,
+    w: GradientWeighting,
+) {
+    let weights: Vec<f32> = (0..size)
+        .map(|n| {
+            let t = (n as f64 * bin_width / w.full_at).min(1.0);
+            (w.min_weight + (1.0 - w.min_weight) * t) as f32
+        })
+        .collect();
+    for (j, row) in rgba.chunks_exact_mut(size).enumerate() {
+        for (i, px) in row.iter_mut().enumerate() {
+            let k = weights[i.abs_diff(j)];
+            *px = px.map(|v| v * k);
+        }
+    }
 }

@@ -159,7 +159,7 @@ fn write_value(
             push_indent(out, indent);
             out.push(']');
         }
-        Value::Object(members) if !(fits && indent > 0) && !members.is_empty() => {
+        Value::Object(members) if !(members.is_empty() || fits && indent > 0) => {
             out.push_str("{\n");
             for (k, (key, item)) in members.iter().enumerate() {
                 push_indent(out, indent + 2);
