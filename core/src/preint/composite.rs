@@ -38,7 +38,11 @@ pub(crate) struct WindowScratch {
 /// α → 1) anywhere: each output is a composite of at most 2·window items done in sequence, so
 /// its rounding error is that of plain front-to-back compositing, about window·2⁻²⁴ in f32.
 /// Both sequences go through the same loops so that their two dependency chains overlap.
-#[inline(never)]
+/// Compiled for AVX-512 and AVX2 as well, picked at run time.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+))]
 pub(crate) fn sliding_windows(
     forward: &[Px],
     backward: &[Px],
@@ -82,15 +86,21 @@ pub(crate) fn sliding_windows(
         }
     }
     let count = len - window + 1;
-    out_forward.reserve(count);
-    out_backward.reserve(count);
+    out_forward.resize(count, CLEAR);
+    out_backward.resize(count, CLEAR);
     for start in (0..count).step_by(window) {
-        out_forward.push(suffix[start].0);
-        out_backward.push(suffix[start].1);
-        for i in start + 1..(start + window).min(count) {
-            let (s, p) = (suffix[i], prefix[i + window - 1]);
-            out_forward.push(over(s.0, p.0));
-            out_backward.push(over(p.1, s.1));
+        let end = (start + window).min(count);
+        out_forward[start] = suffix[start].0;
+        out_backward[start] = suffix[start].1;
+        let outs = out_forward[start + 1..end]
+            .iter_mut()
+            .zip(&mut out_backward[start + 1..end]);
+        let ins = suffix[start + 1..end]
+            .iter()
+            .zip(&prefix[start + window..end + window - 1]);
+        for ((of, ob), (s, p)) in outs.zip(ins) {
+            *of = over(s.0, p.0);
+            *ob = over(p.1, s.1);
         }
     }
 }

@@ -171,7 +171,6 @@ const SCATTER_ROWS: usize = 64;
 
 /// Copies the diagonals into the row-major table (row = back index j), in parallel tiles of
 /// rows, reading each diagonal in contiguous runs.
-#[inline(never)]
 fn scatter(diagonals: &[Diagonal], size: usize, out: &mut [Px]) {
     out.par_chunks_mut(size * SCATTER_ROWS)
         .enumerate()
@@ -205,7 +204,6 @@ pub(crate) fn homogeneous(tf: &SampledTf<'_>, s: f64, step_len_world: f64) -> Px
 
 /// Diagonal n: blocks (one per pair of neighbouring bins, both directions), windows of n
 /// blocks, then the iso-surface crossings repainted.
-#[inline(never)]
 fn diagonal(
     medium: &Medium<'_>,
     level: &Level,

@@ -73,7 +73,12 @@ pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
         .sum()
 }
 
-/// Row j (back index) of the fast table; returns its count of bleeding entries.
+/// Row j (back index) of the fast table; returns its count of bleeding entries. Compiled for
+/// AVX-512 and AVX2 as well, picked at run time.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+))]
 fn fast_row(
     input: &FastInput<'_>,
     integrals: &[(f64, [f64; 3])],

@@ -1,6 +1,8 @@
 //! Integrals of the TF over a fine grid of cells, as prefix sums, so that any run of cells has
 //! its optical depth and emission in O(1).
 
+use rayon::prelude::*;
+
 use super::sampled::SampledTf;
 
 /// Prefix sums over fine cells of width `h` = Δ / `cells_per_bin`, where Δ is the table's bin
@@ -29,16 +31,21 @@ impl FineIntegrals {
         let cells = bins * cells_per_bin;
         let h = (hi - lo) / cells as f64;
         let origin = tf.integral_to(lo);
-        let mut depth = Vec::with_capacity(cells + 1);
-        let mut emission = Vec::with_capacity(cells + 1);
-        let mut color = Vec::with_capacity(cells + 1);
-        for k in 0..=cells {
-            let s = lo + k as f64 * h;
-            color.push(tf.optical(s).color);
-            let (d, e) = tf.integral_to(s);
-            depth.push(d - origin.0);
-            emission.push(std::array::from_fn(|c| e[c] - origin.1[c]));
-        }
+        // Each grid point's integral is independent (prefix sums at texel centres plus a closed
+        // form), so the logarithms spread over all cores.
+        let points: Vec<(f64, [f64; 3], [f64; 3])> = (0..cells + 1)
+            .into_par_iter()
+            .with_min_len(1024)
+            .map(|k| {
+                let s = lo + k as f64 * h;
+                let (d, e) = tf.integral_to(s);
+                let e = std::array::from_fn(|c| e[c] - origin.1[c]);
+                (d - origin.0, e, tf.optical(s).color)
+            })
+            .collect();
+        let depth = points.iter().map(|p| p.0).collect();
+        let emission = points.iter().map(|p| p.1).collect();
+        let color = points.iter().map(|p| p.2).collect();
         Self {
             cells_per_bin,
             depth,

@@ -180,47 +180,51 @@ impl Level {
 
     /// Every cell of the diagonal whose ray length per data value is `ray_per_value`, in both
     /// directions: `scratch.forward[t]`, `scratch.backward[t]`.
-    #[inline(never)]
     pub fn cells(&self, ray_per_value: f64, scratch: &mut CellScratch) {
-        let CellScratch {
-            tau,
-            decay,
-            forward,
-            backward,
-        } = scratch;
-        let k = ray_per_value as f32;
-        tau.clear();
-        tau.extend(self.depth.iter().map(|&d| k * d));
-        decay.clear();
-        decay.extend(tau.iter().map(|&x| exp_neg(x)));
-        forward.clear();
-        backward.clear();
-        for t in 0..self.depth.len() {
-            let (x, e) = (tau[t], decay[t]);
-            let alpha = 1.0 - e;
-            let phi = linear_color_correction_f32(x, e);
-            let (m, dc) = (self.mean[t], self.delta[t]);
-            forward.push([
-                m[0] * alpha + phi * dc[0],
-                m[1] * alpha + phi * dc[1],
-                m[2] * alpha + phi * dc[2],
-                alpha,
-            ]);
-            backward.push([
-                m[0] * alpha - phi * dc[0],
-                m[1] * alpha - phi * dc[1],
-                m[2] * alpha - phi * dc[2],
-                alpha,
-            ]);
-        }
+        level_cells(self, ray_per_value, scratch);
+    }
+}
+
+/// The body of [`Level::cells`], compiled for AVX-512 and AVX2 as well and picked at run time.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+))]
+fn level_cells(level: &Level, ray_per_value: f64, scratch: &mut CellScratch) {
+    let CellScratch { forward, backward } = scratch;
+    let k = ray_per_value as f32;
+    let count = level.depth.len();
+    // Sized once, then written through iterators: no capacity checks in the loop, so it
+    // compiles to straight-line vector code.
+    forward.resize(count, CLEAR);
+    backward.resize(count, CLEAR);
+    let cells = forward
+        .iter_mut()
+        .zip(backward.iter_mut())
+        .zip(level.depth.iter().zip(level.mean.iter().zip(&level.delta)));
+    for ((f, b), (&d, (m, dc))) in cells {
+        let x = k * d;
+        let e = exp_neg(x);
+        let alpha = 1.0 - e;
+        let phi = linear_color_correction_f32(x, e);
+        *f = [
+            m[0] * alpha + phi * dc[0],
+            m[1] * alpha + phi * dc[1],
+            m[2] * alpha + phi * dc[2],
+            alpha,
+        ];
+        *b = [
+            m[0] * alpha - phi * dc[0],
+            m[1] * alpha - phi * dc[1],
+            m[2] * alpha - phi * dc[2],
+            alpha,
+        ];
     }
 }
 
 /// Buffers for [`Level::cells`], reused across diagonals.
 #[derive(Default)]
 pub(crate) struct CellScratch {
-    tau: Vec<f32>,
-    decay: Vec<f32>,
     /// Cells traversed with increasing scalar.
     pub forward: Vec<Px>,
     /// Cells traversed with decreasing scalar.
