@@ -50,9 +50,10 @@ pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
     let integrals: Vec<(f64, [f64; 3])> = (0..size).map(|i| tf.integral_to(center(i))).collect();
     let iso_integrals: Vec<(f64, [f64; 3])> =
         iso.values().iter().map(|&v| tf.integral_to(v)).collect();
-    // d / (n·Δ) for every distance n; the diagonal's entry is replaced below.
-    let scales: Vec<f64> = (0..size)
-        .map(|n| step_len_world / (n.max(1) as f64 * bin_width))
+    // d / (n·Δ) for n = |k − (N − 1)|, k = 0..2N−1 (mirrored so each row reads one slice); the
+    // diagonal's entry is replaced in each row.
+    let scales: Vec<f64> = (0..2 * size - 1)
+        .map(|k| step_len_world / (k.abs_diff(size - 1).max(1) as f64 * bin_width))
         .collect();
     out.par_chunks_exact_mut(size)
         .enumerate()
@@ -98,21 +99,22 @@ fn fast_row(
     } = *input;
     let bin_width = (range[1] - range[0]) / size as f64;
     let (tb, kb) = integrals[j];
-    // Optical depth of every entry of the row; the exponentials in one batch so they vectorize.
-    for (i, t) in tau.iter_mut().enumerate() {
-        *t = (scales[i.abs_diff(j)] * (tb - integrals[i].0).abs()) as f32;
+    // d/(|i − j|·Δ) for i = 0..N as one contiguous slice of the mirrored scale table, so the
+    // loops below are plain zips that vectorize.
+    let row_scales = &scales[size - 1 - j..2 * size - 1 - j];
+    for ((t, &scale), &(ti, _)) in tau.iter_mut().zip(row_scales).zip(integrals) {
+        *t = (scale * (tb - ti).abs()) as f32;
     }
     for (e, &t) in decay.iter_mut().zip(tau.iter()) {
         *e = exp_neg(t);
     }
-    for (i, entry) in row.iter_mut().enumerate() {
-        let scale = scales[i.abs_diff(j)];
-        let kf = integrals[i].1;
+    let entries = row.iter_mut().zip(row_scales).zip(integrals.iter().zip(decay.iter()));
+    for ((entry, &scale), (&(_, kf), &e)) in entries {
         *entry = [
             (scale * (kb[0] - kf[0]).abs()) as f32,
             (scale * (kb[1] - kf[1]).abs()) as f32,
             (scale * (kb[2] - kf[2]).abs()) as f32,
-            1.0 - decay[i],
+            1.0 - e,
         ];
     }
     row[j] = homogeneous(tf, range[0] + bin_width * (j as f64 + 0.5), step_len_world);
@@ -123,7 +125,7 @@ fn fast_row(
                 continue;
             }
             let (color, alpha) = composite_with_surfaces(
-                scales[i.abs_diff(j)],
+                row_scales[i],
                 integrals[i],
                 integrals[j],
                 iso_integrals,
