@@ -99,15 +99,15 @@ fn bench_table(
     c: &mut Criterion,
     group_name: &str,
     tf: &Tf1d,
-    cases: &[(PreintegrationMode, usize)],
+    cases: &[(PreintegrationMode, usize, usize)],
 ) {
     let mut group = c.benchmark_group(group_name);
     group
         .sample_size(20)
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
-    for &(mode, n) in cases {
-        let lut: Lut1d = tf.lut(RANGE, n);
+    for &(mode, n, lut_size) in cases {
+        let lut: Lut1d = tf.lut(RANGE, lut_size);
         let params = PreintParams {
             mode,
             ..PreintParams::new(n, RANGE, STEP_LEN_WORLD)
@@ -117,7 +117,12 @@ fn bench_table(
             PreintegrationMode::Fast => "fast",
         };
         group.throughput(Throughput::Elements((n * n) as u64));
-        group.bench_function(format!("{mode_name}_{n}"), |b| {
+        let name = if lut_size == n {
+            format!("{mode_name}_{n}")
+        } else {
+            format!("{mode_name}_{n}_lut{lut_size}")
+        };
+        group.bench_function(name, |b| {
             b.iter(|| preintegrate(black_box(&lut), &[], black_box(&params)));
         });
     }
@@ -130,9 +135,17 @@ fn tables(c: &mut Criterion) {
         c,
         "preint_ct",
         &ct_tf(),
-        &[(Exact, 256), (Exact, 1024), (Fast, 256), (Fast, 1024)],
+        &[
+            (Exact, 256, 256),
+            (Exact, 1024, 1024),
+            (Fast, 256, 256),
+            (Fast, 1024, 1024),
+            // What `voltf preintegrate` does: the TF tabulated at max(N, 1024) entries.
+            (Exact, 256, 1024),
+            (Fast, 256, 1024),
+        ],
     );
-    bench_table(c, "preint_random", &random_tf(0x5eed), &[(Exact, 256)]);
+    bench_table(c, "preint_random", &random_tf(0x5eed), &[(Exact, 256, 256)]);
 }
 
 criterion_group!(benches, tables);
