@@ -108,7 +108,10 @@ fn fast_row(
     for (e, &t) in decay.iter_mut().zip(tau.iter()) {
         *e = exp_neg(t);
     }
-    let entries = row.iter_mut().zip(row_scales).zip(integrals.iter().zip(decay.iter()));
+    let entries = row
+        .iter_mut()
+        .zip(row_scales)
+        .zip(integrals.iter().zip(decay.iter()));
     for ((entry, &scale), (&(_, kf), &e)) in entries {
         *entry = [
             (scale * (kb[0] - kf[0]).abs()) as f32,
