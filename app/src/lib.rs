@@ -4,6 +4,7 @@
 pub mod atomic_write;
 pub mod cli;
 pub mod gui;
+pub mod render;
 
 use std::process::ExitCode;
 

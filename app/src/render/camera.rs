@@ -1,0 +1,118 @@
+//! The orbit camera and the volume's placement in world space.
+//!
+//! World space: the volume's box centred at the origin with extents dims × spacing (so the
+//! spacing gives the true aspect), y up. Volume space: texture coordinates, the box is [0, 1]³.
+
+use glam::{DMat4, DVec3, Mat4};
+
+/// The vertical field of view, degrees.
+pub const FOV_Y_DEG: f64 = 30.0;
+
+/// An orbit around the volume's centre.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OrbitCamera {
+    /// Rotation about the vertical (y) axis, degrees; 0 looks along −z.
+    pub azimuth_deg: f64,
+    /// Angle above the horizontal plane, degrees.
+    pub elevation_deg: f64,
+    /// 1 fits the volume's bounding sphere in the view; larger comes closer (and may enter the
+    /// volume).
+    pub zoom: f64,
+}
+
+impl Default for OrbitCamera {
+    fn default() -> Self {
+        Self {
+            azimuth_deg: 30.0,
+            elevation_deg: 20.0,
+            zoom: 1.0,
+        }
+    }
+}
+
+/// `world_from_volume`: [0, 1]³ onto the box of `extent_world` centred at the origin.
+pub fn world_from_volume(extent_world: [f64; 3]) -> DMat4 {
+    let e = DVec3::from_array(extent_world);
+    DMat4::from_translation(-0.5 * e) * DMat4::from_scale(e)
+}
+
+/// The matrices of one frame.
+#[derive(Clone, Copy, Debug)]
+pub struct FrameMatrices {
+    /// `view_from_world`.
+    pub view_from_world: DMat4,
+    /// `clip_from_view` (right-handed, depth in [0, 1]).
+    pub clip_from_view: DMat4,
+    /// The eye position in world space.
+    pub eye_world: DVec3,
+}
+
+impl FrameMatrices {
+    /// `world_from_clip` in f32, for unprojecting pixels in the shader.
+    pub fn world_from_clip_f32(&self) -> Mat4 {
+        (self.clip_from_view * self.view_from_world)
+            .inverse()
+            .as_mat4()
+    }
+}
+
+impl OrbitCamera {
+    /// The view and projection for a box of `extent_world` and a viewport aspect
+    /// (width / height).
+    pub fn matrices(&self, extent_world: [f64; 3], aspect: f64) -> FrameMatrices {
+        let radius = (0.5 * DVec3::from_array(extent_world).length()).max(1e-9);
+        let half_fov_y = (0.5 * FOV_Y_DEG).to_radians();
+        // The sphere must fit the narrower of the two fields of view.
+        let half_fov_x = (half_fov_y.tan() * aspect).atan();
+        let half_fov = half_fov_y.min(half_fov_x);
+        let zoom = if self.zoom.is_finite() && self.zoom > 0.0 {
+            self.zoom
+        } else {
+            1.0
+        };
+        let distance = radius / half_fov.sin() / zoom;
+        let (az, el) = (
+            self.azimuth_deg.to_radians(),
+            self.elevation_deg.to_radians(),
+        );
+        let eye = distance * DVec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
+        // Straight above or below, y cannot be "up": use z.
+        let up = if el.cos().abs() < 1e-6 {
+            DVec3::Z
+        } else {
+            DVec3::Y
+        };
+        let view_from_world = DMat4::look_at_rh(eye, DVec3::ZERO, up);
+        let near = (distance - radius).max(radius * 1e-3);
+        let far = distance + radius;
+        let clip_from_view = DMat4::perspective_rh(2.0 * half_fov_y, aspect, near, far);
+        FrameMatrices {
+            view_from_world,
+            clip_from_view,
+            eye_world: eye,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_box_is_centred_with_its_aspect() {
+        let m = world_from_volume([2.0, 4.0, 8.0]);
+        let lo = m.transform_point3(DVec3::ZERO);
+        let hi = m.transform_point3(DVec3::ONE);
+        assert!((lo - DVec3::new(-1.0, -2.0, -4.0)).length() < 1e-12);
+        assert!((hi - DVec3::new(1.0, 2.0, 4.0)).length() < 1e-12);
+    }
+
+    #[test]
+    fn the_centre_projects_to_the_middle() {
+        let cam = OrbitCamera::default();
+        let f = cam.matrices([1.0, 1.0, 1.0], 1.0);
+        let c = (f.clip_from_view * f.view_from_world).project_point3(DVec3::ZERO);
+        assert!(c.x.abs() < 1e-9 && c.y.abs() < 1e-9);
+        assert!(c.z > 0.0 && c.z < 1.0);
+    }
+}

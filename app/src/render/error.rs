@@ -1,0 +1,47 @@
+//! Why the renderer could not do what it was asked.
+
+/// A renderer failure; the message names the problem and the numbers involved.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No adapter or device could be had.
+    #[error("no usable GPU adapter: {0}")]
+    NoAdapter(String),
+    /// The volume has a zero dimension or cannot be made to fit any texture.
+    #[error("volume {dims:?} cannot be uploaded: {why}")]
+    Volume {
+        /// The volume's dimensions.
+        dims: [usize; 3],
+        /// What is wrong.
+        why: String,
+    },
+    /// A table is empty or larger than the device allows.
+    #[error("{what} of {len} entries cannot be uploaded: {why}")]
+    Table {
+        /// Which table.
+        what: &'static str,
+        /// Its entries along one side.
+        len: usize,
+        /// What is wrong.
+        why: String,
+    },
+    /// The technique needs a table that has not been given.
+    #[error("{0}: no table has been set")]
+    MissingTable(&'static str),
+    /// The pre-integrated table was computed for another step.
+    #[error(
+        "the pre-integrated table was computed for a step of {table} world units, the frame \
+         steps {frame}; recompute it for this step"
+    )]
+    StepMismatch {
+        /// The table's segment length, world units.
+        table: f64,
+        /// The frame's step, world units.
+        frame: f64,
+    },
+    /// A parameter of the frame is out of range.
+    #[error("{0}")]
+    Params(String),
+    /// Reading the image back failed.
+    #[error("reading the frame back failed: {0}")]
+    Readback(String),
+}

@@ -1,0 +1,353 @@
+//! The wgpu volume renderer: GPU ray casting of a [`Volume`] with post-classification,
+//! pre-integrated classification and iso-surfaces through the pre-integrated table, rendered
+//! offscreen so the CLI, the tests and (through one bridge file) the egui viewport share it.
+//!
+//! No egui here (the rerun model: the renderer knows nothing of the UI).
+//!
+//! ```text
+//! Renderer::new(device, queue, &volume)   volume → 3D texture (downsampled if too large)
+//!   .set_tf_lut(&lut)                     1D TF → n × 1 rgba32float
+//!   .set_preint_table(&table)             pre-integrated table → N × N rgba32float
+//!   .render(&RenderParams)                → Image (RGBA8)
+//! ```
+
+pub mod camera;
+pub mod device;
+mod error;
+pub mod offscreen;
+pub mod raycast;
+pub mod tables;
+pub mod volume_texture;
+
+pub use camera::OrbitCamera;
+pub use error::RenderError;
+pub use offscreen::Image;
+use offscreen::OffscreenTarget;
+use raycast::{RaycastPipeline, RaycastUniforms, TECHNIQUE_POST, TECHNIQUE_TABLE};
+use tables::TableTexture;
+use voltf_core::Volume;
+use voltf_core::preint::PreintTable;
+use voltf_core::tf::Lut1d;
+pub use volume_texture::VolumeTexture;
+
+/// The most samples one ray takes, whatever the step.
+pub const MAX_STEPS_PER_RAY: u32 = 1 << 20;
+
+/// How the renderer classifies samples.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Technique {
+    /// Trilinear scalar, then the 1D TF, with opacity correction for the step.
+    #[default]
+    Post,
+    /// The pre-integrated table looked up with (previous sample, this sample).
+    Preintegrated,
+    /// The same lookup; the caller sets a table holding only iso-surfaces.
+    Iso,
+}
+
+impl Technique {
+    /// The name on the command line: `post`, `preintegrated`, `iso`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Post => "post",
+            Self::Preintegrated => "preintegrated",
+            Self::Iso => "iso",
+        }
+    }
+}
+
+/// Blinn–Phong coefficients (headlight).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BlinnPhong {
+    /// Ambient coefficient.
+    pub ambient: f32,
+    /// Diffuse coefficient.
+    pub diffuse: f32,
+    /// Specular coefficient.
+    pub specular: f32,
+    /// Specular exponent.
+    pub shininess: f32,
+}
+
+impl Default for BlinnPhong {
+    fn default() -> Self {
+        Self {
+            ambient: 0.2,
+            diffuse: 0.7,
+            specular: 0.3,
+            shininess: 32.0,
+        }
+    }
+}
+
+/// Everything one frame depends on besides the volume and the tables.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderParams {
+    /// Width and height, pixels.
+    pub size: [u32; 2],
+    /// The camera.
+    pub camera: OrbitCamera,
+    /// Classification.
+    pub technique: Technique,
+    /// Distance between samples along the ray, world units. The pre-integrated table must
+    /// have been computed for this step.
+    pub step_len_world: f64,
+    /// The distance at which a TF opacity is reached (post-classification's correction).
+    pub opacity_unit_distance: f64,
+    /// Blinn–Phong shading from on-the-fly central differences.
+    pub shading: bool,
+    /// The shading coefficients.
+    pub lighting: BlinnPhong,
+    /// Jitter each ray's start by a deterministic per-pixel fraction of the step.
+    pub jitter: bool,
+    /// Background colour, linear RGB in [0, 1].
+    pub background: [f32; 3],
+}
+
+impl Default for RenderParams {
+    fn default() -> Self {
+        Self {
+            size: [512, 512],
+            camera: OrbitCamera::default(),
+            technique: Technique::Post,
+            step_len_world: 1.0,
+            opacity_unit_distance: 1.0,
+            shading: false,
+            lighting: BlinnPhong::default(),
+            jitter: false,
+            background: [0.0; 3],
+        }
+    }
+}
+
+/// The renderer of one volume on one device.
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    pipeline: RaycastPipeline,
+    volume: VolumeTexture,
+    lut: Option<TableTexture>,
+    table: Option<(TableTexture, f64)>,
+    placeholder: TableTexture,
+    uniforms: wgpu::Buffer,
+    target: Option<OffscreenTarget>,
+}
+
+impl Renderer {
+    /// Uploads `volume` (downsampled if it exceeds the device's 3D texture size or
+    /// [`volume_texture::DEFAULT_MAX_TEXTURE_BYTES`]; see [`Renderer::volume_texture`]) and
+    /// builds the pipeline.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        volume: &Volume,
+    ) -> Result<Self, RenderError> {
+        let volume = VolumeTexture::upload(
+            device,
+            queue,
+            volume,
+            volume_texture::DEFAULT_MAX_TEXTURE_BYTES,
+        )?;
+        let pipeline = RaycastPipeline::new(device);
+        let placeholder = tables::placeholder(device, queue)?;
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("raycast uniforms"),
+            size: size_of::<RaycastUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(Self {
+            device: device.clone(),
+            queue: queue.clone(),
+            pipeline,
+            volume,
+            lut: None,
+            table: None,
+            placeholder,
+            uniforms,
+            target: None,
+        })
+    }
+
+    /// The uploaded volume: its texture size, spacing and downsampling factor (> 1 means the
+    /// volume did not fit and the user should be told).
+    pub fn volume_texture(&self) -> &VolumeTexture {
+        &self.volume
+    }
+
+    /// Sets the 1D TF for post-classification.
+    pub fn set_tf_lut(&mut self, lut: &Lut1d) -> Result<(), RenderError> {
+        check_range("the 1D TF", lut.range)?;
+        self.lut = Some(tables::upload_lut(&self.device, &self.queue, lut)?);
+        Ok(())
+    }
+
+    /// Sets the pre-integrated table (for [`Technique::Preintegrated`] and [`Technique::Iso`]);
+    /// frames must step by the table's `step_len_world`.
+    pub fn set_preint_table(&mut self, table: &PreintTable) -> Result<(), RenderError> {
+        check_range("the pre-integrated table", table.params.range)?;
+        let texture = tables::upload_preint(&self.device, &self.queue, table)?;
+        self.table = Some((texture, table.params.step_len_world));
+        Ok(())
+    }
+
+    /// Renders one frame and reads it back.
+    pub fn render(&mut self, params: &RenderParams) -> Result<Image, RenderError> {
+        let uniforms = self.uniforms(params)?;
+        self.queue
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        if self.target.as_ref().is_none_or(|t| t.size != params.size) {
+            self.target = Some(OffscreenTarget::new(&self.device, params.size)?);
+        }
+        let Some(target) = &self.target else {
+            return Err(RenderError::Params("no render target".to_owned()));
+        };
+        let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
+        let table = self.table.as_ref().map_or(&self.placeholder, |(t, _)| t);
+        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("raycast"),
+            layout: &self.pipeline.bind_group_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&self.volume.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&lut.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&table.view),
+                },
+            ],
+        });
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("raycast frame"),
+            });
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("raycast"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target.view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.pipeline.pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        target.copy_to_readback(&mut encoder);
+        self.queue.submit([encoder.finish()]);
+        target.read(&self.device)
+    }
+
+    /// The uniform block for `params`, checking that the tables the technique needs are set.
+    fn uniforms(&self, params: &RenderParams) -> Result<RaycastUniforms, RenderError> {
+        let step = params.step_len_world;
+        let unit = params.opacity_unit_distance;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(RenderError::Params(format!(
+                "step {step} world units is not a positive length"
+            )));
+        }
+        if !(unit.is_finite() && unit > 0.0) {
+            return Err(RenderError::Params(format!(
+                "opacity unit distance {unit} world units is not a positive length"
+            )));
+        }
+        let [w, h] = params.size;
+        if w == 0 || h == 0 {
+            return Err(RenderError::Params(format!(
+                "image size {w}×{h} px is empty"
+            )));
+        }
+        let vpt = self.volume.value_per_texel;
+        let map = |range: [f64; 2]| {
+            let span = range[1] - range[0];
+            [(vpt / span) as f32, (-range[0] / span) as f32]
+        };
+        let (technique, table_map) = match params.technique {
+            Technique::Post => {
+                if self.lut.is_none() {
+                    return Err(RenderError::MissingTable("post-classification (1D TF)"));
+                }
+                (TECHNIQUE_POST, [0.0, 0.0])
+            }
+            Technique::Preintegrated | Technique::Iso => {
+                let Some((table, table_step)) = &self.table else {
+                    return Err(RenderError::MissingTable("pre-integrated classification"));
+                };
+                if (table_step - step).abs() > 1e-6 * step {
+                    return Err(RenderError::StepMismatch {
+                        table: *table_step,
+                        frame: step,
+                    });
+                }
+                (TECHNIQUE_TABLE, map(table.range))
+            }
+        };
+        let lut_map = self.lut.as_ref().map_or([0.0, 0.0], |l| map(l.range));
+        let extent = self.volume.extent_world;
+        let frame = params.camera.matrices(extent, f64::from(w) / f64::from(h));
+        let volume_from_world = camera::world_from_volume(extent).inverse().as_mat4();
+        let diagonal = glam::DVec3::from_array(extent).length();
+        let steps = (diagonal / step).ceil() + 2.0;
+        if steps > f64::from(MAX_STEPS_PER_RAY) {
+            return Err(RenderError::Params(format!(
+                "step {step} world units needs {steps} samples per ray; at most \
+                 {MAX_STEPS_PER_RAY}"
+            )));
+        }
+        let s = self.volume.spacing;
+        let bg = params.background;
+        let l = params.lighting;
+        Ok(RaycastUniforms {
+            world_from_clip: frame.world_from_clip_f32().to_cols_array_2d(),
+            volume_from_world: volume_from_world.to_cols_array_2d(),
+            background: [bg[0], bg[1], bg[2], 1.0],
+            viewport: [w as f32, h as f32, 0.0, 0.0],
+            value_map: [lut_map[0], lut_map[1], table_map[0], table_map[1]],
+            march: [step as f32, (step / unit) as f32, steps as f32, 0.0],
+            shading: [l.ambient, l.diffuse, l.specular, l.shininess],
+            inv_two_spacing: [
+                (0.5 / s[0]) as f32,
+                (0.5 / s[1]) as f32,
+                (0.5 / s[2]) as f32,
+                0.0,
+            ],
+            flags: [
+                technique,
+                u32::from(params.shading),
+                u32::from(params.jitter),
+                0,
+            ],
+        })
+    }
+}
+
+fn check_range(what: &str, range: [f64; 2]) -> Result<(), RenderError> {
+    if range[0].is_finite() && range[1].is_finite() && range[0] < range[1] {
+        Ok(())
+    } else {
+        Err(RenderError::Params(format!(
+            "{what}: value range [{}, {}] is not finite with low < high",
+            range[0], range[1]
+        )))
+    }
+}

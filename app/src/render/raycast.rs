@@ -1,0 +1,118 @@
+//! The ray-casting pass: `shaders/raycast.wgsl`, its uniform block and bind group layout.
+
+use bytemuck::{Pod, Zeroable};
+
+/// The WGSL source.
+pub const RAYCAST_WGSL: &str = include_str!("../../../shaders/raycast.wgsl");
+
+/// The colour format the pass renders into.
+pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// The shader's `flags.x` for post-classification.
+pub const TECHNIQUE_POST: u32 = 0;
+/// The shader's `flags.x` for a pre-integrated table lookup (pre-integrated and iso).
+pub const TECHNIQUE_TABLE: u32 = 1;
+
+/// The shader's `Params`, field for field (std140-compatible: matrices and vec4s only).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct RaycastUniforms {
+    /// Column-major `world_from_clip`.
+    pub world_from_clip: [[f32; 4]; 4],
+    /// Column-major `volume_from_world`.
+    pub volume_from_world: [[f32; 4]; 4],
+    /// rgb: background.
+    pub background: [f32; 4],
+    /// x, y: target size, pixels.
+    pub viewport: [f32; 4],
+    /// LUT scale, LUT offset, table scale, table offset (u = texel · scale + offset).
+    pub value_map: [f32; 4],
+    /// Step (world units), step / opacity unit distance, the most steps per ray.
+    pub march: [f32; 4],
+    /// Ambient, diffuse, specular, shininess.
+    pub shading: [f32; 4],
+    /// 1 / (2 · spacing) per axis, world units.
+    pub inv_two_spacing: [f32; 4],
+    /// Technique, shading on, jitter on.
+    pub flags: [u32; 4],
+}
+
+/// The pipeline and its bind group layout.
+pub struct RaycastPipeline {
+    /// Uniforms, the volume, the LUT and the pre-integrated table.
+    pub bind_group_layout: wgpu::BindGroupLayout,
+    /// The full-screen-triangle pipeline.
+    pub pipeline: wgpu::RenderPipeline,
+}
+
+impl RaycastPipeline {
+    /// Compiles the shader and builds the pipeline for [`TARGET_FORMAT`].
+    pub fn new(device: &wgpu::Device) -> Self {
+        let texture_entry = |binding, view_dimension| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("raycast"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                texture_entry(1, wgpu::TextureViewDimension::D3),
+                texture_entry(2, wgpu::TextureViewDimension::D2),
+                texture_entry(3, wgpu::TextureViewDimension::D2),
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("raycast"),
+            bind_group_layouts: &[Some(&bind_group_layout)],
+            immediate_size: 0,
+        });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("raycast.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(RAYCAST_WGSL.into()),
+        });
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("raycast"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &module,
+                entry_point: Some("vs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: None,
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &module,
+                entry_point: Some("fs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: TARGET_FORMAT,
+                    blend: None,
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        Self {
+            bind_group_layout,
+            pipeline,
+        }
+    }
+}

@@ -1,0 +1,286 @@
+//! A [`Volume`] as a 3D texture: `r8unorm` for u8 voxels, `r32float` for u16, i16 and f32, box
+//! downsampled by an integer factor when it exceeds the device's 3D texture size or the byte
+//! budget.
+
+use voltf_core::{Volume, VoxelData};
+
+use super::RenderError;
+
+/// The default budget for one volume texture: 1 GiB.
+pub const DEFAULT_MAX_TEXTURE_BYTES: u64 = 1 << 30;
+
+/// The bytes a single `write_texture` call uploads at most, so no huge staging copy is made.
+const MAX_WRITE_BYTES: usize = 64 << 20;
+
+/// A volume on the GPU.
+pub struct VolumeTexture {
+    /// The texture.
+    pub texture: wgpu::Texture,
+    /// A view of all of it.
+    pub view: wgpu::TextureView,
+    /// The texture's dimensions in voxels (after downsampling).
+    pub dims: [u32; 3],
+    /// The texture's voxel spacing, world units (the volume's spacing × the factor).
+    pub spacing: [f64; 3],
+    /// The world extent of the volume's box (the original dims × spacing; unchanged by
+    /// downsampling, so the camera frames the same box).
+    pub extent_world: [f64; 3],
+    /// The integer downsampling factor along every axis (1: full resolution).
+    pub downsample: u32,
+    /// The texel format.
+    pub format: wgpu::TextureFormat,
+    /// A sampled texel times this is the data value (255 for `r8unorm`, 1 for `r32float`).
+    pub value_per_texel: f64,
+}
+
+impl VolumeTexture {
+    /// Uploads `volume`, downsampling by the smallest integer factor that makes every dimension
+    /// fit `max_texture_dimension_3d` and the texture fit `max_bytes`. Non-finite voxels are
+    /// uploaded as the volume's lowest finite value.
+    pub fn upload(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        volume: &Volume,
+        max_bytes: u64,
+    ) -> Result<Self, RenderError> {
+        let dims = volume.dims();
+        if dims.contains(&0) {
+            return Err(RenderError::Volume {
+                dims,
+                why: "a dimension is zero".to_owned(),
+            });
+        }
+        let format = match volume.data() {
+            VoxelData::U8(_) => wgpu::TextureFormat::R8Unorm,
+            _ => wgpu::TextureFormat::R32Float,
+        };
+        let bytes_per_voxel: u64 = if format == wgpu::TextureFormat::R8Unorm {
+            1
+        } else {
+            4
+        };
+        let max_dim = u64::from(device.limits().max_texture_dimension_3d);
+        let Some(factor) = downsample_factor(dims, bytes_per_voxel, max_dim, max_bytes) else {
+            return Err(RenderError::Volume {
+                dims,
+                why: format!(
+                    "no downsampling factor fits {max_dim} texels per side and {max_bytes} bytes"
+                ),
+            });
+        };
+        let out_dims = reduced_dims(dims, factor);
+        let lo = volume.range()[0];
+        let bytes: Vec<u8> = match volume.data() {
+            VoxelData::U8(v) if factor == 1 => v.clone(),
+            VoxelData::U8(v) => box_average(v, dims, factor)
+                .into_iter()
+                .map(|x| x.round().clamp(0.0, 255.0) as u8)
+                .collect(),
+            VoxelData::F32(v) if factor == 1 && volume.nonfinite() == 0 => {
+                bytemuck::cast_slice(v).to_vec()
+            }
+            VoxelData::F32(v) => {
+                let clean: Vec<f32> = v
+                    .iter()
+                    .map(|&x| if x.is_finite() { x } else { lo as f32 })
+                    .collect();
+                f32_bytes(&box_average(&clean, dims, factor))
+            }
+            VoxelData::U16(v) => f32_bytes(&box_average(v, dims, factor)),
+            VoxelData::I16(v) => f32_bytes(&box_average(v, dims, factor)),
+        };
+        let [w, h, d] = out_dims;
+        let (Ok(w32), Ok(h32), Ok(d32)) = (u32::try_from(w), u32::try_from(h), u32::try_from(d))
+        else {
+            return Err(RenderError::Volume {
+                dims,
+                why: "dimensions exceed u32".to_owned(),
+            });
+        };
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(volume.name()),
+            size: wgpu::Extent3d {
+                width: w32,
+                height: h32,
+                depth_or_array_layers: d32,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D3,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        // Whole slices per write, tight rows (queue writes need no 256-byte row alignment).
+        let bpv = bytes_per_voxel as usize;
+        let slice_bytes = w * h * bpv;
+        let slices_per_write = (MAX_WRITE_BYTES / slice_bytes).max(1);
+        let Ok(bytes_per_row) = u32::try_from(w * bpv) else {
+            return Err(RenderError::Volume {
+                dims,
+                why: "a row exceeds u32 bytes".to_owned(),
+            });
+        };
+        let mut z = 0;
+        while z < d {
+            let n = slices_per_write.min(d - z);
+            let (Ok(z32), Ok(n32)) = (u32::try_from(z), u32::try_from(n)) else {
+                break;
+            };
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x: 0, y: 0, z: z32 },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                &bytes[z * slice_bytes..(z + n) * slice_bytes],
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(bytes_per_row),
+                    rows_per_image: Some(h32),
+                },
+                wgpu::Extent3d {
+                    width: w32,
+                    height: h32,
+                    depth_or_array_layers: n32,
+                },
+            );
+            z += n;
+        }
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let spacing = volume.spacing();
+        let f = f64::from(factor);
+        Ok(Self {
+            texture,
+            view,
+            dims: [w32, h32, d32],
+            spacing: spacing.map(|s| s * f),
+            extent_world: [
+                dims[0] as f64 * spacing[0],
+                dims[1] as f64 * spacing[1],
+                dims[2] as f64 * spacing[2],
+            ],
+            downsample: factor,
+            format,
+            value_per_texel: if format == wgpu::TextureFormat::R8Unorm {
+                255.0
+            } else {
+                1.0
+            },
+        })
+    }
+}
+
+/// ceil(dims / factor) per axis.
+pub fn reduced_dims(dims: [usize; 3], factor: u32) -> [usize; 3] {
+    dims.map(|d| d.div_ceil(factor as usize))
+}
+
+/// The smallest factor ≥ 1 with every reduced dimension ≤ `max_dim` and the texture ≤
+/// `max_bytes`; `None` if even one voxel does not fit.
+pub fn downsample_factor(
+    dims: [usize; 3],
+    bytes_per_voxel: u64,
+    max_dim: u64,
+    max_bytes: u64,
+) -> Option<u32> {
+    let largest = dims.iter().copied().max()?;
+    for factor in 1..=u32::try_from(largest).unwrap_or(u32::MAX) {
+        let r = reduced_dims(dims, factor);
+        let fits_dim = r.iter().all(|&d| d as u64 <= max_dim);
+        let bytes = r
+            .iter()
+            .try_fold(bytes_per_voxel, |acc, &d| acc.checked_mul(d as u64));
+        if fits_dim && bytes.is_some_and(|b| b <= max_bytes) {
+            return Some(factor);
+        }
+    }
+    None
+}
+
+/// A voxel type the box filter reads.
+trait Scalar: Copy {
+    fn to_f32(self) -> f32;
+}
+impl Scalar for u8 {
+    fn to_f32(self) -> f32 {
+        f32::from(self)
+    }
+}
+impl Scalar for u16 {
+    fn to_f32(self) -> f32 {
+        f32::from(self)
+    }
+}
+impl Scalar for i16 {
+    fn to_f32(self) -> f32 {
+        f32::from(self)
+    }
+}
+impl Scalar for f32 {
+    fn to_f32(self) -> f32 {
+        self
+    }
+}
+
+/// Box-averages `factor`³ blocks (partial blocks at the far edges average what they hold);
+/// factor 1 converts to f32. x fastest.
+fn box_average<T: Scalar>(values: &[T], dims: [usize; 3], factor: u32) -> Vec<f32> {
+    if factor == 1 {
+        return values.iter().map(|v| v.to_f32()).collect();
+    }
+    let f = factor as usize;
+    let [ow, oh, od] = reduced_dims(dims, factor);
+    let mut out = Vec::with_capacity(ow * oh * od);
+    for oz in 0..od {
+        for oy in 0..oh {
+            for ox in 0..ow {
+                let mut sum = 0.0f64;
+                let mut count = 0u32;
+                for z in oz * f..((oz + 1) * f).min(dims[2]) {
+                    for y in oy * f..((oy + 1) * f).min(dims[1]) {
+                        let row = (z * dims[1] + y) * dims[0];
+                        for x in ox * f..((ox + 1) * f).min(dims[0]) {
+                            sum += f64::from(values[row + x].to_f32());
+                            count += 1;
+                        }
+                    }
+                }
+                out.push((sum / f64::from(count.max(1))) as f32);
+            }
+        }
+    }
+    out
+}
+
+fn f32_bytes(values: &[f32]) -> Vec<u8> {
+    bytemuck::cast_slice(values).to_vec()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn factor_fits_dimension_and_bytes() {
+        assert_eq!(downsample_factor([100, 50, 10], 4, 2048, u64::MAX), Some(1));
+        assert_eq!(downsample_factor([300, 50, 10], 4, 256, u64::MAX), Some(2));
+        assert_eq!(
+            downsample_factor([64, 64, 64], 1, 2048, 16 * 16 * 16),
+            Some(4)
+        );
+        assert_eq!(downsample_factor([4, 4, 4], 4, 2048, 2), None);
+    }
+
+    #[test]
+    fn box_average_handles_partial_blocks() {
+        let v: Vec<u8> = (0..27).collect();
+        let out = box_average(&v, [3, 3, 3], 2);
+        assert_eq!(out.len(), 8);
+        // Block (0,0,0): x,y,z ∈ {0,1}: mean of 0,1,3,4,9,10,12,13 = 6.5.
+        assert!((out[0] - 6.5).abs() < 1e-6);
+        // The far corner holds one voxel, 26.
+        assert!((out[7] - 26.0).abs() < 1e-6);
+    }
+}

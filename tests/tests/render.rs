@@ -1,0 +1,221 @@
+//! The volume renderer on lavapipe: a frame shows the volume, is deterministic, keeps the
+//! background outside the box, and — the report's central claim in small — pre-integration at
+//! one sample per voxel is closer to a finely sampled post-classified reference than
+//! post-classification at the same step is.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    clippy::print_stderr,
+    reason = "test code: a panic is a failure, and the measured numbers are printed"
+)]
+
+use voltf::render::{Image, RenderParams, Renderer, Technique};
+use voltf_core::io::LoadOptions;
+use voltf_core::preint::{PreintParams, preintegrate};
+use voltf_core::tf::Lut1d;
+use voltf_core::{Progress, Volume};
+use voltf_tests::gpu::test_gpu;
+
+const BACKGROUND: [f32; 3] = [0.1, 0.2, 0.3];
+const BACKGROUND_RGBA8: [u8; 4] = [26, 51, 77, 255];
+
+fn hydrogen() -> Volume {
+    voltf_core::io::load(
+        "sample:hydrogen?size=32",
+        &LoadOptions::default(),
+        &Progress::new(),
+    )
+    .unwrap()
+}
+
+/// A LUT over [0, 255]: colour from `colour(x)`, opacity `opacity(x)`.
+fn lut(opacity: impl Fn(f64) -> f64, colour: impl Fn(f64) -> [f64; 3]) -> Lut1d {
+    let range = [0.0, 255.0];
+    let n = 1024;
+    let rgba = (0..n)
+        .map(|k| {
+            let x = Lut1d::texel_center(range, n, k);
+            let [r, g, b] = colour(x);
+            [r as f32, g as f32, b as f32, opacity(x) as f32]
+        })
+        .collect();
+    Lut1d { range, rgba }
+}
+
+/// A smooth ramp: opacity grows with density, white to orange.
+fn ramp_lut() -> Lut1d {
+    lut(
+        |x| (x / 255.0).powi(2) * 0.5,
+        |x| [1.0, 1.0 - 0.5 * x / 255.0, 1.0 - x / 255.0],
+    )
+}
+
+/// A thin opaque peak at 100 (σ = 1.5 data units, about 0.1 of a voxel's value change at the
+/// orbital's flanks): post-classification at one sample per voxel misses it on most rays.
+fn thin_peak_lut() -> Lut1d {
+    lut(
+        |x| 0.9 * (-0.5 * ((x - 100.0) / 1.5).powi(2)).exp(),
+        |_| [1.0, 0.8, 0.3],
+    )
+}
+
+fn step_one_voxel(volume: &Volume) -> f64 {
+    volume.spacing().into_iter().fold(f64::INFINITY, f64::min)
+}
+
+fn params(technique: Technique, step: f64) -> RenderParams {
+    RenderParams {
+        size: [64, 64],
+        technique,
+        step_len_world: step,
+        opacity_unit_distance: 1.0,
+        background: BACKGROUND,
+        ..RenderParams::default()
+    }
+}
+
+fn set_table(renderer: &mut Renderer, lut: &Lut1d, step: f64) {
+    let table = preintegrate(
+        lut,
+        &[],
+        &PreintParams {
+            opacity_unit_distance: 1.0,
+            ..PreintParams::new(256, lut.range, step)
+        },
+    )
+    .unwrap();
+    renderer.set_preint_table(&table).unwrap();
+}
+
+fn rmse(a: &Image, b: &Image) -> f64 {
+    assert_eq!(a.size, b.size);
+    let sum: f64 = a
+        .rgba8
+        .iter()
+        .zip(&b.rgba8)
+        .map(|(&x, &y)| (f64::from(x) - f64::from(y)).powi(2))
+        .sum();
+    (sum / a.rgba8.len() as f64).sqrt()
+}
+
+fn non_background_pixels(image: &Image) -> usize {
+    image
+        .rgba8
+        .chunks_exact(4)
+        .filter(|p| {
+            p.iter()
+                .zip(BACKGROUND_RGBA8)
+                .any(|(&a, b)| a.abs_diff(b) > 2)
+        })
+        .count()
+}
+
+#[test]
+fn frames_show_the_volume_deterministically_on_the_background() {
+    let Some(gpu) = test_gpu("frames_show_the_volume_deterministically_on_the_background") else {
+        return;
+    };
+    eprintln!("adapter: {:?}", gpu.info);
+    let volume = hydrogen();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    assert_eq!(renderer.volume_texture().downsample, 1);
+    let lut = ramp_lut();
+    renderer.set_tf_lut(&lut).unwrap();
+    let step = 0.5 * step_one_voxel(&volume);
+    set_table(&mut renderer, &lut, step);
+    for technique in [Technique::Post, Technique::Preintegrated] {
+        for shading in [false, true] {
+            let p = RenderParams {
+                shading,
+                ..params(technique, step)
+            };
+            let a = renderer.render(&p).unwrap();
+            let b = renderer.render(&p).unwrap();
+            assert_eq!(a.size, [64, 64]);
+            assert_eq!(a.rgba8.len(), 64 * 64 * 4);
+            assert!(
+                a == b,
+                "{technique:?} shading {shading}: two renders differ"
+            );
+            let content = non_background_pixels(&a);
+            eprintln!("{technique:?} shading {shading}: {content} of 4096 pixels show the volume");
+            assert!(content > 200, "{technique:?}: only {content} pixels differ");
+            for (x, y) in [(0, 0), (63, 0), (0, 63), (63, 63)] {
+                let px = a.pixel(x, y);
+                // The unorm conversion may round 0.3 · 255 = 76.5 either way.
+                assert!(
+                    px.iter()
+                        .zip(BACKGROUND_RGBA8)
+                        .all(|(&g, w)| g.abs_diff(w) <= 1),
+                    "{technique:?} corner ({x}, {y}) is {px:?}, not the background"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_missing_or_mismatched_table_is_an_error() {
+    let Some(gpu) = test_gpu("a_missing_or_mismatched_table_is_an_error") else {
+        return;
+    };
+    let volume = hydrogen();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    assert!(renderer.render(&params(Technique::Post, 1.0)).is_err());
+    assert!(
+        renderer
+            .render(&params(Technique::Preintegrated, 1.0))
+            .is_err()
+    );
+    let lut = ramp_lut();
+    set_table(&mut renderer, &lut, 1.0);
+    let err = renderer
+        .render(&params(Technique::Preintegrated, 0.5))
+        .unwrap_err();
+    assert!(err.to_string().contains("recompute"), "{err}");
+    assert!(
+        renderer
+            .render(&params(Technique::Preintegrated, 1.0))
+            .is_ok()
+    );
+}
+
+#[test]
+fn preintegration_at_one_voxel_is_closer_to_the_fine_reference() {
+    let Some(gpu) = test_gpu("preintegration_at_one_voxel_is_closer_to_the_fine_reference") else {
+        return;
+    };
+    let volume = hydrogen();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    let lut = thin_peak_lut();
+    renderer.set_tf_lut(&lut).unwrap();
+    let step = step_one_voxel(&volume);
+    set_table(&mut renderer, &lut, step);
+
+    let reference = renderer
+        .render(&params(Technique::Post, step / 16.0))
+        .unwrap();
+    let post = renderer.render(&params(Technique::Post, step)).unwrap();
+    let preint = renderer
+        .render(&params(Technique::Preintegrated, step))
+        .unwrap();
+    let content = non_background_pixels(&reference);
+    let post_err = rmse(&post, &reference);
+    let preint_err = rmse(&preint, &reference);
+    let ratio = post_err / preint_err.max(1e-9);
+    eprintln!(
+        "thin peak, 64×64: reference shows {content} px; RMSE vs post@1/16 voxel (8-bit levels): \
+         post@1 voxel {post_err:.3}, preintegrated@1 voxel {preint_err:.3}, ratio {ratio:.2}"
+    );
+    assert!(content > 200, "the reference shows only {content} pixels");
+    assert!(
+        ratio >= RATIO_MARGIN,
+        "pre-integration should be at least {RATIO_MARGIN}× closer: post {post_err}, \
+         preintegrated {preint_err}"
+    );
+}
+
+/// The asserted margin: lavapipe measured 4.98 (post 20.47, pre-integrated 4.11 levels RMSE);
+/// the issue asks for at least 2×, and 2.5 leaves room for other adapters' rounding.
+const RATIO_MARGIN: f64 = 2.5;
