@@ -8,6 +8,7 @@ pub mod histogram;
 pub mod info;
 pub mod preintegrate;
 pub mod preset;
+pub mod render;
 mod volume_args;
 
 pub use volume_args::VolumeArgs;
@@ -38,6 +39,8 @@ pub enum Command {
     Preset(preset::PresetArgs),
     /// Write a preset's pre-integrated table (N×N premultiplied RGBA, raw f32 or PNG).
     Preintegrate(preintegrate::PreintegrateArgs),
+    /// Render a volume offscreen with a preset's transfer function to an RGBA8 PNG.
+    Render(render::RenderArgs),
 }
 
 /// Runs what the command line asked for.
@@ -49,6 +52,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Convert(args)) => convert::run(&args),
         Some(Command::Preset(args)) => preset::run(&args),
         Some(Command::Preintegrate(args)) => preintegrate::run(&args),
+        Some(Command::Render(args)) => render::run(&args),
     }
 }
 

@@ -1,0 +1,332 @@
+//! `voltf render VOLUME --preset P --out image.png`: renders a volume offscreen with a preset's
+//! transfer function and writes an RGBA8 PNG.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::Context as _;
+use voltf_core::preint::{self, PreintParams};
+use voltf_core::preset::{self, Light, Preset, PresetFormat};
+use voltf_core::{Progress, Volume};
+
+use super::preintegrate::MIN_LUT_SIZE;
+use super::{VolumeArgs, print_line};
+use crate::render::device::{AdapterPreference, headless_gpu};
+use crate::render::{BlinnPhong, OrbitCamera, RenderParams, Renderer, Technique};
+
+/// Arguments of `voltf render`.
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    volume: VolumeArgs,
+
+    /// Preset file: native voltf JSON or any format `preset` reads.
+    #[arg(long)]
+    preset: PathBuf,
+
+    /// Preset format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
+    /// default by extension, and for `.json` by content.
+    #[arg(long, value_parser = parse_format)]
+    from: Option<PresetFormat>,
+
+    /// Which preset of a file that holds several (default: the first).
+    #[arg(long)]
+    name: Option<String>,
+
+    /// Classification: post, preintegrated or iso (the preset's iso-surfaces alone); default
+    /// the preset's `render.technique`.
+    #[arg(long, value_parser = parse_technique)]
+    technique: Option<Technique>,
+
+    /// Sampling step in voxels (multiples of the smallest voxel spacing); default the preset's
+    /// `render.step`.
+    #[arg(long, value_parser = parse_positive)]
+    step: Option<f64>,
+
+    /// Image size in pixels.
+    #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
+    size: [u32; 2],
+
+    /// Camera azimuth about the vertical axis, degrees.
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
+    azimuth: f64,
+
+    /// Camera elevation above the horizontal plane, degrees.
+    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
+    elevation: f64,
+
+    /// Zoom: 1 fits the volume's bounding sphere; larger comes closer.
+    #[arg(long, default_value_t = 1.0, value_parser = parse_positive)]
+    zoom: f64,
+
+    /// Background colour, linear RGB in [0, 1]; default the preset's `render.background`.
+    #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
+    background: Option<[f32; 3]>,
+
+    /// Blinn–Phong shading; default the preset's `render.shading.enabled`.
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    shading: Option<bool>,
+
+    /// Which adapter: hardware (a GPU when there is one) or cpu (lavapipe, the tests' choice).
+    #[arg(long, default_value = "hardware", value_parser = parse_adapter)]
+    adapter: AdapterPreference,
+
+    /// Render this many frames (the last is written).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    frames: u32,
+
+    /// Print `render: WxH TECHNIQUE median X.XX ms over K frames (ADAPTER)` on stdout (render
+    /// and read-back, without uploads and table computation).
+    #[arg(long)]
+    time: bool,
+
+    /// Output PNG (RGBA8, straight alpha 255), written atomically.
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn parse_format(name: &str) -> Result<PresetFormat, String> {
+    PresetFormat::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = PresetFormat::ALL.iter().map(|f| f.name()).collect();
+        format!(
+            "unknown preset format {name:?}; one of {}",
+            names.join(", ")
+        )
+    })
+}
+
+fn parse_technique(name: &str) -> Result<Technique, String> {
+    match name {
+        "post" => Ok(Technique::Post),
+        "preintegrated" => Ok(Technique::Preintegrated),
+        "iso" => Ok(Technique::Iso),
+        "pre" | "tf2d" => Err(format!(
+            "technique {name:?} is not implemented yet; one of post, preintegrated, iso"
+        )),
+        _ => Err(format!(
+            "unknown technique {name:?}; one of post, preintegrated, iso"
+        )),
+    }
+}
+
+fn parse_positive(text: &str) -> Result<f64, String> {
+    let v: f64 = text.parse().map_err(|e| format!("{e}"))?;
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err("need a positive number".to_owned())
+    }
+}
+
+fn parse_size(text: &str) -> Result<[u32; 2], String> {
+    let Some((w, h)) = text.split_once(['x', 'X', '×']) else {
+        return Err(format!("{text:?}: expected WxH, e.g. 512x512"));
+    };
+    let parse = |s: &str| -> Result<u32, String> {
+        match s.trim().parse::<u32>() {
+            Ok(n) if (1..=16384).contains(&n) => Ok(n),
+            _ => Err(format!(
+                "{text:?}: sides must be whole numbers in 1..=16384"
+            )),
+        }
+    };
+    Ok([parse(w)?, parse(h)?])
+}
+
+fn parse_rgb(text: &str) -> Result<[f32; 3], String> {
+    let parts: Vec<&str> = text.split(',').collect();
+    let &[r, g, b] = parts.as_slice() else {
+        return Err(format!("{text:?}: expected R,G,B"));
+    };
+    let parse = |s: &str| -> Result<f32, String> {
+        match s.trim().parse::<f32>() {
+            Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+            _ => Err(format!("{text:?}: each channel must be a number in [0, 1]")),
+        }
+    };
+    Ok([parse(r)?, parse(g)?, parse(b)?])
+}
+
+fn parse_on_off(text: &str) -> Result<bool, String> {
+    match text {
+        "on" => Ok(true),
+        "off" => Ok(false),
+        _ => Err(format!("{text:?}: expected on or off")),
+    }
+}
+
+fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
+    match text {
+        "hardware" => Ok(AdapterPreference::Hardware),
+        "cpu" => Ok(AdapterPreference::Cpu),
+        _ => Err(format!("{text:?}: expected hardware or cpu")),
+    }
+}
+
+/// Notes on stderr, one line each, so stdout stays the result.
+fn note(path: &Path, text: &str) {
+    #[expect(
+        clippy::print_stderr,
+        reason = "notes say what was dropped or approximated"
+    )]
+    {
+        eprintln!("note: {}: {text}", path.display());
+    }
+}
+
+/// The value range the tables span: the preset's own or the volume's, widened by ±0.5 when the
+/// volume is constant.
+fn table_range(preset: &Preset, volume: &Volume) -> [f64; 2] {
+    let [lo, hi] = preset.domain(volume.range());
+    if lo < hi {
+        [lo, hi]
+    } else {
+        [lo - 0.5, hi + 0.5]
+    }
+}
+
+fn technique_of(preset: &Preset) -> anyhow::Result<Technique> {
+    use voltf_core::preset::Technique as P;
+    match preset.render.technique {
+        P::Post => Ok(Technique::Post),
+        P::Preintegrated => Ok(Technique::Preintegrated),
+        P::Iso => Ok(Technique::Iso),
+        other => anyhow::bail!(
+            "the preset asks for technique {other:?}, which is not implemented yet; pass \
+             --technique post, preintegrated or iso"
+        ),
+    }
+}
+
+fn encode_png(size: [u32; 2], rgba8: &[u8]) -> anyhow::Result<Vec<u8>> {
+    use image::ImageEncoder as _;
+    let mut bytes = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut bytes).write_image(
+        rgba8,
+        size[0],
+        size[1],
+        image::ExtendedColorType::Rgba8,
+    )?;
+    Ok(bytes)
+}
+
+/// Renders and writes the image.
+pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    let progress = Progress::new();
+    let volume = args.volume.load(&progress)?;
+    let imported = preset::files::load(&args.preset, args.from, args.name.as_deref())?;
+    for dropped in &imported.dropped {
+        note(&args.preset, &format!("(import) {dropped}"));
+    }
+    let range = table_range(&imported.preset, &volume);
+    let preset = imported.preset.resolved(range);
+    let technique = match args.technique {
+        Some(t) => t,
+        None => technique_of(&preset)?,
+    };
+    let min_spacing = volume.spacing().into_iter().fold(f64::INFINITY, f64::min);
+    let step_voxels = args.step.unwrap_or(preset.render.step);
+    let step_len_world = step_voxels * min_spacing;
+
+    let gpu = headless_gpu(args.adapter)?;
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume)
+        .with_context(|| format!("{}: cannot render", volume.name()))?;
+    let uploaded = renderer.volume_texture();
+    if uploaded.downsample > 1 {
+        note(
+            Path::new(volume.name()),
+            &format!(
+                "downsampled by {} to {}×{}×{} voxels to fit the device",
+                uploaded.downsample, uploaded.dims[0], uploaded.dims[1], uploaded.dims[2]
+            ),
+        );
+    }
+
+    let lut_size = preset.render.preintegration.size.max(MIN_LUT_SIZE);
+    let mut lut = preset.tf1d.lut(range, lut_size);
+    match technique {
+        Technique::Post => renderer.set_tf_lut(&lut)?,
+        Technique::Preintegrated | Technique::Iso => {
+            if technique == Technique::Iso {
+                // Iso-surfaces alone: the volume rendering part is off.
+                for entry in &mut lut.rgba {
+                    entry[3] = 0.0;
+                }
+                if preset.iso.iter().all(|s| !s.enabled) {
+                    note(&args.preset, "the preset has no enabled iso-surface");
+                }
+            }
+            let params = PreintParams {
+                opacity_unit_distance: preset.opacity_unit_distance,
+                mode: preset.render.preintegration.mode,
+                ..PreintParams::new(preset.render.preintegration.size, range, step_len_world)
+            };
+            let table = preint::preintegrate(&lut, &preset.iso, &params).with_context(|| {
+                format!(
+                    "{}: cannot pre-integrate preset {:?}",
+                    args.preset.display(),
+                    preset.name
+                )
+            })?;
+            renderer.set_preint_table(&table)?;
+        }
+    }
+    let shading = preset.render.shading;
+    if let Light::Fixed { .. } = shading.light {
+        note(
+            &args.preset,
+            "a fixed light is not implemented yet; rendering with a headlight",
+        );
+    }
+    let bg = preset.render.background;
+    let params = RenderParams {
+        size: args.size,
+        camera: OrbitCamera {
+            azimuth_deg: args.azimuth,
+            elevation_deg: args.elevation,
+            zoom: args.zoom,
+        },
+        technique,
+        step_len_world,
+        opacity_unit_distance: preset.opacity_unit_distance,
+        shading: args.shading.unwrap_or(shading.enabled),
+        lighting: BlinnPhong {
+            ambient: shading.ambient as f32,
+            diffuse: shading.diffuse as f32,
+            specular: shading.specular as f32,
+            shininess: shading.shininess as f32,
+        },
+        jitter: preset.render.jitter,
+        background: args
+            .background
+            .unwrap_or([bg[0] as f32, bg[1] as f32, bg[2] as f32]),
+    };
+
+    let mut frame_ms = Vec::with_capacity(args.frames as usize);
+    let mut image = None;
+    for _ in 0..args.frames {
+        let start = Instant::now();
+        image = Some(renderer.render(&params)?);
+        frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    let Some(image) = image else {
+        anyhow::bail!("no frame was rendered");
+    };
+    let png = encode_png(image.size, &image.rgba8)
+        .with_context(|| format!("{}: cannot encode PNG", args.out.display()))?;
+    crate::atomic_write::write_atomic(&args.out, &png)?;
+
+    if args.time {
+        frame_ms.sort_by(f64::total_cmp);
+        let median = frame_ms[frame_ms.len() / 2];
+        print_line(&format!(
+            "render: {}×{} {} median {median:.2} ms over {} frames ({})",
+            args.size[0],
+            args.size[1],
+            technique.name(),
+            frame_ms.len(),
+            gpu.info.name
+        ));
+    }
+    Ok(())
+}
