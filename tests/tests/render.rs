@@ -156,6 +156,60 @@ fn frames_show_the_volume_deterministically_on_the_background() {
 }
 
 #[test]
+fn a_volume_over_budget_is_downsampled_and_still_renders() {
+    let Some(gpu) = test_gpu("a_volume_over_budget_is_downsampled_and_still_renders") else {
+        return;
+    };
+    let volume = hydrogen();
+    // 32³ u8 is 32 KiB; a 5 KiB budget needs factor 2 (16³ = 4 KiB).
+    let mut renderer =
+        Renderer::with_max_texture_bytes(&gpu.device, &gpu.queue, &volume, 5 << 10).unwrap();
+    let texture = renderer.volume_texture();
+    assert_eq!(texture.downsample, 2);
+    assert_eq!(texture.dims, [16, 16, 16]);
+    assert_eq!(texture.extent_world, [32.0; 3]);
+    renderer.set_tf_lut(&ramp_lut()).unwrap();
+    let image = renderer.render(&params(Technique::Post, 1.0)).unwrap();
+    assert!(non_background_pixels(&image) > 200);
+    // Nothing fits a budget below one voxel: an error, not a panic.
+    assert!(Renderer::with_max_texture_bytes(&gpu.device, &gpu.queue, &volume, 0).is_err());
+}
+
+#[test]
+fn iso_surfaces_have_no_holes_at_one_voxel() {
+    let Some(gpu) = test_gpu("iso_surfaces_have_no_holes_at_one_voxel") else {
+        return;
+    };
+    let volume = hydrogen();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    let transparent = lut(|_| 0.0, |_| [0.0; 3]);
+    let iso = [voltf_core::tf::IsoSurface {
+        value: 100.0,
+        front: [1.0, 0.9, 0.8, 1.0],
+        back: [0.8, 0.2, 0.2, 1.0],
+        enabled: true,
+    }];
+    let coverage = |renderer: &mut Renderer, step: f64| {
+        let table = preintegrate(
+            &transparent,
+            &iso,
+            &PreintParams::new(256, transparent.range, step),
+        )
+        .unwrap();
+        renderer.set_preint_table(&table).unwrap();
+        let image = renderer.render(&params(Technique::Iso, step)).unwrap();
+        non_background_pixels(&image)
+    };
+    let one = step_one_voxel(&volume);
+    let coarse = coverage(&mut renderer, one);
+    let fine = coverage(&mut renderer, one / 8.0);
+    eprintln!("iso at 100: {coarse} px at 1 voxel, {fine} px at 1/8 voxel");
+    assert!(fine > 200);
+    // The same silhouette, give or take edge pixels: no holes.
+    assert!(coarse.abs_diff(fine) * 50 <= fine, "{coarse} vs {fine}");
+}
+
+#[test]
 fn a_missing_or_mismatched_table_is_an_error() {
     let Some(gpu) = test_gpu("a_missing_or_mismatched_table_is_an_error") else {
         return;

@@ -142,12 +142,23 @@ impl Renderer {
         queue: &wgpu::Queue,
         volume: &Volume,
     ) -> Result<Self, RenderError> {
-        let volume = VolumeTexture::upload(
+        Self::with_max_texture_bytes(
             device,
             queue,
             volume,
             volume_texture::DEFAULT_MAX_TEXTURE_BYTES,
-        )?;
+        )
+    }
+
+    /// [`Renderer::new`] with another byte budget for the volume texture (the volume is box
+    /// downsampled until it fits).
+    pub fn with_max_texture_bytes(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        volume: &Volume,
+        max_texture_bytes: u64,
+    ) -> Result<Self, RenderError> {
+        let volume = VolumeTexture::upload(device, queue, volume, max_texture_bytes)?;
         let pipeline = RaycastPipeline::new(device);
         let placeholder = tables::placeholder(device, queue)?;
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
