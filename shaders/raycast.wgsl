@@ -4,8 +4,9 @@
 // dims × spacing), volume (texture coordinates, the box is [0, 1]³). The ray parameter t is a
 // world distance from the near plane, so the step is in world units whatever the aspect.
 //
-// Every texture is read with textureLoad and interpolated here: r32float and rgba32float are not
-// filterable without an optional feature, and one code path keeps every adapter identical.
+// The tables and r32float volumes are read with textureLoad and interpolated here: r32float and
+// rgba32float are not filterable without an optional feature. r8unorm volumes are filtered by
+// the sampler (flags.w = 1), which is several times faster on lavapipe.
 
 struct Params {
     world_from_clip: mat4x4<f32>,
@@ -22,7 +23,8 @@ struct Params {
     shading: vec4<f32>,
     // xyz: 1 / (2 · voxel spacing), world units: central differences in data units per world unit.
     inv_two_spacing: vec4<f32>,
-    // x: technique (0 post-classification, 1 pre-integrated table), y: shading on, z: jitter.
+    // x: technique (0 post-classification, 1 pre-integrated table), y: shading on, z: jitter,
+    // w: the sampler filters the volume (else textureLoad and trilinear weights here).
     flags: vec4<u32>,
 }
 
@@ -33,6 +35,8 @@ const OPAQUE_ENOUGH: f32 = 0.99;
 @group(0) @binding(1) var volume: texture_3d<f32>;
 @group(0) @binding(2) var lut: texture_2d<f32>;
 @group(0) @binding(3) var table: texture_2d<f32>;
+// Linear for r8unorm volumes; a non-filtering (nearest) sampler, unused, for r32float.
+@group(0) @binding(4) var volume_sampler: sampler;
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
@@ -43,8 +47,11 @@ fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
 }
 
 // Trilinear reconstruction at p (volume space), voxel centres at (i + ½)/dims, clamped at the
-// border voxels.
+// border voxels (what a linear sampler with clamp-to-edge does).
 fn sample_volume(p: vec3<f32>) -> f32 {
+    if params.flags.w != 0u {
+        return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
+    }
     let dims = vec3<i32>(textureDimensions(volume));
     let last = dims - vec3<i32>(1);
     let f = clamp(p * vec3<f32>(dims) - 0.5, vec3<f32>(0.0), vec3<f32>(last));

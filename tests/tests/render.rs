@@ -10,7 +10,7 @@
     reason = "test code: a panic is a failure, and the measured numbers are printed"
 )]
 
-use voltf::render::{Image, RenderParams, Renderer, Technique};
+use voltf::render::{Image, RenderParams, Renderer, RendererOptions, Technique};
 use voltf_core::io::LoadOptions;
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::tf::Lut1d;
@@ -162,8 +162,12 @@ fn a_volume_over_budget_is_downsampled_and_still_renders() {
     };
     let volume = hydrogen();
     // 32³ u8 is 32 KiB; a 5 KiB budget needs factor 2 (16³ = 4 KiB).
+    let options = |max_texture_bytes| RendererOptions {
+        max_texture_bytes,
+        ..RendererOptions::default()
+    };
     let mut renderer =
-        Renderer::with_max_texture_bytes(&gpu.device, &gpu.queue, &volume, 5 << 10).unwrap();
+        Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options(5 << 10)).unwrap();
     let texture = renderer.volume_texture();
     assert_eq!(texture.downsample, 2);
     assert_eq!(texture.dims, [16, 16, 16]);
@@ -172,7 +176,7 @@ fn a_volume_over_budget_is_downsampled_and_still_renders() {
     let image = renderer.render(&params(Technique::Post, 1.0)).unwrap();
     assert!(non_background_pixels(&image) > 200);
     // Nothing fits a budget below one voxel: an error, not a panic.
-    assert!(Renderer::with_max_texture_bytes(&gpu.device, &gpu.queue, &volume, 0).is_err());
+    assert!(Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options(0)).is_err());
 }
 
 #[test]
@@ -207,6 +211,31 @@ fn iso_surfaces_have_no_holes_at_one_voxel() {
     assert!(fine > 200);
     // The same silhouette, give or take edge pixels: no holes.
     assert!(coarse.abs_diff(fine) * 50 <= fine, "{coarse} vs {fine}");
+}
+
+#[test]
+fn sampler_filtering_matches_the_shaders_trilinear() {
+    let Some(gpu) = test_gpu("sampler_filtering_matches_the_shaders_trilinear") else {
+        return;
+    };
+    let volume = hydrogen();
+    let lut = ramp_lut();
+    let render = |sampler_filtering| {
+        let options = RendererOptions {
+            sampler_filtering,
+            ..RendererOptions::default()
+        };
+        let mut renderer =
+            Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options).unwrap();
+        renderer.set_tf_lut(&lut).unwrap();
+        renderer.render(&params(Technique::Post, 0.5)).unwrap()
+    };
+    let manual = render(false);
+    let sampled = render(true);
+    let err = rmse(&manual, &sampled);
+    eprintln!("sampler vs shader trilinear: RMSE {err:.3} levels");
+    // The sampler's filter weights may be quantized (8 bits on many GPUs).
+    assert!(err < 2.0, "RMSE {err}");
 }
 
 #[test]

@@ -120,6 +120,27 @@ impl Default for RenderParams {
     }
 }
 
+/// How a [`Renderer`] uploads and reads its volume.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RendererOptions {
+    /// The byte budget of the volume texture; the volume is box downsampled until it fits.
+    pub max_texture_bytes: u64,
+    /// Filter `r8unorm` volumes with a linear sampler instead of eight `textureLoad`s and
+    /// trilinear weights in the shader. Off by default: on lavapipe the sampler was about 25 %
+    /// slower (512², 128³, post-classification: 860–996 ms against 650–740 ms); hardware GPUs
+    /// are expected to gain — measure before turning it on.
+    pub sampler_filtering: bool,
+}
+
+impl Default for RendererOptions {
+    fn default() -> Self {
+        Self {
+            max_texture_bytes: volume_texture::DEFAULT_MAX_TEXTURE_BYTES,
+            sampler_filtering: false,
+        }
+    }
+}
+
 /// The renderer of one volume on one device.
 pub struct Renderer {
     device: wgpu::Device,
@@ -136,30 +157,27 @@ pub struct Renderer {
 impl Renderer {
     /// Uploads `volume` (downsampled if it exceeds the device's 3D texture size or
     /// [`volume_texture::DEFAULT_MAX_TEXTURE_BYTES`]; see [`Renderer::volume_texture`]) and
-    /// builds the pipeline.
+    /// builds the pipeline, with the default [`RendererOptions`].
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         volume: &Volume,
     ) -> Result<Self, RenderError> {
-        Self::with_max_texture_bytes(
-            device,
-            queue,
-            volume,
-            volume_texture::DEFAULT_MAX_TEXTURE_BYTES,
-        )
+        Self::with_options(device, queue, volume, &RendererOptions::default())
     }
 
-    /// [`Renderer::new`] with another byte budget for the volume texture (the volume is box
-    /// downsampled until it fits).
-    pub fn with_max_texture_bytes(
+    /// [`Renderer::new`] with other options.
+    pub fn with_options(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         volume: &Volume,
-        max_texture_bytes: u64,
+        options: &RendererOptions,
     ) -> Result<Self, RenderError> {
-        let volume = VolumeTexture::upload(device, queue, volume, max_texture_bytes)?;
-        let pipeline = RaycastPipeline::new(device);
+        let volume = VolumeTexture::upload(device, queue, volume, options.max_texture_bytes)?;
+        let pipeline = RaycastPipeline::new(
+            device,
+            options.sampler_filtering && volume.format == wgpu::TextureFormat::R8Unorm,
+        );
         let placeholder = tables::placeholder(device, queue)?;
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("raycast uniforms"),
@@ -234,6 +252,10 @@ impl Renderer {
                 wgpu::BindGroupEntry {
                     binding: 3,
                     resource: wgpu::BindingResource::TextureView(&table.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::Sampler(&self.pipeline.volume_sampler),
                 },
             ],
         });
@@ -346,7 +368,7 @@ impl Renderer {
                 technique,
                 u32::from(params.shading),
                 u32::from(params.jitter),
-                0,
+                u32::from(self.pipeline.filter_volume),
             ],
         })
     }

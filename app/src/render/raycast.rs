@@ -33,12 +33,16 @@ pub struct RaycastUniforms {
     pub shading: [f32; 4],
     /// 1 / (2 · spacing) per axis, world units.
     pub inv_two_spacing: [f32; 4],
-    /// Technique, shading on, jitter on.
+    /// Technique, shading on, jitter on, the sampler filters the volume.
     pub flags: [u32; 4],
 }
 
 /// The pipeline and its bind group layout.
 pub struct RaycastPipeline {
+    /// Whether the volume is bound filterable with a linear sampler.
+    pub filter_volume: bool,
+    /// The volume's sampler: linear when `filter_volume`, else nearest (and unused).
+    pub volume_sampler: wgpu::Sampler,
     /// Uniforms, the volume, the LUT and the pre-integrated table.
     pub bind_group_layout: wgpu::BindGroupLayout,
     /// The full-screen-triangle pipeline.
@@ -46,13 +50,14 @@ pub struct RaycastPipeline {
 }
 
 impl RaycastPipeline {
-    /// Compiles the shader and builds the pipeline for [`TARGET_FORMAT`].
-    pub fn new(device: &wgpu::Device) -> Self {
-        let texture_entry = |binding, view_dimension| wgpu::BindGroupLayoutEntry {
+    /// Compiles the shader and builds the pipeline for [`TARGET_FORMAT`]; `filter_volume`:
+    /// the volume texture is filterable (`r8unorm`) and is bound with a filtering sampler.
+    pub fn new(device: &wgpu::Device, filter_volume: bool) -> Self {
+        let texture_entry = |binding, view_dimension, filterable| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
             ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                sample_type: wgpu::TextureSampleType::Float { filterable },
                 view_dimension,
                 multisampled: false,
             },
@@ -71,9 +76,19 @@ impl RaycastPipeline {
                     },
                     count: None,
                 },
-                texture_entry(1, wgpu::TextureViewDimension::D3),
-                texture_entry(2, wgpu::TextureViewDimension::D2),
-                texture_entry(3, wgpu::TextureViewDimension::D2),
+                texture_entry(1, wgpu::TextureViewDimension::D3, filter_volume),
+                texture_entry(2, wgpu::TextureViewDimension::D2, false),
+                texture_entry(3, wgpu::TextureViewDimension::D2, false),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 4,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(if filter_volume {
+                        wgpu::SamplerBindingType::Filtering
+                    } else {
+                        wgpu::SamplerBindingType::NonFiltering
+                    }),
+                    count: None,
+                },
             ],
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -110,7 +125,23 @@ impl RaycastPipeline {
             multiview_mask: None,
             cache: None,
         });
+        let filter = if filter_volume {
+            wgpu::FilterMode::Linear
+        } else {
+            wgpu::FilterMode::Nearest
+        };
+        let volume_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("volume"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: filter,
+            min_filter: filter,
+            ..Default::default()
+        });
         Self {
+            filter_volume,
+            volume_sampler,
             bind_group_layout,
             pipeline,
         }
