@@ -125,6 +125,24 @@ fn frames_show_the_volume_deterministically_on_the_background() {
     let step = 0.5 * step_one_voxel(&volume);
     set_table(&mut renderer, &lut, step);
     for technique in [Technique::Post, Technique::Preintegrated] {
+        let plain = renderer.render(&params(technique, step)).unwrap();
+        let shaded = renderer
+            .render(&RenderParams {
+                shading: true,
+                ..params(technique, step)
+            })
+            .unwrap();
+        assert!(plain != shaded, "{technique:?}: shading changed nothing");
+        let jittered = RenderParams {
+            jitter: true,
+            ..params(technique, step)
+        };
+        let j1 = renderer.render(&jittered).unwrap();
+        assert!(
+            j1 == renderer.render(&jittered).unwrap(),
+            "jitter is not deterministic"
+        );
+        assert!(j1 != plain, "{technique:?}: jitter changed nothing");
         for shading in [false, true] {
             let p = RenderParams {
                 shading,
@@ -236,6 +254,50 @@ fn sampler_filtering_matches_the_shaders_trilinear() {
     eprintln!("sampler vs shader trilinear: RMSE {err:.3} levels");
     // The sampler's filter weights may be quantized (8 bits on many GPUs).
     assert!(err < 2.0, "RMSE {err}");
+}
+
+#[test]
+fn float_and_u16_volumes_render_through_r32float() {
+    let Some(gpu) = test_gpu("float_and_u16_volumes_render_through_r32float") else {
+        return;
+    };
+    // marschner-lobb is f32 in [0, 1]; the phantom is u16 with spacing (1, 1, 2).
+    for spec in ["sample:marschner-lobb?size=24", "sample:phantom?size=24"] {
+        let volume = voltf_core::io::load(spec, &LoadOptions::default(), &Progress::new()).unwrap();
+        let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+        assert_eq!(
+            renderer.volume_texture().format,
+            wgpu::TextureFormat::R32Float
+        );
+        let range = volume.range();
+        let span = range[1] - range[0];
+        let n = 256;
+        let rgba = (0..n)
+            .map(|k| {
+                let t = ((Lut1d::texel_center(range, n, k) - range[0]) / span) as f32;
+                [1.0, t, 0.5, 0.3 * t]
+            })
+            .collect();
+        renderer.set_tf_lut(&Lut1d { range, rgba }).unwrap();
+        let step = 0.5 * step_one_voxel(&volume);
+        let image = renderer.render(&params(Technique::Post, step)).unwrap();
+        let content = non_background_pixels(&image);
+        eprintln!("{spec}: {content} px");
+        assert!(content > 200, "{spec}: {content} px");
+        // From inside the volume the frame still renders and covers the whole view: zoom 8 puts
+        // the eye at 0.48 of the bounding sphere's radius from the centre, inside the box.
+        let inside = RenderParams {
+            camera: voltf::render::OrbitCamera {
+                zoom: 8.0,
+                ..Default::default()
+            },
+            ..params(Technique::Post, step)
+        };
+        let image = renderer.render(&inside).unwrap();
+        let content = non_background_pixels(&image);
+        eprintln!("{spec} from inside: {content} px");
+        assert!(content > 3000, "{spec} from inside: {content} px");
+    }
 }
 
 #[test]
