@@ -202,7 +202,13 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
             );
         }
         if shading_on && c.a > 0.0 {
-            c = shade(c, p, -dir_world);
+            // Post-classification shades at the sample; a pre-integrated segment at its
+            // midpoint, between the front and back gradients.
+            var p_shade = p;
+            if technique != TECHNIQUE_POST {
+                p_shade = p - 0.5 * step * dir;
+            }
+            c = shade(c, p_shade, -dir_world);
         }
         acc = acc + (1.0 - acc.a) * c;
         s_prev = s;
