@@ -45,3 +45,19 @@ pub enum RenderError {
     #[error("reading the frame back failed: {0}")]
     Readback(String),
 }
+
+/// Runs `f` inside out-of-memory and validation error scopes, so a failed allocation or an
+/// invalid call comes back as an error instead of reaching wgpu's default handler (which
+/// panics).
+pub(crate) fn captured<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Result<T, wgpu::Error> {
+    let out_of_memory = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+    let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let value = f();
+    // Scopes pop in reverse order of their creation.
+    let invalid = pollster::block_on(validation.pop());
+    let oom = pollster::block_on(out_of_memory.pop());
+    match invalid.or(oom) {
+        Some(e) => Err(e),
+        None => Ok(value),
+    }
+}

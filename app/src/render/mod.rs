@@ -21,6 +21,7 @@ pub mod volume_texture;
 
 pub use camera::OrbitCamera;
 pub use error::RenderError;
+use error::captured;
 pub use offscreen::Image;
 use offscreen::OffscreenTarget;
 use raycast::{RaycastPipeline, RaycastUniforms, TECHNIQUE_POST, TECHNIQUE_TABLE};
@@ -174,10 +175,10 @@ impl Renderer {
         options: &RendererOptions,
     ) -> Result<Self, RenderError> {
         let volume = VolumeTexture::upload(device, queue, volume, options.max_texture_bytes)?;
-        let pipeline = RaycastPipeline::new(
-            device,
-            options.sampler_filtering && volume.format == wgpu::TextureFormat::R8Unorm,
-        );
+        let filter_volume =
+            options.sampler_filtering && volume.format == wgpu::TextureFormat::R8Unorm;
+        let pipeline = captured(device, || RaycastPipeline::new(device, filter_volume))
+            .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let placeholder = tables::placeholder(device, queue)?;
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("raycast uniforms"),
@@ -231,62 +232,66 @@ impl Renderer {
         let Some(target) = &self.target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
-        let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
-        let table = self.table.as_ref().map_or(&self.placeholder, |(t, _)| t);
-        let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("raycast"),
-            layout: &self.pipeline.bind_group_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: self.uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&self.volume.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&lut.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&table.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::Sampler(&self.pipeline.volume_sampler),
-                },
-            ],
-        });
-        let mut encoder = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("raycast frame"),
-            });
-        {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        let submit = || {
+            let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
+            let table = self.table.as_ref().map_or(&self.placeholder, |(t, _)| t);
+            let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("raycast"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &target.view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
+                layout: &self.pipeline.bind_group_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: self.uniforms.as_entire_binding(),
                     },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&self.volume.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::TextureView(&lut.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&table.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: wgpu::BindingResource::Sampler(&self.pipeline.volume_sampler),
+                    },
+                ],
             });
-            pass.set_pipeline(&self.pipeline.pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
-            pass.draw(0..3, 0..1);
-        }
-        target.copy_to_readback(&mut encoder);
-        self.queue.submit([encoder.finish()]);
+            let mut encoder = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("raycast frame"),
+                });
+            {
+                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                    label: Some("raycast"),
+                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                        view: &target.view,
+                        depth_slice: None,
+                        resolve_target: None,
+                        ops: wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                            store: wgpu::StoreOp::Store,
+                        },
+                    })],
+                    depth_stencil_attachment: None,
+                    timestamp_writes: None,
+                    occlusion_query_set: None,
+                    multiview_mask: None,
+                });
+                pass.set_pipeline(&self.pipeline.pipeline);
+                pass.set_bind_group(0, &bind_group, &[]);
+                pass.draw(0..3, 0..1);
+            }
+            target.copy_to_readback(&mut encoder);
+            self.queue.submit([encoder.finish()]);
+        };
+        captured(&self.device, submit)
+            .map_err(|e| RenderError::Params(format!("the device refused the frame: {e}")))?;
         target.read(&self.device)
     }
 

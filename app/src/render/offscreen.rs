@@ -1,6 +1,7 @@
 //! An offscreen `rgba8unorm` target and its read-back to tightly packed RGBA8 rows.
 
 use super::RenderError;
+use super::error::captured;
 use super::raycast::TARGET_FORMAT;
 
 /// A rendered frame: RGBA8, rows from the top, `size[0] · 4` bytes per row.
@@ -48,30 +49,48 @@ impl OffscreenTarget {
                 size[0], size[1]
             )));
         }
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("offscreen frame"),
-            size: wgpu::Extent3d {
-                width: size[0],
-                height: size[1],
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: TARGET_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
-                | wgpu::TextureUsages::COPY_SRC
-                | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let padded_row_bytes = (size[0] * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("offscreen readback"),
-            size: u64::from(padded_row_bytes) * u64::from(size[1]),
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let readback_bytes = u64::from(padded_row_bytes) * u64::from(size[1]);
+        let max_buffer = device.limits().max_buffer_size;
+        if readback_bytes > max_buffer {
+            return Err(RenderError::Params(format!(
+                "image size {}×{} px needs a {readback_bytes}-byte read-back buffer; the device \
+                 allows {max_buffer}",
+                size[0], size[1]
+            )));
+        }
+        let create = || {
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("offscreen frame"),
+                size: wgpu::Extent3d {
+                    width: size[0],
+                    height: size[1],
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: TARGET_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::COPY_SRC
+                    | wgpu::TextureUsages::TEXTURE_BINDING,
+                view_formats: &[],
+            });
+            let readback = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("offscreen readback"),
+                size: readback_bytes,
+                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            (texture, readback)
+        };
+        let (texture, readback) = captured(device, create).map_err(|e| {
+            RenderError::Params(format!(
+                "the device refused a {}×{} px target: {e}",
+                size[0], size[1]
+            ))
+        })?;
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         Ok(Self {
             texture,
             view,

@@ -5,6 +5,7 @@
 use voltf_core::{Volume, VoxelData};
 
 use super::RenderError;
+use super::error::captured;
 
 /// The default budget for one volume texture: 1 GiB.
 pub const DEFAULT_MAX_TEXTURE_BYTES: u64 = 1 << 30;
@@ -97,57 +98,64 @@ impl VolumeTexture {
                 why: "dimensions exceed u32".to_owned(),
             });
         };
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some(volume.name()),
-            size: wgpu::Extent3d {
-                width: w32,
-                height: h32,
-                depth_or_array_layers: d32,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D3,
-            format,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        // Whole slices per write, tight rows (queue writes need no 256-byte row alignment).
-        let bpv = bytes_per_voxel as usize;
-        let slice_bytes = w * h * bpv;
-        let slices_per_write = (MAX_WRITE_BYTES / slice_bytes).max(1);
-        let Ok(bytes_per_row) = u32::try_from(w * bpv) else {
-            return Err(RenderError::Volume {
-                dims,
-                why: "a row exceeds u32 bytes".to_owned(),
-            });
-        };
-        let mut z = 0;
-        while z < d {
-            let n = slices_per_write.min(d - z);
-            let (Ok(z32), Ok(n32)) = (u32::try_from(z), u32::try_from(n)) else {
-                break;
-            };
-            queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &texture,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d { x: 0, y: 0, z: z32 },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                &bytes[z * slice_bytes..(z + n) * slice_bytes],
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(bytes_per_row),
-                    rows_per_image: Some(h32),
-                },
-                wgpu::Extent3d {
+        let upload = || -> Result<wgpu::Texture, RenderError> {
+            let texture = device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(volume.name()),
+                size: wgpu::Extent3d {
                     width: w32,
                     height: h32,
-                    depth_or_array_layers: n32,
+                    depth_or_array_layers: d32,
                 },
-            );
-            z += n;
-        }
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D3,
+                format,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            });
+            // Whole slices per write, tight rows (queue writes need no 256-byte row alignment).
+            let bpv = bytes_per_voxel as usize;
+            let slice_bytes = w * h * bpv;
+            let slices_per_write = (MAX_WRITE_BYTES / slice_bytes).max(1);
+            let Ok(bytes_per_row) = u32::try_from(w * bpv) else {
+                return Err(RenderError::Volume {
+                    dims,
+                    why: "a row exceeds u32 bytes".to_owned(),
+                });
+            };
+            let mut z = 0;
+            while z < d {
+                let n = slices_per_write.min(d - z);
+                let (Ok(z32), Ok(n32)) = (u32::try_from(z), u32::try_from(n)) else {
+                    break;
+                };
+                queue.write_texture(
+                    wgpu::TexelCopyTextureInfo {
+                        texture: &texture,
+                        mip_level: 0,
+                        origin: wgpu::Origin3d { x: 0, y: 0, z: z32 },
+                        aspect: wgpu::TextureAspect::All,
+                    },
+                    &bytes[z * slice_bytes..(z + n) * slice_bytes],
+                    wgpu::TexelCopyBufferLayout {
+                        offset: 0,
+                        bytes_per_row: Some(bytes_per_row),
+                        rows_per_image: Some(h32),
+                    },
+                    wgpu::Extent3d {
+                        width: w32,
+                        height: h32,
+                        depth_or_array_layers: n32,
+                    },
+                );
+                z += n;
+            }
+            Ok(texture)
+        };
+        let texture = captured(device, upload).map_err(|e| RenderError::Volume {
+            dims,
+            why: format!("the device refused the texture: {e}"),
+        })??;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let spacing = volume.spacing();
         let f = f64::from(factor);
