@@ -93,7 +93,9 @@ pub struct RenderParams {
     /// Distance between samples along the ray, world units. The pre-integrated table must
     /// have been computed for this step.
     pub step_len_world: f64,
-    /// The distance at which a TF opacity is reached (post-classification's correction).
+    /// The world distance at which a TF opacity is reached: post-classification corrects each
+    /// sample's opacity to 1 − (1 − a)^(step / this). Pre-integrated tables carry their own
+    /// (set in `PreintParams`), so the table must have been computed with the same value.
     pub opacity_unit_distance: f64,
     /// Blinn–Phong shading from on-the-fly central differences.
     pub shading: bool,
