@@ -324,6 +324,11 @@ fn a_missing_or_mismatched_table_is_an_error() {
             .render(&params(Technique::Preintegrated, 1.0))
             .is_ok()
     );
+    let other_unit = RenderParams {
+        opacity_unit_distance: 2.0,
+        ..params(Technique::Preintegrated, 1.0)
+    };
+    assert!(renderer.render(&other_unit).is_err());
 }
 
 #[test]

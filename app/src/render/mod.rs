@@ -151,7 +151,8 @@ pub struct Renderer {
     pipeline: RaycastPipeline,
     volume: VolumeTexture,
     lut: Option<TableTexture>,
-    table: Option<(TableTexture, f64)>,
+    /// The pre-integrated table with the step and opacity unit distance it was computed for.
+    table: Option<(TableTexture, f64, f64)>,
     placeholder: TableTexture,
     uniforms: wgpu::Buffer,
     target: Option<OffscreenTarget>,
@@ -219,7 +220,11 @@ impl Renderer {
     pub fn set_preint_table(&mut self, table: &PreintTable) -> Result<(), RenderError> {
         check_range("the pre-integrated table", table.params.range)?;
         let texture = tables::upload_preint(&self.device, &self.queue, table)?;
-        self.table = Some((texture, table.params.step_len_world));
+        self.table = Some((
+            texture,
+            table.params.step_len_world,
+            table.params.opacity_unit_distance,
+        ));
         Ok(())
     }
 
@@ -236,7 +241,7 @@ impl Renderer {
         };
         let submit = || {
             let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
-            let table = self.table.as_ref().map_or(&self.placeholder, |(t, _)| t);
+            let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
             let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("raycast"),
                 layout: &self.pipeline.bind_group_layout,
@@ -330,7 +335,7 @@ impl Renderer {
                 (TECHNIQUE_POST, [0.0, 0.0])
             }
             Technique::Preintegrated | Technique::Iso => {
-                let Some((table, table_step)) = &self.table else {
+                let Some((table, table_step, table_unit)) = &self.table else {
                     return Err(RenderError::MissingTable("pre-integrated classification"));
                 };
                 if (table_step - step).abs() > 1e-6 * step {
@@ -338,6 +343,12 @@ impl Renderer {
                         table: *table_step,
                         frame: step,
                     });
+                }
+                if (table_unit - unit).abs() > 1e-6 * unit {
+                    return Err(RenderError::Params(format!(
+                        "the pre-integrated table was computed for an opacity unit distance of \
+                         {table_unit} world units, the frame asks for {unit}"
+                    )));
                 }
                 (TECHNIQUE_TABLE, map(table.range))
             }
