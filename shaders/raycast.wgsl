@@ -23,12 +23,14 @@ struct Params {
     shading: vec4<f32>,
     // xyz: 1 / (2 · voxel spacing), world units: central differences in data units per world unit.
     inv_two_spacing: vec4<f32>,
-    // x: technique (0 post-classification, 1 pre-integrated table), y: shading on, z: jitter,
+    // x: technique (0 post-classification, 1 pre-integrated table, 2 pre-classified volume),
+    // y: shading on, z: jitter,
     // w: the sampler filters the volume (else textureLoad and trilinear weights here).
     flags: vec4<u32>,
 }
 
 const TECHNIQUE_POST: u32 = 0u;
+const TECHNIQUE_PRE: u32 = 2u;
 const OPAQUE_ENOUGH: f32 = 0.99;
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -37,6 +39,8 @@ const OPAQUE_ENOUGH: f32 = 0.99;
 @group(0) @binding(3) var table: texture_2d<f32>;
 // Linear for r8unorm volumes; a non-filtering (nearest) sampler, unused, for r32float.
 @group(0) @binding(4) var volume_sampler: sampler;
+// The pre-classified volume: RGBA with colour premultiplied by the TF opacity.
+@group(0) @binding(5) var classified: texture_3d<f32>;
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
@@ -66,6 +70,29 @@ fn sample_volume(p: vec3<f32>) -> f32 {
     let c101 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i1.z), 0).r;
     let c011 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i1.z), 0).r;
     let c111 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i1.z), 0).r;
+    let c00 = mix(c000, c100, w.x);
+    let c10 = mix(c010, c110, w.x);
+    let c01 = mix(c001, c101, w.x);
+    let c11 = mix(c011, c111, w.x);
+    return mix(mix(c00, c10, w.y), mix(c01, c11, w.y), w.z);
+}
+
+// Trilinear RGBA from the pre-classified volume, like sample_volume.
+fn sample_classified(p: vec3<f32>) -> vec4<f32> {
+    let dims = vec3<i32>(textureDimensions(classified));
+    let last = dims - vec3<i32>(1);
+    let f = clamp(p * vec3<f32>(dims) - 0.5, vec3<f32>(0.0), vec3<f32>(last));
+    let i0 = vec3<i32>(floor(f));
+    let i1 = min(i0 + vec3<i32>(1), last);
+    let w = f - vec3<f32>(i0);
+    let c000 = textureLoad(classified, vec3<i32>(i0.x, i0.y, i0.z), 0);
+    let c100 = textureLoad(classified, vec3<i32>(i1.x, i0.y, i0.z), 0);
+    let c010 = textureLoad(classified, vec3<i32>(i0.x, i1.y, i0.z), 0);
+    let c110 = textureLoad(classified, vec3<i32>(i1.x, i1.y, i0.z), 0);
+    let c001 = textureLoad(classified, vec3<i32>(i0.x, i0.y, i1.z), 0);
+    let c101 = textureLoad(classified, vec3<i32>(i1.x, i0.y, i1.z), 0);
+    let c011 = textureLoad(classified, vec3<i32>(i0.x, i1.y, i1.z), 0);
+    let c111 = textureLoad(classified, vec3<i32>(i1.x, i1.y, i1.z), 0);
     let c00 = mix(c000, c100, w.x);
     let c10 = mix(c010, c110, w.x);
     let c01 = mix(c001, c101, w.x);
@@ -184,7 +211,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     for (var k = 0u; k < steps; k = k + 1u) {
         let p = origin + dir * (t0 + f32(k) * step);
         var s = s_prev;
-        if k > 0u {
+        if k > 0u && technique != TECHNIQUE_PRE {
             s = sample_volume(p);
         }
         var c = vec4<f32>(0.0);
@@ -194,6 +221,15 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
             let a = clamp(tf.a, 0.0, 1.0);
             let alpha = select(1.0 - pow(1.0 - a, exponent), 1.0, a >= 1.0);
             c = vec4<f32>(tf.rgb * alpha, alpha);
+        } else if technique == TECHNIQUE_PRE {
+            let rgba = sample_classified(p);
+            let a = clamp(rgba.a, 0.0, 1.0);
+            let alpha = select(1.0 - pow(1.0 - a, exponent), 1.0, a >= 1.0);
+            var colour = vec3<f32>(0.0);
+            if a > 0.0 {
+                colour = rgba.rgb / a;
+            }
+            c = vec4<f32>(colour * alpha, alpha);
         } else if k > 0u {
             // The segment from the previous sample (front) to this one (back).
             c = table_at(

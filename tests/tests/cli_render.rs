@@ -33,7 +33,13 @@ fn render_writes_a_png_of_the_volume() {
     let dir = tempfile::tempdir().unwrap();
     let preset = dir.path().join("ramp.json");
     std::fs::write(&preset, PRESET).unwrap();
-    for technique in [None, Some("post"), Some("preintegrated"), Some("iso")] {
+    for technique in [
+        None,
+        Some("pre"),
+        Some("post"),
+        Some("preintegrated"),
+        Some("iso"),
+    ] {
         let out = dir
             .path()
             .join(format!("{}.png", technique.unwrap_or("default")));

@@ -124,7 +124,8 @@ fn frames_show_the_volume_deterministically_on_the_background() {
     renderer.set_tf_lut(&lut).unwrap();
     let step = 0.5 * step_one_voxel(&volume);
     set_table(&mut renderer, &lut, step);
-    for technique in [Technique::Post, Technique::Preintegrated] {
+    renderer.set_preclassified(&volume, &lut).unwrap();
+    for technique in [Technique::Pre, Technique::Post, Technique::Preintegrated] {
         let plain = renderer.render(&params(technique, step)).unwrap();
         let shaded = renderer
             .render(&RenderParams {
@@ -350,15 +351,24 @@ fn preintegration_at_one_voxel_is_closer_to_the_fine_reference() {
     let preint = renderer
         .render(&params(Technique::Preintegrated, step))
         .unwrap();
+    renderer.set_preclassified(&volume, &lut).unwrap();
+    let pre = renderer.render(&params(Technique::Pre, step)).unwrap();
+    let pre_err = rmse(&pre, &reference);
     let content = non_background_pixels(&reference);
     let post_err = rmse(&post, &reference);
     let preint_err = rmse(&preint, &reference);
     let ratio = post_err / preint_err.max(1e-9);
     eprintln!(
         "thin peak, 64×64: reference shows {content} px; RMSE vs post@1/16 voxel (8-bit levels): \
-         post@1 voxel {post_err:.3}, preintegrated@1 voxel {preint_err:.3}, ratio {ratio:.2}"
+         pre@1 voxel {pre_err:.3}, post@1 voxel {post_err:.3}, preintegrated@1 voxel \
+         {preint_err:.3}, post/preintegrated {ratio:.2}"
     );
     assert!(content > 200, "the reference shows only {content} pixels");
+    // Pre-classification cannot show a peak between voxel values better than pre-integration.
+    assert!(
+        pre_err > preint_err,
+        "pre {pre_err}, preintegrated {preint_err}"
+    );
     assert!(
         ratio >= RATIO_MARGIN,
         "pre-integration should be at least {RATIO_MARGIN}× closer: post {post_err}, \

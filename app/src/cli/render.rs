@@ -33,8 +33,8 @@ pub struct RenderArgs {
     #[arg(long)]
     name: Option<String>,
 
-    /// Classification: post, preintegrated or iso (the preset's iso-surfaces alone); default
-    /// the preset's `render.technique`.
+    /// Classification: pre, post, preintegrated or iso (the preset's iso-surfaces alone);
+    /// default the preset's `render.technique`.
     #[arg(long, value_parser = parse_technique)]
     technique: Option<Technique>,
 
@@ -97,14 +97,15 @@ fn parse_format(name: &str) -> Result<PresetFormat, String> {
 
 fn parse_technique(name: &str) -> Result<Technique, String> {
     match name {
+        "pre" => Ok(Technique::Pre),
         "post" => Ok(Technique::Post),
         "preintegrated" => Ok(Technique::Preintegrated),
         "iso" => Ok(Technique::Iso),
-        "pre" | "tf2d" => Err(format!(
-            "technique {name:?} is not implemented yet; one of post, preintegrated, iso"
+        "tf2d" => Err(format!(
+            "technique {name:?} is not implemented yet; one of pre, post, preintegrated, iso"
         )),
         _ => Err(format!(
-            "unknown technique {name:?}; one of post, preintegrated, iso"
+            "unknown technique {name:?}; one of pre, post, preintegrated, iso"
         )),
     }
 }
@@ -188,12 +189,13 @@ fn table_range(preset: &Preset, volume: &Volume) -> [f64; 2] {
 fn technique_of(preset: &Preset) -> anyhow::Result<Technique> {
     use voltf_core::preset::Technique as P;
     match preset.render.technique {
+        P::Pre => Ok(Technique::Pre),
         P::Post => Ok(Technique::Post),
         P::Preintegrated => Ok(Technique::Preintegrated),
         P::Iso => Ok(Technique::Iso),
-        other => anyhow::bail!(
+        other @ P::Tf2d => anyhow::bail!(
             "the preset asks for technique {other:?}, which is not implemented yet; pass \
-             --technique post, preintegrated or iso"
+             --technique pre, post, preintegrated or iso"
         ),
     }
 }
@@ -245,6 +247,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let lut_size = preset.render.preintegration.size.max(MIN_LUT_SIZE);
     let mut lut = preset.tf1d.lut(range, lut_size);
     match technique {
+        Technique::Pre => renderer.set_preclassified(&volume, &lut)?,
         Technique::Post => renderer.set_tf_lut(&lut)?,
         Technique::Preintegrated | Technique::Iso => {
             if technique == Technique::Iso {

@@ -1,5 +1,6 @@
-//! The wgpu volume renderer: GPU ray casting of a [`Volume`] with post-classification,
-//! pre-integrated classification and iso-surfaces through the pre-integrated table, rendered
+//! The wgpu volume renderer: GPU ray casting of a [`Volume`] with pre-classification,
+//! post-classification, pre-integrated classification and iso-surfaces through the
+//! pre-integrated table, rendered
 //! offscreen so the CLI, the tests and (through one bridge file) the egui viewport share it.
 //!
 //! No egui here (the rerun model: the renderer knows nothing of the UI).
@@ -7,6 +8,7 @@
 //! ```text
 //! Renderer::new(device, queue, &volume)   volume → 3D texture (downsampled if too large)
 //!   .set_tf_lut(&lut)                     1D TF → n × 1 rgba32float
+//!   .set_preclassified(&volume, &lut)     voxels → RGBA8 3D texture (pre-classification)
 //!   .set_preint_table(&table)             pre-integrated table → N × N rgba32float
 //!   .render(&RenderParams)                → Image (RGBA8)
 //! ```
@@ -15,6 +17,7 @@ pub mod camera;
 pub mod device;
 mod error;
 pub mod offscreen;
+pub mod preclass;
 pub mod raycast;
 pub mod tables;
 pub mod volume_texture;
@@ -24,7 +27,8 @@ pub use error::RenderError;
 use error::captured;
 pub use offscreen::Image;
 use offscreen::OffscreenTarget;
-use raycast::{RaycastPipeline, RaycastUniforms, TECHNIQUE_POST, TECHNIQUE_TABLE};
+use preclass::ClassifiedTexture;
+use raycast::{RaycastPipeline, RaycastUniforms, TECHNIQUE_POST, TECHNIQUE_PRE, TECHNIQUE_TABLE};
 use tables::TableTexture;
 use voltf_core::Volume;
 use voltf_core::preint::PreintTable;
@@ -37,6 +41,8 @@ pub const MAX_STEPS_PER_RAY: u32 = 1 << 20;
 /// How the renderer classifies samples.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Technique {
+    /// Voxels classified to RGBA on the CPU, then filtered (opacity-corrected for the step).
+    Pre,
     /// Trilinear scalar, then the 1D TF, with opacity correction for the step.
     #[default]
     Post,
@@ -50,6 +56,7 @@ impl Technique {
     /// The name on the command line: `post`, `preintegrated`, `iso`.
     pub fn name(self) -> &'static str {
         match self {
+            Self::Pre => "pre",
             Self::Post => "post",
             Self::Preintegrated => "preintegrated",
             Self::Iso => "iso",
@@ -153,7 +160,9 @@ pub struct Renderer {
     lut: Option<TableTexture>,
     /// The pre-integrated table with the step and opacity unit distance it was computed for.
     table: Option<(TableTexture, f64, f64)>,
+    classified: Option<ClassifiedTexture>,
     placeholder: TableTexture,
+    placeholder_3d: ClassifiedTexture,
     uniforms: wgpu::Buffer,
     target: Option<OffscreenTarget>,
 }
@@ -183,6 +192,7 @@ impl Renderer {
         let pipeline = captured(device, || RaycastPipeline::new(device, filter_volume))
             .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let placeholder = tables::placeholder(device, queue)?;
+        let placeholder_3d = preclass::upload_rgba8(device, queue, [1, 1, 1], &[0; 4])?;
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("raycast uniforms"),
             size: size_of::<RaycastUniforms>() as u64,
@@ -196,7 +206,9 @@ impl Renderer {
             volume,
             lut: None,
             table: None,
+            classified: None,
             placeholder,
+            placeholder_3d,
             uniforms,
             target: None,
         })
@@ -212,6 +224,30 @@ impl Renderer {
     pub fn set_tf_lut(&mut self, lut: &Lut1d) -> Result<(), RenderError> {
         check_range("the 1D TF", lut.range)?;
         self.lut = Some(tables::upload_lut(&self.device, &self.queue, lut)?);
+        Ok(())
+    }
+
+    /// Classifies `volume` — the one given to [`Renderer::new`] — with `lut` for
+    /// [`Technique::Pre`] (on the CPU; call again when the TF changes).
+    pub fn set_preclassified(&mut self, volume: &Volume, lut: &Lut1d) -> Result<(), RenderError> {
+        check_range("the 1D TF", lut.range)?;
+        if volume
+            .dims()
+            .map(|d| d.div_ceil(self.volume.downsample as usize))
+            != self.volume.dims.map(|d| d as usize)
+        {
+            return Err(RenderError::Volume {
+                dims: volume.dims(),
+                why: "it is not the volume this renderer was made for".to_owned(),
+            });
+        }
+        self.classified = Some(preclass::upload(
+            &self.device,
+            &self.queue,
+            volume,
+            &self.volume,
+            lut,
+        )?);
         Ok(())
     }
 
@@ -242,6 +278,7 @@ impl Renderer {
         let submit = || {
             let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
             let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
+            let classified = self.classified.as_ref().unwrap_or(&self.placeholder_3d);
             let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("raycast"),
                 layout: &self.pipeline.bind_group_layout,
@@ -261,6 +298,10 @@ impl Renderer {
                     wgpu::BindGroupEntry {
                         binding: 3,
                         resource: wgpu::BindingResource::TextureView(&table.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 5,
+                        resource: wgpu::BindingResource::TextureView(&classified.view),
                     },
                     wgpu::BindGroupEntry {
                         binding: 4,
@@ -328,6 +369,14 @@ impl Renderer {
             [(vpt / span) as f32, (-range[0] / span) as f32]
         };
         let (technique, table_map) = match params.technique {
+            Technique::Pre => {
+                if self.classified.is_none() {
+                    return Err(RenderError::MissingTable(
+                        "pre-classification (the classified volume)",
+                    ));
+                }
+                (TECHNIQUE_PRE, [0.0, 0.0])
+            }
             Technique::Post => {
                 if self.lut.is_none() {
                     return Err(RenderError::MissingTable("post-classification (1D TF)"));

@@ -12,6 +12,8 @@ pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 pub const TECHNIQUE_POST: u32 = 0;
 /// The shader's `flags.x` for a pre-integrated table lookup (pre-integrated and iso).
 pub const TECHNIQUE_TABLE: u32 = 1;
+/// The shader's `flags.x` for the pre-classified RGBA volume.
+pub const TECHNIQUE_PRE: u32 = 2;
 
 /// The shader's `Params`, field for field (std140-compatible: matrices and vec4s only).
 #[repr(C)]
@@ -43,7 +45,8 @@ pub struct RaycastPipeline {
     pub filter_volume: bool,
     /// The volume's sampler: linear when `filter_volume`, else nearest (and unused).
     pub volume_sampler: wgpu::Sampler,
-    /// Uniforms, the volume, the LUT and the pre-integrated table.
+    /// Uniforms, the volume, the LUT, the pre-integrated table, the volume's sampler and the
+    /// pre-classified volume.
     pub bind_group_layout: wgpu::BindGroupLayout,
     /// The full-screen-triangle pipeline.
     pub pipeline: wgpu::RenderPipeline,
@@ -79,6 +82,7 @@ impl RaycastPipeline {
                 texture_entry(1, wgpu::TextureViewDimension::D3, filter_volume),
                 texture_entry(2, wgpu::TextureViewDimension::D2, false),
                 texture_entry(3, wgpu::TextureViewDimension::D2, false),
+                texture_entry(5, wgpu::TextureViewDimension::D3, false),
                 wgpu::BindGroupLayoutEntry {
                     binding: 4,
                     visibility: wgpu::ShaderStages::FRAGMENT,

@@ -180,6 +180,27 @@ impl VolumeTexture {
     }
 }
 
+/// The volume's values as f32 at the resolution of a texture downsampled by `factor` (box
+/// averages), non-finite voxels as the lowest finite value: what the texture holds, in data
+/// units.
+pub fn values_f32(volume: &Volume, factor: u32) -> Vec<f32> {
+    let dims = volume.dims();
+    let lo = volume.range()[0] as f32;
+    match volume.data() {
+        VoxelData::U8(v) => box_average(v, dims, factor),
+        VoxelData::U16(v) => box_average(v, dims, factor),
+        VoxelData::I16(v) => box_average(v, dims, factor),
+        VoxelData::F32(v) if volume.nonfinite() == 0 => box_average(v, dims, factor),
+        VoxelData::F32(v) => {
+            let clean: Vec<f32> = v
+                .iter()
+                .map(|&x| if x.is_finite() { x } else { lo })
+                .collect();
+            box_average(&clean, dims, factor)
+        }
+    }
+}
+
 /// ceil(dims / factor) per axis.
 pub fn reduced_dims(dims: [usize; 3], factor: u32) -> [usize; 3] {
     dims.map(|d| d.div_ceil(factor as usize))
