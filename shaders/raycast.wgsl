@@ -23,7 +23,10 @@ struct Params {
     shading: vec4<f32>,
     // xyz: 1 / (2 · voxel spacing), world units: central differences in data units per world unit.
     inv_two_spacing: vec4<f32>,
-    // x: technique (0 post-classification, 1 pre-integrated table, 2 pre-classified volume),
+    // 2D TF coordinates: value u = texel · x + y, gradient magnitude v = |∇texel| · z + w.
+    tf2d_map: vec4<f32>,
+    // x: technique (0 post-classification, 1 pre-integrated table, 2 pre-classified volume,
+    // 3 2D TF),
     // y: shading on, z: jitter,
     // w: the sampler filters the volume (else textureLoad and trilinear weights here).
     flags: vec4<u32>,
@@ -31,6 +34,7 @@ struct Params {
 
 const TECHNIQUE_POST: u32 = 0u;
 const TECHNIQUE_PRE: u32 = 2u;
+const TECHNIQUE_TF2D: u32 = 3u;
 const OPAQUE_ENOUGH: f32 = 0.99;
 
 @group(0) @binding(0) var<uniform> params: Params;
@@ -41,6 +45,8 @@ const OPAQUE_ENOUGH: f32 = 0.99;
 @group(0) @binding(4) var volume_sampler: sampler;
 // The pre-classified volume: RGBA with colour premultiplied by the TF opacity.
 @group(0) @binding(5) var classified: texture_3d<f32>;
+// The 2D TF over (value, |∇|): non-premultiplied RGBA, x = value, y = gradient magnitude.
+@group(0) @binding(6) var tf2d: texture_2d<f32>;
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
@@ -110,6 +116,21 @@ fn lut_at(u: f32) -> vec4<f32> {
     let a = textureLoad(lut, vec2<i32>(k0, 0), 0);
     let b = textureLoad(lut, vec2<i32>(k1, 0), 0);
     return mix(a, b, f - f32(k0));
+}
+
+// A 2D table at uv ∈ [0, 1]², bilinear between texel centres, clamped at the edges.
+fn bilinear(t: texture_2d<f32>, uv: vec2<f32>) -> vec4<f32> {
+    let n = vec2<i32>(textureDimensions(t));
+    let last = n - vec2<i32>(1);
+    let f = clamp(uv * vec2<f32>(n) - 0.5, vec2<f32>(0.0), vec2<f32>(last));
+    let i0 = vec2<i32>(floor(f));
+    let i1 = min(i0 + vec2<i32>(1), last);
+    let w = f - vec2<f32>(i0);
+    let c00 = textureLoad(t, vec2<i32>(i0.x, i0.y), 0);
+    let c10 = textureLoad(t, vec2<i32>(i1.x, i0.y), 0);
+    let c01 = textureLoad(t, vec2<i32>(i0.x, i1.y), 0);
+    let c11 = textureLoad(t, vec2<i32>(i1.x, i1.y), 0);
+    return mix(mix(c00, c10, w.x), mix(c01, c11, w.x), w.y);
 }
 
 // The pre-integrated table (premultiplied RGBA) for front u_f and back u_b, bilinear between
@@ -218,6 +239,18 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
         if technique == TECHNIQUE_POST {
             let tf = lut_at(s * params.value_map.x + params.value_map.y);
             // Opacity correction: a per opacity unit distance becomes 1 − (1 − a)^(d/u).
+            let a = clamp(tf.a, 0.0, 1.0);
+            let alpha = select(1.0 - pow(1.0 - a, exponent), 1.0, a >= 1.0);
+            c = vec4<f32>(tf.rgb * alpha, alpha);
+        } else if technique == TECHNIQUE_TF2D {
+            let g = length(gradient(p));
+            let tf = bilinear(
+                tf2d,
+                vec2<f32>(
+                    s * params.tf2d_map.x + params.tf2d_map.y,
+                    g * params.tf2d_map.z + params.tf2d_map.w,
+                ),
+            );
             let a = clamp(tf.a, 0.0, 1.0);
             let alpha = select(1.0 - pow(1.0 - a, exponent), 1.0, a >= 1.0);
             c = vec4<f32>(tf.rgb * alpha, alpha);

@@ -7,11 +7,14 @@ use std::path::Path;
 
 use voltf_tests::gpu::test_gpu;
 
-/// A ramp TF over the hydrogen orbital's u8 values with one iso-surface.
+/// A ramp TF over the hydrogen orbital's u8 values, one 2D TF widget and one iso-surface.
 const PRESET: &str = r#"{"format": "voltf-preset", "version": 1, "name": "ramp",
   "value_range": [0, 255],
   "tf1d": {"colors": [{"x": 0, "rgb": [1, 1, 1]}, {"x": 255, "rgb": [1, 0.5, 0]}],
            "opacity": [{"x": 0, "a": 0}, {"x": 255, "a": 0.6}]},
+  "tf2d": {"widgets": [{"shape": {"kind": "triangle", "value": 120, "gradient_top": 40,
+                                   "half_width": 100},
+                         "color": [0.2, 1, 0.4], "opacity": 0.6, "softness": 0.25}]},
   "iso": [{"value": 60, "front": [1, 0.9, 0.8, 1], "back": [0.8, 0.2, 0.2, 1]}],
   "render": {"technique": "preintegrated", "step": 1.0,
              "preintegration": {"size": 128}}}"#;
@@ -38,6 +41,7 @@ fn render_writes_a_png_of_the_volume() {
         Some("pre"),
         Some("post"),
         Some("preintegrated"),
+        Some("tf2d"),
         Some("iso"),
     ] {
         let out = dir
@@ -86,7 +90,7 @@ fn bad_requests_fail_with_one_line() {
     let out = dir.path().join("x.png");
     // Rejected by the argument parser (exit code 2) before any GPU work.
     for (flag, value) in [
-        ("--technique", "tf2d"),
+        ("--technique", "slices"),
         ("--size", "64"),
         ("--background", "2,0,0"),
         ("--step", "0"),

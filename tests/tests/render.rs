@@ -13,8 +13,8 @@
 use voltf::render::{Image, RenderParams, Renderer, RendererOptions, Technique};
 use voltf_core::io::LoadOptions;
 use voltf_core::preint::{PreintParams, preintegrate};
-use voltf_core::tf::Lut1d;
-use voltf_core::{Progress, Volume};
+use voltf_core::tf::{Domain2d, Lut1d, Table2d};
+use voltf_core::{Progress, Volume, VoxelData};
 use voltf_tests::gpu::test_gpu;
 
 const BACKGROUND: [f32; 3] = [0.1, 0.2, 0.3];
@@ -299,6 +299,117 @@ fn float_and_u16_volumes_render_through_r32float() {
         eprintln!("{spec} from inside: {content} px");
         assert!(content > 3000, "{spec} from inside: {content} px");
     }
+}
+
+#[test]
+fn a_2d_tf_constant_along_the_gradient_is_the_1d_tf() {
+    let Some(gpu) = test_gpu("a_2d_tf_constant_along_the_gradient_is_the_1d_tf") else {
+        return;
+    };
+    let volume = hydrogen();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    let lut = ramp_lut();
+    renderer.set_tf_lut(&lut).unwrap();
+    let rows = 4;
+    let table = |row_opacity: &dyn Fn(usize) -> f32| Table2d {
+        domain: Domain2d {
+            value: lut.range,
+            gradient: [0.0, 40.0],
+        },
+        width: lut.len(),
+        height: rows,
+        rgba: (0..rows)
+            .flat_map(|j| {
+                let scale = row_opacity(j);
+                lut.rgba
+                    .iter()
+                    .map(move |&[r, g, b, a]| [r, g, b, a * scale])
+            })
+            .collect(),
+    };
+    renderer.set_tf2d(&table(&|_| 1.0)).unwrap();
+    let post = renderer.render(&params(Technique::Post, 0.5)).unwrap();
+    let tf2d = renderer.render(&params(Technique::Tf2d, 0.5)).unwrap();
+    let err = rmse(&post, &tf2d);
+    eprintln!("2D TF constant along |∇| vs 1D TF: RMSE {err:.3} levels");
+    assert!(err < 0.5, "RMSE {err}");
+    // Opacity only at low or only at high gradient magnitude: different images.
+    renderer
+        .set_tf2d(&table(&|j| if j == 0 { 1.0 } else { 0.0 }))
+        .unwrap();
+    let low = renderer.render(&params(Technique::Tf2d, 0.5)).unwrap();
+    renderer
+        .set_tf2d(&table(&|j| if j + 1 == rows { 1.0 } else { 0.0 }))
+        .unwrap();
+    let high = renderer.render(&params(Technique::Tf2d, 0.5)).unwrap();
+    let (n_low, n_high) = (non_background_pixels(&low), non_background_pixels(&high));
+    eprintln!("low-gradient TF: {n_low} px, high-gradient TF: {n_high} px");
+    assert!(n_low > 100 && n_high > 100, "{n_low} / {n_high}");
+    assert!(rmse(&low, &high) > 1.0);
+}
+
+#[test]
+fn the_2d_tf_gradient_axis_is_in_data_units_per_world_unit() {
+    let Some(gpu) = test_gpu("the_2d_tf_gradient_axis_is_in_data_units_per_world_unit") else {
+        return;
+    };
+    // f = x index with spacing 0.5 along x: |∇f| = 2 data units per world unit everywhere
+    // (f32, so the r32float path; 1 along x would mean the spacing was ignored, 0.5 inverted).
+    let dims = [16, 12, 8];
+    let data: Vec<f32> = (0..dims[0] * dims[1] * dims[2])
+        .map(|i| (i % dims[0]) as f32)
+        .collect();
+    let volume = Volume::new("ramp", dims, [0.5, 1.0, 1.0], VoxelData::F32(data)).unwrap();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    // Eight rows over [0, 8]: row centres 0.5, 1.5, …, 7.5.
+    let table = |rows: &[usize]| Table2d {
+        domain: Domain2d {
+            value: [0.0, 15.0],
+            gradient: [0.0, 8.0],
+        },
+        width: 2,
+        height: 8,
+        rgba: (0..8)
+            .flat_map(|j| {
+                let a = if rows.contains(&j) { 0.3 } else { 0.0 };
+                [[1.0, 0.5, 0.2, a]; 2]
+            })
+            .collect(),
+    };
+    // Ray marching stays off the x faces, where central differences are one-sided.
+    let p = RenderParams {
+        camera: voltf::render::OrbitCamera {
+            azimuth_deg: 0.0,
+            elevation_deg: 0.0,
+            zoom: 1.0,
+        },
+        ..params(Technique::Tf2d, 0.25)
+    };
+    let mut render = |rows: &[usize]| {
+        renderer.set_tf2d(&table(rows)).unwrap();
+        renderer.render(&p).unwrap()
+    };
+    let all = render(&[0, 1, 2, 3, 4, 5, 6, 7]);
+    // |∇| = 2 lies between the centres of rows 1 and 2: both opaque gives the full image.
+    let at_two = render(&[1, 2]);
+    let elsewhere = render(&[0, 3, 4, 5, 6, 7]);
+    // The box (8 × 12 world units) covers about columns 17..47 and rows 10..54; within one
+    // voxel of its faces the clamped central differences are smaller, so compare the middle.
+    let middle = |image: &Image| Image {
+        size: [16, 32],
+        rgba8: (16..48)
+            .flat_map(|y| (24..40).flat_map(move |x| image.pixel(x, y)))
+            .collect(),
+    };
+    let (all, at_two, elsewhere) = (middle(&all), middle(&at_two), middle(&elsewhere));
+    let (err_two, content_else) = (rmse(&all, &at_two), non_background_pixels(&elsewhere));
+    eprintln!(
+        "middle 16×32 px: |∇| = 2 rows vs all rows: RMSE {err_two:.3}; other rows show \
+         {content_else} px"
+    );
+    assert_eq!(non_background_pixels(&all), 16 * 32);
+    assert!(err_two < 1.0, "RMSE {err_two}");
+    assert_eq!(content_else, 0);
 }
 
 #[test]

@@ -7,12 +7,16 @@ use std::time::Instant;
 use anyhow::Context as _;
 use voltf_core::preint::{self, PreintParams};
 use voltf_core::preset::{self, Light, Preset, PresetFormat};
+use voltf_core::tf::Domain2d;
 use voltf_core::{Progress, Volume};
 
 use super::preintegrate::MIN_LUT_SIZE;
 use super::{VolumeArgs, print_line};
 use crate::render::device::{AdapterPreference, headless_gpu};
 use crate::render::{BlinnPhong, OrbitCamera, RenderParams, Renderer, Technique};
+
+/// The rasterized 2D TF's size, entries per axis.
+const TF2D_SIZE: usize = 256;
 
 /// Arguments of `voltf render`.
 #[derive(Debug, clap::Args)]
@@ -33,8 +37,9 @@ pub struct RenderArgs {
     #[arg(long)]
     name: Option<String>,
 
-    /// Classification: pre, post, preintegrated or iso (the preset's iso-surfaces alone);
-    /// default the preset's `render.technique`.
+    /// Classification: pre, post, preintegrated, tf2d (the preset's 2D TF over value ×
+    /// gradient magnitude) or iso (the preset's iso-surfaces alone); default the preset's
+    /// `render.technique`.
     #[arg(long, value_parser = parse_technique)]
     technique: Option<Technique>,
 
@@ -101,11 +106,9 @@ fn parse_technique(name: &str) -> Result<Technique, String> {
         "post" => Ok(Technique::Post),
         "preintegrated" => Ok(Technique::Preintegrated),
         "iso" => Ok(Technique::Iso),
-        "tf2d" => Err(format!(
-            "technique {name:?} is not implemented yet; one of pre, post, preintegrated, iso"
-        )),
+        "tf2d" => Ok(Technique::Tf2d),
         _ => Err(format!(
-            "unknown technique {name:?}; one of pre, post, preintegrated, iso"
+            "unknown technique {name:?}; one of pre, post, preintegrated, tf2d, iso"
         )),
     }
 }
@@ -186,17 +189,14 @@ fn table_range(preset: &Preset, volume: &Volume) -> [f64; 2] {
     }
 }
 
-fn technique_of(preset: &Preset) -> anyhow::Result<Technique> {
+fn technique_of(preset: &Preset) -> Technique {
     use voltf_core::preset::Technique as P;
     match preset.render.technique {
-        P::Pre => Ok(Technique::Pre),
-        P::Post => Ok(Technique::Post),
-        P::Preintegrated => Ok(Technique::Preintegrated),
-        P::Iso => Ok(Technique::Iso),
-        other @ P::Tf2d => anyhow::bail!(
-            "the preset asks for technique {other:?}, which is not implemented yet; pass \
-             --technique pre, post, preintegrated or iso"
-        ),
+        P::Pre => Technique::Pre,
+        P::Post => Technique::Post,
+        P::Preintegrated => Technique::Preintegrated,
+        P::Iso => Technique::Iso,
+        P::Tf2d => Technique::Tf2d,
     }
 }
 
@@ -224,7 +224,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let preset = imported.preset.resolved(range);
     let technique = match args.technique {
         Some(t) => t,
-        None => technique_of(&preset)?,
+        None => technique_of(&preset),
     };
     let min_spacing = volume.spacing().into_iter().fold(f64::INFINITY, f64::min);
     let step_voxels = args.step.unwrap_or(preset.render.step);
@@ -248,6 +248,16 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let mut lut = preset.tf1d.lut(range, lut_size);
     match technique {
         Technique::Pre => renderer.set_preclassified(&volume, &lut)?,
+        Technique::Tf2d => {
+            // The gradient axis spans the volume's gradient magnitudes, as the 2D histogram's.
+            let gmax = voltf_core::gradient::max_gradient_magnitude(&volume, &progress)
+                .map_err(|_| anyhow::anyhow!("cancelled"))?;
+            let domain = Domain2d {
+                value: range,
+                gradient: [0.0, if gmax > 0.0 { gmax } else { 1.0 }],
+            };
+            renderer.set_tf2d(&preset.tf2d.rasterize(&domain, TF2D_SIZE, TF2D_SIZE))?;
+        }
         Technique::Post => renderer.set_tf_lut(&lut)?,
         Technique::Preintegrated | Technique::Iso => {
             if technique == Technique::Iso {

@@ -28,11 +28,14 @@ use error::captured;
 pub use offscreen::Image;
 use offscreen::OffscreenTarget;
 use preclass::ClassifiedTexture;
-use raycast::{RaycastPipeline, RaycastUniforms, TECHNIQUE_POST, TECHNIQUE_PRE, TECHNIQUE_TABLE};
-use tables::TableTexture;
+use raycast::{
+    RaycastPipeline, RaycastUniforms, TECHNIQUE_POST, TECHNIQUE_PRE, TECHNIQUE_TABLE,
+    TECHNIQUE_TF2D,
+};
+use tables::{TableTexture, Tf2dTexture};
 use voltf_core::Volume;
 use voltf_core::preint::PreintTable;
-use voltf_core::tf::Lut1d;
+use voltf_core::tf::{Lut1d, Table2d};
 pub use volume_texture::VolumeTexture;
 
 /// The most samples one ray takes, whatever the step.
@@ -50,6 +53,8 @@ pub enum Technique {
     Preintegrated,
     /// The same lookup; the caller sets a table holding only iso-surfaces.
     Iso,
+    /// The 2D TF over (trilinear value, |∇| from on-the-fly central differences).
+    Tf2d,
 }
 
 impl Technique {
@@ -60,6 +65,7 @@ impl Technique {
             Self::Post => "post",
             Self::Preintegrated => "preintegrated",
             Self::Iso => "iso",
+            Self::Tf2d => "tf2d",
         }
     }
 }
@@ -161,6 +167,7 @@ pub struct Renderer {
     /// The pre-integrated table with the step and opacity unit distance it was computed for.
     table: Option<(TableTexture, f64, f64)>,
     classified: Option<ClassifiedTexture>,
+    tf2d: Option<Tf2dTexture>,
     placeholder: TableTexture,
     placeholder_3d: ClassifiedTexture,
     uniforms: wgpu::Buffer,
@@ -207,6 +214,7 @@ impl Renderer {
             lut: None,
             table: None,
             classified: None,
+            tf2d: None,
             placeholder,
             placeholder_3d,
             uniforms,
@@ -251,6 +259,15 @@ impl Renderer {
         Ok(())
     }
 
+    /// Sets the rasterized 2D TF for [`Technique::Tf2d`]; its gradient axis is in data units per
+    /// world unit, as the 2D histogram's.
+    pub fn set_tf2d(&mut self, table: &Table2d) -> Result<(), RenderError> {
+        check_range("the 2D TF's value axis", table.domain.value)?;
+        check_range("the 2D TF's gradient axis", table.domain.gradient)?;
+        self.tf2d = Some(tables::upload_tf2d(&self.device, &self.queue, table)?);
+        Ok(())
+    }
+
     /// Sets the pre-integrated table (for [`Technique::Preintegrated`] and [`Technique::Iso`]);
     /// frames must step by the table's `step_len_world`.
     pub fn set_preint_table(&mut self, table: &PreintTable) -> Result<(), RenderError> {
@@ -279,6 +296,10 @@ impl Renderer {
             let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
             let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
             let classified = self.classified.as_ref().unwrap_or(&self.placeholder_3d);
+            let tf2d = self
+                .tf2d
+                .as_ref()
+                .map_or(&self.placeholder.view, |t| &t.view);
             let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("raycast"),
                 layout: &self.pipeline.bind_group_layout,
@@ -298,6 +319,10 @@ impl Renderer {
                     wgpu::BindGroupEntry {
                         binding: 3,
                         resource: wgpu::BindingResource::TextureView(&table.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 6,
+                        resource: wgpu::BindingResource::TextureView(tf2d),
                     },
                     wgpu::BindGroupEntry {
                         binding: 5,
@@ -369,6 +394,12 @@ impl Renderer {
             [(vpt / span) as f32, (-range[0] / span) as f32]
         };
         let (technique, table_map) = match params.technique {
+            Technique::Tf2d => {
+                if self.tf2d.is_none() {
+                    return Err(RenderError::MissingTable("the 2D TF"));
+                }
+                (TECHNIQUE_TF2D, [0.0, 0.0])
+            }
             Technique::Pre => {
                 if self.classified.is_none() {
                     return Err(RenderError::MissingTable(
@@ -403,6 +434,11 @@ impl Renderer {
             }
         };
         let lut_map = self.lut.as_ref().map_or([0.0, 0.0], |l| map(l.range));
+        let tf2d_map = self.tf2d.as_ref().map_or([0.0; 4], |t| {
+            let [a, b] = map(t.value_range);
+            let [c, d] = map(t.gradient_range);
+            [a, b, c, d]
+        });
         let extent = self.volume.extent_world;
         let frame = params.camera.matrices(extent, f64::from(w) / f64::from(h));
         let volume_from_world = camera::world_from_volume(extent).inverse().as_mat4();
@@ -423,6 +459,7 @@ impl Renderer {
             background: [bg[0], bg[1], bg[2], 1.0],
             viewport: [w as f32, h as f32, 0.0, 0.0],
             value_map: [lut_map[0], lut_map[1], table_map[0], table_map[1]],
+            tf2d_map,
             march: [step as f32, (step / unit) as f32, steps as f32, 0.0],
             shading: [l.ambient, l.diffuse, l.specular, l.shininess],
             inv_two_spacing: [

@@ -14,6 +14,8 @@ pub const TECHNIQUE_POST: u32 = 0;
 pub const TECHNIQUE_TABLE: u32 = 1;
 /// The shader's `flags.x` for the pre-classified RGBA volume.
 pub const TECHNIQUE_PRE: u32 = 2;
+/// The shader's `flags.x` for the 2D TF over (value, gradient magnitude).
+pub const TECHNIQUE_TF2D: u32 = 3;
 
 /// The shader's `Params`, field for field (std140-compatible: matrices and vec4s only).
 #[repr(C)]
@@ -35,6 +37,8 @@ pub struct RaycastUniforms {
     pub shading: [f32; 4],
     /// 1 / (2 · spacing) per axis, world units.
     pub inv_two_spacing: [f32; 4],
+    /// 2D TF: value scale, value offset, gradient-magnitude scale, gradient-magnitude offset.
+    pub tf2d_map: [f32; 4],
     /// Technique, shading on, jitter on, the sampler filters the volume.
     pub flags: [u32; 4],
 }
@@ -45,8 +49,8 @@ pub struct RaycastPipeline {
     pub filter_volume: bool,
     /// The volume's sampler: linear when `filter_volume`, else nearest (and unused).
     pub volume_sampler: wgpu::Sampler,
-    /// Uniforms, the volume, the LUT, the pre-integrated table, the volume's sampler and the
-    /// pre-classified volume.
+    /// Uniforms, the volume, the LUT, the pre-integrated table, the volume's sampler, the
+    /// pre-classified volume and the 2D TF.
     pub bind_group_layout: wgpu::BindGroupLayout,
     /// The full-screen-triangle pipeline.
     pub pipeline: wgpu::RenderPipeline,
@@ -83,6 +87,7 @@ impl RaycastPipeline {
                 texture_entry(2, wgpu::TextureViewDimension::D2, false),
                 texture_entry(3, wgpu::TextureViewDimension::D2, false),
                 texture_entry(5, wgpu::TextureViewDimension::D3, false),
+                texture_entry(6, wgpu::TextureViewDimension::D2, false),
                 wgpu::BindGroupLayoutEntry {
                     binding: 4,
                     visibility: wgpu::ShaderStages::FRAGMENT,

@@ -4,7 +4,7 @@
 //! `rgba32float` is not filterable without an optional feature.
 
 use voltf_core::preint::PreintTable;
-use voltf_core::tf::Lut1d;
+use voltf_core::tf::{Lut1d, Table2d};
 
 use super::RenderError;
 use super::error::captured;
@@ -58,6 +58,53 @@ pub fn upload_preint(
         view,
         range: table.params.range,
         len: n,
+    })
+}
+
+/// A rasterized 2D TF on the GPU with the plane it spans.
+pub struct Tf2dTexture {
+    /// The texture (x = value, y = gradient magnitude).
+    pub texture: wgpu::Texture,
+    /// A view of it.
+    pub view: wgpu::TextureView,
+    /// [lo, hi] data values of the x axis.
+    pub value_range: [f64; 2],
+    /// [lo, hi] gradient magnitudes (data units per world unit) of the y axis.
+    pub gradient_range: [f64; 2],
+}
+
+/// Uploads a rasterized 2D TF (non-premultiplied RGBA, entry (i, j) at j·width + i).
+pub fn upload_tf2d(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    table: &Table2d,
+) -> Result<Tf2dTexture, RenderError> {
+    if table.rgba.len() != table.width * table.height {
+        return Err(RenderError::Table {
+            what: "2D TF table",
+            len: table.width,
+            why: format!(
+                "holds {} entries, not {} × {}",
+                table.rgba.len(),
+                table.width,
+                table.height
+            ),
+        });
+    }
+    let texture = upload_rgba32f(
+        device,
+        queue,
+        "2D TF table",
+        &table.rgba,
+        table.width,
+        table.height,
+    )?;
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    Ok(Tf2dTexture {
+        texture,
+        view,
+        value_range: table.domain.value,
+        gradient_range: table.domain.gradient,
     })
 }
 
