@@ -292,6 +292,11 @@ impl Renderer {
         let Some(target) = &self.target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
+        // Compiled on first use of the technique; a handle, cheap to clone.
+        let device = &self.device;
+        let slot = &mut self.pipeline;
+        let pipeline = captured(device, || slot.pipeline(device, uniforms.flags[0]).clone())
+            .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let submit = || {
             let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
             let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
@@ -356,7 +361,7 @@ impl Renderer {
                     occlusion_query_set: None,
                     multiview_mask: None,
                 });
-                pass.set_pipeline(&self.pipeline.pipeline);
+                pass.set_pipeline(&pipeline);
                 pass.set_bind_group(0, &bind_group, &[]);
                 pass.draw(0..3, 0..1);
             }

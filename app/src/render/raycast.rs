@@ -16,6 +16,8 @@ pub const TECHNIQUE_TABLE: u32 = 1;
 pub const TECHNIQUE_PRE: u32 = 2;
 /// The shader's `flags.x` for the 2D TF over (value, gradient magnitude).
 pub const TECHNIQUE_TF2D: u32 = 3;
+/// How many techniques the shader knows.
+const TECHNIQUE_COUNT: usize = 4;
 
 /// The shader's `Params`, field for field (std140-compatible: matrices and vec4s only).
 #[repr(C)]
@@ -52,12 +54,15 @@ pub struct RaycastPipeline {
     /// Uniforms, the volume, the LUT, the pre-integrated table, the volume's sampler, the
     /// pre-classified volume and the 2D TF.
     pub bind_group_layout: wgpu::BindGroupLayout,
-    /// The full-screen-triangle pipeline.
-    pub pipeline: wgpu::RenderPipeline,
+    layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
+    /// One full-screen-triangle pipeline per technique, compiled on first use.
+    pipelines: [Option<wgpu::RenderPipeline>; TECHNIQUE_COUNT],
 }
 
 impl RaycastPipeline {
-    /// Compiles the shader and builds the pipeline for [`TARGET_FORMAT`]; `filter_volume`:
+    /// Compiles the shader for [`TARGET_FORMAT`] (the pipelines follow on first use);
+    /// `filter_volume`:
     /// the volume texture is filterable (`r8unorm`) and is bound with a filtering sampler.
     pub fn new(device: &wgpu::Device, filter_volume: bool) -> Self {
         let texture_entry = |binding, view_dimension, filterable| wgpu::BindGroupLayoutEntry {
@@ -109,31 +114,6 @@ impl RaycastPipeline {
             label: Some("raycast.wgsl"),
             source: wgpu::ShaderSource::Wgsl(RAYCAST_WGSL.into()),
         });
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("raycast"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: None,
-            multisample: wgpu::MultisampleState::default(),
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some("fs_main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format: TARGET_FORMAT,
-                    blend: None,
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
         let filter = if filter_volume {
             wgpu::FilterMode::Linear
         } else {
@@ -152,7 +132,49 @@ impl RaycastPipeline {
             filter_volume,
             volume_sampler,
             bind_group_layout,
-            pipeline,
+            layout,
+            module,
+            pipelines: Default::default(),
         }
+    }
+
+    /// The pipeline specialized for `technique` (one of the `TECHNIQUE_*` constants), compiled
+    /// on first use: the technique is a WGSL override constant, so each pipeline holds only
+    /// its own branch — on lavapipe a shader with every branch live ran post-classification
+    /// about twice as slowly.
+    pub fn pipeline(&mut self, device: &wgpu::Device, technique: u32) -> &wgpu::RenderPipeline {
+        let slot = technique as usize % TECHNIQUE_COUNT;
+        let (layout, module) = (&self.layout, &self.module);
+        self.pipelines[slot].get_or_insert_with(|| {
+            let constants = [("TECHNIQUE", f64::from(technique))];
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("raycast"),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: TARGET_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        })
     }
 }
