@@ -26,14 +26,15 @@ struct Params {
     // 2D TF coordinates: value u = texel · x + y, gradient magnitude v = |∇texel| · z + w.
     tf2d_map: vec4<f32>,
     // x: technique (0 post-classification, 1 pre-integrated table, 2 pre-classified volume,
-    // 3 2D TF; informational: the override TECHNIQUE decides),
-    // y: shading on, z: jitter,
+    // 3 2D TF), y: shading on (both informational: the overrides decide), z: jitter,
     // w: the sampler filters the volume (else textureLoad and trilinear weights here).
     flags: vec4<u32>,
 }
 
 // The technique (TECHNIQUE_*), fixed per pipeline so that only its branch is compiled.
 override TECHNIQUE: u32 = 0u;
+// Blinn–Phong on or off, fixed per pipeline for the same reason.
+override SHADING: bool = false;
 
 const TECHNIQUE_POST: u32 = 0u;
 const TECHNIQUE_PRE: u32 = 2u;
@@ -228,7 +229,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     let steps = min(u32(floor(span / step)) + 1u, u32(params.march.z));
     let exponent = params.march.y;
     let technique = TECHNIQUE;
-    let shading_on = params.flags.y != 0u;
+    let shading_on = SHADING;
 
     var acc = vec4<f32>(0.0);
     var s_prev = sample_volume(origin + dir * t0);

@@ -295,8 +295,11 @@ impl Renderer {
         // Compiled on first use of the technique; a handle, cheap to clone.
         let device = &self.device;
         let slot = &mut self.pipeline;
-        let pipeline = captured(device, || slot.pipeline(device, uniforms.flags[0]).clone())
-            .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
+        let pipeline = captured(device, || {
+            slot.pipeline(device, uniforms.flags[0], params.shading)
+                .clone()
+        })
+        .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let submit = || {
             let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
             let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);

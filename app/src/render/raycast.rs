@@ -56,8 +56,8 @@ pub struct RaycastPipeline {
     pub bind_group_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    /// One full-screen-triangle pipeline per technique, compiled on first use.
-    pipelines: [Option<wgpu::RenderPipeline>; TECHNIQUE_COUNT],
+    /// One full-screen-triangle pipeline per technique × shading, compiled on first use.
+    pipelines: [Option<wgpu::RenderPipeline>; 2 * TECHNIQUE_COUNT],
 }
 
 impl RaycastPipeline {
@@ -138,15 +138,24 @@ impl RaycastPipeline {
         }
     }
 
-    /// The pipeline specialized for `technique` (one of the `TECHNIQUE_*` constants), compiled
-    /// on first use: the technique is a WGSL override constant, so each pipeline holds only
-    /// its own branch — on lavapipe a shader with every branch live ran post-classification
-    /// about twice as slowly.
-    pub fn pipeline(&mut self, device: &wgpu::Device, technique: u32) -> &wgpu::RenderPipeline {
-        let slot = technique as usize % TECHNIQUE_COUNT;
+    /// The pipeline specialized for `technique` (one of the `TECHNIQUE_*` constants) and
+    /// shading on or off, compiled on first use. Both are WGSL override constants, so each
+    /// pipeline holds only its own branches: lavapipe runs both sides of a branch on a uniform
+    /// value, and a shader with every branch live ran post-classification about twice as
+    /// slowly.
+    pub fn pipeline(
+        &mut self,
+        device: &wgpu::Device,
+        technique: u32,
+        shading: bool,
+    ) -> &wgpu::RenderPipeline {
+        let slot = (technique as usize % TECHNIQUE_COUNT) * 2 + usize::from(shading);
         let (layout, module) = (&self.layout, &self.module);
         self.pipelines[slot].get_or_insert_with(|| {
-            let constants = [("TECHNIQUE", f64::from(technique))];
+            let constants = [
+                ("TECHNIQUE", f64::from(technique)),
+                ("SHADING", f64::from(u8::from(shading))),
+            ];
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("raycast"),
                 layout: Some(layout),
