@@ -281,21 +281,7 @@ fn raw_flags_and_convert_round_trip() {
 }
 
 fn assert_one_line_error(args: &[&str], must_contain: &str) {
-    let out = run_voltf(args);
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "voltf {args:?} should fail with 1"
-    );
-    let err = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "one line of error, got: {err}");
-    assert!(lines[0].starts_with("error: "), "{err}");
-    assert!(
-        lines[0].contains(must_contain),
-        "{err} should name {must_contain}"
-    );
-    assert!(out.stdout.is_empty());
+    voltf_tests::cli::assert_one_line_error(voltf_tests::voltf_exe!(), args, must_contain);
 }
 
 #[test]

@@ -19,45 +19,19 @@ fn run_voltf(args: &[&str]) -> std::process::Output {
 }
 
 fn ok_run(args: &[&str]) -> std::process::Output {
-    let out = run_voltf(args);
-    assert!(
-        out.status.success(),
-        "voltf {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
+    voltf_tests::cli::run_ok(voltf_tests::voltf_exe!(), args)
 }
 
 fn one_line_error(args: &[&str], must_contain: &str) {
-    let out = run_voltf(args);
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "voltf {args:?} should fail with 1: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let err = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
-    assert_eq!(lines.len(), 1, "one line of error, got: {err}");
-    assert!(lines[0].starts_with("error: "), "{err}");
-    assert!(
-        lines[0].contains(must_contain),
-        "{err} should name {must_contain}"
-    );
-    assert!(out.stdout.is_empty());
+    voltf_tests::cli::assert_one_line_error(voltf_tests::voltf_exe!(), args, must_contain);
 }
 
 fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    voltf_tests::cli::arg(p)
 }
 
 fn read_f32s(path: &Path) -> Vec<f32> {
-    let bytes = std::fs::read(path).unwrap();
-    assert_eq!(bytes.len() % 4, 0);
-    bytes
-        .chunks_exact(4)
-        .map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]]))
-        .collect()
+    voltf_tests::cli::read_f32_le(path)
 }
 
 /// Entry (i, j) of a raw table of side `n`: offset ((j·N) + i)·4 floats.

@@ -24,7 +24,7 @@ fn run_voltf(args: &[&str]) -> std::process::Output {
 }
 
 fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
+    voltf_tests::cli::arg(p)
 }
 
 #[test]

@@ -1,12 +1,12 @@
 //! `voltf preintegrate --preset P --step D --out FILE`: the pre-integrated table of a preset's
 //! 1D TF (and iso-surfaces) as raw little-endian f32, or as a PNG to look at.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
 use voltf_core::preint::{self, PreintParams, PreintTable, PreintegrationMode};
-use voltf_core::preset::{self, Positions, Preset, PresetFormat};
+use voltf_core::preset::{Positions, Preset, PresetFormat};
 
 use super::print_line;
 
@@ -24,7 +24,7 @@ pub struct PreintegrateArgs {
 
     /// Input format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
     /// default by extension, and for `.json` by content.
-    #[arg(long, value_parser = parse_format)]
+    #[arg(long, value_parser = super::parse_preset_format)]
     from: Option<PresetFormat>,
 
     /// Which preset of a file that holds several (default: the first).
@@ -85,16 +85,6 @@ The TF enters as its 1D table of max(N, 1024) entries over [LO, HI], read with l
 interpolation between texel centres, as the renderer's 1D texture is: the table is exact for
 that function.";
 
-fn parse_format(name: &str) -> Result<PresetFormat, String> {
-    PresetFormat::from_name(name).ok_or_else(|| {
-        let names: Vec<&str> = PresetFormat::ALL.iter().map(|f| f.name()).collect();
-        format!(
-            "unknown preset format {name:?}; one of {}",
-            names.join(", ")
-        )
-    })
-}
-
 fn parse_mode(name: &str) -> Result<PreintegrationMode, String> {
     match name {
         "exact" => Ok(PreintegrationMode::Exact),
@@ -116,17 +106,6 @@ fn mode_name(mode: PreintegrationMode) -> &'static str {
     match mode {
         PreintegrationMode::Exact => "exact",
         PreintegrationMode::Fast => "fast",
-    }
-}
-
-/// Notes on stderr, one line each, so stdout stays the result.
-fn note(path: &Path, text: &str) {
-    #[expect(
-        clippy::print_stderr,
-        reason = "notes say what was dropped or approximated"
-    )]
-    {
-        eprintln!("note: {}: {text}", path.display());
     }
 }
 
@@ -210,10 +189,7 @@ fn encode_png(table: &PreintTable) -> anyhow::Result<Vec<u8>> {
 
 /// Computes the table and writes it.
 pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
-    let imported = preset::files::load(&args.preset, args.from, args.name.as_deref())?;
-    for dropped in &imported.dropped {
-        note(&args.preset, &format!("(import) {dropped}"));
-    }
+    let imported = super::load_preset(&args.preset, args.from, args.name.as_deref())?;
     let range = table_range(args, &imported.preset)?;
     let preset = imported.preset.resolved(range);
     let size = args
@@ -250,7 +226,7 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
             } else {
                 "left as computed; --clamp clamps them"
             };
-            note(
+            super::note(
                 &args.preset,
                 &format!(
                     "fast pre-integration: {} of {} entries bleed (colour > α on some channel), \
@@ -261,7 +237,7 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
             );
         }
         PreintegrationMode::Exact if args.clamp => {
-            note(
+            super::note(
                 &args.preset,
                 "--clamp has no effect in exact mode (colour never exceeds α)",
             );

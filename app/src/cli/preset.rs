@@ -1,7 +1,7 @@
 //! `voltf preset list|show|convert|lut`: read presets in every format users bring, write the
 //! ones others read, and rasterize a 1D TF for scripts.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::Context as _;
 use voltf_core::preset::{self, Imported, PresetFormat};
@@ -37,7 +37,7 @@ enum PresetCommand {
         /// Output file (written atomically).
         out: PathBuf,
         /// Output format; default by extension (`.1dt` → tuvok-1dt, else native).
-        #[arg(long, value_parser = parse_format)]
+        #[arg(long, value_parser = super::parse_preset_format)]
         to: Option<PresetFormat>,
     },
     /// Write the rasterized 1D TF as N×4 little-endian f32 (non-premultiplied RGBA at texel
@@ -65,7 +65,7 @@ const MAX_LUT_SIZE: u32 = 1 << 16;
 struct FromArg {
     /// Input format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
     /// default by extension, and for `.json` by content.
-    #[arg(long, value_parser = parse_format)]
+    #[arg(long, value_parser = super::parse_preset_format)]
     from: Option<PresetFormat>,
 }
 
@@ -84,32 +84,7 @@ pub struct PresetInput {
 impl PresetInput {
     /// Reads the selected preset, printing what the reader dropped as notes on stderr.
     pub fn load(&self) -> anyhow::Result<Imported> {
-        let imported = preset::files::load(&self.file, self.from.from, self.name.as_deref())?;
-        print_dropped(&self.file, "import", &imported.dropped);
-        Ok(imported)
-    }
-}
-
-fn parse_format(name: &str) -> Result<PresetFormat, String> {
-    PresetFormat::from_name(name).ok_or_else(|| {
-        let names: Vec<&str> = PresetFormat::ALL.iter().map(|f| f.name()).collect();
-        format!(
-            "unknown preset format {name:?}; one of {}",
-            names.join(", ")
-        )
-    })
-}
-
-/// Notes on stderr, one line each, so stdout stays the result.
-fn print_dropped(path: &Path, what: &str, dropped: &[String]) {
-    for note in dropped {
-        #[expect(
-            clippy::print_stderr,
-            reason = "lossy conversions say what they dropped"
-        )]
-        {
-            eprintln!("note: {} ({what}): {note}", path.display());
-        }
+        super::load_preset(&self.file, self.from.from, self.name.as_deref())
     }
 }
 
@@ -134,7 +109,9 @@ pub fn run(args: &PresetArgs) -> anyhow::Result<()> {
             let format = preset::files::format_for_writing(out, *to)?;
             let imported = input.load()?;
             let dropped = preset::files::write_file(out, &imported.preset, format)?;
-            print_dropped(out, "export", &dropped);
+            for text in &dropped {
+                super::note(out, &format!("(export) {text}"));
+            }
             Ok(())
         }
         PresetCommand::Lut {

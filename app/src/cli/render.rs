@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use voltf_core::preint::{self, PreintParams};
-use voltf_core::preset::{self, Light, Preset, PresetFormat};
+use voltf_core::preset::{Light, Preset, PresetFormat};
 use voltf_core::tf::Domain2d;
 use voltf_core::{Progress, Volume};
 
@@ -30,7 +30,7 @@ pub struct RenderArgs {
 
     /// Preset format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
     /// default by extension, and for `.json` by content.
-    #[arg(long, value_parser = parse_format)]
+    #[arg(long, value_parser = super::parse_preset_format)]
     from: Option<PresetFormat>,
 
     /// Which preset of a file that holds several (default: the first).
@@ -88,16 +88,6 @@ pub struct RenderArgs {
     /// Output PNG (RGBA8, straight alpha 255), written atomically.
     #[arg(long)]
     out: PathBuf,
-}
-
-fn parse_format(name: &str) -> Result<PresetFormat, String> {
-    PresetFormat::from_name(name).ok_or_else(|| {
-        let names: Vec<&str> = PresetFormat::ALL.iter().map(|f| f.name()).collect();
-        format!(
-            "unknown preset format {name:?}; one of {}",
-            names.join(", ")
-        )
-    })
 }
 
 fn parse_technique(name: &str) -> Result<Technique, String> {
@@ -167,17 +157,6 @@ fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
     }
 }
 
-/// Notes on stderr, one line each, so stdout stays the result.
-fn note(path: &Path, text: &str) {
-    #[expect(
-        clippy::print_stderr,
-        reason = "notes say what was dropped or approximated"
-    )]
-    {
-        eprintln!("note: {}: {text}", path.display());
-    }
-}
-
 /// The value range the tables span: the preset's own or the volume's, widened by ±0.5 when the
 /// volume is constant.
 fn table_range(preset: &Preset, volume: &Volume) -> [f64; 2] {
@@ -216,10 +195,7 @@ fn encode_png(size: [u32; 2], rgba8: &[u8]) -> anyhow::Result<Vec<u8>> {
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
     let volume = args.volume.load(&progress)?;
-    let imported = preset::files::load(&args.preset, args.from, args.name.as_deref())?;
-    for dropped in &imported.dropped {
-        note(&args.preset, &format!("(import) {dropped}"));
-    }
+    let imported = super::load_preset(&args.preset, args.from, args.name.as_deref())?;
     let range = table_range(&imported.preset, &volume);
     let preset = imported.preset.resolved(range);
     let technique = match args.technique {
@@ -235,7 +211,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         .with_context(|| format!("{}: cannot render", volume.name()))?;
     let uploaded = renderer.volume_texture();
     if uploaded.downsample > 1 {
-        note(
+        super::note(
             Path::new(volume.name()),
             &format!(
                 "downsampled by {} to {}×{}×{} voxels to fit the device",
@@ -266,7 +242,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
                     entry[3] = 0.0;
                 }
                 if preset.iso.iter().all(|s| !s.enabled) {
-                    note(&args.preset, "the preset has no enabled iso-surface");
+                    super::note(&args.preset, "the preset has no enabled iso-surface");
                 }
             }
             let params = PreintParams {
@@ -286,7 +262,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     let shading = preset.render.shading;
     if let Light::Fixed { .. } = shading.light {
-        note(
+        super::note(
             &args.preset,
             "a fixed light is not implemented yet; rendering with a headlight",
         );
