@@ -283,15 +283,35 @@ impl Renderer {
 
     /// Renders one frame and reads it back.
     pub fn render(&mut self, params: &RenderParams) -> Result<Image, RenderError> {
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("raycast frame"),
+            });
+        self.encode(&mut encoder, params)?;
+        let Some(target) = &self.target else {
+            return Err(RenderError::Params("no render target".to_owned()));
+        };
+        target.copy_to_readback(&mut encoder);
+        captured(&self.device, || self.queue.submit([encoder.finish()]))
+            .map_err(|e| RenderError::Params(format!("the device refused the frame: {e}")))?;
+        target.read(&self.device)
+    }
+
+    /// Records one frame into the renderer's own offscreen target (an `rgba8unorm` texture of
+    /// `params.size`, reused while the size stays) without reading it back, and returns the
+    /// target's view: the egui bridge samples it. The caller submits `encoder`.
+    pub fn encode(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        params: &RenderParams,
+    ) -> Result<&wgpu::TextureView, RenderError> {
         let uniforms = self.uniforms(params)?;
         self.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         if self.target.as_ref().is_none_or(|t| t.size != params.size) {
             self.target = Some(OffscreenTarget::new(&self.device, params.size)?);
         }
-        let Some(target) = &self.target else {
-            return Err(RenderError::Params("no render target".to_owned()));
-        };
         // Compiled on first use of the technique; a handle, cheap to clone.
         let device = &self.device;
         let slot = &mut self.pipeline;
@@ -300,7 +320,10 @@ impl Renderer {
                 .clone()
         })
         .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
-        let submit = || {
+        let Some(target) = &self.target else {
+            return Err(RenderError::Params("no render target".to_owned()));
+        };
+        let record = |encoder: &mut wgpu::CommandEncoder| {
             let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
             let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
             let classified = self.classified.as_ref().unwrap_or(&self.placeholder_3d);
@@ -342,38 +365,29 @@ impl Renderer {
                     },
                 ],
             });
-            let mut encoder = self
-                .device
-                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("raycast frame"),
-                });
-            {
-                let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("raycast"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view: &target.view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                });
-                pass.set_pipeline(&pipeline);
-                pass.set_bind_group(0, &bind_group, &[]);
-                pass.draw(0..3, 0..1);
-            }
-            target.copy_to_readback(&mut encoder);
-            self.queue.submit([encoder.finish()]);
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("raycast"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target.view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.draw(0..3, 0..1);
         };
-        captured(&self.device, submit)
+        captured(&self.device, || record(encoder))
             .map_err(|e| RenderError::Params(format!("the device refused the frame: {e}")))?;
-        target.read(&self.device)
+        Ok(&target.view)
     }
 
     /// The uniform block for `params`, checking that the tables the technique needs are set.
