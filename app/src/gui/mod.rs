@@ -2,6 +2,10 @@
 //! sample), see its metadata and its 1D and 2D histograms. Loading and histograms run off the
 //! UI thread with a progress bar and can be cancelled.
 
+pub mod document;
+pub mod editors;
+pub mod help_panel;
+pub mod history_panel;
 mod histogram_1d_view;
 mod histogram_2d_view;
 mod info_panel;

@@ -1,0 +1,153 @@
+//! The editing side of the workbench: one panel with tabs for the 1D and 2D TF editors, the
+//! iso-surface table, the pre-integration table, the history and the help, over one
+//! [`Document`]. The workbench hosts it in a side panel and renders whatever the document holds.
+
+use voltf_core::histogram::{Histogram1d, Histogram2d};
+use voltf_core::preint::PreintTable;
+
+use super::document::Document;
+use super::{help_panel, history_panel};
+
+/// The pre-integrated table the workbench computed for the document, for the preview panel.
+pub struct TableInfo<'a> {
+    /// The newest finished table, if any.
+    pub table: Option<&'a PreintTable>,
+    /// How long it took to compute, in milliseconds.
+    pub compute_ms: Option<f64>,
+    /// Whether a newer table is being computed.
+    pub pending: bool,
+}
+
+/// The tabs of the editor panel.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tab {
+    /// The 1D TF over the value histogram.
+    #[default]
+    Tf1d,
+    /// The 2D TF over the value × |∇| histogram.
+    Tf2d,
+    /// The iso-surface table.
+    Iso,
+    /// The pre-integrated table.
+    Preint,
+    /// The undo history.
+    History,
+    /// Keyboard shortcuts.
+    Help,
+}
+
+impl Tab {
+    /// Every tab, in display order.
+    pub const ALL: [Self; 6] = [
+        Self::Tf1d,
+        Self::Tf2d,
+        Self::Iso,
+        Self::Preint,
+        Self::History,
+        Self::Help,
+    ];
+
+    /// The tab's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Tf1d => "1D TF",
+            Self::Tf2d => "2D TF",
+            Self::Iso => "Iso",
+            Self::Preint => "Pre-integration",
+            Self::History => "History",
+            Self::Help => "Help",
+        }
+    }
+
+    fn tooltip(self) -> &'static str {
+        match self {
+            Self::Tf1d => "Opacity nodes, colour stops and Gaussians over the value histogram",
+            Self::Tf2d => "Widgets over the value × gradient-magnitude histogram",
+            Self::Iso => "Iso-surfaces: value, front and back colour",
+            Self::Preint => "The pre-integrated table: mode, size, timing",
+            Self::History => "Every edit as a named step; click to jump",
+            Self::Help => "Keyboard shortcuts and mouse gestures",
+        }
+    }
+}
+
+/// The state of the editor panel (selection, zoom, open tab); the edited data lives in the
+/// [`Document`].
+#[derive(Default)]
+pub struct Editors {
+    /// The open tab.
+    pub tab: Tab,
+}
+
+impl Editors {
+    /// Draws the editor panel for `doc` over the volume's histograms; `table` is the current
+    /// pre-integrated table for the preview.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        doc: &mut Document,
+        histogram_1d: &Histogram1d,
+        histogram_2d: &Histogram2d,
+        table: &TableInfo<'_>,
+    ) {
+        let _ = (histogram_1d, histogram_2d, table);
+        ui.horizontal_wrapped(|ui| {
+            for tab in Tab::ALL {
+                ui.selectable_value(&mut self.tab, tab, tab.label())
+                    .on_hover_text(tab.tooltip());
+            }
+        });
+        ui.separator();
+        match self.tab {
+            Tab::History => history_panel::history_panel_ui(ui, doc),
+            Tab::Help => help_panel::help_panel_ui(ui),
+            Tab::Tf1d | Tab::Tf2d | Tab::Iso | Tab::Preint => {
+                ui.label("(editor being added)");
+            }
+        }
+    }
+
+    /// Handles the editors' keyboard shortcuts (undo, redo, delete the selection). Call once per
+    /// frame before drawing; shortcuts are left to a focused text field.
+    pub fn handle_shortcuts(&mut self, ctx: &egui::Context, doc: &mut Document) {
+        if ctx.text_edit_focused() {
+            return;
+        }
+        let (redo, undo) = ctx.input_mut(|i| {
+            use egui::{Key, KeyboardShortcut, Modifiers};
+            // Ctrl+Shift+Z first: Ctrl+Z matches it too (shift is not required to be up).
+            let redo = i.consume_shortcut(&KeyboardShortcut::new(
+                Modifiers::COMMAND | Modifiers::SHIFT,
+                Key::Z,
+            )) || i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y));
+            let undo = i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z));
+            (redo, undo)
+        });
+        if redo {
+            doc.redo();
+        }
+        if undo {
+            doc.undo();
+        }
+    }
+
+    /// The preset items of the File menu (open, save, import, export).
+    pub fn menu_ui(&mut self, ui: &mut egui::Ui, doc: &mut Document) {
+        if ui
+            .add_enabled(doc.can_undo(), egui::Button::new("Undo"))
+            .on_hover_text("Ctrl+Z")
+            .clicked()
+        {
+            doc.undo();
+            ui.close();
+        }
+        if ui
+            .add_enabled(doc.can_redo(), egui::Button::new("Redo"))
+            .on_hover_text("Ctrl+Shift+Z")
+            .clicked()
+        {
+            doc.redo();
+            ui.close();
+        }
+    }
+}
