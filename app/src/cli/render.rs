@@ -13,7 +13,11 @@ use voltf_core::{Progress, Volume};
 use super::preintegrate::MIN_LUT_SIZE;
 use super::{VolumeArgs, print_line};
 use crate::render::device::{AdapterPreference, headless_gpu};
-use crate::render::{BlinnPhong, OrbitCamera, RenderParams, Renderer, Technique};
+use crate::render::volume_texture::DEFAULT_MAX_TEXTURE_BYTES;
+use crate::render::{
+    BlinnPhong, ClipBox, Filter, MAX_SHADED_ISO_VALUES, OrbitCamera, RenderParams, Renderer,
+    RendererOptions, Technique,
+};
 
 /// The rasterized 2D TF's size, entries per axis.
 const TF2D_SIZE: usize = 256;
@@ -71,6 +75,28 @@ pub struct RenderArgs {
     /// Blinn–Phong shading; default the preset's `render.shading.enabled`.
     #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
     shading: Option<bool>,
+
+    /// The light: `headlight`, or `X,Y,Z` for a light fixed in world space travelling along
+    /// that direction (y up); default the preset's `render.shading.light`.
+    #[arg(long, value_name = "headlight|X,Y,Z", value_parser = parse_light, allow_hyphen_values = true)]
+    light: Option<Light>,
+
+    /// Clip box in volume-normalized coordinates: rays march only inside it.
+    #[arg(long, value_name = "X0,Y0,Z0,X1,Y1,Z1", value_parser = parse_clip)]
+    clip: Option<ClipBox>,
+
+    /// Draw the volume's bounding box in this colour (linear RGB in [0, 1]); edges behind
+    /// the volume are dimmed by the material in front of them.
+    #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
+    outline: Option<[f32; 3]>,
+
+    /// Reconstruction filter: trilinear or tricubic (the cubic B-spline).
+    #[arg(long, default_value = "trilinear", value_parser = parse_filter)]
+    filter: Filter,
+
+    /// The volume texture's budget, MiB; larger volumes are downsampled (with a note).
+    #[arg(long, value_name = "MIB", value_parser = parse_positive)]
+    max_texture_mib: Option<f64>,
 
     /// Which adapter: hardware (a GPU when there is one) or cpu (lavapipe, the tests' choice).
     #[arg(long, default_value = "hardware", value_parser = parse_adapter)]
@@ -149,6 +175,66 @@ fn parse_on_off(text: &str) -> Result<bool, String> {
     }
 }
 
+fn parse_light(text: &str) -> Result<Light, String> {
+    if text == "headlight" {
+        return Ok(Light::Headlight);
+    }
+    let parts: Vec<f64> = text
+        .split(',')
+        .map(|p| {
+            p.trim()
+                .parse::<f64>()
+                .map_err(|e| format!("{text:?}: {e}"))
+        })
+        .collect::<Result<_, _>>()?;
+    let &[x, y, z] = parts.as_slice() else {
+        return Err(format!("{text:?}: expected headlight or X,Y,Z"));
+    };
+    if !(x.is_finite() && y.is_finite() && z.is_finite()) || x == 0.0 && y == 0.0 && z == 0.0 {
+        return Err(format!(
+            "{text:?}: the direction must be finite and non-zero"
+        ));
+    }
+    Ok(Light::Fixed {
+        direction: [x, y, z],
+    })
+}
+
+fn parse_clip(text: &str) -> Result<ClipBox, String> {
+    let parts: Vec<f64> = text
+        .split(',')
+        .map(|p| {
+            p.trim()
+                .parse::<f64>()
+                .map_err(|e| format!("{text:?}: {e}"))
+        })
+        .collect::<Result<_, _>>()?;
+    let &[x0, y0, z0, x1, y1, z1] = parts.as_slice() else {
+        return Err(format!("{text:?}: expected X0,Y0,Z0,X1,Y1,Z1"));
+    };
+    let clip = ClipBox {
+        min: [x0, y0, z0],
+        max: [x1, y1, z1],
+    };
+    for axis in 0..3 {
+        let (lo, hi) = (clip.min[axis], clip.max[axis]);
+        if !((0.0..=1.0).contains(&lo) && (0.0..=1.0).contains(&hi) && lo < hi) {
+            return Err(format!(
+                "{text:?}: each axis needs 0 ≤ min < max ≤ 1 (axis {axis}: {lo}, {hi})"
+            ));
+        }
+    }
+    Ok(clip)
+}
+
+fn parse_filter(text: &str) -> Result<Filter, String> {
+    match text {
+        "trilinear" => Ok(Filter::Trilinear),
+        "tricubic" => Ok(Filter::TricubicBspline),
+        _ => Err(format!("{text:?}: expected trilinear or tricubic")),
+    }
+}
+
 fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
     match text {
         "hardware" => Ok(AdapterPreference::Hardware),
@@ -207,7 +293,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let step_len_world = step_voxels * min_spacing;
 
     let gpu = headless_gpu(args.adapter)?;
-    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume)
+    let options = RendererOptions {
+        max_texture_bytes: args
+            .max_texture_mib
+            .map_or(DEFAULT_MAX_TEXTURE_BYTES, |mib| (mib * 1048576.0) as u64),
+        ..RendererOptions::default()
+    };
+    let mut renderer = Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options)
         .with_context(|| format!("{}: cannot render", volume.name()))?;
     let uploaded = renderer.volume_texture();
     if uploaded.downsample > 1 {
@@ -258,15 +350,27 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 )
             })?;
             renderer.set_preint_table(&table)?;
+            // Shading uses the gradient at the crossing of (the first few) enabled surfaces.
+            let iso: Vec<f64> = preset
+                .iso
+                .iter()
+                .filter(|s| s.enabled)
+                .map(|s| s.value)
+                .collect();
+            if iso.len() > MAX_SHADED_ISO_VALUES {
+                super::note(
+                    &args.preset,
+                    &format!(
+                        "{} iso-surfaces; shading uses the crossing gradient for the first \
+                         {MAX_SHADED_ISO_VALUES}, the segment average for the others",
+                        iso.len()
+                    ),
+                );
+            }
+            renderer.set_iso_values(&iso[..iso.len().min(MAX_SHADED_ISO_VALUES)])?;
         }
     }
     let shading = preset.render.shading;
-    if let Light::Fixed { .. } = shading.light {
-        super::note(
-            &args.preset,
-            "a fixed light is not implemented yet; rendering with a headlight",
-        );
-    }
     let bg = preset.render.background;
     let params = RenderParams {
         size: args.size,
@@ -285,6 +389,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             specular: shading.specular as f32,
             shininess: shading.shininess as f32,
         },
+        light: args.light.unwrap_or(shading.light),
+        clip: args.clip.unwrap_or_default(),
+        outline: args.outline,
+        filter: args.filter,
+        allow_table_rescale: false,
         jitter: preset.render.jitter,
         background: args
             .background

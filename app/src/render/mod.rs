@@ -29,17 +29,65 @@ pub use offscreen::Image;
 use offscreen::OffscreenTarget;
 use preclass::ClassifiedTexture;
 use raycast::{
-    RaycastPipeline, RaycastUniforms, TECHNIQUE_POST, TECHNIQUE_PRE, TECHNIQUE_TABLE,
-    TECHNIQUE_TF2D,
+    FILTER_TRICUBIC, FILTER_TRILINEAR, RaycastPipeline, RaycastUniforms, TECHNIQUE_POST,
+    TECHNIQUE_PRE, TECHNIQUE_TABLE, TECHNIQUE_TF2D,
 };
 use tables::{TableTexture, Tf2dTexture};
 use voltf_core::Volume;
 use voltf_core::preint::PreintTable;
+pub use voltf_core::preset::Light;
 use voltf_core::tf::{Lut1d, Table2d};
 pub use volume_texture::VolumeTexture;
 
 /// The most samples one ray takes, whatever the step.
 pub const MAX_STEPS_PER_RAY: u32 = 1 << 20;
+
+/// The bounding-box outline's width, pixels.
+pub const OUTLINE_WIDTH_PX: f32 = 1.5;
+
+/// The most iso values the shader knows for shading at the iso crossing.
+pub const MAX_SHADED_ISO_VALUES: usize = 4;
+
+/// How the scalar field is reconstructed between voxels.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Filter {
+    /// Trilinear interpolation (interpolating, C0).
+    #[default]
+    Trilinear,
+    /// The tricubic uniform B-spline (approximating, C2) from eight trilinear fetches (Sigg &
+    /// Hadwiger). On `r8unorm` volumes the fetches use the linear sampler; `r32float` is not
+    /// filterable without an optional feature, so there each fetch is eight `textureLoad`s and
+    /// trilinear weights in the shader: the same values, slower (see
+    /// [`Renderer::tricubic_uses_sampler`]).
+    TricubicBspline,
+}
+
+/// What the last frame did that the caller may want to show.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameInfo {
+    /// `Some(d′/d)` when the pre-integrated table, computed for step d, was rescaled to the
+    /// frame's step d′ ([`RenderParams::allow_table_rescale`]): an approximation until the
+    /// table is recomputed.
+    pub table_rescale: Option<f64>,
+}
+
+/// An axis-aligned box in volume-normalized coordinates ([0, 1]³ is the whole volume).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClipBox {
+    /// The minimum corner.
+    pub min: [f64; 3],
+    /// The maximum corner.
+    pub max: [f64; 3],
+}
+
+impl Default for ClipBox {
+    fn default() -> Self {
+        Self {
+            min: [0.0; 3],
+            max: [1.0; 3],
+        }
+    }
+}
 
 /// How the renderer classifies samples.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -110,10 +158,30 @@ pub struct RenderParams {
     /// sample's opacity to 1 − (1 − a)^(step / this). Pre-integrated tables carry their own
     /// (set in `PreintParams`), so the table must have been computed with the same value.
     pub opacity_unit_distance: f64,
-    /// Blinn–Phong shading from on-the-fly central differences.
+    /// Blinn–Phong shading from on-the-fly central differences. Post- and pre-classification
+    /// and the 2D TF shade each sample with its gradient; a pre-integrated segment is shaded
+    /// with the gradient at its iso crossing when it crosses one of the values given to
+    /// [`Renderer::set_iso_values`], else with the average of its front and back gradients.
     pub shading: bool,
     /// The shading coefficients.
     pub lighting: BlinnPhong,
+    /// The light: a headlight, or fixed in world space (the direction its rays travel).
+    pub light: Light,
+    /// Rays march only through this box (intersected with the volume's).
+    pub clip: ClipBox,
+    /// Draw the volume box's edges in this colour (linear RGB), [`OUTLINE_WIDTH_PX`] wide:
+    /// edges where rays enter the box are drawn over the volume, edges where they leave it are
+    /// drawn behind it, so material in front dims them and opaque material hides them.
+    pub outline: Option<[f32; 3]>,
+    /// The scalar reconstruction filter.
+    pub filter: Filter,
+    /// When the frame's step differs from the pre-integrated table's, rescale the table's
+    /// entries instead of failing with [`RenderError::StepMismatch`]: for a table computed
+    /// at d and a frame at d′, α′ = 1 − (1 − α)^(d′/d), C′ = C·α′/α. Exact for constant
+    /// segments (the table's diagonal); elsewhere it treats the segment as homogeneous, which
+    /// it is not. Meant for the UI while the exact table is recomputed;
+    /// [`Renderer::last_frame`] says whether the frame was rescaled.
+    pub allow_table_rescale: bool,
     /// Jitter each ray's start by a deterministic per-pixel fraction of the step.
     pub jitter: bool,
     /// Background colour, linear RGB in [0, 1].
@@ -130,6 +198,11 @@ impl Default for RenderParams {
             opacity_unit_distance: 1.0,
             shading: false,
             lighting: BlinnPhong::default(),
+            light: Light::Headlight,
+            clip: ClipBox::default(),
+            outline: None,
+            filter: Filter::Trilinear,
+            allow_table_rescale: false,
             jitter: false,
             background: [0.0; 3],
         }
@@ -172,6 +245,11 @@ pub struct Renderer {
     placeholder_3d: ClassifiedTexture,
     uniforms: wgpu::Buffer,
     target: Option<OffscreenTarget>,
+    /// Trilinear reconstruction uses the linear sampler ([`RendererOptions::sampler_filtering`]).
+    sampler_trilinear: bool,
+    /// Iso values (data units) for shading at the iso crossing.
+    iso_values: Vec<f64>,
+    last_frame: FrameInfo,
 }
 
 impl Renderer {
@@ -194,9 +272,8 @@ impl Renderer {
         options: &RendererOptions,
     ) -> Result<Self, RenderError> {
         let volume = VolumeTexture::upload(device, queue, volume, options.max_texture_bytes)?;
-        let filter_volume =
-            options.sampler_filtering && volume.format == wgpu::TextureFormat::R8Unorm;
-        let pipeline = captured(device, || RaycastPipeline::new(device, filter_volume))
+        let filterable = volume.format == wgpu::TextureFormat::R8Unorm;
+        let pipeline = captured(device, || RaycastPipeline::new(device, filterable))
             .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let placeholder = tables::placeholder(device, queue)?;
         let placeholder_3d = preclass::upload_rgba8(device, queue, [1, 1, 1], &[0; 4])?;
@@ -219,7 +296,40 @@ impl Renderer {
             placeholder_3d,
             uniforms,
             target: None,
+            sampler_trilinear: options.sampler_filtering && filterable,
+            iso_values: Vec::new(),
+            last_frame: FrameInfo::default(),
         })
+    }
+
+    /// Whether [`Filter::TricubicBspline`]'s eight trilinear fetches use the hardware linear
+    /// filter (`r8unorm` volumes) or are computed in the shader from `textureLoad`s
+    /// (`r32float`, not filterable on a device without optional features).
+    pub fn tricubic_uses_sampler(&self) -> bool {
+        self.pipeline.filterable
+    }
+
+    /// What the last [`Renderer::render`] or [`Renderer::encode`] did.
+    pub fn last_frame(&self) -> FrameInfo {
+        self.last_frame
+    }
+
+    /// The iso values (data units) the pre-integrated table holds, so shaded pre-integrated
+    /// and iso frames use the gradient where a segment crosses one; at most
+    /// [`MAX_SHADED_ISO_VALUES`] (an error beyond). An empty slice: segments are shaded with
+    /// the average of their front and back gradients.
+    pub fn set_iso_values(&mut self, values: &[f64]) -> Result<(), RenderError> {
+        if values.len() > MAX_SHADED_ISO_VALUES {
+            return Err(RenderError::Params(format!(
+                "{} iso values; shading knows at most {MAX_SHADED_ISO_VALUES}",
+                values.len()
+            )));
+        }
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(RenderError::Params(format!("iso value {v} is not finite")));
+        }
+        self.iso_values = values.to_vec();
+        Ok(())
     }
 
     /// The uploaded volume: its texture size, spacing and downsampling factor (> 1 means the
@@ -306,7 +416,8 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
     ) -> Result<&wgpu::TextureView, RenderError> {
-        let uniforms = self.uniforms(params)?;
+        let (uniforms, info) = self.uniforms(params)?;
+        self.last_frame = info;
         self.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         if self.target.as_ref().is_none_or(|t| t.size != params.size) {
@@ -316,8 +427,13 @@ impl Renderer {
         let device = &self.device;
         let slot = &mut self.pipeline;
         let pipeline = captured(device, || {
-            slot.pipeline(device, uniforms.flags[0], params.shading)
-                .clone()
+            slot.pipeline(
+                device,
+                uniforms.flags[0],
+                params.shading,
+                uniforms.flags2[1],
+            )
+            .clone()
         })
         .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let Some(target) = &self.target else {
@@ -391,7 +507,7 @@ impl Renderer {
     }
 
     /// The uniform block for `params`, checking that the tables the technique needs are set.
-    fn uniforms(&self, params: &RenderParams) -> Result<RaycastUniforms, RenderError> {
+    fn uniforms(&self, params: &RenderParams) -> Result<(RaycastUniforms, FrameInfo), RenderError> {
         let step = params.step_len_world;
         let unit = params.opacity_unit_distance;
         if !(step.is_finite() && step > 0.0) {
@@ -415,6 +531,8 @@ impl Renderer {
             let span = range[1] - range[0];
             [(vpt / span) as f32, (-range[0] / span) as f32]
         };
+        let mut info = FrameInfo::default();
+        let mut rescale = 1.0;
         let (technique, table_map) = match params.technique {
             Technique::Tf2d => {
                 if self.tf2d.is_none() {
@@ -441,10 +559,14 @@ impl Renderer {
                     return Err(RenderError::MissingTable("pre-integrated classification"));
                 };
                 if (table_step - step).abs() > 1e-6 * step {
-                    return Err(RenderError::StepMismatch {
-                        table: *table_step,
-                        frame: step,
-                    });
+                    if !params.allow_table_rescale {
+                        return Err(RenderError::StepMismatch {
+                            table: *table_step,
+                            frame: step,
+                        });
+                    }
+                    rescale = step / table_step;
+                    info.table_rescale = Some(rescale);
                 }
                 if (table_unit - unit).abs() > 1e-6 * unit {
                     return Err(RenderError::Params(format!(
@@ -472,17 +594,51 @@ impl Renderer {
                  {MAX_STEPS_PER_RAY}"
             )));
         }
+        let clip = clip_box(&params.clip)?;
+        let light = match params.light {
+            Light::Headlight => [0.0; 4],
+            Light::Fixed { direction } => {
+                let d = glam::DVec3::from_array(direction);
+                if !(d.is_finite() && d.length() > 0.0) {
+                    return Err(RenderError::Params(format!(
+                        "light direction {direction:?} is not a finite non-zero vector"
+                    )));
+                }
+                let to_light = -d.normalize();
+                [to_light.x as f32, to_light.y as f32, to_light.z as f32, 1.0]
+            }
+        };
+        let mut iso_values = [0.0f32; 4];
+        for (slot, v) in iso_values.iter_mut().zip(&self.iso_values) {
+            *slot = (v / vpt) as f32;
+        }
+        let pixel_world_per_distance =
+            2.0 * (0.5 * camera::FOV_Y_DEG).to_radians().tan() / f64::from(h);
+        let eye = frame.eye_world;
+        let (outline, outline_px) = match params.outline {
+            Some(rgb) => ([rgb[0], rgb[1], rgb[2], 1.0], OUTLINE_WIDTH_PX),
+            None => ([0.0; 4], 0.0),
+        };
+        let filter = match params.filter {
+            Filter::Trilinear => FILTER_TRILINEAR,
+            Filter::TricubicBspline => FILTER_TRICUBIC,
+        };
         let s = self.volume.spacing;
         let bg = params.background;
         let l = params.lighting;
-        Ok(RaycastUniforms {
+        let uniforms = RaycastUniforms {
             world_from_clip: frame.world_from_clip_f32().to_cols_array_2d(),
             volume_from_world: volume_from_world.to_cols_array_2d(),
             background: [bg[0], bg[1], bg[2], 1.0],
             viewport: [w as f32, h as f32, 0.0, 0.0],
             value_map: [lut_map[0], lut_map[1], table_map[0], table_map[1]],
             tf2d_map,
-            march: [step as f32, (step / unit) as f32, steps as f32, 0.0],
+            march: [
+                step as f32,
+                (step / unit) as f32,
+                steps as f32,
+                rescale as f32,
+            ],
             shading: [l.ambient, l.diffuse, l.specular, l.shininess],
             inv_two_spacing: [
                 (0.5 / s[0]) as f32,
@@ -494,10 +650,61 @@ impl Renderer {
                 technique,
                 u32::from(params.shading),
                 u32::from(params.jitter),
-                u32::from(self.pipeline.filter_volume),
+                u32::from(self.sampler_trilinear),
             ],
-        })
+            clip_lo: [
+                clip.min[0] as f32,
+                clip.min[1] as f32,
+                clip.min[2] as f32,
+                0.0,
+            ],
+            clip_hi: [
+                clip.max[0] as f32,
+                clip.max[1] as f32,
+                clip.max[2] as f32,
+                0.0,
+            ],
+            eye_world: [
+                eye.x as f32,
+                eye.y as f32,
+                eye.z as f32,
+                pixel_world_per_distance as f32,
+            ],
+            extent_world: [
+                extent[0] as f32,
+                extent[1] as f32,
+                extent[2] as f32,
+                outline_px,
+            ],
+            outline,
+            light,
+            iso_values,
+            flags2: [
+                self.iso_values.len() as u32,
+                filter,
+                u32::from(self.pipeline.filterable),
+                0,
+            ],
+        };
+        Ok((uniforms, info))
     }
+}
+
+/// The clip box checked and intersected with [0, 1]³.
+fn clip_box(clip: &ClipBox) -> Result<ClipBox, RenderError> {
+    let mut out = ClipBox::default();
+    for axis in 0..3 {
+        let (lo, hi) = (clip.min[axis], clip.max[axis]);
+        if !(lo.is_finite() && hi.is_finite() && lo.max(0.0) < hi.min(1.0)) {
+            return Err(RenderError::Params(format!(
+                "clip box {:?}–{:?} is empty inside the volume along axis {axis}",
+                clip.min, clip.max
+            )));
+        }
+        out.min[axis] = lo.max(0.0);
+        out.max[axis] = hi.min(1.0);
+    }
+    Ok(out)
 }
 
 fn check_range(what: &str, range: [f64; 2]) -> Result<(), RenderError> {

@@ -43,28 +43,51 @@ pub struct RaycastUniforms {
     pub tf2d_map: [f32; 4],
     /// Technique, shading on, jitter on, the sampler filters the volume.
     pub flags: [u32; 4],
+    /// The clip box's minimum corner, volume space.
+    pub clip_lo: [f32; 4],
+    /// The clip box's maximum corner, volume space.
+    pub clip_hi: [f32; 4],
+    /// xyz: the eye, world space; w: the world size of a pixel at unit distance.
+    pub eye_world: [f32; 4],
+    /// xyz: the volume box's world extent; w: the outline width in pixels (0: none).
+    pub extent_world: [f32; 4],
+    /// rgb: the outline colour.
+    pub outline: [f32; 4],
+    /// xyz: unit vector towards the light, world space; w: 1 fixed light, 0 headlight.
+    pub light: [f32; 4],
+    /// Up to four iso values in texel units, for shading at the iso crossing.
+    pub iso_values: [f32; 4],
+    /// Iso value count, filter, the tricubic filter uses the sampler, unused.
+    pub flags2: [u32; 4],
 }
+
+/// The shader's `FILTER` override for trilinear reconstruction.
+pub const FILTER_TRILINEAR: u32 = 0;
+/// The shader's `FILTER` override for the tricubic B-spline.
+pub const FILTER_TRICUBIC: u32 = 1;
 
 /// The pipeline and its bind group layout.
 pub struct RaycastPipeline {
-    /// Whether the volume is bound filterable with a linear sampler.
-    pub filter_volume: bool,
-    /// The volume's sampler: linear when `filter_volume`, else nearest (and unused).
+    /// Whether the volume is bound filterable with a linear sampler (`r8unorm`; `r32float` is
+    /// not filterable without an optional feature).
+    pub filterable: bool,
+    /// The volume's sampler: linear when `filterable`, else nearest (and unused).
     pub volume_sampler: wgpu::Sampler,
     /// Uniforms, the volume, the LUT, the pre-integrated table, the volume's sampler, the
     /// pre-classified volume and the 2D TF.
     pub bind_group_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    /// One full-screen-triangle pipeline per technique × shading, compiled on first use.
-    pipelines: [Option<wgpu::RenderPipeline>; 2 * TECHNIQUE_COUNT],
+    /// One full-screen-triangle pipeline per technique × shading × filter, compiled on first
+    /// use.
+    pipelines: [Option<wgpu::RenderPipeline>; 4 * TECHNIQUE_COUNT],
 }
 
 impl RaycastPipeline {
     /// Compiles the shader for [`TARGET_FORMAT`] (the pipelines follow on first use);
-    /// `filter_volume`:
+    /// `filterable`:
     /// the volume texture is filterable (`r8unorm`) and is bound with a filtering sampler.
-    pub fn new(device: &wgpu::Device, filter_volume: bool) -> Self {
+    pub fn new(device: &wgpu::Device, filterable: bool) -> Self {
         let texture_entry = |binding, view_dimension, filterable| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::FRAGMENT,
@@ -88,7 +111,7 @@ impl RaycastPipeline {
                     },
                     count: None,
                 },
-                texture_entry(1, wgpu::TextureViewDimension::D3, filter_volume),
+                texture_entry(1, wgpu::TextureViewDimension::D3, filterable),
                 texture_entry(2, wgpu::TextureViewDimension::D2, false),
                 texture_entry(3, wgpu::TextureViewDimension::D2, false),
                 texture_entry(5, wgpu::TextureViewDimension::D3, false),
@@ -96,7 +119,7 @@ impl RaycastPipeline {
                 wgpu::BindGroupLayoutEntry {
                     binding: 4,
                     visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(if filter_volume {
+                    ty: wgpu::BindingType::Sampler(if filterable {
                         wgpu::SamplerBindingType::Filtering
                     } else {
                         wgpu::SamplerBindingType::NonFiltering
@@ -114,7 +137,7 @@ impl RaycastPipeline {
             label: Some("raycast.wgsl"),
             source: wgpu::ShaderSource::Wgsl(RAYCAST_WGSL.into()),
         });
-        let filter = if filter_volume {
+        let filter = if filterable {
             wgpu::FilterMode::Linear
         } else {
             wgpu::FilterMode::Nearest
@@ -129,7 +152,7 @@ impl RaycastPipeline {
             ..Default::default()
         });
         Self {
-            filter_volume,
+            filterable,
             volume_sampler,
             bind_group_layout,
             layout,
@@ -138,8 +161,9 @@ impl RaycastPipeline {
         }
     }
 
-    /// The pipeline specialized for `technique` (one of the `TECHNIQUE_*` constants) and
-    /// shading on or off, compiled on first use. Both are WGSL override constants, so each
+    /// The pipeline specialized for `technique` (one of the `TECHNIQUE_*` constants), shading
+    /// on or off and `filter` (`FILTER_*`), compiled on first use. All are WGSL override
+    /// constants, so each
     /// pipeline holds only its own branches: lavapipe runs both sides of a branch on a uniform
     /// value, and a shader with every branch live ran post-classification about twice as
     /// slowly.
@@ -148,13 +172,16 @@ impl RaycastPipeline {
         device: &wgpu::Device,
         technique: u32,
         shading: bool,
+        filter: u32,
     ) -> &wgpu::RenderPipeline {
-        let slot = (technique as usize % TECHNIQUE_COUNT) * 2 + usize::from(shading);
+        let slot = ((technique as usize % TECHNIQUE_COUNT) * 2 + usize::from(shading)) * 2
+            + usize::from(filter == FILTER_TRICUBIC);
         let (layout, module) = (&self.layout, &self.module);
         self.pipelines[slot].get_or_insert_with(|| {
             let constants = [
                 ("TECHNIQUE", f64::from(technique)),
                 ("SHADING", f64::from(u8::from(shading))),
+                ("FILTER", f64::from(filter)),
             ];
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("raycast"),
