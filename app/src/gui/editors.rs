@@ -6,6 +6,7 @@ use voltf_core::histogram::{Histogram1d, Histogram2d};
 use voltf_core::preint::PreintTable;
 
 use super::document::Document;
+use super::tf1d_editor::Tf1dEditor;
 use super::{help_panel, history_panel};
 
 /// The pre-integrated table the workbench computed for the document, for the preview panel.
@@ -77,6 +78,8 @@ impl Tab {
 pub struct Editors {
     /// The open tab.
     pub tab: Tab,
+    /// The 1D TF editor.
+    pub tf1d: Tf1dEditor,
 }
 
 impl Editors {
@@ -90,7 +93,11 @@ impl Editors {
         histogram_2d: &Histogram2d,
         table: &TableInfo<'_>,
     ) {
-        let _ = (histogram_1d, histogram_2d, table);
+        let _ = (histogram_2d, table);
+        // A gesture (a drag of a handle or of a number) ends when the pointer is released.
+        if doc.in_gesture() && !ui.input(|i| i.pointer.any_down()) {
+            doc.end_gesture();
+        }
         ui.horizontal_wrapped(|ui| {
             for tab in Tab::ALL {
                 ui.selectable_value(&mut self.tab, tab, tab.label())
@@ -101,7 +108,8 @@ impl Editors {
         match self.tab {
             Tab::History => history_panel::history_panel_ui(ui, doc),
             Tab::Help => help_panel::help_panel_ui(ui),
-            Tab::Tf1d | Tab::Tf2d | Tab::Iso | Tab::Preint => {
+            Tab::Tf1d => self.tf1d.ui(ui, doc, histogram_1d),
+            Tab::Tf2d | Tab::Iso | Tab::Preint => {
                 ui.label("(editor being added)");
             }
         }
@@ -113,7 +121,7 @@ impl Editors {
         if ctx.text_edit_focused() {
             return;
         }
-        let (redo, undo) = ctx.input_mut(|i| {
+        let (redo, undo, delete) = ctx.input_mut(|i| {
             use egui::{Key, KeyboardShortcut, Modifiers};
             // Ctrl+Shift+Z first: Ctrl+Z matches it too (shift is not required to be up).
             let redo = i.consume_shortcut(&KeyboardShortcut::new(
@@ -121,8 +129,18 @@ impl Editors {
                 Key::Z,
             )) || i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y));
             let undo = i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z));
-            (redo, undo)
+            let delete = i.consume_key(Modifiers::NONE, Key::Delete)
+                || i.consume_key(Modifiers::NONE, Key::Backspace);
+            (redo, undo, delete)
         });
+        if delete {
+            match self.tab {
+                Tab::Tf1d => {
+                    self.tf1d.delete_selection(doc);
+                }
+                Tab::Tf2d | Tab::Iso | Tab::Preint | Tab::History | Tab::Help => {}
+            }
+        }
         if redo {
             doc.redo();
         }

@@ -5,9 +5,12 @@
 pub mod document;
 pub mod editors;
 pub mod help_panel;
-pub mod history_panel;
 mod histogram_1d_view;
 mod histogram_2d_view;
+pub mod history_panel;
+pub mod tf1d_details;
+pub mod tf1d_editor;
+pub mod tf1d_transform;
 mod info_panel;
 mod job;
 mod workbench;
