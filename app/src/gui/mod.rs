@@ -1,22 +1,31 @@
-//! The egui workbench. For now: open a volume (typed path, drag and drop, or the built-in
-//! sample), see its metadata and its 1D and 2D histograms. Loading and histograms run off the
-//! UI thread with a progress bar and can be cancelled.
+//! The egui workbench: open a volume (typed path, drag and drop, recent files or a built-in
+//! sample), see its metadata and histograms, edit its transfer function (the editors panel) and
+//! see it live in the GPU viewport (`gpu_bridge` is the one file implementing
+//! `egui_wgpu::CallbackTrait`). Loading, histograms and pre-integrated tables run off the UI
+//! thread.
 
+pub mod compare;
+pub mod default_preset;
 pub mod document;
 pub mod editors;
+pub mod gpu_bridge;
 pub mod help_panel;
 mod histogram_1d_view;
 mod histogram_2d_view;
 pub mod history_panel;
+mod info_panel;
+pub mod iso_table;
+mod job;
+pub mod preint_panel;
+pub mod scene;
 pub mod tf1d_details;
 pub mod tf1d_editor;
 pub mod tf1d_transform;
-mod info_panel;
-mod job;
+pub mod viewport;
 mod workbench;
 
 pub use job::{Job, JobState};
-pub use workbench::{Loaded, Workbench};
+pub use workbench::{Layout, Loaded, SAMPLES, Workbench};
 
 /// What the workbench opens when started without a volume.
 pub const DEFAULT_VOLUME: &str = "sample:phantom?size=128";
@@ -26,7 +35,7 @@ pub fn run(volume: &str) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("voltf")
-            .with_inner_size([1280.0, 800.0])
+            .with_inner_size([1400.0, 860.0])
             .with_drag_and_drop(true),
         ..Default::default()
     };
@@ -34,37 +43,54 @@ pub fn run(volume: &str) -> anyhow::Result<()> {
     eframe::run_native(
         "voltf",
         options,
-        Box::new(move |cc| {
-            let mut workbench = Workbench::default();
-            workbench.open(&cc.egui_ctx, &volume);
-            Ok(Box::new(WorkbenchApp { workbench }))
-        }),
+        Box::new(move |cc| Ok(Box::new(WorkbenchApp::new(cc, &volume)))),
     )
     .map_err(|e| anyhow::anyhow!("cannot open the workbench window: {e}"))
 }
 
-/// Set to `1` to close the window once the first volume and its histograms are on screen (exit
-/// code 0) or loading failed (exit code 1): the end-to-end test of the real window under Xvfb.
+/// Set to `1` to close the window once the first volume, its histograms and a viewport frame
+/// are on screen (exit code 0) or loading or rendering failed (exit code 1): the end-to-end
+/// test of the real window under Xvfb.
 pub const SMOKE_EXIT_VAR: &str = "VOLTF_SMOKE_EXIT";
 
-/// The eframe shell around [`Workbench`].
-struct WorkbenchApp {
-    workbench: Workbench,
+/// The eframe shell around [`Workbench`]: installs the GPU bridge and opens the first volume.
+pub struct WorkbenchApp {
+    /// The workbench.
+    pub workbench: Workbench,
+}
+
+impl WorkbenchApp {
+    /// Installs the viewport's GPU resources into eframe's (or egui_kittest's) wgpu renderer and
+    /// starts loading `volume`.
+    pub fn new(cc: &eframe::CreationContext<'_>, volume: &str) -> Self {
+        let mut workbench = Workbench::default();
+        match &cc.wgpu_render_state {
+            Some(render_state) => gpu_bridge::install(render_state),
+            None => workbench.error = Some("no wgpu renderer: the viewport cannot draw".to_owned()),
+        }
+        workbench.open(&cc.egui_ctx, volume);
+        Self { workbench }
+    }
 }
 
 impl eframe::App for WorkbenchApp {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.workbench.ui(ui);
         if std::env::var(SMOKE_EXIT_VAR).is_ok_and(|v| v == "1") && !self.workbench.is_busy() {
-            if let Some(error) = &self.workbench.error {
+            let report = self.workbench.viewport.report();
+            let error = self.workbench.error.clone().or(report.error);
+            if let Some(error) = error {
                 #[expect(clippy::print_stderr, reason = "smoke-test diagnostics")]
                 {
                     eprintln!("error: {error}");
                 }
                 std::process::exit(1);
             }
-            if self.workbench.loaded.is_some() {
+            if self.workbench.loaded.is_some() && report.frames > 0 && report.gpu_ms.is_some() {
                 ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+            } else {
+                ui.ctx()
+                    .request_repaint_after(std::time::Duration::from_millis(50));
             }
         }
     }

@@ -1,6 +1,9 @@
-//! The workbench state and its top-level layout.
+//! The workbench state and its top-level layout: menu and volume toolbar on top, volume info and
+//! histograms on the left, the live viewport in the centre, the editors on the right, the
+//! status line at the bottom.
 
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use anyhow::Context as _;
 use voltf_core::Volume;
@@ -9,8 +12,12 @@ use voltf_core::histogram::{
 };
 use voltf_core::io::LoadOptions;
 
+use super::document::Document;
+use super::editors::{Editors, TableInfo};
 use super::job::{Job, JobContext, JobState};
-use super::{histogram_1d_view, histogram_2d_view, info_panel};
+use super::scene::TableState;
+use super::viewport::Viewport;
+use super::{compare, default_preset, histogram_1d_view, histogram_2d_view, info_panel};
 
 /// Fraction of the voxels "zoom to data" keeps in view.
 const ZOOM_FRACTION: f64 = 0.99;
@@ -19,6 +26,17 @@ const ZOOM_FRACTION: f64 = 0.99;
 const VALUE_BINS: usize = 256;
 /// Histogram bins along the gradient-magnitude axis.
 const GRADIENT_BINS: usize = 128;
+/// How long a toast stays in the status line.
+const TOAST_DURATION: Duration = Duration::from_secs(6);
+/// Recent volumes kept in the File menu.
+const MAX_RECENT: usize = 8;
+
+/// The built-in samples the menu offers.
+pub const SAMPLES: [&str; 3] = [
+    "sample:hydrogen?size=128",
+    "sample:phantom?size=128",
+    "sample:marschner-lobb?size=64",
+];
 
 /// A volume with its histograms, ready to show.
 pub struct Loaded {
@@ -32,8 +50,25 @@ pub struct Loaded {
     pub histogram_2d: Histogram2d,
 }
 
+/// Panel widths, points (remembered between runs by the session).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Layout {
+    /// The left info panel.
+    pub left_width: f32,
+    /// The right editors panel.
+    pub right_width: f32,
+}
+
+impl Default for Layout {
+    fn default() -> Self {
+        Self {
+            left_width: 260.0,
+            right_width: 420.0,
+        }
+    }
+}
+
 /// Everything the workbench window shows, drivable from tests.
-#[derive(Default)]
 pub struct Workbench {
     /// The path field's text.
     pub volume_text: String,
@@ -45,15 +80,49 @@ pub struct Workbench {
     pub zoom_to_data: bool,
     /// The last error, shown in the status line.
     pub error: Option<String>,
+    /// The preset being edited, with its undo history.
+    pub doc: Document,
+    /// The editor panel.
+    pub editors: Editors,
+    /// The main viewport.
+    pub viewport: Viewport,
+    /// Compare mode (two or three techniques side by side), when open.
+    pub compare: Option<compare::Compare>,
+    /// Panel widths.
+    pub layout: Layout,
+    /// Recently opened volumes, newest first.
+    pub recent: Vec<String>,
+    /// Short messages for the status line.
+    pub toasts: Vec<(String, Instant)>,
     job: Option<Job<Loaded>>,
     histogram_2d_image: histogram_2d_view::HistogramImage,
+}
+
+impl Default for Workbench {
+    fn default() -> Self {
+        Self {
+            volume_text: String::new(),
+            loaded: None,
+            log_scale: true,
+            zoom_to_data: false,
+            error: None,
+            doc: Document::new(voltf_core::preset::Preset::default()),
+            editors: Editors::default(),
+            viewport: Viewport::new(0),
+            compare: None,
+            layout: Layout::default(),
+            recent: Vec::new(),
+            toasts: Vec::new(),
+            job: None,
+            histogram_2d_image: histogram_2d_view::HistogramImage::default(),
+        }
+    }
 }
 
 impl Workbench {
     /// Starts loading `source` (path, DICOM folder or `sample:…`) in the background.
     pub fn open(&mut self, ctx: &egui::Context, source: &str) {
         source.clone_into(&mut self.volume_text);
-        self.log_scale = true;
         if let Some(old) = self.job.take() {
             old.cancel();
         }
@@ -71,38 +140,141 @@ impl Workbench {
         self.job.is_some()
     }
 
+    /// Adds a message to the status line.
+    pub fn toast(&mut self, text: impl Into<String>) {
+        self.toasts.push((text.into(), Instant::now()));
+    }
+
     /// Draws the whole window.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         self.poll_job();
         self.handle_dropped_files(ui.ctx());
+        self.editors.handle_shortcuts(ui.ctx(), &mut self.doc);
 
+        egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
-        egui::Panel::left("info")
+        let left = egui::Panel::left("info")
             .resizable(true)
-            .default_size(260.0)
-            .show(ui, |ui| match &self.loaded {
-                Some(loaded) => info_panel::info_ui(ui, loaded),
-                None => {
-                    ui.label("No volume loaded.");
+            .default_size(self.layout.left_width)
+            .show(ui, |ui| self.info_ui(ui));
+        self.layout.left_width = left.response.rect.width();
+        let right = egui::Panel::right("editors")
+            .resizable(true)
+            .default_size(self.layout.right_width)
+            .show(ui, |ui| self.editors_ui(ui));
+        self.layout.right_width = right.response.rect.width();
+        egui::CentralPanel::default_margins().show(ui, |ui| self.central_ui(ui));
+
+        if self.job.is_some() {
+            ui.ctx().request_repaint_after(Duration::from_millis(50));
+        }
+        self.toasts.retain(|(_, at)| at.elapsed() < TOAST_DURATION);
+    }
+
+    fn menu_ui(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                ui.menu_button("Samples", |ui| {
+                    for name in SAMPLES {
+                        if ui
+                            .button(name)
+                            .on_hover_text("Open this built-in volume")
+                            .clicked()
+                        {
+                            self.open(ui.ctx(), name);
+                            ui.close();
+                        }
+                    }
+                });
+                ui.menu_button("Recent", |ui| {
+                    if self.recent.is_empty() {
+                        ui.label("(none yet)");
+                    }
+                    for source in self.recent.clone() {
+                        if ui.button(&source).on_hover_text("Open again").clicked() {
+                            self.open(ui.ctx(), &source);
+                            ui.close();
+                        }
+                    }
+                });
+                ui.separator();
+                self.editors.menu_ui(ui, &mut self.doc);
+            });
+            ui.menu_button("View", |ui| {
+                let mut comparing = self.compare.is_some();
+                if ui
+                    .checkbox(&mut comparing, "Compare techniques")
+                    .on_hover_text(
+                        "Two or three techniques side by side at the same camera and step, with \
+                         their difference image and RMSE",
+                    )
+                    .changed()
+                {
+                    self.compare = comparing.then(compare::Compare::default);
+                }
+                ui.checkbox(&mut self.viewport.show_debug, "Debug overlay")
+                    .on_hover_text("Frame times, table state and edit-to-frame latency");
+                if ui
+                    .button("Reset layout")
+                    .on_hover_text("Panel widths back to their defaults")
+                    .clicked()
+                {
+                    self.layout = Layout::default();
+                    ui.ctx().memory_mut(|m| *m = egui::Memory::default());
+                    ui.close();
                 }
             });
-        egui::CentralPanel::default_margins().show(ui, |ui| {
-            let Some(loaded) = &self.loaded else {
-                ui.centered_and_justified(|ui| ui.label("Open a volume, or drop a file here."));
-                return;
-            };
-            let height = (ui.available_height() - 24.0) / 2.0;
+        });
+    }
+
+    fn toolbar_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            ui.label("Volume:");
+            let field = ui
+                .add(egui::TextEdit::singleline(&mut self.volume_text).desired_width(420.0))
+                .on_hover_text("A file (.nrrd .nhdr .mha .mhd .nii .nii.gz .dcm), a DICOM folder or sample:NAME[?size=N]; or drop a file on the window");
+            let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            if ui.button("Open").on_hover_text("Load the volume named in the field").clicked() || enter {
+                let text = self.volume_text.trim().to_owned();
+                self.open(ui.ctx(), &text);
+            }
+            ui.menu_button("Samples", |ui| {
+                for name in SAMPLES {
+                    if ui.button(name).on_hover_text("Open this built-in volume").clicked() {
+                        self.open(ui.ctx(), name);
+                        ui.close();
+                    }
+                }
+            })
+            .response
+            .on_hover_text("Built-in volumes");
+            ui.separator();
+            ui.checkbox(&mut self.log_scale, "log scale")
+                .on_hover_text("Show histogram counts as log(1 + count)");
+            ui.checkbox(&mut self.zoom_to_data, "zoom to data")
+                .on_hover_text("Limit the value axes to the central 99 % of the voxels");
+        });
+    }
+
+    fn info_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(loaded) = &self.loaded else {
+            ui.label("No volume loaded.");
+            return;
+        };
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            info_panel::info_ui(ui, loaded);
             let value_range = self
                 .zoom_to_data
                 .then(|| percentile_range(&loaded.histogram_1d, ZOOM_FRACTION));
+            ui.add_space(8.0);
             ui.heading("Value histogram");
             histogram_1d_view::histogram_1d_ui(
                 ui,
                 &loaded.histogram_1d,
                 self.log_scale,
                 value_range,
-                height * 0.8,
+                140.0,
             );
             ui.heading("Value × gradient magnitude");
             self.histogram_2d_image
@@ -114,38 +286,56 @@ impl Workbench {
                 value_range,
             );
         });
-
-        if self.job.is_some() {
-            ui.ctx()
-                .request_repaint_after(std::time::Duration::from_millis(50));
-        }
     }
 
-    fn toolbar_ui(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal(|ui| {
-            ui.label("Volume:");
-            let field = ui
-                .add(egui::TextEdit::singleline(&mut self.volume_text).desired_width(420.0))
-                .on_hover_text("A file (.nrrd .nhdr .mha .mhd .nii .nii.gz .dcm), a DICOM folder or sample:NAME[?size=N]");
-            let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
-            if ui.button("Open").on_hover_text("Load the volume named in the field").clicked() || enter {
-                let text = self.volume_text.trim().to_owned();
-                self.open(ui.ctx(), &text);
-            }
-            ui.menu_button("Samples", |ui| {
-                for name in ["sample:phantom?size=128", "sample:hydrogen?size=128", "sample:marschner-lobb?size=64"] {
-                    if ui.button(name).clicked() {
-                        self.open(ui.ctx(), name);
-                        ui.close();
-                    }
-                }
-            });
-            ui.separator();
-            ui.checkbox(&mut self.log_scale, "log scale")
-                .on_hover_text("Show histogram counts as log(1 + count)");
-            ui.checkbox(&mut self.zoom_to_data, "zoom to data")
-                .on_hover_text("Limit the value axes to the central 99 % of the voxels");
-        });
+    fn editors_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(loaded) = &self.loaded else {
+            ui.label("Open a volume to edit its transfer function.");
+            return;
+        };
+        let table = TableInfo {
+            table: self
+                .viewport
+                .scene
+                .tables()
+                .table
+                .as_ref()
+                .map(|t| t.value.as_ref()),
+            compute_ms: self.viewport.scene.compute_ms(),
+            pending: self.viewport.scene.is_pending(),
+        };
+        self.editors.ui(
+            ui,
+            &mut self.doc,
+            &loaded.histogram_1d,
+            &loaded.histogram_2d,
+            &table,
+        );
+    }
+
+    fn central_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(loaded) = &self.loaded else {
+            ui.centered_and_justified(|ui| ui.label("Open a volume, or drop a file here."));
+            return;
+        };
+        let edits = self
+            .viewport
+            .controls_ui(ui, self.doc.preset(), &loaded.volume);
+        for edit in edits {
+            self.doc.edit(&edit.description(), |p| edit.apply(p));
+        }
+        if let Some(compare) = &mut self.compare {
+            compare.ui(ui, &mut self.viewport, loaded, &self.doc);
+        } else {
+            let generation = self.doc.generation();
+            self.viewport.view_ui(
+                ui,
+                &loaded.volume,
+                &loaded.histogram_2d,
+                self.doc.preset(),
+                generation,
+            );
+        }
     }
 
     fn status_ui(&mut self, ui: &mut egui::Ui) {
@@ -167,6 +357,42 @@ impl Workbench {
             } else {
                 ui.label("Ready");
             }
+            ui.separator();
+            match &self.viewport.scene.table_state {
+                TableState::NotNeeded => {}
+                TableState::Pending(fraction) => {
+                    ui.label("pre-integrated table:");
+                    ui.add(
+                        egui::ProgressBar::new(fraction.unwrap_or(0.0))
+                            .desired_width(120.0)
+                            .animate(true),
+                    );
+                }
+                TableState::Ready {
+                    compute_ms,
+                    from_cache,
+                } => {
+                    ui.label(if *from_cache {
+                        "table from cache".to_owned()
+                    } else {
+                        format!("table {compute_ms:.0} ms")
+                    })
+                    .on_hover_text(
+                        "Time the table engine took for the current pre-integrated table",
+                    );
+                }
+                TableState::Failed(e) => {
+                    ui.colored_label(ui.visuals().error_fg_color, format!("table: {e}"));
+                }
+            }
+            if self.doc.is_dirty() {
+                ui.label("● unsaved preset changes")
+                    .on_hover_text("The preset differs from the last saved or loaded one");
+            }
+            for (text, _) in &self.toasts {
+                ui.separator();
+                ui.label(text);
+            }
         });
     }
 
@@ -177,14 +403,29 @@ impl Workbench {
             JobState::Done(result) => {
                 self.job = None;
                 match result {
-                    Ok(loaded) => {
-                        self.error = None;
-                        self.loaded = Some(loaded);
-                    }
+                    Ok(loaded) => self.install_loaded(loaded),
                     Err(e) => self.error = Some(format!("{e:#}")),
                 }
             }
         }
+    }
+
+    /// Shows a freshly loaded volume: a new default preset unless the current one has unsaved
+    /// edits, fresh tables, the source in the recent list.
+    fn install_loaded(&mut self, loaded: Loaded) {
+        self.error = None;
+        if !self.doc.is_dirty() {
+            let preset = default_preset::default_preset(
+                &loaded.histogram_1d,
+                diagonal_world(&loaded.volume),
+            );
+            self.doc = Document::new(preset);
+        }
+        self.viewport.scene = super::scene::Scene::default();
+        self.recent.retain(|s| s != &loaded.source);
+        self.recent.insert(0, loaded.source.clone());
+        self.recent.truncate(MAX_RECENT);
+        self.loaded = Some(loaded);
     }
 
     fn handle_dropped_files(&mut self, ctx: &egui::Context) {
@@ -193,6 +434,16 @@ impl Workbench {
             self.open(ctx, &path.to_string_lossy());
         }
     }
+}
+
+/// The length of the volume box's diagonal, world units.
+pub fn diagonal_world(volume: &Volume) -> f64 {
+    let d = volume.dims();
+    let s = volume.spacing();
+    (0..3)
+        .map(|i| (d[i] as f64 * s[i]).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 /// The background part of opening a volume: read it, then both histograms.

@@ -1,0 +1,51 @@
+// Composites the ray caster's offscreen frame into the egui viewport rect.
+//
+// A full-screen triangle; egui-wgpu sets the viewport to the callback rect and the scissor to its
+// clip rect before the paint callback, so the triangle covers exactly the rect. Each fragment
+// samples the frame at ((framebuffer position − rect origin − pan offset) / rect size), all in
+// physical pixels, with linear filtering, so a frame rendered at a lower resolution while the
+// user drags still fills the rect; outside the frame shows the background colour.
+
+struct Blit {
+    // The rect's top-left corner in framebuffer pixels (xy) and the pan offset in pixels (zw).
+    origin_offset_px: vec4<f32>,
+    // The rect's size in framebuffer pixels (xy).
+    size_px: vec4<f32>,
+    // Background colour as stored in the frame (display-referred), alpha 1.
+    background: vec4<f32>,
+    // x: 1 when the target is an sRGB format (decode the frame's display values to linear so the
+    // hardware's encode gives them back), else 0.
+    flags: vec4<u32>,
+};
+
+@group(0) @binding(0) var<uniform> blit: Blit;
+@group(0) @binding(1) var frame: texture_2d<f32>;
+@group(0) @binding(2) var frame_sampler: sampler;
+
+@vertex
+fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
+    // (−1, −1), (3, −1), (−1, 3): one triangle over the whole viewport.
+    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
+    let y = f32(index & 2u) * 2.0 - 1.0;
+    return vec4<f32>(x, y, 0.0, 1.0);
+}
+
+fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
+    let lo = c / 12.92;
+    let hi = pow((c + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
+    return select(hi, lo, c <= vec3<f32>(0.04045));
+}
+
+@fragment
+fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
+    let p = position.xy - blit.origin_offset_px.xy - blit.origin_offset_px.zw;
+    let uv = p / max(blit.size_px.xy, vec2<f32>(1.0));
+    // Sampled unconditionally (uniform control flow), then replaced outside the frame.
+    let sampled = vec4<f32>(textureSampleLevel(frame, frame_sampler, uv, 0.0).rgb, 1.0);
+    let inside = all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0));
+    var color = select(blit.background, sampled, inside);
+    if blit.flags.x == 1u {
+        color = vec4<f32>(srgb_to_linear(color.rgb), 1.0);
+    }
+    return color;
+}
