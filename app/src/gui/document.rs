@@ -338,14 +338,19 @@ mod tests {
         doc.edit("c", |p| p.name = "c".into());
         assert!(doc.is_dirty());
         assert!(doc.undo());
-        assert!(doc.is_dirty(), "the saved state was on the abandoned branch");
+        assert!(
+            doc.is_dirty(),
+            "the saved state was on the abandoned branch"
+        );
     }
 
     #[test]
     fn history_is_bounded() {
         let mut doc = Document::new(Preset::default());
         for k in 0..(MAX_HISTORY + 50) {
-            doc.edit(&format!("step {k}"), |p| p.opacity_unit_distance = 1.0 + k as f64);
+            doc.edit(&format!("step {k}"), |p| {
+                p.opacity_unit_distance = 1.0 + k as f64
+            });
         }
         assert_eq!(doc.undo_descriptions().count(), MAX_HISTORY);
         let mut undone = 0;

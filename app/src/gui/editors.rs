@@ -6,8 +6,9 @@ use voltf_core::histogram::{Histogram1d, Histogram2d};
 use voltf_core::preint::PreintTable;
 
 use super::document::Document;
+use super::preint_panel::PreintPanel;
 use super::tf1d_editor::Tf1dEditor;
-use super::{help_panel, history_panel};
+use super::{help_panel, history_panel, iso_table};
 
 /// The pre-integrated table the workbench computed for the document, for the preview panel.
 pub struct TableInfo<'a> {
@@ -80,6 +81,8 @@ pub struct Editors {
     pub tab: Tab,
     /// The 1D TF editor.
     pub tf1d: Tf1dEditor,
+    /// The pre-integration panel.
+    pub preint: PreintPanel,
 }
 
 impl Editors {
@@ -93,7 +96,7 @@ impl Editors {
         histogram_2d: &Histogram2d,
         table: &TableInfo<'_>,
     ) {
-        let _ = (histogram_2d, table);
+        let _ = histogram_2d;
         // A gesture (a drag of a handle or of a number) ends when the pointer is released.
         if doc.in_gesture() && !ui.input(|i| i.pointer.any_down()) {
             doc.end_gesture();
@@ -109,7 +112,9 @@ impl Editors {
             Tab::History => history_panel::history_panel_ui(ui, doc),
             Tab::Help => help_panel::help_panel_ui(ui),
             Tab::Tf1d => self.tf1d.ui(ui, doc, histogram_1d),
-            Tab::Tf2d | Tab::Iso | Tab::Preint => {
+            Tab::Iso => iso_table::iso_table_ui(ui, doc, histogram_1d),
+            Tab::Preint => self.preint.ui(ui, doc, table),
+            Tab::Tf2d => {
                 ui.label("(editor being added)");
             }
         }

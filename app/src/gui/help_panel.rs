@@ -4,14 +4,23 @@
 pub const SHORTCUTS: [(&str, &str); 10] = [
     ("Ctrl+Z", "undo"),
     ("Ctrl+Shift+Z, Ctrl+Y", "redo"),
-    ("Delete, Backspace", "remove the selected node, stop, Gaussian or widget"),
+    (
+        "Delete, Backspace",
+        "remove the selected node, stop, Gaussian or widget",
+    ),
     ("Click on the 1D plot", "add an opacity node there"),
     ("Drag a handle", "move it (one undo step per drag)"),
     ("Right-click a handle", "menu: remove it"),
-    ("Click on the colour bar", "add a colour stop (colour taken from the TF there)"),
+    (
+        "Click on the colour bar",
+        "add a colour stop (colour taken from the TF there)",
+    ),
     ("Scroll on a plot", "zoom the value axis around the pointer"),
     ("Middle-drag or Shift+drag on a plot", "pan the value axis"),
-    ("Double-click on a plot", "reset the view to the full value range"),
+    (
+        "Double-click on a plot",
+        "reset the view to the full value range",
+    ),
 ];
 
 /// Draws the shortcut table.

@@ -27,7 +27,11 @@ pub fn history_panel_ui(ui: &mut egui::Ui, doc: &mut Document) {
             "{} step{}{}",
             done.len(),
             if done.len() == 1 { "" } else { "s" },
-            if doc.is_dirty() { " · unsaved changes" } else { "" }
+            if doc.is_dirty() {
+                " · unsaved changes"
+            } else {
+                ""
+            }
         ));
     });
     ui.separator();

@@ -166,13 +166,23 @@ fn paint_color_bar(
             line,
         ));
     }
-    painter.rect_stroke(bar, 0.0, visuals.widgets.noninteractive.bg_stroke, egui::StrokeKind::Inside);
+    painter.rect_stroke(
+        bar,
+        0.0,
+        visuals.widgets.noninteractive.bg_stroke,
+        egui::StrokeKind::Inside,
+    );
 }
 
 /// The numbers of the selected item: position, opacity, midpoint, sharpness of a node; position
 /// and colour of a stop; position, height, width and biases of a Gaussian. Each change is an
 /// edit of the document; dragging a number is one step.
-pub fn selection_ui(editor: &mut Tf1dEditor, ui: &mut egui::Ui, doc: &mut Document, map: &PositionMap) {
+pub fn selection_ui(
+    editor: &mut Tf1dEditor,
+    ui: &mut egui::Ui,
+    doc: &mut Document,
+    map: &PositionMap,
+) {
     let span = (map.domain[1] - map.domain[0]).abs().max(f64::MIN_POSITIVE);
     let speed = map.length_from_data(span) / 500.0;
     let Some(selection) = editor.selection else {
@@ -180,79 +190,171 @@ pub fn selection_ui(editor: &mut Tf1dEditor, ui: &mut egui::Ui, doc: &mut Docume
         return;
     };
     let mut remove = false;
-    egui::Grid::new("tf1d_selection").num_columns(2).show(ui, |ui| match selection {
-        Selection1d::Opacity(k) => {
-            let tf = &doc.preset().tf1d;
-            let Some(&node) = tf.opacity.get(k) else {
-                return;
-            };
-            let lo = k.checked_sub(1).and_then(|j| tf.opacity.get(j)).map_or(f64::NEG_INFINITY, |n| n.x);
-            let hi = tf.opacity.get(k + 1).map_or(f64::INFINITY, |n| n.x);
-            ui.strong(format!("Opacity node {k}"));
-            remove = ui.button("Remove").on_hover_text("Remove this node (Delete)").clicked();
-            ui.end_row();
-            let mut n = node;
-            number_row(ui, "x", "Data value of the node (between its neighbours)", &mut n.x, speed, lo..=hi);
-            number_row(ui, "opacity", "Opacity per unit distance, 0 to 1", &mut n.a, 0.005, 0.0..=1.0);
-            number_row(ui, "midpoint", "Where the curve to the next node reaches the mean opacity", &mut n.midpoint, 0.005, 0.0..=1.0);
-            number_row(ui, "sharpness", "0: linear to the next node, 1: a step at the midpoint", &mut n.sharpness, 0.005, 0.0..=1.0);
-            if n != node {
-                doc.edit_merging(&format!("opacity node {k}: numbers"), |p| {
-                    if let Some(slot) = p.tf1d.opacity.get_mut(k) {
-                        *slot = n;
-                    }
-                });
+    egui::Grid::new("tf1d_selection")
+        .num_columns(2)
+        .show(ui, |ui| match selection {
+            Selection1d::Opacity(k) => {
+                let tf = &doc.preset().tf1d;
+                let Some(&node) = tf.opacity.get(k) else {
+                    return;
+                };
+                let lo = k
+                    .checked_sub(1)
+                    .and_then(|j| tf.opacity.get(j))
+                    .map_or(f64::NEG_INFINITY, |n| n.x);
+                let hi = tf.opacity.get(k + 1).map_or(f64::INFINITY, |n| n.x);
+                ui.strong(format!("Opacity node {k}"));
+                remove = ui
+                    .button("Remove")
+                    .on_hover_text("Remove this node (Delete)")
+                    .clicked();
+                ui.end_row();
+                let mut n = node;
+                number_row(
+                    ui,
+                    "x",
+                    "Data value of the node (between its neighbours)",
+                    &mut n.x,
+                    speed,
+                    lo..=hi,
+                );
+                number_row(
+                    ui,
+                    "opacity",
+                    "Opacity per unit distance, 0 to 1",
+                    &mut n.a,
+                    0.005,
+                    0.0..=1.0,
+                );
+                number_row(
+                    ui,
+                    "midpoint",
+                    "Where the curve to the next node reaches the mean opacity",
+                    &mut n.midpoint,
+                    0.005,
+                    0.0..=1.0,
+                );
+                number_row(
+                    ui,
+                    "sharpness",
+                    "0: linear to the next node, 1: a step at the midpoint",
+                    &mut n.sharpness,
+                    0.005,
+                    0.0..=1.0,
+                );
+                if n != node {
+                    doc.edit_merging(&format!("opacity node {k}: numbers"), |p| {
+                        if let Some(slot) = p.tf1d.opacity.get_mut(k) {
+                            *slot = n;
+                        }
+                    });
+                }
             }
-        }
-        Selection1d::Color(k) => {
-            let tf = &doc.preset().tf1d;
-            let Some(&node) = tf.colors.get(k) else {
-                return;
-            };
-            let lo = k.checked_sub(1).and_then(|j| tf.colors.get(j)).map_or(f64::NEG_INFINITY, |n| n.x);
-            let hi = tf.colors.get(k + 1).map_or(f64::INFINITY, |n| n.x);
-            ui.strong(format!("Colour stop {k}"));
-            remove = ui.button("Remove").on_hover_text("Remove this stop (Delete)").clicked();
-            ui.end_row();
-            let mut n = node;
-            number_row(ui, "x", "Data value of the stop (between its neighbours)", &mut n.x, speed, lo..=hi);
-            ui.label("colour");
-            let mut rgb = n.rgb.map(|c| c as f32);
-            egui::color_picker::color_edit_button_rgb(ui, &mut rgb)
-                .on_hover_text("Pick the stop's colour");
-            ui.end_row();
-            n.rgb = rgb.map(f64::from);
-            if n != node {
-                doc.edit_merging(&format!("colour stop {k}: colour"), |p| {
-                    if let Some(slot) = p.tf1d.colors.get_mut(k) {
-                        *slot = n;
-                    }
+            Selection1d::Color(k) => {
+                let tf = &doc.preset().tf1d;
+                let Some(&node) = tf.colors.get(k) else {
+                    return;
+                };
+                let lo = k
+                    .checked_sub(1)
+                    .and_then(|j| tf.colors.get(j))
+                    .map_or(f64::NEG_INFINITY, |n| n.x);
+                let hi = tf.colors.get(k + 1).map_or(f64::INFINITY, |n| n.x);
+                ui.strong(format!("Colour stop {k}"));
+                remove = ui
+                    .button("Remove")
+                    .on_hover_text("Remove this stop (Delete)")
+                    .clicked();
+                ui.end_row();
+                let mut n = node;
+                number_row(
+                    ui,
+                    "x",
+                    "Data value of the stop (between its neighbours)",
+                    &mut n.x,
+                    speed,
+                    lo..=hi,
+                );
+                ui.label("colour");
+                let mut rgb = n.rgb.map(|c| c as f32);
+                let picked = egui::color_picker::color_edit_button_rgb(ui, &mut rgb);
+                picked.widget_info(|| {
+                    egui::WidgetInfo::labeled(egui::Role::Button, true, format!("colour stop {k} colour"))
                 });
+                // Only a changed picker writes back: the f32 round trip must not edit the stop.
+                if picked.on_hover_text("Pick the stop's colour").changed() {
+                    n.rgb = rgb.map(f64::from);
+                }
+                ui.end_row();
+                if n != node {
+                    doc.edit_merging(&format!("colour stop {k}: colour"), |p| {
+                        if let Some(slot) = p.tf1d.colors.get_mut(k) {
+                            *slot = n;
+                        }
+                    });
+                }
             }
-        }
-        Selection1d::Gaussian(k) => {
-            let Some(&g0) = doc.preset().tf1d.gaussians.get(k) else {
-                return;
-            };
-            ui.strong(format!("Gaussian {k}"));
-            remove = ui.button("Remove").on_hover_text("Remove this Gaussian (Delete)").clicked();
-            ui.end_row();
-            let mut g = g0;
-            let any = f64::NEG_INFINITY..=f64::INFINITY;
-            number_row(ui, "centre", "Data value of the peak", &mut g.position, speed, any);
-            number_row(ui, "height", "Opacity at the peak, 0 to 1", &mut g.height, 0.005, 0.0..=1.0);
-            number_row(ui, "width", "Half-width: zero opacity beyond centre ± width", &mut g.width, speed, 0.0..=f64::INFINITY);
-            number_row(ui, "x bias", "Skews the bump sideways, −1 to 1", &mut g.x_bias, 0.005, -1.0..=1.0);
-            number_row(ui, "y bias", "Flattens (> 0) or sharpens the top, 0 to 2", &mut g.y_bias, 0.005, 0.0..=2.0);
-            if g != g0 {
-                doc.edit_merging(&format!("Gaussian {k}: numbers"), |p| {
-                    if let Some(slot) = p.tf1d.gaussians.get_mut(k) {
-                        *slot = g;
-                    }
-                });
+            Selection1d::Gaussian(k) => {
+                let Some(&g0) = doc.preset().tf1d.gaussians.get(k) else {
+                    return;
+                };
+                ui.strong(format!("Gaussian {k}"));
+                remove = ui
+                    .button("Remove")
+                    .on_hover_text("Remove this Gaussian (Delete)")
+                    .clicked();
+                ui.end_row();
+                let mut g = g0;
+                let any = f64::NEG_INFINITY..=f64::INFINITY;
+                number_row(
+                    ui,
+                    "centre",
+                    "Data value of the peak",
+                    &mut g.position,
+                    speed,
+                    any,
+                );
+                number_row(
+                    ui,
+                    "height",
+                    "Opacity at the peak, 0 to 1",
+                    &mut g.height,
+                    0.005,
+                    0.0..=1.0,
+                );
+                number_row(
+                    ui,
+                    "width",
+                    "Half-width: zero opacity beyond centre ± width",
+                    &mut g.width,
+                    speed,
+                    0.0..=f64::INFINITY,
+                );
+                number_row(
+                    ui,
+                    "x bias",
+                    "Skews the bump sideways, −1 to 1",
+                    &mut g.x_bias,
+                    0.005,
+                    -1.0..=1.0,
+                );
+                number_row(
+                    ui,
+                    "y bias",
+                    "Flattens (> 0) or sharpens the top, 0 to 2",
+                    &mut g.y_bias,
+                    0.005,
+                    0.0..=2.0,
+                );
+                if g != g0 {
+                    doc.edit_merging(&format!("Gaussian {k}: numbers"), |p| {
+                        if let Some(slot) = p.tf1d.gaussians.get_mut(k) {
+                            *slot = g;
+                        }
+                    });
+                }
             }
-        }
-    });
+        });
     if remove {
         editor.delete_selection(doc);
     }
@@ -267,8 +369,13 @@ fn number_row(
     range: std::ops::RangeInclusive<f64>,
 ) {
     let label = ui.label(label).on_hover_text(tooltip);
-    ui.add(DragValue::new(value).speed(speed).range(range).max_decimals(6))
-        .labelled_by(label.id)
-        .on_hover_text(tooltip);
+    ui.add(
+        DragValue::new(value)
+            .speed(speed)
+            .range(range)
+            .max_decimals(6),
+    )
+    .labelled_by(label.id)
+    .on_hover_text(tooltip);
     ui.end_row();
 }

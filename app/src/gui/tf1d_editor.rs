@@ -105,7 +105,8 @@ impl Tf1dEditor {
         let view = self.view_range(&map);
 
         let width = ui.available_width().max(120.0);
-        let (rect, response) = ui.allocate_exact_size(vec2(width, PLOT_HEIGHT), Sense::click_and_drag());
+        let (rect, response) =
+            ui.allocate_exact_size(vec2(width, PLOT_HEIGHT), Sense::click_and_drag());
         response.widget_info(|| {
             egui::WidgetInfo::labeled(egui::Role::Canvas, true, "1D transfer function plot")
         });
@@ -362,15 +363,22 @@ pub fn hit_handle(
     pointer: Pos2,
 ) -> Option<Handle1d> {
     let tf = &preset.tf1d;
-    let nodes = tf.opacity.iter().enumerate().map(|(k, n)| {
-        (Handle1d::Opacity(k), t.point(map.to_data(n.x), n.a))
-    });
+    let nodes = tf
+        .opacity
+        .iter()
+        .enumerate()
+        .map(|(k, n)| (Handle1d::Opacity(k), t.point(map.to_data(n.x), n.a)));
     let peaks = tf.gaussians.iter().enumerate().map(|(k, g)| {
-        (Handle1d::GaussianPeak(k), t.point(map.to_data(g.position), g.height))
+        (
+            Handle1d::GaussianPeak(k),
+            t.point(map.to_data(g.position), g.height),
+        )
     });
-    let widths = tf.gaussians.iter().enumerate().map(|(k, g)| {
-        (Handle1d::GaussianWidth(k), gaussian_width_point(g, t, map))
-    });
+    let widths = tf
+        .gaussians
+        .iter()
+        .enumerate()
+        .map(|(k, g)| (Handle1d::GaussianWidth(k), gaussian_width_point(g, t, map)));
     nodes
         .chain(peaks)
         .chain(widths)
@@ -391,7 +399,10 @@ pub fn drag_handle(p: &mut Preset, handle: Handle1d, value: f64, a: f64) {
     let tf = &mut p.tf1d;
     match handle {
         Handle1d::Opacity(k) => {
-            let lo = k.checked_sub(1).and_then(|j| tf.opacity.get(j)).map(|n| n.x);
+            let lo = k
+                .checked_sub(1)
+                .and_then(|j| tf.opacity.get(j))
+                .map(|n| n.x);
             let hi = tf.opacity.get(k + 1).map(|n| n.x);
             let Some(node) = tf.opacity.get_mut(k) else {
                 return;
@@ -445,7 +456,10 @@ fn paint_plot(
         let max = histogram.counts.iter().copied().max().unwrap_or(0).max(1) as f64;
         histogram.counts.iter().map(|&c| c as f64 / max).collect()
     } else {
-        log_normalized(&histogram.counts).into_iter().map(f64::from).collect()
+        log_normalized(&histogram.counts)
+            .into_iter()
+            .map(f64::from)
+            .collect()
     };
     let [h_lo, h_hi] = histogram.range;
     let bin_width = (h_hi - h_lo) / heights.len().max(1) as f64;
@@ -484,7 +498,10 @@ fn paint_plot(
         }
     }
     painter.add(Shape::mesh(mesh));
-    painter.add(Shape::line(curve, Stroke::new(1.5, visuals.strong_text_color())));
+    painter.add(Shape::line(
+        curve,
+        Stroke::new(1.5, visuals.strong_text_color()),
+    ));
 
     // Iso-surface markers.
     for iso in &preset.iso {
@@ -538,5 +555,10 @@ fn paint_plot(
             line,
         ));
     }
-    painter.rect_stroke(rect, 2.0, visuals.widgets.noninteractive.bg_stroke, egui::StrokeKind::Inside);
+    painter.rect_stroke(
+        rect,
+        2.0,
+        visuals.widgets.noninteractive.bg_stroke,
+        egui::StrokeKind::Inside,
+    );
 }

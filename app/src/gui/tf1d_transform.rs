@@ -59,7 +59,11 @@ impl PositionMap {
     /// The data-value length of a preset-position length `dp`.
     pub fn length_to_data(&self, dp: f64) -> f64 {
         let [lo, hi] = self.domain;
-        if self.relative { dp * (hi - lo).abs() } else { dp }
+        if self.relative {
+            dp * (hi - lo).abs()
+        } else {
+            dp
+        }
     }
 }
 

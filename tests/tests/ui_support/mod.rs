@@ -1,0 +1,121 @@
+//! What the editor UI tests share: a sample volume's histograms, a harness that drives the real
+//! [`Editors`] panel over a [`Document`], and pointer gestures.
+
+#![allow(dead_code, reason = "each test file uses a part of the helpers")]
+
+use std::sync::OnceLock;
+
+use egui::{Event, Modifiers, PointerButton, Pos2};
+use egui_kittest::Harness;
+use voltf::gui::document::Document;
+use voltf::gui::editors::{Editors, TableInfo};
+use voltf_core::histogram::{Histogram1d, Histogram2d, histogram_1d, histogram_2d};
+use voltf_core::io::LoadOptions;
+use voltf_core::preint::PreintTable;
+use voltf_core::preset::Preset;
+use voltf_core::progress::Progress;
+
+/// The sample every editor test edits over.
+pub const SAMPLE: &str = "sample:hydrogen?size=64";
+
+/// The histograms of [`SAMPLE`] (computed once per test binary).
+pub fn histograms() -> &'static (Histogram1d, Histogram2d) {
+    static CELL: OnceLock<(Histogram1d, Histogram2d)> = OnceLock::new();
+    CELL.get_or_init(|| {
+        let progress = Progress::new();
+        let volume = voltf_core::io::load(SAMPLE, &LoadOptions::default(), &progress).unwrap();
+        (
+            histogram_1d(&volume, 256, &progress).unwrap(),
+            histogram_2d(&volume, 256, 128, &progress).unwrap(),
+        )
+    })
+}
+
+/// The state a test harness drives: the editors, the document and what the workbench would
+/// pass in.
+pub struct EditorState {
+    /// The editor panel under test.
+    pub editors: Editors,
+    /// The edited document.
+    pub doc: Document,
+    /// A pre-integrated table for the preview, if the test made one.
+    pub table: Option<PreintTable>,
+    /// The table's computation time, ms.
+    pub compute_ms: Option<f64>,
+}
+
+/// A harness of `size` points showing the editors over `preset`.
+pub fn harness(preset: Preset, size: egui::Vec2) -> Harness<'static, EditorState> {
+    let state = EditorState {
+        editors: Editors::default(),
+        doc: Document::new(preset),
+        table: None,
+        compute_ms: None,
+    };
+    let mut harness = Harness::builder().with_size(size).build_ui_state(
+        |ui, s: &mut EditorState| {
+            let (h1, h2) = histograms();
+            s.editors.handle_shortcuts(ui.ctx(), &mut s.doc);
+            let info = TableInfo {
+                table: s.table.as_ref(),
+                compute_ms: s.compute_ms,
+                pending: false,
+            };
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                s.editors.ui(ui, &mut s.doc, h1, h2, &info);
+            });
+        },
+        state,
+    );
+    harness.run_steps(2);
+    harness
+}
+
+/// The default test harness size.
+pub fn default_size() -> egui::Vec2 {
+    egui::vec2(560.0, 640.0)
+}
+
+fn button(harness: &Harness<'_, EditorState>, pos: Pos2, pressed: bool, button: PointerButton) {
+    harness.event(Event::PointerButton {
+        pos,
+        button,
+        pressed,
+        modifiers: Modifiers::NONE,
+    });
+}
+
+/// A primary click at `pos`.
+pub fn click_at(harness: &mut Harness<'_, EditorState>, pos: Pos2) {
+    harness.hover_at(pos);
+    harness.step();
+    button(harness, pos, true, PointerButton::Primary);
+    harness.step();
+    button(harness, pos, false, PointerButton::Primary);
+    harness.run_steps(2);
+}
+
+/// A secondary (right) click at `pos`.
+pub fn right_click_at(harness: &mut Harness<'_, EditorState>, pos: Pos2) {
+    harness.hover_at(pos);
+    harness.step();
+    button(harness, pos, true, PointerButton::Secondary);
+    harness.step();
+    button(harness, pos, false, PointerButton::Secondary);
+    harness.run_steps(2);
+}
+
+/// A primary drag from `from` to `to` in `steps` moves, one frame each.
+pub fn drag(harness: &mut Harness<'_, EditorState>, from: Pos2, to: Pos2, steps: usize) {
+    harness.hover_at(from);
+    harness.step();
+    harness.drag_at(from);
+    harness.step();
+    for k in 1..=steps {
+        let t = k as f32 / steps as f32;
+        harness.hover_at(from + (to - from) * t);
+        harness.step();
+    }
+    harness.drop_at(to);
+    harness.run_steps(2);
+}
