@@ -8,6 +8,7 @@ use voltf_core::preint::PreintTable;
 use super::document::Document;
 use super::preint_panel::PreintPanel;
 use super::tf1d_editor::Tf1dEditor;
+use super::tf2d_editor::Tf2dEditor;
 use super::{help_panel, history_panel, iso_table};
 
 /// The pre-integrated table the workbench computed for the document, for the preview panel.
@@ -81,6 +82,8 @@ pub struct Editors {
     pub tab: Tab,
     /// The 1D TF editor.
     pub tf1d: Tf1dEditor,
+    /// The 2D TF editor.
+    pub tf2d: Tf2dEditor,
     /// The pre-integration panel.
     pub preint: PreintPanel,
 }
@@ -96,7 +99,6 @@ impl Editors {
         histogram_2d: &Histogram2d,
         table: &TableInfo<'_>,
     ) {
-        let _ = histogram_2d;
         // A gesture (a drag of a handle or of a number) ends when the pointer is released.
         if doc.in_gesture() && !ui.input(|i| i.pointer.any_down()) {
             doc.end_gesture();
@@ -114,9 +116,7 @@ impl Editors {
             Tab::Tf1d => self.tf1d.ui(ui, doc, histogram_1d),
             Tab::Iso => iso_table::iso_table_ui(ui, doc, histogram_1d),
             Tab::Preint => self.preint.ui(ui, doc, table),
-            Tab::Tf2d => {
-                ui.label("(editor being added)");
-            }
+            Tab::Tf2d => self.tf2d.ui(ui, doc, histogram_2d),
         }
     }
 
@@ -143,7 +143,10 @@ impl Editors {
                 Tab::Tf1d => {
                     self.tf1d.delete_selection(doc);
                 }
-                Tab::Tf2d | Tab::Iso | Tab::Preint | Tab::History | Tab::Help => {}
+                Tab::Tf2d => {
+                    self.tf2d.delete_selection(doc);
+                }
+                Tab::Iso | Tab::Preint | Tab::History | Tab::Help => {}
             }
         }
         if redo {

@@ -21,6 +21,8 @@ pub mod scene;
 pub mod tf1d_details;
 pub mod tf1d_editor;
 pub mod tf1d_transform;
+pub mod tf2d_editor;
+pub mod tf2d_paint;
 pub mod viewport;
 mod workbench;
 
