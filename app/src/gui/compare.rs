@@ -100,7 +100,7 @@ impl Compare {
                     self.techniques.push(Technique::Pre);
                 }
             } else if ui
-                .button("− view")
+                .button("- view")
                 .on_hover_text("Back to two techniques")
                 .clicked()
             {
@@ -151,7 +151,7 @@ impl Compare {
                 }
             }
             let column = &mut columns[n];
-            column.label("|1 − 2| × 4");
+            column.label("|1 - 2| x 4");
             if let Some(d) = &self.difference {
                 let texture = self.texture.get_or_insert_with(|| {
                     column.ctx().load_texture(

@@ -221,7 +221,7 @@ impl Viewport {
             let mut shading = preset.render.shading.enabled;
             if ui
                 .checkbox(&mut shading, "shading")
-                .on_hover_text("Blinn–Phong shading from on-the-fly gradients (headlight)")
+                .on_hover_text("Blinn-Phong shading from on-the-fly gradients (headlight)")
                 .changed()
             {
                 edits.push(RenderEdit::Shading(shading));
@@ -305,7 +305,7 @@ impl Viewport {
             TableState::Pending(fraction) if report.technique != Some(technique) => {
                 notes.push((
                     format!(
-                        "computing the pre-integrated table{} — showing post-classification",
+                        "computing the pre-integrated table{} - showing post-classification",
                         fraction.map_or(String::new(), |f| format!(" ({:.0} %)", f * 100.0))
                     ),
                     ui.visuals().warn_fg_color,
@@ -420,17 +420,17 @@ impl Viewport {
             }
             TableState::Failed(e) => format!("failed: {e}"),
         };
-        let latency = self.latency.map_or("—".to_owned(), |l| {
+        let latency = self.latency.map_or("-".to_owned(), |l| {
             format!("{:.1} ms (gen {})", l.ms, l.generation)
         });
         let text = format!(
-            "frame {}×{} #{}\nencode {}  gpu {}\ntechnique {}\ntable {table}\nedit→frame {latency}{}",
+            "frame {}×{} #{}\nencode {}  gpu {}\ntechnique {}\ntable {table}\nedit-to-frame {latency}{}",
             report.size[0],
             report.size[1],
             report.frames,
             ms_text(report.encode_ms),
             ms_text(report.gpu_ms),
-            report.technique.map_or("—", Technique::name),
+            report.technique.map_or("-", Technique::name),
             report
                 .preclassify_ms
                 .map_or(String::new(), |ms| format!("\npre-classify {ms:.1} ms")),
@@ -454,7 +454,7 @@ impl Viewport {
 }
 
 fn ms_text(ms: Option<f64>) -> String {
-    ms.map_or("—".to_owned(), |ms| format!("{ms:.1} ms"))
+    ms.map_or("-".to_owned(), |ms| format!("{ms:.1} ms"))
 }
 
 /// "frame 12.3 ms (encode 0.4 ms)" or "no frame yet".

@@ -386,7 +386,7 @@ impl Workbench {
                 }
             }
             if self.doc.is_dirty() {
-                ui.label("● unsaved preset changes")
+                ui.label("unsaved preset changes")
                     .on_hover_text("The preset differs from the last saved or loaded one");
             }
             for (text, _) in &self.toasts {

@@ -1,0 +1,220 @@
+//! The live GPU viewport in egui_kittest's wgpu harness (lavapipe in CI): the app starts through
+//! `build_eframe` as eframe starts it, the bridge ray-casts the sample into the viewport rect,
+//! switching technique changes the image, and dragging orbits the camera.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact values are the point"
+)]
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use voltf::gui::WorkbenchApp;
+use voltf::gui::scene::TableState;
+use voltf::render::Technique;
+use voltf_tests::gpu::test_gpu;
+
+/// A harness on the real app with the wgpu renderer, or `None` (loudly) without an adapter.
+fn app(volume: &'static str, test: &str) -> Option<Harness<'static, WorkbenchApp>> {
+    // The same adapter check as the other GPU tests (fails under VOLTF_REQUIRE_GPU=1).
+    test_gpu(test)?;
+    let harness = Harness::builder()
+        .with_size(egui::vec2(1200.0, 800.0))
+        .wgpu()
+        .build_eframe(move |cc| WorkbenchApp::new(cc, volume));
+    Some(harness)
+}
+
+/// Steps until the volume is loaded and the viewport's tables are ready.
+fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
+    let start = Instant::now();
+    loop {
+        harness.step();
+        let wb = &harness.state().workbench;
+        let table_ready = !matches!(wb.viewport.scene.table_state, TableState::Pending(_));
+        if !wb.is_busy() && wb.loaded.is_some() && table_ready {
+            break;
+        }
+        assert!(
+            wb.error.is_none(),
+            "the app reported an error: {:?}",
+            wb.error
+        );
+        assert!(
+            start.elapsed() < Duration::from_mins(3),
+            "the sample and its tables did not get ready"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    harness.run_steps(2);
+}
+
+/// Renders the window and returns the viewport's pixels (RGB rows) and its size.
+fn viewport_pixels(harness: &mut Harness<'_, WorkbenchApp>) -> (Vec<[u8; 3]>, [u32; 2]) {
+    let image = harness.render().expect("the wgpu harness renders");
+    let rect = harness
+        .state()
+        .workbench
+        .viewport
+        .last_rect
+        .expect("the viewport was laid out");
+    let ppp = harness.ctx.pixels_per_point();
+    let x0 = (rect.min.x * ppp).round() as u32;
+    let y0 = (rect.min.y * ppp).round() as u32;
+    let w = (rect.width() * ppp).round() as u32;
+    let h = (rect.height() * ppp).round() as u32;
+    let mut out = Vec::with_capacity((w * h) as usize);
+    for y in y0..y0 + h {
+        for x in x0..x0 + w {
+            let p = image.get_pixel(x.min(image.width() - 1), y.min(image.height() - 1));
+            out.push([p[0], p[1], p[2]]);
+        }
+    }
+    (out, [w, h])
+}
+
+/// The preset's background as the frame stores it (RGBA8 of the linear value, as written by
+/// the ray caster and shown by the blit without conversion on a non-sRGB target).
+fn background(harness: &Harness<'_, WorkbenchApp>) -> [u8; 3] {
+    let bg = harness.state().workbench.doc.preset().render.background;
+    bg.map(|c| (c * 255.0).round() as u8)
+}
+
+fn differs(a: [u8; 3], b: [u8; 3], tolerance: u8) -> bool {
+    a.iter().zip(b).any(|(x, y)| x.abs_diff(y) > tolerance)
+}
+
+#[test]
+fn the_app_starts_on_the_default_sample_and_renders_it() {
+    let Some(mut harness) = app(
+        voltf::gui::DEFAULT_VOLUME,
+        "the_app_starts_on_the_default_sample_and_renders_it",
+    ) else {
+        return;
+    };
+    wait_ready(&mut harness);
+    let (pixels, [w, h]) = viewport_pixels(&mut harness);
+    let report = harness.state().workbench.viewport.report();
+    assert!(report.error.is_none(), "viewport error: {:?}", report.error);
+    assert_eq!(report.technique, Some(Technique::Preintegrated));
+    assert!(report.frames > 0);
+    let bg = background(&harness);
+    let lit = pixels.iter().filter(|&&p| differs(p, bg, 3)).count();
+    let total = (w * h) as usize;
+    // The volume covers a good part of the view, but not all of it: the corners are background.
+    assert!(
+        lit * 50 > total,
+        "only {lit} of {total} viewport pixels differ from the background {bg:?}"
+    );
+    for (x, y) in [(2, 2), (w - 3, 2), (2, h - 3), (w - 3, h - 3)] {
+        let p = pixels[(y * w + x) as usize];
+        assert!(
+            !differs(p, bg, 3),
+            "corner ({x}, {y}) is {p:?}, not the background {bg:?}"
+        );
+    }
+}
+
+#[test]
+fn switching_technique_changes_the_image_and_is_an_undo_step() {
+    let Some(mut harness) = app(
+        "sample:hydrogen?size=48",
+        "switching_technique_changes_the_image_and_is_an_undo_step",
+    ) else {
+        return;
+    };
+    wait_ready(&mut harness);
+    let (before, size) = viewport_pixels(&mut harness);
+    assert_eq!(
+        harness.state().workbench.viewport.report().technique,
+        Some(Technique::Preintegrated)
+    );
+
+    harness
+        .get_by_label("Classification technique (a preset render setting)")
+        .click();
+    harness.run_steps(2);
+    harness.get_by_label("pre-classified").click();
+    harness.run_steps(2);
+    assert_eq!(
+        harness.state().workbench.doc.preset().render.technique,
+        voltf_core::preset::Technique::Pre
+    );
+    assert!(harness.state().workbench.doc.can_undo());
+    wait_ready(&mut harness);
+    let (after, size_after) = viewport_pixels(&mut harness);
+    assert_eq!(size, size_after);
+    let report = harness.state().workbench.viewport.report();
+    assert!(report.error.is_none(), "viewport error: {:?}", report.error);
+    assert_eq!(report.technique, Some(Technique::Pre));
+    let changed = before
+        .iter()
+        .zip(&after)
+        .filter(|(a, b)| differs(**a, **b, 2))
+        .count();
+    assert!(
+        changed > before.len() / 200,
+        "only {changed} of {} pixels changed between techniques",
+        before.len()
+    );
+
+    // Undo brings the technique back.
+    harness.state_mut().workbench.doc.undo();
+    harness.run_steps(2);
+    assert_eq!(
+        harness.state().workbench.doc.preset().render.technique,
+        voltf_core::preset::Technique::Preintegrated
+    );
+}
+
+#[test]
+fn dragging_orbits_the_camera_and_reset_view_restores_it() {
+    let Some(mut harness) = app(
+        "sample:hydrogen?size=32",
+        "dragging_orbits_the_camera_and_reset_view_restores_it",
+    ) else {
+        return;
+    };
+    wait_ready(&mut harness);
+    let (before, _) = viewport_pixels(&mut harness);
+    let camera0 = harness.state().workbench.viewport.camera;
+    let rect = harness.state().workbench.viewport.last_rect.unwrap();
+    let start = rect.center();
+    harness.hover_at(start);
+    harness.step();
+    harness.drag_at(start);
+    harness.step();
+    // 50 points right and 20 down, in steps (egui needs movement past its drag threshold).
+    for i in 1..=10 {
+        harness.hover_at(start + egui::vec2(5.0 * i as f32, 2.0 * i as f32));
+        harness.step();
+    }
+    harness.drop_at(start + egui::vec2(50.0, 20.0));
+    harness.run_steps(2);
+    let camera = harness.state().workbench.viewport.camera;
+    // 0.4° per point: 50 points left-to-right turn the azimuth by −20°, 20 down lift it by 8°.
+    // egui starts a drag only after a few points of movement, so allow one step's worth.
+    let d_az = camera.azimuth_deg - camera0.azimuth_deg;
+    let d_el = camera.elevation_deg - camera0.elevation_deg;
+    assert!((-20.5..=-17.5).contains(&d_az), "azimuth moved by {d_az}°");
+    assert!((6.5..=8.5).contains(&d_el), "elevation moved by {d_el}°");
+    assert_eq!(camera.zoom, camera0.zoom);
+
+    let (after, _) = viewport_pixels(&mut harness);
+    let changed = before
+        .iter()
+        .zip(&after)
+        .filter(|(a, b)| differs(**a, **b, 2))
+        .count();
+    assert!(changed > 0, "orbiting did not change the image");
+
+    // A camera move is not an undo step.
+    assert!(!harness.state().workbench.doc.can_undo());
+
+    harness.get_by_label("Reset view").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().workbench.viewport.camera, camera0);
+}
