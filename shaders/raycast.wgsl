@@ -265,22 +265,38 @@ fn shade(c: vec4<f32>, g: vec3<f32>, to_eye_world: vec3<f32>) -> vec4<f32> {
     return vec4<f32>(lit, c.a);
 }
 
-// Where the segment from s_f to s_b (texel units) first crosses one of the iso values, as a
-// fraction of the segment; −1 when it crosses none.
-fn iso_crossing(s_f: f32, s_b: f32) -> f32 {
+// Where the segment from s_f to s_b (texel units) first crosses one of the iso values: x the
+// fraction of the segment (−1 when it crosses none), y that iso value.
+fn iso_crossing(s_f: f32, s_b: f32) -> vec2<f32> {
     let count = params.flags2.x;
-    var best = -1.0;
+    var best = vec2<f32>(-1.0, 0.0);
+    let d = s_b - s_f;
     for (var i = 0u; i < count; i = i + 1u) {
         let iso = params.iso_values[i];
-        let d = s_b - s_f;
         if (s_f - iso) * (s_b - iso) <= 0.0 && abs(d) > 1e-12 {
             let w = clamp((iso - s_f) / d, 0.0, 1.0);
-            if best < 0.0 || w < best {
-                best = w;
+            if best.x < 0.0 || w < best.x {
+                best = vec2<f32>(w, iso);
             }
         }
     }
     return best;
+}
+
+// Table coordinates (u_f, u_b) of a segment that crosses the iso value u_iso (table
+// coordinates), moved apart so that all four entries of the bilinear footprint lie on their own
+// side of the iso value: otherwise a segment whose end lies within one entry of the surface
+// blends crossing with non-crossing entries and the surface turns partly transparent there.
+fn keep_crossing(u_f: f32, u_b: f32, u_iso: f32) -> vec2<f32> {
+    let n = f32(textureDimensions(table).x);
+    let k = u_iso * n - 0.5;
+    // The last entry centre below the iso value and the first above it, as coordinates.
+    let below = (ceil(k) - 1.0 + 0.5) / n;
+    let above = (floor(k) + 1.0 + 0.5) / n;
+    if u_f <= u_b {
+        return vec2<f32>(min(u_f, below), max(u_b, above));
+    }
+    return vec2<f32>(max(u_f, above), min(u_b, below));
 }
 
 // Rescales a premultiplied table entry computed for step d to the frame's step d′ = r·d:
@@ -410,6 +426,7 @@ fn march(
         var c = vec4<f32>(0.0);
         var g = vec3<f32>(0.0);
         var g_valid = false;
+        var crossing = vec2<f32>(-1.0, 0.0);
         if technique == TECHNIQUE_POST {
             let tf = lut_at(s * params.value_map.x + params.value_map.y);
             // Opacity correction: a per opacity unit distance becomes 1 − (1 − a)^(d/u).
@@ -440,10 +457,15 @@ fn march(
             c = vec4<f32>(colour * alpha, alpha);
         } else if k > 0u {
             // The segment from the previous sample (front) to this one (back).
-            c = table_at(
+            var uv = vec2<f32>(
                 s_prev * params.value_map.z + params.value_map.w,
                 s * params.value_map.z + params.value_map.w,
             );
+            crossing = iso_crossing(s_prev, s);
+            if crossing.x >= 0.0 {
+                uv = keep_crossing(uv.x, uv.y, crossing.y * params.value_map.z + params.value_map.w);
+            }
+            c = table_at(uv.x, uv.y);
             if rescale != 1.0 {
                 c = rescale_entry(c, rescale);
             }
@@ -453,9 +475,8 @@ fn march(
                 // A segment: at an iso crossing the gradient there; else the average of the
                 // front and back gradients (the back one is kept as the next segment's front).
                 let p_prev = p - step * dir;
-                let w = iso_crossing(s_prev, s);
-                if w >= 0.0 {
-                    c = shade(c, gradient(mix(p_prev, p, w)), to_eye);
+                if crossing.x >= 0.0 {
+                    c = shade(c, gradient(mix(p_prev, p, crossing.x)), to_eye);
                 } else {
                     g = gradient(p);
                     g_valid = true;

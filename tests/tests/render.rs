@@ -490,3 +490,401 @@ fn preintegration_at_one_voxel_is_closer_to_the_fine_reference() {
 /// The asserted margin: lavapipe measured 4.98 (post 20.47, pre-integrated 4.11 levels RMSE);
 /// the issue asks for at least 2×, and 2.5 leaves room for other adapters' rounding.
 const RATIO_MARGIN: f64 = 2.5;
+
+/// A 32³ f32 cone around the box centre: f = 10 − r (voxels), so the iso-surface f = 0 is a
+/// sphere of radius 10 world units centred at the origin of world space.
+fn sphere_field() -> Volume {
+    let n = 32;
+    let data: Vec<f32> = (0..n * n * n)
+        .map(|i| {
+            let c = |k: usize| k as f64 + 0.5 - n as f64 / 2.0;
+            let (x, y, z) = (c(i % n), c((i / n) % n), c(i / (n * n)));
+            (10.0 - (x * x + y * y + z * z).sqrt()) as f32
+        })
+        .collect();
+    Volume::new("sphere", [n; 3], [1.0; 3], VoxelData::F32(data)).unwrap()
+}
+
+/// The camera on +z looking at the origin, no tilt.
+fn front_camera() -> voltf::render::OrbitCamera {
+    voltf::render::OrbitCamera {
+        azimuth_deg: 0.0,
+        elevation_deg: 0.0,
+        zoom: 1.0,
+    }
+}
+
+/// The world-space ray (origin, unit direction) through pixel (x, y) of a `size` image, as the
+/// shader unprojects it.
+fn pixel_ray(
+    camera: &voltf::render::OrbitCamera,
+    extent: [f64; 3],
+    size: [u32; 2],
+    x: u32,
+    y: u32,
+) -> (voltf::render::glam::DVec3, voltf::render::glam::DVec3) {
+    let f = camera.matrices(extent, f64::from(size[0]) / f64::from(size[1]));
+    let world_from_clip = (f.clip_from_view * f.view_from_world).inverse();
+    let ndc_x = (f64::from(x) + 0.5) / f64::from(size[0]) * 2.0 - 1.0;
+    let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(size[1]) * 2.0;
+    let near = world_from_clip.project_point3(voltf::render::glam::DVec3::new(ndc_x, ndc_y, 0.0));
+    let far = world_from_clip.project_point3(voltf::render::glam::DVec3::new(ndc_x, ndc_y, 1.0));
+    (near, (far - near).normalize())
+}
+
+#[test]
+fn shaded_iso_surfaces_match_an_analytic_sphere_under_either_light() {
+    let Some(gpu) = test_gpu("shaded_iso_surfaces_match_an_analytic_sphere_under_either_light")
+    else {
+        return;
+    };
+    let volume = sphere_field();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    let range = volume.range();
+    let transparent = Lut1d {
+        range,
+        rgba: vec![[0.0; 4]; 256],
+    };
+    let grey = 0.8;
+    let iso = [voltf_core::tf::IsoSurface {
+        value: 0.0,
+        front: [grey, grey, grey, 1.0],
+        back: [grey, grey, grey, 1.0],
+        enabled: true,
+    }];
+    let step = 0.5;
+    let table = preintegrate(&transparent, &iso, &PreintParams::new(512, range, step)).unwrap();
+    renderer.set_preint_table(&table).unwrap();
+    let lighting = voltf::render::BlinnPhong {
+        ambient: 0.2,
+        diffuse: 0.7,
+        specular: 0.0,
+        shininess: 1.0,
+    };
+    let size = [64, 64];
+    let camera = voltf::render::OrbitCamera {
+        zoom: 1.8,
+        ..front_camera()
+    };
+    let extent = [32.0; 3];
+    // The light travels along +x: it comes from the viewer's left.
+    let from_left = voltf::render::Light::Fixed {
+        direction: [1.0, 0.0, 0.0],
+    };
+    let mut mean_with_iso = f64::INFINITY;
+    for (light, iso_values) in [
+        (voltf::render::Light::Headlight, vec![0.0]),
+        (from_left, vec![0.0]),
+        (from_left, vec![]),
+    ] {
+        renderer.set_iso_values(&iso_values).unwrap();
+        let image = renderer
+            .render(&RenderParams {
+                size,
+                camera,
+                shading: true,
+                lighting,
+                light,
+                background: [0.0; 3],
+                ..params(Technique::Iso, step)
+            })
+            .unwrap();
+        // The analytic sphere of radius 10, lit the same way.
+        let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0);
+        let (mut left, mut right) = (0.0, 0.0);
+        for y in 0..size[1] {
+            for x in 0..size[0] {
+                let (o, d) = pixel_ray(&camera, extent, size, x, y);
+                let b = o.dot(d);
+                let disc = b * b - (o.length_squared() - 100.0);
+                if disc <= 0.0 {
+                    continue;
+                }
+                let hit = o + d * (-b - disc.sqrt());
+                let n = hit / 10.0;
+                let v = -d;
+                // Away from the silhouette, where a pixel straddles the edge.
+                if n.dot(v) < 0.4 {
+                    continue;
+                }
+                let l = match light {
+                    voltf::render::Light::Headlight => v,
+                    voltf::render::Light::Fixed { direction } => {
+                        -voltf::render::glam::DVec3::from_array(direction).normalize()
+                    }
+                };
+                let lit = grey * (0.2 + 0.7 * n.dot(l).max(0.0));
+                let got = f64::from(image.pixel(x, y)[0]);
+                let err = (got - 255.0 * lit).abs();
+                sum += err;
+                worst = worst.max(err);
+                count += 1;
+                if x < size[0] / 2 {
+                    left += got;
+                } else {
+                    right += got;
+                }
+            }
+        }
+        let mean = sum / f64::from(count);
+        eprintln!(
+            "{light:?}, iso values {iso_values:?}: {count} px, |rendered − analytic| mean \
+             {mean:.2}, max {worst:.1} levels; left/right brightness {:.2}",
+            left / right
+        );
+        assert!(count > 800, "{count} px");
+        if light == from_left {
+            assert!(left > 1.5 * right, "lit from the left: {left} vs {right}");
+        }
+        if iso_values.is_empty() {
+            // Without the iso values, segments ending within one table entry of the surface
+            // blend crossing and non-crossing entries: the surface lets some of the back
+            // surface (lit differently by the side light) through.
+            assert!(mean > 1.5 * mean_with_iso, "{mean} vs {mean_with_iso}");
+        } else {
+            assert!(mean < 1.0 && worst < 6.0, "mean {mean}, max {worst}");
+            mean_with_iso = mean;
+        }
+    }
+}
+
+#[test]
+fn a_clip_box_removes_what_lies_outside_it() {
+    let Some(gpu) = test_gpu("a_clip_box_removes_what_lies_outside_it") else {
+        return;
+    };
+    let volume = hydrogen();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    renderer.set_tf_lut(&ramp_lut()).unwrap();
+    let base = RenderParams {
+        camera: front_camera(),
+        ..params(Technique::Post, 0.5)
+    };
+    let full = renderer.render(&base).unwrap();
+    let whole = renderer
+        .render(&RenderParams {
+            clip: voltf::render::ClipBox {
+                min: [-1.0; 3],
+                max: [2.0; 3],
+            },
+            ..base
+        })
+        .unwrap();
+    assert!(
+        full == whole,
+        "a clip box around the volume changed the frame"
+    );
+    // Keep x ≥ ½: the camera sits on the plane x = ½, so rays through the right half of the
+    // image stay at x > ½ and see exactly what they saw before; the left half sees nothing.
+    let right = renderer
+        .render(&RenderParams {
+            clip: voltf::render::ClipBox {
+                min: [0.5, 0.0, 0.0],
+                max: [1.0; 3],
+            },
+            ..base
+        })
+        .unwrap();
+    let half = |image: &Image, columns: std::ops::Range<u32>| Image {
+        size: [columns.len() as u32, 64],
+        rgba8: (0..64)
+            .flat_map(|y| columns.clone().flat_map(move |x| image.pixel(x, y)))
+            .collect(),
+    };
+    let left_content = non_background_pixels(&half(&right, 0..32));
+    let err = rmse(&half(&right, 32..64), &half(&full, 32..64));
+    eprintln!("clip x ≥ ½: left half {left_content} px; right half vs unclipped RMSE {err:.3}");
+    assert_eq!(left_content, 0);
+    assert!(non_background_pixels(&half(&full, 32..64)) > 200);
+    assert!(err < 0.5, "RMSE {err}");
+    // An empty box is an error, not a blank frame.
+    let empty = RenderParams {
+        clip: voltf::render::ClipBox {
+            min: [0.6, 0.0, 0.0],
+            max: [0.4, 1.0, 1.0],
+        },
+        ..base
+    };
+    assert!(renderer.render(&empty).is_err());
+}
+
+#[test]
+fn the_outline_draws_front_edges_over_and_back_edges_behind_the_volume() {
+    let Some(gpu) = test_gpu("the_outline_draws_front_edges_over_and_back_edges_behind_the_volume")
+    else {
+        return;
+    };
+    // A constant volume: with an opaque TF it is an opaque cube.
+    let volume = Volume::new("cube", [16; 3], [2.0; 3], VoxelData::F32(vec![1.0; 4096])).unwrap();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    let flat = |a: f32| Lut1d {
+        range: [0.0, 2.0],
+        rgba: vec![[0.2, 0.2, 0.9, a]; 4],
+    };
+    let outline = [1.0, 1.0, 0.0];
+    let base = RenderParams {
+        camera: front_camera(),
+        background: [0.0; 3],
+        ..params(Technique::Post, 0.5)
+    };
+    let mut frame = |a: f32, outline: Option<[f32; 3]>| {
+        renderer.set_tf_lut(&flat(a)).unwrap();
+        renderer.render(&RenderParams { outline, ..base }).unwrap()
+    };
+    let bare_empty = frame(0.0, None);
+    let lines_empty = frame(0.0, Some(outline));
+    let bare_opaque = frame(1.0, None);
+    let lines_opaque = frame(1.0, Some(outline));
+    let bare_thin = frame(0.02, None);
+    let lines_thin = frame(0.02, Some(outline));
+    // Along the middle row the box's vertical edges cross: the outer pair belong to the front
+    // face, the inner pair to the back face (perspective makes the far face smaller).
+    let y = 32;
+    let lit: Vec<u32> = (0..64)
+        .filter(|&x| lines_empty.pixel(x, y)[0] > 100 && bare_empty.pixel(x, y)[0] < 10)
+        .collect();
+    let mut runs: Vec<Vec<u32>> = Vec::new();
+    for &x in &lit {
+        match runs.last_mut() {
+            Some(run) if run.last() == Some(&(x - 1)) => run.push(x),
+            _ => runs.push(vec![x]),
+        }
+    }
+    eprintln!("outline runs on row {y} of the empty box: {runs:?}");
+    assert_eq!(runs.len(), 4, "{runs:?}");
+    let (front, back): (Vec<u32>, Vec<u32>) = (
+        [runs[0].clone(), runs[3].clone()].concat(),
+        [runs[1].clone(), runs[2].clone()].concat(),
+    );
+    let red = |image: &Image, xs: &[u32]| {
+        xs.iter()
+            .map(|&x| f64::from(image.pixel(x, y)[0]))
+            .sum::<f64>()
+            / xs.len() as f64
+    };
+    // Opaque material hides the back edges and not the front ones.
+    for &x in &back {
+        assert_eq!(lines_opaque.pixel(x, y), bare_opaque.pixel(x, y), "x {x}");
+    }
+    assert!(red(&lines_opaque, &front) > 100.0 + red(&bare_opaque, &front));
+    // Thin material dims them: between hidden and fully shown.
+    let (thin, empty) = (
+        red(&lines_thin, &back) - red(&bare_thin, &back),
+        red(&lines_empty, &back),
+    );
+    eprintln!("back edges: red {empty:.1} through nothing, {thin:.1} more through thin material");
+    assert!(thin > 5.0 && thin < 0.9 * empty, "{thin} vs {empty}");
+}
+
+#[test]
+fn a_rescaled_table_is_exact_for_constant_segments_and_reported() {
+    let Some(gpu) = test_gpu("a_rescaled_table_is_exact_for_constant_segments_and_reported") else {
+        return;
+    };
+    let table_for = |lut: &Lut1d, step: f64| {
+        preintegrate(
+            lut,
+            &[],
+            &PreintParams {
+                opacity_unit_distance: 1.0,
+                ..PreintParams::new(256, lut.range, step)
+            },
+        )
+        .unwrap()
+    };
+    // On the table: α′ = 1 − (1 − α)^(d′/d), C′ = C·α′/α, against the table computed at d′.
+    for (name, lut) in [("ramp", ramp_lut()), ("thin peak", thin_peak_lut())] {
+        for (d, d2) in [(1.0, 0.5), (1.0, 2.0)] {
+            let (coarse, fine) = (table_for(&lut, d), table_for(&lut, d2));
+            let r = d2 / d;
+            let rescale = |e: [f32; 4]| {
+                let a = f64::from(e[3]).clamp(0.0, 1.0);
+                let a2 = 1.0 - (1.0 - a).powf(r);
+                let k = if a > 0.0 { a2 / a } else { r };
+                [
+                    f64::from(e[0]) * k,
+                    f64::from(e[1]) * k,
+                    f64::from(e[2]) * k,
+                    a2,
+                ]
+            };
+            let (mut diag, mut off, mut off_sq, mut off_n) = (0.0f64, 0.0f64, 0.0, 0);
+            let mut off_alpha = 0.0f64;
+            for j in 0..coarse.size {
+                for i in 0..coarse.size {
+                    let got = rescale(coarse.at(i, j));
+                    let want = fine.at(i, j);
+                    off_alpha = off_alpha.max((got[3] - f64::from(want[3])).abs());
+                    let err = (0..4)
+                        .map(|c| (got[c] - f64::from(want[c])).abs())
+                        .fold(0.0, f64::max);
+                    if i == j {
+                        diag = diag.max(err);
+                    } else {
+                        off = off.max(err);
+                        off_sq += err * err;
+                        off_n += 1;
+                    }
+                }
+            }
+            let off_rms = (off_sq / f64::from(off_n)).sqrt();
+            eprintln!(
+                "{name} table rescaled d {d} → {d2} vs computed at {d2}: diagonal max \
+                 {diag:.2e}; off-diagonal max {off:.2e}, RMS {off_rms:.2e} (α alone: max \
+                 {off_alpha:.2e})"
+            );
+            assert!(diag < 1e-4, "diagonal error {diag}");
+            assert!(
+                off > 10.0 * diag,
+                "the rescale should be approximate off the diagonal"
+            );
+        }
+    }
+    let lut = ramp_lut();
+    let table_at = |step: f64| table_for(&lut, step);
+    let (d, d2) = (1.0, 0.5);
+    let r = d2 / d;
+    let (coarse, fine) = (table_at(d), table_at(d2));
+
+    // In the renderer: refused unless allowed, then reported; on a constant volume every
+    // segment is on the diagonal, so the rescaled frame is the exactly computed one.
+    let constant = Volume::new("c", [16; 3], [1.0; 3], VoxelData::U8(vec![100; 4096])).unwrap();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &constant).unwrap();
+    renderer.set_preint_table(&coarse).unwrap();
+    let frame = params(Technique::Preintegrated, d2);
+    let err = renderer.render(&frame).unwrap_err();
+    assert!(
+        matches!(err, voltf::render::RenderError::StepMismatch { .. }),
+        "{err}"
+    );
+    let allowed = RenderParams {
+        allow_table_rescale: true,
+        ..frame
+    };
+    let rescaled = renderer.render(&allowed).unwrap();
+    assert_eq!(renderer.last_frame().table_rescale, Some(r));
+    renderer.set_preint_table(&fine).unwrap();
+    let exact = renderer.render(&allowed).unwrap();
+    assert_eq!(renderer.last_frame().table_rescale, None);
+    let err_constant = rmse(&rescaled, &exact);
+    assert!(non_background_pixels(&exact) > 500);
+    // On the hydrogen orbital, with segments off the diagonal: the approximation's size.
+    let volume = hydrogen();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    let step = step_one_voxel(&volume);
+    renderer.set_preint_table(&table_at(step)).unwrap();
+    let frame = RenderParams {
+        allow_table_rescale: true,
+        ..params(Technique::Preintegrated, 0.5 * step)
+    };
+    let rescaled = renderer.render(&frame).unwrap();
+    renderer.set_preint_table(&table_at(0.5 * step)).unwrap();
+    let exact = renderer.render(&frame).unwrap();
+    let err_hydrogen = rmse(&rescaled, &exact);
+    eprintln!(
+        "rescaled frame vs exact table: constant volume RMSE {err_constant:.3}, hydrogen (ramp TF, \
+         1 → ½ voxel) RMSE {err_hydrogen:.3} levels"
+    );
+    assert!(err_constant < 0.5, "RMSE {err_constant}");
+    assert!(err_hydrogen > err_constant);
+}

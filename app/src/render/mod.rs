@@ -25,6 +25,8 @@ pub mod volume_texture;
 pub use camera::OrbitCamera;
 pub use error::RenderError;
 use error::captured;
+/// The camera's matrix types ([`camera::FrameMatrices`]), for callers that project points.
+pub use glam;
 pub use offscreen::Image;
 use offscreen::OffscreenTarget;
 use preclass::ClassifiedTexture;
