@@ -189,7 +189,9 @@ impl Scene {
     ) {
         let iso_only = technique == Technique::Iso;
         if self.requested.as_ref().is_some_and(|r| {
-            r.generation == generation && r.step_len_world == step && r.iso_only == iso_only
+            r.generation == generation
+                && r.step_len_world.to_bits() == step.to_bits()
+                && r.iso_only == iso_only
         }) {
             return;
         }
