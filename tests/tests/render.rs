@@ -888,3 +888,163 @@ fn a_rescaled_table_is_exact_for_constant_segments_and_reported() {
     assert!(err_constant < 0.5, "RMSE {err_constant}");
     assert!(err_hydrogen > err_constant);
 }
+
+/// A linear ramp along x (value = 8 · x index) as u8 and as f32: the same field through
+/// `r8unorm` (the B-spline's fetches use the linear sampler) and `r32float` (textureLoads).
+fn ramp_volumes() -> [Volume; 2] {
+    let dims = [24, 16, 16];
+    let values: Vec<u32> = (0..dims[0] * dims[1] * dims[2])
+        .map(|i| 8 * (i % dims[0]) as u32)
+        .collect();
+    let u8s = values.iter().map(|&v| v as u8).collect();
+    let f32s = values.iter().map(|&v| v as f32).collect();
+    [
+        Volume::new("ramp u8", dims, [1.0; 3], VoxelData::U8(u8s)).unwrap(),
+        Volume::new("ramp f32", dims, [1.0; 3], VoxelData::F32(f32s)).unwrap(),
+    ]
+}
+
+#[test]
+fn the_tricubic_b_spline_reproduces_a_linear_ramp() {
+    let Some(gpu) = test_gpu("the_tricubic_b_spline_reproduces_a_linear_ramp") else {
+        return;
+    };
+    // Colour follows the value, opacity constant: the image is a weighted mean of the values
+    // along each ray, which a filter that reproduces linear functions leaves unchanged.
+    let lut = lut(|_| 0.05, |x| [x / 255.0, 1.0 - x / 255.0, 0.5]);
+    let base = RenderParams {
+        camera: front_camera(),
+        ..params(Technique::Post, 0.5)
+    };
+    let mut images = Vec::new();
+    for volume in ramp_volumes() {
+        let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+        renderer.set_tf_lut(&lut).unwrap();
+        let linear = renderer.render(&base).unwrap();
+        let cubic = renderer
+            .render(&RenderParams {
+                filter: voltf::render::Filter::TricubicBspline,
+                ..base
+            })
+            .unwrap();
+        assert_eq!(
+            renderer.tricubic_uses_sampler(),
+            renderer.volume_texture().format == wgpu::TextureFormat::R8Unorm
+        );
+        // Away from the x faces, where both filters clamp (the B-spline one voxel further in).
+        let middle = |image: &Image| Image {
+            size: [16, 32],
+            rgba8: (16..48)
+                .flat_map(|y| (24..40).flat_map(move |x| image.pixel(x, y)))
+                .collect(),
+        };
+        let err = rmse(&middle(&linear), &middle(&cubic));
+        eprintln!(
+            "{}: tricubic vs trilinear on a ramp, middle 16×32 px: RMSE {err:.3} levels",
+            volume.name()
+        );
+        assert!(non_background_pixels(&middle(&cubic)) == 16 * 32);
+        assert!(err < 1.0, "RMSE {err}");
+        images.push(cubic);
+    }
+    // The sampler's fetches and the shader's own trilinear give the same B-spline.
+    let err = rmse(&images[0], &images[1]);
+    eprintln!("tricubic through the sampler vs through textureLoad: RMSE {err:.3} levels");
+    assert!(err < 2.0, "RMSE {err}");
+}
+
+#[test]
+fn the_tricubic_b_spline_on_marschner_lobb() {
+    let Some(gpu) = test_gpu("the_tricubic_b_spline_on_marschner_lobb") else {
+        return;
+    };
+    // The classic 41³ sampling, and the analytic signal on a 4× finer grid with the same
+    // geometry (coarse voxel centre i at signal coordinate −1 + 2i/40).
+    let n = 41;
+    let coarse = voltf_core::io::load(
+        &format!("sample:marschner-lobb?size={n}"),
+        &LoadOptions::default(),
+        &Progress::new(),
+    )
+    .unwrap();
+    let k = 4;
+    let fine_n = n * k;
+    let coordinate = |i: usize| {
+        let coarse_index = (i as f64 + 0.5) / k as f64 - 0.5;
+        -1.0 + 2.0 * coarse_index / (n - 1) as f64
+    };
+    let fine_data: Vec<f32> = (0..fine_n * fine_n * fine_n)
+        .map(|i| {
+            let (x, y, z) = (i % fine_n, (i / fine_n) % fine_n, i / (fine_n * fine_n));
+            voltf_core::sample::marschner_lobb::signal(coordinate(x), coordinate(y), coordinate(z))
+                as f32
+        })
+        .collect();
+    let spacing = 1.0 / k as f64;
+    let fine = Volume::new("ml fine", [fine_n; 3], [spacing; 3], VoxelData::F32(fine_data)).unwrap();
+    let iso = [voltf_core::tf::IsoSurface {
+        value: 0.5,
+        front: [0.9, 0.9, 0.9, 1.0],
+        back: [0.9, 0.6, 0.4, 1.0],
+        enabled: true,
+    }];
+    let range = [0.0, 1.0];
+    let transparent = Lut1d {
+        range,
+        rgba: vec![[0.0; 4]; 256],
+    };
+    let step = 0.5;
+    let frame = RenderParams {
+        shading: true,
+        camera: voltf::render::OrbitCamera {
+            azimuth_deg: 20.0,
+            elevation_deg: 35.0,
+            zoom: 1.2,
+        },
+        ..params(Technique::Iso, step)
+    };
+    let render = |volume: &Volume, filter| {
+        let mut renderer = Renderer::new(&gpu.device, &gpu.queue, volume).unwrap();
+        let table = preintegrate(&transparent, &iso, &PreintParams::new(256, range, step)).unwrap();
+        renderer.set_preint_table(&table).unwrap();
+        renderer.set_iso_values(&[0.5]).unwrap();
+        renderer.render(&RenderParams { filter, ..frame }).unwrap()
+    };
+    let reference = render(&fine, voltf::render::Filter::Trilinear);
+    let linear = render(&coarse, voltf::render::Filter::Trilinear);
+    let cubic = render(&coarse, voltf::render::Filter::TricubicBspline);
+    // Roughness: the mean absolute Laplacian of the red channel over pixels showing the surface.
+    let roughness = |image: &Image| {
+        let [w, h] = image.size;
+        let r = |x: u32, y: u32| f64::from(image.pixel(x, y)[0]);
+        let (mut sum, mut count) = (0.0, 0);
+        for y in 1..h - 1 {
+            for x in 1..w - 1 {
+                let around = [(x - 1, y), (x + 1, y), (x, y - 1), (x, y + 1)];
+                if around
+                    .iter()
+                    .chain(&[(x, y)])
+                    .all(|&(a, b)| image.pixel(a, b) != BACKGROUND_RGBA8)
+                {
+                    let lap = around.iter().map(|&(a, b)| r(a, b)).sum::<f64>() - 4.0 * r(x, y);
+                    sum += lap.abs();
+                    count += 1;
+                }
+            }
+        }
+        sum / f64::from(count.max(1))
+    };
+    let (err_linear, err_cubic) = (rmse(&linear, &reference), rmse(&cubic, &reference));
+    let (rough_ref, rough_linear, rough_cubic) =
+        (roughness(&reference), roughness(&linear), roughness(&cubic));
+    eprintln!(
+        "Marschner–Lobb 41³, iso 0.5 shaded, 64×64: RMSE vs the analytic signal (4× finer): \
+         trilinear {err_linear:.2}, tricubic B-spline {err_cubic:.2} levels; roughness (mean \
+         |Laplacian|): reference {rough_ref:.2}, trilinear {rough_linear:.2}, tricubic \
+         {rough_cubic:.2}"
+    );
+    // Smoother, not closer: the B-spline approximates (it damps the ripples near Nyquist), so
+    // its error against the signal is not lower; only the roughness is asserted.
+    assert!(rough_cubic < rough_linear);
+    assert!(rmse(&linear, &cubic) > 1.0, "the filter changed nothing");
+}
