@@ -7,6 +7,7 @@ use voltf_core::preint::PreintTable;
 
 use super::document::Document;
 use super::preint_panel::PreintPanel;
+use super::preset_files::PresetFiles;
 use super::tf1d_editor::Tf1dEditor;
 use super::tf2d_editor::Tf2dEditor;
 use super::{help_panel, history_panel, iso_table};
@@ -86,6 +87,8 @@ pub struct Editors {
     pub tf2d: Tf2dEditor,
     /// The pre-integration panel.
     pub preint: PreintPanel,
+    /// Open, save, import and export.
+    pub files: PresetFiles,
 }
 
 impl Editors {
@@ -103,6 +106,7 @@ impl Editors {
         if doc.in_gesture() && !ui.input(|i| i.pointer.any_down()) {
             doc.end_gesture();
         }
+        self.files.windows_ui(ui.ctx(), doc);
         ui.horizontal_wrapped(|ui| {
             for tab in Tab::ALL {
                 ui.selectable_value(&mut self.tab, tab, tab.label())
@@ -159,6 +163,8 @@ impl Editors {
 
     /// The preset items of the File menu (open, save, import, export).
     pub fn menu_ui(&mut self, ui: &mut egui::Ui, doc: &mut Document) {
+        self.files.menu_ui(ui, doc);
+        ui.separator();
         if ui
             .add_enabled(doc.can_undo(), egui::Button::new("Undo"))
             .on_hover_text("Ctrl+Z")

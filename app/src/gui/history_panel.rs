@@ -10,14 +10,14 @@ pub fn history_panel_ui(ui: &mut egui::Ui, doc: &mut Document) {
     let undone: Vec<String> = doc.redo_descriptions().map(str::to_owned).collect();
     ui.horizontal(|ui| {
         if ui
-            .add_enabled(doc.can_undo(), egui::Button::new("⟲ Undo"))
+            .add_enabled(doc.can_undo(), egui::Button::new("Undo"))
             .on_hover_text("Undo the last step (Ctrl+Z)")
             .clicked()
         {
             doc.undo();
         }
         if ui
-            .add_enabled(doc.can_redo(), egui::Button::new("⟳ Redo"))
+            .add_enabled(doc.can_redo(), egui::Button::new("Redo"))
             .on_hover_text("Redo the step undone last (Ctrl+Shift+Z or Ctrl+Y)")
             .clicked()
         {

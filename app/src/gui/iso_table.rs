@@ -10,7 +10,7 @@ use voltf_core::histogram::{Histogram1d, percentile_range};
 use voltf_core::tf::IsoSurface;
 
 use super::document::Document;
-use super::tf1d_editor::ZOOM_FRACTION;
+use super::tf1d_editor::{ZOOM_FRACTION, color_moved};
 use super::tf1d_transform::PositionMap;
 
 /// A preset set of iso-surfaces, placed at fractions of the data range.
@@ -183,7 +183,7 @@ pub fn iso_table_ui(ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram
                     edited.back[3] = alpha;
                 }
                 if ui
-                    .button("🗑")
+                    .button("Remove")
                     .on_hover_text(format!("Remove iso-surface {k}"))
                     .clicked()
                 {
@@ -225,7 +225,7 @@ fn color_button_ui(ui: &mut egui::Ui, rgba: &mut [f64; 4], label: &str) -> egui:
     let mut rgb = [rgba[0], rgba[1], rgba[2]].map(|c| c as f32);
     let response = egui::color_picker::color_edit_button_rgb(ui, &mut rgb);
     response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Button, true, label));
-    if response.changed() {
+    if response.changed() && color_moved(&rgba[..3], &rgb) {
         for (slot, c) in rgba.iter_mut().zip(rgb) {
             *slot = f64::from(c);
         }

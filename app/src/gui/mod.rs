@@ -17,6 +17,7 @@ mod info_panel;
 pub mod iso_table;
 mod job;
 pub mod preint_panel;
+pub mod preset_files;
 pub mod scene;
 pub mod tf1d_details;
 pub mod tf1d_editor;

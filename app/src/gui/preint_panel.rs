@@ -197,22 +197,17 @@ fn settings_ui(ui: &mut egui::Ui, doc: &mut Document) {
         }
         ui.separator();
         ui.label("size N");
-        egui::ComboBox::from_id_salt("preint_size")
-            .selected_text(format!("{}", settings.size))
-            .show_ui(ui, |ui| {
-                for size in SIZES {
-                    if ui
-                        .selectable_label(settings.size == size, format!("{size}"))
-                        .clicked()
-                    {
-                        doc.edit(&format!("pre-integration size {size}"), |p| {
-                            p.render.preintegration.size = size;
-                        });
-                    }
-                }
-            })
-            .response
-            .on_hover_text("The table has N × N entries; larger resolves sharper TFs");
+        for size in SIZES {
+            if ui
+                .selectable_label(settings.size == size, format!("{size}"))
+                .on_hover_text("The table has N × N entries; larger resolves sharper TFs")
+                .clicked()
+            {
+                doc.edit(&format!("pre-integration size {size}"), |p| {
+                    p.render.preintegration.size = size;
+                });
+            }
+        }
         ui.separator();
         let mut step = doc.preset().render.step;
         let label = ui.label("step (voxels)");

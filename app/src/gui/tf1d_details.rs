@@ -6,7 +6,9 @@ use voltf_core::preset::Preset;
 use voltf_core::tf::ColorNode;
 
 use super::document::Document;
-use super::tf1d_editor::{GRAB_RADIUS, Selection1d, Tf1dEditor, clamp_between, color32};
+use super::tf1d_editor::{
+    GRAB_RADIUS, Selection1d, Tf1dEditor, clamp_between, color_moved, color32,
+};
 use super::tf1d_transform::{PlotTransform1d, PositionMap};
 
 /// Height of the colour bar, points.
@@ -279,10 +281,14 @@ pub fn selection_ui(
                 let mut rgb = n.rgb.map(|c| c as f32);
                 let picked = egui::color_picker::color_edit_button_rgb(ui, &mut rgb);
                 picked.widget_info(|| {
-                    egui::WidgetInfo::labeled(egui::Role::Button, true, format!("colour stop {k} colour"))
+                    egui::WidgetInfo::labeled(
+                        egui::Role::Button,
+                        true,
+                        format!("colour stop {k} colour"),
+                    )
                 });
                 // Only a changed picker writes back: the f32 round trip must not edit the stop.
-                if picked.on_hover_text("Pick the stop's colour").changed() {
+                if picked.on_hover_text("Pick the stop's colour").changed() && color_moved(&n.rgb, &rgb) {
                     n.rgb = rgb.map(f64::from);
                 }
                 ui.end_row();
@@ -333,7 +339,7 @@ pub fn selection_ui(
                 number_row(
                     ui,
                     "x bias",
-                    "Skews the bump sideways, −1 to 1",
+                    "Skews the bump sideways, -1 to 1",
                     &mut g.x_bias,
                     0.005,
                     -1.0..=1.0,

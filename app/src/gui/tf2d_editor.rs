@@ -12,7 +12,7 @@ use voltf_core::preset::{Positions, Preset};
 use voltf_core::tf::two_d::{Domain2d, Hit, HitTarget, Widget2d};
 
 use super::document::Document;
-use super::tf1d_editor::GRAB_RADIUS;
+use super::tf1d_editor::{GRAB_RADIUS, color_moved};
 use super::tf2d_paint::{self, Tf2dTextures};
 
 /// Height of the plot, points.
@@ -62,12 +62,16 @@ impl NewShape {
         let (vc, gc) = (v_lo + 0.5 * dv, g_lo + 0.5 * dg);
         match self {
             Self::Triangle => Widget2d::triangle(vc, g_lo + 0.6 * dg, 0.1 * dv),
-            Self::Box => Widget2d::boxed([vc - 0.1 * dv, vc + 0.1 * dv], [gc - 0.15 * dg, gc + 0.15 * dg]),
+            Self::Box => Widget2d::boxed(
+                [vc - 0.1 * dv, vc + 0.1 * dv],
+                [gc - 0.15 * dg, gc + 0.15 * dg],
+            ),
             Self::Ellipse => Widget2d::ellipse([vc, gc], [0.12 * dv, 0.15 * dg], 0.0),
             Self::Polygon => {
                 let points = (0..5)
                     .map(|k| {
-                        let angle = std::f64::consts::TAU * f64::from(k) / 5.0 + std::f64::consts::FRAC_PI_2;
+                        let angle = std::f64::consts::TAU * f64::from(k) / 5.0
+                            + std::f64::consts::FRAC_PI_2;
                         [vc + 0.12 * dv * angle.cos(), gc + 0.18 * dg * angle.sin()]
                     })
                     .collect();
@@ -138,7 +142,10 @@ impl Tf2dEditor {
 
     /// Draws the editor for `doc` over `histogram`.
     pub fn ui(&mut self, ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram2d) {
-        if self.selection.is_some_and(|k| k >= doc.preset().tf2d.widgets.len()) {
+        if self
+            .selection
+            .is_some_and(|k| k >= doc.preset().tf2d.widgets.len())
+        {
             self.selection = None;
         }
         let domain = editor_domain(doc.preset(), histogram);
@@ -146,7 +153,10 @@ impl Tf2dEditor {
             for shape in NewShape::ALL {
                 if ui
                     .button(shape.label())
-                    .on_hover_text(format!("Add a {} widget in the middle of the plane", shape.name()))
+                    .on_hover_text(format!(
+                        "Add a {} widget in the middle of the plane",
+                        shape.name()
+                    ))
                     .clicked()
                 {
                     let k = doc.preset().tf2d.widgets.len();
@@ -161,7 +171,9 @@ impl Tf2dEditor {
         let width = ui.available_width().max(120.0);
         let (rect, response) =
             ui.allocate_exact_size(vec2(width, PLOT_HEIGHT), Sense::click_and_drag());
-        response.widget_info(|| egui::WidgetInfo::labeled(egui::Role::Canvas, true, "2D transfer function plot"));
+        response.widget_info(|| {
+            egui::WidgetInfo::labeled(egui::Role::Canvas, true, "2D transfer function plot")
+        });
         let transform = PlotTransform2d { rect, domain };
         self.transform = Some(transform);
         self.interaction(ui, &response, doc, &transform);
@@ -190,7 +202,7 @@ impl Tf2dEditor {
             &mut self.textures,
         );
         ui.label(format!(
-            "value [{:.4}, {:.4}] → · |∇| [{:.4}, {:.4}] ↑ (data units per world unit)",
+            "value [{:.4}, {:.4}] to the right · gradient magnitude [{:.4}, {:.4}] up (data units per world unit)",
             domain.value[0], domain.value[1], domain.gradient[0], domain.gradient[1]
         ));
         self.properties_ui(ui, doc);
@@ -217,7 +229,9 @@ impl Tf2dEditor {
         t: &PlotTransform2d,
     ) {
         let hit_at = |doc: &Document, s: Pos2| {
-            doc.preset().tf2d.hit_test(t.data(s), &t.domain, t.tolerance_normalized())
+            doc.preset()
+                .tf2d
+                .hit_test(t.data(s), &t.domain, t.tolerance_normalized())
         };
         if response.drag_started_by(egui::PointerButton::Primary)
             && let Some(origin) = ui.input(|i| i.pointer.press_origin())
@@ -262,31 +276,42 @@ impl Tf2dEditor {
         };
         let mut edited = widget.clone();
         let mut remove = false;
-        egui::Grid::new("tf2d_properties").num_columns(2).show(ui, |ui| {
-            ui.strong(format!("Widget {k}: {}", shape_name(&widget)));
-            remove = ui.button("Remove").on_hover_text("Remove this widget (Delete)").clicked();
-            ui.end_row();
-            ui.label("colour");
-            let mut rgb = widget.color.map(|c| c as f32);
-            let picked = egui::color_picker::color_edit_button_rgb(ui, &mut rgb);
-            picked.widget_info(|| {
-                egui::WidgetInfo::labeled(egui::Role::Button, true, format!("widget {k} colour"))
+        egui::Grid::new("tf2d_properties")
+            .num_columns(2)
+            .show(ui, |ui| {
+                ui.strong(format!("Widget {k}: {}", shape_name(&widget)));
+                remove = ui
+                    .button("Remove")
+                    .on_hover_text("Remove this widget (Delete)")
+                    .clicked();
+                ui.end_row();
+                ui.label("colour");
+                let mut rgb = widget.color.map(|c| c as f32);
+                let picked = egui::color_picker::color_edit_button_rgb(ui, &mut rgb);
+                picked.widget_info(|| {
+                    egui::WidgetInfo::labeled(
+                        egui::Role::Button,
+                        true,
+                        format!("widget {k} colour"),
+                    )
+                });
+                if picked.on_hover_text("The widget's colour").changed() && color_moved(&widget.color, &rgb) {
+                    edited.color = rgb.map(f64::from);
+                }
+                ui.end_row();
+                let label = ui.label("opacity");
+                ui.add(egui::Slider::new(&mut edited.opacity, 0.0..=1.0).max_decimals(3))
+                    .labelled_by(label.id)
+                    .on_hover_text("Peak opacity inside the widget");
+                ui.end_row();
+                let label = ui.label("softness");
+                ui.add(egui::Slider::new(&mut edited.softness, 0.0..=1.0).max_decimals(3))
+                    .labelled_by(label.id)
+                    .on_hover_text(
+                        "Fraction of the shape taken by the soft edge; 0 is a hard edge",
+                    );
+                ui.end_row();
             });
-            if picked.on_hover_text("The widget's colour").changed() {
-                edited.color = rgb.map(f64::from);
-            }
-            ui.end_row();
-            let label = ui.label("opacity");
-            ui.add(egui::Slider::new(&mut edited.opacity, 0.0..=1.0).max_decimals(3))
-                .labelled_by(label.id)
-                .on_hover_text("Peak opacity inside the widget");
-            ui.end_row();
-            let label = ui.label("softness");
-            ui.add(egui::Slider::new(&mut edited.softness, 0.0..=1.0).max_decimals(3))
-                .labelled_by(label.id)
-                .on_hover_text("Fraction of the shape taken by the soft edge; 0 is a hard edge");
-            ui.end_row();
-        });
         if remove {
             self.delete_selection(doc);
             return;

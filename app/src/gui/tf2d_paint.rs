@@ -38,7 +38,9 @@ pub fn histogram_image(histogram: &Histogram2d) -> ColorImage {
         for v in 0..nv {
             // Row g of the counts is gradient bin g (see Histogram2d::count).
             let level = levels.get(g * nv + v).copied().unwrap_or(0.0);
-            pixels.push(Color32::from_gray((level.clamp(0.0, 1.0) * 235.0).round() as u8));
+            pixels.push(Color32::from_gray(
+                (level.clamp(0.0, 1.0) * 235.0).round() as u8
+            ));
         }
     }
     ColorImage::new([nv, ng], pixels)
@@ -54,7 +56,12 @@ pub fn overlay_image(preset: &Preset, domain: &Domain2d) -> ColorImage {
         for i in 0..w {
             let [r, g, b, a] = table.get(i, j).unwrap_or_default();
             let byte = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-            pixels.push(Color32::from_rgba_unmultiplied(byte(r), byte(g), byte(b), byte(a)));
+            pixels.push(Color32::from_rgba_unmultiplied(
+                byte(r),
+                byte(g),
+                byte(b),
+                byte(a),
+            ));
         }
     }
     ColorImage::new([w, h], pixels)
@@ -79,7 +86,10 @@ pub fn plot_ui(
     };
     if textures.histogram.as_ref().is_none_or(|(k, _)| *k != key) {
         let image = histogram_image(histogram);
-        textures.histogram = Some((key, ctx.load_texture("tf2d_histogram", image, TextureOptions::NEAREST)));
+        textures.histogram = Some((
+            key,
+            ctx.load_texture("tf2d_histogram", image, TextureOptions::NEAREST),
+        ));
     }
     let domain_bits = [
         t.domain.value[0].to_bits(),
@@ -88,9 +98,16 @@ pub fn plot_ui(
         t.domain.gradient[1].to_bits(),
     ];
     let overlay_key = (generation, domain_bits);
-    if textures.overlay.as_ref().is_none_or(|(k, _)| *k != overlay_key) {
+    if textures
+        .overlay
+        .as_ref()
+        .is_none_or(|(k, _)| *k != overlay_key)
+    {
         let image = overlay_image(preset, &t.domain);
-        textures.overlay = Some((overlay_key, ctx.load_texture("tf2d_overlay", image, TextureOptions::LINEAR)));
+        textures.overlay = Some((
+            overlay_key,
+            ctx.load_texture("tf2d_overlay", image, TextureOptions::LINEAR),
+        ));
     }
     let painter = ui.painter_at(t.rect);
     painter.rect_filled(t.rect, 0.0, Color32::BLACK);
@@ -100,7 +117,11 @@ pub fn plot_ui(
         let lo = t.screen([histogram.value_range[0], histogram.gradient_range[1]]);
         let hi = t.screen([histogram.value_range[1], histogram.gradient_range[0]]);
         let relative = t.domain.value == [0.0, 1.0] && histogram.value_range != [0.0, 1.0];
-        let rect = if relative { t.rect } else { egui::Rect::from_two_pos(lo, hi) };
+        let rect = if relative {
+            t.rect
+        } else {
+            egui::Rect::from_two_pos(lo, hi)
+        };
         painter.image(texture.id(), rect, uv, Color32::WHITE);
     }
     if let Some((_, texture)) = &textures.overlay {
@@ -126,7 +147,12 @@ pub fn plot_ui(
             let p = t.screen(handle.pos);
             match handle.kind {
                 HandleKind::Rotate => {
-                    painter.circle(p, 5.0, Color32::from_rgb(80, 160, 255), Stroke::new(1.0, Color32::BLACK));
+                    painter.circle(
+                        p,
+                        5.0,
+                        Color32::from_rgb(80, 160, 255),
+                        Stroke::new(1.0, Color32::BLACK),
+                    );
                 }
                 HandleKind::Move | HandleKind::ResizeAxis => {
                     painter.circle(p, 4.5, Color32::WHITE, Stroke::new(1.0, Color32::BLACK));

@@ -1,0 +1,269 @@
+//! egui_kittest tests of the 2D editor, the iso table and the pre-integration panel, driving
+//! the real document through AccessKit queries and pointer events.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact values are the point"
+)]
+
+mod ui_support;
+
+use egui::Key;
+use egui_kittest::kittest::Queryable as _;
+use ui_support::{click_at, default_size, drag, harness, histograms};
+use voltf::gui::editors::Tab;
+use voltf::gui::tf2d_editor::{NewShape, editor_domain};
+use voltf_core::preint::{PreintParams, preintegrate};
+use voltf_core::preset::{PreintegrationMode, Preset};
+use voltf_core::tf::{OpacityNode, WidgetShape};
+
+fn open_tab(harness: &mut egui_kittest::Harness<'_, ui_support::EditorState>, tab: Tab) {
+    harness.get_by_label(tab.label()).click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().editors.tab, tab);
+}
+
+#[test]
+fn the_toolbar_adds_a_triangle_and_dragging_its_body_moves_it() {
+    let mut harness = harness(Preset::default(), default_size());
+    open_tab(&mut harness, Tab::Tf2d);
+    harness.get_by_label("2D transfer function plot");
+    harness.get_by_label("+ Triangle").click();
+    harness.run_steps(2);
+
+    let domain = editor_domain(harness.state().doc.preset(), &histograms().1);
+    let widgets = &harness.state().doc.preset().tf2d.widgets;
+    assert_eq!(widgets.len(), 1);
+    assert_eq!(widgets[0], NewShape::Triangle.widget(&domain));
+    let WidgetShape::Triangle {
+        value,
+        gradient_top,
+        half_width,
+        ..
+    } = widgets[0].shape
+    else {
+        panic!("not a triangle: {:?}", widgets[0].shape);
+    };
+    // Placed in the middle of the value axis, its top at 60 % of the gradient range.
+    let [v_lo, v_hi] = domain.value;
+    let [g_lo, g_hi] = domain.gradient;
+    assert!((value - 0.5 * (v_lo + v_hi)).abs() < 1e-9 * (v_hi - v_lo));
+    assert!((gradient_top - (g_lo + 0.6 * (g_hi - g_lo))).abs() < 1e-9 * (g_hi - g_lo));
+    assert!((half_width - 0.1 * (v_hi - v_lo)).abs() < 1e-9 * (v_hi - v_lo));
+    harness.get_by_label("Widget 0: triangle");
+
+    // Drag inside the triangle (halfway up its axis) 20 % of the plot width to the right.
+    let t = harness.state().editors.tf2d.transform().unwrap();
+    let from = t.screen([value, 0.5 * gradient_top]);
+    let dx = 0.2 * t.rect.width();
+    drag(&mut harness, from, from + egui::vec2(dx, -30.0), 6);
+    let WidgetShape::Triangle {
+        value: moved,
+        gradient_top: top_after,
+        ..
+    } = harness.state().doc.preset().tf2d.widgets[0].shape
+    else {
+        panic!("not a triangle");
+    };
+    // The expected shift, from the plot's own extent: dx / width of the value range. A
+    // triangle moves only along the value axis.
+    let expected = value + f64::from(dx / t.rect.width()) * (v_hi - v_lo);
+    assert!(
+        (moved - expected).abs() < 1e-3 * (v_hi - v_lo),
+        "{moved} vs {expected}"
+    );
+    assert_eq!(top_after, gradient_top);
+    assert_eq!(
+        harness.state().doc.undo_descriptions().collect::<Vec<_>>(),
+        ["add triangle widget", "move widget 0"]
+    );
+
+    // Delete removes the selected widget.
+    harness.key_press(Key::Delete);
+    harness.run_steps(2);
+    assert!(harness.state().doc.preset().tf2d.widgets.is_empty());
+}
+
+#[test]
+fn every_shape_of_the_toolbar_is_created() {
+    let mut harness = harness(Preset::default(), default_size());
+    open_tab(&mut harness, Tab::Tf2d);
+    for shape in NewShape::ALL {
+        harness.get_by_label(shape.label()).click();
+        harness.run_steps(2);
+    }
+    let domain = editor_domain(harness.state().doc.preset(), &histograms().1);
+    let widgets = &harness.state().doc.preset().tf2d.widgets;
+    let expected: Vec<_> = NewShape::ALL.iter().map(|s| s.widget(&domain)).collect();
+    assert_eq!(widgets, &expected);
+    // Core validates what the editor made.
+    harness.state().doc.preset().tf2d.validate().unwrap();
+}
+
+#[test]
+fn dragging_a_box_corner_resizes_the_box() {
+    let mut harness = harness(Preset::default(), default_size());
+    open_tab(&mut harness, Tab::Tf2d);
+    harness.get_by_label("+ Box").click();
+    harness.run_steps(2);
+    let WidgetShape::Box { value, gradient } = harness.state().doc.preset().tf2d.widgets[0].shape
+    else {
+        panic!("not a box");
+    };
+    let t = harness.state().editors.tf2d.transform().unwrap();
+    let corner = t.screen([value[1], gradient[1]]);
+    let to = corner + egui::vec2(40.0, -20.0);
+    drag(&mut harness, corner, to, 4);
+    let WidgetShape::Box {
+        value: v2,
+        gradient: g2,
+    } = harness.state().doc.preset().tf2d.widgets[0].shape
+    else {
+        panic!("not a box");
+    };
+    let [dv, dg] = t.domain.extent();
+    assert_eq!(v2[0], value[0], "the low edges stay");
+    assert_eq!(g2[0], gradient[0]);
+    let expected_v = value[1] + f64::from(40.0 / t.rect.width()) * dv;
+    let expected_g = gradient[1] + f64::from(20.0 / t.rect.height()) * dg;
+    assert!(
+        (v2[1] - expected_v).abs() < 1e-3 * dv,
+        "{} vs {expected_v}",
+        v2[1]
+    );
+    assert!(
+        (g2[1] - expected_g).abs() < 1e-3 * dg,
+        "{} vs {expected_g}",
+        g2[1]
+    );
+}
+
+#[test]
+fn an_iso_row_is_added_and_its_colour_and_value_changed() {
+    let mut harness = harness(Preset::default(), default_size());
+    open_tab(&mut harness, Tab::Iso);
+    harness.get_by_label("+ Iso-surface").click();
+    harness.run_steps(2);
+    let range = voltf_core::histogram::percentile_range(&histograms().0, 0.99);
+    let iso = harness.state().doc.preset().iso.clone();
+    assert_eq!(iso.len(), 1);
+    assert!((iso[0].value - 0.5 * (range[0] + range[1])).abs() < 1e-12);
+
+    // The value slider takes a typed value through AccessKit.
+    harness
+        .get_by_label("iso 0 value")
+        .set_value_accesskit(0.125);
+    harness.run_steps(2);
+    assert!((harness.state().doc.preset().iso[0].value - 0.125).abs() < 1e-9);
+
+    // Open the front colour's picker and set its red channel to 0. egui's own picker draws a
+    // clipboard emoji that the default fonts lack: allow tofu for it (only from here on).
+    harness.ctx.set_missing_glyph_policy(egui::MissingGlyphPolicy::Tofu);
+    harness.get_by_label("iso 0 front colour").click();
+    harness.run_steps(2);
+    let red = harness.get_by(|node| node.value().is_some_and(|v| v.starts_with("R ")));
+    red.set_value_accesskit(0.0);
+    harness.run_steps(2);
+    let front = harness.state().doc.preset().iso[0].front;
+    assert_eq!(front[0], 0.0, "{front:?}");
+    assert_eq!(front[3], 1.0, "opacity untouched");
+    assert_eq!(harness.state().doc.preset().iso[0].back, iso[0].back);
+    let steps: Vec<String> = harness
+        .state()
+        .doc
+        .undo_descriptions()
+        .map(str::to_owned)
+        .collect();
+    assert_eq!(
+        steps,
+        ["add iso-surface", "iso 0: value", "iso 0: front colour"]
+    );
+
+    // The enabled box and the remove button.
+    harness.get_by_label("iso 0 enabled").click();
+    harness.run_steps(2);
+    assert!(!harness.state().doc.preset().iso[0].enabled);
+}
+
+#[test]
+fn the_skin_and_bone_preset_places_two_surfaces_by_the_data_range() {
+    let mut harness = harness(Preset::default(), default_size());
+    open_tab(&mut harness, Tab::Iso);
+    harness.get_by_label("Presets").click();
+    harness.run_steps(2);
+    harness.get_by_label("skin + bone").click();
+    harness.run_steps(2);
+    let [lo, hi] = voltf_core::histogram::percentile_range(&histograms().0, 0.99);
+    let values: Vec<f64> = harness
+        .state()
+        .doc
+        .preset()
+        .iso
+        .iter()
+        .map(|s| s.value)
+        .collect();
+    assert_eq!(values.len(), 2);
+    assert!((values[0] - (lo + 0.3 * (hi - lo))).abs() < 1e-9 * (hi - lo));
+    assert!((values[1] - (lo + 0.7 * (hi - lo))).abs() < 1e-9 * (hi - lo));
+}
+
+#[test]
+fn the_preint_panel_edits_mode_and_size_and_reports_the_table() {
+    let [lo, hi] = histograms().0.range;
+    let mut preset = Preset::default();
+    preset.tf1d.opacity = vec![OpacityNode::linear(lo, 0.0), OpacityNode::linear(hi, 1.0)];
+    preset.tf1d.colors = vec![
+        voltf_core::tf::ColorNode {
+            x: lo,
+            rgb: [1.0, 0.0, 0.0],
+        },
+        voltf_core::tf::ColorNode {
+            x: hi,
+            rgb: [0.0, 0.0, 1.0],
+        },
+    ];
+    let lut = preset.tf1d.lut([lo, hi], 64);
+    let mut params = PreintParams::new(32, [lo, hi], 0.5);
+    params.mode = PreintegrationMode::Fast;
+    let table = preintegrate(&lut, &[], &params).unwrap();
+    let bleeding = table.bleeding_entries;
+
+    let mut harness = harness(preset, default_size());
+    harness.state_mut().table = Some(table);
+    harness.state_mut().compute_ms = Some(12.5);
+    open_tab(&mut harness, Tab::Preint);
+    harness.get_by_label("computed in 12.5 ms");
+    harness.get_by_label_contains("32 × 32 entries · fast");
+    harness.get_by_label_contains(&format!("{bleeding} of 1024 entries"));
+
+    harness.get_by_label("fast").click();
+    harness.run_steps(2);
+    assert_eq!(
+        harness.state().doc.preset().render.preintegration.mode,
+        PreintegrationMode::Fast
+    );
+    harness.get_by_label("512").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().doc.preset().render.preintegration.size, 512);
+    assert_eq!(
+        harness.state().doc.undo_descriptions().collect::<Vec<_>>(),
+        ["pre-integration: fast", "pre-integration size 512"]
+    );
+}
+
+#[test]
+fn iso_values_are_marked_on_the_1d_plot_and_clicks_there_still_add_nodes() {
+    // The marker is drawn, not interactive: a click on it adds an opacity node as anywhere.
+    let mut preset = Preset::default();
+    let [lo, hi] = histograms().0.range;
+    preset.iso = voltf::gui::iso_table::IsoPreset::SkinAndBone.surfaces([lo, hi]);
+    let mut harness = harness(preset, default_size());
+    let t = harness.state().editors.tf1d.transform().unwrap();
+    let x = harness.state().doc.preset().iso[0].value;
+    click_at(&mut harness, t.point(x, 0.5));
+    let nodes = &harness.state().doc.preset().tf1d.opacity;
+    assert_eq!(nodes.len(), 1);
+    let bin = (t.view[1] - t.view[0]) / f64::from(t.rect.width());
+    assert!((nodes[0].x - x).abs() < bin);
+}
