@@ -1,5 +1,6 @@
 //! The real workbench window: `voltf` opens an eframe window on an X display (Xvfb in CI),
-//! loads the sample, shows its histograms, and exits cleanly.
+//! loads the sample, shows its histograms and a GPU viewport frame (the smoke exit waits for
+//! the bridge to report a frame the GPU finished), and exits cleanly, writing its session.
 
 #![allow(
     clippy::unwrap_used,
@@ -27,9 +28,11 @@ fn window_opens_on_the_sample_and_closes() {
         );
         return;
     }
+    let config = tempfile::tempdir().unwrap();
     let mut child = Command::new(voltf_tests::voltf_exe!())
         .arg("sample:phantom?size=32")
         .env("VOLTF_SMOKE_EXIT", "1")
+        .env("VOLTF_CONFIG_DIR", config.path())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -56,4 +59,9 @@ fn window_opens_on_the_sample_and_closes() {
         status.success(),
         "voltf window exited with {status}: {stderr}"
     );
+    // The session was written on the way out, marked clean, with the volume.
+    let session = std::fs::read_to_string(config.path().join("session.json")).unwrap();
+    let session: serde_json::Value = serde_json::from_str(&session).unwrap();
+    assert_eq!(session["clean_exit"], true, "{session}");
+    assert_eq!(session["volume"], "sample:phantom?size=32", "{session}");
 }

@@ -16,7 +16,7 @@ use super::job::{Job, JobState};
 use super::scene::{self, SceneTables};
 use super::viewport::{TECHNIQUES, Viewport, technique_label};
 use crate::render::device::{AdapterPreference, headless_gpu};
-use crate::render::{Image, RenderParams, Renderer, Technique};
+use crate::render::{Image, RenderParams, Technique};
 
 /// How long the view must be still before the difference is recomputed.
 const SETTLE: Duration = Duration::from_millis(400);
@@ -243,32 +243,9 @@ fn difference(
     let images: Vec<Image> = tables
         .iter()
         .zip(params)
-        .map(|(t, p)| render_one(&gpu.device, &gpu.queue, volume, t, p))
+        .map(|(t, p)| scene::render_with_readback(&gpu.device, &gpu.queue, volume, t, p))
         .collect::<anyhow::Result<_>>()?;
     Ok(compare_images(&images[0], &images[1]))
-}
-
-fn render_one(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    volume: &Volume,
-    tables: &SceneTables,
-    params: &RenderParams,
-) -> anyhow::Result<Image> {
-    let mut renderer = Renderer::new(device, queue, volume)?;
-    if let Some(lut) = &tables.lut {
-        renderer.set_tf_lut(&lut.value)?;
-        if params.technique == Technique::Pre {
-            renderer.set_preclassified(volume, &lut.value)?;
-        }
-    }
-    if let Some(table) = &tables.table {
-        renderer.set_preint_table(&table.value)?;
-    }
-    if let Some(tf2d) = &tables.tf2d {
-        renderer.set_tf2d(&tf2d.value)?;
-    }
-    Ok(renderer.render(params)?)
 }
 
 /// RMSE over RGB and the amplified absolute difference image of two same-size frames.

@@ -19,6 +19,7 @@ mod job;
 pub mod preint_panel;
 pub mod preset_files;
 pub mod scene;
+pub mod session;
 pub mod tf1d_details;
 pub mod tf1d_editor;
 pub mod tf1d_transform;
@@ -71,12 +72,17 @@ impl WorkbenchApp {
             Some(render_state) => gpu_bridge::install(render_state),
             None => workbench.error = Some("no wgpu renderer: the viewport cannot draw".to_owned()),
         }
+        workbench.start_session(session::session_path());
         workbench.open(&cc.egui_ctx, volume);
         Self { workbench }
     }
 }
 
 impl eframe::App for WorkbenchApp {
+    fn on_exit(&mut self) {
+        self.workbench.save_session(true);
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.workbench.ui(ui);
         if std::env::var(SMOKE_EXIT_VAR).is_ok_and(|v| v == "1") && !self.workbench.is_busy() {

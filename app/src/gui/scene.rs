@@ -327,3 +327,28 @@ pub fn render_params(
         ..Default::default()
     }
 }
+
+/// Renders one frame of `volume` with `tables` on `device` and reads it back (exports and the
+/// compare difference; off the UI thread).
+pub fn render_with_readback(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    volume: &Volume,
+    tables: &SceneTables,
+    params: &RenderParams,
+) -> anyhow::Result<crate::render::Image> {
+    let mut renderer = crate::render::Renderer::new(device, queue, volume)?;
+    if let Some(lut) = &tables.lut {
+        renderer.set_tf_lut(&lut.value)?;
+        if params.technique == Technique::Pre {
+            renderer.set_preclassified(volume, &lut.value)?;
+        }
+    }
+    if let Some(table) = &tables.table {
+        renderer.set_preint_table(&table.value)?;
+    }
+    if let Some(tf2d) = &tables.tf2d {
+        renderer.set_tf2d(&tf2d.value)?;
+    }
+    Ok(renderer.render(params)?)
+}

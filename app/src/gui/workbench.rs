@@ -2,6 +2,7 @@
 //! histograms on the left, the live viewport in the centre, the editors on the right, the
 //! status line at the bottom.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -16,6 +17,7 @@ use super::document::Document;
 use super::editors::{Editors, TableInfo};
 use super::job::{Job, JobContext, JobState};
 use super::scene::TableState;
+use super::session::{self, CameraState, Session};
 use super::viewport::Viewport;
 use super::{compare, default_preset, histogram_1d_view, histogram_2d_view, info_panel};
 
@@ -30,6 +32,8 @@ const GRADIENT_BINS: usize = 128;
 const TOAST_DURATION: Duration = Duration::from_secs(6);
 /// Recent volumes kept in the File menu.
 const MAX_RECENT: usize = 8;
+/// How often the session is autosaved (when it changed).
+const AUTOSAVE_INTERVAL: Duration = Duration::from_secs(2);
 
 /// The built-in samples the menu offers.
 pub const SAMPLES: [&str; 3] = [
@@ -94,6 +98,19 @@ pub struct Workbench {
     pub recent: Vec<String>,
     /// Short messages for the status line.
     pub toasts: Vec<(String, Instant)>,
+    /// Where the session is autosaved; `None` disables the session.
+    pub session_path: Option<PathBuf>,
+    /// A crashed session the user may restore (shown as a dialog).
+    pub restore_offer: Option<Session>,
+    /// The user asked to quit with unsaved preset changes (shown as a dialog).
+    pub quit_pending: bool,
+    /// The user confirmed quitting.
+    pub quit_confirmed: bool,
+    /// The export path field (screenshot, table).
+    pub export_path: String,
+    pending_restore: Option<Session>,
+    last_autosave: Option<(Instant, Session)>,
+    export_job: Option<Job<String>>,
     job: Option<Job<Loaded>>,
     histogram_2d_image: histogram_2d_view::HistogramImage,
 }
@@ -113,6 +130,14 @@ impl Default for Workbench {
             layout: Layout::default(),
             recent: Vec::new(),
             toasts: Vec::new(),
+            session_path: None,
+            restore_offer: None,
+            quit_pending: false,
+            quit_confirmed: false,
+            export_path: "voltf-view.png".to_owned(),
+            pending_restore: None,
+            last_autosave: None,
+            export_job: None,
             job: None,
             histogram_2d_image: histogram_2d_view::HistogramImage::default(),
         }
@@ -148,7 +173,10 @@ impl Workbench {
     /// Draws the whole window.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         self.poll_job();
+        self.poll_export();
         self.handle_dropped_files(ui.ctx());
+        self.restore_ui(ui.ctx());
+        self.quit_ui(ui.ctx());
         self.editors.handle_shortcuts(ui.ctx(), &mut self.doc);
 
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
@@ -170,6 +198,7 @@ impl Workbench {
             ui.ctx().request_repaint_after(Duration::from_millis(50));
         }
         self.toasts.retain(|(_, at)| at.elapsed() < TOAST_DURATION);
+        self.autosave();
     }
 
     fn menu_ui(&mut self, ui: &mut egui::Ui) {
@@ -200,6 +229,8 @@ impl Workbench {
                 });
                 ui.separator();
                 self.editors.menu_ui(ui, &mut self.doc);
+                ui.separator();
+                self.export_menu_ui(ui);
             });
             ui.menu_button("View", |ui| {
                 let mut comparing = self.compare.is_some();
@@ -414,7 +445,28 @@ impl Workbench {
     /// edits, fresh tables, the source in the recent list.
     fn install_loaded(&mut self, loaded: Loaded) {
         self.error = None;
-        if !self.doc.is_dirty() {
+        let restore = self
+            .pending_restore
+            .take()
+            .filter(|r| r.volume.as_deref() == Some(loaded.source.as_str()));
+        if let Some(restore) = &restore {
+            if let Some(preset) = restore.preset() {
+                if restore.preset_dirty {
+                    // Still unsaved: one undo step away from the volume's default preset.
+                    self.doc = Document::new(default_preset::default_preset(
+                        &loaded.histogram_1d,
+                        diagonal_world(&loaded.volume),
+                    ));
+                    self.doc.replace("restored session", preset);
+                } else {
+                    self.doc = Document::new(preset);
+                }
+            }
+            if let Some(camera) = restore.camera {
+                self.viewport.camera = camera.camera();
+                self.viewport.pan = egui::vec2(camera.pan[0], camera.pan[1]);
+            }
+        } else if !self.doc.is_dirty() {
             let preset = default_preset::default_preset(
                 &loaded.histogram_1d,
                 diagonal_world(&loaded.volume),
@@ -426,6 +478,258 @@ impl Workbench {
         self.recent.insert(0, loaded.source.clone());
         self.recent.truncate(MAX_RECENT);
         self.loaded = Some(loaded);
+    }
+
+    /// Reads the session at `path` (layout and recent volumes apply at once; a session that did
+    /// not end cleanly is offered for restoring) and marks it running.
+    pub fn start_session(&mut self, path: Option<PathBuf>) {
+        self.session_path = path;
+        let Some(path) = &self.session_path else {
+            return;
+        };
+        match session::load(path) {
+            Ok(previous) => {
+                self.layout = previous.layout;
+                self.recent.clone_from(&previous.recent);
+                if previous.worth_restoring() {
+                    self.restore_offer = Some(previous);
+                }
+            }
+            Err(e) => self.toast(format!("session not restored: {e:#}")),
+        }
+        self.save_session(false);
+    }
+
+    /// What the session file would hold now.
+    pub fn session_snapshot(&self, clean_exit: bool) -> Session {
+        Session {
+            volume: self.loaded.as_ref().map(|l| l.source.clone()),
+            preset_json: self
+                .loaded
+                .as_ref()
+                .and_then(|_| session::preset_json(self.doc.preset())),
+            preset_dirty: self.doc.is_dirty(),
+            camera: Some(CameraState::new(self.viewport.camera, self.viewport.pan)),
+            layout: self.layout,
+            recent: self.recent.clone(),
+            clean_exit,
+        }
+    }
+
+    /// Writes the session now (`clean_exit` true when the window closes normally).
+    pub fn save_session(&mut self, clean_exit: bool) {
+        let Some(path) = self.session_path.clone() else {
+            return;
+        };
+        let snapshot = self.session_snapshot(clean_exit);
+        if let Err(e) = session::save(&path, &snapshot) {
+            self.toast(format!("session not saved: {e:#}"));
+        }
+        self.last_autosave = Some((Instant::now(), snapshot));
+    }
+
+    fn autosave(&mut self) {
+        if self.session_path.is_none() || self.restore_offer.is_some() {
+            return;
+        }
+        if let Some((at, saved)) = &self.last_autosave
+            && (at.elapsed() < AUTOSAVE_INTERVAL || *saved == self.session_snapshot(false))
+        {
+            return;
+        }
+        self.save_session(false);
+    }
+
+    /// Restores `previous`: opens its volume, then applies its preset and camera when loaded.
+    pub fn restore(&mut self, ctx: &egui::Context, previous: Session) {
+        if let Some(volume) = previous.volume.clone() {
+            self.pending_restore = Some(previous);
+            self.open(ctx, &volume);
+        }
+    }
+
+    fn restore_ui(&mut self, ctx: &egui::Context) {
+        let Some(offer) = &self.restore_offer else {
+            return;
+        };
+        let volume = offer.volume.clone().unwrap_or_default();
+        let mut choice = None;
+        egui::Window::new("Restore the last session?")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+            .show(ctx, |ui| {
+                ui.label(format!(
+                    "voltf did not close normally last time. Restore {volume} with its preset{} \
+                     and camera?",
+                    if offer.preset_dirty {
+                        " (unsaved changes)"
+                    } else {
+                        ""
+                    }
+                ));
+                ui.horizontal(|ui| {
+                    if ui
+                        .button("Restore")
+                        .on_hover_text("Open that volume with its preset and camera")
+                        .clicked()
+                    {
+                        choice = Some(true);
+                    }
+                    if ui
+                        .button("Discard")
+                        .on_hover_text("Start fresh; the old session is forgotten")
+                        .clicked()
+                    {
+                        choice = Some(false);
+                    }
+                });
+            });
+        match choice {
+            Some(true) => {
+                if let Some(offer) = self.restore_offer.take() {
+                    self.restore(ctx, offer);
+                }
+            }
+            Some(false) => self.restore_offer = None,
+            None => {}
+        }
+    }
+
+    fn quit_ui(&mut self, ctx: &egui::Context) {
+        if ctx.input(|i| i.viewport().close_requested())
+            && self.doc.is_dirty()
+            && !self.quit_confirmed
+        {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.quit_pending = true;
+        }
+        if !self.quit_pending {
+            return;
+        }
+        egui::Window::new("Quit with unsaved preset changes?")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+            .show(ctx, |ui| {
+                ui.label("The preset has changes that are not saved to a file.");
+                ui.horizontal(|ui| {
+                    if ui
+                        .button("Quit without saving")
+                        .on_hover_text("Close voltf; the changes stay in the session file")
+                        .clicked()
+                    {
+                        self.quit_confirmed = true;
+                        self.quit_pending = false;
+                        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                    }
+                    if ui
+                        .button("Cancel")
+                        .on_hover_text("Keep working (save the preset from the File menu)")
+                        .clicked()
+                    {
+                        self.quit_pending = false;
+                    }
+                });
+            });
+    }
+
+    fn export_menu_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label("Export to:");
+        ui.add(egui::TextEdit::singleline(&mut self.export_path).desired_width(260.0))
+            .on_hover_text("File path for the exports below (written atomically)");
+        let busy = self.export_job.is_some();
+        let have_volume = self.loaded.is_some();
+        if ui
+            .add_enabled(
+                !busy && have_volume,
+                egui::Button::new("Export view as PNG"),
+            )
+            .on_hover_text("Render the current view at its size with read-back and write a PNG")
+            .clicked()
+        {
+            self.export_view(ui.ctx());
+            ui.close();
+        }
+        let table = self.viewport.scene.tables().table.clone();
+        if ui
+            .add_enabled(
+                !busy && table.is_some(),
+                egui::Button::new("Export pre-integrated table"),
+            )
+            .on_hover_text(
+                "The current table: PNG if the path ends in .png, else raw little-endian f32 \
+                 premultiplied RGBA (as voltf preintegrate)",
+            )
+            .clicked()
+            && let Some(table) = table
+        {
+            let path = PathBuf::from(self.export_path.trim());
+            self.spawn_export(ui.ctx(), move || {
+                session::export_table(&path, &table.value)?;
+                Ok(format!("table written to {}", path.display()))
+            });
+            ui.close();
+        }
+    }
+
+    /// Writes the current view to the export path as a PNG, in the background.
+    pub fn export_view(&mut self, ctx: &egui::Context) {
+        let Some(loaded) = &self.loaded else {
+            return;
+        };
+        let report = self.viewport.report();
+        let technique = report
+            .technique
+            .unwrap_or_else(|| self.viewport.technique(self.doc.preset()));
+        let size = if report.size[0] > 0 {
+            report.size
+        } else {
+            [512, 512]
+        };
+        let params = crate::render::RenderParams {
+            size,
+            ..super::scene::render_params(
+                self.doc.preset(),
+                &loaded.volume,
+                self.viewport.camera,
+                technique,
+            )
+        };
+        let tables = self.viewport.scene.tables().clone();
+        let volume = Arc::clone(&loaded.volume);
+        let path = PathBuf::from(self.export_path.trim());
+        self.spawn_export(ctx, move || {
+            session::export_screenshot(&path, &volume, &tables, &params)?;
+            Ok(format!("view written to {}", path.display()))
+        });
+    }
+
+    fn spawn_export(
+        &mut self,
+        ctx: &egui::Context,
+        work: impl FnOnce() -> anyhow::Result<String> + Send + 'static,
+    ) {
+        match Job::spawn("voltf-export", ctx, move |_| work()) {
+            Ok(job) => self.export_job = Some(job),
+            Err(e) => self.error = Some(format!("{e:#}")),
+        }
+    }
+
+    /// Whether an export is running.
+    pub fn is_exporting(&self) -> bool {
+        self.export_job.is_some()
+    }
+
+    fn poll_export(&mut self) {
+        let Some(job) = &self.export_job else { return };
+        if let JobState::Done(result) = job.poll() {
+            self.export_job = None;
+            match result {
+                Ok(message) => self.toast(message),
+                Err(e) => self.error = Some(format!("export: {e:#}")),
+            }
+        }
     }
 
     fn handle_dropped_files(&mut self, ctx: &egui::Context) {

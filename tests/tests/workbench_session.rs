@@ -1,0 +1,220 @@
+//! The session: autosave and restore after a crash (kittest, no GPU needed), a clean exit offers
+//! nothing, quitting with unsaved preset changes asks first, and the table export's layouts.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact values are the point"
+)]
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use voltf::gui::Workbench;
+use voltf::gui::session::{self, Session};
+use voltf::render::OrbitCamera;
+use voltf_core::preint::{PreintParams, preintegrate};
+use voltf_core::preset::Technique;
+use voltf_core::tf::{ColorNode, OpacityNode, Tf1d};
+
+fn harness() -> Harness<'static, Workbench> {
+    Harness::builder()
+        .with_size(egui::vec2(1200.0, 800.0))
+        .build_ui_state(
+            |ui, workbench: &mut Workbench| workbench.ui(ui),
+            Workbench::default(),
+        )
+}
+
+fn wait_loaded(harness: &mut Harness<'_, Workbench>) {
+    let start = Instant::now();
+    while harness.state().is_busy() || harness.state().loaded.is_none() {
+        assert!(
+            harness.state().error.is_none(),
+            "{:?}",
+            harness.state().error
+        );
+        assert!(
+            start.elapsed() < Duration::from_mins(2),
+            "load did not finish"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    harness.run_steps(2);
+}
+
+#[test]
+fn a_session_file_round_trips_and_a_broken_one_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("sub").join("session.json");
+    assert_eq!(session::load(&path).unwrap(), Session::default());
+    let s = Session {
+        volume: Some("sample:phantom?size=16".to_owned()),
+        recent: vec!["a".to_owned(), "b".to_owned()],
+        clean_exit: false,
+        ..Session::default()
+    };
+    session::save(&path, &s).unwrap();
+    assert_eq!(session::load(&path).unwrap(), s);
+    std::fs::write(&path, "{ not json").unwrap();
+    let error = format!("{:#}", session::load(&path).unwrap_err());
+    assert!(error.contains("session.json"), "{error}");
+}
+
+#[test]
+fn after_a_crash_the_next_start_restores_volume_preset_and_camera() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("session.json");
+
+    // First run: open, edit, move the camera; the autosave writes; then the process "dies"
+    // (no clean exit).
+    let mut first = harness();
+    first.state_mut().start_session(Some(path.clone()));
+    assert!(first.state().restore_offer.is_none());
+    let ctx = first.ctx.clone();
+    first.state_mut().open(&ctx, "sample:hydrogen?size=20");
+    wait_loaded(&mut first);
+    first
+        .state_mut()
+        .doc
+        .edit("technique: post", |p| p.render.technique = Technique::Post);
+    let camera = OrbitCamera {
+        azimuth_deg: -75.0,
+        elevation_deg: 33.0,
+        zoom: 1.7,
+    };
+    first.state_mut().viewport.camera = camera;
+    first.state_mut().layout.right_width = 333.0;
+    first.state_mut().save_session(false);
+    let preset = first.state().doc.preset().clone();
+    drop(first);
+
+    let saved = session::load(&path).unwrap();
+    assert!(!saved.clean_exit);
+    assert!(saved.worth_restoring());
+
+    // Second run: the offer appears; restoring brings everything back.
+    let mut second = harness();
+    second.state_mut().start_session(Some(path.clone()));
+    assert!(second.state().restore_offer.is_some());
+    assert_eq!(second.state().layout.right_width, 333.0);
+    second.run_steps(2);
+    second.get_by_label("Restore").click();
+    second.run_steps(2);
+    wait_loaded(&mut second);
+    let wb = second.state();
+    assert_eq!(
+        wb.loaded.as_ref().unwrap().source,
+        "sample:hydrogen?size=20"
+    );
+    assert_eq!(wb.doc.preset(), &preset);
+    assert!(wb.doc.is_dirty(), "restored edits are still unsaved");
+    assert_eq!(wb.viewport.camera, camera);
+}
+
+#[test]
+fn a_clean_exit_offers_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("session.json");
+    let mut first = harness();
+    first.state_mut().start_session(Some(path.clone()));
+    let ctx = first.ctx.clone();
+    first.state_mut().open(&ctx, "sample:phantom?size=16");
+    wait_loaded(&mut first);
+    first.state_mut().save_session(true);
+    drop(first);
+    let mut second = harness();
+    second.state_mut().start_session(Some(path));
+    assert!(second.state().restore_offer.is_none());
+    assert_eq!(second.state().recent, vec!["sample:phantom?size=16"]);
+}
+
+#[test]
+fn quitting_with_unsaved_changes_asks_first() {
+    let mut harness = harness();
+    let ctx = harness.ctx.clone();
+    harness.state_mut().open(&ctx, "sample:phantom?size=16");
+    wait_loaded(&mut harness);
+
+    let close = |harness: &mut Harness<'_, Workbench>| {
+        harness
+            .input_mut()
+            .viewports
+            .entry(egui::ViewportId::ROOT)
+            .or_default()
+            .events
+            .push(egui::ViewportEvent::Close);
+        harness.run_steps(2);
+    };
+    // Nothing unsaved: no question.
+    close(&mut harness);
+    assert!(!harness.state().quit_pending);
+
+    harness
+        .state_mut()
+        .doc
+        .edit("shading: on", |p| p.render.shading.enabled = true);
+    close(&mut harness);
+    assert!(harness.state().quit_pending);
+    harness.get_by_label("Quit with unsaved preset changes?");
+    harness.get_by_label("Cancel").click();
+    harness.run_steps(2);
+    assert!(!harness.state().quit_pending);
+    assert!(!harness.state().quit_confirmed);
+
+    close(&mut harness);
+    harness.get_by_label("Quit without saving").click();
+    harness.run_steps(2);
+    assert!(harness.state().quit_confirmed);
+}
+
+#[test]
+fn the_table_export_has_the_layouts_of_voltf_preintegrate() {
+    let tf = Tf1d {
+        colors: vec![
+            ColorNode {
+                x: 0.0,
+                rgb: [1.0, 0.2, 0.0],
+            },
+            ColorNode {
+                x: 1.0,
+                rgb: [0.0, 0.4, 1.0],
+            },
+        ],
+        opacity: vec![OpacityNode::linear(0.0, 0.0), OpacityNode::linear(1.0, 0.8)],
+        ..Tf1d::default()
+    };
+    let lut = tf.lut([0.0, 1.0], 1024);
+    let table = preintegrate(&lut, &[], &PreintParams::new(16, [0.0, 1.0], 0.5)).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+
+    let raw = dir.path().join("t.f32");
+    session::export_table(&raw, &table).unwrap();
+    let bytes = std::fs::read(&raw).unwrap();
+    assert_eq!(bytes.len(), 16 * 16 * 4 * 4);
+    // Entry (i, j) at float index 4 (j N + i): decode and compare with the table itself.
+    for (i, j) in [(0, 0), (3, 11), (15, 15), (15, 0)] {
+        let at = 4 * (j * 16 + i);
+        let entry: Vec<f32> = (0..4)
+            .map(|c| {
+                let k = 4 * (at + c);
+                f32::from_le_bytes(bytes[k..k + 4].try_into().unwrap())
+            })
+            .collect();
+        assert_eq!(entry, table.at(i, j).to_vec(), "entry ({i}, {j})");
+    }
+
+    let png = dir.path().join("t.png");
+    session::export_table(&png, &table).unwrap();
+    let image = image::open(&png).unwrap().to_rgba8();
+    assert_eq!(image.dimensions(), (16, 16));
+    // Straight alpha; entry (i, j) at pixel (i, N − 1 − j).
+    let (i, j) = (12, 3);
+    let e = table.at(i, j);
+    let p = image.get_pixel(i as u32, (15 - j) as u32);
+    assert_eq!(p[3], (e[3].clamp(0.0, 1.0) * 255.0).round() as u8);
+    let red = (e[0] / e[3]).clamp(0.0, 1.0);
+    assert_eq!(p[0], (red * 255.0).round() as u8);
+}
