@@ -130,6 +130,7 @@ pub fn iso_table_ui(ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram
     }
     let [lo, hi] = map.domain;
     let mut remove = None;
+    ui.spacing_mut().slider_width = 90.0;
     egui::Grid::new("iso_table")
         .striped(true)
         .num_columns(7)
@@ -173,7 +174,7 @@ pub fn iso_table_ui(ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram
                     .on_hover_text("Colour seen where the value decreases along the ray");
                 let mut alpha = edited.front[3];
                 let opacity = ui
-                    .add(egui::Slider::new(&mut alpha, 0.0..=1.0).max_decimals(3))
+                    .add(egui::Slider::new(&mut alpha, 0.0..=1.0).max_decimals(2))
                     .on_hover_text("Opacity of both sides");
                 opacity.widget_info(|| {
                     egui::WidgetInfo::slider(true, alpha, format!("iso {k} opacity"))

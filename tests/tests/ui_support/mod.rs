@@ -61,6 +61,7 @@ pub fn harness(preset: Preset, size: egui::Vec2) -> Harness<'static, EditorState
                 compute_ms: s.compute_ms,
                 pending: false,
             };
+            ui.menu_button("File", |ui| s.editors.menu_ui(ui, &mut s.doc));
             egui::ScrollArea::vertical().show(ui, |ui| {
                 s.editors.ui(ui, &mut s.doc, h1, h2, &info);
             });
