@@ -283,20 +283,28 @@ fn iso_crossing(s_f: f32, s_b: f32) -> vec2<f32> {
     return best;
 }
 
-// Table coordinates (u_f, u_b) of a segment that crosses the iso value u_iso (table
-// coordinates), moved apart so that all four entries of the bilinear footprint lie on their own
-// side of the iso value: otherwise a segment whose end lies within one entry of the surface
-// blends crossing with non-crossing entries and the surface turns partly transparent there.
-fn keep_crossing(u_f: f32, u_b: f32, u_iso: f32) -> vec2<f32> {
+// Table coordinates (u_f, u_b) of a segment moved, near each iso value, so that all four
+// entries of the bilinear footprint lie on the segment's own sides of it: a crossing segment
+// reads only crossing entries, a segment on one side only entries on that side. Otherwise a
+// segment whose end lies within one entry of the surface blends crossing with non-crossing
+// entries: the surface turns partly transparent on one segment and leaks onto the next. The
+// coordinates move by less than one entry; iso values closer than one entry apart may conflict.
+fn snap_to_iso_sides(uv: vec2<f32>) -> vec2<f32> {
     let n = f32(textureDimensions(table).x);
-    let k = u_iso * n - 0.5;
-    // The last entry centre below the iso value and the first above it, as coordinates.
-    let below = (ceil(k) - 1.0 + 0.5) / n;
-    let above = (floor(k) + 1.0 + 0.5) / n;
-    if u_f <= u_b {
-        return vec2<f32>(min(u_f, below), max(u_b, above));
+    var out = uv;
+    for (var i = 0u; i < params.flags2.x; i = i + 1u) {
+        let u_iso = params.iso_values[i] * params.value_map.z + params.value_map.w;
+        let k = u_iso * n - 0.5;
+        // The last entry centre below the iso value and the first at or above it, as
+        // coordinates (an entry crosses v when centre_f < v ≤ centre_b, as the table has it).
+        let below = (ceil(k) - 1.0 + 0.5) / n;
+        let above = (ceil(k) + 0.5) / n;
+        let f_above = uv.x >= u_iso;
+        let b_above = uv.y >= u_iso;
+        out.x = select(min(out.x, below), max(out.x, above), f_above);
+        out.y = select(min(out.y, below), max(out.y, above), b_above);
     }
-    return vec2<f32>(max(u_f, above), min(u_b, below));
+    return out;
 }
 
 // Rescales a premultiplied table entry computed for step d to the frame's step d′ = r·d:
@@ -461,9 +469,9 @@ fn march(
                 s_prev * params.value_map.z + params.value_map.w,
                 s * params.value_map.z + params.value_map.w,
             );
-            crossing = iso_crossing(s_prev, s);
-            if crossing.x >= 0.0 {
-                uv = keep_crossing(uv.x, uv.y, crossing.y * params.value_map.z + params.value_map.w);
+            if params.flags2.x > 0u {
+                crossing = iso_crossing(s_prev, s);
+                uv = snap_to_iso_sides(uv);
             }
             c = table_at(uv.x, uv.y);
             if rescale != 1.0 {

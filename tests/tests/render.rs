@@ -981,7 +981,13 @@ fn the_tricubic_b_spline_on_marschner_lobb() {
         })
         .collect();
     let spacing = 1.0 / k as f64;
-    let fine = Volume::new("ml fine", [fine_n; 3], [spacing; 3], VoxelData::F32(fine_data)).unwrap();
+    let fine = Volume::new(
+        "ml fine",
+        [fine_n; 3],
+        [spacing; 3],
+        VoxelData::F32(fine_data),
+    )
+    .unwrap();
     let iso = [voltf_core::tf::IsoSurface {
         value: 0.5,
         front: [0.9, 0.9, 0.9, 1.0],
@@ -1047,4 +1053,61 @@ fn the_tricubic_b_spline_on_marschner_lobb() {
     // its error against the signal is not lower; only the roughness is asserted.
     assert!(rough_cubic < rough_linear);
     assert!(rmse(&linear, &cubic) > 1.0, "the filter changed nothing");
+}
+
+#[test]
+fn a_translucent_iso_surface_is_composited_once_per_crossing() {
+    let Some(gpu) = test_gpu("a_translucent_iso_surface_is_composited_once_per_crossing") else {
+        return;
+    };
+    // Every central ray enters the sphere (front: blue, α ½) and leaves it (back: red, α ½)
+    // through an otherwise transparent volume: blue ½ · 255, red ½ · ½ · 255, whatever the step.
+    let volume = sphere_field();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    let range = volume.range();
+    let transparent = Lut1d {
+        range,
+        rgba: vec![[0.0; 4]; 256],
+    };
+    let iso = [voltf_core::tf::IsoSurface {
+        value: 0.0,
+        front: [0.0, 0.0, 1.0, 0.5],
+        back: [1.0, 0.0, 0.0, 0.5],
+        enabled: true,
+    }];
+    let want = [0.25 * 255.0, 0.0, 0.5 * 255.0];
+    for (step, iso_values) in [(1.0, vec![0.0]), (0.25, vec![0.0]), (0.25, vec![])] {
+        let table = preintegrate(&transparent, &iso, &PreintParams::new(256, range, step)).unwrap();
+        renderer.set_preint_table(&table).unwrap();
+        renderer.set_iso_values(&iso_values).unwrap();
+        let image = renderer
+            .render(&RenderParams {
+                camera: voltf::render::OrbitCamera {
+                    zoom: 1.8,
+                    ..front_camera()
+                },
+                background: [0.0; 3],
+                ..params(Technique::Iso, step)
+            })
+            .unwrap();
+        let worst = (24..40)
+            .flat_map(|y| (24..40).map(move |x| (x, y)))
+            .map(|(x, y)| {
+                let p = image.pixel(x, y);
+                (0..3)
+                    .map(|c| (f64::from(p[c]) - want[c]).abs())
+                    .fold(0.0, f64::max)
+            })
+            .fold(0.0, f64::max);
+        eprintln!(
+            "translucent iso, step {step}, iso values {iso_values:?}: largest deviation \
+             {worst:.1} levels over the central 16×16 px"
+        );
+        if iso_values.is_empty() {
+            // Without the values the bilinear lookup blends crossing and non-crossing entries.
+            assert!(worst > 4.0, "{worst}");
+        } else {
+            assert!(worst <= 1.0, "{worst}");
+        }
+    }
 }

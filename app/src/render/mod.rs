@@ -316,10 +316,15 @@ impl Renderer {
         self.last_frame
     }
 
-    /// The iso values (data units) the pre-integrated table holds, so shaded pre-integrated
-    /// and iso frames use the gradient where a segment crosses one; at most
-    /// [`MAX_SHADED_ISO_VALUES`] (an error beyond). An empty slice: segments are shaded with
-    /// the average of their front and back gradients.
+    /// The enabled iso values (data units) the pre-integrated table holds; at most
+    /// [`MAX_SHADED_ISO_VALUES`] (an error beyond). Set them with every table that has
+    /// iso-surfaces: the shader then (a) moves each segment's table coordinates by less than one
+    /// entry so the bilinear lookup reads only entries on the segment's own sides of each
+    /// surface — without it a segment ending within one entry of a surface blends crossing and
+    /// non-crossing entries, so the surface is partly transparent on one segment and leaks onto
+    /// the next (a translucent sphere deviated by 15 levels at ¼ voxel) — and (b) shades a
+    /// crossing segment with the gradient at the crossing. An empty slice (the default): no
+    /// correction, segments shaded with the average of their front and back gradients.
     pub fn set_iso_values(&mut self, values: &[f64]) -> Result<(), RenderError> {
         if values.len() > MAX_SHADED_ISO_VALUES {
             return Err(RenderError::Params(format!(
