@@ -180,8 +180,8 @@ fn clicking_the_colour_bar_adds_a_stop_with_the_tf_colour_there() {
     assert!((colors[1].x - x).abs() < bin);
     // Between blue and yellow, a quarter of the way: the colour core interpolates there.
     let rgb = preset.tf1d.color_at(colors[1].x);
-    for c in 0..3 {
-        assert!((colors[1].rgb[c] - rgb[c]).abs() < 1e-12);
+    for (got, want) in colors[1].rgb.iter().zip(rgb) {
+        assert!((got - want).abs() < 1e-12, "{:?} vs {rgb:?}", colors[1].rgb);
     }
     harness.get_by_label("Colour stop 1");
 }

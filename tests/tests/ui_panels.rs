@@ -159,7 +159,9 @@ fn an_iso_row_is_added_and_its_colour_and_value_changed() {
 
     // Open the front colour's picker and set its red channel to 0. egui's own picker draws a
     // clipboard emoji that the default fonts lack: allow tofu for it (only from here on).
-    harness.ctx.set_missing_glyph_policy(egui::MissingGlyphPolicy::Tofu);
+    harness
+        .ctx
+        .set_missing_glyph_policy(egui::MissingGlyphPolicy::Tofu);
     harness.get_by_label("iso 0 front colour").click();
     harness.run_steps(2);
     let red = harness.get_by(|node| node.value().is_some_and(|v| v.starts_with("R ")));
@@ -266,4 +268,39 @@ fn iso_values_are_marked_on_the_1d_plot_and_clicks_there_still_add_nodes() {
     assert_eq!(nodes.len(), 1);
     let bin = (t.view[1] - t.view[0]) / f64::from(t.rect.width());
     assert!((nodes[0].x - x).abs() < bin);
+}
+
+#[test]
+fn a_polygon_is_drawn_by_clicking_its_vertices() {
+    let mut harness = harness(Preset::default(), default_size());
+    open_tab(&mut harness, Tab::Tf2d);
+    harness.get_by_label("Draw polygon").click();
+    harness.run_steps(2);
+    let t = harness.state().editors.tf2d.transform().unwrap();
+    let corners: [(f32, f32); 3] = [(0.2, 0.2), (0.6, 0.25), (0.4, 0.7)];
+    for (fx, fy) in corners {
+        let p = t.rect.left_top() + egui::vec2(fx * t.rect.width(), fy * t.rect.height());
+        click_at(&mut harness, p);
+    }
+    harness.get_by_label("3 vertices");
+    harness.get_by_label("Finish").click();
+    harness.run_steps(2);
+    let widgets = &harness.state().doc.preset().tf2d.widgets;
+    assert_eq!(widgets.len(), 1);
+    let WidgetShape::Polygon { points } = &widgets[0].shape else {
+        panic!("not a polygon");
+    };
+    // Each vertex where it was clicked: value from the left edge, gradient up from the bottom.
+    let [v_lo, v_hi] = t.domain.value;
+    let [g_lo, g_hi] = t.domain.gradient;
+    for (point, (fx, fy)) in points.iter().zip(corners) {
+        let v = v_lo + f64::from(fx) * (v_hi - v_lo);
+        let g = g_lo + (1.0 - f64::from(fy)) * (g_hi - g_lo);
+        assert!((point[0] - v).abs() < 1e-3 * (v_hi - v_lo), "{point:?}");
+        assert!((point[1] - g).abs() < 1e-3 * (g_hi - g_lo), "{point:?}");
+    }
+    assert_eq!(
+        harness.state().doc.undo_descriptions().collect::<Vec<_>>(),
+        ["draw polygon widget"]
+    );
 }

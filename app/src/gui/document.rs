@@ -79,14 +79,14 @@ impl Document {
             return;
         }
         let merging = self.gesture_has_step && self.gesture.as_deref() == Some(description);
-        if !merging {
+        if merging {
+            self.preset = next;
+        } else {
             let before = std::mem::replace(&mut self.preset, next);
             self.push_undo(description, before);
             if self.gesture.as_deref() == Some(description) {
                 self.gesture_has_step = true;
             }
-        } else {
-            self.preset = next;
         }
         self.redo.clear();
         self.redo_generations.clear();
@@ -349,7 +349,7 @@ mod tests {
         let mut doc = Document::new(Preset::default());
         for k in 0..(MAX_HISTORY + 50) {
             doc.edit(&format!("step {k}"), |p| {
-                p.opacity_unit_distance = 1.0 + k as f64
+                p.opacity_unit_distance = 1.0 + k as f64;
             });
         }
         assert_eq!(doc.undo_descriptions().count(), MAX_HISTORY);

@@ -15,8 +15,14 @@ pub const SHORTCUTS: [(&str, &str); 10] = [
         "Click on the colour bar",
         "add a colour stop (colour taken from the TF there)",
     ),
-    ("Scroll on the 1D plot", "zoom the value axis around the pointer"),
-    ("Drag empty space on the 1D plot", "pan the value axis (also middle-drag, Shift+drag)"),
+    (
+        "Scroll on the 1D plot",
+        "zoom the value axis around the pointer",
+    ),
+    (
+        "Drag empty space on the 1D plot",
+        "pan the value axis (also middle-drag, Shift+drag)",
+    ),
     (
         "Double-click on a plot",
         "reset the view to the full value range",

@@ -68,6 +68,10 @@ fn sort_by_value(iso: &mut [IsoSurface]) {
     iso.sort_by(|a, b| a.value.total_cmp(&b.value));
 }
 
+#[allow(
+    clippy::float_cmp,
+    reason = "which field an edit changed: exact inequality is the question"
+)]
 /// Draws the iso table of `doc` and applies its edits; values are shown and entered as data
 /// values over the histogram's range.
 pub fn iso_table_ui(ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram1d) {

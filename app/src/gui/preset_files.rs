@@ -34,13 +34,12 @@ pub fn open_preset(
     format: Option<PresetFormat>,
     name: Option<&str>,
 ) -> anyhow::Result<FileReport> {
-    let detected = match format {
-        Some(f) => f,
-        None => {
-            let text = voltf_core::preset::format::read_text(path)?;
-            voltf_core::preset::format::detect(path, &text)
-                .map_err(|p| voltf_core::preset::PresetError::new(path, p))?
-        }
+    let detected = if let Some(f) = format {
+        f
+    } else {
+        let text = voltf_core::preset::format::read_text(path)?;
+        voltf_core::preset::format::detect(path, &text)
+            .map_err(|p| voltf_core::preset::PresetError::new(path, p))?
     };
     let imported = files::load(path, Some(detected), name)?;
     let preset = imported
@@ -49,7 +48,11 @@ pub fn open_preset(
         .map_err(|p| voltf_core::preset::PresetError::new(path, p))
         .context("the preset is not valid")?;
     let name = preset.name.clone();
-    let verb = if detected == PresetFormat::Native { "open" } else { "import" };
+    let verb = if detected == PresetFormat::Native {
+        "open"
+    } else {
+        "import"
+    };
     doc.replace(&format!("{verb} preset {name}"), preset);
     if detected == PresetFormat::Native {
         doc.mark_saved();
@@ -180,18 +183,23 @@ impl PresetFiles {
                     ui.horizontal(|ui| {
                         let label = ui.label("path");
                         let response = ui
-                            .add(egui::TextEdit::singleline(&mut self.path_text).desired_width(320.0))
+                            .add(
+                                egui::TextEdit::singleline(&mut self.path_text)
+                                    .desired_width(320.0),
+                            )
                             .labelled_by(label.id)
                             .on_hover_text("The preset file's path");
-                        go |= response.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                        go |=
+                            response.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
                     });
                     ui.horizontal(|ui| {
                         ui.label("format");
                         let formats: Vec<PresetFormat> = match action {
                             FileAction::Open => PresetFormat::ALL.to_vec(),
-                            FileAction::Save => {
-                                PresetFormat::ALL.into_iter().filter(|f| f.writable()).collect()
-                            }
+                            FileAction::Save => PresetFormat::ALL
+                                .into_iter()
+                                .filter(|f| f.writable())
+                                .collect(),
                         };
                         let auto = match action {
                             FileAction::Open => "detect",
@@ -256,8 +264,10 @@ impl PresetFiles {
 }
 
 fn short_name(path: &Path) -> String {
-    path.file_name()
-        .map_or_else(|| path.display().to_string(), |n| n.to_string_lossy().into_owned())
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
 }
 
 #[cfg(test)]
@@ -271,10 +281,19 @@ mod tests {
             name: "round trip".into(),
             ..Preset::default()
         };
-        p.tf1d.opacity = vec![OpacityNode::linear(0.0, 0.0), OpacityNode::linear(10.0, 0.7)];
+        p.tf1d.opacity = vec![
+            OpacityNode::linear(0.0, 0.0),
+            OpacityNode::linear(10.0, 0.7),
+        ];
         p.tf1d.colors = vec![
-            ColorNode { x: 0.0, rgb: [0.0, 0.2, 1.0] },
-            ColorNode { x: 10.0, rgb: [1.0, 0.5, 0.0] },
+            ColorNode {
+                x: 0.0,
+                rgb: [0.0, 0.2, 1.0],
+            },
+            ColorNode {
+                x: 10.0,
+                rgb: [1.0, 0.5, 0.0],
+            },
         ];
         p.tf1d.gaussians = vec![Gaussian::new(5.0, 0.4, 2.0)];
         p

@@ -288,7 +288,9 @@ pub fn selection_ui(
                     )
                 });
                 // Only a changed picker writes back: the f32 round trip must not edit the stop.
-                if picked.on_hover_text("Pick the stop's colour").changed() && color_moved(&n.rgb, &rgb) {
+                if picked.on_hover_text("Pick the stop's colour").changed()
+                    && color_moved(&n.rgb, &rgb)
+                {
                     n.rgb = rgb.map(f64::from);
                 }
                 ui.end_row();

@@ -436,7 +436,9 @@ pub fn clamp_between(value: f64, lo: Option<f64>, hi: Option<f64>) -> f64 {
 /// state and can hand back the same colour re-rounded on the frame after a change, so only a
 /// change of at least a tenth of an 8-bit step counts.
 pub fn color_moved(old: &[f64], new: &[f32]) -> bool {
-    old.iter().zip(new).any(|(&o, &n)| (o - f64::from(n)).abs() > 0.1 / 255.0)
+    old.iter()
+        .zip(new)
+        .any(|(&o, &n)| (o - f64::from(n)).abs() > 0.1 / 255.0)
 }
 
 /// An egui colour from linear-in-[0, 1] RGB and an alpha, as the TF stores them.

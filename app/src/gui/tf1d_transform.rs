@@ -39,7 +39,7 @@ impl PositionMap {
     /// The preset position of data value `x`.
     pub fn from_data(&self, x: f64) -> f64 {
         let [lo, hi] = self.domain;
-        if self.relative && hi != lo {
+        if self.relative && (hi - lo).abs() > 0.0 {
             (x - lo) / (hi - lo)
         } else {
             x
@@ -49,7 +49,7 @@ impl PositionMap {
     /// A preset-position length (a Gaussian width) for a data-value length `dx`.
     pub fn length_from_data(&self, dx: f64) -> f64 {
         let [lo, hi] = self.domain;
-        if self.relative && hi != lo {
+        if self.relative && (hi - lo).abs() > 0.0 {
             dx / (hi - lo).abs()
         } else {
             dx

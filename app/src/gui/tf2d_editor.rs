@@ -119,6 +119,9 @@ pub struct Tf2dEditor {
     /// The selected widget.
     pub selection: Option<usize>,
     drag: Option<(Hit, [f64; 2])>,
+    /// The vertices of a polygon being drawn by clicks (data coordinates); `None` when not
+    /// drawing.
+    pub drawing: Option<Vec<[f64; 2]>>,
     transform: Option<PlotTransform2d>,
     textures: Tf2dTextures,
 }
@@ -167,6 +170,7 @@ impl Tf2dEditor {
                     self.selection = Some(k);
                 }
             }
+            self.drawing_toolbar_ui(ui, doc);
         });
         let width = ui.available_width().max(120.0);
         let (rect, response) =
@@ -192,6 +196,7 @@ impl Tf2dEditor {
                 ui.label("Right-click a widget to remove it");
             }
         });
+        let drawing = self.drawing.clone();
         tf2d_paint::plot_ui(
             ui,
             &transform,
@@ -201,6 +206,15 @@ impl Tf2dEditor {
             self.selection,
             &mut self.textures,
         );
+        if let Some(points) = drawing {
+            let painter = ui.painter_at(rect);
+            let screen: Vec<Pos2> = points.iter().map(|&p| transform.screen(p)).collect();
+            let stroke = egui::Stroke::new(1.5, egui::Color32::from_rgb(120, 220, 120));
+            painter.add(egui::Shape::line(screen.clone(), stroke));
+            for p in screen {
+                painter.circle_filled(p, 3.5, stroke.color);
+            }
+        }
         ui.label(format!(
             "value [{:.4}, {:.4}] to the right · gradient magnitude [{:.4}, {:.4}] up (data units per world unit)",
             domain.value[0], domain.value[1], domain.gradient[0], domain.gradient[1]
@@ -221,6 +235,41 @@ impl Tf2dEditor {
         true
     }
 
+    fn drawing_toolbar_ui(&mut self, ui: &mut egui::Ui, doc: &mut Document) {
+        let Some(points) = &self.drawing else {
+            if ui
+                .button("Draw polygon")
+                .on_hover_text("Click vertices on the plot, then Finish (or Enter); Escape cancels")
+                .clicked()
+            {
+                self.drawing = Some(Vec::new());
+                self.selection = None;
+            }
+            return;
+        };
+        let count = points.len();
+        ui.label(format!("{count} vertices"));
+        let finish = ui
+            .add_enabled(count >= 3, egui::Button::new("Finish"))
+            .on_hover_text("Close the polygon (at least 3 vertices)")
+            .clicked()
+            || (count >= 3 && ui.input(|i| i.key_pressed(egui::Key::Enter)));
+        let cancel = ui
+            .button("Cancel")
+            .on_hover_text("Stop drawing (Escape)")
+            .clicked()
+            || ui.input(|i| i.key_pressed(egui::Key::Escape));
+        if finish && let Some(points) = self.drawing.take() {
+            let k = doc.preset().tf2d.widgets.len();
+            doc.edit("draw polygon widget", |p| {
+                p.tf2d.widgets.push(Widget2d::polygon(points));
+            });
+            self.selection = Some(k);
+        } else if cancel {
+            self.drawing = None;
+        }
+    }
+
     fn interaction(
         &mut self,
         ui: &egui::Ui,
@@ -228,6 +277,14 @@ impl Tf2dEditor {
         doc: &mut Document,
         t: &PlotTransform2d,
     ) {
+        if let Some(points) = &mut self.drawing {
+            if response.clicked()
+                && let Some(pointer) = response.interact_pointer_pos()
+            {
+                points.push(t.data(pointer));
+            }
+            return;
+        }
         let hit_at = |doc: &Document, s: Pos2| {
             doc.preset()
                 .tf2d
@@ -266,6 +323,10 @@ impl Tf2dEditor {
         }
     }
 
+    #[allow(
+        clippy::float_cmp,
+        reason = "which field an edit changed: exact inequality is the question"
+    )]
     fn properties_ui(&mut self, ui: &mut egui::Ui, doc: &mut Document) {
         let Some(k) = self.selection else {
             ui.weak("Add a widget with the toolbar, or click one to select it.");
@@ -295,7 +356,9 @@ impl Tf2dEditor {
                         format!("widget {k} colour"),
                     )
                 });
-                if picked.on_hover_text("The widget's colour").changed() && color_moved(&widget.color, &rgb) {
+                if picked.on_hover_text("The widget's colour").changed()
+                    && color_moved(&widget.color, &rgb)
+                {
                     edited.color = rgb.map(f64::from);
                 }
                 ui.end_row();

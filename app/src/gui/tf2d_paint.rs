@@ -116,7 +116,8 @@ pub fn plot_ui(
     if let Some((_, texture)) = &textures.histogram {
         let lo = t.screen([histogram.value_range[0], histogram.gradient_range[1]]);
         let hi = t.screen([histogram.value_range[1], histogram.gradient_range[0]]);
-        let relative = t.domain.value == [0.0, 1.0] && histogram.value_range != [0.0, 1.0];
+        // A relative preset's plane is the unit interval over the histogram's whole range.
+        let relative = preset.positions == voltf_core::preset::Positions::Relative;
         let rect = if relative {
             t.rect
         } else {
