@@ -84,7 +84,7 @@ fn tf1d_editor_snapshot() {
 #[test]
 fn tf2d_editor_snapshot() {
     panel(Tab::Tf2d, |h| {
-        h.state_mut().editors.tf2d.selection = Some(1)
+        h.state_mut().editors.tf2d.selection = Some(1);
     });
 }
 
