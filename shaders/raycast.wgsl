@@ -47,6 +47,8 @@ struct Params {
     // informational: the override decides), z: the tricubic filter's eight fetches use the
     // linear sampler (else textureLoad and trilinear weights), w: unused.
     flags2: vec4<u32>,
+    // x: a sampled gradient-texture xyz times this is the gradient in texel units per world unit.
+    gradient_map: vec4<f32>,
 }
 
 // The technique (TECHNIQUE_*), fixed per pipeline so that only its branch is compiled.
@@ -55,6 +57,9 @@ override TECHNIQUE: u32 = 0u;
 override SHADING: bool = false;
 // The reconstruction filter: 0 trilinear, 1 tricubic B-spline (Sigg & Hadwiger).
 override FILTER: u32 = 0u;
+// Gradients from the precomputed texture (one filtered fetch) instead of central differences
+// of the reconstructed field (six reconstructions).
+override GRADIENT_TEXTURE: bool = false;
 
 const TECHNIQUE_POST: u32 = 0u;
 const TECHNIQUE_TABLE: u32 = 1u;
@@ -73,6 +78,9 @@ const OPAQUE_ENOUGH: f32 = 0.99;
 @group(0) @binding(5) var classified: texture_3d<f32>;
 // The 2D TF over (value, |∇|): non-premultiplied RGBA, x = value, y = gradient magnitude.
 @group(0) @binding(6) var tf2d: texture_2d<f32>;
+// Precomputed voxel gradients (rgba16float, xyz / gradient_map.x), filtered by gradient_sampler.
+@group(0) @binding(7) var gradients: texture_3d<f32>;
+@group(0) @binding(8) var gradient_sampler: sampler;
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
@@ -228,6 +236,9 @@ fn table_at(u_f: f32, u_b: f32) -> vec4<f32> {
 // Central differences of the reconstructed field, in texel units per world unit (only the
 // direction matters for lighting).
 fn gradient(p: vec3<f32>) -> vec3<f32> {
+    if GRADIENT_TEXTURE {
+        return textureSampleLevel(gradients, gradient_sampler, p, 0.0).xyz * params.gradient_map.x;
+    }
     let h = 1.0 / vec3<f32>(textureDimensions(volume));
     let gx = sample_volume(p + vec3<f32>(h.x, 0.0, 0.0)) - sample_volume(p - vec3<f32>(h.x, 0.0, 0.0));
     let gy = sample_volume(p + vec3<f32>(0.0, h.y, 0.0)) - sample_volume(p - vec3<f32>(0.0, h.y, 0.0));

@@ -83,6 +83,122 @@ fn render_writes_a_png_of_the_volume() {
 }
 
 #[test]
+fn a_volume_over_the_texture_budget_is_downsampled_with_a_note() {
+    if test_gpu("a_volume_over_the_texture_budget_is_downsampled_with_a_note").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("ramp.json");
+    std::fs::write(&preset, PRESET).unwrap();
+    let out = dir.path().join("small.png");
+    // 32³ u8 voxels are 32 KiB; a 10 KiB budget needs a factor of 2 (16³ = 4 KiB).
+    let result = run_voltf(&[
+        "render",
+        "sample:hydrogen?size=32",
+        "--preset",
+        s(&preset),
+        "--technique",
+        "post",
+        "--size",
+        "32x32",
+        "--adapter",
+        "cpu",
+        "--max-texture-mib",
+        "0.01",
+        "--out",
+        s(&out),
+    ]);
+    let err = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "{err}");
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("note: ") && l.contains("downsampled by 2 to 16×16×16")),
+        "{err}"
+    );
+    assert_eq!(image::open(&out).unwrap().dimensions(), (32, 32));
+}
+
+#[test]
+fn clip_outline_light_and_filter_flags_change_the_frame() {
+    if test_gpu("clip_outline_light_and_filter_flags_change_the_frame").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("ramp.json");
+    std::fs::write(&preset, PRESET).unwrap();
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(format!("{name}.png"));
+        let mut args = vec![
+            "render",
+            "sample:hydrogen?size=32",
+            "--preset",
+            s(&preset),
+            "--technique",
+            "post",
+            "--size",
+            "48x48",
+            "--azimuth",
+            "0",
+            "--elevation",
+            "0",
+            "--adapter",
+            "cpu",
+            "--out",
+            s(&out),
+        ];
+        args.extend(extra);
+        let result = run_voltf(&args);
+        assert!(
+            result.status.success(),
+            "{extra:?}: {}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+        image::open(&out).unwrap().to_rgba8()
+    };
+    let plain = render("plain", &[]);
+    // Rays through the left half of the image stay at x < ½: clipped away.
+    let clipped = render("clipped", &["--clip", "0.5,0,0,1,1,1"]);
+    let left_content = (0..48)
+        .flat_map(|y| (0..24).map(move |x| (x, y)))
+        .filter(|&(x, y)| clipped.get_pixel(x, y).0 != [0, 0, 0, 255])
+        .count();
+    let plain_left = (0..48)
+        .flat_map(|y| (0..24).map(move |x| (x, y)))
+        .filter(|&(x, y)| plain.get_pixel(x, y).0 != [0, 0, 0, 255])
+        .count();
+    assert_eq!(left_content, 0);
+    assert!(plain_left > 100, "{plain_left}");
+    // The outline colours pixels the plain frame leaves black (the box is larger than the
+    // orbital).
+    let outlined = render("outlined", &["--outline", "0,1,0"]);
+    let green = outlined
+        .pixels()
+        .zip(plain.pixels())
+        .filter(|(o, p)| o.0[1] > p.0[1] + 100)
+        .count();
+    assert!(green > 50, "{green} outline pixels");
+    // A side light makes one half brighter than the other; the headlight does not.
+    let half_sums = |image: &image::RgbaImage| {
+        let sum = |xs: std::ops::Range<u32>| -> u64 {
+            xs.flat_map(|x| (0..48).map(move |y| (x, y)))
+                .map(|(x, y)| u64::from(image.get_pixel(x, y).0[0]))
+                .sum()
+        };
+        (sum(0..24), sum(24..48))
+    };
+    let (l, r) = half_sums(&render("left", &["--shading", "on", "--light", "1,0,0"]));
+    let (hl, hr) = half_sums(&render(
+        "head",
+        &["--shading", "on", "--light", "headlight"],
+    ));
+    eprintln!("light from the left: {l} / {r}; headlight: {hl} / {hr}");
+    assert!(l > r + r / 10, "{l} vs {r}");
+    assert!(hl.abs_diff(hr) < hl / 10, "{hl} vs {hr}");
+    let cubic = render("cubic", &["--filter", "tricubic"]);
+    assert!(cubic != plain, "the tricubic filter changed nothing");
+}
+
+#[test]
 fn bad_requests_fail_with_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let preset = dir.path().join("ramp.json");
@@ -94,6 +210,12 @@ fn bad_requests_fail_with_one_line() {
         ("--size", "64"),
         ("--background", "2,0,0"),
         ("--step", "0"),
+        ("--clip", "0.6,0,0,0.4,1,1"),
+        ("--clip", "0,0,0,1,1"),
+        ("--light", "0,0,0"),
+        ("--filter", "cubic"),
+        ("--outline", "1,1"),
+        ("--max-texture-mib", "0"),
     ] {
         let result = run_voltf(&[
             "render",

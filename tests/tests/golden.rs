@@ -23,7 +23,8 @@ use voltf_core::{Progress, Volume};
 use voltf_tests::gpu::test_gpu;
 
 /// Tolerances, in 8-bit levels, kept here only. Lavapipe gave bit-identical frames run to run
-/// (0 levels over repeated runs of this test on one machine); another LLVM or CPU vector width
+/// (0 levels over repeated runs of this test on one machine, and with `LP_NUM_THREADS=1`
+/// against the default thread count); another LLVM or CPU vector width
 /// may round differently, mostly at silhouettes and iso-surface edges, so a pixel may differ
 /// by up to `MAX_CHANNEL_DIFF` on any channel, at most `MAX_DIFFERING_FRACTION` of the pixels
 /// may differ by more than `SMALL_DIFF`, and the RMSE over all channels must stay under

@@ -360,7 +360,19 @@ fn the_2d_tf_gradient_axis_is_in_data_units_per_world_unit() {
         .map(|i| (i % dims[0]) as f32)
         .collect();
     let volume = Volume::new("ramp", dims, [0.5, 1.0, 1.0], VoxelData::F32(data)).unwrap();
-    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    for gradient_texture in [false, true] {
+        let options = RendererOptions {
+            gradient_texture,
+            ..RendererOptions::default()
+        };
+        let mut renderer =
+            Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options).unwrap();
+        assert_eq!(renderer.has_gradient_texture(), gradient_texture);
+        gradient_axis_check(&mut renderer, gradient_texture);
+    }
+}
+
+fn gradient_axis_check(renderer: &mut Renderer, gradient_texture: bool) {
     // Eight rows over [0, 8]: row centres 0.5, 1.5, …, 7.5.
     let table = |rows: &[usize]| Table2d {
         domain: Domain2d {
@@ -404,8 +416,8 @@ fn the_2d_tf_gradient_axis_is_in_data_units_per_world_unit() {
     let (all, at_two, elsewhere) = (middle(&all), middle(&at_two), middle(&elsewhere));
     let (err_two, content_else) = (rmse(&all, &at_two), non_background_pixels(&elsewhere));
     eprintln!(
-        "middle 16×32 px: |∇| = 2 rows vs all rows: RMSE {err_two:.3}; other rows show \
-         {content_else} px"
+        "gradient texture {gradient_texture}: middle 16×32 px: |∇| = 2 rows vs all rows: RMSE \
+         {err_two:.3}; other rows show {content_else} px"
     );
     assert_eq!(non_background_pixels(&all), 16 * 32);
     assert!(err_two < 1.0, "RMSE {err_two}");
@@ -958,7 +970,7 @@ fn the_tricubic_b_spline_on_marschner_lobb() {
     let Some(gpu) = test_gpu("the_tricubic_b_spline_on_marschner_lobb") else {
         return;
     };
-    // The classic 41³ sampling, and the analytic signal on a 4× finer grid with the same
+    // The classic 41³ sampling, and the analytic signal on a 3× finer grid with the same
     // geometry (coarse voxel centre i at signal coordinate −1 + 2i/40).
     let n = 41;
     let coarse = voltf_core::io::load(
@@ -967,7 +979,7 @@ fn the_tricubic_b_spline_on_marschner_lobb() {
         &Progress::new(),
     )
     .unwrap();
-    let k = 4;
+    let k = 3;
     let fine_n = n * k;
     let coordinate = |i: usize| {
         let coarse_index = (i as f64 + 0.5) / k as f64 - 0.5;
@@ -1044,7 +1056,7 @@ fn the_tricubic_b_spline_on_marschner_lobb() {
     let (rough_ref, rough_linear, rough_cubic) =
         (roughness(&reference), roughness(&linear), roughness(&cubic));
     eprintln!(
-        "Marschner–Lobb 41³, iso 0.5 shaded, 64×64: RMSE vs the analytic signal (4× finer): \
+        "Marschner–Lobb 41³, iso 0.5 shaded, 64×64: RMSE vs the analytic signal (3× finer): \
          trilinear {err_linear:.2}, tricubic B-spline {err_cubic:.2} levels; roughness (mean \
          |Laplacian|): reference {rough_ref:.2}, trilinear {rough_linear:.2}, tricubic \
          {rough_cubic:.2}"
@@ -1110,4 +1122,64 @@ fn a_translucent_iso_surface_is_composited_once_per_crossing() {
             assert!(worst <= 1.0, "{worst}");
         }
     }
+}
+
+#[test]
+fn the_gradient_texture_matches_central_differences() {
+    let Some(gpu) = test_gpu("the_gradient_texture_matches_central_differences") else {
+        return;
+    };
+    // Both estimate the same gradient: trilinear between voxel central differences against
+    // central differences of the trilinear field, so close but not equal.
+    let volume = hydrogen();
+    let lut = ramp_lut();
+    let step = 0.5;
+    let gmax = voltf_core::gradient::max_gradient_magnitude(&volume, &Progress::new()).unwrap();
+    let rows = 32;
+    let tf2d = Table2d {
+        domain: Domain2d {
+            value: lut.range,
+            gradient: [0.0, gmax],
+        },
+        width: 64,
+        height: rows,
+        rgba: (0..rows)
+            .flat_map(|j| {
+                (0..64).map(move |i| {
+                    let g = (j as f32 + 0.5) / rows as f32;
+                    [1.0, i as f32 / 64.0, g, 0.8 * g]
+                })
+            })
+            .collect(),
+    };
+    let frames = |gradient_texture| {
+        let options = RendererOptions {
+            gradient_texture,
+            ..RendererOptions::default()
+        };
+        let mut renderer =
+            Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options).unwrap();
+        renderer.set_tf_lut(&lut).unwrap();
+        renderer.set_tf2d(&tf2d).unwrap();
+        [
+            renderer
+                .render(&RenderParams {
+                    shading: true,
+                    ..params(Technique::Post, step)
+                })
+                .unwrap(),
+            renderer.render(&params(Technique::Tf2d, step)).unwrap(),
+        ]
+    };
+    let [post_cd, tf2d_cd] = frames(false);
+    let [post_tex, tf2d_tex] = frames(true);
+    let (err_post, err_tf2d) = (rmse(&post_cd, &post_tex), rmse(&tf2d_cd, &tf2d_tex));
+    let content = non_background_pixels(&tf2d_tex);
+    eprintln!(
+        "gradient texture vs central differences: shaded post RMSE {err_post:.2}, 2D TF RMSE \
+         {err_tf2d:.2} levels ({content} px)"
+    );
+    assert!(content > 500);
+    assert!(err_post < 4.0 && err_tf2d < 4.0, "{err_post} / {err_tf2d}");
+    assert!(post_cd != post_tex, "the gradient source changed nothing");
 }

@@ -94,6 +94,11 @@ pub struct RenderArgs {
     #[arg(long, default_value = "trilinear", value_parser = parse_filter)]
     filter: Filter,
 
+    /// Gradients for the 2D TF and shading: `texture` (precomputed, eight bytes per voxel) or
+    /// `on-the-fly` (central differences in the shader); default the renderer's.
+    #[arg(long, value_parser = parse_gradients)]
+    gradients: Option<bool>,
+
     /// The volume texture's budget, MiB; larger volumes are downsampled (with a note).
     #[arg(long, value_name = "MIB", value_parser = parse_positive)]
     max_texture_mib: Option<f64>,
@@ -235,6 +240,15 @@ fn parse_filter(text: &str) -> Result<Filter, String> {
     }
 }
 
+/// `texture` → true, `on-the-fly` → false.
+fn parse_gradients(text: &str) -> Result<bool, String> {
+    match text {
+        "texture" => Ok(true),
+        "on-the-fly" => Ok(false),
+        _ => Err(format!("{text:?}: expected texture or on-the-fly")),
+    }
+}
+
 fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
     match text {
         "hardware" => Ok(AdapterPreference::Hardware),
@@ -297,10 +311,20 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         max_texture_bytes: args
             .max_texture_mib
             .map_or(DEFAULT_MAX_TEXTURE_BYTES, |mib| (mib * 1048576.0) as u64),
+        gradient_texture: args
+            .gradients
+            .unwrap_or(RendererOptions::default().gradient_texture),
         ..RendererOptions::default()
     };
     let mut renderer = Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options)
         .with_context(|| format!("{}: cannot render", volume.name()))?;
+    if options.gradient_texture && !renderer.has_gradient_texture() {
+        super::note(
+            Path::new(volume.name()),
+            "the gradient texture would exceed the texture budget; gradients by central \
+             differences (slower)",
+        );
+    }
     let uploaded = renderer.volume_texture();
     if uploaded.downsample > 1 {
         super::note(

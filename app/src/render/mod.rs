@@ -16,6 +16,7 @@
 pub mod camera;
 pub mod device;
 mod error;
+pub mod gradient_texture;
 pub mod offscreen;
 pub mod preclass;
 pub mod raycast;
@@ -27,6 +28,7 @@ pub use error::RenderError;
 use error::captured;
 /// The camera's matrix types ([`camera::FrameMatrices`]), for callers that project points.
 pub use glam;
+use gradient_texture::GradientTexture;
 pub use offscreen::Image;
 use offscreen::OffscreenTarget;
 use preclass::ClassifiedTexture;
@@ -175,7 +177,8 @@ pub struct RenderParams {
     /// edges where rays enter the box are drawn over the volume, edges where they leave it are
     /// drawn behind it, so material in front dims them and opaque material hides them.
     pub outline: Option<[f32; 3]>,
-    /// The scalar reconstruction filter.
+    /// The scalar reconstruction filter. A tricubic frame takes its gradients from central
+    /// differences of the B-spline, not from the gradient texture.
     pub filter: Filter,
     /// When the frame's step differs from the pre-integrated table's, rescale the table's
     /// entries instead of failing with [`RenderError::StepMismatch`]: for a table computed
@@ -221,6 +224,13 @@ pub struct RendererOptions {
     /// slower (512², 128³, post-classification: 860–996 ms against 650–740 ms); hardware GPUs
     /// are expected to gain — measure before turning it on.
     pub sampler_filtering: bool,
+    /// Precompute the volume's gradients into an `rgba16float` texture (eight bytes per voxel,
+    /// computed on the CPU when the renderer is made) for the 2D TF and shading, instead of
+    /// central differences of the reconstructed field in the shader (six reconstructions per
+    /// gradient). On by default: on lavapipe it made 2D TF and shaded frames about 3× faster
+    /// (`docs/PERFORMANCE.md`). When the texture would exceed `max_texture_bytes` the renderer
+    /// uses central differences ([`Renderer::has_gradient_texture`] says which).
+    pub gradient_texture: bool,
 }
 
 impl Default for RendererOptions {
@@ -228,6 +238,7 @@ impl Default for RendererOptions {
         Self {
             max_texture_bytes: volume_texture::DEFAULT_MAX_TEXTURE_BYTES,
             sampler_filtering: false,
+            gradient_texture: true,
         }
     }
 }
@@ -245,6 +256,9 @@ pub struct Renderer {
     tf2d: Option<Tf2dTexture>,
     placeholder: TableTexture,
     placeholder_3d: ClassifiedTexture,
+    /// The precomputed gradients ([`RendererOptions::gradient_texture`]).
+    gradients: Option<GradientTexture>,
+    placeholder_gradients: wgpu::TextureView,
     uniforms: wgpu::Buffer,
     target: Option<OffscreenTarget>,
     /// Trilinear reconstruction uses the linear sampler ([`RendererOptions::sampler_filtering`]).
@@ -273,12 +287,25 @@ impl Renderer {
         volume: &Volume,
         options: &RendererOptions,
     ) -> Result<Self, RenderError> {
+        let source = volume;
         let volume = VolumeTexture::upload(device, queue, volume, options.max_texture_bytes)?;
         let filterable = volume.format == wgpu::TextureFormat::R8Unorm;
         let pipeline = captured(device, || RaycastPipeline::new(device, filterable))
             .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let placeholder = tables::placeholder(device, queue)?;
         let placeholder_3d = preclass::upload_rgba8(device, queue, [1, 1, 1], &[0; 4])?;
+        let placeholder_gradients =
+            gradient_texture::upload_rgba16f(device, queue, [1, 1, 1], &[0; 8])?
+                .create_view(&wgpu::TextureViewDescriptor::default());
+        let gradient_bytes = volume
+            .dims
+            .iter()
+            .fold(8u64, |acc, &d| acc.saturating_mul(u64::from(d)));
+        let gradients = if options.gradient_texture && gradient_bytes <= options.max_texture_bytes {
+            Some(gradient_texture::upload(device, queue, source, &volume)?)
+        } else {
+            None
+        };
         let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("raycast uniforms"),
             size: size_of::<RaycastUniforms>() as u64,
@@ -296,6 +323,8 @@ impl Renderer {
             tf2d: None,
             placeholder,
             placeholder_3d,
+            gradients,
+            placeholder_gradients,
             uniforms,
             target: None,
             sampler_trilinear: options.sampler_filtering && filterable,
@@ -309,6 +338,12 @@ impl Renderer {
     /// (`r32float`, not filterable on a device without optional features).
     pub fn tricubic_uses_sampler(&self) -> bool {
         self.pipeline.filterable
+    }
+
+    /// Whether gradients come from the precomputed texture
+    /// ([`RendererOptions::gradient_texture`]) rather than central differences in the shader.
+    pub fn has_gradient_texture(&self) -> bool {
+        self.gradients.is_some()
     }
 
     /// What the last [`Renderer::render`] or [`Renderer::encode`] did.
@@ -433,12 +468,14 @@ impl Renderer {
         // Compiled on first use of the technique; a handle, cheap to clone.
         let device = &self.device;
         let slot = &mut self.pipeline;
+        let gradient_texture = uses_gradient_texture(self.gradients.is_some(), params.filter);
         let pipeline = captured(device, || {
             slot.pipeline(
                 device,
                 uniforms.flags[0],
                 params.shading,
                 uniforms.flags2[1],
+                gradient_texture,
             )
             .clone()
         })
@@ -450,6 +487,10 @@ impl Renderer {
             let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
             let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
             let classified = self.classified.as_ref().unwrap_or(&self.placeholder_3d);
+            let gradients = self
+                .gradients
+                .as_ref()
+                .map_or(&self.placeholder_gradients, |g| &g.view);
             let tf2d = self
                 .tf2d
                 .as_ref()
@@ -485,6 +526,14 @@ impl Renderer {
                     wgpu::BindGroupEntry {
                         binding: 4,
                         resource: wgpu::BindingResource::Sampler(&self.pipeline.volume_sampler),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 7,
+                        resource: wgpu::BindingResource::TextureView(gradients),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 8,
+                        resource: wgpu::BindingResource::Sampler(&self.pipeline.gradient_sampler),
                     },
                 ],
             });
@@ -692,9 +741,23 @@ impl Renderer {
                 u32::from(self.pipeline.filterable),
                 0,
             ],
+            gradient_map: [
+                self.gradients.as_ref().map_or(1.0, |g| g.scale),
+                0.0,
+                0.0,
+                0.0,
+            ],
         };
         Ok((uniforms, info))
     }
+}
+
+/// Whether a frame takes its gradients from the precomputed texture: only with trilinear
+/// reconstruction, since the texture holds voxel central differences interpolated
+/// trilinearly; the B-spline's smoothness is in its own derivatives, so a tricubic frame takes
+/// central differences of the B-spline.
+fn uses_gradient_texture(has_texture: bool, filter: Filter) -> bool {
+    has_texture && filter == Filter::Trilinear
 }
 
 /// The clip box checked and intersected with [0, 1]³.

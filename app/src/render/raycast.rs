@@ -59,6 +59,8 @@ pub struct RaycastUniforms {
     pub iso_values: [f32; 4],
     /// Iso value count, filter, the tricubic filter uses the sampler, unused.
     pub flags2: [u32; 4],
+    /// x: the gradient texture's scale (texel units per world unit per sampled unit).
+    pub gradient_map: [f32; 4],
 }
 
 /// The shader's `FILTER` override for trilinear reconstruction.
@@ -73,14 +75,16 @@ pub struct RaycastPipeline {
     pub filterable: bool,
     /// The volume's sampler: linear when `filterable`, else nearest (and unused).
     pub volume_sampler: wgpu::Sampler,
+    /// The gradient texture's linear sampler.
+    pub gradient_sampler: wgpu::Sampler,
     /// Uniforms, the volume, the LUT, the pre-integrated table, the volume's sampler, the
     /// pre-classified volume and the 2D TF.
     pub bind_group_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
-    /// One full-screen-triangle pipeline per technique × shading × filter, compiled on first
-    /// use.
-    pipelines: [Option<wgpu::RenderPipeline>; 4 * TECHNIQUE_COUNT],
+    /// One full-screen-triangle pipeline per technique × shading × filter × gradient source,
+    /// compiled on first use.
+    pipelines: [Option<wgpu::RenderPipeline>; 8 * TECHNIQUE_COUNT],
 }
 
 impl RaycastPipeline {
@@ -116,6 +120,13 @@ impl RaycastPipeline {
                 texture_entry(3, wgpu::TextureViewDimension::D2, false),
                 texture_entry(5, wgpu::TextureViewDimension::D3, false),
                 texture_entry(6, wgpu::TextureViewDimension::D2, false),
+                texture_entry(7, wgpu::TextureViewDimension::D3, true),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 8,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
                 wgpu::BindGroupLayoutEntry {
                     binding: 4,
                     visibility: wgpu::ShaderStages::FRAGMENT,
@@ -151,9 +162,19 @@ impl RaycastPipeline {
             min_filter: filter,
             ..Default::default()
         });
+        let gradient_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("gradients"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
         Self {
             filterable,
             volume_sampler,
+            gradient_sampler,
             bind_group_layout,
             layout,
             module,
@@ -162,7 +183,8 @@ impl RaycastPipeline {
     }
 
     /// The pipeline specialized for `technique` (one of the `TECHNIQUE_*` constants), shading
-    /// on or off and `filter` (`FILTER_*`), compiled on first use. All are WGSL override
+    /// on or off, `filter` (`FILTER_*`) and the gradient source (the precomputed texture or
+    /// central differences), compiled on first use. All are WGSL override
     /// constants, so each
     /// pipeline holds only its own branches: lavapipe runs both sides of a branch on a uniform
     /// value, and a shader with every branch live ran post-classification about twice as
@@ -173,15 +195,19 @@ impl RaycastPipeline {
         technique: u32,
         shading: bool,
         filter: u32,
+        gradient_texture: bool,
     ) -> &wgpu::RenderPipeline {
-        let slot = ((technique as usize % TECHNIQUE_COUNT) * 2 + usize::from(shading)) * 2
-            + usize::from(filter == FILTER_TRICUBIC);
+        let slot = (((technique as usize % TECHNIQUE_COUNT) * 2 + usize::from(shading)) * 2
+            + usize::from(filter == FILTER_TRICUBIC))
+            * 2
+            + usize::from(gradient_texture);
         let (layout, module) = (&self.layout, &self.module);
         self.pipelines[slot].get_or_insert_with(|| {
             let constants = [
                 ("TECHNIQUE", f64::from(technique)),
                 ("SHADING", f64::from(u8::from(shading))),
                 ("FILTER", f64::from(filter)),
+                ("GRADIENT_TEXTURE", f64::from(u8::from(gradient_texture))),
             ];
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
                 label: Some("raycast"),

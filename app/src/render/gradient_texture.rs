@@ -1,0 +1,233 @@
+//! Precomputed gradients for the 2D TF and shading: central differences of the volume texture's
+//! voxels (clamped at the border, as the shader's on-the-fly differences are), in texel units
+//! per world unit, divided by their largest magnitude and stored as an `rgba16float` 3D texture
+//! that the linear sampler filters (trilinear between voxel gradients).
+//!
+//! Against the on-the-fly central differences (six reconstructions of the scalar per sample)
+//! this is one filtered fetch per sample for eight bytes per voxel of memory; which is faster
+//! is measured in `docs/PERFORMANCE.md`.
+
+use voltf_core::Volume;
+
+use super::RenderError;
+use super::error::captured;
+use super::volume_texture::{VolumeTexture, values_f32};
+
+/// The gradients on the GPU.
+pub struct GradientTexture {
+    /// The texture (`rgba16float`, the volume texture's dimensions; xyz the gradient / `scale`).
+    pub texture: wgpu::Texture,
+    /// A view of it.
+    pub view: wgpu::TextureView,
+    /// A sampled xyz times this is the gradient in texel units per world unit.
+    pub scale: f32,
+}
+
+/// Central differences of `values` (x fastest, `dims`), clamped at the border, times
+/// `inv_two_spacing`: the gradient at every voxel centre.
+pub fn central_differences(
+    values: &[f32],
+    dims: [usize; 3],
+    inv_two_spacing: [f32; 3],
+) -> Vec<[f32; 3]> {
+    let [w, h, d] = dims;
+    let at = |x: usize, y: usize, z: usize| values[(z * h + y) * w + x];
+    let mut out = Vec::with_capacity(w * h * d);
+    for z in 0..d {
+        let (z0, z1) = (z.saturating_sub(1), (z + 1).min(d - 1));
+        for y in 0..h {
+            let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
+            for x in 0..w {
+                let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
+                out.push([
+                    (at(x1, y, z) - at(x0, y, z)) * inv_two_spacing[0],
+                    (at(x, y1, z) - at(x, y0, z)) * inv_two_spacing[1],
+                    (at(x, y, z1) - at(x, y, z0)) * inv_two_spacing[2],
+                ]);
+            }
+        }
+    }
+    out
+}
+
+/// The IEEE 754 binary16 bits of `x`, rounded to nearest; for |x| ≤ 1 (what the normalized
+/// gradients hold), with magnitudes below the smallest normal half (6.1e-5) flushed to zero.
+pub fn f16_bits(x: f32) -> u16 {
+    let bits = x.to_bits();
+    let sign = ((bits >> 16) & 0x8000) as u16;
+    let exponent = ((bits >> 23) & 0xff) as i32 - 127 + 15;
+    if exponent <= 0 {
+        return sign;
+    }
+    if exponent >= 0x1f {
+        return sign | 0x7bff;
+    }
+    let mantissa = bits & 0x007f_ffff;
+    // Round the 23-bit mantissa to 10 bits; a carry may bump the exponent, which is right.
+    let rounded = ((exponent as u32) << 10) + ((mantissa + 0x1000) >> 13);
+    sign | (rounded.min(0x7bff) as u16)
+}
+
+/// Computes the gradients of `volume` at the resolution of `like` and uploads them.
+pub fn upload(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    volume: &Volume,
+    like: &VolumeTexture,
+) -> Result<GradientTexture, RenderError> {
+    let dims = like.dims.map(|d| d as usize);
+    let vpt = like.value_per_texel as f32;
+    let texels: Vec<f32> = values_f32(volume, like.downsample)
+        .into_iter()
+        .map(|v| v / vpt)
+        .collect();
+    if texels.len() != dims[0] * dims[1] * dims[2] {
+        return Err(RenderError::Volume {
+            dims: volume.dims(),
+            why: "it is not the volume this renderer was made for".to_owned(),
+        });
+    }
+    let inv = like.spacing.map(|s| (0.5 / s) as f32);
+    let gradients = central_differences(&texels, dims, inv);
+    let largest = gradients
+        .iter()
+        .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
+        .fold(0.0f32, f32::max);
+    let scale = if largest > 0.0 && largest.is_finite() {
+        largest
+    } else {
+        1.0
+    };
+    let bytes: Vec<u8> = gradients
+        .iter()
+        .flat_map(|g| {
+            [g[0] / scale, g[1] / scale, g[2] / scale, 0.0]
+                .map(f16_bits)
+                .into_iter()
+                .flat_map(u16::to_le_bytes)
+        })
+        .collect();
+    let texture = upload_rgba16f(device, queue, like.dims, &bytes)?;
+    let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    Ok(GradientTexture {
+        texture,
+        view,
+        scale,
+    })
+}
+
+/// A 3D `rgba16float` texture of `dims` filled with `bytes` (x fastest, 8 bytes a texel),
+/// slab by slab.
+pub fn upload_rgba16f(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    dims: [u32; 3],
+    bytes: &[u8],
+) -> Result<wgpu::Texture, RenderError> {
+    let [w, h, d] = dims;
+    let slice_bytes = w as usize * h as usize * 8;
+    if bytes.len() != slice_bytes * d as usize {
+        return Err(RenderError::Volume {
+            dims: dims.map(|x| x as usize),
+            why: format!(
+                "{} bytes of gradients, not {}",
+                bytes.len(),
+                slice_bytes * d as usize
+            ),
+        });
+    }
+    let create = || {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("gradient volume"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: d,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D3,
+            format: wgpu::TextureFormat::Rgba16Float,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let slices_per_write = ((16usize << 20) / slice_bytes).max(1);
+        let mut z = 0usize;
+        while z < d as usize {
+            let n = slices_per_write.min(d as usize - z);
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d {
+                        x: 0,
+                        y: 0,
+                        z: z as u32,
+                    },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                &bytes[z * slice_bytes..(z + n) * slice_bytes],
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(w * 8),
+                    rows_per_image: Some(h),
+                },
+                wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: n as u32,
+                },
+            );
+            z += n;
+        }
+        texture
+    };
+    captured(device, create).map_err(|e| RenderError::Volume {
+        dims: dims.map(|x| x as usize),
+        why: format!("the device refused the gradient texture: {e}"),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn f16_bits_match_known_encodings() {
+        assert_eq!(f16_bits(1.0), 0x3c00);
+        assert_eq!(f16_bits(-2.0), 0xc000);
+        assert_eq!(f16_bits(0.5), 0x3800);
+        assert_eq!(f16_bits(1.0 / 3.0), 0x3555);
+        assert_eq!(f16_bits(0.0), 0);
+        assert_eq!(f16_bits(1e-6), 0);
+        // 1 + 2⁻¹¹ lies halfway between 1 and the next half; it rounds up here.
+        assert_eq!(f16_bits(1.0 + 1.0 / 2048.0), 0x3c01);
+    }
+
+    #[test]
+    fn central_differences_of_a_ramp_are_its_slope() {
+        // f = 3x + 2y − z on a 4 × 3 × 5 grid, spacing (1, 2, 0.5).
+        let dims = [4, 3, 5];
+        let spacing = [1.0f32, 2.0, 0.5];
+        let mut values = Vec::new();
+        for z in 0..5 {
+            for y in 0..3 {
+                for x in 0..4 {
+                    values.push(
+                        3.0 * x as f32 * spacing[0] + 2.0 * y as f32 * spacing[1]
+                            - z as f32 * spacing[2],
+                    );
+                }
+            }
+        }
+        let inv = spacing.map(|s| 0.5 / s);
+        let g = central_differences(&values, dims, inv);
+        // An interior voxel: exact.
+        let interior = g[(2 * 3 + 1) * 4 + 1];
+        for (got, want) in interior.iter().zip([3.0, 2.0, -1.0]) {
+            assert!((got - want).abs() < 1e-5, "{interior:?}");
+        }
+        // A border voxel: the clamped difference spans one voxel, so half the slope.
+        assert!((g[0][0] - 1.5).abs() < 1e-5, "{:?}", g[0]);
+    }
+}
