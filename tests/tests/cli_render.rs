@@ -115,7 +115,13 @@ fn a_volume_over_the_texture_budget_is_downsampled_with_a_note() {
             .any(|l| l.starts_with("note: ") && l.contains("downsampled by 2 to 16×16×16")),
         "{err}"
     );
-    assert_eq!(image::open(&out).unwrap().dimensions(), (32, 32));
+    // The gradient texture (eight bytes per voxel) does not fit either: said, not hidden.
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("note: ") && l.contains("gradients by central differences")),
+        "{err}"
+    );
+    assert_eq!(image::open(&out).unwrap().to_rgba8().dimensions(), (32, 32));
 }
 
 #[test]
