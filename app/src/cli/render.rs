@@ -79,11 +79,11 @@ pub struct RenderArgs {
     /// The light: `headlight`, or `X,Y,Z` for a light fixed in world space travelling along
     /// that direction (y up); default the preset's `render.shading.light`.
     #[arg(long, value_name = "headlight|X,Y,Z", value_parser = parse_light, allow_hyphen_values = true)]
-    light: Option<Light>,
+    light: Option<Box<Light>>,
 
     /// Clip box in volume-normalized coordinates: rays march only inside it.
     #[arg(long, value_name = "X0,Y0,Z0,X1,Y1,Z1", value_parser = parse_clip)]
-    clip: Option<ClipBox>,
+    clip: Option<Box<ClipBox>>,
 
     /// Draw the volume's bounding box in this colour (linear RGB in [0, 1]); edges behind
     /// the volume are dimmed by the material in front of them.
@@ -180,9 +180,10 @@ fn parse_on_off(text: &str) -> Result<bool, String> {
     }
 }
 
-fn parse_light(text: &str) -> Result<Light, String> {
+/// Boxed, as `parse_clip`: keeps `RenderArgs` small beside the other subcommands.
+fn parse_light(text: &str) -> Result<Box<Light>, String> {
     if text == "headlight" {
-        return Ok(Light::Headlight);
+        return Ok(Box::new(Light::Headlight));
     }
     let parts: Vec<f64> = text
         .split(',')
@@ -200,12 +201,13 @@ fn parse_light(text: &str) -> Result<Light, String> {
             "{text:?}: the direction must be finite and non-zero"
         ));
     }
-    Ok(Light::Fixed {
+    Ok(Box::new(Light::Fixed {
         direction: [x, y, z],
-    })
+    }))
 }
 
-fn parse_clip(text: &str) -> Result<ClipBox, String> {
+/// Boxed: keeps `RenderArgs` small beside the other subcommands.
+fn parse_clip(text: &str) -> Result<Box<ClipBox>, String> {
     let parts: Vec<f64> = text
         .split(',')
         .map(|p| {
@@ -229,7 +231,7 @@ fn parse_clip(text: &str) -> Result<ClipBox, String> {
             ));
         }
     }
-    Ok(clip)
+    Ok(Box::new(clip))
 }
 
 fn parse_filter(text: &str) -> Result<Filter, String> {
@@ -310,7 +312,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let options = RendererOptions {
         max_texture_bytes: args
             .max_texture_mib
-            .map_or(DEFAULT_MAX_TEXTURE_BYTES, |mib| (mib * 1048576.0) as u64),
+            .map_or(DEFAULT_MAX_TEXTURE_BYTES, |mib| (mib * 1_048_576.0) as u64),
         gradient_texture: args
             .gradients
             .unwrap_or(RendererOptions::default().gradient_texture),
@@ -413,8 +415,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             specular: shading.specular as f32,
             shininess: shading.shininess as f32,
         },
-        light: args.light.unwrap_or(shading.light),
-        clip: args.clip.unwrap_or_default(),
+        light: args.light.as_deref().copied().unwrap_or(shading.light),
+        clip: args.clip.as_deref().copied().unwrap_or_default(),
         outline: args.outline,
         filter: args.filter,
         allow_table_rescale: false,
