@@ -24,7 +24,7 @@ fn app(volume: &'static str, test: &str) -> Option<Harness<'static, WorkbenchApp
     let harness = Harness::builder()
         .with_size(egui::vec2(1200.0, 800.0))
         .wgpu()
-        .build_eframe(move |cc| WorkbenchApp::new(cc, volume));
+        .build_eframe(move |cc| WorkbenchApp::with_session(cc, volume, None));
     Some(harness)
 }
 
@@ -35,7 +35,8 @@ fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
         harness.step();
         let wb = &harness.state().workbench;
         let table_ready = !matches!(wb.viewport.scene.table_state, TableState::Pending(_));
-        if !wb.is_busy() && wb.loaded.is_some() && table_ready {
+        // Settled: frames are drawn at full resolution again after edits and drags.
+        if !wb.is_busy() && wb.loaded.is_some() && table_ready && wb.viewport.is_settled() {
             break;
         }
         assert!(
@@ -194,6 +195,7 @@ fn dragging_orbits_the_camera_and_reset_view_restores_it() {
     }
     harness.drop_at(start + egui::vec2(50.0, 20.0));
     harness.run_steps(2);
+    wait_ready(&mut harness);
     let camera = harness.state().workbench.viewport.camera;
     // 0.4° per point: 50 points left-to-right turn the azimuth by −20°, 20 down lift it by 8°.
     // egui starts a drag only after a few points of movement, so allow one step's worth.

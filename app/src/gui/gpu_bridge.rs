@@ -42,6 +42,11 @@ pub struct FrameReport {
     pub lut_generation: Option<u64>,
     /// When the last frame was submitted.
     pub submitted_at: Option<Instant>,
+    /// The number (see `frames`) of the last frame the GPU reported done, and when that was
+    /// noticed.
+    pub gpu_done: Option<(u64, Instant)>,
+    /// The last few (frame number, done) pairs, oldest first.
+    pub gpu_done_log: std::collections::VecDeque<(u64, Instant)>,
     /// The volume texture's downsampling factor (> 1: the volume did not fit the device).
     pub downsample: u32,
     /// CPU time of the last pre-classification upload, ms.
@@ -49,6 +54,9 @@ pub struct FrameReport {
     /// The size of the last frame, pixels.
     pub size: [u32; 2],
 }
+
+/// How many completed frames [`FrameReport::gpu_done_log`] keeps.
+const DONE_LOG_LEN: usize = 16;
 
 /// A shared, lockable [`FrameReport`].
 pub type SharedReport = Arc<Mutex<FrameReport>>;
@@ -329,7 +337,17 @@ impl ViewportCallback {
             }
         }
 
-        let frame_key = (params, gpu.uploaded);
+        // Only the tables the technique reads decide whether the frame changed.
+        let mut used = gpu.uploaded;
+        match params.technique {
+            Technique::Post => (used.table, used.tf2d, used.preclassified) = (None, None, None),
+            Technique::Pre => (used.lut, used.table, used.tf2d) = (None, None, None),
+            Technique::Preintegrated | Technique::Iso => {
+                (used.lut, used.tf2d, used.preclassified) = (None, None, None);
+            }
+            Technique::Tf2d => (used.lut, used.table, used.preclassified) = (None, None, None),
+        }
+        let frame_key = (params, used);
         let unchanged = gpu.last_frame == Some(frame_key) && gpu.bind_group.is_some();
         if !unchanged {
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -361,9 +379,18 @@ impl ViewportCallback {
             queue.submit([encoder.finish()]);
             let submitted_at = Instant::now();
             let report = Arc::clone(&self.report);
+            let frame = read_report(&self.report).frames + 1;
             queue.on_submitted_work_done(move || {
-                let gpu_ms = submitted_at.elapsed().as_secs_f64() * 1e3;
-                with_report(&report, |r| r.gpu_ms = Some(gpu_ms));
+                let done_at = Instant::now();
+                let gpu_ms = done_at.duration_since(submitted_at).as_secs_f64() * 1e3;
+                with_report(&report, |r| {
+                    r.gpu_ms = Some(gpu_ms);
+                    r.gpu_done = Some((frame, done_at));
+                    r.gpu_done_log.push_back((frame, done_at));
+                    if r.gpu_done_log.len() > DONE_LOG_LEN {
+                        r.gpu_done_log.pop_front();
+                    }
+                });
             });
             gpu.last_frame = Some(frame_key);
             let downsample = gpu.renderer.volume_texture().downsample;

@@ -26,6 +26,7 @@ pub mod tf1d_transform;
 pub mod tf2d_editor;
 pub mod tf2d_paint;
 pub mod viewport;
+pub mod viewport_latency;
 mod workbench;
 
 pub use job::{Job, JobState};
@@ -61,20 +62,35 @@ pub const SMOKE_EXIT_VAR: &str = "VOLTF_SMOKE_EXIT";
 pub struct WorkbenchApp {
     /// The workbench.
     pub workbench: Workbench,
+    /// The edit-to-frame latency probe, when `VOLTF_LATENCY_PROBE` asks for it.
+    pub probe: Option<viewport_latency::LatencyProbe>,
 }
 
 impl WorkbenchApp {
-    /// Installs the viewport's GPU resources into eframe's (or egui_kittest's) wgpu renderer and
-    /// starts loading `volume`.
+    /// Installs the viewport's GPU resources into eframe's (or egui_kittest's) wgpu renderer,
+    /// starts the session in the config directory and starts loading `volume`.
     pub fn new(cc: &eframe::CreationContext<'_>, volume: &str) -> Self {
+        Self::with_session(cc, volume, session::session_path())
+    }
+
+    /// [`WorkbenchApp::new`] with the session file at `session_path` (`None`: no session, as
+    /// the UI tests run).
+    pub fn with_session(
+        cc: &eframe::CreationContext<'_>,
+        volume: &str,
+        session_path: Option<std::path::PathBuf>,
+    ) -> Self {
         let mut workbench = Workbench::default();
         match &cc.wgpu_render_state {
             Some(render_state) => gpu_bridge::install(render_state),
             None => workbench.error = Some("no wgpu renderer: the viewport cannot draw".to_owned()),
         }
-        workbench.start_session(session::session_path());
+        workbench.start_session(session_path);
         workbench.open(&cc.egui_ctx, volume);
-        Self { workbench }
+        Self {
+            workbench,
+            probe: viewport_latency::LatencyProbe::from_env(),
+        }
     }
 }
 
@@ -85,6 +101,17 @@ impl eframe::App for WorkbenchApp {
 
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         self.workbench.ui(ui);
+        if let Some(probe) = &mut self.probe
+            && probe.step(&mut self.workbench, ui.ctx())
+        {
+            #[expect(clippy::print_stderr, reason = "the probe's report")]
+            {
+                eprintln!("{}", probe.summary());
+            }
+            self.probe = None;
+            self.workbench.quit_confirmed = true;
+            ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+        }
         if std::env::var(SMOKE_EXIT_VAR).is_ok_and(|v| v == "1") && !self.workbench.is_busy() {
             let report = self.workbench.viewport.report();
             let error = self.workbench.error.clone().or(report.error);

@@ -21,8 +21,17 @@ const ORBIT_DEG_PER_POINT: f64 = 0.4;
 const ZOOM_PER_POINT: f64 = 0.002;
 /// Elevation limit, degrees (straight above or below flips the view).
 const MAX_ELEVATION_DEG: f64 = 89.0;
-/// Frames slower than this (encode + GPU) render at half resolution while the user drags.
-const SLOW_FRAME_MS: f64 = 40.0;
+/// While the user drags or edits, frames are rendered at a lower resolution when a full one
+/// would take longer than this (encode + GPU); a full-resolution frame follows once things are
+/// still for [`SETTLE_MS`].
+const INTERACTIVE_FRAME_MS: f64 = 80.0;
+/// How long after the last drag or edit the viewport renders at full resolution again.
+const SETTLE_MS: u128 = 400;
+/// Even when still, frames are drawn at a lower resolution when a full one would take longer
+/// than this (software rasterizers), so the UI stays usable.
+const STILL_FRAME_MS: f64 = 500.0;
+/// The lowest resolution scale while interacting.
+const MIN_SCALE: f64 = 0.2;
 /// The step slider's range, voxels.
 const STEP_RANGE_VOXELS: std::ops::RangeInclusive<f64> = 0.05..=4.0;
 
@@ -127,6 +136,8 @@ pub struct Viewport {
     measured_generation: Option<u64>,
     /// The rect of the image last frame (for tests and screenshots).
     pub last_rect: Option<egui::Rect>,
+    ms_per_pixel: Option<f64>,
+    last_interaction: Option<std::time::Instant>,
 }
 
 impl Viewport {
@@ -146,12 +157,25 @@ impl Viewport {
             frames_seen: 0,
             measured_generation: None,
             last_rect: None,
+            ms_per_pixel: None,
+            last_interaction: None,
         }
     }
 
     /// The bridge's report on the last frame.
     pub fn report(&self) -> FrameReport {
         read_report(&self.report)
+    }
+
+    /// Whether the last drag, edit or pending table is more than [`SETTLE_MS`] ago (frames are
+    /// then drawn at full resolution).
+    pub fn is_settled(&self) -> bool {
+        let recent = |at: std::time::Instant| at.elapsed().as_millis() < SETTLE_MS;
+        !self.last_interaction.is_some_and(recent)
+            && !self
+                .scene
+                .generation_seen_at
+                .is_some_and(|(_, at)| recent(at))
     }
 
     /// Back to the default camera, no pan.
@@ -268,10 +292,39 @@ impl Viewport {
         self.track_latency(&report, generation);
 
         let ppp = ui.ctx().pixels_per_point();
-        let slow = report.encode_ms.unwrap_or(0.0) + report.gpu_ms.unwrap_or(0.0) > SLOW_FRAME_MS;
-        let scale = if response.dragged() && slow { 0.5 } else { 1.0 };
         let width_px = (rect.width() * ppp).round().max(1.0);
         let height_px = (rect.height() * ppp).round().max(1.0);
+        if let (Some(gpu_ms), [w, h]) = (report.gpu_ms, report.size)
+            && w * h > 0
+        {
+            // Milliseconds per pixel of the last frame, smoothed.
+            let per_pixel = (report.encode_ms.unwrap_or(0.0) + gpu_ms) / f64::from(w * h);
+            self.ms_per_pixel = Some(
+                self.ms_per_pixel
+                    .map_or(per_pixel, |old| 0.5 * old + 0.5 * per_pixel),
+            );
+        }
+        if response.dragged() || self.scene.is_pending() {
+            self.last_interaction = Some(std::time::Instant::now());
+        }
+        let interacting = !self.is_settled();
+        let full_ms = self
+            .ms_per_pixel
+            .map_or(0.0, |m| m * f64::from(width_px * height_px));
+        let budget_ms = if interacting {
+            INTERACTIVE_FRAME_MS
+        } else {
+            STILL_FRAME_MS
+        };
+        let scale = if full_ms > budget_ms {
+            (budget_ms / full_ms).sqrt().clamp(MIN_SCALE, 1.0) as f32
+        } else {
+            1.0
+        };
+        if interacting {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(SETTLE_MS as u64));
+        }
         let size = [
             ((width_px * scale).round() as u32).max(1),
             ((height_px * scale).round() as u32).max(1),
@@ -343,7 +396,11 @@ impl Viewport {
             self.frames_seen = report.frames;
             self.settle_repaints = 3;
         }
-        if self.settle_repaints > 0 || self.scene.is_pending() {
+        if self.scene.is_pending() {
+            // The engine does not wake the UI: poll it at about the display rate.
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(16));
+        } else if self.settle_repaints > 0 {
             self.settle_repaints = self.settle_repaints.saturating_sub(1);
             ui.ctx()
                 .request_repaint_after(std::time::Duration::from_millis(60));
