@@ -129,6 +129,10 @@ pub struct Viewport {
     pub latency: Option<Latency>,
     /// The technique to draw instead of the preset's (compare mode).
     pub technique_override: Option<Technique>,
+    /// Lower the resolution when frames are slow (off for reproducible snapshots).
+    pub adaptive_resolution: bool,
+    /// Show timings (frame time, table time); off for reproducible snapshots.
+    pub show_timings: bool,
     report: SharedReport,
     step_drag: Option<f64>,
     settle_repaints: u32,
@@ -151,6 +155,8 @@ impl Viewport {
             show_debug: false,
             latency: None,
             technique_override: None,
+            adaptive_resolution: true,
+            show_timings: true,
             report: SharedReport::default(),
             step_drag: None,
             settle_repaints: 0,
@@ -260,7 +266,12 @@ impl Viewport {
             ui.checkbox(&mut self.show_debug, "debug")
                 .on_hover_text("Show frame times, table state and edit-to-frame latency");
             let report = self.report();
-            ui.label(frame_time_text(&report)).on_hover_text(
+            let text = if self.show_timings {
+                frame_time_text(&report)
+            } else {
+                String::new()
+            };
+            ui.label(text).on_hover_text(
                 "Frame time: CPU encode, and submission until the GPU reported the work done \
                  (an upper bound: noticed at the next device poll)",
             );
@@ -316,7 +327,7 @@ impl Viewport {
         } else {
             STILL_FRAME_MS
         };
-        let scale = if full_ms > budget_ms {
+        let scale = if self.adaptive_resolution && full_ms > budget_ms {
             (budget_ms / full_ms).sqrt().clamp(MIN_SCALE, 1.0) as f32
         } else {
             1.0

@@ -405,6 +405,8 @@ impl Workbench {
                 } => {
                     ui.label(if *from_cache {
                         "table from cache".to_owned()
+                    } else if !self.viewport.show_timings {
+                        "table ready".to_owned()
                     } else {
                         format!("table {compute_ms:.0} ms")
                     })
