@@ -5,8 +5,13 @@
 // world distance from the near plane, so the step is in world units whatever the aspect.
 //
 // The tables and r32float volumes are read with textureLoad and interpolated here: r32float and
-// rgba32float are not filterable without an optional feature. r8unorm volumes are filtered by
-// the sampler (flags.w = 1), which is several times faster on lavapipe.
+// rgba32float are not filterable without an optional feature. r8unorm volumes may be filtered
+// by the sampler (flags.w = 1 for trilinear, flags2.z for the B-spline's fetches); the
+// rgba16float gradient texture always is.
+//
+// Pass: the ray enters the volume box (outline coverage at entry and exit), marches through the
+// clip box (front to back, early termination at OPAQUE_ENOUGH), and composites: the back
+// edges over the background, the volume over that, the front edges on top.
 
 struct Params {
     world_from_clip: mat4x4<f32>,
@@ -491,20 +496,22 @@ fn march(
         }
         if shading_on && c.a > 0.0 {
             if technique == TECHNIQUE_TABLE {
-                // A segment: at an iso crossing the gradient there; else the average of the
-                // front and back gradients (the back one is kept as the next segment's front).
+                // A segment: at an iso crossing the gradient there; else the mean of the front
+                // and back gradients, the front one kept from the previous sample (a segment
+                // after an unshaded one has only its back gradient). One gradient per segment
+                // either way: lavapipe runs both sides of a divergent branch, so the position is
+                // selected and the gradient taken once.
                 let p_prev = p - step * dir;
-                if crossing.x >= 0.0 {
-                    c = shade(c, gradient(mix(p_prev, p, crossing.x)), to_eye);
-                } else {
-                    g = gradient(p);
+                let at_iso = crossing.x >= 0.0;
+                let q = select(p, mix(p_prev, p, crossing.x), at_iso);
+                let g_q = gradient(q);
+                var g_shade = g_q;
+                if !at_iso {
+                    g = g_q;
                     g_valid = true;
-                    var g_front = g_prev;
-                    if !g_prev_valid {
-                        g_front = gradient(p_prev);
-                    }
-                    c = shade(c, 0.5 * (g_front + g), to_eye);
+                    g_shade = select(g_q, 0.5 * (g_prev + g_q), g_prev_valid);
                 }
+                c = shade(c, g_shade, to_eye);
             } else {
                 // Post, pre and the 2D TF shade at the sample (the 2D TF reuses its gradient).
                 if !g_valid {

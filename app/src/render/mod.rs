@@ -6,11 +6,15 @@
 //! No egui here (the rerun model: the renderer knows nothing of the UI).
 //!
 //! ```text
-//! Renderer::new(device, queue, &volume)   volume → 3D texture (downsampled if too large)
+//! Renderer::new(device, queue, &volume)   volume → 3D texture (downsampled if too large),
+//!                                         gradients → rgba16float 3D texture
 //!   .set_tf_lut(&lut)                     1D TF → n × 1 rgba32float
 //!   .set_preclassified(&volume, &lut)     voxels → RGBA8 3D texture (pre-classification)
+//!   .set_tf2d(&table)                     2D TF → rgba32float
 //!   .set_preint_table(&table)             pre-integrated table → N × N rgba32float
-//!   .render(&RenderParams)                → Image (RGBA8)
+//!   .set_iso_values(&values)              the table's iso values (lookup and shading)
+//!   .render(&RenderParams)                → Image (RGBA8); .encode(..) without read-back
+//!   .last_frame()                         e.g. whether the table was rescaled
 //! ```
 
 pub mod camera;
@@ -165,7 +169,9 @@ pub struct RenderParams {
     /// Blinn–Phong shading from on-the-fly central differences. Post- and pre-classification
     /// and the 2D TF shade each sample with its gradient; a pre-integrated segment is shaded
     /// with the gradient at its iso crossing when it crosses one of the values given to
-    /// [`Renderer::set_iso_values`], else with the average of its front and back gradients.
+    /// [`Renderer::set_iso_values`], else with the average of its front and back gradients
+    /// (the front one kept from the previous sample; a segment after an unshaded one has only
+    /// its back gradient). One gradient per shaded sample in every technique.
     pub shading: bool,
     /// The shading coefficients.
     pub lighting: BlinnPhong,
