@@ -32,16 +32,13 @@ pub const SHORTCUTS: [(&str, &str); 10] = [
 /// Draws the shortcut table.
 pub fn help_panel_ui(ui: &mut egui::Ui) {
     ui.heading("Keyboard and mouse");
-    egui::Grid::new("help_shortcuts")
-        .striped(true)
-        .num_columns(2)
-        .show(ui, |ui| {
-            for (keys, what) in SHORTCUTS {
-                ui.strong(keys);
-                ui.label(what);
-                ui.end_row();
-            }
+    // One wrapping line per shortcut, so the list fits a narrow side panel.
+    for (keys, what) in SHORTCUTS {
+        ui.horizontal_wrapped(|ui| {
+            ui.strong(keys);
+            ui.label(what);
         });
+    }
     ui.separator();
     ui.label(
         "Every change is one named step in the History tab; a drag is one step. Edits show in \

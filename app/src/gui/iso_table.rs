@@ -134,19 +134,13 @@ pub fn iso_table_ui(ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram
     }
     let [lo, hi] = map.domain;
     let mut remove = None;
-    ui.spacing_mut().slider_width = 90.0;
-    egui::Grid::new("iso_table")
-        .striped(true)
-        .num_columns(7)
-        .show(ui, |ui| {
-            for header in ["", "on", "value", "front", "back", "opacity", ""] {
-                ui.strong(header);
-            }
-            ui.end_row();
-            let rows = doc.preset().iso.clone();
-            for (k, row) in rows.iter().enumerate() {
-                let mut edited = *row;
-                ui.label(format!("{k}"));
+    // Three short lines per surface, so the table fits a narrow side panel.
+    let rows = doc.preset().iso.clone();
+    for (k, row) in rows.iter().enumerate() {
+        let mut edited = *row;
+        egui::Frame::group(ui.style()).show(ui, |ui| {
+            ui.horizontal(|ui| {
+                ui.strong(format!("{k}"));
                 let on = ui
                     .checkbox(&mut edited.enabled, "")
                     .on_hover_text("Paint this surface (off keeps the row)");
@@ -159,6 +153,8 @@ pub fn iso_table_ui(ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram
                     )
                 });
                 let mut value = map.to_data(row.value);
+                // Leave room for the number box and the remove button.
+                ui.spacing_mut().slider_width = (ui.available_width() - 150.0).max(40.0);
                 let slider = ui
                     .add(
                         egui::Slider::new(&mut value, lo.min(hi)..=hi.max(lo))
@@ -172,11 +168,26 @@ pub fn iso_table_ui(ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram
                 if slider.changed() {
                     edited.value = map.from_data(value);
                 }
+                if ui
+                    .button("Remove")
+                    .on_hover_text(format!("Remove iso-surface {k}"))
+                    .clicked()
+                {
+                    remove = Some(k);
+                }
+            });
+            ui.horizontal(|ui| {
+                ui.label("front");
                 color_button_ui(ui, &mut edited.front, &format!("iso {k} front colour"))
                     .on_hover_text("Colour seen where the value increases along the ray");
+                ui.label("back");
                 color_button_ui(ui, &mut edited.back, &format!("iso {k} back colour"))
                     .on_hover_text("Colour seen where the value decreases along the ray");
+            });
+            ui.horizontal(|ui| {
+                ui.label("opacity");
                 let mut alpha = edited.front[3];
+                ui.spacing_mut().slider_width = (ui.available_width() - 60.0).max(40.0);
                 let opacity = ui
                     .add(egui::Slider::new(&mut alpha, 0.0..=1.0).max_decimals(2))
                     .on_hover_text("Opacity of both sides");
@@ -187,34 +198,27 @@ pub fn iso_table_ui(ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram
                     edited.front[3] = alpha;
                     edited.back[3] = alpha;
                 }
-                if ui
-                    .button("Remove")
-                    .on_hover_text(format!("Remove iso-surface {k}"))
-                    .clicked()
-                {
-                    remove = Some(k);
-                }
-                ui.end_row();
-                if edited != *row {
-                    let what = if edited.value != row.value {
-                        "value"
-                    } else if edited.front != row.front && edited.back != row.back {
-                        "opacity"
-                    } else if edited.front != row.front {
-                        "front colour"
-                    } else if edited.back != row.back {
-                        "back colour"
-                    } else {
-                        "enabled"
-                    };
-                    doc.edit_merging(&format!("iso {k}: {what}"), |p| {
-                        if let Some(slot) = p.iso.get_mut(k) {
-                            *slot = edited;
-                        }
-                    });
-                }
-            }
+            });
         });
+        if edited != *row {
+            let what = if edited.value != row.value {
+                "value"
+            } else if edited.front != row.front && edited.back != row.back {
+                "opacity"
+            } else if edited.front != row.front {
+                "front colour"
+            } else if edited.back != row.back {
+                "back colour"
+            } else {
+                "enabled"
+            };
+            doc.edit_merging(&format!("iso {k}: {what}"), |p| {
+                if let Some(slot) = p.iso.get_mut(k) {
+                    *slot = edited;
+                }
+            });
+        }
+    }
     if let Some(k) = remove {
         doc.edit(&format!("remove iso-surface {k}"), |p| {
             if k < p.iso.len() {

@@ -13,11 +13,12 @@ use super::editors::TableInfo;
 pub const SIZES: [usize; 6] = [64, 128, 256, 512, 1024, 2048];
 
 /// The panel's own state: zoom and the textures of the table shown.
-#[derive(Default)]
 pub struct PreintPanel {
     /// Points per table entry of the images (1 = one point per entry; 0 = fit the width).
     pub zoom: f32,
-    textures: Option<(TableKey, [TextureHandle; 2])>,
+    /// Show the images with their brightest entry as white ([`table_images`]).
+    pub stretch: bool,
+    textures: Option<((TableKey, bool), [TextureHandle; 2], [f32; 2])>,
 }
 
 /// What identifies a table for the texture cache: its size, parameters and a few entries.
@@ -49,23 +50,46 @@ impl TableKey {
 }
 
 /// The table as two images, front index along x, back index up (row j = back index j drawn
-/// from the bottom): premultiplied colour over black, and α as grey.
-pub fn table_images(table: &PreintTable) -> [ColorImage; 2] {
+/// from the bottom): premultiplied colour over black, and α as grey. With `stretch`, each image
+/// is scaled so its largest entry is white (thin segments of a faint TF are nearly black
+/// otherwise); the scales are returned with the images (1 without `stretch`).
+pub fn table_images(table: &PreintTable, stretch: bool) -> ([ColorImage; 2], [f32; 2]) {
     let n = table.size;
+    let (max_rgb, max_a) = table
+        .rgba
+        .iter()
+        .fold((0.0_f32, 0.0_f32), |(m, ma), [r, g, b, a]| {
+            (m.max(*r).max(*g).max(*b), ma.max(*a))
+        });
+    let scale = |max: f32| if stretch && max > 0.0 { 1.0 / max } else { 1.0 };
+    let scales = [scale(max_rgb), scale(max_a)];
     let mut color = Vec::with_capacity(n * n);
     let mut alpha = Vec::with_capacity(n * n);
     for row in (0..n).rev() {
         for i in 0..n {
             let [r, g, b, a] = table.at(i, row);
-            let byte = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-            color.push(egui::Color32::from_rgb(byte(r), byte(g), byte(b)));
-            alpha.push(egui::Color32::from_gray(byte(a)));
+            let byte = |v: f32, k: usize| (v * scales[k]).clamp(0.0, 1.0).mul_add(255.0, 0.5) as u8;
+            color.push(egui::Color32::from_rgb(byte(r, 0), byte(g, 0), byte(b, 0)));
+            alpha.push(egui::Color32::from_gray(byte(a, 1)));
         }
     }
-    [
-        ColorImage::new([n, n], color),
-        ColorImage::new([n, n], alpha),
-    ]
+    (
+        [
+            ColorImage::new([n, n], color),
+            ColorImage::new([n, n], alpha),
+        ],
+        scales,
+    )
+}
+
+impl Default for PreintPanel {
+    fn default() -> Self {
+        Self {
+            zoom: 0.0,
+            stretch: true,
+            textures: None,
+        }
+    }
 }
 
 impl PreintPanel {
@@ -126,9 +150,11 @@ impl PreintPanel {
             )
             .on_hover_text("Points per table entry; 0 fits the panel width");
         });
-        let key = TableKey::of(table);
-        if self.textures.as_ref().is_none_or(|(k, _)| *k != key) {
-            let [color, alpha] = table_images(table);
+        ui.checkbox(&mut self.stretch, "stretch brightness")
+            .on_hover_text("Scale each image so its brightest entry is white");
+        let key = (TableKey::of(table), self.stretch);
+        if self.textures.as_ref().is_none_or(|(k, _, _)| *k != key) {
+            let ([color, alpha], scales) = table_images(table, self.stretch);
             let ctx = ui.ctx();
             let options = TextureOptions::NEAREST;
             self.textures = Some((
@@ -137,11 +163,16 @@ impl PreintPanel {
                     ctx.load_texture("preint_color", color, options),
                     ctx.load_texture("preint_alpha", alpha, options),
                 ],
+                scales,
             ));
         }
-        let Some((_, [color, alpha])) = &self.textures else {
+        let Some((_, [color, alpha], scales)) = &self.textures else {
             return;
         };
+        let captions = [
+            caption("colour (premultiplied)", scales[0]),
+            caption("α", scales[1]),
+        ];
         let side = if self.zoom <= 0.0 {
             ((ui.available_width() - 16.0) / 2.0).max(32.0)
         } else {
@@ -152,7 +183,7 @@ impl PreintPanel {
             .max_height(side + 40.0)
             .show(ui, |ui| {
                 ui.horizontal(|ui| {
-                    for (texture, caption) in [(color, "colour (premultiplied)"), (alpha, "α")] {
+                    for (texture, caption) in [color, alpha].into_iter().zip(&captions) {
                         ui.vertical(|ui| {
                             ui.label(caption);
                             ui.add(egui::Image::new(texture).fit_to_exact_size(vec2(side, side)))
@@ -164,6 +195,14 @@ impl PreintPanel {
                     }
                 });
             });
+    }
+}
+
+fn caption(what: &str, scale: f32) -> String {
+    if scale < 1.05 {
+        what.to_owned()
+    } else {
+        format!("{what} ×{scale:.1}")
     }
 }
 
@@ -246,7 +285,8 @@ mod tests {
             rgba,
             bleeding_entries: 0,
         };
-        let [color, alpha] = table_images(&table);
+        let ([color, alpha], scales) = table_images(&table, false);
+        assert_eq!(scales, [1.0, 1.0]);
         // The image's top-left pixel is front 0, back n − 1: entry index (n − 1)·n.
         let top_left = table.at(0, n - 1)[3];
         assert_eq!(
@@ -259,5 +299,18 @@ mod tests {
             color.pixels[n * n - 1],
             egui::Color32::from_rgb((bottom_right * 255.0).round() as u8, 0, 0)
         );
+        // Stretched, the largest α (entry n·n − 1 = 1.0) and red (same) map to 255, and the
+        // others scale by the same factor.
+        let ([color, alpha], scales) = table_images(&table, true);
+        let max = (n * n - 1) as f32 / 8.0;
+        assert!((scales[1] - 1.0 / max).abs() < 1e-6);
+        assert_eq!(
+            alpha.pixels[n - 1],
+            egui::Color32::from_gray(255),
+            "top right: (n − 1, n − 1)"
+        );
+        let expected = ((top_left / max) * 255.0).round() as u8;
+        assert_eq!(alpha.pixels[0], egui::Color32::from_gray(expected));
+        assert_eq!(color.pixels[n - 1], egui::Color32::from_rgb(255, 0, 0));
     }
 }
