@@ -23,6 +23,26 @@ pub struct GradientTexture {
     pub scale: f32,
 }
 
+/// The central difference of `values` (x fastest, `dims`) at voxel (x, y, z), clamped at the
+/// border, times `inv_two_spacing`.
+fn central_difference(
+    values: &[f32],
+    dims: [usize; 3],
+    inv_two_spacing: [f32; 3],
+    [x, y, z]: [usize; 3],
+) -> [f32; 3] {
+    let [w, h, d] = dims;
+    let at = |x: usize, y: usize, z: usize| values[(z * h + y) * w + x];
+    let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
+    let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
+    let (z0, z1) = (z.saturating_sub(1), (z + 1).min(d - 1));
+    [
+        (at(x1, y, z) - at(x0, y, z)) * inv_two_spacing[0],
+        (at(x, y1, z) - at(x, y0, z)) * inv_two_spacing[1],
+        (at(x, y, z1) - at(x, y, z0)) * inv_two_spacing[2],
+    ]
+}
+
 /// Central differences of `values` (x fastest, `dims`), clamped at the border, times
 /// `inv_two_spacing`: the gradient at every voxel centre.
 pub fn central_differences(
@@ -31,23 +51,33 @@ pub fn central_differences(
     inv_two_spacing: [f32; 3],
 ) -> Vec<[f32; 3]> {
     let [w, h, d] = dims;
-    let at = |x: usize, y: usize, z: usize| values[(z * h + y) * w + x];
     let mut out = Vec::with_capacity(w * h * d);
     for z in 0..d {
-        let (z0, z1) = (z.saturating_sub(1), (z + 1).min(d - 1));
         for y in 0..h {
-            let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
             for x in 0..w {
-                let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
-                out.push([
-                    (at(x1, y, z) - at(x0, y, z)) * inv_two_spacing[0],
-                    (at(x, y1, z) - at(x, y0, z)) * inv_two_spacing[1],
-                    (at(x, y, z1) - at(x, y, z0)) * inv_two_spacing[2],
-                ]);
+                out.push(central_difference(values, dims, inv_two_spacing, [x, y, z]));
             }
         }
     }
     out
+}
+
+/// Runs `f(z, slab)` over the z slices of `out` (`slice_len` entries each) on up to
+/// `available_parallelism` threads.
+fn for_each_slab<T: Send>(out: &mut [T], slice_len: usize, f: impl Fn(usize, &mut [T]) + Sync) {
+    let depth = out.len() / slice_len.max(1);
+    let threads = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+    let per_thread = depth.div_ceil(threads.max(1)).max(1);
+    std::thread::scope(|scope| {
+        for (k, chunk) in out.chunks_mut(per_thread * slice_len).enumerate() {
+            let f = &f;
+            scope.spawn(move || {
+                for (i, slab) in chunk.chunks_mut(slice_len).enumerate() {
+                    f(k * per_thread + i, slab);
+                }
+            });
+        }
+    });
 }
 
 /// The IEEE 754 binary16 bits of `x`, rounded to nearest; for |x| ≤ 1 (what the normalized
@@ -88,26 +118,40 @@ pub fn upload(
         });
     }
     let inv = like.spacing.map(|s| (0.5 / s) as f32);
-    let gradients = central_differences(&texels, dims, inv);
-    let largest = gradients
-        .iter()
-        .map(|g| (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt())
-        .fold(0.0f32, f32::max);
+    let [w, h, _] = dims;
+    // Two passes over the slices, in parallel: the largest magnitude, then the normalized
+    // half floats (no full-size f32 gradient buffer).
+    let mut largest_per_slice = vec![0.0f32; dims[2]];
+    for_each_slab(&mut largest_per_slice, 1, |z, slot| {
+        let mut largest = 0.0f32;
+        for y in 0..h {
+            for x in 0..w {
+                let g = central_difference(&texels, dims, inv, [x, y, z]);
+                largest = largest.max(g[0] * g[0] + g[1] * g[1] + g[2] * g[2]);
+            }
+        }
+        slot[0] = largest.sqrt();
+    });
+    let largest = largest_per_slice.into_iter().fold(0.0f32, f32::max);
     let scale = if largest > 0.0 && largest.is_finite() {
         largest
     } else {
         1.0
     };
-    let bytes: Vec<u8> = gradients
-        .iter()
-        .flat_map(|g| {
-            [g[0] / scale, g[1] / scale, g[2] / scale, 0.0]
-                .map(f16_bits)
-                .into_iter()
-                .flat_map(u16::to_le_bytes)
-        })
-        .collect();
-    let texture = upload_rgba16f(device, queue, like.dims, &bytes)?;
+    let mut halves = vec![0u16; 4 * texels.len()];
+    for_each_slab(&mut halves, 4 * w * h, |z, slab| {
+        for y in 0..h {
+            for x in 0..w {
+                let g = central_difference(&texels, dims, inv, [x, y, z]);
+                let i = 4 * (y * w + x);
+                slab[i] = f16_bits(g[0] / scale);
+                slab[i + 1] = f16_bits(g[1] / scale);
+                slab[i + 2] = f16_bits(g[2] / scale);
+            }
+        }
+    });
+    let bytes: &[u8] = bytemuck::cast_slice(&halves);
+    let texture = upload_rgba16f(device, queue, like.dims, bytes)?;
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     Ok(GradientTexture {
         texture,
