@@ -11,8 +11,8 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
-use voltf::gui::Workbench;
 use voltf::gui::session::{self, Session};
+use voltf::gui::{Quit, Workbench};
 use voltf::render::OrbitCamera;
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::preset::Technique;
@@ -150,24 +150,23 @@ fn quitting_with_unsaved_changes_asks_first() {
     };
     // Nothing unsaved: no question.
     close(&mut harness);
-    assert!(!harness.state().quit_pending);
+    assert_eq!(harness.state().quit, Quit::Running);
 
     harness
         .state_mut()
         .doc
         .edit("shading: on", |p| p.render.shading.enabled = true);
     close(&mut harness);
-    assert!(harness.state().quit_pending);
+    assert_eq!(harness.state().quit, Quit::Asking);
     harness.get_by_label("Quit with unsaved preset changes?");
     harness.get_by_label("Cancel").click();
     harness.run_steps(2);
-    assert!(!harness.state().quit_pending);
-    assert!(!harness.state().quit_confirmed);
+    assert_eq!(harness.state().quit, Quit::Running);
 
     close(&mut harness);
     harness.get_by_label("Quit without saving").click();
     harness.run_steps(2);
-    assert!(harness.state().quit_confirmed);
+    assert_eq!(harness.state().quit, Quit::Confirmed);
 }
 
 #[test]

@@ -49,6 +49,8 @@ pub struct FrameReport {
     pub gpu_done_log: std::collections::VecDeque<(u64, Instant)>,
     /// The volume texture's downsampling factor (> 1: the volume did not fit the device).
     pub downsample: u32,
+    /// `Some(d′/d)` when the last frame rescaled a table computed for another step.
+    pub table_rescale: Option<f64>,
     /// CPU time of the last pre-classification upload, ms.
     pub preclassify_ms: Option<f64>,
     /// The size of the last frame, pixels.
@@ -321,19 +323,22 @@ impl ViewportCallback {
             // post-classification meanwhile; a stale table for this step is shown until the new
             // one arrives.
             match &t.table {
-                Some(table)
-                    if (table.value.params.step_len_world - params.step_len_world).abs()
-                        <= 1e-6 * params.step_len_world =>
-                {
+                Some(table) => {
                     if gpu.uploaded.table != Some(table.serial) {
                         gpu.renderer
                             .set_preint_table(&table.value)
                             .map_err(|e| e.to_string())?;
+                        gpu.renderer
+                            .set_iso_values(&t.table_iso)
+                            .map_err(|e| e.to_string())?;
                         gpu.uploaded.table = Some(table.serial);
                     }
+                    // A table for another step (the new one is being computed) is rescaled by
+                    // the renderer meanwhile: an approximation, reported in the viewport.
+                    params.allow_table_rescale = true;
                     table_generation = Some(table.generation);
                 }
-                _ => params.technique = Technique::Post,
+                None => params.technique = Technique::Post,
             }
         }
 
@@ -394,6 +399,7 @@ impl ViewportCallback {
             });
             gpu.last_frame = Some(frame_key);
             let downsample = gpu.renderer.volume_texture().downsample;
+            let table_rescale = gpu.renderer.last_frame().table_rescale;
             with_report(&self.report, |r| {
                 r.error = None;
                 r.frames += 1;
@@ -403,6 +409,7 @@ impl ViewportCallback {
                 r.lut_generation = t.lut.as_ref().map(|l| l.generation);
                 r.submitted_at = Some(submitted_at);
                 r.downsample = downsample;
+                r.table_rescale = table_rescale;
                 r.size = params.size;
                 if preclassify_ms.is_some() {
                     r.preclassify_ms = preclassify_ms;

@@ -30,7 +30,7 @@ pub mod viewport_latency;
 mod workbench;
 
 pub use job::{Job, JobState};
-pub use workbench::{Layout, Loaded, SAMPLES, Workbench};
+pub use workbench::{Layout, Loaded, Quit, SAMPLES, Workbench};
 
 /// What the workbench opens when started without a volume.
 pub const DEFAULT_VOLUME: &str = "sample:phantom?size=128";
@@ -109,7 +109,7 @@ impl eframe::App for WorkbenchApp {
                 eprintln!("{}", probe.summary());
             }
             self.probe = None;
-            self.workbench.quit_confirmed = true;
+            self.workbench.quit = Quit::Confirmed;
             ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
         }
         if std::env::var(SMOKE_EXIT_VAR).is_ok_and(|v| v == "1") && !self.workbench.is_busy() {

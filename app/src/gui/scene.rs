@@ -17,7 +17,7 @@ use voltf_core::preset::Preset;
 use voltf_core::tf::{Domain2d, Lut1d, Table2d};
 
 use crate::cli::preintegrate::MIN_LUT_SIZE;
-use crate::render::{BlinnPhong, OrbitCamera, RenderParams, Technique};
+use crate::render::{BlinnPhong, MAX_SHADED_ISO_VALUES, OrbitCamera, RenderParams, Technique};
 
 /// The rasterized 2D TF's size, entries per axis (as `voltf render`).
 pub const TF2D_SIZE: usize = 256;
@@ -35,7 +35,7 @@ pub struct Versioned<T> {
 }
 
 /// The tables of one scene, cheap to clone into a paint callback.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct SceneTables {
     /// The 1D TF (post- and pre-classification).
     pub lut: Option<Versioned<Lut1d>>,
@@ -43,6 +43,20 @@ pub struct SceneTables {
     pub table: Option<Versioned<PreintTable>>,
     /// The rasterized 2D TF.
     pub tf2d: Option<Versioned<Table2d>>,
+    /// The enabled iso values the table holds (at most `MAX_SHADED_ISO_VALUES`), for
+    /// `Renderer::set_iso_values`.
+    pub table_iso: Arc<[f64]>,
+}
+
+impl Default for SceneTables {
+    fn default() -> Self {
+        Self {
+            lut: None,
+            table: None,
+            tf2d: None,
+            table_iso: Arc::new([]),
+        }
+    }
 }
 
 /// Where the pre-integrated table stands.
@@ -66,6 +80,7 @@ pub enum TableState {
 /// What the scene asked the engine for last.
 struct Requested {
     id: RequestId,
+    iso: Arc<[f64]>,
     generation: u64,
     step_len_world: f64,
     iso_only: bool,
@@ -212,6 +227,13 @@ impl Scene {
             mode: preset.render.preintegration.mode,
             ..PreintParams::new(preset.render.preintegration.size, range, step)
         };
+        let iso: Vec<f64> = preset
+            .iso
+            .iter()
+            .filter(|s| s.enabled)
+            .map(|s| s.value)
+            .take(MAX_SHADED_ISO_VALUES)
+            .collect();
         let id = engine.request(TableRequest {
             lut: Arc::new(lut),
             iso: preset.iso.clone().into(),
@@ -219,6 +241,7 @@ impl Scene {
         });
         self.requested = Some(Requested {
             id,
+            iso: iso.into(),
             generation,
             step_len_world: step,
             iso_only,
@@ -250,6 +273,7 @@ impl Scene {
                     serial,
                     value: table,
                 });
+                self.tables.table_iso = Arc::clone(&requested.iso);
                 self.table_state = TableState::Ready {
                     compute_ms: result.compute_ms,
                     from_cache: result.from_cache,
@@ -322,6 +346,7 @@ pub fn render_params(
             specular: shading.specular as f32,
             shininess: shading.shininess as f32,
         },
+        light: shading.light,
         jitter: preset.render.jitter,
         background: [bg[0] as f32, bg[1] as f32, bg[2] as f32],
         ..Default::default()
@@ -346,6 +371,7 @@ pub fn render_with_readback(
     }
     if let Some(table) = &tables.table {
         renderer.set_preint_table(&table.value)?;
+        renderer.set_iso_values(&tables.table_iso)?;
     }
     if let Some(tf2d) = &tables.tf2d {
         renderer.set_tf2d(&tf2d.value)?;

@@ -380,6 +380,14 @@ impl Viewport {
             }
             _ => {}
         }
+        if let Some(ratio) = report.table_rescale {
+            notes.push((
+                format!(
+                    "table rescaled from another step (x{ratio:.2}) until the new one is computed"
+                ),
+                ui.visuals().warn_fg_color,
+            ));
+        }
         if report.downsample > 1 {
             notes.push((
                 format!("volume downsampled ×{} to fit the GPU", report.downsample),

@@ -72,6 +72,17 @@ impl Default for Layout {
     }
 }
 
+/// Where quitting stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quit {
+    /// No quit asked for (or the question was cancelled).
+    Running,
+    /// The window was asked to close with unsaved preset changes: the question is shown.
+    Asking,
+    /// The user confirmed; the window may close.
+    Confirmed,
+}
+
 /// Everything the workbench window shows, drivable from tests.
 pub struct Workbench {
     /// The path field's text.
@@ -102,10 +113,8 @@ pub struct Workbench {
     pub session_path: Option<PathBuf>,
     /// A crashed session the user may restore (shown as a dialog).
     pub restore_offer: Option<Session>,
-    /// The user asked to quit with unsaved preset changes (shown as a dialog).
-    pub quit_pending: bool,
-    /// The user confirmed quitting.
-    pub quit_confirmed: bool,
+    /// Where quitting stands (the question is asked with unsaved preset changes).
+    pub quit: Quit,
     /// The export path field (screenshot, table).
     pub export_path: String,
     pending_restore: Option<Session>,
@@ -132,8 +141,7 @@ impl Default for Workbench {
             toasts: Vec::new(),
             session_path: None,
             restore_offer: None,
-            quit_pending: false,
-            quit_confirmed: false,
+            quit: Quit::Running,
             export_path: "voltf-view.png".to_owned(),
             pending_restore: None,
             last_autosave: None,
@@ -601,12 +609,12 @@ impl Workbench {
     fn quit_ui(&mut self, ctx: &egui::Context) {
         if ctx.input(|i| i.viewport().close_requested())
             && self.doc.is_dirty()
-            && !self.quit_confirmed
+            && self.quit != Quit::Confirmed
         {
             ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
-            self.quit_pending = true;
+            self.quit = Quit::Asking;
         }
-        if !self.quit_pending {
+        if self.quit != Quit::Asking {
             return;
         }
         egui::Window::new("Quit with unsaved preset changes?")
@@ -621,8 +629,7 @@ impl Workbench {
                         .on_hover_text("Close voltf; the changes stay in the session file")
                         .clicked()
                     {
-                        self.quit_confirmed = true;
-                        self.quit_pending = false;
+                        self.quit = Quit::Confirmed;
                         ctx.send_viewport_cmd(egui::ViewportCommand::Close);
                     }
                     if ui
@@ -630,7 +637,7 @@ impl Workbench {
                         .on_hover_text("Keep working (save the preset from the File menu)")
                         .clicked()
                     {
-                        self.quit_pending = false;
+                        self.quit = Quit::Running;
                     }
                 });
             });
