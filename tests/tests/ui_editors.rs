@@ -221,3 +221,53 @@ fn zoom_to_data_shows_the_central_99_percent() {
     let t = harness.state().editors.tf1d.transform().unwrap();
     assert_eq!(t.view, histograms().0.range);
 }
+
+#[test]
+fn scrolling_zooms_the_value_axis_around_the_pointer() {
+    let mut harness = harness(two_node_preset(), default_size());
+    let before = harness.state().editors.tf1d.transform().unwrap();
+    let pointer = before.rect.left_top() + egui::vec2(0.3 * before.rect.width(), 20.0);
+    let anchor = before.value_at(pointer.x);
+    harness.hover_at(pointer);
+    harness.step();
+    harness.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, 120.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Unknown,
+        modifiers: Modifiers::NONE,
+    });
+    harness.run_steps(30);
+    let after = harness.state().editors.tf1d.transform().unwrap();
+    let span_before = before.view[1] - before.view[0];
+    let span_after = after.view[1] - after.view[0];
+    assert!(
+        span_after < 0.9 * span_before,
+        "{span_before} -> {span_after}"
+    );
+    // The value under the pointer stays under it.
+    let moved = (after.value_at(pointer.x) - anchor).abs();
+    assert!(moved < 1e-6 * span_before, "anchor moved by {moved}");
+    // A zoomed view still maps clicks through the same transform: a node lands at the pointer.
+    click_at(&mut harness, pointer);
+    let node = harness.state().doc.preset().tf1d.opacity[1];
+    let bin = span_after / f64::from(after.rect.width());
+    assert!((node.x - anchor).abs() < bin, "{} vs {anchor}", node.x);
+}
+
+#[test]
+fn a_log_opacity_axis_maps_heights_to_decades() {
+    let mut harness = harness(two_node_preset(), default_size());
+    harness.get_by_label("log opacity").click();
+    harness.run_steps(2);
+    let t = harness.state().editors.tf1d.transform().unwrap();
+    assert!(t.log_opacity);
+    // Two thirds up the plot is 10^(−3 + 3 · 2/3) = 0.1 on the 0.001…1 log axis.
+    let p = pos2(
+        t.rect.left() + 0.5 * t.rect.width(),
+        t.rect.bottom() - 2.0 / 3.0 * t.rect.height(),
+    );
+    click_at(&mut harness, p);
+    let node = harness.state().doc.preset().tf1d.opacity[1];
+    assert!((node.a - 0.1).abs() < 0.003, "{}", node.a);
+}
