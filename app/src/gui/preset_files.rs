@@ -208,7 +208,8 @@ impl PresetFiles {
                         ui.selectable_value(&mut self.format, None, auto)
                             .on_hover_text("Detect from the extension and the contents");
                         for f in formats {
-                            ui.selectable_value(&mut self.format, Some(f), f.name());
+                            ui.selectable_value(&mut self.format, Some(f), f.name())
+                                .on_hover_text(format_tooltip(f));
                         }
                     });
                     let verb = match action {
@@ -217,6 +218,10 @@ impl PresetFiles {
                     };
                     go |= ui
                         .add_enabled(!self.path_text.trim().is_empty(), egui::Button::new(verb))
+                        .on_hover_text(match action {
+                            FileAction::Open => "Open or import: one step you can undo",
+                            FileAction::Save => "Saves are atomic: a temporary file, then a rename",
+                        })
                         .clicked();
                 });
             if go {
@@ -254,12 +259,27 @@ impl PresetFiles {
                             ui.colored_label(ui.visuals().error_fg_color, message);
                         }
                     }
-                    dismiss = ui.button("OK").clicked();
+                    dismiss = ui
+                        .button("OK")
+                        .on_hover_text("Close this message")
+                        .clicked();
                 });
         }
         if dismiss {
             self.last = None;
         }
+    }
+}
+
+fn format_tooltip(format: PresetFormat) -> &'static str {
+    match format {
+        PresetFormat::Native => "voltf's own JSON: keeps everything",
+        PresetFormat::Paraview => "ParaView colour map / opacity JSON (no 2D TF, no iso-surfaces)",
+        PresetFormat::SlicerXml => "3D Slicer presets.xml",
+        PresetFormat::SlicerVpJson => "3D Slicer .vp.json volume property",
+        PresetFormat::Voreen => "Voreen .tfi",
+        PresetFormat::Inviwo => "Inviwo .itf",
+        PresetFormat::Tuvok1dt => "Tuvok / ImageVis3D .1dt: a 1D table only",
     }
 }
 
