@@ -364,6 +364,16 @@ impl Workbench {
             self.doc.edit(&edit.description(), |p| edit.apply(p));
         }
         if let Some(compare) = &mut self.compare {
+            // The main scene stays current for the editors' table preview and the status line.
+            let preset = self.doc.preset();
+            let technique = self.viewport.technique(preset);
+            self.viewport.scene.update(
+                preset,
+                self.doc.generation(),
+                &loaded.volume,
+                &loaded.histogram_2d,
+                technique,
+            );
             compare.ui(ui, &mut self.viewport, loaded, &self.doc);
         } else {
             let generation = self.doc.generation();

@@ -1,0 +1,88 @@
+//! Compare mode: two techniques side by side at one camera, and the difference of the two with
+//! its RMSE (computed with read-back in the background), against a hand computation.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact values are the point"
+)]
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use voltf::gui::WorkbenchApp;
+use voltf::gui::compare::{Compare, compare_images};
+use voltf::render::{Image, Technique};
+use voltf_tests::gpu::test_gpu;
+
+#[test]
+fn rmse_and_difference_image_match_a_hand_computation() {
+    // 2 × 1 pixels: the first differs by (51, 0, 0) levels, the second not at all.
+    let a = Image {
+        size: [2, 1],
+        rgba8: vec![100, 10, 10, 255, 7, 7, 7, 255],
+    };
+    let b = Image {
+        size: [2, 1],
+        rgba8: vec![49, 10, 10, 255, 7, 7, 7, 255],
+    };
+    let d = compare_images(&a, &b);
+    // RMSE over 6 channel values: sqrt((51/255)² / 6) = 0.2 / sqrt(6).
+    let expected = 0.2 / 6.0_f64.sqrt();
+    assert!((d.rmse - expected).abs() < 1e-6, "{} vs {expected}", d.rmse);
+    // Gain 4: 0.2 × 4 = 0.8 → 204.
+    assert_eq!(d.image.pixels[0], egui::Color32::from_rgb(204, 0, 0));
+    assert_eq!(d.image.pixels[1], egui::Color32::from_rgb(0, 0, 0));
+    assert_eq!(compare_images(&a, &a).rmse, 0.0);
+}
+
+#[test]
+fn compare_mode_draws_both_techniques_and_their_difference() {
+    if test_gpu("compare_mode_draws_both_techniques_and_their_difference").is_none() {
+        return;
+    }
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1400.0, 700.0))
+        .wgpu()
+        .build_eframe(|cc| WorkbenchApp::with_session(cc, "sample:hydrogen?size=32", None));
+    let start = Instant::now();
+    while harness.state().workbench.loaded.is_none() {
+        assert!(
+            start.elapsed() < Duration::from_mins(2),
+            "load did not finish"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    let mut compare = Compare::default();
+    compare.techniques = vec![Technique::Post, Technique::Pre];
+    harness.state_mut().workbench.compare = Some(compare);
+    // Draw until the difference (off the critical path) has come back.
+    let start = Instant::now();
+    loop {
+        harness.render().unwrap();
+        harness.step();
+        let wb = &harness.state().workbench;
+        let c = wb.compare.as_ref().unwrap();
+        assert!(c.difference_error.is_none(), "{:?}", c.difference_error);
+        if c.difference.is_some() {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_mins(3),
+            "no difference was computed"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let wb = &harness.state().workbench;
+    let c = wb.compare.as_ref().unwrap();
+    for (i, technique) in [Technique::Post, Technique::Pre].into_iter().enumerate() {
+        let report = c.viewports[i].report();
+        assert!(report.error.is_none(), "view {i}: {:?}", report.error);
+        assert_eq!(report.technique, Some(technique), "view {i}");
+        assert_eq!(c.viewports[i].camera, wb.viewport.camera);
+    }
+    // Post- and pre-classification differ, but not wildly, on this smooth sample.
+    let rmse = c.difference.as_ref().unwrap().rmse;
+    assert!(rmse > 1e-4 && rmse < 0.5, "RMSE {rmse}");
+}
