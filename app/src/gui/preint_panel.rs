@@ -18,8 +18,12 @@ pub struct PreintPanel {
     pub zoom: f32,
     /// Show the images with their brightest entry as white ([`table_images`]).
     pub stretch: bool,
-    textures: Option<((TableKey, bool), [TextureHandle; 2], [f32; 2])>,
+    textures: Option<TableTextures>,
 }
+
+/// The textures of the table shown: what they were made from (table, stretch), colour and α
+/// images, and their brightness scales.
+type TableTextures = ((TableKey, bool), [TextureHandle; 2], [f32; 2]);
 
 /// What identifies a table for the texture cache: its size, parameters and a few entries.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -286,7 +290,7 @@ mod tests {
             bleeding_entries: 0,
         };
         let ([color, alpha], scales) = table_images(&table, false);
-        assert_eq!(scales, [1.0, 1.0]);
+        assert!(scales.iter().all(|&s| (s - 1.0).abs() < f32::EPSILON));
         // The image's top-left pixel is front 0, back n − 1: entry index (n − 1)·n.
         let top_left = table.at(0, n - 1)[3];
         assert_eq!(
