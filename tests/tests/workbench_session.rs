@@ -217,3 +217,45 @@ fn the_table_export_has_the_layouts_of_voltf_preintegrate() {
     let red = (e[0] / e[3]).clamp(0.0, 1.0);
     assert_eq!(p[0], (red * 255.0).round() as u8);
 }
+
+#[test]
+fn exporting_the_view_writes_the_rendered_png() {
+    if voltf_tests::gpu::test_gpu("exporting_the_view_writes_the_rendered_png").is_none() {
+        return;
+    }
+    let mut harness = harness();
+    let ctx = harness.ctx.clone();
+    harness.state_mut().open(&ctx, "sample:phantom?size=24");
+    wait_loaded(&mut harness);
+    // Post-classification needs no table: the scene has its LUT after one frame.
+    harness
+        .state_mut()
+        .doc
+        .edit("technique: post", |p| p.render.technique = Technique::Post);
+    harness.run_steps(2);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("view.png");
+    harness.state_mut().export_path = path.to_string_lossy().into_owned();
+    harness.state_mut().export_view(&ctx);
+    let start = Instant::now();
+    while harness.state().is_exporting() {
+        assert!(start.elapsed() < Duration::from_mins(2), "export did not finish");
+        harness.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    assert!(harness.state().error.is_none(), "{:?}", harness.state().error);
+    let image = image::open(&path).unwrap().to_rgba8();
+    // No frame was drawn in this harness (no wgpu renderer): the export's default size.
+    assert_eq!(image.dimensions(), (512, 512));
+    let bg = harness
+        .state()
+        .doc
+        .preset()
+        .render
+        .background
+        .map(|c| (c * 255.0).round() as u8);
+    let corner = image.get_pixel(0, 0);
+    assert_eq!([corner[0], corner[1], corner[2]], bg, "the corner is background");
+    let centre = image.get_pixel(256, 256);
+    assert_ne!([centre[0], centre[1], centre[2]], bg, "the volume is in the middle");
+}
