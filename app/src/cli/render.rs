@@ -327,6 +327,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
              differences (slower)",
         );
     }
+    if args.filter == Filter::TricubicBspline && !renderer.tricubic_uses_sampler() {
+        super::note(
+            Path::new(volume.name()),
+            "this voxel type is not filterable on the device: the tricubic filter's eight \
+             trilinear fetches are computed in the shader (same image, slower)",
+        );
+    }
     let uploaded = renderer.volume_texture();
     if uploaded.downsample > 1 {
         super::note(
