@@ -65,7 +65,7 @@ fn compare_mode_draws_both_techniques_and_their_difference() {
         let wb = &harness.state().workbench;
         let c = wb.compare.as_ref().unwrap();
         assert!(c.difference_error.is_none(), "{:?}", c.difference_error);
-        if c.difference.is_some() {
+        if c.difference.is_some() && c.tables.pair.is_some() {
             break;
         }
         assert!(
@@ -85,4 +85,24 @@ fn compare_mode_draws_both_techniques_and_their_difference() {
     // Post- and pre-classification differ, but not wildly, on this smooth sample.
     let rmse = c.difference.as_ref().unwrap().rmse;
     assert!(rmse > 1e-4 && rmse < 0.5, "RMSE {rmse}");
+
+    // The table strip: exact and fast for the frame's step, as the core computes them.
+    let pair = c.tables.pair.as_ref().unwrap();
+    let step =
+        voltf::gui::scene::step_len_world(wb.doc.preset(), &wb.loaded.as_ref().unwrap().volume);
+    for (table, mode) in pair.tables.iter().zip([
+        voltf_core::preset::PreintegrationMode::Exact,
+        voltf_core::preset::PreintegrationMode::Fast,
+    ]) {
+        assert_eq!(table.params.mode, mode);
+        assert_eq!(table.params.step_len_world, step);
+    }
+    let max = pair.tables[0]
+        .rgba
+        .iter()
+        .zip(&pair.tables[1].rgba)
+        .flat_map(|(a, b)| (0..4).map(move |k| (a[k] - b[k]).abs()))
+        .fold(0.0_f32, f32::max);
+    assert_eq!(pair.max_difference, max);
+    assert!(max > 0.0, "the fast approximation differs somewhere");
 }

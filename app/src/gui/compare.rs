@@ -1,7 +1,8 @@
 //! Compare mode: the same camera, step and preset drawn with two or three techniques side by
 //! side (each a live GPU viewport), plus the difference image of the first two and its RMSE.
 //!
-//! The difference is off the critical path: once the view has been still for a moment, a
+//! Below the pickers, the exact and fast pre-integrated tables side by side
+//! (`compare_tables`). The difference is off the critical path: once the view has been still for a moment, a
 //! background job renders both techniques with read-back (`Renderer::render`) on its own
 //! headless device and compares them; the live viewports never wait for it.
 
@@ -55,6 +56,8 @@ pub struct Compare {
     started_for: Option<DiffKey>,
     changed_at: Instant,
     texture: Option<egui::TextureHandle>,
+    /// The exact and fast tables side by side.
+    pub tables: super::compare_tables::TableStrip,
 }
 
 impl Default for Compare {
@@ -70,6 +73,7 @@ impl Default for Compare {
             started_for: None,
             changed_at: Instant::now(),
             texture: None,
+            tables: super::compare_tables::TableStrip::default(),
         }
     }
 }
@@ -127,6 +131,7 @@ impl Compare {
 
         let preset = doc.preset();
         let generation = doc.generation();
+        self.tables.ui(ui, preset, generation, &loaded.volume);
         let n = self.techniques.len();
         let camera = main.camera;
         let pan = main.pan;

@@ -5,6 +5,7 @@
 //! thread.
 
 pub mod compare;
+pub mod compare_tables;
 pub mod default_preset;
 pub mod document;
 pub mod editors;
