@@ -271,3 +271,52 @@ fn a_log_opacity_axis_maps_heights_to_decades() {
     let node = harness.state().doc.preset().tf1d.opacity[1];
     assert!((node.a - 0.1).abs() < 0.003, "{}", node.a);
 }
+
+#[test]
+fn the_colour_space_picker_changes_the_interpolation() {
+    let mut harness = harness(two_node_preset(), default_size());
+    // A combo box's accessible value is its selected text.
+    harness
+        .get_by(|n| n.value().is_some_and(|v| v == "RGB colours"))
+        .click();
+    harness.run_steps(2);
+    harness.get_by_label("Lab").click();
+    harness.run_steps(2);
+    let tf = &harness.state().doc.preset().tf1d;
+    assert_eq!(tf.color_space, voltf_core::tf::ColorSpace::Lab);
+    // Halfway between blue and yellow, Lab and RGB interpolation differ (core computes both).
+    let [lo, hi] = histograms().0.range;
+    let mid = 0.5 * (lo + hi);
+    let mut rgb_tf = tf.clone();
+    rgb_tf.color_space = voltf_core::tf::ColorSpace::Rgb;
+    let (lab, rgb) = (tf.color_at(mid), rgb_tf.color_at(mid));
+    assert!(
+        lab.iter().zip(rgb).any(|(a, b)| (a - b).abs() > 0.01),
+        "{lab:?} {rgb:?}"
+    );
+    assert_eq!(
+        harness.state().doc.undo_descriptions().collect::<Vec<_>>(),
+        ["colour space Lab"]
+    );
+}
+
+#[test]
+fn a_colour_map_replaces_the_stops_across_the_range() {
+    let mut harness = harness(two_node_preset(), default_size());
+    harness
+        .get_by(|n| n.value().is_some_and(|v| v == "Colour map"))
+        .click();
+    harness.run_steps(2);
+    harness.get_by_label("viridis").click();
+    harness.run_steps(2);
+    let range = histograms().0.range;
+    let viridis = voltf_core::tf::colormap::by_name("viridis").unwrap();
+    let tf = &harness.state().doc.preset().tf1d;
+    assert_eq!(tf.colors, viridis.color_nodes(range));
+    assert_eq!(tf.color_space, viridis.color_space);
+    assert_eq!(
+        tf.opacity,
+        two_node_preset().tf1d.opacity,
+        "opacity untouched"
+    );
+}
