@@ -275,6 +275,12 @@ fn a_log_opacity_axis_maps_heights_to_decades() {
 #[test]
 fn the_colour_space_picker_changes_the_interpolation() {
     let mut harness = harness(two_node_preset(), default_size());
+    // The picker shows with a selected colour stop: select stop 0 on the colour bar.
+    let t = harness.state().editors.tf1d.transform().unwrap();
+    let bar = harness.state().editors.tf1d.color_bar_rect().unwrap();
+    let [lo, _] = histograms().0.range;
+    click_at(&mut harness, pos2(t.screen_x(lo) + 2.0, bar.top() + 6.0));
+    harness.get_by_label("Colour stop 0");
     // A combo box's accessible value is its selected text.
     harness
         .get_by(|n| n.value().is_some_and(|v| v == "RGB colours"))

@@ -3,7 +3,7 @@
 
 use egui::{DragValue, Rect, Sense, Shape, Stroke, pos2, vec2};
 use voltf_core::preset::Preset;
-use voltf_core::tf::ColorNode;
+use voltf_core::tf::{ColorNode, ColorSpace};
 
 use super::document::Document;
 use super::tf1d_editor::{
@@ -294,6 +294,9 @@ pub fn selection_ui(
                     n.rgb = rgb.map(f64::from);
                 }
                 ui.end_row();
+                ui.label("interpolation");
+                color_space_ui(ui, doc);
+                ui.end_row();
                 if n != node {
                     doc.edit_merging(&format!("colour stop {k}: colour"), |p| {
                         if let Some(slot) = p.tf1d.colors.get_mut(k) {
@@ -366,6 +369,28 @@ pub fn selection_ui(
     if remove {
         editor.delete_selection(doc);
     }
+}
+
+/// The colour interpolation space of the TF (shown with a selected colour stop).
+fn color_space_ui(ui: &mut egui::Ui, doc: &mut Document) {
+    let space = doc.preset().tf1d.color_space;
+    egui::ComboBox::from_id_salt("tf1d_color_space")
+        .selected_text(format!("{} colours", space.paraview_name()))
+        .show_ui(ui, |ui| {
+            for candidate in ColorSpace::ALL {
+                if ui
+                    .selectable_label(candidate == space, candidate.paraview_name())
+                    .clicked()
+                {
+                    doc.edit(
+                        &format!("colour space {}", candidate.paraview_name()),
+                        |p| p.tf1d.color_space = candidate,
+                    );
+                }
+            }
+        })
+        .response
+        .on_hover_text("The space colours are interpolated in between the stops");
 }
 
 fn number_row(

@@ -8,7 +8,7 @@
 use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, pos2, vec2};
 use voltf_core::histogram::{Histogram1d, log_normalized, percentile_range};
 use voltf_core::preset::Preset;
-use voltf_core::tf::{ColorSpace, Gaussian, OpacityNode, colormap};
+use voltf_core::tf::{Gaussian, OpacityNode, colormap};
 
 use super::document::Document;
 use super::tf1d_details;
@@ -221,24 +221,6 @@ impl Tf1dEditor {
                 .on_hover_text("Opacity axis on a log scale from 0.001 to 1");
             ui.checkbox(&mut self.linear_histogram, "linear counts")
                 .on_hover_text("Histogram as voxel counts instead of log(1 + count)");
-            let space = doc.preset().tf1d.color_space;
-            egui::ComboBox::from_id_salt("tf1d_color_space")
-                .selected_text(format!("{} colours", space.paraview_name()))
-                .show_ui(ui, |ui| {
-                    for candidate in ColorSpace::ALL {
-                        if ui
-                            .selectable_label(candidate == space, candidate.paraview_name())
-                            .clicked()
-                        {
-                            doc.edit(
-                                &format!("colour space {}", candidate.paraview_name()),
-                                |p| p.tf1d.color_space = candidate,
-                            );
-                        }
-                    }
-                })
-                .response
-                .on_hover_text("The space colours are interpolated in between the stops");
             if ui
                 .button("+ Gaussian")
                 .on_hover_text("Add a Gaussian opacity bump in the middle of the view")
