@@ -468,15 +468,3 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
         render_pass.draw(0..3, 0..1);
     }
 }
-
-/// Drops the GPU state of viewports not in `keep` (e.g. when compare mode closes).
-pub fn forget_viewports(render_state: &egui_wgpu::RenderState, keep: &[u64]) {
-    if let Some(resources) = render_state
-        .renderer
-        .write()
-        .callback_resources
-        .get_mut::<BridgeResources>()
-    {
-        resources.viewports.retain(|id, _| keep.contains(id));
-    }
-}
