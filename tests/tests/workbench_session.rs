@@ -239,11 +239,18 @@ fn exporting_the_view_writes_the_rendered_png() {
     harness.state_mut().export_view(&ctx);
     let start = Instant::now();
     while harness.state().is_exporting() {
-        assert!(start.elapsed() < Duration::from_mins(2), "export did not finish");
+        assert!(
+            start.elapsed() < Duration::from_mins(2),
+            "export did not finish"
+        );
         harness.step();
         std::thread::sleep(Duration::from_millis(10));
     }
-    assert!(harness.state().error.is_none(), "{:?}", harness.state().error);
+    assert!(
+        harness.state().error.is_none(),
+        "{:?}",
+        harness.state().error
+    );
     let image = image::open(&path).unwrap().to_rgba8();
     // No frame was drawn in this harness (no wgpu renderer): the export's default size.
     assert_eq!(image.dimensions(), (512, 512));
@@ -255,7 +262,15 @@ fn exporting_the_view_writes_the_rendered_png() {
         .background
         .map(|c| (c * 255.0).round() as u8);
     let corner = image.get_pixel(0, 0);
-    assert_eq!([corner[0], corner[1], corner[2]], bg, "the corner is background");
+    assert_eq!(
+        [corner[0], corner[1], corner[2]],
+        bg,
+        "the corner is background"
+    );
     let centre = image.get_pixel(256, 256);
-    assert_ne!([centre[0], centre[1], centre[2]], bg, "the volume is in the middle");
+    assert_ne!(
+        [centre[0], centre[1], centre[2]],
+        bg,
+        "the volume is in the middle"
+    );
 }
