@@ -9,6 +9,7 @@ pub mod compare_tables;
 pub mod default_preset;
 pub mod document;
 pub mod editors;
+pub mod file_dialog;
 pub mod gpu_bridge;
 pub mod help_panel;
 mod histogram_1d_view;

@@ -15,7 +15,9 @@ use voltf_core::io::LoadOptions;
 
 use super::document::Document;
 use super::editors::{Editors, TableInfo};
+use super::file_dialog::{FileDialogs, Purpose};
 use super::job::{Job, JobContext, JobState};
+use super::preset_files::FileAction;
 use super::scene::TableState;
 use super::session::{self, CameraState, Session};
 use super::viewport::Viewport;
@@ -117,6 +119,8 @@ pub struct Workbench {
     pub quit: Quit,
     /// The export path field (screenshot, table).
     pub export_path: String,
+    /// Native file dialogs (answered on a later frame).
+    pub dialogs: FileDialogs,
     pending_restore: Option<Session>,
     last_autosave: Option<(Instant, Session)>,
     export_job: Option<Job<String>>,
@@ -143,6 +147,7 @@ impl Default for Workbench {
             restore_offer: None,
             quit: Quit::Running,
             export_path: "voltf-view.png".to_owned(),
+            dialogs: FileDialogs::default(),
             pending_restore: None,
             last_autosave: None,
             export_job: None,
@@ -182,6 +187,7 @@ impl Workbench {
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         self.poll_job();
         self.poll_export();
+        self.poll_dialogs(ui.ctx());
         self.handle_dropped_files(ui.ctx());
         self.restore_ui(ui.ctx());
         self.quit_ui(ui.ctx());
@@ -212,6 +218,8 @@ impl Workbench {
     fn menu_ui(&mut self, ui: &mut egui::Ui) {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
+                self.dialog_menu_ui(ui);
+                ui.separator();
                 ui.menu_button("Samples", |ui| {
                     for name in SAMPLES {
                         if ui
@@ -265,6 +273,78 @@ impl Workbench {
                 }
             });
         });
+    }
+
+    /// The File menu's native-dialog items; each keeps a typed-path route too (the volume
+    /// field, the preset path window, the export field) for machines without a portal.
+    fn dialog_menu_ui(&mut self, ui: &mut egui::Ui) {
+        let idle = !self.dialogs.is_open();
+        let items = [
+            (
+                Purpose::OpenVolume,
+                "Open volume…",
+                "Choose a volume file in a native dialog",
+            ),
+            (
+                Purpose::OpenDicomFolder,
+                "Open DICOM folder…",
+                "Choose a folder of DICOM slices in a native dialog",
+            ),
+            (
+                Purpose::OpenPreset,
+                "Open / import preset (dialog)…",
+                "Choose a voltf, ParaView, Slicer, Voreen, Inviwo or Tuvok preset in a native dialog",
+            ),
+            (
+                Purpose::SavePreset,
+                "Save / export preset (dialog)…",
+                "Choose where to save; the extension picks the format (.json native, .1dt Tuvok)",
+            ),
+            (
+                Purpose::ExportPath,
+                "Choose export path…",
+                "Choose the file the view and table exports write to",
+            ),
+        ];
+        for (purpose, label, tip) in items {
+            if ui
+                .add_enabled(idle, egui::Button::new(label))
+                .on_hover_text(tip)
+                .clicked()
+            {
+                self.dialogs.open(ui.ctx(), purpose);
+                ui.close();
+            }
+        }
+    }
+
+    /// Acts on a native dialog's answer.
+    fn poll_dialogs(&mut self, ctx: &egui::Context) {
+        let Some((purpose, answer)) = self.dialogs.poll() else {
+            return;
+        };
+        let Some(path) = answer else {
+            self.toast(
+                "no file chosen (without a desktop portal, type the path in the field instead)",
+            );
+            return;
+        };
+        match purpose {
+            Purpose::OpenVolume | Purpose::OpenDicomFolder => {
+                self.open(ctx, &path.to_string_lossy());
+            }
+            Purpose::OpenPreset => {
+                self.editors
+                    .files
+                    .run(&mut self.doc, FileAction::Open, &path, None);
+            }
+            Purpose::SavePreset => {
+                self.editors
+                    .files
+                    .run(&mut self.doc, FileAction::Save, &path, None);
+            }
+            Purpose::ExportPath => self.export_path = path.to_string_lossy().into_owned(),
+        }
     }
 
     fn toolbar_ui(&mut self, ui: &mut egui::Ui) {
