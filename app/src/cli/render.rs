@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use anyhow::Context as _;
+use voltf_core::Progress;
 use voltf_core::preint::{self, PreintParams};
-use voltf_core::preset::{Light, Preset, PresetFormat};
+use voltf_core::preset::{Light, PresetFormat};
 use voltf_core::tf::Domain2d;
-use voltf_core::{Progress, Volume};
 
 use super::preintegrate::MIN_LUT_SIZE;
 use super::{VolumeArgs, print_line};
@@ -261,26 +261,6 @@ fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
 
 /// The value range the tables span: the preset's own or the volume's, widened by ±0.5 when the
 /// volume is constant.
-fn table_range(preset: &Preset, volume: &Volume) -> [f64; 2] {
-    let [lo, hi] = preset.domain(volume.range());
-    if lo < hi {
-        [lo, hi]
-    } else {
-        [lo - 0.5, hi + 0.5]
-    }
-}
-
-fn technique_of(preset: &Preset) -> Technique {
-    use voltf_core::preset::Technique as P;
-    match preset.render.technique {
-        P::Pre => Technique::Pre,
-        P::Post => Technique::Post,
-        P::Preintegrated => Technique::Preintegrated,
-        P::Iso => Technique::Iso,
-        P::Tf2d => Technique::Tf2d,
-    }
-}
-
 fn encode_png(size: [u32; 2], rgba8: &[u8]) -> anyhow::Result<Vec<u8>> {
     use image::ImageEncoder as _;
     let mut bytes = Vec::new();
@@ -298,11 +278,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
     let volume = args.volume.load(&progress)?;
     let imported = super::load_preset(&args.preset, args.from, args.name.as_deref())?;
-    let range = table_range(&imported.preset, &volume);
+    let range = crate::render::table_range(&imported.preset, &volume);
     let preset = imported.preset.resolved(range);
     let technique = match args.technique {
         Some(t) => t,
-        None => technique_of(&preset),
+        None => preset.render.technique.into(),
     };
     let min_spacing = volume.spacing().into_iter().fold(f64::INFINITY, f64::min);
     let step_voxels = args.step.unwrap_or(preset.render.step);

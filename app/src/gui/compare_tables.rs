@@ -39,7 +39,7 @@ impl TableStrip {
         let key = (generation, step.to_bits());
         if self.key != Some(key) && self.job.is_none() {
             self.key = Some(key);
-            let range = scene::table_range(preset, volume);
+            let range = crate::render::table_range(preset, volume);
             let resolved = preset.resolved(range);
             match Job::spawn("voltf-compare-tables", ui.ctx(), move |_| {
                 table_pair(&resolved, range, step)

@@ -131,7 +131,7 @@ impl Scene {
             self.generation_seen_at = Some((generation, Instant::now()));
         }
         if self.seen != Some(key) {
-            let range = table_range(preset, volume);
+            let range = crate::render::table_range(preset, volume);
             let resolved = preset.resolved(range);
             let lut_size = resolved.render.preintegration.size.max(MIN_LUT_SIZE);
             let lut = resolved.tf1d.lut(range, lut_size);
@@ -288,41 +288,6 @@ impl Scene {
 pub fn step_len_world(preset: &Preset, volume: &Volume) -> f64 {
     let min_spacing = volume.spacing().into_iter().fold(f64::INFINITY, f64::min);
     preset.render.step * min_spacing
-}
-
-/// The value range the tables span: the preset's own or the volume's, widened by ±0.5 when the
-/// volume is constant (as `voltf render`).
-pub fn table_range(preset: &Preset, volume: &Volume) -> [f64; 2] {
-    let [lo, hi] = preset.domain(volume.range());
-    if lo < hi {
-        [lo, hi]
-    } else {
-        [lo - 0.5, hi + 0.5]
-    }
-}
-
-/// The renderer's technique for the preset's.
-pub fn technique_of(preset: &Preset) -> Technique {
-    use voltf_core::preset::Technique as P;
-    match preset.render.technique {
-        P::Pre => Technique::Pre,
-        P::Post => Technique::Post,
-        P::Preintegrated => Technique::Preintegrated,
-        P::Iso => Technique::Iso,
-        P::Tf2d => Technique::Tf2d,
-    }
-}
-
-/// The preset's technique for the renderer's.
-pub fn preset_technique(technique: Technique) -> voltf_core::preset::Technique {
-    use voltf_core::preset::Technique as P;
-    match technique {
-        Technique::Pre => P::Pre,
-        Technique::Post => P::Post,
-        Technique::Preintegrated => P::Preintegrated,
-        Technique::Iso => P::Iso,
-        Technique::Tf2d => P::Tf2d,
-    }
 }
 
 /// The frame parameters for `preset` (size set later by the bridge).

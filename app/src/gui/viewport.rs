@@ -97,7 +97,7 @@ impl RenderEdit {
     /// Applies the edit to `preset`.
     pub fn apply(&self, preset: &mut Preset) {
         match *self {
-            Self::Technique(t) => preset.render.technique = scene::preset_technique(t),
+            Self::Technique(t) => preset.render.technique = t.into(),
             Self::StepVoxels(s) => preset.render.step = s,
             Self::Shading(on) => preset.render.shading.enabled = on,
         }
@@ -193,7 +193,7 @@ impl Viewport {
     /// The technique this viewport draws.
     pub fn technique(&self, preset: &Preset) -> Technique {
         self.technique_override
-            .unwrap_or_else(|| scene::technique_of(preset))
+            .unwrap_or_else(|| preset.render.technique.into())
     }
 
     /// The control row: technique, step, shading, reset, frame time. Returns the render-setting
@@ -206,7 +206,7 @@ impl Viewport {
     ) -> Vec<RenderEdit> {
         let mut edits = Vec::new();
         ui.horizontal_wrapped(|ui| {
-            let current = scene::technique_of(preset);
+            let current = preset.render.technique.into();
             egui::ComboBox::from_id_salt(("technique", self.id))
                 .selected_text(technique_label(current))
                 .show_ui(ui, |ui| {

@@ -126,6 +126,43 @@ impl Technique {
     }
 }
 
+impl From<voltf_core::preset::Technique> for Technique {
+    fn from(technique: voltf_core::preset::Technique) -> Self {
+        use voltf_core::preset::Technique as P;
+        match technique {
+            P::Pre => Self::Pre,
+            P::Post => Self::Post,
+            P::Preintegrated => Self::Preintegrated,
+            P::Iso => Self::Iso,
+            P::Tf2d => Self::Tf2d,
+        }
+    }
+}
+
+impl From<Technique> for voltf_core::preset::Technique {
+    fn from(technique: Technique) -> Self {
+        match technique {
+            Technique::Pre => Self::Pre,
+            Technique::Post => Self::Post,
+            Technique::Preintegrated => Self::Preintegrated,
+            Technique::Iso => Self::Iso,
+            Technique::Tf2d => Self::Tf2d,
+        }
+    }
+}
+
+/// The value range the tables span for `preset` on `volume`: the preset's domain (its
+/// `value_range`, else the volume's), widened by half a unit each way when it is empty (a
+/// constant volume), so every table has low < high.
+pub fn table_range(preset: &voltf_core::preset::Preset, volume: &Volume) -> [f64; 2] {
+    let [lo, hi] = preset.domain(volume.range());
+    if lo < hi {
+        [lo, hi]
+    } else {
+        [lo - 0.5, hi + 0.5]
+    }
+}
+
 /// Blinn–Phong coefficients (headlight).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BlinnPhong {
