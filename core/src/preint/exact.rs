@@ -24,6 +24,7 @@
 
 use rayon::prelude::*;
 
+use super::batch::{self, BlockLevel};
 use super::composite::{CLEAR, Px, WindowScratch, over, sliding_windows};
 use super::fine::FineIntegrals;
 use super::iso::IsoPaint;
@@ -110,11 +111,22 @@ pub(crate) struct ExactInput<'a> {
     pub iso: &'a IsoPaint,
 }
 
-/// Computes the exact N × N table (premultiplied RGBA) into `out` (row = back index j).
+/// Computes the exact N × N table (premultiplied RGBA) into `out` (row = back index j):
+/// [`batch`]ed diagonals without iso-surfaces, one diagonal at a time with them.
 pub(crate) fn exact_table(
     input: &ExactInput<'_>,
     progress: &Progress,
     out: &mut [Px],
+) -> Result<(), Cancelled> {
+    exact_table_by(input, progress, out, input.iso.is_empty())
+}
+
+/// [`exact_table`], batched (`batched`, iso-surfaces not supported) or per diagonal.
+pub(crate) fn exact_table_by(
+    input: &ExactInput<'_>,
+    progress: &Progress,
+    out: &mut [Px],
+    batched: bool,
 ) -> Result<(), Cancelled> {
     let ExactInput {
         tf,
@@ -137,6 +149,42 @@ pub(crate) fn exact_table(
     let mut per_bin: Vec<usize> = (1..size).map(|n| plan.cells_per_bin(n)).collect();
     per_bin.sort_unstable();
     per_bin.dedup();
+    if batched {
+        debug_assert!(iso.is_empty());
+        let levels: Vec<BlockLevel> = per_bin
+            .par_iter()
+            .map(|&k| BlockLevel::new(&fine, size, k))
+            .collect();
+        let groups = batch::groups(size, |n| {
+            let k = plan.cells_per_bin(n);
+            per_bin.partition_point(|&p| p < k)
+        });
+        // Groups of few diagonals with several cells per bin (the nearest diagonals) waste
+        // most lanes; they go one diagonal at a time.
+        let narrow: Vec<Level> = per_bin
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| groups.iter().any(|g| g.level == i && batch::is_narrow(g)))
+            .map(|(_, &k)| Level::new(&fine, size, k))
+            .collect();
+        let runs = batch::split_rows(out, size, &groups);
+        let shared = batch::Shared {
+            levels: &levels,
+            ray_per_value_n1: step_len_world / bin_width,
+            size,
+            progress,
+        };
+        let one = |n: usize| {
+            let k = plan.cells_per_bin(n);
+            let level = narrow.iter().find(|l| l.cells_per_bin == k)?;
+            let medium = Medium::new(&fine, tf, range, size, n, k, step_len_world);
+            let d = diagonal(&medium, level, n, iso, &mut Scratch::default());
+            Some((d.forward, d.backward))
+        };
+        batch::run_groups(&shared, &groups, runs, &one);
+        progress.check()?;
+        return Ok(());
+    }
     let levels: Vec<Level> = per_bin
         .par_iter()
         .map(|&k| Level::new(&fine, size, k))

@@ -234,7 +234,7 @@ pub(crate) struct CellScratch {
 /// [`linear_color_correction`] in f32; the series takes over where the closed form would lose
 /// digits to cancellation.
 #[inline]
-fn linear_color_correction_f32(tau: f32, e: f32) -> f32 {
+pub(crate) fn linear_color_correction_f32(tau: f32, e: f32) -> f32 {
     // Both branches computed and one selected, so the loop over cells stays vectorized.
     let series = tau * tau * (-1.0 / 12.0 + tau * (1.0 / 24.0 - tau / 80.0));
     let closed = (1.0 - e * (1.0 + tau)) / tau.max(1e-30) - 0.5 * (1.0 - e);

@@ -15,6 +15,7 @@
 //! function*. [`exact`] explains the O(N²) method and its error bound; [`fast`] is the
 //! Engel–Kraus–Ertl approximation.
 
+mod batch;
 mod composite;
 pub mod engine;
 mod exact;
