@@ -46,8 +46,9 @@ const ZERO: V = [0.0; LANES];
 const CLEAR_V: PxV = [ZERO; 4];
 
 /// The cells of every block at one resolution, `cells_per_bin` per block, laid out
-/// cell-major (cell c of block t at c·stride + t) with [`LANES`] blocks of zero padding, so the
-/// c-th cells of consecutive blocks are one contiguous load.
+/// cell-major (cell c of block t at c·stride + LANES + t) with [`LANES`] blocks of zero
+/// padding on both sides, so the c-th cells of consecutive blocks are one contiguous load and
+/// skewed reads may run past either end (zero depth: transparent cells).
 pub(crate) struct BlockLevel {
     /// Cells per bin (per block).
     pub cells_per_bin: usize,
@@ -66,7 +67,7 @@ impl BlockLevel {
     pub fn new(fine: &FineIntegrals, size: usize, cells_per_bin: usize) -> Self {
         let f = fine.cells_per_bin / cells_per_bin;
         let blocks = size - 1;
-        let stride = blocks + LANES;
+        let stride = blocks + 2 * LANES;
         let base = fine.center(0);
         let len = cells_per_bin * stride;
         let mut depth = vec![0.0; len];
@@ -77,7 +78,7 @@ impl BlockLevel {
                 let a = base + (t * cells_per_bin + c) * f;
                 let b = a + f;
                 let (d, e) = fine.between(a, b);
-                let at = c * stride + t;
+                let at = c * stride + LANES + t;
                 depth[at] = d as f32;
                 let inv = if d > 0.0 { 1.0 / d } else { 0.0 };
                 let (ca, cb) = (fine.color[a], fine.color[b]);
@@ -285,46 +286,55 @@ fn masked(p: &PxV, keep: &V) -> PxV {
     ]
 }
 
-/// Where the cell data of a block comes from: the same block in every lane, or block q + l
-/// in lane l.
+/// Writes lanes `first..first + row.len()` of `p` into `row` as table entries. The trip count
+/// is a run length known only at run time, so the compiler vectorizes the loop as one
+/// interleaving store instead of unrolling it into lane-by-lane moves.
+#[inline(always)]
+fn put(row: &mut [Px], p: &PxV, first: usize) {
+    let lanes = first..first + row.len();
+    let (r, g, b, a) = (&p[0][lanes.clone()], &p[1][lanes.clone()], &p[2][lanes.clone()], &p[3][lanes]);
+    for (i, px) in row.iter_mut().enumerate() {
+        *px = [r[i], g[i], b[i], a[i]];
+    }
+}
+
+/// Where the cell data of a block comes from: block t in every lane, or block q + l in
+/// lane l (q may be below 0 by up to LANES − 1, as an offset).
 #[derive(Clone, Copy)]
 enum Read {
     Same(usize),
-    Skewed(usize),
+    Skewed(isize),
 }
 
 #[inline(always)]
 fn load(values: &[f32], at: usize, read: Read) -> V {
     match read {
-        Read::Same(t) => [values[at + t]; LANES],
+        Read::Same(t) => [values[at + LANES + t]; LANES],
         Read::Skewed(q) => {
+            let from = (at + LANES).wrapping_add_signed(q);
             let mut v = ZERO;
-            v.copy_from_slice(&values[at + q..at + q + LANES]);
+            v.copy_from_slice(&values[from..from + LANES]);
             v
         }
     }
 }
 
-/// Colour channel `ch` of a cell in both directions: c̄·α ± φ·δc.
+/// Colour channel `ch` of a cell: c̄·α + sign·φ·δc (sign +1 with increasing scalar).
 #[inline(always)]
-fn channel(level: &BlockLevel, ch: usize, at: usize, read: Read, alpha: &V, phi: &V) -> (V, V) {
+fn channel(level: &BlockLevel, ch: usize, at: usize, read: Read, alpha: &V, phi: &V) -> V {
     let m = load(&level.mean[ch], at, read);
     let dc = load(&level.delta[ch], at, read);
-    let mut f = ZERO;
-    let mut b = ZERO;
+    let mut out = ZERO;
     for l in 0..LANES {
-        f[l] = m[l] * alpha[l] + phi[l] * dc[l];
-        b[l] = m[l] * alpha[l] - phi[l] * dc[l];
+        out[l] = m[l] * alpha[l] + phi[l] * dc[l];
     }
-    (f, b)
+    out
 }
 
-/// The forward and backward block of every lane: its cells composited with increasing and
-/// with decreasing scalar.
+/// Every lane's block, composited with increasing (`FORWARD`) or decreasing scalar.
 #[inline(always)]
-fn block(level: &BlockLevel, ray: &V, read: Read) -> (PxV, PxV) {
-    let mut forward = CLEAR_V;
-    let mut backward = CLEAR_V;
+fn block<const FORWARD: bool>(level: &BlockLevel, ray: &V, read: Read) -> PxV {
+    let mut acc = CLEAR_V;
     for c in 0..level.cells_per_bin {
         let at = c * level.stride;
         let depth = load(&level.depth, at, read);
@@ -334,27 +344,61 @@ fn block(level: &BlockLevel, ray: &V, read: Read) -> (PxV, PxV) {
             let x = ray[l] * depth[l];
             let e = exp_neg(x);
             alpha[l] = 1.0 - e;
-            phi[l] = linear_color_correction_f32(x, e);
+            let p = linear_color_correction_f32(x, e);
+            phi[l] = if FORWARD { p } else { -p };
         }
-        let (r, g, bl) = (
+        let cell = [
             channel(level, 0, at, read, &alpha, &phi),
             channel(level, 1, at, read, &alpha, &phi),
             channel(level, 2, at, read, &alpha, &phi),
-        );
-        let f = [r.0, g.0, bl.0, alpha];
-        let b = [r.1, g.1, bl.1, alpha];
+            alpha,
+        ];
         if level.cells_per_bin == 1 {
-            return (f, b);
+            return cell;
         }
         // Forward: the new cell lies behind; backward: in front (cells of a backward block
         // are met from the block's far end).
-        forward = over(&forward, &f);
-        backward = over(&b, &backward);
+        acc = if FORWARD {
+            over(&acc, &cell)
+        } else {
+            over(&cell, &acc)
+        };
     }
-    (forward, backward)
+    acc
+}
+
+/// 1 where `phase` differs from `at`, 0 where it equals it.
+#[inline(always)]
+fn unless(phase: &[u32; LANES], at: &[u32; LANES]) -> V {
+    std::array::from_fn(|l| if phase[l] == at[l] { 0.0 } else { 1.0 })
+}
+
+/// `phase` one block further (mod each lane's window).
+#[inline(always)]
+fn step_up(phase: &mut [u32; LANES], window: &[u32; LANES]) {
+    for l in 0..LANES {
+        phase[l] = if phase[l] + 1 == window[l] { 0 } else { phase[l] + 1 };
+    }
+}
+
+/// `phase` one block back (mod each lane's window).
+#[inline(always)]
+fn step_down(phase: &mut [u32; LANES], window: &[u32; LANES]) {
+    for l in 0..LANES {
+        phase[l] = if phase[l] == 0 { window[l] - 1 } else { phase[l] - 1 };
+    }
 }
 
 /// One group's entries.
+///
+/// Backward lane l is diagonal n0 + l; forward lane l is diagonal n0 + LANES − 1 − l, so that
+/// both directions' runs in the table are ascending lanes:
+/// - backward entry (s + n0 + l, s), the window of blocks s .. s + n0 + l − 1, comes from the
+///   suffix at s (right-to-left scan, every lane at block r) and the prefix at q + l with
+///   q = s + n0 − 1 (left-to-right scan, lane l at block q + l);
+/// - forward entry (t − d, t + n0) with d = LANES − 1 − l, the window of blocks
+///   t − d .. t + n0 − 1, comes from the suffix at t − d (right-to-left scan, lane l at block
+///   r − d) and the prefix at q = t + n0 − 1 (every lane at block q).
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -365,68 +409,63 @@ fn group(shared: &Shared<'_>, g: &Group, run: &mut Runs<'_>, scratch: &mut Group
     let n0 = g.n0;
     let last = g.lanes - 1;
     // Dead lanes repeat the last diagonal; their results are never written.
-    let n_of = |l: usize| n0 + l.min(last);
-    let ray: V = std::array::from_fn(|l| (shared.ray_per_value_n1 / n_of(l) as f64) as f32);
-    let window: [u32; LANES] = std::array::from_fn(|l| n_of(l) as u32);
+    let back_d = |l: usize| l.min(last);
+    let fwd_d = |l: usize| (LANES - 1 - l).min(last);
+    let ray_of = |d: usize| (shared.ray_per_value_n1 / (n0 + d) as f64) as f32;
+    let ray_b: V = std::array::from_fn(|l| ray_of(back_d(l)));
+    let ray_f: V = std::array::from_fn(|l| ray_of(fwd_d(l)));
+    let win_b: [u32; LANES] = std::array::from_fn(|l| (n0 + back_d(l)) as u32);
+    let win_f: [u32; LANES] = std::array::from_fn(|l| (n0 + fwd_d(l)) as u32);
+    let zero = [0u32; LANES];
     let GroupScratch {
         suffix_forward,
         suffix_backward,
     } = scratch;
     suffix_forward.resize(len, CLEAR_V);
     suffix_backward.resize(len, CLEAR_V);
-    // Suffixes, right to left; `phase[l]` = (r + 1) mod n_l, 0 where block r ends a chunk.
-    let mut phase: [u32; LANES] = std::array::from_fn(|l| (len as u32) % window[l]);
+    // Suffixes, right to left from r = len − 1 + LANES − 1 (forward lane l reaches block
+    // len − 1 at r = len − 1 + d); blocks past the end are transparent. `phase` = (block + 1)
+    // mod window: 0 where the block ends a chunk and the suffix restarts.
+    let top = len + LANES - 2;
+    let mut phase_b: [u32; LANES] = std::array::from_fn(|l| ((top + 1) as u32) % win_b[l]);
+    let mut phase_f: [u32; LANES] =
+        std::array::from_fn(|l| ((top + 1 - (LANES - 1 - l)) as u32) % win_f[l]);
     let (mut suf_f, mut suf_b) = (CLEAR_V, CLEAR_V);
-    for r in (0..len).rev() {
-        let keep: V = std::array::from_fn(|l| if phase[l] == 0 { 0.0 } else { 1.0 });
-        let (f, b) = block(level, &ray, Read::Same(r));
-        suf_f = over(&f, &masked(&suf_f, &keep));
-        suf_b = over(&masked(&suf_b, &keep), &b);
-        suffix_forward[r] = suf_f;
-        suffix_backward[r] = suf_b;
-        for l in 0..LANES {
-            phase[l] = if phase[l] == 0 {
-                window[l] - 1
-            } else {
-                phase[l] - 1
-            };
+    for r in (0..=top).rev() {
+        let f = block::<true>(level, &ray_f, Read::Skewed(r as isize - (LANES - 1) as isize));
+        let b = block::<false>(level, &ray_b, Read::Same(r));
+        suf_f = over(&f, &masked(&suf_f, &unless(&phase_f, &zero)));
+        suf_b = over(&masked(&suf_b, &unless(&phase_b, &zero)), &b);
+        if r < len {
+            suffix_forward[r] = suf_f;
+            suffix_backward[r] = suf_b;
         }
+        step_down(&mut phase_f, &win_f);
+        step_down(&mut phase_b, &win_b);
     }
-    // Prefixes, left to right, lane l at block p = q + l; `phase[l]` = p mod n_l. The first
-    // step is p = n_l − 1, the end of chunk 0 (whose window is its suffix alone).
-    let mut phase: [u32; LANES] = std::array::from_fn(|l| window[l] - 1);
+    // Prefixes, left to right, q = n0 − 1 .. len − 1; `phase` = block mod window, 0 where a
+    // chunk starts (the prefix restarts), window − 1 where it ends (the window is the suffix
+    // alone).
+    let last_b: [u32; LANES] = std::array::from_fn(|l| win_b[l] - 1);
+    let last_f: [u32; LANES] = std::array::from_fn(|l| win_f[l] - 1);
+    let mut phase_b = last_b;
+    let mut phase_f: [u32; LANES] = [(n0 - 1) as u32; LANES];
     let (mut pre_f, mut pre_b) = (CLEAR_V, CLEAR_V);
-    let mut px_f = [[0.0f32; 4]; LANES];
-    let mut px_b = [[0.0f32; 4]; LANES];
     for q in n0 - 1..len {
-        let s = q + 1 - n0;
-        let restart: V = std::array::from_fn(|l| if phase[l] == 0 { 0.0 } else { 1.0 });
-        let join: V = std::array::from_fn(|l| if phase[l] == window[l] - 1 { 0.0 } else { 1.0 });
-        let (f, b) = block(level, &ray, Read::Skewed(q));
-        pre_f = over(&masked(&pre_f, &restart), &f);
-        pre_b = over(&b, &masked(&pre_b, &restart));
-        let out_f = over(&suffix_forward[s], &masked(&pre_f, &join));
-        let out_b = over(&masked(&pre_b, &join), &suffix_backward[s]);
-        for l in 0..LANES {
-            px_f[l] = [out_f[0][l], out_f[1][l], out_f[2][l], out_f[3][l]];
-            px_b[l] = [out_b[0][l], out_b[1][l], out_b[2][l], out_b[3][l]];
-        }
-        // Lanes whose window still fits: q + l ≤ len − 1.
-        let valid = g.lanes.min(len - q);
-        let row = &mut run.backward[s];
-        row[..valid].copy_from_slice(&px_b[..valid]);
-        for (l, px) in px_f.iter().enumerate().take(valid) {
-            let row = &mut run.forward[s + l];
-            let at = row.len() - 1 - l;
-            row[at] = *px;
-        }
-        for l in 0..LANES {
-            phase[l] = if phase[l] == window[l] - 1 {
-                0
-            } else {
-                phase[l] + 1
-            };
-        }
+        let t = q + 1 - n0;
+        let f = block::<true>(level, &ray_f, Read::Same(q));
+        let b = block::<false>(level, &ray_b, Read::Skewed(q as isize));
+        pre_f = over(&masked(&pre_f, &unless(&phase_f, &zero)), &f);
+        pre_b = over(&b, &masked(&pre_b, &unless(&phase_b, &zero)));
+        let out_f = over(&suffix_forward[t], &masked(&pre_f, &unless(&phase_f, &last_f)));
+        let out_b = over(&masked(&pre_b, &unless(&phase_b, &last_b)), &suffix_backward[t]);
+        // Row t holds this step's backward run, row t + n0 its forward run.
+        put(&mut run.backward[t], &out_b, 0);
+        let row = &mut run.forward[t];
+        let first = LANES - row.len();
+        put(row, &out_f, first);
+        step_up(&mut phase_f, &win_f);
+        step_up(&mut phase_b, &win_b);
     }
 }
 

@@ -17,7 +17,8 @@ pub(crate) fn exp_neg(x: f32) -> f32 {
     // vector registers where `f32::round` would be a libm call.
     const ROUND: f32 = 12_582_912.0;
     let x = x.clamp(0.0, 87.0);
-    let k = (x * std::f32::consts::LOG2_E + ROUND) - ROUND;
+    let shifted = x * std::f32::consts::LOG2_E + ROUND;
+    let k = shifted - ROUND;
     // −x = −k·ln2 − r'  with r' = x − k·ln2 ∈ [−ln2/2, ln2/2]; e^{−x} = 2^{−k}·e^{−r'}.
     let r = -((x - k * LN2_HI) - k * LN2_LO);
     let p = 1.0
@@ -26,7 +27,9 @@ pub(crate) fn exp_neg(x: f32) -> f32 {
                 + r * (1.0 / 6.0
                     + r * (1.0 / 24.0
                         + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
-    let scale = f32::from_bits(((127 - k as i32) as u32) << 23);
+    // 2^{−k} from the bits of `shifted` = 1.5·2²³ + k (0 ≤ k ≤ 126, exponent field 127 − k):
+    // integer lanes, where `k as i32` would add the saturating cast's NaN and range checks.
+    let scale = f32::from_bits(0x4B40_007F_u32.wrapping_sub(shifted.to_bits()) << 23);
     p * scale
 }
 
