@@ -181,7 +181,8 @@ pub(crate) struct GroupScratch {
 
 /// What every group reads.
 pub(crate) struct Shared<'a> {
-    pub levels: &'a [BlockLevel],
+    /// Indexed by [`Group::level`]; built for the levels of groups that are not narrow.
+    pub levels: &'a [Option<BlockLevel>],
     /// d / Δ: the ray length per data value on diagonal n is this over n.
     pub ray_per_value_n1: f64,
     pub size: usize,
@@ -233,8 +234,11 @@ pub(crate) fn run_groups(
                         row[at] = px;
                     }
                 }
+            } else if let Some(level) = &shared.levels[g.level] {
+                group(shared, level, g, &mut run, scratch);
             } else {
-                group(shared, g, &mut run, scratch);
+                shared.progress.cancel();
+                return;
             }
             shared.progress.advance(g.lanes as u64);
         });
@@ -403,8 +407,13 @@ fn step_down(phase: &mut [u32; LANES], window: &[u32; LANES]) {
     "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
 ))]
-fn group(shared: &Shared<'_>, g: &Group, run: &mut Runs<'_>, scratch: &mut GroupScratch) {
-    let level = &shared.levels[g.level];
+fn group(
+    shared: &Shared<'_>,
+    level: &BlockLevel,
+    g: &Group,
+    run: &mut Runs<'_>,
+    scratch: &mut GroupScratch,
+) {
     let len = shared.size - 1;
     let n0 = g.n0;
     let last = g.lanes - 1;

@@ -151,22 +151,30 @@ pub(crate) fn exact_table_by(
     per_bin.dedup();
     if batched {
         debug_assert!(iso.is_empty());
-        let levels: Vec<BlockLevel> = per_bin
-            .par_iter()
-            .map(|&k| BlockLevel::new(&fine, size, k))
-            .collect();
         let groups = batch::groups(size, |n| {
             let k = plan.cells_per_bin(n);
             per_bin.partition_point(|&p| p < k)
         });
         // Groups of few diagonals with several cells per bin (the nearest diagonals) waste
-        // most lanes; they go one diagonal at a time.
-        let narrow: Vec<Level> = per_bin
-            .iter()
-            .enumerate()
-            .filter(|&(i, _)| groups.iter().any(|g| g.level == i && batch::is_narrow(g)))
-            .map(|(_, &k)| Level::new(&fine, size, k))
+        // most lanes; they go one diagonal at a time, from the per-diagonal cell levels.
+        let uses = |i: usize, narrow: bool| {
+            groups
+                .iter()
+                .any(|g| g.level == i && batch::is_narrow(g) == narrow)
+        };
+        let built: Vec<(Option<BlockLevel>, Option<Level>)> = (0..per_bin.len())
+            .into_par_iter()
+            .map(|i| {
+                let k = per_bin[i];
+                (
+                    uses(i, false).then(|| BlockLevel::new(&fine, size, k)),
+                    uses(i, true).then(|| Level::new(&fine, size, k)),
+                )
+            })
             .collect();
+        let (levels, narrow): (Vec<Option<BlockLevel>>, Vec<Option<Level>>) =
+            built.into_iter().unzip();
+        let narrow: Vec<Level> = narrow.into_iter().flatten().collect();
         let runs = batch::split_rows(out, size, &groups);
         let shared = batch::Shared {
             levels: &levels,

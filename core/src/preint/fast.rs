@@ -48,6 +48,10 @@ pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
     let bin_width = (range[1] - range[0]) / size as f64;
     let center = |i: usize| range[0] + bin_width * (i as f64 + 0.5);
     let integrals: Vec<(f64, [f64; 3])> = (0..size).map(|i| tf.integral_to(center(i))).collect();
+    // The same as columns, for the vector loops.
+    let depth: Vec<f64> = integrals.iter().map(|p| p.0).collect();
+    let emission: [Vec<f64>; 3] =
+        std::array::from_fn(|c| integrals.iter().map(|p| p.1[c]).collect());
     let iso_integrals: Vec<(f64, [f64; 3])> =
         iso.values().iter().map(|&v| tf.integral_to(v)).collect();
     // d / (n·Δ) for n = |k − (N − 1)|, k = 0..2N−1 (mirrored so each row reads one slice); the
@@ -63,6 +67,7 @@ pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
                 fast_row(
                     input,
                     &integrals,
+                    (&depth, [&emission[0], &emission[1], &emission[2]]),
                     &iso_integrals,
                     &scales,
                     j,
@@ -83,6 +88,7 @@ pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
 fn fast_row(
     input: &FastInput<'_>,
     integrals: &[(f64, [f64; 3])],
+    (depth, emission): (&[f64], [&[f64]; 3]),
     iso_integrals: &[(f64, [f64; 3])],
     scales: &[f64],
     j: usize,
@@ -102,22 +108,25 @@ fn fast_row(
     // d/(|i − j|·Δ) for i = 0..N as one contiguous slice of the mirrored scale table, so the
     // loops below are plain zips that vectorize.
     let row_scales = &scales[size - 1 - j..2 * size - 1 - j];
-    for ((t, &scale), &(ti, _)) in tau.iter_mut().zip(row_scales).zip(integrals) {
+    for ((t, &scale), &ti) in tau.iter_mut().zip(row_scales).zip(depth) {
         *t = (scale * (tb - ti).abs()) as f32;
     }
     for (e, &t) in decay.iter_mut().zip(tau.iter()) {
         *e = exp_neg(t);
     }
-    let entries = row
-        .iter_mut()
-        .zip(row_scales)
-        .zip(integrals.iter().zip(decay.iter()));
-    for ((entry, &scale), (&(_, kf), &e)) in entries {
-        *entry = [
-            (scale * (kb[0] - kf[0]).abs()) as f32,
-            (scale * (kb[1] - kf[1]).abs()) as f32,
-            (scale * (kb[2] - kf[2]).abs()) as f32,
-            1.0 - e,
+    // Colour channels one at a time from the columns of K, so each loop is plain f64 vector
+    // arithmetic, then interleaved with α.
+    let [k0, k1, k2] = emission;
+    let (k0, k1, k2) = (&k0[..size], &k1[..size], &k2[..size]);
+    let (row_scales, decay) = (&row_scales[..size], &decay[..size]);
+    let row = &mut row[..size];
+    for i in 0..size {
+        let scale = row_scales[i];
+        row[i] = [
+            (scale * (kb[0] - k0[i]).abs()) as f32,
+            (scale * (kb[1] - k1[i]).abs()) as f32,
+            (scale * (kb[2] - k2[i]).abs()) as f32,
+            1.0 - decay[i],
         ];
     }
     row[j] = homogeneous(tf, range[0] + bin_width * (j as f64 + 0.5), step_len_world);
@@ -144,16 +153,13 @@ fn fast_row(
             ];
         }
     }
+    // Branch-free, so it vectorizes: clamping an entry that does not bleed changes nothing.
     let mut bleeding = 0;
     for entry in row.iter_mut() {
-        if entry[..3].iter().any(|&v| v > entry[3]) {
-            bleeding += 1;
-            if clamp {
-                let a = entry[3];
-                for v in &mut entry[..3] {
-                    *v = v.min(a);
-                }
-            }
+        let a = entry[3];
+        bleeding += usize::from((entry[0] > a) | (entry[1] > a) | (entry[2] > a));
+        if clamp {
+            *entry = [entry[0].min(a), entry[1].min(a), entry[2].min(a), a];
         }
     }
     bleeding

@@ -40,7 +40,8 @@ impl FineIntegrals {
                 let s = lo + k as f64 * h;
                 let (d, e) = tf.integral_to(s);
                 let e = std::array::from_fn(|c| e[c] - origin.1[c]);
-                (d - origin.0, e, tf.optical(s).color)
+                let [r, g, b, _] = tf.rgba(s);
+                (d - origin.0, e, [r, g, b])
             })
             .collect();
         let depth = points.iter().map(|p| p.0).collect();
