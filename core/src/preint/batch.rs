@@ -177,6 +177,7 @@ pub(crate) fn split_rows<'a>(out: &'a mut [Px], size: usize, groups: &[Group]) -
 pub(crate) struct GroupScratch {
     suffix_forward: Vec<PxV>,
     suffix_backward: Vec<PxV>,
+    same_forward: Vec<PxV>,
 }
 
 /// What every group reads.
@@ -371,6 +372,48 @@ fn block<const FORWARD: bool>(level: &BlockLevel, ray: &V, read: Read) -> PxV {
     acc
 }
 
+/// Every lane's block in both directions from one evaluation of its cells (the backward
+/// colour differs only in the sign of the correction φ·δc).
+#[inline(always)]
+fn block_both(level: &BlockLevel, ray: &V, read: Read) -> (PxV, PxV) {
+    let mut forward = CLEAR_V;
+    let mut backward = CLEAR_V;
+    for c in 0..level.cells_per_bin {
+        let at = c * level.stride;
+        let depth = load(&level.depth, at, read);
+        let mut alpha = ZERO;
+        let mut phi = ZERO;
+        for l in 0..LANES {
+            let x = ray[l] * depth[l];
+            let e = exp_neg(x);
+            alpha[l] = 1.0 - e;
+            phi[l] = linear_color_correction_f32(x, e);
+        }
+        let mut f = [ZERO, ZERO, ZERO, alpha];
+        let mut b = [ZERO, ZERO, ZERO, alpha];
+        for ch in 0..3 {
+            let m = load(&level.mean[ch], at, read);
+            let dc = load(&level.delta[ch], at, read);
+            for l in 0..LANES {
+                f[ch][l] = m[l] * alpha[l] + phi[l] * dc[l];
+                b[ch][l] = m[l] * alpha[l] + (-phi[l]) * dc[l];
+            }
+        }
+        if level.cells_per_bin == 1 {
+            return (f, b);
+        }
+        forward = over(&forward, &f);
+        backward = over(&b, &backward);
+    }
+    (forward, backward)
+}
+
+/// The lanes in reverse order.
+#[inline(always)]
+fn reversed(p: &PxV) -> PxV {
+    std::array::from_fn(|ch| std::array::from_fn(|l| p[ch][LANES - 1 - l]))
+}
+
 /// 1 where `phase` differs from `at`, 0 where it equals it.
 #[inline(always)]
 fn unless(phase: &[u32; LANES], at: &[u32; LANES]) -> V {
@@ -429,9 +472,11 @@ fn group(
     let GroupScratch {
         suffix_forward,
         suffix_backward,
+        same_forward,
     } = scratch;
     suffix_forward.resize(len, CLEAR_V);
     suffix_backward.resize(len, CLEAR_V);
+    same_forward.resize(len, CLEAR_V);
     // Suffixes, right to left from r = len − 1 + LANES − 1 (forward lane l reaches block
     // len − 1 at r = len − 1 + d); blocks past the end are transparent. `phase` = (block + 1)
     // mod window: 0 where the block ends a chunk and the suffix restarts.
@@ -442,12 +487,15 @@ fn group(
     let (mut suf_f, mut suf_b) = (CLEAR_V, CLEAR_V);
     for r in (0..=top).rev() {
         let f = block::<true>(level, &ray_f, Read::Skewed(r as isize - (LANES - 1) as isize));
-        let b = block::<false>(level, &ray_b, Read::Same(r));
+        // Block r in every lane, both directions: backward here, forward (lanes reversed to
+        // the forward order) kept for the prefix scan, which reads the same blocks.
+        let (ahead, b) = block_both(level, &ray_b, Read::Same(r));
         suf_f = over(&f, &masked(&suf_f, &unless(&phase_f, &zero)));
         suf_b = over(&masked(&suf_b, &unless(&phase_b, &zero)), &b);
         if r < len {
             suffix_forward[r] = suf_f;
             suffix_backward[r] = suf_b;
+            same_forward[r] = reversed(&ahead);
         }
         step_down(&mut phase_f, &win_f);
         step_down(&mut phase_b, &win_b);
@@ -462,7 +510,7 @@ fn group(
     let (mut pre_f, mut pre_b) = (CLEAR_V, CLEAR_V);
     for q in n0 - 1..len {
         let t = q + 1 - n0;
-        let f = block::<true>(level, &ray_f, Read::Same(q));
+        let f = same_forward[q];
         let b = block::<false>(level, &ray_b, Read::Skewed(q as isize));
         pre_f = over(&masked(&pre_f, &unless(&phase_f, &zero)), &f);
         pre_b = over(&b, &masked(&pre_b, &unless(&phase_b, &zero)));

@@ -157,18 +157,19 @@ impl Level {
         let f = fine.cells_per_bin / cells_per_bin;
         let count = (size - 1) * cells_per_bin;
         let base = fine.center(0);
-        let mut depth = Vec::with_capacity(count);
-        let mut mean = Vec::with_capacity(count);
-        let mut delta = Vec::with_capacity(count);
-        for t in 0..count {
+        let mut depth = vec![0.0; count];
+        let mut mean = vec![[0.0; 3]; count];
+        let mut delta = vec![[0.0; 3]; count];
+        let cells = depth.iter_mut().zip(mean.iter_mut().zip(delta.iter_mut()));
+        for (t, (dp, (m, dc))) in cells.enumerate() {
             let a = base + t * f;
             let b = a + f;
             let (d, e) = fine.between(a, b);
-            depth.push(d as f32);
+            *dp = d as f32;
             let inv = if d > 0.0 { 1.0 / d } else { 0.0 };
-            mean.push(std::array::from_fn(|c| (e[c] * inv) as f32));
+            *m = std::array::from_fn(|c| (e[c] * inv) as f32);
             let (ca, cb) = (fine.color[a], fine.color[b]);
-            delta.push(std::array::from_fn(|c| (cb[c] - ca[c]) as f32));
+            *dc = std::array::from_fn(|c| (cb[c] - ca[c]) as f32);
         }
         Self {
             cells_per_bin,
