@@ -25,6 +25,12 @@
 //! Every composite is the same sequence of over operations as in the per-diagonal code up to
 //! the association of the block folds, so the error analysis carries over unchanged.
 
+#![allow(
+    clippy::inline_always,
+    reason = "the lane helpers must inline into the multiversioned kernel to get its target \
+              features; as calls they would run at the baseline ISA"
+)]
+
 use rayon::prelude::*;
 
 use super::composite::Px;
@@ -212,11 +218,9 @@ pub(crate) fn run_groups(
     runs: Vec<Runs<'_>>,
     one: &OneDiagonal<'_>,
 ) {
-    groups
-        .par_iter()
-        .zip(runs)
-        .with_max_len(1)
-        .for_each_init(GroupScratch::default, |scratch, (g, mut run)| {
+    groups.par_iter().zip(runs).with_max_len(1).for_each_init(
+        GroupScratch::default,
+        |scratch, (g, mut run)| {
             if shared.progress.is_cancelled() {
                 return;
             }
@@ -242,7 +246,8 @@ pub(crate) fn run_groups(
                 return;
             }
             shared.progress.advance(g.lanes as u64);
-        });
+        },
+    );
 }
 
 /// a + t·b in every lane.
@@ -297,7 +302,12 @@ fn masked(p: &PxV, keep: &V) -> PxV {
 #[inline(always)]
 fn put(row: &mut [Px], p: &PxV, first: usize) {
     let lanes = first..first + row.len();
-    let (r, g, b, a) = (&p[0][lanes.clone()], &p[1][lanes.clone()], &p[2][lanes.clone()], &p[3][lanes]);
+    let (r, g, b, a) = (
+        &p[0][lanes.clone()],
+        &p[1][lanes.clone()],
+        &p[2][lanes.clone()],
+        &p[3][lanes],
+    );
     for (i, px) in row.iter_mut().enumerate() {
         *px = [r[i], g[i], b[i], a[i]];
     }
@@ -424,7 +434,11 @@ fn unless(phase: &[u32; LANES], at: &[u32; LANES]) -> V {
 #[inline(always)]
 fn step_up(phase: &mut [u32; LANES], window: &[u32; LANES]) {
     for l in 0..LANES {
-        phase[l] = if phase[l] + 1 == window[l] { 0 } else { phase[l] + 1 };
+        phase[l] = if phase[l] + 1 == window[l] {
+            0
+        } else {
+            phase[l] + 1
+        };
     }
 }
 
@@ -432,7 +446,11 @@ fn step_up(phase: &mut [u32; LANES], window: &[u32; LANES]) {
 #[inline(always)]
 fn step_down(phase: &mut [u32; LANES], window: &[u32; LANES]) {
     for l in 0..LANES {
-        phase[l] = if phase[l] == 0 { window[l] - 1 } else { phase[l] - 1 };
+        phase[l] = if phase[l] == 0 {
+            window[l] - 1
+        } else {
+            phase[l] - 1
+        };
     }
 }
 
@@ -486,7 +504,11 @@ fn group(
         std::array::from_fn(|l| ((top + 1 - (LANES - 1 - l)) as u32) % win_f[l]);
     let (mut suf_f, mut suf_b) = (CLEAR_V, CLEAR_V);
     for r in (0..=top).rev() {
-        let f = block::<true>(level, &ray_f, Read::Skewed(r as isize - (LANES - 1) as isize));
+        let f = block::<true>(
+            level,
+            &ray_f,
+            Read::Skewed(r as isize - (LANES - 1) as isize),
+        );
         // Block r in every lane, both directions: backward here, forward (lanes reversed to
         // the forward order) kept for the prefix scan, which reads the same blocks.
         let (ahead, b) = block_both(level, &ray_b, Read::Same(r));
@@ -508,16 +530,22 @@ fn group(
     let mut phase_b = last_b;
     let mut phase_f: [u32; LANES] = [(n0 - 1) as u32; LANES];
     let (mut pre_f, mut pre_b) = (CLEAR_V, CLEAR_V);
-    for q in n0 - 1..len {
+    for (q, same) in same_forward.iter().enumerate().take(len).skip(n0 - 1) {
         let t = q + 1 - n0;
-        let f = same_forward[q];
+        let f = *same;
         let b = block::<false>(level, &ray_b, Read::Skewed(q as isize));
         pre_f = over(&masked(&pre_f, &unless(&phase_f, &zero)), &f);
         pre_b = over(&b, &masked(&pre_b, &unless(&phase_b, &zero)));
-        let out_f = over(&suffix_forward[t], &masked(&pre_f, &unless(&phase_f, &last_f)));
-        let out_b = over(&masked(&pre_b, &unless(&phase_b, &last_b)), &suffix_backward[t]);
+        let out_f = over(
+            &suffix_forward[t],
+            &masked(&pre_f, &unless(&phase_f, &last_f)),
+        );
+        let out_b = over(
+            &masked(&pre_b, &unless(&phase_b, &last_b)),
+            &suffix_backward[t],
+        );
         // Row t holds this step's backward run, row t + n0 its forward run.
-        put(&mut run.backward[t], &out_b, 0);
+        put(run.backward[t], &out_b, 0);
         let row = &mut run.forward[t];
         let first = LANES - row.len();
         put(row, &out_f, first);

@@ -25,6 +25,9 @@ pub(crate) struct FastInput<'a> {
     pub clamp: bool,
 }
 
+/// T and K at the bin centres, as pairs and as columns (T, then K per channel).
+type Columns<'a> = (&'a [(f64, [f64; 3])], &'a [f64], [&'a [f64]; 3]);
+
 /// One piece without inner attenuation: `scale` = d/|s_b − s_f|, `dt`/`dk` the (signed alike)
 /// differences of T and K across it.
 #[inline]
@@ -66,8 +69,11 @@ pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
             |(tau, decay), (j, row)| {
                 fast_row(
                     input,
-                    &integrals,
-                    (&depth, [&emission[0], &emission[1], &emission[2]]),
+                    (
+                        &integrals,
+                        &depth,
+                        [&emission[0], &emission[1], &emission[2]],
+                    ),
                     &iso_integrals,
                     &scales,
                     j,
@@ -87,8 +93,7 @@ pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
 ))]
 fn fast_row(
     input: &FastInput<'_>,
-    integrals: &[(f64, [f64; 3])],
-    (depth, emission): (&[f64], [&[f64]; 3]),
+    (integrals, depth, emission): Columns<'_>,
     iso_integrals: &[(f64, [f64; 3])],
     scales: &[f64],
     j: usize,
@@ -157,7 +162,8 @@ fn fast_row(
     let mut bleeding = 0;
     for entry in row.iter_mut() {
         let a = entry[3];
-        bleeding += usize::from((entry[0] > a) | (entry[1] > a) | (entry[2] > a));
+        bleeding +=
+            usize::from(entry[0] > a) | usize::from(entry[1] > a) | usize::from(entry[2] > a);
         if clamp {
             *entry = [entry[0].min(a), entry[1].min(a), entry[2].min(a), a];
         }
