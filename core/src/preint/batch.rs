@@ -218,9 +218,11 @@ pub(crate) fn run_groups(
     runs: Vec<Runs<'_>>,
     one: &OneDiagonal<'_>,
 ) {
-    groups.par_iter().zip(runs).with_max_len(1).for_each_init(
-        GroupScratch::default,
-        |scratch, (g, mut run)| {
+    groups
+        .par_iter()
+        .zip(runs)
+        .with_max_len(1)
+        .for_each(|(g, mut run)| {
             if shared.progress.is_cancelled() {
                 return;
             }
@@ -240,14 +242,20 @@ pub(crate) fn run_groups(
                     }
                 }
             } else if let Some(level) = &shared.levels[g.level] {
-                group(shared, level, g, &mut run, scratch);
+                SCRATCH.with_borrow_mut(|scratch| group(shared, level, g, &mut run, scratch));
             } else {
                 shared.progress.cancel();
                 return;
             }
             shared.progress.advance(g.lanes as u64);
-        },
-    );
+        });
+}
+
+thread_local! {
+    /// Each worker's group buffers, kept from table to table: fresh ones per group would be
+    /// cleared every time (3·(N−1) blocks of 256 bytes: 0.8 MB per group at N = 1024).
+    static SCRATCH: std::cell::RefCell<GroupScratch> =
+        std::cell::RefCell::new(GroupScratch::default());
 }
 
 /// a + t·b in every lane.
