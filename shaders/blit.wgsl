@@ -2,13 +2,13 @@
 //
 // A full-screen triangle; egui-wgpu sets the viewport to the callback rect and the scissor to its
 // clip rect before the paint callback, so the triangle covers exactly the rect. Each fragment
-// samples the frame at ((framebuffer position − rect origin − pan offset) / rect size), all in
+// samples the frame at ((framebuffer position − rect origin) / rect size), all in
 // physical pixels, with linear filtering, so a frame rendered at a lower resolution while the
 // user drags still fills the rect; outside the frame shows the background colour.
 
 struct Blit {
-    // The rect's top-left corner in framebuffer pixels (xy) and the pan offset in pixels (zw).
-    origin_offset_px: vec4<f32>,
+    // The rect's top-left corner in framebuffer pixels (xy; zw unused, for alignment).
+    origin_px: vec4<f32>,
     // The rect's size in framebuffer pixels (xy).
     size_px: vec4<f32>,
     // Background colour as stored in the frame (display-referred), alpha 1.
@@ -38,7 +38,7 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 
 @fragment
 fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    let p = position.xy - blit.origin_offset_px.xy - blit.origin_offset_px.zw;
+    let p = position.xy - blit.origin_px.xy;
     let uv = p / max(blit.size_px.xy, vec2<f32>(1.0));
     // Sampled unconditionally (uniform control flow), then replaced outside the frame.
     let sampled = vec4<f32>(textureSampleLevel(frame, frame_sampler, uv, 0.0).rgb, 1.0);

@@ -159,6 +159,7 @@ fn cases() -> Vec<Case> {
             azimuth_deg: 30.0,
             elevation_deg: 20.0,
             zoom: 1.3,
+            pan: [0.0; 2],
         },
         step_len_world: 1.0,
         opacity_unit_distance: 1.0,
@@ -208,6 +209,7 @@ fn cases() -> Vec<Case> {
                 outline: Some([1.0, 0.85, 0.2]),
                 camera: OrbitCamera {
                     zoom: 1.0,
+                    pan: [0.0; 2],
                     ..base.camera
                 },
                 ..with(Technique::Preintegrated, true)

@@ -290,6 +290,7 @@ fn float_and_u16_volumes_render_through_r32float() {
         let inside = RenderParams {
             camera: voltf::render::OrbitCamera {
                 zoom: 8.0,
+                pan: [0.0; 2],
                 ..Default::default()
             },
             ..params(Technique::Post, step)
@@ -394,6 +395,7 @@ fn gradient_axis_check(renderer: &mut Renderer, gradient_texture: bool) {
             azimuth_deg: 0.0,
             elevation_deg: 0.0,
             zoom: 1.0,
+            pan: [0.0; 2],
         },
         ..params(Technique::Tf2d, 0.25)
     };
@@ -523,6 +525,7 @@ fn front_camera() -> voltf::render::OrbitCamera {
         azimuth_deg: 0.0,
         elevation_deg: 0.0,
         zoom: 1.0,
+        pan: [0.0; 2],
     }
 }
 
@@ -576,6 +579,7 @@ fn shaded_iso_surfaces_match_an_analytic_sphere_under_either_light() {
     let size = [64, 64];
     let camera = voltf::render::OrbitCamera {
         zoom: 1.8,
+        pan: [0.0; 2],
         ..front_camera()
     };
     let extent = [32.0; 3];
@@ -1018,6 +1022,7 @@ fn the_tricubic_b_spline_on_marschner_lobb() {
             azimuth_deg: 20.0,
             elevation_deg: 35.0,
             zoom: 1.2,
+            pan: [0.0; 2],
         },
         ..params(Technique::Iso, step)
     };
@@ -1096,6 +1101,7 @@ fn a_translucent_iso_surface_is_composited_once_per_crossing() {
             .render(&RenderParams {
                 camera: voltf::render::OrbitCamera {
                     zoom: 1.8,
+                    pan: [0.0; 2],
                     ..front_camera()
                 },
                 background: [0.0; 3],

@@ -220,3 +220,83 @@ fn dragging_orbits_the_camera_and_reset_view_restores_it() {
     harness.run_steps(2);
     assert_eq!(harness.state().workbench.viewport.camera, camera0);
 }
+
+/// The x centroid (pixels) of the pixels that differ from the background.
+fn centroid_x(pixels: &[[u8; 3]], size: [u32; 2], background: [u8; 3]) -> f64 {
+    let (mut sum, mut count) = (0.0, 0usize);
+    for (i, p) in pixels.iter().enumerate() {
+        if differs(*p, background, 8) {
+            sum += (i % size[0] as usize) as f64;
+            count += 1;
+        }
+    }
+    assert!(count > 0, "the volume is not in view");
+    sum / count as f64
+}
+
+#[test]
+fn right_dragging_pans_the_camera_and_the_volume_follows_the_pointer() {
+    let Some(mut harness) = app(
+        "sample:hydrogen?size=32",
+        "right_dragging_pans_the_camera_and_the_volume_follows_the_pointer",
+    ) else {
+        return;
+    };
+    wait_ready(&mut harness);
+    let bg = background(&harness);
+    let (before, size) = viewport_pixels(&mut harness);
+    let x_before = centroid_x(&before, size, bg);
+    let camera0 = harness.state().workbench.viewport.camera;
+    let rect = harness.state().workbench.viewport.last_rect.unwrap();
+    let start = rect.center();
+    let press = |harness: &Harness<'_, WorkbenchApp>, pos, pressed| {
+        harness.event(egui::Event::PointerButton {
+            pos,
+            button: egui::PointerButton::Secondary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+    };
+    harness.hover_at(start);
+    harness.step();
+    press(&harness, start, true);
+    harness.step();
+    // 60 points to the right, in steps (egui starts a drag past a small threshold).
+    for i in 1..=12 {
+        harness.hover_at(start + egui::vec2(5.0 * i as f32, 0.0));
+        harness.step();
+    }
+    press(&harness, start + egui::vec2(60.0, 0.0), false);
+    harness.run_steps(2);
+    wait_ready(&mut harness);
+    let camera = harness.state().workbench.viewport.camera;
+    // Hand-derived: a drag of half the view's height pans by one half height, against the
+    // drag (the orbit's centre moves left so the volume moves right). Allow one step's worth
+    // for egui's drag threshold.
+    let half_height = f64::from(rect.height()) / 2.0;
+    let pan_x = camera.pan[0] - camera0.pan[0];
+    assert!(
+        (-60.0 / half_height..=-50.0 / half_height).contains(&pan_x),
+        "pan moved by {pan_x} half heights"
+    );
+    assert!(camera.pan[1].abs() < 1e-12);
+    assert_eq!(
+        (camera.azimuth_deg, camera.elevation_deg, camera.zoom),
+        (camera0.azimuth_deg, camera0.elevation_deg, camera0.zoom),
+        "panning must not orbit or zoom"
+    );
+    // The view is rendered anew with the camera moved: the volume's centroid follows the
+    // pointer by about the drag (exactly at the orbit's centre; perspective spreads the rest).
+    let (after, size_after) = viewport_pixels(&mut harness);
+    assert_eq!(size, size_after);
+    let shift_px = centroid_x(&after, size, bg) - x_before;
+    let drag_px = -pan_x * half_height * f64::from(harness.ctx.pixels_per_point());
+    assert!(
+        (0.6 * drag_px..=1.4 * drag_px).contains(&shift_px),
+        "the volume moved {shift_px} px for a {drag_px} px pan"
+    );
+    assert!(!harness.state().workbench.doc.can_undo());
+    harness.get_by_label("Reset view").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().workbench.viewport.camera, camera0);
+}

@@ -84,6 +84,7 @@ fn after_a_crash_the_next_start_restores_volume_preset_and_camera() {
         azimuth_deg: -75.0,
         elevation_deg: 33.0,
         zoom: 1.7,
+        pan: [0.0; 2],
     };
     first.state_mut().viewport.camera = camera;
     first.state_mut().layout.right_width = 333.0;

@@ -391,6 +391,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             azimuth_deg: args.azimuth,
             elevation_deg: args.elevation,
             zoom: args.zoom,
+            pan: [0.0; 2],
         },
         technique,
         step_len_world,

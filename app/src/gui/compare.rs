@@ -134,13 +134,11 @@ impl Compare {
         self.tables.ui(ui, preset, generation, &loaded.volume);
         let n = self.techniques.len();
         let camera = main.camera;
-        let pan = main.pan;
         let mut new_view = None;
         ui.columns(n + 1, |columns| {
             for (i, column) in columns.iter_mut().take(n).enumerate() {
                 let viewport = &mut self.viewports[i];
                 viewport.camera = camera;
-                viewport.pan = pan;
                 viewport.show_debug = main.show_debug;
                 viewport.technique_override = Some(self.techniques[i]);
                 column.label(technique_label(self.techniques[i]));
@@ -151,8 +149,8 @@ impl Compare {
                     preset,
                     generation,
                 );
-                if viewport.camera != camera || viewport.pan != pan {
-                    new_view = Some((viewport.camera, viewport.pan));
+                if viewport.camera != camera {
+                    new_view = Some(viewport.camera);
                 }
             }
             let column = &mut columns[n];
@@ -169,9 +167,8 @@ impl Compare {
                 column.image((texture.id(), egui::vec2(side, side)));
             }
         });
-        if let Some((c, p)) = new_view {
+        if let Some(c) = new_view {
             main.camera = c;
-            main.pan = p;
         }
         self.maybe_start_difference(ui.ctx(), &loaded.volume, preset, main);
     }

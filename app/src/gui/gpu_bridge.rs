@@ -87,8 +87,6 @@ pub struct ViewportCallback {
     pub params: RenderParams,
     /// The rect's top-left corner and size, physical pixels (as egui-wgpu rounds them).
     pub rect_px: [f32; 4],
-    /// Pan offset, physical pixels.
-    pub pan_px: [f32; 2],
     /// Filled in by `prepare`.
     pub report: SharedReport,
 }
@@ -97,7 +95,7 @@ pub struct ViewportCallback {
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct BlitUniforms {
-    origin_offset_px: [f32; 4],
+    origin_px: [f32; 4],
     size_px: [f32; 4],
     background: [f32; 4],
     flags: [u32; 4],
@@ -275,12 +273,7 @@ impl ViewportCallback {
         };
         let bg = self.params.background;
         let blit_uniforms = BlitUniforms {
-            origin_offset_px: [
-                self.rect_px[0],
-                self.rect_px[1],
-                self.pan_px[0],
-                self.pan_px[1],
-            ],
+            origin_px: [self.rect_px[0], self.rect_px[1], 0.0, 0.0],
             size_px: [self.rect_px[2], self.rect_px[3], 0.0, 0.0],
             background: [bg[0], bg[1], bg[2], 1.0],
             flags: [u32::from(resources.blit.srgb_target), 0, 0, 0],

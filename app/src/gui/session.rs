@@ -34,18 +34,19 @@ pub struct CameraState {
     pub elevation_deg: f64,
     /// Zoom factor.
     pub zoom: f64,
-    /// Pan offset, points.
-    pub pan: [f32; 2],
+    /// Pan, half view heights (as [`OrbitCamera::pan`]).
+    #[serde(default)]
+    pub pan: [f64; 2],
 }
 
 impl CameraState {
-    /// The state of `camera` with `pan`.
-    pub fn new(camera: OrbitCamera, pan: egui::Vec2) -> Self {
+    /// The state of `camera`.
+    pub fn new(camera: OrbitCamera) -> Self {
         Self {
             azimuth_deg: camera.azimuth_deg,
             elevation_deg: camera.elevation_deg,
             zoom: camera.zoom,
-            pan: [pan.x, pan.y],
+            pan: camera.pan,
         }
     }
 
@@ -55,6 +56,7 @@ impl CameraState {
             azimuth_deg: self.azimuth_deg,
             elevation_deg: self.elevation_deg,
             zoom: self.zoom,
+            pan: self.pan,
         }
     }
 }

@@ -119,8 +119,6 @@ pub struct Viewport {
     pub id: u64,
     /// The orbit camera.
     pub camera: OrbitCamera,
-    /// Pan offset of the image, points.
-    pub pan: egui::Vec2,
     /// The document's tables.
     pub scene: Scene,
     /// Show the debug overlay (frame times, table state, latency).
@@ -150,7 +148,6 @@ impl Viewport {
         Self {
             id,
             camera: OrbitCamera::default(),
-            pan: egui::Vec2::ZERO,
             scene: Scene::default(),
             show_debug: false,
             latency: None,
@@ -184,10 +181,9 @@ impl Viewport {
                 .is_some_and(|(_, at)| recent(at))
     }
 
-    /// Back to the default camera, no pan.
+    /// Back to the default camera (no pan).
     pub fn reset_view(&mut self) {
         self.camera = OrbitCamera::default();
-        self.pan = egui::Vec2::ZERO;
     }
 
     /// The technique this viewport draws.
@@ -355,7 +351,6 @@ impl Viewport {
                 width_px,
                 height_px,
             ],
-            pan_px: [self.pan.x * ppp, self.pan.y * ppp],
             report: Arc::clone(&self.report),
         };
         ui.painter()
@@ -441,7 +436,12 @@ impl Viewport {
         if response.dragged_by(egui::PointerButton::Secondary)
             || response.dragged_by(egui::PointerButton::Middle)
         {
-            self.pan += response.drag_delta();
+            // A drag across half the view's height pans by one half height: the volume
+            // follows the pointer at the orbit's centre.
+            let d = response.drag_delta();
+            let half_height = f64::from(response.rect.height().max(1.0)) / 2.0;
+            self.camera.pan[0] -= f64::from(d.x) / half_height;
+            self.camera.pan[1] += f64::from(d.y) / half_height;
         }
         if response.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);

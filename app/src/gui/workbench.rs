@@ -564,7 +564,6 @@ impl Workbench {
             }
             if let Some(camera) = restore.camera {
                 self.viewport.camera = camera.camera();
-                self.viewport.pan = egui::vec2(camera.pan[0], camera.pan[1]);
             }
         } else if !self.doc.is_dirty() {
             let preset = default_preset::default_preset(
@@ -609,7 +608,7 @@ impl Workbench {
                 .as_ref()
                 .and_then(|_| session::preset_json(self.doc.preset())),
             preset_dirty: self.doc.is_dirty(),
-            camera: Some(CameraState::new(self.viewport.camera, self.viewport.pan)),
+            camera: Some(CameraState::new(self.viewport.camera)),
             layout: self.layout,
             recent: self.recent.clone(),
             clean_exit,

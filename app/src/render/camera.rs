@@ -18,6 +18,11 @@ pub struct OrbitCamera {
     /// 1 fits the volume's bounding sphere in the view; larger comes closer (and may enter the
     /// volume).
     pub zoom: f64,
+    /// Pan: the orbit's centre moved in the view plane (x right, y up), in half view heights
+    /// at the orbit's distance, so (0.5, 0) shifts the volume's centre a quarter of the view
+    /// height to the left. The camera moves with it, so a panned view is rendered anew, not
+    /// shifted.
+    pub pan: [f64; 2],
 }
 
 impl Default for OrbitCamera {
@@ -26,6 +31,7 @@ impl Default for OrbitCamera {
             azimuth_deg: 30.0,
             elevation_deg: 20.0,
             zoom: 1.0,
+            pan: [0.0; 2],
         }
     }
 }
@@ -75,14 +81,24 @@ impl OrbitCamera {
             self.azimuth_deg.to_radians(),
             self.elevation_deg.to_radians(),
         );
-        let eye = distance * DVec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
+        let orbit = distance * DVec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
         // Straight above or below, y cannot be "up": use z.
         let up = if el.cos().abs() < 1e-6 {
             DVec3::Z
         } else {
             DVec3::Y
         };
-        let view_from_world = DMat4::look_at_rh(eye, DVec3::ZERO, up);
+        // Pan in the view plane: right and true up of the unpanned view, scaled by half the
+        // visible height at the orbit's distance. Perpendicular to the view direction, so the
+        // centre's depth (and the near and far planes below) stay as they are.
+        let forward = -orbit.normalize_or_zero();
+        let right = forward.cross(up).normalize_or_zero();
+        let view_up = right.cross(forward);
+        let half_height = distance * half_fov_y.tan();
+        let pan = |p: f64| if p.is_finite() { p } else { 0.0 };
+        let target = half_height * (pan(self.pan[0]) * right + pan(self.pan[1]) * view_up);
+        let eye = orbit + target;
+        let view_from_world = DMat4::look_at_rh(eye, target, up);
         let near = (distance - radius).max(radius * 1e-3);
         let far = distance + radius;
         let clip_from_view = DMat4::perspective_rh(2.0 * half_fov_y, aspect, near, far);
@@ -114,5 +130,24 @@ mod tests {
         let c = (f.clip_from_view * f.view_from_world).project_point3(DVec3::ZERO);
         assert!(c.x.abs() < 1e-9 && c.y.abs() < 1e-9);
         assert!(c.z > 0.0 && c.z < 1.0);
+    }
+
+    /// Hand-derived: the view's half height at the orbit distance is one NDC unit, so panning
+    /// the centre by (0.5, 0.25) half heights puts the volume's centre at (−0.5/aspect, −0.25).
+    #[test]
+    fn pan_moves_the_centre_in_the_view_plane() {
+        let aspect = 1.5;
+        let cam = OrbitCamera {
+            pan: [0.5, 0.25],
+            ..OrbitCamera::default()
+        };
+        let f = cam.matrices([1.0, 2.0, 3.0], aspect);
+        let c = (f.clip_from_view * f.view_from_world).project_point3(DVec3::ZERO);
+        assert!((c.x + 0.5 / aspect).abs() < 1e-9, "{c}");
+        assert!((c.y + 0.25).abs() < 1e-9, "{c}");
+        let unpanned = OrbitCamera::default().matrices([1.0, 2.0, 3.0], aspect);
+        let depth =
+            (unpanned.clip_from_view * unpanned.view_from_world).project_point3(DVec3::ZERO);
+        assert!((c.z - depth.z).abs() < 1e-9);
     }
 }
