@@ -1,8 +1,7 @@
 //! The egui workbench: open a volume (typed path, drag and drop, recent files or a built-in
 //! sample), see its metadata and histograms, edit its transfer function (the editors panel) and
-//! see it live in the GPU viewport (`gpu_bridge` is the one file implementing
-//! `egui_wgpu::CallbackTrait`). Loading, histograms and pre-integrated tables run off the UI
-//! thread.
+//! see it live in the GPU viewport (drawn through the one bridge file, [`gpu_bridge`]).
+//! Loading, histograms and pre-integrated tables run off the UI thread.
 
 pub mod compare;
 pub mod compare_tables;
