@@ -10,8 +10,9 @@
 use voltf_core::Volume;
 
 use super::RenderError;
-use super::error::captured;
-use super::volume_texture::{VolumeTexture, values_f32};
+use half::f16;
+
+use super::volume_texture::{VolumeTexture, upload_3d, values_f32};
 
 /// The gradients on the GPU.
 pub struct GradientTexture {
@@ -80,24 +81,6 @@ fn for_each_slab<T: Send>(out: &mut [T], slice_len: usize, f: impl Fn(usize, &mu
     });
 }
 
-/// The IEEE 754 binary16 bits of `x`, rounded to nearest; for |x| ≤ 1 (what the normalized
-/// gradients hold), with magnitudes below the smallest normal half (6.1e-5) flushed to zero.
-pub fn f16_bits(x: f32) -> u16 {
-    let bits = x.to_bits();
-    let sign = ((bits >> 16) & 0x8000) as u16;
-    let exponent = ((bits >> 23) & 0xff) as i32 - 127 + 15;
-    if exponent <= 0 {
-        return sign;
-    }
-    if exponent >= 0x1f {
-        return sign | 0x7bff;
-    }
-    let mantissa = bits & 0x007f_ffff;
-    // Round the 23-bit mantissa to 10 bits; a carry may bump the exponent, which is right.
-    let rounded = ((exponent as u32) << 10) + ((mantissa + 0x1000) >> 13);
-    sign | (rounded.min(0x7bff) as u16)
-}
-
 /// Computes the gradients of `volume` at the resolution of `like` and uploads them.
 pub fn upload(
     device: &wgpu::Device,
@@ -144,14 +127,22 @@ pub fn upload(
             for x in 0..w {
                 let g = central_difference(&texels, dims, inv, [x, y, z]);
                 let i = 4 * (y * w + x);
-                slab[i] = f16_bits(g[0] / scale);
-                slab[i + 1] = f16_bits(g[1] / scale);
-                slab[i + 2] = f16_bits(g[2] / scale);
+                slab[i] = f16::from_f32(g[0] / scale).to_bits();
+                slab[i + 1] = f16::from_f32(g[1] / scale).to_bits();
+                slab[i + 2] = f16::from_f32(g[2] / scale).to_bits();
             }
         }
     });
     let bytes: &[u8] = bytemuck::cast_slice(&halves);
-    let texture = upload_rgba16f(device, queue, like.dims, bytes)?;
+    let texture = upload_3d(
+        device,
+        queue,
+        "gradient volume",
+        wgpu::TextureFormat::Rgba16Float,
+        like.dims,
+        8,
+        bytes,
+    )?;
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     Ok(GradientTexture {
         texture,
@@ -160,93 +151,9 @@ pub fn upload(
     })
 }
 
-/// A 3D `rgba16float` texture of `dims` filled with `bytes` (x fastest, 8 bytes a texel),
-/// slab by slab.
-pub fn upload_rgba16f(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    dims: [u32; 3],
-    bytes: &[u8],
-) -> Result<wgpu::Texture, RenderError> {
-    let [w, h, d] = dims;
-    let slice_bytes = w as usize * h as usize * 8;
-    if bytes.len() != slice_bytes * d as usize {
-        return Err(RenderError::Volume {
-            dims: dims.map(|x| x as usize),
-            why: format!(
-                "{} bytes of gradients, not {}",
-                bytes.len(),
-                slice_bytes * d as usize
-            ),
-        });
-    }
-    let create = || {
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("gradient volume"),
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: d,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D3,
-            format: wgpu::TextureFormat::Rgba16Float,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        let slices_per_write = ((16usize << 20) / slice_bytes).max(1);
-        let mut z = 0usize;
-        while z < d as usize {
-            let n = slices_per_write.min(d as usize - z);
-            queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &texture,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d {
-                        x: 0,
-                        y: 0,
-                        z: z as u32,
-                    },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                &bytes[z * slice_bytes..(z + n) * slice_bytes],
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(w * 8),
-                    rows_per_image: Some(h),
-                },
-                wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: n as u32,
-                },
-            );
-            z += n;
-        }
-        texture
-    };
-    captured(device, create).map_err(|e| RenderError::Volume {
-        dims: dims.map(|x| x as usize),
-        why: format!("the device refused the gradient texture: {e}"),
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn f16_bits_match_known_encodings() {
-        assert_eq!(f16_bits(1.0), 0x3c00);
-        assert_eq!(f16_bits(-2.0), 0xc000);
-        assert_eq!(f16_bits(0.5), 0x3800);
-        assert_eq!(f16_bits(1.0 / 3.0), 0x3555);
-        assert_eq!(f16_bits(0.0), 0);
-        assert_eq!(f16_bits(1e-6), 0);
-        // 1 + 2⁻¹¹ lies halfway between 1 and the next half; it rounds up here.
-        assert_eq!(f16_bits(1.0 + 1.0 / 2048.0), 0x3c01);
-    }
 
     #[test]
     fn central_differences_of_a_ramp_are_its_slope() {

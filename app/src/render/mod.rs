@@ -337,9 +337,16 @@ impl Renderer {
             .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let placeholder = tables::placeholder(device, queue)?;
         let placeholder_3d = preclass::upload_rgba8(device, queue, [1, 1, 1], &[0; 4])?;
-        let placeholder_gradients =
-            gradient_texture::upload_rgba16f(device, queue, [1, 1, 1], &[0; 8])?
-                .create_view(&wgpu::TextureViewDescriptor::default());
+        let placeholder_gradients = volume_texture::upload_3d(
+            device,
+            queue,
+            "gradient placeholder",
+            wgpu::TextureFormat::Rgba16Float,
+            [1, 1, 1],
+            8,
+            &[0; 8],
+        )?
+        .create_view(&wgpu::TextureViewDescriptor::default());
         let gradient_bytes = volume
             .dims
             .iter()

@@ -11,8 +11,7 @@ use voltf_core::Volume;
 use voltf_core::tf::Lut1d;
 
 use super::RenderError;
-use super::error::captured;
-use super::volume_texture::{VolumeTexture, values_f32};
+use super::volume_texture::{VolumeTexture, upload_3d, values_f32};
 
 /// The classified volume on the GPU.
 pub struct ClassifiedTexture {
@@ -67,76 +66,22 @@ pub fn upload(
     upload_rgba8(device, queue, like.dims, &bytes)
 }
 
-/// A 3D `rgba8unorm` texture of `dims` filled with `bytes` (x fastest), slab by slab.
+/// A 3D `rgba8unorm` texture of `dims` filled with `bytes` (x fastest).
 pub fn upload_rgba8(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     dims: [u32; 3],
     bytes: &[u8],
 ) -> Result<ClassifiedTexture, RenderError> {
-    let [w, h, d] = dims;
-    let slice_bytes = w as usize * h as usize * 4;
-    if bytes.len() != slice_bytes * d as usize {
-        return Err(RenderError::Volume {
-            dims: dims.map(|x| x as usize),
-            why: format!(
-                "{} bytes of classified voxels, not {}",
-                bytes.len(),
-                slice_bytes * d as usize
-            ),
-        });
-    }
-    let create = || {
-        let texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("pre-classified volume"),
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: d,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D3,
-            format: wgpu::TextureFormat::Rgba8Unorm,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-            view_formats: &[],
-        });
-        // 16 MiB per write keeps the staging copies small.
-        let slices_per_write = ((16usize << 20) / slice_bytes).max(1);
-        let mut z = 0usize;
-        while z < d as usize {
-            let n = slices_per_write.min(d as usize - z);
-            queue.write_texture(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &texture,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d {
-                        x: 0,
-                        y: 0,
-                        z: z as u32,
-                    },
-                    aspect: wgpu::TextureAspect::All,
-                },
-                &bytes[z * slice_bytes..(z + n) * slice_bytes],
-                wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(w * 4),
-                    rows_per_image: Some(h),
-                },
-                wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: n as u32,
-                },
-            );
-            z += n;
-        }
-        texture
-    };
-    let texture = captured(device, create).map_err(|e| RenderError::Volume {
-        dims: dims.map(|x| x as usize),
-        why: format!("the device refused the pre-classified texture: {e}"),
-    })?;
+    let texture = upload_3d(
+        device,
+        queue,
+        "pre-classified volume",
+        wgpu::TextureFormat::Rgba8Unorm,
+        dims,
+        4,
+        bytes,
+    )?;
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     Ok(ClassifiedTexture { texture, view })
 }

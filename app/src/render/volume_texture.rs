@@ -13,6 +13,87 @@ pub const DEFAULT_MAX_TEXTURE_BYTES: u64 = 1 << 30;
 /// The bytes a single `write_texture` call uploads at most, so no huge staging copy is made.
 const MAX_WRITE_BYTES: usize = 64 << 20;
 
+/// A 3D texture of `format` and `dims` (`bytes_per_texel` each) filled with `bytes` (x
+/// fastest): whole slices per `write_texture` call, at most [`MAX_WRITE_BYTES`] each, so no
+/// huge staging copy is made; tight rows (queue writes need no 256-byte row alignment). The
+/// volume, the pre-classified volume and the gradient texture are all uploaded by it.
+pub fn upload_3d(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    label: &str,
+    format: wgpu::TextureFormat,
+    dims: [u32; 3],
+    bytes_per_texel: usize,
+    bytes: &[u8],
+) -> Result<wgpu::Texture, RenderError> {
+    let [w, h, d] = dims;
+    let dims_usize = dims.map(|x| x as usize);
+    let slice_bytes = w as usize * h as usize * bytes_per_texel;
+    if bytes.len() != slice_bytes * d as usize {
+        return Err(RenderError::Volume {
+            dims: dims_usize,
+            why: format!(
+                "{label}: {} bytes, not {}",
+                bytes.len(),
+                slice_bytes * d as usize
+            ),
+        });
+    }
+    let Ok(bytes_per_row) = u32::try_from(w as usize * bytes_per_texel) else {
+        return Err(RenderError::Volume {
+            dims: dims_usize,
+            why: format!("{label}: a row exceeds u32 bytes"),
+        });
+    };
+    let create = || {
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some(label),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: d,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D3,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        });
+        let slices_per_write = (MAX_WRITE_BYTES / slice_bytes.max(1)).max(1) as u32;
+        let mut z = 0u32;
+        while z < d {
+            let n = slices_per_write.min(d - z);
+            let (from, to) = (z as usize * slice_bytes, (z + n) as usize * slice_bytes);
+            queue.write_texture(
+                wgpu::TexelCopyTextureInfo {
+                    texture: &texture,
+                    mip_level: 0,
+                    origin: wgpu::Origin3d { x: 0, y: 0, z },
+                    aspect: wgpu::TextureAspect::All,
+                },
+                &bytes[from..to],
+                wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(bytes_per_row),
+                    rows_per_image: Some(h),
+                },
+                wgpu::Extent3d {
+                    width: w,
+                    height: h,
+                    depth_or_array_layers: n,
+                },
+            );
+            z += n;
+        }
+        texture
+    };
+    captured(device, create).map_err(|e| RenderError::Volume {
+        dims: dims_usize,
+        why: format!("the device refused the {label} texture: {e}"),
+    })
+}
+
 /// A volume on the GPU.
 pub struct VolumeTexture {
     /// The texture.
@@ -98,64 +179,15 @@ impl VolumeTexture {
                 why: "dimensions exceed u32".to_owned(),
             });
         };
-        let upload = || -> Result<wgpu::Texture, RenderError> {
-            let texture = device.create_texture(&wgpu::TextureDescriptor {
-                label: Some(volume.name()),
-                size: wgpu::Extent3d {
-                    width: w32,
-                    height: h32,
-                    depth_or_array_layers: d32,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D3,
-                format,
-                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
-                view_formats: &[],
-            });
-            // Whole slices per write, tight rows (queue writes need no 256-byte row alignment).
-            let bpv = bytes_per_voxel as usize;
-            let slice_bytes = w * h * bpv;
-            let slices_per_write = (MAX_WRITE_BYTES / slice_bytes).max(1);
-            let Ok(bytes_per_row) = u32::try_from(w * bpv) else {
-                return Err(RenderError::Volume {
-                    dims,
-                    why: "a row exceeds u32 bytes".to_owned(),
-                });
-            };
-            let mut z = 0;
-            while z < d {
-                let n = slices_per_write.min(d - z);
-                let (Ok(z32), Ok(n32)) = (u32::try_from(z), u32::try_from(n)) else {
-                    break;
-                };
-                queue.write_texture(
-                    wgpu::TexelCopyTextureInfo {
-                        texture: &texture,
-                        mip_level: 0,
-                        origin: wgpu::Origin3d { x: 0, y: 0, z: z32 },
-                        aspect: wgpu::TextureAspect::All,
-                    },
-                    &bytes[z * slice_bytes..(z + n) * slice_bytes],
-                    wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(bytes_per_row),
-                        rows_per_image: Some(h32),
-                    },
-                    wgpu::Extent3d {
-                        width: w32,
-                        height: h32,
-                        depth_or_array_layers: n32,
-                    },
-                );
-                z += n;
-            }
-            Ok(texture)
-        };
-        let texture = captured(device, upload).map_err(|e| RenderError::Volume {
-            dims,
-            why: format!("the device refused the texture: {e}"),
-        })??;
+        let texture = upload_3d(
+            device,
+            queue,
+            volume.name(),
+            format,
+            [w32, h32, d32],
+            bytes_per_voxel as usize,
+            &bytes,
+        )?;
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let spacing = volume.spacing();
         let f = f64::from(factor);
