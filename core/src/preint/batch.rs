@@ -8,15 +8,16 @@
 //! (a per-lane factor on the shared cell depths) and their window length n₀ + l, so the chunk
 //! resets of the window scheme become per-lane masks.
 //!
-//! Two scans per group of diagonals:
-//! - right to left, every lane at block r: the suffix composites (chunk end down to r) of the
-//!   forward and backward blocks, kept in a buffer;
+//! Both traversal directions of a window go through the same lanes, so they share one
+//! evaluation of every cell ([`Pair`]). Two scans per group of diagonals:
+//! - right to left, every lane at block r: the suffix composites (chunk end down to r), kept
+//!   in a buffer;
 //! - left to right, lane l at block q + l: the prefix composites (chunk start up to q + l),
-//!   combined at once with the kept suffix at s = q − n₀ + 1 into the windows starting at s.
+//!   chained at once with the kept suffix at s = q − n₀ + 1 into the windows starting at s.
 //!   Lane l's window [s, s + n₀ + l − 1] ends at block q + l, which is why the lanes are
 //!   skewed here: the skewed cell data of consecutive blocks load as one contiguous vector.
 //!
-//! Lane l at s produces entry (s, s + n₀ + l) (forward) and entry (s + n₀ + l, s) (backward):
+//! Lane l at s produces entry (s + n₀ + l, s) (backward) and entry (s, s + n₀ + l) (forward):
 //! the backward entries of one step are a contiguous run of row s, and the forward entries of
 //! row j come from LANES consecutive steps, so each group owns, per row, one run of columns on
 //! each side of the diagonal ([`split_rows`]) and groups write the table in parallel without
@@ -26,6 +27,10 @@
 //! the association of the block folds, so the error analysis carries over unchanged.
 
 #![allow(
+    clippy::needless_range_loop,
+    reason = "lane loops index several lane arrays by the same lane"
+)]
+#![allow(
     clippy::inline_always,
     reason = "the lane helpers must inline into the multiversioned kernel to get its target \
               features; as calls they would run at the baseline ISA"
@@ -33,10 +38,10 @@
 
 use rayon::prelude::*;
 
-use super::composite::Px;
+use super::composite::{CLEAR, Px};
 use super::fastmath::exp_neg;
 use super::fine::FineIntegrals;
-use super::medium::linear_color_correction_f32;
+use super::medium::linear_color_correction_inv_f32;
 use crate::Progress;
 
 /// Diagonals per group: one AVX-512 register of f32 per channel.
@@ -45,11 +50,7 @@ pub(crate) const LANES: usize = 16;
 /// One f32 per lane.
 type V = [f32; LANES];
 
-/// Premultiplied RGBA per lane.
-type PxV = [V; 4];
-
 const ZERO: V = [0.0; LANES];
-const CLEAR_V: PxV = [ZERO; 4];
 
 /// The cells of every block at one resolution, `cells_per_bin` per block, laid out
 /// cell-major (cell c of block t at c·stride + LANES + t) with [`LANES`] blocks of zero
@@ -61,6 +62,8 @@ pub(crate) struct BlockLevel {
     stride: usize,
     /// ∫σ ds over the cell.
     depth: Vec<f32>,
+    /// 1 / depth (0 for an empty cell), so the colour correction needs no division.
+    inv_depth: Vec<f32>,
     /// Extinction-weighted mean colour.
     mean: [Vec<f32>; 3],
     /// Colour change across the cell.
@@ -77,6 +80,7 @@ impl BlockLevel {
         let base = fine.center(0);
         let len = cells_per_bin * stride;
         let mut depth = vec![0.0; len];
+        let mut inv_depth = vec![0.0; len];
         let mut mean = [vec![0.0; len], vec![0.0; len], vec![0.0; len]];
         let mut delta = [vec![0.0; len], vec![0.0; len], vec![0.0; len]];
         for t in 0..blocks {
@@ -87,6 +91,7 @@ impl BlockLevel {
                 let at = c * stride + LANES + t;
                 depth[at] = d as f32;
                 let inv = if d > 0.0 { 1.0 / d } else { 0.0 };
+                inv_depth[at] = inv as f32;
                 let (ca, cb) = (fine.color[a], fine.color[b]);
                 for ch in 0..3 {
                     mean[ch][at] = (e[ch] * inv) as f32;
@@ -98,6 +103,7 @@ impl BlockLevel {
             cells_per_bin,
             stride,
             depth,
+            inv_depth,
             mean,
             delta,
         }
@@ -181,9 +187,8 @@ pub(crate) fn split_rows<'a>(out: &'a mut [Px], size: usize, groups: &[Group]) -
 /// Buffers one worker reuses from group to group.
 #[derive(Default)]
 pub(crate) struct GroupScratch {
-    suffix_forward: Vec<PxV>,
-    suffix_backward: Vec<PxV>,
-    same_forward: Vec<PxV>,
+    suffix: Vec<Pair>,
+    band: Vec<Px>,
 }
 
 /// What every group reads.
@@ -253,80 +258,71 @@ pub(crate) fn run_groups(
 
 thread_local! {
     /// Each worker's group buffers, kept from table to table: fresh ones per group would be
-    /// cleared every time (3·(N−1) blocks of 256 bytes: 0.8 MB per group at N = 1024).
+    /// cleared every time ((N−1) blocks of 512 bytes: 0.5 MB per group at N = 1024).
     static SCRATCH: std::cell::RefCell<GroupScratch> =
         std::cell::RefCell::new(GroupScratch::default());
 }
 
-/// a + t·b in every lane.
-#[inline(always)]
-fn mul_add(a: &V, t: &V, b: &V) -> V {
-    let mut out = ZERO;
-    for l in 0..LANES {
-        out[l] = a[l] + t[l] * b[l];
-    }
-    out
+/// Premultiplied RGBA of both traversal directions, per lane.
+///
+/// A segment's α does not depend on its direction (it is 1 − Π(1 − α) over its pieces), so
+/// the two directions share every cell; each still composites its own α, in its own order,
+/// so that its colour and α come from the same sequence of over operations and colour ≤ α
+/// holds through rounding as for any front-to-back composite.
+#[derive(Clone, Copy)]
+struct Pair {
+    /// Increasing scalar (front index below back index): colour, then α.
+    forward: [V; 4],
+    /// Decreasing scalar.
+    backward: [V; 4],
 }
 
-/// a·b in every lane.
+const CLEAR_PAIR: Pair = Pair {
+    forward: [ZERO; 4],
+    backward: [ZERO; 4],
+};
+
+/// `near` then `far` along increasing scalar: with increasing scalar `near` is in front
+/// (forward = near over far), with decreasing scalar `far` is (backward = far over near).
 #[inline(always)]
-fn mul(a: &V, b: &V) -> V {
-    let mut out = ZERO;
+fn chain(near: &Pair, far: &Pair) -> Pair {
+    let mut out = CLEAR_PAIR;
     for l in 0..LANES {
-        out[l] = a[l] * b[l];
+        let (t_near, t_far) = (1.0 - near.forward[3][l], 1.0 - far.backward[3][l]);
+        for ch in 0..4 {
+            out.forward[ch][l] = near.forward[ch][l] + t_near * far.forward[ch][l];
+            out.backward[ch][l] = far.backward[ch][l] + t_far * near.backward[ch][l];
+        }
     }
     out
-}
-
-/// `front` over `back` in every lane.
-#[inline(always)]
-fn over(front: &PxV, back: &PxV) -> PxV {
-    let mut t = ZERO;
-    for l in 0..LANES {
-        t[l] = 1.0 - front[3][l];
-    }
-    [
-        mul_add(&front[0], &t, &back[0]),
-        mul_add(&front[1], &t, &back[1]),
-        mul_add(&front[2], &t, &back[2]),
-        mul_add(&front[3], &t, &back[3]),
-    ]
 }
 
 /// `p` with the lanes where `keep` is 0 cleared.
 #[inline(always)]
-fn masked(p: &PxV, keep: &V) -> PxV {
-    [
-        mul(&p[0], keep),
-        mul(&p[1], keep),
-        mul(&p[2], keep),
-        mul(&p[3], keep),
-    ]
+fn masked(p: &Pair, keep: &V) -> Pair {
+    let mut out = *p;
+    for l in 0..LANES {
+        for ch in 0..4 {
+            out.forward[ch][l] *= keep[l];
+            out.backward[ch][l] *= keep[l];
+        }
+    }
+    out
 }
 
-/// Writes lanes `first..first + row.len()` of `p` into `row` as table entries. The trip count
-/// is a run length known only at run time, so the compiler vectorizes the loop as one
-/// interleaving store instead of unrolling it into lane-by-lane moves.
+/// Every lane as a table entry (the 4 × 16 transpose has a fixed size, so it compiles to lane
+/// permutes).
 #[inline(always)]
-fn put(row: &mut [Px], p: &PxV, first: usize) {
-    let lanes = first..first + row.len();
-    let (r, g, b, a) = (
-        &p[0][lanes.clone()],
-        &p[1][lanes.clone()],
-        &p[2][lanes.clone()],
-        &p[3][lanes],
-    );
-    for (i, px) in row.iter_mut().enumerate() {
-        *px = [r[i], g[i], b[i], a[i]];
-    }
+fn entries(p: &[V; 4]) -> [Px; LANES] {
+    std::array::from_fn(|l| [p[0][l], p[1][l], p[2][l], p[3][l]])
 }
 
 /// Where the cell data of a block comes from: block t in every lane, or block q + l in
-/// lane l (q may be below 0 by up to LANES − 1, as an offset).
+/// lane l.
 #[derive(Clone, Copy)]
 enum Read {
     Same(usize),
-    Skewed(isize),
+    Skewed(usize),
 }
 
 #[inline(always)]
@@ -334,7 +330,7 @@ fn load(values: &[f32], at: usize, read: Read) -> V {
     match read {
         Read::Same(t) => [values[at + LANES + t]; LANES],
         Read::Skewed(q) => {
-            let from = (at + LANES).wrapping_add_signed(q);
+            let from = at + LANES + q;
             let mut v = ZERO;
             v.copy_from_slice(&values[from..from + LANES]);
             v
@@ -342,94 +338,40 @@ fn load(values: &[f32], at: usize, read: Read) -> V {
     }
 }
 
-/// Colour channel `ch` of a cell: c̄·α + sign·φ·δc (sign +1 with increasing scalar).
+/// Every lane's block in both directions from one evaluation of its cells: α = 1 − e^{−x}
+/// with x = ray·depth, colour c̄·α ± φ·δc (the backward colour differs only in the sign of
+/// the correction), cells chained in order.
 #[inline(always)]
-fn channel(level: &BlockLevel, ch: usize, at: usize, read: Read, alpha: &V, phi: &V) -> V {
-    let m = load(&level.mean[ch], at, read);
-    let dc = load(&level.delta[ch], at, read);
-    let mut out = ZERO;
-    for l in 0..LANES {
-        out[l] = m[l] * alpha[l] + phi[l] * dc[l];
-    }
-    out
-}
-
-/// Every lane's block, composited with increasing (`FORWARD`) or decreasing scalar.
-#[inline(always)]
-fn block<const FORWARD: bool>(level: &BlockLevel, ray: &V, read: Read) -> PxV {
-    let mut acc = CLEAR_V;
+fn block(level: &BlockLevel, ray: &V, inv_ray: &V, read: Read) -> Pair {
+    let mut acc = CLEAR_PAIR;
     for c in 0..level.cells_per_bin {
         let at = c * level.stride;
         let depth = load(&level.depth, at, read);
-        let mut alpha = ZERO;
+        let inv_depth = load(&level.inv_depth, at, read);
+        let mut cell = CLEAR_PAIR;
         let mut phi = ZERO;
         for l in 0..LANES {
             let x = ray[l] * depth[l];
             let e = exp_neg(x);
-            alpha[l] = 1.0 - e;
-            let p = linear_color_correction_f32(x, e);
-            phi[l] = if FORWARD { p } else { -p };
+            cell.forward[3][l] = 1.0 - e;
+            cell.backward[3][l] = 1.0 - e;
+            phi[l] = linear_color_correction_inv_f32(x, e, inv_ray[l] * inv_depth[l]);
         }
-        let cell = [
-            channel(level, 0, at, read, &alpha, &phi),
-            channel(level, 1, at, read, &alpha, &phi),
-            channel(level, 2, at, read, &alpha, &phi),
-            alpha,
-        ];
-        if level.cells_per_bin == 1 {
-            return cell;
-        }
-        // Forward: the new cell lies behind; backward: in front (cells of a backward block
-        // are met from the block's far end).
-        acc = if FORWARD {
-            over(&acc, &cell)
-        } else {
-            over(&cell, &acc)
-        };
-    }
-    acc
-}
-
-/// Every lane's block in both directions from one evaluation of its cells (the backward
-/// colour differs only in the sign of the correction φ·δc).
-#[inline(always)]
-fn block_both(level: &BlockLevel, ray: &V, read: Read) -> (PxV, PxV) {
-    let mut forward = CLEAR_V;
-    let mut backward = CLEAR_V;
-    for c in 0..level.cells_per_bin {
-        let at = c * level.stride;
-        let depth = load(&level.depth, at, read);
-        let mut alpha = ZERO;
-        let mut phi = ZERO;
-        for l in 0..LANES {
-            let x = ray[l] * depth[l];
-            let e = exp_neg(x);
-            alpha[l] = 1.0 - e;
-            phi[l] = linear_color_correction_f32(x, e);
-        }
-        let mut f = [ZERO, ZERO, ZERO, alpha];
-        let mut b = [ZERO, ZERO, ZERO, alpha];
         for ch in 0..3 {
             let m = load(&level.mean[ch], at, read);
             let dc = load(&level.delta[ch], at, read);
             for l in 0..LANES {
-                f[ch][l] = m[l] * alpha[l] + phi[l] * dc[l];
-                b[ch][l] = m[l] * alpha[l] + (-phi[l]) * dc[l];
+                let base = m[l] * cell.forward[3][l];
+                cell.forward[ch][l] = base + phi[l] * dc[l];
+                cell.backward[ch][l] = base - phi[l] * dc[l];
             }
         }
         if level.cells_per_bin == 1 {
-            return (f, b);
+            return cell;
         }
-        forward = over(&forward, &f);
-        backward = over(&b, &backward);
+        acc = chain(&acc, &cell);
     }
-    (forward, backward)
-}
-
-/// The lanes in reverse order.
-#[inline(always)]
-fn reversed(p: &PxV) -> PxV {
-    std::array::from_fn(|ch| std::array::from_fn(|l| p[ch][LANES - 1 - l]))
+    acc
 }
 
 /// 1 where `phase` differs from `at`, 0 where it equals it.
@@ -462,16 +404,17 @@ fn step_down(phase: &mut [u32; LANES], window: &[u32; LANES]) {
     }
 }
 
-/// One group's entries.
+/// One group's entries. Lane l is diagonal n = n0 + l in both directions; the window of
+/// blocks s .. s + n − 1 gives the forward entry (s, s + n) and the backward entry (s + n, s).
+/// - Suffixes, right to left, every lane at block r: the composite from r to the end of its
+///   chunk (chunks of n blocks from block 0), kept per block.
+/// - Prefixes, left to right, lane l at block q + l: the composite from the start of its
+///   chunk to q + l. At step q every lane's window starts at s = q − n0 + 1 and ends at
+///   q + l, so it is the kept suffix at s chained with this prefix (the suffix alone where
+///   q + l ends a chunk).
 ///
-/// Backward lane l is diagonal n0 + l; forward lane l is diagonal n0 + LANES − 1 − l, so that
-/// both directions' runs in the table are ascending lanes:
-/// - backward entry (s + n0 + l, s), the window of blocks s .. s + n0 + l − 1, comes from the
-///   suffix at s (right-to-left scan, every lane at block r) and the prefix at q + l with
-///   q = s + n0 − 1 (left-to-right scan, lane l at block q + l);
-/// - forward entry (t − d, t + n0) with d = LANES − 1 − l, the window of blocks
-///   t − d .. t + n0 − 1, comes from the suffix at t − d (right-to-left scan, lane l at block
-///   r − d) and the prefix at q = t + n0 − 1 (every lane at block q).
+/// The backward entries of one step are a contiguous run of row s; the forward entry of lane
+/// l goes to row s + n, through a band buffer copied into the table run by run at the end.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -487,78 +430,53 @@ fn group(
     let n0 = g.n0;
     let last = g.lanes - 1;
     // Dead lanes repeat the last diagonal; their results are never written.
-    let back_d = |l: usize| l.min(last);
-    let fwd_d = |l: usize| (LANES - 1 - l).min(last);
-    let ray_of = |d: usize| (shared.ray_per_value_n1 / (n0 + d) as f64) as f32;
-    let ray_b: V = std::array::from_fn(|l| ray_of(back_d(l)));
-    let ray_f: V = std::array::from_fn(|l| ray_of(fwd_d(l)));
-    let win_b: [u32; LANES] = std::array::from_fn(|l| (n0 + back_d(l)) as u32);
-    let win_f: [u32; LANES] = std::array::from_fn(|l| (n0 + fwd_d(l)) as u32);
+    let n_of = |l: usize| n0 + l.min(last);
+    let ray: V = std::array::from_fn(|l| (shared.ray_per_value_n1 / n_of(l) as f64) as f32);
+    let inv_ray: V = std::array::from_fn(|l| (n_of(l) as f64 / shared.ray_per_value_n1) as f32);
+    let window: [u32; LANES] = std::array::from_fn(|l| n_of(l) as u32);
     let zero = [0u32; LANES];
-    let GroupScratch {
-        suffix_forward,
-        suffix_backward,
-        same_forward,
-    } = scratch;
-    suffix_forward.resize(len, CLEAR_V);
-    suffix_backward.resize(len, CLEAR_V);
-    same_forward.resize(len, CLEAR_V);
-    // Suffixes, right to left from r = len − 1 + LANES − 1 (forward lane l reaches block
-    // len − 1 at r = len − 1 + d); blocks past the end are transparent. `phase` = (block + 1)
-    // mod window: 0 where the block ends a chunk and the suffix restarts.
-    let top = len + LANES - 2;
-    let mut phase_b: [u32; LANES] = std::array::from_fn(|l| ((top + 1) as u32) % win_b[l]);
-    let mut phase_f: [u32; LANES] =
-        std::array::from_fn(|l| ((top + 1 - (LANES - 1 - l)) as u32) % win_f[l]);
-    let (mut suf_f, mut suf_b) = (CLEAR_V, CLEAR_V);
-    for r in (0..=top).rev() {
-        let f = block::<true>(
-            level,
-            &ray_f,
-            Read::Skewed(r as isize - (LANES - 1) as isize),
-        );
-        // Block r in every lane, both directions: backward here, forward (lanes reversed to
-        // the forward order) kept for the prefix scan, which reads the same blocks.
-        let (ahead, b) = block_both(level, &ray_b, Read::Same(r));
-        suf_f = over(&f, &masked(&suf_f, &unless(&phase_f, &zero)));
-        suf_b = over(&masked(&suf_b, &unless(&phase_b, &zero)), &b);
-        if r < len {
-            suffix_forward[r] = suf_f;
-            suffix_backward[r] = suf_b;
-            same_forward[r] = reversed(&ahead);
-        }
-        step_down(&mut phase_f, &win_f);
-        step_down(&mut phase_b, &win_b);
+    let GroupScratch { suffix, band } = scratch;
+    suffix.resize(len, CLEAR_PAIR);
+    // Row j − n0 of the band holds row j's forward run, columns j − n0 − LANES + 1 ..= j − n0
+    // in slots 0..LANES; copied into the table after the scan.
+    band.resize((len + LANES) * LANES, CLEAR);
+    // Suffixes: `phase` = (block + 1) mod window, 0 where the block ends a chunk and the
+    // suffix restarts.
+    let mut phase: [u32; LANES] = std::array::from_fn(|l| len as u32 % window[l]);
+    let mut acc = CLEAR_PAIR;
+    for r in (0..len).rev() {
+        let cell = block(level, &ray, &inv_ray, Read::Same(r));
+        acc = chain(&cell, &masked(&acc, &unless(&phase, &zero)));
+        suffix[r] = acc;
+        step_down(&mut phase, &window);
     }
-    // Prefixes, left to right, q = n0 − 1 .. len − 1; `phase` = block mod window, 0 where a
-    // chunk starts (the prefix restarts), window − 1 where it ends (the window is the suffix
-    // alone).
-    let last_b: [u32; LANES] = std::array::from_fn(|l| win_b[l] - 1);
-    let last_f: [u32; LANES] = std::array::from_fn(|l| win_f[l] - 1);
-    let mut phase_b = last_b;
-    let mut phase_f: [u32; LANES] = [(n0 - 1) as u32; LANES];
-    let (mut pre_f, mut pre_b) = (CLEAR_V, CLEAR_V);
-    for (q, same) in same_forward.iter().enumerate().take(len).skip(n0 - 1) {
-        let t = q + 1 - n0;
-        let f = *same;
-        let b = block::<false>(level, &ray_b, Read::Skewed(q as isize));
-        pre_f = over(&masked(&pre_f, &unless(&phase_f, &zero)), &f);
-        pre_b = over(&b, &masked(&pre_b, &unless(&phase_b, &zero)));
-        let out_f = over(
-            &suffix_forward[t],
-            &masked(&pre_f, &unless(&phase_f, &last_f)),
-        );
-        let out_b = over(
-            &masked(&pre_b, &unless(&phase_b, &last_b)),
-            &suffix_backward[t],
-        );
-        // Row t holds this step's backward run, row t + n0 its forward run.
-        put(run.backward[t], &out_b, 0);
-        let row = &mut run.forward[t];
-        let first = LANES - row.len();
-        put(row, &out_f, first);
-        step_up(&mut phase_f, &win_f);
-        step_up(&mut phase_b, &win_b);
+    // Prefixes, q = n0 − 1 .. len − 1: `phase` = (q + l) mod window, 0 where a chunk starts
+    // (the prefix restarts), window − 1 where it ends (the window is the suffix alone).
+    let chunk_end: [u32; LANES] = std::array::from_fn(|l| window[l] - 1);
+    let mut phase = chunk_end;
+    let mut acc = CLEAR_PAIR;
+    for q in n0 - 1..len {
+        let s = q + 1 - n0;
+        let cell = block(level, &ray, &inv_ray, Read::Skewed(q));
+        acc = chain(&masked(&acc, &unless(&phase, &zero)), &cell);
+        let out = chain(&suffix[s], &masked(&acc, &unless(&phase, &chunk_end)));
+        let backward = entries(&out.backward);
+        let row = &mut *run.backward[s];
+        row.copy_from_slice(&backward[..row.len()]);
+        let forward = entries(&out.forward);
+        // Lane l's forward entry (s, s + n0 + l) goes to slot LANES − 1 − l of band row s + l
+        // (constant offsets from one fixed-size window: no per-lane bounds checks).
+        let at = s * LANES;
+        if let Ok(win) = <&mut [Px; LANES * LANES]>::try_from(&mut band[at..at + LANES * LANES]) {
+            for (l, px) in forward.iter().enumerate() {
+                win[l * LANES + LANES - 1 - l] = *px;
+            }
+        }
+        step_up(&mut phase, &window);
+    }
+    for (k, row) in run.forward.iter_mut().enumerate() {
+        let from = k * LANES + LANES - row.len();
+        row.copy_from_slice(&band[from..from + row.len()]);
     }
 }
 

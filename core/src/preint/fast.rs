@@ -57,6 +57,11 @@ pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
         std::array::from_fn(|c| integrals.iter().map(|p| p.1[c]).collect());
     let iso_integrals: Vec<(f64, [f64; 3])> =
         iso.values().iter().map(|&v| tf.integral_to(v)).collect();
+    // The diagonal entries, computed here rather than in the vector kernel, where a call into
+    // libm per row stalled the row's loops.
+    let diagonal: Vec<Px> = (0..size)
+        .map(|i| homogeneous(tf, center(i), step_len_world))
+        .collect();
     // d / (n·Δ) for n = |k − (N − 1)|, k = 0..2N−1 (mirrored so each row reads one slice); the
     // diagonal's entry is replaced in each row.
     let scales: Vec<f64> = (0..2 * size - 1)
@@ -76,7 +81,7 @@ pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
                     ),
                     &iso_integrals,
                     &scales,
-                    j,
+                    (j, diagonal[j]),
                     (tau, decay),
                     row,
                 )
@@ -96,19 +101,13 @@ fn fast_row(
     (integrals, depth, emission): Columns<'_>,
     iso_integrals: &[(f64, [f64; 3])],
     scales: &[f64],
-    j: usize,
+    (j, diagonal): (usize, Px),
     (tau, decay): (&mut [f32], &mut [f32]),
     row: &mut [Px],
 ) -> usize {
     let FastInput {
-        tf,
-        range,
-        size,
-        step_len_world,
-        iso,
-        clamp,
+        size, iso, clamp, ..
     } = *input;
-    let bin_width = (range[1] - range[0]) / size as f64;
     let (tb, kb) = integrals[j];
     // d/(|i − j|·Δ) for i = 0..N as one contiguous slice of the mirrored scale table, so the
     // loops below are plain zips that vectorize.
@@ -134,7 +133,7 @@ fn fast_row(
             1.0 - decay[i],
         ];
     }
-    row[j] = homogeneous(tf, range[0] + bin_width * (j as f64 + 0.5), step_len_world);
+    row[j] = diagonal;
     if !iso.is_empty() {
         for (i, entry) in row.iter_mut().enumerate() {
             let crossings = iso.crossings(i, j);

@@ -1,8 +1,6 @@
 //! Integrals of the TF over a fine grid of cells, as prefix sums, so that any run of cells has
 //! its optical depth and emission in O(1).
 
-use rayon::prelude::*;
-
 use super::sampled::SampledTf;
 
 /// Prefix sums over fine cells of width `h` = Δ / `cells_per_bin`, where Δ is the table's bin
@@ -29,29 +27,12 @@ impl FineIntegrals {
         debug_assert!(cells_per_bin >= 2 && cells_per_bin.is_multiple_of(2));
         let [lo, hi] = range;
         let cells = bins * cells_per_bin;
-        let h = (hi - lo) / cells as f64;
-        let origin = tf.integral_to(lo);
-        // Each grid point's integral is independent (prefix sums at texel centres plus a closed
-        // form), so the logarithms spread over all cores.
-        let points: Vec<(f64, [f64; 3], [f64; 3])> = (0..cells + 1)
-            .into_par_iter()
-            .with_min_len(1024)
-            .map(|k| {
-                let s = lo + k as f64 * h;
-                let (d, e) = tf.integral_to(s);
-                let e = std::array::from_fn(|c| e[c] - origin.1[c]);
-                let [r, g, b, _] = tf.rgba(s);
-                (d - origin.0, e, [r, g, b])
-            })
-            .collect();
-        let depth = points.iter().map(|p| p.0).collect();
-        let emission = points.iter().map(|p| p.1).collect();
-        let color = points.iter().map(|p| p.2).collect();
+        let grid = tf.grid_integrals(lo, (hi - lo) / cells as f64, cells);
         Self {
             cells_per_bin,
-            depth,
-            emission,
-            color,
+            depth: grid.depth,
+            emission: grid.emission,
+            color: grid.color,
         }
     }
 

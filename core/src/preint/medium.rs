@@ -242,6 +242,15 @@ pub(crate) fn linear_color_correction_f32(tau: f32, e: f32) -> f32 {
     if tau < 0.05 { series } else { closed }
 }
 
+/// [`linear_color_correction_f32`] given 1/τ (`inv_tau`; any value where τ < 0.05), so that
+/// vector loops need no division.
+#[inline]
+pub(crate) fn linear_color_correction_inv_f32(tau: f32, e: f32, inv_tau: f32) -> f32 {
+    let series = tau * tau * (-1.0 / 12.0 + tau * (1.0 / 24.0 - tau / 80.0));
+    let closed = (1.0 - e * (1.0 + tau)) * inv_tau - 0.5 * (1.0 - e);
+    if tau < 0.05 { series } else { closed }
+}
+
 /// The first-order effect of colour changing across a piece of optical depth τ (e = e^{−τ}):
 /// with colour c̄ + δ(t − ½) along it (t from entry to exit) and uniform extinction,
 /// C = c̄·α + δ·φ(τ) with φ(τ) = (1 − e^{−τ}(1 + τ))/τ − α/2 = −τ²/12 + τ³/24 − …: the front

@@ -15,6 +15,8 @@ pub(crate) struct SampledTf<'a> {
     opacity_unit_distance: f64,
     /// `integral_at_center[k]` = ∫σ ds and ∫σc ds from texel 0's centre to texel k's.
     integral_at_center: Vec<(f64, [f64; 3])>,
+    /// ln(1 − a) of each texel (a capped as in [`extinction`]).
+    ln_u: Vec<f64>,
 }
 
 /// Extinction σ (per world unit) and non-premultiplied colour at one scalar value.
@@ -37,11 +39,17 @@ impl<'a> SampledTf<'a> {
             texel_width,
             opacity_unit_distance,
             integral_at_center: Vec::with_capacity(lut.len()),
+            ln_u: Vec::new(),
         };
+        this.ln_u = lut
+            .rgba
+            .iter()
+            .map(|t| transmittance(f64::from(t[3])).ln())
+            .collect();
         let mut acc = (0.0, [0.0; 3]);
         this.integral_at_center.push(acc);
         for k in 1..lut.len() {
-            let (d, e) = this.linear_piece(this.texel(k - 1), this.texel(k), texel_width);
+            let (d, e) = this.piece(this.texel_knot(k - 1), this.texel_knot(k), texel_width);
             acc.0 += d;
             for (sum, v) in acc.1.iter_mut().zip(e) {
                 *sum += v;
@@ -67,11 +75,13 @@ impl<'a> SampledTf<'a> {
         extinction(a, self.opacity_unit_distance)
     }
 
+    #[inline]
     fn texel(&self, k: usize) -> [f64; 4] {
         self.lut.rgba[k].map(f64::from)
     }
 
     /// Non-premultiplied RGBA at data value `s`.
+    #[inline]
     pub fn rgba(&self, s: f64) -> [f64; 4] {
         let n = self.lut.len();
         let Some(last) = n.checked_sub(1) else {
@@ -119,21 +129,35 @@ impl<'a> SampledTf<'a> {
 
     /// ∫σ ds and ∫σc ds over a piece of signed width `width` on which RGBA goes linearly from
     /// `p0` to `p1`.
+    fn linear_piece(&self, p0: [f64; 4], p1: [f64; 4], width: f64) -> (f64, [f64; 3]) {
+        let (u0, u1) = (transmittance(p0[3]), transmittance(p1[3]));
+        self.piece(
+            Knot::new(p0, u0, u0.ln()),
+            Knot::new(p1, u1, u1.ln()),
+            width,
+        )
+    }
+
+    /// ∫σ ds and ∫σc ds over a piece of signed width `width` between two knots, on which RGBA
+    /// is linear.
     ///
     /// With u = 1 − a linear, σ = −ln u / unit integrates in closed form,
     /// ∫ −ln u = −(F(u₁) − F(u₀))/(u₁ − u₀) per unit width with F(u) = u ln u − u, and so does
     /// σ·c with c linear in u: ∫ −u ln u du = −(u²/2·ln u − u²/4). When u barely changes the
     /// closed form would cancel; there σ is nearly constant and Simpson's rule is exact to
-    /// far below the 10⁻³ target.
-    fn linear_piece(&self, p0: [f64; 4], p1: [f64; 4], width: f64) -> (f64, [f64; 3]) {
-        let floor = 1.0 - MAX_OPACITY;
-        let u0 = (1.0 - p0[3]).max(floor);
-        let u1 = (1.0 - p1[3]).max(floor);
+    /// far below the 10⁻³ target. Its midpoint logarithm comes from the ends' without a call:
+    /// ln((u₀ + u₁)/2) = (ln u₀ + ln u₁)/2 + ln cosh(δ/2), δ = ln u₁ − ln u₀, and
+    /// ln cosh x = x²/2 − x⁴/12 + O(x⁶), below 10⁻¹¹ for the |δ| ≤ 0.05 of this branch.
+    pub fn piece(&self, k0: Knot, k1: Knot, width: f64) -> (f64, [f64; 3]) {
         let unit = self.opacity_unit_distance;
+        let (u0, u1) = (k0.u, k1.u);
+        let (p0, p1) = (k0.rgb, k1.rgb);
         let du = u1 - u0;
         if du.abs() <= 0.05 * u0.min(u1) {
-            let um = 0.5 * (u0 + u1);
-            let (s0, sm, s1) = (-u0.ln() / unit, -um.ln() / unit, -u1.ln() / unit);
+            let delta = k1.ln_u - k0.ln_u;
+            let x2 = 0.25 * delta * delta;
+            let ln_um = 0.5 * (k0.ln_u + k1.ln_u) + x2 * (0.5 - x2 / 12.0);
+            let (s0, sm, s1) = (-k0.ln_u / unit, -ln_um / unit, -k1.ln_u / unit);
             let depth = width / 6.0 * (s0 + 4.0 * sm + s1);
             let emission = std::array::from_fn(|c| {
                 let cm = 0.5 * (p0[c] + p1[c]);
@@ -141,16 +165,201 @@ impl<'a> SampledTf<'a> {
             });
             return (depth, emission);
         }
-        let f = |u: f64| u * u.ln() - u;
-        let g = |u: f64| u * u * (0.5 * u.ln() - 0.25);
+        let f = |k: &Knot| k.u * k.ln_u - k.u;
+        let g = |k: &Knot| k.u * k.u * (0.5 * k.ln_u - 0.25);
         let per_du = width / du / unit;
-        let depth = -(f(u1) - f(u0)) * per_du;
+        let (df, dg) = (f(&k1) - f(&k0), g(&k1) - g(&k0));
+        let depth = -df * per_du;
         let emission = std::array::from_fn(|c| {
             // c(u) = alpha + beta·u along the piece.
             let beta = (p1[c] - p0[c]) / du;
             let alpha = p0[c] - beta * u0;
-            -(alpha * (f(u1) - f(u0)) + beta * (g(u1) - g(u0))) * per_du
+            -(alpha * df + beta * dg) * per_du
         });
         (depth, emission)
     }
+
+    /// Prefix integrals on the grid s_k = lo + k·h, k = 0..=count: ∫σ ds and ∫σc ds from lo
+    /// to s_k, and the colour at s_k.
+    ///
+    /// The knots are the grid points and the texel centres between them (where the
+    /// interpolated TF bends), so the TF is linear between consecutive knots and each piece is
+    /// exact ([`Self::piece`]). Every knot's logarithm is taken once, and the logarithms and
+    /// pieces go through vectorized loops ([`knot_pieces`]); only the prefix sums run in
+    /// sequence.
+    pub fn grid_integrals(&self, lo: f64, h: f64, count: usize) -> GridIntegrals {
+        let last = self.lut.len().saturating_sub(1);
+        // A texel centre this close to a grid point is that grid point.
+        let tolerance = 1e-9 * h;
+        let mut position = Vec::with_capacity(count + 1 + self.lut.len());
+        let mut grid_knot = Vec::with_capacity(count + 1);
+        let mut m = 0usize;
+        for k in 0..=count {
+            let s = lo + k as f64 * h;
+            while m <= last && self.center(m) < s - tolerance {
+                if k > 0 {
+                    position.push(self.center(m));
+                }
+                m += 1;
+            }
+            if m <= last && self.center(m) <= s + tolerance {
+                m += 1;
+            }
+            grid_knot.push(position.len());
+            position.push(s);
+        }
+        let (knots, pieces) = knot_pieces(self, &position);
+        let mut depth = Vec::with_capacity(count + 1);
+        let mut emission = Vec::with_capacity(count + 1);
+        let (mut d, mut e) = (0.0, [0.0; 3]);
+        let mut next = 0;
+        for &g in &grid_knot {
+            while next < g {
+                d += pieces.depth[next];
+                for (sum, column) in e.iter_mut().zip(&pieces.emission) {
+                    *sum += column[next];
+                }
+                next += 1;
+            }
+            depth.push(d);
+            emission.push(e);
+        }
+        let color = grid_knot
+            .iter()
+            .map(|&g| std::array::from_fn(|c| knots.rgb[c][g]))
+            .collect();
+        GridIntegrals {
+            depth,
+            emission,
+            color,
+        }
+    }
+
+    /// Data value of texel `m`'s centre.
+    fn center(&self, m: usize) -> f64 {
+        self.first_center + m as f64 * self.texel_width
+    }
+
+    /// Texel `m` as a knot, with its cached logarithm.
+    fn texel_knot(&self, m: usize) -> Knot {
+        let p = self.texel(m);
+        Knot::new(p, transmittance(p[3]), self.ln_u[m])
+    }
+}
+
+/// 1 − a, floored where the TF's opacity is capped ([`MAX_OPACITY`]).
+#[inline]
+fn transmittance(a: f64) -> f64 {
+    (1.0 - a).max(1.0 - MAX_OPACITY)
+}
+
+/// The TF at one end of a linear piece: colour, u = 1 − a and ln u.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Knot {
+    rgb: [f64; 3],
+    u: f64,
+    ln_u: f64,
+}
+
+impl Knot {
+    fn new(p: [f64; 4], u: f64, ln_u: f64) -> Self {
+        Self {
+            rgb: [p[0], p[1], p[2]],
+            u,
+            ln_u,
+        }
+    }
+}
+
+/// The knots of [`SampledTf::grid_integrals`], as columns.
+struct Knots {
+    u: Vec<f64>,
+    rgb: [Vec<f64>; 3],
+}
+
+/// ∫σ ds and ∫σc ds over each piece between consecutive knots, as columns.
+struct Pieces {
+    depth: Vec<f64>,
+    emission: [Vec<f64>; 3],
+}
+
+/// [`SampledTf::piece`] for every pair of consecutive knots, branch-free: both the closed form
+/// and Simpson's rule are evaluated and one is selected, so the loop vectorizes. Compiled for
+/// AVX-512 and AVX2 as well, picked at run time.
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+))]
+fn knot_pieces(tf: &SampledTf<'_>, position: &[f64]) -> (Knots, Pieces) {
+    let unit = tf.opacity_unit_distance;
+    let mut knots = Knots {
+        u: vec![0.0; position.len()],
+        rgb: std::array::from_fn(|_| vec![0.0; position.len()]),
+    };
+    for (k, &s) in position.iter().enumerate() {
+        let p = tf.rgba(s);
+        knots.u[k] = transmittance(p[3]);
+        for (column, v) in knots.rgb.iter_mut().zip(p) {
+            column[k] = v;
+        }
+    }
+    let knots = knots;
+    let ln_u: Vec<f64> = knots.u.iter().map(|&u| super::fastmath::ln(u)).collect();
+    let n = position.len().saturating_sub(1);
+    let mut depth = vec![0.0; n];
+    let mut emission = [vec![0.0; n], vec![0.0; n], vec![0.0; n]];
+    let inv_unit = 1.0 / unit;
+    {
+        let u = &knots.u[..=n];
+        let ln_u = &ln_u[..=n];
+        let [r, g, b] = &knots.rgb;
+        let (r, g, b) = (&r[..=n], &g[..=n], &b[..=n]);
+        let position = &position[..=n];
+        let [e0, e1, e2] = &mut emission;
+        let (e0, e1, e2) = (&mut e0[..n], &mut e1[..n], &mut e2[..n]);
+        let depth = &mut depth[..n];
+        for i in 0..n {
+            let width = position[i + 1] - position[i];
+            let (u0, u1, l0, l1) = (u[i], u[i + 1], ln_u[i], ln_u[i + 1]);
+            let du = u1 - u0;
+            let simpson = du.abs() <= 0.05 * u0.min(u1);
+            // Simpson's rule, the midpoint logarithm from the ends' (see `SampledTf::piece`).
+            let delta = l1 - l0;
+            let x2 = 0.25 * delta * delta;
+            let ln_um = 0.5 * (l0 + l1) + x2 * (0.5 - x2 / 12.0);
+            let w6 = width / 6.0 * inv_unit;
+            // The closed form; du is replaced where Simpson's rule is taken, so no lane
+            // divides by zero.
+            let inv_du = 1.0 / if simpson { 1.0 } else { du };
+            let per_du = width * inv_du * inv_unit;
+            let df = (u1 * l1 - u1) - (u0 * l0 - u0);
+            let dg = u1 * u1 * (0.5 * l1 - 0.25) - u0 * u0 * (0.5 * l0 - 0.25);
+            depth[i] = if simpson {
+                -w6 * (l0 + 4.0 * ln_um + l1)
+            } else {
+                -df * per_du
+            };
+            let channel = |c0: f64, c1: f64| {
+                let beta = (c1 - c0) * inv_du;
+                let alpha = c0 - beta * u0;
+                let closed = -(alpha * df + beta * dg) * per_du;
+                let simple = -w6 * (l0 * c0 + 2.0 * ln_um * (c0 + c1) + l1 * c1);
+                if simpson { simple } else { closed }
+            };
+            e0[i] = channel(r[i], r[i + 1]);
+            e1[i] = channel(g[i], g[i + 1]);
+            e2[i] = channel(b[i], b[i + 1]);
+        }
+    }
+    (knots, Pieces { depth, emission })
+}
+
+/// What [`SampledTf::grid_integrals`] returns.
+pub(crate) struct GridIntegrals {
+    /// ∫σ ds from the grid's start to each point.
+    pub depth: Vec<f64>,
+    /// ∫σc ds per channel from the grid's start to each point.
+    pub emission: Vec<[f64; 3]>,
+    /// The TF's colour at each point.
+    pub color: Vec<[f64; 3]>,
 }
