@@ -515,3 +515,34 @@ fn diag_timing() {
         }
     }
 }
+
+/// The entries next to the diagonal, every one of them at N = 256 (the test above samples them
+/// sparsely there): short segments crossing a sharp colour and opacity change, where one cell
+/// per bin is not enough (a step TF at d = 4 was 1.5·10⁻³ off before the cell plan counted
+/// colour change, `exact::MAX_DEPTH_TIMES_COLOR_CHANGE`).
+#[test]
+fn near_diagonals_match_the_dense_reference() {
+    for (name, lut) in test_tfs() {
+        for d in [0.25, 1.0, 4.0] {
+            let t = table(&lut, 256, d, PreintegrationMode::Exact);
+            let mut worst = (0.0, 0, 0);
+            for n in 1..=9usize {
+                for i in 0..256 - n {
+                    for (a, b) in [(i, i + n), (i + n, i)] {
+                        let samples = 2048.max(64 * n);
+                        let want = reference(&lut, t.scalar_at(a), t.scalar_at(b), d, 1.0, samples);
+                        let got = t.at(a, b);
+                        for c in 0..4 {
+                            let e = (f64::from(got[c]) - want[c]).abs();
+                            if e > worst.0 {
+                                worst = (e, a, b);
+                            }
+                        }
+                    }
+                }
+            }
+            let (e, i, j) = worst;
+            assert!(e <= 1e-3, "{name}, d = {d}: error {e} at ({i}, {j})");
+        }
+    }
+}

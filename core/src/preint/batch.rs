@@ -247,7 +247,14 @@ pub(crate) fn run_groups(
                     }
                 }
             } else if let Some(level) = &shared.levels[g.level] {
-                SCRATCH.with_borrow_mut(|scratch| group(shared, level, g, &mut run, scratch));
+                // One cell per block (most groups) compiles to straight-line code.
+                SCRATCH.with_borrow_mut(|scratch| {
+                    if level.cells_per_bin == 1 {
+                        group::<true>(shared, level, g, &mut run, scratch);
+                    } else {
+                        group::<false>(shared, level, g, &mut run, scratch);
+                    }
+                });
             } else {
                 shared.progress.cancel();
                 return;
@@ -342,9 +349,10 @@ fn load(values: &[f32], at: usize, read: Read) -> V {
 /// with x = ray·depth, colour c̄·α ± φ·δc (the backward colour differs only in the sign of
 /// the correction), cells chained in order.
 #[inline(always)]
-fn block(level: &BlockLevel, ray: &V, inv_ray: &V, read: Read) -> Pair {
+fn block<const ONE_CELL: bool>(level: &BlockLevel, ray: &V, inv_ray: &V, read: Read) -> Pair {
+    let cells = if ONE_CELL { 1 } else { level.cells_per_bin };
     let mut acc = CLEAR_PAIR;
-    for c in 0..level.cells_per_bin {
+    for c in 0..cells {
         let at = c * level.stride;
         let depth = load(&level.depth, at, read);
         let inv_depth = load(&level.inv_depth, at, read);
@@ -366,7 +374,7 @@ fn block(level: &BlockLevel, ray: &V, inv_ray: &V, read: Read) -> Pair {
                 cell.backward[ch][l] = base - phi[l] * dc[l];
             }
         }
-        if level.cells_per_bin == 1 {
+        if ONE_CELL {
             return cell;
         }
         acc = chain(&acc, &cell);
@@ -419,7 +427,7 @@ fn step_down(phase: &mut [u32; LANES], window: &[u32; LANES]) {
     "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
 ))]
-fn group(
+fn group<const ONE_CELL: bool>(
     shared: &Shared<'_>,
     level: &BlockLevel,
     g: &Group,
@@ -442,10 +450,21 @@ fn group(
     band.resize((len + LANES) * LANES, CLEAR);
     // Suffixes: `phase` = (block + 1) mod window, 0 where the block ends a chunk and the
     // suffix restarts.
-    let mut phase: [u32; LANES] = std::array::from_fn(|l| len as u32 % window[l]);
+    // Only windows starting at s ≤ len − n exist, so the scan starts at the end of the chunk
+    // holding len − n in any live lane (for n above len/2 that is chunk 0: about half the
+    // blocks are skipped).
+    let top = (0..g.lanes)
+        .map(|l| {
+            let n = n_of(l);
+            ((len - n) / n + 1) * n
+        })
+        .max()
+        .unwrap_or(len)
+        .min(len);
+    let mut phase: [u32; LANES] = std::array::from_fn(|l| top as u32 % window[l]);
     let mut acc = CLEAR_PAIR;
-    for r in (0..len).rev() {
-        let cell = block(level, &ray, &inv_ray, Read::Same(r));
+    for r in (0..top).rev() {
+        let cell = block::<ONE_CELL>(level, &ray, &inv_ray, Read::Same(r));
         acc = chain(&cell, &masked(&acc, &unless(&phase, &zero)));
         suffix[r] = acc;
         step_down(&mut phase, &window);
@@ -457,7 +476,7 @@ fn group(
     let mut acc = CLEAR_PAIR;
     for q in n0 - 1..len {
         let s = q + 1 - n0;
-        let cell = block(level, &ray, &inv_ray, Read::Skewed(q));
+        let cell = block::<ONE_CELL>(level, &ray, &inv_ray, Read::Skewed(q));
         acc = chain(&masked(&acc, &unless(&phase, &zero)), &cell);
         let out = chain(&suffix[s], &masked(&acc, &unless(&phase, &chunk_end)));
         let backward = entries(&out.backward);
@@ -530,10 +549,8 @@ mod tests {
                 step_len_world: step,
                 iso: &iso,
             };
-            let mut a = vec![[0.0f32; 4]; size * size];
-            let mut b = vec![[7.0f32; 4]; size * size];
-            exact_table_by(&input, &Progress::new(), &mut a, false).unwrap();
-            exact_table_by(&input, &Progress::new(), &mut b, true).unwrap();
+            let a = exact_table_by(&input, &Progress::new(), false).unwrap();
+            let b = exact_table_by(&input, &Progress::new(), true).unwrap();
             for (k, (x, y)) in a.iter().zip(&b).enumerate() {
                 for c in 0..4 {
                     assert!(

@@ -15,12 +15,20 @@
 //! # Error bound
 //! Opacity is exact up to the Simpson rule of the fine integrals: optical depth adds exactly
 //! across cells. The only other approximation is colour *inside* one cell, taken as its
-//! extinction-weighted mean: because that mean makes the first-order term vanish, the colour
-//! error of an entry is at most ¼·τ_cell·δc, where τ_cell is the largest optical depth of one
-//! cell and δc the largest colour change inside one. k_n = max(1, K/2^⌊log₂ n⌋) keeps
-//! n·k_n ≥ K, so τ_cell ≤ d·σ_max/K on every diagonal: long segments need fewer cells per bin
-//! because each bin is crossed over a shorter piece of the ray, and the total work is
-//! O(N·K·log K + N²) instead of the O(N³) of a naive loop.
+//! extinction-weighted mean plus the first-order correction for colour changing linearly
+//! across it: the colour error of an entry is at most ¼·τ_cell·δc, where τ_cell is the largest
+//! optical depth of one cell and δc the largest colour change inside one. Both shrink with the
+//! cells per bin k and with the diagonal n (a bin of diagonal n is crossed over d/n of the
+//! ray), so the plan ([`CellPlan`]) takes for each diagonal the smallest power of two k with
+//! - τ_cell ≤ 1 ([`MAX_CELL_DEPTH`]): k ≥ d·σ_max/n;
+//! - τ_cell·δc_cell ≤ 0.05 ([`MAX_DEPTH_TIMES_COLOR_CHANGE`]): with G the largest σ·|dc/ds| of
+//!   the TF, τ_cell·δc_cell ≤ d·Δ·G/(n·k²), so k ≥ √(d·Δ·G/(0.05·n));
+//! - cells no wider than half a texel of the TF's table, so colour is linear inside a cell.
+//!
+//! The bound is pessimistic by one to two orders of magnitude on the reference tests (largest
+//! error 4.6·10⁻⁴ against a target of 10⁻³). Smooth TFs need one cell per bin on all but the
+//! first diagonals; sharp colour edges in dense material refine the near ones. The total work
+//! is O(N·k₁·log k₁ + N²) instead of the O(N³) of a naive loop.
 
 use rayon::prelude::*;
 
@@ -32,11 +40,12 @@ use super::medium::{CellScratch, Level, Medium};
 use super::sampled::SampledTf;
 use crate::{Cancelled, Progress};
 
-/// Cells per bin on the nearest diagonal for a smooth, moderate TF (K above).
-const BASE_CELLS_PER_BIN: usize = 8;
-
-/// The largest optical depth one cell may have, before the rule K/2^⌊log₂ n⌋ is refined.
+/// The largest optical depth one cell may have.
 const MAX_CELL_DEPTH: f64 = 1.0;
+
+/// The largest τ_cell·δc_cell — a cell's optical depth times the largest change of a colour
+/// channel across it — on any diagonal (see the error bound above).
+const MAX_DEPTH_TIMES_COLOR_CHANGE: f64 = 0.05;
 
 /// The most cells per bin on any diagonal, and the most fine grid points, to bound the work for
 /// absurd inputs (an opaque TF at a step of hundreds of voxels).
@@ -50,6 +59,9 @@ struct CellPlan {
     texel_cells: usize,
     /// d·σ_max: the optical depth of the densest TF value over one step.
     step_depth: f64,
+    /// d·Δ·G with G the largest σ·|dc/ds| of the TF: a cell of diagonal n cut k to a bin has
+    /// τ_cell·δc_cell ≤ this/(n·k²).
+    depth_color_n1: f64,
     /// Cells per bin of the fine grid: the most any diagonal uses.
     finest: usize,
 }
@@ -63,12 +75,15 @@ impl CellPlan {
             2 * (texels_per_bin.ceil() as usize).next_power_of_two()
         };
         let step_depth = step_len_world * tf.max_sigma();
+        let bin_width = (range[1] - range[0]) / size as f64;
+        let depth_color_n1 = step_len_world * bin_width * tf.max_sigma_color_slope();
         let cap = MAX_CELLS_PER_BIN
             .min((MAX_GRID_POINTS / size).next_power_of_two() / 2)
             .max(2);
         let mut plan = Self {
             texel_cells,
             step_depth,
+            depth_color_n1,
             finest: cap,
         };
         plan.finest = plan.cells_per_bin(1).max(2);
@@ -77,11 +92,14 @@ impl CellPlan {
 
     /// Cells per bin on diagonal n (a power of two, at most `finest`).
     fn cells_per_bin(&self, n: usize) -> usize {
-        let by_distance = (BASE_CELLS_PER_BIN >> n.ilog2()).max(1);
-        let by_depth = (self.step_depth / (n as f64 * MAX_CELL_DEPTH)).ceil() as usize;
-        by_distance
-            .max(self.texel_cells)
+        let n = n as f64;
+        let by_depth = (self.step_depth / (n * MAX_CELL_DEPTH)).ceil() as usize;
+        let by_color = (self.depth_color_n1 / (n * MAX_DEPTH_TIMES_COLOR_CHANGE))
+            .sqrt()
+            .ceil() as usize;
+        self.texel_cells
             .max(by_depth.next_power_of_two())
+            .max(by_color.next_power_of_two())
             .min(self.finest)
     }
 }
@@ -116,18 +134,16 @@ pub(crate) struct ExactInput<'a> {
 pub(crate) fn exact_table(
     input: &ExactInput<'_>,
     progress: &Progress,
-    out: &mut [Px],
-) -> Result<(), Cancelled> {
-    exact_table_by(input, progress, out, input.iso.is_empty())
+) -> Result<Vec<Px>, Cancelled> {
+    exact_table_by(input, progress, input.iso.is_empty())
 }
 
 /// [`exact_table`], batched (`batched`, iso-surfaces not supported) or per diagonal.
 pub(crate) fn exact_table_by(
     input: &ExactInput<'_>,
     progress: &Progress,
-    out: &mut [Px],
     batched: bool,
-) -> Result<(), Cancelled> {
+) -> Result<Vec<Px>, Cancelled> {
     let ExactInput {
         tf,
         range,
@@ -135,14 +151,24 @@ pub(crate) fn exact_table_by(
         step_len_world,
         iso,
     } = *input;
-    debug_assert_eq!(out.len(), size * size);
-    let plan = CellPlan::new(tf, range, size, step_len_world);
-    let fine = FineIntegrals::new(tf, range, size, plan.finest);
     let bin_width = (range[1] - range[0]) / size as f64;
+    // The table is cleared (a memset of N²·16 bytes) on one core while the other integrates
+    // the TF.
+    let (mut table, (plan, fine, diagonal_entries)) = rayon::join(
+        || vec![CLEAR; size * size],
+        || {
+            let plan = CellPlan::new(tf, range, size, step_len_world);
+            let fine = FineIntegrals::new(tf, range, size, plan.finest);
+            let entries: Vec<Px> = (0..size)
+                .map(|i| homogeneous(tf, range[0] + bin_width * (i as f64 + 0.5), step_len_world))
+                .collect();
+            (plan, fine, entries)
+        },
+    );
+    let out = &mut table[..];
     progress.set_total(size as u64);
-    for i in 0..size {
-        let s = range[0] + bin_width * (i as f64 + 0.5);
-        out[i * size + i] = homogeneous(tf, s, step_len_world);
+    for (i, px) in diagonal_entries.into_iter().enumerate() {
+        out[i * size + i] = px;
     }
     progress.advance(1);
     // One level per distinct cells-per-bin; diagonals share them.
@@ -162,19 +188,16 @@ pub(crate) fn exact_table_by(
                 .iter()
                 .any(|g| g.level == i && batch::is_narrow(g) == narrow)
         };
-        let built: Vec<(Option<BlockLevel>, Option<Level>)> = (0..per_bin.len())
-            .into_par_iter()
-            .map(|i| {
-                let k = per_bin[i];
-                (
-                    uses(i, false).then(|| BlockLevel::new(&fine, size, k)),
-                    uses(i, true).then(|| Level::new(&fine, size, k)),
-                )
-            })
+        // The full groups' levels here, in sequence (a few hundred cells each: cheaper than
+        // waking the pool); the narrow groups' levels by the first narrow task that needs
+        // them, in parallel with the full groups.
+        let levels: Vec<Option<BlockLevel>> = per_bin
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| uses(i, false).then(|| BlockLevel::new(&fine, size, k)))
             .collect();
-        let (levels, narrow): (Vec<Option<BlockLevel>>, Vec<Option<Level>>) =
-            built.into_iter().unzip();
-        let narrow: Vec<Level> = narrow.into_iter().flatten().collect();
+        let narrow: Vec<std::sync::OnceLock<Level>> =
+            per_bin.iter().map(|_| std::sync::OnceLock::new()).collect();
         let runs = batch::split_rows(out, size, &groups);
         let shared = batch::Shared {
             levels: &levels,
@@ -184,14 +207,15 @@ pub(crate) fn exact_table_by(
         };
         let one = |n: usize| {
             let k = plan.cells_per_bin(n);
-            let level = narrow.iter().find(|l| l.cells_per_bin == k)?;
+            let i = per_bin.iter().position(|&p| p == k)?;
+            let level = narrow[i].get_or_init(|| Level::new(&fine, size, k));
             let medium = Medium::new(&fine, tf, range, size, n, k, step_len_world);
             let d = diagonal(&medium, level, n, iso, &mut Scratch::default());
             Some((d.forward, d.backward))
         };
         batch::run_groups(&shared, &groups, runs, &one);
         progress.check()?;
-        return Ok(());
+        return Ok(table);
     }
     let levels: Vec<Level> = per_bin
         .par_iter()
@@ -218,7 +242,7 @@ pub(crate) fn exact_table_by(
         return Err(Cancelled);
     }
     scatter(&diagonals, size, out);
-    Ok(())
+    Ok(table)
 }
 
 /// Rows of the table per scatter tile: the 64 rows' current cache lines stay in L1 while every

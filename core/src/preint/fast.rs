@@ -36,38 +36,22 @@ fn piece(scale: f64, dt: f64, dk: [f64; 3]) -> ([f64; 3], f64) {
     ([scale * dk[0], scale * dk[1], scale * dk[2]], alpha)
 }
 
-/// Computes the fast table into `out` (row = back index j); returns how many entries had a
-/// colour channel above α before any clamping, and clamps them when `clamp` is set.
-pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
-    let FastInput {
-        tf,
-        range,
-        size,
-        step_len_world,
-        iso,
-        ..
-    } = *input;
-    debug_assert_eq!(out.len(), size * size);
-    let bin_width = (range[1] - range[0]) / size as f64;
-    let center = |i: usize| range[0] + bin_width * (i as f64 + 0.5);
-    let integrals: Vec<(f64, [f64; 3])> = (0..size).map(|i| tf.integral_to(center(i))).collect();
-    // The same as columns, for the vector loops.
-    let depth: Vec<f64> = integrals.iter().map(|p| p.0).collect();
-    let emission: [Vec<f64>; 3] =
-        std::array::from_fn(|c| integrals.iter().map(|p| p.1[c]).collect());
-    let iso_integrals: Vec<(f64, [f64; 3])> =
-        iso.values().iter().map(|&v| tf.integral_to(v)).collect();
-    // The diagonal entries, computed here rather than in the vector kernel, where a call into
-    // libm per row stalled the row's loops.
-    let diagonal: Vec<Px> = (0..size)
-        .map(|i| homogeneous(tf, center(i), step_len_world))
-        .collect();
-    // d / (n·Δ) for n = |k − (N − 1)|, k = 0..2N−1 (mirrored so each row reads one slice); the
-    // diagonal's entry is replaced in each row.
-    let scales: Vec<f64> = (0..2 * size - 1)
-        .map(|k| step_len_world / (k.abs_diff(size - 1).max(1) as f64 * bin_width))
-        .collect();
-    out.par_chunks_exact_mut(size)
+/// Computes the fast table (row = back index j) and how many entries had a colour channel
+/// above α before any clamping; clamps them when `clamp` is set.
+pub(crate) fn fast_table(input: &FastInput<'_>) -> (Vec<Px>, usize) {
+    let size = input.size;
+    // The table is cleared on one core while the other integrates the TF.
+    let (mut table, prepared) = rayon::join(|| vec![[0.0f32; 4]; size * size], || prepare(input));
+    let Prepared {
+        integrals,
+        depth,
+        emission,
+        iso_integrals,
+        diagonal,
+        scales,
+    } = prepared;
+    let bleeding = table
+        .par_chunks_exact_mut(size)
         .enumerate()
         .map_init(
             || (vec![0.0f32; size], vec![0.0f32; size]),
@@ -87,7 +71,65 @@ pub(crate) fn fast_table(input: &FastInput<'_>, out: &mut [Px]) -> usize {
                 )
             },
         )
-        .sum()
+        .sum();
+    (table, bleeding)
+}
+
+/// What every row of the fast table reads.
+struct Prepared {
+    /// T and K at the bin centres.
+    integrals: Vec<(f64, [f64; 3])>,
+    /// T, as a column.
+    depth: Vec<f64>,
+    /// K per channel, as columns.
+    emission: [Vec<f64>; 3],
+    /// T and K at the iso values.
+    iso_integrals: Vec<(f64, [f64; 3])>,
+    /// The diagonal entries, computed here rather than in the vector kernel, where a call
+    /// into libm per row stalled the row's loops.
+    diagonal: Vec<Px>,
+    /// d / (n·Δ) for n = |k − (N − 1)|, k = 0..2N−1 (mirrored so each row reads one slice);
+    /// the diagonal's entry is replaced in each row.
+    scales: Vec<f64>,
+}
+
+/// T and K at the bin centres and iso values, the diagonal and the scales.
+fn prepare(input: &FastInput<'_>) -> Prepared {
+    let FastInput {
+        tf,
+        range,
+        size,
+        step_len_world,
+        iso,
+        ..
+    } = *input;
+    let bin_width = (range[1] - range[0]) / size as f64;
+    let center = |i: usize| range[0] + bin_width * (i as f64 + 0.5);
+    let integrals: Vec<(f64, [f64; 3])> = (0..size).map(|i| tf.integral_to(center(i))).collect();
+    // The same as columns, for the vector loops.
+    let depth: Vec<f64> = integrals.iter().map(|p| p.0).collect();
+    let emission: [Vec<f64>; 3] =
+        std::array::from_fn(|c| integrals.iter().map(|p| p.1[c]).collect());
+    let iso_integrals: Vec<(f64, [f64; 3])> =
+        iso.values().iter().map(|&v| tf.integral_to(v)).collect();
+    // The diagonal entries, computed here rather than in the vector kernel, where a call into
+    // libm per row stalled the row's loops.
+    let diagonal: Vec<Px> = (0..size)
+        .map(|i| homogeneous(tf, center(i), step_len_world))
+        .collect();
+    // d / (n·Δ) for n = |k − (N − 1)|, k = 0..2N−1 (mirrored so each row reads one slice); the
+    // diagonal's entry is replaced in each row.
+    let scales: Vec<f64> = (0..2 * size - 1)
+        .map(|k| step_len_world / (k.abs_diff(size - 1).max(1) as f64 * bin_width))
+        .collect();
+    Prepared {
+        integrals,
+        depth,
+        emission,
+        iso_integrals,
+        diagonal,
+        scales,
+    }
 }
 
 /// Row j (back index) of the fast table; returns its count of bleeding entries. Compiled for

@@ -215,8 +215,7 @@ pub fn preintegrate_with_progress(
         .map(|i| lo + bin_width * (i as f64 + 0.5))
         .collect();
     let iso = iso::IsoPaint::new(iso, centers);
-    let mut rgba = vec![[0.0f32; 4]; size * size];
-    let bleeding_entries = match params.mode {
+    let (mut rgba, bleeding_entries) = match params.mode {
         PreintegrationMode::Exact => {
             let input = exact::ExactInput {
                 tf: &tf,
@@ -225,8 +224,7 @@ pub fn preintegrate_with_progress(
                 step_len_world: params.step_len_world,
                 iso: &iso,
             };
-            exact::exact_table(&input, progress, &mut rgba)?;
-            0
+            (exact::exact_table(&input, progress)?, 0)
         }
         PreintegrationMode::Fast => {
             let input = fast::FastInput {
@@ -237,7 +235,7 @@ pub fn preintegrate_with_progress(
                 iso: &iso,
                 clamp: params.clamp_fast,
             };
-            fast::fast_table(&input, &mut rgba)
+            fast::fast_table(&input)
         }
     };
     if let Some(w) = params.gradient_weighting {

@@ -76,6 +76,24 @@ impl<'a> SampledTf<'a> {
     }
 
     #[inline]
+    /// The largest σ·|dc/ds| between texel centres, per world unit per data value: σ at the
+    /// denser end of each texel interval times the largest change of a colour channel across
+    /// it over its width (σ and c are monotonic between centres, so these bound the interval).
+    pub fn max_sigma_color_slope(&self) -> f64 {
+        self.lut
+            .rgba
+            .windows(2)
+            .map(|w| {
+                let (a, b) = (w[0].map(f64::from), w[1].map(f64::from));
+                let change = (0..3).map(|c| (b[c] - a[c]).abs()).fold(0.0, f64::max);
+                let sigma = extinction(a[3].max(b[3]), self.opacity_unit_distance);
+                sigma * change
+            })
+            .fold(0.0, f64::max)
+            / self.texel_width
+    }
+
+    #[inline]
     fn texel(&self, k: usize) -> [f64; 4] {
         self.lut.rgba[k].map(f64::from)
     }
