@@ -147,9 +147,13 @@ pub(crate) struct Runs<'a> {
     backward: Vec<&'a mut [Px]>,
 }
 
-/// Splits the rows of `out` (N × N, row = back index) into every group's runs; the diagonal
-/// entries belong to no group.
-pub(crate) fn split_rows<'a>(out: &'a mut [Px], size: usize, groups: &[Group]) -> Vec<Runs<'a>> {
+/// Splits the rows of `out` (N × N, row = back index) into every group's runs, and the
+/// diagonal entries, which belong to no group.
+pub(crate) fn split_rows<'a>(
+    out: &'a mut [Px],
+    size: usize,
+    groups: &[Group],
+) -> (Vec<Runs<'a>>, Vec<&'a mut Px>) {
     let mut runs: Vec<Runs<'a>> = groups
         .iter()
         .map(|g| Runs {
@@ -157,9 +161,13 @@ pub(crate) fn split_rows<'a>(out: &'a mut [Px], size: usize, groups: &[Group]) -
             backward: Vec::with_capacity(size - g.n0),
         })
         .collect();
+    let mut diagonal = Vec::with_capacity(size);
     for (j, row) in out.chunks_exact_mut(size).enumerate() {
         let (mut left, rest) = row.split_at_mut(j);
-        let mut right = rest.get_mut(1..).unwrap_or_default();
+        let Some((entry, mut right)) = rest.split_first_mut() else {
+            continue;
+        };
+        diagonal.push(entry);
         for (g, run) in groups.iter().zip(runs.iter_mut()) {
             if left.is_empty() && right.is_empty() {
                 break;
@@ -181,7 +189,7 @@ pub(crate) fn split_rows<'a>(out: &'a mut [Px], size: usize, groups: &[Group]) -
             }
         }
     }
-    runs
+    (runs, diagonal)
 }
 
 /// Buffers one worker reuses from group to group.

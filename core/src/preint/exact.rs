@@ -152,35 +152,43 @@ pub(crate) fn exact_table_by(
         iso,
     } = *input;
     let bin_width = (range[1] - range[0]) / size as f64;
-    // The table is cleared (a memset of N²·16 bytes) on one core while the other integrates
-    // the TF.
-    let (mut table, (plan, fine, diagonal_entries)) = rayon::join(
-        || vec![CLEAR; size * size],
-        || {
-            let plan = CellPlan::new(tf, range, size, step_len_world);
-            let fine = FineIntegrals::new(tf, range, size, plan.finest);
-            let entries: Vec<Px> = (0..size)
-                .map(|i| homogeneous(tf, range[0] + bin_width * (i as f64 + 0.5), step_len_world))
-                .collect();
-            (plan, fine, entries)
-        },
-    );
-    let out = &mut table[..];
-    progress.set_total(size as u64);
-    for (i, px) in diagonal_entries.into_iter().enumerate() {
-        out[i * size + i] = px;
-    }
-    progress.advance(1);
+    let plan = CellPlan::new(tf, range, size, step_len_world);
     // One level per distinct cells-per-bin; diagonals share them.
     let mut per_bin: Vec<usize> = (1..size).map(|n| plan.cells_per_bin(n)).collect();
     per_bin.sort_unstable();
     per_bin.dedup();
-    if batched {
+    let groups = if batched {
         debug_assert!(iso.is_empty());
-        let groups = batch::groups(size, |n| {
+        batch::groups(size, |n| {
             let k = plan.cells_per_bin(n);
             per_bin.partition_point(|&p| p < k)
-        });
+        })
+    } else {
+        Vec::new()
+    };
+    // The table is cleared (a memset of N²·16 bytes) and cut into the groups' runs on one
+    // core while the other integrates the TF.
+    let mut table = Vec::new();
+    let table_ref = &mut table;
+    let ((runs, diagonal_slots), (fine, diagonal_entries)) = rayon::join(
+        || {
+            *table_ref = vec![CLEAR; size * size];
+            batch::split_rows(table_ref, size, &groups)
+        },
+        || {
+            let fine = FineIntegrals::new(tf, range, size, plan.finest);
+            let entries: Vec<Px> = (0..size)
+                .map(|i| homogeneous(tf, range[0] + bin_width * (i as f64 + 0.5), step_len_world))
+                .collect();
+            (fine, entries)
+        },
+    );
+    progress.set_total(size as u64);
+    for (slot, px) in diagonal_slots.into_iter().zip(diagonal_entries) {
+        *slot = px;
+    }
+    progress.advance(1);
+    if batched {
         // Groups of few diagonals with several cells per bin (the nearest diagonals) waste
         // most lanes; they go one diagonal at a time, from the per-diagonal cell levels.
         let uses = |i: usize, narrow: bool| {
@@ -198,7 +206,6 @@ pub(crate) fn exact_table_by(
             .collect();
         let narrow: Vec<std::sync::OnceLock<Level>> =
             per_bin.iter().map(|_| std::sync::OnceLock::new()).collect();
-        let runs = batch::split_rows(out, size, &groups);
         let shared = batch::Shared {
             levels: &levels,
             ray_per_value_n1: step_len_world / bin_width,
@@ -241,7 +248,8 @@ pub(crate) fn exact_table_by(
     if diagonals.len() != size - 1 {
         return Err(Cancelled);
     }
-    scatter(&diagonals, size, out);
+    drop(runs);
+    scatter(&diagonals, size, &mut table);
     Ok(table)
 }
 

@@ -166,6 +166,49 @@ fn fast_row(
     let (k0, k1, k2) = (&k0[..size], &k1[..size], &k2[..size]);
     let (row_scales, decay) = (&row_scales[..size], &decay[..size]);
     let row = &mut row[..size];
+    let bleeds =
+        |e: &Px| usize::from(e[0] > e[3]) | usize::from(e[1] > e[3]) | usize::from(e[2] > e[3]);
+    if iso.is_empty() {
+        // One pass: entry, bleeding count and clamp from the values in registers, before they
+        // are interleaved (clamping an entry that does not bleed changes nothing, so it is
+        // branch-free and vectorizes). Entry j, computed here with a stand-in scale, is then
+        // replaced by the diagonal.
+        let mut bleeding = 0;
+        for i in 0..size {
+            let scale = row_scales[i];
+            let (r, g, b) = (
+                (scale * (kb[0] - k0[i]).abs()) as f32,
+                (scale * (kb[1] - k1[i]).abs()) as f32,
+                (scale * (kb[2] - k2[i]).abs()) as f32,
+            );
+            let a = 1.0 - decay[i];
+            bleeding += usize::from(r > a) | usize::from(g > a) | usize::from(b > a);
+            row[i] = if clamp {
+                [r.min(a), g.min(a), b.min(a), a]
+            } else {
+                [r, g, b, a]
+            };
+        }
+        let scale = row_scales[j];
+        let stand_in = [
+            (scale * (kb[0] - k0[j]).abs()) as f32,
+            (scale * (kb[1] - k1[j]).abs()) as f32,
+            (scale * (kb[2] - k2[j]).abs()) as f32,
+            1.0 - decay[j],
+        ];
+        let a = diagonal[3];
+        row[j] = if clamp {
+            [
+                diagonal[0].min(a),
+                diagonal[1].min(a),
+                diagonal[2].min(a),
+                a,
+            ]
+        } else {
+            diagonal
+        };
+        return bleeding - bleeds(&stand_in) + bleeds(&diagonal);
+    }
     for i in 0..size {
         let scale = row_scales[i];
         row[i] = [
@@ -199,12 +242,10 @@ fn fast_row(
             ];
         }
     }
-    // Branch-free, so it vectorizes: clamping an entry that does not bleed changes nothing.
     let mut bleeding = 0;
     for entry in row.iter_mut() {
         let a = entry[3];
-        bleeding +=
-            usize::from(entry[0] > a) | usize::from(entry[1] > a) | usize::from(entry[2] > a);
+        bleeding += bleeds(entry);
         if clamp {
             *entry = [entry[0].min(a), entry[1].min(a), entry[2].min(a), a];
         }
