@@ -488,8 +488,13 @@ fn group<const ONE_CELL: bool>(
         acc = chain(&masked(&acc, &unless(&phase, &zero)), &cell);
         let out = chain(&suffix[s], &masked(&acc, &unless(&phase, &chunk_end)));
         let backward = entries(&out.backward);
+        // Full runs as one fixed-size copy: a run-time length would call memcpy per step.
         let row = &mut *run.backward[s];
-        row.copy_from_slice(&backward[..row.len()]);
+        if let Ok(full) = <&mut [Px; LANES]>::try_from(&mut *row) {
+            *full = backward;
+        } else {
+            row.copy_from_slice(&backward[..row.len()]);
+        }
         let forward = entries(&out.forward);
         // Lane l's forward entry (s, s + n0 + l) goes to slot LANES − 1 − l of band row s + l
         // (constant offsets from one fixed-size window: no per-lane bounds checks).
@@ -503,7 +508,15 @@ fn group<const ONE_CELL: bool>(
     }
     for (k, row) in run.forward.iter_mut().enumerate() {
         let from = k * LANES + LANES - row.len();
-        row.copy_from_slice(&band[from..from + row.len()]);
+        let source = &band[from..from + row.len()];
+        if let (Ok(full), Ok(source)) = (
+            <&mut [Px; LANES]>::try_from(&mut **row),
+            <&[Px; LANES]>::try_from(source),
+        ) {
+            *full = *source;
+        } else {
+            row.copy_from_slice(source);
+        }
     }
 }
 
