@@ -53,9 +53,9 @@ type V = [f32; LANES];
 const ZERO: V = [0.0; LANES];
 
 /// The cells of every block at one resolution, `cells_per_bin` per block, laid out
-/// cell-major (cell c of block t at c·stride + LANES + t) with [`LANES`] blocks of zero
-/// padding on both sides, so the c-th cells of consecutive blocks are one contiguous load and
-/// skewed reads may run past either end (zero depth: transparent cells).
+/// cell-major (cell c of block t at c·stride + t) with [`LANES`] blocks of zero padding at
+/// the end, so the c-th cells of consecutive blocks are one contiguous load and skewed reads
+/// (lane l at block q + l) may run past the last block (zero depth: transparent cells).
 pub(crate) struct BlockLevel {
     /// Cells per bin (per block).
     pub cells_per_bin: usize,
@@ -76,7 +76,7 @@ impl BlockLevel {
     pub fn new(fine: &FineIntegrals, size: usize, cells_per_bin: usize) -> Self {
         let f = fine.cells_per_bin / cells_per_bin;
         let blocks = size - 1;
-        let stride = blocks + 2 * LANES;
+        let stride = blocks + LANES;
         let base = fine.center(0);
         let len = cells_per_bin * stride;
         let mut depth = vec![0.0; len];
@@ -88,7 +88,7 @@ impl BlockLevel {
                 let a = base + (t * cells_per_bin + c) * f;
                 let b = a + f;
                 let (d, e) = fine.between(a, b);
-                let at = c * stride + LANES + t;
+                let at = c * stride + t;
                 depth[at] = d as f32;
                 let inv = if d > 0.0 { 1.0 / d } else { 0.0 };
                 inv_depth[at] = inv as f32;
@@ -343,9 +343,9 @@ enum Read {
 #[inline(always)]
 fn load(values: &[f32], at: usize, read: Read) -> V {
     match read {
-        Read::Same(t) => [values[at + LANES + t]; LANES],
+        Read::Same(t) => [values[at + t]; LANES],
         Read::Skewed(q) => {
-            let from = at + LANES + q;
+            let from = at + q;
             let mut v = ZERO;
             v.copy_from_slice(&values[from..from + LANES]);
             v

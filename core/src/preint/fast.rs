@@ -25,9 +25,6 @@ pub(crate) struct FastInput<'a> {
     pub clamp: bool,
 }
 
-/// T and K at the bin centres, as pairs and as columns (T, then K per channel).
-type Columns<'a> = (&'a [(f64, [f64; 3])], &'a [f64], [&'a [f64]; 3]);
-
 /// One piece without inner attenuation: `scale` = d/|s_b − s_f|, `dt`/`dk` the (signed alike)
 /// differences of T and K across it.
 #[inline]
@@ -41,35 +38,13 @@ fn piece(scale: f64, dt: f64, dk: [f64; 3]) -> ([f64; 3], f64) {
 pub(crate) fn fast_table(input: &FastInput<'_>) -> (Vec<Px>, usize) {
     let size = input.size;
     // The table is cleared on one core while the other integrates the TF.
-    let (mut table, prepared) = rayon::join(|| vec![[0.0f32; 4]; size * size], || prepare(input));
-    let Prepared {
-        integrals,
-        depth,
-        emission,
-        iso_integrals,
-        diagonal,
-        scales,
-    } = prepared;
+    let (mut table, p) = rayon::join(|| vec![[0.0f32; 4]; size * size], || prepare(input));
     let bleeding = table
         .par_chunks_exact_mut(size)
         .enumerate()
         .map_init(
             || (vec![0.0f32; size], vec![0.0f32; size]),
-            |(tau, decay), (j, row)| {
-                fast_row(
-                    input,
-                    (
-                        &integrals,
-                        &depth,
-                        [&emission[0], &emission[1], &emission[2]],
-                    ),
-                    &iso_integrals,
-                    &scales,
-                    (j, diagonal[j]),
-                    (tau, decay),
-                    row,
-                )
-            },
+            |(tau, decay), (j, row)| fast_row(input, &p, j, (tau, decay), row),
         )
         .sum();
     (table, bleeding)
@@ -140,16 +115,23 @@ fn prepare(input: &FastInput<'_>) -> Prepared {
 ))]
 fn fast_row(
     input: &FastInput<'_>,
-    (integrals, depth, emission): Columns<'_>,
-    iso_integrals: &[(f64, [f64; 3])],
-    scales: &[f64],
-    (j, diagonal): (usize, Px),
+    p: &Prepared,
+    j: usize,
     (tau, decay): (&mut [f32], &mut [f32]),
     row: &mut [Px],
 ) -> usize {
     let FastInput {
         size, iso, clamp, ..
     } = *input;
+    let Prepared {
+        integrals,
+        depth,
+        emission,
+        iso_integrals,
+        scales,
+        ..
+    } = p;
+    let diagonal = p.diagonal[j];
     let (tb, kb) = integrals[j];
     // d/(|i − j|·Δ) for i = 0..N as one contiguous slice of the mirrored scale table, so the
     // loops below are plain zips that vectorize.

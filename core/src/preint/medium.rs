@@ -236,10 +236,7 @@ pub(crate) struct CellScratch {
 /// digits to cancellation.
 #[inline]
 pub(crate) fn linear_color_correction_f32(tau: f32, e: f32) -> f32 {
-    // Both branches computed and one selected, so the loop over cells stays vectorized.
-    let series = tau * tau * (-1.0 / 12.0 + tau * (1.0 / 24.0 - tau / 80.0));
-    let closed = (1.0 - e * (1.0 + tau)) / tau.max(1e-30) - 0.5 * (1.0 - e);
-    if tau < 0.05 { series } else { closed }
+    linear_color_correction_inv_f32(tau, e, 1.0 / tau.max(1e-30))
 }
 
 /// [`linear_color_correction_f32`] given 1/τ (`inv_tau`; any value where τ < 0.05), so that

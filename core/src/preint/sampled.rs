@@ -39,13 +39,12 @@ impl<'a> SampledTf<'a> {
             texel_width,
             opacity_unit_distance,
             integral_at_center: Vec::with_capacity(lut.len()),
-            ln_u: Vec::new(),
+            ln_u: lut
+                .rgba
+                .iter()
+                .map(|t| transmittance(f64::from(t[3])).ln())
+                .collect(),
         };
-        this.ln_u = lut
-            .rgba
-            .iter()
-            .map(|t| transmittance(f64::from(t[3])).ln())
-            .collect();
         let mut acc = (0.0, [0.0; 3]);
         this.integral_at_center.push(acc);
         for k in 1..lut.len() {
@@ -75,7 +74,6 @@ impl<'a> SampledTf<'a> {
         extinction(a, self.opacity_unit_distance)
     }
 
-    #[inline]
     /// The largest σ·|dc/ds| between texel centres, per world unit per data value: σ at the
     /// denser end of each texel interval times the largest change of a colour channel across
     /// it over its width (σ and c are monotonic between centres, so these bound the interval).
@@ -167,34 +165,7 @@ impl<'a> SampledTf<'a> {
     /// ln((u₀ + u₁)/2) = (ln u₀ + ln u₁)/2 + ln cosh(δ/2), δ = ln u₁ − ln u₀, and
     /// ln cosh x = x²/2 − x⁴/12 + O(x⁶), below 10⁻¹¹ for the |δ| ≤ 0.05 of this branch.
     pub fn piece(&self, k0: Knot, k1: Knot, width: f64) -> (f64, [f64; 3]) {
-        let unit = self.opacity_unit_distance;
-        let (u0, u1) = (k0.u, k1.u);
-        let (p0, p1) = (k0.rgb, k1.rgb);
-        let du = u1 - u0;
-        if du.abs() <= 0.05 * u0.min(u1) {
-            let delta = k1.ln_u - k0.ln_u;
-            let x2 = 0.25 * delta * delta;
-            let ln_um = 0.5 * (k0.ln_u + k1.ln_u) + x2 * (0.5 - x2 / 12.0);
-            let (s0, sm, s1) = (-k0.ln_u / unit, -ln_um / unit, -k1.ln_u / unit);
-            let depth = width / 6.0 * (s0 + 4.0 * sm + s1);
-            let emission = std::array::from_fn(|c| {
-                let cm = 0.5 * (p0[c] + p1[c]);
-                width / 6.0 * (s0 * p0[c] + 4.0 * sm * cm + s1 * p1[c])
-            });
-            return (depth, emission);
-        }
-        let f = |k: &Knot| k.u * k.ln_u - k.u;
-        let g = |k: &Knot| k.u * k.u * (0.5 * k.ln_u - 0.25);
-        let per_du = width / du / unit;
-        let (df, dg) = (f(&k1) - f(&k0), g(&k1) - g(&k0));
-        let depth = -df * per_du;
-        let emission = std::array::from_fn(|c| {
-            // c(u) = alpha + beta·u along the piece.
-            let beta = (p1[c] - p0[c]) / du;
-            let alpha = p0[c] - beta * u0;
-            -(alpha * df + beta * dg) * per_du
-        });
-        (depth, emission)
+        piece_integrals(&k0, &k1, width, 1.0 / self.opacity_unit_distance)
     }
 
     /// Prefix integrals on the grid s_k = lo + k·h, k = 0..=count: ∫σ ds and ∫σc ds from lo
@@ -265,6 +236,43 @@ impl<'a> SampledTf<'a> {
     }
 }
 
+/// [`SampledTf::piece`] with 1/unit given, branch-free (both rules are evaluated and one is
+/// selected, and du is replaced where Simpson's rule is taken, so no lane divides by zero),
+/// so that loops over pieces vectorize.
+#[allow(
+    clippy::inline_always,
+    reason = "must inline into the multiversioned loop of knot_pieces to vectorize there"
+)]
+#[inline(always)]
+fn piece_integrals(k0: &Knot, k1: &Knot, width: f64, inv_unit: f64) -> (f64, [f64; 3]) {
+    let (u0, u1, l0, l1) = (k0.u, k1.u, k0.ln_u, k1.ln_u);
+    let du = u1 - u0;
+    let simpson = du.abs() <= 0.05 * u0.min(u1);
+    let delta = l1 - l0;
+    let x2 = 0.25 * delta * delta;
+    let ln_um = 0.5 * (l0 + l1) + x2 * (0.5 - x2 / 12.0);
+    let w6 = width / 6.0 * inv_unit;
+    let inv_du = 1.0 / if simpson { 1.0 } else { du };
+    let per_du = width * inv_du * inv_unit;
+    let df = (u1 * l1 - u1) - (u0 * l0 - u0);
+    let dg = u1 * u1 * (0.5 * l1 - 0.25) - u0 * u0 * (0.5 * l0 - 0.25);
+    let depth = if simpson {
+        -w6 * (l0 + 4.0 * ln_um + l1)
+    } else {
+        -df * per_du
+    };
+    let emission = std::array::from_fn(|c| {
+        let (c0, c1) = (k0.rgb[c], k1.rgb[c]);
+        // c(u) = alpha + beta·u along the piece.
+        let beta = (c1 - c0) * inv_du;
+        let alpha = c0 - beta * u0;
+        let closed = -(alpha * df + beta * dg) * per_du;
+        let simple = -w6 * (l0 * c0 + 2.0 * ln_um * (c0 + c1) + l1 * c1);
+        if simpson { simple } else { closed }
+    });
+    (depth, emission)
+}
+
 /// 1 − a, floored where the TF's opacity is capped ([`MAX_OPACITY`]).
 #[inline]
 fn transmittance(a: f64) -> f64 {
@@ -301,9 +309,8 @@ struct Pieces {
     emission: [Vec<f64>; 3],
 }
 
-/// [`SampledTf::piece`] for every pair of consecutive knots, branch-free: both the closed form
-/// and Simpson's rule are evaluated and one is selected, so the loop vectorizes. Compiled for
-/// AVX-512 and AVX2 as well, picked at run time.
+/// [`SampledTf::piece`] for every pair of consecutive knots ([`piece_integrals`], branch-free,
+/// so the loop vectorizes). Compiled for AVX-512 and AVX2 as well, picked at run time.
 #[multiversion::multiversion(targets(
     "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
@@ -337,36 +344,19 @@ fn knot_pieces(tf: &SampledTf<'_>, position: &[f64]) -> (Knots, Pieces) {
         let (e0, e1, e2) = (&mut e0[..n], &mut e1[..n], &mut e2[..n]);
         let depth = &mut depth[..n];
         for i in 0..n {
-            let width = position[i + 1] - position[i];
-            let (u0, u1, l0, l1) = (u[i], u[i + 1], ln_u[i], ln_u[i + 1]);
-            let du = u1 - u0;
-            let simpson = du.abs() <= 0.05 * u0.min(u1);
-            // Simpson's rule, the midpoint logarithm from the ends' (see `SampledTf::piece`).
-            let delta = l1 - l0;
-            let x2 = 0.25 * delta * delta;
-            let ln_um = 0.5 * (l0 + l1) + x2 * (0.5 - x2 / 12.0);
-            let w6 = width / 6.0 * inv_unit;
-            // The closed form; du is replaced where Simpson's rule is taken, so no lane
-            // divides by zero.
-            let inv_du = 1.0 / if simpson { 1.0 } else { du };
-            let per_du = width * inv_du * inv_unit;
-            let df = (u1 * l1 - u1) - (u0 * l0 - u0);
-            let dg = u1 * u1 * (0.5 * l1 - 0.25) - u0 * u0 * (0.5 * l0 - 0.25);
-            depth[i] = if simpson {
-                -w6 * (l0 + 4.0 * ln_um + l1)
-            } else {
-                -df * per_du
+            let k0 = Knot {
+                rgb: [r[i], g[i], b[i]],
+                u: u[i],
+                ln_u: ln_u[i],
             };
-            let channel = |c0: f64, c1: f64| {
-                let beta = (c1 - c0) * inv_du;
-                let alpha = c0 - beta * u0;
-                let closed = -(alpha * df + beta * dg) * per_du;
-                let simple = -w6 * (l0 * c0 + 2.0 * ln_um * (c0 + c1) + l1 * c1);
-                if simpson { simple } else { closed }
+            let k1 = Knot {
+                rgb: [r[i + 1], g[i + 1], b[i + 1]],
+                u: u[i + 1],
+                ln_u: ln_u[i + 1],
             };
-            e0[i] = channel(r[i], r[i + 1]);
-            e1[i] = channel(g[i], g[i + 1]);
-            e2[i] = channel(b[i], b[i + 1]);
+            let (d, e) = piece_integrals(&k0, &k1, position[i + 1] - position[i], inv_unit);
+            depth[i] = d;
+            (e0[i], e1[i], e2[i]) = (e[0], e[1], e[2]);
         }
     }
     (knots, Pieces { depth, emission })
