@@ -1,5 +1,5 @@
 //! Integration tests of the DICOM series reader (`voltf_core::io::dicom`): the real MR series
-//! in `shared/data` checked slice by slice against `dicom-object`'s own reading of each file,
+//! in `tests/data` checked slice by slice against `dicom-object`'s own reading of each file,
 //! and small series written here with `dicom-object` for ordering, rescale, padding, transfer
 //! syntaxes and the ways a series can fail to form one volume.
 
@@ -17,7 +17,7 @@ use voltf_core::{Limits, LoadError, Problem, Progress, Volume, VoxelData, VoxelT
 
 const BRAIN_SERIES: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../shared/data/dicom-brain-series"
+    "/../tests/data/dicom-brain-series"
 );
 
 fn folder(dir: &Path) -> Result<Volume, LoadError> {

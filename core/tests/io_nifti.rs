@@ -1,5 +1,5 @@
 //! Integration tests of the NIfTI-1 reader (`voltf_core::io::nifti`): the real head in
-//! `shared/data` checked against an independent decode, and small files written here by hand
+//! `tests/data` checked against an independent decode, and small files written here by hand
 //! for every datatype, byte order, scaling, compression and the ways a file can be broken.
 
 // Exact values are the point of these tests; helpers outside #[test] fns unwrap as tests do.
@@ -12,10 +12,7 @@ use std::time::{Duration, Instant};
 use voltf_core::io::nifti;
 use voltf_core::{Limits, LoadError, Problem, Progress, Volume, VoxelData, VoxelType};
 
-const T1_BRAIN: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../shared/data/t1-brain.nii.gz"
-);
+const T1_BRAIN: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/data/t1-brain.nii.gz");
 
 fn read(path: &Path) -> Result<Volume, LoadError> {
     nifti::read(path, &Limits::default(), &Progress::new())

@@ -1,4 +1,4 @@
-//! NRRD reader and writer: the real MRI head in `shared/data`, hand-written files of every
+//! NRRD reader and writer: the real MRI head in `tests/data`, hand-written files of every
 //! type, encoding and layout, bad inputs (each error must name its file), and round trips.
 
 // Exact comparisons are the point here: decoded voxels, spacings and ranges must be bit-exact.
@@ -14,7 +14,7 @@ use voltf_core::{Limits, LoadError, Orientation, Problem, Progress, Volume, Voxe
 
 const MRI_HEAD: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../shared/data/mri-head-128x128x84.nrrd"
+    "/../tests/data/mri-head-128x128x84.nrrd"
 );
 
 fn load(path: &Path) -> Result<Volume, LoadError> {

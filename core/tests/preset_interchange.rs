@@ -1,5 +1,5 @@
 //! The interchange importers and exporters (ParaView, Slicer XML and `.vp.json`, Voreen, Inviwo,
-//! Tuvok) on real files (`shared/data`, `tests/data/presets`, provenance in its README) and on
+//! Tuvok) on real files (`tests/data`, provenance in its README) and on
 //! files written to each format's layout: what they import, what they say they dropped, exact
 //! round trips, and malformed input failing with the key or line instead of panicking.
 
@@ -20,12 +20,15 @@ use voltf_core::preset::{
 use voltf_core::tf::{ColorNode, ColorSpace, Gaussian, IsoSurface, OpacityNode, Tf1d};
 
 fn data(name: &str) -> String {
-    let path = format!("{}/tests/data/presets/{name}", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../tests/data/presets/{name}",
+        env!("CARGO_MANIFEST_DIR")
+    );
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 
 fn shared(name: &str) -> String {
-    let path = format!("{}/../../shared/data/{name}", env!("CARGO_MANIFEST_DIR"));
+    let path = format!("{}/../tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
     std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
 }
 

@@ -1,19 +1,20 @@
-//! Where the real test files live.
+//! Where the real test files live: `tests/data/` inside the repository (provenance and licences
+//! in its README).
 
 use std::path::PathBuf;
 
-/// `shared/data` beside the repository (real files with their provenance in its README).
-pub fn shared_data() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../shared/data")
+/// The repository's `tests/data` folder.
+pub fn test_data() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("data")
 }
 
-/// A file in `shared/data`; panics with a clear message when it is missing, since the tests
+/// A file in `tests/data`; panics with a clear message when it is missing, since the tests
 /// that use it would otherwise prove nothing.
-pub fn shared_file(name: &str) -> PathBuf {
-    let path = shared_data().join(name);
+pub fn test_file(name: &str) -> PathBuf {
+    let path = test_data().join(name);
     assert!(
         path.exists(),
-        "test data {} is missing: shared/ must sit beside the repository",
+        "test data {} is missing from the repository",
         path.display()
     );
     path

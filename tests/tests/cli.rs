@@ -11,7 +11,7 @@ use std::path::Path;
 
 use serde_json::Value;
 use voltf_core::{Progress, Volume, io};
-use voltf_tests::data::{shared_data, shared_file};
+use voltf_tests::data::{test_data, test_file};
 
 fn run_voltf(args: &[&str]) -> std::process::Output {
     voltf_tests::cli::run(voltf_tests::voltf_exe!(), args)
@@ -85,19 +85,19 @@ fn assert_info_matches(info: &Value, v: &Volume) {
 
 #[test]
 fn info_on_real_files() {
-    let nrrd = shared_file("mri-head-128x128x84.nrrd");
+    let nrrd = test_file("mri-head-128x128x84.nrrd");
     let info = stdout_json(&["info", nrrd.to_str().unwrap()]);
     assert_eq!(info["dims"], serde_json::json!([128, 128, 84]));
     assert_eq!(info["type"], "u8");
     assert_info_matches(&info, &load(nrrd.to_str().unwrap()));
 
-    let nii = shared_file("t1-brain.nii.gz");
+    let nii = test_file("t1-brain.nii.gz");
     let info = stdout_json(&["info", nii.to_str().unwrap()]);
     assert_eq!(info["dims"], serde_json::json!([161, 191, 151]));
     assert_eq!(info["type"], "u8");
     assert_info_matches(&info, &load(nii.to_str().unwrap()));
 
-    let dicom = shared_data().join("dicom-brain-series");
+    let dicom = test_data().join("dicom-brain-series");
     let info = stdout_json(&["info", dicom.to_str().unwrap()]);
     assert_eq!(info["dims"], serde_json::json!([256, 256, 20]));
     assert_eq!(info["type"], "i16");
@@ -156,7 +156,7 @@ fn brute_histogram(values: &[f64], bins: usize, lo: f64, hi: f64) -> Vec<u64> {
 fn histogram_contract() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("h.json");
-    let nrrd = shared_file("mri-head-128x128x84.nrrd");
+    let nrrd = test_file("mri-head-128x128x84.nrrd");
     let run = run_voltf(&[
         "histogram",
         nrrd.to_str().unwrap(),

@@ -12,7 +12,7 @@ use std::path::Path;
 
 use voltf_core::preint::{PreintParams, PreintegrationMode, preintegrate};
 use voltf_core::preset::files;
-use voltf_tests::data::shared_file;
+use voltf_tests::data::test_file;
 
 fn run_voltf(args: &[&str]) -> std::process::Output {
     voltf_tests::cli::run(voltf_tests::voltf_exe!(), args)
@@ -329,7 +329,7 @@ fn range_defaults_to_value_range_then_node_span() {
 #[test]
 fn paraview_colour_map_without_opacity_is_transparent() {
     let dir = tempfile::tempdir().unwrap();
-    let paraview = shared_file("paraview-colormaps-sample.json");
+    let paraview = test_file("paraview-colormaps-sample.json");
     let out = dir.path().join("jet.f32");
     ok_run(&[
         "preintegrate",
@@ -442,7 +442,7 @@ fn preintegrate_errors() {
         &[
             "preintegrate",
             "--preset",
-            s(&shared_file("paraview-colormaps-sample.json")),
+            s(&test_file("paraview-colormaps-sample.json")),
             "--name",
             "Rainbow",
             "--step",

@@ -10,7 +10,7 @@
 use std::path::Path;
 
 use voltf_core::preset::{PresetFormat, files, native};
-use voltf_tests::data::shared_file;
+use voltf_tests::data::test_file;
 
 fn run_voltf(args: &[&str]) -> std::process::Output {
     voltf_tests::cli::run(voltf_tests::voltf_exe!(), args)
@@ -25,7 +25,7 @@ fn one_line_error(args: &[&str], must_contain: &str) {
 }
 
 fn paraview_sample() -> String {
-    shared_file("paraview-colormaps-sample.json")
+    test_file("paraview-colormaps-sample.json")
         .to_string_lossy()
         .into_owned()
 }
@@ -77,7 +77,7 @@ fn convert_paraview_to_native_and_back() {
         "jet",
     ]);
     let expected = files::load(
-        &shared_file("paraview-colormaps-sample.json"),
+        &test_file("paraview-colormaps-sample.json"),
         None,
         Some("jet"),
     )

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The classification technique (see `../shared/SCIENCE.md`).
+/// The classification technique (Engel & Ertl, EG 2002 STAR, §2.2, §4 and §8).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Technique {

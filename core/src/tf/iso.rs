@@ -2,7 +2,7 @@
 //!
 //! A ray segment from front scalar s_f to back scalar s_b crosses iso-value v when
 //! s_f < v ≤ s_b (scalar increasing along the ray: the **front** colour is seen) or
-//! s_b < v ≤ s_f (decreasing: the **back** colour). See `../shared/SCIENCE.md`, §8.3 of the report.
+//! s_b < v ≤ s_f (decreasing: the **back** colour). See Engel & Ertl, EG 2002 STAR, §5.1 and §8.3.
 
 use serde::{Deserialize, Serialize};
 

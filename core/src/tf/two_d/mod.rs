@@ -1,6 +1,6 @@
 //! The 2D transfer function over (value, gradient magnitude): widgets, rasterization,
-//! hit-testing and handles (Kniss et al.'s direct-manipulation widgets; `../shared/SCIENCE.md`,
-//! "Multi-dimensional transfer functions").
+//! hit-testing and handles (Kniss et al.'s direct-manipulation widgets;
+//! Engel & Ertl, EG 2002 STAR, §6).
 //!
 //! # Coordinates
 //! Widgets live in *data coordinates*: value in data units × gradient magnitude in data units
