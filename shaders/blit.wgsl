@@ -1,34 +1,27 @@
 // Composites the ray caster's offscreen frame into the egui viewport rect.
 //
-// A full-screen triangle; egui-wgpu sets the viewport to the callback rect and the scissor to its
-// clip rect before the paint callback, so the triangle covers exactly the rect. Each fragment
+// The full-screen triangle (fullscreen.wgsl, joined in front); egui-wgpu sets the viewport to
+// the callback rect and the scissor to its clip rect before the paint callback, so the triangle
+// covers exactly the rect. Each fragment
 // samples the frame at ((framebuffer position − rect origin) / rect size), all in
 // physical pixels, with linear filtering, so a frame rendered at a lower resolution while the
 // user drags still fills the rect; outside the frame shows the background colour.
 
 struct Blit {
-    // The rect's top-left corner in framebuffer pixels (xy; zw unused, for alignment).
-    origin_px: vec4<f32>,
-    // The rect's size in framebuffer pixels (xy).
-    size_px: vec4<f32>,
-    // Background colour as stored in the frame (display-referred), alpha 1.
-    background: vec4<f32>,
-    // x: 1 when the target is an sRGB format (decode the frame's display values to linear so the
+    // The rect's top-left corner in framebuffer pixels.
+    origin_px: vec2<f32>,
+    // The rect's size in framebuffer pixels.
+    size_px: vec2<f32>,
+    // Background colour as stored in the frame (display-referred).
+    background_rgb: vec3<f32>,
+    // 1 when the target is an sRGB format (decode the frame's display values to linear so the
     // hardware's encode gives them back), else 0.
-    flags: vec4<u32>,
+    srgb_target: u32,
 };
 
 @group(0) @binding(0) var<uniform> blit: Blit;
 @group(0) @binding(1) var frame: texture_2d<f32>;
 @group(0) @binding(2) var frame_sampler: sampler;
-
-@vertex
-fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {
-    // (−1, −1), (3, −1), (−1, 3): one triangle over the whole viewport.
-    let x = f32((index << 1u) & 2u) * 2.0 - 1.0;
-    let y = f32(index & 2u) * 2.0 - 1.0;
-    return vec4<f32>(x, y, 0.0, 1.0);
-}
 
 fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
     let lo = c / 12.92;
@@ -38,13 +31,13 @@ fn srgb_to_linear(c: vec3<f32>) -> vec3<f32> {
 
 @fragment
 fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
-    let p = position.xy - blit.origin_px.xy;
-    let uv = p / max(blit.size_px.xy, vec2<f32>(1.0));
+    let p = position.xy - blit.origin_px;
+    let uv = p / max(blit.size_px, vec2<f32>(1.0));
     // Sampled unconditionally (uniform control flow), then replaced outside the frame.
     let sampled = vec4<f32>(textureSampleLevel(frame, frame_sampler, uv, 0.0).rgb, 1.0);
     let inside = all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0));
-    var color = select(blit.background, sampled, inside);
-    if blit.flags.x == 1u {
+    var color = select(vec4<f32>(blit.background_rgb, 1.0), sampled, inside);
+    if blit.srgb_target == 1u {
         color = vec4<f32>(srgb_to_linear(color.rgb), 1.0);
     }
     return color;

@@ -1,10 +1,11 @@
 //! The voltf application: the egui workbench ([`gui`]) and the command-line subcommands
-//! ([`cli`]). `main.rs` only calls [`entry`].
+//! ([`cli`]) over voltf-core (data, TFs, tables) and voltf-render (the GPU renderer).
+//! `main.rs` only calls [`entry`].
 
 pub mod atomic_write;
 pub mod cli;
 pub mod gui;
-pub mod render;
+pub mod png;
 
 use std::process::ExitCode;
 

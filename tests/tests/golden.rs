@@ -13,13 +13,11 @@
 
 use std::path::PathBuf;
 
-use voltf::render::{
-    ClipBox, Filter, Image, Light, OrbitCamera, RenderParams, Renderer, Technique,
-};
 use voltf_core::io::LoadOptions;
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d};
 use voltf_core::{Progress, Volume};
+use voltf_render::{ClipBox, Filter, Image, Light, OrbitCamera, RenderParams, Renderer, Technique};
 use voltf_tests::gpu::test_gpu;
 
 /// Tolerances, in 8-bit levels, kept here only. Lavapipe gave bit-identical frames run to run

@@ -10,7 +10,7 @@
 use voltf_tests::gpu::test_gpu;
 use wgpu::util::DeviceExt;
 
-const PROBE_WGSL: &str = include_str!("../../shaders/texture_probe.wgsl");
+const PROBE_WGSL: &str = voltf_render::shaders::TEXTURE_PROBE.source;
 
 #[test]
 fn volume_texture_round_trip() {

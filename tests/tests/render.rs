@@ -10,11 +10,11 @@
     reason = "test code: a panic is a failure, and the measured numbers are printed"
 )]
 
-use voltf::render::{Image, RenderParams, Renderer, RendererOptions, Technique};
 use voltf_core::io::LoadOptions;
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::tf::{Domain2d, Lut1d, Table2d};
 use voltf_core::{Progress, Volume, VoxelData};
+use voltf_render::{Image, RenderParams, Renderer, RendererOptions, Technique};
 use voltf_tests::gpu::test_gpu;
 
 const BACKGROUND: [f32; 3] = [0.1, 0.2, 0.3];
@@ -288,7 +288,7 @@ fn float_and_u16_volumes_render_through_r32float() {
         // From inside the volume the frame still renders and covers the whole view: zoom 8 puts
         // the eye at 0.48 of the bounding sphere's radius from the centre, inside the box.
         let inside = RenderParams {
-            camera: voltf::render::OrbitCamera {
+            camera: voltf_render::OrbitCamera {
                 zoom: 8.0,
                 pan: [0.0; 2],
                 ..Default::default()
@@ -391,7 +391,7 @@ fn gradient_axis_check(renderer: &mut Renderer, gradient_texture: bool) {
     };
     // Ray marching stays off the x faces, where central differences are one-sided.
     let p = RenderParams {
-        camera: voltf::render::OrbitCamera {
+        camera: voltf_render::OrbitCamera {
             azimuth_deg: 0.0,
             elevation_deg: 0.0,
             zoom: 1.0,
@@ -520,8 +520,8 @@ fn sphere_field() -> Volume {
 }
 
 /// The camera on +z looking at the origin, no tilt.
-fn front_camera() -> voltf::render::OrbitCamera {
-    voltf::render::OrbitCamera {
+fn front_camera() -> voltf_render::OrbitCamera {
+    voltf_render::OrbitCamera {
         azimuth_deg: 0.0,
         elevation_deg: 0.0,
         zoom: 1.0,
@@ -532,18 +532,18 @@ fn front_camera() -> voltf::render::OrbitCamera {
 /// The world-space ray (origin, unit direction) through pixel (x, y) of a `size` image, as the
 /// shader unprojects it.
 fn pixel_ray(
-    camera: &voltf::render::OrbitCamera,
+    camera: &voltf_render::OrbitCamera,
     extent: [f64; 3],
     size: [u32; 2],
     x: u32,
     y: u32,
-) -> (voltf::render::glam::DVec3, voltf::render::glam::DVec3) {
+) -> (voltf_render::glam::DVec3, voltf_render::glam::DVec3) {
     let f = camera.matrices(extent, f64::from(size[0]) / f64::from(size[1]));
     let world_from_clip = (f.clip_from_view * f.view_from_world).inverse();
     let ndc_x = (f64::from(x) + 0.5) / f64::from(size[0]) * 2.0 - 1.0;
     let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(size[1]) * 2.0;
-    let near = world_from_clip.project_point3(voltf::render::glam::DVec3::new(ndc_x, ndc_y, 0.0));
-    let far = world_from_clip.project_point3(voltf::render::glam::DVec3::new(ndc_x, ndc_y, 1.0));
+    let near = world_from_clip.project_point3(voltf_render::glam::DVec3::new(ndc_x, ndc_y, 0.0));
+    let far = world_from_clip.project_point3(voltf_render::glam::DVec3::new(ndc_x, ndc_y, 1.0));
     (near, (far - near).normalize())
 }
 
@@ -570,26 +570,26 @@ fn shaded_iso_surfaces_match_an_analytic_sphere_under_either_light() {
     let step = 0.5;
     let table = preintegrate(&transparent, &iso, &PreintParams::new(512, range, step)).unwrap();
     renderer.set_preint_table(&table).unwrap();
-    let lighting = voltf::render::BlinnPhong {
+    let lighting = voltf_render::BlinnPhong {
         ambient: 0.2,
         diffuse: 0.7,
         specular: 0.0,
         shininess: 1.0,
     };
     let size = [64, 64];
-    let camera = voltf::render::OrbitCamera {
+    let camera = voltf_render::OrbitCamera {
         zoom: 1.8,
         pan: [0.0; 2],
         ..front_camera()
     };
     let extent = [32.0; 3];
     // The light travels along +x: it comes from the viewer's left.
-    let from_left = voltf::render::Light::Fixed {
+    let from_left = voltf_render::Light::Fixed {
         direction: [1.0, 0.0, 0.0],
     };
     let mut mean_with_iso = f64::INFINITY;
     for (light, iso_values) in [
-        (voltf::render::Light::Headlight, vec![0.0]),
+        (voltf_render::Light::Headlight, vec![0.0]),
         (from_left, vec![0.0]),
         (from_left, vec![]),
     ] {
@@ -624,9 +624,9 @@ fn shaded_iso_surfaces_match_an_analytic_sphere_under_either_light() {
                     continue;
                 }
                 let l = match light {
-                    voltf::render::Light::Headlight => v,
-                    voltf::render::Light::Fixed { direction } => {
-                        -voltf::render::glam::DVec3::from_array(direction).normalize()
+                    voltf_render::Light::Headlight => v,
+                    voltf_render::Light::Fixed { direction } => {
+                        -voltf_render::glam::DVec3::from_array(direction).normalize()
                     }
                 };
                 let lit = grey * (0.2 + 0.7 * n.dot(l).max(0.0));
@@ -679,7 +679,7 @@ fn a_clip_box_removes_what_lies_outside_it() {
     let full = renderer.render(&base).unwrap();
     let whole = renderer
         .render(&RenderParams {
-            clip: voltf::render::ClipBox {
+            clip: voltf_render::ClipBox {
                 min: [-1.0; 3],
                 max: [2.0; 3],
             },
@@ -694,7 +694,7 @@ fn a_clip_box_removes_what_lies_outside_it() {
     // image stay at x > ½ and see exactly what they saw before; the left half sees nothing.
     let right = renderer
         .render(&RenderParams {
-            clip: voltf::render::ClipBox {
+            clip: voltf_render::ClipBox {
                 min: [0.5, 0.0, 0.0],
                 max: [1.0; 3],
             },
@@ -715,7 +715,7 @@ fn a_clip_box_removes_what_lies_outside_it() {
     assert!(err < 0.5, "RMSE {err}");
     // An empty box is an error, not a blank frame.
     let empty = RenderParams {
-        clip: voltf::render::ClipBox {
+        clip: voltf_render::ClipBox {
             min: [0.6, 0.0, 0.0],
             max: [0.4, 1.0, 1.0],
         },
@@ -870,7 +870,7 @@ fn a_rescaled_table_is_exact_for_constant_segments_and_reported() {
     let frame = params(Technique::Preintegrated, d2);
     let err = renderer.render(&frame).unwrap_err();
     assert!(
-        matches!(err, voltf::render::RenderError::StepMismatch { .. }),
+        matches!(err, voltf_render::RenderError::StepMismatch { .. }),
         "{err}"
     );
     let allowed = RenderParams {
@@ -939,7 +939,7 @@ fn the_tricubic_b_spline_reproduces_a_linear_ramp() {
         let linear = renderer.render(&base).unwrap();
         let cubic = renderer
             .render(&RenderParams {
-                filter: voltf::render::Filter::TricubicBspline,
+                filter: voltf_render::Filter::TricubicBspline,
                 ..base
             })
             .unwrap();
@@ -1018,7 +1018,7 @@ fn the_tricubic_b_spline_on_marschner_lobb() {
     let step = 0.5;
     let frame = RenderParams {
         shading: true,
-        camera: voltf::render::OrbitCamera {
+        camera: voltf_render::OrbitCamera {
             azimuth_deg: 20.0,
             elevation_deg: 35.0,
             zoom: 1.2,
@@ -1033,9 +1033,9 @@ fn the_tricubic_b_spline_on_marschner_lobb() {
         renderer.set_iso_values(&[0.5]).unwrap();
         renderer.render(&RenderParams { filter, ..frame }).unwrap()
     };
-    let reference = render(&fine, voltf::render::Filter::Trilinear);
-    let linear = render(&coarse, voltf::render::Filter::Trilinear);
-    let cubic = render(&coarse, voltf::render::Filter::TricubicBspline);
+    let reference = render(&fine, voltf_render::Filter::Trilinear);
+    let linear = render(&coarse, voltf_render::Filter::Trilinear);
+    let cubic = render(&coarse, voltf_render::Filter::TricubicBspline);
     // Roughness: the mean absolute Laplacian of the red channel over pixels showing the surface.
     let roughness = |image: &Image| {
         let [w, h] = image.size;
@@ -1099,7 +1099,7 @@ fn a_translucent_iso_surface_is_composited_once_per_crossing() {
         renderer.set_iso_values(&iso_values).unwrap();
         let image = renderer
             .render(&RenderParams {
-                camera: voltf::render::OrbitCamera {
+                camera: voltf_render::OrbitCamera {
                     zoom: 1.8,
                     pan: [0.0; 2],
                     ..front_camera()

@@ -13,7 +13,7 @@ use egui::Key;
 use egui_kittest::kittest::Queryable as _;
 use ui_support::{click_at, default_size, drag, harness, histograms};
 use voltf::gui::editors::Tab;
-use voltf::gui::tf2d_editor::{NewShape, editor_domain};
+use voltf::gui::editors::tf2d::{NewShape, editor_domain};
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::preset::{PreintegrationMode, Preset};
 use voltf_core::tf::{OpacityNode, WidgetShape};
@@ -259,7 +259,7 @@ fn iso_values_are_marked_on_the_1d_plot_and_clicks_there_still_add_nodes() {
     // The marker is drawn, not interactive: a click on it adds an opacity node as anywhere.
     let mut preset = Preset::default();
     let [lo, hi] = histograms().0.range;
-    preset.iso = voltf::gui::iso_table::IsoPreset::SkinAndBone.surfaces([lo, hi]);
+    preset.iso = voltf::gui::editors::iso::IsoPreset::SkinAndBone.surfaces([lo, hi]);
     let mut harness = harness(preset, default_size());
     let t = harness.state().editors.tf1d.transform().unwrap();
     let x = harness.state().doc.preset().iso[0].value;

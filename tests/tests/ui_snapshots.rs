@@ -9,8 +9,8 @@ mod ui_support;
 use egui_kittest::kittest::Queryable as _;
 use ui_support::{EditorState, default_size, harness, histograms};
 use voltf::gui::editors::Tab;
-use voltf::gui::iso_table::IsoPreset;
-use voltf::gui::tf2d_editor::{NewShape, editor_domain};
+use voltf::gui::editors::iso::IsoPreset;
+use voltf::gui::editors::tf2d::{NewShape, editor_domain};
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::preset::Preset;
 use voltf_core::tf::{ColorNode, Gaussian, OpacityNode, colormap};
@@ -77,7 +77,7 @@ fn tf1d_editor_snapshot() {
     panel(Tab::Tf1d, |h| {
         // Select the Gaussian so its numbers show.
         h.state_mut().editors.tf1d.selection =
-            Some(voltf::gui::tf1d_editor::Selection1d::Gaussian(0));
+            Some(voltf::gui::editors::tf1d::Selection1d::Gaussian(0));
     });
 }
 

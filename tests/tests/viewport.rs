@@ -13,8 +13,8 @@ use std::time::{Duration, Instant};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use voltf::gui::WorkbenchApp;
-use voltf::gui::scene::TableState;
-use voltf::render::Technique;
+use voltf::gui::workbench::scene::TableState;
+use voltf_render::Technique;
 use voltf_tests::gpu::test_gpu;
 
 /// A harness on the real app with the wgpu renderer, or `None` (loudly) without an adapter.
@@ -34,7 +34,7 @@ fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
     loop {
         harness.step();
         let wb = &harness.state().workbench;
-        let table_ready = !matches!(wb.viewport.scene.table_state, TableState::Pending(_));
+        let table_ready = !matches!(wb.scene.table_state, TableState::Pending(_));
         // Settled: frames are drawn at full resolution again after edits and drags.
         if !wb.is_busy() && wb.loaded.is_some() && table_ready && wb.viewport.is_settled() {
             break;

@@ -11,8 +11,8 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use voltf::gui::WorkbenchApp;
-use voltf::gui::compare::{Compare, compare_images};
-use voltf::render::{Image, Technique};
+use voltf::gui::workbench::compare::{Compare, compare_images};
+use voltf_render::{Image, Technique};
 use voltf_tests::gpu::test_gpu;
 
 #[test]
@@ -88,8 +88,7 @@ fn compare_mode_draws_both_techniques_and_their_difference() {
 
     // The table strip: exact and fast for the frame's step, as the core computes them.
     let pair = c.tables.pair.as_ref().unwrap();
-    let step =
-        voltf::gui::scene::step_len_world(wb.doc.preset(), &wb.loaded.as_ref().unwrap().volume);
+    let step = voltf_render::step_len_world(wb.doc.preset(), &wb.loaded.as_ref().unwrap().volume);
     for (table, mode) in pair.tables.iter().zip([
         voltf_core::preset::PreintegrationMode::Exact,
         voltf_core::preset::PreintegrationMode::Fast,

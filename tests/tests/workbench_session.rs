@@ -12,11 +12,12 @@ use std::time::{Duration, Instant};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use voltf::gui::session::{self, Session};
+use voltf::gui::workbench::export;
 use voltf::gui::{Quit, Workbench};
-use voltf::render::OrbitCamera;
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::preset::Technique;
 use voltf_core::tf::{ColorNode, OpacityNode, Tf1d};
+use voltf_render::OrbitCamera;
 
 fn harness() -> Harness<'static, Workbench> {
     Harness::builder()
@@ -191,7 +192,7 @@ fn the_table_export_has_the_layouts_of_voltf_preintegrate() {
     let dir = tempfile::tempdir().unwrap();
 
     let raw = dir.path().join("t.f32");
-    session::export_table(&raw, &table).unwrap();
+    export::export_table(&raw, &table).unwrap();
     let bytes = std::fs::read(&raw).unwrap();
     assert_eq!(bytes.len(), 16 * 16 * 4 * 4);
     // Entry (i, j) at float index 4 (j N + i): decode and compare with the table itself.
@@ -207,7 +208,7 @@ fn the_table_export_has_the_layouts_of_voltf_preintegrate() {
     }
 
     let png = dir.path().join("t.png");
-    session::export_table(&png, &table).unwrap();
+    export::export_table(&png, &table).unwrap();
     let image = image::open(&png).unwrap().to_rgba8();
     assert_eq!(image.dimensions(), (16, 16));
     // Straight alpha; entry (i, j) at pixel (i, N − 1 − j).

@@ -10,8 +10,8 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use voltf::gui::WorkbenchApp;
-use voltf::gui::scene::TableState;
-use voltf::render::Technique;
+use voltf::gui::workbench::scene::TableState;
+use voltf_render::Technique;
 
 #[test]
 fn workbench_window_snapshot() {
@@ -34,7 +34,7 @@ fn workbench_window_snapshot() {
         let wb = &harness.state().workbench;
         if !wb.is_busy()
             && wb.loaded.is_some()
-            && matches!(wb.viewport.scene.table_state, TableState::Ready { .. })
+            && matches!(wb.scene.table_state, TableState::Ready { .. })
         {
             break;
         }

@@ -5,14 +5,10 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use voltf_core::preint::{self, PreintParams, PreintTable, PreintegrationMode};
+use voltf_core::preint::{self, PreintParams, PreintegrationMode};
 use voltf_core::preset::{Positions, Preset, PresetFormat};
 
 use super::print_line;
-
-/// The size of the 1D TF table the pre-integrator integrates: at least this many entries, and
-/// never fewer than the pre-integrated table's N.
-pub const MIN_LUT_SIZE: usize = 1024;
 
 /// Arguments of `voltf preintegrate`.
 #[derive(Debug, clap::Args)]
@@ -146,47 +142,6 @@ fn table_range(args: &PreintegrateArgs, preset: &Preset) -> anyhow::Result<[f64;
     Ok([lo, hi])
 }
 
-/// The PNG pixels (RGBA8, rows from the top): pixel (x, y) is entry (x, N − 1 − y), with
-/// straight alpha.
-pub fn png_rgba8(table: &PreintTable) -> Vec<u8> {
-    let n = table.size;
-    let mut pixels = Vec::with_capacity(n * n * 4);
-    for y in 0..n {
-        let j = n - 1 - y;
-        for i in 0..n {
-            pixels.extend(straight_rgba8(table.at(i, j)));
-        }
-    }
-    pixels
-}
-
-/// One premultiplied entry as straight-alpha RGBA8: C/α clamped to [0, 1] (0 where α = 0), and
-/// α, each rounded to the nearest of 256 levels.
-pub fn straight_rgba8(rgba: [f32; 4]) -> [u8; 4] {
-    let alpha = rgba[3].clamp(0.0, 1.0);
-    let level = |v: f32| (v.clamp(0.0, 1.0) * 255.0).round() as u8;
-    let colour = |c: f32| if alpha > 0.0 { level(c / alpha) } else { 0 };
-    [
-        colour(rgba[0]),
-        colour(rgba[1]),
-        colour(rgba[2]),
-        level(alpha),
-    ]
-}
-
-fn encode_png(table: &PreintTable) -> anyhow::Result<Vec<u8>> {
-    use image::ImageEncoder as _;
-    let side = u32::try_from(table.size).context("table too large for a PNG")?;
-    let mut bytes = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut bytes).write_image(
-        &png_rgba8(table),
-        side,
-        side,
-        image::ExtendedColorType::Rgba8,
-    )?;
-    Ok(bytes)
-}
-
 /// Computes the table and writes it.
 pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
     let imported = super::load_preset(&args.preset, args.from, args.name.as_deref())?;
@@ -196,7 +151,10 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
         .size
         .map_or(preset.render.preintegration.size, |n| n as usize);
     let mode = args.mode.unwrap_or(preset.render.preintegration.mode);
-    let lut = preset.tf1d.lut(range, size.max(MIN_LUT_SIZE));
+    let lut = preset.tf1d.lut(
+        range,
+        size.max(voltf_core::preset::PreintegrationSettings::MIN_LUT_SIZE),
+    );
     let iso = if args.no_iso {
         &[][..]
     } else {
@@ -249,12 +207,16 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
         .out
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-    let bytes = if is_png {
-        encode_png(&table).with_context(|| format!("{}: cannot encode PNG", args.out.display()))?
+    if is_png {
+        let side = u32::try_from(table.size).context("table too large for a PNG")?;
+        crate::png::write_rgba8(
+            &args.out,
+            [side, side],
+            &preint::picture::straight_rgba8_rows(&table),
+        )?;
     } else {
-        table.to_f32_le_bytes()
-    };
-    crate::atomic_write::write_atomic(&args.out, &bytes)?;
+        crate::atomic_write::write_atomic(&args.out, &table.to_f32_le_bytes())?;
+    }
 
     if args.time {
         print_line(&format!(

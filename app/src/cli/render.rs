@@ -2,25 +2,21 @@
 //! transfer function and writes an RGBA8 PNG.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context as _;
 use voltf_core::Progress;
-use voltf_core::preint::{self, PreintParams};
+use voltf_core::preint;
 use voltf_core::preset::{Light, PresetFormat};
-use voltf_core::tf::Domain2d;
-
-use super::preintegrate::MIN_LUT_SIZE;
-use super::{VolumeArgs, print_line};
-use crate::render::device::{AdapterPreference, headless_gpu};
-use crate::render::volume_texture::DEFAULT_MAX_TEXTURE_BYTES;
-use crate::render::{
-    BlinnPhong, ClipBox, Filter, MAX_SHADED_ISO_VALUES, OrbitCamera, RenderParams, Renderer,
-    RendererOptions, Technique,
+use voltf_render::device::{AdapterPreference, headless_gpu};
+use voltf_render::volume_texture::DEFAULT_MAX_TEXTURE_BYTES;
+use voltf_render::{
+    ClipBox, Filter, MAX_SHADED_ISO_VALUES, OrbitCamera, Recipe, RenderParams, Renderer,
+    RendererOptions, SceneTables, Technique, Uploaded, Versioned, View,
 };
 
-/// The rasterized 2D TF's size, entries per axis.
-const TF2D_SIZE: usize = 256;
+use super::{VolumeArgs, print_line};
 
 /// Arguments of `voltf render`.
 #[derive(Debug, clap::Args)]
@@ -122,16 +118,9 @@ pub struct RenderArgs {
 }
 
 fn parse_technique(name: &str) -> Result<Technique, String> {
-    match name {
-        "pre" => Ok(Technique::Pre),
-        "post" => Ok(Technique::Post),
-        "preintegrated" => Ok(Technique::Preintegrated),
-        "iso" => Ok(Technique::Iso),
-        "tf2d" => Ok(Technique::Tf2d),
-        _ => Err(format!(
-            "unknown technique {name:?}; one of pre, post, preintegrated, tf2d, iso"
-        )),
-    }
+    Technique::from_name(name).ok_or_else(|| {
+        format!("unknown technique {name:?}; one of pre, post, preintegrated, tf2d, iso")
+    })
 }
 
 fn parse_positive(text: &str) -> Result<f64, String> {
@@ -259,34 +248,28 @@ fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
     }
 }
 
-/// The value range the tables span: the preset's own or the volume's, widened by ±0.5 when the
-/// volume is constant.
-fn encode_png(size: [u32; 2], rgba8: &[u8]) -> anyhow::Result<Vec<u8>> {
-    use image::ImageEncoder as _;
-    let mut bytes = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut bytes).write_image(
-        rgba8,
-        size[0],
-        size[1],
-        image::ExtendedColorType::Rgba8,
-    )?;
-    Ok(bytes)
-}
-
 /// Renders and writes the image.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
-    let volume = args.volume.load(&progress)?;
+    let volume = Arc::new(args.volume.load(&progress)?);
     let imported = super::load_preset(&args.preset, args.from, args.name.as_deref())?;
-    let range = crate::render::table_range(&imported.preset, &volume);
-    let preset = imported.preset.resolved(range);
-    let technique = match args.technique {
-        Some(t) => t,
-        None => preset.render.technique.into(),
+    let technique = args.technique.unwrap_or(imported.preset.render.technique);
+    let mut preset = imported.preset;
+    if let Some(step) = args.step {
+        preset.render.step = step;
+    }
+    let view = View {
+        technique,
+        camera: OrbitCamera {
+            azimuth_deg: args.azimuth,
+            elevation_deg: args.elevation,
+            zoom: args.zoom,
+            pan: [0.0; 2],
+        },
+        size: args.size,
     };
-    let min_spacing = volume.spacing().into_iter().fold(f64::INFINITY, f64::min);
-    let step_voxels = args.step.unwrap_or(preset.render.step);
-    let step_len_world = step_voxels * min_spacing;
+    let recipe = Recipe::new(&volume, &preset, &view);
+    let preset = &recipe.preset;
 
     let gpu = headless_gpu(args.adapter)?;
     let options = RendererOptions {
@@ -325,93 +308,66 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         );
     }
 
-    let lut_size = preset.render.preintegration.size.max(MIN_LUT_SIZE);
-    let mut lut = preset.tf1d.lut(range, lut_size);
-    match technique {
-        Technique::Pre => renderer.set_preclassified(&volume, &lut)?,
-        Technique::Tf2d => {
-            // The gradient axis spans the volume's gradient magnitudes, as the 2D histogram's.
-            let gmax = voltf_core::gradient::max_gradient_magnitude(&volume, &progress)
-                .map_err(|_| anyhow::anyhow!("cancelled"))?;
-            let domain = Domain2d {
-                value: range,
-                gradient: [0.0, if gmax > 0.0 { gmax } else { 1.0 }],
-            };
-            renderer.set_tf2d(&preset.tf2d.rasterize(&domain, TF2D_SIZE, TF2D_SIZE))?;
+    let mut tables = SceneTables {
+        lut: Some(Versioned {
+            generation: 0,
+            serial: 1,
+            value: Arc::new(recipe.lut.clone()),
+        }),
+        ..SceneTables::default()
+    };
+    if technique == Technique::Tf2d {
+        // The gradient axis spans the volume's gradient magnitudes, as the 2D histogram's.
+        let gmax = voltf_core::gradient::max_gradient_magnitude(&volume, &progress)
+            .map_err(|_| anyhow::anyhow!("cancelled"))?;
+        tables.tf2d = Some(Versioned {
+            generation: 0,
+            serial: 1,
+            value: Arc::new(recipe.tf2d(gmax)),
+        });
+    }
+    if let Some(spec) = &recipe.table {
+        if technique == Technique::Iso && preset.iso.iter().all(|s| !s.enabled) {
+            super::note(&args.preset, "the preset has no enabled iso-surface");
         }
-        Technique::Post => renderer.set_tf_lut(&lut)?,
-        Technique::Preintegrated | Technique::Iso => {
-            if technique == Technique::Iso {
-                // Iso-surfaces alone: the volume rendering part is off.
-                for entry in &mut lut.rgba {
-                    entry[3] = 0.0;
-                }
-                if preset.iso.iter().all(|s| !s.enabled) {
-                    super::note(&args.preset, "the preset has no enabled iso-surface");
-                }
-            }
-            let params = PreintParams {
-                opacity_unit_distance: preset.opacity_unit_distance,
-                mode: preset.render.preintegration.mode,
-                ..PreintParams::new(preset.render.preintegration.size, range, step_len_world)
-            };
-            let table = preint::preintegrate(&lut, &preset.iso, &params).with_context(|| {
+        let table =
+            preint::preintegrate(&spec.lut, &spec.iso, &spec.params).with_context(|| {
                 format!(
                     "{}: cannot pre-integrate preset {:?}",
                     args.preset.display(),
                     preset.name
                 )
             })?;
-            renderer.set_preint_table(&table)?;
-            // Shading uses the gradient at the crossing of (the first few) enabled surfaces.
-            let iso: Vec<f64> = preset
-                .iso
-                .iter()
-                .filter(|s| s.enabled)
-                .map(|s| s.value)
-                .collect();
-            if iso.len() > MAX_SHADED_ISO_VALUES {
-                super::note(
-                    &args.preset,
-                    &format!(
-                        "{} iso-surfaces; shading uses the crossing gradient for the first \
-                         {MAX_SHADED_ISO_VALUES}, the segment average for the others",
-                        iso.len()
-                    ),
-                );
-            }
-            renderer.set_iso_values(&iso[..iso.len().min(MAX_SHADED_ISO_VALUES)])?;
+        tables.table = Some(Versioned {
+            generation: 0,
+            serial: 1,
+            value: Arc::new(table),
+        });
+        tables.table_iso = recipe.shaded_iso.clone().into();
+        if recipe.unshaded_iso > 0 {
+            super::note(
+                &args.preset,
+                &format!(
+                    "{} iso-surfaces; shading uses the crossing gradient for the first \
+                     {MAX_SHADED_ISO_VALUES}, the segment average for the others",
+                    recipe.shaded_iso.len() + recipe.unshaded_iso
+                ),
+            );
         }
     }
-    let shading = preset.render.shading;
-    let bg = preset.render.background;
+    Uploaded::default().sync(&mut renderer, &volume, &tables, technique)?;
     let params = RenderParams {
-        size: args.size,
-        camera: OrbitCamera {
-            azimuth_deg: args.azimuth,
-            elevation_deg: args.elevation,
-            zoom: args.zoom,
-            pan: [0.0; 2],
-        },
-        technique,
-        step_len_world,
-        opacity_unit_distance: preset.opacity_unit_distance,
-        shading: args.shading.unwrap_or(shading.enabled),
-        lighting: BlinnPhong {
-            ambient: shading.ambient as f32,
-            diffuse: shading.diffuse as f32,
-            specular: shading.specular as f32,
-            shininess: shading.shininess as f32,
-        },
-        light: args.light.as_deref().copied().unwrap_or(shading.light),
+        shading: args.shading.unwrap_or(recipe.params.shading),
+        light: args
+            .light
+            .as_deref()
+            .copied()
+            .unwrap_or(recipe.params.light),
         clip: args.clip.as_deref().copied().unwrap_or_default(),
         outline: args.outline,
         filter: args.filter,
-        allow_table_rescale: false,
-        jitter: preset.render.jitter,
-        background: args
-            .background
-            .unwrap_or([bg[0] as f32, bg[1] as f32, bg[2] as f32]),
+        background: args.background.unwrap_or(recipe.params.background),
+        ..recipe.params
     };
 
     let mut frame_ms = Vec::with_capacity(args.frames as usize);
@@ -424,9 +380,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let Some(image) = image else {
         anyhow::bail!("no frame was rendered");
     };
-    let png = encode_png(image.size, &image.rgba8)
-        .with_context(|| format!("{}: cannot encode PNG", args.out.display()))?;
-    crate::atomic_write::write_atomic(&args.out, &png)?;
+    crate::png::write_rgba8(&args.out, image.size, &image.rgba8)?;
 
     if args.time {
         frame_ms.sort_by(f64::total_cmp);

@@ -1,37 +1,30 @@
 //! The egui workbench: open a volume (typed path, drag and drop, recent files or a built-in
 //! sample), see its metadata and histograms, edit its transfer function (the editors panel) and
-//! see it live in the GPU viewport (drawn through the one bridge file, [`gpu_bridge`]).
+//! see it live in the GPU viewport (drawn through the one bridge file, `viewport::gpu_bridge`).
 //! Loading, histograms and pre-integrated tables run off the UI thread.
+//!
+//! Folders by responsibility: `document` (the edited preset and its history), `editors` (the
+//! 1D, 2D, iso and pre-integration editors), `panels` (info, histograms, history, help, preset
+//! files), `viewport` (the GPU view widget and its bridge), `workbench` (the window: layout,
+//! menu, scene tables, session, exports, loading, compare mode).
 
-pub mod compare;
-pub mod compare_tables;
-pub mod default_preset;
 pub mod document;
 pub mod editors;
 pub mod file_dialog;
-pub mod gpu_bridge;
-pub mod help_panel;
-mod histogram_1d_view;
-mod histogram_2d_view;
-pub mod history_panel;
-mod info_panel;
-pub mod iso_table;
 mod job;
-pub mod preint_panel;
-pub mod preset_files;
-pub mod scene;
-pub mod session;
-pub mod tf1d_details;
-pub mod tf1d_editor;
-pub mod tf1d_transform;
-pub mod tf2d_editor;
-pub mod tf2d_paint;
+pub mod latency_probe;
+pub mod loaded;
+pub mod panels;
 pub mod viewport;
-pub mod viewport_latency;
-mod workbench;
+pub mod workbench;
+
+use std::sync::{Arc, Mutex, PoisonError};
 
 pub use job::{Job, JobState};
-pub use workbench::{Layout, Loaded, Quit, SAMPLES, Workbench};
+pub use loaded::Loaded;
+use viewport::gpu_bridge;
+pub use workbench::session;
+pub use workbench::{Layout, Quit, SAMPLES, Workbench};
 
 /// What the workbench opens when started without a volume.
 pub const DEFAULT_VOLUME: &str = "sample:phantom?size=128";
@@ -46,12 +39,28 @@ pub fn run(volume: &str) -> anyhow::Result<()> {
         ..Default::default()
     };
     let volume = volume.to_owned();
+    let failure = Arc::new(Mutex::new(None));
+    let app_failure = Arc::clone(&failure);
     eframe::run_native(
         "voltf",
         options,
-        Box::new(move |cc| Ok(Box::new(WorkbenchApp::new(cc, &volume)))),
+        Box::new(move |cc| {
+            let mut app = WorkbenchApp::new(cc, &volume);
+            app.failure = app_failure;
+            Ok(Box::new(app))
+        }),
     )
-    .map_err(|e| anyhow::anyhow!("cannot open the workbench window: {e}"))
+    .map_err(|e| anyhow::anyhow!("cannot open the workbench window: {e}"))?;
+    // The smoke test's failure, reported once eframe has closed the window (and saved the
+    // session).
+    let failure = failure
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner)
+        .take();
+    match failure {
+        Some(error) => Err(anyhow::anyhow!(error)),
+        None => Ok(()),
+    }
 }
 
 /// Set to `1` to close the window once the first volume, its histograms and a viewport frame
@@ -64,7 +73,9 @@ pub struct WorkbenchApp {
     /// The workbench.
     pub workbench: Workbench,
     /// The edit-to-frame latency probe, when `VOLTF_LATENCY_PROBE` asks for it.
-    pub probe: Option<viewport_latency::LatencyProbe>,
+    pub probe: Option<latency_probe::LatencyProbe>,
+    /// Why the smoke test ([`SMOKE_EXIT_VAR`]) closed the window, for [`run`] to report.
+    pub failure: Arc<Mutex<Option<String>>>,
 }
 
 impl WorkbenchApp {
@@ -83,14 +94,15 @@ impl WorkbenchApp {
     ) -> Self {
         let mut workbench = Workbench::default();
         match &cc.wgpu_render_state {
-            Some(render_state) => gpu_bridge::install(render_state),
+            Some(render_state) => workbench.gpu = Some(gpu_bridge::install(render_state)),
             None => workbench.error = Some("no wgpu renderer: the viewport cannot draw".to_owned()),
         }
         workbench.start_session(session_path);
         workbench.open(&cc.egui_ctx, volume);
         Self {
             workbench,
-            probe: viewport_latency::LatencyProbe::from_env(),
+            probe: latency_probe::LatencyProbe::from_env(),
+            failure: Arc::new(Mutex::new(None)),
         }
     }
 }
@@ -117,13 +129,13 @@ impl eframe::App for WorkbenchApp {
             let report = self.workbench.viewport.report();
             let error = self.workbench.error.clone().or(report.error);
             if let Some(error) = error {
-                #[expect(clippy::print_stderr, reason = "smoke-test diagnostics")]
-                {
-                    eprintln!("error: {error}");
-                }
-                std::process::exit(1);
-            }
-            if self.workbench.loaded.is_some() && report.frames > 0 && report.gpu_ms.is_some() {
+                *self.failure.lock().unwrap_or_else(PoisonError::into_inner) = Some(error);
+                self.workbench.quit = Quit::Confirmed;
+                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+            } else if self.workbench.loaded.is_some()
+                && report.frames > 0
+                && report.gpu_ms.is_some()
+            {
                 ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
             } else {
                 ui.ctx()

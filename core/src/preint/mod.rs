@@ -25,6 +25,7 @@ mod fine;
 mod iso;
 mod medium;
 pub mod output;
+pub mod picture;
 mod sampled;
 
 use crate::Progress;

@@ -19,6 +19,34 @@ pub enum Technique {
     Iso,
 }
 
+impl Technique {
+    /// Every technique, in the order the UI lists them.
+    pub const ALL: [Self; 5] = [
+        Self::Pre,
+        Self::Post,
+        Self::Preintegrated,
+        Self::Tf2d,
+        Self::Iso,
+    ];
+
+    /// The name in presets and on the command line: `pre`, `post`, `preintegrated`, `tf2d`,
+    /// `iso`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Pre => "pre",
+            Self::Post => "post",
+            Self::Preintegrated => "preintegrated",
+            Self::Tf2d => "tf2d",
+            Self::Iso => "iso",
+        }
+    }
+
+    /// The technique called `name` (see [`Technique::name`]).
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|t| t.name() == name)
+    }
+}
+
 /// Where the light comes from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
@@ -91,6 +119,18 @@ impl Default for PreintegrationSettings {
             mode: PreintegrationMode::Exact,
             size: 256,
         }
+    }
+}
+
+impl PreintegrationSettings {
+    /// The fewest entries of the 1D LUT a table is integrated from: the TF is sampled at least
+    /// this finely whatever the table size.
+    pub const MIN_LUT_SIZE: usize = 1024;
+
+    /// The entries of the 1D LUT the renderer and the table are made from: the table size, at
+    /// least [`Self::MIN_LUT_SIZE`].
+    pub fn lut_size(&self) -> usize {
+        self.size.max(Self::MIN_LUT_SIZE)
     }
 }
 

@@ -1,0 +1,82 @@
+//! One device and the volumes uploaded to it: every renderer made through a [`GpuContext`]
+//! shares one upload per volume, so the viewport, the compare views and the exports of the
+//! workbench upload a volume once.
+
+use std::sync::{Arc, Mutex, PoisonError, Weak};
+
+use voltf_core::Volume;
+
+use crate::device::{AdapterPreference, headless_gpu};
+use crate::{
+    GpuVolume, Image, RenderError, RenderParams, Renderer, RendererOptions, SceneTables, Uploaded,
+};
+
+/// A device, its queue and the volumes uploaded to it (held weakly: an upload lives as long
+/// as a renderer uses it).
+pub struct GpuContext {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    uploads: Mutex<Vec<(Weak<Volume>, Weak<GpuVolume>)>>,
+}
+
+impl GpuContext {
+    /// A context over a host's device (egui-wgpu's, say).
+    pub fn new(device: wgpu::Device, queue: wgpu::Queue) -> Self {
+        Self {
+            device,
+            queue,
+            uploads: Mutex::new(Vec::new()),
+        }
+    }
+
+    /// A context over a headless device on the preferred adapter.
+    pub fn headless(preference: AdapterPreference) -> Result<Self, RenderError> {
+        let gpu = headless_gpu(preference)?;
+        Ok(Self::new(gpu.device, gpu.queue))
+    }
+
+    /// `volume` on this device with the default [`RendererOptions`]: the upload another
+    /// renderer already uses, else a new one.
+    pub fn volume(&self, volume: &Arc<Volume>) -> Result<Arc<GpuVolume>, RenderError> {
+        let mut uploads = self.uploads.lock().unwrap_or_else(PoisonError::into_inner);
+        uploads.retain(|(v, g)| v.strong_count() > 0 && g.strong_count() > 0);
+        let found = uploads
+            .iter()
+            .find(|(v, _)| std::ptr::eq(v.as_ptr(), Arc::as_ptr(volume)))
+            .and_then(|(_, g)| g.upgrade());
+        if let Some(gpu) = found {
+            return Ok(gpu);
+        }
+        let gpu = Arc::new(GpuVolume::upload(
+            &self.device,
+            &self.queue,
+            volume,
+            &RendererOptions::default(),
+        )?);
+        uploads.push((Arc::downgrade(volume), Arc::downgrade(&gpu)));
+        Ok(gpu)
+    }
+
+    /// A renderer of `volume` on the shared upload.
+    pub fn renderer(&self, volume: &Arc<Volume>) -> Result<Renderer, RenderError> {
+        Renderer::for_volume(&self.device, &self.queue, self.volume(volume)?)
+    }
+
+    /// Renders one frame of `volume` with `tables` and reads it back (exports, compare's
+    /// difference); blocks until the frame is read, so call it off the UI thread.
+    pub fn render_image(
+        &self,
+        volume: &Arc<Volume>,
+        tables: &SceneTables,
+        params: &RenderParams,
+    ) -> Result<Image, RenderError> {
+        let mut renderer = self.renderer(volume)?;
+        let synced = Uploaded::default().sync(&mut renderer, volume, tables, params.technique)?;
+        renderer.render(&RenderParams {
+            technique: synced.technique,
+            ..*params
+        })
+    }
+}

@@ -1,0 +1,339 @@
+//! The ray-casting pass: the joined `shaders/raycast/*.wgsl` ([`crate::shaders::RAYCAST`]), its
+//! uniform block and bind group layout, and one pipeline per [`Variant`].
+
+use bytemuck::{Pod, Zeroable};
+use voltf_core::preset::Technique;
+
+/// The colour format the pass renders into.
+pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+
+/// How the shader classifies a sample (its `CLASSIFY` override): the techniques that share a
+/// shader path share a value (pre-integrated and iso both read the table).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Classification {
+    /// The 1D LUT with opacity correction (`CLASSIFY_POST`).
+    Post = 0,
+    /// The pre-integrated table for (previous sample, this sample) (`CLASSIFY_TABLE`).
+    Table = 1,
+    /// The pre-classified RGBA volume (`CLASSIFY_PRE`).
+    Pre = 2,
+    /// The 2D TF over (value, gradient magnitude) (`CLASSIFY_TF2D`).
+    Tf2d = 3,
+}
+
+impl Classification {
+    /// How many the shader knows.
+    pub const COUNT: usize = 4;
+
+    /// The shader path of `technique`.
+    pub fn of(technique: Technique) -> Self {
+        match technique {
+            Technique::Pre => Self::Pre,
+            Technique::Post => Self::Post,
+            Technique::Preintegrated | Technique::Iso => Self::Table,
+            Technique::Tf2d => Self::Tf2d,
+        }
+    }
+}
+
+/// The shader's `FILTER` override for trilinear reconstruction.
+pub const FILTER_TRILINEAR: u32 = 0;
+/// The shader's `FILTER` override for the tricubic B-spline.
+pub const FILTER_TRICUBIC: u32 = 1;
+
+/// One specialization of the pass: every field is a WGSL override constant, so each pipeline
+/// holds only its own branches (lavapipe runs both sides of a branch on a uniform value, and a
+/// shader with every branch live ran post-classification about twice as slowly).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Variant {
+    /// The classification path.
+    pub classification: Classification,
+    /// Blinn–Phong on.
+    pub shading: bool,
+    /// The tricubic B-spline instead of trilinear reconstruction.
+    pub tricubic: bool,
+    /// Gradients from the precomputed texture instead of central differences.
+    pub gradient_texture: bool,
+}
+
+impl Variant {
+    /// How many variants there are.
+    pub const COUNT: usize = Classification::COUNT * 8;
+
+    /// A dense index in `0..COUNT`.
+    fn index(self) -> usize {
+        (((self.classification as usize) * 2 + usize::from(self.shading)) * 2
+            + usize::from(self.tricubic))
+            * 2
+            + usize::from(self.gradient_texture)
+    }
+
+    /// The override constants.
+    fn constants(self) -> [(&'static str, f64); 4] {
+        let filter = if self.tricubic {
+            FILTER_TRICUBIC
+        } else {
+            FILTER_TRILINEAR
+        };
+        [
+            ("CLASSIFY", f64::from(self.classification as u32)),
+            ("SHADING", f64::from(u8::from(self.shading))),
+            ("FILTER", f64::from(filter)),
+            (
+                "GRADIENT_TEXTURE",
+                f64::from(u8::from(self.gradient_texture)),
+            ),
+        ]
+    }
+}
+
+/// Declares a `#[repr(C)]` uniform struct and its [`FIELDS`](RaycastUniforms::FIELDS) table
+/// (name and byte offset of each field), which a test compares with the WGSL struct through
+/// naga's layouter.
+macro_rules! uniform_block {
+    ($(#[$meta:meta])* pub struct $name:ident { $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)* }) => {
+        $(#[$meta])*
+        pub struct $name {
+            $($(#[$field_meta])* pub $field: $ty,)*
+        }
+
+        impl $name {
+            /// Each field's name and byte offset, in declaration order.
+            pub const FIELDS: &[(&str, usize)] =
+                &[$((stringify!($field), std::mem::offset_of!($name, $field)),)*];
+        }
+    };
+}
+
+uniform_block! {
+    /// The shader's `Params` (`shaders/raycast/params.wgsl`), field for field: each `vec3` is
+    /// followed by a scalar so the Rust layout has no hidden padding.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+    pub struct RaycastUniforms {
+        /// Column-major `world_from_clip`.
+        pub world_from_clip: [[f32; 4]; 4],
+        /// Column-major `volume_from_world`.
+        pub volume_from_world: [[f32; 4]; 4],
+        /// Background colour, linear RGB.
+        pub background_rgb: [f32; 3],
+        /// 1: the tricubic filter's fetches use the linear sampler.
+        pub tricubic_uses_sampler: u32,
+        /// The clip box's minimum corner, volume space.
+        pub clip_lo: [f32; 3],
+        /// 1: jitter each ray's start.
+        pub jitter: u32,
+        /// The clip box's maximum corner, volume space.
+        pub clip_hi: [f32; 3],
+        /// 1: trilinear reconstruction uses the linear sampler.
+        pub sampler_filters_volume: u32,
+        /// The eye, world space.
+        pub eye_world: [f32; 3],
+        /// The world size of a pixel at unit distance from the eye.
+        pub pixel_world_per_distance: f32,
+        /// The volume box's world extent.
+        pub extent_world: [f32; 3],
+        /// The outline width, pixels (0: none).
+        pub outline_width_px: f32,
+        /// The outline colour, linear RGB.
+        pub outline_rgb: [f32; 3],
+        /// How many of `iso_values` are set.
+        pub iso_count: u32,
+        /// Unit vector towards a fixed light, world space.
+        pub to_light_world: [f32; 3],
+        /// 1: a fixed light; 0: a headlight.
+        pub light_fixed: u32,
+        /// 1 / (2 · spacing) per axis, world units.
+        pub inv_two_spacing_world: [f32; 3],
+        /// The gradient texture's scale (texel units per world unit per sampled unit).
+        pub gradient_scale: f32,
+        /// Up to four iso values in texel units, for shading at the iso crossing.
+        pub iso_values: [f32; 4],
+        /// The target size, pixels.
+        pub viewport_px: [f32; 2],
+        /// 1D LUT coordinate u = texel · scale + offset.
+        pub lut_scale: f32,
+        /// See `lut_scale`.
+        pub lut_offset: f32,
+        /// Pre-integrated table coordinate u = texel · scale + offset.
+        pub table_scale: f32,
+        /// See `table_scale`.
+        pub table_offset: f32,
+        /// 2D TF value coordinate u = texel · scale + offset.
+        pub tf2d_value_scale: f32,
+        /// See `tf2d_value_scale`.
+        pub tf2d_value_offset: f32,
+        /// 2D TF gradient coordinate v = |∇texel| · scale + offset.
+        pub tf2d_gradient_scale: f32,
+        /// See `tf2d_gradient_scale`.
+        pub tf2d_gradient_offset: f32,
+        /// The step, world units.
+        pub step_len_world: f32,
+        /// Step / opacity unit distance: the opacity-correction exponent.
+        pub step_over_unit: f32,
+        /// The most steps a ray takes.
+        pub max_steps: f32,
+        /// The table rescale exponent d′/d (1: the table is for this step).
+        pub table_rescale: f32,
+        /// Blinn–Phong ambient coefficient.
+        pub ambient: f32,
+        /// Diffuse coefficient.
+        pub diffuse: f32,
+        /// Specular coefficient.
+        pub specular: f32,
+        /// Specular exponent.
+        pub shininess: f32,
+    }
+}
+
+/// The pipeline and its bind group layout.
+pub struct RaycastPipeline {
+    /// Whether the volume is bound filterable with a linear sampler (`r8unorm`; `r32float` is
+    /// not filterable without an optional feature).
+    pub filterable: bool,
+    /// The volume's sampler: linear when `filterable`, else nearest (and unused).
+    pub volume_sampler: wgpu::Sampler,
+    /// The gradient texture's linear sampler.
+    pub gradient_sampler: wgpu::Sampler,
+    /// Uniforms, the volume, the LUT, the pre-integrated table, the volume's sampler, the
+    /// pre-classified volume and the 2D TF.
+    pub bind_group_layout: wgpu::BindGroupLayout,
+    layout: wgpu::PipelineLayout,
+    module: wgpu::ShaderModule,
+    /// One full-screen-triangle pipeline per technique × shading × filter × gradient source,
+    /// compiled on first use.
+    pipelines: [Option<wgpu::RenderPipeline>; Variant::COUNT],
+}
+
+impl RaycastPipeline {
+    /// Compiles the shader for [`TARGET_FORMAT`] (the pipelines follow on first use);
+    /// `filterable`:
+    /// the volume texture is filterable (`r8unorm`) and is bound with a filtering sampler.
+    pub fn new(device: &wgpu::Device, filterable: bool) -> Self {
+        let texture_entry = |binding, view_dimension, filterable| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable },
+                view_dimension,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("raycast"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                texture_entry(1, wgpu::TextureViewDimension::D3, filterable),
+                texture_entry(2, wgpu::TextureViewDimension::D2, false),
+                texture_entry(3, wgpu::TextureViewDimension::D2, false),
+                texture_entry(5, wgpu::TextureViewDimension::D3, false),
+                texture_entry(6, wgpu::TextureViewDimension::D2, false),
+                texture_entry(7, wgpu::TextureViewDimension::D3, true),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 8,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 4,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(if filterable {
+                        wgpu::SamplerBindingType::Filtering
+                    } else {
+                        wgpu::SamplerBindingType::NonFiltering
+                    }),
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("raycast"),
+            bind_group_layouts: &[Some(&bind_group_layout)],
+            immediate_size: 0,
+        });
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(crate::shaders::RAYCAST.name),
+            source: wgpu::ShaderSource::Wgsl(crate::shaders::RAYCAST.source.into()),
+        });
+        let filter = if filterable {
+            wgpu::FilterMode::Linear
+        } else {
+            wgpu::FilterMode::Nearest
+        };
+        let volume_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("volume"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: filter,
+            min_filter: filter,
+            ..Default::default()
+        });
+        let gradient_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("gradients"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            address_mode_w: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..Default::default()
+        });
+        Self {
+            filterable,
+            volume_sampler,
+            gradient_sampler,
+            bind_group_layout,
+            layout,
+            module,
+            pipelines: Default::default(),
+        }
+    }
+
+    /// The pipeline of `variant`, compiled on first use.
+    pub fn pipeline(&mut self, device: &wgpu::Device, variant: Variant) -> &wgpu::RenderPipeline {
+        let slot = variant.index();
+        let (layout, module) = (&self.layout, &self.module);
+        self.pipelines[slot].get_or_insert_with(|| {
+            let constants = variant.constants();
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("raycast"),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &constants,
+                        ..Default::default()
+                    },
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: TARGET_FORMAT,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        })
+    }
+}

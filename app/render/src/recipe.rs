@@ -1,0 +1,171 @@
+//! The one recipe from a preset to a frame: what the renderer needs for (volume, preset, view).
+//! `voltf render`, the workbench's viewport, compare mode and the screenshot export all start
+//! here, so a preset looks the same everywhere.
+//!
+//! The preset is resolved against its value range ([`table_range`]); the 1D LUT has
+//! [`PreintegrationSettings::lut_size`] entries; the pre-integrated table is for the frame's
+//! `step_len_world` (`render.step` voxels of the smallest spacing) with the LUT's opacity
+//! zeroed for the iso technique (iso-surfaces alone); the 2D TF is rasterized over
+//! (value range, [0, max |∇|]); shading uses the first [`MAX_SHADED_ISO_VALUES`] enabled iso
+//! values.
+//!
+//! [`PreintegrationSettings::lut_size`]: voltf_core::preset::PreintegrationSettings::lut_size
+
+use voltf_core::Volume;
+use voltf_core::preint::PreintParams;
+use voltf_core::preset::Preset;
+use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d};
+
+use crate::{BlinnPhong, MAX_SHADED_ISO_VALUES, OrbitCamera, RenderParams, Technique};
+
+/// The rasterized 2D TF's size, entries per axis.
+pub const TF2D_SIZE: usize = 256;
+
+/// What the caller chose besides the preset.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct View {
+    /// The technique (the preset's `render.technique` unless overridden).
+    pub technique: Technique,
+    /// The camera.
+    pub camera: OrbitCamera,
+    /// The image size, pixels.
+    pub size: [u32; 2],
+}
+
+/// What a pre-integrated table is computed from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TableSpec {
+    /// The 1D TF (opacity zeroed for the iso technique).
+    pub lut: Lut1d,
+    /// The preset's iso-surfaces.
+    pub iso: Vec<IsoSurface>,
+    /// Size, range, step, opacity unit distance and mode.
+    pub params: PreintParams,
+}
+
+/// Everything the renderer needs for a preset on a volume, as one value.
+#[derive(Clone, Debug)]
+pub struct Recipe {
+    /// The preset resolved against [`Recipe::range`].
+    pub preset: Preset,
+    /// The value range the tables span.
+    pub range: [f64; 2],
+    /// The 1D LUT (post- and pre-classification).
+    pub lut: Lut1d,
+    /// The pre-integrated table to compute, for the pre-integrated and iso techniques.
+    pub table: Option<TableSpec>,
+    /// The enabled iso values the shader shades at their crossing (the first
+    /// [`MAX_SHADED_ISO_VALUES`]).
+    pub shaded_iso: Vec<f64>,
+    /// Enabled iso values beyond those, shaded with the segment average.
+    pub unshaded_iso: usize,
+    /// The frame parameters from the preset and the view (clip, outline and filter default).
+    pub params: RenderParams,
+}
+
+impl Recipe {
+    /// The recipe for `preset` on `volume` seen by `view`.
+    pub fn new(volume: &Volume, preset: &Preset, view: &View) -> Self {
+        let range = table_range(preset, volume);
+        let preset = preset.resolved(range);
+        let lut = preset
+            .tf1d
+            .lut(range, preset.render.preintegration.lut_size());
+        let technique = view.technique;
+        let step_len_world = step_len_world(&preset, volume);
+        let table = matches!(technique, Technique::Preintegrated | Technique::Iso).then(|| {
+            let mut lut = lut.clone();
+            if technique == Technique::Iso {
+                // Iso-surfaces alone: the volume-rendering part is off.
+                for entry in &mut lut.rgba {
+                    entry[3] = 0.0;
+                }
+            }
+            TableSpec {
+                lut,
+                iso: preset.iso.clone(),
+                params: PreintParams {
+                    opacity_unit_distance: preset.opacity_unit_distance,
+                    mode: preset.render.preintegration.mode,
+                    ..PreintParams::new(preset.render.preintegration.size, range, step_len_world)
+                },
+            }
+        });
+        let enabled: Vec<f64> = preset
+            .iso
+            .iter()
+            .filter(|s| s.enabled)
+            .map(|s| s.value)
+            .collect();
+        let shaded = enabled.len().min(MAX_SHADED_ISO_VALUES);
+        let shading = preset.render.shading;
+        let bg = preset.render.background;
+        let params = RenderParams {
+            size: view.size,
+            camera: view.camera,
+            technique,
+            step_len_world,
+            opacity_unit_distance: preset.opacity_unit_distance,
+            shading: shading.enabled,
+            lighting: BlinnPhong {
+                ambient: shading.ambient as f32,
+                diffuse: shading.diffuse as f32,
+                specular: shading.specular as f32,
+                shininess: shading.shininess as f32,
+            },
+            light: shading.light,
+            jitter: preset.render.jitter,
+            background: [bg[0] as f32, bg[1] as f32, bg[2] as f32],
+            ..RenderParams::default()
+        };
+        Self {
+            range,
+            lut,
+            table,
+            shaded_iso: enabled[..shaded].to_vec(),
+            unshaded_iso: enabled.len() - shaded,
+            params,
+            preset,
+        }
+    }
+
+    /// The 2D TF's domain: the value range × [0, `gradient_max`] (the 2D histogram's gradient
+    /// axis; [0, 1] for a constant volume).
+    pub fn tf2d_domain(&self, gradient_max: f64) -> Domain2d {
+        Domain2d {
+            value: self.range,
+            gradient: [
+                0.0,
+                if gradient_max > 0.0 {
+                    gradient_max
+                } else {
+                    1.0
+                },
+            ],
+        }
+    }
+
+    /// The preset's 2D TF rasterized over [`Recipe::tf2d_domain`].
+    pub fn tf2d(&self, gradient_max: f64) -> Table2d {
+        self.preset
+            .tf2d
+            .rasterize(&self.tf2d_domain(gradient_max), TF2D_SIZE, TF2D_SIZE)
+    }
+}
+
+/// The value range the tables span for `preset` on `volume`: the preset's domain (its
+/// `value_range`, else the volume's), widened by half a unit each way when it is empty (a
+/// constant volume), so every table has low < high.
+pub fn table_range(preset: &Preset, volume: &Volume) -> [f64; 2] {
+    let [lo, hi] = preset.domain(volume.range());
+    if lo < hi {
+        [lo, hi]
+    } else {
+        [lo - 0.5, hi + 0.5]
+    }
+}
+
+/// The frame's sampling step: `render.step` voxels of the smallest spacing, world units.
+pub fn step_len_world(preset: &Preset, volume: &Volume) -> f64 {
+    preset.render.step * volume.min_spacing()
+}

@@ -1,0 +1,44 @@
+//! The WGSL modules, joined at build time from the stage files in `shaders/` (`concat!` of
+//! `include_str!`s, so a module is one string in the binary and no file is read at run time).
+
+/// One shader module: its name, the files it is joined from (relative to `shaders/`, in
+/// order) and the joined source.
+#[derive(Clone, Copy, Debug)]
+pub struct ShaderModule {
+    /// A short name, also the module's label.
+    pub name: &'static str,
+    /// The files joined, in order.
+    pub files: &'static [&'static str],
+    /// The joined WGSL source.
+    pub source: &'static str,
+}
+
+/// Joins files of `shaders/` into a [`ShaderModule`].
+macro_rules! joined {
+    ($name:literal: $($file:literal),+ $(,)?) => {
+        ShaderModule {
+            name: $name,
+            files: &[$($file),+],
+            source: concat!($(include_str!(concat!("../../../shaders/", $file))),+),
+        }
+    };
+}
+
+/// Volume ray casting: the full-screen triangle, then the five stages.
+pub const RAYCAST: ShaderModule = joined!("raycast":
+    "fullscreen.wgsl",
+    "raycast/params.wgsl",
+    "raycast/reconstruct.wgsl",
+    "raycast/classify.wgsl",
+    "raycast/shade.wgsl",
+    "raycast/march.wgsl",
+);
+
+/// The viewport composite: the full-screen triangle, then the blit.
+pub const BLIT: ShaderModule = joined!("blit": "fullscreen.wgsl", "blit.wgsl");
+
+/// The tests' probe that copies a 3D texture into a buffer.
+pub const TEXTURE_PROBE: ShaderModule = joined!("texture_probe": "texture_probe.wgsl");
+
+/// Every module; together their files are every WGSL file in `shaders/`.
+pub const ALL: [ShaderModule; 3] = [RAYCAST, BLIT, TEXTURE_PROBE];

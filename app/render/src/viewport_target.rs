@@ -1,0 +1,131 @@
+//! A frame inside a host's window: one viewport's renderer, the tables it has uploaded, and the
+//! blit that composites its offscreen frame into the host's render pass. The host (the egui
+//! bridge) calls [`ViewportTarget::prepare`] before its pass and [`ViewportTarget::paint`]
+//! inside it.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use voltf_core::Volume;
+
+use crate::blit::{Blit, BlitBinding};
+use crate::{GpuContext, RenderError, RenderParams, Renderer, SceneTables, Technique, Uploaded};
+
+/// What a prepared frame was, for the host to report.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PreparedFrame {
+    /// CPU time for uploads plus recording, ms.
+    pub encode_ms: f64,
+    /// The technique drawn (post-classification while a table is missing).
+    pub technique: Technique,
+    /// The document generation of the table drawn, if any.
+    pub table_generation: Option<u64>,
+    /// The document generation of the LUT.
+    pub lut_generation: Option<u64>,
+    /// The volume texture's downsampling factor.
+    pub downsample: u32,
+    /// `Some(d′/d)` when a table computed for another step was rescaled.
+    pub table_rescale: Option<f64>,
+    /// CPU time of a pre-classification done for this frame, ms.
+    pub preclassify_ms: Option<f64>,
+    /// The frame's size, pixels.
+    pub size: [u32; 2],
+}
+
+/// One viewport's GPU state.
+pub struct ViewportTarget {
+    volume: Arc<Volume>,
+    renderer: Renderer,
+    uploaded: Uploaded,
+    binding: BlitBinding,
+    /// The parameters and uploads of the frame in the target, to skip identical re-renders.
+    last_frame: Option<(RenderParams, Uploaded)>,
+}
+
+impl ViewportTarget {
+    /// A target drawing `volume` (shared with the context's other renderers).
+    pub fn new(gpu: &GpuContext, volume: &Arc<Volume>) -> Result<Self, RenderError> {
+        Ok(Self {
+            volume: Arc::clone(volume),
+            renderer: gpu.renderer(volume)?,
+            uploaded: Uploaded::default(),
+            binding: BlitBinding::new(&gpu.device),
+            last_frame: None,
+        })
+    }
+
+    /// Whether this target draws `volume`.
+    pub fn draws(&self, volume: &Arc<Volume>) -> bool {
+        Arc::ptr_eq(&self.volume, volume)
+    }
+
+    /// Uploads what changed and, unless the frame would be identical to the one in the target,
+    /// records and submits it. `rect_px` is the rect in the host's framebuffer (x, y, width,
+    /// height). A table computed for another step is rescaled meanwhile (reported). Returns
+    /// `None` when the frame was unchanged.
+    pub fn prepare(
+        &mut self,
+        gpu: &GpuContext,
+        blit: &Blit,
+        tables: &SceneTables,
+        params: &RenderParams,
+        rect_px: [f32; 4],
+    ) -> Result<Option<PreparedFrame>, RenderError> {
+        let start = Instant::now();
+        let result = self.prepare_inner(gpu, blit, tables, params, rect_px, start);
+        if result.is_err() {
+            self.binding.clear();
+            self.last_frame = None;
+        }
+        result
+    }
+
+    fn prepare_inner(
+        &mut self,
+        gpu: &GpuContext,
+        blit: &Blit,
+        tables: &SceneTables,
+        params: &RenderParams,
+        rect_px: [f32; 4],
+        start: Instant,
+    ) -> Result<Option<PreparedFrame>, RenderError> {
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        self.binding
+            .write_uniforms(queue, &blit.uniforms(rect_px, params.background));
+        let synced =
+            self.uploaded
+                .sync(&mut self.renderer, &self.volume, tables, params.technique)?;
+        let params = RenderParams {
+            technique: synced.technique,
+            allow_table_rescale: synced.table_generation.is_some(),
+            ..*params
+        };
+        let key = (params, synced.used);
+        if self.last_frame == Some(key) && self.binding.has_frame() {
+            return Ok(None);
+        }
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("viewport frame"),
+        });
+        let view = self.renderer.encode(&mut encoder, &params)?;
+        self.binding.bind_frame(device, blit, view);
+        let encode_ms = start.elapsed().as_secs_f64() * 1e3;
+        queue.submit([encoder.finish()]);
+        self.last_frame = Some(key);
+        Ok(Some(PreparedFrame {
+            encode_ms,
+            technique: params.technique,
+            table_generation: synced.table_generation,
+            lut_generation: tables.lut.as_ref().map(|l| l.generation),
+            downsample: self.renderer.volume_texture().downsample,
+            table_rescale: self.renderer.last_frame().table_rescale,
+            preclassify_ms: synced.preclassify_ms,
+            size: params.size,
+        }))
+    }
+
+    /// Composites the last frame into the host's pass (nothing before the first frame).
+    pub fn paint(&self, blit: &Blit, render_pass: &mut wgpu::RenderPass<'_>) {
+        blit.draw(render_pass, &self.binding);
+    }
+}

@@ -1,0 +1,181 @@
+//! The editing side of the workbench: one panel with tabs for the 1D and 2D TF editors, the
+//! iso-surface table, the pre-integration table, the history and the help, over one
+//! [`Document`]. The workbench hosts it in a side panel and renders whatever the document holds.
+
+use voltf_core::histogram::{Histogram1d, Histogram2d};
+
+pub mod iso;
+pub mod preint;
+pub mod shared;
+pub mod tf1d;
+pub mod tf2d;
+
+pub use preint::{PreintPanel, TableInfo};
+use tf1d::Tf1dEditor;
+use tf2d::Tf2dEditor;
+
+use super::document::Document;
+use super::panels::preset_files::PresetFiles;
+use super::panels::{help, history};
+
+/// The tabs of the editor panel.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tab {
+    /// The 1D TF over the value histogram.
+    #[default]
+    Tf1d,
+    /// The 2D TF over the value × |∇| histogram.
+    Tf2d,
+    /// The iso-surface table.
+    Iso,
+    /// The pre-integrated table.
+    Preint,
+    /// The undo history.
+    History,
+    /// Keyboard shortcuts.
+    Help,
+}
+
+impl Tab {
+    /// Every tab, in display order.
+    pub const ALL: [Self; 6] = [
+        Self::Tf1d,
+        Self::Tf2d,
+        Self::Iso,
+        Self::Preint,
+        Self::History,
+        Self::Help,
+    ];
+
+    /// The tab's label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Tf1d => "1D TF",
+            Self::Tf2d => "2D TF",
+            Self::Iso => "Iso",
+            Self::Preint => "Pre-integration",
+            Self::History => "History",
+            Self::Help => "Help",
+        }
+    }
+
+    fn tooltip(self) -> &'static str {
+        match self {
+            Self::Tf1d => "Opacity nodes, colour stops and Gaussians over the value histogram",
+            Self::Tf2d => "Widgets over the value × gradient-magnitude histogram",
+            Self::Iso => "Iso-surfaces: value, front and back colour",
+            Self::Preint => "The pre-integrated table: mode, size, timing",
+            Self::History => "Every edit as a named step; click to jump",
+            Self::Help => "Keyboard shortcuts and mouse gestures",
+        }
+    }
+}
+
+/// The state of the editor panel (selection, zoom, open tab); the edited data lives in the
+/// [`Document`].
+#[derive(Default)]
+pub struct Editors {
+    /// The open tab.
+    pub tab: Tab,
+    /// The 1D TF editor.
+    pub tf1d: Tf1dEditor,
+    /// The 2D TF editor.
+    pub tf2d: Tf2dEditor,
+    /// The pre-integration panel.
+    pub preint: PreintPanel,
+    /// Open, save, import and export.
+    pub files: PresetFiles,
+}
+
+impl Editors {
+    /// Draws the editor panel for `doc` over the volume's histograms; `table` is the current
+    /// pre-integrated table for the preview.
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        doc: &mut Document,
+        histogram_1d: &Histogram1d,
+        histogram_2d: &Histogram2d,
+        table: &TableInfo<'_>,
+    ) {
+        // A gesture (a drag of a handle or of a number) ends when the pointer is released.
+        if doc.in_gesture() && !ui.input(|i| i.pointer.any_down()) {
+            doc.end_gesture();
+        }
+        self.files.windows_ui(ui.ctx(), doc);
+        ui.horizontal_wrapped(|ui| {
+            for tab in Tab::ALL {
+                ui.selectable_value(&mut self.tab, tab, tab.label())
+                    .on_hover_text(tab.tooltip());
+            }
+        });
+        ui.separator();
+        match self.tab {
+            Tab::History => history::history_panel_ui(ui, doc),
+            Tab::Help => help::help_panel_ui(ui),
+            Tab::Tf1d => self.tf1d.ui(ui, doc, histogram_1d),
+            Tab::Iso => iso::iso_table_ui(ui, doc, histogram_1d),
+            Tab::Preint => self.preint.ui(ui, doc, table),
+            Tab::Tf2d => self.tf2d.ui(ui, doc, histogram_2d),
+        }
+    }
+
+    /// Handles the editors' keyboard shortcuts (undo, redo, delete the selection). Call once per
+    /// frame before drawing; shortcuts are left to a focused text field.
+    pub fn handle_shortcuts(&mut self, ctx: &egui::Context, doc: &mut Document) {
+        if ctx.text_edit_focused() {
+            return;
+        }
+        let (redo, undo, delete) = ctx.input_mut(|i| {
+            use egui::{Key, KeyboardShortcut, Modifiers};
+            // Ctrl+Shift+Z first: Ctrl+Z matches it too (shift is not required to be up).
+            let redo = i.consume_shortcut(&KeyboardShortcut::new(
+                Modifiers::COMMAND | Modifiers::SHIFT,
+                Key::Z,
+            )) || i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y));
+            let undo = i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z));
+            let delete = i.consume_key(Modifiers::NONE, Key::Delete)
+                || i.consume_key(Modifiers::NONE, Key::Backspace);
+            (redo, undo, delete)
+        });
+        if delete {
+            match self.tab {
+                Tab::Tf1d => {
+                    self.tf1d.delete_selection(doc);
+                }
+                Tab::Tf2d => {
+                    self.tf2d.delete_selection(doc);
+                }
+                Tab::Iso | Tab::Preint | Tab::History | Tab::Help => {}
+            }
+        }
+        if redo {
+            doc.redo();
+        }
+        if undo {
+            doc.undo();
+        }
+    }
+
+    /// The preset items of the File menu (open, save, import, export).
+    pub fn menu_ui(&mut self, ui: &mut egui::Ui, doc: &mut Document) {
+        self.files.menu_ui(ui, doc);
+        ui.separator();
+        if ui
+            .add_enabled(doc.can_undo(), egui::Button::new("Undo"))
+            .on_hover_text("Ctrl+Z")
+            .clicked()
+        {
+            doc.undo();
+            ui.close();
+        }
+        if ui
+            .add_enabled(doc.can_redo(), egui::Button::new("Redo"))
+            .on_hover_text("Ctrl+Shift+Z")
+            .clicked()
+        {
+            doc.redo();
+            ui.close();
+        }
+    }
+}

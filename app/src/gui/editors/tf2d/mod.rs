@@ -1,0 +1,387 @@
+//! The 2D TF editor over the value × |∇| histogram: a toolbar that adds triangle, box, ellipse
+//! and polygon widgets; select, move, resize and rotate them with their handles; colour,
+//! opacity and softness of the selected one; the rasterized 2D TF drawn over the histogram.
+//!
+//! All geometry is core's ([`voltf_core::tf::two_d`]): hit-testing, handles, drags and
+//! outlines are pure functions of the widget and the domain; this file maps screen points to
+//! data coordinates, forwards drags to the document and draws what core returns.
+
+use egui::{Pos2, Rect, Sense, pos2, vec2};
+use voltf_core::histogram::Histogram2d;
+use voltf_core::preset::{Positions, Preset};
+use voltf_core::tf::two_d::{Domain2d, Hit, HitTarget, Widget2d};
+
+mod paint;
+pub mod transform;
+
+use paint::Tf2dTextures;
+pub use transform::PlotTransform2d;
+
+use super::shared::{GRAB_RADIUS, color_moved};
+use crate::gui::document::Document;
+
+/// Height of the plot, points.
+const PLOT_HEIGHT: f32 = 260.0;
+
+/// The shapes the toolbar creates.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NewShape {
+    /// Kniss's boundary triangle.
+    Triangle,
+    /// An axis-aligned box.
+    Box,
+    /// An ellipse.
+    Ellipse,
+    /// A polygon (a pentagon to start with; drag its vertices).
+    Polygon,
+}
+
+impl NewShape {
+    /// Every shape, in toolbar order.
+    pub const ALL: [Self; 4] = [Self::Triangle, Self::Box, Self::Ellipse, Self::Polygon];
+
+    /// The toolbar label.
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Triangle => "+ Triangle",
+            Self::Box => "+ Box",
+            Self::Ellipse => "+ Ellipse",
+            Self::Polygon => "+ Polygon",
+        }
+    }
+
+    fn name(self) -> &'static str {
+        match self {
+            Self::Triangle => "triangle",
+            Self::Box => "box",
+            Self::Ellipse => "ellipse",
+            Self::Polygon => "polygon",
+        }
+    }
+
+    /// The new widget, placed at the middle of `domain` and sized as a fraction of it.
+    pub fn widget(self, domain: &Domain2d) -> Widget2d {
+        let [v_lo, v_hi] = domain.value;
+        let [g_lo, g_hi] = domain.gradient;
+        let (dv, dg) = (v_hi - v_lo, g_hi - g_lo);
+        let (vc, gc) = (v_lo + 0.5 * dv, g_lo + 0.5 * dg);
+        match self {
+            Self::Triangle => Widget2d::triangle(vc, g_lo + 0.6 * dg, 0.1 * dv),
+            Self::Box => Widget2d::boxed(
+                [vc - 0.1 * dv, vc + 0.1 * dv],
+                [gc - 0.15 * dg, gc + 0.15 * dg],
+            ),
+            Self::Ellipse => Widget2d::ellipse([vc, gc], [0.12 * dv, 0.15 * dg], 0.0),
+            Self::Polygon => {
+                let points = (0..5)
+                    .map(|k| {
+                        let angle = std::f64::consts::TAU * f64::from(k) / 5.0
+                            + std::f64::consts::FRAC_PI_2;
+                        [vc + 0.12 * dv * angle.cos(), gc + 0.18 * dg * angle.sin()]
+                    })
+                    .collect();
+                Widget2d::polygon(points)
+            }
+        }
+    }
+}
+
+/// The 2D editor's own state; the widgets live in the document.
+#[derive(Default)]
+pub struct Tf2dEditor {
+    /// The selected widget.
+    pub selection: Option<usize>,
+    drag: Option<(Hit, [f64; 2])>,
+    /// The vertices of a polygon being drawn by clicks (data coordinates); `None` when not
+    /// drawing.
+    pub drawing: Option<Vec<[f64; 2]>>,
+    transform: Option<PlotTransform2d>,
+    textures: Tf2dTextures,
+}
+
+/// The plane the editor shows for `preset` over `histogram`: the preset's value domain (the
+/// unit interval for relative presets) × the histogram's gradient range.
+pub fn editor_domain(preset: &Preset, histogram: &Histogram2d) -> Domain2d {
+    let value = if preset.positions == Positions::Relative {
+        [0.0, 1.0]
+    } else {
+        preset.domain(histogram.value_range)
+    };
+    Domain2d::new(value, histogram.gradient_range)
+}
+
+impl Tf2dEditor {
+    /// The plot transform as last drawn.
+    pub fn transform(&self) -> Option<PlotTransform2d> {
+        self.transform
+    }
+
+    /// Draws the editor for `doc` over `histogram`.
+    pub fn ui(&mut self, ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram2d) {
+        if self
+            .selection
+            .is_some_and(|k| k >= doc.preset().tf2d.widgets.len())
+        {
+            self.selection = None;
+        }
+        let domain = editor_domain(doc.preset(), histogram);
+        ui.horizontal_wrapped(|ui| {
+            for shape in NewShape::ALL {
+                if ui
+                    .button(shape.label())
+                    .on_hover_text(format!(
+                        "Add a {} widget in the middle of the plane",
+                        shape.name()
+                    ))
+                    .clicked()
+                {
+                    let k = doc.preset().tf2d.widgets.len();
+                    let widget = shape.widget(&domain);
+                    doc.edit(&format!("add {} widget", shape.name()), |p| {
+                        p.tf2d.widgets.push(widget);
+                    });
+                    self.selection = Some(k);
+                }
+            }
+            self.drawing_toolbar_ui(ui, doc);
+        });
+        let width = ui.available_width().max(120.0);
+        let (rect, response) =
+            ui.allocate_exact_size(vec2(width, PLOT_HEIGHT), Sense::click_and_drag());
+        response.widget_info(|| {
+            egui::WidgetInfo::labeled(egui::Role::Canvas, true, "2D transfer function plot")
+        });
+        let transform = PlotTransform2d { rect, domain };
+        self.transform = Some(transform);
+        self.interaction(ui, &response, doc, &transform);
+        let response = response.on_hover_text(
+            "Drag a widget to move it, a handle to resize or rotate it · click to select · \
+             right-click or Delete to remove",
+        );
+        let selection = self.selection;
+        response.context_menu(|ui| {
+            if let Some(k) = selection {
+                if ui.button(format!("Remove widget {k}")).clicked() {
+                    self.delete_selection(doc);
+                    ui.close();
+                }
+            } else {
+                ui.label("Right-click a widget to remove it");
+            }
+        });
+        let drawing = self.drawing.clone();
+        paint::plot_ui(
+            ui,
+            &transform,
+            doc.preset(),
+            doc.generation(),
+            histogram,
+            self.selection,
+            &mut self.textures,
+        );
+        if let Some(points) = drawing {
+            let painter = ui.painter_at(rect);
+            let screen: Vec<Pos2> = points.iter().map(|&p| transform.screen(p)).collect();
+            let stroke = egui::Stroke::new(1.5, egui::Color32::from_rgb(120, 220, 120));
+            painter.add(egui::Shape::line(screen.clone(), stroke));
+            for p in screen {
+                painter.circle_filled(p, 3.5, stroke.color);
+            }
+        }
+        ui.label(format!(
+            "value [{:.4}, {:.4}] to the right · gradient magnitude [{:.4}, {:.4}] up (data units per world unit)",
+            domain.value[0], domain.value[1], domain.gradient[0], domain.gradient[1]
+        ));
+        self.properties_ui(ui, doc);
+    }
+
+    /// Removes the selected widget; `false` when none was selected.
+    pub fn delete_selection(&mut self, doc: &mut Document) -> bool {
+        let Some(k) = self.selection.take() else {
+            return false;
+        };
+        doc.edit(&format!("remove widget {k}"), |p| {
+            if k < p.tf2d.widgets.len() {
+                p.tf2d.widgets.remove(k);
+            }
+        });
+        true
+    }
+
+    fn drawing_toolbar_ui(&mut self, ui: &mut egui::Ui, doc: &mut Document) {
+        let Some(points) = &self.drawing else {
+            if ui
+                .button("Draw polygon")
+                .on_hover_text("Click vertices on the plot, then Finish (or Enter); Escape cancels")
+                .clicked()
+            {
+                self.drawing = Some(Vec::new());
+                self.selection = None;
+            }
+            return;
+        };
+        let count = points.len();
+        ui.label(format!("{count} vertices"));
+        let finish = ui
+            .add_enabled(count >= 3, egui::Button::new("Finish"))
+            .on_hover_text("Close the polygon (at least 3 vertices)")
+            .clicked()
+            || (count >= 3 && ui.input(|i| i.key_pressed(egui::Key::Enter)));
+        let cancel = ui
+            .button("Cancel")
+            .on_hover_text("Stop drawing (Escape)")
+            .clicked()
+            || ui.input(|i| i.key_pressed(egui::Key::Escape));
+        if finish && let Some(points) = self.drawing.take() {
+            let k = doc.preset().tf2d.widgets.len();
+            doc.edit("draw polygon widget", |p| {
+                p.tf2d.widgets.push(Widget2d::polygon(points));
+            });
+            self.selection = Some(k);
+        } else if cancel {
+            self.drawing = None;
+        }
+    }
+
+    fn interaction(
+        &mut self,
+        ui: &egui::Ui,
+        response: &egui::Response,
+        doc: &mut Document,
+        t: &PlotTransform2d,
+    ) {
+        if let Some(points) = &mut self.drawing {
+            if response.clicked()
+                && let Some(pointer) = response.interact_pointer_pos()
+            {
+                points.push(t.data(pointer));
+            }
+            return;
+        }
+        let hit_at = |doc: &Document, s: Pos2| {
+            doc.preset()
+                .tf2d
+                .hit_test(t.data(s), &t.domain, t.tolerance_normalized())
+        };
+        if response.drag_started_by(egui::PointerButton::Primary)
+            && let Some(origin) = ui.input(|i| i.pointer.press_origin())
+        {
+            self.drag = hit_at(doc, origin).map(|hit| (hit, t.data(origin)));
+            if let Some((hit, _)) = self.drag {
+                self.selection = Some(hit.widget);
+                doc.begin_gesture(&drag_description(hit));
+            }
+        }
+        if response.dragged()
+            && let Some((hit, last)) = self.drag
+            && let Some(pointer) = response.interact_pointer_pos()
+        {
+            let now = t.data(pointer);
+            let domain = t.domain;
+            doc.edit_merging(&drag_description(hit), |p| {
+                if let Some(widget) = p.tf2d.widgets.get_mut(hit.widget) {
+                    widget.drag(hit.target, last, now, &domain);
+                }
+            });
+            self.drag = Some((hit, now));
+        }
+        if response.drag_stopped() {
+            self.drag = None;
+            doc.end_gesture();
+        }
+        if (response.clicked() || response.secondary_clicked())
+            && let Some(pointer) = response.interact_pointer_pos()
+        {
+            self.selection = hit_at(doc, pointer).map(|hit| hit.widget);
+        }
+    }
+
+    #[allow(
+        clippy::float_cmp,
+        reason = "which field an edit changed: exact inequality is the question"
+    )]
+    fn properties_ui(&mut self, ui: &mut egui::Ui, doc: &mut Document) {
+        let Some(k) = self.selection else {
+            ui.weak("Add a widget with the toolbar, or click one to select it.");
+            return;
+        };
+        let Some(widget) = doc.preset().tf2d.widgets.get(k).cloned() else {
+            return;
+        };
+        let mut edited = widget.clone();
+        let mut remove = false;
+        egui::Grid::new("tf2d_properties")
+            .num_columns(2)
+            .show(ui, |ui| {
+                ui.strong(format!("Widget {k}: {}", shape_name(&widget)));
+                remove = ui
+                    .button("Remove")
+                    .on_hover_text("Remove this widget (Delete)")
+                    .clicked();
+                ui.end_row();
+                ui.label("colour");
+                let mut rgb = widget.color.map(|c| c as f32);
+                let picked = egui::color_picker::color_edit_button_rgb(ui, &mut rgb);
+                picked.widget_info(|| {
+                    egui::WidgetInfo::labeled(
+                        egui::Role::Button,
+                        true,
+                        format!("widget {k} colour"),
+                    )
+                });
+                if picked.on_hover_text("The widget's colour").changed()
+                    && color_moved(&widget.color, &rgb)
+                {
+                    edited.color = rgb.map(f64::from);
+                }
+                ui.end_row();
+                let label = ui.label("opacity");
+                ui.add(egui::Slider::new(&mut edited.opacity, 0.0..=1.0).max_decimals(3))
+                    .labelled_by(label.id)
+                    .on_hover_text("Peak opacity inside the widget");
+                ui.end_row();
+                let label = ui.label("softness");
+                ui.add(egui::Slider::new(&mut edited.softness, 0.0..=1.0).max_decimals(3))
+                    .labelled_by(label.id)
+                    .on_hover_text(
+                        "Fraction of the shape taken by the soft edge; 0 is a hard edge",
+                    );
+                ui.end_row();
+            });
+        if remove {
+            self.delete_selection(doc);
+            return;
+        }
+        if edited != widget {
+            let what = if edited.color != widget.color {
+                "colour"
+            } else if edited.opacity != widget.opacity {
+                "opacity"
+            } else {
+                "softness"
+            };
+            doc.edit_merging(&format!("widget {k}: {what}"), |p| {
+                if let Some(slot) = p.tf2d.widgets.get_mut(k) {
+                    *slot = edited;
+                }
+            });
+        }
+    }
+}
+
+fn drag_description(hit: Hit) -> String {
+    match hit.target {
+        HitTarget::Body => format!("move widget {}", hit.widget),
+        HitTarget::Handle(_) => format!("reshape widget {}", hit.widget),
+    }
+}
+
+fn shape_name(widget: &Widget2d) -> &'static str {
+    use voltf_core::tf::WidgetShape;
+    match widget.shape {
+        WidgetShape::Triangle { .. } => "triangle",
+        WidgetShape::Box { .. } => "box",
+        WidgetShape::Ellipse { .. } => "ellipse",
+        WidgetShape::Polygon { .. } => "polygon",
+    }
+}

@@ -1,0 +1,18 @@
+//! A volume opened with its histograms: what every panel, editor and view of the workbench reads.
+
+use std::sync::Arc;
+
+use voltf_core::Volume;
+use voltf_core::histogram::{Histogram1d, Histogram2d};
+
+/// A volume with its histograms, ready to show.
+pub struct Loaded {
+    /// What the user typed to open it.
+    pub source: String,
+    /// The volume.
+    pub volume: Arc<Volume>,
+    /// Its 1D value histogram.
+    pub histogram_1d: Histogram1d,
+    /// Its value × gradient-magnitude histogram.
+    pub histogram_2d: Histogram2d,
+}

@@ -1,0 +1,162 @@
+//! The one bridge between egui and voltf-render: an [`egui_wgpu::CallbackTrait`] that draws a
+//! viewport's frame in `prepare` ([`ViewportTarget::prepare`]) and composites it in `paint`
+//! ([`ViewportTarget::paint`]), as rerun's `re_renderer_callback.rs` does.
+//!
+//! [`install`] puts [`BridgeResources`] into egui-wgpu's `CallbackResources` (eframe's
+//! `cc.wgpu_render_state`, or egui_kittest's through `build_eframe`): the [`GpuContext`] over
+//! egui's device (returned to the workbench, whose exports share its uploads), the [`Blit`] for
+//! the egui target format and one [`ViewportTarget`] per viewport id. Each frame the viewport
+//! widget hands over a [`ViewportCallback`]; the bridge fills in its shared
+//! [`FrameReport`](super::report::FrameReport) (errors as text, timings). Nothing here panics
+//! on a bad frame.
+
+use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+use std::sync::Arc;
+use std::time::Instant;
+
+use voltf_core::Volume;
+use voltf_render::blit::Blit;
+use voltf_render::{GpuContext, RenderParams, SceneTables, ViewportTarget};
+
+use super::report::{DONE_LOG_LEN, SharedReport, read_report, with_report};
+
+/// One viewport's frame, as the widget hands it to egui.
+pub struct ViewportCallback {
+    /// Which viewport (each has its own renderer).
+    pub viewport_id: u64,
+    /// The volume on screen.
+    pub volume: Arc<Volume>,
+    /// The scene's tables.
+    pub tables: SceneTables,
+    /// The frame parameters; `size` is the frame's pixel size.
+    pub params: RenderParams,
+    /// The rect's top-left corner and size, physical pixels (as egui-wgpu rounds them).
+    pub rect_px: [f32; 4],
+    /// Filled in by `prepare`.
+    pub report: SharedReport,
+}
+
+/// Everything the bridge keeps in egui-wgpu's `CallbackResources`.
+pub struct BridgeResources {
+    gpu: Arc<GpuContext>,
+    blit: Blit,
+    viewports: HashMap<u64, ViewportTarget>,
+}
+
+/// Installs the bridge's resources into `render_state` (call once, at start-up) and returns
+/// the context over egui's device.
+pub fn install(render_state: &egui_wgpu::RenderState) -> Arc<GpuContext> {
+    let gpu = Arc::new(GpuContext::new(
+        render_state.device.clone(),
+        render_state.queue.clone(),
+    ));
+    let blit = Blit::new(&render_state.device, render_state.target_format);
+    render_state
+        .renderer
+        .write()
+        .callback_resources
+        .insert(BridgeResources {
+            gpu: Arc::clone(&gpu),
+            blit,
+            viewports: HashMap::new(),
+        });
+    gpu
+}
+
+impl ViewportCallback {
+    /// Draws the frame into the viewport's target and reports it.
+    fn prepare_frame(&self, resources: &mut BridgeResources) -> Result<(), String> {
+        let BridgeResources {
+            gpu,
+            blit,
+            viewports,
+        } = resources;
+        let target = match viewports.entry(self.viewport_id) {
+            Entry::Occupied(e) if e.get().draws(&self.volume) => e.into_mut(),
+            entry => {
+                let fresh = ViewportTarget::new(gpu, &self.volume)
+                    .map_err(|e| format!("{}: cannot render: {e}", self.volume.name()))?;
+                match entry {
+                    Entry::Occupied(mut e) => {
+                        e.insert(fresh);
+                        e.into_mut()
+                    }
+                    Entry::Vacant(e) => e.insert(fresh),
+                }
+            }
+        };
+        let Some(frame) = target
+            .prepare(gpu, blit, &self.tables, &self.params, self.rect_px)
+            .map_err(|e| e.to_string())?
+        else {
+            return Ok(());
+        };
+        let submitted_at = Instant::now();
+        let report = Arc::clone(&self.report);
+        let number = read_report(&self.report).frames + 1;
+        gpu.queue.on_submitted_work_done(move || {
+            let done_at = Instant::now();
+            with_report(&report, |r| {
+                r.gpu_ms = Some(done_at.duration_since(submitted_at).as_secs_f64() * 1e3);
+                r.gpu_done = Some((number, done_at));
+                r.gpu_done_log.push_back((number, done_at));
+                if r.gpu_done_log.len() > DONE_LOG_LEN {
+                    r.gpu_done_log.pop_front();
+                }
+            });
+        });
+        with_report(&self.report, |r| {
+            r.error = None;
+            r.frames += 1;
+            r.encode_ms = Some(frame.encode_ms);
+            r.technique = Some(frame.technique);
+            r.table_generation = frame.table_generation;
+            r.lut_generation = frame.lut_generation;
+            r.submitted_at = Some(submitted_at);
+            r.downsample = frame.downsample;
+            r.table_rescale = frame.table_rescale;
+            r.size = frame.size;
+            if frame.preclassify_ms.is_some() {
+                r.preclassify_ms = frame.preclassify_ms;
+            }
+        });
+        Ok(())
+    }
+}
+
+impl egui_wgpu::CallbackTrait for ViewportCallback {
+    fn prepare(
+        &self,
+        device: &wgpu::Device,
+        _queue: &wgpu::Queue,
+        _screen_descriptor: &egui_wgpu::ScreenDescriptor,
+        _egui_encoder: &mut wgpu::CommandEncoder,
+        callback_resources: &mut egui_wgpu::CallbackResources,
+    ) -> Vec<wgpu::CommandBuffer> {
+        // Runs the previous frames' completion callbacks (GPU timing).
+        let _ = device.poll(wgpu::PollType::Poll);
+        let result = match callback_resources.get_mut::<BridgeResources>() {
+            Some(resources) => self.prepare_frame(resources),
+            None => Err("the GPU viewport is not installed in this renderer".to_owned()),
+        };
+        if let Err(error) = result {
+            with_report(&self.report, |r| r.error = Some(error));
+        }
+        Vec::new()
+    }
+
+    fn paint(
+        &self,
+        _info: egui::PaintCallbackInfo,
+        render_pass: &mut wgpu::RenderPass<'static>,
+        callback_resources: &egui_wgpu::CallbackResources,
+    ) {
+        let Some(resources) = callback_resources.get::<BridgeResources>() else {
+            return;
+        };
+        if let Some(target) = resources.viewports.get(&self.viewport_id) {
+            target.paint(&resources.blit, render_pass);
+        }
+    }
+}

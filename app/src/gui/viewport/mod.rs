@@ -1,0 +1,553 @@
+//! The live GPU viewport: a ray-cast frame of the volume with the document's preset, orbit
+//! (left drag), pan (right or middle drag), zoom (wheel), reset (button or double-click), and a
+//! control row for the preset's render settings (technique, step, shading) with the frame time.
+//!
+//! Camera moves are view state, not undo steps; technique, step and shading are preset render
+//! settings and come back from [`Viewport::controls_ui`] as [`RenderEdit`]s for the document.
+
+use std::sync::Arc;
+
+use voltf_core::Volume;
+use voltf_core::histogram::Histogram2d;
+use voltf_core::preset::Preset;
+
+pub mod gpu_bridge;
+pub mod report;
+
+use gpu_bridge::ViewportCallback;
+pub use report::FrameReport;
+use report::{SharedReport, read_report};
+use voltf_render::{OrbitCamera, Technique};
+
+use crate::gui::workbench::scene::{Scene, TableState};
+
+/// Degrees of orbit per point dragged.
+const ORBIT_DEG_PER_POINT: f64 = 0.4;
+/// Zoom factor per point of wheel scroll: e^(0.002 · scroll).
+const ZOOM_PER_POINT: f64 = 0.002;
+/// Elevation limit, degrees (straight above or below flips the view).
+const MAX_ELEVATION_DEG: f64 = 89.0;
+/// While the user drags or edits, frames are rendered at a lower resolution when a full one
+/// would take longer than this (encode + GPU); a full-resolution frame follows once things are
+/// still for [`SETTLE_MS`].
+const INTERACTIVE_FRAME_MS: f64 = 80.0;
+/// How long after the last drag or edit the viewport renders at full resolution again.
+const SETTLE_MS: u128 = 400;
+/// Even when still, frames are drawn at a lower resolution when a full one would take longer
+/// than this (software rasterizers), so the UI stays usable.
+const STILL_FRAME_MS: f64 = 500.0;
+/// The lowest resolution scale while interacting.
+const MIN_SCALE: f64 = 0.2;
+/// The step slider's range, voxels.
+const STEP_RANGE_VOXELS: std::ops::RangeInclusive<f64> = 0.05..=4.0;
+
+/// The techniques the selector offers, with their labels and tooltips.
+pub const TECHNIQUES: [(Technique, &str, &str); 5] = [
+    (
+        Technique::Pre,
+        "pre-classified",
+        "Classify voxels on the CPU, then filter the colours (blurs edges; colour bleeding)",
+    ),
+    (
+        Technique::Post,
+        "post-classified",
+        "Filter the scalar, then look up the 1D TF at each sample",
+    ),
+    (
+        Technique::Preintegrated,
+        "pre-integrated",
+        "Look up the integral of the TF over each segment between two samples (no slab \
+         artefacts at large steps)",
+    ),
+    (
+        Technique::Tf2d,
+        "2D TF",
+        "Classify by value and gradient magnitude with the 2D TF widgets",
+    ),
+    (
+        Technique::Iso,
+        "iso-surfaces",
+        "Only the preset's iso-surfaces, through the pre-integrated table",
+    ),
+];
+
+/// The label of `technique` in the selector.
+pub fn technique_label(technique: Technique) -> &'static str {
+    TECHNIQUES
+        .iter()
+        .find(|(t, _, _)| *t == technique)
+        .map_or("?", |(_, label, _)| label)
+}
+
+/// A change to the preset's render settings made in the viewport.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RenderEdit {
+    /// Classification technique.
+    Technique(Technique),
+    /// Sampling step, voxels.
+    StepVoxels(f64),
+    /// Blinn–Phong shading on or off.
+    Shading(bool),
+}
+
+impl RenderEdit {
+    /// The undo-history description ("technique: post").
+    pub fn description(&self) -> String {
+        match self {
+            Self::Technique(t) => format!("technique: {}", t.name()),
+            Self::StepVoxels(s) => format!("step: {s:.3} voxels"),
+            Self::Shading(on) => format!("shading: {}", if *on { "on" } else { "off" }),
+        }
+    }
+
+    /// Applies the edit to `preset`.
+    pub fn apply(&self, preset: &mut Preset) {
+        match *self {
+            Self::Technique(t) => preset.render.technique = t,
+            Self::StepVoxels(s) => preset.render.step = s,
+            Self::Shading(on) => preset.render.shading.enabled = on,
+        }
+    }
+}
+
+/// Edit-to-frame latency: document edit seen → first frame with its tables submitted.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Latency {
+    /// The generation measured last.
+    pub generation: u64,
+    /// Its latency, ms.
+    pub ms: f64,
+}
+
+/// One viewport: camera and the bridge's report; it draws the [`Scene`] its owner hands it.
+pub struct Viewport {
+    /// The bridge's key for this viewport's renderer.
+    pub id: u64,
+    /// The orbit camera.
+    pub camera: OrbitCamera,
+    /// When the scene it drew last first saw its document generation.
+    generation_seen_at: Option<(u64, std::time::Instant)>,
+    /// Show the debug overlay (frame times, table state, latency).
+    pub show_debug: bool,
+    /// The last measured edit-to-frame latency.
+    pub latency: Option<Latency>,
+    /// The technique to draw instead of the preset's (compare mode).
+    pub technique_override: Option<Technique>,
+    /// Lower the resolution when frames are slow (off for reproducible snapshots).
+    pub adaptive_resolution: bool,
+    /// Show timings (frame time, table time); off for reproducible snapshots.
+    pub show_timings: bool,
+    report: SharedReport,
+    step_drag: Option<f64>,
+    settle_repaints: u32,
+    frames_seen: u64,
+    measured_generation: Option<u64>,
+    /// The rect of the image last frame (for tests and screenshots).
+    pub last_rect: Option<egui::Rect>,
+    ms_per_pixel: Option<f64>,
+    last_interaction: Option<std::time::Instant>,
+}
+
+impl Viewport {
+    /// A viewport with the bridge key `id` and the default camera.
+    pub fn new(id: u64) -> Self {
+        Self {
+            id,
+            camera: OrbitCamera::default(),
+            generation_seen_at: None,
+            show_debug: false,
+            latency: None,
+            technique_override: None,
+            adaptive_resolution: true,
+            show_timings: true,
+            report: SharedReport::default(),
+            step_drag: None,
+            settle_repaints: 0,
+            frames_seen: 0,
+            measured_generation: None,
+            last_rect: None,
+            ms_per_pixel: None,
+            last_interaction: None,
+        }
+    }
+
+    /// The bridge's report on the last frame.
+    pub fn report(&self) -> FrameReport {
+        read_report(&self.report)
+    }
+
+    /// Whether the last drag, edit or pending table is more than [`SETTLE_MS`] ago (frames are
+    /// then drawn at full resolution).
+    pub fn is_settled(&self) -> bool {
+        let recent = |at: std::time::Instant| at.elapsed().as_millis() < SETTLE_MS;
+        !self.last_interaction.is_some_and(recent)
+            && !self.generation_seen_at.is_some_and(|(_, at)| recent(at))
+    }
+
+    /// Back to the default camera (no pan).
+    pub fn reset_view(&mut self) {
+        self.camera = OrbitCamera::default();
+    }
+
+    /// The technique this viewport draws.
+    pub fn technique(&self, preset: &Preset) -> Technique {
+        self.technique_override.unwrap_or(preset.render.technique)
+    }
+
+    /// The control row: technique, step, shading, reset, frame time. Returns the render-setting
+    /// edits the user made.
+    pub fn controls_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        preset: &Preset,
+        volume: &Volume,
+    ) -> Vec<RenderEdit> {
+        let mut edits = Vec::new();
+        ui.horizontal_wrapped(|ui| {
+            let current = preset.render.technique;
+            egui::ComboBox::from_id_salt(("technique", self.id))
+                .selected_text(technique_label(current))
+                .show_ui(ui, |ui| {
+                    for (technique, label, tip) in TECHNIQUES {
+                        if ui
+                            .selectable_label(current == technique, label)
+                            .on_hover_text(tip)
+                            .clicked()
+                            && technique != current
+                        {
+                            edits.push(RenderEdit::Technique(technique));
+                        }
+                    }
+                })
+                .response
+                .on_hover_text("Classification technique (a preset render setting)");
+
+            let min_spacing = volume.min_spacing();
+            let mut step = self.step_drag.unwrap_or(preset.render.step);
+            let slider = ui
+                .add(
+                    egui::Slider::new(&mut step, STEP_RANGE_VOXELS)
+                        .logarithmic(true)
+                        .text("step (voxels)")
+                        .max_decimals(3),
+                )
+                .on_hover_text(
+                    "Distance between samples along each ray, in voxels of the smallest \
+                     spacing; the pre-integrated table is recomputed for each step",
+                );
+            if slider.dragged() {
+                self.step_drag = Some(step);
+            } else if slider.changed() || slider.drag_stopped() {
+                self.step_drag = None;
+                if (step - preset.render.step).abs() > 1e-12 {
+                    edits.push(RenderEdit::StepVoxels(step));
+                }
+            }
+            ui.label(format!("= {:.4} world", step * min_spacing))
+                .on_hover_text("The step in world units (voxel spacing × step)");
+
+            let mut shading = preset.render.shading.enabled;
+            if ui
+                .checkbox(&mut shading, "shading")
+                .on_hover_text("Blinn-Phong shading from on-the-fly gradients (headlight)")
+                .changed()
+            {
+                edits.push(RenderEdit::Shading(shading));
+            }
+            if ui
+                .button("Reset view")
+                .on_hover_text("Back to the default camera (or double-click the view)")
+                .clicked()
+            {
+                self.reset_view();
+            }
+            ui.checkbox(&mut self.show_debug, "debug")
+                .on_hover_text("Show frame times, table state and edit-to-frame latency");
+            let report = self.report();
+            let text = if self.show_timings {
+                frame_time_text(&report)
+            } else {
+                String::new()
+            };
+            ui.label(text).on_hover_text(
+                "Frame time: CPU encode, and submission until the GPU reported the work done \
+                 (an upper bound: noticed at the next device poll)",
+            );
+        });
+        edits
+    }
+
+    /// The image of `scene` (brought up to date here), filling the available space; handles
+    /// camera input. `generation` is the document's.
+    pub fn view_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        scene: &mut Scene,
+        volume: &Arc<Volume>,
+        histogram_2d: &Histogram2d,
+        preset: &Preset,
+        generation: u64,
+    ) {
+        let technique = self.technique(preset);
+        scene.update(preset, generation, volume, histogram_2d, technique);
+        self.generation_seen_at = scene.generation_seen_at;
+        let (rect, response) = ui.allocate_exact_size(
+            ui.available_size().max(egui::vec2(16.0, 16.0)),
+            egui::Sense::click_and_drag(),
+        );
+        self.last_rect = Some(rect);
+        self.handle_input(ui, &response);
+
+        let report = self.report();
+        self.track_latency(&report, generation);
+
+        let ppp = ui.ctx().pixels_per_point();
+        let width_px = (rect.width() * ppp).round().max(1.0);
+        let height_px = (rect.height() * ppp).round().max(1.0);
+        if let (Some(gpu_ms), [w, h]) = (report.gpu_ms, report.size)
+            && w * h > 0
+        {
+            // Milliseconds per pixel of the last frame, smoothed.
+            let per_pixel = (report.encode_ms.unwrap_or(0.0) + gpu_ms) / f64::from(w * h);
+            self.ms_per_pixel = Some(
+                self.ms_per_pixel
+                    .map_or(per_pixel, |old| 0.5 * old + 0.5 * per_pixel),
+            );
+        }
+        if response.dragged() || scene.is_pending() {
+            self.last_interaction = Some(std::time::Instant::now());
+        }
+        let interacting = !self.is_settled();
+        let full_ms = self
+            .ms_per_pixel
+            .map_or(0.0, |m| m * f64::from(width_px * height_px));
+        let budget_ms = if interacting {
+            INTERACTIVE_FRAME_MS
+        } else {
+            STILL_FRAME_MS
+        };
+        let scale = if self.adaptive_resolution && full_ms > budget_ms {
+            (budget_ms / full_ms).sqrt().clamp(MIN_SCALE, 1.0) as f32
+        } else {
+            1.0
+        };
+        if interacting {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(SETTLE_MS as u64));
+        }
+        let size = [
+            ((width_px * scale).round() as u32).max(1),
+            ((height_px * scale).round() as u32).max(1),
+        ];
+        let Some(params) = scene.render_params(self.camera, size) else {
+            return;
+        };
+        let callback = ViewportCallback {
+            viewport_id: self.id,
+            volume: Arc::clone(volume),
+            tables: scene.tables().clone(),
+            params,
+            rect_px: [
+                (rect.min.x * ppp).round(),
+                (rect.min.y * ppp).round(),
+                width_px,
+                height_px,
+            ],
+            report: Arc::clone(&self.report),
+        };
+        ui.painter()
+            .add(egui_wgpu::Callback::new_paint_callback(rect, callback));
+
+        let mut notes = Vec::new();
+        if let Some(error) = &report.error {
+            notes.push((error.clone(), ui.visuals().error_fg_color));
+        }
+        match &scene.table_state {
+            TableState::Pending(fraction) if report.technique != Some(technique) => {
+                notes.push((
+                    format!(
+                        "computing the pre-integrated table{} - showing post-classification",
+                        fraction.map_or(String::new(), |f| format!(" ({:.0} %)", f * 100.0))
+                    ),
+                    ui.visuals().warn_fg_color,
+                ));
+            }
+            TableState::Failed(e) => {
+                notes.push((format!("table: {e}"), ui.visuals().error_fg_color));
+            }
+            _ => {}
+        }
+        if let Some(ratio) = report.table_rescale {
+            notes.push((
+                format!(
+                    "table rescaled from another step (x{ratio:.2}) until the new one is computed"
+                ),
+                ui.visuals().warn_fg_color,
+            ));
+        }
+        if report.downsample > 1 {
+            notes.push((
+                format!("volume downsampled ×{} to fit the GPU", report.downsample),
+                ui.visuals().warn_fg_color,
+            ));
+        }
+        let mut y = rect.top() + 6.0;
+        for (text, color) in notes {
+            let galley = ui.painter().layout(
+                text,
+                egui::FontId::proportional(13.0),
+                color,
+                rect.width() - 12.0,
+            );
+            let height = galley.size().y;
+            ui.painter()
+                .galley(egui::pos2(rect.left() + 6.0, y), galley, color);
+            y += height + 2.0;
+        }
+        if self.show_debug {
+            self.debug_overlay_ui(ui, rect, &report, scene);
+        }
+
+        if report.frames != self.frames_seen {
+            self.frames_seen = report.frames;
+            self.settle_repaints = 3;
+        }
+        if scene.is_pending() {
+            // The engine does not wake the UI: poll it at about the display rate.
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(16));
+        } else if self.settle_repaints > 0 {
+            self.settle_repaints = self.settle_repaints.saturating_sub(1);
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(60));
+        }
+    }
+
+    fn handle_input(&mut self, ui: &egui::Ui, response: &egui::Response) {
+        if response.double_clicked() {
+            self.reset_view();
+            return;
+        }
+        if response.dragged_by(egui::PointerButton::Primary) {
+            let d = response.drag_delta();
+            self.camera.azimuth_deg -= f64::from(d.x) * ORBIT_DEG_PER_POINT;
+            self.camera.elevation_deg = (self.camera.elevation_deg
+                + f64::from(d.y) * ORBIT_DEG_PER_POINT)
+                .clamp(-MAX_ELEVATION_DEG, MAX_ELEVATION_DEG);
+        }
+        if response.dragged_by(egui::PointerButton::Secondary)
+            || response.dragged_by(egui::PointerButton::Middle)
+        {
+            // A drag across half the view's height pans by one half height: the volume
+            // follows the pointer at the orbit's centre.
+            let d = response.drag_delta();
+            let half_height = f64::from(response.rect.height().max(1.0)) / 2.0;
+            self.camera.pan[0] -= f64::from(d.x) / half_height;
+            self.camera.pan[1] += f64::from(d.y) / half_height;
+        }
+        if response.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.camera.zoom = (self.camera.zoom * (f64::from(scroll) * ZOOM_PER_POINT).exp())
+                    .clamp(0.05, 50.0);
+            }
+        }
+    }
+
+    /// Records the edit-to-frame latency once the bridge has submitted a frame showing the
+    /// current generation's tables.
+    fn track_latency(&mut self, report: &FrameReport, generation: u64) {
+        let Some((seen_generation, seen_at)) = self.generation_seen_at else {
+            return;
+        };
+        if seen_generation != generation || self.measured_generation == Some(generation) {
+            return;
+        }
+        let shown = match report.technique {
+            Some(Technique::Preintegrated | Technique::Iso) => report.table_generation,
+            Some(_) => report.lut_generation,
+            None => None,
+        };
+        let (Some(shown), Some(submitted_at)) = (shown, report.submitted_at) else {
+            return;
+        };
+        if shown == generation && submitted_at >= seen_at {
+            let ms = submitted_at.duration_since(seen_at).as_secs_f64() * 1e3
+                + report.gpu_ms.unwrap_or(0.0);
+            self.latency = Some(Latency { generation, ms });
+            self.measured_generation = Some(generation);
+        }
+    }
+
+    fn debug_overlay_ui(
+        &self,
+        ui: &egui::Ui,
+        rect: egui::Rect,
+        report: &FrameReport,
+        scene: &Scene,
+    ) {
+        let table = match &scene.table_state {
+            TableState::NotNeeded => "not needed".to_owned(),
+            TableState::Pending(f) => format!(
+                "pending{}",
+                f.map_or(String::new(), |f| format!(" {:.0} %", f * 100.0))
+            ),
+            TableState::Ready {
+                compute_ms,
+                from_cache,
+            } => {
+                if *from_cache {
+                    "ready (cache)".to_owned()
+                } else {
+                    format!("ready ({compute_ms:.1} ms)")
+                }
+            }
+            TableState::Failed(e) => format!("failed: {e}"),
+        };
+        let latency = self.latency.map_or("-".to_owned(), |l| {
+            format!("{:.1} ms (gen {})", l.ms, l.generation)
+        });
+        let text = format!(
+            "frame {}×{} #{}\nencode {}  gpu {}\ntechnique {}\ntable {table}\nedit-to-frame {latency}{}",
+            report.size[0],
+            report.size[1],
+            report.frames,
+            ms_text(report.encode_ms),
+            ms_text(report.gpu_ms),
+            report.technique.map_or("-", Technique::name),
+            report
+                .preclassify_ms
+                .map_or(String::new(), |ms| format!("\npre-classify {ms:.1} ms")),
+        );
+        let galley = ui.painter().layout_no_wrap(
+            text,
+            egui::FontId::monospace(12.0),
+            egui::Color32::from_rgb(220, 230, 160),
+        );
+        let pos = egui::pos2(
+            rect.right() - galley.size().x - 8.0,
+            rect.bottom() - galley.size().y - 8.0,
+        );
+        ui.painter().rect_filled(
+            egui::Rect::from_min_size(pos, galley.size()).expand(4.0),
+            4.0,
+            egui::Color32::from_black_alpha(170),
+        );
+        ui.painter().galley(pos, galley, egui::Color32::WHITE);
+    }
+}
+
+fn ms_text(ms: Option<f64>) -> String {
+    ms.map_or("-".to_owned(), |ms| format!("{ms:.1} ms"))
+}
+
+/// "frame 12.3 ms (encode 0.4 ms)" or "no frame yet".
+fn frame_time_text(report: &FrameReport) -> String {
+    match (report.encode_ms, report.gpu_ms) {
+        (Some(encode), Some(gpu)) => {
+            format!("frame {:.1} ms (encode {encode:.1} ms)", encode + gpu)
+        }
+        (Some(encode), None) => format!("encode {encode:.1} ms"),
+        _ => "no frame yet".to_owned(),
+    }
+}

@@ -1,0 +1,108 @@
+//! Exports of the current view and tables, written in background jobs: the view is rendered
+//! on the window's own device from the viewport's uploaded volume ([`GpuContext`]).
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use anyhow::Context as _;
+use voltf_core::Volume;
+use voltf_core::preint::{PreintTable, picture};
+use voltf_render::device::AdapterPreference;
+use voltf_render::{GpuContext, RenderParams, SceneTables};
+
+use super::Workbench;
+use crate::gui::job::{Job, JobState};
+
+impl Workbench {
+    /// Writes the current view to the export path as a PNG, in the background.
+    pub fn export_view(&mut self, ctx: &egui::Context) {
+        let Some(loaded) = &self.loaded else {
+            return;
+        };
+        let report = self.viewport.report();
+        let technique = report
+            .technique
+            .unwrap_or_else(|| self.viewport.technique(self.doc.preset()));
+        let size = if report.size[0] > 0 {
+            report.size
+        } else {
+            [512, 512]
+        };
+        let Some(params) = self.scene.render_params(self.viewport.camera, size) else {
+            return;
+        };
+        let params = RenderParams {
+            technique,
+            ..params
+        };
+        let tables = self.scene.tables().clone();
+        let volume = Arc::clone(&loaded.volume);
+        let gpu = self.gpu.clone();
+        let path = PathBuf::from(self.export_path.trim());
+        self.spawn_export(ctx, move || {
+            export_screenshot(&path, gpu.as_deref(), &volume, &tables, &params)?;
+            Ok(format!("view written to {}", path.display()))
+        });
+    }
+
+    /// Runs `work` as the export job (its message or error shows when it is done).
+    pub(super) fn spawn_export(
+        &mut self,
+        ctx: &egui::Context,
+        work: impl FnOnce() -> anyhow::Result<String> + Send + 'static,
+    ) {
+        match Job::spawn("voltf-export", ctx, move |_| work()) {
+            Ok(job) => self.export_job = Some(job),
+            Err(e) => self.error = Some(format!("{e:#}")),
+        }
+    }
+
+    /// Whether an export is running.
+    pub fn is_exporting(&self) -> bool {
+        self.export_job.is_some()
+    }
+
+    fn poll_export(&mut self) {
+        let Some(job) = &self.export_job else { return };
+        if let JobState::Done(result) = job.poll() {
+            self.export_job = None;
+            match result {
+                Ok(message) => self.toast(message),
+                Err(e) => self.error = Some(format!("export: {e:#}")),
+            }
+        }
+    }
+}
+
+/// Writes the pre-integrated table to `path`: a PNG (straight alpha, entry (i, j) at pixel
+/// (i, N − 1 − j)) when it ends in `.png`, else raw little-endian f32 premultiplied RGBA — the
+/// layouts of `voltf preintegrate`.
+pub fn export_table(path: &Path, table: &PreintTable) -> anyhow::Result<()> {
+    let is_png = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if is_png {
+        let side = u32::try_from(table.size).context("table too large for a PNG")?;
+        crate::png::write_rgba8(path, [side, side], &picture::straight_rgba8_rows(table))
+    } else {
+        crate::atomic_write::write_atomic(path, &table.to_f32_le_bytes())
+    }
+}
+
+/// Renders the view with read-back (off the UI thread: call from a job) and writes it as a
+/// PNG: on `gpu` (the window's device, sharing the viewport's upload), else on a headless
+/// device.
+pub fn export_screenshot(
+    path: &Path,
+    gpu: Option<&GpuContext>,
+    volume: &Arc<Volume>,
+    tables: &SceneTables,
+    params: &RenderParams,
+) -> anyhow::Result<()> {
+    let image = match gpu {
+        Some(gpu) => gpu.render_image(volume, tables, params)?,
+        None => GpuContext::headless(AdapterPreference::Hardware)?
+            .render_image(volume, tables, params)?,
+    };
+    crate::png::write_rgba8(path, image.size, &image.rgba8)
+}

@@ -1,0 +1,105 @@
+//! Opening a volume: the background job that reads it and computes both histograms, and
+//! installing the result (a fresh document, scene and camera).
+
+use anyhow::Context as _;
+use voltf_core::histogram::{histogram_1d, histogram_2d};
+use voltf_core::io::LoadOptions;
+
+use super::scene::Scene;
+use super::{GRADIENT_BINS, MAX_RECENT, VALUE_BINS, Workbench};
+use crate::gui::document::{Document, default_preset};
+use crate::gui::job::{Job, JobContext, JobState};
+use crate::gui::loaded::Loaded;
+
+impl Workbench {
+    /// Starts loading `source` (path, DICOM folder or `sample:…`) in the background.
+    pub fn open(&mut self, ctx: &egui::Context, source: &str) {
+        source.clone_into(&mut self.volume_text);
+        if let Some(old) = self.job.take() {
+            old.cancel();
+        }
+        let source = source.to_owned();
+        match Job::spawn("voltf-load", ctx, move |job| {
+            load_with_histograms(&source, job)
+        }) {
+            Ok(job) => self.job = Some(job),
+            Err(e) => self.error = Some(format!("{e:#}")),
+        }
+    }
+
+    fn poll_job(&mut self) {
+        let Some(job) = &self.job else { return };
+        match job.poll() {
+            JobState::Running => {}
+            JobState::Done(result) => {
+                self.job = None;
+                match result {
+                    Ok(loaded) => self.install_loaded(loaded),
+                    Err(e) => self.error = Some(format!("{e:#}")),
+                }
+            }
+        }
+    }
+
+    /// Shows a freshly loaded volume: a new default preset unless the current one has unsaved
+    /// edits, fresh tables, the source in the recent list.
+    fn install_loaded(&mut self, loaded: Loaded) {
+        self.error = None;
+        let restore = self
+            .pending_restore
+            .take()
+            .filter(|r| r.volume.as_deref() == Some(loaded.source.as_str()));
+        if let Some(restore) = &restore {
+            if let Some(preset) = restore.preset() {
+                if restore.preset_dirty {
+                    // Still unsaved: one undo step away from the volume's default preset.
+                    self.doc = Document::new(default_preset::default_preset(
+                        &loaded.histogram_1d,
+                        loaded.volume.diagonal_world(),
+                    ));
+                    self.doc.replace("restored session", preset);
+                } else {
+                    self.doc = Document::new(preset);
+                }
+            }
+            if let Some(camera) = restore.camera {
+                self.viewport.camera = camera.camera();
+            }
+        } else if !self.doc.is_dirty() {
+            let preset = default_preset::default_preset(
+                &loaded.histogram_1d,
+                loaded.volume.diagonal_world(),
+            );
+            self.doc = Document::new(preset);
+        }
+        self.scene = Scene::default();
+        self.recent.retain(|s| s != &loaded.source);
+        self.recent.insert(0, loaded.source.clone());
+        self.recent.truncate(MAX_RECENT);
+        self.loaded = Some(loaded);
+    }
+
+    fn handle_dropped_files(&mut self, ctx: &egui::Context) {
+        let dropped = ctx.input(|i| i.raw.dropped_files.first().map(|f| f.path().to_path_buf()));
+        if let Some(path) = dropped {
+            self.open(ctx, &path.to_string_lossy());
+        }
+    }
+}
+
+/// The background part of opening a volume: read it, then both histograms.
+fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded> {
+    job.set_stage("loading");
+    let volume = voltf_core::io::load(source, &LoadOptions::default(), &job.progress)?;
+    job.set_stage("1D histogram");
+    let histogram_1d = histogram_1d(&volume, VALUE_BINS, &job.progress).context("1D histogram")?;
+    job.set_stage("2D histogram");
+    let histogram_2d =
+        histogram_2d(&volume, VALUE_BINS, GRADIENT_BINS, &job.progress).context("2D histogram")?;
+    Ok(Loaded {
+        source: source.to_owned(),
+        volume: Arc::new(volume),
+        histogram_1d,
+        histogram_2d,
+    })
+}

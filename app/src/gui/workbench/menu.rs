@@ -1,0 +1,218 @@
+//! The workbench's menu bar: File (open, recent, samples, presets, dialogs), Edit, Export and
+//! View menus, the native file dialogs' results, and the quit confirmation.
+
+use std::path::PathBuf;
+
+use super::{Layout, Quit, Workbench, compare};
+use crate::gui::file_dialog::Purpose;
+use crate::gui::panels::preset_files::FileAction;
+
+impl Workbench {
+    fn menu_ui(&mut self, ui: &mut egui::Ui) {
+        egui::MenuBar::new().ui(ui, |ui| {
+            ui.menu_button("File", |ui| {
+                self.dialog_menu_ui(ui);
+                ui.separator();
+                ui.menu_button("Samples", |ui| {
+                    for name in SAMPLES {
+                        if ui
+                            .button(name)
+                            .on_hover_text("Open this built-in volume")
+                            .clicked()
+                        {
+                            self.open(ui.ctx(), name);
+                            ui.close();
+                        }
+                    }
+                });
+                ui.menu_button("Recent", |ui| {
+                    if self.recent.is_empty() {
+                        ui.label("(none yet)");
+                    }
+                    for source in self.recent.clone() {
+                        if ui.button(&source).on_hover_text("Open again").clicked() {
+                            self.open(ui.ctx(), &source);
+                            ui.close();
+                        }
+                    }
+                });
+                ui.separator();
+                self.editors.menu_ui(ui, &mut self.doc);
+                ui.separator();
+                self.export_menu_ui(ui);
+            });
+            ui.menu_button("View", |ui| {
+                let mut comparing = self.compare.is_some();
+                if ui
+                    .checkbox(&mut comparing, "Compare techniques")
+                    .on_hover_text(
+                        "Two or three techniques side by side at the same camera and step, with \
+                         their difference image and RMSE",
+                    )
+                    .changed()
+                {
+                    self.compare = comparing.then(compare::Compare::default);
+                }
+                ui.checkbox(&mut self.viewport.show_debug, "Debug overlay")
+                    .on_hover_text("Frame times, table state and edit-to-frame latency");
+                if ui
+                    .button("Reset layout")
+                    .on_hover_text("Panel widths back to their defaults")
+                    .clicked()
+                {
+                    self.layout = Layout::default();
+                    ui.ctx().memory_mut(|m| *m = egui::Memory::default());
+                    ui.close();
+                }
+            });
+        });
+    }
+
+    /// The File menu's native-dialog items; each keeps a typed-path route too (the volume
+    /// field, the preset path window, the export field) for machines without a portal.
+    fn dialog_menu_ui(&mut self, ui: &mut egui::Ui) {
+        let idle = !self.dialogs.is_open();
+        let items = [
+            (
+                Purpose::OpenVolume,
+                "Open volume…",
+                "Choose a volume file in a native dialog",
+            ),
+            (
+                Purpose::OpenDicomFolder,
+                "Open DICOM folder…",
+                "Choose a folder of DICOM slices in a native dialog",
+            ),
+            (
+                Purpose::OpenPreset,
+                "Open / import preset (dialog)…",
+                "Choose a voltf, ParaView, Slicer, Voreen, Inviwo or Tuvok preset in a native dialog",
+            ),
+            (
+                Purpose::SavePreset,
+                "Save / export preset (dialog)…",
+                "Choose where to save; the extension picks the format (.json native, .1dt Tuvok)",
+            ),
+            (
+                Purpose::ExportPath,
+                "Choose export path…",
+                "Choose the file the view and table exports write to",
+            ),
+        ];
+        for (purpose, label, tip) in items {
+            if ui
+                .add_enabled(idle, egui::Button::new(label))
+                .on_hover_text(tip)
+                .clicked()
+            {
+                self.dialogs.open(ui.ctx(), purpose);
+                ui.close();
+            }
+        }
+    }
+
+    /// Acts on a native dialog's answer.
+    fn poll_dialogs(&mut self, ctx: &egui::Context) {
+        let Some((purpose, answer)) = self.dialogs.poll() else {
+            return;
+        };
+        let Some(path) = answer else {
+            self.toast(
+                "no file chosen (without a desktop portal, type the path in the field instead)",
+            );
+            return;
+        };
+        match purpose {
+            Purpose::OpenVolume | Purpose::OpenDicomFolder => {
+                self.open(ctx, &path.to_string_lossy());
+            }
+            Purpose::OpenPreset => {
+                self.editors
+                    .files
+                    .run(&mut self.doc, FileAction::Open, &path, None);
+            }
+            Purpose::SavePreset => {
+                self.editors
+                    .files
+                    .run(&mut self.doc, FileAction::Save, &path, None);
+            }
+            Purpose::ExportPath => self.export_path = path.to_string_lossy().into_owned(),
+        }
+    }
+
+    fn export_menu_ui(&mut self, ui: &mut egui::Ui) {
+        ui.label("Export to:");
+        ui.add(egui::TextEdit::singleline(&mut self.export_path).desired_width(260.0))
+            .on_hover_text("File path for the exports below (written atomically)");
+        let busy = self.export_job.is_some();
+        let have_volume = self.loaded.is_some();
+        if ui
+            .add_enabled(
+                !busy && have_volume,
+                egui::Button::new("Export view as PNG"),
+            )
+            .on_hover_text("Render the current view at its size with read-back and write a PNG")
+            .clicked()
+        {
+            self.export_view(ui.ctx());
+            ui.close();
+        }
+        let table = self.viewport.scene.tables().table.clone();
+        if ui
+            .add_enabled(
+                !busy && table.is_some(),
+                egui::Button::new("Export pre-integrated table"),
+            )
+            .on_hover_text(
+                "The current table: PNG if the path ends in .png, else raw little-endian f32 \
+                 premultiplied RGBA (as voltf preintegrate)",
+            )
+            .clicked()
+            && let Some(table) = table
+        {
+            let path = PathBuf::from(self.export_path.trim());
+            self.spawn_export(ui.ctx(), move || {
+                super::export::export_table(&path, &table.value)?;
+                Ok(format!("table written to {}", path.display()))
+            });
+            ui.close();
+        }
+    }
+
+    fn quit_ui(&mut self, ctx: &egui::Context) {
+        if ctx.input(|i| i.viewport().close_requested())
+            && self.doc.is_dirty()
+            && self.quit != Quit::Confirmed
+        {
+            ctx.send_viewport_cmd(egui::ViewportCommand::CancelClose);
+            self.quit = Quit::Asking;
+        }
+        if self.quit != Quit::Asking {
+            return;
+        }
+        egui::Window::new("Quit with unsaved preset changes?")
+            .collapsible(false)
+            .resizable(false)
+            .anchor(egui::Align2::CENTER_CENTER, egui::Vec2::ZERO)
+            .show(ctx, |ui| {
+                ui.label("The preset has changes that are not saved to a file.");
+                ui.horizontal(|ui| {
+                    if ui
+                        .button("Quit without saving")
+                        .on_hover_text("Close voltf; the changes stay in the session file")
+                        .clicked()
+                    {
+                        self.quit = Quit::Confirmed;
+                        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                    }
+                    if ui
+                        .button("Cancel")
+                        .on_hover_text("Keep working (save the preset from the File menu)")
+                        .clicked()
+                    {
+                        self.quit = Quit::Running;
+                    }
+                });
+            });
+    }
+}

@@ -1,0 +1,367 @@
+//! The workbench state and its top-level layout: menu and volume toolbar on top, volume info and
+//! histograms on the left, the live viewport in the centre, the editors on the right, the
+//! status line at the bottom.
+
+pub mod compare;
+pub mod compare_tables;
+pub mod export;
+mod layout;
+mod load;
+mod menu;
+mod restore;
+pub mod scene;
+pub mod session;
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use voltf_render::GpuContext;
+
+pub use layout::Layout;
+use scene::{Scene, TableState};
+use session::Session;
+
+use super::document::Document;
+use super::editors::{Editors, TableInfo};
+use super::file_dialog::FileDialogs;
+use super::job::Job;
+use super::loaded::Loaded;
+use super::panels::{histogram_1d, histogram_2d, info};
+use super::viewport::Viewport;
+
+/// Fraction of the voxels "zoom to data" keeps in view.
+const ZOOM_FRACTION: f64 = 0.99;
+
+/// Histogram bins along the value axis.
+const VALUE_BINS: usize = 256;
+/// Histogram bins along the gradient-magnitude axis.
+const GRADIENT_BINS: usize = 128;
+/// How long a toast stays in the status line.
+const TOAST_DURATION: Duration = Duration::from_secs(6);
+/// Recent volumes kept in the File menu.
+const MAX_RECENT: usize = 8;
+/// How often the session is autosaved (when it changed).
+const AUTOSAVE_INTERVAL: Duration = Duration::from_secs(2);
+
+/// The built-in samples the menu offers.
+pub const SAMPLES: [&str; 3] = [
+    "sample:hydrogen?size=128",
+    "sample:phantom?size=128",
+    "sample:marschner-lobb?size=64",
+];
+
+/// Where quitting stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Quit {
+    /// No quit asked for (or the question was cancelled).
+    Running,
+    /// The window was asked to close with unsaved preset changes: the question is shown.
+    Asking,
+    /// The user confirmed; the window may close.
+    Confirmed,
+}
+
+/// Everything the workbench window shows, drivable from tests.
+pub struct Workbench {
+    /// The path field's text.
+    pub volume_text: String,
+    /// The volume on screen.
+    pub loaded: Option<Loaded>,
+    /// Show histogram counts as log(1 + count).
+    pub log_scale: bool,
+    /// Limit the value axes to the central 99 % of the voxels.
+    pub zoom_to_data: bool,
+    /// The last error, shown in the status line.
+    pub error: Option<String>,
+    /// The preset being edited, with its undo history.
+    pub doc: Document,
+    /// The editor panel.
+    pub editors: Editors,
+    /// The main viewport.
+    pub viewport: Viewport,
+    /// The main viewport's tables for the document (also the editors' table preview).
+    pub scene: Scene,
+    /// The window's GPU device and the volumes uploaded to it, shared by the viewports and
+    /// the exports (`None` without a wgpu renderer).
+    pub gpu: Option<Arc<GpuContext>>,
+    /// Compare mode (two or three techniques side by side), when open.
+    pub compare: Option<compare::Compare>,
+    /// Panel widths.
+    pub layout: Layout,
+    /// Recently opened volumes, newest first.
+    pub recent: Vec<String>,
+    /// Short messages for the status line.
+    pub toasts: Vec<(String, Instant)>,
+    /// Where the session is autosaved; `None` disables the session.
+    pub session_path: Option<PathBuf>,
+    /// A crashed session the user may restore (shown as a dialog).
+    pub restore_offer: Option<Session>,
+    /// Where quitting stands (the question is asked with unsaved preset changes).
+    pub quit: Quit,
+    /// The export path field (screenshot, table).
+    pub export_path: String,
+    /// Native file dialogs (answered on a later frame).
+    pub dialogs: FileDialogs,
+    pending_restore: Option<Session>,
+    last_autosave: Option<(Instant, Session)>,
+    export_job: Option<Job<String>>,
+    job: Option<Job<Loaded>>,
+    histogram_2d_image: histogram_2d::HistogramImage,
+}
+
+impl Default for Workbench {
+    fn default() -> Self {
+        Self {
+            volume_text: String::new(),
+            loaded: None,
+            log_scale: true,
+            zoom_to_data: false,
+            error: None,
+            doc: Document::new(voltf_core::preset::Preset::default()),
+            editors: Editors::default(),
+            viewport: Viewport::new(0),
+            scene: Scene::default(),
+            gpu: None,
+            compare: None,
+            layout: Layout::default(),
+            recent: Vec::new(),
+            toasts: Vec::new(),
+            session_path: None,
+            restore_offer: None,
+            quit: Quit::Running,
+            export_path: "voltf-view.png".to_owned(),
+            dialogs: FileDialogs::default(),
+            pending_restore: None,
+            last_autosave: None,
+            export_job: None,
+            job: None,
+            histogram_2d_image: histogram_2d::HistogramImage::default(),
+        }
+    }
+}
+
+impl Workbench {
+    /// Whether a load is in progress.
+    pub fn is_busy(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// Adds a message to the status line.
+    pub fn toast(&mut self, text: impl Into<String>) {
+        self.toasts.push((text.into(), Instant::now()));
+    }
+
+    /// Draws the whole window.
+    pub fn ui(&mut self, ui: &mut egui::Ui) {
+        self.poll_job();
+        self.poll_export();
+        self.poll_dialogs(ui.ctx());
+        self.handle_dropped_files(ui.ctx());
+        self.restore_ui(ui.ctx());
+        self.quit_ui(ui.ctx());
+        self.editors.handle_shortcuts(ui.ctx(), &mut self.doc);
+
+        egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
+        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
+        let left = egui::Panel::left("info")
+            .resizable(true)
+            .default_size(self.layout.left_width)
+            .show(ui, |ui| self.info_ui(ui));
+        self.layout.left_width = left.response.rect.width();
+        let right = egui::Panel::right("editors")
+            .resizable(true)
+            .default_size(self.layout.right_width)
+            .show(ui, |ui| self.editors_ui(ui));
+        self.layout.right_width = right.response.rect.width();
+        egui::CentralPanel::default_margins().show(ui, |ui| self.central_ui(ui));
+
+        if self.job.is_some() {
+            ui.ctx().request_repaint_after(Duration::from_millis(50));
+        }
+        self.toasts.retain(|(_, at)| at.elapsed() < TOAST_DURATION);
+        self.autosave();
+    }
+
+    fn toolbar_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            ui.label("Volume:");
+            let field = ui
+                .add(egui::TextEdit::singleline(&mut self.volume_text).desired_width(420.0))
+                .on_hover_text("A file (.nrrd .nhdr .mha .mhd .nii .nii.gz .dcm), a DICOM folder or sample:NAME[?size=N]; or drop a file on the window");
+            let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            if ui.button("Open").on_hover_text("Load the volume named in the field").clicked() || enter {
+                let text = self.volume_text.trim().to_owned();
+                self.open(ui.ctx(), &text);
+            }
+            ui.menu_button("Samples", |ui| {
+                for name in SAMPLES {
+                    if ui.button(name).on_hover_text("Open this built-in volume").clicked() {
+                        self.open(ui.ctx(), name);
+                        ui.close();
+                    }
+                }
+            })
+            .response
+            .on_hover_text("Built-in volumes");
+            ui.separator();
+            ui.checkbox(&mut self.log_scale, "log scale")
+                .on_hover_text("Show histogram counts as log(1 + count)");
+            ui.checkbox(&mut self.zoom_to_data, "zoom to data")
+                .on_hover_text("Limit the value axes to the central 99 % of the voxels");
+        });
+    }
+
+    fn info_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(loaded) = &self.loaded else {
+            ui.label("No volume loaded.");
+            return;
+        };
+        egui::ScrollArea::vertical().show(ui, |ui| {
+            info::info_ui(ui, loaded);
+            let value_range = self
+                .zoom_to_data
+                .then(|| percentile_range(&loaded.histogram_1d, ZOOM_FRACTION));
+            ui.add_space(8.0);
+            ui.heading("Value histogram");
+            histogram_1d::histogram_1d_ui(
+                ui,
+                &loaded.histogram_1d,
+                self.log_scale,
+                value_range,
+                140.0,
+            );
+            ui.heading("Value × gradient magnitude");
+            self.histogram_2d_image
+                .update(ui.ctx(), &loaded.histogram_2d);
+            histogram_2d::histogram_2d_ui(
+                ui,
+                &loaded.histogram_2d,
+                &self.histogram_2d_image,
+                value_range,
+            );
+        });
+    }
+
+    fn editors_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(loaded) = &self.loaded else {
+            ui.label("Open a volume to edit its transfer function.");
+            return;
+        };
+        let table = TableInfo {
+            table: self
+                .viewport
+                .scene
+                .tables()
+                .table
+                .as_ref()
+                .map(|t| t.value.as_ref()),
+            compute_ms: self.scene.compute_ms(),
+            pending: self.scene.is_pending(),
+        };
+        self.editors.ui(
+            ui,
+            &mut self.doc,
+            &loaded.histogram_1d,
+            &loaded.histogram_2d,
+            &table,
+        );
+    }
+
+    fn central_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(loaded) = &self.loaded else {
+            ui.centered_and_justified(|ui| ui.label("Open a volume, or drop a file here."));
+            return;
+        };
+        let edits = self
+            .viewport
+            .controls_ui(ui, self.doc.preset(), &loaded.volume);
+        for edit in edits {
+            self.doc.edit(&edit.description(), |p| edit.apply(p));
+        }
+        if let Some(compare) = &mut self.compare {
+            // The main scene stays current for the editors' table preview and the status line.
+            let preset = self.doc.preset();
+            let technique = self.viewport.technique(preset);
+            self.scene.update(
+                preset,
+                self.doc.generation(),
+                &loaded.volume,
+                &loaded.histogram_2d,
+                technique,
+            );
+            compare.ui(ui, &mut self.viewport, loaded, &self.doc, self.gpu.as_ref());
+        } else {
+            let generation = self.doc.generation();
+            self.viewport.view_ui(
+                ui,
+                &mut self.scene,
+                &loaded.volume,
+                &loaded.histogram_2d,
+                self.doc.preset(),
+                generation,
+            );
+        }
+    }
+
+    fn status_ui(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            if let Some(job) = &self.job {
+                ui.label(job.stage());
+                ui.add(
+                    egui::ProgressBar::new(job.fraction())
+                        .desired_width(240.0)
+                        .show_percentage(),
+                );
+                if ui.button("Cancel").on_hover_text("Stop loading").clicked() {
+                    job.cancel();
+                }
+            } else if let Some(error) = &self.error {
+                ui.colored_label(ui.visuals().error_fg_color, error);
+            } else if let Some(loaded) = &self.loaded {
+                ui.label(format!("Loaded {}", loaded.source));
+            } else {
+                ui.label("Ready");
+            }
+            ui.separator();
+            match &self.scene.table_state {
+                TableState::NotNeeded => {}
+                TableState::Pending(fraction) => {
+                    ui.label("pre-integrated table:");
+                    ui.add(
+                        egui::ProgressBar::new(fraction.unwrap_or(0.0))
+                            .desired_width(120.0)
+                            .animate(true),
+                    );
+                }
+                TableState::Ready {
+                    compute_ms,
+                    from_cache,
+                } => {
+                    ui.label(if *from_cache {
+                        "table from cache".to_owned()
+                    } else if !self.viewport.show_timings {
+                        "table ready".to_owned()
+                    } else {
+                        format!("table {compute_ms:.0} ms")
+                    })
+                    .on_hover_text(
+                        "Time the table engine took for the current pre-integrated table",
+                    );
+                }
+                TableState::Failed(e) => {
+                    ui.colored_label(ui.visuals().error_fg_color, format!("table: {e}"));
+                }
+            }
+            if self.doc.is_dirty() {
+                ui.label("unsaved preset changes")
+                    .on_hover_text("The preset differs from the last saved or loaded one");
+            }
+            for (text, _) in &self.toasts {
+                ui.separator();
+                ui.label(text);
+            }
+        });
+    }
+}

@@ -1,0 +1,237 @@
+//! The workbench's scene: the document's preset as the tables a viewport draws — the 1D LUT,
+//! the pre-integrated table (through a [`TableEngine`], never on the UI thread), the rasterized
+//! 2D TF — all from one [`Recipe`] (voltf-render's, as `voltf render` uses it). A table is
+//! requested only when generation, step or technique change and picked up by polling, never
+//! waited for. Every table carries the document generation it shows and a serial number.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use voltf_core::Volume;
+use voltf_core::histogram::Histogram2d;
+use voltf_core::preint::engine::{RequestId, TableEngine, TableRequest};
+use voltf_core::preset::Preset;
+use voltf_render::recipe::TableSpec;
+use voltf_render::{
+    OrbitCamera, Recipe, RenderParams, SceneTables, Technique, Versioned, View, step_len_world,
+};
+
+/// Where the pre-integrated table stands.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TableState {
+    /// The technique needs no table.
+    NotNeeded,
+    /// Requested, not ready; the fraction done when known.
+    Pending(Option<f32>),
+    /// The table for the current document and step is uploaded.
+    Ready {
+        /// Computation time, ms (0 from the cache).
+        compute_ms: f64,
+        /// Whether it came from the engine's cache.
+        from_cache: bool,
+    },
+    /// The engine could not compute it.
+    Failed(String),
+}
+
+/// What the scene asked the engine for last.
+struct Requested {
+    id: RequestId,
+    iso: Arc<[f64]>,
+    generation: u64,
+    step_len_world: f64,
+    iso_only: bool,
+}
+
+/// The tables for one volume and document, kept up to date by [`Scene::update`].
+pub struct Scene {
+    engine: Result<TableEngine, String>,
+    seen: Option<(u64, Technique, u64)>,
+    next_serial: u64,
+    tables: SceneTables,
+    recipe: Option<Recipe>,
+    requested: Option<Requested>,
+    /// The pre-integrated table's state.
+    pub table_state: TableState,
+    /// When the current document generation was first seen (for edit-to-frame latency).
+    pub generation_seen_at: Option<(u64, Instant)>,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Self {
+            engine: TableEngine::new().map_err(|e| format!("cannot start the table engine: {e}")),
+            seen: None,
+            next_serial: 1,
+            tables: SceneTables::default(),
+            recipe: None,
+            requested: None,
+            table_state: TableState::NotNeeded,
+            generation_seen_at: None,
+        }
+    }
+}
+
+impl Scene {
+    /// Brings the tables up to date with `preset` at `generation` for `technique` (and always
+    /// the LUT): cheap tables at once, the pre-integrated one requested from the engine and
+    /// picked up by later calls. Call every frame.
+    pub fn update(
+        &mut self,
+        preset: &Preset,
+        generation: u64,
+        volume: &Volume,
+        histogram_2d: &Histogram2d,
+        technique: Technique,
+    ) {
+        let step = step_len_world(preset, volume);
+        let key = (generation, technique, step.to_bits());
+        if self.generation_seen_at.is_none_or(|(g, _)| g != generation) {
+            self.generation_seen_at = Some((generation, Instant::now()));
+        }
+        if self.seen != Some(key) {
+            let view = View {
+                technique,
+                camera: OrbitCamera::default(),
+                size: [1, 1],
+            };
+            let recipe = Recipe::new(volume, preset, &view);
+            let regenerate = self.seen.is_none_or(|(g, _, _)| g != generation);
+            if regenerate || self.tables.lut.is_none() {
+                self.tables.lut = Some(self.versioned(generation, recipe.lut.clone()));
+            }
+            if technique == Technique::Tf2d
+                && (regenerate
+                    || self
+                        .tables
+                        .tf2d
+                        .as_ref()
+                        .is_none_or(|t| t.generation != generation))
+            {
+                let raster = recipe.tf2d(histogram_2d.gradient_range[1]);
+                self.tables.tf2d = Some(self.versioned(generation, raster));
+            }
+            match &recipe.table {
+                Some(spec) => {
+                    let spec = spec.clone();
+                    let shaded: Arc<[f64]> = recipe.shaded_iso.clone().into();
+                    self.request_table(spec, shaded, step, generation, technique);
+                }
+                None => self.table_state = TableState::NotNeeded,
+            }
+            self.recipe = Some(recipe);
+            self.seen = Some(key);
+        }
+        self.poll_table();
+    }
+
+    /// The frame parameters for `camera` and `size` from the last [`Scene::update`]'s recipe
+    /// (`None` before the first).
+    pub fn render_params(&self, camera: OrbitCamera, size: [u32; 2]) -> Option<RenderParams> {
+        self.recipe.as_ref().map(|r| RenderParams {
+            camera,
+            size,
+            ..r.params
+        })
+    }
+
+    /// The tables to draw with.
+    pub fn tables(&self) -> &SceneTables {
+        &self.tables
+    }
+
+    /// Whether the engine is computing a table for the newest request.
+    pub fn is_pending(&self) -> bool {
+        matches!(self.table_state, TableState::Pending(_))
+    }
+
+    /// The time the engine took for the current table, ms.
+    pub fn compute_ms(&self) -> Option<f64> {
+        match self.table_state {
+            TableState::Ready { compute_ms, .. } => Some(compute_ms),
+            _ => None,
+        }
+    }
+
+    fn versioned<T>(&mut self, generation: u64, value: T) -> Versioned<T> {
+        let serial = self.next_serial;
+        self.next_serial += 1;
+        Versioned {
+            generation,
+            serial,
+            value: Arc::new(value),
+        }
+    }
+
+    fn request_table(
+        &mut self,
+        spec: TableSpec,
+        shaded_iso: Arc<[f64]>,
+        step: f64,
+        generation: u64,
+        technique: Technique,
+    ) {
+        let iso_only = technique == Technique::Iso;
+        if self.requested.as_ref().is_some_and(|r| {
+            r.generation == generation
+                && r.step_len_world.to_bits() == step.to_bits()
+                && r.iso_only == iso_only
+        }) {
+            return;
+        }
+        let engine = match &self.engine {
+            Ok(engine) => engine,
+            Err(e) => {
+                self.table_state = TableState::Failed(e.clone());
+                return;
+            }
+        };
+        let id = engine.request(TableRequest {
+            lut: Arc::new(spec.lut),
+            iso: spec.iso.into(),
+            params: spec.params,
+        });
+        self.requested = Some(Requested {
+            id,
+            iso: shaded_iso,
+            generation,
+            step_len_world: step,
+            iso_only,
+        });
+        self.table_state = TableState::Pending(None);
+    }
+
+    fn poll_table(&mut self) {
+        let (Ok(engine), Some(requested)) = (&self.engine, &self.requested) else {
+            return;
+        };
+        if !matches!(self.table_state, TableState::Pending(_)) {
+            return;
+        }
+        let Some(result) = engine.poll() else {
+            self.table_state = TableState::Pending(engine.progress());
+            return;
+        };
+        if result.id != requested.id {
+            return;
+        }
+        let generation = requested.generation;
+        match result.table {
+            Ok(table) => {
+                let serial = self.next_serial;
+                self.next_serial += 1;
+                self.tables.table = Some(Versioned {
+                    generation,
+                    serial,
+                    value: table,
+                });
+                self.tables.table_iso = Arc::clone(&requested.iso);
+                self.table_state = TableState::Ready {
+                    compute_ms: result.compute_ms,
+                    from_cache: result.from_cache,
+                };
+            }
+            Err(e) => self.table_state = TableState::Failed(e.to_string()),
+        }
+    }
+}

@@ -1,0 +1,106 @@
+// Volume ray casting, stage 3 of 5: classification — the 1D TF, the 2D TF and the
+// pre-integrated table as the shader reads them, opacity correction for the step, and the
+// iso-surface helpers of the table lookup (Engel & Ertl, EG 2002 STAR, §4, §6, §8).
+
+// Opacity correction: an opacity a per opacity unit distance becomes 1 − (1 − a)^exponent over
+// a step, exponent = step / unit distance (exactly 1 for a ≥ 1).
+fn opacity_corrected(a_unit: f32, exponent: f32) -> f32 {
+    let a = clamp(a_unit, 0.0, 1.0);
+    return select(1.0 - pow(1.0 - a, exponent), 1.0, a >= 1.0);
+}
+
+// The 1D TF (non-premultiplied RGBA) at u ∈ [0, 1], texel centres at (k + ½)/n, linear between
+// them and clamped at the ends — the convention the pre-integrator assumes.
+fn lut_at(u: f32) -> vec4<f32> {
+    let n = i32(textureDimensions(lut).x);
+    let f = clamp(u * f32(n) - 0.5, 0.0, f32(n - 1));
+    let k0 = i32(floor(f));
+    let k1 = min(k0 + 1, n - 1);
+    let a = textureLoad(lut, vec2<i32>(k0, 0), 0);
+    let b = textureLoad(lut, vec2<i32>(k1, 0), 0);
+    return mix(a, b, f - f32(k0));
+}
+
+// A 2D table at uv ∈ [0, 1]², bilinear between texel centres, clamped at the edges.
+fn bilinear(t: texture_2d<f32>, uv: vec2<f32>) -> vec4<f32> {
+    let n = vec2<i32>(textureDimensions(t));
+    let last = n - vec2<i32>(1);
+    let f = clamp(uv * vec2<f32>(n) - 0.5, vec2<f32>(0.0), vec2<f32>(last));
+    let i0 = vec2<i32>(floor(f));
+    let i1 = min(i0 + vec2<i32>(1), last);
+    let w = f - vec2<f32>(i0);
+    let c00 = textureLoad(t, vec2<i32>(i0.x, i0.y), 0);
+    let c10 = textureLoad(t, vec2<i32>(i1.x, i0.y), 0);
+    let c01 = textureLoad(t, vec2<i32>(i0.x, i1.y), 0);
+    let c11 = textureLoad(t, vec2<i32>(i1.x, i1.y), 0);
+    return mix(mix(c00, c10, w.x), mix(c01, c11, w.x), w.y);
+}
+
+// The pre-integrated table (premultiplied RGBA) for front u_f and back u_b, bilinear between
+// entry centres: x = front index, y = back index.
+fn table_at(u_f: f32, u_b: f32) -> vec4<f32> {
+    let n = vec2<i32>(textureDimensions(table));
+    let last = n - vec2<i32>(1);
+    let f = clamp(vec2<f32>(u_f, u_b) * vec2<f32>(n) - 0.5, vec2<f32>(0.0), vec2<f32>(last));
+    let i0 = vec2<i32>(floor(f));
+    let i1 = min(i0 + vec2<i32>(1), last);
+    let w = f - vec2<f32>(i0);
+    let c00 = textureLoad(table, vec2<i32>(i0.x, i0.y), 0);
+    let c10 = textureLoad(table, vec2<i32>(i1.x, i0.y), 0);
+    let c01 = textureLoad(table, vec2<i32>(i0.x, i1.y), 0);
+    let c11 = textureLoad(table, vec2<i32>(i1.x, i1.y), 0);
+    return mix(mix(c00, c10, w.x), mix(c01, c11, w.x), w.y);
+}
+
+// Where the segment from s_f to s_b (texel units) first crosses one of the iso values: x the
+// fraction of the segment (−1 when it crosses none), y that iso value.
+fn iso_crossing(s_f: f32, s_b: f32) -> vec2<f32> {
+    let count = params.iso_count;
+    var best = vec2<f32>(-1.0, 0.0);
+    let d = s_b - s_f;
+    for (var i = 0u; i < count; i = i + 1u) {
+        let iso = params.iso_values[i];
+        if (s_f - iso) * (s_b - iso) <= 0.0 && abs(d) > 1e-12 {
+            let w = clamp((iso - s_f) / d, 0.0, 1.0);
+            if best.x < 0.0 || w < best.x {
+                best = vec2<f32>(w, iso);
+            }
+        }
+    }
+    return best;
+}
+
+// Table coordinates (u_f, u_b) of a segment moved, near each iso value, so that all four
+// entries of the bilinear footprint lie on the segment's own sides of it: a crossing segment
+// reads only crossing entries, a segment on one side only entries on that side. Otherwise a
+// segment whose end lies within one entry of the surface blends crossing with non-crossing
+// entries: the surface turns partly transparent on one segment and leaks onto the next. The
+// coordinates move by less than one entry; iso values closer than one entry apart may conflict.
+fn snap_to_iso_sides(uv: vec2<f32>) -> vec2<f32> {
+    let n = f32(textureDimensions(table).x);
+    var out = uv;
+    for (var i = 0u; i < params.iso_count; i = i + 1u) {
+        let u_iso = params.iso_values[i] * params.table_scale + params.table_offset;
+        let k = u_iso * n - 0.5;
+        // The last entry centre below the iso value and the first at or above it, as
+        // coordinates (an entry crosses v when centre_f < v ≤ centre_b, as the table has it).
+        let below = (ceil(k) - 1.0 + 0.5) / n;
+        let above = (ceil(k) + 0.5) / n;
+        let f_above = uv.x >= u_iso;
+        let b_above = uv.y >= u_iso;
+        out.x = select(min(out.x, below), max(out.x, above), f_above);
+        out.y = select(min(out.y, below), max(out.y, above), b_above);
+    }
+    return out;
+}
+
+// Rescales a premultiplied table entry computed for step d to the frame's step d′ = r·d:
+// α′ = 1 − (1 − α)^r, C′ = C·α′/α (exact for constant segments).
+fn rescale_entry(c: vec4<f32>, r: f32) -> vec4<f32> {
+    let a = clamp(c.a, 0.0, 1.0);
+    if a <= 0.0 {
+        return c * r;
+    }
+    let a2 = opacity_corrected(a, r);
+    return vec4<f32>(c.rgb * (a2 / a), a2);
+}

@@ -1,0 +1,198 @@
+// Volume ray casting, stage 5 of 5: marching — the ray through the clip box (front to back,
+// early termination at OPAQUE_ENOUGH), the outline of the volume box, and compositing: the back
+// edges over the background, the volume over that, the front edges on top.
+
+// Ray–box intersection with [lo, hi] (volume space): (t entry, t exit); empty when exit ≤ entry.
+fn ray_box(origin: vec3<f32>, inv: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>) -> vec2<f32> {
+    let t_a = (lo - origin) * inv;
+    let t_b = (hi - origin) * inv;
+    let t_lo = min(t_a, t_b);
+    let t_hi = max(t_a, t_b);
+    return vec2<f32>(max(max(t_lo.x, t_lo.y), t_lo.z), min(min(t_hi.x, t_hi.y), t_hi.z));
+}
+
+// How much of the pixel an edge of the volume box covers at q (volume space, on the box's
+// surface): the second-smallest world distance to a face is the distance to the nearest edge,
+// compared with half the outline width in world units at that distance from the eye.
+fn edge_coverage(q: vec3<f32>) -> f32 {
+    let e = params.extent_world;
+    let d = min(q, vec3<f32>(1.0) - q) * e;
+    let lo = min(d.x, min(d.y, d.z));
+    let hi = max(d.x, max(d.y, d.z));
+    let mid = d.x + d.y + d.z - lo - hi;
+    let q_world = (q - vec3<f32>(0.5)) * e;
+    let pixel_world = params.pixel_world_per_distance * length(q_world - params.eye_world);
+    let half_width = 0.5 * params.outline_width_px * pixel_world;
+    return 1.0 - smoothstep(half_width - 0.5 * pixel_world, half_width + 0.5 * pixel_world, mid);
+}
+
+// A deterministic value in [0, 1) per pixel (for the optional ray-start jitter).
+fn pixel_hash(pixel: vec2<f32>) -> f32 {
+    let q = vec2<u32>(pixel);
+    var h = q.x * 1973u + q.y * 9277u + 89173u;
+    h = (h ^ (h >> 15u)) * 0x2c1b3c6du;
+    h = (h ^ (h >> 12u)) * 0x297a2d39u;
+    h = h ^ (h >> 15u);
+    return f32(h & 0xffffu) / 65536.0;
+}
+
+@fragment
+fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    let background = vec4<f32>(params.background_rgb, 1.0);
+    let ndc = vec2<f32>(
+        frag.x / params.viewport_px.x * 2.0 - 1.0,
+        1.0 - frag.y / params.viewport_px.y * 2.0,
+    );
+    let near_h = params.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
+    let far_h = params.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+    let origin_world = near_h.xyz / near_h.w;
+    let dir_world = normalize(far_h.xyz / far_h.w - origin_world);
+    let origin = (params.volume_from_world * vec4<f32>(origin_world, 1.0)).xyz;
+    let dir_raw = (params.volume_from_world * vec4<f32>(dir_world, 0.0)).xyz;
+    // Avoid dividing by zero for rays parallel to a face.
+    let tiny = vec3<f32>(1e-20);
+    let dir = select(dir_raw, tiny, abs(dir_raw) < tiny);
+    let inv = 1.0 / dir;
+
+    // The outline: the volume box's edges where the ray enters (drawn over the volume) and
+    // leaves it (drawn behind the volume, so material in front dims or hides them).
+    var front_edge = 0.0;
+    var back_background = background.rgb;
+    if params.outline_width_px > 0.0 {
+        let tv = ray_box(origin, inv, vec3<f32>(0.0), vec3<f32>(1.0));
+        if tv.y > max(tv.x, 0.0) {
+            if tv.x >= 0.0 {
+                front_edge = edge_coverage(origin + dir * tv.x);
+            }
+            let back_edge = edge_coverage(origin + dir * tv.y);
+            back_background = mix(background.rgb, params.outline_rgb, back_edge);
+        }
+    }
+
+    // The ray marches through the clip box (already inside [0, 1]³) from the near plane on
+    // (t = 0), so a camera inside the volume sees from the near plane on.
+    let tc = ray_box(origin, inv, params.clip_lo, params.clip_hi);
+    var t0 = max(tc.x, 0.0);
+    let t1 = tc.y;
+    var acc = vec4<f32>(0.0);
+    if t1 > t0 {
+        acc = march(origin, dir, dir_world, t0, t1, frag.xy);
+    }
+    let composited = acc.rgb + (1.0 - acc.a) * back_background;
+    return vec4<f32>(mix(composited, params.outline_rgb, front_edge), 1.0);
+}
+
+// Front-to-back compositing from t0 to t1 (volume-space ray parameter): premultiplied RGBA.
+fn march(
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    dir_world: vec3<f32>,
+    t_enter: f32,
+    t1: f32,
+    pixel: vec2<f32>,
+) -> vec4<f32> {
+    let step = params.step_len_world;
+    var t0 = t_enter;
+    if params.jitter != 0u {
+        t0 = t0 + step * pixel_hash(pixel);
+    }
+    let span = max(t1 - t0, 0.0);
+    let steps = min(u32(floor(span / step)) + 1u, u32(params.max_steps));
+    let exponent = params.step_over_unit;
+    let rescale = params.table_rescale;
+    let classify = CLASSIFY;
+    let shading_on = SHADING;
+    let to_eye = -dir_world;
+
+    var acc = vec4<f32>(0.0);
+    var s_prev = sample_volume(origin + dir * t0);
+    // The gradient at the previous sample, when it was computed there.
+    var g_prev = vec3<f32>(0.0);
+    var g_prev_valid = false;
+    for (var k = 0u; k < steps; k = k + 1u) {
+        let p = origin + dir * (t0 + f32(k) * step);
+        var s = s_prev;
+        if k > 0u && classify != CLASSIFY_PRE {
+            s = sample_volume(p);
+        }
+        var c = vec4<f32>(0.0);
+        var g = vec3<f32>(0.0);
+        var g_valid = false;
+        var crossing = vec2<f32>(-1.0, 0.0);
+        if classify == CLASSIFY_POST {
+            let tf = lut_at(s * params.lut_scale + params.lut_offset);
+            let alpha = opacity_corrected(tf.a, exponent);
+            c = vec4<f32>(tf.rgb * alpha, alpha);
+        } else if classify == CLASSIFY_TF2D {
+            g = gradient(p);
+            g_valid = true;
+            let tf = bilinear(
+                tf2d,
+                vec2<f32>(
+                    s * params.tf2d_value_scale + params.tf2d_value_offset,
+                    length(g) * params.tf2d_gradient_scale + params.tf2d_gradient_offset,
+                ),
+            );
+            let alpha = opacity_corrected(tf.a, exponent);
+            c = vec4<f32>(tf.rgb * alpha, alpha);
+        } else if classify == CLASSIFY_PRE {
+            let rgba = sample_classified(p);
+            let a = clamp(rgba.a, 0.0, 1.0);
+            let alpha = opacity_corrected(a, exponent);
+            var colour = vec3<f32>(0.0);
+            if a > 0.0 {
+                colour = rgba.rgb / a;
+            }
+            c = vec4<f32>(colour * alpha, alpha);
+        } else if k > 0u {
+            // The segment from the previous sample (front) to this one (back).
+            var uv = vec2<f32>(
+                s_prev * params.table_scale + params.table_offset,
+                s * params.table_scale + params.table_offset,
+            );
+            if params.iso_count > 0u {
+                crossing = iso_crossing(s_prev, s);
+                uv = snap_to_iso_sides(uv);
+            }
+            c = table_at(uv.x, uv.y);
+            if rescale != 1.0 {
+                c = rescale_entry(c, rescale);
+            }
+        }
+        if shading_on && c.a > 0.0 {
+            if classify == CLASSIFY_TABLE {
+                // A segment: at an iso crossing the gradient there; else the mean of the front
+                // and back gradients, the front one kept from the previous sample (a segment
+                // after an unshaded one has only its back gradient). One gradient per segment
+                // either way: lavapipe runs both sides of a divergent branch, so the position is
+                // selected and the gradient taken once.
+                let p_prev = p - step * dir;
+                let at_iso = crossing.x >= 0.0;
+                let q = select(p, mix(p_prev, p, crossing.x), at_iso);
+                let g_q = gradient(q);
+                var g_shade = g_q;
+                if !at_iso {
+                    g = g_q;
+                    g_valid = true;
+                    g_shade = select(g_q, 0.5 * (g_prev + g_q), g_prev_valid);
+                }
+                c = shade(c, g_shade, to_eye);
+            } else {
+                // Post, pre and the 2D TF shade at the sample (the 2D TF reuses its gradient).
+                if !g_valid {
+                    g = gradient(p);
+                    g_valid = true;
+                }
+                c = shade(c, g, to_eye);
+            }
+        }
+        acc = acc + (1.0 - acc.a) * c;
+        s_prev = s;
+        g_prev = g;
+        g_prev_valid = g_valid;
+        if acc.a >= OPAQUE_ENOUGH {
+            break;
+        }
+    }
+    return acc;
+}

@@ -1,0 +1,104 @@
+// Volume ray casting, stage 1 of 5: the parameters (uniform block, pipeline overrides,
+// bindings). The stages are joined in order — params, reconstruct, classify, shade, march —
+// after fullscreen.wgsl (voltf-render's `shaders::RAYCAST`); `raycast.rs` holds the Rust twin of
+// `Params`, checked field by field against this one by naga reflection in a test.
+//
+// Spaces: clip (wgpu NDC, depth in [0, 1]), world (the volume box centred at the origin, extents
+// dims × spacing), volume (texture coordinates, the box is [0, 1]³). The ray parameter t is a
+// world distance from the near plane, so the step is in world units whatever the aspect.
+//
+// The tables and r32float volumes are read with textureLoad and interpolated here: r32float and
+// rgba32float are not filterable without an optional feature. r8unorm volumes may be filtered
+// by the sampler (sampler_filters_volume for trilinear, tricubic_uses_sampler for the
+// B-spline's fetches); the rgba16float gradient texture always is.
+
+struct Params {
+    world_from_clip: mat4x4<f32>,
+    volume_from_world: mat4x4<f32>,
+    // Background colour (linear, [0, 1]).
+    background_rgb: vec3<f32>,
+    // 1: the tricubic filter's eight fetches use the linear sampler (else textureLoad and
+    // trilinear weights here).
+    tricubic_uses_sampler: u32,
+    // The clip box in volume space (already intersected with [0, 1]³).
+    clip_lo: vec3<f32>,
+    // 1: jitter each ray's start by a per-pixel fraction of the step.
+    jitter: u32,
+    clip_hi: vec3<f32>,
+    // 1: trilinear reconstruction uses the linear sampler.
+    sampler_filters_volume: u32,
+    eye_world: vec3<f32>,
+    // The world size of one pixel at unit distance from the eye.
+    pixel_world_per_distance: f32,
+    // The volume box's world extent.
+    extent_world: vec3<f32>,
+    // Outline width, pixels (0: no outline).
+    outline_width_px: f32,
+    outline_rgb: vec3<f32>,
+    // How many of iso_values are set.
+    iso_count: u32,
+    // Unit vector towards the light, world space (used when light_fixed is 1; else a headlight).
+    to_light_world: vec3<f32>,
+    light_fixed: u32,
+    // 1 / (2 · voxel spacing), world units: central differences in data units per world unit.
+    inv_two_spacing_world: vec3<f32>,
+    // A sampled gradient-texture xyz times this is the gradient in texel units per world unit.
+    gradient_scale: f32,
+    // Up to four iso values in texel units (sorted), for shading at the iso crossing.
+    iso_values: vec4<f32>,
+    // The target size in pixels.
+    viewport_px: vec2<f32>,
+    // TF coordinates u = texel · scale + offset: the 1D LUT, the pre-integrated table, the 2D
+    // TF's value axis and its gradient-magnitude axis (|∇texel| · scale + offset).
+    lut_scale: f32,
+    lut_offset: f32,
+    table_scale: f32,
+    table_offset: f32,
+    tf2d_value_scale: f32,
+    tf2d_value_offset: f32,
+    tf2d_gradient_scale: f32,
+    tf2d_gradient_offset: f32,
+    // The step (world units) and step / opacity unit distance (the opacity-correction exponent).
+    step_len_world: f32,
+    step_over_unit: f32,
+    // The most steps a ray takes.
+    max_steps: f32,
+    // The table rescale exponent d′/d (1: the table was computed for this step).
+    table_rescale: f32,
+    // Blinn–Phong coefficients.
+    ambient: f32,
+    diffuse: f32,
+    specular: f32,
+    shininess: f32,
+}
+
+// The classification (CLASSIFY_*), fixed per pipeline so that only its branch is compiled.
+override CLASSIFY: u32 = 0u;
+// Blinn–Phong on or off, fixed per pipeline for the same reason.
+override SHADING: bool = false;
+// The reconstruction filter: 0 trilinear, 1 tricubic B-spline (Sigg & Hadwiger).
+override FILTER: u32 = 0u;
+// Gradients from the precomputed texture (one filtered fetch) instead of central differences
+// of the reconstructed field (six reconstructions).
+override GRADIENT_TEXTURE: bool = false;
+
+const CLASSIFY_POST: u32 = 0u;
+const CLASSIFY_TABLE: u32 = 1u;
+const CLASSIFY_PRE: u32 = 2u;
+const CLASSIFY_TF2D: u32 = 3u;
+const FILTER_TRICUBIC: u32 = 1u;
+const OPAQUE_ENOUGH: f32 = 0.99;
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var volume: texture_3d<f32>;
+@group(0) @binding(2) var lut: texture_2d<f32>;
+@group(0) @binding(3) var table: texture_2d<f32>;
+// Linear for r8unorm volumes; a non-filtering (nearest) sampler, unused, for r32float.
+@group(0) @binding(4) var volume_sampler: sampler;
+// The pre-classified volume: RGBA with colour premultiplied by the TF opacity.
+@group(0) @binding(5) var classified: texture_3d<f32>;
+// The 2D TF over (value, |∇|): non-premultiplied RGBA, x = value, y = gradient magnitude.
+@group(0) @binding(6) var tf2d: texture_2d<f32>;
+// Precomputed voxel gradients (rgba16float, xyz / gradient_scale), filtered by gradient_sampler.
+@group(0) @binding(7) var gradients: texture_3d<f32>;
+@group(0) @binding(8) var gradient_sampler: sampler;

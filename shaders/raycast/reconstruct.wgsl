@@ -1,0 +1,116 @@
+// Volume ray casting, stage 2 of 5: reconstruction — the scalar field between voxels
+// (trilinear, or the tricubic B-spline from eight trilinear fetches), the pre-classified RGBA
+// volume, and the gradient (precomputed texture or central differences).
+
+// The reconstructed scalar at p (volume space): trilinear or tricubic B-spline.
+fn sample_volume(p: vec3<f32>) -> f32 {
+    if FILTER == FILTER_TRICUBIC {
+        return tricubic_bspline(p);
+    }
+    if params.sampler_filters_volume != 0u {
+        return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
+    }
+    return trilinear_loads(p);
+}
+
+// One trilinear fetch for the B-spline: the linear sampler when the format is filterable,
+// else the same interpolation from eight textureLoads (identical weights, slower).
+fn trilinear_fetch(p: vec3<f32>) -> f32 {
+    if params.tricubic_uses_sampler != 0u {
+        return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
+    }
+    return trilinear_loads(p);
+}
+
+// Tricubic uniform B-spline from eight trilinear fetches (Sigg & Hadwiger, GPU Gems 2, ch. 20):
+// along each axis the four weights w0..w3 of the cubic B-spline combine pairwise into two
+// linear fetches at i − 1 + w1/(w0 + w1) and i + 1 + w3/(w2 + w3) with weights w0 + w1 and
+// w2 + w3. The border clamps as the trilinear filter does.
+fn tricubic_bspline(p: vec3<f32>) -> f32 {
+    let dims = vec3<f32>(textureDimensions(volume));
+    let x = p * dims - 0.5;
+    let i = floor(x);
+    let f = x - i;
+    let f2 = f * f;
+    let f3 = f2 * f;
+    let w0 = (1.0 - 3.0 * f + 3.0 * f2 - f3) / 6.0;
+    let w1 = (4.0 - 6.0 * f2 + 3.0 * f3) / 6.0;
+    let w2 = (1.0 + 3.0 * f + 3.0 * f2 - 3.0 * f3) / 6.0;
+    let w3 = f3 / 6.0;
+    let g0 = w0 + w1;
+    let g1 = w2 + w3;
+    // Index-space positions, then volume space (texel centres at (k + ½)/dims).
+    let c0 = (i - 1.0 + w1 / g0 + 0.5) / dims;
+    let c1 = (i + 1.0 + w3 / g1 + 0.5) / dims;
+    let v000 = trilinear_fetch(vec3<f32>(c0.x, c0.y, c0.z));
+    let v100 = trilinear_fetch(vec3<f32>(c1.x, c0.y, c0.z));
+    let v010 = trilinear_fetch(vec3<f32>(c0.x, c1.y, c0.z));
+    let v110 = trilinear_fetch(vec3<f32>(c1.x, c1.y, c0.z));
+    let v001 = trilinear_fetch(vec3<f32>(c0.x, c0.y, c1.z));
+    let v101 = trilinear_fetch(vec3<f32>(c1.x, c0.y, c1.z));
+    let v011 = trilinear_fetch(vec3<f32>(c0.x, c1.y, c1.z));
+    let v111 = trilinear_fetch(vec3<f32>(c1.x, c1.y, c1.z));
+    let y0 = g0.z * (g0.y * (g0.x * v000 + g1.x * v100) + g1.y * (g0.x * v010 + g1.x * v110));
+    let y1 = g1.z * (g0.y * (g0.x * v001 + g1.x * v101) + g1.y * (g0.x * v011 + g1.x * v111));
+    return y0 + y1;
+}
+
+// Trilinear reconstruction at p (volume space), voxel centres at (i + ½)/dims, clamped at the
+// border voxels (what a linear sampler with clamp-to-edge does).
+fn trilinear_loads(p: vec3<f32>) -> f32 {
+    let dims = vec3<i32>(textureDimensions(volume));
+    let last = dims - vec3<i32>(1);
+    let f = clamp(p * vec3<f32>(dims) - 0.5, vec3<f32>(0.0), vec3<f32>(last));
+    let i0 = vec3<i32>(floor(f));
+    let i1 = min(i0 + vec3<i32>(1), last);
+    let w = f - vec3<f32>(i0);
+    let c000 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i0.z), 0).r;
+    let c100 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i0.z), 0).r;
+    let c010 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i0.z), 0).r;
+    let c110 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i0.z), 0).r;
+    let c001 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i1.z), 0).r;
+    let c101 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i1.z), 0).r;
+    let c011 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i1.z), 0).r;
+    let c111 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i1.z), 0).r;
+    let c00 = mix(c000, c100, w.x);
+    let c10 = mix(c010, c110, w.x);
+    let c01 = mix(c001, c101, w.x);
+    let c11 = mix(c011, c111, w.x);
+    return mix(mix(c00, c10, w.y), mix(c01, c11, w.y), w.z);
+}
+
+// Trilinear RGBA from the pre-classified volume, like sample_volume.
+fn sample_classified(p: vec3<f32>) -> vec4<f32> {
+    let dims = vec3<i32>(textureDimensions(classified));
+    let last = dims - vec3<i32>(1);
+    let f = clamp(p * vec3<f32>(dims) - 0.5, vec3<f32>(0.0), vec3<f32>(last));
+    let i0 = vec3<i32>(floor(f));
+    let i1 = min(i0 + vec3<i32>(1), last);
+    let w = f - vec3<f32>(i0);
+    let c000 = textureLoad(classified, vec3<i32>(i0.x, i0.y, i0.z), 0);
+    let c100 = textureLoad(classified, vec3<i32>(i1.x, i0.y, i0.z), 0);
+    let c010 = textureLoad(classified, vec3<i32>(i0.x, i1.y, i0.z), 0);
+    let c110 = textureLoad(classified, vec3<i32>(i1.x, i1.y, i0.z), 0);
+    let c001 = textureLoad(classified, vec3<i32>(i0.x, i0.y, i1.z), 0);
+    let c101 = textureLoad(classified, vec3<i32>(i1.x, i0.y, i1.z), 0);
+    let c011 = textureLoad(classified, vec3<i32>(i0.x, i1.y, i1.z), 0);
+    let c111 = textureLoad(classified, vec3<i32>(i1.x, i1.y, i1.z), 0);
+    let c00 = mix(c000, c100, w.x);
+    let c10 = mix(c010, c110, w.x);
+    let c01 = mix(c001, c101, w.x);
+    let c11 = mix(c011, c111, w.x);
+    return mix(mix(c00, c10, w.y), mix(c01, c11, w.y), w.z);
+}
+
+// Central differences of the reconstructed field, in texel units per world unit (only the
+// direction matters for lighting).
+fn gradient(p: vec3<f32>) -> vec3<f32> {
+    if GRADIENT_TEXTURE {
+        return textureSampleLevel(gradients, gradient_sampler, p, 0.0).xyz * params.gradient_scale;
+    }
+    let h = 1.0 / vec3<f32>(textureDimensions(volume));
+    let gx = sample_volume(p + vec3<f32>(h.x, 0.0, 0.0)) - sample_volume(p - vec3<f32>(h.x, 0.0, 0.0));
+    let gy = sample_volume(p + vec3<f32>(0.0, h.y, 0.0)) - sample_volume(p - vec3<f32>(0.0, h.y, 0.0));
+    let gz = sample_volume(p + vec3<f32>(0.0, 0.0, h.z)) - sample_volume(p - vec3<f32>(0.0, 0.0, h.z));
+    return vec3<f32>(gx, gy, gz) * params.inv_two_spacing_world;
+}
