@@ -114,6 +114,22 @@ impl Volume {
         self.spacing
     }
 
+    /// The smallest of the three spacings, in world units: the finest voxel step on any axis.
+    pub fn min_spacing(&self) -> f64 {
+        self.spacing.into_iter().fold(f64::INFINITY, f64::min)
+    }
+
+    /// Length of the volume's world-space box diagonal: √Σ (`dims[i]` · `spacing[i]`)².
+    ///
+    /// The box is the full extent of the voxels (each voxel a cell of size `spacing`), so it
+    /// uses `dims`, not `dims − 1` (the span between the first and last voxel centres).
+    pub fn diagonal_world(&self) -> f64 {
+        (0..3)
+            .map(|i| (self.dims[i] as f64 * self.spacing[i]).powi(2))
+            .sum::<f64>()
+            .sqrt()
+    }
+
     /// World placement, when the file gave one.
     pub fn orientation(&self) -> Option<&Orientation> {
         self.orientation.as_ref()
@@ -195,6 +211,20 @@ mod tests {
         assert_eq!(v.nonfinite(), 2);
         assert_eq!(v.value(0, 1, 0), -3.0);
         assert_eq!(v.index(1, 1, 1), 7);
+    }
+
+    #[test]
+    fn geometry_from_dims_and_spacing() {
+        // 3 × 4 × 2 voxels of 4 × 0.5 × 6: box 12 × 2 × 12, diagonal √(144 + 4 + 144) = √292.
+        let data = VoxelData::U8(vec![0; 24]);
+        let v = Volume::new("t", [3, 4, 2], [4.0, 0.5, 6.0], data).unwrap();
+        assert_eq!(v.min_spacing(), 0.5);
+        assert_eq!(v.diagonal_world(), 292f64.sqrt());
+        // A 2 × 2 × 1 box of unit voxels: √(4 + 4 + 1) = 3 exactly.
+        let data = VoxelData::U8(vec![0; 4]);
+        let v = Volume::new("t", [2, 2, 1], [1.0; 3], data).unwrap();
+        assert_eq!(v.min_spacing(), 1.0);
+        assert_eq!(v.diagonal_world(), 3.0);
     }
 
     #[test]
