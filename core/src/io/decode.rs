@@ -358,6 +358,25 @@ pub fn rescale(data: VoxelData, slope: f64, intercept: f64) -> VoxelData {
     }
 }
 
+/// Wraps a decompressor so that a compressed stream cut short reads as a decompression error
+/// ("ends early") rather than as an operating-system read error.
+pub(crate) struct EarlyEnd<R>(pub(crate) R);
+
+impl<R: Read> Read for EarlyEnd<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        self.0.read(buf).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                std::io::Error::new(
+                    std::io::ErrorKind::InvalidData,
+                    format!("the compressed stream ends early (truncated file?): {e}"),
+                )
+            } else {
+                e
+            }
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

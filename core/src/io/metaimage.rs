@@ -10,8 +10,9 @@ use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
-use crate::io::decode::{Backing, DataSpec, Endian, FileType, read_voxels};
-use crate::io::nrrd::{EarlyEnd, file_name, next_line, read_text_voxels};
+use crate::io::decode::{Backing, DataSpec, EarlyEnd, Endian, FileType, read_voxels};
+use crate::io::file_name;
+use crate::io::text::{next_line, read_text_voxels};
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
 
 /// Where the voxels are.

@@ -12,6 +12,7 @@ pub mod nifti;
 pub mod nrrd;
 pub mod nrrd_write;
 pub mod raw;
+mod text;
 
 use std::path::{Path, PathBuf};
 
@@ -103,6 +104,14 @@ pub fn load_dicom_files(
         .first()
         .map_or_else(|| PathBuf::from("(no files)"), Clone::clone);
     dicom::read_series(files, &label, &options.limits, progress)
+}
+
+/// The name a volume read from `path` gets: its file name.
+pub(crate) fn file_name(path: &Path) -> String {
+    path.file_name().map_or_else(
+        || path.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
 }
 
 /// Resolves the data file a header names (`data file:` in NRRD, `ElementDataFile` in

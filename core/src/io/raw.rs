@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::io::Endian;
 use crate::io::decode::{Backing, DataSpec, FileType, read_voxels};
-use crate::io::nrrd::file_name;
+use crate::io::file_name;
 use crate::io::nrrd_write::{WriteError, write_atomically};
 use crate::{Limits, LoadError, Problem, Progress, Volume, VoxelType};
 
