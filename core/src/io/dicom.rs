@@ -42,6 +42,7 @@ use dicom_object::{DefaultDicomObject, OpenFileOptions, Tag};
 use dicom_pixeldata::PixelDecoder;
 
 use super::decode::{self, Endian, read_full};
+use super::file_name;
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData, VoxelType};
 
 /// Two slice positions closer than this (in mm along the normal) are the same position.
@@ -237,10 +238,7 @@ fn read_files(
     }
 
     let data = rescale_slices(data, &slices, per_slice);
-    let name = label.file_name().map_or_else(
-        || label.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    );
+    let name = file_name(label);
     let spacing = [
         geometry.spacing[0],
         geometry.spacing[1],

@@ -27,6 +27,7 @@ use std::path::{Path, PathBuf};
 use flate2::bufread::MultiGzDecoder;
 
 use super::decode::{self, Backing, DataSpec, Endian, FileType};
+use super::file_name;
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
 
 /// Size of a NIfTI-1 header in bytes.
@@ -38,10 +39,7 @@ const MAX_SPACING: f64 = 1e9;
 /// Reads a NIfTI-1 volume from `path`: a `.nii` / `.nii.gz` file, or the `.hdr` (`.hdr.gz`)
 /// half of a pair whose voxels are in the `.img` (`.img.gz`) beside it.
 pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
-    let name = path.file_name().map_or_else(
-        || path.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    );
+    let name = file_name(path);
     let (mut header_stream, header_len) = open_stream(path)?;
     let header = read_header(path, &mut header_stream)?;
     let layout = Layout::from_header(path, &header, limits)?;
