@@ -546,3 +546,42 @@ fn near_diagonals_match_the_dense_reference() {
         }
     }
 }
+
+/// A ramp TF with a peak, so that every entry of its table differs.
+fn ramp_with_peak_table(size: usize) -> PreintTable {
+    let n = 64;
+    let rgba = (0..n)
+        .map(|k| {
+            let x = (k as f32 + 0.5) / n as f32;
+            [x, 1.0 - x, (x * 7.0).sin().abs(), 0.2 + 0.6 * x * x]
+        })
+        .collect();
+    let lut = Lut1d {
+        range: [0.0, 1.0],
+        rgba,
+    };
+    preintegrate(&lut, &[], &PreintParams::new(size, [0.0, 1.0], 0.5)).unwrap()
+}
+
+/// The f32 upload bytes keep the documented layout: entry (i, j) at entry index j·N + i, its
+/// four channels R, G, B, A as little-endian f32 next to each other, bit for bit.
+#[test]
+fn f32_bytes_keep_the_layout() {
+    let t = ramp_with_peak_table(64);
+    let n = t.size;
+    let bytes = t.to_f32_le_bytes();
+    assert_eq!(bytes.len(), n * n * 16);
+    for j in 0..n {
+        for i in 0..n {
+            let entry = t.at(i, j);
+            let k = j * n + i;
+            for (c, v) in entry.into_iter().enumerate() {
+                let off = 16 * k + 4 * c;
+                let stored = f32::from_le_bytes(bytes[off..off + 4].try_into().unwrap());
+                assert_eq!(stored.to_bits(), v.to_bits(), "({i}, {j}) channel {c}");
+            }
+        }
+    }
+    // Not all the same: the layout test means something.
+    assert_ne!(t.at(1, 0), t.at(0, 1));
+}

@@ -24,7 +24,6 @@ mod fastmath;
 mod fine;
 mod iso;
 mod medium;
-pub mod output;
 mod sampled;
 
 use crate::Progress;
