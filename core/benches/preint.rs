@@ -1,9 +1,13 @@
 //! Pre-integration benchmarks: exact and fast tables of 256² and 1024² entries for a CT-like
-//! TF (seven opacity nodes, a Gaussian, six colour nodes over [−1024, 3071]), and an exact 256²
-//! table for a seeded random TF (64 opacity and 32 colour nodes, the high-frequency case of the
-//! report's Fig. 39). The TF enters as a LUT of N entries over the range; d = 1 world unit,
-//! opacity unit distance 1. Run with `cargo bench -p voltf-core --bench preint`; throughput is
-//! reported in table entries per second.
+//! TF (seven opacity nodes, a Gaussian, six colour nodes over [−1024, 3071]), and the same for a
+//! seeded random TF (64 opacity and 32 colour nodes, the high-frequency case of the report's
+//! Fig. 39). The TF enters as a LUT of N entries over the range; d = 1 world unit,
+//! opacity unit distance 1. The `preint_shapes` group times exact and fast tables of 256² and
+//! 1024² entries for the LUT shapes of the accuracy tests (`core/tests/preint.rs`: a smooth
+//! ramp, a thin peak, a step and an opaque band over [0, 255]), since the exact method's cell
+//! plan depends on how sharply the TF changes. Run with
+//! `cargo bench -p voltf-core --bench preint`; throughput is reported in table entries per
+//! second.
 
 use std::hint::black_box;
 use std::time::Duration;
@@ -95,27 +99,70 @@ fn random_tf(seed: u64) -> Tf1d {
     }
 }
 
+/// The data range of the `preint_shapes` tables, as for an 8-bit volume.
+const SHAPE_RANGE: [f64; 2] = [0.0, 255.0];
+
+/// A TF as a function of the data value: the RGBA of the texel centred there.
+type Shape = fn(f64) -> [f32; 4];
+
+/// The LUT shapes of the accuracy tests, as functions of the data value over [`SHAPE_RANGE`].
+const SHAPES: [(&str, Shape); 4] = [
+    ("smooth_ramp", |s| {
+        let t = (s / 255.0) as f32;
+        [t, 1.0 - t, 0.5, 0.6 * t]
+    }),
+    ("thin_peak", |s| {
+        let on = (s - 100.5).abs() < 1.0;
+        [1.0, 0.8, 0.2, if on { 0.95 } else { 0.0 }]
+    }),
+    ("step", |s| {
+        if s < 128.0 {
+            [1.0, 0.0, 0.0, 0.05]
+        } else {
+            [0.0, 0.2, 1.0, 0.8]
+        }
+    }),
+    ("opaque_band", |s| {
+        let on = (60.0..70.0).contains(&s);
+        [0.3, 0.9, 0.4, if on { 1.0 } else { 0.02 }]
+    }),
+];
+
+/// "exact" or "fast", for benchmark names.
+fn mode_name(mode: PreintegrationMode) -> &'static str {
+    match mode {
+        PreintegrationMode::Exact => "exact",
+        PreintegrationMode::Fast => "fast",
+    }
+}
+
+/// A benchmark group with the settings every table group uses.
+fn table_group<'a>(
+    c: &'a mut Criterion,
+    group_name: &str,
+) -> criterion::BenchmarkGroup<'a, criterion::measurement::WallTime> {
+    let mut group = c.benchmark_group(group_name);
+    group
+        .sample_size(20)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    group
+}
+
 fn bench_table(
     c: &mut Criterion,
     group_name: &str,
     tf: &Tf1d,
     cases: &[(PreintegrationMode, usize, usize)],
 ) {
-    let mut group = c.benchmark_group(group_name);
-    group
-        .sample_size(20)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(3));
+    let mut group = table_group(c, group_name);
     for &(mode, n, lut_size) in cases {
         let lut: Lut1d = tf.lut(RANGE, lut_size);
         let params = PreintParams {
             mode,
             ..PreintParams::new(n, RANGE, STEP_LEN_WORLD)
         };
-        let mode_name = match mode {
-            PreintegrationMode::Exact => "exact",
-            PreintegrationMode::Fast => "fast",
-        };
+        let mode_name = mode_name(mode);
         group.throughput(Throughput::Elements((n * n) as u64));
         let name = if lut_size == n {
             format!("{mode_name}_{n}")
@@ -145,8 +192,44 @@ fn tables(c: &mut Criterion) {
             (Fast, 256, 1024),
         ],
     );
-    bench_table(c, "preint_random", &random_tf(0x5eed), &[(Exact, 256, 256)]);
+    bench_table(
+        c,
+        "preint_random",
+        &random_tf(0x5eed),
+        &[
+            (Exact, 256, 256),
+            (Exact, 1024, 1024),
+            (Fast, 256, 256),
+            (Fast, 1024, 1024),
+        ],
+    );
 }
 
-criterion_group!(benches, tables);
+/// Each of [`SHAPES`] tabulated at N texels, exact and fast, N = 256 and 1024.
+fn shapes(c: &mut Criterion) {
+    let mut group = table_group(c, "preint_shapes");
+    for (shape, f) in SHAPES {
+        for n in [256, 1024] {
+            let lut = Lut1d {
+                range: SHAPE_RANGE,
+                rgba: (0..n)
+                    .map(|k| f(Lut1d::texel_center(SHAPE_RANGE, n, k)))
+                    .collect(),
+            };
+            for mode in [PreintegrationMode::Exact, PreintegrationMode::Fast] {
+                let params = PreintParams {
+                    mode,
+                    ..PreintParams::new(n, SHAPE_RANGE, STEP_LEN_WORLD)
+                };
+                group.throughput(Throughput::Elements((n * n) as u64));
+                group.bench_function(format!("{shape}_{}_{n}", mode_name(mode)), |b| {
+                    b.iter(|| preintegrate(black_box(&lut), &[], black_box(&params)));
+                });
+            }
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, tables, shapes);
 criterion_main!(benches);

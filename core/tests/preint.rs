@@ -494,28 +494,6 @@ fn bad_parameters_and_cancellation_are_errors() {
     assert_eq!(t.rgba.len(), 4);
 }
 
-#[test]
-#[ignore = "diagnostic timing; the real figures come from cargo bench"]
-fn diag_timing() {
-    for (name, lut) in test_tfs() {
-        for size in [256, 1024] {
-            let lut = lut_from(lut.range, size, |s| {
-                let [r, g, b, a] = lut_at(&lut, s);
-                [r as f32, g as f32, b as f32, a as f32]
-            });
-            for mode in [PreintegrationMode::Exact, PreintegrationMode::Fast] {
-                let t0 = std::time::Instant::now();
-                let reps = 5;
-                for _ in 0..reps {
-                    std::hint::black_box(table(&lut, size, 1.0, mode));
-                }
-                let ms = t0.elapsed().as_secs_f64() * 1e3 / f64::from(reps);
-                println!("{name} {size} {mode:?}: {ms:.2} ms");
-            }
-        }
-    }
-}
-
 /// The entries next to the diagonal, every one of them at N = 256 (the test above samples them
 /// sparsely there): short segments crossing a sharp colour and opacity change, where one cell
 /// per bin is not enough (a step TF at d = 4 was 1.5·10⁻³ off before the cell plan counted
