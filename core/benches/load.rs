@@ -3,7 +3,7 @@
 //!
 //! `cargo bench -p voltf-core --bench load` (set `VOLTF_BENCH_LOAD_SIZE` for another size).
 
-#![allow(
+#![expect(
     clippy::unwrap_used,
     reason = "benchmark setup: a failure should stop the run"
 )]

@@ -572,7 +572,7 @@ pub fn magnitude_volume(volume: &Volume, progress: &Progress) -> Result<Vec<f32>
 }
 
 #[cfg(test)]
-#[allow(clippy::float_cmp)] // exact results are the point
+#[expect(clippy::float_cmp, reason = "exact results are the point")]
 mod tests {
     use super::*;
     use crate::VoxelData;

@@ -2,8 +2,11 @@
 //! with numpy's formulas written out (linspace edges, searchsorted by binary search,
 //! `np.gradient` with true divisions).
 
-// Bit-exact float comparisons are the point of these tests, and helpers panic like tests.
-#![allow(clippy::float_cmp, clippy::unwrap_used)]
+#![expect(
+    clippy::float_cmp,
+    clippy::unwrap_used,
+    reason = "bit-exact float comparisons are the point of these tests, and helpers panic like tests"
+)]
 
 use voltf_core::gradient::{gradient_at, magnitude_slice, max_gradient_magnitude};
 use voltf_core::histogram::{

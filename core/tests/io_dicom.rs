@@ -3,8 +3,11 @@
 //! and small series written here with `dicom-object` for ordering, rescale, padding, transfer
 //! syntaxes and the ways a series can fail to form one volume.
 
-// Exact values are the point of these tests; helpers outside #[test] fns unwrap as tests do.
-#![allow(clippy::float_cmp, clippy::unwrap_used)]
+#![expect(
+    clippy::float_cmp,
+    clippy::unwrap_used,
+    reason = "exact values are the point of these tests; helpers outside #[test] fns unwrap as tests do"
+)]
 
 use std::path::{Path, PathBuf};
 

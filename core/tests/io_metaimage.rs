@@ -1,8 +1,10 @@
 //! `MetaImage` reader: `.mha` and `.mhd` files of every element type, both byte orders, zlib
 //! compression, header skips, orientation, and bad inputs (each error must name its file).
 
-// Exact comparisons are the point here: decoded voxels, spacings and ranges must be bit-exact.
-#![allow(clippy::float_cmp)]
+#![expect(
+    clippy::float_cmp,
+    reason = "decoded voxels, spacings and ranges must be bit-exact"
+)]
 
 use std::io::Write;
 use std::path::{Path, PathBuf};

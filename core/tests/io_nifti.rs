@@ -2,8 +2,11 @@
 //! `tests/data` checked against an independent decode, and small files written here by hand
 //! for every datatype, byte order, scaling, compression and the ways a file can be broken.
 
-// Exact values are the point of these tests; helpers outside #[test] fns unwrap as tests do.
-#![allow(clippy::float_cmp, clippy::unwrap_used)]
+#![expect(
+    clippy::float_cmp,
+    clippy::unwrap_used,
+    reason = "exact values are the point of these tests; helpers outside #[test] fns unwrap as tests do"
+)]
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};

@@ -1,8 +1,10 @@
 //! NRRD reader and writer: the real MRI head in `tests/data`, hand-written files of every
 //! type, encoding and layout, bad inputs (each error must name its file), and round trips.
 
-// Exact comparisons are the point here: decoded voxels, spacings and ranges must be bit-exact.
-#![allow(clippy::float_cmp)]
+#![expect(
+    clippy::float_cmp,
+    reason = "decoded voxels, spacings and ranges must be bit-exact"
+)]
 
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};

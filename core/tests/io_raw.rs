@@ -1,8 +1,10 @@
 //! Headerless raw volumes: explicit layouts, `.raw.json` sidecars (read, written, refused), and
 //! size errors (each must name its file).
 
-// Exact comparisons are the point here: decoded voxels, spacings and ranges must be bit-exact.
-#![allow(clippy::float_cmp)]
+#![expect(
+    clippy::float_cmp,
+    reason = "decoded voxels, spacings and ranges must be bit-exact"
+)]
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;

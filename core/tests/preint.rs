@@ -1,7 +1,7 @@
 //! The pre-integrated table against a dense numerical reference written here: every entry
 //! composited from ≥ 2048 homogeneous sub-segments of the same TF, on smooth and sharp TFs.
 
-#![allow(
+#![expect(
     clippy::unwrap_used,
     clippy::float_cmp,
     reason = "tests: a panic is a failure, and some values are exact by construction"

@@ -2,10 +2,10 @@
 //! the cache, requests never wait for a computation, errors come back as results, and drop
 //! joins the worker.
 
+#![expect(clippy::float_cmp, reason = "some values are exact by construction")]
 #![allow(
     clippy::unwrap_used,
-    clippy::float_cmp,
-    reason = "tests: a panic is a failure, and some values are exact by construction"
+    reason = "tests panic on failure, helpers included"
 )]
 
 use std::sync::Arc;

@@ -5,7 +5,7 @@
 
 // Exact comparisons are the point where a reader copies numbers from the file; helpers panic like
 // tests.
-#![allow(
+#![expect(
     clippy::unwrap_used,
     clippy::float_cmp,
     reason = "tests compare copied numbers exactly and fail by panicking"

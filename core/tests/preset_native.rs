@@ -1,10 +1,10 @@
 //! The native preset format: the example parses as written, every field round-trips
 //! exactly, and bad files get errors that name the key.
 
+#![expect(clippy::float_cmp, reason = "tests compare exact round trips")]
 #![allow(
     clippy::unwrap_used,
-    clippy::float_cmp,
-    reason = "tests compare exact round trips and panic on failure"
+    reason = "tests panic on failure, helpers included"
 )]
 
 use voltf_core::preset::{

@@ -1,7 +1,13 @@
 //! The built-in samples: sizes, types, determinism, hand-checked values and spec parsing.
 
-// Bit-exact float comparisons are the point of these tests, and helpers panic like tests.
-#![allow(clippy::float_cmp, clippy::unwrap_used)]
+#![expect(
+    clippy::float_cmp,
+    reason = "bit-exact float comparisons are the point of these tests"
+)]
+#![allow(
+    clippy::unwrap_used,
+    reason = "tests panic on failure, helpers included"
+)]
 
 use voltf_core::sample::{SampleKind, SampleSpec, generate, hydrogen, marschner_lobb, phantom};
 use voltf_core::{Limits, Problem, Progress, VoxelType};

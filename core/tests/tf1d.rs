@@ -4,9 +4,14 @@
 //! layouts, the colour spaces (RGB, HSV wrap, vtkMath's Lab, Moreland's diverging map),
 //! validation messages, rescaling, and the colour-map library against `colorous`.
 
-// Exact float comparisons are intended where a value is reproduced bit for bit, and helpers
-// panic like tests.
-#![allow(clippy::float_cmp, clippy::unwrap_used)]
+#![expect(
+    clippy::float_cmp,
+    reason = "exact comparisons where a value is reproduced bit for bit"
+)]
+#![allow(
+    clippy::unwrap_used,
+    reason = "tests panic on failure, helpers included"
+)]
 
 use voltf_core::tf::color_space::{
     hsv_to_rgb, lab_to_rgb, rgb_to_hsv, rgb_to_lab, rgb_to_xyz, xyz_to_rgb,

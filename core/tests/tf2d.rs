@@ -3,10 +3,10 @@
 //! overlapping widgets; rasterization against a brute-force loop over `rgba_at`; hit-testing,
 //! dragging, validation and the serde round trip.
 
+#![expect(clippy::float_cmp, reason = "tests compare hand-derived exact values")]
 #![allow(
     clippy::unwrap_used,
-    clippy::float_cmp,
-    reason = "tests compare hand-derived exact values and panic on failure"
+    reason = "tests panic on failure, helpers included"
 )]
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};

@@ -59,7 +59,7 @@ fn first_past<'a>(counts: impl Iterator<Item = &'a u64>, tail: f64) -> usize {
 }
 
 #[cfg(test)]
-#[allow(clippy::float_cmp)] // exact results are the point
+#[expect(clippy::float_cmp, reason = "exact results are the point")]
 mod tests {
     use super::*;
 

@@ -13,8 +13,10 @@
 /// The outer edges numpy uses for `range=(lo, hi)`: widened by ½ on each side when `lo == hi`.
 pub fn outer_edges(range: [f64; 2]) -> [f64; 2] {
     let [lo, hi] = range;
-    // Exact comparison on purpose: numpy widens only an exactly empty range.
-    #[allow(clippy::float_cmp)]
+    #[expect(
+        clippy::float_cmp,
+        reason = "exact comparison on purpose: numpy widens only an exactly empty range"
+    )]
     if lo == hi {
         [lo - 0.5, hi + 0.5]
     } else {
@@ -136,7 +138,7 @@ pub fn sqrt_threshold(edge: f64) -> f64 {
 }
 
 #[cfg(test)]
-#[allow(clippy::float_cmp)] // exact results are the point
+#[expect(clippy::float_cmp, reason = "exact results are the point")]
 mod tests {
     use super::*;
 

@@ -239,7 +239,10 @@ impl Plan {
     "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
 ))]
-#[allow(clippy::needless_bitwise_bool)] // on purpose: see the comment in the body
+#[expect(
+    clippy::needless_bitwise_bool,
+    reason = "branch-free `&`/`|` so the loop vectorizes (see the comment in the body)"
+)]
 fn sure_bins(approx: &[f32], codes: &mut [u32], scale: f32, bins: f32, m: u32) -> bool {
     let margin = bins / 524_288.0;
     // Bitwise `&`/`|` and a counter rather than `&&`/`||` and a flag: branch-free, so the loop
@@ -399,7 +402,7 @@ fn count_2d<T: Voxel>(
 }
 
 #[cfg(test)]
-#[allow(clippy::float_cmp)] // exact results are the point
+#[allow(clippy::float_cmp, reason = "exact results are the point")]
 mod tests {
     use super::*;
 

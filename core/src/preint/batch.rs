@@ -26,11 +26,11 @@
 //! Every composite is the same sequence of over operations as in the per-diagonal code up to
 //! the association of the block folds, so the error analysis carries over unchanged.
 
-#![allow(
+#![expect(
     clippy::needless_range_loop,
     reason = "lane loops index several lane arrays by the same lane"
 )]
-#![allow(
+#![expect(
     clippy::inline_always,
     reason = "the lane helpers must inline into the multiversioned kernel to get its target \
               features; as calls they would run at the baseline ISA"

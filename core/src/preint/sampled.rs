@@ -239,7 +239,7 @@ impl<'a> SampledTf<'a> {
 /// [`SampledTf::piece`] with 1/unit given, branch-free (both rules are evaluated and one is
 /// selected, and du is replaced where Simpson's rule is taken, so no lane divides by zero),
 /// so that loops over pieces vectorize.
-#[allow(
+#[expect(
     clippy::inline_always,
     reason = "must inline into the multiversioned loop of knot_pieces to vectorize there"
 )]

@@ -283,7 +283,7 @@ pub(super) fn window_opacity(nodes: &mut Vec<OpacityNode>, lo: Option<f64>, hi: 
 
 /// The losses every export to a 1D-TF format shares: the 2D TF, iso-surfaces, render settings and the
 /// opacity unit distance.
-#[allow(
+#[expect(
     clippy::float_cmp,
     reason = "1 is the default a preset holds exactly unless someone changed it"
 )]

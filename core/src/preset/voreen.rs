@@ -48,7 +48,7 @@ struct Key {
 }
 
 /// Reads a Voreen `.tfi`: one preset.
-#[allow(
+#[expect(
     clippy::float_cmp,
     reason = "the values compared are the file's own constants (defaults, byte colours), not results of arithmetic"
 )]
@@ -154,7 +154,7 @@ fn pair_of(node: roxmltree::Node<'_, '_>, name: &str) -> Result<Option<[f64; 2]>
 type Parsed = (Vec<Key>, Option<[f64; 2]>, [f64; 2]);
 
 /// Layouts 1 and 2: a serialized `TransFuncIntensity` element (or a newer name for it).
-#[allow(
+#[expect(
     clippy::float_cmp,
     reason = "the values compared are the file's own constants (defaults, byte colours), not results of arithmetic"
 )]
@@ -245,7 +245,7 @@ fn read_serialized(
 }
 
 /// Layout 3: `<TransFuncIntensity><key intensity split><col4/>[<col4/>]</key>…`.
-#[allow(
+#[expect(
     clippy::float_cmp,
     reason = "the values compared are the file's own constants (defaults, byte colours), not results of arithmetic"
 )]

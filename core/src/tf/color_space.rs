@@ -247,7 +247,7 @@ pub fn msh_to_lab(msh: [f64; 3]) -> [f64; 3] {
 // vtkMath conversions.
 
 /// RGB → HSV, all in [0, 1] (`vtkMath::RGBToHSV`; grey gives hue 0 and saturation 0).
-#[allow(
+#[expect(
     clippy::float_cmp,
     reason = "VTK picks the hue sector by exact equality with the max"
 )]

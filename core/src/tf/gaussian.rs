@@ -45,7 +45,7 @@ impl Gaussian {
     /// The opacity this Gaussian contributes at data value `x`: `height` at the peak, 0 beyond
     /// `position ± width`. A width of 0 (or less) leaves only the peak itself, as vtk.js's
     /// smallest width does at its sampling.
-    #[allow(
+    #[expect(
         clippy::float_cmp,
         reason = "vtk.js singles out these exact values (a bias of ±width, x on the skewed peak)"
     )]

@@ -28,7 +28,7 @@ fn default_midpoint() -> f64 {
     0.5
 }
 
-#[allow(
+#[expect(
     clippy::trivially_copy_pass_by_ref,
     reason = "serde's skip_serializing_if passes a reference"
 )]
@@ -36,7 +36,7 @@ fn is_default_midpoint(m: &f64) -> bool {
     (*m - 0.5).abs() < f64::EPSILON
 }
 
-#[allow(
+#[expect(
     clippy::trivially_copy_pass_by_ref,
     reason = "serde's skip_serializing_if passes a reference"
 )]
