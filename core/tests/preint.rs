@@ -1,7 +1,7 @@
 //! The pre-integrated table against a dense numerical reference written here: every entry
 //! composited from ≥ 2048 homogeneous sub-segments of the same TF, on smooth and sharp TFs.
 
-#![allow(
+#![expect(
     clippy::unwrap_used,
     clippy::float_cmp,
     reason = "tests: a panic is a failure, and some values are exact by construction"
@@ -494,28 +494,6 @@ fn bad_parameters_and_cancellation_are_errors() {
     assert_eq!(t.rgba.len(), 4);
 }
 
-#[test]
-#[ignore = "diagnostic timing; the real figures come from cargo bench"]
-fn diag_timing() {
-    for (name, lut) in test_tfs() {
-        for size in [256, 1024] {
-            let lut = lut_from(lut.range, size, |s| {
-                let [r, g, b, a] = lut_at(&lut, s);
-                [r as f32, g as f32, b as f32, a as f32]
-            });
-            for mode in [PreintegrationMode::Exact, PreintegrationMode::Fast] {
-                let t0 = std::time::Instant::now();
-                let reps = 5;
-                for _ in 0..reps {
-                    std::hint::black_box(table(&lut, size, 1.0, mode));
-                }
-                let ms = t0.elapsed().as_secs_f64() * 1e3 / f64::from(reps);
-                println!("{name} {size} {mode:?}: {ms:.2} ms");
-            }
-        }
-    }
-}
-
 /// The entries next to the diagonal, every one of them at N = 256 (the test above samples them
 /// sparsely there): short segments crossing a sharp colour and opacity change, where one cell
 /// per bin is not enough (a step TF at d = 4 was 1.5·10⁻³ off before the cell plan counted
@@ -545,4 +523,43 @@ fn near_diagonals_match_the_dense_reference() {
             assert!(e <= 1e-3, "{name}, d = {d}: error {e} at ({i}, {j})");
         }
     }
+}
+
+/// A ramp TF with a peak, so that every entry of its table differs.
+fn ramp_with_peak_table(size: usize) -> PreintTable {
+    let n = 64;
+    let rgba = (0..n)
+        .map(|k| {
+            let x = (k as f32 + 0.5) / n as f32;
+            [x, 1.0 - x, (x * 7.0).sin().abs(), 0.2 + 0.6 * x * x]
+        })
+        .collect();
+    let lut = Lut1d {
+        range: [0.0, 1.0],
+        rgba,
+    };
+    preintegrate(&lut, &[], &PreintParams::new(size, [0.0, 1.0], 0.5)).unwrap()
+}
+
+/// The f32 upload bytes keep the documented layout: entry (i, j) at entry index j·N + i, its
+/// four channels R, G, B, A as little-endian f32 next to each other, bit for bit.
+#[test]
+fn f32_bytes_keep_the_layout() {
+    let t = ramp_with_peak_table(64);
+    let n = t.size;
+    let bytes = t.to_f32_le_bytes();
+    assert_eq!(bytes.len(), n * n * 16);
+    for j in 0..n {
+        for i in 0..n {
+            let entry = t.at(i, j);
+            let k = j * n + i;
+            for (c, v) in entry.into_iter().enumerate() {
+                let off = 16 * k + 4 * c;
+                let stored = f32::from_le_bytes(bytes[off..off + 4].try_into().unwrap());
+                assert_eq!(stored.to_bits(), v.to_bits(), "({i}, {j}) channel {c}");
+            }
+        }
+    }
+    // Not all the same: the layout test means something.
+    assert_ne!(t.at(1, 0), t.at(0, 1));
 }

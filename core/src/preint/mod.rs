@@ -24,7 +24,6 @@ mod fastmath;
 mod fine;
 mod iso;
 mod medium;
-pub mod output;
 pub mod picture;
 mod sampled;
 
