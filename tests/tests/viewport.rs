@@ -142,7 +142,7 @@ fn switching_technique_changes_the_image_and_is_an_undo_step() {
     harness.run_steps(2);
     assert_eq!(
         harness.state().workbench.doc.preset().render.technique,
-        voltf_core::preset::Technique::Pre
+        Technique::Pre
     );
     assert!(harness.state().workbench.doc.can_undo());
     wait_ready(&mut harness);
@@ -167,7 +167,7 @@ fn switching_technique_changes_the_image_and_is_an_undo_step() {
     harness.run_steps(2);
     assert_eq!(
         harness.state().workbench.doc.preset().render.technique,
-        voltf_core::preset::Technique::Preintegrated
+        Technique::Preintegrated
     );
 }
 

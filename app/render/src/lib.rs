@@ -475,6 +475,7 @@ impl Renderer {
             let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
             let classified = self.classified.as_ref().unwrap_or(&self.placeholder_3d);
             let gradients = self
+                .gpu
                 .gradients
                 .as_ref()
                 .map_or(&self.placeholder_gradients, |g| &g.view);

@@ -62,7 +62,7 @@ impl Workbench {
         self.export_job.is_some()
     }
 
-    fn poll_export(&mut self) {
+    pub(super) fn poll_export(&mut self) {
         let Some(job) = &self.export_job else { return };
         if let JobState::Done(result) = job.poll() {
             self.export_job = None;

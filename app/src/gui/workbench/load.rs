@@ -1,6 +1,8 @@
 //! Opening a volume: the background job that reads it and computes both histograms, and
 //! installing the result (a fresh document, scene and camera).
 
+use std::sync::Arc;
+
 use anyhow::Context as _;
 use voltf_core::histogram::{histogram_1d, histogram_2d};
 use voltf_core::io::LoadOptions;
@@ -27,7 +29,7 @@ impl Workbench {
         }
     }
 
-    fn poll_job(&mut self) {
+    pub(super) fn poll_job(&mut self) {
         let Some(job) = &self.job else { return };
         match job.poll() {
             JobState::Running => {}
@@ -43,7 +45,7 @@ impl Workbench {
 
     /// Shows a freshly loaded volume: a new default preset unless the current one has unsaved
     /// edits, fresh tables, the source in the recent list.
-    fn install_loaded(&mut self, loaded: Loaded) {
+    pub(super) fn install_loaded(&mut self, loaded: Loaded) {
         self.error = None;
         let restore = self
             .pending_restore
@@ -79,7 +81,7 @@ impl Workbench {
         self.loaded = Some(loaded);
     }
 
-    fn handle_dropped_files(&mut self, ctx: &egui::Context) {
+    pub(super) fn handle_dropped_files(&mut self, ctx: &egui::Context) {
         let dropped = ctx.input(|i| i.raw.dropped_files.first().map(|f| f.path().to_path_buf()));
         if let Some(path) = dropped {
             self.open(ctx, &path.to_string_lossy());

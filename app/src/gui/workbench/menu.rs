@@ -3,12 +3,12 @@
 
 use std::path::PathBuf;
 
-use super::{Layout, Quit, Workbench, compare};
+use super::{Layout, Quit, SAMPLES, Workbench, compare};
 use crate::gui::file_dialog::Purpose;
 use crate::gui::panels::preset_files::FileAction;
 
 impl Workbench {
-    fn menu_ui(&mut self, ui: &mut egui::Ui) {
+    pub(super) fn menu_ui(&mut self, ui: &mut egui::Ui) {
         egui::MenuBar::new().ui(ui, |ui| {
             ui.menu_button("File", |ui| {
                 self.dialog_menu_ui(ui);
@@ -70,7 +70,7 @@ impl Workbench {
 
     /// The File menu's native-dialog items; each keeps a typed-path route too (the volume
     /// field, the preset path window, the export field) for machines without a portal.
-    fn dialog_menu_ui(&mut self, ui: &mut egui::Ui) {
+    pub(super) fn dialog_menu_ui(&mut self, ui: &mut egui::Ui) {
         let idle = !self.dialogs.is_open();
         let items = [
             (
@@ -112,7 +112,7 @@ impl Workbench {
     }
 
     /// Acts on a native dialog's answer.
-    fn poll_dialogs(&mut self, ctx: &egui::Context) {
+    pub(super) fn poll_dialogs(&mut self, ctx: &egui::Context) {
         let Some((purpose, answer)) = self.dialogs.poll() else {
             return;
         };
@@ -140,7 +140,7 @@ impl Workbench {
         }
     }
 
-    fn export_menu_ui(&mut self, ui: &mut egui::Ui) {
+    pub(super) fn export_menu_ui(&mut self, ui: &mut egui::Ui) {
         ui.label("Export to:");
         ui.add(egui::TextEdit::singleline(&mut self.export_path).desired_width(260.0))
             .on_hover_text("File path for the exports below (written atomically)");
@@ -157,7 +157,7 @@ impl Workbench {
             self.export_view(ui.ctx());
             ui.close();
         }
-        let table = self.viewport.scene.tables().table.clone();
+        let table = self.scene.tables().table.clone();
         if ui
             .add_enabled(
                 !busy && table.is_some(),
@@ -179,7 +179,7 @@ impl Workbench {
         }
     }
 
-    fn quit_ui(&mut self, ctx: &egui::Context) {
+    pub(super) fn quit_ui(&mut self, ctx: &egui::Context) {
         if ctx.input(|i| i.viewport().close_requested())
             && self.doc.is_dirty()
             && self.quit != Quit::Confirmed

@@ -16,6 +16,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use voltf_core::histogram::percentile_range;
 use voltf_render::GpuContext;
 
 pub use layout::Layout;
@@ -250,9 +251,7 @@ impl Workbench {
             return;
         };
         let table = TableInfo {
-            table: self
-                .viewport
-                .scene
+            table: self.scene
                 .tables()
                 .table
                 .as_ref()

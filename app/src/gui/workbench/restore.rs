@@ -56,7 +56,7 @@ impl Workbench {
         self.last_autosave = Some((Instant::now(), snapshot));
     }
 
-    fn autosave(&mut self) {
+    pub(super) fn autosave(&mut self) {
         if self.session_path.is_none() || self.restore_offer.is_some() {
             return;
         }
@@ -76,7 +76,7 @@ impl Workbench {
         }
     }
 
-    fn restore_ui(&mut self, ctx: &egui::Context) {
+    pub(super) fn restore_ui(&mut self, ctx: &egui::Context) {
         let Some(offer) = &self.restore_offer else {
             return;
         };

@@ -5,7 +5,7 @@
 //! re-implementation; the editor only maps pointer positions to values and forwards edits to the
 //! [`Document`], one undo step per click or drag.
 
-use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, pos2, vec2};
+use egui::{Pos2, Rect, Sense, Shape, Stroke, pos2, vec2};
 use voltf_core::histogram::{Histogram1d, log_normalized, percentile_range};
 use voltf_core::preset::Preset;
 use voltf_core::tf::{Gaussian, OpacityNode, colormap};

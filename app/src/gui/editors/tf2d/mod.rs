@@ -6,7 +6,7 @@
 //! outlines are pure functions of the widget and the domain; this file maps screen points to
 //! data coordinates, forwards drags to the document and draws what core returns.
 
-use egui::{Pos2, Rect, Sense, pos2, vec2};
+use egui::{Pos2, Sense, vec2};
 use voltf_core::histogram::Histogram2d;
 use voltf_core::preset::{Positions, Preset};
 use voltf_core::tf::two_d::{Domain2d, Hit, HitTarget, Widget2d};
@@ -17,7 +17,7 @@ pub mod transform;
 use paint::Tf2dTextures;
 pub use transform::PlotTransform2d;
 
-use super::shared::{GRAB_RADIUS, color_moved};
+use super::shared::color_moved;
 use crate::gui::document::Document;
 
 /// Height of the plot, points.
