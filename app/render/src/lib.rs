@@ -700,6 +700,7 @@ impl Renderer {
             diffuse: l.diffuse,
             specular: l.specular,
             shininess: l.shininess,
+            tail_padding: [0; 2],
         };
         Ok((uniforms, info))
     }

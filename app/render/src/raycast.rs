@@ -91,14 +91,20 @@ impl Variant {
 /// (name and byte offset of each field), which a test compares with the WGSL struct through
 /// naga's layouter.
 macro_rules! uniform_block {
-    ($(#[$meta:meta])* pub struct $name:ident { $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)* }) => {
+    (
+        $(#[$meta:meta])* pub struct $name:ident {
+            $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)*
+        }
+        $(#[$pad_meta:meta])* padding $pad:ident: $pad_ty:ty;
+    ) => {
         $(#[$meta])*
         pub struct $name {
             $($(#[$field_meta])* pub $field: $ty,)*
+            $(#[$pad_meta])* pub $pad: $pad_ty,
         }
 
         impl $name {
-            /// Each field's name and byte offset, in declaration order.
+            /// Each field's name and byte offset, in declaration order (the padding left out).
             pub const FIELDS: &[(&str, usize)] =
                 &[$((stringify!($field), std::mem::offset_of!($name, $field)),)*];
         }
@@ -184,6 +190,9 @@ uniform_block! {
         /// Specular exponent.
         pub shininess: f32,
     }
+    /// The padding WGSL puts at the end of a struct of alignment 16 (344 → 352 bytes): not a
+    /// member of the WGSL struct, so [`RaycastUniforms::FIELDS`] leaves it out.
+    padding tail_padding: [u32; 2];
 }
 
 /// The pipeline and its bind group layout.

@@ -251,11 +251,7 @@ impl Workbench {
             return;
         };
         let table = TableInfo {
-            table: self.scene
-                .tables()
-                .table
-                .as_ref()
-                .map(|t| t.value.as_ref()),
+            table: self.scene.tables().table.as_ref().map(|t| t.value.as_ref()),
             compute_ms: self.scene.compute_ms(),
             pending: self.scene.is_pending(),
         };
