@@ -2,7 +2,7 @@
 //!
 //! The binary is `tests/src/bin/voltf-under-test.rs`, which calls the same `voltf::entry` as
 //! `app/src/main.rs`: Cargo only tells a package's own integration tests where its binaries
-//! are, hence the one-line twin. Tests get its path with [`voltf_exe!`].
+//! are, hence the one-line twin. Tests get its path with [`voltf_exe!`](crate::voltf_exe).
 
 use std::process::{Command, Output};
 

@@ -14,7 +14,7 @@ pub const DEFAULT_MAX_TEXTURE_BYTES: u64 = 1 << 30;
 const MAX_WRITE_BYTES: usize = 64 << 20;
 
 /// A 3D texture of `format` and `dims` (`bytes_per_texel` each) filled with `bytes` (x
-/// fastest): whole slices per `write_texture` call, at most [`MAX_WRITE_BYTES`] each, so no
+/// fastest): whole slices per `write_texture` call, at most `MAX_WRITE_BYTES` each, so no
 /// huge staging copy is made; tight rows (queue writes need no 256-byte row alignment). The
 /// volume, the pre-classified volume and the gradient texture are all uploaded by it.
 pub fn upload_3d(

@@ -13,7 +13,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use crate::io::Endian;
 use crate::{Volume, VoxelData, VoxelType};
 
-/// How [`write`] encodes the voxel data.
+/// How [`write()`] encodes the voxel data.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum NrrdEncoding {
     /// Uncompressed little-endian samples (fastest to read back).

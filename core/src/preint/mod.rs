@@ -12,7 +12,7 @@
 //!
 //! The TF enters as a [`Lut1d`] read with linear interpolation between texel centres — the
 //! classification the post-classified renderer applies — so the table is exact *for that
-//! function*. [`exact`] explains the O(N²) method and its error bound; [`fast`] is the
+//! function*. `exact` explains the O(N²) method and its error bound; `fast` is the
 //! Engel–Kraus–Ertl approximation.
 
 mod batch;

@@ -5,7 +5,7 @@
 //!   `docs/PRESET_FORMAT.md`.
 //! - Interchange: [`paraview`] (import/export), [`slicer_xml`] and [`slicer_vp_json`] (import),
 //!   [`voreen`] (import), [`inviwo`] (import), [`tuvok`] (`.1dt`, import/export).
-//! - [`format`]: format names, detection by extension and content, and reading/writing files
+//! - [`mod@format`]: format names, detection by extension and content, and reading/writing files
 //!   (atomic saves).
 //!
 //! Importers and exporters say what they could not carry over ([`Imported::dropped`],

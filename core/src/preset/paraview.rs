@@ -22,7 +22,7 @@
 //! rescales a preset onto the data range when it applies one, so a colour map spanning [0, 1]
 //! may need "fit to data" in voltf.
 //!
-//! [`write`] writes one preset as a one-element array with `Name`, `ColorSpace`, `RGBPoints` and
+//! [`write()`] writes one preset as a one-element array with `Name`, `ColorSpace`, `RGBPoints` and
 //! `Points` (omitted when there are no opacity nodes and no Gaussians, as in a colour map), so
 //! that reading it back gives the same preset. Gaussians have no ParaView form: when there are
 //! any, the whole opacity ([`Tf1d::opacity_at`], nodes plus Gaussians) is sampled at 256 linear

@@ -16,7 +16,7 @@
 //! between their neighbours (within 10⁻⁹ in every channel) are left out, which changes no value
 //! the table gives by more than that.
 //!
-//! [`write`] rasterizes the 1D TF ([`crate::tf::Tf1d::rgba_at`]) at 256 evenly spaced values over
+//! [`write()`] rasterizes the 1D TF ([`crate::tf::Tf1d::rgba_at`]) at 256 evenly spaced values over
 //! the preset's domain — its value range, else the span of its nodes (and Gaussians); for a
 //! relative preset, [0, 1] — first and last entry exactly on the ends, so that [`read`] gives back
 //! the sampled values.
@@ -31,7 +31,7 @@ use crate::tf::{ColorNode, OpacityNode, Tf1d};
 /// data.
 pub const MAX_ENTRIES: usize = 65536;
 
-/// The number of entries [`write`] produces.
+/// The number of entries [`write()`] produces.
 pub const WRITE_ENTRIES: usize = 256;
 
 /// How far an interior entry may lie off the line through its kept neighbours and still be left

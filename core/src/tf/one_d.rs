@@ -311,14 +311,14 @@ impl Tf1d {
         })
     }
 
-    /// This TF with every position mapped linearly from `from` to `to` (x = from[0] ↦ to[0],
-    /// x = from[1] ↦ to[1]): node positions, Gaussian positions, and Gaussian widths scaled by
+    /// This TF with every position mapped linearly from `from` to `to` (x = from\[0\] ↦ to\[0\],
+    /// x = from\[1\] ↦ to\[1\]): node positions, Gaussian positions, and Gaussian widths scaled by
     /// |to span / from span|. Use it to carry a TF to a volume with another value range.
     ///
     /// A reversing map (one range increasing, the other decreasing) keeps the result sorted and
     /// the same shape: node lists are reversed, each interval's midpoint and sharpness move to
     /// the node that now starts it (midpoint m becoming 1 − m), and Gaussian `x_bias` changes
-    /// sign. An empty or non-finite `from` (from[0] = from[1]) returns an unchanged copy.
+    /// sign. An empty or non-finite `from` (from\[0\] = from\[1\]) returns an unchanged copy.
     pub fn rescaled(&self, from: [f64; 2], to: [f64; 2]) -> Tf1d {
         let from_span = from[1] - from[0];
         let to_span = to[1] - to[0];

@@ -176,7 +176,7 @@ impl Viewport {
         read_report(&self.report)
     }
 
-    /// Whether the last drag, edit or pending table is more than [`SETTLE_MS`] ago (frames are
+    /// Whether the last drag, edit or pending table is more than `SETTLE_MS` ago (frames are
     /// then drawn at full resolution).
     pub fn is_settled(&self) -> bool {
         let recent = |at: std::time::Instant| at.elapsed().as_millis() < SETTLE_MS;

@@ -261,12 +261,11 @@ fn difference(
     params: &[RenderParams; 2],
 ) -> anyhow::Result<Difference> {
     let headless;
-    let gpu = match gpu {
-        Some(gpu) => gpu,
-        None => {
-            headless = GpuContext::headless(AdapterPreference::Hardware)?;
-            &headless
-        }
+    let gpu = if let Some(gpu) = gpu {
+        gpu
+    } else {
+        headless = GpuContext::headless(AdapterPreference::Hardware)?;
+        &headless
     };
     let images: Vec<Image> = tables
         .iter()
