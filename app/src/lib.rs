@@ -2,7 +2,6 @@
 //! ([`cli`]) over voltf-core (data, TFs, tables) and voltf-render (the GPU renderer).
 //! `main.rs` only calls [`entry`].
 
-pub mod atomic_write;
 pub mod cli;
 pub mod gui;
 pub mod png;

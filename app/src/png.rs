@@ -22,5 +22,5 @@ pub fn encode_rgba8(size: [u32; 2], rgba8: &[u8]) -> anyhow::Result<Vec<u8>> {
 pub fn write_rgba8(path: &Path, size: [u32; 2], rgba8: &[u8]) -> anyhow::Result<()> {
     let png = encode_rgba8(size, rgba8)
         .with_context(|| format!("{}: cannot encode PNG", path.display()))?;
-    crate::atomic_write::write_atomic(path, &png)
+    Ok(voltf_core::atomic_write::write_bytes(path, &png)?)
 }

@@ -7,6 +7,7 @@
 //! Every long computation takes a [`Progress`] handle so that a caller can show progress and
 //! cancel it from another thread.
 
+pub mod atomic_write;
 pub mod error;
 pub mod gradient;
 pub mod histogram;

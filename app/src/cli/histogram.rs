@@ -48,7 +48,10 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
         json["range"] = json!([lo as i64, hi as i64]);
     }
     let text = json.to_string();
-    crate::atomic_write::write_atomic(&args.out, text.as_bytes())
+    Ok(voltf_core::atomic_write::write_bytes(
+        &args.out,
+        text.as_bytes(),
+    )?)
 }
 
 /// The `histogram` JSON (the contract in the README): `gradient.counts[g][v]` counts the

@@ -215,7 +215,7 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
             &preint::picture::straight_rgba8_rows(&table),
         )?;
     } else {
-        crate::atomic_write::write_atomic(&args.out, &table.to_f32_le_bytes())?;
+        voltf_core::atomic_write::write_bytes(&args.out, &table.to_f32_le_bytes())?;
     }
 
     if args.time {

@@ -130,7 +130,10 @@ pub fn run(args: &PresetArgs) -> anyhow::Result<()> {
             let imported = input.load()?;
             let tf = imported.preset.resolved([lo, hi]).tf1d;
             let lut = tf.lut([lo, hi], *size as usize);
-            crate::atomic_write::write_atomic(out, &lut.to_f32_le_bytes())
+            Ok(voltf_core::atomic_write::write_bytes(
+                out,
+                &lut.to_f32_le_bytes(),
+            )?)
         }
     }
 }

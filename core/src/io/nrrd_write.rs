@@ -5,11 +5,11 @@
 //! (spacing × direction per axis) and `space origin`; one without is written with `spacings`.
 //! [`super::nrrd::read`] reads every file this writes back to an equal volume.
 
-use std::fs::{File, OpenOptions};
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::io::Write;
+use std::path::Path;
 
+pub use crate::atomic_write::WriteError;
+use crate::atomic_write::write_atomically;
 use crate::io::Endian;
 use crate::{Volume, VoxelData, VoxelType};
 
@@ -21,27 +21,6 @@ pub enum NrrdEncoding {
     Raw,
     /// gzip-compressed little-endian samples.
     Gzip,
-}
-
-/// A volume could not be written: `path` is the file being written.
-#[derive(Debug, thiserror::Error)]
-#[error("cannot write {}: {source}", path.display())]
-pub struct WriteError {
-    /// The file that was being written.
-    pub path: PathBuf,
-    /// What the operating system reported.
-    #[source]
-    pub source: std::io::Error,
-}
-
-impl WriteError {
-    /// Builds an error for `path`.
-    pub fn new(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
-        Self {
-            path: path.into(),
-            source,
-        }
-    }
 }
 
 /// Voxels converted and written at a time on a big-endian machine.
@@ -65,55 +44,6 @@ pub fn write(volume: &Volume, path: &Path, encoding: NrrdEncoding) -> Result<(),
             }
         }
     })
-}
-
-/// Runs `fill` on a temporary file in `path`'s folder, then syncs it and renames it to `path`;
-/// on any failure the temporary file is removed and `path` is left as it was.
-pub(crate) fn write_atomically(
-    path: &Path,
-    fill: impl FnOnce(&mut BufWriter<File>) -> std::io::Result<()>,
-) -> Result<(), WriteError> {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let err = |e| WriteError::new(path, e);
-    let Some(name) = path.file_name() else {
-        return Err(err(std::io::Error::new(
-            std::io::ErrorKind::InvalidInput,
-            "the path names no file",
-        )));
-    };
-    let folder = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let (temp, file) = loop {
-        let n = COUNTER.fetch_add(1, Ordering::Relaxed);
-        let temp = folder.join(format!(
-            ".{}.{}-{n}.tmp",
-            name.to_string_lossy(),
-            std::process::id()
-        ));
-        match OpenOptions::new().write(true).create_new(true).open(&temp) {
-            Ok(file) => break (temp, file),
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
-            Err(e) => return Err(err(e)),
-        }
-    };
-    let result = (|| {
-        let mut out = BufWriter::with_capacity(1 << 20, file);
-        fill(&mut out)?;
-        let file = out
-            .into_inner()
-            .map_err(std::io::IntoInnerError::into_error)?;
-        file.sync_all()?;
-        drop(file);
-        std::fs::rename(&temp, path)
-    })();
-    if let Err(e) = result {
-        // Best effort: the write already failed, report that error.
-        let _ = std::fs::remove_file(&temp);
-        return Err(err(e));
-    }
-    Ok(())
 }
 
 /// The header text, ending with the blank line that separates it from the data.

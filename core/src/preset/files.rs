@@ -1,6 +1,5 @@
 //! Reading and writing preset files in any format: dispatch, selection by name, atomic saves.
 
-use std::io::Write as _;
 use std::path::Path;
 
 use super::format::{detect, read_text};
@@ -140,7 +139,7 @@ pub fn write_file(
     let exported = format
         .encode(preset)
         .map_err(|p| PresetError::new(path, p))?;
-    crate::io::nrrd_write::write_atomically(path, |out| out.write_all(exported.text.as_bytes()))
+    crate::atomic_write::write_bytes(path, exported.text.as_bytes())
         .map_err(|e| PresetError::new(path, PresetProblem::Io(e.source)))?;
     Ok(exported.dropped)
 }

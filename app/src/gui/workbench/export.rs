@@ -85,7 +85,10 @@ pub fn export_table(path: &Path, table: &PreintTable) -> anyhow::Result<()> {
         let side = u32::try_from(table.size).context("table too large for a PNG")?;
         crate::png::write_rgba8(path, [side, side], &picture::straight_rgba8_rows(table))
     } else {
-        crate::atomic_write::write_atomic(path, &table.to_f32_le_bytes())
+        Ok(voltf_core::atomic_write::write_bytes(
+            path,
+            &table.to_f32_le_bytes(),
+        )?)
     }
 }
 

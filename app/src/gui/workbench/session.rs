@@ -135,7 +135,10 @@ pub fn save(path: &Path, session: &Session) -> anyhow::Result<()> {
             .with_context(|| format!("{}: cannot create the directory", dir.display()))?;
     }
     let json = serde_json::to_string_pretty(session)?;
-    crate::atomic_write::write_atomic(path, json.as_bytes())
+    Ok(voltf_core::atomic_write::write_bytes(
+        path,
+        json.as_bytes(),
+    )?)
 }
 
 /// A preset as native JSON for the session.
