@@ -72,56 +72,46 @@ impl ViewportTarget {
         rect_px: [f32; 4],
     ) -> Result<Option<PreparedFrame>, RenderError> {
         let start = Instant::now();
-        let result = self.prepare_inner(gpu, blit, tables, params, rect_px, start);
+        let result = (|| {
+            let (device, queue) = (&gpu.device, &gpu.queue);
+            self.binding
+                .write_uniforms(queue, &blit.uniforms(rect_px, params.background));
+            let synced =
+                self.uploaded
+                    .sync(&mut self.renderer, &self.volume, tables, params.technique)?;
+            let params = RenderParams {
+                technique: synced.technique,
+                allow_table_rescale: synced.table_generation.is_some(),
+                ..*params
+            };
+            let key = (params, synced.used);
+            if self.last_frame == Some(key) && self.binding.has_frame() {
+                return Ok(None);
+            }
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("viewport frame"),
+            });
+            let view = self.renderer.encode(&mut encoder, &params)?;
+            self.binding.bind_frame(device, blit, view);
+            let encode_ms = start.elapsed().as_secs_f64() * 1e3;
+            queue.submit([encoder.finish()]);
+            self.last_frame = Some(key);
+            Ok(Some(PreparedFrame {
+                encode_ms,
+                technique: params.technique,
+                table_generation: synced.table_generation,
+                lut_generation: tables.lut.as_ref().map(|l| l.generation),
+                downsample: self.renderer.volume_texture().downsample,
+                table_rescale: self.renderer.last_frame().table_rescale,
+                preclassify_ms: synced.preclassify_ms,
+                size: params.size,
+            }))
+        })();
         if result.is_err() {
             self.binding.clear();
             self.last_frame = None;
         }
         result
-    }
-
-    fn prepare_inner(
-        &mut self,
-        gpu: &GpuContext,
-        blit: &Blit,
-        tables: &SceneTables,
-        params: &RenderParams,
-        rect_px: [f32; 4],
-        start: Instant,
-    ) -> Result<Option<PreparedFrame>, RenderError> {
-        let (device, queue) = (&gpu.device, &gpu.queue);
-        self.binding
-            .write_uniforms(queue, &blit.uniforms(rect_px, params.background));
-        let synced =
-            self.uploaded
-                .sync(&mut self.renderer, &self.volume, tables, params.technique)?;
-        let params = RenderParams {
-            technique: synced.technique,
-            allow_table_rescale: synced.table_generation.is_some(),
-            ..*params
-        };
-        let key = (params, synced.used);
-        if self.last_frame == Some(key) && self.binding.has_frame() {
-            return Ok(None);
-        }
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("viewport frame"),
-        });
-        let view = self.renderer.encode(&mut encoder, &params)?;
-        self.binding.bind_frame(device, blit, view);
-        let encode_ms = start.elapsed().as_secs_f64() * 1e3;
-        queue.submit([encoder.finish()]);
-        self.last_frame = Some(key);
-        Ok(Some(PreparedFrame {
-            encode_ms,
-            technique: params.technique,
-            table_generation: synced.table_generation,
-            lut_generation: tables.lut.as_ref().map(|l| l.generation),
-            downsample: self.renderer.volume_texture().downsample,
-            table_rescale: self.renderer.last_frame().table_rescale,
-            preclassify_ms: synced.preclassify_ms,
-            size: params.size,
-        }))
     }
 
     /// Composites the last frame into the host's pass (nothing before the first frame).
