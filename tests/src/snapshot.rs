@@ -3,7 +3,7 @@
 //! Snapshots render with egui_kittest's wgpu renderer, which prefers a CPU adapter (Mesa
 //! lavapipe), so the PNGs under `tests/tests/snapshots/` are the same on every machine that has
 //! it. Regenerate them after an intended change with `UPDATE_SNAPSHOTS=1 cargo test --release
-//! -p voltf-tests --test ui_…`, then look at each changed PNG before committing it.
+//! -p voltf-tests --test ui`, then look at each changed PNG before committing it.
 //!
 //! egui_kittest is a dev-dependency of this crate, so the comparison itself is the
 //! [`crate::snapshot!`] macro, which expands in the test that calls it:

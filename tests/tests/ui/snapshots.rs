@@ -4,10 +4,8 @@
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
-mod ui_support;
-
+use crate::support::{EditorState, default_size, harness, histograms};
 use egui_kittest::kittest::Queryable as _;
-use ui_support::{EditorState, default_size, harness, histograms};
 use voltf::gui::editors::Tab;
 use voltf::gui::editors::iso::IsoPreset;
 use voltf::gui::editors::tf2d::{NewShape, editor_domain};

@@ -1,7 +1,7 @@
 //! What the editor UI tests share: a sample volume's histograms, a harness that drives the real
 //! [`Editors`] panel over a [`Document`], and pointer gestures.
 
-#![allow(dead_code, reason = "each test file uses a part of the helpers")]
+#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
 use std::sync::OnceLock;
 

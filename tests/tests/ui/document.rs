@@ -7,10 +7,8 @@
     reason = "test code: a panic is a failure, and exact values are the point"
 )]
 
-mod ui_support;
-
+use crate::support::{EditorState, click_at, default_size, harness, histograms};
 use egui_kittest::kittest::Queryable as _;
-use ui_support::{EditorState, click_at, default_size, harness, histograms};
 use voltf::gui::editors::Tab;
 use voltf_core::preset::{Preset, PresetFormat};
 use voltf_core::tf::{ColorNode, OpacityNode};

@@ -8,11 +8,9 @@
     reason = "test code: a panic is a failure, and exact values are the point"
 )]
 
-mod ui_support;
-
+use crate::support::{click_at, default_size, drag, harness, histograms, right_click_at};
 use egui::{Key, Modifiers, pos2};
 use egui_kittest::kittest::Queryable as _;
-use ui_support::{click_at, default_size, drag, harness, histograms, right_click_at};
 use voltf_core::preset::Preset;
 use voltf_core::tf::{ColorNode, OpacityNode};
 

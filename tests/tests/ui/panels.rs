@@ -7,18 +7,16 @@
     reason = "test code: a panic is a failure, and exact values are the point"
 )]
 
-mod ui_support;
-
+use crate::support::{click_at, default_size, drag, harness, histograms};
 use egui::Key;
 use egui_kittest::kittest::Queryable as _;
-use ui_support::{click_at, default_size, drag, harness, histograms};
 use voltf::gui::editors::Tab;
 use voltf::gui::editors::tf2d::{NewShape, editor_domain};
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::preset::{PreintegrationMode, Preset};
 use voltf_core::tf::{OpacityNode, WidgetShape};
 
-fn open_tab(harness: &mut egui_kittest::Harness<'_, ui_support::EditorState>, tab: Tab) {
+fn open_tab(harness: &mut egui_kittest::Harness<'_, crate::support::EditorState>, tab: Tab) {
     harness.get_by_label(tab.label()).click();
     harness.run_steps(2);
     assert_eq!(harness.state().editors.tab, tab);

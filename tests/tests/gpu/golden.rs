@@ -2,7 +2,7 @@
 //! filter) rendered on lavapipe from `sample:phantom?size=48` at 96 × 96 px and compared with
 //! the PNGs in `tests/golden/`, tolerantly (see [`MAX_CHANNEL_DIFF`]).
 //!
-//! `UPDATE_GOLDEN=1 cargo test --release -p voltf-tests --test golden` rewrites the PNGs; look
+//! `UPDATE_GOLDEN=1 cargo test --release -p voltf-tests --test gpu golden` rewrites the PNGs; look
 //! at every one before committing it.
 
 #![allow(

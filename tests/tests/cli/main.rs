@@ -1,0 +1,7 @@
+//! End-to-end runs of the `voltf` binary's subcommands, one module per subcommand group (one
+//! test binary, so one link).
+
+mod general;
+mod preintegrate;
+mod preset;
+mod render;

@@ -1,0 +1,7 @@
+//! The renderer and its shaders: golden images, the renderer's behaviour on lavapipe, the 3D
+//! texture round trip, and the CPU validation of every WGSL module (one test binary).
+
+mod golden;
+mod render;
+mod shaders;
+mod texture;

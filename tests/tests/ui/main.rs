@@ -1,0 +1,14 @@
+//! egui_kittest tests of the workbench: loading, the document, the editors and panels, their
+//! snapshots, the GPU viewport, compare mode, the session and the whole-window snapshot (one
+//! test binary; `support` holds the shared harness helpers).
+
+mod compare;
+mod document;
+mod editors;
+mod loading;
+mod panels;
+mod session;
+mod snapshots;
+mod support;
+mod viewport;
+mod workbench_snapshot;
