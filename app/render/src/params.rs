@@ -1,0 +1,180 @@
+//! What a frame depends on besides the volume and its tables ([`RenderParams`]: camera,
+//! technique, step, shading, light, clip box, outline, filter), and how a renderer uploads its
+//! volume ([`RendererOptions`]).
+
+use crate::camera::OrbitCamera;
+use crate::volume_texture;
+use voltf_core::preset::{Light, Technique};
+
+/// The most samples one ray takes, whatever the step.
+pub const MAX_STEPS_PER_RAY: u32 = 1 << 20;
+
+/// The bounding-box outline's width, pixels.
+pub const OUTLINE_WIDTH_PX: f32 = 1.5;
+
+/// The most iso values the shader knows for shading at the iso crossing.
+pub const MAX_SHADED_ISO_VALUES: usize = 4;
+
+/// How the scalar field is reconstructed between voxels.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Filter {
+    /// Trilinear interpolation (interpolating, C0).
+    #[default]
+    Trilinear,
+    /// The tricubic uniform B-spline (approximating, C2) from eight trilinear fetches (Sigg &
+    /// Hadwiger). On `r8unorm` volumes the fetches use the linear sampler; `r32float` is not
+    /// filterable without an optional feature, so there each fetch is eight `textureLoad`s and
+    /// trilinear weights in the shader: the same values, slower (see
+    /// [`Renderer::tricubic_uses_sampler`](crate::Renderer::tricubic_uses_sampler)).
+    TricubicBspline,
+}
+
+/// What the last frame did that the caller may want to show.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameInfo {
+    /// `Some(d′/d)` when the pre-integrated table, computed for step d, was rescaled to the
+    /// frame's step d′ ([`RenderParams::allow_table_rescale`]): an approximation until the
+    /// table is recomputed.
+    pub table_rescale: Option<f64>,
+}
+
+/// An axis-aligned box in volume-normalized coordinates ([0, 1]³ is the whole volume).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClipBox {
+    /// The minimum corner.
+    pub min: [f64; 3],
+    /// The maximum corner.
+    pub max: [f64; 3],
+}
+
+impl Default for ClipBox {
+    fn default() -> Self {
+        Self {
+            min: [0.0; 3],
+            max: [1.0; 3],
+        }
+    }
+}
+
+/// Blinn–Phong coefficients (headlight).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BlinnPhong {
+    /// Ambient coefficient.
+    pub ambient: f32,
+    /// Diffuse coefficient.
+    pub diffuse: f32,
+    /// Specular coefficient.
+    pub specular: f32,
+    /// Specular exponent.
+    pub shininess: f32,
+}
+
+impl Default for BlinnPhong {
+    fn default() -> Self {
+        Self {
+            ambient: 0.2,
+            diffuse: 0.7,
+            specular: 0.3,
+            shininess: 32.0,
+        }
+    }
+}
+
+/// Everything one frame depends on besides the volume and the tables.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RenderParams {
+    /// Width and height, pixels.
+    pub size: [u32; 2],
+    /// The camera.
+    pub camera: OrbitCamera,
+    /// Classification.
+    pub technique: Technique,
+    /// Distance between samples along the ray, world units. The pre-integrated table must
+    /// have been computed for this step.
+    pub step_len_world: f64,
+    /// The world distance at which a TF opacity is reached: post-classification corrects each
+    /// sample's opacity to 1 − (1 − a)^(step / this). Pre-integrated tables carry their own
+    /// (set in `PreintParams`), so the table must have been computed with the same value.
+    pub opacity_unit_distance: f64,
+    /// Blinn–Phong shading from on-the-fly central differences. Post- and pre-classification
+    /// and the 2D TF shade each sample with its gradient; a pre-integrated segment is shaded
+    /// with the gradient at its iso crossing when it crosses one of the values given to
+    /// [`Renderer::set_iso_values`](crate::Renderer::set_iso_values), else with the average of its front and back gradients
+    /// (the front one kept from the previous sample; a segment after an unshaded one has only
+    /// its back gradient). One gradient per shaded sample in every technique.
+    pub shading: bool,
+    /// The shading coefficients.
+    pub lighting: BlinnPhong,
+    /// The light: a headlight, or fixed in world space (the direction its rays travel).
+    pub light: Light,
+    /// Rays march only through this box (intersected with the volume's).
+    pub clip: ClipBox,
+    /// Draw the volume box's edges in this colour (linear RGB), [`OUTLINE_WIDTH_PX`] wide:
+    /// edges where rays enter the box are drawn over the volume, edges where they leave it are
+    /// drawn behind it, so material in front dims them and opaque material hides them.
+    pub outline: Option<[f32; 3]>,
+    /// The scalar reconstruction filter. A tricubic frame takes its gradients from central
+    /// differences of the B-spline, not from the gradient texture.
+    pub filter: Filter,
+    /// When the frame's step differs from the pre-integrated table's, rescale the table's
+    /// entries instead of failing with [`RenderError::StepMismatch`](crate::RenderError::StepMismatch): for a table computed
+    /// at d and a frame at d′, α′ = 1 − (1 − α)^(d′/d), C′ = C·α′/α. Exact for constant
+    /// segments (the table's diagonal); elsewhere it treats the segment as homogeneous, which
+    /// it is not. Meant for the UI while the exact table is recomputed;
+    /// [`Renderer::last_frame`](crate::Renderer::last_frame) says whether the frame was rescaled.
+    pub allow_table_rescale: bool,
+    /// Jitter each ray's start by a deterministic per-pixel fraction of the step.
+    pub jitter: bool,
+    /// Background colour, linear RGB in [0, 1].
+    pub background: [f32; 3],
+}
+
+impl Default for RenderParams {
+    fn default() -> Self {
+        Self {
+            size: [512, 512],
+            camera: OrbitCamera::default(),
+            technique: Technique::Post,
+            step_len_world: 1.0,
+            opacity_unit_distance: 1.0,
+            shading: false,
+            lighting: BlinnPhong::default(),
+            light: Light::Headlight,
+            clip: ClipBox::default(),
+            outline: None,
+            filter: Filter::Trilinear,
+            allow_table_rescale: false,
+            jitter: false,
+            background: [0.0; 3],
+        }
+    }
+}
+
+/// How a [`Renderer`](crate::Renderer) uploads and reads its volume.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RendererOptions {
+    /// The byte budget of the volume texture; the volume is box downsampled until it fits.
+    pub max_texture_bytes: u64,
+    /// Filter `r8unorm` volumes with a linear sampler instead of eight `textureLoad`s and
+    /// trilinear weights in the shader. Off by default: on lavapipe the sampler was about 25 %
+    /// slower (512², 128³, post-classification: 860–996 ms against 650–740 ms); hardware GPUs
+    /// are expected to gain — measure before turning it on.
+    pub sampler_filtering: bool,
+    /// Precompute the volume's gradients into an `rgba16float` texture (eight bytes per voxel,
+    /// computed on the CPU when the renderer is made) for the 2D TF and shading, instead of
+    /// central differences of the reconstructed field in the shader (six reconstructions per
+    /// gradient). On by default: on lavapipe it made 2D TF and shaded frames about 3× faster
+    /// (`docs/PERFORMANCE.md`). When the texture would exceed `max_texture_bytes` the renderer
+    /// uses central differences ([`Renderer::has_gradient_texture`](crate::Renderer::has_gradient_texture) says which).
+    pub gradient_texture: bool,
+}
+
+impl Default for RendererOptions {
+    fn default() -> Self {
+        Self {
+            max_texture_bytes: volume_texture::DEFAULT_MAX_TEXTURE_BYTES,
+            sampler_filtering: false,
+            gradient_texture: true,
+        }
+    }
+}

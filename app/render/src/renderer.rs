@@ -1,0 +1,539 @@
+//! [`Renderer`]: one volume on one device, its tables, and the frame: the uniform block for the
+//! frame's parameters, the pipeline of its [`Variant`], the bind group and the draw.
+
+use std::sync::Arc;
+
+use voltf_core::Volume;
+use voltf_core::preint::PreintTable;
+use voltf_core::preset::Light;
+use voltf_core::tf::{Lut1d, Table2d};
+
+use crate::error::captured;
+use crate::offscreen::{Image, OffscreenTarget};
+use crate::preclass::{self, ClassifiedTexture};
+use crate::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
+use crate::tables::{self, TableTexture, Tf2dTexture};
+use crate::{
+    ClipBox, Filter, FrameInfo, GpuVolume, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
+    OUTLINE_WIDTH_PX, RenderError, RenderParams, RendererOptions, Technique, VolumeTexture, camera,
+    volume_texture,
+};
+
+/// The renderer of one volume on one device.
+pub struct Renderer {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    pipeline: RaycastPipeline,
+    gpu: Arc<GpuVolume>,
+    lut: Option<TableTexture>,
+    /// The pre-integrated table with the step and opacity unit distance it was computed for.
+    table: Option<(TableTexture, f64, f64)>,
+    classified: Option<ClassifiedTexture>,
+    tf2d: Option<Tf2dTexture>,
+    placeholder: TableTexture,
+    placeholder_3d: ClassifiedTexture,
+    placeholder_gradients: wgpu::TextureView,
+    uniforms: wgpu::Buffer,
+    target: Option<OffscreenTarget>,
+    /// Iso values (data units) for shading at the iso crossing.
+    iso_values: Vec<f64>,
+    last_frame: FrameInfo,
+}
+
+impl Renderer {
+    /// Uploads `volume` (downsampled if it exceeds the device's 3D texture size or
+    /// [`volume_texture::DEFAULT_MAX_TEXTURE_BYTES`]; see [`Renderer::volume_texture`]) and
+    /// builds the pipeline, with the default [`RendererOptions`].
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        volume: &Volume,
+    ) -> Result<Self, RenderError> {
+        Self::with_options(device, queue, volume, &RendererOptions::default())
+    }
+
+    /// [`Renderer::new`] with other options.
+    pub fn with_options(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        volume: &Volume,
+        options: &RendererOptions,
+    ) -> Result<Self, RenderError> {
+        let gpu = GpuVolume::upload(device, queue, volume, options)?;
+        Self::for_volume(device, queue, Arc::new(gpu))
+    }
+
+    /// A renderer of a volume already on `device` (shared with other renderers).
+    pub fn for_volume(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        gpu: Arc<GpuVolume>,
+    ) -> Result<Self, RenderError> {
+        let filterable = gpu.texture.is_filterable();
+        let pipeline = captured(device, || RaycastPipeline::new(device, filterable))
+            .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
+        let placeholder = tables::placeholder(device, queue)?;
+        let placeholder_3d = preclass::upload_rgba8(device, queue, [1, 1, 1], &[0; 4])?;
+        let placeholder_gradients = volume_texture::upload_3d(
+            device,
+            queue,
+            "gradient placeholder",
+            wgpu::TextureFormat::Rgba16Float,
+            [1, 1, 1],
+            8,
+            &[0; 8],
+        )?
+        .create_view(&wgpu::TextureViewDescriptor::default());
+        let uniforms = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("raycast uniforms"),
+            size: size_of::<RaycastUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(Self {
+            device: device.clone(),
+            queue: queue.clone(),
+            pipeline,
+            gpu,
+            lut: None,
+            table: None,
+            classified: None,
+            tf2d: None,
+            placeholder,
+            placeholder_3d,
+            placeholder_gradients,
+            uniforms,
+            target: None,
+            iso_values: Vec::new(),
+            last_frame: FrameInfo::default(),
+        })
+    }
+
+    /// The uploaded volume this renderer draws (to share with another renderer).
+    pub fn gpu_volume(&self) -> &Arc<GpuVolume> {
+        &self.gpu
+    }
+
+    /// Whether [`Filter::TricubicBspline`]'s eight trilinear fetches use the hardware linear
+    /// filter (`r8unorm` volumes) or are computed in the shader from `textureLoad`s
+    /// (`r32float`, not filterable on a device without optional features).
+    pub fn tricubic_uses_sampler(&self) -> bool {
+        self.pipeline.filterable
+    }
+
+    /// Whether gradients come from the precomputed texture
+    /// ([`RendererOptions::gradient_texture`]) rather than central differences in the shader.
+    pub fn has_gradient_texture(&self) -> bool {
+        self.gpu.gradients.is_some()
+    }
+
+    /// What the last [`Renderer::render`] or [`Renderer::encode`] did.
+    pub fn last_frame(&self) -> FrameInfo {
+        self.last_frame
+    }
+
+    /// The enabled iso values (data units) the pre-integrated table holds; at most
+    /// [`MAX_SHADED_ISO_VALUES`] (an error beyond). Set them with every table that has
+    /// iso-surfaces: the shader then (a) moves each segment's table coordinates by less than one
+    /// entry so the bilinear lookup reads only entries on the segment's own sides of each
+    /// surface — without it a segment ending within one entry of a surface blends crossing and
+    /// non-crossing entries, so the surface is partly transparent on one segment and leaks onto
+    /// the next (a translucent sphere deviated by 15 levels at ¼ voxel) — and (b) shades a
+    /// crossing segment with the gradient at the crossing. An empty slice (the default): no
+    /// correction, segments shaded with the average of their front and back gradients.
+    pub fn set_iso_values(&mut self, values: &[f64]) -> Result<(), RenderError> {
+        if values.len() > MAX_SHADED_ISO_VALUES {
+            return Err(RenderError::Params(format!(
+                "{} iso values; shading knows at most {MAX_SHADED_ISO_VALUES}",
+                values.len()
+            )));
+        }
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(RenderError::Params(format!("iso value {v} is not finite")));
+        }
+        self.iso_values = values.to_vec();
+        Ok(())
+    }
+
+    /// The uploaded volume: its texture size, spacing and downsampling factor (> 1 means the
+    /// volume did not fit and the user should be told).
+    pub fn volume_texture(&self) -> &VolumeTexture {
+        &self.gpu.texture
+    }
+
+    /// Sets the 1D TF for post-classification.
+    pub fn set_tf_lut(&mut self, lut: &Lut1d) -> Result<(), RenderError> {
+        check_range("the 1D TF", lut.range)?;
+        self.lut = Some(tables::upload_lut(&self.device, &self.queue, lut)?);
+        Ok(())
+    }
+
+    /// Classifies `volume` — the one given to [`Renderer::new`] — with `lut` for
+    /// [`Technique::Pre`] (on the CPU; call again when the TF changes).
+    pub fn set_preclassified(&mut self, volume: &Volume, lut: &Lut1d) -> Result<(), RenderError> {
+        check_range("the 1D TF", lut.range)?;
+        if volume
+            .dims()
+            .map(|d| d.div_ceil(self.gpu.texture.downsample as usize))
+            != self.gpu.texture.dims.map(|d| d as usize)
+        {
+            return Err(RenderError::Volume {
+                dims: volume.dims(),
+                why: "it is not the volume this renderer was made for".to_owned(),
+            });
+        }
+        self.classified = Some(preclass::upload(
+            &self.device,
+            &self.queue,
+            volume,
+            &self.gpu.texture,
+            lut,
+        )?);
+        Ok(())
+    }
+
+    /// Sets the rasterized 2D TF for [`Technique::Tf2d`]; its gradient axis is in data units per
+    /// world unit, as the 2D histogram's.
+    pub fn set_tf2d(&mut self, table: &Table2d) -> Result<(), RenderError> {
+        check_range("the 2D TF's value axis", table.domain.value)?;
+        check_range("the 2D TF's gradient axis", table.domain.gradient)?;
+        self.tf2d = Some(tables::upload_tf2d(&self.device, &self.queue, table)?);
+        Ok(())
+    }
+
+    /// Sets the pre-integrated table (for [`Technique::Preintegrated`] and [`Technique::Iso`]);
+    /// frames must step by the table's `step_len_world`.
+    pub fn set_preint_table(&mut self, table: &PreintTable) -> Result<(), RenderError> {
+        check_range("the pre-integrated table", table.params.range)?;
+        let texture = tables::upload_preint(&self.device, &self.queue, table)?;
+        self.table = Some((
+            texture,
+            table.params.step_len_world,
+            table.params.opacity_unit_distance,
+        ));
+        Ok(())
+    }
+
+    /// Renders one frame and reads it back.
+    pub fn render(&mut self, params: &RenderParams) -> Result<Image, RenderError> {
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("raycast frame"),
+            });
+        self.encode(&mut encoder, params)?;
+        let Some(target) = &self.target else {
+            return Err(RenderError::Params("no render target".to_owned()));
+        };
+        target.copy_to_readback(&mut encoder);
+        captured(&self.device, || self.queue.submit([encoder.finish()]))
+            .map_err(|e| RenderError::Params(format!("the device refused the frame: {e}")))?;
+        target.read(&self.device)
+    }
+
+    /// Records one frame into the renderer's own offscreen target (an `rgba8unorm` texture of
+    /// `params.size`, reused while the size stays) without reading it back, and returns the
+    /// target's view: the egui bridge samples it. The caller submits `encoder`.
+    pub fn encode(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        params: &RenderParams,
+    ) -> Result<&wgpu::TextureView, RenderError> {
+        let (uniforms, info) = self.uniforms(params)?;
+        self.last_frame = info;
+        self.queue
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        if self.target.as_ref().is_none_or(|t| t.size != params.size) {
+            self.target = Some(OffscreenTarget::new(&self.device, params.size)?);
+        }
+        // Compiled on first use of the technique; a handle, cheap to clone.
+        let device = &self.device;
+        let slot = &mut self.pipeline;
+        let gradient_texture = uses_gradient_texture(self.gpu.gradients.is_some(), params.filter);
+        let variant = Variant {
+            classification: Classification::of(params.technique),
+            shading: params.shading,
+            tricubic: params.filter == Filter::TricubicBspline,
+            gradient_texture,
+        };
+        let pipeline = captured(device, || slot.pipeline(device, variant).clone())
+            .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
+        let Some(target) = &self.target else {
+            return Err(RenderError::Params("no render target".to_owned()));
+        };
+        let record = |encoder: &mut wgpu::CommandEncoder| {
+            let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
+            let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
+            let classified = self.classified.as_ref().unwrap_or(&self.placeholder_3d);
+            let gradients = self
+                .gpu
+                .gradients
+                .as_ref()
+                .map_or(&self.placeholder_gradients, |g| &g.view);
+            let tf2d = self
+                .tf2d
+                .as_ref()
+                .map_or(&self.placeholder.view, |t| &t.view);
+            let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("raycast"),
+                layout: &self.pipeline.bind_group_layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: self.uniforms.as_entire_binding(),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::TextureView(&self.gpu.texture.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 2,
+                        resource: wgpu::BindingResource::TextureView(&lut.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 3,
+                        resource: wgpu::BindingResource::TextureView(&table.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 6,
+                        resource: wgpu::BindingResource::TextureView(tf2d),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 5,
+                        resource: wgpu::BindingResource::TextureView(&classified.view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 4,
+                        resource: wgpu::BindingResource::Sampler(&self.pipeline.volume_sampler),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 7,
+                        resource: wgpu::BindingResource::TextureView(gradients),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 8,
+                        resource: wgpu::BindingResource::Sampler(&self.pipeline.gradient_sampler),
+                    },
+                ],
+            });
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("raycast"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target.view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&pipeline);
+            pass.set_bind_group(0, &bind_group, &[]);
+            pass.draw(0..3, 0..1);
+        };
+        captured(&self.device, || record(encoder))
+            .map_err(|e| RenderError::Params(format!("the device refused the frame: {e}")))?;
+        Ok(&target.view)
+    }
+
+    /// The uniform block for `params`, checking that the tables the technique needs are set.
+    fn uniforms(&self, params: &RenderParams) -> Result<(RaycastUniforms, FrameInfo), RenderError> {
+        let step = params.step_len_world;
+        let unit = params.opacity_unit_distance;
+        if !(step.is_finite() && step > 0.0) {
+            return Err(RenderError::Params(format!(
+                "step {step} world units is not a positive length"
+            )));
+        }
+        if !(unit.is_finite() && unit > 0.0) {
+            return Err(RenderError::Params(format!(
+                "opacity unit distance {unit} world units is not a positive length"
+            )));
+        }
+        let [w, h] = params.size;
+        if w == 0 || h == 0 {
+            return Err(RenderError::Params(format!(
+                "image size {w}×{h} px is empty"
+            )));
+        }
+        let vpt = self.gpu.texture.value_per_texel;
+        let map = |range: [f64; 2]| {
+            let span = range[1] - range[0];
+            [(vpt / span) as f32, (-range[0] / span) as f32]
+        };
+        let mut info = FrameInfo::default();
+        let mut rescale = 1.0;
+        let table_map = match params.technique {
+            Technique::Tf2d => {
+                if self.tf2d.is_none() {
+                    return Err(RenderError::MissingTable("the 2D TF"));
+                }
+                [0.0, 0.0]
+            }
+            Technique::Pre => {
+                if self.classified.is_none() {
+                    return Err(RenderError::MissingTable(
+                        "pre-classification (the classified volume)",
+                    ));
+                }
+                [0.0, 0.0]
+            }
+            Technique::Post => {
+                if self.lut.is_none() {
+                    return Err(RenderError::MissingTable("post-classification (1D TF)"));
+                }
+                [0.0, 0.0]
+            }
+            Technique::Preintegrated | Technique::Iso => {
+                let Some((table, table_step, table_unit)) = &self.table else {
+                    return Err(RenderError::MissingTable("pre-integrated classification"));
+                };
+                if (table_step - step).abs() > 1e-6 * step {
+                    if !params.allow_table_rescale {
+                        return Err(RenderError::StepMismatch {
+                            table: *table_step,
+                            frame: step,
+                        });
+                    }
+                    rescale = step / table_step;
+                    info.table_rescale = Some(rescale);
+                }
+                if (table_unit - unit).abs() > 1e-6 * unit {
+                    return Err(RenderError::Params(format!(
+                        "the pre-integrated table was computed for an opacity unit distance of \
+                         {table_unit} world units, the frame asks for {unit}"
+                    )));
+                }
+                map(table.range)
+            }
+        };
+        let lut_map = self.lut.as_ref().map_or([0.0, 0.0], |l| map(l.range));
+        let tf2d_map = self.tf2d.as_ref().map_or([0.0; 4], |t| {
+            let [a, b] = map(t.value_range);
+            let [c, d] = map(t.gradient_range);
+            [a, b, c, d]
+        });
+        let extent = self.gpu.texture.extent_world;
+        let frame = params.camera.matrices(extent, f64::from(w) / f64::from(h));
+        let volume_from_world = camera::world_from_volume(extent).inverse().as_mat4();
+        let diagonal = glam::DVec3::from_array(extent).length();
+        let steps = (diagonal / step).ceil() + 2.0;
+        if steps > f64::from(MAX_STEPS_PER_RAY) {
+            return Err(RenderError::Params(format!(
+                "step {step} world units needs {steps} samples per ray; at most \
+                 {MAX_STEPS_PER_RAY}"
+            )));
+        }
+        let clip = clip_box(&params.clip)?;
+        let (to_light_world, light_fixed) = match params.light {
+            Light::Headlight => ([0.0; 3], 0),
+            Light::Fixed { direction } => {
+                let d = glam::DVec3::from_array(direction);
+                if !(d.is_finite() && d.length() > 0.0) {
+                    return Err(RenderError::Params(format!(
+                        "light direction {direction:?} is not a finite non-zero vector"
+                    )));
+                }
+                (f32x3((-d.normalize()).to_array()), 1)
+            }
+        };
+        let mut iso_values = [0.0f32; 4];
+        for (slot, v) in iso_values.iter_mut().zip(&self.iso_values) {
+            *slot = (v / vpt) as f32;
+        }
+        let pixel_world_per_distance =
+            2.0 * (0.5 * camera::FOV_Y_DEG).to_radians().tan() / f64::from(h);
+        let (outline_rgb, outline_width_px) = match params.outline {
+            Some(rgb) => (rgb, OUTLINE_WIDTH_PX),
+            None => ([0.0; 3], 0.0),
+        };
+        let s = self.gpu.texture.spacing;
+        let l = params.lighting;
+        let uniforms = RaycastUniforms {
+            world_from_clip: frame.world_from_clip_f32().to_cols_array_2d(),
+            volume_from_world: volume_from_world.to_cols_array_2d(),
+            background_rgb: params.background,
+            tricubic_uses_sampler: u32::from(self.pipeline.filterable),
+            clip_lo: f32x3(clip.min),
+            jitter: u32::from(params.jitter),
+            clip_hi: f32x3(clip.max),
+            sampler_filters_volume: u32::from(self.gpu.sampler_trilinear),
+            eye_world: f32x3(frame.eye_world.to_array()),
+            pixel_world_per_distance: pixel_world_per_distance as f32,
+            extent_world: f32x3(extent),
+            outline_width_px,
+            outline_rgb,
+            iso_count: self.iso_values.len() as u32,
+            to_light_world,
+            light_fixed,
+            inv_two_spacing_world: f32x3(s.map(|s| 0.5 / s)),
+            gradient_scale: self.gpu.gradients.as_ref().map_or(1.0, |g| g.scale),
+            iso_values,
+            viewport_px: [w as f32, h as f32],
+            lut_scale: lut_map[0],
+            lut_offset: lut_map[1],
+            table_scale: table_map[0],
+            table_offset: table_map[1],
+            tf2d_value_scale: tf2d_map[0],
+            tf2d_value_offset: tf2d_map[1],
+            tf2d_gradient_scale: tf2d_map[2],
+            tf2d_gradient_offset: tf2d_map[3],
+            step_len_world: step as f32,
+            step_over_unit: (step / unit) as f32,
+            max_steps: steps as f32,
+            table_rescale: rescale as f32,
+            ambient: l.ambient,
+            diffuse: l.diffuse,
+            specular: l.specular,
+            shininess: l.shininess,
+            tail_padding: [0; 2],
+        };
+        Ok((uniforms, info))
+    }
+}
+
+/// A world-space vector as the shader's `vec3<f32>`.
+fn f32x3(v: [f64; 3]) -> [f32; 3] {
+    v.map(|c| c as f32)
+}
+
+/// Whether a frame takes its gradients from the precomputed texture: only with trilinear
+/// reconstruction, since the texture holds voxel central differences interpolated
+/// trilinearly; the B-spline's smoothness is in its own derivatives, so a tricubic frame takes
+/// central differences of the B-spline.
+fn uses_gradient_texture(has_texture: bool, filter: Filter) -> bool {
+    has_texture && filter == Filter::Trilinear
+}
+
+/// The clip box checked and intersected with [0, 1]³.
+fn clip_box(clip: &ClipBox) -> Result<ClipBox, RenderError> {
+    let mut out = ClipBox::default();
+    for axis in 0..3 {
+        let (lo, hi) = (clip.min[axis], clip.max[axis]);
+        if !(lo.is_finite() && hi.is_finite() && lo.max(0.0) < hi.min(1.0)) {
+            return Err(RenderError::Params(format!(
+                "clip box {:?}–{:?} is empty inside the volume along axis {axis}",
+                clip.min, clip.max
+            )));
+        }
+        out.min[axis] = lo.max(0.0);
+        out.max[axis] = hi.min(1.0);
+    }
+    Ok(out)
+}
+
+fn check_range(what: &str, range: [f64; 2]) -> Result<(), RenderError> {
+    if range[0].is_finite() && range[1].is_finite() && range[0] < range[1] {
+        Ok(())
+    } else {
+        Err(RenderError::Params(format!(
+            "{what}: value range [{}, {}] is not finite with low < high",
+            range[0], range[1]
+        )))
+    }
+}
