@@ -1,7 +1,9 @@
-//! The renderer and its shaders: golden images, the renderer's behaviour on lavapipe, the 3D
-//! texture round trip, and the CPU validation of every WGSL module (one test binary).
+//! The renderer and its shaders: golden images, the renderer's behaviour on lavapipe, the
+//! recipe and the shared device, the 3D texture round trip, and the CPU validation of every
+//! WGSL module (one test binary).
 
 mod golden;
+mod recipe;
 mod render;
 mod shaders;
 mod texture;
