@@ -1,6 +1,8 @@
 //! The real workbench window: `voltf` opens an eframe window on an X display (Xvfb in CI),
 //! loads the sample, shows its histograms and a GPU viewport frame (the smoke exit waits for
-//! the bridge to report a frame the GPU finished), and exits cleanly, writing its session.
+//! the bridge to report a frame the GPU finished), and exits cleanly, writing its session; a
+//! volume that cannot be opened closes the window through eframe too (session written) and
+//! exits with the one-line error and code 1.
 
 #![allow(
     clippy::unwrap_used,
@@ -14,25 +16,31 @@ use std::time::{Duration, Instant};
 
 use voltf_tests::gpu::gpu_required;
 
-#[test]
-fn window_opens_on_the_sample_and_closes() {
-    if std::env::var_os("DISPLAY").is_none() && std::env::var_os("WAYLAND_DISPLAY").is_none() {
-        assert!(
-            !gpu_required(),
-            "VOLTF_REQUIRE_GPU=1 but no DISPLAY: start Xvfb (see .ci/run)"
-        );
-        eprintln!(
-            "\n==============================================================\n\
-             SKIPPING WINDOW TEST: no DISPLAY. Run under Xvfb to test the window.\n\
-             ==============================================================\n"
-        );
-        return;
+/// Whether a display is there; without one (and without `VOLTF_REQUIRE_GPU=1`) the window
+/// tests skip loudly.
+fn have_display() -> bool {
+    if std::env::var_os("DISPLAY").is_some() || std::env::var_os("WAYLAND_DISPLAY").is_some() {
+        return true;
     }
-    let config = tempfile::tempdir().unwrap();
+    assert!(
+        !gpu_required(),
+        "VOLTF_REQUIRE_GPU=1 but no DISPLAY: start Xvfb (see .ci/run)"
+    );
+    eprintln!(
+        "\n==============================================================\n\
+         SKIPPING WINDOW TEST: no DISPLAY. Run under Xvfb to test the window.\n\
+         ==============================================================\n"
+    );
+    false
+}
+
+/// Runs the window in smoke-exit mode on `volume` with its session in `config`: the exit
+/// status and stderr.
+fn smoke_run(volume: &str, config: &std::path::Path) -> (std::process::ExitStatus, String) {
     let mut child = Command::new(voltf_tests::voltf_exe!())
-        .arg("sample:phantom?size=32")
+        .arg(volume)
         .env("VOLTF_SMOKE_EXIT", "1")
-        .env("VOLTF_CONFIG_DIR", config.path())
+        .env("VOLTF_CONFIG_DIR", config)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -44,7 +52,7 @@ fn window_opens_on_the_sample_and_closes() {
         }
         if start.elapsed() > Duration::from_mins(3) {
             let _ = child.kill();
-            panic!("the window did not load the sample and close within 180 s");
+            panic!("the window did not finish with {volume} within 180 s");
         }
         std::thread::sleep(Duration::from_millis(100));
     };
@@ -55,6 +63,16 @@ fn window_opens_on_the_sample_and_closes() {
         .unwrap()
         .read_to_string(&mut stderr)
         .unwrap();
+    (status, stderr)
+}
+
+#[test]
+fn window_opens_on_the_sample_and_closes() {
+    if !have_display() {
+        return;
+    }
+    let config = tempfile::tempdir().unwrap();
+    let (status, stderr) = smoke_run("sample:phantom?size=32", config.path());
     assert!(
         status.success(),
         "voltf window exited with {status}: {stderr}"
@@ -64,4 +82,24 @@ fn window_opens_on_the_sample_and_closes() {
     let session: serde_json::Value = serde_json::from_str(&session).unwrap();
     assert_eq!(session["clean_exit"], true, "{session}");
     assert_eq!(session["volume"], "sample:phantom?size=32", "{session}");
+}
+
+#[test]
+fn a_volume_that_cannot_open_fails_with_one_line_and_a_saved_session() {
+    if !have_display() {
+        return;
+    }
+    let config = tempfile::tempdir().unwrap();
+    let missing = config.path().join("missing.nrrd");
+    let (status, stderr) = smoke_run(missing.to_str().unwrap(), config.path());
+    assert_eq!(status.code(), Some(1), "{stderr}");
+    let error = stderr
+        .lines()
+        .find(|l| l.starts_with("error: "))
+        .unwrap_or_else(|| panic!("no error line in {stderr:?}"));
+    assert!(error.contains("missing.nrrd"), "{error}");
+    // Closed through eframe, so the session was saved on the way out.
+    let session = std::fs::read_to_string(config.path().join("session.json")).unwrap();
+    let session: serde_json::Value = serde_json::from_str(&session).unwrap();
+    assert_eq!(session["clean_exit"], true, "{session}");
 }
