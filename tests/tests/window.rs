@@ -14,7 +14,7 @@ use std::io::Read as _;
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use voltf_tests::gpu::gpu_required;
+use voltf_tests::gpu::{gpu_required, loud_skip_notice};
 
 /// Whether a display is there; without one (and without `VOLTF_REQUIRE_GPU=1`) the window
 /// tests skip loudly.
@@ -26,10 +26,10 @@ fn have_display() -> bool {
         !gpu_required(),
         "VOLTF_REQUIRE_GPU=1 but no DISPLAY: start Xvfb (see .ci/run)"
     );
-    eprintln!(
+    loud_skip_notice(
         "\n==============================================================\n\
          SKIPPING WINDOW TEST: no DISPLAY. Run under Xvfb to test the window.\n\
-         ==============================================================\n"
+         ==============================================================\n",
     );
     false
 }
