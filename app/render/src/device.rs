@@ -1,6 +1,6 @@
 //! A headless wgpu device for the CLI and tests: no window, no surface.
 
-use super::RenderError;
+use crate::error::RenderError;
 
 /// Which adapter to prefer when several exist.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -7,9 +7,12 @@ use std::sync::{Arc, Mutex, PoisonError, Weak};
 use voltf_core::Volume;
 
 use crate::device::{AdapterPreference, headless_gpu};
-use crate::{
-    GpuVolume, Image, RenderError, RenderParams, Renderer, RendererOptions, SceneTables, Uploaded,
-};
+use crate::error::RenderError;
+use crate::gpu_volume::GpuVolume;
+use crate::offscreen::Image;
+use crate::params::{RenderParams, RendererOptions};
+use crate::renderer::Renderer;
+use crate::scene_tables::{SceneTables, Uploaded};
 
 /// A device, its queue and the volumes uploaded to it (held weakly: an upload lives as long
 /// as a renderer uses it).

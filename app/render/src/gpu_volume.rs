@@ -4,9 +4,10 @@
 
 use voltf_core::Volume;
 
+use crate::error::RenderError;
 use crate::gradient_texture::{self, GradientTexture};
+use crate::params::RendererOptions;
 use crate::volume_texture::VolumeTexture;
-use crate::{RenderError, RendererOptions};
 
 /// The scalar texture and, when it fits the budget, the precomputed gradient texture.
 pub struct GpuVolume {

@@ -9,10 +9,10 @@
 
 use voltf_core::Volume;
 
-use super::RenderError;
+use crate::error::RenderError;
 use half::f16;
 
-use super::volume_texture::{VolumeTexture, upload_3d, values_f32};
+use crate::volume_texture::{VolumeTexture, upload_3d, values_f32};
 
 /// The gradients on the GPU.
 pub struct GradientTexture {

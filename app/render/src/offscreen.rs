@@ -1,8 +1,8 @@
 //! An offscreen `rgba8unorm` target and its read-back to tightly packed RGBA8 rows.
 
-use super::RenderError;
-use super::error::captured;
-use super::raycast::TARGET_FORMAT;
+use crate::error::RenderError;
+use crate::error::captured;
+use crate::raycast::TARGET_FORMAT;
 
 /// A rendered frame: RGBA8, rows from the top, `size[0] · 4` bytes per row.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -16,7 +16,10 @@ use voltf_core::preint::PreintParams;
 use voltf_core::preset::Preset;
 use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d};
 
-use crate::{BlinnPhong, MAX_SHADED_ISO_VALUES, OrbitCamera, RenderParams, Technique};
+use voltf_core::preset::Technique;
+
+use crate::camera::OrbitCamera;
+use crate::params::{BlinnPhong, MAX_SHADED_ISO_VALUES, RenderParams};
 
 /// The rasterized 2D TF's size, entries per axis.
 pub const TF2D_SIZE: usize = 256;

@@ -5,19 +5,22 @@ use std::sync::Arc;
 
 use voltf_core::Volume;
 use voltf_core::preint::PreintTable;
-use voltf_core::preset::Light;
+use voltf_core::preset::{Light, Technique};
 use voltf_core::tf::{Lut1d, Table2d};
 
+use crate::camera;
+use crate::error::RenderError;
 use crate::error::captured;
+use crate::gpu_volume::GpuVolume;
 use crate::offscreen::{Image, OffscreenTarget};
+use crate::params::{
+    ClipBox, Filter, FrameInfo, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY, OUTLINE_WIDTH_PX,
+    RenderParams, RendererOptions,
+};
 use crate::preclass::{self, ClassifiedTexture};
 use crate::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
 use crate::tables::{self, TableTexture, Tf2dTexture};
-use crate::{
-    ClipBox, Filter, FrameInfo, GpuVolume, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
-    OUTLINE_WIDTH_PX, RenderError, RenderParams, RendererOptions, Technique, VolumeTexture, camera,
-    volume_texture,
-};
+use crate::volume_texture::{self, VolumeTexture};
 
 /// The renderer of one volume on one device.
 pub struct Renderer {

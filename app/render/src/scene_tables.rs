@@ -8,7 +8,10 @@ use voltf_core::Volume;
 use voltf_core::preint::PreintTable;
 use voltf_core::tf::{Lut1d, Table2d};
 
-use crate::{RenderError, Renderer, Technique};
+use voltf_core::preset::Technique;
+
+use crate::error::RenderError;
+use crate::renderer::Renderer;
 
 /// A table with the document generation it was computed from and a serial number that changes
 /// whenever the table does.

@@ -6,8 +6,8 @@
 use voltf_core::preint::PreintTable;
 use voltf_core::tf::{Lut1d, Table2d};
 
-use super::RenderError;
-use super::error::captured;
+use crate::error::RenderError;
+use crate::error::captured;
 
 /// A table on the GPU with the value range its texel centres span.
 pub struct TableTexture {

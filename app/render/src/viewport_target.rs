@@ -9,7 +9,13 @@ use std::time::Instant;
 use voltf_core::Volume;
 
 use crate::blit::{Blit, BlitBinding};
-use crate::{GpuContext, RenderError, RenderParams, Renderer, SceneTables, Technique, Uploaded};
+use voltf_core::preset::Technique;
+
+use crate::error::RenderError;
+use crate::gpu_context::GpuContext;
+use crate::params::RenderParams;
+use crate::renderer::Renderer;
+use crate::scene_tables::{SceneTables, Uploaded};
 
 /// What a prepared frame was, for the host to report.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -4,8 +4,8 @@
 
 use voltf_core::{Volume, VoxelData};
 
-use super::RenderError;
-use super::error::captured;
+use crate::error::RenderError;
+use crate::error::captured;
 
 /// The default budget for one volume texture: 1 GiB.
 pub const DEFAULT_MAX_TEXTURE_BYTES: u64 = 1 << 30;

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use voltf_core::Progress;
 use voltf_core::io::nrrd_write::{NrrdEncoding, write};
 
-use super::VolumeArgs;
+use super::volume_args::VolumeArgs;
 
 /// Arguments of `voltf convert`.
 #[derive(Debug, clap::Args)]

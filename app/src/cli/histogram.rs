@@ -7,7 +7,7 @@ use serde_json::json;
 use voltf_core::Progress;
 use voltf_core::histogram::{Histogram1d, Histogram2d, histogram_1d, histogram_2d};
 
-use super::VolumeArgs;
+use super::volume_args::VolumeArgs;
 
 /// Arguments of `voltf histogram`.
 #[derive(Debug, clap::Args)]

@@ -3,7 +3,8 @@
 use serde_json::json;
 use voltf_core::{Progress, Volume};
 
-use super::VolumeArgs;
+use super::common;
+use super::volume_args::VolumeArgs;
 
 /// Arguments of `voltf info`.
 #[derive(Debug, clap::Args)]
@@ -15,7 +16,7 @@ pub struct InfoArgs {
 /// Prints `{"dims", "spacing", "type", "range", "nonfinite"}`.
 pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
     let volume = args.volume.load(&Progress::new())?;
-    super::print_line(&info_json(&volume).to_string());
+    common::print_line(&info_json(&volume).to_string());
     Ok(())
 }
 

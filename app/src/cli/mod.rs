@@ -3,6 +3,7 @@
 //! The JSON printed by `info` and written by `histogram` is a contract other tools read; see
 //! the README.
 
+mod common;
 mod convert;
 pub mod histogram;
 pub mod info;
@@ -54,49 +55,4 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Preintegrate(args)) => preintegrate::run(&args),
         Some(Command::Render(args)) => render::run(&args),
     }
-}
-
-/// Parses a `--from`/`--to` preset format name.
-fn parse_preset_format(name: &str) -> Result<voltf_core::preset::PresetFormat, String> {
-    use voltf_core::preset::PresetFormat;
-    PresetFormat::from_name(name).ok_or_else(|| {
-        let names: Vec<&str> = PresetFormat::ALL.iter().map(|f| f.name()).collect();
-        format!(
-            "unknown preset format {name:?}; one of {}",
-            names.join(", ")
-        )
-    })
-}
-
-/// A note on stderr, one line, so stdout stays the result: `note: PATH: TEXT`.
-fn note(path: &std::path::Path, text: &str) {
-    #[expect(
-        clippy::print_stderr,
-        reason = "notes say what was dropped or approximated"
-    )]
-    {
-        eprintln!("note: {}: {text}", path.display());
-    }
-}
-
-/// Reads preset `name` (or the first) from `path`, printing one note per thing the reader
-/// dropped.
-fn load_preset(
-    path: &std::path::Path,
-    format: Option<voltf_core::preset::PresetFormat>,
-    name: Option<&str>,
-) -> anyhow::Result<voltf_core::preset::Imported> {
-    let imported = voltf_core::preset::files::load(path, format, name)?;
-    for dropped in &imported.dropped {
-        note(path, &format!("(import) {dropped}"));
-    }
-    Ok(imported)
-}
-
-/// Prints one line of output on stdout (the CLI's results go there, errors to stderr).
-fn print_line(text: &str) {
-    use std::io::Write as _;
-    let mut out = std::io::stdout().lock();
-    // A closed pipe (e.g. `| head`) is not worth an error message.
-    let _ = writeln!(out, "{text}");
 }

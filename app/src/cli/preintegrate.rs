@@ -8,7 +8,7 @@ use anyhow::Context as _;
 use voltf_core::preint::{self, PreintParams, PreintegrationMode};
 use voltf_core::preset::{Positions, Preset, PresetFormat};
 
-use super::print_line;
+use super::common::{self, print_line};
 
 /// Arguments of `voltf preintegrate`.
 #[derive(Debug, clap::Args)]
@@ -20,7 +20,7 @@ pub struct PreintegrateArgs {
 
     /// Input format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
     /// default by extension, and for `.json` by content.
-    #[arg(long, value_parser = super::parse_preset_format)]
+    #[arg(long, value_parser = common::parse_preset_format)]
     from: Option<PresetFormat>,
 
     /// Which preset of a file that holds several (default: the first).
@@ -144,7 +144,7 @@ fn table_range(args: &PreintegrateArgs, preset: &Preset) -> anyhow::Result<[f64;
 
 /// Computes the table and writes it.
 pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
-    let imported = super::load_preset(&args.preset, args.from, args.name.as_deref())?;
+    let imported = common::load_preset(&args.preset, args.from, args.name.as_deref())?;
     let range = table_range(args, &imported.preset)?;
     let preset = imported.preset.resolved(range);
     let size = args
@@ -184,7 +184,7 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
             } else {
                 "left as computed; --clamp clamps them"
             };
-            super::note(
+            common::note(
                 &args.preset,
                 &format!(
                     "fast pre-integration: {} of {} entries bleed (colour > α on some channel), \
@@ -195,7 +195,7 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
             );
         }
         PreintegrationMode::Exact if args.clamp => {
-            super::note(
+            common::note(
                 &args.preset,
                 "--clamp has no effect in exact mode (colour never exceeds α)",
             );

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 use voltf_core::preset::{self, Imported, PresetFormat};
 
-use super::print_line;
+use super::common::{self, print_line};
 
 /// Arguments of `voltf preset`.
 #[derive(Debug, clap::Args)]
@@ -37,7 +37,7 @@ enum PresetCommand {
         /// Output file (written atomically).
         out: PathBuf,
         /// Output format; default by extension (`.1dt` → tuvok-1dt, else native).
-        #[arg(long, value_parser = super::parse_preset_format)]
+        #[arg(long, value_parser = common::parse_preset_format)]
         to: Option<PresetFormat>,
     },
     /// Write the rasterized 1D TF as N×4 little-endian f32 (non-premultiplied RGBA at texel
@@ -65,7 +65,7 @@ const MAX_LUT_SIZE: u32 = 1 << 16;
 struct FromArg {
     /// Input format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
     /// default by extension, and for `.json` by content.
-    #[arg(long, value_parser = super::parse_preset_format)]
+    #[arg(long, value_parser = common::parse_preset_format)]
     from: Option<PresetFormat>,
 }
 
@@ -84,7 +84,7 @@ pub struct PresetInput {
 impl PresetInput {
     /// Reads the selected preset, printing what the reader dropped as notes on stderr.
     pub fn load(&self) -> anyhow::Result<Imported> {
-        super::load_preset(&self.file, self.from.from, self.name.as_deref())
+        common::load_preset(&self.file, self.from.from, self.name.as_deref())
     }
 }
 
@@ -110,7 +110,7 @@ pub fn run(args: &PresetArgs) -> anyhow::Result<()> {
             let imported = input.load()?;
             let dropped = preset::files::write_file(out, &imported.preset, format)?;
             for text in &dropped {
-                super::note(out, &format!("(export) {text}"));
+                common::note(out, &format!("(export) {text}"));
             }
             Ok(())
         }

@@ -16,7 +16,8 @@ use voltf_render::{
     RendererOptions, SceneTables, Technique, Uploaded, Versioned, View,
 };
 
-use super::{VolumeArgs, print_line};
+use super::common::{self, print_line};
+use super::volume_args::VolumeArgs;
 
 /// Arguments of `voltf render`.
 #[derive(Debug, clap::Args)]
@@ -30,7 +31,7 @@ pub struct RenderArgs {
 
     /// Preset format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
     /// default by extension, and for `.json` by content.
-    #[arg(long, value_parser = super::parse_preset_format)]
+    #[arg(long, value_parser = common::parse_preset_format)]
     from: Option<PresetFormat>,
 
     /// Which preset of a file that holds several (default: the first).
@@ -252,7 +253,7 @@ fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
     let volume = Arc::new(args.volume.load(&progress)?);
-    let imported = super::load_preset(&args.preset, args.from, args.name.as_deref())?;
+    let imported = common::load_preset(&args.preset, args.from, args.name.as_deref())?;
     let technique = args.technique.unwrap_or(imported.preset.render.technique);
     let mut preset = imported.preset;
     if let Some(step) = args.step {
@@ -284,14 +285,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let mut renderer = Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options)
         .with_context(|| format!("{}: cannot render", volume.name()))?;
     if options.gradient_texture && !renderer.has_gradient_texture() {
-        super::note(
+        common::note(
             Path::new(volume.name()),
             "the gradient texture would exceed the texture budget; gradients by central \
              differences (slower)",
         );
     }
     if args.filter == Filter::TricubicBspline && !renderer.tricubic_uses_sampler() {
-        super::note(
+        common::note(
             Path::new(volume.name()),
             "this voxel type is not filterable on the device: the tricubic filter's eight \
              trilinear fetches are computed in the shader (same image, slower)",
@@ -299,7 +300,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     let uploaded = renderer.volume_texture();
     if uploaded.downsample > 1 {
-        super::note(
+        common::note(
             Path::new(volume.name()),
             &format!(
                 "downsampled by {} to {}×{}×{} voxels to fit the device",
@@ -328,7 +329,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     if let Some(spec) = &recipe.table {
         if technique == Technique::Iso && preset.iso.iter().all(|s| !s.enabled) {
-            super::note(&args.preset, "the preset has no enabled iso-surface");
+            common::note(&args.preset, "the preset has no enabled iso-surface");
         }
         let table =
             preint::preintegrate(&spec.lut, &spec.iso, &spec.params).with_context(|| {
@@ -345,7 +346,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         });
         tables.table_iso = recipe.shaded_iso.clone().into();
         if recipe.unshaded_iso > 0 {
-            super::note(
+            common::note(
                 &args.preset,
                 &format!(
                     "{} iso-surfaces; shading uses the crossing gradient for the first \

@@ -42,7 +42,7 @@ use dicom_object::{DefaultDicomObject, OpenFileOptions, Tag};
 use dicom_pixeldata::PixelDecoder;
 
 use super::decode::{self, Endian, read_full};
-use super::file_name;
+use super::paths::file_name;
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData, VoxelType};
 
 /// Two slice positions closer than this (in mm along the normal) are the same position.

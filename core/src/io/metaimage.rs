@@ -11,7 +11,7 @@ use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
 
 use crate::io::decode::{Backing, DataSpec, EarlyEnd, Endian, FileType, read_voxels};
-use crate::io::file_name;
+use crate::io::paths::{file_name, resolve_data_file};
 use crate::io::text::{next_line, read_text_voxels};
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
 
@@ -261,7 +261,7 @@ fn data_file(path: &Path, value: &str) -> Result<DataFile, LoadError> {
     if value.eq_ignore_ascii_case("local") {
         return Ok(DataFile::Local);
     }
-    super::resolve_data_file(path, value, "ElementDataFile =", "MetaImage").map(DataFile::Separate)
+    resolve_data_file(path, value, "ElementDataFile =", "MetaImage").map(DataFile::Separate)
 }
 
 /// The first three of `ElementSpacing` (or `ElementSize`), 1 when absent.

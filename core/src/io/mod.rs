@@ -11,6 +11,7 @@ pub mod metaimage;
 pub mod nifti;
 pub mod nrrd;
 pub mod nrrd_write;
+mod paths;
 pub mod raw;
 mod text;
 
@@ -104,43 +105,6 @@ pub fn load_dicom_files(
         .first()
         .map_or_else(|| PathBuf::from("(no files)"), Clone::clone);
     dicom::read_series(files, &label, &options.limits, progress)
-}
-
-/// The name a volume read from `path` gets: its file name.
-pub(crate) fn file_name(path: &Path) -> String {
-    path.file_name().map_or_else(
-        || path.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    )
-}
-
-/// Resolves the data file a header names (`data file:` in NRRD, `ElementDataFile` in
-/// MetaImage) against the header's folder. `format` names the format in the error for the
-/// multi-file forms (`LIST`, `%d` patterns), which voltf does not read.
-pub(crate) fn resolve_data_file(
-    header: &Path,
-    name: &str,
-    field: &str,
-    format: &str,
-) -> Result<PathBuf, LoadError> {
-    let upper = name.to_ascii_uppercase();
-    if upper == "LIST" || upper.starts_with("LIST ") || name.contains('%') {
-        return Err(LoadError::new(
-            header,
-            Problem::Unsupported(format!(
-                "multi-file {format} data (`{field} {name}`): voltf reads one data file"
-            )),
-        ));
-    }
-    if name.is_empty() {
-        return Err(LoadError::header(header, format!("`{field}` is empty")));
-    }
-    let name = Path::new(name);
-    if name.is_absolute() {
-        return Ok(name.to_path_buf());
-    }
-    let folder = header.parent().unwrap_or_else(|| Path::new(""));
-    Ok(folder.join(name))
 }
 
 /// Picks the format from the extension, falling back to the file's magic bytes.

@@ -27,7 +27,7 @@ use std::path::{Path, PathBuf};
 use flate2::bufread::MultiGzDecoder;
 
 use super::decode::{self, Backing, DataSpec, Endian, FileType};
-use super::file_name;
+use super::paths::file_name;
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
 
 /// Size of a NIfTI-1 header in bytes.

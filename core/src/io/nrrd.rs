@@ -17,7 +17,7 @@ use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
 use std::path::Path;
 
 use crate::io::decode::{Backing, DataSpec, EarlyEnd, Endian, FileType, read_voxels};
-use crate::io::file_name;
+use crate::io::paths::{file_name, resolve_data_file};
 use crate::io::text::{next_line, read_text_voxels};
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
 
@@ -98,7 +98,7 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
     let data = match &header.data_file {
         None => read_data(path, reader, header_len, &header, encoding, &spec, progress)?,
         Some(name) => {
-            let data_path = super::resolve_data_file(path, name, "data file:", "NRRD")?;
+            let data_path = resolve_data_file(path, name, "data file:", "NRRD")?;
             let file = File::open(&data_path).map_err(|e| {
                 LoadError::header(
                     path,

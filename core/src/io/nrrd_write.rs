@@ -10,7 +10,7 @@ use std::path::Path;
 
 pub use crate::atomic_write::WriteError;
 use crate::atomic_write::write_atomically;
-use crate::io::Endian;
+use crate::io::decode::Endian;
 use crate::{Volume, VoxelData, VoxelType};
 
 /// How [`write()`] encodes the voxel data.

@@ -16,9 +16,8 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::atomic_write::{WriteError, write_atomically};
-use crate::io::Endian;
-use crate::io::decode::{Backing, DataSpec, FileType, read_voxels};
-use crate::io::file_name;
+use crate::io::decode::{Backing, DataSpec, Endian, FileType, read_voxels};
+use crate::io::paths::file_name;
 use crate::{Limits, LoadError, Problem, Progress, Volume, VoxelType};
 
 /// Largest sidecar read, in bytes (a real one is under 200).

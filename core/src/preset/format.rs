@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use super::{PresetError, PresetProblem};
+use super::error::{PresetError, PresetProblem};
 
 /// A preset file format, named as the CLI names it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

@@ -1,8 +1,10 @@
 //! Checks and conversions on a whole [`Preset`]: validation, sorting, resolving relative
 //! positions against a value range.
 
-use super::{Positions, Preset, PresetProblem, WidgetShape};
+use super::definition::{Positions, Preset};
+use super::error::PresetProblem;
 use crate::tf::IsoTable;
+use crate::tf::WidgetShape;
 
 /// The largest pre-integrated table size a preset may ask for.
 pub const MAX_TABLE_SIZE: usize = 4096;

@@ -9,7 +9,7 @@
 //! `255 · (1 + log10(ρ/ρ_max) / 5)`, rounded and clamped to 0..=255: 255 at the densest point
 //! (r = 6 on the z axis), 0 on the nodal surfaces and where ρ < 10⁻⁵ `ρ_max`.
 
-use super::{fill_slices, unit_coordinate};
+use super::grid::{fill_slices, unit_coordinate};
 use crate::{Cancelled, Progress};
 
 /// Voxel spacing (isotropic, 1 per voxel).

@@ -8,7 +8,7 @@
 
 use std::f64::consts::PI;
 
-use super::{fill_slices, unit_coordinate};
+use super::grid::{fill_slices, unit_coordinate};
 use crate::{Cancelled, Progress};
 
 /// Voxel spacing (isotropic, 1 per voxel).

@@ -11,7 +11,7 @@
 //! voxel space. Positions are given in "phantom units" q: physical position over half the
 //! x extent, so q spans [−1, 1] along x and y and [−2, 2] along z (see [`position`]).
 
-use super::fill_slices;
+use super::grid::fill_slices;
 use crate::{Cancelled, Progress};
 
 /// Voxel spacing: thick slices along z. Powers of two keep gradients exact (see `gradient`).

@@ -1,8 +1,9 @@
 //! Coverage of one widget at a point: the normalized shape distance d of each shape, the soft
 //! edge that turns d into a weight, bounding boxes, and the combination of overlapping widgets.
 
+use super::domain::Domain2d;
 use super::polygon::{inradius, signed_distance};
-use super::{Domain2d, Tf2d, Widget2d, WidgetShape};
+use super::widget::{Tf2d, Widget2d, WidgetShape};
 
 /// How far from d = 1 rounding may put a point that lies on a hard boundary: distances
 /// within 10⁻¹² of 1 count as exactly 1 (on the boundary), so that a corner or an edge point

@@ -10,8 +10,8 @@ use std::f64::consts::{FRAC_PI_2, PI, TAU};
 
 use serde::{Deserialize, Serialize};
 
-use super::hit::HitTarget;
-use super::{Domain2d, Widget2d, WidgetShape};
+use super::domain::Domain2d;
+use super::widget::{Widget2d, WidgetShape};
 
 /// How far beyond the end of an ellipse's second axis its rotation handle sits, in normalized
 /// units, so that it never coincides with the radius handle there.
@@ -29,6 +29,16 @@ pub enum Side {
     GradientLo,
     /// The high-gradient (top) edge.
     GradientHi,
+}
+
+/// The part of a widget a pointer hit, and what a drag of it moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(tag = "target", rename_all = "snake_case")]
+pub enum HitTarget {
+    /// One of its handles.
+    Handle(HandleId),
+    /// Its inside: a drag moves the whole widget.
+    Body,
 }
 
 /// Which handle of a widget: what a drag of it changes.

@@ -1,20 +1,9 @@
 //! Hit-testing: which widget, and which part of it, lies under the pointer.
 
-use serde::{Deserialize, Serialize};
-
 use super::coverage::Prepared;
-use super::handles::HandleId;
-use super::{Domain2d, Tf2d};
-
-/// The part of a widget a pointer hit, and what a drag of it moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(tag = "target", rename_all = "snake_case")]
-pub enum HitTarget {
-    /// One of its handles.
-    Handle(HandleId),
-    /// Its inside: a drag moves the whole widget.
-    Body,
-}
+use super::domain::Domain2d;
+use super::handles::{HandleId, HitTarget};
+use super::widget::Tf2d;
 
 /// The result of [`Tf2d::hit_test`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

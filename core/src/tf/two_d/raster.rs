@@ -3,8 +3,9 @@
 use rayon::prelude::*;
 
 use super::coverage::{Accumulator, Prepared, edge_weight};
+use super::domain::Domain2d;
 use super::domain::texel_coordinate;
-use super::{Domain2d, Tf2d};
+use super::widget::Tf2d;
 
 /// A rasterized 2D TF: `width` × `height` non-premultiplied RGBA entries, row-major, one row
 /// per gradient-magnitude bin with row 0 at the lowest gradient. Entry (i, j) is the TF at the

@@ -1,6 +1,6 @@
 //! Validation of widgets: what a loaded or edited 2D TF must satisfy before it is rasterized.
 
-use super::{Tf2d, Widget2d, WidgetShape};
+use super::widget::{Tf2d, Widget2d, WidgetShape};
 
 /// Why a 2D TF widget was refused. `field` names the offending number as the serialized form
 /// spells it (`"radii[1]"`, `"points[3][0]"`).

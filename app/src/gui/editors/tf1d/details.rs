@@ -14,7 +14,7 @@ use crate::gui::editors::shared::{GRAB_RADIUS, color_moved, color32};
 const BAR_HEIGHT: f32 = 22.0;
 
 /// The colour stop whose marker is within [`GRAB_RADIUS`] of screen x `pointer_x`, nearest first.
-pub fn hit_color_stop(
+fn hit_color_stop(
     preset: &Preset,
     t: &PlotTransform1d,
     map: &PositionMap,

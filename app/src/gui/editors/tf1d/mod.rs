@@ -13,7 +13,6 @@ use voltf_core::tf::{Gaussian, OpacityNode, colormap};
 mod details;
 pub mod transform;
 
-pub use details::hit_color_stop;
 use transform::{PlotTransform1d, PositionMap};
 
 use super::shared::{GRAB_RADIUS, ZOOM_FRACTION, color32};
