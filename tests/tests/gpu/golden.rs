@@ -224,17 +224,7 @@ fn cases() -> Vec<Case> {
 }
 
 fn encode_png(image: &Image) -> Vec<u8> {
-    use image::ImageEncoder as _;
-    let mut bytes = Vec::new();
-    image::codecs::png::PngEncoder::new(&mut bytes)
-        .write_image(
-            &image.rgba8,
-            image.size[0],
-            image.size[1],
-            image::ExtendedColorType::Rgba8,
-        )
-        .unwrap();
-    bytes
+    voltf::png::encode_rgba8(image.size, &image.rgba8).unwrap()
 }
 
 /// How `got` differs from `want`: (largest channel difference, share of pixels beyond

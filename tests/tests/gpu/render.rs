@@ -61,7 +61,7 @@ fn thin_peak_lut() -> Lut1d {
 }
 
 fn step_one_voxel(volume: &Volume) -> f64 {
-    volume.spacing().into_iter().fold(f64::INFINITY, f64::min)
+    volume.min_spacing()
 }
 
 fn params(technique: Technique, step: f64) -> RenderParams {
