@@ -425,6 +425,35 @@ fn shared_rescale_keeps_integers_and_differing_rescale_gives_f32() {
 }
 
 #[test]
+fn a_malformed_rescale_is_an_error_naming_the_tag() {
+    let slices = [Slice::new(0.0, 1, 0), Slice::new(1.0, 2, 100)];
+    for (tag, name) in [
+        (tags::RESCALE_SLOPE, "RescaleSlope"),
+        (tags::RESCALE_INTERCEPT, "RescaleIntercept"),
+    ] {
+        let dir = write_series(&slices, &["1.dcm", "2.dcm"]);
+        // Rewrite one slice with a decimal string that is no number.
+        let path = dir.path().join("2.dcm");
+        let mut obj = OpenFileOptions::new().open_file(&path).unwrap();
+        obj.put(DataElement::new(tag, VR::DS, "abc"));
+        obj.write_to_file(&path).unwrap();
+        let error = folder(dir.path()).unwrap_err().to_string();
+        assert!(
+            error.contains("2.dcm") && error.contains(name) && error.contains("abc"),
+            "{error}"
+        );
+    }
+    // Absent or empty still means the default (slope 1, intercept 0).
+    let dir = write_series(&slices, &["1.dcm", "2.dcm"]);
+    let path = dir.path().join("1.dcm");
+    let mut obj = OpenFileOptions::new().open_file(&path).unwrap();
+    obj.put(DataElement::new(tags::RESCALE_SLOPE, VR::DS, ""));
+    obj.write_to_file(&path).unwrap();
+    let v = folder(dir.path()).unwrap();
+    assert_eq!(v.value(1, 0, 1), 101.0);
+}
+
+#[test]
 fn unsigned_and_8_bit_samples() {
     let mut a = Slice::new(0.0, 1, 60_000);
     a.signed = false;

@@ -266,24 +266,60 @@ fn every_type_and_endian() {
 }
 
 #[test]
-fn endian_is_optional_for_single_bytes_and_defaults_to_little() {
+fn endian_is_optional_for_single_bytes_and_text_only() {
     let dir = tempfile::tempdir().unwrap();
-    let path = attached(
+    let bytes = attached(
         dir.path(),
-        "le.nrrd",
+        "u8.nrrd",
+        &[
+            "NRRD0004",
+            "type: uchar",
+            "dimension: 3",
+            "sizes: 2 1 1",
+            "encoding: raw",
+        ],
+        &[1, 2],
+    );
+    assert_eq!(load(&bytes).unwrap().data(), &VoxelData::U8(vec![1, 2]));
+    let text = attached(
+        dir.path(),
+        "text.nrrd",
         &[
             "NRRD0004",
             "type: ushort",
             "dimension: 3",
             "sizes: 2 1 1",
-            "encoding: raw",
+            "encoding: ascii",
         ],
-        &[1, 2, 3, 4],
+        b"513 1027\n",
     );
     assert_eq!(
-        load(&path).unwrap().data(),
-        &VoxelData::U16(vec![0x0201, 0x0403])
+        load(&text).unwrap().data(),
+        &VoxelData::U16(vec![513, 1027])
     );
+    // Multi-byte binary samples need it, raw or compressed, as teem and pynrrd require.
+    for (name, encoding, data) in [
+        ("raw.nrrd", "encoding: raw", vec![1, 2, 3, 4]),
+        ("gz.nrrd", "encoding: gzip", gzip(&[1, 2, 3, 4])),
+    ] {
+        let path = attached(
+            dir.path(),
+            name,
+            &[
+                "NRRD0004",
+                "type: short",
+                "dimension: 3",
+                "sizes: 2 1 1",
+                encoding,
+            ],
+            &data,
+        );
+        let error = load(&path).unwrap_err().to_string();
+        assert!(
+            error.contains(name) && error.contains("`endian`"),
+            "{error}"
+        );
+    }
 }
 
 #[test]

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use anyhow::Context as _;
 use serde_json::json;
 use voltf_core::Progress;
-use voltf_core::histogram::{Histogram1d, Histogram2d, histogram_1d, histogram_2d};
+use voltf_core::histogram::{Histogram1d, Histogram2d, MAX_CELLS, histogram_1d, histogram_2d};
 
 use super::volume_args::VolumeArgs;
 
@@ -30,6 +30,14 @@ pub struct HistogramArgs {
 
 /// Computes both histograms and writes them.
 pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
+    // Checked before the volume is read: the product bounds the 2D table's memory.
+    let cells = u64::from(args.bins) * u64::from(args.gradient_bins);
+    anyhow::ensure!(
+        cells <= MAX_CELLS as u64,
+        "--bins {} × --gradient-bins {} = {cells} 2D bins; at most {MAX_CELLS}",
+        args.bins,
+        args.gradient_bins
+    );
     let progress = Progress::new();
     let volume = args.volume.load(&progress)?;
     let h1 = histogram_1d(&volume, args.bins as usize, &progress).context("1D histogram")?;

@@ -17,4 +17,4 @@ mod two_d;
 
 pub use display::{log_normalized, percentile_range};
 pub use one_d::{Histogram1d, histogram_1d};
-pub use two_d::{Histogram2d, MAX_BINS, histogram_2d};
+pub use two_d::{Histogram2d, MAX_BINS, MAX_CELLS, histogram_2d};

@@ -71,6 +71,11 @@ impl Histogram2d {
 /// Largest accepted bin count per axis: keeps the f32 first guess within one bin.
 pub const MAX_BINS: usize = 1 << 20;
 
+/// Largest accepted value bins × gradient bins (4 Mi cells): every counting task holds four u32
+/// copies of the table and its u64 totals (24 bytes a cell, about 100 MB here), so the product
+/// is bounded, not only each axis.
+pub const MAX_CELLS: usize = 1 << 22;
+
 /// The 2D histogram of (value, |∇|) over the voxels whose value and gradient are finite.
 ///
 /// The value axis is [`Volume::range`] and the gradient axis `[0, gmax]` with `gmax` the
@@ -80,7 +85,7 @@ pub const MAX_BINS: usize = 1 << 20;
 /// cancellation is checked between slabs.
 ///
 /// # Panics
-/// When a bin count is 0 or above [`MAX_BINS`].
+/// When a bin count is 0 or above [`MAX_BINS`], or their product is above [`MAX_CELLS`].
 pub fn histogram_2d(
     volume: &Volume,
     value_bins: usize,
@@ -90,6 +95,10 @@ pub fn histogram_2d(
     assert!(
         (1..=MAX_BINS).contains(&value_bins) && (1..=MAX_BINS).contains(&gradient_bins),
         "bin counts must be from 1 to {MAX_BINS}"
+    );
+    assert!(
+        value_bins * gradient_bins <= MAX_CELLS,
+        "at most {MAX_CELLS} bins in all"
     );
     let nz = volume.dims()[2] as u64;
     progress.set_total(2 * nz);

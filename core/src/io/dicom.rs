@@ -394,6 +394,22 @@ fn get_f64(obj: &DefaultDicomObject, tag: Tag) -> Option<f64> {
     obj.get(tag)?.to_float64().ok().filter(|v| v.is_finite())
 }
 
+/// An optional decimal attribute: `None` when absent or empty, an error naming it when present
+/// but not a finite number (a broken RescaleSlope must not silently become 1).
+fn optional_f64(obj: &DefaultDicomObject, tag: Tag, name: &str) -> Result<Option<f64>, String> {
+    let Some(element) = obj.get(tag) else {
+        return Ok(None);
+    };
+    let text = element.to_str().map_err(|e| format!("{name}: {e}"))?;
+    if text.trim().is_empty() {
+        return Ok(None);
+    }
+    match element.to_float64() {
+        Ok(v) if v.is_finite() => Ok(Some(v)),
+        _ => Err(format!("{name} {:?} is not a finite number", text.trim())),
+    }
+}
+
 fn get_floats<const N: usize>(obj: &DefaultDicomObject, tag: Tag) -> Option<[f64; N]> {
     let v = obj.get(tag)?.to_multi_float64().ok()?;
     let a: [f64; N] = v.get(..N)?.try_into().ok()?;
@@ -481,8 +497,12 @@ fn slice_from_attributes(
     {
         return Err(bad(format!("PixelSpacing {ps:?} must be positive")));
     }
-    let slope = get_f64(obj, tags::RESCALE_SLOPE).unwrap_or(1.0);
-    let intercept = get_f64(obj, tags::RESCALE_INTERCEPT).unwrap_or(0.0);
+    let slope = optional_f64(obj, tags::RESCALE_SLOPE, "RescaleSlope")
+        .map_err(&bad)?
+        .unwrap_or(1.0);
+    let intercept = optional_f64(obj, tags::RESCALE_INTERCEPT, "RescaleIntercept")
+        .map_err(&bad)?
+        .unwrap_or(0.0);
     let positive = |v: Option<f64>| v.filter(|&x| x > 0.0);
     Ok(Slice {
         path: path.to_path_buf(),

@@ -83,6 +83,17 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
     let Some(encoding) = header.encoding else {
         return Err(LoadError::header(path, "missing `encoding` field"));
     };
+    // The NRRD format requires `endian` for multi-byte samples in binary encodings (teem and
+    // pynrrd refuse the file without it); text samples have no byte order.
+    if header.endian.is_none() && ty.size_bytes() > 1 && encoding != Encoding::Text {
+        return Err(LoadError::header(
+            path,
+            format!(
+                "missing `endian` field, required for {}-byte samples in a binary encoding",
+                ty.size_bytes()
+            ),
+        ));
+    }
     let spec = DataSpec {
         count,
         ty,

@@ -311,6 +311,23 @@ fn bad_input_fails_with_one_line() {
     );
     assert!(!Path::new(&out_json).exists(), "no output on failure");
 
+    // Each axis within its cap, the 2D product not (2³⁹ bytes of counts): refused before the
+    // volume is read, not an allocation abort.
+    assert_one_line_error(
+        &[
+            "histogram",
+            "sample:hydrogen?size=8",
+            "--bins",
+            "65536",
+            "--gradient-bins",
+            "8192",
+            "--out",
+            out_json.to_str().unwrap(),
+        ],
+        "--gradient-bins 8192",
+    );
+    assert!(!Path::new(&out_json).exists(), "no output on failure");
+
     // Bad arguments are clap's business: exit code 2.
     let out = run_voltf(&["histogram", "sample:phantom", "--bins", "zero"]);
     assert_eq!(out.status.code(), Some(2));
