@@ -323,6 +323,23 @@ fn endian_is_optional_for_single_bytes_and_text_only() {
 }
 
 #[test]
+fn a_data_file_that_is_a_directory_is_named_as_such() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::create_dir(dir.path().join("d.raw")).unwrap();
+    let path = dir.path().join("dir.nhdr");
+    std::fs::write(
+        &path,
+        "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\ndata file: d.raw\n",
+    )
+    .unwrap();
+    let error = load(&path).unwrap_err().to_string();
+    assert!(
+        error.contains("dir.nhdr") && error.contains("names a directory"),
+        "{error}"
+    );
+}
+
+#[test]
 fn detached_headers() {
     let dir = tempfile::tempdir().unwrap();
     let data: Vec<u8> = (0..8).collect();

@@ -49,10 +49,9 @@ impl VolumeArgs {
         let Some(dims) = &self.raw_dims else {
             return Ok(None);
         };
-        let dims: [u64; 3] = dims
-            .as_slice()
-            .try_into()
-            .context("--raw-dims needs three numbers X,Y,Z")?;
+        let dims: [u64; 3] = dims.as_slice().try_into().map_err(|_| {
+            anyhow::anyhow!("--raw-dims needs three numbers X,Y,Z, got {}", dims.len())
+        })?;
         let type_name = self
             .raw_type
             .as_deref()
@@ -66,10 +65,12 @@ impl VolumeArgs {
         };
         let spacing = match &self.raw_spacing {
             None => [1.0; 3],
-            Some(s) => s
-                .as_slice()
-                .try_into()
-                .context("--raw-spacing needs three numbers SX,SY,SZ")?,
+            Some(s) => s.as_slice().try_into().map_err(|_| {
+                anyhow::anyhow!(
+                    "--raw-spacing needs three numbers SX,SY,SZ, got {}",
+                    s.len()
+                )
+            })?,
         };
         Ok(Some(RawSpec {
             dims,

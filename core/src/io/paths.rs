@@ -34,10 +34,17 @@ pub(crate) fn resolve_data_file(
     if name.is_empty() {
         return Err(LoadError::header(header, format!("`{field}` is empty")));
     }
-    let name = Path::new(name);
-    if name.is_absolute() {
-        return Ok(name.to_path_buf());
+    let data = Path::new(name);
+    let data = if data.is_absolute() {
+        data.to_path_buf()
+    } else {
+        header.parent().unwrap_or_else(|| Path::new("")).join(data)
+    };
+    if data.is_dir() {
+        return Err(LoadError::header(
+            header,
+            format!("`{field} {name}` names a directory, not a data file"),
+        ));
     }
-    let folder = header.parent().unwrap_or_else(|| Path::new(""));
-    Ok(folder.join(name))
+    Ok(data)
 }

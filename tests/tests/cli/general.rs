@@ -260,6 +260,24 @@ fn raw_flags_and_convert_round_trip() {
     let mut args = vec!["info", raw_s];
     args.extend(flags);
     let info = stdout_json(&args);
+    // Two numbers where three are needed: said in words, not as a conversion failure.
+    assert_one_line_error(
+        &["info", raw_s, "--raw-dims", "4,3", "--raw-type", "u16"],
+        "--raw-dims needs three numbers X,Y,Z, got 2",
+    );
+    assert_one_line_error(
+        &[
+            "info",
+            raw_s,
+            "--raw-dims",
+            "4,3,2",
+            "--raw-type",
+            "u16",
+            "--raw-spacing",
+            "1,1",
+        ],
+        "--raw-spacing needs three numbers SX,SY,SZ, got 2",
+    );
     assert_eq!(info["dims"], serde_json::json!([4, 3, 2]));
     assert_eq!(info["spacing"], serde_json::json!([0.5, 0.5, 2.0]));
     assert_eq!(info["type"], "u16");
