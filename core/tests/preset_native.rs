@@ -270,6 +270,29 @@ fn unknown_fields_are_errors_naming_the_field() {
 }
 
 #[test]
+fn arrays_where_the_format_has_objects_are_refused_naming_the_key() {
+    for (body, key) in [
+        (r#""tf1d": ["hsv"]"#, "tf1d"),
+        (r#""tf1d": []"#, "tf1d"),
+        (r#""render": ["post"]"#, "render"),
+        (
+            r#""tf1d": {"opacity": [{"x": 0, "a": 0}, [5, 0.5]]}"#,
+            "tf1d.opacity[1]",
+        ),
+        (r#""render": {"shading": [true]}"#, "render.shading"),
+        (r#""iso": [[1, [1, 1, 1, 1], [1, 1, 1, 1]]]"#, "iso[0]"),
+    ] {
+        let text = format!(r#"{{"format": "voltf-preset", "version": 1, {body}}}"#);
+        let e = error_of(&text);
+        assert!(e.contains(key) && e.contains("array"), "{body}: {e}");
+    }
+    // Arrays where the format has arrays stay fine.
+    let ok = r#"{"format": "voltf-preset", "version": 1, "value_range": [0, 10],
+        "tf1d": {"colors": [{"x": 0, "rgb": [1, 0, 0]}]}}"#;
+    assert!(native::read(ok).is_ok());
+}
+
+#[test]
 fn malformed_and_invalid_values_are_refused() {
     let e = error_of(r#"{"format": "voltf-preset", "version": 1, "name": "x""#);
     assert!(e.contains("line 1"), "{e}");

@@ -96,6 +96,15 @@ pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
     }
     // Parse the text again (not the Value) so serde's errors carry line and column.
     let file: NativeFile = serde_json::from_str(text)?;
+    // serde also fills a struct from a JSON array (its fields in order), which would let
+    // `"tf1d": []` or a node `[5, 0.5]` past the unknown-key rule: wherever the file has an
+    // array, the format must have one too.
+    if let Some(key) = array_for_object(&value, &serde_json::to_value(&file)?, "") {
+        return Err(PresetProblem::key(
+            key,
+            "is an array; the format has an object here",
+        ));
+    }
     let preset = Preset {
         name: file.name,
         value_range: file.value_range,
@@ -111,6 +120,37 @@ pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
         preset,
         dropped: Vec::new(),
     }])
+}
+
+/// The key path of the first place where `file` holds an array and `canonical` (the parsed
+/// file written back) an object.
+fn array_for_object(
+    file: &serde_json::Value,
+    canonical: &serde_json::Value,
+    path: &str,
+) -> Option<String> {
+    use serde_json::Value;
+    match (file, canonical) {
+        (Value::Array(_), Value::Object(_)) => Some(if path.is_empty() {
+            "(the file)".to_owned()
+        } else {
+            path.to_owned()
+        }),
+        (Value::Array(items), Value::Array(written)) => items
+            .iter()
+            .zip(written)
+            .enumerate()
+            .find_map(|(i, (a, b))| array_for_object(a, b, &format!("{path}[{i}]"))),
+        (Value::Object(members), Value::Object(written)) => members.iter().find_map(|(k, v)| {
+            let child = if path.is_empty() {
+                k.clone()
+            } else {
+                format!("{path}.{k}")
+            };
+            written.get(k).and_then(|w| array_for_object(v, w, &child))
+        }),
+        _ => None,
+    }
 }
 
 /// Writes a native preset: pretty JSON, every field, nothing dropped.
