@@ -461,6 +461,54 @@ fn gradient_weighting_scales_by_the_documented_formula() {
 }
 
 #[test]
+fn extreme_parameters_give_a_finite_table_or_an_error() {
+    // Inputs that once produced NaN or infinite entries with Ok: each must now be refused or
+    // give a table whose every entry is finite (α → 1 is a valid limit).
+    for (_, lut) in test_tfs() {
+        let cases = [
+            (
+                PreintParams {
+                    opacity_unit_distance: 1e-39,
+                    ..PreintParams::new(32, lut.range, 1.0)
+                },
+                PreintegrationMode::Exact,
+            ),
+            (
+                PreintParams::new(32, lut.range, 1e300),
+                PreintegrationMode::Exact,
+            ),
+            (
+                PreintParams::new(32, lut.range, 1e39),
+                PreintegrationMode::Fast,
+            ),
+            (
+                PreintParams::new(32, [-1e308, 1e308], 1.0),
+                PreintegrationMode::Exact,
+            ),
+        ];
+        for (params, mode) in cases {
+            let params = PreintParams { mode, ..params };
+            match preintegrate(&lut, &[], &params) {
+                Ok(t) => assert!(
+                    t.rgba.iter().flatten().all(|c| c.is_finite()),
+                    "{params:?}: non-finite entries"
+                ),
+                Err(e) => assert!(
+                    matches!(e, PreintError::NotFinite { .. } | PreintError::Range(..)),
+                    "{params:?}: {e}"
+                ),
+            }
+        }
+    }
+    // A range with finite ends but an infinite width is refused up front.
+    let (_, lut) = test_tfs().remove(0);
+    assert!(matches!(
+        preintegrate(&lut, &[], &PreintParams::new(8, [-1e308, 1e308], 1.0)),
+        Err(PreintError::Range(..))
+    ));
+}
+
+#[test]
 fn bad_parameters_and_cancellation_are_errors() {
     let (_, lut) = test_tfs().remove(0);
     for params in [

@@ -115,6 +115,22 @@ pub enum PreintError {
     /// An iso-surface is not finite or has a colour outside [0, 1].
     #[error("{0}")]
     Iso(crate::tf::iso::IsoError),
+    /// The inputs overflow the arithmetic (an extreme step, unit distance or range): refused
+    /// rather than written with NaN or infinite entries.
+    #[error(
+        "the table would not be finite (step {step} world units, opacity unit distance {unit}, \
+         range [{lo}, {hi}]): the numbers are too extreme"
+    )]
+    NotFinite {
+        /// The step length.
+        step: f64,
+        /// The opacity unit distance.
+        unit: f64,
+        /// The range's low end.
+        lo: f64,
+        /// The range's high end.
+        hi: f64,
+    },
     /// The caller cancelled the computation.
     #[error("cancelled")]
     Cancelled,
@@ -185,7 +201,8 @@ pub fn preintegrate_with_progress(
         return Err(PreintError::Size(size));
     }
     let [lo, hi] = params.range;
-    if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+    // The span too must be finite: [−1e308, 1e308] has finite ends and an infinite width.
+    if !(lo.is_finite() && hi.is_finite() && lo < hi && (hi - lo).is_finite()) {
         return Err(PreintError::Range(lo, hi));
     }
     for (what, value) in [
@@ -240,6 +257,16 @@ pub fn preintegrate_with_progress(
     };
     if let Some(w) = params.gradient_weighting {
         apply_gradient_weighting(&mut rgba, size, bin_width, w);
+    }
+    // A last guard for inputs whose arithmetic overflows (a step of 1e300, a unit distance of
+    // 1e-39): no caller ever receives NaN or infinite entries.
+    if !rgba.iter().flatten().all(|c| c.is_finite()) {
+        return Err(PreintError::NotFinite {
+            step: params.step_len_world,
+            unit: params.opacity_unit_distance,
+            lo,
+            hi,
+        });
     }
     Ok(PreintTable {
         size,

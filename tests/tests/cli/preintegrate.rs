@@ -452,6 +452,17 @@ fn preintegrate_errors() {
         ],
         "Viridis (matplotlib)",
     );
+    // Numbers whose arithmetic overflows: an error, never a table of NaN or ∞ with exit 0.
+    for (extra, must) in [
+        (&["--step", "1e300", "--mode", "exact"][..], "not be finite"),
+        (&["--step", "1e39", "--mode", "fast"][..], "not be finite"),
+        (&["--step", "1", "--range", "-1e308", "1e308"][..], "range"),
+    ] {
+        let mut args = vec!["preintegrate", "--preset", s(&preset), "--size", "16"];
+        args.extend(extra);
+        args.extend(["--out", s(&out)]);
+        one_line_error(&args, must);
+    }
     assert!(!out.exists(), "nothing written on failure");
     // Usage errors exit 2: sizes outside 2..=4096, a non-positive step, an unknown mode.
     for bad in [
