@@ -454,6 +454,30 @@ fn a_malformed_rescale_is_an_error_naming_the_tag() {
 }
 
 #[test]
+fn an_unknown_value_representation_is_refused_before_parsing() {
+    // SeriesInstanceUID (0020,000E), explicit VR little endian: tag bytes, then "UI".
+    let pattern = [0x20, 0x00, 0x0E, 0x00, b'U', b'I'];
+    for garbage in [[0x01, 0x02], *b"ZZ", [0xFF, 0xFF]] {
+        let dir = write_series(&[Slice::new(0.0, 1, 0)], &["1.dcm"]);
+        let path = dir.path().join("1.dcm");
+        let mut bytes = std::fs::read(&path).unwrap();
+        let at = bytes
+            .windows(pattern.len())
+            .position(|w| w == pattern)
+            .expect("the series UID element");
+        bytes[at + 4..at + 6].copy_from_slice(&garbage);
+        std::fs::write(&path, &bytes).unwrap();
+        let error = folder(dir.path()).unwrap_err().to_string();
+        assert!(
+            error.contains("1.dcm")
+                && error.contains("(0020,000E)")
+                && error.contains("unknown value representation"),
+            "{garbage:?}: {error}"
+        );
+    }
+}
+
+#[test]
 fn unsigned_and_8_bit_samples() {
     let mut a = Slice::new(0.0, 1, 60_000);
     a.signed = false;

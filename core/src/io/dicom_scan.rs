@@ -5,7 +5,8 @@
 //! length (4 GiB declared in a 1 kB file) would otherwise make it reserve — and touch — 4 GiB
 //! before failing. This walk reads only the element headers (tag, VR, length), steps into
 //! sequences and items, and skips every other value; written by hand because no DICOM crate
-//! exposes a length check of this kind.
+//! exposes a length check of this kind. An explicit VR that is not one of the standard's is
+//! refused too (dicom-object would read a length from the bytes after it and allocate that).
 
 use std::io::{BufRead, Seek};
 use std::path::Path;
@@ -16,6 +17,15 @@ use crate::LoadError;
 const IMPLICIT_VR_LE: &str = "1.2.840.10008.1.2";
 const EXPLICIT_VR_BE: &str = "1.2.840.10008.1.2.2";
 const DEFLATED: &str = "1.2.840.10008.1.2.1.99";
+
+/// Every value representation of the standard (PS3.5 §6.2). An explicit-VR element with any
+/// other two bytes is refused here: dicom-object would otherwise guess a length from them and
+/// allocate gigabytes before failing.
+const KNOWN_VRS: [&[u8; 2]; 34] = [
+    b"AE", b"AS", b"AT", b"CS", b"DA", b"DS", b"DT", b"FD", b"FL", b"IS", b"LO", b"LT", b"OB",
+    b"OD", b"OF", b"OL", b"OV", b"OW", b"PN", b"SH", b"SL", b"SQ", b"SS", b"ST", b"SV", b"TM",
+    b"UC", b"UI", b"UL", b"UN", b"UR", b"US", b"UT", b"UV",
+];
 
 /// VRs whose explicit length field is 4 bytes (after 2 reserved bytes).
 const LONG_VRS: [&[u8; 2]; 13] = [
@@ -104,6 +114,8 @@ struct Element {
     /// A sequence, an item or an undefined length: its contents are elements to walk into,
     /// not a value to skip.
     descend: bool,
+    /// The explicit VR when it is not one of the standard's ([`KNOWN_VRS`]).
+    unknown_vr: Option<[u8; 2]>,
 }
 
 struct Walk<'r, R> {
@@ -164,8 +176,10 @@ impl<R: BufRead + Seek> Walk<'_, R> {
                 tag: (group, elem),
                 length: u32_at(four),
                 descend: true,
+                unknown_vr: None,
             }));
         }
+        let mut unknown_vr = None;
         let (length, sequence) = if encoding == Encoding::ImplicitLittle {
             if !self.read(&mut four)? {
                 return Ok(None);
@@ -175,6 +189,9 @@ impl<R: BufRead + Seek> Walk<'_, R> {
             let mut vr = [0u8; 2];
             if !self.read(&mut vr)? {
                 return Ok(None);
+            }
+            if !KNOWN_VRS.contains(&&vr) {
+                unknown_vr = Some(vr);
             }
             if LONG_VRS.contains(&&vr) {
                 let mut reserved_and_length = [0u8; 6];
@@ -200,10 +217,21 @@ impl<R: BufRead + Seek> Walk<'_, R> {
             tag: (group, elem),
             length,
             descend: sequence || length == u32::MAX,
+            unknown_vr,
         }))
     }
 
     fn check(&self, path: &Path, element: &Element) -> Result<(), LoadError> {
+        if let Some(vr) = element.unknown_vr {
+            let (g, e) = element.tag;
+            return Err(LoadError::header(
+                path,
+                format!(
+                    "element ({g:04X},{e:04X}) has an unknown value representation {:?}",
+                    String::from_utf8_lossy(&vr)
+                ),
+            ));
+        }
         if element.descend {
             return Ok(());
         }
