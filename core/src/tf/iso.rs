@@ -26,6 +26,11 @@ fn enabled_default() -> bool {
     true
 }
 
+/// The most iso-surfaces a table holds. Painting composites every pair of surfaces a segment
+/// crosses, so memory and time grow with the square of the count per table diagonal; 256 keeps
+/// that to a few MB (peers draw a handful; VTK's contour lists are of that order too).
+pub const MAX_ISO_SURFACES: usize = 256;
+
 /// Why an iso-surface table was refused.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum IsoError {
@@ -36,6 +41,12 @@ pub enum IsoError {
         index: usize,
         /// The value.
         value: f64,
+    },
+    /// More than [`MAX_ISO_SURFACES`] entries.
+    #[error("{count} iso-surfaces; a table holds at most {MAX_ISO_SURFACES}")]
+    TooMany {
+        /// How many were given.
+        count: usize,
     },
     /// A colour channel is outside [0, 1] or not finite.
     #[error("iso-surface {index}: {side} colour channel {channel} = {found} is outside [0, 1]")]
@@ -61,6 +72,11 @@ pub struct IsoTable {
 impl IsoTable {
     /// Validates `entries` and sorts them by value (stable).
     pub fn new(mut entries: Vec<IsoSurface>) -> Result<Self, IsoError> {
+        if entries.len() > MAX_ISO_SURFACES {
+            return Err(IsoError::TooMany {
+                count: entries.len(),
+            });
+        }
         for (index, e) in entries.iter().enumerate() {
             validate(index, e)?;
         }
@@ -80,6 +96,11 @@ impl IsoTable {
 
     /// Adds an entry at its sorted place (after any entries of equal value); returns its index.
     pub fn insert(&mut self, entry: IsoSurface) -> Result<usize, IsoError> {
+        if self.entries.len() >= MAX_ISO_SURFACES {
+            return Err(IsoError::TooMany {
+                count: self.entries.len() + 1,
+            });
+        }
         validate(self.entries.len(), &entry)?;
         let index = self.entries.partition_point(|e| e.value <= entry.value);
         self.entries.insert(index, entry);
@@ -138,4 +159,39 @@ fn validate(index: usize, e: &IsoSurface) -> Result<(), IsoError> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn surface(value: f64) -> IsoSurface {
+        IsoSurface {
+            value,
+            front: [1.0; 4],
+            back: [0.5; 4],
+            enabled: true,
+        }
+    }
+
+    #[test]
+    fn the_table_holds_at_most_the_cap() {
+        let full: Vec<IsoSurface> = (0..MAX_ISO_SURFACES).map(|k| surface(k as f64)).collect();
+        let mut table = IsoTable::new(full.clone()).unwrap();
+        assert_eq!(table.len(), MAX_ISO_SURFACES);
+        assert_eq!(
+            table.insert(surface(0.5)),
+            Err(IsoError::TooMany {
+                count: MAX_ISO_SURFACES + 1
+            })
+        );
+        let mut over = full;
+        over.push(surface(-1.0));
+        assert_eq!(
+            IsoTable::new(over),
+            Err(IsoError::TooMany {
+                count: MAX_ISO_SURFACES + 1
+            })
+        );
+    }
 }

@@ -26,7 +26,7 @@ pub mod two_d;
 
 pub use color_space::ColorSpace;
 pub use gaussian::Gaussian;
-pub use iso::{IsoSurface, IsoTable};
+pub use iso::{IsoSurface, IsoTable, MAX_ISO_SURFACES};
 pub use lut::Lut1d;
 pub use one_d::{ColorNode, OpacityNode, Tf1d, TfError};
 pub use two_d::{Domain2d, Table2d, Tf2d, Tf2dError, Widget2d, WidgetShape};

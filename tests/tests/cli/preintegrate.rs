@@ -463,6 +463,37 @@ fn preintegrate_errors() {
         args.extend(["--out", s(&out)]);
         one_line_error(&args, must);
     }
+    // Ten thousand iso-surfaces: refused at load with the cap, not a gigabyte allocation.
+    let many: Vec<String> = (0..10_000)
+        .map(|k| {
+            format!(
+                r#"{{"value": {}, "front": [1, 0, 0, 1], "back": [0, 0, 1, 1]}}"#,
+                f64::from(k) / 100.0
+            )
+        })
+        .collect();
+    let crowded = write_preset(
+        dir.path(),
+        "crowded.json",
+        &ASYMMETRIC.replace(
+            r#""tf1d""#,
+            &format!(r#""iso": [{}], "tf1d""#, many.join(", ")),
+        ),
+    );
+    one_line_error(
+        &[
+            "preintegrate",
+            "--preset",
+            s(&crowded),
+            "--size",
+            "16",
+            "--step",
+            "1",
+            "--out",
+            s(&out),
+        ],
+        "at most 256",
+    );
     assert!(!out.exists(), "nothing written on failure");
     // Usage errors exit 2: sizes outside 2..=4096, a non-positive step, an unknown mode.
     for bad in [
