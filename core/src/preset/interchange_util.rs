@@ -87,9 +87,24 @@ pub(super) fn parse_xml(text: &str) -> Result<roxmltree::Document<'_>, PresetPro
                 "the text ends before the document is complete (truncated file?)".to_owned(),
             )
         } else {
-            PresetProblem::Xml(e.to_string())
+            // roxmltree quotes the offending character as it is: a newline or tab would break
+            // the one-line error, so control characters are escaped.
+            PresetProblem::Xml(one_line(&e.to_string()))
         }
     })
+}
+
+/// `text` with its control characters escaped (`\n`, `\t`, `\u{1}`), for one-line errors.
+pub(super) fn one_line(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().collect()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// `path` of an element for error messages: its tag and its line, e.g. `key (line 12)`.

@@ -1,0 +1,463 @@
+//! A seeded mutation harness over every reader: small valid seed files (hand-written to each
+//! format's specification, or the real files in `tests/data/`) mutated thousands of times
+//! (truncations, byte flips, splices, duplicated spans, numbers replaced with extremes), each
+//! checked against the input contract: no panic, an error or a sane volume/preset, and bounded
+//! memory — the peak allocation while reading stays under 512 MiB + 16 × the input's size,
+//! measured with a counting global allocator.
+//!
+//! `VOLTF_MUTATIONS=N` sets the mutations per seed (default 1000, about 4 s in CI); the
+//! seed of the generator is fixed, so a failure names a case that reruns.
+
+#![allow(
+    unsafe_code,
+    reason = "the counting allocator forwards to the system allocator"
+)]
+#![allow(
+    clippy::unwrap_used,
+    clippy::print_stderr,
+    reason = "test code: a panic is a failure, and the case counts are printed"
+)]
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use voltf_core::io::LoadOptions;
+use voltf_core::preset::{PresetFormat, files};
+use voltf_core::{Progress, Volume};
+
+/// The system allocator, counting the bytes live and their peak.
+struct Counting;
+
+static LIVE: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: every call forwards to `System` with the caller's arguments; the counters only
+// observe sizes.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        // SAFETY: forwarded unchanged.
+        let p = unsafe { System.alloc(layout) };
+        if !p.is_null() {
+            let live = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+            PEAK.fetch_max(live, Ordering::Relaxed);
+        }
+        p
+    }
+
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        // SAFETY: forwarded unchanged.
+        let p = unsafe { System.alloc_zeroed(layout) };
+        if !p.is_null() {
+            let live = LIVE.fetch_add(layout.size(), Ordering::Relaxed) + layout.size();
+            PEAK.fetch_max(live, Ordering::Relaxed);
+        }
+        p
+    }
+
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: forwarded unchanged.
+        unsafe { System.dealloc(ptr, layout) };
+        LIVE.fetch_sub(layout.size(), Ordering::Relaxed);
+    }
+
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        // SAFETY: forwarded unchanged.
+        let p = unsafe { System.realloc(ptr, layout, new_size) };
+        if !p.is_null() {
+            if new_size >= layout.size() {
+                let grow = new_size - layout.size();
+                let live = LIVE.fetch_add(grow, Ordering::Relaxed) + grow;
+                PEAK.fetch_max(live, Ordering::Relaxed);
+            } else {
+                LIVE.fetch_sub(layout.size() - new_size, Ordering::Relaxed);
+            }
+        }
+        p
+    }
+}
+
+#[global_allocator]
+static ALLOCATOR: Counting = Counting;
+
+/// xorshift64*: a fixed, dependency-free generator so every case reruns.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    }
+
+    fn below(&mut self, n: usize) -> usize {
+        (self.next() % n.max(1) as u64) as usize
+    }
+}
+
+const EXTREMES: [&str; 10] = [
+    "0",
+    "-1",
+    "1e308",
+    "-1e308",
+    "4294967296",
+    "18446744073709551617",
+    "nan",
+    "1e-39",
+    "65537",
+    "999999999",
+];
+
+/// One mutation of `seed`.
+fn mutate(seed: &[u8], rng: &mut Rng) -> Vec<u8> {
+    let mut b = seed.to_vec();
+    let rounds = 1 + rng.below(3);
+    for _ in 0..rounds {
+        match rng.below(5) {
+            0 => {
+                let at = rng.below(b.len() + 1);
+                b.truncate(at);
+            }
+            1 => {
+                for _ in 0..=rng.below(8) {
+                    if !b.is_empty() {
+                        let at = rng.below(b.len());
+                        b[at] ^= 1 << rng.below(8);
+                    }
+                }
+            }
+            2 if !b.is_empty() => {
+                // Splice a span of the seed somewhere else.
+                let from = rng.below(seed.len());
+                let len = rng.below(64.min(seed.len() - from) + 1);
+                let at = rng.below(b.len() + 1);
+                let span = seed[from..from + len].to_vec();
+                b.splice(at..at, span);
+            }
+            3 if !b.is_empty() => {
+                // Duplicate a span (a repeated field or line).
+                let from = rng.below(b.len());
+                let len = rng.below(80.min(b.len() - from) + 1);
+                let span = b[from..from + len].to_vec();
+                b.splice(from..from, span);
+            }
+            _ => {
+                // Replace a run of ASCII digits with an extreme.
+                let digits: Vec<usize> = (0..b.len()).filter(|&i| b[i].is_ascii_digit()).collect();
+                if digits.is_empty() {
+                    continue;
+                }
+                let start = digits[rng.below(digits.len())];
+                let mut end = start;
+                while end < b.len() && (b[end].is_ascii_digit() || b[end] == b'.') {
+                    end += 1;
+                }
+                let with = EXTREMES[rng.below(EXTREMES.len())].as_bytes().to_vec();
+                b.splice(start..end, with);
+            }
+        }
+    }
+    b
+}
+
+/// Asserts the contract on a loaded volume: its numbers agree with each other.
+fn check_volume(volume: &Volume, case: &str) {
+    let [x, y, z] = volume.dims();
+    assert_eq!(volume.data().len(), x * y * z, "{case}: voxel count");
+    assert!(
+        volume.spacing().iter().all(|s| s.is_finite() && *s > 0.0),
+        "{case}: spacing {:?}",
+        volume.spacing()
+    );
+    let [lo, hi] = volume.range();
+    assert!(lo <= hi || volume.nonfinite() > 0, "{case}: range");
+}
+
+/// A reader under test: how it reads a file.
+#[derive(Clone, Copy)]
+enum Reader {
+    Volume,
+    Preset(Option<PresetFormat>),
+}
+
+struct Seed {
+    name: &'static str,
+    file: &'static str,
+    bytes: Vec<u8>,
+    reader: Reader,
+}
+
+fn volume_seed(name: &'static str, file: &'static str, bytes: Vec<u8>) -> Seed {
+    Seed {
+        name,
+        file,
+        bytes,
+        reader: Reader::Volume,
+    }
+}
+
+fn gzip(data: &[u8]) -> Vec<u8> {
+    let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
+    enc.write_all(data).unwrap();
+    enc.finish().unwrap()
+}
+
+fn with_data(header: &str, data: &[u8]) -> Vec<u8> {
+    let mut b = header.as_bytes().to_vec();
+    b.extend_from_slice(data);
+    b
+}
+
+/// The NIfTI-1 header of a 4 × 3 × 2 int16 volume, by the specification's byte offsets.
+fn nifti_seed() -> Vec<u8> {
+    let mut b = vec![0u8; 352];
+    let put = |b: &mut Vec<u8>, at: usize, v: &[u8]| b[at..at + v.len()].copy_from_slice(v);
+    put(&mut b, 0, &348i32.to_le_bytes());
+    for (k, d) in [3i16, 4, 3, 2, 1, 1, 1, 1].iter().enumerate() {
+        put(&mut b, 40 + 2 * k, &d.to_le_bytes());
+    }
+    put(&mut b, 70, &4i16.to_le_bytes()); // datatype: int16
+    put(&mut b, 72, &16i16.to_le_bytes()); // bitpix
+    for (k, p) in [1.0f32, 0.5, 0.5, 2.0].iter().enumerate() {
+        put(&mut b, 76 + 4 * k, &p.to_le_bytes());
+    }
+    put(&mut b, 108, &352.0f32.to_le_bytes()); // vox_offset
+    put(&mut b, 112, &1.0f32.to_le_bytes()); // scl_slope
+    put(&mut b, 344, b"n+1\0");
+    for v in 0..24i16 {
+        b.extend_from_slice(&(v * 100 - 50).to_le_bytes());
+    }
+    b
+}
+
+/// A one-slice DICOM file written by dicom-object.
+fn dicom_seed() -> Vec<u8> {
+    use dicom_core::{DataElement, PrimitiveValue, VR};
+    use dicom_dictionary_std::{tags, uids};
+    use dicom_object::{FileMetaTableBuilder, InMemDicomObject};
+    let obj = InMemDicomObject::from_element_iter([
+        DataElement::new(tags::SOP_CLASS_UID, VR::UI, uids::MR_IMAGE_STORAGE),
+        DataElement::new(tags::SOP_INSTANCE_UID, VR::UI, "1.2.3.4.1"),
+        DataElement::new(tags::SERIES_INSTANCE_UID, VR::UI, "1.2.3.4"),
+        DataElement::new(tags::PATIENT_NAME, VR::PN, "Doe^Jane"),
+        DataElement::new(tags::INSTANCE_NUMBER, VR::IS, "1"),
+        DataElement::new(tags::SAMPLES_PER_PIXEL, VR::US, PrimitiveValue::from(1u16)),
+        DataElement::new(tags::PHOTOMETRIC_INTERPRETATION, VR::CS, "MONOCHROME2"),
+        DataElement::new(tags::ROWS, VR::US, PrimitiveValue::from(3u16)),
+        DataElement::new(tags::COLUMNS, VR::US, PrimitiveValue::from(4u16)),
+        DataElement::new(tags::PIXEL_SPACING, VR::DS, "0.5\\0.25"),
+        DataElement::new(tags::IMAGE_POSITION_PATIENT, VR::DS, "0\\0\\7"),
+        DataElement::new(tags::IMAGE_ORIENTATION_PATIENT, VR::DS, "1\\0\\0\\0\\1\\0"),
+        DataElement::new(tags::RESCALE_SLOPE, VR::DS, "1"),
+        DataElement::new(tags::RESCALE_INTERCEPT, VR::DS, "-1024"),
+        DataElement::new(tags::BITS_ALLOCATED, VR::US, PrimitiveValue::from(16u16)),
+        DataElement::new(tags::BITS_STORED, VR::US, PrimitiveValue::from(16u16)),
+        DataElement::new(tags::HIGH_BIT, VR::US, PrimitiveValue::from(15u16)),
+        DataElement::new(
+            tags::PIXEL_REPRESENTATION,
+            VR::US,
+            PrimitiveValue::from(1u16),
+        ),
+        DataElement::new(
+            tags::PIXEL_DATA,
+            VR::OW,
+            PrimitiveValue::U16((0..12u16).map(|v| v * 300).collect()),
+        ),
+    ]);
+    let file = obj
+        .with_meta(FileMetaTableBuilder::new().transfer_syntax(uids::EXPLICIT_VR_LITTLE_ENDIAN))
+        .unwrap();
+    let mut bytes = Vec::new();
+    file.write_all(&mut bytes).unwrap();
+    bytes
+}
+
+fn real(name: &str) -> Vec<u8> {
+    let path = format!("{}/../tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+    std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"))
+}
+
+fn seeds() -> Vec<Seed> {
+    let ramp: Vec<u8> = (0..24u16).flat_map(|v| (v * 1000).to_le_bytes()).collect();
+    let nrrd_header = "NRRD0004\ntype: ushort\ndimension: 3\nsizes: 4 3 2\nspacings: 1 0.5 2\n\
+                       endian: little\n";
+    let mha_header = "ObjectType = Image\nNDims = 3\nDimSize = 4 3 2\nElementSpacing = 1 0.5 2\n\
+                      ElementType = MET_USHORT\nBinaryDataByteOrderMSB = False\n";
+    let mut seeds = vec![
+        volume_seed(
+            "nrrd raw",
+            "seed.nrrd",
+            with_data(&format!("{nrrd_header}encoding: raw\n\n"), &ramp),
+        ),
+        volume_seed(
+            "nrrd gzip",
+            "seed.nrrd",
+            with_data(&format!("{nrrd_header}encoding: gzip\n\n"), &gzip(&ramp)),
+        ),
+        volume_seed(
+            "nrrd ascii",
+            "seed.nrrd",
+            format!("{nrrd_header}encoding: ascii\n\n{}\n", {
+                let v: Vec<String> = (0..24).map(|v| (v * 7).to_string()).collect();
+                v.join(" ")
+            })
+            .into_bytes(),
+        ),
+        volume_seed(
+            "metaimage",
+            "seed.mha",
+            with_data(&format!("{mha_header}ElementDataFile = LOCAL\n"), &ramp),
+        ),
+        volume_seed(
+            "metaimage compressed",
+            "seed.mha",
+            with_data(
+                &format!("{mha_header}CompressedData = True\nElementDataFile = LOCAL\n"),
+                &zlib(&ramp),
+            ),
+        ),
+        volume_seed("nifti", "seed.nii", nifti_seed()),
+        volume_seed("nifti gzip", "seed.nii.gz", gzip(&nifti_seed())),
+        volume_seed("dicom", "seed.dcm", dicom_seed()),
+    ];
+    for (name, file, format) in [
+        (
+            "paraview json",
+            "paraview-colormaps-sample.json",
+            Some(PresetFormat::Paraview),
+        ),
+        ("slicer xml", "presets/slicer-presets.xml", None),
+        (
+            "slicer vp.json",
+            "presets/slicer-volume-property.vp.json",
+            None,
+        ),
+        ("voreen", "presets/voreen-v5.tfi", None),
+        ("voreen old", "presets/voreen-old.tfi", None),
+        ("inviwo", "presets/inviwo-turbo-like.itf", None),
+        ("tuvok", "presets/c60.1dt", None),
+    ] {
+        let file_name = Path::new(file).file_name().unwrap().to_str().unwrap();
+        let leaked: &'static str = Box::leak(file_name.to_owned().into_boxed_str());
+        seeds.push(Seed {
+            name,
+            file: leaked,
+            bytes: real(file),
+            reader: Reader::Preset(format),
+        });
+    }
+    seeds.push(Seed {
+        name: "native preset",
+        file: "seed.json",
+        bytes: br#"{"format": "voltf-preset", "version": 1, "name": "seed",
+  "value_range": [0, 255],
+  "tf1d": {"colors": [{"x": 0, "rgb": [1, 1, 1]}, {"x": 255, "rgb": [1, 0.5, 0]}],
+           "opacity": [{"x": 0, "a": 0}, {"x": 128, "a": 0.3, "midpoint": 0.4, "sharpness": 0.2},
+                       {"x": 255, "a": 0.6}]},
+  "tf2d": {"widgets": [{"shape": {"kind": "triangle", "value": 120, "gradient_top": 40,
+                                   "half_width": 100},
+                         "color": [0.2, 1, 0.4], "opacity": 0.6, "softness": 0.25}]},
+  "iso": [{"value": 60, "front": [1, 0.9, 0.8, 1], "back": [0.8, 0.2, 0.2, 1]}],
+  "render": {"technique": "preintegrated", "step": 1.0, "preintegration": {"size": 128}}}"#
+            .to_vec(),
+        reader: Reader::Preset(Some(PresetFormat::Native)),
+    });
+    seeds
+}
+
+fn zlib(data: &[u8]) -> Vec<u8> {
+    let mut enc = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::default());
+    enc.write_all(data).unwrap();
+    enc.finish().unwrap()
+}
+
+/// Reads `path` with `reader`; `Ok(true)` when it was accepted.
+fn read(path: &Path, reader: Reader, case: &str) -> bool {
+    match reader {
+        Reader::Volume => {
+            match voltf_core::io::load(
+                path.to_str().unwrap(),
+                &LoadOptions::default(),
+                &Progress::new(),
+            ) {
+                Ok(volume) => {
+                    check_volume(&volume, case);
+                    true
+                }
+                Err(e) => {
+                    let text = e.to_string();
+                    assert!(!text.contains('\n'), "{case}: a multi-line error: {text}");
+                    false
+                }
+            }
+        }
+        Reader::Preset(format) => match files::read_file(path, format) {
+            Ok(presets) => {
+                for imported in presets {
+                    imported
+                        .preset
+                        .validate()
+                        .unwrap_or_else(|e| panic!("{case}: accepted an invalid preset: {e}"));
+                }
+                true
+            }
+            Err(e) => {
+                let text = e.to_string();
+                assert!(!text.contains('\n'), "{case}: a multi-line error: {text}");
+                false
+            }
+        },
+    }
+}
+
+#[test]
+fn every_reader_keeps_the_contract_under_mutation() {
+    let per_seed: usize = std::env::var("VOLTF_MUTATIONS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(1000);
+    let dir = tempfile::tempdir().unwrap();
+    let mut rng = Rng(0x05EE_D0F7_017F);
+    let mut totals = Vec::new();
+    for seed in seeds() {
+        let path: PathBuf = dir.path().join(seed.file);
+        // The seed itself is valid.
+        std::fs::write(&path, &seed.bytes).unwrap();
+        assert!(
+            read(&path, seed.reader, seed.name),
+            "{}: the seed",
+            seed.name
+        );
+        let mut accepted = 0;
+        for k in 0..per_seed {
+            let bytes = mutate(&seed.bytes, &mut rng);
+            std::fs::write(&path, &bytes).unwrap();
+            let case = format!("{} mutation {k} ({} bytes)", seed.name, bytes.len());
+            let before = LIVE.load(Ordering::Relaxed);
+            PEAK.store(before, Ordering::Relaxed);
+            let outcome = std::panic::catch_unwind(|| read(&path, seed.reader, &case));
+            let used = PEAK.load(Ordering::Relaxed).saturating_sub(before);
+            let budget = (512 << 20) + 16 * bytes.len();
+            assert!(
+                used <= budget,
+                "{case}: {used} bytes allocated (budget {budget})"
+            );
+            match outcome {
+                Ok(true) => accepted += 1,
+                Ok(false) => {}
+                Err(_) => {
+                    let keep = dir.path().join(format!("failing-{}", seed.file));
+                    std::fs::write(&keep, &bytes).unwrap();
+                    panic!("{case}: panicked (input kept at {})", keep.display());
+                }
+            }
+        }
+        totals.push(format!(
+            "{}: {per_seed} cases, {accepted} accepted",
+            seed.name
+        ));
+    }
+    eprintln!("mutation harness: {}", totals.join("; "));
+}
