@@ -350,3 +350,29 @@ fn bad_input_fails_with_one_line() {
     let out = run_voltf(&["histogram", "sample:phantom", "--bins", "zero"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn hostile_files_are_refused() {
+    let dir = test_data().join("hostile");
+    // The control, built like the DICOM files below: readable, so their failures are theirs.
+    let control = dir.join("dicom-valid.dcm");
+    let info = stdout_json(&["info", control.to_str().unwrap()]);
+    assert_eq!(info["dims"], serde_json::json!([4, 3, 1]));
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "README.md" && n != "dicom-valid.dcm")
+        .collect();
+    names.sort();
+    assert_eq!(names.len(), 7, "{names:?}");
+    for name in names {
+        let path = dir.join(&name);
+        let path = path.to_str().unwrap();
+        let args: Vec<&str> = if name.ends_with(".json") {
+            vec!["preset", "show", path]
+        } else {
+            vec!["info", path]
+        };
+        assert_one_line_error(&args, &name);
+    }
+}
