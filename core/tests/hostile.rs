@@ -440,17 +440,25 @@ fn every_reader_keeps_the_contract_under_mutation() {
             let outcome = std::panic::catch_unwind(|| read(&path, seed.reader, &case));
             let used = PEAK.load(Ordering::Relaxed).saturating_sub(before);
             let budget = (512 << 20) + 16 * bytes.len();
-            assert!(
-                used <= budget,
-                "{case}: {used} bytes allocated (budget {budget})"
-            );
+            let keep = || {
+                let keep = std::env::temp_dir().join(format!("voltf-failing-{}", seed.file));
+                std::fs::write(&keep, &bytes).unwrap();
+                keep
+            };
+            if used > budget {
+                let kept = keep();
+                panic!(
+                    "{case}: {used} bytes allocated (budget {budget}); input kept at {}",
+                    kept.display()
+                );
+            }
             match outcome {
                 Ok(true) => accepted += 1,
                 Ok(false) => {}
-                Err(_) => {
-                    let keep = dir.path().join(format!("failing-{}", seed.file));
-                    std::fs::write(&keep, &bytes).unwrap();
-                    panic!("{case}: panicked (input kept at {})", keep.display());
+                Err(payload) => {
+                    // The panic message was printed by the hook; name the input too.
+                    drop(payload);
+                    panic!("{case}: panicked (input kept at {})", keep().display());
                 }
             }
         }

@@ -1,5 +1,5 @@
-//! A pre-scan of a DICOM file's element headers, up to Pixel Data: every defined value length
-//! must fit in the bytes left in the file.
+//! A pre-scan of a DICOM file's element headers, Pixel Data and what follows it included (up to
+//! trailing zero padding): every defined value length must fit in the bytes left in the file.
 //!
 //! dicom-object allocates a value's declared length before it reads the value, so a lying
 //! length (4 GiB declared in a 1 kB file) would otherwise make it reserve — and touch — 4 GiB
@@ -85,11 +85,26 @@ pub(crate) fn check_declared_lengths(
         DEFLATED => return Ok(()),
         _ => Encoding::ExplicitLittle,
     };
-    while let Some(element) = walk.element(encoding).map_err(|e| io(path, e))? {
-        if element.tag == (0x7FE0, 0x0010) {
-            // Pixel Data: the reader checks its length against the file itself.
+    let mut after_pixels = false;
+    // Inside encapsulated Pixel Data: items hold compressed fragments, not elements.
+    let mut fragments = false;
+    while let Some(mut element) = walk.element(encoding).map_err(|e| io(path, e))? {
+        if after_pixels && !fragments && element.tag == (0, 0) {
+            // Zero padding after the pixel data (real archives carry megabytes of it).
             return Ok(());
         }
+        if element.tag == (0x7FE0, 0x0010) {
+            after_pixels = true;
+            fragments = element.length == u32::MAX;
+        } else if fragments {
+            match element.tag {
+                // A fragment: a value to check and skip, whatever its bytes look like.
+                (0xFFFE, 0xE000) => element.descend = false,
+                (0xFFFE, 0xE0DD) => fragments = false,
+                _ => {}
+            }
+        }
+        // Elements after Pixel Data are walked too: dicom-object parses them as well.
         walk.check(path, &element)?;
         walk.skip(&element).map_err(|e| io(path, e))?;
     }

@@ -364,11 +364,11 @@ fn hostile_files_are_refused() {
         .filter(|n| n != "README.md" && n != "dicom-valid.dcm")
         .collect();
     names.sort();
-    assert_eq!(names.len(), 7, "{names:?}");
+    assert_eq!(names.len(), 8, "{names:?}");
     for name in names {
         let path = dir.join(&name);
         let path = path.to_str().unwrap();
-        let args: Vec<&str> = if name.ends_with(".json") {
+        let args: Vec<&str> = if Path::new(&name).extension().is_some_and(|e| e == "json") {
             vec!["preset", "show", path]
         } else {
             vec!["info", path]
