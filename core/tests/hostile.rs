@@ -1,4 +1,5 @@
-//! A seeded mutation harness over every reader: small valid seed files (hand-written to each
+//! A seeded mutation harness over every reader (NRRD, MetaImage, NIfTI, DICOM, raw and its
+//! sidecar, and each preset format): small valid seed files (hand-written to each
 //! format's specification, or the real files in `tests/data/`) mutated thousands of times
 //! (truncations, byte flips, splices, duplicated spans, numbers replaced with extremes), each
 //! checked against the input contract: no panic, an error or a sane volume/preset, and bounded
@@ -184,9 +185,15 @@ enum Reader {
 
 struct Seed {
     name: &'static str,
+    /// The file the mutations are written to.
     file: &'static str,
     bytes: Vec<u8>,
     reader: Reader,
+    /// A file written beside it unchanged (a raw file's sidecar, or the data a sidecar
+    /// describes).
+    companion: Option<(&'static str, Vec<u8>)>,
+    /// The file to read, when it is the companion.
+    load: Option<&'static str>,
 }
 
 fn volume_seed(name: &'static str, file: &'static str, bytes: Vec<u8>) -> Seed {
@@ -195,6 +202,8 @@ fn volume_seed(name: &'static str, file: &'static str, bytes: Vec<u8>) -> Seed {
         file,
         bytes,
         reader: Reader::Volume,
+        companion: None,
+        load: None,
     }
 }
 
@@ -346,6 +355,8 @@ fn seeds() -> Vec<Seed> {
             file: leaked,
             bytes: real(file),
             reader: Reader::Preset(format),
+            companion: None,
+            load: None,
         });
     }
     seeds.push(Seed {
@@ -363,6 +374,19 @@ fn seeds() -> Vec<Seed> {
   "render": {"technique": "preintegrated", "step": 1.0, "preintegration": {"size": 128}}}"#
             .to_vec(),
         reader: Reader::Preset(Some(PresetFormat::Native)),
+        companion: None,
+        load: None,
+    });
+    // A headerless raw file and its sidecar: mutate each with the other intact.
+    let sidecar = br#"{"dims": [4, 3, 2], "type": "u16", "endian": "little", "spacing": [1, 0.5, 2], "header_bytes": 0}"#;
+    seeds.push(Seed {
+        companion: Some(("raw.raw.json", sidecar.to_vec())),
+        ..volume_seed("raw data", "raw.raw", ramp.clone())
+    });
+    seeds.push(Seed {
+        companion: Some(("side.raw", ramp)),
+        load: Some("side.raw"),
+        ..volume_seed("raw sidecar", "side.raw.json", sidecar.to_vec())
     });
     seeds
 }
@@ -423,10 +447,16 @@ fn every_reader_keeps_the_contract_under_mutation() {
     let mut totals = Vec::new();
     for seed in seeds() {
         let path: PathBuf = dir.path().join(seed.file);
+        if let Some((name, bytes)) = &seed.companion {
+            std::fs::write(dir.path().join(name), bytes).unwrap();
+        }
+        let target = seed
+            .load
+            .map_or_else(|| path.clone(), |l| dir.path().join(l));
         // The seed itself is valid.
         std::fs::write(&path, &seed.bytes).unwrap();
         assert!(
-            read(&path, seed.reader, seed.name),
+            read(&target, seed.reader, seed.name),
             "{}: the seed",
             seed.name
         );
@@ -437,7 +467,7 @@ fn every_reader_keeps_the_contract_under_mutation() {
             let case = format!("{} mutation {k} ({} bytes)", seed.name, bytes.len());
             let before = LIVE.load(Ordering::Relaxed);
             PEAK.store(before, Ordering::Relaxed);
-            let outcome = std::panic::catch_unwind(|| read(&path, seed.reader, &case));
+            let outcome = std::panic::catch_unwind(|| read(&target, seed.reader, &case));
             let used = PEAK.load(Ordering::Relaxed).saturating_sub(before);
             let budget = (512 << 20) + 16 * bytes.len();
             let keep = || {
