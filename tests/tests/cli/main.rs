@@ -1,6 +1,7 @@
 //! End-to-end runs of the `voltf` binary's subcommands, one module per subcommand group (one
 //! test binary, so one link).
 
+mod atomic;
 mod general;
 mod preintegrate;
 mod preset;
