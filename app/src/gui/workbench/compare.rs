@@ -12,10 +12,10 @@ use std::time::{Duration, Instant};
 
 use voltf_core::Volume;
 
-use voltf_render::device::AdapterPreference;
 use voltf_render::{GpuContext, Image, RenderParams, SceneTables, Technique};
 
 use super::compare_tables::TableStrip;
+use super::export::window_or_headless;
 use super::scene::Scene;
 use crate::gui::document::Document;
 use crate::gui::job::{Job, JobState};
@@ -230,7 +230,7 @@ impl Compare {
         let gpu = gpu.cloned();
         self.difference_error = None;
         match Job::spawn("voltf-compare", ctx, move |_| {
-            difference(gpu.as_deref(), &volume, &tables, &params)
+            difference(&*window_or_headless(gpu)?, &volume, &tables, &params)
         }) {
             Ok(job) => self.job = Some(job),
             Err(e) => self.difference_error = Some(format!("{e:#}")),
@@ -253,20 +253,13 @@ impl Compare {
     }
 }
 
-/// Renders both frames with read-back on `gpu` (else a headless device) and compares them.
+/// Renders both frames with read-back on `gpu` and compares them.
 fn difference(
-    gpu: Option<&GpuContext>,
+    gpu: &GpuContext,
     volume: &Arc<Volume>,
     tables: &[SceneTables; 2],
     params: &[RenderParams; 2],
 ) -> anyhow::Result<Difference> {
-    let headless;
-    let gpu = if let Some(gpu) = gpu {
-        gpu
-    } else {
-        headless = GpuContext::headless(AdapterPreference::Hardware)?;
-        &headless
-    };
     let images: Vec<Image> = tables
         .iter()
         .zip(params)

@@ -40,7 +40,7 @@ impl Workbench {
         let gpu = self.gpu.clone();
         let path = PathBuf::from(self.export_path.trim());
         self.spawn_export(ctx, move || {
-            export_screenshot(&path, gpu.as_deref(), &volume, &tables, &params)?;
+            export_screenshot(&path, &*window_or_headless(gpu)?, &volume, &tables, &params)?;
             Ok(format!("view written to {}", path.display()))
         });
     }
@@ -92,20 +92,24 @@ pub fn export_table(path: &Path, table: &PreintTable) -> anyhow::Result<()> {
     }
 }
 
-/// Renders the view with read-back (off the UI thread: call from a job) and writes it as a
-/// PNG: on `gpu` (the window's device, sharing the viewport's upload), else on a headless
-/// device.
+/// The device an off-screen render of a job uses: the window's (sharing the viewports'
+/// uploads), else a headless one (a workbench without a wgpu renderer).
+pub(super) fn window_or_headless(gpu: Option<Arc<GpuContext>>) -> anyhow::Result<Arc<GpuContext>> {
+    match gpu {
+        Some(gpu) => Ok(gpu),
+        None => Ok(Arc::new(GpuContext::headless(AdapterPreference::Hardware)?)),
+    }
+}
+
+/// Renders the view with read-back (off the UI thread: call from a job) on `gpu` and writes it
+/// as a PNG.
 pub fn export_screenshot(
     path: &Path,
-    gpu: Option<&GpuContext>,
+    gpu: &GpuContext,
     volume: &Arc<Volume>,
     tables: &SceneTables,
     params: &RenderParams,
 ) -> anyhow::Result<()> {
-    let image = match gpu {
-        Some(gpu) => gpu.render_image(volume, tables, params)?,
-        None => GpuContext::headless(AdapterPreference::Hardware)?
-            .render_image(volume, tables, params)?,
-    };
+    let image = gpu.render_image(volume, tables, params)?;
     crate::png::write_rgba8(path, image.size, &image.rgba8)
 }
