@@ -11,6 +11,8 @@ pub const REQUIRE_GPU_VAR: &str = "VOLTF_REQUIRE_GPU";
 pub struct TestGpu {
     /// The adapter's description (name, backend, device type).
     pub info: wgpu::AdapterInfo,
+    /// The adapter (to request another device on the same instance).
+    pub adapter: wgpu::Adapter,
     /// The device.
     pub device: wgpu::Device,
     /// Its queue.
@@ -66,21 +68,38 @@ fn try_test_gpu() -> Result<TestGpu, String> {
     });
     let adapter = adapters.swap_remove(0);
     let info = adapter.get_info();
-    let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-        label: Some("voltf test device"),
-        required_features: wgpu::Features::empty(),
-        required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
-        ..Default::default()
-    }))
-    .map_err(|e| format!("request_device failed on {}: {e}", info.name))?;
+    let (device, queue) = request_device(&adapter)?;
     Ok(TestGpu {
         info,
+        adapter,
         device,
         queue,
     })
 }
 
+fn request_device(adapter: &wgpu::Adapter) -> Result<(wgpu::Device, wgpu::Queue), String> {
+    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("voltf test device"),
+        required_features: wgpu::Features::empty(),
+        required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+        ..Default::default()
+    }))
+    .map_err(|e| format!("request_device failed on {}: {e}", adapter.get_info().name))
+}
+
 impl TestGpu {
+    /// Another device on the same adapter and instance (as a host recreating its device
+    /// would get).
+    pub fn another_device(&self) -> Self {
+        let (device, queue) = request_device(&self.adapter).expect("a second device");
+        Self {
+            info: self.info.clone(),
+            adapter: self.adapter.clone(),
+            device,
+            queue,
+        }
+    }
+
     /// Waits for all submitted work; software adapters can be slow, so no timeout.
     pub fn wait(&self) {
         self.device

@@ -1,5 +1,6 @@
 //! A headless wgpu device for the CLI and tests: no window, no surface.
 
+use crate::device_health::DeviceHealth;
 use crate::error::RenderError;
 
 /// Which adapter to prefer when several exist.
@@ -21,6 +22,8 @@ pub struct HeadlessGpu {
     pub device: wgpu::Device,
     /// Its queue.
     pub queue: wgpu::Queue,
+    /// Its loss and uncaught errors (recorded instead of panicking).
+    pub health: DeviceHealth,
 }
 
 /// Makes a device on the preferred adapter, with the downlevel limits raised to the adapter's
@@ -47,10 +50,12 @@ pub fn headless_gpu(preference: AdapterPreference) -> Result<HeadlessGpu, Render
         ..Default::default()
     }))
     .map_err(|e| RenderError::NoAdapter(format!("request_device failed on {}: {e}", info.name)))?;
+    let health = DeviceHealth::watch(&device);
     Ok(HeadlessGpu {
         info,
         device,
         queue,
+        health,
     })
 }
 

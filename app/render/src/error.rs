@@ -41,6 +41,12 @@ pub enum RenderError {
     /// A parameter of the frame is out of range.
     #[error("{0}")]
     Params(String),
+    /// The device was lost (a driver reset, or destroyed); a fresh device is needed.
+    #[error("the GPU device was lost ({0})")]
+    DeviceLost(String),
+    /// The device reported an error outside any error scope.
+    #[error("GPU error: {0}")]
+    Gpu(String),
     /// Reading the image back failed.
     #[error("reading the frame back failed: {0}")]
     Readback(String),
@@ -60,4 +66,9 @@ pub(crate) fn captured<T>(device: &wgpu::Device, f: impl FnOnce() -> T) -> Resul
         Some(e) => Err(e),
         None => Ok(value),
     }
+}
+
+/// `text` on one line: wgpu's messages span several ("Caused by: …").
+pub(crate) fn one_line(text: &str) -> String {
+    text.split_whitespace().collect::<Vec<_>>().join(" ")
 }

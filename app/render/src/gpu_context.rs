@@ -7,6 +7,7 @@ use std::sync::{Arc, Mutex, PoisonError, Weak};
 use voltf_core::Volume;
 
 use crate::device::{AdapterPreference, headless_gpu};
+use crate::device_health::DeviceHealth;
 use crate::error::RenderError;
 use crate::gpu_volume::GpuVolume;
 use crate::offscreen::Image;
@@ -21,15 +22,24 @@ pub struct GpuContext {
     pub device: wgpu::Device,
     /// Its queue.
     pub queue: wgpu::Queue,
+    /// Its loss and uncaught errors.
+    pub health: DeviceHealth,
     uploads: Mutex<Vec<(Weak<Volume>, Weak<GpuVolume>)>>,
 }
 
 impl GpuContext {
-    /// A context over a host's device (egui-wgpu's, say).
+    /// A context over a host's device (egui-wgpu's, say); watches the device
+    /// ([`DeviceHealth::watch`]), so its uncaught errors are recorded instead of panicking.
     pub fn new(device: wgpu::Device, queue: wgpu::Queue) -> Self {
+        let health = DeviceHealth::watch(&device);
+        Self::with_health(device, queue, health)
+    }
+
+    fn with_health(device: wgpu::Device, queue: wgpu::Queue, health: DeviceHealth) -> Self {
         Self {
             device,
             queue,
+            health,
             uploads: Mutex::new(Vec::new()),
         }
     }
@@ -37,12 +47,19 @@ impl GpuContext {
     /// A context over a headless device on the preferred adapter.
     pub fn headless(preference: AdapterPreference) -> Result<Self, RenderError> {
         let gpu = headless_gpu(preference)?;
-        Ok(Self::new(gpu.device, gpu.queue))
+        Ok(Self::with_health(gpu.device, gpu.queue, gpu.health))
+    }
+
+    /// Why the device was lost, once it has been (its renderers then fail with
+    /// [`RenderError::DeviceLost`]; make a new context).
+    pub fn lost(&self) -> Option<String> {
+        self.health.lost()
     }
 
     /// `volume` on this device with the default [`RendererOptions`]: the upload another
     /// renderer already uses, else a new one.
     pub fn volume(&self, volume: &Arc<Volume>) -> Result<Arc<GpuVolume>, RenderError> {
+        self.health.check()?;
         let mut uploads = self.uploads.lock().unwrap_or_else(PoisonError::into_inner);
         uploads.retain(|(v, g)| v.strong_count() > 0 && g.strong_count() > 0);
         let found = uploads
@@ -77,9 +94,12 @@ impl GpuContext {
     ) -> Result<Image, RenderError> {
         let mut renderer = self.renderer(volume)?;
         let synced = Uploaded::default().sync(&mut renderer, volume, tables, params.technique)?;
-        renderer.render(&RenderParams {
+        let image = renderer.render(&RenderParams {
             technique: synced.technique,
             ..*params
-        })
+        });
+        // A loss or an uncaught error during the frame outranks what the read-back says.
+        self.health.take_error()?;
+        image
     }
 }

@@ -18,6 +18,7 @@
 pub mod blit;
 pub mod camera;
 pub mod device;
+pub mod device_health;
 mod error;
 pub mod gpu_context;
 pub mod gpu_volume;
@@ -35,6 +36,7 @@ pub mod viewport_target;
 pub mod volume_texture;
 
 pub use camera::OrbitCamera;
+pub use device_health::DeviceHealth;
 pub use error::RenderError;
 /// The camera's matrix types ([`camera::FrameMatrices`]), for callers that project points.
 pub use glam;

@@ -78,6 +78,7 @@ impl ViewportTarget {
         rect_px: [f32; 4],
     ) -> Result<Option<PreparedFrame>, RenderError> {
         let start = Instant::now();
+        gpu.health.check()?;
         let result = (|| {
             let (device, queue) = (&gpu.device, &gpu.queue);
             self.binding
@@ -101,6 +102,7 @@ impl ViewportTarget {
             self.binding.bind_frame(device, blit, view);
             let encode_ms = start.elapsed().as_secs_f64() * 1e3;
             queue.submit([encoder.finish()]);
+            gpu.health.take_error()?;
             self.last_frame = Some(key);
             Ok(Some(PreparedFrame {
                 encode_ms,

@@ -378,6 +378,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         image = Some(renderer.render(&params)?);
         frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
     }
+    // An error outside the renderer's scopes (or a lost device) fails the command, not the
+    // process.
+    gpu.health
+        .take_error()
+        .with_context(|| format!("{}: cannot render", volume.name()))?;
     let Some(image) = image else {
         anyhow::bail!("no frame was rendered");
     };

@@ -73,3 +73,35 @@ fn a_bad_path_shows_an_error() {
     harness.get_by_label_contains("cannot read");
     assert!(harness.state().loaded.is_none());
 }
+
+#[test]
+fn a_volume_that_fails_to_load_keeps_the_current_one() {
+    let mut harness = harness();
+    let ctx = harness.ctx.clone();
+    harness.state_mut().open(&ctx, "sample:phantom?size=24");
+    wait_idle(&mut harness);
+    harness
+        .state_mut()
+        .doc
+        .edit("opacity", |p| p.tf1d.opacity.truncate(1));
+    let preset_before = harness.state().doc.preset().clone();
+
+    // A real file whose header lies (a two-byte type without `endian`): refused.
+    let bad = voltf_tests::data::test_file("hostile/nrrd-short-without-endian.nrrd");
+    harness.state_mut().open(&ctx, &bad.to_string_lossy());
+    wait_idle(&mut harness);
+
+    let error = harness.state().error.clone().expect("the error is shown");
+    assert!(error.contains("nrrd-short-without-endian.nrrd"), "{error}");
+    assert!(error.contains("endian"), "{error}");
+    let loaded = harness.state().loaded.as_ref().expect("the volume is kept");
+    assert_eq!(loaded.source, "sample:phantom?size=24");
+    assert_eq!(loaded.volume.dims(), [24, 24, 24]);
+    assert_eq!(
+        harness.state().doc.preset(),
+        &preset_before,
+        "the edits are kept"
+    );
+    assert!(harness.state().doc.is_dirty());
+    harness.get_by_label("24 × 24 × 24 voxels");
+}

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use voltf::gui::session::{self, Session};
+use voltf::gui::viewport::gpu_bridge::BridgeResources;
 use voltf::gui::workbench::export;
 use voltf::gui::{Quit, Workbench};
 use voltf_core::preint::{PreintParams, preintegrate};
@@ -226,9 +227,32 @@ fn exporting_the_view_writes_the_rendered_png() {
         return;
     }
     let mut harness = harness();
+    export_view_and_check(&mut harness);
+}
+
+#[test]
+fn after_a_device_loss_the_export_renders_on_a_fresh_device() {
+    let Some(gpu) =
+        voltf_tests::gpu::test_gpu("after_a_device_loss_the_export_renders_on_a_fresh_device")
+    else {
+        return;
+    };
+    let bridge = BridgeResources::new(&gpu.device, &gpu.queue, wgpu::TextureFormat::Rgba8UnormSrgb);
+    gpu.device.destroy();
+    let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
+    let window = bridge.window_gpu();
+    assert!(window.current().lost().is_some());
+    let mut harness = harness();
+    harness.state_mut().gpu = Some(window);
+    export_view_and_check(&mut harness);
+}
+
+/// Opens the phantom, exports the post-classified view and checks the PNG: the default size,
+/// background in the corner, the volume in the middle.
+fn export_view_and_check(harness: &mut Harness<'_, Workbench>) {
     let ctx = harness.ctx.clone();
     harness.state_mut().open(&ctx, "sample:phantom?size=24");
-    wait_loaded(&mut harness);
+    wait_loaded(harness);
     // Post-classification needs no table: the scene has its LUT after one frame.
     harness
         .state_mut()

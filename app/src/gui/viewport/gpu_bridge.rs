@@ -9,10 +9,17 @@
 //! widget hands over a [`ViewportCallback`]; the bridge fills in its shared
 //! [`FrameReport`](super::report::FrameReport) (errors as text, timings). Nothing here panics
 //! on a bad frame.
+//!
+//! A lost device ([`GpuContext::lost`]: a driver reset, a GPU timeout) is reported in the
+//! viewport; the bridge drops its renderers and, as soon as egui hands `prepare` a device other
+//! than the lost one, rebuilds its context, blit and renderers there and publishes the new
+//! context through [`WindowGpu`] to the workbench's jobs. (egui-wgpu 0.37 does not recreate
+//! its own device after a loss; until a host does, the viewport keeps saying so and the jobs
+//! render on a fresh headless device.)
 
 use std::collections::HashMap;
 use std::collections::hash_map::Entry;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
 use voltf_core::Volume;
@@ -37,40 +44,120 @@ pub struct ViewportCallback {
     pub report: SharedReport,
 }
 
+/// The window's current [`GpuContext`], shared by the bridge (which replaces it after a
+/// device loss) and the workbench's jobs.
+#[derive(Clone)]
+pub struct WindowGpu(Arc<Mutex<Arc<GpuContext>>>);
+
+impl WindowGpu {
+    /// The context the viewports draw with now.
+    pub fn current(&self) -> Arc<GpuContext> {
+        Arc::clone(&self.0.lock().unwrap_or_else(PoisonError::into_inner))
+    }
+
+    fn replace(&self, gpu: Arc<GpuContext>) {
+        *self.0.lock().unwrap_or_else(PoisonError::into_inner) = gpu;
+    }
+}
+
 /// Everything the bridge keeps in egui-wgpu's `CallbackResources`.
 pub struct BridgeResources {
     gpu: Arc<GpuContext>,
+    format: wgpu::TextureFormat,
     blit: Blit,
     viewports: HashMap<u64, ViewportTarget>,
+    window: WindowGpu,
+}
+
+impl BridgeResources {
+    /// The bridge over `device`, compositing into targets of `format`.
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, format: wgpu::TextureFormat) -> Self {
+        let gpu = Arc::new(GpuContext::new(device.clone(), queue.clone()));
+        Self {
+            window: WindowGpu(Arc::new(Mutex::new(Arc::clone(&gpu)))),
+            blit: Blit::new(device, format),
+            gpu,
+            format,
+            viewports: HashMap::new(),
+        }
+    }
+
+    /// The handle through which others see the bridge's current context.
+    pub fn window_gpu(&self) -> WindowGpu {
+        self.window.clone()
+    }
+
+    /// How many viewports have a renderer now.
+    pub fn viewport_count(&self) -> usize {
+        self.viewports.len()
+    }
+
+    /// After a device loss: drops the renderers, and rebuilds everything on `device` when it
+    /// is not the lost one. `Err` (the viewport's message) while no live device is at hand.
+    fn recover(&mut self, device: &wgpu::Device, queue: &wgpu::Queue) -> Result<(), String> {
+        let Some(why) = self.gpu.lost() else {
+            return Ok(());
+        };
+        self.viewports.clear();
+        if *device == self.gpu.device {
+            return Err(format!(
+                "the GPU device was lost ({why}); the viewport draws again once the window has \
+                 a new device (your edits are kept and autosaved)"
+            ));
+        }
+        *self = Self {
+            window: self.window.clone(),
+            ..Self::new(device, queue, self.format)
+        };
+        self.window.replace(Arc::clone(&self.gpu));
+        Ok(())
+    }
 }
 
 /// Installs the bridge's resources into `render_state` (call once, at start-up) and returns
-/// the context over egui's device.
-pub fn install(render_state: &egui_wgpu::RenderState) -> Arc<GpuContext> {
-    let gpu = Arc::new(GpuContext::new(
-        render_state.device.clone(),
-        render_state.queue.clone(),
-    ));
-    let blit = Blit::new(&render_state.device, render_state.target_format);
+/// the handle to the window's context.
+pub fn install(render_state: &egui_wgpu::RenderState) -> WindowGpu {
+    let resources = BridgeResources::new(
+        &render_state.device,
+        &render_state.queue,
+        render_state.target_format,
+    );
+    let window = resources.window_gpu();
     render_state
         .renderer
         .write()
         .callback_resources
-        .insert(BridgeResources {
-            gpu: Arc::clone(&gpu),
-            blit,
-            viewports: HashMap::new(),
-        });
-    gpu
+        .insert(resources);
+    window
 }
 
 impl ViewportCallback {
+    /// Draws the frame with `resources` on the device egui hands over (recovering from a
+    /// device loss first) and reports it; what `prepare` does.
+    pub fn prepare_in(
+        &self,
+        resources: &mut BridgeResources,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) {
+        if let Err(error) = self.prepare_frame(resources, device, queue) {
+            with_report(&self.report, |r| r.error = Some(error));
+        }
+    }
+
     /// Draws the frame into the viewport's target and reports it.
-    fn prepare_frame(&self, resources: &mut BridgeResources) -> Result<(), String> {
+    fn prepare_frame(
+        &self,
+        resources: &mut BridgeResources,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+    ) -> Result<(), String> {
+        resources.recover(device, queue)?;
         let BridgeResources {
             gpu,
             blit,
             viewports,
+            ..
         } = resources;
         let target = match viewports.entry(self.viewport_id) {
             Entry::Occupied(e) if e.get().draws(&self.volume) => e.into_mut(),
@@ -129,19 +216,18 @@ impl egui_wgpu::CallbackTrait for ViewportCallback {
     fn prepare(
         &self,
         device: &wgpu::Device,
-        _queue: &wgpu::Queue,
+        queue: &wgpu::Queue,
         _screen_descriptor: &egui_wgpu::ScreenDescriptor,
         _egui_encoder: &mut wgpu::CommandEncoder,
         callback_resources: &mut egui_wgpu::CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
-        // Runs the previous frames' completion callbacks (GPU timing).
+        // Runs the previous frames' completion callbacks (GPU timing) and device-lost callback.
         let _ = device.poll(wgpu::PollType::Poll);
-        let result = match callback_resources.get_mut::<BridgeResources>() {
-            Some(resources) => self.prepare_frame(resources),
-            None => Err("the GPU viewport is not installed in this renderer".to_owned()),
-        };
-        if let Err(error) = result {
-            with_report(&self.report, |r| r.error = Some(error));
+        match callback_resources.get_mut::<BridgeResources>() {
+            Some(resources) => self.prepare_in(resources, device, queue),
+            None => with_report(&self.report, |r| {
+                r.error = Some("the GPU viewport is not installed in this renderer".to_owned());
+            }),
         }
         Vec::new()
     }

@@ -12,6 +12,7 @@ use voltf_render::{GpuContext, RenderParams, SceneTables};
 
 use super::Workbench;
 use crate::gui::job::{Job, JobState};
+use crate::gui::viewport::gpu_bridge::WindowGpu;
 
 impl Workbench {
     /// Writes the current view to the export path as a PNG, in the background.
@@ -37,7 +38,7 @@ impl Workbench {
         };
         let tables = self.scene.tables().clone();
         let volume = Arc::clone(&loaded.volume);
-        let gpu = self.gpu.clone();
+        let gpu = self.gpu.as_ref().map(WindowGpu::current);
         let path = PathBuf::from(self.export_path.trim());
         self.spawn_export(ctx, move || {
             export_screenshot(&path, &*window_or_headless(gpu)?, &volume, &tables, &params)?;
@@ -93,9 +94,10 @@ pub fn export_table(path: &Path, table: &PreintTable) -> anyhow::Result<()> {
 }
 
 /// The device an off-screen render of a job uses: the window's (sharing the viewports'
-/// uploads), else a headless one (a workbench without a wgpu renderer).
+/// uploads), else a headless one (a workbench without a wgpu renderer, or one whose device
+/// was lost).
 pub(super) fn window_or_headless(gpu: Option<Arc<GpuContext>>) -> anyhow::Result<Arc<GpuContext>> {
-    match gpu {
+    match gpu.filter(|gpu| gpu.lost().is_none()) {
         Some(gpu) => Ok(gpu),
         None => Ok(Arc::new(GpuContext::headless(AdapterPreference::Hardware)?)),
     }

@@ -13,11 +13,10 @@ pub mod scene;
 pub mod session;
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use super::viewport::gpu_bridge::WindowGpu;
 use voltf_core::histogram::percentile_range;
-use voltf_render::GpuContext;
 
 pub use layout::Layout;
 use scene::{Scene, TableState};
@@ -85,7 +84,7 @@ pub struct Workbench {
     pub scene: Scene,
     /// The window's GPU device and the volumes uploaded to it, shared by the viewports and
     /// the exports (`None` without a wgpu renderer).
-    pub gpu: Option<Arc<GpuContext>>,
+    pub gpu: Option<WindowGpu>,
     /// Compare mode (two or three techniques side by side), when open.
     pub compare: Option<compare::Compare>,
     /// Panel widths.
@@ -286,7 +285,8 @@ impl Workbench {
                 &loaded.histogram_2d,
                 technique,
             );
-            compare.ui(ui, &mut self.viewport, loaded, &self.doc, self.gpu.as_ref());
+            let gpu = self.gpu.as_ref().map(WindowGpu::current);
+            compare.ui(ui, &mut self.viewport, loaded, &self.doc, gpu.as_ref());
         } else {
             let generation = self.doc.generation();
             self.viewport.view_ui(
