@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::{Duration, SystemTime};
 
 /// Where no process table can be asked: a temporary file older than this is stale.
-const STALE_AFTER: Duration = Duration::from_secs(24 * 3600);
+const STALE_AFTER: Duration = Duration::from_hours(24);
 
 /// A file could not be written: `path` is the file being written.
 #[derive(Debug, thiserror::Error)]
@@ -165,7 +165,9 @@ mod tests {
         let path = dir.path().join("out.json");
         // Linux PIDs stop at 2^22: this writer is dead. This process's own may be writing.
         let dead = dir.path().join(".out.json.999999999-3.tmp");
-        let ours = dir.path().join(format!(".out.json.{}-77.tmp", std::process::id()));
+        let ours = dir
+            .path()
+            .join(format!(".out.json.{}-77.tmp", std::process::id()));
         let other_file = dir.path().join(".other.json.999999999-3.tmp");
         let not_ours = dir.path().join(".out.json.notes.tmp");
         for p in [&dead, &ours, &other_file, &not_ours] {

@@ -96,6 +96,31 @@ fn assert_xml_error<T: std::fmt::Debug>(result: Result<T, PresetProblem>) {
 // ParaView
 
 #[test]
+fn paraview_hsv_wrap_is_off_unless_the_file_says_so() {
+    let text = |wrap: &str| {
+        format!(
+            r#"[{{"Name": "h", "ColorSpace": "HSV", {wrap} "RGBPoints": [0, 1, 0, 0, 1, 0, 0, 1]}}]"#
+        )
+    };
+    for (wrap, space) in [
+        ("", ColorSpace::HsvLinear),
+        (r#""HSVWrap": 0,"#, ColorSpace::HsvLinear),
+        (r#""HSVWrap": false,"#, ColorSpace::HsvLinear),
+        (r#""HSVWrap": 1,"#, ColorSpace::Hsv),
+        (r#""HSVWrap": true,"#, ColorSpace::Hsv),
+    ] {
+        let imported = one(paraview::read(&text(wrap)).unwrap());
+        assert_eq!(imported.preset.tf1d.color_space, space, "{wrap}");
+        assert!(imported.dropped.is_empty(), "{:?}", imported.dropped);
+        // Written back, the space survives (the short way as `HSVWrap: true`).
+        let exported = paraview::write(&imported.preset).unwrap();
+        assert_eq!(exported.text.contains("HSVWrap"), space == ColorSpace::Hsv);
+        let again = one(paraview::read(&exported.text).unwrap());
+        assert_eq!(again.preset.tf1d.color_space, space);
+    }
+}
+
+#[test]
 fn paraview_reads_the_shared_sample() {
     let presets = paraview::read(&shared("paraview-colormaps-sample.json")).unwrap();
     let names: Vec<&str> = presets.iter().map(|p| p.preset.name.as_str()).collect();

@@ -102,17 +102,23 @@ fn midpoint_belongs_to_the_node_starting_the_interval() {
 }
 
 #[test]
-fn full_sharpness_is_a_step_at_the_midpoint() {
-    let nodes = [node(0.0, 0.1, 0.5, 1.0), node(1.0, 0.9, 0.5, 0.0)];
-    assert_eq!(opacity_at(&nodes, 0.01), 0.1);
-    assert_eq!(opacity_at(&nodes, 0.49), 0.1);
-    // At the midpoint itself VTK takes the second value (s < 0.5 fails).
-    assert_eq!(opacity_at(&nodes, 0.5), 0.9);
-    assert_eq!(opacity_at(&nodes, 0.99), 0.9);
-    // With midpoint 0.2, the step moves to x = 0.2.
-    let nodes = [node(0.0, 0.1, 0.2, 1.0), node(1.0, 0.9, 0.5, 0.0)];
-    assert_eq!(opacity_at(&nodes, 0.19), 0.1);
-    assert_eq!(opacity_at(&nodes, 0.21), 0.9);
+fn full_sharpness_is_smooth_as_vtk_9_7_evaluates_it() {
+    // VTK 9.7.2's vtkPiecewiseFunction between 0.6 and 0.3 (midpoint 0.5, sharpness 1), read
+    // with `GetValue` from its Python wrapping: 0.58016 at s = 0.45, 0.45 at the midpoint,
+    // 0.31984 at 0.55 — no step (older VTK and vtk.js give 0.6 | 0.3).
+    let nodes = [node(0.0, 0.6, 0.5, 1.0), node(1.0, 0.3, 0.5, 0.0)];
+    assert_close(opacity_at(&nodes, 0.45), 0.58016, 5e-6);
+    assert_close(opacity_at(&nodes, 0.5), 0.45, 1e-15);
+    assert_close(opacity_at(&nodes, 0.55), 0.31984, 5e-6);
+    // And the same as the independent Hermite at sharpness 1 across the interval.
+    for k in 1..20 {
+        let s = f64::from(k) / 20.0;
+        assert_close(
+            opacity_at(&nodes, s),
+            hermite_reference(0.6, 0.3, s, 1.0),
+            1e-12,
+        );
+    }
 }
 
 /// VTK's sharpness curve, written independently of the crate: the position is first pushed
@@ -298,6 +304,16 @@ fn rgb_midpoint_is_the_mean() {
     let tf = two_colors(ColorSpace::Rgb, [0.0, 0.2, 1.0], [1.0, 0.4, 0.0]);
     assert_rgb_close(tf.color_at(0.5), [0.5, 0.3, 0.5], 1e-15);
     assert_rgb_close(tf.color_at(0.25), [0.25, 0.25, 0.75], 1e-15);
+}
+
+#[test]
+fn hsv_without_wrap_goes_through_green() {
+    // Red (h = 0) to blue (h = 2/3) with the hue straight in [0, 1]: h = 1/3 half-way, green;
+    // a quarter of the way h = 1/6, yellow (ParaView's "Red to Blue Rainbow").
+    let tf = two_colors(ColorSpace::HsvLinear, [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]);
+    assert_rgb_close(tf.color_at(0.5), [0.0, 1.0, 0.0], 1e-12);
+    assert_rgb_close(tf.color_at(0.25), [1.0, 1.0, 0.0], 1e-12);
+    assert_rgb_close(tf.color_at(0.75), [0.0, 1.0, 1.0], 1e-12);
 }
 
 #[test]

@@ -49,9 +49,10 @@ const IGNORED_KEYS: [&str; 5] = [
 ];
 
 /// Keys handled below (read, or noted when they change the rendering).
-const KNOWN_KEYS: [&str; 14] = [
+const KNOWN_KEYS: [&str; 15] = [
     "Name",
     "ColorSpace",
+    "HSVWrap",
     "RGBPoints",
     "Points",
     "NanColor",
@@ -109,8 +110,13 @@ fn read_one(prefix: &str, object: &Map<String, Value>) -> Result<Imported, Prese
         None => ColorSpace::Rgb,
         Some(v) => match json_str(&key("ColorSpace"), v)? {
             "RGB" => ColorSpace::Rgb,
-            "HSV" => ColorSpace::Hsv,
-            "Lab" => ColorSpace::Lab,
+            // ParaView's lookup-table proxy leaves `HSVWrap` off (VTK's class default is on).
+            "HSV" => match object.get("HSVWrap") {
+                Some(v) if truthy(&key("HSVWrap"), v)? => ColorSpace::Hsv,
+                _ => ColorSpace::HsvLinear,
+            },
+            // One preset of ParaView's own set ("Linear Green (Gr4L)") spells Lab this way.
+            "Lab" | "CIELAB" => ColorSpace::Lab,
             "Diverging" => ColorSpace::Diverging,
             "Lab/CIEDE2000" => {
                 dropped.push(
@@ -288,7 +294,7 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
         ColorSpace::Rgb => "RGB",
         ColorSpace::Lab => "Lab",
         ColorSpace::Diverging => "Diverging",
-        ColorSpace::Hsv => "HSV",
+        ColorSpace::Hsv | ColorSpace::HsvLinear => "HSV",
     };
     let rgb_points: Vec<f64> = tf
         .colors
@@ -299,6 +305,10 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
     let mut object = Map::new();
     object.insert("Name".to_owned(), json!(preset.name));
     object.insert("ColorSpace".to_owned(), json!(color_space));
+    if tf.color_space == ColorSpace::Hsv {
+        // Off (absent) is ParaView's default; the short way must be asked for.
+        object.insert("HSVWrap".to_owned(), json!(true));
+    }
     object.insert("RGBPoints".to_owned(), json!(rgb_points));
 
     let opacity_points: Option<Vec<f64>> = if tf.gaussians.is_empty() {

@@ -8,9 +8,12 @@
 //!   matrices and the D65 white (0.9505, 1, 1.089) exactly as VTK writes them;
 //! - the interpolation of one interval follows `vtkColorTransferFunction::GetTable` in
 //!   `Rendering/Core/vtkColorTransferFunction.cxx` on its linear path (sharpness below 0.01,
-//!   which is all our colour nodes have): RGB and CIELAB component-wise, HSV with `HSVWrap` on,
-//!   and Moreland's diverging interpolation in Msh (`vtkColorTransferFunctionInterpolateDiverging`
-//!   and its helpers in the same file).
+//!   which is all our colour nodes have): RGB and CIELAB component-wise, HSV with `HSVWrap` on
+//!   ([`ColorSpace::Hsv`]) or off ([`ColorSpace::HsvLinear`], what ParaView's lookup tables
+//!   use), and Moreland's diverging interpolation in Msh
+//!   (`vtkColorTransferFunctionInterpolateDiverging` and its helpers in the same file, as VTK
+//!   9.7 writes them: the hue moves by `vtkColorTransferFunctionSignedAngleDiff`, quirk
+//!   included, see `signed_angle_diff`).
 //!
 //! As in VTK, node colours are taken to be sRGB-encoded for the Lab and Diverging spaces (that is
 //! what the gamma curve in `RGBToXYZ` assumes); RGB and HSV interpolate the stored numbers.
@@ -30,21 +33,34 @@ pub enum ColorSpace {
     Lab,
     /// Moreland's diverging interpolation in Msh space.
     Diverging,
-    /// HSV, hue taking the shorter way round (VTK's default, `HSVWrap` on).
+    /// HSV, hue taking the shorter way round (`vtkColorTransferFunction`'s class default,
+    /// `HSVWrap` on).
     Hsv,
+    /// HSV, hue interpolated straight between the two hues in [0, 1], never across red
+    /// (`HSVWrap` off: ParaView's lookup tables, so "Blue to Red Rainbow" passes through cyan,
+    /// green and yellow).
+    #[serde(rename = "hsv_linear")]
+    HsvLinear,
 }
 
 impl ColorSpace {
     /// Every space, in the order the UI lists them.
-    pub const ALL: [Self; 4] = [Self::Rgb, Self::Hsv, Self::Lab, Self::Diverging];
+    pub const ALL: [Self; 5] = [
+        Self::Rgb,
+        Self::HsvLinear,
+        Self::Hsv,
+        Self::Lab,
+        Self::Diverging,
+    ];
 
-    /// The name ParaView presets use for this space (`"ColorSpace"` in a preset's JSON).
-    pub fn paraview_name(self) -> &'static str {
+    /// The space's name in the UI.
+    pub fn label(self) -> &'static str {
         match self {
             Self::Rgb => "RGB",
             Self::Lab => "Lab",
             Self::Diverging => "Diverging",
-            Self::Hsv => "HSV",
+            Self::Hsv => "HSV (short way)",
+            Self::HsvLinear => "HSV (no wrap)",
         }
     }
 
@@ -74,6 +90,7 @@ impl ColorSpace {
                 }
                 Segment::Hsv(hsv1, hsv2)
             }
+            Self::HsvLinear => Segment::Hsv(rgb_to_hsv(rgb1), rgb_to_hsv(rgb2)),
             Self::Lab => Segment::Lab(rgb_to_lab(rgb1), rgb_to_lab(rgb2)),
             Self::Diverging => Segment::Diverging(Diverging::new(rgb1, rgb2)),
         };
@@ -147,8 +164,9 @@ impl Diverging {
         let msh2 = lab_to_msh(rgb_to_lab(rgb2));
         // If the end points are distinct saturated colours, VTK places white between them by
         // making one end white and rescaling s to the half it falls in.
-        let white_midpoint =
-            msh1[1] > 0.05 && msh2[1] > 0.05 && angle_diff(msh1[2], msh2[2]) > 0.33 * PI;
+        let white_midpoint = msh1[1] > 0.05
+            && msh2[1] > 0.05
+            && signed_angle_diff(msh1[2], msh2[2]).abs() > 0.33 * PI;
         if white_midpoint {
             let m_mid = msh1[0].max(msh2[0]).max(88.0);
             let white = [m_mid, 0.0, 0.0];
@@ -180,7 +198,13 @@ impl Diverging {
                 },
             )
         };
-        lab_to_rgb(msh_to_lab(lerp3(pair[0], pair[1], s)))
+        let [a, b] = pair;
+        let msh = [
+            (1.0 - s) * a[0] + s * b[0],
+            (1.0 - s) * a[1] + s * b[1],
+            a[2] + s * signed_angle_diff(b[2], a[2]),
+        ];
+        lab_to_rgb(msh_to_lab(msh))
     }
 }
 
@@ -196,14 +220,28 @@ fn adjust_hues(mut msh1: [f64; 3], mut msh2: [f64; 3]) -> [[f64; 3]; 2] {
     [msh1, msh2]
 }
 
-/// The smallest angle between two orientations (`vtkColorTransferFunctionAngleDiff`).
-fn angle_diff(a1: f64, a2: f64) -> f64 {
-    let mut adiff = (a1 - a2).abs();
-    while adiff >= 2.0 * PI {
-        adiff -= 2.0 * PI;
-    }
-    if adiff > PI {
-        adiff = 2.0 * PI - adiff;
+/// `a1 − a2` brought into [−π, π] as `vtkColorTransferFunctionSignedAngleDiff` (VTK 9.7) does:
+/// a difference in (π, 2π) becomes `2π − d` — positive, where the true signed difference is
+/// `d − 2π`. So from a hue just below +π to one just above −π (a teal that crosses Lab's −a
+/// axis, as in "Viridis (matplotlib)") the hue moves the short distance but in the mirrored
+/// direction, and the interval does not end exactly on its second colour. ParaView shows this;
+/// so does voltf.
+fn signed_angle_diff(a1: f64, a2: f64) -> f64 {
+    let mut adiff = a1 - a2;
+    if adiff >= 0.0 {
+        while adiff >= 2.0 * PI {
+            adiff -= 2.0 * PI;
+        }
+        if adiff > PI {
+            adiff = 2.0 * PI - adiff;
+        }
+    } else {
+        while adiff <= -2.0 * PI {
+            adiff += 2.0 * PI;
+        }
+        if adiff < -PI {
+            adiff += 2.0 * PI;
+        }
     }
     adiff
 }

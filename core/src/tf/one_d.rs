@@ -60,7 +60,8 @@ pub struct OpacityNode {
         skip_serializing_if = "is_default_midpoint"
     )]
     pub midpoint: f64,
-    /// 0 = linear, 1 = a step at the midpoint; in [0, 1], default 0.
+    /// 0 = linear; towards 1 the curve flattens at both nodes and steepens at the midpoint
+    /// (VTK 9.7: still smooth at 1, no step); in [0, 1], default 0.
     #[serde(default, skip_serializing_if = "is_zero")]
     pub sharpness: f64,
 }

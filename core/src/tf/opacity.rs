@@ -1,6 +1,6 @@
 //! vtkPiecewiseFunction's evaluation of opacity nodes with midpoint and sharpness.
 //!
-//! A port of `vtkPiecewiseFunction::GetTable` (`Common/DataModel/vtkPiecewiseFunction.cxx`,
+//! A port of VTK 9.7's `vtkPiecewiseFunction::GetTable` (`Common/DataModel/vtkPiecewiseFunction.cxx`,
 //! which `GetValue` calls with one sample), clamping on:
 //! - before the first node the first node's opacity holds, after the last the last one's; no
 //!   nodes give 0;
@@ -54,10 +54,9 @@ pub fn segment_value(n1: &OpacityNode, n2: &OpacityNode, x: f64) -> f64 {
         0.5 + 0.5 * (s - midpoint) / (1.0 - midpoint)
     };
 
-    // Nearly full sharpness: piecewise constant, switching at the midpoint.
-    if sharpness > 0.99 {
-        return if s < 0.5 { y1 } else { y2 };
-    }
+    // VTK 9.7 has no step case: sharpness 1 is the Hermite below with flat tangents and the
+    // position pushed to the ends by the power 11 (older VTK and vtk.js switch from y1 to y2
+    // at the midpoint above 0.99).
     // Nearly no sharpness: piecewise linear.
     if sharpness < 0.01 {
         return (1.0 - s) * y1 + s * y2;

@@ -241,7 +241,7 @@ impl Tf1dEditor {
                     number_row(
                         ui,
                         "sharpness",
-                        "0: linear to the next node, 1: a step at the midpoint",
+                        "0: linear to the next node; towards 1 flat at the nodes and steep at the midpoint (VTK 9.7)",
                         &mut n.sharpness,
                         0.005,
                         0.0..=1.0,
@@ -378,17 +378,16 @@ impl Tf1dEditor {
 fn color_space_ui(ui: &mut egui::Ui, doc: &mut Document) {
     let space = doc.preset().tf1d.color_space;
     egui::ComboBox::from_id_salt("tf1d_color_space")
-        .selected_text(format!("{} colours", space.paraview_name()))
+        .selected_text(format!("{} colours", space.label()))
         .show_ui(ui, |ui| {
             for candidate in ColorSpace::ALL {
                 if ui
-                    .selectable_label(candidate == space, candidate.paraview_name())
+                    .selectable_label(candidate == space, candidate.label())
                     .clicked()
                 {
-                    doc.edit(
-                        &format!("colour space {}", candidate.paraview_name()),
-                        |p| p.tf1d.color_space = candidate,
-                    );
+                    doc.edit(&format!("colour space {}", candidate.label()), |p| {
+                        p.tf1d.color_space = candidate;
+                    });
                 }
             }
         })
