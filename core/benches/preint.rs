@@ -13,7 +13,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use voltf_core::preint::{PreintParams, PreintegrationMode, preintegrate};
+use voltf_core::Progress;
+use voltf_core::preint::{PreintParams, PreintegrationMode, preintegrate, preintegrate_tf};
 use voltf_core::tf::{ColorNode, ColorSpace, Gaussian, Lut1d, OpacityNode, Tf1d};
 
 /// The data range of the table, as for a CT volume in Hounsfield units.
@@ -157,13 +158,22 @@ fn bench_table(
 ) {
     let mut group = table_group(c, group_name);
     for &(mode, n, lut_size) in cases {
-        let lut: Lut1d = tf.lut(RANGE, lut_size);
         let params = PreintParams {
             mode,
             ..PreintParams::new(n, RANGE, STEP_LEN_WORLD)
         };
         let mode_name = mode_name(mode);
         group.throughput(Throughput::Elements((n * n) as u64));
+        if lut_size == 0 {
+            // The path `voltf preintegrate` and the workbench take: the TF itself.
+            group.bench_function(format!("{mode_name}_{n}_tf"), |b| {
+                b.iter(|| {
+                    preintegrate_tf(black_box(tf), &[], black_box(&params), &Progress::new())
+                });
+            });
+            continue;
+        }
+        let lut: Lut1d = tf.lut(RANGE, lut_size);
         let name = if lut_size == n {
             format!("{mode_name}_{n}")
         } else {
@@ -187,9 +197,12 @@ fn tables(c: &mut Criterion) {
             (Exact, 1024, 1024),
             (Fast, 256, 256),
             (Fast, 1024, 1024),
-            // What `voltf preintegrate` does: the TF tabulated at max(N, 1024) entries.
             (Exact, 256, 1024),
             (Fast, 256, 1024),
+            // LUT size 0: the TF itself, what `voltf preintegrate` and the workbench integrate.
+            (Exact, 256, 0),
+            (Exact, 1024, 0),
+            (Fast, 256, 0),
         ],
     );
     bench_table(
@@ -201,6 +214,8 @@ fn tables(c: &mut Criterion) {
             (Exact, 1024, 1024),
             (Fast, 256, 256),
             (Fast, 1024, 1024),
+            (Exact, 256, 0),
+            (Exact, 1024, 0),
         ],
     );
 }

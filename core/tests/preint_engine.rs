@@ -11,9 +11,10 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use voltf_core::Progress;
 use voltf_core::preint::engine::{EngineStats, TableEngine, TableRequest, TableResult};
 use voltf_core::preint::{
-    GradientWeighting, PreintError, PreintParams, PreintegrationMode, preintegrate,
+    GradientWeighting, LinearTf, PreintError, PreintParams, PreintegrationMode, preintegrate_linear,
 };
 use voltf_core::tf::{IsoSurface, Lut1d};
 
@@ -51,7 +52,7 @@ fn iso() -> Vec<IsoSurface> {
 
 fn request(lut: &Arc<Lut1d>, size: usize, step: f64) -> TableRequest {
     TableRequest {
-        lut: Arc::clone(lut),
+        tf: Arc::new(LinearTf::from_lut(lut)),
         iso: iso().into(),
         params: PreintParams::new(size, [0.0, 100.0], step),
     }
@@ -115,7 +116,7 @@ fn result_equals_direct_computation() {
         full_at: 10.0,
     });
     for req in [request(&lut, 128, 0.5), fast, weighted] {
-        let direct = preintegrate(&req.lut, &req.iso, &req.params).unwrap();
+        let direct = preintegrate_linear(&req.tf, &req.iso, &req.params, &Progress::new()).unwrap();
         let id = engine.request(req);
         let r = wait(&engine);
         assert_eq!(r.id, id);
@@ -147,7 +148,7 @@ fn rapid_requests_coalesce_to_the_last() {
     let req = request(&lut, 512, steps[19]);
     same_bits(
         &r.table.unwrap(),
-        &preintegrate(&req.lut, &req.iso, &req.params).unwrap(),
+        &preintegrate_linear(&req.tf, &req.iso, &req.params, &Progress::new()).unwrap(),
     );
     // Stale computations still finishing never produce a result.
     wait_idle(&engine);
@@ -176,7 +177,7 @@ fn repeating_a_request_hits_the_cache() {
 
     // Equal inputs in fresh allocations: answered before `request` returns, same Arc.
     let fresh = TableRequest {
-        lut: Arc::new(test_lut()),
+        tf: Arc::new(LinearTf::from_lut(&test_lut())),
         ..request(&lut, 128, 0.5)
     };
     let id = engine.request(fresh);
@@ -223,8 +224,8 @@ fn every_input_is_in_the_cache_key() {
         f(&mut r);
         r
     };
-    variants.push(with(&|r| r.lut = Arc::new(one_bit.clone())));
-    variants.push(with(&|r| r.lut = Arc::new(range.clone())));
+    variants.push(with(&|r| r.tf = Arc::new(LinearTf::from_lut(&one_bit))));
+    variants.push(with(&|r| r.tf = Arc::new(LinearTf::from_lut(&range))));
     variants.push(with(&|r| r.iso = iso_off.clone().into()));
     variants.push(with(&|r| r.iso = iso_colour.clone().into()));
     variants.push(with(&|r| r.iso = Vec::new().into()));
@@ -253,7 +254,7 @@ fn every_input_is_in_the_cache_key() {
     }));
     let count = variants.len() as u64;
     for v in variants {
-        let direct = preintegrate(&v.lut, &v.iso, &v.params).unwrap();
+        let direct = preintegrate_linear(&v.tf, &v.iso, &v.params, &Progress::new()).unwrap();
         let id = engine.request(v);
         let r = wait(&engine);
         assert_eq!(r.id, id);
@@ -335,7 +336,7 @@ fn an_identical_request_joins_the_running_computation() {
     let lut = Arc::new(test_lut());
     engine.request(request(&lut, 512, 0.5));
     let id = engine.request(TableRequest {
-        lut: Arc::new(test_lut()),
+        tf: Arc::new(LinearTf::from_lut(&test_lut())),
         ..request(&lut, 512, 0.5)
     });
     let r = wait(&engine);
@@ -367,7 +368,7 @@ fn returning_to_a_cancelled_computation_still_answers() {
     assert_eq!(r.id, id);
     same_bits(
         &r.table.unwrap(),
-        &preintegrate(&big.lut, &big.iso, &big.params).unwrap(),
+        &preintegrate_linear(&big.tf, &big.iso, &big.params, &Progress::new()).unwrap(),
     );
     wait_idle(&engine);
     assert_accounted(engine.stats());
@@ -433,10 +434,10 @@ fn errors_are_results() {
         ),
         (
             TableRequest {
-                lut: Arc::new(Lut1d {
+                tf: Arc::new(LinearTf::from_lut(&Lut1d {
                     range: [0.0, 1.0],
                     rgba: Vec::new(),
-                }),
+                })),
                 ..request(&lut, 64, 0.5)
             },
             PreintError::EmptyTf,

@@ -4,8 +4,9 @@
 //!
 //! The preset is resolved against its value range ([`table_range`]); the 1D LUT has
 //! [`PreintegrationSettings::lut_size`] entries; the pre-integrated table is for the frame's
-//! `step_len_world` (`render.step` voxels of the smallest spacing) with the LUT's opacity
-//! zeroed for the iso technique (iso-surfaces alone); the 2D TF is rasterized over
+//! `step_len_world` (`render.step` voxels of the smallest spacing), integrating the TF itself
+//! (`preint::preintegrate_tf`), with its opacity removed for the iso technique (iso-surfaces
+//! alone); the 2D TF is rasterized over
 //! (value range, [0, max |∇|]); shading uses the first [`MAX_SHADED_ISO_VALUES`] enabled iso
 //! values.
 //!
@@ -14,7 +15,7 @@
 use voltf_core::Volume;
 use voltf_core::preint::PreintParams;
 use voltf_core::preset::Preset;
-use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d};
+use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d, Tf1d};
 
 use voltf_core::preset::Technique;
 
@@ -38,8 +39,8 @@ pub struct View {
 /// What a pre-integrated table is computed from.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TableSpec {
-    /// The 1D TF (opacity zeroed for the iso technique).
-    pub lut: Lut1d,
+    /// The 1D TF, integrated as it is (no opacity for the iso technique).
+    pub tf: Tf1d,
     /// The preset's iso-surfaces.
     pub iso: Vec<IsoSurface>,
     /// Size, range, step, opacity unit distance and mode.
@@ -77,15 +78,14 @@ impl Recipe {
         let technique = view.technique;
         let step_len_world = step_len_world(&preset, volume);
         let table = matches!(technique, Technique::Preintegrated | Technique::Iso).then(|| {
-            let mut lut = lut.clone();
+            let mut tf = preset.tf1d.clone();
             if technique == Technique::Iso {
                 // Iso-surfaces alone: the volume-rendering part is off.
-                for entry in &mut lut.rgba {
-                    entry[3] = 0.0;
-                }
+                tf.opacity.clear();
+                tf.gaussians.clear();
             }
             TableSpec {
-                lut,
+                tf,
                 iso: preset.iso.clone(),
                 params: PreintParams {
                     opacity_unit_distance: preset.opacity_unit_distance,

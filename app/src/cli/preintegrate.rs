@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::Context as _;
+use voltf_core::Progress;
 use voltf_core::preint::{self, PreintParams, PreintegrationMode};
 use voltf_core::preset::{Positions, Preset, PresetFormat};
 
@@ -151,10 +152,6 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
         .size
         .map_or(preset.render.preintegration.size, |n| n as usize);
     let mode = args.mode.unwrap_or(preset.render.preintegration.mode);
-    let lut = preset.tf1d.lut(
-        range,
-        size.max(voltf_core::preset::PreintegrationSettings::MIN_LUT_SIZE),
-    );
     let iso = if args.no_iso {
         &[][..]
     } else {
@@ -167,14 +164,18 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
         ..PreintParams::new(size, range, args.step)
     };
 
+    // Start the worker threads first: `--time` reports the table computation, as in the
+    // workbench, whose pool is long running, not the process's one-off thread start.
+    rayon::broadcast(|_| ());
     let start = Instant::now();
-    let table = preint::preintegrate(&lut, iso, &params).with_context(|| {
-        format!(
-            "{}: cannot pre-integrate preset {:?}",
-            args.preset.display(),
-            preset.name
-        )
-    })?;
+    let table = preint::preintegrate_tf(&preset.tf1d, iso, &params, &Progress::new())
+        .with_context(|| {
+            format!(
+                "{}: cannot pre-integrate preset {:?}",
+                args.preset.display(),
+                preset.name
+            )
+        })?;
     let elapsed = start.elapsed();
 
     match mode {

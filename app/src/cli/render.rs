@@ -331,8 +331,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         if technique == Technique::Iso && preset.iso.iter().all(|s| !s.enabled) {
             common::note(&args.preset, "the preset has no enabled iso-surface");
         }
-        let table =
-            preint::preintegrate(&spec.lut, &spec.iso, &spec.params).with_context(|| {
+        let table = preint::preintegrate_tf(&spec.tf, &spec.iso, &spec.params, &progress)
+            .with_context(|| {
                 format!(
                     "{}: cannot pre-integrate preset {:?}",
                     args.preset.display(),

@@ -555,7 +555,7 @@ mod tests {
             (70, 70, 0.2),
             (64, 256, 4.0),
         ] {
-            let lut = lut(lut_len, size as u64);
+            let lut = super::super::linear_tf::LinearTf::from_lut(&lut(lut_len, size as u64));
             let tf = SampledTf::new(&lut, 1.0);
             let range = [-0.05, 1.1];
             let width = (range[1] - range[0]) / size as f64;

@@ -58,9 +58,10 @@ use std::sync::{Arc, Condvar, Mutex, MutexGuard, PoisonError};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use super::LinearTf;
 use super::{PreintError, PreintParams, PreintTable, PreintegrationMode};
 use crate::Progress;
-use crate::tf::{IsoSurface, Lut1d};
+use crate::tf::IsoSurface;
 
 /// Tables the cache keeps by default.
 pub const DEFAULT_CACHE_ENTRIES: usize = 8;
@@ -73,8 +74,9 @@ pub const DEFAULT_CACHE_BYTES: usize = 512 << 20;
 /// per frame and let the worker read it while the UI goes on editing its own copy.
 #[derive(Clone, Debug)]
 pub struct TableRequest {
-    /// The TF, opacities per `params.opacity_unit_distance`.
-    pub lut: Arc<Lut1d>,
+    /// The TF as linear pieces ([`LinearTf::from_tf1d`] for the TF itself), opacities per
+    /// `params.opacity_unit_distance`.
+    pub tf: Arc<LinearTf>,
     /// Iso-surfaces painted into the table (disabled ones are ignored).
     pub iso: Arc<[IsoSurface]>,
     /// What to compute.
@@ -460,7 +462,7 @@ fn worker_loop(shared: &Shared) {
         };
 
         let start = Instant::now();
-        let table = super::preintegrate_with_progress(&req.lut, &req.iso, &req.params, &progress);
+        let table = super::preintegrate_linear(&req.tf, &req.iso, &req.params, &progress);
         let compute_ms = start.elapsed().as_secs_f64() * 1e3;
 
         let mut state = shared.lock();
@@ -540,25 +542,28 @@ fn iso_words(iso: &IsoSurface) -> [u64; 10] {
     [v, fr, fg, fb, fa, br, bg, bb, ba, u64::from(enabled)]
 }
 
-/// The bits of one LUT entry.
-fn texel_bits(texel: &[f32; 4]) -> [u32; 4] {
-    texel.map(f32::to_bits)
+/// The bits of one knot: position and RGBA.
+fn knot_bits(x: f64, rgba: &[f64; 4]) -> [u64; 5] {
+    [x, rgba[0], rgba[1], rgba[2], rgba[3]].map(f64::to_bits)
+}
+
+/// Every knot's bits, in order.
+fn tf_bits(tf: &LinearTf) -> impl Iterator<Item = [u64; 5]> + '_ {
+    tf.positions()
+        .iter()
+        .zip(tf.knot_rgba())
+        .map(|(&x, rgba)| knot_bits(x, rgba))
 }
 
 /// The cache key: a hash of every bit of the request's inputs, lengths included so that
 /// different splits of the same bits hash differently.
 fn request_key(req: &TableRequest) -> Key {
     let mut h = DefaultHasher::new();
-    let Lut1d {
-        range: [lo, hi],
-        rgba,
-    } = &*req.lut;
-    h.write_u64(lo.to_bits());
-    h.write_u64(hi.to_bits());
-    h.write_usize(rgba.len());
-    for texel in rgba {
-        for bits in texel_bits(texel) {
-            h.write_u32(bits);
+    h.write_usize(req.tf.len());
+    h.write_u8(u8::from(req.tf.texel_width().is_some()));
+    for bits in tf_bits(&req.tf) {
+        for word in bits {
+            h.write_u64(word);
         }
     }
     h.write_usize(req.iso.len());
@@ -575,21 +580,15 @@ fn request_key(req: &TableRequest) -> Key {
 
 /// Whether two requests have the same inputs bit for bit (what [`request_key`] hashes).
 fn same_inputs(a: &TableRequest, b: &TableRequest) -> bool {
-    let same_lut = Arc::ptr_eq(&a.lut, &b.lut) || {
-        let (la, lb) = (&*a.lut, &*b.lut);
-        la.range.map(f64::to_bits) == lb.range.map(f64::to_bits)
-            && la.rgba.len() == lb.rgba.len()
-            && la
-                .rgba
-                .iter()
-                .zip(&lb.rgba)
-                .all(|(x, y)| texel_bits(x) == texel_bits(y))
-    };
+    let same_tf = Arc::ptr_eq(&a.tf, &b.tf)
+        || (a.tf.len() == b.tf.len()
+            && a.tf.texel_width().map(f64::to_bits) == b.tf.texel_width().map(f64::to_bits)
+            && tf_bits(&a.tf).eq(tf_bits(&b.tf)));
     let same_iso = Arc::ptr_eq(&a.iso, &b.iso)
         || (a.iso.len() == b.iso.len()
             && a.iso
                 .iter()
                 .zip(b.iso.iter())
                 .all(|(x, y)| iso_words(x) == iso_words(y)));
-    same_lut && same_iso && params_words(&a.params) == params_words(&b.params)
+    same_tf && same_iso && params_words(&a.params) == params_words(&b.params)
 }

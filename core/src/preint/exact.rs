@@ -68,7 +68,11 @@ struct CellPlan {
 
 impl CellPlan {
     fn new(tf: &SampledTf<'_>, range: [f64; 2], size: usize, step_len_world: f64) -> Self {
-        let texels_per_bin = tf.texels_per_value() * (range[1] - range[0]) / size as f64;
+        // A LUT's cells align with its texels; the TF's own pieces need no alignment (every
+        // knot is in the fine grid, and the colour bound below covers a bend inside a cell).
+        let texels_per_bin = tf
+            .texels_per_value()
+            .map_or(0.0, |t| t * (range[1] - range[0]) / size as f64);
         let texel_cells = if texels_per_bin <= 1.0 {
             1
         } else {

@@ -10,10 +10,12 @@
 //! - premultiplied RGBA, stored row-major with the back index as the row: entry (i, j) at
 //!   offset ((j·N) + i)·4.
 //!
-//! The TF enters as a [`Lut1d`] read with linear interpolation between texel centres — the
-//! classification the post-classified renderer applies — so the table is exact *for that
-//! function*. `exact` explains the O(N²) method and its error bound; `fast` is the
-//! Engel–Kraus–Ertl approximation.
+//! The TF enters as linear pieces ([`LinearTf`]): [`preintegrate_tf`] follows the TF itself
+//! (knots at its nodes and at the bin centres, refined to [`linear_tf::TOLERANCE`]), so every
+//! entry is within 10⁻³ of the TF's own integral and the diagonal is exact; [`preintegrate`]
+//! takes a [`Lut1d`] read linearly between texel centres and is exact *for that function*.
+//! `exact` explains the O(N²) method and its error bound; `fast` is the Engel–Kraus–Ertl
+//! approximation.
 
 mod batch;
 mod composite;
@@ -23,13 +25,15 @@ mod fast;
 mod fastmath;
 mod fine;
 mod iso;
+pub mod linear_tf;
 mod medium;
 pub mod picture;
 mod sampled;
 
 use crate::Progress;
 pub use crate::preset::PreintegrationMode;
-use crate::tf::{IsoSurface, Lut1d};
+use crate::tf::{IsoSurface, Lut1d, Tf1d};
+pub use linear_tf::LinearTf;
 
 /// The smallest and largest table sizes N.
 pub const SIZE_RANGE: std::ops::RangeInclusive<usize> = 2..=4096;
@@ -179,7 +183,7 @@ impl PreintTable {
 }
 
 /// Computes the table for `lut` (opacities per `params.opacity_unit_distance`) with the enabled
-/// `iso` surfaces painted in.
+/// `iso` surfaces painted in; `lut` is read linearly between its texel centres.
 pub fn preintegrate(
     lut: &Lut1d,
     iso: &[IsoSurface],
@@ -196,6 +200,27 @@ pub fn preintegrate_with_progress(
     params: &PreintParams,
     progress: &Progress,
 ) -> Result<PreintTable, PreintError> {
+    if lut.is_empty() {
+        return Err(PreintError::EmptyTf);
+    }
+    preintegrate_linear(&LinearTf::from_lut(lut), iso, params, progress)
+}
+
+/// Computes the table for the TF itself: [`LinearTf::from_tf1d`] over the table's range with a
+/// knot at each bin centre, then the pieces' integrals (what the CLI and the workbench use).
+pub fn preintegrate_tf(
+    tf: &Tf1d,
+    iso: &[IsoSurface],
+    params: &PreintParams,
+    progress: &Progress,
+) -> Result<PreintTable, PreintError> {
+    check_params(params)?;
+    let pieces = LinearTf::from_tf1d(tf, params.range, params.size);
+    preintegrate_linear(&pieces, iso, params, progress)
+}
+
+/// Refuses parameters no table can be computed for.
+fn check_params(params: &PreintParams) -> Result<(), PreintError> {
     let size = params.size;
     if !SIZE_RANGE.contains(&size) {
         return Err(PreintError::Size(size));
@@ -205,6 +230,20 @@ pub fn preintegrate_with_progress(
     if !(lo.is_finite() && hi.is_finite() && lo < hi && (hi - lo).is_finite()) {
         return Err(PreintError::Range(lo, hi));
     }
+    Ok(())
+}
+
+/// Computes the table for `tf`'s linear pieces ([`preintegrate_tf`] and [`preintegrate`] both
+/// end here).
+pub fn preintegrate_linear(
+    tf: &LinearTf,
+    iso: &[IsoSurface],
+    params: &PreintParams,
+    progress: &Progress,
+) -> Result<PreintTable, PreintError> {
+    check_params(params)?;
+    let size = params.size;
+    let [lo, hi] = params.range;
     for (what, value) in [
         ("step length", params.step_len_world),
         ("opacity unit distance", params.opacity_unit_distance),
@@ -213,7 +252,7 @@ pub fn preintegrate_with_progress(
             return Err(PreintError::Length { what, value });
         }
     }
-    if lut.is_empty() {
+    if tf.is_empty() {
         return Err(PreintError::EmptyTf);
     }
     if let Some(w) = params.gradient_weighting
@@ -226,7 +265,7 @@ pub fn preintegrate_with_progress(
     }
     crate::tf::IsoTable::new(iso.to_vec()).map_err(PreintError::Iso)?;
     progress.check()?;
-    let tf = sampled::SampledTf::new(lut, params.opacity_unit_distance);
+    let tf = sampled::SampledTf::new(tf, params.opacity_unit_distance);
     let bin_width = (hi - lo) / size as f64;
     let centers: Vec<f64> = (0..size)
         .map(|i| lo + bin_width * (i as f64 + 0.5))

@@ -1,21 +1,24 @@
-//! The 1D TF as the pre-integrator sees it: a lookup table read with linear interpolation, and
-//! its exact integrals ∫σ ds and ∫σc ds.
+//! The 1D TF as the pre-integrator sees it: linear pieces ([`LinearTf`]: the TF itself within
+//! its tolerance, or a lookup table read with linear interpolation) and their exact integrals
+//! ∫σ ds and ∫σc ds.
 
-use crate::tf::{Lut1d, MAX_OPACITY, extinction};
+use super::linear_tf::LinearTf;
+use crate::tf::{MAX_OPACITY, extinction};
 
-/// A 1D TF tabulated at texel centres and read between them with linear interpolation, clamped
-/// to the end texels — exactly what a GPU's linearly filtered 1D texture gives the
-/// post-classified renderer, so pre-integrated and post-classified images classify alike.
+/// The finest colour slope [`SampledTf::max_sigma_color_slope`] assumes, as a fraction of the
+/// knots' span: a jump of the TF (a piece a few millionths of the range wide) would otherwise
+/// make every diagonal refine to its cap. Such a jump is integrated exactly all the same (its
+/// knots are in the fine grid); only the compositing inside one cell then sees it as spread
+/// over this width, like a LUT of 4096 texels.
+const SLOPE_FLOOR_FRACTION: f64 = 1.0 / 4096.0;
+
+/// A piecewise-linear TF, clamped to its end knots, with the prefix integrals at its knots.
 pub(crate) struct SampledTf<'a> {
-    lut: &'a Lut1d,
-    /// Data value of texel 0's centre.
-    first_center: f64,
-    /// Data values per texel.
-    texel_width: f64,
+    tf: &'a LinearTf,
     opacity_unit_distance: f64,
-    /// `integral_at_center[k]` = ∫σ ds and ∫σc ds from texel 0's centre to texel k's.
-    integral_at_center: Vec<(f64, [f64; 3])>,
-    /// ln(1 − a) of each texel (a capped as in [`extinction`]).
+    /// `integral_at_knot[k]` = ∫σ ds and ∫σc ds from knot 0 to knot k.
+    integral_at_knot: Vec<(f64, [f64; 3])>,
+    /// ln(1 − a) of each knot (a capped as in [`extinction`]).
     ln_u: Vec<f64>,
 }
 
@@ -29,86 +32,72 @@ pub(crate) struct Optical {
 }
 
 impl<'a> SampledTf<'a> {
-    /// Wraps `lut`; opacities in it are per `opacity_unit_distance` world units.
-    pub fn new(lut: &'a Lut1d, opacity_unit_distance: f64) -> Self {
-        let [lo, hi] = lut.range;
-        let texel_width = (hi - lo) / lut.len().max(1) as f64;
+    /// Wraps `tf`; opacities in it are per `opacity_unit_distance` world units.
+    pub fn new(tf: &'a LinearTf, opacity_unit_distance: f64) -> Self {
         let mut this = Self {
-            lut,
-            first_center: lo + 0.5 * texel_width,
-            texel_width,
+            tf,
             opacity_unit_distance,
-            integral_at_center: Vec::with_capacity(lut.len()),
-            ln_u: lut
-                .rgba
+            integral_at_knot: Vec::with_capacity(tf.len()),
+            ln_u: tf
+                .knot_rgba()
                 .iter()
-                .map(|t| transmittance(f64::from(t[3])).ln())
+                .map(|t| transmittance(t[3]).ln())
                 .collect(),
         };
+        let x = tf.positions();
         let mut acc = (0.0, [0.0; 3]);
-        this.integral_at_center.push(acc);
-        for k in 1..lut.len() {
-            let (d, e) = this.piece(this.texel_knot(k - 1), this.texel_knot(k), texel_width);
+        this.integral_at_knot.push(acc);
+        for k in 1..tf.len() {
+            let (d, e) = this.piece(this.knot(k - 1), this.knot(k), x[k] - x[k - 1]);
             acc.0 += d;
             for (sum, v) in acc.1.iter_mut().zip(e) {
                 *sum += v;
             }
-            this.integral_at_center.push(acc);
+            this.integral_at_knot.push(acc);
         }
         this
     }
 
-    /// Texels per data value.
-    pub fn texels_per_value(&self) -> f64 {
-        1.0 / self.texel_width
+    /// The LUT's texels per data value, when the pieces are a LUT's (cells then align with
+    /// its texels).
+    pub fn texels_per_value(&self) -> Option<f64> {
+        self.tf.texel_width().map(|w| 1.0 / w)
     }
 
-    /// The largest σ of any texel (σ is monotonic in a, and a is linear between texels).
+    /// The largest σ of any knot (σ is monotonic in a, and a is linear between knots).
     pub fn max_sigma(&self) -> f64 {
-        let a = self
-            .lut
-            .rgba
-            .iter()
-            .map(|t| f64::from(t[3]))
-            .fold(0.0, f64::max);
+        let a = self.tf.knot_rgba().iter().map(|t| t[3]).fold(0.0, f64::max);
         extinction(a, self.opacity_unit_distance)
     }
 
-    /// The largest σ·|dc/ds| between texel centres, per world unit per data value: σ at the
-    /// denser end of each texel interval times the largest change of a colour channel across
-    /// it over its width (σ and c are monotonic between centres, so these bound the interval).
+    /// The largest σ·|dc/ds| between knots, per world unit per data value: σ at the denser
+    /// end of each piece times the largest change of a colour channel across it over its width
+    /// (at least [`SLOPE_FLOOR_FRACTION`] of the span; σ and c are monotonic on a piece, so
+    /// these bound it).
     pub fn max_sigma_color_slope(&self) -> f64 {
-        self.lut
-            .rgba
-            .windows(2)
-            .map(|w| {
-                let (a, b) = (w[0].map(f64::from), w[1].map(f64::from));
+        let x = self.tf.positions();
+        let (Some(&first), Some(&last)) = (x.first(), x.last()) else {
+            return 0.0;
+        };
+        let floor = match self.tf.texel_width() {
+            Some(w) => w,
+            None => ((last - first) * SLOPE_FLOOR_FRACTION).max(f64::MIN_POSITIVE),
+        };
+        let rgba = self.tf.knot_rgba();
+        (1..rgba.len())
+            .map(|k| {
+                let (a, b) = (rgba[k - 1], rgba[k]);
                 let change = (0..3).map(|c| (b[c] - a[c]).abs()).fold(0.0, f64::max);
                 let sigma = extinction(a[3].max(b[3]), self.opacity_unit_distance);
-                sigma * change
+                sigma * change / (x[k] - x[k - 1]).max(floor)
             })
             .fold(0.0, f64::max)
-            / self.texel_width
-    }
-
-    #[inline]
-    fn texel(&self, k: usize) -> [f64; 4] {
-        self.lut.rgba[k].map(f64::from)
     }
 
     /// Non-premultiplied RGBA at data value `s`.
     #[inline]
     pub fn rgba(&self, s: f64) -> [f64; 4] {
-        let n = self.lut.len();
-        let Some(last) = n.checked_sub(1) else {
-            return [0.0; 4];
-        };
-        let t = ((s - self.first_center) / self.texel_width).clamp(0.0, last as f64);
-        let k = (t.floor() as usize).min(last);
-        let f = t - k as f64;
-        let a = self.texel(k);
-        let b = self.texel((k + 1).min(last));
-        std::array::from_fn(|c| a[c] + f * (b[c] - a[c]))
+        self.tf.at(s)
     }
 
     /// σ and colour at data value `s`.
@@ -120,22 +109,16 @@ impl<'a> SampledTf<'a> {
         }
     }
 
-    /// ∫σ ds and ∫σc ds from texel 0's centre to `s` (negative below it), exact for the
-    /// interpolated TF.
+    /// ∫σ ds and ∫σc ds from knot 0 to `s` (negative below it), exact for the pieces.
     pub fn integral_to(&self, s: f64) -> (f64, [f64; 3]) {
-        let Some(last) = self.lut.len().checked_sub(1) else {
+        if self.tf.is_empty() {
             return (0.0, [0.0; 3]);
-        };
-        let t = (s - self.first_center) / self.texel_width;
-        let k = if t <= 0.0 {
-            0
-        } else {
-            (t.floor() as usize).min(last)
-        };
-        let center = self.first_center + k as f64 * self.texel_width;
-        let (mut d, mut e) = self.integral_at_center[k];
-        // From texel k's centre to s the TF is linear (or constant beyond the end texels).
-        let (pd, pe) = self.linear_piece(self.texel(k), self.rgba(s), s - center);
+        }
+        let k = self.tf.knot_at_or_before(s);
+        let x0 = self.tf.positions()[k];
+        let (mut d, mut e) = self.integral_at_knot[k];
+        // From knot k to s the TF is linear (or constant beyond the end knots).
+        let (pd, pe) = self.linear_piece(self.tf.knot_rgba()[k], self.rgba(s), s - x0);
         d += pd;
         for c in 0..3 {
             e[c] += pe[c];
@@ -171,27 +154,27 @@ impl<'a> SampledTf<'a> {
     /// Prefix integrals on the grid s_k = lo + k·h, k = 0..=count: ∫σ ds and ∫σc ds from lo
     /// to s_k, and the colour at s_k.
     ///
-    /// The knots are the grid points and the texel centres between them (where the
-    /// interpolated TF bends), so the TF is linear between consecutive knots and each piece is
-    /// exact ([`Self::piece`]). Every knot's logarithm is taken once, and the logarithms and
+    /// The knots are the grid points and the TF's knots between them (where it bends), so the
+    /// TF is linear between consecutive knots and each piece is exact ([`Self::piece`]). Every knot's logarithm is taken once, and the logarithms and
     /// pieces go through vectorized loops ([`knot_pieces`]); only the prefix sums run in
     /// sequence.
     pub fn grid_integrals(&self, lo: f64, h: f64, count: usize) -> GridIntegrals {
-        let last = self.lut.len().saturating_sub(1);
-        // A texel centre this close to a grid point is that grid point.
+        let knot_x = self.tf.positions();
+        let last = knot_x.len().saturating_sub(1);
+        // A knot this close to a grid point is that grid point.
         let tolerance = 1e-9 * h;
-        let mut position = Vec::with_capacity(count + 1 + self.lut.len());
+        let mut position = Vec::with_capacity(count + 1 + knot_x.len());
         let mut grid_knot = Vec::with_capacity(count + 1);
         let mut m = 0usize;
         for k in 0..=count {
             let s = lo + k as f64 * h;
-            while m <= last && self.center(m) < s - tolerance {
+            while m <= last && knot_x[m] < s - tolerance {
                 if k > 0 {
-                    position.push(self.center(m));
+                    position.push(knot_x[m]);
                 }
                 m += 1;
             }
-            if m <= last && self.center(m) <= s + tolerance {
+            if m <= last && knot_x[m] <= s + tolerance {
                 m += 1;
             }
             grid_knot.push(position.len());
@@ -224,15 +207,10 @@ impl<'a> SampledTf<'a> {
         }
     }
 
-    /// Data value of texel `m`'s centre.
-    fn center(&self, m: usize) -> f64 {
-        self.first_center + m as f64 * self.texel_width
-    }
-
-    /// Texel `m` as a knot, with its cached logarithm.
-    fn texel_knot(&self, m: usize) -> Knot {
-        let p = self.texel(m);
-        Knot::new(p, transmittance(p[3]), self.ln_u[m])
+    /// Knot `k`, with its cached logarithm.
+    fn knot(&self, k: usize) -> Knot {
+        let p = self.tf.knot_rgba()[k];
+        Knot::new(p, transmittance(p[3]), self.ln_u[k])
     }
 }
 

@@ -123,12 +123,13 @@ impl Default for PreintegrationSettings {
 }
 
 impl PreintegrationSettings {
-    /// The fewest entries of the 1D LUT a table is integrated from: the TF is sampled at least
-    /// this finely whatever the table size.
+    /// The fewest entries of the renderer's 1D LUT (post- and pre-classification, read
+    /// linearly by the GPU): 1024 texels keep a node's kink within a thousandth of the range
+    /// of where the TF puts it, at 4 KiB per colour channel. The pre-integrated table does
+    /// not use the LUT: it integrates the TF itself (`preint::preintegrate_tf`).
     pub const MIN_LUT_SIZE: usize = 1024;
 
-    /// The entries of the 1D LUT the renderer and the table are made from: the table size, at
-    /// least [`Self::MIN_LUT_SIZE`].
+    /// The entries of the renderer's 1D LUT: the table size, at least [`Self::MIN_LUT_SIZE`].
     pub fn lut_size(&self) -> usize {
         self.size.max(Self::MIN_LUT_SIZE)
     }

@@ -1,5 +1,5 @@
 //! End-to-end runs of `voltf preintegrate`: the raw layout and size, bit-equality with the
-//! library's `preintegrate` on the same inputs, a hand-computed entry, the PNG's orientation,
+//! library's `preintegrate_tf` on the same inputs, a hand-computed entry, the PNG's orientation,
 //! the range defaults, an imported ParaView preset, and the one-line errors.
 
 #![allow(
@@ -10,7 +10,8 @@
 
 use std::path::Path;
 
-use voltf_core::preint::{PreintParams, PreintegrationMode, preintegrate};
+use voltf_core::Progress;
+use voltf_core::preint::{PreintParams, PreintegrationMode, preintegrate_tf};
 use voltf_core::preset::files;
 use voltf_tests::data::test_file;
 
@@ -74,14 +75,13 @@ fn library_table(
         .unwrap()
         .preset
         .resolved(range);
-    let lut = preset.tf1d.lut(range, size.max(1024));
     let params = PreintParams {
         opacity_unit_distance: preset.opacity_unit_distance,
         mode,
         clamp_fast: clamp,
         ..PreintParams::new(size, range, step)
     };
-    preintegrate(&lut, &preset.iso, &params)
+    preintegrate_tf(&preset.tf1d, &preset.iso, &params, &Progress::new())
         .unwrap()
         .rgba
         .into_iter()

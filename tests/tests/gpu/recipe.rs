@@ -12,7 +12,7 @@
 use std::sync::Arc;
 
 use voltf_core::io::LoadOptions;
-use voltf_core::preint::preintegrate;
+use voltf_core::preint::preintegrate_tf;
 use voltf_core::preset::{PreintegrationMode, Preset};
 use voltf_core::tf::{IsoSurface, OpacityNode};
 use voltf_core::{Progress, Volume};
@@ -94,22 +94,22 @@ fn the_recipe_follows_the_preset_and_the_volume() {
     assert_eq!(spec.params.step_len_world, 0.75);
     assert_eq!(spec.params.mode, PreintegrationMode::Fast);
     assert_eq!(spec.iso.len(), 6);
-    assert_eq!(spec.lut, recipe.lut);
+    assert_eq!(
+        spec.tf, recipe.preset.tf1d,
+        "the table integrates the TF itself"
+    );
     // The LUT's opacity at the top texel centre: 0.5 · (4000 − 4000/2048) / 4000.
     let top = recipe.lut.rgba[1023][3];
     assert!((f64::from(top) - 0.5 * (1.0 - 1.0 / 2048.0)).abs() < 1e-6);
 
-    // Iso alone: the same table spec with the LUT's opacity zeroed, colour kept.
+    // Iso alone: the same table spec without the TF's opacity, colour kept.
     let iso = Recipe::new(&volume, &preset, &view(Technique::Iso));
     let spec = iso.table.unwrap();
-    assert!(spec.lut.rgba.iter().all(|e| e[3] == 0.0));
-    assert!(
-        spec.lut
-            .rgba
-            .iter()
-            .zip(&recipe.lut.rgba)
-            .all(|(a, b)| a[..3] == b[..3])
-    );
+    for k in 0..=40 {
+        let x = 100.0 * f64::from(k);
+        assert_eq!(spec.tf.opacity_at(x), 0.0);
+        assert_eq!(spec.tf.color_at(x), recipe.preset.tf1d.color_at(x));
+    }
     // Post-classification needs no table; the 2D domain spans [0, max |∇|] (or [0, 1]).
     let post = Recipe::new(&volume, &preset, &view(Technique::Post));
     assert!(post.table.is_none());
@@ -147,7 +147,7 @@ fn a_frame_from_the_shared_upload_equals_one_from_its_own() {
     let volume = Arc::new(phantom());
     let recipe = Recipe::new(&volume, &preset(), &view(Technique::Preintegrated));
     let spec = recipe.table.as_ref().unwrap();
-    let table = preintegrate(&spec.lut, &spec.iso, &spec.params).unwrap();
+    let table = preintegrate_tf(&spec.tf, &spec.iso, &spec.params, &Progress::new()).unwrap();
     let tables = SceneTables {
         lut: Some(Versioned {
             generation: 1,

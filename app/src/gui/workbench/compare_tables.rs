@@ -3,8 +3,9 @@
 //! scalar left to right, back scalar bottom to top), with the largest difference and how many
 //! fast entries bleed. Computed in a background job whenever the document or the step changes.
 
+use voltf_core::Progress;
 use voltf_core::Volume;
-use voltf_core::preint::{PreintParams, PreintTable, picture, preintegrate};
+use voltf_core::preint::{PreintParams, PreintTable, picture, preintegrate_tf};
 use voltf_core::preset::{PreintegrationMode, Preset, Technique};
 use voltf_render::recipe::TableSpec;
 use voltf_render::{OrbitCamera, Recipe, View, step_len_world};
@@ -118,7 +119,7 @@ fn table_pair(spec: Option<&TableSpec>) -> anyhow::Result<TablePair> {
             mode,
             ..spec.params
         };
-        preintegrate(&spec.lut, &spec.iso, &params)
+        preintegrate_tf(&spec.tf, &spec.iso, &params, &Progress::new())
     };
     let exact = compute(PreintegrationMode::Exact)?;
     let fast = compute(PreintegrationMode::Fast)?;

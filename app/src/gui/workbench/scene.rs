@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use voltf_core::Volume;
 use voltf_core::histogram::Histogram2d;
+use voltf_core::preint::LinearTf;
 use voltf_core::preint::engine::{RequestId, TableEngine, TableRequest};
 use voltf_core::preset::Preset;
 use voltf_render::recipe::TableSpec;
@@ -187,7 +188,11 @@ impl Scene {
             }
         };
         let id = engine.request(TableRequest {
-            lut: Arc::new(spec.lut),
+            tf: Arc::new(LinearTf::from_tf1d(
+                &spec.tf,
+                spec.params.range,
+                spec.params.size,
+            )),
             iso: spec.iso.into(),
             params: spec.params,
         });
