@@ -7,6 +7,8 @@
     reason = "tests: a panic is a failure, and some values are exact by construction"
 )]
 
+mod support;
+
 use voltf_core::Progress;
 use voltf_core::preint::{
     GradientWeighting, PreintError, PreintParams, PreintTable, PreintegrationMode, preintegrate,
@@ -33,24 +35,10 @@ fn lut_at(lut: &Lut1d, s: f64) -> [f64; 4] {
     })
 }
 
-/// Dense reference for one segment: `samples` homogeneous pieces composited front to back.
+/// Dense reference for one segment: `samples` homogeneous pieces of the LUT composited front
+/// to back.
 fn reference(lut: &Lut1d, sf: f64, sb: f64, d: f64, unit: f64, samples: usize) -> [f64; 4] {
-    let mut acc = [0.0f64; 4];
-    let piece = d / samples as f64;
-    for k in 0..samples {
-        let w = (k as f64 + 0.5) / samples as f64;
-        let [r, g, b, a] = lut_at(lut, (1.0 - w) * sf + w * sb);
-        let sigma = -(1.0 - a.min(1.0 - 1e-6)).ln() / unit;
-        let alpha = 1.0 - (-sigma * piece).exp();
-        let t = 1.0 - acc[3];
-        acc = [
-            acc[0] + t * r * alpha,
-            acc[1] + t * g * alpha,
-            acc[2] + t * b * alpha,
-            acc[3] + t * alpha,
-        ];
-    }
-    acc
+    support::dense_segment(|s| lut_at(lut, s), [sf, sb], d, unit, samples)
 }
 
 /// A tiny deterministic generator (no dependency, same numbers everywhere).
@@ -150,13 +138,7 @@ fn max_error(t: &PreintTable, lut: &Lut1d, samples: usize, stride: usize) -> (f6
                 1.0,
                 samples,
             );
-            let got = t.at(i, j);
-            for c in 0..4 {
-                let e = (f64::from(got[c]) - want[c]).abs();
-                if e > worst.0 {
-                    worst = (e, i, j);
-                }
-            }
+            support::track_worst(&mut worst, t.at(i, j), want, i, j);
         }
     }
     worst

@@ -6,6 +6,8 @@
 
 #![expect(clippy::unwrap_used, reason = "tests: a panic is a failure")]
 
+mod support;
+
 use voltf_core::Progress;
 use voltf_core::preint::{PreintParams, PreintTable, preintegrate_tf};
 use voltf_core::tf::{ColorNode, ColorSpace, Gaussian, OpacityNode, Tf1d};
@@ -85,27 +87,6 @@ fn on_centres_tf(n: usize) -> Tf1d {
     tf
 }
 
-/// The segment from `sf` to `sb` over `d` world units, composited from `samples` homogeneous
-/// pieces of the TF itself (midpoint rule), opacity per unit distance `unit`.
-fn reference(tf: &Tf1d, sf: f64, sb: f64, d: f64, unit: f64, samples: usize) -> [f64; 4] {
-    let mut acc = [0.0f64; 4];
-    let piece = d / samples as f64;
-    for k in 0..samples {
-        let w = (k as f64 + 0.5) / samples as f64;
-        let [r, g, b, a] = tf.rgba_at((1.0 - w) * sf + w * sb);
-        let sigma = -(1.0 - a.min(1.0 - 1e-6)).ln() / unit;
-        let alpha = 1.0 - (-sigma * piece).exp();
-        let t = 1.0 - acc[3];
-        acc = [
-            acc[0] + t * r * alpha,
-            acc[1] + t * g * alpha,
-            acc[2] + t * b * alpha,
-            acc[3] + t * alpha,
-        ];
-    }
-    acc
-}
-
 fn table(tf: &Tf1d, size: usize, d: f64) -> PreintTable {
     preintegrate_tf(
         tf,
@@ -131,21 +112,14 @@ fn max_error(tf: &Tf1d, t: &PreintTable, stride: usize) -> (f64, usize, usize) {
     let mut worst = (0.0, 0, 0);
     for (i, j) in entries {
         let samples = 1024.max(64 * i.abs_diff(j));
-        let want = reference(
-            tf,
-            t.scalar_at(i),
-            t.scalar_at(j),
+        let want = support::dense_segment(
+            |s| tf.rgba_at(s),
+            [t.scalar_at(i), t.scalar_at(j)],
             t.params.step_len_world,
             1.0,
             samples,
         );
-        let got = t.at(i, j);
-        for c in 0..4 {
-            let e = (f64::from(got[c]) - want[c]).abs();
-            if e > worst.0 {
-                worst = (e, i, j);
-            }
-        }
+        support::track_worst(&mut worst, t.at(i, j), want, i, j);
     }
     worst
 }

@@ -1,5 +1,5 @@
 //! What the subcommands share: the one-line stderr note, preset loading with its notes, the
-//! preset-format parser and the stdout result line.
+//! preset-format parser, the pre-integrated table of a preset and the stdout result line.
 
 /// Parses a `--from`/`--to` preset format name.
 pub fn parse_preset_format(name: &str) -> Result<voltf_core::preset::PresetFormat, String> {
@@ -22,6 +22,21 @@ pub fn note(path: &std::path::Path, text: &str) {
     {
         eprintln!("note: {}: {text}", path.display());
     }
+}
+
+/// The pre-integrated table of `tf` and `iso` (preset `name` of file `path`), the error naming
+/// both.
+pub fn preintegrate_preset(
+    path: &std::path::Path,
+    name: &str,
+    tf: &voltf_core::tf::Tf1d,
+    iso: &[voltf_core::tf::IsoSurface],
+    params: &voltf_core::preint::PreintParams,
+    progress: &voltf_core::Progress,
+) -> anyhow::Result<voltf_core::preint::PreintTable> {
+    use anyhow::Context as _;
+    voltf_core::preint::preintegrate_tf(tf, iso, params, progress)
+        .with_context(|| format!("{}: cannot pre-integrate preset {name:?}", path.display()))
 }
 
 /// Reads preset `name` (or the first) from `path`, printing one note per thing the reader

@@ -168,14 +168,14 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
     // workbench, whose pool is long running, not the process's one-off thread start.
     rayon::broadcast(|_| ());
     let start = Instant::now();
-    let table = preint::preintegrate_tf(&preset.tf1d, iso, &params, &Progress::new())
-        .with_context(|| {
-            format!(
-                "{}: cannot pre-integrate preset {:?}",
-                args.preset.display(),
-                preset.name
-            )
-        })?;
+    let table = common::preintegrate_preset(
+        &args.preset,
+        &preset.name,
+        &preset.tf1d,
+        iso,
+        &params,
+        &Progress::new(),
+    )?;
     let elapsed = start.elapsed();
 
     match mode {

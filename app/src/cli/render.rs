@@ -7,7 +7,6 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use voltf_core::Progress;
-use voltf_core::preint;
 use voltf_core::preset::{Light, PresetFormat};
 use voltf_render::device::{AdapterPreference, headless_gpu};
 use voltf_render::volume_texture::DEFAULT_MAX_TEXTURE_BYTES;
@@ -331,14 +330,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         if technique == Technique::Iso && preset.iso.iter().all(|s| !s.enabled) {
             common::note(&args.preset, "the preset has no enabled iso-surface");
         }
-        let table = preint::preintegrate_tf(&spec.tf, &spec.iso, &spec.params, &progress)
-            .with_context(|| {
-                format!(
-                    "{}: cannot pre-integrate preset {:?}",
-                    args.preset.display(),
-                    preset.name
-                )
-            })?;
+        let table = common::preintegrate_preset(
+            &args.preset,
+            &preset.name,
+            &spec.tf,
+            &spec.iso,
+            &spec.params,
+            &progress,
+        )?;
         tables.table = Some(Versioned {
             generation: 0,
             serial: 1,
