@@ -5,7 +5,10 @@
 //! opacity unit distance 1. The `preint_shapes` group times exact and fast tables of 256² and
 //! 1024² entries for the LUT shapes of the accuracy tests (`core/tests/preint.rs`: a smooth
 //! ramp, a thin peak, a step and an opaque band over [0, 255]), since the exact method's cell
-//! plan depends on how sharply the TF changes. Run with
+//! plan depends on how sharply the TF changes. The `preint_random40` group times the TF the
+//! targets are set on: `core/benches/data/random-40.json` (40 colour and 40 opacity nodes at
+//! random over [0, 1000]), integrated from the TF itself at d = 0.5, as
+//! `voltf preintegrate --preset core/benches/data/random-40.json --step 0.5 --time` does. Run with
 //! `cargo bench -p voltf-core --bench preint`; throughput is reported in table entries per
 //! second.
 
@@ -220,6 +223,36 @@ fn tables(c: &mut Criterion) {
     );
 }
 
+/// The 40 + 40-node random TF of `core/benches/data/random-40.json` from the TF itself, at
+/// d = 0.5 over its [0, 1000]: the path and the TF of the pre-integration targets.
+fn random40(c: &mut Criterion) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/data/random-40.json");
+    let preset = match voltf_core::preset::files::load(&path, None, None) {
+        Ok(imported) => imported.preset,
+        Err(e) => panic!("{e}"),
+    };
+    let range = preset.value_range.unwrap_or([0.0, 1000.0]);
+    let mut group = table_group(c, "preint_random40");
+    for n in [256, 1024] {
+        let params = PreintParams {
+            opacity_unit_distance: preset.opacity_unit_distance,
+            ..PreintParams::new(n, range, 0.5)
+        };
+        group.throughput(Throughput::Elements((n * n) as u64));
+        group.bench_function(format!("exact_{n}_tf"), |b| {
+            b.iter(|| {
+                preintegrate_tf(
+                    black_box(&preset.tf1d),
+                    &[],
+                    black_box(&params),
+                    &Progress::new(),
+                )
+            });
+        });
+    }
+    group.finish();
+}
+
 /// Each of [`SHAPES`] tabulated at N texels, exact and fast, N = 256 and 1024.
 fn shapes(c: &mut Criterion) {
     let mut group = table_group(c, "preint_shapes");
@@ -246,5 +279,5 @@ fn shapes(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, tables, shapes);
+criterion_group!(benches, random40, tables, shapes);
 criterion_main!(benches);

@@ -8,11 +8,13 @@
 //! cancel it from another thread.
 
 pub mod atomic_write;
+pub mod bricks;
 pub mod error;
 pub mod gradient;
 pub mod histogram;
 pub mod io;
 pub mod limits;
+pub mod orientation;
 pub mod preint;
 pub mod preset;
 pub mod progress;
@@ -23,6 +25,7 @@ pub mod voxel;
 
 pub use error::{LoadError, Problem};
 pub use limits::Limits;
+pub use orientation::{Orientation, PatientFrame};
 pub use progress::{Cancelled, Progress};
-pub use volume::{Orientation, Volume};
+pub use volume::Volume;
 pub use voxel::{VoxelData, VoxelType};

@@ -1,25 +1,7 @@
 //! The [`Volume`]: a 3D scalar grid with spacing, orientation and its finite value range.
 
 use crate::voxel::Voxel;
-use crate::{VoxelData, VoxelType, with_voxels};
-
-/// Where a volume sits in world (patient / scanner) space.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Orientation {
-    /// World position of the centre of voxel (0, 0, 0).
-    pub origin: [f64; 3],
-    /// Unit direction of the volume's x, y and z axes in world space (`directions[axis]`).
-    pub directions: [[f64; 3]; 3],
-}
-
-impl Default for Orientation {
-    fn default() -> Self {
-        Self {
-            origin: [0.0; 3],
-            directions: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
-        }
-    }
-}
+use crate::{Orientation, VoxelData, VoxelType, with_voxels};
 
 /// A scalar volume: `dims[0] × dims[1] × dims[2]` voxels, x fastest in memory.
 ///

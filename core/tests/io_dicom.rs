@@ -111,6 +111,11 @@ fn real_brain_series_in_position_order() {
     for (a, b) in o.directions[0].iter().zip(&iop[0..3]) {
         assert!((a - b).abs() < 1e-6);
     }
+    assert_eq!(
+        o.frame,
+        Some(voltf_core::PatientFrame::Lps),
+        "DICOM places in LPS"
+    );
 
     // Every slice's voxels against that file's raw pixel data (the full parse works for all
     // but brain_001, whose trailing padding it rejects: that one is checked by elimination).

@@ -11,7 +11,9 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use voltf_core::io::metaimage::read;
-use voltf_core::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData, VoxelType};
+use voltf_core::{
+    Limits, LoadError, Orientation, PatientFrame, Problem, Progress, Volume, VoxelData, VoxelType,
+};
 
 fn load(path: &Path) -> Result<Volume, LoadError> {
     read(path, &Limits::default(), &Progress::new())
@@ -280,6 +282,7 @@ fn orientation_spacing_and_case_insensitive_keys() {
         Some(&Orientation {
             origin: [-10.0, 20.5, 3.0],
             directions: [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+            frame: Some(PatientFrame::Lps),
         })
     );
     for key in ["Position", "Origin"] {

@@ -372,6 +372,11 @@ fn orientation_from_sform_then_qform() {
     assert!(close(o.directions[0], [0.0, -1.0, 0.0]), "{o:?}");
     assert!(close(o.directions[1], [1.0, 0.0, 0.0]), "{o:?}");
     assert!(close(o.directions[2], [0.0, 0.0, 1.0]), "{o:?}");
+    assert_eq!(
+        o.frame,
+        Some(voltf_core::PatientFrame::Ras),
+        "NIfTI places in RAS"
+    );
 
     // qform only: 90° about z (d = sin 45°), qfac -1 flips z.
     h.sform_code = 0;

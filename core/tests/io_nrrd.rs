@@ -12,7 +12,9 @@ use std::time::Instant;
 
 use voltf_core::io::nrrd::read;
 use voltf_core::io::nrrd_write::{NrrdEncoding, write};
-use voltf_core::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
+use voltf_core::{
+    Limits, LoadError, Orientation, PatientFrame, Problem, Progress, Volume, VoxelData,
+};
 
 const MRI_HEAD: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -415,6 +417,7 @@ fn spacings_and_space_directions() {
         Some(&Orientation {
             origin: [10.5, -20.0, 30.0],
             directions: [[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+            frame: Some(PatientFrame::Lps),
         })
     );
 
@@ -1053,6 +1056,19 @@ fn round_trip_raw_and_gzip() {
         .with_orientation(Orientation {
             origin: [-12.25, 3.5, 100.0],
             directions: [[0.6, 0.8, 0.0], [-0.8, 0.6, 0.0], [0.0, 0.0, -1.0]],
+            frame: None,
+        }),
+        Volume::new(
+            "ras",
+            [2, 3, 2],
+            [1.0, 1.5, 2.0],
+            VoxelData::U8((0..12).collect()),
+        )
+        .unwrap()
+        .with_orientation(Orientation {
+            origin: [1.0, 2.0, 3.0],
+            directions: [[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]],
+            frame: Some(PatientFrame::Ras),
         }),
     ];
     for volume in &volumes {

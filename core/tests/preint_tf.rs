@@ -9,7 +9,7 @@
 mod support;
 
 use voltf_core::Progress;
-use voltf_core::preint::{PreintParams, PreintTable, preintegrate_tf};
+use voltf_core::preint::{LinearTf, PreintParams, PreintTable, linear_tf, preintegrate_tf};
 use voltf_core::tf::{ColorNode, ColorSpace, Gaussian, OpacityNode, Tf1d};
 
 /// A tiny deterministic generator (no dependency, same numbers everywhere).
@@ -162,6 +162,56 @@ fn the_diagonal_is_the_closed_form() {
                     want[c]
                 );
             }
+        }
+    }
+}
+
+/// The pieces follow the TF within twice their tolerance (it is checked at each piece's quarter
+/// points) everywhere: on exactly linear stretches
+/// (taken without probing), next to a Gaussian's support ends (where it jumps) and next to
+/// coincident nodes (a jump in colour and in opacity).
+#[test]
+fn the_pieces_follow_the_tf_next_to_its_jumps() {
+    let mut jumpy = random_tf(7, ColorSpace::Rgb);
+    for node in &mut jumpy.opacity {
+        node.midpoint = 0.5;
+        node.sharpness = 0.0;
+    }
+    let (cx, ox) = (jumpy.colors[10].x, jumpy.opacity[20].x);
+    jumpy.colors.push(ColorNode {
+        x: cx,
+        rgb: [1.0, 0.0, 1.0],
+    });
+    jumpy.opacity.push(OpacityNode::linear(ox, 0.95));
+    jumpy.sort();
+    for tf in [random_tf(1, ColorSpace::Rgb), jumpy] {
+        let pieces = LinearTf::from_tf1d(&tf, RANGE, 128);
+        let jumps: Vec<f64> = tf
+            .gaussians
+            .iter()
+            .flat_map(Gaussian::support)
+            .chain([cx, ox])
+            .collect();
+        for k in 0..100_000 {
+            let s = RANGE[0] + (RANGE[1] - RANGE[0]) * (k as f64 + 0.37) / 100_000.0;
+            if jumps.iter().any(|j| (s - j).abs() < 1e-6) {
+                continue;
+            }
+            let (got, want) = (pieces.at(s), tf.rgba_at(s));
+            for c in 0..3 {
+                assert!(
+                    (got[c] - want[c]).abs() <= 2.0 * linear_tf::TOLERANCE,
+                    "colour {c} at {s}: {} vs {}",
+                    got[c],
+                    want[c]
+                );
+            }
+            assert!(
+                (got[3] - want[3]).abs() <= 2.0 * linear_tf::TOLERANCE * (1.0 - want[3]).max(1e-3),
+                "opacity at {s}: {} vs {}",
+                got[3],
+                want[3]
+            );
         }
     }
 }

@@ -134,7 +134,7 @@ fn rich_preset() -> Preset {
     ];
     p.render.technique = Technique::Tf2d;
     p.render.step = 0.25;
-    p.render.jitter = true;
+    p.render.jitter = Some(true);
     p.render.background = [0.1, 0.2, 0.3];
     p.render.shading.enabled = true;
     p.render.shading.shininess = 64.0;

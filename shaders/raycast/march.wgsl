@@ -73,24 +73,37 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     // (t = 0), so a camera inside the volume sees from the near plane on.
     let tc = ray_box(origin, inv, params.clip_lo, params.clip_hi);
     var t0 = max(tc.x, 0.0);
-    let t1 = tc.y;
+    var t1 = tc.y;
+    // Each clip plane keeps one side: along the ray dot(n, x) + w = side + t·rate, so t is
+    // bounded below where the ray runs into the kept side and above where it runs out (the
+    // bound written as the box's (lo − o)·(1/d), so a plane on a box face clips identically).
+    for (var i = 0u; i < params.clip_plane_count; i = i + 1u) {
+        let plane = params.clip_planes[i];
+        let side = dot(plane.xyz, origin) + plane.w;
+        let rate = dot(plane.xyz, dir);
+        if rate > 0.0 {
+            t0 = max(t0, -side * (1.0 / rate));
+        } else if rate < 0.0 {
+            t1 = min(t1, -side * (1.0 / rate));
+        } else if side < 0.0 {
+            t1 = -1.0;
+        }
+    }
     var acc = vec4<f32>(0.0);
     if t1 > t0 {
-        acc = march(origin, dir, dir_world, t0, t1, frag.xy);
+        if CLASSIFY >= CLASSIFY_MIP {
+            acc = intensity(origin, dir, t0, t1, frag.xy);
+        } else {
+            acc = march(origin, dir, inv, dir_world, t0, t1, frag.xy);
+        }
     }
     let composited = acc.rgb + (1.0 - acc.a) * back_background;
     return vec4<f32>(mix(composited, params.outline_rgb, front_edge), 1.0);
 }
 
-// Front-to-back compositing from t0 to t1 (volume-space ray parameter): premultiplied RGBA.
-fn march(
-    origin: vec3<f32>,
-    dir: vec3<f32>,
-    dir_world: vec3<f32>,
-    t_enter: f32,
-    t1: f32,
-    pixel: vec2<f32>,
-) -> vec4<f32> {
+// The first sample's t (jittered by a per-pixel fraction of the step when asked) and the
+// number of samples from there to t1, at most max_steps: every technique samples there.
+fn ray_samples(t_enter: f32, t1: f32, pixel: vec2<f32>) -> vec2<f32> {
     let step = params.step_len_world;
     var t0 = t_enter;
     if params.jitter != 0u {
@@ -98,6 +111,79 @@ fn march(
     }
     let span = max(t1 - t0, 0.0);
     let steps = min(u32(floor(span / step)) + 1u, u32(params.max_steps));
+    return vec2<f32>(t0, f32(steps));
+}
+
+// The largest (MIP), smallest (MinIP) or mean (average) value of the samples from t0 to t1, at
+// the positions `march` samples, through the 1D TF: its colour, and its opacity uncorrected (a
+// window on the value, not an extinction) as the pixel's alpha. Premultiplied RGBA.
+fn intensity(
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    t_enter: f32,
+    t1: f32,
+    pixel: vec2<f32>,
+) -> vec4<f32> {
+    let step = params.step_len_world;
+    let samples = ray_samples(t_enter, t1, pixel);
+    let t0 = samples.x;
+    let steps = u32(samples.y);
+    var lowest = 3.0e38;
+    var highest = -3.0e38;
+    var sum = 0.0;
+    for (var k = 0u; k < steps; k = k + 1u) {
+        let s = sample_volume(origin + dir * (t0 + f32(k) * step));
+        lowest = min(lowest, s);
+        highest = max(highest, s);
+        sum = sum + s;
+    }
+    var v = sum / f32(steps);
+    if CLASSIFY == CLASSIFY_MIP {
+        v = highest;
+    } else if CLASSIFY == CLASSIFY_MINIP {
+        v = lowest;
+    }
+    let tf = lut_at(v * params.lut_scale + params.lut_offset);
+    let a = clamp(tf.a, 0.0, 1.0);
+    return vec4<f32>(tf.rgb * a, a);
+}
+
+// The region of empty space around p: (t where the ray leaves it, 1) when p's brick is at
+// distance d > 0 from every brick the classification may colour — so the cube of bricks within
+// d − 1 of it is empty — else (t where the ray leaves p's brick, 0).
+fn empty_region(origin: vec3<f32>, inv: vec3<f32>, p: vec3<f32>) -> vec2<f32> {
+    let texels = vec3<f32>(textureDimensions(volume));
+    let counts = vec3<i32>(textureDimensions(brick_distance));
+    let brick = clamp(
+        vec3<i32>(floor(p * texels / params.brick_voxels)),
+        vec3<i32>(0),
+        counts - vec3<i32>(1),
+    );
+    let d = i32(textureLoad(brick_distance, brick, 0).r);
+    let reach = vec3<i32>(max(d - 1, 0));
+    let lo = vec3<f32>(brick - reach) * params.brick_voxels / texels;
+    let hi = vec3<f32>(brick + reach + vec3<i32>(1)) * params.brick_voxels / texels;
+    return vec2<f32>(ray_box(origin, inv, lo, hi).y, select(0.0, 1.0, d > 0));
+}
+
+// Front-to-back compositing from t0 to t1 (volume-space ray parameter): premultiplied RGBA.
+// With SKIPPING, a sample in an empty region jumps to the region's last sample: every sample
+// (or segment) in between adds exactly nothing, the samples keep their positions t0 + k·step,
+// and the jump's target is sampled as the front of the next segment, so the image is the
+// same as without skipping.
+fn march(
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    inv: vec3<f32>,
+    dir_world: vec3<f32>,
+    t_enter: f32,
+    t1: f32,
+    pixel: vec2<f32>,
+) -> vec4<f32> {
+    let step = params.step_len_world;
+    let samples = ray_samples(t_enter, t1, pixel);
+    let t0 = samples.x;
+    let steps = u32(samples.y);
     let exponent = params.step_over_unit;
     let rescale = params.table_rescale;
     let classify = CLASSIFY;
@@ -109,8 +195,28 @@ fn march(
     // The gradient at the previous sample, when it was computed there.
     var g_prev = vec3<f32>(0.0);
     var g_prev_valid = false;
+    // The first sample at which to look the brick distances up again (after an occupied brick).
+    var look_from = 0u;
     for (var k = 0u; k < steps; k = k + 1u) {
         let p = origin + dir * (t0 + f32(k) * step);
+        if SKIPPING && k >= look_from {
+            let region = empty_region(origin, inv, p);
+            // The last sample inside the region (or the brick).
+            let last = min(u32(max(floor((region.x - t0) / step), f32(k))), steps - 1u);
+            if region.y == 0.0 {
+                look_from = last + 1u;
+            } else if last + 1u >= steps {
+                break;
+            } else if last > k {
+                k = last;
+                if classify != CLASSIFY_PRE {
+                    s_prev = sample_volume(origin + dir * (t0 + f32(k) * step));
+                }
+                g_prev = vec3<f32>(0.0);
+                g_prev_valid = false;
+                continue;
+            }
+        }
         var s = s_prev;
         if k > 0u && classify != CLASSIFY_PRE {
             s = sample_volume(p);

@@ -46,6 +46,9 @@ struct Params {
     gradient_scale: f32,
     // Up to four iso values in texel units (sorted), for shading at the iso crossing.
     iso_values: vec4<f32>,
+    // The enabled clip planes (the first clip_plane_count), volume space: (n, w) keeps the
+    // points x with dot(n, x) + w >= 0.
+    clip_planes: array<vec4<f32>, 6>,
     // The target size in pixels.
     viewport_px: vec2<f32>,
     // TF coordinates u = texel · scale + offset: the 1D LUT, the pre-integrated table, the 2D
@@ -70,6 +73,9 @@ struct Params {
     diffuse: f32,
     specular: f32,
     shininess: f32,
+    clip_plane_count: u32,
+    // The brick edge of the distance texture, volume texels.
+    brick_voxels: f32,
 }
 
 // The classification (CLASSIFY_*), fixed per pipeline so that only its branch is compiled.
@@ -81,11 +87,17 @@ override FILTER: u32 = 0u;
 // Gradients from the precomputed texture (one filtered fetch) instead of central differences
 // of the reconstructed field (six reconstructions).
 override GRADIENT_TEXTURE: bool = false;
+// Empty-space skipping: leap over bricks brick_distance marks empty.
+override SKIPPING: bool = false;
 
 const CLASSIFY_POST: u32 = 0u;
 const CLASSIFY_TABLE: u32 = 1u;
 const CLASSIFY_PRE: u32 = 2u;
 const CLASSIFY_TF2D: u32 = 3u;
+// Intensity projections: one value per ray through the 1D TF.
+const CLASSIFY_MIP: u32 = 4u;
+const CLASSIFY_MINIP: u32 = 5u;
+const CLASSIFY_AVERAGE: u32 = 6u;
 const FILTER_TRICUBIC: u32 = 1u;
 const OPAQUE_ENOUGH: f32 = 0.99;
 
@@ -102,3 +114,6 @@ const OPAQUE_ENOUGH: f32 = 0.99;
 // Precomputed voxel gradients (rgba16float, xyz / gradient_scale), filtered by gradient_sampler.
 @group(0) @binding(7) var gradients: texture_3d<f32>;
 @group(0) @binding(8) var gradient_sampler: sampler;
+// Per brick of brick_voxels³ texels: 0 where the classification may colour a sample, else the
+// chessboard distance in bricks to the nearest such brick (every brick nearer is empty).
+@group(0) @binding(9) var brick_distance: texture_3d<u32>;

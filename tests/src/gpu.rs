@@ -116,3 +116,29 @@ impl TestGpu {
 pub fn loud_skip_notice(text: &str) {
     eprintln!("{text}");
 }
+
+/// The frame of `preset`'s recipe for `view` on `context`, with the 1D LUT as its only table
+/// (post-classification and the intensity projections).
+///
+/// # Panics
+/// When the frame fails (a test failure).
+pub fn render_with_lut(
+    context: &voltf_render::GpuContext,
+    volume: &std::sync::Arc<voltf_core::Volume>,
+    preset: &voltf_core::preset::Preset,
+    view: &voltf_render::View,
+) -> voltf_render::Image {
+    let recipe = voltf_render::Recipe::new(volume, preset, view);
+    let tables = voltf_render::SceneTables {
+        lut: Some(voltf_render::Versioned {
+            generation: 1,
+            serial: 1,
+            value: std::sync::Arc::new(recipe.lut.clone()),
+        }),
+        ..voltf_render::SceneTables::default()
+    };
+    match context.render_image(volume, &tables, &recipe.params) {
+        Ok(image) => image,
+        Err(e) => panic!("{}: {e}", volume.name()),
+    }
+}

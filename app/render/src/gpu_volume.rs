@@ -1,9 +1,10 @@
-//! A volume uploaded to one device, shared by every [`Renderer`](crate::Renderer) that draws
+//! A volume uploaded to one device (with its brick ranges for empty-space skipping), shared by every [`Renderer`](crate::Renderer) that draws
 //! it there: the viewport, the compare views and the exports read the same textures instead
 //! of uploading the volume again.
 
 use voltf_core::Volume;
 
+use crate::empty_space::BrickGrids;
 use crate::error::RenderError;
 use crate::gradient_texture::{self, GradientTexture};
 use crate::params::RendererOptions;
@@ -18,6 +19,8 @@ pub struct GpuVolume {
     /// Trilinear reconstruction uses the linear sampler ([`RendererOptions::sampler_filtering`]
     /// on a filterable format).
     pub sampler_trilinear: bool,
+    /// The brick ranges empty-space skipping reads.
+    pub bricks: BrickGrids,
 }
 
 impl GpuVolume {
@@ -40,10 +43,12 @@ impl GpuVolume {
             None
         };
         let sampler_trilinear = options.sampler_filtering && texture.is_filterable();
+        let bricks = BrickGrids::build(volume, &texture);
         Ok(Self {
             texture,
             gradients,
             sampler_trilinear,
+            bricks,
         })
     }
 }

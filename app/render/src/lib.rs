@@ -19,12 +19,14 @@ pub mod blit;
 pub mod camera;
 pub mod device;
 pub mod device_health;
+pub mod empty_space;
 mod error;
 pub mod gpu_context;
 pub mod gpu_volume;
 pub mod gradient_texture;
 pub mod offscreen;
 mod params;
+pub mod placement;
 pub mod preclass;
 pub mod raycast;
 pub mod recipe;
@@ -44,12 +46,14 @@ pub use gpu_context::GpuContext;
 pub use gpu_volume::GpuVolume;
 pub use offscreen::Image;
 pub use params::{
-    BlinnPhong, ClipBox, Filter, FrameInfo, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
+    BlinnPhong, ClipBox, ClipPlane, Filter, FrameInfo, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
     OUTLINE_WIDTH_PX, RenderParams, RendererOptions,
 };
+pub use placement::{AnatomicalView, Placement};
+pub use raycast::MAX_CLIP_PLANES;
 pub use recipe::{Recipe, View, step_len_world, table_range};
 pub use renderer::Renderer;
 pub use scene_tables::{SceneTables, Uploaded, Versioned};
 pub use viewport_target::{PreparedFrame, ViewportTarget};
-pub use voltf_core::preset::{Light, Technique};
+pub use voltf_core::preset::{Light, Projection, Technique};
 pub use volume_texture::VolumeTexture;

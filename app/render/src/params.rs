@@ -4,7 +4,7 @@
 
 use crate::camera::OrbitCamera;
 use crate::volume_texture;
-use voltf_core::preset::{Light, Technique};
+use voltf_core::preset::{Light, Projection, Technique};
 
 /// The most samples one ray takes, whatever the step.
 pub const MAX_STEPS_PER_RAY: u32 = 1 << 20;
@@ -36,6 +36,9 @@ pub struct FrameInfo {
     /// frame's step d′ ([`RenderParams::allow_table_rescale`]): an approximation until the
     /// table is recomputed.
     pub table_rescale: Option<f64>,
+    /// With empty-space skipping, the fraction of bricks the classification leaves empty
+    /// (`None`: the frame did not skip).
+    pub empty_bricks: Option<f64>,
 }
 
 /// An axis-aligned box in volume-normalized coordinates ([0, 1]³ is the whole volume).
@@ -52,6 +55,27 @@ impl Default for ClipBox {
         Self {
             min: [0.0; 3],
             max: [1.0; 3],
+        }
+    }
+}
+
+/// A clip plane in volume-normalized coordinates: it keeps the side its normal points to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClipPlane {
+    /// A point on the plane.
+    pub point: [f64; 3],
+    /// The normal (any non-zero length), towards the kept side.
+    pub normal: [f64; 3],
+    /// Whether the plane clips.
+    pub enabled: bool,
+}
+
+impl Default for ClipPlane {
+    fn default() -> Self {
+        Self {
+            point: [0.5; 3],
+            normal: [1.0, 0.0, 0.0],
+            enabled: false,
         }
     }
 }
@@ -82,6 +106,10 @@ impl Default for BlinnPhong {
 
 /// Everything one frame depends on besides the volume and the tables.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[expect(
+    clippy::struct_excessive_bools,
+    reason = "independent switches of one frame, as the CLI's flags"
+)]
 pub struct RenderParams {
     /// Width and height, pixels.
     pub size: [u32; 2],
@@ -105,10 +133,14 @@ pub struct RenderParams {
     pub shading: bool,
     /// The shading coefficients.
     pub lighting: BlinnPhong,
-    /// The light: a headlight, or fixed in world space (the direction its rays travel).
+    /// The light: a headlight, or fixed in the scene (the direction its rays travel).
     pub light: Light,
     /// Rays march only through this box (intersected with the volume's).
     pub clip: ClipBox,
+    /// … and only on the kept side of each enabled plane.
+    /// (Six, [`MAX_CLIP_PLANES`](crate::MAX_CLIP_PLANES): the literal works around a rustc
+    /// 1.95 ICE on closures copying a struct whose array length is a path constant.)
+    pub clip_planes: [ClipPlane; 6],
     /// Draw the volume box's edges in this colour (linear RGB), [`OUTLINE_WIDTH_PX`] wide:
     /// edges where rays enter the box are drawn over the volume, edges where they leave it are
     /// drawn behind it, so material in front dims them and opaque material hides them.
@@ -125,6 +157,12 @@ pub struct RenderParams {
     pub allow_table_rescale: bool,
     /// Jitter each ray's start by a deterministic per-pixel fraction of the step.
     pub jitter: bool,
+    /// Perspective or orthographic.
+    pub projection: Projection,
+    /// Rays leap over bricks the classification leaves empty (post, pre, pre-integrated, iso
+    /// and the 2D TF; the intensity projections read every sample). The image is the same
+    /// either way (`tests/tests/gpu/skipping.rs`); only the time differs.
+    pub empty_space_skipping: bool,
     /// Background colour, linear RGB in [0, 1].
     pub background: [f32; 3],
 }
@@ -141,10 +179,13 @@ impl Default for RenderParams {
             lighting: BlinnPhong::default(),
             light: Light::Headlight,
             clip: ClipBox::default(),
+            clip_planes: [ClipPlane::default(); 6],
             outline: None,
             filter: Filter::Trilinear,
             allow_table_rescale: false,
             jitter: false,
+            projection: Projection::Perspective,
+            empty_space_skipping: true,
             background: [0.0; 3],
         }
     }
@@ -178,3 +219,5 @@ impl Default for RendererOptions {
         }
     }
 }
+
+const _: () = assert!(crate::raycast::MAX_CLIP_PLANES == 6);

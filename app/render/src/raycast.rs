@@ -7,6 +7,9 @@ use voltf_core::preset::Technique;
 /// The colour format the pass renders into.
 pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
+/// The most clip planes a frame takes.
+pub const MAX_CLIP_PLANES: usize = 6;
+
 /// How the shader classifies a sample (its `CLASSIFY` override): the techniques that share a
 /// shader path share a value (pre-integrated and iso both read the table).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -19,11 +22,17 @@ pub enum Classification {
     Pre = 2,
     /// The 2D TF over (value, gradient magnitude) (`CLASSIFY_TF2D`).
     Tf2d = 3,
+    /// The largest value along the ray, through the LUT (`CLASSIFY_MIP`).
+    Mip = 4,
+    /// The smallest value along the ray, through the LUT (`CLASSIFY_MINIP`).
+    Minip = 5,
+    /// The mean value along the ray, through the LUT (`CLASSIFY_AVERAGE`).
+    Average = 6,
 }
 
 impl Classification {
     /// How many the shader knows.
-    pub const COUNT: usize = 4;
+    pub const COUNT: usize = 7;
 
     /// The shader path of `technique`.
     pub fn of(technique: Technique) -> Self {
@@ -32,6 +41,9 @@ impl Classification {
             Technique::Post => Self::Post,
             Technique::Preintegrated | Technique::Iso => Self::Table,
             Technique::Tf2d => Self::Tf2d,
+            Technique::Mip => Self::Mip,
+            Technique::Minip => Self::Minip,
+            Technique::Average => Self::Average,
         }
     }
 }
@@ -45,6 +57,10 @@ pub const FILTER_TRICUBIC: u32 = 1;
 /// holds only its own branches (lavapipe runs both sides of a branch on a uniform value, and a
 /// shader with every branch live ran post-classification about twice as slowly).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[expect(
+    clippy::struct_excessive_bools,
+    reason = "one per boolean override constant of the shader"
+)]
 pub struct Variant {
     /// The classification path.
     pub classification: Classification,
@@ -54,22 +70,26 @@ pub struct Variant {
     pub tricubic: bool,
     /// Gradients from the precomputed texture instead of central differences.
     pub gradient_texture: bool,
+    /// Leap over empty bricks.
+    pub skipping: bool,
 }
 
 impl Variant {
     /// How many variants there are.
-    pub const COUNT: usize = Classification::COUNT * 8;
+    pub const COUNT: usize = Classification::COUNT * 16;
 
     /// A dense index in `0..COUNT`.
     fn index(self) -> usize {
-        (((self.classification as usize) * 2 + usize::from(self.shading)) * 2
+        ((((self.classification as usize) * 2 + usize::from(self.shading)) * 2
             + usize::from(self.tricubic))
             * 2
-            + usize::from(self.gradient_texture)
+            + usize::from(self.gradient_texture))
+            * 2
+            + usize::from(self.skipping)
     }
 
     /// The override constants.
-    fn constants(self) -> [(&'static str, f64); 4] {
+    fn constants(self) -> [(&'static str, f64); 5] {
         let filter = if self.tricubic {
             FILTER_TRICUBIC
         } else {
@@ -83,6 +103,7 @@ impl Variant {
                 "GRADIENT_TEXTURE",
                 f64::from(u8::from(self.gradient_texture)),
             ),
+            ("SKIPPING", f64::from(u8::from(self.skipping))),
         ]
     }
 }
@@ -95,16 +116,14 @@ macro_rules! uniform_block {
         $(#[$meta:meta])* pub struct $name:ident {
             $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)*
         }
-        $(#[$pad_meta:meta])* padding $pad:ident: $pad_ty:ty;
     ) => {
         $(#[$meta])*
         pub struct $name {
             $($(#[$field_meta])* pub $field: $ty,)*
-            $(#[$pad_meta])* pub $pad: $pad_ty,
         }
 
         impl $name {
-            /// Each field's name and byte offset, in declaration order (the padding left out).
+            /// Each field's name and byte offset, in declaration order.
             pub const FIELDS: &[(&str, usize)] =
                 &[$((stringify!($field), std::mem::offset_of!($name, $field)),)*];
         }
@@ -155,6 +174,9 @@ uniform_block! {
         pub gradient_scale: f32,
         /// Up to four iso values in texel units, for shading at the iso crossing.
         pub iso_values: [f32; 4],
+        /// The enabled clip planes (the first `clip_plane_count`), volume space: (n, w) keeps
+        /// the points x with n·x + w ≥ 0.
+        pub clip_planes: [[f32; 4]; MAX_CLIP_PLANES],
         /// The target size, pixels.
         pub viewport_px: [f32; 2],
         /// 1D LUT coordinate u = texel · scale + offset.
@@ -189,10 +211,11 @@ uniform_block! {
         pub specular: f32,
         /// Specular exponent.
         pub shininess: f32,
+        /// How many of `clip_planes` are set.
+        pub clip_plane_count: u32,
+        /// The brick edge of the distance texture, volume texels.
+        pub brick_voxels: f32,
     }
-    /// The padding WGSL puts at the end of a struct of alignment 16 (344 → 352 bytes): not a
-    /// member of the WGSL struct, so [`RaycastUniforms::FIELDS`] leaves it out.
-    padding tail_padding: [u32; 2];
 }
 
 /// The pipeline and its bind group layout.
@@ -248,6 +271,16 @@ impl RaycastPipeline {
                 texture_entry(5, wgpu::TextureViewDimension::D3, false),
                 texture_entry(6, wgpu::TextureViewDimension::D2, false),
                 texture_entry(7, wgpu::TextureViewDimension::D3, true),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 9,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Uint,
+                        view_dimension: wgpu::TextureViewDimension::D3,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
                 wgpu::BindGroupLayoutEntry {
                     binding: 8,
                     visibility: wgpu::ShaderStages::FRAGMENT,
@@ -305,7 +338,7 @@ impl RaycastPipeline {
             bind_group_layout,
             layout,
             module,
-            pipelines: Default::default(),
+            pipelines: std::array::from_fn(|_| None),
         }
     }
 

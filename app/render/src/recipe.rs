@@ -117,7 +117,8 @@ impl Recipe {
                 shininess: shading.shininess as f32,
             },
             light: shading.light,
-            jitter: preset.render.jitter,
+            jitter: preset.render.jitters(technique),
+            projection: preset.render.projection,
             background: [bg[0] as f32, bg[1] as f32, bg[2] as f32],
             ..RenderParams::default()
         };

@@ -4,18 +4,20 @@
 use std::sync::Arc;
 
 use voltf_core::Volume;
+use voltf_core::bricks::occupancy::VisibleValues;
 use voltf_core::preint::PreintTable;
 use voltf_core::preset::{Light, Technique};
 use voltf_core::tf::{Lut1d, Table2d};
 
 use crate::camera;
+use crate::empty_space::{BRICK_VOXELS, SkipTexture};
 use crate::error::RenderError;
 use crate::error::captured;
 use crate::gpu_volume::GpuVolume;
 use crate::offscreen::{Image, OffscreenTarget};
 use crate::params::{
-    ClipBox, Filter, FrameInfo, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY, OUTLINE_WIDTH_PX,
-    RenderParams, RendererOptions,
+    ClipBox, ClipPlane, Filter, FrameInfo, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
+    OUTLINE_WIDTH_PX, RenderParams, RendererOptions,
 };
 use crate::preclass::{self, ClassifiedTexture};
 use crate::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
@@ -40,7 +42,41 @@ pub struct Renderer {
     target: Option<OffscreenTarget>,
     /// Iso values (data units) for shading at the iso crossing.
     iso_values: Vec<f64>,
+    /// What each table source can colour ([`SkipSource`]), set with its table.
+    visible: [Option<VisibleValues>; SkipSource::COUNT],
+    /// Each source's distance texture per filter (trilinear, tricubic), built on first use.
+    skip: [[Option<SkipTexture>; 2]; SkipSource::COUNT],
+    skip_placeholder: SkipTexture,
     last_frame: FrameInfo,
+}
+
+/// The table a technique classifies with, for empty-space skipping.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum SkipSource {
+    /// The 1D LUT of post-classification.
+    Lut = 0,
+    /// The LUT the pre-classified volume was made with.
+    Classified = 1,
+    /// The pre-integrated (or iso) table.
+    Table = 2,
+    /// The 2D TF.
+    Tf2d = 3,
+}
+
+impl SkipSource {
+    const COUNT: usize = 4;
+
+    /// The source of `technique`; `None` for the intensity projections, which read every
+    /// sample (the largest, smallest or mean value depends on all of them).
+    fn of(technique: Technique) -> Option<Self> {
+        match technique {
+            Technique::Post => Some(Self::Lut),
+            Technique::Pre => Some(Self::Classified),
+            Technique::Preintegrated | Technique::Iso => Some(Self::Table),
+            Technique::Tf2d => Some(Self::Tf2d),
+            Technique::Mip | Technique::Minip | Technique::Average => None,
+        }
+    }
 }
 
 impl Renderer {
@@ -108,6 +144,9 @@ impl Renderer {
             uniforms,
             target: None,
             iso_values: Vec::new(),
+            visible: std::array::from_fn(|_| None),
+            skip: std::array::from_fn(|_| [None, None]),
+            skip_placeholder: SkipTexture::placeholder(device, queue)?,
             last_frame: FrameInfo::default(),
         })
     }
@@ -168,6 +207,7 @@ impl Renderer {
     pub fn set_tf_lut(&mut self, lut: &Lut1d) -> Result<(), RenderError> {
         check_range("the 1D TF", lut.range)?;
         self.lut = Some(tables::upload_lut(&self.device, &self.queue, lut)?);
+        self.set_visible(SkipSource::Lut, VisibleValues::of_lut(lut));
         Ok(())
     }
 
@@ -192,6 +232,7 @@ impl Renderer {
             &self.gpu.texture,
             lut,
         )?);
+        self.set_visible(SkipSource::Classified, VisibleValues::of_lut(lut));
         Ok(())
     }
 
@@ -201,6 +242,7 @@ impl Renderer {
         check_range("the 2D TF's value axis", table.domain.value)?;
         check_range("the 2D TF's gradient axis", table.domain.gradient)?;
         self.tf2d = Some(tables::upload_tf2d(&self.device, &self.queue, table)?);
+        self.set_visible(SkipSource::Tf2d, VisibleValues::of_tf2d(table));
         Ok(())
     }
 
@@ -214,7 +256,41 @@ impl Renderer {
             table.params.step_len_world,
             table.params.opacity_unit_distance,
         ));
+        self.set_visible(SkipSource::Table, VisibleValues::of_preint(table));
         Ok(())
+    }
+
+    /// Records what `source`'s new table can colour; its distance textures follow on the next
+    /// frame that skips with it.
+    fn set_visible(&mut self, source: SkipSource, visible: VisibleValues) {
+        self.visible[source as usize] = Some(visible);
+        self.skip[source as usize] = [None, None];
+    }
+
+    /// The distance texture a frame of `technique` with `filter` leaps with (built now if its
+    /// table changed since the last), or `None` when it does not skip.
+    fn skip_texture(&mut self, params: &RenderParams) -> Result<Option<&SkipTexture>, RenderError> {
+        let Some(source) = SkipSource::of(params.technique) else {
+            return Ok(None);
+        };
+        if !params.empty_space_skipping {
+            return Ok(None);
+        }
+        let Some(visible) = &self.visible[source as usize] else {
+            return Ok(None);
+        };
+        let tricubic = params.filter == Filter::TricubicBspline;
+        let slot = &mut self.skip[source as usize][usize::from(tricubic)];
+        if slot.is_none() {
+            let bricks = self.gpu.bricks.for_filter(tricubic);
+            *slot = Some(SkipTexture::build(
+                &self.device,
+                &self.queue,
+                bricks,
+                visible,
+            )?);
+        }
+        Ok(slot.as_ref())
     }
 
     /// Renders one frame and reads it back.
@@ -242,7 +318,14 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
     ) -> Result<&wgpu::TextureView, RenderError> {
-        let (uniforms, info) = self.uniforms(params)?;
+        let (uniforms, mut info) = self.uniforms(params)?;
+        let skipping = match self.skip_texture(params)? {
+            Some(skip) => {
+                info.empty_bricks = Some(skip.empty_fraction);
+                true
+            }
+            None => false,
+        };
         self.last_frame = info;
         self.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
@@ -258,6 +341,7 @@ impl Renderer {
             shading: params.shading,
             tricubic: params.filter == Filter::TricubicBspline,
             gradient_texture,
+            skipping,
         };
         let pipeline = captured(device, || slot.pipeline(device, variant).clone())
             .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
@@ -277,6 +361,13 @@ impl Renderer {
                 .tf2d
                 .as_ref()
                 .map_or(&self.placeholder.view, |t| &t.view);
+            let distances = SkipSource::of(params.technique)
+                .filter(|_| skipping)
+                .and_then(|source| {
+                    let tricubic = params.filter == Filter::TricubicBspline;
+                    self.skip[source as usize][usize::from(tricubic)].as_ref()
+                })
+                .unwrap_or(&self.skip_placeholder);
             let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
                 label: Some("raycast"),
                 layout: &self.pipeline.bind_group_layout,
@@ -316,6 +407,10 @@ impl Renderer {
                     wgpu::BindGroupEntry {
                         binding: 8,
                         resource: wgpu::BindingResource::Sampler(&self.pipeline.gradient_sampler),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 9,
+                        resource: wgpu::BindingResource::TextureView(&distances.view),
                     },
                 ],
             });
@@ -386,9 +481,9 @@ impl Renderer {
                 }
                 [0.0, 0.0]
             }
-            Technique::Post => {
+            Technique::Post | Technique::Mip | Technique::Minip | Technique::Average => {
                 if self.lut.is_none() {
-                    return Err(RenderError::MissingTable("post-classification (1D TF)"));
+                    return Err(RenderError::MissingTable("the 1D TF"));
                 }
                 [0.0, 0.0]
             }
@@ -422,7 +517,13 @@ impl Renderer {
             [a, b, c, d]
         });
         let extent = self.gpu.texture.extent_world;
-        let frame = params.camera.matrices(extent, f64::from(w) / f64::from(h));
+        let placement = self.gpu.texture.placement;
+        let frame = params.camera.matrices(
+            extent,
+            &placement,
+            f64::from(w) / f64::from(h),
+            params.projection,
+        );
         let volume_from_world = camera::world_from_volume(extent).inverse().as_mat4();
         let diagonal = glam::DVec3::from_array(extent).length();
         let steps = (diagonal / step).ceil() + 2.0;
@@ -433,6 +534,7 @@ impl Renderer {
             )));
         }
         let clip = clip_box(&params.clip)?;
+        let (clip_planes, clip_plane_count) = clip_planes(&params.clip_planes)?;
         let (to_light_world, light_fixed) = match params.light {
             Light::Headlight => ([0.0; 3], 0),
             Light::Fixed { direction } => {
@@ -442,15 +544,18 @@ impl Renderer {
                         "light direction {direction:?} is not a finite non-zero vector"
                     )));
                 }
-                (f32x3((-d.normalize()).to_array()), 1)
+                // The direction is given in scene space (y up, what the user sees).
+                let to_light = placement.world_from_scene() * -d.normalize();
+                (f32x3(to_light.to_array()), 1)
             }
         };
         let mut iso_values = [0.0f32; 4];
         for (slot, v) in iso_values.iter_mut().zip(&self.iso_values) {
             *slot = (v / vpt) as f32;
         }
-        let pixel_world_per_distance =
-            2.0 * (0.5 * camera::FOV_Y_DEG).to_radians().tan() / f64::from(h);
+        // Orthographic: exact at the orbit's centre, the outline's width drifting a little
+        // with depth.
+        let pixel_world_per_distance = frame.view_height_per_distance / f64::from(h);
         let (outline_rgb, outline_width_px) = match params.outline {
             Some(rgb) => (rgb, OUTLINE_WIDTH_PX),
             None => ([0.0; 3], 0.0),
@@ -494,7 +599,9 @@ impl Renderer {
             diffuse: l.diffuse,
             specular: l.specular,
             shininess: l.shininess,
-            tail_padding: [0; 2],
+            clip_planes,
+            clip_plane_count,
+            brick_voxels: BRICK_VOXELS as f32,
         };
         Ok((uniforms, info))
     }
@@ -528,6 +635,31 @@ fn clip_box(clip: &ClipBox) -> Result<ClipBox, RenderError> {
         out.max[axis] = hi.min(1.0);
     }
     Ok(out)
+}
+
+/// The enabled planes as (n, −n·p), packed first, and their count.
+fn clip_planes(
+    planes: &[ClipPlane],
+) -> Result<([[f32; 4]; crate::raycast::MAX_CLIP_PLANES], u32), RenderError> {
+    let mut out = [[0.0f32; 4]; crate::raycast::MAX_CLIP_PLANES];
+    let mut count = 0;
+    for plane in planes.iter().filter(|p| p.enabled) {
+        let n = glam::DVec3::from_array(plane.normal);
+        let p = glam::DVec3::from_array(plane.point);
+        if !(n.is_finite() && p.is_finite() && n.length() > 0.0) {
+            return Err(RenderError::Params(format!(
+                "clip plane through {:?} with normal {:?}: needs a finite point and a finite \
+                 non-zero normal",
+                plane.point, plane.normal
+            )));
+        }
+        let Some(slot) = out.get_mut(count) else {
+            break;
+        };
+        *slot = [n.x as f32, n.y as f32, n.z as f32, -n.dot(p) as f32];
+        count += 1;
+    }
+    Ok((out, count as u32))
 }
 
 fn check_range(what: &str, range: [f64; 2]) -> Result<(), RenderError> {

@@ -128,7 +128,9 @@ impl Uploaded {
         }
         let mut used = *self;
         match technique {
-            Technique::Post => (used.table, used.tf2d, used.preclassified) = (None, None, None),
+            Technique::Post | Technique::Mip | Technique::Minip | Technique::Average => {
+                (used.table, used.tf2d, used.preclassified) = (None, None, None);
+            }
             Technique::Pre => (used.lut, used.table, used.tf2d) = (None, None, None),
             Technique::Preintegrated | Technique::Iso => {
                 (used.lut, used.tf2d, used.preclassified) = (None, None, None);

@@ -107,6 +107,8 @@ pub struct VolumeTexture {
     /// The world extent of the volume's box (the original dims × spacing; unchanged by
     /// downsampling, so the camera frames the same box).
     pub extent_world: [f64; 3],
+    /// How the box is turned into the scene the camera orbits (the volume's patient frame).
+    pub placement: crate::placement::Placement,
     /// The integer downsampling factor along every axis (1: full resolution).
     pub downsample: u32,
     /// The texel format.
@@ -207,6 +209,7 @@ impl VolumeTexture {
                 dims[1] as f64 * spacing[1],
                 dims[2] as f64 * spacing[2],
             ],
+            placement: crate::placement::Placement::of(volume),
             downsample: factor,
             format,
             value_per_texel: if format == wgpu::TextureFormat::R8Unorm {

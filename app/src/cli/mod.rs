@@ -41,7 +41,7 @@ pub enum Command {
     /// Write a preset's pre-integrated table (N×N premultiplied RGBA, raw f32 or PNG).
     Preintegrate(preintegrate::PreintegrateArgs),
     /// Render a volume offscreen with a preset's transfer function to an RGBA8 PNG.
-    Render(render::RenderArgs),
+    Render(Box<render::RenderArgs>),
 }
 
 /// Runs what the command line asked for.

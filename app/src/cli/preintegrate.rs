@@ -4,6 +4,11 @@
 use std::path::PathBuf;
 use std::time::Instant;
 
+/// `--time` computes the table at least this many times …
+const TIMED_RUNS: usize = 5;
+/// … and for at least this long (a benchmark's warm-up), then reports the fastest run.
+const TIMED_FOR: std::time::Duration = std::time::Duration::from_millis(500);
+
 use anyhow::Context as _;
 use voltf_core::Progress;
 use voltf_core::preint::{self, PreintParams, PreintegrationMode};
@@ -56,7 +61,9 @@ pub struct PreintegrateArgs {
     #[arg(long)]
     clamp: bool,
 
-    /// Print `preintegrate: N×N MODE in X.XX ms` (the table computation alone) on stdout.
+    /// Print `preintegrate: N×N MODE in X.XX ms` on stdout: the table computation alone, the
+    /// fastest of at least five runs over at least 0.5 s (the first, in a fresh process's new
+    /// memory, is noted on stderr).
     #[arg(long)]
     time: bool,
 
@@ -167,16 +174,38 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
     // Start the worker threads first: `--time` reports the table computation, as in the
     // workbench, whose pool is long running, not the process's one-off thread start.
     rayon::broadcast(|_| ());
-    let start = Instant::now();
-    let table = common::preintegrate_preset(
-        &args.preset,
-        &preset.name,
-        &preset.tf1d,
-        iso,
-        &params,
-        &Progress::new(),
-    )?;
-    let elapsed = start.elapsed();
+    let compute = || {
+        common::preintegrate_preset(
+            &args.preset,
+            &preset.name,
+            &preset.tf1d,
+            iso,
+            &params,
+            &Progress::new(),
+        )
+    };
+    // With `--time` the table is computed at least TIMED_RUNS times and for TIMED_FOR, and
+    // the fastest run is reported, as a benchmark does: the first runs in a fresh process pay
+    // for what a long-running one (the workbench) has warm, above all a page fault per 4 KiB
+    // of new memory. The first run's time goes to stderr.
+    let began = Instant::now();
+    let mut runs = 0;
+    let mut first = None;
+    let mut fastest = std::time::Duration::MAX;
+    let mut table = None;
+    while runs == 0 || (args.time && (runs < TIMED_RUNS || began.elapsed() < TIMED_FOR)) {
+        drop(table.take());
+        let start = Instant::now();
+        table = Some(compute()?);
+        let elapsed = start.elapsed();
+        first.get_or_insert(elapsed);
+        fastest = fastest.min(elapsed);
+        runs += 1;
+    }
+    let (Some(table), Some(first)) = (table, first) else {
+        anyhow::bail!("no table was computed");
+    };
+    let elapsed = fastest;
 
     match mode {
         PreintegrationMode::Fast => {
@@ -220,6 +249,14 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
     }
 
     if args.time {
+        common::note(
+            &args.preset,
+            &format!(
+                "{runs} runs; the first, in fresh memory, took {:.2} ms; stdout has the \
+                 fastest",
+                first.as_secs_f64() * 1e3
+            ),
+        );
         print_line(&format!(
             "preintegrate: {size}×{size} {} in {:.2} ms",
             mode_name(mode),

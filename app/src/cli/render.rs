@@ -11,8 +11,9 @@ use voltf_core::preset::{Light, PresetFormat};
 use voltf_render::device::{AdapterPreference, headless_gpu};
 use voltf_render::volume_texture::DEFAULT_MAX_TEXTURE_BYTES;
 use voltf_render::{
-    ClipBox, Filter, MAX_SHADED_ISO_VALUES, OrbitCamera, Recipe, RenderParams, Renderer,
-    RendererOptions, SceneTables, Technique, Uploaded, Versioned, View,
+    AnatomicalView, ClipBox, ClipPlane, Filter, MAX_CLIP_PLANES, MAX_SHADED_ISO_VALUES,
+    OrbitCamera, Placement, Projection, Recipe, RenderParams, Renderer, RendererOptions,
+    SceneTables, Technique, Uploaded, Versioned, View,
 };
 
 use super::common::{self, print_line};
@@ -38,7 +39,8 @@ pub struct RenderArgs {
     name: Option<String>,
 
     /// Classification: pre, post, preintegrated, tf2d (the preset's 2D TF over value ×
-    /// gradient magnitude) or iso (the preset's iso-surfaces alone); default the preset's
+    /// gradient magnitude), iso (the preset's iso-surfaces alone), or an intensity projection:
+    /// mip, minip, average (one value per ray through the 1D TF); default the preset's
     /// `render.technique`.
     #[arg(long, value_parser = parse_technique)]
     technique: Option<Technique>,
@@ -52,17 +54,30 @@ pub struct RenderArgs {
     #[arg(long, value_name = "WxH", default_value = "512x512", value_parser = parse_size)]
     size: [u32; 2],
 
-    /// Camera azimuth about the vertical axis, degrees.
-    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
-    azimuth: f64,
+    /// Look from the patient's side A, P, L, R, S or I (anterior, posterior, left, right,
+    /// superior, inferior); `--azimuth` and `--elevation` then turn from it. Default: A for a
+    /// volume with a patient frame (DICOM, NIfTI, NRRD with an anatomical `space`).
+    #[arg(long, value_name = "A|P|L|R|S|I", value_parser = parse_view)]
+    view: Option<AnatomicalView>,
 
-    /// Camera elevation above the horizontal plane, degrees.
-    #[arg(long, default_value_t = 20.0, allow_negative_numbers = true)]
-    elevation: f64,
+    /// Camera azimuth about the vertical axis, degrees (from the view; without a view or a
+    /// patient frame, 30).
+    #[arg(long, allow_negative_numbers = true)]
+    azimuth: Option<f64>,
+
+    /// Camera elevation above the horizontal plane, degrees (from the view; without a view or
+    /// a patient frame, 20).
+    #[arg(long, allow_negative_numbers = true)]
+    elevation: Option<f64>,
 
     /// Zoom: 1 fits the volume's bounding sphere; larger comes closer.
     #[arg(long, default_value_t = 1.0, value_parser = parse_positive)]
     zoom: f64,
+
+    /// Projection: perspective (30° vertical field of view) or orthographic (parallel rays,
+    /// framing what the perspective view shows at the volume's centre). Default: the preset's.
+    #[arg(long, value_name = "perspective|orthographic", value_parser = parse_projection)]
+    projection: Option<Projection>,
 
     /// Background colour, linear RGB in [0, 1]; default the preset's `render.background`.
     #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
@@ -81,6 +96,17 @@ pub struct RenderArgs {
     #[arg(long, value_name = "X0,Y0,Z0,X1,Y1,Z1", value_parser = parse_clip)]
     clip: Option<Box<ClipBox>>,
 
+    /// A clip plane through (PX, PY, PZ) with normal (NX, NY, NZ), volume-normalized
+    /// coordinates like `--clip`: rays keep only the side the normal points to. Repeatable,
+    /// up to six.
+    #[arg(
+        long = "clip-plane",
+        value_name = "PX,PY,PZ,NX,NY,NZ",
+        value_parser = parse_clip_plane,
+        allow_hyphen_values = true
+    )]
+    clip_planes: Vec<ClipPlane>,
+
     /// Draw the volume's bounding box in this colour (linear RGB in [0, 1]); edges behind
     /// the volume are dimmed by the material in front of them.
     #[arg(long, value_name = "R,G,B", value_parser = parse_rgb)]
@@ -98,6 +124,16 @@ pub struct RenderArgs {
     /// The volume texture's budget, MiB; larger volumes are downsampled (with a note).
     #[arg(long, value_name = "MIB", value_parser = parse_positive)]
     max_texture_mib: Option<f64>,
+
+    /// Jitter each ray's start by a per-pixel fraction of the step (rings become fine noise);
+    /// default the preset's `render.jitter` (absent: on except for preintegrated and iso).
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    jitter: Option<bool>,
+
+    /// Empty-space skipping: rays leap over bricks the classification leaves empty (the same
+    /// image; `off` to compare the time).
+    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off)]
+    empty_space_skipping: bool,
 
     /// Which adapter: hardware (a GPU when there is one) or cpu (lavapipe, the tests' choice).
     #[arg(long, default_value = "hardware", value_parser = parse_adapter)]
@@ -119,7 +155,10 @@ pub struct RenderArgs {
 
 fn parse_technique(name: &str) -> Result<Technique, String> {
     Technique::from_name(name).ok_or_else(|| {
-        format!("unknown technique {name:?}; one of pre, post, preintegrated, tf2d, iso")
+        format!(
+            "unknown technique {name:?}; one of pre, post, preintegrated, tf2d, iso, mip, \
+             minip, average"
+        )
     })
 }
 
@@ -174,14 +213,7 @@ fn parse_light(text: &str) -> Result<Box<Light>, String> {
     if text == "headlight" {
         return Ok(Box::new(Light::Headlight));
     }
-    let parts: Vec<f64> = text
-        .split(',')
-        .map(|p| {
-            p.trim()
-                .parse::<f64>()
-                .map_err(|e| format!("{text:?}: {e}"))
-        })
-        .collect::<Result<_, _>>()?;
+    let parts = parse_numbers(text)?;
     let &[x, y, z] = parts.as_slice() else {
         return Err(format!("{text:?}: expected headlight or X,Y,Z"));
     };
@@ -195,16 +227,20 @@ fn parse_light(text: &str) -> Result<Box<Light>, String> {
     }))
 }
 
-/// Boxed: keeps `RenderArgs` small beside the other subcommands.
-fn parse_clip(text: &str) -> Result<Box<ClipBox>, String> {
-    let parts: Vec<f64> = text
-        .split(',')
+/// Comma-separated numbers.
+fn parse_numbers(text: &str) -> Result<Vec<f64>, String> {
+    text.split(',')
         .map(|p| {
             p.trim()
                 .parse::<f64>()
                 .map_err(|e| format!("{text:?}: {e}"))
         })
-        .collect::<Result<_, _>>()?;
+        .collect()
+}
+
+/// Boxed: keeps `RenderArgs` small beside the other subcommands.
+fn parse_clip(text: &str) -> Result<Box<ClipBox>, String> {
+    let parts = parse_numbers(text)?;
     let &[x0, y0, z0, x1, y1, z1] = parts.as_slice() else {
         return Err(format!("{text:?}: expected X0,Y0,Z0,X1,Y1,Z1"));
     };
@@ -221,6 +257,62 @@ fn parse_clip(text: &str) -> Result<Box<ClipBox>, String> {
         }
     }
     Ok(Box::new(clip))
+}
+
+fn parse_clip_plane(text: &str) -> Result<ClipPlane, String> {
+    let parts = parse_numbers(text)?;
+    let &[px, py, pz, nx, ny, nz] = parts.as_slice() else {
+        return Err(format!("{text:?}: expected PX,PY,PZ,NX,NY,NZ"));
+    };
+    if !parts.iter().all(|v| v.is_finite()) || nx.abs() + ny.abs() + nz.abs() <= 0.0 {
+        return Err(format!(
+            "{text:?}: needs finite numbers and a non-zero normal"
+        ));
+    }
+    Ok(ClipPlane {
+        point: [px, py, pz],
+        normal: [nx, ny, nz],
+        enabled: true,
+    })
+}
+
+fn parse_projection(text: &str) -> Result<Projection, String> {
+    match text {
+        "perspective" => Ok(Projection::Perspective),
+        "orthographic" => Ok(Projection::Orthographic),
+        _ => Err(format!("{text:?}: expected perspective or orthographic")),
+    }
+}
+
+fn parse_view(text: &str) -> Result<AnatomicalView, String> {
+    AnatomicalView::from_letter(text)
+        .ok_or_else(|| format!("{text:?}: expected A, P, L, R, S or I"))
+}
+
+/// The camera: the named view (A for a patient volume) turned by azimuth and elevation, or
+/// without one the default orbit.
+fn camera(args: &RenderArgs, volume: &voltf_core::Volume) -> OrbitCamera {
+    let patient = Placement::of(volume).patient;
+    let view = args.view.or(patient.then_some(AnatomicalView::Anterior));
+    let [azimuth_deg, elevation_deg] = if let Some(view) = view {
+        let [a, e] = view.angles_deg();
+        [
+            a + args.azimuth.unwrap_or(0.0),
+            e + args.elevation.unwrap_or(0.0),
+        ]
+    } else {
+        let d = OrbitCamera::default();
+        [
+            args.azimuth.unwrap_or(d.azimuth_deg),
+            args.elevation.unwrap_or(d.elevation_deg),
+        ]
+    };
+    OrbitCamera {
+        azimuth_deg,
+        elevation_deg,
+        zoom: args.zoom,
+        pan: [0.0; 2],
+    }
 }
 
 fn parse_filter(text: &str) -> Result<Filter, String> {
@@ -258,16 +350,24 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if let Some(step) = args.step {
         preset.render.step = step;
     }
+    if let Some(projection) = args.projection {
+        preset.render.projection = projection;
+    }
+    if let Some(jitter) = args.jitter {
+        preset.render.jitter = Some(jitter);
+    }
     let view = View {
         technique,
-        camera: OrbitCamera {
-            azimuth_deg: args.azimuth,
-            elevation_deg: args.elevation,
-            zoom: args.zoom,
-            pan: [0.0; 2],
-        },
+        camera: camera(args, &volume),
         size: args.size,
     };
+    if args.view.is_some() && !Placement::of(&volume).patient {
+        common::note(
+            Path::new(volume.name()),
+            "the volume has no patient frame: the view letters take its axes as the scene's \
+             (A looks from +z, L from +x, S from +y)",
+        );
+    }
     let recipe = Recipe::new(&volume, &preset, &view);
     let preset = &recipe.preset;
 
@@ -356,6 +456,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         }
     }
     Uploaded::default().sync(&mut renderer, &volume, &tables, technique)?;
+    anyhow::ensure!(
+        args.clip_planes.len() <= MAX_CLIP_PLANES,
+        "--clip-plane: at most {MAX_CLIP_PLANES} planes, {} given",
+        args.clip_planes.len()
+    );
+    let mut clip_planes = [ClipPlane::default(); MAX_CLIP_PLANES];
+    clip_planes[..args.clip_planes.len()].copy_from_slice(&args.clip_planes);
     let params = RenderParams {
         shading: args.shading.unwrap_or(recipe.params.shading),
         light: args
@@ -364,8 +471,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             .copied()
             .unwrap_or(recipe.params.light),
         clip: args.clip.as_deref().copied().unwrap_or_default(),
+        clip_planes,
         outline: args.outline,
         filter: args.filter,
+        empty_space_skipping: args.empty_space_skipping,
         background: args.background.unwrap_or(recipe.params.background),
         ..recipe.params
     };
@@ -398,6 +507,19 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             frame_ms.len(),
             gpu.info.name
         ));
+        if let Some(empty) = renderer.last_frame().empty_bricks {
+            let bricks = renderer
+                .gpu_volume()
+                .bricks
+                .for_filter(args.filter == Filter::TricubicBspline);
+            print_line(&format!(
+                "empty space: {:.1} % of {} bricks of {}³ texels empty (ranges built in {:.1} ms)",
+                100.0 * empty,
+                bricks.len(),
+                bricks.brick,
+                renderer.gpu_volume().bricks.build_time.as_secs_f64() * 1e3
+            ));
+        }
     }
     Ok(())
 }

@@ -744,9 +744,11 @@ fn arrange(label: &Path, slices: &mut Vec<Slice>) -> Result<Geometry, LoadError>
     }
 
     let orientation = match (axes, slices[0].position) {
-        (Some(directions), Some(origin)) if positions.is_some() => {
-            Some(Orientation { origin, directions })
-        }
+        (Some(directions), Some(origin)) if positions.is_some() => Some(Orientation {
+            origin,
+            directions,
+            frame: Some(crate::PatientFrame::Lps),
+        }),
         _ => None,
     };
     if !(z.is_finite() && z > 0.0) {

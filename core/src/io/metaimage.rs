@@ -40,6 +40,9 @@ struct Header {
     binary: bool,
     data_offset: Option<i64>,
     channels: Option<u64>,
+    /// An `AnatomicalOrientation` was given: the file is a patient image, and MetaImage (as ITK
+    /// writes it) places patient images in LPS whatever that field's letters say.
+    anatomical: bool,
 }
 
 /// Reads a `MetaImage` volume (`.mha` or `.mhd`).
@@ -229,6 +232,7 @@ fn parse_key(header: &mut Header, key: &str, value: &str) -> Result<(), Problem>
             )?);
         }
         "elementnumberofchannels" => header.channels = Some(whole(value)?),
+        "anatomicalorientation" => header.anatomical = !value.trim().starts_with('?'),
         _ => {}
     }
     Ok(())
@@ -296,7 +300,10 @@ fn orientation(
     if header.origin.is_none() && header.matrix.is_none() {
         return Ok(None);
     }
-    let mut orientation = Orientation::default();
+    let mut orientation = Orientation {
+        frame: header.anatomical.then_some(crate::PatientFrame::Lps),
+        ..Orientation::default()
+    };
     if let Some(origin) = &header.origin {
         if origin.len() != ndims {
             return Err(LoadError::header(

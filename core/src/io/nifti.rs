@@ -28,7 +28,7 @@ use flate2::bufread::MultiGzDecoder;
 
 use super::decode::{self, Backing, DataSpec, Endian, FileType};
 use super::paths::file_name;
-use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
+use crate::{Limits, LoadError, Orientation, PatientFrame, Problem, Progress, Volume, VoxelData};
 
 /// Size of a NIfTI-1 header in bytes.
 const HEADER_BYTES: usize = 348;
@@ -385,10 +385,11 @@ fn sform_orientation(h: &nifti::NiftiHeader) -> Option<Orientation> {
         normalized(columns[1])?,
         normalized(columns[2])?,
     ];
-    origin
-        .iter()
-        .all(|v| v.is_finite())
-        .then_some(Orientation { origin, directions })
+    origin.iter().all(|v| v.is_finite()).then_some(Orientation {
+        origin,
+        directions,
+        frame: Some(PatientFrame::Ras),
+    })
 }
 
 fn qform_orientation(h: &nifti::NiftiHeader) -> Option<Orientation> {
@@ -433,10 +434,11 @@ fn qform_orientation(h: &nifti::NiftiHeader) -> Option<Orientation> {
         normalized(column(2, qfac))?,
     ];
     let origin = [h.quatern_x, h.quatern_y, h.quatern_z].map(f64::from);
-    origin
-        .iter()
-        .all(|v| v.is_finite())
-        .then_some(Orientation { origin, directions })
+    origin.iter().all(|v| v.is_finite()).then_some(Orientation {
+        origin,
+        directions,
+        frame: Some(PatientFrame::Ras),
+    })
 }
 
 fn normalized(v: [f64; 3]) -> Option<[f64; 3]> {

@@ -42,6 +42,8 @@ struct Header {
     directions: Option<Vec<Option<Vec<f64>>>>,
     origin: Option<Vec<f64>>,
     space_dimension: Option<usize>,
+    /// The patient frame the `space` field names, if it names one.
+    frame: Option<crate::PatientFrame>,
     encoding: Option<Encoding>,
     endian: Option<Endian>,
     byte_skip: i64,
@@ -256,7 +258,10 @@ fn parse_basic_field(header: &mut Header, field: &str, value: &str) -> Result<()
             };
             header.origin = Some(origin);
         }
-        "space" => header.space_dimension = Some(space_dimension(value)?),
+        "space" => {
+            header.space_dimension = Some(space_dimension(value)?);
+            header.frame = crate::PatientFrame::from_nrrd_space(value);
+        }
         "space dimension" => {
             header.space_dimension = Some(
                 value
@@ -457,6 +462,7 @@ fn geometry(
         let orientation = Orientation {
             origin: origin.unwrap_or([0.0; 3]),
             directions: units,
+            frame: header.frame,
         };
         return Ok((spacing, Some(orientation)));
     }
@@ -480,6 +486,7 @@ fn geometry(
     }
     let orientation = origin.map(|origin| Orientation {
         origin,
+        frame: header.frame,
         ..Orientation::default()
     });
     Ok((spacing, orientation))

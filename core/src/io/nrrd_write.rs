@@ -2,7 +2,8 @@
 //! atomically (a temporary file in the same folder, renamed over the target at the end).
 //!
 //! A volume with an [`Orientation`](crate::Orientation) is written with `space directions`
-//! (spacing × direction per axis) and `space origin`; one without is written with `spacings`.
+//! (spacing × direction per axis), `space origin` and its patient frame as `space`; one without
+//! is written with `spacings`.
 //! [`super::nrrd::read`] reads every file this writes back to an equal volume.
 
 use std::io::Write;
@@ -65,9 +66,13 @@ fn header(volume: &Volume, encoding: NrrdEncoding) -> String {
         let directions: Vec<String> = (0..3)
             .map(|axis| vector(o.directions[axis].map(|c| c * spacing[axis])))
             .collect();
+        let space = o.frame.map_or_else(
+            || "space dimension: 3".to_owned(),
+            |f| format!("space: {}", f.nrrd_space()),
+        );
         let _ = writeln!(
             h,
-            "space dimension: 3\nspace directions: {}\nspace origin: {}\nkinds: domain domain domain",
+            "{space}\nspace directions: {}\nspace origin: {}\nkinds: domain domain domain",
             directions.join(" "),
             vector(o.origin)
         );

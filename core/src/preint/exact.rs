@@ -21,12 +21,14 @@
 //! cells per bin k and with the diagonal n (a bin of diagonal n is crossed over d/n of the
 //! ray), so the plan ([`CellPlan`]) takes for each diagonal the smallest power of two k with
 //! - τ_cell ≤ 1 ([`MAX_CELL_DEPTH`]): k ≥ d·σ_max/n;
-//! - τ_cell·δc_cell ≤ 0.05 ([`MAX_DEPTH_TIMES_COLOR_CHANGE`]): with G the largest σ·|dc/ds| of
-//!   the TF, τ_cell·δc_cell ≤ d·Δ·G/(n·k²), so k ≥ √(d·Δ·G/(0.05·n));
+//! - τ_cell·δc_cell ≤ 0.2 ([`MAX_DEPTH_TIMES_COLOR_CHANGE`]): with G the largest σ·|dc/ds| of
+//!   the TF, τ_cell·δc_cell ≤ d·Δ·G/(n·k²), so k ≥ √(d·Δ·G/(0.2·n));
 //! - cells no wider than half a texel of the TF's table, so colour is linear inside a cell.
 //!
-//! The bound is pessimistic by one to two orders of magnitude on the reference tests (largest
-//! error 4.6·10⁻⁴ against a target of 10⁻³). Smooth TFs need one cell per bin on all but the
+//! The bound is pessimistic by two orders of magnitude on the reference tests: G is the
+//! steepest piece of the whole TF while an entry's error comes from the cells it crosses, and
+//! the first-order correction removes most of the rest. At 0.2 the largest error of the
+//! reference tests is 4.6·10⁻⁴ (at 0.05 the same; at 0.4, 7.4·10⁻⁴), against a target of 10⁻³. Smooth TFs need one cell per bin on all but the
 //! first diagonals; sharp colour edges in dense material refine the near ones. The total work
 //! is O(N·k₁·log k₁ + N²) instead of the O(N³) of a naive loop.
 
@@ -45,7 +47,7 @@ const MAX_CELL_DEPTH: f64 = 1.0;
 
 /// The largest τ_cell·δc_cell — a cell's optical depth times the largest change of a colour
 /// channel across it — on any diagonal (see the error bound above).
-const MAX_DEPTH_TIMES_COLOR_CHANGE: f64 = 0.05;
+const MAX_DEPTH_TIMES_COLOR_CHANGE: f64 = 0.2;
 
 /// The most cells per bin on any diagonal, and the most fine grid points, to bound the work for
 /// absurd inputs (an opaque TF at a step of hundreds of voxels).

@@ -219,6 +219,19 @@ pub fn preintegrate_tf(
     preintegrate_linear(&pieces, iso, params, progress)
 }
 
+/// Whether every channel of `rgba` is finite: a branch-free test of the exponent bits, which
+/// vectorizes, over parallel chunks.
+fn all_finite(rgba: &[[f32; 4]]) -> bool {
+    use rayon::prelude::*;
+    const EXPONENT: u32 = 0x7f80_0000;
+    rgba.par_chunks(1 << 14).all(|chunk| {
+        !chunk
+            .as_flattened()
+            .iter()
+            .fold(false, |bad, v| bad | (v.to_bits() & EXPONENT == EXPONENT))
+    })
+}
+
 /// Refuses parameters no table can be computed for.
 fn check_params(params: &PreintParams) -> Result<(), PreintError> {
     let size = params.size;
@@ -299,7 +312,7 @@ pub fn preintegrate_linear(
     }
     // A last guard for inputs whose arithmetic overflows (a step of 1e300, a unit distance of
     // 1e-39): no caller ever receives NaN or infinite entries.
-    if !rgba.iter().flatten().all(|c| c.is_finite()) {
+    if !all_finite(&rgba) {
         return Err(PreintError::NotFinite {
             step: params.step_len_world,
             unit: params.opacity_unit_distance,

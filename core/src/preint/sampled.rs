@@ -163,7 +163,10 @@ impl<'a> SampledTf<'a> {
         let last = knot_x.len().saturating_sub(1);
         // A knot this close to a grid point is that grid point.
         let tolerance = 1e-9 * h;
+        let knot_rgba = self.tf.knot_rgba();
         let mut position = Vec::with_capacity(count + 1 + knot_x.len());
+        // The TF at each position, found by the walk itself (no search per point).
+        let mut rgba = Vec::with_capacity(count + 1 + knot_x.len());
         let mut grid_knot = Vec::with_capacity(count + 1);
         let mut m = 0usize;
         for k in 0..=count {
@@ -171,16 +174,29 @@ impl<'a> SampledTf<'a> {
             while m <= last && knot_x[m] < s - tolerance {
                 if k > 0 {
                     position.push(knot_x[m]);
+                    rgba.push(knot_rgba[m]);
                 }
                 m += 1;
             }
+            // Knots before m lie left of s (within the tolerance of it at most): s is on the
+            // piece m − 1 … m, or beyond an end knot.
+            let value = if knot_x.is_empty() {
+                [0.0; 4]
+            } else if m == 0 || s <= knot_x[0] {
+                knot_rgba[0]
+            } else if m > last || s >= knot_x[last] {
+                knot_rgba[last]
+            } else {
+                self.tf.on_piece(m - 1, s)
+            };
             if m <= last && knot_x[m] <= s + tolerance {
                 m += 1;
             }
             grid_knot.push(position.len());
             position.push(s);
+            rgba.push(value);
         }
-        let (knots, pieces) = knot_pieces(self, &position);
+        let (knots, pieces) = knot_pieces(self, &position, &rgba);
         let mut depth = Vec::with_capacity(count + 1);
         let mut emission = Vec::with_capacity(count + 1);
         let (mut d, mut e) = (0.0, [0.0; 3]);
@@ -293,14 +309,13 @@ struct Pieces {
     "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
 ))]
-fn knot_pieces(tf: &SampledTf<'_>, position: &[f64]) -> (Knots, Pieces) {
+fn knot_pieces(tf: &SampledTf<'_>, position: &[f64], rgba: &[[f64; 4]]) -> (Knots, Pieces) {
     let unit = tf.opacity_unit_distance;
     let mut knots = Knots {
         u: vec![0.0; position.len()],
         rgb: std::array::from_fn(|_| vec![0.0; position.len()]),
     };
-    for (k, &s) in position.iter().enumerate() {
-        let p = tf.rgba(s);
+    for (k, &p) in rgba.iter().enumerate() {
         knots.u[k] = transmittance(p[3]);
         for (column, v) in knots.rgb.iter_mut().zip(p) {
             column[k] = v;

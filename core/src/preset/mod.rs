@@ -29,7 +29,8 @@ pub mod voreen;
 pub use error::{PresetError, PresetProblem};
 pub use format::PresetFormat;
 pub use render::{
-    Light, PreintegrationMode, PreintegrationSettings, RenderSettings, Shading, Technique,
+    Light, PreintegrationMode, PreintegrationSettings, Projection, RenderSettings, Shading,
+    Technique,
 };
 
 pub use definition::{Exported, Imported, Positions, Preset};

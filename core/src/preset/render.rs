@@ -17,20 +17,30 @@ pub enum Technique {
     Tf2d,
     /// Iso-surfaces only, through the pre-integrated table.
     Iso,
+    /// Maximum intensity projection: the largest value along the ray, through the 1D TF (its
+    /// opacity as a window).
+    Mip,
+    /// Minimum intensity projection: the smallest value along the ray, through the 1D TF.
+    Minip,
+    /// Average intensity (X-ray-like): the mean value along the ray, through the 1D TF.
+    Average,
 }
 
 impl Technique {
     /// Every technique, in the order the UI lists them.
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 8] = [
         Self::Pre,
         Self::Post,
         Self::Preintegrated,
         Self::Tf2d,
         Self::Iso,
+        Self::Mip,
+        Self::Minip,
+        Self::Average,
     ];
 
     /// The name in presets and on the command line: `pre`, `post`, `preintegrated`, `tf2d`,
-    /// `iso`.
+    /// `iso`, `mip`, `minip`, `average`.
     pub fn name(self) -> &'static str {
         match self {
             Self::Pre => "pre",
@@ -38,7 +48,16 @@ impl Technique {
             Self::Preintegrated => "preintegrated",
             Self::Tf2d => "tf2d",
             Self::Iso => "iso",
+            Self::Mip => "mip",
+            Self::Minip => "minip",
+            Self::Average => "average",
         }
+    }
+
+    /// Whether this is a projection of one value per ray (MIP, MinIP, average) rather than
+    /// compositing.
+    pub fn is_intensity_projection(self) -> bool {
+        matches!(self, Self::Mip | Self::Minip | Self::Average)
     }
 
     /// The technique called `name` (see [`Technique::name`]).
@@ -54,7 +73,8 @@ pub enum Light {
     /// At the camera, pointing along the view direction.
     #[default]
     Headlight,
-    /// Fixed in world space: the direction the light travels, world coordinates.
+    /// Fixed in the scene: the direction the light travels, in the viewer's scene coordinates
+    /// (y up; for a patient volume x towards its left, y superior, z anterior).
     Fixed {
         /// Direction of the light rays (need not be normalized).
         direction: [f64; 3],
@@ -135,6 +155,18 @@ impl PreintegrationSettings {
     }
 }
 
+/// How the 3D view projects: with perspective, or in parallel (measuring and comparing sizes, as
+/// medical viewers offer).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Projection {
+    /// A pinhole camera with a 30° vertical field of view.
+    #[default]
+    Perspective,
+    /// Parallel rays: sizes do not shrink with depth.
+    Orthographic,
+}
+
 /// How a preset wants to be rendered.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -148,10 +180,28 @@ pub struct RenderSettings {
     pub shading: Shading,
     /// Pre-integration settings.
     pub preintegration: PreintegrationSettings,
-    /// Jitter the ray start (trades banding for noise).
-    pub jitter: bool,
+    /// Jitter each ray's start by a per-pixel fraction of the step (trades wood-grain rings for
+    /// fine noise, stable per pixel). `None` (the key absent): [`RenderSettings::jitters`]
+    /// decides per technique.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub jitter: Option<bool>,
     /// Background colour, linear RGB in [0, 1].
     pub background: [f64; 3],
+    /// Perspective or orthographic projection.
+    pub projection: Projection,
+}
+
+impl RenderSettings {
+    /// Whether frames of `technique` jitter: as `jitter` says, else on for the techniques that
+    /// classify point samples (post, pre, the 2D TF and the intensity projections), whose rings
+    /// at a coarse step it turns into noise, and off for pre-integrated and iso tables, whose
+    /// segments already integrate between the samples (Engel & Ertl, EG 2002 STAR, §5).
+    pub fn jitters(&self, technique: Technique) -> bool {
+        self.jitter.unwrap_or(!matches!(
+            technique,
+            Technique::Preintegrated | Technique::Iso
+        ))
+    }
 }
 
 impl Default for RenderSettings {
@@ -161,8 +211,9 @@ impl Default for RenderSettings {
             step: 0.5,
             shading: Shading::default(),
             preintegration: PreintegrationSettings::default(),
-            jitter: false,
+            jitter: None,
             background: [0.0; 3],
+            projection: Projection::Perspective,
         }
     }
 }

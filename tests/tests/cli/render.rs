@@ -250,3 +250,177 @@ fn bad_requests_fail_with_one_line() {
     assert!(err.lines().any(|l| l.starts_with("error: ")), "{err}");
     assert!(!out.exists());
 }
+
+/// `--view` on the two writers' files of one object (`tests/data/orientation`): the same
+/// picture from the same named view, a different one from another view; a bad letter is a
+/// one-line error.
+#[test]
+fn render_view_shows_a_patient_volume_from_the_named_side() {
+    if test_gpu("render_view_shows_a_patient_volume_from_the_named_side").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("object.json");
+    std::fs::write(
+        &preset,
+        r#"{"format": "voltf-preset", "version": 1, "name": "object", "value_range": [0, 1600],
+            "tf1d": {"colors": [{"x": 400, "rgb": [0.3, 0.5, 1]}, {"x": 1600, "rgb": [1, 0.3, 0.2]}],
+                     "opacity": [{"x": 300, "a": 0}, {"x": 1600, "a": 0.8}]},
+            "render": {"technique": "post", "step": 1.0}}"#,
+    )
+    .unwrap();
+    let nifti = voltf_tests::data::test_file("orientation/object.nii.gz");
+    let dicom = voltf_tests::data::test_file("orientation/object-dicom");
+    let render = |volume: &Path, view: &str, name: &str| {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            s(volume),
+            "--preset",
+            s(&preset),
+            "--size",
+            "48x48",
+            "--adapter",
+            "cpu",
+            "--out",
+            s(&out),
+        ];
+        if !view.is_empty() {
+            args.extend(["--view", view]);
+        }
+        let output = run_voltf(&args);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        image::open(&out).unwrap().to_rgba8()
+    };
+    let close = |a: &image::RgbaImage, b: &image::RgbaImage| {
+        a.as_raw()
+            .iter()
+            .zip(b.as_raw())
+            .all(|(p, q)| p.abs_diff(*q) <= 2)
+    };
+    let superior = render(&nifti, "S", "n_s.png");
+    assert!(close(&superior, &render(&dicom, "s", "d_s.png")));
+    // Without --view a patient volume is seen from the front.
+    let front = render(&nifti, "A", "n_a.png");
+    assert!(close(&front, &render(&dicom, "", "d_default.png")));
+    assert!(!close(&front, &superior), "A and S differ");
+
+    let output = run_voltf(&[
+        "render",
+        s(&nifti),
+        "--preset",
+        s(&preset),
+        "--view",
+        "X",
+        "--out",
+        s(&dir.path().join("x.png")),
+    ]);
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(stderr.contains("expected A, P, L, R, S or I"), "{stderr}");
+}
+
+/// `--projection orthographic` changes the picture (the same view with parallel rays);
+/// an unknown projection is a one-line usage error.
+#[test]
+fn render_projection_switches_to_parallel_rays() {
+    if test_gpu("render_projection_switches_to_parallel_rays").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("ramp.json");
+    std::fs::write(&preset, PRESET).unwrap();
+    let render = |projection: &str| {
+        let out = dir.path().join(format!("{projection}.png"));
+        let output = run_voltf(&[
+            "render",
+            "sample:hydrogen?size=32",
+            "--preset",
+            s(&preset),
+            "--technique",
+            "post",
+            "--size",
+            "48x48",
+            "--adapter",
+            "cpu",
+            "--projection",
+            projection,
+            "--out",
+            s(&out),
+        ]);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        image::open(&out).unwrap().to_rgba8()
+    };
+    assert_ne!(render("orthographic"), render("perspective"));
+    let output = run_voltf(&[
+        "render",
+        "sample:hydrogen?size=32",
+        "--preset",
+        s(&preset),
+        "--projection",
+        "fisheye",
+        "--out",
+        s(&dir.path().join("x.png")),
+    ]);
+    assert_eq!(output.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("expected perspective or orthographic"),
+        "{stderr}"
+    );
+}
+
+/// `--clip-plane` keeps the side its normal points to: the plane x ≥ ½ renders exactly what
+/// `--clip 0.5,0,0,1,1,1` does; a zero normal is a usage error and seven planes too many.
+#[test]
+fn render_clip_plane_matches_the_clip_box_half() {
+    if test_gpu("render_clip_plane_matches_the_clip_box_half").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("ramp.json");
+    std::fs::write(&preset, PRESET).unwrap();
+    let run = |extra: &[&str], name: &str| {
+        let out = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            "sample:hydrogen?size=32",
+            "--preset",
+            s(&preset),
+            "--technique",
+            "post",
+            "--size",
+            "48x48",
+            "--adapter",
+            "cpu",
+            "--out",
+            s(&out),
+        ];
+        args.extend_from_slice(extra);
+        (run_voltf(&args), out)
+    };
+    let (boxed, box_png) = run(&["--clip", "0.5,0,0,1,1,1"], "box.png");
+    let (planed, plane_png) = run(&["--clip-plane", "0.5,0.5,0.5,1,0,0"], "plane.png");
+    assert!(boxed.status.success() && planed.status.success());
+    assert_eq!(
+        image::open(&box_png).unwrap().to_rgba8(),
+        image::open(&plane_png).unwrap().to_rgba8()
+    );
+    let (zero, _) = run(&["--clip-plane", "0.5,0.5,0.5,0,0,0"], "zero.png");
+    assert_eq!(zero.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&zero.stderr).contains("non-zero normal"));
+    let seven: Vec<&str> = (0..7)
+        .flat_map(|_| ["--clip-plane", "0.5,0.5,0.5,1,0,0"])
+        .collect();
+    let (many, _) = run(&seven, "many.png");
+    assert!(!many.status.success());
+    assert!(String::from_utf8_lossy(&many.stderr).contains("at most 6"));
+}

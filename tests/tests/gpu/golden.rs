@@ -1,5 +1,6 @@
 //! Golden images: every technique (and shading, a clip box with the outline, the tricubic
-//! filter) rendered on lavapipe from `sample:phantom?size=48` at 96 × 96 px and compared with
+//! filter, MIP, orthographic projection; MinIP and the average of the phantom fall mostly below
+//! its TF's window and are checked against their CPU reference in `intensity.rs` instead) rendered on lavapipe from `sample:phantom?size=48` at 96 × 96 px and compared with
 //! the PNGs in `tests/golden/`, tolerantly (see [`MAX_CHANNEL_DIFF`]).
 //!
 //! `UPDATE_GOLDEN=1 cargo test --release -p voltf-tests --test gpu golden` rewrites the PNGs; look
@@ -17,7 +18,9 @@ use voltf_core::io::LoadOptions;
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d};
 use voltf_core::{Progress, Volume};
-use voltf_render::{ClipBox, Filter, Image, Light, OrbitCamera, RenderParams, Renderer, Technique};
+use voltf_render::{
+    ClipBox, Filter, Image, Light, OrbitCamera, Projection, RenderParams, Renderer, Technique,
+};
 use voltf_tests::gpu::test_gpu;
 
 /// Tolerances, in 8-bit levels, kept here only. Lavapipe gave bit-identical frames run to run
@@ -218,6 +221,14 @@ fn cases() -> Vec<Case> {
             RenderParams {
                 filter: Filter::TricubicBspline,
                 ..with(Technique::Post, true)
+            },
+        ),
+        case("mip", with(Technique::Mip, false)),
+        case(
+            "post_orthographic",
+            RenderParams {
+                projection: Projection::Orthographic,
+                ..with(Technique::Post, false)
             },
         ),
     ]

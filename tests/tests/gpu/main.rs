@@ -4,7 +4,12 @@
 
 mod device_loss;
 mod golden;
+mod intensity;
+mod jitter;
+mod orientation;
+mod projection;
 mod recipe;
 mod render;
 mod shaders;
+mod skipping;
 mod texture;

@@ -538,7 +538,12 @@ fn pixel_ray(
     x: u32,
     y: u32,
 ) -> (voltf_render::glam::DVec3, voltf_render::glam::DVec3) {
-    let f = camera.matrices(extent, f64::from(size[0]) / f64::from(size[1]));
+    let f = camera.matrices(
+        extent,
+        &voltf_render::Placement::default(),
+        f64::from(size[0]) / f64::from(size[1]),
+        voltf_render::Projection::Perspective,
+    );
     let world_from_clip = (f.clip_from_view * f.view_from_world).inverse();
     let ndc_x = (f64::from(x) + 0.5) / f64::from(size[0]) * 2.0 - 1.0;
     let ndc_y = 1.0 - (f64::from(y) + 0.5) / f64::from(size[1]) * 2.0;
@@ -722,6 +727,67 @@ fn a_clip_box_removes_what_lies_outside_it() {
         ..base
     };
     assert!(renderer.render(&empty).is_err());
+}
+
+/// A plane on a box face clips exactly as the box does: keeping x ≥ ½ by the plane through
+/// (½, ½, ½) with normal +x gives the frame of the clip box x ∈ [½, 1], bit for bit; the
+/// flipped plane (any normal length) keeps the other half; a disabled plane changes nothing; a
+/// plane that keeps nothing gives the background; a zero normal is an error.
+#[test]
+fn clip_planes_keep_the_side_their_normal_points_to() {
+    let Some(gpu) = test_gpu("clip_planes_keep_the_side_their_normal_points_to") else {
+        return;
+    };
+    let volume = hydrogen();
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    renderer.set_tf_lut(&ramp_lut()).unwrap();
+    let base = RenderParams {
+        camera: front_camera(),
+        ..params(Technique::Post, 0.5)
+    };
+    let plane = |point: [f64; 3], normal: [f64; 3]| {
+        let mut planes = [voltf_render::ClipPlane::default(); voltf_render::MAX_CLIP_PLANES];
+        planes[2] = voltf_render::ClipPlane {
+            point,
+            normal,
+            enabled: true,
+        };
+        planes
+    };
+    let boxed = |min: [f64; 3], max: [f64; 3]| RenderParams {
+        clip: voltf_render::ClipBox { min, max },
+        ..base
+    };
+    let planed = |planes| RenderParams {
+        clip_planes: planes,
+        ..base
+    };
+    let by_box_right = renderer.render(&boxed([0.5, 0.0, 0.0], [1.0; 3])).unwrap();
+    let by_box_left = renderer.render(&boxed([0.0; 3], [0.5, 1.0, 1.0])).unwrap();
+    let right = renderer
+        .render(&planed(plane([0.5; 3], [1.0, 0.0, 0.0])))
+        .unwrap();
+    assert!(
+        right == by_box_right,
+        "the plane x ≥ ½ differs from the box"
+    );
+    let left = renderer
+        .render(&planed(plane([0.5; 3], [-2.0, 0.0, 0.0])))
+        .unwrap();
+    assert!(left == by_box_left, "the plane x ≤ ½ differs from the box");
+    // Disabled planes change nothing.
+    let mut disabled = plane([0.5; 3], [1.0, 0.0, 0.0]);
+    disabled[2].enabled = false;
+    let unclipped = renderer.render(&base).unwrap();
+    assert!(renderer.render(&planed(disabled)).unwrap() == unclipped);
+    // Everything on the far side of a plane outside the volume: nothing is left.
+    let none = renderer
+        .render(&planed(plane([2.0, 0.5, 0.5], [1.0, 0.0, 0.0])))
+        .unwrap();
+    assert_eq!(non_background_pixels(&none), 0);
+    assert!(non_background_pixels(&right) > 200);
+    // A zero normal is an error, not a frame.
+    assert!(renderer.render(&planed(plane([0.5; 3], [0.0; 3]))).is_err());
 }
 
 #[test]

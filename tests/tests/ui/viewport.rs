@@ -1,6 +1,7 @@
 //! The live GPU viewport in egui_kittest's wgpu harness (lavapipe in CI): the app starts through
 //! `build_eframe` as eframe starts it, the bridge ray-casts the sample into the viewport rect,
-//! switching technique changes the image, and dragging orbits the camera.
+//! switching technique changes the image, dragging orbits the camera, and a patient volume
+//! opens from the front with view buttons and an orientation marker.
 
 #![allow(
     clippy::unwrap_used,
@@ -88,6 +89,15 @@ fn differs(a: [u8; 3], b: [u8; 3], tolerance: u8) -> bool {
     a.iter().zip(b).any(|(x, y)| x.abs_diff(y) > tolerance)
 }
 
+/// How many pixels differ by more than 2 in some channel.
+fn changed_pixels(before: &[[u8; 3]], after: &[[u8; 3]]) -> usize {
+    before
+        .iter()
+        .zip(after)
+        .filter(|(a, b)| differs(**a, **b, 2))
+        .count()
+}
+
 #[test]
 fn the_app_starts_on_the_default_sample_and_renders_it() {
     let Some(mut harness) = app(
@@ -151,11 +161,7 @@ fn switching_technique_changes_the_image_and_is_an_undo_step() {
     let report = harness.state().workbench.viewport.report();
     assert!(report.error.is_none(), "viewport error: {:?}", report.error);
     assert_eq!(report.technique, Some(Technique::Pre));
-    let changed = before
-        .iter()
-        .zip(&after)
-        .filter(|(a, b)| differs(**a, **b, 2))
-        .count();
+    let changed = changed_pixels(&before, &after);
     assert!(
         changed > before.len() / 200,
         "only {changed} of {} pixels changed between techniques",
@@ -206,11 +212,7 @@ fn dragging_orbits_the_camera_and_reset_view_restores_it() {
     assert_eq!(camera.zoom, camera0.zoom);
 
     let (after, _) = viewport_pixels(&mut harness);
-    let changed = before
-        .iter()
-        .zip(&after)
-        .filter(|(a, b)| differs(**a, **b, 2))
-        .count();
+    let changed = changed_pixels(&before, &after);
     assert!(changed > 0, "orbiting did not change the image");
 
     // A camera move is not an undo step.
@@ -299,4 +301,53 @@ fn right_dragging_pans_the_camera_and_the_volume_follows_the_pointer() {
     harness.get_by_label("Reset view").click();
     harness.run_steps(2);
     assert_eq!(harness.state().workbench.viewport.camera, camera0);
+}
+
+/// A patient volume opens in the anterior view; the view buttons turn the camera to that side
+/// (keeping the zoom) and change the image; the orientation marker is drawn in the lower-left
+/// corner (its red R arm); "Reset view" returns to the anterior view.
+#[test]
+fn a_patient_volume_opens_from_the_front_and_the_view_buttons_turn_it() {
+    let path = voltf_tests::data::test_file("orientation/object-dicom");
+    let volume: &'static str = Box::leak(path.to_string_lossy().into_owned().into_boxed_str());
+    let Some(mut harness) = app(
+        volume,
+        "a_patient_volume_opens_from_the_front_and_the_view_buttons_turn_it",
+    ) else {
+        return;
+    };
+    wait_ready(&mut harness);
+    let front = harness.state().workbench.viewport.camera;
+    assert_eq!([front.azimuth_deg, front.elevation_deg], [0.0, 0.0]);
+    let (before, [w, h]) = viewport_pixels(&mut harness);
+    let marker_red = (h.saturating_sub(80)..h)
+        .flat_map(|y| (0..80.min(w)).map(move |x| (x, y)))
+        .filter(|&(x, y)| {
+            let [r, g, b] = before[(y * w + x) as usize];
+            r > 180 && g < 120 && b < 120
+        })
+        .count();
+    assert!(
+        marker_red > 10,
+        "the marker's R arm ({marker_red} red pixels)"
+    );
+
+    harness.get_by_label("S").click();
+    harness.run_steps(2);
+    wait_ready(&mut harness);
+    let top = harness.state().workbench.viewport.camera;
+    assert_eq!([top.azimuth_deg, top.elevation_deg], [0.0, 90.0]);
+    assert_eq!(top.zoom, front.zoom);
+    let (after, _) = viewport_pixels(&mut harness);
+    let changed = changed_pixels(&before, &after);
+    assert!(changed > 100, "the superior view changed {changed} pixels");
+
+    harness.get_by_label("L").click();
+    harness.run_steps(2);
+    let side = harness.state().workbench.viewport.camera;
+    assert_eq!([side.azimuth_deg, side.elevation_deg], [90.0, 0.0]);
+
+    harness.get_by_label("Reset view").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().workbench.viewport.camera, front);
 }

@@ -30,6 +30,7 @@ pub fn info_ui(ui: &mut egui::Ui, loaded: &Loaded) {
                     sz * z as f64
                 ),
             );
+            row("orientation", orientation_text(v.orientation()));
             row("type", v.voxel_type().name().to_owned());
             row("range", format!("{lo} … {hi}"));
             row("non-finite", format!("{} voxels", v.nonfinite()));
@@ -43,4 +44,21 @@ pub fn info_ui(ui: &mut egui::Ui, loaded: &Loaded) {
             let g = loaded.histogram_2d.gradient_range[1];
             row("max gradient", format!("{g:.4} per mm"));
         });
+}
+
+/// "axes L I A (file in RAS), shown in RAS", or why the volume is shown along its own axes.
+fn orientation_text(orientation: Option<&voltf_core::Orientation>) -> String {
+    let Some(o) = orientation else {
+        return "none: shown along its axes".to_owned();
+    };
+    match (o.frame, o.axis_codes()) {
+        (Some(frame), Some(codes)) => format!(
+            "axes {} {} {} (file in {}), patient view",
+            codes[0],
+            codes[1],
+            codes[2],
+            frame.short_name()
+        ),
+        _ => "no patient frame: shown along its axes".to_owned(),
+    }
 }

@@ -1,8 +1,10 @@
 //! The live GPU viewport: a ray-cast frame of the volume with the document's preset, orbit
-//! (left drag), pan (right or middle drag), zoom (wheel), reset (button or double-click), and a
-//! control row for the preset's render settings (technique, step, shading) with the frame time.
+//! (left drag), pan (right or middle drag), zoom (wheel), reset (button or double-click), the
+//! named views A/P/L/R/S/I with an orientation marker, clip planes drawn where they cut the box,
+//! and a control row for the preset's render settings (technique, step, shading) with the frame
+//! time.
 //!
-//! Camera moves are view state, not undo steps; technique, step and shading are preset render
+//! Camera moves and clip planes are view state, not undo steps; technique, step and shading are preset render
 //! settings and come back from [`Viewport::controls_ui`] as [`RenderEdit`]s for the document.
 
 use std::sync::Arc;
@@ -11,13 +13,16 @@ use voltf_core::Volume;
 use voltf_core::histogram::Histogram2d;
 use voltf_core::preset::Preset;
 
+pub mod clip_planes;
 pub mod gpu_bridge;
+mod orientation_marker;
 pub mod report;
 
+use clip_planes::ClipPlanes;
 use gpu_bridge::ViewportCallback;
 pub use report::FrameReport;
 use report::{SharedReport, read_report};
-use voltf_render::{OrbitCamera, Technique};
+use voltf_render::{AnatomicalView, OrbitCamera, Placement, Projection, Technique};
 
 use crate::gui::workbench::scene::{Scene, TableState};
 
@@ -42,7 +47,7 @@ const MIN_SCALE: f64 = 0.2;
 const STEP_RANGE_VOXELS: std::ops::RangeInclusive<f64> = 0.05..=4.0;
 
 /// The techniques the selector offers, with their labels and tooltips.
-pub const TECHNIQUES: [(Technique, &str, &str); 5] = [
+pub const TECHNIQUES: [(Technique, &str, &str); 8] = [
     (
         Technique::Pre,
         "pre-classified",
@@ -69,6 +74,22 @@ pub const TECHNIQUES: [(Technique, &str, &str); 5] = [
         "iso-surfaces",
         "Only the preset's iso-surfaces, through the pre-integrated table",
     ),
+    (
+        Technique::Mip,
+        "MIP",
+        "Maximum intensity projection: the largest value along each ray, coloured by the 1D \
+         TF (its opacity a window)",
+    ),
+    (
+        Technique::Minip,
+        "MinIP",
+        "Minimum intensity projection: the smallest value along each ray, through the 1D TF",
+    ),
+    (
+        Technique::Average,
+        "average",
+        "Average intensity (X-ray-like): the mean value along each ray, through the 1D TF",
+    ),
 ];
 
 /// The label of `technique` in the selector.
@@ -88,6 +109,8 @@ pub enum RenderEdit {
     StepVoxels(f64),
     /// Blinn–Phong shading on or off.
     Shading(bool),
+    /// Perspective or orthographic projection.
+    Projection(Projection),
 }
 
 impl RenderEdit {
@@ -97,6 +120,7 @@ impl RenderEdit {
             Self::Technique(t) => format!("technique: {}", t.name()),
             Self::StepVoxels(s) => format!("step: {s:.3} voxels"),
             Self::Shading(on) => format!("shading: {}", if *on { "on" } else { "off" }),
+            Self::Projection(p) => format!("projection: {}", projection_name(*p)),
         }
     }
 
@@ -106,6 +130,7 @@ impl RenderEdit {
             Self::Technique(t) => preset.render.technique = t,
             Self::StepVoxels(s) => preset.render.step = s,
             Self::Shading(on) => preset.render.shading.enabled = on,
+            Self::Projection(p) => preset.render.projection = p,
         }
     }
 }
@@ -125,6 +150,8 @@ pub struct Viewport {
     pub id: u64,
     /// The orbit camera.
     pub camera: OrbitCamera,
+    /// The clip planes (view state, like the camera).
+    pub clip: ClipPlanes,
     /// When the scene it drew last first saw its document generation.
     generation_seen_at: Option<(u64, std::time::Instant)>,
     /// Show the debug overlay (frame times, table state, latency).
@@ -154,6 +181,7 @@ impl Viewport {
         Self {
             id,
             camera: OrbitCamera::default(),
+            clip: ClipPlanes::default(),
             generation_seen_at: None,
             show_debug: false,
             latency: None,
@@ -184,9 +212,17 @@ impl Viewport {
             && !self.generation_seen_at.is_some_and(|(_, at)| recent(at))
     }
 
-    /// Back to the default camera (no pan).
-    pub fn reset_view(&mut self) {
-        self.camera = OrbitCamera::default();
+    /// Back to the default camera of `volume` (the anterior view for a patient volume; no
+    /// pan).
+    pub fn reset_view(&mut self, volume: &Volume) {
+        self.camera = OrbitCamera::default_for(&Placement::of(volume));
+    }
+
+    /// Looks from `view`, keeping zoom and pan.
+    pub fn look_from(&mut self, view: AnatomicalView) {
+        let [azimuth_deg, elevation_deg] = view.angles_deg();
+        self.camera.azimuth_deg = azimuth_deg;
+        self.camera.elevation_deg = elevation_deg;
     }
 
     /// The technique this viewport draws.
@@ -254,13 +290,48 @@ impl Viewport {
             {
                 edits.push(RenderEdit::Shading(shading));
             }
+            let mut orthographic = preset.render.projection == Projection::Orthographic;
+            if ui
+                .checkbox(&mut orthographic, "orthographic")
+                .on_hover_text(
+                    "Parallel projection: sizes do not shrink with depth (a preset render \
+                     setting)",
+                )
+                .changed()
+            {
+                edits.push(RenderEdit::Projection(if orthographic {
+                    Projection::Orthographic
+                } else {
+                    Projection::Perspective
+                }));
+            }
             if ui
                 .button("Reset view")
                 .on_hover_text("Back to the default camera (or double-click the view)")
                 .clicked()
             {
-                self.reset_view();
+                self.reset_view(volume);
             }
+            let patient = Placement::of(volume).patient;
+            // The views, the debug switch and the frame time on a row of their own.
+            ui.end_row();
+            ui.horizontal(|ui| {
+                ui.spacing_mut().item_spacing.x = 2.0;
+                for view in AnatomicalView::ALL {
+                    let tip = if patient {
+                        format!("Look from the patient's {}", view_side(view))
+                    } else {
+                        format!(
+                            "Look from the {} (the volume has no patient frame: its axes are \
+                             taken as the scene's)",
+                            view_side(view)
+                        )
+                    };
+                    if ui.small_button(view.letter()).on_hover_text(tip).clicked() {
+                        self.look_from(view);
+                    }
+                }
+            });
             ui.checkbox(&mut self.show_debug, "debug")
                 .on_hover_text("Show frame times, table state and edit-to-frame latency");
             let report = self.report();
@@ -274,6 +345,10 @@ impl Viewport {
                  (an upper bound: noticed at the next device poll)",
             );
         });
+        let placement = Placement::of(volume);
+        let extent = volume_extent(volume);
+        self.clip
+            .controls_ui(ui, self.id, &self.camera, extent, &placement);
         edits
     }
 
@@ -296,7 +371,7 @@ impl Viewport {
             egui::Sense::click_and_drag(),
         );
         self.last_rect = Some(rect);
-        self.handle_input(ui, &response);
+        self.handle_input(ui, &response, volume);
 
         let report = self.report();
         self.track_latency(&report, generation);
@@ -339,9 +414,10 @@ impl Viewport {
             ((width_px * scale).round() as u32).max(1),
             ((height_px * scale).round() as u32).max(1),
         ];
-        let Some(params) = scene.render_params(self.camera, size) else {
+        let Some(mut params) = scene.render_params(self.camera, size) else {
             return;
         };
+        params.clip_planes = self.clip.params();
         let callback = ViewportCallback {
             viewport_id: self.id,
             volume: Arc::clone(volume),
@@ -404,6 +480,16 @@ impl Viewport {
                 .galley(egui::pos2(rect.left() + 6.0, y), galley, color);
             y += height + 2.0;
         }
+        let placement = Placement::of(volume);
+        self.clip.outline_ui(
+            ui.painter(),
+            rect,
+            &self.camera,
+            volume_extent(volume),
+            &placement,
+            params.projection,
+        );
+        orientation_marker::orientation_marker_ui(ui.painter(), rect, &self.camera, &placement);
         if self.show_debug {
             self.debug_overlay_ui(ui, rect, &report, scene);
         }
@@ -423,9 +509,9 @@ impl Viewport {
         }
     }
 
-    fn handle_input(&mut self, ui: &egui::Ui, response: &egui::Response) {
+    fn handle_input(&mut self, ui: &egui::Ui, response: &egui::Response, volume: &Volume) {
         if response.double_clicked() {
-            self.reset_view();
+            self.reset_view(volume);
             return;
         }
         if response.dragged_by(egui::PointerButton::Primary) {
@@ -537,6 +623,12 @@ impl Viewport {
     }
 }
 
+/// The volume box's world extent (dims × spacing), as the renderer frames it.
+fn volume_extent(volume: &Volume) -> [f64; 3] {
+    let (dims, spacing) = (volume.dims(), volume.spacing());
+    [0, 1, 2].map(|a| dims[a] as f64 * spacing[a])
+}
+
 fn ms_text(ms: Option<f64>) -> String {
     ms.map_or("-".to_owned(), |ms| format!("{ms:.1} ms"))
 }
@@ -549,5 +641,25 @@ fn frame_time_text(report: &FrameReport) -> String {
         }
         (Some(encode), None) => format!("encode {encode:.1} ms"),
         _ => "no frame yet".to_owned(),
+    }
+}
+
+/// The side a view looks from, in words.
+fn view_side(view: AnatomicalView) -> &'static str {
+    match view {
+        AnatomicalView::Anterior => "front (anterior)",
+        AnatomicalView::Posterior => "back (posterior)",
+        AnatomicalView::Left => "left",
+        AnatomicalView::Right => "right",
+        AnatomicalView::Superior => "top (superior)",
+        AnatomicalView::Inferior => "bottom (inferior)",
+    }
+}
+
+/// "perspective" or "orthographic".
+fn projection_name(projection: Projection) -> &'static str {
+    match projection {
+        Projection::Perspective => "perspective",
+        Projection::Orthographic => "orthographic",
     }
 }

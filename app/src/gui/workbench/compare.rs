@@ -152,6 +152,7 @@ impl Compare {
             for (i, column) in columns.iter_mut().take(n).enumerate() {
                 let viewport = &mut self.viewports[i];
                 viewport.camera = camera;
+                viewport.clip = main.clip.clone();
                 viewport.show_debug = main.show_debug;
                 viewport.technique_override = Some(self.techniques[i]);
                 column.label(technique_label(self.techniques[i]));
@@ -201,7 +202,10 @@ impl Compare {
         ) else {
             return;
         };
-        let params = [first, second];
+        let mut params = [first, second];
+        for p in &mut params {
+            p.clip_planes = main.clip.params();
+        }
         let tables: [SceneTables; 2] = std::array::from_fn(|i| self.scenes[i].tables().clone());
         let serials = std::array::from_fn(|i| {
             let t = &tables[i];

@@ -64,10 +64,15 @@ impl Workbench {
                     self.doc = Document::new(preset);
                 }
             }
-            if let Some(camera) = restore.camera {
-                self.viewport.camera = camera.camera();
+            match restore.camera {
+                Some(camera) => self.viewport.camera = camera.camera(),
+                None => self.viewport.reset_view(&loaded.volume),
             }
-        } else if !self.doc.is_dirty() {
+        } else {
+            // A new volume starts from its default view (anterior for a patient volume).
+            self.viewport.reset_view(&loaded.volume);
+        }
+        if restore.is_none() && !self.doc.is_dirty() {
             let preset = default_preset::default_preset(
                 &loaded.histogram_1d,
                 loaded.volume.diagonal_world(),

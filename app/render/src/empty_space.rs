@@ -1,0 +1,127 @@
+//! Empty-space skipping, the GPU side: the volume's brick ranges (once per upload, on the
+//! texture's own values), and per classification a distance texture (`r8uint`, one texel per
+//! brick: 0 for a brick the classification can colour, else the chessboard distance in bricks
+//! to the nearest such brick) that lets a ray leap over the cube of empty bricks around it
+//! (`march.wgsl`). Brick ranges and occupancy are voltf-core's [`voltf_core::bricks`].
+
+use std::time::{Duration, Instant};
+
+use voltf_core::bricks::occupancy::{self, VisibleValues};
+use voltf_core::bricks::{BrickRanges, distance};
+use voltf_core::{Progress, Volume};
+
+use crate::error::RenderError;
+use crate::volume_texture::{self, VolumeTexture, upload_3d};
+
+/// The brick edge, texels of the volume texture.
+pub const BRICK_VOXELS: usize = 8;
+
+/// The brick ranges of one uploaded volume, for each reconstruction filter's support.
+pub struct BrickGrids {
+    /// Widened by 1 texel: what trilinear samples inside a brick read.
+    pub trilinear: BrickRanges,
+    /// Widened by 2 texels: what the tricubic B-spline reads.
+    pub tricubic: BrickRanges,
+    /// How long building both took.
+    pub build_time: Duration,
+}
+
+impl BrickGrids {
+    /// The ranges of `texture`'s texels (the volume downsampled as the texture holds it), in
+    /// data units.
+    pub fn build(volume: &Volume, texture: &VolumeTexture) -> Self {
+        let start = Instant::now();
+        let dims = texture.dims.map(|d| d as usize);
+        let progress = Progress::new();
+        let build = |margin| {
+            // The texture holds non-finite voxels as the lowest finite value: so must the
+            // ranges.
+            let ranges = if texture.downsample == 1 && volume.nonfinite() == 0 {
+                BrickRanges::new(volume, BRICK_VOXELS, margin, &progress)
+            } else {
+                let values = volume_texture::values_f32(volume, texture.downsample);
+                BrickRanges::of_voxels(&values, dims, BRICK_VOXELS, margin, &progress)
+            };
+            // Never cancelled: the progress handle is our own.
+            ranges.unwrap_or_else(|_| BrickRanges {
+                brick: BRICK_VOXELS,
+                margin,
+                counts: [1, 1, 1],
+                ranges: vec![[f32::NEG_INFINITY, f32::INFINITY]],
+            })
+        };
+        let (trilinear, tricubic) = rayon::join(|| build(1), || build(2));
+        Self {
+            trilinear,
+            tricubic,
+            build_time: start.elapsed(),
+        }
+    }
+
+    /// The grid for a filter.
+    pub fn for_filter(&self, tricubic: bool) -> &BrickRanges {
+        if tricubic {
+            &self.tricubic
+        } else {
+            &self.trilinear
+        }
+    }
+}
+
+/// A classification's distance texture.
+pub struct SkipTexture {
+    /// The `r8uint` view, one texel per brick.
+    pub view: wgpu::TextureView,
+    /// The fraction of bricks nothing in which is coloured.
+    pub empty_fraction: f64,
+    /// How long occupancy and distances took on the CPU.
+    pub build_time: Duration,
+}
+
+impl SkipTexture {
+    /// The distance texture of `bricks` under `visible`.
+    pub fn build(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        bricks: &BrickRanges,
+        visible: &VisibleValues,
+    ) -> Result<Self, RenderError> {
+        let start = Instant::now();
+        let occupied = visible.occupancy(bricks);
+        let distances = distance::chessboard(&occupied, bricks.counts);
+        let build_time = start.elapsed();
+        let dims = bricks.counts.map(|c| c as u32);
+        Ok(Self {
+            view: upload(device, queue, dims, &distances)?,
+            empty_fraction: occupancy::empty_fraction(&occupied),
+            build_time,
+        })
+    }
+
+    /// One brick at distance 0: a frame that does not skip binds it.
+    pub fn placeholder(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self, RenderError> {
+        Ok(Self {
+            view: upload(device, queue, [1, 1, 1], &[0])?,
+            empty_fraction: 0.0,
+            build_time: Duration::ZERO,
+        })
+    }
+}
+
+fn upload(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    dims: [u32; 3],
+    distances: &[u8],
+) -> Result<wgpu::TextureView, RenderError> {
+    let texture = upload_3d(
+        device,
+        queue,
+        "brick distances",
+        wgpu::TextureFormat::R8Uint,
+        dims,
+        1,
+        distances,
+    )?;
+    Ok(texture.create_view(&wgpu::TextureViewDescriptor::default()))
+}
