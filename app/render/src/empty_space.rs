@@ -79,15 +79,21 @@ pub struct SkipTexture {
 }
 
 impl SkipTexture {
-    /// The distance texture of `bricks` under `visible`.
+    /// The distance texture of `bricks` under `visible`, with each brick's largest gradient
+    /// magnitude when the frame's gradients are bounded by it (the 2D TF from the gradient
+    /// texture).
     pub fn build(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         bricks: &BrickRanges,
         visible: &VisibleValues,
+        gradient_max: Option<&[f32]>,
     ) -> Result<Self, RenderError> {
         let start = Instant::now();
-        let occupied = visible.occupancy(bricks);
+        let occupied = match gradient_max {
+            Some(g) if g.len() == bricks.len() => visible.occupancy_with_gradients(bricks, g),
+            _ => visible.occupancy(bricks),
+        };
         let distances = distance::chessboard(&occupied, bricks.counts);
         let build_time = start.elapsed();
         let dims = bricks.counts.map(|c| c as u32);

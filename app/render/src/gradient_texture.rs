@@ -12,6 +12,7 @@ use voltf_core::Volume;
 use crate::error::RenderError;
 use half::f16;
 
+use crate::empty_space::BRICK_VOXELS;
 use crate::volume_texture::{VolumeTexture, upload_3d, values_f32};
 
 /// The gradients on the GPU.
@@ -22,6 +23,11 @@ pub struct GradientTexture {
     pub view: wgpu::TextureView,
     /// A sampled xyz times this is the gradient in texel units per world unit.
     pub scale: f32,
+    /// The largest gradient magnitude the texture holds in each brick of
+    /// [`BRICK_VOXELS`]³ texels widened by one (what trilinear samples inside it read), data
+    /// units per world unit, x fastest: a trilinear blend of gradients is never longer than the
+    /// longest of them, so it bounds the 2D TF's gradient axis for empty-space skipping.
+    pub brick_max: Vec<f32>,
 }
 
 /// The central difference of `values` (x fastest, `dims`) at voxel (x, y, z), clamped at the
@@ -144,11 +150,47 @@ pub fn upload(
         bytes,
     )?;
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let brick_max = brick_max_magnitude(&halves, dims, scale * vpt);
     Ok(GradientTexture {
         texture,
         view,
         scale,
+        brick_max,
     })
+}
+
+/// The largest magnitude of the stored half-float gradients (`rgba` per texel, x fastest) in
+/// each brick widened by one texel, times `to_data_units`.
+fn brick_max_magnitude(halves: &[u16], dims: [usize; 3], to_data_units: f32) -> Vec<f32> {
+    use rayon::prelude::*;
+    let [w, h, d] = dims;
+    let counts = dims.map(|n| n.div_ceil(BRICK_VOXELS));
+    let widened = |i: usize, n: usize| {
+        (i * BRICK_VOXELS).saturating_sub(1)..((i + 1) * BRICK_VOXELS + 1).min(n)
+    };
+    let slab = counts[0] * counts[1];
+    let mut out = vec![0.0f32; slab * counts[2]];
+    out.par_chunks_mut(slab.max(1))
+        .enumerate()
+        .for_each(|(k, bricks)| {
+            for j in 0..counts[1] {
+                for i in 0..counts[0] {
+                    let mut largest = 0.0f32;
+                    for z in widened(k, d) {
+                        for y in widened(j, h) {
+                            for x in widened(i, w) {
+                                let t = 4 * ((z * h + y) * w + x);
+                                let [gx, gy, gz] =
+                                    [0, 1, 2].map(|c| f16::from_bits(halves[t + c]).to_f32());
+                                largest = largest.max(gx * gx + gy * gy + gz * gz);
+                            }
+                        }
+                    }
+                    bricks[j * counts[0] + i] = largest.sqrt() * to_data_units;
+                }
+            }
+        });
+    out
 }
 
 #[cfg(test)]

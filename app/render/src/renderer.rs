@@ -283,11 +283,21 @@ impl Renderer {
         let slot = &mut self.skip[source as usize][usize::from(tricubic)];
         if slot.is_none() {
             let bricks = self.gpu.bricks.for_filter(tricubic);
+            // The 2D TF's gradients are bounded per brick when they come from the texture.
+            let gradient_max = self
+                .gpu
+                .gradients
+                .as_ref()
+                .filter(|_| {
+                    source == SkipSource::Tf2d && uses_gradient_texture(true, params.filter)
+                })
+                .map(|g| g.brick_max.as_slice());
             *slot = Some(SkipTexture::build(
                 &self.device,
                 &self.queue,
                 bricks,
                 visible,
+                gradient_max,
             )?);
         }
         Ok(slot.as_ref())

@@ -34,6 +34,8 @@ pub struct PreparedFrame {
     pub table_rescale: Option<f64>,
     /// CPU time of a pre-classification done for this frame, ms.
     pub preclassify_ms: Option<f64>,
+    /// With empty-space skipping, the fraction of bricks left empty.
+    pub empty_bricks: Option<f64>,
     /// The frame's size, pixels.
     pub size: [u32; 2],
 }
@@ -112,6 +114,7 @@ impl ViewportTarget {
                 downsample: self.renderer.volume_texture().downsample,
                 table_rescale: self.renderer.last_frame().table_rescale,
                 preclassify_ms: synced.preclassify_ms,
+                empty_bricks: self.renderer.last_frame().empty_bricks,
                 size: params.size,
             }))
         })();

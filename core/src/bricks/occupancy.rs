@@ -33,6 +33,12 @@ enum Query {
     Span(PrefixCount),
     /// Any flagged entry in the span × the span.
     Square(SummedArea),
+    /// Any flagged entry in the span × the gradient rows up to a bound (all rows without one).
+    Rows {
+        area: SummedArea,
+        gradient_range: [f64; 2],
+        rows: usize,
+    },
 }
 
 impl VisibleValues {
@@ -48,15 +54,20 @@ impl VisibleValues {
     }
 
     /// A 2D TF over (value, gradient magnitude): visible when the table's opacity is non-zero
-    /// in the value span at any gradient magnitude (the gradient a sample sees is not bounded
-    /// by the brick's values).
+    /// in the value span at a gradient magnitude up to the brick's bound
+    /// ([`VisibleValues::occupancy_with_gradients`]), or at any magnitude without one.
     pub fn of_tf2d(table: &Table2d) -> Self {
-        let columns = (0..table.width)
-            .map(|i| (0..table.height).any(|j| table.get(i, j).is_some_and(|t| t[3] != 0.0)));
+        let area = SummedArea::new(table.width, table.height, |i, j| {
+            table.get(i, j).is_some_and(|t| t[3] != 0.0)
+        });
         Self {
             range: table.domain.value,
             n: table.width,
-            query: Query::Span(PrefixCount::new(columns)),
+            query: Query::Rows {
+                area,
+                gradient_range: table.domain.gradient,
+                rows: table.height,
+            },
         }
     }
 
@@ -77,6 +88,12 @@ impl VisibleValues {
 
     /// Whether a sample with values in `[a, b]` may be coloured.
     pub fn any_in(&self, range: [f32; 2]) -> bool {
+        self.any_in_below(range, f32::INFINITY)
+    }
+
+    /// Whether a sample with values in `[a, b]` and gradient magnitude at most `gradient_max`
+    /// (the 2D TF's units; ignored by 1D tables) may be coloured.
+    pub fn any_in_below(&self, range: [f32; 2], gradient_max: f32) -> bool {
         if range[0] > range[1] {
             return false;
         }
@@ -86,12 +103,48 @@ impl VisibleValues {
         match &self.query {
             Query::Span(counts) => counts.any(a, b),
             Query::Square(area) => area.any(a, b, a, b),
+            Query::Rows {
+                area,
+                gradient_range,
+                rows,
+            } => {
+                let top = if gradient_max.is_finite() {
+                    texel_span(*gradient_range, *rows, [0.0, gradient_max.max(0.0)])
+                        .map_or(rows.saturating_sub(1), |(_, top)| top)
+                } else {
+                    rows.saturating_sub(1)
+                };
+                *rows > 0 && area.any(a, b, 0, top)
+            }
         }
     }
 
     /// Which of `bricks` may be coloured (x fastest, as their ranges).
     pub fn occupancy(&self, bricks: &BrickRanges) -> Vec<bool> {
         bricks.ranges.par_iter().map(|&r| self.any_in(r)).collect()
+    }
+
+    /// [`VisibleValues::occupancy`] with each brick's largest gradient magnitude
+    /// (`gradient_max[i]` for brick i; a 2D TF reads only its rows up to it).
+    ///
+    /// # Panics
+    /// If `gradient_max` does not hold one bound per brick.
+    pub fn occupancy_with_gradients(
+        &self,
+        bricks: &BrickRanges,
+        gradient_max: &[f32],
+    ) -> Vec<bool> {
+        assert_eq!(
+            gradient_max.len(),
+            bricks.len(),
+            "one gradient bound per brick"
+        );
+        bricks
+            .ranges
+            .par_iter()
+            .zip(gradient_max)
+            .map(|(&r, &g)| self.any_in_below(r, g))
+            .collect()
     }
 }
 

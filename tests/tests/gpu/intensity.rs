@@ -86,6 +86,8 @@ fn render(context: &GpuContext, volume: &Arc<Volume>, technique: Technique) -> v
     preset.render.technique = technique;
     preset.render.step = STEP;
     preset.render.projection = Projection::Orthographic;
+    // The reference samples at fixed positions along the ray.
+    preset.render.jitter = Some(false);
     voltf_tests::gpu::render_with_lut(
         context,
         volume,

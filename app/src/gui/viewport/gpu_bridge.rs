@@ -203,6 +203,7 @@ impl ViewportCallback {
             r.submitted_at = Some(submitted_at);
             r.downsample = frame.downsample;
             r.table_rescale = frame.table_rescale;
+            r.empty_bricks = frame.empty_bricks;
             r.size = frame.size;
             if frame.preclassify_ms.is_some() {
                 r.preclassify_ms = frame.preclassify_ms;

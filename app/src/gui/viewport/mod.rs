@@ -152,6 +152,8 @@ pub struct Viewport {
     pub camera: OrbitCamera,
     /// The clip planes (view state, like the camera).
     pub clip: ClipPlanes,
+    /// Leap over empty space (the same image; off to compare the frame time).
+    pub skip_empty_space: bool,
     /// When the scene it drew last first saw its document generation.
     generation_seen_at: Option<(u64, std::time::Instant)>,
     /// Show the debug overlay (frame times, table state, latency).
@@ -182,6 +184,7 @@ impl Viewport {
             id,
             camera: OrbitCamera::default(),
             clip: ClipPlanes::default(),
+            skip_empty_space: true,
             generation_seen_at: None,
             show_debug: false,
             latency: None,
@@ -334,6 +337,11 @@ impl Viewport {
             });
             ui.checkbox(&mut self.show_debug, "debug")
                 .on_hover_text("Show frame times, table state and edit-to-frame latency");
+            ui.checkbox(&mut self.skip_empty_space, "skip empty")
+                .on_hover_text(
+                    "Rays leap over bricks the TF leaves transparent: the same image, faster \
+                     (off to compare the frame time)",
+                );
             let report = self.report();
             let text = if self.show_timings {
                 frame_time_text(&report)
@@ -418,6 +426,7 @@ impl Viewport {
             return;
         };
         params.clip_planes = self.clip.params();
+        params.empty_space_skipping = self.skip_empty_space;
         let callback = ViewportCallback {
             viewport_id: self.id,
             volume: Arc::clone(volume),
@@ -594,7 +603,7 @@ impl Viewport {
             format!("{:.1} ms (gen {})", l.ms, l.generation)
         });
         let text = format!(
-            "frame {}×{} #{}\nencode {}  gpu {}\ntechnique {}\ntable {table}\nedit-to-frame {latency}{}",
+            "frame {}×{} #{}\nencode {}  gpu {}\ntechnique {}\ntable {table}\nedit-to-frame {latency}{}{}",
             report.size[0],
             report.size[1],
             report.frames,
@@ -604,6 +613,10 @@ impl Viewport {
             report
                 .preclassify_ms
                 .map_or(String::new(), |ms| format!("\npre-classify {ms:.1} ms")),
+            report.empty_bricks.map_or(String::new(), |f| format!(
+                "\nempty bricks {:.0} %",
+                100.0 * f
+            )),
         );
         let galley = ui.painter().layout_no_wrap(
             text,

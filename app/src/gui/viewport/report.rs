@@ -39,6 +39,8 @@ pub struct FrameReport {
     pub downsample: u32,
     /// `Some(d′/d)` when the last frame rescaled a table computed for another step.
     pub table_rescale: Option<f64>,
+    /// With empty-space skipping, the fraction of bricks left empty.
+    pub empty_bricks: Option<f64>,
     /// CPU time of the last pre-classification upload, ms.
     pub preclassify_ms: Option<f64>,
     /// The size of the last frame, pixels.

@@ -153,6 +153,7 @@ impl Compare {
                 let viewport = &mut self.viewports[i];
                 viewport.camera = camera;
                 viewport.clip = main.clip.clone();
+                viewport.skip_empty_space = main.skip_empty_space;
                 viewport.show_debug = main.show_debug;
                 viewport.technique_override = Some(self.techniques[i]);
                 column.label(technique_label(self.techniques[i]));
