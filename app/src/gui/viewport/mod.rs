@@ -145,6 +145,10 @@ pub struct Latency {
 }
 
 /// One viewport: camera and the bridge's report; it draws the [`Scene`] its owner hands it.
+#[expect(
+    clippy::struct_excessive_bools,
+    reason = "independent view switches, each a checkbox"
+)]
 pub struct Viewport {
     /// The bridge's key for this viewport's renderer.
     pub id: u64,
