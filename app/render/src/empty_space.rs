@@ -1,5 +1,5 @@
 //! Empty-space skipping, the GPU side: the volume's brick ranges (once per upload, on the
-//! texture's own values), and per classification a distance texture (`r8uint`, one texel per
+//! texture's own values, bricks of [`brick_voxels_for`] texels), and per classification a distance texture (`r8uint`, one texel per
 //! brick: 0 for a brick the classification can colour, else the chessboard distance in bricks
 //! to the nearest such brick) that lets a ray leap over the cube of empty bricks around it
 //! (`march.wgsl`). Brick ranges and occupancy are voltf-core's [`voltf_core::bricks`].
@@ -13,8 +13,25 @@ use voltf_core::{Progress, Volume};
 use crate::error::RenderError;
 use crate::volume_texture::{self, VolumeTexture, upload_3d};
 
-/// The brick edge, texels of the volume texture.
-pub const BRICK_VOXELS: usize = 8;
+/// The smallest brick edge, texels of the volume texture: finer bricks skip more of a sparse
+/// TF (on the UNC MRI head with thin peaks, 512² post: 8³ bricks 582 ms, 4³ 384 ms, 2³ 295 ms)
+/// but cost more per edit.
+pub const MIN_BRICK_VOXELS: usize = 4;
+
+/// The most bricks a grid has: the brick edge doubles until the grid fits, so the occupancy
+/// and distances of an edit stay within tens of milliseconds (2²⁰ bricks, 4³ on the 512³
+/// phantom, took 353 ms).
+pub const MAX_BRICKS: usize = 1 << 18;
+
+/// The brick edge for a texture of `dims`: [`MIN_BRICK_VOXELS`], doubled until at most
+/// [`MAX_BRICKS`] bricks.
+pub fn brick_voxels_for(dims: [usize; 3]) -> usize {
+    let mut brick = MIN_BRICK_VOXELS;
+    while dims.iter().map(|d| d.div_ceil(brick)).product::<usize>() > MAX_BRICKS {
+        brick *= 2;
+    }
+    brick
+}
 
 /// The brick ranges of one uploaded volume, for each reconstruction filter's support.
 pub struct BrickGrids {
@@ -32,19 +49,20 @@ impl BrickGrids {
     pub fn build(volume: &Volume, texture: &VolumeTexture) -> Self {
         let start = Instant::now();
         let dims = texture.dims.map(|d| d as usize);
+        let brick = brick_voxels_for(dims);
         let progress = Progress::new();
         let build = |margin| {
             // The texture holds non-finite voxels as the lowest finite value: so must the
             // ranges.
             let ranges = if texture.downsample == 1 && volume.nonfinite() == 0 {
-                BrickRanges::new(volume, BRICK_VOXELS, margin, &progress)
+                BrickRanges::new(volume, brick, margin, &progress)
             } else {
                 let values = volume_texture::values_f32(volume, texture.downsample);
-                BrickRanges::of_voxels(&values, dims, BRICK_VOXELS, margin, &progress)
+                BrickRanges::of_voxels(&values, dims, brick, margin, &progress)
             };
             // Never cancelled: the progress handle is our own.
             ranges.unwrap_or_else(|_| BrickRanges {
-                brick: BRICK_VOXELS,
+                brick,
                 margin,
                 counts: [1, 1, 1],
                 ranges: vec![[f32::NEG_INFINITY, f32::INFINITY]],

@@ -12,7 +12,7 @@ use voltf_core::Volume;
 use crate::error::RenderError;
 use half::f16;
 
-use crate::empty_space::BRICK_VOXELS;
+use crate::empty_space::brick_voxels_for;
 use crate::volume_texture::{VolumeTexture, upload_3d, values_f32};
 
 /// The gradients on the GPU.
@@ -24,7 +24,7 @@ pub struct GradientTexture {
     /// A sampled xyz times this is the gradient in texel units per world unit.
     pub scale: f32,
     /// The largest gradient magnitude the texture holds in each brick of
-    /// [`BRICK_VOXELS`]³ texels widened by one (what trilinear samples inside it read), data
+    /// [`brick_voxels_for`]³ texels widened by one (what trilinear samples inside it read), data
     /// units per world unit, x fastest: a trilinear blend of gradients is never longer than the
     /// longest of them, so it bounds the 2D TF's gradient axis for empty-space skipping.
     pub brick_max: Vec<f32>,
@@ -164,10 +164,9 @@ pub fn upload(
 fn brick_max_magnitude(halves: &[u16], dims: [usize; 3], to_data_units: f32) -> Vec<f32> {
     use rayon::prelude::*;
     let [w, h, d] = dims;
-    let counts = dims.map(|n| n.div_ceil(BRICK_VOXELS));
-    let widened = |i: usize, n: usize| {
-        (i * BRICK_VOXELS).saturating_sub(1)..((i + 1) * BRICK_VOXELS + 1).min(n)
-    };
+    let brick = brick_voxels_for(dims);
+    let counts = dims.map(|n| n.div_ceil(brick));
+    let widened = |i: usize, n: usize| (i * brick).saturating_sub(1)..((i + 1) * brick + 1).min(n);
     let slab = counts[0] * counts[1];
     let mut out = vec![0.0f32; slab * counts[2]];
     out.par_chunks_mut(slab.max(1))

@@ -52,7 +52,7 @@ pub use params::{
 pub use placement::{AnatomicalView, Placement};
 pub use raycast::MAX_CLIP_PLANES;
 pub use recipe::{Recipe, View, step_len_world, table_range};
-pub use renderer::Renderer;
+pub use renderer::{MIN_EMPTY_FRACTION, Renderer};
 pub use scene_tables::{SceneTables, Uploaded, Versioned};
 pub use viewport_target::{PreparedFrame, ViewportTarget};
 pub use voltf_core::preset::{Light, Projection, Technique};

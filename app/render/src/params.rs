@@ -36,9 +36,13 @@ pub struct FrameInfo {
     /// frame's step d′ ([`RenderParams::allow_table_rescale`]): an approximation until the
     /// table is recomputed.
     pub table_rescale: Option<f64>,
-    /// With empty-space skipping, the fraction of bricks the classification leaves empty
-    /// (`None`: the frame did not skip).
+    /// With empty-space skipping asked for, the fraction of bricks the classification leaves
+    /// empty (`None`: not asked for, or an intensity projection); the frame leaped only when it
+    /// is at least [`MIN_EMPTY_FRACTION`](crate::MIN_EMPTY_FRACTION).
     pub empty_bricks: Option<f64>,
+    /// How long the CPU took for the occupancy and distances the frame leaped with (once per
+    /// table and filter), ms.
+    pub occupancy_ms: Option<f64>,
 }
 
 /// An axis-aligned box in volume-normalized coordinates ([0, 1]³ is the whole volume).

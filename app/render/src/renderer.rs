@@ -10,7 +10,7 @@ use voltf_core::preset::{Light, Technique};
 use voltf_core::tf::{Lut1d, Table2d};
 
 use crate::camera;
-use crate::empty_space::{BRICK_VOXELS, SkipTexture};
+use crate::empty_space::SkipTexture;
 use crate::error::RenderError;
 use crate::error::captured;
 use crate::gpu_volume::GpuVolume;
@@ -23,6 +23,11 @@ use crate::preclass::{self, ClassifiedTexture};
 use crate::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
 use crate::tables::{self, TableTexture, Tf2dTexture};
 use crate::volume_texture::{self, VolumeTexture};
+
+/// Frames leap only when at least this fraction of the bricks is empty: the look-ups cost
+/// time of their own (on lavapipe a pre-integrated 128³ frame with no empty brick took 1.55×
+/// as long with them), which only enough empty space pays back.
+pub const MIN_EMPTY_FRACTION: f64 = 0.25;
 
 /// The renderer of one volume on one device.
 pub struct Renderer {
@@ -332,7 +337,8 @@ impl Renderer {
         let skipping = match self.skip_texture(params)? {
             Some(skip) => {
                 info.empty_bricks = Some(skip.empty_fraction);
-                true
+                info.occupancy_ms = Some(skip.build_time.as_secs_f64() * 1e3);
+                skip.empty_fraction >= MIN_EMPTY_FRACTION
             }
             None => false,
         };
@@ -611,7 +617,7 @@ impl Renderer {
             shininess: l.shininess,
             clip_planes,
             clip_plane_count,
-            brick_voxels: BRICK_VOXELS as f32,
+            brick_voxels: self.gpu.bricks.trilinear.brick as f32,
         };
         Ok((uniforms, info))
     }

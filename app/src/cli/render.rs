@@ -132,7 +132,13 @@ pub struct RenderArgs {
 
     /// Empty-space skipping: rays leap over bricks the classification leaves empty (the same
     /// image; `off` to compare the time).
-    #[arg(long, value_name = "on|off", default_value = "on", value_parser = parse_on_off)]
+    #[arg(
+        long,
+        value_name = "on|off",
+        default_value = "on",
+        value_parser = parse_on_off,
+        action = clap::ArgAction::Set
+    )]
     empty_space_skipping: bool,
 
     /// Which adapter: hardware (a GPU when there is one) or cpu (lavapipe, the tests' choice).
@@ -513,11 +519,18 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 .bricks
                 .for_filter(args.filter == Filter::TricubicBspline);
             print_line(&format!(
-                "empty space: {:.1} % of {} bricks of {}³ texels empty (ranges built in {:.1} ms)",
+                "empty space: {:.1} % of {} bricks of {}³ texels empty{} (ranges built in {:.1} ms, \
+                 occupancy and distances in {:.1} ms)",
                 100.0 * empty,
                 bricks.len(),
                 bricks.brick,
-                renderer.gpu_volume().bricks.build_time.as_secs_f64() * 1e3
+                if empty < voltf_render::MIN_EMPTY_FRACTION {
+                    ", too few to leap"
+                } else {
+                    ""
+                },
+                renderer.gpu_volume().bricks.build_time.as_secs_f64() * 1e3,
+                renderer.last_frame().occupancy_ms.unwrap_or(0.0)
             ));
         }
     }

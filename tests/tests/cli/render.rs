@@ -424,3 +424,85 @@ fn render_clip_plane_matches_the_clip_box_half() {
     assert!(!many.status.success());
     assert!(String::from_utf8_lossy(&many.stderr).contains("at most 6"));
 }
+
+#[test]
+fn empty_space_skipping_changes_the_time_not_the_image() {
+    if test_gpu("empty_space_skipping_changes_the_time_not_the_image").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("thin.json");
+    // A thin peak of opacity: most of the head is transparent.
+    std::fs::write(
+        &preset,
+        r#"{"format": "voltf-preset", "version": 1, "name": "thin", "value_range": [0, 255],
+            "tf1d": {"colors": [{"x": 0, "rgb": [1, 1, 1]}, {"x": 255, "rgb": [1, 0.5, 0]}],
+                     "opacity": [{"x": 150, "a": 0}, {"x": 160, "a": 0.8}, {"x": 170, "a": 0}]},
+            "render": {"technique": "post", "step": 1.0}}"#,
+    )
+    .unwrap();
+    let head = voltf_tests::data::test_file("mri-head-128x128x84.nrrd");
+    let mut images = Vec::new();
+    for (skipping, technique) in [
+        ("on", "post"),
+        ("off", "post"),
+        ("on", "preintegrated"),
+        ("off", "preintegrated"),
+    ] {
+        let out = dir.path().join(format!("{technique}-{skipping}.png"));
+        let output = run_voltf(&[
+            "render",
+            s(&head),
+            "--preset",
+            s(&preset),
+            "--technique",
+            technique,
+            "--size",
+            "64x64",
+            "--adapter",
+            "cpu",
+            "--empty-space-skipping",
+            skipping,
+            "--time",
+            "--out",
+            s(&out),
+        ]);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&output.stdout);
+        // With skipping the report names the empty share, which this TF makes large.
+        let empty = stdout
+            .lines()
+            .find_map(|l| l.strip_prefix("empty space: "))
+            .and_then(|l| l.split(' ').next())
+            .and_then(|p| p.parse::<f64>().ok());
+        match skipping {
+            "on" => assert!(empty.is_some_and(|p| p > 50.0), "{stdout}"),
+            _ => assert_eq!(empty, None, "{stdout}"),
+        }
+        images.push(image::open(&out).unwrap().to_rgba8());
+    }
+    assert!(
+        images[0].pixels().any(|p| p.0[..3] != [0, 0, 0]),
+        "an empty image"
+    );
+    assert_eq!(images[0], images[1], "post: skipping changed the image");
+    assert_eq!(
+        images[2], images[3],
+        "pre-integrated: skipping changed the image"
+    );
+    let bad = run_voltf(&[
+        "render",
+        s(&head),
+        "--preset",
+        s(&preset),
+        "--empty-space-skipping",
+        "maybe",
+        "--out",
+        s(&dir.path().join("x.png")),
+    ]);
+    assert_eq!(bad.status.code(), Some(2));
+}

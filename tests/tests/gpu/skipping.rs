@@ -211,7 +211,9 @@ fn skipping_changes_no_pixel() {
                     100.0 * empty
                 );
                 frames += 1;
-                if empty > 0.2 && plain.rgba8.chunks(4).any(|p| p[..3] != [0, 0, 0]) {
+                if empty >= voltf_render::MIN_EMPTY_FRACTION
+                    && plain.rgba8.chunks(4).any(|p| p[..3] != [0, 0, 0])
+                {
                     skipped += 1;
                 }
             }
