@@ -232,3 +232,60 @@ fn distances_match_brute_force() {
         }
     }
 }
+
+/// A 2D TF visible only at steep gradients: a brick's values alone make it visible, its
+/// gradient bound below the visible rows makes it empty; against brute force over the rows a
+/// bilinear read in the span can reach.
+#[test]
+fn a_gradient_bound_empties_gentle_bricks_under_a_2d_tf() {
+    use voltf_core::tf::{Domain2d, Table2d};
+    let (width, height) = (32, 16);
+    let domain = Domain2d {
+        value: [0.0, 320.0],
+        gradient: [0.0, 160.0],
+    };
+    // Visible where value texel ∈ [10, 14] and gradient row ≥ 8 (gradient ≥ 80).
+    let rgba = (0..height)
+        .flat_map(|j| (0..width).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            let on = (10..=14).contains(&i) && j >= 8;
+            [1.0, 1.0, 1.0, if on { 0.5 } else { 0.0 }]
+        })
+        .collect();
+    let table = Table2d {
+        domain,
+        width,
+        height,
+        rgba,
+    };
+    let visible = VisibleValues::of_tf2d(&table);
+    // Values 110–130 read texels 10–13.
+    assert!(visible.any_in([110.0, 130.0]));
+    assert!(visible.any_in_below([110.0, 130.0], 100.0));
+    // Gradients up to 40 read rows up to 4.5 (+ the widening): nothing visible there.
+    assert!(!visible.any_in_below([110.0, 130.0], 40.0));
+    // Values far from the visible columns: empty whatever the gradient.
+    assert!(!visible.any_in([250.0, 300.0]));
+    let mut rng = Lcg(5);
+    for _ in 0..2000 {
+        let a = (rng.next() % 3200) as f32 / 10.0;
+        let b = a + (rng.next() % 300) as f32 / 10.0;
+        let g = (rng.next() % 1600) as f32 / 10.0;
+        // A value v reads columns around v/10 − ½, a gradient h rows around h/10 − ½.
+        let reach = |v: f32, n: usize| ((f64::from(v) / 10.0 - 0.5).clamp(0.0, (n - 1) as f64));
+        let reads_visible = (0..=200).any(|t| {
+            let v = a + (b - a) * t as f32 / 200.0;
+            let column = reach(v, width);
+            (0..=100).any(|u| {
+                let row = reach(g * u as f32 / 100.0, height);
+                let (i0, j0) = (column.floor() as usize, row.floor() as usize);
+                [(i0, j0), (i0 + 1, j0), (i0, j0 + 1), (i0 + 1, j0 + 1)]
+                    .iter()
+                    .any(|&(i, j)| (10..=14).contains(&i.min(width - 1)) && j.min(height - 1) >= 8)
+            })
+        });
+        if reads_visible {
+            assert!(visible.any_in_below([a, b], g), "[{a}, {b}] below {g}");
+        }
+    }
+}

@@ -225,6 +225,22 @@ fn cases() -> Vec<Case> {
         ),
         case("mip", with(Technique::Mip, false)),
         case(
+            "clip_plane_outline",
+            RenderParams {
+                clip_planes: {
+                    let mut planes = [voltf_render::ClipPlane::default(); 6];
+                    planes[0] = voltf_render::ClipPlane {
+                        point: [0.5, 0.45, 0.5],
+                        normal: [-0.6, 0.5, -0.62],
+                        enabled: true,
+                    };
+                    planes
+                },
+                outline: Some([1.0, 0.85, 0.2]),
+                ..with(Technique::Preintegrated, true)
+            },
+        ),
+        case(
             "post_orthographic",
             RenderParams {
                 projection: Projection::Orthographic,

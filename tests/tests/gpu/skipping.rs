@@ -78,8 +78,8 @@ fn random_volume(rng: &mut Lcg, kind: usize) -> Volume {
 }
 
 /// A preset with narrow random opacity peaks (most values transparent), an iso-surface and a
-/// random 2D box, over the volume's range.
-fn random_preset(rng: &mut Lcg, range: [f64; 2]) -> Preset {
+/// random 2D box over the steeper gradients, over the volume's range.
+fn random_preset(rng: &mut Lcg, range: [f64; 2], gradient_max: f64) -> Preset {
     let at = |f: f64| range[0] + f * (range[1] - range[0]);
     let mut preset = Preset {
         value_range: Some(range),
@@ -116,7 +116,9 @@ fn random_preset(rng: &mut Lcg, range: [f64; 2]) -> Preset {
     preset.tf2d.widgets = vec![Widget2d {
         shape: WidgetShape::Box {
             value: [at(lo), at(lo + 0.08)],
-            gradient: [0.0, 1e9],
+            // Steep places only: bricks of the right values but gentle slopes stay empty
+            // through their gradient bound.
+            gradient: [0.25 * gradient_max, 1e9],
         },
         color: [0.8, 0.8, 0.3],
         opacity: 0.7,
@@ -136,14 +138,14 @@ fn skipping_changes_no_pixel() {
     let mut skipped = 0;
     for case in 0..6 {
         let volume = Arc::new(random_volume(&mut rng, case % 3));
-        let preset = random_preset(&mut rng, volume.range());
+        let gmax = voltf_core::gradient::max_gradient_magnitude(&volume, &Progress::new()).unwrap();
+        let preset = random_preset(&mut rng, volume.range(), gmax);
         let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
         let camera = OrbitCamera {
             azimuth_deg: 360.0 * rng.unit(),
             elevation_deg: 160.0 * rng.unit() - 80.0,
             ..OrbitCamera::default()
         };
-        let gmax = voltf_core::gradient::max_gradient_magnitude(&volume, &Progress::new()).unwrap();
         for technique in [
             Technique::Post,
             Technique::Pre,

@@ -1,7 +1,7 @@
 //! The live GPU viewport in egui_kittest's wgpu harness (lavapipe in CI): the app starts through
 //! `build_eframe` as eframe starts it, the bridge ray-casts the sample into the viewport rect,
-//! switching technique changes the image, dragging orbits the camera, and a patient volume
-//! opens from the front with view buttons and an orientation marker.
+//! switching technique changes the image, dragging orbits the camera, a patient volume opens
+//! from the front with view buttons and an orientation marker, and a clip plane cuts the view.
 
 #![allow(
     clippy::unwrap_used,
@@ -350,4 +350,81 @@ fn a_patient_volume_opens_from_the_front_and_the_view_buttons_turn_it() {
     harness.get_by_label("Reset view").click();
     harness.run_steps(2);
     assert_eq!(harness.state().workbench.viewport.camera, front);
+}
+
+#[test]
+fn a_clip_plane_cuts_the_view_is_outlined_flips_and_goes() {
+    let Some(mut harness) = app(
+        voltf::gui::DEFAULT_VOLUME,
+        "a_clip_plane_cuts_the_view_is_outlined_flips_and_goes",
+    ) else {
+        return;
+    };
+    // Full resolution always, so frames compare pixel for pixel.
+    harness.state_mut().workbench.viewport.adaptive_resolution = false;
+    wait_ready(&mut harness);
+    let generation = harness.state().workbench.doc.generation();
+    let (whole, _) = viewport_pixels(&mut harness);
+    let outline = |pixels: &[[u8; 3]]| {
+        pixels
+            .iter()
+            .filter(|p| p[0] > 230 && (170..230).contains(&p[1]) && p[2] < 100)
+            .count()
+    };
+    assert_eq!(outline(&whole), 0, "an outline before any plane");
+
+    harness.get_by_label("+ plane").click();
+    harness.run_steps(2);
+    wait_ready(&mut harness);
+    let planes = harness.state().workbench.viewport.clip.planes.clone();
+    assert_eq!(planes.len(), 1);
+    assert!(planes[0].enabled);
+    assert_eq!(planes[0].point, [0.5; 3]);
+    let (cut, _) = viewport_pixels(&mut harness);
+    let changed = changed_pixels(&whole, &cut);
+    assert!(changed > 1000, "the plane changed {changed} pixels");
+    assert!(
+        outline(&cut) > 50,
+        "the plane's outline: {} pixels",
+        outline(&cut)
+    );
+
+    harness.get_by_label("flip").click();
+    harness.run_steps(2);
+    wait_ready(&mut harness);
+    let flipped = harness.state().workbench.viewport.clip.planes[0].normal;
+    assert_eq!(flipped, planes[0].normal.map(|c| -c));
+    let (other_half, _) = viewport_pixels(&mut harness);
+    assert!(
+        changed_pixels(&cut, &other_half) > 1000,
+        "flipping changed nothing"
+    );
+
+    // Off: no outline, and the other half back.
+    harness.get_by_label("1").click();
+    harness.run_steps(2);
+    wait_ready(&mut harness);
+    assert!(!harness.state().workbench.viewport.clip.planes[0].enabled);
+    let (off, _) = viewport_pixels(&mut harness);
+    assert_eq!(outline(&off), 0);
+    assert!(
+        changed_pixels(&other_half, &off) > 1000,
+        "switched off, the plane still cuts"
+    );
+
+    // Removed: the plane's row goes, the view is the whole volume as at first.
+    harness.get_by_label("x").click();
+    harness.run_steps(2);
+    wait_ready(&mut harness);
+    assert!(harness.state().workbench.viewport.clip.planes.is_empty());
+    let (again, [w, h]) = viewport_pixels(&mut harness);
+    let changed = changed_pixels(&whole, &again);
+    // The button's tooltip, still hovered, may cover a few pixels of the view.
+    assert!(
+        changed * 1000 < (w * h) as usize,
+        "without the plane {changed} of {} pixels differ from the first frame",
+        w * h
+    );
+    // View state, not an edit of the preset.
+    assert_eq!(harness.state().workbench.doc.generation(), generation);
 }
