@@ -272,7 +272,7 @@ fn a_gradient_bound_empties_gentle_bricks_under_a_2d_tf() {
         let b = a + (rng.next() % 300) as f32 / 10.0;
         let g = (rng.next() % 1600) as f32 / 10.0;
         // A value v reads columns around v/10 − ½, a gradient h rows around h/10 − ½.
-        let reach = |v: f32, n: usize| ((f64::from(v) / 10.0 - 0.5).clamp(0.0, (n - 1) as f64));
+        let reach = |v: f32, n: usize| (f64::from(v) / 10.0 - 0.5).clamp(0.0, (n - 1) as f64);
         let reads_visible = (0..=200).any(|t| {
             let v = a + (b - a) * t as f32 / 200.0;
             let column = reach(v, width);
