@@ -265,6 +265,19 @@ fn march(
                 c = rescale_entry(c, rescale);
             }
         }
+        // Where the sample's light is read: the iso crossing of a crossing segment, else the
+        // sample.
+        var lit = vec2<f32>(1.0);
+        if (SHADOWS || OCCLUSION) && c.a > 0.0 {
+            var p_lit = p;
+            if classify == CLASSIFY_TABLE && crossing.x >= 0.0 {
+                p_lit = mix(p - step * dir, p, crossing.x);
+            }
+            lit = light_factors(p_lit);
+            if !shading_on {
+                c = vec4<f32>(c.rgb * (lit.x * lit.y), c.a);
+            }
+        }
         if shading_on && c.a > 0.0 {
             if classify == CLASSIFY_TABLE {
                 // A segment: at an iso crossing the gradient there; else the mean of the front
@@ -282,14 +295,14 @@ fn march(
                     g_valid = true;
                     g_shade = select(g_q, 0.5 * (g_prev + g_q), g_prev_valid);
                 }
-                c = shade(c, g_shade, to_eye);
+                c = shade(c, g_shade, to_eye, lit);
             } else {
                 // Post, pre and the 2D TF shade at the sample (the 2D TF reuses its gradient).
                 if !g_valid {
                     g = gradient(p);
                     g_valid = true;
                 }
-                c = shade(c, g, to_eye);
+                c = shade(c, g, to_eye, lit);
             }
         }
         acc = acc + (1.0 - acc.a) * c;

@@ -76,6 +76,16 @@ struct Params {
     clip_plane_count: u32,
     // The brick edge of the distance texture, volume texels.
     brick_voxels: f32,
+    // The light grid (light_volume), texels per axis, and how much its shadow darkens.
+    light_dims: vec3<u32>,
+    shadow_strength: f32,
+    // The occlusion grid (occlusion_volume), texels per axis, and how much it darkens.
+    occlusion_dims: vec3<u32>,
+    occlusion_strength: f32,
+    // One light-grid slice towards the light, volume space: where a sample reads its light, so
+    // that a surface is not shadowed by its own texel.
+    light_bias: vec3<f32>,
+    light_pad: f32,
 }
 
 // The classification (CLASSIFY_*), fixed per pipeline so that only its branch is compiled.
@@ -89,6 +99,9 @@ override FILTER: u32 = 0u;
 override GRADIENT_TEXTURE: bool = false;
 // Empty-space skipping: leap over bricks brick_distance marks empty.
 override SKIPPING: bool = false;
+// Volumetric shadows from light_volume, and ambient occlusion from occlusion_volume.
+override SHADOWS: bool = false;
+override OCCLUSION: bool = false;
 
 const CLASSIFY_POST: u32 = 0u;
 const CLASSIFY_TABLE: u32 = 1u;
@@ -117,3 +130,7 @@ const OPAQUE_ENOUGH: f32 = 0.99;
 // Per brick of brick_voxels³ texels: 0 where the classification may colour a sample, else the
 // chessboard distance in bricks to the nearest such brick (every brick nearer is empty).
 @group(0) @binding(9) var brick_distance: texture_3d<u32>;
+// The light's transmittance per texel of light_dims, and the openness per texel of
+// occlusion_dims (light.wgsl fills them; x fastest).
+@group(0) @binding(10) var<storage, read> light_volume: array<f32>;
+@group(0) @binding(11) var<storage, read> occlusion_volume: array<f32>;

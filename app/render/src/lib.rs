@@ -11,6 +11,7 @@
 //! Renderer::for_volume(.., gpu_volume)     one pipeline per Variant, compiled on first use
 //!   .set_tf_lut / set_preclassified / set_tf2d / set_preint_table / set_iso_values
 //!   .render(&RenderParams) → Image         or .encode(..) into the renderer's own target
+//!                                          (light and occlusion passes first, when asked)
 //! Uploaded::sync(renderer, tables, ..)     uploads only the SceneTables whose serial changed
 //! ViewportTarget::prepare / paint          a host's frame: sync, encode, submit; then Blit
 //! ```
@@ -24,6 +25,7 @@ mod error;
 pub mod gpu_context;
 pub mod gpu_volume;
 pub mod gradient_texture;
+pub mod light_volume;
 pub mod offscreen;
 mod params;
 pub mod placement;
@@ -47,7 +49,7 @@ pub use gpu_volume::GpuVolume;
 pub use offscreen::Image;
 pub use params::{
     BlinnPhong, ClipBox, ClipPlane, Filter, FrameInfo, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
-    OUTLINE_WIDTH_PX, RenderParams, RendererOptions,
+    OUTLINE_WIDTH_PX, Occlusion, RenderParams, RendererOptions, Shadows,
 };
 pub use placement::{AnatomicalView, Placement};
 pub use raycast::MAX_CLIP_PLANES;

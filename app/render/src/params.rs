@@ -43,6 +43,8 @@ pub struct FrameInfo {
     /// How long the CPU took for the occupancy and distances the frame leaped with (once per
     /// table and filter), ms.
     pub occupancy_ms: Option<f64>,
+    /// Whether the frame rebuilt the light or occlusion volume (its inputs changed).
+    pub lighting_rebuilt: bool,
 }
 
 /// An axis-aligned box in volume-normalized coordinates ([0, 1]³ is the whole volume).
@@ -108,6 +110,26 @@ impl Default for BlinnPhong {
     }
 }
 
+/// Volumetric shadows of a frame (`light_volume`): each sample's light is scaled by the light's
+/// transmittance from the volume's boundary to it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Shadows {
+    /// How much of the light a fully opaque occluder takes away, [0, 1].
+    pub strength: f32,
+    /// Forward scattering (translucency): the per-voxel blur of the light as it travels, in
+    /// [0, 1] texels. 0 gives hard shadows.
+    pub softness: f32,
+}
+
+/// Ambient occlusion of a frame (`light_volume`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Occlusion {
+    /// How far occluders count, world units.
+    pub radius_world: f64,
+    /// How much full occlusion darkens, [0, 1].
+    pub strength: f32,
+}
+
 /// Everything one frame depends on besides the volume and the tables.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[expect(
@@ -167,6 +189,11 @@ pub struct RenderParams {
     /// and the 2D TF; the intensity projections read every sample). The image is the same
     /// either way (`tests/tests/gpu/skipping.rs`); only the time differs.
     pub empty_space_skipping: bool,
+    /// Volumetric shadows from [`RenderParams::light`] (a headlight's travel along the view
+    /// direction); `None`: off. Not for the intensity projections.
+    pub shadows: Option<Shadows>,
+    /// Ambient occlusion; `None`: off. Not for the intensity projections.
+    pub occlusion: Option<Occlusion>,
     /// Background colour, linear RGB in [0, 1].
     pub background: [f32; 3],
 }
@@ -190,6 +217,8 @@ impl Default for RenderParams {
             jitter: false,
             projection: Projection::Perspective,
             empty_space_skipping: true,
+            shadows: None,
+            occlusion: None,
             background: [0.0; 3],
         }
     }

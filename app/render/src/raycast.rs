@@ -12,7 +12,7 @@ pub const MAX_CLIP_PLANES: usize = 6;
 
 /// How the shader classifies a sample (its `CLASSIFY` override): the techniques that share a
 /// shader path share a value (pre-integrated and iso both read the table).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Classification {
     /// The 1D LUT with opacity correction (`CLASSIFY_POST`).
     Post = 0,
@@ -72,24 +72,31 @@ pub struct Variant {
     pub gradient_texture: bool,
     /// Leap over empty bricks.
     pub skipping: bool,
+    /// Volumetric shadows from the light volume.
+    pub shadows: bool,
+    /// Ambient occlusion from the occlusion volume.
+    pub occlusion: bool,
 }
 
 impl Variant {
     /// How many variants there are.
-    pub const COUNT: usize = Classification::COUNT * 16;
+    pub const COUNT: usize = Classification::COUNT * 64;
 
     /// A dense index in `0..COUNT`.
     fn index(self) -> usize {
-        ((((self.classification as usize) * 2 + usize::from(self.shading)) * 2
+        (((((self.classification as usize) * 2 + usize::from(self.shading)) * 2
             + usize::from(self.tricubic))
             * 2
             + usize::from(self.gradient_texture))
             * 2
-            + usize::from(self.skipping)
+            + usize::from(self.skipping))
+            * 4
+            + usize::from(self.shadows) * 2
+            + usize::from(self.occlusion)
     }
 
     /// The override constants.
-    fn constants(self) -> [(&'static str, f64); 5] {
+    fn constants(self) -> [(&'static str, f64); 7] {
         let filter = if self.tricubic {
             FILTER_TRICUBIC
         } else {
@@ -104,6 +111,8 @@ impl Variant {
                 f64::from(u8::from(self.gradient_texture)),
             ),
             ("SKIPPING", f64::from(u8::from(self.skipping))),
+            ("SHADOWS", f64::from(u8::from(self.shadows))),
+            ("OCCLUSION", f64::from(u8::from(self.occlusion))),
         ]
     }
 }
@@ -129,6 +138,7 @@ macro_rules! uniform_block {
         }
     };
 }
+pub(crate) use uniform_block;
 
 uniform_block! {
     /// The shader's `Params` (`shaders/raycast/params.wgsl`), field for field: each `vec3` is
@@ -215,6 +225,18 @@ uniform_block! {
         pub clip_plane_count: u32,
         /// The brick edge of the distance texture, volume texels.
         pub brick_voxels: f32,
+        /// The light grid, texels per axis.
+        pub light_dims: [u32; 3],
+        /// How much the shadow darkens, [0, 1].
+        pub shadow_strength: f32,
+        /// The occlusion grid, texels per axis.
+        pub occlusion_dims: [u32; 3],
+        /// How much the occlusion darkens, [0, 1].
+        pub occlusion_strength: f32,
+        /// One light-grid slice towards the light, volume space.
+        pub light_bias: [f32; 3],
+        /// Padding.
+        pub light_pad: f32,
     }
 }
 
@@ -242,13 +264,26 @@ impl RaycastPipeline {
     /// `filterable`:
     /// the volume texture is filterable (`r8unorm`) and is bound with a filtering sampler.
     pub fn new(device: &wgpu::Device, filterable: bool) -> Self {
+        // The light passes (compute) read what the fragment stage reads.
+        let stages = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
         let texture_entry = |binding, view_dimension, filterable| wgpu::BindGroupLayoutEntry {
             binding,
-            visibility: wgpu::ShaderStages::FRAGMENT,
+            visibility: stages,
             ty: wgpu::BindingType::Texture {
                 sample_type: wgpu::TextureSampleType::Float { filterable },
                 view_dimension,
                 multisampled: false,
+            },
+            count: None,
+        };
+        // The light and occlusion volumes, read by the fragment stage only.
+        let storage_entry = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
             },
             count: None,
         };
@@ -257,7 +292,7 @@ impl RaycastPipeline {
             entries: &[
                 wgpu::BindGroupLayoutEntry {
                     binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    visibility: stages,
                     ty: wgpu::BindingType::Buffer {
                         ty: wgpu::BufferBindingType::Uniform,
                         has_dynamic_offset: false,
@@ -273,7 +308,7 @@ impl RaycastPipeline {
                 texture_entry(7, wgpu::TextureViewDimension::D3, true),
                 wgpu::BindGroupLayoutEntry {
                     binding: 9,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    visibility: stages,
                     ty: wgpu::BindingType::Texture {
                         sample_type: wgpu::TextureSampleType::Uint,
                         view_dimension: wgpu::TextureViewDimension::D3,
@@ -281,15 +316,17 @@ impl RaycastPipeline {
                     },
                     count: None,
                 },
+                storage_entry(10),
+                storage_entry(11),
                 wgpu::BindGroupLayoutEntry {
                     binding: 8,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    visibility: stages,
                     ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
                     count: None,
                 },
                 wgpu::BindGroupLayoutEntry {
                     binding: 4,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    visibility: stages,
                     ty: wgpu::BindingType::Sampler(if filterable {
                         wgpu::SamplerBindingType::Filtering
                     } else {

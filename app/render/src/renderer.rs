@@ -14,6 +14,7 @@ use crate::empty_space::SkipTexture;
 use crate::error::RenderError;
 use crate::error::captured;
 use crate::gpu_volume::GpuVolume;
+use crate::light_volume::{ClassKey, LightGrids, LightRequest, Lighting, PassVariant};
 use crate::offscreen::{Image, OffscreenTarget};
 use crate::params::{
     ClipBox, ClipPlane, Filter, FrameInfo, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
@@ -52,6 +53,10 @@ pub struct Renderer {
     /// Each source's distance texture per filter (trilinear, tricubic), built on first use.
     skip: [[Option<SkipTexture>; 2]; SkipSource::COUNT],
     skip_placeholder: SkipTexture,
+    /// The light and occlusion volumes.
+    lighting: Lighting,
+    /// Bumped whenever a table or the iso values change (the light volumes' key).
+    tables_generation: u64,
     last_frame: FrameInfo,
 }
 
@@ -134,9 +139,12 @@ impl Renderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        let lighting = Lighting::new(device, &pipeline.bind_group_layout)?;
         Ok(Self {
             device: device.clone(),
             queue: queue.clone(),
+            lighting,
+            tables_generation: 0,
             pipeline,
             gpu,
             lut: None,
@@ -199,6 +207,7 @@ impl Renderer {
             return Err(RenderError::Params(format!("iso value {v} is not finite")));
         }
         self.iso_values = values.to_vec();
+        self.tables_generation += 1;
         Ok(())
     }
 
@@ -268,6 +277,7 @@ impl Renderer {
     /// Records what `source`'s new table can colour; its distance textures follow on the next
     /// frame that skips with it.
     fn set_visible(&mut self, source: SkipSource, visible: VisibleValues) {
+        self.tables_generation += 1;
         self.visible[source as usize] = Some(visible);
         self.skip[source as usize] = [None, None];
     }
@@ -333,7 +343,7 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
     ) -> Result<&wgpu::TextureView, RenderError> {
-        let (uniforms, mut info) = self.uniforms(params)?;
+        let (mut uniforms, mut info) = self.uniforms(params)?;
         let skipping = match self.skip_texture(params)? {
             Some(skip) => {
                 info.empty_bricks = Some(skip.empty_fraction);
@@ -342,6 +352,32 @@ impl Renderer {
             }
             None => false,
         };
+        let gradient_texture = uses_gradient_texture(self.gpu.gradients.is_some(), params.filter);
+        let classification = Classification::of(params.technique);
+        let lit = !params.technique.is_intensity_projection()
+            && (params.shadows.is_some() || params.occlusion.is_some());
+        let mut grids = LightGrids::default();
+        if lit {
+            let request = self.light_request(params, &uniforms, classification, gradient_texture)?;
+            let group = self.frame_bind_group(
+                params,
+                skipping,
+                self.lighting.placeholder(),
+                self.lighting.placeholder(),
+            );
+            let (built, rebuilt) =
+                self.lighting
+                    .prepare(&self.device, &self.queue, encoder, &group, &request)?;
+            grids = built;
+            info.lighting_rebuilt = rebuilt;
+        }
+        uniforms.light_dims = grids.light_dims;
+        uniforms.light_bias = grids.light_bias;
+        uniforms.occlusion_dims = grids.occlusion_dims;
+        uniforms.shadow_strength = params.shadows.map_or(0.0, |s| s.strength.clamp(0.0, 1.0));
+        uniforms.occlusion_strength = params
+            .occlusion
+            .map_or(0.0, |o| o.strength.clamp(0.0, 1.0));
         self.last_frame = info;
         self.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
@@ -351,85 +387,27 @@ impl Renderer {
         // Compiled on first use of the technique; a handle, cheap to clone.
         let device = &self.device;
         let slot = &mut self.pipeline;
-        let gradient_texture = uses_gradient_texture(self.gpu.gradients.is_some(), params.filter);
         let variant = Variant {
-            classification: Classification::of(params.technique),
+            classification,
             shading: params.shading,
             tricubic: params.filter == Filter::TricubicBspline,
             gradient_texture,
             skipping,
+            shadows: lit && params.shadows.is_some(),
+            occlusion: lit && params.occlusion.is_some(),
         };
         let pipeline = captured(device, || slot.pipeline(device, variant).clone())
             .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let Some(target) = &self.target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
+        let bind_group = self.frame_bind_group(
+            params,
+            skipping,
+            self.lighting.light_buffer(),
+            self.lighting.occlusion_buffer(),
+        );
         let record = |encoder: &mut wgpu::CommandEncoder| {
-            let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
-            let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
-            let classified = self.classified.as_ref().unwrap_or(&self.placeholder_3d);
-            let gradients = self
-                .gpu
-                .gradients
-                .as_ref()
-                .map_or(&self.placeholder_gradients, |g| &g.view);
-            let tf2d = self
-                .tf2d
-                .as_ref()
-                .map_or(&self.placeholder.view, |t| &t.view);
-            let distances = SkipSource::of(params.technique)
-                .filter(|_| skipping)
-                .and_then(|source| {
-                    let tricubic = params.filter == Filter::TricubicBspline;
-                    self.skip[source as usize][usize::from(tricubic)].as_ref()
-                })
-                .unwrap_or(&self.skip_placeholder);
-            let bind_group = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("raycast"),
-                layout: &self.pipeline.bind_group_layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: self.uniforms.as_entire_binding(),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::TextureView(&self.gpu.texture.view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 2,
-                        resource: wgpu::BindingResource::TextureView(&lut.view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 3,
-                        resource: wgpu::BindingResource::TextureView(&table.view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 6,
-                        resource: wgpu::BindingResource::TextureView(tf2d),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 5,
-                        resource: wgpu::BindingResource::TextureView(&classified.view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 4,
-                        resource: wgpu::BindingResource::Sampler(&self.pipeline.volume_sampler),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 7,
-                        resource: wgpu::BindingResource::TextureView(gradients),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 8,
-                        resource: wgpu::BindingResource::Sampler(&self.pipeline.gradient_sampler),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 9,
-                        resource: wgpu::BindingResource::TextureView(&distances.view),
-                    },
-                ],
-            });
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("raycast"),
                 color_attachments: &[Some(wgpu::RenderPassColorAttachment {
@@ -453,6 +431,243 @@ impl Renderer {
         captured(&self.device, || record(encoder))
             .map_err(|e| RenderError::Params(format!("the device refused the frame: {e}")))?;
         Ok(&target.view)
+    }
+
+    /// The frame's bind group (group 0) with `light` and `occlusion` at the grids' bindings.
+    fn frame_bind_group(
+        &self,
+        params: &RenderParams,
+        skipping: bool,
+        light: &wgpu::Buffer,
+        occlusion: &wgpu::Buffer,
+    ) -> wgpu::BindGroup {
+        let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
+        let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
+        let classified = self.classified.as_ref().unwrap_or(&self.placeholder_3d);
+        let gradients = self
+            .gpu
+            .gradients
+            .as_ref()
+            .map_or(&self.placeholder_gradients, |g| &g.view);
+        let tf2d = self
+            .tf2d
+            .as_ref()
+            .map_or(&self.placeholder.view, |t| &t.view);
+        let distances = SkipSource::of(params.technique)
+            .filter(|_| skipping)
+            .and_then(|source| {
+                let tricubic = params.filter == Filter::TricubicBspline;
+                self.skip[source as usize][usize::from(tricubic)].as_ref()
+            })
+            .unwrap_or(&self.skip_placeholder);
+        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("raycast"),
+            layout: &self.pipeline.bind_group_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: self.uniforms.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(&self.gpu.texture.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&lut.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::TextureView(&table.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: wgpu::BindingResource::TextureView(tf2d),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(&classified.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 4,
+                    resource: wgpu::BindingResource::Sampler(&self.pipeline.volume_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 7,
+                    resource: wgpu::BindingResource::TextureView(gradients),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 8,
+                    resource: wgpu::BindingResource::Sampler(&self.pipeline.gradient_sampler),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 9,
+                    resource: wgpu::BindingResource::TextureView(&distances.view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 10,
+                    resource: light.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 11,
+                    resource: occlusion.as_entire_binding(),
+                },
+            ],
+        })
+    }
+
+    /// What the light passes need for `params`.
+    fn light_request(
+        &self,
+        params: &RenderParams,
+        uniforms: &RaycastUniforms,
+        classification: Classification,
+        gradient_texture: bool,
+    ) -> Result<LightRequest, RenderError> {
+        let table_step_world = self.table.as_ref().map_or(1.0, |(_, step, _)| *step);
+        let mut clip_and_units = [0u32; 33];
+        let words = uniforms
+            .clip_lo
+            .iter()
+            .chain(&uniforms.clip_hi)
+            .chain(uniforms.clip_planes.iter().flatten())
+            .map(|v| v.to_bits())
+            .chain([
+                uniforms.clip_plane_count,
+                (params.opacity_unit_distance as f32).to_bits(),
+                (table_step_world as f32).to_bits(),
+            ]);
+        for (slot, word) in clip_and_units.iter_mut().zip(words) {
+            *slot = word;
+        }
+        let extent = self.gpu.texture.extent_world;
+        let shadow = match params.shadows {
+            Some(shadows) => {
+                let travel = match params.light {
+                    Light::Headlight => {
+                        let [w, h] = params.size;
+                        let frame = params.camera.matrices(
+                            extent,
+                            &self.gpu.texture.placement,
+                            f64::from(w) / f64::from(h.max(1)),
+                            params.projection,
+                        );
+                        frame
+                            .view_from_world
+                            .inverse()
+                            .transform_vector3(glam::DVec3::NEG_Z)
+                    }
+                    Light::Fixed { direction } => {
+                        self.gpu.texture.placement.world_from_scene()
+                            * glam::DVec3::from_array(direction)
+                    }
+                };
+                let travel = travel.normalize_or_zero();
+                if travel == glam::DVec3::ZERO || !travel.is_finite() {
+                    return Err(RenderError::Params(
+                        "the shadows' light has no direction".to_owned(),
+                    ));
+                }
+                if !(shadows.softness.is_finite() && shadows.strength.is_finite()) {
+                    return Err(RenderError::Params(format!(
+                        "shadow strength {} and softness {} must be finite",
+                        shadows.strength, shadows.softness
+                    )));
+                }
+                Some((travel.to_array(), shadows.softness.clamp(0.0, 1.0)))
+            }
+            None => None,
+        };
+        let occlusion_radius_world = match params.occlusion {
+            Some(o) if o.radius_world.is_finite() && o.radius_world > 0.0 && o.strength.is_finite() => {
+                Some(o.radius_world)
+            }
+            Some(o) => {
+                return Err(RenderError::Params(format!(
+                    "ambient occlusion radius {} world units and strength {} must be finite, \
+                     the radius positive",
+                    o.radius_world, o.strength
+                )));
+            }
+            None => None,
+        };
+        Ok(LightRequest {
+            class: ClassKey {
+                tables_generation: self.tables_generation,
+                variant: PassVariant {
+                    classification,
+                    tricubic: params.filter == Filter::TricubicBspline,
+                    gradient_texture,
+                },
+                clip_and_units,
+            },
+            texture_dims: self.gpu.texture.dims,
+            extent_world: extent,
+            opacity_unit_distance: params.opacity_unit_distance,
+            table_step_world,
+            shadow,
+            occlusion_radius_world,
+        })
+    }
+
+    /// Builds the light and occlusion volumes `params` asks for, from scratch, and waits for
+    /// the GPU: how long the build takes (what a TF edit or a light move costs the next
+    /// frame). `None` when `params` asks for neither.
+    pub fn lighting_build_time(
+        &mut self,
+        params: &RenderParams,
+    ) -> Result<Option<std::time::Duration>, RenderError> {
+        if params.technique.is_intensity_projection()
+            || (params.shadows.is_none() && params.occlusion.is_none())
+        {
+            return Ok(None);
+        }
+        let (uniforms, _) = self.uniforms(params)?;
+        self.queue
+            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
+        let gradient_texture = uses_gradient_texture(self.gpu.gradients.is_some(), params.filter);
+        let request = self.light_request(
+            params,
+            &uniforms,
+            Classification::of(params.technique),
+            gradient_texture,
+        )?;
+        let group = self.frame_bind_group(
+            params,
+            false,
+            self.lighting.placeholder(),
+            self.lighting.placeholder(),
+        );
+        self.lighting.invalidate();
+        // Everything queued so far first, so the clock sees only the light passes.
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let started = std::time::Instant::now();
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("light volumes"),
+            });
+        self.lighting
+            .prepare(&self.device, &self.queue, &mut encoder, &group, &request)?;
+        captured(&self.device, || self.queue.submit([encoder.finish()]))
+            .map_err(|e| RenderError::Params(format!("the device refused the light passes: {e}")))?;
+        self.device
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: None,
+            })
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        Ok(Some(started.elapsed()))
+    }
+
+    /// The light and occlusion volumes as the last frame built them.
+    pub fn lighting(&self) -> &Lighting {
+        &self.lighting
     }
 
     /// The uniform block for `params`, checking that the tables the technique needs are set.
@@ -618,6 +833,13 @@ impl Renderer {
             clip_planes,
             clip_plane_count,
             brick_voxels: self.gpu.bricks.trilinear.brick as f32,
+            // Set by `encode` once the light passes know their grids.
+            light_dims: [0; 3],
+            shadow_strength: 0.0,
+            occlusion_dims: [0; 3],
+            occlusion_strength: 0.0,
+            light_bias: [0.0; 3],
+            light_pad: 0.0,
         };
         Ok((uniforms, info))
     }

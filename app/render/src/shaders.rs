@@ -34,6 +34,15 @@ pub const RAYCAST: ShaderModule = joined!("raycast":
     "raycast/march.wgsl",
 );
 
+/// The light and occlusion volumes' compute passes: the ray caster's parameters,
+/// reconstruction and classification, then the sweep and the occlusion kernels.
+pub const LIGHT: ShaderModule = joined!("light":
+    "raycast/params.wgsl",
+    "raycast/reconstruct.wgsl",
+    "raycast/classify.wgsl",
+    "raycast/light.wgsl",
+);
+
 /// The viewport composite: the full-screen triangle, then the blit.
 pub const BLIT: ShaderModule = joined!("blit": "fullscreen.wgsl", "blit.wgsl");
 
@@ -41,4 +50,4 @@ pub const BLIT: ShaderModule = joined!("blit": "fullscreen.wgsl", "blit.wgsl");
 pub const TEXTURE_PROBE: ShaderModule = joined!("texture_probe": "texture_probe.wgsl");
 
 /// Every module; together their files are every WGSL file in `shaders/`.
-pub const ALL: [ShaderModule; 3] = [RAYCAST, BLIT, TEXTURE_PROBE];
+pub const ALL: [ShaderModule; 4] = [RAYCAST, LIGHT, BLIT, TEXTURE_PROBE];

@@ -29,7 +29,7 @@ pub mod voreen;
 pub use error::{PresetError, PresetProblem};
 pub use format::PresetFormat;
 pub use render::{
-    Light, PreintegrationMode, PreintegrationSettings, Projection, RenderSettings, Shading,
+    AmbientOcclusion, Light, Shadows, PreintegrationMode, PreintegrationSettings, Projection, RenderSettings, Shading,
     Technique,
 };
 

@@ -97,6 +97,74 @@ pub struct Shading {
     pub shininess: f64,
     /// The light.
     pub light: Light,
+    /// Volumetric shadows from the light (absent in older presets: off).
+    #[serde(skip_serializing_if = "Shadows::is_default")]
+    pub shadows: Shadows,
+    /// Ambient occlusion (absent in older presets: off).
+    #[serde(skip_serializing_if = "AmbientOcclusion::is_default")]
+    pub ambient_occlusion: AmbientOcclusion,
+}
+
+/// Volumetric shadows: each sample's light is scaled by the light's transmittance from the
+/// volume's boundary to it through the same classification (Engel & Ertl, EG 2002 STAR, §5.4).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Shadows {
+    /// Shadows on or off.
+    pub enabled: bool,
+    /// How much of the light a fully opaque occluder takes away, in [0, 1]: the light is
+    /// 1 − strength · (1 − transmittance).
+    pub strength: f64,
+    /// Forward scattering (Kniss's translucency), in [0, 1]: the tangent of the cone the light
+    /// spreads in per voxel it travels. 0 gives hard shadows.
+    pub softness: f64,
+}
+
+impl Default for Shadows {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            strength: 1.0,
+            softness: 0.0,
+        }
+    }
+}
+
+impl Shadows {
+    /// Whether these are the defaults (not written, so older presets round-trip unchanged).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
+/// Ambient occlusion: the light a sample gets from its surroundings, from the classified
+/// opacity within a radius in a few directions.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct AmbientOcclusion {
+    /// Ambient occlusion on or off.
+    pub enabled: bool,
+    /// How far occluders count, world units.
+    pub radius: f64,
+    /// How much full occlusion darkens, in [0, 1].
+    pub strength: f64,
+}
+
+impl Default for AmbientOcclusion {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            radius: 6.0,
+            strength: 0.8,
+        }
+    }
+}
+
+impl AmbientOcclusion {
+    /// Whether these are the defaults (not written, so older presets round-trip unchanged).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 impl Default for Shading {
@@ -108,6 +176,8 @@ impl Default for Shading {
             specular: 0.3,
             shininess: 32.0,
             light: Light::Headlight,
+            shadows: Shadows::default(),
+            ambient_occlusion: AmbientOcclusion::default(),
         }
     }
 }

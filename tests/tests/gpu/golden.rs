@@ -1,5 +1,5 @@
 //! Golden images: every technique (and shading, a clip box with the outline, the tricubic
-//! filter, MIP, orthographic projection; MinIP and the average of the phantom fall mostly below
+//! filter, MIP, orthographic projection, shadows, translucent shadows and ambient occlusion; MinIP and the average of the phantom fall mostly below
 //! its TF's window and are checked against their CPU reference in `intensity.rs` instead) rendered on lavapipe from `sample:phantom?size=48` at 96 × 96 px and compared with
 //! the PNGs in `tests/golden/`, tolerantly (see [`MAX_CHANNEL_DIFF`]).
 //!
@@ -19,7 +19,8 @@ use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d};
 use voltf_core::{Progress, Volume};
 use voltf_render::{
-    ClipBox, Filter, Image, Light, OrbitCamera, Projection, RenderParams, Renderer, Technique,
+    ClipBox, Filter, Image, Light, Occlusion, OrbitCamera, Projection, RenderParams, Renderer,
+    Shadows, Technique,
 };
 use voltf_tests::gpu::test_gpu;
 
@@ -244,6 +245,60 @@ fn cases() -> Vec<Case> {
             "post_orthographic",
             RenderParams {
                 projection: Projection::Orthographic,
+                ..with(Technique::Post, false)
+            },
+        ),
+        case(
+            "post_shaded_shadows",
+            RenderParams {
+                light: Light::Fixed {
+                    direction: [0.6, -1.0, -0.3],
+                },
+                shadows: Some(Shadows {
+                    strength: 1.0,
+                    softness: 0.0,
+                }),
+                ..with(Technique::Post, true)
+            },
+        ),
+        case(
+            "preintegrated_translucent_shadows",
+            RenderParams {
+                light: Light::Fixed {
+                    direction: [0.6, -1.0, -0.3],
+                },
+                shadows: Some(Shadows {
+                    strength: 0.9,
+                    softness: 0.8,
+                }),
+                ..with(Technique::Preintegrated, true)
+            },
+        ),
+        Case {
+            name: "iso_shaded_shadows_occlusion",
+            params: RenderParams {
+                light: Light::Fixed {
+                    direction: [1.0, -1.0, -0.5],
+                },
+                shadows: Some(Shadows {
+                    strength: 0.8,
+                    softness: 0.0,
+                }),
+                occlusion: Some(Occlusion {
+                    radius_world: 4.0,
+                    strength: 0.9,
+                }),
+                ..with(Technique::Iso, true)
+            },
+            iso_only: true,
+        },
+        case(
+            "post_occlusion",
+            RenderParams {
+                occlusion: Some(Occlusion {
+                    radius_world: 4.0,
+                    strength: 1.0,
+                }),
                 ..with(Technique::Post, false)
             },
         ),

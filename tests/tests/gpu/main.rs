@@ -11,5 +11,6 @@ mod projection;
 mod recipe;
 mod render;
 mod shaders;
+mod shadows;
 mod skipping;
 mod texture;

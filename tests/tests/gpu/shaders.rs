@@ -12,8 +12,9 @@
 use std::path::{Path, PathBuf};
 
 use voltf_render::blit::BlitUniforms;
+use voltf_render::light_volume::LightPassUniforms;
 use voltf_render::raycast::RaycastUniforms;
-use voltf_render::shaders::{ALL, BLIT, RAYCAST};
+use voltf_render::shaders::{ALL, BLIT, LIGHT, RAYCAST};
 
 /// Every `.wgsl` file under `dir`, relative to it, with `/` separators.
 fn wgsl_files(dir: &Path, prefix: &str, out: &mut Vec<String>) {
@@ -114,6 +115,14 @@ fn raycast_uniforms_match_the_wgsl_struct() {
     let (fields, size) = wgsl_layout(&module, "Params");
     assert_eq!(fields, rust_fields(RaycastUniforms::FIELDS));
     assert_eq!(size, size_of::<RaycastUniforms>());
+}
+
+#[test]
+fn light_pass_uniforms_match_the_wgsl_struct() {
+    let module = validate(LIGHT.name, LIGHT.source).unwrap();
+    let (fields, size) = wgsl_layout(&module, "LightPass");
+    assert_eq!(fields, rust_fields(LightPassUniforms::FIELDS));
+    assert_eq!(size, size_of::<LightPassUniforms>());
 }
 
 #[test]

@@ -1,0 +1,556 @@
+//! Volumetric shadows and ambient occlusion (Engel & Ertl, EG 2002 STAR, §5.4): the light
+//! volume and the occlusion volume, filled on the GPU by the compute passes of
+//! `shaders/raycast/light.wgsl` and read by the ray caster.
+//!
+//! **Why a light volume swept slice by slice.** A ray caster could march a shadow ray from every
+//! sample towards the light, but that multiplies a frame's cost by the ray length, on every
+//! frame. The report's two methods for slicing renderers — Behrens & Ratering's light volume
+//! (computed once per light and classification, but blurry and leaking through thin layers) and
+//! Kniss's half-angle slicing (light attenuated in step with compositing, sharp) — meet in a
+//! sweep: a compute pass per slice across the light's dominant axis carries the light from slice
+//! to slice, as half-angle slicing's light buffer does, into a grid at the volume's resolution
+//! (coarser only beyond [`MAX_LIGHT_AXIS`] texels per axis), classifying the light's path
+//! between slices at points at most one volume texel apart along the axis and a quarter texel
+//! across it, so a one-voxel wall stops the light whatever its slant. The frame then reads one trilinear
+//! value per sample. It is rebuilt only when its inputs change: the classification (tables,
+//! technique, filter, clip), the light's direction in the volume (with a headlight, the camera's)
+//! or the softness. The passes are recorded into the frame's own command buffer ahead of the
+//! ray caster, so a rebuild never blocks the UI thread; it costs the GPU
+//! [`Renderer::lighting_build_time`](crate::Renderer::lighting_build_time).
+//!
+//! Ambient occlusion is its own grid (rebuilt with the classification or the radius, not the
+//! light), of at most [`MAX_OCCLUSION_AXIS`] texels per axis: occlusion over a radius of
+//! several voxels varies slowly.
+
+use std::collections::HashMap;
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::error::{RenderError, captured};
+use crate::raycast::{Classification, uniform_block};
+
+/// The light grid's most texels per axis (the volume's resolution up to this).
+pub const MAX_LIGHT_AXIS: u32 = 256;
+
+/// The occlusion grid's most texels per axis.
+pub const MAX_OCCLUSION_AXIS: u32 = 96;
+
+/// The most classified points per occlusion direction.
+pub const MAX_OCCLUSION_STEPS: u32 = 8;
+
+/// How many slices back the sweep reads a texel's light from: each bilinear read of a slice
+/// blurs a slanted light's shadow edge (by up to ½ texel² of variance), so reading 8 slices back
+/// blurs it √8 times less, for 8 times the classified points per texel.
+pub const JUMP_SLICES: u32 = 8;
+
+/// The byte stride of one slice's uniforms (the dynamic offset alignment every device
+/// allows).
+const PASS_STRIDE: u64 = 256;
+
+uniform_block! {
+    /// `LightPass` of `shaders/raycast/light.wgsl`, field for field.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+    pub struct LightPassUniforms {
+        /// The light grid, texels per axis.
+        pub light_dims: [u32; 3],
+        /// The sweep's slice (0: the first the light meets).
+        pub slice: u32,
+        /// The occlusion grid, texels per axis.
+        pub ao_dims: [u32; 3],
+        /// The light's dominant axis.
+        pub axis: u32,
+        /// One slice back along the light, light-grid texels.
+        pub back_texels: [f32; 3],
+        /// Classified points per slice step.
+        pub sub_steps: u32,
+        /// A sub-step's world length over the opacity unit distance.
+        pub sub_over_unit: f32,
+        /// A sub-step's world length over the table's step.
+        pub sub_over_table_step: f32,
+        /// The per-slice blur, light texels.
+        pub softness: f32,
+        /// Classified points per occlusion direction.
+        pub ao_steps: u32,
+        /// The occlusion radius, world units.
+        pub ao_radius_world: f32,
+        /// The pre-integrated table's step, world units.
+        pub table_step_world: f32,
+        /// How many slices back a texel reads its light from.
+        pub jump: u32,
+        /// Padding.
+        pub pad_2: f32,
+    }
+}
+
+/// Which compute pipeline: the shader's override constants that the light passes read.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PassVariant {
+    /// The classification path (not an intensity projection).
+    pub classification: Classification,
+    /// The tricubic B-spline.
+    pub tricubic: bool,
+    /// Gradients from the precomputed texture.
+    pub gradient_texture: bool,
+}
+
+/// What the classification of a frame depends on, for deciding whether to rebuild.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ClassKey {
+    /// Bumped by the renderer whenever a table or the iso values change.
+    pub tables_generation: u64,
+    /// The pipeline.
+    pub variant: PassVariant,
+    /// The clip box, the planes and their count, the opacity unit distance and the table's
+    /// step, as the uniforms hold them.
+    pub clip_and_units: [u32; 33],
+}
+
+/// One built grid and what it was built from.
+struct Built<K> {
+    buffer: wgpu::Buffer,
+    dims: [u32; 3],
+    key: K,
+}
+
+/// The shadow grid's inputs besides the classification.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ShadowKey {
+    class: ClassKey,
+    direction: [f32; 3],
+    softness: f32,
+}
+
+/// The occlusion grid's inputs besides the classification.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct OcclusionKey {
+    class: ClassKey,
+    radius_world: f32,
+}
+
+/// What a frame asks of the light passes.
+#[derive(Clone, Copy, Debug)]
+pub struct LightRequest {
+    /// The classification and what it depends on.
+    pub class: ClassKey,
+    /// The volume texture's texels per axis.
+    pub texture_dims: [u32; 3],
+    /// The volume box's world extent.
+    pub extent_world: [f64; 3],
+    /// The opacity unit distance, world units.
+    pub opacity_unit_distance: f64,
+    /// The pre-integrated table's step, world units (any positive value without a table).
+    pub table_step_world: f64,
+    /// Shadows: the direction the light travels (world space, unit) and the softness.
+    pub shadow: Option<([f64; 3], f32)>,
+    /// Occlusion: the radius, world units.
+    pub occlusion_radius_world: Option<f64>,
+}
+
+/// What the frame reads: the grids' dims and the bias towards the light (volume space).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LightGrids {
+    /// The light grid's texels per axis (zeros without shadows).
+    pub light_dims: [u32; 3],
+    /// One slice towards the light, volume space.
+    pub light_bias: [f32; 3],
+    /// The occlusion grid's texels per axis (zeros without occlusion).
+    pub occlusion_dims: [u32; 3],
+}
+
+/// The compute pipelines and the two grids of one renderer.
+pub struct Lighting {
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    pass_layout: wgpu::BindGroupLayout,
+    pipelines: HashMap<(PassVariant, bool), wgpu::ComputePipeline>,
+    pass_uniforms: Option<(wgpu::Buffer, u64)>,
+    shadow: Option<Built<ShadowKey>>,
+    occlusion: Option<Built<OcclusionKey>>,
+    /// Bound read-only at the frame's grid bindings when a grid is absent.
+    placeholder: wgpu::Buffer,
+    /// Bound writable in the light passes' group for a grid not built (a buffer may not be
+    /// both in one dispatch).
+    write_placeholder: wgpu::Buffer,
+}
+
+impl Lighting {
+    /// Compiles the module; `frame_layout` is the ray caster's bind group layout (group 0).
+    pub fn new(
+        device: &wgpu::Device,
+        frame_layout: &wgpu::BindGroupLayout,
+    ) -> Result<Self, RenderError> {
+        let storage = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: false },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let made = captured(device, || {
+            let pass_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("light pass"),
+                entries: &[
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 0,
+                        visibility: wgpu::ShaderStages::COMPUTE,
+                        ty: wgpu::BindingType::Buffer {
+                            ty: wgpu::BufferBindingType::Uniform,
+                            has_dynamic_offset: true,
+                            min_binding_size: wgpu::BufferSize::new(
+                                size_of::<LightPassUniforms>() as u64,
+                            ),
+                        },
+                        count: None,
+                    },
+                    storage(1),
+                    storage(2),
+                ],
+            });
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("light"),
+                bind_group_layouts: &[Some(frame_layout), Some(&pass_layout)],
+                immediate_size: 0,
+            });
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(crate::shaders::LIGHT.name),
+                source: wgpu::ShaderSource::Wgsl(crate::shaders::LIGHT.source.into()),
+            });
+            let placeholder = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("light placeholder"),
+                size: 16,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            });
+            let write_placeholder = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("light write placeholder"),
+                size: 16,
+                usage: wgpu::BufferUsages::STORAGE,
+                mapped_at_creation: false,
+            });
+            (pass_layout, layout, module, placeholder, write_placeholder)
+        })
+        .map_err(|e| RenderError::Params(format!("the light pipeline failed: {e}")))?;
+        let (pass_layout, layout, module, placeholder, write_placeholder) = made;
+        Ok(Self {
+            module,
+            layout,
+            pass_layout,
+            pipelines: HashMap::new(),
+            pass_uniforms: None,
+            shadow: None,
+            occlusion: None,
+            placeholder,
+            write_placeholder,
+        })
+    }
+
+    /// A 16-byte storage buffer for bindings without a grid.
+    pub fn placeholder(&self) -> &wgpu::Buffer {
+        &self.placeholder
+    }
+
+    /// The light grid's buffer (the placeholder when none is built).
+    pub fn light_buffer(&self) -> &wgpu::Buffer {
+        self.shadow.as_ref().map_or(&self.placeholder, |b| &b.buffer)
+    }
+
+    /// The occlusion grid's buffer (the placeholder when none is built).
+    pub fn occlusion_buffer(&self) -> &wgpu::Buffer {
+        self.occlusion
+            .as_ref()
+            .map_or(&self.placeholder, |b| &b.buffer)
+    }
+
+    /// Forgets both grids, so the next [`Lighting::prepare`] rebuilds them.
+    pub fn invalidate(&mut self) {
+        self.shadow = None;
+        self.occlusion = None;
+    }
+
+    /// Records the passes whose inputs changed since they were last built into `encoder`
+    /// (group 0 is `frame_group`, bound with [`Lighting::placeholder`] at the grids' own
+    /// bindings) and returns what the frame reads, and whether anything was rebuilt.
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        frame_group: &wgpu::BindGroup,
+        request: &LightRequest,
+    ) -> Result<(LightGrids, bool), RenderError> {
+        let light_factor = request
+            .texture_dims
+            .iter()
+            .map(|&d| d.div_ceil(MAX_LIGHT_AXIS))
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        let light_dims = request.texture_dims.map(|d| d.div_ceil(light_factor));
+        let ao_factor = request
+            .texture_dims
+            .iter()
+            .map(|&d| d.div_ceil(MAX_OCCLUSION_AXIS))
+            .max()
+            .unwrap_or(1)
+            .max(1);
+        let ao_dims = request.texture_dims.map(|d| d.div_ceil(ao_factor));
+        let extent = glam::DVec3::from_array(request.extent_world);
+        let mut grids = LightGrids::default();
+        let mut passes: Vec<(LightPassUniforms, bool)> = Vec::new();
+        let mut base = LightPassUniforms {
+            light_dims,
+            ao_dims,
+            table_step_world: request.table_step_world as f32,
+            jump: JUMP_SLICES,
+            ..LightPassUniforms::default()
+        };
+        let mut rebuild_shadow = None;
+        if let Some((direction, softness)) = request.shadow {
+            let d_world = glam::DVec3::from_array(direction);
+            let n = glam::DVec3::from_array(light_dims.map(f64::from));
+            let d_texels = d_world / extent * n;
+            let abs = d_texels.abs();
+            let axis = if abs.x >= abs.y && abs.x >= abs.z {
+                0
+            } else if abs.y >= abs.z {
+                1
+            } else {
+                2
+            };
+            let e = d_texels / abs[axis];
+            let back = -e;
+            let seg_world = (e / n * extent).length();
+            // At most one volume texel along the axis and a quarter of one across it per
+            // classified point: a one-voxel wall crossed at a slant is then sampled within an
+            // eighth of a texel of its centre, at seven eighths of its value or more.
+            let lateral = (0..3)
+                .filter(|&b| b != axis)
+                .map(|b| e[b].abs())
+                .fold(0.0, f64::max);
+            let sub_steps = light_factor.max((4.0 * lateral * f64::from(light_factor)).ceil() as u32);
+            let sub_world = seg_world / f64::from(sub_steps);
+            base.axis = axis as u32;
+            base.back_texels = back.to_array().map(|c| c as f32);
+            base.sub_steps = sub_steps;
+            base.sub_over_unit = (sub_world / request.opacity_unit_distance) as f32;
+            base.sub_over_table_step = (sub_world / request.table_step_world) as f32;
+            base.softness = softness;
+            grids.light_dims = light_dims;
+            grids.light_bias = (back / n).to_array().map(|c| c as f32);
+            let key = ShadowKey {
+                class: request.class,
+                direction: base.back_texels,
+                softness,
+            };
+            if self.shadow.as_ref().is_none_or(|b| b.key != key) {
+                rebuild_shadow = Some(key);
+                for slice in 0..light_dims[axis] {
+                    passes.push((LightPassUniforms { slice, ..base }, true));
+                }
+            }
+        }
+        let mut rebuild_occlusion = None;
+        if let Some(radius) = request.occlusion_radius_world {
+            let min_texel_world = (0..3)
+                .map(|a| request.extent_world[a] / f64::from(request.texture_dims[a].max(1)))
+                .fold(f64::INFINITY, f64::min);
+            let steps = (radius / min_texel_world)
+                .ceil()
+                .clamp(1.0, f64::from(MAX_OCCLUSION_STEPS)) as u32;
+            base.ao_steps = steps;
+            base.ao_radius_world = radius as f32;
+            grids.occlusion_dims = ao_dims;
+            let key = OcclusionKey {
+                class: request.class,
+                radius_world: radius as f32,
+            };
+            if self.occlusion.as_ref().is_none_or(|b| b.key != key) {
+                rebuild_occlusion = Some(key);
+                passes.push((base, false));
+            }
+        }
+        if passes.is_empty() {
+            return Ok((grids, false));
+        }
+        let need = PASS_STRIDE * passes.len() as u64;
+        if self.pass_uniforms.as_ref().is_none_or(|(_, cap)| *cap < need) {
+            let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("light passes"),
+                size: need,
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            self.pass_uniforms = Some((buffer, need));
+        }
+        let mut bytes = vec![0u8; need as usize];
+        for (i, (pass, _)) in passes.iter().enumerate() {
+            let at = i * PASS_STRIDE as usize;
+            bytes[at..at + size_of::<LightPassUniforms>()].copy_from_slice(bytemuck::bytes_of(pass));
+        }
+        let variant = request.class.variant;
+        let sweep = self.pipeline(device, variant, true)?;
+        let occlusion = self.pipeline(device, variant, false)?;
+        let Some((pass_buffer, _)) = &self.pass_uniforms else {
+            return Err(RenderError::Params("no light-pass buffer".to_owned()));
+        };
+        queue.write_buffer(pass_buffer, 0, &bytes);
+        if let Some(key) = rebuild_shadow {
+            let buffer = grid_buffer(device, "light volume", light_dims)?;
+            self.shadow = Some(Built {
+                buffer,
+                dims: light_dims,
+                key,
+            });
+        }
+        if let Some(key) = rebuild_occlusion {
+            let buffer = grid_buffer(device, "occlusion volume", ao_dims)?;
+            self.occlusion = Some(Built {
+                buffer,
+                dims: ao_dims,
+                key,
+            });
+        }
+        let pass_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("light pass"),
+            layout: &self.pass_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: pass_buffer,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(size_of::<LightPassUniforms>() as u64),
+                    }),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: self
+                        .shadow
+                        .as_ref()
+                        .map_or(&self.write_placeholder, |b| &b.buffer)
+                        .as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: self
+                        .occlusion
+                        .as_ref()
+                        .map_or(&self.write_placeholder, |b| &b.buffer)
+                        .as_entire_binding(),
+                },
+            ],
+        });
+        let record = |encoder: &mut wgpu::CommandEncoder| {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("light"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, frame_group, &[]);
+            for (i, (uniforms, is_sweep)) in passes.iter().enumerate() {
+                let offset = (i as u64 * PASS_STRIDE) as u32;
+                pass.set_bind_group(1, &pass_group, &[offset]);
+                if *is_sweep {
+                    let a = uniforms.axis as usize;
+                    let (b, c) = ((a + 1) % 3, (a + 2) % 3);
+                    pass.set_pipeline(&sweep);
+                    pass.dispatch_workgroups(
+                        light_dims[b].div_ceil(8),
+                        light_dims[c].div_ceil(8),
+                        1,
+                    );
+                } else {
+                    pass.set_pipeline(&occlusion);
+                    pass.dispatch_workgroups(
+                        ao_dims[0].div_ceil(4),
+                        ao_dims[1].div_ceil(4),
+                        ao_dims[2].div_ceil(4),
+                    );
+                }
+            }
+        };
+        captured(device, || record(encoder))
+            .map_err(|e| RenderError::Params(format!("the device refused the light passes: {e}")))?;
+        Ok((grids, true))
+    }
+
+    /// The sweep (`true`) or occlusion pipeline of `variant`, compiled on first use.
+    fn pipeline(
+        &mut self,
+        device: &wgpu::Device,
+        variant: PassVariant,
+        sweep: bool,
+    ) -> Result<wgpu::ComputePipeline, RenderError> {
+        if let Some(p) = self.pipelines.get(&(variant, sweep)) {
+            return Ok(p.clone());
+        }
+        let filter = if variant.tricubic {
+            crate::raycast::FILTER_TRICUBIC
+        } else {
+            crate::raycast::FILTER_TRILINEAR
+        };
+        let constants = [
+            ("CLASSIFY", f64::from(variant.classification as u32)),
+            ("FILTER", f64::from(filter)),
+            (
+                "GRADIENT_TEXTURE",
+                f64::from(u8::from(variant.gradient_texture)),
+            ),
+        ];
+        let pipeline = captured(device, || {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(if sweep { "light sweep" } else { "occlusion" }),
+                layout: Some(&self.layout),
+                module: &self.module,
+                entry_point: Some(if sweep { "sweep" } else { "occlusion" }),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                },
+                cache: None,
+            })
+        })
+        .map_err(|e| RenderError::Params(format!("the light pipeline failed: {e}")))?;
+        self.pipelines.insert((variant, sweep), pipeline.clone());
+        Ok(pipeline)
+    }
+
+    /// The built light grid's values, texels x fastest (for tests): `None` before any frame
+    /// with shadows.
+    pub fn light_grid(&self) -> Option<(&wgpu::Buffer, [u32; 3])> {
+        self.shadow.as_ref().map(|b| (&b.buffer, b.dims))
+    }
+
+    /// The built occlusion grid (for tests): `None` before any frame with occlusion.
+    pub fn occlusion_grid(&self) -> Option<(&wgpu::Buffer, [u32; 3])> {
+        self.occlusion.as_ref().map(|b| (&b.buffer, b.dims))
+    }
+}
+
+/// A zeroed storage buffer of one `f32` per texel of `dims`, checked against the device's
+/// binding limit.
+fn grid_buffer(
+    device: &wgpu::Device,
+    label: &str,
+    dims: [u32; 3],
+) -> Result<wgpu::Buffer, RenderError> {
+    let bytes = dims.iter().fold(4u64, |acc, &d| acc * u64::from(d));
+    let limit = u64::from(device.limits().max_storage_buffer_binding_size);
+    if bytes > limit {
+        return Err(RenderError::Params(format!(
+            "the {label} needs {bytes} bytes; the device binds at most {limit}"
+        )));
+    }
+    captured(device, || {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: bytes.max(16),
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        })
+    })
+    .map_err(|e| RenderError::Params(format!("the {label} could not be made: {e}")))
+}

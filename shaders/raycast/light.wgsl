@@ -1,0 +1,268 @@
+// Volumetric shadows and ambient occlusion (Engel & Ertl, EG 2002 STAR, §5.4): the compute
+// passes that fill the light volume and the occlusion volume the ray caster reads (march.wgsl,
+// `light_at` and `occlusion_at`). Joined after params, reconstruct and classify, so every sample
+// here is reconstructed and classified exactly as the frame's own (`CLASSIFY`, `FILTER`,
+// `GRADIENT_TEXTURE`): what the frame shows is what casts shadows, pre-integrated segments and
+// iso-surfaces included; what the clip box and planes cut away casts none.
+//
+// Grids span the volume box with texel centres at (i + ½)/n (volume space), stored x fastest.
+//
+// The light volume holds per texel the light's transmittance from the box's boundary up to that
+// point. It is swept one dispatch per slice across the light's dominant axis, slices in the
+// order the light meets them (half-angle slicing's light buffer, Kniss et al., without the
+// slices): a texel's light is that of the slice `jump` slices back at the point where the light
+// crossed it (bilinear; light entering through a side face is 1) — each bilinear read blurs a
+// slanted light's shadow edge, so reading several slices back blurs it √jump times less — times the
+// transmittance of the segment between, classified at its ends and at `sub_steps` − 1 points
+// between — at most one volume texel apart along the axis and a quarter texel across it, so a
+// one-voxel wall is sampled within an eighth of a texel of its centre whatever its slant, and on
+// a coarser light grid. Forward scattering
+// (Kniss's translucency) blurs the previous slice: the mean of the point and four taps
+// `softness` texels beside it, so light spreads into the shadow as it travels.
+//
+// The occlusion volume holds per texel how open its surroundings are: the light's transmittance
+// along 14 directions (the axes and the diagonals) over `ao_radius_world`, averaged, doubled
+// and capped at 1 — a point on a flat open surface, half of whose directions the material below
+// it blocks, is unoccluded; in a pit or a crease it is darker; in empty space it is 1.
+
+struct LightPass {
+    // The light grid, texels per axis.
+    light_dims: vec3<u32>,
+    // Which slice of the sweep this dispatch fills (0: the first the light meets).
+    slice: u32,
+    // The occlusion grid, texels per axis.
+    ao_dims: vec3<u32>,
+    // The light's dominant axis (0, 1, 2).
+    axis: u32,
+    // One slice back along the light, light-grid texels (component `axis` is ±1).
+    back_texels: vec3<f32>,
+    // Classified points per slice step.
+    sub_steps: u32,
+    // A sub-step's world length over the opacity unit distance, and over the table's step.
+    sub_over_unit: f32,
+    sub_over_table_step: f32,
+    // How far, light texels, the previous slice is blurred per slice (0: hard shadows).
+    softness: f32,
+    // Classified points per occlusion direction.
+    ao_steps: u32,
+    // The occlusion radius, world units.
+    ao_radius_world: f32,
+    // The pre-integrated table's step, world units.
+    table_step_world: f32,
+    // How many slices back a texel reads its light from (fewer in the first slices).
+    jump: u32,
+    pad_2: f32,
+}
+
+@group(1) @binding(0) var<uniform> light_pass: LightPass;
+@group(1) @binding(1) var<storage, read_write> light_out: array<f32>;
+@group(1) @binding(2) var<storage, read_write> occlusion_out: array<f32>;
+
+// Whether p (volume space) is kept by the clip box and the enabled clip planes.
+fn kept(p: vec3<f32>) -> bool {
+    if any(p < params.clip_lo) || any(p > params.clip_hi) {
+        return false;
+    }
+    for (var i = 0u; i < params.clip_plane_count; i = i + 1u) {
+        let plane = params.clip_planes[i];
+        if dot(plane.xyz, p) + plane.w < 0.0 {
+            return false;
+        }
+    }
+    return true;
+}
+
+// The opacity a point classification (the LUT, the classified volume, the 2D TF) gives a
+// stretch of `over_unit` opacity unit distances at `point` (value s): corrected for the length;
+// 0 where the clip cuts the point away.
+fn point_alpha(point: vec3<f32>, s: f32, over_unit: f32) -> f32 {
+    if !kept(point) {
+        return 0.0;
+    }
+    if CLASSIFY == CLASSIFY_PRE {
+        return opacity_corrected(sample_classified(point).a, over_unit);
+    } else if CLASSIFY == CLASSIFY_TF2D {
+        let g = gradient(point);
+        let tf = bilinear(
+            tf2d,
+            vec2<f32>(
+                s * params.tf2d_value_scale + params.tf2d_value_offset,
+                length(g) * params.tf2d_gradient_scale + params.tf2d_gradient_offset,
+            ),
+        );
+        return opacity_corrected(tf.a, over_unit);
+    }
+    return opacity_corrected(lut_at(s * params.lut_scale + params.lut_offset).a, over_unit);
+}
+
+// The opacity the pre-integrated (or iso) table gives the segment from value s_front to s_back,
+// `over_table` table steps long, with its middle at `middle` (0 where the clip cuts it away).
+fn segment_alpha(middle: vec3<f32>, s_front: f32, s_back: f32, over_table: f32) -> f32 {
+    if !kept(middle) {
+        return 0.0;
+    }
+    var uv = vec2<f32>(
+        s_front * params.table_scale + params.table_offset,
+        s_back * params.table_scale + params.table_offset,
+    );
+    if params.iso_count > 0u {
+        uv = snap_to_iso_sides(uv);
+    }
+    return opacity_corrected(table_at(uv.x, uv.y).a, over_table);
+}
+
+// The texel of the light grid at integer coordinates `i`.
+fn light_index(i: vec3<u32>) -> u32 {
+    let n = light_pass.light_dims;
+    return (i.z * n.y + i.y) * n.x + i.x;
+}
+
+// The light of slice `slice_k` at q (light-grid texel coordinates, centres at i + ½), bilinear
+// across the slice; taps outside the grid are 1 (light from outside the box).
+fn slice_light(q: vec3<f32>, slice_k: u32) -> f32 {
+    let a = light_pass.axis;
+    let b = (a + 1u) % 3u;
+    let c = (a + 2u) % 3u;
+    let n = vec3<i32>(light_pass.light_dims);
+    let fb = q[b] - 0.5;
+    let fc = q[c] - 0.5;
+    let ib = i32(floor(fb));
+    let ic = i32(floor(fc));
+    let wb = fb - f32(ib);
+    let wc = fc - f32(ic);
+    var sum = 0.0;
+    for (var dc = 0; dc < 2; dc = dc + 1) {
+        for (var db = 0; db < 2; db = db + 1) {
+            let jb = ib + db;
+            let jc = ic + dc;
+            var t = 1.0;
+            if jb >= 0 && jb < n[b] && jc >= 0 && jc < n[c] {
+                var idx = vec3<u32>(0u);
+                idx[a] = slice_k;
+                idx[b] = u32(jb);
+                idx[c] = u32(jc);
+                t = light_out[light_index(idx)];
+            }
+            let w = select(1.0 - wb, wb, db == 1) * select(1.0 - wc, wc, dc == 1);
+            sum = sum + w * t;
+        }
+    }
+    return sum;
+}
+
+// One slice of the sweep: invocation (x, y) is the texel at lateral coordinates (x, y) of slice
+// `light_pass.slice`.
+@compute @workgroup_size(8, 8, 1)
+fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
+    let a = light_pass.axis;
+    let b = (a + 1u) % 3u;
+    let c = (a + 2u) % 3u;
+    let n = light_pass.light_dims;
+    if id.x >= n[b] || id.y >= n[c] {
+        return;
+    }
+    let back = light_pass.back_texels;
+    // The light travels towards +axis when one slice back is −1.
+    let forward = back[a] < 0.0;
+    let k = select(n[a] - 1u - light_pass.slice, light_pass.slice, forward);
+    var idx = vec3<u32>(0u);
+    idx[a] = k;
+    idx[b] = id.x;
+    idx[c] = id.y;
+    if light_pass.slice == 0u {
+        light_out[light_index(idx)] = 1.0;
+        return;
+    }
+    let pos = vec3<f32>(idx) + vec3<f32>(0.5);
+    let jump = min(light_pass.jump, light_pass.slice);
+    let q = pos + back * f32(jump);
+    let prev_k = select(k + jump, k - jump, forward);
+    var t = slice_light(q, prev_k);
+    if light_pass.softness > 0.0 {
+        // The blur's variance grows with the distance travelled: √jump per read.
+        let r = light_pass.softness * sqrt(f32(jump));
+        var e_b = vec3<f32>(0.0);
+        e_b[b] = r;
+        var e_c = vec3<f32>(0.0);
+        e_c[c] = r;
+        let spread = slice_light(q + e_b, prev_k) + slice_light(q - e_b, prev_k)
+            + slice_light(q + e_c, prev_k) + slice_light(q - e_c, prev_k);
+        t = (t + spread) / 5.0;
+    }
+    // The segment from q to pos in sub_steps stretches: the table reads each stretch's two
+    // ends; a point classification takes half of each stretch from either end (the
+    // trapezoid rule), so both the previous slice's point and this one are classified.
+    let nf = vec3<f32>(n);
+    let from_vol = q / nf;
+    let to_vol = pos / nf;
+    let m = max(light_pass.sub_steps, 1u) * jump;
+    var x_a = from_vol;
+    var s_a = sample_volume(x_a);
+    let half_unit = 0.5 * light_pass.sub_over_unit;
+    var keep_a = 1.0 - point_alpha(x_a, s_a, half_unit);
+    for (var j = 0u; j < m; j = j + 1u) {
+        let x_b = mix(from_vol, to_vol, f32(j + 1u) / f32(m));
+        let s_b = sample_volume(x_b);
+        if CLASSIFY == CLASSIFY_TABLE {
+            t = t * (1.0 - segment_alpha(0.5 * (x_a + x_b), s_a, s_b, light_pass.sub_over_table_step));
+        } else {
+            let keep_b = 1.0 - point_alpha(x_b, s_b, half_unit);
+            t = t * keep_a * keep_b;
+            keep_a = keep_b;
+        }
+        x_a = x_b;
+        s_a = s_b;
+    }
+    light_out[light_index(idx)] = t;
+}
+
+// The occlusion directions: the three axes and the four diagonals, both ways.
+const AO_DIRECTIONS = array<vec3<f32>, 14>(
+    vec3<f32>(1.0, 0.0, 0.0),
+    vec3<f32>(-1.0, 0.0, 0.0),
+    vec3<f32>(0.0, 1.0, 0.0),
+    vec3<f32>(0.0, -1.0, 0.0),
+    vec3<f32>(0.0, 0.0, 1.0),
+    vec3<f32>(0.0, 0.0, -1.0),
+    vec3<f32>(0.57735026, 0.57735026, 0.57735026),
+    vec3<f32>(-0.57735026, -0.57735026, -0.57735026),
+    vec3<f32>(-0.57735026, 0.57735026, 0.57735026),
+    vec3<f32>(0.57735026, -0.57735026, -0.57735026),
+    vec3<f32>(0.57735026, -0.57735026, 0.57735026),
+    vec3<f32>(-0.57735026, 0.57735026, -0.57735026),
+    vec3<f32>(0.57735026, 0.57735026, -0.57735026),
+    vec3<f32>(-0.57735026, -0.57735026, 0.57735026),
+);
+
+// One texel of the occlusion grid per invocation.
+@compute @workgroup_size(4, 4, 4)
+fn occlusion(@builtin(global_invocation_id) id: vec3<u32>) {
+    let n = light_pass.ao_dims;
+    if any(id >= n) {
+        return;
+    }
+    let p = (vec3<f32>(id) + vec3<f32>(0.5)) / vec3<f32>(n);
+    let steps = max(light_pass.ao_steps, 1u);
+    let h_world = light_pass.ao_radius_world / f32(steps);
+    let over_unit = h_world / params.step_len_world * params.step_over_unit;
+    let over_table = h_world / light_pass.table_step_world;
+    let s_p = sample_volume(p);
+    var open = 0.0;
+    for (var d = 0u; d < 14u; d = d + 1u) {
+        let delta = AO_DIRECTIONS[d] * h_world / params.extent_world;
+        var t = 1.0;
+        var s_prev = s_p;
+        for (var j = 1u; j <= steps; j = j + 1u) {
+            let x = p + delta * f32(j);
+            let s = sample_volume(x);
+            if CLASSIFY == CLASSIFY_TABLE {
+                t = t * (1.0 - segment_alpha(x - 0.5 * delta, s_prev, s, over_table));
+            } else {
+                t = t * (1.0 - point_alpha(x, s, over_unit));
+            }
+            s_prev = s;
+        }
+        open = open + t;
+    }
+    occlusion_out[(id.z * n.y + id.y) * n.x + id.x] = min(2.0 * open / 14.0, 1.0);
+}
