@@ -216,23 +216,21 @@ fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
     light_out[light_index(idx)] = t;
 }
 
-// The occlusion directions: the three axes and the four diagonals, both ways.
-const AO_DIRECTIONS = array<vec3<f32>, 14>(
-    vec3<f32>(1.0, 0.0, 0.0),
-    vec3<f32>(-1.0, 0.0, 0.0),
-    vec3<f32>(0.0, 1.0, 0.0),
-    vec3<f32>(0.0, -1.0, 0.0),
-    vec3<f32>(0.0, 0.0, 1.0),
-    vec3<f32>(0.0, 0.0, -1.0),
-    vec3<f32>(0.57735026, 0.57735026, 0.57735026),
-    vec3<f32>(-0.57735026, -0.57735026, -0.57735026),
-    vec3<f32>(-0.57735026, 0.57735026, 0.57735026),
-    vec3<f32>(0.57735026, -0.57735026, -0.57735026),
-    vec3<f32>(0.57735026, -0.57735026, 0.57735026),
-    vec3<f32>(-0.57735026, 0.57735026, -0.57735026),
-    vec3<f32>(0.57735026, 0.57735026, -0.57735026),
-    vec3<f32>(-0.57735026, -0.57735026, 0.57735026),
-);
+// Occlusion direction d of 14: the three axes both ways (0–5), then the eight diagonals
+// (computed, not read from a constant array, which some drivers copy per invocation).
+fn ao_direction(d: u32) -> vec3<f32> {
+    if d < 6u {
+        var axis = vec3<f32>(0.0);
+        axis[d / 2u] = select(1.0, -1.0, (d & 1u) == 1u);
+        return axis;
+    }
+    let m = d - 6u;
+    return vec3<f32>(
+        select(1.0, -1.0, (m & 1u) != 0u),
+        select(1.0, -1.0, (m & 2u) != 0u),
+        select(1.0, -1.0, (m & 4u) != 0u),
+    ) * 0.57735026;
+}
 
 // One texel of the occlusion grid per invocation.
 @compute @workgroup_size(4, 4, 4)
@@ -249,7 +247,7 @@ fn occlusion(@builtin(global_invocation_id) id: vec3<u32>) {
     let s_p = sample_volume(p);
     var open = 0.0;
     for (var d = 0u; d < 14u; d = d + 1u) {
-        let delta = AO_DIRECTIONS[d] * h_world / params.extent_world;
+        let delta = ao_direction(d) * h_world / params.extent_world;
         var t = 1.0;
         var s_prev = s_p;
         for (var j = 1u; j <= steps; j = j + 1u) {

@@ -33,10 +33,10 @@ use crate::raycast::{Classification, uniform_block};
 pub const MAX_LIGHT_AXIS: u32 = 256;
 
 /// The occlusion grid's most texels per axis.
-pub const MAX_OCCLUSION_AXIS: u32 = 96;
+pub const MAX_OCCLUSION_AXIS: u32 = 64;
 
 /// The most classified points per occlusion direction.
-pub const MAX_OCCLUSION_STEPS: u32 = 8;
+pub const MAX_OCCLUSION_STEPS: u32 = 6;
 
 /// How many slices back the sweep reads a texel's light from: each bilinear read of a slice
 /// blurs a slanted light's shadow edge (by up to ½ texel² of variance), so reading 8 slices back

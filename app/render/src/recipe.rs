@@ -8,7 +8,8 @@
 //! (`preint::preintegrate_tf`), with its opacity removed for the iso technique (iso-surfaces
 //! alone); the 2D TF is rasterized over
 //! (value range, [0, max |∇|]); shading uses the first [`MAX_SHADED_ISO_VALUES`] enabled iso
-//! values.
+//! values; shadows and ambient occlusion are the preset's `render.shading.shadows` and
+//! `ambient_occlusion` (off when absent), whether or not Blinn–Phong shading is on.
 //!
 //! [`PreintegrationSettings::lut_size`]: voltf_core::preset::PreintegrationSettings::lut_size
 
@@ -20,7 +21,7 @@ use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d, Tf1d};
 use voltf_core::preset::Technique;
 
 use crate::camera::OrbitCamera;
-use crate::params::{BlinnPhong, MAX_SHADED_ISO_VALUES, RenderParams};
+use crate::params::{BlinnPhong, MAX_SHADED_ISO_VALUES, Occlusion, RenderParams, Shadows};
 
 /// The rasterized 2D TF's size, entries per axis.
 pub const TF2D_SIZE: usize = 256;
@@ -118,6 +119,14 @@ impl Recipe {
             },
             light: shading.light,
             jitter: preset.render.jitters(technique),
+            shadows: shading.shadows.enabled.then_some(Shadows {
+                strength: shading.shadows.strength as f32,
+                softness: shading.shadows.softness as f32,
+            }),
+            occlusion: shading.ambient_occlusion.enabled.then_some(Occlusion {
+                radius_world: shading.ambient_occlusion.radius,
+                strength: shading.ambient_occlusion.strength as f32,
+            }),
             projection: preset.render.projection,
             background: [bg[0] as f32, bg[1] as f32, bg[2] as f32],
             ..RenderParams::default()

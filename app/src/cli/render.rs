@@ -92,6 +92,33 @@ pub struct RenderArgs {
     #[arg(long, value_name = "headlight|X,Y,Z", value_parser = parse_light, allow_hyphen_values = true)]
     light: Option<Box<Light>>,
 
+    /// Volumetric shadows from the light (a headlight's travel along the view direction);
+    /// default the preset's `render.shading.shadows` (off when absent).
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    shadows: Option<bool>,
+
+    /// How much of the light an opaque occluder takes away, [0, 1]; default the preset's (1).
+    #[arg(long, value_name = "S", value_parser = parse_unit)]
+    shadow_strength: Option<f64>,
+
+    /// Translucency (forward scattering): the light's blur per voxel it travels, [0, 1];
+    /// 0 gives hard shadows; default the preset's (0).
+    #[arg(long, value_name = "S", value_parser = parse_unit)]
+    shadow_softness: Option<f64>,
+
+    /// Ambient occlusion from the classified opacity around each sample; default the preset's
+    /// `render.shading.ambient_occlusion` (off when absent).
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    ao: Option<bool>,
+
+    /// The ambient occlusion radius, world units; default the preset's (6).
+    #[arg(long, value_name = "WORLD", value_parser = parse_positive)]
+    ao_radius: Option<f64>,
+
+    /// How much full occlusion darkens, [0, 1]; default the preset's (0.8).
+    #[arg(long, value_name = "S", value_parser = parse_unit)]
+    ao_strength: Option<f64>,
+
     /// Clip box in volume-normalized coordinates: rays march only inside it.
     #[arg(long, value_name = "X0,Y0,Z0,X1,Y1,Z1", value_parser = parse_clip)]
     clip: Option<Box<ClipBox>>,
@@ -174,6 +201,13 @@ fn parse_positive(text: &str) -> Result<f64, String> {
         Ok(v)
     } else {
         Err("need a positive number".to_owned())
+    }
+}
+
+fn parse_unit(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        _ => Err(format!("{text:?} is not a number in [0, 1]")),
     }
 }
 
@@ -362,6 +396,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if let Some(jitter) = args.jitter {
         preset.render.jitter = Some(jitter);
     }
+    let lighting = &mut preset.render.shading;
+    lighting.shadows.enabled = args.shadows.unwrap_or(lighting.shadows.enabled);
+    lighting.shadows.strength = args.shadow_strength.unwrap_or(lighting.shadows.strength);
+    lighting.shadows.softness = args.shadow_softness.unwrap_or(lighting.shadows.softness);
+    let ao = &mut lighting.ambient_occlusion;
+    ao.enabled = args.ao.unwrap_or(ao.enabled);
+    ao.radius = args.ao_radius.unwrap_or(ao.radius);
+    ao.strength = args.ao_strength.unwrap_or(ao.strength);
     let view = View {
         technique,
         camera: camera(args, &volume),
@@ -485,6 +527,15 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         ..recipe.params
     };
 
+    if params.technique.is_intensity_projection()
+        && (params.shadows.is_some() || params.occlusion.is_some())
+    {
+        common::note(
+            &args.preset,
+            "shadows and ambient occlusion light the DVR techniques; an intensity projection \
+             shows values, not light",
+        );
+    }
     let mut frame_ms = Vec::with_capacity(args.frames as usize);
     let mut image = None;
     for _ in 0..args.frames {
@@ -513,6 +564,27 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             frame_ms.len(),
             gpu.info.name
         ));
+        if let Some(build) = renderer.lighting_build_time(&params)? {
+            print_line(&format!(
+                "lighting: {}{}{} built in {:.2} ms",
+                if params.shadows.is_some() {
+                    "light volume"
+                } else {
+                    ""
+                },
+                if params.shadows.is_some() && params.occlusion.is_some() {
+                    " and "
+                } else {
+                    ""
+                },
+                if params.occlusion.is_some() {
+                    "occlusion volume"
+                } else {
+                    ""
+                },
+                build.as_secs_f64() * 1e3
+            ));
+        }
         if let Some(empty) = renderer.last_frame().empty_bricks {
             let bricks = renderer
                 .gpu_volume()
