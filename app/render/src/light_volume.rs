@@ -145,6 +145,9 @@ pub struct LightRequest {
     pub shadow: Option<([f64; 3], f32)>,
     /// Occlusion: the radius, world units.
     pub occlusion_radius_world: Option<f64>,
+    /// Keep a light volume built for another light direction or softness (while the camera
+    /// moves under a headlight, say); a changed classification still rebuilds.
+    pub may_lag: bool,
 }
 
 /// What the frame reads: the grids' dims and the bias towards the light (volume space).
@@ -346,7 +349,17 @@ impl Lighting {
                 direction: base.back_texels,
                 softness,
             };
-            if self.shadow.as_ref().is_none_or(|b| b.key != key) {
+            let stale = match &self.shadow {
+                None => true,
+                Some(b) if request.may_lag => b.key.class != key.class || b.dims != light_dims,
+                Some(b) => b.key != key,
+            };
+            if let Some(b) = self.shadow.as_ref().filter(|_| !stale) {
+                // The bias of the direction it was built for.
+                let built_back = glam::DVec3::from_array(b.key.direction.map(f64::from));
+                grids.light_bias = (built_back / n).to_array().map(|c| c as f32);
+            }
+            if stale {
                 rebuild_shadow = Some(key);
                 for slice in 0..light_dims[axis] {
                     passes.push((LightPassUniforms { slice, ..base }, true));

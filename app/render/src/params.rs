@@ -194,6 +194,11 @@ pub struct RenderParams {
     pub shadows: Option<Shadows>,
     /// Ambient occlusion; `None`: off. Not for the intensity projections.
     pub occlusion: Option<Occlusion>,
+    /// Let the light volume lag: keep one built for another light direction or softness
+    /// instead of rebuilding it for this frame (the viewport sets it while the camera moves, so
+    /// a headlight's shadows follow when the view settles); a new classification rebuilds it
+    /// anyway.
+    pub lighting_may_lag: bool,
     /// Background colour, linear RGB in [0, 1].
     pub background: [f32; 3],
 }
@@ -219,6 +224,7 @@ impl Default for RenderParams {
             empty_space_skipping: true,
             shadows: None,
             occlusion: None,
+            lighting_may_lag: false,
             background: [0.0; 3],
         }
     }

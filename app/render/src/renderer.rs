@@ -607,6 +607,7 @@ impl Renderer {
             table_step_world,
             shadow,
             occlusion_radius_world,
+            may_lag: params.lighting_may_lag,
         })
     }
 

@@ -10,6 +10,7 @@
 use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
 use voltf::gui::WorkbenchApp;
 use voltf::gui::workbench::compare::{Compare, compare_images};
 use voltf_render::{Image, Technique};
@@ -104,4 +105,53 @@ fn compare_mode_draws_both_techniques_and_their_difference() {
         .fold(0.0_f32, f32::max);
     assert_eq!(pair.max_difference, max);
     assert!(max > 0.0, "the fast approximation differs somewhere");
+}
+
+#[test]
+fn compare_mode_puts_shadows_off_and_on_side_by_side() {
+    if test_gpu("compare_mode_puts_shadows_off_and_on_side_by_side").is_none() {
+        return;
+    }
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1400.0, 700.0))
+        .wgpu()
+        .build_eframe(|cc| WorkbenchApp::with_session(cc, "sample:hydrogen?size=32", None));
+    let start = Instant::now();
+    while harness.state().workbench.loaded.is_none() {
+        assert!(
+            start.elapsed() < Duration::from_mins(2),
+            "load did not finish"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    // The same technique twice: unlit, then with shadows and ambient occlusion.
+    let mut compare = Compare::default();
+    compare.techniques = vec![Technique::Post, Technique::Post];
+    compare.lighting = vec![Some(false), Some(true), None];
+    harness.state_mut().workbench.compare = Some(compare);
+    let start = Instant::now();
+    loop {
+        harness.render().unwrap();
+        harness.step();
+        let c = harness.state().workbench.compare.as_ref().unwrap();
+        assert!(c.difference_error.is_none(), "{:?}", c.difference_error);
+        if c.difference.is_some() {
+            break;
+        }
+        assert!(
+            start.elapsed() < Duration::from_mins(3),
+            "no difference was computed"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    let c = harness.state().workbench.compare.as_ref().unwrap();
+    for view in &c.viewports[..2] {
+        let report = view.report();
+        assert!(report.error.is_none(), "{:?}", report.error);
+    }
+    // The lighting is all that differs, and it shows.
+    let rmse = c.difference.as_ref().unwrap().rmse;
+    assert!(rmse > 1e-3, "shadows off and on differ by RMSE {rmse}");
+    assert!(harness.query_all_by_label_contains("unlit").next().is_some());
 }

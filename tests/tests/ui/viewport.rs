@@ -428,3 +428,65 @@ fn a_clip_plane_cuts_the_view_is_outlined_flips_and_goes() {
     // View state, not an edit of the preset.
     assert_eq!(harness.state().workbench.doc.generation(), generation);
 }
+
+#[test]
+fn shadows_and_occlusion_switch_on_in_the_control_row_as_undo_steps() {
+    let Some(mut harness) = app(
+        "sample:hydrogen?size=48",
+        "shadows_and_occlusion_switch_on_in_the_control_row_as_undo_steps",
+    ) else {
+        return;
+    };
+    harness.state_mut().workbench.viewport.adaptive_resolution = false;
+    wait_ready(&mut harness);
+    let (unlit, _) = viewport_pixels(&mut harness);
+
+    harness.get_by_label("shadows").click();
+    harness.run_steps(2);
+    let shading = harness.state().workbench.doc.preset().render.shading;
+    assert!(shading.shadows.enabled, "the checkbox did not switch shadows on");
+    assert!(harness.state().workbench.doc.can_undo());
+    wait_ready(&mut harness);
+    let (shadowed, _) = viewport_pixels(&mut harness);
+    let report = harness.state().workbench.viewport.report();
+    assert!(report.error.is_none(), "viewport error: {:?}", report.error);
+    let changed = changed_pixels(&unlit, &shadowed);
+    assert!(changed > 200, "shadows changed only {changed} pixels");
+    // The translucency slider appears with shadows on.
+    assert!(harness.query_all_by_label("translucency").next().is_some());
+
+    harness.get_by_label("AO").click();
+    harness.run_steps(2);
+    assert!(
+        harness
+            .state()
+            .workbench
+            .doc
+            .preset()
+            .render
+            .shading
+            .ambient_occlusion
+            .enabled
+    );
+    wait_ready(&mut harness);
+    let (occluded, _) = viewport_pixels(&mut harness);
+    assert!(
+        changed_pixels(&shadowed, &occluded) > 200,
+        "ambient occlusion changed nothing"
+    );
+
+    // Two undo steps bring the unlit preset and image back.
+    harness.state_mut().workbench.doc.undo();
+    harness.state_mut().workbench.doc.undo();
+    harness.run_steps(2);
+    let shading = harness.state().workbench.doc.preset().render.shading;
+    assert!(!shading.shadows.enabled && !shading.ambient_occlusion.enabled);
+    wait_ready(&mut harness);
+    let (again, [w, h]) = viewport_pixels(&mut harness);
+    let changed = changed_pixels(&unlit, &again);
+    assert!(
+        changed * 1000 < (w * h) as usize,
+        "after undo {changed} of {} pixels differ from the unlit frame",
+        w * h
+    );
+}

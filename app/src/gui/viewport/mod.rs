@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use voltf_core::Volume;
 use voltf_core::histogram::Histogram2d;
-use voltf_core::preset::Preset;
+use voltf_core::preset::{AmbientOcclusion, Preset, Shadows};
 
 pub mod clip_planes;
 pub mod gpu_bridge;
@@ -111,6 +111,10 @@ pub enum RenderEdit {
     Shading(bool),
     /// Perspective or orthographic projection.
     Projection(Projection),
+    /// Volumetric shadows and translucency.
+    Shadows(Shadows),
+    /// Ambient occlusion.
+    AmbientOcclusion(AmbientOcclusion),
 }
 
 impl RenderEdit {
@@ -121,6 +125,14 @@ impl RenderEdit {
             Self::StepVoxels(s) => format!("step: {s:.3} voxels"),
             Self::Shading(on) => format!("shading: {}", if *on { "on" } else { "off" }),
             Self::Projection(p) => format!("projection: {}", projection_name(*p)),
+            Self::Shadows(s) if s.enabled => {
+                format!("shadows: on, translucency {:.2}", s.softness)
+            }
+            Self::Shadows(_) => "shadows: off".to_owned(),
+            Self::AmbientOcclusion(a) if a.enabled => {
+                format!("ambient occlusion: on, radius {:.3}", a.radius)
+            }
+            Self::AmbientOcclusion(_) => "ambient occlusion: off".to_owned(),
         }
     }
 
@@ -131,8 +143,19 @@ impl RenderEdit {
             Self::StepVoxels(s) => preset.render.step = s,
             Self::Shading(on) => preset.render.shading.enabled = on,
             Self::Projection(p) => preset.render.projection = p,
+            Self::Shadows(s) => preset.render.shading.shadows = s,
+            Self::AmbientOcclusion(a) => preset.render.shading.ambient_occlusion = a,
         }
     }
+}
+
+/// The lighting sliders of the control row.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LightSlider {
+    /// The shadows' softness.
+    Translucency,
+    /// The ambient occlusion radius.
+    OcclusionRadius,
 }
 
 /// Edit-to-frame latency: document edit seen → first frame with its tables submitted.
@@ -166,12 +189,17 @@ pub struct Viewport {
     pub latency: Option<Latency>,
     /// The technique to draw instead of the preset's (compare mode).
     pub technique_override: Option<Technique>,
+    /// Shadows and ambient occlusion forced off (`Some(false)`) or on with the preset's
+    /// settings (`Some(true)`) instead of as the preset has them (compare mode).
+    pub lighting_override: Option<bool>,
     /// Lower the resolution when frames are slow (off for reproducible snapshots).
     pub adaptive_resolution: bool,
     /// Show timings (frame time, table time); off for reproducible snapshots.
     pub show_timings: bool,
     report: SharedReport,
     step_drag: Option<f64>,
+    /// A lighting slider being dragged and its value (committed as one edit on release).
+    light_drag: Option<(LightSlider, f64)>,
     settle_repaints: u32,
     frames_seen: u64,
     measured_generation: Option<u64>,
@@ -193,10 +221,12 @@ impl Viewport {
             show_debug: false,
             latency: None,
             technique_override: None,
+            lighting_override: None,
             adaptive_resolution: true,
             show_timings: true,
             report: SharedReport::default(),
             step_drag: None,
+            light_drag: None,
             settle_repaints: 0,
             frames_seen: 0,
             measured_generation: None,
@@ -312,6 +342,7 @@ impl Viewport {
                     Projection::Perspective
                 }));
             }
+            self.lighting_ui(ui, preset, volume, &mut edits);
             if ui
                 .button("Reset view")
                 .on_hover_text("Back to the default camera (or double-click the view)")
@@ -362,6 +393,109 @@ impl Viewport {
         self.clip
             .controls_ui(ui, self.id, &self.camera, extent, &placement);
         edits
+    }
+
+    /// Shadows (with translucency) and ambient occlusion: preset render settings, one undo
+    /// step per toggle or slider release.
+    fn lighting_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        preset: &Preset,
+        volume: &Volume,
+        edits: &mut Vec<RenderEdit>,
+    ) {
+        let shadows = preset.render.shading.shadows;
+        let mut on = shadows.enabled;
+        if ui
+            .checkbox(&mut on, "shadows")
+            .on_hover_text(
+                "Volumetric shadows: each sample lit by the light's transmittance through the \
+                 classified volume (the fixed light, or the view direction with a headlight)",
+            )
+            .changed()
+        {
+            edits.push(RenderEdit::Shadows(Shadows {
+                enabled: on,
+                ..shadows
+            }));
+        }
+        if shadows.enabled
+            && let Some(softness) = self.light_slider_ui(
+                ui,
+                LightSlider::Translucency,
+                shadows.softness,
+                0.0..=1.0,
+                "translucency",
+                "Forward scattering: light spreads into the shadow as it travels (0: hard \
+                 shadows)",
+            )
+        {
+            edits.push(RenderEdit::Shadows(Shadows {
+                softness,
+                ..shadows
+            }));
+        }
+        let ao = preset.render.shading.ambient_occlusion;
+        let mut on = ao.enabled;
+        if ui
+            .checkbox(&mut on, "AO")
+            .on_hover_text(
+                "Ambient occlusion: darker where the classified volume closes in around a \
+                 sample (pits, creases)",
+            )
+            .changed()
+        {
+            edits.push(RenderEdit::AmbientOcclusion(AmbientOcclusion {
+                enabled: on,
+                ..ao
+            }));
+        }
+        if ao.enabled {
+            let extent = volume_extent(volume);
+            let max_radius = 0.25 * extent.iter().copied().fold(0.0, f64::max);
+            let min_radius = volume.min_spacing();
+            if let Some(radius) = self.light_slider_ui(
+                ui,
+                LightSlider::OcclusionRadius,
+                ao.radius,
+                min_radius..=max_radius.max(2.0 * min_radius),
+                "AO radius (world)",
+                "How far around a sample occluders count, world units",
+            ) {
+                edits.push(RenderEdit::AmbientOcclusion(AmbientOcclusion {
+                    radius,
+                    ..ao
+                }));
+            }
+        }
+    }
+
+    /// A lighting slider whose drag is one edit: the new value on release, else `None`.
+    fn light_slider_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        which: LightSlider,
+        current: f64,
+        range: std::ops::RangeInclusive<f64>,
+        text: &str,
+        tip: &str,
+    ) -> Option<f64> {
+        let mut value = match self.light_drag {
+            Some((w, v)) if w == which => v,
+            _ => current,
+        };
+        let slider = ui
+            .add(egui::Slider::new(&mut value, range).text(text).max_decimals(2))
+            .on_hover_text(tip);
+        if slider.dragged() {
+            self.light_drag = Some((which, value));
+            None
+        } else if slider.changed() || slider.drag_stopped() {
+            self.light_drag = None;
+            ((value - current).abs() > 1e-12).then_some(value)
+        } else {
+            None
+        }
     }
 
     /// The image of `scene` (brought up to date here), filling the available space; handles
@@ -431,6 +565,9 @@ impl Viewport {
         };
         params.clip_planes = self.clip.params();
         params.empty_space_skipping = self.skip_empty_space;
+        // A headlight's light volume follows the camera once the view settles.
+        params.lighting_may_lag = interacting;
+        apply_lighting_override(&mut params, preset, self.lighting_override);
         let callback = ViewportCallback {
             viewport_id: self.id,
             volume: Arc::clone(volume),
@@ -641,6 +778,27 @@ impl Viewport {
 }
 
 /// The volume box's world extent (dims × spacing), as the renderer frames it.
+/// Shadows and ambient occlusion of `params` forced off (`Some(false)`) or on with `preset`'s
+/// strengths, softness and radius (`Some(true)`); `None` leaves them as the preset has them.
+pub fn apply_lighting_override(
+    params: &mut voltf_render::RenderParams,
+    preset: &Preset,
+    lighting: Option<bool>,
+) {
+    let Some(on) = lighting else {
+        return;
+    };
+    let shading = &preset.render.shading;
+    params.shadows = on.then_some(voltf_render::Shadows {
+        strength: shading.shadows.strength as f32,
+        softness: shading.shadows.softness as f32,
+    });
+    params.occlusion = on.then_some(voltf_render::Occlusion {
+        radius_world: shading.ambient_occlusion.radius,
+        strength: shading.ambient_occlusion.strength as f32,
+    });
+}
+
 fn volume_extent(volume: &Volume) -> [f64; 3] {
     let (dims, spacing) = (volume.dims(), volume.spacing());
     [0, 1, 2].map(|a| dims[a] as f64 * spacing[a])

@@ -1,5 +1,6 @@
 //! Compare mode: the same camera, step and preset drawn with two or three techniques side by
-//! side (each a live GPU viewport), plus the difference image of the first two and its RMSE.
+//! side (each a live GPU viewport; each view's shadows and ambient occlusion as the preset has
+//! them, off, or on), plus the difference image of the first two and its RMSE.
 //!
 //! Below the pickers, the exact and fast pre-integrated tables side by side
 //! (`compare_tables`). The difference is off the critical path: once the view has been still
@@ -11,6 +12,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use voltf_core::Volume;
+use voltf_core::preset::Preset;
 
 use voltf_render::{GpuContext, Image, RenderParams, SceneTables, Technique};
 
@@ -20,7 +22,7 @@ use super::scene::Scene;
 use crate::gui::document::Document;
 use crate::gui::job::{Job, JobState};
 use crate::gui::loaded::Loaded;
-use crate::gui::viewport::{TECHNIQUES, Viewport, technique_label};
+use crate::gui::viewport::{TECHNIQUES, Viewport, apply_lighting_override, technique_label};
 
 /// How long the view must be still before the difference is recomputed.
 const SETTLE: Duration = Duration::from_millis(400);
@@ -48,6 +50,9 @@ struct DiffKey {
 pub struct Compare {
     /// The techniques side by side (2 or 3).
     pub techniques: Vec<Technique>,
+    /// Each view's lighting: `None` as the preset has it, `Some(false)` without shadows and
+    /// ambient occlusion, `Some(true)` with both (the preset's settings).
+    pub lighting: Vec<Option<bool>>,
     /// One viewport per technique (bridge ids 1, 2, 3).
     pub viewports: Vec<Viewport>,
     /// Each viewport's tables.
@@ -69,6 +74,7 @@ impl Default for Compare {
     fn default() -> Self {
         let techniques = vec![Technique::Post, Technique::Preintegrated];
         Self {
+            lighting: vec![None; 3],
             viewports: (1..=3).map(Viewport::new).collect(),
             scenes: (1..=3).map(|_| Scene::default()).collect(),
             techniques,
@@ -107,6 +113,21 @@ impl Compare {
                     })
                     .response
                     .on_hover_text(format!("Technique of view {}", i + 1));
+                let lighting = &mut self.lighting[i];
+                egui::ComboBox::from_id_salt(("compare lighting", i))
+                    .selected_text(lighting_label(*lighting))
+                    .show_ui(ui, |ui| {
+                        for choice in [None, Some(false), Some(true)] {
+                            ui.selectable_value(lighting, choice, lighting_label(choice));
+                        }
+                    })
+                    .response
+                    .on_hover_text(format!(
+                        "Shadows and ambient occlusion of view {}: as the preset has them, off, \
+                         or on with the preset's settings (same technique twice, off and on: \
+                         the difference shows what they add)",
+                        i + 1
+                    ));
             }
             if self.techniques.len() < 3 {
                 if ui
@@ -156,7 +177,16 @@ impl Compare {
                 viewport.skip_empty_space = main.skip_empty_space;
                 viewport.show_debug = main.show_debug;
                 viewport.technique_override = Some(self.techniques[i]);
-                column.label(technique_label(self.techniques[i]));
+                viewport.lighting_override = self.lighting[i];
+                column.label(format!(
+                    "{}{}",
+                    technique_label(self.techniques[i]),
+                    match self.lighting[i] {
+                        Some(true) => ", shadows + AO",
+                        Some(false) => ", unlit",
+                        None => "",
+                    }
+                ));
                 viewport.view_ui(
                     column,
                     &mut self.scenes[i],
@@ -186,7 +216,7 @@ impl Compare {
         if let Some(c) = new_view {
             main.camera = c;
         }
-        self.maybe_start_difference(ui.ctx(), &loaded.volume, main, gpu);
+        self.maybe_start_difference(ui.ctx(), &loaded.volume, main, preset, gpu);
     }
 
     fn maybe_start_difference(
@@ -194,6 +224,7 @@ impl Compare {
         ctx: &egui::Context,
         volume: &Arc<Volume>,
         main: &Viewport,
+        preset: &Preset,
         gpu: Option<&Arc<GpuContext>>,
     ) {
         let size = [DIFF_SIZE, DIFF_SIZE];
@@ -204,8 +235,9 @@ impl Compare {
             return;
         };
         let mut params = [first, second];
-        for p in &mut params {
+        for (p, lighting) in params.iter_mut().zip(&self.lighting) {
             p.clip_planes = main.clip.params();
+            apply_lighting_override(p, preset, *lighting);
         }
         let tables: [SceneTables; 2] = std::array::from_fn(|i| self.scenes[i].tables().clone());
         let serials = std::array::from_fn(|i| {
@@ -255,6 +287,15 @@ impl Compare {
                 Err(e) => self.difference_error = Some(format!("difference: {e:#}")),
             }
         }
+    }
+}
+
+/// The lighting picker's text for a view's override.
+fn lighting_label(lighting: Option<bool>) -> &'static str {
+    match lighting {
+        None => "lighting: preset",
+        Some(false) => "unlit",
+        Some(true) => "shadows + AO",
     }
 }
 
