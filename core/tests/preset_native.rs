@@ -8,7 +8,7 @@
 )]
 
 use voltf_core::preset::{
-    Light, Positions, PreintegrationMode, Preset, PresetProblem, Technique, native,
+    AmbientOcclusion, Light, Shadows, Positions, PreintegrationMode, Preset, PresetProblem, Technique, native,
 };
 use voltf_core::tf::{
     ColorNode, ColorSpace, Gaussian, IsoSurface, OpacityNode, Tf1d, Tf2d, Widget2d, WidgetShape,
@@ -141,6 +141,16 @@ fn rich_preset() -> Preset {
     p.render.shading.light = Light::Fixed {
         direction: [0.0, -1.0, 0.5],
     };
+    p.render.shading.shadows = Shadows {
+        enabled: true,
+        strength: 0.75,
+        softness: 0.3,
+    };
+    p.render.shading.ambient_occlusion = AmbientOcclusion {
+        enabled: true,
+        radius: 4.5,
+        strength: 0.6,
+    };
     p.render.preintegration.mode = PreintegrationMode::Fast;
     p.render.preintegration.size = 1024;
     p
@@ -188,6 +198,53 @@ fn every_field_round_trips_exactly() {
     assert_eq!(back, original);
     // And the text is a fixed point: writing what was read gives the same bytes.
     assert_eq!(native::write(&back).unwrap(), text);
+}
+
+#[test]
+fn shadows_and_occlusion_read_as_written_and_older_presets_stay_as_they_were() {
+    let text = r#"{"format": "voltf-preset", "version": 1,
+        "render": {"shading": {"enabled": true,
+            "shadows": {"enabled": true, "strength": 0.5, "softness": 0.25},
+            "ambient_occlusion": {"enabled": true, "radius": 3.0, "strength": 0.4}}}}"#;
+    let shading = read_one(text).unwrap().render.shading;
+    assert_eq!(
+        shading.shadows,
+        Shadows {
+            enabled: true,
+            strength: 0.5,
+            softness: 0.25
+        }
+    );
+    assert_eq!(
+        shading.ambient_occlusion,
+        AmbientOcclusion {
+            enabled: true,
+            radius: 3.0,
+            strength: 0.4
+        }
+    );
+    // A key left out takes its default; an unknown key is an error naming it.
+    let partial = r#"{"format": "voltf-preset", "version": 1,
+        "render": {"shading": {"shadows": {"enabled": true}}}}"#;
+    let shadows = read_one(partial).unwrap().render.shading.shadows;
+    assert!(shadows.enabled);
+    assert_eq!((shadows.strength, shadows.softness), (1.0, 0.0));
+    let unknown = r#"{"format": "voltf-preset", "version": 1,
+        "render": {"shading": {"shadows": {"hardness": 1}}}}"#;
+    assert!(error_of(unknown).contains("hardness"));
+    let outside = r#"{"format": "voltf-preset", "version": 1,
+        "render": {"shading": {"ambient_occlusion": {"radius": -2}}}}"#;
+    assert!(error_of(outside).contains("render.shading.ambient_occlusion.radius"));
+    let strength = r#"{"format": "voltf-preset", "version": 1,
+        "render": {"shading": {"shadows": {"strength": 2}}}}"#;
+    assert!(error_of(strength).contains("render.shading.shadows.strength"));
+    // A preset written before shadows existed reads with both off and writes back without
+    // their keys: its bytes do not change.
+    let older = read_one(ISSUE_EXAMPLE).unwrap();
+    assert!(!older.render.shading.shadows.enabled);
+    assert!(!older.render.shading.ambient_occlusion.enabled);
+    let written = native::write(&older).unwrap();
+    assert!(!written.contains("shadows") && !written.contains("ambient_occlusion"));
 }
 
 #[test]

@@ -34,6 +34,26 @@ impl Preset {
                 format!("{step} is not a positive step"),
             ));
         }
+        let shading = &self.render.shading;
+        for (key, value) in [
+            ("render.shading.shadows.strength", shading.shadows.strength),
+            ("render.shading.shadows.softness", shading.shadows.softness),
+            (
+                "render.shading.ambient_occlusion.strength",
+                shading.ambient_occlusion.strength,
+            ),
+        ] {
+            if !(0.0..=1.0).contains(&value) {
+                return Err(PresetProblem::key(key, format!("{value} is outside [0, 1]")));
+            }
+        }
+        let radius = shading.ambient_occlusion.radius;
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(PresetProblem::key(
+                "render.shading.ambient_occlusion.radius",
+                format!("{radius} is not a positive distance"),
+            ));
+        }
         let size = self.render.preintegration.size;
         if !(2..=MAX_TABLE_SIZE).contains(&size) {
             return Err(PresetProblem::key(

@@ -506,3 +506,78 @@ fn empty_space_skipping_changes_the_time_not_the_image() {
     ]);
     assert_eq!(bad.status.code(), Some(2));
 }
+
+#[test]
+fn shadows_on_the_real_ct_darken_it_and_the_preset_decides_by_default() {
+    if test_gpu("shadows_on_the_real_ct_darken_it_and_the_preset_decides_by_default").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let head = voltf_tests::data::test_file("ct-head-headsq.nrrd");
+    // The README's preset: shadows and ambient occlusion on.
+    let preset = voltf_tests::data::workspace_root().join("docs/images/ct-head.json");
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(format!("{name}.png"));
+        let mut args = vec![
+            "render",
+            s(&head),
+            "--preset",
+            s(&preset),
+            "--view",
+            "A",
+            "--size",
+            "96x96",
+            "--adapter",
+            "cpu",
+            "--time",
+            "--out",
+            s(&out),
+        ];
+        args.extend_from_slice(extra);
+        let output = run_voltf(&args);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+        (image::open(&out).unwrap().to_rgba8(), stdout)
+    };
+    let (default, default_out) = render("default", &[]);
+    let (lit, _) = render("on", &["--shadows", "on", "--ao", "on"]);
+    let (unlit, unlit_out) = render("off", &["--shadows", "off", "--ao", "off"]);
+    // The preset has both on: the default is the lit frame.
+    assert_eq!(default.as_raw(), lit.as_raw(), "the preset's settings were not the default");
+    assert!(
+        default_out.contains("lighting: light volume and occlusion volume built in"),
+        "{default_out}"
+    );
+    assert!(!unlit_out.contains("lighting:"), "{unlit_out}");
+    // Shadows and occlusion only take light away.
+    let sum = |img: &image::RgbaImage| img.pixels().map(|p| u64::from(p.0[0])).sum::<u64>();
+    assert!(
+        sum(&lit) * 100 < sum(&unlit) * 95,
+        "lit {} against unlit {}",
+        sum(&lit),
+        sum(&unlit)
+    );
+    let brighter = lit
+        .pixels()
+        .zip(unlit.pixels())
+        .filter(|(a, b)| a.0[..3].iter().zip(&b.0[..3]).any(|(x, y)| x > &y.saturating_add(2)))
+        .count();
+    assert!(brighter < 20, "{brighter} pixels grew brighter with shadows");
+    // A strength outside [0, 1] is refused, naming the range.
+    let output = run_voltf(&[
+        "render",
+        s(&head),
+        "--preset",
+        s(&preset),
+        "--shadow-strength",
+        "1.5",
+        "--out",
+        s(&dir.path().join("x.png")),
+    ]);
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("not a number in [0, 1]"));
+}
