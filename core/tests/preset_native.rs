@@ -8,7 +8,8 @@
 )]
 
 use voltf_core::preset::{
-    AmbientOcclusion, Light, Shadows, Positions, PreintegrationMode, Preset, PresetProblem, Technique, native,
+    AmbientOcclusion, Light, Positions, PreintegrationMode, Preset, PresetProblem, Shadows,
+    Technique, native,
 };
 use voltf_core::tf::{
     ColorNode, ColorSpace, Gaussian, IsoSurface, OpacityNode, Tf1d, Tf2d, Widget2d, WidgetShape,

@@ -204,7 +204,7 @@ impl Lighting {
                             ty: wgpu::BufferBindingType::Uniform,
                             has_dynamic_offset: true,
                             min_binding_size: wgpu::BufferSize::new(
-                                size_of::<LightPassUniforms>() as u64,
+                                size_of::<LightPassUniforms>() as u64
                             ),
                         },
                         count: None,
@@ -258,7 +258,9 @@ impl Lighting {
 
     /// The light grid's buffer (the placeholder when none is built).
     pub fn light_buffer(&self) -> &wgpu::Buffer {
-        self.shadow.as_ref().map_or(&self.placeholder, |b| &b.buffer)
+        self.shadow
+            .as_ref()
+            .map_or(&self.placeholder, |b| &b.buffer)
     }
 
     /// The occlusion grid's buffer (the placeholder when none is built).
@@ -334,7 +336,8 @@ impl Lighting {
                 .filter(|&b| b != axis)
                 .map(|b| e[b].abs())
                 .fold(0.0, f64::max);
-            let sub_steps = light_factor.max((4.0 * lateral * f64::from(light_factor)).ceil() as u32);
+            let sub_steps =
+                light_factor.max((4.0 * lateral * f64::from(light_factor)).ceil() as u32);
             let sub_world = seg_world / f64::from(sub_steps);
             base.axis = axis as u32;
             base.back_texels = back.to_array().map(|c| c as f32);
@@ -390,7 +393,11 @@ impl Lighting {
             return Ok((grids, false));
         }
         let need = PASS_STRIDE * passes.len() as u64;
-        if self.pass_uniforms.as_ref().is_none_or(|(_, cap)| *cap < need) {
+        if self
+            .pass_uniforms
+            .as_ref()
+            .is_none_or(|(_, cap)| *cap < need)
+        {
             let buffer = device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("light passes"),
                 size: need,
@@ -402,7 +409,8 @@ impl Lighting {
         let mut bytes = vec![0u8; need as usize];
         for (i, (pass, _)) in passes.iter().enumerate() {
             let at = i * PASS_STRIDE as usize;
-            bytes[at..at + size_of::<LightPassUniforms>()].copy_from_slice(bytemuck::bytes_of(pass));
+            bytes[at..at + size_of::<LightPassUniforms>()]
+                .copy_from_slice(bytemuck::bytes_of(pass));
         }
         let variant = request.class.variant;
         let sweep = self.pipeline(device, variant, true)?;
@@ -485,8 +493,9 @@ impl Lighting {
                 }
             }
         };
-        captured(device, || record(encoder))
-            .map_err(|e| RenderError::Params(format!("the device refused the light passes: {e}")))?;
+        captured(device, || record(encoder)).map_err(|e| {
+            RenderError::Params(format!("the device refused the light passes: {e}"))
+        })?;
         Ok((grids, true))
     }
 

@@ -358,7 +358,8 @@ impl Renderer {
             && (params.shadows.is_some() || params.occlusion.is_some());
         let mut grids = LightGrids::default();
         if lit {
-            let request = self.light_request(params, &uniforms, classification, gradient_texture)?;
+            let request =
+                self.light_request(params, &uniforms, classification, gradient_texture)?;
             let group = self.frame_bind_group(
                 params,
                 skipping,
@@ -375,9 +376,7 @@ impl Renderer {
         uniforms.light_bias = grids.light_bias;
         uniforms.occlusion_dims = grids.occlusion_dims;
         uniforms.shadow_strength = params.shadows.map_or(0.0, |s| s.strength.clamp(0.0, 1.0));
-        uniforms.occlusion_strength = params
-            .occlusion
-            .map_or(0.0, |o| o.strength.clamp(0.0, 1.0));
+        uniforms.occlusion_strength = params.occlusion.map_or(0.0, |o| o.strength.clamp(0.0, 1.0));
         self.last_frame = info;
         self.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
@@ -579,7 +578,9 @@ impl Renderer {
             None => None,
         };
         let occlusion_radius_world = match params.occlusion {
-            Some(o) if o.radius_world.is_finite() && o.radius_world > 0.0 && o.strength.is_finite() => {
+            Some(o)
+                if o.radius_world.is_finite() && o.radius_world > 0.0 && o.strength.is_finite() =>
+            {
                 Some(o.radius_world)
             }
             Some(o) => {
@@ -655,8 +656,9 @@ impl Renderer {
             });
         self.lighting
             .prepare(&self.device, &self.queue, &mut encoder, &group, &request)?;
-        captured(&self.device, || self.queue.submit([encoder.finish()]))
-            .map_err(|e| RenderError::Params(format!("the device refused the light passes: {e}")))?;
+        captured(&self.device, || self.queue.submit([encoder.finish()])).map_err(|e| {
+            RenderError::Params(format!("the device refused the light passes: {e}"))
+        })?;
         self.device
             .poll(wgpu::PollType::Wait {
                 submission_index: None,

@@ -29,8 +29,8 @@ pub mod voreen;
 pub use error::{PresetError, PresetProblem};
 pub use format::PresetFormat;
 pub use render::{
-    AmbientOcclusion, Light, Shadows, PreintegrationMode, PreintegrationSettings, Projection, RenderSettings, Shading,
-    Technique,
+    AmbientOcclusion, Light, PreintegrationMode, PreintegrationSettings, Projection,
+    RenderSettings, Shading, Shadows, Technique,
 };
 
 pub use definition::{Exported, Imported, Positions, Preset};

@@ -44,7 +44,10 @@ impl Preset {
             ),
         ] {
             if !(0.0..=1.0).contains(&value) {
-                return Err(PresetProblem::key(key, format!("{value} is outside [0, 1]")));
+                return Err(PresetProblem::key(
+                    key,
+                    format!("{value} is outside [0, 1]"),
+                ));
             }
         }
         let radius = shading.ambient_occlusion.radius;

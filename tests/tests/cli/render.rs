@@ -547,7 +547,11 @@ fn shadows_on_the_real_ct_darken_it_and_the_preset_decides_by_default() {
     let (lit, _) = render("on", &["--shadows", "on", "--ao", "on"]);
     let (unlit, unlit_out) = render("off", &["--shadows", "off", "--ao", "off"]);
     // The preset has both on: the default is the lit frame.
-    assert_eq!(default.as_raw(), lit.as_raw(), "the preset's settings were not the default");
+    assert_eq!(
+        default.as_raw(),
+        lit.as_raw(),
+        "the preset's settings were not the default"
+    );
     assert!(
         default_out.contains("lighting: light volume and occlusion volume built in"),
         "{default_out}"
@@ -564,9 +568,17 @@ fn shadows_on_the_real_ct_darken_it_and_the_preset_decides_by_default() {
     let brighter = lit
         .pixels()
         .zip(unlit.pixels())
-        .filter(|(a, b)| a.0[..3].iter().zip(&b.0[..3]).any(|(x, y)| x > &y.saturating_add(2)))
+        .filter(|(a, b)| {
+            a.0[..3]
+                .iter()
+                .zip(&b.0[..3])
+                .any(|(x, y)| x > &y.saturating_add(2))
+        })
         .count();
-    assert!(brighter < 20, "{brighter} pixels grew brighter with shadows");
+    assert!(
+        brighter < 20,
+        "{brighter} pixels grew brighter with shadows"
+    );
     // A strength outside [0, 1] is refused, naming the range.
     let output = run_voltf(&[
         "render",

@@ -140,7 +140,11 @@ impl Scene {
 
 fn debug_png(name: &str, image: &Image) {
     let path = std::env::temp_dir().join(format!("voltf-shadows-{name}.png"));
-    std::fs::write(path, voltf::png::encode_rgba8(image.size, &image.rgba8).unwrap()).unwrap();
+    std::fs::write(
+        path,
+        voltf::png::encode_rgba8(image.size, &image.rgba8).unwrap(),
+    )
+    .unwrap();
 }
 
 fn red(image: &Image, (x, y): (u32, u32)) -> f64 {
@@ -193,7 +197,10 @@ fn a_slab_dims_the_plane_by_its_transmittance() {
         );
         // Without shadows both halves are alike.
         let off = red(&unlit, under) / red(&unlit, beside);
-        assert!((off - 1.0).abs() <= 0.01, "unshadowed halves differ: {off:.4}");
+        assert!(
+            (off - 1.0).abs() <= 0.01,
+            "unshadowed halves differ: {off:.4}"
+        );
     }
 }
 
@@ -216,7 +223,10 @@ fn plane_ratios(
             let z = centre[1] - half + f64::from(k) * step;
             let pixel = scene.pixel_of(DVec3::new(x, plane_y, z));
             let off = red(unlit, pixel);
-            assert!(off > 40.0, "the plane at ({x}, {z}) is dark without shadows");
+            assert!(
+                off > 40.0,
+                "the plane at ({x}, {z}) is dark without shadows"
+            );
             out.push(([x, z], red(lit, pixel) / off));
         }
     }
@@ -252,11 +262,20 @@ fn a_sphere_casts_its_geometric_shadow() {
     let mut scene = Scene::new(&gpu, scene_volume(true), &tf, camera);
     let lit = scene.frame([0.0, -1.0, 0.0], Some(HARD));
     // The plane alone, shadowing only itself.
-    let unlit = Scene::new(&gpu, scene_volume(false), &tf, camera).frame([0.0, -1.0, 0.0], Some(HARD));
+    let unlit =
+        Scene::new(&gpu, scene_volume(false), &tf, camera).frame([0.0, -1.0, 0.0], Some(HARD));
     debug_png("sphere", &lit);
     debug_png("sphere-ref", &unlit);
     let step = 0.25;
-    let ratios = plane_ratios(&scene, &lit, &unlit, 7.0, [centre[0], centre[2]], 14.0, step);
+    let ratios = plane_ratios(
+        &scene,
+        &lit,
+        &unlit,
+        7.0,
+        [centre[0], centre[2]],
+        14.0,
+        step,
+    );
     let shadowed: Vec<[f64; 2]> = ratios
         .iter()
         .filter(|(_, r)| *r < 0.5)
@@ -304,7 +323,15 @@ fn a_sphere_casts_its_geometric_shadow() {
             softness: 1.0,
         }),
     );
-    let soft_ratios = plane_ratios(&scene, &soft, &unlit, 7.0, [centre[0], centre[2]], 14.0, step);
+    let soft_ratios = plane_ratios(
+        &scene,
+        &soft,
+        &unlit,
+        7.0,
+        [centre[0], centre[2]],
+        14.0,
+        step,
+    );
     let ring_mean = |ratios: &[([f64; 2], f64)], lo: f64, hi: f64| {
         let ring: Vec<f64> = ratios
             .iter()
@@ -345,8 +372,7 @@ fn a_one_voxel_wall_lets_no_light_through() {
         volume([48, 48, 32], move |x, y, _| {
             if (6..=8).contains(&y) {
                 PLANE
-            } else if with_walls && ((y == 30 && x < 24) || (x == 30 && y >= 16))
-            {
+            } else if with_walls && ((y == 30 && x < 24) || (x == 30 && y >= 16)) {
                 OCCLUDER
             } else {
                 0
@@ -407,7 +433,10 @@ fn a_one_voxel_wall_lets_no_light_through() {
             );
             checked += 1;
         }
-        assert!(checked >= 10, "light {light:?}: only {checked} points behind the walls");
+        assert!(
+            checked >= 10,
+            "light {light:?}: only {checked} points behind the walls"
+        );
     }
 }
 
@@ -430,10 +459,12 @@ fn read_grid(gpu: &TestGpu, buffer: &wgpu::Buffer, dims: [u32; 3]) -> (Vec<f32>,
         .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
     encoder.copy_buffer_to_buffer(buffer, 0, &staging, 0, size);
     gpu.queue.submit([encoder.finish()]);
-    staging.slice(..).map_async(wgpu::MapMode::Read, |r| r.unwrap());
+    staging
+        .slice(..)
+        .map_async(wgpu::MapMode::Read, |r| r.unwrap());
     gpu.wait();
-    let values = bytemuck::cast_slice::<u8, f32>(&staging.slice(..).get_mapped_range().unwrap())
-        .to_vec();
+    let values =
+        bytemuck::cast_slice::<u8, f32>(&staging.slice(..).get_mapped_range().unwrap()).to_vec();
     (values, dims)
 }
 
@@ -469,7 +500,11 @@ fn a_pit_is_more_occluded_than_an_open_floor() {
         openness.push(occlusion_grid(&gpu, &scene.renderer));
     }
     let (floor_grid, dims) = &openness[0];
-    assert_eq!(*dims, [48, 32, 48], "the grid is at the volume's resolution");
+    assert_eq!(
+        *dims,
+        [48, 32, 48],
+        "the grid is at the volume's resolution"
+    );
     let at = |grid: &[f32], [x, y, z]: [u32; 3]| grid[((z * dims[1] + y) * dims[0] + x) as usize];
     // The empty voxels just above the pit's bottom and just above the open floor.
     let bottom = at(floor_grid, [23, 4, 23]);
@@ -527,5 +562,8 @@ fn shadows_off_reproduce_the_unshadowed_frame() {
             .unwrap_or(0)
     };
     assert!(worst(&off, &zero) <= 1, "strength 0 changed the frame");
-    assert!(worst(&off, &full) > 40, "strength 1 did not darken the plane");
+    assert!(
+        worst(&off, &full) > 40,
+        "strength 1 did not darken the plane"
+    );
 }

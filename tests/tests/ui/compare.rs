@@ -153,5 +153,10 @@ fn compare_mode_puts_shadows_off_and_on_side_by_side() {
     // The lighting is all that differs, and it shows.
     let rmse = c.difference.as_ref().unwrap().rmse;
     assert!(rmse > 1e-3, "shadows off and on differ by RMSE {rmse}");
-    assert!(harness.query_all_by_label_contains("unlit").next().is_some());
+    assert!(
+        harness
+            .query_all_by_label_contains("unlit")
+            .next()
+            .is_some()
+    );
 }

@@ -444,7 +444,10 @@ fn shadows_and_occlusion_switch_on_in_the_control_row_as_undo_steps() {
     harness.get_by_label("shadows").click();
     harness.run_steps(2);
     let shading = harness.state().workbench.doc.preset().render.shading;
-    assert!(shading.shadows.enabled, "the checkbox did not switch shadows on");
+    assert!(
+        shading.shadows.enabled,
+        "the checkbox did not switch shadows on"
+    );
     assert!(harness.state().workbench.doc.can_undo());
     wait_ready(&mut harness);
     let (shadowed, _) = viewport_pixels(&mut harness);

@@ -485,7 +485,11 @@ impl Viewport {
             _ => current,
         };
         let slider = ui
-            .add(egui::Slider::new(&mut value, range).text(text).max_decimals(2))
+            .add(
+                egui::Slider::new(&mut value, range)
+                    .text(text)
+                    .max_decimals(2),
+            )
             .on_hover_text(tip);
         if slider.dragged() {
             self.light_drag = Some((which, value));
