@@ -560,7 +560,7 @@ fn grid_buffer(
     dims: [u32; 3],
 ) -> Result<wgpu::Buffer, RenderError> {
     let bytes = dims.iter().fold(4u64, |acc, &d| acc * u64::from(d));
-    let limit = u64::from(device.limits().max_storage_buffer_binding_size);
+    let limit = device.limits().max_storage_buffer_binding_size;
     if bytes > limit {
         return Err(RenderError::Params(format!(
             "the {label} needs {bytes} bytes; the device binds at most {limit}"
