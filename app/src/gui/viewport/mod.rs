@@ -342,7 +342,6 @@ impl Viewport {
                     Projection::Perspective
                 }));
             }
-            self.lighting_ui(ui, preset, volume, &mut edits);
             if ui
                 .button("Reset view")
                 .on_hover_text("Back to the default camera (or double-click the view)")
@@ -377,6 +376,7 @@ impl Viewport {
                     "Rays leap over bricks the TF leaves transparent: the same image, faster \
                      (off to compare the frame time)",
                 );
+            self.lighting_ui(ui, preset, volume, &mut edits);
             let report = self.report();
             let text = if self.show_timings {
                 frame_time_text(&report)
