@@ -567,3 +567,98 @@ fn shadows_off_reproduce_the_unshadowed_frame() {
         "strength 1 did not darken the plane"
     );
 }
+
+#[test]
+fn pre_classification_and_iso_surfaces_cast_shadows_too() {
+    let Some(gpu) = test_gpu("pre_classification_and_iso_surfaces_cast_shadows_too") else {
+        return;
+    };
+    // The sphere scene seen from below, the light along −y. Pre-classification with an
+    // opaque occluder; then pre-integration where the occluder has no opacity of its own and
+    // only an opaque iso-surface at 150 (crossed by the sphere's edge, not by the plane's)
+    // stops the light.
+    let (centre, radius) = ([24.0, 26.0, 24.0], 6.0);
+    let scene_volume = |with_sphere: bool| {
+        volume([48, 40, 48], move |x, y, z| {
+            let d = DVec3::new(x as f64, y as f64, z as f64) - DVec3::from_array(centre);
+            if (6..=8).contains(&y) {
+                PLANE
+            } else if with_sphere && d.length() <= radius {
+                OCCLUDER
+            } else {
+                0
+            }
+        })
+    };
+    let camera = OrbitCamera {
+        azimuth_deg: 0.0,
+        elevation_deg: -90.0,
+        zoom: 2.0,
+        pan: [0.0; 2],
+    };
+    let iso = [voltf_core::tf::IsoSurface {
+        value: 150.0,
+        front: [0.0, 0.0, 0.0, 1.0],
+        back: [0.0, 0.0, 0.0, 1.0],
+        enabled: true,
+    }];
+    for technique in [Technique::Pre, Technique::Preintegrated] {
+        let tf = preset(
+            if technique == Technique::Pre {
+                1.0
+            } else {
+                0.0
+            },
+            0.15,
+        );
+        let mut frames = Vec::new();
+        for with_sphere in [true, false] {
+            let mut scene = Scene::new(&gpu, scene_volume(with_sphere), &tf, camera);
+            let lut = Recipe::new(
+                &scene.volume,
+                &tf,
+                &View {
+                    technique,
+                    camera,
+                    size: [SIZE, SIZE],
+                },
+            )
+            .lut;
+            if technique == Technique::Pre {
+                let volume = Arc::clone(&scene.volume);
+                scene.renderer.set_preclassified(&volume, &lut).unwrap();
+            } else {
+                let table = voltf_core::preint::preintegrate(
+                    &lut,
+                    &iso,
+                    &voltf_core::preint::PreintParams::new(
+                        256,
+                        lut.range,
+                        scene.params.step_len_world,
+                    ),
+                )
+                .unwrap();
+                scene.renderer.set_preint_table(&table).unwrap();
+                scene.renderer.set_iso_values(&[150.0]).unwrap();
+            }
+            scene.params.technique = technique;
+            frames.push((scene.frame([0.0, -1.0, 0.0], Some(HARD)), scene));
+        }
+        let (lit, scene) = &frames[0];
+        let (reference, _) = &frames[1];
+        let ratio = |x: f64, z: f64| {
+            let pixel = scene.pixel_of(DVec3::new(x, 7.0, z));
+            red(lit, pixel) / red(reference, pixel).max(1.0)
+        };
+        let under = ratio(centre[0], centre[2]);
+        let beside = ratio(centre[0] + radius + 4.0, centre[2]);
+        assert!(
+            under < 0.05,
+            "{technique:?}: under the sphere {under:.3} of the light"
+        );
+        assert!(
+            beside > 0.97,
+            "{technique:?}: beside the sphere {beside:.3} of the light"
+        );
+    }
+}
