@@ -1,6 +1,6 @@
 // Volumetric shadows and ambient occlusion (Engel & Ertl, EG 2002 STAR, §5.4): the compute
 // passes that fill the light volume and the occlusion volume the ray caster reads (march.wgsl,
-// `light_at` and `occlusion_at`). Joined after params, reconstruct and classify, so every sample
+// `grid_at` in shade.wgsl). Joined after params, reconstruct and classify, so every sample
 // here is reconstructed and classified exactly as the frame's own (`CLASSIFY`, `FILTER`,
 // `GRADIENT_TEXTURE`): what the frame shows is what casts shadows, pre-integrated segments and
 // iso-surfaces included; what the clip box and planes cut away casts none.

@@ -7,10 +7,10 @@
 fn light_factors(p: vec3<f32>) -> vec2<f32> {
     var f = vec2<f32>(1.0);
     if SHADOWS {
-        f.x = 1.0 - params.shadow_strength * (1.0 - light_at(p + params.light_bias));
+        f.x = 1.0 - params.shadow_strength * (1.0 - grid_at(0u, params.light_dims, p + params.light_bias));
     }
     if OCCLUSION {
-        f.y = 1.0 - params.occlusion_strength * (1.0 - occlusion_at(p));
+        f.y = 1.0 - params.occlusion_strength * (1.0 - grid_at(1u, params.occlusion_dims, p));
     }
     return f;
 }
@@ -31,33 +31,25 @@ fn grid_cell(n: vec3<u32>, p: vec3<f32>) -> GridCell {
     return GridCell(lo, hi, f - vec3<f32>(lo));
 }
 
-// The light volume's transmittance at p, trilinear.
-fn light_at(p: vec3<f32>) -> f32 {
-    let n = params.light_dims;
-    let g = grid_cell(n, p);
-    let r0 = (g.lo.z * n.y + g.lo.y) * n.x;
-    let r1 = (g.lo.z * n.y + g.hi.y) * n.x;
-    let r2 = (g.hi.z * n.y + g.lo.y) * n.x;
-    let r3 = (g.hi.z * n.y + g.hi.y) * n.x;
-    let c00 = mix(light_volume[r0 + g.lo.x], light_volume[r0 + g.hi.x], g.w.x);
-    let c10 = mix(light_volume[r1 + g.lo.x], light_volume[r1 + g.hi.x], g.w.x);
-    let c01 = mix(light_volume[r2 + g.lo.x], light_volume[r2 + g.hi.x], g.w.x);
-    let c11 = mix(light_volume[r3 + g.lo.x], light_volume[r3 + g.hi.x], g.w.x);
-    return mix(mix(c00, c10, g.w.y), mix(c01, c11, g.w.y), g.w.z);
+// Texel i of the light volume (which = 0) or the occlusion volume (which = 1).
+fn grid_load(which: u32, i: u32) -> f32 {
+    if which == 0u {
+        return light_volume[i];
+    }
+    return occlusion_volume[i];
 }
 
-// The occlusion volume's openness at p, trilinear.
-fn occlusion_at(p: vec3<f32>) -> f32 {
-    let n = params.occlusion_dims;
+// The light (which = 0) or occlusion (which = 1) volume of n texels at p, trilinear.
+fn grid_at(which: u32, n: vec3<u32>, p: vec3<f32>) -> f32 {
     let g = grid_cell(n, p);
     let r0 = (g.lo.z * n.y + g.lo.y) * n.x;
     let r1 = (g.lo.z * n.y + g.hi.y) * n.x;
     let r2 = (g.hi.z * n.y + g.lo.y) * n.x;
     let r3 = (g.hi.z * n.y + g.hi.y) * n.x;
-    let c00 = mix(occlusion_volume[r0 + g.lo.x], occlusion_volume[r0 + g.hi.x], g.w.x);
-    let c10 = mix(occlusion_volume[r1 + g.lo.x], occlusion_volume[r1 + g.hi.x], g.w.x);
-    let c01 = mix(occlusion_volume[r2 + g.lo.x], occlusion_volume[r2 + g.hi.x], g.w.x);
-    let c11 = mix(occlusion_volume[r3 + g.lo.x], occlusion_volume[r3 + g.hi.x], g.w.x);
+    let c00 = mix(grid_load(which, r0 + g.lo.x), grid_load(which, r0 + g.hi.x), g.w.x);
+    let c10 = mix(grid_load(which, r1 + g.lo.x), grid_load(which, r1 + g.hi.x), g.w.x);
+    let c01 = mix(grid_load(which, r2 + g.lo.x), grid_load(which, r2 + g.hi.x), g.w.x);
+    let c11 = mix(grid_load(which, r3 + g.lo.x), grid_load(which, r3 + g.hi.x), g.w.x);
     return mix(mix(c00, c10, g.w.y), mix(c01, c11, g.w.y), g.w.z);
 }
 

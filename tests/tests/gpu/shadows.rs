@@ -85,6 +85,29 @@ fn preset(occluder_alpha: f64, plane_alpha: f64) -> Preset {
     preset
 }
 
+/// A plane at y 6–8 across the volume and, with `with_sphere`, a sphere of `radius` voxels
+/// around `centre` (voxel indices) above it.
+fn sphere_scene(dims: [usize; 3], centre: [f64; 3], radius: f64, with_sphere: bool) -> Arc<Volume> {
+    volume(dims, move |x, y, z| {
+        let d = DVec3::new(x as f64, y as f64, z as f64) - DVec3::from_array(centre);
+        if (6..=8).contains(&y) {
+            PLANE
+        } else if with_sphere && d.length() <= radius {
+            OCCLUDER
+        } else {
+            0
+        }
+    })
+}
+
+/// Seen from below.
+const FROM_BELOW: OrbitCamera = OrbitCamera {
+    azimuth_deg: 0.0,
+    elevation_deg: -90.0,
+    zoom: 2.0,
+    pan: [0.0; 2],
+};
+
 /// A scene on one renderer: frames with and without shadows.
 struct Scene {
     renderer: Renderer,
@@ -136,15 +159,6 @@ impl Scene {
         let y = (1.0 - ndc.y) * 0.5 * f64::from(SIZE);
         (x.floor() as u32, y.floor() as u32)
     }
-}
-
-fn debug_png(name: &str, image: &Image) {
-    let path = std::env::temp_dir().join(format!("voltf-shadows-{name}.png"));
-    std::fs::write(
-        path,
-        voltf::png::encode_rgba8(image.size, &image.rgba8).unwrap(),
-    )
-    .unwrap();
 }
 
 fn red(image: &Image, (x, y): (u32, u32)) -> f64 {
@@ -239,33 +253,15 @@ fn a_sphere_casts_its_geometric_shadow() {
         return;
     };
     let (centre, radius) = ([32.0, 30.0, 32.0], 6.0);
-    let scene_volume = |with_sphere: bool| {
-        volume([64, 48, 64], move |x, y, z| {
-            let d = DVec3::new(x as f64, y as f64, z as f64) - DVec3::from_array(centre);
-            if (6..=8).contains(&y) {
-                PLANE
-            } else if with_sphere && d.length() <= radius {
-                OCCLUDER
-            } else {
-                0
-            }
-        })
-    };
+    let scene_volume = |with_sphere| sphere_scene([64, 48, 64], centre, radius, with_sphere);
     // Seen from below; the light travels along −y.
-    let camera = OrbitCamera {
-        azimuth_deg: 0.0,
-        elevation_deg: -90.0,
-        zoom: 2.0,
-        pan: [0.0; 2],
-    };
+    let camera = FROM_BELOW;
     let tf = preset(1.0, 0.15);
     let mut scene = Scene::new(&gpu, scene_volume(true), &tf, camera);
     let lit = scene.frame([0.0, -1.0, 0.0], Some(HARD));
     // The plane alone, shadowing only itself.
     let unlit =
         Scene::new(&gpu, scene_volume(false), &tf, camera).frame([0.0, -1.0, 0.0], Some(HARD));
-    debug_png("sphere", &lit);
-    debug_png("sphere-ref", &unlit);
     let step = 0.25;
     let ratios = plane_ratios(
         &scene,
@@ -578,24 +574,8 @@ fn pre_classification_and_iso_surfaces_cast_shadows_too() {
     // only an opaque iso-surface at 150 (crossed by the sphere's edge, not by the plane's)
     // stops the light.
     let (centre, radius) = ([24.0, 26.0, 24.0], 6.0);
-    let scene_volume = |with_sphere: bool| {
-        volume([48, 40, 48], move |x, y, z| {
-            let d = DVec3::new(x as f64, y as f64, z as f64) - DVec3::from_array(centre);
-            if (6..=8).contains(&y) {
-                PLANE
-            } else if with_sphere && d.length() <= radius {
-                OCCLUDER
-            } else {
-                0
-            }
-        })
-    };
-    let camera = OrbitCamera {
-        azimuth_deg: 0.0,
-        elevation_deg: -90.0,
-        zoom: 2.0,
-        pan: [0.0; 2],
-    };
+    let scene_volume = |with_sphere| sphere_scene([48, 40, 48], centre, radius, with_sphere);
+    let camera = FROM_BELOW;
     let iso = [voltf_core::tf::IsoSurface {
         value: 150.0,
         front: [0.0, 0.0, 0.0, 1.0],

@@ -37,11 +37,9 @@ fn rmse_and_difference_image_match_a_hand_computation() {
     assert_eq!(compare_images(&a, &a).rmse, 0.0);
 }
 
-#[test]
-fn compare_mode_draws_both_techniques_and_their_difference() {
-    if test_gpu("compare_mode_draws_both_techniques_and_their_difference").is_none() {
-        return;
-    }
+/// The workbench on hydrogen 32³ in `compare`, drawn until the difference (off the critical
+/// path) and the table strip have come back.
+fn compared(compare: Compare) -> Harness<'static, WorkbenchApp> {
     let mut harness = Harness::builder()
         .with_size(egui::vec2(1400.0, 700.0))
         .wgpu()
@@ -55,16 +53,12 @@ fn compare_mode_draws_both_techniques_and_their_difference() {
         harness.step();
         std::thread::sleep(Duration::from_millis(10));
     }
-    let mut compare = Compare::default();
-    compare.techniques = vec![Technique::Post, Technique::Pre];
     harness.state_mut().workbench.compare = Some(compare);
-    // Draw until the difference (off the critical path) has come back.
     let start = Instant::now();
     loop {
         harness.render().unwrap();
         harness.step();
-        let wb = &harness.state().workbench;
-        let c = wb.compare.as_ref().unwrap();
+        let c = harness.state().workbench.compare.as_ref().unwrap();
         assert!(c.difference_error.is_none(), "{:?}", c.difference_error);
         if c.difference.is_some() && c.tables.pair.is_some() {
             break;
@@ -75,6 +69,17 @@ fn compare_mode_draws_both_techniques_and_their_difference() {
         );
         std::thread::sleep(Duration::from_millis(50));
     }
+    harness
+}
+
+#[test]
+fn compare_mode_draws_both_techniques_and_their_difference() {
+    if test_gpu("compare_mode_draws_both_techniques_and_their_difference").is_none() {
+        return;
+    }
+    let mut compare = Compare::default();
+    compare.techniques = vec![Technique::Post, Technique::Pre];
+    let harness = compared(compare);
     let wb = &harness.state().workbench;
     let c = wb.compare.as_ref().unwrap();
     for (i, technique) in [Technique::Post, Technique::Pre].into_iter().enumerate() {
@@ -112,39 +117,11 @@ fn compare_mode_puts_shadows_off_and_on_side_by_side() {
     if test_gpu("compare_mode_puts_shadows_off_and_on_side_by_side").is_none() {
         return;
     }
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(1400.0, 700.0))
-        .wgpu()
-        .build_eframe(|cc| WorkbenchApp::with_session(cc, "sample:hydrogen?size=32", None));
-    let start = Instant::now();
-    while harness.state().workbench.loaded.is_none() {
-        assert!(
-            start.elapsed() < Duration::from_mins(2),
-            "load did not finish"
-        );
-        harness.step();
-        std::thread::sleep(Duration::from_millis(10));
-    }
     // The same technique twice: unlit, then with shadows and ambient occlusion.
     let mut compare = Compare::default();
     compare.techniques = vec![Technique::Post, Technique::Post];
     compare.lighting = vec![Some(false), Some(true), None];
-    harness.state_mut().workbench.compare = Some(compare);
-    let start = Instant::now();
-    loop {
-        harness.render().unwrap();
-        harness.step();
-        let c = harness.state().workbench.compare.as_ref().unwrap();
-        assert!(c.difference_error.is_none(), "{:?}", c.difference_error);
-        if c.difference.is_some() {
-            break;
-        }
-        assert!(
-            start.elapsed() < Duration::from_mins(3),
-            "no difference was computed"
-        );
-        std::thread::sleep(Duration::from_millis(50));
-    }
+    let harness = compared(compare);
     let c = harness.state().workbench.compare.as_ref().unwrap();
     for view in &c.viewports[..2] {
         let report = view.report();
