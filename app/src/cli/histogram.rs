@@ -1,10 +1,12 @@
-//! `voltf histogram VOLUME --bins N --gradient-bins M --out FILE.json`.
+//! `voltf histogram VOLUME --bins N --gradient-bins M --out FILE.json`: the 1D and 2D
+//! histograms and the per-bin boundary statistics.
 
 use std::path::PathBuf;
 
 use anyhow::Context as _;
 use serde_json::json;
 use voltf_core::Progress;
+use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
 use voltf_core::histogram::{Histogram1d, Histogram2d, MAX_CELLS, histogram_1d, histogram_2d};
 
 use super::volume_args::VolumeArgs;
@@ -48,7 +50,9 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
         &progress,
     )
     .context("2D histogram")?;
-    let mut json = histogram_json(&h1, &h2);
+    let boundary =
+        boundary_stats(&volume, args.bins as usize, &progress).context("boundary statistics")?;
+    let mut json = histogram_json(&h1, &h2, &boundary);
     // Integer volumes report an integer range, like `voltf info` (unless numpy's degenerate
     // rule widened a constant volume's range by ±0.5).
     let [lo, hi] = h1.range;
@@ -63,8 +67,14 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
 }
 
 /// The `histogram` JSON (the contract in the README): `gradient.counts[g][v]` counts the
-/// voxels in value bin v and gradient bin g.
-pub fn histogram_json(h1: &Histogram1d, h2: &Histogram2d) -> serde_json::Value {
+/// voxels in value bin v and gradient bin g; `boundary.g[v]` and `boundary.h[v]` are the mean
+/// gradient magnitude and second directional derivative of value bin v, `boundary.sigma` the
+/// boundary width they imply (Kindlmann & Durkin).
+pub fn histogram_json(
+    h1: &Histogram1d,
+    h2: &Histogram2d,
+    boundary: &BoundaryStats,
+) -> serde_json::Value {
     let rows: Vec<&[u64]> = h2.counts.chunks(h2.value_bins).collect();
     json!({
         "range": h1.range,
@@ -74,6 +84,11 @@ pub fn histogram_json(h1: &Histogram1d, h2: &Histogram2d) -> serde_json::Value {
             "range": h2.gradient_range,
             "bins": h2.gradient_bins,
             "counts": rows,
+        },
+        "boundary": {
+            "g": boundary.g,
+            "h": boundary.h,
+            "sigma": boundary.sigma(),
         },
     })
 }

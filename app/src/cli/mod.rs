@@ -10,6 +10,7 @@ pub mod info;
 pub mod preintegrate;
 pub mod preset;
 pub mod render;
+pub mod suggest;
 mod volume_args;
 
 pub use volume_args::VolumeArgs;
@@ -42,6 +43,9 @@ pub enum Command {
     Preintegrate(preintegrate::PreintegrateArgs),
     /// Render a volume offscreen with a preset's transfer function to an RGBA8 PNG.
     Render(Box<render::RenderArgs>),
+    /// Write a preset whose opacity emphasises the boundaries the data shows (Kindlmann &
+    /// Durkin), with `--2d` one 2D TF widget per boundary.
+    Suggest(suggest::SuggestArgs),
 }
 
 /// Runs what the command line asked for.
@@ -54,5 +58,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Preset(args)) => preset::run(&args),
         Some(Command::Preintegrate(args)) => preintegrate::run(&args),
         Some(Command::Render(args)) => render::run(&args),
+        Some(Command::Suggest(args)) => suggest::run(&args),
     }
 }

@@ -3,12 +3,15 @@
 //! - [`histogram_1d`]: value counts (`numpy.histogram`);
 //! - [`histogram_2d`]: value × gradient-magnitude counts (`numpy.histogram2d`), the plane a
 //!   2D transfer function is drawn on (Kniss et al.; Kindlmann & Durkin);
+//! - [`boundary::boundary_stats`]: per value bin, Kindlmann & Durkin's mean |∇f| and f″ along
+//!   the gradient, the position function and the boundary-emphasis opacity they give;
 //! - [`log_normalized`] and [`percentile_range`] for display.
 //!
 //! [`edges`] holds the bin rule both share; `counter` the per-thread counting tables.
 //! Counts are exact u64. Both histograms run in parallel (rayon), report progress and stop
 //! between chunks once cancelled.
 
+pub mod boundary;
 mod counter;
 mod display;
 pub mod edges;

@@ -8,6 +8,7 @@
 //! - [`two_d`]: the 2D TF over (value, gradient magnitude): Kniss-style widgets, their
 //!   rasterization, hit-testing and handles.
 //! - [`iso`]: the iso-surface table (value, front colour, back colour).
+//! - [`suggest`]: TFs suggested by the data's boundary statistics (Kindlmann & Durkin).
 //!
 //! Positions are data values (the scalar as the volume stores it after rescale), gradient
 //! magnitudes are data units per world unit. Colours are floats in [0, 1] meant as VTK means
@@ -22,6 +23,7 @@ pub mod iso;
 pub mod lut;
 pub mod one_d;
 pub mod opacity;
+pub mod suggest;
 pub mod two_d;
 
 pub use color_space::ColorSpace;

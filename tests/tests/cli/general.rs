@@ -208,6 +208,61 @@ fn histogram_contract() {
     }
     // Summing the 2D histogram over gradient bins gives the 1D histogram back.
     assert_eq!(per_value, counts);
+
+    // boundary.g: the mean |∇f| per value bin, numpy.gradient's central differences (one-sided
+    // at the borders) in world units, brute force here.
+    let b = &h["boundary"];
+    let numbers = |key: &str| -> Vec<f64> {
+        b[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (g, h_mean) = (numbers("g"), numbers("h"));
+    assert_eq!((g.len(), h_mean.len()), (64, 64));
+    let dims = v.dims();
+    let spacing = v.spacing();
+    let edges: Vec<f64> = (0..=64).map(|k| lo + (hi - lo) * k as f64 / 64.0).collect();
+    let mut sums = vec![0.0f64; 64];
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                let p = [x, y, z];
+                let mut g2 = 0.0;
+                for a in 0..3 {
+                    let (mut lo_q, mut hi_q) = (p, p);
+                    lo_q[a] = p[a].saturating_sub(1);
+                    hi_q[a] = (p[a] + 1).min(dims[a] - 1);
+                    let d = (v.value(hi_q[0], hi_q[1], hi_q[2])
+                        - v.value(lo_q[0], lo_q[1], lo_q[2]))
+                        / ((hi_q[a] - lo_q[a]) as f64 * spacing[a]);
+                    g2 += d * d;
+                }
+                let value = v.value(x, y, z);
+                let bin = edges
+                    .partition_point(|&e| e <= value)
+                    .saturating_sub(1)
+                    .min(63);
+                sums[bin] += g2.sqrt();
+            }
+        }
+    }
+    for k in 0..64 {
+        if counts[k] > 0 {
+            let want = sums[k] / counts[k] as f64;
+            assert!(
+                (g[k] - want).abs() <= 1e-9 * want.max(1.0),
+                "bin {k}: g {} against {want}",
+                g[k]
+            );
+        } else {
+            assert_eq!(g[k], 0.0);
+        }
+    }
+    assert!(b["sigma"].as_f64().unwrap() > 0.0);
+    assert!(h_mean.iter().all(|x| x.is_finite()));
 }
 
 #[test]
@@ -375,4 +430,59 @@ fn hostile_files_are_refused() {
         };
         assert_one_line_error(&args, &name);
     }
+}
+
+#[test]
+fn suggest_emphasises_the_phantoms_boundaries_not_its_materials() {
+    use voltf_core::sample::phantom::{AIR, BONE, ORGAN, TISSUE};
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("suggested.json");
+    let run = run_voltf(&[
+        "suggest",
+        "sample:phantom",
+        "--2d",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&run.stdout);
+    assert!(stdout.starts_with("suggest: sigma "), "{stdout}");
+    // The preset reads back, and its opacity is the emphasis: clear at the large homogeneous
+    // materials, opaque near the air–tissue boundary's centre (their mean value).
+    let presets =
+        voltf_core::preset::native::read(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let preset = &presets[0].preset;
+    let [lo, hi] = preset.value_range.unwrap();
+    let lut = preset.tf1d.lut([lo, hi], 4096);
+    let alpha_at = |v: f64| {
+        let k = (((v - lo) / (hi - lo)) * 4096.0).floor().clamp(0.0, 4095.0) as usize;
+        f64::from(lut.rgba[k][3])
+    };
+    for material in [AIR, TISSUE, ORGAN, BONE] {
+        let a = alpha_at(material);
+        assert!(
+            a < 0.1 * 0.6,
+            "opacity {a} inside the material at {material}"
+        );
+    }
+    let skin = 0.5 * (AIR + TISSUE);
+    let best = (-3..=3)
+        .map(|k| alpha_at(skin + f64::from(k) * (hi - lo) / 256.0))
+        .fold(0.0, f64::max);
+    assert!(
+        best > 0.5 * 0.6,
+        "the air–tissue boundary gets opacity {best}"
+    );
+    // --2d: one widget per boundary line, the 2D TF the technique.
+    let boundaries = stdout
+        .lines()
+        .filter(|l| l.starts_with("boundary: "))
+        .count();
+    assert!(boundaries >= 2, "{stdout}");
+    assert_eq!(preset.tf2d.widgets.len(), boundaries);
+    assert_eq!(preset.render.technique, voltf_core::preset::Technique::Tf2d);
 }

@@ -1,0 +1,98 @@
+//! `voltf suggest VOLUME --out preset.json [--2d]`: a preset whose opacity the data suggests
+//! (Kindlmann & Durkin's boundary emphasis), or with `--2d` one triangle widget per boundary.
+
+use std::path::PathBuf;
+
+use anyhow::Context as _;
+use voltf_core::Progress;
+use voltf_core::histogram::boundary::boundary_stats;
+use voltf_core::histogram::histogram_1d;
+use voltf_core::preset::{Technique, native};
+use voltf_core::tf::suggest::{boundaries, suggested_opacity, suggested_widgets};
+
+use super::common::print_line;
+use super::volume_args::VolumeArgs;
+use crate::gui::document::default_preset::default_preset;
+
+/// Arguments of `voltf suggest`.
+#[derive(Debug, clap::Args)]
+pub struct SuggestArgs {
+    #[command(flatten)]
+    volume: VolumeArgs,
+
+    /// Value bins of the boundary statistics.
+    #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(2..=65_536))]
+    bins: u32,
+
+    /// The emphasis tent's half width, in boundary widths σ (estimated from the data).
+    #[arg(long, default_value_t = 1.0, value_parser = positive)]
+    width: f64,
+
+    /// The emphasis tent's height: the opacity at a boundary's centre, (0, 1].
+    #[arg(long, default_value_t = 0.6, value_parser = unit)]
+    height: f64,
+
+    /// Also place one triangle widget per boundary in the 2D TF and make the 2D TF the
+    /// preset's technique.
+    #[arg(long = "2d")]
+    two_d: bool,
+
+    /// Output preset, native JSON (written atomically).
+    #[arg(long)]
+    out: PathBuf,
+}
+
+fn positive(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        _ => Err(format!("{text:?} is not a positive number")),
+    }
+}
+
+fn unit(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v > 0.0 && v <= 1.0 => Ok(v),
+        _ => Err(format!("{text:?} is not a number in (0, 1]")),
+    }
+}
+
+/// Computes the statistics, builds the preset and writes it; prints σ and the boundaries.
+pub fn run(args: &SuggestArgs) -> anyhow::Result<()> {
+    let progress = Progress::new();
+    let volume = args.volume.load(&progress)?;
+    let bins = args.bins as usize;
+    let histogram = histogram_1d(&volume, bins, &progress).context("1D histogram")?;
+    let stats = boundary_stats(&volume, bins, &progress).context("boundary statistics")?;
+    let sigma = stats.sigma();
+    anyhow::ensure!(
+        sigma > 0.0,
+        "{}: the volume has no boundary to suggest (its gradient is zero everywhere)",
+        volume.name()
+    );
+    let width_world = args.width * sigma;
+    let mut preset = default_preset(&histogram, volume.diagonal_world());
+    preset.name = format!("suggested for {}", volume.name());
+    preset.value_range = Some(stats.value_range);
+    preset.tf1d.opacity = suggested_opacity(&stats, width_world, args.height);
+    preset.tf1d.gaussians.clear();
+    let found = boundaries(&stats, width_world, args.height);
+    if args.two_d {
+        preset.tf2d.widgets = suggested_widgets(&found, args.height);
+        preset.render.technique = Technique::Tf2d;
+    }
+    print_line(&format!(
+        "suggest: sigma {sigma:.4} world units, {} boundaries",
+        found.len()
+    ));
+    for b in &found {
+        print_line(&format!(
+            "boundary: value {:.4} (values {:.4}–{:.4}), peak |grad| {:.4}",
+            b.value, b.span[0], b.span[1], b.gradient_peak
+        ));
+    }
+    let text = native::write(&preset)?;
+    Ok(voltf_core::atomic_write::write_bytes(
+        &args.out,
+        text.as_bytes(),
+    )?)
+}

@@ -1,0 +1,250 @@
+//! Boundary statistics after Kindlmann & Durkin ("Semi-automatic generation of transfer
+//! functions for direct volume rendering", IEEE VolVis 1998), the basis of the report's
+//! semi-automatic TF generation (Engel & Ertl, EG 2002 STAR, §6).
+//!
+//! A boundary between two materials is modelled as a step blurred by a Gaussian of width σ:
+//! along its normal f(x) = v₁ + (v₂ − v₁)·Φ(x/σ), so f′ = (v₂ − v₁)/(σ√(2π))·e^(−x²/2σ²) and
+//! f″ = −x/σ²·f′. Per value bin this module averages g(v) = |∇f| and h(v) = f″ along the
+//! gradient (∇fᵀ H ∇f / |∇f|²) over the voxels with that value; then
+//! - σ = g_max / (√e · h_max), since |f″| peaks at x = ±σ with f′(σ) = f′(0)·e^(−½);
+//! - the position function p(v) = −σ²·h(v)/g(v) is the signed distance x from the boundary's
+//!   centre of the voxels with value v;
+//! - a boundary-emphasis opacity α(v) = b(p(v)) with b a tent around 0 makes the boundaries
+//!   opaque and the materials between them clear.
+//!
+//! Derivatives are central differences in world units (one-sided at the borders, as
+//! `numpy.gradient`; second derivatives with the border voxel repeated); bins follow the 1D
+//! histogram's rule over [`Volume::range`]. Voxels whose gradient is 0 count in g but not in h.
+
+use rayon::prelude::*;
+
+use super::edges::UniformBins;
+use crate::{Cancelled, Progress, Volume};
+
+/// Per value bin means of |∇f| and of f″ along ∇f.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BoundaryStats {
+    /// Outer edges of the value axis, as the 1D histogram's.
+    pub value_range: [f64; 2],
+    /// Mean gradient magnitude per bin, data units per world unit (0 for an empty bin).
+    pub g: Vec<f64>,
+    /// Mean second directional derivative along the gradient per bin, data units per world
+    /// unit² (0 for a bin without a voxel of non-zero gradient).
+    pub h: Vec<f64>,
+    /// Finite voxels per bin.
+    pub counts: Vec<u64>,
+}
+
+/// Bins whose mean gradient is below this fraction of the largest carry no boundary: the
+/// position function is undefined there (homogeneous material, noise).
+pub const MIN_BOUNDARY_GRADIENT: f64 = 0.05;
+
+impl BoundaryStats {
+    /// Bins.
+    pub fn bins(&self) -> usize {
+        self.g.len()
+    }
+
+    /// Bin centres, data units.
+    pub fn centres(&self) -> Vec<f64> {
+        let [lo, hi] = self.value_range;
+        let n = self.bins() as f64;
+        (0..self.bins())
+            .map(|k| lo + (hi - lo) * (k as f64 + 0.5) / n)
+            .collect()
+    }
+
+    /// The boundary width σ, world units: g_max / (√e · h_max) over the bins (0 when the volume
+    /// has no gradient).
+    pub fn sigma(&self) -> f64 {
+        let g_max = self.g.iter().copied().fold(0.0, f64::max);
+        let h_max = self.h.iter().map(|h| h.abs()).fold(0.0, f64::max);
+        if g_max > 0.0 && h_max > 0.0 {
+            g_max / (std::f64::consts::E.sqrt() * h_max)
+        } else {
+            0.0
+        }
+    }
+
+    /// The position function p(v) = −σ²·h(v)/g(v) per bin, world units from the nearest
+    /// boundary's centre; `None` where the bin holds no boundary (its mean gradient is below
+    /// [`MIN_BOUNDARY_GRADIENT`] of the largest, or it is empty).
+    pub fn position(&self) -> Vec<Option<f64>> {
+        let sigma = self.sigma();
+        let g_max = self.g.iter().copied().fold(0.0, f64::max);
+        self.g
+            .iter()
+            .zip(&self.h)
+            .zip(&self.counts)
+            .map(|((&g, &h), &count)| {
+                (count > 0 && g > 0.0 && g >= MIN_BOUNDARY_GRADIENT * g_max)
+                    .then(|| -sigma * sigma * h / g)
+            })
+            .collect()
+    }
+
+    /// The boundary-emphasis opacity per bin: b(p(v)) with b a tent of `height` at 0 falling to
+    /// 0 at ±`width` world units (0 where [`BoundaryStats::position`] is `None`).
+    pub fn emphasis(&self, width: f64, height: f64) -> Vec<f64> {
+        self.position()
+            .into_iter()
+            .map(|p| p.map_or(0.0, |p| height * (1.0 - p.abs() / width).max(0.0)))
+            .collect()
+    }
+}
+
+/// The boundary statistics of `volume` in `bins` value bins. Progress counts slices;
+/// cancellation is checked between slices.
+///
+/// # Panics
+/// When `bins` is 0.
+pub fn boundary_stats(
+    volume: &Volume,
+    bins: usize,
+    progress: &Progress,
+) -> Result<BoundaryStats, Cancelled> {
+    let edges = UniformBins::new(volume.range(), bins);
+    let [nx, ny, nz] = volume.dims();
+    let spacing = volume.spacing();
+    progress.set_total(nz as u64);
+    let sums = (0..nz)
+        .into_par_iter()
+        .try_fold(
+            || Sums::new(bins),
+            |mut sums, z| {
+                progress.check()?;
+                for y in 0..ny {
+                    for x in 0..nx {
+                        let v = volume.value(x, y, z);
+                        if !v.is_finite() {
+                            continue;
+                        }
+                        let Some(bin) = edges.bin(v) else {
+                            continue;
+                        };
+                        let (g, h) = derivatives(volume, [x, y, z], spacing);
+                        sums.add(bin, g, h);
+                    }
+                }
+                progress.advance(1);
+                Ok(sums)
+            },
+        )
+        .try_reduce(|| Sums::new(bins), |a, b| Ok(a.merged(b)))?;
+    Ok(sums.finish(edges.range()))
+}
+
+/// Running sums per bin.
+struct Sums {
+    g: Vec<f64>,
+    h: Vec<f64>,
+    counts: Vec<u64>,
+    h_counts: Vec<u64>,
+}
+
+impl Sums {
+    fn new(bins: usize) -> Self {
+        Self {
+            g: vec![0.0; bins],
+            h: vec![0.0; bins],
+            counts: vec![0; bins],
+            h_counts: vec![0; bins],
+        }
+    }
+
+    fn add(&mut self, bin: usize, g: f64, h: Option<f64>) {
+        self.g[bin] += g;
+        self.counts[bin] += 1;
+        if let Some(h) = h {
+            self.h[bin] += h;
+            self.h_counts[bin] += 1;
+        }
+    }
+
+    fn merged(mut self, other: Self) -> Self {
+        for k in 0..self.g.len() {
+            self.g[k] += other.g[k];
+            self.h[k] += other.h[k];
+            self.counts[k] += other.counts[k];
+            self.h_counts[k] += other.h_counts[k];
+        }
+        self
+    }
+
+    fn finish(self, value_range: [f64; 2]) -> BoundaryStats {
+        let mean = |sum: f64, count: u64| if count > 0 { sum / count as f64 } else { 0.0 };
+        BoundaryStats {
+            value_range,
+            g: self
+                .g
+                .iter()
+                .zip(&self.counts)
+                .map(|(&s, &c)| mean(s, c))
+                .collect(),
+            h: self
+                .h
+                .iter()
+                .zip(&self.h_counts)
+                .map(|(&s, &c)| mean(s, c))
+                .collect(),
+            counts: self.counts,
+        }
+    }
+}
+
+/// |∇f| and f″ along ∇f (`None` where the gradient is 0) at voxel `p`, world units.
+fn derivatives(volume: &Volume, p: [usize; 3], spacing: [f64; 3]) -> (f64, Option<f64>) {
+    let dims = volume.dims();
+    let f = |q: [usize; 3]| {
+        let v = volume.value(q[0], q[1], q[2]);
+        if v.is_finite() { v } else { 0.0 }
+    };
+    // The neighbours along each axis (clamped) and their distance, world units.
+    let lo = |a: usize| {
+        let mut q = p;
+        q[a] = p[a].saturating_sub(1);
+        q
+    };
+    let hi = |a: usize| {
+        let mut q = p;
+        q[a] = (p[a] + 1).min(dims[a] - 1);
+        q
+    };
+    let span = |a: usize| (hi(a)[a] - lo(a)[a]) as f64 * spacing[a];
+    let centre = f(p);
+    let mut grad = [0.0; 3];
+    let mut hess = [[0.0; 3]; 3];
+    for a in 0..3 {
+        if dims[a] < 2 {
+            continue;
+        }
+        grad[a] = (f(hi(a)) - f(lo(a))) / span(a);
+        hess[a][a] = (f(hi(a)) - 2.0 * centre + f(lo(a))) / (spacing[a] * spacing[a]);
+        for b in (a + 1)..3 {
+            if dims[b] < 2 {
+                continue;
+            }
+            let corner = |da: bool, db: bool| {
+                let mut q = if da { hi(a) } else { lo(a) };
+                q[b] = if db { hi(b)[b] } else { lo(b)[b] };
+                f(q)
+            };
+            let mixed = (corner(true, true) - corner(true, false) - corner(false, true)
+                + corner(false, false))
+                / (span(a) * span(b));
+            hess[a][b] = mixed;
+            hess[b][a] = mixed;
+        }
+    }
+    let g2: f64 = grad.iter().map(|c| c * c).sum();
+    if g2 <= 0.0 {
+        return (0.0, None);
+    }
+    let mut along = 0.0;
+    for a in 0..3 {
+        for b in 0..3 {
+            along += grad[a] * hess[a][b] * grad[b];
+        }
+    }
+    (g2.sqrt(), Some(along / g2))
+}
