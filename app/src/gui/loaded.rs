@@ -1,8 +1,9 @@
-//! A volume opened with its histograms: what every panel, editor and view of the workbench reads.
+//! A volume opened with its histograms and boundary statistics: what every panel, editor and view of the workbench reads.
 
 use std::sync::Arc;
 
 use voltf_core::Volume;
+use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{Histogram1d, Histogram2d};
 
 /// A volume with its histograms, ready to show.
@@ -15,4 +16,6 @@ pub struct Loaded {
     pub histogram_1d: Histogram1d,
     /// Its value × gradient-magnitude histogram.
     pub histogram_2d: Histogram2d,
+    /// Its boundary statistics over the 1D histogram's bins (the editors' suggestions).
+    pub boundary: BoundaryStats,
 }

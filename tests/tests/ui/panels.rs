@@ -302,3 +302,65 @@ fn a_polygon_is_drawn_by_clicking_its_vertices() {
         ["draw polygon widget"]
     );
 }
+
+#[test]
+fn suggest_and_suggest_widgets_place_the_boundaries_in_one_undo_step_each() {
+    let stats = crate::support::boundary();
+    let sigma = stats.sigma();
+    assert!(sigma > 0.0);
+    let mut preset = Preset::default();
+    preset.tf1d.opacity = vec![
+        OpacityNode::linear(0.0, 0.0),
+        OpacityNode::linear(255.0, 1.0),
+    ];
+    let colors = preset.tf1d.colors.clone();
+    let mut harness = harness(preset, default_size());
+
+    // 1D: the emphasis opacity replaces the nodes; colours stay.
+    harness.get_by_label("Suggest").click();
+    harness.run_steps(2);
+    let tf = harness.state().doc.preset().tf1d.clone();
+    let want = voltf_core::tf::suggest::suggested_opacity(stats, sigma, 0.6);
+    assert_eq!(tf.opacity, want);
+    assert_eq!(tf.colors, colors);
+    assert!(
+        tf.opacity.iter().any(|n| n.a > 0.5),
+        "no boundary made opaque"
+    );
+    // The opacity is 0 wherever the statistics see no boundary.
+    for (p, centre) in stats.position().iter().zip(stats.centres()) {
+        if p.is_none() {
+            assert_eq!(
+                tf.opacity_at(centre),
+                0.0,
+                "opacity at {centre}, no boundary there"
+            );
+        }
+    }
+
+    // 2D: one triangle per boundary, distinct colours.
+    open_tab(&mut harness, Tab::Tf2d);
+    harness.get_by_label("Suggest widgets").click();
+    harness.run_steps(2);
+    let widgets = harness.state().doc.preset().tf2d.widgets.clone();
+    let found = voltf_core::tf::suggest::boundaries(stats, sigma, 0.6);
+    assert!(!found.is_empty());
+    assert_eq!(widgets.len(), found.len());
+    for (w, b) in widgets.iter().zip(&found) {
+        let WidgetShape::Triangle { value, .. } = w.shape else {
+            panic!("not a triangle: {:?}", w.shape);
+        };
+        assert_eq!(value, b.value);
+    }
+    for (i, a) in widgets.iter().enumerate() {
+        for b in &widgets[i + 1..widgets.len().min(i + 8)] {
+            assert_ne!(a.color, b.color, "two neighbouring widgets share a colour");
+        }
+    }
+
+    // Each was one step: two undos bring the ramp back.
+    harness.state_mut().doc.undo();
+    assert!(harness.state().doc.preset().tf2d.widgets.is_empty());
+    harness.state_mut().doc.undo();
+    assert_eq!(harness.state().doc.preset().tf1d.opacity.len(), 2);
+}

@@ -9,6 +9,7 @@ use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
 use voltf::gui::document::Document;
 use voltf::gui::editors::{Editors, TableInfo};
+use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
 use voltf_core::histogram::{Histogram1d, Histogram2d, histogram_1d, histogram_2d};
 use voltf_core::io::LoadOptions;
 use voltf_core::preint::PreintTable;
@@ -44,6 +45,16 @@ pub struct EditorState {
     pub compute_ms: Option<f64>,
 }
 
+/// The boundary statistics of [`SAMPLE`] over the 1D histogram's bins (computed once).
+pub fn boundary() -> &'static BoundaryStats {
+    static CELL: OnceLock<BoundaryStats> = OnceLock::new();
+    CELL.get_or_init(|| {
+        let progress = Progress::new();
+        let volume = voltf_core::io::load(SAMPLE, &LoadOptions::default(), &progress).unwrap();
+        boundary_stats(&volume, 256, &progress).unwrap()
+    })
+}
+
 /// A harness of `size` points showing the editors over `preset`.
 pub fn harness(preset: Preset, size: egui::Vec2) -> Harness<'static, EditorState> {
     let state = EditorState {
@@ -63,7 +74,8 @@ pub fn harness(preset: Preset, size: egui::Vec2) -> Harness<'static, EditorState
             };
             ui.menu_button("File", |ui| s.editors.menu_ui(ui, &mut s.doc));
             egui::ScrollArea::vertical().show(ui, |ui| {
-                s.editors.ui(ui, &mut s.doc, h1, h2, &info);
+                s.editors
+                    .ui(ui, &mut s.doc, h1, h2, Some(boundary()), &info);
             });
         },
         state,

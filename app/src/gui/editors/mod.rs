@@ -2,6 +2,7 @@
 //! iso-surface table, the pre-integration table, the history and the help, over one
 //! [`Document`]. The workbench hosts it in a side panel and renders whatever the document holds.
 
+use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{Histogram1d, Histogram2d};
 
 pub mod iso;
@@ -88,14 +89,16 @@ pub struct Editors {
 }
 
 impl Editors {
-    /// Draws the editor panel for `doc` over the volume's histograms; `table` is the current
-    /// pre-integrated table for the preview.
+    /// Draws the editor panel for `doc` over the volume's histograms (and its boundary
+    /// statistics, for the suggestions); `table` is the current pre-integrated table for the
+    /// preview.
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
         doc: &mut Document,
         histogram_1d: &Histogram1d,
         histogram_2d: &Histogram2d,
+        boundary: Option<&BoundaryStats>,
         table: &TableInfo<'_>,
     ) {
         // A gesture (a drag of a handle or of a number) ends when the pointer is released.
@@ -113,10 +116,10 @@ impl Editors {
         match self.tab {
             Tab::History => history::history_panel_ui(ui, doc),
             Tab::Help => help::help_panel_ui(ui),
-            Tab::Tf1d => self.tf1d.ui(ui, doc, histogram_1d),
+            Tab::Tf1d => self.tf1d.ui(ui, doc, histogram_1d, boundary),
             Tab::Iso => iso::iso_table_ui(ui, doc, histogram_1d),
             Tab::Preint => self.preint.ui(ui, doc, table),
-            Tab::Tf2d => self.tf2d.ui(ui, doc, histogram_2d),
+            Tab::Tf2d => self.tf2d.ui(ui, doc, histogram_2d, boundary),
         }
     }
 

@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use anyhow::Context as _;
+use voltf_core::histogram::boundary::boundary_stats;
 use voltf_core::histogram::{histogram_1d, histogram_2d};
 use voltf_core::io::LoadOptions;
 
@@ -94,7 +95,8 @@ impl Workbench {
     }
 }
 
-/// The background part of opening a volume: read it, then both histograms.
+/// The background part of opening a volume: read it, then both histograms and the boundary
+/// statistics.
 fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded> {
     job.set_stage("loading");
     let volume = voltf_core::io::load(source, &LoadOptions::default(), &job.progress)?;
@@ -103,10 +105,14 @@ fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded
     job.set_stage("2D histogram");
     let histogram_2d =
         histogram_2d(&volume, VALUE_BINS, GRADIENT_BINS, &job.progress).context("2D histogram")?;
+    job.set_stage("boundary statistics");
+    let boundary =
+        boundary_stats(&volume, VALUE_BINS, &job.progress).context("boundary statistics")?;
     Ok(Loaded {
         source: source.to_owned(),
         volume: Arc::new(volume),
         histogram_1d,
         histogram_2d,
+        boundary,
     })
 }

@@ -259,6 +259,7 @@ impl Workbench {
             &mut self.doc,
             &loaded.histogram_1d,
             &loaded.histogram_2d,
+            Some(&loaded.boundary),
             &table,
         );
     }

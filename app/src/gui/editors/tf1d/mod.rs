@@ -6,6 +6,7 @@
 //! [`Document`], one undo step per click or drag.
 
 use egui::{Pos2, Rect, Sense, Shape, Stroke, pos2, vec2};
+use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{Histogram1d, log_normalized, percentile_range};
 use voltf_core::preset::Preset;
 use voltf_core::tf::{Gaussian, OpacityNode, colormap};
@@ -17,6 +18,9 @@ use transform::{PlotTransform1d, PositionMap};
 
 use super::shared::{GRAB_RADIUS, ZOOM_FRACTION, color32};
 use crate::gui::document::Document;
+
+/// The opacity at a suggested boundary's centre.
+pub const SUGGEST_HEIGHT: f64 = 0.6;
 
 /// Height of the opacity plot, points.
 const PLOT_HEIGHT: f32 = 190.0;
@@ -96,10 +100,19 @@ impl Tf1dEditor {
     }
 
     /// Draws the editor for `doc` over `histogram`.
-    pub fn ui(&mut self, ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram1d) {
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        doc: &mut Document,
+        histogram: &Histogram1d,
+        boundary: Option<&BoundaryStats>,
+    ) {
         self.forget_stale_selection(doc.preset());
         let map = PositionMap::new(doc.preset(), histogram.range);
         self.toolbar_ui(ui, doc, histogram, &map);
+        if let Some(stats) = boundary {
+            self.suggest_ui(ui, doc, stats, &map);
+        }
         let view = self.view_range(&map);
 
         let width = ui.available_width().max(120.0);
@@ -234,6 +247,42 @@ impl Tf1dEditor {
                 self.selection = Some(Selection1d::Gaussian(k));
             }
         });
+    }
+
+    /// "Suggest": the opacity the boundary statistics suggest (Kindlmann & Durkin), the colours
+    /// kept, as one undo step.
+    fn suggest_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        doc: &mut Document,
+        stats: &BoundaryStats,
+        map: &PositionMap,
+    ) {
+        let sigma = stats.sigma();
+        let clicked = ui
+            .add_enabled(sigma > 0.0, egui::Button::new("Suggest"))
+            .on_hover_text(format!(
+                "Opacity on the boundaries the data shows (Kindlmann & Durkin): {SUGGEST_HEIGHT} \
+                 at each boundary's centre, falling to 0 one boundary width (σ = {sigma:.3} \
+                 world units) away; the Gaussians go, the colours stay"
+            ))
+            .on_disabled_hover_text("The volume has no gradient, so no boundary to suggest")
+            .clicked();
+        if clicked {
+            let nodes: Vec<OpacityNode> =
+                voltf_core::tf::suggest::suggested_opacity(stats, sigma, SUGGEST_HEIGHT)
+                    .into_iter()
+                    .map(|n| OpacityNode {
+                        x: map.from_data(n.x),
+                        ..n
+                    })
+                    .collect();
+            doc.edit("suggest opacity from the boundaries", |p| {
+                p.tf1d.opacity = nodes;
+                p.tf1d.gaussians.clear();
+            });
+            self.selection = None;
+        }
     }
 
     fn plot_interaction(

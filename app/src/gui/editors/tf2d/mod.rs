@@ -8,6 +8,7 @@
 
 use egui::{Pos2, Sense, vec2};
 use voltf_core::histogram::Histogram2d;
+use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::preset::{Positions, Preset};
 use voltf_core::tf::two_d::{Domain2d, Hit, HitTarget, Widget2d};
 
@@ -111,13 +112,66 @@ pub fn editor_domain(preset: &Preset, histogram: &Histogram2d) -> Domain2d {
 }
 
 impl Tf2dEditor {
+    /// "Suggest widgets": one triangle per boundary the statistics show, in distinct colours,
+    /// replacing the widgets, as one undo step.
+    fn suggest_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        doc: &mut Document,
+        stats: &BoundaryStats,
+        histogram: &Histogram2d,
+    ) {
+        let sigma = stats.sigma();
+        let clicked = ui
+            .add_enabled(sigma > 0.0, egui::Button::new("Suggest widgets"))
+            .on_hover_text(
+                "One triangle per boundary the data shows (Kindlmann & Durkin): apex at the \
+                 boundary's centre value, top above its arc in the 2D histogram; replaces the \
+                 widgets",
+            )
+            .on_disabled_hover_text("The volume has no gradient, so no boundary to suggest")
+            .clicked();
+        if !clicked {
+            return;
+        }
+        let found = voltf_core::tf::suggest::boundaries(stats, sigma, super::tf1d::SUGGEST_HEIGHT);
+        let mut widgets =
+            voltf_core::tf::suggest::suggested_widgets(&found, super::tf1d::SUGGEST_HEIGHT);
+        // A relative preset places widgets on [0, 1] over its domain.
+        let preset = doc.preset();
+        if preset.positions == Positions::Relative {
+            let [lo, hi] = preset.domain(histogram.value_range);
+            let span = (hi - lo).max(f64::MIN_POSITIVE);
+            for w in &mut widgets {
+                if let voltf_core::tf::WidgetShape::Triangle {
+                    value, half_width, ..
+                } = &mut w.shape
+                {
+                    *value = (*value - lo) / span;
+                    *half_width /= span;
+                }
+            }
+        }
+        doc.edit(
+            &format!("suggest {} boundary widgets", widgets.len()),
+            |p| p.tf2d.widgets = widgets,
+        );
+        self.selection = None;
+    }
+
     /// The plot transform as last drawn.
     pub fn transform(&self) -> Option<PlotTransform2d> {
         self.transform
     }
 
     /// Draws the editor for `doc` over `histogram`.
-    pub fn ui(&mut self, ui: &mut egui::Ui, doc: &mut Document, histogram: &Histogram2d) {
+    pub fn ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        doc: &mut Document,
+        histogram: &Histogram2d,
+        boundary: Option<&BoundaryStats>,
+    ) {
         if self
             .selection
             .is_some_and(|k| k >= doc.preset().tf2d.widgets.len())
@@ -144,6 +198,9 @@ impl Tf2dEditor {
                 }
             }
             self.drawing_toolbar_ui(ui, doc);
+            if let Some(stats) = boundary {
+                self.suggest_ui(ui, doc, stats, histogram);
+            }
         });
         let width = ui.available_width().max(120.0);
         let (rect, response) =
