@@ -424,3 +424,37 @@ fn relative_positions_resolve_against_the_value_range() {
     let a = rich_preset();
     assert_eq!(a.resolved([0.0, 1.0]), a);
 }
+
+#[test]
+fn window_level_moves_every_position_and_scales_every_opacity() {
+    let p = rich_preset();
+    let moved = p.window_leveled(100.0, 0.5);
+    for (a, b) in p.tf1d.colors.iter().zip(&moved.tf1d.colors) {
+        assert_eq!(b.x, a.x + 100.0);
+        assert_eq!(b.rgb, a.rgb);
+    }
+    for (a, b) in p.tf1d.opacity.iter().zip(&moved.tf1d.opacity) {
+        assert_eq!((b.x, b.a), (a.x + 100.0, a.a * 0.5));
+    }
+    for (a, b) in p.tf1d.gaussians.iter().zip(&moved.tf1d.gaussians) {
+        assert_eq!(
+            (b.position, b.height, b.width),
+            (a.position + 100.0, a.height * 0.5, a.width)
+        );
+    }
+    for (a, b) in p.iso.iter().zip(&moved.iso) {
+        assert_eq!(b.value, a.value + 100.0);
+        assert_eq!(b.front, a.front);
+    }
+    assert_eq!(moved.tf2d.widgets.len(), p.tf2d.widgets.len());
+    for (a, b) in p.tf2d.widgets.iter().zip(&moved.tf2d.widgets) {
+        assert_eq!(b.opacity, a.opacity * 0.5);
+        let mut shifted = a.clone();
+        shifted.translate([100.0, 0.0]);
+        assert_eq!(b.shape, shifted.shape);
+    }
+    // Opacities clamp at 1; the identity changes nothing.
+    let doubled = p.window_leveled(0.0, 1e6);
+    assert!(doubled.tf1d.opacity.iter().all(|n| n.a <= 1.0));
+    assert_eq!(p.window_leveled(0.0, 1.0), p);
+}

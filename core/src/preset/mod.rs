@@ -25,6 +25,7 @@ pub mod slicer_vp_json;
 pub mod slicer_xml;
 pub mod tuvok;
 pub mod voreen;
+mod window_level;
 
 pub use error::{PresetError, PresetProblem};
 pub use format::PresetFormat;

@@ -493,3 +493,80 @@ fn shadows_and_occlusion_switch_on_in_the_control_row_as_undo_steps() {
         w * h
     );
 }
+
+#[test]
+fn ctrl_drag_window_levels_the_whole_tf_in_one_undo_step() {
+    let Some(mut harness) = app(
+        "sample:hydrogen?size=32",
+        "ctrl_drag_window_levels_the_whole_tf_in_one_undo_step",
+    ) else {
+        return;
+    };
+    wait_ready(&mut harness);
+    let before = harness.state().workbench.doc.preset().clone();
+    let camera0 = harness.state().workbench.viewport.camera;
+    let range = harness
+        .state()
+        .workbench
+        .loaded
+        .as_ref()
+        .unwrap()
+        .volume
+        .range();
+    let rect = harness.state().workbench.viewport.last_rect.unwrap();
+    let start = rect.center();
+    harness.event(egui::Event::ModifiersChanged(egui::Modifiers::COMMAND));
+    harness.hover_at(start);
+    harness.step();
+    harness.drag_at(start);
+    harness.step();
+    // 60 points right and 40 up, in steps.
+    for i in 1..=10 {
+        harness.hover_at(start + egui::vec2(6.0 * i as f32, -4.0 * i as f32));
+        harness.step();
+    }
+    harness.drop_at(start + egui::vec2(60.0, -40.0));
+    harness.event(egui::Event::ModifiersChanged(egui::Modifiers::NONE));
+    harness.run_steps(2);
+    let after = harness.state().workbench.doc.preset().clone();
+    // The camera stayed; the TF moved right and its opacities grew.
+    assert_eq!(harness.state().workbench.viewport.camera, camera0);
+    let [lo, hi] = before.domain(range);
+    let shift = after.tf1d.opacity[0].x - before.tf1d.opacity[0].x;
+    // egui starts the drag after a few points: allow one step (6 points) short.
+    let (full, short) = (
+        60.0 / f64::from(rect.width()) * (hi - lo),
+        54.0 / f64::from(rect.width()) * (hi - lo),
+    );
+    assert!(
+        shift <= full * 1.0001 && shift >= short * 0.9999,
+        "shifted by {shift}, the drag asks {short}–{full}"
+    );
+    for (a, b) in before.tf1d.opacity.iter().zip(&after.tf1d.opacity) {
+        assert!(
+            (b.x - a.x - shift).abs() < 1e-9 * (hi - lo),
+            "nodes moved unequally"
+        );
+        if a.a > 0.0 && a.a < 0.5 {
+            let scale = b.a / a.a;
+            let (most, least) = (
+                2f64.powf(40.0 / f64::from(rect.height())),
+                2f64.powf(36.0 / f64::from(rect.height())),
+            );
+            assert!(
+                scale <= most * 1.0001 && scale >= least * 0.9999,
+                "opacity scaled by {scale}, the drag asks {least}–{most}"
+            );
+        }
+    }
+    for (a, b) in before.tf1d.colors.iter().zip(&after.tf1d.colors) {
+        assert!(
+            (b.x - a.x - shift).abs() < 1e-9 * (hi - lo),
+            "colours did not follow"
+        );
+    }
+    // One undo step brings the TF back.
+    harness.state_mut().workbench.doc.undo();
+    assert_eq!(harness.state().workbench.doc.preset(), &before);
+    assert!(!harness.state().workbench.doc.can_undo());
+}

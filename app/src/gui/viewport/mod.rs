@@ -149,6 +149,31 @@ impl RenderEdit {
     }
 }
 
+/// A Ctrl+drag's window/level of the whole TF, from where the drag began: the shift along the
+/// value axis as a fraction of the value range (the drag's width over the view's), and the
+/// factor on every opacity (up doubles per view height).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WindowLevel {
+    /// The shift, fractions of the value range.
+    pub shift_fraction: f64,
+    /// The opacity factor.
+    pub opacity_scale: f64,
+}
+
+impl WindowLevel {
+    /// `preset` window/levelled by this gesture, its value range taken on a volume whose
+    /// values span `volume_range`.
+    pub fn apply(&self, preset: &Preset, volume_range: [f64; 2]) -> Preset {
+        let [lo, hi] = preset.domain(volume_range);
+        let shift = if preset.positions == voltf_core::preset::Positions::Relative {
+            self.shift_fraction
+        } else {
+            self.shift_fraction * (hi - lo)
+        };
+        preset.window_leveled(shift, self.opacity_scale)
+    }
+}
+
 /// The lighting sliders of the control row.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum LightSlider {
@@ -200,6 +225,10 @@ pub struct Viewport {
     step_drag: Option<f64>,
     /// A lighting slider being dragged and its value (committed as one edit on release).
     light_drag: Option<(LightSlider, f64)>,
+    /// The Ctrl+drag window/level under way (from the drag's start), if any.
+    pub window_level: Option<WindowLevel>,
+    /// Set when a Ctrl+drag ends; [`Viewport::take_window_level_end`] clears it.
+    window_level_ended: bool,
     settle_repaints: u32,
     frames_seen: u64,
     measured_generation: Option<u64>,
@@ -227,6 +256,8 @@ impl Viewport {
             report: SharedReport::default(),
             step_drag: None,
             light_drag: None,
+            window_level: None,
+            window_level_ended: false,
             settle_repaints: 0,
             frames_seen: 0,
             measured_generation: None,
@@ -668,6 +699,25 @@ impl Viewport {
             self.reset_view(volume);
             return;
         }
+        let ctrl = ui.input(|i| i.modifiers.command);
+        if response.dragged_by(egui::PointerButton::Primary)
+            && (ctrl || self.window_level.is_some())
+        {
+            // Window/level: right moves the TF up the value axis, up scales its opacities.
+            let d = response.drag_delta();
+            let size = response.rect.size().max(egui::vec2(1.0, 1.0));
+            let wl = self.window_level.get_or_insert(WindowLevel {
+                shift_fraction: 0.0,
+                opacity_scale: 1.0,
+            });
+            wl.shift_fraction += f64::from(d.x / size.x);
+            wl.opacity_scale *= (-f64::from(d.y / size.y) * std::f64::consts::LN_2).exp();
+            return;
+        }
+        if self.window_level.is_some() && !response.dragged() {
+            self.window_level = None;
+            self.window_level_ended = true;
+        }
         if response.dragged_by(egui::PointerButton::Primary) {
             let d = response.drag_delta();
             self.camera.azimuth_deg -= f64::from(d.x) * ORBIT_DEG_PER_POINT;
@@ -692,6 +742,11 @@ impl Viewport {
                     .clamp(0.05, 50.0);
             }
         }
+    }
+
+    /// Whether a Ctrl+drag window/level ended since the last call.
+    pub fn take_window_level_end(&mut self) -> bool {
+        std::mem::take(&mut self.window_level_ended)
     }
 
     /// Records the edit-to-frame latency once the bridge has submitted a frame showing the

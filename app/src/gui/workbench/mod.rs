@@ -62,6 +62,9 @@ pub enum Quit {
     Confirmed,
 }
 
+/// The undo step of a viewport window/level drag.
+const WINDOW_LEVEL_EDIT: &str = "window/level of the TF";
+
 /// Everything the workbench window shows, drivable from tests.
 pub struct Workbench {
     /// The path field's text.
@@ -104,6 +107,8 @@ pub struct Workbench {
     /// Native file dialogs (answered on a later frame).
     pub dialogs: FileDialogs,
     pending_restore: Option<Session>,
+    /// The preset as the viewport's window/level drag found it.
+    window_level_base: Option<voltf_core::preset::Preset>,
     last_autosave: Option<(Instant, Session)>,
     export_job: Option<Job<String>>,
     job: Option<Job<Loaded>>,
@@ -133,6 +138,7 @@ impl Default for Workbench {
             export_path: "voltf-view.png".to_owned(),
             dialogs: FileDialogs::default(),
             pending_restore: None,
+            window_level_base: None,
             last_autosave: None,
             export_job: None,
             job: None,
@@ -298,6 +304,26 @@ impl Workbench {
                 self.doc.preset(),
                 generation,
             );
+        }
+        self.apply_window_level();
+    }
+
+    /// Applies the viewport's Ctrl+drag window/level to the document: one undo step per drag,
+    /// always from the preset as the drag found it.
+    fn apply_window_level(&mut self) {
+        let Some(loaded) = &self.loaded else {
+            return;
+        };
+        if let Some(wl) = self.viewport.window_level {
+            let base = self
+                .window_level_base
+                .get_or_insert_with(|| self.doc.preset().clone());
+            let leveled = wl.apply(base, loaded.volume.range());
+            self.doc.edit_merging(WINDOW_LEVEL_EDIT, |p| *p = leveled);
+        }
+        if self.viewport.take_window_level_end() {
+            self.window_level_base = None;
+            self.doc.end_gesture();
         }
     }
 
