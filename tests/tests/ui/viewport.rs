@@ -570,3 +570,51 @@ fn ctrl_drag_window_levels_the_whole_tf_in_one_undo_step() {
     assert_eq!(harness.state().workbench.doc.preset(), &before);
     assert!(!harness.state().workbench.doc.can_undo());
 }
+
+#[test]
+fn editing_the_2d_tf_under_another_technique_says_so_and_switches() {
+    let Some(mut harness) = app(
+        "sample:hydrogen?size=32",
+        "editing_the_2d_tf_under_another_technique_says_so_and_switches",
+    ) else {
+        return;
+    };
+    wait_ready(&mut harness);
+    assert_eq!(
+        harness.state().workbench.doc.preset().render.technique,
+        Technique::Preintegrated
+    );
+    assert!(
+        harness
+            .query_all_by_label_contains("Switch to")
+            .next()
+            .is_none(),
+        "a note before any edit"
+    );
+    harness.get_by_label("2D TF").click();
+    harness.run_steps(2);
+    harness.get_by_label("+ Triangle").click();
+    harness.run_steps(3);
+    assert_eq!(harness.state().workbench.doc.preset().tf2d.widgets.len(), 1);
+    assert_eq!(
+        harness.state().workbench.viewport.hidden_edit,
+        Some(voltf::gui::viewport::HiddenEdit::Tf2d)
+    );
+    let switch = harness
+        .query_all_by_label_contains("Switch to")
+        .next()
+        .expect("no switch button");
+    switch.click();
+    harness.run_steps(3);
+    assert_eq!(
+        harness.state().workbench.doc.preset().render.technique,
+        Technique::Tf2d
+    );
+    assert!(harness.state().workbench.viewport.hidden_edit.is_none());
+    assert!(
+        harness
+            .query_all_by_label_contains("Switch to")
+            .next()
+            .is_none()
+    );
+}

@@ -174,6 +174,33 @@ impl WindowLevel {
     }
 }
 
+/// A part of the preset the user edited that the drawn technique does not show.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum HiddenEdit {
+    /// The 2D TF (only the 2D TF technique draws it).
+    Tf2d,
+    /// The iso table (drawn by the iso and pre-integrated techniques).
+    Iso,
+}
+
+impl HiddenEdit {
+    /// Whether `technique` draws this part.
+    fn shown_by(self, technique: Technique) -> bool {
+        match self {
+            Self::Tf2d => technique == Technique::Tf2d,
+            Self::Iso => matches!(technique, Technique::Iso | Technique::Preintegrated),
+        }
+    }
+
+    /// The technique to switch to.
+    fn technique(self) -> Technique {
+        match self {
+            Self::Tf2d => Technique::Tf2d,
+            Self::Iso => Technique::Iso,
+        }
+    }
+}
+
 /// The lighting sliders of the control row.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum LightSlider {
@@ -229,6 +256,15 @@ pub struct Viewport {
     pub window_level: Option<WindowLevel>,
     /// Set when a Ctrl+drag ends; [`Viewport::take_window_level_end`] clears it.
     window_level_ended: bool,
+    /// The 2D TF and iso table as the control row last saw them, to notice edits the technique
+    /// cannot show.
+    seen_tables: Option<(
+        String,
+        voltf_core::tf::Tf2d,
+        Vec<voltf_core::tf::IsoSurface>,
+    )>,
+    /// An edit the drawn technique does not show, named until the technique changes.
+    pub hidden_edit: Option<HiddenEdit>,
     settle_repaints: u32,
     frames_seen: u64,
     measured_generation: Option<u64>,
@@ -258,6 +294,8 @@ impl Viewport {
             light_drag: None,
             window_level: None,
             window_level_ended: false,
+            seen_tables: None,
+            hidden_edit: None,
             settle_repaints: 0,
             frames_seen: 0,
             measured_generation: None,
@@ -307,6 +345,7 @@ impl Viewport {
         volume: &Volume,
     ) -> Vec<RenderEdit> {
         let mut edits = Vec::new();
+        self.hidden_edit_ui(ui, preset, volume, &mut edits);
         ui.horizontal_wrapped(|ui| {
             let current = preset.render.technique;
             egui::ComboBox::from_id_salt(("technique", self.id))
@@ -424,6 +463,61 @@ impl Viewport {
         self.clip
             .controls_ui(ui, self.id, &self.camera, extent, &placement);
         edits
+    }
+
+    /// One line when the user edits the 2D TF or the iso table while the technique cannot show
+    /// it, with a button that switches to one that does.
+    fn hidden_edit_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        preset: &Preset,
+        volume: &Volume,
+        edits: &mut Vec<RenderEdit>,
+    ) {
+        let technique = self.technique(preset);
+        let tables = (
+            volume.name().to_owned(),
+            preset.tf2d.clone(),
+            preset.iso.clone(),
+        );
+        // A newly opened volume brings its own preset: not an edit.
+        if let Some((_, tf2d, iso)) = self.seen_tables.as_ref().filter(|s| s.0 == tables.0) {
+            if *tf2d != tables.1 {
+                self.hidden_edit = Some(HiddenEdit::Tf2d);
+            } else if *iso != tables.2 {
+                self.hidden_edit = Some(HiddenEdit::Iso);
+            }
+        }
+        self.seen_tables = Some(tables);
+        if self.hidden_edit.is_some_and(|h| h.shown_by(technique)) {
+            self.hidden_edit = None;
+        }
+        let Some(hidden) = self.hidden_edit else {
+            return;
+        };
+        ui.horizontal(|ui| {
+            let what = match hidden {
+                HiddenEdit::Tf2d => "the 2D TF",
+                HiddenEdit::Iso => "the iso-surfaces",
+            };
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                format!(
+                    "{} does not show {what}, which you edited",
+                    technique_label(technique)
+                ),
+            );
+            let target = hidden.technique();
+            if ui
+                .button(format!("Switch to {}", technique_label(target)))
+                .clicked()
+            {
+                edits.push(RenderEdit::Technique(target));
+            }
+            if ui.small_button("x").on_hover_text("Dismiss").clicked() {
+                self.hidden_edit = None;
+            }
+        });
     }
 
     /// Shadows (with translucency) and ambient occlusion: preset render settings, one undo
