@@ -2,7 +2,11 @@
 //! blurred by a Gaussian of known σ, across an oblique plane. The estimated σ and the position
 //! function p(v) (the signed distance from the boundary's centre) must match the analytic ones.
 
-#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact zeros are the point"
+)]
 
 use voltf_core::histogram::boundary::boundary_stats;
 use voltf_core::{Progress, Volume, VoxelData};

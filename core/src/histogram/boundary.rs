@@ -130,7 +130,7 @@ pub fn boundary_stats(
                 Ok(sums)
             },
         )
-        .try_reduce(|| Sums::new(bins), |a, b| Ok(a.merged(b)))?;
+        .try_reduce(|| Sums::new(bins), |a, b| Ok(a.merged(&b)))?;
     Ok(sums.finish(edges.range()))
 }
 
@@ -161,7 +161,7 @@ impl Sums {
         }
     }
 
-    fn merged(mut self, other: Self) -> Self {
+    fn merged(mut self, other: &Self) -> Self {
         for k in 0..self.g.len() {
             self.g[k] += other.g[k];
             self.h[k] += other.h[k];

@@ -31,8 +31,10 @@ pub fn suggested_opacity(stats: &BoundaryStats, width_world: f64, height: f64) -
     let n = alpha.len();
     (0..n)
         .filter(|&k| {
-            let same_before = k > 0 && alpha[k - 1] == alpha[k];
-            let same_after = k + 1 < n && alpha[k + 1] == alpha[k];
+            // Bit-equal runs (the zeros between boundaries) keep their ends only.
+            let same = |j: usize| alpha[j].to_bits() == alpha[k].to_bits();
+            let same_before = k > 0 && same(k - 1);
+            let same_after = k + 1 < n && same(k + 1);
             !(same_before && same_after)
         })
         .map(|k| OpacityNode::linear(centres[k], alpha[k]))
