@@ -138,3 +138,30 @@ fn a_constant_volume_has_no_boundary() {
     assert!(stats.position().iter().all(Option::is_none));
     assert!(stats.emphasis(1.0, 1.0).iter().all(|&a| a == 0.0));
 }
+
+#[test]
+fn the_suggested_nodes_follow_the_emphasis_within_their_tolerance() {
+    use voltf_core::tf::suggest::{NODE_TOLERANCE, suggested_opacity};
+    let (volume, _) = blurred_boundary(3.0);
+    let stats = boundary_stats(&volume, 128, &Progress::new()).unwrap();
+    let sigma = stats.sigma();
+    let nodes = suggested_opacity(&stats, sigma, 0.6);
+    let alpha = stats.emphasis(sigma, 0.6);
+    assert!(
+        nodes.len() < alpha.len() / 2,
+        "{} nodes for {} bins",
+        nodes.len(),
+        alpha.len()
+    );
+    let tf = voltf_core::tf::Tf1d {
+        opacity: nodes,
+        ..voltf_core::tf::Tf1d::default()
+    };
+    for (v, a) in stats.centres().into_iter().zip(alpha) {
+        let got = tf.opacity_at(v);
+        assert!(
+            (got - a).abs() <= NODE_TOLERANCE + 1e-12,
+            "at {v}: the nodes give {got}, the emphasis {a}"
+        );
+    }
+}

@@ -22,21 +22,46 @@ pub struct Boundary {
     pub gradient_peak: f64,
 }
 
+/// How far, in opacity, [`suggested_opacity`]'s nodes may leave the emphasis at a bin centre
+/// it drops: the curve keeps its shape with a handful of nodes per boundary instead of one per
+/// bin.
+pub const NODE_TOLERANCE: f64 = 0.01;
+
 /// The boundary-emphasis opacity as TF nodes: the tent b(p(v)) of `height` falling to 0 at
-/// ±`width_world` from each boundary's centre, at every bin centre where it changes (runs of
-/// equal opacity keep their ends only).
+/// ±`width_world` from each boundary's centre, sampled at the bin centres and thinned greedily
+/// — a node goes when the line between its kept neighbours passes within [`NODE_TOLERANCE`] of
+/// every bin centre it spans — with the first and last bin always kept.
 pub fn suggested_opacity(stats: &BoundaryStats, width_world: f64, height: f64) -> Vec<OpacityNode> {
     let alpha = stats.emphasis(width_world, height);
     let centres = stats.centres();
     let n = alpha.len();
-    (0..n)
-        .filter(|&k| {
-            // Bit-equal runs (the zeros between boundaries) keep their ends only.
-            let same = |j: usize| alpha[j].to_bits() == alpha[k].to_bits();
-            let same_before = k > 0 && same(k - 1);
-            let same_after = k + 1 < n && same(k + 1);
-            !(same_before && same_after)
-        })
+    if n == 0 {
+        return Vec::new();
+    }
+    let mut kept = vec![0];
+    let mut anchor = 0;
+    let mut k = 1;
+    while k < n {
+        // Extend the segment from the anchor as far as it stays within tolerance.
+        let mut end = k;
+        while end + 1 < n {
+            let next = end + 1;
+            let (x0, a0) = (centres[anchor], alpha[anchor]);
+            let (x1, a1) = (centres[next], alpha[next]);
+            let fits = (anchor + 1..next).all(|j| {
+                let t = (centres[j] - x0) / (x1 - x0);
+                (a0 + t * (a1 - a0) - alpha[j]).abs() <= NODE_TOLERANCE
+            });
+            if !fits {
+                break;
+            }
+            end = next;
+        }
+        kept.push(end);
+        anchor = end;
+        k = end + 1;
+    }
+    kept.into_iter()
         .map(|k| OpacityNode::linear(centres[k], alpha[k]))
         .collect()
 }

@@ -327,13 +327,13 @@ fn suggest_and_suggest_widgets_place_the_boundaries_in_one_undo_step_each() {
         tf.opacity.iter().any(|n| n.a > 0.5),
         "no boundary made opaque"
     );
-    // The opacity is 0 wherever the statistics see no boundary.
+    // The opacity is (within the nodes' tolerance) 0 wherever the statistics see no boundary.
     for (p, centre) in stats.position().iter().zip(stats.centres()) {
         if p.is_none() {
-            assert_eq!(
-                tf.opacity_at(centre),
-                0.0,
-                "opacity at {centre}, no boundary there"
+            let a = tf.opacity_at(centre);
+            assert!(
+                a <= voltf_core::tf::suggest::NODE_TOLERANCE,
+                "opacity {a} at {centre}, no boundary there"
             );
         }
     }
