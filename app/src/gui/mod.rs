@@ -5,14 +5,17 @@
 //!
 //! Folders by responsibility: `document` (the edited preset and its history), `editors` (the
 //! 1D, 2D, iso and pre-integration editors), `panels` (info, histograms, history, help, preset
-//! files), `viewport` (the GPU view widget and its bridge), `workbench` (the window: layout,
-//! menu, scene tables, session, exports, loading, compare mode).
+//! files), `library` (built-in and saved presets as thumbnails), `viewport` (the GPU view widget
+//! and its bridge), `dock` (the panes' tiles),
+//! `workbench` (the window: menu, scene tables, session, exports, loading, compare mode).
 
+pub mod dock;
 pub mod document;
 pub mod editors;
 pub mod file_dialog;
 mod job;
 pub mod latency_probe;
+pub mod library;
 pub mod loaded;
 pub mod panels;
 pub mod viewport;
@@ -24,7 +27,7 @@ pub use job::{Job, JobState};
 pub use loaded::Loaded;
 use viewport::gpu_bridge;
 pub use workbench::session;
-pub use workbench::{Layout, Quit, SAMPLES, Workbench};
+pub use workbench::{Quit, SAMPLES, Workbench};
 
 /// What the workbench opens when started without a volume.
 pub const DEFAULT_VOLUME: &str = "sample:phantom?size=128";

@@ -17,6 +17,7 @@ pub mod files;
 pub mod format;
 mod interchange_util;
 pub mod inviwo;
+pub mod library;
 mod model;
 pub mod native;
 pub mod paraview;

@@ -3,8 +3,10 @@
 //! test binary; `support` holds the shared harness helpers).
 
 mod compare;
+mod dock;
 mod document;
 mod editors;
+mod library;
 mod loading;
 mod panels;
 mod session;

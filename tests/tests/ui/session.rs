@@ -11,6 +11,7 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
+use voltf::gui::dock::{Dock, Pane};
 use voltf::gui::session::{self, Session};
 use voltf::gui::viewport::gpu_bridge::BridgeResources;
 use voltf::gui::workbench::export;
@@ -89,7 +90,10 @@ fn after_a_crash_the_next_start_restores_volume_preset_and_camera() {
         pan: [0.0; 2],
     };
     first.state_mut().viewport.camera = camera;
-    first.state_mut().layout.right_width = 333.0;
+    // A rearranged dock: every pane as one group of tabs, the histograms in front.
+    let mut dock = Dock::tabs(&Pane::ALL);
+    dock.show(Pane::Histograms);
+    first.state_mut().dock = dock.clone();
     first.state_mut().save_session(false);
     let preset = first.state().doc.preset().clone();
     drop(first);
@@ -102,7 +106,7 @@ fn after_a_crash_the_next_start_restores_volume_preset_and_camera() {
     let mut second = harness();
     second.state_mut().start_session(Some(path.clone()));
     assert!(second.state().restore_offer.is_some());
-    assert_eq!(second.state().layout.right_width, 333.0);
+    assert_eq!(second.state().dock, dock);
     second.run_steps(2);
     second.get_by_label("Restore").click();
     second.run_steps(2);

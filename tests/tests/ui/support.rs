@@ -1,5 +1,5 @@
 //! What the editor UI tests share: a sample volume's histograms, a harness that drives the real
-//! [`Editors`] panel over a [`Document`], and pointer gestures.
+//! [`Editors`] as tabs of the real [`Dock`] over a [`Document`], and pointer gestures.
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
@@ -7,8 +7,9 @@ use std::sync::OnceLock;
 
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
+use voltf::gui::dock::{Dock, Pane, PaneHost};
 use voltf::gui::document::Document;
-use voltf::gui::editors::{Editors, TableInfo};
+use voltf::gui::editors::{EditorInputs, Editors, Tab, TableInfo};
 use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
 use voltf_core::histogram::{Histogram1d, Histogram2d, histogram_1d, histogram_2d};
 use voltf_core::io::LoadOptions;
@@ -43,6 +44,32 @@ pub struct EditorState {
     pub table: Option<PreintTable>,
     /// The table's computation time, ms.
     pub compute_ms: Option<f64>,
+    /// The editors as tabs.
+    pub dock: Dock,
+}
+
+impl PaneHost for EditorState {
+    fn pane_ui(&mut self, ui: &mut egui::Ui, pane: Pane) {
+        let Pane::Editor(tab) = pane else { return };
+        let (h1, h2) = histograms();
+        let inputs = EditorInputs {
+            histogram_1d: h1,
+            histogram_2d: h2,
+            boundary: Some(boundary()),
+            table: TableInfo {
+                table: self.table.as_ref(),
+                compute_ms: self.compute_ms,
+                pending: false,
+            },
+        };
+        self.editors.pane_ui(ui, tab, &mut self.doc, &inputs);
+    }
+
+    fn pane_focused(&mut self, pane: Pane) {
+        if let Pane::Editor(tab) = pane {
+            self.editors.tab = tab;
+        }
+    }
 }
 
 /// The boundary statistics of [`SAMPLE`] over the 1D histogram's bins (computed once).
@@ -62,21 +89,17 @@ pub fn harness(preset: Preset, size: egui::Vec2) -> Harness<'static, EditorState
         doc: Document::new(preset),
         table: None,
         compute_ms: None,
+        dock: Dock::tabs(&Tab::ALL.map(Pane::Editor)),
     };
     let mut harness = Harness::builder().with_size(size).build_ui_state(
         |ui, s: &mut EditorState| {
-            let (h1, h2) = histograms();
             s.editors.handle_shortcuts(ui.ctx(), &mut s.doc);
-            let info = TableInfo {
-                table: s.table.as_ref(),
-                compute_ms: s.compute_ms,
-                pending: false,
-            };
+            s.editors.begin_frame(ui.ctx(), &mut s.doc);
             ui.menu_button("File", |ui| s.editors.menu_ui(ui, &mut s.doc));
-            egui::ScrollArea::vertical().show(ui, |ui| {
-                s.editors
-                    .ui(ui, &mut s.doc, h1, h2, Some(boundary()), &info);
-            });
+            s.editors.windows_ui(ui.ctx(), &mut s.doc);
+            let mut dock = std::mem::replace(&mut s.dock, Dock::tabs(&[]));
+            dock.ui(ui, s);
+            s.dock = dock;
         },
         state,
     );

@@ -1,6 +1,6 @@
-//! The editing side of the workbench: one panel with tabs for the 1D and 2D TF editors, the
-//! iso-surface table, the pre-integration table, the history and the help, over one
-//! [`Document`]. The workbench hosts it in a side panel and renders whatever the document holds.
+//! The editing side of the workbench: the 1D and 2D TF editors, the iso-surface table, the
+//! pre-integration table, the history and the help over one [`Document`], each drawn as a pane
+//! of the workbench's dock; the workbench renders whatever the document holds.
 
 use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{Histogram1d, Histogram2d};
@@ -19,8 +19,10 @@ use super::document::Document;
 use super::panels::preset_files::PresetFiles;
 use super::panels::{help, history};
 
-/// The tabs of the editor panel.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// The editors, each a pane of the workbench's dock.
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize,
+)]
 pub enum Tab {
     /// The 1D TF over the value histogram.
     #[default]
@@ -60,7 +62,8 @@ impl Tab {
         }
     }
 
-    fn tooltip(self) -> &'static str {
+    /// What the tab holds, for its tooltip.
+    pub fn tooltip(self) -> &'static str {
         match self {
             Self::Tf1d => "Opacity nodes, colour stops and Gaussians over the value histogram",
             Self::Tf2d => "Widgets over the value × gradient-magnitude histogram",
@@ -72,11 +75,11 @@ impl Tab {
     }
 }
 
-/// The state of the editor panel (selection, zoom, open tab); the edited data lives in the
+/// The state of the editors (selection, zoom, focus); the edited data lives in the
 /// [`Document`].
 #[derive(Default)]
 pub struct Editors {
-    /// The open tab.
+    /// The editor last clicked (the Delete key removes its selection).
     pub tab: Tab,
     /// The 1D TF editor.
     pub tf1d: Tf1dEditor,
@@ -88,39 +91,54 @@ pub struct Editors {
     pub files: PresetFiles,
 }
 
+/// What the editors draw over: the volume's histograms, its boundary statistics (for the
+/// suggestions) and the current pre-integrated table (for the preview).
+pub struct EditorInputs<'a> {
+    /// The value histogram.
+    pub histogram_1d: &'a Histogram1d,
+    /// The value × |∇| histogram.
+    pub histogram_2d: &'a Histogram2d,
+    /// The boundary statistics, once computed.
+    pub boundary: Option<&'a BoundaryStats>,
+    /// The pre-integrated table.
+    pub table: TableInfo<'a>,
+}
+
 impl Editors {
-    /// Draws the editor panel for `doc` over the volume's histograms (and its boundary
-    /// statistics, for the suggestions); `table` is the current pre-integrated table for the
-    /// preview.
-    pub fn ui(
-        &mut self,
-        ui: &mut egui::Ui,
-        doc: &mut Document,
-        histogram_1d: &Histogram1d,
-        histogram_2d: &Histogram2d,
-        boundary: Option<&BoundaryStats>,
-        table: &TableInfo<'_>,
-    ) {
-        // A gesture (a drag of a handle or of a number) ends when the pointer is released.
-        if doc.in_gesture() && !ui.input(|i| i.pointer.any_down()) {
+    /// Once per frame before any editor pane: ends a gesture (a drag of a handle or of a
+    /// number) when the pointer is released.
+    pub fn begin_frame(&mut self, ctx: &egui::Context, doc: &mut Document) {
+        if doc.in_gesture() && !ctx.input(|i| i.pointer.any_down()) {
             doc.end_gesture();
         }
-        self.files.windows_ui(ui.ctx(), doc);
-        ui.horizontal_wrapped(|ui| {
-            for tab in Tab::ALL {
-                ui.selectable_value(&mut self.tab, tab, tab.label())
-                    .on_hover_text(tab.tooltip());
-            }
-        });
-        ui.separator();
-        match self.tab {
-            Tab::History => history::history_panel_ui(ui, doc),
-            Tab::Help => help::help_panel_ui(ui),
-            Tab::Tf1d => self.tf1d.ui(ui, doc, histogram_1d, boundary),
-            Tab::Iso => iso::iso_table_ui(ui, doc, histogram_1d),
-            Tab::Preint => self.preint.ui(ui, doc, table),
-            Tab::Tf2d => self.tf2d.ui(ui, doc, histogram_2d, boundary),
-        }
+    }
+
+    /// The preset file windows (open, save); call after the menu that opens them, so a window
+    /// appears in the frame its item was clicked.
+    pub fn windows_ui(&mut self, ctx: &egui::Context, doc: &mut Document) {
+        self.files.windows_ui(ctx, doc);
+    }
+
+    /// Draws the editor `tab` for `doc`, filling `ui` (scrolling when it does not fit).
+    pub fn pane_ui(
+        &mut self,
+        ui: &mut egui::Ui,
+        tab: Tab,
+        doc: &mut Document,
+        inputs: &EditorInputs<'_>,
+    ) {
+        self.tf2d.pane_height = Some(ui.available_height());
+        egui::ScrollArea::vertical()
+            .id_salt(tab.label())
+            .auto_shrink([false, false])
+            .show(ui, |ui| match tab {
+                Tab::History => history::history_panel_ui(ui, doc),
+                Tab::Help => help::help_panel_ui(ui),
+                Tab::Tf1d => self.tf1d.ui(ui, doc, inputs.histogram_1d, inputs.boundary),
+                Tab::Iso => iso::iso_table_ui(ui, doc, inputs.histogram_1d),
+                Tab::Preint => self.preint.ui(ui, doc, &inputs.table),
+                Tab::Tf2d => self.tf2d.ui(ui, doc, inputs.histogram_2d, inputs.boundary),
+            });
     }
 
     /// Handles the editors' keyboard shortcuts (undo, redo, delete the selection). Call once per

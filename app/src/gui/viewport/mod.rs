@@ -447,16 +447,6 @@ impl Viewport {
                      (off to compare the frame time)",
                 );
             self.lighting_ui(ui, preset, volume, &mut edits);
-            let report = self.report();
-            let text = if self.show_timings {
-                frame_time_text(&report)
-            } else {
-                String::new()
-            };
-            ui.label(text).on_hover_text(
-                "Frame time: CPU encode, and submission until the GPU reported the work done \
-                 (an upper bound: noticed at the next device poll)",
-            );
         });
         let placement = Placement::of(volume);
         let extent = volume_extent(volume);
@@ -961,8 +951,9 @@ fn ms_text(ms: Option<f64>) -> String {
     ms.map_or("-".to_owned(), |ms| format!("{ms:.1} ms"))
 }
 
-/// "frame 12.3 ms (encode 0.4 ms)" or "no frame yet".
-fn frame_time_text(report: &FrameReport) -> String {
+/// The last frame's time for the status line: CPU encode, and submission until the GPU reported
+/// the work done (an upper bound: noticed at the next device poll).
+pub fn frame_time_text(report: &FrameReport) -> String {
     match (report.encode_ms, report.gpu_ms) {
         (Some(encode), Some(gpu)) => {
             format!("frame {:.1} ms (encode {encode:.1} ms)", encode + gpu)

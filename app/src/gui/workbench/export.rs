@@ -96,7 +96,7 @@ pub fn export_table(path: &Path, table: &PreintTable) -> anyhow::Result<()> {
 /// The device an off-screen render of a job uses: the window's (sharing the viewports'
 /// uploads), else a headless one (a workbench without a wgpu renderer, or one whose device
 /// was lost).
-pub(super) fn window_or_headless(gpu: Option<Arc<GpuContext>>) -> anyhow::Result<Arc<GpuContext>> {
+pub(crate) fn window_or_headless(gpu: Option<Arc<GpuContext>>) -> anyhow::Result<Arc<GpuContext>> {
     match gpu.filter(|gpu| gpu.lost().is_none()) {
         Some(gpu) => Ok(gpu),
         None => Ok(Arc::new(GpuContext::headless(AdapterPreference::Hardware)?)),

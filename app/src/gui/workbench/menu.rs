@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use super::{Layout, Quit, SAMPLES, Workbench, compare};
+use super::{Quit, SAMPLES, Workbench, compare};
+use crate::gui::dock::{Dock, Pane};
 use crate::gui::file_dialog::Purpose;
 use crate::gui::panels::preset_files::FileAction;
 
@@ -53,14 +54,26 @@ impl Workbench {
                 {
                     self.compare = comparing.then(compare::Compare::default);
                 }
+                ui.menu_button("Show pane", |ui| {
+                    for pane in Pane::ALL {
+                        if ui
+                            .button(pane.title())
+                            .on_hover_text(pane.tooltip())
+                            .clicked()
+                        {
+                            self.dock.show(pane);
+                            ui.close();
+                        }
+                    }
+                });
                 ui.checkbox(&mut self.viewport.show_debug, "Debug overlay")
                     .on_hover_text("Frame times, table state and edit-to-frame latency");
                 if ui
                     .button("Reset layout")
-                    .on_hover_text("Panel widths back to their defaults")
+                    .on_hover_text("Every pane back to its default place and size")
                     .clicked()
                 {
-                    self.layout = Layout::default();
+                    self.dock = Dock::default();
                     ui.ctx().memory_mut(|m| *m = egui::Memory::default());
                     ui.close();
                 }

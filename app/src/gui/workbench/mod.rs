@@ -1,13 +1,13 @@
-//! The workbench state and its top-level layout: menu and volume toolbar on top, volume info and
-//! histograms on the left, the live viewport in the centre, the editors on the right, the
-//! status line at the bottom.
+//! The workbench state and its top-level layout: menu and volume toolbar on top, the status
+//! line at the bottom, and between them the dock's panes (viewport, volume information,
+//! histograms, library, editors), which the user arranges.
 
 pub mod compare;
 pub mod compare_tables;
 pub mod export;
-mod layout;
 mod load;
 mod menu;
+mod panes;
 mod restore;
 pub mod scene;
 pub mod session;
@@ -16,18 +16,18 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use super::viewport::gpu_bridge::WindowGpu;
-use voltf_core::histogram::percentile_range;
 
-pub use layout::Layout;
 use scene::{Scene, TableState};
 use session::Session;
 
+use super::dock::Dock;
 use super::document::Document;
-use super::editors::{Editors, TableInfo};
+use super::editors::Editors;
 use super::file_dialog::FileDialogs;
 use super::job::Job;
+use super::library::Library;
 use super::loaded::Loaded;
-use super::panels::{histogram_1d, histogram_2d, info};
+use super::panels::histogram_2d;
 use super::viewport::Viewport;
 
 /// Fraction of the voxels "zoom to data" keeps in view.
@@ -90,8 +90,10 @@ pub struct Workbench {
     pub gpu: Option<WindowGpu>,
     /// Compare mode (two or three techniques side by side), when open.
     pub compare: Option<compare::Compare>,
-    /// Panel widths.
-    pub layout: Layout,
+    /// The arrangement of the panes.
+    pub dock: Dock,
+    /// The preset library.
+    pub library: Library,
     /// Recently opened volumes, newest first.
     pub recent: Vec<String>,
     /// Short messages for the status line.
@@ -129,7 +131,8 @@ impl Default for Workbench {
             scene: Scene::default(),
             gpu: None,
             compare: None,
-            layout: Layout::default(),
+            dock: Dock::default(),
+            library: Library::default(),
             recent: Vec::new(),
             toasts: Vec::new(),
             session_path: None,
@@ -167,21 +170,17 @@ impl Workbench {
         self.restore_ui(ui.ctx());
         self.quit_ui(ui.ctx());
         self.editors.handle_shortcuts(ui.ctx(), &mut self.doc);
+        self.editors.begin_frame(ui.ctx(), &mut self.doc);
 
         egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
+        self.editors.windows_ui(ui.ctx(), &mut self.doc);
         egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
-        let left = egui::Panel::left("info")
-            .resizable(true)
-            .default_size(self.layout.left_width)
-            .show(ui, |ui| self.info_ui(ui));
-        self.layout.left_width = left.response.rect.width();
-        let right = egui::Panel::right("editors")
-            .resizable(true)
-            .default_size(self.layout.right_width)
-            .show(ui, |ui| self.editors_ui(ui));
-        self.layout.right_width = right.response.rect.width();
-        egui::CentralPanel::default_margins().show(ui, |ui| self.central_ui(ui));
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            let mut dock = std::mem::take(&mut self.dock);
+            dock.ui(ui, self);
+            self.dock = dock;
+        });
 
         if self.job.is_some() {
             ui.ctx().request_repaint_after(Duration::from_millis(50));
@@ -219,58 +218,7 @@ impl Workbench {
         });
     }
 
-    fn info_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(loaded) = &self.loaded else {
-            ui.label("No volume loaded.");
-            return;
-        };
-        egui::ScrollArea::vertical().show(ui, |ui| {
-            info::info_ui(ui, loaded);
-            let value_range = self
-                .zoom_to_data
-                .then(|| percentile_range(&loaded.histogram_1d, ZOOM_FRACTION));
-            ui.add_space(8.0);
-            ui.heading("Value histogram");
-            histogram_1d::histogram_1d_ui(
-                ui,
-                &loaded.histogram_1d,
-                self.log_scale,
-                value_range,
-                140.0,
-            );
-            ui.heading("Value × gradient magnitude");
-            self.histogram_2d_image
-                .update(ui.ctx(), &loaded.histogram_2d);
-            histogram_2d::histogram_2d_ui(
-                ui,
-                &loaded.histogram_2d,
-                &self.histogram_2d_image,
-                value_range,
-            );
-        });
-    }
-
-    fn editors_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(loaded) = &self.loaded else {
-            ui.label("Open a volume to edit its transfer function.");
-            return;
-        };
-        let table = TableInfo {
-            table: self.scene.tables().table.as_ref().map(|t| t.value.as_ref()),
-            compute_ms: self.scene.compute_ms(),
-            pending: self.scene.is_pending(),
-        };
-        self.editors.ui(
-            ui,
-            &mut self.doc,
-            &loaded.histogram_1d,
-            &loaded.histogram_2d,
-            Some(&loaded.boundary),
-            &table,
-        );
-    }
-
-    fn central_ui(&mut self, ui: &mut egui::Ui) {
+    pub(super) fn central_ui(&mut self, ui: &mut egui::Ui) {
         let Some(loaded) = &self.loaded else {
             ui.centered_and_justified(|ui| ui.label("Open a volume, or drop a file here."));
             return;
@@ -375,6 +323,16 @@ impl Workbench {
                 TableState::Failed(e) => {
                     ui.colored_label(ui.visuals().error_fg_color, format!("table: {e}"));
                 }
+            }
+            if self.loaded.is_some() && self.viewport.show_timings {
+                ui.separator();
+                ui.label(crate::gui::viewport::frame_time_text(
+                    &self.viewport.report(),
+                ))
+                .on_hover_text(
+                    "The viewport's last frame: CPU encode, and submission until the GPU \
+                         reported the work done (an upper bound: noticed at the next poll)",
+                );
             }
             if self.doc.is_dirty() {
                 ui.label("unsaved preset changes")

@@ -6,18 +6,24 @@ use std::time::Instant;
 
 use super::session::{self, CameraState, Session};
 use super::{AUTOSAVE_INTERVAL, Workbench};
+use crate::gui::dock::Dock;
 
 impl Workbench {
-    /// Reads the session at `path` (layout and recent volumes apply at once; a session that did
+    /// Reads the session at `path` (the dock's layout and the recent volumes apply at once; a session that did
     /// not end cleanly is offered for restoring) and marks it running.
     pub fn start_session(&mut self, path: Option<PathBuf>) {
         self.session_path = path;
         let Some(path) = &self.session_path else {
             return;
         };
+        if let Some(dir) = path.parent() {
+            self.library.set_user_dir(dir.join(session::LIBRARY_DIR));
+        }
         match session::load(path) {
             Ok(previous) => {
-                self.layout = previous.layout;
+                if let Some(dock) = previous.dock.clone().filter(Dock::is_complete) {
+                    self.dock = dock;
+                }
                 self.recent.clone_from(&previous.recent);
                 if previous.worth_restoring() {
                     self.restore_offer = Some(previous);
@@ -38,7 +44,7 @@ impl Workbench {
                 .and_then(|_| session::preset_json(self.doc.preset())),
             preset_dirty: self.doc.is_dirty(),
             camera: Some(CameraState::new(self.viewport.camera)),
-            layout: self.layout,
+            dock: Some(self.dock.clone()),
             recent: self.recent.clone(),
             clean_exit,
         }

@@ -1,4 +1,4 @@
-//! The session file: the volume, the preset (native JSON), the camera, the panel layout and the
+//! The session file: the volume, the preset (native JSON), the camera, the arrangement of the panes and the
 //! recent volumes, autosaved atomically to `session.json` in the config directory
 //! (`VOLTF_CONFIG_DIR`, else `$XDG_CONFIG_HOME/voltf`, else `~/.config/voltf`).
 //!
@@ -12,10 +12,12 @@ use serde::{Deserialize, Serialize};
 use voltf_core::preset::Preset;
 use voltf_render::OrbitCamera;
 
-use super::layout::Layout;
+use crate::gui::dock::Dock;
 
 /// The environment variable that overrides the config directory (tests use it).
 pub const CONFIG_DIR_VAR: &str = "VOLTF_CONFIG_DIR";
+/// The preset library's folder in the config directory.
+pub const LIBRARY_DIR: &str = "library";
 /// The session file's name in the config directory.
 pub const SESSION_FILE: &str = "session.json";
 
@@ -66,8 +68,9 @@ pub struct Session {
     pub preset_dirty: bool,
     /// The camera.
     pub camera: Option<CameraState>,
-    /// Panel widths.
-    pub layout: Layout,
+    /// The arrangement of the window's panes (`None`: the default).
+    #[serde(default)]
+    pub dock: Option<Dock>,
     /// Recent volumes, newest first.
     pub recent: Vec<String>,
     /// False while a window runs; true after a normal close.
@@ -81,7 +84,7 @@ impl Default for Session {
             preset_json: None,
             preset_dirty: false,
             camera: None,
-            layout: Layout::default(),
+            dock: None,
             recent: Vec::new(),
             clean_exit: true,
         }

@@ -21,8 +21,11 @@ pub use transform::PlotTransform2d;
 use super::shared::color_moved;
 use crate::gui::document::Document;
 
-/// Height of the plot, points.
+/// Smallest height of the plot, points.
 const PLOT_HEIGHT: f32 = 260.0;
+/// Height the toolbar, the axis line and the selected widget's properties take beside the plot
+/// in a pane, points: the plot takes the rest of the pane.
+const BESIDE_PLOT_HEIGHT: f32 = 240.0;
 
 /// The shapes the toolbar creates.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -98,6 +101,8 @@ pub struct Tf2dEditor {
     pub drawing: Option<Vec<[f64; 2]>>,
     transform: Option<PlotTransform2d>,
     textures: Tf2dTextures,
+    /// The height of the pane the editor fills, points (the plot grows with it).
+    pub pane_height: Option<f32>,
 }
 
 /// The plane the editor shows for `preset` over `histogram`: the preset's value domain (the
@@ -203,8 +208,10 @@ impl Tf2dEditor {
             }
         });
         let width = ui.available_width().max(120.0);
-        let (rect, response) =
-            ui.allocate_exact_size(vec2(width, PLOT_HEIGHT), Sense::click_and_drag());
+        let height = self
+            .pane_height
+            .map_or(PLOT_HEIGHT, |h| (h - BESIDE_PLOT_HEIGHT).max(PLOT_HEIGHT));
+        let (rect, response) = ui.allocate_exact_size(vec2(width, height), Sense::click_and_drag());
         response.widget_info(|| {
             egui::WidgetInfo::labeled(egui::Role::Canvas, true, "2D transfer function plot")
         });

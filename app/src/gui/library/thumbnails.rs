@@ -1,0 +1,178 @@
+//! Thumbnails of presets rendered headless on the current volume: one background thread per
+//! batch renders them one by one with one renderer (the pipelines compile once), sending each
+//! as it is done, so the library fills in progressively; cancelling stops it between two.
+
+use std::sync::Arc;
+use std::sync::mpsc;
+
+use anyhow::Context as _;
+use voltf_core::preint::preintegrate_tf;
+use voltf_core::preset::{Preset, Technique};
+use voltf_core::{Progress, Volume};
+use voltf_render::offscreen::Image;
+use voltf_render::{
+    GpuContext, OrbitCamera, Recipe, RenderParams, SceneTables, Uploaded, Versioned, View,
+};
+
+/// A thumbnail's side, pixels.
+pub const THUMBNAIL_PX: u32 = 112;
+
+/// What one batch renders.
+pub struct Batch {
+    /// The presets, each with the key its result is sent under.
+    pub presets: Vec<(String, Preset)>,
+    /// The volume.
+    pub volume: Arc<Volume>,
+    /// The largest gradient magnitude (the 2D TF's axis, as the 2D histogram's).
+    pub gradient_max: f64,
+    /// The camera.
+    pub camera: OrbitCamera,
+}
+
+/// A running batch: its results arrive on [`Thumbnails::poll`].
+pub struct Thumbnails {
+    progress: Progress,
+    receiver: mpsc::Receiver<(String, anyhow::Result<Image>)>,
+}
+
+impl Thumbnails {
+    /// Starts rendering `batch` on `gpu` (or a headless device when the window has none);
+    /// `ctx` is repainted after each thumbnail.
+    pub fn spawn(
+        batch: Batch,
+        gpu: Option<Arc<GpuContext>>,
+        ctx: &egui::Context,
+    ) -> anyhow::Result<Self> {
+        let progress = Progress::new();
+        let (sender, receiver) = mpsc::channel();
+        let ctx = ctx.clone();
+        let cancel = progress.clone();
+        std::thread::Builder::new()
+            .name("voltf-thumbnails".to_owned())
+            .spawn(move || render_batch(&batch, gpu, &cancel, &sender, &ctx))?;
+        Ok(Self { progress, receiver })
+    }
+
+    /// The thumbnails finished since the last call; `None` once the batch is over.
+    pub fn poll(&self) -> Option<Vec<(String, anyhow::Result<Image>)>> {
+        let mut done = Vec::new();
+        loop {
+            match self.receiver.try_recv() {
+                Ok(item) => done.push(item),
+                Err(mpsc::TryRecvError::Empty) => return Some(done),
+                Err(mpsc::TryRecvError::Disconnected) => {
+                    return (!done.is_empty()).then_some(done);
+                }
+            }
+        }
+    }
+
+    /// Stops the batch after the thumbnail in progress.
+    pub fn cancel(&self) {
+        self.progress.cancel();
+    }
+}
+
+impl Drop for Thumbnails {
+    fn drop(&mut self) {
+        self.progress.cancel();
+    }
+}
+
+fn render_batch(
+    batch: &Batch,
+    gpu: Option<Arc<GpuContext>>,
+    progress: &Progress,
+    sender: &mpsc::Sender<(String, anyhow::Result<Image>)>,
+    ctx: &egui::Context,
+) {
+    let gpu = match crate::gui::workbench::export::window_or_headless(gpu) {
+        Ok(gpu) => gpu,
+        Err(e) => {
+            for (key, _) in &batch.presets {
+                let _ = sender.send((key.clone(), Err(anyhow::anyhow!("{e:#}"))));
+            }
+            return;
+        }
+    };
+    let mut renderer = match gpu.renderer(&batch.volume) {
+        Ok(r) => r,
+        Err(e) => {
+            for (key, _) in &batch.presets {
+                let _ = sender.send((key.clone(), Err(anyhow::anyhow!("{e}"))));
+            }
+            return;
+        }
+    };
+    let mut uploaded = Uploaded::default();
+    for (serial, (key, preset)) in (1_u64..).zip(&batch.presets) {
+        if progress.is_cancelled() {
+            return;
+        }
+        let image = render_one(
+            &mut renderer,
+            &mut uploaded,
+            batch,
+            preset,
+            serial,
+            progress,
+        );
+        // The receiver is gone when the library dropped the batch: stop then.
+        if sender.send((key.clone(), image)).is_err() {
+            return;
+        }
+        ctx.request_repaint();
+    }
+}
+
+fn render_one(
+    renderer: &mut voltf_render::Renderer,
+    uploaded: &mut Uploaded,
+    batch: &Batch,
+    preset: &Preset,
+    serial: u64,
+    progress: &Progress,
+) -> anyhow::Result<Image> {
+    let volume = &batch.volume;
+    let technique = preset.render.technique;
+    let view = View {
+        technique,
+        camera: batch.camera,
+        size: [THUMBNAIL_PX, THUMBNAIL_PX],
+    };
+    let recipe = Recipe::new(volume, preset, &view);
+    let versioned = |value| Versioned {
+        generation: serial,
+        serial,
+        value: Arc::new(value),
+    };
+    let mut tables = SceneTables {
+        lut: Some(versioned(recipe.lut.clone())),
+        ..SceneTables::default()
+    };
+    if technique == Technique::Tf2d {
+        tables.tf2d = Some(Versioned {
+            generation: serial,
+            serial,
+            value: Arc::new(recipe.tf2d(batch.gradient_max)),
+        });
+    }
+    if let Some(spec) = &recipe.table {
+        let table = preintegrate_tf(&spec.tf, &spec.iso, &spec.params, progress)
+            .with_context(|| format!("{}: cannot pre-integrate", preset.name))?;
+        tables.table = Some(Versioned {
+            generation: serial,
+            serial,
+            value: Arc::new(table),
+        });
+        tables.table_iso = recipe.shaded_iso.clone().into();
+    }
+    let synced = uploaded.sync(renderer, volume, &tables, technique)?;
+    let params = RenderParams {
+        technique: synced.technique,
+        camera: batch.camera,
+        size: view.size,
+        ..recipe.params
+    };
+    Ok(renderer.render(&params)?)
+}

@@ -1,0 +1,214 @@
+//! The preset library pane in the workbench: thumbnails render on the current volume in the
+//! background (each equal to a frame rendered directly with the same preset), clicking one
+//! applies it as one undo step, and the user's presets save, rename and delete in the config
+//! folder; opening another volume renders them again.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact values are the point"
+)]
+
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use voltf::gui::Workbench;
+use voltf::gui::dock::{Dock, Pane};
+use voltf::gui::library::thumbnails::THUMBNAIL_PX;
+use voltf::gui::workbench::session::LIBRARY_DIR;
+use voltf_render::{GpuContext, Recipe, RenderParams, SceneTables, Versioned, View};
+use voltf_tests::gpu::test_gpu;
+
+fn harness(config: &std::path::Path) -> Harness<'static, Workbench> {
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1400.0, 860.0))
+        .build_ui_state(
+            |ui, workbench: &mut Workbench| workbench.ui(ui),
+            Workbench::default(),
+        );
+    harness
+        .state_mut()
+        .start_session(Some(config.join("session.json")));
+    harness
+}
+
+fn wait(harness: &mut Harness<'_, Workbench>, what: &str, done: impl Fn(&Workbench) -> bool) {
+    let start = Instant::now();
+    while !done(harness.state()) {
+        assert!(
+            harness.state().error.is_none(),
+            "{:?}",
+            harness.state().error
+        );
+        assert!(
+            start.elapsed() < Duration::from_mins(4),
+            "{what} did not happen"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    harness.run_steps(2);
+}
+
+fn open(harness: &mut Harness<'_, Workbench>, volume: &str) {
+    let ctx = harness.ctx.clone();
+    harness.state_mut().open(&ctx, volume);
+    wait(harness, "loading", |wb| {
+        !wb.is_busy() && wb.loaded.is_some()
+    });
+}
+
+/// The frame the thumbnail should be: the preset rendered directly at the thumbnail's size.
+fn direct_render(wb: &Workbench, preset: &voltf_core::preset::Preset) -> voltf_render::Image {
+    let loaded = wb.loaded.as_ref().unwrap();
+    let volume = Arc::clone(&loaded.volume);
+    let view = View {
+        technique: preset.render.technique,
+        camera: wb.viewport.camera,
+        size: [THUMBNAIL_PX, THUMBNAIL_PX],
+    };
+    let recipe = Recipe::new(&volume, preset, &view);
+    let spec = recipe.table.clone().unwrap();
+    let table = voltf_core::preint::preintegrate_tf(
+        &spec.tf,
+        &spec.iso,
+        &spec.params,
+        &voltf_core::Progress::new(),
+    )
+    .unwrap();
+    let tables = SceneTables {
+        lut: Some(Versioned {
+            generation: 1,
+            serial: 1,
+            value: Arc::new(recipe.lut.clone()),
+        }),
+        table: Some(Versioned {
+            generation: 1,
+            serial: 1,
+            value: Arc::new(table),
+        }),
+        table_iso: recipe.shaded_iso.clone().into(),
+        ..SceneTables::default()
+    };
+    let gpu = GpuContext::headless(voltf_render::device::AdapterPreference::Hardware).unwrap();
+    gpu.render_image(&volume, &tables, &RenderParams { ..recipe.params })
+        .unwrap()
+}
+
+#[test]
+fn thumbnails_render_on_the_volume_and_a_click_applies_one_undo_step() {
+    if test_gpu("library thumbnails").is_none() {
+        return;
+    }
+    let config = tempfile::tempdir().unwrap();
+    let mut harness = harness(config.path());
+    open(&mut harness, "sample:phantom?size=48");
+    harness.get_by_label("Library").click();
+    harness.run_steps(2);
+    let names = harness.state().library.builtin_names();
+    assert!(names.len() >= 7, "{names:?}");
+    wait(&mut harness, "the built-in thumbnails", |wb| {
+        wb.library.thumbnail_count() == names.len() && !wb.library.is_rendering()
+    });
+
+    // Each thumbnail is the preset's frame on this volume.
+    let wb = harness.state();
+    let histogram = &wb.loaded.as_ref().unwrap().histogram_1d;
+    let bone = wb.library.preset_for("CT bone", histogram).unwrap();
+    // The phantom holds no value below −500: CT presets move up by 1000 HU.
+    let design = &voltf_core::preset::library::builtin::all()[0].preset;
+    assert_eq!(bone.tf1d.opacity[1].x, design.tf1d.opacity[1].x + 1000.0);
+    let thumbnail = wb.library.thumbnail("CT bone").unwrap();
+    let direct = direct_render(wb, &bone);
+    assert_eq!(thumbnail.size, direct.size);
+    let worst = thumbnail
+        .rgba8
+        .iter()
+        .zip(&direct.rgba8)
+        .map(|(a, b)| a.abs_diff(*b))
+        .max()
+        .unwrap();
+    assert!(
+        worst <= 2,
+        "thumbnail differs from the direct frame by {worst} levels"
+    );
+    let skin = wb.library.thumbnail("CT skin").unwrap();
+    assert_ne!(
+        skin.rgba8, thumbnail.rgba8,
+        "different presets, different pictures"
+    );
+
+    // Click applies, one undo step.
+    let before = harness.state().doc.preset().clone();
+    harness.get_by_label("Apply preset CT bone").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().doc.preset(), &bone);
+    harness.state_mut().doc.undo();
+    assert_eq!(harness.state().doc.preset(), &before);
+
+    // Another volume: the thumbnails are dropped and rendered again on it.
+    open(&mut harness, "sample:hydrogen?size=24");
+    harness.run_steps(2);
+    assert!(harness.state().library.thumbnail_count() < names.len());
+    wait(&mut harness, "the thumbnails on the new volume", |wb| {
+        wb.library.thumbnail_count() == names.len()
+    });
+}
+
+#[test]
+fn the_users_presets_save_rename_and_delete_in_the_config_folder() {
+    if test_gpu("library files").is_none() {
+        return;
+    }
+    let config = tempfile::tempdir().unwrap();
+    let folder = config.path().join(LIBRARY_DIR);
+    let mut harness = harness(config.path());
+    open(&mut harness, "sample:hydrogen?size=24");
+    harness
+        .state_mut()
+        .doc
+        .edit("rename", |p| p.name = "work in progress".into());
+    // The library as one large pane (clicks land on what is on screen).
+    let mut dock = Dock::tabs(&Pane::ALL);
+    dock.show(Pane::Library);
+    harness.state_mut().dock = dock;
+    harness.run_steps(2);
+    harness.state_mut().library.save_name = "My hydrogen".into();
+    harness.get_by_label("Save to library").click();
+    harness.run_steps(2);
+    let saved = folder.join("my-hydrogen.json");
+    assert!(saved.is_file(), "{} not written", saved.display());
+    let on_disk = voltf_core::preset::files::load(&saved, None, None)
+        .unwrap()
+        .preset;
+    assert_eq!(on_disk.name, "My hydrogen");
+    assert_eq!(on_disk.tf1d, harness.state().doc.preset().tf1d);
+    wait(&mut harness, "the saved preset's thumbnail", |wb| {
+        wb.library.thumbnail("My hydrogen").is_some()
+    });
+
+    harness.get_by_label("Rename").click();
+    harness.run_steps(3);
+
+    // The old name is selected: typing replaces it.
+    harness.get_by_label("new name").type_text("Renamed");
+    harness.run_steps(1);
+    harness.get_by_label("OK").click();
+    harness.run_steps(3);
+    assert!(!saved.exists());
+    assert!(folder.join("renamed.json").is_file());
+    assert_eq!(
+        harness.state().library.user_presets()[0].preset.name,
+        "Renamed"
+    );
+
+    harness.get_by_label("Delete").click();
+    harness.run_steps(2);
+    assert!(folder.join("renamed.json").is_file(), "asks first");
+    harness.get_by_label("Really delete").click();
+    harness.run_steps(2);
+    assert!(!folder.join("renamed.json").exists());
+    assert!(harness.state().library.user_presets().is_empty());
+}
