@@ -140,28 +140,115 @@ fn a_constant_volume_has_no_boundary() {
 }
 
 #[test]
-fn the_suggested_nodes_follow_the_emphasis_within_their_tolerance() {
-    use voltf_core::tf::suggest::{NODE_TOLERANCE, suggested_opacity};
+fn one_boundary_at_its_centre_value_and_nodes_within_their_tolerance_of_its_tent() {
+    use voltf_core::tf::suggest::{NODE_TOLERANCE, boundaries, suggested_opacity};
     let (volume, _) = blurred_boundary(3.0);
     let stats = boundary_stats(&volume, 128, &Progress::new()).unwrap();
     let sigma = stats.sigma();
-    let nodes = suggested_opacity(&stats, sigma, 0.6);
-    let alpha = stats.emphasis(sigma, 0.6);
+    let bin = (stats.value_range[1] - stats.value_range[0]) / stats.bins() as f64;
+    let found = boundaries(&stats, sigma, 0.6);
+    assert_eq!(found.len(), 1, "{found:?}");
+    // Materials 100 and 900: the centre is 500, where |∇f| peaks at 800 / (σ√(2π)).
     assert!(
-        nodes.len() < alpha.len() / 2,
-        "{} nodes for {} bins",
-        nodes.len(),
-        alpha.len()
+        (found[0].value - 500.0).abs() <= bin,
+        "centre {}",
+        found[0].value
     );
+    let g_centre = 800.0 / (3.0 * (2.0 * std::f64::consts::PI).sqrt());
+    assert!(
+        (found[0].gradient_peak - g_centre).abs() <= 0.1 * g_centre,
+        "peak gradient {} against {g_centre}",
+        found[0].gradient_peak
+    );
+    let nodes = suggested_opacity(&stats, sigma, 0.6);
+    assert!(nodes.len() < stats.bins() / 2, "{} nodes", nodes.len());
     let tf = voltf_core::tf::Tf1d {
         opacity: nodes,
         ..voltf_core::tf::Tf1d::default()
     };
-    for (v, a) in stats.centres().into_iter().zip(alpha) {
+    let half = 0.5 * (found[0].span[1] - found[0].span[0]);
+    for (v, p) in stats.centres().into_iter().zip(stats.position()) {
+        // The tent, clear where the 1D statistics see material.
+        let tent = p.map_or(0.0, |_| {
+            0.6 * (1.0 - (v - found[0].value).abs() / half).max(0.0)
+        });
         let got = tf.opacity_at(v);
         assert!(
-            (got - a).abs() <= NODE_TOLERANCE + 1e-12,
-            "at {v}: the nodes give {got}, the emphasis {a}"
+            (got - tent).abs() <= NODE_TOLERANCE + 1e-12,
+            "at {v}: the nodes give {got}, the tent {tent}"
         );
+    }
+}
+
+/// The boundaries `sample:phantom` paints: pairs of materials that touch.
+const PHANTOM_BOUNDARIES: [(f64, f64); 7] = {
+    use voltf_core::sample::phantom::{AIR, BONE, CALCIFICATION, ORGAN, POCKET, TISSUE, VESSEL};
+    [
+        (AIR, TISSUE),
+        (TISSUE, ORGAN),
+        (TISSUE, BONE),
+        (ORGAN, BONE),
+        (TISSUE, VESSEL),
+        (POCKET, TISSUE),
+        (ORGAN, CALCIFICATION),
+    ]
+};
+
+#[test]
+fn phantom_peaks_lie_on_its_boundaries_and_never_in_a_material() {
+    use voltf_core::sample::phantom::{AIR, BONE, NOISE, ORGAN, TISSUE};
+    use voltf_core::tf::suggest::{boundaries, suggested_opacity};
+    let progress = Progress::new();
+    let volume = voltf_core::io::load(
+        "sample:phantom?size=128",
+        &voltf_core::io::LoadOptions::default(),
+        &progress,
+    )
+    .unwrap();
+    let stats = boundary_stats(&volume, 256, &progress).unwrap();
+    let sigma = stats.sigma();
+    let bin = (stats.value_range[1] - stats.value_range[0]) / stats.bins() as f64;
+    let found = boundaries(&stats, sigma, 1.0);
+    assert!(found.len() >= 3, "{found:?}");
+    // Uniform noise of ±NOISE between neighbours (spacing ≥ 1) gives a material at most this
+    // gradient magnitude.
+    let material_gradient = NOISE;
+    for b in &found {
+        let peak = b.value;
+        // Each suggested peak on a boundary the generator painted: strictly between two
+        // materials that touch...
+        assert!(
+            PHANTOM_BOUNDARIES
+                .iter()
+                .any(|&(x, y)| x.min(y) + 2.0 * bin < peak && peak < x.max(y) - 2.0 * bin),
+            "peak {peak} on no boundary"
+        );
+        // ... and made of boundary voxels, not a homogeneous material's (whose gradient is
+        // noise).
+        assert!(
+            b.gradient_peak > 5.0 * material_gradient,
+            "peak {peak}: gradient {} is a material's",
+            b.gradient_peak
+        );
+    }
+    // The two boundaries nothing overlaps in value (air–tissue; tissue–organ, the small
+    // sphere) within two bins of their centres.
+    for (x, y) in [(AIR, TISSUE), (TISSUE, ORGAN)] {
+        let centre = 0.5 * (x + y);
+        assert!(
+            found.iter().any(|b| (b.value - centre).abs() <= 2.0 * bin),
+            "no peak within two bins of {centre}: {found:?}"
+        );
+    }
+    // The suggested opacity is clear inside the large materials. (A small inclusion whose value
+    // a larger boundary passes — the vessels at 1700 on the tissue–bone ramp — cannot be told
+    // apart on the value axis alone: that is the 2D TF's job.)
+    let tf = voltf_core::tf::Tf1d {
+        opacity: suggested_opacity(&stats, sigma, 1.0),
+        ..voltf_core::tf::Tf1d::default()
+    };
+    for m in [AIR, TISSUE, ORGAN, BONE] {
+        let a = tf.opacity_at(m);
+        assert!(a < 0.1, "opacity {a} inside the material at {m}");
     }
 }

@@ -33,7 +33,26 @@ pub struct BoundaryStats {
     pub h: Vec<f64>,
     /// Finite voxels per bin.
     pub counts: Vec<u64>,
+    /// The same statistics per (value bin, |∇| bin) cell, which keep apart the boundaries
+    /// whose value spans overlap (Kindlmann & Durkin's histogram volume, reduced to h).
+    pub cells: Cells,
 }
+
+/// Per (value, |∇|) cell: voxel counts and mean f″ along ∇f, value bins fastest.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cells {
+    /// |∇| bins over [0, `gradient_max`].
+    pub gradient_bins: usize,
+    /// The largest gradient magnitude, data units per world unit.
+    pub gradient_max: f64,
+    /// Voxels per cell (index `value_bin + bins · gradient_bin`).
+    pub counts: Vec<u64>,
+    /// Mean f″ along ∇f per cell (0 where no voxel had a non-zero gradient).
+    pub h: Vec<f64>,
+}
+
+/// |∇| bins of [`Cells`].
+pub const CELL_GRADIENT_BINS: usize = 64;
 
 /// Bins whose mean gradient is below this fraction of the largest carry no boundary: the
 /// position function is undefined there (homogeneous material, noise).
@@ -93,7 +112,8 @@ impl BoundaryStats {
     }
 }
 
-/// The boundary statistics of `volume` in `bins` value bins. Progress counts slices;
+/// The boundary statistics of `volume` in `bins` value bins. Progress counts slices (twice: the
+/// largest gradient for the cells' axis, then the statistics);
 /// cancellation is checked between slices.
 ///
 /// # Panics
@@ -106,7 +126,14 @@ pub fn boundary_stats(
     let edges = UniformBins::new(volume.range(), bins);
     let [nx, ny, nz] = volume.dims();
     let spacing = volume.spacing();
+    // The |∇| axis of the cells (the central differences of `gradient`, the same rule).
+    let gradient_max = crate::gradient::max_gradient_magnitude(volume, progress)?;
     progress.set_total(nz as u64);
+    let g_scale = if gradient_max > 0.0 {
+        CELL_GRADIENT_BINS as f64 / gradient_max
+    } else {
+        0.0
+    };
     let sums = (0..nz)
         .into_par_iter()
         .try_fold(
@@ -123,7 +150,8 @@ pub fn boundary_stats(
                             continue;
                         };
                         let (g, h) = derivatives(volume, [x, y, z], spacing);
-                        sums.add(bin, g, h);
+                        let g_bin = ((g * g_scale) as usize).min(CELL_GRADIENT_BINS - 1);
+                        sums.add(bin, g_bin, g, h);
                     }
                 }
                 progress.advance(1);
@@ -131,7 +159,7 @@ pub fn boundary_stats(
             },
         )
         .try_reduce(|| Sums::new(bins), |a, b| Ok(a.merged(&b)))?;
-    Ok(sums.finish(edges.range()))
+    Ok(sums.finish(edges.range(), gradient_max))
 }
 
 /// Running sums per bin.
@@ -140,6 +168,9 @@ struct Sums {
     h: Vec<f64>,
     counts: Vec<u64>,
     h_counts: Vec<u64>,
+    cell_h: Vec<f64>,
+    cell_counts: Vec<u64>,
+    cell_h_counts: Vec<u64>,
 }
 
 impl Sums {
@@ -149,15 +180,22 @@ impl Sums {
             h: vec![0.0; bins],
             counts: vec![0; bins],
             h_counts: vec![0; bins],
+            cell_h: vec![0.0; bins * CELL_GRADIENT_BINS],
+            cell_counts: vec![0; bins * CELL_GRADIENT_BINS],
+            cell_h_counts: vec![0; bins * CELL_GRADIENT_BINS],
         }
     }
 
-    fn add(&mut self, bin: usize, g: f64, h: Option<f64>) {
+    fn add(&mut self, bin: usize, g_bin: usize, g: f64, h: Option<f64>) {
+        let cell = bin + self.g.len() * g_bin;
         self.g[bin] += g;
         self.counts[bin] += 1;
+        self.cell_counts[cell] += 1;
         if let Some(h) = h {
             self.h[bin] += h;
             self.h_counts[bin] += 1;
+            self.cell_h[cell] += h;
+            self.cell_h_counts[cell] += 1;
         }
     }
 
@@ -168,12 +206,29 @@ impl Sums {
             self.counts[k] += other.counts[k];
             self.h_counts[k] += other.h_counts[k];
         }
+        for k in 0..self.cell_h.len() {
+            self.cell_h[k] += other.cell_h[k];
+            self.cell_counts[k] += other.cell_counts[k];
+            self.cell_h_counts[k] += other.cell_h_counts[k];
+        }
         self
     }
 
-    fn finish(self, value_range: [f64; 2]) -> BoundaryStats {
+    fn finish(self, value_range: [f64; 2], gradient_max: f64) -> BoundaryStats {
         let mean = |sum: f64, count: u64| if count > 0 { sum / count as f64 } else { 0.0 };
+        let cells = Cells {
+            gradient_bins: CELL_GRADIENT_BINS,
+            gradient_max,
+            h: self
+                .cell_h
+                .iter()
+                .zip(&self.cell_h_counts)
+                .map(|(&s, &c)| mean(s, c))
+                .collect(),
+            counts: self.cell_counts,
+        };
         BoundaryStats {
+            cells,
             value_range,
             g: self
                 .g
