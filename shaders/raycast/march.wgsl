@@ -1,6 +1,7 @@
-// Volume ray casting, stage 5 of 5: marching — the ray through the clip box (front to back,
-// early termination at OPAQUE_ENOUGH), the outline of the volume box, and compositing: the back
-// edges over the background, the volume over that, the front edges on top.
+// Volume ray casting, stage 5 of 5 (after query.wgsl): marching — the ray through the clip box
+// (front to back, early termination at OPAQUE_ENOUGH), the outline of the volume box, and
+// compositing: the back edges over the background, the volume over that, the front edges on
+// top; a query pipeline also feeds its query (query.wgsl) from the compositing loop.
 
 // Ray–box intersection with [lo, hi] (volume space): (t entry, t exit); empty when exit ≤ entry.
 fn ray_box(origin: vec3<f32>, inv: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>) -> vec2<f32> {
@@ -197,6 +198,8 @@ fn march(
     var g_prev_valid = false;
     // The first sample at which to look the brick distances up again (after an occupied brick).
     var look_from = 0u;
+    // The probe's finding (QUERY_PROBE pipelines only).
+    var probe = ProbeState(PROBE_NONE, 0.0, vec3<f32>(0.0), 0.0, 0.0);
     for (var k = 0u; k < steps; k = k + 1u) {
         let p = origin + dir * (t0 + f32(k) * step);
         if SKIPPING && k >= look_from {
@@ -305,6 +308,14 @@ fn march(
                 c = shade(c, g, to_eye, lit);
             }
         }
+        if QUERY == QUERY_VISIBILITY && c.a > 0.0 {
+            // A segment (pre-integrated) counts at its mean value, a sample at its own.
+            let s_bin = select(s, 0.5 * (s_prev + s), classify == CLASSIFY_TABLE);
+            visibility_add(s_bin, c.a * (1.0 - acc.a));
+        }
+        if QUERY == QUERY_PROBE {
+            probe = probe_step(probe, s, p, c.a * (1.0 - acc.a), acc.a + (1.0 - acc.a) * c.a);
+        }
         acc = acc + (1.0 - acc.a) * c;
         s_prev = s;
         g_prev = g;
@@ -312,6 +323,9 @@ fn march(
         if acc.a >= OPAQUE_ENOUGH {
             break;
         }
+    }
+    if QUERY == QUERY_PROBE {
+        probe_write(probe);
     }
     return acc;
 }

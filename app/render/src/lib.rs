@@ -12,6 +12,8 @@
 //!   .set_tf_lut / set_preclassified / set_tf2d / set_preint_table / set_iso_values
 //!   .render(&RenderParams) → Image         or .encode(..) into the renderer's own target
 //!                                          (light and occlusion passes first, when asked)
+//!   .visibility(..) / .probe(..)           the queries (query.rs), blocking; or
+//!   .start_query(..) + .poll_queries()     without waiting
 //! Uploaded::sync(renderer, tables, ..)     uploads only the SceneTables whose serial changed
 //! ViewportTarget::prepare / paint          a host's frame: sync, encode, submit; then Blit
 //! ```
@@ -30,6 +32,7 @@ pub mod offscreen;
 mod params;
 pub mod placement;
 pub mod preclass;
+pub mod query;
 pub mod raycast;
 pub mod recipe;
 mod renderer;
@@ -54,7 +57,7 @@ pub use params::{
 pub use placement::{AnatomicalView, Placement};
 pub use raycast::MAX_CLIP_PLANES;
 pub use recipe::{Recipe, View, step_len_world, table_range};
-pub use renderer::{MIN_EMPTY_FRACTION, Renderer};
+pub use renderer::{MIN_EMPTY_FRACTION, QueryRequest, QueryResult, Renderer};
 pub use scene_tables::{SceneTables, Uploaded, Versioned};
 pub use viewport_target::{PreparedFrame, ViewportTarget};
 pub use voltf_core::preset::{Light, Projection, Technique};

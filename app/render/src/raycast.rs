@@ -4,6 +4,8 @@
 use bytemuck::{Pod, Zeroable};
 use voltf_core::preset::Technique;
 
+pub use crate::query::QueryKind;
+
 /// The colour format the pass renders into.
 pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 
@@ -76,15 +78,17 @@ pub struct Variant {
     pub shadows: bool,
     /// Ambient occlusion from the occlusion volume.
     pub occlusion: bool,
+    /// What the pass answers besides the colour (`QUERY`; [`QueryKind::None`] in normal frames).
+    pub query: QueryKind,
 }
 
 impl Variant {
     /// How many variants there are.
-    pub const COUNT: usize = Classification::COUNT * 64;
+    pub const COUNT: usize = Classification::COUNT * 64 * QueryKind::COUNT;
 
     /// A dense index in `0..COUNT`.
     fn index(self) -> usize {
-        (((((self.classification as usize) * 2 + usize::from(self.shading)) * 2
+        ((((((self.classification as usize) * 2 + usize::from(self.shading)) * 2
             + usize::from(self.tricubic))
             * 2
             + usize::from(self.gradient_texture))
@@ -92,11 +96,13 @@ impl Variant {
             + usize::from(self.skipping))
             * 4
             + usize::from(self.shadows) * 2
-            + usize::from(self.occlusion)
+            + usize::from(self.occlusion))
+            * QueryKind::COUNT
+            + self.query as usize
     }
 
     /// The override constants.
-    fn constants(self) -> [(&'static str, f64); 7] {
+    fn constants(self) -> [(&'static str, f64); 8] {
         let filter = if self.tricubic {
             FILTER_TRICUBIC
         } else {
@@ -113,6 +119,7 @@ impl Variant {
             ("SKIPPING", f64::from(u8::from(self.skipping))),
             ("SHADOWS", f64::from(u8::from(self.shadows))),
             ("OCCLUSION", f64::from(u8::from(self.occlusion))),
+            ("QUERY", f64::from(self.query as u32)),
         ]
     }
 }
@@ -318,6 +325,17 @@ impl RaycastPipeline {
                 },
                 storage_entry(10),
                 storage_entry(11),
+                // The query buffer (`query.wgsl`): written by query pipelines only.
+                wgpu::BindGroupLayoutEntry {
+                    binding: 12,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: false },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
                 wgpu::BindGroupLayoutEntry {
                     binding: 8,
                     visibility: stages,

@@ -25,6 +25,11 @@ use crate::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
 use crate::tables::{self, TableTexture, Tf2dTexture};
 use crate::volume_texture::{self, VolumeTexture};
 
+mod query;
+
+pub use query::{QueryRequest, QueryResult};
+use query::{QueryPass, QuerySlots};
+
 /// Frames leap only when at least this fraction of the bricks is empty: the look-ups cost
 /// time of their own (on lavapipe a pre-integrated 128³ frame with no empty brick took 1.55×
 /// as long with them), which only enough empty space pays back.
@@ -58,6 +63,8 @@ pub struct Renderer {
     /// Bumped whenever a table or the iso values change (the light volumes' key).
     tables_generation: u64,
     last_frame: FrameInfo,
+    /// The visibility and probe passes' buffers and targets.
+    queries: QuerySlots,
 }
 
 /// The table a technique classifies with, for empty-space skipping.
@@ -161,6 +168,7 @@ impl Renderer {
             skip: std::array::from_fn(|_| [None, None]),
             skip_placeholder: SkipTexture::placeholder(device, queue)?,
             last_frame: FrameInfo::default(),
+            queries: QuerySlots::new(device),
         })
     }
 
@@ -343,7 +351,34 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
     ) -> Result<&wgpu::TextureView, RenderError> {
+        self.encode_pass(encoder, params, None)?;
+        let Some(target) = &self.target else {
+            return Err(RenderError::Params("no render target".to_owned()));
+        };
+        Ok(&target.view)
+    }
+
+    /// Records a frame ([`Renderer::encode`]) or, with `query`, a query pass into the query's
+    /// own uniforms, buffer and target.
+    fn encode_pass(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        params: &RenderParams,
+        query: Option<&QueryPass>,
+    ) -> Result<(), RenderError> {
         let (mut uniforms, mut info) = self.uniforms(params)?;
+        if let Some(query) = query {
+            query.adjust(&mut uniforms);
+        }
+        let uniform_buffer = match query {
+            Some(q) => self.queries.slot(q.kind).uniforms.clone(),
+            None => self.uniforms.clone(),
+        };
+        let query_buffer = self
+            .queries
+            .slot(query.map_or(crate::query::QueryKind::Visibility, |q| q.kind))
+            .storage
+            .clone();
         let skipping = match self.skip_texture(params)? {
             Some(skip) => {
                 info.empty_bricks = Some(skip.empty_fraction);
@@ -363,8 +398,8 @@ impl Renderer {
             let group = self.frame_bind_group(
                 params,
                 skipping,
-                self.lighting.placeholder(),
-                self.lighting.placeholder(),
+                [self.lighting.placeholder(), self.lighting.placeholder()],
+                [&uniform_buffer, &query_buffer],
             );
             let (built, rebuilt) =
                 self.lighting
@@ -377,11 +412,22 @@ impl Renderer {
         uniforms.occlusion_dims = grids.occlusion_dims;
         uniforms.shadow_strength = params.shadows.map_or(0.0, |s| s.strength.clamp(0.0, 1.0));
         uniforms.occlusion_strength = params.occlusion.map_or(0.0, |o| o.strength.clamp(0.0, 1.0));
-        self.last_frame = info;
         self.queue
-            .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
-        if self.target.as_ref().is_none_or(|t| t.size != params.size) {
-            self.target = Some(OffscreenTarget::new(&self.device, params.size)?);
+            .write_buffer(&uniform_buffer, 0, bytemuck::bytes_of(&uniforms));
+        let target_size = query.map_or(params.size, |q| q.target_size);
+        let target_slot = if let Some(q) = query {
+            self.queue.write_buffer(
+                &query_buffer,
+                0,
+                bytemuck::bytes_of(&q.initial_record(&self.gpu.texture)),
+            );
+            &mut self.queries.slot_mut(q.kind).target
+        } else {
+            self.last_frame = info;
+            &mut self.target
+        };
+        if target_slot.as_ref().is_none_or(|t| t.size != target_size) {
+            *target_slot = Some(OffscreenTarget::new(&self.device, target_size)?);
         }
         // Compiled on first use of the technique; a handle, cheap to clone.
         let device = &self.device;
@@ -394,17 +440,22 @@ impl Renderer {
             skipping,
             shadows: lit && params.shadows.is_some(),
             occlusion: lit && params.occlusion.is_some(),
+            query: query.map_or(crate::query::QueryKind::None, |q| q.kind),
         };
         let pipeline = captured(device, || slot.pipeline(device, variant).clone())
             .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
-        let Some(target) = &self.target else {
+        let target = match query {
+            Some(q) => &self.queries.slot(q.kind).target,
+            None => &self.target,
+        };
+        let Some(target) = target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
         let bind_group = self.frame_bind_group(
             params,
             skipping,
-            self.lighting.light_buffer(),
-            self.lighting.occlusion_buffer(),
+            [self.lighting.light_buffer(), self.lighting.occlusion_buffer()],
+            [&uniform_buffer, &query_buffer],
         );
         let record = |encoder: &mut wgpu::CommandEncoder| {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -429,16 +480,20 @@ impl Renderer {
         };
         captured(&self.device, || record(encoder))
             .map_err(|e| RenderError::Params(format!("the device refused the frame: {e}")))?;
-        Ok(&target.view)
+        if let Some(q) = query {
+            self.queries.slot(q.kind).copy_to_readback(encoder);
+        }
+        Ok(())
     }
 
-    /// The frame's bind group (group 0) with `light` and `occlusion` at the grids' bindings.
+    /// The frame's bind group (group 0) with `[light, occlusion]` at the grids' bindings and
+    /// `[uniforms, query]` at the uniform block's and the query buffer's.
     fn frame_bind_group(
         &self,
         params: &RenderParams,
         skipping: bool,
-        light: &wgpu::Buffer,
-        occlusion: &wgpu::Buffer,
+        [light, occlusion]: [&wgpu::Buffer; 2],
+        [uniforms, query]: [&wgpu::Buffer; 2],
     ) -> wgpu::BindGroup {
         let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
         let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
@@ -465,7 +520,7 @@ impl Renderer {
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
-                    resource: self.uniforms.as_entire_binding(),
+                    resource: uniforms.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
@@ -510,6 +565,10 @@ impl Renderer {
                 wgpu::BindGroupEntry {
                     binding: 11,
                     resource: occlusion.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 12,
+                    resource: query.as_entire_binding(),
                 },
             ],
         })
@@ -637,8 +696,8 @@ impl Renderer {
         let group = self.frame_bind_group(
             params,
             false,
-            self.lighting.placeholder(),
-            self.lighting.placeholder(),
+            [self.lighting.placeholder(), self.lighting.placeholder()],
+            [&self.uniforms, &self.queries.slot(crate::query::QueryKind::Visibility).storage],
         );
         self.lighting.invalidate();
         // Everything queued so far first, so the clock sees only the light passes.

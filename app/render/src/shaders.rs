@@ -24,13 +24,15 @@ macro_rules! joined {
     };
 }
 
-/// Volume ray casting: the full-screen triangle, then the five stages.
+/// Volume ray casting: the full-screen triangle, then the five stages (the queries before the
+/// march).
 pub const RAYCAST: ShaderModule = joined!("raycast":
     "fullscreen.wgsl",
     "raycast/params.wgsl",
     "raycast/reconstruct.wgsl",
     "raycast/classify.wgsl",
     "raycast/shade.wgsl",
+    "raycast/query.wgsl",
     "raycast/march.wgsl",
 );
 

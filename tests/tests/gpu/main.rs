@@ -8,6 +8,7 @@ mod intensity;
 mod jitter;
 mod orientation;
 mod projection;
+mod queries;
 mod recipe;
 mod render;
 mod shaders;
