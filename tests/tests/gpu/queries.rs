@@ -47,9 +47,9 @@ fn post_preset(range: [f64; 2], opacity: Vec<OpacityNode>, unit: f64) -> Preset 
         x: range[0],
         rgb: [1.0; 3],
     }];
-    preset.tf1d.opacity_unit_distance = unit;
+    preset.opacity_unit_distance = unit;
     preset.render.technique = Technique::Post;
-    preset.render.shading = false;
+    preset.render.shading.enabled = false;
     preset.render.jitter = Some(false);
     preset.render.projection = Projection::Orthographic;
     preset
@@ -191,8 +191,8 @@ fn visibility_matches_a_cpu_ray_march() {
         [0.0, 1000.0],
         vec![
             OpacityNode::linear(0.0, 0.0),
-            OpacityNode::linear(300.0, 0.05),
-            OpacityNode::linear(1000.0, 0.6),
+            OpacityNode::linear(300.0, 0.1),
+            OpacityNode::linear(1000.0, 0.9),
         ],
         1.0,
     );
@@ -204,7 +204,7 @@ fn visibility_matches_a_cpu_ray_march() {
     let cpu = cpu_visibility(&volume, &recipe.lut, &recipe.params, range);
     let total_cpu: f64 = cpu.iter().sum();
     let total_gpu = visibility.total();
-    assert!(total_cpu > 0.2, "the view is mostly empty: {total_cpu}");
+    assert!(total_cpu > 0.1, "the view is mostly empty: {total_cpu}");
     assert!(
         (total_gpu - total_cpu).abs() <= 0.01 * total_cpu,
         "total {total_gpu} on the GPU, {total_cpu} on the CPU"

@@ -13,6 +13,7 @@ use std::path::{Path, PathBuf};
 
 use voltf_render::blit::BlitUniforms;
 use voltf_render::light_volume::LightPassUniforms;
+use voltf_render::query::QueryRecord;
 use voltf_render::raycast::RaycastUniforms;
 use voltf_render::shaders::{ALL, BLIT, LIGHT, RAYCAST};
 
@@ -115,6 +116,14 @@ fn raycast_uniforms_match_the_wgsl_struct() {
     let (fields, size) = wgsl_layout(&module, "Params");
     assert_eq!(fields, rust_fields(RaycastUniforms::FIELDS));
     assert_eq!(size, size_of::<RaycastUniforms>());
+}
+
+#[test]
+fn the_query_record_matches_the_wgsl_struct() {
+    let module = validate(RAYCAST.name, RAYCAST.source).unwrap();
+    let (fields, size) = wgsl_layout(&module, "Query");
+    assert_eq!(fields, rust_fields(QueryRecord::FIELDS));
+    assert_eq!(size, size_of::<QueryRecord>());
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! The renderer's query passes (see [`crate::query`]): their buffers and targets, the pass's
 //! uniforms (the probe's one-pixel frustum), and the read-back, blocking or polled.
 
-use std::sync::mpsc::{Receiver, TryRecvError, channel};
+use std::sync::{Arc, Mutex, PoisonError};
 
 use bytemuck::Zeroable;
 
@@ -107,8 +107,12 @@ enum Decode {
 struct InFlight {
     tag: u64,
     decode: Decode,
-    mapped: Receiver<Result<(), wgpu::BufferAsyncError>>,
+    /// Set by the mapping's callback.
+    mapped: MapResult,
 }
+
+/// Where a read-back's mapping callback leaves its result.
+type MapResult = Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>>>;
 
 /// One query kind's buffers and target.
 pub(super) struct QuerySlot {
@@ -160,13 +164,12 @@ impl QuerySlot {
     /// flight).
     fn try_finish(&mut self) -> Option<(u64, Result<QueryResult, RenderError>)> {
         let flight = self.in_flight.as_ref()?;
-        let mapped = match flight.mapped.try_recv() {
-            Ok(result) => result.map_err(|e| RenderError::Readback(e.to_string())),
-            Err(TryRecvError::Empty) => return None,
-            Err(TryRecvError::Disconnected) => Err(RenderError::Readback(
-                "the query's read-back was dropped".to_owned(),
-            )),
-        };
+        let mapped = flight
+            .mapped
+            .lock()
+            .unwrap_or_else(PoisonError::into_inner)
+            .take()?
+            .map_err(|e| RenderError::Readback(e.to_string()));
         let flight = self.in_flight.take()?;
         let result = mapped.and_then(|()| {
             let record = {
@@ -306,12 +309,13 @@ impl Renderer {
         self.encode_pass(&mut encoder, &pass_params, Some(&pass))?;
         captured(&self.device, || self.queue.submit([encoder.finish()]))
             .map_err(|e| RenderError::Params(format!("the device refused the query: {e}")))?;
-        let (sender, mapped) = channel();
+        let mapped = MapResult::default();
+        let sender = Arc::clone(&mapped);
         let slot = self.queries.slot_mut(kind);
         slot.readback
             .slice(..)
             .map_async(wgpu::MapMode::Read, move |result| {
-                let _ = sender.send(result);
+                *sender.lock().unwrap_or_else(PoisonError::into_inner) = Some(result);
             });
         slot.in_flight = Some(InFlight {
             tag,
