@@ -59,6 +59,6 @@ pub use raycast::MAX_CLIP_PLANES;
 pub use recipe::{Recipe, View, step_len_world, table_range};
 pub use renderer::{MIN_EMPTY_FRACTION, QueryRequest, QueryResult, Renderer};
 pub use scene_tables::{SceneTables, Uploaded, Versioned};
-pub use viewport_target::{PreparedFrame, ViewportTarget};
+pub use viewport_target::{PreparedFrame, QueryNews, QueryWants, ViewportTarget};
 pub use voltf_core::preset::{Light, Projection, Technique};
 pub use volume_texture::VolumeTexture;

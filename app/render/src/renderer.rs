@@ -27,8 +27,8 @@ use crate::volume_texture::{self, VolumeTexture};
 
 mod query;
 
-pub use query::{QueryRequest, QueryResult};
 use query::{QueryPass, QuerySlots};
+pub use query::{QueryRequest, QueryResult};
 
 /// Frames leap only when at least this fraction of the bricks is empty: the look-ups cost
 /// time of their own (on lavapipe a pre-integrated 128³ frame with no empty brick took 1.55×
@@ -454,7 +454,10 @@ impl Renderer {
         let bind_group = self.frame_bind_group(
             params,
             skipping,
-            [self.lighting.light_buffer(), self.lighting.occlusion_buffer()],
+            [
+                self.lighting.light_buffer(),
+                self.lighting.occlusion_buffer(),
+            ],
             [&uniform_buffer, &query_buffer],
         );
         let record = |encoder: &mut wgpu::CommandEncoder| {
@@ -697,7 +700,13 @@ impl Renderer {
             params,
             false,
             [self.lighting.placeholder(), self.lighting.placeholder()],
-            [&self.uniforms, &self.queries.slot(crate::query::QueryKind::Visibility).storage],
+            [
+                &self.uniforms,
+                &self
+                    .queries
+                    .slot(crate::query::QueryKind::Visibility)
+                    .storage,
+            ],
         );
         self.lighting.invalidate();
         // Everything queued so far first, so the clock sees only the light passes.

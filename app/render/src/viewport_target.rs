@@ -14,7 +14,8 @@ use voltf_core::preset::Technique;
 use crate::error::RenderError;
 use crate::gpu_context::GpuContext;
 use crate::params::RenderParams;
-use crate::renderer::Renderer;
+use crate::query::{ProbeHit, VisibilityHistogram};
+use crate::renderer::{QueryRequest, QueryResult, Renderer};
 use crate::scene_tables::{SceneTables, Uploaded};
 
 /// What a prepared frame was, for the host to report.
@@ -48,6 +49,33 @@ pub struct ViewportTarget {
     binding: BlitBinding,
     /// The parameters and uploads of the frame in the target, to skip identical re-renders.
     last_frame: Option<(RenderParams, Uploaded)>,
+    /// The frame and request of the last visibility and probe queries started.
+    visibility_for: Option<(RenderParams, Uploaded, [f64; 2])>,
+    probe_for: Option<(RenderParams, Uploaded, [f64; 2])>,
+    /// Tags of the queries started: the probe's fraction of the frame by tag.
+    probe_tags: Vec<(u64, [f64; 2])>,
+    next_tag: u64,
+}
+
+/// The queries a host wants on the frame in the target ([`ViewportTarget::run_queries`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct QueryWants {
+    /// The probe at this point of the frame, as fractions of its width and height from the
+    /// top-left corner.
+    pub probe_at: Option<[f64; 2]>,
+    /// The visibility histogram over this value range (data units).
+    pub visibility_range: Option<[f64; 2]>,
+}
+
+/// Queries that finished since the last call.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct QueryNews {
+    /// A probe: the point it was asked at (see [`QueryWants::probe_at`]) and its finding.
+    pub probe: Option<([f64; 2], Option<ProbeHit>)>,
+    /// A visibility histogram.
+    pub visibility: Option<VisibilityHistogram>,
+    /// Whether a query is still in flight (poll again on a later frame).
+    pub pending: bool,
 }
 
 impl ViewportTarget {
@@ -59,6 +87,10 @@ impl ViewportTarget {
             uploaded: Uploaded::default(),
             binding: BlitBinding::new(&gpu.device),
             last_frame: None,
+            visibility_for: None,
+            probe_for: None,
+            probe_tags: Vec::new(),
+            next_tag: 0,
         })
     }
 
@@ -123,6 +155,59 @@ impl ViewportTarget {
             self.last_frame = None;
         }
         result
+    }
+
+    /// Picks up the queries finished by now (never waits: the host polls the device each
+    /// frame) and starts those `wants` asks for on the frame in the target, unless the same
+    /// was asked on the same frame already or one of that kind is in flight. Call after
+    /// [`ViewportTarget::prepare`].
+    pub fn run_queries(&mut self, wants: &QueryWants) -> Result<QueryNews, RenderError> {
+        let mut news = QueryNews::default();
+        for (tag, result) in self.renderer.poll_queries() {
+            match result? {
+                QueryResult::Visibility(v) => news.visibility = Some(v),
+                QueryResult::Probe(hit) => {
+                    if let Some(&(_, at)) = self.probe_tags.iter().find(|(t, _)| *t == tag) {
+                        news.probe = Some((at, hit));
+                    }
+                    self.probe_tags.retain(|(t, _)| *t > tag);
+                }
+            }
+        }
+        if let Some((params, used)) = self.last_frame {
+            if let Some(range) = wants.visibility_range {
+                let key = Some((params, used, range));
+                let request = QueryRequest::Visibility { range };
+                if self.visibility_for != key
+                    && self.renderer.start_query(&params, request, self.next_tag)?
+                {
+                    self.visibility_for = key;
+                    self.next_tag += 1;
+                }
+            }
+            if let Some(at) = wants.probe_at {
+                let key = Some((params, used, at));
+                let pixel = [
+                    at[0] * f64::from(params.size[0]),
+                    at[1] * f64::from(params.size[1]),
+                ];
+                let request = QueryRequest::Probe { pixel };
+                if self.probe_for != key
+                    && self.renderer.start_query(&params, request, self.next_tag)?
+                {
+                    self.probe_for = key;
+                    self.probe_tags.push((self.next_tag, at));
+                    self.next_tag += 1;
+                }
+            }
+        }
+        news.pending = [
+            QueryRequest::Visibility { range: [0.0, 1.0] },
+            QueryRequest::Probe { pixel: [0.0; 2] },
+        ]
+        .into_iter()
+        .any(|r| self.renderer.query_in_flight(r));
+        Ok(news)
     }
 
     /// Composites the last frame into the host's pass (nothing before the first frame).

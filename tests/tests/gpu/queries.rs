@@ -109,7 +109,12 @@ fn lut_alpha(lut: &Lut1d, value: f64) -> f64 {
 
 /// The CPU visibility histogram: per bin, Σ α·T over every pixel's samples, divided by the
 /// pixel count.
-fn cpu_visibility(volume: &Volume, lut: &Lut1d, params: &RenderParams, range: [f64; 2]) -> Vec<f64> {
+fn cpu_visibility(
+    volume: &Volume,
+    lut: &Lut1d,
+    params: &RenderParams,
+    range: [f64; 2],
+) -> Vec<f64> {
     let VoxelData::F32(data) = volume.data() else {
         panic!("an f32 volume");
     };
@@ -159,7 +164,11 @@ fn cpu_visibility(volume: &Volume, lut: &Lut1d, params: &RenderParams, range: [f
                 let p = origin + dir * (t0 + k as f64 * step);
                 let v = trilinear(volume, data, p);
                 let a = lut_alpha(lut, v).clamp(0.0, 1.0);
-                let alpha = if a >= 1.0 { 1.0 } else { 1.0 - (1.0 - a).powf(exponent) };
+                let alpha = if a >= 1.0 {
+                    1.0
+                } else {
+                    1.0 - (1.0 - a).powf(exponent)
+                };
                 let contribution = alpha * (1.0 - opacity);
                 let bin = ((v - range[0]) / (range[1] - range[0]) * VISIBILITY_BINS as f64)
                     .floor()
@@ -309,7 +318,10 @@ fn the_probe_finds_a_sphere_of_known_value() {
         hit.accumulated_opacity
     );
     assert!(
-        renderer.probe(&recipe.params, [1.0, 1.0]).unwrap().is_none(),
+        renderer
+            .probe(&recipe.params, [1.0, 1.0])
+            .unwrap()
+            .is_none(),
         "the corner ray misses the sphere"
     );
 
@@ -325,7 +337,10 @@ fn the_probe_finds_a_sphere_of_known_value() {
         let bright = image.pixel(x, 32)[0] >= 128;
         disagree += usize::from(probed != bright);
     }
-    assert!(disagree <= 1, "{disagree} pixels of the middle row disagree with the image");
+    assert!(
+        disagree <= 1,
+        "{disagree} pixels of the middle row disagree with the image"
+    );
 
     // Faint: 0.02 per unit distance never reaches ½ through 16 voxels.
     let faint = post_preset(
@@ -346,5 +361,8 @@ fn the_probe_finds_a_sphere_of_known_value() {
     assert_eq!(hit.kind, ProbeKind::MostContributing);
     assert!(hit.accumulated_opacity < 0.5);
     let radius = (DVec3::from_array(hit.voxel) - centre).length();
-    assert!(radius <= 8.5, "the most contributing sample is {radius} voxels out");
+    assert!(
+        radius <= 8.5,
+        "the most contributing sample is {radius} voxels out"
+    );
 }

@@ -24,7 +24,7 @@ use std::time::Instant;
 
 use voltf_core::Volume;
 use voltf_render::blit::Blit;
-use voltf_render::{GpuContext, RenderParams, SceneTables, ViewportTarget};
+use voltf_render::{GpuContext, QueryWants, RenderParams, SceneTables, ViewportTarget};
 
 use super::report::{DONE_LOG_LEN, SharedReport, read_report, with_report};
 
@@ -40,6 +40,9 @@ pub struct ViewportCallback {
     pub params: RenderParams,
     /// The rect's top-left corner and size, physical pixels (as egui-wgpu rounds them).
     pub rect_px: [f32; 4],
+    /// The probe and visibility queries to run on the frame (results arrive in the report on
+    /// later frames).
+    pub queries: QueryWants,
     /// Filled in by `prepare`.
     pub report: SharedReport,
 }
@@ -173,10 +176,22 @@ impl ViewportCallback {
                 }
             }
         };
-        let Some(frame) = target
+        let prepared = target
             .prepare(gpu, blit, &self.tables, &self.params, self.rect_px)
-            .map_err(|e| e.to_string())?
-        else {
+            .map_err(|e| e.to_string())?;
+        let news = target
+            .run_queries(&self.queries)
+            .map_err(|e| format!("query: {e}"))?;
+        with_report(&self.report, |r| {
+            r.queries_pending = news.pending;
+            if news.probe.is_some() {
+                r.probe = news.probe;
+            }
+            if news.visibility.is_some() {
+                r.visibility = news.visibility;
+            }
+        });
+        let Some(frame) = prepared else {
             return Ok(());
         };
         let submitted_at = Instant::now();

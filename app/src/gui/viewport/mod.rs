@@ -16,6 +16,7 @@ use voltf_core::preset::{AmbientOcclusion, Preset, Shadows};
 pub mod clip_planes;
 pub mod gpu_bridge;
 mod orientation_marker;
+pub mod probe;
 pub mod report;
 
 use clip_planes::ClipPlanes;
@@ -272,6 +273,8 @@ pub struct Viewport {
     pub last_rect: Option<egui::Rect>,
     ms_per_pixel: Option<f64>,
     last_interaction: Option<std::time::Instant>,
+    /// The probe under the pointer, the visibility request and Shift+click "classify here".
+    pub probing: probe::Probing,
 }
 
 impl Viewport {
@@ -302,6 +305,7 @@ impl Viewport {
             last_rect: None,
             ms_per_pixel: None,
             last_interaction: None,
+            probing: probe::Probing::default(),
         }
     }
 
@@ -650,6 +654,7 @@ impl Viewport {
 
         let report = self.report();
         self.track_latency(&report, generation);
+        self.probing.input(ui, &response, &report);
 
         let ppp = ui.ctx().pixels_per_point();
         let width_px = (rect.width() * ppp).round().max(1.0);
@@ -708,10 +713,19 @@ impl Viewport {
                 width_px,
                 height_px,
             ],
+            queries: self.probing.wants(
+                !interacting && !technique.is_intensity_projection(),
+                histogram_2d.value_range,
+            ),
             report: Arc::clone(&self.report),
         };
         ui.painter()
             .add(egui_wgpu::Callback::new_paint_callback(rect, callback));
+        if report.queries_pending || self.probing.waiting(&report) {
+            // Query results arrive on later frames.
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(30));
+        }
 
         let mut notes = Vec::new();
         if let Some(error) = &report.error {
@@ -772,6 +786,7 @@ impl Viewport {
         if self.show_debug {
             self.debug_overlay_ui(ui, rect, &report, scene);
         }
+        self.probing.readout_ui(ui, rect);
 
         if report.frames != self.frames_seen {
             self.frames_seen = report.frames;

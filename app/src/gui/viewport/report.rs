@@ -45,6 +45,12 @@ pub struct FrameReport {
     pub preclassify_ms: Option<f64>,
     /// The size of the last frame, pixels.
     pub size: [u32; 2],
+    /// The last probe: where it was asked (fractions of the frame) and what it found.
+    pub probe: Option<([f64; 2], Option<voltf_render::query::ProbeHit>)>,
+    /// The last visibility histogram.
+    pub visibility: Option<voltf_render::query::VisibilityHistogram>,
+    /// Whether a query is in flight (the widget keeps repainting to pick it up).
+    pub queries_pending: bool,
 }
 
 /// How many completed frames [`FrameReport::gpu_done_log`] keeps.

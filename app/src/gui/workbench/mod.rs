@@ -8,6 +8,7 @@ pub mod export;
 mod layout;
 mod load;
 mod menu;
+pub mod probe_link;
 mod restore;
 pub mod scene;
 pub mod session;
@@ -306,6 +307,8 @@ impl Workbench {
             );
         }
         self.apply_window_level();
+        // Issue 17: the viewport's probe and visibility histogram (probe_link.rs).
+        self.link_probe();
     }
 
     /// Applies the viewport's Ctrl+drag window/level to the document: one undo step per drag,

@@ -12,6 +12,7 @@ use voltf_core::preset::Preset;
 use voltf_core::tf::{Gaussian, OpacityNode, colormap};
 
 mod details;
+pub mod overlay;
 pub mod transform;
 
 use transform::{PlotTransform1d, PositionMap};
@@ -86,6 +87,8 @@ pub struct Tf1dEditor {
     color_drag: Option<usize>,
     transform: Option<PlotTransform1d>,
     color_bar: Option<Rect>,
+    /// The viewport's visibility histogram and probe, drawn over the plot.
+    pub overlay: overlay::Overlay1d,
 }
 
 impl Tf1dEditor {
@@ -135,6 +138,7 @@ impl Tf1dEditor {
         );
         self.context_menu(&response, doc);
         paint_plot(ui, rect, &transform, doc.preset(), &map, histogram, self);
+        overlay::overlay_ui(&ui.painter_at(rect), &transform, &self.overlay);
 
         self.color_bar_ui(ui, doc, &transform, &map);
         ui.add_space(4.0);
@@ -232,6 +236,10 @@ impl Tf1dEditor {
                 .on_hover_text("Opacity axis on a log scale from 0.001 to 1");
             ui.checkbox(&mut self.linear_histogram, "linear counts")
                 .on_hover_text("Histogram as voxel counts instead of log(1 + count)");
+            ui.checkbox(&mut self.overlay.show_visibility, "visibility")
+                .on_hover_text(
+                    "Over the histogram, what the view shows of each value (Correa & Ma): the                      sum of opacity x transparency in front over the samples of each bin,                      computed by the ray caster once the view is still, scaled to its peak",
+                );
             if ui
                 .button("+ Gaussian")
                 .on_hover_text("Add a Gaussian opacity bump in the middle of the view")

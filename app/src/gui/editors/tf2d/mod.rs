@@ -12,6 +12,7 @@ use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::preset::{Positions, Preset};
 use voltf_core::tf::two_d::{Domain2d, Hit, HitTarget, Widget2d};
 
+pub mod overlay;
 mod paint;
 pub mod transform;
 
@@ -98,6 +99,9 @@ pub struct Tf2dEditor {
     pub drawing: Option<Vec<[f64; 2]>>,
     transform: Option<PlotTransform2d>,
     textures: Tf2dTextures,
+    /// The viewport's probe at (value, |∇|), data units, drawn as a cross (set by the
+    /// workbench each frame).
+    pub probe_point: Option<[f64; 2]>,
 }
 
 /// The plane the editor shows for `preset` over `histogram`: the preset's value domain (the
@@ -236,6 +240,17 @@ impl Tf2dEditor {
             self.selection,
             &mut self.textures,
         );
+        if let Some([value, gradient]) = self.probe_point {
+            let map = crate::gui::editors::tf1d::transform::PositionMap::new(
+                doc.preset(),
+                histogram.value_range,
+            );
+            overlay::probe_cross_ui(
+                &ui.painter_at(rect),
+                &transform,
+                [map.from_data(value), gradient],
+            );
+        }
         if let Some(points) = drawing {
             let painter = ui.painter_at(rect);
             let screen: Vec<Pos2> = points.iter().map(|&p| transform.screen(p)).collect();

@@ -1,0 +1,87 @@
+//! What the 1D editor draws over its plot from the viewport's queries: the visibility
+//! histogram (Correa & Ma, IEEE TVCG 2011: per value bin, Σ α·T of its samples in the current
+//! view) as a second curve over the value histogram — "what you see" over "what there is" —
+//! normalised to its largest bin, and the probed value as a vertical line.
+
+use egui::{Align2, Color32, FontId, Painter, Shape, Stroke, pos2};
+use voltf_render::query::VisibilityHistogram;
+
+use super::transform::PlotTransform1d;
+use crate::gui::viewport::probe::PROBE_COLOR;
+
+/// The visibility curve's colour.
+pub const VISIBILITY_COLOR: Color32 = Color32::from_rgb(255, 170, 40);
+
+/// The viewport's findings the 1D editor shows (set by the workbench each frame).
+#[derive(Clone, Debug, Default)]
+pub struct Overlay1d {
+    /// Show the visibility histogram (the toolbar's checkbox; the viewport computes it while
+    /// this is on).
+    pub show_visibility: bool,
+    /// The last visibility histogram of the main viewport.
+    pub visibility: Option<VisibilityHistogram>,
+    /// The value under the viewport's pointer (data units).
+    pub probe_value: Option<f64>,
+}
+
+/// Draws `overlay` over the plot of `t`.
+pub fn overlay_ui(painter: &Painter, t: &PlotTransform1d, overlay: &Overlay1d) {
+    if overlay.show_visibility
+        && let Some(v) = &overlay.visibility
+    {
+        visibility_ui(painter, t, v);
+    }
+    if let Some(value) = overlay.probe_value {
+        let x = t.screen_x(value);
+        let rect = t.rect;
+        painter.line_segment(
+            [pos2(x, rect.top()), pos2(x, rect.bottom())],
+            Stroke::new(1.5, PROBE_COLOR),
+        );
+        painter.text(
+            pos2(x + 3.0, rect.top() + 2.0),
+            Align2::LEFT_TOP,
+            format!("probe {value:.4}"),
+            FontId::proportional(11.0),
+            PROBE_COLOR,
+        );
+    }
+}
+
+/// The visibility curve (a step per bin, its largest bin at the plot's top) and its legend.
+fn visibility_ui(painter: &Painter, t: &PlotTransform1d, v: &VisibilityHistogram) {
+    let rect = t.rect;
+    let max = v.max();
+    let total = v.total();
+    if max <= 0.0 || v.bins.is_empty() {
+        painter.text(
+            pos2(rect.right() - 4.0, rect.top() + 2.0),
+            Align2::RIGHT_TOP,
+            "visibility: nothing visible",
+            FontId::proportional(11.0),
+            VISIBILITY_COLOR,
+        );
+        return;
+    }
+    let [lo, hi] = v.range;
+    let bin_width = (hi - lo) / v.bins.len() as f64;
+    let mut points = Vec::with_capacity(2 * v.bins.len());
+    for (k, &b) in v.bins.iter().enumerate() {
+        let y = rect.bottom() - (b / max) as f32 * rect.height();
+        let x0 = t.screen_x(lo + bin_width * k as f64);
+        let x1 = t.screen_x(lo + bin_width * (k + 1) as f64);
+        points.push(pos2(x0, y));
+        points.push(pos2(x1, y));
+    }
+    painter.add(Shape::line(points, Stroke::new(1.5, VISIBILITY_COLOR)));
+    painter.text(
+        pos2(rect.right() - 4.0, rect.top() + 2.0),
+        Align2::RIGHT_TOP,
+        format!(
+            "visibility (sum a*T per bin, peak = {:.0} % of what the view shows)",
+            100.0 * max / total
+        ),
+        FontId::proportional(11.0),
+        VISIBILITY_COLOR,
+    );
+}
