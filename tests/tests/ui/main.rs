@@ -7,6 +7,7 @@ mod document;
 mod editors;
 mod loading;
 mod panels;
+mod probe;
 mod session;
 mod snapshots;
 mod support;

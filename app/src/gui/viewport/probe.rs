@@ -66,10 +66,15 @@ impl Probing {
         let arrived = report
             .probe
             .filter(|(at, _)| same_point(*at, self.hover_at));
+        let before = self.hit;
         if let Some((_, hit)) = arrived {
             self.hit = hit;
         } else if self.hover_at.is_none() {
             self.hit = None;
+        }
+        if self.hit != before {
+            // The editors (drawn before the viewport) show it on the next frame.
+            ui.ctx().request_repaint();
         }
         if response.clicked()
             && ui.input(|i| i.modifiers.shift)

@@ -238,7 +238,10 @@ impl Tf1dEditor {
                 .on_hover_text("Histogram as voxel counts instead of log(1 + count)");
             ui.checkbox(&mut self.overlay.show_visibility, "visibility")
                 .on_hover_text(
-                    "Over the histogram, what the view shows of each value (Correa & Ma): the                      sum of opacity x transparency in front over the samples of each bin,                      computed by the ray caster once the view is still, scaled to its peak",
+                    "Over the histogram, what the view shows of each value (Correa & Ma 2011): \
+                     per bin the sum of opacity x transparency in front over its samples, \
+                     computed by the ray caster once the view is still, scaled to its largest \
+                     bin; the legend gives that bin's share of the whole",
                 );
             if ui
                 .button("+ Gaussian")

@@ -39,8 +39,8 @@ pub fn overlay_ui(painter: &Painter, t: &PlotTransform1d, overlay: &Overlay1d) {
             Stroke::new(1.5, PROBE_COLOR),
         );
         painter.text(
-            pos2(x + 3.0, rect.top() + 2.0),
-            Align2::LEFT_TOP,
+            pos2(x + 3.0, rect.bottom() - 2.0),
+            Align2::LEFT_BOTTOM,
             format!("probe {value:.4}"),
             FontId::proportional(11.0),
             PROBE_COLOR,
@@ -48,7 +48,9 @@ pub fn overlay_ui(painter: &Painter, t: &PlotTransform1d, overlay: &Overlay1d) {
     }
 }
 
-/// The visibility curve (a step per bin, its largest bin at the plot's top) and its legend.
+/// The visibility curve (a step per bin, its largest bin at the plot's top) and its legend: the
+/// largest bin's share of the whole visibility (of Σ α·T over every bin, the view's mean
+/// opacity).
 fn visibility_ui(painter: &Painter, t: &PlotTransform1d, v: &VisibilityHistogram) {
     let rect = t.rect;
     let max = v.max();
@@ -77,10 +79,7 @@ fn visibility_ui(painter: &Painter, t: &PlotTransform1d, v: &VisibilityHistogram
     painter.text(
         pos2(rect.right() - 4.0, rect.top() + 2.0),
         Align2::RIGHT_TOP,
-        format!(
-            "visibility (sum a*T per bin, peak = {:.0} % of what the view shows)",
-            100.0 * max / total
-        ),
+        format!("visibility, peak bin {:.0} %", 100.0 * max / total),
         FontId::proportional(11.0),
         VISIBILITY_COLOR,
     );
