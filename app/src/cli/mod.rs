@@ -10,6 +10,7 @@ pub mod info;
 pub mod preintegrate;
 pub mod preset;
 pub mod render;
+mod render_query;
 pub mod suggest;
 mod volume_args;
 

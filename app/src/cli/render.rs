@@ -181,6 +181,16 @@ pub struct RenderArgs {
     #[arg(long)]
     time: bool,
 
+    /// Probe the ray through pixel X,Y of the frame (from the top-left corner) and print it as
+    /// JSON: the sample where the opacity reaches ½, else the most contributing one.
+    #[arg(long, value_name = "X,Y", value_parser = super::render_query::parse_pixel)]
+    probe: Option<[f64; 2]>,
+
+    /// Write the frame's visibility histogram (Correa & Ma: Σ α·T per value bin, 256 bins over
+    /// the volume's range) as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    visibility: Option<PathBuf>,
+
     /// Output PNG (RGBA8, straight alpha 255), written atomically.
     #[arg(long)]
     out: PathBuf,
@@ -552,6 +562,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         anyhow::bail!("no frame was rendered");
     };
     crate::png::write_rgba8(&args.out, image.size, &image.rgba8)?;
+    super::render_query::run(
+        &mut renderer,
+        &volume,
+        &params,
+        args.probe,
+        args.visibility.as_deref(),
+        args.time,
+    )?;
 
     if args.time {
         frame_ms.sort_by(f64::total_cmp);
