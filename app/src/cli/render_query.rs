@@ -64,7 +64,11 @@ pub fn visibility_json(v: &VisibilityHistogram) -> serde_json::Value {
 /// single value to ±0.5, as the histograms).
 fn bin_range(volume: &Volume) -> [f64; 2] {
     let [lo, hi] = volume.range();
-    if hi > lo { [lo, hi] } else { [lo - 0.5, hi + 0.5] }
+    if hi > lo {
+        [lo, hi]
+    } else {
+        [lo - 0.5, hi + 0.5]
+    }
 }
 
 /// Runs the queries asked for on the frame of `params`.
@@ -101,9 +105,7 @@ pub fn run(
             result = Some(
                 renderer
                     .visibility(params, bin_range(volume))
-                    .with_context(|| {
-                        format!("{}: cannot compute the visibility", volume.name())
-                    })?,
+                    .with_context(|| format!("{}: cannot compute the visibility", volume.name()))?,
             );
             ms.push(start.elapsed().as_secs_f64() * 1e3);
         }
