@@ -5,7 +5,11 @@
 //! step, and the 1D editor's "visibility" checkbox makes the viewport compute the visibility
 //! histogram once the view is still.
 
-#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and exact values are the point"
+)]
 
 use std::time::{Duration, Instant};
 
