@@ -6,3 +6,4 @@ mod general;
 mod preintegrate;
 mod preset;
 mod render;
+mod render_query;
