@@ -1,6 +1,8 @@
 //! The ray-casting pass: the joined `shaders/raycast/*.wgsl` ([`crate::shaders::RAYCAST`]), its
 //! uniform block and bind group layout, and one pipeline per [`Variant`].
 
+use std::sync::{Arc, Mutex, PoisonError};
+
 use bytemuck::{Pod, Zeroable};
 use voltf_core::preset::Technique;
 
@@ -264,7 +266,13 @@ pub struct RaycastPipeline {
     /// One full-screen-triangle pipeline per technique × shading × filter × gradient source,
     /// compiled on first use.
     pipelines: [Option<wgpu::RenderPipeline>; Variant::COUNT],
+    /// Pipelines being compiled on a worker thread ([`RaycastPipeline::pipeline_if_ready`]),
+    /// by slot.
+    compiling: Vec<(usize, CompiledCell)>,
 }
+
+/// Where a worker thread leaves the pipeline it compiled.
+type CompiledCell = Arc<Mutex<Option<wgpu::RenderPipeline>>>;
 
 impl RaycastPipeline {
     /// Compiles the shader for [`TARGET_FORMAT`] (the pipelines follow on first use);
@@ -394,43 +402,94 @@ impl RaycastPipeline {
             layout,
             module,
             pipelines: std::array::from_fn(|_| None),
+            compiling: Vec::new(),
         }
+    }
+
+    /// The pipeline of `variant` if it is compiled; else `None`, and it is compiled on a worker
+    /// thread (started once), so the caller's thread never waits for the shader compiler (the
+    /// queries' pipelines, asked for from the UI thread).
+    pub fn pipeline_if_ready(
+        &mut self,
+        device: &wgpu::Device,
+        variant: Variant,
+    ) -> Option<wgpu::RenderPipeline> {
+        let slot = variant.index();
+        if let Some(pipeline) = &self.pipelines[slot] {
+            return Some(pipeline.clone());
+        }
+        if let Some(k) = self.compiling.iter().position(|(s, _)| *s == slot) {
+            let done = self.compiling[k]
+                .1
+                .lock()
+                .unwrap_or_else(PoisonError::into_inner)
+                .take()?;
+            self.compiling.swap_remove(k);
+            self.pipelines[slot] = Some(done.clone());
+            return Some(done);
+        }
+        let cell = CompiledCell::default();
+        let out = Arc::clone(&cell);
+        let (worker_device, layout, module) =
+            (device.clone(), self.layout.clone(), self.module.clone());
+        let spawned = std::thread::Builder::new()
+            .name("raycast pipeline".to_owned())
+            .spawn(move || {
+                let pipeline = create_pipeline(&worker_device, &layout, &module, variant);
+                *out.lock().unwrap_or_else(PoisonError::into_inner) = Some(pipeline);
+            });
+        if spawned.is_err() {
+            // No thread to be had: compile here.
+            let pipeline = create_pipeline(device, &self.layout, &self.module, variant);
+            self.pipelines[slot] = Some(pipeline.clone());
+            return Some(pipeline);
+        }
+        self.compiling.push((slot, cell));
+        None
     }
 
     /// The pipeline of `variant`, compiled on first use.
     pub fn pipeline(&mut self, device: &wgpu::Device, variant: Variant) -> &wgpu::RenderPipeline {
         let slot = variant.index();
         let (layout, module) = (&self.layout, &self.module);
-        self.pipelines[slot].get_or_insert_with(|| {
-            let constants = variant.constants();
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("raycast"),
-                layout: Some(layout),
-                vertex: wgpu::VertexState {
-                    module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &constants,
-                        ..Default::default()
-                    },
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: TARGET_FORMAT,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        })
+        self.pipelines[slot].get_or_insert_with(|| create_pipeline(device, layout, module, variant))
     }
+}
+
+/// Compiles the pipeline of `variant`.
+fn create_pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    variant: Variant,
+) -> wgpu::RenderPipeline {
+    let constants = variant.constants();
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("raycast"),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some("vs_main"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some("fs_main"),
+            compilation_options: wgpu::PipelineCompilationOptions {
+                constants: &constants,
+                ..Default::default()
+            },
+            targets: &[Some(wgpu::ColorTargetState {
+                format: TARGET_FORMAT,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
 }

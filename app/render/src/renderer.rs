@@ -359,13 +359,14 @@ impl Renderer {
     }
 
     /// Records a frame ([`Renderer::encode`]) or, with `query`, a query pass into the query's
-    /// own uniforms, buffer and target.
+    /// own uniforms, buffer and target. `Ok(false)`, with nothing recorded, while a query's
+    /// pipeline is still compiling on its worker thread.
     fn encode_pass(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
         query: Option<&QueryPass>,
-    ) -> Result<(), RenderError> {
+    ) -> Result<bool, RenderError> {
         let (mut uniforms, mut info) = self.uniforms(params)?;
         if let Some(query) = query {
             query.adjust(&mut uniforms);
@@ -391,6 +392,25 @@ impl Renderer {
         let classification = Classification::of(params.technique);
         let lit = !params.technique.is_intensity_projection()
             && (params.shadows.is_some() || params.occlusion.is_some());
+        let variant = Variant {
+            classification,
+            shading: params.shading,
+            tricubic: params.filter == Filter::TricubicBspline,
+            gradient_texture,
+            skipping,
+            shadows: lit && params.shadows.is_some(),
+            occlusion: lit && params.occlusion.is_some(),
+            query: query.map_or(crate::query::QueryKind::None, |q| q.kind),
+        };
+        // A query's pipeline compiles off the caller's (the UI's) thread; until it is ready
+        // nothing is recorded (before the light passes, which mark their grids built).
+        let ready = match query {
+            Some(_) => match self.pipeline.pipeline_if_ready(&self.device, variant) {
+                Some(pipeline) => Some(pipeline),
+                None => return Ok(false),
+            },
+            None => None,
+        };
         let mut grids = LightGrids::default();
         if lit {
             let request =
@@ -432,18 +452,12 @@ impl Renderer {
         // Compiled on first use of the technique; a handle, cheap to clone.
         let device = &self.device;
         let slot = &mut self.pipeline;
-        let variant = Variant {
-            classification,
-            shading: params.shading,
-            tricubic: params.filter == Filter::TricubicBspline,
-            gradient_texture,
-            skipping,
-            shadows: lit && params.shadows.is_some(),
-            occlusion: lit && params.occlusion.is_some(),
-            query: query.map_or(crate::query::QueryKind::None, |q| q.kind),
+        let pipeline = match ready {
+            Some(pipeline) => pipeline,
+            None => captured(device, || slot.pipeline(device, variant).clone()).map_err(|e| {
+                RenderError::Params(format!("the ray-casting pipeline failed: {e}"))
+            })?,
         };
-        let pipeline = captured(device, || slot.pipeline(device, variant).clone())
-            .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let target = match query {
             Some(q) => &self.queries.slot(q.kind).target,
             None => &self.target,
@@ -486,7 +500,7 @@ impl Renderer {
         if let Some(q) = query {
             self.queries.slot(q.kind).copy_to_readback(encoder);
         }
-        Ok(())
+        Ok(true)
     }
 
     /// The frame's bind group (group 0) with `[light, occlusion]` at the grids' bindings and

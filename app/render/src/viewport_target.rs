@@ -159,7 +159,8 @@ impl ViewportTarget {
 
     /// Picks up the queries finished by now (never waits: the host polls the device each
     /// frame) and starts those `wants` asks for on the frame in the target, unless the same
-    /// was asked on the same frame already or one of that kind is in flight. Call after
+    /// was asked on the same frame already; one whose kind is in flight, or whose pipeline is
+    /// still compiling (on a worker thread), is started on a later call. Call after
     /// [`ViewportTarget::prepare`].
     pub fn run_queries(&mut self, wants: &QueryWants) -> Result<QueryNews, RenderError> {
         let mut news = QueryNews::default();
@@ -174,15 +175,20 @@ impl ViewportTarget {
                 }
             }
         }
+        // A wanted query not started yet (one of its kind in flight, or its pipeline
+        // compiling): the host keeps polling.
+        let mut deferred = false;
         if let Some((params, used)) = self.last_frame {
             if let Some(range) = wants.visibility_range {
                 let key = Some((params, used, range));
                 let request = QueryRequest::Visibility { range };
-                if self.visibility_for != key
-                    && self.renderer.start_query(&params, request, self.next_tag)?
-                {
-                    self.visibility_for = key;
-                    self.next_tag += 1;
+                if self.visibility_for != key {
+                    if self.renderer.start_query(&params, request, self.next_tag)? {
+                        self.visibility_for = key;
+                        self.next_tag += 1;
+                    } else {
+                        deferred = true;
+                    }
                 }
             }
             if let Some(at) = wants.probe_at {
@@ -192,21 +198,24 @@ impl ViewportTarget {
                     at[1] * f64::from(params.size[1]),
                 ];
                 let request = QueryRequest::Probe { pixel };
-                if self.probe_for != key
-                    && self.renderer.start_query(&params, request, self.next_tag)?
-                {
-                    self.probe_for = key;
-                    self.probe_tags.push((self.next_tag, at));
-                    self.next_tag += 1;
+                if self.probe_for != key {
+                    if self.renderer.start_query(&params, request, self.next_tag)? {
+                        self.probe_for = key;
+                        self.probe_tags.push((self.next_tag, at));
+                        self.next_tag += 1;
+                    } else {
+                        deferred = true;
+                    }
                 }
             }
         }
-        news.pending = [
-            QueryRequest::Visibility { range: [0.0, 1.0] },
-            QueryRequest::Probe { pixel: [0.0; 2] },
-        ]
-        .into_iter()
-        .any(|r| self.renderer.query_in_flight(r));
+        news.pending = deferred
+            || [
+                QueryRequest::Visibility { range: [0.0, 1.0] },
+                QueryRequest::Probe { pixel: [0.0; 2] },
+            ]
+            .into_iter()
+            .any(|r| self.renderer.query_in_flight(r));
         Ok(news)
     }
 

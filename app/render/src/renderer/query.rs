@@ -234,7 +234,8 @@ impl Renderer {
     /// Records and submits `request` for the frame `params` would draw, and starts mapping
     /// its read-back; never waits. `tag` comes back with the result from
     /// [`Renderer::poll_queries`]. `Ok(false)` when that kind's previous query is still in
-    /// flight (nothing is started). An intensity projection answers an empty probe and
+    /// flight or its pipeline is still compiling on a worker thread (nothing is started; ask
+    /// again later). An intensity projection answers an empty probe and
     /// visibility histogram.
     pub fn start_query(
         &mut self,
@@ -306,7 +307,10 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("raycast query"),
             });
-        self.encode_pass(&mut encoder, &pass_params, Some(&pass))?;
+        if !self.encode_pass(&mut encoder, &pass_params, Some(&pass))? {
+            // Its pipeline is compiling (on a worker thread): ask again on a later frame.
+            return Ok(false);
+        }
         captured(&self.device, || self.queue.submit([encoder.finish()]))
             .map_err(|e| RenderError::Params(format!("the device refused the query: {e}")))?;
         let mapped = MapResult::default();
@@ -346,7 +350,10 @@ impl Renderer {
             self.wait()?;
             let _ = self.queries.slot_mut(kind).try_finish();
         }
-        self.start_query(params, request, 0)?;
+        // The first query of a variant waits here for its pipeline's worker thread.
+        while !self.start_query(params, request, 0)? {
+            std::thread::sleep(std::time::Duration::from_millis(2));
+        }
         self.wait()?;
         match self.queries.slot_mut(kind).try_finish() {
             Some((_, result)) => result,
