@@ -9,6 +9,7 @@ mod editors;
 mod library;
 mod loading;
 mod panels;
+mod probe;
 mod session;
 mod snapshots;
 mod support;
