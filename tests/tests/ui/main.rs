@@ -2,6 +2,7 @@
 //! snapshots, the GPU viewport, compare mode, the session and the whole-window snapshot (one
 //! test binary; `support` holds the shared harness helpers).
 
+mod app_support;
 mod compare;
 mod dock;
 mod document;

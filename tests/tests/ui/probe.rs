@@ -11,8 +11,7 @@
     reason = "test code: a panic is a failure, and exact values are the point"
 )]
 
-use std::time::{Duration, Instant};
-
+use crate::app_support::{app, step_until};
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
 use voltf::gui::WorkbenchApp;
@@ -21,41 +20,6 @@ use voltf_core::Volume;
 use voltf_core::tf::{OpacityNode, WidgetShape};
 use voltf_render::Technique;
 use voltf_render::query::ProbeHit;
-use voltf_tests::gpu::test_gpu;
-
-fn app(volume: &'static str, test: &str) -> Option<Harness<'static, WorkbenchApp>> {
-    test_gpu(test)?;
-    Some(
-        Harness::builder()
-            .with_size(egui::vec2(1200.0, 800.0))
-            .wgpu()
-            .build_eframe(move |cc| WorkbenchApp::with_session(cc, volume, None)),
-    )
-}
-
-/// Steps and renders (sleeping between frames, as time passes in the window) until `done`.
-fn step_until(
-    harness: &mut Harness<'_, WorkbenchApp>,
-    what: &str,
-    mut done: impl FnMut(&WorkbenchApp) -> bool,
-) {
-    let start = Instant::now();
-    while !done(harness.state()) {
-        harness.step();
-        // The bridge draws (and polls the device for the queries) when the harness renders.
-        harness.render().expect("the wgpu harness renders");
-        assert!(
-            harness.state().workbench.error.is_none(),
-            "the app reported an error: {:?}",
-            harness.state().workbench.error
-        );
-        assert!(
-            start.elapsed() < Duration::from_mins(2),
-            "{what} never happened"
-        );
-        std::thread::sleep(Duration::from_millis(10));
-    }
-}
 
 fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
     step_until(harness, "the sample and its tables getting ready", |app| {

@@ -11,23 +11,12 @@
 
 use std::time::{Duration, Instant};
 
+use crate::app_support::app;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use voltf::gui::WorkbenchApp;
 use voltf::gui::workbench::scene::TableState;
 use voltf_render::Technique;
-use voltf_tests::gpu::test_gpu;
-
-/// A harness on the real app with the wgpu renderer, or `None` (loudly) without an adapter.
-fn app(volume: &'static str, test: &str) -> Option<Harness<'static, WorkbenchApp>> {
-    // The same adapter check as the other GPU tests (fails under VOLTF_REQUIRE_GPU=1).
-    test_gpu(test)?;
-    let harness = Harness::builder()
-        .with_size(egui::vec2(1200.0, 800.0))
-        .wgpu()
-        .build_eframe(move |cc| WorkbenchApp::with_session(cc, volume, None));
-    Some(harness)
-}
 
 /// Steps until the volume is loaded and the viewport's tables are ready.
 fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {

@@ -1,0 +1,43 @@
+//! What the tests of the real app share: the app in egui_kittest's wgpu harness, and stepping
+//! it until something happens.
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use voltf::gui::WorkbenchApp;
+use voltf_tests::gpu::test_gpu;
+
+/// A harness on the real app with the wgpu renderer, or `None` (loudly) without an adapter.
+pub fn app(volume: &'static str, test: &str) -> Option<Harness<'static, WorkbenchApp>> {
+    test_gpu(test)?;
+    Some(
+        Harness::builder()
+            .with_size(egui::vec2(1200.0, 800.0))
+            .wgpu()
+            .build_eframe(move |cc| WorkbenchApp::with_session(cc, volume, None)),
+    )
+}
+
+/// Steps and renders (sleeping between frames, as time passes in the window) until `done`.
+pub fn step_until(
+    harness: &mut Harness<'_, WorkbenchApp>,
+    what: &str,
+    mut done: impl FnMut(&WorkbenchApp) -> bool,
+) {
+    let start = Instant::now();
+    while !done(harness.state()) {
+        harness.step();
+        // The bridge draws (and polls the device for the queries) when the harness renders.
+        harness.render().expect("the wgpu harness renders");
+        assert!(
+            harness.state().workbench.error.is_none(),
+            "the app reported an error: {:?}",
+            harness.state().workbench.error
+        );
+        assert!(
+            start.elapsed() < Duration::from_mins(2),
+            "{what} never happened"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+}
