@@ -364,3 +364,21 @@ fn suggest_and_suggest_widgets_place_the_boundaries_in_one_undo_step_each() {
     harness.state_mut().doc.undo();
     assert_eq!(harness.state().doc.preset().tf1d.opacity.len(), 2);
 }
+
+#[test]
+fn suggest_uses_the_tent_the_user_sets() {
+    let stats = crate::support::boundary();
+    let sigma = stats.sigma();
+    let mut harness = harness(Preset::default(), default_size());
+    harness.state_mut().editors.tf1d.suggest = voltf::gui::editors::tf1d::SuggestTent {
+        width_sigmas: 2.0,
+        height: 0.3,
+    };
+    harness.get_by_label("Suggest").click();
+    harness.run_steps(2);
+    let want = voltf_core::tf::suggest::suggested_opacity(stats, 2.0 * sigma, 0.3);
+    let got = &harness.state().doc.preset().tf1d.opacity;
+    assert_eq!(got, &want);
+    let top = got.iter().map(|n| n.a).fold(0.0, f64::max);
+    assert!((top - 0.3).abs() < 0.05, "the tallest node is {top}");
+}

@@ -20,8 +20,27 @@ use transform::{PlotTransform1d, PositionMap};
 use super::shared::{GRAB_RADIUS, ZOOM_FRACTION, color32};
 use crate::gui::document::Document;
 
-/// The opacity at a suggested boundary's centre.
+/// The opacity at a suggested boundary's centre, by default.
 pub const SUGGEST_HEIGHT: f64 = 0.6;
+
+/// The tent "Suggest" places on each boundary (Kindlmann & Durkin's b): its half width in
+/// boundary widths σ and its height.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SuggestTent {
+    /// Half width, in σ.
+    pub width_sigmas: f64,
+    /// Opacity at a boundary's centre.
+    pub height: f64,
+}
+
+impl Default for SuggestTent {
+    fn default() -> Self {
+        Self {
+            width_sigmas: 1.0,
+            height: SUGGEST_HEIGHT,
+        }
+    }
+}
 
 /// Height of the opacity plot, points.
 const PLOT_HEIGHT: f32 = 190.0;
@@ -89,6 +108,8 @@ pub struct Tf1dEditor {
     color_bar: Option<Rect>,
     /// The viewport's visibility histogram and probe, drawn over the plot.
     pub overlay: overlay::Overlay1d,
+    /// The tent "Suggest" uses.
+    pub suggest: SuggestTent,
 }
 
 impl Tf1dEditor {
@@ -114,7 +135,7 @@ impl Tf1dEditor {
         let map = PositionMap::new(doc.preset(), histogram.range);
         self.toolbar_ui(ui, doc, histogram, &map);
         if let Some(stats) = boundary {
-            self.suggest_ui(ui, doc, stats, &map);
+            ui.horizontal(|ui| self.suggest_ui(ui, doc, stats, &map));
         }
         let view = self.view_range(&map);
 
@@ -270,18 +291,36 @@ impl Tf1dEditor {
         map: &PositionMap,
     ) {
         let sigma = stats.sigma();
+        let SuggestTent {
+            width_sigmas,
+            height,
+        } = self.suggest;
         let clicked = ui
             .add_enabled(sigma > 0.0, egui::Button::new("Suggest"))
             .on_hover_text(format!(
-                "Opacity on the boundaries the data shows (Kindlmann & Durkin): {SUGGEST_HEIGHT} \
-                 at each boundary's centre, falling to 0 one boundary width (σ = {sigma:.3} \
-                 world units) away; the Gaussians go, the colours stay"
+                "Opacity on the boundaries the data shows (Kindlmann & Durkin): {height} at \
+                 each boundary's centre, falling to 0 {width_sigmas} boundary widths (σ = \
+                 {sigma:.3} world units) away; the Gaussians go, the colours stay"
             ))
             .on_disabled_hover_text("The volume has no gradient, so no boundary to suggest")
             .clicked();
+        ui.add(
+            egui::DragValue::new(&mut self.suggest.width_sigmas)
+                .range(0.25..=4.0)
+                .speed(0.02)
+                .suffix(" σ"),
+        )
+        .on_hover_text("Suggest: the tent's half width, in boundary widths σ");
+        ui.add(
+            egui::DragValue::new(&mut self.suggest.height)
+                .range(0.05..=1.0)
+                .speed(0.01)
+                .prefix("α "),
+        )
+        .on_hover_text("Suggest: the opacity at each boundary's centre");
         if clicked {
             let nodes: Vec<OpacityNode> =
-                voltf_core::tf::suggest::suggested_opacity(stats, sigma, SUGGEST_HEIGHT)
+                voltf_core::tf::suggest::suggested_opacity(stats, width_sigmas * sigma, height)
                     .into_iter()
                     .map(|n| OpacityNode {
                         x: map.from_data(n.x),
