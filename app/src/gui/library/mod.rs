@@ -188,6 +188,7 @@ impl Library {
         self.errors = errors.iter().map(ToString::to_string).collect();
         let live: HashSet<String> = self.entries().iter().map(Entry::key).collect();
         self.thumbnails.retain(|k, _| live.contains(k));
+        self.failed.retain(|k, _| live.contains(k));
     }
 
     /// Saves `preset` to the user's library under `name`.
@@ -274,7 +275,7 @@ impl Library {
             {
                 self.refresh();
             }
-            let total = self.entries().len();
+            let total = self.builtins.len() + self.users.len();
             if self.batch.is_some() {
                 ui.spinner();
                 ui.label(format!("{} of {total} thumbnails", self.thumbnails.len()));
@@ -489,7 +490,9 @@ impl Library {
                 self.in_flight.clear();
             }
         }
-        if self.batch.is_some() {
+        // Every entry has its thumbnail (or failed): nothing to start, nothing to clone.
+        let settled = self.thumbnails.len() + self.failed.len();
+        if self.batch.is_some() || settled >= self.builtins.len() + self.users.len() {
             return;
         }
         let missing: Vec<(String, Preset)> = self
