@@ -105,12 +105,13 @@ fn thinned(centres: &[f64], alpha: &[f64]) -> Vec<OpacityNode> {
         .collect()
 }
 
-/// The boundaries, in value order: the connected sets ([`NEIGHBOURS`]) of (value, |∇|) cells
-/// with at least [`MIN_CELL_VOXELS`] voxels, a gradient of at least
+/// The boundaries, in value order: the connected sets (±2 value bins, ±1 gradient bin) of
+/// (value, |∇|) cells with at least [`MIN_CELL_VOXELS`] voxels, a gradient of at least
 /// [`MIN_BOUNDARY_GRADIENT`] of the largest, and |p| ≤ [`CENTRE_FRACTION`]·σ — the tops of the
 /// 2D histogram's arcs, kept apart by their gradient where their values overlap — holding at
-/// least [`MIN_BOUNDARY_FRACTION`] of the voxels and [`MIN_BOUNDARY_VOXELS`]. `width_world` sets each one's span;
-/// `height` is unused here (kept for symmetry with [`suggested_opacity`]).
+/// least [`MIN_BOUNDARY_FRACTION`] of the voxels and [`MIN_BOUNDARY_VOXELS`]. `width_world`
+/// sets each one's span; `height` is unused here (kept for symmetry with
+/// [`suggested_opacity`]).
 pub fn boundaries(stats: &BoundaryStats, width_world: f64, _height: f64) -> Vec<Boundary> {
     let cells = &stats.cells;
     let nv = stats.bins();
