@@ -69,6 +69,15 @@ impl Volume {
         })
     }
 
+    /// Replaces the voxel spacing (the world placement's directions and origin stay).
+    pub fn with_spacing(mut self, spacing: [f64; 3]) -> Result<Self, VolumeError> {
+        if !spacing.iter().all(|s| s.is_finite() && *s > 0.0) {
+            return Err(VolumeError::Spacing(spacing));
+        }
+        self.spacing = spacing;
+        Ok(self)
+    }
+
     /// Sets the world placement.
     #[must_use]
     pub fn with_orientation(mut self, orientation: Orientation) -> Self {

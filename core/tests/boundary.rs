@@ -167,11 +167,24 @@ fn one_boundary_at_its_centre_value_and_nodes_within_their_tolerance_of_its_tent
         ..voltf_core::tf::Tf1d::default()
     };
     let half = 0.5 * (found[0].span[1] - found[0].span[0]);
-    for (v, p) in stats.centres().into_iter().zip(stats.position()) {
-        // The tent, clear where the 1D statistics see material.
-        let tent = p.map_or(0.0, |_| {
+    let centres = stats.centres();
+    let open: Vec<bool> = stats.position().iter().map(Option::is_some).collect();
+    // The tent covers the run of boundary bins around its centre's bin.
+    let centre_bin = centres
+        .iter()
+        .position(|&v| (v - found[0].value).abs() <= 0.5 * bin)
+        .unwrap();
+    assert!(open[centre_bin]);
+    let in_run = |k: usize| {
+        let (a, b) = (k.min(centre_bin), k.max(centre_bin));
+        (a..=b).all(|j| open[j])
+    };
+    for (k, &v) in centres.iter().enumerate() {
+        let tent = if in_run(k) {
             0.6 * (1.0 - (v - found[0].value).abs() / half).max(0.0)
-        });
+        } else {
+            0.0
+        };
         let got = tf.opacity_at(v);
         assert!(
             (got - tent).abs() <= NODE_TOLERANCE + 1e-12,
@@ -195,7 +208,7 @@ const PHANTOM_BOUNDARIES: [(f64, f64); 7] = {
 };
 
 #[test]
-fn phantom_peaks_lie_on_its_boundaries_and_never_in_a_material() {
+fn phantom_peaks_lie_within_two_bins_of_its_boundaries_and_never_in_a_material() {
     use voltf_core::sample::phantom::{AIR, BONE, NOISE, ORGAN, TISSUE};
     use voltf_core::tf::suggest::{boundaries, suggested_opacity};
     let progress = Progress::new();
@@ -208,45 +221,76 @@ fn phantom_peaks_lie_on_its_boundaries_and_never_in_a_material() {
     let stats = boundary_stats(&volume, 256, &progress).unwrap();
     let sigma = stats.sigma();
     let bin = (stats.value_range[1] - stats.value_range[0]) / stats.bins() as f64;
+    // The generator's boundaries are tanh profiles between two materials: centred on the mean.
+    let centres: Vec<f64> = PHANTOM_BOUNDARIES
+        .iter()
+        .map(|&(x, y)| 0.5 * (x + y))
+        .collect();
+    let nearest = |v: f64| {
+        centres
+            .iter()
+            .map(|c| (v - c).abs())
+            .fold(f64::INFINITY, f64::min)
+    };
     let found = boundaries(&stats, sigma, 1.0);
-    assert!(found.len() >= 3, "{found:?}");
     // Uniform noise of ±NOISE between neighbours (spacing ≥ 1) gives a material at most this
     // gradient magnitude.
     let material_gradient = NOISE;
     for b in &found {
-        let peak = b.value;
-        // Each suggested peak on a boundary the generator painted: strictly between two
-        // materials that touch...
         assert!(
-            PHANTOM_BOUNDARIES
-                .iter()
-                .any(|&(x, y)| x.min(y) + 2.0 * bin < peak && peak < x.max(y) - 2.0 * bin),
-            "peak {peak} on no boundary"
+            nearest(b.value) <= 2.0 * bin,
+            "boundary at {:.1}: {:.1} bins from the nearest the generator put there ({found:?})",
+            b.value,
+            nearest(b.value) / bin
         );
-        // ... and made of boundary voxels, not a homogeneous material's (whose gradient is
-        // noise).
+        // Made of boundary voxels, not a homogeneous material's (whose gradient is noise).
         assert!(
             b.gradient_peak > 5.0 * material_gradient,
-            "peak {peak}: gradient {} is a material's",
+            "boundary at {}: gradient {} is a material's",
+            b.value,
             b.gradient_peak
         );
     }
-    // The two boundaries nothing overlaps in value (air–tissue; tissue–organ, the small
-    // sphere) within two bins of their centres.
-    for (x, y) in [(AIR, TISSUE), (TISSUE, ORGAN)] {
+    // The boundaries the phantom's large shapes paint are all found, the two of the bone shell
+    // (tissue–bone, organ–bone) apart although their value spans overlap.
+    for (x, y) in [
+        (AIR, TISSUE),
+        (TISSUE, ORGAN),
+        (TISSUE, BONE),
+        (ORGAN, BONE),
+    ] {
         let centre = 0.5 * (x + y);
         assert!(
             found.iter().any(|b| (b.value - centre).abs() <= 2.0 * bin),
-            "no peak within two bins of {centre}: {found:?}"
+            "no boundary within two bins of {centre}: {found:?}"
         );
     }
-    // The suggested opacity is clear inside the large materials. (A small inclusion whose value
-    // a larger boundary passes — the vessels at 1700 on the tissue–bone ramp — cannot be told
-    // apart on the value axis alone: that is the 2D TF's job.)
+    // Every peak of the suggested opacity (a bin whose opacity no neighbour exceeds, above the
+    // floor) lies within two bins of a boundary, and the large materials stay clear. (A small
+    // inclusion whose value a larger boundary passes — the vessels at 1700 on the tissue–bone
+    // ramp — cannot be told apart on the value axis alone: that is the 2D TF's job.)
     let tf = voltf_core::tf::Tf1d {
         opacity: suggested_opacity(&stats, sigma, 1.0),
         ..voltf_core::tf::Tf1d::default()
     };
+    let values = stats.centres();
+    let alpha: Vec<f64> = values.iter().map(|&v| tf.opacity_at(v)).collect();
+    let mut peaks = 0;
+    for k in 0..alpha.len() {
+        let left = if k > 0 { alpha[k - 1] } else { 0.0 };
+        let right = alpha.get(k + 1).copied().unwrap_or(0.0);
+        if alpha[k] > 0.05 && alpha[k] >= left && alpha[k] > right {
+            peaks += 1;
+            assert!(
+                nearest(values[k]) <= 2.0 * bin,
+                "opacity peak {:.2} at {:.1}: {:.1} bins from a boundary",
+                alpha[k],
+                values[k],
+                nearest(values[k]) / bin
+            );
+        }
+    }
+    assert!(peaks >= 4, "{peaks} opacity peaks");
     for m in [AIR, TISSUE, ORGAN, BONE] {
         let a = tf.opacity_at(m);
         assert!(a < 0.1, "opacity {a} inside the material at {m}");

@@ -1,4 +1,4 @@
-//! A seeded mutation harness over every reader (NRRD, MetaImage, NIfTI, DICOM, raw and its
+//! A seeded mutation harness over every reader (NRRD, MetaImage, NIfTI, DICOM, TIFF, VTK, raw and its
 //! sidecar, and each preset format): small valid seed files (hand-written to each
 //! format's specification, or the real files in `tests/data/`) mutated thousands of times
 //! (truncations, byte flips, splices, duplicated spans, numbers replaced with extremes), each
@@ -332,6 +332,51 @@ fn seeds() -> Vec<Seed> {
         volume_seed("nifti", "seed.nii", nifti_seed()),
         volume_seed("nifti gzip", "seed.nii.gz", gzip(&nifti_seed())),
         volume_seed("dicom", "seed.dcm", dicom_seed()),
+        volume_seed(
+            "tiff imagej",
+            "seed.tif",
+            real("formats/stack-u16-imagej.tif"),
+        ),
+        volume_seed(
+            "tiff deflate",
+            "seed.tif",
+            real("formats/stack-f32-deflate.tif"),
+        ),
+        volume_seed(
+            "tiff tiled",
+            "seed.tif",
+            real("formats/stack-i16-tiled.tif"),
+        ),
+        volume_seed(
+            "vti appended raw",
+            "seed.vti",
+            real("formats/image-u16-appended-raw.vti"),
+        ),
+        volume_seed(
+            "vti appended zlib",
+            "seed.vti",
+            real("formats/image-u16-appended-zlib.vti"),
+        ),
+        volume_seed(
+            "vti binary zlib",
+            "seed.vti",
+            real("formats/image-f32-binary-zlib.vti"),
+        ),
+        volume_seed(
+            "vti appended base64 zlib",
+            "seed.vti",
+            real("formats/image-i16-appended-base64-zlib.vti"),
+        ),
+        volume_seed(
+            "vtk legacy binary",
+            "seed.vtk",
+            real("formats/points-u16-binary.vtk"),
+        ),
+        volume_seed(
+            "vtk legacy ascii",
+            "seed.vtk",
+            real("formats/points-f32-ascii.vtk"),
+        ),
     ];
     for (name, file, format) in [
         (

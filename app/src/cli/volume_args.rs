@@ -7,10 +7,16 @@ use voltf_core::{Progress, Volume, VoxelType};
 /// Which volume to read.
 #[derive(Debug, clap::Args)]
 pub struct VolumeArgs {
-    /// A volume file (.nrrd .nhdr .mha .mhd .nii .nii.gz .dcm .raw), a DICOM folder, several
-    /// DICOM files of one series, or `sample:NAME[?size=N]` (hydrogen, marschner-lobb, phantom).
+    /// A volume file (.nrrd .nhdr .mha .mhd .nii .nii.gz .dcm .tif .tiff .raw), a folder of
+    /// DICOM or TIFF slices, several DICOM files of one series, or `sample:NAME[?size=N]`
+    /// (hydrogen, marschner-lobb, phantom).
     #[arg(required = true, num_args = 1..)]
     pub volume: Vec<String>,
+
+    /// Voxel spacing along x,y,z in world units, replacing the file's (or its
+    /// `VOLUME.spacing.json` sidecar's): for files that do not carry one, such as TIFF stacks.
+    #[arg(long, value_name = "SX,SY,SZ", value_delimiter = ',')]
+    pub spacing: Option<Vec<f64>>,
 
     /// Raw file: voxels along x,y,z (makes VOLUME a headerless raw file).
     #[arg(long, value_name = "X,Y,Z", value_delimiter = ',')]
@@ -83,8 +89,15 @@ impl VolumeArgs {
 
     /// Loads the volume.
     pub fn load(&self, progress: &Progress) -> anyhow::Result<Volume> {
+        let spacing = match &self.spacing {
+            None => None,
+            Some(s) => Some(<[f64; 3]>::try_from(s.as_slice()).map_err(|_| {
+                anyhow::anyhow!("--spacing needs three numbers SX,SY,SZ, got {}", s.len())
+            })?),
+        };
         let options = LoadOptions {
             raw: self.raw_spec()?,
+            spacing,
             ..LoadOptions::default()
         };
         let volume = if self.volume.len() > 1 {

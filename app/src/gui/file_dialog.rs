@@ -26,9 +26,11 @@ impl Purpose {
         match self {
             Self::OpenVolume => dialog.set_title("Open a volume").add_filter(
                 "Volumes",
-                &["nrrd", "nhdr", "mha", "mhd", "nii", "gz", "dcm"],
+                &[
+                    "nrrd", "nhdr", "mha", "mhd", "nii", "gz", "dcm", "tif", "tiff",
+                ],
             ),
-            Self::OpenDicomFolder => dialog.set_title("Open a folder of DICOM slices"),
+            Self::OpenDicomFolder => dialog.set_title("Open a folder of DICOM or TIFF slices"),
             Self::OpenPreset => dialog
                 .set_title("Open or import a preset")
                 .add_filter("Presets", &["json", "xml", "tfi", "itf", "1dt"]),

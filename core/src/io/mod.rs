@@ -1,8 +1,10 @@
-//! Reading volumes from files (NRRD, MetaImage, NIfTI-1, DICOM series, raw) and built-in
-//! samples, and writing NRRD.
+//! Reading volumes from files (NRRD, MetaImage, NIfTI-1, DICOM series, TIFF files and stacks,
+//! VTK image data, raw) and built-in samples, and writing NRRD.
 //!
-//! [`load`] takes what a user types: a file path, a DICOM folder or `sample:NAME?size=N`, and
-//! picks the reader by extension (or by the file's magic bytes when the extension says nothing).
+//! [`load`] takes what a user types: a file path, a folder (of TIFF slices, else DICOM files), an
+//! OME-Zarr folder or URL (`….zarr[?level=N]`, see [`zarr`]) or `sample:NAME?size=N`, and picks the reader by extension (or by the file's magic bytes when the
+//! extension says nothing). A spacing from [`LoadOptions::spacing`] or a sidecar
+//! (`PATH.spacing.json`, `{"spacing": [sx, sy, sz]}`) replaces the file's.
 
 pub mod decode;
 pub mod dicom;
@@ -13,12 +15,17 @@ pub mod nrrd;
 pub mod nrrd_write;
 mod paths;
 pub mod raw;
+mod spacing;
 mod text;
+pub mod tiff;
+pub mod vtk;
+pub mod zarr;
 
 use std::path::{Path, PathBuf};
 
 pub use decode::{Endian, FileType};
 pub use raw::RawSpec;
+pub use spacing::sidecar_path as spacing_sidecar_path;
 
 use crate::{Limits, LoadError, Problem, Progress, Volume};
 
@@ -29,6 +36,9 @@ pub struct LoadOptions {
     pub limits: Limits,
     /// Layout of a headerless raw file; without it a `.raw` file needs a `.raw.json` sidecar.
     pub raw: Option<RawSpec>,
+    /// Voxel spacing along x, y, z in world units, replacing what the file (or a sidecar)
+    /// says: for formats whose files do not carry it (TIFF stacks).
+    pub spacing: Option<[f64; 3]>,
 }
 
 /// The file formats voltf reads.
@@ -44,6 +54,12 @@ pub enum Format {
     Dicom,
     /// Headerless raw samples.
     Raw,
+    /// A TIFF file, its pages the z slices.
+    Tiff,
+    /// VTK XML image data (`.vti`).
+    Vti,
+    /// Legacy VTK structured points (`.vtk`).
+    LegacyVtk,
 }
 
 /// Loads a volume from what a user typed: a path to a file, a DICOM folder, or
@@ -52,33 +68,48 @@ pub fn load(spec: &str, options: &LoadOptions, progress: &Progress) -> Result<Vo
     if let Some(rest) = spec.strip_prefix("sample:") {
         let sample = crate::sample::SampleSpec::parse(rest)
             .map_err(|message| LoadError::new(spec, Problem::Header(message)))?;
-        return sample
+        let volume = sample
             .generate(options.limits, progress)
-            .map_err(|problem| LoadError::new(spec, problem));
+            .map_err(|problem| LoadError::new(spec, problem))?;
+        return spacing::apply(volume, Path::new(spec), options.spacing, false);
+    }
+    if zarr::is_zarr(spec) {
+        let volume = zarr::read(spec, &options.limits, progress)?;
+        return spacing::apply(volume, Path::new(spec), options.spacing, false);
     }
     load_path(Path::new(spec), options, progress)
 }
 
-/// Loads a volume from a file or a DICOM folder.
+/// Loads a volume from a file or a folder (TIFF slices or a DICOM series), with the spacing of
+/// [`LoadOptions::spacing`] or the path's sidecar where there is one.
 pub fn load_path(
     path: &Path,
     options: &LoadOptions,
     progress: &Progress,
 ) -> Result<Volume, LoadError> {
+    let volume = read_path(path, options, progress)?;
+    spacing::apply(volume, path, options.spacing, true)
+}
+
+fn read_path(path: &Path, options: &LoadOptions, progress: &Progress) -> Result<Volume, LoadError> {
     let limits = &options.limits;
     if let Some(raw) = &options.raw {
         return raw::read(path, raw, limits, progress);
     }
     let meta = std::fs::metadata(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
     if meta.is_dir() {
+        let slices = tiff::slices_in(path)?;
+        if !slices.is_empty() {
+            return tiff::read_slices(path, &slices, limits, progress);
+        }
         return dicom::read_folder(path, limits, progress);
     }
     let Some(format) = detect_format(path)? else {
         return Err(LoadError::new(
             path,
             Problem::Unsupported(
-                "file format: expected .nrrd, .nhdr, .mha, .mhd, .nii, .nii.gz, .hdr, .dcm, a DICOM folder, \
-                 or .raw with a layout (a .raw.json sidecar or --raw-* flags)"
+                "file format: expected .nrrd, .nhdr, .mha, .mhd, .nii, .nii.gz, .hdr, .dcm, .tif, .tiff, .vti, \
+                 .vtk, a folder of DICOM or TIFF slices, or .raw with a layout (a .raw.json sidecar or --raw-* flags)"
                     .into(),
             ),
         ));
@@ -88,6 +119,9 @@ pub fn load_path(
         Format::MetaImage => metaimage::read(path, limits, progress),
         Format::Nifti => nifti::read(path, limits, progress),
         Format::Dicom => dicom::read_series(&[path.to_path_buf()], path, limits, progress),
+        Format::Tiff => tiff::read_file(path, limits, progress),
+        Format::Vti => vtk::vti::read(path, limits, progress),
+        Format::LegacyVtk => vtk::legacy::read(path, limits, progress),
         Format::Raw => {
             let spec = raw::read_sidecar(path)?;
             raw::read(path, &spec, limits, progress)
@@ -104,7 +138,8 @@ pub fn load_dicom_files(
     let label = files
         .first()
         .map_or_else(|| PathBuf::from("(no files)"), Clone::clone);
-    dicom::read_series(files, &label, &options.limits, progress)
+    let volume = dicom::read_series(files, &label, &options.limits, progress)?;
+    spacing::apply(volume, &label, options.spacing, false)
 }
 
 /// Picks the format from the extension, falling back to the file's magic bytes.
@@ -125,6 +160,10 @@ pub fn detect_format(path: &Path) -> Result<Option<Format>, LoadError> {
         (".dcm", Format::Dicom),
         (".dicom", Format::Dicom),
         (".raw", Format::Raw),
+        (".tif", Format::Tiff),
+        (".tiff", Format::Tiff),
+        (".vti", Format::Vti),
+        (".vtk", Format::LegacyVtk),
     ];
     if let Some((_, f)) = by_ext.iter().find(|(ext, _)| name.ends_with(ext)) {
         return Ok(Some(*f));
@@ -150,6 +189,20 @@ pub fn detect_format(path: &Path) -> Result<Option<Format>, LoadError> {
         }
     };
     let head = &head[..n];
+    // Classic and BigTIFF, either byte order.
+    if [b"II*\0", b"MM\0*", b"II+\0", b"MM\0+"]
+        .iter()
+        .any(|magic| head.starts_with(*magic))
+    {
+        return Ok(Some(Format::Tiff));
+    }
+    if head.starts_with(b"# vtk DataFile") {
+        return Ok(Some(Format::LegacyVtk));
+    }
+    let text_head = String::from_utf8_lossy(head);
+    if text_head.contains("<VTKFile") && text_head.contains("ImageData") {
+        return Ok(Some(Format::Vti));
+    }
     if head.starts_with(b"NRRD") {
         return Ok(Some(Format::Nrrd));
     }

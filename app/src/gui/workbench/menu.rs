@@ -93,8 +93,8 @@ impl Workbench {
             ),
             (
                 Purpose::OpenDicomFolder,
-                "Open DICOM folder…",
-                "Choose a folder of DICOM slices in a native dialog",
+                "Open folder of slices (DICOM or TIFF)…",
+                "Choose a folder of DICOM or TIFF slices in a native dialog",
             ),
             (
                 Purpose::OpenPreset,

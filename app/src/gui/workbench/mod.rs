@@ -195,7 +195,7 @@ impl Workbench {
             ui.label("Volume:");
             let field = ui
                 .add(egui::TextEdit::singleline(&mut self.volume_text).desired_width(420.0))
-                .on_hover_text("A file (.nrrd .nhdr .mha .mhd .nii .nii.gz .dcm), a DICOM folder or sample:NAME[?size=N]; or drop a file on the window");
+                .on_hover_text("A file (.nrrd .nhdr .mha .mhd .nii .nii.gz .dcm .tif .tiff), a folder of DICOM or TIFF slices or sample:NAME[?size=N]; or drop a file on the window");
             let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
             if ui.button("Open").on_hover_text("Load the volume named in the field").clicked() || enter {
                 let text = self.volume_text.trim().to_owned();

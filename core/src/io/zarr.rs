@@ -1,0 +1,591 @@
+//! OME-Zarr images through the `zarrs` crate: NGFF v0.4 (on Zarr v2) and v0.5 (on Zarr v3),
+//! from a local folder or an HTTP(S) URL (`zarrs_http`).
+//!
+//! A source is what a user types: `PATH.zarr` or `http://host/…/image.zarr`, optionally with a
+//! query `?level=N` (multiscale level, 0 the finest; default the finest whose voxels fit the
+//! limits) and `&channel=C&time=T` (index along the non-spatial axes, default 0). The first
+//! multiscale of the group is read. Its spatial axes `z`, `y`, `x` (in that order among the axes;
+//! the last three axes when an older file names none) become the volume's, x fastest; the
+//! spacing is the dataset's `scale` times the multiscale's, the origin its `translation`s.
+//! Sample types: uint8, uint16, int16, float32 kept; int8 widened to i16; 32/64-bit integers
+//! and float64 stored as f32.
+
+use std::sync::Arc;
+
+use zarrs::array::{Array, ArraySubset, DataType, data_type};
+use zarrs::group::Group;
+use zarrs::storage::ReadableStorageTraits;
+
+use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
+
+/// Storage the reader reads from.
+pub type Store = Arc<dyn ReadableStorageTraits>;
+
+/// Whether `spec` names an OME-Zarr image: a `.zarr` folder or URL (with or without a query).
+pub fn is_zarr(spec: &str) -> bool {
+    let base = spec.split('?').next().unwrap_or(spec);
+    let base = base.trim_end_matches('/');
+    base.to_ascii_lowercase().ends_with(".zarr")
+}
+
+/// A parsed source: where, and which level, channel and time point.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Source {
+    /// The folder path or URL, without the query.
+    pub location: String,
+    /// Multiscale level; `None` for the finest that fits.
+    pub level: Option<usize>,
+    /// Index along a channel axis.
+    pub channel: u64,
+    /// Index along a time axis.
+    pub time: u64,
+}
+
+impl Source {
+    /// Parses `LOCATION[?level=N][&channel=C][&time=T]`.
+    pub fn parse(spec: &str) -> Result<Self, String> {
+        let (location, query) = spec.split_once('?').unwrap_or((spec, ""));
+        let mut source = Self {
+            location: location.to_owned(),
+            level: None,
+            channel: 0,
+            time: 0,
+        };
+        for pair in query.split('&').filter(|p| !p.is_empty()) {
+            let (key, value) = pair
+                .split_once('=')
+                .ok_or_else(|| format!("query `{pair}`: expected KEY=VALUE"))?;
+            let number: u64 = value
+                .parse()
+                .map_err(|_| format!("query `{pair}`: {value:?} is not a whole number"))?;
+            match key {
+                "level" => source.level = Some(usize::try_from(number).unwrap_or(usize::MAX)),
+                "channel" => source.channel = number,
+                "time" => source.time = number,
+                other => {
+                    return Err(format!(
+                        "unknown query key {other:?} (level, channel, time)"
+                    ));
+                }
+            }
+        }
+        Ok(source)
+    }
+
+    /// Whether the location is an HTTP(S) URL.
+    pub fn is_remote(&self) -> bool {
+        self.location.starts_with("http://") || self.location.starts_with("https://")
+    }
+
+    /// The store of the location.
+    pub fn open_store(&self) -> Result<Store, Problem> {
+        if self.is_remote() {
+            let store = zarrs_http::HTTPStore::new(&self.location)
+                .map_err(|e| Problem::Header(format!("bad URL: {e}")))?;
+            Ok(Arc::new(store))
+        } else {
+            let store = zarrs::filesystem::FilesystemStore::new(&self.location).map_err(|e| {
+                Problem::Io(std::io::Error::new(
+                    std::io::ErrorKind::NotFound,
+                    e.to_string(),
+                ))
+            })?;
+            Ok(Arc::new(store))
+        }
+    }
+}
+
+/// One resolution level of a multiscale image.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Level {
+    /// The array's path in the group.
+    pub path: String,
+    /// Voxels along x, y, z.
+    pub dims: [u64; 3],
+    /// Spacing along x, y, z (the axes' units).
+    pub spacing: [f64; 3],
+    /// World position of voxel (0, 0, 0) along x, y, z.
+    pub origin: [f64; 3],
+}
+
+/// An opened OME-Zarr image: its levels, finest first, and how its axes map to x, y, z.
+pub struct Image {
+    store: Store,
+    /// The levels, finest first.
+    pub levels: Vec<Level>,
+    /// The array axis of x, y, z.
+    spatial: [usize; 3],
+    /// Number of array axes.
+    rank: usize,
+    /// The axis names (for messages).
+    axes: Vec<String>,
+    /// The non-spatial axes' indices to read.
+    fixed: Vec<(usize, u64)>,
+}
+
+/// Opens the image at `source` (metadata only).
+pub fn open(source: &Source) -> Result<Image, Problem> {
+    let store = source.open_store()?;
+    let group = Group::open(store.clone(), "/")
+        .map_err(|e| Problem::Header(format!("not a Zarr group: {e}")))?;
+    let attributes = group.attributes();
+    // v0.5 nests the NGFF metadata under "ome"; v0.4 has it at the top.
+    let ngff = attributes
+        .get("ome")
+        .and_then(|o| o.as_object())
+        .unwrap_or(attributes);
+    let multiscale = ngff
+        .get("multiscales")
+        .and_then(|m| m.as_array())
+        .and_then(|m| m.first())
+        .and_then(|m| m.as_object())
+        .ok_or_else(|| Problem::Header("no OME-Zarr `multiscales` in the group".into()))?;
+    let datasets = multiscale
+        .get("datasets")
+        .and_then(|d| d.as_array())
+        .filter(|d| !d.is_empty())
+        .ok_or_else(|| Problem::Header("the multiscale lists no datasets".into()))?;
+    let global = transforms(multiscale.get("coordinateTransformations"))?;
+    let mut levels = Vec::new();
+    let mut layout: Option<(usize, Vec<String>, [usize; 3])> = None;
+    for dataset in datasets {
+        let path = dataset
+            .get("path")
+            .and_then(|p| p.as_str())
+            .ok_or_else(|| Problem::Header("a dataset without a path".into()))?;
+        let array = Array::open(store.clone(), &format!("/{}", path.trim_start_matches('/')))
+            .map_err(|e| Problem::Header(format!("dataset {path:?}: {e}")))?;
+        let shape = array.shape().to_vec();
+        let rank = shape.len();
+        if layout.is_none() {
+            let names = axis_names(multiscale.get("axes"), rank)?;
+            let spatial = spatial_axes(&names)?;
+            layout = Some((rank, names, spatial));
+        }
+        let Some((first_rank, _, spatial)) = &layout else {
+            continue;
+        };
+        if rank != *first_rank {
+            return Err(Problem::Header(format!(
+                "dataset {path:?} has {rank} axes, the first {first_rank}"
+            )));
+        }
+        let own = transforms(dataset.get("coordinateTransformations"))?;
+        let scale = |axis: usize| own.scale(axis, rank) * global.scale(axis, rank);
+        let offset = |axis: usize| {
+            own.translation(axis, rank) * global.scale(axis, rank) + global.translation(axis, rank)
+        };
+        levels.push(Level {
+            path: path.to_owned(),
+            dims: spatial.map(|a| shape[a]),
+            spacing: spatial.map(scale),
+            origin: spatial.map(offset),
+        });
+    }
+    let Some((rank, axes, spatial)) = layout else {
+        return Err(Problem::Header("the multiscale lists no datasets".into()));
+    };
+    let fixed = (0..rank)
+        .filter(|a| !spatial.contains(a))
+        .map(|a| {
+            let name = axes[a].to_ascii_lowercase();
+            let index = if name == "c" || name.starts_with("channel") {
+                source.channel
+            } else if name == "t" || name.starts_with("time") {
+                source.time
+            } else {
+                0
+            };
+            (a, index)
+        })
+        .collect();
+    Ok(Image {
+        store,
+        levels,
+        spatial,
+        rank,
+        axes,
+        fixed,
+    })
+}
+
+impl Image {
+    /// The finest level whose size `limits` accept.
+    pub fn finest_fitting(&self, limits: &Limits) -> Option<usize> {
+        (0..self.levels.len()).find(|&k| limits.check_dims(&self.levels[k].dims).is_ok())
+    }
+
+    /// Reads level `k` into a volume named `name`, slab by slab along z (progress counts
+    /// slices; cancellation is checked between slabs).
+    pub fn read_level(
+        &self,
+        k: usize,
+        name: &str,
+        limits: &Limits,
+        progress: &Progress,
+    ) -> Result<Volume, Problem> {
+        let Some(level) = self.levels.get(k) else {
+            return Err(Problem::Header(format!(
+                "level {k} does not exist (the image has {})",
+                self.levels.len()
+            )));
+        };
+        let count = limits.check_dims(&level.dims)?;
+        let array = Array::open(self.store.clone(), &format!("/{}", level.path))
+            .map_err(|e| Problem::Header(format!("dataset {:?}: {e}", level.path)))?;
+        let shape = array.shape().to_vec();
+        for &(axis, index) in &self.fixed {
+            if index >= shape[axis] {
+                return Err(Problem::Header(format!(
+                    "index {index} along axis {:?} of length {}",
+                    self.axes[axis], shape[axis]
+                )));
+            }
+        }
+        let kind = SampleKind::of(array.data_type())?;
+        let [nx, ny, nz] = level.dims;
+        let slab_z = self.slab_depth(&array, nx * ny);
+        progress.set_total(nz);
+        let mut data = kind.empty(usize::try_from(count).unwrap_or(usize::MAX));
+        let mut z = 0;
+        while z < nz {
+            progress.check()?;
+            let depth = slab_z.min(nz - z);
+            let subset = self.subset(&shape, z..z + depth);
+            kind.append(&array, &subset, &mut data)?;
+            progress.advance(depth);
+            z += depth;
+        }
+        let dims = level.dims.map(|d| d as usize);
+        let orientation = Orientation {
+            origin: level.origin,
+            ..Orientation::default()
+        };
+        Volume::new(name, dims, level.spacing, data)
+            .map(|v| v.with_orientation(orientation))
+            .map_err(|e| Problem::Header(e.to_string()))
+    }
+
+    /// Slices per slab: the chunks' depth along z, at least enough for 4 MiB of voxels.
+    fn slab_depth<T: ?Sized + ReadableStorageTraits>(&self, array: &Array<T>, slice: u64) -> u64 {
+        let chunk_z = array
+            .chunk_shape(&vec![0; self.rank])
+            .ok()
+            .and_then(|c| c.get(self.spatial[2]).map(|d| d.get()))
+            .unwrap_or(1);
+        let min_slices = (1_u64 << 22).div_ceil(slice.max(1));
+        chunk_z * min_slices.div_ceil(chunk_z).max(1)
+    }
+
+    /// The array subset of z slices `z` at the fixed indices of the other axes.
+    fn subset(&self, shape: &[u64], z: std::ops::Range<u64>) -> ArraySubset {
+        let ranges: Vec<std::ops::Range<u64>> = (0..self.rank)
+            .map(|a| {
+                if a == self.spatial[2] {
+                    z.clone()
+                } else if self.spatial.contains(&a) {
+                    0..shape[a]
+                } else {
+                    let index = self
+                        .fixed
+                        .iter()
+                        .find(|(axis, _)| *axis == a)
+                        .map_or(0, |(_, i)| *i);
+                    index..index + 1
+                }
+            })
+            .collect();
+        ArraySubset::new_with_ranges(&ranges)
+    }
+}
+
+/// Reads the OME-Zarr `spec` (see the module docs) within `limits`.
+pub fn read(spec: &str, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
+    let err = |problem| LoadError::new(spec, problem);
+    let source = Source::parse(spec).map_err(|m| err(Problem::Header(m)))?;
+    let image = open(&source).map_err(err)?;
+    let level = match source.level {
+        Some(k) => k,
+        None => image.finest_fitting(limits).ok_or_else(|| {
+            err(Problem::Dimensions {
+                dims: image
+                    .levels
+                    .last()
+                    .map(|l| l.dims.to_vec())
+                    .unwrap_or_default(),
+                reason: "no level of the image fits the size limits".into(),
+            })
+        })?,
+    };
+    let name = source
+        .location
+        .trim_end_matches('/')
+        .rsplit('/')
+        .next()
+        .unwrap_or(&source.location)
+        .to_owned();
+    image
+        .read_level(level, &name, limits, progress)
+        .map_err(err)
+}
+
+/// The axis names, or `z, y, x` for the last three when the metadata names none (v0.3).
+fn axis_names(axes: Option<&serde_json::Value>, rank: usize) -> Result<Vec<String>, Problem> {
+    let Some(axes) = axes.and_then(|a| a.as_array()) else {
+        if rank < 3 {
+            return Err(Problem::Header(format!(
+                "{rank} axes: a volume needs three"
+            )));
+        }
+        let mut names: Vec<String> = (0..rank - 3).map(|k| format!("axis{k}")).collect();
+        names.extend(["z", "y", "x"].map(String::from));
+        return Ok(names);
+    };
+    if axes.len() != rank {
+        return Err(Problem::Header(format!(
+            "{} axes named for an array of {rank}",
+            axes.len()
+        )));
+    }
+    Ok(axes
+        .iter()
+        .map(|a| {
+            a.get("name")
+                .and_then(|n| n.as_str())
+                .or_else(|| a.as_str())
+                .unwrap_or("")
+                .to_owned()
+        })
+        .collect())
+}
+
+/// The array axes of x, y, z: named so, with z before y before x.
+fn spatial_axes(names: &[String]) -> Result<[usize; 3], Problem> {
+    let find = |n: &str| names.iter().position(|a| a.eq_ignore_ascii_case(n));
+    let (Some(x), Some(y), Some(z)) = (find("x"), find("y"), find("z")) else {
+        return Err(Problem::Unsupported(format!(
+            "OME-Zarr axes {names:?}: a volume needs z, y and x"
+        )));
+    };
+    if !(z < y && y < x) {
+        return Err(Problem::Unsupported(format!(
+            "OME-Zarr axes {names:?}: voltf reads z, y, x in that order"
+        )));
+    }
+    if x + 1 != names.len() {
+        return Err(Problem::Unsupported(format!(
+            "OME-Zarr axes {names:?}: x must be the last (fastest) axis"
+        )));
+    }
+    Ok([x, y, z])
+}
+
+/// A list of coordinate transformations: the product of its scales and the sum of its
+/// translations (applied in order: a translation after a scale is not scaled).
+struct Transforms {
+    scale: Option<Vec<f64>>,
+    translation: Option<Vec<f64>>,
+}
+
+impl Transforms {
+    fn scale(&self, axis: usize, rank: usize) -> f64 {
+        self.scale
+            .as_ref()
+            .filter(|s| s.len() == rank)
+            .map_or(1.0, |s| s[axis])
+    }
+
+    fn translation(&self, axis: usize, rank: usize) -> f64 {
+        self.translation
+            .as_ref()
+            .filter(|t| t.len() == rank)
+            .map_or(0.0, |t| t[axis])
+    }
+}
+
+fn transforms(value: Option<&serde_json::Value>) -> Result<Transforms, Problem> {
+    let mut out = Transforms {
+        scale: None,
+        translation: None,
+    };
+    let Some(list) = value.and_then(|v| v.as_array()) else {
+        return Ok(out);
+    };
+    let numbers = |t: &serde_json::Value, key: &str| -> Result<Vec<f64>, Problem> {
+        t.get(key)
+            .and_then(|v| v.as_array())
+            .map(|a| a.iter().filter_map(serde_json::Value::as_f64).collect())
+            .ok_or_else(|| Problem::Header(format!("a {key} transformation without numbers")))
+    };
+    for t in list {
+        match t.get("type").and_then(|v| v.as_str()) {
+            Some("scale") => {
+                let s = numbers(t, "scale")?;
+                if !s.iter().all(|v| v.is_finite() && *v > 0.0) {
+                    return Err(Problem::Header(format!("scale {s:?} must be positive")));
+                }
+                out.scale = Some(s);
+            }
+            Some("translation") => out.translation = Some(numbers(t, "translation")?),
+            Some("identity") | None => {}
+            Some(other) => {
+                return Err(Problem::Unsupported(format!(
+                    "OME-Zarr transformation {other:?}"
+                )));
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// How a Zarr data type is stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum SampleKind {
+    U8,
+    U16,
+    I16,
+    F32,
+    I8,
+    I32,
+    U32,
+    I64,
+    U64,
+    F64,
+}
+
+impl SampleKind {
+    fn of(ty: &DataType) -> Result<Self, Problem> {
+        let table = [
+            (data_type::uint8(), Self::U8),
+            (data_type::uint16(), Self::U16),
+            (data_type::int16(), Self::I16),
+            (data_type::float32(), Self::F32),
+            (data_type::int8(), Self::I8),
+            (data_type::int32(), Self::I32),
+            (data_type::uint32(), Self::U32),
+            (data_type::int64(), Self::I64),
+            (data_type::uint64(), Self::U64),
+            (data_type::float64(), Self::F64),
+        ];
+        table
+            .into_iter()
+            .find(|(t, _)| t == ty)
+            .map(|(_, k)| k)
+            .ok_or_else(|| Problem::Unsupported(format!("Zarr data type {ty:?}")))
+    }
+
+    fn empty(self, capacity: usize) -> VoxelData {
+        match self {
+            Self::U8 => VoxelData::U8(Vec::with_capacity(capacity)),
+            Self::U16 => VoxelData::U16(Vec::with_capacity(capacity)),
+            Self::I16 | Self::I8 => VoxelData::I16(Vec::with_capacity(capacity)),
+            _ => VoxelData::F32(Vec::with_capacity(capacity)),
+        }
+    }
+
+    #[allow(
+        clippy::cast_precision_loss,
+        clippy::cast_possible_truncation,
+        reason = "32/64-bit samples become f32, as the module documents"
+    )]
+    fn append<T: ?Sized + ReadableStorageTraits + 'static>(
+        self,
+        array: &Array<T>,
+        subset: &ArraySubset,
+        data: &mut VoxelData,
+    ) -> Result<(), Problem> {
+        let decode = |e: zarrs::array::ArrayError| Problem::Decompress(e.to_string());
+        match (self, data) {
+            (Self::U8, VoxelData::U8(d)) => {
+                d.extend(
+                    array
+                        .retrieve_array_subset::<Vec<u8>>(subset)
+                        .map_err(decode)?,
+                );
+            }
+            (Self::U16, VoxelData::U16(d)) => {
+                d.extend(
+                    array
+                        .retrieve_array_subset::<Vec<u16>>(subset)
+                        .map_err(decode)?,
+                );
+            }
+            (Self::I16, VoxelData::I16(d)) => {
+                d.extend(
+                    array
+                        .retrieve_array_subset::<Vec<i16>>(subset)
+                        .map_err(decode)?,
+                );
+            }
+            (Self::I8, VoxelData::I16(d)) => d.extend(
+                array
+                    .retrieve_array_subset::<Vec<i8>>(subset)
+                    .map_err(decode)?
+                    .into_iter()
+                    .map(i16::from),
+            ),
+            (Self::F32, VoxelData::F32(d)) => {
+                d.extend(
+                    array
+                        .retrieve_array_subset::<Vec<f32>>(subset)
+                        .map_err(decode)?,
+                );
+            }
+            (Self::I32, VoxelData::F32(d)) => d.extend(
+                array
+                    .retrieve_array_subset::<Vec<i32>>(subset)
+                    .map_err(decode)?
+                    .into_iter()
+                    .map(|v| v as f32),
+            ),
+            (Self::U32, VoxelData::F32(d)) => d.extend(
+                array
+                    .retrieve_array_subset::<Vec<u32>>(subset)
+                    .map_err(decode)?
+                    .into_iter()
+                    .map(|v| v as f32),
+            ),
+            (Self::I64, VoxelData::F32(d)) => d.extend(
+                array
+                    .retrieve_array_subset::<Vec<i64>>(subset)
+                    .map_err(decode)?
+                    .into_iter()
+                    .map(|v| v as f32),
+            ),
+            (Self::U64, VoxelData::F32(d)) => d.extend(
+                array
+                    .retrieve_array_subset::<Vec<u64>>(subset)
+                    .map_err(decode)?
+                    .into_iter()
+                    .map(|v| v as f32),
+            ),
+            (Self::F64, VoxelData::F32(d)) => d.extend(
+                array
+                    .retrieve_array_subset::<Vec<f64>>(subset)
+                    .map_err(decode)?
+                    .into_iter()
+                    .map(|v| v as f32),
+            ),
+            _ => return Err(Problem::Header("inconsistent sample type".into())),
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{Source, is_zarr};
+
+    #[test]
+    fn sources() {
+        assert!(is_zarr("a/b.ome.zarr"));
+        assert!(is_zarr("http://127.0.0.1:9/x.zarr/?level=2"));
+        assert!(!is_zarr("a.nrrd"));
+        let s = Source::parse("http://h/x.zarr?level=2&channel=1").unwrap();
+        assert_eq!(s.location, "http://h/x.zarr");
+        assert_eq!((s.level, s.channel, s.time), (Some(2), 1, 0));
+        assert!(s.is_remote());
+        assert!(Source::parse("x.zarr?level=-1").is_err());
+        assert!(Source::parse("x.zarr?zoom=1").is_err());
+    }
+}

@@ -1,0 +1,181 @@
+//! The OME-Zarr reader on images zarr-python wrote (`tests/data/formats/make_formats.py`), from
+//! the folder and over HTTP from a real server started here on 127.0.0.1: every voxel of every
+//! level against the formula the script wrote, spacing and origin from the coordinate
+//! transformations, channel selection, the default level under size limits, and errors.
+
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and the formulas are exact in the stored types"
+)]
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use voltf_core::io::{LoadOptions, load};
+use voltf_core::{Limits, Progress, Volume, VoxelType};
+
+fn data(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../tests/data/formats")
+        .join(name)
+}
+
+/// A static file server for `root` on 127.0.0.1 (404 for what is not there), counting the
+/// requests it answers.
+struct Server {
+    url: String,
+    requests: Arc<AtomicUsize>,
+}
+
+fn serve(root: PathBuf) -> Server {
+    let server = tiny_http::Server::http("127.0.0.1:0").unwrap();
+    let port = server.server_addr().to_ip().unwrap().port();
+    let requests = Arc::new(AtomicUsize::new(0));
+    let counter = requests.clone();
+    std::thread::spawn(move || {
+        for request in server.incoming_requests() {
+            counter.fetch_add(1, Ordering::SeqCst);
+            let path = request.url().split('?').next().unwrap_or("").to_owned();
+            let file = root.join(path.trim_start_matches('/'));
+            let response = match std::fs::read(&file) {
+                Ok(bytes) if file.is_file() => tiny_http::Response::from_data(bytes),
+                _ => tiny_http::Response::from_data(Vec::new()).with_status_code(404),
+            };
+            let _ = request.respond(response);
+        }
+    });
+    Server {
+        url: format!("http://127.0.0.1:{port}"),
+        requests,
+    }
+}
+
+fn open(spec: &str) -> Volume {
+    load(spec, &LoadOptions::default(), &Progress::new()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn check_v04(volume: &Volume, level: usize) {
+    let f = 1usize << level;
+    assert_eq!(volume.dims(), [32 / f, 24 / f, 16 / f], "level {level}");
+    assert_eq!(volume.voxel_type(), VoxelType::U16);
+    let s = f as f64;
+    assert_eq!(
+        volume.spacing(),
+        [0.5 * s, 0.5 * s, 2.0 * s],
+        "level {level}"
+    );
+    let [nx, ny, nz] = volume.dims();
+    for z in 0..nz {
+        for y in 0..ny {
+            for x in 0..nx {
+                let want = (1000 + 200 * z * f + 20 * y * f + x * f) as f64;
+                assert_eq!(volume.value(x, y, z), want, "level {level} ({x}, {y}, {z})");
+            }
+        }
+    }
+}
+
+fn check_v05(volume: &Volume, level: usize, channel: usize) {
+    let f = 1usize << level;
+    assert_eq!(volume.dims(), [16 / f, 12 / f, 10], "level {level}");
+    assert_eq!(volume.voxel_type(), VoxelType::F32);
+    // The dataset's scale times the multiscale's (2, 2, 3 along x, y, z).
+    let s = f as f64;
+    assert_eq!(volume.spacing(), [s, s, 3.0], "level {level}");
+    let [nx, ny, nz] = volume.dims();
+    let sign = if channel == 0 { 1.0 } else { -1.0 };
+    for z in 0..nz {
+        for y in 0..ny {
+            for x in 0..nx {
+                let v = 0.25 * (x * f) as f32 - (y * f) as f32 + 3.0 * z as f32;
+                assert_eq!(
+                    volume.value(x, y, z),
+                    sign * f64::from(v),
+                    "({x}, {y}, {z})"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn v04_on_zarr_v2_every_level_from_the_folder() {
+    let root = data("ome-v04.zarr");
+    let root = root.to_str().unwrap();
+    check_v04(&open(root), 0);
+    for level in 0..3 {
+        check_v04(&open(&format!("{root}?level={level}")), level);
+    }
+}
+
+#[test]
+fn v05_on_zarr_v3_channels_and_levels_from_the_folder() {
+    let root = data("ome-v05.zarr");
+    let root = root.to_str().unwrap();
+    check_v05(&open(root), 0, 0);
+    check_v05(&open(&format!("{root}?level=1&channel=1")), 1, 1);
+    check_v05(&open(&format!("{root}?level=2")), 2, 0);
+}
+
+#[test]
+fn both_over_http_from_a_server_on_localhost() {
+    let server = serve(data(""));
+    check_v04(&open(&format!("{}/ome-v04.zarr?level=1", server.url)), 1);
+    check_v05(
+        &open(&format!("{}/ome-v05.zarr/?channel=1", server.url)),
+        0,
+        1,
+    );
+    assert!(
+        server.requests.load(Ordering::SeqCst) > 4,
+        "the reads went elsewhere"
+    );
+    // A missing image is an error naming it.
+    let missing = format!("{}/nothing.zarr", server.url);
+    let err = load(&missing, &LoadOptions::default(), &Progress::new()).unwrap_err();
+    assert!(err.to_string().contains("nothing.zarr"), "{err}");
+    assert!(!err.to_string().contains('\n'), "{err}");
+}
+
+#[test]
+fn the_default_level_is_the_finest_within_the_limits() {
+    let options = LoadOptions {
+        // Level 0 is 32·24·16 = 12288 voxels, level 1 1536.
+        limits: Limits {
+            max_voxels: 5000,
+            ..Limits::default()
+        },
+        ..LoadOptions::default()
+    };
+    let root = data("ome-v04.zarr");
+    let volume = load(root.to_str().unwrap(), &options, &Progress::new()).unwrap();
+    check_v04(&volume, 1);
+    // An explicit level past the limits is refused before reading.
+    let err = load(
+        &format!("{}?level=0", root.to_str().unwrap()),
+        &options,
+        &Progress::new(),
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("limit"), "{err}");
+}
+
+#[test]
+fn bad_sources_give_one_line_errors() {
+    let root = data("ome-v04.zarr");
+    let root = root.to_str().unwrap();
+    for spec in [
+        format!("{root}?level=7"),
+        format!("{root}?level=x"),
+        format!("{root}?zoom=1"),
+        data("missing.zarr").to_str().unwrap().to_owned(),
+        format!("{}?channel=5", data("ome-v05.zarr").to_str().unwrap()),
+    ] {
+        let err = load(&spec, &LoadOptions::default(), &Progress::new()).unwrap_err();
+        let message = err.to_string();
+        assert!(message.contains(".zarr"), "{spec}: {message}");
+        assert!(!message.contains('\n'), "{spec}: {message}");
+    }
+}
