@@ -34,7 +34,7 @@ fn serve(root: PathBuf) -> Server {
     let port = server.server_addr().to_ip().unwrap().port();
     let requests = Arc::new(AtomicUsize::new(0));
     let counter = requests.clone();
-    std::thread::spawn(move || {
+    let serve_files = move || {
         for request in server.incoming_requests() {
             counter.fetch_add(1, Ordering::SeqCst);
             let path = request.url().split('?').next().unwrap_or("").to_owned();
@@ -45,7 +45,11 @@ fn serve(root: PathBuf) -> Server {
             };
             let _ = request.respond(response);
         }
-    });
+    };
+    std::thread::Builder::new()
+        .name("zarr-http-server".into())
+        .spawn(serve_files)
+        .unwrap();
     Server {
         url: format!("http://127.0.0.1:{port}"),
         requests,

@@ -22,8 +22,9 @@ use crate::{Limits, LoadError, Problem, Progress, Volume, VoxelData};
 
 /// Whether a file name has a TIFF extension (`.tif`, `.tiff`, any case).
 pub fn is_tiff_name(name: &str) -> bool {
-    let lower = name.to_ascii_lowercase();
-    lower.ends_with(".tif") || lower.ends_with(".tiff")
+    Path::new(name)
+        .extension()
+        .is_some_and(|ext| ext.eq_ignore_ascii_case("tif") || ext.eq_ignore_ascii_case("tiff"))
 }
 
 /// Natural order of file names: runs of digits compare as numbers, the rest as text.
@@ -288,7 +289,7 @@ struct Stack {
 impl Stack {
     fn push(&mut self, pixels: DecodingResult, page: &Page) -> Result<(), Problem> {
         let expected = page.width as usize * page.height as usize;
-        let slice = convert(pixels)?;
+        let slice = convert(pixels);
         if slice.len() != expected {
             return Err(Problem::Truncated {
                 expected: expected as u64,
@@ -317,8 +318,8 @@ impl Stack {
     clippy::cast_possible_truncation,
     reason = "32/64-bit samples become f32, as the module documents"
 )]
-fn convert(pixels: DecodingResult) -> Result<VoxelData, Problem> {
-    Ok(match pixels {
+fn convert(pixels: DecodingResult) -> VoxelData {
+    match pixels {
         DecodingResult::U8(v) => VoxelData::U8(v),
         DecodingResult::U16(v) => VoxelData::U16(v),
         DecodingResult::I16(v) => VoxelData::I16(v),
@@ -330,7 +331,7 @@ fn convert(pixels: DecodingResult) -> Result<VoxelData, Problem> {
         DecodingResult::I64(v) => VoxelData::F32(v.into_iter().map(|x| x as f32).collect()),
         DecodingResult::F16(v) => VoxelData::F32(v.into_iter().map(f32::from).collect()),
         DecodingResult::F64(v) => VoxelData::F32(v.into_iter().map(|x| x as f32).collect()),
-    })
+    }
 }
 
 /// The spacing an ImageJ description gives (None without one).

@@ -99,12 +99,12 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
                 ty = legacy_type(name).ok_or_else(|| {
                     err(Problem::Unsupported(format!("VTK scalar type {name:?}")))
                 })?;
-                if let Some(&components) = words.get(3) {
-                    if components != "1" {
-                        return Err(err(Problem::Unsupported(format!(
-                            "SCALARS with {components} components (voltf reads one)"
-                        ))));
-                    }
+                if let Some(&components) = words.get(3)
+                    && components != "1"
+                {
+                    return Err(err(Problem::Unsupported(format!(
+                        "SCALARS with {components} components (voltf reads one)"
+                    ))));
                 }
                 break;
             }

@@ -148,10 +148,10 @@ fn scalars<'a, 'i>(piece: roxmltree::Node<'a, 'i>) -> Option<roxmltree::Node<'a,
     };
     let one_component =
         |n: &roxmltree::Node| n.attribute("NumberOfComponents").unwrap_or("1").trim() == "1";
-    if let Some(name) = point_data.attribute("Scalars") {
-        if let Some(named) = arrays().find(|n| n.attribute("Name") == Some(name)) {
-            return one_component(&named).then_some(named);
-        }
+    if let Some(name) = point_data.attribute("Scalars")
+        && let Some(named) = arrays().find(|n| n.attribute("Name") == Some(name))
+    {
+        return one_component(&named).then_some(named);
     }
     arrays().find(one_component)
 }
@@ -370,7 +370,7 @@ fn base64_block(text: &str, layout: &Layout) -> Result<Block, String> {
     };
     let header_len = words_needed * layout.header_bytes;
     let header_chars = encoded_len(header_len);
-    let separate = header_len % 3 == 0 || chars.get(header_chars - 1) == Some(&b'=');
+    let separate = header_len.is_multiple_of(3) || chars.get(header_chars - 1) == Some(&b'=');
     let (header, data) = if separate {
         let header_text = chars
             .get(..header_chars)

@@ -265,16 +265,13 @@ impl Votes {
         let smoothed = self.smoothed();
         let mut taken = vec![false; self.mass.len()];
         let mut windows: Vec<(u64, f64, f64)> = Vec::new();
-        loop {
-            // The densest cell left, by its 3 × 3 neighbourhood's votes.
-            let Some((heaviest, &density)) = smoothed
-                .iter()
-                .enumerate()
-                .filter(|&(k, _)| !taken[k])
-                .max_by_key(|(_, m)| **m)
-            else {
-                break;
-            };
+        // The densest cell left, by its 3 × 3 neighbourhood's votes.
+        while let Some((heaviest, &density)) = smoothed
+            .iter()
+            .enumerate()
+            .filter(|&(k, _)| !taken[k])
+            .max_by_key(|(_, m)| **m)
+        {
             if density == 0 {
                 break;
             }
