@@ -95,6 +95,22 @@ fn the_callers_spacing_wins_over_file_and_sidecar() {
     assert!(err.to_string().contains("stack-f32-deflate.tif"), "{err}");
 }
 
+/// `bytes` (a little-endian TIFF) with the LONG value of each of `tags` in the first IFD set
+/// to `value`.
+fn with_tags(bytes: &[u8], tags: &[u16], value: u32) -> Vec<u8> {
+    let mut out = bytes.to_vec();
+    let ifd = u32::from_le_bytes(out[4..8].try_into().unwrap()) as usize;
+    let entries = u16::from_le_bytes(out[ifd..ifd + 2].try_into().unwrap()) as usize;
+    for e in 0..entries {
+        let at = ifd + 2 + 12 * e;
+        let tag = u16::from_le_bytes(out[at..at + 2].try_into().unwrap());
+        if tags.contains(&tag) {
+            out[at + 8..at + 12].copy_from_slice(&value.to_le_bytes());
+        }
+    }
+    out
+}
+
 #[test]
 fn cut_and_corrupted_files_give_one_line_errors_naming_the_file() {
     let bytes = std::fs::read(data("stack-u16-imagej.tif")).unwrap();
@@ -107,30 +123,12 @@ fn cut_and_corrupted_files_give_one_line_errors_naming_the_file() {
     let mut far = bytes.clone();
     far[4..8].copy_from_slice(&0x7fff_fff0_u32.to_le_bytes());
     cases.push(("IFD past the end".into(), far));
-    // Width and height tags claiming 60000 × 60000 (a 7 GB page in a 3 kB file): every SHORT
-    // or LONG entry for tags 256/257 in the first IFD rewritten.
-    let mut huge = bytes.clone();
-    let ifd = u32::from_le_bytes(huge[4..8].try_into().unwrap()) as usize;
-    let entries = u16::from_le_bytes(huge[ifd..ifd + 2].try_into().unwrap()) as usize;
-    for e in 0..entries {
-        let at = ifd + 2 + 12 * e;
-        let tag = u16::from_le_bytes(huge[at..at + 2].try_into().unwrap());
-        if tag == 256 || tag == 257 {
-            huge[at + 8..at + 12].copy_from_slice(&60_000_u32.to_le_bytes());
-        }
-    }
-    cases.push(("60000² page".into(), huge));
+    // Width and height tags claiming 60000 × 60000 (a 7 GB page in a 3 kB file).
+    cases.push(("60000² page".into(), with_tags(&bytes, &[256, 257], 60_000)));
     // One page claiming 40000 × 40000 (within the voxel limit, 3.2 GB as u16) in a 3 kB file:
-    // refused before the decoder allocates (the file cannot back it).
-    let mut backed = bytes.clone();
-    for e in 0..entries {
-        let at = ifd + 2 + 12 * e;
-        let tag = u16::from_le_bytes(backed[at..at + 2].try_into().unwrap());
-        // Width, height, and rows per strip (so the one strip stays consistent).
-        if tag == 256 || tag == 257 || tag == 278 {
-            backed[at + 8..at + 12].copy_from_slice(&40_000_u32.to_le_bytes());
-        }
-    }
+    // refused before the decoder allocates (the file cannot back it). Rows per strip (278)
+    // too, so that the one strip stays consistent.
+    let backed = with_tags(&bytes, &[256, 257, 278], 40_000);
     // As a folder's slice (the same check applies to every page of a multi-page file).
     let slices = dir.path().join("slices");
     std::fs::create_dir(&slices).unwrap();

@@ -494,82 +494,44 @@ impl SampleKind {
         subset: &ArraySubset,
         data: &mut VoxelData,
     ) -> Result<(), Problem> {
-        let decode = |e: zarrs::array::ArrayError| Problem::Decompress(e.to_string());
+        let (a, s) = (array, subset);
         match (self, data) {
-            (Self::U8, VoxelData::U8(d)) => {
-                d.extend(
-                    array
-                        .retrieve_array_subset::<Vec<u8>>(subset)
-                        .map_err(decode)?,
-                );
+            (Self::U8, VoxelData::U8(d)) => d.extend(fetch::<u8, T>(a, s)?),
+            (Self::U16, VoxelData::U16(d)) => d.extend(fetch::<u16, T>(a, s)?),
+            (Self::I16, VoxelData::I16(d)) => d.extend(fetch::<i16, T>(a, s)?),
+            (Self::I8, VoxelData::I16(d)) => {
+                d.extend(fetch::<i8, T>(a, s)?.into_iter().map(i16::from));
             }
-            (Self::U16, VoxelData::U16(d)) => {
-                d.extend(
-                    array
-                        .retrieve_array_subset::<Vec<u16>>(subset)
-                        .map_err(decode)?,
-                );
+            (Self::F32, VoxelData::F32(d)) => d.extend(fetch::<f32, T>(a, s)?),
+            (Self::I32, VoxelData::F32(d)) => {
+                d.extend(fetch::<i32, T>(a, s)?.into_iter().map(|v| v as f32));
             }
-            (Self::I16, VoxelData::I16(d)) => {
-                d.extend(
-                    array
-                        .retrieve_array_subset::<Vec<i16>>(subset)
-                        .map_err(decode)?,
-                );
+            (Self::U32, VoxelData::F32(d)) => {
+                d.extend(fetch::<u32, T>(a, s)?.into_iter().map(|v| v as f32));
             }
-            (Self::I8, VoxelData::I16(d)) => d.extend(
-                array
-                    .retrieve_array_subset::<Vec<i8>>(subset)
-                    .map_err(decode)?
-                    .into_iter()
-                    .map(i16::from),
-            ),
-            (Self::F32, VoxelData::F32(d)) => {
-                d.extend(
-                    array
-                        .retrieve_array_subset::<Vec<f32>>(subset)
-                        .map_err(decode)?,
-                );
+            (Self::I64, VoxelData::F32(d)) => {
+                d.extend(fetch::<i64, T>(a, s)?.into_iter().map(|v| v as f32));
             }
-            (Self::I32, VoxelData::F32(d)) => d.extend(
-                array
-                    .retrieve_array_subset::<Vec<i32>>(subset)
-                    .map_err(decode)?
-                    .into_iter()
-                    .map(|v| v as f32),
-            ),
-            (Self::U32, VoxelData::F32(d)) => d.extend(
-                array
-                    .retrieve_array_subset::<Vec<u32>>(subset)
-                    .map_err(decode)?
-                    .into_iter()
-                    .map(|v| v as f32),
-            ),
-            (Self::I64, VoxelData::F32(d)) => d.extend(
-                array
-                    .retrieve_array_subset::<Vec<i64>>(subset)
-                    .map_err(decode)?
-                    .into_iter()
-                    .map(|v| v as f32),
-            ),
-            (Self::U64, VoxelData::F32(d)) => d.extend(
-                array
-                    .retrieve_array_subset::<Vec<u64>>(subset)
-                    .map_err(decode)?
-                    .into_iter()
-                    .map(|v| v as f32),
-            ),
-            (Self::F64, VoxelData::F32(d)) => d.extend(
-                array
-                    .retrieve_array_subset::<Vec<f64>>(subset)
-                    .map_err(decode)?
-                    .into_iter()
-                    .map(|v| v as f32),
-            ),
+            (Self::U64, VoxelData::F32(d)) => {
+                d.extend(fetch::<u64, T>(a, s)?.into_iter().map(|v| v as f32));
+            }
+            (Self::F64, VoxelData::F32(d)) => {
+                d.extend(fetch::<f64, T>(a, s)?.into_iter().map(|v| v as f32));
+            }
             _ => return Err(Problem::Header("inconsistent sample type".into())),
         }
         Ok(())
     }
+}
+
+/// The elements of `subset` as `E`.
+fn fetch<E: zarrs::array::ElementOwned, T: ?Sized + ReadableStorageTraits + 'static>(
+    array: &Array<T>,
+    subset: &ArraySubset,
+) -> Result<Vec<E>, Problem> {
+    array
+        .retrieve_array_subset::<Vec<E>>(subset)
+        .map_err(|e| Problem::Decompress(e.to_string()))
 }
 
 #[cfg(test)]
