@@ -233,13 +233,14 @@ impl Layout {
 }
 
 /// The bytes of one array: the framing header's words and the data after it.
-struct Block {
+struct Block<'a> {
     words: Vec<u64>,
-    data: Vec<u8>,
+    /// Borrowed from the file for raw appended data, decoded for base64.
+    data: std::borrow::Cow<'a, [u8]>,
     zlib: bool,
 }
 
-impl Block {
+impl Block<'_> {
     fn read(
         &self,
         path: &Path,
@@ -316,7 +317,11 @@ impl Block {
 
 /// A block inside `<AppendedData>` (from the element's start) at `offset`: raw bytes after
 /// `_`, or base64 text whose characters `offset` counts.
-fn appended_block(bytes: &[u8], offset: usize, layout: &Layout) -> Result<Block, String> {
+fn appended_block<'a>(
+    bytes: &'a [u8],
+    offset: usize,
+    layout: &Layout,
+) -> Result<Block<'a>, String> {
     let open_end = find(bytes, b">").ok_or("AppendedData is not closed")?;
     let open = String::from_utf8_lossy(&bytes[..open_end]);
     let base64 = open.contains("encoding=\"base64\"");
@@ -337,14 +342,14 @@ fn appended_block(bytes: &[u8], offset: usize, layout: &Layout) -> Result<Block,
     let skip = layout.header_len(&words);
     Ok(Block {
         words,
-        data: data[skip..].to_vec(),
+        data: std::borrow::Cow::Borrowed(&data[skip..]),
         zlib: layout.zlib,
     })
 }
 
 /// A base64 block: VTK encodes the header and the data separately, so the header is decoded
 /// from its own characters (padding included) before the data's.
-fn base64_block(text: &str, layout: &Layout) -> Result<Block, String> {
+fn base64_block(text: &str, layout: &Layout) -> Result<Block<'static>, String> {
     let chars: Vec<u8> = text.bytes().filter(|b| !b.is_ascii_whitespace()).collect();
     let engine = base64::engine::general_purpose::STANDARD;
     let decode = |c: &[u8]| {
@@ -388,7 +393,7 @@ fn base64_block(text: &str, layout: &Layout) -> Result<Block, String> {
     let words = layout.header(&header)?;
     Ok(Block {
         words,
-        data,
+        data: std::borrow::Cow::Owned(data),
         zlib: layout.zlib,
     })
 }
