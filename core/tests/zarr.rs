@@ -10,9 +10,10 @@
 )]
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
 
+mod common;
+
+use common::serve;
 use voltf_core::io::{LoadOptions, load};
 use voltf_core::{Limits, Progress, Volume, VoxelType};
 
@@ -20,40 +21,6 @@ fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../tests/data/formats")
         .join(name)
-}
-
-/// A static file server for `root` on 127.0.0.1 (404 for what is not there), counting the
-/// requests it answers.
-struct Server {
-    url: String,
-    requests: Arc<AtomicUsize>,
-}
-
-fn serve(root: PathBuf) -> Server {
-    let server = tiny_http::Server::http("127.0.0.1:0").unwrap();
-    let port = server.server_addr().to_ip().unwrap().port();
-    let requests = Arc::new(AtomicUsize::new(0));
-    let counter = requests.clone();
-    let serve_files = move || {
-        for request in server.incoming_requests() {
-            counter.fetch_add(1, Ordering::SeqCst);
-            let path = request.url().split('?').next().unwrap_or("").to_owned();
-            let file = root.join(path.trim_start_matches('/'));
-            let response = match std::fs::read(&file) {
-                Ok(bytes) if file.is_file() => tiny_http::Response::from_data(bytes),
-                _ => tiny_http::Response::from_data(Vec::new()).with_status_code(404),
-            };
-            let _ = request.respond(response);
-        }
-    };
-    std::thread::Builder::new()
-        .name("zarr-http-server".into())
-        .spawn(serve_files)
-        .unwrap();
-    Server {
-        url: format!("http://127.0.0.1:{port}"),
-        requests,
-    }
 }
 
 fn open(spec: &str) -> Volume {
@@ -133,7 +100,7 @@ fn both_over_http_from_a_server_on_localhost() {
         1,
     );
     assert!(
-        server.requests.load(Ordering::SeqCst) > 4,
+        server.requests.load(std::sync::atomic::Ordering::SeqCst) > 4,
         "the reads went elsewhere"
     );
     // A missing image is an error naming it.

@@ -153,7 +153,7 @@ fn intensity(
 // distance d > 0 from every brick the classification may colour — so the cube of bricks within
 // d − 1 of it is empty — else (t where the ray leaves p's brick, 0).
 fn empty_region(origin: vec3<f32>, inv: vec3<f32>, p: vec3<f32>) -> vec2<f32> {
-    let texels = vec3<f32>(textureDimensions(volume));
+    let texels = volume_texels();
     let counts = vec3<i32>(textureDimensions(brick_distance));
     let brick = clamp(
         vec3<i32>(floor(p * texels / params.brick_voxels)),

@@ -86,6 +86,15 @@ struct Params {
     // that a surface is not shadowed by its own texel.
     light_bias: vec3<f32>,
     light_pad: f32,
+    // Bricked volumes (BRICKED): the volume's full-resolution texels per axis, the brick edge B
+    // in voxels (a pool slot holds B + 2: the brick and a one-voxel border), the page table's
+    // bricks per axis (level-0 bricks) and the pool's slots per axis.
+    volume_dims: vec3<f32>,
+    brick_edge_voxels: u32,
+    page_grid: vec3<u32>,
+    brick_pad0: u32,
+    pool_slots: vec3<u32>,
+    brick_pad1: u32,
 }
 
 // The classification (CLASSIFY_*), fixed per pipeline so that only its branch is compiled.
@@ -102,6 +111,9 @@ override SKIPPING: bool = false;
 // Volumetric shadows from light_volume, and ambient occlusion from occlusion_volume.
 override SHADOWS: bool = false;
 override OCCLUSION: bool = false;
+// The volume is a pool of bricks behind a page table (virtual texturing, the report's §9):
+// `volume` is the pool and every reconstruction reads through `page_table`.
+override BRICKED: bool = false;
 
 const CLASSIFY_POST: u32 = 0u;
 const CLASSIFY_TABLE: u32 = 1u;
@@ -134,3 +146,7 @@ const OPAQUE_ENOUGH: f32 = 0.99;
 // occlusion_dims (light.wgsl fills them; x fastest).
 @group(0) @binding(10) var<storage, read> light_volume: array<f32>;
 @group(0) @binding(11) var<storage, read> occlusion_volume: array<f32>;
+// Per level-0 brick (x fastest): the pool slot of the finest resident brick covering it (low 24
+// bits) and that brick's level (high 8 bits; level L halves the resolution L times). Bound to a
+// one-entry placeholder when the volume is one texture.
+@group(0) @binding(13) var<storage, read> page_table: array<u32>;

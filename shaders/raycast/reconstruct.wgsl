@@ -2,12 +2,20 @@
 // (trilinear, or the tricubic B-spline from eight trilinear fetches), the pre-classified RGBA
 // volume, and the gradient (precomputed texture or central differences).
 
+// The volume's texels per axis at full resolution: the texture's, or the bricked volume's.
+fn volume_texels() -> vec3<f32> {
+    if BRICKED {
+        return params.volume_dims;
+    }
+    return vec3<f32>(textureDimensions(volume));
+}
+
 // The reconstructed scalar at p (volume space): trilinear or tricubic B-spline.
 fn sample_volume(p: vec3<f32>) -> f32 {
     if FILTER == FILTER_TRICUBIC {
         return tricubic_bspline(p);
     }
-    if params.sampler_filters_volume != 0u {
+    if params.sampler_filters_volume != 0u && !BRICKED {
         return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
     }
     return trilinear_loads(p);
@@ -16,7 +24,7 @@ fn sample_volume(p: vec3<f32>) -> f32 {
 // One trilinear fetch for the B-spline: the linear sampler when the format is filterable,
 // else the same interpolation from eight textureLoads (identical weights, slower).
 fn trilinear_fetch(p: vec3<f32>) -> f32 {
-    if params.tricubic_uses_sampler != 0u {
+    if params.tricubic_uses_sampler != 0u && !BRICKED {
         return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
     }
     return trilinear_loads(p);
@@ -27,7 +35,7 @@ fn trilinear_fetch(p: vec3<f32>) -> f32 {
 // linear fetches at i − 1 + w1/(w0 + w1) and i + 1 + w3/(w2 + w3) with weights w0 + w1 and
 // w2 + w3. The border clamps as the trilinear filter does.
 fn tricubic_bspline(p: vec3<f32>) -> f32 {
-    let dims = vec3<f32>(textureDimensions(volume));
+    let dims = volume_texels();
     let x = p * dims - 0.5;
     let i = floor(x);
     let f = x - i;
@@ -58,12 +66,58 @@ fn tricubic_bspline(p: vec3<f32>) -> f32 {
 // Trilinear reconstruction at p (volume space), voxel centres at (i + ½)/dims, clamped at the
 // border voxels (what a linear sampler with clamp-to-edge does).
 fn trilinear_loads(p: vec3<f32>) -> f32 {
+    if BRICKED {
+        return trilinear_bricked(p);
+    }
     let dims = vec3<i32>(textureDimensions(volume));
     let last = dims - vec3<i32>(1);
     let f = clamp(p * vec3<f32>(dims) - 0.5, vec3<f32>(0.0), vec3<f32>(last));
     let i0 = vec3<i32>(floor(f));
     let i1 = min(i0 + vec3<i32>(1), last);
     let w = f - vec3<f32>(i0);
+    let c000 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i0.z), 0).r;
+    let c100 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i0.z), 0).r;
+    let c010 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i0.z), 0).r;
+    let c110 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i0.z), 0).r;
+    let c001 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i1.z), 0).r;
+    let c101 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i1.z), 0).r;
+    let c011 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i1.z), 0).r;
+    let c111 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i1.z), 0).r;
+    let c00 = mix(c000, c100, w.x);
+    let c10 = mix(c010, c110, w.x);
+    let c01 = mix(c001, c101, w.x);
+    let c11 = mix(c011, c111, w.x);
+    return mix(mix(c00, c10, w.y), mix(c01, c11, w.y), w.z);
+}
+
+// trilinear_loads through the page table: the level-0 brick holding the sample's lower voxel
+// names the slot and level of the finest resident brick covering it; the sample is
+// reconstructed at that level (voxel centres of level L at ((i + ½)·2^L) level-0 texels) from
+// the slot's eight voxels. A slot holds its brick's voxels with a one-voxel border copied from
+// the neighbours (clamped to the volume's edge), so the eight voxels are always in the slot:
+// at level 0 the result is the single texture's, bit for bit up to rounding, and borders are
+// seamless.
+fn trilinear_bricked(p: vec3<f32>) -> f32 {
+    let dims0 = params.volume_dims;
+    let f0 = clamp(p * dims0 - 0.5, vec3<f32>(0.0), dims0 - 1.0);
+    let edge = params.brick_edge_voxels;
+    let grid = params.page_grid;
+    let b0 = min(vec3<u32>(floor(f0)) / edge, grid - vec3<u32>(1u));
+    let entry = page_table[b0.x + grid.x * (b0.y + grid.y * b0.z)];
+    let level = entry >> 24u;
+    let slot = entry & 0xffffffu;
+    let scale = f32(1u << level);
+    let dims_level = ceil(dims0 / scale);
+    let f = clamp((f0 + 0.5) / scale - 0.5, vec3<f32>(0.0), dims_level - 1.0);
+    let b = b0 >> vec3<u32>(level);
+    let local = f - vec3<f32>(b * edge) + 1.0;
+    let n = params.pool_slots;
+    let slot_xyz = vec3<u32>(slot % n.x, (slot / n.x) % n.y, slot / (n.x * n.y));
+    let origin = vec3<i32>(slot_xyz * (edge + 2u));
+    let i0f = floor(local);
+    let w = local - i0f;
+    let i0 = origin + vec3<i32>(i0f);
+    let i1 = i0 + vec3<i32>(1);
     let c000 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i0.z), 0).r;
     let c100 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i0.z), 0).r;
     let c010 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i0.z), 0).r;
@@ -108,7 +162,7 @@ fn gradient(p: vec3<f32>) -> vec3<f32> {
     if GRADIENT_TEXTURE {
         return textureSampleLevel(gradients, gradient_sampler, p, 0.0).xyz * params.gradient_scale;
     }
-    let h = 1.0 / vec3<f32>(textureDimensions(volume));
+    let h = 1.0 / volume_texels();
     let gx = sample_volume(p + vec3<f32>(h.x, 0.0, 0.0)) - sample_volume(p - vec3<f32>(h.x, 0.0, 0.0));
     let gy = sample_volume(p + vec3<f32>(0.0, h.y, 0.0)) - sample_volume(p - vec3<f32>(0.0, h.y, 0.0));
     let gz = sample_volume(p + vec3<f32>(0.0, 0.0, h.z)) - sample_volume(p - vec3<f32>(0.0, 0.0, h.z));

@@ -15,6 +15,28 @@ use crate::params::{RenderParams, RendererOptions};
 use crate::renderer::Renderer;
 use crate::scene_tables::{SceneTables, Uploaded};
 
+/// The options [`GpuContext::volume`] uploads with: the session's texture budget and bricking
+/// (`voltf --max-texture-mib`), one setting for every context of the process, so a context
+/// rebuilt after a device loss keeps it.
+static SESSION_OPTIONS: Mutex<Option<RendererOptions>> = Mutex::new(None);
+
+/// Sets the options later uploads of [`GpuContext::volume`] use (uploads made already keep
+/// theirs).
+pub fn set_session_options(options: RendererOptions) {
+    *SESSION_OPTIONS
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner) = Some(options);
+}
+
+/// The options [`GpuContext::volume`] uploads with ([`RendererOptions::default`] unless
+/// [`set_session_options`] said otherwise).
+pub fn session_options() -> RendererOptions {
+    SESSION_OPTIONS
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner)
+        .unwrap_or_default()
+}
+
 /// A device, its queue and the volumes uploaded to it (held weakly: an upload lives as long
 /// as a renderer uses it).
 pub struct GpuContext {
@@ -56,8 +78,8 @@ impl GpuContext {
         self.health.lost()
     }
 
-    /// `volume` on this device with the default [`RendererOptions`]: the upload another
-    /// renderer already uses, else a new one.
+    /// `volume` on this device with the [`session_options`]: the upload another renderer
+    /// already uses, else a new one.
     pub fn volume(&self, volume: &Arc<Volume>) -> Result<Arc<GpuVolume>, RenderError> {
         self.health.check()?;
         let mut uploads = self.uploads.lock().unwrap_or_else(PoisonError::into_inner);
@@ -69,11 +91,11 @@ impl GpuContext {
         if let Some(gpu) = found {
             return Ok(gpu);
         }
-        let gpu = Arc::new(GpuVolume::upload(
+        let gpu = Arc::new(GpuVolume::upload_shared(
             &self.device,
             &self.queue,
             volume,
-            &RendererOptions::default(),
+            &session_options(),
         )?);
         uploads.push((Arc::downgrade(volume), Arc::downgrade(&gpu)));
         Ok(gpu)

@@ -1,32 +1,69 @@
-//! A volume uploaded to one device (with its brick ranges for empty-space skipping), shared by every [`Renderer`](crate::Renderer) that draws
-//! it there: the viewport, the compare views and the exports read the same textures instead
-//! of uploading the volume again.
+//! A volume uploaded to one device (with its brick ranges for empty-space skipping), shared by
+//! every [`Renderer`](crate::Renderer) that draws it there: the viewport, the compare views and
+//! the exports read the same textures instead of uploading the volume again. A volume that does
+//! not fit one texture is uploaded as a [`BrickPool`] (see [`Bricking`]).
 
-use voltf_core::Volume;
+use std::sync::Arc;
 
+use voltf_core::bricks::BrickRanges;
+use voltf_core::bricks::pyramid::{BRICK_EDGE, BrickSource, VolumePyramid};
+use voltf_core::{Progress, Volume, VoxelData};
+
+use crate::brick_pool::BrickPool;
 use crate::empty_space::BrickGrids;
 use crate::error::RenderError;
 use crate::gradient_texture::{self, GradientTexture};
-use crate::params::RendererOptions;
-use crate::volume_texture::VolumeTexture;
+use crate::params::{Bricking, RendererOptions};
+use crate::volume_texture::{self, VolumeTexture};
 
 /// The scalar texture and, when it fits the budget, the precomputed gradient texture.
 pub struct GpuVolume {
-    /// The scalar texture (downsampled when the volume does not fit).
+    /// The scalar texture (downsampled when the volume does not fit and is not bricked); for a
+    /// bricked volume the pool texture, with the volume's full-resolution dims and spacing.
     pub texture: VolumeTexture,
-    /// The precomputed gradients ([`RendererOptions::gradient_texture`]).
+    /// The precomputed gradients ([`RendererOptions::gradient_texture`]; never for bricks).
     pub gradients: Option<GradientTexture>,
     /// Trilinear reconstruction uses the linear sampler ([`RendererOptions::sampler_filtering`]
     /// on a filterable format).
     pub sampler_trilinear: bool,
     /// The brick ranges empty-space skipping reads.
     pub bricks: BrickGrids,
+    /// The brick pool and page table of a bricked volume.
+    pub pool: Option<BrickPool>,
 }
 
 impl GpuVolume {
-    /// Uploads `volume` with `options` (downsampled if it exceeds the device's 3D texture size
-    /// or `options.max_texture_bytes`).
+    /// Uploads `volume` with `options`: one texture when it fits, else bricks
+    /// ([`Bricking::WhenTooLarge`]; the pool then keeps a copy of the volume), else
+    /// downsampled.
     pub fn upload(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        volume: &Volume,
+        options: &RendererOptions,
+    ) -> Result<Self, RenderError> {
+        if wants_bricks(device, volume, options) {
+            return Self::upload_bricks(device, queue, &Arc::new(volume.clone()), options);
+        }
+        Self::upload_texture(device, queue, volume, options)
+    }
+
+    /// [`GpuVolume::upload`] of a shared volume: bricks keep the `Arc`, no copy.
+    pub fn upload_shared(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        volume: &Arc<Volume>,
+        options: &RendererOptions,
+    ) -> Result<Self, RenderError> {
+        if wants_bricks(device, volume, options) {
+            return Self::upload_bricks(device, queue, volume, options);
+        }
+        Self::upload_texture(device, queue, volume, options)
+    }
+
+    /// One texture, downsampled if it exceeds the device's 3D texture size or
+    /// `options.max_texture_bytes`.
+    fn upload_texture(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         volume: &Volume,
@@ -49,6 +86,76 @@ impl GpuVolume {
             gradients,
             sampler_trilinear,
             bricks,
+            pool: None,
         })
+    }
+
+    /// A brick pool of `options.max_texture_bytes` for `volume`'s octree.
+    fn upload_bricks(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        volume: &Arc<Volume>,
+        options: &RendererOptions,
+    ) -> Result<Self, RenderError> {
+        let (format, bytes_per_texel) = texel_format(volume);
+        let max_dim = device.limits().max_texture_dimension_3d;
+        let Some(slots) = BrickPool::slots_for(options.max_texture_bytes, bytes_per_texel, max_dim)
+        else {
+            return Err(RenderError::Volume {
+                dims: volume.dims(),
+                why: format!(
+                    "a brick pool of {} bytes holds fewer than 9 bricks",
+                    options.max_texture_bytes
+                ),
+            });
+        };
+        let progress = Progress::new();
+        let (ranges, pyramid) = rayon::join(
+            || BrickRanges::new(volume, BRICK_EDGE, 1, &progress).ok(),
+            || VolumePyramid::new(Arc::clone(volume)),
+        );
+        let source: Arc<dyn BrickSource> = Arc::new(pyramid);
+        let pool = BrickPool::new(device, queue, source, format, slots, ranges)?;
+        let texture = VolumeTexture::of_pool(volume, &pool, format);
+        let bricks = BrickGrids::build(volume, &texture);
+        Ok(Self {
+            texture,
+            gradients: None,
+            sampler_trilinear: false,
+            bricks,
+            pool: Some(pool),
+        })
+    }
+}
+
+/// The texel format of `volume`'s texture and its bytes per texel.
+fn texel_format(volume: &Volume) -> (wgpu::TextureFormat, u64) {
+    match volume.data() {
+        VoxelData::U8(_) => (wgpu::TextureFormat::R8Unorm, 1),
+        _ => (wgpu::TextureFormat::R32Float, 4),
+    }
+}
+
+/// Whether `options` make `volume` a brick pool.
+fn wants_bricks(device: &wgpu::Device, volume: &Volume, options: &RendererOptions) -> bool {
+    match options.bricking {
+        Bricking::Never => false,
+        Bricking::Always => true,
+        Bricking::WhenTooLarge => {
+            let (_, bytes_per_texel) = texel_format(volume);
+            let max_dim = u64::from(device.limits().max_texture_dimension_3d);
+            let fits = volume_texture::downsample_factor(
+                volume.dims(),
+                bytes_per_texel,
+                max_dim,
+                options.max_texture_bytes,
+            ) == Some(1);
+            let pool = BrickPool::slots_for(
+                options.max_texture_bytes,
+                bytes_per_texel,
+                device.limits().max_texture_dimension_3d,
+            );
+            !fits && pool.is_some()
+        }
     }
 }

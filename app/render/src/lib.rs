@@ -7,7 +7,8 @@
 //! ```text
 //! Recipe::new(&volume, &preset, &view)     the one recipe: LUT, table spec, 2D domain, iso
 //!                                          values, RenderParams
-//! GpuContext::volume(&volume)              volume → 3D texture (+ gradients), once per device
+//! GpuContext::volume(&volume)              volume → 3D texture (+ gradients), once per device;
+//!                                          a volume too large → a BrickPool (brick_pool.rs)
 //! Renderer::for_volume(.., gpu_volume)     one pipeline per Variant, compiled on first use
 //!   .set_tf_lut / set_preclassified / set_tf2d / set_preint_table / set_iso_values
 //!   .render(&RenderParams) → Image         or .encode(..) into the renderer's own target
@@ -19,6 +20,7 @@
 //! ```
 
 pub mod blit;
+pub mod brick_pool;
 pub mod camera;
 pub mod device;
 pub mod device_health;
@@ -51,8 +53,8 @@ pub use gpu_context::GpuContext;
 pub use gpu_volume::GpuVolume;
 pub use offscreen::Image;
 pub use params::{
-    BlinnPhong, ClipBox, ClipPlane, Filter, FrameInfo, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
-    OUTLINE_WIDTH_PX, Occlusion, RenderParams, RendererOptions, Shadows,
+    BlinnPhong, Bricking, ClipBox, ClipPlane, Filter, FrameInfo, MAX_SHADED_ISO_VALUES,
+    MAX_STEPS_PER_RAY, OUTLINE_WIDTH_PX, Occlusion, RenderParams, RendererOptions, Shadows,
 };
 pub use placement::{AnatomicalView, Placement};
 pub use raycast::MAX_CLIP_PLANES;

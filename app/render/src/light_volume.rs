@@ -92,6 +92,8 @@ pub struct PassVariant {
     pub tricubic: bool,
     /// Gradients from the precomputed texture.
     pub gradient_texture: bool,
+    /// The volume is a brick pool behind a page table.
+    pub bricked: bool,
 }
 
 /// What the classification of a frame depends on, for deciding whether to rebuild.
@@ -521,6 +523,7 @@ impl Lighting {
                 "GRADIENT_TEXTURE",
                 f64::from(u8::from(variant.gradient_texture)),
             ),
+            ("BRICKED", f64::from(u8::from(variant.bricked))),
         ];
         let pipeline = captured(device, || {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {

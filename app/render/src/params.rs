@@ -45,6 +45,8 @@ pub struct FrameInfo {
     pub occupancy_ms: Option<f64>,
     /// Whether the frame rebuilt the light or occlusion volume (its inputs changed).
     pub lighting_rebuilt: bool,
+    /// A bricked volume's residency at the frame: `None` for a single texture.
+    pub bricks: Option<crate::brick_pool::BrickStatus>,
 }
 
 /// An axis-aligned box in volume-normalized coordinates ([0, 1]³ is the whole volume).
@@ -230,11 +232,27 @@ impl Default for RenderParams {
     }
 }
 
+/// When a volume is uploaded as bricks behind a page table
+/// ([`BrickPool`](crate::brick_pool::BrickPool)) rather than as one texture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Bricking {
+    /// Never: a volume that does not fit is box downsampled.
+    Never,
+    /// When the volume exceeds the texture budget or the device's 3D texture size (the default):
+    /// the pool renders it at full resolution where the budget allows.
+    WhenTooLarge,
+    /// Always (tests and comparisons).
+    Always,
+}
+
 /// How a [`Renderer`](crate::Renderer) uploads and reads its volume.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct RendererOptions {
-    /// The byte budget of the volume texture; the volume is box downsampled until it fits.
+    /// The byte budget of the volume texture (or of the brick pool); a volume that does not
+    /// fit is bricked ([`Bricking`]) or else box downsampled until it fits.
     pub max_texture_bytes: u64,
+    /// When the volume is kept as bricks in a pool instead of one texture.
+    pub bricking: Bricking,
     /// Filter `r8unorm` volumes with a linear sampler instead of eight `textureLoad`s and
     /// trilinear weights in the shader. Off by default: on lavapipe the sampler was about 25 %
     /// slower (512², 128³, post-classification: 860–996 ms against 650–740 ms); hardware GPUs
@@ -255,6 +273,7 @@ impl Default for RendererOptions {
             max_texture_bytes: volume_texture::DEFAULT_MAX_TEXTURE_BYTES,
             sampler_filtering: false,
             gradient_texture: true,
+            bricking: Bricking::WhenTooLarge,
         }
     }
 }

@@ -82,15 +82,19 @@ pub struct Variant {
     pub occlusion: bool,
     /// What the pass answers besides the colour (`QUERY`; [`QueryKind::None`] in normal frames).
     pub query: QueryKind,
+    /// The volume is a brick pool behind a page table (`BRICKED`).
+    pub bricked: bool,
 }
 
 impl Variant {
     /// How many variants there are.
-    pub const COUNT: usize = Classification::COUNT * 64 * QueryKind::COUNT;
+    pub const COUNT: usize = Classification::COUNT * 128 * QueryKind::COUNT;
 
     /// A dense index in `0..COUNT`.
     fn index(self) -> usize {
-        ((((((self.classification as usize) * 2 + usize::from(self.shading)) * 2
+        (((((((self.classification as usize) * 2 + usize::from(self.bricked)) * 2
+            + usize::from(self.shading))
+            * 2
             + usize::from(self.tricubic))
             * 2
             + usize::from(self.gradient_texture))
@@ -104,7 +108,7 @@ impl Variant {
     }
 
     /// The override constants.
-    fn constants(self) -> [(&'static str, f64); 8] {
+    fn constants(self) -> [(&'static str, f64); 9] {
         let filter = if self.tricubic {
             FILTER_TRICUBIC
         } else {
@@ -122,6 +126,7 @@ impl Variant {
             ("SHADOWS", f64::from(u8::from(self.shadows))),
             ("OCCLUSION", f64::from(u8::from(self.occlusion))),
             ("QUERY", f64::from(self.query as u32)),
+            ("BRICKED", f64::from(u8::from(self.bricked))),
         ]
     }
 }
@@ -246,6 +251,18 @@ uniform_block! {
         pub light_bias: [f32; 3],
         /// Padding.
         pub light_pad: f32,
+        /// Bricked volumes: full-resolution texels per axis.
+        pub volume_dims: [f32; 3],
+        /// Bricked volumes: the brick edge B, voxels (a slot holds B + 2).
+        pub brick_edge_voxels: u32,
+        /// Bricked volumes: level-0 bricks per axis (the page table's grid).
+        pub page_grid: [u32; 3],
+        /// Padding.
+        pub brick_pad0: u32,
+        /// Bricked volumes: the pool's slots per axis.
+        pub pool_slots: [u32; 3],
+        /// Padding.
+        pub brick_pad1: u32,
     }
 }
 
@@ -333,6 +350,17 @@ impl RaycastPipeline {
                 },
                 storage_entry(10),
                 storage_entry(11),
+                // The page table of a bricked volume, read by the light passes too.
+                wgpu::BindGroupLayoutEntry {
+                    binding: 13,
+                    visibility: stages,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
                 // The query buffer (`query.wgsl`): written by query pipelines only.
                 wgpu::BindGroupLayoutEntry {
                     binding: 12,

@@ -9,6 +9,7 @@ use voltf_core::preint::PreintTable;
 use voltf_core::preset::{Light, Technique};
 use voltf_core::tf::{Lut1d, Table2d};
 
+use crate::brick_pool::{BrickStatus, BrickView};
 use crate::camera;
 use crate::empty_space::SkipTexture;
 use crate::error::RenderError;
@@ -24,6 +25,7 @@ use crate::preclass::{self, ClassifiedTexture};
 use crate::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
 use crate::tables::{self, TableTexture, Tf2dTexture};
 use crate::volume_texture::{self, VolumeTexture};
+use voltf_core::bricks::pyramid::BRICK_EDGE;
 
 mod query;
 
@@ -49,6 +51,8 @@ pub struct Renderer {
     placeholder: TableTexture,
     placeholder_3d: ClassifiedTexture,
     placeholder_gradients: wgpu::TextureView,
+    /// Bound as the page table when the volume is one texture.
+    placeholder_pages: wgpu::Buffer,
     uniforms: wgpu::Buffer,
     target: Option<OffscreenTarget>,
     /// Iso values (data units) for shading at the iso crossing.
@@ -147,7 +151,14 @@ impl Renderer {
             mapped_at_creation: false,
         });
         let lighting = Lighting::new(device, &pipeline.bind_group_layout)?;
+        let placeholder_pages = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("page table placeholder"),
+            size: 4,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         Ok(Self {
+            placeholder_pages,
             device: device.clone(),
             queue: queue.clone(),
             lighting,
@@ -237,6 +248,14 @@ impl Renderer {
     /// [`Technique::Pre`] (on the CPU; call again when the TF changes).
     pub fn set_preclassified(&mut self, volume: &Volume, lut: &Lut1d) -> Result<(), RenderError> {
         check_range("the 1D TF", lut.range)?;
+        if self.gpu.pool.is_some() {
+            return Err(RenderError::Volume {
+                dims: volume.dims(),
+                why: "pre-classification needs the volume in one texture; this one is bricked \
+                      (use post-classification or pre-integration)"
+                    .to_owned(),
+            });
+        }
         if volume
             .dims()
             .map(|d| d.div_ceil(self.gpu.texture.downsample as usize))
@@ -333,7 +352,7 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("raycast frame"),
             });
-        self.encode(&mut encoder, params)?;
+        self.encode_pass(&mut encoder, params, None, true)?;
         let Some(target) = &self.target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
@@ -351,7 +370,7 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
     ) -> Result<&wgpu::TextureView, RenderError> {
-        self.encode_pass(encoder, params, None)?;
+        self.encode_pass(encoder, params, None, false)?;
         let Some(target) = &self.target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
@@ -360,14 +379,17 @@ impl Renderer {
 
     /// Records a frame ([`Renderer::encode`]) or, with `query`, a query pass into the query's
     /// own uniforms, buffer and target. `Ok(false)`, with nothing recorded, while a query's
-    /// pipeline is still compiling on its worker thread.
+    /// pipeline is still compiling on its worker thread. A bricked volume's pool is brought
+    /// towards the view first; with `wait_for_bricks` until every brick it wants is resident.
     fn encode_pass(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
         query: Option<&QueryPass>,
+        wait_for_bricks: bool,
     ) -> Result<bool, RenderError> {
         let (mut uniforms, mut info) = self.uniforms(params)?;
+        info.bricks = self.update_bricks(params, wait_for_bricks)?;
         if let Some(query) = query {
             query.adjust(&mut uniforms);
         }
@@ -401,6 +423,7 @@ impl Renderer {
             shadows: lit && params.shadows.is_some(),
             occlusion: lit && params.occlusion.is_some(),
             query: query.map_or(crate::query::QueryKind::None, |q| q.kind),
+            bricked: self.gpu.pool.is_some(),
         };
         // A query's pipeline compiles off the caller's (the UI's) thread; until it is ready
         // nothing is recorded (before the light passes, which mark their grids built).
@@ -587,8 +610,46 @@ impl Renderer {
                     binding: 12,
                     resource: query.as_entire_binding(),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 13,
+                    resource: self
+                        .gpu
+                        .pool
+                        .as_ref()
+                        .map_or(&self.placeholder_pages, |p| &p.page_table)
+                        .as_entire_binding(),
+                },
             ],
         })
+    }
+
+    /// Brings a bricked volume's pool towards `params`' view (see [`BrickPool::update`]);
+    /// `None` for a single texture.
+    fn update_bricks(
+        &self,
+        params: &RenderParams,
+        wait: bool,
+    ) -> Result<Option<BrickStatus>, RenderError> {
+        let Some(pool) = &self.gpu.pool else {
+            return Ok(None);
+        };
+        let [w, h] = params.size;
+        let extent = self.gpu.texture.extent_world;
+        let frame = params.camera.matrices(
+            extent,
+            &self.gpu.texture.placement,
+            f64::from(w) / f64::from(h.max(1)),
+            params.projection,
+        );
+        let view = BrickView {
+            eye_world: frame.eye_world,
+            world_from_volume: camera::world_from_volume(extent),
+            pixel_world_per_distance: frame.view_height_per_distance / f64::from(h.max(1)),
+            spacing_world: self.gpu.texture.spacing,
+        };
+        let visible = SkipSource::of(params.technique)
+            .and_then(|source| self.visible[source as usize].as_ref());
+        pool.update(&self.queue, &view, visible, wait).map(Some)
     }
 
     /// What the light passes need for `params`.
@@ -675,6 +736,7 @@ impl Renderer {
                     classification,
                     tricubic: params.filter == Filter::TricubicBspline,
                     gradient_texture,
+                    bricked: self.gpu.pool.is_some(),
                 },
                 clip_and_units,
             },
@@ -925,6 +987,12 @@ impl Renderer {
             occlusion_strength: 0.0,
             light_bias: [0.0; 3],
             light_pad: 0.0,
+            volume_dims: self.gpu.texture.dims.map(|d| d as f32),
+            brick_edge_voxels: BRICK_EDGE as u32,
+            page_grid: self.gpu.pool.as_ref().map_or([1; 3], |p| p.page_grid),
+            brick_pad0: 0,
+            pool_slots: self.gpu.pool.as_ref().map_or([1; 3], |p| p.slots_per_axis),
+            brick_pad1: 0,
         };
         Ok((uniforms, info))
     }

@@ -39,6 +39,9 @@ pub struct PreparedFrame {
     pub empty_bricks: Option<f64>,
     /// The frame's size, pixels.
     pub size: [u32; 2],
+    /// A bricked volume's residency at the frame (`None`: one texture). While it has not
+    /// converged the host keeps asking for frames: each uploads the bricks loaded meanwhile.
+    pub bricks: Option<crate::brick_pool::BrickStatus>,
 }
 
 /// One viewport's GPU state.
@@ -126,7 +129,12 @@ impl ViewportTarget {
                 ..*params
             };
             let key = (params, synced.used);
-            if self.last_frame == Some(key) && self.binding.has_frame() {
+            let converged = self
+                .renderer
+                .last_frame()
+                .bricks
+                .is_none_or(|b| b.converged());
+            if self.last_frame == Some(key) && self.binding.has_frame() && converged {
                 return Ok(None);
             }
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -148,6 +156,7 @@ impl ViewportTarget {
                 preclassify_ms: synced.preclassify_ms,
                 empty_bricks: self.renderer.last_frame().empty_bricks,
                 size: params.size,
+                bricks: self.renderer.last_frame().bricks,
             }))
         })();
         if result.is_err() {

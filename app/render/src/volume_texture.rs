@@ -221,6 +221,34 @@ impl VolumeTexture {
     }
 }
 
+impl VolumeTexture {
+    /// A bricked volume's stand-in: the pool's texture and view with the volume's own
+    /// full-resolution dims, spacing and extent (the shader reads through the page table).
+    pub fn of_pool(
+        volume: &Volume,
+        pool: &crate::brick_pool::BrickPool,
+        format: wgpu::TextureFormat,
+    ) -> Self {
+        let dims = volume.dims();
+        let spacing = volume.spacing();
+        Self {
+            texture: pool.texture().clone(),
+            view: pool.view.clone(),
+            dims: dims.map(|d| u32::try_from(d).unwrap_or(u32::MAX)),
+            spacing,
+            extent_world: std::array::from_fn(|a| dims[a] as f64 * spacing[a]),
+            placement: crate::placement::Placement::of(volume),
+            downsample: 1,
+            format,
+            value_per_texel: if format == wgpu::TextureFormat::R8Unorm {
+                255.0
+            } else {
+                1.0
+            },
+        }
+    }
+}
+
 /// The volume's values as f32 at the resolution of a texture downsampled by `factor` (box
 /// averages), non-finite voxels as the lowest finite value: what the texture holds, in data
 /// units.

@@ -24,6 +24,11 @@ pub struct Cli {
     /// `sample:NAME[?size=N]`.
     pub volume: Option<String>,
 
+    /// The workbench's GPU budget for the volume, MiB (default 1024): a volume larger than it
+    /// (or than the device's 3D texture size) renders from a brick pool of this size.
+    #[arg(long, value_name = "MIB")]
+    pub max_texture_mib: Option<f64>,
+
     /// A subcommand; without one the workbench window opens.
     #[command(subcommand)]
     pub command: Option<Command>,
@@ -52,7 +57,19 @@ pub enum Command {
 /// Runs what the command line asked for.
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
-        None => crate::gui::run(cli.volume.as_deref().unwrap_or(crate::gui::DEFAULT_VOLUME)),
+        None => {
+            if let Some(mib) = cli.max_texture_mib {
+                anyhow::ensure!(
+                    mib.is_finite() && mib > 0.0,
+                    "--max-texture-mib {mib}: needs a positive size"
+                );
+                voltf_render::gpu_context::set_session_options(voltf_render::RendererOptions {
+                    max_texture_bytes: (mib * 1_048_576.0) as u64,
+                    ..voltf_render::RendererOptions::default()
+                });
+            }
+            crate::gui::run(cli.volume.as_deref().unwrap_or(crate::gui::DEFAULT_VOLUME))
+        }
         Some(Command::Info(args)) => info::run(&args),
         Some(Command::Histogram(args)) => histogram::run(&args),
         Some(Command::Convert(args)) => convert::run(&args),

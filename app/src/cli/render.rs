@@ -11,7 +11,7 @@ use voltf_core::preset::{Light, PresetFormat};
 use voltf_render::device::{AdapterPreference, headless_gpu};
 use voltf_render::volume_texture::DEFAULT_MAX_TEXTURE_BYTES;
 use voltf_render::{
-    AnatomicalView, ClipBox, ClipPlane, Filter, MAX_CLIP_PLANES, MAX_SHADED_ISO_VALUES,
+    AnatomicalView, Bricking, ClipBox, ClipPlane, Filter, MAX_CLIP_PLANES, MAX_SHADED_ISO_VALUES,
     OrbitCamera, Placement, Projection, Recipe, RenderParams, Renderer, RendererOptions,
     SceneTables, Technique, Uploaded, Versioned, View,
 };
@@ -148,9 +148,16 @@ pub struct RenderArgs {
     #[arg(long, value_parser = parse_gradients)]
     gradients: Option<bool>,
 
-    /// The volume texture's budget, MiB; larger volumes are downsampled (with a note).
+    /// The volume texture's budget, MiB (default 1024); a larger volume, or one longer than
+    /// the device's 3D texture size, renders from a brick pool of this size at full
+    /// resolution where the budget allows (see `--bricks`).
     #[arg(long, value_name = "MIB", value_parser = parse_positive)]
     max_texture_mib: Option<f64>,
+
+    /// `auto`: bricks when the volume does not fit one texture; `always`; `never`: box
+    /// downsample until it fits (with a note).
+    #[arg(long, default_value = "auto", value_parser = parse_bricking)]
+    bricks: Bricking,
 
     /// Jitter each ray's start by a per-pixel fraction of the step (rings become fine noise);
     /// default the preset's `render.jitter` (absent: on except for preintegrated and iso).
@@ -248,6 +255,15 @@ fn parse_rgb(text: &str) -> Result<[f32; 3], String> {
         }
     };
     Ok([parse(r)?, parse(g)?, parse(b)?])
+}
+
+fn parse_bricking(text: &str) -> Result<Bricking, String> {
+    match text {
+        "auto" => Ok(Bricking::WhenTooLarge),
+        "always" => Ok(Bricking::Always),
+        "never" => Ok(Bricking::Never),
+        _ => Err(format!("{text:?}: expected auto, always or never")),
+    }
 }
 
 fn parse_on_off(text: &str) -> Result<bool, String> {
@@ -437,6 +453,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         gradient_texture: args
             .gradients
             .unwrap_or(RendererOptions::default().gradient_texture),
+        bricking: args.bricks,
         ..RendererOptions::default()
     };
     let mut renderer = Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options)
@@ -582,6 +599,22 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             frame_ms.len(),
             gpu.info.name
         ));
+        if let (Some(status), Some(pool)) =
+            (renderer.last_frame().bricks, &renderer.gpu_volume().pool)
+        {
+            print_line(&format!(
+                "bricks: {} of {} wanted resident ({} at full resolution), {} slots of {}³ \
+                 voxels, page table {}×{}×{}",
+                status.resident,
+                status.wanted,
+                status.wanted_full_resolution,
+                status.slots,
+                voltf_render::brick_pool::SLOT_EDGE,
+                pool.page_grid[0],
+                pool.page_grid[1],
+                pool.page_grid[2]
+            ));
+        }
         if let Some(build) = renderer.lighting_build_time(&params)? {
             print_line(&format!(
                 "lighting: {}{}{} built in {:.2} ms",

@@ -12,6 +12,7 @@
 
 pub mod distance;
 pub mod occupancy;
+pub mod pyramid;
 
 use rayon::prelude::*;
 

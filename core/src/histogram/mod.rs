@@ -16,6 +16,7 @@ mod counter;
 mod display;
 pub mod edges;
 mod one_d;
+pub mod streamed;
 mod two_d;
 
 pub use display::{log_normalized, percentile_range};

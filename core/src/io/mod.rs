@@ -20,6 +20,7 @@ mod text;
 pub mod tiff;
 pub mod vtk;
 pub mod zarr;
+pub mod zarr_bricks;
 
 use std::path::{Path, PathBuf};
 

@@ -299,6 +299,118 @@ impl Image {
     }
 }
 
+/// One level of an image opened for reading boxes and slabs of it (never the whole level at
+/// once): the streamed histograms' [`SlabSource`] and the bricks' reader.
+pub struct LevelReader {
+    array: Array<dyn ReadableStorageTraits>,
+    kind: SampleKind,
+    /// The level's voxels along x, y, z.
+    pub dims: [u64; 3],
+    /// The level's spacing.
+    pub spacing: [f64; 3],
+    spatial: [usize; 3],
+    rank: usize,
+    fixed: Vec<(usize, u64)>,
+    chunk_z: u64,
+}
+
+impl Image {
+    /// Level `k` for reading by boxes and slabs.
+    pub fn level_reader(&self, k: usize) -> Result<LevelReader, Problem> {
+        let Some(level) = self.levels.get(k) else {
+            return Err(Problem::Header(format!(
+                "level {k} does not exist (the image has {})",
+                self.levels.len()
+            )));
+        };
+        let array = Array::open(self.store.clone(), &format!("/{}", level.path))
+            .map_err(|e| Problem::Header(format!("dataset {:?}: {e}", level.path)))?;
+        let shape = array.shape().to_vec();
+        for &(axis, index) in &self.fixed {
+            if index >= shape[axis] {
+                return Err(Problem::Header(format!(
+                    "index {index} along axis {:?} of length {}",
+                    self.axes[axis], shape[axis]
+                )));
+            }
+        }
+        let kind = SampleKind::of(array.data_type())?;
+        let chunk_z = array
+            .chunk_shape(&vec![0; self.rank])
+            .ok()
+            .and_then(|c| c.get(self.spatial[2]).map(|d| d.get()))
+            .unwrap_or(1);
+        Ok(LevelReader {
+            array,
+            kind,
+            dims: level.dims,
+            spacing: level.spacing,
+            spatial: self.spatial,
+            rank: self.rank,
+            fixed: self.fixed.clone(),
+            chunk_z,
+        })
+    }
+}
+
+impl LevelReader {
+    /// The voxels of the box `[lo, hi)` (x, y, z; x fastest) in the stored type (as
+    /// [`read`] converts it).
+    pub fn read_box(&self, lo: [u64; 3], hi: [u64; 3]) -> Result<VoxelData, Problem> {
+        if (0..3).any(|a| lo[a] >= hi[a] || hi[a] > self.dims[a]) {
+            return Err(Problem::Header(format!(
+                "box {lo:?}..{hi:?} is not inside the level's {:?} voxels",
+                self.dims
+            )));
+        }
+        let ranges: Vec<std::ops::Range<u64>> = (0..self.rank)
+            .map(|a| {
+                if let Some(k) = self.spatial.iter().position(|&s| s == a) {
+                    lo[k]..hi[k]
+                } else {
+                    let index = self
+                        .fixed
+                        .iter()
+                        .find(|(axis, _)| *axis == a)
+                        .map_or(0, |(_, i)| *i);
+                    index..index + 1
+                }
+            })
+            .collect();
+        let count = (0..3).map(|a| hi[a] - lo[a]).product::<u64>();
+        let mut data = self.kind.empty(usize::try_from(count).unwrap_or(0));
+        self.kind.append(
+            &self.array,
+            &ArraySubset::new_with_ranges(&ranges),
+            &mut data,
+        )?;
+        Ok(data)
+    }
+}
+
+impl crate::histogram::streamed::SlabSource for LevelReader {
+    fn dims(&self) -> [usize; 3] {
+        self.dims.map(|d| d as usize)
+    }
+
+    fn spacing(&self) -> [f64; 3] {
+        self.spacing
+    }
+
+    fn slab_depth(&self) -> usize {
+        // Whole chunks along z, so no chunk is decoded twice; thinner when a chunk's depth of
+        // slices would exceed 256 MiB of voxels.
+        let slice = (self.dims[0] * self.dims[1]).max(1);
+        let most = ((1u64 << 28) / (slice * self.kind.bytes())).max(1);
+        usize::try_from(self.chunk_z.clamp(1, most)).unwrap_or(1)
+    }
+
+    fn read_slices(&self, z: std::ops::Range<usize>) -> Result<VoxelData, Problem> {
+        let [nx, ny, _] = self.dims;
+        self.read_box([0, 0, z.start as u64], [nx, ny, z.end as u64])
+    }
+}
+
 /// Reads the OME-Zarr `spec` (see the module docs) within `limits`.
 pub fn read(spec: &str, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
     let err = |problem| LoadError::new(spec, problem);
@@ -472,6 +584,15 @@ impl SampleKind {
             .find(|(t, _)| t == ty)
             .map(|(_, k)| k)
             .ok_or_else(|| Problem::Unsupported(format!("Zarr data type {ty:?}")))
+    }
+
+    /// Bytes per voxel as stored in a [`VoxelData`].
+    fn bytes(self) -> u64 {
+        match self {
+            Self::U8 => 1,
+            Self::U16 | Self::I16 | Self::I8 => 2,
+            _ => 4,
+        }
     }
 
     fn empty(self, capacity: usize) -> VoxelData {

@@ -217,6 +217,7 @@ impl ViewportCallback {
             r.lut_generation = frame.lut_generation;
             r.submitted_at = Some(submitted_at);
             r.downsample = frame.downsample;
+            r.bricks = frame.bricks;
             r.table_rescale = frame.table_rescale;
             r.empty_bricks = frame.empty_bricks;
             r.size = frame.size;

@@ -37,6 +37,8 @@ pub struct FrameReport {
     pub gpu_done_log: std::collections::VecDeque<(u64, Instant)>,
     /// The volume texture's downsampling factor (> 1: the volume did not fit the device).
     pub downsample: u32,
+    /// A bricked volume's residency at the last frame.
+    pub bricks: Option<voltf_render::brick_pool::BrickStatus>,
     /// `Some(d′/d)` when the last frame rescaled a table computed for another step.
     pub table_rescale: Option<f64>,
     /// With empty-space skipping, the fraction of bricks left empty.
