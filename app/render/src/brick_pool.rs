@@ -79,6 +79,20 @@ struct Residency {
     error: Option<String>,
 }
 
+impl Residency {
+    /// Asks the loader for `keys` (marked pending).
+    fn request(&mut self, keys: &[BrickKey]) {
+        if keys.is_empty() {
+            return;
+        }
+        if self.requests.send(keys.to_vec()).is_ok() {
+            self.pending.extend(keys.iter().copied());
+        } else if self.error.is_none() {
+            self.error = Some("the brick loader stopped".to_owned());
+        }
+    }
+}
+
 /// The pool texture, the page table and the residency of one bricked volume.
 pub struct BrickPool {
     texture: wgpu::Texture,
@@ -188,7 +202,7 @@ impl BrickPool {
         // The root, so every page has a brick from the first frame on.
         let root = pool.root();
         let mut state = pool.lock();
-        pool.request(&mut state, &[root]);
+        state.request(&[root]);
         pool.receive(queue, &mut state, &[root], true)?;
         if !state.resident.contains_key(&root) {
             let why = state
@@ -259,7 +273,7 @@ impl BrickPool {
             .filter(|k| !state.resident.contains_key(k) && !state.pending.contains(k))
             .copied()
             .collect();
-        self.request(&mut state, &missing);
+        state.request(&missing);
         let changed = self.receive(queue, &mut state, &wanted, wait)?;
         if changed {
             self.write_page_table(queue, &state);
@@ -293,17 +307,6 @@ impl BrickPool {
         Some(Colourable::new(self.dims, self.coarsest, &level0))
     }
 
-    fn request(&self, state: &mut Residency, keys: &[BrickKey]) {
-        if keys.is_empty() {
-            return;
-        }
-        if state.requests.send(keys.to_vec()).is_ok() {
-            state.pending.extend(keys.iter().copied());
-        } else if state.error.is_none() {
-            state.error = Some("the brick loader stopped".to_owned());
-        }
-    }
-
     /// Uploads loaded bricks (all of the wanted ones with `wait`); whether any arrived.
     fn receive(
         &self,
@@ -317,15 +320,13 @@ impl BrickPool {
         loop {
             let waiting = wait && wanted.iter().any(|k| state.pending.contains(k));
             let next = if waiting {
-                match state.results.recv() {
-                    Ok(loaded) => Some(loaded),
-                    Err(_) => {
-                        state
-                            .error
-                            .get_or_insert_with(|| "the brick loader stopped".to_owned());
-                        None
-                    }
+                let received = state.results.recv().ok();
+                if received.is_none() {
+                    state
+                        .error
+                        .get_or_insert_with(|| "the brick loader stopped".to_owned());
                 }
+                received
             } else {
                 state.results.try_recv().ok()
             };

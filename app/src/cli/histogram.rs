@@ -28,6 +28,16 @@ pub struct HistogramArgs {
     /// Output JSON file (written atomically).
     #[arg(long)]
     out: PathBuf,
+
+    /// Read an OME-Zarr (its finest level, or `?level=N`) slab by slab instead of whole:
+    /// memory is bounded by three chunk-deep slabs (`voltf_core::histogram::streamed`), so
+    /// volumes larger than RAM work. The JSON then holds no `boundary` statistics.
+    #[arg(long)]
+    streamed: bool,
+
+    /// Print the time taken and the throughput (voxels per second) to stderr.
+    #[arg(long)]
+    time: bool,
 }
 
 /// Computes both histograms and writes them.
@@ -41,6 +51,9 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
         args.gradient_bins
     );
     let progress = Progress::new();
+    if args.streamed {
+        return run_streamed(args, &progress);
+    }
     let volume = args.volume.load(&progress)?;
     let h1 = histogram_1d(&volume, args.bins as usize, &progress).context("1D histogram")?;
     let h2 = histogram_2d(
@@ -64,6 +77,58 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
         &args.out,
         text.as_bytes(),
     )?)
+}
+
+/// `--streamed`: the histograms of an OME-Zarr level read slab by slab.
+fn run_streamed(args: &HistogramArgs, progress: &Progress) -> anyhow::Result<()> {
+    let [spec] = args.volume.volume.as_slice() else {
+        anyhow::bail!("--streamed reads one OME-Zarr image");
+    };
+    anyhow::ensure!(
+        voltf_core::io::zarr::is_zarr(spec),
+        "{spec}: --streamed reads OME-Zarr images (….zarr folders or URLs)"
+    );
+    let start = std::time::Instant::now();
+    let source =
+        voltf_core::io::zarr::Source::parse(spec).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+    let image = voltf_core::io::zarr::open(&source).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+    let reader = image
+        .level_reader(source.level.unwrap_or(0))
+        .map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+    let dims = reader.dims;
+    let streamed = voltf_core::histogram::streamed::histograms(
+        &reader,
+        args.bins as usize,
+        args.bins as usize,
+        args.gradient_bins as usize,
+        progress,
+    )
+    .map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+    let h2 = &streamed.two_d;
+    let rows: Vec<&[u64]> = h2.counts.chunks(h2.value_bins).collect();
+    let json = json!({
+        "range": streamed.one_d.range,
+        "bins": streamed.one_d.counts.len(),
+        "counts": streamed.one_d.counts,
+        "gradient": {
+            "range": h2.gradient_range,
+            "bins": h2.gradient_bins,
+            "counts": rows,
+        },
+    });
+    voltf_core::atomic_write::write_bytes(&args.out, json.to_string().as_bytes())?;
+    if args.time {
+        let seconds = start.elapsed().as_secs_f64();
+        let voxels = dims.iter().product::<u64>() as f64;
+        super::common::print_line(&format!(
+            "streamed histograms: {}×{}×{} voxels in {seconds:.2} s, {:.1} M voxels/s (two passes)",
+            dims[0],
+            dims[1],
+            dims[2],
+            voxels / seconds / 1e6
+        ));
+    }
+    Ok(())
 }
 
 /// The `histogram` JSON (the contract in the README): `gradient.counts[g][v]` counts the

@@ -13,10 +13,27 @@ pub struct InfoArgs {
     volume: VolumeArgs,
 }
 
-/// Prints `{"dims", "spacing", "type", "range", "nonfinite"}`.
+/// Prints `{"dims", "spacing", "type", "range", "nonfinite"}`, and for an OME-Zarr image
+/// `"levels"`: every multiscale level's `path`, `dims` and `spacing`, finest first (the other
+/// keys describe the level read: the finest within the size limits, or `?level=N`).
 pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
     let volume = args.volume.load(&Progress::new())?;
-    common::print_line(&info_json(&volume).to_string());
+    let mut json = info_json(&volume);
+    if let [spec] = args.volume.volume.as_slice()
+        && voltf_core::io::zarr::is_zarr(spec)
+    {
+        let source = voltf_core::io::zarr::Source::parse(spec)
+            .map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+        let image =
+            voltf_core::io::zarr::open(&source).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+        let levels: Vec<serde_json::Value> = image
+            .levels
+            .iter()
+            .map(|l| json!({"path": l.path, "dims": l.dims, "spacing": l.spacing}))
+            .collect();
+        json["levels"] = json!(levels);
+    }
+    common::print_line(&json.to_string());
     Ok(())
 }
 

@@ -211,6 +211,8 @@ fn halve<T: Voxel>(values: &[T], dims: [usize; 3], lo: f32) -> Vec<f32> {
 
 #[cfg(test)]
 mod tests {
+    #![allow(clippy::float_cmp, reason = "u16 values are exact in f32")]
+
     use super::*;
     use crate::VoxelData;
 

@@ -222,16 +222,13 @@ fn for_each_voxel(window: &Window, z: usize, mut visit: impl FnMut(f64, f64)) {
 
 /// Folds `per_slice` over every slice with slabs read in order (one read ahead), slices of a
 /// slab in parallel.
-fn each_slice<A: Send>(
+fn each_slice<A: Send + Clone + Sync>(
     source: &dyn SlabSource,
     progress: &Progress,
     init: A,
     merge: impl Fn(A, A) -> A + Sync + Send,
     per_slice: impl Fn(&Window, usize) -> A + Sync + Send,
-) -> Result<A, StreamError>
-where
-    A: Clone + Sync,
-{
+) -> Result<A, StreamError> {
     let [nx, ny, nz] = source.dims();
     let depth = source.slab_depth().max(1);
     let read = |z: Range<usize>| -> Result<Option<VoxelData>, Problem> {

@@ -744,19 +744,19 @@ impl Viewport {
                 ui.visuals().warn_fg_color,
             ));
         }
-        if let Some(bricks) = report.bricks {
-            if !bricks.converged() {
-                notes.push((
-                    format!(
-                        "loading bricks: {} of {} ({} slots)",
-                        bricks.resident, bricks.wanted, bricks.slots
-                    ),
-                    ui.visuals().warn_fg_color,
-                ));
-                // Each frame uploads what the loader read meanwhile.
-                ui.ctx()
-                    .request_repaint_after(std::time::Duration::from_millis(30));
-            }
+        if let Some(bricks) = report.bricks
+            && !bricks.converged()
+        {
+            notes.push((
+                format!(
+                    "loading bricks: {} of {} ({} slots)",
+                    bricks.resident, bricks.wanted, bricks.slots
+                ),
+                ui.visuals().warn_fg_color,
+            ));
+            // Each frame uploads what the loader read meanwhile.
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_millis(30));
         }
         if report.downsample > 1 {
             notes.push((
