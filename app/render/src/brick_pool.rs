@@ -1,6 +1,6 @@
 //! A volume larger than one texture, on the GPU as bricks (virtual texturing; the report's §9 on
 //! texture memory): a fixed pool texture of slots, each one brick of
-//! [`BRICK_EDGE`](voltf_core::bricks::pyramid::BRICK_EDGE)³ voxels with its one-voxel border,
+//! [`BRICK_EDGE`]³ voxels with its one-voxel border,
 //! at any level of the volume's octree ([`voltf_core::bricks::pyramid`]), and a page table
 //! that names, per level-0 brick, the slot of the finest resident brick covering it
 //! (`trilinear_bricked` in `reconstruct.wgsl` reads through it).

@@ -300,7 +300,7 @@ impl Image {
 }
 
 /// One level of an image opened for reading boxes and slabs of it (never the whole level at
-/// once): the streamed histograms' [`SlabSource`] and the bricks' reader.
+/// once): the streamed histograms' [`SlabSource`](crate::histogram::streamed::SlabSource) and the bricks' reader.
 pub struct LevelReader {
     array: Array<dyn ReadableStorageTraits>,
     kind: SampleKind,
