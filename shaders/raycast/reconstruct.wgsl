@@ -74,7 +74,11 @@ fn trilinear_loads(p: vec3<f32>) -> f32 {
     let f = clamp(p * vec3<f32>(dims) - 0.5, vec3<f32>(0.0), vec3<f32>(last));
     let i0 = vec3<i32>(floor(f));
     let i1 = min(i0 + vec3<i32>(1), last);
-    let w = f - vec3<f32>(i0);
+    return volume_corners(i0, i1, f - vec3<f32>(i0));
+}
+
+// The trilinear blend with weights w of the eight volume texels at the corners i0 and i1.
+fn volume_corners(i0: vec3<i32>, i1: vec3<i32>, w: vec3<f32>) -> f32 {
     let c000 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i0.z), 0).r;
     let c100 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i0.z), 0).r;
     let c010 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i0.z), 0).r;
@@ -115,22 +119,8 @@ fn trilinear_bricked(p: vec3<f32>) -> f32 {
     let slot_xyz = vec3<u32>(slot % n.x, (slot / n.x) % n.y, slot / (n.x * n.y));
     let origin = vec3<i32>(slot_xyz * (edge + 2u));
     let i0f = floor(local);
-    let w = local - i0f;
     let i0 = origin + vec3<i32>(i0f);
-    let i1 = i0 + vec3<i32>(1);
-    let c000 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i0.z), 0).r;
-    let c100 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i0.z), 0).r;
-    let c010 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i0.z), 0).r;
-    let c110 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i0.z), 0).r;
-    let c001 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i1.z), 0).r;
-    let c101 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i1.z), 0).r;
-    let c011 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i1.z), 0).r;
-    let c111 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i1.z), 0).r;
-    let c00 = mix(c000, c100, w.x);
-    let c10 = mix(c010, c110, w.x);
-    let c01 = mix(c001, c101, w.x);
-    let c11 = mix(c011, c111, w.x);
-    return mix(mix(c00, c10, w.y), mix(c01, c11, w.y), w.z);
+    return volume_corners(i0, i0 + vec3<i32>(1), local - i0f);
 }
 
 // Trilinear RGBA from the pre-classified volume, like sample_volume.

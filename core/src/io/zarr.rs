@@ -230,29 +230,20 @@ impl Image {
                 self.levels.len()
             )));
         };
+        let reader = self.level_reader(k)?;
         let count = limits.check_dims(&level.dims)?;
-        let array = Array::open(self.store.clone(), &format!("/{}", level.path))
-            .map_err(|e| Problem::Header(format!("dataset {:?}: {e}", level.path)))?;
-        let shape = array.shape().to_vec();
-        for &(axis, index) in &self.fixed {
-            if index >= shape[axis] {
-                return Err(Problem::Header(format!(
-                    "index {index} along axis {:?} of length {}",
-                    self.axes[axis], shape[axis]
-                )));
-            }
-        }
-        let kind = SampleKind::of(array.data_type())?;
         let [nx, ny, nz] = level.dims;
-        let slab_z = self.slab_depth(&array, nx * ny);
+        let slab_z = self.slab_depth(&reader.array, nx * ny);
         progress.set_total(nz);
-        let mut data = kind.empty(usize::try_from(count).unwrap_or(usize::MAX));
+        let mut data = reader
+            .kind
+            .empty(usize::try_from(count).unwrap_or(usize::MAX));
         let mut z = 0;
         while z < nz {
             progress.check()?;
             let depth = slab_z.min(nz - z);
-            let subset = self.subset(&shape, z..z + depth);
-            kind.append(&array, &subset, &mut data)?;
+            let subset = reader.subset([0, 0, z], [nx, ny, z + depth]);
+            reader.kind.append(&reader.array, &subset, &mut data)?;
             progress.advance(depth);
             z += depth;
         }
@@ -275,27 +266,6 @@ impl Image {
             .unwrap_or(1);
         let min_slices = (1_u64 << 22).div_ceil(slice.max(1));
         chunk_z * min_slices.div_ceil(chunk_z).max(1)
-    }
-
-    /// The array subset of z slices `z` at the fixed indices of the other axes.
-    fn subset(&self, shape: &[u64], z: std::ops::Range<u64>) -> ArraySubset {
-        let ranges: Vec<std::ops::Range<u64>> = (0..self.rank)
-            .map(|a| {
-                if a == self.spatial[2] {
-                    z.clone()
-                } else if self.spatial.contains(&a) {
-                    0..shape[a]
-                } else {
-                    let index = self
-                        .fixed
-                        .iter()
-                        .find(|(axis, _)| *axis == a)
-                        .map_or(0, |(_, i)| *i);
-                    index..index + 1
-                }
-            })
-            .collect();
-        ArraySubset::new_with_ranges(&ranges)
     }
 }
 
@@ -363,6 +333,16 @@ impl LevelReader {
                 self.dims
             )));
         }
+        let count = (0..3).map(|a| hi[a] - lo[a]).product::<u64>();
+        let mut data = self.kind.empty(usize::try_from(count).unwrap_or(0));
+        self.kind
+            .append(&self.array, &self.subset(lo, hi), &mut data)?;
+        Ok(data)
+    }
+
+    /// The array subset of the box `[lo, hi)` (x, y, z) at the fixed indices of the other
+    /// axes.
+    fn subset(&self, lo: [u64; 3], hi: [u64; 3]) -> ArraySubset {
         let ranges: Vec<std::ops::Range<u64>> = (0..self.rank)
             .map(|a| {
                 if let Some(k) = self.spatial.iter().position(|&s| s == a) {
@@ -377,14 +357,7 @@ impl LevelReader {
                 }
             })
             .collect();
-        let count = (0..3).map(|a| hi[a] - lo[a]).product::<u64>();
-        let mut data = self.kind.empty(usize::try_from(count).unwrap_or(0));
-        self.kind.append(
-            &self.array,
-            &ArraySubset::new_with_ranges(&ranges),
-            &mut data,
-        )?;
-        Ok(data)
+        ArraySubset::new_with_ranges(&ranges)
     }
 }
 
