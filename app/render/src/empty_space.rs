@@ -76,6 +76,23 @@ impl BrickGrids {
         }
     }
 
+    /// One brick over everything with an unbounded range, for a volume whose values are not
+    /// in memory: the classification can colour it, so frames never leap.
+    pub fn unknown(dims: [usize; 3]) -> Self {
+        let brick = dims.iter().copied().max().unwrap_or(1).max(1);
+        let ranges = |margin| BrickRanges {
+            brick,
+            margin,
+            counts: [1, 1, 1],
+            ranges: vec![[f32::NEG_INFINITY, f32::INFINITY]],
+        };
+        Self {
+            trilinear: ranges(1),
+            tricubic: ranges(2),
+            build_time: Duration::ZERO,
+        }
+    }
+
     /// The grid for a filter.
     pub fn for_filter(&self, tricubic: bool) -> &BrickRanges {
         if tricubic {

@@ -116,8 +116,60 @@ impl GpuVolume {
         );
         let source: Arc<dyn BrickSource> = Arc::new(pyramid);
         let pool = BrickPool::new(device, queue, source, format, slots, ranges)?;
-        let texture = VolumeTexture::of_pool(volume, &pool, format);
+        let texture = VolumeTexture::of_pool(
+            volume.dims(),
+            volume.spacing(),
+            crate::placement::Placement::of(volume),
+            &pool,
+            format,
+        );
         let bricks = BrickGrids::build(volume, &texture);
+        Ok(Self {
+            texture,
+            gradients: None,
+            sampler_trilinear: false,
+            bricks,
+            pool: Some(pool),
+        })
+    }
+}
+
+impl GpuVolume {
+    /// A brick pool of `options.max_texture_bytes` over `source` (a chunked image read brick
+    /// by brick, such as [`ZarrBricks`](voltf_core::io::zarr_bricks::ZarrBricks)), whose
+    /// level 0 has voxels `spacing` apart; `like` is the image at any level (the voxel type and
+    /// the patient frame). No empty-space skipping (the full-resolution ranges are unknown) and
+    /// every brick may be refined.
+    pub fn upload_source(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        source: Arc<dyn BrickSource>,
+        like: &Volume,
+        spacing: [f64; 3],
+        options: &RendererOptions,
+    ) -> Result<Self, RenderError> {
+        let dims = source.dims();
+        let (format, bytes_per_texel) = texel_format(like);
+        let max_dim = device.limits().max_texture_dimension_3d;
+        let Some(slots) = BrickPool::slots_for(options.max_texture_bytes, bytes_per_texel, max_dim)
+        else {
+            return Err(RenderError::Volume {
+                dims,
+                why: format!(
+                    "a brick pool of {} bytes holds fewer than 9 bricks",
+                    options.max_texture_bytes
+                ),
+            });
+        };
+        let pool = BrickPool::new(device, queue, source, format, slots, None)?;
+        let texture = VolumeTexture::of_pool(
+            dims,
+            spacing,
+            crate::placement::Placement::of(like),
+            &pool,
+            format,
+        );
+        let bricks = BrickGrids::unknown(dims);
         Ok(Self {
             texture,
             gradients: None,

@@ -222,22 +222,22 @@ impl VolumeTexture {
 }
 
 impl VolumeTexture {
-    /// A bricked volume's stand-in: the pool's texture and view with the volume's own
-    /// full-resolution dims, spacing and extent (the shader reads through the page table).
+    /// A bricked volume's stand-in: the pool's texture and view with the volume's
+    /// full-resolution `dims`, `spacing` and extent (the shader reads through the page table).
     pub fn of_pool(
-        volume: &Volume,
+        dims: [usize; 3],
+        spacing: [f64; 3],
+        placement: crate::placement::Placement,
         pool: &crate::brick_pool::BrickPool,
         format: wgpu::TextureFormat,
     ) -> Self {
-        let dims = volume.dims();
-        let spacing = volume.spacing();
         Self {
             texture: pool.texture().clone(),
             view: pool.view.clone(),
             dims: dims.map(|d| u32::try_from(d).unwrap_or(u32::MAX)),
             spacing,
             extent_world: std::array::from_fn(|a| dims[a] as f64 * spacing[a]),
-            placement: crate::placement::Placement::of(volume),
+            placement,
             downsample: 1,
             format,
             value_per_texel: if format == wgpu::TextureFormat::R8Unorm {

@@ -409,7 +409,17 @@ fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
 /// Renders and writes the image.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
-    let volume = Arc::new(args.volume.load(&progress)?);
+    let max_texture_bytes = args
+        .max_texture_mib
+        .map_or(DEFAULT_MAX_TEXTURE_BYTES, |mib| (mib * 1_048_576.0) as u64);
+    let bricked = match args.volume.volume.as_slice() {
+        [spec] => super::large_image::open_bricked(spec, args.bricks, max_texture_bytes, &progress)?,
+        _ => None,
+    };
+    let (volume, bricked) = match bricked {
+        Some((stand_in, image)) => (Arc::new(stand_in), Some(image)),
+        None => (Arc::new(args.volume.load(&progress)?), None),
+    };
     let imported = common::load_preset(&args.preset, args.from, args.name.as_deref())?;
     let technique = args.technique.unwrap_or(imported.preset.render.technique);
     let mut preset = imported.preset;
@@ -447,17 +457,29 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
 
     let gpu = headless_gpu(args.adapter)?;
     let options = RendererOptions {
-        max_texture_bytes: args
-            .max_texture_mib
-            .map_or(DEFAULT_MAX_TEXTURE_BYTES, |mib| (mib * 1_048_576.0) as u64),
+        max_texture_bytes,
         gradient_texture: args
             .gradients
             .unwrap_or(RendererOptions::default().gradient_texture),
         bricking: args.bricks,
         ..RendererOptions::default()
     };
-    let mut renderer = Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options)
-        .with_context(|| format!("{}: cannot render", volume.name()))?;
+    let mut renderer = match bricked {
+        Some(image) => {
+            let gpu_volume = voltf_render::GpuVolume::upload_source(
+                &gpu.device,
+                &gpu.queue,
+                image.source,
+                &volume,
+                image.spacing,
+                &options,
+            )
+            .with_context(|| format!("{}: cannot render", volume.name()))?;
+            Renderer::for_volume(&gpu.device, &gpu.queue, Arc::new(gpu_volume))
+        }
+        None => Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options),
+    }
+    .with_context(|| format!("{}: cannot render", volume.name()))?;
     if options.gradient_texture && !renderer.has_gradient_texture() {
         common::note(
             Path::new(volume.name()),

@@ -324,6 +324,11 @@ impl Image {
 }
 
 impl LevelReader {
+    /// Whether the level's voxels are read as u8.
+    pub fn is_u8(&self) -> bool {
+        self.kind == SampleKind::U8
+    }
+
     /// The voxels of the box `[lo, hi)` (x, y, z; x fastest) in the stored type (as
     /// [`read`] converts it).
     pub fn read_box(&self, lo: [u64; 3], hi: [u64; 3]) -> Result<VoxelData, Problem> {

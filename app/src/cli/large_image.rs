@@ -1,0 +1,77 @@
+//! OME-Zarr images too large for one texture, for `voltf render`: the renderer reads bricks of
+//! every multiscale level ([`ZarrBricks`]) while a coarse level, given the finest level's
+//! spacing, stands in for the volume where the recipe needs one (the value range, the step).
+
+use std::sync::Arc;
+
+use anyhow::anyhow;
+use voltf_core::bricks::pyramid::BrickSource;
+use voltf_core::io::zarr::{self, Source};
+use voltf_core::io::zarr_bricks::ZarrBricks;
+use voltf_core::{Limits, Progress, Volume};
+use voltf_render::Bricking;
+
+/// The most voxels of the level read whole as the stand-in.
+const STAND_IN_VOXELS: u64 = 1 << 24;
+
+/// A bricked image: where its bricks come from and its finest level's spacing.
+pub struct BrickedImage {
+    /// The bricks.
+    pub source: Arc<dyn BrickSource>,
+    /// The finest level's voxel spacing.
+    pub spacing: [f64; 3],
+}
+
+/// For an OME-Zarr `spec` without `?level=` whose finest level would not fit `max_bytes` as a
+/// texture of `bytes_per_voxel` (or with `bricking` always), the stand-in volume and the
+/// bricks; `None` for anything else (loaded as usual).
+pub fn open_bricked(
+    spec: &str,
+    bricking: Bricking,
+    max_bytes: u64,
+    progress: &Progress,
+) -> anyhow::Result<Option<(Volume, BrickedImage)>> {
+    if bricking == Bricking::Never || !zarr::is_zarr(spec) {
+        return Ok(None);
+    }
+    let source = Source::parse(spec).map_err(|e| anyhow!("{spec}: {e}"))?;
+    if source.level.is_some() {
+        return Ok(None);
+    }
+    let image = zarr::open(&source).map_err(|e| anyhow!("{spec}: {e}"))?;
+    let Some(finest) = image.levels.first() else {
+        anyhow::bail!("{spec}: the image has no levels");
+    };
+    let voxels = finest.dims.iter().product::<u64>();
+    // r32float texels for every type but u8 (the reader keeps u8 as u8).
+    let reader = image.level_reader(0).map_err(|e| anyhow!("{spec}: {e}"))?;
+    let bytes_per_voxel = if reader.is_u8() { 1 } else { 4 };
+    if bricking == Bricking::WhenTooLarge && voxels.saturating_mul(bytes_per_voxel) <= max_bytes {
+        return Ok(None);
+    }
+    let spacing = finest.spacing;
+    let stand_in_level = (0..image.levels.len())
+        .find(|&k| image.levels[k].dims.iter().product::<u64>() <= STAND_IN_VOXELS)
+        .unwrap_or(image.levels.len() - 1);
+    let name = source
+        .location
+        .trim_end_matches('/')
+        .rsplit('/')
+        .next()
+        .unwrap_or(&source.location)
+        .to_owned();
+    let limits = Limits::default();
+    let stand_in = image
+        .read_level(stand_in_level, &name, &limits, progress)
+        .map_err(|e| anyhow!("{spec}: {e}"))?
+        .with_spacing(spacing)
+        .map_err(|e| anyhow!("{spec}: {e}"))?;
+    let bricks = ZarrBricks::new(&image, &limits, progress).map_err(|e| anyhow!("{spec}: {e}"))?;
+    Ok(Some((
+        stand_in,
+        BrickedImage {
+            source: Arc::new(bricks),
+            spacing,
+        },
+    )))
+}
