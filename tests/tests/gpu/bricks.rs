@@ -310,3 +310,65 @@ fn a_volume_longer_than_the_texture_limit_renders_at_full_resolution() {
     eprintln!("long volume ({dims:?}, limit {limit}): {shown} px shown");
     assert!(shown > 500, "{shown} px");
 }
+
+/// An OME-Zarr image written by zarr-python (32 × 24 × 16: two level-0 bricks under a root read
+/// from its second dataset), rendered from its bricks read level by level
+/// ([`voltf_core::io::zarr_bricks::ZarrBricks`]), is the image of the same level read whole into
+/// one texture (every level-0 brick resident: the coarser datasets only fill in while loading).
+#[test]
+fn zarr_bricks_render_the_image_of_the_level_read_whole() {
+    let Some(gpu) = test_gpu("zarr_bricks_render_the_image_of_the_level_read_whole") else {
+        return;
+    };
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/formats/ome-v04.zarr");
+    let spec = root.to_str().unwrap();
+    let source = voltf_core::io::zarr::Source::parse(spec).unwrap();
+    let image = voltf_core::io::zarr::open(&source).unwrap();
+    let progress = Progress::new();
+    let whole = image
+        .read_level(0, "whole", &voltf_core::Limits::default(), &progress)
+        .unwrap();
+    let bricks = voltf_core::io::zarr_bricks::ZarrBricks::new(
+        &image,
+        &voltf_core::Limits::default(),
+        &progress,
+    )
+    .unwrap();
+    let range = whole.range();
+    let tf = lut(range, |x| 0.4 * (x - range[0]) / (range[1] - range[0]));
+    let p = params(Technique::Post, 0.25);
+    let mut single = Renderer::with_options(
+        &gpu.device,
+        &gpu.queue,
+        &whole,
+        &options(Bricking::Never, 1 << 30),
+    )
+    .unwrap();
+    let gpu_volume = voltf_render::GpuVolume::upload_source(
+        &gpu.device,
+        &gpu.queue,
+        std::sync::Arc::new(bricks),
+        &whole,
+        whole.spacing(),
+        &options(Bricking::Always, 1 << 26),
+    )
+    .unwrap();
+    let mut bricked =
+        Renderer::for_volume(&gpu.device, &gpu.queue, std::sync::Arc::new(gpu_volume)).unwrap();
+    single.set_tf_lut(&tf).unwrap();
+    bricked.set_tf_lut(&tf).unwrap();
+    let a = single.render(&p).unwrap();
+    let b = bricked.render(&p).unwrap();
+    let status = bricked.last_frame().bricks.unwrap();
+    let level0: usize = voltf_core::bricks::pyramid::brick_grid(whole.dims(), 0)
+        .iter()
+        .product();
+    assert!(
+        status.converged() && status.wanted_full_resolution == level0,
+        "{status:?}"
+    );
+    let (max, mean) = difference(&a, &b);
+    eprintln!("zarr bricks vs whole level: max {max}, mean {mean:.4}");
+    assert!(non_background_pixels(&a) > 1000);
+    assert!(max <= 2 && mean < 0.05, "max {max}, mean {mean}");
+}
