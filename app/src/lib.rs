@@ -4,6 +4,7 @@
 
 pub mod cli;
 pub mod gui;
+pub mod large_image;
 pub mod png;
 
 use std::process::ExitCode;

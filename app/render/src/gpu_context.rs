@@ -5,6 +5,7 @@
 use std::sync::{Arc, Mutex, PoisonError, Weak};
 
 use voltf_core::Volume;
+use voltf_core::bricks::pyramid::BrickSource;
 
 use crate::device::{AdapterPreference, headless_gpu};
 use crate::device_health::DeviceHealth;
@@ -35,6 +36,42 @@ pub fn session_options() -> RendererOptions {
         .lock()
         .unwrap_or_else(PoisonError::into_inner)
         .unwrap_or_default()
+}
+
+/// A volume's bricks from elsewhere: [`GpuContext::volume`] uploads a volume registered here
+/// as a pool over `source` (full resolution, `spacing` apart) instead of its own voxels, which
+/// then only stand in (a coarse level of a large image).
+struct RegisteredBricks {
+    volume: Weak<Volume>,
+    source: Arc<dyn BrickSource>,
+    spacing: [f64; 3],
+}
+
+/// The registered stand-ins, held weakly.
+static REGISTERED_BRICKS: Mutex<Vec<RegisteredBricks>> = Mutex::new(Vec::new());
+
+/// Makes every later [`GpuContext::volume`] of `volume` a brick pool over `source`, whose
+/// level 0 has voxels `spacing` apart (see [`GpuVolume::upload_source`]).
+pub fn register_bricks(volume: &Arc<Volume>, source: Arc<dyn BrickSource>, spacing: [f64; 3]) {
+    let mut registered = REGISTERED_BRICKS
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner);
+    registered.retain(|r| r.volume.strong_count() > 0);
+    registered.push(RegisteredBricks {
+        volume: Arc::downgrade(volume),
+        source,
+        spacing,
+    });
+}
+
+/// The bricks registered for `volume`.
+fn registered_bricks(volume: &Arc<Volume>) -> Option<(Arc<dyn BrickSource>, [f64; 3])> {
+    REGISTERED_BRICKS
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner)
+        .iter()
+        .find(|r| std::ptr::eq(r.volume.as_ptr(), Arc::as_ptr(volume)))
+        .map(|r| (Arc::clone(&r.source), r.spacing))
 }
 
 /// A device, its queue and the volumes uploaded to it (held weakly: an upload lives as long
@@ -91,12 +128,19 @@ impl GpuContext {
         if let Some(gpu) = found {
             return Ok(gpu);
         }
-        let gpu = Arc::new(GpuVolume::upload_shared(
-            &self.device,
-            &self.queue,
-            volume,
-            &session_options(),
-        )?);
+        let gpu = Arc::new(match registered_bricks(volume) {
+            Some((source, spacing)) => GpuVolume::upload_source(
+                &self.device,
+                &self.queue,
+                source,
+                volume,
+                spacing,
+                &session_options(),
+            )?,
+            None => {
+                GpuVolume::upload_shared(&self.device, &self.queue, volume, &session_options())?
+            }
+        });
         uploads.push((Arc::downgrade(volume), Arc::downgrade(&gpu)));
         Ok(gpu)
     }

@@ -7,7 +7,6 @@ mod common;
 mod convert;
 pub mod histogram;
 pub mod info;
-mod large_image;
 pub mod preintegrate;
 pub mod preset;
 pub mod render;

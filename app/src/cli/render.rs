@@ -413,7 +413,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         .max_texture_mib
         .map_or(DEFAULT_MAX_TEXTURE_BYTES, |mib| (mib * 1_048_576.0) as u64);
     let bricked = match args.volume.volume.as_slice() {
-        [spec] => super::large_image::open_bricked(spec, args.bricks, max_texture_bytes, &progress)?,
+        [spec] => {
+            crate::large_image::open_bricked(spec, args.bricks, max_texture_bytes, true, &progress)?
+        }
         _ => None,
     };
     let (volume, bricked) = match bricked {

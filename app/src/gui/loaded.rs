@@ -18,4 +18,8 @@ pub struct Loaded {
     pub histogram_2d: Histogram2d,
     /// Its boundary statistics over the 1D histogram's bins (the editors' suggestions).
     pub boundary: BoundaryStats,
+    /// The volume stands in for an image too large to load (a coarse level); the viewport
+    /// renders the image's bricks, and the histograms are the stand-in's until the
+    /// full-resolution ones, streamed meanwhile, replace them.
+    pub stand_in: bool,
 }

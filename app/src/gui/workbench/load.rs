@@ -21,6 +21,9 @@ impl Workbench {
         if let Some(old) = self.job.take() {
             old.cancel();
         }
+        if let Some(old) = self.stats_job.take() {
+            old.cancel();
+        }
         let source = source.to_owned();
         match Job::spawn("voltf-load", ctx, move |job| {
             load_with_histograms(&source, job)
@@ -30,14 +33,51 @@ impl Workbench {
         }
     }
 
-    pub(super) fn poll_job(&mut self) {
+    /// Replaces a stand-in's histograms with the full resolution's once they are streamed.
+    pub(super) fn poll_stats_job(&mut self) {
+        let (Some(job), Some(loaded)) = (&self.stats_job, &mut self.loaded) else {
+            return;
+        };
+        if !loaded.stand_in {
+            return;
+        }
+        match job.poll() {
+            JobState::Running => {}
+            JobState::Done(result) => {
+                self.stats_job = None;
+                match result {
+                    Ok(Some((source, streamed))) if source == loaded.source => {
+                        loaded.histogram_1d = streamed.one_d;
+                        loaded.histogram_2d = streamed.two_d;
+                        loaded.stand_in = false;
+                    }
+                    Ok(_) => {}
+                    Err(e) => self.error = Some(format!("full-resolution histograms: {e:#}")),
+                }
+            }
+        }
+    }
+
+    pub(super) fn poll_job(&mut self, ctx: &egui::Context) {
         let Some(job) = &self.job else { return };
         match job.poll() {
             JobState::Running => {}
             JobState::Done(result) => {
                 self.job = None;
                 match result {
-                    Ok(loaded) => self.install_loaded(loaded),
+                    Ok(loaded) => {
+                        // An image too large for the GPU budget opened on a coarse level: its
+                        // full-resolution histograms are streamed now, after the first frame's
+                        // work.
+                        if loaded.stand_in {
+                            let source = loaded.source.clone();
+                            let spawned = Job::spawn("voltf-stats", ctx, move |job| {
+                                full_resolution_histograms(&source, job)
+                            });
+                            self.stats_job = spawned.ok();
+                        }
+                        self.install_loaded(loaded);
+                    }
                     Err(e) => self.error = Some(format!("{e:#}")),
                 }
             }
@@ -99,7 +139,21 @@ impl Workbench {
 /// statistics.
 fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded> {
     job.set_stage("loading");
-    let volume = voltf_core::io::load(source, &LoadOptions::default(), &job.progress)?;
+    let budget = voltf_render::gpu_context::session_options().max_texture_bytes;
+    let bricked = crate::large_image::open_bricked(
+        source,
+        voltf_render::Bricking::WhenTooLarge,
+        budget,
+        false,
+        &job.progress,
+    )?;
+    let (volume, bricks) = match bricked {
+        Some((stand_in, image)) => (stand_in, Some(image)),
+        None => (
+            voltf_core::io::load(source, &LoadOptions::default(), &job.progress)?,
+            None,
+        ),
+    };
     job.set_stage("1D histogram");
     let histogram_1d = histogram_1d(&volume, VALUE_BINS, &job.progress).context("1D histogram")?;
     job.set_stage("2D histogram");
@@ -108,11 +162,51 @@ fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded
     job.set_stage("boundary statistics");
     let boundary =
         boundary_stats(&volume, VALUE_BINS, &job.progress).context("boundary statistics")?;
+    let volume = Arc::new(volume);
+    if let Some(image) = &bricks {
+        voltf_render::gpu_context::register_bricks(
+            &volume,
+            Arc::clone(&image.source),
+            image.spacing,
+        );
+    }
     Ok(Loaded {
         source: source.to_owned(),
-        volume: Arc::new(volume),
+        volume,
         histogram_1d,
         histogram_2d,
         boundary,
+        stand_in: bricks.is_some(),
     })
+}
+
+/// The full-resolution histograms of an OME-Zarr image too large for the GPU budget, streamed
+/// slab by slab (`None` for an image that fits: it is loaded whole).
+fn full_resolution_histograms(
+    source: &str,
+    job: &JobContext,
+) -> anyhow::Result<Option<(String, voltf_core::histogram::streamed::StreamedHistograms)>> {
+    use voltf_core::io::zarr;
+    let parsed = zarr::Source::parse(source).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    if parsed.level.is_some() {
+        return Ok(None);
+    }
+    let image = zarr::open(&parsed).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    let reader = image
+        .level_reader(0)
+        .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    let bytes = reader.dims.iter().product::<u64>() * if reader.is_u8() { 1 } else { 4 };
+    if bytes <= voltf_render::gpu_context::session_options().max_texture_bytes {
+        return Ok(None);
+    }
+    job.set_stage("full-resolution histograms");
+    let streamed = voltf_core::histogram::streamed::histograms(
+        &reader,
+        VALUE_BINS,
+        VALUE_BINS,
+        GRADIENT_BINS,
+        &job.progress,
+    )
+    .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    Ok(Some((source.to_owned(), streamed)))
 }

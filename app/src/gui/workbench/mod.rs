@@ -115,6 +115,9 @@ pub struct Workbench {
     last_autosave: Option<(Instant, Session)>,
     export_job: Option<Job<String>>,
     job: Option<Job<Loaded>>,
+    /// The full-resolution histograms of a stand-in's image, streamed
+    /// ([`Loaded::stand_in`]).
+    stats_job: Option<Job<Option<(String, voltf_core::histogram::streamed::StreamedHistograms)>>>,
     histogram_2d_image: histogram_2d::HistogramImage,
 }
 
@@ -146,6 +149,7 @@ impl Default for Workbench {
             last_autosave: None,
             export_job: None,
             job: None,
+            stats_job: None,
             histogram_2d_image: histogram_2d::HistogramImage::default(),
         }
     }
@@ -164,7 +168,8 @@ impl Workbench {
 
     /// Draws the whole window.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
-        self.poll_job();
+        self.poll_job(&ui.ctx().clone());
+        self.poll_stats_job();
         self.poll_export();
         self.poll_dialogs(ui.ctx());
         self.handle_dropped_files(ui.ctx());

@@ -1,6 +1,7 @@
-//! OME-Zarr images too large for one texture, for `voltf render`: the renderer reads bricks of
-//! every multiscale level ([`ZarrBricks`]) while a coarse level, given the finest level's
-//! spacing, stands in for the volume where the recipe needs one (the value range, the step).
+//! OME-Zarr images too large for one texture, for `voltf render` and the workbench: the
+//! renderer reads bricks of every multiscale level ([`ZarrBricks`]) while a coarse level, given
+//! the finest level's spacing, stands in for the volume where a volume is needed (the recipe's
+//! value range and step, the histograms until the full-resolution ones are streamed).
 
 use std::sync::Arc;
 
@@ -15,6 +16,7 @@ use voltf_render::Bricking;
 const STAND_IN_VOXELS: u64 = 1 << 24;
 
 /// A bricked image: where its bricks come from and its finest level's spacing.
+#[derive(Clone)]
 pub struct BrickedImage {
     /// The bricks.
     pub source: Arc<dyn BrickSource>,
@@ -23,12 +25,15 @@ pub struct BrickedImage {
 }
 
 /// For an OME-Zarr `spec` without `?level=` whose finest level would not fit `max_bytes` as a
-/// texture of `bytes_per_voxel` (or with `bricking` always), the stand-in volume and the
-/// bricks; `None` for anything else (loaded as usual).
+/// texture (or with `bricking` always), the stand-in volume and the bricks; `None` for
+/// anything else (loaded as usual). With `finest_spacing` the stand-in takes the finest level's
+/// spacing (the recipe's step is then the full resolution's; its extent is not the image's),
+/// else it keeps its own (its extent is the image's, for the workbench's view and overlays).
 pub fn open_bricked(
     spec: &str,
     bricking: Bricking,
     max_bytes: u64,
+    finest_spacing: bool,
     progress: &Progress,
 ) -> anyhow::Result<Option<(Volume, BrickedImage)>> {
     if bricking == Bricking::Never || !zarr::is_zarr(spec) {
@@ -61,11 +66,14 @@ pub fn open_bricked(
         .unwrap_or(&source.location)
         .to_owned();
     let limits = Limits::default();
-    let stand_in = image
+    let mut stand_in = image
         .read_level(stand_in_level, &name, &limits, progress)
-        .map_err(|e| anyhow!("{spec}: {e}"))?
-        .with_spacing(spacing)
         .map_err(|e| anyhow!("{spec}: {e}"))?;
+    if finest_spacing {
+        stand_in = stand_in
+            .with_spacing(spacing)
+            .map_err(|e| anyhow!("{spec}: {e}"))?;
+    }
     let bricks = ZarrBricks::new(&image, &limits, progress).map_err(|e| anyhow!("{spec}: {e}"))?;
     Ok(Some((
         stand_in,
