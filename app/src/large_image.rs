@@ -58,13 +58,7 @@ pub fn open_bricked(
     let stand_in_level = (0..image.levels.len())
         .find(|&k| image.levels[k].dims.iter().product::<u64>() <= STAND_IN_VOXELS)
         .unwrap_or(image.levels.len() - 1);
-    let name = source
-        .location
-        .trim_end_matches('/')
-        .rsplit('/')
-        .next()
-        .unwrap_or(&source.location)
-        .to_owned();
+    let name = source.name();
     let limits = Limits::default();
     let mut stand_in = image
         .read_level(stand_in_level, &name, &limits, progress)

@@ -98,17 +98,7 @@ impl GpuVolume {
         options: &RendererOptions,
     ) -> Result<Self, RenderError> {
         let (format, bytes_per_texel) = texel_format(volume);
-        let max_dim = device.limits().max_texture_dimension_3d;
-        let Some(slots) = BrickPool::slots_for(options.max_texture_bytes, bytes_per_texel, max_dim)
-        else {
-            return Err(RenderError::Volume {
-                dims: volume.dims(),
-                why: format!(
-                    "a brick pool of {} bytes holds fewer than 9 bricks",
-                    options.max_texture_bytes
-                ),
-            });
-        };
+        let slots = pool_slots(device, options, bytes_per_texel, volume.dims())?;
         let progress = Progress::new();
         let (ranges, pyramid) = rayon::join(
             || BrickRanges::new(volume, BRICK_EDGE, 1, &progress).ok(),
@@ -150,17 +140,7 @@ impl GpuVolume {
     ) -> Result<Self, RenderError> {
         let dims = source.dims();
         let (format, bytes_per_texel) = texel_format(like);
-        let max_dim = device.limits().max_texture_dimension_3d;
-        let Some(slots) = BrickPool::slots_for(options.max_texture_bytes, bytes_per_texel, max_dim)
-        else {
-            return Err(RenderError::Volume {
-                dims,
-                why: format!(
-                    "a brick pool of {} bytes holds fewer than 9 bricks",
-                    options.max_texture_bytes
-                ),
-            });
-        };
+        let slots = pool_slots(device, options, bytes_per_texel, dims)?;
         let pool = BrickPool::new(device, queue, source, format, slots, None)?;
         let texture = VolumeTexture::of_pool(
             dims,
@@ -178,6 +158,25 @@ impl GpuVolume {
             pool: Some(pool),
         })
     }
+}
+
+/// The slots per axis of a pool within `options.max_texture_bytes` on `device`.
+fn pool_slots(
+    device: &wgpu::Device,
+    options: &RendererOptions,
+    bytes_per_texel: u64,
+    dims: [usize; 3],
+) -> Result<[u32; 3], RenderError> {
+    let max_dim = device.limits().max_texture_dimension_3d;
+    BrickPool::slots_for(options.max_texture_bytes, bytes_per_texel, max_dim).ok_or_else(|| {
+        RenderError::Volume {
+            dims,
+            why: format!(
+                "a brick pool of {} bytes holds fewer than 9 bricks",
+                options.max_texture_bytes
+            ),
+        }
+    })
 }
 
 /// The texel format of `volume`'s texture and its bytes per texel.

@@ -72,6 +72,16 @@ impl Source {
         Ok(source)
     }
 
+    /// The image's name: the last component of its location.
+    pub fn name(&self) -> String {
+        self.location
+            .trim_end_matches('/')
+            .rsplit('/')
+            .next()
+            .unwrap_or(&self.location)
+            .to_owned()
+    }
+
     /// Whether the location is an HTTP(S) URL.
     pub fn is_remote(&self) -> bool {
         self.location.starts_with("http://") || self.location.starts_with("https://")
@@ -407,15 +417,8 @@ pub fn read(spec: &str, limits: &Limits, progress: &Progress) -> Result<Volume, 
             })
         })?,
     };
-    let name = source
-        .location
-        .trim_end_matches('/')
-        .rsplit('/')
-        .next()
-        .unwrap_or(&source.location)
-        .to_owned();
     image
-        .read_level(level, &name, limits, progress)
+        .read_level(level, &source.name(), limits, progress)
         .map_err(err)
 }
 
