@@ -608,8 +608,10 @@ mod tests {
         // A budget of 30 slots: the root, its 8 children, then two bricks' children.
         let small = wanted_bricks(dims, 30, |k| f64::from(k.index[0]), |_| true);
         assert_eq!(small.len(), 1 + 8 + 16);
-        // The children of the brick with the largest footprint (x index 1) come first.
-        assert!(small[9..].iter().all(|k| k.level == 1 && k.index[0] >= 2));
+        // Largest footprint first: the children of a level-2 brick at x index 1, then those of
+        // one of its children at x index 3 (footprint 3), which fill the budget.
+        assert!(small[9..17].iter().all(|k| k.level == 1 && k.index[0] >= 2));
+        assert!(small[17..].iter().all(|k| k.level == 0 && k.index[0] >= 6));
     }
 
     #[test]
