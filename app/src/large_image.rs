@@ -6,7 +6,6 @@
 use std::sync::Arc;
 
 use anyhow::anyhow;
-use voltf_core::bricks::pyramid::BrickSource;
 use voltf_core::io::zarr::{self, Source};
 use voltf_core::io::zarr_bricks::ZarrBricks;
 use voltf_core::{Limits, Progress, Volume};
@@ -18,8 +17,8 @@ const STAND_IN_VOXELS: u64 = 1 << 24;
 /// A bricked image: where its bricks come from and its finest level's spacing.
 #[derive(Clone)]
 pub struct BrickedImage {
-    /// The bricks.
-    pub source: Arc<dyn BrickSource>,
+    /// The bricks (the workbench gives them their level-0 ranges once streamed).
+    pub source: Arc<ZarrBricks>,
     /// The finest level's voxel spacing.
     pub spacing: [f64; 3],
 }

@@ -16,6 +16,9 @@ use std::sync::Arc;
 
 use common::{serve, write_ome_zarr_u16};
 use voltf_core::bricks::pyramid::{BrickKey, BrickSource, VolumePyramid, brick_grid};
+use voltf_core::bricks::BrickRanges;
+use voltf_core::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN};
+use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
 use voltf_core::histogram::streamed::histograms;
 use voltf_core::histogram::{histogram_1d, histogram_2d};
 use voltf_core::io::zarr::{Source, open};
@@ -49,6 +52,19 @@ fn in_memory(dims: [u64; 3], spacing: [f64; 3], value: impl Fn(u64, u64, u64) ->
     .unwrap()
 }
 
+/// Equal counts; equal means up to the order of their floating-point sums (1e-9 relative).
+fn assert_boundary_close(a: &BoundaryStats, b: &BoundaryStats) {
+    assert_eq!(a.counts, b.counts);
+    assert_eq!(a.cells.counts, b.cells.counts);
+    assert_eq!(a.value_range, b.value_range);
+    for (x, y) in [(&a.g, &b.g), (&a.h, &b.h), (&a.cells.h, &b.cells.h)] {
+        assert_eq!(x.len(), y.len());
+        for (p, q) in x.iter().zip(y) {
+            assert!((p - q).abs() <= 1e-9 * p.abs().max(q.abs()), "{p} vs {q}");
+        }
+    }
+}
+
 #[test]
 fn streamed_histograms_over_http_equal_the_in_memory_ones_and_bricks_match() {
     let dir = tempfile::tempdir().unwrap();
@@ -70,6 +86,14 @@ fn streamed_histograms_over_http_equal_the_in_memory_ones_and_bricks_match() {
     assert_eq!(
         streamed.two_d,
         histogram_2d(&volume, 64, 48, &progress).unwrap()
+    );
+    assert_boundary_close(
+        &streamed.boundary,
+        &boundary_stats(&volume, 128, &progress).unwrap(),
+    );
+    assert_eq!(
+        streamed.brick_ranges,
+        BrickRanges::new(&volume, BRICK_EDGE, BRICK_RANGE_MARGIN, &progress).unwrap()
     );
     assert!(server.requests.load(std::sync::atomic::Ordering::SeqCst) > 10);
 
@@ -105,7 +129,7 @@ fn streamed_histograms_over_http_equal_the_in_memory_ones_and_bricks_match() {
 }
 
 /// The child's side of the capped test: the histograms of the image at `VOLTF_STREAM_CHILD`,
-/// written as little-endian u64 counts (1D, then 2D) to the file after the `;`, then the peak
+/// written as little-endian u64 counts (1D, 2D, then the boundary cells) to the file after the `;`, then the peak
 /// resident set (VmHWM, KiB) on a last line of stderr.
 fn child(spec: &str) {
     let (location, out) = spec.split_once(';').unwrap();
@@ -113,7 +137,8 @@ fn child(spec: &str) {
     let reader = image.level_reader(0).unwrap();
     let streamed = histograms(&reader, 256, 128, 96, &Progress::new()).unwrap();
     let mut bytes = Vec::new();
-    for c in streamed.one_d.counts.iter().chain(&streamed.two_d.counts) {
+    let counts = streamed.one_d.counts.iter().chain(&streamed.two_d.counts);
+    for c in counts.chain(&streamed.boundary.cells.counts) {
         bytes.extend_from_slice(&c.to_le_bytes());
     }
     std::fs::write(out, bytes).unwrap();
@@ -127,7 +152,7 @@ fn child(spec: &str) {
 
 /// A 256 × 256 × 512 u16 image (64 MiB) in chunks of 64 × 64 × 32: the child process may
 /// allocate at most 40 MiB (`ulimit -d`), less than the volume, and still gets every count of
-/// the in-memory histograms. The bound the module states for these slabs: three slabs of
+/// the in-memory histograms and boundary cells. The bound the module states for these slabs: three slabs of
 /// 32 slices (12 MiB) and the tables.
 #[test]
 fn streamed_histograms_hold_under_a_memory_cap_below_the_volume() {
@@ -182,7 +207,10 @@ fn streamed_histograms_hold_under_a_memory_cap_below_the_volume() {
     let progress = Progress::new();
     let one = histogram_1d(&volume, 256, &progress).unwrap();
     let two = histogram_2d(&volume, 128, 96, &progress).unwrap();
-    assert_eq!(counts.len(), one.counts.len() + two.counts.len());
+    let boundary = boundary_stats(&volume, 256, &progress).unwrap();
+    let cells = boundary.cells.counts.len();
+    assert_eq!(counts.len(), one.counts.len() + two.counts.len() + cells);
     assert_eq!(&counts[..256], one.counts.as_slice());
-    assert_eq!(&counts[256..], two.counts.as_slice());
+    assert_eq!(&counts[256..counts.len() - cells], two.counts.as_slice());
+    assert_eq!(&counts[counts.len() - cells..], boundary.cells.counts.as_slice());
 }

@@ -107,8 +107,11 @@ pub struct BrickPool {
     format: wgpu::TextureFormat,
     dims: [usize; 3],
     coarsest: u32,
-    /// Level-0 brick ranges (margin 1) when known: what the classification may colour.
+    /// Level-0 brick ranges (margin 1) when known at the start: what the classification may
+    /// colour (else the source's, once it has them).
     ranges: Option<BrickRanges>,
+    /// Where the bricks come from (the loader thread holds it too).
+    source: Arc<dyn BrickSource>,
     state: Mutex<Residency>,
 }
 
@@ -177,7 +180,7 @@ impl BrickPool {
             .iter()
             .map(|&n| n as usize)
             .product::<usize>();
-        let (requests, results) = spawn_loader(source)?;
+        let (requests, results) = spawn_loader(Arc::clone(&source))?;
         let pool = Self {
             texture,
             view,
@@ -188,6 +191,7 @@ impl BrickPool {
             dims,
             coarsest: coarsest_level(dims),
             ranges,
+            source,
             state: Mutex::new(Residency {
                 resident: HashMap::new(),
                 slot_key: vec![None; slot_count],
@@ -295,10 +299,18 @@ impl BrickPool {
         })
     }
 
-    /// Which level-0 bricks the classification may colour, per level (`None` when the ranges
-    /// or the classification are unknown: everything may).
+    /// Which level-0 bricks the classification may colour, per level (`None` when the ranges,
+    /// given or the source's since, or the classification are unknown: everything may).
     fn colourable(&self, visible: Option<&VisibleValues>) -> Option<Colourable> {
-        let (ranges, visible) = (self.ranges.as_ref()?, visible?);
+        let visible = visible?;
+        let late;
+        let ranges = match &self.ranges {
+            Some(r) => r,
+            None => {
+                late = self.source.ranges()?;
+                &*late
+            }
+        };
         let level0: Vec<bool> = ranges
             .ranges
             .par_iter()

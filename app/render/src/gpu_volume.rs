@@ -6,7 +6,7 @@
 use std::sync::Arc;
 
 use voltf_core::bricks::BrickRanges;
-use voltf_core::bricks::pyramid::{BRICK_EDGE, BrickSource, VolumePyramid};
+use voltf_core::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN, BrickSource, VolumePyramid};
 use voltf_core::{Progress, Volume, VoxelData};
 
 use crate::brick_pool::BrickPool;
@@ -101,7 +101,7 @@ impl GpuVolume {
         let slots = pool_slots(device, options, bytes_per_texel, volume.dims())?;
         let progress = Progress::new();
         let (ranges, pyramid) = rayon::join(
-            || BrickRanges::new(volume, BRICK_EDGE, 1, &progress).ok(),
+            || BrickRanges::new(volume, BRICK_EDGE, BRICK_RANGE_MARGIN, &progress).ok(),
             || VolumePyramid::new(Arc::clone(volume)),
         );
         let source: Arc<dyn BrickSource> = Arc::new(pyramid);
@@ -128,8 +128,9 @@ impl GpuVolume {
     /// A brick pool of `options.max_texture_bytes` over `source` (a chunked image read brick
     /// by brick, such as [`ZarrBricks`](voltf_core::io::zarr_bricks::ZarrBricks)), whose
     /// level 0 has voxels `spacing` apart; `like` is the image at any level (the voxel type and
-    /// the patient frame). No empty-space skipping (the full-resolution ranges are unknown) and
-    /// every brick may be refined.
+    /// the patient frame). No empty-space skipping; refinement skips what the classification
+    /// cannot colour once the source knows its level-0 ranges ([`BrickSource::ranges`]), and
+    /// may refine every brick before.
     pub fn upload_source(
         device: &wgpu::Device,
         queue: &wgpu::Queue,

@@ -31,7 +31,8 @@ pub struct HistogramArgs {
 
     /// Read an OME-Zarr (its finest level, or `?level=N`) slab by slab instead of whole:
     /// memory is bounded by three chunk-deep slabs (`voltf_core::histogram::streamed`), so
-    /// volumes larger than RAM work. The JSON then holds no `boundary` statistics.
+    /// volumes larger than RAM work. The JSON is the same (the boundary means up to the order
+    /// of their sums).
     #[arg(long)]
     streamed: bool,
 
@@ -104,18 +105,7 @@ fn run_streamed(args: &HistogramArgs, progress: &Progress) -> anyhow::Result<()>
         progress,
     )
     .map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
-    let h2 = &streamed.two_d;
-    let rows: Vec<&[u64]> = h2.counts.chunks(h2.value_bins).collect();
-    let json = json!({
-        "range": streamed.one_d.range,
-        "bins": streamed.one_d.counts.len(),
-        "counts": streamed.one_d.counts,
-        "gradient": {
-            "range": h2.gradient_range,
-            "bins": h2.gradient_bins,
-            "counts": rows,
-        },
-    });
+    let json = histogram_json(&streamed.one_d, &streamed.two_d, &streamed.boundary);
     voltf_core::atomic_write::write_bytes(&args.out, json.to_string().as_bytes())?;
     if args.time {
         let seconds = start.elapsed().as_secs_f64();

@@ -471,7 +471,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             let gpu_volume = voltf_render::GpuVolume::upload_source(
                 &gpu.device,
                 &gpu.queue,
-                image.source,
+                image.source as Arc<dyn voltf_core::bricks::pyramid::BrickSource>,
                 &volume,
                 image.spacing,
                 &options,

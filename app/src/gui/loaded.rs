@@ -3,6 +3,7 @@
 use std::sync::Arc;
 
 use voltf_core::Volume;
+use voltf_core::io::zarr_bricks::ZarrBricks;
 use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{Histogram1d, Histogram2d};
 
@@ -18,8 +19,9 @@ pub struct Loaded {
     pub histogram_2d: Histogram2d,
     /// Its boundary statistics over the 1D histogram's bins (the editors' suggestions).
     pub boundary: BoundaryStats,
-    /// The volume stands in for an image too large to load (a coarse level); the viewport
-    /// renders the image's bricks, and the histograms are the stand-in's until the
-    /// full-resolution ones, streamed meanwhile, replace them.
-    pub stand_in: bool,
+    /// The bricks of the image the volume stands in for, when it is too large to load (the
+    /// volume is then a coarse level): the viewport renders them, and the histograms and
+    /// boundary statistics are the stand-in's until the full-resolution ones, streamed
+    /// meanwhile, replace them (and give the bricks their ranges).
+    pub stand_in: Option<Arc<ZarrBricks>>,
 }

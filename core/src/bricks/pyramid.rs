@@ -13,11 +13,16 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
+use super::BrickRanges;
 use crate::voxel::Voxel;
 use crate::{Volume, with_voxels};
 
 /// The brick edge B, voxels (a brick with its border is B + 2 = 32 voxels per axis).
 pub const BRICK_EDGE: usize = 30;
+
+/// The widening of the level-0 brick ranges refinement reads, voxels: what a trilinear sample
+/// reads (see [`crate::bricks`]).
+pub const BRICK_RANGE_MARGIN: usize = 1;
 
 /// One brick: its level and its index in that level's brick grid.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -97,6 +102,12 @@ pub trait BrickSource: Send + Sync {
     /// Brick `key`'s (B + 2)³ values in data units, x fastest: level voxels
     /// `key.index · B − 1 … key.index · B + B` per axis, each clamped to the level's voxels.
     fn brick(&self, key: BrickKey) -> Result<Vec<f32>, BrickError>;
+
+    /// The value ranges of the level-0 bricks widened by [`BRICK_RANGE_MARGIN`], once known
+    /// (refinement then skips what a classification cannot colour); `None` by default.
+    fn ranges(&self) -> Option<Arc<BrickRanges>> {
+        None
+    }
 }
 
 /// The levels of an in-memory volume: level 0 is the volume itself, level L + 1 the 2×2×2 box

@@ -18,6 +18,7 @@
 
 use rayon::prelude::*;
 
+use super::derivatives::{Scratch, row_derivatives};
 use super::edges::UniformBins;
 use crate::{Cancelled, Progress, Volume};
 
@@ -124,46 +125,49 @@ pub fn boundary_stats(
     progress: &Progress,
 ) -> Result<BoundaryStats, Cancelled> {
     let edges = UniformBins::new(volume.range(), bins);
-    let [nx, ny, nz] = volume.dims();
-    let spacing = volume.spacing();
+    let [_, ny, nz] = volume.dims();
     // The |∇| axis of the cells (the central differences of `gradient`, the same rule).
     let gradient_max = crate::gradient::max_gradient_magnitude(volume, progress)?;
     progress.set_total(nz as u64);
-    let g_scale = if gradient_max > 0.0 {
-        CELL_GRADIENT_BINS as f64 / gradient_max
-    } else {
-        0.0
-    };
+    let g_scale = cell_scale(gradient_max);
     let sums = (0..nz)
         .into_par_iter()
         .try_fold(
-            || Sums::new(bins),
-            |mut sums, z| {
+            || (Sums::new(bins), Scratch::default()),
+            |(mut sums, mut scratch), z| {
                 progress.check()?;
                 for y in 0..ny {
-                    for x in 0..nx {
+                    row_derivatives(volume, y, z, &mut scratch, |x, g, h| {
                         let v = volume.value(x, y, z);
                         if !v.is_finite() {
-                            continue;
+                            return;
                         }
-                        let Some(bin) = edges.bin(v) else {
-                            continue;
-                        };
-                        let (g, h) = derivatives(volume, [x, y, z], spacing);
+                        // Finite values lie within the edges of the finite range.
+                        let bin = edges.bin_fast(v);
                         let g_bin = ((g * g_scale) as usize).min(CELL_GRADIENT_BINS - 1);
                         sums.add(bin, g_bin, g, h);
-                    }
+                    });
                 }
                 progress.advance(1);
-                Ok(sums)
+                Ok((sums, scratch))
             },
         )
+        .map(|r| r.map(|(sums, _)| sums))
         .try_reduce(|| Sums::new(bins), |a, b| Ok(a.merged(&b)))?;
     Ok(sums.finish(edges.range(), gradient_max))
 }
 
-/// Running sums per bin.
-struct Sums {
+/// Cells per unit of |∇|: `g · cell_scale(gradient_max)` truncated is a voxel's |∇| cell.
+pub(crate) fn cell_scale(gradient_max: f64) -> f64 {
+    if gradient_max > 0.0 {
+        CELL_GRADIENT_BINS as f64 / gradient_max
+    } else {
+        0.0
+    }
+}
+
+/// Running sums per bin (shared with the streamed statistics).
+pub(crate) struct Sums {
     g: Vec<f64>,
     h: Vec<f64>,
     counts: Vec<u64>,
@@ -174,7 +178,7 @@ struct Sums {
 }
 
 impl Sums {
-    fn new(bins: usize) -> Self {
+    pub(crate) fn new(bins: usize) -> Self {
         Self {
             g: vec![0.0; bins],
             h: vec![0.0; bins],
@@ -186,7 +190,7 @@ impl Sums {
         }
     }
 
-    fn add(&mut self, bin: usize, g_bin: usize, g: f64, h: Option<f64>) {
+    pub(crate) fn add(&mut self, bin: usize, g_bin: usize, g: f64, h: Option<f64>) {
         let cell = bin + self.g.len() * g_bin;
         self.g[bin] += g;
         self.counts[bin] += 1;
@@ -199,7 +203,7 @@ impl Sums {
         }
     }
 
-    fn merged(mut self, other: &Self) -> Self {
+    pub(crate) fn merged(mut self, other: &Self) -> Self {
         for k in 0..self.g.len() {
             self.g[k] += other.g[k];
             self.h[k] += other.h[k];
@@ -214,7 +218,7 @@ impl Sums {
         self
     }
 
-    fn finish(self, value_range: [f64; 2], gradient_max: f64) -> BoundaryStats {
+    pub(crate) fn finish(self, value_range: [f64; 2], gradient_max: f64) -> BoundaryStats {
         let mean = |sum: f64, count: u64| if count > 0 { sum / count as f64 } else { 0.0 };
         let cells = Cells {
             gradient_bins: CELL_GRADIENT_BINS,
@@ -245,61 +249,4 @@ impl Sums {
             counts: self.counts,
         }
     }
-}
-
-/// |∇f| and f″ along ∇f (`None` where the gradient is 0) at voxel `p`, world units.
-fn derivatives(volume: &Volume, p: [usize; 3], spacing: [f64; 3]) -> (f64, Option<f64>) {
-    let dims = volume.dims();
-    let f = |q: [usize; 3]| {
-        let v = volume.value(q[0], q[1], q[2]);
-        if v.is_finite() { v } else { 0.0 }
-    };
-    // The neighbours along each axis (clamped) and their distance, world units.
-    let lo = |a: usize| {
-        let mut q = p;
-        q[a] = p[a].saturating_sub(1);
-        q
-    };
-    let hi = |a: usize| {
-        let mut q = p;
-        q[a] = (p[a] + 1).min(dims[a] - 1);
-        q
-    };
-    let span = |a: usize| (hi(a)[a] - lo(a)[a]) as f64 * spacing[a];
-    let centre = f(p);
-    let mut grad = [0.0; 3];
-    let mut hess = [[0.0; 3]; 3];
-    for a in 0..3 {
-        if dims[a] < 2 {
-            continue;
-        }
-        grad[a] = (f(hi(a)) - f(lo(a))) / span(a);
-        hess[a][a] = (f(hi(a)) - 2.0 * centre + f(lo(a))) / (spacing[a] * spacing[a]);
-        for b in (a + 1)..3 {
-            if dims[b] < 2 {
-                continue;
-            }
-            let corner = |da: bool, db: bool| {
-                let mut q = if da { hi(a) } else { lo(a) };
-                q[b] = if db { hi(b)[b] } else { lo(b)[b] };
-                f(q)
-            };
-            let mixed = (corner(true, true) - corner(true, false) - corner(false, true)
-                + corner(false, false))
-                / (span(a) * span(b));
-            hess[a][b] = mixed;
-            hess[b][a] = mixed;
-        }
-    }
-    let g2: f64 = grad.iter().map(|c| c * c).sum();
-    if g2 <= 0.0 {
-        return (0.0, None);
-    }
-    let mut along = 0.0;
-    for a in 0..3 {
-        for b in 0..3 {
-            along += grad[a] * hess[a][b] * grad[b];
-        }
-    }
-    (g2.sqrt(), Some(along / g2))
 }

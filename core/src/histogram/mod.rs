@@ -13,6 +13,7 @@
 
 pub mod boundary;
 mod counter;
+mod derivatives;
 mod display;
 pub mod edges;
 mod one_d;

@@ -1,25 +1,37 @@
-//! The 1D and 2D histograms of a volume too large for memory, read slab by slab from a
-//! [`SlabSource`] (an OME-Zarr level, or an in-memory volume for comparison): the same counts
-//! as [`histogram_1d`](super::histogram_1d) and [`histogram_2d`](super::histogram_2d) on the
-//! whole volume, bin for bin.
+//! The 1D and 2D histograms, the per-bin boundary statistics and the level-0 brick value
+//! ranges of a volume too large for memory, read slab by slab from a [`SlabSource`] (an
+//! OME-Zarr level, or an in-memory volume for comparison): the same counts as
+//! [`histogram_1d`](super::histogram_1d) and [`histogram_2d`](super::histogram_2d), the same
+//! statistics as [`boundary_stats`](super::boundary::boundary_stats) (up to the order of the
+//! floating-point sums) and the same ranges as [`BrickRanges::new`] on the whole volume.
 //!
-//! Two passes, as the in-memory histograms: the finite value range and the largest squared
-//! gradient magnitude, then the counts over those edges. Each pass reads z slabs of
-//! [`SlabSource::slab_depth`] slices in order, keeping the slab before and reading the one
-//! after ahead, so every slice has its z neighbours (the gradient is [`crate::gradient`]'s,
-//! numpy's, one-sided only at the volume's own faces); the slices of a slab are counted in
-//! parallel. **Memory bound:** three slabs (previous, current, next) of `slab_depth · nx · ny`
-//! voxels in their stored type, plus per thread one 2D table of `value_bins ·
-//! gradient_bins` u64 and one 1D table; nothing scales with the volume's depth.
+//! Two passes, as the in-memory histograms: the finite value range, the largest squared
+//! gradient magnitude and the brick ranges, then the counts and the boundary sums over those
+//! edges. Each pass reads z slabs of [`SlabSource::slab_depth`] slices in order, one slab
+//! ahead and the last slice of the one before kept, so every slice has its z neighbours (the
+//! gradient is [`crate::gradient`]'s, numpy's, by its row kernels, one-sided only at the
+//! volume's own faces); the slices of a slab are counted in parallel. **Memory bound:** three
+//! slabs (the slab, its copy with a neighbour slice on each side, the next slab) of
+//! `slab_depth · nx · ny` voxels in their stored type, plus per thread one 2D table of
+//! `value_bins · gradient_bins` u64, one 1D table and the boundary sums (`bins · 64` cells of
+//! 24 bytes), plus 8 bytes per level-0 brick of 30³
+//! voxels; nothing else scales with the volume.
 
 use std::ops::Range;
+use std::sync::{Mutex, PoisonError};
 
 use rayon::prelude::*;
 
+use super::boundary::{BoundaryStats, CELL_GRADIENT_BINS, Sums, cell_scale};
+use super::derivatives::{Scratch, row_derivatives};
 use super::edges::UniformBins;
 use super::{Histogram1d, Histogram2d, MAX_BINS, MAX_CELLS};
-use crate::gradient::gradient_at;
-use crate::{Cancelled, Problem, Progress, Volume, VoxelData};
+use crate::bricks::BrickRanges;
+use crate::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN};
+use crate::gradient::for_each_squared_row;
+use crate::voxel::Voxel;
+use crate::{Cancelled, Problem, Progress, Volume, VoxelData, with_voxels};
+
 
 /// A volume read a run of z slices at a time.
 pub trait SlabSource: Sync {
@@ -80,6 +92,11 @@ pub struct StreamedHistograms {
     pub one_d: Histogram1d,
     /// The 2D value × gradient-magnitude histogram.
     pub two_d: Histogram2d,
+    /// The per-bin boundary statistics, in the 1D histogram's bins.
+    pub boundary: BoundaryStats,
+    /// The value range of every level-0 brick of [`BRICK_EDGE`]³ voxels, widened by
+    /// [`BRICK_RANGE_MARGIN`]: which bricks a classification can colour.
+    pub brick_ranges: BrickRanges,
     /// The finite value range (`[+∞, −∞]` when there is none).
     pub range: [f64; 2],
     /// Non-finite voxels.
@@ -91,6 +108,7 @@ pub struct StreamedHistograms {
 struct Extremes {
     range: [f64; 2],
     nonfinite: u64,
+    /// Over voxels whose value and squared gradient are finite (the histograms' rule).
     max_squared: f64,
 }
 
@@ -110,9 +128,36 @@ impl Extremes {
     }
 }
 
-/// The 1D histogram of `bins` and the 2D histogram of `value_bins × gradient_bins` of
-/// `source`, equal to the in-memory ones of the same volume. Progress counts two units per
-/// slice (one per pass); cancellation is checked per slice.
+/// What pass 2 gathers: 1D counts, 2D counts, boundary sums (and the thread's rows).
+struct Counts {
+    one_d: Vec<u64>,
+    two_d: Vec<u64>,
+    sums: Sums,
+    scratch: Scratch,
+}
+
+impl Counts {
+    fn new(bins: usize, cells: usize) -> Self {
+        Self {
+            one_d: vec![0; bins],
+            two_d: vec![0; cells],
+            sums: Sums::new(bins),
+            scratch: Scratch::default(),
+        }
+    }
+
+    fn merge(mut self, o: Self) -> Self {
+        self.one_d.iter_mut().zip(o.one_d).for_each(|(a, b)| *a += b);
+        self.two_d.iter_mut().zip(o.two_d).for_each(|(a, b)| *a += b);
+        self.sums = self.sums.merged(&o.sums);
+        self
+    }
+}
+
+/// The 1D histogram and boundary statistics of `bins` and the 2D histogram of `value_bins ×
+/// gradient_bins` of `source`, with its level-0 brick ranges, equal to the in-memory ones of
+/// the same volume. Progress counts two units per slice (one per pass); cancellation is
+/// checked per slice.
 ///
 /// # Panics
 /// When a bin count is 0 or above [`MAX_BINS`], or the 2D product is above [`MAX_CELLS`].
@@ -124,26 +169,38 @@ pub fn histograms(
     progress: &Progress,
 ) -> Result<StreamedHistograms, StreamError> {
     assert!(
-        bins >= 1
+        (1..=MAX_BINS).contains(&bins)
             && (1..=MAX_BINS).contains(&value_bins)
             && (1..=MAX_BINS).contains(&gradient_bins)
             && value_bins * gradient_bins <= MAX_CELLS,
         "bin counts from 1 to {MAX_BINS}, at most {MAX_CELLS} 2D bins"
     );
-    let nz = source.dims()[2];
-    progress.set_total(2 * nz as u64);
-    let extremes = each_slice(source, progress, Extremes::NONE, Extremes::merge, |w, z| {
-        let mut e = Extremes::NONE;
-        for_each_voxel(w, z, |v, s| {
-            if v.is_finite() {
-                e.range = [e.range[0].min(v), e.range[1].max(v)];
-            } else {
-                e.nonfinite += 1;
+    let dims = source.dims();
+    progress.set_total(2 * dims[2] as u64);
+    let grid = dims.map(|d| d.div_ceil(BRICK_EDGE));
+    let plane = grid[0] * grid[1];
+    let brick_ranges = Mutex::new(vec![[f32::INFINITY, f32::NEG_INFINITY]; plane * grid[2]]);
+    let extremes = each_slice(source, progress, || Extremes::NONE, Extremes::merge, |e, w, z| {
+        let mut e = e;
+        let mut ranges = vec![[f32::INFINITY, f32::NEG_INFINITY]; plane];
+        for_each_row(w, z, |y, values, squared| {
+            for (&v, &s) in values.iter().zip(squared) {
+                if v.is_finite() {
+                    e.range = [e.range[0].min(v), e.range[1].max(v)];
+                    if s.is_finite() {
+                        e.max_squared = e.max_squared.max(s);
+                    }
+                } else {
+                    e.nonfinite += 1;
+                }
             }
-            if s.is_finite() {
-                e.max_squared = e.max_squared.max(s);
-            }
+            row_brick_ranges(values, y, dims, grid, &mut ranges);
         });
+        let mut all = brick_ranges.lock().unwrap_or_else(PoisonError::into_inner);
+        for k in touched_bricks(z, dims[2], grid[2]) {
+            let out = &mut all[k * plane..(k + 1) * plane];
+            out.iter_mut().zip(&ranges).for_each(|(a, b)| widen(a, *b));
+        }
         e
     })?;
     let range = extremes.range;
@@ -155,46 +212,107 @@ pub fn histograms(
     };
     let one = UniformBins::new(value_range, bins);
     let values = UniformBins::new(value_range, value_bins);
-    let gradients = UniformBins::new([0.0, extremes.max_squared.sqrt()], gradient_bins);
+    let gradient_max = extremes.max_squared.sqrt();
+    let gradients = UniformBins::new([0.0, gradient_max], gradient_bins);
+    let g_scale = cell_scale(gradient_max);
     let cells = value_bins * gradient_bins;
-    let zero = || (vec![0u64; bins], vec![0u64; cells]);
-    let add = |(mut a1, mut a2): (Vec<u64>, Vec<u64>), (b1, b2): (Vec<u64>, Vec<u64>)| {
-        a1.iter_mut().zip(b1).for_each(|(a, b)| *a += b);
-        a2.iter_mut().zip(b2).for_each(|(a, b)| *a += b);
-        (a1, a2)
-    };
-    let (counts_1d, counts_2d) = each_slice(source, progress, zero(), add, |w, z| {
-        let (mut c1, mut c2) = zero();
-        for_each_voxel(w, z, |v, s| {
-            if let Some(b) = one.bin(v) {
-                c1[b] += 1;
-            }
-            let Some(vb) = values.bin(v) else {
-                return;
-            };
-            if s.is_finite()
-                && let Some(gb) = gradients.bin(s.sqrt())
-            {
-                c2[gb * value_bins + vb] += 1;
-            }
-        });
-        (c1, c2)
-    })?;
+    let counts = each_slice(
+        source,
+        progress,
+        || Counts::new(bins, cells),
+        Counts::merge,
+        |mut c, w, z| {
+            let local = z - w.first;
+            for_each_row(w, z, |y, row, squared| {
+                for (&v, &s) in row.iter().zip(squared) {
+                    // Finite values lie within the edges of the finite range.
+                    if !v.is_finite() {
+                        continue;
+                    }
+                    c.one_d[one.bin_fast(v)] += 1;
+                    // Finite squared gradients of finite values are at most `max_squared`.
+                    if s.is_finite() {
+                        let gb = gradients.bin_fast(s.sqrt());
+                        c.two_d[gb * value_bins + values.bin_fast(v)] += 1;
+                    }
+                }
+                let Counts { sums, scratch, .. } = &mut c;
+                row_derivatives(&w.volume, y, local, scratch, |x, g, h| {
+                    let v = row[x];
+                    if v.is_finite() {
+                        let g_bin = ((g * g_scale) as usize).min(CELL_GRADIENT_BINS - 1);
+                        sums.add(one.bin_fast(v), g_bin, g, h);
+                    }
+                });
+            });
+            c
+        },
+    )?;
     Ok(StreamedHistograms {
         one_d: Histogram1d {
             range: one.range(),
-            counts: counts_1d,
+            counts: counts.one_d,
         },
         two_d: Histogram2d {
             value_range: values.range(),
             gradient_range: gradients.range(),
             value_bins,
             gradient_bins,
-            counts: counts_2d,
+            counts: counts.two_d,
+        },
+        boundary: counts.sums.finish(one.range(), gradient_max),
+        brick_ranges: BrickRanges {
+            brick: BRICK_EDGE,
+            margin: BRICK_RANGE_MARGIN,
+            counts: grid,
+            ranges: brick_ranges
+                .into_inner()
+                .unwrap_or_else(PoisonError::into_inner),
         },
         range,
         nonfinite: extremes.nonfinite,
     })
+}
+
+/// Widens `a` to hold `b`.
+fn widen(a: &mut [f32; 2], b: [f32; 2]) {
+    a[0] = a[0].min(b[0]);
+    a[1] = a[1].max(b[1]);
+}
+
+/// The bricks along an axis of `n` voxels in `count` bricks whose widened span holds voxel
+/// `i`: brick j spans `[j·B − m, (j + 1)·B + m)`.
+fn touched_bricks(i: usize, n: usize, count: usize) -> std::ops::RangeInclusive<usize> {
+    debug_assert!(i < n);
+    let first = i.saturating_sub(BRICK_RANGE_MARGIN) / BRICK_EDGE;
+    let last = ((i + BRICK_RANGE_MARGIN) / BRICK_EDGE).min(count - 1);
+    first..=last
+}
+
+/// Widens the ranges of one slice's bricks (`ranges`, x fastest) by row `y`'s finite values.
+fn row_brick_ranges(
+    values: &[f64],
+    y: usize,
+    dims: [usize; 3],
+    grid: [usize; 3],
+    ranges: &mut [[f32; 2]],
+) {
+    let nx = dims[0];
+    for i in 0..grid[0] {
+        let start = (i * BRICK_EDGE).saturating_sub(BRICK_RANGE_MARGIN);
+        let end = ((i + 1) * BRICK_EDGE + BRICK_RANGE_MARGIN).min(nx);
+        let mut r = [f32::INFINITY, f32::NEG_INFINITY];
+        for &v in &values[start..end] {
+            if v.is_finite() {
+                // Exact: every voxel type's values are f32s widened to f64.
+                let v = v as f32;
+                r = [r[0].min(v), r[1].max(v)];
+            }
+        }
+        for j in touched_bricks(y, dims[1], grid[1]) {
+            widen(&mut ranges[j * grid[0] + i], r);
+        }
+    }
 }
 
 /// A window of consecutive slices around the ones being visited: a volume of slices
@@ -204,32 +322,33 @@ struct Window {
     first: usize,
 }
 
-/// Calls `visit(value, squared gradient magnitude)` for every voxel of slice `z` (a global
-/// index inside `window`); the gradient's z stencil sees the window's slices, which hold the
-/// volume's neighbours of `z` (or `z` is on the volume's face).
-fn for_each_voxel(window: &Window, z: usize, mut visit: impl FnMut(f64, f64)) {
-    let [nx, ny, _] = window.volume.dims();
+/// Calls `visit(y, values, squared gradient magnitudes)` for every row of slice `z` (a global
+/// index inside `window`), values widened to f64; the gradient's z stencil sees the window's
+/// slices, which hold the volume's neighbours of `z` (or `z` is on the volume's face).
+fn for_each_row(window: &Window, z: usize, mut visit: impl FnMut(usize, &[f64], &[f64])) {
     let local = z - window.first;
-    for y in 0..ny {
-        for x in 0..nx {
-            let v = window.volume.value(x, y, local);
-            let g = gradient_at(&window.volume, x, y, local);
-            // (gx² + gy²) + gz²: the squared magnitude the in-memory histogram bins by.
-            visit(v, (g[0] * g[0] + g[1] * g[1]) + g[2] * g[2]);
-        }
-    }
+    let (dims, spacing) = (window.volume.dims(), window.volume.spacing());
+    let mut values = Vec::with_capacity(dims[0]);
+    with_voxels!(window.volume.data(), voxels => {
+        for_each_squared_row(voxels, dims, spacing, local..local + 1, |y, _, row, squared| {
+            values.clear();
+            values.extend(row.iter().map(|v| v.to_f64()));
+            visit(y, &values, squared);
+        });
+    });
 }
 
-/// Folds `per_slice` over every slice with slabs read in order (one read ahead), slices of a
-/// slab in parallel.
-fn each_slice<A: Send + Clone + Sync>(
+/// Folds `per_slice(accumulator, window, z)` over every slice, slabs read in order (one
+/// ahead, so a window has its next slice), the slices of a slab in parallel.
+fn each_slice<A: Send>(
     source: &dyn SlabSource,
     progress: &Progress,
-    init: A,
+    init: impl Fn() -> A + Sync + Send,
     merge: impl Fn(A, A) -> A + Sync + Send,
-    per_slice: impl Fn(&Window, usize) -> A + Sync + Send,
+    per_slice: impl Fn(A, &Window, usize) -> A + Sync + Send,
 ) -> Result<A, StreamError> {
     let [nx, ny, nz] = source.dims();
+    let slice = nx * ny;
     let depth = source.slab_depth().max(1);
     let read = |z: Range<usize>| -> Result<Option<VoxelData>, Problem> {
         if z.start >= z.end {
@@ -239,12 +358,12 @@ fn each_slice<A: Send + Clone + Sync>(
     };
     let slab = |k: usize| k * depth..((k + 1) * depth).min(nz);
     let slabs = nz.div_ceil(depth);
-    let mut acc = init.clone();
+    let mut acc = init();
     let mut previous: Option<VoxelData> = None;
     let mut current = read(slab(0))?;
+    let mut next = read(slab(1))?;
     for k in 0..slabs {
         progress.check()?;
-        let next = read(slab(k + 1))?;
         let Some(data) = current.take() else {
             break;
         };
@@ -257,26 +376,45 @@ fn each_slice<A: Send + Clone + Sync>(
             source.spacing(),
             z.clone(),
         )?;
+        previous = Some(last_slice(&data, slice));
+        drop(data);
         let part = z
             .clone()
             .into_par_iter()
-            .map(|zz| {
+            .try_fold(&init, |acc, zz| {
                 progress.check()?;
-                let out = per_slice(&window, zz);
+                let acc = per_slice(acc, &window, zz);
                 progress.advance(1);
-                Ok(out)
+                Ok(acc)
             })
-            .try_reduce(|| init.clone(), |a, b| Ok(merge(a, b)))
+            .try_reduce(&init, |a, b| Ok(merge(a, b)))
             .map_err(|c: Cancelled| StreamError::Cancelled(c))?;
+        drop(window);
         acc = merge(acc, part);
-        previous = Some(data);
+        let after = read(slab(k + 2))?;
         current = next;
+        next = after;
     }
     Ok(acc)
 }
 
-/// The window of slab `z`: its slices with the previous slab's last slice before them and the
-/// next slab's first after them, when those exist.
+/// The last slice (`slice` voxels) of a slab.
+fn last_slice(data: &VoxelData, slice: usize) -> VoxelData {
+    macro_rules! last {
+        ($variant:ident, $d:expr) => {
+            VoxelData::$variant($d[$d.len() - slice..].to_vec())
+        };
+    }
+    match data {
+        VoxelData::U8(d) => last!(U8, d),
+        VoxelData::U16(d) => last!(U16, d),
+        VoxelData::I16(d) => last!(I16, d),
+        VoxelData::F32(d) => last!(F32, d),
+    }
+}
+
+/// The window of slab `z`: its slices with the previous slab's last slice (`previous`) before
+/// them and the next slab's first after them, when those exist.
 fn window_of(
     previous: Option<&VoxelData>,
     data: &VoxelData,
@@ -315,19 +453,38 @@ fn window_of(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::histogram::boundary::boundary_stats;
     use crate::histogram::{histogram_1d, histogram_2d};
 
+    /// Equal counts; means equal up to the order of their sums.
+    pub(crate) fn assert_close(a: &BoundaryStats, b: &BoundaryStats) {
+        assert_eq!(a.counts, b.counts);
+        assert_eq!(a.cells.counts, b.cells.counts);
+        assert_eq!(a.value_range, b.value_range);
+        assert_eq!(a.cells.gradient_max, b.cells.gradient_max);
+        let close = |x: &[f64], y: &[f64]| {
+            x.len() == y.len()
+                && x.iter()
+                    .zip(y)
+                    .all(|(p, q)| (p - q).abs() <= 1e-9 * p.abs().max(q.abs()).max(1e-300))
+        };
+        assert!(close(&a.g, &b.g), "g {:?} vs {:?}", a.g, b.g);
+        assert!(close(&a.h, &b.h), "h");
+        assert!(close(&a.cells.h, &b.cells.h), "cell h");
+    }
+
     /// A blob with noise and a NaN: streamed in slabs of 16 it counts what the whole volume
-    /// counts, for every voxel type's path.
+    /// counts, for every voxel type's path, with the same boundary statistics and brick ranges.
     #[test]
     fn slabs_count_what_the_whole_volume_counts() {
-        let dims = [23, 17, 41];
+        // Three bricks along x (the last short), two along y and z.
+        let dims = [67, 33, 41];
         let n = dims.iter().product::<usize>();
         let value = |i: usize| {
-            let (x, y, z) = (i % 23, (i / 23) % 17, i / (23 * 17));
+            let (x, y, z) = (i % 67, (i / 67) % 33, i / (67 * 33));
             let r2 =
-                (x as f64 - 11.0).powi(2) + (y as f64 - 8.0).powi(2) + (z as f64 - 20.0).powi(2);
-            1000.0 * (-r2 / 60.0).exp() + ((i * 7919) % 97) as f64
+                (x as f64 - 31.0).powi(2) + (y as f64 - 15.0).powi(2) + (z as f64 - 20.0).powi(2);
+            1000.0 * (-r2 / 160.0).exp() + ((i * 7919) % 97) as f64 + 300.0 * (x / 45) as f64
         };
         let volumes = [
             Volume::new(
@@ -343,7 +500,7 @@ mod tests {
                 [0.5, 0.5, 0.5],
                 VoxelData::F32(
                     (0..n)
-                        .map(|i| if i == 4000 { f32::NAN } else { value(i) as f32 })
+                        .map(|i| if i == 40_000 { f32::NAN } else { value(i) as f32 })
                         .collect(),
                 ),
             )
@@ -365,6 +522,14 @@ mod tests {
                 volume.name()
             );
             assert_eq!(streamed.nonfinite, volume.nonfinite());
+            assert_eq!(
+                streamed.brick_ranges,
+                BrickRanges::new(volume, BRICK_EDGE, BRICK_RANGE_MARGIN, &progress).unwrap()
+            );
+            assert_close(
+                &streamed.boundary,
+                &boundary_stats(volume, 64, &progress).unwrap(),
+            );
         }
     }
 }

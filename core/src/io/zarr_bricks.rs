@@ -3,10 +3,12 @@
 //! its border, never a whole level), and the levels coarser than the image's coarsest dataset
 //! come from a [`VolumePyramid`] of that dataset, read once into memory.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
+use crate::bricks::BrickRanges;
 use crate::bricks::pyramid::{
-    BRICK_EDGE, BrickError, BrickKey, BrickSource, VolumePyramid, coarsest_level, level_dims,
+    BRICK_EDGE, BRICK_RANGE_MARGIN, BrickError, BrickKey, BrickSource, VolumePyramid, brick_grid,
+    coarsest_level, level_dims,
 };
 use crate::io::zarr::{Image, LevelReader};
 use crate::{Limits, Problem, Progress, Volume, with_voxels};
@@ -19,6 +21,8 @@ pub struct ZarrBricks {
     /// The coarsest dataset in memory and its brick level: levels from there on are its own.
     top: VolumePyramid,
     top_level: u32,
+    /// The level-0 brick ranges, once a streamed pass has found them.
+    ranges: OnceLock<Arc<BrickRanges>>,
 }
 
 impl ZarrBricks {
@@ -61,7 +65,29 @@ impl ZarrBricks {
             readers,
             top: VolumePyramid::new(Arc::new(volume)),
             top_level,
+            ranges: OnceLock::new(),
         })
+    }
+
+    /// Gives the level-0 brick ranges (those of the streamed statistics, which read every
+    /// voxel): from then on refinement skips what the classification cannot colour. Refused
+    /// when they are not this image's bricks of [`BRICK_EDGE`] widened by
+    /// [`BRICK_RANGE_MARGIN`]; the first ranges given stay.
+    pub fn set_ranges(&self, ranges: BrickRanges) -> Result<(), Problem> {
+        let grid = brick_grid(self.dims, 0);
+        if ranges.brick != BRICK_EDGE
+            || ranges.margin != BRICK_RANGE_MARGIN
+            || ranges.counts != grid
+            || ranges.ranges.len() != grid.iter().product::<usize>()
+        {
+            return Err(Problem::Header(format!(
+                "brick ranges of {:?} bricks of {} (margin {}) are not this image's {grid:?} bricks",
+                ranges.counts, ranges.brick, ranges.margin
+            )));
+        }
+        // A second call keeps the first ranges: both describe the same voxels.
+        let _ = self.ranges.set(Arc::new(ranges));
+        Ok(())
     }
 
     /// The brick level of the coarsest dataset (kept in memory).
@@ -73,6 +99,10 @@ impl ZarrBricks {
 impl BrickSource for ZarrBricks {
     fn dims(&self) -> [usize; 3] {
         self.dims
+    }
+
+    fn ranges(&self) -> Option<Arc<BrickRanges>> {
+        self.ranges.get().cloned()
     }
 
     fn brick(&self, key: BrickKey) -> Result<Vec<f32>, BrickError> {

@@ -38,7 +38,7 @@ impl Workbench {
         let (Some(job), Some(loaded)) = (&self.stats_job, &mut self.loaded) else {
             return;
         };
-        if !loaded.stand_in {
+        if loaded.stand_in.is_none() {
             return;
         }
         match job.poll() {
@@ -49,7 +49,12 @@ impl Workbench {
                     Ok(Some((source, streamed))) if source == loaded.source => {
                         loaded.histogram_1d = streamed.one_d;
                         loaded.histogram_2d = streamed.two_d;
-                        loaded.stand_in = false;
+                        loaded.boundary = streamed.boundary;
+                        if let Some(bricks) = loaded.stand_in.take()
+                            && let Err(e) = bricks.set_ranges(streamed.brick_ranges)
+                        {
+                            self.error = Some(format!("{source}: {e}"));
+                        }
                     }
                     Ok(_) => {}
                     Err(e) => self.error = Some(format!("full-resolution histograms: {e:#}")),
@@ -69,7 +74,7 @@ impl Workbench {
                         // An image too large for the GPU budget opened on a coarse level: its
                         // full-resolution histograms are streamed now, after the first frame's
                         // work.
-                        if loaded.stand_in {
+                        if loaded.stand_in.is_some() {
                             let source = loaded.source.clone();
                             let spawned = Job::spawn("voltf-stats", ctx, move |job| {
                                 full_resolution_histograms(&source, job)
@@ -166,7 +171,7 @@ fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded
     if let Some(image) = &bricks {
         voltf_render::gpu_context::register_bricks(
             &volume,
-            Arc::clone(&image.source),
+            Arc::clone(&image.source) as Arc<dyn voltf_core::bricks::pyramid::BrickSource>,
             image.spacing,
         );
     }
@@ -176,7 +181,7 @@ fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded
         histogram_1d,
         histogram_2d,
         boundary,
-        stand_in: bricks.is_some(),
+        stand_in: bricks.map(|b| b.source),
     })
 }
 
