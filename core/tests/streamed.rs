@@ -15,9 +15,9 @@ use std::path::Path;
 use std::sync::Arc;
 
 use common::{serve, write_ome_zarr_u16};
-use voltf_core::bricks::pyramid::{BrickKey, BrickSource, VolumePyramid, brick_grid};
 use voltf_core::bricks::BrickRanges;
 use voltf_core::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN};
+use voltf_core::bricks::pyramid::{BrickKey, BrickSource, VolumePyramid, brick_grid};
 use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
 use voltf_core::histogram::streamed::histograms;
 use voltf_core::histogram::{histogram_1d, histogram_2d};
@@ -212,5 +212,8 @@ fn streamed_histograms_hold_under_a_memory_cap_below_the_volume() {
     assert_eq!(counts.len(), one.counts.len() + two.counts.len() + cells);
     assert_eq!(&counts[..256], one.counts.as_slice());
     assert_eq!(&counts[256..counts.len() - cells], two.counts.as_slice());
-    assert_eq!(&counts[counts.len() - cells..], boundary.cells.counts.as_slice());
+    assert_eq!(
+        &counts[counts.len() - cells..],
+        boundary.cells.counts.as_slice()
+    );
 }

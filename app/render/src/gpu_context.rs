@@ -29,6 +29,14 @@ pub fn set_session_options(options: RendererOptions) {
         .unwrap_or_else(PoisonError::into_inner) = Some(options);
 }
 
+/// Whether [`set_session_options`] has been called (by the command line, say).
+pub fn has_session_options() -> bool {
+    SESSION_OPTIONS
+        .lock()
+        .unwrap_or_else(PoisonError::into_inner)
+        .is_some()
+}
+
 /// The options [`GpuContext::volume`] uploads with ([`RendererOptions::default`] unless
 /// [`set_session_options`] said otherwise).
 pub fn session_options() -> RendererOptions {

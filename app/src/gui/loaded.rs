@@ -3,9 +3,9 @@
 use std::sync::Arc;
 
 use voltf_core::Volume;
-use voltf_core::io::zarr_bricks::ZarrBricks;
 use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{Histogram1d, Histogram2d};
+use voltf_core::io::zarr_bricks::ZarrBricks;
 
 /// A volume with its histograms, ready to show.
 pub struct Loaded {

@@ -32,7 +32,6 @@ use crate::gradient::for_each_squared_row;
 use crate::voxel::Voxel;
 use crate::{Cancelled, Problem, Progress, Volume, VoxelData, with_voxels};
 
-
 /// A volume read a run of z slices at a time.
 pub trait SlabSource: Sync {
     /// Voxels along x, y, z.
@@ -147,8 +146,14 @@ impl Counts {
     }
 
     fn merge(mut self, o: Self) -> Self {
-        self.one_d.iter_mut().zip(o.one_d).for_each(|(a, b)| *a += b);
-        self.two_d.iter_mut().zip(o.two_d).for_each(|(a, b)| *a += b);
+        self.one_d
+            .iter_mut()
+            .zip(o.one_d)
+            .for_each(|(a, b)| *a += b);
+        self.two_d
+            .iter_mut()
+            .zip(o.two_d)
+            .for_each(|(a, b)| *a += b);
         self.sums = self.sums.merged(&o.sums);
         self
     }
@@ -180,29 +185,35 @@ pub fn histograms(
     let grid = dims.map(|d| d.div_ceil(BRICK_EDGE));
     let plane = grid[0] * grid[1];
     let brick_ranges = Mutex::new(vec![[f32::INFINITY, f32::NEG_INFINITY]; plane * grid[2]]);
-    let extremes = each_slice(source, progress, || Extremes::NONE, Extremes::merge, |e, w, z| {
-        let mut e = e;
-        let mut ranges = vec![[f32::INFINITY, f32::NEG_INFINITY]; plane];
-        for_each_row(w, z, |y, values, squared| {
-            for (&v, &s) in values.iter().zip(squared) {
-                if v.is_finite() {
-                    e.range = [e.range[0].min(v), e.range[1].max(v)];
-                    if s.is_finite() {
-                        e.max_squared = e.max_squared.max(s);
+    let extremes = each_slice(
+        source,
+        progress,
+        || Extremes::NONE,
+        Extremes::merge,
+        |e, w, z| {
+            let mut e = e;
+            let mut ranges = vec![[f32::INFINITY, f32::NEG_INFINITY]; plane];
+            for_each_row(w, z, |y, values, squared| {
+                for (&v, &s) in values.iter().zip(squared) {
+                    if v.is_finite() {
+                        e.range = [e.range[0].min(v), e.range[1].max(v)];
+                        if s.is_finite() {
+                            e.max_squared = e.max_squared.max(s);
+                        }
+                    } else {
+                        e.nonfinite += 1;
                     }
-                } else {
-                    e.nonfinite += 1;
                 }
+                row_brick_ranges(values, y, dims, grid, &mut ranges);
+            });
+            let mut all = brick_ranges.lock().unwrap_or_else(PoisonError::into_inner);
+            for k in touched_bricks(z, dims[2], grid[2]) {
+                let out = &mut all[k * plane..(k + 1) * plane];
+                out.iter_mut().zip(&ranges).for_each(|(a, b)| widen(a, *b));
             }
-            row_brick_ranges(values, y, dims, grid, &mut ranges);
-        });
-        let mut all = brick_ranges.lock().unwrap_or_else(PoisonError::into_inner);
-        for k in touched_bricks(z, dims[2], grid[2]) {
-            let out = &mut all[k * plane..(k + 1) * plane];
-            out.iter_mut().zip(&ranges).for_each(|(a, b)| widen(a, *b));
-        }
-        e
-    })?;
+            e
+        },
+    )?;
     let range = extremes.range;
     // The in-memory volume's range when it has no finite voxel.
     let value_range = if range[0] <= range[1] {
@@ -500,7 +511,13 @@ mod tests {
                 [0.5, 0.5, 0.5],
                 VoxelData::F32(
                     (0..n)
-                        .map(|i| if i == 40_000 { f32::NAN } else { value(i) as f32 })
+                        .map(|i| {
+                            if i == 40_000 {
+                                f32::NAN
+                            } else {
+                                value(i) as f32
+                            }
+                        })
                         .collect(),
                 ),
             )

@@ -1,5 +1,6 @@
 //! The session: autosave and restore after a crash (kittest, no GPU needed), a clean exit offers
-//! nothing, quitting with unsaved preset changes asks first, and the table export's layouts.
+//! nothing, quitting with unsaved preset changes asks first, the GPU budget setting, and the
+//! table export's layouts.
 
 #![allow(
     clippy::unwrap_used,
@@ -20,6 +21,7 @@ use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::preset::Technique;
 use voltf_core::tf::{ColorNode, OpacityNode, Tf1d};
 use voltf_render::OrbitCamera;
+use voltf_render::gpu_context::session_options;
 
 fn harness() -> Harness<'static, Workbench> {
     Harness::builder()
@@ -119,6 +121,68 @@ fn after_a_crash_the_next_start_restores_volume_preset_and_camera() {
     assert_eq!(wb.doc.preset(), &preset);
     assert!(wb.doc.is_dirty(), "restored edits are still unsaved");
     assert_eq!(wb.viewport.camera, camera);
+}
+
+/// View → GPU memory budget shows the budget; a new one reloads the volume under it with the
+/// edits, their undo history and the camera kept, and the session remembers it. (The budget
+/// is one setting per process: the test raises it above the default, which changes nothing
+/// for the other tests' small volumes.)
+#[test]
+fn a_new_gpu_budget_reloads_the_volume_keeping_the_edits_and_the_session_keeps_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("session.json");
+    let mut first = harness();
+    first.state_mut().start_session(Some(path.clone()));
+    let ctx = first.ctx.clone();
+    first.state_mut().open(&ctx, "sample:hydrogen?size=20");
+    wait_loaded(&mut first);
+    first
+        .state_mut()
+        .doc
+        .edit("technique: post", |p| p.render.technique = Technique::Post);
+    let camera = OrbitCamera {
+        azimuth_deg: 40.0,
+        elevation_deg: -12.0,
+        zoom: 1.3,
+        pan: [0.0; 2],
+    };
+    first.state_mut().viewport.camera = camera;
+    let before_mib = session_options().max_texture_bytes >> 20;
+    first.get_by_label("View").click();
+    first.run_steps(2);
+    first.get_by_label("GPU memory budget").click();
+    first.run_steps(2);
+    first.get_by_label(&format!("Now {before_mib} MiB"));
+
+    let preset = first.state().doc.preset().clone();
+    let volume = std::sync::Arc::clone(&first.state().loaded.as_ref().unwrap().volume);
+    let mib = u32::try_from(before_mib).unwrap() + 16;
+    first.state_mut().apply_budget(&ctx, mib);
+    wait_loaded(&mut first);
+    let wb = first.state();
+    let reloaded = &wb.loaded.as_ref().unwrap().volume;
+    assert!(
+        !std::sync::Arc::ptr_eq(reloaded, &volume),
+        "the volume was reloaded"
+    );
+    assert_eq!(session_options().max_texture_bytes, u64::from(mib) << 20);
+    assert_eq!(wb.doc.preset(), &preset);
+    assert!(
+        wb.doc.is_dirty() && wb.doc.can_undo(),
+        "the edit and its undo stay"
+    );
+    assert_eq!(wb.viewport.camera, camera);
+    first.state_mut().save_session(true);
+    assert_eq!(session::load(&path).unwrap().gpu_budget_mib, Some(mib));
+    drop(first);
+
+    // A later start reads it back and saves it again.
+    let mut second = harness();
+    second.state_mut().start_session(Some(path.clone()));
+    assert_eq!(
+        second.state().session_snapshot(true).gpu_budget_mib,
+        Some(mib)
+    );
 }
 
 #[test]

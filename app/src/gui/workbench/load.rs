@@ -93,6 +93,13 @@ impl Workbench {
     /// edits, fresh tables, the source in the recent list.
     pub(super) fn install_loaded(&mut self, loaded: Loaded) {
         self.error = None;
+        let same = self.loaded.as_ref().map(|l| l.source.as_str()) == Some(loaded.source.as_str());
+        if std::mem::take(&mut self.reload_keeps_view) && same {
+            // The same volume again (a new GPU budget): the document and the view stay.
+            self.scene = Scene::default();
+            self.loaded = Some(loaded);
+            return;
+        }
         let restore = self
             .pending_restore
             .take()

@@ -66,6 +66,7 @@ impl Workbench {
                         }
                     }
                 });
+                self.budget_menu_ui(ui);
                 ui.checkbox(&mut self.viewport.show_debug, "Debug overlay")
                     .on_hover_text("Frame times, table state and edit-to-frame latency");
                 if ui

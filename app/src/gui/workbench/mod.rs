@@ -2,6 +2,7 @@
 //! line at the bottom, and between them the dock's panes (viewport, volume information,
 //! histograms, library, editors), which the user arranges.
 
+mod budget;
 pub mod compare;
 pub mod compare_tables;
 pub mod export;
@@ -119,6 +120,13 @@ pub struct Workbench {
     /// ([`Loaded::stand_in`]).
     stats_job: Option<Job<Option<(String, voltf_core::histogram::streamed::StreamedHistograms)>>>,
     histogram_2d_image: histogram_2d::HistogramImage,
+    /// The GPU memory budget the user chose (menu or session), MiB; `None`: the default or
+    /// the command line's.
+    budget_mib: Option<u32>,
+    /// The budget field while the menu edits it.
+    budget_edit_mib: Option<u32>,
+    /// The next load reopens the same volume (a new budget): keep the document and camera.
+    reload_keeps_view: bool,
 }
 
 impl Default for Workbench {
@@ -151,6 +159,9 @@ impl Default for Workbench {
             job: None,
             stats_job: None,
             histogram_2d_image: histogram_2d::HistogramImage::default(),
+            budget_mib: None,
+            budget_edit_mib: None,
+            reload_keeps_view: false,
         }
     }
 }

@@ -9,7 +9,7 @@ use super::{AUTOSAVE_INTERVAL, Workbench};
 use crate::gui::dock::Dock;
 
 impl Workbench {
-    /// Reads the session at `path` (the dock's layout and the recent volumes apply at once; a session that did
+    /// Reads the session at `path` (the dock's layout, the recent volumes and the GPU budget apply at once; a session that did
     /// not end cleanly is offered for restoring) and marks it running.
     pub fn start_session(&mut self, path: Option<PathBuf>) {
         self.session_path = path;
@@ -25,6 +25,7 @@ impl Workbench {
                     self.dock = dock;
                 }
                 self.recent.clone_from(&previous.recent);
+                self.restore_budget(previous.gpu_budget_mib);
                 if previous.worth_restoring() {
                     self.restore_offer = Some(previous);
                 }
@@ -46,6 +47,7 @@ impl Workbench {
             camera: Some(CameraState::new(self.viewport.camera)),
             dock: Some(self.dock.clone()),
             recent: self.recent.clone(),
+            gpu_budget_mib: self.budget_mib,
             clean_exit,
         }
     }

@@ -73,6 +73,9 @@ pub struct Session {
     pub dock: Option<Dock>,
     /// Recent volumes, newest first.
     pub recent: Vec<String>,
+    /// The GPU memory budget chosen in the View menu, MiB (`None`: the default).
+    #[serde(default)]
+    pub gpu_budget_mib: Option<u32>,
     /// False while a window runs; true after a normal close.
     pub clean_exit: bool,
 }
@@ -86,6 +89,7 @@ impl Default for Session {
             camera: None,
             dock: None,
             recent: Vec::new(),
+            gpu_budget_mib: None,
             clean_exit: true,
         }
     }
