@@ -24,7 +24,8 @@ pub struct BrickedImage {
 }
 
 /// For an OME-Zarr `spec` without `?level=` whose finest level would not fit `max_bytes` as a
-/// texture (or with `bricking` always), the stand-in volume and the bricks; `None` for
+/// texture (or with `bricking` always), the stand-in volume (the finest level within both
+/// `max_bytes` and 16 M voxels, else the coarsest) and the bricks; `None` for
 /// anything else (loaded as usual). With `finest_spacing` the stand-in takes the finest level's
 /// spacing (the recipe's step is then the full resolution's; its extent is not the image's),
 /// else it keeps its own (its extent is the image's, for the workbench's view and overlays).
@@ -54,8 +55,12 @@ pub fn open_bricked(
         return Ok(None);
     }
     let spacing = finest.spacing;
+    // The finest level that fits both the budget and the stand-in's voxel cap.
     let stand_in_level = (0..image.levels.len())
-        .find(|&k| image.levels[k].dims.iter().product::<u64>() <= STAND_IN_VOXELS)
+        .find(|&k| {
+            let voxels = image.levels[k].dims.iter().product::<u64>();
+            voxels <= STAND_IN_VOXELS && voxels.saturating_mul(bytes_per_voxel) <= max_bytes
+        })
         .unwrap_or(image.levels.len() - 1);
     let name = source.name();
     let limits = Limits::default();

@@ -20,8 +20,9 @@ pub struct Loaded {
     /// Its boundary statistics over the 1D histogram's bins (the editors' suggestions).
     pub boundary: BoundaryStats,
     /// The bricks of the image the volume stands in for, when it is too large to load (the
-    /// volume is then a coarse level): the viewport renders them, and the histograms and
-    /// boundary statistics are the stand-in's until the full-resolution ones, streamed
-    /// meanwhile, replace them (and give the bricks their ranges).
-    pub stand_in: Option<Arc<ZarrBricks>>,
+    /// volume is then a coarse level): the viewport renders them.
+    pub bricks: Option<Arc<ZarrBricks>>,
+    /// The histograms and boundary statistics are still the stand-in's: the full-resolution
+    /// ones, streamed meanwhile, replace them (and give the bricks their ranges).
+    pub stand_in: bool,
 }

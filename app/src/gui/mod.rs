@@ -18,6 +18,7 @@ pub mod latency_probe;
 pub mod library;
 pub mod loaded;
 pub mod panels;
+pub mod smoke;
 pub mod viewport;
 pub mod workbench;
 
@@ -66,10 +67,7 @@ pub fn run(volume: &str) -> anyhow::Result<()> {
     }
 }
 
-/// Set to `1` to close the window once the first volume, its histograms and a viewport frame
-/// are on screen (exit code 0) or loading or rendering failed (exit code 1): the end-to-end
-/// test of the real window under Xvfb.
-pub const SMOKE_EXIT_VAR: &str = "VOLTF_SMOKE_EXIT";
+pub use smoke::SMOKE_EXIT_VAR;
 
 /// The eframe shell around [`Workbench`]: installs the GPU bridge and opens the first volume.
 pub struct WorkbenchApp {
@@ -79,6 +77,8 @@ pub struct WorkbenchApp {
     pub probe: Option<latency_probe::LatencyProbe>,
     /// Why the smoke test ([`SMOKE_EXIT_VAR`]) closed the window, for [`run`] to report.
     pub failure: Arc<Mutex<Option<String>>>,
+    /// The smoke exit, when [`SMOKE_EXIT_VAR`] asks for one.
+    pub smoke: Option<smoke::Smoke>,
 }
 
 impl WorkbenchApp {
@@ -106,6 +106,7 @@ impl WorkbenchApp {
             workbench,
             probe: latency_probe::LatencyProbe::from_env(),
             failure: Arc::new(Mutex::new(None)),
+            smoke: smoke::Smoke::from_env(),
         }
     }
 }
@@ -128,22 +129,8 @@ impl eframe::App for WorkbenchApp {
             self.workbench.quit = Quit::Confirmed;
             ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
         }
-        if std::env::var(SMOKE_EXIT_VAR).is_ok_and(|v| v == "1") && !self.workbench.is_busy() {
-            let report = self.workbench.viewport.report();
-            let error = self.workbench.error.clone().or(report.error);
-            if let Some(error) = error {
-                *self.failure.lock().unwrap_or_else(PoisonError::into_inner) = Some(error);
-                self.workbench.quit = Quit::Confirmed;
-                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
-            } else if self.workbench.loaded.is_some()
-                && report.frames > 0
-                && report.gpu_ms.is_some()
-            {
-                ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
-            } else {
-                ui.ctx()
-                    .request_repaint_after(std::time::Duration::from_millis(50));
-            }
+        if let Some(smoke) = &mut self.smoke {
+            smoke.step(&mut self.workbench, ui.ctx(), &self.failure);
         }
     }
 }

@@ -12,7 +12,8 @@
 
 use std::sync::Arc;
 
-use zarrs::array::{Array, ArraySubset, DataType, data_type};
+use zarrs::array::chunk_cache::{ChunkCache, ChunkCacheDecodedLruSizeLimit};
+use zarrs::array::{Array, ArraySubset, CodecOptions, DataType, data_type};
 use zarrs::group::Group;
 use zarrs::storage::ReadableStorageTraits;
 
@@ -253,7 +254,7 @@ impl Image {
             progress.check()?;
             let depth = slab_z.min(nz - z);
             let subset = reader.subset([0, 0, z], [nx, ny, z + depth]);
-            reader.kind.append(&reader.array, &subset, &mut data)?;
+            reader.kind.append(&*reader.array, &subset, &mut data)?;
             progress.advance(depth);
             z += depth;
         }
@@ -282,7 +283,9 @@ impl Image {
 /// One level of an image opened for reading boxes and slabs of it (never the whole level at
 /// once): the streamed histograms' [`SlabSource`](crate::histogram::streamed::SlabSource) and the bricks' reader.
 pub struct LevelReader {
-    array: Array<dyn ReadableStorageTraits>,
+    array: Arc<Array<dyn ReadableStorageTraits>>,
+    /// Decoded chunks kept for boxes that share them (bricks), when asked for.
+    cache: Option<ChunkCacheDecodedLruSizeLimit>,
     kind: SampleKind,
     /// The level's voxels along x, y, z.
     pub dims: [u64; 3],
@@ -321,7 +324,8 @@ impl Image {
             .and_then(|c| c.get(self.spatial[2]).map(|d| d.get()))
             .unwrap_or(1);
         Ok(LevelReader {
-            array,
+            array: Arc::new(array),
+            cache: None,
             kind,
             dims: level.dims,
             spacing: level.spacing,
@@ -334,6 +338,17 @@ impl Image {
 }
 
 impl LevelReader {
+    /// Keeps up to `bytes` of decoded chunks (least recently used out first) for later boxes:
+    /// a brick of 32³ reads parts of up to eight chunks, which its neighbours read again.
+    #[must_use]
+    pub fn with_chunk_cache(mut self, bytes: u64) -> Self {
+        self.cache = Some(ChunkCacheDecodedLruSizeLimit::new(
+            Arc::clone(&self.array),
+            bytes,
+        ));
+        self
+    }
+
     /// Whether the level's voxels are read as u8.
     pub fn is_u8(&self) -> bool {
         self.kind == SampleKind::U8
@@ -350,8 +365,11 @@ impl LevelReader {
         }
         let count = (0..3).map(|a| hi[a] - lo[a]).product::<u64>();
         let mut data = self.kind.empty(usize::try_from(count).unwrap_or(0));
-        self.kind
-            .append(&self.array, &self.subset(lo, hi), &mut data)?;
+        let subset = self.subset(lo, hi);
+        match &self.cache {
+            Some(cache) => self.kind.append(cache, &subset, &mut data)?,
+            None => self.kind.append(&*self.array, &subset, &mut data)?,
+        }
         Ok(data)
     }
 
@@ -590,35 +608,35 @@ impl SampleKind {
         clippy::cast_possible_truncation,
         reason = "32/64-bit samples become f32, as the module documents"
     )]
-    fn append<T: ?Sized + ReadableStorageTraits + 'static>(
+    fn append(
         self,
-        array: &Array<T>,
+        array: &impl Fetch,
         subset: &ArraySubset,
         data: &mut VoxelData,
     ) -> Result<(), Problem> {
         let (a, s) = (array, subset);
         match (self, data) {
-            (Self::U8, VoxelData::U8(d)) => d.extend(fetch::<u8, T>(a, s)?),
-            (Self::U16, VoxelData::U16(d)) => d.extend(fetch::<u16, T>(a, s)?),
-            (Self::I16, VoxelData::I16(d)) => d.extend(fetch::<i16, T>(a, s)?),
+            (Self::U8, VoxelData::U8(d)) => d.extend(a.fetch::<u8>(s)?),
+            (Self::U16, VoxelData::U16(d)) => d.extend(a.fetch::<u16>(s)?),
+            (Self::I16, VoxelData::I16(d)) => d.extend(a.fetch::<i16>(s)?),
             (Self::I8, VoxelData::I16(d)) => {
-                d.extend(fetch::<i8, T>(a, s)?.into_iter().map(i16::from));
+                d.extend(a.fetch::<i8>(s)?.into_iter().map(i16::from));
             }
-            (Self::F32, VoxelData::F32(d)) => d.extend(fetch::<f32, T>(a, s)?),
+            (Self::F32, VoxelData::F32(d)) => d.extend(a.fetch::<f32>(s)?),
             (Self::I32, VoxelData::F32(d)) => {
-                d.extend(fetch::<i32, T>(a, s)?.into_iter().map(|v| v as f32));
+                d.extend(a.fetch::<i32>(s)?.into_iter().map(|v| v as f32));
             }
             (Self::U32, VoxelData::F32(d)) => {
-                d.extend(fetch::<u32, T>(a, s)?.into_iter().map(|v| v as f32));
+                d.extend(a.fetch::<u32>(s)?.into_iter().map(|v| v as f32));
             }
             (Self::I64, VoxelData::F32(d)) => {
-                d.extend(fetch::<i64, T>(a, s)?.into_iter().map(|v| v as f32));
+                d.extend(a.fetch::<i64>(s)?.into_iter().map(|v| v as f32));
             }
             (Self::U64, VoxelData::F32(d)) => {
-                d.extend(fetch::<u64, T>(a, s)?.into_iter().map(|v| v as f32));
+                d.extend(a.fetch::<u64>(s)?.into_iter().map(|v| v as f32));
             }
             (Self::F64, VoxelData::F32(d)) => {
-                d.extend(fetch::<f64, T>(a, s)?.into_iter().map(|v| v as f32));
+                d.extend(a.fetch::<f64>(s)?.into_iter().map(|v| v as f32));
             }
             _ => return Err(Problem::Header("inconsistent sample type".into())),
         }
@@ -627,13 +645,31 @@ impl SampleKind {
 }
 
 /// The elements of `subset` as `E`.
-fn fetch<E: zarrs::array::ElementOwned, T: ?Sized + ReadableStorageTraits + 'static>(
-    array: &Array<T>,
-    subset: &ArraySubset,
-) -> Result<Vec<E>, Problem> {
-    array
-        .retrieve_array_subset::<Vec<E>>(subset)
-        .map_err(|e| Problem::Decompress(e.to_string()))
+/// Reads the elements of an array subset: from the store, or through a chunk cache.
+trait Fetch {
+    /// The subset's elements, C order.
+    fn fetch<E: zarrs::array::ElementOwned>(&self, subset: &ArraySubset)
+    -> Result<Vec<E>, Problem>;
+}
+
+impl<T: ?Sized + ReadableStorageTraits + 'static> Fetch for Array<T> {
+    fn fetch<E: zarrs::array::ElementOwned>(
+        &self,
+        subset: &ArraySubset,
+    ) -> Result<Vec<E>, Problem> {
+        self.retrieve_array_subset::<Vec<E>>(subset)
+            .map_err(|e| Problem::Decompress(e.to_string()))
+    }
+}
+
+impl Fetch for ChunkCacheDecodedLruSizeLimit {
+    fn fetch<E: zarrs::array::ElementOwned>(
+        &self,
+        subset: &ArraySubset,
+    ) -> Result<Vec<E>, Problem> {
+        ChunkCache::retrieve_array_subset::<Vec<E>>(self, subset, &CodecOptions::default())
+            .map_err(|e| Problem::Decompress(e.to_string()))
+    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! An OME-Zarr image as the renderer's bricks ([`BrickSource`]): brick level L is read from the
 //! multiscale dataset holding the image at 1/2^L of the finest resolution (each box a brick and
-//! its border, never a whole level), and the levels coarser than the image's coarsest dataset
+//! its border, never a whole level, through a cache of decoded chunks), and the levels coarser than the image's coarsest dataset
 //! come from a [`VolumePyramid`] of that dataset, read once into memory.
 
 use std::sync::{Arc, OnceLock};
@@ -12,6 +12,11 @@ use crate::bricks::pyramid::{
 };
 use crate::io::zarr::{Image, LevelReader};
 use crate::{Limits, Problem, Progress, Volume, with_voxels};
+
+/// Decoded chunks each dataset keeps for the bricks that share them: a 32³ brick with its
+/// border reads parts of up to eight chunks, and its neighbours read the same chunks again
+/// (over HTTP each miss is a whole chunk's request). Four datasets hold at most 256 MiB.
+pub const CHUNK_CACHE_BYTES: u64 = 64 << 20;
 
 /// The bricks of an OME-Zarr image.
 pub struct ZarrBricks {
@@ -45,7 +50,9 @@ impl ZarrBricks {
             });
             match found {
                 Some(k) => {
-                    readers.push(Some(image.level_reader(k)?));
+                    readers.push(Some(
+                        image.level_reader(k)?.with_chunk_cache(CHUNK_CACHE_BYTES),
+                    ));
                     top = Some((k, level));
                 }
                 None if level == 0 => {

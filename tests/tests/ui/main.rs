@@ -13,6 +13,7 @@ mod panels;
 mod probe;
 mod session;
 mod snapshots;
+mod stand_in;
 mod support;
 mod viewport;
 mod workbench_snapshot;

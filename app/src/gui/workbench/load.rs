@@ -24,6 +24,7 @@ impl Workbench {
         if let Some(old) = self.stats_job.take() {
             old.cancel();
         }
+        self.stats_wanted = None;
         let source = source.to_owned();
         match Job::spawn("voltf-load", ctx, move |job| {
             load_with_histograms(&source, job)
@@ -33,12 +34,22 @@ impl Workbench {
         }
     }
 
-    /// Replaces a stand-in's histograms with the full resolution's once they are streamed.
-    pub(super) fn poll_stats_job(&mut self) {
+    /// Starts streaming a stand-in's full-resolution histograms once the viewport has drawn
+    /// (or cannot draw), and replaces the stand-in's with them once they are done.
+    pub(super) fn poll_stats_job(&mut self, ctx: &egui::Context) {
+        let report = self.viewport.report();
+        if report.frames > 0 || report.error.is_some() || self.gpu.is_none() {
+            if let Some(source) = self.stats_wanted.take() {
+                let spawned = Job::spawn("voltf-stats", ctx, move |job| {
+                    full_resolution_histograms(&source, job)
+                });
+                self.stats_job = spawned.ok();
+            }
+        }
         let (Some(job), Some(loaded)) = (&self.stats_job, &mut self.loaded) else {
             return;
         };
-        if loaded.stand_in.is_none() {
+        if !loaded.stand_in {
             return;
         }
         match job.poll() {
@@ -50,7 +61,8 @@ impl Workbench {
                         loaded.histogram_1d = streamed.one_d;
                         loaded.histogram_2d = streamed.two_d;
                         loaded.boundary = streamed.boundary;
-                        if let Some(bricks) = loaded.stand_in.take()
+                        loaded.stand_in = false;
+                        if let Some(bricks) = &loaded.bricks
                             && let Err(e) = bricks.set_ranges(streamed.brick_ranges)
                         {
                             self.error = Some(format!("{source}: {e}"));
@@ -63,7 +75,7 @@ impl Workbench {
         }
     }
 
-    pub(super) fn poll_job(&mut self, ctx: &egui::Context) {
+    pub(super) fn poll_job(&mut self) {
         let Some(job) = &self.job else { return };
         match job.poll() {
             JobState::Running => {}
@@ -72,15 +84,9 @@ impl Workbench {
                 match result {
                     Ok(loaded) => {
                         // An image too large for the GPU budget opened on a coarse level: its
-                        // full-resolution histograms are streamed now, after the first frame's
-                        // work.
-                        if loaded.stand_in.is_some() {
-                            let source = loaded.source.clone();
-                            let spawned = Job::spawn("voltf-stats", ctx, move |job| {
-                                full_resolution_histograms(&source, job)
-                            });
-                            self.stats_job = spawned.ok();
-                        }
+                        // full-resolution histograms are streamed once its first frame is
+                        // drawn (the pass competes for the CPU with the first bricks).
+                        self.stats_wanted = loaded.stand_in.then(|| loaded.source.clone());
                         self.install_loaded(loaded);
                     }
                     Err(e) => self.error = Some(format!("{e:#}")),
@@ -188,7 +194,8 @@ fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded
         histogram_1d,
         histogram_2d,
         boundary,
-        stand_in: bricks.map(|b| b.source),
+        stand_in: bricks.is_some(),
+        bricks: bricks.map(|b| b.source),
     })
 }
 
@@ -212,13 +219,17 @@ fn full_resolution_histograms(
         return Ok(None);
     }
     job.set_stage("full-resolution histograms");
-    let streamed = voltf_core::histogram::streamed::histograms(
+    let streamed = match voltf_core::histogram::streamed::histograms(
         &reader,
         VALUE_BINS,
         VALUE_BINS,
         GRADIENT_BINS,
         &job.progress,
-    )
-    .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
+    ) {
+        Ok(streamed) => streamed,
+        // Stopped: the stand-in's histograms stay.
+        Err(voltf_core::histogram::streamed::StreamError::Cancelled(_)) => return Ok(None),
+        Err(e) => anyhow::bail!("{source}: {e}"),
+    };
     Ok(Some((source.to_owned(), streamed)))
 }

@@ -120,6 +120,8 @@ pub struct Workbench {
     /// ([`Loaded::stand_in`]).
     stats_job: Option<Job<Option<(String, voltf_core::histogram::streamed::StreamedHistograms)>>>,
     histogram_2d_image: histogram_2d::HistogramImage,
+    /// A stand-in's source whose full-resolution histograms start after its first frame.
+    stats_wanted: Option<String>,
     /// The GPU memory budget the user chose (menu or session), MiB; `None`: the default or
     /// the command line's.
     budget_mib: Option<u32>,
@@ -159,6 +161,7 @@ impl Default for Workbench {
             job: None,
             stats_job: None,
             histogram_2d_image: histogram_2d::HistogramImage::default(),
+            stats_wanted: None,
             budget_mib: None,
             budget_edit_mib: None,
             reload_keeps_view: false,
@@ -179,8 +182,8 @@ impl Workbench {
 
     /// Draws the whole window.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
-        self.poll_job(&ui.ctx().clone());
-        self.poll_stats_job();
+        self.poll_job();
+        self.poll_stats_job(&ui.ctx().clone());
         self.poll_export();
         self.poll_dialogs(ui.ctx());
         self.handle_dropped_files(ui.ctx());
@@ -310,6 +313,25 @@ impl Workbench {
                 ui.colored_label(ui.visuals().error_fg_color, error);
             } else if let Some(loaded) = &self.loaded {
                 ui.label(format!("Loaded {}", loaded.source));
+                if let Some(job) = &self.stats_job {
+                    ui.separator();
+                    ui.label(job.stage()).on_hover_text(
+                        "The histograms shown are the coarse stand-in level's until the full \
+                         resolution's, read chunk by chunk, replace them",
+                    );
+                    ui.add(
+                        egui::ProgressBar::new(job.fraction())
+                            .desired_width(160.0)
+                            .show_percentage(),
+                    );
+                    if ui
+                        .button("Stop")
+                        .on_hover_text("Keep the stand-in's histograms")
+                        .clicked()
+                    {
+                        job.cancel();
+                    }
+                }
             } else {
                 ui.label("Ready");
             }

@@ -1,0 +1,126 @@
+//! An OME-Zarr image larger than the GPU budget in the workbench (no GPU needed): it opens on a
+//! coarser level standing in, then the full resolution's histograms and boundary statistics,
+//! streamed in the background, replace the stand-in's, and the bricks receive the full
+//! resolution's brick ranges. The budget is one setting per process, so the workbench runs in a
+//! child process of this test binary with a budget smaller than the image.
+
+#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use voltf::gui::Workbench;
+use voltf_core::Progress;
+use voltf_core::bricks::BrickRanges;
+use voltf_core::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN, BrickSource};
+use voltf_core::histogram::boundary::boundary_stats;
+use voltf_core::histogram::{histogram_1d, histogram_2d};
+use voltf_core::io::LoadOptions;
+
+/// zarr-python's OME-Zarr v0.4 fixture: 32 × 24 × 16 u16, levels halving every axis.
+const IMAGE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/formats/ome-v04.zarr");
+const CHILD: &str = "VOLTF_STAND_IN_CHILD";
+
+#[test]
+fn a_large_image_opens_on_a_stand_in_and_gets_its_full_resolution_statistics() {
+    if std::env::var(CHILD).is_ok() {
+        child();
+        return;
+    }
+    let output = std::process::Command::new(std::env::current_exe().unwrap())
+        .args([
+            "--exact",
+            "stand_in::a_large_image_opens_on_a_stand_in_and_gets_its_full_resolution_statistics",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env(CHILD, "1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(
+        output.status.success(),
+        "the child failed: {stdout}\n{stderr}"
+    );
+    assert!(
+        stdout.contains("1 passed"),
+        "the child ran no test: {stdout}"
+    );
+}
+
+fn step_until(harness: &mut Harness<'_, Workbench>, what: &str, done: impl Fn(&Workbench) -> bool) {
+    let start = Instant::now();
+    while !done(harness.state()) {
+        assert!(
+            harness.state().error.is_none(),
+            "{:?}",
+            harness.state().error
+        );
+        assert!(
+            start.elapsed() < Duration::from_mins(2),
+            "{what} did not happen"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+fn child() {
+    // 20 KiB: level 0 (12 288 voxels, 48 KiB as a float texture) does not fit, level 1 does.
+    voltf_render::gpu_context::set_session_options(voltf_render::RendererOptions {
+        max_texture_bytes: 20 << 10,
+        ..voltf_render::RendererOptions::default()
+    });
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1200.0, 800.0))
+        .build_ui_state(
+            |ui, workbench: &mut Workbench| workbench.ui(ui),
+            Workbench::default(),
+        );
+    let ctx = harness.ctx.clone();
+    harness.state_mut().open(&ctx, IMAGE);
+    step_until(&mut harness, "the load", |w| {
+        !w.is_busy() && w.loaded.is_some()
+    });
+    let loaded = harness.state().loaded.as_ref().unwrap();
+    assert_eq!(loaded.volume.dims(), [16, 12, 8], "level 1 stands in");
+    let bricks = loaded.bricks.clone().expect("the image is bricked");
+    assert_eq!(bricks.dims(), [32, 24, 16]);
+    assert!(
+        !loaded.stand_in || bricks.ranges().is_none(),
+        "no ranges before the streamed pass"
+    );
+    let bins = loaded.histogram_1d.counts.len();
+    let [value_bins, gradient_bins] = [
+        loaded.histogram_2d.value_bins,
+        loaded.histogram_2d.gradient_bins,
+    ];
+
+    step_until(&mut harness, "the full-resolution statistics", |w| {
+        w.loaded.as_ref().is_some_and(|l| !l.stand_in)
+    });
+    let full = voltf_core::io::load(
+        &format!("{IMAGE}?level=0"),
+        &LoadOptions::default(),
+        &Progress::new(),
+    )
+    .unwrap();
+    let progress = Progress::new();
+    let loaded = harness.state().loaded.as_ref().unwrap();
+    assert_eq!(
+        loaded.histogram_1d,
+        histogram_1d(&full, bins, &progress).unwrap()
+    );
+    assert_eq!(
+        loaded.histogram_2d,
+        histogram_2d(&full, value_bins, gradient_bins, &progress).unwrap()
+    );
+    let boundary = boundary_stats(&full, bins, &progress).unwrap();
+    assert_eq!(loaded.boundary.counts, boundary.counts);
+    assert_eq!(loaded.boundary.cells.counts, boundary.cells.counts);
+    assert_eq!(
+        bricks.ranges().as_deref(),
+        Some(&BrickRanges::new(&full, BRICK_EDGE, BRICK_RANGE_MARGIN, &progress).unwrap())
+    );
+}
