@@ -53,6 +53,10 @@ fn in_memory(dims: [u64; 3], spacing: [f64; 3], value: impl Fn(u64, u64, u64) ->
 }
 
 /// Equal counts; equal means up to the order of their floating-point sums (1e-9 relative).
+#[expect(
+    clippy::float_cmp,
+    reason = "the edges come from the same extremes in any order"
+)]
 fn assert_boundary_close(a: &BoundaryStats, b: &BoundaryStats) {
     assert_eq!(a.counts, b.counts);
     assert_eq!(a.cells.counts, b.cells.counts);

@@ -304,12 +304,11 @@ impl BrickPool {
     fn colourable(&self, visible: Option<&VisibleValues>) -> Option<Colourable> {
         let visible = visible?;
         let late;
-        let ranges = match &self.ranges {
-            Some(r) => r,
-            None => {
-                late = self.source.ranges()?;
-                &*late
-            }
+        let ranges = if let Some(r) = &self.ranges {
+            r
+        } else {
+            late = self.source.ranges()?;
+            &*late
         };
         let level0: Vec<bool> = ranges
             .ranges

@@ -32,7 +32,7 @@ pub(crate) fn row_derivatives(
     visit: impl FnMut(usize, f64, Option<f64>),
 ) {
     with_voxels!(volume.data(), voxels => {
-        typed_row(voxels, volume.dims(), volume.spacing(), [y, z], scratch, visit)
+        typed_row(voxels, volume.dims(), volume.spacing(), [y, z], scratch, visit);
     });
 }
 

@@ -468,6 +468,10 @@ mod tests {
     use crate::histogram::{histogram_1d, histogram_2d};
 
     /// Equal counts; means equal up to the order of their sums.
+    #[expect(
+        clippy::float_cmp,
+        reason = "the edges and the largest gradient come from the same values in any order"
+    )]
     pub(crate) fn assert_close(a: &BoundaryStats, b: &BoundaryStats) {
         assert_eq!(a.counts, b.counts);
         assert_eq!(a.cells.counts, b.cells.counts);

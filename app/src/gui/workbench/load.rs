@@ -38,13 +38,12 @@ impl Workbench {
     /// (or cannot draw), and replaces the stand-in's with them once they are done.
     pub(super) fn poll_stats_job(&mut self, ctx: &egui::Context) {
         let report = self.viewport.report();
-        if report.frames > 0 || report.error.is_some() || self.gpu.is_none() {
-            if let Some(source) = self.stats_wanted.take() {
-                let spawned = Job::spawn("voltf-stats", ctx, move |job| {
-                    full_resolution_histograms(&source, job)
-                });
-                self.stats_job = spawned.ok();
-            }
+        let drawn = report.frames > 0 || report.error.is_some() || self.gpu.is_none();
+        if drawn && let Some(source) = self.stats_wanted.take() {
+            let spawned = Job::spawn("voltf-stats", ctx, move |job| {
+                full_resolution_histograms(&source, job)
+            });
+            self.stats_job = spawned.ok();
         }
         let (Some(job), Some(loaded)) = (&self.stats_job, &mut self.loaded) else {
             return;
