@@ -644,7 +644,6 @@ impl SampleKind {
     }
 }
 
-/// The elements of `subset` as `E`.
 /// Reads the elements of an array subset: from the store, or through a chunk cache.
 trait Fetch {
     /// The subset's elements, C order.
