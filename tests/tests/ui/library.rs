@@ -10,7 +10,6 @@
 )]
 
 use std::sync::Arc;
-use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
@@ -20,6 +19,8 @@ use voltf::gui::library::thumbnails::THUMBNAIL_PX;
 use voltf::gui::workbench::session::LIBRARY_DIR;
 use voltf_render::{GpuContext, Recipe, RenderParams, SceneTables, Versioned, View};
 use voltf_tests::gpu::test_gpu;
+
+use super::support::wait_until;
 
 fn harness(config: &std::path::Path) -> Harness<'static, Workbench> {
     let mut harness = Harness::builder()
@@ -34,28 +35,10 @@ fn harness(config: &std::path::Path) -> Harness<'static, Workbench> {
     harness
 }
 
-fn wait(harness: &mut Harness<'_, Workbench>, what: &str, done: impl Fn(&Workbench) -> bool) {
-    let start = Instant::now();
-    while !done(harness.state()) {
-        assert!(
-            harness.state().error.is_none(),
-            "{:?}",
-            harness.state().error
-        );
-        assert!(
-            start.elapsed() < Duration::from_mins(4),
-            "{what} did not happen"
-        );
-        harness.step();
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    harness.run_steps(2);
-}
-
 fn open(harness: &mut Harness<'_, Workbench>, volume: &str) {
     let ctx = harness.ctx.clone();
     harness.state_mut().open(&ctx, volume);
-    wait(harness, "loading", |wb| {
+    wait_until(harness, "loading", |wb| {
         !wb.is_busy() && wb.loaded.is_some()
     });
 }
@@ -109,7 +92,7 @@ fn thumbnails_render_on_the_volume_and_a_click_applies_one_undo_step() {
     harness.run_steps(2);
     let names = harness.state().library.builtin_names();
     assert!(names.len() >= 7, "{names:?}");
-    wait(&mut harness, "the built-in thumbnails", |wb| {
+    wait_until(&mut harness, "the built-in thumbnails", |wb| {
         wb.library.thumbnail_count() == names.len() && !wb.library.is_rendering()
     });
 
@@ -152,7 +135,7 @@ fn thumbnails_render_on_the_volume_and_a_click_applies_one_undo_step() {
     open(&mut harness, "sample:hydrogen?size=24");
     harness.run_steps(2);
     assert!(harness.state().library.thumbnail_count() < names.len());
-    wait(&mut harness, "the thumbnails on the new volume", |wb| {
+    wait_until(&mut harness, "the thumbnails on the new volume", |wb| {
         wb.library.thumbnail_count() == names.len()
     });
 }
@@ -185,7 +168,7 @@ fn the_users_presets_save_rename_and_delete_in_the_config_folder() {
         .preset;
     assert_eq!(on_disk.name, "My hydrogen");
     assert_eq!(on_disk.tf1d, harness.state().doc.preset().tf1d);
-    wait(&mut harness, "the saved preset's thumbnail", |wb| {
+    wait_until(&mut harness, "the saved preset's thumbnail", |wb| {
         wb.library.thumbnail("My hydrogen").is_some()
     });
 

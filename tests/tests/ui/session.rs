@@ -23,6 +23,8 @@ use voltf_core::tf::{ColorNode, OpacityNode, Tf1d};
 use voltf_render::OrbitCamera;
 use voltf_render::gpu_context::session_options;
 
+use super::support::wait_until;
+
 fn harness() -> Harness<'static, Workbench> {
     Harness::builder()
         .with_size(egui::vec2(1200.0, 800.0))
@@ -33,21 +35,7 @@ fn harness() -> Harness<'static, Workbench> {
 }
 
 fn wait_loaded(harness: &mut Harness<'_, Workbench>) {
-    let start = Instant::now();
-    while harness.state().is_busy() || harness.state().loaded.is_none() {
-        assert!(
-            harness.state().error.is_none(),
-            "{:?}",
-            harness.state().error
-        );
-        assert!(
-            start.elapsed() < Duration::from_mins(2),
-            "load did not finish"
-        );
-        harness.step();
-        std::thread::sleep(Duration::from_millis(5));
-    }
-    harness.run_steps(2);
+    wait_until(harness, "the load", |w| !w.is_busy() && w.loaded.is_some());
 }
 
 #[test]

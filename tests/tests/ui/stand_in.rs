@@ -6,8 +6,6 @@
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
-use std::time::{Duration, Instant};
-
 use egui_kittest::Harness;
 use voltf::gui::Workbench;
 use voltf_core::Progress;
@@ -16,6 +14,8 @@ use voltf_core::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN, BrickSource};
 use voltf_core::histogram::boundary::boundary_stats;
 use voltf_core::histogram::{histogram_1d, histogram_2d};
 use voltf_core::io::LoadOptions;
+
+use super::support::wait_until;
 
 /// zarr-python's OME-Zarr v0.4 fixture: 32 × 24 × 16 u16, levels halving every axis.
 const IMAGE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/formats/ome-v04.zarr");
@@ -49,23 +49,6 @@ fn a_large_image_opens_on_a_stand_in_and_gets_its_full_resolution_statistics() {
     );
 }
 
-fn step_until(harness: &mut Harness<'_, Workbench>, what: &str, done: impl Fn(&Workbench) -> bool) {
-    let start = Instant::now();
-    while !done(harness.state()) {
-        assert!(
-            harness.state().error.is_none(),
-            "{:?}",
-            harness.state().error
-        );
-        assert!(
-            start.elapsed() < Duration::from_mins(2),
-            "{what} did not happen"
-        );
-        harness.step();
-        std::thread::sleep(Duration::from_millis(5));
-    }
-}
-
 fn child() {
     // 20 KiB: level 0 (12 288 voxels, 48 KiB as a float texture) does not fit, level 1 does.
     voltf_render::gpu_context::set_session_options(voltf_render::RendererOptions {
@@ -80,7 +63,7 @@ fn child() {
         );
     let ctx = harness.ctx.clone();
     harness.state_mut().open(&ctx, IMAGE);
-    step_until(&mut harness, "the load", |w| {
+    wait_until(&mut harness, "the load", |w| {
         !w.is_busy() && w.loaded.is_some()
     });
     let loaded = harness.state().loaded.as_ref().unwrap();
@@ -97,7 +80,7 @@ fn child() {
         loaded.histogram_2d.gradient_bins,
     ];
 
-    step_until(&mut harness, "the full-resolution statistics", |w| {
+    wait_until(&mut harness, "the full-resolution statistics", |w| {
         w.loaded.as_ref().is_some_and(|l| !l.stand_in)
     });
     let full = voltf_core::io::load(

@@ -1,12 +1,15 @@
 //! What the editor UI tests share: a sample volume's histograms, a harness that drives the real
-//! [`Editors`] as tabs of the real [`Dock`] over a [`Document`], and pointer gestures.
+//! [`Editors`] as tabs of the real [`Dock`] over a [`Document`], pointer gestures, and waiting
+//! for the workbench's background work.
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
 use std::sync::OnceLock;
+use std::time::{Duration, Instant};
 
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
+use voltf::gui::Workbench;
 use voltf::gui::dock::{Dock, Pane, PaneHost};
 use voltf::gui::document::Document;
 use voltf::gui::editors::{EditorInputs, Editors, Tab, TableInfo};
@@ -153,5 +156,29 @@ pub fn drag(harness: &mut Harness<'_, EditorState>, from: Pos2, to: Pos2, steps:
         harness.step();
     }
     harness.drop_at(to);
+    harness.run_steps(2);
+}
+
+/// Steps the workbench `harness` until `done` holds (failing on a workbench error or after four
+/// minutes: `what` did not happen), then two more frames.
+pub fn wait_until(
+    harness: &mut Harness<'_, Workbench>,
+    what: &str,
+    done: impl Fn(&Workbench) -> bool,
+) {
+    let start = Instant::now();
+    while !done(harness.state()) {
+        assert!(
+            harness.state().error.is_none(),
+            "{:?}",
+            harness.state().error
+        );
+        assert!(
+            start.elapsed() < Duration::from_mins(4),
+            "{what} did not happen"
+        );
+        harness.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
     harness.run_steps(2);
 }
