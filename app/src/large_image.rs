@@ -6,10 +6,11 @@
 use std::sync::Arc;
 
 use anyhow::anyhow;
+use voltf_core::bricks::pyramid::BrickSource;
 use voltf_core::io::zarr::{self, Source};
 use voltf_core::io::zarr_bricks::ZarrBricks;
 use voltf_core::{Limits, Progress, Volume};
-use voltf_render::Bricking;
+use voltf_render::{Bricking, SceneVolume};
 
 /// The most voxels of the level read whole as the stand-in.
 const STAND_IN_VOXELS: u64 = 1 << 24;
@@ -21,6 +22,17 @@ pub struct BrickedImage {
     pub source: Arc<ZarrBricks>,
     /// The finest level's voxel spacing.
     pub spacing: [f64; 3],
+}
+
+impl BrickedImage {
+    /// What a renderer draws of the image, with `stand_in` standing in for it.
+    pub fn scene_volume(&self, stand_in: &Arc<Volume>) -> SceneVolume {
+        SceneVolume::Bricked(voltf_render::BrickedImage {
+            stand_in: Arc::clone(stand_in),
+            source: Arc::clone(&self.source) as Arc<dyn BrickSource>,
+            spacing: self.spacing,
+        })
+    }
 }
 
 /// For an OME-Zarr `spec` without `?level=` whose finest level would not fit `max_bytes` as a

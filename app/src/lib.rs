@@ -24,7 +24,11 @@ pub fn entry() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    match cli::run(args) {
+    let result = match args.command {
+        Some(command) => cli::run(command),
+        None => open_workbench(args.volume.as_deref(), args.max_texture_mib),
+    };
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let message = format!("{e:#}").replace('\n', " ");
@@ -35,4 +39,20 @@ pub fn entry() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// Opens the workbench on `volume` (the built-in sample without one) with the command line's
+/// GPU budget, MiB.
+fn open_workbench(volume: Option<&str>, max_texture_mib: Option<f64>) -> anyhow::Result<()> {
+    let max_texture_bytes = match max_texture_mib {
+        Some(mib) => {
+            anyhow::ensure!(
+                mib.is_finite() && mib > 0.0,
+                "--max-texture-mib {mib}: needs a positive size"
+            );
+            Some((mib * 1_048_576.0) as u64)
+        }
+        None => None,
+    };
+    gui::run(volume.unwrap_or(gui::DEFAULT_VOLUME), max_texture_bytes)
 }

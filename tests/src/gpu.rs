@@ -126,18 +126,15 @@ pub fn render_with_lut(
     context: &voltf_render::GpuContext,
     volume: &std::sync::Arc<voltf_core::Volume>,
     preset: &voltf_core::preset::Preset,
+    technique: voltf_core::preset::Technique,
     view: &voltf_render::View,
 ) -> voltf_render::Image {
-    let recipe = voltf_render::Recipe::new(volume, preset, view);
+    let recipe = voltf_render::Recipe::new(volume, preset, technique);
     let tables = voltf_render::SceneTables {
-        lut: Some(voltf_render::Versioned {
-            generation: 1,
-            serial: 1,
-            value: std::sync::Arc::new(recipe.lut.clone()),
-        }),
-        ..voltf_render::SceneTables::default()
+        tf2d: None,
+        ..voltf_render::SceneTables::of_recipe(&recipe, 0.0, None, 1)
     };
-    match context.render_image(volume, &tables, &recipe.params) {
+    match context.render_image(volume, &tables, &recipe.params(view)) {
         Ok(image) => image,
         Err(e) => panic!("{}: {e}", volume.name()),
     }

@@ -9,22 +9,22 @@ use voltf_core::preint::PreintTable;
 use voltf_core::preset::{Light, Technique};
 use voltf_core::tf::{Lut1d, Table2d};
 
-use crate::brick_pool::{BrickStatus, BrickView};
-use crate::camera;
-use crate::empty_space::SkipTexture;
 use crate::error::RenderError;
 use crate::error::captured;
-use crate::gpu_volume::GpuVolume;
-use crate::light_volume::{ClassKey, LightGrids, LightRequest, Lighting, PassVariant};
-use crate::offscreen::{Image, OffscreenTarget};
-use crate::params::{
+use crate::passes::light_volume::{ClassKey, LightGrids, LightRequest, Lighting, PassVariant};
+use crate::passes::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
+use crate::scene::camera;
+use crate::scene::params::{
     ClipBox, ClipPlane, Filter, FrameInfo, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
     OUTLINE_WIDTH_PX, RenderParams, RendererOptions,
 };
-use crate::preclass::{self, ClassifiedTexture};
-use crate::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
-use crate::tables::{self, TableTexture, Tf2dTexture};
-use crate::volume_texture::{self, VolumeTexture};
+use crate::tables::preclass::{self, ClassifiedTexture};
+use crate::tables::textures::{self, TableTexture, Tf2dTexture};
+use crate::target::offscreen::{Image, OffscreenTarget};
+use crate::volume::brick_pool::{BrickStatus, BrickView};
+use crate::volume::empty_space::SkipTexture;
+use crate::volume::gpu_volume::GpuVolume;
+use crate::volume::texture::{self, VolumeTexture};
 use voltf_core::bricks::pyramid::BRICK_EDGE;
 
 mod query;
@@ -102,7 +102,7 @@ impl SkipSource {
 
 impl Renderer {
     /// Uploads `volume` (downsampled if it exceeds the device's 3D texture size or
-    /// [`volume_texture::DEFAULT_MAX_TEXTURE_BYTES`]; see [`Renderer::volume_texture`]) and
+    /// [`texture::DEFAULT_MAX_TEXTURE_BYTES`]; see [`Renderer::volume_texture`]) and
     /// builds the pipeline, with the default [`RendererOptions`].
     pub fn new(
         device: &wgpu::Device,
@@ -132,9 +132,9 @@ impl Renderer {
         let filterable = gpu.texture.is_filterable();
         let pipeline = captured(device, || RaycastPipeline::new(device, filterable))
             .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
-        let placeholder = tables::placeholder(device, queue)?;
+        let placeholder = textures::placeholder(device, queue)?;
         let placeholder_3d = preclass::upload_rgba8(device, queue, [1, 1, 1], &[0; 4])?;
-        let placeholder_gradients = volume_texture::upload_3d(
+        let placeholder_gradients = texture::upload_3d(
             device,
             queue,
             "gradient placeholder",
@@ -239,7 +239,7 @@ impl Renderer {
     /// Sets the 1D TF for post-classification.
     pub fn set_tf_lut(&mut self, lut: &Lut1d) -> Result<(), RenderError> {
         check_range("the 1D TF", lut.range)?;
-        self.lut = Some(tables::upload_lut(&self.device, &self.queue, lut)?);
+        self.lut = Some(textures::upload_lut(&self.device, &self.queue, lut)?);
         self.set_visible(SkipSource::Lut, VisibleValues::of_lut(lut));
         Ok(())
     }
@@ -282,7 +282,7 @@ impl Renderer {
     pub fn set_tf2d(&mut self, table: &Table2d) -> Result<(), RenderError> {
         check_range("the 2D TF's value axis", table.domain.value)?;
         check_range("the 2D TF's gradient axis", table.domain.gradient)?;
-        self.tf2d = Some(tables::upload_tf2d(&self.device, &self.queue, table)?);
+        self.tf2d = Some(textures::upload_tf2d(&self.device, &self.queue, table)?);
         self.set_visible(SkipSource::Tf2d, VisibleValues::of_tf2d(table));
         Ok(())
     }
@@ -291,7 +291,7 @@ impl Renderer {
     /// frames must step by the table's `step_len_world`.
     pub fn set_preint_table(&mut self, table: &PreintTable) -> Result<(), RenderError> {
         check_range("the pre-integrated table", table.params.range)?;
-        let texture = tables::upload_preint(&self.device, &self.queue, table)?;
+        let texture = textures::upload_preint(&self.device, &self.queue, table)?;
         self.table = Some((
             texture,
             table.params.step_len_world,
@@ -399,7 +399,7 @@ impl Renderer {
         };
         let query_buffer = self
             .queries
-            .slot(query.map_or(crate::query::QueryKind::Visibility, |q| q.kind))
+            .slot(query.map_or(crate::passes::query::QueryKind::Visibility, |q| q.kind))
             .storage
             .clone();
         let skipping = match self.skip_texture(params)? {
@@ -422,7 +422,7 @@ impl Renderer {
             skipping,
             shadows: lit && params.shadows.is_some(),
             occlusion: lit && params.occlusion.is_some(),
-            query: query.map_or(crate::query::QueryKind::None, |q| q.kind),
+            query: query.map_or(crate::passes::query::QueryKind::None, |q| q.kind),
             bricked: self.gpu.pool.is_some(),
         };
         // A query's pipeline compiles off the caller's (the UI's) thread; until it is ready
@@ -780,7 +780,7 @@ impl Renderer {
                 &self.uniforms,
                 &self
                     .queries
-                    .slot(crate::query::QueryKind::Visibility)
+                    .slot(crate::passes::query::QueryKind::Visibility)
                     .storage,
             ],
         );
@@ -1031,8 +1031,8 @@ fn clip_box(clip: &ClipBox) -> Result<ClipBox, RenderError> {
 /// The enabled planes as (n, −n·p), packed first, and their count.
 fn clip_planes(
     planes: &[ClipPlane],
-) -> Result<([[f32; 4]; crate::raycast::MAX_CLIP_PLANES], u32), RenderError> {
-    let mut out = [[0.0f32; 4]; crate::raycast::MAX_CLIP_PLANES];
+) -> Result<([[f32; 4]; crate::passes::raycast::MAX_CLIP_PLANES], u32), RenderError> {
+    let mut out = [[0.0f32; 4]; crate::passes::raycast::MAX_CLIP_PLANES];
     let mut count = 0;
     for plane in planes.iter().filter(|p| p.enabled) {
         let n = glam::DVec3::from_array(plane.normal);

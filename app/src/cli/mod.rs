@@ -1,4 +1,5 @@
-//! The command-line interface: `voltf [VOLUME]` opens the workbench, subcommands work headless.
+//! The command line: `voltf [VOLUME]` opens the workbench ([`crate::entry`] starts it), the
+//! subcommands work headless.
 //!
 //! The JSON printed by `info` and written by `histogram` is a contract other tools read; see
 //! the README.
@@ -54,28 +55,15 @@ pub enum Command {
     Suggest(suggest::SuggestArgs),
 }
 
-/// Runs what the command line asked for.
-pub fn run(cli: Cli) -> anyhow::Result<()> {
-    match cli.command {
-        None => {
-            if let Some(mib) = cli.max_texture_mib {
-                anyhow::ensure!(
-                    mib.is_finite() && mib > 0.0,
-                    "--max-texture-mib {mib}: needs a positive size"
-                );
-                voltf_render::gpu_context::set_session_options(voltf_render::RendererOptions {
-                    max_texture_bytes: (mib * 1_048_576.0) as u64,
-                    ..voltf_render::RendererOptions::default()
-                });
-            }
-            crate::gui::run(cli.volume.as_deref().unwrap_or(crate::gui::DEFAULT_VOLUME))
-        }
-        Some(Command::Info(args)) => info::run(&args),
-        Some(Command::Histogram(args)) => histogram::run(&args),
-        Some(Command::Convert(args)) => convert::run(&args),
-        Some(Command::Preset(args)) => preset::run(&args),
-        Some(Command::Preintegrate(args)) => preintegrate::run(&args),
-        Some(Command::Render(args)) => render::run(&args),
-        Some(Command::Suggest(args)) => suggest::run(&args),
+/// Runs a headless subcommand.
+pub fn run(command: Command) -> anyhow::Result<()> {
+    match command {
+        Command::Info(args) => info::run(&args),
+        Command::Histogram(args) => histogram::run(&args),
+        Command::Convert(args) => convert::run(&args),
+        Command::Preset(args) => preset::run(&args),
+        Command::Preintegrate(args) => preintegrate::run(&args),
+        Command::Render(args) => render::run(&args),
+        Command::Suggest(args) => suggest::run(&args),
     }
 }

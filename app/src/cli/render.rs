@@ -6,14 +6,14 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use voltf_core::Progress;
 use voltf_core::preset::{Light, PresetFormat};
-use voltf_render::device::{AdapterPreference, headless_gpu};
-use voltf_render::volume_texture::DEFAULT_MAX_TEXTURE_BYTES;
+use voltf_core::{Progress, Volume};
+use voltf_render::device::AdapterPreference;
+use voltf_render::volume::texture::DEFAULT_MAX_TEXTURE_BYTES;
 use voltf_render::{
-    AnatomicalView, Bricking, ClipBox, ClipPlane, Filter, MAX_CLIP_PLANES, MAX_SHADED_ISO_VALUES,
-    OrbitCamera, Placement, Projection, Recipe, RenderParams, Renderer, RendererOptions,
-    SceneTables, Technique, Uploaded, Versioned, View,
+    AnatomicalView, Bricking, ClipBox, ClipPlane, Filter, GpuContext, MAX_CLIP_PLANES,
+    MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection, Recipe, RenderParams, Renderer,
+    RendererOptions, SceneTables, SceneVolume, Technique, View,
 };
 
 use super::common::{self, print_line};
@@ -357,7 +357,7 @@ fn parse_view(text: &str) -> Result<AnatomicalView, String> {
 
 /// The camera: the named view (A for a patient volume) turned by azimuth and elevation, or
 /// without one the default orbit.
-fn camera(args: &RenderArgs, volume: &voltf_core::Volume) -> OrbitCamera {
+fn camera(args: &RenderArgs, volume: &Volume) -> OrbitCamera {
     let patient = Placement::of(volume).patient;
     let view = args.view.or(patient.then_some(AnatomicalView::Anterior));
     let [azimuth_deg, elevation_deg] = if let Some(view) = view {
@@ -418,10 +418,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         }
         _ => None,
     };
-    let (volume, bricked) = match bricked {
-        Some((stand_in, image)) => (Arc::new(stand_in), Some(image)),
-        None => (Arc::new(args.volume.load(&progress)?), None),
+    let scene = match bricked {
+        Some((stand_in, image)) => image.scene_volume(&Arc::new(stand_in)),
+        None => SceneVolume::InMemory(Arc::new(args.volume.load(&progress)?)),
     };
+    let volume = scene.volume();
     let imported = common::load_preset(&args.preset, args.from, args.name.as_deref())?;
     let technique = args.technique.unwrap_or(imported.preset.render.technique);
     let mut preset = imported.preset;
@@ -443,46 +444,154 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     ao.radius = args.ao_radius.unwrap_or(ao.radius);
     ao.strength = args.ao_strength.unwrap_or(ao.strength);
     let view = View {
-        technique,
-        camera: camera(args, &volume),
+        camera: camera(args, volume),
         size: args.size,
     };
-    if args.view.is_some() && !Placement::of(&volume).patient {
+    if args.view.is_some() && !Placement::of(volume).patient {
         common::note(
             Path::new(volume.name()),
             "the volume has no patient frame: the view letters take its axes as the scene's \
              (A looks from +z, L from +x, S from +y)",
         );
     }
-    let recipe = Recipe::new(&volume, &preset, &view);
-    let preset = &recipe.preset;
+    let recipe = Recipe::new(volume, &preset, technique);
+    let tables = recipe_tables(args, &recipe, volume, &progress)?;
+    let params = frame_params(args, &recipe, &view)?;
 
-    let gpu = headless_gpu(args.adapter)?;
-    let options = RendererOptions {
-        max_texture_bytes,
-        gradient_texture: args
-            .gradients
-            .unwrap_or(RendererOptions::default().gradient_texture),
-        bricking: args.bricks,
-        ..RendererOptions::default()
-    };
-    let mut renderer = match bricked {
-        Some(image) => {
-            let gpu_volume = voltf_render::GpuVolume::upload_source(
-                &gpu.device,
-                &gpu.queue,
-                image.source as Arc<dyn voltf_core::bricks::pyramid::BrickSource>,
-                &volume,
-                image.spacing,
-                &options,
-            )
-            .with_context(|| format!("{}: cannot render", volume.name()))?;
-            Renderer::for_volume(&gpu.device, &gpu.queue, Arc::new(gpu_volume))
-        }
-        None => Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options),
+    let gpu = GpuContext::headless(
+        args.adapter,
+        RendererOptions {
+            max_texture_bytes,
+            gradient_texture: args
+                .gradients
+                .unwrap_or(RendererOptions::default().gradient_texture),
+            bricking: args.bricks,
+            ..RendererOptions::default()
+        },
+    )?;
+    let (mut renderer, params) = gpu
+        .prepared(&scene, &tables, &params)
+        .with_context(|| format!("{}: cannot render", volume.name()))?;
+    upload_notes(args, &renderer, volume);
+    if params.technique.is_intensity_projection()
+        && (params.shadows.is_some() || params.occlusion.is_some())
+    {
+        common::note(
+            &args.preset,
+            "shadows and ambient occlusion light the DVR techniques; an intensity projection \
+             shows values, not light",
+        );
     }
-    .with_context(|| format!("{}: cannot render", volume.name()))?;
-    if options.gradient_texture && !renderer.has_gradient_texture() {
+    let mut frame_ms = Vec::with_capacity(args.frames as usize);
+    let mut image = None;
+    for _ in 0..args.frames {
+        let start = Instant::now();
+        image = Some(renderer.render(&params)?);
+        frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    // An error outside the renderer's scopes (or a lost device) fails the command, not the
+    // process.
+    let image = gpu
+        .finish(Ok(image))
+        .with_context(|| format!("{}: cannot render", volume.name()))?;
+    let Some(image) = image else {
+        anyhow::bail!("no frame was rendered");
+    };
+    crate::png::write_rgba8(&args.out, image.size, &image.rgba8)?;
+    super::render_query::run(
+        &mut renderer,
+        volume,
+        &params,
+        args.probe,
+        args.visibility.as_deref(),
+        args.time,
+    )?;
+    if args.time {
+        print_times(
+            args,
+            &mut renderer,
+            &params,
+            &frame_ms,
+            &gpu.device.adapter_info().name,
+        )?;
+    }
+    Ok(())
+}
+
+/// The recipe's tables for one frame: the 2D TF over the volume's gradient magnitudes (as the
+/// 2D histogram's axis) and the pre-integrated table, with notes on the iso-surfaces.
+fn recipe_tables(
+    args: &RenderArgs,
+    recipe: &Recipe,
+    volume: &Volume,
+    progress: &Progress,
+) -> anyhow::Result<SceneTables> {
+    let gradient_max = if recipe.technique() == Technique::Tf2d {
+        voltf_core::gradient::max_gradient_magnitude(volume, progress)
+            .map_err(|_| anyhow::anyhow!("cancelled"))?
+    } else {
+        0.0
+    };
+    let preset = &recipe.preset;
+    let table = match &recipe.table {
+        Some(spec) => {
+            if recipe.technique() == Technique::Iso && preset.iso.iter().all(|s| !s.enabled) {
+                common::note(&args.preset, "the preset has no enabled iso-surface");
+            }
+            if recipe.unshaded_iso > 0 {
+                common::note(
+                    &args.preset,
+                    &format!(
+                        "{} iso-surfaces; shading uses the crossing gradient for the first \
+                         {MAX_SHADED_ISO_VALUES}, the segment average for the others",
+                        recipe.shaded_iso.len() + recipe.unshaded_iso
+                    ),
+                );
+            }
+            Some(common::preintegrate_preset(
+                &args.preset,
+                &preset.name,
+                &spec.tf,
+                &spec.iso,
+                &spec.params,
+                progress,
+            )?)
+        }
+        None => None,
+    };
+    Ok(SceneTables::of_recipe(recipe, gradient_max, table, 1))
+}
+
+/// The recipe's frame for `view` with the command line's overrides.
+fn frame_params(args: &RenderArgs, recipe: &Recipe, view: &View) -> anyhow::Result<RenderParams> {
+    anyhow::ensure!(
+        args.clip_planes.len() <= MAX_CLIP_PLANES,
+        "--clip-plane: at most {MAX_CLIP_PLANES} planes, {} given",
+        args.clip_planes.len()
+    );
+    let mut clip_planes = [ClipPlane::default(); MAX_CLIP_PLANES];
+    clip_planes[..args.clip_planes.len()].copy_from_slice(&args.clip_planes);
+    let base = recipe.params(view);
+    Ok(RenderParams {
+        shading: args.shading.unwrap_or(base.shading),
+        light: args.light.as_deref().copied().unwrap_or(base.light),
+        clip: args.clip.as_deref().copied().unwrap_or_default(),
+        clip_planes,
+        outline: args.outline,
+        filter: args.filter,
+        empty_space_skipping: args.empty_space_skipping,
+        background: args.background.unwrap_or(base.background),
+        ..base
+    })
+}
+
+/// Notes on how the volume was uploaded (gradients, filtering, downsampling).
+fn upload_notes(args: &RenderArgs, renderer: &Renderer, volume: &Volume) {
+    if args
+        .gradients
+        .unwrap_or(RendererOptions::default().gradient_texture)
+        && !renderer.has_gradient_texture()
+    {
         common::note(
             Path::new(volume.name()),
             "the gradient texture would exceed the texture budget; gradients by central \
@@ -506,122 +615,28 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             ),
         );
     }
+}
 
-    let mut tables = SceneTables {
-        lut: Some(Versioned {
-            generation: 0,
-            serial: 1,
-            value: Arc::new(recipe.lut.clone()),
-        }),
-        ..SceneTables::default()
-    };
-    if technique == Technique::Tf2d {
-        // The gradient axis spans the volume's gradient magnitudes, as the 2D histogram's.
-        let gmax = voltf_core::gradient::max_gradient_magnitude(&volume, &progress)
-            .map_err(|_| anyhow::anyhow!("cancelled"))?;
-        tables.tf2d = Some(Versioned {
-            generation: 0,
-            serial: 1,
-            value: Arc::new(recipe.tf2d(gmax)),
-        });
-    }
-    if let Some(spec) = &recipe.table {
-        if technique == Technique::Iso && preset.iso.iter().all(|s| !s.enabled) {
-            common::note(&args.preset, "the preset has no enabled iso-surface");
-        }
-        let table = common::preintegrate_preset(
-            &args.preset,
-            &preset.name,
-            &spec.tf,
-            &spec.iso,
-            &spec.params,
-            &progress,
-        )?;
-        tables.table = Some(Versioned {
-            generation: 0,
-            serial: 1,
-            value: Arc::new(table),
-        });
-        tables.table_iso = recipe.shaded_iso.clone().into();
-        if recipe.unshaded_iso > 0 {
-            common::note(
-                &args.preset,
-                &format!(
-                    "{} iso-surfaces; shading uses the crossing gradient for the first \
-                     {MAX_SHADED_ISO_VALUES}, the segment average for the others",
-                    recipe.shaded_iso.len() + recipe.unshaded_iso
-                ),
-            );
-        }
-    }
-    Uploaded::default().sync(&mut renderer, &volume, &tables, technique)?;
-    anyhow::ensure!(
-        args.clip_planes.len() <= MAX_CLIP_PLANES,
-        "--clip-plane: at most {MAX_CLIP_PLANES} planes, {} given",
-        args.clip_planes.len()
-    );
-    let mut clip_planes = [ClipPlane::default(); MAX_CLIP_PLANES];
-    clip_planes[..args.clip_planes.len()].copy_from_slice(&args.clip_planes);
-    let params = RenderParams {
-        shading: args.shading.unwrap_or(recipe.params.shading),
-        light: args
-            .light
-            .as_deref()
-            .copied()
-            .unwrap_or(recipe.params.light),
-        clip: args.clip.as_deref().copied().unwrap_or_default(),
-        clip_planes,
-        outline: args.outline,
-        filter: args.filter,
-        empty_space_skipping: args.empty_space_skipping,
-        background: args.background.unwrap_or(recipe.params.background),
-        ..recipe.params
-    };
+/// `--time`'s lines: the frame time, the bricks, the lighting build and empty space.
+fn print_times(
+    args: &RenderArgs,
+    renderer: &mut Renderer,
+    params: &RenderParams,
+    frame_ms: &[f64],
+    adapter: &str,
+) -> anyhow::Result<()> {
+    let mut frame_ms = frame_ms.to_vec();
 
-    if params.technique.is_intensity_projection()
-        && (params.shadows.is_some() || params.occlusion.is_some())
     {
-        common::note(
-            &args.preset,
-            "shadows and ambient occlusion light the DVR techniques; an intensity projection \
-             shows values, not light",
-        );
-    }
-    let mut frame_ms = Vec::with_capacity(args.frames as usize);
-    let mut image = None;
-    for _ in 0..args.frames {
-        let start = Instant::now();
-        image = Some(renderer.render(&params)?);
-        frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
-    }
-    // An error outside the renderer's scopes (or a lost device) fails the command, not the
-    // process.
-    gpu.health
-        .take_error()
-        .with_context(|| format!("{}: cannot render", volume.name()))?;
-    let Some(image) = image else {
-        anyhow::bail!("no frame was rendered");
-    };
-    crate::png::write_rgba8(&args.out, image.size, &image.rgba8)?;
-    super::render_query::run(
-        &mut renderer,
-        &volume,
-        &params,
-        args.probe,
-        args.visibility.as_deref(),
-        args.time,
-    )?;
-
-    if args.time {
         frame_ms.sort_by(f64::total_cmp);
         let median = frame_ms[frame_ms.len() / 2];
         print_line(&format!(
             "render: {}×{} {} median {median:.2} ms over {} frames ({})",
             args.size[0],
             args.size[1],
-            technique.name(),
+            params.technique.name(),
             frame_ms.len(),
-            gpu.info.name
+            adapter
         ));
         if let (Some(status), Some(pool)) =
             (renderer.last_frame().bricks, &renderer.gpu_volume().pool)
@@ -633,13 +648,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
                 status.wanted,
                 status.wanted_full_resolution,
                 status.slots,
-                voltf_render::brick_pool::SLOT_EDGE,
+                voltf_render::volume::brick_pool::SLOT_EDGE,
                 pool.page_grid[0],
                 pool.page_grid[1],
                 pool.page_grid[2]
             ));
         }
-        if let Some(build) = renderer.lighting_build_time(&params)? {
+        if let Some(build) = renderer.lighting_build_time(params)? {
             print_line(&format!(
                 "lighting: {}{}{} built in {:.2} ms",
                 if params.shadows.is_some() {

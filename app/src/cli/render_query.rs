@@ -8,7 +8,7 @@ use std::time::Instant;
 use anyhow::Context as _;
 use serde_json::json;
 use voltf_core::Volume;
-use voltf_render::query::{ProbeHit, ProbeKind, VisibilityHistogram};
+use voltf_render::passes::query::{ProbeHit, ProbeKind, VisibilityHistogram};
 use voltf_render::{RenderParams, Renderer};
 
 use super::common::print_line;

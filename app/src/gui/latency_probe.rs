@@ -8,7 +8,7 @@
 use std::time::Instant;
 
 use super::workbench::Workbench;
-use super::workbench::scene::TableState;
+use voltf_render::TableState;
 
 /// The environment variable that turns the probe on (the number of edits).
 pub const LATENCY_PROBE_VAR: &str = "VOLTF_LATENCY_PROBE";

@@ -6,6 +6,7 @@ use voltf_core::Volume;
 use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{Histogram1d, Histogram2d};
 use voltf_core::io::zarr_bricks::ZarrBricks;
+use voltf_render::SceneVolume;
 
 /// A volume with its histograms, ready to show.
 pub struct Loaded {
@@ -22,6 +23,9 @@ pub struct Loaded {
     /// The bricks of the image the volume stands in for, when it is too large to load (the
     /// volume is then a coarse level): the viewport renders them.
     pub bricks: Option<Arc<ZarrBricks>>,
+    /// What the viewports, exports and thumbnails draw: the volume, or the image's bricks
+    /// with the volume standing in.
+    pub scene: SceneVolume,
     /// The histograms and boundary statistics are still the stand-in's: the full-resolution
     /// ones, streamed meanwhile, replace them (and give the bricks their ranges).
     pub stand_in: bool,

@@ -33,8 +33,9 @@ pub use workbench::{Quit, SAMPLES, Workbench};
 /// What the workbench opens when started without a volume.
 pub const DEFAULT_VOLUME: &str = "sample:phantom?size=128";
 
-/// Opens the workbench window on `volume` and runs until it is closed.
-pub fn run(volume: &str) -> anyhow::Result<()> {
+/// Opens the workbench window on `volume` and runs until it is closed; `max_texture_bytes` is
+/// the command line's GPU memory budget.
+pub fn run(volume: &str, max_texture_bytes: Option<u64>) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("voltf")
@@ -49,7 +50,7 @@ pub fn run(volume: &str) -> anyhow::Result<()> {
         "voltf",
         options,
         Box::new(move |cc| {
-            let mut app = WorkbenchApp::new(cc, &volume);
+            let mut app = WorkbenchApp::new(cc, &volume, max_texture_bytes);
             app.failure = app_failure;
             Ok(Box::new(app))
         }),
@@ -83,21 +84,43 @@ pub struct WorkbenchApp {
 
 impl WorkbenchApp {
     /// Installs the viewport's GPU resources into eframe's (or egui_kittest's) wgpu renderer,
-    /// starts the session in the config directory and starts loading `volume`.
-    pub fn new(cc: &eframe::CreationContext<'_>, volume: &str) -> Self {
-        Self::with_session(cc, volume, session::session_path())
+    /// starts the session in the config directory and starts loading `volume`, with the
+    /// command line's GPU memory budget when it gave one.
+    pub fn new(
+        cc: &eframe::CreationContext<'_>,
+        volume: &str,
+        max_texture_bytes: Option<u64>,
+    ) -> Self {
+        let mut workbench = Workbench::default();
+        if let Some(bytes) = max_texture_bytes {
+            workbench.budget = workbench::budget::Budget::from_command_line(bytes);
+        }
+        Self::start(cc, workbench, volume, session::session_path())
     }
 
     /// [`WorkbenchApp::new`] with the session file at `session_path` (`None`: no session, as
-    /// the UI tests run).
+    /// the UI tests run) and the default budget.
     pub fn with_session(
         cc: &eframe::CreationContext<'_>,
         volume: &str,
         session_path: Option<std::path::PathBuf>,
     ) -> Self {
-        let mut workbench = Workbench::default();
+        Self::start(cc, Workbench::default(), volume, session_path)
+    }
+
+    fn start(
+        cc: &eframe::CreationContext<'_>,
+        mut workbench: Workbench,
+        volume: &str,
+        session_path: Option<std::path::PathBuf>,
+    ) -> Self {
         match &cc.wgpu_render_state {
-            Some(render_state) => workbench.gpu = Some(gpu_bridge::install(render_state)),
+            Some(render_state) => {
+                workbench.gpu = Some(gpu_bridge::install(
+                    render_state,
+                    workbench.budget.options(),
+                ));
+            }
             None => workbench.error = Some("no wgpu renderer: the viewport cannot draw".to_owned()),
         }
         workbench.start_session(session_path);

@@ -11,9 +11,7 @@ use voltf::gui::viewport::report::{FrameReport, SharedReport, read_report};
 use voltf_core::io::LoadOptions;
 use voltf_core::preset::Preset;
 use voltf_core::{Progress, Volume};
-use voltf_render::{
-    GpuContext, OrbitCamera, Recipe, RenderError, SceneTables, Technique, Versioned, View,
-};
+use voltf_render::{GpuContext, OrbitCamera, Recipe, RenderError, SceneTables, Technique, View};
 use voltf_tests::gpu::{TestGpu, test_gpu};
 
 const SIZE: [u32; 2] = [32, 32];
@@ -31,26 +29,15 @@ fn phantom() -> Arc<Volume> {
 
 /// The default preset's post-classified frame of `volume`: its tables and parameters.
 fn frame(volume: &Volume) -> (SceneTables, voltf_render::RenderParams) {
-    let recipe = Recipe::new(
-        volume,
-        &Preset::default(),
-        &View {
-            technique: Technique::Post,
+    let recipe = Recipe::new(volume, &Preset::default(), Technique::Post);
+    let tables = SceneTables::of_recipe(&recipe, 0.0, None, 1);
+    (
+        tables,
+        recipe.params(&View {
             camera: OrbitCamera::default(),
             size: SIZE,
-        },
-    );
-    let tables = SceneTables {
-        lut: Some(Versioned {
-            generation: 1,
-            serial: 1,
-            value: Arc::new(recipe.lut.clone()),
         }),
-        table: None,
-        tf2d: None,
-        table_iso: recipe.shaded_iso.clone().into(),
-    };
-    (tables, recipe.params)
+    )
 }
 
 /// Polls until the device's callbacks (loss, completed work) have run.
@@ -65,7 +52,11 @@ fn a_lost_device_gives_errors_not_panics() {
     };
     let volume = phantom();
     let (tables, params) = frame(&volume);
-    let context = GpuContext::new(gpu.device.clone(), gpu.queue.clone());
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
     context.render_image(&volume, &tables, &params).unwrap();
     let mut renderer = context.renderer(&volume).unwrap();
     assert!(context.lost().is_none());
@@ -98,7 +89,7 @@ fn the_viewport_reports_a_lost_device_and_recovers_on_a_new_one() {
     let report: SharedReport = Arc::new(Mutex::new(FrameReport::default()));
     let callback = ViewportCallback {
         viewport_id: 1,
-        volume: Arc::clone(&volume),
+        scene: voltf_render::SceneVolume::from(&volume),
         tables: tables.clone(),
         params,
         rect_px: [0.0, 0.0, SIZE[0] as f32, SIZE[1] as f32],
@@ -106,7 +97,12 @@ fn the_viewport_reports_a_lost_device_and_recovers_on_a_new_one() {
         report: Arc::clone(&report),
     };
     let format = wgpu::TextureFormat::Rgba8UnormSrgb;
-    let mut bridge = BridgeResources::new(&first.device, &first.queue, format);
+    let mut bridge = BridgeResources::new(
+        &first.device,
+        &first.queue,
+        format,
+        voltf_render::RendererOptions::default(),
+    );
     let window = bridge.window_gpu();
     callback.prepare_in(&mut bridge, &first.device, &first.queue);
     settle(&first);

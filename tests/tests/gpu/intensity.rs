@@ -92,8 +92,8 @@ fn render(context: &GpuContext, volume: &Arc<Volume>, technique: Technique) -> v
         context,
         volume,
         &preset,
+        technique,
         &View {
-            technique,
             camera: OrbitCamera {
                 azimuth_deg: 0.0,
                 elevation_deg: 0.0,
@@ -111,7 +111,11 @@ fn mip_minip_and_average_match_the_cpu_reference() {
     };
     let profiles = profiles();
     let volume = Arc::new(volume(&profiles));
-    let context = GpuContext::new(gpu.device.clone(), gpu.queue.clone());
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
     // The orthographic framing (see projection.rs): half height r / cos 15°.
     let radius = 0.5 * DIMS.iter().map(|&d| (d * d) as f64).sum::<f64>().sqrt();
     let pixel = 2.0 * radius / 15f64.to_radians().cos() / f64::from(SIZE);

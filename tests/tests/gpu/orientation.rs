@@ -74,8 +74,8 @@ fn render(context: &GpuContext, volume: &Arc<Volume>, view: AnatomicalView) -> I
         context,
         volume,
         &preset(),
+        Technique::Post,
         &View {
-            technique: Technique::Post,
             camera: OrbitCamera::looking_from(view),
             size: [SIZE, SIZE],
         },
@@ -112,7 +112,11 @@ fn a_nifti_and_a_dicom_series_of_one_object_render_alike_from_every_view() {
     assert_eq!(nifti.dims(), [40, 36, 44]);
     assert_eq!(dicom.dims(), [40, 44, 36]);
     assert!(Placement::of(&nifti).patient && Placement::of(&dicom).patient);
-    let context = GpuContext::new(gpu.device.clone(), gpu.queue.clone());
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
     for view in AnatomicalView::ALL {
         let a = render(&context, &nifti, view);
         let b = render(&context, &dicom, view);
@@ -158,7 +162,11 @@ fn the_anterior_view_has_the_head_up() {
     let Some(gpu) = test_gpu("the_anterior_view_has_the_head_up") else {
         return;
     };
-    let context = GpuContext::new(gpu.device.clone(), gpu.queue.clone());
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
     let image = render(&context, &load("object-dicom"), AnatomicalView::Anterior);
     let top_red = (0..SIZE).find(|&y| {
         (0..SIZE).any(|x| {

@@ -35,8 +35,8 @@ fn middle_row_width(context: &GpuContext, volume: &Arc<Volume>, projection: Proj
         context,
         volume,
         &preset,
+        Technique::Post,
         &View {
-            technique: Technique::Post,
             // Straight along −z, onto the box's x–y face.
             camera: OrbitCamera {
                 azimuth_deg: 0.0,
@@ -56,7 +56,11 @@ fn an_orthographic_box_is_its_cross_section() {
     let Some(gpu) = test_gpu("an_orthographic_box_is_its_cross_section") else {
         return;
     };
-    let context = GpuContext::new(gpu.device.clone(), gpu.queue.clone());
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
     // 16 × 16 × 32 world units, every voxel opaque white.
     let volume = Arc::new(
         Volume::new(

@@ -12,9 +12,9 @@
 use voltf_core::preset::{Preset, Projection};
 use voltf_core::tf::{ColorNode, Lut1d, OpacityNode};
 use voltf_core::{Volume, VoxelData};
-use voltf_render::camera::world_from_volume;
 use voltf_render::glam::{DVec3, DVec4};
-use voltf_render::query::{ProbeKind, VISIBILITY_BINS};
+use voltf_render::passes::query::{ProbeKind, VISIBILITY_BINS};
+use voltf_render::scene::camera::world_from_volume;
 use voltf_render::{OrbitCamera, Placement, Recipe, RenderParams, Renderer, Technique, View};
 use voltf_tests::gpu::test_gpu;
 
@@ -58,7 +58,6 @@ fn post_preset(range: [f64; 2], opacity: Vec<OpacityNode>, unit: f64) -> Preset 
 /// The recipe's frame straight along an axis (azimuth 0, elevation 0).
 fn axis_view() -> View {
     View {
-        technique: Technique::Post,
         camera: OrbitCamera {
             azimuth_deg: 0.0,
             elevation_deg: 0.0,
@@ -205,12 +204,13 @@ fn visibility_matches_a_cpu_ray_march() {
         ],
         1.0,
     );
-    let recipe = Recipe::new(&volume, &preset, &axis_view());
+    let recipe = Recipe::new(&volume, &preset, Technique::Post);
+    let view = axis_view();
     let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
     renderer.set_tf_lut(&recipe.lut).unwrap();
-    let visibility = renderer.visibility(&recipe.params, range).unwrap();
+    let visibility = renderer.visibility(&recipe.params(&view), range).unwrap();
     assert_eq!(visibility.size_px, [SIZE, SIZE]);
-    let cpu = cpu_visibility(&volume, &recipe.lut, &recipe.params, range);
+    let cpu = cpu_visibility(&volume, &recipe.lut, &recipe.params(&view), range);
     let total_cpu: f64 = cpu.iter().sum();
     let total_gpu = visibility.total();
     assert!(total_cpu > 0.1, "the view is mostly empty: {total_cpu}");
@@ -279,11 +279,11 @@ fn the_probe_finds_a_sphere_of_known_value() {
     view.size = [64, 64];
     let mut preset = opaque.clone();
     preset.render.projection = Projection::Perspective;
-    let recipe = Recipe::new(&volume, &preset, &view);
+    let recipe = Recipe::new(&volume, &preset, Technique::Post);
     let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
     renderer.set_tf_lut(&recipe.lut).unwrap();
     let hit = renderer
-        .probe(&recipe.params, [32.0, 32.0])
+        .probe(&recipe.params(&view), [32.0, 32.0])
         .unwrap()
         .expect("the centre ray meets the sphere");
     assert_eq!(hit.kind, ProbeKind::HalfOpacity);
@@ -300,11 +300,11 @@ fn the_probe_finds_a_sphere_of_known_value() {
         "probe at voxel {voxel} is {radius} voxels from the centre, the surface at 8"
     );
     // On the near side: nearer the eye than the centre is.
-    let frame = recipe.params.camera.matrices(
+    let frame = recipe.params(&view).camera.matrices(
         [32.0; 3],
         &Placement::of(&volume),
         1.0,
-        recipe.params.projection,
+        recipe.params(&view).projection,
     );
     let eye = frame.eye_world;
     let world = DVec3::from_array(hit.world);
@@ -319,7 +319,7 @@ fn the_probe_finds_a_sphere_of_known_value() {
     );
     assert!(
         renderer
-            .probe(&recipe.params, [1.0, 1.0])
+            .probe(&recipe.params(&view), [1.0, 1.0])
             .unwrap()
             .is_none(),
         "the corner ray misses the sphere"
@@ -327,11 +327,11 @@ fn the_probe_finds_a_sphere_of_known_value() {
 
     // Every pixel of the middle row: the probe reaches ½ exactly where the image (white on
     // black, unshaded, so grey = opacity) is at least half white.
-    let image = renderer.render(&recipe.params).unwrap();
+    let image = renderer.render(&recipe.params(&view)).unwrap();
     let mut disagree = 0;
     for x in 0..64u32 {
         let probed = renderer
-            .probe(&recipe.params, [f64::from(x) + 0.5, 32.5])
+            .probe(&recipe.params(&view), [f64::from(x) + 0.5, 32.5])
             .unwrap()
             .is_some_and(|h| h.kind == ProbeKind::HalfOpacity);
         let bright = image.pixel(x, 32)[0] >= 128;
@@ -352,10 +352,10 @@ fn the_probe_finds_a_sphere_of_known_value() {
         ],
         1.0,
     );
-    let recipe = Recipe::new(&volume, &faint, &view);
+    let recipe = Recipe::new(&volume, &faint, Technique::Post);
     renderer.set_tf_lut(&recipe.lut).unwrap();
     let hit = renderer
-        .probe(&recipe.params, [32.0, 32.0])
+        .probe(&recipe.params(&view), [32.0, 32.0])
         .unwrap()
         .expect("the faint sphere still contributes");
     assert_eq!(hit.kind, ProbeKind::MostContributing);

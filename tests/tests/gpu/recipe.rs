@@ -66,9 +66,8 @@ fn preset() -> Preset {
     preset
 }
 
-fn view(technique: Technique) -> View {
+fn view() -> View {
     View {
-        technique,
         camera: OrbitCamera::default(),
         size: [48, 40],
     }
@@ -78,14 +77,14 @@ fn view(technique: Technique) -> View {
 fn the_recipe_follows_the_preset_and_the_volume() {
     let volume = phantom();
     let preset = preset();
-    let recipe = Recipe::new(&volume, &preset, &view(Technique::Preintegrated));
+    let recipe = Recipe::new(&volume, &preset, Technique::Preintegrated);
     assert_eq!(recipe.range, [0.0, 4000.0]);
     // max(N, 1024) entries; the step is ¾ of the smallest spacing (1 of 1 × 1 × 2).
     assert_eq!(recipe.lut.rgba.len(), 1024);
-    assert_eq!(recipe.params.step_len_world, 0.75);
-    assert_eq!(recipe.params.size, [48, 40]);
-    assert!(recipe.params.shading);
-    assert_eq!(recipe.params.background, [0.25, 0.5, 0.75]);
+    assert_eq!(recipe.params(&view()).step_len_world, 0.75);
+    assert_eq!(recipe.params(&view()).size, [48, 40]);
+    assert!(recipe.params(&view()).shading);
+    assert_eq!(recipe.params(&view()).background, [0.25, 0.5, 0.75]);
     // Five enabled surfaces: the shader shades the first four at their crossing.
     assert_eq!(recipe.shaded_iso, vec![500.0, 1500.0, 2000.0, 2500.0]);
     assert_eq!(recipe.unshaded_iso, 1);
@@ -103,7 +102,7 @@ fn the_recipe_follows_the_preset_and_the_volume() {
     assert!((f64::from(top) - 0.5 * (1.0 - 1.0 / 2048.0)).abs() < 1e-6);
 
     // Iso alone: the same table spec without the TF's opacity, colour kept.
-    let iso = Recipe::new(&volume, &preset, &view(Technique::Iso));
+    let iso = Recipe::new(&volume, &preset, Technique::Iso);
     let spec = iso.table.unwrap();
     for k in 0..=40 {
         let x = 100.0 * f64::from(k);
@@ -111,7 +110,7 @@ fn the_recipe_follows_the_preset_and_the_volume() {
         assert_eq!(spec.tf.color_at(x), recipe.preset.tf1d.color_at(x));
     }
     // Post-classification needs no table; the 2D domain spans [0, max |∇|] (or [0, 1]).
-    let post = Recipe::new(&volume, &preset, &view(Technique::Post));
+    let post = Recipe::new(&volume, &preset, Technique::Post);
     assert!(post.table.is_none());
     assert_eq!(post.tf2d_domain(37.5).gradient, [0.0, 37.5]);
     assert_eq!(post.tf2d_domain(0.0).gradient, [0.0, 1.0]);
@@ -123,7 +122,11 @@ fn a_context_uploads_each_volume_once() {
     let Some(gpu) = test_gpu("a_context_uploads_each_volume_once") else {
         return;
     };
-    let context = GpuContext::new(gpu.device.clone(), gpu.queue.clone());
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
     let volume = Arc::new(phantom());
     let other = Arc::new(phantom());
     let first = context.volume(&volume).unwrap();
@@ -145,7 +148,7 @@ fn a_frame_from_the_shared_upload_equals_one_from_its_own() {
         return;
     };
     let volume = Arc::new(phantom());
-    let recipe = Recipe::new(&volume, &preset(), &view(Technique::Preintegrated));
+    let recipe = Recipe::new(&volume, &preset(), Technique::Preintegrated);
     let spec = recipe.table.as_ref().unwrap();
     let table = preintegrate_tf(&spec.tf, &spec.iso, &spec.params, &Progress::new()).unwrap();
     let tables = SceneTables {
@@ -162,19 +165,57 @@ fn a_frame_from_the_shared_upload_equals_one_from_its_own() {
         tf2d: None,
         table_iso: recipe.shaded_iso.clone().into(),
     };
-    let context = GpuContext::new(gpu.device.clone(), gpu.queue.clone());
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
     // The viewport's renderer holds the upload while the export renders from it.
     let _viewport = context.renderer(&volume).unwrap();
     let shared = context
-        .render_image(&volume, &tables, &recipe.params)
+        .render_image(&volume, &tables, &recipe.params(&view()))
         .unwrap();
 
     let mut own = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
     Uploaded::default()
         .sync(&mut own, &volume, &tables, Technique::Preintegrated)
         .unwrap();
-    let alone = own.render(&recipe.params).unwrap();
+    let alone = own.render(&recipe.params(&view())).unwrap();
     assert_eq!(shared, alone);
     // Not a blank frame: the volume covers the centre, the corner shows the background.
     assert_ne!(shared.pixel(24, 20), shared.pixel(0, 0));
+}
+
+#[test]
+fn two_contexts_upload_with_their_own_budgets() {
+    let Some(gpu) = test_gpu("two_contexts_upload_with_their_own_budgets") else {
+        return;
+    };
+    let volume = Arc::new(phantom());
+    let roomy = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
+    // 24³ voxels take 54 KiB as r32float: 8 KiB holds one eighth of them (downsampled by 2).
+    let tight_options = voltf_render::RendererOptions {
+        max_texture_bytes: 8 << 10,
+        bricking: voltf_render::Bricking::Never,
+        gradient_texture: false,
+        ..voltf_render::RendererOptions::default()
+    };
+    let other = gpu.another_device();
+    let tight = GpuContext::new(other.device.clone(), other.queue.clone(), tight_options);
+    let whole = roomy.volume(&volume).unwrap();
+    let small = tight.volume(&volume).unwrap();
+    assert_eq!(whole.texture.downsample, 1);
+    assert_eq!(whole.texture.dims, [24, 24, 24]);
+    assert_eq!(small.texture.downsample, 2);
+    assert_eq!(small.texture.dims, [12, 12, 12]);
+    assert_eq!(tight.options(), tight_options);
+    // New options apply to later uploads only.
+    roomy.set_options(tight_options);
+    assert_eq!(roomy.volume(&volume).unwrap().texture.downsample, 1);
+    let later = Arc::new(phantom());
+    assert_eq!(roomy.volume(&later).unwrap().texture.downsample, 2);
 }

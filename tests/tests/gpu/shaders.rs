@@ -11,10 +11,10 @@
 
 use std::path::{Path, PathBuf};
 
-use voltf_render::blit::BlitUniforms;
-use voltf_render::light_volume::LightPassUniforms;
-use voltf_render::query::QueryRecord;
-use voltf_render::raycast::RaycastUniforms;
+use voltf_render::passes::blit::BlitUniforms;
+use voltf_render::passes::light_volume::LightPassUniforms;
+use voltf_render::passes::query::QueryRecord;
+use voltf_render::passes::raycast::RaycastUniforms;
 use voltf_render::shaders::{ALL, BLIT, LIGHT, RAYCAST};
 
 /// Every `.wgsl` file under `dir`, relative to it, with `/` separators.

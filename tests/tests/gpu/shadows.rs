@@ -117,19 +117,22 @@ struct Scene {
 
 impl Scene {
     fn new(gpu: &TestGpu, volume: Arc<Volume>, preset: &Preset, camera: OrbitCamera) -> Self {
-        let context = GpuContext::new(gpu.device.clone(), gpu.queue.clone());
+        let context = GpuContext::new(
+            gpu.device.clone(),
+            gpu.queue.clone(),
+            voltf_render::RendererOptions::default(),
+        );
         let view = View {
-            technique: Technique::Post,
             camera,
             size: [SIZE, SIZE],
         };
-        let recipe = Recipe::new(&volume, preset, &view);
+        let recipe = Recipe::new(&volume, preset, Technique::Post);
         let mut renderer = context.renderer(&volume).unwrap();
         renderer.set_tf_lut(&recipe.lut).unwrap();
         Self {
             renderer,
             volume,
-            params: recipe.params,
+            params: recipe.params(&view),
         }
     }
 
@@ -594,16 +597,7 @@ fn pre_classification_and_iso_surfaces_cast_shadows_too() {
         let mut frames = Vec::new();
         for with_sphere in [true, false] {
             let mut scene = Scene::new(&gpu, scene_volume(with_sphere), &tf, camera);
-            let lut = Recipe::new(
-                &scene.volume,
-                &tf,
-                &View {
-                    technique,
-                    camera,
-                    size: [SIZE, SIZE],
-                },
-            )
-            .lut;
+            let lut = Recipe::new(&scene.volume, &tf, technique).lut;
             if technique == Technique::Pre {
                 let volume = Arc::clone(&scene.volume);
                 scene.renderer.set_preclassified(&volume, &lut).unwrap();

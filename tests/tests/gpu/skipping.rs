@@ -154,11 +154,10 @@ fn skipping_changes_no_pixel() {
             Technique::Tf2d,
         ] {
             let view = View {
-                technique,
                 camera,
                 size: [SIZE, SIZE],
             };
-            let recipe = Recipe::new(&volume, &preset, &view);
+            let recipe = Recipe::new(&volume, &preset, technique);
             renderer.set_tf_lut(&recipe.lut).unwrap();
             match technique {
                 Technique::Pre => renderer.set_preclassified(&volume, &recipe.lut).unwrap(),
@@ -178,7 +177,7 @@ fn skipping_changes_no_pixel() {
                 _ => {}
             }
             for variant in 0..4 {
-                let mut params = recipe.params;
+                let mut params = recipe.params(&view);
                 params.shading = variant % 2 == 1;
                 params.jitter = variant / 2 == 1;
                 params.filter = if (case + variant) % 2 == 0 {

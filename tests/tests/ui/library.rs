@@ -17,7 +17,7 @@ use voltf::gui::Workbench;
 use voltf::gui::dock::{Dock, Pane};
 use voltf::gui::library::thumbnails::THUMBNAIL_PX;
 use voltf::gui::workbench::session::LIBRARY_DIR;
-use voltf_render::{GpuContext, Recipe, RenderParams, SceneTables, Versioned, View};
+use voltf_render::{GpuContext, Recipe, SceneTables, View};
 use voltf_tests::gpu::test_gpu;
 
 use super::support::wait_until;
@@ -48,11 +48,10 @@ fn direct_render(wb: &Workbench, preset: &voltf_core::preset::Preset) -> voltf_r
     let loaded = wb.loaded.as_ref().unwrap();
     let volume = Arc::clone(&loaded.volume);
     let view = View {
-        technique: preset.render.technique,
         camera: wb.viewport.camera,
         size: [THUMBNAIL_PX, THUMBNAIL_PX],
     };
-    let recipe = Recipe::new(&volume, preset, &view);
+    let recipe = Recipe::new(&volume, preset, preset.render.technique);
     let spec = recipe.table.clone().unwrap();
     let table = voltf_core::preint::preintegrate_tf(
         &spec.tf,
@@ -61,22 +60,14 @@ fn direct_render(wb: &Workbench, preset: &voltf_core::preset::Preset) -> voltf_r
         &voltf_core::Progress::new(),
     )
     .unwrap();
-    let tables = SceneTables {
-        lut: Some(Versioned {
-            generation: 1,
-            serial: 1,
-            value: Arc::new(recipe.lut.clone()),
-        }),
-        table: Some(Versioned {
-            generation: 1,
-            serial: 1,
-            value: Arc::new(table),
-        }),
-        table_iso: recipe.shaded_iso.clone().into(),
-        ..SceneTables::default()
-    };
-    let gpu = GpuContext::headless(voltf_render::device::AdapterPreference::Hardware).unwrap();
-    gpu.render_image(&volume, &tables, &RenderParams { ..recipe.params })
+    let gradient_max = loaded.histogram_2d.gradient_range[1];
+    let tables = SceneTables::of_recipe(&recipe, gradient_max, Some(table), 1);
+    let gpu = GpuContext::headless(
+        voltf_render::device::AdapterPreference::Hardware,
+        wb.budget.options(),
+    )
+    .unwrap();
+    gpu.render_image(&loaded.scene, &tables, &recipe.params(&view))
         .unwrap()
 }
 

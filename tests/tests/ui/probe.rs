@@ -15,11 +15,11 @@ use crate::app_support::{app, step_until};
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
 use voltf::gui::WorkbenchApp;
-use voltf::gui::workbench::scene::TableState;
 use voltf_core::Volume;
 use voltf_core::tf::{OpacityNode, WidgetShape};
+use voltf_render::TableState;
 use voltf_render::Technique;
-use voltf_render::query::ProbeHit;
+use voltf_render::passes::query::ProbeHit;
 
 fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
     step_until(harness, "the sample and its tables getting ready", |app| {

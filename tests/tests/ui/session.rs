@@ -21,7 +21,6 @@ use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::preset::Technique;
 use voltf_core::tf::{ColorNode, OpacityNode, Tf1d};
 use voltf_render::OrbitCamera;
-use voltf_render::gpu_context::session_options;
 
 use super::support::wait_until;
 
@@ -135,7 +134,7 @@ fn a_new_gpu_budget_reloads_the_volume_keeping_the_edits_and_the_session_keeps_i
         pan: [0.0; 2],
     };
     first.state_mut().viewport.camera = camera;
-    let before_mib = session_options().max_texture_bytes >> 20;
+    let before_mib = first.state().budget.mib();
     first.get_by_label("View").click();
     first.run_steps(2);
     first.get_by_label("GPU memory budget").click();
@@ -144,7 +143,7 @@ fn a_new_gpu_budget_reloads_the_volume_keeping_the_edits_and_the_session_keeps_i
 
     let preset = first.state().doc.preset().clone();
     let volume = std::sync::Arc::clone(&first.state().loaded.as_ref().unwrap().volume);
-    let mib = u32::try_from(before_mib).unwrap() + 16;
+    let mib = before_mib + 16;
     first.state_mut().apply_budget(&ctx, mib);
     wait_loaded(&mut first);
     let wb = first.state();
@@ -153,7 +152,14 @@ fn a_new_gpu_budget_reloads_the_volume_keeping_the_edits_and_the_session_keeps_i
         !std::sync::Arc::ptr_eq(reloaded, &volume),
         "the volume was reloaded"
     );
-    assert_eq!(session_options().max_texture_bytes, u64::from(mib) << 20);
+    assert_eq!(wb.budget.max_texture_bytes(), u64::from(mib) << 20);
+    if let Some(gpu) = &wb.gpu {
+        assert_eq!(
+            gpu.current().options().max_texture_bytes,
+            u64::from(mib) << 20,
+            "the window's context uploads with the new budget"
+        );
+    }
     assert_eq!(wb.doc.preset(), &preset);
     assert!(
         wb.doc.is_dirty() && wb.doc.can_undo(),
@@ -293,7 +299,12 @@ fn after_a_device_loss_the_export_renders_on_a_fresh_device() {
     else {
         return;
     };
-    let bridge = BridgeResources::new(&gpu.device, &gpu.queue, wgpu::TextureFormat::Rgba8UnormSrgb);
+    let bridge = BridgeResources::new(
+        &gpu.device,
+        &gpu.queue,
+        wgpu::TextureFormat::Rgba8UnormSrgb,
+        voltf_render::RendererOptions::default(),
+    );
     gpu.device.destroy();
     let _ = gpu.device.poll(wgpu::PollType::wait_indefinitely());
     let window = bridge.window_gpu();

@@ -1,13 +1,13 @@
 //! An OME-Zarr image larger than the GPU budget in the workbench (no GPU needed): it opens on a
 //! coarser level standing in, then the full resolution's histograms and boundary statistics,
 //! streamed in the background, replace the stand-in's, and the bricks receive the full
-//! resolution's brick ranges. The budget is one setting per process, so the workbench runs in a
-//! child process of this test binary with a budget smaller than the image.
+//! resolution's brick ranges. The workbench's budget is smaller than the image.
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
 use egui_kittest::Harness;
 use voltf::gui::Workbench;
+use voltf::gui::workbench::budget::Budget;
 use voltf_core::Progress;
 use voltf_core::bricks::BrickRanges;
 use voltf_core::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN, BrickSource};
@@ -19,48 +19,15 @@ use super::support::wait_until;
 
 /// zarr-python's OME-Zarr v0.4 fixture: 32 × 24 × 16 u16, levels halving every axis.
 const IMAGE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/formats/ome-v04.zarr");
-const CHILD: &str = "VOLTF_STAND_IN_CHILD";
 
 #[test]
 fn a_large_image_opens_on_a_stand_in_and_gets_its_full_resolution_statistics() {
-    if std::env::var(CHILD).is_ok() {
-        child();
-        return;
-    }
-    let output = std::process::Command::new(std::env::current_exe().unwrap())
-        .args([
-            "--exact",
-            "stand_in::a_large_image_opens_on_a_stand_in_and_gets_its_full_resolution_statistics",
-            "--nocapture",
-            "--test-threads=1",
-        ])
-        .env(CHILD, "1")
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(
-        output.status.success(),
-        "the child failed: {stdout}\n{stderr}"
-    );
-    assert!(
-        stdout.contains("1 passed"),
-        "the child ran no test: {stdout}"
-    );
-}
-
-fn child() {
     // 20 KiB: level 0 (12 288 voxels, 48 KiB as a float texture) does not fit, level 1 does.
-    voltf_render::gpu_context::set_session_options(voltf_render::RendererOptions {
-        max_texture_bytes: 20 << 10,
-        ..voltf_render::RendererOptions::default()
-    });
+    let mut workbench = Workbench::default();
+    workbench.budget = Budget::from_command_line(20 << 10);
     let mut harness = Harness::builder()
         .with_size(egui::vec2(1200.0, 800.0))
-        .build_ui_state(
-            |ui, workbench: &mut Workbench| workbench.ui(ui),
-            Workbench::default(),
-        );
+        .build_ui_state(|ui, workbench: &mut Workbench| workbench.ui(ui), workbench);
     let ctx = harness.ctx.clone();
     harness.state_mut().open(&ctx, IMAGE);
     wait_until(&mut harness, "the load", |w| {

@@ -15,7 +15,7 @@ use crate::app_support::app;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable as _;
 use voltf::gui::WorkbenchApp;
-use voltf::gui::workbench::scene::TableState;
+use voltf_render::TableState;
 use voltf_render::Technique;
 
 /// Steps until the volume is loaded and the viewport's tables are ready.

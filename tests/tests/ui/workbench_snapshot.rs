@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use voltf::gui::WorkbenchApp;
-use voltf::gui::workbench::scene::TableState;
+use voltf_render::TableState;
 use voltf_render::Technique;
 
 #[test]

@@ -1,4 +1,4 @@
-//! The renderer's query passes (see [`crate::query`]): their buffers and targets, the pass's
+//! The renderer's query passes (see [`crate::passes::query`]): their buffers and targets, the pass's
 //! uniforms (the probe's one-pixel frustum), and the read-back, blocking or polled.
 
 use std::sync::{Arc, Mutex, PoisonError};
@@ -7,14 +7,14 @@ use bytemuck::Zeroable;
 
 use super::Renderer;
 use crate::error::{RenderError, captured};
-use crate::offscreen::OffscreenTarget;
-use crate::params::RenderParams;
-use crate::query::{
+use crate::passes::query::{
     ProbeFrame, ProbeHit, QueryKind, QueryRecord, VISIBILITY_MAX_SAMPLES, VisibilityHistogram,
     decode_probe, decode_visibility, initial_record, visibility_size,
 };
-use crate::raycast::RaycastUniforms;
-use crate::volume_texture::VolumeTexture;
+use crate::passes::raycast::RaycastUniforms;
+use crate::scene::params::RenderParams;
+use crate::target::offscreen::OffscreenTarget;
+use crate::volume::texture::VolumeTexture;
 
 /// A query to run on the current tables.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -15,7 +15,7 @@ use voltf_core::Volume;
 use voltf_core::histogram::Histogram1d;
 use voltf_core::preset::Preset;
 use voltf_core::preset::library::{BuiltIn, Modality, UserLibrary, UserPreset, builtin};
-use voltf_render::{GpuContext, Image, OrbitCamera};
+use voltf_render::{Image, JobGpu, OrbitCamera, SceneVolume};
 
 use super::document::Document;
 use thumbnails::{Batch, Thumbnails};
@@ -63,8 +63,10 @@ pub struct LibraryInputs<'a> {
     pub gradient_max: f64,
     /// The camera the thumbnails are rendered from.
     pub camera: OrbitCamera,
-    /// The window's device, when it has one.
-    pub gpu: Option<Arc<GpuContext>>,
+    /// What the thumbnails draw (the volume, or a large image's bricks).
+    pub scene: &'a SceneVolume,
+    /// The device they render on.
+    pub gpu: JobGpu,
 }
 
 /// One preset the library shows.
@@ -510,7 +512,7 @@ impl Library {
         self.in_flight = missing.iter().map(|(k, _)| k.clone()).collect();
         let batch = Batch {
             presets: missing,
-            volume: Arc::clone(inputs.volume),
+            scene: inputs.scene.clone(),
             gradient_max: inputs.gradient_max,
             camera: inputs.camera,
         };

@@ -2,16 +2,14 @@
 //! batch renders them one by one with one renderer (the pipelines compile once), sending each
 //! as it is done, so the library fills in progressively; cancelling stops it between two.
 
-use std::sync::Arc;
 use std::sync::mpsc;
 
 use anyhow::Context as _;
+use voltf_core::Progress;
 use voltf_core::preint::preintegrate_tf;
-use voltf_core::preset::{Preset, Technique};
-use voltf_core::{Progress, Volume};
-use voltf_render::offscreen::Image;
+use voltf_core::preset::Preset;
 use voltf_render::{
-    GpuContext, OrbitCamera, Recipe, RenderParams, SceneTables, Uploaded, Versioned, View,
+    Image, JobGpu, OrbitCamera, Recipe, RenderParams, SceneTables, SceneVolume, Uploaded, View,
 };
 
 /// A thumbnail's side, pixels.
@@ -21,8 +19,8 @@ pub const THUMBNAIL_PX: u32 = 112;
 pub struct Batch {
     /// The presets, each with the key its result is sent under.
     pub presets: Vec<(String, Preset)>,
-    /// The volume.
-    pub volume: Arc<Volume>,
+    /// What they draw (the volume, or a large image's bricks).
+    pub scene: SceneVolume,
     /// The largest gradient magnitude (the 2D TF's axis, as the 2D histogram's).
     pub gradient_max: f64,
     /// The camera.
@@ -36,13 +34,8 @@ pub struct Thumbnails {
 }
 
 impl Thumbnails {
-    /// Starts rendering `batch` on `gpu` (or a headless device when the window has none);
-    /// `ctx` is repainted after each thumbnail.
-    pub fn spawn(
-        batch: Batch,
-        gpu: Option<Arc<GpuContext>>,
-        ctx: &egui::Context,
-    ) -> anyhow::Result<Self> {
+    /// Starts rendering `batch` on `gpu`; `ctx` is repainted after each thumbnail.
+    pub fn spawn(batch: Batch, gpu: JobGpu, ctx: &egui::Context) -> anyhow::Result<Self> {
         let progress = Progress::new();
         let (sender, receiver) = mpsc::channel();
         let ctx = ctx.clone();
@@ -81,12 +74,12 @@ impl Drop for Thumbnails {
 
 fn render_batch(
     batch: &Batch,
-    gpu: Option<Arc<GpuContext>>,
+    gpu: JobGpu,
     progress: &Progress,
     sender: &mpsc::Sender<(String, anyhow::Result<Image>)>,
     ctx: &egui::Context,
 ) {
-    let gpu = match crate::gui::workbench::export::window_or_headless(gpu) {
+    let gpu = match gpu.context() {
         Ok(gpu) => gpu,
         Err(e) => {
             for (key, _) in &batch.presets {
@@ -95,7 +88,7 @@ fn render_batch(
             return;
         }
     };
-    let mut renderer = match gpu.renderer(&batch.volume) {
+    let mut renderer = match gpu.renderer(&batch.scene) {
         Ok(r) => r,
         Err(e) => {
             for (key, _) in &batch.presets {
@@ -133,46 +126,24 @@ fn render_one(
     serial: u64,
     progress: &Progress,
 ) -> anyhow::Result<Image> {
-    let volume = &batch.volume;
-    let technique = preset.render.technique;
-    let view = View {
-        technique,
-        camera: batch.camera,
-        size: [THUMBNAIL_PX, THUMBNAIL_PX],
-    };
-    let recipe = Recipe::new(volume, preset, &view);
-    let versioned = |value| Versioned {
-        generation: serial,
-        serial,
-        value: Arc::new(value),
-    };
-    let mut tables = SceneTables {
-        lut: Some(versioned(recipe.lut.clone())),
-        ..SceneTables::default()
-    };
-    if technique == Technique::Tf2d {
-        tables.tf2d = Some(Versioned {
-            generation: serial,
-            serial,
-            value: Arc::new(recipe.tf2d(batch.gradient_max)),
-        });
-    }
-    if let Some(spec) = &recipe.table {
-        let table = preintegrate_tf(&spec.tf, &spec.iso, &spec.params, progress)
-            .with_context(|| format!("{}: cannot pre-integrate", preset.name))?;
-        tables.table = Some(Versioned {
-            generation: serial,
-            serial,
-            value: Arc::new(table),
-        });
-        tables.table_iso = recipe.shaded_iso.clone().into();
-    }
-    let synced = uploaded.sync(renderer, volume, &tables, technique)?;
+    let volume = batch.scene.volume();
+    let recipe = Recipe::new(volume, preset, preset.render.technique);
+    let table = recipe
+        .table
+        .as_ref()
+        .map(|spec| {
+            preintegrate_tf(&spec.tf, &spec.iso, &spec.params, progress)
+                .with_context(|| format!("{}: cannot pre-integrate", preset.name))
+        })
+        .transpose()?;
+    let tables = SceneTables::of_recipe(&recipe, batch.gradient_max, table, serial);
+    let synced = uploaded.sync(renderer, volume, &tables, recipe.technique())?;
     let params = RenderParams {
         technique: synced.technique,
-        camera: batch.camera,
-        size: view.size,
-        ..recipe.params
+        ..recipe.params(&View {
+            camera: batch.camera,
+            size: [THUMBNAIL_PX, THUMBNAIL_PX],
+        })
     };
     Ok(renderer.render(&params)?)
 }

@@ -6,7 +6,8 @@
 //! the main view's planes.
 
 use voltf_render::glam::{DMat4, DVec3, DVec4};
-use voltf_render::{ClipPlane, MAX_CLIP_PLANES, OrbitCamera, Placement, Projection, camera};
+use voltf_render::scene::camera;
+use voltf_render::{ClipPlane, MAX_CLIP_PLANES, OrbitCamera, Placement, Projection};
 
 /// The farthest a plane moves from the box's centre along its normal: half the unit cube's
 /// diagonal.

@@ -22,9 +22,10 @@ use std::collections::hash_map::Entry;
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
-use voltf_core::Volume;
-use voltf_render::blit::Blit;
-use voltf_render::{GpuContext, QueryWants, RenderParams, SceneTables, ViewportTarget};
+use voltf_render::passes::blit::Blit;
+use voltf_render::{
+    GpuContext, QueryWants, RenderParams, RendererOptions, SceneTables, SceneVolume, ViewportTarget,
+};
 
 use super::report::{DONE_LOG_LEN, SharedReport, read_report, with_report};
 
@@ -33,7 +34,7 @@ pub struct ViewportCallback {
     /// Which viewport (each has its own renderer).
     pub viewport_id: u64,
     /// The volume on screen.
-    pub volume: Arc<Volume>,
+    pub scene: SceneVolume,
     /// The scene's tables.
     pub tables: SceneTables,
     /// The frame parameters; `size` is the frame's pixel size.
@@ -73,9 +74,15 @@ pub struct BridgeResources {
 }
 
 impl BridgeResources {
-    /// The bridge over `device`, compositing into targets of `format`.
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, format: wgpu::TextureFormat) -> Self {
-        let gpu = Arc::new(GpuContext::new(device.clone(), queue.clone()));
+    /// The bridge over `device`, compositing into targets of `format`, uploading with
+    /// `options`.
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        format: wgpu::TextureFormat,
+        options: RendererOptions,
+    ) -> Self {
+        let gpu = Arc::new(GpuContext::new(device.clone(), queue.clone(), options));
         Self {
             window: WindowGpu(Arc::new(Mutex::new(Arc::clone(&gpu)))),
             blit: Blit::new(device, format),
@@ -110,7 +117,7 @@ impl BridgeResources {
         }
         *self = Self {
             window: self.window.clone(),
-            ..Self::new(device, queue, self.format)
+            ..Self::new(device, queue, self.format, self.gpu.options())
         };
         self.window.replace(Arc::clone(&self.gpu));
         Ok(())
@@ -118,12 +125,13 @@ impl BridgeResources {
 }
 
 /// Installs the bridge's resources into `render_state` (call once, at start-up) and returns
-/// the handle to the window's context.
-pub fn install(render_state: &egui_wgpu::RenderState) -> WindowGpu {
+/// the handle to the window's context, which uploads with `options`.
+pub fn install(render_state: &egui_wgpu::RenderState, options: RendererOptions) -> WindowGpu {
     let resources = BridgeResources::new(
         &render_state.device,
         &render_state.queue,
         render_state.target_format,
+        options,
     );
     let window = resources.window_gpu();
     render_state
@@ -163,10 +171,10 @@ impl ViewportCallback {
             ..
         } = resources;
         let target = match viewports.entry(self.viewport_id) {
-            Entry::Occupied(e) if e.get().draws(&self.volume) => e.into_mut(),
+            Entry::Occupied(e) if e.get().draws(&self.scene) => e.into_mut(),
             entry => {
-                let fresh = ViewportTarget::new(gpu, &self.volume)
-                    .map_err(|e| format!("{}: cannot render: {e}", self.volume.name()))?;
+                let fresh = ViewportTarget::new(gpu, &self.scene)
+                    .map_err(|e| format!("{}: cannot render: {e}", self.scene.volume().name()))?;
                 match entry {
                     Entry::Occupied(mut e) => {
                         e.insert(fresh);

@@ -25,7 +25,7 @@ pub use report::FrameReport;
 use report::{SharedReport, read_report};
 use voltf_render::{AnatomicalView, OrbitCamera, Placement, Projection, Technique};
 
-use crate::gui::workbench::scene::{Scene, TableState};
+use voltf_render::{Scene, SceneVolume, TableState};
 
 /// Degrees of orbit per point dragged.
 const ORBIT_DEG_PER_POINT: f64 = 0.4;
@@ -627,11 +627,12 @@ impl Viewport {
         &mut self,
         ui: &mut egui::Ui,
         scene: &mut Scene,
-        volume: &Arc<Volume>,
+        scene_volume: &SceneVolume,
         histogram_2d: &Histogram2d,
         preset: &Preset,
         generation: u64,
     ) {
+        let volume = scene_volume.volume();
         let technique = self.technique(preset);
         scene.update(preset, generation, volume, histogram_2d, technique);
         self.generation_seen_at = scene.generation_seen_at;
@@ -694,7 +695,7 @@ impl Viewport {
         apply_lighting_override(&mut params, preset, self.lighting_override);
         let callback = ViewportCallback {
             viewport_id: self.id,
-            volume: Arc::clone(volume),
+            scene: scene_volume.clone(),
             tables: scene.tables().clone(),
             params,
             rect_px: [

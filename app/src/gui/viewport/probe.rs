@@ -5,7 +5,7 @@
 
 use egui::{Color32, Rect, pos2, vec2};
 use voltf_render::QueryWants;
-use voltf_render::query::{ProbeHit, ProbeKind};
+use voltf_render::passes::query::{ProbeHit, ProbeKind};
 
 use super::report::FrameReport;
 

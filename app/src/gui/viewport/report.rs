@@ -38,7 +38,7 @@ pub struct FrameReport {
     /// The volume texture's downsampling factor (> 1: the volume did not fit the device).
     pub downsample: u32,
     /// A bricked volume's residency at the last frame.
-    pub bricks: Option<voltf_render::brick_pool::BrickStatus>,
+    pub bricks: Option<voltf_render::volume::brick_pool::BrickStatus>,
     /// `Some(d′/d)` when the last frame rescaled a table computed for another step.
     pub table_rescale: Option<f64>,
     /// With empty-space skipping, the fraction of bricks left empty.
@@ -48,9 +48,9 @@ pub struct FrameReport {
     /// The size of the last frame, pixels.
     pub size: [u32; 2],
     /// The last probe: where it was asked (fractions of the frame) and what it found.
-    pub probe: Option<([f64; 2], Option<voltf_render::query::ProbeHit>)>,
+    pub probe: Option<([f64; 2], Option<voltf_render::passes::query::ProbeHit>)>,
     /// The last visibility histogram.
-    pub visibility: Option<voltf_render::query::VisibilityHistogram>,
+    pub visibility: Option<voltf_render::passes::query::VisibilityHistogram>,
     /// Whether a query is in flight (the widget keeps repainting to pick it up).
     pub queries_pending: bool,
 }

@@ -8,17 +8,15 @@
 //! device, from the viewports' uploaded volume ([`GpuContext`]), and compares them; the live
 //! viewports never wait for it.
 
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use voltf_core::Volume;
 use voltf_core::preset::Preset;
 
-use voltf_render::{GpuContext, Image, RenderParams, SceneTables, Technique};
+use voltf_render::{
+    GpuContext, Image, JobGpu, RenderParams, Scene, SceneTables, SceneVolume, Technique,
+};
 
 use super::compare_tables::TableStrip;
-use super::export::window_or_headless;
-use super::scene::Scene;
 use crate::gui::document::Document;
 use crate::gui::job::{Job, JobState};
 use crate::gui::loaded::Loaded;
@@ -99,7 +97,7 @@ impl Compare {
         main: &mut Viewport,
         loaded: &Loaded,
         doc: &Document,
-        gpu: Option<&Arc<GpuContext>>,
+        gpu: &JobGpu,
     ) {
         self.poll_job();
         ui.horizontal(|ui| {
@@ -190,7 +188,7 @@ impl Compare {
                 viewport.view_ui(
                     column,
                     &mut self.scenes[i],
-                    &loaded.volume,
+                    &loaded.scene,
                     &loaded.histogram_2d,
                     preset,
                     generation,
@@ -216,16 +214,16 @@ impl Compare {
         if let Some(c) = new_view {
             main.camera = c;
         }
-        self.maybe_start_difference(ui.ctx(), &loaded.volume, main, preset, gpu);
+        self.maybe_start_difference(ui.ctx(), &loaded.scene, main, preset, gpu);
     }
 
     fn maybe_start_difference(
         &mut self,
         ctx: &egui::Context,
-        volume: &Arc<Volume>,
+        scene: &SceneVolume,
         main: &Viewport,
         preset: &Preset,
-        gpu: Option<&Arc<GpuContext>>,
+        gpu: &JobGpu,
     ) {
         let size = [DIFF_SIZE, DIFF_SIZE];
         let (Some(first), Some(second)) = (
@@ -263,11 +261,11 @@ impl Compare {
             ctx.request_repaint_after(SETTLE);
             return;
         }
-        let volume = Arc::clone(volume);
-        let gpu = gpu.cloned();
+        let scene = scene.clone();
+        let gpu = gpu.clone();
         self.difference_error = None;
         match Job::spawn("voltf-compare", ctx, move |_| {
-            difference(&*window_or_headless(gpu)?, &volume, &tables, &params)
+            difference(&*gpu.context()?, &scene, &tables, &params)
         }) {
             Ok(job) => self.job = Some(job),
             Err(e) => self.difference_error = Some(format!("{e:#}")),
@@ -302,14 +300,14 @@ fn lighting_label(lighting: Option<bool>) -> &'static str {
 /// Renders both frames with read-back on `gpu` and compares them.
 fn difference(
     gpu: &GpuContext,
-    volume: &Arc<Volume>,
+    scene: &SceneVolume,
     tables: &[SceneTables; 2],
     params: &[RenderParams; 2],
 ) -> anyhow::Result<Difference> {
     let images: Vec<Image> = tables
         .iter()
         .zip(params)
-        .map(|(t, p)| gpu.render_image(volume, t, p))
+        .map(|(t, p)| gpu.render_image(scene, t, p))
         .collect::<Result<_, _>>()?;
     Ok(compare_images(&images[0], &images[1]))
 }

@@ -7,8 +7,8 @@ use voltf_core::Progress;
 use voltf_core::Volume;
 use voltf_core::preint::{PreintParams, PreintTable, picture, preintegrate_tf};
 use voltf_core::preset::{PreintegrationMode, Preset, Technique};
-use voltf_render::recipe::TableSpec;
-use voltf_render::{OrbitCamera, Recipe, View, step_len_world};
+use voltf_render::scene::recipe::TableSpec;
+use voltf_render::{Recipe, step_len_world};
 
 use crate::gui::job::{Job, JobState};
 
@@ -40,12 +40,7 @@ impl TableStrip {
         let key = (generation, step.to_bits());
         if self.key != Some(key) && self.job.is_none() {
             self.key = Some(key);
-            let view = View {
-                technique: Technique::Preintegrated,
-                camera: OrbitCamera::default(),
-                size: [1, 1],
-            };
-            let spec = Recipe::new(volume, preset, &view).table;
+            let spec = Recipe::new(volume, preset, Technique::Preintegrated).table;
             match Job::spawn("voltf-compare-tables", ui.ctx(), move |_| {
                 table_pair(spec.as_ref())
             }) {

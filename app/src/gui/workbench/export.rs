@@ -2,19 +2,24 @@
 //! on the window's own device from the viewport's uploaded volume ([`GpuContext`]).
 
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 use anyhow::Context as _;
-use voltf_core::Volume;
 use voltf_core::preint::{PreintTable, picture};
-use voltf_render::device::AdapterPreference;
-use voltf_render::{GpuContext, RenderParams, SceneTables};
+use voltf_render::{GpuContext, JobGpu, RenderParams, SceneTables, SceneVolume};
 
 use super::Workbench;
 use crate::gui::job::{Job, JobState};
 use crate::gui::viewport::gpu_bridge::WindowGpu;
 
 impl Workbench {
+    /// The device a job renders on: the window's, else a headless one with the budget.
+    pub fn job_gpu(&self) -> JobGpu {
+        JobGpu {
+            window: self.gpu.as_ref().map(WindowGpu::current),
+            options: self.budget.options(),
+        }
+    }
+
     /// Writes the current view to the export path as a PNG, in the background.
     pub fn export_view(&mut self, ctx: &egui::Context) {
         let Some(loaded) = &self.loaded else {
@@ -37,11 +42,11 @@ impl Workbench {
             ..params
         };
         let tables = self.scene.tables().clone();
-        let volume = Arc::clone(&loaded.volume);
-        let gpu = self.gpu.as_ref().map(WindowGpu::current);
+        let scene = loaded.scene.clone();
+        let gpu = self.job_gpu();
         let path = PathBuf::from(self.export_path.trim());
         self.spawn_export(ctx, move || {
-            export_screenshot(&path, &*window_or_headless(gpu)?, &volume, &tables, &params)?;
+            export_screenshot(&path, &*gpu.context()?, &scene, &tables, &params)?;
             Ok(format!("view written to {}", path.display()))
         });
     }
@@ -93,25 +98,15 @@ pub fn export_table(path: &Path, table: &PreintTable) -> anyhow::Result<()> {
     }
 }
 
-/// The device an off-screen render of a job uses: the window's (sharing the viewports'
-/// uploads), else a headless one (a workbench without a wgpu renderer, or one whose device
-/// was lost).
-pub(crate) fn window_or_headless(gpu: Option<Arc<GpuContext>>) -> anyhow::Result<Arc<GpuContext>> {
-    match gpu.filter(|gpu| gpu.lost().is_none()) {
-        Some(gpu) => Ok(gpu),
-        None => Ok(Arc::new(GpuContext::headless(AdapterPreference::Hardware)?)),
-    }
-}
-
 /// Renders the view with read-back (off the UI thread: call from a job) on `gpu` and writes it
 /// as a PNG.
 pub fn export_screenshot(
     path: &Path,
     gpu: &GpuContext,
-    volume: &Arc<Volume>,
+    scene: &SceneVolume,
     tables: &SceneTables,
     params: &RenderParams,
 ) -> anyhow::Result<()> {
-    let image = gpu.render_image(volume, tables, params)?;
+    let image = gpu.render_image(scene, tables, params)?;
     crate::png::write_rgba8(path, image.size, &image.rgba8)
 }

@@ -7,12 +7,13 @@ use anyhow::Context as _;
 use voltf_core::histogram::boundary::boundary_stats;
 use voltf_core::histogram::{histogram_1d, histogram_2d};
 use voltf_core::io::LoadOptions;
+use voltf_render::SceneVolume;
 
-use super::scene::Scene;
 use super::{GRADIENT_BINS, MAX_RECENT, VALUE_BINS, Workbench};
 use crate::gui::document::{Document, default_preset};
 use crate::gui::job::{Job, JobContext, JobState};
 use crate::gui::loaded::Loaded;
+use voltf_render::Scene;
 
 impl Workbench {
     /// Starts loading `source` (path, DICOM folder or `sample:…`) in the background.
@@ -26,8 +27,9 @@ impl Workbench {
         }
         self.stats_wanted = None;
         let source = source.to_owned();
+        let max_texture_bytes = self.budget.max_texture_bytes();
         match Job::spawn("voltf-load", ctx, move |job| {
-            load_with_histograms(&source, job)
+            load_with_histograms(&source, max_texture_bytes, job)
         }) {
             Ok(job) => self.job = Some(job),
             Err(e) => self.error = Some(format!("{e:#}")),
@@ -152,15 +154,19 @@ impl Workbench {
     }
 }
 
-/// The background part of opening a volume: read it, then both histograms and the boundary
-/// statistics.
-fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded> {
+/// The background part of opening a volume: read it (an OME-Zarr image larger than
+/// `max_texture_bytes` as a stand-in level and its bricks), then both histograms and the
+/// boundary statistics.
+fn load_with_histograms(
+    source: &str,
+    max_texture_bytes: u64,
+    job: &JobContext,
+) -> anyhow::Result<Loaded> {
     job.set_stage("loading");
-    let budget = voltf_render::gpu_context::session_options().max_texture_bytes;
     let bricked = crate::large_image::open_bricked(
         source,
         voltf_render::Bricking::WhenTooLarge,
-        budget,
+        max_texture_bytes,
         false,
         &job.progress,
     )?;
@@ -180,16 +186,14 @@ fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded
     let boundary =
         boundary_stats(&volume, VALUE_BINS, &job.progress).context("boundary statistics")?;
     let volume = Arc::new(volume);
-    if let Some(image) = &bricks {
-        voltf_render::gpu_context::register_bricks(
-            &volume,
-            Arc::clone(&image.source) as Arc<dyn voltf_core::bricks::pyramid::BrickSource>,
-            image.spacing,
-        );
-    }
+    let scene = match &bricks {
+        Some(image) => image.scene_volume(&volume),
+        None => SceneVolume::InMemory(Arc::clone(&volume)),
+    };
     Ok(Loaded {
         source: source.to_owned(),
         volume,
+        scene,
         histogram_1d,
         histogram_2d,
         boundary,
@@ -198,8 +202,8 @@ fn load_with_histograms(source: &str, job: &JobContext) -> anyhow::Result<Loaded
     })
 }
 
-/// The full-resolution histograms of an OME-Zarr image too large for the GPU budget, streamed
-/// slab by slab (`None` for an image that fits: it is loaded whole).
+/// The full-resolution histograms of an OME-Zarr image the loader opened on a stand-in (too
+/// large for the GPU budget), streamed slab by slab (`None` when stopped).
 fn full_resolution_histograms(
     source: &str,
     job: &JobContext,
@@ -213,10 +217,6 @@ fn full_resolution_histograms(
     let reader = image
         .level_reader(0)
         .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
-    let bytes = reader.dims.iter().product::<u64>() * if reader.is_u8() { 1 } else { 4 };
-    if bytes <= voltf_render::gpu_context::session_options().max_texture_bytes {
-        return Ok(None);
-    }
     job.set_stage("full-resolution histograms");
     let streamed = match voltf_core::histogram::streamed::histograms(
         &reader,

@@ -2,7 +2,7 @@
 //! line at the bottom, and between them the dock's panes (viewport, volume information,
 //! histograms, library, editors), which the user arranges.
 
-mod budget;
+pub mod budget;
 pub mod compare;
 pub mod compare_tables;
 pub mod export;
@@ -11,7 +11,6 @@ mod menu;
 mod panes;
 pub mod probe_link;
 mod restore;
-pub mod scene;
 pub mod session;
 
 use std::path::PathBuf;
@@ -19,8 +18,9 @@ use std::time::{Duration, Instant};
 
 use super::viewport::gpu_bridge::WindowGpu;
 
-use scene::{Scene, TableState};
+use budget::Budget;
 use session::Session;
+use voltf_render::{Scene, TableState};
 
 use super::dock::Dock;
 use super::document::Document;
@@ -122,11 +122,8 @@ pub struct Workbench {
     histogram_2d_image: histogram_2d::HistogramImage,
     /// A stand-in's source whose full-resolution histograms start after its first frame.
     stats_wanted: Option<String>,
-    /// The GPU memory budget the user chose (menu or session), MiB; `None`: the default or
-    /// the command line's.
-    budget_mib: Option<u32>,
-    /// The budget field while the menu edits it.
-    budget_edit_mib: Option<u32>,
+    /// The GPU memory budget volumes are opened and uploaded with.
+    pub budget: Budget,
     /// The next load reopens the same volume (a new budget): keep the document and camera.
     reload_keeps_view: bool,
 }
@@ -162,8 +159,7 @@ impl Default for Workbench {
             stats_job: None,
             histogram_2d_image: histogram_2d::HistogramImage::default(),
             stats_wanted: None,
-            budget_mib: None,
-            budget_edit_mib: None,
+            budget: Budget::default(),
             reload_keeps_view: false,
         }
     }
@@ -249,6 +245,7 @@ impl Workbench {
         for edit in edits {
             self.doc.edit(&edit.description(), |p| edit.apply(p));
         }
+        let job_gpu = self.job_gpu();
         if let Some(compare) = &mut self.compare {
             // The main scene stays current for the editors' table preview and the status line.
             let preset = self.doc.preset();
@@ -260,14 +257,13 @@ impl Workbench {
                 &loaded.histogram_2d,
                 technique,
             );
-            let gpu = self.gpu.as_ref().map(WindowGpu::current);
-            compare.ui(ui, &mut self.viewport, loaded, &self.doc, gpu.as_ref());
+            compare.ui(ui, &mut self.viewport, loaded, &self.doc, &job_gpu);
         } else {
             let generation = self.doc.generation();
             self.viewport.view_ui(
                 ui,
                 &mut self.scene,
-                &loaded.volume,
+                &loaded.scene,
                 &loaded.histogram_2d,
                 self.doc.preset(),
                 generation,

@@ -7,7 +7,6 @@ use crate::gui::dock::{Pane, PaneHost};
 use crate::gui::editors::{EditorInputs, TableInfo};
 use crate::gui::library::LibraryInputs;
 use crate::gui::panels::{histogram_1d, histogram_2d, info};
-use crate::gui::viewport::gpu_bridge::WindowGpu;
 
 /// Height of the value histogram in its pane, points (the 2D histogram takes the rest).
 const HISTOGRAM_1D_HEIGHT: f32 = 140.0;
@@ -101,7 +100,8 @@ impl Workbench {
             histogram_1d: &loaded.histogram_1d,
             gradient_max: loaded.histogram_2d.gradient_range[1],
             camera: self.viewport.camera,
-            gpu: self.gpu.as_ref().map(WindowGpu::current),
+            scene: &loaded.scene,
+            gpu: self.job_gpu(),
         };
         if let Some(message) = self.library.ui(ui, &mut self.doc, &inputs) {
             self.toast(message);

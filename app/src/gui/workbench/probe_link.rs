@@ -5,7 +5,7 @@
 use voltf_core::histogram::Histogram2d;
 use voltf_core::preset::{Preset, Technique};
 use voltf_core::tf::{Gaussian, Widget2d};
-use voltf_render::query::ProbeHit;
+use voltf_render::passes::query::ProbeHit;
 
 use super::Workbench;
 use crate::gui::document::Document;

@@ -47,7 +47,7 @@ impl Workbench {
             camera: Some(CameraState::new(self.viewport.camera)),
             dock: Some(self.dock.clone()),
             recent: self.recent.clone(),
-            gpu_budget_mib: self.budget_mib,
+            gpu_budget_mib: self.budget.chosen_mib(),
             clean_exit,
         }
     }

@@ -4,7 +4,7 @@
 //! normalised to its largest bin, and the probed value as a vertical line.
 
 use egui::{Align2, Color32, FontId, Painter, Shape, Stroke, pos2};
-use voltf_render::query::VisibilityHistogram;
+use voltf_render::passes::query::VisibilityHistogram;
 
 use super::transform::PlotTransform1d;
 use crate::gui::viewport::probe::PROBE_COLOR;

@@ -2,7 +2,7 @@
 
 use crate::error::RenderError;
 use crate::error::captured;
-use crate::raycast::TARGET_FORMAT;
+use crate::passes::raycast::TARGET_FORMAT;
 
 /// A rendered frame: RGBA8, rows from the top, `size[0] · 4` bytes per row.
 #[derive(Clone, Debug, PartialEq, Eq)]

@@ -11,7 +11,7 @@ use voltf_core::bricks::{BrickRanges, distance};
 use voltf_core::{Progress, Volume};
 
 use crate::error::RenderError;
-use crate::volume_texture::{self, VolumeTexture, upload_3d};
+use crate::volume::texture::{self, VolumeTexture, upload_3d};
 
 /// The smallest brick edge, texels of the volume texture: finer bricks skip more of a sparse
 /// TF (on the UNC MRI head with thin peaks, 512² post: 8³ bricks 582 ms, 4³ 384 ms, 2³ 295 ms)
@@ -57,7 +57,7 @@ impl BrickGrids {
             let ranges = if texture.downsample == 1 && volume.nonfinite() == 0 {
                 BrickRanges::new(volume, brick, margin, &progress)
             } else {
-                let values = volume_texture::values_f32(volume, texture.downsample);
+                let values = texture::values_f32(volume, texture.downsample);
                 BrickRanges::of_voxels(&values, dims, brick, margin, &progress)
             };
             // Never cancelled: the progress handle is our own.

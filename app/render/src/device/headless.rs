@@ -1,6 +1,6 @@
 //! A headless wgpu device for the CLI and tests: no window, no surface.
 
-use crate::device_health::DeviceHealth;
+use crate::device::health::DeviceHealth;
 use crate::error::RenderError;
 
 /// Which adapter to prefer when several exist.

@@ -11,7 +11,7 @@ use voltf_core::Volume;
 use voltf_core::tf::Lut1d;
 
 use crate::error::RenderError;
-use crate::volume_texture::{VolumeTexture, upload_3d, values_f32};
+use crate::volume::texture::{VolumeTexture, upload_3d, values_f32};
 
 /// The classified volume on the GPU.
 pub struct ClassifiedTexture {

@@ -108,7 +108,7 @@ pub struct VolumeTexture {
     /// downsampling, so the camera frames the same box).
     pub extent_world: [f64; 3],
     /// How the box is turned into the scene the camera orbits (the volume's patient frame).
-    pub placement: crate::placement::Placement,
+    pub placement: crate::scene::placement::Placement,
     /// The integer downsampling factor along every axis (1: full resolution).
     pub downsample: u32,
     /// The texel format.
@@ -209,7 +209,7 @@ impl VolumeTexture {
                 dims[1] as f64 * spacing[1],
                 dims[2] as f64 * spacing[2],
             ],
-            placement: crate::placement::Placement::of(volume),
+            placement: crate::scene::placement::Placement::of(volume),
             downsample: factor,
             format,
             value_per_texel: if format == wgpu::TextureFormat::R8Unorm {
@@ -227,8 +227,8 @@ impl VolumeTexture {
     pub fn of_pool(
         dims: [usize; 3],
         spacing: [f64; 3],
-        placement: crate::placement::Placement,
-        pool: &crate::brick_pool::BrickPool,
+        placement: crate::scene::placement::Placement,
+        pool: &crate::volume::brick_pool::BrickPool,
         format: wgpu::TextureFormat,
     ) -> Self {
         Self {

@@ -1,6 +1,6 @@
-//! The workbench's scene: the document's preset as the tables a viewport draws — the 1D LUT,
-//! the pre-integrated table (through a [`TableEngine`], never on the UI thread), the rasterized
-//! 2D TF — all from one [`Recipe`] (voltf-render's, as `voltf render` uses it). A table is
+//! A live scene: an edited preset as the tables a viewport draws — the 1D LUT, the
+//! pre-integrated table (through a [`TableEngine`], never on the caller's thread), the
+//! rasterized 2D TF — all from one [`Recipe`] (as `voltf render` uses it). A table is
 //! requested only when generation, step or technique change and picked up by polling, never
 //! waited for. Every table carries the document generation it shows and a serial number.
 
@@ -12,10 +12,12 @@ use voltf_core::histogram::Histogram2d;
 use voltf_core::preint::LinearTf;
 use voltf_core::preint::engine::{RequestId, TableEngine, TableRequest};
 use voltf_core::preset::Preset;
-use voltf_render::recipe::TableSpec;
-use voltf_render::{
-    OrbitCamera, Recipe, RenderParams, SceneTables, Technique, Versioned, View, step_len_world,
-};
+use voltf_core::preset::Technique;
+
+use crate::scene::camera::OrbitCamera;
+use crate::scene::params::RenderParams;
+use crate::scene::recipe::{Recipe, TableSpec, View, step_len_world};
+use crate::tables::scene_tables::{SceneTables, Versioned};
 
 /// Where the pre-integrated table stands.
 #[derive(Clone, Debug, PartialEq)]
@@ -91,12 +93,7 @@ impl Scene {
             self.generation_seen_at = Some((generation, Instant::now()));
         }
         if self.seen != Some(key) {
-            let view = View {
-                technique,
-                camera: OrbitCamera::default(),
-                size: [1, 1],
-            };
-            let recipe = Recipe::new(volume, preset, &view);
+            let recipe = Recipe::new(volume, preset, technique);
             let regenerate = self.seen.is_none_or(|(g, _, _)| g != generation);
             if regenerate || self.tables.lut.is_none() {
                 self.tables.lut = Some(self.versioned(generation, recipe.lut.clone()));
@@ -129,11 +126,9 @@ impl Scene {
     /// The frame parameters for `camera` and `size` from the last [`Scene::update`]'s recipe
     /// (`None` before the first).
     pub fn render_params(&self, camera: OrbitCamera, size: [u32; 2]) -> Option<RenderParams> {
-        self.recipe.as_ref().map(|r| RenderParams {
-            camera,
-            size,
-            ..r.params
-        })
+        self.recipe
+            .as_ref()
+            .map(|r| r.params(&View { camera, size }))
     }
 
     /// The tables to draw with.

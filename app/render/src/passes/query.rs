@@ -10,7 +10,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::raycast::uniform_block;
+use crate::passes::uniform_block::uniform_block;
 
 /// The visibility histogram's bins over the value range (the workbench's 1D histogram's).
 pub const VISIBILITY_BINS: usize = 256;

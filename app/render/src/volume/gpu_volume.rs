@@ -9,12 +9,12 @@ use voltf_core::bricks::BrickRanges;
 use voltf_core::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN, BrickSource, VolumePyramid};
 use voltf_core::{Progress, Volume, VoxelData};
 
-use crate::brick_pool::BrickPool;
-use crate::empty_space::BrickGrids;
 use crate::error::RenderError;
-use crate::gradient_texture::{self, GradientTexture};
-use crate::params::{Bricking, RendererOptions};
-use crate::volume_texture::{self, VolumeTexture};
+use crate::scene::params::{Bricking, RendererOptions};
+use crate::volume::brick_pool::BrickPool;
+use crate::volume::empty_space::BrickGrids;
+use crate::volume::gradients::{self, GradientTexture};
+use crate::volume::texture::{self, VolumeTexture};
 
 /// The scalar texture and, when it fits the budget, the precomputed gradient texture.
 pub struct GpuVolume {
@@ -75,7 +75,7 @@ impl GpuVolume {
             .iter()
             .fold(8u64, |acc, &d| acc.saturating_mul(u64::from(d)));
         let gradients = if options.gradient_texture && gradient_bytes <= options.max_texture_bytes {
-            Some(gradient_texture::upload(device, queue, volume, &texture)?)
+            Some(gradients::upload(device, queue, volume, &texture)?)
         } else {
             None
         };
@@ -109,7 +109,7 @@ impl GpuVolume {
         let texture = VolumeTexture::of_pool(
             volume.dims(),
             volume.spacing(),
-            crate::placement::Placement::of(volume),
+            crate::scene::placement::Placement::of(volume),
             &pool,
             format,
         );
@@ -146,7 +146,7 @@ impl GpuVolume {
         let texture = VolumeTexture::of_pool(
             dims,
             spacing,
-            crate::placement::Placement::of(like),
+            crate::scene::placement::Placement::of(like),
             &pool,
             format,
         );
@@ -196,7 +196,7 @@ fn wants_bricks(device: &wgpu::Device, volume: &Volume, options: &RendererOption
         Bricking::WhenTooLarge => {
             let (_, bytes_per_texel) = texel_format(volume);
             let max_dim = u64::from(device.limits().max_texture_dimension_3d);
-            let fits = volume_texture::downsample_factor(
+            let fits = texture::downsample_factor(
                 volume.dims(),
                 bytes_per_texel,
                 max_dim,

@@ -2,8 +2,8 @@
 //! technique, step, shading, light, clip box, outline, filter), and how a renderer uploads its
 //! volume ([`RendererOptions`]).
 
-use crate::camera::OrbitCamera;
-use crate::volume_texture;
+use crate::scene::camera::OrbitCamera;
+use crate::volume::texture;
 use voltf_core::preset::{Light, Projection, Technique};
 
 /// The most samples one ray takes, whatever the step.
@@ -46,7 +46,7 @@ pub struct FrameInfo {
     /// Whether the frame rebuilt the light or occlusion volume (its inputs changed).
     pub lighting_rebuilt: bool,
     /// A bricked volume's residency at the frame: `None` for a single texture.
-    pub bricks: Option<crate::brick_pool::BrickStatus>,
+    pub bricks: Option<crate::volume::brick_pool::BrickStatus>,
 }
 
 /// An axis-aligned box in volume-normalized coordinates ([0, 1]³ is the whole volume).
@@ -233,7 +233,7 @@ impl Default for RenderParams {
 }
 
 /// When a volume is uploaded as bricks behind a page table
-/// ([`BrickPool`](crate::brick_pool::BrickPool)) rather than as one texture.
+/// ([`BrickPool`](crate::volume::brick_pool::BrickPool)) rather than as one texture.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Bricking {
     /// Never: a volume that does not fit is box downsampled.
@@ -270,7 +270,7 @@ pub struct RendererOptions {
 impl Default for RendererOptions {
     fn default() -> Self {
         Self {
-            max_texture_bytes: volume_texture::DEFAULT_MAX_TEXTURE_BYTES,
+            max_texture_bytes: texture::DEFAULT_MAX_TEXTURE_BYTES,
             sampler_filtering: false,
             gradient_texture: true,
             bricking: Bricking::WhenTooLarge,
@@ -278,4 +278,4 @@ impl Default for RendererOptions {
     }
 }
 
-const _: () = assert!(crate::raycast::MAX_CLIP_PLANES == 6);
+const _: () = assert!(crate::passes::raycast::MAX_CLIP_PLANES == 6);

@@ -6,7 +6,8 @@ use std::sync::{Arc, Mutex, PoisonError};
 use bytemuck::{Pod, Zeroable};
 use voltf_core::preset::Technique;
 
-pub use crate::query::QueryKind;
+use crate::passes::query::QueryKind;
+use crate::passes::uniform_block::uniform_block;
 
 /// The colour format the pass renders into.
 pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
@@ -130,29 +131,6 @@ impl Variant {
         ]
     }
 }
-
-/// Declares a `#[repr(C)]` uniform struct and its [`FIELDS`](RaycastUniforms::FIELDS) table
-/// (name and byte offset of each field), which a test compares with the WGSL struct through
-/// naga's layouter.
-macro_rules! uniform_block {
-    (
-        $(#[$meta:meta])* pub struct $name:ident {
-            $($(#[$field_meta:meta])* pub $field:ident: $ty:ty,)*
-        }
-    ) => {
-        $(#[$meta])*
-        pub struct $name {
-            $($(#[$field_meta])* pub $field: $ty,)*
-        }
-
-        impl $name {
-            /// Each field's name and byte offset, in declaration order.
-            pub const FIELDS: &[(&str, usize)] =
-                &[$((stringify!($field), std::mem::offset_of!($name, $field)),)*];
-        }
-    };
-}
-pub(crate) use uniform_block;
 
 uniform_block! {
     /// The shader's `Params` (`shaders/raycast/params.wgsl`), field for field: each `vec3` is

@@ -6,17 +6,16 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use voltf_core::Volume;
-
-use crate::blit::{Blit, BlitBinding};
+use crate::passes::blit::{Blit, BlitBinding};
 use voltf_core::preset::Technique;
 
+use crate::device::context::GpuContext;
 use crate::error::RenderError;
-use crate::gpu_context::GpuContext;
-use crate::params::RenderParams;
-use crate::query::{ProbeHit, VisibilityHistogram};
+use crate::passes::query::{ProbeHit, VisibilityHistogram};
 use crate::renderer::{QueryRequest, QueryResult, Renderer};
-use crate::scene_tables::{SceneTables, Uploaded};
+use crate::scene::params::RenderParams;
+use crate::scene::volume::SceneVolume;
+use crate::tables::scene_tables::{SceneTables, Uploaded};
 
 /// What a prepared frame was, for the host to report.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -41,12 +40,12 @@ pub struct PreparedFrame {
     pub size: [u32; 2],
     /// A bricked volume's residency at the frame (`None`: one texture). While it has not
     /// converged the host keeps asking for frames: each uploads the bricks loaded meanwhile.
-    pub bricks: Option<crate::brick_pool::BrickStatus>,
+    pub bricks: Option<crate::volume::brick_pool::BrickStatus>,
 }
 
 /// One viewport's GPU state.
 pub struct ViewportTarget {
-    volume: Arc<Volume>,
+    scene: SceneVolume,
     renderer: Renderer,
     uploaded: Uploaded,
     binding: BlitBinding,
@@ -82,11 +81,11 @@ pub struct QueryNews {
 }
 
 impl ViewportTarget {
-    /// A target drawing `volume` (shared with the context's other renderers).
-    pub fn new(gpu: &GpuContext, volume: &Arc<Volume>) -> Result<Self, RenderError> {
+    /// A target drawing `scene` (its upload shared with the context's other renderers).
+    pub fn new(gpu: &GpuContext, scene: &SceneVolume) -> Result<Self, RenderError> {
         Ok(Self {
-            volume: Arc::clone(volume),
-            renderer: gpu.renderer(volume)?,
+            scene: scene.clone(),
+            renderer: gpu.renderer(scene)?,
             uploaded: Uploaded::default(),
             binding: BlitBinding::new(&gpu.device),
             last_frame: None,
@@ -97,9 +96,9 @@ impl ViewportTarget {
         })
     }
 
-    /// Whether this target draws `volume`.
-    pub fn draws(&self, volume: &Arc<Volume>) -> bool {
-        Arc::ptr_eq(&self.volume, volume)
+    /// Whether this target draws `scene`'s volume.
+    pub fn draws(&self, scene: &SceneVolume) -> bool {
+        Arc::ptr_eq(self.scene.volume(), scene.volume())
     }
 
     /// Uploads what changed and, unless the frame would be identical to the one in the target,
@@ -120,9 +119,12 @@ impl ViewportTarget {
             let (device, queue) = (&gpu.device, &gpu.queue);
             self.binding
                 .write_uniforms(queue, &blit.uniforms(rect_px, params.background));
-            let synced =
-                self.uploaded
-                    .sync(&mut self.renderer, &self.volume, tables, params.technique)?;
+            let synced = self.uploaded.sync(
+                &mut self.renderer,
+                self.scene.volume(),
+                tables,
+                params.technique,
+            )?;
             let params = RenderParams {
                 technique: synced.technique,
                 allow_table_rescale: synced.table_generation.is_some(),

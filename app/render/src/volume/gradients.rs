@@ -12,8 +12,8 @@ use voltf_core::Volume;
 use crate::error::RenderError;
 use half::f16;
 
-use crate::empty_space::brick_voxels_for;
-use crate::volume_texture::{VolumeTexture, upload_3d, values_f32};
+use crate::volume::empty_space::brick_voxels_for;
+use crate::volume::texture::{VolumeTexture, upload_3d, values_f32};
 
 /// The gradients on the GPU.
 pub struct GradientTexture {

@@ -7,7 +7,7 @@
 
 use glam::{DMat3, DMat4, DVec3, Mat4};
 
-use crate::placement::{AnatomicalView, Placement};
+use crate::scene::placement::{AnatomicalView, Placement};
 use voltf_core::preset::Projection;
 
 /// The vertical field of view, degrees.

@@ -27,7 +27,8 @@ use std::collections::HashMap;
 use bytemuck::{Pod, Zeroable};
 
 use crate::error::{RenderError, captured};
-use crate::raycast::{Classification, uniform_block};
+use crate::passes::raycast::Classification;
+use crate::passes::uniform_block::uniform_block;
 
 /// The light grid's most texels per axis (the volume's resolution up to this).
 pub const MAX_LIGHT_AXIS: u32 = 256;
@@ -512,9 +513,9 @@ impl Lighting {
             return Ok(p.clone());
         }
         let filter = if variant.tricubic {
-            crate::raycast::FILTER_TRICUBIC
+            crate::passes::raycast::FILTER_TRICUBIC
         } else {
-            crate::raycast::FILTER_TRILINEAR
+            crate::passes::raycast::FILTER_TRILINEAR
         };
         let constants = [
             ("CLASSIFY", f64::from(variant.classification as u32)),

@@ -1,6 +1,8 @@
-//! The one recipe from a preset to a frame: what the renderer needs for (volume, preset, view).
-//! `voltf render`, the workbench's viewport, compare mode and the screenshot export all start
-//! here, so a preset looks the same everywhere.
+//! The one recipe from a preset to a frame, in two parts: what the renderer needs for (volume,
+//! preset, technique) whatever the view — the tables ([`Recipe`], turned into [`SceneTables`]
+//! by [`SceneTables::of_recipe`]) — and the frame for a view ([`Recipe::params`]: camera and
+//! size). `voltf render`, the workbench's viewport, compare mode, the library's thumbnails and
+//! the exports all start here, so a preset looks the same everywhere.
 //!
 //! The preset is resolved against its value range ([`table_range`]); the 1D LUT has
 //! [`PreintegrationSettings::lut_size`] entries; the pre-integrated table is for the frame's
@@ -12,6 +14,8 @@
 //! `ambient_occlusion` (off when absent), whether or not Blinn–Phong shading is on.
 //!
 //! [`PreintegrationSettings::lut_size`]: voltf_core::preset::PreintegrationSettings::lut_size
+//! [`SceneTables`]: crate::SceneTables
+//! [`SceneTables::of_recipe`]: crate::SceneTables::of_recipe
 
 use voltf_core::Volume;
 use voltf_core::preint::PreintParams;
@@ -20,17 +24,15 @@ use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d, Tf1d};
 
 use voltf_core::preset::Technique;
 
-use crate::camera::OrbitCamera;
-use crate::params::{BlinnPhong, MAX_SHADED_ISO_VALUES, Occlusion, RenderParams, Shadows};
+use crate::scene::camera::OrbitCamera;
+use crate::scene::params::{BlinnPhong, MAX_SHADED_ISO_VALUES, Occlusion, RenderParams, Shadows};
 
 /// The rasterized 2D TF's size, entries per axis.
 pub const TF2D_SIZE: usize = 256;
 
-/// What the caller chose besides the preset.
+/// Where a frame is seen from and how large it is: the frame part of the recipe.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct View {
-    /// The technique (the preset's `render.technique` unless overridden).
-    pub technique: Technique,
     /// The camera.
     pub camera: OrbitCamera,
     /// The image size, pixels.
@@ -48,7 +50,7 @@ pub struct TableSpec {
     pub params: PreintParams,
 }
 
-/// Everything the renderer needs for a preset on a volume, as one value.
+/// Everything the renderer needs for a preset on a volume whatever the view, as one value.
 #[derive(Clone, Debug)]
 pub struct Recipe {
     /// The preset resolved against [`Recipe::range`].
@@ -64,19 +66,20 @@ pub struct Recipe {
     pub shaded_iso: Vec<f64>,
     /// Enabled iso values beyond those, shaded with the segment average.
     pub unshaded_iso: usize,
-    /// The frame parameters from the preset and the view (clip, outline and filter default).
-    pub params: RenderParams,
+    /// The frame parameters from the preset, for any view (default camera, size 1 × 1; clip,
+    /// outline and filter default): [`Recipe::params`] puts a view in.
+    look: RenderParams,
 }
 
 impl Recipe {
-    /// The recipe for `preset` on `volume` seen by `view`.
-    pub fn new(volume: &Volume, preset: &Preset, view: &View) -> Self {
+    /// The recipe for `preset` on `volume` drawn with `technique` (the preset's
+    /// `render.technique` unless the caller overrides it).
+    pub fn new(volume: &Volume, preset: &Preset, technique: Technique) -> Self {
         let range = table_range(preset, volume);
         let preset = preset.resolved(range);
         let lut = preset
             .tf1d
             .lut(range, preset.render.preintegration.lut_size());
-        let technique = view.technique;
         let step_len_world = step_len_world(&preset, volume);
         let table = matches!(technique, Technique::Preintegrated | Technique::Iso).then(|| {
             let mut tf = preset.tf1d.clone();
@@ -104,9 +107,9 @@ impl Recipe {
         let shaded = enabled.len().min(MAX_SHADED_ISO_VALUES);
         let shading = preset.render.shading;
         let bg = preset.render.background;
-        let params = RenderParams {
-            size: view.size,
-            camera: view.camera,
+        let look = RenderParams {
+            size: [1, 1],
+            camera: OrbitCamera::default(),
             technique,
             step_len_world,
             opacity_unit_distance: preset.opacity_unit_distance,
@@ -137,8 +140,22 @@ impl Recipe {
             table,
             shaded_iso: enabled[..shaded].to_vec(),
             unshaded_iso: enabled.len() - shaded,
-            params,
+            look,
             preset,
+        }
+    }
+
+    /// The technique the recipe is for.
+    pub fn technique(&self) -> Technique {
+        self.look.technique
+    }
+
+    /// The frame parameters for `view` (clip, outline and filter default).
+    pub fn params(&self, view: &View) -> RenderParams {
+        RenderParams {
+            camera: view.camera,
+            size: view.size,
+            ..self.look
         }
     }
 

@@ -12,6 +12,7 @@ use voltf_core::preset::Technique;
 
 use crate::error::RenderError;
 use crate::renderer::Renderer;
+use crate::scene::recipe::Recipe;
 
 /// A table with the document generation it was computed from and a serial number that changes
 /// whenever the table does.
@@ -47,6 +48,44 @@ impl Default for SceneTables {
             table: None,
             tf2d: None,
             table_iso: Arc::new([]),
+        }
+    }
+}
+
+impl SceneTables {
+    /// The tables of a one-off frame of `recipe` (`voltf render`, a thumbnail, a test), each
+    /// with `serial` as serial number and generation: the LUT; for the 2D TF technique the 2D
+    /// TF rasterized over the value range × [0, `gradient_max`] (the 2D histogram's gradient
+    /// axis); and `table`, the pre-integrated table computed from [`Recipe::table`], with the
+    /// iso values it shades.
+    pub fn of_recipe(
+        recipe: &Recipe,
+        gradient_max: f64,
+        table: Option<PreintTable>,
+        serial: u64,
+    ) -> Self {
+        let versioned = |value| Versioned {
+            generation: serial,
+            serial,
+            value: Arc::new(value),
+        };
+        Self {
+            lut: Some(versioned(recipe.lut.clone())),
+            tf2d: (recipe.technique() == Technique::Tf2d).then(|| Versioned {
+                generation: serial,
+                serial,
+                value: Arc::new(recipe.tf2d(gradient_max)),
+            }),
+            table_iso: if table.is_some() {
+                recipe.shaded_iso.clone().into()
+            } else {
+                Arc::new([])
+            },
+            table: table.map(|t| Versioned {
+                generation: serial,
+                serial,
+                value: Arc::new(t),
+            }),
         }
     }
 }

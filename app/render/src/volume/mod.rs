@@ -1,0 +1,8 @@
+//! The volume on the GPU: its scalar and gradient textures, or a brick pool with its page table,
+//! and the brick grids empty-space skipping reads.
+
+pub mod brick_pool;
+pub mod empty_space;
+pub mod gpu_volume;
+pub mod gradients;
+pub mod texture;
