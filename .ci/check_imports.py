@@ -185,6 +185,11 @@ def build(root):
         for f in sorted(src.rglob("*.rs")):
             if f.relative_to(root).as_posix() not in files:
                 orphans.append(f.relative_to(root).as_posix())
+    # `#[macro_export] macro_rules! name` lives at the crate root by path, but in its file.
+    macros = {}
+    for rp, info in files.items():
+        for name in re.findall(r"#\[macro_export\]\s*macro_rules!\s*(\w+)", info.text):
+            macros[(fmods[rp][0], name)] = rp
     children = defaultdict(set)
     for key, mod in modfile:
         if mod:
@@ -236,10 +241,15 @@ def build(root):
         found = [(s, g, o, "::".join(g) + ("::*" if glob else "")) for s, g, _a, o, glob in info.uses]
         found += [(s, g, o, "::".join(g)) for s, g, o in info.paths]
         for scope, segs, off, text in sorted(found, key=lambda f: f[2]):
-            target = resolve(scope, segs) if segs else None
-            if target is None or modfile[(key, target)] == rp:
+            full = absolute(scope, segs) if segs else None
+            if full is not None and len(full) == 1 and (key, full[0]) in macros:
+                home = macros[(key, full[0])]
+            else:
+                target = resolve(scope, segs) if segs else None
+                home = None if target is None else modfile[(key, target)]
+            if home is None or home == rp:
                 continue
-            edge = (rp, modfile[(key, target)])
+            edge = (rp, home)
             if edge not in edges:  # the first occurrence is the witness
                 edges[edge] = (info.line(off), text)
     return files, fmods, modfile, edges, orphans

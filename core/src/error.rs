@@ -87,8 +87,8 @@ pub enum Problem {
     Cancelled,
 }
 
-impl From<crate::Cancelled> for Problem {
-    fn from(_: crate::Cancelled) -> Self {
+impl From<crate::progress::Cancelled> for Problem {
+    fn from(_: crate::progress::Cancelled) -> Self {
         Self::Cancelled
     }
 }

@@ -1,6 +1,6 @@
 //! Limits checked before any allocation a file asks for.
 
-use crate::Problem;
+use crate::error::Problem;
 
 /// Upper bounds on what a file may ask voltf to allocate.
 ///

@@ -1,7 +1,9 @@
 //! The [`Volume`]: a 3D scalar grid with spacing, orientation and its finite value range.
 
+use crate::orientation::Orientation;
 use crate::voxel::Voxel;
-use crate::{Orientation, VoxelData, VoxelType, with_voxels};
+use crate::voxel::{VoxelData, VoxelType};
+use crate::with_voxels;
 
 /// A scalar volume: `dims[0] × dims[1] × dims[2]` voxels, x fastest in memory.
 ///

@@ -121,10 +121,10 @@ pub enum VoxelData {
 macro_rules! with_voxels {
     ($data:expr, $v:ident => $body:expr) => {
         match $data {
-            $crate::VoxelData::U8($v) => $body,
-            $crate::VoxelData::U16($v) => $body,
-            $crate::VoxelData::I16($v) => $body,
-            $crate::VoxelData::F32($v) => $body,
+            $crate::voxel::VoxelData::U8($v) => $body,
+            $crate::voxel::VoxelData::U16($v) => $body,
+            $crate::voxel::VoxelData::I16($v) => $body,
+            $crate::voxel::VoxelData::F32($v) => $body,
         }
     };
 }

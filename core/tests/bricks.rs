@@ -2,8 +2,8 @@
 //! could colour (every voxel whose value the LUT makes visible lies in an occupied brick, and
 //! so does the interpolation between any two neighbouring voxels of one brick).
 
-use voltf_core::bricks::occupancy::VisibleValues;
 use voltf_core::bricks::{BrickRanges, distance};
+use voltf_core::occupancy::VisibleValues;
 use voltf_core::tf::Lut1d;
 use voltf_core::{Progress, Volume, VoxelData};
 

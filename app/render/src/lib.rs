@@ -22,33 +22,35 @@
 
 pub mod device;
 mod error;
+mod gpu_context;
 pub mod passes;
 mod renderer;
 pub mod scene;
 pub mod shaders;
 pub mod tables;
-pub mod target;
+pub mod viewport_target;
 pub mod volume;
 
-pub use device::context::{GpuContext, JobGpu};
 pub use device::health::DeviceHealth;
 pub use error::RenderError;
 /// The camera's matrix types ([`scene::camera::FrameMatrices`]), for callers that project points.
 pub use glam;
+pub use gpu_context::{GpuContext, JobGpu};
 pub use passes::raycast::MAX_CLIP_PLANES;
-pub use renderer::{MIN_EMPTY_FRACTION, QueryRequest, QueryResult, Renderer};
+pub use renderer::offscreen::Image;
+pub use renderer::uploaded::{Synced, Uploaded};
+pub use renderer::{FrameInfo, MIN_EMPTY_FRACTION, QueryRequest, QueryResult, Renderer};
 pub use scene::camera::OrbitCamera;
 pub use scene::live::{Scene, TableState};
 pub use scene::params::{
-    BlinnPhong, Bricking, ClipBox, ClipPlane, Filter, FrameInfo, MAX_SHADED_ISO_VALUES,
-    MAX_STEPS_PER_RAY, OUTLINE_WIDTH_PX, Occlusion, RenderParams, RendererOptions, Shadows,
+    BlinnPhong, Bricking, ClipBox, ClipPlane, Filter, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
+    OUTLINE_WIDTH_PX, Occlusion, RenderParams, RendererOptions, Shadows,
 };
 pub use scene::placement::{AnatomicalView, Placement};
 pub use scene::recipe::{Recipe, View, step_len_world, table_range};
+pub use scene::scene_tables::{SceneTables, Versioned};
 pub use scene::volume::{BrickedImage, SceneVolume};
-pub use tables::scene_tables::{SceneTables, Uploaded, Versioned};
-pub use target::offscreen::Image;
-pub use target::viewport_target::{PreparedFrame, QueryNews, QueryWants, ViewportTarget};
+pub use viewport_target::{PreparedFrame, QueryNews, QueryWants, ViewportTarget};
 pub use voltf_core::preset::{Light, Projection, Technique};
 pub use volume::gpu_volume::GpuVolume;
 pub use volume::texture::VolumeTexture;

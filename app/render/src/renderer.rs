@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use voltf_core::Volume;
-use voltf_core::bricks::occupancy::VisibleValues;
+use voltf_core::occupancy::VisibleValues;
 use voltf_core::preint::PreintTable;
 use voltf_core::preset::{Light, Technique};
 use voltf_core::tf::{Lut1d, Table2d};
@@ -13,21 +13,24 @@ use crate::error::RenderError;
 use crate::error::captured;
 use crate::passes::light_volume::{ClassKey, LightGrids, LightRequest, Lighting, PassVariant};
 use crate::passes::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
+use crate::renderer::offscreen::{Image, OffscreenTarget};
 use crate::scene::camera;
 use crate::scene::params::{
-    ClipBox, ClipPlane, Filter, FrameInfo, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY,
-    OUTLINE_WIDTH_PX, RenderParams, RendererOptions,
+    ClipBox, ClipPlane, Filter, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY, OUTLINE_WIDTH_PX,
+    RenderParams, RendererOptions,
 };
 use crate::tables::preclass::{self, ClassifiedTexture};
 use crate::tables::textures::{self, TableTexture, Tf2dTexture};
-use crate::target::offscreen::{Image, OffscreenTarget};
 use crate::volume::brick_pool::{BrickStatus, BrickView};
 use crate::volume::empty_space::SkipTexture;
 use crate::volume::gpu_volume::GpuVolume;
 use crate::volume::texture::{self, VolumeTexture};
 use voltf_core::bricks::pyramid::BRICK_EDGE;
 
+pub mod offscreen;
+mod queries;
 mod query;
+pub mod uploaded;
 
 use query::{QueryPass, QuerySlots};
 pub use query::{QueryRequest, QueryResult};
@@ -36,6 +39,26 @@ pub use query::{QueryRequest, QueryResult};
 /// time of their own (on lavapipe a pre-integrated 128³ frame with no empty brick took 1.55×
 /// as long with them), which only enough empty space pays back.
 pub const MIN_EMPTY_FRACTION: f64 = 0.25;
+
+/// What the last frame did that the caller may want to show.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FrameInfo {
+    /// `Some(d′/d)` when the pre-integrated table, computed for step d, was rescaled to the
+    /// frame's step d′ ([`RenderParams::allow_table_rescale`]): an approximation until the
+    /// table is recomputed.
+    pub table_rescale: Option<f64>,
+    /// With empty-space skipping asked for, the fraction of bricks the classification leaves
+    /// empty (`None`: not asked for, or an intensity projection); the frame leaped only when it
+    /// is at least [`MIN_EMPTY_FRACTION`](crate::MIN_EMPTY_FRACTION).
+    pub empty_bricks: Option<f64>,
+    /// How long the CPU took for the occupancy and distances the frame leaped with (once per
+    /// table and filter), ms.
+    pub occupancy_ms: Option<f64>,
+    /// Whether the frame rebuilt the light or occlusion volume (its inputs changed).
+    pub lighting_rebuilt: bool,
+    /// A bricked volume's residency at the frame: `None` for a single texture.
+    pub bricks: Option<BrickStatus>,
+}
 
 /// The renderer of one volume on one device.
 pub struct Renderer {

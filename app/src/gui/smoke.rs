@@ -8,7 +8,7 @@
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
-use super::Quit;
+use super::workbench::Quit;
 use super::workbench::Workbench;
 
 /// The variable that asks for a smoke exit: `1` or `converged`.

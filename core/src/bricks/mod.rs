@@ -1,5 +1,5 @@
 //! Empty-space skipping's data: the value ranges of a coarse grid of bricks ([`BrickRanges`]),
-//! which bricks a classification can colour ([`occupancy`]), and how far each empty brick is
+//! which bricks a classification can colour ([`crate::occupancy`]), and how far each empty brick is
 //! from the nearest occupied one ([`distance`]), so that a ray leaps over empty space.
 //!
 //! Brick (i, j, k) covers voxels [i·B, (i+1)·B) along each axis (the last brick of an axis is
@@ -11,7 +11,6 @@
 //! out, as everywhere.
 
 pub mod distance;
-pub mod occupancy;
 pub mod pyramid;
 
 use rayon::prelude::*;

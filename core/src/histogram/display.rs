@@ -1,6 +1,6 @@
 //! Helpers for showing histograms: log scaling and "zoom to data" ranges.
 
-use super::Histogram1d;
+use super::one_d::Histogram1d;
 
 /// Counts mapped to `[0, 1]` by `ln(1 + c) / ln(1 + max)` (all 0 when every count is 0):
 /// counts span many decades, and a log scale shows the small ones.

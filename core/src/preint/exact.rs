@@ -353,3 +353,71 @@ fn diagonal(
         backward,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::iso::IsoPaint;
+    use super::super::sampled::SampledTf;
+    use super::{ExactInput, exact_table_by};
+    use crate::Progress;
+    use crate::tf::Lut1d;
+
+    fn lut(n: usize, seed: u64) -> Lut1d {
+        let mut x = seed;
+        let mut next = move || {
+            x = x
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1_442_695_040_888_963_407);
+            ((x >> 40) as f32) / (1u64 << 24) as f32
+        };
+        Lut1d {
+            range: [0.0, 1.0],
+            rgba: (0..n).map(|_| [next(), next(), next(), next()]).collect(),
+        }
+    }
+
+    /// The batched table equals the per-diagonal one up to f32 rounding, for sizes around the
+    /// group width, several cell resolutions (LUT finer than the table, long steps) and
+    /// every lane count.
+    #[test]
+    fn batched_matches_per_diagonal() {
+        for (size, lut_len, step) in [
+            (2, 2, 1.0),
+            (3, 7, 0.5),
+            (17, 17, 1.0),
+            (33, 130, 3.0),
+            (70, 70, 0.2),
+            (64, 256, 4.0),
+        ] {
+            let lut = super::super::linear_tf::LinearTf::from_lut(&lut(lut_len, size as u64));
+            let tf = SampledTf::new(&lut, 1.0);
+            let range = [-0.05, 1.1];
+            let width = (range[1] - range[0]) / size as f64;
+            let centers = (0..size)
+                .map(|i| range[0] + width * (i as f64 + 0.5))
+                .collect();
+            let iso = IsoPaint::new(&[], centers);
+            let input = ExactInput {
+                tf: &tf,
+                range,
+                size,
+                step_len_world: step,
+                iso: &iso,
+            };
+            let a = exact_table_by(&input, &Progress::new(), false).unwrap();
+            let b = exact_table_by(&input, &Progress::new(), true).unwrap();
+            for (k, (x, y)) in a.iter().zip(&b).enumerate() {
+                for c in 0..4 {
+                    assert!(
+                        (x[c] - y[c]).abs() <= 2e-6,
+                        "N {size}: entry ({}, {}) channel {c}: {} vs {}",
+                        k % size,
+                        k / size,
+                        x[c],
+                        y[c]
+                    );
+                }
+            }
+        }
+    }
+}

@@ -12,7 +12,8 @@
 //!
 //! Maps are defined over t ∈ [0, 1]; [`Colormap::color_nodes`] places them across a data range.
 
-use super::{ColorNode, ColorSpace, Tf1d};
+use super::color_space::ColorSpace;
+use super::one_d::{ColorNode, Tf1d};
 
 /// The number of stops at which the `colorous` maps are sampled.
 pub const SAMPLED_STOPS: usize = 256;

@@ -30,16 +30,6 @@ pub use color_space::ColorSpace;
 pub use gaussian::Gaussian;
 pub use iso::{IsoSurface, IsoTable, MAX_ISO_SURFACES};
 pub use lut::Lut1d;
-pub use one_d::{ColorNode, OpacityNode, Tf1d, TfError};
+pub use one_d::{ColorNode, Tf1d, TfError};
+pub use opacity::{MAX_OPACITY, OpacityNode, extinction};
 pub use two_d::{Domain2d, Table2d, Tf2d, Tf2dError, Widget2d, WidgetShape};
-
-/// The largest opacity used when converting to extinction, so that σ stays finite.
-pub const MAX_OPACITY: f64 = 1.0 - 1e-6;
-
-/// Extinction coefficient σ (per world unit) of an opacity `a` defined per
-/// `opacity_unit_distance` world units, as VTK's ScalarOpacityUnitDistance means it:
-/// σ = −ln(1 − min(a, 1 − 10⁻⁶)) / unit.
-pub fn extinction(a: f64, opacity_unit_distance: f64) -> f64 {
-    let a = a.clamp(0.0, MAX_OPACITY);
-    -(1.0 - a).ln() / opacity_unit_distance
-}

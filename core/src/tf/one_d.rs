@@ -11,8 +11,10 @@ use std::fmt;
 use serde::{Deserialize, Serialize};
 
 use super::color_space::ColorSegment;
-use super::opacity::{self, OpacityCursor};
-use super::{ColorSpace, Gaussian, Lut1d};
+use super::color_space::ColorSpace;
+use super::gaussian::Gaussian;
+use super::lut::Lut1d;
+use super::opacity::{self, OpacityCursor, OpacityNode};
 
 /// A colour node: colour `rgb` (linear, in [0, 1]) at data value `x`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -22,60 +24,6 @@ pub struct ColorNode {
     pub x: f64,
     /// Red, green, blue in [0, 1].
     pub rgb: [f64; 3],
-}
-
-fn default_midpoint() -> f64 {
-    0.5
-}
-
-#[expect(
-    clippy::trivially_copy_pass_by_ref,
-    reason = "serde's skip_serializing_if passes a reference"
-)]
-fn is_default_midpoint(m: &f64) -> bool {
-    (*m - 0.5).abs() < f64::EPSILON
-}
-
-#[expect(
-    clippy::trivially_copy_pass_by_ref,
-    reason = "serde's skip_serializing_if passes a reference"
-)]
-fn is_zero(s: &f64) -> bool {
-    *s == 0.0
-}
-
-/// An opacity node: opacity `a` at data value `x`, and the shape of the curve from this node to
-/// the next (vtkPiecewiseFunction's `midpoint` and `sharpness`; 0.5 and 0 mean linear).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct OpacityNode {
-    /// Data value.
-    pub x: f64,
-    /// Opacity in [0, 1] per `opacity_unit_distance`.
-    pub a: f64,
-    /// Where, as a fraction of the interval to the next node, the curve reaches the mean of the
-    /// two opacities; in [0, 1], default 0.5.
-    #[serde(
-        default = "default_midpoint",
-        skip_serializing_if = "is_default_midpoint"
-    )]
-    pub midpoint: f64,
-    /// 0 = linear; towards 1 the curve flattens at both nodes and steepens at the midpoint
-    /// (VTK 9.7: still smooth at 1, no step); in [0, 1], default 0.
-    #[serde(default, skip_serializing_if = "is_zero")]
-    pub sharpness: f64,
-}
-
-impl OpacityNode {
-    /// A node with linear interpolation to the next one.
-    pub fn linear(x: f64, a: f64) -> Self {
-        Self {
-            x,
-            a,
-            midpoint: 0.5,
-            sharpness: 0.0,
-        }
-    }
 }
 
 /// The 1D transfer function: non-premultiplied colour and opacity as functions of the data value.
@@ -126,9 +74,9 @@ impl Tf1d {
     }
 
     /// Extinction coefficient σ (per world unit) at data value `x`, the opacity being defined per
-    /// `opacity_unit_distance` world units ([`super::extinction`]).
+    /// `opacity_unit_distance` world units ([`opacity::extinction`]).
     pub fn extinction_at(&self, x: f64, opacity_unit_distance: f64) -> f64 {
-        super::extinction(self.opacity_at(x), opacity_unit_distance)
+        opacity::extinction(self.opacity_at(x), opacity_unit_distance)
     }
 
     /// A sampler for many evaluations at increasing data values (one sweep over the nodes).

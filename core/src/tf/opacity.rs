@@ -8,7 +8,72 @@
 //!   x > node.x, so x = x₂ ends the interval with s = 1);
 //! - between nodes i and i + 1 the curve is shaped by node i's `midpoint` and `sharpness`.
 
-use super::OpacityNode;
+use serde::{Deserialize, Serialize};
+
+fn default_midpoint() -> f64 {
+    0.5
+}
+
+#[expect(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "serde's skip_serializing_if passes a reference"
+)]
+fn is_default_midpoint(m: &f64) -> bool {
+    (*m - 0.5).abs() < f64::EPSILON
+}
+
+#[expect(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "serde's skip_serializing_if passes a reference"
+)]
+fn is_zero(s: &f64) -> bool {
+    *s == 0.0
+}
+
+/// An opacity node: opacity `a` at data value `x`, and the shape of the curve from this node to
+/// the next (vtkPiecewiseFunction's `midpoint` and `sharpness`; 0.5 and 0 mean linear).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpacityNode {
+    /// Data value.
+    pub x: f64,
+    /// Opacity in [0, 1] per `opacity_unit_distance`.
+    pub a: f64,
+    /// Where, as a fraction of the interval to the next node, the curve reaches the mean of the
+    /// two opacities; in [0, 1], default 0.5.
+    #[serde(
+        default = "default_midpoint",
+        skip_serializing_if = "is_default_midpoint"
+    )]
+    pub midpoint: f64,
+    /// 0 = linear; towards 1 the curve flattens at both nodes and steepens at the midpoint
+    /// (VTK 9.7: still smooth at 1, no step); in [0, 1], default 0.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub sharpness: f64,
+}
+
+impl OpacityNode {
+    /// A node with linear interpolation to the next one.
+    pub fn linear(x: f64, a: f64) -> Self {
+        Self {
+            x,
+            a,
+            midpoint: 0.5,
+            sharpness: 0.0,
+        }
+    }
+}
+
+/// The largest opacity used when converting to extinction, so that σ stays finite.
+pub const MAX_OPACITY: f64 = 1.0 - 1e-6;
+
+/// Extinction coefficient σ (per world unit) of an opacity `a` defined per
+/// `opacity_unit_distance` world units, as VTK's ScalarOpacityUnitDistance means it:
+/// σ = −ln(1 − min(a, 1 − 10⁻⁶)) / unit.
+pub fn extinction(a: f64, opacity_unit_distance: f64) -> f64 {
+    let a = a.clamp(0.0, MAX_OPACITY);
+    -(1.0 - a).ln() / opacity_unit_distance
+}
 
 /// The opacity of `nodes` (sorted by `x`) at data value `x`, as `vtkPiecewiseFunction::GetValue`
 /// computes it. A NaN `x` gives the first node's opacity, as in VTK (no comparison moves it

@@ -1,7 +1,5 @@
-//! The device: headless adapters, its health (loss and uncaught errors) and the context that
-//! shares its uploads between renderers.
+//! The device: headless adapters and its health (loss and uncaught errors).
 
-pub mod context;
 pub mod headless;
 pub mod health;
 

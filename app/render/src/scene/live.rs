@@ -17,7 +17,7 @@ use voltf_core::preset::Technique;
 use crate::scene::camera::OrbitCamera;
 use crate::scene::params::RenderParams;
 use crate::scene::recipe::{Recipe, TableSpec, View, step_len_world};
-use crate::tables::scene_tables::{SceneTables, Versioned};
+use crate::scene::scene_tables::{SceneTables, Versioned};
 
 /// Where the pre-integrated table stands.
 #[derive(Clone, Debug, PartialEq)]

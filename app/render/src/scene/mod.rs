@@ -1,10 +1,11 @@
 //! What a frame shows, with no GPU types: the recipe from a preset (its tables and its frame
-//! parameters), the camera, the volume's placement in the scene, the volume drawn and the live
-//! tables of an edited preset.
+//! parameters), the versioned tables, the camera, the volume's placement in the scene, the
+//! volume drawn and the live tables of an edited preset.
 
 pub mod camera;
 pub mod live;
 pub mod params;
 pub mod placement;
 pub mod recipe;
+pub mod scene_tables;
 pub mod volume;

@@ -3,8 +3,10 @@
 //! volume ([`RendererOptions`]).
 
 use crate::scene::camera::OrbitCamera;
-use crate::volume::texture;
 use voltf_core::preset::{Light, Projection, Technique};
+
+/// The default budget for one volume texture (or brick pool): 1 GiB.
+pub const DEFAULT_MAX_TEXTURE_BYTES: u64 = 1 << 30;
 
 /// The most samples one ray takes, whatever the step.
 pub const MAX_STEPS_PER_RAY: u32 = 1 << 20;
@@ -27,26 +29,6 @@ pub enum Filter {
     /// trilinear weights in the shader: the same values, slower (see
     /// [`Renderer::tricubic_uses_sampler`](crate::Renderer::tricubic_uses_sampler)).
     TricubicBspline,
-}
-
-/// What the last frame did that the caller may want to show.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct FrameInfo {
-    /// `Some(d′/d)` when the pre-integrated table, computed for step d, was rescaled to the
-    /// frame's step d′ ([`RenderParams::allow_table_rescale`]): an approximation until the
-    /// table is recomputed.
-    pub table_rescale: Option<f64>,
-    /// With empty-space skipping asked for, the fraction of bricks the classification leaves
-    /// empty (`None`: not asked for, or an intensity projection); the frame leaped only when it
-    /// is at least [`MIN_EMPTY_FRACTION`](crate::MIN_EMPTY_FRACTION).
-    pub empty_bricks: Option<f64>,
-    /// How long the CPU took for the occupancy and distances the frame leaped with (once per
-    /// table and filter), ms.
-    pub occupancy_ms: Option<f64>,
-    /// Whether the frame rebuilt the light or occlusion volume (its inputs changed).
-    pub lighting_rebuilt: bool,
-    /// A bricked volume's residency at the frame: `None` for a single texture.
-    pub bricks: Option<crate::volume::brick_pool::BrickStatus>,
 }
 
 /// An axis-aligned box in volume-normalized coordinates ([0, 1]³ is the whole volume).
@@ -270,7 +252,7 @@ pub struct RendererOptions {
 impl Default for RendererOptions {
     fn default() -> Self {
         Self {
-            max_texture_bytes: texture::DEFAULT_MAX_TEXTURE_BYTES,
+            max_texture_bytes: DEFAULT_MAX_TEXTURE_BYTES,
             sampler_filtering: false,
             gradient_texture: true,
             bricking: Bricking::WhenTooLarge,

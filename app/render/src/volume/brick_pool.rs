@@ -19,10 +19,10 @@ use std::sync::{Arc, Mutex, PoisonError};
 use glam::{DMat4, DVec3};
 use rayon::prelude::*;
 use voltf_core::bricks::BrickRanges;
-use voltf_core::bricks::occupancy::VisibleValues;
 use voltf_core::bricks::pyramid::{
     BRICK_EDGE, BrickError, BrickKey, BrickSource, brick_grid, coarsest_level,
 };
+use voltf_core::occupancy::VisibleValues;
 
 use crate::error::{RenderError, captured};
 

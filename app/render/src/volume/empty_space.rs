@@ -6,8 +6,8 @@
 
 use std::time::{Duration, Instant};
 
-use voltf_core::bricks::occupancy::{self, VisibleValues};
 use voltf_core::bricks::{BrickRanges, distance};
+use voltf_core::occupancy::{self, VisibleValues};
 use voltf_core::{Progress, Volume};
 
 use crate::error::RenderError;

@@ -7,8 +7,7 @@ use voltf_core::{Volume, VoxelData};
 use crate::error::RenderError;
 use crate::error::captured;
 
-/// The default budget for one volume texture: 1 GiB.
-pub const DEFAULT_MAX_TEXTURE_BYTES: u64 = 1 << 30;
+pub use crate::scene::params::DEFAULT_MAX_TEXTURE_BYTES;
 
 /// The bytes a single `write_texture` call uploads at most, so no huge staging copy is made.
 const MAX_WRITE_BYTES: usize = 64 << 20;

@@ -3,7 +3,7 @@
 
 use egui_tiles::{SimplificationOptions, TileId, Tiles, UiResponse};
 
-use super::{Pane, PaneHost};
+use super::pane::{Pane, PaneHost};
 
 /// The behaviour for one frame, borrowing the host.
 pub(super) struct TilesBehavior<'a> {

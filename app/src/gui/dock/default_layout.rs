@@ -4,7 +4,7 @@
 
 use egui_tiles::{Container, Linear, LinearDir, Tiles, Tree};
 
-use super::Pane;
+use super::pane::Pane;
 use crate::gui::editors::Tab;
 
 /// Width shares of the left, centre and right columns.

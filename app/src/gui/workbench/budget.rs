@@ -7,8 +7,6 @@
 
 use voltf_render::RendererOptions;
 
-use super::Workbench;
-
 /// The smallest and largest budget the menu offers, MiB.
 pub const BUDGET_RANGE_MIB: std::ops::RangeInclusive<u32> = 16..=65_536;
 
@@ -57,38 +55,37 @@ impl Budget {
         self.chosen_mib
     }
 
-    fn set_mib(&mut self, mib: u32) {
-        self.options.max_texture_bytes = u64::from(mib) << 20;
-    }
-}
-
-impl Workbench {
-    /// The session's budget: kept (the next session saves it again) and applied unless the
-    /// command line gave one.
-    pub(super) fn restore_budget(&mut self, mib: Option<u32>) {
+    /// The session's budget, MiB: kept (the next session saves it again) and applied unless
+    /// the command line gave one. Whether the budget changed.
+    pub fn restore(&mut self, mib: Option<u32>) -> bool {
         let Some(mib) = mib.filter(|m| BUDGET_RANGE_MIB.contains(m)) else {
-            return;
+            return false;
         };
-        self.budget.chosen_mib = Some(mib);
-        if !self.budget.from_command_line {
-            self.budget.set_mib(mib);
-            self.share_budget();
+        self.chosen_mib = Some(mib);
+        if self.from_command_line {
+            return false;
         }
+        self.set_mib(mib);
+        true
     }
 
-    /// Gives the window's context the budget for its later uploads.
-    fn share_budget(&self) {
-        if let Some(gpu) = &self.gpu {
-            gpu.current().set_options(self.budget.options());
-        }
+    /// Makes `mib` (clamped to [`BUDGET_RANGE_MIB`]) the chosen budget; returns it.
+    pub fn choose(&mut self, mib: u32) -> u32 {
+        let mib = mib.clamp(*BUDGET_RANGE_MIB.start(), *BUDGET_RANGE_MIB.end());
+        self.set_mib(mib);
+        self.chosen_mib = Some(mib);
+        self.edit_mib = None;
+        mib
     }
 
-    /// The View menu's budget field and its Apply button (which reloads the volume, keeping
-    /// the transfer function, its undo history and the camera).
-    pub(super) fn budget_menu_ui(&mut self, ui: &mut egui::Ui) {
+    /// The View menu's budget field and its Apply button: the budget to apply, once clicked
+    /// (the workbench then reloads the volume, keeping the transfer function, its undo history
+    /// and the camera).
+    pub fn menu_ui(&mut self, ui: &mut egui::Ui) -> Option<u32> {
+        let mut apply = None;
         ui.menu_button("GPU memory budget", |ui| {
-            let current = self.budget.mib();
-            let edit = self.budget.edit_mib.get_or_insert(current);
+            let current = self.mib();
+            let edit = self.edit_mib.get_or_insert(current);
             ui.label(format!("Now {current} MiB"));
             ui.add(
                 egui::DragValue::new(edit)
@@ -106,23 +103,14 @@ impl Workbench {
                 .on_hover_text("Reloads the volume with the new budget")
                 .clicked()
             {
-                self.apply_budget(ui.ctx(), wanted);
+                apply = Some(wanted);
                 ui.close();
             }
         });
+        apply
     }
 
-    /// Sets the budget to `mib` and reloads the open volume under it.
-    pub fn apply_budget(&mut self, ctx: &egui::Context, mib: u32) {
-        let mib = mib.clamp(*BUDGET_RANGE_MIB.start(), *BUDGET_RANGE_MIB.end());
-        self.budget.set_mib(mib);
-        self.budget.chosen_mib = Some(mib);
-        self.budget.edit_mib = None;
-        self.share_budget();
-        if let Some(source) = self.loaded.as_ref().map(|l| l.source.clone()) {
-            self.reload_keeps_view = true;
-            self.open(ctx, &source);
-        }
-        self.toast(format!("GPU memory budget {mib} MiB"));
+    fn set_mib(&mut self, mib: u32) {
+        self.options.max_texture_bytes = u64::from(mib) << 20;
     }
 }

@@ -36,6 +36,25 @@ impl Workbench {
         }
     }
 
+    /// Sets the GPU memory budget to `mib` and reloads the open volume under it (the document,
+    /// its undo history and the camera stay).
+    pub fn apply_budget(&mut self, ctx: &egui::Context, mib: u32) {
+        let mib = self.budget.choose(mib);
+        self.share_budget();
+        if let Some(source) = self.loaded.as_ref().map(|l| l.source.clone()) {
+            self.reload_keeps_view = true;
+            self.open(ctx, &source);
+        }
+        self.toast(format!("GPU memory budget {mib} MiB"));
+    }
+
+    /// Gives the window's context the budget for its later uploads.
+    pub(super) fn share_budget(&self) {
+        if let Some(gpu) = &self.gpu {
+            gpu.current().set_options(self.budget.options());
+        }
+    }
+
     /// Starts streaming a stand-in's full-resolution histograms once the viewport has drawn
     /// (or cannot draw), and replaces the stand-in's with them once they are done.
     pub(super) fn poll_stats_job(&mut self, ctx: &egui::Context) {

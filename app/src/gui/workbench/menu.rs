@@ -66,7 +66,9 @@ impl Workbench {
                         }
                     }
                 });
-                self.budget_menu_ui(ui);
+                if let Some(mib) = self.budget.menu_ui(ui) {
+                    self.apply_budget(ui.ctx(), mib);
+                }
                 ui.checkbox(&mut self.viewport.show_debug, "Debug overlay")
                     .on_hover_text("Frame times, table state and edit-to-frame latency");
                 if ui

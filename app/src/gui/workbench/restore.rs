@@ -25,7 +25,9 @@ impl Workbench {
                     self.dock = dock;
                 }
                 self.recent.clone_from(&previous.recent);
-                self.restore_budget(previous.gpu_budget_mib);
+                if self.budget.restore(previous.gpu_budget_mib) {
+                    self.share_budget();
+                }
                 if previous.worth_restoring() {
                     self.restore_offer = Some(previous);
                 }

@@ -10,10 +10,11 @@ use crate::device::headless::{AdapterPreference, headless_gpu};
 use crate::device::health::DeviceHealth;
 use crate::error::RenderError;
 use crate::renderer::Renderer;
+use crate::renderer::offscreen::Image;
+use crate::renderer::uploaded::Uploaded;
 use crate::scene::params::{RenderParams, RendererOptions};
+use crate::scene::scene_tables::SceneTables;
 use crate::scene::volume::SceneVolume;
-use crate::tables::scene_tables::{SceneTables, Uploaded};
-use crate::target::offscreen::Image;
 use crate::volume::gpu_volume::GpuVolume;
 
 /// A device, its queue and the volumes uploaded to it (held weakly: an upload lives as long

@@ -1,94 +1,14 @@
-//! The tables a frame reads, versioned, and what a renderer has uploaded of them: a table is
-//! uploaded again only when its serial number changes.
+//! What a renderer has uploaded of a scene's tables ([`SceneTables`]): a table is uploaded
+//! again only when its serial number changes.
 
-use std::sync::Arc;
 use std::time::Instant;
 
 use voltf_core::Volume;
-use voltf_core::preint::PreintTable;
-use voltf_core::tf::{Lut1d, Table2d};
-
 use voltf_core::preset::Technique;
 
 use crate::error::RenderError;
 use crate::renderer::Renderer;
-use crate::scene::recipe::Recipe;
-
-/// A table with the document generation it was computed from and a serial number that changes
-/// whenever the table does.
-#[derive(Clone, Debug)]
-pub struct Versioned<T> {
-    /// The document generation the table shows.
-    pub generation: u64,
-    /// Unique per table its producer made.
-    pub serial: u64,
-    /// The table.
-    pub value: Arc<T>,
-}
-
-/// The tables of one scene, cheap to clone into a paint callback or a job.
-#[derive(Clone, Debug)]
-pub struct SceneTables {
-    /// The 1D TF (post- and pre-classification).
-    pub lut: Option<Versioned<Lut1d>>,
-    /// The pre-integrated table (pre-integrated or iso technique).
-    pub table: Option<Versioned<PreintTable>>,
-    /// The rasterized 2D TF.
-    pub tf2d: Option<Versioned<Table2d>>,
-    /// The enabled iso values the table holds (at most
-    /// [`MAX_SHADED_ISO_VALUES`](crate::MAX_SHADED_ISO_VALUES)), for
-    /// [`Renderer::set_iso_values`].
-    pub table_iso: Arc<[f64]>,
-}
-
-impl Default for SceneTables {
-    fn default() -> Self {
-        Self {
-            lut: None,
-            table: None,
-            tf2d: None,
-            table_iso: Arc::new([]),
-        }
-    }
-}
-
-impl SceneTables {
-    /// The tables of a one-off frame of `recipe` (`voltf render`, a thumbnail, a test), each
-    /// with `serial` as serial number and generation: the LUT; for the 2D TF technique the 2D
-    /// TF rasterized over the value range × [0, `gradient_max`] (the 2D histogram's gradient
-    /// axis); and `table`, the pre-integrated table computed from [`Recipe::table`], with the
-    /// iso values it shades.
-    pub fn of_recipe(
-        recipe: &Recipe,
-        gradient_max: f64,
-        table: Option<PreintTable>,
-        serial: u64,
-    ) -> Self {
-        let versioned = |value| Versioned {
-            generation: serial,
-            serial,
-            value: Arc::new(value),
-        };
-        Self {
-            lut: Some(versioned(recipe.lut.clone())),
-            tf2d: (recipe.technique() == Technique::Tf2d).then(|| Versioned {
-                generation: serial,
-                serial,
-                value: Arc::new(recipe.tf2d(gradient_max)),
-            }),
-            table_iso: if table.is_some() {
-                recipe.shaded_iso.clone().into()
-            } else {
-                Arc::new([])
-            },
-            table: table.map(|t| Versioned {
-                generation: serial,
-                serial,
-                value: Arc::new(t),
-            }),
-        }
-    }
-}
+use crate::scene::scene_tables::SceneTables;
 
 /// The serial numbers a renderer holds, per table.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

@@ -1,4 +1,5 @@
-//! Which bricks a classification can colour: a brick is occupied when any table entry a
+//! Empty-space skipping's occupancy of the bricks ([`crate::bricks`]): which bricks a
+//! classification can colour. A brick is occupied when any table entry a
 //! sample inside it may read is non-zero. The tables are read as the renderer reads them —
 //! linear (or bilinear) between texel centres at (k + ½)/n, clamped at the ends — so a value
 //! range [a, b] reads the texels from floor(f(a)) to ceil(f(b)), f(v) = (v − lo)/(hi − lo)·n − ½;
@@ -9,7 +10,7 @@
 
 use rayon::prelude::*;
 
-use super::BrickRanges;
+use crate::bricks::BrickRanges;
 use crate::preint::PreintTable;
 use crate::tf::{Lut1d, Table2d};
 

@@ -9,13 +9,14 @@ use std::time::Instant;
 use crate::passes::blit::{Blit, BlitBinding};
 use voltf_core::preset::Technique;
 
-use crate::device::context::GpuContext;
 use crate::error::RenderError;
+use crate::gpu_context::GpuContext;
 use crate::passes::query::{ProbeHit, VisibilityHistogram};
+use crate::renderer::uploaded::Uploaded;
 use crate::renderer::{QueryRequest, QueryResult, Renderer};
 use crate::scene::params::RenderParams;
+use crate::scene::scene_tables::SceneTables;
 use crate::scene::volume::SceneVolume;
-use crate::tables::scene_tables::{SceneTables, Uploaded};
 
 /// What a prepared frame was, for the host to report.
 #[derive(Clone, Copy, Debug, PartialEq)]
