@@ -3,7 +3,7 @@
 //! seeded random TF (64 opacity and 32 colour nodes, the high-frequency case of the report's
 //! Fig. 39). The TF enters as a LUT of N entries over the range; d = 1 world unit,
 //! opacity unit distance 1. The `preint_shapes` group times exact and fast tables of 256² and
-//! 1024² entries for the LUT shapes of the accuracy tests (`core/tests/preint.rs`: a smooth
+//! 1024² entries for the LUT shapes of the accuracy tests (`core/tests/all/preint.rs`: a smooth
 //! ramp, a thin peak, a step and an opaque band over [0, 255]), since the exact method's cell
 //! plan depends on how sharply the TF changes. The `preint_random40` group times the TF the
 //! targets are set on: `core/benches/data/random-40.json` (40 colour and 40 opacity nodes at

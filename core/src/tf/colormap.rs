@@ -4,7 +4,7 @@
 //! - viridis, magma, inferno, plasma, cividis, turbo, greys: the `colorous` crate (matplotlib's
 //!   perceptual maps, Google's Turbo polynomial, `ColorBrewer`'s Greys as d3 interpolates them),
 //!   sampled at [`SAMPLED_STOPS`] evenly spaced stops so that linear RGB interpolation between
-//!   the stops stays within 1/255 of the crate's own evaluation (`tests/tf1d.rs` checks it);
+//!   the stops stays within 1/255 of the crate's own evaluation (`tests/all/tf1d.rs` checks it);
 //! - cool-to-warm, black-body, x-ray: ParaView's presets "Cool to Warm" (Moreland's diverging
 //!   map, interpolated in Diverging space), "Black-Body Radiation" and "X Ray", node for node as
 //!   ParaView's `ColorMaps.json` lists them;

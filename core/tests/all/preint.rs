@@ -7,8 +7,7 @@
     reason = "tests: a panic is a failure, and some values are exact by construction"
 )]
 
-mod support;
-
+use crate::support;
 use voltf_core::Progress;
 use voltf_core::preint::{
     GradientWeighting, PreintError, PreintParams, PreintTable, PreintegrationMode, preintegrate,

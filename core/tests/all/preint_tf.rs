@@ -6,8 +6,7 @@
 
 #![expect(clippy::unwrap_used, reason = "tests: a panic is a failure")]
 
-mod support;
-
+use crate::support;
 use voltf_core::Progress;
 use voltf_core::preint::{LinearTf, PreintParams, PreintTable, linear_tf, preintegrate_tf};
 use voltf_core::tf::{ColorNode, ColorSpace, Gaussian, OpacityNode, Tf1d};

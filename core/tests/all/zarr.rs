@@ -11,9 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-mod common;
-
-use common::serve;
+use crate::common::serve;
 use voltf_core::io::{LoadOptions, load};
 use voltf_core::{Limits, Progress, Volume, VoxelType};
 

@@ -9,12 +9,10 @@
     reason = "test code: a panic is a failure, and the measured numbers are printed"
 )]
 
-mod common;
-
 use std::path::Path;
 use std::sync::Arc;
 
-use common::{serve, write_ome_zarr_u16};
+use crate::common::{serve, write_ome_zarr_u16};
 use voltf_core::bricks::BrickRanges;
 use voltf_core::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN};
 use voltf_core::bricks::pyramid::{BrickKey, BrickSource, VolumePyramid, brick_grid};
@@ -179,7 +177,8 @@ fn streamed_histograms_hold_under_a_memory_cap_below_the_volume() {
         .arg(&exe)
         .args([
             "--exact",
-            "streamed_histograms_hold_under_a_memory_cap_below_the_volume",
+            // The test's name in the one integration test binary (module path, then name).
+            "streamed::streamed_histograms_hold_under_a_memory_cap_below_the_volume",
             "--nocapture",
             "--test-threads=1",
         ])

@@ -1,11 +1,7 @@
 //! Helpers of the OME-Zarr tests: a static file server on 127.0.0.1 and an OME-Zarr v0.5
 //! writer (through `zarrs`, chunk by chunk from a formula, so no volume is held in memory).
 
-#![allow(
-    clippy::unwrap_used,
-    dead_code,
-    reason = "test helpers: a panic is a failure; each test binary uses some of them"
-)]
+#![allow(clippy::unwrap_used, reason = "test helpers: a panic is a failure")]
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
