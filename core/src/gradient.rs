@@ -89,11 +89,6 @@ pub fn magnitude(gradient: [f64; 3]) -> f64 {
     (gx * gx + gy * gy + gz * gz).sqrt()
 }
 
-/// The gradient magnitude at voxel (x, y, z).
-pub fn magnitude_at(volume: &Volume, x: usize, y: usize, z: usize) -> f64 {
-    magnitude(gradient_at(volume, x, y, z))
-}
-
 /// Division by a spacing-derived divisor, as the row kernels do it.
 ///
 /// Two strategies give numpy's exact result: multiplying by the reciprocal when the divisor

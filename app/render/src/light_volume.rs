@@ -543,12 +543,6 @@ impl Lighting {
         Ok(pipeline)
     }
 
-    /// The built light grid's values, texels x fastest (for tests): `None` before any frame
-    /// with shadows.
-    pub fn light_grid(&self) -> Option<(&wgpu::Buffer, [u32; 3])> {
-        self.shadow.as_ref().map(|b| (&b.buffer, b.dims))
-    }
-
     /// The built occlusion grid (for tests): `None` before any frame with occlusion.
     pub fn occlusion_grid(&self) -> Option<(&wgpu::Buffer, [u32; 3])> {
         self.occlusion.as_ref().map(|b| (&b.buffer, b.dims))

@@ -47,21 +47,6 @@ impl Histogram2d {
         self.counts[g * self.value_bins + v]
     }
 
-    /// The `value_bins + 1` value-axis edges.
-    pub fn value_edges(&self) -> Vec<f64> {
-        super::edges::linspace(
-            self.value_range[0],
-            self.value_range[1],
-            self.value_bins + 1,
-        )
-    }
-
-    /// The `gradient_bins + 1` gradient-axis edges.
-    pub fn gradient_edges(&self) -> Vec<f64> {
-        let [lo, hi] = self.gradient_range;
-        super::edges::linspace(lo, hi, self.gradient_bins + 1)
-    }
-
     /// Voxels counted: those with a finite value and a finite gradient.
     pub fn total(&self) -> u64 {
         self.counts.iter().sum()

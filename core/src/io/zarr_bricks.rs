@@ -96,11 +96,6 @@ impl ZarrBricks {
         let _ = self.ranges.set(Arc::new(ranges));
         Ok(())
     }
-
-    /// The brick level of the coarsest dataset (kept in memory).
-    pub fn coarsest_dataset_level(&self) -> u32 {
-        self.top_level
-    }
 }
 
 impl BrickSource for ZarrBricks {

@@ -372,11 +372,6 @@ impl TableEngine {
     pub fn stats(&self) -> EngineStats {
         self.shared.lock().stats
     }
-
-    /// Empties the cache (the tables stay alive while results still hold them).
-    pub fn clear_cache(&self) {
-        self.shared.lock().cache.entries.clear();
-    }
 }
 
 impl Drop for TableEngine {

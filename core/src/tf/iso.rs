@@ -132,11 +132,6 @@ impl IsoTable {
     pub fn is_empty(&self) -> bool {
         self.entries.is_empty()
     }
-
-    /// The entries, consuming the table.
-    pub fn into_entries(self) -> Vec<IsoSurface> {
-        self.entries
-    }
 }
 
 fn validate(index: usize, e: &IsoSurface) -> Result<(), IsoError> {
