@@ -1,7 +1,7 @@
 //! Reading voxel data of a file's sample type into voltf's stored types, with size checks
 //! before any allocation and without an extra copy when the types already agree.
 
-use std::io::Read;
+use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
 
 use crate::{LoadError, Problem, Progress, VoxelData, VoxelType};
@@ -137,6 +137,51 @@ pub(crate) fn open_buffered(
         .map_err(|c| LoadError::new(path, c.into()))?;
     let file = std::fs::File::open(path).map_err(|e| LoadError::new(path, Problem::Io(e)))?;
     Ok(std::io::BufReader::with_capacity(READ_BUFFER_BYTES, file))
+}
+
+/// Where uncompressed voxel data starts after a header.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum DataStart {
+    /// This many bytes after the header.
+    Skip(u64),
+    /// The data is the last `expected` bytes of the file (MetaImage `HeaderSize = -1`, NRRD
+    /// `byte skip: -1`).
+    AtEnd,
+}
+
+/// Seeks `reader` (reading `path`) to `expected` bytes of uncompressed voxel data placed `at`
+/// after offset `start`, from where `remaining` bytes reach the end of the file; returns the
+/// bytes available from the data's start. A file too short for the data is `Truncated`.
+pub(crate) fn seek_uncompressed(
+    path: &Path,
+    reader: &mut impl Seek,
+    start: u64,
+    remaining: u64,
+    expected: u64,
+    at: DataStart,
+) -> Result<u64, LoadError> {
+    let skip = match at {
+        DataStart::Skip(skip) => skip,
+        DataStart::AtEnd => remaining.checked_sub(expected).ok_or_else(|| {
+            LoadError::new(
+                path,
+                Problem::Truncated {
+                    expected,
+                    found: remaining,
+                },
+            )
+        })?,
+    };
+    if skip > remaining {
+        return Err(LoadError::new(
+            path,
+            Problem::Truncated { expected, found: 0 },
+        ));
+    }
+    reader
+        .seek(SeekFrom::Start(start + skip))
+        .map_err(|e| LoadError::new(path, Problem::Io(e)))?;
+    Ok(remaining - skip)
 }
 
 /// Bytes read between progress updates and cancellation checks.

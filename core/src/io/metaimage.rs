@@ -7,10 +7,12 @@
 //! refuses truncated data and data the header does not account for.
 
 use std::fs::File;
-use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
 
-use crate::io::decode::{Backing, DataSpec, EarlyEnd, Endian, FileType, read_voxels};
+use crate::io::decode::{
+    Backing, DataSpec, DataStart, EarlyEnd, Endian, FileType, read_voxels, seek_uncompressed,
+};
 use crate::io::paths::{file_name, resolve_data_file};
 use crate::io::text::{next_line, read_text_voxels};
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
@@ -398,31 +400,12 @@ fn read_data(
         }
         return Ok(data);
     }
-    let skip = match header.data_offset {
-        Some(-1) => {
-            // The data is the last `expected` bytes of the file.
-            let Some(skip) = remaining.checked_sub(expected) else {
-                return Err(LoadError::new(
-                    path,
-                    Problem::Truncated {
-                        expected,
-                        found: remaining,
-                    },
-                ));
-            };
-            skip
-        }
-        Some(n) => n as u64,
-        None => 0,
+    let at = match header.data_offset {
+        Some(-1) => DataStart::AtEnd,
+        Some(n) => DataStart::Skip(n as u64),
+        None => DataStart::Skip(0),
     };
-    if skip > remaining {
-        return Err(LoadError::new(
-            path,
-            Problem::Truncated { expected, found: 0 },
-        ));
-    }
-    reader.seek(SeekFrom::Start(start + skip)).map_err(io_err)?;
-    let available = remaining - skip;
+    let available = seek_uncompressed(path, &mut reader, start, remaining, expected, at)?;
     if header.binary {
         read_voxels(path, reader, spec, Backing::Raw { available }, progress)
     } else {

@@ -13,10 +13,12 @@
 //! layout is then that of a 3D volume.
 
 use std::fs::File;
-use std::io::{BufRead, BufReader, Read, Seek, SeekFrom};
+use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
-use crate::io::decode::{Backing, DataSpec, EarlyEnd, Endian, FileType, read_voxels};
+use crate::io::decode::{
+    Backing, DataSpec, DataStart, EarlyEnd, Endian, FileType, read_voxels, seek_uncompressed,
+};
 use crate::io::paths::{file_name, resolve_data_file};
 use crate::io::text::{next_line, read_text_voxels};
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
@@ -524,29 +526,12 @@ fn read_data(
     let expected = spec.byte_len().unwrap_or(u64::MAX);
     match encoding {
         Encoding::Raw => {
-            let skip = if header.byte_skip == -1 {
-                // The data is the last `expected` bytes of the file.
-                let Some(skip) = remaining.checked_sub(expected) else {
-                    return Err(LoadError::new(
-                        path,
-                        Problem::Truncated {
-                            expected,
-                            found: remaining,
-                        },
-                    ));
-                };
-                skip
+            let at = if header.byte_skip == -1 {
+                DataStart::AtEnd
             } else {
-                header.byte_skip as u64
+                DataStart::Skip(header.byte_skip as u64)
             };
-            if skip > remaining {
-                return Err(LoadError::new(
-                    path,
-                    Problem::Truncated { expected, found: 0 },
-                ));
-            }
-            reader.seek(SeekFrom::Start(pos + skip)).map_err(io_err)?;
-            let available = remaining - skip;
+            let available = seek_uncompressed(path, &mut reader, pos, remaining, expected, at)?;
             read_voxels(path, reader, spec, Backing::Raw { available }, progress)
         }
         Encoding::Gzip => {
