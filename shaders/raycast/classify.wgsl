@@ -1,4 +1,4 @@
-// Volume ray casting, stage 3 of 5: classification — the 1D TF, the 2D TF and the
+// Volume ray casting, stage 3 of 6: classification — the 1D TF, the 2D TF and the
 // pre-integrated table as the shader reads them, opacity correction for the step, and the
 // iso-surface helpers of the table lookup (Engel & Ertl, EG 2002 STAR, §4, §6, §8).
 

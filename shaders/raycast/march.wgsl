@@ -1,4 +1,4 @@
-// Volume ray casting, stage 5 of 5 (after query.wgsl): marching — the ray through the clip box
+// Volume ray casting, stage 6 of 6: marching — the ray through the clip box
 // (front to back, early termination at OPAQUE_ENOUGH), the outline of the volume box, and
 // compositing: the back edges over the background, the volume over that, the front edges on
 // top; a query pipeline also feeds its query (query.wgsl) from the compositing loop.

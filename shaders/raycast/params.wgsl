@@ -1,7 +1,7 @@
-// Volume ray casting, stage 1 of 5: the parameters (uniform block, pipeline overrides,
-// bindings). The stages are joined in order — params, reconstruct, classify, shade, march —
-// after fullscreen.wgsl (voltf-render's `shaders::RAYCAST`); `raycast.rs` holds the Rust twin of
-// `Params`, checked field by field against this one by naga reflection in a test.
+// Volume ray casting, stage 1 of 6: the parameters (uniform block, pipeline overrides,
+// bindings). The stages are joined in order — params, reconstruct, classify, shade, query,
+// march — after fullscreen.wgsl (voltf-render's `shaders::RAYCAST`); `passes/raycast.rs` holds
+// the Rust twin of `Params`, checked field by field against this one by naga reflection in a test.
 //
 // Spaces: clip (wgpu NDC, depth in [0, 1]), world (the volume box centred at the origin, extents
 // dims × spacing), volume (texture coordinates, the box is [0, 1]³). The ray parameter t is a

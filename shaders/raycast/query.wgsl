@@ -1,4 +1,4 @@
-// Volume ray casting, between shade and march: the queries a pipeline may answer besides its
+// Volume ray casting, stage 5 of 6: the queries a pipeline may answer besides its
 // colour (its QUERY override; QUERY_NONE pipelines, every normal frame, compile them away).
 //
 // - The visibility histogram (Correa & Ma, "Visibility histograms and visibility-driven

@@ -1,4 +1,4 @@
-// Volume ray casting, stage 2 of 5: reconstruction — the scalar field between voxels
+// Volume ray casting, stage 2 of 6: reconstruction — the scalar field between voxels
 // (trilinear, or the tricubic B-spline from eight trilinear fetches), the pre-classified RGBA
 // volume, and the gradient (precomputed texture or central differences).
 

@@ -1,4 +1,4 @@
-// Volume ray casting, stage 4 of 5: shading — two-sided Blinn–Phong from the gradient
+// Volume ray casting, stage 4 of 6: shading — two-sided Blinn–Phong from the gradient
 // (Engel & Ertl, EG 2002 STAR, §2.4), the light volume's shadows and the ambient occlusion (§5.4).
 
 // The light a sample at p receives: x the directional light (its transmittance from the light
