@@ -6,6 +6,8 @@
 // samples the frame at ((framebuffer position − rect origin) / rect size), all in
 // physical pixels, with linear filtering, so a frame rendered at a lower resolution while the
 // user drags still fills the rect; outside the frame shows the background colour.
+//
+// imports: none
 
 struct Blit {
     // The rect's top-left corner in framebuffer pixels.

@@ -1,6 +1,8 @@
 // The full-screen triangle shared by every full-screen pass (ray casting, the viewport blit):
 // (−1, −1), (3, −1), (−1, 3) cover the whole viewport with one triangle. Joined in front of the
 // pass's own stages (voltf-render's `shaders` module).
+//
+// imports: none
 
 @vertex
 fn vs_main(@builtin(vertex_index) index: u32) -> @builtin(position) vec4<f32> {

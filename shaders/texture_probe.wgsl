@@ -1,6 +1,8 @@
 // Copies every texel of a 3D r32float texture into a storage buffer, so a test can check that
 // a volume uploaded as a 3D texture arrives on the GPU unchanged and in voltf's layout
 // (x fastest, then y, then z).
+//
+// imports: none
 
 @group(0) @binding(0) var volume: texture_3d<f32>;
 @group(0) @binding(1) var<storage, read_write> out_values: array<f32>;

@@ -1,6 +1,8 @@
 // Volume ray casting, stage 3 of 6: classification — the 1D TF, the 2D TF and the
 // pre-integrated table as the shader reads them, opacity correction for the step, and the
 // iso-surface helpers of the table lookup (Engel & Ertl, EG 2002 STAR, §4, §6, §8).
+//
+// imports: raycast/params.wgsl
 
 // Opacity correction: an opacity a per opacity unit distance becomes 1 − (1 − a)^exponent over
 // a step, exponent = step / unit distance (exactly 1 for a ≥ 1).

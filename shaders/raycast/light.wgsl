@@ -24,6 +24,8 @@
 // along 14 directions (the axes and the diagonals) over `ao_radius_world`, averaged, doubled
 // and capped at 1 — a point on a flat open surface, half of whose directions the material below
 // it blocks, is unoccluded; in a pit or a crease it is darker; in empty space it is 1.
+//
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl
 
 struct LightPass {
     // The light grid, texels per axis.

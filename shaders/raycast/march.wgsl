@@ -2,6 +2,8 @@
 // (front to back, early termination at OPAQUE_ENOUGH), the outline of the volume box, and
 // compositing: the back edges over the background, the volume over that, the front edges on
 // top; a query pipeline also feeds its query (query.wgsl) from the compositing loop.
+//
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/query.wgsl
 
 // Ray–box intersection with [lo, hi] (volume space): (t entry, t exit); empty when exit ≤ entry.
 fn ray_box(origin: vec3<f32>, inv: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>) -> vec2<f32> {

@@ -11,6 +11,8 @@
 // rgba32float are not filterable without an optional feature. r8unorm volumes may be filtered
 // by the sampler (sampler_filters_volume for trilinear, tricubic_uses_sampler for the
 // B-spline's fetches); the rgba16float gradient texture always is.
+//
+// imports: none
 
 struct Params {
     world_from_clip: mat4x4<f32>,

@@ -11,6 +11,8 @@
 // - The probe (one ray, the pass is 1×1 px): the first sample where the accumulated opacity
 //   reaches ½, else the sample that contributes most (largest α·T); its value, gradient
 //   magnitude, volume-space position and the accumulated opacity there.
+//
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl
 
 override QUERY: u32 = 0u;
 const QUERY_NONE: u32 = 0u;

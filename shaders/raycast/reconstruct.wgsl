@@ -1,6 +1,8 @@
 // Volume ray casting, stage 2 of 6: reconstruction — the scalar field between voxels
 // (trilinear, or the tricubic B-spline from eight trilinear fetches), the pre-classified RGBA
 // volume, and the gradient (precomputed texture or central differences).
+//
+// imports: raycast/params.wgsl
 
 // The volume's texels per axis at full resolution: the texture's, or the bricked volume's.
 fn volume_texels() -> vec3<f32> {

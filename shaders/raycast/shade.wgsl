@@ -1,5 +1,7 @@
 // Volume ray casting, stage 4 of 6: shading — two-sided Blinn–Phong from the gradient
 // (Engel & Ertl, EG 2002 STAR, §2.4), the light volume's shadows and the ambient occlusion (§5.4).
+//
+// imports: raycast/params.wgsl
 
 // The light a sample at p receives: x the directional light (its transmittance from the light
 // volume, weighted by the shadow strength), y the ambient light (the occlusion volume's

@@ -1,5 +1,7 @@
 //! The WGSL modules, joined at build time from the stage files in `shaders/` (`concat!` of
 //! `include_str!`s, so a module is one string in the binary and no file is read at run time).
+//! Each file names the files whose items it uses on an `// imports:` line; a CPU test checks
+//! that they are joined before it and that it uses nothing else.
 
 /// One shader module: its name, the files it is joined from (relative to `shaders/`, in
 /// order) and the joined source.

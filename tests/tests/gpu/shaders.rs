@@ -1,7 +1,8 @@
 //! Every WGSL module (the files of `shaders/` joined as voltf-render joins them) parses and
 //! validates with naga on the CPU, so a broken shader fails CI without a GPU; every file is in
-//! a module; and the Rust uniform structs have the WGSL structs' fields, offsets and sizes
-//! (naga's layouter).
+//! a module; every file says what it uses of the others (`// imports: a.wgsl, b.wgsl`, each
+//! joined before it), and uses nothing else; and the Rust uniform structs have the WGSL
+//! structs' fields, offsets and sizes (naga's layouter).
 
 #![allow(
     clippy::unwrap_used,
@@ -180,4 +181,147 @@ fn a_broken_shader_is_caught() {
         .is_err(),
     };
     assert!(invalid);
+}
+
+/// `text` without `//` comments.
+fn without_comments(text: &str) -> String {
+    text.lines()
+        .map(|l| l.find("//").map_or(l, |i| &l[..i]))
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+/// The identifiers of `text`.
+fn identifiers(text: &str) -> std::collections::HashSet<&str> {
+    text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+        .filter(|w| w.starts_with(|c: char| c.is_ascii_alphabetic() || c == '_'))
+        .collect()
+}
+
+/// The names a file declares at module scope: `fn`, `struct`, `const`, `override`, `alias` and
+/// `var` items, which start at the beginning of a line (after their attributes).
+fn declared(text: &str) -> std::collections::HashSet<String> {
+    let mut names = std::collections::HashSet::new();
+    for line in text.lines().filter(|l| !l.starts_with(char::is_whitespace)) {
+        let mut rest = line;
+        while let Some(after) = rest.strip_prefix('@') {
+            // An attribute: a name, maybe with arguments.
+            let end = after
+                .find(|c: char| c == '(' || c.is_whitespace())
+                .unwrap_or(after.len());
+            rest = &after[end..];
+            if rest.starts_with('(') {
+                rest = &rest[rest.find(')').map_or(rest.len(), |i| i + 1)..];
+            }
+            rest = rest.trim_start();
+        }
+        for keyword in ["fn ", "struct ", "const ", "override ", "alias ", "var "] {
+            if let Some(tail) = rest.strip_prefix(keyword) {
+                let tail = tail.trim_start();
+                names.insert(
+                    tail.chars()
+                        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                        .collect(),
+                );
+            }
+        }
+        if let Some(tail) = rest.strip_prefix("var<") {
+            let tail = tail[tail.find('>').map_or(tail.len(), |i| i + 1)..].trim_start();
+            names.insert(
+                tail.chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect(),
+            );
+        }
+    }
+    names
+}
+
+/// A file's `// imports: a.wgsl, b.wgsl` (or `none`) line.
+fn imports(file: &str, text: &str) -> Result<Vec<String>, String> {
+    let line = text
+        .lines()
+        .find_map(|l| l.strip_prefix("// imports:"))
+        .ok_or_else(|| format!("{file}: no `// imports:` line"))?;
+    let line = line.trim();
+    Ok(if line == "none" {
+        Vec::new()
+    } else {
+        line.split(',').map(|s| s.trim().to_owned()).collect()
+    })
+}
+
+#[test]
+fn every_shader_file_imports_what_it_uses_and_nothing_else() {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shaders");
+    let mut failures = Vec::new();
+    for module in ALL {
+        let texts: Vec<String> = module
+            .files
+            .iter()
+            .map(|f| std::fs::read_to_string(dir.join(f)).unwrap())
+            .collect();
+        let decls: Vec<_> = texts
+            .iter()
+            .map(|t| declared(&without_comments(t)))
+            .collect();
+        for (i, (file, text)) in module.files.iter().zip(&texts).enumerate() {
+            let listed = match imports(file, text) {
+                Ok(listed) => listed,
+                Err(e) => {
+                    failures.push(e);
+                    continue;
+                }
+            };
+            for import in &listed {
+                if !module.files[..i].contains(&import.as_str()) {
+                    failures.push(format!(
+                        "{}: {file} imports {import}, which the module does not join before it",
+                        module.name
+                    ));
+                }
+            }
+            let code = without_comments(text);
+            let used = identifiers(&code);
+            for (j, other) in module.files.iter().enumerate() {
+                if j == i {
+                    continue;
+                }
+                let mut needed: Vec<&String> = decls[j]
+                    .iter()
+                    .filter(|n| used.contains(n.as_str()) && !decls[i].contains(*n))
+                    .collect();
+                needed.sort();
+                let imported = listed.iter().any(|l| l == other);
+                if !needed.is_empty() && !imported {
+                    failures.push(format!(
+                        "{}: {file} uses {needed:?} of {other} without importing it",
+                        module.name
+                    ));
+                }
+                if needed.is_empty() && imported {
+                    failures.push(format!(
+                        "{}: {file} imports {other} but uses nothing of it",
+                        module.name
+                    ));
+                }
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+#[test]
+fn the_import_check_finds_a_missing_import() {
+    // A file that calls a function of another file it does not list: the check's own parts
+    // see the use and the declaration.
+    let lib = "fn helper() -> f32 { return 1.0; }\n@group(0) @binding(1) var<uniform> u: f32;";
+    let user = "// imports: none\nfn main_fn() -> f32 { return helper() + u; }";
+    let decls = declared(&without_comments(lib));
+    assert!(decls.contains("helper") && decls.contains("u"));
+    let code = without_comments(user);
+    let used = identifiers(&code);
+    assert!(used.contains("helper") && used.contains("u"));
+    assert_eq!(imports("user.wgsl", user).unwrap(), Vec::<String>::new());
+    assert!(imports("lib.wgsl", lib).is_err());
 }

@@ -328,7 +328,7 @@ fn export_view_and_check(harness: &mut Harness<'_, Workbench>) {
     harness.run_steps(2);
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("view.png");
-    harness.state_mut().export_path = path.to_string_lossy().into_owned();
+    harness.state_mut().exporter.path = path.to_string_lossy().into_owned();
     harness.state_mut().export_view(&ctx);
     let start = Instant::now();
     while harness.state().is_exporting() {

@@ -1,82 +1,97 @@
-//! Exports of the current view and tables, written in background jobs: the view is rendered
-//! on the window's own device from the viewport's uploaded volume ([`GpuContext`]).
+//! Exports of the current view and tables ([`Exporter`]), written in background jobs: the view
+//! is rendered on the window's own device from the viewport's uploaded volume
+//! ([`GpuContext`]).
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use anyhow::Context as _;
 use voltf_core::preint::{PreintTable, picture};
 use voltf_render::{GpuContext, JobGpu, RenderParams, SceneTables, SceneVolume};
 
-use super::Workbench;
 use crate::gui::job::{Job, JobState};
-use crate::gui::viewport::gpu_bridge::WindowGpu;
 
-impl Workbench {
-    /// The device a job renders on: the window's, else a headless one with the budget.
-    pub fn job_gpu(&self) -> JobGpu {
-        JobGpu {
-            window: self.gpu.as_ref().map(WindowGpu::current),
-            options: self.budget.options(),
+/// The exports: the path they write to and the background job writing one.
+pub struct Exporter {
+    /// The export path field (screenshot, table).
+    pub path: String,
+    job: Option<Job<String>>,
+}
+
+impl Default for Exporter {
+    fn default() -> Self {
+        Self {
+            path: "voltf-view.png".to_owned(),
+            job: None,
+        }
+    }
+}
+
+/// What an export of the view renders.
+pub struct ViewExport {
+    /// The device to render on.
+    pub gpu: JobGpu,
+    /// The volume drawn.
+    pub scene: SceneVolume,
+    /// The view's tables.
+    pub tables: SceneTables,
+    /// The view's frame.
+    pub params: RenderParams,
+}
+
+impl Exporter {
+    /// Whether an export is running.
+    pub fn is_busy(&self) -> bool {
+        self.job.is_some()
+    }
+
+    /// Renders `view` with read-back and writes it to the path as a PNG, in the background.
+    pub fn export_view(&mut self, ctx: &egui::Context, view: ViewExport) -> anyhow::Result<()> {
+        let path = PathBuf::from(self.path.trim());
+        self.spawn(ctx, move || {
+            export_screenshot(
+                &path,
+                &*view.gpu.context()?,
+                &view.scene,
+                &view.tables,
+                &view.params,
+            )?;
+            Ok(format!("view written to {}", path.display()))
+        })
+    }
+
+    /// Writes `table` to the path ([`export_table`]'s layouts), in the background.
+    pub fn export_table(
+        &mut self,
+        ctx: &egui::Context,
+        table: Arc<PreintTable>,
+    ) -> anyhow::Result<()> {
+        let path = PathBuf::from(self.path.trim());
+        self.spawn(ctx, move || {
+            export_table(&path, &table)?;
+            Ok(format!("table written to {}", path.display()))
+        })
+    }
+
+    /// The finished export's message, or why it failed; `None` while it runs or when none ran.
+    pub fn poll(&mut self) -> Option<anyhow::Result<String>> {
+        let job = self.job.as_ref()?;
+        match job.poll() {
+            JobState::Running => None,
+            JobState::Done(result) => {
+                self.job = None;
+                Some(result)
+            }
         }
     }
 
-    /// Writes the current view to the export path as a PNG, in the background.
-    pub fn export_view(&mut self, ctx: &egui::Context) {
-        let Some(loaded) = &self.loaded else {
-            return;
-        };
-        let report = self.viewport.report();
-        let technique = report
-            .technique
-            .unwrap_or_else(|| self.viewport.technique(self.doc.preset()));
-        let size = if report.size[0] > 0 {
-            report.size
-        } else {
-            [512, 512]
-        };
-        let Some(params) = self.scene.render_params(self.viewport.camera, size) else {
-            return;
-        };
-        let params = RenderParams {
-            technique,
-            ..params
-        };
-        let tables = self.scene.tables().clone();
-        let scene = loaded.scene.clone();
-        let gpu = self.job_gpu();
-        let path = PathBuf::from(self.export_path.trim());
-        self.spawn_export(ctx, move || {
-            export_screenshot(&path, &*gpu.context()?, &scene, &tables, &params)?;
-            Ok(format!("view written to {}", path.display()))
-        });
-    }
-
-    /// Runs `work` as the export job (its message or error shows when it is done).
-    pub(super) fn spawn_export(
+    fn spawn(
         &mut self,
         ctx: &egui::Context,
         work: impl FnOnce() -> anyhow::Result<String> + Send + 'static,
-    ) {
-        match Job::spawn("voltf-export", ctx, move |_| work()) {
-            Ok(job) => self.export_job = Some(job),
-            Err(e) => self.error = Some(format!("{e:#}")),
-        }
-    }
-
-    /// Whether an export is running.
-    pub fn is_exporting(&self) -> bool {
-        self.export_job.is_some()
-    }
-
-    pub(super) fn poll_export(&mut self) {
-        let Some(job) = &self.export_job else { return };
-        if let JobState::Done(result) = job.poll() {
-            self.export_job = None;
-            match result {
-                Ok(message) => self.toast(message),
-                Err(e) => self.error = Some(format!("export: {e:#}")),
-            }
-        }
+    ) -> anyhow::Result<()> {
+        self.job = Some(Job::spawn("voltf-export", ctx, move |_| work())?);
+        Ok(())
     }
 }
 

@@ -1,12 +1,14 @@
 //! The workbench's menu bar: File (open, recent, samples, presets, dialogs), Edit, Export and
 //! View menus, the native file dialogs' results, and the quit confirmation.
 
-use std::path::PathBuf;
+use voltf_render::{JobGpu, RenderParams};
 
+use super::export::ViewExport;
 use super::{Quit, SAMPLES, Workbench, compare};
 use crate::gui::dock::{Dock, Pane};
 use crate::gui::file_dialog::Purpose;
 use crate::gui::panels::preset_files::FileAction;
+use crate::gui::viewport::gpu_bridge::WindowGpu;
 
 impl Workbench {
     pub(super) fn menu_ui(&mut self, ui: &mut egui::Ui) {
@@ -152,15 +154,68 @@ impl Workbench {
                     .files
                     .run(&mut self.doc, FileAction::Save, &path, None);
             }
-            Purpose::ExportPath => self.export_path = path.to_string_lossy().into_owned(),
+            Purpose::ExportPath => self.exporter.path = path.to_string_lossy().into_owned(),
+        }
+    }
+
+    /// The device a job renders on: the window's, else a headless one with the budget.
+    pub fn job_gpu(&self) -> JobGpu {
+        JobGpu {
+            window: self.gpu.as_ref().map(WindowGpu::current),
+            options: self.budget.options(),
+        }
+    }
+
+    /// Writes the current view to the export path as a PNG, in the background.
+    pub fn export_view(&mut self, ctx: &egui::Context) {
+        let Some(loaded) = &self.loaded else {
+            return;
+        };
+        let report = self.viewport.report();
+        let technique = report
+            .technique
+            .unwrap_or_else(|| self.viewport.technique(self.doc.preset()));
+        let size = if report.size[0] > 0 {
+            report.size
+        } else {
+            [512, 512]
+        };
+        let Some(params) = self.scene.render_params(self.viewport.camera, size) else {
+            return;
+        };
+        let view = ViewExport {
+            gpu: self.job_gpu(),
+            scene: loaded.scene.clone(),
+            tables: self.scene.tables().clone(),
+            params: RenderParams {
+                technique,
+                ..params
+            },
+        };
+        if let Err(e) = self.exporter.export_view(ctx, view) {
+            self.error = Some(format!("{e:#}"));
+        }
+    }
+
+    /// Whether an export is running.
+    pub fn is_exporting(&self) -> bool {
+        self.exporter.is_busy()
+    }
+
+    /// Shows a finished export's message or error.
+    pub(super) fn poll_export(&mut self) {
+        match self.exporter.poll() {
+            Some(Ok(message)) => self.toast(message),
+            Some(Err(e)) => self.error = Some(format!("export: {e:#}")),
+            None => {}
         }
     }
 
     pub(super) fn export_menu_ui(&mut self, ui: &mut egui::Ui) {
         ui.label("Export to:");
-        ui.add(egui::TextEdit::singleline(&mut self.export_path).desired_width(260.0))
+        ui.add(egui::TextEdit::singleline(&mut self.exporter.path).desired_width(260.0))
             .on_hover_text("File path for the exports below (written atomically)");
-        let busy = self.export_job.is_some();
+        let busy = self.exporter.is_busy();
         let have_volume = self.loaded.is_some();
         if ui
             .add_enabled(
@@ -186,11 +241,9 @@ impl Workbench {
             .clicked()
             && let Some(table) = table
         {
-            let path = PathBuf::from(self.export_path.trim());
-            self.spawn_export(ui.ctx(), move || {
-                super::export::export_table(&path, &table.value)?;
-                Ok(format!("table written to {}", path.display()))
-            });
+            if let Err(e) = self.exporter.export_table(ui.ctx(), table.value) {
+                self.error = Some(format!("{e:#}"));
+            }
             ui.close();
         }
     }

@@ -19,6 +19,7 @@ use std::time::{Duration, Instant};
 use super::viewport::gpu_bridge::WindowGpu;
 
 use budget::Budget;
+use export::Exporter;
 use session::Session;
 use voltf_render::{Scene, TableState};
 
@@ -106,15 +107,14 @@ pub struct Workbench {
     pub restore_offer: Option<Session>,
     /// Where quitting stands (the question is asked with unsaved preset changes).
     pub quit: Quit,
-    /// The export path field (screenshot, table).
-    pub export_path: String,
+    /// The exports (their path and job).
+    pub exporter: Exporter,
     /// Native file dialogs (answered on a later frame).
     pub dialogs: FileDialogs,
     pending_restore: Option<Session>,
     /// The preset as the viewport's window/level drag found it.
     window_level_base: Option<voltf_core::preset::Preset>,
     last_autosave: Option<(Instant, Session)>,
-    export_job: Option<Job<String>>,
     job: Option<Job<Loaded>>,
     /// The full-resolution histograms of a stand-in's image, streamed
     /// ([`Loaded::stand_in`]).
@@ -149,12 +149,11 @@ impl Default for Workbench {
             session_path: None,
             restore_offer: None,
             quit: Quit::Running,
-            export_path: "voltf-view.png".to_owned(),
+            exporter: Exporter::default(),
             dialogs: FileDialogs::default(),
             pending_restore: None,
             window_level_base: None,
             last_autosave: None,
-            export_job: None,
             job: None,
             stats_job: None,
             histogram_2d_image: histogram_2d::HistogramImage::default(),
