@@ -64,7 +64,7 @@ fn after_a_crash_the_next_start_restores_volume_preset_and_camera() {
     // (no clean exit).
     let mut first = harness();
     first.state_mut().start_session(Some(path.clone()));
-    assert!(first.state().restore_offer.is_none());
+    assert!(first.state().session.offer().is_none());
     let ctx = first.ctx.clone();
     first.state_mut().open(&ctx, "sample:hydrogen?size=20");
     wait_loaded(&mut first);
@@ -94,7 +94,7 @@ fn after_a_crash_the_next_start_restores_volume_preset_and_camera() {
     // Second run: the offer appears; restoring brings everything back.
     let mut second = harness();
     second.state_mut().start_session(Some(path.clone()));
-    assert!(second.state().restore_offer.is_some());
+    assert!(second.state().session.offer().is_some());
     assert_eq!(second.state().dock, dock);
     second.run_steps(2);
     second.get_by_label("Restore").click();
@@ -192,7 +192,7 @@ fn a_clean_exit_offers_nothing() {
     drop(first);
     let mut second = harness();
     second.state_mut().start_session(Some(path));
-    assert!(second.state().restore_offer.is_none());
+    assert!(second.state().session.offer().is_none());
     assert_eq!(second.state().recent, vec!["sample:phantom?size=16"]);
 }
 

@@ -126,10 +126,7 @@ impl Workbench {
             self.loaded = Some(loaded);
             return;
         }
-        let restore = self
-            .pending_restore
-            .take()
-            .filter(|r| r.volume.as_deref() == Some(loaded.source.as_str()));
+        let restore = self.session.take_pending_for(&loaded.source);
         if let Some(restore) = &restore {
             if let Some(preset) = restore.preset() {
                 if restore.preset_dirty {

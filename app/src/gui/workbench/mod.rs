@@ -12,15 +12,15 @@ mod panes;
 pub mod probe_link;
 mod restore;
 pub mod session;
+pub mod session_keeper;
 
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use super::viewport::gpu_bridge::WindowGpu;
 
 use budget::Budget;
 use export::Exporter;
-use session::Session;
+use session_keeper::SessionKeeper;
 use voltf_render::{Scene, TableState};
 
 use super::dock::Dock;
@@ -44,8 +44,6 @@ const GRADIENT_BINS: usize = 128;
 const TOAST_DURATION: Duration = Duration::from_secs(6);
 /// Recent volumes kept in the File menu.
 const MAX_RECENT: usize = 8;
-/// How often the session is autosaved (when it changed).
-const AUTOSAVE_INTERVAL: Duration = Duration::from_secs(2);
 
 /// The built-in samples the menu offers.
 pub const SAMPLES: [&str; 3] = [
@@ -101,20 +99,16 @@ pub struct Workbench {
     pub recent: Vec<String>,
     /// Short messages for the status line.
     pub toasts: Vec<(String, Instant)>,
-    /// Where the session is autosaved; `None` disables the session.
-    pub session_path: Option<PathBuf>,
-    /// A crashed session the user may restore (shown as a dialog).
-    pub restore_offer: Option<Session>,
+    /// The session file: its autosave and the restore of a crashed one.
+    pub session: SessionKeeper,
     /// Where quitting stands (the question is asked with unsaved preset changes).
     pub quit: Quit,
     /// The exports (their path and job).
     pub exporter: Exporter,
     /// Native file dialogs (answered on a later frame).
     pub dialogs: FileDialogs,
-    pending_restore: Option<Session>,
     /// The preset as the viewport's window/level drag found it.
     window_level_base: Option<voltf_core::preset::Preset>,
-    last_autosave: Option<(Instant, Session)>,
     job: Option<Job<Loaded>>,
     /// The full-resolution histograms of a stand-in's image, streamed
     /// ([`Loaded::stand_in`]).
@@ -146,14 +140,11 @@ impl Default for Workbench {
             library: Library::default(),
             recent: Vec::new(),
             toasts: Vec::new(),
-            session_path: None,
-            restore_offer: None,
+            session: SessionKeeper::default(),
             quit: Quit::Running,
             exporter: Exporter::default(),
             dialogs: FileDialogs::default(),
-            pending_restore: None,
             window_level_base: None,
-            last_autosave: None,
             job: None,
             stats_job: None,
             histogram_2d_image: histogram_2d::HistogramImage::default(),
