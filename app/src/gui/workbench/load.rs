@@ -1,38 +1,21 @@
-//! Opening a volume: the background job that reads it and computes both histograms, and
-//! installing the result (a fresh document, scene and camera).
+//! Opening a volume in the workbench: the [`Loader`](super::loader::Loader)'s job started, its
+//! result installed (a fresh document, scene and camera), and the GPU budget it opens under.
 
-use std::sync::Arc;
-
-use anyhow::Context as _;
-use voltf_core::histogram::boundary::boundary_stats;
-use voltf_core::histogram::{histogram_1d, histogram_2d};
-use voltf_core::io::LoadOptions;
-use voltf_render::SceneVolume;
-
-use super::{GRADIENT_BINS, MAX_RECENT, VALUE_BINS, Workbench};
-use crate::gui::document::{Document, default_preset};
-use crate::gui::job::{Job, JobContext, JobState};
-use crate::gui::loaded::Loaded;
 use voltf_render::Scene;
+
+use super::{MAX_RECENT, Workbench};
+use crate::gui::document::{Document, default_preset};
+use crate::gui::loaded::Loaded;
 
 impl Workbench {
     /// Starts loading `source` (path, DICOM folder or `sample:…`) in the background.
     pub fn open(&mut self, ctx: &egui::Context, source: &str) {
         source.clone_into(&mut self.volume_text);
-        if let Some(old) = self.job.take() {
-            old.cancel();
-        }
-        if let Some(old) = self.stats_job.take() {
-            old.cancel();
-        }
-        self.stats_wanted = None;
-        let source = source.to_owned();
-        let max_texture_bytes = self.budget.max_texture_bytes();
-        match Job::spawn("voltf-load", ctx, move |job| {
-            load_with_histograms(&source, max_texture_bytes, job)
-        }) {
-            Ok(job) => self.job = Some(job),
-            Err(e) => self.error = Some(format!("{e:#}")),
+        if let Err(e) = self
+            .loader
+            .open(ctx, source, self.budget.max_texture_bytes())
+        {
+            self.error = Some(format!("{e:#}"));
         }
     }
 
@@ -60,58 +43,16 @@ impl Workbench {
     pub(super) fn poll_stats_job(&mut self, ctx: &egui::Context) {
         let report = self.viewport.report();
         let drawn = report.frames > 0 || report.error.is_some() || self.gpu.is_none();
-        if drawn && let Some(source) = self.stats_wanted.take() {
-            let spawned = Job::spawn("voltf-stats", ctx, move |job| {
-                full_resolution_histograms(&source, job)
-            });
-            self.stats_job = spawned.ok();
-        }
-        let (Some(job), Some(loaded)) = (&self.stats_job, &mut self.loaded) else {
-            return;
-        };
-        if !loaded.stand_in {
-            return;
-        }
-        match job.poll() {
-            JobState::Running => {}
-            JobState::Done(result) => {
-                self.stats_job = None;
-                match result {
-                    Ok(Some((source, streamed))) if source == loaded.source => {
-                        loaded.histogram_1d = streamed.one_d;
-                        loaded.histogram_2d = streamed.two_d;
-                        loaded.boundary = streamed.boundary;
-                        loaded.stand_in = false;
-                        if let Some(bricks) = &loaded.bricks
-                            && let Err(e) = bricks.set_ranges(streamed.brick_ranges)
-                        {
-                            self.error = Some(format!("{source}: {e}"));
-                        }
-                    }
-                    Ok(_) => {}
-                    Err(e) => self.error = Some(format!("full-resolution histograms: {e:#}")),
-                }
-            }
+        if let Some(error) = self.loader.poll_stats(ctx, drawn, self.loaded.as_mut()) {
+            self.error = Some(error);
         }
     }
 
     pub(super) fn poll_job(&mut self) {
-        let Some(job) = &self.job else { return };
-        match job.poll() {
-            JobState::Running => {}
-            JobState::Done(result) => {
-                self.job = None;
-                match result {
-                    Ok(loaded) => {
-                        // An image too large for the GPU budget opened on a coarse level: its
-                        // full-resolution histograms are streamed once its first frame is
-                        // drawn (the pass competes for the CPU with the first bricks).
-                        self.stats_wanted = loaded.stand_in.then(|| loaded.source.clone());
-                        self.install_loaded(loaded);
-                    }
-                    Err(e) => self.error = Some(format!("{e:#}")),
-                }
-            }
+        match self.loader.poll() {
+            Some(Ok(loaded)) => self.install_loaded(loaded),
+            Some(Err(e)) => self.error = Some(format!("{e:#}")),
+            None => {}
         }
     }
 
@@ -168,83 +109,4 @@ impl Workbench {
             self.open(ctx, &path.to_string_lossy());
         }
     }
-}
-
-/// The background part of opening a volume: read it (an OME-Zarr image larger than
-/// `max_texture_bytes` as a stand-in level and its bricks), then both histograms and the
-/// boundary statistics.
-fn load_with_histograms(
-    source: &str,
-    max_texture_bytes: u64,
-    job: &JobContext,
-) -> anyhow::Result<Loaded> {
-    job.set_stage("loading");
-    let bricked = crate::large_image::open_bricked(
-        source,
-        voltf_render::Bricking::WhenTooLarge,
-        max_texture_bytes,
-        false,
-        &job.progress,
-    )?;
-    let (volume, bricks) = match bricked {
-        Some((stand_in, image)) => (stand_in, Some(image)),
-        None => (
-            voltf_core::io::load(source, &LoadOptions::default(), &job.progress)?,
-            None,
-        ),
-    };
-    job.set_stage("1D histogram");
-    let histogram_1d = histogram_1d(&volume, VALUE_BINS, &job.progress).context("1D histogram")?;
-    job.set_stage("2D histogram");
-    let histogram_2d =
-        histogram_2d(&volume, VALUE_BINS, GRADIENT_BINS, &job.progress).context("2D histogram")?;
-    job.set_stage("boundary statistics");
-    let boundary =
-        boundary_stats(&volume, VALUE_BINS, &job.progress).context("boundary statistics")?;
-    let volume = Arc::new(volume);
-    let scene = match &bricks {
-        Some(image) => image.scene_volume(&volume),
-        None => SceneVolume::InMemory(Arc::clone(&volume)),
-    };
-    Ok(Loaded {
-        source: source.to_owned(),
-        volume,
-        scene,
-        histogram_1d,
-        histogram_2d,
-        boundary,
-        stand_in: bricks.is_some(),
-        bricks: bricks.map(|b| b.source),
-    })
-}
-
-/// The full-resolution histograms of an OME-Zarr image the loader opened on a stand-in (too
-/// large for the GPU budget), streamed slab by slab (`None` when stopped).
-fn full_resolution_histograms(
-    source: &str,
-    job: &JobContext,
-) -> anyhow::Result<Option<(String, voltf_core::histogram::streamed::StreamedHistograms)>> {
-    use voltf_core::io::zarr;
-    let parsed = zarr::Source::parse(source).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
-    if parsed.level.is_some() {
-        return Ok(None);
-    }
-    let image = zarr::open(&parsed).map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
-    let reader = image
-        .level_reader(0)
-        .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
-    job.set_stage("full-resolution histograms");
-    let streamed = match voltf_core::histogram::streamed::histograms(
-        &reader,
-        VALUE_BINS,
-        VALUE_BINS,
-        GRADIENT_BINS,
-        &job.progress,
-    ) {
-        Ok(streamed) => streamed,
-        // Stopped: the stand-in's histograms stay.
-        Err(voltf_core::histogram::streamed::StreamError::Cancelled(_)) => return Ok(None),
-        Err(e) => anyhow::bail!("{source}: {e}"),
-    };
-    Ok(Some((source.to_owned(), streamed)))
 }

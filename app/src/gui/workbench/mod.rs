@@ -7,6 +7,7 @@ pub mod compare;
 pub mod compare_tables;
 pub mod export;
 mod load;
+pub mod loader;
 mod menu;
 mod panes;
 pub mod probe_link;
@@ -20,6 +21,7 @@ use super::viewport::gpu_bridge::WindowGpu;
 
 use budget::Budget;
 use export::Exporter;
+use loader::Loader;
 use session_keeper::SessionKeeper;
 use voltf_render::{Scene, TableState};
 
@@ -27,7 +29,6 @@ use super::dock::Dock;
 use super::document::Document;
 use super::editors::Editors;
 use super::file_dialog::FileDialogs;
-use super::job::Job;
 use super::library::Library;
 use super::loaded::Loaded;
 use super::panels::histogram_2d;
@@ -36,10 +37,6 @@ use super::viewport::Viewport;
 /// Fraction of the voxels "zoom to data" keeps in view.
 const ZOOM_FRACTION: f64 = 0.99;
 
-/// Histogram bins along the value axis.
-const VALUE_BINS: usize = 256;
-/// Histogram bins along the gradient-magnitude axis.
-const GRADIENT_BINS: usize = 128;
 /// How long a toast stays in the status line.
 const TOAST_DURATION: Duration = Duration::from_secs(6);
 /// Recent volumes kept in the File menu.
@@ -109,13 +106,9 @@ pub struct Workbench {
     pub dialogs: FileDialogs,
     /// The preset as the viewport's window/level drag found it.
     window_level_base: Option<voltf_core::preset::Preset>,
-    job: Option<Job<Loaded>>,
-    /// The full-resolution histograms of a stand-in's image, streamed
-    /// ([`Loaded::stand_in`]).
-    stats_job: Option<Job<Option<(String, voltf_core::histogram::streamed::StreamedHistograms)>>>,
+    /// Opening volumes: the load and a stand-in's streamed statistics.
+    loader: Loader,
     histogram_2d_image: histogram_2d::HistogramImage,
-    /// A stand-in's source whose full-resolution histograms start after its first frame.
-    stats_wanted: Option<String>,
     /// The GPU memory budget volumes are opened and uploaded with.
     pub budget: Budget,
     /// The next load reopens the same volume (a new budget): keep the document and camera.
@@ -145,10 +138,8 @@ impl Default for Workbench {
             exporter: Exporter::default(),
             dialogs: FileDialogs::default(),
             window_level_base: None,
-            job: None,
-            stats_job: None,
+            loader: Loader::default(),
             histogram_2d_image: histogram_2d::HistogramImage::default(),
-            stats_wanted: None,
             budget: Budget::default(),
             reload_keeps_view: false,
         }
@@ -158,7 +149,7 @@ impl Default for Workbench {
 impl Workbench {
     /// Whether a load is in progress.
     pub fn is_busy(&self) -> bool {
-        self.job.is_some()
+        self.loader.is_busy()
     }
 
     /// Adds a message to the status line.
@@ -188,7 +179,7 @@ impl Workbench {
             self.dock = dock;
         });
 
-        if self.job.is_some() {
+        if self.loader.is_busy() {
             ui.ctx().request_repaint_after(Duration::from_millis(50));
         }
         self.toasts.retain(|(_, at)| at.elapsed() < TOAST_DURATION);
@@ -285,7 +276,7 @@ impl Workbench {
 
     fn status_ui(&mut self, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
-            if let Some(job) = &self.job {
+            if let Some(job) = self.loader.job() {
                 ui.label(job.stage());
                 ui.add(
                     egui::ProgressBar::new(job.fraction())
@@ -299,7 +290,7 @@ impl Workbench {
                 ui.colored_label(ui.visuals().error_fg_color, error);
             } else if let Some(loaded) = &self.loaded {
                 ui.label(format!("Loaded {}", loaded.source));
-                if let Some(job) = &self.stats_job {
+                if let Some(job) = self.loader.stats_job() {
                     ui.separator();
                     ui.label(job.stage()).on_hover_text(
                         "The histograms shown are the coarse stand-in level's until the full \
