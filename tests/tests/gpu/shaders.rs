@@ -1,8 +1,9 @@
 //! Every WGSL module (the files of `shaders/` joined as voltf-render joins them) parses and
 //! validates with naga on the CPU, so a broken shader fails CI without a GPU; every file is in
 //! a module; every file says what it uses of the others (`// imports: a.wgsl, b.wgsl`, each
-//! joined before it), and uses nothing else; and the Rust uniform structs have the WGSL
-//! structs' fields, offsets and sizes (naga's layouter).
+//! joined before it), and uses nothing else; the Rust bind group layouts have the WGSL's
+//! bindings (group, index and kind); and the Rust uniform structs have the WGSL structs'
+//! fields, offsets and sizes (naga's layouter).
 
 #![allow(
     clippy::unwrap_used,
@@ -324,4 +325,132 @@ fn the_import_check_finds_a_missing_import() {
     assert!(used.contains("helper") && used.contains("u"));
     assert_eq!(imports("user.wgsl", user).unwrap(), Vec::<String>::new());
     assert!(imports("lib.wgsl", lib).is_err());
+}
+
+/// What a WGSL global at a binding is, in words.
+fn wgsl_kind(module: &naga::Module, var: &naga::GlobalVariable) -> String {
+    match var.space {
+        naga::AddressSpace::Uniform => "uniform".to_owned(),
+        naga::AddressSpace::Storage { access } => {
+            if access.contains(naga::StorageAccess::STORE) {
+                "storage read_write".to_owned()
+            } else {
+                "storage read".to_owned()
+            }
+        }
+        naga::AddressSpace::Handle => match &module.types[var.ty].inner {
+            naga::TypeInner::Image {
+                dim,
+                class: naga::ImageClass::Sampled { kind, .. },
+                ..
+            } => format!("texture {dim:?} {kind:?}"),
+            naga::TypeInner::Sampler { .. } => "sampler".to_owned(),
+            other => format!("{other:?}"),
+        },
+        other => format!("{other:?}"),
+    }
+}
+
+/// What a Rust layout entry binds, in the words of [`wgsl_kind`].
+fn entry_kind(entry: &wgpu::BindGroupLayoutEntry) -> String {
+    match entry.ty {
+        wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Uniform,
+            ..
+        } => "uniform".to_owned(),
+        wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only },
+            ..
+        } => if read_only {
+            "storage read"
+        } else {
+            "storage read_write"
+        }
+        .to_owned(),
+        wgpu::BindingType::Texture {
+            sample_type,
+            view_dimension,
+            ..
+        } => {
+            let dim = match view_dimension {
+                wgpu::TextureViewDimension::D2 => "D2",
+                wgpu::TextureViewDimension::D3 => "D3",
+                other => return format!("{other:?}"),
+            };
+            let kind = match sample_type {
+                wgpu::TextureSampleType::Float { .. } => "Float",
+                wgpu::TextureSampleType::Uint => "Uint",
+                wgpu::TextureSampleType::Sint => "Sint",
+                wgpu::TextureSampleType::Depth => "Depth",
+            };
+            format!("texture {dim} {kind}")
+        }
+        wgpu::BindingType::Sampler(_) => "sampler".to_owned(),
+        other => format!("{other:?}"),
+    }
+}
+
+/// The differences between `module`'s bindings in `group` and `entries`.
+fn binding_differences(
+    name: &str,
+    source: &str,
+    group: u32,
+    entries: &[wgpu::BindGroupLayoutEntry],
+) -> Vec<String> {
+    let module = naga::front::wgsl::parse_str(source).unwrap();
+    let mut wgsl: Vec<(u32, String)> = module
+        .global_variables
+        .iter()
+        .filter_map(|(_, v)| {
+            let b = v.binding.as_ref()?;
+            (b.group == group).then(|| (b.binding, wgsl_kind(&module, v)))
+        })
+        .collect();
+    wgsl.sort();
+    let mut rust: Vec<(u32, String)> = entries.iter().map(|e| (e.binding, entry_kind(e))).collect();
+    rust.sort();
+    let mut differences = Vec::new();
+    for w in &wgsl {
+        if !rust.contains(w) {
+            differences.push(format!(
+                "{name} group {group}: WGSL binds {w:?}, Rust does not"
+            ));
+        }
+    }
+    for r in &rust {
+        if !wgsl.contains(r) {
+            differences.push(format!(
+                "{name} group {group}: Rust binds {r:?}, WGSL does not"
+            ));
+        }
+    }
+    differences
+}
+
+#[test]
+fn the_bind_group_layouts_match_the_shaders_bindings() {
+    use voltf_render::passes::{blit, light_volume, raycast};
+    let mut differences = Vec::new();
+    for filterable in [false, true] {
+        let frame = raycast::layout_entries(filterable);
+        differences.extend(binding_differences("raycast", RAYCAST.source, 0, &frame));
+        differences.extend(binding_differences("light", LIGHT.source, 0, &frame));
+    }
+    differences.extend(binding_differences(
+        "light",
+        LIGHT.source,
+        1,
+        &light_volume::pass_layout_entries(),
+    ));
+    differences.extend(binding_differences(
+        "blit",
+        BLIT.source,
+        0,
+        &blit::layout_entries(),
+    ));
+    assert!(differences.is_empty(), "{}", differences.join("\n"));
+    // And the comparison sees a difference: the blit's layout against the ray caster's.
+    assert!(
+        !binding_differences("blit", BLIT.source, 0, &raycast::layout_entries(true)).is_empty()
+    );
 }

@@ -186,35 +186,10 @@ impl Lighting {
         device: &wgpu::Device,
         frame_layout: &wgpu::BindGroupLayout,
     ) -> Result<Self, RenderError> {
-        let storage = |binding| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: false },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
         let made = captured(device, || {
             let pass_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
                 label: Some("light pass"),
-                entries: &[
-                    wgpu::BindGroupLayoutEntry {
-                        binding: 0,
-                        visibility: wgpu::ShaderStages::COMPUTE,
-                        ty: wgpu::BindingType::Buffer {
-                            ty: wgpu::BufferBindingType::Uniform,
-                            has_dynamic_offset: true,
-                            min_binding_size: wgpu::BufferSize::new(
-                                size_of::<LightPassUniforms>() as u64
-                            ),
-                        },
-                        count: None,
-                    },
-                    storage(1),
-                    storage(2),
-                ],
+                entries: &pass_layout_entries(),
             });
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("light"),
@@ -573,4 +548,34 @@ fn grid_buffer(
         })
     })
     .map_err(|e| RenderError::Params(format!("the {label} could not be made: {e}")))
+}
+
+/// The light passes' own bind group layout (group 1; group 0 is the ray caster's): the pass
+/// uniforms at a dynamic offset, the light grid and the occlusion grid. A CPU test compares it
+/// with the WGSL's bindings.
+pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 3] {
+    let storage = |binding| wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer {
+            ty: wgpu::BufferBindingType::Storage { read_only: false },
+            has_dynamic_offset: false,
+            min_binding_size: None,
+        },
+        count: None,
+    };
+    [
+        wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: true,
+                min_binding_size: wgpu::BufferSize::new(size_of::<LightPassUniforms>() as u64),
+            },
+            count: None,
+        },
+        storage(1),
+        storage(2),
+    ]
 }
