@@ -1,5 +1,5 @@
-//! What the subcommands share: the one-line stderr note, preset loading with its notes, the
-//! preset-format parser, the pre-integrated table of a preset and the stdout result line.
+//! What the subcommands share: the one-line stderr note, the preset-format parser, the
+//! pre-integrated table of a preset and the stdout result line.
 
 /// Parses a `--from`/`--to` preset format name.
 pub fn parse_preset_format(name: &str) -> Result<voltf_core::preset::PresetFormat, String> {
@@ -37,20 +37,6 @@ pub fn preintegrate_preset(
     use anyhow::Context as _;
     voltf_core::preint::preintegrate_tf(tf, iso, params, progress)
         .with_context(|| format!("{}: cannot pre-integrate preset {name:?}", path.display()))
-}
-
-/// Reads preset `name` (or the first) from `path`, printing one note per thing the reader
-/// dropped.
-pub fn load_preset(
-    path: &std::path::Path,
-    format: Option<voltf_core::preset::PresetFormat>,
-    name: Option<&str>,
-) -> anyhow::Result<voltf_core::preset::Imported> {
-    let imported = voltf_core::preset::files::load(path, format, name)?;
-    for dropped in &imported.dropped {
-        note(path, &format!("(import) {dropped}"));
-    }
-    Ok(imported)
 }
 
 /// Prints one line of output on stdout (the CLI's results go there, errors to stderr).

@@ -10,6 +10,7 @@ pub mod histogram;
 pub mod info;
 pub mod preintegrate;
 pub mod preset;
+mod preset_args;
 pub mod render;
 mod render_query;
 pub mod suggest;

@@ -12,26 +12,17 @@ const TIMED_FOR: std::time::Duration = std::time::Duration::from_millis(500);
 use anyhow::Context as _;
 use voltf_core::Progress;
 use voltf_core::preint::{self, PreintParams, PreintegrationMode};
-use voltf_core::preset::{Positions, Preset, PresetFormat};
+use voltf_core::preset::{Positions, Preset};
 
 use super::common::{self, print_line};
+use super::preset_args::PresetSource;
 
 /// Arguments of `voltf preintegrate`.
 #[derive(Debug, clap::Args)]
 #[command(after_long_help = OUTPUT_HELP)]
 pub struct PreintegrateArgs {
-    /// Preset file: native voltf JSON or any format `preset` reads.
-    #[arg(long)]
-    preset: PathBuf,
-
-    /// Input format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
-    /// default by extension, and for `.json` by content.
-    #[arg(long, value_parser = common::parse_preset_format)]
-    from: Option<PresetFormat>,
-
-    /// Which preset of a file that holds several (default: the first).
-    #[arg(long)]
-    name: Option<String>,
+    #[command(flatten)]
+    preset: PresetSource,
 
     /// Table size N (N × N entries); default the preset's `render.preintegration.size`.
     #[arg(long, value_parser = clap::value_parser!(u32).range(2..=4096))]
@@ -125,14 +116,14 @@ fn table_range(args: &PreintegrateArgs, preset: &Preset) -> anyhow::Result<[f64;
             let Some(span) = preset.tf1d.node_span() else {
                 anyhow::bail!(
                     "{}: the preset has no value_range and its TF no nodes; pass --range LO HI",
-                    args.preset.display()
+                    args.preset.path().display()
                 );
             };
             anyhow::ensure!(
                 span[0] < span[1],
                 "{}: the preset has no value_range and its TF nodes span only {}; pass --range \
                  LO HI",
-                args.preset.display(),
+                args.preset.path().display(),
                 span[0]
             );
             span
@@ -152,7 +143,7 @@ fn table_range(args: &PreintegrateArgs, preset: &Preset) -> anyhow::Result<[f64;
 
 /// Computes the table and writes it.
 pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
-    let imported = common::load_preset(&args.preset, args.from, args.name.as_deref())?;
+    let imported = args.preset.load()?;
     let range = table_range(args, &imported.preset)?;
     let preset = imported.preset.resolved(range);
     let size = args
@@ -176,7 +167,7 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
     rayon::broadcast(|_| ());
     let compute = || {
         common::preintegrate_preset(
-            &args.preset,
+            args.preset.path(),
             &preset.name,
             &preset.tf1d,
             iso,
@@ -215,7 +206,7 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
                 "left as computed; --clamp clamps them"
             };
             common::note(
-                &args.preset,
+                args.preset.path(),
                 &format!(
                     "fast pre-integration: {} of {} entries bleed (colour > α on some channel), \
                      {action}",
@@ -226,7 +217,7 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
         }
         PreintegrationMode::Exact if args.clamp => {
             common::note(
-                &args.preset,
+                args.preset.path(),
                 "--clamp has no effect in exact mode (colour never exceeds α)",
             );
         }
@@ -250,7 +241,7 @@ pub fn run(args: &PreintegrateArgs) -> anyhow::Result<()> {
 
     if args.time {
         common::note(
-            &args.preset,
+            args.preset.path(),
             &format!(
                 "{runs} runs; the first, in fresh memory, took {:.2} ms; stdout has the \
                  fastest",

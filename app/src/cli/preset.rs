@@ -7,6 +7,7 @@ use anyhow::Context as _;
 use voltf_core::preset::{self, Imported, PresetFormat};
 
 use super::common::{self, print_line};
+use super::preset_args::{FromArg, PresetChoice};
 
 /// Arguments of `voltf preset`.
 #[derive(Debug, clap::Args)]
@@ -60,31 +61,19 @@ enum PresetCommand {
 /// The largest `preset lut --size`.
 const MAX_LUT_SIZE: u32 = 1 << 16;
 
-/// `--from FMT`.
-#[derive(Debug, clap::Args)]
-struct FromArg {
-    /// Input format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
-    /// default by extension, and for `.json` by content.
-    #[arg(long, value_parser = common::parse_preset_format)]
-    from: Option<PresetFormat>,
-}
-
 /// A preset file, its format and which preset in it.
 #[derive(Debug, clap::Args)]
 pub struct PresetInput {
     /// Preset file.
     file: PathBuf,
     #[command(flatten)]
-    from: FromArg,
-    /// Which preset of a file that holds several (default: the first).
-    #[arg(long)]
-    name: Option<String>,
+    choice: PresetChoice,
 }
 
 impl PresetInput {
     /// Reads the selected preset, printing what the reader dropped as notes on stderr.
     pub fn load(&self) -> anyhow::Result<Imported> {
-        common::load_preset(&self.file, self.from.from, self.name.as_deref())
+        self.choice.load(&self.file)
     }
 }
 

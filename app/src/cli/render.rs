@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use voltf_core::preset::{Light, PresetFormat};
+use voltf_core::preset::Light;
 use voltf_core::{Progress, Volume};
 use voltf_render::device::AdapterPreference;
 use voltf_render::volume::texture::DEFAULT_MAX_TEXTURE_BYTES;
@@ -17,26 +17,23 @@ use voltf_render::{
 };
 
 use super::common::{self, print_line};
+use super::preset_args::PresetSource;
 use super::volume_args::VolumeArgs;
 
 /// Arguments of `voltf render`.
 #[derive(Debug, clap::Args)]
+// `--from`'s help says "preset format" (beside VOLUME, "input" would be ambiguous): the one
+// help line that differs from `preintegrate`'s. No trailing period, as clap shows a doc comment.
+#[command(mut_arg("from", |arg| arg.help(
+    "Preset format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt); \
+     default by extension, and for `.json` by content"
+)))]
 pub struct RenderArgs {
     #[command(flatten)]
     volume: VolumeArgs,
 
-    /// Preset file: native voltf JSON or any format `preset` reads.
-    #[arg(long)]
-    preset: PathBuf,
-
-    /// Preset format (native, paraview, slicer-xml, slicer-vp-json, voreen, inviwo, tuvok-1dt);
-    /// default by extension, and for `.json` by content.
-    #[arg(long, value_parser = common::parse_preset_format)]
-    from: Option<PresetFormat>,
-
-    /// Which preset of a file that holds several (default: the first).
-    #[arg(long)]
-    name: Option<String>,
+    #[command(flatten)]
+    preset: PresetSource,
 
     /// Classification: pre, post, preintegrated, tf2d (the preset's 2D TF over value ×
     /// gradient magnitude), iso (the preset's iso-surfaces alone), or an intensity projection:
@@ -423,7 +420,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         None => SceneVolume::InMemory(Arc::new(args.volume.load(&progress)?)),
     };
     let volume = scene.volume();
-    let imported = common::load_preset(&args.preset, args.from, args.name.as_deref())?;
+    let imported = args.preset.load()?;
     let technique = args.technique.unwrap_or(imported.preset.render.technique);
     let mut preset = imported.preset;
     if let Some(step) = args.step {
@@ -477,7 +474,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         && (params.shadows.is_some() || params.occlusion.is_some())
     {
         common::note(
-            &args.preset,
+            args.preset.path(),
             "shadows and ambient occlusion light the DVR techniques; an intensity projection \
              shows values, not light",
         );
@@ -536,11 +533,11 @@ fn recipe_tables(
     let table = match &recipe.table {
         Some(spec) => {
             if recipe.technique() == Technique::Iso && preset.iso.iter().all(|s| !s.enabled) {
-                common::note(&args.preset, "the preset has no enabled iso-surface");
+                common::note(args.preset.path(), "the preset has no enabled iso-surface");
             }
             if recipe.unshaded_iso > 0 {
                 common::note(
-                    &args.preset,
+                    args.preset.path(),
                     &format!(
                         "{} iso-surfaces; shading uses the crossing gradient for the first \
                          {MAX_SHADED_ISO_VALUES}, the segment average for the others",
@@ -549,7 +546,7 @@ fn recipe_tables(
                 );
             }
             Some(common::preintegrate_preset(
-                &args.preset,
+                args.preset.path(),
                 &preset.name,
                 &spec.tf,
                 &spec.iso,
