@@ -1,6 +1,8 @@
 //! The 1D editor's colour bar (colour stops: add, move, pick, remove) and the numbers of the
 //! selected node, stop or Gaussian.
 
+use std::ops::RangeInclusive;
+
 use egui::{DragValue, Rect, Sense, Shape, Stroke, pos2, vec2};
 use voltf_core::preset::Preset;
 use voltf_core::tf::{ColorNode, ColorSpace};
@@ -202,17 +204,12 @@ impl Tf1dEditor {
                     let Some(&node) = tf.opacity.get(k) else {
                         return;
                     };
-                    let lo = k
-                        .checked_sub(1)
-                        .and_then(|j| tf.opacity.get(j))
-                        .map_or(f64::NEG_INFINITY, |n| n.x);
-                    let hi = tf.opacity.get(k + 1).map_or(f64::INFINITY, |n| n.x);
-                    ui.strong(format!("Opacity node {k}"));
-                    remove = ui
-                        .button("Remove")
-                        .on_hover_text("Remove this node (Delete)")
-                        .clicked();
-                    ui.end_row();
+                    let span = between_neighbours(k, |j| tf.opacity.get(j).map(|n| n.x));
+                    remove = header_row(
+                        ui,
+                        format!("Opacity node {k}"),
+                        "Remove this node (Delete)",
+                    );
                     let mut n = node;
                     number_row(
                         ui,
@@ -220,7 +217,7 @@ impl Tf1dEditor {
                         "Data value of the node (between its neighbours)",
                         &mut n.x,
                         speed,
-                        lo..=hi,
+                        span,
                     );
                     number_row(
                         ui,
@@ -246,30 +243,21 @@ impl Tf1dEditor {
                         0.005,
                         0.0..=1.0,
                     );
-                    if n != node {
-                        doc.edit_merging(&format!("opacity node {k}: numbers"), |p| {
-                            if let Some(slot) = p.tf1d.opacity.get_mut(k) {
-                                *slot = n;
-                            }
-                        });
-                    }
+                    write_back(doc, &format!("opacity node {k}: numbers"), node, n, |p| {
+                        p.tf1d.opacity.get_mut(k)
+                    });
                 }
                 Selection1d::Color(k) => {
                     let tf = &doc.preset().tf1d;
                     let Some(&node) = tf.colors.get(k) else {
                         return;
                     };
-                    let lo = k
-                        .checked_sub(1)
-                        .and_then(|j| tf.colors.get(j))
-                        .map_or(f64::NEG_INFINITY, |n| n.x);
-                    let hi = tf.colors.get(k + 1).map_or(f64::INFINITY, |n| n.x);
-                    ui.strong(format!("Colour stop {k}"));
-                    remove = ui
-                        .button("Remove")
-                        .on_hover_text("Remove this stop (Delete)")
-                        .clicked();
-                    ui.end_row();
+                    let span = between_neighbours(k, |j| tf.colors.get(j).map(|n| n.x));
+                    remove = header_row(
+                        ui,
+                        format!("Colour stop {k}"),
+                        "Remove this stop (Delete)",
+                    );
                     let mut n = node;
                     number_row(
                         ui,
@@ -277,7 +265,7 @@ impl Tf1dEditor {
                         "Data value of the stop (between its neighbours)",
                         &mut n.x,
                         speed,
-                        lo..=hi,
+                        span,
                     );
                     ui.label("colour");
                     let mut rgb = n.rgb.map(|c| c as f32);
@@ -299,24 +287,19 @@ impl Tf1dEditor {
                     ui.label("interpolation");
                     color_space_ui(ui, doc);
                     ui.end_row();
-                    if n != node {
-                        doc.edit_merging(&format!("colour stop {k}: colour"), |p| {
-                            if let Some(slot) = p.tf1d.colors.get_mut(k) {
-                                *slot = n;
-                            }
-                        });
-                    }
+                    write_back(doc, &format!("colour stop {k}: colour"), node, n, |p| {
+                        p.tf1d.colors.get_mut(k)
+                    });
                 }
                 Selection1d::Gaussian(k) => {
                     let Some(&g0) = doc.preset().tf1d.gaussians.get(k) else {
                         return;
                     };
-                    ui.strong(format!("Gaussian {k}"));
-                    remove = ui
-                        .button("Remove")
-                        .on_hover_text("Remove this Gaussian (Delete)")
-                        .clicked();
-                    ui.end_row();
+                    remove = header_row(
+                        ui,
+                        format!("Gaussian {k}"),
+                        "Remove this Gaussian (Delete)",
+                    );
                     let mut g = g0;
                     let any = f64::NEG_INFINITY..=f64::INFINITY;
                     number_row(
@@ -359,13 +342,9 @@ impl Tf1dEditor {
                         0.005,
                         0.0..=2.0,
                     );
-                    if g != g0 {
-                        doc.edit_merging(&format!("Gaussian {k}: numbers"), |p| {
-                            if let Some(slot) = p.tf1d.gaussians.get_mut(k) {
-                                *slot = g;
-                            }
-                        });
-                    }
+                    write_back(doc, &format!("Gaussian {k}: numbers"), g0, g, |p| {
+                        p.tf1d.gaussians.get_mut(k)
+                    });
                 }
             });
         if remove {
@@ -395,13 +374,53 @@ fn color_space_ui(ui: &mut egui::Ui, doc: &mut Document) {
         .on_hover_text("The space colours are interpolated in between the stops");
 }
 
+/// The selection grid's first row: the item's `title` and a Remove button hovering `hover`;
+/// true when the button was clicked.
+fn header_row(ui: &mut egui::Ui, title: String, hover: &str) -> bool {
+    ui.strong(title);
+    let clicked = ui.button("Remove").on_hover_text(hover).clicked();
+    ui.end_row();
+    clicked
+}
+
+/// The x range node `k` may take between its neighbours (`x_of(j)`: node j's x, `None` past
+/// either end, which leaves that side open).
+fn between_neighbours(k: usize, x_of: impl Fn(usize) -> Option<f64>) -> RangeInclusive<f64> {
+    let lo = k
+        .checked_sub(1)
+        .and_then(&x_of)
+        .unwrap_or(f64::NEG_INFINITY);
+    let hi = x_of(k + 1).unwrap_or(f64::INFINITY);
+    lo..=hi
+}
+
+/// After the rows: `new` (the edited copy of `old`) over the item `slot` finds, as the merging
+/// edit `description`, when the rows changed it.
+fn write_back<T: Copy + PartialEq>(
+    doc: &mut Document,
+    description: &str,
+    old: T,
+    new: T,
+    slot: impl FnOnce(&mut Preset) -> Option<&mut T>,
+) {
+    if new != old {
+        doc.edit_merging(description, |p| {
+            if let Some(slot) = slot(p) {
+                *slot = new;
+            }
+        });
+    }
+}
+
+/// A row of the selection grid: `label` and a number dragged at `speed` within `range`, both
+/// hovering `tooltip`.
 fn number_row(
     ui: &mut egui::Ui,
     label: &str,
     tooltip: &str,
     value: &mut f64,
     speed: f64,
-    range: std::ops::RangeInclusive<f64>,
+    range: RangeInclusive<f64>,
 ) {
     let label = ui.label(label).on_hover_text(tooltip);
     ui.add(
