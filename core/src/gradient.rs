@@ -197,9 +197,42 @@ pub(crate) fn squared_magnitude_row<T: Voxel, D: Divide>(
     z: D,
     out: &mut [f64],
 ) {
-    let nx = out.len();
     let [x_border, x_interior] = x;
-    let f = |v: T| v.to_f64();
+    // A length-1 x axis has gx = 0 exactly, even at a non-finite voxel.
+    squared_row(
+        rows,
+        out,
+        T::to_f64,
+        [x_border, x_interior, y, z],
+        D::apply,
+        Some(0.0),
+    );
+}
+
+/// The body of both row kernels: squared magnitudes `(gx² + gy²) + gz²` of one row into `out`
+/// (`nx` long) in the float type `F` of `value`, each axis's difference `hi − lo` scaled by
+/// `scale(s, hi − lo)` with `s` from `scales` (x at the borders, x inside, y, z). `flat_x`,
+/// when given, is gx along a length-1 x axis instead of the scaled difference of a voxel with
+/// itself.
+#[expect(
+    clippy::inline_always,
+    reason = "the body must inline into each multiversioned kernel to get its target features; \
+              as a call it would run at the baseline ISA"
+)]
+#[inline(always)]
+fn squared_row<T: Copy, F, S: Copy>(
+    rows: &RowNeighbours<'_, T>,
+    out: &mut [F],
+    value: impl Fn(T) -> F,
+    scales: [S; 4],
+    scale: impl Fn(S, F) -> F,
+    flat_x: Option<F>,
+) where
+    F: Copy + std::ops::Add<Output = F> + std::ops::Sub<Output = F> + std::ops::Mul<Output = F>,
+{
+    let nx = out.len();
+    let [x_border, x_interior, y, z] = scales;
+    let f = value;
     let (c, yh, yl, zh, zl) = (
         &rows.centre[..nx],
         &rows.y_hi[..nx],
@@ -207,19 +240,13 @@ pub(crate) fn squared_magnitude_row<T: Voxel, D: Divide>(
         &rows.z_hi[..nx],
         &rows.z_lo[..nx],
     );
-    let yz = |i: usize| {
-        let gy = y.apply(f(yh[i]) - f(yl[i]));
-        let gz = z.apply(f(zh[i]) - f(zl[i]));
-        (gy, gz)
-    };
     let edge = |i: usize, hi: usize, lo: usize| {
-        // A length-1 x axis (hi == lo) has gx = 0 exactly, even at a non-finite voxel.
-        let gx = if hi == lo {
-            0.0
-        } else {
-            x_border.apply(f(c[hi]) - f(c[lo]))
+        let gx = match flat_x {
+            Some(flat) if hi == lo => flat,
+            _ => scale(x_border, f(c[hi]) - f(c[lo])),
         };
-        let (gy, gz) = yz(i);
+        let gy = scale(y, f(yh[i]) - f(yl[i]));
+        let gz = scale(z, f(zh[i]) - f(zl[i]));
         gx * gx + gy * gy + gz * gz
     };
     if nx == 1 {
@@ -238,9 +265,9 @@ pub(crate) fn squared_magnitude_row<T: Voxel, D: Divide>(
     let (yh, yl, zh, zl) = (&yh[1..=m], &yl[1..=m], &zh[1..=m], &zl[1..=m]);
     let out = &mut out[1..=m];
     for i in 0..m {
-        let gx = x_interior.apply(f(c_hi[i]) - f(c_lo[i]));
-        let gy = y.apply(f(yh[i]) - f(yl[i]));
-        let gz = z.apply(f(zh[i]) - f(zl[i]));
+        let gx = scale(x_interior, f(c_hi[i]) - f(c_lo[i]));
+        let gy = scale(y, f(yh[i]) - f(yl[i]));
+        let gz = scale(z, f(zh[i]) - f(zl[i]));
         out[i] = gx * gx + gy * gy + gz * gz;
     }
 }
@@ -318,43 +345,17 @@ pub(crate) fn approx_squared_row<T: Voxel>(
     x_scales: [f32; 2],
     out: &mut [f32],
 ) {
-    let nx = out.len();
     let [x_border, x_interior] = x_scales;
     let y = (1.0 / rows.y_divisor) as f32;
     let z = (1.0 / rows.z_divisor) as f32;
-    let f = |v: T| v.to_f32();
-    let (c, yh, yl, zh, zl) = (
-        &rows.centre[..nx],
-        &rows.y_hi[..nx],
-        &rows.y_lo[..nx],
-        &rows.z_hi[..nx],
-        &rows.z_lo[..nx],
+    squared_row(
+        rows,
+        out,
+        T::to_f32,
+        [x_border, x_interior, y, z],
+        |s, d| d * s,
+        None,
     );
-    let edge = |i: usize, hi: usize, lo: usize| {
-        let gx = (f(c[hi]) - f(c[lo])) * x_border;
-        let gy = (f(yh[i]) - f(yl[i])) * y;
-        let gz = (f(zh[i]) - f(zl[i])) * z;
-        gx * gx + gy * gy + gz * gz
-    };
-    if nx == 1 {
-        out[0] = edge(0, 0, 0);
-        return;
-    }
-    out[0] = edge(0, 1, 0);
-    out[nx - 1] = edge(nx - 1, nx - 1, nx - 2);
-    if nx < 3 {
-        return;
-    }
-    let m = nx - 2;
-    let (c_hi, c_lo) = (&c[2..2 + m], &c[..m]);
-    let (yh, yl, zh, zl) = (&yh[1..=m], &yl[1..=m], &zh[1..=m], &zl[1..=m]);
-    let out = &mut out[1..=m];
-    for i in 0..m {
-        let gx = (f(c_hi[i]) - f(c_lo[i])) * x_interior;
-        let gy = (f(yh[i]) - f(yl[i])) * y;
-        let gz = (f(zh[i]) - f(zl[i])) * z;
-        out[i] = gx * gx + gy * gy + gz * gz;
-    }
 }
 
 /// The exact squared magnitude of voxel `x` of a row (numpy's formula with true divisions,
