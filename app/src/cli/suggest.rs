@@ -7,12 +7,11 @@ use anyhow::Context as _;
 use voltf_core::Progress;
 use voltf_core::histogram::boundary::boundary_stats;
 use voltf_core::histogram::histogram_1d;
-use voltf_core::preset::{Technique, native};
+use voltf_core::preset::{Technique, default_preset, native};
 use voltf_core::tf::suggest::{boundaries, suggested_opacity, suggested_widgets};
 
 use super::common::print_line;
 use super::volume_args::VolumeArgs;
-use crate::gui::document::default_preset::default_preset;
 
 /// Arguments of `voltf suggest`.
 #[derive(Debug, clap::Args)]

@@ -7,10 +7,12 @@
 //!   [`voreen`] (import), [`inviwo`] (import), [`tuvok`] (`.1dt`, import/export).
 //! - [`mod@format`]: format names, detection by extension and content, and reading/writing files
 //!   (atomic saves).
+//! - [`default_preset()`]: the preset a freshly opened volume starts with, from its histogram.
 //!
 //! Importers and exporters say what they could not carry over ([`Imported::dropped`],
 //! [`Exported::dropped`]) rather than losing it silently.
 
+mod default_preset;
 mod definition;
 pub mod error;
 pub mod files;
@@ -35,5 +37,6 @@ pub use render::{
     RenderSettings, Shading, Shadows, Technique,
 };
 
+pub use default_preset::default_preset;
 pub use definition::{Exported, Imported, Positions, Preset};
 pub use model::MAX_TABLE_SIZE;

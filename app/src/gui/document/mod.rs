@@ -6,8 +6,6 @@
 //! edits with the same description merge into the step the first of them made. The history is
 //! bounded ([`MAX_HISTORY`] steps); the oldest steps fall off first.
 
-pub mod default_preset;
-
 use voltf_core::preset::Preset;
 
 /// How many undo steps the document keeps; older ones are dropped.

@@ -7,10 +7,11 @@ use anyhow::Context as _;
 use voltf_core::histogram::boundary::boundary_stats;
 use voltf_core::histogram::{histogram_1d, histogram_2d};
 use voltf_core::io::LoadOptions;
+use voltf_core::preset::default_preset;
 
 use super::scene::Scene;
 use super::{GRADIENT_BINS, MAX_RECENT, VALUE_BINS, Workbench};
-use crate::gui::document::{Document, default_preset};
+use crate::gui::document::Document;
 use crate::gui::job::{Job, JobContext, JobState};
 use crate::gui::loaded::Loaded;
 
@@ -113,7 +114,7 @@ impl Workbench {
             if let Some(preset) = restore.preset() {
                 if restore.preset_dirty {
                     // Still unsaved: one undo step away from the volume's default preset.
-                    self.doc = Document::new(default_preset::default_preset(
+                    self.doc = Document::new(default_preset(
                         &loaded.histogram_1d,
                         loaded.volume.diagonal_world(),
                     ));
@@ -131,10 +132,7 @@ impl Workbench {
             self.viewport.reset_view(&loaded.volume);
         }
         if restore.is_none() && !self.doc.is_dirty() {
-            let preset = default_preset::default_preset(
-                &loaded.histogram_1d,
-                loaded.volume.diagonal_world(),
-            );
+            let preset = default_preset(&loaded.histogram_1d, loaded.volume.diagonal_world());
             self.doc = Document::new(preset);
         }
         self.scene = Scene::default();

@@ -3,9 +3,9 @@
 //! transparent, opacity ramps from just past it to the high percentile, colours follow a
 //! perceptual map across the same span, pre-integrated classification.
 
-use voltf_core::histogram::{Histogram1d, percentile_range};
-use voltf_core::preset::{Positions, Preset, Technique};
-use voltf_core::tf::{OpacityNode, Tf1d, colormap};
+use super::{Positions, Preset, Technique};
+use crate::histogram::{Histogram1d, percentile_range};
+use crate::tf::{OpacityNode, Tf1d, colormap};
 
 /// Fraction of the voxels kept between the low and high percentiles that bound the ramp.
 const PERCENTILE_FRACTION: f64 = 0.99;
