@@ -4,8 +4,9 @@
 use voltf_render::Scene;
 
 use super::{MAX_RECENT, Workbench};
-use crate::gui::document::{Document, default_preset};
+use crate::gui::document::Document;
 use crate::gui::loaded::Loaded;
+use voltf_core::preset::default_preset;
 
 impl Workbench {
     /// Starts loading `source` (path, DICOM folder or `sample:…`) in the background.
@@ -72,7 +73,7 @@ impl Workbench {
             if let Some(preset) = restore.preset() {
                 if restore.preset_dirty {
                     // Still unsaved: one undo step away from the volume's default preset.
-                    self.doc = Document::new(default_preset::default_preset(
+                    self.doc = Document::new(default_preset(
                         &loaded.histogram_1d,
                         loaded.volume.diagonal_world(),
                     ));
@@ -90,10 +91,7 @@ impl Workbench {
             self.viewport.reset_view(&loaded.volume);
         }
         if restore.is_none() && !self.doc.is_dirty() {
-            let preset = default_preset::default_preset(
-                &loaded.histogram_1d,
-                loaded.volume.diagonal_world(),
-            );
+            let preset = default_preset(&loaded.histogram_1d, loaded.volume.diagonal_world());
             self.doc = Document::new(preset);
         }
         self.scene = Scene::default();
