@@ -12,7 +12,7 @@
 //   reaches ½, else the sample that contributes most (largest α·T); its value, gradient
 //   magnitude, volume-space position and the accumulated opacity there.
 //
-// imports: raycast/params.wgsl, raycast/reconstruct.wgsl
+// imports: raycast/reconstruct.wgsl
 
 override QUERY: u32 = 0u;
 const QUERY_NONE: u32 = 0u;

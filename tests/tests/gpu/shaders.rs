@@ -390,12 +390,14 @@ fn entry_kind(entry: &wgpu::BindGroupLayoutEntry) -> String {
     }
 }
 
-/// The differences between `module`'s bindings in `group` and `entries`.
+/// The differences between `module`'s bindings in `group` and `entries`; with `shared`, the
+/// layout is another module's too, and entries the module does not declare are fine.
 fn binding_differences(
     name: &str,
     source: &str,
     group: u32,
     entries: &[wgpu::BindGroupLayoutEntry],
+    shared: bool,
 ) -> Vec<String> {
     let module = naga::front::wgsl::parse_str(source).unwrap();
     let mut wgsl: Vec<(u32, String)> = module
@@ -417,7 +419,7 @@ fn binding_differences(
             ));
         }
     }
-    for r in &rust {
+    for r in rust.iter().filter(|_| !shared) {
         if !wgsl.contains(r) {
             differences.push(format!(
                 "{name} group {group}: Rust binds {r:?}, WGSL does not"
@@ -433,24 +435,40 @@ fn the_bind_group_layouts_match_the_shaders_bindings() {
     let mut differences = Vec::new();
     for filterable in [false, true] {
         let frame = raycast::layout_entries(filterable);
-        differences.extend(binding_differences("raycast", RAYCAST.source, 0, &frame));
-        differences.extend(binding_differences("light", LIGHT.source, 0, &frame));
+        differences.extend(binding_differences(
+            "raycast",
+            RAYCAST.source,
+            0,
+            &frame,
+            false,
+        ));
+        // The light passes share the ray caster's group 0 (without its query buffer).
+        differences.extend(binding_differences("light", LIGHT.source, 0, &frame, true));
     }
     differences.extend(binding_differences(
         "light",
         LIGHT.source,
         1,
         &light_volume::pass_layout_entries(),
+        false,
     ));
     differences.extend(binding_differences(
         "blit",
         BLIT.source,
         0,
         &blit::layout_entries(),
+        false,
     ));
     assert!(differences.is_empty(), "{}", differences.join("\n"));
     // And the comparison sees a difference: the blit's layout against the ray caster's.
     assert!(
-        !binding_differences("blit", BLIT.source, 0, &raycast::layout_entries(true)).is_empty()
+        !binding_differences(
+            "blit",
+            BLIT.source,
+            0,
+            &raycast::layout_entries(true),
+            false
+        )
+        .is_empty()
     );
 }

@@ -18,7 +18,8 @@ use crate::volume::texture::VolumeTexture;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum QueryRequest {
     /// The visibility histogram of the frame, over `range` (data units, the 1D histogram's
-    /// outer edges), at [`visibility_size`] of the frame's size.
+    /// outer edges), at [`visibility_size`](crate::passes::query::visibility_size) of the
+    /// frame's size.
     Visibility {
         /// The bins' outer edges, data units.
         range: [f64; 2],

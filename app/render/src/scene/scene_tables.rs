@@ -32,7 +32,7 @@ pub struct SceneTables {
     pub tf2d: Option<Versioned<Table2d>>,
     /// The enabled iso values the table holds (at most
     /// [`MAX_SHADED_ISO_VALUES`](crate::MAX_SHADED_ISO_VALUES)), for
-    /// [`Renderer::set_iso_values`].
+    /// [`Renderer::set_iso_values`](crate::Renderer::set_iso_values).
     pub table_iso: Arc<[f64]>,
 }
 

@@ -65,7 +65,7 @@ impl SessionKeeper {
     }
 
     /// Whether an autosave may be due now: a session is kept, no restore is offered, and the
-    /// last write is [`AUTOSAVE_INTERVAL`] old (or none was made).
+    /// last write is two seconds old (or none was made).
     pub fn autosave_may_be_due(&self) -> bool {
         self.path.is_some()
             && self.offer.is_none()
