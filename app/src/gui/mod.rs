@@ -19,6 +19,7 @@ pub mod library;
 pub mod loaded;
 pub mod panels;
 pub mod smoke;
+pub mod style;
 pub mod viewport;
 pub mod workbench;
 

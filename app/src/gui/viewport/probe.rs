@@ -8,6 +8,7 @@ use voltf_render::QueryWants;
 use voltf_render::passes::query::{ProbeHit, ProbeKind};
 
 use super::report::FrameReport;
+use crate::gui::style::PROBE_COLOR;
 
 /// The viewport's probing state.
 #[derive(Clone, Debug)]
@@ -152,9 +153,6 @@ impl Probing {
         painter.circle_stroke(pointer, 4.0, egui::Stroke::new(1.5, PROBE_COLOR));
     }
 }
-
-/// The colour of the probe's marks, in the viewport and the editors.
-pub const PROBE_COLOR: Color32 = Color32::from_rgb(80, 220, 255);
 
 /// The readout's lines for `hit`.
 pub fn readout_text(hit: &ProbeHit) -> String {

@@ -7,7 +7,7 @@ use egui::{Align2, Color32, FontId, Painter, Shape, Stroke, pos2};
 use voltf_render::passes::query::VisibilityHistogram;
 
 use super::transform::PlotTransform1d;
-use crate::gui::viewport::probe::PROBE_COLOR;
+use crate::gui::style::PROBE_COLOR;
 
 /// The visibility curve's colour.
 pub const VISIBILITY_COLOR: Color32 = Color32::from_rgb(255, 170, 40);

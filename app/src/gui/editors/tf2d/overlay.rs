@@ -3,7 +3,7 @@
 use egui::{Painter, Stroke, vec2};
 
 use super::transform::PlotTransform2d;
-use crate::gui::viewport::probe::PROBE_COLOR;
+use crate::gui::style::PROBE_COLOR;
 
 /// Draws a cross at `point` (editor coordinates: preset value position, |∇|) over the plot.
 pub fn probe_cross_ui(painter: &Painter, t: &PlotTransform2d, point: [f64; 2]) {
