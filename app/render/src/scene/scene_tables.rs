@@ -21,6 +21,17 @@ pub struct Versioned<T> {
     pub value: Arc<T>,
 }
 
+impl<T> Versioned<T> {
+    /// `value` as a one-off table: `serial` is both its serial number and its generation.
+    pub fn once(serial: u64, value: T) -> Self {
+        Self {
+            generation: serial,
+            serial,
+            value: Arc::new(value),
+        }
+    }
+}
+
 /// The tables of one scene, cheap to clone into a paint callback or a job.
 #[derive(Clone, Debug)]
 pub struct SceneTables {
@@ -59,28 +70,16 @@ impl SceneTables {
         table: Option<PreintTable>,
         serial: u64,
     ) -> Self {
-        let versioned = |value| Versioned {
-            generation: serial,
-            serial,
-            value: Arc::new(value),
-        };
         Self {
-            lut: Some(versioned(recipe.lut.clone())),
-            tf2d: (recipe.technique() == Technique::Tf2d).then(|| Versioned {
-                generation: serial,
-                serial,
-                value: Arc::new(recipe.tf2d(gradient_max)),
-            }),
+            lut: Some(Versioned::once(serial, recipe.lut.clone())),
+            tf2d: (recipe.technique() == Technique::Tf2d)
+                .then(|| Versioned::once(serial, recipe.tf2d(gradient_max))),
             table_iso: if table.is_some() {
                 recipe.shaded_iso.clone().into()
             } else {
                 Arc::new([])
             },
-            table: table.map(|t| Versioned {
-                generation: serial,
-                serial,
-                value: Arc::new(t),
-            }),
+            table: table.map(|t| Versioned::once(serial, t)),
         }
     }
 }
