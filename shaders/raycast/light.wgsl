@@ -56,9 +56,9 @@ struct LightPass {
     pad_2: f32,
 }
 
-@group(1) @binding(0) var<uniform> light_pass: LightPass;
-@group(1) @binding(1) var<storage, read_write> light_out: array<f32>;
-@group(1) @binding(2) var<storage, read_write> occlusion_out: array<f32>;
+@group(3) @binding(0) var<uniform> light_pass: LightPass;
+@group(3) @binding(1) var<storage, read_write> light_out: array<f32>;
+@group(3) @binding(2) var<storage, read_write> occlusion_out: array<f32>;
 
 // Whether p (volume space) is kept by the clip box and the enabled clip planes.
 fn kept(p: vec3<f32>) -> bool {

@@ -128,27 +128,28 @@ const CLASSIFY_AVERAGE: u32 = 6u;
 const FILTER_TRICUBIC: u32 = 1u;
 const OPAQUE_ENOUGH: f32 = 0.99;
 
+// The bindings, grouped by how often they change (passes/raycast_groups.rs): group 0 per
+// pass (the uniforms), group 1 per volume, group 2 per table, group 3 per light grid and
+// query (shade.wgsl, query.wgsl; the light passes' own outputs in light.wgsl).
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var volume: texture_3d<f32>;
-@group(0) @binding(2) var lut: texture_2d<f32>;
-@group(0) @binding(3) var table: texture_2d<f32>;
+
+@group(1) @binding(0) var volume: texture_3d<f32>;
 // Linear for r8unorm volumes; a non-filtering (nearest) sampler, unused, for r32float.
-@group(0) @binding(4) var volume_sampler: sampler;
-// The pre-classified volume: RGBA with colour premultiplied by the TF opacity.
-@group(0) @binding(5) var classified: texture_3d<f32>;
-// The 2D TF over (value, |∇|): non-premultiplied RGBA, x = value, y = gradient magnitude.
-@group(0) @binding(6) var tf2d: texture_2d<f32>;
+@group(1) @binding(1) var volume_sampler: sampler;
 // Precomputed voxel gradients (rgba16float, xyz / gradient_scale), filtered by gradient_sampler.
-@group(0) @binding(7) var gradients: texture_3d<f32>;
-@group(0) @binding(8) var gradient_sampler: sampler;
-// Per brick of brick_voxels³ texels: 0 where the classification may colour a sample, else the
-// chessboard distance in bricks to the nearest such brick (every brick nearer is empty).
-@group(0) @binding(9) var brick_distance: texture_3d<u32>;
-// The light's transmittance per texel of light_dims, and the openness per texel of
-// occlusion_dims (light.wgsl fills them; x fastest).
-@group(0) @binding(10) var<storage, read> light_volume: array<f32>;
-@group(0) @binding(11) var<storage, read> occlusion_volume: array<f32>;
+@group(1) @binding(2) var gradients: texture_3d<f32>;
+@group(1) @binding(3) var gradient_sampler: sampler;
 // Per level-0 brick (x fastest): the pool slot of the finest resident brick covering it (low 24
 // bits) and that brick's level (high 8 bits; level L halves the resolution L times). Bound to a
 // one-entry placeholder when the volume is one texture.
-@group(0) @binding(13) var<storage, read> page_table: array<u32>;
+@group(1) @binding(4) var<storage, read> page_table: array<u32>;
+
+@group(2) @binding(0) var lut: texture_2d<f32>;
+@group(2) @binding(1) var table: texture_2d<f32>;
+// The pre-classified volume: RGBA with colour premultiplied by the TF opacity.
+@group(2) @binding(2) var classified: texture_3d<f32>;
+// The 2D TF over (value, |∇|): non-premultiplied RGBA, x = value, y = gradient magnitude.
+@group(2) @binding(3) var tf2d: texture_2d<f32>;
+// Per brick of brick_voxels³ texels: 0 where the classification may colour a sample, else the
+// chessboard distance in bricks to the nearest such brick (every brick nearer is empty).
+@group(2) @binding(4) var brick_distance: texture_3d<u32>;

@@ -45,7 +45,7 @@ struct Query {
     bins: array<atomic<u32>, 256>,
 }
 
-@group(0) @binding(12) var<storage, read_write> query: Query;
+@group(3) @binding(2) var<storage, read_write> query: Query;
 
 // Adds a sample's contribution α·T to its value's bin.
 fn visibility_add(s: f32, contribution: f32) {

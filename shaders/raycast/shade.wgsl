@@ -3,6 +3,11 @@
 //
 // imports: raycast/params.wgsl
 
+// The light's transmittance per texel of light_dims, and the openness per texel of
+// occlusion_dims (light.wgsl fills them; x fastest).
+@group(3) @binding(0) var<storage, read> light_volume: array<f32>;
+@group(3) @binding(1) var<storage, read> occlusion_volume: array<f32>;
+
 // The light a sample at p receives: x the directional light (its transmittance from the light
 // volume, weighted by the shadow strength), y the ambient light (the occlusion volume's
 // openness, weighted by its strength); 1 where they are off.

@@ -1,5 +1,5 @@
 //! [`Renderer`]: one volume on one device, its tables, and the frame: the uniform block for the
-//! frame's parameters, the pipeline of its [`Variant`], the bind group and the draw.
+//! frame's parameters, the pipeline of its [`Variant`], the bind groups and the draw.
 
 use std::sync::Arc;
 
@@ -27,11 +27,13 @@ use crate::volume::gpu_volume::GpuVolume;
 use crate::volume::texture::{self, VolumeTexture};
 use voltf_core::bricks::pyramid::BRICK_EDGE;
 
+mod bind_groups;
 pub mod offscreen;
 mod queries;
 mod query;
 pub mod uploaded;
 
+use bind_groups::{BindGroups, VolumeBindings};
 use query::{QueryPass, QuerySlots};
 pub use query::{QueryRequest, QueryResult};
 
@@ -58,6 +60,10 @@ pub struct FrameInfo {
     pub lighting_rebuilt: bool,
     /// A bricked volume's residency at the frame: `None` for a single texture.
     pub bricks: Option<BrickStatus>,
+    /// How many bind groups the frame made: none when nothing it binds changed since an
+    /// earlier frame (each group is kept per update rate, see
+    /// [`raycast_groups`](crate::passes::raycast_groups)).
+    pub bind_groups_made: u32,
 }
 
 /// The renderer of one volume on one device.
@@ -73,9 +79,8 @@ pub struct Renderer {
     tf2d: Option<Tf2dTexture>,
     placeholder: TableTexture,
     placeholder_3d: ClassifiedTexture,
-    placeholder_gradients: wgpu::TextureView,
-    /// Bound as the page table when the volume is one texture.
-    placeholder_pages: wgpu::Buffer,
+    /// The bind groups, made when what they bind changes.
+    groups: BindGroups,
     uniforms: wgpu::Buffer,
     target: Option<OffscreenTarget>,
     /// Iso values (data units) for shading at the iso crossing.
@@ -173,15 +178,33 @@ impl Renderer {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let lighting = Lighting::new(device, &pipeline.bind_group_layout)?;
+        let lighting = Lighting::new(device, pipeline.layouts.shared())?;
+        // Bound as the page table when the volume is one texture.
         let placeholder_pages = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("page table placeholder"),
             size: 4,
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
+        let groups = BindGroups::new(
+            device,
+            &pipeline.layouts,
+            &VolumeBindings {
+                volume: &gpu.texture.view,
+                volume_sampler: &pipeline.volume_sampler,
+                gradients: gpu
+                    .gradients
+                    .as_ref()
+                    .map_or(&placeholder_gradients, |g| &g.view),
+                gradient_sampler: &pipeline.gradient_sampler,
+                page_table: gpu
+                    .pool
+                    .as_ref()
+                    .map_or(&placeholder_pages, |p| &p.page_table),
+            },
+        );
         Ok(Self {
-            placeholder_pages,
+            groups,
             device: device.clone(),
             queue: queue.clone(),
             lighting,
@@ -194,7 +217,6 @@ impl Renderer {
             tf2d: None,
             placeholder,
             placeholder_3d,
-            placeholder_gradients,
             uniforms,
             target: None,
             iso_values: Vec::new(),
@@ -457,22 +479,32 @@ impl Renderer {
             },
             None => None,
         };
+        let groups_before = self.groups.made();
+        let frame_group = self
+            .groups
+            .frame(&self.device, &self.pipeline.layouts, &uniform_buffer);
+        let classification_group = self.classification_group(params, skipping);
         let mut grids = LightGrids::default();
         if lit {
             let request =
                 self.light_request(params, &uniforms, classification, gradient_texture)?;
-            let group = self.frame_bind_group(
-                params,
-                skipping,
-                [self.lighting.placeholder(), self.lighting.placeholder()],
-                [&uniform_buffer, &query_buffer],
-            );
+            let shared = [&frame_group, &self.groups.volume, &classification_group];
             let (built, rebuilt) =
                 self.lighting
-                    .prepare(&self.device, &self.queue, encoder, &group, &request)?;
+                    .prepare(&self.device, &self.queue, encoder, shared, &request)?;
             grids = built;
             info.lighting_rebuilt = rebuilt;
         }
+        let lighting_group = self.groups.lighting(
+            &self.device,
+            &self.pipeline.layouts,
+            [
+                self.lighting.light_buffer(),
+                self.lighting.occlusion_buffer(),
+                &query_buffer,
+            ],
+        );
+        info.bind_groups_made = (self.groups.made() - groups_before) as u32;
         uniforms.light_dims = grids.light_dims;
         uniforms.light_bias = grids.light_bias;
         uniforms.occlusion_dims = grids.occlusion_dims;
@@ -511,15 +543,6 @@ impl Renderer {
         let Some(target) = target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
-        let bind_group = self.frame_bind_group(
-            params,
-            skipping,
-            [
-                self.lighting.light_buffer(),
-                self.lighting.occlusion_buffer(),
-            ],
-            [&uniform_buffer, &query_buffer],
-        );
         let record = |encoder: &mut wgpu::CommandEncoder| {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("raycast"),
@@ -538,7 +561,15 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &bind_group, &[]);
+            let groups = [
+                &frame_group,
+                &self.groups.volume,
+                &classification_group,
+                &lighting_group,
+            ];
+            for (group, bound) in (0..).zip(groups) {
+                pass.set_bind_group(group, bound, &[]);
+            }
             pass.draw(0..3, 0..1);
         };
         captured(&self.device, || record(encoder))
@@ -549,23 +580,12 @@ impl Renderer {
         Ok(true)
     }
 
-    /// The frame's bind group (group 0) with `[light, occlusion]` at the grids' bindings and
-    /// `[uniforms, query]` at the uniform block's and the query buffer's.
-    fn frame_bind_group(
-        &self,
-        params: &RenderParams,
-        skipping: bool,
-        [light, occlusion]: [&wgpu::Buffer; 2],
-        [uniforms, query]: [&wgpu::Buffer; 2],
-    ) -> wgpu::BindGroup {
+    /// Group 2 for `params`: the tables, and the brick distances a frame that is `skipping`
+    /// leaps with (a placeholder when it does not).
+    fn classification_group(&mut self, params: &RenderParams, skipping: bool) -> wgpu::BindGroup {
         let lut = self.lut.as_ref().unwrap_or(&self.placeholder);
         let table = self.table.as_ref().map_or(&self.placeholder, |(t, _, _)| t);
         let classified = self.classified.as_ref().unwrap_or(&self.placeholder_3d);
-        let gradients = self
-            .gpu
-            .gradients
-            .as_ref()
-            .map_or(&self.placeholder_gradients, |g| &g.view);
         let tf2d = self
             .tf2d
             .as_ref()
@@ -577,73 +597,16 @@ impl Renderer {
                 self.skip[source as usize][usize::from(tricubic)].as_ref()
             })
             .unwrap_or(&self.skip_placeholder);
-        self.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("raycast"),
-            layout: &self.pipeline.bind_group_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: uniforms.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&self.gpu.texture.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&lut.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&table.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 6,
-                    resource: wgpu::BindingResource::TextureView(tf2d),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: wgpu::BindingResource::TextureView(&classified.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::Sampler(&self.pipeline.volume_sampler),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 7,
-                    resource: wgpu::BindingResource::TextureView(gradients),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 8,
-                    resource: wgpu::BindingResource::Sampler(&self.pipeline.gradient_sampler),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 9,
-                    resource: wgpu::BindingResource::TextureView(&distances.view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 10,
-                    resource: light.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 11,
-                    resource: occlusion.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 12,
-                    resource: query.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 13,
-                    resource: self
-                        .gpu
-                        .pool
-                        .as_ref()
-                        .map_or(&self.placeholder_pages, |p| &p.page_table)
-                        .as_entire_binding(),
-                },
-            ],
-        })
+        let views = [
+            &lut.view,
+            &table.view,
+            &classified.view,
+            tf2d,
+            &distances.view,
+        ]
+        .map(Clone::clone);
+        self.groups
+            .classification(&self.device, &self.pipeline.layouts, views)
     }
 
     /// Brings a bricked volume's pool towards `params`' view (see [`BrickPool::update`]);
@@ -795,18 +758,10 @@ impl Renderer {
             Classification::of(params.technique),
             gradient_texture,
         )?;
-        let group = self.frame_bind_group(
-            params,
-            false,
-            [self.lighting.placeholder(), self.lighting.placeholder()],
-            [
-                &self.uniforms,
-                &self
-                    .queries
-                    .slot(crate::passes::query::QueryKind::Visibility)
-                    .storage,
-            ],
-        );
+        let frame_group = self
+            .groups
+            .frame(&self.device, &self.pipeline.layouts, &self.uniforms);
+        let classification_group = self.classification_group(params, false);
         self.lighting.invalidate();
         // Everything queued so far first, so the clock sees only the light passes.
         self.device
@@ -821,8 +776,13 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("light volumes"),
             });
-        self.lighting
-            .prepare(&self.device, &self.queue, &mut encoder, &group, &request)?;
+        self.lighting.prepare(
+            &self.device,
+            &self.queue,
+            &mut encoder,
+            [&frame_group, &self.groups.volume, &classification_group],
+            &request,
+        )?;
         captured(&self.device, || self.queue.submit([encoder.finish()])).map_err(|e| {
             RenderError::Params(format!("the device refused the light passes: {e}"))
         })?;

@@ -366,3 +366,50 @@ fn the_probe_finds_a_sphere_of_known_value() {
         "the most contributing sample is {radius} voxels out"
     );
 }
+
+/// The bind groups are kept per update rate: a frame that changes nothing makes none (a probe
+/// in between, with its own uniforms and query buffer, evicts nothing the frame binds); a new
+/// LUT remakes the classification group only, and the frame then shows the new LUT exactly as
+/// a fresh renderer does.
+#[test]
+fn bind_groups_are_remade_only_when_what_they_bind_changes() {
+    let Some(gpu) = test_gpu("bind_groups_are_remade_only_when_what_they_bind_changes") else {
+        return;
+    };
+    let volume = blob_volume();
+    let ramp = |top: f64| {
+        vec![
+            OpacityNode::linear(0.0, 0.0),
+            OpacityNode::linear(1000.0, top),
+        ]
+    };
+    let faint = Recipe::new(
+        &volume,
+        &post_preset([0.0, 1000.0], ramp(0.1), 1.0),
+        Technique::Post,
+    );
+    let dense = Recipe::new(
+        &volume,
+        &post_preset([0.0, 1000.0], ramp(0.9), 1.0),
+        Technique::Post,
+    );
+    let params = faint.params(&axis_view());
+    let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    renderer.set_tf_lut(&faint.lut).unwrap();
+    let first = renderer.render(&params).unwrap();
+    // The frame's uniforms, its tables and its light grids and query buffer.
+    assert_eq!(renderer.last_frame().bind_groups_made, 3);
+    assert_eq!(renderer.render(&params).unwrap(), first);
+    assert_eq!(renderer.last_frame().bind_groups_made, 0);
+    renderer.probe(&params, [24.0, 24.0]).unwrap();
+    renderer.render(&params).unwrap();
+    assert_eq!(renderer.last_frame().bind_groups_made, 0);
+
+    renderer.set_tf_lut(&dense.lut).unwrap();
+    let changed = renderer.render(&params).unwrap();
+    assert_eq!(renderer.last_frame().bind_groups_made, 1);
+    let mut fresh = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    fresh.set_tf_lut(&dense.lut).unwrap();
+    assert_eq!(changed, fresh.render(&params).unwrap());
+    assert_ne!(changed, first, "the two LUTs draw the same frame");
+}

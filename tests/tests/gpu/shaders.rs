@@ -431,24 +431,48 @@ fn binding_differences(
 
 #[test]
 fn the_bind_group_layouts_match_the_shaders_bindings() {
-    use voltf_render::passes::{blit, light_volume, raycast};
+    use voltf_render::passes::raycast_groups as groups;
+    use voltf_render::passes::{blit, light_volume};
     let mut differences = Vec::new();
     for filterable in [false, true] {
-        let frame = raycast::layout_entries(filterable);
-        differences.extend(binding_differences(
-            "raycast",
-            RAYCAST.source,
-            0,
-            &frame,
-            false,
-        ));
-        // The light passes share the ray caster's group 0 (without its query buffer).
-        differences.extend(binding_differences("light", LIGHT.source, 0, &frame, true));
+        let shared: [(u32, Vec<wgpu::BindGroupLayoutEntry>); 3] = [
+            (groups::FRAME, groups::frame_entries().to_vec()),
+            (groups::VOLUME, groups::volume_entries(filterable).to_vec()),
+            (
+                groups::CLASSIFICATION,
+                groups::classification_entries().to_vec(),
+            ),
+        ];
+        for (group, entries) in &shared {
+            differences.extend(binding_differences(
+                "raycast",
+                RAYCAST.source,
+                *group,
+                entries,
+                false,
+            ));
+            // The light passes share groups 0–2.
+            differences.extend(binding_differences(
+                "light",
+                LIGHT.source,
+                *group,
+                entries,
+                true,
+            ));
+        }
     }
+    differences.extend(binding_differences(
+        "raycast",
+        RAYCAST.source,
+        groups::LIGHTING,
+        &groups::lighting_entries(),
+        false,
+    ));
+    // Their own outputs at group 3.
     differences.extend(binding_differences(
         "light",
         LIGHT.source,
-        1,
+        groups::LIGHTING,
         &light_volume::pass_layout_entries(),
         false,
     ));
@@ -460,13 +484,18 @@ fn the_bind_group_layouts_match_the_shaders_bindings() {
         false,
     ));
     assert!(differences.is_empty(), "{}", differences.join("\n"));
-    // And the comparison sees a difference: the blit's layout against the ray caster's.
+    // And the comparison sees a difference: the blit's layout against the ray caster's, and
+    // the classification group's at the volume's index.
+    assert!(
+        !binding_differences("blit", BLIT.source, 0, &groups::volume_entries(true), false)
+            .is_empty()
+    );
     assert!(
         !binding_differences(
-            "blit",
-            BLIT.source,
-            0,
-            &raycast::layout_entries(true),
+            "raycast",
+            RAYCAST.source,
+            groups::VOLUME,
+            &groups::classification_entries(),
             false
         )
         .is_empty()

@@ -28,6 +28,7 @@ use bytemuck::{Pod, Zeroable};
 
 use crate::error::{RenderError, captured};
 use crate::passes::raycast::Classification;
+use crate::passes::raycast_groups;
 use crate::passes::uniform_block::uniform_block;
 
 /// The light grid's most texels per axis (the volume's resolution up to this).
@@ -181,10 +182,11 @@ pub struct Lighting {
 }
 
 impl Lighting {
-    /// Compiles the module; `frame_layout` is the ray caster's bind group layout (group 0).
+    /// Compiles the module; `shared` are the ray caster's bind group layouts the passes share
+    /// (groups 0–2, [`RaycastLayouts::shared`](raycast_groups::RaycastLayouts::shared)).
     pub fn new(
         device: &wgpu::Device,
-        frame_layout: &wgpu::BindGroupLayout,
+        [frame, volume, classification]: [&wgpu::BindGroupLayout; 3],
     ) -> Result<Self, RenderError> {
         let made = captured(device, || {
             let pass_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -193,7 +195,12 @@ impl Lighting {
             });
             let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("light"),
-                bind_group_layouts: &[Some(frame_layout), Some(&pass_layout)],
+                bind_group_layouts: &[
+                    Some(frame),
+                    Some(volume),
+                    Some(classification),
+                    Some(&pass_layout),
+                ],
                 immediate_size: 0,
             });
             let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -229,11 +236,6 @@ impl Lighting {
         })
     }
 
-    /// A 16-byte storage buffer for bindings without a grid.
-    pub fn placeholder(&self) -> &wgpu::Buffer {
-        &self.placeholder
-    }
-
     /// The light grid's buffer (the placeholder when none is built).
     pub fn light_buffer(&self) -> &wgpu::Buffer {
         self.shadow
@@ -255,14 +257,14 @@ impl Lighting {
     }
 
     /// Records the passes whose inputs changed since they were last built into `encoder`
-    /// (group 0 is `frame_group`, bound with [`Lighting::placeholder`] at the grids' own
-    /// bindings) and returns what the frame reads, and whether anything was rebuilt.
+    /// (groups 0–2 are the frame's `shared` groups) and returns what the frame reads, and
+    /// whether anything was rebuilt.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         encoder: &mut wgpu::CommandEncoder,
-        frame_group: &wgpu::BindGroup,
+        shared: [&wgpu::BindGroup; 3],
         request: &LightRequest,
     ) -> Result<(LightGrids, bool), RenderError> {
         let light_factor = request
@@ -448,10 +450,12 @@ impl Lighting {
                 label: Some("light"),
                 timestamp_writes: None,
             });
-            pass.set_bind_group(0, frame_group, &[]);
+            for (group, bound) in (0..).zip(shared) {
+                pass.set_bind_group(group, bound, &[]);
+            }
             for (i, (uniforms, is_sweep)) in passes.iter().enumerate() {
                 let offset = (i as u64 * PASS_STRIDE) as u32;
-                pass.set_bind_group(1, &pass_group, &[offset]);
+                pass.set_bind_group(raycast_groups::LIGHTING, &pass_group, &[offset]);
                 if *is_sweep {
                     let a = uniforms.axis as usize;
                     let (b, c) = ((a + 1) % 3, (a + 2) % 3);
@@ -550,19 +554,16 @@ fn grid_buffer(
     .map_err(|e| RenderError::Params(format!("the {label} could not be made: {e}")))
 }
 
-/// The light passes' own bind group layout (group 1; group 0 is the ray caster's): the pass
-/// uniforms at a dynamic offset, the light grid and the occlusion grid. A CPU test compares it
-/// with the WGSL's bindings.
+/// The light passes' own bind group layout (group 3; groups 0–2 are the ray caster's): the
+/// pass uniforms at a dynamic offset, the light grid and the occlusion grid. A CPU test
+/// compares it with the WGSL's bindings.
 pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 3] {
-    let storage = |binding| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: false },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
+    let storage = |binding| {
+        raycast_groups::buffer(
+            binding,
+            wgpu::ShaderStages::COMPUTE,
+            wgpu::BufferBindingType::Storage { read_only: false },
+        )
     };
     [
         wgpu::BindGroupLayoutEntry {

@@ -7,6 +7,7 @@ use bytemuck::{Pod, Zeroable};
 use voltf_core::preset::Technique;
 
 use crate::passes::query::QueryKind;
+use crate::passes::raycast_groups::RaycastLayouts;
 use crate::passes::uniform_block::uniform_block;
 
 /// The colour format the pass renders into.
@@ -253,9 +254,8 @@ pub struct RaycastPipeline {
     pub volume_sampler: wgpu::Sampler,
     /// The gradient texture's linear sampler.
     pub gradient_sampler: wgpu::Sampler,
-    /// Uniforms, the volume, the LUT, the pre-integrated table, the volume's sampler, the
-    /// pre-classified volume and the 2D TF.
-    pub bind_group_layout: wgpu::BindGroupLayout,
+    /// The four bind group layouts, by update rate.
+    pub layouts: RaycastLayouts,
     layout: wgpu::PipelineLayout,
     module: wgpu::ShaderModule,
     /// One full-screen-triangle pipeline per technique × shading × filter × gradient source,
@@ -274,13 +274,15 @@ impl RaycastPipeline {
     /// `filterable`:
     /// the volume texture is filterable (`r8unorm`) and is bound with a filtering sampler.
     pub fn new(device: &wgpu::Device, filterable: bool) -> Self {
-        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("raycast"),
-            entries: &layout_entries(filterable),
-        });
+        let layouts = RaycastLayouts::new(device, filterable);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("raycast"),
-            bind_group_layouts: &[Some(&bind_group_layout)],
+            bind_group_layouts: &[
+                Some(&layouts.frame),
+                Some(&layouts.volume),
+                Some(&layouts.classification),
+                Some(&layouts.lighting),
+            ],
             immediate_size: 0,
         });
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -314,7 +316,7 @@ impl RaycastPipeline {
             filterable,
             volume_sampler,
             gradient_sampler,
-            bind_group_layout,
+            layouts,
             layout,
             module,
             pipelines: std::array::from_fn(|_| None),
@@ -408,104 +410,4 @@ fn create_pipeline(
         multiview_mask: None,
         cache: None,
     })
-}
-
-/// The ray cast's bind group layout (group 0), which the light passes share: the uniforms, the
-/// volume, the LUT, the pre-integrated table, the volume's sampler, the pre-classified volume,
-/// the 2D TF, the gradients and their sampler, the brick distances, the light and occlusion
-/// volumes, the query buffer and the page table; `filterable`: the volume texture is
-/// filterable and bound with a filtering sampler. A CPU test compares it with the WGSL's
-/// bindings.
-pub fn layout_entries(filterable: bool) -> [wgpu::BindGroupLayoutEntry; 14] {
-    // The light passes (compute) read what the fragment stage reads.
-    let stages = wgpu::ShaderStages::FRAGMENT | wgpu::ShaderStages::COMPUTE;
-    let texture_entry = |binding, view_dimension, filterable| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: stages,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable },
-            view_dimension,
-            multisampled: false,
-        },
-        count: None,
-    };
-    // The light and occlusion volumes, read by the fragment stage only.
-    let storage_entry = |binding| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Buffer {
-            ty: wgpu::BufferBindingType::Storage { read_only: true },
-            has_dynamic_offset: false,
-            min_binding_size: None,
-        },
-        count: None,
-    };
-    [
-        wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: stages,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        },
-        texture_entry(1, wgpu::TextureViewDimension::D3, filterable),
-        texture_entry(2, wgpu::TextureViewDimension::D2, false),
-        texture_entry(3, wgpu::TextureViewDimension::D2, false),
-        texture_entry(5, wgpu::TextureViewDimension::D3, false),
-        texture_entry(6, wgpu::TextureViewDimension::D2, false),
-        texture_entry(7, wgpu::TextureViewDimension::D3, true),
-        wgpu::BindGroupLayoutEntry {
-            binding: 9,
-            visibility: stages,
-            ty: wgpu::BindingType::Texture {
-                sample_type: wgpu::TextureSampleType::Uint,
-                view_dimension: wgpu::TextureViewDimension::D3,
-                multisampled: false,
-            },
-            count: None,
-        },
-        storage_entry(10),
-        storage_entry(11),
-        // The page table of a bricked volume, read by the light passes too.
-        wgpu::BindGroupLayoutEntry {
-            binding: 13,
-            visibility: stages,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: true },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        },
-        // The query buffer (`query.wgsl`): written by query pipelines only.
-        wgpu::BindGroupLayoutEntry {
-            binding: 12,
-            visibility: wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only: false },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        },
-        wgpu::BindGroupLayoutEntry {
-            binding: 8,
-            visibility: stages,
-            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-            count: None,
-        },
-        wgpu::BindGroupLayoutEntry {
-            binding: 4,
-            visibility: stages,
-            ty: wgpu::BindingType::Sampler(if filterable {
-                wgpu::SamplerBindingType::Filtering
-            } else {
-                wgpu::SamplerBindingType::NonFiltering
-            }),
-            count: None,
-        },
-    ]
 }

@@ -117,7 +117,7 @@ pub(super) type MapResult = Arc<Mutex<Option<Result<(), wgpu::BufferAsyncError>>
 pub(super) struct QuerySlot {
     /// The pass's uniform block.
     pub uniforms: wgpu::Buffer,
-    /// The query buffer the pass writes (binding 12).
+    /// The query buffer the pass writes (group 3, binding 2).
     pub storage: wgpu::Buffer,
     pub(super) readback: wgpu::Buffer,
     /// The pass's colour target (its colour is not used).
