@@ -1,5 +1,5 @@
 //! The ray-casting pass: the joined `shaders/raycast/*.wgsl` ([`crate::shaders::RAYCAST`]), its
-//! uniform block and bind group layout, and one pipeline per [`Variant`].
+//! uniform block, its bind group layouts (`raycast_groups`), and one pipeline per [`Variant`].
 
 use std::sync::{Arc, Mutex, PoisonError};
 
@@ -245,7 +245,7 @@ uniform_block! {
     }
 }
 
-/// The pipeline and its bind group layout.
+/// The pipeline and its bind group layouts.
 pub struct RaycastPipeline {
     /// Whether the volume is bound filterable with a linear sampler (`r8unorm`; `r32float` is
     /// not filterable without an optional feature).
