@@ -12,6 +12,8 @@ use voltf::gui::Workbench;
 use voltf::gui::dock::{Dock, Pane};
 use voltf::gui::editors::Tab;
 
+use crate::support::tab_title;
+
 /// The old right-panel 2D editor's plot: 420 points of panel less its margins × 260.
 const OLD_PLOT_AREA: f32 = 404.0 * 260.0;
 
@@ -39,7 +41,7 @@ fn the_default_layout_holds_every_pane_and_a_large_2d_editor() {
     assert!(Dock::default().is_complete());
     assert!(!Dock::tabs(&[Pane::Viewport]).is_complete());
     let mut harness = harness();
-    harness.get_by_label(Tab::Tf2d.label()).click();
+    harness.get_by_label(tab_title(Tab::Tf2d)).click();
     harness.run_steps(3);
     let plot = harness.get_by_label("2D transfer function plot").rect();
     let area = plot.width() * plot.height();
@@ -65,7 +67,7 @@ fn dragging_a_tab_puts_the_2d_editor_beside_the_1d_editor() {
     let mut harness = harness();
     assert!(harness.state().dock.is_shown(Pane::Editor(Tab::Tf1d)));
     assert!(!harness.state().dock.is_shown(Pane::Editor(Tab::Tf2d)));
-    let tab = harness.get_by_label(Tab::Tf2d.label()).rect().center();
+    let tab = harness.get_by_label(tab_title(Tab::Tf2d)).rect().center();
     let editors = harness.state().dock.rect(Pane::Editor(Tab::Tf1d)).unwrap();
     // Drop on the lower part of the editors' group: a vertical split.
     let target = egui::pos2(

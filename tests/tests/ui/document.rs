@@ -7,7 +7,7 @@
     reason = "test code: a panic is a failure, and exact values are the point"
 )]
 
-use crate::support::{EditorState, click_at, default_size, harness, histograms};
+use crate::support::{EditorState, click_at, default_size, harness, histograms, tab_title};
 use egui_kittest::kittest::Queryable as _;
 use voltf::gui::editors::Tab;
 use voltf_core::preset::{Preset, PresetFormat};
@@ -57,7 +57,7 @@ fn the_history_list_jumps_to_exact_earlier_states() {
     let mut harness = harness(preset(), default_size());
     let states = three_clicks(&mut harness);
     assert_eq!(harness.state().doc.preset().tf1d.opacity.len(), 5);
-    click(&mut harness, Tab::History.label());
+    click(&mut harness, tab_title(Tab::History));
     harness.get_by_label("3 steps · unsaved changes");
 
     click(&mut harness, "initial state");

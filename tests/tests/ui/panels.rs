@@ -7,7 +7,7 @@
     reason = "test code: a panic is a failure, and exact values are the point"
 )]
 
-use crate::support::{click_at, default_size, drag, harness, histograms};
+use crate::support::{click_at, default_size, drag, harness, histograms, tab_title};
 use egui::Key;
 use egui_kittest::kittest::Queryable as _;
 use voltf::gui::editors::Tab;
@@ -17,7 +17,7 @@ use voltf_core::preset::{PreintegrationMode, Preset};
 use voltf_core::tf::{OpacityNode, WidgetShape};
 
 fn open_tab(harness: &mut egui_kittest::Harness<'_, crate::support::EditorState>, tab: Tab) {
-    harness.get_by_label(tab.label()).click();
+    harness.get_by_label(tab_title(tab)).click();
     harness.run_steps(2);
     assert_eq!(harness.state().editors.tab, tab);
 }

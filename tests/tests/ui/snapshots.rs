@@ -4,7 +4,7 @@
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
-use crate::support::{EditorState, default_size, harness, histograms};
+use crate::support::{EditorState, default_size, harness, histograms, tab_title};
 use egui_kittest::kittest::Queryable as _;
 use voltf::gui::editors::Tab;
 use voltf::gui::editors::iso::IsoPreset;
@@ -61,7 +61,7 @@ fn showcase() -> Preset {
 
 fn panel(tab: Tab, setup: impl FnOnce(&mut egui_kittest::Harness<'static, EditorState>)) {
     let mut harness = harness(showcase(), default_size());
-    harness.get_by_label(tab.label()).click();
+    harness.get_by_label(tab_title(tab)).click();
     harness.run_steps(2);
     setup(&mut harness);
     harness.remove_cursor();

@@ -10,8 +10,9 @@ use std::time::{Duration, Instant};
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
 use voltf::gui::Workbench;
-use voltf::gui::dock::{Dock, Pane, PaneHost};
+use voltf::gui::dock::{Dock, Pane, PaneHost, PaneView};
 use voltf::gui::document::Document;
+use voltf::gui::editors::panes::{self, EditorHost, EditorParts};
 use voltf::gui::editors::{EditorInputs, Editors, Tab, TableInfo};
 use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
 use voltf_core::histogram::{Histogram1d, Histogram2d, histogram_1d, histogram_2d};
@@ -51,28 +52,38 @@ pub struct EditorState {
     pub dock: Dock,
 }
 
-impl PaneHost for EditorState {
-    fn pane_ui(&mut self, ui: &mut egui::Ui, pane: Pane) {
-        let Pane::Editor(tab) = pane else { return };
+impl EditorHost for EditorState {
+    fn editor_parts(&mut self) -> EditorParts<'_> {
         let (h1, h2) = histograms();
-        let inputs = EditorInputs {
-            histogram_1d: h1,
-            histogram_2d: h2,
-            boundary: Some(boundary()),
-            table: TableInfo {
-                table: self.table.as_ref(),
-                compute_ms: self.compute_ms,
-                pending: false,
-            },
-        };
-        self.editors.pane_ui(ui, tab, &mut self.doc, &inputs);
-    }
-
-    fn pane_focused(&mut self, pane: Pane) {
-        if let Pane::Editor(tab) = pane {
-            self.editors.tab = tab;
+        EditorParts {
+            editors: &mut self.editors,
+            doc: &mut self.doc,
+            inputs: Some(EditorInputs {
+                histogram_1d: h1,
+                histogram_2d: h2,
+                boundary: Some(boundary()),
+                table: TableInfo {
+                    table: self.table.as_ref(),
+                    compute_ms: self.compute_ms,
+                    pending: false,
+                },
+            }),
         }
     }
+}
+
+impl PaneHost for EditorState {
+    fn view(pane: Pane) -> Option<&'static dyn PaneView<Self>> {
+        match pane {
+            Pane::Editor(tab) => Some(panes::view(tab)),
+            _ => None,
+        }
+    }
+}
+
+/// The title of `tab`'s pane (its tab's label).
+pub fn tab_title(tab: Tab) -> &'static str {
+    <EditorState as PaneHost>::view(Pane::Editor(tab)).map_or("", |v| v.title())
 }
 
 /// The boundary statistics of [`SAMPLE`] over the 1D histogram's bins (computed once).

@@ -1,30 +1,41 @@
-//! The `egui_tiles` behaviour of the workbench's dock: titles from [`Pane::title`], pane drawing
-//! and focus through the [`PaneHost`], every pane with a tab (so each can be dragged).
+//! The `egui_tiles` behaviour of the workbench's dock: titles, tooltips, drawing and focus from
+//! each pane's [`PaneView`] in the host's registry, every pane with a tab (so each can be
+//! dragged).
 
 use egui_tiles::{SimplificationOptions, TileId, Tiles, UiResponse};
 
 use super::pane::{Pane, PaneHost};
 
 /// The behaviour for one frame, borrowing the host.
-pub(super) struct TilesBehavior<'a> {
-    pub(super) host: &'a mut dyn PaneHost,
+pub(super) struct TilesBehavior<'a, H> {
+    pub(super) host: &'a mut H,
 }
 
-impl egui_tiles::Behavior<Pane> for TilesBehavior<'_> {
+impl<H: PaneHost> egui_tiles::Behavior<Pane> for TilesBehavior<'_, H> {
     fn pane_ui(&mut self, ui: &mut egui::Ui, _tile_id: TileId, pane: &mut Pane) -> UiResponse {
+        let Some(view) = H::view(*pane) else {
+            return UiResponse::None;
+        };
         let rect = ui.max_rect();
         let pressed_here = ui.input(|i| {
             i.pointer.any_pressed() && i.pointer.interact_pos().is_some_and(|p| rect.contains(p))
         });
         if pressed_here {
-            self.host.pane_focused(*pane);
+            view.focused(self.host);
         }
-        self.host.pane_ui(ui, *pane);
+        if H::FRAMED {
+            egui::Frame::central_panel(ui.style()).show(ui, |ui| {
+                ui.set_min_size(ui.available_size());
+                view.ui(ui, self.host);
+            });
+        } else {
+            view.ui(ui, self.host);
+        }
         UiResponse::None
     }
 
     fn tab_title_for_pane(&mut self, pane: &Pane) -> egui::WidgetText {
-        pane.title().into()
+        H::view(*pane).map_or("", |v| v.title()).into()
     }
 
     fn on_tab_button(
@@ -33,15 +44,15 @@ impl egui_tiles::Behavior<Pane> for TilesBehavior<'_> {
         tile_id: TileId,
         button_response: egui::Response,
     ) -> egui::Response {
-        let Some(&pane) = tiles.get_pane(&tile_id) else {
+        let Some(view) = tiles.get_pane(&tile_id).and_then(|&pane| H::view(pane)) else {
             return button_response;
         };
         if button_response.clicked() {
-            self.host.pane_focused(pane);
+            view.focused(self.host);
         }
         button_response.on_hover_text(format!(
             "{} · drag the tab to move the pane, a gap to resize",
-            pane.tooltip()
+            view.tooltip()
         ))
     }
 

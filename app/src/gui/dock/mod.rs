@@ -15,7 +15,7 @@ use egui_tiles::{Tile, Tree};
 use serde::{Deserialize, Serialize};
 
 use behavior::TilesBehavior;
-pub use pane::{Pane, PaneHost};
+pub use pane::{Pane, PaneHost, PaneView};
 
 /// The arrangement of the panes.
 #[derive(Clone, PartialEq, Serialize, Deserialize)]
@@ -49,7 +49,7 @@ impl Dock {
     }
 
     /// Draws the tiles in `ui`, each pane through `host`.
-    pub fn ui(&mut self, ui: &mut egui::Ui, host: &mut dyn PaneHost) {
+    pub fn ui<H: PaneHost>(&mut self, ui: &mut egui::Ui, host: &mut H) {
         let mut behavior = TilesBehavior { host };
         self.tree.ui(&mut behavior, ui);
     }

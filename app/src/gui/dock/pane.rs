@@ -1,4 +1,5 @@
-//! The panes of the workbench window and the trait of what draws them.
+//! The panes of the workbench window, the trait each pane's view implements and the trait of
+//! the host that registers the views.
 
 use serde::{Deserialize, Serialize};
 
@@ -33,35 +34,32 @@ impl Pane {
         Self::Editor(Tab::History),
         Self::Editor(Tab::Help),
     ];
-
-    /// The pane's tab title.
-    pub fn title(self) -> &'static str {
-        match self {
-            Self::Viewport => "Viewport",
-            Self::Volume => "Volume",
-            Self::Histograms => "Histograms",
-            Self::Library => "Library",
-            Self::Editor(tab) => tab.label(),
-        }
-    }
-
-    /// What the pane holds, for its tab's tooltip.
-    pub fn tooltip(self) -> &'static str {
-        match self {
-            Self::Viewport => "The live rendering: drag to orbit, Ctrl+drag to window/level the TF",
-            Self::Volume => "The volume's size, spacing, type, range and orientation",
-            Self::Histograms => "The value histogram and the value × gradient-magnitude histogram",
-            Self::Library => "Built-in and saved presets as thumbnails of the current volume",
-            Self::Editor(tab) => tab.tooltip(),
-        }
-    }
 }
 
-/// What draws the panes: the workbench, or a test's host.
-pub trait PaneHost {
-    /// Draws `pane` filling `ui`.
-    fn pane_ui(&mut self, ui: &mut egui::Ui, pane: Pane);
+/// A pane's view: what its tab is called and how it draws from its host, as egui_demo_lib's
+/// demos implement `Demo` and `View`. The state a pane shows lives in the host's parts that use
+/// it (the editors, the library, the viewport), so a view holds none: each is a unit type, and
+/// the host's [`PaneHost::view`] is the one place that says which type draws which [`Pane`].
+pub trait PaneView<H> {
+    /// The tab's title.
+    fn title(&self) -> &'static str;
 
-    /// The user clicked `pane`'s tab or inside it (keyboard shortcuts then go to it).
-    fn pane_focused(&mut self, _pane: Pane) {}
+    /// What the pane holds, for its tab's tooltip.
+    fn tooltip(&self) -> &'static str;
+
+    /// Draws the pane filling `ui`.
+    fn ui(&self, ui: &mut egui::Ui, host: &mut H);
+
+    /// The user clicked the pane's tab or inside it (keyboard shortcuts then go to it).
+    fn focused(&self, _host: &mut H) {}
+}
+
+/// What the dock draws the panes of: the workbench, or a test's host.
+pub trait PaneHost: Sized + 'static {
+    /// Whether each pane is drawn in a central panel's frame (the window's margins and fill).
+    const FRAMED: bool = false;
+
+    /// The view that draws `pane`: the host's registry of panes (`None`: the host shows no
+    /// such pane).
+    fn view(pane: Pane) -> Option<&'static dyn PaneView<Self>>;
 }

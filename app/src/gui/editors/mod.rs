@@ -1,11 +1,12 @@
 //! The editing side of the workbench: the 1D and 2D TF editors, the iso-surface table, the
 //! pre-integration table, the history and the help over one [`Document`], each drawn as a pane
-//! of the workbench's dock; the workbench renders whatever the document holds.
+//! of the workbench's dock ([`panes`]); the workbench renders whatever the document holds.
 
 use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{Histogram1d, Histogram2d};
 
 pub mod iso;
+pub mod panes;
 pub mod preint;
 pub mod shared;
 pub mod tf1d;
@@ -17,7 +18,6 @@ use tf2d::Tf2dEditor;
 
 use super::document::Document;
 use super::panels::preset_files::PresetFiles;
-use super::panels::{help, history};
 
 /// The editors, each a pane of the workbench's dock.
 #[derive(
@@ -49,30 +49,6 @@ impl Tab {
         Self::History,
         Self::Help,
     ];
-
-    /// The tab's label.
-    pub fn label(self) -> &'static str {
-        match self {
-            Self::Tf1d => "1D TF",
-            Self::Tf2d => "2D TF",
-            Self::Iso => "Iso",
-            Self::Preint => "Pre-integration",
-            Self::History => "History",
-            Self::Help => "Help",
-        }
-    }
-
-    /// What the tab holds, for its tooltip.
-    pub fn tooltip(self) -> &'static str {
-        match self {
-            Self::Tf1d => "Opacity nodes, colour stops and Gaussians over the value histogram",
-            Self::Tf2d => "Widgets over the value × gradient-magnitude histogram",
-            Self::Iso => "Iso-surfaces: value, front and back colour",
-            Self::Preint => "The pre-integrated table: mode, size, timing",
-            Self::History => "Every edit as a named step; click to jump",
-            Self::Help => "Keyboard shortcuts and mouse gestures",
-        }
-    }
 }
 
 /// The state of the editors (selection, zoom, focus); the edited data lives in the
@@ -117,28 +93,6 @@ impl Editors {
     /// appears in the frame its item was clicked.
     pub fn windows_ui(&mut self, ctx: &egui::Context, doc: &mut Document) {
         self.files.windows_ui(ctx, doc);
-    }
-
-    /// Draws the editor `tab` for `doc`, filling `ui` (scrolling when it does not fit).
-    pub fn pane_ui(
-        &mut self,
-        ui: &mut egui::Ui,
-        tab: Tab,
-        doc: &mut Document,
-        inputs: &EditorInputs<'_>,
-    ) {
-        self.tf2d.pane_height = Some(ui.available_height());
-        egui::ScrollArea::vertical()
-            .id_salt(tab.label())
-            .auto_shrink([false, false])
-            .show(ui, |ui| match tab {
-                Tab::History => history::history_panel_ui(ui, doc),
-                Tab::Help => help::help_panel_ui(ui),
-                Tab::Tf1d => self.tf1d.ui(ui, doc, inputs.histogram_1d, inputs.boundary),
-                Tab::Iso => iso::iso_table_ui(ui, doc, inputs.histogram_1d),
-                Tab::Preint => self.preint.ui(ui, doc, &inputs.table),
-                Tab::Tf2d => self.tf2d.ui(ui, doc, inputs.histogram_2d, inputs.boundary),
-            });
     }
 
     /// Handles the editors' keyboard shortcuts (undo, redo, delete the selection). Call once per

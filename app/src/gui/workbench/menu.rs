@@ -5,7 +5,7 @@ use voltf_render::{JobGpu, RenderParams};
 
 use super::export::ViewExport;
 use super::{Quit, SAMPLES, Workbench, compare};
-use crate::gui::dock::{Dock, Pane};
+use crate::gui::dock::{Dock, Pane, PaneHost};
 use crate::gui::file_dialog::Purpose;
 use crate::gui::panels::preset_files::FileAction;
 use crate::gui::viewport::gpu_bridge::WindowGpu;
@@ -58,9 +58,12 @@ impl Workbench {
                 }
                 ui.menu_button("Show pane", |ui| {
                     for pane in Pane::ALL {
+                        let Some(view) = <Self as PaneHost>::view(pane) else {
+                            continue;
+                        };
                         if ui
-                            .button(pane.title())
-                            .on_hover_text(pane.tooltip())
+                            .button(view.title())
+                            .on_hover_text(view.tooltip())
                             .clicked()
                         {
                             self.dock.show(pane);

@@ -215,46 +215,6 @@ impl Workbench {
         });
     }
 
-    pub(super) fn central_ui(&mut self, ui: &mut egui::Ui) {
-        let Some(loaded) = &self.loaded else {
-            ui.centered_and_justified(|ui| ui.label("Open a volume, or drop a file here."));
-            return;
-        };
-        let edits = self
-            .viewport
-            .controls_ui(ui, self.doc.preset(), &loaded.volume);
-        for edit in edits {
-            self.doc.edit(&edit.description(), |p| edit.apply(p));
-        }
-        let job_gpu = self.job_gpu();
-        if let Some(compare) = &mut self.compare {
-            // The main scene stays current for the editors' table preview and the status line.
-            let preset = self.doc.preset();
-            let technique = self.viewport.technique(preset);
-            self.scene.update(
-                preset,
-                self.doc.generation(),
-                &loaded.volume,
-                &loaded.histogram_2d,
-                technique,
-            );
-            compare.ui(ui, &mut self.viewport, loaded, &self.doc, &job_gpu);
-        } else {
-            let generation = self.doc.generation();
-            self.viewport.view_ui(
-                ui,
-                &mut self.scene,
-                &loaded.scene,
-                &loaded.histogram_2d,
-                self.doc.preset(),
-                generation,
-            );
-        }
-        self.apply_window_level();
-        // Issue 17: the viewport's probe and visibility histogram (probe_link.rs).
-        self.link_probe();
-    }
-
     /// Applies the viewport's Ctrl+drag window/level to the document: one undo step per drag,
     /// always from the preset as the drag found it.
     fn apply_window_level(&mut self) {

@@ -1,0 +1,36 @@
+//! The library pane: every preset as a thumbnail of the current volume.
+
+use crate::gui::dock::PaneView;
+use crate::gui::library::LibraryInputs;
+use crate::gui::workbench::Workbench;
+
+/// The library pane.
+pub struct LibraryPane;
+
+impl PaneView<Workbench> for LibraryPane {
+    fn title(&self) -> &'static str {
+        "Library"
+    }
+
+    fn tooltip(&self) -> &'static str {
+        "Built-in and saved presets as thumbnails of the current volume"
+    }
+
+    fn ui(&self, ui: &mut egui::Ui, bench: &mut Workbench) {
+        let Some(loaded) = &bench.loaded else {
+            ui.label("Open a volume: the library shows every preset on it.");
+            return;
+        };
+        let inputs = LibraryInputs {
+            volume: &loaded.volume,
+            histogram_1d: &loaded.histogram_1d,
+            gradient_max: loaded.histogram_2d.gradient_range[1],
+            camera: bench.viewport.camera,
+            scene: &loaded.scene,
+            gpu: bench.job_gpu(),
+        };
+        if let Some(message) = bench.library.ui(ui, &mut bench.doc, &inputs) {
+            bench.toast(message);
+        }
+    }
+}

@@ -1,0 +1,52 @@
+//! The workbench's panes: the registry that says which [`PaneView`] draws each [`Pane`] of the
+//! dock (the workbench's own four here, the editors' from
+//! [`editors::panes`](crate::gui::editors::panes)).
+
+mod histograms;
+mod library;
+mod viewport;
+mod volume_info;
+
+use histograms::HistogramsPane;
+use library::LibraryPane;
+use viewport::ViewportPane;
+use volume_info::VolumePane;
+
+use super::Workbench;
+use crate::gui::dock::{Pane, PaneHost, PaneView};
+use crate::gui::editors::panes::{self as editor_panes, EditorHost, EditorParts};
+use crate::gui::editors::{EditorInputs, TableInfo};
+
+impl PaneHost for Workbench {
+    const FRAMED: bool = true;
+
+    fn view(pane: Pane) -> Option<&'static dyn PaneView<Self>> {
+        Some(match pane {
+            Pane::Viewport => &ViewportPane,
+            Pane::Volume => &VolumePane,
+            Pane::Histograms => &HistogramsPane,
+            Pane::Library => &LibraryPane,
+            Pane::Editor(tab) => editor_panes::view(tab),
+        })
+    }
+}
+
+impl EditorHost for Workbench {
+    fn editor_parts(&mut self) -> EditorParts<'_> {
+        let inputs = self.loaded.as_ref().map(|loaded| EditorInputs {
+            histogram_1d: &loaded.histogram_1d,
+            histogram_2d: &loaded.histogram_2d,
+            boundary: Some(&loaded.boundary),
+            table: TableInfo {
+                table: self.scene.tables().table.as_ref().map(|t| t.value.as_ref()),
+                compute_ms: self.scene.compute_ms(),
+                pending: self.scene.is_pending(),
+            },
+        });
+        EditorParts {
+            editors: &mut self.editors,
+            doc: &mut self.doc,
+            inputs,
+        }
+    }
+}

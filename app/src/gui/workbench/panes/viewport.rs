@@ -1,0 +1,57 @@
+//! The viewport pane: the live rendering (or compare mode's views) with its controls.
+
+use crate::gui::dock::PaneView;
+use crate::gui::workbench::Workbench;
+
+/// The viewport pane.
+pub struct ViewportPane;
+
+impl PaneView<Workbench> for ViewportPane {
+    fn title(&self) -> &'static str {
+        "Viewport"
+    }
+
+    fn tooltip(&self) -> &'static str {
+        "The live rendering: drag to orbit, Ctrl+drag to window/level the TF"
+    }
+
+    fn ui(&self, ui: &mut egui::Ui, bench: &mut Workbench) {
+        let Some(loaded) = &bench.loaded else {
+            ui.centered_and_justified(|ui| ui.label("Open a volume, or drop a file here."));
+            return;
+        };
+        let edits = bench
+            .viewport
+            .controls_ui(ui, bench.doc.preset(), &loaded.volume);
+        for edit in edits {
+            bench.doc.edit(&edit.description(), |p| edit.apply(p));
+        }
+        let job_gpu = bench.job_gpu();
+        if let Some(compare) = &mut bench.compare {
+            // The main scene stays current for the editors' table preview and the status line.
+            let preset = bench.doc.preset();
+            let technique = bench.viewport.technique(preset);
+            bench.scene.update(
+                preset,
+                bench.doc.generation(),
+                &loaded.volume,
+                &loaded.histogram_2d,
+                technique,
+            );
+            compare.ui(ui, &mut bench.viewport, loaded, &bench.doc, &job_gpu);
+        } else {
+            let generation = bench.doc.generation();
+            bench.viewport.view_ui(
+                ui,
+                &mut bench.scene,
+                &loaded.scene,
+                &loaded.histogram_2d,
+                bench.doc.preset(),
+                generation,
+            );
+        }
+        bench.apply_window_level();
+        // The viewport's probe and visibility histogram (probe_link.rs).
+        bench.link_probe();
+    }
+}
