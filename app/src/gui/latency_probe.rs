@@ -45,7 +45,7 @@ impl LatencyProbe {
     pub fn step(&mut self, workbench: &mut Workbench, ctx: &egui::Context) -> bool {
         ctx.request_repaint_after(std::time::Duration::from_millis(16));
         workbench.viewport.show_debug = true;
-        if workbench.is_busy() || workbench.loaded.is_none() {
+        if workbench.is_busy() || workbench.loaded().is_none() {
             return false;
         }
         let report = workbench.viewport.report();

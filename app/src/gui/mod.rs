@@ -117,12 +117,10 @@ impl WorkbenchApp {
     ) -> Self {
         match &cc.wgpu_render_state {
             Some(render_state) => {
-                workbench.gpu = Some(gpu_bridge::install(
-                    render_state,
-                    workbench.budget.options(),
-                ));
+                let gpu = gpu_bridge::install(render_state, workbench.budget.options());
+                workbench.set_gpu(gpu);
             }
-            None => workbench.error = Some("no wgpu renderer: the viewport cannot draw".to_owned()),
+            None => workbench.show_error("no wgpu renderer: the viewport cannot draw"),
         }
         workbench.start_session(session_path);
         workbench.open(&cc.egui_ctx, volume);
@@ -150,7 +148,7 @@ impl eframe::App for WorkbenchApp {
                 eprintln!("{}", probe.summary());
             }
             self.probe = None;
-            self.workbench.quit = Quit::Confirmed;
+            self.workbench.confirm_quit();
             ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
         }
         if let Some(smoke) = &mut self.smoke {

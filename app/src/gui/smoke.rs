@@ -8,7 +8,6 @@
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
-use super::workbench::Quit;
 use super::workbench::Workbench;
 
 /// The variable that asks for a smoke exit: `1` or `converged`.
@@ -65,14 +64,14 @@ impl Smoke {
             return;
         }
         let report = workbench.viewport.report();
-        if let Some(error) = workbench.error.clone().or(report.error) {
+        if let Some(error) = workbench.error().map(str::to_owned).or(report.error) {
             *failure.lock().unwrap_or_else(PoisonError::into_inner) = Some(error);
-            workbench.quit = Quit::Confirmed;
+            workbench.confirm_quit();
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             return;
         }
         let now_s = self.started.elapsed().as_secs_f64();
-        let Some(loaded) = &workbench.loaded else {
+        let Some(loaded) = workbench.loaded() else {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
             return;
         };

@@ -30,9 +30,9 @@ pub fn step_until(
         // The bridge draws (and polls the device for the queries) when the harness renders.
         harness.render().expect("the wgpu harness renders");
         assert!(
-            harness.state().workbench.error.is_none(),
+            harness.state().workbench.error().is_none(),
             "the app reported an error: {:?}",
-            harness.state().workbench.error
+            harness.state().workbench.error()
         );
         assert!(
             start.elapsed() < Duration::from_mins(2),

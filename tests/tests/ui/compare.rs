@@ -45,7 +45,7 @@ fn compared(compare: Compare) -> Harness<'static, WorkbenchApp> {
         .wgpu()
         .build_eframe(|cc| WorkbenchApp::with_session(cc, "sample:hydrogen?size=32", None));
     let start = Instant::now();
-    while harness.state().workbench.loaded.is_none() {
+    while harness.state().workbench.loaded().is_none() {
         assert!(
             start.elapsed() < Duration::from_mins(2),
             "load did not finish"
@@ -94,7 +94,7 @@ fn compare_mode_draws_both_techniques_and_their_difference() {
 
     // The table strip: exact and fast for the frame's step, as the core computes them.
     let pair = c.tables.pair.as_ref().unwrap();
-    let step = voltf_render::step_len_world(wb.doc.preset(), &wb.loaded.as_ref().unwrap().volume);
+    let step = voltf_render::step_len_world(wb.doc.preset(), &wb.loaded().unwrap().volume);
     for (table, mode) in pair.tables.iter().zip([
         voltf_core::preset::PreintegrationMode::Exact,
         voltf_core::preset::PreintegrationMode::Fast,

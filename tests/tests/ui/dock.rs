@@ -27,7 +27,7 @@ fn harness() -> Harness<'static, Workbench> {
     let ctx = harness.ctx.clone();
     harness.state_mut().open(&ctx, "sample:hydrogen?size=24");
     let start = Instant::now();
-    while harness.state().is_busy() || harness.state().loaded.is_none() {
+    while harness.state().is_busy() || harness.state().loaded().is_none() {
         assert!(start.elapsed() < Duration::from_mins(2));
         harness.step();
         std::thread::sleep(Duration::from_millis(10));

@@ -39,13 +39,13 @@ fn open(harness: &mut Harness<'_, Workbench>, volume: &str) {
     let ctx = harness.ctx.clone();
     harness.state_mut().open(&ctx, volume);
     wait_until(harness, "loading", |wb| {
-        !wb.is_busy() && wb.loaded.is_some()
+        !wb.is_busy() && wb.loaded().is_some()
     });
 }
 
 /// The frame the thumbnail should be: the preset rendered directly at the thumbnail's size.
 fn direct_render(wb: &Workbench, preset: &voltf_core::preset::Preset) -> voltf_render::Image {
-    let loaded = wb.loaded.as_ref().unwrap();
+    let loaded = wb.loaded().unwrap();
     let volume = Arc::clone(&loaded.volume);
     let view = View {
         camera: wb.viewport.camera,
@@ -89,7 +89,7 @@ fn thumbnails_render_on_the_volume_and_a_click_applies_one_undo_step() {
 
     // Each thumbnail is the preset's frame on this volume.
     let wb = harness.state();
-    let histogram = &wb.loaded.as_ref().unwrap().histogram_1d;
+    let histogram = &wb.loaded().unwrap().histogram_1d;
     let bone = wb.library.preset_for("CT bone", histogram).unwrap();
     // The phantom holds no value below −500: CT presets move up by 1000 HU.
     let design = &voltf_core::preset::library::builtin::all()[0].preset;

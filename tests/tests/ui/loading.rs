@@ -44,7 +44,7 @@ fn opening_a_sample_shows_its_metadata() {
     assert!(harness.state().is_busy(), "loading runs in the background");
     wait_idle(&mut harness);
 
-    let loaded = harness.state().loaded.as_ref().expect("the sample loaded");
+    let loaded = harness.state().loaded().expect("the sample loaded");
     assert_eq!(loaded.volume.dims(), [24, 24, 24]);
     let total: u64 = loaded.histogram_1d.counts.iter().sum();
     assert_eq!(total, 24 * 24 * 24);
@@ -54,10 +54,10 @@ fn opening_a_sample_shows_its_metadata() {
     harness.get_by_label_contains("Loaded sample:phantom");
 
     // "Zoom to data" is a toggle the plots follow.
-    assert!(!harness.state().zoom_to_data);
+    assert!(!harness.state().zoom_to_data());
     harness.get_by_label("zoom to data").click();
     harness.run_steps(2);
-    assert!(harness.state().zoom_to_data);
+    assert!(harness.state().zoom_to_data());
 }
 
 #[test]
@@ -68,10 +68,10 @@ fn a_bad_path_shows_an_error() {
     harness.get_by_label("Open").click();
     harness.run_steps(2);
     wait_idle(&mut harness);
-    let error = harness.state().error.clone().expect("an error is shown");
+    let error = harness.state().error().expect("an error is shown");
     assert!(error.contains("/no/such/volume.nrrd"), "{error}");
     harness.get_by_label_contains("cannot read");
-    assert!(harness.state().loaded.is_none());
+    assert!(harness.state().loaded().is_none());
 }
 
 #[test]
@@ -91,10 +91,10 @@ fn a_volume_that_fails_to_load_keeps_the_current_one() {
     harness.state_mut().open(&ctx, &bad.to_string_lossy());
     wait_idle(&mut harness);
 
-    let error = harness.state().error.clone().expect("the error is shown");
+    let error = harness.state().error().expect("the error is shown");
     assert!(error.contains("nrrd-short-without-endian.nrrd"), "{error}");
     assert!(error.contains("endian"), "{error}");
-    let loaded = harness.state().loaded.as_ref().expect("the volume is kept");
+    let loaded = harness.state().loaded().expect("the volume is kept");
     assert_eq!(loaded.source, "sample:phantom?size=24");
     assert_eq!(loaded.volume.dims(), [24, 24, 24]);
     assert_eq!(

@@ -25,7 +25,7 @@ fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
     step_until(harness, "the sample and its tables getting ready", |app| {
         let wb = &app.workbench;
         !wb.is_busy()
-            && wb.loaded.is_some()
+            && wb.loaded().is_some()
             && !matches!(wb.scene.table_state, TableState::Pending(_))
             && wb.viewport.is_settled()
     });
@@ -102,7 +102,7 @@ fn hovering_probes_the_ray_and_marks_the_editors() {
     wait_ready(&mut harness);
     let (_, hit) = probe_centre(&mut harness);
     let wb = &harness.state().workbench;
-    let volume = &wb.loaded.as_ref().unwrap().volume;
+    let volume = &wb.loaded().unwrap().volume;
     let [lo, hi] = volume.range();
     // The probed value is the volume's own value at the probed position (u8 volumes are
     // filtered by the sampler with 8-bit weights: 1 % of the range).
@@ -213,8 +213,7 @@ fn the_visibility_checkbox_computes_the_histogram_of_the_still_view() {
     let [lo, hi] = harness
         .state()
         .workbench
-        .loaded
-        .as_ref()
+        .loaded()
         .unwrap()
         .histogram_1d
         .range;
@@ -259,7 +258,7 @@ fn the_visibility_checkbox_computes_the_histogram_of_the_still_view() {
     });
     let wb = &harness.state().workbench;
     let v = wb.editors.tf1d.overlay.visibility.as_ref().unwrap();
-    let histogram = &wb.loaded.as_ref().unwrap().histogram_1d;
+    let histogram = &wb.loaded().unwrap().histogram_1d;
     assert_eq!(v.bins.len(), histogram.counts.len());
     assert_eq!(v.range, histogram.range);
     let total = v.total();

@@ -34,7 +34,9 @@ fn harness() -> Harness<'static, Workbench> {
 }
 
 fn wait_loaded(harness: &mut Harness<'_, Workbench>) {
-    wait_until(harness, "the load", |w| !w.is_busy() && w.loaded.is_some());
+    wait_until(harness, "the load", |w| {
+        !w.is_busy() && w.loaded().is_some()
+    });
 }
 
 #[test]
@@ -101,10 +103,7 @@ fn after_a_crash_the_next_start_restores_volume_preset_and_camera() {
     second.run_steps(2);
     wait_loaded(&mut second);
     let wb = second.state();
-    assert_eq!(
-        wb.loaded.as_ref().unwrap().source,
-        "sample:hydrogen?size=20"
-    );
+    assert_eq!(wb.loaded().unwrap().source, "sample:hydrogen?size=20");
     assert_eq!(wb.doc.preset(), &preset);
     assert!(wb.doc.is_dirty(), "restored edits are still unsaved");
     assert_eq!(wb.viewport.camera, camera);
@@ -142,18 +141,18 @@ fn a_new_gpu_budget_reloads_the_volume_keeping_the_edits_and_the_session_keeps_i
     first.get_by_label(&format!("Now {before_mib} MiB"));
 
     let preset = first.state().doc.preset().clone();
-    let volume = std::sync::Arc::clone(&first.state().loaded.as_ref().unwrap().volume);
+    let volume = std::sync::Arc::clone(&first.state().loaded().unwrap().volume);
     let mib = before_mib + 16;
     first.state_mut().apply_budget(&ctx, mib);
     wait_loaded(&mut first);
     let wb = first.state();
-    let reloaded = &wb.loaded.as_ref().unwrap().volume;
+    let reloaded = &wb.loaded().unwrap().volume;
     assert!(
         !std::sync::Arc::ptr_eq(reloaded, &volume),
         "the volume was reloaded"
     );
     assert_eq!(wb.budget.max_texture_bytes(), u64::from(mib) << 20);
-    if let Some(gpu) = &wb.gpu {
+    if let Some(gpu) = wb.gpu() {
         assert_eq!(
             gpu.current().options().max_texture_bytes,
             u64::from(mib) << 20,
@@ -193,7 +192,7 @@ fn a_clean_exit_offers_nothing() {
     let mut second = harness();
     second.state_mut().start_session(Some(path));
     assert!(second.state().session.offer().is_none());
-    assert_eq!(second.state().recent, vec!["sample:phantom?size=16"]);
+    assert_eq!(second.state().recent(), vec!["sample:phantom?size=16"]);
 }
 
 #[test]
@@ -215,23 +214,23 @@ fn quitting_with_unsaved_changes_asks_first() {
     };
     // Nothing unsaved: no question.
     close(&mut harness);
-    assert_eq!(harness.state().quit, Quit::Running);
+    assert_eq!(harness.state().quit(), Quit::Running);
 
     harness
         .state_mut()
         .doc
         .edit("shading: on", |p| p.render.shading.enabled = true);
     close(&mut harness);
-    assert_eq!(harness.state().quit, Quit::Asking);
+    assert_eq!(harness.state().quit(), Quit::Asking);
     harness.get_by_label("Quit with unsaved preset changes?");
     harness.get_by_label("Cancel").click();
     harness.run_steps(2);
-    assert_eq!(harness.state().quit, Quit::Running);
+    assert_eq!(harness.state().quit(), Quit::Running);
 
     close(&mut harness);
     harness.get_by_label("Quit without saving").click();
     harness.run_steps(2);
-    assert_eq!(harness.state().quit, Quit::Confirmed);
+    assert_eq!(harness.state().quit(), Quit::Confirmed);
 }
 
 #[test]
@@ -310,7 +309,7 @@ fn after_a_device_loss_the_export_renders_on_a_fresh_device() {
     let window = bridge.window_gpu();
     assert!(window.current().lost().is_some());
     let mut harness = harness();
-    harness.state_mut().gpu = Some(window);
+    harness.state_mut().set_gpu(window);
     export_view_and_check(&mut harness);
 }
 
@@ -340,9 +339,9 @@ fn export_view_and_check(harness: &mut Harness<'_, Workbench>) {
         std::thread::sleep(Duration::from_millis(10));
     }
     assert!(
-        harness.state().error.is_none(),
+        harness.state().error().is_none(),
         "{:?}",
-        harness.state().error
+        harness.state().error()
     );
     let image = image::open(&path).unwrap().to_rgba8();
     // No frame was drawn in this harness (no wgpu renderer): the export's default size.

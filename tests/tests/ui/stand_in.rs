@@ -31,9 +31,9 @@ fn a_large_image_opens_on_a_stand_in_and_gets_its_full_resolution_statistics() {
     let ctx = harness.ctx.clone();
     harness.state_mut().open(&ctx, IMAGE);
     wait_until(&mut harness, "the load", |w| {
-        !w.is_busy() && w.loaded.is_some()
+        !w.is_busy() && w.loaded().is_some()
     });
-    let loaded = harness.state().loaded.as_ref().unwrap();
+    let loaded = harness.state().loaded().unwrap();
     assert_eq!(loaded.volume.dims(), [16, 12, 8], "level 1 stands in");
     let bricks = loaded.bricks.clone().expect("the image is bricked");
     assert_eq!(bricks.dims(), [32, 24, 16]);
@@ -48,7 +48,7 @@ fn a_large_image_opens_on_a_stand_in_and_gets_its_full_resolution_statistics() {
     ];
 
     wait_until(&mut harness, "the full-resolution statistics", |w| {
-        w.loaded.as_ref().is_some_and(|l| !l.stand_in)
+        w.loaded().is_some_and(|l| !l.stand_in)
     });
     let full = voltf_core::io::load(
         &format!("{IMAGE}?level=0"),
@@ -57,7 +57,7 @@ fn a_large_image_opens_on_a_stand_in_and_gets_its_full_resolution_statistics() {
     )
     .unwrap();
     let progress = Progress::new();
-    let loaded = harness.state().loaded.as_ref().unwrap();
+    let loaded = harness.state().loaded().unwrap();
     assert_eq!(
         loaded.histogram_1d,
         histogram_1d(&full, bins, &progress).unwrap()

@@ -180,9 +180,9 @@ pub fn wait_until(
     let start = Instant::now();
     while !done(harness.state()) {
         assert!(
-            harness.state().error.is_none(),
+            harness.state().error().is_none(),
             "{:?}",
-            harness.state().error
+            harness.state().error()
         );
         assert!(
             start.elapsed() < Duration::from_mins(4),

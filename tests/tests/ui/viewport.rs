@@ -26,13 +26,13 @@ fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
         let wb = &harness.state().workbench;
         let table_ready = !matches!(wb.scene.table_state, TableState::Pending(_));
         // Settled: frames are drawn at full resolution again after edits and drags.
-        if !wb.is_busy() && wb.loaded.is_some() && table_ready && wb.viewport.is_settled() {
+        if !wb.is_busy() && wb.loaded().is_some() && table_ready && wb.viewport.is_settled() {
             break;
         }
         assert!(
-            wb.error.is_none(),
+            wb.error().is_none(),
             "the app reported an error: {:?}",
-            wb.error
+            wb.error()
         );
         assert!(
             start.elapsed() < Duration::from_mins(3),
@@ -494,14 +494,7 @@ fn ctrl_drag_window_levels_the_whole_tf_in_one_undo_step() {
     wait_ready(&mut harness);
     let before = harness.state().workbench.doc.preset().clone();
     let camera0 = harness.state().workbench.viewport.camera;
-    let range = harness
-        .state()
-        .workbench
-        .loaded
-        .as_ref()
-        .unwrap()
-        .volume
-        .range();
+    let range = harness.state().workbench.loaded().unwrap().volume.range();
     let rect = harness.state().workbench.viewport.last_rect.unwrap();
     let start = rect.center();
     harness.event(egui::Event::ModifiersChanged(egui::Modifiers::COMMAND));

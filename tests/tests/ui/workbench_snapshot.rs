@@ -33,12 +33,12 @@ fn workbench_window_snapshot() {
         harness.step();
         let wb = &harness.state().workbench;
         if !wb.is_busy()
-            && wb.loaded.is_some()
+            && wb.loaded().is_some()
             && matches!(wb.scene.table_state, TableState::Ready { .. })
         {
             break;
         }
-        assert!(wb.error.is_none(), "{:?}", wb.error);
+        assert!(wb.error().is_none(), "{:?}", wb.error());
         assert!(start.elapsed() < Duration::from_mins(3), "not ready");
         std::thread::sleep(Duration::from_millis(10));
     }

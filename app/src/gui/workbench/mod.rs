@@ -68,13 +68,13 @@ pub struct Workbench {
     /// The path field's text.
     pub volume_text: String,
     /// The volume on screen.
-    pub loaded: Option<Loaded>,
+    loaded: Option<Loaded>,
     /// Show histogram counts as log(1 + count).
-    pub log_scale: bool,
+    log_scale: bool,
     /// Limit the value axes to the central 99 % of the voxels.
-    pub zoom_to_data: bool,
+    zoom_to_data: bool,
     /// The last error, shown in the status line.
-    pub error: Option<String>,
+    error: Option<String>,
     /// The preset being edited, with its undo history.
     pub doc: Document,
     /// The editor panel.
@@ -85,7 +85,7 @@ pub struct Workbench {
     pub scene: Scene,
     /// The window's GPU device and the volumes uploaded to it, shared by the viewports and
     /// the exports (`None` without a wgpu renderer).
-    pub gpu: Option<WindowGpu>,
+    gpu: Option<WindowGpu>,
     /// Compare mode (two or three techniques side by side), when open.
     pub compare: Option<compare::Compare>,
     /// The arrangement of the panes.
@@ -93,17 +93,17 @@ pub struct Workbench {
     /// The preset library.
     pub library: Library,
     /// Recently opened volumes, newest first.
-    pub recent: Vec<String>,
+    recent: Vec<String>,
     /// Short messages for the status line.
-    pub toasts: Vec<(String, Instant)>,
+    toasts: Vec<(String, Instant)>,
     /// The session file: its autosave and the restore of a crashed one.
     pub session: SessionKeeper,
     /// Where quitting stands (the question is asked with unsaved preset changes).
-    pub quit: Quit,
+    quit: Quit,
     /// The exports (their path and job).
     pub exporter: Exporter,
     /// Native file dialogs (answered on a later frame).
-    pub dialogs: FileDialogs,
+    dialogs: FileDialogs,
     /// The preset as the viewport's window/level drag found it.
     window_level_base: Option<voltf_core::preset::Preset>,
     /// Opening volumes: the load and a stand-in's streamed statistics.
@@ -147,6 +147,51 @@ impl Default for Workbench {
 }
 
 impl Workbench {
+    /// The volume on screen, with its statistics.
+    pub fn loaded(&self) -> Option<&Loaded> {
+        self.loaded.as_ref()
+    }
+
+    /// The error the status line shows, if any.
+    pub fn error(&self) -> Option<&str> {
+        self.error.as_deref()
+    }
+
+    /// Shows `message` as the status line's error.
+    pub fn show_error(&mut self, message: impl Into<String>) {
+        self.error = Some(message.into());
+    }
+
+    /// Whether the value axes are limited to the central 99 % of the voxels.
+    pub fn zoom_to_data(&self) -> bool {
+        self.zoom_to_data
+    }
+
+    /// The window's GPU device and its uploaded volumes (`None` without a wgpu renderer).
+    pub fn gpu(&self) -> Option<&WindowGpu> {
+        self.gpu.as_ref()
+    }
+
+    /// Gives the workbench the window's GPU device.
+    pub fn set_gpu(&mut self, gpu: WindowGpu) {
+        self.gpu = Some(gpu);
+    }
+
+    /// Recently opened volumes, newest first.
+    pub fn recent(&self) -> &[String] {
+        &self.recent
+    }
+
+    /// Where quitting stands.
+    pub fn quit(&self) -> Quit {
+        self.quit
+    }
+
+    /// Lets the window close without asking (the smoke run and the probes end this way).
+    pub fn confirm_quit(&mut self) {
+        self.quit = Quit::Confirmed;
+    }
+
     /// Whether a load is in progress.
     pub fn is_busy(&self) -> bool {
         self.loader.is_busy()
