@@ -17,6 +17,7 @@ mod job;
 pub mod latency_probe;
 pub mod library;
 pub mod loaded;
+pub mod pane_view;
 pub mod panels;
 pub mod smoke;
 pub mod style;

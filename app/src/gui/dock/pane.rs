@@ -1,9 +1,9 @@
-//! The panes of the workbench window, the trait each pane's view implements and the trait of
-//! the host that registers the views.
+//! The panes of the workbench window and the trait of the host that registers their views.
 
 use serde::{Deserialize, Serialize};
 
 use crate::gui::editors::Tab;
+use crate::gui::pane_view::PaneView;
 
 /// One part of the workbench window.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -34,24 +34,6 @@ impl Pane {
         Self::Editor(Tab::History),
         Self::Editor(Tab::Help),
     ];
-}
-
-/// A pane's view: what its tab is called and how it draws from its host, as egui_demo_lib's
-/// demos implement `Demo` and `View`. The state a pane shows lives in the host's parts that use
-/// it (the editors, the library, the viewport), so a view holds none: each is a unit type, and
-/// the host's [`PaneHost::view`] is the one place that says which type draws which [`Pane`].
-pub trait PaneView<H> {
-    /// The tab's title.
-    fn title(&self) -> &'static str;
-
-    /// What the pane holds, for its tab's tooltip.
-    fn tooltip(&self) -> &'static str;
-
-    /// Draws the pane filling `ui`.
-    fn ui(&self, ui: &mut egui::Ui, host: &mut H);
-
-    /// The user clicked the pane's tab or inside it (keyboard shortcuts then go to it).
-    fn focused(&self, _host: &mut H) {}
 }
 
 /// What the dock draws the panes of: the workbench, or a test's host.

@@ -3,8 +3,8 @@
 //! document and what they draw over ([`EditorHost`]) shows them: the workbench, or a test's.
 
 use super::{EditorInputs, Editors, Tab, iso};
-use crate::gui::dock::PaneView;
 use crate::gui::document::Document;
+use crate::gui::pane_view::PaneView;
 use crate::gui::panels::{help, history};
 
 /// What the editor panes draw from and edit.

@@ -2,7 +2,7 @@
 
 use voltf_core::histogram::percentile_range;
 
-use crate::gui::dock::PaneView;
+use crate::gui::pane_view::PaneView;
 use crate::gui::panels::{histogram_1d, histogram_2d};
 use crate::gui::workbench::{Workbench, ZOOM_FRACTION};
 

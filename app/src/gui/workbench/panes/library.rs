@@ -1,7 +1,7 @@
 //! The library pane: every preset as a thumbnail of the current volume.
 
-use crate::gui::dock::PaneView;
 use crate::gui::library::LibraryInputs;
+use crate::gui::pane_view::PaneView;
 use crate::gui::workbench::Workbench;
 
 /// The library pane.

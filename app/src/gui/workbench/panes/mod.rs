@@ -13,9 +13,10 @@ use viewport::ViewportPane;
 use volume_info::VolumePane;
 
 use super::Workbench;
-use crate::gui::dock::{Pane, PaneHost, PaneView};
+use crate::gui::dock::{Pane, PaneHost};
 use crate::gui::editors::panes::{self as editor_panes, EditorHost, EditorParts};
 use crate::gui::editors::{EditorInputs, TableInfo};
+use crate::gui::pane_view::PaneView;
 
 impl PaneHost for Workbench {
     const FRAMED: bool = true;

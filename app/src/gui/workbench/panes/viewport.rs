@@ -1,6 +1,6 @@
 //! The viewport pane: the live rendering (or compare mode's views) with its controls.
 
-use crate::gui::dock::PaneView;
+use crate::gui::pane_view::PaneView;
 use crate::gui::workbench::Workbench;
 
 /// The viewport pane.

@@ -1,6 +1,6 @@
 //! The volume pane: the loaded volume's metadata.
 
-use crate::gui::dock::PaneView;
+use crate::gui::pane_view::PaneView;
 use crate::gui::panels::info;
 use crate::gui::workbench::Workbench;
 
