@@ -78,6 +78,10 @@ pub enum Problem {
     #[error("cannot decompress the voxel data: {0}")]
     Decompress(String),
 
+    /// A spacing the user gave (`--spacing`, a sidecar) that no volume may have.
+    #[error("{0}")]
+    Spacing(String),
+
     /// A DICOM series that does not form one volume.
     #[error("not one volume: {0}")]
     Series(String),

@@ -20,6 +20,21 @@ pub struct Volume {
     nonfinite: u64,
 }
 
+/// The smallest spacing a volume may have, world units. The gradients in world units are then
+/// finite in f64 for any voxel type (a difference of at most 2·f32::MAX over twice the spacing
+/// squares to under 10¹²⁰), and extents and steps stay normal numbers in the renderer's f32.
+pub const MIN_SPACING: f64 = 1e-20;
+
+/// The largest spacing a volume may have, world units (extents stay far inside f32's range).
+pub const MAX_SPACING: f64 = 1e20;
+
+/// Whether every axis of `spacing` is from [`MIN_SPACING`] to [`MAX_SPACING`].
+pub fn spacing_is_valid(spacing: [f64; 3]) -> bool {
+    spacing
+        .iter()
+        .all(|s| (MIN_SPACING..=MAX_SPACING).contains(s))
+}
+
 /// Why [`Volume::new`] refused its arguments (a programming error, not a file problem).
 #[derive(Debug, thiserror::Error, PartialEq)]
 pub enum VolumeError {
@@ -33,8 +48,10 @@ pub enum VolumeError {
         /// The data length.
         found: usize,
     },
-    /// A spacing is zero, negative or not finite.
-    #[error("spacing {0:?} must be finite and positive on every axis")]
+    /// A spacing is outside [`MIN_SPACING`, `MAX_SPACING`] (or not a number).
+    #[error(
+        "spacing {0:?} must be from {MIN_SPACING:e} to {MAX_SPACING:e} world units on every axis"
+    )]
     Spacing([f64; 3]),
 }
 
@@ -56,7 +73,7 @@ impl Volume {
                 found: data.len(),
             });
         }
-        if !spacing.iter().all(|s| s.is_finite() && *s > 0.0) {
+        if !spacing_is_valid(spacing) {
             return Err(VolumeError::Spacing(spacing));
         }
         let (range, nonfinite) = with_voxels!(&data, v => finite_range(v));
@@ -73,7 +90,7 @@ impl Volume {
 
     /// Replaces the voxel spacing (the world placement's directions and origin stay).
     pub fn with_spacing(mut self, spacing: [f64; 3]) -> Result<Self, VolumeError> {
-        if !spacing.iter().all(|s| s.is_finite() && *s > 0.0) {
+        if !spacing_is_valid(spacing) {
             return Err(VolumeError::Spacing(spacing));
         }
         self.spacing = spacing;

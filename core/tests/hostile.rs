@@ -1,5 +1,5 @@
-//! A seeded mutation harness over every reader (NRRD, MetaImage, NIfTI, DICOM, TIFF, VTK, raw and its
-//! sidecar, and each preset format): small valid seed files (hand-written to each
+//! A seeded mutation harness over every reader (NRRD, MetaImage, NIfTI, DICOM, TIFF, VTK,
+//! OME-Zarr on Zarr v2 and v3, raw and its sidecar, and each preset format): small valid seed files (hand-written to each
 //! format's specification, or the real files in `tests/data/`) mutated thousands of times
 //! (truncations, byte flips, splices, duplicated spans, numbers replaced with extremes), each
 //! checked against the input contract: no panic, an error or a sane volume/preset, and bounded
@@ -196,6 +196,9 @@ struct Seed {
     companion: Option<(&'static str, Vec<u8>)>,
     /// The file to read, when it is the companion.
     load: Option<&'static str>,
+    /// A folder of `tests/data` copied into the case's folder (an OME-Zarr image); `file` is
+    /// then a path inside it, and the folder is what is read.
+    folder: Option<&'static str>,
 }
 
 fn volume_seed(name: &'static str, file: &'static str, bytes: Vec<u8>) -> Seed {
@@ -206,6 +209,34 @@ fn volume_seed(name: &'static str, file: &'static str, bytes: Vec<u8>) -> Seed {
         reader: Reader::Volume,
         companion: None,
         load: None,
+        folder: None,
+    }
+}
+
+/// A seed mutating `file` inside a copy of the `tests/data` folder `folder`.
+fn folder_seed(name: &'static str, folder: &'static str, file: &'static str) -> Seed {
+    let path = format!(
+        "{}/../tests/data/{folder}/{file}",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    Seed {
+        folder: Some(folder),
+        bytes: std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}")),
+        ..volume_seed(name, file, Vec::new())
+    }
+}
+
+/// Copies the folder `from` to `to`, recursively.
+fn copy_folder(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_folder(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
     }
 }
 
@@ -404,6 +435,7 @@ fn seeds() -> Vec<Seed> {
             reader: Reader::Preset(format),
             companion: None,
             load: None,
+            folder: None,
         });
     }
     seeds.push(Seed {
@@ -423,6 +455,7 @@ fn seeds() -> Vec<Seed> {
         reader: Reader::Preset(Some(PresetFormat::Native)),
         companion: None,
         load: None,
+        folder: None,
     });
     // A headerless raw file and its sidecar: mutate each with the other intact.
     let sidecar = br#"{"dims": [4, 3, 2], "type": "u16", "endian": "little", "spacing": [1, 0.5, 2], "header_bytes": 0}"#;
@@ -435,6 +468,26 @@ fn seeds() -> Vec<Seed> {
         load: Some("side.raw"),
         ..volume_seed("raw sidecar", "side.raw.json", sidecar.to_vec())
     });
+    // OME-Zarr written by zarr-python: a Blosc chunk and the array and group metadata of NGFF
+    // 0.4 on Zarr v2, a zstd chunk and the metadata of NGFF 0.5 on Zarr v3.
+    for (name, folder, file) in [
+        ("zarr v2 blosc chunk", "formats/ome-v04.zarr", "0/0.0.0"),
+        ("zarr v2 .zarray", "formats/ome-v04.zarr", "0/.zarray"),
+        ("zarr v2 .zattrs", "formats/ome-v04.zarr", ".zattrs"),
+        ("zarr v3 zstd chunk", "formats/ome-v05.zarr", "0/c/0/0/0/0"),
+        (
+            "zarr v3 array zarr.json",
+            "formats/ome-v05.zarr",
+            "0/zarr.json",
+        ),
+        (
+            "zarr v3 group zarr.json",
+            "formats/ome-v05.zarr",
+            "zarr.json",
+        ),
+    ] {
+        seeds.push(folder_seed(name, folder, file));
+    }
     seeds
 }
 
@@ -493,13 +546,20 @@ fn every_reader_keeps_the_contract_under_mutation() {
     let mut rng = Rng(0x05EE_D0F7_017F);
     let mut totals = Vec::new();
     for seed in seeds() {
-        let path: PathBuf = dir.path().join(seed.file);
+        let mut path: PathBuf = dir.path().join(seed.file);
         if let Some((name, bytes)) = &seed.companion {
             std::fs::write(dir.path().join(name), bytes).unwrap();
         }
-        let target = seed
+        let mut target = seed
             .load
             .map_or_else(|| path.clone(), |l| dir.path().join(l));
+        if let Some(folder) = seed.folder {
+            let root = dir.path().join(Path::new(folder).file_name().unwrap());
+            let from = format!("{}/../tests/data/{folder}", env!("CARGO_MANIFEST_DIR"));
+            copy_folder(Path::new(&from), &root);
+            path = root.join(seed.file);
+            target = root;
+        }
         // The seed itself is valid.
         std::fs::write(&path, &seed.bytes).unwrap();
         assert!(
@@ -518,7 +578,8 @@ fn every_reader_keeps_the_contract_under_mutation() {
             let used = PEAK.load(Ordering::Relaxed).saturating_sub(before);
             let budget = (512 << 20) + 16 * bytes.len();
             let keep = || {
-                let keep = std::env::temp_dir().join(format!("voltf-failing-{}", seed.file));
+                let flat = seed.file.replace('/', "-");
+                let keep = std::env::temp_dir().join(format!("voltf-failing-{flat}"));
                 std::fs::write(&keep, &bytes).unwrap();
                 keep
             };
@@ -545,4 +606,135 @@ fn every_reader_keeps_the_contract_under_mutation() {
         ));
     }
     eprintln!("mutation harness: {}", totals.join("; "));
+}
+
+/// An NGFF 0.4 image on Zarr v2 in `dir`: one 8³ u16 chunk (1024 bytes decoded) stored as
+/// `chunk` with `compressor` (a numcodecs configuration).
+fn zarr_v2(dir: &Path, compressor: &str, chunk: &[u8]) -> PathBuf {
+    let root = dir.join("bomb.zarr");
+    std::fs::create_dir_all(root.join("0")).unwrap();
+    std::fs::write(root.join(".zgroup"), r#"{"zarr_format": 2}"#).unwrap();
+    std::fs::write(
+        root.join(".zattrs"),
+        r#"{"multiscales": [{"version": "0.4", "axes": [{"name": "z", "type": "space"},
+            {"name": "y", "type": "space"}, {"name": "x", "type": "space"}],
+            "datasets": [{"path": "0", "coordinateTransformations":
+            [{"type": "scale", "scale": [1, 1, 1]}]}]}]}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        root.join("0/.zarray"),
+        format!(
+            r#"{{"zarr_format": 2, "shape": [8, 8, 8], "chunks": [8, 8, 8], "dtype": "<u2",
+                "fill_value": 0, "order": "C", "filters": null, "dimension_separator": ".",
+                "compressor": {compressor}}}"#
+        ),
+    )
+    .unwrap();
+    std::fs::write(root.join("0/0.0.0"), chunk).unwrap();
+    root
+}
+
+/// A zstd frame stating a content size of `claimed` bytes and holding 4 raw bytes (RFC 8878:
+/// magic, a descriptor with an 8-byte content size and a 1 MiB window, one last raw block).
+fn zstd_claiming(claimed: u64) -> Vec<u8> {
+    let mut frame = vec![0x28, 0xB5, 0x2F, 0xFD, 0xC0, 10 << 3];
+    frame.extend(claimed.to_le_bytes());
+    frame.extend([(4 << 3) | 1, 0, 0, 1, 2, 3, 4]);
+    frame
+}
+
+/// Loads `root` with the allocator's peak measured from here: the result and the peak, bytes.
+fn load_measured(root: &Path) -> (Result<Volume, String>, usize) {
+    let before = LIVE.load(Ordering::Relaxed);
+    PEAK.store(before, Ordering::Relaxed);
+    let loaded = voltf_core::io::load(
+        root.to_str().unwrap(),
+        &LoadOptions::default(),
+        &Progress::new(),
+    )
+    .map_err(|e| e.to_string());
+    (loaded, PEAK.load(Ordering::Relaxed).saturating_sub(before))
+}
+
+/// A Zarr chunk never decodes past the 1024 bytes its metadata give it: bombs of each codec
+/// (64 MiB of zeros behind gzip, zlib and a zstd frame without a stated size; a zstd header
+/// claiming 2⁴⁰ bytes; a Blosc header claiming 2³¹ − 1) are refused in one line naming the
+/// image, with a peak allocation of a few MiB — not the 64 MiB inflated, nor the claim — while
+/// the same codecs' honest chunks read back the voxels.
+#[test]
+fn zarr_chunks_never_decode_past_their_size() {
+    let dir = tempfile::tempdir().unwrap();
+    let voxels: Vec<u16> = (0..512u16).map(|v| v * 3).collect();
+    let honest: Vec<u8> = voxels.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let zeros = vec![0u8; 64 << 20];
+    let zlib_of = |data: &[u8]| zlib(data);
+    let zstd_stream = |data: &[u8]| {
+        // Streamed, so the frame states no content size.
+        let mut encoder = zstd::stream::write::Encoder::new(Vec::new(), 1).unwrap();
+        encoder.include_contentsize(false).unwrap();
+        encoder.write_all(data).unwrap();
+        encoder.finish().unwrap()
+    };
+    let codecs: [(&str, &str, &dyn Fn(&[u8]) -> Vec<u8>); 3] = [
+        ("gzip", r#"{"id": "gzip", "level": 1}"#, &gzip),
+        ("zlib", r#"{"id": "zlib", "level": 1}"#, &zlib_of),
+        ("zstd", r#"{"id": "zstd", "level": 1}"#, &zstd_stream),
+    ];
+    for (name, compressor, compress) in codecs {
+        let root = zarr_v2(dir.path(), compressor, &compress(&honest));
+        let (loaded, _) = load_measured(&root);
+        let volume = loaded.unwrap_or_else(|e| panic!("{name}: the honest chunk: {e}"));
+        assert_eq!(
+            volume.data(),
+            &voltf_core::VoxelData::U16(voxels.clone()),
+            "{name}"
+        );
+
+        let bomb = compress(&zeros);
+        let root = zarr_v2(dir.path(), compressor, &bomb);
+        let (loaded, peak) = load_measured(&root);
+        let error = loaded
+            .err()
+            .unwrap_or_else(|| panic!("{name}: the bomb was accepted"));
+        assert!(
+            error.contains("bomb.zarr") && !error.contains('\n'),
+            "{name}: {error}"
+        );
+        assert!(error.contains("1024 bytes"), "{name}: {error}");
+        assert!(
+            peak < 8 << 20,
+            "{name}: {peak} bytes allocated for a 1024-byte chunk"
+        );
+    }
+    let claims: [(&str, &str, Vec<u8>); 2] = [
+        (
+            "zstd claim",
+            r#"{"id": "zstd", "level": 1}"#,
+            zstd_claiming(1 << 40),
+        ),
+        (
+            "blosc claim",
+            r#"{"id": "blosc", "cname": "lz4", "clevel": 5, "shuffle": 1,
+            "blocksize": 0}"#,
+            {
+                let mut chunk = real("formats/ome-v04.zarr/0/0.0.0");
+                chunk[4..8].copy_from_slice(&0x7FFF_FFFFu32.to_le_bytes());
+                chunk
+            },
+        ),
+    ];
+    for (name, compressor, chunk) in claims {
+        let root = zarr_v2(dir.path(), compressor, &chunk);
+        let (loaded, peak) = load_measured(&root);
+        let error = loaded.err().unwrap_or_else(|| panic!("{name}: accepted"));
+        assert!(
+            error.contains("bomb.zarr") && !error.contains('\n'),
+            "{name}: {error}"
+        );
+        assert!(
+            peak < 8 << 20,
+            "{name}: {peak} bytes allocated for a 1024-byte chunk"
+        );
+    }
 }

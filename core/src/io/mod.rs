@@ -21,6 +21,7 @@ pub mod tiff;
 pub mod vtk;
 pub mod zarr;
 pub mod zarr_bricks;
+mod zarr_codecs;
 
 use std::path::{Path, PathBuf};
 

@@ -292,13 +292,14 @@ impl Layout {
             [1.0; 3]
         } else if raw
             .iter()
-            .all(|&p| p.is_finite() && p > 0.0 && p <= MAX_SPACING)
+            .all(|&p| p <= MAX_SPACING && crate::volume::spacing_is_valid([p; 3]))
         {
             raw
         } else {
             return Err(err(Problem::Header(format!(
-                "pixdim[1..=3] = {:?} must be finite and positive on every axis",
-                [h.pixdim[1], h.pixdim[2], h.pixdim[3]]
+                "pixdim[1..=3] = {:?} must be from {:e} to {MAX_SPACING:e} on every axis",
+                [h.pixdim[1], h.pixdim[2], h.pixdim[3]],
+                crate::volume::MIN_SPACING
             ))));
         };
 

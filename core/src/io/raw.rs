@@ -80,13 +80,10 @@ pub fn read(
     let err = |problem| LoadError::new(path, problem);
     progress.check().map_err(|c| err(c.into()))?;
     let count = limits.check_dims(&spec.dims).map_err(err)?;
-    if !spec.spacing.iter().all(|s| s.is_finite() && *s > 0.0) {
+    if !crate::volume::spacing_is_valid(spec.spacing) {
         return Err(LoadError::header(
             path,
-            format!(
-                "spacing {:?} must be finite and positive on every axis",
-                spec.spacing
-            ),
+            crate::volume::VolumeError::Spacing(spec.spacing).to_string(),
         ));
     }
     let data_spec = DataSpec {
@@ -173,10 +170,10 @@ pub fn read_sidecar(path: &Path) -> Result<RawSpec, LoadError> {
         }
     };
     let spacing = parsed.spacing.unwrap_or([1.0; 3]);
-    if !spacing.iter().all(|s| s.is_finite() && *s > 0.0) {
+    if !crate::volume::spacing_is_valid(spacing) {
         return Err(LoadError::header(
             &sidecar,
-            format!("spacing {spacing:?} must be finite and positive on every axis"),
+            crate::volume::VolumeError::Spacing(spacing).to_string(),
         ));
     }
     Ok(RawSpec {

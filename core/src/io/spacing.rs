@@ -25,20 +25,20 @@ pub(crate) fn apply(
     given: Option<[f64; 3]>,
     sidecar: bool,
 ) -> Result<Volume, LoadError> {
-    let (spacing, source) = match given {
-        Some(spacing) => (spacing, path.to_path_buf()),
+    let (spacing, source, by) = match given {
+        Some(spacing) => (spacing, path.to_path_buf(), " (given by --spacing)"),
         None if sidecar => {
             let side = sidecar_path(path);
             if !side.is_file() {
                 return Ok(volume);
             }
-            (read_sidecar(&side)?, side)
+            (read_sidecar(&side)?, side, "")
         }
         None => return Ok(volume),
     };
     volume
         .with_spacing(spacing)
-        .map_err(|e| LoadError::new(source, Problem::Header(e.to_string())))
+        .map_err(|e| LoadError::new(source, Problem::Spacing(format!("{e}{by}"))))
 }
 
 #[derive(serde::Deserialize)]

@@ -359,10 +359,7 @@ fn imagej_spacing(decoder: &mut Decoder<BufReader<File>>) -> Option<[f64; 3]> {
     let sy = per_unit(Tag::YResolution).unwrap_or(sx);
     let sz = field("spacing").unwrap_or(1.0);
     let spacing = [sx, sy, sz];
-    spacing
-        .iter()
-        .all(|s| s.is_finite() && *s > 0.0)
-        .then_some(spacing)
+    crate::volume::spacing_is_valid(spacing).then_some(spacing)
 }
 
 /// A TIFF decoding error as a problem: the crate's message on one line.

@@ -17,6 +17,8 @@ use zarrs::array::{Array, ArraySubset, CodecOptions, DataType, data_type};
 use zarrs::group::Group;
 use zarrs::storage::ReadableStorageTraits;
 
+use super::zarr_codecs::open_array;
+
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
 
 /// Storage the reader reads from.
@@ -156,7 +158,7 @@ pub fn open(source: &Source) -> Result<Image, Problem> {
         .and_then(|d| d.as_array())
         .filter(|d| !d.is_empty())
         .ok_or_else(|| Problem::Header("the multiscale lists no datasets".into()))?;
-    let global = transforms(multiscale.get("coordinateTransformations"))?;
+    let mut global: Option<Transforms> = None;
     let mut levels = Vec::new();
     let mut layout: Option<(usize, Vec<String>, [usize; 3])> = None;
     for dataset in datasets {
@@ -164,7 +166,7 @@ pub fn open(source: &Source) -> Result<Image, Problem> {
             .get("path")
             .and_then(|p| p.as_str())
             .ok_or_else(|| Problem::Header("a dataset without a path".into()))?;
-        let array = Array::open(store.clone(), &format!("/{}", path.trim_start_matches('/')))
+        let array = open_array(&store, &format!("/{}", path.trim_start_matches('/')))
             .map_err(|e| Problem::Header(format!("dataset {path:?}: {e}")))?;
         let shape = array.shape().to_vec();
         let rank = shape.len();
@@ -181,11 +183,25 @@ pub fn open(source: &Source) -> Result<Image, Problem> {
                 "dataset {path:?} has {rank} axes, the first {first_rank}"
             )));
         }
-        let own = transforms(dataset.get("coordinateTransformations"))?;
-        let scale = |axis: usize| own.scale(axis, rank) * global.scale(axis, rank);
-        let offset = |axis: usize| {
-            own.translation(axis, rank) * global.scale(axis, rank) + global.translation(axis, rank)
+        if global.is_none() {
+            let what = "the multiscale's".to_owned();
+            global = Some(transforms(
+                multiscale.get("coordinateTransformations"),
+                rank,
+                &what,
+            )?);
+        }
+        let Some(global) = &global else {
+            continue;
         };
+        let own = transforms(
+            dataset.get("coordinateTransformations"),
+            rank,
+            &format!("dataset {path:?}'s"),
+        )?;
+        let scale = |axis: usize| own.scale(axis) * global.scale(axis);
+        let offset =
+            |axis: usize| own.translation(axis) * global.scale(axis) + global.translation(axis);
         levels.push(Level {
             path: path.to_owned(),
             dims: spatial.map(|a| shape[a]),
@@ -306,7 +322,7 @@ impl Image {
                 self.levels.len()
             )));
         };
-        let array = Array::open(self.store.clone(), &format!("/{}", level.path))
+        let array = open_array(&self.store, &format!("/{}", level.path))
             .map_err(|e| Problem::Header(format!("dataset {:?}: {e}", level.path)))?;
         let shape = array.shape().to_vec();
         for &(axis, index) in &self.fixed {
@@ -499,22 +515,26 @@ struct Transforms {
 }
 
 impl Transforms {
-    fn scale(&self, axis: usize, rank: usize) -> f64 {
-        self.scale
-            .as_ref()
-            .filter(|s| s.len() == rank)
-            .map_or(1.0, |s| s[axis])
+    /// The scale along array axis `axis` (1 without a scale).
+    fn scale(&self, axis: usize) -> f64 {
+        self.scale.as_ref().map_or(1.0, |s| s[axis])
     }
 
-    fn translation(&self, axis: usize, rank: usize) -> f64 {
-        self.translation
-            .as_ref()
-            .filter(|t| t.len() == rank)
-            .map_or(0.0, |t| t[axis])
+    /// The translation along array axis `axis` (0 without one).
+    fn translation(&self, axis: usize) -> f64 {
+        self.translation.as_ref().map_or(0.0, |t| t[axis])
     }
 }
 
-fn transforms(value: Option<&serde_json::Value>) -> Result<Transforms, Problem> {
+/// The scale and translation of a `coordinateTransformations` list over `rank` axes; `what`
+/// names the list's owner in messages. NGFF 0.4: "The length of the scale and translation array
+/// MUST be the same as the length of axes" — a shorter, longer or non-numeric list is refused,
+/// not dropped.
+fn transforms(
+    value: Option<&serde_json::Value>,
+    rank: usize,
+    what: &str,
+) -> Result<Transforms, Problem> {
     let mut out = Transforms {
         scale: None,
         translation: None,
@@ -523,21 +543,45 @@ fn transforms(value: Option<&serde_json::Value>) -> Result<Transforms, Problem> 
         return Ok(out);
     };
     let numbers = |t: &serde_json::Value, key: &str| -> Result<Vec<f64>, Problem> {
-        t.get(key)
-            .and_then(|v| v.as_array())
-            .map(|a| a.iter().filter_map(serde_json::Value::as_f64).collect())
-            .ok_or_else(|| Problem::Header(format!("a {key} transformation without numbers")))
+        let list = t.get(key).and_then(|v| v.as_array()).ok_or_else(|| {
+            Problem::Header(format!(
+                "{what} {key} transformation has no list of numbers"
+            ))
+        })?;
+        let values: Option<Vec<f64>> = list.iter().map(serde_json::Value::as_f64).collect();
+        let values = values.ok_or_else(|| {
+            Problem::Header(format!(
+                "{what} {key} {list:?} holds a value that is not a number"
+            ))
+        })?;
+        if values.len() != rank {
+            return Err(Problem::Header(format!(
+                "{what} {key} has {} values for {rank} axes (NGFF: one per axis)",
+                values.len()
+            )));
+        }
+        Ok(values)
     };
     for t in list {
         match t.get("type").and_then(|v| v.as_str()) {
             Some("scale") => {
                 let s = numbers(t, "scale")?;
                 if !s.iter().all(|v| v.is_finite() && *v > 0.0) {
-                    return Err(Problem::Header(format!("scale {s:?} must be positive")));
+                    return Err(Problem::Header(format!(
+                        "{what} scale {s:?} must be positive"
+                    )));
                 }
                 out.scale = Some(s);
             }
-            Some("translation") => out.translation = Some(numbers(t, "translation")?),
+            Some("translation") => {
+                let t = numbers(t, "translation")?;
+                if !t.iter().all(|v| v.is_finite()) {
+                    return Err(Problem::Header(format!(
+                        "{what} translation {t:?} must be finite"
+                    )));
+                }
+                out.translation = Some(t);
+            }
             Some("identity") | None => {}
             Some(other) => {
                 return Err(Problem::Unsupported(format!(

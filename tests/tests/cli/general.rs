@@ -401,6 +401,41 @@ fn bad_input_fails_with_one_line() {
     );
     assert!(!Path::new(&out_json).exists(), "no output on failure");
 
+    // A spacing whose world-unit gradients would overflow (|∇f|² past f64 at 10⁻³⁰⁰), or too
+    // large for the renderer's f32 extents: one line, no output, from either end of the range.
+    for spacing in ["1e-300,1e-300,1e-300", "1e21,1,1", "0.5,1e-21,1"] {
+        assert_one_line_error(
+            &[
+                "histogram",
+                "sample:phantom?size=8",
+                "--spacing",
+                spacing,
+                "--out",
+                out_json.to_str().unwrap(),
+            ],
+            "must be from 1e-20 to 1e20",
+        );
+        assert!(!Path::new(&out_json).exists(), "no output on failure");
+    }
+    // The bounds themselves are fine, and give finite histograms.
+    voltf_tests::cli::run_ok(
+        voltf_tests::voltf_exe!(),
+        &[
+            "histogram",
+            "sample:phantom?size=8",
+            "--spacing",
+            "1e-20,1e-20,1e-20",
+            "--out",
+            out_json.to_str().unwrap(),
+        ],
+    );
+    let tiny: Value = serde_json::from_str(&std::fs::read_to_string(&out_json).unwrap()).unwrap();
+    let gradient_max = tiny["gradient"]["range"][1].as_f64().unwrap();
+    assert!(
+        gradient_max.is_finite() && gradient_max > 1e20,
+        "{gradient_max}"
+    );
+
     // Bad arguments are clap's business: exit code 2.
     let out = run_voltf(&["histogram", "sample:phantom", "--bins", "zero"]);
     assert_eq!(out.status.code(), Some(2));
