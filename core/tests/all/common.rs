@@ -96,3 +96,17 @@ pub fn write_ome_zarr_u16(
         array.store_chunk(&[k, j, i], data).unwrap();
     });
 }
+
+/// Copies the folder `from` to `to`, recursively.
+pub fn copy_folder(from: &std::path::Path, to: &std::path::Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.file_type().unwrap().is_dir() {
+            copy_folder(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), target).unwrap();
+        }
+    }
+}

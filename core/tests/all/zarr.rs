@@ -148,3 +148,47 @@ fn bad_sources_give_one_line_errors() {
         assert!(!message.contains('\n'), "{spec}: {message}");
     }
 }
+
+/// NGFF 0.4: "The length of the scale and translation array MUST be the same as the length of
+/// axes". A transformation with fewer or more values than the axes, or a value that is not a
+/// number, is refused in one line naming its owner — not dropped for a spacing of 1, 1, 1 —
+/// for a dataset's transformations and the multiscale's alike.
+#[test]
+fn transformations_with_a_value_per_axis_or_refused() {
+    let original = std::fs::read_to_string(data("ome-v04.zarr/.zattrs")).unwrap();
+    let mut attrs: serde_json::Value = serde_json::from_str(&original).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let copy = dir.path().join("image.zarr");
+    crate::common::copy_folder(&data("ome-v04.zarr"), &copy);
+    let cases: [(serde_json::Value, &str); 4] = [
+        (serde_json::json!([0.5, 0.5]), "2 values for 3 axes"),
+        (serde_json::json!([2.0, 0.5, 0.5, 1.0]), "4 values for 3 axes"),
+        (serde_json::json!([2.0, "0.5", 0.5]), "not a number"),
+        (serde_json::json!([2.0, 0.5, 0.0]), "must be positive"),
+    ];
+    for (scale, expected) in cases {
+        attrs["multiscales"][0]["datasets"][0]["coordinateTransformations"][0]["scale"] =
+            scale.clone();
+        std::fs::write(copy.join(".zattrs"), attrs.to_string()).unwrap();
+        let err = load(copy.to_str().unwrap(), &LoadOptions::default(), &Progress::new())
+            .map(|v| v.spacing())
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("image.zarr"), "{scale}: {err}");
+        assert!(err.contains("dataset \"0\"'s scale"), "{scale}: {err}");
+        assert!(err.contains(expected), "{scale}: {err}");
+        assert!(!err.contains('\n'), "{scale}: {err}");
+    }
+    // The multiscale's own transformations too.
+    let mut attrs: serde_json::Value = serde_json::from_str(&original).unwrap();
+    attrs["multiscales"][0]["coordinateTransformations"] =
+        serde_json::json!([{"type": "scale", "scale": [1.0, 1.0]}]);
+    std::fs::write(copy.join(".zattrs"), attrs.to_string()).unwrap();
+    let err = load(copy.to_str().unwrap(), &LoadOptions::default(), &Progress::new())
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("the multiscale's scale has 2 values for 3 axes"), "{err}");
+    // The original reads, with its spacing.
+    std::fs::write(copy.join(".zattrs"), &original).unwrap();
+    assert_eq!(open(copy.to_str().unwrap()).spacing(), [0.5, 0.5, 2.0]);
+}
