@@ -738,3 +738,41 @@ fn zarr_chunks_never_decode_past_their_size() {
         );
     }
 }
+
+/// A 60 MB native preset of 10⁶ iso-surfaces is refused at the 257th, in one line naming the
+/// file, with a peak allocation of the text plus a few MiB (it was 2.5 GB: the whole file as a
+/// JSON value, then parsed, before the table's limit).
+#[test]
+fn a_preset_of_a_million_iso_surfaces_is_refused_as_it_is_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("million.json");
+    let mut text =
+        String::from(r#"{"format": "voltf-preset", "version": 1, "name": "bomb", "iso": ["#);
+    for k in 0..1_000_000 {
+        if k > 0 {
+            text.push(',');
+        }
+        text.push_str(&format!(
+            r#"{{"value": {k}, "front": [1, 1, 1, 1], "back": [1, 1, 1, 1]}}"#
+        ));
+    }
+    text.push_str("]}");
+    assert!(text.len() > 60_000_000, "{}", text.len());
+    std::fs::write(&path, &text).unwrap();
+    let length = text.len();
+    drop(text);
+    let before = LIVE.load(Ordering::Relaxed);
+    PEAK.store(before, Ordering::Relaxed);
+    let error = files::read_file(&path, Some(PresetFormat::Native))
+        .err()
+        .expect("refused")
+        .to_string();
+    let used = PEAK.load(Ordering::Relaxed).saturating_sub(before);
+    assert!(error.contains("million.json"), "{error}");
+    assert!(error.contains("more than 256 iso-surfaces"), "{error}");
+    assert!(!error.contains('\n'), "{error}");
+    assert!(
+        used < length + (16 << 20),
+        "{used} bytes allocated for a {length}-byte file"
+    );
+}

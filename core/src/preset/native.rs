@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::{Imported, Positions, Preset, PresetProblem, RenderSettings};
+use crate::tf::iso::MAX_ISO_SURFACES;
 use crate::tf::{IsoSurface, Tf1d, Tf2d};
 
 /// The `format` value of a native preset.
@@ -46,22 +47,67 @@ struct NativeFile {
     tf1d: Tf1d,
     #[serde(default)]
     tf2d: Tf2d,
-    #[serde(default)]
+    #[serde(default, deserialize_with = "at_most_a_table_of_iso_surfaces")]
     iso: Vec<IsoSurface>,
     #[serde(default)]
     render: RenderSettings,
 }
 
+/// The `iso` list, refused at its [`MAX_ISO_SURFACES`]` + 1`th entry while it is read (a
+/// 63 MB file of 10⁶ surfaces would otherwise be parsed whole, gigabytes, before the table's
+/// own limit refused it).
+fn at_most_a_table_of_iso_surfaces<'de, D: serde::Deserializer<'de>>(
+    deserializer: D,
+) -> Result<Vec<IsoSurface>, D::Error> {
+    struct Bounded;
+    impl<'de> serde::de::Visitor<'de> for Bounded {
+        type Value = Vec<IsoSurface>;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "a list of at most {MAX_ISO_SURFACES} iso-surfaces")
+        }
+
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = Vec::new();
+            while let Some(surface) = seq.next_element::<IsoSurface>()? {
+                if out.len() == MAX_ISO_SURFACES {
+                    return Err(serde::de::Error::custom(format!(
+                        "more than {MAX_ISO_SURFACES} iso-surfaces; a table holds at most \
+                         {MAX_ISO_SURFACES}"
+                    )));
+                }
+                out.push(surface);
+            }
+            Ok(out)
+        }
+    }
+    deserializer.deserialize_seq(Bounded)
+}
+
+/// The two keys read before the schema; every other key is skipped unread.
+#[derive(Deserialize)]
+struct Tagged {
+    format: Option<serde_json::Value>,
+    version: Option<serde_json::Value>,
+}
+
 /// Reads a native preset. The `format` tag and `version` are checked before the schema, so that
 /// a file from a newer voltf says so instead of complaining about a field it does not know.
+///
+/// Memory stays near the text's size for any file: the tag and version are read without the
+/// rest, the schema's lists are bounded as they are read, and the whole file becomes a JSON
+/// value (for the array check) only once the schema accepted it.
 pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
-    let value: serde_json::Value = serde_json::from_str(text)?;
-    let Some(object) = value.as_object() else {
+    if !text.trim_start().starts_with('{') {
         return Err(PresetProblem::Invalid(
             "a voltf preset is a JSON object".to_owned(),
         ));
-    };
-    match object.get("format") {
+    }
+    let tagged: Tagged = serde_json::from_str(text)?;
+    match &tagged.format {
         None => {
             return Err(PresetProblem::key(
                 "format",
@@ -76,7 +122,7 @@ pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
             ));
         }
     }
-    let Some(version) = object.get("version") else {
+    let Some(version) = &tagged.version else {
         return Err(PresetProblem::key("version", "missing"));
     };
     let Some(version) = version.as_u64() else {
@@ -94,8 +140,9 @@ pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
     if version == 0 {
         return Err(PresetProblem::key("version", "is 0; versions start at 1"));
     }
-    // Parse the text again (not the Value) so serde's errors carry line and column.
+    // The schema from the text, so serde's errors carry line and column.
     let file: NativeFile = serde_json::from_str(text)?;
+    let value: serde_json::Value = serde_json::from_str(text)?;
     // serde also fills a struct from a JSON array (its fields in order), which would let
     // `"tf1d": []` or a node `[5, 0.5]` past the unknown-key rule: wherever the file has an
     // array, the format must have one too.

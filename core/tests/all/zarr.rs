@@ -162,7 +162,10 @@ fn transformations_with_a_value_per_axis_or_refused() {
     crate::common::copy_folder(&data("ome-v04.zarr"), &copy);
     let cases: [(serde_json::Value, &str); 4] = [
         (serde_json::json!([0.5, 0.5]), "2 values for 3 axes"),
-        (serde_json::json!([2.0, 0.5, 0.5, 1.0]), "4 values for 3 axes"),
+        (
+            serde_json::json!([2.0, 0.5, 0.5, 1.0]),
+            "4 values for 3 axes",
+        ),
         (serde_json::json!([2.0, "0.5", 0.5]), "not a number"),
         (serde_json::json!([2.0, 0.5, 0.0]), "must be positive"),
     ];
@@ -170,10 +173,14 @@ fn transformations_with_a_value_per_axis_or_refused() {
         attrs["multiscales"][0]["datasets"][0]["coordinateTransformations"][0]["scale"] =
             scale.clone();
         std::fs::write(copy.join(".zattrs"), attrs.to_string()).unwrap();
-        let err = load(copy.to_str().unwrap(), &LoadOptions::default(), &Progress::new())
-            .map(|v| v.spacing())
-            .unwrap_err()
-            .to_string();
+        let err = load(
+            copy.to_str().unwrap(),
+            &LoadOptions::default(),
+            &Progress::new(),
+        )
+        .map(|v| v.spacing())
+        .unwrap_err()
+        .to_string();
         assert!(err.contains("image.zarr"), "{scale}: {err}");
         assert!(err.contains("dataset \"0\"'s scale"), "{scale}: {err}");
         assert!(err.contains(expected), "{scale}: {err}");
@@ -184,10 +191,17 @@ fn transformations_with_a_value_per_axis_or_refused() {
     attrs["multiscales"][0]["coordinateTransformations"] =
         serde_json::json!([{"type": "scale", "scale": [1.0, 1.0]}]);
     std::fs::write(copy.join(".zattrs"), attrs.to_string()).unwrap();
-    let err = load(copy.to_str().unwrap(), &LoadOptions::default(), &Progress::new())
-        .unwrap_err()
-        .to_string();
-    assert!(err.contains("the multiscale's scale has 2 values for 3 axes"), "{err}");
+    let err = load(
+        copy.to_str().unwrap(),
+        &LoadOptions::default(),
+        &Progress::new(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("the multiscale's scale has 2 values for 3 axes"),
+        "{err}"
+    );
     // The original reads, with its spacing.
     std::fs::write(copy.join(".zattrs"), &original).unwrap();
     assert_eq!(open(copy.to_str().unwrap()).spacing(), [0.5, 0.5, 2.0]);
