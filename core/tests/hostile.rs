@@ -20,6 +20,7 @@
 )]
 
 use std::alloc::{GlobalAlloc, Layout, System};
+use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -657,6 +658,9 @@ fn load_measured(root: &Path) -> (Result<Volume, String>, usize) {
     (loaded, PEAK.load(Ordering::Relaxed).saturating_sub(before))
 }
 
+/// A compressor of a test chunk.
+type Compress<'a> = &'a dyn Fn(&[u8]) -> Vec<u8>;
+
 /// A Zarr chunk never decodes past the 1024 bytes its metadata give it: bombs of each codec
 /// (64 MiB of zeros behind gzip, zlib and a zstd frame without a stated size; a zstd header
 /// claiming 2⁴⁰ bytes; a Blosc header claiming 2³¹ − 1) are refused in one line naming the
@@ -676,7 +680,7 @@ fn zarr_chunks_never_decode_past_their_size() {
         encoder.write_all(data).unwrap();
         encoder.finish().unwrap()
     };
-    let codecs: [(&str, &str, &dyn Fn(&[u8]) -> Vec<u8>); 3] = [
+    let codecs: [(&str, &str, Compress); 3] = [
         ("gzip", r#"{"id": "gzip", "level": 1}"#, &gzip),
         ("zlib", r#"{"id": "zlib", "level": 1}"#, &zlib_of),
         ("zstd", r#"{"id": "zstd", "level": 1}"#, &zstd_stream),
@@ -752,9 +756,11 @@ fn a_preset_of_a_million_iso_surfaces_is_refused_as_it_is_read() {
         if k > 0 {
             text.push(',');
         }
-        text.push_str(&format!(
+        write!(
+            text,
             r#"{{"value": {k}, "front": [1, 1, 1, 1], "back": [1, 1, 1, 1]}}"#
-        ));
+        )
+        .unwrap();
     }
     text.push_str("]}");
     assert!(text.len() > 60_000_000, "{}", text.len());
@@ -764,8 +770,8 @@ fn a_preset_of_a_million_iso_surfaces_is_refused_as_it_is_read() {
     let before = LIVE.load(Ordering::Relaxed);
     PEAK.store(before, Ordering::Relaxed);
     let error = files::read_file(&path, Some(PresetFormat::Native))
-        .err()
-        .expect("refused")
+        .map(|presets| presets.len())
+        .expect_err("refused")
         .to_string();
     let used = PEAK.load(Ordering::Relaxed).saturating_sub(before);
     assert!(error.contains("million.json"), "{error}");

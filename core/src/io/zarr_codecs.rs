@@ -49,7 +49,7 @@ struct Bounded {
 /// `zarrs` builds a Zarr v2 array's Blosc compressor directly, so v2 metadata is converted to
 /// v3 (as `zarrs` does internally, chunk keys and all) and the array made from that.
 pub fn open_array(
-    store: &super::zarr::Store,
+    store: &Arc<dyn zarrs::storage::ReadableStorageTraits>,
     path: &str,
 ) -> Result<zarrs::array::Array<dyn zarrs::storage::ReadableStorageTraits>, String> {
     register();

@@ -98,7 +98,7 @@ pub fn write_ome_zarr_u16(
 }
 
 /// Copies the folder `from` to `to`, recursively.
-pub fn copy_folder(from: &std::path::Path, to: &std::path::Path) {
+pub fn copy_folder(from: &Path, to: &Path) {
     std::fs::create_dir_all(to).unwrap();
     for entry in std::fs::read_dir(from).unwrap() {
         let entry = entry.unwrap();
