@@ -782,3 +782,84 @@ fn a_preset_of_a_million_iso_surfaces_is_refused_as_it_is_read() {
         "{used} bytes allocated for a {length}-byte file"
     );
 }
+
+/// CRC-32C (Castagnoli, reflected polynomial 0x82F63B78), bit by bit: the checksum of a shard's
+/// index (Zarr v3 sharding's default index codecs).
+fn crc32c(bytes: &[u8]) -> u32 {
+    let mut crc = !0u32;
+    for &b in bytes {
+        crc ^= u32::from(b);
+        for _ in 0..8 {
+            crc = if crc & 1 == 1 {
+                (crc >> 1) ^ 0x82F6_3B78
+            } else {
+                crc >> 1
+            };
+        }
+    }
+    !crc
+}
+
+/// An NGFF 0.5 image on Zarr v3 in `dir` whose one 8³ u16 shard holds one inner chunk,
+/// `inner` (gzip), followed by the shard's index (offset, size; CRC-32C).
+fn sharded_v3(dir: &Path, inner: &[u8]) -> PathBuf {
+    let root = dir.join("sharded.zarr");
+    std::fs::create_dir_all(root.join("0/c/0/0")).unwrap();
+    std::fs::write(
+        root.join("zarr.json"),
+        r#"{"zarr_format": 3, "node_type": "group", "attributes": {"ome": {"version": "0.5",
+            "multiscales": [{"axes": [{"name": "z", "type": "space"},
+            {"name": "y", "type": "space"}, {"name": "x", "type": "space"}],
+            "datasets": [{"path": "0", "coordinateTransformations":
+            [{"type": "scale", "scale": [1, 1, 1]}]}]}]}}}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        root.join("0/zarr.json"),
+        r#"{"zarr_format": 3, "node_type": "array", "shape": [8, 8, 8], "data_type": "uint16",
+            "chunk_grid": {"name": "regular", "configuration": {"chunk_shape": [8, 8, 8]}},
+            "chunk_key_encoding": {"name": "default", "configuration": {"separator": "/"}},
+            "fill_value": 0,
+            "codecs": [{"name": "sharding_indexed", "configuration": {
+                "chunk_shape": [8, 8, 8],
+                "codecs": [{"name": "bytes", "configuration": {"endian": "little"}},
+                           {"name": "gzip", "configuration": {"level": 1}}],
+                "index_codecs": [{"name": "bytes", "configuration": {"endian": "little"}},
+                                 {"name": "crc32c"}],
+                "index_location": "end"}}]}"#,
+    )
+    .unwrap();
+    let mut shard = inner.to_vec();
+    let mut index = Vec::new();
+    index.extend(0u64.to_le_bytes());
+    index.extend((inner.len() as u64).to_le_bytes());
+    shard.extend(&index);
+    shard.extend(crc32c(&index).to_le_bytes());
+    std::fs::write(root.join("0/c/0/0/0"), shard).unwrap();
+    root
+}
+
+/// A shard's inner chunk is bounded too: an honest gzip inner chunk reads back, a 64 MiB bomb
+/// inside the shard is refused with a peak allocation of a few MiB.
+#[test]
+fn a_shards_inner_chunks_never_decode_past_their_size() {
+    // The checksum against its published check value (RFC 3720, B.4: "123456789").
+    assert_eq!(crc32c(b"123456789"), 0xE306_9283);
+    let dir = tempfile::tempdir().unwrap();
+    let voxels: Vec<u16> = (0..512u16).map(|v| v * 5).collect();
+    let honest: Vec<u8> = voxels.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let (loaded, _) = load_measured(&sharded_v3(dir.path(), &gzip(&honest)));
+    let volume = loaded.unwrap_or_else(|e| panic!("the honest shard: {e}"));
+    assert_eq!(volume.data(), &voltf_core::VoxelData::U16(voxels));
+    let (loaded, peak) = load_measured(&sharded_v3(dir.path(), &gzip(&vec![0u8; 64 << 20])));
+    let error = loaded.err().expect("the bomb was accepted");
+    assert!(
+        error.contains("sharded.zarr") && !error.contains('\n'),
+        "{error}"
+    );
+    assert!(error.contains("1024 bytes"), "{error}");
+    assert!(
+        peak < 8 << 20,
+        "{peak} bytes allocated for a 1024-byte inner chunk"
+    );
+}
