@@ -852,7 +852,7 @@ fn a_shards_inner_chunks_never_decode_past_their_size() {
     let volume = loaded.unwrap_or_else(|e| panic!("the honest shard: {e}"));
     assert_eq!(volume.data(), &voltf_core::VoxelData::U16(voxels));
     let (loaded, peak) = load_measured(&sharded_v3(dir.path(), &gzip(&vec![0u8; 64 << 20])));
-    let error = loaded.err().expect("the bomb was accepted");
+    let error = loaded.map(|v| v.dims()).expect_err("the bomb was accepted");
     assert!(
         error.contains("sharded.zarr") && !error.contains('\n'),
         "{error}"
