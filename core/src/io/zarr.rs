@@ -183,16 +183,13 @@ pub fn open(source: &Source) -> Result<Image, Problem> {
                 "dataset {path:?} has {rank} axes, the first {first_rank}"
             )));
         }
-        if global.is_none() {
-            let what = "the multiscale's".to_owned();
-            global = Some(transforms(
+        let global = match global {
+            Some(ref known) => known,
+            None => global.insert(transforms(
                 multiscale.get("coordinateTransformations"),
                 rank,
-                &what,
-            )?);
-        }
-        let Some(global) = &global else {
-            continue;
+                "the multiscale's",
+            )?),
         };
         let own = transforms(
             dataset.get("coordinateTransformations"),

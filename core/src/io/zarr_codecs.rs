@@ -21,8 +21,8 @@ use std::sync::{Arc, Once};
 use zarrs::array::codec::api::{
     ArrayBytesRaw, BytesRepresentation, BytesToBytesCodecTraits, Codec, CodecError,
     CodecMetadataOptions, CodecOptions, CodecRuntimePluginV2, CodecRuntimePluginV3, CodecTraits,
-    PartialDecoderCapability, PartialEncoderCapability, RecommendedConcurrency, register_codec_v2,
-    register_codec_v3,
+    CodecTraitsV2, CodecTraitsV3, PartialDecoderCapability, PartialEncoderCapability,
+    RecommendedConcurrency, register_codec_v2, register_codec_v3,
 };
 use zarrs::array::codec::{BloscCodec, GzipCodec, ZlibCodec, ZstdCodec};
 use zarrs::metadata::Configuration;
@@ -83,27 +83,17 @@ fn register_kind<T>(kind: Kind)
 where
     T: ExtensionAliases<ZarrVersion2>
         + ExtensionAliases<ZarrVersion3>
-        + zarrs::array::codec::api::CodecTraitsV2
-        + zarrs::array::codec::api::CodecTraitsV3
+        + CodecTraitsV2
+        + CodecTraitsV3
         + 'static,
 {
     register_codec_v3(CodecRuntimePluginV3::new(
         <T as ExtensionAliases<ZarrVersion3>>::matches_name,
-        move |metadata| {
-            wrap(
-                <T as zarrs::array::codec::api::CodecTraitsV3>::create(metadata),
-                kind,
-            )
-        },
+        move |metadata| wrap(<T as CodecTraitsV3>::create(metadata), kind),
     ));
     register_codec_v2(CodecRuntimePluginV2::new(
         <T as ExtensionAliases<ZarrVersion2>>::matches_name,
-        move |metadata| {
-            wrap(
-                <T as zarrs::array::codec::api::CodecTraitsV2>::create(metadata),
-                kind,
-            )
-        },
+        move |metadata| wrap(<T as CodecTraitsV2>::create(metadata), kind),
     ));
 }
 
@@ -118,7 +108,7 @@ fn wrap(made: Result<Codec, PluginCreateError>, kind: Kind) -> Result<Codec, Plu
 /// The error of a chunk that decodes past `limit` bytes.
 fn too_large(kind: Kind, claimed: Option<u64>, limit: u64) -> CodecError {
     let claim = claimed.map_or_else(
-        || "decompresses past".to_owned(),
+        || "decompresses to".to_owned(),
         |n| format!("claims {n} bytes,"),
     );
     CodecError::Other(format!(
