@@ -85,6 +85,17 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static ALLOCATOR: Counting = Counting;
 
+/// The counters are process-wide, so the tests that read them take turns: one test's
+/// allocations must not count as another's.
+static MEASURING: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// Waits for this test's turn to measure; the turn lasts as long as the guard.
+fn measuring() -> std::sync::MutexGuard<'static, ()> {
+    MEASURING
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
 /// xorshift64*: a fixed, dependency-free generator so every case reruns.
 struct Rng(u64);
 
@@ -539,6 +550,7 @@ fn read(path: &Path, reader: Reader, case: &str) -> bool {
 
 #[test]
 fn every_reader_keeps_the_contract_under_mutation() {
+    let _turn = measuring();
     let per_seed: usize = std::env::var("VOLTF_MUTATIONS")
         .ok()
         .and_then(|v| v.parse().ok())
@@ -668,6 +680,7 @@ type Compress<'a> = &'a dyn Fn(&[u8]) -> Vec<u8>;
 /// the same codecs' honest chunks read back the voxels.
 #[test]
 fn zarr_chunks_never_decode_past_their_size() {
+    let _turn = measuring();
     let dir = tempfile::tempdir().unwrap();
     let voxels: Vec<u16> = (0..512u16).map(|v| v * 3).collect();
     let honest: Vec<u8> = voxels.iter().flat_map(|v| v.to_le_bytes()).collect();
@@ -748,6 +761,7 @@ fn zarr_chunks_never_decode_past_their_size() {
 /// JSON value, then parsed, before the table's limit).
 #[test]
 fn a_preset_of_a_million_iso_surfaces_is_refused_as_it_is_read() {
+    let _turn = measuring();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("million.json");
     let mut text =
@@ -843,6 +857,7 @@ fn sharded_v3(dir: &Path, inner: &[u8]) -> PathBuf {
 /// inside the shard is refused with a peak allocation of a few MiB.
 #[test]
 fn a_shards_inner_chunks_never_decode_past_their_size() {
+    let _turn = measuring();
     // The checksum against its published check value (RFC 3720, B.4: "123456789").
     assert_eq!(crc32c(b"123456789"), 0xE306_9283);
     let dir = tempfile::tempdir().unwrap();
