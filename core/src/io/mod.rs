@@ -9,6 +9,7 @@
 pub mod decode;
 pub mod dicom;
 mod dicom_scan;
+pub mod http_store;
 pub mod metaimage;
 pub mod nifti;
 pub mod nrrd;

@@ -1,5 +1,5 @@
 //! OME-Zarr images through the `zarrs` crate: NGFF v0.4 (on Zarr v2) and v0.5 (on Zarr v3),
-//! from a local folder or an HTTP(S) URL (`zarrs_http`).
+//! from a local folder or an HTTP(S) URL ([`super::http_store`]).
 //!
 //! A source is what a user types: `PATH.zarr` or `http://host/…/image.zarr`, optionally with a
 //! query `?level=N` (multiscale level, 0 the finest; default the finest whose voxels fit the
@@ -17,6 +17,7 @@ use zarrs::array::{Array, ArraySubset, CodecOptions, DataType, data_type};
 use zarrs::group::Group;
 use zarrs::storage::ReadableStorageTraits;
 
+use super::http_store::{HttpStore, Network};
 use super::zarr_codecs::open_array;
 
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
@@ -42,6 +43,8 @@ pub struct Source {
     pub channel: u64,
     /// Index along a time axis.
     pub time: u64,
+    /// Timeouts and retries of a remote location's reads.
+    pub network: Network,
 }
 
 impl Source {
@@ -53,6 +56,7 @@ impl Source {
             level: None,
             channel: 0,
             time: 0,
+            network: Network::default(),
         };
         for pair in query.split('&').filter(|p| !p.is_empty()) {
             let (key, value) = pair
@@ -93,7 +97,7 @@ impl Source {
     /// The store of the location.
     pub fn open_store(&self) -> Result<Store, Problem> {
         if self.is_remote() {
-            let store = zarrs_http::HTTPStore::new(&self.location)
+            let store = HttpStore::new(&self.location, self.network)
                 .map_err(|e| Problem::Header(format!("bad URL: {e}")))?;
             Ok(Arc::new(store))
         } else {

@@ -7,6 +7,8 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use voltf_core::{Volume, VoxelData};
+
 /// A static file server for `root` on 127.0.0.1 (404 for what is not there), counting the
 /// requests it answers.
 pub struct Server {
@@ -41,6 +43,29 @@ pub fn serve(root: PathBuf) -> Server {
     }
 }
 
+/// The volume `value` describes, in memory.
+pub fn in_memory(
+    dims: [u64; 3],
+    spacing: [f64; 3],
+    value: impl Fn(u64, u64, u64) -> u16,
+) -> Volume {
+    let mut data = Vec::with_capacity(dims.iter().product::<u64>() as usize);
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                data.push(value(x, y, z));
+            }
+        }
+    }
+    Volume::new(
+        "reference",
+        dims.map(|d| d as usize),
+        spacing,
+        VoxelData::U16(data),
+    )
+    .unwrap()
+}
+
 /// Writes an OME-Zarr v0.5 image with one u16 dataset `0` of `dims` (x, y, z) in chunks of
 /// `chunk` (x, y, z), voxel (x, y, z) = `value(x, y, z)`, spacing `spacing`; chunks are written
 /// in parallel, each computed on its own.
@@ -48,6 +73,19 @@ pub fn write_ome_zarr_u16(
     root: &Path,
     dims: [u64; 3],
     chunk: [u64; 3],
+    spacing: [f64; 3],
+    value: impl Fn(u64, u64, u64) -> u16 + Sync,
+) {
+    write_ome_zarr_u16_sharded(root, dims, chunk, None, spacing, value);
+}
+
+/// As [`write_ome_zarr_u16`], the chunks optionally shards of `subchunk` (x, y, z) inner
+/// chunks (Zarr v3 `sharding_indexed`).
+pub fn write_ome_zarr_u16_sharded(
+    root: &Path,
+    dims: [u64; 3],
+    chunk: [u64; 3],
+    subchunk: Option<[u64; 3]>,
     spacing: [f64; 3],
     value: impl Fn(u64, u64, u64) -> u16 + Sync,
 ) {
@@ -76,6 +114,7 @@ pub fn write_ome_zarr_u16(
         data_type::uint16(),
         0u16,
     )
+    .subchunk_shape(subchunk.map(|s| vec![s[2], s[1], s[0]]))
     .build(store, "/0")
     .unwrap();
     array.store_metadata().unwrap();

@@ -1,12 +1,14 @@
 //! voltf-core's integration tests, one test binary: the file formats, gradients and
 //! histograms, bricks, transfer functions, pre-integration, presets and the OME-Zarr streaming
-//! paths. `common` holds the OME-Zarr helpers (a static file server, a writer), `support` the
+//! paths. `common` holds the OME-Zarr helpers (a static file server, a writer), `fault_server` a
+//! server that misbehaves on purpose, `support` the
 //! dense reference of the pre-integration tests. The mutation harness (`tests/hostile.rs`) is
 //! its own binary: its counting global allocator would count every other test's allocations.
 
 mod boundary;
 mod bricks;
 mod common;
+mod fault_server;
 mod histogram;
 mod io_dicom;
 mod io_metaimage;
@@ -20,6 +22,7 @@ mod preint_engine;
 mod preint_tf;
 mod preset_interchange;
 mod preset_native;
+mod remote;
 mod samples;
 mod streamed;
 mod support;

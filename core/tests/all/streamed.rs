@@ -12,7 +12,7 @@
 use std::path::Path;
 use std::sync::Arc;
 
-use crate::common::{serve, write_ome_zarr_u16};
+use crate::common::{in_memory, serve, write_ome_zarr_u16};
 use voltf_core::bricks::BrickRanges;
 use voltf_core::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN};
 use voltf_core::bricks::pyramid::{BrickKey, BrickSource, VolumePyramid, brick_grid};
@@ -21,7 +21,7 @@ use voltf_core::histogram::streamed::histograms;
 use voltf_core::histogram::{histogram_1d, histogram_2d};
 use voltf_core::io::zarr::{Source, open};
 use voltf_core::io::zarr_bricks::ZarrBricks;
-use voltf_core::{Limits, Progress, Volume, VoxelData};
+use voltf_core::{Limits, Progress};
 
 /// A blob, a ramp and hashed noise: every bin and brick border sees structure.
 fn value(x: u64, y: u64, z: u64) -> u16 {
@@ -29,25 +29,6 @@ fn value(x: u64, y: u64, z: u64) -> u16 {
     let noise =
         (x.wrapping_mul(73_856_093) ^ y.wrapping_mul(19_349_663) ^ z.wrapping_mul(83_492_791)) % 61;
     (3000.0 * (-r2 / 400.0).exp() + 4.0 * x as f64 + noise as f64) as u16
-}
-
-/// The volume `value` describes, in memory.
-fn in_memory(dims: [u64; 3], spacing: [f64; 3], value: impl Fn(u64, u64, u64) -> u16) -> Volume {
-    let mut data = Vec::with_capacity(dims.iter().product::<u64>() as usize);
-    for z in 0..dims[2] {
-        for y in 0..dims[1] {
-            for x in 0..dims[0] {
-                data.push(value(x, y, z));
-            }
-        }
-    }
-    Volume::new(
-        "reference",
-        dims.map(|d| d as usize),
-        spacing,
-        VoxelData::U16(data),
-    )
-    .unwrap()
 }
 
 /// Equal counts; equal means up to the order of their floating-point sums (1e-9 relative).
