@@ -97,6 +97,20 @@ impl ViewportTarget {
         })
     }
 
+    /// Why the last brick that failed to load failed, while any stays failed (a bricked
+    /// volume's frames show coarser bricks in its place).
+    pub fn brick_failure(&self) -> Option<String> {
+        self.renderer.gpu_volume().pool.as_ref()?.failure()
+    }
+
+    /// Asks again for the bricks that failed to load, from the next frame on.
+    pub fn retry_failed_bricks(&mut self) {
+        if let Some(pool) = &self.renderer.gpu_volume().pool {
+            pool.retry_failed();
+            self.last_frame = None;
+        }
+    }
+
     /// Whether this target draws `scene`'s volume.
     pub fn draws(&self, scene: &SceneVolume) -> bool {
         Arc::ptr_eq(self.scene.volume(), scene.volume())
@@ -132,12 +146,12 @@ impl ViewportTarget {
                 ..*params
             };
             let key = (params, synced.used);
-            let converged = self
+            let settled = self
                 .renderer
                 .last_frame()
                 .bricks
-                .is_none_or(|b| b.converged());
-            if self.last_frame == Some(key) && self.binding.has_frame() && converged {
+                .is_none_or(|b| b.settled());
+            if self.last_frame == Some(key) && self.binding.has_frame() && settled {
                 return Ok(None);
             }
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {

@@ -91,4 +91,14 @@ impl<T: Send + 'static> Job<T> {
     pub fn cancel(&self) {
         self.progress.cancel();
     }
+
+    /// Why the job is paused (it waits for [`Job::resume`] or [`Job::cancel`]), while it is.
+    pub fn paused(&self) -> Option<String> {
+        self.progress.paused()
+    }
+
+    /// Lets a paused job try again.
+    pub fn resume(&self) {
+        self.progress.resume();
+    }
 }

@@ -162,7 +162,9 @@ impl Counts {
 /// The 1D histogram and boundary statistics of `bins` and the 2D histogram of `value_bins ×
 /// gradient_bins` of `source`, with its level-0 brick ranges, equal to the in-memory ones of
 /// the same volume. Progress counts two units per slice (one per pass); cancellation is
-/// checked per slice.
+/// checked per slice. A slab that cannot be read pauses the pass where `progress` allows it
+/// ([`Progress::allow_pause`]): what was counted stays, and the slab is read again on resume;
+/// else it fails the pass.
 ///
 /// # Panics
 /// When a bin count is 0 or above [`MAX_BINS`], or the 2D product is above [`MAX_CELLS`].
@@ -361,11 +363,19 @@ fn each_slice<A: Send>(
     let [nx, ny, nz] = source.dims();
     let slice = nx * ny;
     let depth = source.slab_depth().max(1);
-    let read = |z: Range<usize>| -> Result<Option<VoxelData>, Problem> {
+    // A failed read pauses the pass where the watcher allows it (the accumulators stay), and
+    // is tried again on resume.
+    let read = |z: Range<usize>| -> Result<Option<VoxelData>, StreamError> {
         if z.start >= z.end {
             return Ok(None);
         }
-        source.read_slices(z).map(Some)
+        loop {
+            match source.read_slices(z.clone()) {
+                Ok(data) => return Ok(Some(data)),
+                Err(problem) if progress.can_pause() => progress.pause(&problem.to_string())?,
+                Err(problem) => return Err(problem.into()),
+            }
+        }
     };
     let slab = |k: usize| k * depth..((k + 1) * depth).min(nz);
     let slabs = nz.div_ceil(depth);
@@ -551,6 +561,87 @@ mod tests {
                 &streamed.boundary,
                 &boundary_stats(volume, 64, &progress).unwrap(),
             );
+        }
+    }
+
+    /// Slabs of a volume whose reads fail a set number of times (a server that goes away).
+    struct Flaky<'a> {
+        slabs: VolumeSlabs<'a>,
+        failures_left: std::sync::atomic::AtomicUsize,
+    }
+
+    impl SlabSource for Flaky<'_> {
+        fn dims(&self) -> [usize; 3] {
+            self.slabs.dims()
+        }
+        fn spacing(&self) -> [f64; 3] {
+            self.slabs.spacing()
+        }
+        fn slab_depth(&self) -> usize {
+            8
+        }
+        fn read_slices(&self, z: Range<usize>) -> Result<VoxelData, Problem> {
+            use std::sync::atomic::Ordering;
+            // Every read from the third on fails while failures are left.
+            if z.start >= 16
+                && self
+                    .failures_left
+                    .fetch_update(Ordering::SeqCst, Ordering::SeqCst, |n| n.checked_sub(1))
+                    .is_ok()
+            {
+                return Err(Problem::Header(format!("slices {z:?}: connection reset")));
+            }
+            self.slabs.read_slices(z)
+        }
+    }
+
+    /// A pass that may pause waits at the failed slab and, resumed, counts what an unbroken
+    /// pass counts; cancelled while paused it stops; not allowed to pause, it fails.
+    #[test]
+    fn a_paused_pass_resumes_where_it_stopped() {
+        let dims = [20, 18, 40];
+        let n = dims.iter().product::<usize>();
+        let data = (0..n).map(|i| ((i * 7919) % 997) as u16).collect();
+        let volume = Volume::new("flaky", dims, [1.0; 3], VoxelData::U16(data)).unwrap();
+        let flaky = |failures: usize| Flaky {
+            slabs: VolumeSlabs(&volume),
+            failures_left: failures.into(),
+        };
+        let whole = histograms(&VolumeSlabs(&volume), 32, 16, 8, &Progress::new()).unwrap();
+
+        let failing = Progress::new();
+        let err = histograms(&flaky(1), 32, 16, 8, &failing).unwrap_err();
+        assert!(matches!(err, StreamError::Read(_)), "{err}");
+
+        for cancel in [false, true] {
+            let progress = Progress::new();
+            progress.allow_pause();
+            let source = flaky(2);
+            let outcome = std::thread::scope(|scope| {
+                let pass = scope.spawn(|| histograms(&source, 32, 16, 8, &progress));
+                // Two failures: two pauses, each resumed (or the first cancelled).
+                for _ in 0..if cancel { 1 } else { 2 } {
+                    while progress.paused().is_none() {
+                        std::thread::yield_now();
+                    }
+                    assert!(progress.paused().unwrap().contains("connection reset"));
+                    assert!(progress.fraction() > 0.0 && progress.fraction() < 1.0);
+                    if cancel {
+                        progress.cancel();
+                    } else {
+                        progress.resume();
+                    }
+                }
+                pass.join().unwrap()
+            });
+            if cancel {
+                assert!(matches!(outcome, Err(StreamError::Cancelled(_))));
+            } else {
+                let resumed = outcome.unwrap();
+                assert!(resumed.one_d == whole.one_d && resumed.two_d == whole.two_d);
+                assert!(resumed.brick_ranges == whole.brick_ranges);
+                assert_close(&resumed.boundary, &whole.boundary);
+            }
         }
     }
 }

@@ -7,6 +7,11 @@ mod compare;
 mod dock;
 mod document;
 mod editors;
+// The fault-injecting server of voltf-core's remote-store tests.
+#[path = "../../../core/tests/all/fault_server.rs"]
+#[expect(dead_code, reason = "the workbench tests use some of its faults")]
+mod fault_server;
+mod flaky_server;
 mod library;
 mod loading;
 mod panels;

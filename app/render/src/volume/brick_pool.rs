@@ -10,7 +10,9 @@
 //! classification cannot colour anywhere below it is never refined, and refinement stops when
 //! the pool is full. Wanted bricks load on a worker thread; a frame uses what is resident
 //! (coarser bricks fill in), and a still view converges to the wanted set. A slot not wanted
-//! by the current view is reused, least recently wanted first.
+//! by the current view is reused, least recently wanted first. A brick that fails to load
+//! (a network error past its retries) is not asked for again until
+//! [`BrickPool::retry_failed`]; its coarser ancestors stand in, and the status counts it.
 
 use std::collections::{BinaryHeap, HashMap, HashSet};
 use std::sync::mpsc::{self, Receiver, Sender};
@@ -53,9 +55,16 @@ pub struct BrickStatus {
     pub wanted_full_resolution: usize,
     /// The pool's slots.
     pub slots: usize,
+    /// Wanted bricks whose load failed (coarser ones stand in until a retry).
+    pub failed: usize,
 }
 
 impl BrickStatus {
+    /// Nothing more will arrive without a retry: every wanted brick is resident or failed.
+    pub fn settled(&self) -> bool {
+        self.resident + self.failed >= self.wanted
+    }
+
     /// Every wanted brick is resident: the image is what the budget allows.
     pub fn converged(&self) -> bool {
         self.resident == self.wanted
@@ -75,7 +84,11 @@ struct Residency {
     updates: u64,
     requests: Sender<Vec<BrickKey>>,
     results: Receiver<Loaded>,
-    /// The first brick that failed to load.
+    /// Bricks whose load failed: not asked for again until [`BrickPool::retry_failed`].
+    failed: HashSet<BrickKey>,
+    /// Why the last of them failed.
+    failure: Option<String>,
+    /// Why the pool cannot go on (the loader stopped).
     error: Option<String>,
 }
 
@@ -200,6 +213,8 @@ impl BrickPool {
                 updates: 0,
                 requests,
                 results,
+                failed: HashSet::new(),
+                failure: None,
                 error: None,
             }),
         };
@@ -210,8 +225,9 @@ impl BrickPool {
         pool.receive(queue, &mut state, &[root], true)?;
         if !state.resident.contains_key(&root) {
             let why = state
-                .error
+                .failure
                 .clone()
+                .or_else(|| state.error.clone())
                 .unwrap_or_else(|| "not loaded".to_owned());
             return Err(RenderError::Volume {
                 dims,
@@ -249,7 +265,8 @@ impl BrickPool {
     /// colour; `None`: anything): uploads the bricks loaded since the last call, asks the
     /// loader for the missing ones and rewrites the page table. With `wait` it returns only
     /// when every wanted brick is resident (offscreen renders); else at once (the viewport
-    /// asks again on the next frame while [`BrickStatus::converged`] is false).
+    /// asks again on the next frame while [`BrickStatus::settled`] is false). A failed brick
+    /// fails a waiting update; otherwise it is counted and its ancestors stand in.
     pub fn update(
         &self,
         queue: &wgpu::Queue,
@@ -274,7 +291,11 @@ impl BrickPool {
         }
         let missing: Vec<BrickKey> = wanted
             .iter()
-            .filter(|k| !state.resident.contains_key(k) && !state.pending.contains(k))
+            .filter(|k| {
+                !state.resident.contains_key(k)
+                    && !state.pending.contains(k)
+                    && !state.failed.contains(k)
+            })
             .copied()
             .collect();
         state.request(&missing);
@@ -285,7 +306,19 @@ impl BrickPool {
         if let Some(why) = &state.error {
             return Err(RenderError::Volume {
                 dims: self.dims,
-                why: format!("a brick failed to load: {why}"),
+                why: format!("bricks can no longer load: {why}"),
+            });
+        }
+        let failed = wanted.iter().filter(|k| state.failed.contains(k)).count();
+        // A render that waits for its bricks is wrong without them; a viewport shows what it
+        // has.
+        if wait && failed > 0 {
+            return Err(RenderError::Volume {
+                dims: self.dims,
+                why: format!(
+                    "a brick failed to load: {}",
+                    state.failure.as_deref().unwrap_or("unknown")
+                ),
             });
         }
         Ok(BrickStatus {
@@ -296,7 +329,25 @@ impl BrickPool {
                 .count(),
             wanted_full_resolution: wanted.iter().filter(|k| k.level == 0).count(),
             slots: self.slot_count(),
+            failed,
         })
+    }
+
+    /// Why the last brick that failed to load failed, while any stays failed.
+    pub fn failure(&self) -> Option<String> {
+        let state = self.lock();
+        if state.failed.is_empty() {
+            None
+        } else {
+            state.failure.clone()
+        }
+    }
+
+    /// Asks again, on the next update, for the bricks whose load failed.
+    pub fn retry_failed(&self) {
+        let mut state = self.lock();
+        state.failed.clear();
+        state.failure = None;
     }
 
     /// Which level-0 bricks the classification may colour, per level (`None` when the ranges,
@@ -348,7 +399,8 @@ impl BrickPool {
             let values = match loaded {
                 Ok(values) => values,
                 Err(e) => {
-                    state.error.get_or_insert(e.0);
+                    state.failed.insert(key);
+                    state.failure = Some(e.0);
                     continue;
                 }
             };

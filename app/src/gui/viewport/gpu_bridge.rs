@@ -44,6 +44,8 @@ pub struct ViewportCallback {
     /// The probe and visibility queries to run on the frame (results arrive in the report on
     /// later frames).
     pub queries: QueryWants,
+    /// Ask again for the bricks that failed to load (the user pressed Retry).
+    pub retry_bricks: bool,
     /// Filled in by `prepare`.
     pub report: SharedReport,
 }
@@ -184,9 +186,14 @@ impl ViewportCallback {
                 }
             }
         };
+        if self.retry_bricks {
+            target.retry_failed_bricks();
+        }
         let prepared = target
             .prepare(gpu, blit, &self.tables, &self.params, self.rect_px)
             .map_err(|e| e.to_string())?;
+        let brick_failure = target.brick_failure();
+        with_report(&self.report, |r| r.brick_failure = brick_failure);
         let news = target
             .run_queries(&self.queries)
             .map_err(|e| format!("query: {e}"))?;

@@ -275,6 +275,8 @@ pub struct Viewport {
     last_interaction: Option<std::time::Instant>,
     /// The probe under the pointer, the visibility request and Shift+click "classify here".
     pub probing: probe::Probing,
+    /// Retry was pressed: the next frame asks again for the bricks that failed to load.
+    retry_bricks: bool,
 }
 
 impl Viewport {
@@ -306,6 +308,7 @@ impl Viewport {
             ms_per_pixel: None,
             last_interaction: None,
             probing: probe::Probing::default(),
+            retry_bricks: false,
         }
     }
 
@@ -709,6 +712,7 @@ impl Viewport {
                 histogram_2d.value_range,
             ),
             report: Arc::clone(&self.report),
+            retry_bricks: std::mem::take(&mut self.retry_bricks),
         };
         ui.painter()
             .add(egui_wgpu::Callback::new_paint_callback(rect, callback));
@@ -745,8 +749,21 @@ impl Viewport {
                 ui.visuals().warn_fg_color,
             ));
         }
+        let brick_failure = report
+            .bricks
+            .filter(|b| b.failed > 0)
+            .zip(report.brick_failure.as_ref());
+        if let Some((bricks, why)) = brick_failure {
+            notes.push((
+                format!(
+                    "{} bricks failed to load; coarser ones stand in: {why}",
+                    bricks.failed
+                ),
+                ui.visuals().error_fg_color,
+            ));
+        }
         if let Some(bricks) = report.bricks
-            && !bricks.converged()
+            && !bricks.settled()
         {
             notes.push((
                 format!(
@@ -777,6 +794,18 @@ impl Viewport {
             ui.painter()
                 .galley(egui::pos2(rect.left() + 6.0, y), galley, color);
             y += height + 2.0;
+        }
+        if brick_failure.is_some() {
+            let retry =
+                egui::Rect::from_min_size(egui::pos2(rect.left() + 6.0, y), egui::vec2(64.0, 20.0));
+            if ui
+                .put(retry, egui::Button::new("Retry"))
+                .on_hover_text("Ask the server again for the bricks that failed")
+                .clicked()
+            {
+                self.retry_bricks = true;
+                ui.ctx().request_repaint();
+            }
         }
         let placement = Placement::of(volume);
         self.clip.outline_ui(

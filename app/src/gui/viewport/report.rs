@@ -39,6 +39,8 @@ pub struct FrameReport {
     pub downsample: u32,
     /// A bricked volume's residency at the last frame.
     pub bricks: Option<voltf_render::volume::brick_pool::BrickStatus>,
+    /// Why the last brick that failed to load failed, while any stays failed.
+    pub brick_failure: Option<String>,
     /// `Some(d′/d)` when the last frame rescaled a table computed for another step.
     pub table_rescale: Option<f64>,
     /// With empty-space skipping, the fraction of bricks left empty.

@@ -63,6 +63,11 @@ impl Loader {
         self.job.as_ref()
     }
 
+    /// Whether the streamed pass runs and is not paused (its progress is worth repainting).
+    pub fn stats_running(&self) -> bool {
+        self.stats.as_ref().is_some_and(|j| j.paused().is_none())
+    }
+
     /// The streamed pass in progress.
     pub fn stats_job(&self) -> Option<&Job<Option<(String, StreamedHistograms)>>> {
         self.stats.as_ref()
@@ -193,6 +198,9 @@ fn full_resolution_histograms(
         .level_reader(0)
         .map_err(|e| anyhow::anyhow!("{source}: {e}"))?;
     job.set_stage("full-resolution histograms");
+    // A slab the network fails to deliver (past its retries) pauses the pass until the user
+    // resumes or stops it; what was counted is kept.
+    job.progress.allow_pause();
     let streamed = match voltf_core::histogram::streamed::histograms(
         &reader,
         VALUE_BINS,

@@ -197,6 +197,11 @@ impl Workbench {
         self.loader.is_busy()
     }
 
+    /// Why the streamed full-resolution statistics are paused (Resume or Stop), while they are.
+    pub fn statistics_paused(&self) -> Option<String> {
+        self.loader.stats_job()?.paused()
+    }
+
     /// Adds a message to the status line.
     pub fn toast(&mut self, text: impl Into<String>) {
         self.toasts.push((text.into(), Instant::now()));
@@ -226,6 +231,9 @@ impl Workbench {
 
         if self.loader.is_busy() {
             ui.ctx().request_repaint_after(Duration::from_millis(50));
+        } else if self.loader.stats_running() {
+            // The streamed pass's progress (and a pause) show within a few tenths of a second.
+            ui.ctx().request_repaint_after(Duration::from_millis(250));
         }
         self.toasts.retain(|(_, at)| at.elapsed() < TOAST_DURATION);
         self.autosave();
@@ -306,12 +314,32 @@ impl Workbench {
                             .desired_width(160.0)
                             .show_percentage(),
                     );
+                    let paused = job.paused();
+                    if paused.is_some()
+                        && ui
+                            .button("Resume")
+                            .on_hover_text("Read the slab again and go on")
+                            .clicked()
+                    {
+                        job.resume();
+                    }
                     if ui
                         .button("Stop")
                         .on_hover_text("Keep the stand-in's histograms")
                         .clicked()
                     {
                         job.cancel();
+                    }
+                    if let Some(why) = paused {
+                        // Last, and cut to the line: the buttons stay in reach.
+                        ui.add(
+                            egui::Label::new(
+                                egui::RichText::new(format!("paused: {why}"))
+                                    .color(ui.visuals().error_fg_color),
+                            )
+                            .truncate(),
+                        )
+                        .on_hover_text(why);
                     }
                 }
             } else {
