@@ -18,6 +18,7 @@ mod panels;
 mod probe;
 mod session;
 mod snapshots;
+mod soak;
 mod stand_in;
 mod support;
 mod viewport;

@@ -399,8 +399,13 @@ impl Lighting {
             return Err(RenderError::Params("no light-pass buffer".to_owned()));
         };
         queue.write_buffer(pass_buffer, 0, &bytes);
+        // A rebuild writes every cell, so a grid of the same size is reused (the queue orders
+        // the earlier frames' reads before the new writes).
         if let Some(key) = rebuild_shadow {
-            let buffer = grid_buffer(device, "light volume", light_dims)?;
+            let buffer = match self.shadow.take() {
+                Some(old) if old.dims == light_dims => old.buffer,
+                _ => grid_buffer(device, "light volume", light_dims)?,
+            };
             self.shadow = Some(Built {
                 buffer,
                 dims: light_dims,
@@ -408,7 +413,10 @@ impl Lighting {
             });
         }
         if let Some(key) = rebuild_occlusion {
-            let buffer = grid_buffer(device, "occlusion volume", ao_dims)?;
+            let buffer = match self.occlusion.take() {
+                Some(old) if old.dims == ao_dims => old.buffer,
+                _ => grid_buffer(device, "occlusion volume", ao_dims)?,
+            };
             self.occlusion = Some(Built {
                 buffer,
                 dims: ao_dims,
