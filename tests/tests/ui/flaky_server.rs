@@ -103,6 +103,16 @@ fn a_server_that_refuses_chunks_leaves_the_view_and_recovers() {
         }
         harness.state().workbench.viewport.report().frames
     };
-    let frames = settle(&mut harness);
-    assert_eq!(settle(&mut harness), frames);
+    // Tables and the resolution may still catch up with the full statistics; then it is idle.
+    let mut frames = settle(&mut harness);
+    let mut idle = false;
+    for _ in 0..30 {
+        let next = settle(&mut harness);
+        if next == frames {
+            idle = true;
+            break;
+        }
+        frames = next;
+    }
+    assert!(idle, "the recovered view kept drawing ({frames} frames)");
 }
