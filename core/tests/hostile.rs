@@ -25,9 +25,15 @@ use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use common::copy_folder;
 use voltf_core::io::LoadOptions;
 use voltf_core::preset::{PresetFormat, files};
 use voltf_core::{Progress, Volume};
+
+// The OME-Zarr helpers of the `all` binary (this one uses its folder copy).
+#[path = "all/common.rs"]
+#[expect(dead_code, reason = "the mutation harness uses only the folder copy")]
+mod common;
 
 /// The system allocator, counting the bytes live and their peak.
 struct Counting;
@@ -235,20 +241,6 @@ fn folder_seed(name: &'static str, folder: &'static str, file: &'static str) -> 
         folder: Some(folder),
         bytes: std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}")),
         ..volume_seed(name, file, Vec::new())
-    }
-}
-
-/// Copies the folder `from` to `to`, recursively.
-fn copy_folder(from: &Path, to: &Path) {
-    std::fs::create_dir_all(to).unwrap();
-    for entry in std::fs::read_dir(from).unwrap() {
-        let entry = entry.unwrap();
-        let target = to.join(entry.file_name());
-        if entry.file_type().unwrap().is_dir() {
-            copy_folder(&entry.path(), &target);
-        } else {
-            std::fs::copy(entry.path(), target).unwrap();
-        }
     }
 }
 
