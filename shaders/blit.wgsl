@@ -39,7 +39,9 @@ fn fs_main(@builtin(position) position: vec4<f32>) -> @location(0) vec4<f32> {
     let sampled = vec4<f32>(textureSampleLevel(frame, frame_sampler, uv, 0.0).rgb, 1.0);
     let inside = all(uv >= vec2<f32>(0.0)) && all(uv <= vec2<f32>(1.0));
     var color = select(vec4<f32>(blit.background_rgb, 1.0), sampled, inside);
-    if blit.srgb_target == 1u {
+    // The OR with a built-in's always-false test keeps lavapipe from recompiling this shader
+    // per draw (see raycast/params.wgsl, runtime_u32).
+    if (blit.srgb_target | u32(position.w < 0.0)) == 1u {
         color = vec4<f32>(srgb_to_linear(color.rgb), 1.0);
     }
     return color;

@@ -1,13 +1,16 @@
 //! A seeded mutation harness over every reader (NRRD, MetaImage, NIfTI, DICOM, TIFF, VTK,
-//! OME-Zarr on Zarr v2 and v3, raw and its sidecar, and each preset format): small valid seed files (hand-written to each
-//! format's specification, or the real files in `tests/data/`) mutated thousands of times
+//! OME-Zarr on Zarr v2 and v3 with each codec and a sharded array, raw and its sidecar, and each
+//! preset format): small valid seed files (hand-written to each format's specification, or the
+//! real files in `tests/data/`) mutated thousands of times
 //! (truncations, byte flips, splices, duplicated spans, numbers replaced with extremes), each
 //! checked against the input contract: no panic, an error or a sane volume/preset, and bounded
 //! memory — the peak allocation while reading stays under 512 MiB + 16 × the input's size,
 //! measured with a counting global allocator.
 //!
-//! `VOLTF_MUTATIONS=N` sets the mutations per seed (default 1000, about 4 s in CI); the
-//! seed of the generator is fixed, so a failure names a case that reruns.
+//! `VOLTF_MUTATIONS=N` sets the mutations per seed (default 1000, about 20 s in CI); the
+//! seed of the generator is fixed, so a failure names a case that reruns. A process abort (an
+//! allocation that fails) names nothing: `VOLTF_MUTATION_TRACE=1` prints each case before it
+//! is read and keeps its input at `$TMPDIR/voltf-trace-input`.
 
 #![allow(
     unsafe_code,
@@ -489,6 +492,31 @@ fn seeds() -> Vec<Seed> {
             "formats/ome-v05.zarr",
             "zarr.json",
         ),
+        // One chunk per codec and the sharded array's shard (inner chunks and index) and
+        // metadata (`make_formats.py codecs`).
+        ("zarr v2 zlib chunk", "formats/zarr-v2-zlib.zarr", "0/0.0.0"),
+        ("zarr v2 gzip chunk", "formats/zarr-v2-gzip.zarr", "0/1.1.1"),
+        (
+            "zarr v2 blosc zstd chunk",
+            "formats/zarr-v2-blosc-zstd.zarr",
+            "0/0.1.0",
+        ),
+        (
+            "zarr v3 gzip chunk",
+            "formats/zarr-v3-gzip.zarr",
+            "0/c/0/0/1",
+        ),
+        (
+            "zarr v3 blosc chunk",
+            "formats/zarr-v3-blosc.zarr",
+            "0/c/1/0/0",
+        ),
+        ("zarr v3 shard", "formats/zarr-v3-sharded.zarr", "0/c/0/1/1"),
+        (
+            "zarr v3 sharded zarr.json",
+            "formats/zarr-v3-sharded.zarr",
+            "0/zarr.json",
+        ),
     ] {
         seeds.push(folder_seed(name, folder, file));
     }
@@ -577,6 +605,10 @@ fn every_reader_keeps_the_contract_under_mutation() {
             let bytes = mutate(&seed.bytes, &mut rng);
             std::fs::write(&path, &bytes).unwrap();
             let case = format!("{} mutation {k} ({} bytes)", seed.name, bytes.len());
+            if std::env::var_os("VOLTF_MUTATION_TRACE").is_some() {
+                eprintln!("{case}");
+                std::fs::write(std::env::temp_dir().join("voltf-trace-input"), &bytes).unwrap();
+            }
             let before = LIVE.load(Ordering::Relaxed);
             PEAK.store(before, Ordering::Relaxed);
             let outcome = std::panic::catch_unwind(|| read(&target, seed.reader, &case));
@@ -869,4 +901,35 @@ fn a_shards_inner_chunks_never_decode_past_their_size() {
         peak < 8 << 20,
         "{peak} bytes allocated for a 1024-byte inner chunk"
     );
+}
+
+/// A shard whose metadata claim 2³² inner chunks (an index of 64 GiB at the end of a 2 KiB
+/// file; the mutation harness's find) is refused in one line without the allocation: the local
+/// store checks each byte range against the file first.
+#[test]
+fn a_shard_index_larger_than_its_file_is_refused_before_it_is_read() {
+    let _turn = measuring();
+    let dir = tempfile::tempdir().unwrap();
+    let root = dir.path().join("sharded.zarr");
+    let from = format!(
+        "{}/../tests/data/formats/zarr-v3-sharded.zarr",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    copy_folder(Path::new(&from), &root);
+    let metadata = root.join("0/zarr.json");
+    let mut json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&metadata).unwrap()).unwrap();
+    // The outer chunk (the shard) grows to 2³² along z; the inner chunks stay 4³.
+    json["chunk_grid"]["configuration"]["chunk_shape"][0] = serde_json::json!(1u64 << 32);
+    std::fs::write(&metadata, json.to_string()).unwrap();
+    let (loaded, peak) = load_measured(&root);
+    let error = loaded
+        .map(|v| v.dims())
+        .expect_err("the shard was accepted");
+    assert!(
+        error.contains("sharded.zarr") && !error.contains('\n'),
+        "{error}"
+    );
+    assert!(peak < 64 << 20, "{peak} bytes allocated: {error}");
+    assert!(error.contains("past the end of the file"), "{error}");
 }

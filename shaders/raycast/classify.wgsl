@@ -57,7 +57,7 @@ fn table_at(u_f: f32, u_b: f32) -> vec4<f32> {
 // Where the segment from s_f to s_b (texel units) first crosses one of the iso values: x the
 // fraction of the segment (−1 when it crosses none), y that iso value.
 fn iso_crossing(s_f: f32, s_b: f32) -> vec2<f32> {
-    let count = params.iso_count;
+    let count = runtime_u32(params.iso_count);
     var best = vec2<f32>(-1.0, 0.0);
     let d = s_b - s_f;
     for (var i = 0u; i < count; i = i + 1u) {
@@ -81,7 +81,7 @@ fn iso_crossing(s_f: f32, s_b: f32) -> vec2<f32> {
 fn snap_to_iso_sides(uv: vec2<f32>) -> vec2<f32> {
     let n = f32(textureDimensions(table).x);
     var out = uv;
-    for (var i = 0u; i < params.iso_count; i = i + 1u) {
+    for (var i = 0u; i < runtime_u32(params.iso_count); i = i + 1u) {
         let u_iso = params.iso_values[i] * params.table_scale + params.table_offset;
         let k = u_iso * n - 0.5;
         // The last entry centre below the iso value and the first at or above it, as

@@ -65,7 +65,7 @@ fn kept(p: vec3<f32>) -> bool {
     if any(p < params.clip_lo) || any(p > params.clip_hi) {
         return false;
     }
-    for (var i = 0u; i < params.clip_plane_count; i = i + 1u) {
+    for (var i = 0u; i < runtime_u32(params.clip_plane_count); i = i + 1u) {
         let plane = params.clip_planes[i];
         if dot(plane.xyz, p) + plane.w < 0.0 {
             return false;
@@ -107,7 +107,7 @@ fn segment_alpha(middle: vec3<f32>, s_front: f32, s_back: f32, over_table: f32) 
         s_front * params.table_scale + params.table_offset,
         s_back * params.table_scale + params.table_offset,
     );
-    if params.iso_count > 0u {
+    if runtime_u32(params.iso_count) > 0u {
         uv = snap_to_iso_sides(uv);
     }
     return opacity_corrected(table_at(uv.x, uv.y).a, over_table);
@@ -156,6 +156,7 @@ fn slice_light(q: vec3<f32>, slice_k: u32) -> f32 {
 // `light_pass.slice`.
 @compute @workgroup_size(8, 8, 1)
 fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
+    opaque_zero = u32(id.x == 0xffffffffu);
     let a = light_pass.axis;
     let b = (a + 1u) % 3u;
     let c = (a + 2u) % 3u;
@@ -171,7 +172,7 @@ fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
     idx[a] = k;
     idx[b] = id.x;
     idx[c] = id.y;
-    if light_pass.slice == 0u {
+    if runtime_u32(light_pass.slice) == 0u {
         light_out[light_index(idx)] = 1.0;
         return;
     }
@@ -180,7 +181,7 @@ fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
     let q = pos + back * f32(jump);
     let prev_k = select(k + jump, k - jump, forward);
     var t = slice_light(q, prev_k);
-    if light_pass.softness > 0.0 {
+    if runtime_f32(light_pass.softness) > 0.0 {
         // The blur's variance grows with the distance travelled: √jump per read.
         let r = light_pass.softness * sqrt(f32(jump));
         var e_b = vec3<f32>(0.0);
@@ -197,7 +198,7 @@ fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
     let nf = vec3<f32>(n);
     let from_vol = q / nf;
     let to_vol = pos / nf;
-    let m = max(light_pass.sub_steps, 1u) * jump;
+    let m = runtime_u32(max(light_pass.sub_steps, 1u) * jump);
     var x_a = from_vol;
     var s_a = sample_volume(x_a);
     let half_unit = 0.5 * light_pass.sub_over_unit;
@@ -237,12 +238,13 @@ fn ao_direction(d: u32) -> vec3<f32> {
 // One texel of the occlusion grid per invocation.
 @compute @workgroup_size(4, 4, 4)
 fn occlusion(@builtin(global_invocation_id) id: vec3<u32>) {
+    opaque_zero = u32(id.x == 0xffffffffu);
     let n = light_pass.ao_dims;
     if any(id >= n) {
         return;
     }
     let p = (vec3<f32>(id) + vec3<f32>(0.5)) / vec3<f32>(n);
-    let steps = max(light_pass.ao_steps, 1u);
+    let steps = runtime_u32(max(light_pass.ao_steps, 1u));
     let h_world = light_pass.ao_radius_world / f32(steps);
     let over_unit = h_world / params.step_len_world * params.step_over_unit;
     let over_table = h_world / light_pass.table_step_world;

@@ -41,6 +41,7 @@ fn pixel_hash(pixel: vec2<f32>) -> f32 {
 
 @fragment
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
+    opaque_zero = u32(frag.w < 0.0);
     let background = vec4<f32>(params.background_rgb, 1.0);
     let ndc = vec2<f32>(
         frag.x / params.viewport_px.x * 2.0 - 1.0,
@@ -61,7 +62,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     // leaves it (drawn behind the volume, so material in front dims or hides them).
     var front_edge = 0.0;
     var back_background = background.rgb;
-    if params.outline_width_px > 0.0 {
+    if runtime_f32(params.outline_width_px) > 0.0 {
         let tv = ray_box(origin, inv, vec3<f32>(0.0), vec3<f32>(1.0));
         if tv.y > max(tv.x, 0.0) {
             if tv.x >= 0.0 {
@@ -80,7 +81,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     // Each clip plane keeps one side: along the ray dot(n, x) + w = side + t·rate, so t is
     // bounded below where the ray runs into the kept side and above where it runs out (the
     // bound written as the box's (lo − o)·(1/d), so a plane on a box face clips identically).
-    for (var i = 0u; i < params.clip_plane_count; i = i + 1u) {
+    for (var i = 0u; i < runtime_u32(params.clip_plane_count); i = i + 1u) {
         let plane = params.clip_planes[i];
         let side = dot(plane.xyz, origin) + plane.w;
         let rate = dot(plane.xyz, dir);
@@ -109,7 +110,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
 fn ray_samples(t_enter: f32, t1: f32, pixel: vec2<f32>) -> vec2<f32> {
     let step = params.step_len_world;
     var t0 = t_enter;
-    if params.jitter != 0u {
+    if runtime_u32(params.jitter) != 0u {
         t0 = t0 + step * pixel_hash(pixel);
     }
     let span = max(t1 - t0, 0.0);
@@ -188,7 +189,7 @@ fn march(
     let t0 = samples.x;
     let steps = u32(samples.y);
     let exponent = params.step_over_unit;
-    let rescale = params.table_rescale;
+    let rescale = runtime_f32(params.table_rescale);
     let classify = CLASSIFY;
     let shading_on = SHADING;
     let to_eye = -dir_world;
@@ -261,7 +262,7 @@ fn march(
                 s_prev * params.table_scale + params.table_offset,
                 s * params.table_scale + params.table_offset,
             );
-            if params.iso_count > 0u {
+            if runtime_u32(params.iso_count) > 0u {
                 crossing = iso_crossing(s_prev, s);
                 uv = snap_to_iso_sides(uv);
             }

@@ -99,6 +99,22 @@ struct Params {
     brick_pad1: u32,
 }
 
+// Branches and loop bounds on uniform values read them through runtime_u32 / runtime_f32.
+// lavapipe before Mesa 23.1 specialises a large shader on the uniforms its conditions read
+// ("inline uniforms", lvp_inline_uniforms.c) and compiles a new variant at every draw or
+// dispatch whose uniforms were rebound, never freeing the one it replaces: 1–2 MiB of resident
+// memory per frame. A condition that also depends on opaque_zero, which each entry point sets
+// from a built-in (always 0, unknown to any compiler), is not inlined; the values are unchanged.
+var<private> opaque_zero: u32;
+
+fn runtime_u32(x: u32) -> u32 {
+    return x | opaque_zero;
+}
+
+fn runtime_f32(x: f32) -> f32 {
+    return x + f32(opaque_zero);
+}
+
 // The classification (CLASSIFY_*), fixed per pipeline so that only its branch is compiled.
 override CLASSIFY: u32 = 0u;
 // Blinn–Phong on or off, fixed per pipeline for the same reason.

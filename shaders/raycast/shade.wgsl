@@ -81,7 +81,7 @@ fn shade(c: vec4<f32>, g: vec3<f32>, to_eye_world: vec3<f32>, lit: vec2<f32>) ->
         n = -n;
     }
     var l = v;
-    if params.light_fixed != 0u {
+    if runtime_u32(params.light_fixed) != 0u {
         l = params.to_light_world;
     }
     let h = normalize(l + v);

@@ -10,6 +10,7 @@ pub mod decode;
 pub mod dicom;
 mod dicom_scan;
 pub mod http_store;
+mod local_store;
 pub mod metaimage;
 pub mod nifti;
 pub mod nrrd;

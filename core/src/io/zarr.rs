@@ -18,6 +18,7 @@ use zarrs::group::Group;
 use zarrs::storage::ReadableStorageTraits;
 
 use super::http_store::{HttpStore, Network};
+use super::local_store::LocalStore;
 use super::zarr_codecs::open_array;
 
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
@@ -101,12 +102,8 @@ impl Source {
                 .map_err(|e| Problem::Header(format!("bad URL: {e}")))?;
             Ok(Arc::new(store))
         } else {
-            let store = zarrs::filesystem::FilesystemStore::new(&self.location).map_err(|e| {
-                Problem::Io(std::io::Error::new(
-                    std::io::ErrorKind::NotFound,
-                    e.to_string(),
-                ))
-            })?;
+            let store = LocalStore::new(&self.location)
+                .map_err(|e| Problem::Io(std::io::Error::new(std::io::ErrorKind::NotFound, e)))?;
             Ok(Arc::new(store))
         }
     }

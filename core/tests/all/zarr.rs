@@ -88,6 +88,33 @@ fn v05_on_zarr_v3_channels_and_levels_from_the_folder() {
     check_v05(&open(&format!("{root}?level=2")), 2, 0);
 }
 
+/// Every codec fixture (`make_formats.py codecs`): the formula at every voxel, the spacing.
+#[test]
+fn every_codec_and_a_sharded_array_read_what_zarr_python_wrote() {
+    for name in [
+        "zarr-v2-zlib.zarr",
+        "zarr-v2-gzip.zarr",
+        "zarr-v2-blosc-zstd.zarr",
+        "zarr-v3-gzip.zarr",
+        "zarr-v3-blosc.zarr",
+        "zarr-v3-sharded.zarr",
+    ] {
+        let volume = open(data(name).to_str().unwrap());
+        assert_eq!(volume.dims(), [16, 12, 8], "{name}");
+        assert_eq!(volume.voxel_type(), VoxelType::U16, "{name}");
+        assert_eq!(volume.spacing(), [0.5, 0.5, 2.0], "{name}");
+        let [nx, ny, nz] = volume.dims();
+        for z in 0..nz {
+            for y in 0..ny {
+                for x in 0..nx {
+                    let want = (1000 + 200 * z + 20 * y + x) as f64;
+                    assert_eq!(volume.value(x, y, z), want, "{name} ({x}, {y}, {z})");
+                }
+            }
+        }
+    }
+}
+
 #[test]
 fn both_over_http_from_a_server_on_localhost() {
     let server = serve(data(""));

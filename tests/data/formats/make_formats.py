@@ -219,7 +219,72 @@ def ome_zarr_fixtures():
     }
 
 
+def zarr_codec_fixtures():
+    """One-level OME-Zarr images, one per codec the reader takes, each holding the u16 formula
+    1000 + 200 z + 20 y + x on 8 × 12 × 16 (z, y, x) voxels of spacing (2, 0.5, 0.5): Zarr v2
+    with zlib, gzip and Blosc-zstd compressors, Zarr v3 with gzip and Blosc, and a sharded Zarr
+    v3 array (shards of 8³ holding inner chunks of 4³, gzip inside, a crc32c index)."""
+    import shutil
+
+    import numcodecs
+    import zarr
+
+    z, y, x = np.indices((8, 12, 16))
+    values = (1000 + 200 * z + 20 * y + x).astype(np.uint16)
+    cases = [
+        ("zarr-v2-zlib.zarr", 2, dict(chunks=(4, 8, 8), compressors=numcodecs.Zlib(level=6))),
+        ("zarr-v2-gzip.zarr", 2, dict(chunks=(4, 8, 8), compressors=numcodecs.GZip(level=6))),
+        (
+            "zarr-v2-blosc-zstd.zarr",
+            2,
+            dict(chunks=(4, 8, 8), compressors=numcodecs.Blosc(cname="zstd", clevel=3)),
+        ),
+        ("zarr-v3-gzip.zarr", 3, dict(chunks=(4, 8, 8), compressors=zarr.codecs.GzipCodec(level=6))),
+        (
+            "zarr-v3-blosc.zarr",
+            3,
+            dict(chunks=(4, 8, 8), compressors=zarr.codecs.BloscCodec(cname="lz4", clevel=5)),
+        ),
+        (
+            "zarr-v3-sharded.zarr",
+            3,
+            dict(shards=(8, 8, 8), chunks=(4, 4, 4), compressors=zarr.codecs.GzipCodec(level=6)),
+        ),
+    ]
+    for name, zarr_format, options in cases:
+        root_path = HERE / name
+        shutil.rmtree(root_path, ignore_errors=True)
+        root = zarr.open_group(str(root_path), mode="w", zarr_format=zarr_format)
+        root.create_array("0", data=values, **options)
+        multiscale = {
+            "name": "formula",
+            "axes": [
+                {"name": "z", "type": "space", "unit": "micrometer"},
+                {"name": "y", "type": "space", "unit": "micrometer"},
+                {"name": "x", "type": "space", "unit": "micrometer"},
+            ],
+            "datasets": [
+                {
+                    "path": "0",
+                    "coordinateTransformations": [{"type": "scale", "scale": [2.0, 0.5, 0.5]}],
+                }
+            ],
+        }
+        if zarr_format == 2:
+            root.attrs["multiscales"] = [{"version": "0.4", **multiscale}]
+        else:
+            root.attrs["ome"] = {"version": "0.5", "multiscales": [multiscale]}
+
+
 if __name__ == "__main__":
-    tiff_fixtures()
-    vtk_fixtures()
-    ome_zarr_fixtures()
+    # `python3 make_formats.py [tiff] [vtk] [ome] [codecs]`: the named groups, default all.
+    import sys
+
+    groups = {
+        "tiff": tiff_fixtures,
+        "vtk": vtk_fixtures,
+        "ome": ome_zarr_fixtures,
+        "codecs": zarr_codec_fixtures,
+    }
+    for group in sys.argv[1:] or list(groups):
+        groups[group]()

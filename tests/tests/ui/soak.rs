@@ -2,8 +2,9 @@
 //! technique and lighting switches, clip-plane moves, camera orbits and volume reloads, each
 //! followed by a drawn frame. After a warm-up the device's live GPU buffers and its GPU memory
 //! (buffers and textures, wgpu's counters) stay flat, the session folder holds only the
-//! session file (no stale temporary file), and the autosaved session always parses. The
-//! process's resident memory is measured and printed.
+//! session file (no stale temporary file), the autosaved session always parses, and the
+//! process's resident memory does not climb: its least-squares slope over the actions after the
+//! warm-up stays below [`RESIDENT_SLOPE_KIB`] per action.
 //!
 //! CI runs [`CI_ACTIONS`] actions; `VOLTF_SOAK_ACTIONS=5000 cargo test --release -p
 //! voltf-tests --test ui soak -- --nocapture` is the long soak (README, Reliability). Both
@@ -30,6 +31,22 @@ use crate::app_support::step_until;
 
 /// Actions of the soak CI runs.
 const CI_ACTIONS: usize = 120;
+
+/// The most resident memory may grow per action after the warm-up, KiB (the slope of a
+/// least-squares line through a sample every 10 actions). A frame that leaked what lavapipe's
+/// per-draw shader variants did (1.5–2 MiB) is three times over it; what stays is the
+/// allocator's noise and the reloads between two volumes of different sizes.
+const RESIDENT_SLOPE_KIB: f64 = 512.0;
+
+/// The least-squares slope of y over x.
+fn slope(points: &[(f64, f64)]) -> f64 {
+    let n = points.len() as f64;
+    let mean_x = points.iter().map(|p| p.0).sum::<f64>() / n;
+    let mean_y = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let cov: f64 = points.iter().map(|p| (p.0 - mean_x) * (p.1 - mean_y)).sum();
+    let var: f64 = points.iter().map(|p| (p.0 - mean_x).powi(2)).sum();
+    cov / var
+}
 
 /// The volumes reloads alternate between.
 const VOLUMES: [&str; 2] = ["sample:phantom?size=40", "sample:marschner-lobb?size=36"];
@@ -206,10 +223,14 @@ fn a_long_session_keeps_memory_and_gpu_resources_flat() {
     let mut after_warm_up: Option<Sample> = None;
     let mut peak = None::<Sample>;
     let mut sessions_checked = 0;
+    let mut resident: Vec<(f64, f64)> = Vec::new();
     for k in 1..=actions {
         act(&mut harness, &mut rng, &mut reloads);
         harness.step();
         harness.render().expect("the wgpu harness renders");
+        if k >= warm_up && k % 10 == 0 {
+            resident.push((k as f64, resident_kib() as f64));
+        }
         if k % 20 == 0 {
             check_session(dir.path());
             sessions_checked += 1;
@@ -228,10 +249,11 @@ fn a_long_session_keeps_memory_and_gpu_resources_flat() {
     harness.state_mut().workbench.save_session(false);
     check_session(dir.path());
     let (base, top) = (after_warm_up.unwrap(), peak.unwrap());
+    let resident_slope_kib = slope(&resident);
     eprintln!(
         "soak: {actions} actions ({reloads} reloads) in {:.0} s; after warm-up → peak: resident \
-         {} → {} MiB, buffers {} → {}, buffer memory {} → {} KiB, texture memory {} → {} KiB; \
-         {sessions_checked} session files parsed",
+         {} → {} MiB (slope {resident_slope_kib:.0} KiB per action), buffers {} → {}, buffer \
+         memory {} → {} KiB, texture memory {} → {} KiB; {sessions_checked} session files parsed",
         started.elapsed().as_secs_f64(),
         base.resident_kib >> 10,
         top.resident_kib >> 10,
@@ -244,8 +266,11 @@ fn a_long_session_keeps_memory_and_gpu_resources_flat() {
     );
     // Flat: GPU buffers and GPU memory never exceed the warm-up's by more than one volume's
     // worth (the two volumes differ in size; a reload replaces the textures and tables, a
-    // lighting rebuild reuses its grid). Resident memory is reported, not asserted: it grows
-    // with each drawn frame (docs/PERFORMANCE.md, Reliability).
+    // lighting rebuild reuses its grid); resident memory does not climb with the frames.
+    assert!(
+        resident_slope_kib < RESIDENT_SLOPE_KIB,
+        "resident memory climbs {resident_slope_kib:.0} KiB per action: {resident:?}"
+    );
     assert!(top.buffers <= base.buffers + 8, "{base:?} → {top:?}");
     assert!(
         top.buffer_bytes <= base.buffer_bytes + (8 << 20),
