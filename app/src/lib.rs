@@ -26,7 +26,7 @@ pub fn entry() -> ExitCode {
     };
     let result = match args.command {
         Some(command) => cli::run(command),
-        None => open_workbench(args.volume.as_deref(), args.max_texture_mib),
+        None => open_workbench(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -41,10 +41,10 @@ pub fn entry() -> ExitCode {
     }
 }
 
-/// Opens the workbench on `volume` (the built-in sample without one) with the command line's
-/// GPU budget, MiB.
-fn open_workbench(volume: Option<&str>, max_texture_mib: Option<f64>) -> anyhow::Result<()> {
-    let max_texture_bytes = match max_texture_mib {
+/// Opens the workbench on the command line's volume (the built-in sample without one), with its
+/// GPU budget, MiB, and its preset.
+fn open_workbench(args: &cli::Cli) -> anyhow::Result<()> {
+    let max_texture_bytes = match args.max_texture_mib {
         Some(mib) => {
             anyhow::ensure!(
                 mib.is_finite() && mib > 0.0,
@@ -54,5 +54,14 @@ fn open_workbench(volume: Option<&str>, max_texture_mib: Option<f64>) -> anyhow:
         }
         None => None,
     };
-    gui::run(volume.unwrap_or(gui::DEFAULT_VOLUME), max_texture_bytes)
+    // Read before the window opens, so a bad file is the command line's one-line error.
+    let preset = match &args.preset {
+        Some(path) => Some(args.preset_choice.load(path)?.preset),
+        None => None,
+    };
+    gui::run(gui::Launch {
+        volume: args.volume.as_deref().unwrap_or(gui::DEFAULT_VOLUME),
+        max_texture_bytes,
+        preset,
+    })
 }

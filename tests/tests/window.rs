@@ -37,8 +37,14 @@ fn have_display() -> bool {
 /// Runs the window in smoke-exit mode on `volume` with its session in `config`: the exit
 /// status and stderr.
 fn smoke_run(volume: &str, config: &std::path::Path) -> (std::process::ExitStatus, String) {
+    smoke_run_with(&[volume], config)
+}
+
+/// [`smoke_run`] with the command line `args`.
+fn smoke_run_with(args: &[&str], config: &std::path::Path) -> (std::process::ExitStatus, String) {
+    let volume = args.join(" ");
     let mut child = Command::new(voltf_tests::voltf_exe!())
-        .arg(volume)
+        .args(args)
         .env("VOLTF_SMOKE_EXIT", "1")
         .env("VOLTF_CONFIG_DIR", config)
         .stdout(Stdio::null())
@@ -102,4 +108,55 @@ fn a_volume_that_cannot_open_fails_with_one_line_and_a_saved_session() {
     let session = std::fs::read_to_string(config.path().join("session.json")).unwrap();
     let session: serde_json::Value = serde_json::from_str(&session).unwrap();
     assert_eq!(session["clean_exit"], true, "{session}");
+}
+
+/// `voltf VOLUME --preset FILE` opens the window with that preset (here Slicer's
+/// `.vp.json`): the session written on the way out holds exactly what `voltf preset show`
+/// reads from the file. A preset that cannot be read is the command line's one-line error,
+/// before any window.
+#[test]
+fn the_command_lines_preset_is_the_one_shown() {
+    if !have_display() {
+        return;
+    }
+    let preset = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/data/presets/slicer-volume-property.vp.json"
+    );
+    let config = tempfile::tempdir().unwrap();
+    let (status, stderr) = smoke_run_with(
+        &["sample:phantom?size=32", "--preset", preset],
+        config.path(),
+    );
+    assert!(status.success(), "voltf exited with {status}: {stderr}");
+    let session = std::fs::read_to_string(config.path().join("session.json")).unwrap();
+    let session: serde_json::Value = serde_json::from_str(&session).unwrap();
+    let shown: serde_json::Value =
+        serde_json::from_str(session["preset_json"].as_str().unwrap()).unwrap();
+    let show = Command::new(voltf_tests::voltf_exe!())
+        .args(["preset", "show", preset])
+        .output()
+        .unwrap();
+    assert!(show.status.success());
+    let read: serde_json::Value = serde_json::from_slice(&show.stdout).unwrap();
+    assert_eq!(shown, read);
+    assert_eq!(session["preset_dirty"], false, "{session}");
+
+    let missing = config.path().join("missing.vp.json");
+    let bad = tempfile::tempdir().unwrap();
+    let (status, stderr) = smoke_run_with(
+        &["sample:phantom?size=32", "--preset", missing.to_str().unwrap()],
+        bad.path(),
+    );
+    assert_eq!(status.code(), Some(1), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+    assert!(
+        lines[0].starts_with("error: ") && lines[0].contains("missing.vp.json"),
+        "{stderr}"
+    );
+    assert!(
+        !bad.path().join("session.json").exists(),
+        "a window opened for a preset that cannot be read"
+    );
 }

@@ -16,6 +16,7 @@ mod render_query;
 pub mod suggest;
 mod volume_args;
 
+pub use preset_args::PresetChoice;
 pub use volume_args::VolumeArgs;
 
 /// `voltf`: design transfer functions for direct volume rendering.
@@ -30,6 +31,15 @@ pub struct Cli {
     /// (or than the device's 3D texture size) renders from a brick pool of this size.
     #[arg(long, value_name = "MIB")]
     pub max_texture_mib: Option<f64>,
+
+    /// Open the workbench with this preset (native voltf JSON or any format `preset` reads)
+    /// instead of the volume's default one.
+    #[arg(long, value_name = "FILE")]
+    pub preset: Option<std::path::PathBuf>,
+
+    /// With `--preset`: its format and which of its presets.
+    #[command(flatten)]
+    pub preset_choice: PresetChoice,
 
     /// A subcommand; without one the workbench window opens.
     #[command(subcommand)]

@@ -37,7 +37,7 @@ pub const DEFAULT_VOLUME: &str = "sample:phantom?size=128";
 
 /// Opens the workbench window on `volume` and runs until it is closed; `max_texture_bytes` is
 /// the command line's GPU memory budget.
-pub fn run(volume: &str, max_texture_bytes: Option<u64>) -> anyhow::Result<()> {
+pub fn run(launch: Launch<'_>) -> anyhow::Result<()> {
     let options = eframe::NativeOptions {
         viewport: egui::ViewportBuilder::default()
             .with_title("voltf")
@@ -45,14 +45,15 @@ pub fn run(volume: &str, max_texture_bytes: Option<u64>) -> anyhow::Result<()> {
             .with_drag_and_drop(true),
         ..Default::default()
     };
-    let volume = volume.to_owned();
+    let volume = launch.volume.to_owned();
+    let (max_texture_bytes, preset) = (launch.max_texture_bytes, launch.preset);
     let failure = Arc::new(Mutex::new(None));
     let app_failure = Arc::clone(&failure);
     eframe::run_native(
         "voltf",
         options,
         Box::new(move |cc| {
-            let mut app = WorkbenchApp::new(cc, &volume, max_texture_bytes);
+            let mut app = WorkbenchApp::new(cc, &volume, max_texture_bytes, preset);
             app.failure = app_failure;
             Ok(Box::new(app))
         }),
@@ -72,6 +73,16 @@ pub fn run(volume: &str, max_texture_bytes: Option<u64>) -> anyhow::Result<()> {
 
 pub use smoke::SMOKE_EXIT_VAR;
 
+/// What the command line opens the workbench with.
+pub struct Launch<'a> {
+    /// The volume source.
+    pub volume: &'a str,
+    /// The GPU memory budget for the volume, bytes (`None`: the default).
+    pub max_texture_bytes: Option<u64>,
+    /// The preset the first volume shows instead of its default one.
+    pub preset: Option<voltf_core::preset::Preset>,
+}
+
 /// The eframe shell around [`Workbench`]: installs the GPU bridge and opens the first volume.
 pub struct WorkbenchApp {
     /// The workbench.
@@ -87,16 +98,18 @@ pub struct WorkbenchApp {
 impl WorkbenchApp {
     /// Installs the viewport's GPU resources into eframe's (or egui_kittest's) wgpu renderer,
     /// starts the session in the config directory and starts loading `volume`, with the
-    /// command line's GPU memory budget when it gave one.
+    /// command line's GPU memory budget and preset when it gave them.
     pub fn new(
         cc: &eframe::CreationContext<'_>,
         volume: &str,
         max_texture_bytes: Option<u64>,
+        preset: Option<voltf_core::preset::Preset>,
     ) -> Self {
         let mut workbench = Workbench::default();
         if let Some(bytes) = max_texture_bytes {
             workbench.budget = workbench::budget::Budget::from_command_line(bytes);
         }
+        workbench.set_first_preset(preset);
         Self::start(cc, workbench, volume, session::session_path())
     }
 

@@ -57,8 +57,9 @@ impl Workbench {
         }
     }
 
-    /// Shows a freshly loaded volume: a new default preset unless the current one has unsaved
-    /// edits, fresh tables, the source in the recent list.
+    /// Shows a freshly loaded volume: the command line's preset for the first one, else a new
+    /// default preset unless the current one has unsaved edits; fresh tables, the source in the
+    /// recent list.
     pub(super) fn install_loaded(&mut self, loaded: Loaded) {
         self.error = None;
         let same = self.loaded.as_ref().map(|l| l.source.as_str()) == Some(loaded.source.as_str());
@@ -92,6 +93,10 @@ impl Workbench {
         }
         if restore.is_none() && !self.doc.is_dirty() {
             let preset = default_preset(&loaded.histogram_1d, loaded.volume.diagonal_world());
+            self.doc = Document::new(preset);
+        }
+        if let Some(preset) = self.first_preset.take() {
+            // The command line's preset wins over the default and the session's.
             self.doc = Document::new(preset);
         }
         self.scene = Scene::default();

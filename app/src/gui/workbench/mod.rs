@@ -113,6 +113,9 @@ pub struct Workbench {
     pub budget: Budget,
     /// The next load reopens the same volume (a new budget): keep the document and camera.
     reload_keeps_view: bool,
+    /// The preset the next volume shows instead of its default or restored one (`voltf VOLUME
+    /// --preset P`).
+    first_preset: Option<voltf_core::preset::Preset>,
 }
 
 impl Default for Workbench {
@@ -142,6 +145,7 @@ impl Default for Workbench {
             histogram_2d_image: histogram_2d::HistogramImage::default(),
             budget: Budget::default(),
             reload_keeps_view: false,
+            first_preset: None,
         }
     }
 }
@@ -170,6 +174,12 @@ impl Workbench {
     /// The window's GPU device and its uploaded volumes (`None` without a wgpu renderer).
     pub fn gpu(&self) -> Option<&WindowGpu> {
         self.gpu.as_ref()
+    }
+
+    /// The preset the next loaded volume shows, in place of its default one and of what a
+    /// session restores for it (the command line's `--preset`).
+    pub fn set_first_preset(&mut self, preset: Option<voltf_core::preset::Preset>) {
+        self.first_preset = preset;
     }
 
     /// Gives the workbench the window's GPU device.
