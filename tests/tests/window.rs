@@ -145,7 +145,11 @@ fn the_command_lines_preset_is_the_one_shown() {
     let missing = config.path().join("missing.vp.json");
     let bad = tempfile::tempdir().unwrap();
     let (status, stderr) = smoke_run_with(
-        &["sample:phantom?size=32", "--preset", missing.to_str().unwrap()],
+        &[
+            "sample:phantom?size=32",
+            "--preset",
+            missing.to_str().unwrap(),
+        ],
         bad.path(),
     );
     assert_eq!(status.code(), Some(1), "{stderr}");

@@ -12,6 +12,7 @@ mod editors;
 #[expect(dead_code, reason = "the workbench tests use some of its faults")]
 mod fault_server;
 mod flaky_server;
+mod idle;
 mod library;
 mod loading;
 mod panels;

@@ -1,0 +1,93 @@
+//! Idle means idle: once the real app (wgpu harness) has loaded a volume, drawn it and
+//! settled, it asks egui for no repaint at all (neither now nor after a delay) and a pass that
+//! runs anyway — a stray event, as a window gets — draws no new viewport frame. Checked for the
+//! default preset and for a heavy view (2D TF, shading, shadows and ambient occlusion).
+
+#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use voltf::gui::WorkbenchApp;
+use voltf_core::preset::Technique;
+
+use crate::app_support::{app, step_until};
+
+/// Steps as a window would (a pass, a frame, a little time) while the app asks for repaints;
+/// the time it took to stop asking.
+fn run_until_idle(harness: &mut Harness<'_, WorkbenchApp>, what: &str) -> Duration {
+    let start = Instant::now();
+    let mut passes = 0;
+    while harness.ctx.has_requested_repaint() {
+        harness.step();
+        harness.render().expect("the wgpu harness renders");
+        std::thread::sleep(Duration::from_millis(20));
+        passes += 1;
+        assert!(
+            start.elapsed() < Duration::from_secs(60),
+            "{what}: still asking for repaints after {passes} passes ({:?})",
+            harness.ctx.repaint_causes()
+        );
+    }
+    start.elapsed()
+}
+
+/// Once idle, ten more passes half a second apart draw no frame and ask for nothing.
+fn assert_stays_idle(harness: &mut Harness<'_, WorkbenchApp>, what: &str) {
+    let frames = harness.state().workbench.viewport.report().frames;
+    for _ in 0..10 {
+        std::thread::sleep(Duration::from_millis(50));
+        harness.step();
+        harness.render().expect("the wgpu harness renders");
+    }
+    let after = harness.state().workbench.viewport.report().frames;
+    assert_eq!(
+        after,
+        frames,
+        "{what}: {} frames drawn while still",
+        after - frames
+    );
+    assert!(
+        !harness.ctx.has_requested_repaint(),
+        "{what}: a repaint asked for while still ({:?})",
+        harness.ctx.repaint_causes()
+    );
+}
+
+#[test]
+fn a_still_workbench_draws_nothing_and_asks_for_nothing() {
+    let Some(mut harness) = app("sample:phantom?size=40", "idle") else {
+        return;
+    };
+    step_until(&mut harness, "the volume", |app| {
+        !app.workbench.is_busy() && app.workbench.loaded().is_some()
+    });
+    let took = run_until_idle(&mut harness, "the default preset");
+    assert!(harness.state().workbench.viewport.report().frames > 0);
+    assert_stays_idle(&mut harness, "the default preset");
+    eprintln!(
+        "idle: the default preset settled in {:.1} s",
+        took.as_secs_f64()
+    );
+
+    let wb = &mut harness.state_mut().workbench;
+    wb.doc.edit("heavy view", |p| {
+        p.render.technique = Technique::Tf2d;
+        let s = &mut p.render.shading;
+        s.enabled = true;
+        s.shadows.enabled = true;
+        s.ambient_occlusion.enabled = true;
+    });
+    let frames = harness.state().workbench.viewport.report().frames;
+    harness.step();
+    let took = run_until_idle(&mut harness, "the heavy view");
+    assert!(
+        harness.state().workbench.viewport.report().frames > frames,
+        "the edit drew no frame"
+    );
+    assert_stays_idle(&mut harness, "the heavy view");
+    eprintln!(
+        "idle: the heavy view settled in {:.1} s",
+        took.as_secs_f64()
+    );
+}
