@@ -2,6 +2,7 @@
 //! histograms and the per-bin boundary statistics.
 
 use std::path::PathBuf;
+use std::time::Instant;
 
 use anyhow::Context as _;
 use serde_json::json;
@@ -36,7 +37,9 @@ pub struct HistogramArgs {
     #[arg(long)]
     streamed: bool,
 
-    /// Print the time taken and the throughput (voxels per second) to stderr.
+    /// Print the time of each pass and the throughput (voxels per second) on stdout: `histogram:
+    /// X×Y×Z voxels in T s (R M voxels/s): load …, 1D …, 2D …, boundary … s` (whole), or the
+    /// range and counting passes (streamed).
     #[arg(long)]
     time: bool,
 }
@@ -55,8 +58,11 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
     if args.streamed {
         return run_streamed(args, &progress);
     }
+    let started = Instant::now();
     let volume = args.volume.load(&progress)?;
+    let load_s = started.elapsed().as_secs_f64();
     let h1 = histogram_1d(&volume, args.bins as usize, &progress).context("1D histogram")?;
+    let one_d_s = started.elapsed().as_secs_f64() - load_s;
     let h2 = histogram_2d(
         &volume,
         args.bins as usize,
@@ -64,8 +70,10 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
         &progress,
     )
     .context("2D histogram")?;
+    let two_d_s = started.elapsed().as_secs_f64() - load_s - one_d_s;
     let boundary =
         boundary_stats(&volume, args.bins as usize, &progress).context("boundary statistics")?;
+    let boundary_s = started.elapsed().as_secs_f64() - load_s - one_d_s - two_d_s;
     let mut json = histogram_json(&h1, &h2, &boundary);
     // Integer volumes report an integer range, like `voltf info` (unless numpy's degenerate
     // rule widened a constant volume's range by ±0.5).
@@ -74,10 +82,30 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
         json["range"] = json!([lo as i64, hi as i64]);
     }
     let text = json.to_string();
-    Ok(voltf_core::atomic_write::write_bytes(
-        &args.out,
-        text.as_bytes(),
-    )?)
+    voltf_core::atomic_write::write_bytes(&args.out, text.as_bytes())?;
+    if args.time {
+        print_time(
+            volume.dims().map(|d| d as u64),
+            started.elapsed().as_secs_f64(),
+            &format!(
+                "load {load_s:.3} s, 1D {one_d_s:.3} s, 2D {two_d_s:.3} s, boundary \
+                 {boundary_s:.3} s"
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// The `--time` line: the volume's size, the whole time and throughput, then each pass.
+fn print_time(dims: [u64; 3], seconds: f64, passes: &str) {
+    let voxels = dims.iter().product::<u64>() as f64;
+    super::common::print_line(&format!(
+        "histogram: {}×{}×{} voxels in {seconds:.3} s ({:.1} M voxels/s): {passes}",
+        dims[0],
+        dims[1],
+        dims[2],
+        voxels / seconds / 1e6
+    ));
 }
 
 /// `--streamed`: the histograms of an OME-Zarr level read slab by slab.
@@ -89,7 +117,7 @@ fn run_streamed(args: &HistogramArgs, progress: &Progress) -> anyhow::Result<()>
         voltf_core::io::zarr::is_zarr(spec),
         "{spec}: --streamed reads OME-Zarr images (….zarr folders or URLs)"
     );
-    let start = std::time::Instant::now();
+    let start = Instant::now();
     let source =
         voltf_core::io::zarr::Source::parse(spec).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
     let image = voltf_core::io::zarr::open(&source).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
@@ -97,6 +125,7 @@ fn run_streamed(args: &HistogramArgs, progress: &Progress) -> anyhow::Result<()>
         .level_reader(source.level.unwrap_or(0))
         .map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
     let dims = reader.dims;
+    let open_s = start.elapsed().as_secs_f64();
     let streamed = voltf_core::histogram::streamed::histograms(
         &reader,
         args.bins as usize,
@@ -108,15 +137,15 @@ fn run_streamed(args: &HistogramArgs, progress: &Progress) -> anyhow::Result<()>
     let json = histogram_json(&streamed.one_d, &streamed.two_d, &streamed.boundary);
     voltf_core::atomic_write::write_bytes(&args.out, json.to_string().as_bytes())?;
     if args.time {
-        let seconds = start.elapsed().as_secs_f64();
-        let voxels = dims.iter().product::<u64>() as f64;
-        super::common::print_line(&format!(
-            "streamed histograms: {}×{}×{} voxels in {seconds:.2} s, {:.1} M voxels/s (two passes)",
-            dims[0],
-            dims[1],
-            dims[2],
-            voxels / seconds / 1e6
-        ));
+        let [range_s, count_s] = streamed.pass_seconds;
+        print_time(
+            dims,
+            start.elapsed().as_secs_f64(),
+            &format!(
+                "streamed: open {open_s:.3} s, range pass {range_s:.3} s, counting pass (1D, \
+                 2D, boundary) {count_s:.3} s"
+            ),
+        );
     }
     Ok(())
 }

@@ -100,6 +100,9 @@ pub struct StreamedHistograms {
     pub range: [f64; 2],
     /// Non-finite voxels.
     pub nonfinite: u64,
+    /// Wall time of each pass, seconds: the range pass, then the counting pass (1D, 2D and
+    /// boundary statistics together).
+    pub pass_seconds: [f64; 2],
 }
 
 /// What pass 1 gathers per slice.
@@ -187,6 +190,7 @@ pub fn histograms(
     let grid = dims.map(|d| d.div_ceil(BRICK_EDGE));
     let plane = grid[0] * grid[1];
     let brick_ranges = Mutex::new(vec![[f32::INFINITY, f32::NEG_INFINITY]; plane * grid[2]]);
+    let started = std::time::Instant::now();
     let extremes = each_slice(
         source,
         progress,
@@ -216,6 +220,7 @@ pub fn histograms(
             e
         },
     )?;
+    let range_pass_s = started.elapsed().as_secs_f64();
     let range = extremes.range;
     // The in-memory volume's range when it has no finite voxel.
     let value_range = if range[0] <= range[1] {
@@ -284,6 +289,7 @@ pub fn histograms(
         },
         range,
         nonfinite: extremes.nonfinite,
+        pass_seconds: [range_pass_s, started.elapsed().as_secs_f64() - range_pass_s],
     })
 }
 

@@ -521,3 +521,48 @@ fn suggest_emphasises_the_phantoms_boundaries_not_its_materials() {
     assert_eq!(preset.tf2d.widgets.len(), boundaries);
     assert_eq!(preset.render.technique, voltf_core::preset::Technique::Tf2d);
 }
+
+/// `histogram --time`: one line on stdout per run, with the volume's size, the whole time and
+/// each pass, in the whole-volume and the streamed path; the JSON is the one written without it.
+#[test]
+fn histogram_time_reports_each_pass_in_both_paths() {
+    let dir = tempfile::tempdir().unwrap();
+    let zarr = test_file("formats/ome-v04.zarr");
+    for (streamed, passes) in [
+        (false, &["load ", "1D ", "2D ", "boundary "][..]),
+        (true, &["open ", "range pass ", "counting pass "][..]),
+    ] {
+        let plain = dir.path().join("plain.json");
+        let timed = dir.path().join("timed.json");
+        let mut args = vec!["histogram", zarr.to_str().unwrap()];
+        if streamed {
+            args.push("--streamed");
+        }
+        let quiet = run_voltf(&[&args[..], &["--out", plain.to_str().unwrap()]].concat());
+        assert!(
+            quiet.status.success() && quiet.stdout.is_empty(),
+            "{quiet:?}"
+        );
+        let run = run_voltf(&[&args[..], &["--out", timed.to_str().unwrap(), "--time"]].concat());
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let stdout = String::from_utf8(run.stdout).unwrap();
+        let lines: Vec<&str> = stdout.lines().collect();
+        assert_eq!(lines.len(), 1, "{stdout}");
+        assert!(
+            lines[0].starts_with("histogram: 32×24×16 voxels in ")
+                && lines[0].contains("M voxels/s"),
+            "{stdout}"
+        );
+        for pass in passes {
+            assert!(lines[0].contains(pass), "{pass:?} missing: {stdout}");
+        }
+        assert_eq!(
+            std::fs::read_to_string(&plain).unwrap(),
+            std::fs::read_to_string(&timed).unwrap()
+        );
+    }
+}
