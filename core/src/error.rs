@@ -70,6 +70,20 @@ pub enum Problem {
         reason: String,
     },
 
+    /// The voxels need more memory than the process may still allocate ([`crate::memory`]).
+    #[error(
+        "reading the voxels needs {:.2} GiB, more than the {:.2} GiB of memory this process may \
+         still allocate",
+        *needed as f64 / 1_073_741_824.0,
+        *available as f64 / 1_073_741_824.0
+    )]
+    Memory {
+        /// Bytes reading the voxels needs (with [`crate::memory::RESERVE_BYTES`]).
+        needed: u64,
+        /// Bytes available.
+        available: u64,
+    },
+
     /// A voxel type, encoding or feature voltf does not read.
     #[error("unsupported {0}")]
     Unsupported(String),

@@ -14,6 +14,7 @@ pub mod gradient;
 pub mod histogram;
 pub mod io;
 pub mod limits;
+pub mod memory;
 pub mod occupancy;
 pub mod orientation;
 pub mod preint;

@@ -6,10 +6,11 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use serde_json::json;
-use voltf_core::Progress;
 use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
 use voltf_core::histogram::{Histogram1d, Histogram2d, MAX_CELLS, histogram_1d, histogram_2d};
+use voltf_core::{Progress, VoxelType};
 
+use super::streaming;
 use super::volume_args::VolumeArgs;
 
 /// Arguments of `voltf histogram`.
@@ -59,7 +60,13 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
         return run_streamed(args, &progress);
     }
     let started = Instant::now();
-    let volume = args.volume.load(&progress)?;
+    let volume = match args.volume.load(&progress) {
+        Ok(volume) => volume,
+        Err(e) => match streaming::instead_of(&e, &args.volume) {
+            Some(spec) => return write_streamed(args, spec, &progress),
+            None => return Err(e),
+        },
+    };
     let load_s = started.elapsed().as_secs_f64();
     let h1 = histogram_1d(&volume, args.bins as usize, &progress).context("1D histogram")?;
     let one_d_s = started.elapsed().as_secs_f64() - load_s;
@@ -75,12 +82,7 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
         boundary_stats(&volume, args.bins as usize, &progress).context("boundary statistics")?;
     let boundary_s = started.elapsed().as_secs_f64() - load_s - one_d_s - two_d_s;
     let mut json = histogram_json(&h1, &h2, &boundary);
-    // Integer volumes report an integer range, like `voltf info` (unless numpy's degenerate
-    // rule widened a constant volume's range by ±0.5).
-    let [lo, hi] = h1.range;
-    if volume.voxel_type() != voltf_core::VoxelType::F32 && lo.fract() == 0.0 && hi.fract() == 0.0 {
-        json["range"] = json!([lo as i64, hi as i64]);
-    }
+    integer_range(&mut json, h1.range, volume.voxel_type());
     let text = json.to_string();
     voltf_core::atomic_write::write_bytes(&args.out, text.as_bytes())?;
     if args.time {
@@ -94,6 +96,14 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// Integer volumes report an integer range, like `voltf info` (unless numpy's degenerate rule
+/// widened a constant volume's range by ±0.5).
+fn integer_range(json: &mut serde_json::Value, [lo, hi]: [f64; 2], voxel_type: VoxelType) {
+    if voxel_type != VoxelType::F32 && lo.fract() == 0.0 && hi.fract() == 0.0 {
+        json["range"] = json!([lo as i64, hi as i64]);
+    }
 }
 
 /// The `--time` line: the volume's size, the whole time and throughput, then each pass.
@@ -117,33 +127,31 @@ fn run_streamed(args: &HistogramArgs, progress: &Progress) -> anyhow::Result<()>
         voltf_core::io::zarr::is_zarr(spec),
         "{spec}: --streamed reads OME-Zarr images (….zarr folders or URLs)"
     );
+    write_streamed(args, spec, progress)
+}
+
+/// Streams the histograms of the OME-Zarr `spec` and writes them (and the time).
+fn write_streamed(args: &HistogramArgs, spec: &str, progress: &Progress) -> anyhow::Result<()> {
     let start = Instant::now();
-    let source =
-        voltf_core::io::zarr::Source::parse(spec).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
-    let image = voltf_core::io::zarr::open(&source).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
-    let reader = image
-        .level_reader(source.level.unwrap_or(0))
-        .map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
-    let dims = reader.dims;
-    let open_s = start.elapsed().as_secs_f64();
-    let streamed = voltf_core::histogram::streamed::histograms(
-        &reader,
-        args.bins as usize,
+    let streamed = streaming::stream(
+        spec,
         args.bins as usize,
         args.gradient_bins as usize,
         progress,
-    )
-    .map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
-    let json = histogram_json(&streamed.one_d, &streamed.two_d, &streamed.boundary);
+    )?;
+    let stats = &streamed.stats;
+    let mut json = histogram_json(&stats.one_d, &stats.two_d, &stats.boundary);
+    integer_range(&mut json, stats.one_d.range, streamed.voxel_type);
     voltf_core::atomic_write::write_bytes(&args.out, json.to_string().as_bytes())?;
     if args.time {
-        let [range_s, count_s] = streamed.pass_seconds;
+        let [range_s, count_s] = stats.pass_seconds;
         print_time(
-            dims,
+            streamed.dims,
             start.elapsed().as_secs_f64(),
             &format!(
-                "streamed: open {open_s:.3} s, range pass {range_s:.3} s, counting pass (1D, \
-                 2D, boundary) {count_s:.3} s"
+                "streamed: open {:.3} s, range pass {range_s:.3} s, counting pass (1D, 2D, \
+                 boundary) {count_s:.3} s",
+                streamed.open_s
             ),
         );
     }

@@ -17,8 +17,15 @@ pub struct InfoArgs {
 /// `"levels"`: every multiscale level's `path`, `dims` and `spacing`, finest first (the other
 /// keys describe the level read: the finest within the size limits, or `?level=N`).
 pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
-    let volume = args.volume.load(&Progress::new())?;
-    let mut json = info_json(&volume);
+    let mut json = match args.volume.load(&Progress::new()) {
+        Ok(volume) => info_json(&volume),
+        Err(e) => match super::streaming::instead_of(&e, &args.volume) {
+            Some(spec) => {
+                streamed_info_json(&super::streaming::stream(spec, 1, 1, &Progress::new())?)
+            }
+            None => return Err(e),
+        },
+    };
     if let [spec] = args.volume.volume.as_slice()
         && voltf_core::io::zarr::is_zarr(spec)
     {
@@ -48,10 +55,28 @@ pub fn info_json(volume: &Volume) -> serde_json::Value {
     })
 }
 
+/// The `info` JSON of an image too large for memory, from its streamed statistics.
+fn streamed_info_json(streamed: &super::streaming::Streamed) -> serde_json::Value {
+    let [lo, hi] = streamed.stats.range;
+    // The range of a volume without a finite voxel, as `Volume` has it.
+    let range = if lo <= hi { [lo, hi] } else { [0.0, 0.0] };
+    json!({
+        "dims": streamed.dims,
+        "spacing": streamed.spacing,
+        "type": streamed.voxel_type.name(),
+        "range": range_of(range, streamed.voxel_type),
+        "nonfinite": streamed.stats.nonfinite,
+    })
+}
+
 /// `[min, max]`, as integers for integer voxel types.
 pub fn range_json(volume: &Volume) -> serde_json::Value {
-    let [lo, hi] = volume.range();
-    if volume.voxel_type() == voltf_core::VoxelType::F32 {
+    range_of(volume.range(), volume.voxel_type())
+}
+
+/// `range` as JSON, as integers for integer voxel types.
+fn range_of([lo, hi]: [f64; 2], voxel_type: voltf_core::VoxelType) -> serde_json::Value {
+    if voxel_type == voltf_core::VoxelType::F32 {
         json!([lo, hi])
     } else {
         json!([lo as i64, hi as i64])

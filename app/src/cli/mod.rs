@@ -13,6 +13,7 @@ pub mod preset;
 mod preset_args;
 pub mod render;
 mod render_query;
+mod streaming;
 pub mod suggest;
 mod volume_args;
 

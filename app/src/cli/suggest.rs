@@ -58,19 +58,38 @@ fn unit(text: &str) -> Result<f64, String> {
 /// Computes the statistics, builds the preset and writes it; prints σ and the boundaries.
 pub fn run(args: &SuggestArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
-    let volume = args.volume.load(&progress)?;
     let bins = args.bins as usize;
-    let histogram = histogram_1d(&volume, bins, &progress).context("1D histogram")?;
-    let stats = boundary_stats(&volume, bins, &progress).context("boundary statistics")?;
+    let (name, diagonal_world, histogram, stats) = match args.volume.load(&progress) {
+        Ok(volume) => (
+            volume.name().to_owned(),
+            volume.diagonal_world(),
+            histogram_1d(&volume, bins, &progress).context("1D histogram")?,
+            boundary_stats(&volume, bins, &progress).context("boundary statistics")?,
+        ),
+        Err(e) => match super::streaming::instead_of(&e, &args.volume) {
+            Some(spec) => {
+                let streamed = super::streaming::stream(spec, bins, 1, &progress)?;
+                let extent = std::array::from_fn::<f64, 3, _>(|a| {
+                    streamed.dims[a] as f64 * streamed.spacing[a]
+                });
+                (
+                    streamed.name,
+                    extent.iter().map(|e| e * e).sum::<f64>().sqrt(),
+                    streamed.stats.one_d,
+                    streamed.stats.boundary,
+                )
+            }
+            None => return Err(e),
+        },
+    };
     let sigma = stats.sigma();
     anyhow::ensure!(
         sigma > 0.0,
-        "{}: the volume has no boundary to suggest (its gradient is zero everywhere)",
-        volume.name()
+        "{name}: the volume has no boundary to suggest (its gradient is zero everywhere)"
     );
     let width_world = args.width * sigma;
-    let mut preset = default_preset(&histogram, volume.diagonal_world());
-    preset.name = format!("suggested for {}", volume.name());
+    let mut preset = default_preset(&histogram, diagonal_world);
+    preset.name = format!("suggested for {name}");
     preset.value_range = Some(stats.value_range);
     preset.tf1d.opacity = suggested_opacity(&stats, width_world, args.height);
     preset.tf1d.gaussians.clear();

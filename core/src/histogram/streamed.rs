@@ -42,6 +42,10 @@ pub trait SlabSource: Sync {
     fn slab_depth(&self) -> usize;
     /// Slices `z` (x fastest), in the stored voxel type.
     fn read_slices(&self, z: Range<usize>) -> Result<VoxelData, Problem>;
+    /// Bytes per voxel of what [`SlabSource::read_slices`] returns (the pass's memory check).
+    fn voxel_bytes(&self) -> u64 {
+        4
+    }
 }
 
 /// An in-memory volume as a slab source (the reference the streamed counts are tested
@@ -59,6 +63,10 @@ impl SlabSource for VolumeSlabs<'_> {
 
     fn slab_depth(&self) -> usize {
         16
+    }
+
+    fn voxel_bytes(&self) -> u64 {
+        self.0.voxel_type().size_bytes() as u64
     }
 
     fn read_slices(&self, z: Range<usize>) -> Result<VoxelData, Problem> {
@@ -383,6 +391,10 @@ fn each_slice<A: Send>(
             }
         }
     };
+    // What the pass holds at once per voxel of a slab: the slab counted and the next one as
+    // read, and the window's f32 copy. Refused in one line before any is read when it cannot
+    // be allocated.
+    crate::memory::check((depth.min(nz) * slice) as u64 * (2 * source.voxel_bytes() + 4))?;
     let slab = |k: usize| k * depth..((k + 1) * depth).min(nz);
     let slabs = nz.div_ceil(depth);
     let mut acc = init();

@@ -259,6 +259,13 @@ impl Image {
         let count = limits.check_dims(&level.dims)?;
         let [nx, ny, nz] = level.dims;
         let slab_z = self.slab_depth(&reader.array, nx * ny);
+        // The volume, and one slab being decoded beside it.
+        let slab = slab_z.min(nz) * nx * ny;
+        crate::memory::check(
+            count
+                .saturating_add(slab)
+                .saturating_mul(reader.kind.bytes()),
+        )?;
         progress.set_total(nz);
         let mut data = reader
             .kind
@@ -352,6 +359,16 @@ impl Image {
 }
 
 impl LevelReader {
+    /// The voxel type the level's values are kept as in a [`Volume`].
+    pub fn voxel_type(&self) -> crate::VoxelType {
+        match self.kind {
+            SampleKind::U8 => crate::VoxelType::U8,
+            SampleKind::U16 => crate::VoxelType::U16,
+            SampleKind::I16 | SampleKind::I8 => crate::VoxelType::I16,
+            _ => crate::VoxelType::F32,
+        }
+    }
+
     /// Keeps up to `bytes` of decoded chunks (least recently used out first) for later boxes:
     /// a brick of 32³ reads parts of up to eight chunks, which its neighbours read again.
     #[must_use]
@@ -428,6 +445,10 @@ impl crate::histogram::streamed::SlabSource for LevelReader {
     fn read_slices(&self, z: std::ops::Range<usize>) -> Result<VoxelData, Problem> {
         let [nx, ny, _] = self.dims;
         self.read_box([0, 0, z.start as u64], [nx, ny, z.end as u64])
+    }
+
+    fn voxel_bytes(&self) -> u64 {
+        self.kind.bytes()
     }
 }
 

@@ -3,6 +3,7 @@
 
 mod atomic;
 mod general;
+mod memory;
 mod preintegrate;
 mod preset;
 mod render;

@@ -24,7 +24,7 @@ fn run_until_idle(harness: &mut Harness<'_, WorkbenchApp>, what: &str) -> Durati
         std::thread::sleep(Duration::from_millis(20));
         passes += 1;
         assert!(
-            start.elapsed() < Duration::from_secs(60),
+            start.elapsed() < Duration::from_mins(1),
             "{what}: still asking for repaints after {passes} passes ({:?})",
             harness.ctx.repaint_causes()
         );
