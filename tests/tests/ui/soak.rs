@@ -6,7 +6,7 @@
 //! process's resident memory does not climb: its least-squares slope over the actions after the
 //! warm-up stays below [`RESIDENT_SLOPE_KIB`] per action.
 //!
-//! CI runs [`CI_ACTIONS`] actions; `VOLTF_SOAK_ACTIONS=5000 cargo test --release -p
+//! CI runs [`CI_ACTIONS`] actions; `VOLTF_SOAK_ACTIONS=3000 cargo test --release -p
 //! voltf-tests --test ui soak -- --nocapture` is the long soak (README, Reliability). Both
 //! print their figures.
 
