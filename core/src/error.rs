@@ -78,7 +78,7 @@ pub enum Problem {
         *available as f64 / 1_073_741_824.0
     )]
     Memory {
-        /// Bytes reading the voxels needs (with [`crate::memory::RESERVE_BYTES`]).
+        /// Bytes reading the voxels needs (with [`crate::memory::reserve`]).
         needed: u64,
         /// Bytes available.
         available: u64,

@@ -14,20 +14,18 @@ pub fn available_bytes() -> Option<u64> {
     Some(available_from(&meminfo, &status, &limits))
 }
 
-/// What [`check`] keeps free beside the bytes it is asked about: the tables, buffers and thread
-/// stacks a reader or a statistics pass allocates around the voxels.
-pub const RESERVE_BYTES: u64 = 64 << 20;
+/// What a whole read keeps free beside its voxels for [`check`]: the tables, row buffers and
+/// thread stacks that grow with them — an eighth more, at least 8 MiB.
+pub fn reserve(bytes: u64) -> u64 {
+    (bytes / 8).max(8 << 20)
+}
 
-/// Checks that `bytes` (a volume's voxels, with what decoding holds beside them) may still be
-/// allocated, with [`RESERVE_BYTES`] to spare, before they are.
-pub fn check(bytes: u64) -> Result<(), crate::Problem> {
+/// Checks that `bytes` (a volume's voxels, with what decoding holds beside them) and `spare`
+/// more may still be allocated, before they are.
+pub fn check(bytes: u64, spare: u64) -> Result<(), crate::Problem> {
+    let needed = bytes.saturating_add(spare);
     match available_bytes() {
-        Some(available) if bytes.saturating_add(RESERVE_BYTES) > available => {
-            Err(crate::Problem::Memory {
-                needed: bytes.saturating_add(RESERVE_BYTES),
-                available,
-            })
-        }
+        Some(available) if needed > available => Err(crate::Problem::Memory { needed, available }),
         _ => Ok(()),
     }
 }

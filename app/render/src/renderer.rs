@@ -83,6 +83,9 @@ pub struct Renderer {
     groups: BindGroups,
     uniforms: wgpu::Buffer,
     target: Option<OffscreenTarget>,
+    /// The frame being drawn in bands of rows ([`Renderer::encode_rows`]), while `target`
+    /// keeps the last finished one; the two swap when the last band is in.
+    refining: Option<OffscreenTarget>,
     /// Iso values (data units) for shading at the iso crossing.
     iso_values: Vec<f64>,
     /// What each table source can colour ([`SkipSource`]), set with its table.
@@ -219,6 +222,7 @@ impl Renderer {
             placeholder_3d,
             uniforms,
             target: None,
+            refining: None,
             iso_values: Vec::new(),
             visible: std::array::from_fn(|_| None),
             skip: std::array::from_fn(|_| [None, None]),
@@ -397,7 +401,7 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("raycast frame"),
             });
-        self.encode_pass(&mut encoder, params, None, true)?;
+        self.encode_pass(&mut encoder, params, None, true, None)?;
         let Some(target) = &self.target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
@@ -415,15 +419,85 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
     ) -> Result<&wgpu::TextureView, RenderError> {
-        self.encode_pass(encoder, params, None, false)?;
+        self.encode_pass(encoder, params, None, false, None)?;
         let Some(target) = &self.target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
         Ok(&target.view)
     }
 
-    /// Records a frame ([`Renderer::encode`]) or, with `query`, a query pass into the query's
-    /// own uniforms, buffer and target. `Ok(false)`, with nothing recorded, while a query's
+    /// Records rows `rows[0]..rows[1]` (from the top) of the frame `params` into a second
+    /// target, which the first band (row 0) clears: a frame drawn in bands over several
+    /// submissions, so that no one submission holds the queue for a whole slow frame, while
+    /// the target [`Renderer::encode`] returns keeps the last finished frame. The band that
+    /// reaches the last row finishes the frame: the targets swap, and its view is returned
+    /// (`None` before). The pixels equal one [`Renderer::encode`] of `params`. The caller
+    /// submits `encoder`.
+    pub fn encode_rows(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        params: &RenderParams,
+        rows: [u32; 2],
+    ) -> Result<Option<&wgpu::TextureView>, RenderError> {
+        let height = params.size[1];
+        let rows = [rows[0].min(height), rows[1].min(height)];
+        if rows[0] >= rows[1] {
+            return Err(RenderError::Params(format!(
+                "rows {}..{} of a frame {height} rows high",
+                rows[0], rows[1]
+            )));
+        }
+        self.encode_pass(encoder, params, None, false, Some(rows))?;
+        if rows[1] < height {
+            return Ok(None);
+        }
+        std::mem::swap(&mut self.target, &mut self.refining);
+        Ok(self.target.as_ref().map(|t| &t.view))
+    }
+
+    /// Reads back the last finished frame (what [`Renderer::encode`] or the last band of
+    /// [`Renderer::encode_rows`] left in the target), without drawing.
+    pub fn read_frame(&self) -> Result<Image, RenderError> {
+        let Some(target) = &self.target else {
+            return Err(RenderError::Params("no frame drawn yet".to_owned()));
+        };
+        let mut encoder = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame readback"),
+            });
+        target.copy_to_readback(&mut encoder);
+        self.queue.submit([encoder.finish()]);
+        target.read(&self.device)
+    }
+
+    /// [`Renderer::render`] in bands of `rows_per_band` rows, each its own submission
+    /// ([`Renderer::encode_rows`]).
+    pub fn render_in_bands(
+        &mut self,
+        params: &RenderParams,
+        rows_per_band: u32,
+    ) -> Result<Image, RenderError> {
+        let height = params.size[1];
+        let mut start = 0;
+        while start < height {
+            let end = start.saturating_add(rows_per_band.max(1)).min(height);
+            let mut encoder = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("raycast band"),
+                });
+            self.encode_rows(&mut encoder, params, [start, end])?;
+            captured(&self.device, || self.queue.submit([encoder.finish()]))
+                .map_err(|e| RenderError::Params(format!("the device refused the band: {e}")))?;
+            start = end;
+        }
+        self.read_frame()
+    }
+
+    /// Records a frame ([`Renderer::encode`]), with `band` only those rows into the refining
+    /// target ([`Renderer::encode_rows`]), or with `query` a query pass into the query's own
+    /// uniforms, buffer and target. `Ok(false)`, with nothing recorded, while a query's
     /// pipeline is still compiling on its worker thread. A bricked volume's pool is brought
     /// towards the view first; with `wait_for_bricks` until every brick it wants is resident.
     fn encode_pass(
@@ -432,6 +506,7 @@ impl Renderer {
         params: &RenderParams,
         query: Option<&QueryPass>,
         wait_for_bricks: bool,
+        band: Option<[u32; 2]>,
     ) -> Result<bool, RenderError> {
         let (mut uniforms, mut info) = self.uniforms(params)?;
         info.bricks = self.update_bricks(params, wait_for_bricks)?;
@@ -522,7 +597,11 @@ impl Renderer {
             &mut self.queries.slot_mut(q.kind).target
         } else {
             self.last_frame = info;
-            &mut self.target
+            if band.is_some() {
+                &mut self.refining
+            } else {
+                &mut self.target
+            }
         };
         if target_slot.as_ref().is_none_or(|t| t.size != target_size) {
             *target_slot = Some(OffscreenTarget::new(&self.device, target_size)?);
@@ -536,9 +615,15 @@ impl Renderer {
                 RenderError::Params(format!("the ray-casting pipeline failed: {e}"))
             })?,
         };
-        let target = match query {
-            Some(q) => &self.queries.slot(q.kind).target,
-            None => &self.target,
+        let target = match (query, band) {
+            (Some(q), _) => &self.queries.slot(q.kind).target,
+            (None, Some(_)) => &self.refining,
+            (None, None) => &self.target,
+        };
+        // A later band keeps the rows before it.
+        let load = match band {
+            Some([first, _]) if first > 0 => wgpu::LoadOp::Load,
+            _ => wgpu::LoadOp::Clear(wgpu::Color::BLACK),
         };
         let Some(target) = target else {
             return Err(RenderError::Params("no render target".to_owned()));
@@ -551,7 +636,7 @@ impl Renderer {
                     depth_slice: None,
                     resolve_target: None,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        load,
                         store: wgpu::StoreOp::Store,
                     },
                 })],
@@ -560,6 +645,9 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
+            if let Some([first, end]) = band {
+                pass.set_scissor_rect(0, first, target_size[0], end - first);
+            }
             pass.set_pipeline(&pipeline);
             let groups = [
                 &frame_group,

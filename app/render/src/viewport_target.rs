@@ -42,6 +42,12 @@ pub struct PreparedFrame {
     /// A bricked volume's residency at the frame (`None`: one texture). While it has not
     /// converged the host keeps asking for frames: each uploads the bricks loaded meanwhile.
     pub bricks: Option<crate::volume::brick_pool::BrickStatus>,
+    /// The pixels this submission drew: the frame's, or one band's.
+    pub drawn_px: u64,
+    /// `Some(fraction of rows drawn)` while a frame drawn in bands is unfinished (the last
+    /// finished frame stays shown; the host asks for another UI frame); `None` when the
+    /// submission finished a frame.
+    pub refining: Option<f64>,
 }
 
 /// One viewport's GPU state.
@@ -52,6 +58,8 @@ pub struct ViewportTarget {
     binding: BlitBinding,
     /// The parameters and uploads of the frame in the target, to skip identical re-renders.
     last_frame: Option<(RenderParams, Uploaded)>,
+    /// The frame being drawn in bands and the first row not drawn yet.
+    refining: Option<((RenderParams, Uploaded), u32)>,
     /// The frame and request of the last visibility and probe queries started.
     visibility_for: Option<(RenderParams, Uploaded, [f64; 2])>,
     probe_for: Option<(RenderParams, Uploaded, [f64; 2])>,
@@ -90,6 +98,7 @@ impl ViewportTarget {
             uploaded: Uploaded::default(),
             binding: BlitBinding::new(&gpu.device),
             last_frame: None,
+            refining: None,
             visibility_for: None,
             probe_for: None,
             probe_tags: Vec::new(),
@@ -117,7 +126,9 @@ impl ViewportTarget {
     }
 
     /// Uploads what changed and, unless the frame would be identical to the one in the target,
-    /// records and submits it. `rect_px` is the rect in the host's framebuffer (x, y, width,
+    /// records and submits it — whole, or with `band_rows` the next band of that many rows
+    /// (the frame in the target stays shown until the last band is in; a new frame starts
+    /// over from the top). `rect_px` is the rect in the host's framebuffer (x, y, width,
     /// height). A table computed for another step is rescaled meanwhile (reported). Returns
     /// `None` when the frame was unchanged.
     pub fn prepare(
@@ -127,6 +138,7 @@ impl ViewportTarget {
         tables: &SceneTables,
         params: &RenderParams,
         rect_px: [f32; 4],
+        band_rows: Option<u32>,
     ) -> Result<Option<PreparedFrame>, RenderError> {
         let start = Instant::now();
         gpu.health.check()?;
@@ -157,12 +169,37 @@ impl ViewportTarget {
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("viewport frame"),
             });
-            let view = self.renderer.encode(&mut encoder, &params)?;
-            self.binding.bind_frame(device, blit, view);
+            let [width, height] = params.size;
+            let band = band_rows.filter(|&rows| rows < height);
+            let (drawn_rows, refining) = if let Some(rows) = band {
+                let first = match self.refining {
+                    Some((k, next)) if k == key => next,
+                    _ => 0,
+                };
+                let end = first.saturating_add(rows.max(1)).min(height);
+                let finished = self
+                    .renderer
+                    .encode_rows(&mut encoder, &params, [first, end])?;
+                if let Some(view) = finished {
+                    self.binding.bind_frame(device, blit, view);
+                    self.refining = None;
+                    (end - first, None)
+                } else {
+                    self.refining = Some((key, end));
+                    (end - first, Some(f64::from(end) / f64::from(height)))
+                }
+            } else {
+                let view = self.renderer.encode(&mut encoder, &params)?;
+                self.binding.bind_frame(device, blit, view);
+                self.refining = None;
+                (height, None)
+            };
             let encode_ms = start.elapsed().as_secs_f64() * 1e3;
             queue.submit([encoder.finish()]);
             gpu.health.take_error()?;
-            self.last_frame = Some(key);
+            if refining.is_none() {
+                self.last_frame = Some(key);
+            }
             Ok(Some(PreparedFrame {
                 encode_ms,
                 technique: params.technique,
@@ -174,11 +211,14 @@ impl ViewportTarget {
                 empty_bricks: self.renderer.last_frame().empty_bricks,
                 size: params.size,
                 bricks: self.renderer.last_frame().bricks,
+                drawn_px: u64::from(width) * u64::from(drawn_rows),
+                refining,
             }))
         })();
         if result.is_err() {
             self.binding.clear();
             self.last_frame = None;
+            self.refining = None;
         }
         result
     }

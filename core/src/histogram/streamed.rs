@@ -394,7 +394,10 @@ fn each_slice<A: Send>(
     // What the pass holds at once per voxel of a slab: the slab counted and the next one as
     // read, and the window's f32 copy. Refused in one line before any is read when it cannot
     // be allocated.
-    crate::memory::check((depth.min(nz) * slice) as u64 * (2 * source.voxel_bytes() + 4))?;
+    crate::memory::check(
+        (depth.min(nz) * slice) as u64 * (2 * source.voxel_bytes() + 4),
+        0,
+    )?;
     let slab = |k: usize| k * depth..((k + 1) * depth).min(nz);
     let slabs = nz.div_ceil(depth);
     let mut acc = init();

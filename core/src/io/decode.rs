@@ -234,12 +234,12 @@ pub fn read_voxels(
     let same_type = FileType::from(storage) == spec.ty;
     // The voxels, and beside them the file's bytes when they are converted.
     let stored = spec.count.saturating_mul(storage.size_bytes() as u64);
-    crate::memory::check(if same_type {
+    let bytes = if same_type {
         stored
     } else {
         stored.saturating_add(expected)
-    })
-    .map_err(err)?;
+    };
+    crate::memory::check(bytes, crate::memory::reserve(bytes)).map_err(err)?;
     let mut data;
     if same_type {
         // Read straight into the final buffer: no copy beyond decompression.

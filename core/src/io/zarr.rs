@@ -261,11 +261,10 @@ impl Image {
         let slab_z = self.slab_depth(&reader.array, nx * ny);
         // The volume, and one slab being decoded beside it.
         let slab = slab_z.min(nz) * nx * ny;
-        crate::memory::check(
-            count
-                .saturating_add(slab)
-                .saturating_mul(reader.kind.bytes()),
-        )?;
+        let bytes = count
+            .saturating_add(slab)
+            .saturating_mul(reader.kind.bytes());
+        crate::memory::check(bytes, crate::memory::reserve(bytes))?;
         progress.set_total(nz);
         let mut data = reader
             .kind

@@ -134,9 +134,10 @@ fn child(spec: &str) {
 }
 
 /// A 256 × 256 × 512 u16 image (64 MiB) in chunks of 64 × 64 × 32: the child process may
-/// allocate at most 40 MiB (`ulimit -d`), less than the volume, and still gets every count of
-/// the in-memory histograms and boundary cells. The bound the module states for these slabs: three slabs of
-/// 32 slices (12 MiB) and the tables.
+/// allocate at most 48 MiB (`ulimit -d`), less than the volume, and still gets every count of
+/// the in-memory histograms and boundary cells. What the pass holds at once (and checks it may
+/// allocate before it starts): two slabs of 32 slices as read (8 MiB) and the window's f32
+/// copy of one (8 MiB), beside the tables.
 #[test]
 fn streamed_histograms_hold_under_a_memory_cap_below_the_volume() {
     if let Ok(spec) = std::env::var("VOLTF_STREAM_CHILD") {
@@ -148,7 +149,7 @@ fn streamed_histograms_hold_under_a_memory_cap_below_the_volume() {
     let (dims, spacing) = ([256, 256, 512], [1.0, 1.0, 1.0]);
     write_ome_zarr_u16(&root, dims, [64, 64, 32], spacing, value);
     let volume_bytes = dims.iter().product::<u64>() * 2;
-    let cap_kib = 40 * 1024;
+    let cap_kib = 48 * 1024;
     assert!(cap_kib * 1024 < volume_bytes);
     let out = dir.path().join("counts.bin");
     let exe = std::env::current_exe().unwrap();

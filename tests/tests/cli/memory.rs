@@ -111,8 +111,8 @@ fn an_image_larger_than_the_memory_streams_or_is_refused_in_one_line() {
     );
     let whole: Value = serde_json::from_str(&std::fs::read_to_string(&whole).unwrap()).unwrap();
 
-    // 264 MiB: the whole read (288 MiB with a slab, and the reserve) is refused, the streamed
-    // pass (three slabs of 64 slices, 128 MiB, and the reserve) fits.
+    // 264 MiB: the whole read (288 MiB with a slab, 324 MiB with the reserve) is refused, the
+    // streamed pass (the slabs of 64 slices, 128 MiB) fits.
     let cap = 270_000;
     let streamed = dir.path().join("streamed.json");
     let out = capped(

@@ -2,6 +2,7 @@
 //! recipe and the shared device, the 3D texture round trip, and the CPU validation of every
 //! WGSL module (one test binary).
 
+mod bands;
 mod bricks;
 mod device_loss;
 mod golden;

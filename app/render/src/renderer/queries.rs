@@ -93,7 +93,7 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("raycast query"),
             });
-        if !self.encode_pass(&mut encoder, &pass_params, Some(&pass), false)? {
+        if !self.encode_pass(&mut encoder, &pass_params, Some(&pass), false, None)? {
             // Its pipeline is compiling (on a worker thread): ask again on a later frame.
             return Ok(false);
         }

@@ -46,6 +46,9 @@ pub struct ViewportCallback {
     pub queries: QueryWants,
     /// Ask again for the bricks that failed to load (the user pressed Retry).
     pub retry_bricks: bool,
+    /// Draw the frame in bands of this many rows, one per UI frame, the last finished frame
+    /// shown meanwhile (`None`: whole, in this UI frame).
+    pub band_rows: Option<u32>,
     /// Filled in by `prepare`.
     pub report: SharedReport,
 }
@@ -190,7 +193,14 @@ impl ViewportCallback {
             target.retry_failed_bricks();
         }
         let prepared = target
-            .prepare(gpu, blit, &self.tables, &self.params, self.rect_px)
+            .prepare(
+                gpu,
+                blit,
+                &self.tables,
+                &self.params,
+                self.rect_px,
+                self.band_rows,
+            )
             .map_err(|e| e.to_string())?;
         let brick_failure = target.brick_failure();
         with_report(&self.report, |r| r.brick_failure = brick_failure);
@@ -225,7 +235,11 @@ impl ViewportCallback {
         });
         with_report(&self.report, |r| {
             r.error = None;
-            r.frames += 1;
+            r.refining = frame.refining;
+            r.drawn_px = frame.drawn_px;
+            if frame.refining.is_none() {
+                r.frames += 1;
+            }
             r.encode_ms = Some(frame.encode_ms);
             r.technique = Some(frame.technique);
             r.table_generation = frame.table_generation;

@@ -655,6 +655,7 @@ impl Viewport {
         let height_px = (rect.height() * ppp).round().max(1.0);
         if let (Some(gpu_ms), [w, h]) = (report.gpu_ms, report.size)
             && w * h > 0
+            && report.refining.is_none()
         {
             // Milliseconds per pixel of the last frame, smoothed.
             let per_pixel = (report.encode_ms.unwrap_or(0.0) + gpu_ms) / f64::from(w * h);
@@ -713,6 +714,7 @@ impl Viewport {
             ),
             report: Arc::clone(&self.report),
             retry_bricks: std::mem::take(&mut self.retry_bricks),
+            band_rows: None,
         };
         ui.painter()
             .add(egui_wgpu::Callback::new_paint_callback(rect, callback));

@@ -55,6 +55,10 @@ pub struct FrameReport {
     pub visibility: Option<voltf_render::passes::query::VisibilityHistogram>,
     /// Whether a query is in flight (the widget keeps repainting to pick it up).
     pub queries_pending: bool,
+    /// `Some(fraction of rows drawn)` while a frame drawn in bands is unfinished.
+    pub refining: Option<f64>,
+    /// The pixels the last submission drew (a frame, or one band of one): what `gpu_ms` cost.
+    pub drawn_px: u64,
 }
 
 /// How many completed frames [`FrameReport::gpu_done_log`] keeps.
