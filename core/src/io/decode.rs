@@ -98,6 +98,19 @@ pub struct DataSpec {
 }
 
 impl DataSpec {
+    /// Checks that the voxels as kept, and beside them the file's bytes when they are
+    /// converted, may still be allocated ([`crate::memory::check`]), before they are.
+    pub fn check_memory(&self) -> Result<(), Problem> {
+        let storage = self.ty.storage();
+        let stored = self.count.saturating_mul(storage.size_bytes() as u64);
+        let bytes = if FileType::from(storage) == self.ty {
+            stored
+        } else {
+            stored.saturating_add(self.byte_len().unwrap_or(u64::MAX))
+        };
+        crate::memory::check(bytes, crate::memory::reserve(bytes))
+    }
+
     /// Total bytes of voxel data; `None` on overflow.
     pub fn byte_len(&self) -> Option<u64> {
         self.count.checked_mul(self.ty.size_bytes() as u64)
@@ -232,14 +245,7 @@ pub fn read_voxels(
 
     let storage = spec.ty.storage();
     let same_type = FileType::from(storage) == spec.ty;
-    // The voxels, and beside them the file's bytes when they are converted.
-    let stored = spec.count.saturating_mul(storage.size_bytes() as u64);
-    let bytes = if same_type {
-        stored
-    } else {
-        stored.saturating_add(expected)
-    };
-    crate::memory::check(bytes, crate::memory::reserve(bytes)).map_err(err)?;
+    spec.check_memory().map_err(err)?;
     let mut data;
     if same_type {
         // Read straight into the final buffer: no copy beyond decompression.

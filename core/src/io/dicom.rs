@@ -215,12 +215,15 @@ fn read_files(
     let count = limits
         .check_dims(&dims)
         .map_err(|p| LoadError::new(label, p))?;
+    let format = first.format;
+    let bytes = count.saturating_mul(format.storage().size_bytes() as u64);
+    crate::memory::check(bytes, crate::memory::reserve(bytes))
+        .map_err(|p| LoadError::new(label, p))?;
     let count = usize::try_from(count)
         .map_err(|_| LoadError::header(label, "too many voxels for this machine"))?;
     let per_slice = count / slices.len();
 
     // Pass 2: pixels.
-    let format = first.format;
     let mut data = VoxelData::zeroed(format.storage(), count);
     let mut raw = Vec::new();
     for (i, slice) in slices.iter().enumerate() {

@@ -107,9 +107,10 @@ pub fn read_file(path: &Path, limits: &Limits, progress: &Progress) -> Result<Vo
         .seek_to_image(0)
         .map_err(|e| err(tiff_problem(&e)))?;
     let first = Page::read_header(&mut decoder).map_err(err)?;
-    limits
+    let count = limits
         .check_dims(&[u64::from(first.width), u64::from(first.height), pages])
         .map_err(err)?;
+    first.check_memory(count).map_err(err)?;
     let spacing = imagej_spacing(&mut decoder).unwrap_or([1.0; 3]);
     progress.set_total(pages);
     let mut stack = Stack::default();
@@ -144,12 +145,15 @@ pub fn read_slices(
     };
     let mut decoder = open(first_file, limits)?;
     let first = Page::read_header(&mut decoder).map_err(|p| LoadError::new(first_file, p))?;
-    limits
+    let count = limits
         .check_dims(&[
             u64::from(first.width),
             u64::from(first.height),
             files.len() as u64,
         ])
+        .map_err(|p| LoadError::new(dir, p))?;
+    first
+        .check_memory(count)
         .map_err(|p| LoadError::new(dir, p))?;
     let spacing = imagej_spacing(&mut decoder).unwrap_or([1.0; 3]);
     progress.set_total(files.len() as u64);
@@ -208,6 +212,20 @@ struct Page {
 }
 
 impl Page {
+    /// Checks that `count` voxels of this page's sample size (as kept: 8 bits in one byte, 16
+    /// in two, 32 as f32) and the stack's growth beside them may still be allocated.
+    fn check_memory(&self, count: u64) -> Result<(), Problem> {
+        let bits = match self.color {
+            tiff::ColorType::Gray(bits)
+            | tiff::ColorType::Multiband {
+                bit_depth: bits, ..
+            } => u64::from(bits),
+            _ => 32,
+        };
+        let bytes = count.saturating_mul(bits.div_ceil(8).clamp(1, 4));
+        crate::memory::check(bytes, crate::memory::reserve(bytes))
+    }
+
     fn read_header(decoder: &mut Decoder<BufReader<File>>) -> Result<Self, Problem> {
         let (width, height) = decoder.dimensions().map_err(|e| tiff_problem(&e))?;
         let color = decoder.colortype().map_err(|e| tiff_problem(&e))?;

@@ -166,3 +166,46 @@ fn an_image_larger_than_the_memory_streams_or_is_refused_in_one_line() {
     );
     assert!(!refused.exists());
 }
+
+/// A format that cannot stream: a gzip NRRD whose 51 MiB of voxels do not fit under the cap is
+/// refused in one line naming the file before they are allocated (the gzip stream alone could
+/// not bound them); without the cap it reads.
+#[test]
+fn a_gzip_nrrd_larger_than_the_memory_is_refused_in_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let nrrd = dir.path().join("large.nrrd");
+    let out = voltf_tests::cli::run(
+        voltf_tests::voltf_exe!(),
+        &[
+            "convert",
+            "sample:phantom?size=300",
+            "--out",
+            nrrd.to_str().unwrap(),
+            "--gzip",
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let nrrd = nrrd.to_str().unwrap();
+    let out = voltf_tests::cli::run(voltf_tests::voltf_exe!(), &["info", nrrd]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // 58 MiB: less than the voxels and their reserve.
+    let out = capped(60_000, &["info", nrrd]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{stderr}");
+    assert!(
+        lines[0].starts_with("error: ")
+            && lines[0].contains("large.nrrd")
+            && lines[0].contains("memory"),
+        "{stderr}"
+    );
+}

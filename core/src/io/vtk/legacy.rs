@@ -141,6 +141,7 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
         ty,
         endian: Endian::Big,
     };
+    spec.check_memory().map_err(err)?;
     let available = file_len.saturating_sub(consumed);
     let data = if binary {
         let expected = spec

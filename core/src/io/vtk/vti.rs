@@ -89,6 +89,7 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
     let ty = xml_type(ty_name)
         .ok_or_else(|| err(Problem::Unsupported(format!("VTK data type {ty_name:?}"))))?;
     let spec = DataSpec { count, ty, endian };
+    spec.check_memory().map_err(err)?;
     let layout = Layout {
         header_bytes,
         endian,
