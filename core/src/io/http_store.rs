@@ -233,13 +233,7 @@ fn span(ranges: &[ByteRange]) -> Option<ByteRange> {
 /// The part of a whole value `body` that `range` names, or why it cannot be.
 fn slice_of(body: &Bytes, range: &ByteRange) -> Result<Bytes, String> {
     let size = body.len() as u64;
-    let fits = match *range {
-        ByteRange::FromStart(start, length) => {
-            start <= size && length.is_none_or(|l| l <= size - start)
-        }
-        ByteRange::Suffix(length) => length <= size,
-    };
-    if !fits {
+    if !super::local_store::within(range, size) {
         return Err(format!("{range} lies outside the value's {size} bytes"));
     }
     let (start, end) = (range.start(size), range.end(size));

@@ -25,8 +25,9 @@ impl LocalStore {
     }
 }
 
-/// Whether `range` lies inside a value of `size` bytes.
-fn within(range: &ByteRange, size: u64) -> bool {
+/// Whether `range` lies inside a value of `size` bytes (also the HTTP store's check of what a
+/// server sent).
+pub(super) fn within(range: &ByteRange, size: u64) -> bool {
     match *range {
         ByteRange::FromStart(start, None) => start <= size,
         ByteRange::FromStart(start, Some(length)) => {
