@@ -235,11 +235,13 @@ fn ao_direction(d: u32) -> vec3<f32> {
     ) * 0.57735026;
 }
 
-// One texel of the occlusion grid per invocation.
+// One texel of the occlusion grid per invocation; a pass fills the four layers from
+// `light_pass.slice` on.
 @compute @workgroup_size(4, 4, 4)
-fn occlusion(@builtin(global_invocation_id) id: vec3<u32>) {
-    opaque_zero = u32(id.x == 0xffffffffu);
+fn occlusion(@builtin(global_invocation_id) global_id: vec3<u32>) {
+    opaque_zero = u32(global_id.x == 0xffffffffu);
     let n = light_pass.ao_dims;
+    let id = global_id + vec3<u32>(0u, 0u, runtime_u32(light_pass.slice));
     if any(id >= n) {
         return;
     }

@@ -50,7 +50,7 @@ pub use scene::placement::{AnatomicalView, Placement};
 pub use scene::recipe::{Recipe, View, step_len_world, table_range};
 pub use scene::scene_tables::{SceneTables, Versioned};
 pub use scene::volume::{BrickedImage, SceneVolume};
-pub use viewport_target::{PreparedFrame, QueryNews, QueryWants, ViewportTarget};
+pub use viewport_target::{FrameBudget, PreparedFrame, QueryNews, QueryWants, ViewportTarget};
 pub use voltf_core::preset::{Light, Projection, Technique};
 pub use volume::gpu_volume::GpuVolume;
 pub use volume::texture::VolumeTexture;

@@ -11,7 +11,9 @@ use voltf_core::tf::{Lut1d, Table2d};
 
 use crate::error::RenderError;
 use crate::error::captured;
-use crate::passes::light_volume::{ClassKey, LightGrids, LightRequest, Lighting, PassVariant};
+use crate::passes::light_volume::{
+    ClassKey, LightGrids, LightOutcome, LightRequest, Lighting, PassVariant,
+};
 use crate::passes::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
 use crate::renderer::offscreen::{Image, OffscreenTarget};
 use crate::scene::camera;
@@ -64,6 +66,40 @@ pub struct FrameInfo {
     /// earlier frame (each group is kept per update rate, see
     /// [`raycast_groups`](crate::passes::raycast_groups)).
     pub bind_groups_made: u32,
+}
+
+/// What one [`Renderer::encode_pass`] records besides the frame's parameters.
+#[derive(Clone, Copy, Default)]
+struct PassOptions<'a> {
+    /// A query pass into the query's own uniforms, buffer and target.
+    query: Option<&'a QueryPass>,
+    /// Bring every brick the view wants into the pool first.
+    wait_for_bricks: bool,
+    /// Only these rows, into the refining target.
+    band: Option<[u32; 2]>,
+    /// At most this many light passes (`None`: every one a rebuild needs).
+    light_budget: Option<u32>,
+    /// The light passes only, no frame.
+    lighting_only: bool,
+}
+
+impl PassOptions<'_> {
+    /// A frame that waits for its bricks ([`Renderer::render`]).
+    const WAITING: Self = Self {
+        query: None,
+        wait_for_bricks: true,
+        band: None,
+        light_budget: None,
+        lighting_only: false,
+    };
+}
+
+/// What [`Renderer::encode_pass`] recorded.
+enum Recorded {
+    /// Nothing: a query's pipeline is still compiling.
+    NotYet,
+    /// The pass, and what the light passes did (`None`: nothing is lit).
+    Pass { light: Option<LightOutcome> },
 }
 
 /// The renderer of one volume on one device.
@@ -401,7 +437,7 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("raycast frame"),
             });
-        self.encode_pass(&mut encoder, params, None, true, None)?;
+        self.encode_pass(&mut encoder, params, &PassOptions::WAITING)?;
         let Some(target) = &self.target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
@@ -419,7 +455,7 @@ impl Renderer {
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
     ) -> Result<&wgpu::TextureView, RenderError> {
-        self.encode_pass(encoder, params, None, false, None)?;
+        self.encode_pass(encoder, params, &PassOptions::default())?;
         let Some(target) = &self.target else {
             return Err(RenderError::Params("no render target".to_owned()));
         };
@@ -431,13 +467,16 @@ impl Renderer {
     /// submissions, so that no one submission holds the queue for a whole slow frame, while
     /// the target [`Renderer::encode`] returns keeps the last finished frame. The band that
     /// reaches the last row finishes the frame: the targets swap, and its view is returned
-    /// (`None` before). The pixels equal one [`Renderer::encode`] of `params`. The caller
-    /// submits `encoder`.
+    /// (`None` before). The pixels equal one [`Renderer::encode`] of `params`. With
+    /// `built_lighting` the band reads the light and occlusion grids as they stand (built by
+    /// [`Renderer::encode_lighting`]; an error when there are none) instead of rebuilding
+    /// what changed. The caller submits `encoder`.
     pub fn encode_rows(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
         rows: [u32; 2],
+        built_lighting: bool,
     ) -> Result<Option<&wgpu::TextureView>, RenderError> {
         let height = params.size[1];
         let rows = [rows[0].min(height), rows[1].min(height)];
@@ -447,7 +486,12 @@ impl Renderer {
                 rows[0], rows[1]
             )));
         }
-        self.encode_pass(encoder, params, None, false, Some(rows))?;
+        let options = PassOptions {
+            band: Some(rows),
+            light_budget: built_lighting.then_some(0),
+            ..PassOptions::default()
+        };
+        self.encode_pass(encoder, params, &options)?;
         if rows[1] < height {
             return Ok(None);
         }
@@ -487,7 +531,7 @@ impl Renderer {
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("raycast band"),
                 });
-            self.encode_rows(&mut encoder, params, [start, end])?;
+            self.encode_rows(&mut encoder, params, [start, end], false)?;
             captured(&self.device, || self.queue.submit([encoder.finish()]))
                 .map_err(|e| RenderError::Params(format!("the device refused the band: {e}")))?;
             start = end;
@@ -495,19 +539,46 @@ impl Renderer {
         self.read_frame()
     }
 
+    /// Records at most `max_passes` of the light and occlusion passes that `params` needs
+    /// rebuilt, and no frame: a rebuild spread over several submissions (each a slice of the
+    /// sweep or four layers of the occlusion grid), so that none holds the queue for long.
+    /// Frames read the last complete grids until the rebuild is in. The caller submits
+    /// `encoder`. `None` when `params` lights nothing.
+    pub fn encode_lighting(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        params: &RenderParams,
+        max_passes: u32,
+    ) -> Result<Option<LightOutcome>, RenderError> {
+        let options = PassOptions {
+            light_budget: Some(max_passes),
+            lighting_only: true,
+            ..PassOptions::default()
+        };
+        match self.encode_pass(encoder, params, &options)? {
+            Recorded::Pass { light } => Ok(light),
+            Recorded::NotYet => Ok(None),
+        }
+    }
+
     /// Records a frame ([`Renderer::encode`]), with `band` only those rows into the refining
     /// target ([`Renderer::encode_rows`]), or with `query` a query pass into the query's own
-    /// uniforms, buffer and target. `Ok(false)`, with nothing recorded, while a query's
-    /// pipeline is still compiling on its worker thread. A bricked volume's pool is brought
+    /// uniforms, buffer and target ([`PassOptions`]). [`Recorded::NotYet`], with nothing
+    /// recorded, while a query's pipeline is still compiling on its worker thread. A bricked volume's pool is brought
     /// towards the view first; with `wait_for_bricks` until every brick it wants is resident.
     fn encode_pass(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
-        query: Option<&QueryPass>,
-        wait_for_bricks: bool,
-        band: Option<[u32; 2]>,
-    ) -> Result<bool, RenderError> {
+        options: &PassOptions<'_>,
+    ) -> Result<Recorded, RenderError> {
+        let PassOptions {
+            query,
+            wait_for_bricks,
+            band,
+            light_budget,
+            lighting_only,
+        } = *options;
         let (mut uniforms, mut info) = self.uniforms(params)?;
         info.bricks = self.update_bricks(params, wait_for_bricks)?;
         if let Some(query) = query {
@@ -550,7 +621,7 @@ impl Renderer {
         let ready = match query {
             Some(_) => match self.pipeline.pipeline_if_ready(&self.device, variant) {
                 Some(pipeline) => Some(pipeline),
-                None => return Ok(false),
+                None => return Ok(Recorded::NotYet),
             },
             None => None,
         };
@@ -560,15 +631,23 @@ impl Renderer {
             .frame(&self.device, &self.pipeline.layouts, &uniform_buffer);
         let classification_group = self.classification_group(params, skipping);
         let mut grids = LightGrids::default();
+        let mut light = None;
         if lit {
-            let request =
+            let mut request =
                 self.light_request(params, &uniforms, classification, gradient_texture)?;
+            request.max_passes = light_budget;
             let shared = [&frame_group, &self.groups.volume, &classification_group];
-            let (built, rebuilt) =
+            let outcome =
                 self.lighting
                     .prepare(&self.device, &self.queue, encoder, shared, &request)?;
-            grids = built;
-            info.lighting_rebuilt = rebuilt;
+            grids = outcome.grids;
+            info.lighting_rebuilt = outcome.passes > 0;
+            light = Some(outcome);
+            if !outcome.ready && !lighting_only {
+                return Err(RenderError::Params(
+                    "the light volume is not built yet".to_owned(),
+                ));
+            }
         }
         let lighting_group = self.groups.lighting(
             &self.device,
@@ -587,6 +666,9 @@ impl Renderer {
         uniforms.occlusion_strength = params.occlusion.map_or(0.0, |o| o.strength.clamp(0.0, 1.0));
         self.queue
             .write_buffer(&uniform_buffer, 0, bytemuck::bytes_of(&uniforms));
+        if lighting_only {
+            return Ok(Recorded::Pass { light });
+        }
         let target_size = query.map_or(params.size, |q| q.target_size);
         let target_slot = if let Some(q) = query {
             self.queue.write_buffer(
@@ -665,7 +747,7 @@ impl Renderer {
         if let Some(q) = query {
             self.queries.slot(q.kind).copy_to_readback(encoder);
         }
-        Ok(true)
+        Ok(Recorded::Pass { light })
     }
 
     /// Group 2 for `params`: the tables, and the brick distances a frame that is `skipping`
@@ -821,6 +903,7 @@ impl Renderer {
             shadow,
             occlusion_radius_world,
             may_lag: params.lighting_may_lag,
+            max_passes: None,
         })
     }
 

@@ -42,12 +42,48 @@ pub struct PreparedFrame {
     /// A bricked volume's residency at the frame (`None`: one texture). While it has not
     /// converged the host keeps asking for frames: each uploads the bricks loaded meanwhile.
     pub bricks: Option<crate::volume::brick_pool::BrickStatus>,
-    /// The pixels this submission drew: the frame's, or one band's.
-    pub drawn_px: u64,
+    /// The rows this call drew: the frame's, one band's, or none (while the light volume
+    /// it needs is rebuilt).
+    pub drawn_rows: u32,
+    /// The light passes this call recorded ([`FrameBudget::light_passes`]).
+    pub light_passes: u32,
     /// `Some(fraction of rows drawn)` while a frame drawn in bands is unfinished (the last
     /// finished frame stays shown; the host asks for another UI frame); `None` when the
-    /// submission finished a frame.
+    /// call finished a frame.
     pub refining: Option<f64>,
+    /// `Some(fraction of passes recorded)` while a rebuild of the light or occlusion volume
+    /// is under way (the host asks for another UI frame).
+    pub lighting: Option<f64>,
+}
+
+/// How much GPU work one [`ViewportTarget::prepare`] may record, so that no UI frame waits
+/// long for the volume: a frame then takes several calls, the last finished frame shown
+/// meanwhile.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct FrameBudget {
+    /// Rows of the frame per call.
+    pub rows: u32,
+    /// Passes of a light or occlusion volume rebuild per call (a sweep slice, four layers of
+    /// the occlusion grid).
+    pub light_passes: u32,
+    /// Finish a frame of the same size already started in bands before one of newer
+    /// parameters (while things move: each frame then shows a recent state, rather than none
+    /// finishing).
+    pub keep_started: bool,
+}
+
+impl FrameBudget {
+    /// Nothing this call: the frame in the target stays, a frame in progress waits.
+    pub const IDLE: Self = Self {
+        rows: 0,
+        light_passes: 0,
+        keep_started: true,
+    };
+
+    /// Whether this budget draws nothing ([`FrameBudget::IDLE`]).
+    pub fn is_idle(&self) -> bool {
+        self.rows == 0 && self.light_passes == 0
+    }
 }
 
 /// One viewport's GPU state.
@@ -60,6 +96,9 @@ pub struct ViewportTarget {
     last_frame: Option<(RenderParams, Uploaded)>,
     /// The frame being drawn in bands and the first row not drawn yet.
     refining: Option<((RenderParams, Uploaded), u32)>,
+    /// The frame in the target was drawn with light grids older than its parameters (while
+    /// they were rebuilt): drawn again once they are in.
+    stale_light: bool,
     /// The frame and request of the last visibility and probe queries started.
     visibility_for: Option<(RenderParams, Uploaded, [f64; 2])>,
     probe_for: Option<(RenderParams, Uploaded, [f64; 2])>,
@@ -99,6 +138,7 @@ impl ViewportTarget {
             binding: BlitBinding::new(&gpu.device),
             last_frame: None,
             refining: None,
+            stale_light: false,
             visibility_for: None,
             probe_for: None,
             probe_tags: Vec::new(),
@@ -126,11 +166,13 @@ impl ViewportTarget {
     }
 
     /// Uploads what changed and, unless the frame would be identical to the one in the target,
-    /// records and submits it — whole, or with `band_rows` the next band of that many rows
-    /// (the frame in the target stays shown until the last band is in; a new frame starts
-    /// over from the top). `rect_px` is the rect in the host's framebuffer (x, y, width,
+    /// records and submits it — whole, or with a `budget` a share of it: first the light and
+    /// occlusion passes it needs rebuilt, then bands of rows, the frame in the target shown
+    /// until the last band is in (a new frame starts over; while the parameters allow the
+    /// lighting to lag, frames are drawn with the last complete grids during a rebuild, and
+    /// again once it is in). `rect_px` is the rect in the host's framebuffer (x, y, width,
     /// height). A table computed for another step is rescaled meanwhile (reported). Returns
-    /// `None` when the frame was unchanged.
+    /// `None` when nothing was left to do.
     pub fn prepare(
         &mut self,
         gpu: &GpuContext,
@@ -138,7 +180,7 @@ impl ViewportTarget {
         tables: &SceneTables,
         params: &RenderParams,
         rect_px: [f32; 4],
-        band_rows: Option<u32>,
+        budget: Option<FrameBudget>,
     ) -> Result<Option<PreparedFrame>, RenderError> {
         let start = Instant::now();
         gpu.health.check()?;
@@ -163,62 +205,118 @@ impl ViewportTarget {
                 .last_frame()
                 .bricks
                 .is_none_or(|b| b.settled());
-            if self.last_frame == Some(key) && self.binding.has_frame() && settled {
+            let drawn = self.last_frame == Some(key) && self.binding.has_frame() && settled;
+            if drawn && !self.stale_light {
                 return Ok(None);
             }
-            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("viewport frame"),
-            });
-            let [width, height] = params.size;
-            let band = band_rows.filter(|&rows| rows < height);
-            let (drawn_rows, refining) = if let Some(rows) = band {
-                let first = match self.refining {
-                    Some((k, next)) if k == key => next,
-                    _ => 0,
-                };
-                let end = first.saturating_add(rows.max(1)).min(height);
-                let finished = self
-                    .renderer
-                    .encode_rows(&mut encoder, &params, [first, end])?;
-                if let Some(view) = finished {
-                    self.binding.bind_frame(device, blit, view);
-                    self.refining = None;
-                    (end - first, None)
-                } else {
-                    self.refining = Some((key, end));
-                    (end - first, Some(f64::from(end) / f64::from(height)))
-                }
-            } else {
-                let view = self.renderer.encode(&mut encoder, &params)?;
-                self.binding.bind_frame(device, blit, view);
-                self.refining = None;
-                (height, None)
-            };
-            let encode_ms = start.elapsed().as_secs_f64() * 1e3;
-            queue.submit([encoder.finish()]);
-            gpu.health.take_error()?;
-            if refining.is_none() {
-                self.last_frame = Some(key);
-            }
-            Ok(Some(PreparedFrame {
-                encode_ms,
+            let mut frame = PreparedFrame {
+                encode_ms: 0.0,
                 technique: params.technique,
                 table_generation: synced.table_generation,
                 lut_generation: tables.lut.as_ref().map(|l| l.generation),
                 downsample: self.renderer.volume_texture().downsample,
-                table_rescale: self.renderer.last_frame().table_rescale,
+                table_rescale: None,
                 preclassify_ms: synced.preclassify_ms,
-                empty_bricks: self.renderer.last_frame().empty_bricks,
+                empty_bricks: None,
                 size: params.size,
-                bricks: self.renderer.last_frame().bricks,
-                drawn_px: u64::from(width) * u64::from(drawn_rows),
-                refining,
-            }))
+                bricks: None,
+                drawn_rows: 0,
+                light_passes: 0,
+                refining: None,
+                lighting: None,
+            };
+            let height = params.size[1];
+            let mut draw_with_built_lighting = false;
+            if let Some(budget) = budget {
+                let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("viewport lighting"),
+                });
+                if let Some(light) =
+                    self.renderer
+                        .encode_lighting(&mut encoder, &params, budget.light_passes)?
+                {
+                    if light.passes > 0 {
+                        queue.submit([encoder.finish()]);
+                        gpu.health.take_error()?;
+                    }
+                    frame.light_passes = light.passes;
+                    frame.lighting = light.pending;
+                    draw_with_built_lighting = true;
+                    let can_draw =
+                        light.ready && (light.pending.is_none() || params.lighting_may_lag);
+                    if !can_draw || (drawn && light.pending.is_some()) {
+                        frame.refining = Some(0.0);
+                        frame.encode_ms = start.elapsed().as_secs_f64() * 1e3;
+                        return Ok(Some(frame));
+                    }
+                    self.stale_light = light.pending.is_some();
+                }
+            }
+            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("viewport frame"),
+            });
+            let keep_started = budget.is_some_and(|b| b.keep_started);
+            let started = self
+                .refining
+                .filter(|(k, _)| *k == key || keep_started && k.0.size == params.size);
+            let band = budget
+                .map(|b| b.rows)
+                .filter(|&rows| rows < height || started.is_some_and(|(k, _)| k != key));
+            let (drawn_rows, refining, drawn_key) = if let Some(rows) = band {
+                let ((draw_params, used), first) = started.unwrap_or((key, 0));
+                let draw_height = draw_params.size[1];
+                let end = first.saturating_add(rows.max(1)).min(draw_height);
+                let finished = self.renderer.encode_rows(
+                    &mut encoder,
+                    &draw_params,
+                    [first, end],
+                    draw_with_built_lighting,
+                )?;
+                if let Some(view) = finished {
+                    self.binding.bind_frame(device, blit, view);
+                    self.refining = None;
+                    // A newer frame is still to come when this one was started earlier.
+                    let newer = (draw_params, used) != key;
+                    (end - first, newer.then_some(0.0), (draw_params, used))
+                } else {
+                    self.refining = Some(((draw_params, used), end));
+                    let done = f64::from(end) / f64::from(draw_height);
+                    (end - first, Some(done), (draw_params, used))
+                }
+            } else if draw_with_built_lighting {
+                let finished =
+                    self.renderer
+                        .encode_rows(&mut encoder, &params, [0, height], true)?;
+                if let Some(view) = finished {
+                    self.binding.bind_frame(device, blit, view);
+                }
+                self.refining = None;
+                (height, None, key)
+            } else {
+                let view = self.renderer.encode(&mut encoder, &params)?;
+                self.binding.bind_frame(device, blit, view);
+                self.refining = None;
+                (height, None, key)
+            };
+            frame.encode_ms = start.elapsed().as_secs_f64() * 1e3;
+            queue.submit([encoder.finish()]);
+            gpu.health.take_error()?;
+            if self.refining.is_none() {
+                self.last_frame = Some(drawn_key);
+            }
+            let info = self.renderer.last_frame();
+            frame.table_rescale = info.table_rescale;
+            frame.empty_bricks = info.empty_bricks;
+            frame.bricks = info.bricks;
+            frame.drawn_rows = drawn_rows;
+            frame.refining = refining;
+            Ok(Some(frame))
         })();
         if result.is_err() {
             self.binding.clear();
             self.last_frame = None;
             self.refining = None;
+            self.stale_light = false;
         }
         result
     }

@@ -43,6 +43,9 @@ pub fn run(launch: Launch<'_>) -> anyhow::Result<()> {
             .with_title("voltf")
             .with_inner_size([1400.0, 860.0])
             .with_drag_and_drop(true),
+        // egui's dithering costs a UI frame on lavapipe about a tenth of its time (9 of 86 ms
+        // at 1400 × 860); the viewport's image does not go through it.
+        dithering: false,
         ..Default::default()
     };
     let volume = launch.volume.to_owned();

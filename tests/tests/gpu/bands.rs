@@ -104,7 +104,7 @@ fn a_frame_in_bands_equals_the_frame_drawn_whole() {
         .device
         .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
     let finished = renderer
-        .encode_rows(&mut encoder, &params, [0, 30])
+        .encode_rows(&mut encoder, &params, [0, 30], false)
         .unwrap()
         .is_some();
     assert!(!finished, "a band of 30 of 61 rows finished the frame");
@@ -119,7 +119,7 @@ fn a_frame_in_bands_equals_the_frame_drawn_whole() {
         .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
     assert!(
         renderer
-            .encode_rows(&mut encoder, &params, [30, 61])
+            .encode_rows(&mut encoder, &params, [30, 61], false)
             .unwrap()
             .is_some(),
         "the last band did not finish the frame"
@@ -127,4 +127,137 @@ fn a_frame_in_bands_equals_the_frame_drawn_whole() {
     gpu.queue.submit([encoder.finish()]);
     assert_eq!(renderer.read_frame().unwrap().rgba8, whole.rgba8);
     assert_ne!(before.rgba8, whole.rgba8, "the two views look alike");
+}
+
+/// Builds the light volumes of `params` a few passes per submission
+/// (`Renderer::encode_lighting`); returns how many submissions it took.
+fn build_lighting_in_steps(
+    gpu: &voltf_tests::gpu::TestGpu,
+    renderer: &mut Renderer,
+    params: &RenderParams,
+    passes: u32,
+) -> u32 {
+    for calls in 1..=10_000 {
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        let outcome = renderer
+            .encode_lighting(&mut encoder, params, passes)
+            .unwrap()
+            .expect("the frame is lit");
+        gpu.queue.submit([encoder.finish()]);
+        assert!(
+            outcome.passes <= passes,
+            "{} passes recorded",
+            outcome.passes
+        );
+        if outcome.pending.is_none() {
+            assert!(outcome.ready);
+            return calls;
+        }
+    }
+    panic!("the light volume never finished");
+}
+
+/// Draws `params` whole, reading the light grids as they stand.
+fn frame_with_built_lighting(
+    gpu: &voltf_tests::gpu::TestGpu,
+    renderer: &mut Renderer,
+    params: &RenderParams,
+) -> Vec<u8> {
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+    let finished = renderer
+        .encode_rows(&mut encoder, params, [0, params.size[1]], true)
+        .unwrap()
+        .is_some();
+    assert!(finished);
+    gpu.queue.submit([encoder.finish()]);
+    renderer.read_frame().unwrap().rgba8
+}
+
+#[test]
+fn light_volumes_built_a_few_passes_at_a_time_equal_those_built_at_once() {
+    let Some(gpu) =
+        test_gpu("light_volumes_built_a_few_passes_at_a_time_equal_those_built_at_once")
+    else {
+        return;
+    };
+    let volume = ball();
+    let params = RenderParams {
+        size: [64, 48],
+        technique: Technique::Post,
+        shading: true,
+        light: Light::Fixed {
+            direction: [0.4, -1.0, 0.3],
+        },
+        shadows: Some(Shadows {
+            strength: 1.0,
+            softness: 0.2,
+        }),
+        occlusion: Some(voltf_render::Occlusion {
+            radius_world: 4.0,
+            strength: 0.8,
+        }),
+        ..RenderParams::default()
+    };
+    let turned = RenderParams {
+        light: Light::Fixed {
+            direction: [-1.0, 0.2, 0.5],
+        },
+        ..params
+    };
+    // The reference: every pass in the frame's own submission.
+    let mut reference = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    reference.set_tf_lut(&lut()).unwrap();
+    let whole = reference.render(&params).unwrap().rgba8;
+    let lagging = reference
+        .render(&RenderParams {
+            lighting_may_lag: true,
+            ..turned
+        })
+        .unwrap()
+        .rgba8;
+    let whole_turned = reference.render(&turned).unwrap().rgba8;
+    assert_ne!(whole, whole_turned, "the light's direction changes nothing");
+    assert_ne!(
+        lagging, whole_turned,
+        "the lagging frame used the new light"
+    );
+
+    let mut stepped = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+    stepped.set_tf_lut(&lut()).unwrap();
+    // 32 sweep slices and 8 occlusion layers, three passes at a time.
+    let calls = build_lighting_in_steps(&gpu, &mut stepped, &params, 3);
+    assert_eq!(calls, 40_u32.div_ceil(3), "{calls} submissions");
+    assert_eq!(
+        frame_with_built_lighting(&gpu, &mut stepped, &params),
+        whole
+    );
+
+    // A rebuild for the turned light under way: frames that may lag read the complete grids.
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+    let outcome = stepped
+        .encode_lighting(&mut encoder, &turned, 2)
+        .unwrap()
+        .unwrap();
+    gpu.queue.submit([encoder.finish()]);
+    assert!(outcome.ready && outcome.pending.is_some(), "{outcome:?}");
+    let during = RenderParams {
+        lighting_may_lag: true,
+        ..turned
+    };
+    assert_eq!(
+        frame_with_built_lighting(&gpu, &mut stepped, &during),
+        lagging
+    );
+    let calls = build_lighting_in_steps(&gpu, &mut stepped, &turned, 5);
+    assert!(calls > 1, "the rest of the rebuild took {calls} submission");
+    assert_eq!(
+        frame_with_built_lighting(&gpu, &mut stepped, &turned),
+        whole_turned
+    );
 }

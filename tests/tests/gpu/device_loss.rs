@@ -95,7 +95,7 @@ fn the_viewport_reports_a_lost_device_and_recovers_on_a_new_one() {
         rect_px: [0.0, 0.0, SIZE[0] as f32, SIZE[1] as f32],
         queries: voltf_render::QueryWants::default(),
         retry_bricks: false,
-        band_rows: None,
+        budget: None,
         report: Arc::clone(&report),
     };
     let format = wgpu::TextureFormat::Rgba8UnormSrgb;

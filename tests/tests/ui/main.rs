@@ -17,6 +17,7 @@ mod library;
 mod loading;
 mod panels;
 mod probe;
+mod progressive;
 mod session;
 mod snapshots;
 mod soak;

@@ -43,9 +43,21 @@ fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
     harness.run_steps(2);
 }
 
-/// Renders the window and returns the viewport's pixels (RGB rows) and its size.
+/// Renders the window until the viewport's frame is finished (it is drawn a share per UI
+/// frame) and returns the viewport's pixels (RGB rows) and its size.
 fn viewport_pixels(harness: &mut Harness<'_, WorkbenchApp>) -> (Vec<[u8; 3]>, [u32; 2]) {
-    let image = harness.render().expect("the wgpu harness renders");
+    let start = Instant::now();
+    let image = loop {
+        let image = harness.render().expect("the wgpu harness renders");
+        if !harness.state().workbench.viewport.report().in_progress() {
+            break image;
+        }
+        assert!(
+            start.elapsed() < Duration::from_mins(2),
+            "the viewport's frame did not finish"
+        );
+        harness.step();
+    };
     let rect = harness
         .state()
         .workbench

@@ -23,8 +23,10 @@ fn workbench_window_snapshot() {
         .wgpu()
         .build_eframe(|cc| {
             let mut app = WorkbenchApp::with_session(cc, "sample:phantom?size=64", None);
-            // Reproducible pixels: full resolution always, no timings on screen.
+            // Reproducible pixels: full resolution always, each frame whole, no timings on
+            // screen.
             app.workbench.viewport.adaptive_resolution = false;
+            app.workbench.viewport.progressive = false;
             app.workbench.viewport.show_timings = false;
             app
         });

@@ -117,6 +117,107 @@ struct Built<K> {
     key: K,
 }
 
+/// A grid's last complete build, and a build under way (recorded over several calls when a
+/// [`LightRequest::max_passes`] bounds each call): frames read the complete one meanwhile.
+struct Grid<K> {
+    done: Option<Built<K>>,
+    /// The grid being written and the first of its passes not recorded yet.
+    building: Option<(Built<K>, u32)>,
+    /// A buffer for the next build (the one a finished build replaced).
+    spare: Option<(wgpu::Buffer, [u32; 3])>,
+}
+
+impl<K: Copy + PartialEq> Grid<K> {
+    fn new() -> Self {
+        Self {
+            done: None,
+            building: None,
+            spare: None,
+        }
+    }
+
+    /// The first pass to record towards `key`: the build of `key` under way goes on, else a
+    /// new one starts. Without a budget (`in_place`) it writes over the complete grid, which
+    /// it replaces within the call; with one into a buffer of its own, so frames drawn
+    /// meanwhile read the complete grid.
+    fn start(
+        &mut self,
+        device: &wgpu::Device,
+        label: &str,
+        key: K,
+        dims: [u32; 3],
+        in_place: bool,
+    ) -> Result<u32, RenderError> {
+        if let Some((b, next)) = &self.building
+            && b.key == key
+            && b.dims == dims
+        {
+            return Ok(*next);
+        }
+        let abandoned = self.building.take().map(|(b, _)| (b.buffer, b.dims));
+        let mut buffer = None;
+        if in_place {
+            match self.done.take() {
+                Some(d) if d.dims == dims => buffer = Some(d.buffer),
+                other => self.done = other,
+            }
+        }
+        let buffer = match buffer.or_else(|| {
+            [abandoned, self.spare.take()]
+                .into_iter()
+                .flatten()
+                .find(|(_, d)| *d == dims)
+                .map(|(b, _)| b)
+        }) {
+            Some(b) => b,
+            None => grid_buffer(device, label, dims)?,
+        };
+        self.building = Some((Built { buffer, dims, key }, 0));
+        Ok(0)
+    }
+
+    /// Notes the passes recorded up to `next` of `total`; the last one makes the build the
+    /// complete grid.
+    fn advance(&mut self, next: u32, total: u32) {
+        if next < total {
+            if let Some((_, n)) = &mut self.building {
+                *n = next;
+            }
+        } else if let Some((built, _)) = self.building.take() {
+            self.spare = self.done.replace(built).map(|old| (old.buffer, old.dims));
+        }
+    }
+
+    /// The passes recorded so far of a build of `key` (0 when none is under way).
+    fn progress(&self, key: K) -> u32 {
+        match &self.building {
+            Some((b, next)) if b.key == key => *next,
+            _ => 0,
+        }
+    }
+
+    /// Whether no grid is complete.
+    fn is_empty(&self) -> bool {
+        self.done.is_none()
+    }
+
+    /// Drops a build under way (its request went back to the complete grid's).
+    fn abandon(&mut self) {
+        if let Some((b, _)) = self.building.take() {
+            self.spare = Some((b.buffer, b.dims));
+        }
+    }
+
+    /// The buffer this call's passes wrote: the build under way's, or the complete grid's
+    /// when they finished it.
+    fn written(&self) -> Option<&wgpu::Buffer> {
+        self.building
+            .as_ref()
+            .map(|(b, _)| &b.buffer)
+            .or(self.done.as_ref().map(|b| &b.buffer))
+    }
+}
+
 /// The shadow grid's inputs besides the classification.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct ShadowKey {
@@ -152,6 +253,25 @@ pub struct LightRequest {
     /// Keep a light volume built for another light direction or softness (while the camera
     /// moves under a headlight, say); a changed classification still rebuilds.
     pub may_lag: bool,
+    /// At most this many passes (a sweep slice, or four layers of the occlusion grid) per
+    /// call; a rebuild then takes several calls, and frames read the last complete grids
+    /// meanwhile. `Some(0)` leaves builds as they are (a frame or query reading the grids
+    /// as they stand). `None`: every pass a rebuild needs, in this call.
+    pub max_passes: Option<u32>,
+}
+
+/// What [`Lighting::prepare`] recorded and what the frame may read.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LightOutcome {
+    /// The complete grids' dims and bias, for the frame's uniforms.
+    pub grids: LightGrids,
+    /// The passes recorded by this call.
+    pub passes: u32,
+    /// `Some(fraction of passes recorded)` while a rebuild is under way (the grids the frame
+    /// reads are the earlier ones); `None` when they are what the request asks for.
+    pub pending: Option<f64>,
+    /// Whether every grid the request needs has a complete build for the frame to read.
+    pub ready: bool,
 }
 
 /// What the frame reads: the grids' dims and the bias towards the light (volume space).
@@ -172,8 +292,8 @@ pub struct Lighting {
     pass_layout: wgpu::BindGroupLayout,
     pipelines: HashMap<(PassVariant, bool), wgpu::ComputePipeline>,
     pass_uniforms: Option<(wgpu::Buffer, u64)>,
-    shadow: Option<Built<ShadowKey>>,
-    occlusion: Option<Built<OcclusionKey>>,
+    shadow: Grid<ShadowKey>,
+    occlusion: Grid<OcclusionKey>,
     /// Bound read-only at the frame's grid bindings when a grid is absent.
     placeholder: wgpu::Buffer,
     /// Bound writable in the light passes' group for a grid not built (a buffer may not be
@@ -229,8 +349,8 @@ impl Lighting {
             pass_layout,
             pipelines: HashMap::new(),
             pass_uniforms: None,
-            shadow: None,
-            occlusion: None,
+            shadow: Grid::new(),
+            occlusion: Grid::new(),
             placeholder,
             write_placeholder,
         })
@@ -239,6 +359,7 @@ impl Lighting {
     /// The light grid's buffer (the placeholder when none is built).
     pub fn light_buffer(&self) -> &wgpu::Buffer {
         self.shadow
+            .done
             .as_ref()
             .map_or(&self.placeholder, |b| &b.buffer)
     }
@@ -246,19 +367,25 @@ impl Lighting {
     /// The occlusion grid's buffer (the placeholder when none is built).
     pub fn occlusion_buffer(&self) -> &wgpu::Buffer {
         self.occlusion
+            .done
             .as_ref()
             .map_or(&self.placeholder, |b| &b.buffer)
     }
 
+    /// Whether neither grid has been built yet.
+    pub fn is_empty(&self) -> bool {
+        self.shadow.is_empty() && self.occlusion.is_empty()
+    }
+
     /// Forgets both grids, so the next [`Lighting::prepare`] rebuilds them.
     pub fn invalidate(&mut self) {
-        self.shadow = None;
-        self.occlusion = None;
+        self.shadow = Grid::new();
+        self.occlusion = Grid::new();
     }
 
     /// Records the passes whose inputs changed since they were last built into `encoder`
-    /// (groups 0–2 are the frame's `shared` groups) and returns what the frame reads, and
-    /// whether anything was rebuilt.
+    /// (groups 0–2 are the frame's `shared` groups), at most
+    /// [`LightRequest::max_passes`] of them, and returns what the frame reads.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -266,7 +393,7 @@ impl Lighting {
         encoder: &mut wgpu::CommandEncoder,
         shared: [&wgpu::BindGroup; 3],
         request: &LightRequest,
-    ) -> Result<(LightGrids, bool), RenderError> {
+    ) -> Result<LightOutcome, RenderError> {
         let light_factor = request
             .texture_dims
             .iter()
@@ -284,7 +411,14 @@ impl Lighting {
             .max(1);
         let ao_dims = request.texture_dims.map(|d| d.div_ceil(ao_factor));
         let extent = glam::DVec3::from_array(request.extent_world);
-        let mut grids = LightGrids::default();
+        let in_place = request.max_passes.is_none();
+        let mut allowance = request.max_passes.unwrap_or(u32::MAX);
+        let mut outcome = LightOutcome {
+            ready: true,
+            ..LightOutcome::default()
+        };
+        // (passes done, passes in all) of the builds under way, for the progress.
+        let mut progress = [0u32; 2];
         let mut passes: Vec<(LightPassUniforms, bool)> = Vec::new();
         let mut base = LightPassUniforms {
             light_dims,
@@ -293,7 +427,7 @@ impl Lighting {
             jump: JUMP_SLICES,
             ..LightPassUniforms::default()
         };
-        let mut rebuild_shadow = None;
+        let mut writes_shadow = false;
         if let Some((direction, softness)) = request.shadow {
             let d_world = glam::DVec3::from_array(direction);
             let n = glam::DVec3::from_array(light_dims.map(f64::from));
@@ -325,31 +459,49 @@ impl Lighting {
             base.sub_over_unit = (sub_world / request.opacity_unit_distance) as f32;
             base.sub_over_table_step = (sub_world / request.table_step_world) as f32;
             base.softness = softness;
-            grids.light_dims = light_dims;
-            grids.light_bias = (back / n).to_array().map(|c| c as f32);
             let key = ShadowKey {
                 class: request.class,
                 direction: base.back_texels,
                 softness,
             };
-            let stale = match &self.shadow {
+            let stale = match &self.shadow.done {
                 None => true,
                 Some(b) if request.may_lag => b.key.class != key.class || b.dims != light_dims,
                 Some(b) => b.key != key,
             };
-            if let Some(b) = self.shadow.as_ref().filter(|_| !stale) {
-                // The bias of the direction it was built for.
-                let built_back = glam::DVec3::from_array(b.key.direction.map(f64::from));
-                grids.light_bias = (built_back / n).to_array().map(|c| c as f32);
-            }
-            if stale {
-                rebuild_shadow = Some(key);
-                for slice in 0..light_dims[axis] {
+            if stale && allowance == 0 {
+                progress[0] += self.shadow.progress(key);
+                progress[1] += light_dims[axis];
+            } else if stale {
+                let total = light_dims[axis];
+                let first = self
+                    .shadow
+                    .start(device, "light volume", key, light_dims, in_place)?;
+                let end = first.saturating_add(allowance).min(total);
+                allowance -= end - first;
+                for slice in first..end {
                     passes.push((LightPassUniforms { slice, ..base }, true));
                 }
+                writes_shadow = end > first;
+                self.shadow.advance(end, total);
+                if end < total {
+                    progress[0] += end;
+                    progress[1] += total;
+                }
+            } else if allowance > 0 {
+                self.shadow.abandon();
+            }
+            match &self.shadow.done {
+                Some(b) => {
+                    // The bias of the direction it was built for.
+                    let built_back = glam::DVec3::from_array(b.key.direction.map(f64::from));
+                    outcome.grids.light_dims = b.dims;
+                    outcome.grids.light_bias = (built_back / n).to_array().map(|c| c as f32);
+                }
+                None => outcome.ready = false,
             }
         }
-        let mut rebuild_occlusion = None;
+        let mut writes_occlusion = false;
         if let Some(radius) = request.occlusion_radius_world {
             let min_texel_world = (0..3)
                 .map(|a| request.extent_world[a] / f64::from(request.texture_dims[a].max(1)))
@@ -359,18 +511,49 @@ impl Lighting {
                 .clamp(1.0, f64::from(MAX_OCCLUSION_STEPS)) as u32;
             base.ao_steps = steps;
             base.ao_radius_world = radius as f32;
-            grids.occlusion_dims = ao_dims;
             let key = OcclusionKey {
                 class: request.class,
                 radius_world: radius as f32,
             };
-            if self.occlusion.as_ref().is_none_or(|b| b.key != key) {
-                rebuild_occlusion = Some(key);
-                passes.push((base, false));
+            // One pass per layer of workgroups (four texels in z).
+            let total = ao_dims[2].div_ceil(4);
+            let stale = self.occlusion.done.as_ref().is_none_or(|b| b.key != key);
+            if stale && allowance == 0 {
+                progress[0] += self.occlusion.progress(key);
+                progress[1] += total;
+            } else if stale {
+                let first =
+                    self.occlusion
+                        .start(device, "occlusion volume", key, ao_dims, in_place)?;
+                let end = first.saturating_add(allowance).min(total);
+                for layer in first..end {
+                    passes.push((
+                        LightPassUniforms {
+                            slice: 4 * layer,
+                            ..base
+                        },
+                        false,
+                    ));
+                }
+                writes_occlusion = end > first;
+                self.occlusion.advance(end, total);
+                if end < total {
+                    progress[0] += end;
+                    progress[1] += total;
+                }
+            } else if allowance > 0 {
+                self.occlusion.abandon();
+            }
+            match &self.occlusion.done {
+                Some(b) => outcome.grids.occlusion_dims = b.dims,
+                None => outcome.ready = false,
             }
         }
+        outcome.passes = passes.len() as u32;
+        outcome.pending =
+            (progress[1] > 0).then(|| f64::from(progress[0]) / f64::from(progress[1]));
         if passes.is_empty() {
-            return Ok((grids, false));
+            return Ok(outcome);
         }
         let need = PASS_STRIDE * passes.len() as u64;
         if self
@@ -399,30 +582,20 @@ impl Lighting {
             return Err(RenderError::Params("no light-pass buffer".to_owned()));
         };
         queue.write_buffer(pass_buffer, 0, &bytes);
-        // A rebuild writes every cell, so a grid of the same size is reused (the queue orders
-        // the earlier frames' reads before the new writes).
-        if let Some(key) = rebuild_shadow {
-            let buffer = match self.shadow.take() {
-                Some(old) if old.dims == light_dims => old.buffer,
-                _ => grid_buffer(device, "light volume", light_dims)?,
-            };
-            self.shadow = Some(Built {
-                buffer,
-                dims: light_dims,
-                key,
-            });
-        }
-        if let Some(key) = rebuild_occlusion {
-            let buffer = match self.occlusion.take() {
-                Some(old) if old.dims == ao_dims => old.buffer,
-                _ => grid_buffer(device, "occlusion volume", ao_dims)?,
-            };
-            self.occlusion = Some(Built {
-                buffer,
-                dims: ao_dims,
-                key,
-            });
-        }
+        // A grid of the same size is reused: a rebuild writes every cell, and the queue
+        // orders the earlier frames' reads before the new writes.
+        let shadow_out = if writes_shadow {
+            self.shadow.written()
+        } else {
+            None
+        };
+        let shadow_out = shadow_out.unwrap_or(&self.write_placeholder);
+        let occlusion_out = if writes_occlusion {
+            self.occlusion.written()
+        } else {
+            None
+        };
+        let occlusion_out = occlusion_out.unwrap_or(&self.write_placeholder);
         let pass_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("light pass"),
             layout: &self.pass_layout,
@@ -437,19 +610,11 @@ impl Lighting {
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: self
-                        .shadow
-                        .as_ref()
-                        .map_or(&self.write_placeholder, |b| &b.buffer)
-                        .as_entire_binding(),
+                    resource: shadow_out.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: self
-                        .occlusion
-                        .as_ref()
-                        .map_or(&self.write_placeholder, |b| &b.buffer)
-                        .as_entire_binding(),
+                    resource: occlusion_out.as_entire_binding(),
                 },
             ],
         });
@@ -475,18 +640,14 @@ impl Lighting {
                     );
                 } else {
                     pass.set_pipeline(&occlusion);
-                    pass.dispatch_workgroups(
-                        ao_dims[0].div_ceil(4),
-                        ao_dims[1].div_ceil(4),
-                        ao_dims[2].div_ceil(4),
-                    );
+                    pass.dispatch_workgroups(ao_dims[0].div_ceil(4), ao_dims[1].div_ceil(4), 1);
                 }
             }
         };
         captured(device, || record(encoder)).map_err(|e| {
             RenderError::Params(format!("the device refused the light passes: {e}"))
         })?;
-        Ok((grids, true))
+        Ok(outcome)
     }
 
     /// The sweep (`true`) or occlusion pipeline of `variant`, compiled on first use.
@@ -533,7 +694,7 @@ impl Lighting {
 
     /// The built occlusion grid (for tests): `None` before any frame with occlusion.
     pub fn occlusion_grid(&self) -> Option<(&wgpu::Buffer, [u32; 3])> {
-        self.occlusion.as_ref().map(|b| (&b.buffer, b.dims))
+        self.occlusion.done.as_ref().map(|b| (&b.buffer, b.dims))
     }
 }
 

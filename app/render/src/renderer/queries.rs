@@ -3,8 +3,8 @@
 
 use std::sync::{Arc, PoisonError};
 
-use super::Renderer;
 use super::query::{Decode, InFlight, MapResult, QueryPass, QueryRequest, QueryResult, QuerySlot};
+use super::{PassOptions, Recorded, Renderer};
 use crate::error::{RenderError, captured};
 use crate::passes::query::{
     ProbeFrame, ProbeHit, VISIBILITY_MAX_SAMPLES, VisibilityHistogram, visibility_size,
@@ -93,7 +93,17 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("raycast query"),
             });
-        if !self.encode_pass(&mut encoder, &pass_params, Some(&pass), false, None)? {
+        // A query reads the light grids the frames drew with (it builds them only when no
+        // frame has), leaving a rebuild under way alone.
+        let options = PassOptions {
+            query: Some(&pass),
+            light_budget: (!self.lighting.is_empty()).then_some(0),
+            ..PassOptions::default()
+        };
+        if matches!(
+            self.encode_pass(&mut encoder, &pass_params, &options)?,
+            Recorded::NotYet
+        ) {
             // Its pipeline is compiling (on a worker thread): ask again on a later frame.
             return Ok(false);
         }

@@ -24,10 +24,11 @@ use std::time::Instant;
 
 use voltf_render::passes::blit::Blit;
 use voltf_render::{
-    GpuContext, QueryWants, RenderParams, RendererOptions, SceneTables, SceneVolume, ViewportTarget,
+    FrameBudget, GpuContext, QueryWants, RenderParams, RendererOptions, SceneTables, SceneVolume,
+    ViewportTarget,
 };
 
-use super::report::{DONE_LOG_LEN, SharedReport, read_report, with_report};
+use super::report::{DONE_LOG_LEN, SharedReport, Work, read_report, with_report};
 
 /// One viewport's frame, as the widget hands it to egui.
 pub struct ViewportCallback {
@@ -46,9 +47,9 @@ pub struct ViewportCallback {
     pub queries: QueryWants,
     /// Ask again for the bricks that failed to load (the user pressed Retry).
     pub retry_bricks: bool,
-    /// Draw the frame in bands of this many rows, one per UI frame, the last finished frame
-    /// shown meanwhile (`None`: whole, in this UI frame).
-    pub band_rows: Option<u32>,
+    /// How much of the frame (and of a light-volume rebuild) to record in this UI frame, the
+    /// last finished frame shown meanwhile (`None`: all of it).
+    pub budget: Option<FrameBudget>,
     /// Filled in by `prepare`.
     pub report: SharedReport,
 }
@@ -192,6 +193,17 @@ impl ViewportCallback {
         if self.retry_bricks {
             target.retry_failed_bricks();
         }
+        if self.budget.is_some_and(|b| b.is_idle()) {
+            // A UI frame that draws nothing of the volume, to measure the UI's own cost.
+            with_report(&self.report, |r| {
+                r.prepares += 1;
+                r.work = Work {
+                    idle: true,
+                    ..Work::default()
+                };
+            });
+            return Ok(());
+        }
         let prepared = target
             .prepare(
                 gpu,
@@ -199,9 +211,22 @@ impl ViewportCallback {
                 &self.tables,
                 &self.params,
                 self.rect_px,
-                self.band_rows,
+                self.budget,
             )
             .map_err(|e| e.to_string())?;
+        with_report(&self.report, |r| {
+            r.prepares += 1;
+            r.work = Work {
+                rows: prepared.map_or(0, |f| f.drawn_rows),
+                width: self.params.size[0],
+                light_passes: prepared.map_or(0, |f| f.light_passes),
+                idle: false,
+            };
+            if prepared.is_none() {
+                r.refining = None;
+                r.lighting = None;
+            }
+        });
         let brick_failure = target.brick_failure();
         with_report(&self.report, |r| r.brick_failure = brick_failure);
         let news = target
@@ -216,7 +241,14 @@ impl ViewportCallback {
                 r.visibility = news.visibility;
             }
         });
-        let Some(frame) = prepared else {
+        let Some(frame) = prepared.filter(|f| f.drawn_rows > 0) else {
+            if let Some(frame) = prepared {
+                with_report(&self.report, |r| {
+                    r.error = None;
+                    r.refining = frame.refining;
+                    r.lighting = frame.lighting;
+                });
+            }
             return Ok(());
         };
         let submitted_at = Instant::now();
@@ -236,9 +268,10 @@ impl ViewportCallback {
         with_report(&self.report, |r| {
             r.error = None;
             r.refining = frame.refining;
-            r.drawn_px = frame.drawn_px;
+            r.lighting = frame.lighting;
             if frame.refining.is_none() {
                 r.frames += 1;
+                r.shown_size = frame.size;
             }
             r.encode_ms = Some(frame.encode_ms);
             r.technique = Some(frame.technique);

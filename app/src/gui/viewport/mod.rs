@@ -7,6 +7,7 @@
 //! Camera moves and clip planes are view state, not undo steps; technique, step and shading are preset render
 //! settings and come back from [`Viewport::controls_ui`] as [`RenderEdit`]s for the document.
 
+use std::fmt::Write as _;
 use std::sync::Arc;
 
 use voltf_core::Volume;
@@ -16,6 +17,7 @@ use voltf_core::preset::{AmbientOcclusion, Preset, Shadows};
 pub mod clip_planes;
 pub mod gpu_bridge;
 mod orientation_marker;
+mod pacer;
 pub mod probe;
 pub mod report;
 
@@ -25,7 +27,7 @@ pub use report::FrameReport;
 use report::{SharedReport, read_report};
 use voltf_render::{AnatomicalView, OrbitCamera, Placement, Projection, Technique};
 
-use voltf_render::{Scene, SceneVolume, TableState};
+use voltf_render::{FrameBudget, Scene, SceneVolume, TableState};
 
 /// Degrees of orbit per point dragged.
 const ORBIT_DEG_PER_POINT: f64 = 0.4;
@@ -33,17 +35,15 @@ const ORBIT_DEG_PER_POINT: f64 = 0.4;
 const ZOOM_PER_POINT: f64 = 0.002;
 /// Elevation limit, degrees (straight above or below flips the view).
 const MAX_ELEVATION_DEG: f64 = 89.0;
-/// While the user drags or edits, frames are rendered at a lower resolution when a full one
-/// would take longer than this (encode + GPU); a full-resolution frame follows once things are
-/// still for [`SETTLE_MS`].
-const INTERACTIVE_FRAME_MS: f64 = 80.0;
+/// A still frame that takes more shares than this is drawn at half the resolution first.
+const STILL_SHARES: f64 = 8.0;
 /// How long after the last drag or edit the viewport renders at full resolution again.
 const SETTLE_MS: u128 = 400;
-/// Even when still, frames are drawn at a lower resolution when a full one would take longer
-/// than this (software rasterizers), so the UI stays usable.
-const STILL_FRAME_MS: f64 = 500.0;
-/// The lowest resolution scale while interacting.
-const MIN_SCALE: f64 = 0.2;
+/// The lowest resolution scale while interacting (a frame that does not fit one UI frame's
+/// share even so is drawn over several). While the user drags or edits, frames are drawn at
+/// the resolution that fits one share ([`pacer`]); a full-resolution frame follows once
+/// things are still for [`SETTLE_MS`], over as many UI frames as it needs.
+const MIN_SCALE: f64 = 0.1;
 /// The step slider's range, voxels.
 const STEP_RANGE_VOXELS: std::ops::RangeInclusive<f64> = 0.05..=4.0;
 
@@ -247,6 +247,9 @@ pub struct Viewport {
     pub lighting_override: Option<bool>,
     /// Lower the resolution when frames are slow (off for reproducible snapshots).
     pub adaptive_resolution: bool,
+    /// Draw a frame, and a light-volume rebuild, a share per UI frame ([`pacer`]), the last
+    /// finished frame shown meanwhile; off, each UI frame waits for a whole frame.
+    pub progressive: bool,
     /// Show timings (frame time, table time); off for reproducible snapshots.
     pub show_timings: bool,
     report: SharedReport,
@@ -272,6 +275,8 @@ pub struct Viewport {
     /// The rect of the image last frame (for tests and screenshots).
     pub last_rect: Option<egui::Rect>,
     ms_per_pixel: Option<f64>,
+    /// The share of a slow frame each UI frame draws.
+    pacer: pacer::Pacer,
     last_interaction: Option<std::time::Instant>,
     /// The probe under the pointer, the visibility request and Shift+click "classify here".
     pub probing: probe::Probing,
@@ -293,6 +298,7 @@ impl Viewport {
             technique_override: None,
             lighting_override: None,
             adaptive_resolution: true,
+            progressive: true,
             show_timings: true,
             report: SharedReport::default(),
             step_drag: None,
@@ -306,6 +312,7 @@ impl Viewport {
             measured_generation: None,
             last_rect: None,
             ms_per_pixel: None,
+            pacer: pacer::Pacer::default(),
             last_interaction: None,
             probing: probe::Probing::default(),
             retry_bricks: false,
@@ -656,8 +663,9 @@ impl Viewport {
         if let (Some(gpu_ms), [w, h]) = (report.gpu_ms, report.size)
             && w * h > 0
             && report.refining.is_none()
+            && report.work.rows == h
         {
-            // Milliseconds per pixel of the last frame, smoothed.
+            // Milliseconds per pixel of the last frame drawn whole, smoothed.
             let per_pixel = (report.encode_ms.unwrap_or(0.0) + gpu_ms) / f64::from(w * h);
             self.ms_per_pixel = Some(
                 self.ms_per_pixel
@@ -668,16 +676,21 @@ impl Viewport {
             self.last_interaction = Some(std::time::Instant::now());
         }
         let interacting = !self.is_settled();
-        let full_ms = self
-            .ms_per_pixel
-            .map_or(0.0, |m| m * f64::from(width_px * height_px));
-        let budget_ms = if interacting {
-            INTERACTIVE_FRAME_MS
-        } else {
-            STILL_FRAME_MS
-        };
-        let scale = if self.adaptive_resolution && full_ms > budget_ms {
-            (budget_ms / full_ms).sqrt().clamp(MIN_SCALE, 1.0) as f32
+        // While things move, a frame small enough to be drawn in one share: each UI frame
+        // then shows the latest change.
+        let full_px = f64::from(width_px * height_px);
+        let share_px = self
+            .pacer
+            .share_pixels(self.ms_per_pixel, [width_px as u32, height_px as u32]);
+        let scale = if !self.adaptive_resolution || share_px >= full_px {
+            1.0
+        } else if interacting {
+            (share_px / full_px).sqrt().clamp(MIN_SCALE, 1.0) as f32
+        } else if full_px > STILL_SHARES * share_px
+            && f64::from(report.shown_size[0]) < 0.5 * f64::from(width_px) - 1.0
+        {
+            // A still frame that takes many shares: one at half the resolution first.
+            0.5
         } else {
             1.0
         };
@@ -714,8 +727,21 @@ impl Viewport {
             ),
             report: Arc::clone(&self.report),
             retry_bricks: std::mem::take(&mut self.retry_bricks),
-            band_rows: None,
+            budget: self.progressive.then(|| FrameBudget {
+                keep_started: interacting,
+                ..self.pacer.budget(
+                    &report,
+                    std::time::Instant::now(),
+                    size,
+                    self.ms_per_pixel,
+                    report.in_progress(),
+                )
+            }),
         };
+        if report.in_progress() {
+            // The frame or its light volume is drawn a share per UI frame.
+            ui.ctx().request_repaint();
+        }
         ui.painter()
             .add(egui_wgpu::Callback::new_paint_callback(rect, callback));
         if report.queries_pending || self.probing.waiting(&report) {
@@ -947,8 +973,21 @@ impl Viewport {
         let latency = self.latency.map_or("-".to_owned(), |l| {
             format!("{:.1} ms (gen {})", l.ms, l.generation)
         });
+        let mut progress = match (report.refining, report.lighting) {
+            (_, Some(l)) => format!("\nlight volume {:.0} %", 100.0 * l),
+            (Some(r), None) => format!("\nrefining {:.0} %", 100.0 * r),
+            (None, None) => String::new(),
+        };
+        if report.in_progress() {
+            let w = report.work;
+            let _ = write!(
+                progress,
+                " ({} rows, {} passes per UI frame)",
+                w.rows, w.light_passes
+            );
+        }
         let text = format!(
-            "frame {}×{} #{}\nencode {}  gpu {}\ntechnique {}\ntable {table}\nedit-to-frame {latency}{}{}",
+            "frame {}×{} #{}{progress}\nencode {}  gpu {}\ntechnique {}\ntable {table}\nedit-to-frame {latency}{}{}",
             report.size[0],
             report.size[1],
             report.frames,

@@ -47,8 +47,10 @@ pub struct FrameReport {
     pub empty_bricks: Option<f64>,
     /// CPU time of the last pre-classification upload, ms.
     pub preclassify_ms: Option<f64>,
-    /// The size of the last frame, pixels.
+    /// The size of the last frame drawn (or being drawn), pixels.
     pub size: [u32; 2],
+    /// The size of the last finished frame, the one shown, pixels.
+    pub shown_size: [u32; 2],
     /// The last probe: where it was asked (fractions of the frame) and what it found.
     pub probe: Option<([f64; 2], Option<voltf_render::passes::query::ProbeHit>)>,
     /// The last visibility histogram.
@@ -57,8 +59,33 @@ pub struct FrameReport {
     pub queries_pending: bool,
     /// `Some(fraction of rows drawn)` while a frame drawn in bands is unfinished.
     pub refining: Option<f64>,
-    /// The pixels the last submission drew (a frame, or one band of one): what `gpu_ms` cost.
-    pub drawn_px: u64,
+    /// `Some(fraction of passes recorded)` while the light or occlusion volume is rebuilt.
+    pub lighting: Option<f64>,
+    /// Calls of the bridge's `prepare` so far (one per UI frame that showed the viewport).
+    pub prepares: u64,
+    /// What the last `prepare` recorded: rows of the frame and light passes (zeros when it
+    /// had nothing to do).
+    pub work: Work,
+}
+
+/// The GPU work one `prepare` recorded.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Work {
+    /// Rows of the frame drawn (a whole frame's, or a band's).
+    pub rows: u32,
+    /// The width of those rows, pixels.
+    pub width: u32,
+    /// Light or occlusion passes.
+    pub light_passes: u32,
+    /// The UI frame drew nothing of the frame on purpose (an idle share, to measure the UI).
+    pub idle: bool,
+}
+
+impl FrameReport {
+    /// Whether a frame or a light volume is still being drawn in shares, one per UI frame.
+    pub fn in_progress(&self) -> bool {
+        self.refining.is_some() || self.lighting.is_some()
+    }
 }
 
 /// How many completed frames [`FrameReport::gpu_done_log`] keeps.

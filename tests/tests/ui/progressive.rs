@@ -1,0 +1,104 @@
+//! A UI frame's time does not grow with the volume frame's cost: the viewport draws a slow
+//! frame a share per UI frame (`gui::viewport::pacer`), so a view four times costlier takes
+//! about as long per UI frame, while drawn whole each UI frame waits for all of it.
+
+#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+
+use std::time::Instant;
+
+use crate::app_support::{app, step_until};
+use egui_kittest::Harness;
+use voltf::gui::WorkbenchApp;
+use voltf_render::Technique;
+
+/// One UI frame as the window draws it: the UI pass, then the render (where the bridge
+/// records the viewport's share and the harness waits for the GPU), ms.
+fn ui_frame_ms(harness: &mut Harness<'_, WorkbenchApp>) -> f64 {
+    let start = Instant::now();
+    harness.step();
+    harness.render().unwrap();
+    start.elapsed().as_secs_f64() * 1e3
+}
+
+/// Turns the camera a little, so the next frame is a new one at full resolution.
+fn turn(harness: &mut Harness<'_, WorkbenchApp>) {
+    harness.state_mut().workbench.viewport.camera.azimuth_deg += 7.0;
+}
+
+/// Times a view: one UI frame drawing the frame whole, then the median of 10 UI frames
+/// drawing it in shares (ms).
+fn time_view(harness: &mut Harness<'_, WorkbenchApp>, step_voxels: f64) -> (f64, f64) {
+    harness.state_mut().workbench.doc.edit("step", |p| {
+        p.render.step = step_voxels;
+    });
+    // The edit's coarse frames, then still.
+    step_until(harness, "the view to settle", |app| {
+        app.workbench.viewport.is_settled() && !app.workbench.viewport.report().in_progress()
+    });
+    harness.state_mut().workbench.viewport.progressive = false;
+    turn(harness);
+    let frames = harness.state().workbench.viewport.report().frames;
+    let whole_ms = ui_frame_ms(harness);
+    assert_eq!(
+        harness.state().workbench.viewport.report().frames,
+        frames + 1,
+        "the frame was not drawn whole"
+    );
+    harness.state_mut().workbench.viewport.progressive = true;
+    turn(harness);
+    let mut shares: Vec<f64> = (0..10).map(|_| ui_frame_ms(harness)).collect();
+    let report = harness.state().workbench.viewport.report();
+    assert!(
+        report.in_progress(),
+        "the view finished within 10 UI frames: not a slow one"
+    );
+    shares.sort_by(f64::total_cmp);
+    (whole_ms, shares[5])
+}
+
+#[test]
+fn a_ui_frame_takes_as_long_whatever_the_volume_frame_costs() {
+    let Some(mut harness) = app(
+        "sample:phantom?size=48",
+        "a_ui_frame_takes_as_long_whatever_the_volume_frame_costs",
+    ) else {
+        return;
+    };
+    step_until(&mut harness, "the volume", |app| {
+        !app.workbench.is_busy() && app.workbench.loaded().is_some()
+    });
+    harness.state_mut().workbench.doc.edit("heavy view", |p| {
+        p.render.technique = Technique::Post;
+        let s = &mut p.render.shading;
+        s.enabled = true;
+        s.shadows.enabled = true;
+        s.ambient_occlusion.enabled = true;
+        // Fixed, so that turning the camera rebuilds no light volume: the frames' cost is the
+        // ray cast's.
+        s.light = voltf_core::preset::Light::Fixed {
+            direction: [0.3, -1.0, -0.4],
+        };
+    });
+    // Fine steps make the frame slow (about 1 and 4 s on lavapipe); the UI frames drawing it
+    // in shares take the same time for both.
+    let (heavy_whole, heavy_share) = time_view(&mut harness, 1.0 / 4.0);
+    let (heavier_whole, heavier_share) = time_view(&mut harness, 1.0 / 16.0);
+    eprintln!(
+        "UI frame: step 1/4 voxel {heavy_whole:.0} ms whole, {heavy_share:.0} ms in shares; \
+         step 1/16 voxel {heavier_whole:.0} ms whole, {heavier_share:.0} ms in shares"
+    );
+    assert!(
+        heavier_whole > 2.5 * heavy_whole,
+        "the finer step did not cost more: {heavier_whole:.0} against {heavy_whole:.0} ms"
+    );
+    assert!(
+        heavier_share < 1.5 * heavy_share + 30.0,
+        "a UI frame grew with the volume frame: {heavier_share:.0} ms against \
+         {heavy_share:.0} ms"
+    );
+    assert!(
+        heavy_share < heavy_whole / 2.0 && heavier_share < heavier_whole / 5.0,
+        "drawing in shares did not shorten the UI frame: {heavy_share:.0} against \
+         {heavy_whole:.0} ms, {heavier_share:.0} against {heavier_whole:.0} ms"
+    );
+}
