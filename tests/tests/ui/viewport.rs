@@ -18,8 +18,11 @@ use voltf::gui::WorkbenchApp;
 use voltf_render::TableState;
 use voltf_render::Technique;
 
-/// Steps until the volume is loaded and the viewport's tables are ready.
+/// Steps until the volume is loaded and the viewport's tables are ready. From then on each
+/// frame is drawn whole, in one UI frame: these tests look at the pixels (frames drawn in shares
+/// equal them, tests/gpu/bands.rs; the UI side is tests/ui/progressive.rs).
 fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
+    harness.state_mut().workbench.viewport.progressive = false;
     let start = Instant::now();
     loop {
         harness.step();

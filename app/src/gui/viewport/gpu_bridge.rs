@@ -254,9 +254,22 @@ impl ViewportCallback {
         let submitted_at = Instant::now();
         let report = Arc::clone(&self.report);
         let number = read_report(&self.report).frames + 1;
+        let mut shares = None;
+        with_report(&self.report, |r| {
+            let (since, n) = r.shares_since.unwrap_or((submitted_at, 0));
+            if frame.refining.is_some() {
+                r.shares_since = Some((since, n + 1));
+            } else {
+                r.shares_since = None;
+                shares = Some((since, n + 1));
+            }
+        });
         gpu.queue.on_submitted_work_done(move || {
             let done_at = Instant::now();
             with_report(&report, |r| {
+                if let Some((since, n)) = shares {
+                    r.shared_frame = Some((done_at.duration_since(since).as_secs_f64() * 1e3, n));
+                }
                 r.gpu_ms = Some(done_at.duration_since(submitted_at).as_secs_f64() * 1e3);
                 r.gpu_done = Some((number, done_at));
                 r.gpu_done_log.push_back((number, done_at));

@@ -1052,8 +1052,14 @@ fn ms_text(ms: Option<f64>) -> String {
 }
 
 /// The last frame's time for the status line: CPU encode, and submission until the GPU reported
-/// the work done (an upper bound: noticed at the next device poll).
+/// the work done (an upper bound: noticed at the next device poll); for a frame drawn a share per
+/// UI frame, from its first share's submission until its last was done, and how many shares.
 pub fn frame_time_text(report: &FrameReport) -> String {
+    if let Some((ms, shares)) = report.shared_frame
+        && shares > 1
+    {
+        return format!("frame {:.2} s in {shares} UI frames", ms / 1e3);
+    }
     match (report.encode_ms, report.gpu_ms) {
         (Some(encode), Some(gpu)) => {
             format!("frame {:.1} ms (encode {encode:.1} ms)", encode + gpu)

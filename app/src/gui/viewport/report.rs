@@ -61,6 +61,12 @@ pub struct FrameReport {
     pub refining: Option<f64>,
     /// `Some(fraction of passes recorded)` while the light or occlusion volume is rebuilt.
     pub lighting: Option<f64>,
+    /// The frame being drawn in shares: when its first share was submitted, and the shares so
+    /// far.
+    pub shares_since: Option<(Instant, u32)>,
+    /// The last frame drawn in shares: from its first share's submission until its last was
+    /// done, ms, and how many shares (UI frames that drew some of it).
+    pub shared_frame: Option<(f64, u32)>,
     /// Calls of the bridge's `prepare` so far (one per UI frame that showed the viewport).
     pub prepares: u64,
     /// What the last `prepare` recorded: rows of the frame and light passes (zeros when it
