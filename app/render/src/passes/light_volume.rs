@@ -14,8 +14,12 @@
 //! across it, so a one-voxel wall stops the light whatever its slant. The frame then reads one trilinear
 //! value per sample. It is rebuilt only when its inputs change: the classification (tables,
 //! technique, filter, clip), the light's direction in the volume (with a headlight, the camera's)
-//! or the softness. The passes are recorded into the frame's own command buffer ahead of the
-//! ray caster, so a rebuild never blocks the UI thread; it costs the GPU
+//! or the softness. The passes are recorded into a command buffer ahead of the ray caster's:
+//! the frame's own ([`Renderer::render`](crate::Renderer::render)), or, with
+//! [`LightRequest::max_passes`], a few per submission
+//! ([`Renderer::encode_lighting`](crate::Renderer::encode_lighting): the workbench's viewport,
+//! a share per UI frame) into a second grid, the complete one staying readable meanwhile — so a
+//! renderer keeps up to two grids of each kind. A whole rebuild costs the GPU
 //! [`Renderer::lighting_build_time`](crate::Renderer::lighting_build_time).
 //!
 //! Ambient occlusion is its own grid (rebuilt with the classification or the radius, not the

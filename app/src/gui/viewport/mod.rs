@@ -17,7 +17,7 @@ use voltf_core::preset::{AmbientOcclusion, Preset, Shadows};
 pub mod clip_planes;
 pub mod gpu_bridge;
 mod orientation_marker;
-mod pacer;
+pub mod pacer;
 pub mod probe;
 pub mod report;
 
