@@ -206,7 +206,9 @@ impl ViewportTarget {
                 .bricks
                 .is_none_or(|b| b.settled());
             let drawn = self.last_frame == Some(key) && self.binding.has_frame() && settled;
-            if drawn && !self.stale_light {
+            // A frame drawn again in bands once its light grids are in is drawn to the end.
+            let redrawing = self.refining.is_some_and(|(k, _)| k == key);
+            if drawn && !self.stale_light && !redrawing {
                 return Ok(None);
             }
             let mut frame = PreparedFrame {
