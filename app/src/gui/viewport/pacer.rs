@@ -106,12 +106,13 @@ impl Pacer {
     }
 
     /// The pixels a share draws: what fits [`WORK_MS`] at the measured cost (the pacer's, or
-    /// else `ms_per_pixel`), or an eighth of a frame of `size` before anything is measured.
+    /// else `ms_per_pixel`), or a 32nd of a frame of `size` before anything is measured (the
+    /// first share of a slow view then costs one slow UI frame, and the next is measured).
     pub fn share_pixels(&self, ms_per_pixel: Option<f64>, size: [u32; 2]) -> f64 {
         self.ms_per_pixel
             .or(ms_per_pixel)
             .filter(|m| *m > 0.0)
-            .map_or(f64::from(size[0]) * f64::from(size[1]) / 8.0, |m| {
+            .map_or(f64::from(size[0]) * f64::from(size[1]) / 32.0, |m| {
                 WORK_MS / m
             })
     }
@@ -177,8 +178,8 @@ mod tests {
         let first = pacer.budget(&report(0, 0, 0, false), t0, size, None, false);
         assert_eq!(first.light_passes, 2);
         assert_eq!(
-            first.rows, 125,
-            "an eighth of the frame before anything is measured"
+            first.rows, 31,
+            "a 32nd of the frame before anything is measured"
         );
         // Two passes in 10 ms (no UI cost measured yet): 5 ms each, so five fit.
         let grown = pacer.budget(&report(1, 0, 2, false), ms(10), size, None, false);
