@@ -137,8 +137,7 @@ pub fn boundary_stats(
             |(mut sums, mut scratch), z| {
                 progress.check()?;
                 for y in 0..ny {
-                    row_derivatives(volume, y, z, &mut scratch, |x, g, h| {
-                        let v = volume.value(x, y, z);
+                    row_derivatives(volume, y, z, &mut scratch, |_, v, g, h| {
                         if !v.is_finite() {
                             return;
                         }
@@ -166,87 +165,128 @@ pub(crate) fn cell_scale(gradient_max: f64) -> f64 {
     }
 }
 
-/// Running sums per bin (shared with the streamed statistics).
+/// One value bin's sums.
+#[derive(Clone, Copy, Default)]
+struct BinSums {
+    g: f64,
+    h: f64,
+    count: u64,
+    h_count: u64,
+}
+
+/// One (value, |∇|) cell's sums.
+#[derive(Clone, Copy, Default)]
+struct CellSums {
+    h: f64,
+    count: u64,
+    h_count: u64,
+}
+
+/// Voxels in a row that fall in the same cell, summed in registers before they are added to
+/// the tables (neighbouring voxels mostly share a cell: the tables are then touched once per
+/// run instead of once per voxel, which was most of the statistics' time).
+#[derive(Clone, Copy)]
+struct Run {
+    bin: usize,
+    g_bin: usize,
+    sums: BinSums,
+}
+
+/// Running sums per bin (shared with the streamed statistics). Bins and cells are arrays of
+/// structs: one voxel touches one of each.
 pub(crate) struct Sums {
-    g: Vec<f64>,
-    h: Vec<f64>,
-    counts: Vec<u64>,
-    h_counts: Vec<u64>,
-    cell_h: Vec<f64>,
-    cell_counts: Vec<u64>,
-    cell_h_counts: Vec<u64>,
+    bins: Vec<BinSums>,
+    cells: Vec<CellSums>,
+    run: Option<Run>,
 }
 
 impl Sums {
     pub(crate) fn new(bins: usize) -> Self {
         Self {
-            g: vec![0.0; bins],
-            h: vec![0.0; bins],
-            counts: vec![0; bins],
-            h_counts: vec![0; bins],
-            cell_h: vec![0.0; bins * CELL_GRADIENT_BINS],
-            cell_counts: vec![0; bins * CELL_GRADIENT_BINS],
-            cell_h_counts: vec![0; bins * CELL_GRADIENT_BINS],
+            bins: vec![BinSums::default(); bins],
+            cells: vec![CellSums::default(); bins * CELL_GRADIENT_BINS],
+            run: None,
         }
     }
 
     pub(crate) fn add(&mut self, bin: usize, g_bin: usize, g: f64, h: Option<f64>) {
-        let cell = bin + self.g.len() * g_bin;
-        self.g[bin] += g;
-        self.counts[bin] += 1;
-        self.cell_counts[cell] += 1;
+        let run = match &mut self.run {
+            Some(run) if run.bin == bin && run.g_bin == g_bin => run,
+            other => {
+                if let Some(done) = other.take() {
+                    self.flush(done);
+                }
+                self.run.insert(Run {
+                    bin,
+                    g_bin,
+                    sums: BinSums::default(),
+                })
+            }
+        };
+        run.sums.g += g;
+        run.sums.count += 1;
         if let Some(h) = h {
-            self.h[bin] += h;
-            self.h_counts[bin] += 1;
-            self.cell_h[cell] += h;
-            self.cell_h_counts[cell] += 1;
+            run.sums.h += h;
+            run.sums.h_count += 1;
         }
     }
 
-    pub(crate) fn merged(mut self, other: &Self) -> Self {
-        for k in 0..self.g.len() {
-            self.g[k] += other.g[k];
-            self.h[k] += other.h[k];
-            self.counts[k] += other.counts[k];
-            self.h_counts[k] += other.h_counts[k];
-        }
-        for k in 0..self.cell_h.len() {
-            self.cell_h[k] += other.cell_h[k];
-            self.cell_counts[k] += other.cell_counts[k];
-            self.cell_h_counts[k] += other.cell_h_counts[k];
+    /// Adds a run's sums to its bin and cell.
+    fn flush(&mut self, run: Run) {
+        let cells = self.bins.len();
+        let b = &mut self.bins[run.bin];
+        b.g += run.sums.g;
+        b.h += run.sums.h;
+        b.count += run.sums.count;
+        b.h_count += run.sums.h_count;
+        let c = &mut self.cells[run.bin + cells * run.g_bin];
+        c.h += run.sums.h;
+        c.count += run.sums.count;
+        c.h_count += run.sums.h_count;
+    }
+
+    /// The tables with the run in progress added.
+    fn settled(mut self) -> Self {
+        if let Some(run) = self.run.take() {
+            self.flush(run);
         }
         self
     }
 
+    pub(crate) fn merged(self, other: &Self) -> Self {
+        let mut out = self.settled();
+        if let Some(run) = other.run {
+            out.flush(run);
+        }
+        for (a, b) in out.bins.iter_mut().zip(&other.bins) {
+            a.g += b.g;
+            a.h += b.h;
+            a.count += b.count;
+            a.h_count += b.h_count;
+        }
+        for (a, b) in out.cells.iter_mut().zip(&other.cells) {
+            a.h += b.h;
+            a.count += b.count;
+            a.h_count += b.h_count;
+        }
+        out
+    }
+
     pub(crate) fn finish(self, value_range: [f64; 2], gradient_max: f64) -> BoundaryStats {
+        let sums = self.settled();
         let mean = |sum: f64, count: u64| if count > 0 { sum / count as f64 } else { 0.0 };
         let cells = Cells {
             gradient_bins: CELL_GRADIENT_BINS,
             gradient_max,
-            h: self
-                .cell_h
-                .iter()
-                .zip(&self.cell_h_counts)
-                .map(|(&s, &c)| mean(s, c))
-                .collect(),
-            counts: self.cell_counts,
+            h: sums.cells.iter().map(|c| mean(c.h, c.h_count)).collect(),
+            counts: sums.cells.iter().map(|c| c.count).collect(),
         };
         BoundaryStats {
             cells,
             value_range,
-            g: self
-                .g
-                .iter()
-                .zip(&self.counts)
-                .map(|(&s, &c)| mean(s, c))
-                .collect(),
-            h: self
-                .h
-                .iter()
-                .zip(&self.h_counts)
-                .map(|(&s, &c)| mean(s, c))
-                .collect(),
-            counts: self.counts,
+            g: sums.bins.iter().map(|b| mean(b.g, b.count)).collect(),
+            h: sums.bins.iter().map(|b| mean(b.h, b.h_count)).collect(),
+            counts: sums.bins.iter().map(|b| b.count).collect(),
         }
     }
 }

@@ -22,14 +22,15 @@ const fn at(dy: usize, dz: usize) -> usize {
     dy * 3 + dz
 }
 
-/// Calls `visit(x, |∇f|, f″ along ∇f)` for every voxel of row (y, z) of `volume`, world
-/// units; f″ is `None` where the gradient is 0.
+/// Calls `visit(x, f, |∇f|, f″ along ∇f)` for every voxel of row (y, z) of `volume`, world
+/// units, with `f` the voxel's value as stored (NaN or infinite included); f″ is `None` where
+/// the gradient is 0.
 pub(crate) fn row_derivatives(
     volume: &Volume,
     y: usize,
     z: usize,
     scratch: &mut Scratch,
-    visit: impl FnMut(usize, f64, Option<f64>),
+    visit: impl FnMut(usize, f64, f64, Option<f64>),
 ) {
     with_voxels!(volume.data(), voxels => {
         typed_row(voxels, volume.dims(), volume.spacing(), [y, z], scratch, visit);
@@ -42,9 +43,11 @@ fn typed_row<T: Voxel>(
     spacing: [f64; 3],
     [y, z]: [usize; 2],
     scratch: &mut Scratch,
-    mut visit: impl FnMut(usize, f64, Option<f64>),
+    mut visit: impl FnMut(usize, f64, f64, Option<f64>),
 ) {
     let [nx, ny, nz] = dims;
+    let own = nx * (y + ny * z);
+    let value = |x: usize| voxels[own + x].to_f64();
     let ys = [y.saturating_sub(1), y, (y + 1).min(ny - 1)];
     let zs = [z.saturating_sub(1), z, (z + 1).min(nz - 1)];
     for (dy, &yy) in ys.iter().enumerate() {
@@ -62,7 +65,59 @@ fn typed_row<T: Voxel>(
     let active = dims.map(|d| d >= 2);
     let span_y = (ys[2] - ys[0]) as f64 * spacing[1];
     let span_z = (zs[2] - zs[0]) as f64 * spacing[2];
-    for x in 0..nx {
+    // The voxels inside the row (both x neighbours), every axis with two voxels or more: the
+    // same formulas written out (no per-axis branch), with the divisions by the row's constant
+    // spans made multiplications by their reciprocals (within an ulp or two of the general
+    // path; a division costs as much as the rest of a voxel); the ends take the general path
+    // below.
+    let interior = if active.iter().all(|&a| a) && nx >= 3 {
+        1..nx - 1
+    } else {
+        0..0
+    };
+    if !interior.is_empty() {
+        let spans = [2.0 * spacing[0], span_y, span_z];
+        let inv_spans = spans.map(|s| 1.0 / s);
+        let inv_squares = spacing.map(|s| 1.0 / (s * s));
+        let [inv_xy, inv_xz, inv_yz] = [
+            1.0 / (spans[0] * spans[1]),
+            1.0 / (spans[0] * spans[2]),
+            1.0 / (spans[1] * spans[2]),
+        ];
+        let [c, yh, yl, zh, zl] = [at(1, 1), at(2, 1), at(0, 1), at(1, 2), at(1, 0)];
+        let [hh, hl, lh, ll] = [at(2, 2), at(2, 0), at(0, 2), at(0, 0)];
+        for x in interior.clone() {
+            let centre = r[c][x];
+            let ends = [
+                [r[c][x + 1], r[c][x - 1]],
+                [r[yh][x], r[yl][x]],
+                [r[zh][x], r[zl][x]],
+            ];
+            let grad = [
+                (ends[0][0] - ends[0][1]) * inv_spans[0],
+                (ends[1][0] - ends[1][1]) * inv_spans[1],
+                (ends[2][0] - ends[2][1]) * inv_spans[2],
+            ];
+            let g2: f64 = grad.iter().map(|c| c * c).sum();
+            if g2 <= 0.0 {
+                visit(x, value(x), 0.0, None);
+                continue;
+            }
+            let diag = [0, 1, 2].map(|a| (ends[a][0] - 2.0 * centre + ends[a][1]) * inv_squares[a]);
+            let xy = (r[yh][x + 1] - r[yl][x + 1] - r[yh][x - 1] + r[yl][x - 1]) * inv_xy;
+            let xz = (r[zh][x + 1] - r[zl][x + 1] - r[zh][x - 1] + r[zl][x - 1]) * inv_xz;
+            let yz = (r[hh][x] - r[hl][x] - r[lh][x] + r[ll][x]) * inv_yz;
+            let hess = [[diag[0], xy, xz], [xy, diag[1], yz], [xz, yz, diag[2]]];
+            let mut along = 0.0;
+            for a in 0..3 {
+                for b in 0..3 {
+                    along += grad[a] * hess[a][b] * grad[b];
+                }
+            }
+            visit(x, value(x), g2.sqrt(), Some(along / g2));
+        }
+    }
+    for x in (0..nx).filter(|x| !interior.contains(x)) {
         let (xl, xh) = (x.saturating_sub(1), (x + 1).min(nx - 1));
         let spans = [(xh - xl) as f64 * spacing[0], span_y, span_z];
         let centre = r[at(1, 1)][x];
@@ -116,7 +171,7 @@ fn typed_row<T: Voxel>(
         }
         let g2: f64 = grad.iter().map(|c| c * c).sum();
         if g2 <= 0.0 {
-            visit(x, 0.0, None);
+            visit(x, value(x), 0.0, None);
             continue;
         }
         let mut along = 0.0;
@@ -125,7 +180,7 @@ fn typed_row<T: Voxel>(
                 along += grad[a] * hess[a][b] * grad[b];
             }
         }
-        visit(x, g2.sqrt(), Some(along / g2));
+        visit(x, value(x), g2.sqrt(), Some(along / g2));
     }
 }
 
@@ -193,7 +248,8 @@ mod tests {
     }
 
     /// Every voxel of volumes with NaNs, flat axes and non-uniform spacing: the rows give the
-    /// reference's values bit for bit.
+    /// reference's values, bit for bit at the rows' ends and within 1e-12 relative inside
+    /// (where they multiply by reciprocals).
     #[test]
     fn rows_equal_the_voxel_by_voxel_reference() {
         for dims in [[13, 11, 9], [7, 1, 5], [1, 6, 4], [9, 8, 1], [2, 2, 2]] {
@@ -211,10 +267,21 @@ mod tests {
             let mut scratch = Scratch::default();
             for z in 0..dims[2] {
                 for y in 0..dims[1] {
-                    row_derivatives(&volume, y, z, &mut scratch, |x, g, h| {
+                    row_derivatives(&volume, y, z, &mut scratch, |x, v, g, h| {
                         let (rg, rh) = derivatives(&volume, [x, y, z], volume.spacing());
-                        assert_eq!(g.to_bits(), rg.to_bits(), "{dims:?} {x} {y} {z}");
-                        assert_eq!(h.map(f64::to_bits), rh.map(f64::to_bits));
+                        assert_eq!(v.to_bits(), volume.value(x, y, z).to_bits());
+                        let close = |a: f64, b: f64| {
+                            if x == 0 || x + 1 == dims[0] {
+                                a.to_bits() == b.to_bits()
+                            } else {
+                                (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
+                            }
+                        };
+                        assert!(close(g, rg), "{dims:?} {x} {y} {z}: |∇f| {g} {rg}");
+                        assert_eq!(h.is_some(), rh.is_some(), "{dims:?} {x} {y} {z}");
+                        if let (Some(h), Some(rh)) = (h, rh) {
+                            assert!(close(h, rh), "{dims:?} {x} {y} {z}: f″ {h} {rh}");
+                        }
                     });
                 }
             }

@@ -263,7 +263,7 @@ pub fn histograms(
                     }
                 }
                 let Counts { sums, scratch, .. } = &mut c;
-                row_derivatives(&w.volume, y, local, scratch, |x, g, h| {
+                row_derivatives(&w.volume, y, local, scratch, |x, _, g, h| {
                     let v = row[x];
                     if v.is_finite() {
                         let g_bin = ((g * g_scale) as usize).min(CELL_GRADIENT_BINS - 1);
