@@ -130,6 +130,7 @@ pub fn boundary_stats(
     let gradient_max = crate::gradient::max_gradient_magnitude(volume, progress)?;
     progress.set_total(nz as u64);
     let g_scale = cell_scale(gradient_max);
+    let value_bins = ValueBins::new(volume, &edges);
     let sums = (0..nz)
         .into_par_iter()
         .try_fold(
@@ -142,7 +143,7 @@ pub fn boundary_stats(
                             return;
                         }
                         // Finite values lie within the edges of the finite range.
-                        let bin = edges.bin_fast(v);
+                        let bin = value_bins.bin(v);
                         let g_bin = ((g * g_scale) as usize).min(CELL_GRADIENT_BINS - 1);
                         sums.add(bin, g_bin, g, h);
                     });
@@ -154,6 +155,45 @@ pub fn boundary_stats(
         .map(|r| r.map(|(sums, _)| sums))
         .try_reduce(|| Sums::new(bins), |a, b| Ok(a.merged(&b)))?;
     Ok(sums.finish(edges.range(), gradient_max))
+}
+
+/// A finite value's bin: looked up per integer value for 8- and 16-bit voxels (the same
+/// [`UniformBins::bin_fast`], computed once per value instead of once per voxel: its edge
+/// checks were a fifth of the statistics' time), computed for f32.
+struct ValueBins<'a> {
+    edges: &'a UniformBins,
+    /// The lowest finite value, and the bin of each integer from it.
+    table: Option<(f64, Vec<u16>)>,
+}
+
+impl<'a> ValueBins<'a> {
+    fn new(volume: &Volume, edges: &'a UniformBins) -> Self {
+        use crate::voxel::VoxelType;
+        let [lo, hi] = volume.range();
+        let integer = matches!(
+            volume.voxel_type(),
+            VoxelType::U8 | VoxelType::U16 | VoxelType::I16
+        );
+        let table = (integer && lo.is_finite() && hi >= lo && hi - lo < 65_536.0)
+            .then(|| {
+                let n = (hi - lo) as usize + 1;
+                let bins = (0..n)
+                    .map(|k| u16::try_from(edges.bin_fast(lo + k as f64)).ok())
+                    .collect::<Option<Vec<u16>>>()?;
+                Some((lo, bins))
+            })
+            .flatten();
+        Self { edges, table }
+    }
+
+    fn bin(&self, v: f64) -> usize {
+        if let Some((lo, bins)) = &self.table
+            && let Some(&bin) = bins.get((v - lo) as usize)
+        {
+            return usize::from(bin);
+        }
+        self.edges.bin_fast(v)
+    }
 }
 
 /// Cells per unit of |∇|: `g · cell_scale(gradient_max)` truncated is a voxel's |∇| cell.

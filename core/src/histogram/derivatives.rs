@@ -15,6 +15,9 @@ use crate::{Volume, with_voxels};
 #[derive(Default)]
 pub(crate) struct Scratch {
     rows: [Vec<f64>; 9],
+    /// |∇f| and f″ (NaN where the gradient is 0) of the row's interior voxels.
+    g: Vec<f64>,
+    h: Vec<f64>,
 }
 
 /// Row indices into [`Scratch::rows`]: y offset (−1, 0, +1) × z offset (−1, 0, +1).
@@ -66,9 +69,9 @@ fn typed_row<T: Voxel>(
     let span_y = (ys[2] - ys[0]) as f64 * spacing[1];
     let span_z = (zs[2] - zs[0]) as f64 * spacing[2];
     // The voxels inside the row (both x neighbours), every axis with two voxels or more: the
-    // same formulas written out (no per-axis branch), with the divisions by the row's constant
-    // spans made multiplications by their reciprocals (within an ulp or two of the general
-    // path; a division costs as much as the rest of a voxel); the ends take the general path
+    // same formulas written out for the whole row (no per-axis branch, the divisions by the
+    // row's constant spans made multiplications by their reciprocals, the sums regrouped:
+    // within a few ulps of the general path), then visited; the ends take the general path
     // below.
     let interior = if active.iter().all(|&a| a) && nx >= 3 {
         1..nx - 1
@@ -84,37 +87,20 @@ fn typed_row<T: Voxel>(
             1.0 / (spans[0] * spans[2]),
             1.0 / (spans[1] * spans[2]),
         ];
-        let [c, yh, yl, zh, zl] = [at(1, 1), at(2, 1), at(0, 1), at(1, 2), at(1, 0)];
-        let [hh, hl, lh, ll] = [at(2, 2), at(2, 0), at(0, 2), at(0, 0)];
-        for x in interior.clone() {
-            let centre = r[c][x];
-            let ends = [
-                [r[c][x + 1], r[c][x - 1]],
-                [r[yh][x], r[yl][x]],
-                [r[zh][x], r[zl][x]],
-            ];
-            let grad = [
-                (ends[0][0] - ends[0][1]) * inv_spans[0],
-                (ends[1][0] - ends[1][1]) * inv_spans[1],
-                (ends[2][0] - ends[2][1]) * inv_spans[2],
-            ];
-            let g2: f64 = grad.iter().map(|c| c * c).sum();
-            if g2 <= 0.0 {
-                visit(x, value(x), 0.0, None);
-                continue;
-            }
-            let diag = [0, 1, 2].map(|a| (ends[a][0] - 2.0 * centre + ends[a][1]) * inv_squares[a]);
-            let xy = (r[yh][x + 1] - r[yl][x + 1] - r[yh][x - 1] + r[yl][x - 1]) * inv_xy;
-            let xz = (r[zh][x + 1] - r[zl][x + 1] - r[zh][x - 1] + r[zl][x - 1]) * inv_xz;
-            let yz = (r[hh][x] - r[hl][x] - r[lh][x] + r[ll][x]) * inv_yz;
-            let hess = [[diag[0], xy, xz], [xy, diag[1], yz], [xz, yz, diag[2]]];
-            let mut along = 0.0;
-            for a in 0..3 {
-                for b in 0..3 {
-                    along += grad[a] * hess[a][b] * grad[b];
-                }
-            }
-            visit(x, value(x), g2.sqrt(), Some(along / g2));
+        let (g_out, h_out) = (&mut scratch.g, &mut scratch.h);
+        g_out.clear();
+        h_out.clear();
+        g_out.resize(nx - 2, 0.0);
+        h_out.resize(nx - 2, 0.0);
+        let constants = Constants {
+            spans: inv_spans,
+            squares: inv_squares,
+            mixed: [inv_xy, inv_xz, inv_yz],
+        };
+        interior_row(r, &constants, g_out, h_out);
+        for (i, (&g, &h)) in scratch.g.iter().zip(&scratch.h).enumerate() {
+            let x = i + 1;
+            visit(x, value(x), g, (!h.is_nan()).then_some(h));
         }
     }
     for x in (0..nx).filter(|x| !interior.contains(x)) {
@@ -181,6 +167,81 @@ fn typed_row<T: Voxel>(
             }
         }
         visit(x, value(x), g2.sqrt(), Some(along / g2));
+    }
+}
+
+/// The reciprocals an interior row multiplies by.
+struct Constants {
+    /// 1 / span per axis (twice the spacing along x).
+    spans: [f64; 3],
+    /// 1 / spacing² per axis.
+    squares: [f64; 3],
+    /// 1 / (span_a · span_b) for xy, xz, yz.
+    mixed: [f64; 3],
+}
+
+/// |∇f| and f″ (NaN where the gradient is 0) of the interior voxels 1..nx−1 of the row whose
+/// nine neighbour rows are `r`, into `g_out` and `h_out` (nx − 2 each). Every input is a slice
+/// of the interior's length shifted by its x offset, so the loop indexes without bounds
+/// checks and vectorizes; compiled for AVX2 and AVX-512 too, chosen at run time (no fused
+/// multiply-adds: Rust does not contract, so every target gives the same bits).
+#[multiversion::multiversion(targets(
+    "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
+    "x86_64+avx2+fma",
+))]
+fn interior_row(r: &[Vec<f64>; 9], k: &Constants, g_out: &mut [f64], h_out: &mut [f64]) {
+    let n = g_out.len().min(h_out.len());
+    let shifted = |row: usize, dx: usize| &r[row][dx..dx + n];
+    let (c_lo, c, c_hi) = (
+        shifted(at(1, 1), 0),
+        shifted(at(1, 1), 1),
+        shifted(at(1, 1), 2),
+    );
+    let (yh, yl, zh, zl) = (
+        shifted(at(2, 1), 1),
+        shifted(at(0, 1), 1),
+        shifted(at(1, 2), 1),
+        shifted(at(1, 0), 1),
+    );
+    let (yh_hi, yl_hi, yh_lo, yl_lo) = (
+        shifted(at(2, 1), 2),
+        shifted(at(0, 1), 2),
+        shifted(at(2, 1), 0),
+        shifted(at(0, 1), 0),
+    );
+    let (zh_hi, zl_hi, zh_lo, zl_lo) = (
+        shifted(at(1, 2), 2),
+        shifted(at(1, 0), 2),
+        shifted(at(1, 2), 0),
+        shifted(at(1, 0), 0),
+    );
+    let (hh, hl, lh, ll) = (
+        shifted(at(2, 2), 1),
+        shifted(at(2, 0), 1),
+        shifted(at(0, 2), 1),
+        shifted(at(0, 0), 1),
+    );
+    let (g_out, h_out) = (&mut g_out[..n], &mut h_out[..n]);
+    let [sx, sy, sz] = k.spans;
+    let [qx, qy, qz] = k.squares;
+    let [mxy, mxz, myz] = k.mixed;
+    for i in 0..n {
+        let centre = c[i];
+        let gx = (c_hi[i] - c_lo[i]) * sx;
+        let gy = (yh[i] - yl[i]) * sy;
+        let gz = (zh[i] - zl[i]) * sz;
+        let g2 = gx * gx + gy * gy + gz * gz;
+        let dxx = (c_hi[i] - 2.0 * centre + c_lo[i]) * qx;
+        let dyy = (yh[i] - 2.0 * centre + yl[i]) * qy;
+        let dzz = (zh[i] - 2.0 * centre + zl[i]) * qz;
+        let dxy = (yh_hi[i] - yl_hi[i] - yh_lo[i] + yl_lo[i]) * mxy;
+        let dxz = (zh_hi[i] - zl_hi[i] - zh_lo[i] + zl_lo[i]) * mxz;
+        let dyz = (hh[i] - hl[i] - lh[i] + ll[i]) * myz;
+        let along = gx * (dxx * gx + dxy * gy + dxz * gz)
+            + gy * (dxy * gx + dyy * gy + dyz * gz)
+            + gz * (dxz * gx + dyz * gy + dzz * gz);
+        g_out[i] = g2.sqrt();
+        h_out[i] = if g2 > 0.0 { along / g2 } else { f64::NAN };
     }
 }
 

@@ -296,3 +296,50 @@ fn phantom_peaks_lie_within_two_bins_of_its_boundaries_and_never_in_a_material()
         assert!(a < 0.1, "opacity {a} inside the material at {m}");
     }
 }
+
+/// The statistics' voxels per value bin are the 1D histogram's (its own counting code), for
+/// every voxel type: 8- and 16-bit values are binned through a table of the bins of each
+/// integer, f32 values one by one.
+#[test]
+fn voxels_per_bin_equal_the_1d_histograms_for_every_voxel_type() {
+    let dims = [23, 17, 11];
+    let n = dims.iter().product::<usize>();
+    let wave = |i: usize| ((i * 7919) % 1013) as f64 + 40.0 * ((i % 97) as f64 * 0.3).sin();
+    let volumes = [
+        VoxelData::U8((0..n).map(|i| (wave(i) as u32 % 251) as u8).collect()),
+        VoxelData::U16((0..n).map(|i| (wave(i) * 37.0) as u16).collect()),
+        VoxelData::I16((0..n).map(|i| (wave(i) * 13.0 - 7000.0) as i16).collect()),
+        VoxelData::F32(
+            (0..n)
+                .map(|i| {
+                    if i % 41 == 3 {
+                        f32::NAN
+                    } else {
+                        wave(i) as f32 * 0.01
+                    }
+                })
+                .collect(),
+        ),
+    ];
+    for data in volumes {
+        let volume = Volume::new("t", dims, [1.0, 0.8, 1.7], data).unwrap();
+        for bins in [7, 64, 256] {
+            let stats = boundary_stats(&volume, bins, &Progress::new()).unwrap();
+            let h1 = voltf_core::histogram::histogram_1d(&volume, bins, &Progress::new()).unwrap();
+            assert_eq!(
+                stats.counts,
+                h1.counts,
+                "{:?}, {bins} bins",
+                volume.voxel_type()
+            );
+            let per_bin: Vec<u64> = (0..bins)
+                .map(|v| {
+                    (0..stats.cells.gradient_bins)
+                        .map(|g| stats.cells.counts[v + bins * g])
+                        .sum()
+                })
+                .collect();
+            assert_eq!(per_bin, h1.counts, "cells, {:?}", volume.voxel_type());
+        }
+    }
+}
