@@ -18,7 +18,7 @@
 
 use rayon::prelude::*;
 
-use super::derivatives::{Scratch, row_derivatives};
+use super::derivatives::{Scratch, plane_derivatives};
 use super::edges::UniformBins;
 use crate::{Cancelled, Progress, Volume};
 
@@ -125,7 +125,7 @@ pub fn boundary_stats(
     progress: &Progress,
 ) -> Result<BoundaryStats, Cancelled> {
     let edges = UniformBins::new(volume.range(), bins);
-    let [_, ny, nz] = volume.dims();
+    let nz = volume.dims()[2];
     // The |∇| axis of the cells (the central differences of `gradient`, the same rule).
     let gradient_max = crate::gradient::max_gradient_magnitude(volume, progress)?;
     progress.set_total(nz as u64);
@@ -137,17 +137,15 @@ pub fn boundary_stats(
             || (Sums::new(bins), Scratch::default()),
             |(mut sums, mut scratch), z| {
                 progress.check()?;
-                for y in 0..ny {
-                    row_derivatives(volume, y, z, &mut scratch, |_, v, g, h| {
-                        if !v.is_finite() {
-                            return;
-                        }
-                        // Finite values lie within the edges of the finite range.
-                        let bin = value_bins.bin(v);
-                        let g_bin = ((g * g_scale) as usize).min(CELL_GRADIENT_BINS - 1);
-                        sums.add(bin, g_bin, g, h);
-                    });
-                }
+                plane_derivatives(volume, z, &mut scratch, |_, _, v, g, h| {
+                    if !v.is_finite() {
+                        return;
+                    }
+                    // Finite values lie within the edges of the finite range.
+                    let bin = value_bins.bin(v);
+                    let g_bin = ((g * g_scale) as usize).min(CELL_GRADIENT_BINS - 1);
+                    sums.add(bin, g_bin, g, h);
+                });
                 progress.advance(1);
                 Ok((sums, scratch))
             },

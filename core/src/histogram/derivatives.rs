@@ -15,12 +15,15 @@ use crate::{Volume, with_voxels};
 #[derive(Default)]
 pub(crate) struct Scratch {
     rows: [Vec<f64>; 9],
+    /// Which (y, z) row each of `rows` holds, while a plane is visited
+    /// ([`plane_derivatives`]); `None` otherwise.
+    held: [Option<[usize; 2]>; 9],
     /// |∇f| and f″ (NaN where the gradient is 0) of the row's interior voxels.
     g: Vec<f64>,
     h: Vec<f64>,
 }
 
-/// Row indices into [`Scratch::rows`]: y offset (−1, 0, +1) × z offset (−1, 0, +1).
+/// Row indices into the nine neighbour rows: y offset (−1, 0, +1) × z offset (−1, 0, +1).
 const fn at(dy: usize, dz: usize) -> usize {
     dy * 3 + dz
 }
@@ -35,9 +38,30 @@ pub(crate) fn row_derivatives(
     scratch: &mut Scratch,
     visit: impl FnMut(usize, f64, f64, Option<f64>),
 ) {
+    scratch.held = [None; 9];
     with_voxels!(volume.data(), voxels => {
         typed_row(voxels, volume.dims(), volume.spacing(), [y, z], scratch, visit);
     });
+}
+
+/// [`row_derivatives`] for every row of plane z, y ascending (`visit` gets y too): each row
+/// converts only the neighbour rows the one before did not (three of nine).
+pub(crate) fn plane_derivatives(
+    volume: &Volume,
+    z: usize,
+    scratch: &mut Scratch,
+    mut visit: impl FnMut(usize, usize, f64, f64, Option<f64>),
+) {
+    scratch.held = [None; 9];
+    let ny = volume.dims()[1];
+    with_voxels!(volume.data(), voxels => {
+        for y in 0..ny {
+            typed_row(voxels, volume.dims(), volume.spacing(), [y, z], scratch, |x, f, g, h| {
+                visit(x, y, f, g, h);
+            });
+        }
+    });
+    scratch.held = [None; 9];
 }
 
 fn typed_row<T: Voxel>(
@@ -53,18 +77,34 @@ fn typed_row<T: Voxel>(
     let value = |x: usize| voxels[own + x].to_f64();
     let ys = [y.saturating_sub(1), y, (y + 1).min(ny - 1)];
     let zs = [z.saturating_sub(1), z, (z + 1).min(nz - 1)];
-    for (dy, &yy) in ys.iter().enumerate() {
-        for (dz, &zz) in zs.iter().enumerate() {
-            let start = nx * (yy + ny * zz);
-            let out = &mut scratch.rows[at(dy, dz)];
-            out.clear();
-            out.extend(voxels[start..start + nx].iter().map(|&v| {
-                let v = v.to_f64();
-                if v.is_finite() { v } else { 0.0 }
-            }));
+    // Which slot holds each neighbour: one already converted for an earlier row of the plane,
+    // else a slot no neighbour of this row needs.
+    let wanted: [[usize; 2]; 9] = std::array::from_fn(|k| [ys[k / 3], zs[k % 3]]);
+    let mut slot_of = [usize::MAX; 9];
+    for (k, key) in wanted.iter().enumerate() {
+        if let Some(slot) = scratch.held.iter().position(|h| *h == Some(*key)) {
+            slot_of[k] = slot;
         }
     }
-    let r = &scratch.rows;
+    for k in 0..9 {
+        if slot_of[k] != usize::MAX {
+            continue;
+        }
+        let free = (0..9).find(|slot| !slot_of.contains(slot)).unwrap_or(k);
+        let [yy, zz] = wanted[k];
+        let start = nx * (yy + ny * zz);
+        let out = &mut scratch.rows[free];
+        out.clear();
+        out.extend(voxels[start..start + nx].iter().map(|&v| {
+            let v = v.to_f64();
+            if v.is_finite() { v } else { 0.0 }
+        }));
+        scratch.held[free] = Some(wanted[k]);
+        slot_of[k] = free;
+    }
+    // The same key twice (a clamped border) shares one slot.
+    let rows: [&[f64]; 9] = std::array::from_fn(|k| scratch.rows[slot_of[k]].as_slice());
+    let r = &rows;
     let active = dims.map(|d| d >= 2);
     let span_y = (ys[2] - ys[0]) as f64 * spacing[1];
     let span_z = (zs[2] - zs[0]) as f64 * spacing[2];
@@ -87,7 +127,10 @@ fn typed_row<T: Voxel>(
             1.0 / (spans[0] * spans[2]),
             1.0 / (spans[1] * spans[2]),
         ];
-        let (g_out, h_out) = (&mut scratch.g, &mut scratch.h);
+        let (mut g_out, mut h_out) = (
+            std::mem::take(&mut scratch.g),
+            std::mem::take(&mut scratch.h),
+        );
         g_out.clear();
         h_out.clear();
         g_out.resize(nx - 2, 0.0);
@@ -97,11 +140,13 @@ fn typed_row<T: Voxel>(
             squares: inv_squares,
             mixed: [inv_xy, inv_xz, inv_yz],
         };
-        interior_row(r, &constants, g_out, h_out);
-        for (i, (&g, &h)) in scratch.g.iter().zip(&scratch.h).enumerate() {
+        interior_row(r, &constants, &mut g_out, &mut h_out);
+        for (i, (&g, &h)) in g_out.iter().zip(&h_out).enumerate() {
             let x = i + 1;
             visit(x, value(x), g, (!h.is_nan()).then_some(h));
         }
+        scratch.g = g_out;
+        scratch.h = h_out;
     }
     for x in (0..nx).filter(|x| !interior.contains(x)) {
         let (xl, xh) = (x.saturating_sub(1), (x + 1).min(nx - 1));
@@ -189,7 +234,7 @@ struct Constants {
     "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
 ))]
-fn interior_row(r: &[Vec<f64>; 9], k: &Constants, g_out: &mut [f64], h_out: &mut [f64]) {
+fn interior_row(r: &[&[f64]; 9], k: &Constants, g_out: &mut [f64], h_out: &mut [f64]) {
     let n = g_out.len().min(h_out.len());
     let shifted = |row: usize, dx: usize| &r[row][dx..dx + n];
     let (c_lo, c, c_hi) = (
@@ -327,6 +372,18 @@ mod tests {
             let volume = Volume::new("t", dims, [0.7, 1.0, 2.5], VoxelData::F32(data)).unwrap();
             let mut scratch = Scratch::default();
             for z in 0..dims[2] {
+                // A plane at a time (rows reused) gives what a row at a time gives.
+                let mut by_row = Vec::new();
+                for y in 0..dims[1] {
+                    row_derivatives(&volume, y, z, &mut scratch, |x, v, g, h| {
+                        by_row.push((x, y, v.to_bits(), g.to_bits(), h.map(f64::to_bits)));
+                    });
+                }
+                let mut by_plane = Vec::new();
+                plane_derivatives(&volume, z, &mut scratch, |x, y, v, g, h| {
+                    by_plane.push((x, y, v.to_bits(), g.to_bits(), h.map(f64::to_bits)));
+                });
+                assert_eq!(by_plane, by_row, "{dims:?} plane {z}");
                 for y in 0..dims[1] {
                     row_derivatives(&volume, y, z, &mut scratch, |x, v, g, h| {
                         let (rg, rh) = derivatives(&volume, [x, y, z], volume.spacing());
