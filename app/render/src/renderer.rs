@@ -579,6 +579,12 @@ impl Renderer {
             light_budget,
             lighting_only,
         } = *options;
+        let lit = !params.technique.is_intensity_projection()
+            && (params.shadows.is_some() || params.occlusion.is_some());
+        if lighting_only && !lit {
+            // Nothing to build: none of the frame's set-up either.
+            return Ok(Recorded::Pass { light: None });
+        }
         let (mut uniforms, mut info) = self.uniforms(params)?;
         info.bricks = self.update_bricks(params, wait_for_bricks)?;
         if let Some(query) = query {
@@ -603,8 +609,6 @@ impl Renderer {
         };
         let gradient_texture = uses_gradient_texture(self.gpu.gradients.is_some(), params.filter);
         let classification = Classification::of(params.technique);
-        let lit = !params.technique.is_intensity_projection()
-            && (params.shadows.is_some() || params.occlusion.is_some());
         let variant = Variant {
             classification,
             shading: params.shading,

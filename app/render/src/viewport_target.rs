@@ -261,10 +261,7 @@ impl ViewportTarget {
             let started = self
                 .refining
                 .filter(|(k, _)| *k == key || keep_started && k.0.size == params.size);
-            let band = budget
-                .map(|b| b.rows)
-                .filter(|&rows| rows < height || started.is_some_and(|(k, _)| k != key));
-            let (drawn_rows, refining, drawn_key) = if let Some(rows) = band {
+            let (drawn_rows, refining, drawn_key) = if let Some(rows) = budget.map(|b| b.rows) {
                 let ((draw_params, used), first) = started.unwrap_or((key, 0));
                 let draw_height = draw_params.size[1];
                 let end = first.saturating_add(rows.max(1)).min(draw_height);
@@ -285,15 +282,6 @@ impl ViewportTarget {
                     let done = f64::from(end) / f64::from(draw_height);
                     (end - first, Some(done), (draw_params, used))
                 }
-            } else if draw_with_built_lighting {
-                let finished =
-                    self.renderer
-                        .encode_rows(&mut encoder, &params, [0, height], true)?;
-                if let Some(view) = finished {
-                    self.binding.bind_frame(device, blit, view);
-                }
-                self.refining = None;
-                (height, None, key)
             } else {
                 let view = self.renderer.encode(&mut encoder, &params)?;
                 self.binding.bind_frame(device, blit, view);

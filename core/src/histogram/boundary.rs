@@ -172,15 +172,15 @@ impl<'a> ValueBins<'a> {
             volume.voxel_type(),
             VoxelType::U8 | VoxelType::U16 | VoxelType::I16
         );
-        let table = (integer && lo.is_finite() && hi >= lo && hi - lo < 65_536.0)
-            .then(|| {
-                let n = (hi - lo) as usize + 1;
-                let bins = (0..n)
-                    .map(|k| u16::try_from(edges.bin_fast(lo + k as f64)).ok())
-                    .collect::<Option<Vec<u16>>>()?;
-                Some((lo, bins))
-            })
-            .flatten();
+        let table = if integer && lo.is_finite() && hi >= lo && hi - lo < 65_536.0 {
+            let n = (hi - lo) as usize + 1;
+            (0..n)
+                .map(|k| u16::try_from(edges.bin_fast(lo + k as f64)).ok())
+                .collect::<Option<Vec<u16>>>()
+                .map(|bins| (lo, bins))
+        } else {
+            None
+        };
         Self { edges, table }
     }
 

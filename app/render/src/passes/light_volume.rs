@@ -180,6 +180,41 @@ impl<K: Copy + PartialEq> Grid<K> {
         Ok(0)
     }
 
+    /// Brings the grid towards `key` within `budget`: the passes (of `total`) to record now.
+    /// `stale`: the complete grid does not serve the request, so a build of `key` starts or
+    /// goes on, adding to the budget's progress while it stays unfinished. A budget of no
+    /// passes leaves builds as they are; a request the complete grid serves drops one under
+    /// way.
+    fn plan(
+        &mut self,
+        device: &wgpu::Device,
+        (label, key, dims): (&str, K, [u32; 3]),
+        stale: bool,
+        total: u32,
+        budget: &mut PassBudget,
+    ) -> Result<std::ops::Range<u32>, RenderError> {
+        if !stale {
+            if budget.left > 0 {
+                self.abandon();
+            }
+            return Ok(0..0);
+        }
+        if budget.left == 0 {
+            budget.progress[0] += self.progress(key);
+            budget.progress[1] += total;
+            return Ok(0..0);
+        }
+        let first = self.start(device, label, key, dims, budget.in_place)?;
+        let end = first.saturating_add(budget.left).min(total);
+        budget.left -= end - first;
+        self.advance(end, total);
+        if end < total {
+            budget.progress[0] += end;
+            budget.progress[1] += total;
+        }
+        Ok(first..end)
+    }
+
     /// Notes the passes recorded up to `next` of `total`; the last one makes the build the
     /// complete grid.
     fn advance(&mut self, next: u32, total: u32) {
@@ -220,6 +255,17 @@ impl<K: Copy + PartialEq> Grid<K> {
             .map(|(b, _)| &b.buffer)
             .or(self.done.as_ref().map(|b| &b.buffer))
     }
+}
+
+/// What one [`Lighting::prepare`] may still record, and the progress of the builds it leaves
+/// unfinished.
+struct PassBudget {
+    /// Passes left to record.
+    left: u32,
+    /// Build over the complete grid (no budget: every build finishes within the call).
+    in_place: bool,
+    /// Passes recorded and passes in all of the builds under way.
+    progress: [u32; 2],
 }
 
 /// The shadow grid's inputs besides the classification.
@@ -415,14 +461,15 @@ impl Lighting {
             .max(1);
         let ao_dims = request.texture_dims.map(|d| d.div_ceil(ao_factor));
         let extent = glam::DVec3::from_array(request.extent_world);
-        let in_place = request.max_passes.is_none();
-        let mut allowance = request.max_passes.unwrap_or(u32::MAX);
+        let mut budget = PassBudget {
+            left: request.max_passes.unwrap_or(u32::MAX),
+            in_place: request.max_passes.is_none(),
+            progress: [0; 2],
+        };
         let mut outcome = LightOutcome {
             ready: true,
             ..LightOutcome::default()
         };
-        // (passes done, passes in all) of the builds under way, for the progress.
-        let mut progress = [0u32; 2];
         let mut passes: Vec<(LightPassUniforms, bool)> = Vec::new();
         let mut base = LightPassUniforms {
             light_dims,
@@ -473,27 +520,16 @@ impl Lighting {
                 Some(b) if request.may_lag => b.key.class != key.class || b.dims != light_dims,
                 Some(b) => b.key != key,
             };
-            if stale && allowance == 0 {
-                progress[0] += self.shadow.progress(key);
-                progress[1] += light_dims[axis];
-            } else if stale {
-                let total = light_dims[axis];
-                let first = self
-                    .shadow
-                    .start(device, "light volume", key, light_dims, in_place)?;
-                let end = first.saturating_add(allowance).min(total);
-                allowance -= end - first;
-                for slice in first..end {
-                    passes.push((LightPassUniforms { slice, ..base }, true));
-                }
-                writes_shadow = end > first;
-                self.shadow.advance(end, total);
-                if end < total {
-                    progress[0] += end;
-                    progress[1] += total;
-                }
-            } else if allowance > 0 {
-                self.shadow.abandon();
+            let slices = self.shadow.plan(
+                device,
+                ("light volume", key, light_dims),
+                stale,
+                light_dims[axis],
+                &mut budget,
+            )?;
+            writes_shadow = !slices.is_empty();
+            for slice in slices {
+                passes.push((LightPassUniforms { slice, ..base }, true));
             }
             match &self.shadow.done {
                 Some(b) => {
@@ -522,31 +558,22 @@ impl Lighting {
             // One pass per layer of workgroups (four texels in z).
             let total = ao_dims[2].div_ceil(4);
             let stale = self.occlusion.done.as_ref().is_none_or(|b| b.key != key);
-            if stale && allowance == 0 {
-                progress[0] += self.occlusion.progress(key);
-                progress[1] += total;
-            } else if stale {
-                let first =
-                    self.occlusion
-                        .start(device, "occlusion volume", key, ao_dims, in_place)?;
-                let end = first.saturating_add(allowance).min(total);
-                for layer in first..end {
-                    passes.push((
-                        LightPassUniforms {
-                            slice: 4 * layer,
-                            ..base
-                        },
-                        false,
-                    ));
-                }
-                writes_occlusion = end > first;
-                self.occlusion.advance(end, total);
-                if end < total {
-                    progress[0] += end;
-                    progress[1] += total;
-                }
-            } else if allowance > 0 {
-                self.occlusion.abandon();
+            let layers = self.occlusion.plan(
+                device,
+                ("occlusion volume", key, ao_dims),
+                stale,
+                total,
+                &mut budget,
+            )?;
+            writes_occlusion = !layers.is_empty();
+            for layer in layers {
+                passes.push((
+                    LightPassUniforms {
+                        slice: 4 * layer,
+                        ..base
+                    },
+                    false,
+                ));
             }
             match &self.occlusion.done {
                 Some(b) => outcome.grids.occlusion_dims = b.dims,
@@ -554,8 +581,8 @@ impl Lighting {
             }
         }
         outcome.passes = passes.len() as u32;
-        outcome.pending =
-            (progress[1] > 0).then(|| f64::from(progress[0]) / f64::from(progress[1]));
+        outcome.pending = (budget.progress[1] > 0)
+            .then(|| f64::from(budget.progress[0]) / f64::from(budget.progress[1]));
         if passes.is_empty() {
             return Ok(outcome);
         }
