@@ -37,7 +37,8 @@ enum PresetCommand {
         input: PresetInput,
         /// Output file (written atomically).
         out: PathBuf,
-        /// Output format; default by extension (`.1dt` → tuvok-1dt, else native).
+        /// Output format; default by extension (`.xml` → slicer-xml, `.vp.json`, `.tfi`, `.itf`,
+        /// `.1dt`; else native).
         #[arg(long, value_parser = common::parse_preset_format)]
         to: Option<PresetFormat>,
     },
@@ -94,8 +95,7 @@ pub fn run(args: &PresetArgs) -> anyhow::Result<()> {
             Ok(())
         }
         PresetCommand::Convert { input, out, to } => {
-            // Refuse an unwritable output before reading anything.
-            let format = preset::files::format_for_writing(out, *to)?;
+            let format = preset::files::format_for_writing(out, *to);
             let imported = input.load()?;
             let dropped = preset::files::write_file(out, &imported.preset, format)?;
             for text in &dropped {

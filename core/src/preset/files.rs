@@ -30,12 +30,11 @@ impl PresetFormat {
                 dropped: Vec::new(),
             }),
             Self::Paraview => paraview::write(preset),
+            Self::SlicerXml => slicer_xml::write(preset),
+            Self::SlicerVpJson => slicer_vp_json::write(preset),
+            Self::Voreen => voreen::write(preset),
+            Self::Inviwo => inviwo::write(preset),
             Self::Tuvok1dt => tuvok::write(preset),
-            _ => Err(PresetProblem::Format(format!(
-                "voltf reads {} presets but does not write them; write native (.json), \
-                 paraview (.json) or tuvok-1dt (.1dt)",
-                self.name()
-            ))),
         }
     }
 }
@@ -105,28 +104,13 @@ pub fn load(
     select(presets, name).map_err(|p| PresetError::new(path, p))
 }
 
-/// The format to write `path` in: `format` if given, else by extension (`.1dt` → Tuvok,
-/// anything else → native).
-pub fn format_for_writing(
-    path: &Path,
-    format: Option<PresetFormat>,
-) -> Result<PresetFormat, PresetError> {
-    let format = format.unwrap_or_else(|| match PresetFormat::from_extension(path) {
-        Some(PresetFormat::Tuvok1dt) => PresetFormat::Tuvok1dt,
-        Some(other) => other,
-        None => PresetFormat::Native,
-    });
-    if format.writable() {
-        Ok(format)
-    } else {
-        Err(PresetError::new(
-            path,
-            PresetProblem::Format(format!(
-                "voltf does not write {format} presets; write native (.json), paraview \
-                 (--to paraview) or tuvok-1dt (.1dt)"
-            )),
-        ))
-    }
+/// The format to write `path` in: `format` if given, else by extension (`.xml` → slicer-xml,
+/// `.vp.json`, `.tfi`, `.itf`, `.1dt`), anything else → native. Every format voltf reads it also
+/// writes.
+pub fn format_for_writing(path: &Path, format: Option<PresetFormat>) -> PresetFormat {
+    format
+        .or_else(|| PresetFormat::from_extension(path))
+        .unwrap_or(PresetFormat::Native)
 }
 
 /// Writes `preset` to `path` atomically (temp file in the same folder, fsync, rename), so a crash

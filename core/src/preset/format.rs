@@ -75,11 +75,6 @@ impl PresetFormat {
             _ => None,
         }
     }
-
-    /// Whether voltf can write this format.
-    pub fn writable(self) -> bool {
-        matches!(self, Self::Native | Self::Paraview | Self::Tuvok1dt)
-    }
 }
 
 impl std::fmt::Display for PresetFormat {

@@ -2,6 +2,8 @@
 //! element or key in every error, and the opacity window that Voreen thresholds and Inviwo masks
 //! both need.
 
+use std::fmt::Write as _;
+
 use serde_json::Value;
 
 use super::{Imported, Preset, PresetProblem, RenderSettings};
@@ -170,6 +172,25 @@ pub(super) fn attr_bool(node: roxmltree::Node<'_, '_>, name: &str) -> Result<boo
     }
 }
 
+/// `text` escaped for an XML attribute value in double quotes.
+pub(super) fn xml_escape(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    for c in text.chars() {
+        match c {
+            '&' => out.push_str("&amp;"),
+            '<' => out.push_str("&lt;"),
+            '>' => out.push_str("&gt;"),
+            '"' => out.push_str("&quot;"),
+            '\'' => out.push_str("&apos;"),
+            c if c.is_control() => {
+                let _ = write!(out, "&#{};", u32::from(c));
+            }
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 // ---------------------------------------------------------------------------------------------
 // JSON
 
@@ -296,13 +317,27 @@ pub(super) fn window_opacity(nodes: &mut Vec<OpacityNode>, lo: Option<f64>, hi: 
 // ---------------------------------------------------------------------------------------------
 // Exports
 
-/// The losses every export to a 1D-TF format shares: the 2D TF, iso-surfaces, render settings and the
-/// opacity unit distance.
+/// What a 1D-TF format holds besides the TF itself.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct Holds {
+    /// Shading on/off and its ambient, diffuse, specular and shininess.
+    pub shading: bool,
+    /// The opacity unit distance.
+    pub unit_distance: bool,
+}
+
+/// The losses every export to a 1D-TF format shares: the 2D TF, iso-surfaces, render settings and
+/// the opacity unit distance.
+pub(super) fn push_common_losses(preset: &Preset, dropped: &mut Vec<String>) {
+    push_losses(preset, Holds::default(), dropped);
+}
+
+/// [`push_common_losses`] for a format that holds what `holds` says.
 #[expect(
     clippy::float_cmp,
     reason = "1 is the default a preset holds exactly unless someone changed it"
 )]
-pub(super) fn push_common_losses(preset: &Preset, dropped: &mut Vec<String>) {
+pub(super) fn push_losses(preset: &Preset, holds: Holds, dropped: &mut Vec<String>) {
     if !preset.tf2d.widgets.is_empty() {
         dropped.push(format!(
             "the 2D TF ({} widget(s)) is not exported; the format holds a 1D TF only",
@@ -315,14 +350,27 @@ pub(super) fn push_common_losses(preset: &Preset, dropped: &mut Vec<String>) {
             preset.iso.len()
         ));
     }
-    if preset.render != RenderSettings::default() {
-        dropped.push(
+    let defaults = RenderSettings::default();
+    let mut render = preset.render;
+    if holds.shading {
+        let kept = &mut render.shading;
+        kept.enabled = defaults.shading.enabled;
+        kept.ambient = defaults.shading.ambient;
+        kept.diffuse = defaults.shading.diffuse;
+        kept.specular = defaults.shading.specular;
+        kept.shininess = defaults.shading.shininess;
+    }
+    if render != defaults {
+        let what = if holds.shading {
+            "render settings other than shading (technique, step, shadows, ambient occlusion, \
+             pre-integration, background) are not exported"
+        } else {
             "render settings (technique, step, shading, pre-integration, background) are not \
              exported"
-                .to_owned(),
-        );
+        };
+        dropped.push(what.to_owned());
     }
-    if preset.opacity_unit_distance != 1.0 {
+    if !holds.unit_distance && preset.opacity_unit_distance != 1.0 {
         dropped.push(format!(
             "the opacity unit distance {} is not exported",
             preset.opacity_unit_distance

@@ -1,4 +1,4 @@
-//! Inviwo's transfer functions (`.itf`), import only.
+//! Inviwo's transfer functions (`.itf`): import and export.
 //!
 //! Followed: `TransferFunction::serialize`/`deserialize`/`calcTransferValues` and
 //! `TFPrimitiveSet::serialize` (`src/core/datastructures/transferfunction.cpp`,
@@ -26,7 +26,11 @@
 use super::interchange_util::{
     attr_number, child, children, finish, parse_xml, unit, window_opacity, xml_path,
 };
-use super::{Imported, Positions, Preset, PresetProblem};
+use std::fmt::Write as _;
+
+use super::export_curve::{self, Framed};
+use super::interchange_util::push_common_losses;
+use super::{Exported, Imported, Positions, Preset, PresetProblem};
 use crate::tf::{ColorNode, OpacityNode, Tf1d};
 
 /// Masks beyond this magnitude are Inviwo's "no mask" for absolute TFs (`numeric_limits::max`).
@@ -129,4 +133,37 @@ pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
         ..Preset::default()
     };
     Ok(vec![finish(preset, Vec::new())?])
+}
+
+/// Writes `preset` as an Inviwo `.itf`, saying what the format cannot hold.
+pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
+    let Framed { tf, span, relative } = export_curve::frame(preset);
+    let mut dropped = Vec::new();
+    let line = export_curve::rgba_polyline(&tf, span);
+    dropped.extend(export_curve::rgba_note(&tf, &line, "Inviwo"));
+    if !preset.name.is_empty() {
+        dropped.push("the name is not stored (Inviwo names a TF by its file)".to_owned());
+    }
+    push_common_losses(preset, &mut dropped);
+
+    // What Inviwo's `TransferFunction::clearMask` writes.
+    let (mask_min, mask_max, kind) = if relative {
+        ("0", "1", 0)
+    } else {
+        ("-1.7976931348623157e+308", "1.7976931348623157e+308", 1)
+    };
+    let mut points = String::new();
+    for &(x, [r, g, b, a]) in &line.points {
+        let _ = write!(
+            points,
+            "        <Point>\n            <pos content=\"{x}\" />\n            <rgba x=\"{r}\" \
+             y=\"{g}\" z=\"{b}\" w=\"{a}\" />\n        </Point>\n"
+        );
+    }
+    let text = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n<InviwoWorkspace version=\"3\">\n    \
+         <maskMin content=\"{mask_min}\" />\n    <maskMax content=\"{mask_max}\" />\n    <type \
+         content=\"{kind}\" />\n    <Points>\n{points}    </Points>\n</InviwoWorkspace>\n"
+    );
+    Ok(Exported { text, dropped })
 }

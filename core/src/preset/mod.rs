@@ -3,8 +3,10 @@
 //!
 //! - [`native`]: voltf's own JSON (`"format": "voltf-preset"`), lossless; schema in
 //!   `docs/PRESET_FORMAT.md`.
-//! - Interchange: [`paraview`] (import/export), [`slicer_xml`] and [`slicer_vp_json`] (import),
-//!   [`voreen`] (import), [`inviwo`] (import), [`tuvok`] (`.1dt`, import/export).
+//! - Interchange, each read and written: [`paraview`], [`slicer_xml`] and [`slicer_vp_json`],
+//!   [`voreen`], [`inviwo`], [`tuvok`] (`.1dt`). `export_curve` puts a TF in the terms a format
+//!   holds (one span for every list; linear points where it has no Gaussians, shapes or colour
+//!   spaces).
 //! - [`mod@format`]: format names, detection by extension and content, and reading/writing files
 //!   (atomic saves).
 //! - [`default_preset()`]: the preset a freshly opened volume starts with, from its histogram.
@@ -15,6 +17,7 @@
 mod default_preset;
 mod definition;
 pub mod error;
+mod export_curve;
 pub mod files;
 pub mod format;
 mod interchange_util;

@@ -22,22 +22,26 @@
 //! rescales a preset onto the data range when it applies one, so a colour map spanning [0, 1]
 //! may need "fit to data" in voltf.
 //!
-//! [`write()`] writes one preset as a one-element array with `Name`, `ColorSpace`, `RGBPoints` and
-//! `Points` (omitted when there are no opacity nodes and no Gaussians, as in a colour map), so
-//! that reading it back gives the same preset. Gaussians have no ParaView form: when there are
-//! any, the whole opacity ([`Tf1d::opacity_at`], nodes plus Gaussians) is sampled at 256 linear
-//! points over the span of the opacity nodes and Gaussians.
+//! [`write()`] writes one preset as a one-element array with `Name`, `ColorSpace`, `HSVWrap` (the
+//! integer 1, for voltf's short-way HSV), `RGBPoints` and `Points` (omitted when there are no
+//! opacity nodes and no Gaussians, as in a colour map). So that ParaView shows it as voltf does,
+//! whether "Use preset range" is ticked or not:
+//! - both lists span the same values — the preset's value range (`[0, 1]` for a relative preset
+//!   without one), widened to the nodes — with end points holding the end values, because the
+//!   default Apply rescales each list from its own first-to-last span onto the data range;
+//! - no colour nodes is written as black over that span (an empty `RGBPoints` ParaView refuses);
+//! - Gaussians have no ParaView form: the whole opacity (nodes plus Gaussians) is written as
+//!   linear points, with a step to the value outside at each Gaussian's edge and bisection
+//!   inside until linear interpolation is within 2.5·10⁻⁴, the largest difference being noted.
 
 use serde_json::{Map, Value, json};
 
+use super::export_curve::{self, Framed};
 use super::interchange_util::{
     finish, json_bool, json_numbers, json_object, json_str, push_common_losses, strip_bom, unit,
 };
-use super::{Exported, Imported, Positions, Preset, PresetProblem};
+use super::{Exported, Imported, Preset, PresetProblem};
 use crate::tf::{ColorNode, ColorSpace, OpacityNode, Tf1d};
-
-/// The number of opacity points Gaussians are sampled into on export.
-pub const GAUSSIAN_SAMPLES: usize = 256;
 
 /// Keys that carry nothing voltf renders and are skipped without a note.
 const IGNORED_KEYS: [&str; 5] = [
@@ -287,7 +291,7 @@ fn truthy(key: &str, value: &Value) -> Result<bool, PresetProblem> {
 /// Writes `preset` as a ParaView preset file (an array with one preset), saying what the format
 /// cannot hold.
 pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
-    let tf = &preset.tf1d;
+    let Framed { tf, span, relative } = export_curve::frame(preset);
     let mut dropped = Vec::new();
 
     let color_space = match tf.color_space {
@@ -296,8 +300,10 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
         ColorSpace::Diverging => "Diverging",
         ColorSpace::Hsv | ColorSpace::HsvLinear => "HSV",
     };
-    let rgb_points: Vec<f64> = tf
-        .colors
+    // ParaView's "Choose Preset" rescales RGBPoints and Points separately, each from its own
+    // first-to-last span onto the data range: both lists span `span`, so they stay in register.
+    // No colour nodes is black in voltf; an empty list ParaView refuses.
+    let rgb_points: Vec<f64> = export_curve::extend_colors(&tf.colors, span)
         .iter()
         .flat_map(|c| [c.x, c.rgb[0], c.rgb[1], c.rgb[2]])
         .collect();
@@ -306,32 +312,31 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
     object.insert("Name".to_owned(), json!(preset.name));
     object.insert("ColorSpace".to_owned(), json!(color_space));
     if tf.color_space == ColorSpace::Hsv {
-        // Off (absent) is ParaView's default; the short way must be asked for.
-        object.insert("HSVWrap".to_owned(), json!(true));
+        // ParaView writes and reads the flag as an integer (a JSON boolean loads as 0).
+        object.insert("HSVWrap".to_owned(), json!(1));
     }
     object.insert("RGBPoints".to_owned(), json!(rgb_points));
 
+    // A colour map (no opacity at all) has no Points, as ParaView's own colour maps.
     let opacity_points: Option<Vec<f64>> = if tf.gaussians.is_empty() {
         (!tf.opacity.is_empty()).then(|| {
-            tf.opacity
+            export_curve::extend_opacity(&tf.opacity, span)
                 .iter()
                 .flat_map(|o| [o.x, o.a, o.midpoint, o.sharpness])
                 .collect()
         })
     } else {
-        let [lo, hi] = opacity_span(tf);
-        dropped.push(format!(
-            "{} Gaussian(s) are not kept as such: the total opacity is sampled at \
-             {GAUSSIAN_SAMPLES} points over [{lo}, {hi}]",
-            tf.gaussians.len()
+        let line = export_curve::opacity_polyline(&tf, span, false);
+        dropped.push(export_curve::sampled_note(
+            "the opacity",
+            &format!("{} Gaussian(s) have no ParaView form", tf.gaussians.len()),
+            line.points.len(),
+            line.max_error,
         ));
-        let mut sampler = tf.sampler();
         Some(
-            (0..GAUSSIAN_SAMPLES)
-                .flat_map(|k| {
-                    let x = lo + (hi - lo) * k as f64 / (GAUSSIAN_SAMPLES - 1) as f64;
-                    [x, sampler.opacity_at(x), 0.5, 0.0]
-                })
+            line.points
+                .iter()
+                .flat_map(|&(x, [a])| [x, a, 0.5, 0.0])
                 .collect(),
         )
     };
@@ -339,16 +344,16 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
         object.insert("Points".to_owned(), json!(points));
     }
 
-    if preset.positions == Positions::Relative {
+    if relative {
         dropped.push(
-            "positions are fractions of the value range and are written as they are (ParaView \
-             rescales a preset onto the data range when it applies one)"
+            "positions are fractions of the value range and are written over [0, 1] (ParaView's \
+             default Apply rescales them onto the data range)"
                 .to_owned(),
         );
-    }
-    if let Some([lo, hi]) = preset.value_range {
+    } else if let Some([lo, hi]) = preset.value_range {
         dropped.push(format!(
-            "the value range [{lo}, {hi}] is not exported; ParaView presets have none"
+            "the value range [{lo}, {hi}] is kept only as the span both lists cover; ParaView \
+             presets have no range of their own"
         ));
     }
     push_common_losses(preset, &mut dropped);
@@ -358,18 +363,4 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
         text: text + "\n",
         dropped,
     })
-}
-
-/// The span the opacity nodes and Gaussian supports cover (Gaussians exist when this is called).
-fn opacity_span(tf: &Tf1d) -> [f64; 2] {
-    tf.opacity
-        .iter()
-        .map(|o| [o.x, o.x])
-        .chain(
-            tf.gaussians
-                .iter()
-                .map(|g| [g.position - g.width.max(0.0), g.position + g.width.max(0.0)]),
-        )
-        .reduce(|[a, b], [c, d]| [a.min(c), b.max(d)])
-        .unwrap_or([0.0, 1.0])
 }

@@ -1,4 +1,4 @@
-//! 3D Slicer 5's volume-property JSON (`.vp.json`), import only.
+//! 3D Slicer 5's volume-property JSON (`.vp.json`): import and export.
 //!
 //! Followed: the schema `Modules/Loadable/VolumeRendering/Resources/Schema/
 //! volume-property-schema-v1.0.0.json` and its reader and writer,
@@ -35,14 +35,20 @@
 //! The format carries no name (Slicer names the node after the file), so the preset is named by
 //! a non-standard `"name"` string when one is present, else left empty for the caller to name
 //! after the file.
+//!
+//! [`write()`] writes one property in the layout above (with a `"name"`): colours as RGB points
+//! (HSV, Lab and Diverging sampled into linear points, the largest difference noted), the opacity
+//! with its midpoint/sharpness (Gaussians sampled likewise), both lists over one span (the
+//! `effectiveRange`), shading, `scalarOpacityUnitDistance`, and a gradient opacity of 1.
 
-use serde_json::{Map, Value};
+use serde_json::{Map, Value, json};
 
 use super::interchange_util::{
-    finish, json_array, json_bool, json_number, json_numbers, json_object, json_str, strip_bom,
-    unit,
+    Holds, finish, json_array, json_bool, json_number, json_numbers, json_object, json_str,
+    push_losses, strip_bom, unit,
 };
-use super::{Imported, Preset, PresetProblem};
+use super::slicer_xml::SlicerCurves;
+use super::{Exported, Imported, Preset, PresetProblem};
 use crate::tf::{ColorNode, OpacityNode, Tf1d};
 
 /// Reads every entry of `volumeProperties`, in file order.
@@ -310,4 +316,93 @@ fn read_opacity(key: &str, value: &Value) -> Result<Vec<OpacityNode>, PresetProb
             })
         })
         .collect()
+}
+
+/// The schema Slicer 5 names in every `.vp.json` it writes.
+const SCHEMA: &str = "https://raw.githubusercontent.com/slicer/slicer/main/Modules/Loadable/\
+                      VolumeRendering/Resources/Schema/volume-property-schema-v1.0.0.json#";
+
+/// Writes `preset` as a Slicer `.vp.json` with one volume property, saying what the format
+/// cannot hold.
+pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
+    let curves = SlicerCurves::new(preset, true);
+    let mut dropped = curves.dropped;
+    push_losses(
+        preset,
+        Holds {
+            shading: true,
+            unit_distance: true,
+        },
+        &mut dropped,
+    );
+    // Slicer adds these points to VTK functions that do not allow two at one x (the second
+    // would replace the first): a step is written a hair apart.
+    let mut xs = Unique::default();
+    let colors: Vec<Value> = curves
+        .colors
+        .iter()
+        .map(|c| json!({"x": xs.next(c.x), "color": c.rgb, "midpoint": 0.5, "sharpness": 0.0}))
+        .collect();
+    let mut xs = Unique::default();
+    let opacity: Vec<Value> = curves
+        .opacity
+        .iter()
+        .map(|o| {
+            json!({"x": xs.next(o.x), "y": o.a, "midpoint": o.midpoint, "sharpness": o.sharpness})
+        })
+        .collect();
+    let [lo, hi] = curves.span;
+    let gradient = [
+        json!({"x": 0.0, "y": 1.0, "midpoint": 0.5, "sharpness": 0.0}),
+        json!({"x": 255.0, "y": 1.0, "midpoint": 0.5, "sharpness": 0.0}),
+    ];
+    let shading = &preset.render.shading;
+    let root = json!({
+        "@schema": SCHEMA,
+        "volumeProperties": [{
+            "name": preset.name,
+            "effectiveRange": [lo, hi],
+            "isoSurfaceValues": [],
+            "independentComponents": true,
+            "interpolationType": "linear",
+            "useClippedVoxelIntensity": false,
+            "clippedVoxelIntensity": 0.0,
+            "scatteringAnisotropy": 0.0,
+            "components": [{
+                "componentWeight": 1.0,
+                "shade": shading.enabled,
+                "lighting": {
+                    "diffuse": shading.diffuse,
+                    "ambient": shading.ambient,
+                    "specular": shading.specular,
+                    "specularPower": shading.shininess,
+                },
+                "disableGradientOpacity": false,
+                "scalarOpacityUnitDistance": preset.opacity_unit_distance,
+                "rgbTransferFunction": {"type": "colorTransferFunction", "points": colors},
+                "scalarOpacity": {"type": "piecewiseFunction", "points": opacity},
+                "gradientOpacity": {"type": "piecewiseFunction", "points": gradient},
+            }],
+        }],
+    });
+    let text = serde_json::to_string_pretty(&root)? + "\n";
+    Ok(Exported { text, dropped })
+}
+
+/// Positions made strictly increasing: one equal to (or below) the last is moved 10⁻⁹ of its
+/// magnitude (at least 10⁻⁹) above it.
+#[derive(Default)]
+struct Unique {
+    last: Option<f64>,
+}
+
+impl Unique {
+    fn next(&mut self, x: f64) -> f64 {
+        let x = match self.last {
+            Some(last) if x <= last => last + last.abs().max(1.0) * 1e-9,
+            _ => x,
+        };
+        self.last = Some(x);
+        x
+    }
 }

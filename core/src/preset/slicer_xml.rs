@@ -1,4 +1,4 @@
-//! 3D Slicer's volume-rendering presets file (`presets.xml`), import only.
+//! 3D Slicer's volume-rendering presets file (`presets.xml`): import and export.
 //!
 //! Followed: Slicer's own file, `Modules/Loadable/VolumeRendering/Resources/presets.xml`
 //! (github.com/Slicer/Slicer), and the parser it goes through,
@@ -24,10 +24,22 @@
 //! dropped silently; any other gradient opacity is noted as dropped. Two points at the same x (as
 //! in `uCT-Bone-8bit`) are kept as a step; Slicer nudges the second one up by a few float32 ulps,
 //! which renders the same.
+//!
+//! [`write()`] writes an `<MRML>` root with one `<VolumeProperty>` as Slicer's file has them. The
+//! strings hold (x, a) and (x, r, g, b) points only, interpolated linearly in RGB: Gaussians,
+//! shaped opacity intervals and colours in HSV, Lab or Diverging are written as linear points
+//! ([`super::export_curve`], the largest difference noted). Both lists span the preset's value
+//! range (or the nodes'), which is also the `effectiveRange`. Shading is kept; the gradient
+//! opacity is 1 everywhere; the opacity unit distance has no attribute here (the `.vp.json`
+//! holds it).
 
-use super::interchange_util::{attr_number_opt, finish, parse_number, parse_xml, unit, xml_path};
-use super::{Imported, Preset, PresetProblem};
-use crate::tf::{ColorNode, OpacityNode, Tf1d};
+use super::export_curve::{self, Framed};
+use super::interchange_util::{
+    Holds, attr_number_opt, finish, parse_number, parse_xml, push_losses, unit, xml_escape,
+    xml_path,
+};
+use super::{Exported, Imported, Preset, PresetProblem};
+use crate::tf::{ColorNode, ColorSpace, OpacityNode, Tf1d};
 
 /// Reads every `<VolumeProperty>` in a Slicer `presets.xml`, in file order.
 pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
@@ -148,4 +160,124 @@ fn points(
         .map(|(i, t)| parse_number(&format!("{key} number {}", i + 1), t))
         .collect::<Result<Vec<f64>, _>>()?;
     Ok(numbers.chunks_exact(size).map(<[f64]>::to_vec).collect())
+}
+
+/// Writes `preset` as a Slicer `presets.xml` with one `<VolumeProperty>`, saying what the format
+/// cannot hold.
+pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
+    let curves = SlicerCurves::new(preset, false);
+    let mut dropped = curves.dropped;
+    push_losses(
+        preset,
+        Holds {
+            shading: true,
+            unit_distance: false,
+        },
+        &mut dropped,
+    );
+
+    let list = |values: Vec<f64>| {
+        let mut text = values.len().to_string();
+        for v in values {
+            text.push(' ');
+            text.push_str(&v.to_string());
+        }
+        text
+    };
+    let opacity = list(curves.opacity.iter().flat_map(|o| [o.x, o.a]).collect());
+    let colors = list(
+        curves
+            .colors
+            .iter()
+            .flat_map(|c| [c.x, c.rgb[0], c.rgb[1], c.rgb[2]])
+            .collect(),
+    );
+    let shading = &preset.render.shading;
+    let [lo, hi] = curves.span;
+    let text = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<MRML>\n  <VolumeProperty selected=\"false\" \
+         hideFromEditors=\"false\" name=\"{name}\" gradientOpacity=\"4 0 1 255 1\" userTags=\"\" \
+         specularPower=\"{power}\" scalarOpacity=\"{opacity}\" id=\"vtkMRMLVolumePropertyNode1\" \
+         specular=\"{specular}\" shade=\"{shade}\" ambient=\"{ambient}\" colorTransfer=\"{colors}\" \
+         selectable=\"true\" diffuse=\"{diffuse}\" interpolation=\"1\" effectiveRange=\"{lo} {hi}\"/>\n\
+         </MRML>\n",
+        name = xml_escape(&preset.name),
+        power = shading.shininess,
+        specular = shading.specular,
+        shade = u8::from(shading.enabled),
+        ambient = shading.ambient,
+        diffuse = shading.diffuse,
+    );
+    Ok(Exported { text, dropped })
+}
+
+/// The colour and opacity points both Slicer formats write, over one span, with the notes of
+/// what had to be sampled.
+pub(super) struct SlicerCurves {
+    /// The span both lists cover.
+    pub span: [f64; 2],
+    /// RGB colour points.
+    pub colors: Vec<ColorNode>,
+    /// Opacity points (with shapes only where `shapes` was asked and no Gaussian is present).
+    pub opacity: Vec<OpacityNode>,
+    /// What the export changed.
+    pub dropped: Vec<String>,
+}
+
+impl SlicerCurves {
+    /// The curves of `preset`; `shapes` keeps opacity midpoint/sharpness (the `.vp.json` holds
+    /// them, `presets.xml` does not).
+    pub(super) fn new(preset: &Preset, shapes: bool) -> Self {
+        let Framed { tf, span, relative } = export_curve::frame(preset);
+        let mut dropped = Vec::new();
+        let opacity = if shapes && tf.gaussians.is_empty() {
+            export_curve::extend_opacity(&tf.opacity, span)
+        } else {
+            let line = export_curve::opacity_polyline(&tf, span, shapes);
+            if line.sampled {
+                let why = if tf.gaussians.is_empty() {
+                    "the format has no midpoint/sharpness"
+                } else {
+                    "Slicer has no Gaussians"
+                };
+                dropped.push(export_curve::sampled_note(
+                    "the opacity",
+                    why,
+                    line.points.len(),
+                    line.max_error,
+                ));
+            }
+            line.points
+                .iter()
+                .map(|&(x, [a])| OpacityNode::linear(x, a))
+                .collect()
+        };
+        let line = export_curve::color_polyline(&tf, span);
+        if line.sampled && tf.color_space != ColorSpace::Rgb {
+            dropped.push(export_curve::sampled_note(
+                "the colour",
+                &format!("Slicer interpolates in RGB, not {}", tf.color_space.label()),
+                line.points.len(),
+                line.max_error,
+            ));
+        }
+        let colors = line
+            .points
+            .iter()
+            .map(|&(x, rgb)| ColorNode { x, rgb })
+            .collect();
+        if relative {
+            dropped.push(
+                "positions are fractions of the value range and are written as they are (Slicer \
+                 reads them as data values)"
+                    .to_owned(),
+            );
+        }
+        Self {
+            span,
+            colors,
+            opacity,
+            dropped,
+        }
+    }
 }

@@ -1,4 +1,4 @@
-//! Voreen's intensity transfer functions (`.tfi`), import only.
+//! Voreen's intensity transfer functions (`.tfi`): import and export.
 //!
 //! Followed: Voreen's reader and writer — `TransFuncIntensity::loadTfi`, its old-format converter
 //! `convertOldTfi`, `serialize`/`deserialize` and `getMappingForValue` in
@@ -32,12 +32,23 @@
 //!   opacity is 0;
 //! - a gamma other than 1 (Voreen warps the intensity by `intensity^gamma`) and an alpha mode
 //!   other than "use alpha" are noted as dropped.
+//!
+//! [`write()`] writes layout 1 (Voreen ≥ 4): the domain is the preset's value range (or the
+//! nodes' span; `[0, 1]` for a relative preset), the threshold `[0, 1]`, and one key per colour
+//! or opacity node, Gaussian edge and sampled point, colour and alpha together as Voreen
+//! interpolates them (linear RGBA); a step is a split key. Gaussians, shaped opacity and colour
+//! spaces other than RGB are sampled ([`super::export_curve`], the largest difference noted).
+//! Colours and alpha are bytes, so every value is rounded to the nearest 1/255 (≤ 0.002).
 
 use super::interchange_util::{
     attr_bool, attr_number, attr_number_opt, byte_unit, child, children, finish, parse_xml,
     window_opacity, xml_path,
 };
-use super::{Imported, Positions, Preset, PresetProblem};
+use std::fmt::Write as _;
+
+use super::export_curve::{self, Framed};
+use super::interchange_util::push_common_losses;
+use super::{Exported, Imported, Positions, Preset, PresetProblem};
 use crate::tf::{ColorNode, OpacityNode, Tf1d};
 
 /// One key: position (fraction of the domain) and left/right RGBA in [0, 1].
@@ -300,4 +311,68 @@ fn rgba(node: roxmltree::Node<'_, '_>) -> Result<[f64; 4], PresetProblem> {
         )
     };
     Ok([channel("r")?, channel("g")?, channel("b")?, channel("a")?])
+}
+
+/// Writes `preset` as a Voreen `.tfi`, saying what the format cannot hold.
+#[expect(
+    clippy::float_cmp,
+    reason = "[0, 1] exactly is what the reader takes for Voreen's normalized domain"
+)]
+pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
+    let Framed { tf, span, relative } = export_curve::frame(preset);
+    let mut dropped = Vec::new();
+    let line = export_curve::rgba_polyline(&tf, span);
+    dropped.extend(export_curve::rgba_note(&tf, &line, "Voreen"));
+    dropped.push(
+        "colours and opacities are stored as bytes (0–255): each is rounded to the nearest \
+         1/255"
+            .to_owned(),
+    );
+    if !relative && span[0] == 0.0 && span[1] == 1.0 {
+        dropped.push(
+            "the domain [0, 1] is Voreen's normalized range: voltf reads the file back as \
+             relative positions"
+                .to_owned(),
+        );
+    }
+    if !preset.name.is_empty() {
+        dropped.push("the name is not stored (Voreen names a TF by its file)".to_owned());
+    }
+    push_common_losses(preset, &mut dropped);
+
+    let [lo, hi] = span;
+    let byte = |v: f64| (v.clamp(0.0, 1.0) * 255.0).round();
+    let color = |tag: &str, [r, g, b, a]: [f64; 4]| {
+        format!(
+            "                <{tag} r=\"{}\" g=\"{}\" b=\"{}\" a=\"{}\" />\n",
+            byte(r),
+            byte(g),
+            byte(b),
+            byte(a)
+        )
+    };
+    let mut keys = String::new();
+    for key in export_curve::keys(&line.points) {
+        let intensity = (key.x - lo) / (hi - lo);
+        keys.push_str("            <key type=\"TransFuncMappingKey\">\n");
+        let _ = write!(
+            keys,
+            "                <intensity value=\"{intensity}\" />\n                <split \
+             value=\"{}\" />\n",
+            key.right.is_some()
+        );
+        keys.push_str(&color("colorL", key.left));
+        if let Some(right) = key.right {
+            keys.push_str(&color("colorR", right));
+        }
+        keys.push_str("            </key>\n");
+    }
+    let text = format!(
+        "<?xml version=\"1.0\" ?>\n<VoreenData version=\"1\">\n    <TransFuncIntensity \
+         type=\"TransFuncIntensity\">\n        <alphaMode value=\"1\" />\n        \
+         <gammaValue value=\"1\" />\n        <domain x=\"{lo}\" y=\"{hi}\" />\n        <threshold \
+         x=\"0\" y=\"1\" />\n        <Keys>\n{keys}        </Keys>\n    </TransFuncIntensity>\n\
+         </VoreenData>\n"
+    );
+    Ok(Exported { text, dropped })
 }

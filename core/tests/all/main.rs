@@ -20,6 +20,7 @@ mod paraview_colormaps;
 mod preint;
 mod preint_engine;
 mod preint_tf;
+mod preset_export;
 mod preset_interchange;
 mod preset_native;
 mod remote;

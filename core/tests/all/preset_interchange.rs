@@ -17,7 +17,7 @@ use voltf_core::preset::{
     Imported, Positions, Preset, PresetProblem, inviwo, paraview, slicer_vp_json, slicer_xml,
     tuvok, voreen,
 };
-use voltf_core::tf::{ColorNode, ColorSpace, Gaussian, IsoSurface, OpacityNode, Tf1d};
+use voltf_core::tf::{ColorNode, ColorSpace, Gaussian, OpacityNode, Tf1d};
 
 fn data(name: &str) -> String {
     let path = format!(
@@ -112,7 +112,7 @@ fn paraview_hsv_wrap_is_off_unless_the_file_says_so() {
         let imported = one(paraview::read(&text(wrap)).unwrap());
         assert_eq!(imported.preset.tf1d.color_space, space, "{wrap}");
         assert!(imported.dropped.is_empty(), "{:?}", imported.dropped);
-        // Written back, the space survives (the short way as `HSVWrap: true`).
+        // Written back, the space survives (the short way as `HSVWrap: 1`).
         let exported = paraview::write(&imported.preset).unwrap();
         assert_eq!(exported.text.contains("HSVWrap"), space == ColorSpace::Hsv);
         let again = one(paraview::read(&exported.text).unwrap());
@@ -240,7 +240,16 @@ fn paraview_round_trip_keeps_opacity_shape_and_sorts_points() {
     );
     let exported = paraview::write(&first.preset).unwrap();
     let again = one(paraview::read(&exported.text).unwrap());
-    assert_eq!(again.preset, first.preset);
+    // Both lists span the colours' [0, 1]: the opacity gains a flat end node at 1.
+    assert_eq!(again.preset.tf1d.colors, first.preset.tf1d.colors);
+    assert_eq!(
+        again.preset.tf1d.opacity[..3],
+        first.preset.tf1d.opacity[..]
+    );
+    assert_eq!(
+        again.preset.tf1d.opacity[3..],
+        [OpacityNode::linear(1.0, 0.9)]
+    );
     // What was written is a one-element array with the four keys.
     let value: serde_json::Value = serde_json::from_str(&exported.text).unwrap();
     let object = value.as_array().unwrap()[0].as_object().unwrap();
@@ -354,48 +363,6 @@ fn designed_preset() -> Preset {
         },
         ..Preset::default()
     }
-}
-
-#[test]
-fn paraview_write_samples_gaussians_and_notes_losses() {
-    let mut preset = designed_preset();
-    preset.value_range = Some([-20.0, 120.0]);
-    preset.iso = vec![IsoSurface {
-        value: 40.0,
-        front: [1.0, 0.0, 0.0, 1.0],
-        back: [0.0, 0.0, 1.0, 1.0],
-        enabled: true,
-    }];
-    preset.render.shading.enabled = true;
-    let exported = paraview::write(&preset).unwrap();
-    for word in ["Gaussian", "value range", "iso-surface", "render settings"] {
-        assert!(
-            exported.dropped.iter().any(|d| d.contains(word)),
-            "no note about {word}: {:?}",
-            exported.dropped
-        );
-    }
-    let again = one(paraview::read(&exported.text).unwrap());
-    let tf = &again.preset.tf1d;
-    assert_eq!(tf.opacity.len(), paraview::GAUSSIAN_SAMPLES);
-    assert!(tf.gaussians.is_empty());
-    assert_eq!(tf.opacity[0].x, 0.0);
-    assert_eq!(tf.opacity[255].x, 100.0);
-    // Each sample holds the total opacity (nodes plus Gaussian) there. To the last bit only with
-    // serde_json's `float_roundtrip` feature: its default parser may read the shortest decimal
-    // it wrote (of x and of a) an ulp off.
-    for node in &tf.opacity {
-        let want = preset.tf1d.opacity_at(node.x);
-        assert!(close(node.a, want, 1e-12), "{node:?} vs {want}");
-    }
-    assert_eq!(tf.colors, preset.tf1d.colors);
-
-    let mut relative = designed_preset();
-    relative.tf1d.gaussians.clear();
-    relative.positions = Positions::Relative;
-    let exported = paraview::write(&relative).unwrap();
-    assert_eq!(exported.dropped.len(), 1, "{:?}", exported.dropped);
-    assert!(exported.dropped[0].contains("fractions of the value range"));
 }
 
 // =============================================================================================

@@ -105,6 +105,41 @@ fn convert_paraview_to_native_and_back() {
     assert_eq!(back.name, "jet");
 }
 
+#[test]
+fn convert_writes_each_format_its_extension_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let source = dir.path().join("ramp.json");
+    std::fs::write(&source, RAMP).unwrap();
+    for (file, format) in [
+        ("ramp.xml", PresetFormat::SlicerXml),
+        ("ramp.vp.json", PresetFormat::SlicerVpJson),
+        ("ramp.tfi", PresetFormat::Voreen),
+        ("ramp.itf", PresetFormat::Inviwo),
+    ] {
+        let out = dir.path().join(file);
+        ok_stdout(&["preset", "convert", s(&source), s(&out)]);
+        let text = std::fs::read_to_string(&out).unwrap();
+        assert_eq!(
+            voltf_core::preset::format::detect(&out, &text).unwrap(),
+            format
+        );
+        // The ramp is linear in RGB: every format holds it (Voreen to the nearest byte).
+        let back = files::load(&out, None, None).unwrap().preset;
+        for k in 0..=100 {
+            let x = f64::from(k);
+            let [r, _, _, a] = back.tf1d.rgba_at(x);
+            assert!(
+                (r - x / 100.0).abs() <= 0.5 / 255.0 + 1e-9,
+                "{file} at {x}: {r}"
+            );
+            assert!(
+                (a - x / 100.0).abs() <= 0.5 / 255.0 + 1e-9,
+                "{file} at {x}: {a}"
+            );
+        }
+    }
+}
+
 /// A preset whose 1D TF is known in closed form: colour ramps black → white and opacity 0 → 1
 /// linearly over [0, 100].
 const RAMP: &str = r#"{"format": "voltf-preset", "version": 1, "name": "ramp",
@@ -236,11 +271,10 @@ fn preset_errors_are_one_line_naming_the_file() {
     let newer = dir.path().join("newer.json");
     std::fs::write(&newer, r#"{"format": "voltf-preset", "version": 9}"#).unwrap();
     one_line_error(&["preset", "show", s(&newer)], "version 9");
-    let xml = dir.path().join("out.xml");
-    one_line_error(
-        &["preset", "convert", &paraview_sample(), s(&xml)],
-        "does not write",
-    );
+    let ramp = dir.path().join("ramp.json");
+    std::fs::write(&ramp, RAMP).unwrap();
+    let xml = dir.path().join("no-such-folder/out.xml");
+    one_line_error(&["preset", "convert", s(&ramp), s(&xml)], "out.xml");
     assert!(!xml.exists(), "nothing written on failure");
     // An unknown format name is a usage error (exit 2).
     let out = run_voltf(&["preset", "list", &paraview_sample(), "--from", "blender"]);

@@ -65,13 +65,14 @@ pub fn open_preset(
 }
 
 /// Writes the document's preset to `path` atomically; `format` `None` picks it by extension
-/// (`.1dt` Tuvok, otherwise native). Saving as native marks the document saved.
+/// (`.xml`, `.vp.json`, `.tfi`, `.itf`, `.1dt`; otherwise native). Saving as native marks the
+/// document saved.
 pub fn save_preset(
     doc: &mut Document,
     path: &Path,
     format: Option<PresetFormat>,
 ) -> anyhow::Result<FileReport> {
-    let format = files::format_for_writing(path, format)?;
+    let format = files::format_for_writing(path, format);
     let dropped = files::write_file(path, doc.preset(), format)?;
     if format == PresetFormat::Native {
         doc.mark_saved();
@@ -194,13 +195,7 @@ impl PresetFiles {
                     });
                     ui.horizontal(|ui| {
                         ui.label("format");
-                        let formats: Vec<PresetFormat> = match action {
-                            FileAction::Open => PresetFormat::ALL.to_vec(),
-                            FileAction::Save => PresetFormat::ALL
-                                .into_iter()
-                                .filter(|f| f.writable())
-                                .collect(),
-                        };
+                        let formats = PresetFormat::ALL;
                         let auto = match action {
                             FileAction::Open => "detect",
                             FileAction::Save => "by extension",
@@ -275,10 +270,12 @@ fn format_tooltip(format: PresetFormat) -> &'static str {
     match format {
         PresetFormat::Native => "voltf's own JSON: keeps everything",
         PresetFormat::Paraview => "ParaView colour map / opacity JSON (no 2D TF, no iso-surfaces)",
-        PresetFormat::SlicerXml => "3D Slicer presets.xml",
-        PresetFormat::SlicerVpJson => "3D Slicer .vp.json volume property",
-        PresetFormat::Voreen => "Voreen .tfi",
-        PresetFormat::Inviwo => "Inviwo .itf",
+        PresetFormat::SlicerXml => "3D Slicer presets.xml: 1D TF in RGB, shading",
+        PresetFormat::SlicerVpJson => {
+            "3D Slicer .vp.json volume property: 1D TF in RGB, shading, unit distance"
+        }
+        PresetFormat::Voreen => "Voreen .tfi: 1D TF as RGBA keys in bytes",
+        PresetFormat::Inviwo => "Inviwo .itf: 1D TF as RGBA points",
         PresetFormat::Tuvok1dt => "Tuvok / ImageVis3D .1dt: a 1D table only",
     }
 }
