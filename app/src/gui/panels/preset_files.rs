@@ -193,7 +193,8 @@ impl PresetFiles {
                         go |=
                             response.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
                     });
-                    ui.horizontal(|ui| {
+                    // Eight choices: wrapped to the path field's width, not past the screen.
+                    ui.horizontal_wrapped(|ui| {
                         ui.label("format");
                         let formats = PresetFormat::ALL;
                         let auto = match action {
