@@ -18,7 +18,7 @@
 //! - `Creator`, `License`, `Source`, `DefaultMap`, `AbsoluteRange` are ignored; any other key is
 //!   noted.
 //!
-//! Positions are read as the data values the file holds ([`Positions::Absolute`]). ParaView
+//! Positions are read as the data values the file holds ([`super::Positions::Absolute`]). ParaView
 //! rescales a preset onto the data range when it applies one, so a colour map spanning [0, 1]
 //! may need "fit to data" in voltf.
 //!

@@ -28,7 +28,7 @@
 //! [`write()`] writes an `<MRML>` root with one `<VolumeProperty>` as Slicer's file has them. The
 //! strings hold (x, a) and (x, r, g, b) points only, interpolated linearly in RGB: Gaussians,
 //! shaped opacity intervals and colours in HSV, Lab or Diverging are written as linear points
-//! ([`super::export_curve`], the largest difference noted). Both lists span the preset's value
+//! (see `export_curve`; the largest difference noted). Both lists span the preset's value
 //! range (or the nodes'), which is also the `effectiveRange`. Shading is kept; the gradient
 //! opacity is 1 everywhere; the opacity unit distance has no attribute here (the `.vp.json`
 //! holds it).

@@ -37,7 +37,7 @@
 //! nodes' span; `[0, 1]` for a relative preset), the threshold `[0, 1]`, and one key per colour
 //! or opacity node, Gaussian edge and sampled point, colour and alpha together as Voreen
 //! interpolates them (linear RGBA); a step is a split key. Gaussians, shaped opacity and colour
-//! spaces other than RGB are sampled ([`super::export_curve`], the largest difference noted).
+//! spaces other than RGB are sampled (see `export_curve`; the largest difference noted).
 //! Colours and alpha are bytes, so every value is rounded to the nearest 1/255 (≤ 0.002).
 
 use super::interchange_util::{
