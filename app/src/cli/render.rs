@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context as _;
-use voltf_core::preset::Light;
+use voltf_core::preset::{Light, Preset};
 use voltf_core::{Progress, Volume};
 use voltf_render::device::AdapterPreference;
 use voltf_render::volume::texture::DEFAULT_MAX_TEXTURE_BYTES;
@@ -406,13 +406,14 @@ fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
 /// Renders and writes the image.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
-    let max_texture_bytes = args
-        .max_texture_mib
-        .map_or(DEFAULT_MAX_TEXTURE_BYTES, |mib| (mib * 1_048_576.0) as u64);
     let bricked = match args.volume.volume.as_slice() {
-        [spec] => {
-            crate::large_image::open_bricked(spec, args.bricks, max_texture_bytes, true, &progress)?
-        }
+        [spec] => crate::large_image::open_bricked(
+            spec,
+            args.bricks,
+            max_texture_bytes(args),
+            true,
+            &progress,
+        )?,
         _ => None,
     };
     let scene = match bricked {
@@ -421,8 +422,105 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     };
     let volume = scene.volume();
     let imported = args.preset.load()?;
-    let technique = args.technique.unwrap_or(imported.preset.render.technique);
-    let mut preset = imported.preset;
+    let mut frame = prepare(args, &scene, imported.preset, &progress)?;
+    let mut frame_ms = Vec::with_capacity(args.frames as usize);
+    let mut image = None;
+    for _ in 0..args.frames {
+        let start = Instant::now();
+        image = Some(frame.renderer.render(&frame.params)?);
+        frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
+    }
+    // An error outside the renderer's scopes (or a lost device) fails the command, not the
+    // process.
+    let image = frame
+        .gpu
+        .finish(Ok(image))
+        .with_context(|| format!("{}: cannot render", volume.name()))?;
+    let Some(image) = image else {
+        anyhow::bail!("no frame was rendered");
+    };
+    crate::png::write_rgba8(&args.out, image.size, &image.rgba8)?;
+    super::render_query::run(
+        &mut frame.renderer,
+        volume,
+        &frame.params,
+        args.probe,
+        args.visibility.as_deref(),
+        args.time,
+    )?;
+    if args.time {
+        print_times(
+            args,
+            &mut frame.renderer,
+            &frame.params,
+            &frame_ms,
+            &frame.gpu.device.adapter_info().name,
+        )?;
+    }
+    Ok(())
+}
+
+/// One frame of `voltf render` for a volume and a preset already in memory (the Python
+/// module's `render`): the same recipe, tables, camera and renderer as [`run`], `args`' volume,
+/// preset and output paths unused. Returns the size and the RGBA8 pixels (rows from the top).
+pub fn render_image(
+    args: &RenderArgs,
+    volume: Arc<Volume>,
+    preset: Preset,
+) -> anyhow::Result<([u32; 2], Vec<u8>)> {
+    let progress = Progress::new();
+    let scene = SceneVolume::InMemory(volume);
+    let mut frame = prepare(args, &scene, preset, &progress)?;
+    let image = frame.renderer.render(&frame.params);
+    let image = frame
+        .gpu
+        .finish(Ok(image))
+        .with_context(|| format!("{}: cannot render", scene.volume().name()))??;
+    Ok((image.size, image.rgba8))
+}
+
+/// `voltf render`'s arguments from words as its command line has them (after `render`), for
+/// callers that are not the command line (the Python module): the same flags, defaults and
+/// checks; a usage error is clap's message.
+pub fn render_args(words: &[String]) -> anyhow::Result<RenderArgs> {
+    #[derive(clap::Parser)]
+    #[command(name = "voltf render")]
+    struct Words {
+        #[command(flatten)]
+        args: RenderArgs,
+    }
+    let words = std::iter::once("render".to_owned()).chain(words.iter().cloned());
+    // clap's first line ("error: unexpected argument '--viewx' found") is the message.
+    let parsed = <Words as clap::Parser>::try_parse_from(words).map_err(|e| {
+        let text = e.render().to_string();
+        let line = text.lines().next().unwrap_or_default();
+        anyhow::anyhow!("{}", line.trim_start_matches("error: "))
+    })?;
+    Ok(parsed.args)
+}
+
+fn max_texture_bytes(args: &RenderArgs) -> u64 {
+    args.max_texture_mib
+        .map_or(DEFAULT_MAX_TEXTURE_BYTES, |mib| (mib * 1_048_576.0) as u64)
+}
+
+/// A renderer with the scene uploaded and the frame's parameters.
+struct Prepared {
+    gpu: GpuContext,
+    renderer: Renderer,
+    params: RenderParams,
+}
+
+/// The preset with the command line's overrides, the tables, the camera, a headless GPU and a
+/// renderer with everything uploaded.
+fn prepare(
+    args: &RenderArgs,
+    scene: &SceneVolume,
+    mut preset: Preset,
+    progress: &Progress,
+) -> anyhow::Result<Prepared> {
+    let volume = scene.volume();
+    let technique = args.technique.unwrap_or(preset.render.technique);
     if let Some(step) = args.step {
         preset.render.step = step;
     }
@@ -452,13 +550,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         );
     }
     let recipe = Recipe::new(volume, &preset, technique);
-    let tables = recipe_tables(args, &recipe, volume, &progress)?;
+    let tables = recipe_tables(args, &recipe, volume, progress)?;
     let params = frame_params(args, &recipe, &view)?;
 
     let gpu = GpuContext::headless(
         args.adapter,
         RendererOptions {
-            max_texture_bytes,
+            max_texture_bytes: max_texture_bytes(args),
             gradient_texture: args
                 .gradients
                 .unwrap_or(RendererOptions::default().gradient_texture),
@@ -466,8 +564,8 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             ..RendererOptions::default()
         },
     )?;
-    let (mut renderer, params) = gpu
-        .prepared(&scene, &tables, &params)
+    let (renderer, params) = gpu
+        .prepared(scene, &tables, &params)
         .with_context(|| format!("{}: cannot render", volume.name()))?;
     upload_notes(args, &renderer, volume);
     if params.technique.is_intensity_projection()
@@ -479,40 +577,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
              shows values, not light",
         );
     }
-    let mut frame_ms = Vec::with_capacity(args.frames as usize);
-    let mut image = None;
-    for _ in 0..args.frames {
-        let start = Instant::now();
-        image = Some(renderer.render(&params)?);
-        frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
-    }
-    // An error outside the renderer's scopes (or a lost device) fails the command, not the
-    // process.
-    let image = gpu
-        .finish(Ok(image))
-        .with_context(|| format!("{}: cannot render", volume.name()))?;
-    let Some(image) = image else {
-        anyhow::bail!("no frame was rendered");
-    };
-    crate::png::write_rgba8(&args.out, image.size, &image.rgba8)?;
-    super::render_query::run(
-        &mut renderer,
-        volume,
-        &params,
-        args.probe,
-        args.visibility.as_deref(),
-        args.time,
-    )?;
-    if args.time {
-        print_times(
-            args,
-            &mut renderer,
-            &params,
-            &frame_ms,
-            &gpu.device.adapter_info().name,
-        )?;
-    }
-    Ok(())
+    Ok(Prepared {
+        gpu,
+        renderer,
+        params,
+    })
 }
 
 /// The recipe's tables for one frame: the 2D TF over the volume's gradient magnitudes (as the

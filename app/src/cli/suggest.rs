@@ -5,10 +5,10 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use voltf_core::Progress;
-use voltf_core::histogram::boundary::boundary_stats;
-use voltf_core::histogram::histogram_1d;
-use voltf_core::preset::{Technique, default_preset, native};
-use voltf_core::tf::suggest::{boundaries, suggested_opacity, suggested_widgets};
+use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
+use voltf_core::histogram::{Histogram1d, histogram_1d};
+use voltf_core::preset::{Preset, Technique, default_preset, native};
+use voltf_core::tf::suggest::{Boundary, boundaries, suggested_opacity, suggested_widgets};
 
 use super::common::print_line;
 use super::volume_args::VolumeArgs;
@@ -55,6 +55,51 @@ fn unit(text: &str) -> Result<f64, String> {
     }
 }
 
+/// A suggested preset, with the boundary width σ and the boundaries it emphasises.
+pub struct Suggestion {
+    /// The preset: the default colour map, opacity tents at the boundaries (and with `two_d`
+    /// one triangle widget per boundary, the 2D TF its technique).
+    pub preset: Preset,
+    /// The boundary width σ, world units.
+    pub sigma: f64,
+    /// The boundaries found.
+    pub boundaries: Vec<Boundary>,
+}
+
+/// The preset `voltf suggest` writes for a volume called `name` with these statistics: tents
+/// `width` σ wide and `height` high at each boundary.
+pub fn suggest(
+    name: &str,
+    diagonal_world: f64,
+    histogram: &Histogram1d,
+    stats: &BoundaryStats,
+    width: f64,
+    height: f64,
+    two_d: bool,
+) -> anyhow::Result<Suggestion> {
+    let sigma = stats.sigma();
+    anyhow::ensure!(
+        sigma > 0.0,
+        "{name}: the volume has no boundary to suggest (its gradient is zero everywhere)"
+    );
+    let width_world = width * sigma;
+    let mut preset = default_preset(histogram, diagonal_world);
+    preset.name = format!("suggested for {name}");
+    preset.value_range = Some(stats.value_range);
+    preset.tf1d.opacity = suggested_opacity(stats, width_world, height);
+    preset.tf1d.gaussians.clear();
+    let boundaries = boundaries(stats, width_world, height);
+    if two_d {
+        preset.tf2d.widgets = suggested_widgets(&boundaries, height);
+        preset.render.technique = Technique::Tf2d;
+    }
+    Ok(Suggestion {
+        preset,
+        sigma,
+        boundaries,
+    })
+}
+
 /// Computes the statistics, builds the preset and writes it; prints σ and the boundaries.
 pub fn run(args: &SuggestArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
@@ -82,22 +127,16 @@ pub fn run(args: &SuggestArgs) -> anyhow::Result<()> {
             None => return Err(e),
         },
     };
-    let sigma = stats.sigma();
-    anyhow::ensure!(
-        sigma > 0.0,
-        "{name}: the volume has no boundary to suggest (its gradient is zero everywhere)"
-    );
-    let width_world = args.width * sigma;
-    let mut preset = default_preset(&histogram, diagonal_world);
-    preset.name = format!("suggested for {name}");
-    preset.value_range = Some(stats.value_range);
-    preset.tf1d.opacity = suggested_opacity(&stats, width_world, args.height);
-    preset.tf1d.gaussians.clear();
-    let found = boundaries(&stats, width_world, args.height);
-    if args.two_d {
-        preset.tf2d.widgets = suggested_widgets(&found, args.height);
-        preset.render.technique = Technique::Tf2d;
-    }
+    let suggestion = suggest(
+        &name,
+        diagonal_world,
+        &histogram,
+        &stats,
+        args.width,
+        args.height,
+        args.two_d,
+    )?;
+    let (preset, sigma, found) = (suggestion.preset, suggestion.sigma, suggestion.boundaries);
     print_line(&format!(
         "suggest: sigma {sigma:.4} world units, {} boundaries",
         found.len()
