@@ -35,15 +35,16 @@ pub fn histogram<'py>(
         )));
     }
     let inner = std::sync::Arc::clone(&volume.inner);
-    let (h1, h2, boundary) = py.detach(move || -> anyhow::Result<_> {
-        let progress = Progress::new();
-        Ok((
-            histogram_1d(&inner, bins, &progress)?,
-            histogram_2d(&inner, bins, gradient_bins, &progress)?,
-            boundary_stats(&inner, bins, &progress)?,
-        ))
-    })
-    .map_err(|e| crate::error::to_py(&e))?;
+    let (h1, h2, boundary) = py
+        .detach(move || -> anyhow::Result<_> {
+            let progress = Progress::new();
+            Ok((
+                histogram_1d(&inner, bins, &progress)?,
+                histogram_2d(&inner, bins, gradient_bins, &progress)?,
+                boundary_stats(&inner, bins, &progress)?,
+            ))
+        })
+        .map_err(|e| crate::error::to_py(&e))?;
 
     let out = PyDict::new(py);
     out.set_item("range", (h1.range[0], h1.range[1]))?;

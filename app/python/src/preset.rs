@@ -19,10 +19,7 @@ fn format_of(name: Option<&str>) -> PyResult<Option<PresetFormat>> {
     name.map(|n| {
         PresetFormat::from_name(n).ok_or_else(|| {
             let names: Vec<&str> = PresetFormat::ALL.iter().map(|f| f.name()).collect();
-            VoltfError::new_err(format!(
-                "format {n:?}: one of {}",
-                names.join(", ")
-            ))
+            VoltfError::new_err(format!("format {n:?}: one of {}", names.join(", ")))
         })
     })
     .transpose()

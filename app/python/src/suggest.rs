@@ -26,9 +26,7 @@ pub fn suggest(
     two_d: bool,
 ) -> PyResult<PyPreset> {
     if !(2..=65_536).contains(&bins) {
-        return Err(VoltfError::new_err(format!(
-            "bins {bins}: from 2 to 65536"
-        )));
+        return Err(VoltfError::new_err(format!("bins {bins}: from 2 to 65536")));
     }
     if !(width.is_finite() && width > 0.0 && height > 0.0 && height <= 1.0) {
         return Err(VoltfError::new_err(format!(

@@ -79,7 +79,10 @@ impl PyVolume {
                 // SAFETY: the array borrows the volume's buffer, which `slf` owns through an
                 // `Arc` that nothing mutates; numpy keeps `slf` alive as the array's base, and
                 // the array is made read-only below, so Python cannot write through it.
-                #[expect(unsafe_code, reason = "a numpy view of voltf's buffer, without copying")]
+                #[expect(
+                    unsafe_code,
+                    reason = "a numpy view of voltf's buffer, without copying"
+                )]
                 let array = unsafe { PyArray3::borrow_from_array(&view, slf.clone().into_any()) };
                 array.readwrite().make_nonwriteable();
                 array.into_any()
@@ -193,7 +196,10 @@ fn build(
 /// reads a headerless raw file.
 #[pyfunction]
 #[pyo3(signature = (path, *, spacing = None, raw_dims = None, raw_type = "u8", raw_spacing = (1.0, 1.0, 1.0), raw_endian = "little", raw_header_bytes = 0))]
-#[expect(clippy::too_many_arguments, reason = "the CLI's volume flags, as keywords")]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the CLI's volume flags, as keywords"
+)]
 pub fn load(
     py: Python<'_>,
     path: &str,
@@ -209,9 +215,7 @@ pub fn load(
         Some((x, y, z)) => Some(RawSpec {
             dims: [x, y, z],
             ty: VoxelType::from_name(raw_type).ok_or_else(|| {
-                VoltfError::new_err(format!(
-                    "raw_type {raw_type:?}: one of u8, u16, i16, f32"
-                ))
+                VoltfError::new_err(format!("raw_type {raw_type:?}: one of u8, u16, i16, f32"))
             })?,
             spacing: [raw_spacing.0, raw_spacing.1, raw_spacing.2],
             endian: match raw_endian {
