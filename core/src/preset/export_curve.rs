@@ -9,7 +9,7 @@
 //! refined by bisection elsewhere until linear interpolation is within [`TOLERANCE`], with the
 //! largest error measured and reported.
 
-use super::{Positions, Preset};
+use super::{Positions, Preset, PresetProblem};
 use crate::tf::{ColorNode, ColorSpace, OpacityNode, Tf1d};
 
 /// The largest error bisection leaves between a sampled curve and the TF (colour or opacity).
@@ -25,17 +25,21 @@ const STEP_EPS: f64 = 1e-12;
 pub(super) struct Framed {
     /// The TF, on data values unless `relative`.
     pub tf: Tf1d,
-    /// The span every list is written over: the value range (`[0, 1]` when relative), widened to
-    /// the nodes and Gaussian supports.
+    /// The span every list is written over: the value range (`[0, 1]` when relative) widened to
+    /// the nodes; without a value range the nodes' and Gaussian supports' span.
     pub span: [f64; 2],
     /// Whether positions are still fractions of the value range (a relative preset with no value
     /// range of its own).
     pub relative: bool,
+    /// Whether voltf evaluates the TF itself beyond the span (no value range: a volume's range
+    /// may be wider), so a curve stepping at an end keeps its outer value there. With a value
+    /// range voltf's tables end at it and hold the end values.
+    pub outer_ends: bool,
 }
 
 /// Places `preset`'s 1D TF for export: a relative preset with a value range is resolved onto
-/// it; one without stays relative over `[0, 1]`.
-pub(super) fn frame(preset: &Preset) -> Framed {
+/// it; one without stays relative over `[0, 1]`. A span f64 cannot hold is an error.
+pub(super) fn frame(preset: &Preset) -> Result<Framed, PresetProblem> {
     let relative = preset.positions == Positions::Relative && preset.value_range.is_none();
     let tf = match (preset.positions, preset.value_range) {
         (Positions::Relative, Some(range)) => preset.resolved(range).tf1d,
@@ -46,10 +50,15 @@ pub(super) fn frame(preset: &Preset) -> Framed {
     } else {
         preset.value_range
     };
-    let supports = tf
-        .gaussians
-        .iter()
-        .map(|g| [g.position - g.width.max(0.0), g.position + g.width.max(0.0)]);
+    // A Gaussian reaching past the value range is cut there, as voltf's own tables cut it.
+    let supports: Vec<[f64; 2]> = match base {
+        Some(_) => Vec::new(),
+        None => tf
+            .gaussians
+            .iter()
+            .map(|g| [g.position - g.width.max(0.0), g.position + g.width.max(0.0)])
+            .collect(),
+    };
     let span = base
         .into_iter()
         .chain(tf.node_span())
@@ -59,9 +68,35 @@ pub(super) fn frame(preset: &Preset) -> Framed {
     let span = if span[1] > span[0] {
         span
     } else {
-        [span[0], span[0] + 1.0]
+        [span[0], span[0] + span[0].abs().max(1.0) * 1e-9]
     };
-    Framed { tf, span, relative }
+    if !(span[0].is_finite() && span[1].is_finite() && (span[1] - span[0]).is_finite())
+        || span[1] <= span[0]
+    {
+        return Err(PresetProblem::Invalid(format!(
+            "the TF spans [{}, {}], which cannot be written as numbers (too wide or too far out)",
+            span[0], span[1]
+        )));
+    }
+    Ok(Framed {
+        tf,
+        span,
+        relative,
+        outer_ends: base.is_none(),
+    })
+}
+
+/// `xs` (sorted) made strictly increasing: a position equal to the one before moves 10⁻⁹ of
+/// `span`'s width above it. For readers that let a second point at one position replace the
+/// first (Slicer's `.vp.json`) or sort without keeping the order of equal positions (ParaView's
+/// rescale, `std::sort`): a step becomes a ramp 10⁻⁹ of the span wide.
+pub(super) fn strictly_increasing(xs: &mut [f64], span: [f64; 2]) {
+    let gap = (span[1] - span[0]) * 1e-9;
+    for i in 1..xs.len() {
+        if xs[i] <= xs[i - 1] {
+            xs[i] = xs[i - 1] + gap;
+        }
+    }
 }
 
 /// Which value of a curve at a break point: the limit from the left, the limit from the right.
@@ -87,13 +122,16 @@ pub(super) struct Polyline<const N: usize> {
 
 /// The points of a curve over `span`: `breaks` (clamped to `span`, its ends added) are where the
 /// curve may kink or step; `limit(x, side)` is its one-sided value there and `at(x)` its value
-/// between; intervals for which `curved(a, b)` holds are refined by bisection.
+/// between; intervals for which `curved(a, b)` holds are refined by bisection. With
+/// `outer_ends`, a curve that steps at an end of the span starts (ends) with its outer value,
+/// which readers then hold beyond it.
 #[expect(
     clippy::float_cmp,
     reason = "a step is two points at exactly one position"
 )]
 pub(super) fn polyline<const N: usize>(
     span: [f64; 2],
+    outer_ends: bool,
     mut breaks: Vec<f64>,
     curved: &dyn Fn(f64, f64) -> bool,
     at: &dyn Fn(f64) -> [f64; N],
@@ -111,6 +149,9 @@ pub(super) fn polyline<const N: usize>(
     let mut sampled = false;
     let last = breaks.len() - 1;
     for (i, &x) in breaks.iter().enumerate() {
+        if i == 0 && outer_ends {
+            points.push((x, limit(x, Side::Left)));
+        }
         if i > 0 {
             let a = breaks[i - 1];
             let left = limit(x, Side::Left);
@@ -121,7 +162,7 @@ pub(super) fn polyline<const N: usize>(
             }
             points.push((x, left));
         }
-        if i < last {
+        if i < last || outer_ends {
             let right = limit(x, Side::Right);
             let step = points
                 .last()
@@ -169,6 +210,10 @@ fn bisect<const N: usize>(
         return;
     }
     let m = 0.5 * (a + b);
+    // No room left between the ends (a few ulps apart): stop rather than sample an end.
+    if !(a < m && m < b) {
+        return;
+    }
     let fm = at(m);
     let worst = (1..8)
         .map(|k| {
@@ -185,15 +230,15 @@ fn bisect<const N: usize>(
     bisect(m, fm, b, fb, at, depth + 1, out);
 }
 
-/// The largest difference between the points' linear interpolation and `at`, at 7 positions
-/// inside every piece.
+/// The largest difference between the points' linear interpolation and `at`, at 8 positions
+/// inside every piece (between the ones bisection checked).
 fn measure<const N: usize>(points: &[(f64, [f64; N])], at: &dyn Fn(f64) -> [f64; N]) -> f64 {
     points
         .windows(2)
         .filter(|w| w[1].0 > w[0].0)
         .flat_map(|w| {
-            (1..8).map(move |k| {
-                let t = f64::from(k) / 8.0;
+            (0..8).map(move |k| {
+                let t = (f64::from(k) + 0.5) / 8.0;
                 let x = w[0].0 + t * (w[1].0 - w[0].0);
                 error(&at(x), &lerp(&w[0].1, &w[1].1, t))
             })
@@ -292,9 +337,11 @@ fn color_curved(tf: &Tf1d, a: f64, b: f64) -> bool {
 
 /// The opacity as points with neither Gaussians nor shapes (`shapes` false) — or with shapes
 /// kept as nodes where the format holds them and no Gaussian is present.
-pub(super) fn opacity_polyline(tf: &Tf1d, span: [f64; 2], shapes: bool) -> Polyline<1> {
+pub(super) fn opacity_polyline(framed: &Framed, shapes: bool) -> Polyline<1> {
+    let tf = &framed.tf;
     polyline(
-        span,
+        framed.span,
+        framed.outer_ends,
         opacity_breaks(tf),
         &|a, b| opacity_curved(tf, a, b, shapes),
         &|x| [tf.opacity_at(x)],
@@ -303,9 +350,11 @@ pub(super) fn opacity_polyline(tf: &Tf1d, span: [f64; 2], shapes: bool) -> Polyl
 }
 
 /// The colours as RGB points (linear interpolation in RGB).
-pub(super) fn color_polyline(tf: &Tf1d, span: [f64; 2]) -> Polyline<3> {
+pub(super) fn color_polyline(framed: &Framed) -> Polyline<3> {
+    let tf = &framed.tf;
     polyline(
-        span,
+        framed.span,
+        framed.outer_ends,
         tf.colors.iter().map(|n| n.x).collect(),
         &|a, b| color_curved(tf, a, b),
         &|x| tf.color_at(x),
@@ -315,11 +364,13 @@ pub(super) fn color_polyline(tf: &Tf1d, span: [f64; 2]) -> Polyline<3> {
 
 /// Colour and opacity as RGBA points at shared positions, linear in RGBA between them (Voreen's
 /// keys, Inviwo's points).
-pub(super) fn rgba_polyline(tf: &Tf1d, span: [f64; 2]) -> Polyline<4> {
+pub(super) fn rgba_polyline(framed: &Framed) -> Polyline<4> {
+    let tf = &framed.tf;
     let mut breaks = opacity_breaks(tf);
     breaks.extend(tf.colors.iter().map(|n| n.x));
     polyline(
-        span,
+        framed.span,
+        framed.outer_ends,
         breaks,
         &|a, b| opacity_curved(tf, a, b, false) || color_curved(tf, a, b),
         &|x| tf.rgba_at(x),

@@ -172,7 +172,9 @@ pub(super) fn attr_bool(node: roxmltree::Node<'_, '_>, name: &str) -> Result<boo
     }
 }
 
-/// `text` escaped for an XML attribute value in double quotes.
+/// `text` escaped for an XML attribute value in double quotes; characters XML 1.0 does not allow
+/// at all (control characters but tab, newline and carriage return; U+FFFE, U+FFFF) become
+/// U+FFFD.
 pub(super) fn xml_escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
@@ -182,9 +184,10 @@ pub(super) fn xml_escape(text: &str) -> String {
             '>' => out.push_str("&gt;"),
             '"' => out.push_str("&quot;"),
             '\'' => out.push_str("&apos;"),
-            c if c.is_control() => {
+            '\t' | '\n' | '\r' => {
                 let _ = write!(out, "&#{};", u32::from(c));
             }
+            c if (c as u32) < 0x20 || c == '\u{FFFE}' || c == '\u{FFFF}' => out.push('\u{FFFD}'),
             c => out.push(c),
         }
     }

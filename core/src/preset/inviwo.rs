@@ -28,7 +28,7 @@ use super::interchange_util::{
 };
 use std::fmt::Write as _;
 
-use super::export_curve::{self, Framed};
+use super::export_curve;
 use super::interchange_util::push_common_losses;
 use super::{Exported, Imported, Positions, Preset, PresetProblem};
 use crate::tf::{ColorNode, OpacityNode, Tf1d};
@@ -137,10 +137,11 @@ pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
 
 /// Writes `preset` as an Inviwo `.itf`, saying what the format cannot hold.
 pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
-    let Framed { tf, span, relative } = export_curve::frame(preset);
+    let framed = export_curve::frame(preset)?;
+    let relative = framed.relative;
     let mut dropped = Vec::new();
-    let line = export_curve::rgba_polyline(&tf, span);
-    dropped.extend(export_curve::rgba_note(&tf, &line, "Inviwo"));
+    let line = export_curve::rgba_polyline(&framed);
+    dropped.extend(export_curve::rgba_note(&framed.tf, &line, "Inviwo"));
     if !preset.name.is_empty() {
         dropped.push("the name is not stored (Inviwo names a TF by its file)".to_owned());
     }

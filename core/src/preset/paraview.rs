@@ -36,7 +36,7 @@
 
 use serde_json::{Map, Value, json};
 
-use super::export_curve::{self, Framed};
+use super::export_curve;
 use super::interchange_util::{
     finish, json_bool, json_numbers, json_object, json_str, push_common_losses, strip_bom, unit,
 };
@@ -291,7 +291,8 @@ fn truthy(key: &str, value: &Value) -> Result<bool, PresetProblem> {
 /// Writes `preset` as a ParaView preset file (an array with one preset), saying what the format
 /// cannot hold.
 pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
-    let Framed { tf, span, relative } = export_curve::frame(preset);
+    let framed = export_curve::frame(preset)?;
+    let (tf, span, relative) = (&framed.tf, framed.span, framed.relative);
     let mut dropped = Vec::new();
 
     let color_space = match tf.color_space {
@@ -303,7 +304,15 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
     // ParaView's "Choose Preset" rescales RGBPoints and Points separately, each from its own
     // first-to-last span onto the data range: both lists span `span`, so they stay in register.
     // No colour nodes is black in voltf; an empty list ParaView refuses.
-    let rgb_points: Vec<f64> = export_curve::extend_colors(&tf.colors, span)
+    // ParaView's rescale sorts the points by x with `std::sort`, which may swap the two points
+    // of a step: they are written a hair apart.
+    let mut colors = export_curve::extend_colors(&tf.colors, span);
+    let mut xs: Vec<f64> = colors.iter().map(|c| c.x).collect();
+    export_curve::strictly_increasing(&mut xs, span);
+    for (c, x) in colors.iter_mut().zip(xs) {
+        c.x = x;
+    }
+    let rgb_points: Vec<f64> = colors
         .iter()
         .flat_map(|c| [c.x, c.rgb[0], c.rgb[1], c.rgb[2]])
         .collect();
@@ -318,15 +327,10 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
     object.insert("RGBPoints".to_owned(), json!(rgb_points));
 
     // A colour map (no opacity at all) has no Points, as ParaView's own colour maps.
-    let opacity_points: Option<Vec<f64>> = if tf.gaussians.is_empty() {
-        (!tf.opacity.is_empty()).then(|| {
-            export_curve::extend_opacity(&tf.opacity, span)
-                .iter()
-                .flat_map(|o| [o.x, o.a, o.midpoint, o.sharpness])
-                .collect()
-        })
+    let opacity: Option<Vec<OpacityNode>> = if tf.gaussians.is_empty() {
+        (!tf.opacity.is_empty()).then(|| export_curve::extend_opacity(&tf.opacity, span))
     } else {
-        let line = export_curve::opacity_polyline(&tf, span, false);
+        let line = export_curve::opacity_polyline(&framed, false);
         dropped.push(export_curve::sampled_note(
             "the opacity",
             &format!("{} Gaussian(s) have no ParaView form", tf.gaussians.len()),
@@ -336,11 +340,20 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
         Some(
             line.points
                 .iter()
-                .flat_map(|&(x, [a])| [x, a, 0.5, 0.0])
+                .map(|&(x, [a])| OpacityNode::linear(x, a))
                 .collect(),
         )
     };
-    if let Some(points) = opacity_points {
+    if let Some(mut nodes) = opacity {
+        let mut xs: Vec<f64> = nodes.iter().map(|o| o.x).collect();
+        export_curve::strictly_increasing(&mut xs, span);
+        for (o, x) in nodes.iter_mut().zip(xs) {
+            o.x = x;
+        }
+        let points: Vec<f64> = nodes
+            .iter()
+            .flat_map(|o| [o.x, o.a, o.midpoint, o.sharpness])
+            .collect();
         object.insert("Points".to_owned(), json!(points));
     }
 

@@ -43,6 +43,7 @@
 
 use serde_json::{Map, Value, json};
 
+use super::export_curve;
 use super::interchange_util::{
     Holds, finish, json_array, json_bool, json_number, json_numbers, json_object, json_str,
     push_losses, strip_bom, unit,
@@ -325,7 +326,7 @@ const SCHEMA: &str = "https://raw.githubusercontent.com/slicer/slicer/main/Modul
 /// Writes `preset` as a Slicer `.vp.json` with one volume property, saying what the format
 /// cannot hold.
 pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
-    let curves = SlicerCurves::new(preset, true);
+    let curves = SlicerCurves::new(preset, true)?;
     let mut dropped = curves.dropped;
     push_losses(
         preset,
@@ -337,19 +338,24 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
     );
     // Slicer adds these points to VTK functions that do not allow two at one x (the second
     // would replace the first): a step is written a hair apart.
-    let mut xs = Unique::default();
+    let separated = |xs: Vec<f64>| {
+        let mut xs = xs;
+        export_curve::strictly_increasing(&mut xs, curves.span);
+        xs
+    };
+    let color_xs = separated(curves.colors.iter().map(|c| c.x).collect());
     let colors: Vec<Value> = curves
         .colors
         .iter()
-        .map(|c| json!({"x": xs.next(c.x), "color": c.rgb, "midpoint": 0.5, "sharpness": 0.0}))
+        .zip(color_xs)
+        .map(|(c, x)| json!({"x": x, "color": c.rgb, "midpoint": 0.5, "sharpness": 0.0}))
         .collect();
-    let mut xs = Unique::default();
+    let opacity_xs = separated(curves.opacity.iter().map(|o| o.x).collect());
     let opacity: Vec<Value> = curves
         .opacity
         .iter()
-        .map(|o| {
-            json!({"x": xs.next(o.x), "y": o.a, "midpoint": o.midpoint, "sharpness": o.sharpness})
-        })
+        .zip(opacity_xs)
+        .map(|(o, x)| json!({"x": x, "y": o.a, "midpoint": o.midpoint, "sharpness": o.sharpness}))
         .collect();
     let [lo, hi] = curves.span;
     let gradient = [
@@ -387,22 +393,4 @@ pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
     });
     let text = serde_json::to_string_pretty(&root)? + "\n";
     Ok(Exported { text, dropped })
-}
-
-/// Positions made strictly increasing: one equal to (or below) the last is moved 10⁻⁹ of its
-/// magnitude (at least 10⁻⁹) above it.
-#[derive(Default)]
-struct Unique {
-    last: Option<f64>,
-}
-
-impl Unique {
-    fn next(&mut self, x: f64) -> f64 {
-        let x = match self.last {
-            Some(last) if x <= last => last + last.abs().max(1.0) * 1e-9,
-            _ => x,
-        };
-        self.last = Some(x);
-        x
-    }
 }

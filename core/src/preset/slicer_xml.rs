@@ -33,7 +33,7 @@
 //! opacity is 1 everywhere; the opacity unit distance has no attribute here (the `.vp.json`
 //! holds it).
 
-use super::export_curve::{self, Framed};
+use super::export_curve;
 use super::interchange_util::{
     Holds, attr_number_opt, finish, parse_number, parse_xml, push_losses, unit, xml_escape,
     xml_path,
@@ -165,7 +165,7 @@ fn points(
 /// Writes `preset` as a Slicer `presets.xml` with one `<VolumeProperty>`, saying what the format
 /// cannot hold.
 pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
-    let curves = SlicerCurves::new(preset, false);
+    let curves = SlicerCurves::new(preset, false)?;
     let mut dropped = curves.dropped;
     push_losses(
         preset,
@@ -227,13 +227,14 @@ pub(super) struct SlicerCurves {
 impl SlicerCurves {
     /// The curves of `preset`; `shapes` keeps opacity midpoint/sharpness (the `.vp.json` holds
     /// them, `presets.xml` does not).
-    pub(super) fn new(preset: &Preset, shapes: bool) -> Self {
-        let Framed { tf, span, relative } = export_curve::frame(preset);
+    pub(super) fn new(preset: &Preset, shapes: bool) -> Result<Self, PresetProblem> {
+        let framed = export_curve::frame(preset)?;
+        let (tf, span, relative) = (&framed.tf, framed.span, framed.relative);
         let mut dropped = Vec::new();
         let opacity = if shapes && tf.gaussians.is_empty() {
             export_curve::extend_opacity(&tf.opacity, span)
         } else {
-            let line = export_curve::opacity_polyline(&tf, span, shapes);
+            let line = export_curve::opacity_polyline(&framed, false);
             if line.sampled {
                 let why = if tf.gaussians.is_empty() {
                     "the format has no midpoint/sharpness"
@@ -252,7 +253,7 @@ impl SlicerCurves {
                 .map(|&(x, [a])| OpacityNode::linear(x, a))
                 .collect()
         };
-        let line = export_curve::color_polyline(&tf, span);
+        let line = export_curve::color_polyline(&framed);
         if line.sampled && tf.color_space != ColorSpace::Rgb {
             dropped.push(export_curve::sampled_note(
                 "the colour",
@@ -273,11 +274,11 @@ impl SlicerCurves {
                     .to_owned(),
             );
         }
-        Self {
+        Ok(Self {
             span,
             colors,
             opacity,
             dropped,
-        }
+        })
     }
 }

@@ -46,7 +46,7 @@ use super::interchange_util::{
 };
 use std::fmt::Write as _;
 
-use super::export_curve::{self, Framed};
+use super::export_curve;
 use super::interchange_util::push_common_losses;
 use super::{Exported, Imported, Positions, Preset, PresetProblem};
 use crate::tf::{ColorNode, OpacityNode, Tf1d};
@@ -319,10 +319,11 @@ fn rgba(node: roxmltree::Node<'_, '_>) -> Result<[f64; 4], PresetProblem> {
     reason = "[0, 1] exactly is what the reader takes for Voreen's normalized domain"
 )]
 pub fn write(preset: &Preset) -> Result<Exported, PresetProblem> {
-    let Framed { tf, span, relative } = export_curve::frame(preset);
+    let framed = export_curve::frame(preset)?;
+    let (span, relative) = (framed.span, framed.relative);
     let mut dropped = Vec::new();
-    let line = export_curve::rgba_polyline(&tf, span);
-    dropped.extend(export_curve::rgba_note(&tf, &line, "Voreen"));
+    let line = export_curve::rgba_polyline(&framed);
+    dropped.extend(export_curve::rgba_note(&framed.tf, &line, "Voreen"));
     dropped.push(
         "colours and opacities are stored as bytes (0–255): each is rounded to the nearest \
          1/255"

@@ -19,12 +19,23 @@ use voltf_core::preset::{
 };
 use voltf_core::tf::{ColorNode, ColorSpace, Gaussian, OpacityNode, Tf1d};
 
-const SOURCES: [&str; 5] = [
+const SOURCES: [&str; 6] = [
     "ct-hsv",
     "gaussians",
     "shaped-lab",
     "no-colour",
     "rgb-steps",
+    "edges",
+];
+
+/// The readers `make_reference.py` models, each case once per source.
+const READERS: [&str; 6] = [
+    "paraview-preset-range",
+    "slicer-xml",
+    "slicer-vp-json",
+    "voreen",
+    "inviwo",
+    "paraview-rescaled",
 ];
 
 /// Each export format and the extension its file has in `exported/`.
@@ -122,6 +133,17 @@ fn other_tools_show_the_exported_tf_as_voltf_does() {
         .collect();
     assert_eq!(values.len(), meta.cases.len() * meta.count * 4);
     assert!(meta.count >= 2000);
+    // Every source read by every reader, nothing missing.
+    for name in SOURCES {
+        for reader in READERS {
+            let cases = meta
+                .cases
+                .iter()
+                .filter(|c| c.source == name && c.reader == reader)
+                .count();
+            assert_eq!(cases, 1, "{name} read as {reader}");
+        }
+    }
 
     let mut report = Vec::new();
     for (i, case) in meta.cases.iter().enumerate() {
@@ -217,12 +239,13 @@ fn paraview_gaussians_stay_inside_their_support_and_narrow_ones_survive() {
         gaussians: Vec::new(),
         ..preset.tf1d.clone()
     };
-    // Outside every support the written opacity is the node curve: nothing leaks.
+    // Outside every support the written opacity is the node curve: nothing leaks (each edge's
+    // step is a ramp 10⁻⁶ wide, as ParaView's sort needs distinct positions).
     for x in [
         0.0, 50.0, 200.0, 293.9, 306.1, 500.0, 559.0, 741.0, 950.0, 1000.0,
     ] {
         let (got, want) = (written.opacity_at(x), nodes_only.opacity_at(x));
-        assert!((got - want).abs() < 1e-12, "x = {x}: {got} vs {want}");
+        assert!((got - want).abs() < 1e-9, "x = {x}: {got} vs {want}");
     }
     // The 12-unit-wide bump is there, within the sampling tolerance everywhere.
     // (Off the grid of edges: exactly on an edge the step's two values disagree by design.)
@@ -240,13 +263,36 @@ fn paraview_lists_share_one_span_so_rescaling_keeps_them_in_register() {
         let text = paraview::write(&preset).unwrap().text;
         let (rgb, opacity) = (points(&text, "RGBPoints"), points(&text, "Points"));
         let ends = |flat: &[f64]| [flat[0], flat[flat.len() - 4]];
-        assert_eq!(ends(&rgb), ends(&opacity), "{name}");
+        let [a, b] = ends(&rgb);
+        let [c, d] = ends(&opacity);
+        let width = b - a;
+        assert!(
+            (a - c).abs() <= width * 2e-9 && (b - d).abs() <= width * 2e-9,
+            "{name}: colour over [{a}, {b}], opacity over [{c}, {d}]"
+        );
         let span = match (preset.positions, preset.value_range) {
             (_, Some(range)) => range,
             (Positions::Relative, None) => [0.0, 1.0],
-            (Positions::Absolute, None) => preset.tf1d.node_span().unwrap(),
+            (Positions::Absolute, None) => {
+                let [lo, hi] = preset.tf1d.node_span().unwrap();
+                preset.tf1d.gaussians.iter().fold([lo, hi], |[lo, hi], g| {
+                    [lo.min(g.position - g.width), hi.max(g.position + g.width)]
+                })
+            }
         };
-        assert_eq!(ends(&rgb), span, "{name}");
+        // The last point of a step at the end sits 10⁻⁹ of the span above it.
+        let width = span[1] - span[0];
+        for (got, want) in ends(&rgb).into_iter().zip(span) {
+            assert!(
+                (got - want).abs() <= width * 2e-9,
+                "{name}: {got} vs {want}"
+            );
+        }
+        // No two points at one position: ParaView's std::sort could swap them.
+        for flat in [&rgb, &opacity] {
+            let xs: Vec<f64> = flat.chunks_exact(4).map(|p| p[0]).collect();
+            assert!(xs.windows(2).all(|w| w[0] < w[1]), "{name}: {xs:?}");
+        }
     }
 }
 
@@ -377,4 +423,116 @@ fn slicer_names_and_escapes_what_it_writes() {
     let text = slicer_vp_json::write(&preset).unwrap().text;
     let again = slicer_vp_json::read(&text).unwrap().remove(0).preset;
     assert_eq!(again.name, preset.name);
+}
+
+#[test]
+fn exports_note_what_they_leave_out() {
+    let mut preset = source("gaussians");
+    preset.iso = vec![voltf_core::tf::IsoSurface {
+        value: 40.0,
+        front: [1.0, 0.0, 0.0, 1.0],
+        back: [0.0, 0.0, 1.0, 1.0],
+        enabled: true,
+    }];
+    preset.render.shading.shadows.enabled = true;
+    preset.opacity_unit_distance = 2.0;
+    for (format, _) in FORMATS {
+        let dropped = format.encode(&preset).unwrap().dropped;
+        let has = |word: &str| dropped.iter().any(|d| d.contains(word));
+        assert!(has("iso-surface"), "{format}: {dropped:?}");
+        assert!(has("render settings"), "{format}: {dropped:?}");
+        assert!(has("is sampled"), "{format}: {dropped:?}");
+        let holds_unit = format == PresetFormat::SlicerVpJson;
+        assert_eq!(has("unit distance"), !holds_unit, "{format}: {dropped:?}");
+    }
+    let dropped = paraview::write(&preset).unwrap().dropped;
+    assert!(
+        dropped.iter().any(|d| d.contains("value range")),
+        "{dropped:?}"
+    );
+}
+
+#[test]
+fn a_gaussian_past_the_value_range_is_cut_there_not_widening_the_span() {
+    // A relative preset whose Gaussian reaches below 0: the lists still span [0, 1] (ParaView
+    // maps 0 onto the data minimum), and Voreen's domain stays the normalized [0, 1].
+    let preset = Preset {
+        positions: Positions::Relative,
+        tf1d: Tf1d {
+            colors: vec![
+                ColorNode {
+                    x: 0.0,
+                    rgb: [0.0; 3],
+                },
+                ColorNode {
+                    x: 1.0,
+                    rgb: [1.0; 3],
+                },
+            ],
+            gaussians: vec![Gaussian::new(0.02, 0.6, 0.05)],
+            ..Tf1d::default()
+        },
+        ..Preset::default()
+    };
+    let text = paraview::write(&preset).unwrap().text;
+    for key in ["RGBPoints", "Points"] {
+        let flat = points(&text, key);
+        assert_eq!(flat[0], 0.0, "{key}");
+        assert!((flat[flat.len() - 4] - 1.0).abs() < 1e-8, "{key}");
+    }
+    let tfi = voreen::write(&preset).unwrap().text;
+    let again = voreen::read(&tfi).unwrap().remove(0).preset;
+    assert_eq!(again.positions, Positions::Relative);
+    // Inside [0, 1] the curve is the TF's.
+    for x in [0.0, 0.01, 0.05, 0.5] {
+        let want = preset.tf1d.opacity_at(x);
+        assert!((again.tf1d.opacity_at(x) - want).abs() < 3e-3, "x = {x}");
+    }
+}
+
+#[test]
+fn degenerate_spans_are_written_readably_or_refused() {
+    let one_node = Preset {
+        tf1d: Tf1d {
+            opacity: vec![OpacityNode::linear(1e17, 0.5)],
+            ..Tf1d::default()
+        },
+        ..Preset::default()
+    };
+    for (format, _) in FORMATS {
+        let text = format.encode(&one_node).unwrap().text;
+        let again = format.parse(&text).unwrap().remove(0).preset;
+        let got = placed(&again).opacity_at(1e17);
+        assert!((got - 0.5).abs() <= 0.5 / 255.0 + 1e-9, "{format}: {got}");
+    }
+    let too_wide = Preset {
+        tf1d: Tf1d {
+            opacity: vec![
+                OpacityNode::linear(-1e308, 0.0),
+                OpacityNode::linear(1e308, 1.0),
+            ],
+            ..Tf1d::default()
+        },
+        ..Preset::default()
+    };
+    for (format, _) in FORMATS {
+        let err = format.encode(&too_wide).unwrap_err().to_string();
+        assert!(err.contains("cannot be written"), "{format}: {err}");
+        assert!(!err.contains('\n'));
+    }
+}
+
+#[test]
+fn names_xml_cannot_hold_are_replaced_not_written_raw() {
+    let preset = Preset {
+        name: "ctl\u{1}char \u{FFFE}".to_owned(),
+        tf1d: Tf1d {
+            opacity: vec![OpacityNode::linear(0.0, 0.0), OpacityNode::linear(1.0, 1.0)],
+            ..Tf1d::default()
+        },
+        ..Preset::default()
+    };
+    let text = slicer_xml::write(&preset).unwrap().text;
+    let again = slicer_xml::read(&text).unwrap().remove(0).preset;
+    assert_eq!(again.name, "ctl\u{FFFD}char \u{FFFD}");
 }

@@ -240,8 +240,14 @@ fn paraview_round_trip_keeps_opacity_shape_and_sorts_points() {
     );
     let exported = paraview::write(&first.preset).unwrap();
     let again = one(paraview::read(&exported.text).unwrap());
-    // Both lists span the colours' [0, 1]: the opacity gains a flat end node at 1.
-    assert_eq!(again.preset.tf1d.colors, first.preset.tf1d.colors);
+    // Both lists span the colours' [0, 1]: the opacity gains a flat end node at 1. The step's
+    // second colour moves 10⁻⁹ of the span up (ParaView's sort needs distinct positions).
+    let colors = &again.preset.tf1d.colors;
+    assert_eq!(colors.len(), first.preset.tf1d.colors.len());
+    for (got, want) in colors.iter().zip(&first.preset.tf1d.colors) {
+        assert_eq!(got.rgb, want.rgb);
+        assert!((got.x - want.x).abs() <= 1e-9, "{got:?} vs {want:?}");
+    }
     assert_eq!(
         again.preset.tf1d.opacity[..3],
         first.preset.tf1d.opacity[..]

@@ -45,7 +45,7 @@ COUNT = 2001
 PHI = 0.5 * (math.sqrt(5.0) - 1.0)
 # The data range ParaView's default Apply rescales onto.
 DATA_RANGE = [-250.0, 1750.0]
-SOURCES = ["ct-hsv", "gaussians", "shaped-lab", "no-colour", "rgb-steps"]
+SOURCES = ["ct-hsv", "gaussians", "shaped-lab", "no-colour", "rgb-steps", "edges"]
 
 SPACES = {
     "RGB": "SetColorSpaceToRGB",
@@ -69,6 +69,10 @@ def sample_vtk(ctf, otf, xs):
 def rescale(points, size, lo, hi):
     """vtkNormalize + vtkRescaleNormalizedControlPoints on flat (x, …) groups of `size`."""
     groups = [points[i : i + size] for i in range(0, len(points), size)]
+    # ParaView sorts the points with std::sort first, which may reorder equal x: voltf writes
+    # none, so the order here is the only one.
+    xs = [g[0] for g in groups]
+    assert all(a < b for a, b in zip(xs, xs[1:])), "two points at one x"
     x0, x1 = groups[0][0], groups[-1][0]
     out = []
     for g in groups:
