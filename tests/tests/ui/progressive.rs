@@ -54,11 +54,13 @@ fn time_view(
     }
     harness.state_mut().workbench.viewport.progressive = true;
     turn(harness);
-    let mut shares: Vec<f64> = (0..10).map(|_| ui_frame_ms(harness)).collect();
+    // The first shares of a new view are sized from the last view's cost per pixel; the pacer
+    // adjusts within a few UI frames. The steady state is what is compared: frames 5 to 14.
+    let mut shares: Vec<f64> = (0..15).map(|_| ui_frame_ms(harness)).skip(5).collect();
     let report = harness.state().workbench.viewport.report();
     assert!(
         report.in_progress(),
-        "the view finished within 10 UI frames: not a slow one"
+        "the view finished within 15 UI frames: not a slow one"
     );
     shares.sort_by(f64::total_cmp);
     (whole_ms, shares[5])
