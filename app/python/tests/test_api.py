@@ -184,3 +184,17 @@ def test_computation_releases_the_gil():
     # With the GIL held for the whole computation this loop would tick about once.
     assert elapsed > 0.05, "the histogram was too quick to tell"
     assert ticks > elapsed / 0.01, (ticks, elapsed)
+
+
+def test_2d_histogram_equals_numpys_gradient_and_histogram2d(mri_path):
+    mri = voltf.load(str(mri_path))
+    h = voltf.histogram(mri, bins=64, gradient_bins=32)
+    values = mri.voxels.astype(np.float64)
+    sx, sy, sz = mri.spacing
+    gz, gy, gx = np.gradient(values, sz, sy, sx)
+    magnitude = np.sqrt(gx * gx + gy * gy + gz * gz)
+    assert h["gradient"]["range"][1] == pytest.approx(magnitude.max(), rel=1e-12)
+    counts, _, _ = np.histogram2d(
+        magnitude.ravel(), values.ravel(), bins=[32, 64], range=[h["gradient"]["range"], h["range"]]
+    )
+    np.testing.assert_array_equal(h["gradient"]["counts"], counts.astype(np.uint64))
