@@ -203,6 +203,27 @@ pub(crate) fn cell_scale(gradient_max: f64) -> f64 {
     }
 }
 
+/// The boundary sums as plain arrays: per value bin the sums of |∇f| and f″ and their counts,
+/// per (value, |∇|) cell (value fastest, [`CELL_GRADIENT_BINS`] gradient rows) the sum of f″ and
+/// the counts. Parts of a volume add up element by element.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SumParts {
+    /// Σ |∇f| per value bin.
+    pub bin_g: Vec<f64>,
+    /// Σ f″ per value bin.
+    pub bin_h: Vec<f64>,
+    /// Voxels per value bin.
+    pub bin_count: Vec<u64>,
+    /// Voxels with a finite f″ per value bin.
+    pub bin_h_count: Vec<u64>,
+    /// Σ f″ per cell.
+    pub cell_h: Vec<f64>,
+    /// Voxels per cell.
+    pub cell_count: Vec<u64>,
+    /// Voxels with a finite f″ per cell.
+    pub cell_h_count: Vec<u64>,
+}
+
 /// One value bin's sums.
 #[derive(Clone, Copy, Default)]
 struct BinSums {
@@ -308,6 +329,57 @@ impl Sums {
             a.h_count += b.h_count;
         }
         out
+    }
+
+    /// The tables as plain arrays, for partial statistics computed elsewhere (another process)
+    /// and added up.
+    pub(crate) fn into_parts(self) -> SumParts {
+        let sums = self.settled();
+        SumParts {
+            bin_g: sums.bins.iter().map(|b| b.g).collect(),
+            bin_h: sums.bins.iter().map(|b| b.h).collect(),
+            bin_count: sums.bins.iter().map(|b| b.count).collect(),
+            bin_h_count: sums.bins.iter().map(|b| b.h_count).collect(),
+            cell_h: sums.cells.iter().map(|c| c.h).collect(),
+            cell_count: sums.cells.iter().map(|c| c.count).collect(),
+            cell_h_count: sums.cells.iter().map(|c| c.h_count).collect(),
+        }
+    }
+
+    /// The tables of [`Sums::into_parts`] again; `None` when the arrays' lengths do not fit
+    /// `bins` value bins.
+    pub(crate) fn from_parts(parts: &SumParts) -> Option<Self> {
+        let bins = parts.bin_g.len();
+        let cells = bins * CELL_GRADIENT_BINS;
+        let lengths_fit = [&parts.bin_h, &parts.bin_g].iter().all(|v| v.len() == bins)
+            && parts.bin_count.len() == bins
+            && parts.bin_h_count.len() == bins
+            && parts.cell_h.len() == cells
+            && parts.cell_count.len() == cells
+            && parts.cell_h_count.len() == cells;
+        if !lengths_fit {
+            return None;
+        }
+        let bin_sums = (0..bins)
+            .map(|i| BinSums {
+                g: parts.bin_g[i],
+                h: parts.bin_h[i],
+                count: parts.bin_count[i],
+                h_count: parts.bin_h_count[i],
+            })
+            .collect();
+        let cell_sums = (0..cells)
+            .map(|i| CellSums {
+                h: parts.cell_h[i],
+                count: parts.cell_count[i],
+                h_count: parts.cell_h_count[i],
+            })
+            .collect();
+        Some(Self {
+            bins: bin_sums,
+            cells: cell_sums,
+            run: None,
+        })
     }
 
     pub(crate) fn finish(self, value_range: [f64; 2], gradient_max: f64) -> BoundaryStats {

@@ -22,7 +22,7 @@ use std::sync::{Mutex, PoisonError};
 
 use rayon::prelude::*;
 
-use super::boundary::{BoundaryStats, CELL_GRADIENT_BINS, Sums, cell_scale};
+use super::boundary::{BoundaryStats, CELL_GRADIENT_BINS, SumParts, Sums, cell_scale};
 use super::derivatives::{Scratch, row_derivatives};
 use super::edges::UniformBins;
 use super::{Histogram1d, Histogram2d, MAX_BINS, MAX_CELLS};
@@ -177,6 +177,10 @@ impl Counts {
 /// ([`Progress::allow_pause`]): what was counted stays, and the slab is read again on resume;
 /// else it fails the pass.
 ///
+/// The two passes are also public, over any run of slices ([`range_pass`], [`count_pass`]), so
+/// that parts of a volume can be counted elsewhere (on a cluster) and added up
+/// ([`RangePart::merge`], [`CountPart::merge`], [`finish`]) into the same result.
+///
 /// # Panics
 /// When a bin count is 0 or above [`MAX_BINS`], or the 2D product is above [`MAX_CELLS`].
 pub fn histograms(
@@ -186,21 +190,199 @@ pub fn histograms(
     gradient_bins: usize,
     progress: &Progress,
 ) -> Result<StreamedHistograms, StreamError> {
-    assert!(
-        (1..=MAX_BINS).contains(&bins)
-            && (1..=MAX_BINS).contains(&value_bins)
-            && (1..=MAX_BINS).contains(&gradient_bins)
-            && value_bins * gradient_bins <= MAX_CELLS,
-        "bin counts from 1 to {MAX_BINS}, at most {MAX_CELLS} 2D bins"
-    );
     let dims = source.dims();
+    let edges_ok = Bins::new(bins, value_bins, gradient_bins);
     progress.set_total(2 * dims[2] as u64);
+    let started = std::time::Instant::now();
+    let ranges = range_pass(source, 0..dims[2], progress)?;
+    let range_pass_s = started.elapsed().as_secs_f64();
+    let edges = Edges::new(&ranges, edges_ok);
+    let counts = count_pass(source, 0..dims[2], &edges, progress)?;
+    let mut out = finish(dims, ranges, &edges, counts);
+    out.pass_seconds = [range_pass_s, started.elapsed().as_secs_f64() - range_pass_s];
+    Ok(out)
+}
+
+/// Bin counts for the two passes: the 1D histogram's and boundary statistics' `bins`, the 2D
+/// histogram's `value_bins × gradient_bins`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Bins {
+    /// 1D and boundary bins.
+    pub bins: usize,
+    /// 2D value bins.
+    pub value_bins: usize,
+    /// 2D gradient bins.
+    pub gradient_bins: usize,
+}
+
+impl Bins {
+    /// The counts, checked.
+    ///
+    /// # Panics
+    /// When a count is 0 or above [`MAX_BINS`], or the 2D product is above [`MAX_CELLS`].
+    pub fn new(bins: usize, value_bins: usize, gradient_bins: usize) -> Self {
+        assert!(
+            (1..=MAX_BINS).contains(&bins)
+                && (1..=MAX_BINS).contains(&value_bins)
+                && (1..=MAX_BINS).contains(&gradient_bins)
+                && value_bins * gradient_bins <= MAX_CELLS,
+            "bin counts from 1 to {MAX_BINS}, at most {MAX_CELLS} 2D bins"
+        );
+        Self {
+            bins,
+            value_bins,
+            gradient_bins,
+        }
+    }
+}
+
+/// What the first pass finds over some slices: the finite value range, the non-finite
+/// voxels, the largest squared gradient magnitude, and the brick ranges those slices touch
+/// (every level-0 brick of the whole volume, `[+∞, −∞]` where untouched).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RangePart {
+    /// The finite value range (`[+∞, −∞]` when there is none).
+    pub range: [f64; 2],
+    /// Non-finite voxels.
+    pub nonfinite: u64,
+    /// The largest finite squared gradient magnitude of a finite value.
+    pub max_squared: f64,
+    /// Per level-0 brick of the whole volume (x fastest), its widened value range.
+    pub brick_ranges: Vec<[f32; 2]>,
+}
+
+impl RangePart {
+    /// Both parts' findings together (parts of one volume, any order).
+    pub fn merge(mut self, other: &Self) -> Self {
+        self.range = [
+            self.range[0].min(other.range[0]),
+            self.range[1].max(other.range[1]),
+        ];
+        self.nonfinite += other.nonfinite;
+        self.max_squared = self.max_squared.max(other.max_squared);
+        for (a, b) in self.brick_ranges.iter_mut().zip(&other.brick_ranges) {
+            widen(a, *b);
+        }
+        self
+    }
+}
+
+/// The bin edges the second pass counts in, from the whole volume's first pass.
+#[derive(Clone, Debug)]
+pub struct Edges {
+    bins: Bins,
+    one: UniformBins,
+    values: UniformBins,
+    gradients: UniformBins,
+    gradient_max: f64,
+    g_scale: f64,
+}
+
+impl Edges {
+    /// The edges for the whole volume's [`RangePart`].
+    pub fn new(whole: &RangePart, bins: Bins) -> Self {
+        let range = whole.range;
+        // The in-memory volume's range when it has no finite voxel.
+        let value_range = if range[0] <= range[1] {
+            range
+        } else {
+            [0.0, 0.0]
+        };
+        let gradient_max = whole.max_squared.sqrt();
+        Self {
+            bins,
+            one: UniformBins::new(value_range, bins.bins),
+            values: UniformBins::new(value_range, bins.value_bins),
+            gradients: UniformBins::new([0.0, gradient_max], bins.gradient_bins),
+            gradient_max,
+            g_scale: cell_scale(gradient_max),
+        }
+    }
+}
+
+/// What the second pass counts over some slices: 1D and 2D counts and the boundary sums.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CountPart {
+    /// 1D counts.
+    pub one_d: Vec<u64>,
+    /// 2D counts, gradient bin g, value bin v at `g · value_bins + v`.
+    pub two_d: Vec<u64>,
+    /// The boundary sums.
+    pub sums: SumParts,
+}
+
+impl CountPart {
+    /// Both parts' counts and sums added up (parts of one volume, any order).
+    ///
+    /// # Panics
+    /// When the parts were counted with different bins.
+    pub fn merge(mut self, other: &Self) -> Self {
+        assert!(
+            self.one_d.len() == other.one_d.len() && self.two_d.len() == other.two_d.len(),
+            "parts counted with different bins"
+        );
+        let add = |a: &mut [u64], b: &[u64]| a.iter_mut().zip(b).for_each(|(a, b)| *a += b);
+        let addf = |a: &mut [f64], b: &[f64]| a.iter_mut().zip(b).for_each(|(a, b)| *a += b);
+        add(&mut self.one_d, &other.one_d);
+        add(&mut self.two_d, &other.two_d);
+        let (s, o) = (&mut self.sums, &other.sums);
+        addf(&mut s.bin_g, &o.bin_g);
+        addf(&mut s.bin_h, &o.bin_h);
+        add(&mut s.bin_count, &o.bin_count);
+        add(&mut s.bin_h_count, &o.bin_h_count);
+        addf(&mut s.cell_h, &o.cell_h);
+        add(&mut s.cell_count, &o.cell_count);
+        add(&mut s.cell_h_count, &o.cell_h_count);
+        self
+    }
+}
+
+/// The statistics of a volume of `dims` voxels from its whole first pass, the edges made from
+/// it and its whole second pass (`pass_seconds` zero).
+///
+/// # Panics
+/// When `counts` was counted with other bins than `edges`.
+pub fn finish(dims: [usize; 3], ranges: RangePart, edges: &Edges, counts: CountPart) -> StreamedHistograms {
+    let sums = Sums::from_parts(&counts.sums).expect("boundary sums of the edges' bins");
+    StreamedHistograms {
+        one_d: Histogram1d {
+            range: edges.one.range(),
+            counts: counts.one_d,
+        },
+        two_d: Histogram2d {
+            value_range: edges.values.range(),
+            gradient_range: edges.gradients.range(),
+            value_bins: edges.bins.value_bins,
+            gradient_bins: edges.bins.gradient_bins,
+            counts: counts.two_d,
+        },
+        boundary: sums.finish(edges.one.range(), edges.gradient_max),
+        brick_ranges: BrickRanges {
+            brick: BRICK_EDGE,
+            margin: BRICK_RANGE_MARGIN,
+            counts: dims.map(|d| d.div_ceil(BRICK_EDGE)),
+            ranges: ranges.brick_ranges,
+        },
+        range: ranges.range,
+        nonfinite: ranges.nonfinite,
+        pass_seconds: [0.0, 0.0],
+    }
+}
+
+/// The first pass over slices `zs` of `source` (their neighbour slices read for the gradient).
+/// Progress advances one unit per slice.
+pub fn range_pass(
+    source: &dyn SlabSource,
+    zs: Range<usize>,
+    progress: &Progress,
+) -> Result<RangePart, StreamError> {
+    let dims = source.dims();
     let grid = dims.map(|d| d.div_ceil(BRICK_EDGE));
     let plane = grid[0] * grid[1];
     let brick_ranges = Mutex::new(vec![[f32::INFINITY, f32::NEG_INFINITY]; plane * grid[2]]);
-    let started = std::time::Instant::now();
     let extremes = each_slice(
         source,
+        zs,
         progress,
         || Extremes::NONE,
         Extremes::merge,
@@ -228,24 +410,39 @@ pub fn histograms(
             e
         },
     )?;
-    let range_pass_s = started.elapsed().as_secs_f64();
-    let range = extremes.range;
-    // The in-memory volume's range when it has no finite voxel.
-    let value_range = if range[0] <= range[1] {
-        range
-    } else {
-        [0.0, 0.0]
-    };
-    let one = UniformBins::new(value_range, bins);
-    let values = UniformBins::new(value_range, value_bins);
-    let gradient_max = extremes.max_squared.sqrt();
-    let gradients = UniformBins::new([0.0, gradient_max], gradient_bins);
-    let g_scale = cell_scale(gradient_max);
-    let cells = value_bins * gradient_bins;
+    Ok(RangePart {
+        range: extremes.range,
+        nonfinite: extremes.nonfinite,
+        max_squared: extremes.max_squared,
+        brick_ranges: brick_ranges
+            .into_inner()
+            .unwrap_or_else(PoisonError::into_inner),
+    })
+}
+
+/// The second pass over slices `zs` of `source`, in `edges` (the whole volume's). Progress
+/// advances one unit per slice.
+pub fn count_pass(
+    source: &dyn SlabSource,
+    zs: Range<usize>,
+    edges: &Edges,
+    progress: &Progress,
+) -> Result<CountPart, StreamError> {
+    let Edges {
+        bins,
+        one,
+        values,
+        gradients,
+        g_scale,
+        ..
+    } = edges;
+    let (value_bins, g_scale) = (bins.value_bins, *g_scale);
+    let cells = value_bins * bins.gradient_bins;
     let counts = each_slice(
         source,
+        zs,
         progress,
-        || Counts::new(bins, cells),
+        || Counts::new(bins.bins, cells),
         Counts::merge,
         |mut c, w, z| {
             let local = z - w.first;
@@ -274,30 +471,10 @@ pub fn histograms(
             c
         },
     )?;
-    Ok(StreamedHistograms {
-        one_d: Histogram1d {
-            range: one.range(),
-            counts: counts.one_d,
-        },
-        two_d: Histogram2d {
-            value_range: values.range(),
-            gradient_range: gradients.range(),
-            value_bins,
-            gradient_bins,
-            counts: counts.two_d,
-        },
-        boundary: counts.sums.finish(one.range(), gradient_max),
-        brick_ranges: BrickRanges {
-            brick: BRICK_EDGE,
-            margin: BRICK_RANGE_MARGIN,
-            counts: grid,
-            ranges: brick_ranges
-                .into_inner()
-                .unwrap_or_else(PoisonError::into_inner),
-        },
-        range,
-        nonfinite: extremes.nonfinite,
-        pass_seconds: [range_pass_s, started.elapsed().as_secs_f64() - range_pass_s],
+    Ok(CountPart {
+        one_d: counts.one_d,
+        two_d: counts.two_d,
+        sums: counts.sums.into_parts(),
     })
 }
 
@@ -365,10 +542,12 @@ fn for_each_row(window: &Window, z: usize, mut visit: impl FnMut(usize, &[f64], 
     });
 }
 
-/// Folds `per_slice(accumulator, window, z)` over every slice, slabs read in order (one
-/// ahead, so a window has its next slice), the slices of a slab in parallel.
+/// Folds `per_slice(accumulator, window, z)` over slices `zs`, slabs read in order (one ahead,
+/// so a window has its next slice; the slices just outside `zs` are read as neighbours), the
+/// slices of a slab in parallel.
 fn each_slice<A: Send>(
     source: &dyn SlabSource,
+    zs: Range<usize>,
     progress: &Progress,
     init: impl Fn() -> A + Sync + Send,
     merge: impl Fn(A, A) -> A + Sync + Send,
@@ -398,10 +577,25 @@ fn each_slice<A: Send>(
         (depth.min(nz) * slice) as u64 * (2 * source.voxel_bytes() + 4),
         0,
     )?;
-    let slab = |k: usize| k * depth..((k + 1) * depth).min(nz);
-    let slabs = nz.div_ceil(depth);
+    let zs = zs.start.min(nz)..zs.end.min(nz);
+    let slabs = zs.len().div_ceil(depth);
+    // Slab k of the run; the one past the last is the neighbour slice after the run (if any).
+    let slab = |k: usize| -> Range<usize> {
+        match k.cmp(&slabs) {
+            std::cmp::Ordering::Less => {
+                let start = zs.start + k * depth;
+                start..(start + depth).min(zs.end)
+            }
+            std::cmp::Ordering::Equal => zs.end..(zs.end + 1).min(nz),
+            std::cmp::Ordering::Greater => nz..nz,
+        }
+    };
     let mut acc = init();
-    let mut previous: Option<VoxelData> = None;
+    let mut previous: Option<VoxelData> = match zs.start {
+        0 => None,
+        z if z < zs.end => read(z - 1..z)?,
+        _ => None,
+    };
     let mut current = read(slab(0))?;
     let mut next = read(slab(1))?;
     for k in 0..slabs {
@@ -583,6 +777,44 @@ mod tests {
                 &boundary_stats(volume, 64, &progress).unwrap(),
             );
         }
+    }
+
+    /// Runs of slices counted apart (as cluster workers count them), in any order and of any
+    /// length, add up to the whole pass: equal counts and brick ranges, boundary means up to
+    /// the order of their sums.
+    #[test]
+    fn runs_of_slices_counted_apart_add_up_to_the_whole() {
+        let dims = [23, 19, 37];
+        let n = dims.iter().product::<usize>();
+        let data = (0..n)
+            .map(|i| {
+                let (x, y, z) = (i % 23, (i / 23) % 19, i / (23 * 19));
+                (((x * x + 2 * y * y + 3 * z * z) % 4000) as u16) + ((i * 7919) % 53) as u16
+            })
+            .collect();
+        let volume = Volume::new("runs", dims, [0.8, 1.0, 1.7], VoxelData::U16(data)).unwrap();
+        let source = VolumeSlabs(&volume);
+        let progress = Progress::new();
+        let whole = histograms(&source, 50, 30, 20, &progress).unwrap();
+        // Runs of 1, 7, 16 and 13 slices, the last first.
+        let runs = [24..37, 0..1, 1..8, 8..24];
+        let ranges = runs
+            .iter()
+            .map(|r| range_pass(&source, r.clone(), &progress).unwrap())
+            .reduce(|a, b| a.merge(&b))
+            .unwrap();
+        let edges = Edges::new(&ranges, Bins::new(50, 30, 20));
+        let counts = runs
+            .iter()
+            .map(|r| count_pass(&source, r.clone(), &edges, &progress).unwrap())
+            .reduce(|a, b| a.merge(&b))
+            .unwrap();
+        let parts = finish(dims, ranges, &edges, counts);
+        assert_eq!(parts.one_d, whole.one_d);
+        assert_eq!(parts.two_d, whole.two_d);
+        assert_eq!(parts.brick_ranges, whole.brick_ranges);
+        assert_eq!((parts.range, parts.nonfinite), (whole.range, whole.nonfinite));
+        assert_close(&parts.boundary, &whole.boundary);
     }
 
     /// Slabs of a volume whose reads fail a set number of times (a server that goes away).
