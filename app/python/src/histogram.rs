@@ -5,8 +5,8 @@ use numpy::{IntoPyArray as _, PyArrayMethods as _};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use voltf_core::Progress;
-use voltf_core::histogram::boundary::boundary_stats;
-use voltf_core::histogram::{MAX_CELLS, histogram_1d, histogram_2d};
+use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
+use voltf_core::histogram::{Histogram1d, Histogram2d, MAX_CELLS, histogram_1d, histogram_2d};
 
 use crate::error::{VoltfError, check};
 use crate::volume::PyVolume;
@@ -46,6 +46,16 @@ pub fn histogram<'py>(
         })
         .map_err(|e| crate::error::to_py(&e))?;
 
+    histogram_dict(py, h1, h2, &boundary)
+}
+
+/// The dict of `voltf.histogram` for these histograms.
+pub fn histogram_dict<'py>(
+    py: Python<'py>,
+    h1: Histogram1d,
+    h2: Histogram2d,
+    boundary: &BoundaryStats,
+) -> PyResult<Bound<'py, PyDict>> {
     let out = PyDict::new(py);
     out.set_item("range", (h1.range[0], h1.range[1]))?;
     out.set_item("bins", h1.counts.len())?;
@@ -62,8 +72,8 @@ pub fn histogram<'py>(
     out.set_item("gradient", gradient)?;
     let stats = PyDict::new(py);
     stats.set_item("sigma", boundary.sigma())?;
-    stats.set_item("g", boundary.g.into_pyarray(py))?;
-    stats.set_item("h", boundary.h.into_pyarray(py))?;
+    stats.set_item("g", boundary.g.clone().into_pyarray(py))?;
+    stats.set_item("h", boundary.h.clone().into_pyarray(py))?;
     out.set_item("boundary", stats)?;
     Ok(out)
 }

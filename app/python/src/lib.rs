@@ -7,6 +7,7 @@
 
 mod error;
 mod histogram;
+mod parts;
 mod preintegrate;
 mod preset;
 mod render;
@@ -26,5 +27,11 @@ fn _voltf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(suggest::suggest, m)?)?;
     m.add_function(wrap_pyfunction!(preintegrate::preintegrate, m)?)?;
     m.add_function(wrap_pyfunction!(render::render, m)?)?;
+    m.add_function(wrap_pyfunction!(parts::zarr_info, m)?)?;
+    m.add_function(wrap_pyfunction!(parts::zarr_range_part, m)?)?;
+    m.add_function(wrap_pyfunction!(parts::zarr_count_part, m)?)?;
+    m.add_function(wrap_pyfunction!(parts::block_range_part, m)?)?;
+    m.add_function(wrap_pyfunction!(parts::block_count_part, m)?)?;
+    m.add_function(wrap_pyfunction!(parts::finish_parts, m)?)?;
     Ok(())
 }

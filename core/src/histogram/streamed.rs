@@ -342,7 +342,12 @@ impl CountPart {
 ///
 /// # Panics
 /// When `counts` was counted with other bins than `edges`.
-pub fn finish(dims: [usize; 3], ranges: RangePart, edges: &Edges, counts: CountPart) -> StreamedHistograms {
+pub fn finish(
+    dims: [usize; 3],
+    ranges: RangePart,
+    edges: &Edges,
+    counts: CountPart,
+) -> StreamedHistograms {
     let sums = Sums::from_parts(&counts.sums).expect("boundary sums of the edges' bins");
     StreamedHistograms {
         one_d: Histogram1d {
@@ -813,7 +818,10 @@ mod tests {
         assert_eq!(parts.one_d, whole.one_d);
         assert_eq!(parts.two_d, whole.two_d);
         assert_eq!(parts.brick_ranges, whole.brick_ranges);
-        assert_eq!((parts.range, parts.nonfinite), (whole.range, whole.nonfinite));
+        assert_eq!(
+            (parts.range, parts.nonfinite),
+            (whole.range, whole.nonfinite)
+        );
         assert_close(&parts.boundary, &whole.boundary);
     }
 

@@ -133,3 +133,30 @@ def render(
     volume: Volume, preset: Preset, *, size: tuple[int, int] = (512, 512), **options: Any
 ) -> npt.NDArray[np.uint8]:
     """(h, w, 4) RGBA8 frame of `voltf render`; options are its flags (`view="A"`, …)."""
+
+# The streamed statistics in parts (what `voltf.dask` runs on the workers).
+def zarr_info(spec: str) -> dict[str, Any]: ...
+def zarr_range_part(spec: str, z0: int, z1: int) -> dict[str, Any]: ...
+def zarr_count_part(
+    spec: str, z0: int, z1: int, whole: dict[str, Any], bin_count: int, gradient_bins: int
+) -> dict[str, Any]: ...
+def block_range_part(
+    block: npt.NDArray[Any], z0: int, z1: int, nz: int, spacing: tuple[float, float, float]
+) -> dict[str, Any]: ...
+def block_count_part(
+    block: npt.NDArray[Any],
+    z0: int,
+    z1: int,
+    nz: int,
+    spacing: tuple[float, float, float],
+    whole: dict[str, Any],
+    bin_count: int,
+    gradient_bins: int,
+) -> dict[str, Any]: ...
+def finish_parts(
+    dims: tuple[int, int, int],
+    ranges: dict[str, Any],
+    counts: dict[str, Any],
+    bin_count: int,
+    gradient_bins: int,
+) -> dict[str, Any]: ...
