@@ -15,7 +15,7 @@ use voltf_core::histogram::streamed::{
 };
 use voltf_core::histogram::{MAX_BINS, MAX_CELLS};
 use voltf_core::io::zarr;
-use voltf_core::{Problem, Progress, VoxelData};
+use voltf_core::{Problem, Progress, VoxelData, VoxelType};
 
 use crate::error::{VoltfError, check};
 
@@ -297,8 +297,14 @@ pub fn block_count_part<'py>(
 
 /// The statistics of a volume of `dims` (x, y, z) from its merged parts: the dict
 /// `voltf.histogram` returns, plus `nonfinite` and `brick_ranges` (float32, one row per level-0
-/// brick of 30³, x fastest).
+/// brick of 30³, x fastest). With `out`, also writes them as `voltf histogram` does (the file
+/// `voltf suggest --statistics` reads), the range as integers for `voxel_type` u8/u16/i16.
 #[pyfunction]
+#[pyo3(signature = (dims, ranges, counts, bin_count, gradient_bins, voxel_type = "f32", out = None))]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the merged parts and what the file needs"
+)]
 pub fn finish_parts<'py>(
     py: Python<'py>,
     dims: (usize, usize, usize),
@@ -306,6 +312,8 @@ pub fn finish_parts<'py>(
     counts: &Bound<'py, PyDict>,
     bin_count: usize,
     gradient_bins: usize,
+    voxel_type: &str,
+    out: Option<&str>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let ranges = range_part(ranges)?;
     let edges = Edges::new(&ranges, bins(bin_count, gradient_bins)?);
@@ -316,6 +324,16 @@ pub fn finish_parts<'py>(
         ));
     }
     let stats = finish([dims.0, dims.1, dims.2], ranges, &edges, counts);
+    if let Some(path) = out {
+        let voxel_type = VoxelType::from_name(voxel_type).unwrap_or(VoxelType::F32);
+        check(voltf::cli::histogram::write_json(
+            std::path::Path::new(path),
+            &stats.one_d,
+            &stats.two_d,
+            &stats.boundary,
+            voxel_type,
+        ))?;
+    }
     let out = crate::histogram::histogram_dict(py, stats.one_d, stats.two_d, &stats.boundary)?;
     out.set_item("nonfinite", stats.nonfinite)?;
     let n = stats.brick_ranges.ranges.len();

@@ -87,9 +87,22 @@ def test_a_cluster_counts_what_the_streamed_cli_counts_over_http(image, client, 
     url, _ = image
     out = tmp_path / "streamed.json"
     cli("histogram", url, "--streamed", "--bins", 96, "--gradient-bins", 48, "--out", out)
-    stats = voltf.dask.statistics(url, bins=96, gradient_bins=48, client=client, tasks=5)
+    mine = tmp_path / "cluster.json"
+    stats = voltf.dask.statistics(url, bins=96, gradient_bins=48, client=client, tasks=5,
+                                  out=mine)
     assert stats["dims"] == (60, 50, 45)
     assert_same(stats, read_json(out))
+    # The file the cluster wrote is the CLI's (up to the order of the boundary sums), and a
+    # suggestion made from it is the one the CLI makes from the image itself.
+    written, want = read_json(mine), read_json(out)
+    assert written["counts"] == want["counts"] and written["gradient"] == want["gradient"]
+    from_file, from_image = tmp_path / "from-file.json", tmp_path / "from-image.json"
+    cli("suggest", url, "--bins", 96, "--statistics", mine, "--out", from_file)
+    cli("suggest", url, "--bins", 96, "--out", from_image)
+    a, b = read_json(from_file), read_json(from_image)
+    assert a["tf1d"]["colors"] == b["tf1d"]["colors"]
+    assert [n["x"] for n in a["tf1d"]["opacity"]] == pytest.approx(
+        [n["x"] for n in b["tf1d"]["opacity"]], rel=1e-9)
     # Both workers took part: the tasks ran in the cluster's processes, not here.
     assert len(client.scheduler_info()["workers"]) == 2
 

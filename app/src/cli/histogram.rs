@@ -98,6 +98,23 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Writes the `histogram` JSON of these statistics to `path` atomically, the range as integers
+/// for an integer voxel type (what the command writes).
+pub fn write_json(
+    path: &std::path::Path,
+    h1: &Histogram1d,
+    h2: &Histogram2d,
+    boundary: &BoundaryStats,
+    voxel_type: VoxelType,
+) -> anyhow::Result<()> {
+    let mut json = histogram_json(h1, h2, boundary);
+    integer_range(&mut json, h1.range, voxel_type);
+    Ok(voltf_core::atomic_write::write_bytes(
+        path,
+        json.to_string().as_bytes(),
+    )?)
+}
+
 /// Integer volumes report an integer range, like `voltf info` (unless numpy's degenerate rule
 /// widened a constant volume's range by ±0.5).
 fn integer_range(json: &mut serde_json::Value, [lo, hi]: [f64; 2], voxel_type: VoxelType) {
@@ -181,6 +198,81 @@ pub fn histogram_json(
             "g": boundary.g,
             "h": boundary.h,
             "sigma": boundary.sigma(),
+            "counts": boundary.counts,
+            "cells": {
+                "gradient_bins": boundary.cells.gradient_bins,
+                "gradient_max": boundary.cells.gradient_max,
+                "counts": boundary.cells.counts,
+                "h": boundary.cells.h,
+            },
         },
     })
+}
+
+/// The 1D histogram and boundary statistics of a `histogram` JSON file (this command's, the
+/// streamed pass's or `voltf.dask.statistics`'s): what `suggest --statistics` and the workbench
+/// use instead of counting a huge image again.
+pub fn read_statistics(path: &std::path::Path) -> anyhow::Result<(Histogram1d, BoundaryStats)> {
+    #[derive(serde::Deserialize)]
+    struct Cells {
+        gradient_bins: usize,
+        gradient_max: f64,
+        counts: Vec<u64>,
+        h: Vec<Option<f64>>,
+    }
+    #[derive(serde::Deserialize)]
+    struct Boundary {
+        g: Vec<Option<f64>>,
+        h: Vec<Option<f64>>,
+        counts: Vec<u64>,
+        cells: Cells,
+    }
+    #[derive(serde::Deserialize)]
+    struct File {
+        range: [f64; 2],
+        counts: Vec<u64>,
+        boundary: Boundary,
+    }
+    let text = voltf_core::preset::format::read_text(path).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let file: File = serde_json::from_str(&text).map_err(|e| {
+        anyhow::anyhow!(
+            "{}: not a voltf histogram file with boundary cells ({e}); write it with voltf \
+             histogram or voltf.dask.statistics(…, out=…)",
+            path.display()
+        )
+    })?;
+    let bins = file.counts.len();
+    let b = file.boundary;
+    let cells = bins * b.cells.gradient_bins;
+    anyhow::ensure!(
+        bins > 0
+            && b.g.len() == bins
+            && b.h.len() == bins
+            && b.counts.len() == bins
+            && b.cells.counts.len() == cells
+            && b.cells.h.len() == cells
+            && file.range[0].is_finite()
+            && file.range[1].is_finite()
+            && file.range[0] <= file.range[1],
+        "{}: the histogram's lists do not agree in length ({bins} bins), or its range is not finite",
+        path.display()
+    );
+    let numbers = |v: Vec<Option<f64>>| v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect();
+    let stats = BoundaryStats {
+        value_range: file.range,
+        g: numbers(b.g),
+        h: numbers(b.h),
+        counts: b.counts,
+        cells: voltf_core::histogram::boundary::Cells {
+            gradient_bins: b.cells.gradient_bins,
+            gradient_max: b.cells.gradient_max,
+            counts: b.cells.counts,
+            h: numbers(b.cells.h),
+        },
+    };
+    let histogram = Histogram1d {
+        range: file.range,
+        counts: file.counts,
+    };
+    Ok((histogram, stats))
 }

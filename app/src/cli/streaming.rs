@@ -66,3 +66,24 @@ pub fn stream(
         open_s,
     })
 }
+
+/// A volume's name and diagonal (world units) without reading its voxels when it is an
+/// OME-Zarr (its level's metadata), else from the volume read whole.
+pub fn extent(volume: &VolumeArgs, progress: &Progress) -> anyhow::Result<(String, f64)> {
+    if let [spec] = volume.volume.as_slice()
+        && zarr::is_zarr(spec)
+    {
+        let source = zarr::Source::parse(spec).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+        let image = zarr::open(&source).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+        let reader = image
+            .level_reader(source.level.unwrap_or(0))
+            .map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+        let diagonal = (0..3)
+            .map(|a| (reader.dims[a] as f64 * reader.spacing[a]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        return Ok((source.name(), diagonal));
+    }
+    let loaded = volume.load(progress)?;
+    Ok((loaded.name().to_owned(), loaded.diagonal_world()))
+}

@@ -39,6 +39,12 @@ pub struct SuggestArgs {
     /// Output preset, native JSON (written atomically).
     #[arg(long)]
     out: PathBuf,
+
+    /// Take the histogram and boundary statistics from this `voltf histogram` JSON (the
+    /// streamed pass's, or a cluster's from `voltf.dask.statistics(…, out=FILE)`) instead of
+    /// counting VOLUME; VOLUME then gives only its name and extent (an OME-Zarr is not read).
+    #[arg(long, value_name = "FILE.json")]
+    statistics: Option<PathBuf>,
 }
 
 fn positive(text: &str) -> Result<f64, String> {
@@ -104,6 +110,21 @@ pub fn suggest(
 pub fn run(args: &SuggestArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
     let bins = args.bins as usize;
+    if let Some(file) = &args.statistics {
+        let (histogram, stats) = super::histogram::read_statistics(file)?;
+        if histogram.counts.len() != args.bins as usize {
+            super::common::note(
+                file,
+                &format!(
+                    "the file's {} bins are used (--bins {} applies when counting)",
+                    histogram.counts.len(),
+                    args.bins
+                ),
+            );
+        }
+        let (name, diagonal_world) = super::streaming::extent(&args.volume, &progress)?;
+        return write_suggestion(args, &name, diagonal_world, &histogram, &stats);
+    }
     let (name, diagonal_world, histogram, stats) = match args.volume.load(&progress) {
         Ok(volume) => (
             volume.name().to_owned(),
@@ -127,11 +148,22 @@ pub fn run(args: &SuggestArgs) -> anyhow::Result<()> {
             None => return Err(e),
         },
     };
+    write_suggestion(args, &name, diagonal_world, &histogram, &stats)
+}
+
+/// Builds the suggestion from the statistics, prints σ and the boundaries, writes the preset.
+fn write_suggestion(
+    args: &SuggestArgs,
+    name: &str,
+    diagonal_world: f64,
+    histogram: &Histogram1d,
+    stats: &BoundaryStats,
+) -> anyhow::Result<()> {
     let suggestion = suggest(
-        &name,
+        name,
         diagonal_world,
-        &histogram,
-        &stats,
+        histogram,
+        stats,
         args.width,
         args.height,
         args.two_d,

@@ -566,3 +566,70 @@ fn histogram_time_reports_each_pass_in_both_paths() {
         );
     }
 }
+
+/// `suggest --statistics FILE` takes the histogram and boundary statistics from a `histogram`
+/// file (as a cluster writes it) and makes the suggestion the image itself gives; a file
+/// without the boundary cells is a one-line error naming it.
+#[test]
+fn suggest_from_a_statistics_file_equals_suggest_from_the_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let mri = test_file("mri-head-128x128x84.nrrd");
+    let mri = mri.to_str().unwrap();
+    let (stats, direct, via) = (
+        dir.path().join("h.json"),
+        dir.path().join("direct.json"),
+        dir.path().join("via.json"),
+    );
+    let arg = |p: &Path| p.to_str().unwrap().to_owned();
+    let ok = |args: &[&str]| {
+        let run = run_voltf(args);
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        String::from_utf8_lossy(&run.stdout).into_owned()
+    };
+    ok(&["histogram", mri, "--bins", "128", "--out", &arg(&stats)]);
+    let printed = ok(&[
+        "suggest",
+        mri,
+        "--bins",
+        "128",
+        "--2d",
+        "--out",
+        &arg(&direct),
+    ]);
+    let printed_via = ok(&[
+        "suggest",
+        mri,
+        "--2d",
+        "--statistics",
+        &arg(&stats),
+        "--out",
+        &arg(&via),
+    ]);
+    assert_eq!(printed, printed_via);
+    assert_eq!(
+        std::fs::read_to_string(&direct).unwrap(),
+        std::fs::read_to_string(&via).unwrap()
+    );
+    let old = dir.path().join("old.json");
+    std::fs::write(
+        &old,
+        r#"{"range": [0, 1], "bins": 1, "counts": [3], "boundary": {}}"#,
+    )
+    .unwrap();
+    voltf_tests::cli::assert_one_line_error(
+        voltf_tests::voltf_exe!(),
+        &[
+            "suggest",
+            mri,
+            "--statistics",
+            &arg(&old),
+            "--out",
+            &arg(&via),
+        ],
+        "old.json",
+    );
+}

@@ -69,7 +69,9 @@ def _compute(tasks, client, what):
     return client.gather(futures)
 
 
-def statistics(source, *, bins=256, gradient_bins=256, client=None, tasks=None, spacing=None):
+def statistics(
+    source, *, bins=256, gradient_bins=256, client=None, tasks=None, spacing=None, out=None
+):
     """The 1D and 2D histograms, boundary statistics and brick ranges of `source` computed on
     a Dask cluster: the dict `voltf.histogram` returns, plus `nonfinite`, `brick_ranges` and
     `dims` — the numbers `voltf histogram --streamed` writes for the same image.
@@ -79,11 +81,14 @@ def statistics(source, *, bins=256, gradient_bins=256, client=None, tasks=None, 
     client: a dask.distributed.Client, or None for dask's default scheduler.
     tasks: how many runs of slices to split the image into (default: 4 per worker thread,
         at least one chunk deep each).
+    out: also write the statistics as `voltf histogram` does, the file `voltf suggest
+        --statistics FILE` reads instead of counting the image again.
     """
     if isinstance(source, str):
         info = _voltf.zarr_info(source)
         nx, ny, nz = info["dims"]
         depth = info["slab_depth"]
+        voxel_type = info["voxel_type"]
 
         def first(z0, z1):
             return dask.delayed(_voltf.zarr_range_part, pure=True)(source, z0, z1)
@@ -98,6 +103,7 @@ def statistics(source, *, bins=256, gradient_bins=256, client=None, tasks=None, 
         if array.ndim != 3:
             raise _voltf.VoltfError(f"a volume is a 3D array [z, y, x], not {array.ndim}D")
         nz, ny, nx = array.shape
+        voxel_type = {"uint8": "u8", "uint16": "u16", "int16": "i16"}.get(str(array.dtype), "f32")
         depth = int(array.chunks[0][0]) if hasattr(array, "chunks") else 16
         step = tuple(float(s) for s in (spacing or (1.0, 1.0, 1.0)))
 
@@ -121,6 +127,9 @@ def statistics(source, *, bins=256, gradient_bins=256, client=None, tasks=None, 
     counts = _merge_counts(
         _compute([second(z0, z1, whole_small) for z0, z1 in runs], client, "counts")
     )
-    out = _voltf.finish_parts((nx, ny, nz), whole, counts, bins, gradient_bins)
-    out["dims"] = (nx, ny, nz)
-    return out
+    result = _voltf.finish_parts(
+        (nx, ny, nz), whole, counts, bins, gradient_bins, voxel_type=voxel_type,
+        out=None if out is None else str(out),
+    )
+    result["dims"] = (nx, ny, nz)
+    return result
