@@ -83,7 +83,7 @@ pub fn suggest(
     height: f64,
     two_d: bool,
 ) -> anyhow::Result<Suggestion> {
-    let sigma = stats.sigma();
+    let sigma = stats.blur_sigma();
     anyhow::ensure!(
         sigma > 0.0,
         "{name}: the volume has no boundary to suggest (its gradient is zero everywhere)"
@@ -175,8 +175,15 @@ fn write_suggestion(
     ));
     for b in &found {
         print_line(&format!(
-            "boundary: value {:.4} (values {:.4}–{:.4}), peak |grad| {:.4}",
-            b.value, b.span[0], b.span[1], b.gradient_peak
+            "boundary: value {:.4} (values {:.4}–{:.4}), peak |grad| {:.4}, sigma {:.4}, {} voxels, strength {:.3e}{}",
+            b.value,
+            b.span[0],
+            b.span[1],
+            b.gradient_peak,
+            b.sigma,
+            b.voxels,
+            b.strength,
+            if b.strong { ", strong" } else { "" }
         ));
     }
     let text = native::write(&preset)?;

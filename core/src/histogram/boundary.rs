@@ -6,7 +6,9 @@
 //! along its normal f(x) = v₁ + (v₂ − v₁)·Φ(x/σ), so f′ = (v₂ − v₁)/(σ√(2π))·e^(−x²/2σ²) and
 //! f″ = −x/σ²·f′. Per value bin this module averages g(v) = |∇f| and h(v) = f″ along the
 //! gradient (∇fᵀ H ∇f / |∇f|²) over the voxels with that value; then
-//! - σ = g_max / (√e · h_max), since |f″| peaks at x = ±σ with f′(σ) = f′(0)·e^(−½);
+//! - σ = g_max / (√e · h_max), since |f″| peaks at x = ±σ with f′(σ) = f′(0)·e^(−½) (exact on
+//!   a clean boundary; on a scan the extremes come from its sparsest bins, so the suggestions
+//!   use [`BoundaryStats::blur_sigma`] instead, the slope of f″/f′ across the cells);
 //! - the position function p(v) = −σ²·h(v)/g(v) is the signed distance x from the boundary's
 //!   centre of the voxels with value v;
 //! - a boundary-emphasis opacity α(v) = b(p(v)) with b a tent around 0 makes the boundaries
@@ -84,6 +86,14 @@ impl BoundaryStats {
         } else {
             0.0
         }
+    }
+
+    /// The boundary width σ of a scan, world units: the voxel-weighted median of the cells'
+    /// local estimates σ² = −1/(g·∂q/∂v), q = f″/f′ (`blur.rs`; 0 without an estimate). Robust
+    /// to noise and sparse bins where [`BoundaryStats::sigma`] is not; on a noise-free boundary,
+    /// whose cells fill only its arc, about a tenth low.
+    pub fn blur_sigma(&self) -> f64 {
+        super::blur::slope_sigma(&self.cells, self.value_range, None)
     }
 
     /// The position function p(v) = −σ²·h(v)/g(v) per bin, world units from the nearest

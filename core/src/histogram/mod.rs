@@ -11,6 +11,7 @@
 //! Counts are exact u64. Both histograms run in parallel (rayon), report progress and stop
 //! between chunks once cancelled.
 
+pub mod blur;
 pub mod boundary;
 mod counter;
 mod derivatives;

@@ -290,7 +290,12 @@ fn phantom_peaks_lie_within_two_bins_of_its_boundaries_and_never_in_a_material()
             );
         }
     }
-    assert!(peaks >= 4, "{peaks} opacity peaks");
+    // One tent per strong boundary (the weak ones — the phantom's small inclusions — get none).
+    let strong = found.iter().filter(|b| b.strong).count();
+    assert!(
+        (3..=strong).contains(&peaks),
+        "{peaks} opacity peaks for {strong} strong boundaries"
+    );
     for m in [AIR, TISSUE, ORGAN, BONE] {
         let a = tf.opacity_at(m);
         assert!(a < 0.1, "opacity {a} inside the material at {m}");

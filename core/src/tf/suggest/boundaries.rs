@@ -11,6 +11,7 @@
 //! with its voxels for (v_c, g_c) (a Hough transform, like the LH histogram's (F_L, F_H) of
 //! Šereda et al. 2006 but from local derivatives); a boundary is a peak of the votes.
 
+use crate::histogram::blur::slope_sigma;
 use crate::histogram::boundary::{BoundaryStats, MIN_BOUNDARY_GRADIENT};
 
 /// A (value, |∇|) cell lies at a boundary's centre when its position |p| = σ²·|h|/g is at most
@@ -46,7 +47,33 @@ pub struct Boundary {
     pub gradient_peak: f64,
     /// Voxels in the centre cells that voted for it.
     pub voxels: u64,
+    /// Its own boundary width σ, world units: [`crate::histogram::blur::slope_sigma`] over the
+    /// cells within its span from half to 1.5 × its peak gradient.
+    pub sigma: f64,
+    /// How strongly the data shows it: its voxels × its peak gradient (a boundary many voxels
+    /// cross with a steep gradient is what a viewer sees first).
+    pub strength: f64,
+    /// Whether its strength is at least [`STRONG_FRACTION`] of the strongest's.
+    pub strong: bool,
+    /// The gradient magnitudes its arc's voxels take within its span: from the arc's gradient
+    /// at ±σ from the centre (e^(−½) of the peak, less a fifth for noise) up to the 95th
+    /// percentile of the voxels above that, data units per world unit.
+    pub gradient_range: [f64; 2],
 }
+
+/// A vote peak whose centre value bins (±1) hold at least this share of voxels below half its
+/// peak gradient sits in a material: its "arc" is the material's noise, and it is dropped.
+pub const MATERIAL_SHARE: f64 = 0.8;
+
+/// A boundary is strong when its strength is at least this fraction of the strongest's; the
+/// others are usually a material's noise or a small structure.
+pub const STRONG_FRACTION: f64 = 0.2;
+/// Two vote peaks, not both strong, are fragments of one arc (a large-contrast boundary whose
+/// votes scatter along it) when their peak gradients are within this ratio...
+pub const MERGE_GRADIENT_RATIO: f64 = 0.5;
+/// ... and their values closer than this fraction of the arc's contrast Δ = g_c·σ·√(2π) (the
+/// mean of the two).
+pub const MERGE_CONTRAST_FRACTION: f64 = 0.25;
 
 /// The boundaries, in value order: the connected sets (±2 value bins, ±1 gradient bin) of
 /// (value, |∇|) cells with at least [`MIN_CELL_VOXELS`] voxels, a gradient of at least
@@ -75,17 +102,82 @@ pub fn boundaries(stats: &BoundaryStats, width_world: f64, _height: f64) -> Vec<
             }
         }
         for peak in votes.peaks() {
-            let half = peak.gradient * width_world;
             out.push(Boundary {
                 value: peak.value,
-                span: [peak.value - half, peak.value + half],
+                span: [peak.value; 2],
                 gradient_peak: peak.gradient,
                 voxels: peak.voxels,
+                sigma: grid.sigma,
+                strength: 0.0,
+                strong: false,
+                gradient_range: [0.0; 2],
             });
         }
     }
     out.sort_by(|a, b| a.value.total_cmp(&b.value));
+    let mut out = merged_fragments(out, grid.sigma);
+    out.retain(|b| grid.material_share(b) < MATERIAL_SHARE);
+    let strongest = out.iter().map(|b| b.strength).fold(0.0, f64::max);
+    for b in &mut out {
+        let half = b.gradient_peak * width_world;
+        b.span = [b.value - half, b.value + half];
+        b.strong = b.strength >= STRONG_FRACTION * strongest;
+        let [g_lo, g_hi] = [0.5 * b.gradient_peak, 1.5 * b.gradient_peak];
+        let (nv, dg) = (grid.nv, grid.dg);
+        let [lo, hi] = stats.value_range;
+        let span = b.span;
+        let accept = move |k: usize| {
+            let v = lo + (hi - lo) * ((k % nv) as f64 + 0.5) / nv as f64;
+            let g = ((k / nv) as f64 + 0.5) * dg;
+            (span[0]..=span[1]).contains(&v) && (g_lo..=g_hi).contains(&g)
+        };
+        let own = slope_sigma(&stats.cells, stats.value_range, Some(&accept));
+        if own > 0.0 {
+            b.sigma = own;
+        }
+        b.gradient_range = grid.arc_gradients(b);
+    }
     out
+}
+
+/// The boundaries (in value order) with the fragments of one arc merged (see
+/// [`MERGE_GRADIENT_RATIO`]): values and peak gradients voxel-weighted, voxels summed; each with
+/// its strength. Two strong peaks are never merged: two boundaries that share a material (a
+/// bone shell between tissue and an organ) lie as close as one arc's fragments.
+fn merged_fragments(sorted: Vec<Boundary>, sigma: f64) -> Vec<Boundary> {
+    let contrast = |g: f64| g * sigma * (2.0 * std::f64::consts::PI).sqrt();
+    let strength = |b: &Boundary| b.voxels as f64 * b.gradient_peak;
+    let strongest = sorted.iter().map(strength).fold(0.0, f64::max);
+    let strong = |b: &Boundary| strength(b) >= STRONG_FRACTION * strongest;
+    let mut out: Vec<(Boundary, bool)> = Vec::with_capacity(sorted.len());
+    for b in sorted {
+        let b_strong = strong(&b);
+        if let Some((last, last_strong)) = out.last_mut() {
+            let ratio =
+                last.gradient_peak.min(b.gradient_peak) / last.gradient_peak.max(b.gradient_peak);
+            let reach = MERGE_CONTRAST_FRACTION
+                * 0.5
+                * (contrast(last.gradient_peak) + contrast(b.gradient_peak));
+            if !(*last_strong && b_strong)
+                && ratio >= MERGE_GRADIENT_RATIO
+                && b.value - last.value <= reach
+            {
+                let (wa, wb) = (last.voxels as f64, b.voxels as f64);
+                last.value = (wa * last.value + wb * b.value) / (wa + wb);
+                last.gradient_peak = (wa * last.gradient_peak + wb * b.gradient_peak) / (wa + wb);
+                last.voxels += b.voxels;
+                *last_strong |= b_strong;
+                continue;
+            }
+        }
+        out.push((b, b_strong));
+    }
+    out.into_iter()
+        .map(|(mut b, _)| {
+            b.strength = strength(&b);
+            b
+        })
+        .collect()
 }
 
 /// The cells' axes and the centre criterion.
@@ -106,7 +198,7 @@ impl<'a> Grid<'a> {
     fn new(stats: &'a BoundaryStats) -> Option<Self> {
         let cells = &stats.cells;
         let (nv, ng) = (stats.bins(), cells.gradient_bins);
-        let sigma = stats.sigma();
+        let sigma = stats.blur_sigma();
         if nv == 0 || ng == 0 || sigma <= 0.0 || cells.gradient_max <= 0.0 {
             return None;
         }
@@ -134,6 +226,64 @@ impl<'a> Grid<'a> {
             })
             .collect();
         Some(grid)
+    }
+
+    /// The value bin of `v`, clamped.
+    fn bin_of(&self, v: f64) -> usize {
+        let [lo, hi] = self.stats.value_range;
+        (((v - lo) / (hi - lo) * self.nv as f64).floor().max(0.0) as usize).min(self.nv - 1)
+    }
+
+    /// The share of the voxels of `b`'s centre value bins (±1) below half its peak gradient.
+    fn material_share(&self, b: &Boundary) -> f64 {
+        let centre = self.bin_of(b.value);
+        let (mut below, mut all) = (0_u64, 0_u64);
+        for i in centre.saturating_sub(1)..(centre + 2).min(self.nv) {
+            for j in 0..self.ng {
+                let n = self.stats.cells.counts[i + self.nv * j];
+                all += n;
+                if self.g_of(j) < 0.5 * b.gradient_peak {
+                    below += n;
+                }
+            }
+        }
+        if all == 0 {
+            1.0
+        } else {
+            below as f64 / all as f64
+        }
+    }
+
+    /// [`Boundary::gradient_range`] over the value bins of `b.span`'s middle half.
+    fn arc_gradients(&self, b: &Boundary) -> [f64; 2] {
+        let bottom = 0.8 * (-0.5_f64).exp() * b.gradient_peak;
+        let quarter = 0.25 * (b.span[1] - b.span[0]);
+        let (first, last) = (
+            self.bin_of(b.value - quarter),
+            self.bin_of(b.value + quarter),
+        );
+        let rows: Vec<u64> = (0..self.ng)
+            .map(|j| {
+                if self.g_of(j) < bottom {
+                    0
+                } else {
+                    (first..=last)
+                        .map(|i| self.stats.cells.counts[i + self.nv * j])
+                        .sum()
+                }
+            })
+            .collect();
+        let total: u64 = rows.iter().sum();
+        let mut seen = 0;
+        let mut top = 1.2 * b.gradient_peak;
+        for (j, n) in rows.iter().enumerate() {
+            seen += n;
+            if total > 0 && seen as f64 >= 0.95 * total as f64 {
+                top = (j as f64 + 1.0) * self.dg;
+                break;
+            }
+        }
+        [bottom, top.max(1.05 * b.gradient_peak)]
     }
 
     /// The gradient at the centre of gradient bin `j`.

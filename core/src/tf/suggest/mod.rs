@@ -6,8 +6,9 @@
 mod boundaries;
 
 pub use boundaries::{
-    Boundary, CENTRE_FRACTION, MIN_BOUNDARY_FRACTION, MIN_BOUNDARY_VOXELS, MIN_CELL_VOXELS,
-    PEAK_GRADIENT_BINS, PEAK_VALUE_BINS, SPLIT_FRACTION, boundaries,
+    Boundary, CENTRE_FRACTION, MATERIAL_SHARE, MERGE_CONTRAST_FRACTION, MERGE_GRADIENT_RATIO,
+    MIN_BOUNDARY_FRACTION, MIN_BOUNDARY_VOXELS, MIN_CELL_VOXELS, PEAK_GRADIENT_BINS,
+    PEAK_VALUE_BINS, SPLIT_FRACTION, STRONG_FRACTION, boundaries,
 };
 
 use crate::histogram::boundary::BoundaryStats;
@@ -18,7 +19,7 @@ use crate::tf::{OpacityNode, Widget2d};
 /// bin.
 pub const NODE_TOLERANCE: f64 = 0.01;
 
-/// The boundary-emphasis opacity as TF nodes: for each of [`boundaries`] a tent of `height`
+/// The boundary-emphasis opacity as TF nodes: for each strong one of [`boundaries`] a tent of `height`
 /// at its centre falling to 0 at ±`width_world` (its `span`) — Kindlmann & Durkin's b(p) with
 /// the position taken per boundary, linearised at its centre, since the 1D p(v) mixes the
 /// boundaries whose value spans overlap — the largest tent at each bin centre, thinned greedily
@@ -30,7 +31,10 @@ pub const NODE_TOLERANCE: f64 = 0.01;
 /// would be a stray shoulder, not this boundary), and a boundary whose centre bin is a
 /// material's gets none (the value axis alone cannot show it: the 2D TF can).
 pub fn suggested_opacity(stats: &BoundaryStats, width_world: f64, height: f64) -> Vec<OpacityNode> {
-    let found = boundaries(stats, width_world, height);
+    let found: Vec<Boundary> = boundaries(stats, width_world, height)
+        .into_iter()
+        .filter(|b| b.strong)
+        .collect();
     let centres = stats.centres();
     let open: Vec<bool> = stats.position().iter().map(Option::is_some).collect();
     let [lo, hi] = stats.value_range;
@@ -104,17 +108,28 @@ pub const WIDGET_COLORS: [[f64; 3]; 8] = [
     [0.95, 0.95, 0.95],
 ];
 
-/// One Kniss triangle per boundary, in distinct colours: apex at the boundary's centre value
-/// on |∇| = 0, its top edge a fifth above the arc's peak gradient, half as wide as the
-/// boundary's span, with `opacity`.
+/// One Kniss triangle per strong boundary ([`Boundary::strong`]), in distinct colours, sized to its arc: apex at the
+/// boundary's centre value on |∇| = 0, so that it takes the voxels within about σ of the
+/// boundary's centre at every gradient (near the centre a voxel at distance x has value
+/// v_c + |∇f|·x); its top edge at the top of the arc's voxels, where it spans the boundary's
+/// value spread (±σ·|∇f| at the arc's peak gradient, scaled to the top edge), and nothing below
+/// the arc's gradient at ±σ (Kniss's shift: a material's noise lies there), with `opacity`.
 pub fn suggested_widgets(boundaries: &[Boundary], opacity: f64) -> Vec<Widget2d> {
     boundaries
         .iter()
+        .filter(|b| b.strong)
         .enumerate()
         .map(|(i, b)| {
-            let half_width = 0.5 * (b.span[1] - b.span[0]).max(f64::MIN_POSITIVE);
-            let mut widget = Widget2d::triangle(b.value, 1.2 * b.gradient_peak, half_width)
-                .with_color(WIDGET_COLORS[i % WIDGET_COLORS.len()]);
+            let [bottom, top] = b.gradient_range;
+            let spread = 0.5 * (b.span[1] - b.span[0]).max(f64::MIN_POSITIVE);
+            let half_width = spread * top / b.gradient_peak.max(f64::MIN_POSITIVE);
+            let mut widget = Widget2d::new(crate::tf::WidgetShape::Triangle {
+                value: b.value,
+                gradient_top: top,
+                half_width,
+                gradient_bottom: bottom.min(top),
+            })
+            .with_color(WIDGET_COLORS[i % WIDGET_COLORS.len()]);
             widget.opacity = opacity;
             widget
         })

@@ -290,7 +290,7 @@ impl Tf1dEditor {
         stats: &BoundaryStats,
         map: &PositionMap,
     ) {
-        let sigma = stats.sigma();
+        let sigma = stats.blur_sigma();
         let SuggestTent {
             width_sigmas,
             height,

@@ -130,13 +130,13 @@ impl Tf2dEditor {
         stats: &BoundaryStats,
         histogram: &Histogram2d,
     ) {
-        let sigma = stats.sigma();
+        let sigma = stats.blur_sigma();
         let clicked = ui
             .add_enabled(sigma > 0.0, egui::Button::new("Suggest widgets"))
             .on_hover_text(
-                "One triangle per boundary the data shows (Kindlmann & Durkin): apex at the \
-                 boundary's centre value, top above its arc in the 2D histogram; replaces the \
-                 widgets",
+                "One triangle per strong boundary the data shows (Kindlmann & Durkin): apex at \
+                 the boundary's centre value, sized to its arc in the 2D histogram (about σ \
+                 each side of the centre, above the materials' noise); replaces the widgets",
             )
             .on_disabled_hover_text("The volume has no gradient, so no boundary to suggest")
             .clicked();
