@@ -1,6 +1,6 @@
 //! voltf-core's integration tests, one test binary: the file formats, gradients and
 //! histograms, bricks, transfer functions, pre-integration, presets and the OME-Zarr streaming
-//! paths. `common` holds the OME-Zarr helpers (a static file server, a writer), `fault_server` a
+//! paths, and the suggestion on the real scans. `common` holds the OME-Zarr helpers (a static file server, a writer), `fault_server` a
 //! server that misbehaves on purpose, `support` the
 //! dense reference of the pre-integration tests. The mutation harness (`tests/hostile.rs`) is
 //! its own binary: its counting global allocator would count every other test's allocations.
@@ -26,6 +26,7 @@ mod preset_native;
 mod remote;
 mod samples;
 mod streamed;
+mod suggest_real;
 mod support;
 mod tf1d;
 mod tf2d;

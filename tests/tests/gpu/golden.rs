@@ -458,3 +458,72 @@ fn the_comparison_catches_a_changed_frame() {
     let (worst, fraction, rmse) = difference(&got, &want);
     assert!(worst > MAX_CHANNEL_DIFF || fraction > MAX_DIFFERING_FRACTION || rmse > MAX_RMSE);
 }
+
+/// The 2D TF "Suggest" gives for the real head CT (`voltf suggest --2d`), rendered as `voltf
+/// render` does from the front: the skin surface (red) over the skull (yellow and blue), no
+/// speckled cloud. The golden image was looked at; `UPDATE_GOLDEN=1` rewrites it.
+#[test]
+fn the_ct_suggestion_shows_the_skin_surface() {
+    if test_gpu("the_ct_suggestion_shows_the_skin_surface").is_none() {
+        return;
+    }
+    let update = std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v.trim() == "1");
+    let path = voltf_tests::data::workspace_root().join("tests/data/ct-head-headsq.nrrd");
+    let progress = Progress::new();
+    let volume =
+        voltf_core::io::load(path.to_str().unwrap(), &LoadOptions::default(), &progress).unwrap();
+    let histogram = voltf_core::histogram::histogram_1d(&volume, 256, &progress).unwrap();
+    let stats = voltf_core::histogram::boundary::boundary_stats(&volume, 256, &progress).unwrap();
+    let suggestion = voltf::cli::suggest::suggest(
+        volume.name(),
+        volume.diagonal_world(),
+        &histogram,
+        &stats,
+        1.0,
+        0.6,
+        true,
+    )
+    .unwrap();
+    let words: Vec<String> = [
+        "ct",
+        "--preset",
+        "(in memory)",
+        "--out",
+        "(in memory).png",
+        "--size",
+        "128x128",
+        "--view",
+        "A",
+    ]
+    .map(str::to_owned)
+    .to_vec();
+    let args = voltf::cli::render::render_args(&words).unwrap();
+    let (size, rgba) =
+        voltf::cli::render::render_image(&args, std::sync::Arc::new(volume), suggestion.preset)
+            .unwrap();
+    let golden_path = golden_dir().join("suggest_ct_tf2d.png");
+    let png = voltf::png::encode_rgba8(size, &rgba).unwrap();
+    if update {
+        std::fs::write(&golden_path, &png).unwrap();
+        eprintln!("wrote {}", golden_path.display());
+        return;
+    }
+    let golden = image::open(&golden_path).unwrap().to_rgba8();
+    assert_eq!(golden.dimensions(), (size[0], size[1]));
+    let (worst, fraction, rmse) = difference(&rgba, golden.as_raw());
+    eprintln!(
+        "suggest_ct_tf2d: largest channel difference {worst}, {:.2} % of pixels beyond \
+         {SMALL_DIFF}, RMSE {rmse:.3} levels",
+        100.0 * fraction
+    );
+    if worst > MAX_CHANNEL_DIFF || fraction > MAX_DIFFERING_FRACTION || rmse > MAX_RMSE {
+        let actual = std::env::temp_dir().join("voltf-golden-suggest_ct_tf2d.png");
+        std::fs::write(&actual, &png).unwrap();
+        panic!(
+            "suggest_ct_tf2d: largest difference {worst}, {:.2} % beyond {SMALL_DIFF}, RMSE \
+             {rmse:.3}; the frame is at {}",
+            100.0 * fraction,
+            actual.display()
+        );
+    }
+}
