@@ -4,6 +4,7 @@
 //! The JSON printed by `info` and written by `histogram` is a contract other tools read; see
 //! the README.
 
+pub mod balance;
 mod common;
 mod convert;
 pub mod histogram;
@@ -65,6 +66,9 @@ pub enum Command {
     /// Write a preset whose opacity emphasises the boundaries the data shows (Kindlmann &
     /// Durkin), with `--2d` one 2D TF widget per boundary.
     Suggest(suggest::SuggestArgs),
+    /// Scale each 1D TF feature's opacity until the frame shows them in the proportions asked
+    /// (Correa & Ma's visibility histogram); print the shares before and after as JSON.
+    Balance(Box<balance::BalanceArgs>),
 }
 
 /// Runs a headless subcommand.
@@ -77,5 +81,6 @@ pub fn run(command: Command) -> anyhow::Result<()> {
         Command::Preintegrate(args) => preintegrate::run(&args),
         Command::Render(args) => render::run(&args),
         Command::Suggest(args) => suggest::run(&args),
+        Command::Balance(args) => balance::run(&args),
     }
 }

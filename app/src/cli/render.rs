@@ -9,11 +9,12 @@ use anyhow::Context as _;
 use voltf_core::preset::{Light, Preset};
 use voltf_core::{Progress, Volume};
 use voltf_render::device::AdapterPreference;
+use voltf_render::passes::query::VisibilityHistogram;
 use voltf_render::volume::texture::DEFAULT_MAX_TEXTURE_BYTES;
 use voltf_render::{
     AnatomicalView, Bricking, ClipBox, ClipPlane, Filter, GpuContext, MAX_CLIP_PLANES,
     MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection, Recipe, RenderParams, Renderer,
-    RendererOptions, SceneTables, SceneVolume, Technique, View,
+    RendererOptions, SceneTables, SceneVolume, Technique, Uploaded, View,
 };
 
 use super::common::{self, print_line};
@@ -521,6 +522,26 @@ fn prepare(
 ) -> anyhow::Result<Prepared> {
     let volume = scene.volume();
     let technique = args.technique.unwrap_or(preset.render.technique);
+    apply_overrides(args, &mut preset);
+    let view = View {
+        camera: camera(args, volume),
+        size: args.size,
+    };
+    if args.view.is_some() && !Placement::of(volume).patient {
+        common::note(
+            Path::new(volume.name()),
+            "the volume has no patient frame: the view letters take its axes as the scene's \
+             (A looks from +z, L from +x, S from +y)",
+        );
+    }
+    let recipe = Recipe::new(volume, &preset, technique);
+    let tables = recipe_tables(args, &recipe, volume, progress)?;
+    let params = frame_params(args, &recipe, &view)?;
+    prepare_gpu(args, scene, &tables, &params)
+}
+
+/// `preset` with the command line's overrides of its render settings.
+fn apply_overrides(args: &RenderArgs, preset: &mut Preset) {
     if let Some(step) = args.step {
         preset.render.step = step;
     }
@@ -538,21 +559,16 @@ fn prepare(
     ao.enabled = args.ao.unwrap_or(ao.enabled);
     ao.radius = args.ao_radius.unwrap_or(ao.radius);
     ao.strength = args.ao_strength.unwrap_or(ao.strength);
-    let view = View {
-        camera: camera(args, volume),
-        size: args.size,
-    };
-    if args.view.is_some() && !Placement::of(volume).patient {
-        common::note(
-            Path::new(volume.name()),
-            "the volume has no patient frame: the view letters take its axes as the scene's \
-             (A looks from +z, L from +x, S from +y)",
-        );
-    }
-    let recipe = Recipe::new(volume, &preset, technique);
-    let tables = recipe_tables(args, &recipe, volume, progress)?;
-    let params = frame_params(args, &recipe, &view)?;
+}
 
+/// A headless GPU and a renderer of `scene` with `tables` uploaded.
+fn prepare_gpu(
+    args: &RenderArgs,
+    scene: &SceneVolume,
+    tables: &SceneTables,
+    params: &RenderParams,
+) -> anyhow::Result<Prepared> {
+    let volume = scene.volume();
     let gpu = GpuContext::headless(
         args.adapter,
         RendererOptions {
@@ -565,7 +581,7 @@ fn prepare(
         },
     )?;
     let (renderer, params) = gpu
-        .prepared(scene, &tables, &params)
+        .prepared(scene, tables, params)
         .with_context(|| format!("{}: cannot render", volume.name()))?;
     upload_notes(args, &renderer, volume);
     if params.technique.is_intensity_projection()
@@ -763,4 +779,87 @@ fn print_times(
         }
     }
     Ok(())
+}
+
+impl RenderArgs {
+    /// The volume to render.
+    pub fn volume_args(&self) -> &VolumeArgs {
+        &self.volume
+    }
+
+    /// Where the preset comes from.
+    pub fn preset_source(&self) -> &PresetSource {
+        &self.preset
+    }
+
+    /// The output path (`voltf balance`: the balanced preset).
+    pub fn out(&self) -> &Path {
+        &self.out
+    }
+
+    /// Whether `--time` was given.
+    pub fn time(&self) -> bool {
+        self.time
+    }
+}
+
+/// One view prepared once whose preset can change: its visibility histogram for successive
+/// presets on one device and renderer (`voltf balance`).
+pub struct ViewSession {
+    prepared: Prepared,
+    technique: Technique,
+}
+
+impl ViewSession {
+    /// The view `args` describe of `scene`, drawn with `preset` (and the overrides `args`
+    /// give).
+    pub fn open(
+        args: &RenderArgs,
+        scene: &SceneVolume,
+        preset: Preset,
+        progress: &Progress,
+    ) -> anyhow::Result<Self> {
+        let technique = args.technique.unwrap_or(preset.render.technique);
+        Ok(Self {
+            prepared: prepare(args, scene, preset, progress)?,
+            technique,
+        })
+    }
+
+    /// The classification the view draws with.
+    pub fn technique(&self) -> Technique {
+        self.prepared.params.technique
+    }
+
+    /// The frame's visibility histogram with `preset`'s tables (the same overrides applied),
+    /// over the volume's finite range.
+    pub fn visibility(
+        &mut self,
+        args: &RenderArgs,
+        scene: &SceneVolume,
+        preset: &Preset,
+        progress: &Progress,
+    ) -> anyhow::Result<VisibilityHistogram> {
+        let volume = scene.volume();
+        let mut preset = preset.clone();
+        apply_overrides(args, &mut preset);
+        let recipe = Recipe::new(volume, &preset, self.technique);
+        let tables = recipe_tables(args, &recipe, volume, progress)?;
+        let prepared = &mut self.prepared;
+        Uploaded::default()
+            .sync(
+                &mut prepared.renderer,
+                volume,
+                &tables,
+                prepared.params.technique,
+            )
+            .with_context(|| format!("{}: cannot upload the tables", volume.name()))?;
+        let visibility = prepared
+            .renderer
+            .visibility(&prepared.params, super::render_query::bin_range(volume));
+        prepared
+            .gpu
+            .finish(visibility)
+            .with_context(|| format!("{}: cannot compute the visibility", volume.name()))
+    }
 }

@@ -62,7 +62,7 @@ pub fn visibility_json(v: &VisibilityHistogram) -> serde_json::Value {
 
 /// The value range the visibility bins span: the volume's finite range (numpy's widening of a
 /// single value to ±0.5, as the histograms).
-fn bin_range(volume: &Volume) -> [f64; 2] {
+pub fn bin_range(volume: &Volume) -> [f64; 2] {
     let [lo, hi] = volume.range();
     if hi > lo {
         [lo, hi]

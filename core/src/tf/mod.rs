@@ -9,6 +9,8 @@
 //!   rasterization, hit-testing and handles.
 //! - [`iso`]: the iso-surface table (value, front colour, back colour).
 //! - [`suggest`]: TFs suggested by the data's boundary statistics (Kindlmann & Durkin).
+//! - [`balance`]: the 1D TF's features and their opacity balanced by what a frame shows of
+//!   them (Correa & Ma's visibility histogram).
 //!
 //! Positions are data values (the scalar as the volume stores it after rescale), gradient
 //! magnitudes are data units per world unit. Colours are floats in [0, 1] meant as VTK means
@@ -16,6 +18,7 @@
 //! (as `vtkMath::RGBToLab` does), and which are otherwise used as given — emission in the
 //! renderer, interpolation in RGB and HSV.
 
+pub mod balance;
 pub mod color_space;
 pub mod colormap;
 pub mod gaussian;

@@ -2,6 +2,7 @@
 //! test binary, so one link).
 
 mod atomic;
+mod balance;
 mod general;
 mod memory;
 mod preintegrate;
