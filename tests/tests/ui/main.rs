@@ -3,6 +3,7 @@
 //! test binary; `support` holds the shared harness helpers).
 
 mod app_support;
+mod balance;
 mod compare;
 mod dock;
 mod document;

@@ -2,6 +2,7 @@
 //! line at the bottom, and between them the dock's panes (viewport, volume information,
 //! histograms, library, editors), which the user arranges.
 
+pub mod balance_link;
 pub mod budget;
 pub mod compare;
 pub mod compare_tables;
@@ -116,6 +117,8 @@ pub struct Workbench {
     /// The preset the next volume shows instead of its default or restored one (`voltf VOLUME
     /// --preset P`).
     first_preset: Option<voltf_core::preset::Preset>,
+    /// The running "Balance" of the 1D editor.
+    balancing: Option<balance_link::Balancing>,
 }
 
 impl Default for Workbench {
@@ -146,6 +149,7 @@ impl Default for Workbench {
             budget: Budget::default(),
             reload_keeps_view: false,
             first_preset: None,
+            balancing: None,
         }
     }
 }

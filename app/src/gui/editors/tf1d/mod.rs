@@ -11,6 +11,7 @@ use voltf_core::histogram::{Histogram1d, log_normalized, percentile_range};
 use voltf_core::preset::Preset;
 use voltf_core::tf::{Gaussian, OpacityNode, colormap};
 
+mod balance_ui;
 mod details;
 pub mod overlay;
 pub mod transform;
@@ -110,6 +111,8 @@ pub struct Tf1dEditor {
     pub overlay: overlay::Overlay1d,
     /// The tent "Suggest" uses.
     pub suggest: SuggestTent,
+    /// The "Balance" row.
+    pub balance: balance_ui::BalanceUi,
 }
 
 impl Tf1dEditor {
@@ -134,6 +137,7 @@ impl Tf1dEditor {
         self.forget_stale_selection(doc.preset());
         let map = PositionMap::new(doc.preset(), histogram.range);
         self.toolbar_ui(ui, doc, histogram, &map);
+        self.balance_ui(ui);
         if let Some(stats) = boundary {
             ui.horizontal(|ui| self.suggest_ui(ui, doc, stats, &map));
         }

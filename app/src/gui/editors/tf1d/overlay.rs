@@ -1,7 +1,8 @@
 //! What the 1D editor draws over its plot from the viewport's queries: the visibility
 //! histogram (Correa & Ma, IEEE TVCG 2011: per value bin, Σ α·T of its samples in the current
 //! view) as a second curve over the value histogram — "what you see" over "what there is" —
-//! normalised to its largest bin, and the probed value as a vertical line.
+//! normalised to its largest bin, each feature's share of it as a bar, and the probed value as
+//! a vertical line.
 
 use egui::{Align2, Color32, FontId, Painter, Shape, Stroke, pos2};
 use voltf_render::passes::query::VisibilityHistogram;
@@ -22,7 +23,21 @@ pub struct Overlay1d {
     pub visibility: Option<VisibilityHistogram>,
     /// The value under the viewport's pointer (data units).
     pub probe_value: Option<f64>,
+    /// Each 1D TF feature's share of the visibility histogram (set with it).
+    pub shares: Vec<FeatureShare>,
 }
+
+/// One feature of the 1D TF (a run of positive opacity) and its share of what the view shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FeatureShare {
+    /// Its value range, data units.
+    pub range: [f64; 2],
+    /// Its bins' share of the visibility histogram, in [0, 1].
+    pub share: f64,
+}
+
+/// The share bars' colour.
+pub const SHARE_COLOR: Color32 = Color32::from_rgba_premultiplied(120, 80, 20, 120);
 
 /// Draws `overlay` over the plot of `t`.
 pub fn overlay_ui(painter: &Painter, t: &PlotTransform1d, overlay: &Overlay1d) {
@@ -30,6 +45,7 @@ pub fn overlay_ui(painter: &Painter, t: &PlotTransform1d, overlay: &Overlay1d) {
         && let Some(v) = &overlay.visibility
     {
         visibility_ui(painter, t, v);
+        shares_ui(painter, t, &overlay.shares);
     }
     if let Some(value) = overlay.probe_value {
         let x = t.screen_x(value);
@@ -83,4 +99,27 @@ fn visibility_ui(painter: &Painter, t: &PlotTransform1d, v: &VisibilityHistogram
         FontId::proportional(11.0),
         VISIBILITY_COLOR,
     );
+}
+
+/// Each feature's share as a bar along its value range at the plot's top (its height the share
+/// of a third of the plot) with the percentage.
+fn shares_ui(painter: &Painter, t: &PlotTransform1d, shares: &[FeatureShare]) {
+    let rect = t.rect;
+    for f in shares {
+        let (x0, x1) = (t.screen_x(f.range[0]), t.screen_x(f.range[1]));
+        let top = rect.top() + 16.0;
+        let height = (f.share as f32 * rect.height() / 3.0).max(1.0);
+        painter.rect_filled(
+            egui::Rect::from_min_max(pos2(x0, top), pos2(x1, top + height)),
+            0.0,
+            SHARE_COLOR,
+        );
+        painter.text(
+            pos2(0.5 * (x0 + x1), top + height + 1.0),
+            Align2::CENTER_TOP,
+            format!("{:.0} %", 100.0 * f.share),
+            FontId::proportional(11.0),
+            VISIBILITY_COLOR,
+        );
+    }
 }

@@ -53,5 +53,7 @@ impl PaneView<Workbench> for ViewportPane {
         bench.apply_window_level();
         // The viewport's probe and visibility histogram (probe_link.rs).
         bench.link_probe();
+        // Its feature shares and "Balance" (balance_link.rs).
+        bench.link_balance(ui.ctx());
     }
 }

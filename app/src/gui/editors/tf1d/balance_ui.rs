@@ -1,0 +1,58 @@
+//! The 1D editor's "Balance" row, shown with the visibility: a weight per feature and the
+//! button; the workbench runs the balance (`workbench/balance_link.rs`) and reports here.
+
+use super::Tf1dEditor;
+
+/// The row's state.
+#[derive(Clone, Debug, Default)]
+pub struct BalanceUi {
+    /// How visible each feature should be, in value order (missing ones count 1).
+    pub weights: Vec<f64>,
+    /// Set by the button; the workbench takes it.
+    pub requested: bool,
+    /// Whether a balance runs.
+    pub running: bool,
+    /// The last balance's outcome.
+    pub status: Option<String>,
+}
+
+impl Tf1dEditor {
+    /// The weights and "Balance", for the features the overlay measured (two or more).
+    pub(super) fn balance_ui(&mut self, ui: &mut egui::Ui) {
+        let features = self.overlay.shares.len();
+        if !self.overlay.show_visibility || features < 2 {
+            return;
+        }
+        let balance = &mut self.balance;
+        balance.weights.resize(features, 1.0);
+        ui.horizontal(|ui| {
+            ui.label("weights")
+                .on_hover_text("How visible each feature (a run of positive opacity) should be");
+            for (k, w) in balance.weights.iter_mut().enumerate() {
+                ui.add(
+                    egui::DragValue::new(w)
+                        .range(0.01..=100.0)
+                        .speed(0.05)
+                        .max_decimals(2),
+                )
+                .on_hover_text(format!("feature {}: {:.0} % now", k + 1, {
+                    100.0 * self.overlay.shares[k].share
+                }));
+            }
+            if ui
+                .add_enabled(!balance.running, egui::Button::new("Balance"))
+                .on_hover_text(
+                    "Scale each feature's opacity (heights only) until this view shows the \
+                     features in the weights' proportions, within 20 % (Correa & Ma 2011); one \
+                     undo step",
+                )
+                .clicked()
+            {
+                balance.requested = true;
+            }
+            if let Some(status) = &balance.status {
+                ui.label(status);
+            }
+        });
+    }
+}
