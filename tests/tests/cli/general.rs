@@ -512,13 +512,15 @@ fn suggest_emphasises_the_phantoms_boundaries_not_its_materials() {
         best > 0.5 * 0.6,
         "the air–tissue boundary gets opacity {best}"
     );
-    // --2d: one widget per boundary line, the 2D TF the technique.
-    let boundaries = stdout
+    // --2d: one widget per strong boundary line (the output names them), the 2D TF the
+    // technique.
+    let lines: Vec<&str> = stdout
         .lines()
         .filter(|l| l.starts_with("boundary: "))
-        .count();
-    assert!(boundaries >= 2, "{stdout}");
-    assert_eq!(preset.tf2d.widgets.len(), boundaries);
+        .collect();
+    let strong = lines.iter().filter(|l| l.ends_with(", strong")).count();
+    assert!(lines.len() >= 2 && strong >= 2, "{stdout}");
+    assert_eq!(preset.tf2d.widgets.len(), strong);
     assert_eq!(preset.render.technique, voltf_core::preset::Technique::Tf2d);
 }
 

@@ -306,7 +306,7 @@ fn a_polygon_is_drawn_by_clicking_its_vertices() {
 #[test]
 fn suggest_and_suggest_widgets_place_the_boundaries_in_one_undo_step_each() {
     let stats = crate::support::boundary();
-    let sigma = stats.sigma();
+    let sigma = stats.blur_sigma();
     assert!(sigma > 0.0);
     let mut preset = Preset::default();
     preset.tf1d.opacity = vec![
@@ -338,12 +338,15 @@ fn suggest_and_suggest_widgets_place_the_boundaries_in_one_undo_step_each() {
         }
     }
 
-    // 2D: one triangle per boundary, distinct colours.
+    // 2D: one triangle per strong boundary, distinct colours.
     open_tab(&mut harness, Tab::Tf2d);
     harness.get_by_label("Suggest widgets").click();
     harness.run_steps(2);
     let widgets = harness.state().doc.preset().tf2d.widgets.clone();
-    let found = voltf_core::tf::suggest::boundaries(stats, sigma, 0.6);
+    let found: Vec<_> = voltf_core::tf::suggest::boundaries(stats, sigma, 0.6)
+        .into_iter()
+        .filter(|b| b.strong)
+        .collect();
     assert!(!found.is_empty());
     assert_eq!(widgets.len(), found.len());
     for (w, b) in widgets.iter().zip(&found) {
@@ -368,7 +371,7 @@ fn suggest_and_suggest_widgets_place_the_boundaries_in_one_undo_step_each() {
 #[test]
 fn suggest_uses_the_tent_the_user_sets() {
     let stats = crate::support::boundary();
-    let sigma = stats.sigma();
+    let sigma = stats.blur_sigma();
     let mut harness = harness(Preset::default(), default_size());
     harness.state_mut().editors.tf1d.suggest = voltf::gui::editors::tf1d::SuggestTent {
         width_sigmas: 2.0,
