@@ -13,8 +13,6 @@
 //! head CT it gives 0.38 mm on 3.2 mm voxels, where the slope gives 1.7 mm, the blur the arcs'
 //! widths show (Δ/(g_max·√(2π)) of the air–skin arc: 1.4 mm).
 
-use super::boundary::Cells;
-
 /// Cells need at least this many voxels, and so do both their value neighbours (over the
 /// three rows).
 pub const MIN_SLOPE_VOXELS: u64 = 3;
@@ -23,6 +21,20 @@ pub const MIN_SLOPE_VOXELS: u64 = 3;
 pub const MIN_SLOPE_GRADIENT: f64 = 0.1;
 /// A cell is near a centre when |q|·σ is at most this (|x| ≤ ½σ).
 pub const CENTRE_Q_SIGMA: f64 = 0.5;
+
+/// The (value, |∇|) cells the estimate reads: value bins fastest, `gradient_bins` rows over
+/// [0, `gradient_max`] (the boundary statistics' cells).
+#[derive(Clone, Copy, Debug)]
+pub struct CellView<'a> {
+    /// Voxels per cell.
+    pub counts: &'a [u64],
+    /// Mean f″ along ∇f per cell.
+    pub h: &'a [f64],
+    /// Rows.
+    pub gradient_bins: usize,
+    /// The largest gradient magnitude, data units per world unit.
+    pub gradient_max: f64,
+}
 
 /// One cell's estimate of σ² with its voxels and q.
 struct Estimate {
@@ -34,7 +46,7 @@ struct Estimate {
 /// σ in world units from `cells` over `value_range` (0 when no cell gives an estimate); with
 /// `only`, from the cells it accepts (by cell index) alone.
 pub fn slope_sigma(
-    cells: &Cells,
+    cells: CellView<'_>,
     value_range: [f64; 2],
     only: Option<&dyn Fn(usize) -> bool>,
 ) -> f64 {
@@ -58,12 +70,12 @@ pub fn slope_sigma(
 }
 
 fn estimates(
-    cells: &Cells,
+    cells: CellView<'_>,
     value_range: [f64; 2],
     only: Option<&dyn Fn(usize) -> bool>,
 ) -> Vec<Estimate> {
     let ng = cells.gradient_bins;
-    let nv = if ng == 0 { 0 } else { cells.counts.len() / ng };
+    let nv = cells.counts.len().checked_div(ng).unwrap_or(0);
     let [lo, hi] = value_range;
     if nv < 3 || cells.gradient_max <= 0.0 || hi <= lo {
         return Vec::new();
@@ -114,7 +126,7 @@ fn estimates(
 
 /// The gradient magnitude below which `fraction` of the voxels lie (the upper edge of the row
 /// where the cumulative count crosses it).
-pub fn gradient_percentile(cells: &Cells, nv: usize, fraction: f64) -> f64 {
+pub fn gradient_percentile(cells: CellView<'_>, nv: usize, fraction: f64) -> f64 {
     let ng = cells.gradient_bins;
     let rows: Vec<u64> = (0..ng)
         .map(|j| cells.counts[j * nv..(j + 1) * nv].iter().sum())

@@ -61,6 +61,18 @@ pub const CELL_GRADIENT_BINS: usize = 64;
 /// position function is undefined there (homogeneous material, noise).
 pub const MIN_BOUNDARY_GRADIENT: f64 = 0.05;
 
+impl Cells {
+    /// The cells as the σ estimate reads them.
+    pub fn view(&self) -> super::blur::CellView<'_> {
+        super::blur::CellView {
+            counts: &self.counts,
+            h: &self.h,
+            gradient_bins: self.gradient_bins,
+            gradient_max: self.gradient_max,
+        }
+    }
+}
+
 impl BoundaryStats {
     /// Bins.
     pub fn bins(&self) -> usize {
@@ -93,7 +105,7 @@ impl BoundaryStats {
     /// to noise and sparse bins where [`BoundaryStats::sigma`] is not; on a noise-free boundary,
     /// whose cells fill only its arc, about a tenth low.
     pub fn blur_sigma(&self) -> f64 {
-        super::blur::slope_sigma(&self.cells, self.value_range, None)
+        super::blur::slope_sigma(self.cells.view(), self.value_range, None)
     }
 
     /// The position function p(v) = −σ²·h(v)/g(v) per bin, world units from the nearest

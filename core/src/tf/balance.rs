@@ -176,9 +176,9 @@ impl Balance {
     /// all goes straight to its largest factor. Returns whether any factor changed.
     pub fn update(&mut self, shares: &[f64]) -> bool {
         let mut changed = false;
-        for i in 0..self.factors.len() {
-            let ratio = if shares[i] > 0.0 {
-                (self.targets[i] / shares[i]).powf(UPDATE_EXPONENT)
+        for (i, &share) in shares.iter().enumerate().take(self.factors.len()) {
+            let ratio = if share > 0.0 {
+                (self.targets[i] / share).powf(UPDATE_EXPONENT)
             } else {
                 f64::INFINITY
             };

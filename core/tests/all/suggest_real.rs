@@ -9,7 +9,11 @@
 //! - on the CT, the voxels each strong boundary's suggested widget classifies are one coherent
 //!   surface: the largest 26-connected component holds at least half of them.
 
-#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+#![allow(
+    clippy::unwrap_used,
+    clippy::print_stdout,
+    reason = "test code: a panic is a failure, and the measured sizes are printed"
+)]
 
 use std::path::PathBuf;
 

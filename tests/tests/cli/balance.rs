@@ -2,7 +2,11 @@
 //! preset it wrote (a second, independent measurement), its preset against its input (heights
 //! only), on nested shells where the outer hides the inner and on the real head CT.
 
-#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure, and unchanged positions are exact"
+)]
 
 use std::path::Path;
 

@@ -1,68 +1,9 @@
-//! "Balance" in the 1D editor: each feature's share of the main view's visibility histogram
-//! for the editor to show, and the balance itself — the feature opacities scaled until the view
-//! shows them in the proportions of the editor's weights (Correa & Ma 2011,
-//! `voltf_core::tf::balance`) — run in a background job on the window's device with the main
-//! view's camera and size, and applied as one undo step.
-
-use voltf_core::Progress;
-use voltf_core::preset::{Positions, Preset, Technique};
-use voltf_core::tf::Tf1d;
-use voltf_core::tf::balance::{self, Balance, Feature};
-use voltf_render::{
-    JobGpu, Recipe, RenderParams, Renderer, SceneTables, SceneVolume, Uploaded, View,
-};
+//! "Balance" in the 1D editor linked to the main view: each feature's share of the view's
+//! visibility histogram for the editor to show, a balance the editor asked for started in the
+//! background (`balance_job.rs`), and a finished one applied as one undo step.
 
 use super::Workbench;
-use crate::gui::editors::tf1d::overlay::FeatureShare;
-use crate::gui::job::{Job, JobState};
-
-/// Rounds of render and update at most.
-pub const MAX_ROUNDS: usize = 40;
-
-/// A running balance: its job and the document generation it started from.
-pub struct Balancing {
-    job: Job<Balanced>,
-    generation: u64,
-}
-
-/// What a balance found.
-struct Balanced {
-    tf: Tf1d,
-    before: Vec<f64>,
-    after: Vec<f64>,
-    rounds: usize,
-}
-
-/// What the job needs: the device, the volume, the view, the preset and the weights.
-struct Request {
-    gpu: JobGpu,
-    scene: SceneVolume,
-    preset: Preset,
-    camera: voltf_render::OrbitCamera,
-    size: [u32; 2],
-    technique: Technique,
-    gradient_max: f64,
-    range: [f64; 2],
-    weights: Vec<f64>,
-}
-
-/// The features of `preset` and their shares of `visibility` (data units).
-pub fn feature_shares(
-    preset: &Preset,
-    visibility: &voltf_render::passes::query::VisibilityHistogram,
-) -> Vec<FeatureShare> {
-    let resolved = preset.resolved(visibility.range);
-    let features = balance::features(&resolved.tf1d, visibility.range, visibility.bins.len());
-    let shares = balance::shares(&features, &visibility.bins, visibility.range);
-    features
-        .iter()
-        .zip(shares)
-        .map(|(f, share)| FeatureShare {
-            range: f.range,
-            share,
-        })
-        .collect()
-}
+use super::balance_job::{Balancing, Request, feature_shares, percents};
 
 impl Workbench {
     /// Hands the 1D editor its feature shares, starts a balance it asked for and applies a
@@ -98,15 +39,10 @@ impl Workbench {
                 weights: self.editors.tf1d.balance.weights.clone(),
             };
             let ui = &mut self.editors.tf1d.balance;
-            match Job::spawn("voltf-balance", ctx, move |job| {
-                run(&request, &job.progress)
-            }) {
-                Ok(job) => {
+            match Balancing::spawn(request, self.doc.generation(), ctx) {
+                Ok(balancing) => {
                     ui.status = Some("balancing...".to_owned());
-                    self.balancing = Some(Balancing {
-                        job,
-                        generation: self.doc.generation(),
-                    });
+                    self.balancing = Some(balancing);
                 }
                 Err(e) => ui.status = Some(format!("balance: {e:#}")),
             }
@@ -116,7 +52,7 @@ impl Workbench {
         };
         let ui = &mut self.editors.tf1d.balance;
         ui.running = true;
-        let JobState::Done(result) = balancing.job.poll() else {
+        let Some(result) = balancing.poll() else {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
             return;
         };
@@ -140,122 +76,4 @@ impl Workbench {
             Err(e) => format!("balance: {e:#}"),
         });
     }
-}
-
-fn percents(shares: &[f64]) -> String {
-    let parts: Vec<String> = shares
-        .iter()
-        .map(|s| format!("{:.0} %", 100.0 * s))
-        .collect();
-    parts.join(" / ")
-}
-
-/// The balance: the CLI's loop (`voltf balance`) on the window's device.
-fn run(request: &Request, progress: &Progress) -> anyhow::Result<Balanced> {
-    anyhow::ensure!(
-        matches!(
-            request.technique,
-            Technique::Pre | Technique::Post | Technique::Preintegrated
-        ),
-        "the view's technique {} does not classify by the 1D TF",
-        request.technique.name()
-    );
-    let gpu = request.gpu.clone().context()?;
-    let mut renderer = gpu.renderer(&request.scene)?;
-    let range = request.range;
-    let resolved = request.preset.resolved(range);
-    let mut visibility = |tf: &Tf1d| -> anyhow::Result<_> {
-        let mut preset = resolved.clone();
-        preset.tf1d = tf.clone();
-        shares_of(&mut renderer, request, &preset, progress)
-    };
-    let first = visibility(&resolved.tf1d)?;
-    let features = balance::features(&resolved.tf1d, first.range, first.bins.len());
-    anyhow::ensure!(
-        features.len() >= 2,
-        "the 1D TF has {} feature(s); balancing needs two or more",
-        features.len()
-    );
-    anyhow::ensure!(
-        request.weights.len() >= features.len(),
-        "{} weights for {} features",
-        request.weights.len(),
-        features.len()
-    );
-    let weights = &request.weights[..features.len()];
-    let before = balance::shares(&features, &first.bins, first.range);
-    let mut state = Balance::new(resolved.tf1d.clone(), features, weights);
-    let mut shares = before.clone();
-    let mut rounds = 0;
-    while balance::worst_error(&shares, &state.targets) > 0.5 * balance::BALANCED_RELATIVE_ERROR
-        && rounds < MAX_ROUNDS
-    {
-        anyhow::ensure!(!progress.is_cancelled(), "cancelled");
-        if !state.update(&shares) {
-            break;
-        }
-        let v = visibility(&state.current())?;
-        shares = balance::shares(&state.features, &v.bins, v.range);
-        rounds += 1;
-        progress.set_total(MAX_ROUNDS as u64);
-        progress.advance(1);
-    }
-    anyhow::ensure!(
-        balance::balanced(&shares, &state.targets),
-        "after {rounds} rounds the shares are {} for {}: a feature at full opacity cannot \
-         show more",
-        percents(&shares),
-        percents(&state.targets)
-    );
-    Ok(Balanced {
-        tf: in_document_positions(&request.preset, range, &state),
-        before,
-        after: shares,
-        rounds,
-    })
-}
-
-/// The balanced TF in the document's positions: a relative preset's features mapped back to
-/// fractions of its domain before its own nodes are scaled.
-fn in_document_positions(preset: &Preset, range: [f64; 2], state: &Balance) -> Tf1d {
-    if preset.positions == Positions::Absolute {
-        return state.current();
-    }
-    let [lo, hi] = preset.domain(range);
-    let features: Vec<Feature> = state
-        .features
-        .iter()
-        .map(|f| Feature {
-            range: f.range.map(|x| (x - lo) / (hi - lo)),
-        })
-        .collect();
-    balance::scaled(&preset.tf1d, &features, &state.factors)
-}
-
-/// The visibility histogram of `preset` (absolute positions) in the request's view.
-fn shares_of(
-    renderer: &mut Renderer,
-    request: &Request,
-    preset: &Preset,
-    progress: &Progress,
-) -> anyhow::Result<voltf_render::passes::query::VisibilityHistogram> {
-    let volume = request.scene.volume();
-    let recipe = Recipe::new(volume, preset, request.technique);
-    let table = recipe
-        .table
-        .as_ref()
-        .map(|spec| {
-            voltf_core::preint::preintegrate_tf(&spec.tf, &spec.iso, &spec.params, progress)
-        })
-        .transpose()?;
-    let tables = SceneTables::of_recipe(&recipe, request.gradient_max, table, 1);
-    let synced = Uploaded::default().sync(renderer, volume, &tables, recipe.technique())?;
-    let params = RenderParams {
-        technique: synced.technique,
-        ..recipe.params(&View {
-            camera: request.camera,
-            size: request.size,
-        })
-    };
-    Ok(renderer.visibility(&params, request.range)?)
 }

@@ -2,7 +2,8 @@
 //! line at the bottom, and between them the dock's panes (viewport, volume information,
 //! histograms, library, editors), which the user arranges.
 
-pub mod balance_link;
+mod balance_job;
+mod balance_link;
 pub mod budget;
 pub mod compare;
 pub mod compare_tables;
@@ -118,7 +119,7 @@ pub struct Workbench {
     /// --preset P`).
     first_preset: Option<voltf_core::preset::Preset>,
     /// The running "Balance" of the 1D editor.
-    balancing: Option<balance_link::Balancing>,
+    balancing: Option<balance_job::Balancing>,
 }
 
 impl Default for Workbench {

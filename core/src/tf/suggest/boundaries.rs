@@ -131,7 +131,7 @@ pub fn boundaries(stats: &BoundaryStats, width_world: f64, _height: f64) -> Vec<
             let g = ((k / nv) as f64 + 0.5) * dg;
             (span[0]..=span[1]).contains(&v) && (g_lo..=g_hi).contains(&g)
         };
-        let own = slope_sigma(&stats.cells, stats.value_range, Some(&accept));
+        let own = slope_sigma(stats.cells.view(), stats.value_range, Some(&accept));
         if own > 0.0 {
             b.sigma = own;
         }

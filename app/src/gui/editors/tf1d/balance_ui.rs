@@ -1,7 +1,7 @@
 //! The 1D editor's "Balance" row, shown with the visibility: a weight per feature and the
 //! button; the workbench runs the balance (`workbench/balance_link.rs`) and reports here.
 
-use super::Tf1dEditor;
+use super::overlay::Overlay1d;
 
 /// The row's state.
 #[derive(Clone, Debug, Default)]
@@ -16,14 +16,13 @@ pub struct BalanceUi {
     pub status: Option<String>,
 }
 
-impl Tf1dEditor {
-    /// The weights and "Balance", for the features the overlay measured (two or more).
-    pub(super) fn balance_ui(&mut self, ui: &mut egui::Ui) {
-        let features = self.overlay.shares.len();
-        if !self.overlay.show_visibility || features < 2 {
+/// The weights and "Balance", for the features `overlay` measured (two or more).
+pub fn balance_ui(ui: &mut egui::Ui, balance: &mut BalanceUi, overlay: &Overlay1d) {
+    {
+        let features = overlay.shares.len();
+        if !overlay.show_visibility || features < 2 {
             return;
         }
-        let balance = &mut self.balance;
         balance.weights.resize(features, 1.0);
         ui.horizontal(|ui| {
             ui.label("weights")
@@ -36,7 +35,7 @@ impl Tf1dEditor {
                         .max_decimals(2),
                 )
                 .on_hover_text(format!("feature {}: {:.0} % now", k + 1, {
-                    100.0 * self.overlay.shares[k].share
+                    100.0 * overlay.shares[k].share
                 }));
             }
             if ui

@@ -11,7 +11,7 @@ use voltf_core::histogram::{Histogram1d, log_normalized, percentile_range};
 use voltf_core::preset::Preset;
 use voltf_core::tf::{Gaussian, OpacityNode, colormap};
 
-mod balance_ui;
+pub mod balance_ui;
 mod details;
 pub mod overlay;
 pub mod transform;
@@ -137,7 +137,7 @@ impl Tf1dEditor {
         self.forget_stale_selection(doc.preset());
         let map = PositionMap::new(doc.preset(), histogram.range);
         self.toolbar_ui(ui, doc, histogram, &map);
-        self.balance_ui(ui);
+        balance_ui::balance_ui(ui, &mut self.balance, &self.overlay);
         if let Some(stats) = boundary {
             ui.horizontal(|ui| self.suggest_ui(ui, doc, stats, &map));
         }
