@@ -42,9 +42,13 @@ impl Workbench {
             match Balancing::spawn(request, self.doc.generation(), ctx) {
                 Ok(balancing) => {
                     ui.status = Some("balancing...".to_owned());
+                    ui.detail = None;
                     self.balancing = Some(balancing);
                 }
-                Err(e) => ui.status = Some(format!("balance: {e:#}")),
+                Err(e) => {
+                    ui.status = Some("balance failed".to_owned());
+                    ui.detail = Some(format!("{e:#}"));
+                }
             }
         }
         let Some(balancing) = &self.balancing else {
@@ -59,21 +63,24 @@ impl Workbench {
         let generation = balancing.generation;
         self.balancing = None;
         ui.running = false;
-        ui.status = Some(match result {
-            Ok(_) if self.doc.generation() != generation => {
-                "balance discarded: the preset changed meanwhile".to_owned()
-            }
+        let (status, detail) = match result {
+            Ok(_) if self.doc.generation() != generation => (
+                "discarded".to_owned(),
+                "The preset changed while balancing: the balance was not applied".to_owned(),
+            ),
             Ok(b) => {
-                let text = format!(
-                    "balanced in {} rounds: shares {} to {}",
+                let detail = format!(
+                    "Balanced in {} rounds: shares {} before, {} after",
                     b.rounds,
                     percents(&b.before),
                     percents(&b.after)
                 );
                 self.doc.edit("balance feature opacity", |p| p.tf1d = b.tf);
-                text
+                (format!("balanced in {} rounds", b.rounds), detail)
             }
-            Err(e) => format!("balance: {e:#}"),
-        });
+            Err(e) => ("balance failed".to_owned(), format!("{e:#}")),
+        };
+        ui.status = Some(status);
+        ui.detail = Some(detail);
     }
 }

@@ -12,8 +12,10 @@ pub struct BalanceUi {
     pub requested: bool,
     /// Whether a balance runs.
     pub running: bool,
-    /// The last balance's outcome.
+    /// The last balance's outcome, short (shown in the row).
     pub status: Option<String>,
+    /// Its details (the shares before and after, or the whole error), shown on hover.
+    pub detail: Option<String>,
 }
 
 /// The weights and "Balance", for the features `overlay` measured (two or more).
@@ -50,7 +52,10 @@ pub fn balance_ui(ui: &mut egui::Ui, balance: &mut BalanceUi, overlay: &Overlay1
                 balance.requested = true;
             }
             if let Some(status) = &balance.status {
-                ui.label(status);
+                let label = ui.add(egui::Label::new(status).truncate());
+                if let Some(detail) = &balance.detail {
+                    label.on_hover_text(detail);
+                }
             }
         });
     }

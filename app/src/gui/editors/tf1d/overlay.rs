@@ -44,8 +44,9 @@ pub fn overlay_ui(painter: &Painter, t: &PlotTransform1d, overlay: &Overlay1d) {
     if overlay.show_visibility
         && let Some(v) = &overlay.visibility
     {
-        visibility_ui(painter, t, v);
+        // The bars first: the curve's legend stays readable over them.
         shares_ui(painter, t, &overlay.shares);
+        visibility_ui(painter, t, v);
     }
     if let Some(value) = overlay.probe_value {
         let x = t.screen_x(value);
