@@ -57,6 +57,14 @@ pub fn run(args: &BalanceArgs) -> anyhow::Result<()> {
             "relative positions are written as absolute values over the volume's range",
         );
     }
+    if let Some(bad) = args
+        .weights
+        .iter()
+        .flatten()
+        .find(|x| !(x.is_finite() && **x > 0.0))
+    {
+        anyhow::bail!("--weights: {bad} is not positive (each feature needs a share)");
+    }
     let preset = imported.preset.resolved(range);
     let mut session = ViewSession::open(render, &scene, preset.clone(), &progress)?;
     let technique = session.technique();
@@ -85,12 +93,7 @@ pub fn run(args: &BalanceArgs) -> anyhow::Result<()> {
             features.len(),
             ranges_text(&features)
         ),
-        Some(w) => {
-            if let Some(bad) = w.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
-                anyhow::bail!("--weights: {bad} is not positive (each feature needs a share)");
-            }
-            w.clone()
-        }
+        Some(w) => w.clone(),
         None => vec![1.0; features.len()],
     };
     let before = balance::shares(&features, &first.bins, first.range);
@@ -107,13 +110,13 @@ pub fn run(args: &BalanceArgs) -> anyhow::Result<()> {
         shares = balance::shares(&state.features, &v.bins, v.range);
         rounds += 1;
     }
-    if let Some(i) = (0..shares.len()).find(|&i| shares[i] == 0.0) {
+    if let Some(i) =
+        (0..shares.len()).find(|&i| shares[i] == 0.0 && state.factors[i] >= state.max_factor(i))
+    {
         anyhow::bail!(
-            "{}: the feature over {} shows nowhere in this view, even at full opacity with the \
-             others down to {} of theirs",
+            "{}: the feature over {} shows nowhere in this view, even at full opacity",
             source.path().display(),
-            range_text(state.features[i].range),
-            balance::MIN_FACTOR
+            range_text(state.features[i].range)
         );
     }
     anyhow::ensure!(

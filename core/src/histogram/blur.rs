@@ -4,8 +4,8 @@
 //! linearly with the signed distance x from a boundary's centre, and the value changes by
 //! |∇f| = g per world unit along it, so in a row of cells (fixed g) ∂q/∂v = −1/(σ²·g): each
 //! cell with populated neighbours estimates σ² = −1/(g·∂q/∂v) from its own row, whatever the
-//! boundary's contrast. The slope is taken between the neighbouring value bins of the row and
-//! the rows next to it (a steep stretch of an arc crosses rows). The estimate is the voxel-weighted median of those, taken again over
+//! boundary's contrast. The slope is taken between the nearest filled value bins on each side,
+//! over the row and the rows next to it (a steep stretch of an arc crosses rows). The estimate is the voxel-weighted median of those, taken again over
 //! the cells near a centre (|q|·σ ≤ [`CENTRE_Q_SIGMA`]) where the model's line fits best.
 //!
 //! Kindlmann & Durkin's σ = g_max/(√e·h_max) needs the extremes of the per-value means, and on a
@@ -13,12 +13,14 @@
 //! head CT it gives 0.38 mm on 3.2 mm voxels, where the slope gives 1.7 mm, the blur the arcs'
 //! widths show (Δ/(g_max·√(2π)) of the air–skin arc: 1.4 mm).
 
-/// Cells need at least this many voxels, and so do both their value neighbours (over the
-/// three rows).
+/// Cells need at least this many voxels, and so do the value bins their slope is taken to
+/// (over the three rows).
 pub const MIN_SLOPE_VOXELS: u64 = 3;
 /// Rows below this fraction of the 99th percentile of |∇| are left out: their voxels are mostly
 /// a material's noise, whose q follows the noise's correlation length, not a boundary's blur.
 pub const MIN_SLOPE_GRADIENT: f64 = 0.1;
+/// A cell's slope is taken to the nearest filled value bins at most this far on each side.
+pub const MAX_GAP_BINS: usize = 4;
 /// A cell is near a centre when |q|·σ is at most this (|x| ≤ ½σ).
 pub const CENTRE_Q_SIGMA: f64 = 0.5;
 
@@ -90,25 +92,36 @@ fn estimates(
             continue;
         }
         let rows = j.saturating_sub(1)..(j + 2).min(ng);
-        // The count-weighted mean q of value bin `i` over the rows next to row `j`.
+        // The count-weighted mean q of value bin `i` over the rows next to row `j` (each
+        // row's h over its own gradient).
         let band_q = |i: usize| {
             let (mut sum, mut n) = (0.0, 0_u64);
             for r in rows.clone() {
                 let c = cells.counts[r * nv + i];
-                sum += c as f64 * cells.h[r * nv + i] / g;
+                sum += c as f64 * cells.h[r * nv + i] / ((r as f64 + 0.5) * dg);
                 n += c;
             }
             (n >= MIN_SLOPE_VOXELS).then(|| sum / n as f64)
         };
-        for i in 1..nv - 1 {
+        // The nearest filled bin on each side within MAX_GAP_BINS (an 8-bit scan over more
+        // bins than it has values leaves every other bin empty), with its q.
+        let nearest = |i: usize, step: isize| {
+            (1..=MAX_GAP_BINS).find_map(|d| {
+                let b = i
+                    .checked_add_signed(step * d as isize)
+                    .filter(|&b| b < nv)?;
+                band_q(b).map(|q| (b, q))
+            })
+        };
+        for i in 0..nv {
             let k = j * nv + i;
             if cells.counts[k] < MIN_SLOPE_VOXELS || only.is_some_and(|accept| !accept(k)) {
                 continue;
             }
-            let (Some(left), Some(right)) = (band_q(i - 1), band_q(i + 1)) else {
+            let (Some((l, left)), Some((r, right))) = (nearest(i, -1), nearest(i, 1)) else {
                 continue;
             };
-            let slope = (right - left) / (2.0 * dv);
+            let slope = (right - left) / ((r - l) as f64 * dv);
             if slope < 0.0 {
                 let sigma2 = -1.0 / (g * slope);
                 if sigma2.is_finite() {

@@ -100,12 +100,13 @@ impl BoundaryStats {
         }
     }
 
-    /// The boundary width σ of a scan, world units: the voxel-weighted median of the cells'
-    /// local estimates σ² = −1/(g·∂q/∂v), q = f″/f′ (`blur.rs`; 0 without an estimate). Robust
-    /// to noise and sparse bins where [`BoundaryStats::sigma`] is not; on a noise-free boundary,
-    /// whose cells fill only its arc, about a tenth low.
+    /// The boundary width σ of a scan, world units: the voxel-weighted median of the cells' local
+    /// estimates σ² = −1/(g·∂q/∂v), q = f″/f′ (`blur.rs`), robust to noise and sparse bins where
+    /// [`BoundaryStats::sigma`] is not; [`BoundaryStats::sigma`] where no cell gives an estimate
+    /// (a noise-free boundary fills only its arc's cells).
     pub fn blur_sigma(&self) -> f64 {
-        super::blur::slope_sigma(self.cells.view(), self.value_range, None)
+        let slope = super::blur::slope_sigma(self.cells.view(), self.value_range, None);
+        if slope > 0.0 { slope } else { self.sigma() }
     }
 
     /// The position function p(v) = −σ²·h(v)/g(v) per bin, world units from the nearest

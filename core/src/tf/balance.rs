@@ -3,8 +3,8 @@
 //! histogram, and the TF with each feature's opacity scaled.
 //!
 //! A **feature** is a maximal run of positive opacity in value order (skin, soft tissue, bone
-//! in a three-peak TF). Its **share** is the sum of the visibility histogram's bins whose
-//! centres it covers over the sum of all bins. [`Balance`] scales each feature's opacity
+//! in a three-peak TF). Its **share** is the sum of the visibility histogram's bins it holds
+//! (a bin between features counts with the nearest) over the sum of all bins. [`Balance`] scales each feature's opacity
 //! heights (node positions, midpoints and colours unchanged) by a factor per feature and updates
 //! the factors from measured shares until the shares are proportional to the weights.
 
@@ -19,6 +19,8 @@ pub const BALANCED_RELATIVE_ERROR: f64 = 0.2;
 pub const UPDATE_EXPONENT: f64 = 0.8;
 /// No factor goes below this (a feature never vanishes).
 pub const MIN_FACTOR: f64 = 1e-4;
+/// Samples over a feature's range for its largest opacity.
+pub const MAX_FACTOR_SAMPLES: usize = 256;
 
 /// One feature: the value range of a run of positive opacity.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -54,26 +56,22 @@ pub fn features(tf: &Tf1d, range: [f64; 2], samples: usize) -> Vec<Feature> {
     out
 }
 
-/// Each feature's share of `visibility` (bins over `range`): the bins whose centres it covers
-/// over all bins; zeros when the frame shows nothing.
+/// Each feature's share of `visibility` (bins over `range`): the bins it holds over all bins,
+/// a bin counting with the feature that holds its centre, else the nearest (a ramp's samples
+/// spill into the bins beside it), so the shares add up to 1; zeros when the frame shows
+/// nothing.
 pub fn shares(features: &[Feature], visibility: &[f64], range: [f64; 2]) -> Vec<f64> {
     let total: f64 = visibility.iter().sum();
     let [lo, hi] = range;
     let width = (hi - lo) / visibility.len().max(1) as f64;
-    features
-        .iter()
-        .map(|f| {
-            let sum: f64 = visibility
-                .iter()
-                .enumerate()
-                .filter(|(k, _)| {
-                    let centre = lo + (*k as f64 + 0.5) * width;
-                    centre >= f.range[0] && centre < f.range[1]
-                })
-                .map(|(_, v)| v)
-                .sum();
-            if total > 0.0 { sum / total } else { 0.0 }
-        })
+    let mut sums = vec![0.0; features.len()];
+    for (k, v) in visibility.iter().enumerate() {
+        if let Some(i) = owner(features, lo + (k as f64 + 0.5) * width) {
+            sums[i] += v;
+        }
+    }
+    sums.into_iter()
+        .map(|sum| if total > 0.0 { sum / total } else { 0.0 })
         .collect()
 }
 
@@ -155,19 +153,15 @@ impl Balance {
     }
 
     /// The largest factor feature `i` can usefully take: the one that brings its largest
-    /// opacity to 1.
+    /// opacity (sampled over its range: Gaussians add to the nodes) to 1.
     pub fn max_factor(&self, i: usize) -> f64 {
-        let mut peak: f64 = 0.0;
-        for node in &self.tf.opacity {
-            if node.a > 0.0 && owner(&self.features, node.x) == Some(i) {
-                peak = peak.max(node.a);
-            }
-        }
-        for g in &self.tf.gaussians {
-            if owner(&self.features, g.position) == Some(i) {
-                peak = peak.max(g.height);
-            }
-        }
+        let [a, b] = self.features[i].range;
+        let peak = (0..=MAX_FACTOR_SAMPLES)
+            .map(|k| {
+                self.tf
+                    .opacity_at(a + (b - a) * k as f64 / MAX_FACTOR_SAMPLES as f64)
+            })
+            .fold(0.0, f64::max);
         if peak > 0.0 { 1.0 / peak } else { 1.0 }
     }
 

@@ -4,7 +4,9 @@
 //!
 //! - every reference boundary is found (strong where the reference says so) within the middle
 //!   of its transition: |value − midpoint| ≤ [`MIDDLE_FRACTION`]·Δ;
-//! - no strong boundary lies outside every transition (noise and padding do not crowd in);
+//! - each reference boundary takes a found boundary of its own;
+//! - no strong boundary lies on a material or outside every transition (noise and padding do
+//!   not crowd in);
 //! - each strong boundary's σ is of the order of the voxel size;
 //! - on the CT, the voxels each strong boundary's suggested widget classifies are one coherent
 //!   surface: the largest 26-connected component holds at least half of them.
@@ -24,6 +26,8 @@ use voltf_core::{Progress, Volume};
 
 /// A boundary's value may lie this fraction of its transition Δ from the midpoint.
 const MIDDLE_FRACTION: f64 = 0.3;
+/// A strong boundary lies at least this fraction of a transition's Δ from its class means.
+const MATERIAL_MARGIN: f64 = 0.1;
 
 fn data() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../tests/data")
@@ -71,16 +75,24 @@ fn check_scan(file: &str) -> (Volume, Vec<Boundary>) {
     let volume = load(file);
     let found = suggest(&volume);
     let expected = scan["boundaries"].as_array().unwrap();
+    // Each reference boundary takes its own found boundary: the nearest not taken yet.
+    let mut taken = vec![false; found.len()];
     for b in expected {
         let [lo, hi] = pair(b);
         let mid = 0.5 * (lo + hi);
         let tolerance = MIDDLE_FRACTION * (hi - lo);
         let must_be_strong = b["strong"].as_bool().unwrap();
-        let hit = found
-            .iter()
-            .filter(|f| f.strong || !must_be_strong)
-            .min_by(|x, y| (x.value - mid).abs().total_cmp(&(y.value - mid).abs()));
-        let hit = hit.unwrap_or_else(|| panic!("{file}: nothing found ({found:#?})"));
+        let hit = (0..found.len())
+            .filter(|&k| !taken[k] && (found[k].strong || !must_be_strong))
+            .min_by(|&x, &y| {
+                (found[x].value - mid)
+                    .abs()
+                    .total_cmp(&(found[y].value - mid).abs())
+            });
+        let k =
+            hit.unwrap_or_else(|| panic!("{file}: nothing left for {} ({found:#?})", b["name"]));
+        taken[k] = true;
+        let hit = &found[k];
         assert!(
             (hit.value - mid).abs() <= tolerance,
             "{file}: {} (classes at {lo:.1} and {hi:.1}): the nearest {}boundary is at {:.1}, \
@@ -91,14 +103,18 @@ fn check_scan(file: &str) -> (Volume, Vec<Boundary>) {
             (hit.value - mid).abs()
         );
     }
+    // No strong boundary sits on a material (where noise peaks): each lies inside a transition,
+    // at least MATERIAL_MARGIN of its Δ from both class means.
     for f in found.iter().filter(|f| f.strong) {
         let inside = expected.iter().any(|b| {
             let [lo, hi] = pair(b);
-            f.value > lo && f.value < hi
+            let margin = MATERIAL_MARGIN * (hi - lo);
+            f.value > lo + margin && f.value < hi - margin
         });
         assert!(
             inside,
-            "{file}: the strong boundary at {:.1} lies in no transition of the reference",
+            "{file}: the strong boundary at {:.1} lies on a material or outside every \
+             transition of the reference",
             f.value
         );
         let spacing = volume.spacing();

@@ -55,7 +55,8 @@ fn write_shells(path: &Path) {
     std::fs::write(path, data).unwrap();
 }
 
-/// The shares `voltf render --visibility` measures for `preset`'s features (`ranges`).
+/// The shares `voltf render --visibility` measures for `preset`'s features (`ranges`), from the
+/// JSON `render` writes.
 fn measured_shares(volume: &[&str], preset: &Path, ranges: &[[f64; 2]], dir: &Path) -> Vec<f64> {
     let vis = dir.join("vis.json");
     let png = dir.join("frame.png");
@@ -86,21 +87,17 @@ fn measured_shares(volume: &[&str], preset: &Path, ranges: &[[f64; 2]], dir: &Pa
     ];
     let width = (hi - lo) / bins.len() as f64;
     let total: f64 = bins.iter().sum();
-    ranges
-        .iter()
-        .map(|r| {
-            let sum: f64 = bins
-                .iter()
-                .enumerate()
-                .filter(|(k, _)| {
-                    let c = lo + (*k as f64 + 0.5) * width;
-                    c >= r[0] && c < r[1]
-                })
-                .map(|(_, b)| b)
-                .sum();
-            sum / total
-        })
-        .collect()
+    // A bin counts with the feature holding its centre, else the nearest.
+    let mut sums = vec![0.0; ranges.len()];
+    for (k, b) in bins.iter().enumerate() {
+        let c = lo + (k as f64 + 0.5) * width;
+        let distance = |r: &[f64; 2]| (r[0] - c).max(c - r[1]).max(0.0);
+        let i = (0..ranges.len())
+            .min_by(|&p, &q| distance(&ranges[p]).total_cmp(&distance(&ranges[q])))
+            .unwrap();
+        sums[i] += b;
+    }
+    sums.iter().map(|s| s / total).collect()
 }
 
 /// Runs `voltf balance` and returns its JSON.

@@ -64,6 +64,20 @@ fn balance_is_one_undo_step_that_evens_the_shares() {
     step_until(&mut harness, "the two features' shares", |app| {
         app.workbench.editors.tf1d.overlay.shares.len() == 2
     });
+    let shares: Vec<f64> = harness
+        .state()
+        .workbench
+        .editors
+        .tf1d
+        .overlay
+        .shares
+        .iter()
+        .map(|s| s.share)
+        .collect();
+    assert!(
+        shares.iter().any(|s| (s - 0.5).abs() > 0.2),
+        "the shares are even already: {shares:?}"
+    );
     let steps_before = harness.state().workbench.doc.undo_descriptions().count();
     let before = harness.state().workbench.doc.preset().clone();
     harness.get_by_label("Balance").click();

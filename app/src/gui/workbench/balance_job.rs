@@ -33,6 +33,11 @@ impl Balancing {
         Ok(Self { job, generation })
     }
 
+    /// Asks the job to stop (it stops between rounds).
+    pub fn cancel(&self) {
+        self.job.cancel();
+    }
+
     /// The result once the job is done.
     pub fn poll(&self) -> Option<anyhow::Result<Balanced>> {
         match self.job.poll() {

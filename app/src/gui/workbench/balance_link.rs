@@ -6,16 +6,31 @@ use super::Workbench;
 use super::balance_job::{Balancing, Request, feature_shares, percents};
 
 impl Workbench {
-    /// Hands the 1D editor its feature shares, starts a balance it asked for and applies a
-    /// finished one.
-    pub(super) fn link_balance(&mut self, ctx: &egui::Context) {
+    /// Hands the 1D editor its feature shares: those of the last visibility histogram while it
+    /// was measured for the document as it is (none from an older one: a histogram the viewport
+    /// measured before an edit is stale until the next arrives).
+    pub(super) fn link_balance(&mut self) {
+        let generation = self.doc.generation();
+        let overlay = &mut self.editors.tf1d.overlay;
+        let fresh = match (&overlay.visibility, &self.shares_seen) {
+            (Some(v), Some((seen_at, seen))) if v == seen => *seen_at == generation,
+            (Some(v), _) => {
+                self.shares_seen = Some((generation, v.clone()));
+                true
+            }
+            (None, _) => false,
+        };
+        overlay.shares = match &overlay.visibility {
+            Some(v) if overlay.show_visibility && fresh => feature_shares(self.doc.preset(), v),
+            _ => Vec::new(),
+        };
+    }
+
+    /// Starts a balance the 1D editor asked for and applies a finished one (every frame,
+    /// whether the viewport pane shows or not).
+    pub(super) fn poll_balance(&mut self, ctx: &egui::Context) {
         let Some(loaded) = &self.loaded else {
             return;
-        };
-        let overlay = &mut self.editors.tf1d.overlay;
-        overlay.shares = match &overlay.visibility {
-            Some(v) if overlay.show_visibility => feature_shares(self.doc.preset(), v),
-            _ => Vec::new(),
         };
         if std::mem::take(&mut self.editors.tf1d.balance.requested) && self.balancing.is_none() {
             let report = self.viewport.report();

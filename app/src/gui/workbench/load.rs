@@ -69,6 +69,12 @@ impl Workbench {
             self.loaded = Some(loaded);
             return;
         }
+        // A balance measured on the volume before is not this one's.
+        if let Some(balancing) = self.balancing.take() {
+            balancing.cancel();
+        }
+        self.editors.tf1d.balance = crate::gui::editors::tf1d::balance_ui::BalanceUi::default();
+        self.shares_seen = None;
         let restore = self.session.take_pending_for(&loaded.source);
         if let Some(restore) = &restore {
             if let Some(preset) = restore.preset() {

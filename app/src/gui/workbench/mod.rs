@@ -120,6 +120,9 @@ pub struct Workbench {
     first_preset: Option<voltf_core::preset::Preset>,
     /// The running "Balance" of the 1D editor.
     balancing: Option<balance_job::Balancing>,
+    /// The visibility histogram the feature shares last came from, and the document
+    /// generation when it arrived.
+    shares_seen: Option<(u64, voltf_render::passes::query::VisibilityHistogram)>,
 }
 
 impl Default for Workbench {
@@ -151,6 +154,7 @@ impl Default for Workbench {
             reload_keeps_view: false,
             first_preset: None,
             balancing: None,
+            shares_seen: None,
         }
     }
 }
@@ -227,6 +231,7 @@ impl Workbench {
         self.poll_job();
         self.poll_stats_job(&ui.ctx().clone());
         self.poll_export();
+        self.poll_balance(&ui.ctx().clone());
         self.poll_dialogs(ui.ctx());
         self.handle_dropped_files(ui.ctx());
         self.restore_ui(ui.ctx());

@@ -10,6 +10,12 @@
 //! v_c = v − Δ·(Φ(p/σ) − ½) and peak gradient g_c = g·e^(p²/2σ²), Δ = g_c·σ√2π. Each cell votes
 //! with its voxels for (v_c, g_c) (a Hough transform, like the LH histogram's (F_L, F_H) of
 //! Šereda et al. 2006 but from local derivatives); a boundary is a peak of the votes.
+//!
+//! Then the peaks are sorted out for a real scan (σ is [`BoundaryStats::blur_sigma`]): a peak
+//! whose centre value bins are mostly voxels below half its gradient is a material's noise and
+//! goes; fragments of one large arc (its votes scatter along it) merge; each boundary is ranked
+//! by its voxels × its peak gradient and called strong when that is at least
+//! [`STRONG_FRACTION`] of the strongest's; it gets its own σ from its arc's cells.
 
 use crate::histogram::blur::slope_sigma;
 use crate::histogram::boundary::{BoundaryStats, MIN_BOUNDARY_GRADIENT};
@@ -39,8 +45,8 @@ pub const SPLIT_FRACTION: f64 = 0.25;
 pub struct Boundary {
     /// The boundary's centre value: the voxel-weighted mean of its cells' votes v_c.
     pub value: f64,
-    /// The values within the tent's width of the centre: ± the centre's gradient × the width
-    /// (near its centre a boundary's value changes by |∇f| per world unit).
+    /// The values within the tent's width of the centre: ± its peak gradient × the width in
+    /// units of its own σ (near its centre a boundary's value changes by |∇f| per world unit).
     pub span: [f64; 2],
     /// The gradient magnitude at the centre (the top of its arc): the voxel-weighted mean of
     /// its votes g_c, data units per world unit.
@@ -48,14 +54,15 @@ pub struct Boundary {
     /// Voxels in the centre cells that voted for it.
     pub voxels: u64,
     /// Its own boundary width σ, world units: [`crate::histogram::blur::slope_sigma`] over the
-    /// cells within its span from half to 1.5 × its peak gradient.
+    /// cells within ±(global σ)·g of its centre, from half to 1.5 × its peak gradient g (the
+    /// global σ where they give no estimate).
     pub sigma: f64,
     /// How strongly the data shows it: its voxels × its peak gradient (a boundary many voxels
     /// cross with a steep gradient is what a viewer sees first).
     pub strength: f64,
     /// Whether its strength is at least [`STRONG_FRACTION`] of the strongest's.
     pub strong: bool,
-    /// The gradient magnitudes its arc's voxels take within its span: from the arc's gradient
+    /// The gradient magnitudes its arc's voxels take in its span's middle half: from the arc's gradient
     /// at ±σ from the centre (e^(−½) of the peak, less a fifth for noise) up to the 95th
     /// percentile of the voxels above that, data units per world unit.
     pub gradient_range: [f64; 2],
@@ -81,8 +88,10 @@ pub const MERGE_CONTRAST_FRACTION: f64 = 0.25;
 /// 2D histogram's arcs, kept apart by their gradient where their values overlap — holding at
 /// least [`MIN_BOUNDARY_FRACTION`] of the voxels and [`MIN_BOUNDARY_VOXELS`]; each split by the
 /// peaks of its cells' votes for their boundary's centre (see the module docs and
-/// [`SPLIT_FRACTION`]). `width_world` sets each one's span; `height` is unused here (kept for
-/// symmetry with [`super::suggested_opacity`]).
+/// [`SPLIT_FRACTION`]); material noise dropped ([`MATERIAL_SHARE`]), fragments merged
+/// ([`MERGE_GRADIENT_RATIO`]), strength and [`Boundary::strong`] set. `width_world` (a width in
+/// units of [`BoundaryStats::blur_sigma`]) sets each one's span, scaled by its own σ; `height`
+/// is unused here (kept for symmetry with [`super::suggested_opacity`]).
 pub fn boundaries(stats: &BoundaryStats, width_world: f64, _height: f64) -> Vec<Boundary> {
     let Some(grid) = Grid::new(stats) else {
         return Vec::new();
@@ -115,17 +124,18 @@ pub fn boundaries(stats: &BoundaryStats, width_world: f64, _height: f64) -> Vec<
         }
     }
     out.sort_by(|a, b| a.value.total_cmp(&b.value));
-    let mut out = merged_fragments(out, grid.sigma);
     out.retain(|b| grid.material_share(b) < MATERIAL_SHARE);
+    let mut out = merged_fragments(out, grid.sigma);
     let strongest = out.iter().map(|b| b.strength).fold(0.0, f64::max);
     for b in &mut out {
-        let half = b.gradient_peak * width_world;
-        b.span = [b.value - half, b.value + half];
         b.strong = b.strength >= STRONG_FRACTION * strongest;
+        // Its own σ from the cells of its arc (within ±σ·g of its centre for the global σ,
+        // from half to 1.5 × its peak gradient); its span from that σ.
+        let reach = b.gradient_peak * grid.sigma;
+        let span = [b.value - reach, b.value + reach];
         let [g_lo, g_hi] = [0.5 * b.gradient_peak, 1.5 * b.gradient_peak];
         let (nv, dg) = (grid.nv, grid.dg);
         let [lo, hi] = stats.value_range;
-        let span = b.span;
         let accept = move |k: usize| {
             let v = lo + (hi - lo) * ((k % nv) as f64 + 0.5) / nv as f64;
             let g = ((k / nv) as f64 + 0.5) * dg;
@@ -135,6 +145,8 @@ pub fn boundaries(stats: &BoundaryStats, width_world: f64, _height: f64) -> Vec<
         if own > 0.0 {
             b.sigma = own;
         }
+        let half = b.gradient_peak * width_world * b.sigma / grid.sigma;
+        b.span = [b.value - half, b.value + half];
         b.gradient_range = grid.arc_gradients(b);
     }
     out

@@ -1,7 +1,7 @@
 //! Transfer functions suggested by the data (Kindlmann & Durkin 1998; Engel & Ertl, EG 2002
 //! STAR, §6): a boundary-emphasis opacity over the value axis from the position function of
-//! [`BoundaryStats`], and one Kniss triangle widget per boundary it finds for the 2D TF (the
-//! boundaries themselves are found in `boundaries.rs`).
+//! [`BoundaryStats`], and one Kniss triangle widget per strong boundary it finds for the 2D TF,
+//! sized to its arc (the boundaries themselves are found and ranked in `boundaries.rs`).
 
 mod boundaries;
 

@@ -6,7 +6,8 @@ use super::overlay::Overlay1d;
 /// The row's state.
 #[derive(Clone, Debug, Default)]
 pub struct BalanceUi {
-    /// How visible each feature should be, in value order (missing ones count 1).
+    /// How visible each feature should be, in value order: one per feature the overlay shows
+    /// (the row resizes it, new ones 1).
     pub weights: Vec<f64>,
     /// Set by the button; the workbench takes it.
     pub requested: bool,

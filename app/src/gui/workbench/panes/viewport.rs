@@ -54,6 +54,6 @@ impl PaneView<Workbench> for ViewportPane {
         // The viewport's probe and visibility histogram (probe_link.rs).
         bench.link_probe();
         // Its feature shares and "Balance" (balance_link.rs).
-        bench.link_balance(ui.ctx());
+        bench.link_balance();
     }
 }
