@@ -6,7 +6,9 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use voltf_core::Progress;
 use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
-use voltf_core::histogram::{Histogram1d, Histogram2d, MAX_CELLS, histogram_1d, histogram_2d};
+use voltf_core::histogram::{
+    Histogram1d, Histogram2d, MAX_BINS, MAX_CELLS, histogram_1d, histogram_2d,
+};
 
 use crate::error::{VoltfError, check};
 use crate::volume::PyVolume;
@@ -23,17 +25,7 @@ pub fn histogram<'py>(
     bins: usize,
     gradient_bins: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
-    if !(1..=65_536).contains(&bins) || !(1..=65_536).contains(&gradient_bins) {
-        return Err(VoltfError::new_err(format!(
-            "bins {bins}, gradient_bins {gradient_bins}: each from 1 to 65536"
-        )));
-    }
-    let cells = bins * gradient_bins;
-    if cells > MAX_CELLS {
-        return Err(VoltfError::new_err(format!(
-            "bins {bins} × gradient_bins {gradient_bins} = {cells} 2D bins; at most {MAX_CELLS}"
-        )));
-    }
+    check_bins(bins, gradient_bins)?;
     let inner = std::sync::Arc::clone(&volume.inner);
     let (h1, h2, boundary) = py
         .detach(move || -> anyhow::Result<_> {
@@ -76,4 +68,21 @@ pub fn histogram_dict<'py>(
     stats.set_item("h", boundary.h.clone().into_pyarray(py))?;
     out.set_item("boundary", stats)?;
     Ok(out)
+}
+
+/// Refuses bin counts the histograms cannot take: each from 1 to [`MAX_BINS`], at most
+/// [`MAX_CELLS`] 2D bins.
+pub fn check_bins(bins: usize, gradient_bins: usize) -> PyResult<()> {
+    if !(1..=MAX_BINS).contains(&bins) || !(1..=MAX_BINS).contains(&gradient_bins) {
+        return Err(VoltfError::new_err(format!(
+            "bins {bins}, gradient_bins {gradient_bins}: each from 1 to {MAX_BINS}"
+        )));
+    }
+    let cells = bins * gradient_bins;
+    if cells > MAX_CELLS {
+        return Err(VoltfError::new_err(format!(
+            "bins {bins} × gradient_bins {gradient_bins} = {cells} 2D bins; at most {MAX_CELLS}"
+        )));
+    }
+    Ok(())
 }

@@ -5,6 +5,7 @@
 //! Every function releases the GIL while it computes and raises `voltf.VoltfError` with the
 //! CLI's one-line message.
 
+mod array;
 mod error;
 mod histogram;
 mod parts;

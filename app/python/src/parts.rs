@@ -6,14 +6,13 @@
 use std::ops::Range;
 
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray as _, PyArray3, PyArrayMethods as _, PyUntypedArrayMethods as _};
+use numpy::{IntoPyArray as _, PyArrayMethods as _};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use voltf_core::histogram::boundary::SumParts;
 use voltf_core::histogram::streamed::{
     Bins, CountPart, Edges, RangePart, SlabSource, count_pass, finish, range_pass,
 };
-use voltf_core::histogram::{MAX_BINS, MAX_CELLS};
 use voltf_core::io::zarr;
 use voltf_core::{Problem, Progress, VoxelData, VoxelType};
 
@@ -93,29 +92,17 @@ fn block(
     nz: usize,
     spacing: (f64, f64, f64),
 ) -> PyResult<Block> {
-    macro_rules! take {
-        ($t:ty, $variant:ident) => {
-            if let Ok(a) = array.cast::<PyArray3<$t>>() {
-                let a = a.readonly();
-                let &[_, ny, nx] = a.shape() else {
-                    unreachable!("a 3D array has three axes");
-                };
-                return Ok(Block {
-                    data: VoxelData::$variant(a.as_array().iter().copied().collect()),
-                    first,
-                    dims: [nx, ny, nz],
-                    spacing: [spacing.0, spacing.1, spacing.2],
-                });
-            }
-        };
-    }
-    take!(u8, U8);
-    take!(u16, U16);
-    take!(i16, I16);
-    take!(f32, F32);
-    Err(VoltfError::new_err(
-        "a block is a 3D array [z, y, x] of uint8, uint16, int16 or float32",
-    ))
+    let Some(([_, ny, nx], data)) = crate::array::voxels_3d(array) else {
+        return Err(VoltfError::new_err(
+            "a block is a 3D array [z, y, x] of uint8, uint16, int16 or float32",
+        ));
+    };
+    Ok(Block {
+        data,
+        first,
+        dims: [nx, ny, nz],
+        spacing: [spacing.0, spacing.1, spacing.2],
+    })
 }
 
 fn range_dict(py: Python<'_>, part: RangePart) -> PyResult<Bound<'_, PyDict>> {
@@ -205,15 +192,7 @@ fn count_part(d: &Bound<'_, PyDict>) -> PyResult<CountPart> {
 }
 
 fn bins(bins: usize, gradient_bins: usize) -> PyResult<Bins> {
-    if !(1..=MAX_BINS).contains(&bins)
-        || !(1..=MAX_BINS).contains(&gradient_bins)
-        || bins * gradient_bins > MAX_CELLS
-    {
-        return Err(VoltfError::new_err(format!(
-            "bins {bins}, gradient_bins {gradient_bins}: each from 1 to {MAX_BINS}, at most \
-             {MAX_CELLS} 2D bins"
-        )));
-    }
+    crate::histogram::check_bins(bins, gradient_bins)?;
     Ok(Bins::new(bins, bins, gradient_bins))
 }
 

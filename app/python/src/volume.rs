@@ -3,7 +3,7 @@
 use std::sync::Arc;
 
 use numpy::ndarray::ArrayView3;
-use numpy::{PyArray3, PyArrayMethods as _, PyUntypedArrayMethods as _};
+use numpy::{PyArray3, PyArrayMethods as _};
 use pyo3::prelude::*;
 use voltf_core::io::{Endian, LoadOptions, RawSpec};
 use voltf_core::voxel::VoxelData;
@@ -39,20 +39,9 @@ impl PyVolume {
                 ))),
             }
         };
-        macro_rules! take {
-            ($t:ty, $variant:ident) => {
-                if let Ok(a) = array.cast::<PyArray3<$t>>() {
-                    let a = a.readonly();
-                    let dims = dims_of(a.shape())?;
-                    let data = VoxelData::$variant(a.as_array().iter().copied().collect());
-                    return build(name, dims, spacing, data);
-                }
-            };
+        if let Some(([z, y, x], data)) = crate::array::voxels_3d(array) {
+            return build(name, [x, y, z], spacing, data);
         }
-        take!(u8, U8);
-        take!(u16, U16);
-        take!(i16, I16);
-        take!(f32, F32);
         let dtype = array
             .getattr("dtype")
             .map_or_else(|_| "not an array".to_owned(), |d| d.to_string());
