@@ -67,8 +67,12 @@ impl Workbench {
             }
         }
         let Some(balancing) = &self.balancing else {
+            self.editors.tf1d.balance.cancel_requested = false;
             return;
         };
+        if std::mem::take(&mut self.editors.tf1d.balance.cancel_requested) {
+            balancing.cancel();
+        }
         let ui = &mut self.editors.tf1d.balance;
         ui.running = true;
         let Some(result) = balancing.poll() else {
@@ -93,6 +97,10 @@ impl Workbench {
                 self.doc.edit("balance feature opacity", |p| p.tf1d = b.tf);
                 (format!("balanced in {} rounds", b.rounds), detail)
             }
+            Err(e) if format!("{e:#}") == "cancelled" => (
+                "cancelled".to_owned(),
+                "The balance was cancelled; the preset is as it was".to_owned(),
+            ),
             Err(e) => ("balance failed".to_owned(), format!("{e:#}")),
         };
         ui.status = Some(status);

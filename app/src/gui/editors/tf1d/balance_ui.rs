@@ -11,6 +11,8 @@ pub struct BalanceUi {
     pub weights: Vec<f64>,
     /// Set by the button; the workbench takes it.
     pub requested: bool,
+    /// Set by "Cancel" while a balance runs; the workbench takes it.
+    pub cancel_requested: bool,
     /// Whether a balance runs.
     pub running: bool,
     /// The last balance's outcome, short (shown in the row).
@@ -51,6 +53,14 @@ pub fn balance_ui(ui: &mut egui::Ui, balance: &mut BalanceUi, overlay: &Overlay1
                 .clicked()
             {
                 balance.requested = true;
+            }
+            if balance.running
+                && ui
+                    .button("Cancel")
+                    .on_hover_text("Stop the balance; the preset stays as it is")
+                    .clicked()
+            {
+                balance.cancel_requested = true;
             }
             if let Some(status) = &balance.status {
                 let label = ui.add(egui::Label::new(status).truncate());
