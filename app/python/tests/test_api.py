@@ -61,12 +61,29 @@ def test_histogram_equals_the_cli_and_numpy(ct_path, cli, tmp_path):
     np.testing.assert_array_equal(h["counts"], counts)
 
 
+def assert_same_json(got, want, path="preset"):
+    """`got` equals `want` key for key and item for item, numbers within 1e-9 relative: the
+    boundary statistics are sums in parallel, whose last bits follow the threads' order."""
+    if isinstance(want, dict):
+        assert isinstance(got, dict) and got.keys() == want.keys(), path
+        for key in want:
+            assert_same_json(got[key], want[key], f"{path}.{key}")
+    elif isinstance(want, list):
+        assert isinstance(got, list) and len(got) == len(want), path
+        for k, (g, w) in enumerate(zip(got, want)):
+            assert_same_json(g, w, f"{path}[{k}]")
+    elif isinstance(want, float) or isinstance(got, float):
+        assert got == pytest.approx(want, rel=1e-9, abs=1e-12), path
+    else:
+        assert got == want, path
+
+
 def test_suggest_equals_the_cli(mri_path, cli, tmp_path):
     mri = voltf.load(str(mri_path))
     out = tmp_path / "s.json"
     cli("suggest", mri_path, "--2d", "--width", 1.5, "--out", out)
     preset = voltf.suggest(mri, two_d=True, width=1.5)
-    assert preset.to_dict() == read_json(out)
+    assert_same_json(preset.to_dict(), read_json(out))
 
 
 def test_presets_load_convert_and_round_trip_like_the_cli(cli, tmp_path):
