@@ -98,18 +98,13 @@ pub fn run(args: &BalanceArgs) -> anyhow::Result<()> {
     };
     let before = balance::shares(&features, &first.bins, first.range);
     let mut state = Balance::new(preset.tf1d.clone(), features, &weights);
-    let mut shares = before.clone();
-    let mut rounds = 0;
-    while !tight(&shares, &state.targets) && rounds < args.rounds {
-        if !state.update(&shares) {
-            break;
-        }
+    let features = state.features.clone();
+    let (shares, rounds) = state.run(before.clone(), args.rounds as usize, |tf| {
         let mut next = preset.clone();
-        next.tf1d = state.current();
+        next.tf1d = tf.clone();
         let v = session.visibility(render, &scene, &next, &progress)?;
-        shares = balance::shares(&state.features, &v.bins, v.range);
-        rounds += 1;
-    }
+        anyhow::Ok(balance::shares(&features, &v.bins, v.range))
+    })?;
     if let Some(i) =
         (0..shares.len()).find(|&i| shares[i] == 0.0 && state.factors[i] >= state.max_factor(i))
     {
@@ -171,11 +166,6 @@ pub fn run(args: &BalanceArgs) -> anyhow::Result<()> {
         ));
     }
     Ok(())
-}
-
-/// Balanced with a margin (a tenth), so the result stays within the promise once written.
-fn tight(shares: &[f64], targets: &[f64]) -> bool {
-    balance::worst_error(shares, targets) <= 0.5 * balance::BALANCED_RELATIVE_ERROR
 }
 
 fn range_text(r: [f64; 2]) -> String {

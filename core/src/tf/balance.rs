@@ -14,6 +14,9 @@ use super::Tf1d;
 pub const ZERO_OPACITY: f64 = 1e-6;
 /// The shares are balanced when each is within this relative error of its target.
 pub const BALANCED_RELATIVE_ERROR: f64 = 0.2;
+/// The rounds aim within this relative error of the targets (half the promise, so the result
+/// keeps it once written and measured again).
+pub const AIM_RELATIVE_ERROR: f64 = 0.5 * BALANCED_RELATIVE_ERROR;
 /// The factor update's exponent: each round multiplies a factor by (target / share)^this (the
 /// share grows more slowly than the opacity once a feature is dense, faster while it is hidden).
 pub const UPDATE_EXPONENT: f64 = 0.8;
@@ -181,5 +184,25 @@ impl Balance {
             self.factors[i] = next;
         }
         changed
+    }
+
+    /// Rounds of [`Balance::update`] and `measure` (the shares a frame shows of a TF) from the
+    /// measured `shares` until every share is within [`AIM_RELATIVE_ERROR`] of its target, no
+    /// factor changes, or `max_rounds` have run. Returns the last shares and the rounds run.
+    pub fn run<E>(
+        &mut self,
+        mut shares: Vec<f64>,
+        max_rounds: usize,
+        mut measure: impl FnMut(&Tf1d) -> Result<Vec<f64>, E>,
+    ) -> Result<(Vec<f64>, usize), E> {
+        let mut rounds = 0;
+        while worst_error(&shares, &self.targets) > AIM_RELATIVE_ERROR && rounds < max_rounds {
+            if !self.update(&shares) {
+                break;
+            }
+            shares = measure(&self.current())?;
+            rounds += 1;
+        }
+        Ok((shares, rounds))
     }
 }

@@ -1,5 +1,5 @@
-//! What the tests of the real app share: the app in egui_kittest's wgpu harness, and stepping
-//! it until something happens.
+//! What the tests of the real app share: the app in egui_kittest's wgpu harness, stepping
+//! it until something happens, and waiting until it is ready.
 
 use std::time::{Duration, Instant};
 
@@ -40,4 +40,16 @@ pub fn step_until(
         );
         std::thread::sleep(Duration::from_millis(10));
     }
+}
+
+/// Steps until the app has loaded its volume, its tables are ready and the view has settled.
+pub fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
+    step_until(harness, "the volume and its tables getting ready", |app| {
+        let wb = &app.workbench;
+        !wb.is_busy()
+            && wb.loaded().is_some()
+            && !matches!(wb.scene.table_state, voltf_render::TableState::Pending(_))
+            && wb.viewport.is_settled()
+    });
+    harness.run_steps(2);
 }

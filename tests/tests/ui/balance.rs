@@ -9,23 +9,10 @@
     reason = "test code: a panic is a failure, and exact positions are the point"
 )]
 
-use crate::app_support::{app, step_until};
-use egui_kittest::Harness;
+use crate::app_support::{app, step_until, wait_ready};
 use egui_kittest::kittest::Queryable as _;
-use voltf::gui::WorkbenchApp;
 use voltf_core::tf::OpacityNode;
-use voltf_render::{TableState, Technique};
-
-fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
-    step_until(harness, "the volume and its tables getting ready", |app| {
-        let wb = &app.workbench;
-        !wb.is_busy()
-            && wb.loaded().is_some()
-            && !matches!(wb.scene.table_state, TableState::Pending(_))
-            && wb.viewport.is_settled()
-    });
-    harness.run_steps(2);
-}
+use voltf_render::Technique;
 
 #[test]
 fn balance_is_one_undo_step_that_evens_the_shares() {

@@ -11,26 +11,14 @@
     reason = "test code: a panic is a failure, and exact values are the point"
 )]
 
-use crate::app_support::{app, step_until};
+use crate::app_support::{app, step_until, wait_ready};
 use egui::{Event, Modifiers, PointerButton, Pos2};
 use egui_kittest::Harness;
 use voltf::gui::WorkbenchApp;
 use voltf_core::Volume;
 use voltf_core::tf::{OpacityNode, WidgetShape};
-use voltf_render::TableState;
 use voltf_render::Technique;
 use voltf_render::passes::query::ProbeHit;
-
-fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
-    step_until(harness, "the sample and its tables getting ready", |app| {
-        let wb = &app.workbench;
-        !wb.is_busy()
-            && wb.loaded().is_some()
-            && !matches!(wb.scene.table_state, TableState::Pending(_))
-            && wb.viewport.is_settled()
-    });
-    harness.run_steps(2);
-}
 
 /// Hovers the viewport's centre until its probe arrives.
 fn probe_centre(harness: &mut Harness<'_, WorkbenchApp>) -> (Pos2, ProbeHit) {

@@ -143,21 +143,14 @@ fn run(request: &Request, progress: &Progress) -> anyhow::Result<Balanced> {
     let weights = &request.weights[..features.len()];
     let before = balance::shares(&features, &first.bins, first.range);
     let mut state = Balance::new(resolved.tf1d.clone(), features, weights);
-    let mut shares = before.clone();
-    let mut rounds = 0;
-    while balance::worst_error(&shares, &state.targets) > 0.5 * balance::BALANCED_RELATIVE_ERROR
-        && rounds < MAX_ROUNDS
-    {
+    let features = state.features.clone();
+    progress.set_total(MAX_ROUNDS as u64);
+    let (shares, rounds) = state.run(before.clone(), MAX_ROUNDS, |tf| {
         anyhow::ensure!(!progress.is_cancelled(), "cancelled");
-        if !state.update(&shares) {
-            break;
-        }
-        let v = visibility(&state.current())?;
-        shares = balance::shares(&state.features, &v.bins, v.range);
-        rounds += 1;
-        progress.set_total(MAX_ROUNDS as u64);
+        let v = visibility(tf)?;
         progress.advance(1);
-    }
+        Ok(balance::shares(&features, &v.bins, v.range))
+    })?;
     anyhow::ensure!(
         balance::balanced(&shares, &state.targets),
         "after {rounds} rounds the shares are {} for {}: a feature at full opacity cannot \

@@ -12,17 +12,24 @@ impl Workbench {
     pub(super) fn link_balance(&mut self) {
         let generation = self.doc.generation();
         let overlay = &mut self.editors.tf1d.overlay;
-        let fresh = match (&overlay.visibility, &self.shares_seen) {
-            (Some(v), Some((seen_at, seen))) if v == seen => *seen_at == generation,
-            (Some(v), _) => {
-                self.shares_seen = Some((generation, v.clone()));
-                true
-            }
-            (None, _) => false,
+        let Some(v) = overlay
+            .visibility
+            .as_ref()
+            .filter(|_| overlay.show_visibility)
+        else {
+            overlay.shares = Vec::new();
+            return;
         };
-        overlay.shares = match &overlay.visibility {
-            Some(v) if overlay.show_visibility && fresh => feature_shares(self.doc.preset(), v),
-            _ => Vec::new(),
+        // Computed once per histogram, for the document as it was when the histogram came.
+        let known = self.shares_seen.as_ref().filter(|(_, seen, _)| seen == v);
+        overlay.shares = match known {
+            Some((at, _, shares)) if *at == generation => shares.clone(),
+            Some(_) => Vec::new(),
+            None => {
+                let shares = feature_shares(self.doc.preset(), v);
+                self.shares_seen = Some((generation, v.clone(), shares.clone()));
+                shares
+            }
         };
     }
 
@@ -33,15 +40,7 @@ impl Workbench {
             return;
         };
         if std::mem::take(&mut self.editors.tf1d.balance.requested) && self.balancing.is_none() {
-            let report = self.viewport.report();
-            let technique = report
-                .technique
-                .unwrap_or_else(|| self.viewport.technique(self.doc.preset()));
-            let size = if report.size[0] > 0 {
-                report.size
-            } else {
-                [512, 512]
-            };
+            let (technique, size) = self.main_view();
             let request = Request {
                 gpu: self.job_gpu(),
                 scene: loaded.scene.clone(),

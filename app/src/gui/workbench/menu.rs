@@ -169,11 +169,9 @@ impl Workbench {
         }
     }
 
-    /// Writes the current view to the export path as a PNG, in the background.
-    pub fn export_view(&mut self, ctx: &egui::Context) {
-        let Some(loaded) = &self.loaded else {
-            return;
-        };
+    /// The main viewport's technique (the one its last frame drew with) and size (512² before
+    /// its first frame): what a job rendering "the current view" draws.
+    pub(super) fn main_view(&self) -> (voltf_render::Technique, [u32; 2]) {
         let report = self.viewport.report();
         let technique = report
             .technique
@@ -183,6 +181,15 @@ impl Workbench {
         } else {
             [512, 512]
         };
+        (technique, size)
+    }
+
+    /// Writes the current view to the export path as a PNG, in the background.
+    pub fn export_view(&mut self, ctx: &egui::Context) {
+        let Some(loaded) = &self.loaded else {
+            return;
+        };
+        let (technique, size) = self.main_view();
         let Some(params) = self.scene.render_params(self.viewport.camera, size) else {
             return;
         };

@@ -120,9 +120,13 @@ pub struct Workbench {
     first_preset: Option<voltf_core::preset::Preset>,
     /// The running "Balance" of the 1D editor.
     balancing: Option<balance_job::Balancing>,
-    /// The visibility histogram the feature shares last came from, and the document
-    /// generation when it arrived.
-    shares_seen: Option<(u64, voltf_render::passes::query::VisibilityHistogram)>,
+    /// The visibility histogram the feature shares last came from, the document generation
+    /// when it arrived, and the shares.
+    shares_seen: Option<(
+        u64,
+        voltf_render::passes::query::VisibilityHistogram,
+        Vec<crate::gui::editors::tf1d::overlay::FeatureShare>,
+    )>,
 }
 
 impl Default for Workbench {
