@@ -97,6 +97,15 @@ struct Params {
     brick_pad0: u32,
     pool_slots: vec3<u32>,
     brick_pad1: u32,
+    // Environment lighting (ENVIRONMENT): the rows of environment_from_world (the map's frame,
+    // y up, with the preset's rotation), the radiance scale, the specular look-up's fractional
+    // layer and the texture's last layer.
+    environment_x: vec3<f32>,
+    environment_strength: f32,
+    environment_y: vec3<f32>,
+    environment_specular_layer: f32,
+    environment_z: vec3<f32>,
+    environment_last_layer: f32,
 }
 
 // Branches and loop bounds on uniform values read them through runtime_u32 / runtime_f32.
@@ -132,6 +141,9 @@ override OCCLUSION: bool = false;
 // The volume is a pool of bricks behind a page table (virtual texturing, the report's §9):
 // `volume` is the pool and every reconstruction reads through `page_table`.
 override BRICKED: bool = false;
+// Shading lit by the environment's pre-filtered maps (shade.wgsl) instead of the light's
+// Blinn–Phong terms (Engel & Ertl, EG 2002 STAR, §5.3).
+override ENVIRONMENT: bool = false;
 
 const CLASSIFY_POST: u32 = 0u;
 const CLASSIFY_TABLE: u32 = 1u;

@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use voltf_core::Volume;
+use voltf_core::environment::Prefiltered;
 use voltf_core::occupancy::VisibleValues;
 use voltf_core::preint::PreintTable;
 use voltf_core::preset::{Light, Technique};
@@ -21,6 +22,7 @@ use crate::scene::params::{
     ClipBox, ClipPlane, Filter, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY, OUTLINE_WIDTH_PX,
     RenderParams, RendererOptions,
 };
+use crate::tables::environment::{self, EnvironmentTexture};
 use crate::tables::preclass::{self, ClassifiedTexture};
 use crate::tables::textures::{self, TableTexture, Tf2dTexture};
 use crate::volume::brick_pool::{BrickStatus, BrickView};
@@ -115,6 +117,10 @@ pub struct Renderer {
     tf2d: Option<Tf2dTexture>,
     placeholder: TableTexture,
     placeholder_3d: ClassifiedTexture,
+    /// The environment's pre-filtered layers ([`Renderer::set_environment`]).
+    environment: Option<EnvironmentTexture>,
+    environment_placeholder: EnvironmentTexture,
+    environment_sampler: wgpu::Sampler,
     /// The bind groups, made when what they bind changes.
     groups: BindGroups,
     uniforms: wgpu::Buffer,
@@ -263,6 +269,9 @@ impl Renderer {
             visible: std::array::from_fn(|_| None),
             skip: std::array::from_fn(|_| [None, None]),
             skip_placeholder: SkipTexture::placeholder(device, queue)?,
+            environment: None,
+            environment_placeholder: environment::placeholder(device, queue)?,
+            environment_sampler: environment::sampler(device),
             last_frame: FrameInfo::default(),
             queries: QuerySlots::new(device),
         })
@@ -319,6 +328,12 @@ impl Renderer {
     /// volume did not fit and the user should be told).
     pub fn volume_texture(&self) -> &VolumeTexture {
         &self.gpu.texture
+    }
+
+    /// Sets the environment that frames with [`RenderParams::environment`] are lit by.
+    pub fn set_environment(&mut self, prefiltered: &Prefiltered) -> Result<(), RenderError> {
+        self.environment = Some(environment::upload(&self.device, &self.queue, prefiltered)?);
+        Ok(())
     }
 
     /// Sets the 1D TF for post-classification.
@@ -619,6 +634,7 @@ impl Renderer {
             occlusion: lit && params.occlusion.is_some(),
             query: query.map_or(crate::passes::query::QueryKind::None, |q| q.kind),
             bricked: self.gpu.pool.is_some(),
+            environment: params.shading && params.environment.is_some(),
         };
         // A query's pipeline compiles off the caller's (the UI's) thread; until it is ready
         // nothing is recorded (before the light passes, which mark their grids built).
@@ -661,6 +677,12 @@ impl Renderer {
                 self.lighting.occlusion_buffer(),
                 &query_buffer,
             ],
+            &self
+                .environment
+                .as_ref()
+                .unwrap_or(&self.environment_placeholder)
+                .view,
+            &self.environment_sampler,
         );
         info.bind_groups_made = (self.groups.made() - groups_before) as u32;
         uniforms.light_dims = grids.light_dims;
@@ -1085,6 +1107,7 @@ impl Renderer {
                 (f32x3(to_light.to_array()), 1)
             }
         };
+        let environment = self.environment_uniforms(params, &frame, &placement)?;
         let mut iso_values = [0.0f32; 4];
         for (slot, v) in iso_values.iter_mut().zip(&self.iso_values) {
             *slot = (v / vpt) as f32;
@@ -1151,9 +1174,64 @@ impl Renderer {
             brick_pad0: 0,
             pool_slots: self.gpu.pool.as_ref().map_or([1; 3], |p| p.slots_per_axis),
             brick_pad1: 0,
+            environment_x: environment.rows[0],
+            environment_strength: environment.strength,
+            environment_y: environment.rows[1],
+            environment_specular_layer: environment.specular_layer,
+            environment_z: environment.rows[2],
+            environment_last_layer: environment.last_layer,
         };
         Ok((uniforms, info))
     }
+
+    /// The environment's part of the uniforms: `environment_from_world` (the scene's frame,
+    /// or the camera's, turned about up by the rotation), the strength and the specular layer
+    /// for the shininess. Zero when the frame is not lit by an environment.
+    fn environment_uniforms(
+        &self,
+        params: &RenderParams,
+        frame: &camera::FrameMatrices,
+        placement: &crate::scene::placement::Placement,
+    ) -> Result<EnvironmentUniforms, RenderError> {
+        let Some(light) = params.environment.filter(|_| params.shading) else {
+            return Ok(EnvironmentUniforms::default());
+        };
+        let Some(texture) = &self.environment else {
+            return Err(RenderError::MissingTable("the environment map"));
+        };
+        if !(light.strength.is_finite() && light.strength >= 0.0 && light.rotation_deg.is_finite())
+        {
+            return Err(RenderError::Params(format!(
+                "environment strength {} and rotation {}° must be finite, the strength ≥ 0",
+                light.strength, light.rotation_deg
+            )));
+        }
+        let frame_from_world = if light.follow_camera {
+            glam::DMat3::from_mat4(frame.view_from_world)
+        } else {
+            placement.scene_from_world
+        };
+        // Turning the environment by +θ about up looks directions up turned by −θ.
+        let environment_from_world =
+            glam::DMat3::from_rotation_y(-light.rotation_deg.to_radians()) * frame_from_world;
+        let m = environment_from_world.transpose();
+        Ok(EnvironmentUniforms {
+            rows: [m.x_axis, m.y_axis, m.z_axis].map(|r| f32x3(r.to_array())),
+            strength: light.strength,
+            specular_layer: Prefiltered::specular_layer(f64::from(params.lighting.shininess))
+                as f32,
+            last_layer: (texture.layers - 1) as f32,
+        })
+    }
+}
+
+/// The environment's uniforms ([`Renderer::environment_uniforms`]).
+#[derive(Default)]
+struct EnvironmentUniforms {
+    rows: [[f32; 3]; 3],
+    strength: f32,
+    specular_layer: f32,
+    last_layer: f32,
 }
 
 /// A world-space vector as the shader's `vec3<f32>`.

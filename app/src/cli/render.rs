@@ -6,6 +6,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Context as _;
+use voltf_core::environment::Prefiltered;
 use voltf_core::preset::{Light, Preset};
 use voltf_core::{Progress, Volume};
 use voltf_render::device::AdapterPreference;
@@ -14,7 +15,7 @@ use voltf_render::volume::texture::DEFAULT_MAX_TEXTURE_BYTES;
 use voltf_render::{
     AnatomicalView, Bricking, ClipBox, ClipPlane, Filter, GpuContext, MAX_CLIP_PLANES,
     MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection, Recipe, RenderParams, Renderer,
-    RendererOptions, SceneTables, SceneVolume, Technique, Uploaded, View,
+    RendererOptions, SceneTables, SceneVolume, Technique, Uploaded, Versioned, View,
 };
 
 use super::common::{self, print_line};
@@ -89,6 +90,22 @@ pub struct RenderArgs {
     /// that direction (y up); default the preset's `render.shading.light`.
     #[arg(long, value_name = "headlight|X,Y,Z", value_parser = parse_light, allow_hyphen_values = true)]
     light: Option<Box<Light>>,
+
+    /// Light shaded frames by an environment instead of the light's Blinn–Phong terms
+    /// (Engel & Ertl, EG 2002 STAR, §5.3): `studio`, `sky`, the path of an equirectangular
+    /// Radiance `.hdr` or PNG file, or `off`. Turns shading on unless `--shading off`.
+    /// Default: the preset's `render.shading.environment` (off when absent).
+    #[arg(long, value_name = "studio|sky|PATH|off")]
+    environment: Option<String>,
+
+    /// The environment's radiance scale, ≥ 0; default the preset's (1).
+    #[arg(long, value_name = "S", value_parser = parse_non_negative)]
+    environment_strength: Option<f64>,
+
+    /// Turns the environment about the scene's up axis, degrees (counter-clockwise seen from
+    /// above); default the preset's (0).
+    #[arg(long, value_name = "DEG", allow_negative_numbers = true, value_parser = parse_finite)]
+    environment_rotation: Option<f64>,
 
     /// Volumetric shadows from the light (a headlight's travel along the view direction);
     /// default the preset's `render.shading.shadows` (off when absent).
@@ -216,6 +233,20 @@ fn parse_positive(text: &str) -> Result<f64, String> {
         Ok(v)
     } else {
         Err("need a positive number".to_owned())
+    }
+}
+
+fn parse_non_negative(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("{text:?} is not a finite number ≥ 0")),
+    }
+}
+
+fn parse_finite(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("{text:?} is not a finite number")),
     }
 }
 
@@ -559,6 +590,22 @@ fn apply_overrides(args: &RenderArgs, preset: &mut Preset) {
     ao.enabled = args.ao.unwrap_or(ao.enabled);
     ao.radius = args.ao_radius.unwrap_or(ao.radius);
     ao.strength = args.ao_strength.unwrap_or(ao.strength);
+    let environment = &mut lighting.environment;
+    match args.environment.as_deref() {
+        Some("off") => environment.enabled = false,
+        Some(map) => {
+            environment.enabled = true;
+            map.clone_into(&mut environment.map);
+            lighting.enabled = true;
+        }
+        None => {}
+    }
+    let environment = &mut lighting.environment;
+    environment.strength = args.environment_strength.unwrap_or(environment.strength);
+    environment.rotation_deg = args
+        .environment_rotation
+        .unwrap_or(environment.rotation_deg);
+    lighting.enabled = args.shading.unwrap_or(lighting.enabled);
 }
 
 /// A headless GPU and a renderer of `scene` with `tables` uploaded.
@@ -641,7 +688,27 @@ fn recipe_tables(
         }
         None => None,
     };
-    Ok(SceneTables::of_recipe(recipe, gradient_max, table, 1))
+    let environment = match &recipe.environment {
+        Some(source) => {
+            let start = Instant::now();
+            let map = source.map()?;
+            let read_ms = start.elapsed().as_secs_f64() * 1e3;
+            let start = Instant::now();
+            let prefiltered = Prefiltered::new(&map);
+            if args.time {
+                print_line(&format!(
+                    "environment: {} ({}×{}) read in {read_ms:.1} ms, pre-filtered in {:.1} ms",
+                    source.text(),
+                    map.width(),
+                    map.height(),
+                    start.elapsed().as_secs_f64() * 1e3
+                ));
+            }
+            Some(Versioned::once(1, prefiltered))
+        }
+        None => None,
+    };
+    Ok(SceneTables::of_recipe(recipe, gradient_max, table, 1).with_environment(environment))
 }
 
 /// The recipe's frame for `view` with the command line's overrides.

@@ -354,7 +354,7 @@ pub(super) fn push_losses(preset: &Preset, holds: Holds, dropped: &mut Vec<Strin
         ));
     }
     let defaults = RenderSettings::default();
-    let mut render = preset.render;
+    let mut render = preset.render.clone();
     if holds.shading {
         let kept = &mut render.shading;
         kept.enabled = defaults.shading.enabled;
@@ -366,10 +366,10 @@ pub(super) fn push_losses(preset: &Preset, holds: Holds, dropped: &mut Vec<Strin
     if render != defaults {
         let what = if holds.shading {
             "render settings other than shading (technique, step, shadows, ambient occlusion, \
-             pre-integration, background) are not exported"
+             environment lighting, pre-integration, background) are not exported"
         } else {
-            "render settings (technique, step, shading, pre-integration, background) are not \
-             exported"
+            "render settings (technique, step, shading, environment lighting, pre-integration, \
+             background) are not exported"
         };
         dropped.push(what.to_owned());
     }

@@ -57,6 +57,25 @@ impl Preset {
                 format!("{radius} is not a positive distance"),
             ));
         }
+        let environment = &shading.environment;
+        if !(environment.strength.is_finite() && environment.strength >= 0.0) {
+            return Err(PresetProblem::key(
+                "render.shading.environment.strength",
+                format!("{} is not a finite strength ≥ 0", environment.strength),
+            ));
+        }
+        if !environment.rotation_deg.is_finite() {
+            return Err(PresetProblem::key(
+                "render.shading.environment.rotation_deg",
+                format!("{} is not a finite angle", environment.rotation_deg),
+            ));
+        }
+        if environment.map.is_empty() {
+            return Err(PresetProblem::key(
+                "render.shading.environment.map",
+                "is empty: give studio, sky or the path of a .hdr or .png file".to_owned(),
+            ));
+        }
         let size = self.render.preintegration.size;
         if !(2..=MAX_TABLE_SIZE).contains(&size) {
             return Err(PresetProblem::key(

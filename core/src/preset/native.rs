@@ -212,7 +212,7 @@ pub fn write(preset: &Preset) -> Result<String, PresetProblem> {
         tf1d: preset.tf1d.clone(),
         tf2d: preset.tf2d.clone(),
         iso: preset.iso.clone(),
-        render: preset.render,
+        render: preset.render.clone(),
     };
     let value = serde_json::to_value(&file)?;
     let mut text = String::new();

@@ -82,7 +82,7 @@ pub enum Light {
 }
 
 /// Blinn–Phong shading from the normalized gradient.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Shading {
     /// Shading on or off.
@@ -103,6 +103,52 @@ pub struct Shading {
     /// Ambient occlusion (absent in older presets: off).
     #[serde(skip_serializing_if = "AmbientOcclusion::is_default")]
     pub ambient_occlusion: AmbientOcclusion,
+    /// Light from an environment map instead of the light's Blinn–Phong (absent in older
+    /// presets: off).
+    #[serde(skip_serializing_if = "EnvironmentLight::is_default")]
+    pub environment: EnvironmentLight,
+}
+
+/// Light from the whole environment (Engel & Ertl, EG 2002 STAR, §5.3): the diffuse term
+/// looks the world-space normal up in the environment's pre-filtered diffuse map, the
+/// specular term the reflection vector in its specular map of the preset's shininess, in
+/// place of the light's Blinn–Phong terms (ambient, shadows and ambient occlusion still
+/// apply: the occlusion and the light volume darken the environment's light).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EnvironmentLight {
+    /// Environment lighting on or off.
+    pub enabled: bool,
+    /// `studio`, `sky`, or the path of an equirectangular Radiance `.hdr` or PNG file
+    /// (relative to the working directory).
+    pub map: String,
+    /// Radiance scale, ≥ 0.
+    pub strength: f64,
+    /// Turns the environment about the scene's up axis, degrees (counter-clockwise seen from
+    /// above).
+    pub rotation_deg: f64,
+    /// Fix the environment to the camera (its up to the screen's up, its front behind the
+    /// viewer) instead of to the scene.
+    pub follow_camera: bool,
+}
+
+impl Default for EnvironmentLight {
+    fn default() -> Self {
+        Self {
+            enabled: false,
+            map: "studio".to_owned(),
+            strength: 1.0,
+            rotation_deg: 0.0,
+            follow_camera: false,
+        }
+    }
+}
+
+impl EnvironmentLight {
+    /// Whether these are the defaults (not written, so older presets round-trip unchanged).
+    pub fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
 }
 
 /// Volumetric shadows: each sample's light is scaled by the light's transmittance from the
@@ -178,6 +224,7 @@ impl Default for Shading {
             light: Light::Headlight,
             shadows: Shadows::default(),
             ambient_occlusion: AmbientOcclusion::default(),
+            environment: EnvironmentLight::default(),
         }
     }
 }
@@ -238,7 +285,7 @@ pub enum Projection {
 }
 
 /// How a preset wants to be rendered.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct RenderSettings {
     /// Classification technique.

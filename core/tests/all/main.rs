@@ -8,6 +8,7 @@
 mod boundary;
 mod bricks;
 mod common;
+mod environment;
 mod fault_server;
 mod histogram;
 mod io_dicom;

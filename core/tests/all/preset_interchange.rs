@@ -415,7 +415,7 @@ fn slicer_xml_reads_slicers_own_presets() {
         }
     );
     assert_eq!(aaa.preset.tf1d.colors[5].rgb, [0.827_451, 0.658_824, 1.0]);
-    let shading = aaa.preset.render.shading;
+    let shading = &aaa.preset.render.shading;
     assert!(shading.enabled);
     assert_eq!(
         [

@@ -163,6 +163,7 @@ fn a_frame_from_the_shared_upload_equals_one_from_its_own() {
             value: Arc::new(table),
         }),
         tf2d: None,
+        environment: None,
         table_iso: recipe.shaded_iso.clone().into(),
     };
     let context = GpuContext::new(

@@ -447,7 +447,14 @@ fn shadows_and_occlusion_switch_on_in_the_control_row_as_undo_steps() {
 
     harness.get_by_label("shadows").click();
     harness.run_steps(2);
-    let shading = harness.state().workbench.doc.preset().render.shading;
+    let shading = harness
+        .state()
+        .workbench
+        .doc
+        .preset()
+        .render
+        .shading
+        .clone();
     assert!(
         shading.shadows.enabled,
         "the checkbox did not switch shadows on"
@@ -486,7 +493,14 @@ fn shadows_and_occlusion_switch_on_in_the_control_row_as_undo_steps() {
     harness.state_mut().workbench.doc.undo();
     harness.state_mut().workbench.doc.undo();
     harness.run_steps(2);
-    let shading = harness.state().workbench.doc.preset().render.shading;
+    let shading = harness
+        .state()
+        .workbench
+        .doc
+        .preset()
+        .render
+        .shading
+        .clone();
     assert!(!shading.shadows.enabled && !shading.ambient_occlusion.enabled);
     wait_ready(&mut harness);
     let (again, [w, h]) = viewport_pixels(&mut harness);

@@ -86,15 +86,20 @@ pub struct Variant {
     pub query: QueryKind,
     /// The volume is a brick pool behind a page table (`BRICKED`).
     pub bricked: bool,
+    /// Shading lit by the environment maps instead of the light's Blinn–Phong
+    /// (`ENVIRONMENT`).
+    pub environment: bool,
 }
 
 impl Variant {
     /// How many variants there are.
-    pub const COUNT: usize = Classification::COUNT * 128 * QueryKind::COUNT;
+    pub const COUNT: usize = Classification::COUNT * 256 * QueryKind::COUNT;
 
     /// A dense index in `0..COUNT`.
     fn index(self) -> usize {
-        (((((((self.classification as usize) * 2 + usize::from(self.bricked)) * 2
+        ((((((((self.classification as usize) * 2 + usize::from(self.environment)) * 2
+            + usize::from(self.bricked))
+            * 2
             + usize::from(self.shading))
             * 2
             + usize::from(self.tricubic))
@@ -110,7 +115,7 @@ impl Variant {
     }
 
     /// The override constants.
-    fn constants(self) -> [(&'static str, f64); 9] {
+    fn constants(self) -> [(&'static str, f64); 10] {
         let filter = if self.tricubic {
             FILTER_TRICUBIC
         } else {
@@ -129,6 +134,7 @@ impl Variant {
             ("OCCLUSION", f64::from(u8::from(self.occlusion))),
             ("QUERY", f64::from(self.query as u32)),
             ("BRICKED", f64::from(u8::from(self.bricked))),
+            ("ENVIRONMENT", f64::from(u8::from(self.environment))),
         ]
     }
 }
@@ -242,6 +248,18 @@ uniform_block! {
         pub pool_slots: [u32; 3],
         /// Padding.
         pub brick_pad1: u32,
+        /// Row 0 of `environment_from_world` (the environment's frame: y up).
+        pub environment_x: [f32; 3],
+        /// The environment's radiance scale.
+        pub environment_strength: f32,
+        /// Row 1 of `environment_from_world`.
+        pub environment_y: [f32; 3],
+        /// The specular look-up's layer, fractional (between two pre-filtered lobes).
+        pub environment_specular_layer: f32,
+        /// Row 2 of `environment_from_world`.
+        pub environment_z: [f32; 3],
+        /// The last layer of the environment texture.
+        pub environment_last_layer: f32,
     }
 }
 

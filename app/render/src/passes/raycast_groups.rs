@@ -10,7 +10,8 @@ pub const VOLUME: u32 = 1;
 /// The LUT, the pre-integrated table, the pre-classified volume, the 2D TF and the brick
 /// distances.
 pub const CLASSIFICATION: u32 = 2;
-/// The light and occlusion grids and the query buffer (the light passes' own group there).
+/// The light and occlusion grids, the query buffer and the environment maps (the light
+/// passes' own group there).
 pub const LIGHTING: u32 = 3;
 
 /// The light passes (compute) read what the fragment stage reads.
@@ -105,9 +106,10 @@ pub fn classification_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
     ]
 }
 
-/// Group 3 of the ray cast: the light and occlusion grids (read by the fragment stage only)
-/// and the query buffer (written by query pipelines only).
-pub fn lighting_entries() -> [wgpu::BindGroupLayoutEntry; 3] {
+/// Group 3 of the ray cast: the light and occlusion grids (read by the fragment stage only),
+/// the query buffer (written by query pipelines only), and the environment's pre-filtered
+/// layers and their filtering sampler.
+pub fn lighting_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
     let fragment = wgpu::ShaderStages::FRAGMENT;
     [
         buffer(0, fragment, READ),
@@ -117,6 +119,16 @@ pub fn lighting_entries() -> [wgpu::BindGroupLayoutEntry; 3] {
             fragment,
             wgpu::BufferBindingType::Storage { read_only: false },
         ),
+        wgpu::BindGroupLayoutEntry {
+            visibility: fragment,
+            ..texture(3, wgpu::TextureViewDimension::D2Array, float(true))
+        },
+        wgpu::BindGroupLayoutEntry {
+            binding: 4,
+            visibility: fragment,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        },
     ]
 }
 

@@ -59,7 +59,7 @@ pub(super) struct BindGroups {
     pub volume: wgpu::BindGroup,
     frame: GroupCache<wgpu::Buffer>,
     classification: GroupCache<[wgpu::TextureView; 5]>,
-    lighting: GroupCache<[wgpu::Buffer; 3]>,
+    lighting: GroupCache<([wgpu::Buffer; 3], wgpu::TextureView)>,
     /// How many groups were made since the renderer's start (the volume's not counted).
     made: u64,
 }
@@ -125,19 +125,30 @@ impl BindGroups {
         })
     }
 
-    /// Group 3 for `[light grid, occlusion grid, query buffer]`.
+    /// Group 3 for `[light grid, occlusion grid, query buffer]` and the environment's layers
+    /// with `environment_sampler`.
     pub fn lighting(
         &mut self,
         device: &wgpu::Device,
         layouts: &RaycastLayouts,
         buffers: [&wgpu::Buffer; 3],
+        environment: &wgpu::TextureView,
+        environment_sampler: &wgpu::Sampler,
     ) -> wgpu::BindGroup {
+        let key = (buffers.map(Clone::clone), environment.clone());
         self.lighting
-            .get(buffers.map(Clone::clone), &mut self.made, |buffers| {
+            .get(key, &mut self.made, |(buffers, environment)| {
+                let [light, occlusion, query] = buffers;
                 device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("raycast lighting"),
                     layout: &layouts.lighting,
-                    entries: &entries(buffers.each_ref().map(|b| b.as_entire_binding())),
+                    entries: &entries([
+                        light.as_entire_binding(),
+                        occlusion.as_entire_binding(),
+                        query.as_entire_binding(),
+                        wgpu::BindingResource::TextureView(environment),
+                        wgpu::BindingResource::Sampler(environment_sampler),
+                    ]),
                 })
             })
     }

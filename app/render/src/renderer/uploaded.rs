@@ -21,6 +21,8 @@ pub struct Uploaded {
     pub tf2d: Option<u64>,
     /// The LUT's the pre-classified volume was classified with.
     pub preclassified: Option<u64>,
+    /// The environment's.
+    pub environment: Option<u64>,
 }
 
 /// What [`Uploaded::sync`] decided for the frame.
@@ -70,6 +72,12 @@ impl Uploaded {
         {
             renderer.set_tf2d(&tf2d.value)?;
             self.tf2d = Some(tf2d.serial);
+        }
+        if let Some(environment) = &tables.environment
+            && self.environment != Some(environment.serial)
+        {
+            renderer.set_environment(&environment.value)?;
+            self.environment = Some(environment.serial);
         }
         let mut table_generation = None;
         if matches!(technique, Technique::Preintegrated | Technique::Iso) {

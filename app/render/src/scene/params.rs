@@ -94,6 +94,19 @@ impl Default for BlinnPhong {
     }
 }
 
+/// Environment lighting of a frame: the renderer's environment
+/// ([`Renderer::set_environment`](crate::Renderer::set_environment)) replaces the light's
+/// Blinn–Phong terms in shaded frames.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvironmentParams {
+    /// The radiance scale, ≥ 0.
+    pub strength: f32,
+    /// Turns the environment about up, degrees.
+    pub rotation_deg: f64,
+    /// The environment fixed to the camera instead of the scene.
+    pub follow_camera: bool,
+}
+
 /// Volumetric shadows of a frame (`light_volume`): each sample's light is scaled by the light's
 /// transmittance from the volume's boundary to it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -185,6 +198,9 @@ pub struct RenderParams {
     pub lighting_may_lag: bool,
     /// Background colour, linear RGB in [0, 1].
     pub background: [f32; 3],
+    /// Light shaded frames by the environment instead of [`RenderParams::light`]'s
+    /// Blinn–Phong terms; `None`: the light.
+    pub environment: Option<EnvironmentParams>,
 }
 
 impl Default for RenderParams {
@@ -210,6 +226,7 @@ impl Default for RenderParams {
             occlusion: None,
             lighting_may_lag: false,
             background: [0.0; 3],
+            environment: None,
         }
     }
 }

@@ -25,7 +25,10 @@ use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d, Tf1d};
 use voltf_core::preset::Technique;
 
 use crate::scene::camera::OrbitCamera;
-use crate::scene::params::{BlinnPhong, MAX_SHADED_ISO_VALUES, Occlusion, RenderParams, Shadows};
+use crate::scene::params::{
+    BlinnPhong, EnvironmentParams, MAX_SHADED_ISO_VALUES, Occlusion, RenderParams, Shadows,
+};
+use voltf_core::environment::EnvironmentSource;
 
 /// The rasterized 2D TF's size, entries per axis.
 pub const TF2D_SIZE: usize = 256;
@@ -66,6 +69,11 @@ pub struct Recipe {
     pub shaded_iso: Vec<f64>,
     /// Enabled iso values beyond those, shaded with the segment average.
     pub unshaded_iso: usize,
+    /// The environment the frames are lit by (`render.shading.environment` when enabled and
+    /// shading is on), to read and pre-filter into [`SceneTables::environment`].
+    ///
+    /// [`SceneTables::environment`]: crate::SceneTables::environment
+    pub environment: Option<EnvironmentSource>,
     /// The frame parameters from the preset, for any view (default camera, size 1 × 1; clip,
     /// outline and filter default): [`Recipe::params`] puts a view in.
     look: RenderParams,
@@ -105,8 +113,9 @@ impl Recipe {
             .map(|s| s.value)
             .collect();
         let shaded = enabled.len().min(MAX_SHADED_ISO_VALUES);
-        let shading = preset.render.shading;
+        let shading = &preset.render.shading;
         let bg = preset.render.background;
+        let lit_by_environment = shading.enabled && shading.environment.enabled;
         let look = RenderParams {
             size: [1, 1],
             camera: OrbitCamera::default(),
@@ -132,14 +141,22 @@ impl Recipe {
             }),
             projection: preset.render.projection,
             background: [bg[0] as f32, bg[1] as f32, bg[2] as f32],
+            environment: lit_by_environment.then_some(EnvironmentParams {
+                strength: shading.environment.strength as f32,
+                rotation_deg: shading.environment.rotation_deg,
+                follow_camera: shading.environment.follow_camera,
+            }),
             ..RenderParams::default()
         };
+        let environment =
+            lit_by_environment.then(|| EnvironmentSource::parse(&shading.environment.map));
         Self {
             range,
             lut,
             table,
             shaded_iso: enabled[..shaded].to_vec(),
             unshaded_iso: enabled.len() - shaded,
+            environment,
             look,
             preset,
         }

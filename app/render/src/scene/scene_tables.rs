@@ -3,6 +3,7 @@
 
 use std::sync::Arc;
 
+use voltf_core::environment::Prefiltered;
 use voltf_core::preint::PreintTable;
 use voltf_core::preset::Technique;
 use voltf_core::tf::{Lut1d, Table2d};
@@ -45,6 +46,8 @@ pub struct SceneTables {
     /// [`MAX_SHADED_ISO_VALUES`](crate::MAX_SHADED_ISO_VALUES)), for
     /// [`Renderer::set_iso_values`](crate::Renderer::set_iso_values).
     pub table_iso: Arc<[f64]>,
+    /// The environment pre-filtered, for frames lit by one ([`Recipe::environment`]).
+    pub environment: Option<Versioned<Prefiltered>>,
 }
 
 impl Default for SceneTables {
@@ -54,6 +57,7 @@ impl Default for SceneTables {
             table: None,
             tf2d: None,
             table_iso: Arc::new([]),
+            environment: None,
         }
     }
 }
@@ -80,6 +84,13 @@ impl SceneTables {
                 Arc::new([])
             },
             table: table.map(|t| Versioned::once(serial, t)),
+            environment: None,
         }
+    }
+
+    /// These tables with `environment` (pre-filtered from [`Recipe::environment`]).
+    pub fn with_environment(mut self, environment: Option<Versioned<Prefiltered>>) -> Self {
+        self.environment = environment;
+        self
     }
 }
