@@ -41,6 +41,7 @@ pub use renderer::offscreen::Image;
 pub use renderer::uploaded::{Synced, Uploaded};
 pub use renderer::{FrameInfo, MIN_EMPTY_FRACTION, QueryRequest, QueryResult, Renderer};
 pub use scene::camera::OrbitCamera;
+pub use scene::environment_loader::EnvironmentState;
 pub use scene::live::{Scene, TableState};
 pub use scene::params::{
     BlinnPhong, Bricking, ClipBox, ClipPlane, EnvironmentParams, Filter, MAX_SHADED_ISO_VALUES,

@@ -6,6 +6,7 @@ them with.
 
 - blue-over-red.png: 64 x 32 RGB8 PNG, rows 0-15 pure blue (0, 0, 255), rows 16-31 pure red
   (255, 0, 0): an equirectangular map whose upper hemisphere is blue and lower red.
+- red-over-blue.png: the same, upside down (rows 0-15 red, rows 16-31 blue).
 - left-right.png: 64 x 32 RGB8 PNG, columns 32-63 (the +x hemisphere in voltf's convention,
   u = 3/4 faces +x) white (255, 255, 255), columns 0-31 black.
 - ramp.hdr: 32 x 16 Radiance RGBE, flat (uncompressed) scanlines: texel (x, y) holds the
@@ -45,5 +46,6 @@ def hdr(path, width, height):
 
 
 png("blue-over-red.png", 64, 32, lambda x, y: (0, 0, 255) if y < 16 else (255, 0, 0))
+png("red-over-blue.png", 64, 32, lambda x, y: (255, 0, 0) if y < 16 else (0, 0, 255))
 png("left-right.png", 64, 32, lambda x, y: (255, 255, 255) if x >= 32 else (0, 0, 0))
 hdr("ramp.hdr", 32, 16)

@@ -593,3 +593,130 @@ fn shadows_on_the_real_ct_darken_it_and_the_preset_decides_by_default() {
     assert!(!output.status.success());
     assert!(String::from_utf8_lossy(&output.stderr).contains("not a number in [0, 1]"));
 }
+
+#[test]
+fn an_environment_lights_the_phantom_from_above_and_below() {
+    if test_gpu("an_environment_lights_the_phantom_from_above_and_below").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    // An ellipsoid of soft tissue around a bone shell, through the CT's preset.
+    let head = std::path::PathBuf::from("sample:phantom?size=48");
+    let preset = voltf_tests::data::workspace_root().join("docs/images/ct-head.json");
+    let blue_over_red = voltf_tests::data::test_file("environment/blue-over-red.png");
+    let render_with = |name: &str, preset: &Path, extra: &[&str]| {
+        let out = dir.path().join(format!("{name}.png"));
+        let mut args = vec![
+            "render",
+            s(&head),
+            "--preset",
+            s(preset),
+            "--azimuth",
+            "0",
+            "--elevation",
+            "0",
+            "--size",
+            "96x96",
+            "--adapter",
+            "cpu",
+            "--shadows",
+            "off",
+            "--ao",
+            "off",
+            "--time",
+            "--out",
+            s(&out),
+        ];
+        args.extend_from_slice(extra);
+        let output = run_voltf(&args);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+        (image::open(&out).unwrap().to_rgba8(), stdout)
+    };
+    let render = |name: &str, extra: &[&str]| render_with(name, &preset, extra);
+    let (headlight, headlight_out) = render("headlight", &[]);
+    assert!(!headlight_out.contains("environment:"), "{headlight_out}");
+    let (lit, lit_out) = render("blue-red", &["--environment", s(&blue_over_red)]);
+    assert!(
+        lit_out.contains("environment: ") && lit_out.contains("(64×32) read in"),
+        "{lit_out}"
+    );
+    assert_ne!(headlight.as_raw(), lit.as_raw());
+    // The ellipsoid's upper part faces the upper hemisphere and its lower part the lower:
+    // against the same frame under the map upside down, its upper third is bluer and its
+    // lower third redder.
+    let red_over_blue = voltf_tests::data::test_file("environment/red-over-blue.png");
+    let (flipped, _) = render("red-blue", &["--environment", s(&red_over_blue)]);
+    let background = headlight.get_pixel(0, 0).0;
+    let rows: Vec<u32> = (0..96)
+        .filter(|&y| (0..96).any(|x| headlight.get_pixel(x, y).0 != background))
+        .collect();
+    let (first, last) = (rows[0], rows[rows.len() - 1]);
+    let third = (last - first) / 3;
+    // Mean blue minus red of `image` over the rows, less the flipped frame's.
+    let bluer = |rows: std::ops::Range<u32>| {
+        let mut sum = 0i64;
+        for y in rows {
+            for x in 0..96 {
+                let (a, b) = (lit.get_pixel(x, y).0, flipped.get_pixel(x, y).0);
+                sum += (i64::from(a[2]) - i64::from(a[0])) - (i64::from(b[2]) - i64::from(b[0]));
+            }
+        }
+        sum
+    };
+    let (top, bottom) = (bluer(first..first + third), bluer(last - third..last + 1));
+    assert!(top > 0 && bottom < 0, "top {top}, bottom {bottom}");
+    // Twice the strength is brighter; off is the headlight frame exactly.
+    let (bright, _) = render(
+        "bright",
+        &[
+            "--environment",
+            s(&blue_over_red),
+            "--environment-strength",
+            "2",
+        ],
+    );
+    let sum = |img: &image::RgbaImage| img.pixels().map(|p| u64::from(p.0[2])).sum::<u64>();
+    assert!(
+        sum(&bright) > sum(&lit) * 11 / 10,
+        "{} vs {}",
+        sum(&bright),
+        sum(&lit)
+    );
+    let mut with_sky: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&preset).unwrap()).unwrap();
+    with_sky["render"]["shading"]["environment"] =
+        serde_json::json!({"enabled": true, "map": "sky"});
+    let sky_preset = dir.path().join("sky.json");
+    std::fs::write(&sky_preset, with_sky.to_string()).unwrap();
+    let (sky, _) = render_with("sky", &sky_preset, &[]);
+    assert_ne!(
+        sky.as_raw(),
+        headlight.as_raw(),
+        "the preset's environment was ignored"
+    );
+    let (off, _) = render_with("off", &sky_preset, &["--environment", "off"]);
+    assert_eq!(off.as_raw(), headlight.as_raw());
+    // A file that is not there: one line naming it.
+    let missing = dir.path().join("hall.hdr");
+    voltf_tests::cli::assert_one_line_error(
+        voltf_tests::voltf_exe!(),
+        &[
+            "render",
+            s(&head),
+            "--preset",
+            s(&preset),
+            "--environment",
+            s(&missing),
+            "--adapter",
+            "cpu",
+            "--out",
+            s(&dir.path().join("x.png")),
+        ],
+        s(&missing),
+    );
+}

@@ -5,6 +5,7 @@
 mod bands;
 mod bricks;
 mod device_loss;
+mod environment;
 mod golden;
 mod intensity;
 mod jitter;

@@ -46,10 +46,7 @@ pub fn step_until(
 pub fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
     step_until(harness, "the volume and its tables getting ready", |app| {
         let wb = &app.workbench;
-        !wb.is_busy()
-            && wb.loaded().is_some()
-            && !matches!(wb.scene.table_state, voltf_render::TableState::Pending(_))
-            && wb.viewport.is_settled()
+        !wb.is_busy() && wb.loaded().is_some() && !wb.scene.is_pending() && wb.viewport.is_settled()
     });
     harness.run_steps(2);
 }

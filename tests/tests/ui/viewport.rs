@@ -513,6 +513,89 @@ fn shadows_and_occlusion_switch_on_in_the_control_row_as_undo_steps() {
 }
 
 #[test]
+fn environment_lighting_switches_on_and_turns_as_undo_steps() {
+    let Some(mut harness) = app(
+        "sample:hydrogen?size=48",
+        "environment_lighting_switches_on_and_turns_as_undo_steps",
+    ) else {
+        return;
+    };
+    harness.state_mut().workbench.viewport.adaptive_resolution = false;
+    wait_ready(&mut harness);
+    let (headlight, _) = viewport_pixels(&mut harness);
+    let before = harness.state().workbench.doc.preset().clone();
+
+    harness.get_by_label("environment").click();
+    harness.run_steps(2);
+    let shading = harness
+        .state()
+        .workbench
+        .doc
+        .preset()
+        .render
+        .shading
+        .clone();
+    assert!(
+        shading.environment.enabled && shading.enabled,
+        "{shading:?}"
+    );
+    assert_eq!(shading.environment.map, "studio");
+    wait_ready(&mut harness);
+    assert_eq!(
+        harness.state().workbench.scene.environment_state(),
+        voltf_render::EnvironmentState::Ready
+    );
+    let report = harness.state().workbench.viewport.report();
+    assert!(report.error.is_none(), "viewport error: {:?}", report.error);
+    let (studio, _) = viewport_pixels(&mut harness);
+    let changed = changed_pixels(&headlight, &studio);
+    assert!(
+        changed > 200,
+        "the environment changed only {changed} pixels"
+    );
+
+    // The sky lights it differently.
+    harness
+        .get_by(|n| n.value().is_some_and(|v| v == "studio"))
+        .click();
+    harness.run_steps(2);
+    harness.get_by_label("sky").click();
+    harness.run_steps(2);
+    assert_eq!(
+        harness
+            .state()
+            .workbench
+            .doc
+            .preset()
+            .render
+            .shading
+            .environment
+            .map,
+        "sky"
+    );
+    wait_ready(&mut harness);
+    let (sky, _) = viewport_pixels(&mut harness);
+    assert!(
+        changed_pixels(&studio, &sky) > 200,
+        "the sky looks like the studio"
+    );
+
+    // Two undo steps: the preset and the image as they were.
+    harness.state_mut().workbench.doc.undo();
+    harness.state_mut().workbench.doc.undo();
+    harness.run_steps(2);
+    assert_eq!(*harness.state().workbench.doc.preset(), before);
+    wait_ready(&mut harness);
+    let (again, [w, h]) = viewport_pixels(&mut harness);
+    let changed = changed_pixels(&headlight, &again);
+    assert!(
+        changed * 1000 < (w * h) as usize,
+        "after undo {changed} of {} pixels differ from the first frame",
+        w * h
+    );
+}
+
+#[test]
 fn ctrl_drag_window_levels_the_whole_tf_in_one_undo_step() {
     let Some(mut harness) = app(
         "sample:hydrogen?size=32",

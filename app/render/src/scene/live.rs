@@ -15,6 +15,7 @@ use voltf_core::preset::Preset;
 use voltf_core::preset::Technique;
 
 use crate::scene::camera::OrbitCamera;
+use crate::scene::environment_loader::{EnvironmentLoader, EnvironmentState};
 use crate::scene::params::RenderParams;
 use crate::scene::recipe::{Recipe, TableSpec, View, step_len_world};
 use crate::scene::scene_tables::{SceneTables, Versioned};
@@ -58,6 +59,7 @@ pub struct Scene {
     pub table_state: TableState,
     /// When the current document generation was first seen (for edit-to-frame latency).
     pub generation_seen_at: Option<(u64, Instant)>,
+    environment: EnvironmentLoader,
 }
 
 impl Default for Scene {
@@ -71,6 +73,7 @@ impl Default for Scene {
             requested: None,
             table_state: TableState::NotNeeded,
             generation_seen_at: None,
+            environment: EnvironmentLoader::default(),
         }
     }
 }
@@ -117,18 +120,36 @@ impl Scene {
                 }
                 None => self.table_state = TableState::NotNeeded,
             }
+            self.environment.want(recipe.environment.as_ref());
             self.recipe = Some(recipe);
             self.seen = Some(key);
         }
         self.poll_table();
+        self.environment.poll(&mut self.next_serial);
+        self.tables.environment = self.environment.ready().map(|(serial, value)| Versioned {
+            generation: serial,
+            serial,
+            value,
+        });
     }
 
     /// The frame parameters for `camera` and `size` from the last [`Scene::update`]'s recipe
     /// (`None` before the first).
+    /// While the environment is being read (or could not be), the frame is lit by the light.
     pub fn render_params(&self, camera: OrbitCamera, size: [u32; 2]) -> Option<RenderParams> {
-        self.recipe
+        let mut params = self
+            .recipe
             .as_ref()
-            .map(|r| r.params(&View { camera, size }))
+            .map(|r| r.params(&View { camera, size }))?;
+        if self.tables.environment.is_none() {
+            params.environment = None;
+        }
+        Some(params)
+    }
+
+    /// Where the environment the preset asks for stands.
+    pub fn environment_state(&self) -> EnvironmentState {
+        self.environment.state()
     }
 
     /// The tables to draw with.
@@ -136,9 +157,11 @@ impl Scene {
         &self.tables
     }
 
-    /// Whether the engine is computing a table for the newest request.
+    /// Whether the engine is computing a table for the newest request, or the environment is
+    /// being read.
     pub fn is_pending(&self) -> bool {
         matches!(self.table_state, TableState::Pending(_))
+            || self.environment.state() == EnvironmentState::Pending
     }
 
     /// The time the engine took for the current table, ms.

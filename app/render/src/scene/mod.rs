@@ -1,8 +1,9 @@
 //! What a frame shows, with no GPU types: the recipe from a preset (its tables and its frame
 //! parameters), the versioned tables, the camera, the volume's placement in the scene, the
-//! volume drawn and the live tables of an edited preset.
+//! volume drawn, and the live tables and environment of an edited preset.
 
 pub mod camera;
+pub mod environment_loader;
 pub mod live;
 pub mod params;
 pub mod placement;

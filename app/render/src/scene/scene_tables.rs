@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use voltf_core::environment::Prefiltered;
+use voltf_core::environment::{EnvironmentError, Prefiltered};
 use voltf_core::preint::PreintTable;
 use voltf_core::preset::Technique;
 use voltf_core::tf::{Lut1d, Table2d};
@@ -86,6 +86,20 @@ impl SceneTables {
             table: table.map(|t| Versioned::once(serial, t)),
             environment: None,
         }
+    }
+
+    /// These tables with [`Recipe::environment`] read and pre-filtered on this thread, as
+    /// `serial` (one-off frames and jobs; the live scene reads it on a thread of its own).
+    pub fn with_recipe_environment(
+        self,
+        recipe: &Recipe,
+        serial: u64,
+    ) -> Result<Self, EnvironmentError> {
+        let environment = match &recipe.environment {
+            Some(source) => Some(Versioned::once(serial, Prefiltered::new(&source.map()?))),
+            None => None,
+        };
+        Ok(self.with_environment(environment))
     }
 
     /// These tables with `environment` (pre-filtered from [`Recipe::environment`]).

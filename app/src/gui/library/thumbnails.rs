@@ -136,7 +136,8 @@ fn render_one(
                 .with_context(|| format!("{}: cannot pre-integrate", preset.name))
         })
         .transpose()?;
-    let tables = SceneTables::of_recipe(&recipe, batch.gradient_max, table, serial);
+    let tables = SceneTables::of_recipe(&recipe, batch.gradient_max, table, serial)
+        .with_recipe_environment(&recipe, serial)?;
     let synced = uploaded.sync(renderer, volume, &tables, recipe.technique())?;
     let params = RenderParams {
         technique: synced.technique,

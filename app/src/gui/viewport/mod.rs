@@ -12,9 +12,10 @@ use std::sync::Arc;
 
 use voltf_core::Volume;
 use voltf_core::histogram::Histogram2d;
-use voltf_core::preset::{AmbientOcclusion, Preset, Shadows};
+use voltf_core::preset::{AmbientOcclusion, EnvironmentLight, Preset, Shadows};
 
 pub mod clip_planes;
+mod environment_ui;
 pub mod gpu_bridge;
 mod orientation_marker;
 pub mod pacer;
@@ -27,7 +28,7 @@ pub use report::FrameReport;
 use report::{SharedReport, read_report};
 use voltf_render::{AnatomicalView, OrbitCamera, Placement, Projection, Technique};
 
-use voltf_render::{FrameBudget, Scene, SceneVolume, TableState};
+use voltf_render::{EnvironmentState, FrameBudget, Scene, SceneVolume, TableState};
 
 /// Degrees of orbit per point dragged.
 const ORBIT_DEG_PER_POINT: f64 = 0.4;
@@ -102,7 +103,7 @@ pub fn technique_label(technique: Technique) -> &'static str {
 }
 
 /// A change to the preset's render settings made in the viewport.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum RenderEdit {
     /// Classification technique.
     Technique(Technique),
@@ -116,6 +117,8 @@ pub enum RenderEdit {
     Shadows(Shadows),
     /// Ambient occlusion.
     AmbientOcclusion(AmbientOcclusion),
+    /// Environment lighting.
+    Environment(EnvironmentLight),
 }
 
 impl RenderEdit {
@@ -134,18 +137,37 @@ impl RenderEdit {
                 format!("ambient occlusion: on, radius {:.3}", a.radius)
             }
             Self::AmbientOcclusion(_) => "ambient occlusion: off".to_owned(),
+            Self::Environment(e) if e.enabled => format!(
+                "environment: {}, strength {:.2}, turned {:.0} deg{}",
+                e.map,
+                e.strength,
+                e.rotation_deg,
+                if e.follow_camera {
+                    ", following the camera"
+                } else {
+                    ""
+                }
+            ),
+            Self::Environment(_) => "environment: off".to_owned(),
         }
     }
 
     /// Applies the edit to `preset`.
     pub fn apply(&self, preset: &mut Preset) {
-        match *self {
-            Self::Technique(t) => preset.render.technique = t,
-            Self::StepVoxels(s) => preset.render.step = s,
-            Self::Shading(on) => preset.render.shading.enabled = on,
-            Self::Projection(p) => preset.render.projection = p,
-            Self::Shadows(s) => preset.render.shading.shadows = s,
-            Self::AmbientOcclusion(a) => preset.render.shading.ambient_occlusion = a,
+        match self {
+            Self::Technique(t) => preset.render.technique = *t,
+            Self::StepVoxels(s) => preset.render.step = *s,
+            Self::Shading(on) => preset.render.shading.enabled = *on,
+            Self::Projection(p) => preset.render.projection = *p,
+            Self::Shadows(s) => preset.render.shading.shadows = *s,
+            Self::AmbientOcclusion(a) => preset.render.shading.ambient_occlusion = *a,
+            Self::Environment(e) => {
+                preset.render.shading.environment = e.clone();
+                if e.enabled {
+                    // An environment lights shaded frames only.
+                    preset.render.shading.enabled = true;
+                }
+            }
         }
     }
 }
@@ -209,6 +231,10 @@ enum LightSlider {
     Translucency,
     /// The ambient occlusion radius.
     OcclusionRadius,
+    /// The environment's strength.
+    EnvironmentStrength,
+    /// The environment's rotation about up.
+    EnvironmentRotation,
 }
 
 /// Edit-to-frame latency: document edit seen → first frame with its tables submitted.
@@ -256,6 +282,8 @@ pub struct Viewport {
     step_drag: Option<f64>,
     /// A lighting slider being dragged and its value (committed as one edit on release).
     light_drag: Option<(LightSlider, f64)>,
+    /// The environment path being typed.
+    environment_path: String,
     /// The Ctrl+drag window/level under way (from the drag's start), if any.
     pub window_level: Option<WindowLevel>,
     /// Set when a Ctrl+drag ends; [`Viewport::take_window_level_end`] clears it.
@@ -303,6 +331,7 @@ impl Viewport {
             report: SharedReport::default(),
             step_drag: None,
             light_drag: None,
+            environment_path: String::new(),
             window_level: None,
             window_level_ended: false,
             seen_tables: None,
@@ -406,7 +435,10 @@ impl Viewport {
             let mut shading = preset.render.shading.enabled;
             if ui
                 .checkbox(&mut shading, "shading")
-                .on_hover_text("Blinn-Phong shading from on-the-fly gradients (headlight)")
+                .on_hover_text(
+                    "Blinn-Phong shading from on-the-fly gradients (headlight), or the \
+                     environment's light",
+                )
                 .changed()
             {
                 edits.push(RenderEdit::Shading(shading));
@@ -524,8 +556,8 @@ impl Viewport {
         });
     }
 
-    /// Shadows (with translucency) and ambient occlusion: preset render settings, one undo
-    /// step per toggle or slider release.
+    /// Shadows (with translucency), ambient occlusion and environment lighting: preset render
+    /// settings, one undo step per toggle or slider release.
     fn lighting_ui(
         &mut self,
         ui: &mut egui::Ui,
@@ -596,6 +628,9 @@ impl Viewport {
                     ..ao
                 }));
             }
+        }
+        if let Some(environment) = self.environment_ui(ui, preset) {
+            edits.push(RenderEdit::Environment(environment));
         }
     }
 
@@ -768,6 +803,16 @@ impl Viewport {
                 notes.push((format!("table: {e}"), ui.visuals().error_fg_color));
             }
             _ => {}
+        }
+        match scene.environment_state() {
+            EnvironmentState::Pending => notes.push((
+                "reading the environment - lit by the light meanwhile".to_owned(),
+                ui.visuals().warn_fg_color,
+            )),
+            EnvironmentState::Failed(e) => {
+                notes.push((format!("environment: {e}"), ui.visuals().error_fg_color));
+            }
+            EnvironmentState::NotNeeded | EnvironmentState::Ready => {}
         }
         if let Some(ratio) = report.table_rescale {
             notes.push((

@@ -203,6 +203,8 @@ fn shares_of(
     let synced = Uploaded::default().sync(renderer, volume, &tables, recipe.technique())?;
     let params = RenderParams {
         technique: synced.technique,
+        // What a ray sees depends on the opacity alone, not on how it is lit.
+        environment: None,
         ..recipe.params(&View {
             camera: request.camera,
             size: request.size,
