@@ -57,12 +57,12 @@ fn studio(d: [f64; 3]) -> [f32; 3] {
 }
 
 fn sky(d: [f64; 3]) -> [f32; 3] {
-    let sun = 60.0 * cap(d, SUN_DIRECTION, 2.5, 0.5);
+    let sun = 250.0 * cap(d, SUN_DIRECTION, 2.5, 0.5);
     if d[1] >= 0.0 {
         // Deep blue at the zenith, pale at the horizon.
         let t = d[1].sqrt();
-        let zenith = [0.10, 0.22, 0.55];
-        let horizon = [0.62, 0.72, 0.85];
+        let zenith = [0.14, 0.31, 0.77];
+        let horizon = [0.87, 1.0, 1.19];
         std::array::from_fn(|c| (horizon[c] + (zenith[c] - horizon[c]) * t + sun) as f32)
     } else {
         // Ground, darkening away from the horizon's haze.

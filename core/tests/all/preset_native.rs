@@ -8,7 +8,7 @@
 )]
 
 use voltf_core::preset::{
-    AmbientOcclusion, Light, Positions, PreintegrationMode, Preset, PresetProblem, Shadows,
+    AmbientOcclusion, EnvironmentLight, Light, Positions, PreintegrationMode, Preset, PresetProblem, Shadows,
     Technique, native,
 };
 use voltf_core::tf::{
@@ -246,6 +246,47 @@ fn shadows_and_occlusion_read_as_written_and_older_presets_stay_as_they_were() {
     assert!(!older.render.shading.ambient_occlusion.enabled);
     let written = native::write(&older).unwrap();
     assert!(!written.contains("shadows") && !written.contains("ambient_occlusion"));
+}
+
+#[test]
+fn the_environment_reads_as_written_and_older_presets_stay_as_they_were() {
+    let text = r#"{"format": "voltf-preset", "version": 1,
+        "render": {"shading": {"enabled": true,
+            "environment": {"enabled": true, "map": "maps/hall.hdr", "strength": 1.5,
+                            "rotation_deg": -30, "follow_camera": true}}}}"#;
+    let preset = read_one(text).unwrap();
+    assert_eq!(
+        preset.render.shading.environment,
+        EnvironmentLight {
+            enabled: true,
+            map: "maps/hall.hdr".to_owned(),
+            strength: 1.5,
+            rotation_deg: -30.0,
+            follow_camera: true,
+        }
+    );
+    // Written and read back unchanged.
+    let again = read_one(&native::write(&preset).unwrap()).unwrap();
+    assert_eq!(again.render.shading.environment, preset.render.shading.environment);
+    // Keys left out take their defaults: the studio at strength 1, unturned, with the scene.
+    let partial = r#"{"format": "voltf-preset", "version": 1,
+        "render": {"shading": {"environment": {"enabled": true}}}}"#;
+    let environment = read_one(partial).unwrap().render.shading.environment;
+    assert_eq!((environment.map.as_str(), environment.strength), ("studio", 1.0));
+    for (bad, key) in [
+        (r#"{"strength": -1}"#, "render.shading.environment.strength"),
+        (r#"{"map": ""}"#, "render.shading.environment.map"),
+        (r#"{"blur": 2}"#, "blur"),
+    ] {
+        let text = format!(
+            r#"{{"format": "voltf-preset", "version": 1,
+                "render": {{"shading": {{"environment": {bad}}}}}}}"#
+        );
+        assert!(error_of(&text).contains(key), "{bad}: {}", error_of(&text));
+    }
+    let older = read_one(ISSUE_EXAMPLE).unwrap();
+    assert!(!older.render.shading.environment.enabled);
+    assert!(!native::write(&older).unwrap().contains("environment"));
 }
 
 #[test]
