@@ -170,8 +170,9 @@ fn resample(map: &EnvironmentMap, size: [usize; 2]) -> EnvironmentMap {
                 let (x0, x1) = (ox as f64 * sx, (ox + 1) as f64 * sx);
                 let mut sum = [0.0f64; 3];
                 let mut weight = 0.0;
-                for y in (y0.floor() as usize)..(y1.ceil() as usize).min(sh) {
-                    let wy = (y1.min(y as f64 + 1.0) - y0.max(y as f64)) * row_angle[y];
+                let rows = (y0.floor() as usize)..(y1.ceil() as usize).min(sh);
+                for (y, angle) in rows.clone().zip(&row_angle[rows]) {
+                    let wy = (y1.min(y as f64 + 1.0) - y0.max(y as f64)) * angle;
                     for x in (x0.floor() as usize)..(x1.ceil() as usize).min(sw) {
                         let wxy = (x1.min(x as f64 + 1.0) - x0.max(x as f64)) * wy;
                         let t = map.texel(x, y);
@@ -306,7 +307,7 @@ mod tests {
             let polar = std::f64::consts::PI * k as f64 / 20.0;
             let n = [polar.sin() * 0.6, polar.cos(), polar.sin() * 0.8];
             let [r, _, b] = p.sample(0, n);
-            let want = (1.0 + n[1]) / 2.0;
+            let want = f64::midpoint(1.0, n[1]);
             assert!(
                 (f64::from(b) - want).abs() < 0.01 && (f64::from(r) - (1.0 - want)).abs() < 0.01,
                 "n·up {:.3}: blue {b}, red {r}, want {want:.4}",

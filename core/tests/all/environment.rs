@@ -15,6 +15,10 @@ fn data(name: &str) -> PathBuf {
 }
 
 #[test]
+#[expect(
+    clippy::float_cmp,
+    reason = "0 and 255 decode to exactly 0 and 1 through the sRGB curve"
+)]
 fn a_png_reads_as_linear_radiance_row_by_row_from_the_top() {
     let map = read(&data("blue-over-red.png")).unwrap();
     assert_eq!((map.width(), map.height()), (64, 32));

@@ -8,8 +8,8 @@
 )]
 
 use voltf_core::preset::{
-    AmbientOcclusion, EnvironmentLight, Light, Positions, PreintegrationMode, Preset, PresetProblem, Shadows,
-    Technique, native,
+    AmbientOcclusion, EnvironmentLight, Light, Positions, PreintegrationMode, Preset,
+    PresetProblem, Shadows, Technique, native,
 };
 use voltf_core::tf::{
     ColorNode, ColorSpace, Gaussian, IsoSurface, OpacityNode, Tf1d, Tf2d, Widget2d, WidgetShape,
@@ -267,12 +267,18 @@ fn the_environment_reads_as_written_and_older_presets_stay_as_they_were() {
     );
     // Written and read back unchanged.
     let again = read_one(&native::write(&preset).unwrap()).unwrap();
-    assert_eq!(again.render.shading.environment, preset.render.shading.environment);
+    assert_eq!(
+        again.render.shading.environment,
+        preset.render.shading.environment
+    );
     // Keys left out take their defaults: the studio at strength 1, unturned, with the scene.
     let partial = r#"{"format": "voltf-preset", "version": 1,
         "render": {"shading": {"environment": {"enabled": true}}}}"#;
     let environment = read_one(partial).unwrap().render.shading.environment;
-    assert_eq!((environment.map.as_str(), environment.strength), ("studio", 1.0));
+    assert_eq!(
+        (environment.map.as_str(), environment.strength),
+        ("studio", 1.0)
+    );
     for (bad, key) in [
         (r#"{"strength": -1}"#, "render.shading.environment.strength"),
         (r#"{"map": ""}"#, "render.shading.environment.map"),

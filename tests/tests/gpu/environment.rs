@@ -45,7 +45,7 @@ fn sphere() -> Arc<Volume> {
 
 /// White, opaque from the surface inwards; shaded by the environment `map` alone (no ambient)
 /// with the given diffuse and specular weights.
-fn preset(map: &str, diffuse: f64, specular: f64, environment: EnvironmentLight) -> Preset {
+fn preset(map: &str, diffuse: f64, specular: f64, environment: &EnvironmentLight) -> Preset {
     let mut preset = Preset {
         value_range: Some([-30.0, 30.0]),
         ..Preset::default()
@@ -75,7 +75,7 @@ fn preset(map: &str, diffuse: f64, specular: f64, environment: EnvironmentLight)
         map: test_file(&format!("environment/{map}"))
             .display()
             .to_string(),
-        ..environment
+        ..environment.clone()
     };
     preset
 }
@@ -188,7 +188,7 @@ fn a_lambertian_sphere_shows_the_cosine_integral_of_the_environment() {
     let image = frame(
         &gpu,
         &volume,
-        &preset("blue-over-red.png", 1.0, 0.0, scene_fixed.clone()),
+        &preset("blue-over-red.png", 1.0, 0.0, &scene_fixed),
         0.0,
     );
     let samples = normals_and_colours(&image, &volume, 0.0);
@@ -196,7 +196,7 @@ fn a_lambertian_sphere_shows_the_cosine_integral_of_the_environment() {
         "blue over red",
         &samples,
         blue_ratio,
-        |n| (1.0 + n.y) / 2.0,
+        |n| f64::midpoint(1.0, n.y),
         0.03,
     );
     // Red and blue add up to the environment's radiance 1 at every normal.
@@ -204,7 +204,7 @@ fn a_lambertian_sphere_shows_the_cosine_integral_of_the_environment() {
 
     // White towards +x (the map's right half), black towards −x.
     let left_right = |environment, azimuth| {
-        let preset = preset("left-right.png", 1.0, 0.0, environment);
+        let preset = preset("left-right.png", 1.0, 0.0, &environment);
         let image = frame(&gpu, &volume, &preset, azimuth);
         normals_and_colours(&image, &volume, azimuth)
     };
@@ -213,7 +213,7 @@ fn a_lambertian_sphere_shows_the_cosine_integral_of_the_environment() {
         "lit from +x",
         &left_right(scene_fixed.clone(), 0.0),
         grey,
-        |n| (1.0 + n.x) / 2.0,
+        |n| f64::midpoint(1.0, n.x),
         0.03,
     );
     let turned = EnvironmentLight {
@@ -232,7 +232,7 @@ fn a_lambertian_sphere_shows_the_cosine_integral_of_the_environment() {
         "seen from +x",
         &left_right(scene_fixed, 90.0),
         grey,
-        |n| (1.0 + n.z) / 2.0,
+        |n| f64::midpoint(1.0, n.z),
         0.03,
     );
     let locked = EnvironmentLight {
@@ -243,7 +243,7 @@ fn a_lambertian_sphere_shows_the_cosine_integral_of_the_environment() {
         "locked to the camera, seen from +x",
         &left_right(locked, 90.0),
         grey,
-        |n| (1.0 + n.x) / 2.0,
+        |n| f64::midpoint(1.0, n.x),
         0.03,
     );
 }
@@ -255,7 +255,7 @@ fn a_mirror_like_lobe_reflects_blue_where_the_reflection_points_up() {
         return;
     };
     let volume = sphere();
-    let preset = preset("blue-over-red.png", 0.0, 1.0, EnvironmentLight::default());
+    let preset = preset("blue-over-red.png", 0.0, 1.0, &EnvironmentLight::default());
     let samples = normals_and_colours(&frame(&gpu, &volume, &preset, 0.0), &volume, 0.0);
     // The view vector is +z: r = 2 (n·v) n − v has r_y = 2 n_z n_y.
     let far_from_the_horizon: Vec<_> = samples

@@ -341,9 +341,12 @@ fn wgsl_kind(module: &naga::Module, var: &naga::GlobalVariable) -> String {
         naga::AddressSpace::Handle => match &module.types[var.ty].inner {
             naga::TypeInner::Image {
                 dim,
+                arrayed,
                 class: naga::ImageClass::Sampled { kind, .. },
-                ..
-            } => format!("texture {dim:?} {kind:?}"),
+            } => format!(
+                "texture {dim:?}{} {kind:?}",
+                if *arrayed { " array" } else { "" }
+            ),
             naga::TypeInner::Sampler { .. } => "sampler".to_owned(),
             other => format!("{other:?}"),
         },
@@ -374,6 +377,7 @@ fn entry_kind(entry: &wgpu::BindGroupLayoutEntry) -> String {
         } => {
             let dim = match view_dimension {
                 wgpu::TextureViewDimension::D2 => "D2",
+                wgpu::TextureViewDimension::D2Array => "D2 array",
                 wgpu::TextureViewDimension::D3 => "D3",
                 other => return format!("{other:?}"),
             };

@@ -24,23 +24,13 @@ pub enum EnvironmentState {
 }
 
 /// Reads and pre-filters environments off the caller's thread.
+#[derive(Default)]
 pub struct EnvironmentLoader {
     wanted: Option<EnvironmentSource>,
     pending: Option<(EnvironmentSource, Receiver<Result<Prefiltered, String>>)>,
     /// Most recently used last.
     kept: Vec<(EnvironmentSource, u64, Arc<Prefiltered>)>,
     failed: Option<(EnvironmentSource, String)>,
-}
-
-impl Default for EnvironmentLoader {
-    fn default() -> Self {
-        Self {
-            wanted: None,
-            pending: None,
-            kept: Vec::new(),
-            failed: None,
-        }
-    }
 }
 
 impl EnvironmentLoader {
@@ -59,15 +49,22 @@ impl EnvironmentLoader {
         }
         let (send, receive) = std::sync::mpsc::channel();
         let job = source.clone();
-        std::thread::spawn(move || {
-            let result = job
-                .map()
-                .map(|map| Prefiltered::new(&map))
-                .map_err(|e| e.to_string());
-            // The scene may be gone: nothing to tell then.
-            send.send(result).ok();
-        });
-        self.pending = Some((source.clone(), receive));
+        let spawned = std::thread::Builder::new()
+            .name("voltf-environment".to_owned())
+            .spawn(move || {
+                let result = job
+                    .map()
+                    .map(|map| Prefiltered::new(&map))
+                    .map_err(|e| e.to_string());
+                // The scene may be gone: nothing to tell then.
+                send.send(result).ok();
+            });
+        match spawned {
+            Ok(_) => self.pending = Some((source.clone(), receive)),
+            Err(e) => {
+                self.failed = Some((source.clone(), format!("cannot start a thread: {e}")));
+            }
+        }
     }
 
     /// Picks up a finished read; `next_serial` gives it its serial number.
