@@ -1,6 +1,7 @@
 // Volume ray casting, stage 3 of 6: classification — the 1D TF, the 2D TF and the
-// pre-integrated table as the shader reads them, opacity correction for the step, and the
-// iso-surface helpers of the table lookup (Engel & Ertl, EG 2002 STAR, §4, §6, §8).
+// pre-integrated table as the shader reads them, opacity correction for the step, the
+// iso-surface helpers of the table lookup (Engel & Ertl, EG 2002 STAR, §4, §6, §8), and what
+// the clip box and planes keep.
 //
 // imports: raycast/params.wgsl
 
@@ -105,4 +106,27 @@ fn rescale_entry(c: vec4<f32>, r: f32) -> vec4<f32> {
     }
     let a2 = opacity_corrected(a, r);
     return vec4<f32>(c.rgb * (a2 / a), a2);
+}
+
+// Whether p (volume space) is kept by the clip box and the enabled clip planes.
+fn kept(p: vec3<f32>) -> bool {
+    if any(p < params.clip_lo) || any(p > params.clip_hi) {
+        return false;
+    }
+    for (var i = 0u; i < runtime_u32(params.clip_plane_count); i = i + 1u) {
+        let plane = params.clip_planes[i];
+        if dot(plane.xyz, p) + plane.w < 0.0 {
+            return false;
+        }
+    }
+    return true;
+}
+
+// Ray–box intersection with [lo, hi] (volume space): (t entry, t exit); empty when exit ≤ entry.
+fn ray_box(origin: vec3<f32>, inv: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>) -> vec2<f32> {
+    let t_a = (lo - origin) * inv;
+    let t_b = (hi - origin) * inv;
+    let t_lo = min(t_a, t_b);
+    let t_hi = max(t_a, t_b);
+    return vec2<f32>(max(max(t_lo.x, t_lo.y), t_lo.z), min(min(t_hi.x, t_hi.y), t_hi.z));
 }

@@ -60,20 +60,6 @@ struct LightPass {
 @group(3) @binding(1) var<storage, read_write> light_out: array<f32>;
 @group(3) @binding(2) var<storage, read_write> occlusion_out: array<f32>;
 
-// Whether p (volume space) is kept by the clip box and the enabled clip planes.
-fn kept(p: vec3<f32>) -> bool {
-    if any(p < params.clip_lo) || any(p > params.clip_hi) {
-        return false;
-    }
-    for (var i = 0u; i < runtime_u32(params.clip_plane_count); i = i + 1u) {
-        let plane = params.clip_planes[i];
-        if dot(plane.xyz, p) + plane.w < 0.0 {
-            return false;
-        }
-    }
-    return true;
-}
-
 // The opacity a point classification (the LUT, the classified volume, the 2D TF) gives a
 // stretch of `over_unit` opacity unit distances at `point` (value s): corrected for the length;
 // 0 where the clip cuts the point away.

@@ -5,15 +5,6 @@
 //
 // imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/query.wgsl
 
-// Ray–box intersection with [lo, hi] (volume space): (t entry, t exit); empty when exit ≤ entry.
-fn ray_box(origin: vec3<f32>, inv: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>) -> vec2<f32> {
-    let t_a = (lo - origin) * inv;
-    let t_b = (hi - origin) * inv;
-    let t_lo = min(t_a, t_b);
-    let t_hi = max(t_a, t_b);
-    return vec2<f32>(max(max(t_lo.x, t_lo.y), t_lo.z), min(min(t_hi.x, t_hi.y), t_hi.z));
-}
-
 // How much of the pixel an edge of the volume box covers at q (volume space, on the box's
 // surface): the second-smallest world distance to a face is the distance to the nearest edge,
 // compared with half the outline width in world units at that distance from the eye.

@@ -38,6 +38,7 @@ pub use glam;
 pub use gpu_context::{GpuContext, JobGpu};
 pub use passes::raycast::MAX_CLIP_PLANES;
 pub use renderer::offscreen::Image;
+pub use renderer::path_traced::PathTrace;
 pub use renderer::uploaded::{Synced, Uploaded};
 pub use renderer::{FrameInfo, MIN_EMPTY_FRACTION, QueryRequest, QueryResult, Renderer};
 pub use scene::camera::OrbitCamera;

@@ -15,6 +15,7 @@ use crate::error::captured;
 use crate::passes::light_volume::{
     ClassKey, LightGrids, LightOutcome, LightRequest, Lighting, PassVariant,
 };
+use crate::passes::path_trace::PathTracer;
 use crate::passes::raycast::{Classification, RaycastPipeline, RaycastUniforms, Variant};
 use crate::renderer::offscreen::{Image, OffscreenTarget};
 use crate::scene::camera;
@@ -33,6 +34,7 @@ use voltf_core::bricks::pyramid::BRICK_EDGE;
 
 mod bind_groups;
 pub mod offscreen;
+pub mod path_traced;
 mod queries;
 mod query;
 pub mod uploaded;
@@ -121,6 +123,11 @@ pub struct Renderer {
     environment: Option<EnvironmentTexture>,
     environment_placeholder: EnvironmentTexture,
     environment_sampler: wgpu::Sampler,
+    /// The path tracer, made on first use.
+    path_tracer: Option<PathTracer>,
+    /// The largest opacity of the 1D TF and of the 2D TF (the path tracer's majorant).
+    lut_max_opacity: f32,
+    tf2d_max_opacity: f32,
     /// The bind groups, made when what they bind changes.
     groups: BindGroups,
     uniforms: wgpu::Buffer,
@@ -272,6 +279,9 @@ impl Renderer {
             environment: None,
             environment_placeholder: environment::placeholder(device, queue)?,
             environment_sampler: environment::sampler(device),
+            path_tracer: None,
+            lut_max_opacity: 0.0,
+            tf2d_max_opacity: 0.0,
             last_frame: FrameInfo::default(),
             queries: QuerySlots::new(device),
         })
@@ -340,6 +350,7 @@ impl Renderer {
     pub fn set_tf_lut(&mut self, lut: &Lut1d) -> Result<(), RenderError> {
         check_range("the 1D TF", lut.range)?;
         self.lut = Some(textures::upload_lut(&self.device, &self.queue, lut)?);
+        self.lut_max_opacity = max_opacity(&lut.rgba);
         self.set_visible(SkipSource::Lut, VisibleValues::of_lut(lut));
         Ok(())
     }
@@ -383,6 +394,7 @@ impl Renderer {
         check_range("the 2D TF's value axis", table.domain.value)?;
         check_range("the 2D TF's gradient axis", table.domain.gradient)?;
         self.tf2d = Some(textures::upload_tf2d(&self.device, &self.queue, table)?);
+        self.tf2d_max_opacity = max_opacity(&table.rgba);
         self.set_visible(SkipSource::Tf2d, VisibleValues::of_tf2d(table));
         Ok(())
     }
@@ -1232,6 +1244,11 @@ struct EnvironmentUniforms {
     strength: f32,
     specular_layer: f32,
     last_layer: f32,
+}
+
+/// The largest opacity of a table's entries (0 for none).
+fn max_opacity(rgba: &[[f32; 4]]) -> f32 {
+    rgba.iter().map(|c| c[3]).fold(0.0, f32::max)
 }
 
 /// A world-space vector as the shader's `vec3<f32>`.

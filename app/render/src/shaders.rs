@@ -33,6 +33,7 @@ pub const RAYCAST: ShaderModule = joined!("raycast":
     "raycast/params.wgsl",
     "raycast/reconstruct.wgsl",
     "raycast/classify.wgsl",
+    "raycast/environment.wgsl",
     "raycast/shade.wgsl",
     "raycast/query.wgsl",
     "raycast/march.wgsl",
@@ -47,6 +48,16 @@ pub const LIGHT: ShaderModule = joined!("light":
     "raycast/light.wgsl",
 );
 
+/// Progressive path tracing: the ray caster's parameters, reconstruction, classification and
+/// environment, then the tracer.
+pub const PATHTRACE: ShaderModule = joined!("pathtrace":
+    "raycast/params.wgsl",
+    "raycast/reconstruct.wgsl",
+    "raycast/classify.wgsl",
+    "raycast/environment.wgsl",
+    "raycast/pathtrace.wgsl",
+);
+
 /// The viewport composite: the full-screen triangle, then the blit.
 pub const BLIT: ShaderModule = joined!("blit": "fullscreen.wgsl", "blit.wgsl");
 
@@ -54,4 +65,4 @@ pub const BLIT: ShaderModule = joined!("blit": "fullscreen.wgsl", "blit.wgsl");
 pub const TEXTURE_PROBE: ShaderModule = joined!("texture_probe": "texture_probe.wgsl");
 
 /// Every module; together their files are every WGSL file in `shaders/`.
-pub const ALL: [ShaderModule; 4] = [RAYCAST, LIGHT, BLIT, TEXTURE_PROBE];
+pub const ALL: [ShaderModule; 5] = [RAYCAST, LIGHT, PATHTRACE, BLIT, TEXTURE_PROBE];

@@ -10,6 +10,7 @@ mod golden;
 mod intensity;
 mod jitter;
 mod orientation;
+mod path_trace;
 mod projection;
 mod queries;
 mod recipe;

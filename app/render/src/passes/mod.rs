@@ -4,6 +4,7 @@
 
 pub mod blit;
 pub mod light_volume;
+pub mod path_trace;
 pub mod query;
 pub mod raycast;
 pub mod raycast_groups;

@@ -159,7 +159,7 @@ impl Renderer {
         }
     }
 
-    fn wait(&self) -> Result<(), RenderError> {
+    pub(super) fn wait(&self) -> Result<(), RenderError> {
         self.device
             .poll(wgpu::PollType::Wait {
                 submission_index: None,

@@ -1,0 +1,155 @@
+//! The path tracer's compute pass (`shaders/raycast/pathtrace.wgsl`, [`crate::shaders::PATHTRACE`]):
+//! its uniforms, its own bind group (group 3: the pass uniforms, the accumulation buffer and
+//! the environment, at the ray caster's environment bindings) and one pipeline per
+//! reconstruction and classification variant. Groups 0–2 are the ray caster's.
+
+use std::collections::HashMap;
+
+use bytemuck::{Pod, Zeroable};
+
+use crate::error::{RenderError, captured};
+use crate::passes::light_volume::PassVariant;
+use crate::passes::raycast_groups;
+use crate::passes::uniform_block::uniform_block;
+
+uniform_block! {
+    /// `PathPass` of `shaders/raycast/pathtrace.wgsl`, field for field.
+    #[repr(C)]
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+    pub struct PathPassUniforms {
+        /// The index of the dispatch's first sample per pixel.
+        pub first_sample: u32,
+        /// Paths per pixel in the dispatch.
+        pub samples: u32,
+        /// Scatterings before a path ends.
+        pub max_bounces: u32,
+        /// Seeds the frame's random numbers.
+        pub seed: u32,
+        /// Delta tracking's majorant, per world unit.
+        pub majorant: f32,
+        /// |∇| (texel units per world unit) from which collisions scatter off a surface.
+        pub surface_gradient: f32,
+        /// The environment layer escaped paths read.
+        pub environment_layer: f32,
+        /// How far a surface scattering lifts the path off the surface, world units.
+        pub surface_offset_world: f32,
+    }
+}
+
+/// The pass's group 3: the uniforms, the accumulation buffer (`vec4<f32>` per pixel: the
+/// radiance summed, the paths counted), the environment's layers and their sampler. A CPU
+/// test compares it with the WGSL's bindings.
+pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
+    let compute = wgpu::ShaderStages::COMPUTE;
+    [
+        raycast_groups::buffer(0, compute, wgpu::BufferBindingType::Uniform),
+        raycast_groups::buffer(
+            1,
+            compute,
+            wgpu::BufferBindingType::Storage { read_only: false },
+        ),
+        wgpu::BindGroupLayoutEntry {
+            binding: 3,
+            visibility: compute,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: wgpu::TextureViewDimension::D2Array,
+                multisampled: false,
+            },
+            count: None,
+        },
+        wgpu::BindGroupLayoutEntry {
+            binding: 4,
+            visibility: compute,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        },
+    ]
+}
+
+/// The compiled module, the layouts and the pipelines made so far.
+pub struct PathTracer {
+    module: wgpu::ShaderModule,
+    layout: wgpu::PipelineLayout,
+    /// Group 3's layout.
+    pub pass_layout: wgpu::BindGroupLayout,
+    pipelines: HashMap<PassVariant, wgpu::ComputePipeline>,
+}
+
+impl PathTracer {
+    /// Compiles the module; `shared` are the ray caster's layouts of groups 0–2.
+    pub fn new(
+        device: &wgpu::Device,
+        [frame, volume, classification]: [&wgpu::BindGroupLayout; 3],
+    ) -> Result<Self, RenderError> {
+        let (pass_layout, layout, module) = captured(device, || {
+            let pass_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("path trace pass"),
+                entries: &pass_layout_entries(),
+            });
+            let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("path trace"),
+                bind_group_layouts: &[
+                    Some(frame),
+                    Some(volume),
+                    Some(classification),
+                    Some(&pass_layout),
+                ],
+                immediate_size: 0,
+            });
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(crate::shaders::PATHTRACE.name),
+                source: wgpu::ShaderSource::Wgsl(crate::shaders::PATHTRACE.source.into()),
+            });
+            (pass_layout, layout, module)
+        })
+        .map_err(|e| RenderError::Params(format!("the path tracer failed: {e}")))?;
+        Ok(Self {
+            module,
+            layout,
+            pass_layout,
+            pipelines: HashMap::new(),
+        })
+    }
+
+    /// The pipeline of `variant`, compiled on first use.
+    pub fn pipeline(
+        &mut self,
+        device: &wgpu::Device,
+        variant: PassVariant,
+    ) -> Result<wgpu::ComputePipeline, RenderError> {
+        if let Some(p) = self.pipelines.get(&variant) {
+            return Ok(p.clone());
+        }
+        let filter = if variant.tricubic {
+            crate::passes::raycast::FILTER_TRICUBIC
+        } else {
+            crate::passes::raycast::FILTER_TRILINEAR
+        };
+        let constants = [
+            ("CLASSIFY", f64::from(variant.classification as u32)),
+            ("FILTER", f64::from(filter)),
+            (
+                "GRADIENT_TEXTURE",
+                f64::from(u8::from(variant.gradient_texture)),
+            ),
+            ("BRICKED", f64::from(u8::from(variant.bricked))),
+        ];
+        let pipeline = captured(device, || {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some("path trace"),
+                layout: Some(&self.layout),
+                module: &self.module,
+                entry_point: Some("trace"),
+                compilation_options: wgpu::PipelineCompilationOptions {
+                    constants: &constants,
+                    ..Default::default()
+                },
+                cache: None,
+            })
+        })
+        .map_err(|e| RenderError::Params(format!("the path tracer's pipeline failed: {e}")))?;
+        self.pipelines.insert(variant, pipeline.clone());
+        Ok(pipeline)
+    }
+}

@@ -1,0 +1,195 @@
+// Progressive path tracing: Monte Carlo volumetric scattering through the classified volume,
+// lit by the environment (Kroes et al., Exposure Render, PLoS ONE 2012: delta tracking and
+// hybrid scattering). Joined after params, reconstruct, classify and environment, so a sample
+// is reconstructed and classified exactly as the ray caster's (`CLASSIFY` post or 2D TF,
+// `FILTER`, `GRADIENT_TEXTURE`, `BRICKED`), clip box and planes included.
+//
+// The classified opacity a per opacity unit distance u is the extinction σ = −ln(1 − a) / u
+// per world unit (so a homogeneous stretch L long lets exp(−σL) = (1 − a)^(L/u) through, the
+// ray caster's opacity correction), and the TF colour the single-scattering albedo. Free
+// paths are sampled by delta tracking against the majorant σ̄ ≥ σ everywhere: tentative
+// collisions at exponential steps of mean 1/σ̄, each real with probability σ/σ̄. A real
+// collision scatters off a surface with probability min(|∇f| / surface_gradient, 1) — a
+// Lambertian lobe around the gradient turned towards the incoming ray, from a point lifted a
+// voxel off the surface so that the reflection leaves the surface's own voxel (else the
+// medium just below the surface would scatter it again, sharpening the lobe) — else through
+// the isotropic phase function; the throughput takes the albedo each time. A path that leaves the
+// clip box takes the environment's radiance (its sharpest pre-filtered layer); a camera ray
+// that meets nothing shows the background. Paths end after max_bounces scatterings.
+//
+// Each invocation traces `samples` paths of one pixel (a pixel-jittered camera ray each) and
+// adds (Σ radiance, count) to its texel of `accumulated`; the host divides.
+//
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/environment.wgsl
+
+struct PathPass {
+    // The index of this dispatch's first sample per pixel (seeds the random numbers).
+    first_sample: u32,
+    // Paths per pixel in this dispatch.
+    samples: u32,
+    // Scatterings before a path ends (its light then 0).
+    max_bounces: u32,
+    // Seeds the random numbers of a frame.
+    seed: u32,
+    // The majorant σ̄, per world unit.
+    majorant: f32,
+    // |∇| (texel units per world unit) at and above which a collision scatters off a surface.
+    surface_gradient: f32,
+    // The environment layer escaped paths read.
+    environment_layer: f32,
+    // How far a surface scattering lifts the path off the surface along its normal, world
+    // units (a voxel): the reflected ray starts outside the voxel it reflected in.
+    surface_offset_world: f32,
+}
+
+@group(3) @binding(0) var<uniform> path: PathPass;
+@group(3) @binding(1) var<storage, read_write> accumulated: array<vec4<f32>>;
+
+var<private> rng_state: u32;
+
+// PCG (O'Neill), one 32-bit step: a uniform value in [0, 1).
+fn next_random() -> f32 {
+    rng_state = rng_state * 747796405u + 2891336453u;
+    var w = ((rng_state >> ((rng_state >> 28u) + 4u)) ^ rng_state) * 277803737u;
+    w = (w >> 22u) ^ w;
+    return f32(w >> 8u) / 16777216.0;
+}
+
+// A 32-bit integer hash (Wang's), to seed each pixel's and sample's stream.
+fn hash_u32(x: u32) -> u32 {
+    var h = (x ^ 61u) ^ (x >> 16u);
+    h = h * 9u;
+    h = h ^ (h >> 4u);
+    h = h * 0x27d4eb2du;
+    return h ^ (h >> 15u);
+}
+
+// The albedo (rgb) and the extinction per world unit (a) at p, volume space.
+fn medium_at(p: vec3<f32>) -> vec4<f32> {
+    if !kept(p) {
+        return vec4<f32>(0.0);
+    }
+    let s = sample_volume(p);
+    var tf: vec4<f32>;
+    if CLASSIFY == CLASSIFY_TF2D {
+        let g = gradient(p);
+        tf = bilinear(
+            tf2d,
+            vec2<f32>(
+                s * params.tf2d_value_scale + params.tf2d_value_offset,
+                length(g) * params.tf2d_gradient_scale + params.tf2d_gradient_offset,
+            ),
+        );
+    } else {
+        tf = lut_at(s * params.lut_scale + params.lut_offset);
+    }
+    let unit_world = params.step_len_world / params.step_over_unit;
+    let a = clamp(tf.a, 0.0, 0.9999);
+    return vec4<f32>(tf.rgb, -log(1.0 - a) / unit_world);
+}
+
+// A unit vector uniformly on the sphere.
+fn uniform_sphere() -> vec3<f32> {
+    let z = 1.0 - 2.0 * next_random();
+    let r = sqrt(max(0.0, 1.0 - z * z));
+    let phi = 2.0 * PI * next_random();
+    return vec3<f32>(r * cos(phi), r * sin(phi), z);
+}
+
+// A unit vector around n with density cos θ / π (Lambertian reflection).
+fn cosine_hemisphere(n: vec3<f32>) -> vec3<f32> {
+    // Malley: a point uniform on the disc, lifted onto the hemisphere, in a basis around n.
+    let r = sqrt(next_random());
+    let phi = 2.0 * PI * next_random();
+    let a = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(n.x) > 0.9);
+    let t = normalize(cross(n, a));
+    let b = cross(n, t);
+    let z = sqrt(max(0.0, 1.0 - r * r));
+    return normalize(t * (r * cos(phi)) + b * (r * sin(phi)) + n * z);
+}
+
+// The light one path from origin (volume space) along the world direction brings back.
+fn trace_path(origin_volume: vec3<f32>, dir_world_in: vec3<f32>) -> vec3<f32> {
+    var throughput = vec3<f32>(1.0);
+    var o = origin_volume;
+    var dir_world = dir_world_in;
+    let majorant = runtime_f32(path.majorant);
+    for (var bounce = 0u; bounce <= runtime_u32(path.max_bounces); bounce = bounce + 1u) {
+        let dir_raw = (params.volume_from_world * vec4<f32>(dir_world, 0.0)).xyz;
+        let tiny = vec3<f32>(1e-20);
+        let d = select(dir_raw, tiny, abs(dir_raw) < tiny);
+        let tc = ray_box(o, 1.0 / d, params.clip_lo, params.clip_hi);
+        var t = max(tc.x, 0.0);
+        var collided = false;
+        var medium = vec4<f32>(0.0);
+        if tc.y > t && majorant > 0.0 {
+            // Delta tracking; a bounded number of tentative collisions per segment.
+            for (var step = 0u; step < 1000000u; step = step + 1u) {
+                t = t - log(1.0 - next_random()) / majorant;
+                if t >= tc.y {
+                    break;
+                }
+                medium = medium_at(o + d * t);
+                if next_random() * majorant < medium.a {
+                    collided = true;
+                    break;
+                }
+            }
+        }
+        if !collided {
+            if bounce == 0u {
+                return params.background_rgb;
+            }
+            return throughput * params.environment_strength
+                * environment_at(dir_world, path.environment_layer);
+        }
+        if bounce == runtime_u32(path.max_bounces) {
+            return vec3<f32>(0.0);
+        }
+        let hit = o + d * t;
+        throughput = throughput * medium.rgb;
+        let g = gradient(hit);
+        let g_len = length(g);
+        if g_len > 0.0 && next_random() * path.surface_gradient < g_len {
+            // World and volume axes are parallel: the gradient's components are world ones.
+            var n = g / g_len;
+            if dot(n, dir_world) > 0.0 {
+                n = -n;
+            }
+            dir_world = cosine_hemisphere(n);
+            o = hit + (params.volume_from_world * vec4<f32>(n * path.surface_offset_world, 0.0)).xyz;
+        } else {
+            dir_world = uniform_sphere();
+            o = hit;
+        }
+    }
+    return vec3<f32>(0.0);
+}
+
+@compute @workgroup_size(8, 8, 1)
+fn trace(@builtin(global_invocation_id) id: vec3<u32>) {
+    // The dispatch is one deep: always 0, unknown to the compiler (params.wgsl).
+    opaque_zero = id.z;
+    let size = vec2<u32>(params.viewport_px);
+    if id.x >= size.x || id.y >= size.y {
+        return;
+    }
+    let pixel = id.y * size.x + id.x;
+    var sum = vec3<f32>(0.0);
+    let samples = runtime_u32(path.samples);
+    for (var k = 0u; k < samples; k = k + 1u) {
+        rng_state = hash_u32(pixel * 0x9e3779b9u ^ hash_u32(path.first_sample + k + path.seed));
+        let px = vec2<f32>(id.xy) + vec2<f32>(next_random(), next_random());
+        let ndc = vec2<f32>(
+            px.x / params.viewport_px.x * 2.0 - 1.0,
+            1.0 - px.y / params.viewport_px.y * 2.0,
+        );
+        let near_h = params.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
+        let far_h = params.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+        let origin_world = near_h.xyz / near_h.w;
+        let dir_world = normalize(far_h.xyz / far_h.w - origin_world);
+        let origin = (params.volume_from_world * vec4<f32>(origin_world, 1.0)).xyz;
+        sum = sum + trace_path(origin, dir_world);
+    }
+    accumulated[pixel] = accumulated[pixel] + vec4<f32>(sum, f32(samples));
+}

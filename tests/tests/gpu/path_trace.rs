@@ -1,0 +1,251 @@
+//! The path tracer against references it must meet whatever its implementation: a Lambertian
+//! sphere under a blue-over-red environment shows (1 + n·up)/2 blue (the cosine integral, as
+//! the environment-mapped shading), a homogeneous black slab in front of a white background
+//! lets exp(−σL) through, an albedo-1 medium under a uniform environment is never brighter
+//! than the environment and loses little, and the error against a 4096-path reference falls
+//! like 1/√N.
+
+#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+
+use std::sync::Arc;
+
+use voltf_core::environment::{EnvironmentMap, Prefiltered};
+use voltf_core::preset::{Preset, Projection};
+use voltf_core::tf::{ColorNode, OpacityNode};
+use voltf_core::{Volume, VoxelData};
+use voltf_render::glam::DVec3;
+use voltf_render::{
+    GpuContext, Image, OrbitCamera, PathTrace, Recipe, RenderParams, Renderer, Technique, View,
+};
+use voltf_tests::gpu::{TestGpu, test_gpu};
+
+/// A volume of `dims` voxels of unit spacing with `value(centred position)`.
+fn volume(dims: usize, value: impl Fn(DVec3) -> f32) -> Arc<Volume> {
+    let c = (dims as f64 - 1.0) / 2.0;
+    let mut data = Vec::with_capacity(dims * dims * dims);
+    for z in 0..dims {
+        for y in 0..dims {
+            for x in 0..dims {
+                data.push(value(
+                    DVec3::new(x as f64, y as f64, z as f64) - DVec3::splat(c),
+                ));
+            }
+        }
+    }
+    Arc::new(Volume::new("scene", [dims; 3], [1.0; 3], VoxelData::F32(data)).unwrap())
+}
+
+/// Colour `rgb` everywhere; opacity 0 below the value 0, `alpha` (per world unit) from 0.5 on.
+fn preset(rgb: [f64; 3], alpha: f64, background: [f64; 3]) -> Preset {
+    let mut preset = Preset {
+        value_range: Some([-40.0, 40.0]),
+        ..Preset::default()
+    };
+    preset.tf1d.opacity = vec![
+        OpacityNode::linear(-40.0, 0.0),
+        OpacityNode::linear(0.0, 0.0),
+        OpacityNode::linear(0.5, alpha),
+        OpacityNode::linear(40.0, alpha),
+    ];
+    preset.tf1d.colors = vec![ColorNode { x: 0.0, rgb }];
+    preset.render.technique = Technique::Post;
+    preset.render.projection = Projection::Orthographic;
+    preset.render.background = background;
+    preset
+}
+
+/// A renderer of `volume` with `preset`'s LUT and the environment `map`, and the frame seen
+/// from the front (azimuth 0, elevation 0) at `size` pixels and `zoom`.
+fn scene(
+    gpu: &TestGpu,
+    volume: &Arc<Volume>,
+    preset: &Preset,
+    map: &EnvironmentMap,
+    size: u32,
+    zoom: f64,
+) -> (Renderer, RenderParams) {
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
+    let recipe = Recipe::new(volume, preset, Technique::Post);
+    let mut renderer = context.renderer(volume).unwrap();
+    renderer.set_tf_lut(&recipe.lut).unwrap();
+    renderer.set_environment(&Prefiltered::new(map)).unwrap();
+    let params = recipe.params(&View {
+        camera: OrbitCamera {
+            azimuth_deg: 0.0,
+            elevation_deg: 0.0,
+            zoom,
+            pan: [0.0; 2],
+        },
+        size: [size, size],
+    });
+    (renderer, params)
+}
+
+fn trace(samples: u32, max_bounces: u32, seed: u32) -> PathTrace {
+    PathTrace {
+        samples,
+        max_bounces,
+        surface_gradient: 0.5,
+        seed,
+    }
+}
+
+/// Each pixel's RGB in [0, 1].
+fn rgb(image: &Image) -> Vec<[f64; 3]> {
+    image
+        .rgba8
+        .chunks_exact(4)
+        .map(|p| [0, 1, 2].map(|c| f64::from(p[c]) / 255.0))
+        .collect()
+}
+
+#[test]
+fn a_lambertian_sphere_shows_the_cosine_integral_and_a_slab_its_transmittance() {
+    let Some(gpu) =
+        test_gpu("a_lambertian_sphere_shows_the_cosine_integral_and_a_slab_its_transmittance")
+    else {
+        return;
+    };
+    // (a) The opaque white sphere of radius 12 under blue above, red below: binned by the
+    // analytic normal's up component, blue / (red + blue) is (1 + n_y)/2.
+    let radius = 12.0;
+    let sphere = volume(32, |p| (radius - p.length()) as f32);
+    let blue_over_red = EnvironmentMap::from_fn(64, 32, |d| {
+        if d[1] > 0.0 {
+            [0.0, 0.0, 1.0]
+        } else {
+            [1.0, 0.0, 0.0]
+        }
+    });
+    let size = 64;
+    let zoom = 2.0;
+    let (mut renderer, params) = scene(
+        &gpu,
+        &sphere,
+        &preset([1.0; 3], 1.0, [0.0; 3]),
+        &blue_over_red,
+        size,
+        zoom,
+    );
+    let image = renderer
+        .render_path_traced(&params, &trace(64, 16, 1))
+        .unwrap();
+    // The sphere's disc: orthographic, the bounding sphere of the 32³ box fills the view
+    // height at zoom 1.
+    let box_radius = 0.5 * (3.0f64).sqrt() * 32.0;
+    let disc_px = radius / box_radius * zoom * f64::from(size) / 2.0;
+    let centre = f64::from(size) / 2.0;
+    let mut bins = [(0.0f64, 0usize); 8];
+    for (k, [r, _, b]) in rgb(&image).into_iter().enumerate() {
+        let x = ((k % size as usize) as f64 + 0.5 - centre) / disc_px;
+        let y = -((k / size as usize) as f64 + 0.5 - centre) / disc_px;
+        if x * x + y * y < 0.8 * 0.8 && r + b > 0.2 {
+            let bin = (((y + 0.8) / 1.6 * 8.0) as usize).min(7);
+            bins[bin].0 += b / (r + b);
+            bins[bin].1 += 1;
+        }
+    }
+    for (i, (sum, count)) in bins.iter().enumerate() {
+        assert!(*count > 20, "bin {i}: {count} pixels");
+        let n_y = -0.8 + 1.6 * (i as f64 + 0.5) / 8.0;
+        let mean = sum / *count as f64;
+        let want = f64::midpoint(1.0, n_y);
+        assert!(
+            (mean - want).abs() < 0.06,
+            "n_y {n_y:.2}: blue share {mean:.3}, want {want:.3}"
+        );
+    }
+
+    // (b) A homogeneous black slab 16 world units deep, opacity 0.1 per unit, in front of a
+    // white background: the mean transmitted light is 0.9^16.
+    let slab = volume(16, |_| 10.0);
+    let white = EnvironmentMap::from_fn(8, 4, |_| [1.0; 3]);
+    let (mut renderer, params) = scene(
+        &gpu,
+        &slab,
+        &preset([0.0; 3], 0.1, [1.0; 3]),
+        &white,
+        32,
+        3.0,
+    );
+    let image = renderer
+        .render_path_traced(&params, &trace(64, 4, 2))
+        .unwrap();
+    let mean = rgb(&image).iter().map(|p| p[1]).sum::<f64>() / (32.0 * 32.0);
+    let want = 0.9f64.powi(16);
+    assert!(
+        (mean - want).abs() < 0.03 * want + 0.005,
+        "transmitted {mean:.4}, want {want:.4}"
+    );
+}
+
+#[test]
+fn an_albedo_one_medium_under_a_uniform_sky_is_never_brighter_than_it_and_converges() {
+    let Some(gpu) = test_gpu(
+        "an_albedo_one_medium_under_a_uniform_sky_is_never_brighter_than_it_and_converges",
+    ) else {
+        return;
+    };
+    // (c) The white furnace: a soft white ball (opacity 0.3 per unit, albedo 1) under a
+    // uniform environment of radiance 0.8, on a background of the same radiance.
+    let ball = volume(24, |p| (9.0 - p.length()) as f32);
+    let uniform = EnvironmentMap::from_fn(8, 4, |_| [0.8; 3]);
+    let (mut renderer, params) = scene(
+        &gpu,
+        &ball,
+        &preset([1.0; 3], 0.3, [0.8; 3]),
+        &uniform,
+        24,
+        1.5,
+    );
+    let image = renderer
+        .render_path_traced(&params, &trace(32, 64, 3))
+        .unwrap();
+    let values: Vec<f64> = rgb(&image).iter().map(|p| p[0]).collect();
+    let max = values.iter().copied().fold(0.0, f64::max);
+    let mean = values.iter().sum::<f64>() / values.len() as f64;
+    // Each path brings back the sky's 0.8 or, cut off after 64 scatterings, nothing.
+    assert!(max <= 0.8 + 1.0 / 255.0, "brightest pixel {max:.4}");
+    assert!(mean > 0.78, "mean {mean:.4}: the medium loses light");
+
+    // (d) The error against a 4096-path reference falls like 1/√N.
+    let sphere = volume(24, |p| (9.0 - p.length()) as f32);
+    let blue_over_red = EnvironmentMap::from_fn(64, 32, |d| {
+        if d[1] > 0.0 {
+            [0.0, 0.0, 1.0]
+        } else {
+            [1.0, 0.0, 0.0]
+        }
+    });
+    let (mut renderer, params) = scene(
+        &gpu,
+        &sphere,
+        &preset([1.0; 3], 1.0, [0.0; 3]),
+        &blue_over_red,
+        16,
+        1.5,
+    );
+    let reference = rgb(&renderer
+        .render_path_traced(&params, &trace(4096, 8, 10))
+        .unwrap());
+    let mut error = |samples: u32| {
+        let image = rgb(&renderer
+            .render_path_traced(&params, &trace(samples, 8, 20))
+            .unwrap());
+        let squares: f64 = image
+            .iter()
+            .zip(&reference)
+            .map(|(a, b)| (a[2] - b[2]).powi(2) + (a[0] - b[0]).powi(2))
+            .sum();
+        (squares / image.len() as f64).sqrt()
+    };
+    let (e16, e64, e256) = (error(16), error(64), error(256));
+    assert!(
+        (1.5..3.0).contains(&(e16 / e64)) && (2.8..6.0).contains(&(e16 / e256)),
+        "RMS errors {e16:.4} (16), {e64:.4} (64), {e256:.4} (256): not 1/√N"
+    );
+}
