@@ -14,8 +14,8 @@ use voltf_render::passes::query::VisibilityHistogram;
 use voltf_render::volume::texture::DEFAULT_MAX_TEXTURE_BYTES;
 use voltf_render::{
     AnatomicalView, Bricking, ClipBox, ClipPlane, Filter, GpuContext, MAX_CLIP_PLANES,
-    MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection, Recipe, RenderParams, Renderer,
-    RendererOptions, SceneTables, SceneVolume, Technique, Uploaded, Versioned, View,
+    MAX_SHADED_ISO_VALUES, OrbitCamera, PathTrace, Placement, Projection, Recipe, RenderParams,
+    Renderer, RendererOptions, SceneTables, SceneVolume, Technique, Uploaded, Versioned, View,
 };
 
 use super::common::{self, print_line};
@@ -39,10 +39,19 @@ pub struct RenderArgs {
 
     /// Classification: pre, post, preintegrated, tf2d (the preset's 2D TF over value ×
     /// gradient magnitude), iso (the preset's iso-surfaces alone), or an intensity projection:
-    /// mip, minip, average (one value per ray through the 1D TF); default the preset's
-    /// `render.technique`.
-    #[arg(long, value_parser = parse_technique)]
-    technique: Option<Technique>,
+    /// mip, minip, average (one value per ray through the 1D TF); or pathtraced (Monte Carlo
+    /// scattering through the 1D TF, or the 2D TF when the preset's technique is tf2d, lit by
+    /// the environment: see `--samples`); default the preset's `render.technique`.
+    #[arg(long, value_parser = parse_technique_arg)]
+    technique: Option<TechniqueArg>,
+
+    /// Path-traced frames: paths per pixel (with `--technique pathtraced`; default 64).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    samples: Option<u32>,
+
+    /// Path-traced frames: scatterings before a path ends (default 8).
+    #[arg(long, value_name = "B", value_parser = clap::value_parser!(u32).range(1..=1000))]
+    bounces: Option<u32>,
 
     /// Sampling step in voxels (multiples of the smallest voxel spacing); default the preset's
     /// `render.step`.
@@ -218,11 +227,56 @@ pub struct RenderArgs {
     out: PathBuf,
 }
 
+/// What `--technique` names: a classification of the ray caster, or path tracing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TechniqueArg {
+    /// The ray caster with this classification.
+    RayCast(Technique),
+    /// The path tracer.
+    PathTraced,
+}
+
+/// Paths per pixel of `--technique pathtraced` without `--samples`.
+const DEFAULT_SAMPLES: u32 = 64;
+/// Scatterings per path without `--bounces`.
+const DEFAULT_BOUNCES: u32 = 8;
+/// The path tracer's surface gradient: this fraction of the volume's largest gradient
+/// magnitude (collisions at gradients above it scatter off surfaces; below, partly through the
+/// phase function).
+const SURFACE_GRADIENT_FRACTION: f64 = 0.1;
+
+fn parse_technique_arg(name: &str) -> Result<TechniqueArg, String> {
+    if name == "pathtraced" {
+        return Ok(TechniqueArg::PathTraced);
+    }
+    parse_technique(name).map(TechniqueArg::RayCast)
+}
+
+impl RenderArgs {
+    /// The classification `--technique` asks for (`None`: the preset's). Path tracing
+    /// classifies through the 2D TF when the preset's technique is `tf2d`, else the 1D TF.
+    fn technique_for(&self, preset: &Preset) -> Technique {
+        match self.technique {
+            Some(TechniqueArg::RayCast(t)) => t,
+            Some(TechniqueArg::PathTraced) if preset.render.technique == Technique::Tf2d => {
+                Technique::Tf2d
+            }
+            Some(TechniqueArg::PathTraced) => Technique::Post,
+            None => preset.render.technique,
+        }
+    }
+
+    /// Whether the frame is path-traced.
+    fn path_traced(&self) -> bool {
+        self.technique == Some(TechniqueArg::PathTraced)
+    }
+}
+
 fn parse_technique(name: &str) -> Result<Technique, String> {
     Technique::from_name(name).ok_or_else(|| {
         format!(
             "unknown technique {name:?}; one of pre, post, preintegrated, tf2d, iso, mip, \
-             minip, average"
+             minip, average, pathtraced"
         )
     })
 }
@@ -459,7 +513,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let mut image = None;
     for _ in 0..args.frames {
         let start = Instant::now();
-        image = Some(frame.renderer.render(&frame.params)?);
+        image = Some(frame.draw()?);
         frame_ms.push(start.elapsed().as_secs_f64() * 1e3);
     }
     // An error outside the renderer's scopes (or a lost device) fails the command, not the
@@ -503,7 +557,7 @@ pub fn render_image(
     let progress = Progress::new();
     let scene = SceneVolume::InMemory(volume);
     let mut frame = prepare(args, &scene, preset, &progress)?;
-    let image = frame.renderer.render(&frame.params);
+    let image = frame.draw();
     let image = frame
         .gpu
         .finish(Ok(image))
@@ -541,6 +595,18 @@ struct Prepared {
     gpu: GpuContext,
     renderer: Renderer,
     params: RenderParams,
+    /// How a path-traced frame is sampled (`None`: ray cast).
+    path_trace: Option<PathTrace>,
+}
+
+impl Prepared {
+    /// One frame: ray cast, or path-traced.
+    fn draw(&mut self) -> Result<voltf_render::Image, voltf_render::RenderError> {
+        match &self.path_trace {
+            Some(trace) => self.renderer.render_path_traced(&self.params, trace),
+            None => self.renderer.render(&self.params),
+        }
+    }
 }
 
 /// The preset with the command line's overrides, the tables, the camera, a headless GPU and a
@@ -552,7 +618,7 @@ fn prepare(
     progress: &Progress,
 ) -> anyhow::Result<Prepared> {
     let volume = scene.volume();
-    let technique = args.technique.unwrap_or(preset.render.technique);
+    let technique = args.technique_for(&preset);
     apply_overrides(args, &mut preset);
     let view = View {
         camera: camera(args, volume),
@@ -568,7 +634,20 @@ fn prepare(
     let recipe = Recipe::new(volume, &preset, technique);
     let tables = recipe_tables(args, &recipe, volume, progress)?;
     let params = frame_params(args, &recipe, &view)?;
-    prepare_gpu(args, scene, &tables, &params)
+    let mut prepared = prepare_gpu(args, scene, &tables, &params)?;
+    if args.path_traced() {
+        let gradient_max = voltf_core::gradient::max_gradient_magnitude(volume, progress)
+            .map_err(|_| anyhow::anyhow!("cancelled"))?;
+        prepared.path_trace = Some(PathTrace {
+            samples: args.samples.unwrap_or(DEFAULT_SAMPLES),
+            max_bounces: args.bounces.unwrap_or(DEFAULT_BOUNCES),
+            surface_gradient: (SURFACE_GRADIENT_FRACTION * gradient_max).max(f64::MIN_POSITIVE),
+            seed: 1,
+        });
+    } else if args.samples.is_some() || args.bounces.is_some() {
+        anyhow::bail!("--samples and --bounces are for --technique pathtraced");
+    }
+    Ok(prepared)
 }
 
 /// `preset` with the command line's overrides of its render settings.
@@ -599,6 +678,11 @@ fn apply_overrides(args: &RenderArgs, preset: &mut Preset) {
             lighting.enabled = true;
         }
         None => {}
+    }
+    if args.path_traced() && !lighting.environment.enabled {
+        // The path tracer's light is the environment: the studio unless one is named.
+        lighting.environment.enabled = true;
+        lighting.enabled = true;
     }
     let environment = &mut lighting.environment;
     environment.strength = args.environment_strength.unwrap_or(environment.strength);
@@ -644,6 +728,7 @@ fn prepare_gpu(
         gpu,
         renderer,
         params,
+        path_trace: None,
     })
 }
 
@@ -779,11 +864,21 @@ fn print_times(
     {
         frame_ms.sort_by(f64::total_cmp);
         let median = frame_ms[frame_ms.len() / 2];
+        let technique = if args.path_traced() {
+            let samples = args.samples.unwrap_or(DEFAULT_SAMPLES);
+            let paths = f64::from(samples) * f64::from(args.size[0]) * f64::from(args.size[1]);
+            format!(
+                "pathtraced ({} classification, {samples} paths per pixel, {:.0} ns per path)",
+                params.technique.name(),
+                median * 1e6 / paths
+            )
+        } else {
+            params.technique.name().to_owned()
+        };
         print_line(&format!(
-            "render: {}×{} {} median {median:.2} ms over {} frames ({})",
+            "render: {}×{} {technique} median {median:.2} ms over {} frames ({})",
             args.size[0],
             args.size[1],
-            params.technique.name(),
             frame_ms.len(),
             adapter
         ));
@@ -886,7 +981,7 @@ impl ViewSession {
         preset: Preset,
         progress: &Progress,
     ) -> anyhow::Result<Self> {
-        let technique = args.technique.unwrap_or(preset.render.technique);
+        let technique = args.technique_for(&preset);
         Ok(Self {
             prepared: prepare(args, scene, preset, progress)?,
             technique,

@@ -720,3 +720,78 @@ fn an_environment_lights_the_phantom_from_above_and_below() {
         s(&missing),
     );
 }
+
+#[test]
+fn pathtraced_frames_are_lit_by_the_environment_and_repeat_with_their_seed() {
+    if test_gpu("pathtraced_frames_are_lit_by_the_environment_and_repeat_with_their_seed").is_none()
+    {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let preset = voltf_tests::data::workspace_root().join("docs/images/ct-head.json");
+    let render = |name: &str, extra: &[&str]| {
+        let out = dir.path().join(format!("{name}.png"));
+        let mut args = vec![
+            "render",
+            "sample:phantom?size=32",
+            "--preset",
+            s(&preset),
+            "--size",
+            "40x40",
+            "--adapter",
+            "cpu",
+            "--time",
+            "--out",
+            s(&out),
+        ];
+        args.extend_from_slice(extra);
+        let output = run_voltf(&args);
+        assert!(
+            output.status.success(),
+            "{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+        let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+        (image::open(&out).unwrap().to_rgba8(), stdout)
+    };
+    let traced = ["--technique", "pathtraced", "--samples", "8"];
+    let (first, out) = render("a", &traced);
+    assert!(
+        out.contains("pathtraced (post classification, 8 paths per pixel"),
+        "{out}"
+    );
+    // Lit by the studio by default: the phantom shows, not only the background.
+    let background = first.get_pixel(0, 0).0;
+    let lit = first.pixels().filter(|p| p.0 != background).count();
+    assert!(lit > 100, "{lit} pixels differ from the background");
+    // The same seed draws the same paths; twice the light, a brighter frame.
+    let (again, _) = render("b", &traced);
+    assert_eq!(first.as_raw(), again.as_raw());
+    let mut brighter = traced.to_vec();
+    brighter.extend_from_slice(&["--environment-strength", "2"]);
+    let (bright, _) = render("c", &brighter);
+    let sum = |img: &image::RgbaImage| img.pixels().map(|p| u64::from(p.0[1])).sum::<u64>();
+    assert!(
+        sum(&bright) > sum(&first),
+        "{} vs {}",
+        sum(&bright),
+        sum(&first)
+    );
+    // --samples belongs to path tracing.
+    voltf_tests::cli::assert_one_line_error(
+        voltf_tests::voltf_exe!(),
+        &[
+            "render",
+            "sample:phantom?size=16",
+            "--preset",
+            s(&preset),
+            "--samples",
+            "4",
+            "--adapter",
+            "cpu",
+            "--out",
+            s(&dir.path().join("x.png")),
+        ],
+        "--technique pathtraced",
+    );
+}
