@@ -17,8 +17,9 @@
 // clip box takes the environment's radiance (its sharpest pre-filtered layer); a camera ray
 // that meets nothing shows the background. Paths end after max_bounces scatterings.
 //
-// Each invocation traces `samples` paths of one pixel (a pixel-jittered camera ray each) and
-// adds (Σ radiance, count) to its texel of `accumulated`; the host divides.
+// Each invocation of `trace` traces `samples` paths of one pixel of a band of rows (a
+// pixel-jittered camera ray each) and adds (Σ radiance, count) to its texel of `accumulated`;
+// `resolve` writes the means into the frame.
 //
 // imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/environment.wgsl
 
@@ -40,10 +41,17 @@ struct PathPass {
     // How far a surface scattering lifts the path off the surface along its normal, world
     // units (a voxel): the reflected ray starts outside the voxel it reflected in.
     surface_offset_world: f32,
+    // The dispatch traces the rows from first_row on (a band of the image).
+    first_row: u32,
+    pad_0: u32,
+    pad_1: u32,
+    pad_2: u32,
 }
 
 @group(3) @binding(0) var<uniform> path: PathPass;
 @group(3) @binding(1) var<storage, read_write> accumulated: array<vec4<f32>>;
+// The mean radiance per pixel (`resolve`), clamped to [0, 1]; what the viewport shows.
+@group(3) @binding(2) var resolved: texture_storage_2d<rgba8unorm, write>;
 
 var<private> rng_state: u32;
 
@@ -167,9 +175,10 @@ fn trace_path(origin_volume: vec3<f32>, dir_world_in: vec3<f32>) -> vec3<f32> {
 }
 
 @compute @workgroup_size(8, 8, 1)
-fn trace(@builtin(global_invocation_id) id: vec3<u32>) {
+fn trace(@builtin(global_invocation_id) global_id: vec3<u32>) {
     // The dispatch is one deep: always 0, unknown to the compiler (params.wgsl).
-    opaque_zero = id.z;
+    opaque_zero = global_id.z;
+    let id = vec2<u32>(global_id.x, global_id.y + path.first_row);
     let size = vec2<u32>(params.viewport_px);
     if id.x >= size.x || id.y >= size.y {
         return;
@@ -192,4 +201,17 @@ fn trace(@builtin(global_invocation_id) id: vec3<u32>) {
         sum = sum + trace_path(origin, dir_world);
     }
     accumulated[pixel] = accumulated[pixel] + vec4<f32>(sum, f32(samples));
+}
+
+// The mean of each pixel's paths so far into `resolved`.
+@compute @workgroup_size(8, 8, 1)
+fn resolve(@builtin(global_invocation_id) id: vec3<u32>) {
+    opaque_zero = id.z;
+    let size = vec2<u32>(params.viewport_px);
+    if id.x >= size.x || id.y >= size.y {
+        return;
+    }
+    let s = accumulated[id.y * size.x + id.x];
+    let mean = s.rgb / max(s.w, 1.0);
+    textureStore(resolved, vec2<i32>(id.xy), vec4<f32>(clamp(mean, vec3<f32>(0.0), vec3<f32>(1.0)), 1.0));
 }

@@ -123,8 +123,9 @@ pub struct Renderer {
     environment: Option<EnvironmentTexture>,
     environment_placeholder: EnvironmentTexture,
     environment_sampler: wgpu::Sampler,
-    /// The path tracer, made on first use.
+    /// The path tracer, made on first use, and the accumulation of the view it traces.
     path_tracer: Option<PathTracer>,
+    path: Option<path_traced::PathAccumulation>,
     /// The largest opacity of the 1D TF and of the 2D TF (the path tracer's majorant).
     lut_max_opacity: f32,
     tf2d_max_opacity: f32,
@@ -280,6 +281,7 @@ impl Renderer {
             environment_placeholder: environment::placeholder(device, queue)?,
             environment_sampler: environment::sampler(device),
             path_tracer: None,
+            path: None,
             lut_max_opacity: 0.0,
             tf2d_max_opacity: 0.0,
             last_frame: FrameInfo::default(),

@@ -636,12 +636,10 @@ fn prepare(
     let params = frame_params(args, &recipe, &view)?;
     let mut prepared = prepare_gpu(args, scene, &tables, &params)?;
     if args.path_traced() {
-        let gradient_max = voltf_core::gradient::max_gradient_magnitude(volume, progress)
-            .map_err(|_| anyhow::anyhow!("cancelled"))?;
         prepared.path_trace = Some(PathTrace {
             samples: args.samples.unwrap_or(DEFAULT_SAMPLES),
             max_bounces: args.bounces.unwrap_or(DEFAULT_BOUNCES),
-            surface_gradient: (SURFACE_GRADIENT_FRACTION * gradient_max).max(f64::MIN_POSITIVE),
+            surface_fraction: SURFACE_GRADIENT_FRACTION,
             seed: 1,
         });
     } else if args.samples.is_some() || args.bounces.is_some() {
@@ -898,7 +896,10 @@ fn print_times(
                 pool.page_grid[2]
             ));
         }
-        if let Some(build) = renderer.lighting_build_time(params)? {
+        // The path tracer's light is the environment, not the light volumes.
+        if !args.path_traced()
+            && let Some(build) = renderer.lighting_build_time(params)?
+        {
             print_line(&format!(
                 "lighting: {}{}{} built in {:.2} ms",
                 if params.shadows.is_some() {

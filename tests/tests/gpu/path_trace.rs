@@ -89,7 +89,7 @@ fn trace(samples: u32, max_bounces: u32, seed: u32) -> PathTrace {
     PathTrace {
         samples,
         max_bounces,
-        surface_gradient: 0.5,
+        surface_fraction: 0.3,
         seed,
     }
 }

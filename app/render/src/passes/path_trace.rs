@@ -33,13 +33,21 @@ uniform_block! {
         pub environment_layer: f32,
         /// How far a surface scattering lifts the path off the surface, world units.
         pub surface_offset_world: f32,
+        /// The band's first row.
+        pub first_row: u32,
+        /// Padding.
+        pub pad_0: u32,
+        /// Padding.
+        pub pad_1: u32,
+        /// Padding.
+        pub pad_2: u32,
     }
 }
 
 /// The pass's group 3: the uniforms, the accumulation buffer (`vec4<f32>` per pixel: the
-/// radiance summed, the paths counted), the environment's layers and their sampler. A CPU
-/// test compares it with the WGSL's bindings.
-pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
+/// radiance summed, the paths counted), the resolved frame, the environment's layers and
+/// their sampler. A CPU test compares it with the WGSL's bindings.
+pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
     let compute = wgpu::ShaderStages::COMPUTE;
     [
         raycast_groups::buffer(0, compute, wgpu::BufferBindingType::Uniform),
@@ -48,6 +56,16 @@ pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 4] {
             compute,
             wgpu::BufferBindingType::Storage { read_only: false },
         ),
+        wgpu::BindGroupLayoutEntry {
+            binding: 2,
+            visibility: compute,
+            ty: wgpu::BindingType::StorageTexture {
+                access: wgpu::StorageTextureAccess::WriteOnly,
+                format: crate::passes::raycast::TARGET_FORMAT,
+                view_dimension: wgpu::TextureViewDimension::D2,
+            },
+            count: None,
+        },
         wgpu::BindGroupLayoutEntry {
             binding: 3,
             visibility: compute,
@@ -73,7 +91,7 @@ pub struct PathTracer {
     layout: wgpu::PipelineLayout,
     /// Group 3's layout.
     pub pass_layout: wgpu::BindGroupLayout,
-    pipelines: HashMap<PassVariant, wgpu::ComputePipeline>,
+    pipelines: HashMap<(PassVariant, bool), wgpu::ComputePipeline>,
 }
 
 impl PathTracer {
@@ -112,13 +130,15 @@ impl PathTracer {
         })
     }
 
-    /// The pipeline of `variant`, compiled on first use.
+    /// The tracing (`resolve` false) or resolving pipeline of `variant`, compiled on first
+    /// use.
     pub fn pipeline(
         &mut self,
         device: &wgpu::Device,
         variant: PassVariant,
+        resolve: bool,
     ) -> Result<wgpu::ComputePipeline, RenderError> {
-        if let Some(p) = self.pipelines.get(&variant) {
+        if let Some(p) = self.pipelines.get(&(variant, resolve)) {
             return Ok(p.clone());
         }
         let filter = if variant.tricubic {
@@ -137,10 +157,10 @@ impl PathTracer {
         ];
         let pipeline = captured(device, || {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some("path trace"),
+                label: Some(if resolve { "path resolve" } else { "path trace" }),
                 layout: Some(&self.layout),
                 module: &self.module,
-                entry_point: Some("trace"),
+                entry_point: Some(if resolve { "resolve" } else { "trace" }),
                 compilation_options: wgpu::PipelineCompilationOptions {
                     constants: &constants,
                     ..Default::default()
@@ -149,7 +169,7 @@ impl PathTracer {
             })
         })
         .map_err(|e| RenderError::Params(format!("the path tracer's pipeline failed: {e}")))?;
-        self.pipelines.insert(variant, pipeline.clone());
+        self.pipelines.insert((variant, resolve), pipeline.clone());
         Ok(pipeline)
     }
 }

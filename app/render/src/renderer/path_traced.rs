@@ -1,19 +1,18 @@
-//! Path-traced frames ([`Renderer::render_path_traced`]): the path tracer's compute pass
-//! ([`crate::passes::path_trace`]) run a few paths per pixel per submission into an
-//! accumulation buffer, then averaged. Classification, reconstruction, the clip box and planes
-//! and the environment are the ray caster's.
+//! Path-traced frames: the path tracer's compute pass ([`crate::passes::path_trace`]) adds one
+//! path per pixel of a band of rows to an accumulation buffer kept for the view
+//! ([`Renderer::encode_path_band`]); after each full pass over the image the means are
+//! resolved into the frame's target, so a viewport shows the estimate converge pass by pass
+//! and [`Renderer::render_path_traced`] draws a whole frame. Classification, reconstruction,
+//! the clip box and planes and the environment are the ray caster's.
 
 use crate::error::{RenderError, captured};
 use crate::passes::light_volume::PassVariant;
 use crate::passes::path_trace::{PathPassUniforms, PathTracer};
 use crate::passes::raycast::Classification;
 use crate::renderer::Renderer;
-use crate::renderer::offscreen::Image;
+use crate::renderer::offscreen::{Image, OffscreenTarget};
 use crate::scene::params::{EnvironmentParams, Filter, RenderParams};
 use voltf_core::preset::Technique;
-
-/// Paths per pixel per submission: bounded work per submission on slow devices.
-const SAMPLES_PER_DISPATCH: u32 = 4;
 
 /// Opacity is capped just below 1, so the extinction stays finite.
 const MAX_OPACITY: f64 = 0.9999;
@@ -21,50 +20,63 @@ const MAX_OPACITY: f64 = 0.9999;
 /// How a path-traced frame is sampled.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PathTrace {
-    /// Paths per pixel.
+    /// Paths per pixel of the converged frame.
     pub samples: u32,
     /// Scatterings before a path ends.
     pub max_bounces: u32,
-    /// The gradient magnitude (data units per world unit) at and above which a collision
-    /// always scatters off a surface (Lambertian around the gradient); below it, with the
-    /// probability |∇| / this, else through the isotropic phase function.
-    pub surface_gradient: f64,
+    /// The gradient magnitude, as a fraction of the volume's largest, at and above which a
+    /// collision always scatters off a surface (Lambertian around the gradient); below it
+    /// with the probability |∇| / (fraction · largest), else through the isotropic phase
+    /// function.
+    pub surface_fraction: f64,
     /// Seeds the random numbers: the same seed, the same frame.
     pub seed: u32,
 }
 
+/// The accumulation of the view being path-traced.
+pub(super) struct PathAccumulation {
+    size: [u32; 2],
+    sums: wgpu::Buffer,
+    uniforms: wgpu::Buffer,
+    /// Full passes (one path per pixel each) accumulated.
+    samples: u32,
+}
+
 impl Renderer {
-    /// A frame path-traced with `trace.samples` paths per pixel through the frame's
-    /// classification (post-classification's 1D TF or the 2D TF: `params.technique` `Post` or
-    /// `Tf2d`), lit by the environment set with [`Renderer::set_environment`]
-    /// (`params.environment`'s strength and rotation; strength 1 when `None`). Colour is the
-    /// mean radiance, clamped to [0, 1].
-    pub fn render_path_traced(
+    /// Adds one path per pixel of `rows` (first, end) of the frame `params` describes to the
+    /// view's accumulation, starting it afresh with `restart` (or when the size changed).
+    /// When the band ends the image, the means so far are resolved into the frame's target:
+    /// then `Some(passes accumulated)`, else `None`.
+    pub fn encode_path_band(
         &mut self,
+        encoder: &mut wgpu::CommandEncoder,
         params: &RenderParams,
         trace: &PathTrace,
-    ) -> Result<Image, RenderError> {
-        let classification = match params.technique {
-            Technique::Post => Classification::Post,
-            Technique::Tf2d => Classification::Tf2d,
-            other => {
-                return Err(RenderError::Params(format!(
-                    "path tracing classifies through the 1D or the 2D TF (post or tf2d), not {}",
-                    other.name()
-                )));
-            }
+        rows: [u32; 2],
+        restart: bool,
+    ) -> Result<Option<u32>, RenderError> {
+        let classification = if params.technique == Technique::Tf2d {
+            Classification::Tf2d
+        } else {
+            Classification::Post
         };
-        let max_opacity = match classification {
-            Classification::Tf2d => self.tf2d_max_opacity,
-            _ => self.lut_max_opacity,
+        let max_opacity = if classification == Classification::Tf2d {
+            self.tf2d_max_opacity
+        } else {
+            self.lut_max_opacity
         };
-        if !(trace.surface_gradient.is_finite() && trace.surface_gradient > 0.0) {
+        if !(trace.surface_fraction.is_finite() && trace.surface_fraction > 0.0) {
             return Err(RenderError::Params(format!(
-                "surface gradient {} is not a positive magnitude",
-                trace.surface_gradient
+                "surface gradient fraction {} is not positive",
+                trace.surface_fraction
             )));
         }
+        let technique = match classification {
+            Classification::Tf2d => Technique::Tf2d,
+            _ => Technique::Post,
+        };
         let lit = RenderParams {
+            technique,
             shading: true,
             environment: Some(params.environment.unwrap_or(EnvironmentParams {
                 strength: 1.0,
@@ -74,17 +86,33 @@ impl Renderer {
             ..*params
         };
         let (uniforms, _) = self.uniforms(&lit)?;
+        let environment = self
+            .environment
+            .as_ref()
+            .ok_or(RenderError::MissingTable("the environment map"))?;
+        let (environment_view, environment_layer) =
+            (environment.view.clone(), (environment.layers - 1) as f32);
         self.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         let frame_group = self
             .groups
             .frame(&self.device, &self.pipeline.layouts, &self.uniforms);
-        let classification_group = self.classification_group(params, false);
+        let classification_group = self.classification_group(&lit, false);
         if self.path_tracer.is_none() {
             self.path_tracer = Some(PathTracer::new(
                 &self.device,
                 self.pipeline.layouts.shared(),
             )?);
+        }
+        let device = self.device.clone();
+        let size = params.size;
+        if self.target.as_ref().is_none_or(|t| t.size != size) {
+            self.target = Some(OffscreenTarget::new(&device, size)?);
+        }
+        let fresh = restart || self.path.as_ref().is_none_or(|a| a.size != size);
+        if fresh {
+            self.path = Some(accumulation(&device, size)?);
+            // New buffers are zeroed.
         }
         let variant = PassVariant {
             classification,
@@ -92,53 +120,30 @@ impl Renderer {
             gradient_texture: self.gpu.gradients.is_some() && params.filter == Filter::Trilinear,
             bricked: self.gpu.pool.is_some(),
         };
-        let device = self.device.clone();
         let tracer = self.path_tracer.as_mut().expect("made above");
-        let pipeline = tracer.pipeline(&device, variant)?;
-        let [w, h] = params.size;
-        let pixels = u64::from(w) * u64::from(h);
-        let bytes = pixels * 16;
-        let (accumulated, readback, pass_uniforms) = captured(&device, || {
-            let storage = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("path trace accumulation"),
-                size: bytes,
-                usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-                mapped_at_creation: false,
-            });
-            let readback = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("path trace read-back"),
-                size: bytes,
-                usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            let pass_uniforms = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("path trace pass"),
-                size: size_of::<PathPassUniforms>() as u64,
-                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
-            (storage, readback, pass_uniforms)
-        })
-        .map_err(|e| RenderError::Params(format!("cannot make the path tracer's buffers: {e}")))?;
-        let environment = self
-            .environment
-            .as_ref()
-            .ok_or(RenderError::MissingTable("the environment map"))?;
-        let pass_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let trace_pipeline = tracer.pipeline(&device, variant, false)?;
+        let resolve_pipeline = tracer.pipeline(&device, variant, true)?;
+        let accumulation = self.path.as_mut().expect("made above");
+        let target = self.target.as_ref().expect("made above");
+        let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("path trace pass"),
             layout: &tracer.pass_layout,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
-                    resource: pass_uniforms.as_entire_binding(),
+                    resource: accumulation.uniforms.as_entire_binding(),
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: accumulated.as_entire_binding(),
+                    resource: accumulation.sums.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(&target.view),
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&environment.view),
+                    resource: wgpu::BindingResource::TextureView(&environment_view),
                 },
                 wgpu::BindGroupEntry {
                     binding: 4,
@@ -146,91 +151,108 @@ impl Renderer {
                 },
             ],
         });
+        // Without a gradient texture the steepest possible gradient stands in for the largest:
+        // the whole texel range across the smallest voxel.
+        let min_spacing = self.gpu.texture.spacing.into_iter().fold(f64::MAX, f64::min);
+        let largest_gradient = self
+            .gpu
+            .gradients
+            .as_ref()
+            .map_or(1.0 / min_spacing, |g| f64::from(g.scale));
         let unit = params.opacity_unit_distance;
         let majorant = -(1.0 - f64::from(max_opacity).min(MAX_OPACITY)).ln() / unit;
-        let mut pass = PathPassUniforms {
+        let [first, end] = [rows[0].min(size[1]), rows[1].min(size[1])];
+        let pass = PathPassUniforms {
+            first_sample: accumulation.samples,
+            samples: 1,
             max_bounces: trace.max_bounces,
             seed: trace.seed,
             majorant: majorant as f32,
-            surface_gradient: (trace.surface_gradient / self.gpu.texture.value_per_texel) as f32,
-            environment_layer: (environment.layers - 1) as f32,
-            surface_offset_world: self
-                .gpu
-                .texture
-                .spacing
-                .into_iter()
-                .fold(f64::MAX, f64::min) as f32,
+            surface_gradient: (trace.surface_fraction * largest_gradient) as f32,
+            environment_layer,
+            surface_offset_world: min_spacing as f32,
+            first_row: first,
             ..PathPassUniforms::default()
         };
-        let mut done = 0;
-        while done < trace.samples {
-            pass.first_sample = done;
-            pass.samples = SAMPLES_PER_DISPATCH.min(trace.samples - done);
-            self.queue
-                .write_buffer(&pass_uniforms, 0, bytemuck::bytes_of(&pass));
-            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        self.queue
+            .write_buffer(&accumulation.uniforms, 0, bytemuck::bytes_of(&pass));
+        {
+            let mut compute = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
                 label: Some("path trace"),
+                timestamp_writes: None,
             });
-            {
-                let mut compute = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+            compute.set_bind_group(0, &frame_group, &[]);
+            compute.set_bind_group(1, &self.groups.volume, &[]);
+            compute.set_bind_group(2, &classification_group, &[]);
+            compute.set_bind_group(3, &group, &[]);
+            if end > first {
+                compute.set_pipeline(&trace_pipeline);
+                compute.dispatch_workgroups(size[0].div_ceil(8), (end - first).div_ceil(8), 1);
+            }
+            if end == size[1] {
+                compute.set_pipeline(&resolve_pipeline);
+                compute.dispatch_workgroups(size[0].div_ceil(8), size[1].div_ceil(8), 1);
+            }
+        }
+        if end < size[1] {
+            return Ok(None);
+        }
+        accumulation.samples += 1;
+        Ok(Some(accumulation.samples))
+    }
+
+    /// A whole frame path-traced with `trace.samples` paths per pixel, each pass over the
+    /// image its own submission, and waited for. The classification is the 2D TF for
+    /// `Technique::Tf2d`, else the 1D TF; the light is the environment set with
+    /// [`Renderer::set_environment`] (`params.environment`'s strength and turn; strength 1
+    /// when `None`). Colour is the mean radiance, clamped to [0, 1].
+    pub fn render_path_traced(
+        &mut self,
+        params: &RenderParams,
+        trace: &PathTrace,
+    ) -> Result<Image, RenderError> {
+        for k in 0..trace.samples.max(1) {
+            let mut encoder = self
+                .device
+                .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("path trace"),
-                    timestamp_writes: None,
                 });
-                compute.set_pipeline(&pipeline);
-                compute.set_bind_group(0, &frame_group, &[]);
-                compute.set_bind_group(1, &self.groups.volume, &[]);
-                compute.set_bind_group(2, &classification_group, &[]);
-                compute.set_bind_group(3, &pass_group, &[]);
-                compute.dispatch_workgroups(w.div_ceil(8), h.div_ceil(8), 1);
-            }
-            if done + pass.samples >= trace.samples {
-                encoder.copy_buffer_to_buffer(&accumulated, 0, &readback, 0, bytes);
-            }
-            captured(&device, || self.queue.submit([encoder.finish()])).map_err(|e| {
+            self.encode_path_band(&mut encoder, params, trace, [0, params.size[1]], k == 0)?;
+            captured(&self.device, || self.queue.submit([encoder.finish()])).map_err(|e| {
                 RenderError::Params(format!("the device refused the path trace: {e}"))
             })?;
             self.wait()?;
-            done += pass.samples;
         }
-        let sums = read_f32s(&device, &readback)?;
-        let rgba8 = sums
-            .chunks_exact(4)
-            .flat_map(|s| {
-                let n = s[3].max(1.0);
-                let c = |v: f32| ((v / n).clamp(0.0, 1.0) * 255.0).round() as u8;
-                [c(s[0]), c(s[1]), c(s[2]), 255]
-            })
-            .collect();
-        Ok(Image {
-            size: params.size,
-            rgba8,
-        })
+        self.read_frame()
     }
 }
 
-/// The f32s of a mapped-for-reading buffer (waits for the mapping).
-fn read_f32s(device: &wgpu::Device, buffer: &wgpu::Buffer) -> Result<Vec<f32>, RenderError> {
-    let slice = buffer.slice(..);
-    let (send, receive) = std::sync::mpsc::channel();
-    slice.map_async(wgpu::MapMode::Read, move |result| {
-        send.send(result).ok();
-    });
-    device
-        .poll(wgpu::PollType::Wait {
-            submission_index: None,
-            timeout: None,
-        })
-        .map_err(|e| RenderError::Readback(e.to_string()))?;
-    receive
-        .recv()
-        .map_err(|e| RenderError::Readback(e.to_string()))?
-        .map_err(|e| RenderError::Readback(e.to_string()))?;
-    let values = {
-        let mapped = slice
-            .get_mapped_range()
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
-        bytemuck::pod_collect_to_vec::<u8, f32>(&mapped)
-    };
-    buffer.unmap();
-    Ok(values)
+/// A zeroed accumulation of `size` pixels and its pass uniforms.
+fn accumulation(device: &wgpu::Device, size: [u32; 2]) -> Result<PathAccumulation, RenderError> {
+    let bytes = u64::from(size[0]) * u64::from(size[1]) * 16;
+    let limit = device.limits().max_storage_buffer_binding_size;
+    if bytes > limit {
+        return Err(RenderError::Params(format!(
+            "path tracing {}×{} px needs {bytes} bytes of accumulation; the device binds at most \
+             {limit}",
+            size[0], size[1]
+        )));
+    }
+    captured(device, || PathAccumulation {
+        size,
+        sums: device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("path trace accumulation"),
+            size: bytes,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        }),
+        uniforms: device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("path trace pass"),
+            size: size_of::<PathPassUniforms>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        }),
+        samples: 0,
+    })
+    .map_err(|e| RenderError::Params(format!("cannot make the path tracer's buffers: {e}")))
 }
