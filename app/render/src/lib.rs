@@ -38,14 +38,13 @@ pub use glam;
 pub use gpu_context::{GpuContext, JobGpu};
 pub use passes::raycast::MAX_CLIP_PLANES;
 pub use renderer::offscreen::Image;
-pub use renderer::path_traced::PathTrace;
 pub use renderer::uploaded::{Synced, Uploaded};
 pub use renderer::{FrameInfo, MIN_EMPTY_FRACTION, QueryRequest, QueryResult, Renderer};
 pub use scene::camera::OrbitCamera;
 pub use scene::environment_loader::EnvironmentState;
 pub use scene::live::{Scene, TableState};
 pub use scene::params::{
-    BlinnPhong, Bricking, ClipBox, ClipPlane, EnvironmentParams, Filter, MAX_SHADED_ISO_VALUES,
+    BlinnPhong, Bricking, ClipBox, ClipPlane, EnvironmentParams, Filter, PathTrace, MAX_SHADED_ISO_VALUES,
     MAX_STEPS_PER_RAY, OUTLINE_WIDTH_PX, Occlusion, RenderParams, RendererOptions, Shadows,
 };
 pub use scene::placement::{AnatomicalView, Placement};

@@ -14,7 +14,7 @@ use voltf_render::passes::query::VisibilityHistogram;
 use voltf_render::volume::texture::DEFAULT_MAX_TEXTURE_BYTES;
 use voltf_render::{
     AnatomicalView, Bricking, ClipBox, ClipPlane, Filter, GpuContext, MAX_CLIP_PLANES,
-    MAX_SHADED_ISO_VALUES, OrbitCamera, PathTrace, Placement, Projection, Recipe, RenderParams,
+    MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection, Recipe, RenderParams,
     Renderer, RendererOptions, SceneTables, SceneVolume, Technique, Uploaded, Versioned, View,
 };
 
@@ -236,14 +236,8 @@ pub enum TechniqueArg {
     PathTraced,
 }
 
-/// Paths per pixel of `--technique pathtraced` without `--samples`.
+/// Paths per pixel of `--technique pathtraced` without `--samples` (or the preset's).
 const DEFAULT_SAMPLES: u32 = 64;
-/// Scatterings per path without `--bounces`.
-const DEFAULT_BOUNCES: u32 = 8;
-/// The path tracer's surface gradient: this fraction of the volume's largest gradient
-/// magnitude (collisions at gradients above it scatter off surfaces; below, partly through the
-/// phase function).
-const SURFACE_GRADIENT_FRACTION: f64 = 0.1;
 
 fn parse_technique_arg(name: &str) -> Result<TechniqueArg, String> {
     if name == "pathtraced" {
@@ -266,10 +260,6 @@ impl RenderArgs {
         }
     }
 
-    /// Whether the frame is path-traced.
-    fn path_traced(&self) -> bool {
-        self.technique == Some(TechniqueArg::PathTraced)
-    }
 }
 
 fn parse_technique(name: &str) -> Result<Technique, String> {
@@ -595,14 +585,12 @@ struct Prepared {
     gpu: GpuContext,
     renderer: Renderer,
     params: RenderParams,
-    /// How a path-traced frame is sampled (`None`: ray cast).
-    path_trace: Option<PathTrace>,
 }
 
 impl Prepared {
     /// One frame: ray cast, or path-traced.
     fn draw(&mut self) -> Result<voltf_render::Image, voltf_render::RenderError> {
-        match &self.path_trace {
+        match &self.params.path_trace {
             Some(trace) => self.renderer.render_path_traced(&self.params, trace),
             None => self.renderer.render(&self.params),
         }
@@ -634,18 +622,11 @@ fn prepare(
     let recipe = Recipe::new(volume, &preset, technique);
     let tables = recipe_tables(args, &recipe, volume, progress)?;
     let params = frame_params(args, &recipe, &view)?;
-    let mut prepared = prepare_gpu(args, scene, &tables, &params)?;
-    if args.path_traced() {
-        prepared.path_trace = Some(PathTrace {
-            samples: args.samples.unwrap_or(DEFAULT_SAMPLES),
-            max_bounces: args.bounces.unwrap_or(DEFAULT_BOUNCES),
-            surface_fraction: SURFACE_GRADIENT_FRACTION,
-            seed: 1,
-        });
-    } else if args.samples.is_some() || args.bounces.is_some() {
+    if !preset.render.path_tracing.enabled && (args.samples.is_some() || args.bounces.is_some())
+    {
         anyhow::bail!("--samples and --bounces are for --technique pathtraced");
     }
-    Ok(prepared)
+    prepare_gpu(args, scene, &tables, &params)
 }
 
 /// `preset` with the command line's overrides of its render settings.
@@ -659,6 +640,19 @@ fn apply_overrides(args: &RenderArgs, preset: &mut Preset) {
     if let Some(jitter) = args.jitter {
         preset.render.jitter = Some(jitter);
     }
+    // `--technique pathtraced` path-traces (64 paths per pixel unless the preset or
+    // `--samples` says); another technique ray casts.
+    let tracing = &mut preset.render.path_tracing;
+    match args.technique {
+        Some(TechniqueArg::PathTraced) if !tracing.enabled => {
+            tracing.enabled = true;
+            tracing.samples = DEFAULT_SAMPLES;
+        }
+        Some(TechniqueArg::RayCast(_)) => tracing.enabled = false,
+        _ => {}
+    }
+    tracing.samples = args.samples.unwrap_or(tracing.samples);
+    tracing.bounces = args.bounces.unwrap_or(tracing.bounces);
     let lighting = &mut preset.render.shading;
     lighting.shadows.enabled = args.shadows.unwrap_or(lighting.shadows.enabled);
     lighting.shadows.strength = args.shadow_strength.unwrap_or(lighting.shadows.strength);
@@ -676,11 +670,6 @@ fn apply_overrides(args: &RenderArgs, preset: &mut Preset) {
             lighting.enabled = true;
         }
         None => {}
-    }
-    if args.path_traced() && !lighting.environment.enabled {
-        // The path tracer's light is the environment: the studio unless one is named.
-        lighting.environment.enabled = true;
-        lighting.enabled = true;
     }
     let environment = &mut lighting.environment;
     environment.strength = args.environment_strength.unwrap_or(environment.strength);
@@ -726,7 +715,6 @@ fn prepare_gpu(
         gpu,
         renderer,
         params,
-        path_trace: None,
     })
 }
 
@@ -862,8 +850,8 @@ fn print_times(
     {
         frame_ms.sort_by(f64::total_cmp);
         let median = frame_ms[frame_ms.len() / 2];
-        let technique = if args.path_traced() {
-            let samples = args.samples.unwrap_or(DEFAULT_SAMPLES);
+        let technique = if let Some(trace) = params.path_trace {
+            let samples = trace.samples;
             let paths = f64::from(samples) * f64::from(args.size[0]) * f64::from(args.size[1]);
             format!(
                 "pathtraced ({} classification, {samples} paths per pixel, {:.0} ns per path)",
@@ -897,7 +885,7 @@ fn print_times(
             ));
         }
         // The path tracer's light is the environment, not the light volumes.
-        if !args.path_traced()
+        if params.path_trace.is_none()
             && let Some(build) = renderer.lighting_build_time(params)?
         {
             print_line(&format!(

@@ -36,7 +36,7 @@ mod window_level;
 pub use error::{PresetError, PresetProblem};
 pub use format::PresetFormat;
 pub use render::{
-    AmbientOcclusion, EnvironmentLight, Light, PreintegrationMode, PreintegrationSettings,
+    AmbientOcclusion, EnvironmentLight, Light, PathTracing, PreintegrationMode, PreintegrationSettings,
     Projection, RenderSettings, Shading, Shadows, Technique,
 };
 

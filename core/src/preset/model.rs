@@ -76,6 +76,15 @@ impl Preset {
                 "is empty: give studio, sky or the path of a .hdr or .png file".to_owned(),
             ));
         }
+        let tracing = self.render.path_tracing;
+        for (key, value) in [
+            ("render.path_tracing.samples", tracing.samples),
+            ("render.path_tracing.bounces", tracing.bounces),
+        ] {
+            if value == 0 {
+                return Err(PresetProblem::key(key, "must be at least 1".to_owned()));
+            }
+        }
         let size = self.render.preintegration.size;
         if !(2..=MAX_TABLE_SIZE).contains(&size) {
             return Err(PresetProblem::key(

@@ -11,27 +11,11 @@ use crate::passes::path_trace::{PathPassUniforms, PathTracer};
 use crate::passes::raycast::Classification;
 use crate::renderer::Renderer;
 use crate::renderer::offscreen::{Image, OffscreenTarget};
-use crate::scene::params::{EnvironmentParams, Filter, RenderParams};
+use crate::scene::params::{EnvironmentParams, Filter, PathTrace, RenderParams};
 use voltf_core::preset::Technique;
 
 /// Opacity is capped just below 1, so the extinction stays finite.
 const MAX_OPACITY: f64 = 0.9999;
-
-/// How a path-traced frame is sampled.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PathTrace {
-    /// Paths per pixel of the converged frame.
-    pub samples: u32,
-    /// Scatterings before a path ends.
-    pub max_bounces: u32,
-    /// The gradient magnitude, as a fraction of the volume's largest, at and above which a
-    /// collision always scatters off a surface (Lambertian around the gradient); below it
-    /// with the probability |∇| / (fraction · largest), else through the isotropic phase
-    /// function.
-    pub surface_fraction: f64,
-    /// Seeds the random numbers: the same seed, the same frame.
-    pub seed: u32,
-}
 
 /// The accumulation of the view being path-traced.
 pub(super) struct PathAccumulation {

@@ -107,6 +107,22 @@ pub struct EnvironmentParams {
     pub follow_camera: bool,
 }
 
+/// How a path-traced frame is sampled.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PathTrace {
+    /// Paths per pixel of the converged frame.
+    pub samples: u32,
+    /// Scatterings before a path ends.
+    pub max_bounces: u32,
+    /// The gradient magnitude, as a fraction of the volume's largest, at and above which a
+    /// collision always scatters off a surface (Lambertian around the gradient); below it
+    /// with the probability |∇| / (fraction · largest), else through the isotropic phase
+    /// function.
+    pub surface_fraction: f64,
+    /// Seeds the random numbers: the same seed, the same frame.
+    pub seed: u32,
+}
+
 /// Volumetric shadows of a frame (`light_volume`): each sample's light is scaled by the light's
 /// transmittance from the volume's boundary to it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -201,6 +217,9 @@ pub struct RenderParams {
     /// Light shaded frames by the environment instead of [`RenderParams::light`]'s
     /// Blinn–Phong terms; `None`: the light.
     pub environment: Option<EnvironmentParams>,
+    /// Path-trace the frame ([`Renderer::render_path_traced`](crate::Renderer::render_path_traced),
+    /// or pass by pass in a viewport) instead of ray casting it; `None`: ray cast.
+    pub path_trace: Option<PathTrace>,
 }
 
 impl Default for RenderParams {
@@ -227,6 +246,7 @@ impl Default for RenderParams {
             lighting_may_lag: false,
             background: [0.0; 3],
             environment: None,
+            path_trace: None,
         }
     }
 }

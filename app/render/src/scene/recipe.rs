@@ -26,9 +26,15 @@ use voltf_core::preset::Technique;
 
 use crate::scene::camera::OrbitCamera;
 use crate::scene::params::{
-    BlinnPhong, EnvironmentParams, MAX_SHADED_ISO_VALUES, Occlusion, RenderParams, Shadows,
+    BlinnPhong, EnvironmentParams, MAX_SHADED_ISO_VALUES, Occlusion, PathTrace, RenderParams,
+    Shadows,
 };
-use voltf_core::environment::EnvironmentSource;
+use voltf_core::environment::{Builtin, EnvironmentSource};
+
+/// The path tracer's surface gradient: this fraction of the volume's largest gradient
+/// magnitude (collisions at gradients above it scatter off surfaces; below, partly through
+/// the phase function).
+pub const PATH_SURFACE_FRACTION: f64 = 0.1;
 
 /// The rasterized 2D TF's size, entries per axis.
 pub const TF2D_SIZE: usize = 256;
@@ -115,7 +121,10 @@ impl Recipe {
         let shaded = enabled.len().min(MAX_SHADED_ISO_VALUES);
         let shading = &preset.render.shading;
         let bg = preset.render.background;
+        // The path tracer's light is the environment: the studio unless one is on.
+        let tracing = preset.render.path_tracing;
         let lit_by_environment = shading.enabled && shading.environment.enabled;
+        let environment_light = lit_by_environment || tracing.enabled;
         let look = RenderParams {
             size: [1, 1],
             camera: OrbitCamera::default(),
@@ -141,15 +150,26 @@ impl Recipe {
             }),
             projection: preset.render.projection,
             background: [bg[0] as f32, bg[1] as f32, bg[2] as f32],
-            environment: lit_by_environment.then_some(EnvironmentParams {
+            environment: environment_light.then_some(EnvironmentParams {
                 strength: shading.environment.strength as f32,
                 rotation_deg: shading.environment.rotation_deg,
                 follow_camera: shading.environment.follow_camera,
             }),
+            path_trace: tracing.enabled.then_some(PathTrace {
+                samples: tracing.samples,
+                max_bounces: tracing.bounces,
+                surface_fraction: PATH_SURFACE_FRACTION,
+                seed: 1,
+            }),
             ..RenderParams::default()
         };
-        let environment =
-            lit_by_environment.then(|| EnvironmentSource::parse(&shading.environment.map));
+        let environment = if lit_by_environment {
+            Some(EnvironmentSource::parse(&shading.environment.map))
+        } else {
+            tracing
+                .enabled
+                .then_some(EnvironmentSource::Builtin(Builtin::Studio))
+        };
         Self {
             range,
             lut,
