@@ -44,8 +44,9 @@ pub use scene::camera::OrbitCamera;
 pub use scene::environment_loader::EnvironmentState;
 pub use scene::live::{Scene, TableState};
 pub use scene::params::{
-    BlinnPhong, Bricking, ClipBox, ClipPlane, EnvironmentParams, Filter, PathTrace, MAX_SHADED_ISO_VALUES,
-    MAX_STEPS_PER_RAY, OUTLINE_WIDTH_PX, Occlusion, RenderParams, RendererOptions, Shadows,
+    BlinnPhong, Bricking, ClipBox, ClipPlane, EnvironmentParams, Filter, MAX_SHADED_ISO_VALUES,
+    MAX_STEPS_PER_RAY, OUTLINE_WIDTH_PX, Occlusion, PathTrace, RenderParams, RendererOptions,
+    Shadows,
 };
 pub use scene::placement::{AnatomicalView, Placement};
 pub use scene::recipe::{Recipe, View, step_len_world, table_range};

@@ -342,6 +342,11 @@ impl Renderer {
         &self.gpu.texture
     }
 
+    /// The frame target's view (the last frame drawn or resolved), if any.
+    pub fn frame_view(&self) -> Option<&wgpu::TextureView> {
+        self.target.as_ref().map(|t| &t.view)
+    }
+
     /// Sets the environment that frames with [`RenderParams::environment`] are lit by.
     pub fn set_environment(&mut self, prefiltered: &Prefiltered) -> Result<(), RenderError> {
         self.environment = Some(environment::upload(&self.device, &self.queue, prefiltered)?);

@@ -6,6 +6,8 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+mod path_traced;
+
 use crate::passes::blit::{Blit, BlitBinding};
 use voltf_core::preset::Technique;
 
@@ -54,6 +56,8 @@ pub struct PreparedFrame {
     /// `Some(fraction of passes recorded)` while a rebuild of the light or occlusion volume
     /// is under way (the host asks for another UI frame).
     pub lighting: Option<f64>,
+    /// A path-traced frame: the paths per pixel shown and wanted.
+    pub path_samples: Option<[u32; 2]>,
 }
 
 /// How much GPU work one [`ViewportTarget::prepare`] may record, so that no UI frame waits
@@ -105,6 +109,8 @@ pub struct ViewportTarget {
     /// Tags of the queries started: the probe's fraction of the frame by tag.
     probe_tags: Vec<(u64, [f64; 2])>,
     next_tag: u64,
+    /// The path-traced view's progress.
+    path: Option<path_traced::PathProgress>,
 }
 
 /// The queries a host wants on the frame in the target ([`ViewportTarget::run_queries`]).
@@ -143,6 +149,7 @@ impl ViewportTarget {
             probe_for: None,
             probe_tags: Vec::new(),
             next_tag: 0,
+            path: None,
         })
     }
 
@@ -208,9 +215,6 @@ impl ViewportTarget {
             let drawn = self.last_frame == Some(key) && self.binding.has_frame() && settled;
             // A frame drawn again in bands once its light grids are in is drawn to the end.
             let redrawing = self.refining.is_some_and(|(k, _)| k == key);
-            if drawn && !self.stale_light && !redrawing {
-                return Ok(None);
-            }
             let mut frame = PreparedFrame {
                 encode_ms: 0.0,
                 technique: params.technique,
@@ -226,7 +230,15 @@ impl ViewportTarget {
                 light_passes: 0,
                 refining: None,
                 lighting: None,
+                path_samples: None,
             };
+            if let Some(trace) = params.path_trace {
+                return self.prepare_path_traced(gpu, blit, key, &trace, budget, frame, start);
+            }
+            self.path = None;
+            if drawn && !self.stale_light && !redrawing {
+                return Ok(None);
+            }
             let height = params.size[1];
             let mut draw_with_built_lighting = false;
             if let Some(budget) = budget {

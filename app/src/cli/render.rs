@@ -14,8 +14,8 @@ use voltf_render::passes::query::VisibilityHistogram;
 use voltf_render::volume::texture::DEFAULT_MAX_TEXTURE_BYTES;
 use voltf_render::{
     AnatomicalView, Bricking, ClipBox, ClipPlane, Filter, GpuContext, MAX_CLIP_PLANES,
-    MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection, Recipe, RenderParams,
-    Renderer, RendererOptions, SceneTables, SceneVolume, Technique, Uploaded, Versioned, View,
+    MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection, Recipe, RenderParams, Renderer,
+    RendererOptions, SceneTables, SceneVolume, Technique, Uploaded, Versioned, View,
 };
 
 use super::common::{self, print_line};
@@ -259,7 +259,6 @@ impl RenderArgs {
             None => preset.render.technique,
         }
     }
-
 }
 
 fn parse_technique(name: &str) -> Result<Technique, String> {
@@ -622,8 +621,7 @@ fn prepare(
     let recipe = Recipe::new(volume, &preset, technique);
     let tables = recipe_tables(args, &recipe, volume, progress)?;
     let params = frame_params(args, &recipe, &view)?;
-    if !preset.render.path_tracing.enabled && (args.samples.is_some() || args.bounces.is_some())
-    {
+    if !preset.render.path_tracing.enabled && (args.samples.is_some() || args.bounces.is_some()) {
         anyhow::bail!("--samples and --bounces are for --technique pathtraced");
     }
     prepare_gpu(args, scene, &tables, &params)

@@ -36,8 +36,8 @@ mod window_level;
 pub use error::{PresetError, PresetProblem};
 pub use format::PresetFormat;
 pub use render::{
-    AmbientOcclusion, EnvironmentLight, Light, PathTracing, PreintegrationMode, PreintegrationSettings,
-    Projection, RenderSettings, Shading, Shadows, Technique,
+    AmbientOcclusion, EnvironmentLight, Light, PathTracing, PreintegrationMode,
+    PreintegrationSettings, Projection, RenderSettings, Shading, Shadows, Technique,
 };
 
 pub use default_preset::default_preset;

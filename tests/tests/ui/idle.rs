@@ -1,7 +1,8 @@
 //! Idle means idle: once the real app (wgpu harness) has loaded a volume, drawn it and
 //! settled, it asks egui for no repaint at all (neither now nor after a delay) and a pass that
 //! runs anyway — a stray event, as a window gets — draws no new viewport frame. Checked for the
-//! default preset and for a heavy view (2D TF, shading, shadows and ambient occlusion).
+//! default preset, for a heavy view (2D TF, shading, shadows and ambient occlusion) and for a
+//! path-traced view once it has its paths.
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
@@ -9,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use voltf::gui::WorkbenchApp;
-use voltf_core::preset::Technique;
+use voltf_core::preset::{PathTracing, Technique};
 
 use crate::app_support::{app, step_until};
 
@@ -88,6 +89,28 @@ fn a_still_workbench_draws_nothing_and_asks_for_nothing() {
     assert_stays_idle(&mut harness, "the heavy view");
     eprintln!(
         "idle: the heavy view settled in {:.1} s",
+        took.as_secs_f64()
+    );
+
+    // Path traced: passes until the paths per pixel are in, then nothing.
+    let wb = &mut harness.state_mut().workbench;
+    wb.doc.edit("path traced", |p| {
+        p.render.path_tracing = PathTracing {
+            enabled: true,
+            samples: 4,
+            bounces: 4,
+        };
+    });
+    let frames = harness.state().workbench.viewport.report().frames;
+    harness.step();
+    let took = run_until_idle(&mut harness, "the path-traced view");
+    let report = harness.state().workbench.viewport.report();
+    assert!(report.frames > frames, "path tracing drew no frame");
+    assert!(report.error.is_none(), "{:?}", report.error);
+    assert_eq!(report.path_samples, Some([4, 4]));
+    assert_stays_idle(&mut harness, "the path-traced view");
+    eprintln!(
+        "idle: the path-traced view converged in {:.1} s",
         took.as_secs_f64()
     );
 }

@@ -157,7 +157,11 @@ impl PathTracer {
         ];
         let pipeline = captured(device, || {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(if resolve { "path resolve" } else { "path trace" }),
+                label: Some(if resolve {
+                    "path resolve"
+                } else {
+                    "path trace"
+                }),
                 layout: Some(&self.layout),
                 module: &self.module,
                 entry_point: Some(if resolve { "resolve" } else { "trace" }),

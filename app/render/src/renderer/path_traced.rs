@@ -137,7 +137,12 @@ impl Renderer {
         });
         // Without a gradient texture the steepest possible gradient stands in for the largest:
         // the whole texel range across the smallest voxel.
-        let min_spacing = self.gpu.texture.spacing.into_iter().fold(f64::MAX, f64::min);
+        let min_spacing = self
+            .gpu
+            .texture
+            .spacing
+            .into_iter()
+            .fold(f64::MAX, f64::min);
         let largest_gradient = self
             .gpu
             .gradients

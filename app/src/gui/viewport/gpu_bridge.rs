@@ -225,6 +225,8 @@ impl ViewportCallback {
             if prepared.is_none() {
                 r.refining = None;
                 r.lighting = None;
+            } else {
+                r.path_samples = prepared.and_then(|f| f.path_samples);
             }
         });
         let brick_failure = target.brick_failure();

@@ -12,13 +12,14 @@ use std::sync::Arc;
 
 use voltf_core::Volume;
 use voltf_core::histogram::Histogram2d;
-use voltf_core::preset::{AmbientOcclusion, EnvironmentLight, Preset, Shadows};
+use voltf_core::preset::{AmbientOcclusion, EnvironmentLight, PathTracing, Preset, Shadows};
 
 pub mod clip_planes;
 mod environment_ui;
 pub mod gpu_bridge;
 mod orientation_marker;
 pub mod pacer;
+mod path_tracing_ui;
 pub mod probe;
 pub mod report;
 
@@ -119,6 +120,8 @@ pub enum RenderEdit {
     AmbientOcclusion(AmbientOcclusion),
     /// Environment lighting.
     Environment(EnvironmentLight),
+    /// Path tracing.
+    PathTracing(PathTracing),
 }
 
 impl RenderEdit {
@@ -149,6 +152,10 @@ impl RenderEdit {
                 }
             ),
             Self::Environment(_) => "environment: off".to_owned(),
+            Self::PathTracing(p) if p.enabled => {
+                format!("path tracing: on, {} paths per pixel", p.samples)
+            }
+            Self::PathTracing(_) => "path tracing: off".to_owned(),
         }
     }
 
@@ -161,6 +168,7 @@ impl RenderEdit {
             Self::Projection(p) => preset.render.projection = *p,
             Self::Shadows(s) => preset.render.shading.shadows = *s,
             Self::AmbientOcclusion(a) => preset.render.shading.ambient_occlusion = *a,
+            Self::PathTracing(p) => preset.render.path_tracing = *p,
             Self::Environment(e) => {
                 preset.render.shading.environment = e.clone();
                 if e.enabled {
@@ -632,6 +640,9 @@ impl Viewport {
         if let Some(environment) = self.environment_ui(ui, preset) {
             edits.push(RenderEdit::Environment(environment));
         }
+        if let Some(tracing) = self.path_tracing_ui(ui, preset) {
+            edits.push(RenderEdit::PathTracing(tracing));
+        }
     }
 
     /// A lighting slider whose drag is one edit: the new value on release, else `None`.
@@ -803,6 +814,12 @@ impl Viewport {
                 notes.push((format!("table: {e}"), ui.visuals().error_fg_color));
             }
             _ => {}
+        }
+        if let Some([shown, wanted]) = report.path_samples {
+            notes.push((
+                format!("path traced: {shown} of {wanted} paths per pixel"),
+                ui.visuals().text_color(),
+            ));
         }
         match scene.environment_state() {
             EnvironmentState::Pending => notes.push((

@@ -59,6 +59,8 @@ pub struct FrameReport {
     pub queries_pending: bool,
     /// `Some(fraction of rows drawn)` while a frame drawn in bands is unfinished.
     pub refining: Option<f64>,
+    /// A path-traced view: the paths per pixel shown and wanted.
+    pub path_samples: Option<[u32; 2]>,
     /// `Some(fraction of passes recorded)` while the light or occlusion volume is rebuilt.
     pub lighting: Option<f64>,
     /// The frame being drawn in shares: when its first share was submitted, and the shares so
