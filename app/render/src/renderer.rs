@@ -34,6 +34,7 @@ use voltf_core::bricks::pyramid::BRICK_EDGE;
 
 mod bind_groups;
 pub mod offscreen;
+mod path_accumulation;
 pub mod path_traced;
 mod queries;
 mod query;
@@ -125,7 +126,7 @@ pub struct Renderer {
     environment_sampler: wgpu::Sampler,
     /// The path tracer, made on first use, and the accumulation of the view it traces.
     path_tracer: Option<PathTracer>,
-    path: Option<path_traced::PathAccumulation>,
+    path: Option<path_accumulation::PathAccumulation>,
     /// The largest opacity of the 1D TF and of the 2D TF (the path tracer's majorant).
     lut_max_opacity: f32,
     tf2d_max_opacity: f32,

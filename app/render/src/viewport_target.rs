@@ -233,7 +233,39 @@ impl ViewportTarget {
                 path_samples: None,
             };
             if let Some(trace) = params.path_trace {
-                return self.prepare_path_traced(gpu, blit, key, &trace, budget, frame, start);
+                let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("viewport path trace"),
+                });
+                let rows = budget.map_or(params.size[1], |b| b.rows);
+                let Some(band) = path_traced::next_band(
+                    &mut self.path,
+                    &mut self.renderer,
+                    &mut encoder,
+                    &key,
+                    &trace,
+                    rows,
+                )?
+                else {
+                    return Ok(None);
+                };
+                frame.encode_ms = start.elapsed().as_secs_f64() * 1e3;
+                queue.submit([encoder.finish()]);
+                gpu.health.take_error()?;
+                if band.ended_pass {
+                    if let Some(view) = self.renderer.frame_view() {
+                        self.binding.bind_frame(device, blit, view);
+                    }
+                    self.last_frame = Some(key);
+                }
+                let progress = self.path.expect("next_band keeps its progress");
+                frame.drawn_rows = band.rows;
+                frame.path_samples = Some([progress.passes, trace.samples]);
+                frame.refining = (progress.passes < trace.samples).then(|| {
+                    (f64::from(progress.passes)
+                        + f64::from(progress.next_row) / f64::from(params.size[1]))
+                        / f64::from(trace.samples)
+                });
+                return Ok(Some(frame));
             }
             self.path = None;
             if drawn && !self.stale_light && !redrawing {

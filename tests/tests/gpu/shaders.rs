@@ -15,9 +15,10 @@ use std::path::{Path, PathBuf};
 
 use voltf_render::passes::blit::BlitUniforms;
 use voltf_render::passes::light_volume::LightPassUniforms;
+use voltf_render::passes::path_trace::PathPassUniforms;
 use voltf_render::passes::query::QueryRecord;
 use voltf_render::passes::raycast::RaycastUniforms;
-use voltf_render::shaders::{ALL, BLIT, LIGHT, RAYCAST};
+use voltf_render::shaders::{ALL, BLIT, LIGHT, PATHTRACE, RAYCAST};
 
 /// Every `.wgsl` file under `dir`, relative to it, with `/` separators.
 fn wgsl_files(dir: &Path, prefix: &str, out: &mut Vec<String>) {
@@ -134,6 +135,14 @@ fn light_pass_uniforms_match_the_wgsl_struct() {
     let (fields, size) = wgsl_layout(&module, "LightPass");
     assert_eq!(fields, rust_fields(LightPassUniforms::FIELDS));
     assert_eq!(size, size_of::<LightPassUniforms>());
+}
+
+#[test]
+fn path_pass_uniforms_match_the_wgsl_struct() {
+    let module = validate(PATHTRACE.name, PATHTRACE.source).unwrap();
+    let (fields, size) = wgsl_layout(&module, "PathPass");
+    assert_eq!(fields, rust_fields(PathPassUniforms::FIELDS));
+    assert_eq!(size, size_of::<PathPassUniforms>());
 }
 
 #[test]
@@ -347,6 +356,10 @@ fn wgsl_kind(module: &naga::Module, var: &naga::GlobalVariable) -> String {
                 "texture {dim:?}{} {kind:?}",
                 if *arrayed { " array" } else { "" }
             ),
+            naga::TypeInner::Image {
+                class: naga::ImageClass::Storage { format, .. },
+                ..
+            } => format!("storage texture {format:?}"),
             naga::TypeInner::Sampler { .. } => "sampler".to_owned(),
             other => format!("{other:?}"),
         },
@@ -390,6 +403,9 @@ fn entry_kind(entry: &wgpu::BindGroupLayoutEntry) -> String {
             format!("texture {dim} {kind}")
         }
         wgpu::BindingType::Sampler(_) => "sampler".to_owned(),
+        wgpu::BindingType::StorageTexture { format, .. } => {
+            format!("storage texture {format:?}")
+        }
         other => format!("{other:?}"),
     }
 }
@@ -455,10 +471,17 @@ fn the_bind_group_layouts_match_the_shaders_bindings() {
                 entries,
                 false,
             ));
-            // The light passes share groups 0–2.
+            // The light passes and the path tracer share groups 0–2.
             differences.extend(binding_differences(
                 "light",
                 LIGHT.source,
+                *group,
+                entries,
+                true,
+            ));
+            differences.extend(binding_differences(
+                "pathtrace",
+                PATHTRACE.source,
                 *group,
                 entries,
                 true,
@@ -478,6 +501,13 @@ fn the_bind_group_layouts_match_the_shaders_bindings() {
         LIGHT.source,
         groups::LIGHTING,
         &light_volume::pass_layout_entries(),
+        false,
+    ));
+    differences.extend(binding_differences(
+        "pathtrace",
+        PATHTRACE.source,
+        groups::LIGHTING,
+        &voltf_render::passes::path_trace::pass_layout_entries(),
         false,
     ));
     differences.extend(binding_differences(

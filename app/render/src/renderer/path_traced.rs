@@ -11,20 +11,12 @@ use crate::passes::path_trace::{PathPassUniforms, PathTracer};
 use crate::passes::raycast::Classification;
 use crate::renderer::Renderer;
 use crate::renderer::offscreen::{Image, OffscreenTarget};
+use crate::renderer::path_accumulation;
 use crate::scene::params::{EnvironmentParams, Filter, PathTrace, RenderParams};
 use voltf_core::preset::Technique;
 
 /// Opacity is capped just below 1, so the extinction stays finite.
 const MAX_OPACITY: f64 = 0.9999;
-
-/// The accumulation of the view being path-traced.
-pub(super) struct PathAccumulation {
-    size: [u32; 2],
-    sums: wgpu::Buffer,
-    uniforms: wgpu::Buffer,
-    /// Full passes (one path per pixel each) accumulated.
-    samples: u32,
-}
 
 impl Renderer {
     /// Adds one path per pixel of `rows` (first, end) of the frame `params` describes to the
@@ -95,7 +87,7 @@ impl Renderer {
         }
         let fresh = restart || self.path.as_ref().is_none_or(|a| a.size != size);
         if fresh {
-            self.path = Some(accumulation(&device, size)?);
+            self.path = Some(path_accumulation::new(&device, size)?);
             // New buffers are zeroed.
         }
         let variant = PassVariant {
@@ -214,34 +206,4 @@ impl Renderer {
         }
         self.read_frame()
     }
-}
-
-/// A zeroed accumulation of `size` pixels and its pass uniforms.
-fn accumulation(device: &wgpu::Device, size: [u32; 2]) -> Result<PathAccumulation, RenderError> {
-    let bytes = u64::from(size[0]) * u64::from(size[1]) * 16;
-    let limit = device.limits().max_storage_buffer_binding_size;
-    if bytes > limit {
-        return Err(RenderError::Params(format!(
-            "path tracing {}×{} px needs {bytes} bytes of accumulation; the device binds at most \
-             {limit}",
-            size[0], size[1]
-        )));
-    }
-    captured(device, || PathAccumulation {
-        size,
-        sums: device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("path trace accumulation"),
-            size: bytes,
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        }),
-        uniforms: device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("path trace pass"),
-            size: size_of::<PathPassUniforms>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        }),
-        samples: 0,
-    })
-    .map_err(|e| RenderError::Params(format!("cannot make the path tracer's buffers: {e}")))
 }
