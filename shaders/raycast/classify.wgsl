@@ -3,7 +3,7 @@
 // iso-surface helpers of the table lookup (Engel & Ertl, EG 2002 STAR, §4, §6, §8), and what
 // the clip box and planes keep.
 //
-// imports: raycast/params.wgsl
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl
 
 // Opacity correction: an opacity a per opacity unit distance becomes 1 − (1 − a)^exponent over
 // a step, exponent = step / unit distance (exactly 1 for a ≥ 1).
@@ -129,4 +129,22 @@ fn ray_box(origin: vec3<f32>, inv: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>) -> v
     let t_lo = min(t_a, t_b);
     let t_hi = max(t_a, t_b);
     return vec2<f32>(max(max(t_lo.x, t_lo.y), t_lo.z), min(min(t_hi.x, t_hi.y), t_hi.z));
+}
+
+// The region of empty space around p: (t where the ray leaves it, 1) when p's brick is at
+// distance d > 0 from every brick the classification may colour — so the cube of bricks within
+// d − 1 of it is empty — else (t where the ray leaves p's brick, 0).
+fn empty_region(origin: vec3<f32>, inv: vec3<f32>, p: vec3<f32>) -> vec2<f32> {
+    let texels = volume_texels();
+    let counts = vec3<i32>(textureDimensions(brick_distance));
+    let brick = clamp(
+        vec3<i32>(floor(p * texels / params.brick_voxels)),
+        vec3<i32>(0),
+        counts - vec3<i32>(1),
+    );
+    let d = i32(textureLoad(brick_distance, brick, 0).r);
+    let reach = vec3<i32>(max(d - 1, 0));
+    let lo = vec3<f32>(brick - reach) * params.brick_voxels / texels;
+    let hi = vec3<f32>(brick + reach + vec3<i32>(1)) * params.brick_voxels / texels;
+    return vec2<f32>(ray_box(origin, inv, lo, hi).y, select(0.0, 1.0, d > 0));
 }

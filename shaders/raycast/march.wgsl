@@ -143,24 +143,6 @@ fn intensity(
     return vec4<f32>(tf.rgb * a, a);
 }
 
-// The region of empty space around p: (t where the ray leaves it, 1) when p's brick is at
-// distance d > 0 from every brick the classification may colour — so the cube of bricks within
-// d − 1 of it is empty — else (t where the ray leaves p's brick, 0).
-fn empty_region(origin: vec3<f32>, inv: vec3<f32>, p: vec3<f32>) -> vec2<f32> {
-    let texels = volume_texels();
-    let counts = vec3<i32>(textureDimensions(brick_distance));
-    let brick = clamp(
-        vec3<i32>(floor(p * texels / params.brick_voxels)),
-        vec3<i32>(0),
-        counts - vec3<i32>(1),
-    );
-    let d = i32(textureLoad(brick_distance, brick, 0).r);
-    let reach = vec3<i32>(max(d - 1, 0));
-    let lo = vec3<f32>(brick - reach) * params.brick_voxels / texels;
-    let hi = vec3<f32>(brick + reach + vec3<i32>(1)) * params.brick_voxels / texels;
-    return vec2<f32>(ray_box(origin, inv, lo, hi).y, select(0.0, 1.0, d > 0));
-}
-
 // Front-to-back compositing from t0 to t1 (volume-space ray parameter): premultiplied RGBA.
 // With SKIPPING, a sample in an empty region jumps to the region's last sample: every sample
 // (or segment) in between adds exactly nothing, the samples keep their positions t0 + k·step,

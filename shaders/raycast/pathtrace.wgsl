@@ -7,8 +7,10 @@
 // The classified opacity a per opacity unit distance u is the extinction σ = −ln(1 − a) / u
 // per world unit (so a homogeneous stretch L long lets exp(−σL) = (1 − a)^(L/u) through, the
 // ray caster's opacity correction), and the TF colour the single-scattering albedo. Free
-// paths are sampled by delta tracking against the majorant σ̄ ≥ σ everywhere: tentative
-// collisions at exponential steps of mean 1/σ̄, each real with probability σ/σ̄. A real
+// paths are sampled by delta tracking against a majorant σ̄ ≥ σ: tentative
+// collisions at exponential steps of mean 1/σ̄, each real with probability σ/σ̄. The majorant
+// is per brick (`majorants`: the TF's largest extinction over the brick's value range), so
+// thin tissue is not sampled at bone's rate and an empty brick costs one step. A real
 // collision scatters off a surface with probability min(|∇f| / surface_gradient, 1) — a
 // Lambertian lobe around the gradient turned towards the incoming ray, from a point lifted a
 // voxel off the surface so that the reflection leaves the surface's own voxel (else the
@@ -32,8 +34,7 @@ struct PathPass {
     max_bounces: u32,
     // Seeds the random numbers of a frame.
     seed: u32,
-    // The majorant σ̄, per world unit.
-    majorant: f32,
+    pad_3: f32,
     // |∇| (texel units per world unit) at and above which a collision scatters off a surface.
     surface_gradient: f32,
     // The environment layer escaped paths read.
@@ -52,6 +53,9 @@ struct PathPass {
 @group(3) @binding(1) var<storage, read_write> accumulated: array<vec4<f32>>;
 // The mean radiance per pixel (`resolve`), clamped to [0, 1]; what the viewport shows.
 @group(3) @binding(2) var resolved: texture_storage_2d<rgba8unorm, write>;
+// Per brick of params.brick_voxels³ texels: an extinction (per world unit) no point of the
+// brick exceeds (voltf_render::volume::majorants).
+@group(3) @binding(5) var majorants: texture_3d<f32>;
 
 var<private> rng_state: u32;
 
@@ -121,7 +125,6 @@ fn trace_path(origin_volume: vec3<f32>, dir_world_in: vec3<f32>) -> vec3<f32> {
     var throughput = vec3<f32>(1.0);
     var o = origin_volume;
     var dir_world = dir_world_in;
-    let majorant = runtime_f32(path.majorant);
     for (var bounce = 0u; bounce <= runtime_u32(path.max_bounces); bounce = bounce + 1u) {
         let dir_raw = (params.volume_from_world * vec4<f32>(dir_world, 0.0)).xyz;
         let tiny = vec3<f32>(1e-20);
@@ -130,13 +133,41 @@ fn trace_path(origin_volume: vec3<f32>, dir_world_in: vec3<f32>) -> vec3<f32> {
         var t = max(tc.x, 0.0);
         var collided = false;
         var medium = vec4<f32>(0.0);
-        if tc.y > t && majorant > 0.0 {
-            // Delta tracking; a bounded number of tentative collisions per segment.
+        if tc.y > t {
+            // Delta tracking brick by brick: tentative collisions at the brick's majorant;
+            // a flight past the brick's exit starts again there (memoryless), so an empty
+            // brick costs one step. Bounded, whatever the numbers.
+            let inv = 1.0 / d;
+            let texels = volume_texels();
+            let counts = vec3<i32>(textureDimensions(majorants));
+            // The brick is looked up this far ahead of t (a thousandth of a brick), so that at
+            // a brick's exit it is the next brick's, and every step moves on by at least it.
+            let voxel_world = params.extent_world / texels;
+            let ahead = 1e-3 * params.brick_voxels * min(voxel_world.x, min(voxel_world.y, voxel_world.z));
             for (var step = 0u; step < 1000000u; step = step + 1u) {
-                t = t - log(1.0 - next_random()) / majorant;
                 if t >= tc.y {
                     break;
                 }
+                let q = o + d * (t + ahead);
+                let brick = clamp(
+                    vec3<i32>(floor(q * texels / params.brick_voxels)),
+                    vec3<i32>(0),
+                    counts - vec3<i32>(1),
+                );
+                let lo = vec3<f32>(brick) * params.brick_voxels / texels;
+                let hi = vec3<f32>(brick + vec3<i32>(1)) * params.brick_voxels / texels;
+                let exit = max(min(ray_box(o, inv, lo, hi).y, tc.y), t + ahead);
+                let majorant = textureLoad(majorants, brick, 0).r;
+                if majorant <= 0.0 {
+                    t = exit;
+                    continue;
+                }
+                let t_next = t - log(1.0 - next_random()) / majorant;
+                if t_next >= exit {
+                    t = exit;
+                    continue;
+                }
+                t = t_next;
                 medium = medium_at(o + d * t);
                 if next_random() * majorant < medium.a {
                     collided = true;

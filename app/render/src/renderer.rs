@@ -29,6 +29,7 @@ use crate::tables::textures::{self, TableTexture, Tf2dTexture};
 use crate::volume::brick_pool::{BrickStatus, BrickView};
 use crate::volume::empty_space::SkipTexture;
 use crate::volume::gpu_volume::GpuVolume;
+use crate::volume::majorants::OpacityColumns;
 use crate::volume::texture::{self, VolumeTexture};
 use voltf_core::bricks::pyramid::BRICK_EDGE;
 
@@ -127,9 +128,11 @@ pub struct Renderer {
     /// The path tracer, made on first use, and the accumulation of the view it traces.
     path_tracer: Option<PathTracer>,
     path: Option<path_accumulation::PathAccumulation>,
-    /// The largest opacity of the 1D TF and of the 2D TF (the path tracer's majorant).
-    lut_max_opacity: f32,
-    tf2d_max_opacity: f32,
+    /// The largest opacity per value column of the 1D TF and of the 2D TF (the path
+    /// tracer's majorants), and the majorant grid made last with its key.
+    lut_columns: Option<OpacityColumns>,
+    tf2d_columns: Option<OpacityColumns>,
+    path_majorants: Option<(path_traced::MajorantKey, wgpu::TextureView)>,
     /// The bind groups, made when what they bind changes.
     groups: BindGroups,
     uniforms: wgpu::Buffer,
@@ -283,8 +286,9 @@ impl Renderer {
             environment_sampler: environment::sampler(device),
             path_tracer: None,
             path: None,
-            lut_max_opacity: 0.0,
-            tf2d_max_opacity: 0.0,
+            lut_columns: None,
+            tf2d_columns: None,
+            path_majorants: None,
             last_frame: FrameInfo::default(),
             queries: QuerySlots::new(device),
         })
@@ -358,7 +362,11 @@ impl Renderer {
     pub fn set_tf_lut(&mut self, lut: &Lut1d) -> Result<(), RenderError> {
         check_range("the 1D TF", lut.range)?;
         self.lut = Some(textures::upload_lut(&self.device, &self.queue, lut)?);
-        self.lut_max_opacity = max_opacity(&lut.rgba);
+        self.lut_columns = Some(OpacityColumns::of_rows(
+            lut.range,
+            lut.rgba.len(),
+            &lut.rgba,
+        ));
         self.set_visible(SkipSource::Lut, VisibleValues::of_lut(lut));
         Ok(())
     }
@@ -402,7 +410,11 @@ impl Renderer {
         check_range("the 2D TF's value axis", table.domain.value)?;
         check_range("the 2D TF's gradient axis", table.domain.gradient)?;
         self.tf2d = Some(textures::upload_tf2d(&self.device, &self.queue, table)?);
-        self.tf2d_max_opacity = max_opacity(&table.rgba);
+        self.tf2d_columns = Some(OpacityColumns::of_rows(
+            table.domain.value,
+            table.width,
+            &table.rgba,
+        ));
         self.set_visible(SkipSource::Tf2d, VisibleValues::of_tf2d(table));
         Ok(())
     }
@@ -1252,11 +1264,6 @@ struct EnvironmentUniforms {
     strength: f32,
     specular_layer: f32,
     last_layer: f32,
-}
-
-/// The largest opacity of a table's entries (0 for none).
-fn max_opacity(rgba: &[[f32; 4]]) -> f32 {
-    rgba.iter().map(|c| c[3]).fold(0.0, f32::max)
 }
 
 /// A world-space vector as the shader's `vec3<f32>`.

@@ -25,8 +25,8 @@ uniform_block! {
         pub max_bounces: u32,
         /// Seeds the frame's random numbers.
         pub seed: u32,
-        /// Delta tracking's majorant, per world unit.
-        pub majorant: f32,
+        /// Padding.
+        pub pad_3: f32,
         /// |∇| (texel units per world unit) from which collisions scatter off a surface.
         pub surface_gradient: f32,
         /// The environment layer escaped paths read.
@@ -46,8 +46,9 @@ uniform_block! {
 
 /// The pass's group 3: the uniforms, the accumulation buffer (`vec4<f32>` per pixel: the
 /// radiance summed, the paths counted), the resolved frame, the environment's layers and
-/// their sampler. A CPU test compares it with the WGSL's bindings.
-pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
+/// their sampler, and the majorant per brick. A CPU test compares it with the WGSL's
+/// bindings.
+pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 6] {
     let compute = wgpu::ShaderStages::COMPUTE;
     [
         raycast_groups::buffer(0, compute, wgpu::BufferBindingType::Uniform),
@@ -80,6 +81,16 @@ pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
             binding: 4,
             visibility: compute,
             ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        },
+        wgpu::BindGroupLayoutEntry {
+            binding: 5,
+            visibility: compute,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: false },
+                view_dimension: wgpu::TextureViewDimension::D3,
+                multisampled: false,
+            },
             count: None,
         },
     ]

@@ -13,10 +13,18 @@ use crate::renderer::Renderer;
 use crate::renderer::offscreen::{Image, OffscreenTarget};
 use crate::renderer::path_accumulation;
 use crate::scene::params::{EnvironmentParams, Filter, PathTrace, RenderParams};
+use crate::volume::majorants::{self, OpacityColumns};
 use voltf_core::preset::Technique;
 
-/// Opacity is capped just below 1, so the extinction stays finite.
-const MAX_OPACITY: f64 = 0.9999;
+/// What the majorant grid was made for: the tables, the classification, the filter and the
+/// opacity unit distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct MajorantKey {
+    tables_generation: u64,
+    tf2d: bool,
+    tricubic: bool,
+    unit_bits: u64,
+}
 
 impl Renderer {
     /// Adds one path per pixel of `rows` (first, end) of the frame `params` describes to the
@@ -35,11 +43,6 @@ impl Renderer {
             Classification::Tf2d
         } else {
             Classification::Post
-        };
-        let max_opacity = if classification == Classification::Tf2d {
-            self.tf2d_max_opacity
-        } else {
-            self.lut_max_opacity
         };
         if !(trace.surface_fraction.is_finite() && trace.surface_fraction > 0.0) {
             return Err(RenderError::Params(format!(
@@ -74,6 +77,7 @@ impl Renderer {
             .groups
             .frame(&self.device, &self.pipeline.layouts, &self.uniforms);
         let classification_group = self.classification_group(&lit, false);
+        let majorants = self.path_majorants(&lit, classification)?;
         if self.path_tracer.is_none() {
             self.path_tracer = Some(PathTracer::new(
                 &self.device,
@@ -125,6 +129,10 @@ impl Renderer {
                     binding: 4,
                     resource: wgpu::BindingResource::Sampler(&self.environment_sampler),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 5,
+                    resource: wgpu::BindingResource::TextureView(&majorants),
+                },
             ],
         });
         // Without a gradient texture the steepest possible gradient stands in for the largest:
@@ -140,15 +148,12 @@ impl Renderer {
             .gradients
             .as_ref()
             .map_or(1.0 / min_spacing, |g| f64::from(g.scale));
-        let unit = params.opacity_unit_distance;
-        let majorant = -(1.0 - f64::from(max_opacity).min(MAX_OPACITY)).ln() / unit;
         let [first, end] = [rows[0].min(size[1]), rows[1].min(size[1])];
         let pass = PathPassUniforms {
             first_sample: accumulation.samples,
             samples: 1,
             max_bounces: trace.max_bounces,
             seed: trace.seed,
-            majorant: majorant as f32,
             surface_gradient: (trace.surface_fraction * largest_gradient) as f32,
             environment_layer,
             surface_offset_world: min_spacing as f32,
@@ -180,6 +185,44 @@ impl Renderer {
         }
         accumulation.samples += 1;
         Ok(Some(accumulation.samples))
+    }
+
+    /// The majorant grid of `params`' classification (made now when its key changed).
+    fn path_majorants(
+        &mut self,
+        params: &RenderParams,
+        classification: Classification,
+    ) -> Result<wgpu::TextureView, RenderError> {
+        let tricubic = params.filter == Filter::TricubicBspline;
+        let key = MajorantKey {
+            tables_generation: self.tables_generation,
+            tf2d: classification == Classification::Tf2d,
+            tricubic,
+            unit_bits: params.opacity_unit_distance.to_bits(),
+        };
+        if let Some((made, view)) = &self.path_majorants
+            && *made == key
+        {
+            return Ok(view.clone());
+        }
+        let columns = if key.tf2d {
+            self.tf2d_columns.as_ref()
+        } else {
+            self.lut_columns.as_ref()
+        };
+        let none = OpacityColumns {
+            range: [0.0, 1.0],
+            alpha: Vec::new(),
+        };
+        let bricks = self.gpu.bricks.for_filter(tricubic);
+        let grid = majorants::majorants(
+            bricks,
+            columns.unwrap_or(&none),
+            params.opacity_unit_distance,
+        );
+        let view = majorants::upload(&self.device, &self.queue, bricks.counts, &grid)?;
+        self.path_majorants = Some((key, view.clone()));
+        Ok(view)
     }
 
     /// A whole frame path-traced with `trace.samples` paths per pixel, each pass over the

@@ -5,4 +5,5 @@ pub mod brick_pool;
 pub mod empty_space;
 pub mod gpu_volume;
 pub mod gradients;
+pub mod majorants;
 pub mod texture;
