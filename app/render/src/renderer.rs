@@ -132,7 +132,7 @@ pub struct Renderer {
     /// tracer's majorants), and the majorant grid made last with its key.
     lut_columns: Option<OpacityColumns>,
     tf2d_columns: Option<OpacityColumns>,
-    path_majorants: Option<(path_traced::MajorantKey, wgpu::TextureView)>,
+    path_majorants: Option<(path_accumulation::MajorantKey, wgpu::TextureView)>,
     /// The bind groups, made when what they bind changes.
     groups: BindGroups,
     uniforms: wgpu::Buffer,

@@ -1,8 +1,23 @@
 //! The accumulation buffer of a path-traced view: per pixel the radiance of its paths summed
-//! and counted, and the pass uniforms that go with it.
+//! and counted, and the pass uniforms that go with it; and what the majorant grid was made
+//! for.
 
 use crate::error::{RenderError, captured};
 use crate::passes::path_trace::PathPassUniforms;
+
+/// What the majorant grid was made for: the tables, the classification, the filter and the
+/// opacity unit distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct MajorantKey {
+    /// The renderer's tables generation.
+    pub tables_generation: u64,
+    /// The 2D TF (else the 1D TF).
+    pub tf2d: bool,
+    /// The tricubic filter's brick ranges (else trilinear's).
+    pub tricubic: bool,
+    /// The opacity unit distance's bits.
+    pub unit_bits: u64,
+}
 
 /// The accumulation of the view being path-traced.
 pub(crate) struct PathAccumulation {

@@ -11,20 +11,10 @@ use crate::passes::path_trace::{PathPassUniforms, PathTracer};
 use crate::passes::raycast::Classification;
 use crate::renderer::Renderer;
 use crate::renderer::offscreen::{Image, OffscreenTarget};
-use crate::renderer::path_accumulation;
+use crate::renderer::path_accumulation::{self, MajorantKey};
 use crate::scene::params::{EnvironmentParams, Filter, PathTrace, RenderParams};
 use crate::volume::majorants::{self, OpacityColumns};
 use voltf_core::preset::Technique;
-
-/// What the majorant grid was made for: the tables, the classification, the filter and the
-/// opacity unit distance.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct MajorantKey {
-    tables_generation: u64,
-    tf2d: bool,
-    tricubic: bool,
-    unit_bits: u64,
-}
 
 impl Renderer {
     /// Adds one path per pixel of `rows` (first, end) of the frame `params` describes to the
