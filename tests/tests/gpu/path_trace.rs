@@ -15,7 +15,8 @@ use voltf_core::tf::{ColorNode, OpacityNode};
 use voltf_core::{Volume, VoxelData};
 use voltf_render::glam::DVec3;
 use voltf_render::{
-    GpuContext, Image, OrbitCamera, PathTrace, Recipe, RenderParams, Renderer, Technique, View,
+    ClipBox, GpuContext, Image, OrbitCamera, PathTrace, Recipe, RenderParams, Renderer, Technique,
+    View,
 };
 use voltf_tests::gpu::{TestGpu, test_gpu};
 
@@ -180,6 +181,23 @@ fn a_lambertian_sphere_shows_the_cosine_integral_and_a_slab_its_transmittance() 
     assert!(
         (mean - want).abs() < 0.03 * want + 0.005,
         "transmitted {mean:.4}, want {want:.4}"
+    );
+    // The clip box the ray caster uses: half the depth clipped away lets 0.9^8 through.
+    let clipped = RenderParams {
+        clip: ClipBox {
+            min: [0.0, 0.0, 0.5],
+            max: [1.0; 3],
+        },
+        ..params
+    };
+    let image = renderer
+        .render_path_traced(&clipped, &trace(64, 4, 3))
+        .unwrap();
+    let mean = rgb(&image).iter().map(|p| p[1]).sum::<f64>() / (32.0 * 32.0);
+    let want = 0.9f64.powi(8);
+    assert!(
+        (mean - want).abs() < 0.03 * want + 0.005,
+        "clipped: transmitted {mean:.4}, want {want:.4}"
     );
 }
 
