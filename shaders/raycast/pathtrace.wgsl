@@ -42,9 +42,9 @@ struct PathPass {
     // How far a surface scattering lifts the path off the surface along its normal, world
     // units (a voxel): the reflected ray starts outside the voxel it reflected in.
     surface_offset_world: f32,
-    // The dispatch traces the rows from first_row on (a band of the image).
+    // The dispatch traces the rows first_row..end_row (a band of the image).
     first_row: u32,
-    pad_0: u32,
+    end_row: u32,
     pad_1: u32,
     pad_2: u32,
 }
@@ -211,14 +211,15 @@ fn trace(@builtin(global_invocation_id) global_id: vec3<u32>) {
     opaque_zero = global_id.z;
     let id = vec2<u32>(global_id.x, global_id.y + path.first_row);
     let size = vec2<u32>(params.viewport_px);
-    if id.x >= size.x || id.y >= size.y {
+    if id.x >= size.x || id.y >= min(size.y, path.end_row) {
         return;
     }
     let pixel = id.y * size.x + id.x;
     var sum = vec3<f32>(0.0);
     let samples = runtime_u32(path.samples);
     for (var k = 0u; k < samples; k = k + 1u) {
-        rng_state = hash_u32(pixel * 0x9e3779b9u ^ hash_u32(path.first_sample + k + path.seed));
+        // Seed, sample and pixel each hashed, so no two seeds share a stream.
+        rng_state = hash_u32((pixel * 0x9e3779b9u) ^ hash_u32(hash_u32(path.seed) + path.first_sample + k));
         let px = vec2<f32>(id.xy) + vec2<f32>(next_random(), next_random());
         let ndc = vec2<f32>(
             px.x / params.viewport_px.x * 2.0 - 1.0,

@@ -9,16 +9,17 @@ use image::{DynamicImage, ImageFormat, ImageReader};
 use crate::environment::error::EnvironmentError;
 use crate::environment::map::EnvironmentMap;
 
-/// The widest map read, texels (16K × 8K is the largest equirectangular HDRI in common use).
-pub const MAX_WIDTH: u32 = 16384;
+/// The widest map read, texels (8K × 4K: the pre-filter resamples every map to 256 × 128,
+/// so more detail is not seen, and a larger map would take gigabytes once decoded).
+pub const MAX_WIDTH: u32 = 8192;
 /// The tallest map read, texels.
-pub const MAX_HEIGHT: u32 = 8192;
+pub const MAX_HEIGHT: u32 = 4096;
 
 /// The most texels a byte of PNG can expand to (deflate's 1032:1, at one byte per texel).
 const PNG_TEXELS_PER_BYTE: u64 = 1032;
-/// The most texels a byte of a Radiance file can expand to (runs of 127 in two bytes, four
-/// components per texel).
-const HDR_TEXELS_PER_BYTE: u64 = 64;
+/// The most texels a byte of a Radiance file can expand to (the old run-length encoding repeats
+/// a texel 255 << 8 times in 4 bytes; 1400 bounds it).
+const HDR_TEXELS_PER_BYTE: u64 = 1400;
 
 /// Reads the environment at `path`.
 pub fn read(path: &Path) -> Result<EnvironmentMap, EnvironmentError> {
@@ -69,7 +70,7 @@ pub fn read(path: &Path) -> Result<EnvironmentMap, EnvironmentError> {
     let mut limits = image::Limits::default();
     limits.max_image_width = Some(MAX_WIDTH);
     limits.max_image_height = Some(MAX_HEIGHT);
-    limits.max_alloc = Some(4 << 30);
+    limits.max_alloc = Some(1 << 30);
     reader.limits(limits);
     let image = reader
         .decode()
@@ -81,7 +82,15 @@ pub fn read(path: &Path) -> Result<EnvironmentMap, EnvironmentError> {
 
 /// The image's texels as linear RGB: as they are when `linear`, else decoded from sRGB.
 fn rgb_texels(image: &DynamicImage, linear: bool) -> Vec<[f32; 3]> {
-    let rgb = image.to_rgb32f();
+    // A Radiance image is RGB f32 already: no second copy of it.
+    let converted;
+    let rgb = match image {
+        DynamicImage::ImageRgb32F(rgb) => rgb,
+        other => {
+            converted = other.to_rgb32f();
+            &converted
+        }
+    };
     rgb.pixels()
         .map(|p| if linear { p.0 } else { p.0.map(srgb_to_linear) })
         .collect()

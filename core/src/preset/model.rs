@@ -81,8 +81,16 @@ impl Preset {
             ("render.path_tracing.samples", tracing.samples),
             ("render.path_tracing.bounces", tracing.bounces),
         ] {
-            if value == 0 {
-                return Err(PresetProblem::key(key, "must be at least 1".to_owned()));
+            let most = if key.ends_with("bounces") {
+                1000
+            } else {
+                1 << 20
+            };
+            if !(1..=most).contains(&value) {
+                return Err(PresetProblem::key(
+                    key,
+                    format!("{value} is outside 1..={most}"),
+                ));
             }
         }
         let size = self.render.preintegration.size;

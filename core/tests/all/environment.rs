@@ -73,10 +73,10 @@ fn files_that_are_not_maps_are_refused_in_one_line_naming_them() {
         (
             "huge.png",
             {
-                // The header claims 16384 × 8192 texels; the file has about 100 bytes.
+                // The header claims 8192 × 4096 texels; the file has about 100 bytes.
                 let mut bytes = png.clone();
-                bytes[16..20].copy_from_slice(&16384u32.to_be_bytes());
-                bytes[20..24].copy_from_slice(&8192u32.to_be_bytes());
+                bytes[16..20].copy_from_slice(&8192u32.to_be_bytes());
+                bytes[20..24].copy_from_slice(&4096u32.to_be_bytes());
                 fix_header_crc(&mut bytes);
                 bytes
             },

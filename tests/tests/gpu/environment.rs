@@ -227,6 +227,18 @@ fn a_lambertian_sphere_shows_the_cosine_integral_of_the_environment() {
         |n| (1.0 - n.x) / 2.0,
         0.03,
     );
+    // A quarter turn counter-clockwise seen from above takes +x to −z, away from the viewer.
+    let quarter = EnvironmentLight {
+        rotation_deg: 90.0,
+        ..scene_fixed.clone()
+    };
+    check(
+        "turned by 90°",
+        &left_right(quarter, 0.0),
+        grey,
+        |n| (1.0 - n.z) / 2.0,
+        0.03,
+    );
     // From +x the scene's +x faces the viewer; locked to the camera it stays on the right.
     check(
         "seen from +x",

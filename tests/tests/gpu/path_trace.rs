@@ -225,7 +225,19 @@ fn an_albedo_one_medium_under_a_uniform_sky_is_never_brighter_than_it_and_conver
         .unwrap();
     let values: Vec<f64> = rgb(&image).iter().map(|p| p[0]).collect();
     let max = values.iter().copied().fold(0.0, f64::max);
-    let mean = values.iter().sum::<f64>() / values.len() as f64;
+    // The mean over the ball's disc (radius 9 of the box's bounding radius 12√3, zoom 1.5,
+    // 12 px half-size: 7.8 px), well inside it.
+    let disc: Vec<f64> = values
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| {
+            let (x, y) = ((k % 24) as f64 - 11.5, (k / 24) as f64 - 11.5);
+            x * x + y * y < 5.0 * 5.0
+        })
+        .map(|(_, v)| *v)
+        .collect();
+    assert!(disc.len() > 50, "{} pixels on the disc", disc.len());
+    let mean = disc.iter().sum::<f64>() / disc.len() as f64;
     // Each path brings back the sky's 0.8 or, cut off after 64 scatterings, nothing.
     assert!(max <= 0.8 + 1.0 / 255.0, "brightest pixel {max:.4}");
     assert!(mean > 0.78, "mean {mean:.4}: the medium loses light");

@@ -35,8 +35,8 @@ uniform_block! {
         pub surface_offset_world: f32,
         /// The band's first row.
         pub first_row: u32,
-        /// Padding.
-        pub pad_0: u32,
+        /// The row after the band's last.
+        pub end_row: u32,
         /// Padding.
         pub pad_1: u32,
         /// Padding.

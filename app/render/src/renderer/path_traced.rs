@@ -125,19 +125,33 @@ impl Renderer {
                 },
             ],
         });
-        // Without a gradient texture the steepest possible gradient stands in for the largest:
-        // the whole texel range across the smallest voxel.
+        // Without a gradient texture the steepest gradient the values allow stands in for the
+        // largest: the volume's whole range (texel units) across the smallest voxel.
         let min_spacing = self
             .gpu
             .texture
             .spacing
             .into_iter()
             .fold(f64::MAX, f64::min);
-        let largest_gradient = self
-            .gpu
-            .gradients
-            .as_ref()
-            .map_or(1.0 / min_spacing, |g| f64::from(g.scale));
+        let largest_gradient = if let Some(g) = self.gpu.gradients.as_ref() {
+            f64::from(g.scale)
+        } else {
+            let [lo, hi] = self
+                .gpu
+                .bricks
+                .trilinear
+                .ranges
+                .iter()
+                .fold([f32::INFINITY, f32::NEG_INFINITY], |[lo, hi], r| {
+                    [lo.min(r[0]), hi.max(r[1])]
+                });
+            let span = f64::from(hi - lo) / self.gpu.texture.value_per_texel;
+            if span.is_finite() && span > 0.0 {
+                span / min_spacing
+            } else {
+                1.0 / min_spacing
+            }
+        };
         let [first, end] = [rows[0].min(size[1]), rows[1].min(size[1])];
         let pass = PathPassUniforms {
             first_sample: accumulation.samples,
@@ -148,6 +162,7 @@ impl Renderer {
             environment_layer,
             surface_offset_world: min_spacing as f32,
             first_row: first,
+            end_row: end,
             ..PathPassUniforms::default()
         };
         self.queue
@@ -205,11 +220,15 @@ impl Renderer {
             alpha: Vec::new(),
         };
         let bricks = self.gpu.bricks.for_filter(tricubic);
-        let grid = majorants::majorants(
-            bricks,
-            columns.unwrap_or(&none),
-            params.opacity_unit_distance,
-        );
+        let columns = columns.unwrap_or(&none);
+        let grid = if self.gpu.pool.is_some() {
+            // A pool reconstructs from coarser levels whose footprint reaches past the
+            // level-0 ranges: one majorant, the TF's largest, bounds every brick.
+            let all = majorants::extinction(columns.max(), params.opacity_unit_distance) as f32;
+            vec![all; bricks.ranges.len()]
+        } else {
+            majorants::majorants(bricks, columns, params.opacity_unit_distance)
+        };
         let view = majorants::upload(&self.device, &self.queue, bricks.counts, &grid)?;
         self.path_majorants = Some((key, view.clone()));
         Ok(view)

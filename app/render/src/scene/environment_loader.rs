@@ -34,19 +34,20 @@ pub struct EnvironmentLoader {
 }
 
 impl EnvironmentLoader {
-    /// Asks for `source` (`None`: none); starts reading it unless it is kept, being read or
-    /// failed already.
+    /// Asks for `source` (`None`: none); starts reading it unless it is kept or being read.
     pub fn want(&mut self, source: Option<&EnvironmentSource>) {
         self.wanted = source.cloned();
         let Some(source) = source else {
             return;
         };
         let known = self.kept.iter().any(|(s, _, _)| s == source)
-            || self.pending.as_ref().is_some_and(|(s, _)| s == source)
-            || self.failed.as_ref().is_some_and(|(s, _)| s == source);
+            || self.pending.as_ref().is_some_and(|(s, _)| s == source);
         if known {
             return;
         }
+        // A source that failed is read again (the file may have been fixed): the scene asks
+        // only when the preset changes.
+        self.failed = None;
         let (send, receive) = std::sync::mpsc::channel();
         let job = source.clone();
         let spawned = std::thread::Builder::new()
@@ -85,14 +86,16 @@ impl EnvironmentLoader {
                     self.kept.remove(0);
                 }
                 self.kept
-                    .push((source, *next_serial, Arc::new(prefiltered)));
+                    .push((source.clone(), *next_serial, Arc::new(prefiltered)));
                 *next_serial += 1;
             }
-            Err(e) => self.failed = Some((source, e)),
+            Err(e) => self.failed = Some((source.clone(), e)),
         }
         // A source wanted meanwhile starts now.
         let wanted = self.wanted.clone();
-        self.want(wanted.as_ref());
+        if wanted.as_ref() != Some(&source) {
+            self.want(wanted.as_ref());
+        }
     }
 
     /// The wanted environment when it is ready, with its serial number.

@@ -135,14 +135,17 @@ impl Scene {
 
     /// The frame parameters for `camera` and `size` from the last [`Scene::update`]'s recipe
     /// (`None` before the first).
-    /// While the environment is being read (or could not be), the frame is lit by the light.
+    /// While the environment is being read (or could not be), the frame is ray cast and lit
+    /// by the light.
     pub fn render_params(&self, camera: OrbitCamera, size: [u32; 2]) -> Option<RenderParams> {
         let mut params = self
             .recipe
             .as_ref()
             .map(|r| r.params(&View { camera, size }))?;
         if self.tables.environment.is_none() {
+            // Ray cast, lit by the light, until the environment is in.
             params.environment = None;
+            params.path_trace = None;
         }
         Some(params)
     }

@@ -25,7 +25,8 @@ pub fn upload(
     let texels: Vec<u16> = (0..prefiltered.layer_count())
         .flat_map(|k| prefiltered.layer(k).iter())
         .flat_map(|t| [t[0], t[1], t[2], 1.0])
-        .map(|c| half::f16::from_f32(c).to_bits())
+        // f16 stops at 65504: brighter radiance would become infinite.
+        .map(|c| half::f16::from_f32(c.min(65504.0)).to_bits())
         .collect();
     upload_layers(
         device,

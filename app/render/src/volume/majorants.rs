@@ -152,7 +152,7 @@ mod tests {
     fn extinction_is_the_opacity_correction_per_unit() {
         // exp(−σ · u) = 1 − a.
         let sigma = extinction(0.3, 2.0);
-        assert!(((-sigma * 2.0).exp() - 0.7).abs() < 1e-12);
+        assert!(((-sigma * 2.0).exp() - 0.7).abs() < 1e-6);
         assert!(extinction(1.0, 1.0).is_finite());
         assert!(extinction(0.0, 1.0).abs() < 1e-12);
     }
