@@ -169,6 +169,23 @@ def test_render_equals_the_cli_png(ct_path, cli, tmp_path):
     assert image[..., :3].max() > 0, "the head is in the picture"
 
 
+def test_environment_light_equals_the_cli_png(ct_path, cli, tmp_path):
+    preset_path = DATA / "preset-export" / "sources" / "ct-hsv.json"
+    out = tmp_path / "sky.png"
+    cli("render", ct_path, "--preset", preset_path, "--size", "48x40", "--adapter", "cpu",
+        "--environment", "sky", "--environment-rotation", "30", "--out", out)
+    image = voltf.render(
+        voltf.load(str(ct_path)),
+        voltf.Preset.load(str(preset_path)),
+        size=(48, 40),
+        adapter="cpu",
+        environment="sky",
+        environment_rotation=30,
+    )
+    np.testing.assert_array_equal(image, _png_rgba(out))
+    assert image[..., :3].max() > 0, "the head is in the picture"
+
+
 def test_errors_are_the_cli_one_line_messages(cli, tmp_path):
     missing = tmp_path / "missing.nrrd"
     with pytest.raises(voltf.VoltfError) as caught:
