@@ -148,3 +148,21 @@ fn empty_region(origin: vec3<f32>, inv: vec3<f32>, p: vec3<f32>) -> vec2<f32> {
     let hi = vec3<f32>(brick + reach + vec3<i32>(1)) * params.brick_voxels / texels;
     return vec2<f32>(ray_box(origin, inv, lo, hi).y, select(0.0, 1.0, d > 0));
 }
+
+// The camera ray through `pixel` (framebuffer coordinates, y down): its origin on the near
+// plane (world space) and its unit direction (world space).
+struct CameraRay {
+    origin_world: vec3<f32>,
+    dir_world: vec3<f32>,
+}
+
+fn camera_ray(pixel: vec2<f32>) -> CameraRay {
+    let ndc = vec2<f32>(
+        pixel.x / params.viewport_px.x * 2.0 - 1.0,
+        1.0 - pixel.y / params.viewport_px.y * 2.0,
+    );
+    let near_h = params.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
+    let far_h = params.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
+    let origin_world = near_h.xyz / near_h.w;
+    return CameraRay(origin_world, normalize(far_h.xyz / far_h.w - origin_world));
+}

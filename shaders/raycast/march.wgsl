@@ -34,14 +34,9 @@ fn pixel_hash(pixel: vec2<f32>) -> f32 {
 fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
     opaque_zero = u32(frag.w < 0.0);
     let background = vec4<f32>(params.background_rgb, 1.0);
-    let ndc = vec2<f32>(
-        frag.x / params.viewport_px.x * 2.0 - 1.0,
-        1.0 - frag.y / params.viewport_px.y * 2.0,
-    );
-    let near_h = params.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
-    let far_h = params.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
-    let origin_world = near_h.xyz / near_h.w;
-    let dir_world = normalize(far_h.xyz / far_h.w - origin_world);
+    let ray = camera_ray(frag.xy);
+    let origin_world = ray.origin_world;
+    let dir_world = ray.dir_world;
     let origin = (params.volume_from_world * vec4<f32>(origin_world, 1.0)).xyz;
     let dir_raw = (params.volume_from_world * vec4<f32>(dir_world, 0.0)).xyz;
     // Avoid dividing by zero for rays parallel to a face.

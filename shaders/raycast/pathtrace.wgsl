@@ -221,16 +221,9 @@ fn trace(@builtin(global_invocation_id) global_id: vec3<u32>) {
         // Seed, sample and pixel each hashed, so no two seeds share a stream.
         rng_state = hash_u32((pixel * 0x9e3779b9u) ^ hash_u32(hash_u32(path.seed) + path.first_sample + k));
         let px = vec2<f32>(id.xy) + vec2<f32>(next_random(), next_random());
-        let ndc = vec2<f32>(
-            px.x / params.viewport_px.x * 2.0 - 1.0,
-            1.0 - px.y / params.viewport_px.y * 2.0,
-        );
-        let near_h = params.world_from_clip * vec4<f32>(ndc, 0.0, 1.0);
-        let far_h = params.world_from_clip * vec4<f32>(ndc, 1.0, 1.0);
-        let origin_world = near_h.xyz / near_h.w;
-        let dir_world = normalize(far_h.xyz / far_h.w - origin_world);
-        let origin = (params.volume_from_world * vec4<f32>(origin_world, 1.0)).xyz;
-        sum = sum + trace_path(origin, dir_world);
+        let ray = camera_ray(px);
+        let origin = (params.volume_from_world * vec4<f32>(ray.origin_world, 1.0)).xyz;
+        sum = sum + trace_path(origin, ray.dir_world);
     }
     accumulated[pixel] = accumulated[pixel] + vec4<f32>(sum, f32(samples));
 }

@@ -89,7 +89,8 @@ uniform_block! {
     }
 }
 
-/// Which compute pipeline: the shader's override constants that the light passes read.
+/// Which compute pipeline: the shader's override constants that the light passes and the path
+/// tracer read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct PassVariant {
     /// The classification path (not an intensity projection).
@@ -100,6 +101,26 @@ pub struct PassVariant {
     pub gradient_texture: bool,
     /// The volume is a brick pool behind a page table.
     pub bricked: bool,
+}
+
+impl PassVariant {
+    /// The shader's override constants (the light passes' and the path tracer's).
+    pub fn constants(self) -> [(&'static str, f64); 4] {
+        let filter = if self.tricubic {
+            crate::passes::raycast::FILTER_TRICUBIC
+        } else {
+            crate::passes::raycast::FILTER_TRILINEAR
+        };
+        [
+            ("CLASSIFY", f64::from(self.classification as u32)),
+            ("FILTER", f64::from(filter)),
+            (
+                "GRADIENT_TEXTURE",
+                f64::from(u8::from(self.gradient_texture)),
+            ),
+            ("BRICKED", f64::from(u8::from(self.bricked))),
+        ]
+    }
 }
 
 /// What the classification of a frame depends on, for deciding whether to rebuild.
@@ -691,20 +712,7 @@ impl Lighting {
         if let Some(p) = self.pipelines.get(&(variant, sweep)) {
             return Ok(p.clone());
         }
-        let filter = if variant.tricubic {
-            crate::passes::raycast::FILTER_TRICUBIC
-        } else {
-            crate::passes::raycast::FILTER_TRILINEAR
-        };
-        let constants = [
-            ("CLASSIFY", f64::from(variant.classification as u32)),
-            ("FILTER", f64::from(filter)),
-            (
-                "GRADIENT_TEXTURE",
-                f64::from(u8::from(variant.gradient_texture)),
-            ),
-            ("BRICKED", f64::from(u8::from(variant.bricked))),
-        ];
+        let constants = variant.constants();
         let pipeline = captured(device, || {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(if sweep { "light sweep" } else { "occlusion" }),

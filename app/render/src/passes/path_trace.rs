@@ -152,20 +152,7 @@ impl PathTracer {
         if let Some(p) = self.pipelines.get(&(variant, resolve)) {
             return Ok(p.clone());
         }
-        let filter = if variant.tricubic {
-            crate::passes::raycast::FILTER_TRICUBIC
-        } else {
-            crate::passes::raycast::FILTER_TRILINEAR
-        };
-        let constants = [
-            ("CLASSIFY", f64::from(variant.classification as u32)),
-            ("FILTER", f64::from(filter)),
-            (
-                "GRADIENT_TEXTURE",
-                f64::from(u8::from(variant.gradient_texture)),
-            ),
-            ("BRICKED", f64::from(u8::from(variant.bricked))),
-        ];
+        let constants = variant.constants();
         let pipeline = captured(device, || {
             device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
                 label: Some(if resolve {
