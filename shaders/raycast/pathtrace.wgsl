@@ -17,7 +17,10 @@
 // medium just below the surface would scatter it again, sharpening the lobe) — else through
 // the isotropic phase function; the throughput takes the albedo each time. A path that leaves the
 // clip box takes the environment's radiance (its sharpest pre-filtered layer); a camera ray
-// that meets nothing shows the background. Paths end after max_bounces scatterings.
+// that meets nothing shows the background. Paths end after max_bounces scatterings. The
+// optional area light is sampled at every scattering (next-event estimation, its light
+// through the volume by ratio tracking); rays that happen to meet it do not count it, so
+// each light is counted once, and camera rays do not see it.
 //
 // Each invocation of `trace` traces `samples` paths of one pixel of a band of rows (a
 // pixel-jittered camera ray each) and adds (Σ radiance, count) to its texel of `accumulated`;
@@ -47,6 +50,14 @@ struct PathPass {
     end_row: u32,
     pad_1: u32,
     pad_2: u32,
+    // The area light: a disc of this centre, radius and unit normal (facing the volume), world
+    // space, and radiance; light_on 0: none.
+    light_position_world: vec3<f32>,
+    light_radius_world: f32,
+    light_normal_world: vec3<f32>,
+    light_on: u32,
+    light_radiance: vec3<f32>,
+    pad_4: f32,
 }
 
 @group(3) @binding(0) var<uniform> path: PathPass;
@@ -120,89 +131,169 @@ fn cosine_hemisphere(n: vec3<f32>) -> vec3<f32> {
     return normalize(t * (r * cos(phi)) + b * (r * sin(phi)) + n * z);
 }
 
+// The majorant of the brick the ray o + d·t is in just after t, and where the ray leaves that
+// brick (at most t_end, at least a thousandth of a brick on, so every step moves on). The
+// brick is looked up that little way ahead of t so that at a brick's exit it is the next one.
+fn brick_span(o: vec3<f32>, d: vec3<f32>, t: f32, t_end: f32) -> vec2<f32> {
+    let texels = volume_texels();
+    let counts = vec3<i32>(textureDimensions(majorants));
+    let voxel_world = params.extent_world / texels;
+    let ahead = 1e-3 * params.brick_voxels * min(voxel_world.x, min(voxel_world.y, voxel_world.z));
+    let q = o + d * (t + ahead);
+    let brick = clamp(
+        vec3<i32>(floor(q * texels / params.brick_voxels)),
+        vec3<i32>(0),
+        counts - vec3<i32>(1),
+    );
+    let lo = vec3<f32>(brick) * params.brick_voxels / texels;
+    let hi = vec3<f32>(brick + vec3<i32>(1)) * params.brick_voxels / texels;
+    let exit = max(min(ray_box(o, 1.0 / d, lo, hi).y, t_end), t + ahead);
+    return vec2<f32>(textureLoad(majorants, brick, 0).r, exit);
+}
+
+// A volume-space direction for world direction w, no component exactly 0.
+fn volume_direction(w: vec3<f32>) -> vec3<f32> {
+    let raw = (params.volume_from_world * vec4<f32>(w, 0.0)).xyz;
+    let tiny = vec3<f32>(1e-20);
+    return select(raw, tiny, abs(raw) < tiny);
+}
+
+// The transmittance from o (volume space) along the world direction w over dist_world, cut at
+// the clip box: ratio tracking (Novák et al. 2014) against the brick majorants, each
+// tentative collision multiplying in 1 − σ/σ̄; below 0.1 a Russian roulette ends it or
+// doubles it, so thick occluders cost few steps and the estimate stays unbiased.
+fn transmittance(o: vec3<f32>, w: vec3<f32>, dist_world: f32) -> f32 {
+    let d = volume_direction(w);
+    let tc = ray_box(o, 1.0 / d, params.clip_lo, params.clip_hi);
+    let t_end = min(tc.y, dist_world);
+    var t = max(tc.x, 0.0);
+    var transmitted = 1.0;
+    for (var step = 0u; step < 1000000u; step = step + 1u) {
+        if t >= t_end {
+            break;
+        }
+        let span = brick_span(o, d, t, t_end);
+        if span.x <= 0.0 {
+            t = span.y;
+            continue;
+        }
+        let t_next = t - log(1.0 - next_random()) / span.x;
+        if t_next >= span.y {
+            t = span.y;
+            continue;
+        }
+        t = t_next;
+        transmitted = transmitted * max(1.0 - medium_at(o + d * t).a / span.x, 0.0);
+        if transmitted < 0.1 {
+            if next_random() < 0.5 {
+                return 0.0;
+            }
+            transmitted = transmitted * 2.0;
+        }
+    }
+    return transmitted;
+}
+
+// Next-event estimation of the area light from the scattering point x (volume space): a
+// point uniform on the disc, its light through the volume (ratio tracking) weighted by the
+// scattering's lobe — Lambertian cos θ / π around the normal n for a surface, else 1 / 4π —
+// over the point's density in solid angle, distance² / (area · cos θ_light).
+fn area_light_at(x: vec3<f32>, n: vec3<f32>, surface: bool) -> vec3<f32> {
+    let r = path.light_radius_world * sqrt(next_random());
+    let phi = 2.0 * PI * next_random();
+    let ln = path.light_normal_world;
+    let a = select(vec3<f32>(1.0, 0.0, 0.0), vec3<f32>(0.0, 1.0, 0.0), abs(ln.x) > 0.9);
+    let tangent = normalize(cross(ln, a));
+    let bitangent = cross(ln, tangent);
+    let y = path.light_position_world + r * (cos(phi) * tangent + sin(phi) * bitangent);
+    let to_light = y - (x - vec3<f32>(0.5)) * params.extent_world;
+    let dist2 = dot(to_light, to_light);
+    let dist = sqrt(dist2);
+    let wi = to_light / max(dist, 1e-20);
+    let cos_light = -dot(wi, ln);
+    var lobe = 1.0 / (4.0 * PI);
+    if surface {
+        lobe = max(dot(n, wi), 0.0) / PI;
+    }
+    if cos_light <= 0.0 || lobe <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    let area = PI * path.light_radius_world * path.light_radius_world;
+    let per_solid_angle = area * cos_light / dist2;
+    return path.light_radiance * lobe * per_solid_angle * transmittance(x, wi, dist);
+}
+
 // The light one path from origin (volume space) along the world direction brings back.
 fn trace_path(origin_volume: vec3<f32>, dir_world_in: vec3<f32>) -> vec3<f32> {
     var throughput = vec3<f32>(1.0);
+    var radiance = vec3<f32>(0.0);
     var o = origin_volume;
     var dir_world = dir_world_in;
     for (var bounce = 0u; bounce <= runtime_u32(path.max_bounces); bounce = bounce + 1u) {
-        let dir_raw = (params.volume_from_world * vec4<f32>(dir_world, 0.0)).xyz;
-        let tiny = vec3<f32>(1e-20);
-        let d = select(dir_raw, tiny, abs(dir_raw) < tiny);
+        let d = volume_direction(dir_world);
         let tc = ray_box(o, 1.0 / d, params.clip_lo, params.clip_hi);
         var t = max(tc.x, 0.0);
         var collided = false;
         var medium = vec4<f32>(0.0);
-        if tc.y > t {
-            // Delta tracking brick by brick: tentative collisions at the brick's majorant;
-            // a flight past the brick's exit starts again there (memoryless), so an empty
-            // brick costs one step. Bounded, whatever the numbers.
-            let inv = 1.0 / d;
-            let texels = volume_texels();
-            let counts = vec3<i32>(textureDimensions(majorants));
-            // The brick is looked up this far ahead of t (a thousandth of a brick), so that at
-            // a brick's exit it is the next brick's, and every step moves on by at least it.
-            let voxel_world = params.extent_world / texels;
-            let ahead = 1e-3 * params.brick_voxels * min(voxel_world.x, min(voxel_world.y, voxel_world.z));
-            for (var step = 0u; step < 1000000u; step = step + 1u) {
-                if t >= tc.y {
-                    break;
-                }
-                let q = o + d * (t + ahead);
-                let brick = clamp(
-                    vec3<i32>(floor(q * texels / params.brick_voxels)),
-                    vec3<i32>(0),
-                    counts - vec3<i32>(1),
-                );
-                let lo = vec3<f32>(brick) * params.brick_voxels / texels;
-                let hi = vec3<f32>(brick + vec3<i32>(1)) * params.brick_voxels / texels;
-                let exit = max(min(ray_box(o, inv, lo, hi).y, tc.y), t + ahead);
-                let majorant = textureLoad(majorants, brick, 0).r;
-                if majorant <= 0.0 {
-                    t = exit;
-                    continue;
-                }
-                let t_next = t - log(1.0 - next_random()) / majorant;
-                if t_next >= exit {
-                    t = exit;
-                    continue;
-                }
-                t = t_next;
-                medium = medium_at(o + d * t);
-                if next_random() * majorant < medium.a {
-                    collided = true;
-                    break;
-                }
+        // Delta tracking brick by brick: tentative collisions at the brick's majorant; a
+        // flight past the brick's exit starts again there (memoryless), so an empty brick
+        // costs one step. Bounded, whatever the numbers.
+        for (var step = 0u; step < 1000000u; step = step + 1u) {
+            if t >= tc.y {
+                break;
+            }
+            let span = brick_span(o, d, t, tc.y);
+            if span.x <= 0.0 {
+                t = span.y;
+                continue;
+            }
+            let t_next = t - log(1.0 - next_random()) / span.x;
+            if t_next >= span.y {
+                t = span.y;
+                continue;
+            }
+            t = t_next;
+            medium = medium_at(o + d * t);
+            if next_random() * span.x < medium.a {
+                collided = true;
+                break;
             }
         }
         if !collided {
             if bounce == 0u {
                 return params.background_rgb;
             }
-            return throughput * params.environment_strength
+            return radiance + throughput * params.environment_strength
                 * environment_at(dir_world, path.environment_layer);
         }
         if bounce == runtime_u32(path.max_bounces) {
-            return vec3<f32>(0.0);
+            return radiance;
         }
         let hit = o + d * t;
         throughput = throughput * medium.rgb;
         let g = gradient(hit);
         let g_len = length(g);
-        if g_len > 0.0 && next_random() * path.surface_gradient < g_len {
-            // World and volume axes are parallel: the gradient's components are world ones.
-            var n = g / g_len;
-            if dot(n, dir_world) > 0.0 {
-                n = -n;
-            }
-            dir_world = cosine_hemisphere(n);
+        let surface = g_len > 0.0 && next_random() * path.surface_gradient < g_len;
+        // World and volume axes are parallel: the gradient's components are world ones.
+        var n = g / max(g_len, 1e-30);
+        if dot(n, dir_world) > 0.0 {
+            n = -n;
+        }
+        if surface {
             o = hit + (params.volume_from_world * vec4<f32>(n * path.surface_offset_world, 0.0)).xyz;
         } else {
-            dir_world = uniform_sphere();
             o = hit;
         }
+        if path.light_on != 0u && max(throughput.r, max(throughput.g, throughput.b)) > 0.0 {
+            radiance = radiance + throughput * area_light_at(o, n, surface);
+        }
+        if surface {
+            dir_world = cosine_hemisphere(n);
+        } else {
+            dir_world = uniform_sphere();
+        }
     }
-    return vec3<f32>(0.0);
+    return radiance;
 }
 
 @compute @workgroup_size(8, 8, 1)

@@ -26,6 +26,7 @@ pub mod library;
 mod model;
 pub mod native;
 pub mod paraview;
+pub mod path_tracing;
 pub mod render;
 pub mod slicer_vp_json;
 pub mod slicer_xml;
@@ -35,8 +36,9 @@ mod window_level;
 
 pub use error::{PresetError, PresetProblem};
 pub use format::PresetFormat;
+pub use path_tracing::{AreaLight, PathTracing};
 pub use render::{
-    AmbientOcclusion, EnvironmentLight, Light, PathTracing, PreintegrationMode,
+    AmbientOcclusion, EnvironmentLight, Light, PreintegrationMode,
     PreintegrationSettings, Projection, RenderSettings, Shading, Shadows, Technique,
 };
 

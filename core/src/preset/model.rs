@@ -93,6 +93,12 @@ impl Preset {
                 ));
             }
         }
+        if let Some((key, why)) = tracing.light.problem() {
+            return Err(PresetProblem::key(
+                format!("render.path_tracing.light.{key}"),
+                why,
+            ));
+        }
         let size = self.render.preintegration.size;
         if !(2..=MAX_TABLE_SIZE).contains(&size) {
             return Err(PresetProblem::key(

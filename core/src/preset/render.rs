@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::path_tracing::PathTracing;
+
 /// The classification technique (Engel & Ertl, EG 2002 STAR, §2.2, §4 and §8).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -309,38 +311,6 @@ pub struct RenderSettings {
     /// Path tracing instead of ray casting (absent in older presets: off).
     #[serde(skip_serializing_if = "PathTracing::is_default")]
     pub path_tracing: PathTracing,
-}
-
-/// Progressive path tracing: Monte Carlo volumetric scattering through the classification
-/// (the 2D TF when the technique is `tf2d`, else the 1D TF), lit by the environment
-/// (`shading.environment`, the studio when it is off); frames add paths until `samples` per
-/// pixel.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct PathTracing {
-    /// Path tracing on or off.
-    pub enabled: bool,
-    /// Paths per pixel of the converged frame, ≥ 1.
-    pub samples: u32,
-    /// Scatterings before a path ends, ≥ 1.
-    pub bounces: u32,
-}
-
-impl Default for PathTracing {
-    fn default() -> Self {
-        Self {
-            enabled: false,
-            samples: 256,
-            bounces: 8,
-        }
-    }
-}
-
-impl PathTracing {
-    /// Whether these are the defaults (not written, so older presets round-trip unchanged).
-    pub fn is_default(&self) -> bool {
-        *self == Self::default()
-    }
 }
 
 impl RenderSettings {

@@ -2,21 +2,22 @@
 //! sphere under a blue-over-red environment shows (1 + n·up)/2 blue (the cosine integral, as
 //! the environment-mapped shading), a homogeneous black slab in front of a white background
 //! lets exp(−σL) through, an albedo-1 medium under a uniform environment is never brighter
-//! than the environment and loses little, and the error against a 4096-path reference falls
-//! like 1/√N.
+//! than the environment and loses little, the error against a 4096-path reference falls
+//! like 1/√N, and an area light lights a Lambertian sphere as the irradiance integral says,
+//! through an absorbing slab by the slab's transmittance.
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
 use std::sync::Arc;
 
 use voltf_core::environment::{EnvironmentMap, Prefiltered};
-use voltf_core::preset::{Preset, Projection};
+use voltf_core::preset::{AreaLight, Preset, Projection};
 use voltf_core::tf::{ColorNode, OpacityNode};
 use voltf_core::{Volume, VoxelData};
-use voltf_render::glam::DVec3;
+use voltf_render::glam::{DVec3, DVec4};
 use voltf_render::{
-    ClipBox, GpuContext, Image, OrbitCamera, PathTrace, Recipe, RenderParams, Renderer, Technique,
-    View,
+    ClipBox, GpuContext, Image, OrbitCamera, PathTrace, Placement, Recipe, RenderParams, Renderer,
+    Technique, View,
 };
 use voltf_tests::gpu::{TestGpu, test_gpu};
 
@@ -86,12 +87,32 @@ fn scene(
     (renderer, params)
 }
 
+/// The screen radius, pixels, of a sphere of `radius` world units at the centre of a `dims`³
+/// box of unit spacing, seen from the front orthographically at `zoom` in `size`² pixels.
+fn disc_px(dims: usize, size: u32, zoom: f64, radius: f64) -> f64 {
+    let camera = OrbitCamera {
+        azimuth_deg: 0.0,
+        elevation_deg: 0.0,
+        zoom,
+        pan: [0.0; 2],
+    };
+    let m = camera.matrices(
+        [dims as f64; 3],
+        &Placement::default(),
+        1.0,
+        Projection::Orthographic,
+    );
+    let clip = m.clip_from_view * m.view_from_world * DVec4::new(0.0, radius, 0.0, 1.0);
+    clip.y / clip.w * 0.5 * f64::from(size)
+}
+
 fn trace(samples: u32, max_bounces: u32, seed: u32) -> PathTrace {
     PathTrace {
         samples,
         max_bounces,
         surface_fraction: 0.3,
         seed,
+        light: None,
     }
 }
 
@@ -135,15 +156,12 @@ fn a_lambertian_sphere_shows_the_cosine_integral_and_a_slab_its_transmittance() 
     let image = renderer
         .render_path_traced(&params, &trace(64, 16, 1))
         .unwrap();
-    // The sphere's disc: orthographic, the bounding sphere of the 32³ box fills the view
-    // height at zoom 1.
-    let box_radius = 0.5 * (3.0f64).sqrt() * 32.0;
-    let disc_px = radius / box_radius * zoom * f64::from(size) / 2.0;
+    let disc = disc_px(32, size, zoom, radius);
     let centre = f64::from(size) / 2.0;
     let mut bins = [(0.0f64, 0usize); 8];
     for (k, [r, _, b]) in rgb(&image).into_iter().enumerate() {
-        let x = ((k % size as usize) as f64 + 0.5 - centre) / disc_px;
-        let y = -((k / size as usize) as f64 + 0.5 - centre) / disc_px;
+        let x = ((k % size as usize) as f64 + 0.5 - centre) / disc;
+        let y = -((k / size as usize) as f64 + 0.5 - centre) / disc;
         if x * x + y * y < 0.8 * 0.8 && r + b > 0.2 {
             let bin = (((y + 0.8) / 1.6 * 8.0) as usize).min(7);
             bins[bin].0 += b / (r + b);
@@ -277,5 +295,142 @@ fn an_albedo_one_medium_under_a_uniform_sky_is_never_brighter_than_it_and_conver
     assert!(
         (1.5..3.0).contains(&(e16 / e64)) && (2.8..6.0).contains(&(e16 / e256)),
         "RMS errors {e16:.4} (16), {e64:.4} (64), {e256:.4} (256): not 1/√N"
+    );
+}
+
+#[test]
+fn an_area_light_lights_a_lambertian_sphere_by_the_cosine_law_and_a_slab_shadows_it() {
+    let Some(gpu) =
+        test_gpu("an_area_light_lights_a_lambertian_sphere_by_the_cosine_law_and_a_slab_shadows_it")
+    else {
+        return;
+    };
+    // (e) The opaque white sphere of radius 12 in a black environment, lit by a disc 10° wide
+    // from the camera's right (+x), 20 bounding radii away, intensity 1.
+    let (radius, dims) = (12.0, 32);
+    let sphere = volume(dims, |p| (radius - p.length()) as f32);
+    let black = EnvironmentMap::from_fn(8, 4, |_| [0.0; 3]);
+    let (size, zoom) = (64, 2.0);
+    // Opaque from the value 0.05 on: paths meet the surface within a twentieth of a voxel.
+    let mut sharp = preset([1.0; 3], 1.0, [0.0; 3]);
+    sharp.tf1d.opacity[2] = OpacityNode::linear(0.05, 1.0);
+    let (mut renderer, params) = scene(&gpu, &sphere, &sharp, &black, size, zoom);
+    let light = AreaLight {
+        enabled: true,
+        intensity: 1.0,
+        azimuth_deg: 90.0,
+        elevation_deg: 0.0,
+        size_deg: 10.0,
+        distance: 20.0,
+        ..AreaLight::default()
+    };
+    let lit = PathTrace {
+        light: Some(light),
+        ..trace(64, 4, 5)
+    };
+    let image = rgb(&renderer.render_path_traced(&params, &lit).unwrap());
+    // The reference: at the surface point p = 12 n, a small disc of radiance L = 1 / sin²5°
+    // and radius R at distance d gives E = π L R² / (d² + R²) · cos θ; the surface shows E / π.
+    let box_radius = 0.5 * (3.0f64).sqrt() * dims as f64;
+    let light_distance = 20.0 * box_radius;
+    let half_angle = 5f64.to_radians();
+    let light_radius = light_distance * half_angle.tan();
+    let radiance = 1.0 / half_angle.sin().powi(2);
+    let light_at = DVec3::new(light_distance, 0.0, 0.0);
+    let disc = disc_px(dims, size, zoom, radius);
+    let centre = f64::from(size) / 2.0;
+    // Per bin of n_x: (Σ rendered, Σ reference, pixels).
+    let mut bins = [(0.0f64, 0.0f64, 0usize); 8];
+    for (k, [r, g, b]) in image.iter().copied().enumerate() {
+        let x = ((k % size as usize) as f64 + 0.5 - centre) / disc;
+        let y = -((k / size as usize) as f64 + 0.5 - centre) / disc;
+        if x * x + y * y >= 0.8 * 0.8 {
+            continue;
+        }
+        assert!((r - g).abs() < 1.5 / 255.0 && (g - b).abs() < 1.5 / 255.0, "a white light");
+        let n = DVec3::new(x, y, (1.0 - x * x - y * y).sqrt());
+        let to_light = light_at - radius * n;
+        let d2 = to_light.length_squared();
+        let cos = n.dot(to_light.normalize()).max(0.0);
+        let want = radiance * light_radius.powi(2) / (d2 + light_radius.powi(2)) * cos;
+        let bin = (((x + 0.8) / 1.6 * 8.0) as usize).min(7);
+        bins[bin].0 += g;
+        bins[bin].1 += want;
+        bins[bin].2 += 1;
+    }
+    for (i, (got, want, count)) in bins.iter().enumerate() {
+        assert!(*count > 20, "bin {i}: {count} pixels");
+        let (got, want) = (got / *count as f64, want / *count as f64);
+        let n_x = -0.8 + 1.6 * (i as f64 + 0.5) / 8.0;
+        assert!(
+            (got - want).abs() < 0.01 + 0.03 * want,
+            "n_x {n_x:.2}: {got:.3}, want {want:.3}"
+        );
+    }
+
+    // (f) The same light through a black slab (opacity 0.1 per unit) standing between it and
+    // a white sphere: the lit side is darkened by the slab's transmittance 0.9^L. The slab is
+    // two voxels of 5 among 0s; with trilinear reconstruction and the TF's ramp from 0 to 0.5
+    // its opacity spans L = 2 − 1 + 2 · 0.9 + 2 · 0.05 = 2.9 units along x. The sphere is 20 at
+    // its surface, rising inwards; the TF is black and 0.1 below 15, white and opaque from 19.
+    let dims = 40;
+    let with_slab = |slab: bool| {
+        volume(dims, move |p| {
+            if slab && (14.0..16.0).contains(&p.x) {
+                return 5.0;
+            }
+            (20.0 + 20.0 * (radius - p.length())).clamp(0.0, 40.0) as f32
+        })
+    };
+    let mut two_materials = preset([1.0; 3], 1.0, [0.0; 3]);
+    two_materials.tf1d.opacity = vec![
+        OpacityNode::linear(-40.0, 0.0),
+        OpacityNode::linear(0.0, 0.0),
+        OpacityNode::linear(0.5, 0.1),
+        OpacityNode::linear(15.0, 0.1),
+        OpacityNode::linear(19.0, 1.0),
+        OpacityNode::linear(40.0, 1.0),
+    ];
+    two_materials.tf1d.colors = vec![
+        ColorNode {
+            x: 15.0,
+            rgb: [0.0; 3],
+        },
+        ColorNode {
+            x: 19.0,
+            rgb: [1.0; 3],
+        },
+    ];
+    let lit_share = |slab: bool| {
+        let (mut renderer, params) = scene(
+            &gpu,
+            &with_slab(slab),
+            &two_materials,
+            &black,
+            32,
+            2.5,
+        );
+        let image = rgb(&renderer.render_path_traced(&params, &lit).unwrap());
+        // The lit half of the sphere's disc (n_x from 0.3 to 0.8).
+        let disc = disc_px(dims, 32, 2.5, radius);
+        let (sum, count) = image
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| {
+                let x = ((k % 32) as f64 + 0.5 - 16.0) / disc;
+                let y = -((k / 32) as f64 + 0.5 - 16.0) / disc;
+                (0.3..0.8).contains(&x) && x * x + y * y < 0.8 * 0.8
+            })
+            .fold((0.0, 0usize), |(s, c), (_, p)| (s + p[1], c + 1));
+        assert!(count > 30, "{count} lit pixels");
+        sum / count as f64
+    };
+    let (open, shadowed) = (lit_share(false), lit_share(true));
+    assert!(open > 0.3, "the lit side shows {open:.3}");
+    let want = 0.9f64.powf(2.9);
+    assert!(
+        (shadowed / open - want).abs() < 0.025,
+        "behind the slab {shadowed:.3} of {open:.3}: {:.3}, want {want:.3}",
+        shadowed / open
     );
 }

@@ -41,6 +41,18 @@ uniform_block! {
         pub pad_1: u32,
         /// Padding.
         pub pad_2: u32,
+        /// The area light's centre, world space.
+        pub light_position_world: [f32; 3],
+        /// The area light's radius, world units.
+        pub light_radius_world: f32,
+        /// The area light's unit normal (facing the volume), world space.
+        pub light_normal_world: [f32; 3],
+        /// 1: the area light is on.
+        pub light_on: u32,
+        /// The area light's radiance, linear RGB.
+        pub light_radiance: [f32; 3],
+        /// Padding.
+        pub pad_4: f32,
     }
 }
 

@@ -12,6 +12,7 @@ use crate::passes::raycast::Classification;
 use crate::renderer::Renderer;
 use crate::renderer::offscreen::{Image, OffscreenTarget};
 use crate::renderer::path_accumulation::{self, MajorantKey};
+use crate::scene::area_light::{self, PlacedAreaLight};
 use crate::scene::params::{EnvironmentParams, Filter, PathTrace, RenderParams};
 use crate::volume::majorants::{self, OpacityColumns};
 use voltf_core::preset::Technique;
@@ -68,6 +69,7 @@ impl Renderer {
             .frame(&self.device, &self.pipeline.layouts, &self.uniforms);
         let classification_group = self.classification_group(&lit, false);
         let majorants = self.path_majorants(&lit, classification)?;
+        let light = self.placed_area_light(params, trace)?;
         if self.path_tracer.is_none() {
             self.path_tracer = Some(PathTracer::new(
                 &self.device,
@@ -163,7 +165,14 @@ impl Renderer {
             surface_offset_world: min_spacing as f32,
             first_row: first,
             end_row: end,
-            ..PathPassUniforms::default()
+            light_on: u32::from(light.is_some()),
+            ..light.map_or_else(PathPassUniforms::default, |light| PathPassUniforms {
+                light_position_world: light.position_world.as_vec3().to_array(),
+                light_radius_world: light.radius_world as f32,
+                light_normal_world: light.normal_world.as_vec3().to_array(),
+                light_radiance: light.radiance.map(|c| c as f32),
+                ..PathPassUniforms::default()
+            })
         };
         self.queue
             .write_buffer(&accumulation.uniforms, 0, bytemuck::bytes_of(&pass));
@@ -190,6 +199,32 @@ impl Renderer {
         }
         accumulation.samples += 1;
         Ok(Some(accumulation.samples))
+    }
+
+    /// `trace`'s area light placed for `params`' camera, checked; `None` when off.
+    fn placed_area_light(
+        &self,
+        params: &RenderParams,
+        trace: &PathTrace,
+    ) -> Result<Option<PlacedAreaLight>, RenderError> {
+        let Some(light) = trace.light else {
+            return Ok(None);
+        };
+        if let Some((key, why)) = light.problem() {
+            return Err(RenderError::Params(format!("area light {key}: {why}")));
+        }
+        let [w, h] = params.size;
+        let frame = params.camera.matrices(
+            self.gpu.texture.extent_world,
+            &self.gpu.texture.placement,
+            f64::from(w) / f64::from(h.max(1)),
+            params.projection,
+        );
+        Ok(Some(area_light::place(
+            &light,
+            &frame,
+            self.gpu.texture.extent_world,
+        )))
     }
 
     /// The majorant grid of `params`' classification (made now when its key changed).

@@ -2,6 +2,7 @@
 //! parameters), the versioned tables, the camera, the volume's placement in the scene, the
 //! volume drawn, and the live tables and environment of an edited preset.
 
+pub mod area_light;
 pub mod camera;
 pub mod environment_loader;
 pub mod live;

@@ -121,6 +121,8 @@ pub struct PathTrace {
     pub surface_fraction: f64,
     /// Seeds the random numbers: the same seed, the same frame.
     pub seed: u32,
+    /// The area light beside the environment; `None`: the environment alone.
+    pub light: Option<voltf_core::preset::AreaLight>,
 }
 
 /// Volumetric shadows of a frame (`light_volume`): each sample's light is scaled by the light's

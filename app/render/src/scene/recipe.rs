@@ -160,6 +160,7 @@ impl Recipe {
                 max_bounces: tracing.bounces,
                 surface_fraction: PATH_SURFACE_FRACTION,
                 seed: 1,
+                light: tracing.light.enabled.then_some(tracing.light),
             }),
             ..RenderParams::default()
         };
