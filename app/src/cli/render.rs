@@ -53,6 +53,32 @@ pub struct RenderArgs {
     #[arg(long, value_name = "B", value_parser = clap::value_parser!(u32).range(1..=1000))]
     bounces: Option<u32>,
 
+    /// Path-traced frames: an area light beside the environment, a disc that keeps its place
+    /// seen from the camera (a key light); default the preset's `render.path_tracing.light`
+    /// (off when absent). Any `--area-light-…` flag turns it on unless this says off.
+    #[arg(long, value_name = "on|off", value_parser = parse_on_off)]
+    area_light: Option<bool>,
+
+    /// The area light's intensity, ≥ 0: a white surface at the centre facing it shows this
+    /// radiance; default the preset's (1).
+    #[arg(long, value_name = "I", value_parser = parse_non_negative)]
+    area_light_intensity: Option<f64>,
+
+    /// Where the area light stands, seen from the volume's centre: degrees to the right of
+    /// and above the direction towards the camera; default the preset's (-45,45: upper left).
+    #[arg(
+        long,
+        value_name = "AZ,EL",
+        value_parser = parse_angles,
+        allow_hyphen_values = true
+    )]
+    area_light_direction: Option<[f64; 2]>,
+
+    /// The area light's angular diameter seen from the centre, degrees in (0, 170] (larger:
+    /// softer shadows); default the preset's (20).
+    #[arg(long, value_name = "DEG", value_parser = parse_light_size)]
+    area_light_size: Option<f64>,
+
     /// Sampling step in voxels (multiples of the smallest voxel spacing); default the preset's
     /// `render.step`.
     #[arg(long, value_parser = parse_positive)]
@@ -290,6 +316,20 @@ fn parse_finite(text: &str) -> Result<f64, String> {
     match text.trim().parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
         _ => Err(format!("{text:?} is not a finite number")),
+    }
+}
+
+fn parse_angles(text: &str) -> Result<[f64; 2], String> {
+    let Some((a, b)) = text.split_once(',') else {
+        return Err(format!("{text:?}: expected AZ,EL in degrees"));
+    };
+    Ok([parse_finite(a)?, parse_finite(b)?])
+}
+
+fn parse_light_size(text: &str) -> Result<f64, String> {
+    match text.trim().parse::<f64>() {
+        Ok(v) if v > 0.0 && v <= 170.0 => Ok(v),
+        _ => Err(format!("{text:?} is not an angle in (0, 170] degrees")),
     }
 }
 
@@ -607,6 +647,15 @@ fn prepare(
     let volume = scene.volume();
     let technique = args.technique_for(&preset);
     apply_overrides(args, &mut preset);
+    let tracing_flags = args.samples.is_some()
+        || args.bounces.is_some()
+        || args.area_light.is_some()
+        || args.area_light_intensity.is_some()
+        || args.area_light_direction.is_some()
+        || args.area_light_size.is_some();
+    if !preset.render.path_tracing.enabled && tracing_flags {
+        anyhow::bail!("--samples, --bounces and --area-light… are for --technique pathtraced");
+    }
     let view = View {
         camera: camera(args, volume),
         size: args.size,
@@ -621,9 +670,6 @@ fn prepare(
     let recipe = Recipe::new(volume, &preset, technique);
     let tables = recipe_tables(args, &recipe, volume, progress)?;
     let params = frame_params(args, &recipe, &view)?;
-    if !preset.render.path_tracing.enabled && (args.samples.is_some() || args.bounces.is_some()) {
-        anyhow::bail!("--samples and --bounces are for --technique pathtraced");
-    }
     prepare_gpu(args, scene, &tables, &params)
 }
 
@@ -651,6 +697,16 @@ fn apply_overrides(args: &RenderArgs, preset: &mut Preset) {
     }
     tracing.samples = args.samples.unwrap_or(tracing.samples);
     tracing.bounces = args.bounces.unwrap_or(tracing.bounces);
+    let light = &mut tracing.light;
+    let light_flags = args.area_light_intensity.is_some()
+        || args.area_light_direction.is_some()
+        || args.area_light_size.is_some();
+    light.enabled = args.area_light.unwrap_or(light.enabled || light_flags);
+    light.intensity = args.area_light_intensity.unwrap_or(light.intensity);
+    if let Some([azimuth, elevation]) = args.area_light_direction {
+        (light.azimuth_deg, light.elevation_deg) = (azimuth, elevation);
+    }
+    light.size_deg = args.area_light_size.unwrap_or(light.size_deg);
     let lighting = &mut preset.render.shading;
     lighting.shadows.enabled = args.shadows.unwrap_or(lighting.shadows.enabled);
     lighting.shadows.strength = args.shadow_strength.unwrap_or(lighting.shadows.strength);

@@ -38,8 +38,8 @@ pub use error::{PresetError, PresetProblem};
 pub use format::PresetFormat;
 pub use path_tracing::{AreaLight, PathTracing};
 pub use render::{
-    AmbientOcclusion, EnvironmentLight, Light, PreintegrationMode,
-    PreintegrationSettings, Projection, RenderSettings, Shading, Shadows, Technique,
+    AmbientOcclusion, EnvironmentLight, Light, PreintegrationMode, PreintegrationSettings,
+    Projection, RenderSettings, Shading, Shadows, Technique,
 };
 
 pub use default_preset::default_preset;

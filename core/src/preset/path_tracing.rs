@@ -87,7 +87,10 @@ impl AreaLight {
     /// The first key (under `render.path_tracing.light`) whose value is out of range, and why.
     pub fn problem(&self) -> Option<(&'static str, String)> {
         if !(self.intensity.is_finite() && self.intensity >= 0.0) {
-            return Some(("intensity", format!("{} is not a finite intensity ≥ 0", self.intensity)));
+            return Some((
+                "intensity",
+                format!("{} is not a finite intensity ≥ 0", self.intensity),
+            ));
         }
         if !self.rgb.iter().all(|c| (0.0..=1.0).contains(c)) {
             return Some(("rgb", format!("{:?} is outside [0, 1]", self.rgb)));
@@ -107,7 +110,10 @@ impl AreaLight {
         if !(self.distance.is_finite() && self.distance >= 1.0) {
             return Some((
                 "distance",
-                format!("{} is not a finite distance ≥ 1 bounding radius", self.distance),
+                format!(
+                    "{} is not a finite distance ≥ 1 bounding radius",
+                    self.distance
+                ),
             ));
         }
         None

@@ -8,7 +8,7 @@
 )]
 
 use voltf_core::preset::{
-    AmbientOcclusion, EnvironmentLight, Light, Positions, PreintegrationMode, Preset,
+    AmbientOcclusion, AreaLight, EnvironmentLight, Light, Positions, PreintegrationMode, Preset,
     PresetProblem, Shadows, Technique, native,
 };
 use voltf_core::tf::{
@@ -293,6 +293,62 @@ fn the_environment_reads_as_written_and_older_presets_stay_as_they_were() {
     let older = read_one(ISSUE_EXAMPLE).unwrap();
     assert!(!older.render.shading.environment.enabled);
     assert!(!native::write(&older).unwrap().contains("environment"));
+}
+
+#[test]
+fn the_path_tracer_and_its_area_light_read_as_written() {
+    let text = r#"{"format": "voltf-preset", "version": 1,
+        "render": {"path_tracing": {"enabled": true, "samples": 64, "bounces": 4,
+            "light": {"enabled": true, "intensity": 2.5, "rgb": [1, 0.9, 0.8],
+                      "azimuth_deg": 30, "elevation_deg": -10, "size_deg": 40,
+                      "distance": 6}}}}"#;
+    let preset = read_one(text).unwrap();
+    let tracing = preset.render.path_tracing;
+    assert_eq!(
+        (tracing.enabled, tracing.samples, tracing.bounces),
+        (true, 64, 4)
+    );
+    assert_eq!(
+        tracing.light,
+        AreaLight {
+            enabled: true,
+            intensity: 2.5,
+            rgb: [1.0, 0.9, 0.8],
+            azimuth_deg: 30.0,
+            elevation_deg: -10.0,
+            size_deg: 40.0,
+            distance: 6.0,
+        }
+    );
+    let again = read_one(&native::write(&preset).unwrap()).unwrap();
+    assert_eq!(again.render.path_tracing, tracing);
+    // Without a light key the light is off, and an unlit tracer writes no light key.
+    let unlit = read_one(
+        r#"{"format": "voltf-preset", "version": 1,
+            "render": {"path_tracing": {"enabled": true}}}"#,
+    )
+    .unwrap();
+    assert!(!unlit.render.path_tracing.light.enabled);
+    let written: serde_json::Value =
+        serde_json::from_str(&native::write(&unlit).unwrap()).unwrap();
+    assert!(written["render"]["path_tracing"].get("light").is_none(), "{written}");
+    for (bad, key) in [
+        (r#"{"size_deg": 0}"#, "render.path_tracing.light.size_deg"),
+        (r#"{"size_deg": 171}"#, "render.path_tracing.light.size_deg"),
+        (r#"{"distance": 0.5}"#, "render.path_tracing.light.distance"),
+        (
+            r#"{"intensity": -1}"#,
+            "render.path_tracing.light.intensity",
+        ),
+        (r#"{"rgb": [2, 0, 0]}"#, "render.path_tracing.light.rgb"),
+        (r#"{"power": 2}"#, "power"),
+    ] {
+        let text = format!(
+            r#"{{"format": "voltf-preset", "version": 1,
+                "render": {{"path_tracing": {{"light": {bad}}}}}}}"#
+        );
+        assert!(error_of(&text).contains(key), "{bad}: {}", error_of(&text));
+    }
 }
 
 #[test]

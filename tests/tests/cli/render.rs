@@ -777,7 +777,56 @@ fn pathtraced_frames_are_lit_by_the_environment_and_repeat_with_their_seed() {
         sum(&bright),
         sum(&first)
     );
-    // --samples belongs to path tracing.
+    // An area light from the camera's right in a dark studio: the right half is the
+    // brighter, and from the left the left half.
+    let side = |direction: &str, name: &str| {
+        let mut args = traced.to_vec();
+        args.extend_from_slice(&[
+            "--environment-strength",
+            "0",
+            "--area-light-direction",
+            direction,
+            "--area-light-intensity",
+            "2",
+        ]);
+        let (img, _) = render(name, &args);
+        let half = |right: bool| {
+            img.enumerate_pixels()
+                .filter(|(x, _, _)| (*x >= 20) == right)
+                .map(|(_, _, p)| u64::from(p.0[1]))
+                .sum::<u64>()
+        };
+        (half(false), half(true))
+    };
+    let (left, right) = side("90,0", "right");
+    assert!(
+        right > 2 * left && right > 0,
+        "lit from the right: {left} | {right}"
+    );
+    let (left, right) = side("-90,0", "left");
+    assert!(
+        left > 2 * right && left > 0,
+        "lit from the left: {left} | {right}"
+    );
+    // --samples and the area light belong to path tracing.
+    for flag in [["--area-light", "on"], ["--area-light-size", "10"]] {
+        voltf_tests::cli::assert_one_line_error(
+            voltf_tests::voltf_exe!(),
+            &[
+                "render",
+                "sample:phantom?size=16",
+                "--preset",
+                s(&preset),
+                flag[0],
+                flag[1],
+                "--adapter",
+                "cpu",
+                "--out",
+                s(&dir.path().join("x.png")),
+            ],
+            "--technique pathtraced",
+        );
+    }
     voltf_tests::cli::assert_one_line_error(
         voltf_tests::voltf_exe!(),
         &[

@@ -300,9 +300,9 @@ fn an_albedo_one_medium_under_a_uniform_sky_is_never_brighter_than_it_and_conver
 
 #[test]
 fn an_area_light_lights_a_lambertian_sphere_by_the_cosine_law_and_a_slab_shadows_it() {
-    let Some(gpu) =
-        test_gpu("an_area_light_lights_a_lambertian_sphere_by_the_cosine_law_and_a_slab_shadows_it")
-    else {
+    let Some(gpu) = test_gpu(
+        "an_area_light_lights_a_lambertian_sphere_by_the_cosine_law_and_a_slab_shadows_it",
+    ) else {
         return;
     };
     // (e) The opaque white sphere of radius 12 in a black environment, lit by a disc 10° wide
@@ -347,7 +347,10 @@ fn an_area_light_lights_a_lambertian_sphere_by_the_cosine_law_and_a_slab_shadows
         if x * x + y * y >= 0.8 * 0.8 {
             continue;
         }
-        assert!((r - g).abs() < 1.5 / 255.0 && (g - b).abs() < 1.5 / 255.0, "a white light");
+        assert!(
+            (r - g).abs() < 1.5 / 255.0 && (g - b).abs() < 1.5 / 255.0,
+            "a white light"
+        );
         let n = DVec3::new(x, y, (1.0 - x * x - y * y).sqrt());
         let to_light = light_at - radius * n;
         let d2 = to_light.length_squared();
@@ -402,14 +405,7 @@ fn an_area_light_lights_a_lambertian_sphere_by_the_cosine_law_and_a_slab_shadows
         },
     ];
     let lit_share = |slab: bool| {
-        let (mut renderer, params) = scene(
-            &gpu,
-            &with_slab(slab),
-            &two_materials,
-            &black,
-            32,
-            2.5,
-        );
+        let (mut renderer, params) = scene(&gpu, &with_slab(slab), &two_materials, &black, 32, 2.5);
         let image = rgb(&renderer.render_path_traced(&params, &lit).unwrap());
         // The lit half of the sphere's disc (n_x from 0.3 to 0.8).
         let disc = disc_px(dims, 32, 2.5, radius);

@@ -10,7 +10,7 @@ use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
 use voltf::gui::WorkbenchApp;
-use voltf_core::preset::{PathTracing, Technique};
+use voltf_core::preset::{AreaLight, PathTracing, Technique};
 
 use crate::app_support::{app, step_until};
 
@@ -99,6 +99,10 @@ fn a_still_workbench_draws_nothing_and_asks_for_nothing() {
             enabled: true,
             samples: 4,
             bounces: 4,
+            light: AreaLight {
+                enabled: true,
+                ..AreaLight::default()
+            },
         };
     });
     let frames = harness.state().workbench.viewport.report().frames;

@@ -23,12 +23,21 @@ pub struct PlacedAreaLight {
 /// `light` for the frame `frame` of a box of `extent_world` centred at the origin.
 pub fn place(light: &AreaLight, frame: &FrameMatrices, extent_world: [f64; 3]) -> PlacedAreaLight {
     let world_from_view = frame.view_from_world.inverse();
-    let back = world_from_view.transform_vector3(DVec3::Z).normalize_or_zero();
-    let right = world_from_view.transform_vector3(DVec3::X).normalize_or_zero();
-    let up = world_from_view.transform_vector3(DVec3::Y).normalize_or_zero();
-    let (az, el) = (light.azimuth_deg.to_radians(), light.elevation_deg.to_radians());
-    let towards_light = (el.cos() * (az.cos() * back + az.sin() * right) + el.sin() * up)
+    let back = world_from_view
+        .transform_vector3(DVec3::Z)
         .normalize_or_zero();
+    let right = world_from_view
+        .transform_vector3(DVec3::X)
+        .normalize_or_zero();
+    let up = world_from_view
+        .transform_vector3(DVec3::Y)
+        .normalize_or_zero();
+    let (az, el) = (
+        light.azimuth_deg.to_radians(),
+        light.elevation_deg.to_radians(),
+    );
+    let towards_light =
+        (el.cos() * (az.cos() * back + az.sin() * right) + el.sin() * up).normalize_or_zero();
     let bounding_radius = 0.5 * DVec3::from_array(extent_world).length();
     let distance = light.distance * bounding_radius;
     let half_angle = 0.5 * light.size_deg.to_radians();
@@ -56,7 +65,12 @@ mod tests {
             elevation_deg: 0.0,
             ..OrbitCamera::default()
         };
-        camera.matrices([2.0; 3], &Placement::default(), 1.0, Projection::Perspective)
+        camera.matrices(
+            [2.0; 3],
+            &Placement::default(),
+            1.0,
+            Projection::Perspective,
+        )
     }
 
     #[test]
@@ -74,7 +88,10 @@ mod tests {
         let radius = 3f64.sqrt();
         assert!((placed.position_world - DVec3::new(2.0 * radius, 0.0, 0.0)).length() < 1e-9);
         assert!((placed.normal_world + DVec3::X).length() < 1e-9);
-        assert!((placed.radius_world - 2.0 * radius).abs() < 1e-9, "tan 45° = 1");
+        assert!(
+            (placed.radius_world - 2.0 * radius).abs() < 1e-9,
+            "tan 45° = 1"
+        );
         // sin² 45° = ½.
         assert!(placed.radiance.iter().all(|c| (c - 1.0).abs() < 1e-9));
         // Orbiting the camera a quarter turn carries the light with it.

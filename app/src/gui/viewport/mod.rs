@@ -152,9 +152,15 @@ impl RenderEdit {
                 }
             ),
             Self::Environment(_) => "environment: off".to_owned(),
-            Self::PathTracing(p) if p.enabled => {
-                format!("path tracing: on, {} paths per pixel", p.samples)
-            }
+            Self::PathTracing(p) if p.enabled => format!(
+                "path tracing: on, {} paths per pixel{}",
+                p.samples,
+                if p.light.enabled {
+                    ", area light on"
+                } else {
+                    ""
+                }
+            ),
             Self::PathTracing(_) => "path tracing: off".to_owned(),
         }
     }
@@ -243,6 +249,14 @@ enum LightSlider {
     EnvironmentStrength,
     /// The environment's rotation about up.
     EnvironmentRotation,
+    /// The area light's intensity.
+    AreaLightIntensity,
+    /// The area light's azimuth from the view.
+    AreaLightAzimuth,
+    /// The area light's elevation from the view.
+    AreaLightElevation,
+    /// The area light's angular size.
+    AreaLightSize,
 }
 
 /// Edit-to-frame latency: document edit seen → first frame with its tables submitted.
