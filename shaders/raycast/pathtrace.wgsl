@@ -17,10 +17,14 @@
 // medium just below the surface would scatter it again, sharpening the lobe) — else through
 // the isotropic phase function; the throughput takes the albedo each time. A path that leaves the
 // clip box takes the environment's radiance (its sharpest pre-filtered layer); a camera ray
-// that meets nothing shows the background. Paths end after max_bounces scatterings. The
-// optional area light is sampled at every scattering (next-event estimation, its light
-// through the volume by ratio tracking); rays that happen to meet it do not count it, so
-// each light is counted once, and camera rays do not see it.
+// that meets nothing shows the background. Paths end after max_bounces scatterings.
+//
+// Next-event estimation: at every scattering a direction is also drawn towards the
+// environment's light (its importance tables), its light carried through the volume by
+// ratio tracking; that estimate and the escaping path's are weighted by the balance heuristic
+// (multiple importance sampling), so a sun or a studio's key light costs few paths. The
+// optional area light is sampled at every scattering the same way, alone: rays that happen to
+// meet it do not count it, and camera rays do not see it.
 //
 // Each invocation of `trace` traces `samples` paths of one pixel of a band of rows (a
 // pixel-jittered camera ray each) and adds (Σ radiance, count) to its texel of `accumulated`;
@@ -48,8 +52,9 @@ struct PathPass {
     // The dispatch traces the rows first_row..end_row (a band of the image).
     first_row: u32,
     end_row: u32,
-    pad_1: u32,
-    pad_2: u32,
+    // The environment importance tables' size (`environment_cdf`), texels.
+    environment_width: u32,
+    environment_height: u32,
     // The area light: a disc of this centre, radius and unit normal (facing the volume), world
     // space, and radiance; light_on 0: none.
     light_position_world: vec3<f32>,
@@ -67,6 +72,9 @@ struct PathPass {
 // Per brick of params.brick_voxels³ texels: an extinction (per world unit) no point of the
 // brick exceeds (voltf_render::volume::majorants).
 @group(3) @binding(5) var majorants: texture_3d<f32>;
+// The sharpest environment layer's importance tables (voltf_core::environment::Importance):
+// environment_height inclusive row CDF values, then per row environment_width texel ones.
+@group(3) @binding(6) var<storage, read> environment_cdf: array<f32>;
 
 var<private> rng_state: u32;
 
@@ -211,22 +219,118 @@ fn area_light_at(x: vec3<f32>, n: vec3<f32>, surface: bool) -> vec3<f32> {
     let dist = sqrt(dist2);
     let wi = to_light / max(dist, 1e-20);
     let cos_light = -dot(wi, ln);
-    var lobe = 1.0 / (4.0 * PI);
-    if surface {
-        lobe = max(dot(n, wi), 0.0) / PI;
-    }
-    if cos_light <= 0.0 || lobe <= 0.0 {
+    let f = lobe(n, surface, wi);
+    if cos_light <= 0.0 || f <= 0.0 {
         return vec3<f32>(0.0);
     }
     let area = PI * path.light_radius_world * path.light_radius_world;
     let per_solid_angle = area * cos_light / dist2;
-    return path.light_radiance * lobe * per_solid_angle * transmittance(x, wi, dist);
+    return path.light_radiance * f * per_solid_angle * transmittance(x, wi, dist);
+}
+
+// The first index in [first, first + count) whose CDF value exceeds r, minus first (the
+// last when none does).
+fn cdf_search(first: u32, count: u32, r: f32) -> u32 {
+    var lo = 0u;
+    var hi = count - 1u;
+    for (var k = 0u; k < 32u && lo < hi; k = k + 1u) {
+        let mid = (lo + hi) / 2u;
+        if environment_cdf[first + mid] > r {
+            hi = mid;
+        } else {
+            lo = mid + 1u;
+        }
+    }
+    return lo;
+}
+
+// The step of a CDF at index k of the table starting at first.
+fn cdf_step(first: u32, k: u32) -> f32 {
+    var below = 0.0;
+    if k > 0u {
+        below = environment_cdf[first + k - 1u];
+    }
+    return environment_cdf[first + k] - below;
+}
+
+// The solid angle of a texel in row y of the importance tables' map.
+fn texel_solid_angle(y: u32) -> f32 {
+    let h = f32(path.environment_height);
+    return 2.0 * PI / f32(path.environment_width)
+        * (cos(PI * f32(y) / h) - cos(PI * f32(y + 1u) / h));
+}
+
+// The density per steradian with which `sample_environment` draws world direction w.
+fn environment_pdf(w: vec3<f32>) -> f32 {
+    let d = vec3<f32>(
+        dot(params.environment_x, w),
+        dot(params.environment_y, w),
+        dot(params.environment_z, w),
+    );
+    let len = max(length(d), 1e-20);
+    let u = 0.5 + atan2(d.x, -d.z) / (2.0 * PI);
+    let v = acos(clamp(d.y / len, -1.0, 1.0)) / PI;
+    let width = path.environment_width;
+    let height = path.environment_height;
+    let x = min(u32(max(u * f32(width), 0.0)), width - 1u);
+    let y = min(u32(max(v * f32(height), 0.0)), height - 1u);
+    return cdf_step(0u, y) * cdf_step(height + y * width, x) / texel_solid_angle(y);
+}
+
+// A world direction drawn towards the environment's light (Importance::sample: a texel by
+// radiance × solid angle, then uniformly within its solid angle) and its density: xyz, w.
+fn sample_environment() -> vec4<f32> {
+    let width = path.environment_width;
+    let height = path.environment_height;
+    let y = cdf_search(0u, height, next_random());
+    let x = cdf_search(height + y * width, width, next_random());
+    let u = (f32(x) + next_random()) / f32(width);
+    let c0 = cos(PI * f32(y) / f32(height));
+    let c1 = cos(PI * f32(y + 1u) / f32(height));
+    let cos_theta = clamp(mix(c0, c1, next_random()), -1.0, 1.0);
+    let sin_theta = sqrt(max(0.0, 1.0 - cos_theta * cos_theta));
+    let phi = (u - 0.5) * 2.0 * PI;
+    let d = vec3<f32>(sin_theta * sin(phi), cos_theta, -sin_theta * cos(phi));
+    // Back to the world: the rows are environment_from_world's, so its transpose.
+    let w = params.environment_x * d.x + params.environment_y * d.y + params.environment_z * d.z;
+    let pdf = cdf_step(0u, y) * cdf_step(height + y * width, x) / texel_solid_angle(y);
+    return vec4<f32>(normalize(w), pdf);
+}
+
+// The scattering lobe at a vertex towards w: Lambertian cos θ / π around n for a surface,
+// else the isotropic 1 / 4π. Either is also the density with which the path's next
+// direction is drawn.
+fn lobe(n: vec3<f32>, surface: bool, w: vec3<f32>) -> f32 {
+    if surface {
+        return max(dot(n, w), 0.0) / PI;
+    }
+    return 1.0 / (4.0 * PI);
+}
+
+// Next-event estimation of the environment from the vertex x (volume space): a direction drawn
+// towards its light, the light through the volume (ratio tracking), weighted by the balance
+// heuristic against the lobe's own sampling (Veach 1997), which counts the rest when an
+// escaping path meets the environment.
+fn environment_light_at(x: vec3<f32>, n: vec3<f32>, surface: bool) -> vec3<f32> {
+    let drawn = sample_environment();
+    let f = lobe(n, surface, drawn.xyz);
+    if f <= 0.0 || drawn.w <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    let light = params.environment_strength * environment_at(drawn.xyz, path.environment_layer);
+    if max(light.r, max(light.g, light.b)) <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    // f · L · T / p_light · p_light / (p_light + p_lobe).
+    return light * (f / (drawn.w + f)) * transmittance(x, drawn.xyz, 1e30);
 }
 
 // The light one path from origin (volume space) along the world direction brings back.
 fn trace_path(origin_volume: vec3<f32>, dir_world_in: vec3<f32>) -> vec3<f32> {
     var throughput = vec3<f32>(1.0);
     var radiance = vec3<f32>(0.0);
+    // The density with which the current direction was drawn (after the first scattering).
+    var lobe_pdf = 1.0;
     var o = origin_volume;
     var dir_world = dir_world_in;
     for (var bounce = 0u; bounce <= runtime_u32(path.max_bounces); bounce = bounce + 1u) {
@@ -263,7 +367,10 @@ fn trace_path(origin_volume: vec3<f32>, dir_world_in: vec3<f32>) -> vec3<f32> {
             if bounce == 0u {
                 return params.background_rgb;
             }
-            return radiance + throughput * params.environment_strength
+            // The lobe's share of the environment's light in this direction (the balance
+            // heuristic's other half; next-event estimation counted the rest).
+            let weight = lobe_pdf / (lobe_pdf + environment_pdf(dir_world));
+            return radiance + throughput * weight * params.environment_strength
                 * environment_at(dir_world, path.environment_layer);
         }
         if bounce == runtime_u32(path.max_bounces) {
@@ -284,14 +391,18 @@ fn trace_path(origin_volume: vec3<f32>, dir_world_in: vec3<f32>) -> vec3<f32> {
         } else {
             o = hit;
         }
-        if path.light_on != 0u && max(throughput.r, max(throughput.g, throughput.b)) > 0.0 {
-            radiance = radiance + throughput * area_light_at(o, n, surface);
+        if max(throughput.r, max(throughput.g, throughput.b)) > 0.0 {
+            radiance = radiance + throughput * environment_light_at(o, n, surface);
+            if path.light_on != 0u {
+                radiance = radiance + throughput * area_light_at(o, n, surface);
+            }
         }
         if surface {
             dir_world = cosine_hemisphere(n);
         } else {
             dir_world = uniform_sphere();
         }
+        lobe_pdf = lobe(n, surface, dir_world);
     }
     return radiance;
 }

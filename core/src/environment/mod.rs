@@ -10,6 +10,7 @@
 
 pub mod builtin;
 pub mod error;
+pub mod importance;
 pub mod map;
 pub mod prefilter;
 pub mod read;
@@ -17,6 +18,7 @@ pub mod source;
 
 pub use builtin::Builtin;
 pub use error::EnvironmentError;
+pub use importance::Importance;
 pub use map::EnvironmentMap;
 pub use prefilter::Prefiltered;
 pub use source::EnvironmentSource;

@@ -10,6 +10,7 @@
 
 use rayon::prelude::*;
 
+use crate::environment::importance::Importance;
 use crate::environment::map::{
     EnvironmentMap, texel_direction, texel_solid_angle, uv_of_direction,
 };
@@ -78,6 +79,7 @@ const LEVELS: [Level; 6] = [
 #[derive(Clone, Debug, PartialEq)]
 pub struct Prefiltered {
     layers: Vec<Vec<[f32; 3]>>,
+    importance: Importance,
 }
 
 impl Prefiltered {
@@ -101,8 +103,15 @@ impl Prefiltered {
                     bilinear_resize(&summed, SIZE)
                 }
             })
-            .collect();
-        Self { layers }
+            .collect::<Vec<_>>();
+        let importance = Importance::new(layers.last().expect("six levels"), SIZE);
+        Self { layers, importance }
+    }
+
+    /// The importance distribution of the sharpest layer (the one the path tracer's escaped
+    /// paths read), for drawing directions towards its light.
+    pub fn importance(&self) -> &Importance {
+        &self.importance
     }
 
     /// How many layers: the diffuse one and one per Phong exponent.

@@ -329,9 +329,11 @@ fn the_path_tracer_and_its_area_light_read_as_written() {
     )
     .unwrap();
     assert!(!unlit.render.path_tracing.light.enabled);
-    let written: serde_json::Value =
-        serde_json::from_str(&native::write(&unlit).unwrap()).unwrap();
-    assert!(written["render"]["path_tracing"].get("light").is_none(), "{written}");
+    let written: serde_json::Value = serde_json::from_str(&native::write(&unlit).unwrap()).unwrap();
+    assert!(
+        written["render"]["path_tracing"].get("light").is_none(),
+        "{written}"
+    );
     for (bad, key) in [
         (r#"{"size_deg": 0}"#, "render.path_tracing.light.size_deg"),
         (r#"{"size_deg": 171}"#, "render.path_tracing.light.size_deg"),

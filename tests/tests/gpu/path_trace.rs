@@ -1,8 +1,8 @@
 //! The path tracer against references it must meet whatever its implementation: a Lambertian
 //! sphere under a blue-over-red environment shows (1 + n·up)/2 blue (the cosine integral, as
 //! the environment-mapped shading), a homogeneous black slab in front of a white background
-//! lets exp(−σL) through, an albedo-1 medium under a uniform environment is never brighter
-//! than the environment and loses little, the error against a 4096-path reference falls
+//! lets exp(−σL) through, an albedo-1 medium under a uniform environment is on average exactly
+//! as bright as the environment (the white furnace), the error against a 4096-path reference falls
 //! like 1/√N, and an area light lights a Lambertian sphere as the irradiance integral says,
 //! through an absorbing slab by the slab's transmittance.
 
@@ -10,6 +10,7 @@
 
 use std::sync::Arc;
 
+use voltf_core::environment::map::{texel_direction, texel_solid_angle};
 use voltf_core::environment::{EnvironmentMap, Prefiltered};
 use voltf_core::preset::{AreaLight, Preset, Projection};
 use voltf_core::tf::{ColorNode, OpacityNode};
@@ -220,10 +221,10 @@ fn a_lambertian_sphere_shows_the_cosine_integral_and_a_slab_its_transmittance() 
 }
 
 #[test]
-fn an_albedo_one_medium_under_a_uniform_sky_is_never_brighter_than_it_and_converges() {
-    let Some(gpu) = test_gpu(
-        "an_albedo_one_medium_under_a_uniform_sky_is_never_brighter_than_it_and_converges",
-    ) else {
+fn an_albedo_one_medium_under_a_uniform_sky_is_as_bright_as_it_and_converges() {
+    let Some(gpu) =
+        test_gpu("an_albedo_one_medium_under_a_uniform_sky_is_as_bright_as_it_and_converges")
+    else {
         return;
     };
     // (c) The white furnace: a soft white ball (opacity 0.3 per unit, albedo 1) under a
@@ -256,9 +257,14 @@ fn an_albedo_one_medium_under_a_uniform_sky_is_never_brighter_than_it_and_conver
         .collect();
     assert!(disc.len() > 50, "{} pixels on the disc", disc.len());
     let mean = disc.iter().sum::<f64>() / disc.len() as f64;
-    // Each path brings back the sky's 0.8 or, cut off after 64 scatterings, nothing.
-    assert!(max <= 0.8 + 1.0 / 255.0, "brightest pixel {max:.4}");
-    assert!(mean > 0.78, "mean {mean:.4}: the medium loses light");
+    // Nothing absorbs: the expected radiance is the sky's 0.8 everywhere (less what paths cut
+    // off after 64 scatterings would have brought). Next-event estimates add up along a path,
+    // so one path may bring back more than 0.8; their mean may not.
+    assert!(
+        (0.785..=0.805).contains(&mean),
+        "mean {mean:.4}: the medium makes or loses light"
+    );
+    assert!(max < 1.0, "brightest pixel {max:.4}");
 
     // (d) The error against a 4096-path reference falls like 1/√N.
     let sphere = volume(24, |p| (9.0 - p.length()) as f32);
@@ -429,4 +435,84 @@ fn an_area_light_lights_a_lambertian_sphere_by_the_cosine_law_and_a_slab_shadows
         "behind the slab {shadowed:.3} of {open:.3}: {:.3}, want {want:.3}",
         shadowed / open
     );
+}
+
+#[test]
+fn a_small_sun_in_the_environment_lights_a_lambertian_sphere_by_the_cosine_law() {
+    let Some(gpu) =
+        test_gpu("a_small_sun_in_the_environment_lights_a_lambertian_sphere_by_the_cosine_law")
+    else {
+        return;
+    };
+    // (g) A black sky but for a sun 20° across towards +x, of radiance 1 / sin²10°: the white
+    // Lambertian sphere shows E(n) / π, the irradiance summed over the map's texels by brute
+    // force (about n·x). Drawing directions towards the sun (next-event estimation) is what
+    // makes 16 paths per pixel enough.
+    let half_angle = 10f64.to_radians();
+    let radiance = (1.0 / half_angle.sin().powi(2)) as f32;
+    let sun = EnvironmentMap::from_fn(256, 128, |d| {
+        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        if d[0] / len > half_angle.cos() {
+            [radiance; 3]
+        } else {
+            [0.0; 3]
+        }
+    });
+    let (radius, dims, size, zoom) = (12.0, 32, 48, 2.0);
+    let sphere = volume(dims, |p| (radius - p.length()) as f32);
+    let mut sharp = preset([1.0; 3], 1.0, [0.0; 3]);
+    sharp.tf1d.opacity[2] = OpacityNode::linear(0.05, 1.0);
+    let (mut renderer, params) = scene(&gpu, &sphere, &sharp, &sun, size, zoom);
+    let image = rgb(&renderer
+        .render_path_traced(&params, &trace(16, 4, 6))
+        .unwrap());
+    let sun_texels: Vec<([f64; 3], f64)> = (0..128)
+        .flat_map(|y| (0..256).map(move |x| (x, y)))
+        .filter(|&(x, y)| sun.texel(x, y)[0] > 0.0)
+        .map(|(x, y)| {
+            (
+                texel_direction(x, y, 256, 128),
+                f64::from(radiance) * texel_solid_angle(y, 256, 128),
+            )
+        })
+        .collect();
+    let shows = |n: DVec3| {
+        sun_texels
+            .iter()
+            .map(|(d, power)| power * n.dot(DVec3::from_array(*d)).max(0.0))
+            .sum::<f64>()
+            / std::f64::consts::PI
+    };
+    let disc = disc_px(dims, size, zoom, radius);
+    let centre = f64::from(size) / 2.0;
+    // Per bin of n_x in [0.3, 0.8): (Σ rendered, Σ reference, pixels).
+    let mut bins = [(0.0f64, 0.0f64, 0usize); 5];
+    let mut squares = 0.0;
+    for (k, [_, g, _]) in image.iter().copied().enumerate() {
+        let x = ((k % size as usize) as f64 + 0.5 - centre) / disc;
+        let y = -((k / size as usize) as f64 + 0.5 - centre) / disc;
+        if !(0.3..0.8).contains(&x) || x * x + y * y >= 0.8 * 0.8 {
+            continue;
+        }
+        let want = shows(DVec3::new(x, y, (1.0 - x * x - y * y).sqrt()));
+        let bin = ((x - 0.3) / 0.1) as usize;
+        bins[bin.min(4)].0 += g;
+        bins[bin.min(4)].1 += want;
+        bins[bin.min(4)].2 += 1;
+        squares += (g - want).powi(2);
+    }
+    let pixels: usize = bins.iter().map(|b| b.2).sum();
+    for (got, want, count) in bins {
+        assert!(count > 5, "{count} pixels");
+        let (got, want) = (got / count as f64, want / count as f64);
+        assert!(
+            (got - want).abs() < 0.01 + 0.02 * want,
+            "shows {got:.3}, want {want:.3}"
+        );
+    }
+    // Each pixel near its value already. Without drawing towards the sun a scattering finds
+    // it once in 30 tries: 16 paths leave clipped fireflies on black, and these bins come out
+    // a quarter too dark.
+    let rms = (squares / pixels as f64).sqrt();
+    assert!(rms < 0.08, "RMS error per pixel {rms:.3} at 16 paths");
 }

@@ -37,10 +37,10 @@ uniform_block! {
         pub first_row: u32,
         /// The row after the band's last.
         pub end_row: u32,
-        /// Padding.
-        pub pad_1: u32,
-        /// Padding.
-        pub pad_2: u32,
+        /// The environment importance tables' width, texels.
+        pub environment_width: u32,
+        /// Their height.
+        pub environment_height: u32,
         /// The area light's centre, world space.
         pub light_position_world: [f32; 3],
         /// The area light's radius, world units.
@@ -58,9 +58,9 @@ uniform_block! {
 
 /// The pass's group 3: the uniforms, the accumulation buffer (`vec4<f32>` per pixel: the
 /// radiance summed, the paths counted), the resolved frame, the environment's layers and
-/// their sampler, and the majorant per brick. A CPU test compares it with the WGSL's
+/// their sampler, the majorant per brick and the environment's importance tables. A CPU test compares it with the WGSL's
 /// bindings.
-pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 6] {
+pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 7] {
     let compute = wgpu::ShaderStages::COMPUTE;
     [
         raycast_groups::buffer(0, compute, wgpu::BufferBindingType::Uniform),
@@ -105,6 +105,11 @@ pub fn pass_layout_entries() -> [wgpu::BindGroupLayoutEntry; 6] {
             },
             count: None,
         },
+        raycast_groups::buffer(
+            6,
+            compute,
+            wgpu::BufferBindingType::Storage { read_only: true },
+        ),
     ]
 }
 

@@ -62,6 +62,8 @@ impl Renderer {
             .ok_or(RenderError::MissingTable("the environment map"))?;
         let (environment_view, environment_layer) =
             (environment.view.clone(), (environment.layers - 1) as f32);
+        let (importance, [environment_width, environment_height]) =
+            (environment.importance.clone(), environment.importance_size);
         self.queue
             .write_buffer(&self.uniforms, 0, bytemuck::bytes_of(&uniforms));
         let frame_group = self
@@ -125,6 +127,10 @@ impl Renderer {
                     binding: 5,
                     resource: wgpu::BindingResource::TextureView(&majorants),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 6,
+                    resource: importance.as_entire_binding(),
+                },
             ],
         });
         // Without a gradient texture the steepest gradient the values allow stands in for the
@@ -165,6 +171,8 @@ impl Renderer {
             surface_offset_world: min_spacing as f32,
             first_row: first,
             end_row: end,
+            environment_width,
+            environment_height,
             light_on: u32::from(light.is_some()),
             ..light.map_or_else(PathPassUniforms::default, |light| PathPassUniforms {
                 light_position_world: light.position_world.as_vec3().to_array(),

@@ -1,9 +1,11 @@
 //! The environment's pre-filtered layers ([`Prefiltered`]) as one `rgba16float` 2D array
 //! texture, filtered by a sampler that wraps the longitude and clamps the polar angle: each
-//! shading look-up is one filtered fetch (Engel & Ertl, EG 2002 STAR, §5.3).
+//! shading look-up is one filtered fetch (Engel & Ertl, EG 2002 STAR, §5.3). Beside it, the
+//! sharpest layer's importance tables ([`Importance`]) in a storage buffer, from which the
+//! path tracer draws directions towards the environment's light.
 
-use voltf_core::environment::Prefiltered;
 use voltf_core::environment::prefilter::SIZE;
+use voltf_core::environment::{Importance, Prefiltered};
 
 use crate::error::{RenderError, captured};
 
@@ -13,6 +15,10 @@ pub struct EnvironmentTexture {
     pub view: wgpu::TextureView,
     /// How many layers.
     pub layers: u32,
+    /// The importance tables ([`Importance::cdf_words`]), f32.
+    pub importance: wgpu::Buffer,
+    /// The importance tables' map size, texels.
+    pub importance_size: [u32; 2],
 }
 
 /// Uploads `prefiltered`.
@@ -34,6 +40,7 @@ pub fn upload(
         [SIZE[0] as u32, SIZE[1] as u32],
         layers,
         &texels,
+        prefiltered.importance(),
     )
 }
 
@@ -42,7 +49,14 @@ pub fn placeholder(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
 ) -> Result<EnvironmentTexture, RenderError> {
-    upload_layers(device, queue, [1, 1], 1, &[0; 4])
+    upload_layers(
+        device,
+        queue,
+        [1, 1],
+        1,
+        &[0; 4],
+        &Importance::new(&[[0.0; 3]], [1, 1]),
+    )
 }
 
 /// The sampler: bilinear, u repeating (the longitude wraps), v clamped (the poles).
@@ -63,6 +77,7 @@ fn upload_layers(
     [width, height]: [u32; 2],
     layers: u32,
     texels: &[u16],
+    importance: &Importance,
 ) -> Result<EnvironmentTexture, RenderError> {
     let size = wgpu::Extent3d {
         width,
@@ -96,5 +111,22 @@ fn upload_layers(
         dimension: Some(wgpu::TextureViewDimension::D2Array),
         ..Default::default()
     });
-    Ok(EnvironmentTexture { view, layers })
+    let words = importance.cdf_words();
+    let buffer = captured(device, || {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("environment importance"),
+            size: size_of_val(words) as u64,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    })
+    .map_err(|e| RenderError::Params(format!("cannot make the environment's tables: {e}")))?;
+    queue.write_buffer(&buffer, 0, bytemuck::cast_slice(words));
+    let [w, h] = importance.size();
+    Ok(EnvironmentTexture {
+        view,
+        layers,
+        importance: buffer,
+        importance_size: [w as u32, h as u32],
+    })
 }
