@@ -259,6 +259,7 @@ impl ViewportTarget {
                 }
                 let progress = self.path.expect("next_band keeps its progress");
                 frame.drawn_rows = band.rows;
+                frame.bricks = self.renderer.path_bricks();
                 frame.path_samples = Some([progress.passes, trace.samples]);
                 frame.refining = (progress.passes < trace.samples).then(|| {
                     (f64::from(progress.passes)

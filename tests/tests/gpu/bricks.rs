@@ -372,3 +372,71 @@ fn zarr_bricks_render_the_image_of_the_level_read_whole() {
     assert!(non_background_pixels(&a) > 1000);
     assert!(max <= 2 && mean < 0.05, "max {max}, mean {mean}");
 }
+
+/// The path tracer brings the pool's bricks in as the ray caster does: the one-voxel sheet
+/// that a downsampled texture loses shows from a quarter-size pool, as bright as from one
+/// full texture.
+#[test]
+fn a_path_traced_frame_reads_the_sheet_from_the_brick_pool() {
+    let Some(gpu) = test_gpu("a_path_traced_frame_reads_the_sheet_from_the_brick_pool") else {
+        return;
+    };
+    let n = 256;
+    let mut voxels = vec![0u8; n * n * n];
+    voxels[128 * n * n..129 * n * n].fill(200);
+    let volume = Volume::new("sheet", [n; 3], [1.0; 3], VoxelData::U8(voxels)).unwrap();
+    let budget = (n * n * n) as u64 / 4;
+    let tf = lut([0.0, 255.0], |x| if x >= 150.0 { 0.9 } else { 0.0 });
+    let white = voltf_core::environment::EnvironmentMap::from_fn(8, 4, |_| [1.0; 3]);
+    let p = RenderParams {
+        camera: OrbitCamera {
+            azimuth_deg: 20.0,
+            elevation_deg: 50.0,
+            ..OrbitCamera::default()
+        },
+        size: [64, 64],
+        shading: true,
+        ..params(Technique::Post, 0.5)
+    };
+    let trace = voltf_render::PathTrace {
+        samples: 8,
+        max_bounces: 2,
+        surface_fraction: 0.1,
+        seed: 1,
+        light: None,
+    };
+    let render = |options: RendererOptions| {
+        let mut r = Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options).unwrap();
+        r.set_tf_lut(&tf).unwrap();
+        r.set_environment(&voltf_core::environment::Prefiltered::new(&white))
+            .unwrap();
+        let image = r.render_path_traced(&p, &trace).unwrap();
+        (image, r)
+    };
+    let (downsampled, r) = render(options(Bricking::Never, budget));
+    assert_eq!(r.volume_texture().downsample, 2);
+    assert_eq!(non_background_pixels(&downsampled), 0);
+    let (bricked, r) = render(options(Bricking::WhenTooLarge, budget));
+    let status = r.path_bricks().unwrap();
+    assert!(
+        status.converged() && status.wanted_full_resolution == 81,
+        "{status:?}"
+    );
+    let (reference, _) = render(options(Bricking::Never, 1 << 30));
+    let shown = non_background_pixels(&bricked);
+    let brightness = |image: &Image| {
+        image
+            .rgba8
+            .chunks_exact(4)
+            .map(|p| f64::from(p[0]))
+            .sum::<f64>()
+            / (64.0 * 64.0)
+    };
+    let (b, r) = (brightness(&bricked), brightness(&reference));
+    eprintln!("path-traced sheet: {shown} px shown; mean red {b:.2} bricked, {r:.2} one texture");
+    assert!(shown > 500, "{shown} px");
+    assert!(
+        (b - r).abs() < 0.03 * r,
+        "mean red {b:.2} bricked, {r:.2} from one texture"
+    );
+}

@@ -4,6 +4,7 @@
 
 use crate::error::{RenderError, captured};
 use crate::passes::path_trace::PathPassUniforms;
+use crate::volume::brick_pool::BrickStatus;
 
 /// What the majorant grid was made for: the tables, the classification, the filter and the
 /// opacity unit distance.
@@ -29,6 +30,8 @@ pub(crate) struct PathAccumulation {
     pub uniforms: wgpu::Buffer,
     /// Full passes (one path per pixel each) accumulated.
     pub samples: u32,
+    /// A bricked volume's pool as the passes saw it (`None`: one texture, or no pass yet).
+    pub bricks: Option<BrickStatus>,
 }
 
 /// A zeroed accumulation of `size` pixels and its pass uniforms.
@@ -57,6 +60,7 @@ pub(crate) fn new(device: &wgpu::Device, size: [u32; 2]) -> Result<PathAccumulat
             mapped_at_creation: false,
         }),
         samples: 0,
+        bricks: None,
     })
     .map_err(|e| RenderError::Params(format!("cannot make the path tracer's buffers: {e}")))
 }

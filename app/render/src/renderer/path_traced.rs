@@ -14,6 +14,7 @@ use crate::renderer::offscreen::{Image, OffscreenTarget};
 use crate::renderer::path_accumulation::{self, MajorantKey};
 use crate::scene::area_light::{self, PlacedAreaLight};
 use crate::scene::params::{EnvironmentParams, Filter, PathTrace, RenderParams};
+use crate::volume::brick_pool::BrickStatus;
 use crate::volume::majorants::{self, OpacityColumns};
 use voltf_core::preset::Technique;
 
@@ -21,7 +22,10 @@ impl Renderer {
     /// Adds one path per pixel of `rows` (first, end) of the frame `params` describes to the
     /// view's accumulation, starting it afresh with `restart` (or when the size changed).
     /// When the band ends the image, the means so far are resolved into the frame's target:
-    /// then `Some(passes accumulated)`, else `None`.
+    /// then `Some(passes accumulated)`, else `None`. A bricked volume's pool is brought
+    /// towards the view at the start of each pass (with `wait_for_bricks` until every brick
+    /// it wants is resident); when bricks arrived the estimate starts afresh, so a pass never
+    /// mixes two residencies ([`Renderer::path_bricks`]).
     pub fn encode_path_band(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
@@ -29,6 +33,7 @@ impl Renderer {
         trace: &PathTrace,
         rows: [u32; 2],
         restart: bool,
+        wait_for_bricks: bool,
     ) -> Result<Option<u32>, RenderError> {
         let classification = if params.technique == Technique::Tf2d {
             Classification::Tf2d
@@ -83,10 +88,26 @@ impl Renderer {
         if self.target.as_ref().is_none_or(|t| t.size != size) {
             self.target = Some(OffscreenTarget::new(&device, size)?);
         }
-        let fresh = restart || self.path.as_ref().is_none_or(|a| a.size != size);
+        let mut fresh = restart || self.path.as_ref().is_none_or(|a| a.size != size);
+        let pass_starts = fresh || rows[0] == 0;
+        let bricks = if pass_starts {
+            self.update_bricks(&lit, wait_for_bricks)?
+        } else {
+            self.path.as_ref().and_then(|a| a.bricks)
+        };
+        let moved =
+            |seen: Option<BrickStatus>| seen.map(|b| b.generation) != bricks.map(|b| b.generation);
+        fresh = fresh
+            || self
+                .path
+                .as_ref()
+                .is_some_and(|a| a.samples > 0 && moved(a.bricks));
         if fresh {
             self.path = Some(path_accumulation::new(&device, size)?);
             // New buffers are zeroed.
+        }
+        if let Some(accumulation) = self.path.as_mut() {
+            accumulation.bricks = bricks;
         }
         let variant = PassVariant {
             classification,
@@ -235,6 +256,12 @@ impl Renderer {
         )))
     }
 
+    /// A bricked volume's pool as the path-traced view's passes see it (`None`: one texture,
+    /// or nothing traced yet).
+    pub fn path_bricks(&self) -> Option<BrickStatus> {
+        self.path.as_ref().and_then(|a| a.bricks)
+    }
+
     /// The majorant grid of `params`' classification (made now when its key changed).
     fn path_majorants(
         &mut self,
@@ -293,7 +320,14 @@ impl Renderer {
                 .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                     label: Some("path trace"),
                 });
-            self.encode_path_band(&mut encoder, params, trace, [0, params.size[1]], k == 0)?;
+            self.encode_path_band(
+                &mut encoder,
+                params,
+                trace,
+                [0, params.size[1]],
+                k == 0,
+                true,
+            )?;
             captured(&self.device, || self.queue.submit([encoder.finish()])).map_err(|e| {
                 RenderError::Params(format!("the device refused the path trace: {e}"))
             })?;

@@ -48,18 +48,22 @@ pub(super) fn next_band(
     let Some(p) = progress.as_mut() else {
         return Ok(None);
     };
-    if p.passes >= trace.samples {
+    // Done once it has its paths, unless bricks are still to arrive (each restarts it).
+    let bricks_settled = renderer.path_bricks().is_none_or(|b| b.settled());
+    if p.passes >= trace.samples && bricks_settled {
         return Ok(None);
     }
     let height = key.0.size[1];
     let first = p.next_row;
     let end = first.saturating_add(rows.max(1)).min(height);
-    let finished = renderer.encode_path_band(encoder, &key.0, trace, [first, end], restart)?;
+    let finished =
+        renderer.encode_path_band(encoder, &key.0, trace, [first, end], restart, false)?;
     match finished {
         Some(passes) => {
             p.passes = passes;
             p.next_row = 0;
         }
+        // A restart for arrived bricks began a new pass at `first`.
         None => p.next_row = end,
     }
     Ok(Some(Band {

@@ -57,6 +57,8 @@ pub struct BrickStatus {
     pub slots: usize,
     /// Wanted bricks whose load failed (coarser ones stand in until a retry).
     pub failed: usize,
+    /// Counts the pool's changes: the same generation, the same bricks resident.
+    pub generation: u64,
 }
 
 impl BrickStatus {
@@ -82,6 +84,8 @@ struct Residency {
     last_wanted: Vec<u64>,
     pending: HashSet<BrickKey>,
     updates: u64,
+    /// How many times the page table was rewritten (bricks arrived).
+    page_writes: u64,
     requests: Sender<Vec<BrickKey>>,
     results: Receiver<Loaded>,
     /// Bricks whose load failed: not asked for again until [`BrickPool::retry_failed`].
@@ -211,6 +215,7 @@ impl BrickPool {
                 last_wanted: vec![0; slot_count],
                 pending: HashSet::new(),
                 updates: 0,
+                page_writes: 0,
                 requests,
                 results,
                 failed: HashSet::new(),
@@ -302,6 +307,7 @@ impl BrickPool {
         let changed = self.receive(queue, &mut state, &wanted, wait)?;
         if changed {
             self.write_page_table(queue, &state);
+            state.page_writes += 1;
         }
         if let Some(why) = &state.error {
             return Err(RenderError::Volume {
@@ -330,6 +336,7 @@ impl BrickPool {
             wanted_full_resolution: wanted.iter().filter(|k| k.level == 0).count(),
             slots: self.slot_count(),
             failed,
+            generation: state.page_writes,
         })
     }
 
