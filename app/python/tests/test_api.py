@@ -186,6 +186,25 @@ def test_environment_light_equals_the_cli_png(ct_path, cli, tmp_path):
     assert image[..., :3].max() > 0, "the head is in the picture"
 
 
+def test_path_tracing_equals_the_cli_png(ct_path, cli, tmp_path):
+    preset_path = DATA / "preset-export" / "sources" / "ct-hsv.json"
+    out = tmp_path / "traced.png"
+    cli("render", ct_path, "--preset", preset_path, "--size", "40x32", "--adapter", "cpu",
+        "--technique", "pathtraced", "--samples", "4", "--area-light-direction", "60,20",
+        "--out", out)
+    image = voltf.render(
+        voltf.load(str(ct_path)),
+        voltf.Preset.load(str(preset_path)),
+        size=(40, 32),
+        adapter="cpu",
+        technique="pathtraced",
+        samples=4,
+        area_light_direction=(60, 20),
+    )
+    np.testing.assert_array_equal(image, _png_rgba(out))
+    assert image[..., :3].max() > 0, "the head is in the picture"
+
+
 def test_errors_are_the_cli_one_line_messages(cli, tmp_path):
     missing = tmp_path / "missing.nrrd"
     with pytest.raises(voltf.VoltfError) as caught:

@@ -13,12 +13,12 @@ use std::sync::Arc;
 use voltf_core::environment::map::{texel_direction, texel_solid_angle};
 use voltf_core::environment::{EnvironmentMap, Prefiltered};
 use voltf_core::preset::{AreaLight, Preset, Projection};
-use voltf_core::tf::{ColorNode, OpacityNode};
+use voltf_core::tf::{ColorNode, Domain2d, OpacityNode, Table2d};
 use voltf_core::{Volume, VoxelData};
-use voltf_render::glam::{DVec3, DVec4};
+use voltf_render::glam::{DMat3, DVec3, DVec4};
 use voltf_render::{
-    ClipBox, GpuContext, Image, OrbitCamera, PathTrace, Placement, Recipe, RenderParams, Renderer,
-    Technique, View,
+    ClipBox, EnvironmentParams, GpuContext, Image, OrbitCamera, PathTrace, Placement, Recipe,
+    RenderParams, Renderer, Technique, View,
 };
 use voltf_tests::gpu::{TestGpu, test_gpu};
 
@@ -444,75 +444,158 @@ fn a_small_sun_in_the_environment_lights_a_lambertian_sphere_by_the_cosine_law()
     else {
         return;
     };
-    // (g) A black sky but for a sun 20° across towards +x, of radiance 1 / sin²10°: the white
-    // Lambertian sphere shows E(n) / π, the irradiance summed over the map's texels by brute
-    // force (about n·x). Drawing directions towards the sun (next-event estimation) is what
-    // makes 16 paths per pixel enough.
+    // (g) A black sky but for a sun 20° across, of radiance 1 / sin²10°: the white Lambertian
+    // sphere shows E(n) / π, the irradiance summed over the map's texels by brute force (about
+    // n·sun). Drawing directions towards the sun (next-event estimation) is what makes 16
+    // paths per pixel enough. First the sun towards +x on the horizon; then 40° up, the map
+    // turned by −90° about up, which brings it in front (+z): the drawn directions must be
+    // turned back into the scene as the look-ups are.
     let half_angle = 10f64.to_radians();
     let radiance = (1.0 / half_angle.sin().powi(2)) as f32;
-    let sun = EnvironmentMap::from_fn(256, 128, |d| {
-        let len = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
-        if d[0] / len > half_angle.cos() {
-            [radiance; 3]
-        } else {
-            [0.0; 3]
-        }
-    });
     let (radius, dims, size, zoom) = (12.0, 32, 48, 2.0);
     let sphere = volume(dims, |p| (radius - p.length()) as f32);
     let mut sharp = preset([1.0; 3], 1.0, [0.0; 3]);
     sharp.tf1d.opacity[2] = OpacityNode::linear(0.05, 1.0);
-    let (mut renderer, params) = scene(&gpu, &sphere, &sharp, &sun, size, zoom);
-    let image = rgb(&renderer
-        .render_path_traced(&params, &trace(16, 4, 6))
-        .unwrap());
-    let sun_texels: Vec<([f64; 3], f64)> = (0..128)
-        .flat_map(|y| (0..256).map(move |x| (x, y)))
-        .filter(|&(x, y)| sun.texel(x, y)[0] > 0.0)
-        .map(|(x, y)| {
-            (
-                texel_direction(x, y, 256, 128),
-                f64::from(radiance) * texel_solid_angle(y, 256, 128),
-            )
-        })
-        .collect();
-    let shows = |n: DVec3| {
-        sun_texels
-            .iter()
-            .map(|(d, power)| power * n.dot(DVec3::from_array(*d)).max(0.0))
-            .sum::<f64>()
-            / std::f64::consts::PI
-    };
     let disc = disc_px(dims, size, zoom, radius);
     let centre = f64::from(size) / 2.0;
-    // Per bin of n_x in [0.3, 0.8): (Σ rendered, Σ reference, pixels).
-    let mut bins = [(0.0f64, 0.0f64, 0usize); 5];
-    let mut squares = 0.0;
-    for (k, [_, g, _]) in image.iter().copied().enumerate() {
-        let x = ((k % size as usize) as f64 + 0.5 - centre) / disc;
-        let y = -((k / size as usize) as f64 + 0.5 - centre) / disc;
-        if !(0.3..0.8).contains(&x) || x * x + y * y >= 0.8 * 0.8 {
-            continue;
+    for (sun_at, rotation_deg) in [(DVec3::X, 0.0), (DVec3::new(0.766, 0.643, 0.0), -90.0)] {
+        let sun = EnvironmentMap::from_fn(256, 128, |d| {
+            if DVec3::from_array(d).normalize().dot(sun_at) > half_angle.cos() {
+                [radiance; 3]
+            } else {
+                [0.0; 3]
+            }
+        });
+        let (mut renderer, params) = scene(&gpu, &sphere, &sharp, &sun, size, zoom);
+        let params = RenderParams {
+            environment: Some(EnvironmentParams {
+                strength: 1.0,
+                rotation_deg,
+                follow_camera: false,
+            }),
+            ..params
+        };
+        let image = rgb(&renderer
+            .render_path_traced(&params, &trace(16, 4, 6))
+            .unwrap());
+        // The map's texels as the scene sees them: turned by the rotation about up.
+        let turn = DMat3::from_rotation_y(rotation_deg.to_radians());
+        let sun_texels: Vec<(DVec3, f64)> = (0..128)
+            .flat_map(|y| (0..256).map(move |x| (x, y)))
+            .filter(|&(x, y)| sun.texel(x, y)[0] > 0.0)
+            .map(|(x, y)| {
+                (
+                    turn * DVec3::from_array(texel_direction(x, y, 256, 128)),
+                    f64::from(radiance) * texel_solid_angle(y, 256, 128),
+                )
+            })
+            .collect();
+        let shows = |n: DVec3| {
+            sun_texels
+                .iter()
+                .map(|(d, power)| power * n.dot(*d).max(0.0))
+                .sum::<f64>()
+                / std::f64::consts::PI
+        };
+        // Per bin of the reference in [0.2, 0.8): (Σ rendered, Σ reference, pixels).
+        let mut bins = [(0.0f64, 0.0f64, 0usize); 6];
+        let mut squares = 0.0;
+        for (k, [_, g, _]) in image.iter().copied().enumerate() {
+            let x = ((k % size as usize) as f64 + 0.5 - centre) / disc;
+            let y = -((k / size as usize) as f64 + 0.5 - centre) / disc;
+            if x * x + y * y >= 0.8 * 0.8 {
+                continue;
+            }
+            let want = shows(DVec3::new(x, y, (1.0 - x * x - y * y).sqrt()));
+            if !(0.2..0.8).contains(&want) {
+                continue;
+            }
+            let bin = (((want - 0.2) / 0.1) as usize).min(5);
+            bins[bin].0 += g;
+            bins[bin].1 += want;
+            bins[bin].2 += 1;
+            squares += (g - want).powi(2);
         }
-        let want = shows(DVec3::new(x, y, (1.0 - x * x - y * y).sqrt()));
-        let bin = ((x - 0.3) / 0.1) as usize;
-        bins[bin.min(4)].0 += g;
-        bins[bin.min(4)].1 += want;
-        bins[bin.min(4)].2 += 1;
-        squares += (g - want).powi(2);
-    }
-    let pixels: usize = bins.iter().map(|b| b.2).sum();
-    for (got, want, count) in bins {
-        assert!(count > 5, "{count} pixels");
-        let (got, want) = (got / count as f64, want / count as f64);
+        let pixels: usize = bins.iter().map(|b| b.2).sum();
+        for (got, want, count) in bins {
+            assert!(count > 5, "turned {rotation_deg}°: {count} pixels");
+            let (got, want) = (got / count as f64, want / count as f64);
+            assert!(
+                (got - want).abs() < 0.01 + 0.02 * want,
+                "turned {rotation_deg}°: shows {got:.3}, want {want:.3}"
+            );
+        }
+        // Each pixel near its value already. Without drawing towards the sun a scattering
+        // finds it once in 30 tries: 16 paths leave clipped fireflies on black, and the bins
+        // come out a quarter too dark.
+        let rms = (squares / pixels as f64).sqrt();
         assert!(
-            (got - want).abs() < 0.01 + 0.02 * want,
-            "shows {got:.3}, want {want:.3}"
+            rms < 0.08,
+            "turned {rotation_deg}°: RMS error per pixel {rms:.3} at 16 paths"
         );
     }
-    // Each pixel near its value already. Without drawing towards the sun a scattering finds
-    // it once in 30 tries: 16 paths leave clipped fireflies on black, and these bins come out
-    // a quarter too dark.
-    let rms = (squares / pixels as f64).sqrt();
-    assert!(rms < 0.08, "RMS error per pixel {rms:.3} at 16 paths");
+}
+
+#[test]
+fn the_2d_tf_classifies_path_traced_frames() {
+    let Some(gpu) = test_gpu("the_2d_tf_classifies_path_traced_frames") else {
+        return;
+    };
+    // (h) The soft white ball under the blue-over-red sky, classified by the 1D TF and by a 2D
+    // TF whose every gradient row is that TF: the same picture up to the paths' noise. A 2D TF
+    // opaque only where |∇| > 2 (the ball's gradient is 1 everywhere) shows nothing.
+    let ball = volume(24, |p| (9.0 - p.length()) as f32);
+    let blue_over_red = EnvironmentMap::from_fn(64, 32, |d| {
+        if d[1] > 0.0 {
+            [0.0, 0.0, 1.0]
+        } else {
+            [1.0, 0.0, 0.0]
+        }
+    });
+    let soft = preset([1.0; 3], 0.3, [0.0; 3]);
+    let (mut renderer, params) = scene(&gpu, &ball, &soft, &blue_over_red, 24, 1.5);
+    let lut = Recipe::new(&ball, &soft, Technique::Post).lut;
+    let rows = |opaque_above: f64| Table2d {
+        domain: Domain2d {
+            value: lut.range,
+            gradient: [0.0, 4.0],
+        },
+        width: lut.len(),
+        height: 8,
+        rgba: (0..8)
+            .flat_map(|j| {
+                let g = (j as f64 + 0.5) / 2.0;
+                lut.rgba
+                    .iter()
+                    .map(move |t| [t[0], t[1], t[2], if g > opaque_above { t[3] } else { 0.0 }])
+            })
+            .collect(),
+    };
+    let mean = |image: &Image| {
+        let p = rgb(image);
+        let n = p.len() as f64;
+        [0, 2].map(|c| p.iter().map(|v| v[c]).sum::<f64>() / n)
+    };
+    let trace = trace(64, 8, 4);
+    let one_d = mean(&renderer.render_path_traced(&params, &trace).unwrap());
+    let tf2d = RenderParams {
+        technique: Technique::Tf2d,
+        ..params
+    };
+    renderer.set_tf2d(&rows(-1.0)).unwrap();
+    let two_d = mean(&renderer.render_path_traced(&tf2d, &trace).unwrap());
+    for c in 0..2 {
+        assert!(
+            one_d[c] > 0.05 && (one_d[c] - two_d[c]).abs() < 0.04 * one_d[c],
+            "channel {c}: 1D TF {:.4}, 2D TF {:.4}",
+            one_d[c],
+            two_d[c]
+        );
+    }
+    renderer.set_tf2d(&rows(2.0)).unwrap();
+    let steep_only = mean(&renderer.render_path_traced(&tf2d, &trace).unwrap());
+    assert!(
+        steep_only.iter().all(|&v| v < 1e-3),
+        "a 2D TF opaque only above |∇| = 2 shows {steep_only:?}"
+    );
 }

@@ -118,3 +118,48 @@ fn a_still_workbench_draws_nothing_and_asks_for_nothing() {
         took.as_secs_f64()
     );
 }
+
+/// A bricked image (an OME-Zarr larger than the workbench's budget) path-traced in the
+/// viewport: the passes bring the pool's bricks in, an arrival restarts the estimate, and
+/// the view settles with every wanted brick resident and its paths per pixel — then idles.
+#[test]
+fn a_path_traced_bricked_view_converges_with_its_bricks_then_idles() {
+    let Some(mut harness) = app(
+        "sample:phantom?size=8",
+        "a_path_traced_bricked_view_converges_with_its_bricks_then_idles",
+    ) else {
+        return;
+    };
+    step_until(&mut harness, "the first volume", |app| {
+        !app.workbench.is_busy() && app.workbench.loaded().is_some()
+    });
+    let image = concat!(env!("CARGO_MANIFEST_DIR"), "/data/formats/ome-v04.zarr");
+    // 20 KiB: level 0 (48 KiB as a float texture) does not fit one texture; bricks do.
+    harness.state_mut().workbench.budget =
+        voltf::gui::workbench::budget::Budget::from_command_line(20 << 10);
+    let ctx = harness.ctx.clone();
+    harness.state_mut().workbench.open(&ctx, image);
+    step_until(&mut harness, "the bricked image", |app| {
+        !app.workbench.is_busy()
+            && app
+                .workbench
+                .loaded()
+                .is_some_and(|l| l.bricks.is_some() && !l.stand_in)
+    });
+    harness.state_mut().workbench.doc.edit("path traced", |p| {
+        p.render.path_tracing = PathTracing {
+            enabled: true,
+            samples: 4,
+            bounces: 2,
+            ..PathTracing::default()
+        };
+    });
+    harness.step();
+    run_until_idle(&mut harness, "the path-traced bricked view");
+    let report = harness.state().workbench.viewport.report();
+    assert!(report.error.is_none(), "{:?}", report.error);
+    assert_eq!(report.path_samples, Some([4, 4]));
+    let bricks = report.bricks.expect("a bricked view reports its bricks");
+    assert!(bricks.converged() && bricks.wanted > 0, "{bricks:?}");
+    assert_stays_idle(&mut harness, "the path-traced bricked view");
+}

@@ -24,8 +24,8 @@ impl Renderer {
     /// When the band ends the image, the means so far are resolved into the frame's target:
     /// then `Some(passes accumulated)`, else `None`. A bricked volume's pool is brought
     /// towards the view at the start of each pass (with `wait_for_bricks` until every brick
-    /// it wants is resident); when bricks arrived the estimate starts afresh, so a pass never
-    /// mixes two residencies ([`Renderer::path_bricks`]).
+    /// it wants is resident); when bricks arrived since the last pass the estimate starts
+    /// afresh ([`Renderer::path_bricks`], [`Renderer::path_passes`]).
     pub fn encode_path_band(
         &mut self,
         encoder: &mut wgpu::CommandEncoder,
@@ -260,6 +260,35 @@ impl Renderer {
     /// or nothing traced yet).
     pub fn path_bricks(&self) -> Option<BrickStatus> {
         self.path.as_ref().and_then(|a| a.bricks)
+    }
+
+    /// Full passes in the path-traced view's estimate (0 after a restart).
+    pub fn path_passes(&self) -> u32 {
+        self.path.as_ref().map_or(0, |a| a.samples)
+    }
+
+    /// Brings a bricked volume's pool towards `params`' view without tracing (a view that has
+    /// its paths while bricks still arrive); when bricks arrived the estimate is dropped, so
+    /// the next band starts it afresh. Whether it was dropped.
+    pub fn poll_path_bricks(&mut self, params: &RenderParams) -> Result<bool, RenderError> {
+        let lit = RenderParams {
+            technique: if params.technique == Technique::Tf2d {
+                Technique::Tf2d
+            } else {
+                Technique::Post
+            },
+            ..*params
+        };
+        let bricks = self.update_bricks(&lit, false)?;
+        let Some(accumulation) = self.path.as_mut() else {
+            return Ok(false);
+        };
+        let moved = accumulation.bricks.map(|b| b.generation) != bricks.map(|b| b.generation);
+        accumulation.bricks = bricks;
+        if moved {
+            self.path = None;
+        }
+        Ok(moved)
     }
 
     /// The majorant grid of `params`' classification (made now when its key changed).

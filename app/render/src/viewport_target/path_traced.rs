@@ -48,24 +48,29 @@ pub(super) fn next_band(
     let Some(p) = progress.as_mut() else {
         return Ok(None);
     };
-    // Done once it has its paths, unless bricks are still to arrive (each restarts it).
-    let bricks_settled = renderer.path_bricks().is_none_or(|b| b.settled());
-    if p.passes >= trace.samples && bricks_settled {
-        return Ok(None);
+    // Done once it has its paths, unless bricks are still to arrive: then the pool is
+    // polled, and an arrival starts the estimate again.
+    if p.passes >= trace.samples {
+        if renderer.path_bricks().is_none_or(|b| b.settled()) {
+            return Ok(None);
+        }
+        if !renderer.poll_path_bricks(&key.0)? {
+            return Ok(Some(Band {
+                rows: 0,
+                ended_pass: false,
+            }));
+        }
+        p.passes = 0;
+        p.next_row = 0;
     }
     let height = key.0.size[1];
     let first = p.next_row;
     let end = first.saturating_add(rows.max(1)).min(height);
     let finished =
         renderer.encode_path_band(encoder, &key.0, trace, [first, end], restart, false)?;
-    match finished {
-        Some(passes) => {
-            p.passes = passes;
-            p.next_row = 0;
-        }
-        // A restart for arrived bricks began a new pass at `first`.
-        None => p.next_row = end,
-    }
+    // A restart for arrived bricks (at a pass's start) dropped the passes before.
+    p.passes = renderer.path_passes();
+    p.next_row = if finished.is_some() { 0 } else { end };
     Ok(Some(Band {
         rows: end - first,
         ended_pass: finished.is_some(),

@@ -249,6 +249,10 @@ impl ViewportCallback {
                     r.error = None;
                     r.refining = frame.refining;
                     r.lighting = frame.lighting;
+                    // A path-traced view polling its pool draws nothing but sees bricks.
+                    if frame.bricks.is_some() {
+                        r.bricks = frame.bricks;
+                    }
                 });
             }
             return Ok(());
