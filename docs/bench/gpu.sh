@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The GPU table of docs/PERFORMANCE.md ("Real GPU"), in one run: a 512³ u16 volume at
 # 1920 × 1080 through each technique, a shaded frame with shadows and ambient occlusion, the
-# light-volume rebuild, the pre-integrated table and the histograms, each as `voltf` prints
+# light-volume rebuild, a path-traced frame (with and without the area light), the pre-integrated table and the histograms, each as `voltf` prints
 # it with `--time` (the median of several frames for a render).
 #
 #   bash docs/bench/gpu.sh            # on a machine with a GPU (the hardware adapter)
@@ -48,6 +48,12 @@ done
 
 echo "## shaded, shadows and ambient occlusion (pre-integrated); the light rebuild"
 render --technique preintegrated --shading on --shadows on --ao on
+
+echo "## path traced (64 paths per pixel, studio; then with the area light)"
+"$voltf" render "$volume" --preset "$preset" --size "$pixels" --adapter "$adapter" --time \
+    --technique pathtraced --samples 64 --out "$work/traced.png"
+"$voltf" render "$volume" --preset "$preset" --size "$pixels" --adapter "$adapter" --time \
+    --technique pathtraced --samples 64 --area-light on --out "$work/traced-light.png"
 
 echo "## the pre-integrated table (256², exact and fast)"
 for mode in exact fast; do

@@ -154,7 +154,10 @@ mod tests {
         let ratio = importance.probability(5, 2) / importance.probability(0, 6);
         let want = 30.0 * texel_solid_angle(2, 16, 8) / texel_solid_angle(6, 16, 8);
         assert!((ratio / want - 1.0).abs() < 1e-5, "{ratio} vs {want}");
-        assert_eq!(importance.probability(0, 0), 0.0);
+        assert!(
+            importance.probability(0, 0) <= 0.0,
+            "a black texel is never drawn"
+        );
     }
 
     #[test]

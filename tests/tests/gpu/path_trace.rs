@@ -564,7 +564,7 @@ fn the_2d_tf_classifies_path_traced_frames() {
         height: 8,
         rgba: (0..8)
             .flat_map(|j| {
-                let g = (j as f64 + 0.5) / 2.0;
+                let g = 0.5 * (j as f64 + 0.5);
                 lut.rgba
                     .iter()
                     .map(move |t| [t[0], t[1], t[2], if g > opaque_above { t[3] } else { 0.0 }])
