@@ -9,6 +9,7 @@
 
 pub mod atomic_write;
 pub mod bricks;
+pub mod channels;
 pub mod environment;
 pub mod error;
 pub mod gradient;

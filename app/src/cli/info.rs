@@ -13,12 +13,20 @@ pub struct InfoArgs {
     volume: VolumeArgs,
 }
 
-/// Prints `{"dims", "spacing", "type", "range", "nonfinite"}`, and for an OME-Zarr image
-/// `"levels"`: every multiscale level's `path`, `dims` and `spacing`, finest first (the other
-/// keys describe the level read: the finest within the size limits, or `?level=N`).
+/// Prints `{"dims", "spacing", "type", "range", "nonfinite", "channels", "channel_ranges"}`
+/// (`range` and `nonfinite` of channel 0; `channel_ranges` every channel's), and for an
+/// OME-Zarr image `"levels"`: every multiscale level's `path`, `dims` and `spacing`, finest
+/// first (the other keys describe the level read: the finest within the size limits, or
+/// `?level=N`).
 pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
-    let mut json = match args.volume.load(&Progress::new()) {
-        Ok(volume) => info_json(&volume),
+    let mut json = match args.volume.load_channels(&Progress::new()) {
+        Ok(image) => {
+            let mut json = info_json(&image.channels()[0]);
+            json["channels"] = json!(image.len());
+            json["channel_ranges"] =
+                json!(image.channels().iter().map(range_json).collect::<Vec<_>>());
+            json
+        }
         Err(e) => match super::streaming::instead_of(&e, &args.volume) {
             Some(spec) => {
                 streamed_info_json(&super::streaming::stream(spec, 1, 1, &Progress::new())?)
@@ -66,6 +74,8 @@ fn streamed_info_json(streamed: &super::streaming::Streamed) -> serde_json::Valu
         "type": streamed.voxel_type.name(),
         "range": range_of(range, streamed.voxel_type),
         "nonfinite": streamed.stats.nonfinite,
+        "channels": 1,
+        "channel_ranges": [range_of(range, streamed.voxel_type)],
     })
 }
 

@@ -1,6 +1,7 @@
 //! The `VOLUME` argument shared by every subcommand, with the flags a headerless raw file needs.
 
 use anyhow::Context as _;
+use voltf_core::channels::MultiVolume;
 use voltf_core::io::{Endian, LoadOptions, RawSpec};
 use voltf_core::{Progress, Volume, VoxelType};
 
@@ -87,19 +88,37 @@ impl VolumeArgs {
         }))
     }
 
-    /// Loads the volume.
-    pub fn load(&self, progress: &Progress) -> anyhow::Result<Volume> {
+    /// Every channel of the image (one for a file without a channel axis, and for DICOM).
+    pub fn load_channels(&self, progress: &Progress) -> anyhow::Result<MultiVolume> {
+        if self.volume.len() > 1 {
+            return self.load(progress).map(MultiVolume::single);
+        }
+        let options = self.options()?;
+        Ok(voltf_core::io::load_channels(
+            &self.volume[0],
+            &options,
+            progress,
+        )?)
+    }
+
+    /// The load options the flags give.
+    fn options(&self) -> anyhow::Result<LoadOptions> {
         let spacing = match &self.spacing {
             None => None,
             Some(s) => Some(<[f64; 3]>::try_from(s.as_slice()).map_err(|_| {
                 anyhow::anyhow!("--spacing needs three numbers SX,SY,SZ, got {}", s.len())
             })?),
         };
-        let options = LoadOptions {
+        Ok(LoadOptions {
             raw: self.raw_spec()?,
             spacing,
             ..LoadOptions::default()
-        };
+        })
+    }
+
+    /// Loads the volume (channel 0 of a multi-channel image).
+    pub fn load(&self, progress: &Progress) -> anyhow::Result<Volume> {
+        let options = self.options()?;
         let volume = if self.volume.len() > 1 {
             anyhow::ensure!(
                 options.raw.is_none(),

@@ -18,6 +18,8 @@ pub enum Purpose {
     SavePreset,
     /// Where to write an export (view PNG, table).
     ExportPath,
+    /// An environment map (Radiance `.hdr` or PNG) to light the view by.
+    OpenEnvironment,
 }
 
 impl Purpose {
@@ -36,6 +38,9 @@ impl Purpose {
                 .add_filter("Presets", &["json", "xml", "tfi", "itf", "1dt"]),
             Self::SavePreset => dialog.set_title("Save or export the preset"),
             Self::ExportPath => dialog.set_title("Export to"),
+            Self::OpenEnvironment => dialog
+                .set_title("Open an environment map")
+                .add_filter("Equirectangular maps", &["hdr", "png"]),
         }
     }
 }
@@ -65,7 +70,9 @@ impl FileDialogs {
             .spawn(move || {
                 let dialog = purpose.dialog();
                 let path = match purpose {
-                    Purpose::OpenVolume | Purpose::OpenPreset => dialog.pick_file(),
+                    Purpose::OpenVolume | Purpose::OpenPreset | Purpose::OpenEnvironment => {
+                        dialog.pick_file()
+                    }
                     Purpose::OpenDicomFolder => dialog.pick_folder(),
                     Purpose::SavePreset | Purpose::ExportPath => dialog.save_file(),
                 };

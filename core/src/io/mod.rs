@@ -4,7 +4,9 @@
 //! [`load`] takes what a user types: a file path, a folder (of TIFF slices, else DICOM files), an
 //! OME-Zarr folder or URL (`….zarr[?level=N]`, see [`zarr`]) or `sample:NAME?size=N`, and picks the reader by extension (or by the file's magic bytes when the
 //! extension says nothing). A spacing from [`LoadOptions::spacing`] or a sidecar
-//! (`PATH.spacing.json`, `{"spacing": [sx, sy, sz]}`) replaces the file's.
+//! (`PATH.spacing.json`, `{"spacing": [sx, sy, sz]}`) replaces the file's. [`load_channels`]
+//! keeps every channel of an image with a channel axis (a 4D NRRD or NIfTI, an OME-Zarr's `c`
+//! axis), where [`load`] keeps channel 0.
 
 pub mod decode;
 pub mod dicom;
@@ -31,6 +33,7 @@ pub use decode::{Endian, FileType};
 pub use raw::RawSpec;
 pub use spacing::sidecar_path as spacing_sidecar_path;
 
+use crate::channels::MultiVolume;
 use crate::{Limits, LoadError, Problem, Progress, Volume};
 
 /// Options for [`load`].
@@ -82,6 +85,43 @@ pub fn load(spec: &str, options: &LoadOptions, progress: &Progress) -> Result<Vo
         return spacing::apply(volume, Path::new(spec), options.spacing, false);
     }
     load_path(Path::new(spec), options, progress)
+}
+
+/// Loads every channel of an image: a NRRD's or NIfTI's channel axis (see
+/// [`nrrd::read_channels`], [`nifti::read_channels`]), an OME-Zarr's `c` axis unless the
+/// query names one channel ([`zarr::read_channels`]); every other source is one channel, as
+/// [`load`] reads it. Each channel gets the spacing [`load`] would give the volume.
+pub fn load_channels(
+    spec: &str,
+    options: &LoadOptions,
+    progress: &Progress,
+) -> Result<MultiVolume, LoadError> {
+    let path = Path::new(spec);
+    if zarr::is_zarr(spec) {
+        let image = zarr::read_channels(spec, &options.limits, progress)?;
+        let channels = image
+            .into_channels()
+            .into_iter()
+            .map(|v| spacing::apply(v, path, options.spacing, false))
+            .collect::<Result<Vec<_>, _>>()?;
+        return MultiVolume::new(channels).map_err(|e| LoadError::header(path, e.to_string()));
+    }
+    let format = if spec.starts_with("sample:") || options.raw.is_some() || path.is_dir() {
+        None
+    } else {
+        detect_format(path)?
+    };
+    let image = match format {
+        Some(Format::Nrrd) => nrrd::read_channels(path, &options.limits, progress)?,
+        Some(Format::Nifti) => nifti::read_channels(path, &options.limits, progress)?,
+        _ => return load(spec, options, progress).map(MultiVolume::single),
+    };
+    let channels = image
+        .into_channels()
+        .into_iter()
+        .map(|v| spacing::apply(v, path, options.spacing, true))
+        .collect::<Result<Vec<_>, _>>()?;
+    MultiVolume::new(channels).map_err(|e| LoadError::header(path, e.to_string()))
 }
 
 /// Loads a volume from a file or a folder (TIFF slices or a DICOM series), with the spacing of

@@ -7,8 +7,9 @@
 //! checked against the [`Limits`] and against what the file can hold.
 //!
 //! What is taken from the header:
-//! * `dim`: `dim[0]` must be 3 to 7 with every axis beyond the third of length 1 (a 4D file with
-//!   one time point reads as 3D); `dim[1..=3]` are the volume's x, y, z.
+//! * `dim`: `dim[0]` must be 3 to 7 with every axis beyond the fourth of length 1;
+//!   `dim[1..=3]` are the volume's x, y, z and `dim[4]` (1 to [`MAX_CHANNELS`]) its channels
+//!   ([`read_channels`]; [`read`] keeps channel 0).
 //! * `datatype`: 2 (u8), 4 (i16), 8 (i32 → f32), 16 (f32), 64 (f64 → f32), 256 (i8 → i16),
 //!   512 (u16), 768 (u32 → f32), 1024 (i64 → f32), 1280 (u64 → f32); anything else
 //!   (complex, RGB, ...) is unsupported. `bitpix` is not trusted (the datatype decides).
@@ -28,6 +29,7 @@ use flate2::bufread::MultiGzDecoder;
 
 use super::decode::{self, Backing, DataSpec, Endian, FileType};
 use super::paths::file_name;
+use crate::channels::{self, ChannelLayout, MAX_CHANNELS, MultiVolume};
 use crate::{Limits, LoadError, Orientation, PatientFrame, Problem, Progress, Volume, VoxelData};
 
 /// Size of a NIfTI-1 header in bytes.
@@ -39,6 +41,16 @@ const MAX_SPACING: f64 = 1e9;
 /// Reads a NIfTI-1 volume from `path`: a `.nii` / `.nii.gz` file, or the `.hdr` (`.hdr.gz`)
 /// half of a pair whose voxels are in the `.img` (`.img.gz`) beside it.
 pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
+    read_channels(path, limits, progress).map(MultiVolume::into_first)
+}
+
+/// Reads every channel of a NIfTI-1 image: `dim[4]` (when more than 1, at most
+/// [`MAX_CHANNELS`]) is the channel axis, each channel one 3D volume after the other.
+pub fn read_channels(
+    path: &Path,
+    limits: &Limits,
+    progress: &Progress,
+) -> Result<MultiVolume, LoadError> {
     let name = file_name(path);
     let (mut header_stream, header_len) = open_stream(path)?;
     let header = read_header(path, &mut header_stream)?;
@@ -66,12 +78,16 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
         f64::from(header.scl_slope),
         f64::from(header.scl_inter),
     );
-    let volume = Volume::new(name, layout.dims, layout.spacing, data)
-        .map_err(|e| LoadError::header(path, e.to_string()))?;
-    Ok(match orientation(&header) {
-        Some(o) => volume.with_orientation(o),
-        None => volume,
-    })
+    let voxels = layout.dims.iter().product();
+    let data = channels::split(data, voxels, layout.channels, ChannelLayout::Planar);
+    channels::volumes(
+        &name,
+        layout.dims,
+        layout.spacing,
+        orientation(&header),
+        data,
+    )
+    .map_err(|e| LoadError::header(path, e.to_string()))
 }
 
 /// An open file, decompressed when its name ends in `.gz`, with its size on disk.
@@ -203,6 +219,8 @@ fn read_header(path: &Path, stream: &mut Stream) -> Result<nifti::NiftiHeader, L
 /// What the header says about the voxels.
 struct Layout {
     dims: [usize; 3],
+    /// Channels along the 4th axis (1: a scalar volume).
+    channels: usize,
     spacing: [f64; 3],
     spec: DataSpec,
     vox_offset: u64,
@@ -228,14 +246,25 @@ impl Layout {
             }));
         }
         let rank = rank as usize;
-        if let Some(extra) = dim[4..=rank].iter().find(|&&d| d != 1) {
+        if let Some(extra) = dim[5.min(rank + 1)..=rank].iter().find(|&&d| d != 1) {
             return Err(err(Problem::Dimensions {
                 dims: as_u64(&dim[1..=rank]),
                 reason: format!(
-                    "a 4th or higher axis of length {extra}: only single 3D volumes are read (dim[4..] must be 1)"
+                    "a 5th or higher axis of length {extra}: voltf reads 3D volumes with channels \
+                     along the 4th axis (dim[5..] must be 1)"
                 ),
             }));
         }
+        let channels = if rank >= 4 { dim[4] } else { 1 };
+        if !(1..=MAX_CHANNELS as i64).contains(&channels) {
+            return Err(err(Problem::Dimensions {
+                dims: as_u64(&dim[1..=rank]),
+                reason: format!(
+                    "a 4th axis of length {channels}: read as channels, 1 to {MAX_CHANNELS}"
+                ),
+            }));
+        }
+        let channels = channels as usize;
         if dim[1..=3].iter().any(|&d| d <= 0) {
             return Err(err(Problem::Dimensions {
                 dims: as_u64(&dim[1..=3]),
@@ -244,6 +273,18 @@ impl Layout {
         }
         let xyz = as_u64(&dim[1..=3]);
         let count = limits.check_dims(&xyz).map_err(err)?;
+        let count = count
+            .checked_mul(channels as u64)
+            .filter(|&n| n <= limits.max_voxels)
+            .ok_or_else(|| {
+                err(Problem::Dimensions {
+                    dims: as_u64(&dim[1..=4.min(rank)]),
+                    reason: format!(
+                        "{channels} channels of {count} voxels exceed the limit of {} voxels",
+                        limits.max_voxels
+                    ),
+                })
+            })?;
 
         let ty = match h.datatype {
             2 => FileType::U8,
@@ -309,6 +350,7 @@ impl Layout {
         };
         Ok(Self {
             dims: [xyz[0] as usize, xyz[1] as usize, xyz[2] as usize],
+            channels,
             spacing,
             spec: DataSpec { count, ty, endian },
             vox_offset,

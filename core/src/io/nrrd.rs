@@ -9,13 +9,15 @@
 //! vector); they and `space origin` are kept in the coordinates of the file's `space` as written
 //! (no conversion between RAS and LPS).
 //!
-//! Dimension 4 is accepted when its first (fastest) or last axis has size 1, since the voxel
-//! layout is then that of a 3D volume.
+//! Dimension 4 reads as channels ([`read_channels`]; [`read`] keeps channel 0): a first
+//! (fastest) axis of 1 to [`MAX_CHANNELS`] samples is NRRD's component axis (a voxel's
+//! channels side by side), else a last axis of that length (one 3D volume after the other).
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
 use std::path::Path;
 
+use crate::channels::{self, ChannelLayout, MAX_CHANNELS, MultiVolume};
 use crate::io::decode::{
     Backing, DataSpec, DataStart, EarlyEnd, Endian, FileType, read_voxels, seek_uncompressed,
 };
@@ -56,6 +58,17 @@ struct Header {
 /// Reads a NRRD volume: an attached-header `.nrrd` file or a detached `.nhdr` header whose
 /// `data file:` (relative to the header's folder) holds the voxels.
 pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
+    read_channels(path, limits, progress).map(MultiVolume::into_first)
+}
+
+/// Reads every channel of a NRRD image: a 4D file's leading axis of 2 to [`MAX_CHANNELS`]
+/// samples (NRRD's component axis: the channels of a voxel side by side), else its last axis
+/// of that length (one 3D volume after the other), is the channel axis.
+pub fn read_channels(
+    path: &Path,
+    limits: &Limits,
+    progress: &Progress,
+) -> Result<MultiVolume, LoadError> {
     let mut reader = super::decode::open_buffered(path, progress)?;
     let (header, header_len) = parse_header(path, &mut reader)?;
 
@@ -78,11 +91,26 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
             ),
         ));
     }
-    let keep = spatial_axes(path, sizes)?;
+    let (keep, channels) = spatial_axes(path, sizes)?;
     let dims3 = [sizes[keep[0]], sizes[keep[1]], sizes[keep[2]]];
-    let count = limits
+    let voxels = limits
         .check_dims(&dims3)
         .map_err(|problem| LoadError::new(path, problem))?;
+    let count = voxels
+        .checked_mul(channels.count as u64)
+        .filter(|&n| n <= limits.max_voxels)
+        .ok_or_else(|| {
+            LoadError::new(
+                path,
+                Problem::Dimensions {
+                    dims: sizes.clone(),
+                    reason: format!(
+                        "{} channels of {voxels} voxels exceed the limit of {} voxels",
+                        channels.count, limits.max_voxels
+                    ),
+                },
+            )
+        })?;
     let (spacing, orientation) = geometry(path, &header, dimension, keep)?;
     let Some(encoding) = header.encoding else {
         return Err(LoadError::header(path, "missing `encoding` field"));
@@ -136,12 +164,15 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
     };
 
     let dims = dims3.map(|d| d as usize); // Bounded by `check_dims`.
-    let volume = Volume::new(file_name(path), dims, spacing, data)
-        .map_err(|e| LoadError::header(path, e.to_string()))?;
-    Ok(match orientation {
-        Some(o) => volume.with_orientation(o),
-        None => volume,
-    })
+    let data = channels::split(data, voxels as usize, channels.count, channels.layout);
+    channels::volumes(&file_name(path), dims, spacing, orientation, data)
+        .map_err(|e| LoadError::header(path, e.to_string()))
+}
+
+/// A file's channel axis: how many channels and how they lie.
+struct ChannelAxis {
+    count: usize,
+    layout: ChannelLayout,
 }
 
 /// Parses the magic and the header lines up to the blank line (or the end of a detached
@@ -388,16 +419,23 @@ fn parse_vectors(value: &str, allow_none: bool) -> Result<Vec<Option<Vec<f64>>>,
     Ok(out)
 }
 
-/// Which three axes of `sizes` are the volume's x, y, z (dropping a size-1 axis of a 4D file).
-fn spatial_axes(path: &Path, sizes: &[u64]) -> Result<[usize; 3], LoadError> {
+/// Which three axes of `sizes` are the volume's x, y, z, and the channel axis of a 4D file
+/// (its first axis when that has at most [`MAX_CHANNELS`] samples, else its last).
+fn spatial_axes(path: &Path, sizes: &[u64]) -> Result<([usize; 3], ChannelAxis), LoadError> {
+    let channels = |n: u64, layout| ChannelAxis {
+        count: n as usize,
+        layout,
+    };
+    let few = |n: u64| (1..=MAX_CHANNELS as u64).contains(&n);
     match sizes.len() {
-        3 => Ok([0, 1, 2]),
-        4 if sizes[0] == 1 => Ok([1, 2, 3]),
-        4 if sizes[3] == 1 => Ok([0, 1, 2]),
+        3 => Ok(([0, 1, 2], channels(1, ChannelLayout::Planar))),
+        4 if few(sizes[0]) => Ok(([1, 2, 3], channels(sizes[0], ChannelLayout::Interleaved))),
+        4 if few(sizes[3]) => Ok(([0, 1, 2], channels(sizes[3], ChannelLayout::Planar))),
         n => Err(LoadError::new(
             path,
             Problem::Unsupported(format!(
-                "NRRD dimension {n} with sizes {sizes:?}: voltf reads 3D volumes (or 4D with a first or last axis of size 1)"
+                "NRRD dimension {n} with sizes {sizes:?}: voltf reads 3D volumes, or 4D with a \
+                 first or last axis of 1 to {MAX_CHANNELS} channels"
             )),
         )),
     }

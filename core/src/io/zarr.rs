@@ -21,6 +21,7 @@ use super::http_store::{HttpStore, Network};
 use super::local_store::LocalStore;
 use super::zarr_codecs::open_array;
 
+use crate::channels::{MAX_CHANNELS, MultiVolume};
 use crate::{Limits, LoadError, Orientation, Problem, Progress, Volume, VoxelData};
 
 /// Storage the reader reads from.
@@ -135,6 +136,14 @@ pub struct Image {
     axes: Vec<String>,
     /// The non-spatial axes' indices to read.
     fixed: Vec<(usize, u64)>,
+    /// Samples along the channel axis (`c` or `channel…`); 1 without one.
+    pub channels: u64,
+}
+
+/// Whether an axis name is a channel axis's.
+fn is_channel_axis(name: &str) -> bool {
+    let name = name.to_ascii_lowercase();
+    name == "c" || name.starts_with("channel")
 }
 
 /// Opens the image at `source` (metadata only).
@@ -162,6 +171,7 @@ pub fn open(source: &Source) -> Result<Image, Problem> {
     let mut global: Option<Transforms> = None;
     let mut levels = Vec::new();
     let mut layout: Option<(usize, Vec<String>, [usize; 3])> = None;
+    let mut channels = 1;
     for dataset in datasets {
         let path = dataset
             .get("path")
@@ -174,6 +184,10 @@ pub fn open(source: &Source) -> Result<Image, Problem> {
         if layout.is_none() {
             let names = axis_names(multiscale.get("axes"), rank)?;
             let spatial = spatial_axes(&names)?;
+            channels = names
+                .iter()
+                .position(|n| is_channel_axis(n))
+                .map_or(1, |a| shape[a]);
             layout = Some((rank, names, spatial));
         }
         let Some((first_rank, _, spatial)) = &layout else {
@@ -214,7 +228,7 @@ pub fn open(source: &Source) -> Result<Image, Problem> {
         .filter(|a| !spatial.contains(a))
         .map(|a| {
             let name = axes[a].to_ascii_lowercase();
-            let index = if name == "c" || name.starts_with("channel") {
+            let index = if is_channel_axis(&name) {
                 source.channel
             } else if name == "t" || name.starts_with("time") {
                 source.time
@@ -231,7 +245,19 @@ pub fn open(source: &Source) -> Result<Image, Problem> {
         rank,
         axes,
         fixed,
+        channels,
     })
+}
+
+impl Image {
+    /// Reads channel `c` from now on (the channel axis's index; no-op without one).
+    pub fn set_channel(&mut self, c: u64) {
+        for (axis, index) in &mut self.fixed {
+            if is_channel_axis(&self.axes[*axis]) {
+                *index = c;
+            }
+        }
+    }
 }
 
 impl Image {
@@ -472,6 +498,58 @@ pub fn read(spec: &str, limits: &Limits, progress: &Progress) -> Result<Volume, 
     image
         .read_level(level, &source.name(), limits, progress)
         .map_err(err)
+}
+
+/// Reads every channel of the OME-Zarr `spec` (all of its channel axis unless the query names
+/// one with `channel=C`) at the finest level whose channels together fit `limits`.
+pub fn read_channels(
+    spec: &str,
+    limits: &Limits,
+    progress: &Progress,
+) -> Result<MultiVolume, LoadError> {
+    let err = |problem| LoadError::new(spec, problem);
+    let one_named = spec
+        .split_once('?')
+        .is_some_and(|(_, q)| q.split('&').any(|p| p.starts_with("channel=")));
+    let source = Source::parse(spec).map_err(|m| err(Problem::Header(m)))?;
+    let mut image = open(&source).map_err(err)?;
+    if one_named || image.channels <= 1 {
+        return read(spec, limits, progress).map(MultiVolume::single);
+    }
+    let count = image.channels;
+    if count > MAX_CHANNELS as u64 {
+        return Err(err(Problem::Unsupported(format!(
+            "{count} channels: at most {MAX_CHANNELS} are read together (name one with \
+             ?channel=C)"
+        ))));
+    }
+    let together = Limits {
+        max_voxels: limits.max_voxels / count,
+        ..*limits
+    };
+    let level = match source.level {
+        Some(k) => k,
+        None => image.finest_fitting(&together).ok_or_else(|| {
+            err(Problem::Dimensions {
+                dims: image
+                    .levels
+                    .last()
+                    .map(|l| l.dims.to_vec())
+                    .unwrap_or_default(),
+                reason: format!("no level of the image's {count} channels fits the size limits"),
+            })
+        })?,
+    };
+    let mut channels = Vec::with_capacity(count as usize);
+    for c in 0..count {
+        image.set_channel(c);
+        channels.push(
+            image
+                .read_level(level, &source.name(), &together, progress)
+                .map_err(err)?,
+        );
+    }
+    MultiVolume::new(channels).map_err(|e| err(Problem::Header(e.to_string())))
 }
 
 /// The axis names, or `z, y, x` for the last three when the metadata names none (v0.3).

@@ -307,16 +307,55 @@ fn hdr_img_pairs_read() {
 }
 
 #[test]
-fn a_4d_file_with_one_volume_reads_and_more_volumes_do_not() {
+fn a_4th_axis_holds_channels_and_a_5th_is_refused() {
     let dir = tempfile::tempdir().unwrap();
     let mut h = Header::new([2, 2, 1], 2, 8);
     h.dim[0] = 4;
     let v = read(&write(dir.path(), "one.nii", &h.file(&[1, 2, 3, 4]))).unwrap();
     assert_eq!(v.dims(), [2, 2, 1]);
+    // Two channels, one 3D volume after the other; `read` keeps channel 0.
     h.dim[4] = 2;
-    let path = write(dir.path(), "two.nii", &h.file(&[0; 8]));
-    let err = error_for(&path);
-    assert!(matches!(err.problem, Problem::Dimensions { .. }), "{err}");
+    let path = write(
+        dir.path(),
+        "two.nii",
+        &h.file(&[1, 2, 3, 4, 10, 20, 30, 40]),
+    );
+    let image = nifti::read_channels(&path, &Limits::default(), &Progress::new()).unwrap();
+    let data: Vec<&VoxelData> = image.channels().iter().map(Volume::data).collect();
+    assert_eq!(
+        data,
+        [
+            &VoxelData::U8(vec![1, 2, 3, 4]),
+            &VoxelData::U8(vec![10, 20, 30, 40])
+        ]
+    );
+    assert_eq!(
+        read(&path).unwrap().data(),
+        &VoxelData::U8(vec![1, 2, 3, 4])
+    );
+    // More channels than voltf reads, a 5th axis, and channels the file cannot hold.
+    h.dim[4] = 17;
+    let many = write(dir.path(), "many.nii", &h.file(&[0; 68]));
+    assert!(matches!(
+        error_for(&many).problem,
+        Problem::Dimensions { .. }
+    ));
+    h.dim[0] = 5;
+    h.dim[4] = 2;
+    h.dim[5] = 2;
+    let five = write(dir.path(), "five.nii", &h.file(&[0; 16]));
+    assert!(matches!(
+        error_for(&five).problem,
+        Problem::Dimensions { .. }
+    ));
+    h.dim[0] = 4;
+    h.dim[5] = 1;
+    let short = write(dir.path(), "short.nii", &h.file(&[0; 6]));
+    assert!(matches!(
+        error_for(&short).problem,
+        Problem::Truncated { .. }
+    ));
+    h.dim[4] = 1;
     h.dim[0] = 2;
     h.dim[4] = 1;
     let path = write(dir.path(), "flat.nii", &h.file(&[0; 4]));

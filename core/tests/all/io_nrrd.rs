@@ -744,17 +744,96 @@ fn unsupported_type_encoding_and_dimension() {
         &attached(dir.path(), "2d.nrrd", &header, &[0; 4]),
         "2d.nrrd",
     );
+    // A 4th axis reads as channels only when the first or the last has 1 to 16 samples.
     let header = [
+        "NRRD0004",
+        "type: uchar",
+        "dimension: 4",
+        "sizes: 17 2 2 17",
+        "encoding: raw",
+    ];
+    fails(
+        &attached(dir.path(), "4d.nrrd", &header, &[0; 17 * 4 * 17]),
+        "4d.nrrd",
+    );
+    let header = [
+        "NRRD0004",
+        "type: uchar",
+        "dimension: 5",
+        "sizes: 2 2 2 2 2",
+        "encoding: raw",
+    ];
+    fails(
+        &attached(dir.path(), "5d.nrrd", &header, &[0; 32]),
+        "5d.nrrd",
+    );
+}
+
+#[test]
+fn a_leading_or_trailing_axis_of_few_samples_holds_channels() {
+    let dir = tempfile::tempdir().unwrap();
+    let data: Vec<u8> = (0..16).collect();
+    let channels = |header: &[&str], name: &str| {
+        voltf_core::io::nrrd::read_channels(
+            &attached(dir.path(), name, header, &data),
+            &Limits::default(),
+            &Progress::new(),
+        )
+        .unwrap()
+        .into_channels()
+        .into_iter()
+        .map(|v| v.data().clone())
+        .collect::<Vec<_>>()
+    };
+    // Leading: a voxel's two channels side by side.
+    let leading = [
         "NRRD0004",
         "type: uchar",
         "dimension: 4",
         "sizes: 2 2 2 2",
         "encoding: raw",
     ];
-    fails(
-        &attached(dir.path(), "4d.nrrd", &header, &[0; 16]),
-        "4d.nrrd",
+    assert_eq!(
+        channels(&leading, "leading.nrrd"),
+        [
+            VoxelData::U8(vec![0, 2, 4, 6, 8, 10, 12, 14]),
+            VoxelData::U8(vec![1, 3, 5, 7, 9, 11, 13, 15])
+        ]
     );
+    // Trailing (the first axis too long for channels): one volume after the other.
+    let data: Vec<u8> = (0..68).map(|v| v as u8).collect();
+    let trailing = [
+        "NRRD0004",
+        "type: uchar",
+        "dimension: 4",
+        "sizes: 17 2 1 2",
+        "encoding: raw",
+    ];
+    let got = voltf_core::io::nrrd::read_channels(
+        &attached(dir.path(), "trailing.nrrd", &trailing, &data),
+        &Limits::default(),
+        &Progress::new(),
+    )
+    .unwrap();
+    assert_eq!(got.len(), 2);
+    assert_eq!(got.channels()[1].data(), &VoxelData::U8((34..68).collect()));
+    // Channels the limits do not allow are refused before reading.
+    let small = Limits {
+        max_voxels: 10,
+        ..Limits::default()
+    };
+    let err = voltf_core::io::nrrd::read_channels(
+        &attached(
+            dir.path(),
+            "limited.nrrd",
+            &leading,
+            &(0..16).collect::<Vec<u8>>(),
+        ),
+        &small,
+        &Progress::new(),
+    )
+    .unwrap_err();
+    assert!(err.to_string().contains("channels"), "{err}");
 }
 
 #[test]

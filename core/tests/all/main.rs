@@ -7,6 +7,7 @@
 
 mod boundary;
 mod bricks;
+mod channels;
 mod common;
 mod environment;
 mod fault_server;

@@ -88,6 +88,36 @@ fn v05_on_zarr_v3_channels_and_levels_from_the_folder() {
     check_v05(&open(&format!("{root}?level=2")), 2, 0);
 }
 
+#[test]
+fn every_channel_of_the_c_axis_reads_together_unless_the_query_names_one() {
+    let root = data("ome-v05.zarr");
+    let root = root.to_str().unwrap();
+    let options = LoadOptions::default();
+    let image = voltf_core::io::load_channels(root, &options, &Progress::new()).unwrap();
+    assert_eq!(image.len(), 2);
+    for (c, channel) in image.channels().iter().enumerate() {
+        assert_eq!(
+            channel,
+            &open(&format!("{root}?channel={c}")),
+            "channel {c}"
+        );
+    }
+    check_v05(&image.channels()[1], 0, 1);
+    let named = format!("{root}?level=1&channel=1");
+    let one = voltf_core::io::load_channels(&named, &options, &Progress::new()).unwrap();
+    assert_eq!(one.len(), 1);
+    check_v05(&one.channels()[0], 1, 1);
+    // Limits that hold one channel of level 0 but not two: both channels of level 1.
+    let limits = Limits {
+        max_voxels: 16 * 12 * 10 * 3 / 2,
+        ..Limits::default()
+    };
+    let options = LoadOptions { limits, ..options };
+    let coarser = voltf_core::io::load_channels(root, &options, &Progress::new()).unwrap();
+    assert_eq!(coarser.channels()[0].dims(), [8, 6, 10]);
+    check_v05(&coarser.channels()[1], 1, 1);
+}
+
 /// Every codec fixture (`make_formats.py codecs`): the formula at every voxel, the spacing.
 #[test]
 fn every_codec_and_a_sharded_array_read_what_zarr_python_wrote() {

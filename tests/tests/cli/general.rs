@@ -108,6 +108,25 @@ fn info_on_real_files() {
 }
 
 #[test]
+fn info_counts_the_channels_and_gives_each_its_range() {
+    // nibabel's and pynrrd's two-channel files (tests/data/channels/make_channels.py): a ball
+    // of 100 and the ramp 10·x over 20 voxels.
+    for (name, ty) in [("two-channel.nii.gz", "f32"), ("two-channel.nrrd", "u16")] {
+        let path = test_data().join("channels").join(name);
+        let info = stdout_json(&["info", path.to_str().unwrap()]);
+        assert_eq!(info["channels"], 2, "{name}: {info}");
+        assert_eq!(info["type"], ty, "{name}");
+        assert_eq!(info["dims"], serde_json::json!([20, 16, 12]), "{name}");
+        let ranges: Vec<[f64; 2]> = serde_json::from_value(info["channel_ranges"].clone()).unwrap();
+        assert_eq!(ranges, [[0.0, 100.0], [0.0, 190.0]], "{name}");
+    }
+    let scalar = test_file("mri-head-128x128x84.nrrd");
+    let info = stdout_json(&["info", scalar.to_str().unwrap()]);
+    assert_eq!(info["channels"], 1);
+    assert_eq!(info["channel_ranges"], serde_json::json!([info["range"]]));
+}
+
+#[test]
 fn info_on_samples() {
     for spec in [
         "sample:phantom?size=24",

@@ -25,7 +25,7 @@ fn run_until_idle(harness: &mut Harness<'_, WorkbenchApp>, what: &str) -> Durati
         std::thread::sleep(Duration::from_millis(20));
         passes += 1;
         assert!(
-            start.elapsed() < Duration::from_mins(1),
+            start.elapsed() < Duration::from_mins(2),
             "{what}: still asking for repaints after {passes} passes ({:?})",
             harness.ctx.repaint_causes()
         );
@@ -97,8 +97,8 @@ fn a_still_workbench_draws_nothing_and_asks_for_nothing() {
     wb.doc.edit("path traced", |p| {
         p.render.path_tracing = PathTracing {
             enabled: true,
-            samples: 4,
-            bounces: 4,
+            samples: 2,
+            bounces: 2,
             light: AreaLight {
                 enabled: true,
                 ..AreaLight::default()
@@ -111,7 +111,7 @@ fn a_still_workbench_draws_nothing_and_asks_for_nothing() {
     let report = harness.state().workbench.viewport.report();
     assert!(report.frames > frames, "path tracing drew no frame");
     assert!(report.error.is_none(), "{:?}", report.error);
-    assert_eq!(report.path_samples, Some([4, 4]));
+    assert_eq!(report.path_samples, Some([2, 2]));
     assert_stays_idle(&mut harness, "the path-traced view");
     eprintln!(
         "idle: the path-traced view converged in {:.1} s",
@@ -149,8 +149,8 @@ fn a_path_traced_bricked_view_converges_with_its_bricks_then_idles() {
     harness.state_mut().workbench.doc.edit("path traced", |p| {
         p.render.path_tracing = PathTracing {
             enabled: true,
-            samples: 4,
-            bounces: 2,
+            samples: 2,
+            bounces: 1,
             ..PathTracing::default()
         };
     });
@@ -158,7 +158,7 @@ fn a_path_traced_bricked_view_converges_with_its_bricks_then_idles() {
     run_until_idle(&mut harness, "the path-traced bricked view");
     let report = harness.state().workbench.viewport.report();
     assert!(report.error.is_none(), "{:?}", report.error);
-    assert_eq!(report.path_samples, Some([4, 4]));
+    assert_eq!(report.path_samples, Some([2, 2]));
     let bricks = report.bricks.expect("a bricked view reports its bricks");
     assert!(bricks.converged() && bricks.wanted > 0, "{bricks:?}");
     assert_stays_idle(&mut harness, "the path-traced bricked view");

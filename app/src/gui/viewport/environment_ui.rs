@@ -57,7 +57,10 @@ impl Viewport {
                     .hint_text(".hdr / .png path")
                     .desired_width(140.0),
             )
-            .on_hover_text("An equirectangular Radiance .hdr or PNG environment (Enter to use it)");
+            .on_hover_text(
+                "An equirectangular Radiance .hdr or PNG environment (Enter to use it; or File, \
+                 Open environment map…)",
+            );
         if path.lost_focus()
             && ui.input(|i| i.key_pressed(egui::Key::Enter))
             && !self.environment_path.trim().is_empty()

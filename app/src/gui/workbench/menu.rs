@@ -119,6 +119,11 @@ impl Workbench {
                 "Choose export path…",
                 "Choose the file the view and table exports write to",
             ),
+            (
+                Purpose::OpenEnvironment,
+                "Open environment map…",
+                "Light the view by an equirectangular Radiance .hdr or PNG map (one undo step)",
+            ),
         ];
         for (purpose, label, tip) in items {
             if ui
@@ -158,6 +163,15 @@ impl Workbench {
                     .run(&mut self.doc, FileAction::Save, &path, None);
             }
             Purpose::ExportPath => self.exporter.path = path.to_string_lossy().into_owned(),
+            Purpose::OpenEnvironment => {
+                let map = path.to_string_lossy().into_owned();
+                self.doc.edit("environment map", |p| {
+                    let shading = &mut p.render.shading;
+                    shading.enabled = true;
+                    shading.environment.enabled = true;
+                    shading.environment.map = map;
+                });
+            }
         }
     }
 

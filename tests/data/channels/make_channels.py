@@ -1,0 +1,47 @@
+"""Writes the two-channel test images beside this script, with other programs' writers.
+
+- two-channel.nii.gz: nibabel, a 20 × 16 × 12 float32 image of two channels along the 4th
+  axis (NIfTI's convention for a stack of volumes): channel 0 a ball of radius 5 (value 100
+  inside, 0 outside), channel 1 the x index times 10 (0 … 190).
+- two-channel.nrrd: pynrrd, the same two channels as uint16 with NRRD's leading component
+  axis (kinds: vector domain domain domain), so a voxel's channels lie side by side.
+
+Run with numpy, nibabel and pynrrd installed: python3 make_channels.py
+"""
+
+from pathlib import Path
+
+import nibabel
+import nrrd
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+X, Y, Z = 20, 16, 12
+
+
+def channels():
+    x, y, z = np.meshgrid(np.arange(X), np.arange(Y), np.arange(Z), indexing="ij")
+    ball = np.where((x - 9.5) ** 2 + (y - 7.5) ** 2 + (z - 5.5) ** 2 < 25, 100.0, 0.0)
+    ramp = x * 10.0
+    return ball, ramp
+
+
+def main():
+    ball, ramp = channels()
+    # nibabel arrays are indexed (x, y, z, t): the 4th axis holds the channels.
+    data = np.stack([ball, ramp], axis=-1).astype(np.float32)
+    image = nibabel.Nifti1Image(data, np.diag([0.5, 0.5, 1.0, 1.0]))
+    nibabel.save(image, HERE / "two-channel.nii.gz")
+    # pynrrd writes (c, x, y, z) in Fortran order: c fastest, then x.
+    data = np.stack([ball, ramp], axis=0).astype(np.uint16)
+    header = {
+        "kinds": ["vector", "domain", "domain", "domain"],
+        "space dimension": 3,
+        "space directions": [[np.nan] * 3, [0.5, 0, 0], [0, 0.5, 0], [0, 0, 1.0]],
+        "encoding": "gzip",
+    }
+    nrrd.write(str(HERE / "two-channel.nrrd"), data, header, index_order="F")
+
+
+if __name__ == "__main__":
+    main()
