@@ -10,6 +10,7 @@ use std::fs::File;
 use std::io::{BufReader, Read};
 use std::path::{Path, PathBuf};
 
+use crate::channels::{self, ChannelLayout, MAX_CHANNELS, MultiVolume};
 use crate::io::decode::{
     Backing, DataSpec, DataStart, EarlyEnd, Endian, FileType, read_voxels, seek_uncompressed,
 };
@@ -49,6 +50,16 @@ struct Header {
 
 /// Reads a `MetaImage` volume (`.mha` or `.mhd`).
 pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
+    read_channels(path, limits, progress).map(MultiVolume::into_first)
+}
+
+/// Reads every channel of a MetaImage: `ElementNumberOfChannels` (1 to [`MAX_CHANNELS`])
+/// samples per voxel, side by side.
+pub fn read_channels(
+    path: &Path,
+    limits: &Limits,
+    progress: &Progress,
+) -> Result<MultiVolume, LoadError> {
     let mut reader = super::decode::open_buffered(path, progress)?;
     let (header, data_file, header_len) = parse_header(path, &mut reader)?;
     let bad = |message: String| LoadError::header(path, message);
@@ -75,19 +86,27 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
             ));
         }
     };
-    let count = limits
+    let voxels = limits
         .check_dims(&dims3)
         .map_err(|problem| LoadError::new(path, problem))?;
-    if let Some(channels) = header.channels
-        && channels != 1
-    {
+    let channels = header.channels.unwrap_or(1);
+    if !(1..=MAX_CHANNELS as u64).contains(&channels) {
         return Err(LoadError::new(
             path,
             Problem::Unsupported(format!(
-                "ElementNumberOfChannels = {channels} (voltf reads scalar volumes)"
+                "ElementNumberOfChannels = {channels}: voltf reads 1 to {MAX_CHANNELS}"
             )),
         ));
     }
+    let count = voxels
+        .checked_mul(channels)
+        .filter(|&n| n <= limits.max_voxels)
+        .ok_or_else(|| {
+            bad(format!(
+                "{channels} channels of {voxels} voxels exceed the limit of {} voxels",
+                limits.max_voxels
+            ))
+        })?;
     let Some(ty) = header.ty else {
         return Err(bad("missing `ElementType`".into()));
     };
@@ -127,12 +146,14 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
     };
 
     let dims = dims3.map(|d| d as usize); // Bounded by `check_dims`.
-    let volume =
-        Volume::new(file_name(path), dims, spacing, data).map_err(|e| bad(e.to_string()))?;
-    Ok(match orientation {
-        Some(o) => volume.with_orientation(o),
-        None => volume,
-    })
+    let data = channels::split(
+        data,
+        voxels as usize,
+        channels as usize,
+        ChannelLayout::Interleaved,
+    );
+    channels::volumes(&file_name(path), dims, spacing, orientation, data)
+        .map_err(|e| bad(e.to_string()))
 }
 
 /// Parses `Key = Value` lines up to and including `ElementDataFile`, which must come last.

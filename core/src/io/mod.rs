@@ -88,7 +88,9 @@ pub fn load(spec: &str, options: &LoadOptions, progress: &Progress) -> Result<Vo
 }
 
 /// Loads every channel of an image: a NRRD's or NIfTI's channel axis (see
-/// [`nrrd::read_channels`], [`nifti::read_channels`]), an OME-Zarr's `c` axis unless the
+/// [`nrrd::read_channels`], [`nifti::read_channels`]), a MetaImage's
+/// `ElementNumberOfChannels` ([`metaimage::read_channels`]), an ImageJ hyperstack's channels
+/// ([`tiff::read_file_channels`]), an OME-Zarr's `c` axis unless the
 /// query names one channel ([`zarr::read_channels`]); every other source is one channel, as
 /// [`load`] reads it. Each channel gets the spacing [`load`] would give the volume.
 pub fn load_channels(
@@ -114,6 +116,8 @@ pub fn load_channels(
     let image = match format {
         Some(Format::Nrrd) => nrrd::read_channels(path, &options.limits, progress)?,
         Some(Format::Nifti) => nifti::read_channels(path, &options.limits, progress)?,
+        Some(Format::Tiff) => tiff::read_file_channels(path, &options.limits, progress)?,
+        Some(Format::MetaImage) => metaimage::read_channels(path, &options.limits, progress)?,
         _ => return load(spec, options, progress).map(MultiVolume::single),
     };
     let channels = image

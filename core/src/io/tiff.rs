@@ -1,6 +1,9 @@
 //! TIFF volumes through the `tiff` crate: a multi-page file (one page per z slice) or a folder
 //! of single-page slices sorted naturally (`slice_2.tif` before `slice_10.tif`).
 //!
+//! An ImageJ hyperstack's `channels=C` makes its pages C channels, channel fastest then z
+//! ([`read_file_channels`]; [`read_file`] keeps channel 0); several time frames are refused.
+//!
 //! Grey pages only, one sample per pixel: 8/16-bit unsigned become u8/u16, 16-bit signed i16,
 //! 32-bit float f32; 8-bit signed widens to i16, and 32/64-bit integers and 16/64-bit floats
 //! become f32 (exact up to 2²⁴). Every page must have the first page's size and type.
@@ -18,6 +21,7 @@ use tiff::decoder::{Decoder, DecodingResult};
 use tiff::tags::Tag;
 
 use super::paths::file_name;
+use crate::channels::{self, MAX_CHANNELS, MultiVolume};
 use crate::{Limits, LoadError, Problem, Progress, Volume, VoxelData};
 
 /// Whether a file name has a TIFF extension (`.tif`, `.tiff`, any case).
@@ -86,8 +90,18 @@ pub fn slices_in(dir: &Path) -> Result<Vec<PathBuf>, LoadError> {
     Ok(files)
 }
 
-/// Reads a multi-page TIFF file, one page per z slice.
+/// Reads a multi-page TIFF file, one page per z slice (channel 0 of an ImageJ hyperstack).
 pub fn read_file(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume, LoadError> {
+    read_file_channels(path, limits, progress).map(MultiVolume::into_first)
+}
+
+/// Reads every channel of a multi-page TIFF file: an ImageJ hyperstack's `channels=C` (its
+/// pages in ImageJ's order, channel fastest, then z), else one page per z slice.
+pub fn read_file_channels(
+    path: &Path,
+    limits: &Limits,
+    progress: &Progress,
+) -> Result<MultiVolume, LoadError> {
     let err = |problem| LoadError::new(path, problem);
     let mut decoder = open(path, limits)?;
     // Count the pages first (their directories only), so the size is checked before any voxel
@@ -107,13 +121,32 @@ pub fn read_file(path: &Path, limits: &Limits, progress: &Progress) -> Result<Vo
         .seek_to_image(0)
         .map_err(|e| err(tiff_problem(&e)))?;
     let first = Page::read_header(&mut decoder).map_err(err)?;
+    let channels = imagej_channels(&mut decoder, pages).map_err(err)?;
+    let slices = pages / channels;
     let count = limits
-        .check_dims(&[u64::from(first.width), u64::from(first.height), pages])
+        .check_dims(&[u64::from(first.width), u64::from(first.height), slices])
         .map_err(err)?;
-    first.check_memory(count).map_err(err)?;
+    let total = count
+        .checked_mul(channels)
+        .filter(|&n| n <= limits.max_voxels)
+        .ok_or_else(|| {
+            err(Problem::Dimensions {
+                dims: vec![
+                    u64::from(first.width),
+                    u64::from(first.height),
+                    slices,
+                    channels,
+                ],
+                reason: format!(
+                    "{channels} channels of {count} voxels exceed the limit of {} voxels",
+                    limits.max_voxels
+                ),
+            })
+        })?;
+    first.check_memory(total).map_err(err)?;
     let spacing = imagej_spacing(&mut decoder).unwrap_or([1.0; 3]);
     progress.set_total(pages);
-    let mut stack = Stack::default();
+    let mut stacks: Vec<Stack> = (0..channels).map(|_| Stack::default()).collect();
     for page in 0..pages {
         progress.check().map_err(|c| err(c.into()))?;
         if page > 0 {
@@ -122,12 +155,49 @@ pub fn read_file(path: &Path, limits: &Limits, progress: &Progress) -> Result<Vo
         let header = Page::read_header(&mut decoder).map_err(err)?;
         header.same_as(&first, page).map_err(err)?;
         let pixels = decoder.read_image().map_err(|e| err(tiff_problem(&e)))?;
-        stack.push(pixels, &first).map_err(err)?;
+        stacks[(page % channels) as usize]
+            .push(pixels, &first)
+            .map_err(err)?;
         progress.advance(1);
     }
-    let dims = [first.width as usize, first.height as usize, pages as usize];
-    Volume::new(file_name(path), dims, spacing, stack.finish())
+    let dims = [first.width as usize, first.height as usize, slices as usize];
+    let data = stacks.into_iter().map(Stack::finish).collect();
+    channels::volumes(&file_name(path), dims, spacing, None, data)
         .map_err(|e| err(Problem::Header(e.to_string())))
+}
+
+/// The channels an ImageJ hyperstack's description gives its `pages` (1 without one): at
+/// most [`MAX_CHANNELS`], dividing the pages; a hyperstack of several time frames is refused.
+fn imagej_channels(decoder: &mut Decoder<BufReader<File>>, pages: u64) -> Result<u64, Problem> {
+    let Ok(description) = decoder.get_tag_ascii_string(Tag::ImageDescription) else {
+        return Ok(1);
+    };
+    if !description.starts_with("ImageJ=") {
+        return Ok(1);
+    }
+    let field = |key: &str| {
+        description.lines().find_map(|line| {
+            let (k, v) = line.split_once('=')?;
+            (k.trim() == key).then(|| v.trim().parse::<u64>().ok())?
+        })
+    };
+    if let Some(frames) = field("frames").filter(|&f| f > 1) {
+        return Err(Problem::Unsupported(format!(
+            "an ImageJ hyperstack of {frames} time frames (voltf reads one 3D image)"
+        )));
+    }
+    let channels = field("channels").unwrap_or(1);
+    if !(1..=MAX_CHANNELS as u64).contains(&channels) {
+        return Err(Problem::Header(format!(
+            "ImageJ's channels={channels}: 1 to {MAX_CHANNELS} are read"
+        )));
+    }
+    if !pages.is_multiple_of(channels) {
+        return Err(Problem::Header(format!(
+            "ImageJ's channels={channels} do not divide the file's {pages} pages"
+        )));
+    }
+    Ok(channels)
 }
 
 /// Reads a folder's TIFF slices (`files`, in z order; the first page of each).

@@ -1,5 +1,5 @@
 //! Multi-channel images from files other programs wrote (`tests/data/channels/`, written by
-//! nibabel and pynrrd with `make_channels.py`): every channel reads, voxel for voxel equal to
+//! nibabel, pynrrd and tifffile (an ImageJ hyperstack) with `make_channels.py`): every channel reads, voxel for voxel equal to
 //! the script's formula, with the file's spacing; a one-volume load keeps channel 0; a
 //! one-channel file is a one-channel image.
 
@@ -41,8 +41,8 @@ fn check(image: &[Volume]) {
 }
 
 #[test]
-fn nibabel_and_pynrrd_two_channel_files_read_every_channel() {
-    for name in ["two-channel.nii.gz", "two-channel.nrrd"] {
+fn nibabel_pynrrd_and_tifffile_two_channel_files_read_every_channel() {
+    for name in ["two-channel.nii.gz", "two-channel.nrrd", "two-channel.tif"] {
         let spec = format!("{DATA}/channels/{name}");
         let image = load_channels(&spec, &LoadOptions::default(), &Progress::new()).unwrap();
         check(image.channels());
@@ -52,4 +52,52 @@ fn nibabel_and_pynrrd_two_channel_files_read_every_channel() {
     let scalar = format!("{DATA}/ct-head-headsq.nrrd");
     let image = load_channels(&scalar, &LoadOptions::default(), &Progress::new()).unwrap();
     assert_eq!(image.len(), 1);
+}
+
+/// `bytes` with the first `from` replaced by `to` (of the same length).
+fn patched(bytes: &[u8], from: &str, to: &str) -> Vec<u8> {
+    assert_eq!(from.len(), to.len());
+    let at = bytes
+        .windows(from.len())
+        .position(|w| w == from.as_bytes())
+        .unwrap_or_else(|| panic!("{from:?} is not in the file"));
+    let mut out = bytes.to_vec();
+    out[at..at + to.len()].copy_from_slice(to.as_bytes());
+    out
+}
+
+#[test]
+fn an_imagej_description_that_does_not_fit_its_pages_is_refused_in_one_line() {
+    let bytes = std::fs::read(format!("{DATA}/channels/two-channel.tif")).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    // 24 pages: 3 channels of 8 slices read; 5 channels do not divide them, 0 is none, and
+    // time frames are not read.
+    let three = dir.path().join("three.tif");
+    std::fs::write(&three, patched(&bytes, "channels=2", "channels=3")).unwrap();
+    let image = load_channels(
+        three.to_str().unwrap(),
+        &LoadOptions::default(),
+        &Progress::new(),
+    )
+    .unwrap();
+    assert_eq!((image.len(), image.channels()[0].dims()), (3, [20, 16, 8]));
+    for (what, from, to) in [
+        ("five", "channels=2", "channels=5"),
+        ("zero", "channels=2", "channels=0"),
+        ("frames", "slices=12", "frames=12"),
+    ] {
+        let path = dir.path().join(format!("{what}.tif"));
+        std::fs::write(&path, patched(&bytes, from, to)).unwrap();
+        let err = load_channels(
+            path.to_str().unwrap(),
+            &LoadOptions::default(),
+            &Progress::new(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains(&format!("{what}.tif")) && !err.contains('\n'),
+            "{what}: {err}"
+        );
+    }
 }

@@ -477,6 +477,49 @@ fn truncated_extra_and_huge() {
 }
 
 #[test]
+fn channels_side_by_side_read_as_channels() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = mha(
+        dir.path(),
+        "two.mha",
+        &[
+            "NDims = 3",
+            "DimSize = 3 1 1",
+            "ElementNumberOfChannels = 2",
+            "ElementType = MET_UCHAR",
+            "ElementDataFile = LOCAL",
+        ],
+        &[1, 10, 2, 20, 3, 30],
+    );
+    let image =
+        voltf_core::io::metaimage::read_channels(&path, &Limits::default(), &Progress::new())
+            .unwrap();
+    let data: Vec<&VoxelData> = image.channels().iter().map(Volume::data).collect();
+    assert_eq!(
+        data,
+        [
+            &VoxelData::U8(vec![1, 2, 3]),
+            &VoxelData::U8(vec![10, 20, 30])
+        ]
+    );
+    assert_eq!(load(&path).unwrap().data(), &VoxelData::U8(vec![1, 2, 3]));
+    // Five bytes for two channels of three voxels: truncated.
+    let short = mha(
+        dir.path(),
+        "short.mha",
+        &[
+            "NDims = 3",
+            "DimSize = 3 1 1",
+            "ElementNumberOfChannels = 2",
+            "ElementType = MET_UCHAR",
+            "ElementDataFile = LOCAL",
+        ],
+        &[1, 10, 2, 20, 3],
+    );
+    assert!(load(&short).is_err());
+}
+
+#[test]
 fn unsupported_and_malformed() {
     let dir = tempfile::tempdir().unwrap();
     let cases: &[(&str, &[&str], bool)] = &[
@@ -496,7 +539,7 @@ fn unsupported_and_malformed() {
             &[
                 "NDims = 3",
                 "DimSize = 1 1 1",
-                "ElementNumberOfChannels = 3",
+                "ElementNumberOfChannels = 17",
                 "ElementType = MET_UCHAR",
                 "ElementDataFile = LOCAL",
             ],

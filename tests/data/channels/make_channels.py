@@ -5,8 +5,10 @@
   inside, 0 outside), channel 1 the x index times 10 (0 … 190).
 - two-channel.nrrd: pynrrd, the same two channels as uint16 with NRRD's leading component
   axis (kinds: vector domain domain domain), so a voxel's channels lie side by side.
+- two-channel.tif: tifffile, the same two channels as uint16, an ImageJ hyperstack (axes
+  ZCYX: pages channel fastest, then z) with spacing 0.5 × 0.5 × 1.
 
-Run with numpy, nibabel and pynrrd installed: python3 make_channels.py
+Run with numpy, nibabel, pynrrd and tifffile installed: python3 make_channels.py
 """
 
 from pathlib import Path
@@ -14,6 +16,7 @@ from pathlib import Path
 import nibabel
 import nrrd
 import numpy as np
+import tifffile
 
 HERE = Path(__file__).resolve().parent
 X, Y, Z = 20, 16, 12
@@ -41,6 +44,15 @@ def main():
         "encoding": "gzip",
     }
     nrrd.write(str(HERE / "two-channel.nrrd"), data, header, index_order="F")
+    # ImageJ's axis order is ZCYX; numpy's (x, y, z) becomes (z, c, y, x).
+    stack = np.stack([ball, ramp], axis=0).astype(np.uint16).transpose(3, 0, 2, 1)
+    tifffile.imwrite(
+        HERE / "two-channel.tif",
+        np.ascontiguousarray(stack),
+        imagej=True,
+        resolution=(2.0, 2.0),
+        metadata={"axes": "ZCYX", "spacing": 1.0, "unit": "um"},
+    )
 
 
 if __name__ == "__main__":
