@@ -24,6 +24,7 @@ fn _voltf(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<volume::PyVolume>()?;
     m.add_class::<preset::PyPreset>()?;
     m.add_function(wrap_pyfunction!(volume::load, m)?)?;
+    m.add_function(wrap_pyfunction!(volume::load_channels, m)?)?;
     m.add_function(wrap_pyfunction!(histogram::histogram, m)?)?;
     m.add_function(wrap_pyfunction!(suggest::suggest, m)?)?;
     m.add_function(wrap_pyfunction!(preintegrate::preintegrate, m)?)?;

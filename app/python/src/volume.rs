@@ -125,7 +125,8 @@ impl PyVolume {
         (lo, hi)
     }
 
-    /// Channels: 1 (a voltf volume holds one scalar field).
+    /// Channels: 1 (a voltf volume holds one scalar field; `load_channels` gives one volume
+    /// per channel of an image).
     #[getter]
     #[expect(
         clippy::unused_self,
@@ -229,4 +230,27 @@ pub fn load(
     Ok(PyVolume {
         inner: Arc::new(check(volume)?),
     })
+}
+
+/// Reads every channel of an image (a 4D NRRD's or NIfTI's channel axis, a MetaImage's
+/// channels, an ImageJ hyperstack's, an OME-Zarr's `c` axis) as `voltf info` counts them:
+/// one volume per channel, on one grid. A file without channels gives one.
+#[pyfunction]
+#[pyo3(signature = (path, *, spacing = None))]
+pub fn load_channels(
+    py: Python<'_>,
+    path: &str,
+    spacing: Option<(f64, f64, f64)>,
+) -> PyResult<Vec<PyVolume>> {
+    let options = LoadOptions {
+        spacing: spacing.map(|(x, y, z)| [x, y, z]),
+        ..LoadOptions::default()
+    };
+    let path = path.to_owned();
+    let image = py.detach(move || voltf_core::io::load_channels(&path, &options, &Progress::new()));
+    Ok(check(image)?
+        .into_channels()
+        .into_iter()
+        .map(|v| PyVolume { inner: Arc::new(v) })
+        .collect())
 }

@@ -41,6 +41,24 @@ def test_from_array_keeps_numpy_order_and_refuses_other_types():
         voltf.Volume.from_array(np.zeros((2, 2), dtype=np.uint8))
 
 
+def test_load_channels_gives_every_channel_of_the_image(cli):
+    x, y, z = np.meshgrid(np.arange(20), np.arange(16), np.arange(12), indexing="ij")
+    ball = np.where((x - 9.5) ** 2 + (y - 7.5) ** 2 + (z - 5.5) ** 2 < 25, 100.0, 0.0)
+    ramp = x * 10.0
+    for name in ["two-channel.nii.gz", "two-channel.nrrd", "two-channel.tif"]:
+        path = DATA / "channels" / name
+        channels = voltf.load_channels(str(path))
+        assert len(channels) == 2, name
+        for volume, want in zip(channels, [ball, ramp]):
+            # voltf arrays are indexed [z, y, x].
+            np.testing.assert_array_equal(np.asarray(volume.voxels, float), want.transpose(2, 1, 0))
+            assert volume.spacing == (0.5, 0.5, 1.0)
+        info = json.loads(cli("info", path).stdout)
+        assert info["channels"] == len(channels)
+        assert info["channel_ranges"] == [list(c.range) for c in channels]
+    assert len(voltf.load_channels(str(DATA / "ct-head-headsq.nrrd"))) == 1
+
+
 def test_histogram_equals_the_cli_and_numpy(ct_path, cli, tmp_path):
     ct = voltf.load(str(ct_path))
     h = voltf.histogram(ct, bins=100, gradient_bins=40)

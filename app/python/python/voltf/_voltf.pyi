@@ -58,6 +58,14 @@ def load(
     """Reads any volume `voltf VOLUME` reads (files, folders, OME-Zarr paths or URLs,
     `sample:NAME[?size=N]`)."""
 
+def load_channels(
+    path: str,
+    *,
+    spacing: tuple[float, float, float] | None = None,
+) -> list[Volume]:
+    """Every channel of an image (a 4D NRRD or NIfTI, a MetaImage's channels, an ImageJ
+    hyperstack, an OME-Zarr `c` axis), one volume each on one grid; one for a scalar file."""
+
 class GradientHistogram(TypedDict):
     range: tuple[float, float]
     bins: int
