@@ -14,14 +14,23 @@ pub struct InfoArgs {
 }
 
 /// Prints `{"dims", "spacing", "type", "range", "nonfinite", "channels", "channel_ranges"}`
-/// (`range` and `nonfinite` of channel 0; `channel_ranges` every channel's), and for an
+/// (`type`, `range` and `nonfinite` of channel 0, or of `--channel`'s; `channel_ranges` every
+/// channel's), and for an
 /// OME-Zarr image `"levels"`: every multiscale level's `path`, `dims` and `spacing`, finest
 /// first (the other keys describe the level read: the finest within the size limits, or
 /// `?level=N`).
 pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
     let mut json = match args.volume.load_channels(&Progress::new()) {
         Ok(image) => {
-            let mut json = info_json(&image.channels()[0]);
+            let shown = args.volume.channel.unwrap_or(0);
+            let Some(channel) = image.channels().get(shown) else {
+                anyhow::bail!(
+                    "{}: --channel {shown}, but the image has {} channel(s)",
+                    args.volume.volume[0],
+                    image.len()
+                );
+            };
+            let mut json = info_json(channel);
             json["channels"] = json!(image.len());
             json["channel_ranges"] =
                 json!(image.channels().iter().map(range_json).collect::<Vec<_>>());

@@ -521,6 +521,7 @@ fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
 /// Renders and writes the image.
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
+    args.volume.check_channel_flag()?;
     let bricked = match args.volume.volume.as_slice() {
         [spec] => crate::large_image::open_bricked(
             spec,

@@ -19,6 +19,11 @@ pub struct VolumeArgs {
     #[arg(long, value_name = "SX,SY,SZ", value_delimiter = ',')]
     pub spacing: Option<Vec<f64>>,
 
+    /// Which channel of a multi-channel image to use, from 0 (`voltf info` counts them);
+    /// default 0. An OME-Zarr image names its channel in the path instead (`….zarr?channel=C`).
+    #[arg(long, value_name = "C")]
+    pub channel: Option<usize>,
+
     /// Raw file: voxels along x,y,z (makes VOLUME a headerless raw file).
     #[arg(long, value_name = "X,Y,Z", value_delimiter = ',')]
     pub raw_dims: Option<Vec<u64>>,
@@ -116,8 +121,33 @@ impl VolumeArgs {
         })
     }
 
-    /// Loads the volume (channel 0 of a multi-channel image).
+    /// Refuses `--channel` for an OME-Zarr image, which names its channel in its path.
+    pub fn check_channel_flag(&self) -> anyhow::Result<()> {
+        if let (Some(c), [spec]) = (self.channel, self.volume.as_slice()) {
+            anyhow::ensure!(
+                !voltf_core::io::zarr::is_zarr(spec),
+                "{spec}: name an OME-Zarr image's channel in its path (…?channel={c}), not with \
+                 --channel"
+            );
+        }
+        Ok(())
+    }
+
+    /// Loads the volume: `--channel`'s channel of a multi-channel image, else channel 0.
     pub fn load(&self, progress: &Progress) -> anyhow::Result<Volume> {
+        self.check_channel_flag()?;
+        if let Some(c) = self.channel {
+            let spec = &self.volume[0];
+            let image = self.load_channels(progress)?;
+            let count = image.len();
+            return image.into_channels().into_iter().nth(c).ok_or_else(|| {
+                anyhow::anyhow!(
+                    "{spec}: --channel {c}, but the image has {count} channel{} (0 to {})",
+                    if count == 1 { "" } else { "s" },
+                    count - 1
+                )
+            });
+        }
         let options = self.options()?;
         let volume = if self.volume.len() > 1 {
             anyhow::ensure!(

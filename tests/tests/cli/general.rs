@@ -128,6 +128,49 @@ fn info_counts_the_channels_and_gives_each_its_range() {
     let info = stdout_json(&["info", scalar.to_str().unwrap()]);
     assert_eq!(info["channels"], 1);
     assert_eq!(info["channel_ranges"], serde_json::json!([info["range"]]));
+
+    // --channel picks one for every subcommand: the ramp's 20 values, 192 voxels each, one
+    // per bin of 20 over [0, 190].
+    let tif = test_data().join("channels").join("two-channel.tif");
+    let tif = tif.to_str().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("h.json");
+    let out = out.to_str().unwrap();
+    let ran = run_voltf(&[
+        "histogram",
+        tif,
+        "--channel",
+        "1",
+        "--bins",
+        "20",
+        "--out",
+        out,
+    ]);
+    assert!(
+        ran.status.success(),
+        "{}",
+        String::from_utf8_lossy(&ran.stderr)
+    );
+    let histogram: Value = serde_json::from_str(&std::fs::read_to_string(out).unwrap()).unwrap();
+    assert_eq!(histogram["range"], serde_json::json!([0, 190]));
+    assert_eq!(histogram["counts"], serde_json::json!(vec![192; 20]));
+    assert_eq!(
+        stdout_json(&["info", tif, "--channel", "1"])["range"],
+        serde_json::json!([0, 190])
+    );
+    assert_one_line_error(&["info", tif, "--channel", "2"], "2 channel");
+    let zarr = test_data().join("formats").join("ome-v05.zarr");
+    assert_one_line_error(
+        &[
+            "histogram",
+            zarr.to_str().unwrap(),
+            "--channel",
+            "1",
+            "--out",
+            out,
+        ],
+        "?channel=1",
+    );
 }
 
 #[test]
