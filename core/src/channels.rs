@@ -89,7 +89,7 @@ impl MultiVolume {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ChannelLayout {
     /// Channel fastest: c0 c1 … of voxel 0, then of voxel 1 (NRRD's leading component axis,
-    /// TIFF's `SamplesPerPixel` > 1 chunky).
+    /// MetaImage's `ElementNumberOfChannels`).
     Interleaved,
     /// Channel slowest: every voxel of channel 0, then of channel 1 (NIfTI's 4th axis,
     /// OME-Zarr's `c` before the spatial axes).

@@ -47,6 +47,7 @@ pub struct HistogramArgs {
 
 /// Computes both histograms and writes them.
 pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
+    args.volume.check_channel_flag()?;
     // Checked before the volume is read: the product bounds the 2D table's memory.
     let cells = u64::from(args.bins) * u64::from(args.gradient_bins);
     anyhow::ensure!(

@@ -20,22 +20,32 @@ pub struct InfoArgs {
 /// first (the other keys describe the level read: the finest within the size limits, or
 /// `?level=N`).
 pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
-    let mut json = match args.volume.load_channels(&Progress::new()) {
-        Ok(image) => {
-            let shown = args.volume.channel.unwrap_or(0);
-            let Some(channel) = image.channels().get(shown) else {
-                anyhow::bail!(
-                    "{}: --channel {shown}, but the image has {} channel(s)",
-                    args.volume.volume[0],
-                    image.len()
-                );
-            };
-            let mut json = info_json(channel);
-            json["channels"] = json!(image.len());
-            json["channel_ranges"] =
-                json!(image.channels().iter().map(range_json).collect::<Vec<_>>());
-            json
-        }
+    args.volume.check_channel_flag()?;
+    let zarr = match args.volume.volume.as_slice() {
+        [spec] if voltf_core::io::zarr::is_zarr(spec) => Some(spec),
+        _ => None,
+    };
+    let Some(spec) = zarr else {
+        let image = args.volume.load_channels(&Progress::new())?;
+        let shown = args.volume.channel.unwrap_or(0);
+        let Some(channel) = image.channels().get(shown) else {
+            anyhow::bail!(
+                "{}: --channel {shown}, but the image has {} channel(s)",
+                args.volume.volume[0],
+                image.len()
+            );
+        };
+        let mut json = info_json(channel);
+        json["channels"] = json!(image.len());
+        json["channel_ranges"] = json!(image.channels().iter().map(range_json).collect::<Vec<_>>());
+        common::print_line(&json.to_string());
+        return Ok(());
+    };
+    // OME-Zarr: the keys describe the level and channel the other subcommands read (the
+    // query's channel, else 0); the channel count is the metadata's, and the ranges those of
+    // every channel at the finest level where they fit together (null past 16 channels).
+    let mut json = match args.volume.load(&Progress::new()) {
+        Ok(volume) => info_json(&volume),
         Err(e) => match super::streaming::instead_of(&e, &args.volume) {
             Some(spec) => {
                 streamed_info_json(&super::streaming::stream(spec, 1, 1, &Progress::new())?)
@@ -43,20 +53,30 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
             None => return Err(e),
         },
     };
-    if let [spec] = args.volume.volume.as_slice()
-        && voltf_core::io::zarr::is_zarr(spec)
-    {
-        let source = voltf_core::io::zarr::Source::parse(spec)
-            .map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
-        let image =
-            voltf_core::io::zarr::open(&source).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
-        let levels: Vec<serde_json::Value> = image
-            .levels
-            .iter()
-            .map(|l| json!({"path": l.path, "dims": l.dims, "spacing": l.spacing}))
-            .collect();
-        json["levels"] = json!(levels);
-    }
+    let source =
+        voltf_core::io::zarr::Source::parse(spec).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+    let image = voltf_core::io::zarr::open(&source).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+    let named = spec
+        .split_once('?')
+        .is_some_and(|(_, q)| q.split('&').any(|p| p.starts_with("channel=")));
+    let channels = if named { 1 } else { image.channels };
+    json["channels"] = json!(channels);
+    json["channel_ranges"] = if channels == 1 {
+        json!([json["range"]])
+    } else if channels <= voltf_core::channels::MAX_CHANNELS as u64 {
+        match args.volume.load_channels(&Progress::new()) {
+            Ok(all) => json!(all.channels().iter().map(range_json).collect::<Vec<_>>()),
+            Err(_) => serde_json::Value::Null,
+        }
+    } else {
+        serde_json::Value::Null
+    };
+    let levels: Vec<serde_json::Value> = image
+        .levels
+        .iter()
+        .map(|l| json!({"path": l.path, "dims": l.dims, "spacing": l.spacing}))
+        .collect();
+    json["levels"] = json!(levels);
     common::print_line(&json.to_string());
     Ok(())
 }
@@ -83,8 +103,6 @@ fn streamed_info_json(streamed: &super::streaming::Streamed) -> serde_json::Valu
         "type": streamed.voxel_type.name(),
         "range": range_of(range, streamed.voxel_type),
         "nonfinite": streamed.stats.nonfinite,
-        "channels": 1,
-        "channel_ranges": [range_of(range, streamed.voxel_type)],
     })
 }
 

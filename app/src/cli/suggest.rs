@@ -108,6 +108,7 @@ pub fn suggest(
 
 /// Computes the statistics, builds the preset and writes it; prints σ and the boundaries.
 pub fn run(args: &SuggestArgs) -> anyhow::Result<()> {
+    args.volume.check_channel_flag()?;
     let progress = Progress::new();
     let bins = args.bins as usize;
     if let Some(file) = &args.statistics {

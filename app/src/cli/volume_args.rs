@@ -96,7 +96,7 @@ impl VolumeArgs {
     /// Every channel of the image (one for a file without a channel axis, and for DICOM).
     pub fn load_channels(&self, progress: &Progress) -> anyhow::Result<MultiVolume> {
         if self.volume.len() > 1 {
-            return self.load(progress).map(MultiVolume::single);
+            return self.load_one(progress).map(MultiVolume::single);
         }
         let options = self.options()?;
         Ok(voltf_core::io::load_channels(
@@ -148,6 +148,11 @@ impl VolumeArgs {
                 )
             });
         }
+        self.load_one(progress)
+    }
+
+    /// Loads channel 0 of the volume (every file of a DICOM list).
+    fn load_one(&self, progress: &Progress) -> anyhow::Result<Volume> {
         let options = self.options()?;
         let volume = if self.volume.len() > 1 {
             anyhow::ensure!(

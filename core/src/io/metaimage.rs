@@ -102,10 +102,16 @@ pub fn read_channels(
         .checked_mul(channels)
         .filter(|&n| n <= limits.max_voxels)
         .ok_or_else(|| {
-            bad(format!(
-                "{channels} channels of {voxels} voxels exceed the limit of {} voxels",
-                limits.max_voxels
-            ))
+            LoadError::new(
+                path,
+                Problem::Dimensions {
+                    dims: dims.clone(),
+                    reason: format!(
+                        "{channels} channels of {voxels} voxels exceed the limit of {} voxels",
+                        limits.max_voxels
+                    ),
+                },
+            )
         })?;
     let Some(ty) = header.ty else {
         return Err(bad("missing `ElementType`".into()));

@@ -5,8 +5,8 @@
 //! OME-Zarr folder or URL (`….zarr[?level=N]`, see [`zarr`]) or `sample:NAME?size=N`, and picks the reader by extension (or by the file's magic bytes when the
 //! extension says nothing). A spacing from [`LoadOptions::spacing`] or a sidecar
 //! (`PATH.spacing.json`, `{"spacing": [sx, sy, sz]}`) replaces the file's. [`load_channels`]
-//! keeps every channel of an image with a channel axis (a 4D NRRD or NIfTI, an OME-Zarr's `c`
-//! axis), where [`load`] keeps channel 0.
+//! keeps every channel of an image with a channel axis (a 4D NRRD or NIfTI, a MetaImage's
+//! channels, an ImageJ hyperstack TIFF, an OME-Zarr's `c` axis), where [`load`] keeps channel 0.
 
 pub mod decode;
 pub mod dicom;

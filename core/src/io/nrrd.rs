@@ -9,9 +9,10 @@
 //! vector); they and `space origin` are kept in the coordinates of the file's `space` as written
 //! (no conversion between RAS and LPS).
 //!
-//! Dimension 4 reads as channels ([`read_channels`]; [`read`] keeps channel 0): a first
-//! (fastest) axis of 1 to [`MAX_CHANNELS`] samples is NRRD's component axis (a voxel's
-//! channels side by side), else a last axis of that length (one 3D volume after the other).
+//! Dimension 4 with a first or last axis of size 1 is a 3D volume. Otherwise it reads as
+//! channels ([`read_channels`]; [`read`] keeps channel 0): the axis `kinds` marks as not
+//! spatial, else a first (fastest) axis of at most [`MAX_CHANNELS`] samples (NRRD's component
+//! axis: a voxel's channels side by side), else the last (one 3D volume after the other).
 
 use std::fs::File;
 use std::io::{BufRead, BufReader, Read};
@@ -53,6 +54,8 @@ struct Header {
     byte_skip: i64,
     line_skip: u64,
     data_file: Option<String>,
+    /// Each axis's kind (`domain`, `space`, `vector`, `list`, …), lowercase.
+    kinds: Option<Vec<String>>,
 }
 
 /// Reads a NRRD volume: an attached-header `.nrrd` file or a detached `.nhdr` header whose
@@ -61,9 +64,10 @@ pub fn read(path: &Path, limits: &Limits, progress: &Progress) -> Result<Volume,
     read_channels(path, limits, progress).map(MultiVolume::into_first)
 }
 
-/// Reads every channel of a NRRD image: a 4D file's leading axis of 2 to [`MAX_CHANNELS`]
-/// samples (NRRD's component axis: the channels of a voxel side by side), else its last axis
-/// of that length (one 3D volume after the other), is the channel axis.
+/// Reads every channel of a NRRD image: of a 4D file, the axis `kinds` marks as not spatial
+/// (first or last), else a first axis of at most [`MAX_CHANNELS`] samples (NRRD's component
+/// axis: a voxel's channels side by side), else the last axis (one 3D volume after the other),
+/// holds the channels; a first or last axis of size 1 is a 3D volume's layout.
 pub fn read_channels(
     path: &Path,
     limits: &Limits,
@@ -91,7 +95,7 @@ pub fn read_channels(
             ),
         ));
     }
-    let (keep, channels) = spatial_axes(path, sizes)?;
+    let (keep, channels) = spatial_axes(path, sizes, header.kinds.as_deref())?;
     let dims3 = [sizes[keep[0]], sizes[keep[1]], sizes[keep[2]]];
     let voxels = limits
         .check_dims(&dims3)
@@ -259,6 +263,14 @@ fn parse_basic_field(header: &mut Header, field: &str, value: &str) -> Result<()
                     .map_err(|_| format!("dimension `{value}` is not a whole number"))?,
             );
         }
+        "kinds" => {
+            header.kinds = Some(
+                value
+                    .split_whitespace()
+                    .map(str::to_ascii_lowercase)
+                    .collect(),
+            );
+        }
         "sizes" => {
             let sizes = value
                 .split_whitespace()
@@ -419,26 +431,64 @@ fn parse_vectors(value: &str, allow_none: bool) -> Result<Vec<Option<Vec<f64>>>,
     Ok(out)
 }
 
-/// Which three axes of `sizes` are the volume's x, y, z, and the channel axis of a 4D file
-/// (its first axis when that has at most [`MAX_CHANNELS`] samples, else its last).
-fn spatial_axes(path: &Path, sizes: &[u64]) -> Result<([usize; 3], ChannelAxis), LoadError> {
+/// Which three axes of `sizes` are the volume's x, y, z, and the channel axis of a 4D file:
+/// a first or last axis of size 1 is dropped (a 3D volume's layout); else the axis `kinds`
+/// says is not spatial (not `domain` or `space`) when it is the first or the last; else the
+/// first axis when it has at most [`MAX_CHANNELS`] samples, then the last.
+fn spatial_axes(
+    path: &Path,
+    sizes: &[u64],
+    kinds: Option<&[String]>,
+) -> Result<([usize; 3], ChannelAxis), LoadError> {
     let channels = |n: u64, layout| ChannelAxis {
         count: n as usize,
         layout,
     };
     let few = |n: u64| (1..=MAX_CHANNELS as u64).contains(&n);
-    match sizes.len() {
-        3 => Ok(([0, 1, 2], channels(1, ChannelLayout::Planar))),
-        4 if few(sizes[0]) => Ok(([1, 2, 3], channels(sizes[0], ChannelLayout::Interleaved))),
-        4 if few(sizes[3]) => Ok(([0, 1, 2], channels(sizes[3], ChannelLayout::Planar))),
-        n => Err(LoadError::new(
+    let refuse = |why: String| {
+        Err(LoadError::new(
             path,
             Problem::Unsupported(format!(
-                "NRRD dimension {n} with sizes {sizes:?}: voltf reads 3D volumes, or 4D with a \
-                 first or last axis of 1 to {MAX_CHANNELS} channels"
+                "NRRD dimension {} with sizes {sizes:?}: {why}",
+                sizes.len()
             )),
-        )),
+        ))
+    };
+    if sizes.len() == 3 {
+        return Ok(([0, 1, 2], channels(1, ChannelLayout::Planar)));
     }
+    if sizes.len() != 4 {
+        return refuse(
+            "voltf reads 3D volumes, or 4D with channels along the first or last axis".into(),
+        );
+    }
+    if sizes[3] == 1 {
+        return Ok(([0, 1, 2], channels(1, ChannelLayout::Planar)));
+    }
+    if sizes[0] == 1 {
+        return Ok(([1, 2, 3], channels(1, ChannelLayout::Planar)));
+    }
+    let spatial = |k: &str| k == "domain" || k == "space";
+    let axis = match kinds.filter(|k| k.len() == 4) {
+        Some(k) if !spatial(&k[0]) && k[1..].iter().all(|k| spatial(k)) => 0,
+        Some(k) if !spatial(&k[3]) && k[..3].iter().all(|k| spatial(k)) => 3,
+        Some(k) if k.iter().all(|k| spatial(k)) => {
+            return refuse("`kinds` makes every axis spatial: voltf reads 3D volumes".into());
+        }
+        _ if few(sizes[0]) => 0,
+        _ => 3,
+    };
+    if !few(sizes[axis]) {
+        return refuse(format!(
+            "{} channels along axis {axis}: voltf reads 1 to {MAX_CHANNELS}",
+            sizes[axis]
+        ));
+    }
+    Ok(if axis == 0 {
+        ([1, 2, 3], channels(sizes[0], ChannelLayout::Interleaved))
+    } else {
+        ([0, 1, 2], channels(sizes[3], ChannelLayout::Planar))
+    })
 }
 
 /// Spacing and (when the header places the volume in space) orientation of the kept axes.

@@ -817,6 +817,32 @@ fn a_leading_or_trailing_axis_of_few_samples_holds_channels() {
     .unwrap();
     assert_eq!(got.len(), 2);
     assert_eq!(got.channels()[1].data(), &VoxelData::U8((34..68).collect()));
+    // A last axis of size 1 is a 3D volume's layout, however short the first; `kinds` names
+    // the channel axis where the sizes alone would guess the first.
+    let flat = [
+        "NRRD0004",
+        "type: uchar",
+        "dimension: 4",
+        "sizes: 8 2 1 1",
+        "encoding: raw",
+    ];
+    let got = channels(&flat, "flat.nrrd");
+    assert_eq!(got, [VoxelData::U8((0..16).collect())]);
+    let marked = [
+        "NRRD0004",
+        "type: uchar",
+        "dimension: 4",
+        "sizes: 2 2 2 2",
+        "kinds: domain domain domain vector",
+        "encoding: raw",
+    ];
+    assert_eq!(
+        channels(&marked, "marked.nrrd"),
+        [
+            VoxelData::U8((0..8).collect()),
+            VoxelData::U8((8..16).collect())
+        ]
+    );
     // Channels the limits do not allow are refused before reading.
     let small = Limits {
         max_voxels: 10,

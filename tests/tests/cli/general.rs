@@ -160,17 +160,27 @@ fn info_counts_the_channels_and_gives_each_its_range() {
     );
     assert_one_line_error(&["info", tif, "--channel", "2"], "2 channel");
     let zarr = test_data().join("formats").join("ome-v05.zarr");
+    let zarr = zarr.to_str().unwrap();
     assert_one_line_error(
-        &[
-            "histogram",
-            zarr.to_str().unwrap(),
-            "--channel",
-            "1",
-            "--out",
-            out,
-        ],
+        &["histogram", zarr, "--channel", "1", "--out", out],
         "?channel=1",
     );
+    // OME-Zarr: every channel's range, or the one the path names.
+    let info = stdout_json(&["info", zarr]);
+    assert_eq!(info["channels"], 2);
+    let one = stdout_json(&["info", &format!("{zarr}?channel=1")]);
+    assert_eq!(one["channels"], 1);
+    assert_eq!(info["channel_ranges"][1], one["range"]);
+    // A list of DICOM files is one channel.
+    let series = test_data().join("dicom-brain-series");
+    let files: Vec<String> = ["brain_001.dcm", "brain_002.dcm"]
+        .iter()
+        .map(|f| series.join(f).to_string_lossy().into_owned())
+        .collect();
+    let mut args = vec!["info", &files[0], &files[1], "--channel", "0"];
+    assert_eq!(stdout_json(&args)["channels"], 1);
+    args[4] = "1";
+    assert_one_line_error(&args, "1 channel");
 }
 
 #[test]
