@@ -177,6 +177,29 @@ fn transmittance(o: vec3<f32>, w: vec3<f32>, dist_world: f32) -> f32 {
     var t = max(tc.x, 0.0);
     var transmitted = 1.0;
     for (var step = 0u; step < 1000000u; step = step + 1u) {
+        let tentative = next_tentative(o, d, t, t_end);
+        if tentative.x >= t_end {
+            break;
+        }
+        t = tentative.x;
+        transmitted = transmitted * max(1.0 - medium_at(o + d * t).a / tentative.y, 0.0);
+        if transmitted < 0.1 {
+            if next_random() < 0.5 {
+                return 0.0;
+            }
+            transmitted = transmitted * 2.0;
+        }
+    }
+    return transmitted;
+}
+
+// The next tentative collision after t of the ray o + d·t (volume space, t in world units)
+// before t_end, brick by brick at each brick's majorant: (where, the majorant there), or
+// (t_end, 0) when none comes first. A flight past a brick's exit starts again there
+// (memoryless), so an empty brick costs one step. Bounded, whatever the numbers.
+fn next_tentative(o: vec3<f32>, d: vec3<f32>, t_start: f32, t_end: f32) -> vec2<f32> {
+    var t = t_start;
+    for (var step = 0u; step < 1000000u; step = step + 1u) {
         if t >= t_end {
             break;
         }
@@ -190,16 +213,9 @@ fn transmittance(o: vec3<f32>, w: vec3<f32>, dist_world: f32) -> f32 {
             t = span.y;
             continue;
         }
-        t = t_next;
-        transmitted = transmitted * max(1.0 - medium_at(o + d * t).a / span.x, 0.0);
-        if transmitted < 0.1 {
-            if next_random() < 0.5 {
-                return 0.0;
-            }
-            transmitted = transmitted * 2.0;
-        }
+        return vec2<f32>(t_next, span.x);
     }
-    return transmitted;
+    return vec2<f32>(t_end, 0.0);
 }
 
 // Next-event estimation of the area light from the scattering point x (volume space): a
@@ -339,26 +355,15 @@ fn trace_path(origin_volume: vec3<f32>, dir_world_in: vec3<f32>) -> vec3<f32> {
         var t = max(tc.x, 0.0);
         var collided = false;
         var medium = vec4<f32>(0.0);
-        // Delta tracking brick by brick: tentative collisions at the brick's majorant; a
-        // flight past the brick's exit starts again there (memoryless), so an empty brick
-        // costs one step. Bounded, whatever the numbers.
+        // Delta tracking: each tentative collision is real with probability σ / σ̄.
         for (var step = 0u; step < 1000000u; step = step + 1u) {
-            if t >= tc.y {
+            let tentative = next_tentative(o, d, t, tc.y);
+            if tentative.x >= tc.y {
                 break;
             }
-            let span = brick_span(o, d, t, tc.y);
-            if span.x <= 0.0 {
-                t = span.y;
-                continue;
-            }
-            let t_next = t - log(1.0 - next_random()) / span.x;
-            if t_next >= span.y {
-                t = span.y;
-                continue;
-            }
-            t = t_next;
+            t = tentative.x;
             medium = medium_at(o + d * t);
-            if next_random() * span.x < medium.a {
+            if next_random() * tentative.y < medium.a {
                 collided = true;
                 break;
             }

@@ -56,10 +56,11 @@ pub fn run(args: &InfoArgs) -> anyhow::Result<()> {
     let source =
         voltf_core::io::zarr::Source::parse(spec).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
     let image = voltf_core::io::zarr::open(&source).map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
-    let named = spec
-        .split_once('?')
-        .is_some_and(|(_, q)| q.split('&').any(|p| p.starts_with("channel=")));
-    let channels = if named { 1 } else { image.channels };
+    let channels = if voltf_core::io::zarr::names_channel(spec) {
+        1
+    } else {
+        image.channels
+    };
     json["channels"] = json!(channels);
     json["channel_ranges"] = if channels == 1 {
         json!([json["range"]])

@@ -482,22 +482,38 @@ pub fn read(spec: &str, limits: &Limits, progress: &Progress) -> Result<Volume, 
     let err = |problem| LoadError::new(spec, problem);
     let source = Source::parse(spec).map_err(|m| err(Problem::Header(m)))?;
     let image = open(&source).map_err(err)?;
-    let level = match source.level {
-        Some(k) => k,
-        None => image.finest_fitting(limits).ok_or_else(|| {
-            err(Problem::Dimensions {
+    let level = level_to_read(&source, &image, limits, "the image").map_err(err)?;
+    image
+        .read_level(level, &source.name(), limits, progress)
+        .map_err(err)
+}
+
+/// Whether `spec`'s query names a channel (`channel=C`).
+pub fn names_channel(spec: &str) -> bool {
+    spec.split_once('?')
+        .is_some_and(|(_, q)| q.split('&').any(|p| p.starts_with("channel=")))
+}
+
+/// The level `source` names, else the finest of `image` within `limits`.
+fn level_to_read(
+    source: &Source,
+    image: &Image,
+    limits: &Limits,
+    what: &str,
+) -> Result<usize, Problem> {
+    match source.level {
+        Some(k) => Ok(k),
+        None => image
+            .finest_fitting(limits)
+            .ok_or_else(|| Problem::Dimensions {
                 dims: image
                     .levels
                     .last()
                     .map(|l| l.dims.to_vec())
                     .unwrap_or_default(),
-                reason: "no level of the image fits the size limits".into(),
-            })
-        })?,
-    };
-    image
-        .read_level(level, &source.name(), limits, progress)
-        .map_err(err)
+                reason: format!("no level of {what} fits the size limits"),
+            }),
+    }
 }
 
 /// Reads every channel of the OME-Zarr `spec` (all of its channel axis unless the query names
@@ -508,15 +524,13 @@ pub fn read_channels(
     progress: &Progress,
 ) -> Result<MultiVolume, LoadError> {
     let err = |problem| LoadError::new(spec, problem);
-    let one_named = spec
-        .split_once('?')
-        .is_some_and(|(_, q)| q.split('&').any(|p| p.starts_with("channel=")));
     let source = Source::parse(spec).map_err(|m| err(Problem::Header(m)))?;
     let mut image = open(&source).map_err(err)?;
-    if one_named || image.channels <= 1 {
-        return read(spec, limits, progress).map(MultiVolume::single);
-    }
-    let count = image.channels;
+    let count = if names_channel(spec) {
+        1
+    } else {
+        image.channels
+    };
     if count > MAX_CHANNELS as u64 {
         return Err(err(Problem::Unsupported(format!(
             "{count} channels: at most {MAX_CHANNELS} are read together (name one with \
@@ -524,22 +538,21 @@ pub fn read_channels(
         ))));
     }
     let together = Limits {
-        max_voxels: limits.max_voxels / count,
+        max_voxels: limits.max_voxels / count.max(1),
         ..*limits
     };
-    let level = match source.level {
-        Some(k) => k,
-        None => image.finest_fitting(&together).ok_or_else(|| {
-            err(Problem::Dimensions {
-                dims: image
-                    .levels
-                    .last()
-                    .map(|l| l.dims.to_vec())
-                    .unwrap_or_default(),
-                reason: format!("no level of the image's {count} channels fits the size limits"),
-            })
-        })?,
+    let what = if count > 1 {
+        format!("the image's {count} channels")
+    } else {
+        "the image".to_owned()
     };
+    let level = level_to_read(&source, &image, &together, &what).map_err(err)?;
+    if count <= 1 {
+        return image
+            .read_level(level, &source.name(), limits, progress)
+            .map(MultiVolume::single)
+            .map_err(err);
+    }
     let mut channels = Vec::with_capacity(count as usize);
     for c in 0..count {
         image.set_channel(c);

@@ -35,7 +35,8 @@ impl Renderer {
         restart: bool,
         wait_for_bricks: bool,
     ) -> Result<Option<u32>, RenderError> {
-        let classification = if params.technique == Technique::Tf2d {
+        let technique = traced_technique(params.technique);
+        let classification = if technique == Technique::Tf2d {
             Classification::Tf2d
         } else {
             Classification::Post
@@ -46,10 +47,6 @@ impl Renderer {
                 trace.surface_fraction
             )));
         }
-        let technique = match classification {
-            Classification::Tf2d => Technique::Tf2d,
-            _ => Technique::Post,
-        };
         let lit = RenderParams {
             technique,
             shading: true,
@@ -272,11 +269,7 @@ impl Renderer {
     /// the next band starts it afresh. Whether it was dropped.
     pub fn poll_path_bricks(&mut self, params: &RenderParams) -> Result<bool, RenderError> {
         let lit = RenderParams {
-            technique: if params.technique == Technique::Tf2d {
-                Technique::Tf2d
-            } else {
-                Technique::Post
-            },
+            technique: traced_technique(params.technique),
             ..*params
         };
         let bricks = self.update_bricks(&lit, false)?;
@@ -363,5 +356,15 @@ impl Renderer {
             self.wait()?;
         }
         self.read_frame()
+    }
+}
+
+/// The technique a path-traced frame classifies with: the 2D TF for `Tf2d`, else the 1D TF
+/// (post-classified points).
+fn traced_technique(technique: Technique) -> Technique {
+    if technique == Technique::Tf2d {
+        Technique::Tf2d
+    } else {
+        Technique::Post
     }
 }
