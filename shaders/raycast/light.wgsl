@@ -3,7 +3,8 @@
 // `grid_at` in shade.wgsl). Joined after params, reconstruct and classify, so every sample
 // here is reconstructed and classified exactly as the frame's own (`CLASSIFY`, `FILTER`,
 // `GRADIENT_TEXTURE`): what the frame shows is what casts shadows, pre-integrated segments and
-// iso-surfaces included; what the clip box and planes cut away casts none.
+// iso-surfaces included; what the clip box and planes cut away casts none. A multi-channel
+// image's light is every channel's 1D TF together (channels_alpha).
 //
 // Grids span the volume box with texel centres at (i + ½)/n (volume space), stored x fastest.
 //
@@ -25,7 +26,7 @@
 // and capped at 1 — a point on a flat open surface, half of whose directions the material below
 // it blocks, is unoccluded; in a pit or a crease it is darker; in empty space it is 1.
 //
-// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/channels.wgsl
 
 struct LightPass {
     // The light grid, texels per axis.
@@ -66,6 +67,9 @@ struct LightPass {
 fn point_alpha(point: vec3<f32>, s: f32, over_unit: f32) -> f32 {
     if !kept(point) {
         return 0.0;
+    }
+    if CHANNELS > 1u {
+        return channels_alpha(point, over_unit);
     }
     if CLASSIFY == CLASSIFY_PRE {
         return opacity_corrected(sample_classified(point).a, over_unit);
@@ -192,7 +196,7 @@ fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
     for (var j = 0u; j < m; j = j + 1u) {
         let x_b = mix(from_vol, to_vol, f32(j + 1u) / f32(m));
         let s_b = sample_volume(x_b);
-        if CLASSIFY == CLASSIFY_TABLE {
+        if CLASSIFY == CLASSIFY_TABLE && CHANNELS == 1u {
             t = t * (1.0 - segment_alpha(0.5 * (x_a + x_b), s_a, s_b, light_pass.sub_over_table_step));
         } else {
             let keep_b = 1.0 - point_alpha(x_b, s_b, half_unit);
@@ -245,7 +249,7 @@ fn occlusion(@builtin(global_invocation_id) global_id: vec3<u32>) {
         for (var j = 1u; j <= steps; j = j + 1u) {
             let x = p + delta * f32(j);
             let s = sample_volume(x);
-            if CLASSIFY == CLASSIFY_TABLE {
+            if CLASSIFY == CLASSIFY_TABLE && CHANNELS == 1u {
                 t = t * (1.0 - segment_alpha(x - 0.5 * delta, s_prev, s, over_table));
             } else {
                 t = t * (1.0 - point_alpha(x, s, over_unit));

@@ -3,7 +3,7 @@
 // compositing: the back edges over the background, the volume over that, the front edges on
 // top; a query pipeline also feeds its query (query.wgsl) from the compositing loop.
 //
-// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/query.wgsl
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/query.wgsl, raycast/channel_march.wgsl
 
 // How much of the pixel an edge of the volume box covers at q (volume space, on the box's
 // surface): the second-smallest world distance to a face is the distance to the nearest edge,
@@ -80,7 +80,14 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
         }
     }
     var acc = vec4<f32>(0.0);
-    if t1 > t0 {
+    if t1 > t0 && CHANNELS > 1u {
+        let samples = ray_samples(t0, t1, frag.xy);
+        if CLASSIFY >= CLASSIFY_MIP {
+            acc = intensity_channels(origin, dir, samples.x, u32(samples.y));
+        } else {
+            acc = march_channels(origin, dir, dir_world, samples.x, u32(samples.y));
+        }
+    } else if t1 > t0 {
         if CLASSIFY >= CLASSIFY_MIP {
             acc = intensity(origin, dir, t0, t1, frag.xy);
         } else {

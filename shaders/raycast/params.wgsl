@@ -106,6 +106,13 @@ struct Params {
     environment_specular_layer: f32,
     environment_z: vec3<f32>,
     environment_last_layer: f32,
+    // Multi-channel images (CHANNELS > 1; channels.wgsl): drawn channel i's LUT coordinate is
+    // u = texel_i · channel_lut_scale[i] + channel_lut_offset[i] (row i of `lut`), its
+    // pre-integrated table's likewise (rows i·n to i·n + n − 1 of `table`).
+    channel_lut_scale: vec4<f32>,
+    channel_lut_offset: vec4<f32>,
+    channel_table_scale: vec4<f32>,
+    channel_table_offset: vec4<f32>,
 }
 
 // Branches and loop bounds on uniform values read them through runtime_u32 / runtime_f32.
@@ -144,6 +151,10 @@ override BRICKED: bool = false;
 // Shading lit by the environment's pre-filtered maps (shade.wgsl) instead of the light's
 // Blinn–Phong terms (Engel & Ertl, EG 2002 STAR, §5.3).
 override ENVIRONMENT: bool = false;
+
+// How many channels of a multi-channel image the volume texture holds (rgba32float, one per
+// component) and every sample classifies (channels.wgsl); 1: the scalar volume.
+override CHANNELS: u32 = 1u;
 
 const CLASSIFY_POST: u32 = 0u;
 const CLASSIFY_TABLE: u32 = 1u;

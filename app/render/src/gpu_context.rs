@@ -91,10 +91,16 @@ impl GpuContext {
         self.health.check()?;
         let mut uploads = self.uploads.lock().unwrap_or_else(PoisonError::into_inner);
         uploads.retain(|(v, g)| v.strong_count() > 0 && g.strong_count() > 0);
+        // A channel image's upload is keyed by its first channel and its channel count.
+        let channels = match &scene {
+            SceneVolume::Channels(drawn) => drawn.channels().len(),
+            _ => 1,
+        };
         let found = uploads
             .iter()
             .find(|(v, _)| std::ptr::eq(v.as_ptr(), Arc::as_ptr(volume)))
-            .and_then(|(_, g)| g.upgrade());
+            .and_then(|(_, g)| g.upgrade())
+            .filter(|g| usize::from(g.channels) == channels);
         if let Some(gpu) = found {
             return Ok(gpu);
         }
@@ -110,6 +116,11 @@ impl GpuContext {
             )?,
             SceneVolume::InMemory(_) => {
                 GpuVolume::upload_shared(&self.device, &self.queue, volume, &options)?
+            }
+            SceneVolume::Channels(drawn) => {
+                let channels: Vec<&Volume> =
+                    drawn.channels().iter().map(|(_, v)| v.as_ref()).collect();
+                GpuVolume::upload_channels(&self.device, &self.queue, &channels, &options)?
             }
         });
         uploads.push((Arc::downgrade(volume), Arc::downgrade(&gpu)));

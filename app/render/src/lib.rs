@@ -41,6 +41,7 @@ pub use renderer::offscreen::Image;
 pub use renderer::uploaded::{Synced, Uploaded};
 pub use renderer::{FrameInfo, MIN_EMPTY_FRACTION, QueryRequest, QueryResult, Renderer};
 pub use scene::camera::OrbitCamera;
+pub use scene::channel_recipe::{ChannelRecipe, ChannelTables, channel_recipes};
 pub use scene::environment_loader::EnvironmentState;
 pub use scene::live::{Scene, TableState};
 pub use scene::params::{
@@ -51,7 +52,7 @@ pub use scene::params::{
 pub use scene::placement::{AnatomicalView, Placement};
 pub use scene::recipe::{Recipe, View, step_len_world, table_range};
 pub use scene::scene_tables::{SceneTables, Versioned};
-pub use scene::volume::{BrickedImage, SceneVolume};
+pub use scene::volume::{BrickedImage, DrawnChannels, SceneVolume};
 pub use viewport_target::{FrameBudget, PreparedFrame, QueryNews, QueryWants, ViewportTarget};
 pub use voltf_core::preset::{Light, Projection, Technique};
 pub use volume::gpu_volume::GpuVolume;

@@ -34,6 +34,7 @@ use crate::volume::texture::{self, VolumeTexture};
 use voltf_core::bricks::pyramid::BRICK_EDGE;
 
 mod bind_groups;
+mod channels;
 pub mod offscreen;
 mod path_accumulation;
 pub mod path_traced;
@@ -151,6 +152,9 @@ pub struct Renderer {
     lighting: Lighting,
     /// Bumped whenever a table or the iso values change (the light volumes' key).
     tables_generation: u64,
+    /// A multi-channel image's LUT and table value ranges per drawn channel (its stacked
+    /// tables are `lut` and `table`; [`Renderer::set_channel_luts`]).
+    channel_ranges: channels::ChannelRanges,
     last_frame: FrameInfo,
     /// The visibility and probe passes' buffers and targets.
     queries: QuerySlots,
@@ -266,6 +270,7 @@ impl Renderer {
             queue: queue.clone(),
             lighting,
             tables_generation: 0,
+            channel_ranges: channels::ChannelRanges::default(),
             pipeline,
             gpu,
             lut: None,
@@ -632,6 +637,13 @@ impl Renderer {
             // Nothing to build: none of the frame's set-up either.
             return Ok(Recorded::Pass { light: None });
         }
+        self.check_channel_technique(params.technique)?;
+        if query.is_some() && self.gpu.channels > 1 {
+            return Err(RenderError::Params(
+                "the probe and visibility queries read one channel; this view draws several"
+                    .to_owned(),
+            ));
+        }
         let (mut uniforms, mut info) = self.uniforms(params)?;
         info.bricks = self.update_bricks(params, wait_for_bricks)?;
         if let Some(query) = query {
@@ -667,6 +679,7 @@ impl Renderer {
             query: query.map_or(crate::passes::query::QueryKind::None, |q| q.kind),
             bricked: self.gpu.pool.is_some(),
             environment: params.shading && params.environment.is_some(),
+            channels: self.gpu.channels,
         };
         // A query's pipeline compiles off the caller's (the UI's) thread; until it is ready
         // nothing is recorded (before the light passes, which mark their grids built).
@@ -951,6 +964,7 @@ impl Renderer {
                     tricubic: params.filter == Filter::TricubicBspline,
                     gradient_texture,
                     bricked: self.gpu.pool.is_some(),
+                    channels: self.gpu.channels,
                 },
                 clip_and_units,
             },
@@ -1212,7 +1226,13 @@ impl Renderer {
             environment_specular_layer: environment.specular_layer,
             environment_z: environment.rows[2],
             environment_last_layer: environment.last_layer,
+            channel_lut_scale: [0.0; 4],
+            channel_lut_offset: [0.0; 4],
+            channel_table_scale: [0.0; 4],
+            channel_table_offset: [0.0; 4],
         };
+        let mut uniforms = uniforms;
+        self.channel_uniforms(&mut uniforms, map)?;
         Ok((uniforms, info))
     }
 

@@ -26,16 +26,18 @@ macro_rules! joined {
     };
 }
 
-/// Volume ray casting: the full-screen triangle, then the five stages (the queries before the
-/// march).
+/// Volume ray casting: the full-screen triangle, then the stages (the channels' classification
+/// after the scalar one, the queries and the channels' march before the march).
 pub const RAYCAST: ShaderModule = joined!("raycast":
     "fullscreen.wgsl",
     "raycast/params.wgsl",
     "raycast/reconstruct.wgsl",
     "raycast/classify.wgsl",
+    "raycast/channels.wgsl",
     "raycast/environment.wgsl",
     "raycast/shade.wgsl",
     "raycast/query.wgsl",
+    "raycast/channel_march.wgsl",
     "raycast/march.wgsl",
 );
 
@@ -45,6 +47,7 @@ pub const LIGHT: ShaderModule = joined!("light":
     "raycast/params.wgsl",
     "raycast/reconstruct.wgsl",
     "raycast/classify.wgsl",
+    "raycast/channels.wgsl",
     "raycast/light.wgsl",
 );
 

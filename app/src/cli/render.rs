@@ -13,9 +13,10 @@ use voltf_render::device::AdapterPreference;
 use voltf_render::passes::query::VisibilityHistogram;
 use voltf_render::volume::texture::DEFAULT_MAX_TEXTURE_BYTES;
 use voltf_render::{
-    AnatomicalView, Bricking, ClipBox, ClipPlane, Filter, GpuContext, MAX_CLIP_PLANES,
-    MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection, Recipe, RenderParams, Renderer,
-    RendererOptions, SceneTables, SceneVolume, Technique, Uploaded, Versioned, View,
+    AnatomicalView, Bricking, ChannelTables, ClipBox, ClipPlane, DrawnChannels, Filter, GpuContext,
+    MAX_CLIP_PLANES, MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection, Recipe,
+    RenderParams, Renderer, RendererOptions, SceneTables, SceneVolume, Technique, Uploaded,
+    Versioned, View, channel_recipes,
 };
 
 use super::common::{self, print_line};
@@ -522,6 +523,11 @@ fn parse_adapter(text: &str) -> Result<AdapterPreference, String> {
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let progress = Progress::new();
     args.volume.check_channel_flag()?;
+    let imported = args.preset.load()?;
+    if !imported.preset.channels.is_empty() {
+        let (scene, preset) = channel_scene(args, imported.preset, &progress)?;
+        return run_scene(args, &scene, preset, &progress);
+    }
     let bricked = match args.volume.volume.as_slice() {
         [spec] => crate::large_image::open_bricked(
             spec,
@@ -536,9 +542,44 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         Some((stand_in, image)) => image.scene_volume(&Arc::new(stand_in)),
         None => SceneVolume::InMemory(Arc::new(args.volume.load(&progress)?)),
     };
+    run_scene(args, &scene, imported.preset, &progress)
+}
+
+/// The scene of a preset with `channels`: every channel it shows, drawn together, or the one
+/// channel it shows as a scalar volume with that channel's preset.
+fn channel_scene(
+    args: &RenderArgs,
+    preset: Preset,
+    progress: &Progress,
+) -> anyhow::Result<(SceneVolume, Preset)> {
+    let spec = &args.volume.volume[0];
+    anyhow::ensure!(
+        args.volume.channel.is_none(),
+        "{}: --channel picks one channel, but the preset lists its channels (\"channels\"); \
+         give one or the other",
+        args.preset.path().display()
+    );
+    let image = args.volume.load_channels(progress)?;
+    let drawn = DrawnChannels::of_preset(image.into_channels(), &preset)
+        .map_err(|e| anyhow::anyhow!("{spec}: {e}"))?;
+    if let [(channel, volume)] = drawn.channels() {
+        let one = preset
+            .channel_preset(*channel)
+            .ok_or_else(|| anyhow::anyhow!("{spec}: channel {channel} is not in the preset"))?;
+        return Ok((SceneVolume::InMemory(Arc::clone(volume)), one));
+    }
+    Ok((SceneVolume::Channels(drawn), preset))
+}
+
+/// Renders `scene` with `preset`, writes the image and answers the queries.
+fn run_scene(
+    args: &RenderArgs,
+    scene: &SceneVolume,
+    preset: Preset,
+    progress: &Progress,
+) -> anyhow::Result<()> {
     let volume = scene.volume();
-    let imported = args.preset.load()?;
-    let mut frame = prepare(args, &scene, imported.preset, &progress)?;
+    let mut frame = prepare(args, scene, preset, progress)?;
     let mut frame_ms = Vec::with_capacity(args.frames as usize);
     let mut image = None;
     for _ in 0..args.frames {
@@ -669,9 +710,44 @@ fn prepare(
         );
     }
     let recipe = Recipe::new(volume, &preset, technique);
-    let tables = recipe_tables(args, &recipe, volume, progress)?;
+    let mut tables = recipe_tables(args, &recipe, volume, progress)?;
+    if let SceneVolume::Channels(drawn) = scene {
+        tables = tables.with_channels(
+            channel_tables(args, &preset, drawn, technique, progress)?,
+            1,
+        );
+    }
     let params = frame_params(args, &recipe, &view)?;
     prepare_gpu(args, scene, &tables, &params)
+}
+
+/// The tables of every channel `drawn` shows, from `preset` (with the command line's
+/// overrides): each channel's LUT, and its pre-integrated table for the pre-integrated
+/// technique.
+fn channel_tables(
+    args: &RenderArgs,
+    preset: &Preset,
+    drawn: &DrawnChannels,
+    technique: Technique,
+    progress: &Progress,
+) -> anyhow::Result<ChannelTables> {
+    let recipes = channel_recipes(preset, drawn, technique);
+    let mut tables = ChannelTables::default();
+    for recipe in recipes {
+        if let Some(spec) = &recipe.table {
+            let name = format!("{} (channel {})", preset.name, recipe.channel);
+            tables.tables.push(common::preintegrate_preset(
+                args.preset.path(),
+                &name,
+                &spec.tf,
+                &spec.iso,
+                &spec.params,
+                progress,
+            )?);
+        }
+        tables.luts.push(recipe.lut);
+    }
+    Ok(tables)
 }
 
 /// `preset` with the command line's overrides of its render settings.

@@ -1,6 +1,7 @@
 //! The preset — 1D TF, 2D TF, iso-surfaces and render settings in one value — and what the
 //! importers and exporters return with it (what they dropped).
 
+use super::channels::ChannelTf;
 use super::render::RenderSettings;
 use crate::tf::{IsoSurface, Tf1d, Tf2d};
 
@@ -35,6 +36,8 @@ pub struct Preset {
     pub tf2d: Tf2d,
     /// Iso-surfaces, sorted by value.
     pub iso: Vec<IsoSurface>,
+    /// Per-channel TFs of a multi-channel image; empty: channel 0 with `tf1d`/`tf2d`.
+    pub channels: Vec<ChannelTf>,
     /// How to render.
     pub render: RenderSettings,
 }
@@ -49,6 +52,7 @@ impl Default for Preset {
             tf1d: Tf1d::default(),
             tf2d: Tf2d::default(),
             iso: Vec::new(),
+            channels: Vec::new(),
             render: RenderSettings::default(),
         }
     }

@@ -14,6 +14,7 @@
 //! Importers and exporters say what they could not carry over ([`Imported::dropped`],
 //! [`Exported::dropped`]) rather than losing it silently.
 
+pub mod channels;
 mod default_preset;
 mod definition;
 pub mod error;
@@ -42,6 +43,7 @@ pub use render::{
     Projection, RenderSettings, Shading, Shadows, Technique,
 };
 
+pub use channels::{ChannelTf, MAX_DRAWN_CHANNELS};
 pub use default_preset::default_preset;
 pub use definition::{Exported, Imported, Positions, Preset};
 pub use model::MAX_TABLE_SIZE;

@@ -1,10 +1,11 @@
 //! Checks and conversions on a whole [`Preset`]: validation, sorting, resolving relative
 //! positions against a value range.
 
+use super::channels::ChannelTf;
 use super::definition::{Positions, Preset};
 use super::error::PresetProblem;
 use crate::tf::IsoTable;
-use crate::tf::WidgetShape;
+use crate::tf::{Tf2d, WidgetShape};
 
 /// The largest pre-integrated table size a preset may ask for.
 pub const MAX_TABLE_SIZE: usize = 4096;
@@ -113,6 +114,7 @@ impl Preset {
             .validate()
             .map_err(|e| PresetProblem::key("tf2d", e.to_string()))?;
         IsoTable::new(self.iso.clone()).map_err(|e| PresetProblem::key("iso", e.to_string()))?;
+        super::channels::validate(&self.channels)?;
         Ok(())
     }
 
@@ -121,6 +123,9 @@ impl Preset {
     pub fn normalized(mut self) -> Result<Self, PresetProblem> {
         self.validate()?;
         self.tf1d.sort();
+        for channel in &mut self.channels {
+            channel.tf1d.sort();
+        }
         self.iso.sort_by(|a, b| a.value.total_cmp(&b.value));
         Ok(self)
     }
@@ -132,39 +137,69 @@ impl Preset {
 
     /// This preset with absolute positions: relative ones (fractions of the value range) are
     /// mapped onto [`Preset::domain`]`(volume_range)`; absolute presets come back unchanged.
+    /// Each channel resolves against its own `value_range`, else `volume_range`
+    /// ([`Preset::resolved_for_channels`] gives each channel its range).
     pub fn resolved(&self, volume_range: [f64; 2]) -> Self {
+        self.resolved_for_channels(&[volume_range])
+    }
+
+    /// [`Preset::resolved`] for an image whose channel `c` spans `channel_ranges[c]`: the
+    /// top-level TFs resolve against channel 0's range, each channel against its own
+    /// `value_range`, else its channel's range (else channel 0's).
+    pub fn resolved_for_channels(&self, channel_ranges: &[[f64; 2]]) -> Self {
         if self.positions == Positions::Absolute {
             return self.clone();
         }
-        let [lo, hi] = self.domain(volume_range);
-        let span = hi - lo;
-        let at = |t: f64| lo + t * span;
+        let first = channel_ranges.first().copied().unwrap_or([0.0, 1.0]);
+        let [lo, hi] = self.domain(first);
         let mut out = self.clone();
         out.positions = Positions::Absolute;
         out.tf1d = self.tf1d.rescaled([0.0, 1.0], [lo, hi]);
-        for widget in &mut out.tf2d.widgets {
-            match &mut widget.shape {
-                WidgetShape::Triangle {
-                    value, half_width, ..
-                } => {
-                    *value = at(*value);
-                    *half_width *= span;
+        out.tf2d = resolved_tf2d(&self.tf2d, [lo, hi]);
+        for iso in &mut out.iso {
+            iso.value = lo + iso.value * (hi - lo);
+        }
+        out.channels = self
+            .channels
+            .iter()
+            .map(|entry| {
+                let range = channel_ranges.get(entry.channel).copied().unwrap_or(first);
+                let domain = entry.domain(range);
+                ChannelTf {
+                    tf1d: entry.tf1d.rescaled([0.0, 1.0], domain),
+                    tf2d: resolved_tf2d(&entry.tf2d, domain),
+                    ..entry.clone()
                 }
-                WidgetShape::Box { value, .. } => *value = value.map(at),
-                WidgetShape::Ellipse { center, radii, .. } => {
-                    center[0] = at(center[0]);
-                    radii[0] *= span;
-                }
-                WidgetShape::Polygon { points } => {
-                    for p in points {
-                        p[0] = at(p[0]);
-                    }
+            })
+            .collect();
+        out
+    }
+}
+
+/// A relative 2D TF's widgets with their value axis mapped from [0, 1] onto `[lo, hi]`.
+fn resolved_tf2d(tf2d: &Tf2d, [lo, hi]: [f64; 2]) -> Tf2d {
+    let span = hi - lo;
+    let at = |t: f64| lo + t * span;
+    let mut out = tf2d.clone();
+    for widget in &mut out.widgets {
+        match &mut widget.shape {
+            WidgetShape::Triangle {
+                value, half_width, ..
+            } => {
+                *value = at(*value);
+                *half_width *= span;
+            }
+            WidgetShape::Box { value, .. } => *value = value.map(at),
+            WidgetShape::Ellipse { center, radii, .. } => {
+                center[0] = at(center[0]);
+                radii[0] *= span;
+            }
+            WidgetShape::Polygon { points } => {
+                for p in points {
+                    p[0] = at(p[0]);
                 }
             }
         }
-        for iso in &mut out.iso {
-            iso.value = at(iso.value);
-        }
-        out
     }
+    out
 }

@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::channels::{self, ChannelTf};
 use super::{Imported, Positions, Preset, PresetProblem, RenderSettings};
 use crate::tf::iso::MAX_ISO_SURFACES;
 use crate::tf::{IsoSurface, Tf1d, Tf2d};
@@ -49,6 +50,12 @@ struct NativeFile {
     tf2d: Tf2d,
     #[serde(default, deserialize_with = "at_most_a_table_of_iso_surfaces")]
     iso: Vec<IsoSurface>,
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        deserialize_with = "channels::at_most_max_channels"
+    )]
+    channels: Vec<ChannelTf>,
     #[serde(default)]
     render: RenderSettings,
 }
@@ -160,6 +167,7 @@ pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
         tf1d: file.tf1d,
         tf2d: file.tf2d,
         iso: file.iso,
+        channels: file.channels,
         render: file.render,
     }
     .normalized()?;
@@ -212,6 +220,7 @@ pub fn write(preset: &Preset) -> Result<String, PresetProblem> {
         tf1d: preset.tf1d.clone(),
         tf2d: preset.tf2d.clone(),
         iso: preset.iso.clone(),
+        channels: preset.channels.clone(),
         render: preset.render.clone(),
     };
     let value = serde_json::to_value(&file)?;

@@ -4,6 +4,7 @@
 
 mod bands;
 mod bricks;
+mod channels;
 mod device_loss;
 mod environment;
 mod golden;

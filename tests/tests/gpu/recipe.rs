@@ -164,6 +164,7 @@ fn a_frame_from_the_shared_upload_equals_one_from_its_own() {
         }),
         tf2d: None,
         environment: None,
+        channels: None,
         table_iso: recipe.shaded_iso.clone().into(),
     };
     let context = GpuContext::new(

@@ -101,11 +101,13 @@ pub struct PassVariant {
     pub gradient_texture: bool,
     /// The volume is a brick pool behind a page table.
     pub bricked: bool,
+    /// The channels the volume texture holds (1: a scalar volume).
+    pub channels: u8,
 }
 
 impl PassVariant {
     /// The shader's override constants (the light passes' and the path tracer's).
-    pub fn constants(self) -> [(&'static str, f64); 4] {
+    pub fn constants(self) -> [(&'static str, f64); 5] {
         let filter = if self.tricubic {
             crate::passes::raycast::FILTER_TRICUBIC
         } else {
@@ -119,6 +121,7 @@ impl PassVariant {
                 f64::from(u8::from(self.gradient_texture)),
             ),
             ("BRICKED", f64::from(u8::from(self.bricked))),
+            ("CHANNELS", f64::from(self.channels.max(1))),
         ]
     }
 }

@@ -1,10 +1,11 @@
 //! The ray-casting pass: the joined `shaders/raycast/*.wgsl` ([`crate::shaders::RAYCAST`]), its
 //! uniform block, its bind group layouts (`raycast_groups`), and one pipeline per [`Variant`].
 
+use std::collections::HashMap;
 use std::sync::{Arc, Mutex, PoisonError};
 
 use bytemuck::{Pod, Zeroable};
-use voltf_core::preset::Technique;
+use voltf_core::preset::{MAX_DRAWN_CHANNELS, Technique};
 
 use crate::passes::query::QueryKind;
 use crate::passes::raycast_groups::RaycastLayouts;
@@ -89,15 +90,21 @@ pub struct Variant {
     /// Shading lit by the environment maps instead of the light's Blinn–Phong
     /// (`ENVIRONMENT`).
     pub environment: bool,
+    /// How many channels the volume texture holds and every sample classifies (`CHANNELS`,
+    /// 1–[`MAX_DRAWN_CHANNELS`]; 1: a scalar volume).
+    pub channels: u8,
 }
 
 impl Variant {
     /// How many variants there are.
-    pub const COUNT: usize = Classification::COUNT * 256 * QueryKind::COUNT;
+    pub const COUNT: usize = Classification::COUNT * 256 * MAX_DRAWN_CHANNELS * QueryKind::COUNT;
 
     /// A dense index in `0..COUNT`.
     fn index(self) -> usize {
-        ((((((((self.classification as usize) * 2 + usize::from(self.environment)) * 2
+        let channels = usize::from(self.channels.clamp(1, MAX_DRAWN_CHANNELS as u8) - 1);
+        (((((((((self.classification as usize) * MAX_DRAWN_CHANNELS + channels) * 2
+            + usize::from(self.environment))
+            * 2
             + usize::from(self.bricked))
             * 2
             + usize::from(self.shading))
@@ -115,7 +122,7 @@ impl Variant {
     }
 
     /// The override constants.
-    fn constants(self) -> [(&'static str, f64); 10] {
+    fn constants(self) -> [(&'static str, f64); 11] {
         let filter = if self.tricubic {
             FILTER_TRICUBIC
         } else {
@@ -135,6 +142,7 @@ impl Variant {
             ("QUERY", f64::from(self.query as u32)),
             ("BRICKED", f64::from(u8::from(self.bricked))),
             ("ENVIRONMENT", f64::from(u8::from(self.environment))),
+            ("CHANNELS", f64::from(self.channels.max(1))),
         ]
     }
 }
@@ -260,6 +268,14 @@ uniform_block! {
         pub environment_z: [f32; 3],
         /// The last layer of the environment texture.
         pub environment_last_layer: f32,
+        /// Multi-channel images: drawn channel i's LUT coordinate u = texel · scale + offset.
+        pub channel_lut_scale: [f32; 4],
+        /// See `channel_lut_scale`.
+        pub channel_lut_offset: [f32; 4],
+        /// Drawn channel i's pre-integrated table coordinate u = texel · scale + offset.
+        pub channel_table_scale: [f32; 4],
+        /// See `channel_table_scale`.
+        pub channel_table_offset: [f32; 4],
     }
 }
 
@@ -278,7 +294,7 @@ pub struct RaycastPipeline {
     module: wgpu::ShaderModule,
     /// One full-screen-triangle pipeline per technique × shading × filter × gradient source,
     /// compiled on first use.
-    pipelines: [Option<wgpu::RenderPipeline>; Variant::COUNT],
+    pipelines: HashMap<usize, wgpu::RenderPipeline>,
     /// Pipelines being compiled on a worker thread ([`RaycastPipeline::pipeline_if_ready`]),
     /// by slot.
     compiling: Vec<(usize, CompiledCell)>,
@@ -337,7 +353,7 @@ impl RaycastPipeline {
             layouts,
             layout,
             module,
-            pipelines: std::array::from_fn(|_| None),
+            pipelines: HashMap::new(),
             compiling: Vec::new(),
         }
     }
@@ -351,7 +367,7 @@ impl RaycastPipeline {
         variant: Variant,
     ) -> Option<wgpu::RenderPipeline> {
         let slot = variant.index();
-        if let Some(pipeline) = &self.pipelines[slot] {
+        if let Some(pipeline) = self.pipelines.get(&slot) {
             return Some(pipeline.clone());
         }
         if let Some(k) = self.compiling.iter().position(|(s, _)| *s == slot) {
@@ -361,7 +377,7 @@ impl RaycastPipeline {
                 .unwrap_or_else(PoisonError::into_inner)
                 .take()?;
             self.compiling.swap_remove(k);
-            self.pipelines[slot] = Some(done.clone());
+            self.pipelines.insert(slot, done.clone());
             return Some(done);
         }
         let cell = CompiledCell::default();
@@ -377,7 +393,7 @@ impl RaycastPipeline {
         if spawned.is_err() {
             // No thread to be had: compile here.
             let pipeline = create_pipeline(device, &self.layout, &self.module, variant);
-            self.pipelines[slot] = Some(pipeline.clone());
+            self.pipelines.insert(slot, pipeline.clone());
             return Some(pipeline);
         }
         self.compiling.push((slot, cell));
@@ -388,7 +404,9 @@ impl RaycastPipeline {
     pub fn pipeline(&mut self, device: &wgpu::Device, variant: Variant) -> &wgpu::RenderPipeline {
         let slot = variant.index();
         let (layout, module) = (&self.layout, &self.module);
-        self.pipelines[slot].get_or_insert_with(|| create_pipeline(device, layout, module, variant))
+        self.pipelines
+            .entry(slot)
+            .or_insert_with(|| create_pipeline(device, layout, module, variant))
     }
 }
 

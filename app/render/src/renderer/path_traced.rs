@@ -35,6 +35,11 @@ impl Renderer {
         restart: bool,
         wait_for_bricks: bool,
     ) -> Result<Option<u32>, RenderError> {
+        if self.gpu.channels > 1 {
+            return Err(RenderError::Params(
+                "the path tracer traces one channel; ray cast a multi-channel view".to_owned(),
+            ));
+        }
         let technique = traced_technique(params.technique);
         let classification = if technique == Technique::Tf2d {
             Classification::Tf2d
@@ -111,6 +116,7 @@ impl Renderer {
             tricubic: params.filter == Filter::TricubicBspline,
             gradient_texture: self.gpu.gradients.is_some() && params.filter == Filter::Trilinear,
             bricked: self.gpu.pool.is_some(),
+            channels: 1,
         };
         let tracer = self.path_tracer.as_mut().expect("made above");
         let trace_pipeline = tracer.pipeline(&device, variant, false)?;

@@ -50,6 +50,9 @@ impl Uploaded {
         tables: &SceneTables,
         technique: Technique,
     ) -> Result<Synced, RenderError> {
+        if renderer.channels() > 1 {
+            return self.sync_channels(renderer, tables, technique);
+        }
         let mut technique = technique;
         let mut preclassify_ms = None;
         if let Some(lut) = &tables.lut
@@ -108,6 +111,54 @@ impl Uploaded {
             technique,
             table_generation,
             preclassify_ms,
+            used,
+        })
+    }
+
+    /// [`Uploaded::sync`] for a multi-channel renderer: the channels' LUTs, and their tables
+    /// for pre-integration (post-classification while they are missing). The serial numbers
+    /// are the channel tables' (in `lut` and `table`).
+    fn sync_channels(
+        &mut self,
+        renderer: &mut Renderer,
+        tables: &SceneTables,
+        technique: Technique,
+    ) -> Result<Synced, RenderError> {
+        let Some(channels) = &tables.channels else {
+            return Err(RenderError::MissingTable("the channels' 1D TFs"));
+        };
+        let mut technique = technique;
+        if let Some(environment) = &tables.environment
+            && self.environment != Some(environment.serial)
+        {
+            renderer.set_environment(&environment.value)?;
+            self.environment = Some(environment.serial);
+        }
+        if self.lut != Some(channels.serial) {
+            renderer.set_channel_luts(&channels.value.luts)?;
+            self.lut = Some(channels.serial);
+        }
+        let mut table_generation = None;
+        if technique == Technique::Preintegrated {
+            if channels.value.tables.is_empty() {
+                technique = Technique::Post;
+            } else {
+                if self.table != Some(channels.serial) {
+                    renderer.set_channel_tables(&channels.value.tables)?;
+                    self.table = Some(channels.serial);
+                }
+                table_generation = Some(channels.generation);
+            }
+        }
+        let mut used = *self;
+        (used.tf2d, used.preclassified) = (None, None);
+        if technique != Technique::Preintegrated {
+            used.table = None;
+        }
+        Ok(Synced {
+            technique,
+            table_generation,
+            preclassify_ms: None,
             used,
         })
     }

@@ -4,6 +4,7 @@
 
 pub mod area_light;
 pub mod camera;
+pub mod channel_recipe;
 pub mod environment_loader;
 pub mod live;
 pub mod params;

@@ -8,6 +8,7 @@ use voltf_core::preint::PreintTable;
 use voltf_core::preset::Technique;
 use voltf_core::tf::{Lut1d, Table2d};
 
+use crate::scene::channel_recipe::ChannelTables;
 use crate::scene::recipe::Recipe;
 
 /// A table with the document generation it was computed from and a serial number that changes
@@ -48,6 +49,9 @@ pub struct SceneTables {
     pub table_iso: Arc<[f64]>,
     /// The environment pre-filtered, for frames lit by one ([`Recipe::environment`]).
     pub environment: Option<Versioned<Prefiltered>>,
+    /// A multi-channel image's tables, one per drawn channel (they replace `lut` and
+    /// `table`).
+    pub channels: Option<Versioned<ChannelTables>>,
 }
 
 impl Default for SceneTables {
@@ -58,6 +62,7 @@ impl Default for SceneTables {
             tf2d: None,
             table_iso: Arc::new([]),
             environment: None,
+            channels: None,
         }
     }
 }
@@ -85,7 +90,14 @@ impl SceneTables {
             },
             table: table.map(|t| Versioned::once(serial, t)),
             environment: None,
+            channels: None,
         }
+    }
+
+    /// These tables with a multi-channel image's `channels` as `serial`.
+    pub fn with_channels(mut self, channels: ChannelTables, serial: u64) -> Self {
+        self.channels = Some(Versioned::once(serial, channels));
+        self
     }
 
     /// These tables with [`Recipe::environment`] read and pre-filtered on this thread, as

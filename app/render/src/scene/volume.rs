@@ -1,12 +1,13 @@
-//! What a renderer draws: a volume in memory, or a large image's bricks with a coarse volume
+//! What a renderer draws: a volume in memory, a large image's bricks with a coarse volume
 //! standing in for it where a volume is needed (the recipe's value range and step, the
-//! placement). Passed explicitly to [`GpuContext`](crate::GpuContext), which uploads the first
+//! placement), or several channels of one grid drawn together. Passed explicitly to [`GpuContext`](crate::GpuContext), which uploads the first
 //! as a texture (or a pool over its voxels) and the second as a pool over its bricks.
 
 use std::sync::Arc;
 
 use voltf_core::Volume;
 use voltf_core::bricks::pyramid::BrickSource;
+use voltf_core::preset::{MAX_DRAWN_CHANNELS, Preset};
 
 /// A large image read brick by brick.
 #[derive(Clone)]
@@ -19,6 +20,65 @@ pub struct BrickedImage {
     pub spacing: [f64; 3],
 }
 
+/// The channels a view of a multi-channel image draws: 1 to [`MAX_DRAWN_CHANNELS`] volumes on
+/// one grid with their channel numbers, in the order the preset lists them.
+#[derive(Clone)]
+pub struct DrawnChannels {
+    channels: Vec<(usize, Arc<Volume>)>,
+}
+
+impl DrawnChannels {
+    /// The channels of `image` (every channel of one grid) that `preset` shows: its visible
+    /// `channels` entries, in their order; an error names a channel the image does not have,
+    /// or says that none is visible.
+    pub fn of_preset(image: Vec<Volume>, preset: &Preset) -> Result<Self, String> {
+        let count = image.len();
+        let wanted: Vec<usize> = preset
+            .channels
+            .iter()
+            .filter(|c| c.visible)
+            .map(|c| c.channel)
+            .collect();
+        if let Some(&missing) = wanted.iter().find(|&&c| c >= count) {
+            return Err(format!(
+                "the preset draws channel {missing}, but the image has {count} channel{} (0 to {})",
+                if count == 1 { "" } else { "s" },
+                count.saturating_sub(1)
+            ));
+        }
+        if wanted.is_empty() {
+            return Err(
+                "the preset shows none of its channels (every one has \"visible\": false)"
+                    .to_owned(),
+            );
+        }
+        if wanted.len() > MAX_DRAWN_CHANNELS {
+            return Err(format!(
+                "the preset shows {} channels; one view draws at most {MAX_DRAWN_CHANNELS}",
+                wanted.len()
+            ));
+        }
+        let mut slots: Vec<Option<Volume>> = image.into_iter().map(Some).collect();
+        let channels = wanted
+            .iter()
+            .map(|&c| {
+                let volume = slots[c].take().ok_or("a channel is listed twice")?;
+                Ok((c, Arc::new(volume)))
+            })
+            .collect::<Result<Vec<_>, &str>>()?;
+        let dims = channels[0].1.dims();
+        if channels.iter().any(|(_, v)| v.dims() != dims) {
+            return Err("the channels differ in size; channels share one grid".to_owned());
+        }
+        Ok(Self { channels })
+    }
+
+    /// The channels with their numbers, in drawing order.
+    pub fn channels(&self) -> &[(usize, Arc<Volume>)] {
+        &self.channels
+    }
+}
+
 /// The volume of a scene.
 #[derive(Clone)]
 pub enum SceneVolume {
@@ -26,6 +86,9 @@ pub enum SceneVolume {
     InMemory(Arc<Volume>),
     /// A large image's bricks.
     Bricked(BrickedImage),
+    /// Several channels of one grid drawn together; the first stands in where one volume is
+    /// needed (the placement, the step).
+    Channels(DrawnChannels),
 }
 
 impl SceneVolume {
@@ -34,6 +97,7 @@ impl SceneVolume {
         match self {
             Self::InMemory(volume) => volume,
             Self::Bricked(image) => &image.stand_in,
+            Self::Channels(drawn) => &drawn.channels[0].1,
         }
     }
 }

@@ -1,6 +1,7 @@
 //! The classification on the GPU: the 1D, 2D and pre-integrated tables as textures, and the
 //! pre-classified volume; and the environment's pre-filtered maps the shading reads.
 
+pub mod channel_tables;
 pub mod environment;
 pub mod preclass;
 pub mod textures;

@@ -123,7 +123,8 @@ pub fn placeholder(
     })
 }
 
-fn upload_rgba32f(
+/// An `rgba32float` texture of `width` × `height` entries, rows in order.
+pub fn upload_rgba32f(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     what: &'static str,

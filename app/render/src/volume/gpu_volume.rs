@@ -12,6 +12,7 @@ use voltf_core::{Progress, Volume, VoxelData};
 use crate::error::RenderError;
 use crate::scene::params::{Bricking, RendererOptions};
 use crate::volume::brick_pool::BrickPool;
+use crate::volume::channel_texture;
 use crate::volume::empty_space::BrickGrids;
 use crate::volume::gradients::{self, GradientTexture};
 use crate::volume::texture::{self, VolumeTexture};
@@ -30,6 +31,9 @@ pub struct GpuVolume {
     pub bricks: BrickGrids,
     /// The brick pool and page table of a bricked volume.
     pub pool: Option<BrickPool>,
+    /// How many channels `texture` holds (1: a scalar volume; more: an `rgba32float`
+    /// texture, [`channel_texture`]).
+    pub channels: u8,
 }
 
 impl GpuVolume {
@@ -87,6 +91,7 @@ impl GpuVolume {
             sampler_trilinear,
             bricks,
             pool: None,
+            channels: 1,
         })
     }
 
@@ -120,6 +125,7 @@ impl GpuVolume {
             sampler_trilinear: false,
             bricks,
             pool: Some(pool),
+            channels: 1,
         })
     }
 }
@@ -157,6 +163,31 @@ impl GpuVolume {
             sampler_trilinear: false,
             bricks,
             pool: Some(pool),
+            channels: 1,
+        })
+    }
+}
+
+impl GpuVolume {
+    /// The drawn channels of a multi-channel image (one grid, 1 to
+    /// [`MAX_DRAWN_CHANNELS`](voltf_core::preset::MAX_DRAWN_CHANNELS)) as one texture: no
+    /// bricks, no gradient texture (central differences give every channel's gradient), and
+    /// channel 0's brick ranges (empty-space skipping is off for channels).
+    pub fn upload_channels(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        channels: &[&Volume],
+        options: &RendererOptions,
+    ) -> Result<Self, RenderError> {
+        let texture = channel_texture::upload(device, queue, channels, options.max_texture_bytes)?;
+        let bricks = BrickGrids::unknown(channels[0].dims());
+        Ok(Self {
+            channels: u8::try_from(channels.len()).unwrap_or(u8::MAX),
+            texture,
+            gradients: None,
+            sampler_trilinear: false,
+            bricks,
+            pool: None,
         })
     }
 }

@@ -1,0 +1,130 @@
+//! A multi-channel image in the renderer: one 1D TF (and for pre-integration one table) per
+//! drawn channel, stacked into the textures the scalar classification binds (`lut`, `table`),
+//! and each channel's coordinate mapping in the uniforms. Post-classification, pre-integration
+//! and the intensity projections draw channels; pre-classification, the 2D TF, iso-surfaces,
+//! the queries and the path tracer take one scalar field and refuse them.
+
+use voltf_core::occupancy::VisibleValues;
+use voltf_core::preint::PreintTable;
+use voltf_core::preset::Technique;
+use voltf_core::tf::Lut1d;
+
+use crate::error::RenderError;
+use crate::passes::raycast::RaycastUniforms;
+use crate::renderer::{Renderer, SkipSource, check_range};
+use crate::tables::channel_tables;
+
+/// Each drawn channel's value range of its LUT row and of its table block.
+#[derive(Clone, Debug, Default)]
+pub struct ChannelRanges {
+    lut: Vec<[f64; 2]>,
+    table: Vec<[f64; 2]>,
+}
+
+impl Renderer {
+    /// How many channels the uploaded volume holds (1: a scalar volume).
+    pub fn channels(&self) -> u8 {
+        self.gpu.channels
+    }
+
+    /// Sets every drawn channel's 1D TF, in the order the channels were uploaded (all of one
+    /// length).
+    pub fn set_channel_luts(&mut self, luts: &[Lut1d]) -> Result<(), RenderError> {
+        self.check_channel_count("1D TFs", luts.len())?;
+        for lut in luts {
+            check_range("a channel's 1D TF", lut.range)?;
+        }
+        let stacked = channel_tables::upload_luts(&self.device, &self.queue, luts)?;
+        self.lut = Some(stacked.texture);
+        self.channel_ranges.lut = stacked.ranges;
+        self.lut_columns = None;
+        self.set_visible(SkipSource::Lut, VisibleValues::of_lut(&luts[0]));
+        Ok(())
+    }
+
+    /// Sets every drawn channel's pre-integrated table (all of one size, step and opacity unit
+    /// distance); frames must step by that step.
+    pub fn set_channel_tables(&mut self, tables: &[PreintTable]) -> Result<(), RenderError> {
+        self.check_channel_count("pre-integrated tables", tables.len())?;
+        let first = &tables[0].params;
+        for table in tables {
+            check_range("a channel's pre-integrated table", table.params.range)?;
+            if table.params.step_len_world != first.step_len_world
+                || table.params.opacity_unit_distance != first.opacity_unit_distance
+            {
+                return Err(RenderError::Params(
+                    "the channels' pre-integrated tables differ in step or opacity unit distance"
+                        .to_owned(),
+                ));
+            }
+        }
+        let stacked = channel_tables::upload_tables(&self.device, &self.queue, tables)?;
+        self.table = Some((
+            stacked.texture,
+            first.step_len_world,
+            first.opacity_unit_distance,
+        ));
+        self.channel_ranges.table = stacked.ranges;
+        self.set_visible(SkipSource::Table, VisibleValues::of_preint(&tables[0]));
+        Ok(())
+    }
+
+    /// An error unless `count` tables are one per uploaded channel.
+    fn check_channel_count(&self, what: &str, count: usize) -> Result<(), RenderError> {
+        let channels = usize::from(self.gpu.channels);
+        if channels < 2 || count != channels {
+            return Err(RenderError::Params(format!(
+                "{count} channel {what} for a volume of {channels} channel(s)"
+            )));
+        }
+        Ok(())
+    }
+
+    /// Refuses what a multi-channel frame cannot draw: a technique of one scalar field.
+    pub(super) fn check_channel_technique(&self, technique: Technique) -> Result<(), RenderError> {
+        if self.gpu.channels < 2 {
+            return Ok(());
+        }
+        match technique {
+            Technique::Post
+            | Technique::Preintegrated
+            | Technique::Mip
+            | Technique::Minip
+            | Technique::Average => Ok(()),
+            Technique::Pre | Technique::Tf2d | Technique::Iso => Err(RenderError::Params(format!(
+                "the {} technique classifies one channel; a multi-channel view draws post, \
+                 preintegrated, mip, minip or average",
+                technique.name()
+            ))),
+        }
+    }
+
+    /// The channels' coordinate mappings (`map`: a value range to texel scale and offset);
+    /// nothing for a scalar volume.
+    pub(super) fn channel_uniforms(
+        &self,
+        uniforms: &mut RaycastUniforms,
+        map: impl Fn([f64; 2]) -> [f32; 2],
+    ) -> Result<(), RenderError> {
+        let channels = usize::from(self.gpu.channels);
+        if channels < 2 {
+            return Ok(());
+        }
+        if self.channel_ranges.lut.len() != channels {
+            return Err(RenderError::MissingTable("the channels' 1D TFs"));
+        }
+        for (i, &range) in self.channel_ranges.lut.iter().enumerate() {
+            [
+                uniforms.channel_lut_scale[i],
+                uniforms.channel_lut_offset[i],
+            ] = map(range);
+        }
+        for (i, &range) in self.channel_ranges.table.iter().enumerate() {
+            [
+                uniforms.channel_table_scale[i],
+                uniforms.channel_table_offset[i],
+            ] = map(range);
+        }
+        Ok(())
+    }
+}

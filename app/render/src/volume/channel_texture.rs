@@ -1,0 +1,94 @@
+//! A multi-channel image as one `rgba32float` 3D texture: drawn channel i in component i (data
+//! values, unused components 0), so one trilinear reconstruction gives every channel
+//! (`shaders/raycast/channels.wgsl`). Box downsampled by an integer factor, as a scalar volume,
+//! when it exceeds the device's 3D texture size or the byte budget.
+
+use voltf_core::Volume;
+use voltf_core::preset::MAX_DRAWN_CHANNELS;
+
+use crate::error::RenderError;
+use crate::volume::texture::{self, VolumeTexture};
+
+/// Bytes per texel of the channel texture.
+const BYTES_PER_TEXEL: u64 = 16;
+
+/// Uploads 1 to [`MAX_DRAWN_CHANNELS`] channels of one grid.
+pub fn upload(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    channels: &[&Volume],
+    max_bytes: u64,
+) -> Result<VolumeTexture, RenderError> {
+    let Some(first) = channels.first() else {
+        return Err(RenderError::Params("no channel to draw".to_owned()));
+    };
+    let dims = first.dims();
+    if channels.len() > MAX_DRAWN_CHANNELS {
+        return Err(RenderError::Volume {
+            dims,
+            why: format!(
+                "{} channels to draw; one view draws at most {MAX_DRAWN_CHANNELS}",
+                channels.len()
+            ),
+        });
+    }
+    if let Some(other) = channels.iter().find(|c| c.dims() != dims) {
+        return Err(RenderError::Volume {
+            dims: other.dims(),
+            why: format!(
+                "its channels differ in size ({:?} and {dims:?}); channels share one grid",
+                other.dims()
+            ),
+        });
+    }
+    if dims.contains(&0) {
+        return Err(RenderError::Volume {
+            dims,
+            why: "a dimension is zero".to_owned(),
+        });
+    }
+    let max_dim = u64::from(device.limits().max_texture_dimension_3d);
+    let Some(factor) = texture::downsample_factor(dims, BYTES_PER_TEXEL, max_dim, max_bytes) else {
+        return Err(RenderError::Volume {
+            dims,
+            why: format!(
+                "no downsampling factor fits {max_dim} texels per side and {max_bytes} bytes"
+            ),
+        });
+    };
+    let out_dims = texture::reduced_dims(dims, factor);
+    let values: Vec<Vec<f32>> = channels
+        .iter()
+        .map(|c| texture::values_f32(c, factor))
+        .collect();
+    let texels = out_dims.iter().product::<usize>();
+    let mut rgba = vec![0f32; texels * 4];
+    for (i, channel) in values.iter().enumerate() {
+        for (k, &v) in channel.iter().enumerate() {
+            rgba[k * 4 + i] = v;
+        }
+    }
+    let size = out_dims.map(|d| u32::try_from(d).unwrap_or(u32::MAX));
+    let uploaded = texture::upload_3d(
+        device,
+        queue,
+        first.name(),
+        wgpu::TextureFormat::Rgba32Float,
+        size,
+        BYTES_PER_TEXEL as usize,
+        bytemuck::cast_slice(&rgba),
+    )?;
+    let view = uploaded.create_view(&wgpu::TextureViewDescriptor::default());
+    let spacing = first.spacing();
+    Ok(VolumeTexture {
+        texture: uploaded,
+        view,
+        dims: size,
+        spacing: spacing.map(|s| s * f64::from(factor)),
+        extent_world: std::array::from_fn(|a| dims[a] as f64 * spacing[a]),
+        placement: crate::scene::placement::Placement::of(first),
+        downsample: factor,
+        format: wgpu::TextureFormat::Rgba32Float,
+        value_per_texel: 1.0,
+    })
+}

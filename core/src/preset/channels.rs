@@ -1,0 +1,162 @@
+//! A preset's channels: one TF per channel of a multi-channel image (`"channels"` in the native
+//! file). A preset without channels classifies channel 0 with its top-level `tf1d`/`tf2d`; one
+//! with channels classifies each listed channel with its own, and channels it does not list are
+//! not drawn.
+
+use serde::{Deserialize, Serialize};
+
+use crate::channels::MAX_CHANNELS;
+use crate::tf::{Tf1d, Tf2d};
+
+use super::error::PresetProblem;
+
+/// How many channels one view draws at most (four share one RGBA texture fetch per sample).
+pub const MAX_DRAWN_CHANNELS: usize = 4;
+
+/// One channel's name, visibility and TFs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelTf {
+    /// The image's channel, from 0.
+    pub channel: usize,
+    /// Shown to the user ("DAPI", "GFP").
+    #[serde(default)]
+    pub name: String,
+    /// Whether the channel is drawn.
+    #[serde(default = "visible_by_default")]
+    pub visible: bool,
+    /// The channel's data range its tables span; absent: the channel's own range.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub value_range: Option<[f64; 2]>,
+    /// The channel's 1D TF, in the channel's data values (or fractions of its range for a
+    /// relative preset).
+    #[serde(default)]
+    pub tf1d: Tf1d,
+    /// The channel's 2D TF over (value, |∇value|).
+    #[serde(default)]
+    pub tf2d: Tf2d,
+}
+
+fn visible_by_default() -> bool {
+    true
+}
+
+impl ChannelTf {
+    /// A visible channel with `tf1d` and no name.
+    pub fn new(channel: usize, tf1d: Tf1d) -> Self {
+        Self {
+            channel,
+            name: String::new(),
+            visible: true,
+            value_range: None,
+            tf1d,
+            tf2d: Tf2d::default(),
+        }
+    }
+
+    /// The value range this channel's tables span: its own, or else `channel_range`.
+    pub fn domain(&self, channel_range: [f64; 2]) -> [f64; 2] {
+        self.value_range.unwrap_or(channel_range)
+    }
+}
+
+/// Checks a channel list: each channel below [`MAX_CHANNELS`] and listed once, at most
+/// [`MAX_DRAWN_CHANNELS`] visible, every range and TF valid. The error names the key.
+pub fn validate(channels: &[ChannelTf]) -> Result<(), PresetProblem> {
+    for (k, entry) in channels.iter().enumerate() {
+        let key = |what: &str| format!("channels[{k}].{what}");
+        if entry.channel >= MAX_CHANNELS {
+            return Err(PresetProblem::key(
+                key("channel"),
+                format!(
+                    "{} is outside 0..{MAX_CHANNELS} (an image has at most {MAX_CHANNELS} \
+                     channels)",
+                    entry.channel
+                ),
+            ));
+        }
+        if channels[..k].iter().any(|e| e.channel == entry.channel) {
+            return Err(PresetProblem::key(
+                key("channel"),
+                format!("channel {} is listed twice", entry.channel),
+            ));
+        }
+        if let Some([lo, hi]) = entry.value_range
+            && !(lo.is_finite() && hi.is_finite() && lo < hi)
+        {
+            return Err(PresetProblem::key(
+                key("value_range"),
+                format!("[{lo}, {hi}] is not a finite range with low < high"),
+            ));
+        }
+        entry
+            .tf1d
+            .validate()
+            .map_err(|e| PresetProblem::key(key("tf1d"), e.to_string()))?;
+        entry
+            .tf2d
+            .validate()
+            .map_err(|e| PresetProblem::key(key("tf2d"), e.to_string()))?;
+    }
+    let visible = channels.iter().filter(|c| c.visible).count();
+    if visible > MAX_DRAWN_CHANNELS {
+        return Err(PresetProblem::key(
+            "channels",
+            format!("{visible} channels are visible; one view draws at most {MAX_DRAWN_CHANNELS}"),
+        ));
+    }
+    Ok(())
+}
+
+/// The `channels` list, refused at its [`MAX_CHANNELS`]` + 1`th entry while it is read (so a
+/// file of a million entries is not parsed whole first).
+pub(super) fn at_most_max_channels<'de, D: serde::Deserializer<'de>>(
+    deserializer: D,
+) -> Result<Vec<ChannelTf>, D::Error> {
+    struct Bounded;
+    impl<'de> serde::de::Visitor<'de> for Bounded {
+        type Value = Vec<ChannelTf>;
+
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            write!(f, "a list of at most {MAX_CHANNELS} channels")
+        }
+
+        fn visit_seq<A: serde::de::SeqAccess<'de>>(
+            self,
+            mut seq: A,
+        ) -> Result<Self::Value, A::Error> {
+            let mut out = Vec::new();
+            while let Some(channel) = seq.next_element::<ChannelTf>()? {
+                if out.len() == MAX_CHANNELS {
+                    return Err(serde::de::Error::custom(format!(
+                        "more than {MAX_CHANNELS} channels; an image has at most {MAX_CHANNELS}"
+                    )));
+                }
+                out.push(channel);
+            }
+            Ok(out)
+        }
+    }
+    deserializer.deserialize_seq(Bounded)
+}
+
+impl super::Preset {
+    /// The one-channel preset that draws `channel` as this preset's entry for it does: its
+    /// TFs and value range at the top level, no channel list (a view of one channel is a
+    /// scalar view, with every technique). `None` when the preset does not list the channel.
+    pub fn channel_preset(&self, channel: usize) -> Option<Self> {
+        let entry = self.channels.iter().find(|e| e.channel == channel)?;
+        Some(Self {
+            name: if entry.name.is_empty() {
+                self.name.clone()
+            } else {
+                entry.name.clone()
+            },
+            value_range: entry.value_range,
+            tf1d: entry.tf1d.clone(),
+            tf2d: entry.tf2d.clone(),
+            channels: Vec::new(),
+            ..self.clone()
+        })
+    }
+}

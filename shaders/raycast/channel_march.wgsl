@@ -1,0 +1,106 @@
+// Volume ray casting, multi-channel images: the march and the intensity projections over every
+// drawn channel (CHANNELS > 1). At each sample every channel is classified by its own TF
+// (post-classification, or its own pre-integrated table for the segment from the previous
+// sample), shaded with its own gradient (one set of central differences gives all four), and
+// the channels combine into one sample — emissions added, opacity 1 − Π(1 − αᵢ) — composited
+// front to back as the scalar march composites (Engel & Ertl, EG 2002 STAR, §2.3).
+//
+// imports: raycast/params.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/channels.wgsl
+
+// Front-to-back compositing of every channel from t_enter to t1 (premultiplied RGBA), at the
+// samples `march` takes.
+fn march_channels(
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    dir_world: vec3<f32>,
+    t0: f32,
+    steps: u32,
+) -> vec4<f32> {
+    let step = params.step_len_world;
+    let exponent = params.step_over_unit;
+    let rescale = runtime_f32(params.table_rescale);
+    let to_eye = -dir_world;
+    var acc = vec4<f32>(0.0);
+    var s_prev = sample_channels(origin + dir * t0);
+    for (var k = 0u; k < steps; k = k + 1u) {
+        let p = origin + dir * (t0 + f32(k) * step);
+        let s = sample_channels(p);
+        // Each channel's premultiplied contribution.
+        var parts = array<vec4<f32>, 4>(vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));
+        var keep = 1.0;
+        for (var i = 0u; i < CHANNELS; i = i + 1u) {
+            var c = vec4<f32>(0.0);
+            if CLASSIFY == CLASSIFY_TABLE {
+                if k > 0u {
+                    c = channel_table(s_prev[i], s[i], i);
+                    if rescale != 1.0 {
+                        c = rescale_entry(c, rescale);
+                    }
+                }
+            } else {
+                c = channel_post(s[i], i, exponent);
+            }
+            parts[i] = c;
+            keep = keep * (1.0 - clamp(c.a, 0.0, 1.0));
+        }
+        s_prev = s;
+        let alpha = 1.0 - keep;
+        if alpha <= 0.0 {
+            continue;
+        }
+        var lit = vec2<f32>(1.0);
+        if SHADOWS || OCCLUSION {
+            lit = light_factors(p);
+        }
+        var rgb = vec3<f32>(0.0);
+        if SHADING {
+            let g = channel_gradients(p);
+            for (var i = 0u; i < CHANNELS; i = i + 1u) {
+                if parts[i].a > 0.0 {
+                    rgb = rgb + shade(parts[i], channel_gradient(g, i), to_eye, lit).rgb;
+                }
+            }
+        } else {
+            for (var i = 0u; i < CHANNELS; i = i + 1u) {
+                rgb = rgb + parts[i].rgb;
+            }
+            rgb = rgb * (lit.x * lit.y);
+        }
+        acc = acc + (1.0 - acc.a) * vec4<f32>(rgb, alpha);
+        if acc.a >= OPAQUE_ENOUGH {
+            break;
+        }
+    }
+    return acc;
+}
+
+// Every channel's largest (MIP), smallest (MinIP) or mean value along the ray through its own
+// TF, the channels added (napari's additive blending of per-channel projections): colour
+// Σ rgbᵢ·aᵢ, opacity 1 − Π(1 − aᵢ), each aᵢ uncorrected as in the scalar projections.
+fn intensity_channels(origin: vec3<f32>, dir: vec3<f32>, t0: f32, steps: u32) -> vec4<f32> {
+    let step = params.step_len_world;
+    var lowest = vec4<f32>(3.0e38);
+    var highest = vec4<f32>(-3.0e38);
+    var sum = vec4<f32>(0.0);
+    for (var k = 0u; k < steps; k = k + 1u) {
+        let s = sample_channels(origin + dir * (t0 + f32(k) * step));
+        lowest = min(lowest, s);
+        highest = max(highest, s);
+        sum = sum + s;
+    }
+    var v = sum / f32(steps);
+    if CLASSIFY == CLASSIFY_MIP {
+        v = highest;
+    } else if CLASSIFY == CLASSIFY_MINIP {
+        v = lowest;
+    }
+    var rgb = vec3<f32>(0.0);
+    var keep = 1.0;
+    for (var i = 0u; i < CHANNELS; i = i + 1u) {
+        let tf = channel_lut(v[i], i);
+        let a = clamp(tf.a, 0.0, 1.0);
+        rgb = rgb + tf.rgb * a;
+        keep = keep * (1.0 - a);
+    }
+    return vec4<f32>(rgb, 1.0 - keep);
+}

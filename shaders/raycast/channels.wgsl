@@ -1,0 +1,107 @@
+// Volume ray casting, multi-channel images: the channels' reconstruction and classification.
+// The volume texture holds up to four channels of one grid in its components (rgba32float, data
+// values), so one trilinear reconstruction — eight texel loads — gives every channel at once;
+// `lut` holds one row per drawn channel and `table` one n × n block per channel, stacked
+// vertically. Each channel is classified by its own TF; a sample's channels combine with their
+// emissions added and opacity 1 − Π(1 − αᵢ), so channels interleave in depth along the ray
+// instead of lying one image over another.
+//
+// imports: raycast/params.wgsl, raycast/classify.wgsl
+
+// Every channel at p (volume space), trilinear, clamped at the border voxels.
+fn sample_channels(p: vec3<f32>) -> vec4<f32> {
+    let dims = vec3<i32>(textureDimensions(volume));
+    let last = dims - vec3<i32>(1);
+    let f = clamp(p * vec3<f32>(dims) - 0.5, vec3<f32>(0.0), vec3<f32>(last));
+    let i0 = vec3<i32>(floor(f));
+    let i1 = min(i0 + vec3<i32>(1), last);
+    let w = f - vec3<f32>(i0);
+    let c000 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i0.z), 0);
+    let c100 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i0.z), 0);
+    let c010 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i0.z), 0);
+    let c110 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i0.z), 0);
+    let c001 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i1.z), 0);
+    let c101 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i1.z), 0);
+    let c011 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i1.z), 0);
+    let c111 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i1.z), 0);
+    let c00 = mix(c000, c100, w.x);
+    let c10 = mix(c010, c110, w.x);
+    let c01 = mix(c001, c101, w.x);
+    let c11 = mix(c011, c111, w.x);
+    return mix(mix(c00, c10, w.y), mix(c01, c11, w.y), w.z);
+}
+
+// Central differences of every channel at once (six reconstructions): the x, y and z
+// differences, each a vec4 over the channels, in data units per world unit.
+struct ChannelGradients {
+    x: vec4<f32>,
+    y: vec4<f32>,
+    z: vec4<f32>,
+}
+
+fn channel_gradients(p: vec3<f32>) -> ChannelGradients {
+    let h = 1.0 / vec3<f32>(textureDimensions(volume));
+    let k = params.inv_two_spacing_world;
+    let gx = sample_channels(p + vec3<f32>(h.x, 0.0, 0.0)) - sample_channels(p - vec3<f32>(h.x, 0.0, 0.0));
+    let gy = sample_channels(p + vec3<f32>(0.0, h.y, 0.0)) - sample_channels(p - vec3<f32>(0.0, h.y, 0.0));
+    let gz = sample_channels(p + vec3<f32>(0.0, 0.0, h.z)) - sample_channels(p - vec3<f32>(0.0, 0.0, h.z));
+    return ChannelGradients(gx * k.x, gy * k.y, gz * k.z);
+}
+
+// Channel i's gradient.
+fn channel_gradient(g: ChannelGradients, i: u32) -> vec3<f32> {
+    return vec3<f32>(g.x[i], g.y[i], g.z[i]);
+}
+
+// Channel i's 1D TF (non-premultiplied RGBA) at its value v (data units), as lut_at on row i.
+fn channel_lut(v: f32, i: u32) -> vec4<f32> {
+    let u = v * params.channel_lut_scale[i] + params.channel_lut_offset[i];
+    let n = i32(textureDimensions(lut).x);
+    let f = clamp(u * f32(n) - 0.5, 0.0, f32(n - 1));
+    let k0 = i32(floor(f));
+    let k1 = min(k0 + 1, n - 1);
+    let a = textureLoad(lut, vec2<i32>(k0, i32(i)), 0);
+    let b = textureLoad(lut, vec2<i32>(k1, i32(i)), 0);
+    return mix(a, b, f - f32(k0));
+}
+
+// Channel i's post-classified sample (premultiplied RGBA), opacity corrected by `exponent`.
+fn channel_post(v: f32, i: u32, exponent: f32) -> vec4<f32> {
+    let tf = channel_lut(v, i);
+    let alpha = opacity_corrected(tf.a, exponent);
+    return vec4<f32>(tf.rgb * alpha, alpha);
+}
+
+// Channel i's pre-integrated segment (premultiplied RGBA) from front value v_f to back v_b,
+// bilinear in its block of `table` as table_at in the whole texture.
+fn channel_table(v_f: f32, v_b: f32, i: u32) -> vec4<f32> {
+    let n = i32(textureDimensions(table).x);
+    let scale = params.channel_table_scale[i];
+    let offset = params.channel_table_offset[i];
+    let f = clamp(
+        vec2<f32>(v_f * scale + offset, v_b * scale + offset) * f32(n) - 0.5,
+        vec2<f32>(0.0),
+        vec2<f32>(f32(n - 1)),
+    );
+    let i0 = vec2<i32>(floor(f));
+    let i1 = min(i0 + vec2<i32>(1), vec2<i32>(n - 1));
+    let w = f - vec2<f32>(i0);
+    let row = i32(i) * n;
+    let c00 = textureLoad(table, vec2<i32>(i0.x, row + i0.y), 0);
+    let c10 = textureLoad(table, vec2<i32>(i1.x, row + i0.y), 0);
+    let c01 = textureLoad(table, vec2<i32>(i0.x, row + i1.y), 0);
+    let c11 = textureLoad(table, vec2<i32>(i1.x, row + i1.y), 0);
+    return mix(mix(c00, c10, w.x), mix(c01, c11, w.x), w.y);
+}
+
+// The opacity every channel's 1D TF together gives a stretch of `over_unit` opacity unit
+// distances at p: 1 − Π(1 − αᵢ) (the light passes' classification of a multi-channel image;
+// the diagonal of a pre-integrated table is its 1D TF, so a table technique's light uses it too).
+fn channels_alpha(p: vec3<f32>, over_unit: f32) -> f32 {
+    let s = sample_channels(p);
+    var keep = 1.0;
+    for (var i = 0u; i < CHANNELS; i = i + 1u) {
+        keep = keep * (1.0 - opacity_corrected(channel_lut(s[i], i).a, over_unit));
+    }
+    return 1.0 - keep;
+}

@@ -1,0 +1,172 @@
+//! Multi-channel views against a CPU reference: a red slab (channel 0) and a green slab
+//! (channel 1) one behind the other along z, seen straight along the axis from either side
+//! (orthographic, no jitter). Each sample classifies both channels, adds their emissions and
+//! combines their opacities as 1 − Π(1 − αᵢ), composited front to back: the reference does the
+//! same at the shader's sample positions, so the nearer slab's colour dominates from either
+//! side. A view that laid one channel's image over the other's would look the same from both.
+
+#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+
+use std::sync::Arc;
+
+use voltf_core::preset::{ChannelTf, Preset, Projection};
+use voltf_core::tf::{ColorNode, OpacityNode, Tf1d};
+use voltf_core::{Volume, VoxelData};
+use voltf_render::{
+    ChannelTables, DrawnChannels, GpuContext, OrbitCamera, Recipe, SceneTables, SceneVolume,
+    Technique, View, channel_recipes,
+};
+use voltf_tests::gpu::test_gpu;
+
+const SIZE: u32 = 64;
+const DIMS: [usize; 3] = [16, 16, 32];
+/// The ray's step, voxels (spacing 1, so also world units).
+const STEP: f64 = 0.5;
+/// Each channel's opacity at value 1, per unit distance.
+const ALPHA: f64 = 0.15;
+/// The slabs' z extents, voxels: channel 0 (red) and channel 1 (green).
+const SLABS: [[usize; 2]; 2] = [[4, 14], [18, 28]];
+
+/// A channel that is 1 on the voxels with z in `slab`, else 0.
+fn slab(name: &str, [z0, z1]: [usize; 2]) -> Volume {
+    let [nx, ny, nz] = DIMS;
+    let data = (0..nx * ny * nz)
+        .map(|i| {
+            if (z0..z1).contains(&(i / (nx * ny))) {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    Volume::new(name, DIMS, [1.0; 3], VoxelData::F32(data)).unwrap()
+}
+
+/// Channel 0's profile along z at voxel coordinate z, trilinear (centres at i + ½, clamped).
+fn profile(slab: [usize; 2], z: f64) -> f64 {
+    let at = |i: usize| f64::from(u8::from((slab[0]..slab[1]).contains(&i)));
+    let f = (z - 0.5).clamp(0.0, (DIMS[2] - 1) as f64);
+    let k = (f.floor() as usize).min(DIMS[2] - 2);
+    let w = f - k as f64;
+    at(k) * (1.0 - w) + at(k + 1) * w
+}
+
+/// A channel's TF: one colour, opacity from 0 at value 0 to ALPHA at 1.
+fn tf(rgb: [f64; 3]) -> Tf1d {
+    let mut tf = Tf1d::default();
+    tf.colors = vec![ColorNode { x: 0.0, rgb }];
+    tf.opacity = vec![
+        OpacityNode::linear(0.0, 0.0),
+        OpacityNode::linear(1.0, ALPHA),
+    ];
+    tf
+}
+
+fn preset(technique: Technique) -> Preset {
+    let mut preset = Preset {
+        channels: vec![
+            ChannelTf {
+                value_range: Some([0.0, 1.0]),
+                ..ChannelTf::new(0, tf([1.0, 0.0, 0.0]))
+            },
+            ChannelTf {
+                value_range: Some([0.0, 1.0]),
+                ..ChannelTf::new(1, tf([0.0, 1.0, 0.0]))
+            },
+        ],
+        ..Preset::default()
+    };
+    preset.render.technique = technique;
+    preset.render.step = STEP;
+    preset.render.projection = Projection::Orthographic;
+    preset.render.jitter = Some(false);
+    preset
+}
+
+/// The two-channel frame seen from azimuth `azimuth_deg` (0: from +z; 180: from −z).
+fn render(context: &GpuContext, technique: Technique, azimuth_deg: f64) -> voltf_render::Image {
+    let preset = preset(technique);
+    let image = vec![slab("red", SLABS[0]), slab("green", SLABS[1])];
+    let drawn = DrawnChannels::of_preset(image, &preset).unwrap();
+    let first = Arc::clone(&drawn.channels()[0].1);
+    let recipe = Recipe::new(&first, &preset, technique);
+    let luts = channel_recipes(&preset, &drawn, technique)
+        .into_iter()
+        .map(|r| r.lut)
+        .collect();
+    let tables = SceneTables::of_recipe(&recipe, 0.0, None, 1).with_channels(
+        ChannelTables {
+            luts,
+            tables: Vec::new(),
+        },
+        2,
+    );
+    let view = View {
+        camera: OrbitCamera {
+            azimuth_deg,
+            elevation_deg: 0.0,
+            ..OrbitCamera::default()
+        },
+        size: [SIZE, SIZE],
+    };
+    context
+        .render_image(SceneVolume::Channels(drawn), &tables, &recipe.params(&view))
+        .unwrap()
+}
+
+/// The reference colour at the image's centre: the shader's samples every STEP from the
+/// entry face, both channels classified, combined and composited front to back.
+fn reference(from_plus_z: bool) -> [f64; 3] {
+    let nz = DIMS[2] as f64;
+    let steps = (nz / STEP).floor() as usize + 1;
+    let mut rgb = [0.0; 3];
+    let mut alpha = 0.0;
+    for k in 0..steps {
+        let t = STEP * k as f64;
+        let z = if from_plus_z { nz - t } else { t };
+        let mut keep = 1.0;
+        let mut sample = [0.0; 3];
+        for (channel, colour) in [(0, 0), (1, 1)] {
+            let a_unit = ALPHA * profile(SLABS[channel], z);
+            let a = 1.0 - (1.0 - a_unit).powf(STEP);
+            sample[colour] += a;
+            keep *= 1.0 - a;
+        }
+        let a = 1.0 - keep;
+        for c in 0..3 {
+            rgb[c] += (1.0 - alpha) * sample[c];
+        }
+        alpha += (1.0 - alpha) * a;
+    }
+    rgb
+}
+
+#[test]
+fn channels_interleave_in_depth_from_either_side() {
+    let Some(gpu) = test_gpu("channels_interleave_in_depth_from_either_side") else {
+        return;
+    };
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
+    let c = SIZE / 2;
+    for (azimuth, from_plus_z) in [(0.0, true), (180.0, false)] {
+        let image = render(&context, Technique::Post, azimuth);
+        let got = image.pixel(c, c);
+        let want = reference(from_plus_z).map(|v| v * 255.0);
+        for k in 0..3 {
+            assert!(
+                (f64::from(got[k]) - want[k]).abs() <= 2.0,
+                "from azimuth {azimuth}: pixel {got:?} against {want:.1?}"
+            );
+        }
+        // The nearer slab dominates: green (z 18–28) from +z, red (z 4–14) from −z.
+        let (near, far) = if from_plus_z { (1, 0) } else { (0, 1) };
+        assert!(
+            f64::from(got[near]) > 1.5 * f64::from(got[far]),
+            "from azimuth {azimuth}: {got:?} does not show the nearer channel in front"
+        );
+    }
+}
