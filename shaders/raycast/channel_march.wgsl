@@ -3,7 +3,8 @@
 // (post-classification, or its own pre-integrated table for the segment from the previous
 // sample), shaded with its own gradient (one set of central differences gives all four), and
 // the channels combine into one sample — emissions added, opacity 1 − Π(1 − αᵢ) — composited
-// front to back as the scalar march composites (Engel & Ertl, EG 2002 STAR, §2.3).
+// front to back as the scalar march composites (Engel & Ertl, EG 2002 STAR, §2.3), leaping
+// over bricks no channel colours.
 //
 // imports: raycast/params.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/channels.wgsl
 
@@ -12,6 +13,7 @@
 fn march_channels(
     origin: vec3<f32>,
     dir: vec3<f32>,
+    inv: vec3<f32>,
     dir_world: vec3<f32>,
     t0: f32,
     steps: u32,
@@ -22,8 +24,25 @@ fn march_channels(
     let to_eye = -dir_world;
     var acc = vec4<f32>(0.0);
     var s_prev = sample_channels(origin + dir * t0);
+    // The first sample at which to look the brick distances up again (after an occupied brick).
+    var look_from = 0u;
     for (var k = 0u; k < steps; k = k + 1u) {
         let p = origin + dir * (t0 + f32(k) * step);
+        if SKIPPING && k >= look_from {
+            // As `march`: a brick no channel colours is leapt to its region's last sample,
+            // which is sampled as the front of the next segment.
+            let region = empty_region(origin, inv, p);
+            let last = min(u32(max(floor((region.x - t0) / step), f32(k))), steps - 1u);
+            if region.y == 0.0 {
+                look_from = last + 1u;
+            } else if last + 1u >= steps {
+                break;
+            } else if last > k {
+                k = last;
+                s_prev = sample_channels(origin + dir * (t0 + f32(k) * step));
+                continue;
+            }
+        }
         let s = sample_channels(p);
         // Each channel's premultiplied contribution.
         var parts = array<vec4<f32>, 4>(vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));

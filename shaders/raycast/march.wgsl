@@ -85,7 +85,7 @@ fn fs_main(@builtin(position) frag: vec4<f32>) -> @location(0) vec4<f32> {
         if CLASSIFY >= CLASSIFY_MIP {
             acc = intensity_channels(origin, dir, samples.x, u32(samples.y));
         } else {
-            acc = march_channels(origin, dir, dir_world, samples.x, u32(samples.y));
+            acc = march_channels(origin, dir, inv, dir_world, samples.x, u32(samples.y));
         }
     } else if t1 > t0 {
         if CLASSIFY >= CLASSIFY_MIP {

@@ -460,6 +460,11 @@ impl Renderer {
         };
         let tricubic = params.filter == Filter::TricubicBspline;
         let slot = &mut self.skip[source as usize][usize::from(tricubic)];
+        if slot.is_none() && self.gpu.channels > 1 {
+            let built = self.channel_skip_texture(source, tricubic)?;
+            self.skip[source as usize][usize::from(tricubic)] = Some(built);
+        }
+        let slot = &mut self.skip[source as usize][usize::from(tricubic)];
         if slot.is_none() {
             let bricks = self.gpu.bricks.for_filter(tricubic);
             // The 2D TF's gradients are bounded per brick when they come from the texture.

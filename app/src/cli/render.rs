@@ -938,10 +938,12 @@ fn frame_params(args: &RenderArgs, recipe: &Recipe, view: &View) -> anyhow::Resu
 
 /// Notes on how the volume was uploaded (gradients, filtering, downsampling).
 fn upload_notes(args: &RenderArgs, renderer: &Renderer, volume: &Volume) {
+    // A multi-channel view takes every channel's gradient by central differences.
     if args
         .gradients
         .unwrap_or(RendererOptions::default().gradient_texture)
         && !renderer.has_gradient_texture()
+        && renderer.channels() == 1
     {
         common::note(
             Path::new(volume.name()),

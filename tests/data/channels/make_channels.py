@@ -7,8 +7,10 @@
   axis (kinds: vector domain domain domain), so a voxel's channels lie side by side.
 - two-channel.tif: tifffile, the same two channels as uint16, an ImageJ hyperstack (axes
   ZCYX: pages channel fastest, then z) with spacing 0.5 × 0.5 × 1.
+- two-channel.zarr: zarr-python, the same two channels as uint16, an OME-Zarr v0.4 image
+  (Zarr v2, gzip chunks) with axes c, z, y, x and scale 1, 1, 0.5, 0.5 in micrometres.
 
-Run with numpy, nibabel, pynrrd and tifffile installed: python3 make_channels.py
+Run with numpy, nibabel, pynrrd, tifffile and zarr installed: python3 make_channels.py
 """
 
 from pathlib import Path
@@ -53,6 +55,42 @@ def main():
         resolution=(2.0, 2.0),
         metadata={"axes": "ZCYX", "spacing": 1.0, "unit": "um"},
     )
+    write_ome_zarr(ball, ramp)
+
+
+def write_ome_zarr(ball, ramp):
+    import numcodecs
+    import zarr
+
+    # OME-Zarr's arrays are (c, z, y, x), x fastest.
+    data = np.stack([ball, ramp], axis=0).astype(np.uint16).transpose(0, 3, 2, 1)
+    root = zarr.open_group(str(HERE / "two-channel.zarr"), mode="w", zarr_format=2)
+    root.create_array(
+        "0",
+        data=np.ascontiguousarray(data),
+        chunks=(1, 6, 8, 10),
+        compressors=numcodecs.GZip(level=6),
+    )
+    root.attrs["multiscales"] = [
+        {
+            "version": "0.4",
+            "name": "two-channel",
+            "axes": [
+                {"name": "c", "type": "channel"},
+                {"name": "z", "type": "space", "unit": "micrometer"},
+                {"name": "y", "type": "space", "unit": "micrometer"},
+                {"name": "x", "type": "space", "unit": "micrometer"},
+            ],
+            "datasets": [
+                {
+                    "path": "0",
+                    "coordinateTransformations": [
+                        {"type": "scale", "scale": [1.0, 1.0, 0.5, 0.5]}
+                    ],
+                }
+            ],
+        }
+    ]
 
 
 if __name__ == "__main__":

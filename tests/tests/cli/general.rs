@@ -109,12 +109,13 @@ fn info_on_real_files() {
 
 #[test]
 fn info_counts_the_channels_and_gives_each_its_range() {
-    // nibabel's, pynrrd's and tifffile's two-channel files (tests/data/channels/make_channels.py): a ball
+    // nibabel's, pynrrd's, tifffile's and zarr-python's two-channel files (tests/data/channels/make_channels.py): a ball
     // of 100 and the ramp 10·x over 20 voxels.
     for (name, ty) in [
         ("two-channel.nii.gz", "f32"),
         ("two-channel.nrrd", "u16"),
         ("two-channel.tif", "u16"),
+        ("two-channel.zarr", "u16"),
     ] {
         let path = test_data().join("channels").join(name);
         let info = stdout_json(&["info", path.to_str().unwrap()]);

@@ -8,4 +8,5 @@ mod memory;
 mod preintegrate;
 mod preset;
 mod render;
+mod render_channels;
 mod render_query;

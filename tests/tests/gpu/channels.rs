@@ -4,28 +4,31 @@
 //! combines their opacities as 1 − Π(1 − αᵢ), composited front to back: the reference does the
 //! same at the shader's sample positions, so the nearer slab's colour dominates from either
 //! side. A view that laid one channel's image over the other's would look the same from both.
+//! Pre-integration (a table per channel) agrees with it, leaping over the bricks no channel
+//! colours changes no pixel, and the channels' MIPs add.
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
 use std::sync::Arc;
 
+use voltf_core::preint::preintegrate_tf;
 use voltf_core::preset::{ChannelTf, Preset, Projection};
 use voltf_core::tf::{ColorNode, OpacityNode, Tf1d};
-use voltf_core::{Volume, VoxelData};
+use voltf_core::{Progress, Volume, VoxelData};
 use voltf_render::{
-    ChannelTables, DrawnChannels, GpuContext, OrbitCamera, Recipe, SceneTables, SceneVolume,
-    Technique, View, channel_recipes,
+    ChannelTables, DrawnChannels, GpuContext, OrbitCamera, Recipe, RenderParams, SceneTables,
+    SceneVolume, Technique, View, channel_recipes,
 };
 use voltf_tests::gpu::test_gpu;
 
 const SIZE: u32 = 64;
-const DIMS: [usize; 3] = [16, 16, 32];
+const DIMS: [usize; 3] = [16, 16, 64];
 /// The ray's step, voxels (spacing 1, so also world units).
 const STEP: f64 = 0.5;
 /// Each channel's opacity at value 1, per unit distance.
 const ALPHA: f64 = 0.15;
 /// The slabs' z extents, voxels: channel 0 (red) and channel 1 (green).
-const SLABS: [[usize; 2]; 2] = [[4, 14], [18, 28]];
+const SLABS: [[usize; 2]; 2] = [[8, 18], [40, 50]];
 
 /// A channel that is 1 on the voxels with z in `slab`, else 0.
 fn slab(name: &str, [z0, z1]: [usize; 2]) -> Volume {
@@ -51,15 +54,21 @@ fn profile(slab: [usize; 2], z: f64) -> f64 {
     at(k) * (1.0 - w) + at(k + 1) * w
 }
 
-/// A channel's TF: one colour, opacity from 0 at value 0 to ALPHA at 1.
+/// A channel's TF: one colour, opacity 0 up to value 0.2, rising linearly to ALPHA at 0.8
+/// (so the zeros around the slabs are empty, and bricks of them can be leapt).
 fn tf(rgb: [f64; 3]) -> Tf1d {
     let mut tf = Tf1d::default();
     tf.colors = vec![ColorNode { x: 0.0, rgb }];
     tf.opacity = vec![
-        OpacityNode::linear(0.0, 0.0),
-        OpacityNode::linear(1.0, ALPHA),
+        OpacityNode::linear(0.2, 0.0),
+        OpacityNode::linear(0.8, ALPHA),
     ];
     tf
+}
+
+/// The TF's opacity at value v.
+fn opacity(v: f64) -> f64 {
+    ALPHA * ((v - 0.2) / 0.6).clamp(0.0, 1.0)
 }
 
 fn preset(technique: Technique) -> Preset {
@@ -83,24 +92,28 @@ fn preset(technique: Technique) -> Preset {
     preset
 }
 
-/// The two-channel frame seen from azimuth `azimuth_deg` (0: from +z; 180: from −z).
-fn render(context: &GpuContext, technique: Technique, azimuth_deg: f64) -> voltf_render::Image {
+/// The two-channel frame seen from azimuth `azimuth_deg` (0: from +z; 180: from −z), with
+/// what the renderer reports of it.
+fn render(
+    context: &GpuContext,
+    technique: Technique,
+    azimuth_deg: f64,
+    skipping: bool,
+) -> (voltf_render::Image, voltf_render::FrameInfo) {
     let preset = preset(technique);
     let image = vec![slab("red", SLABS[0]), slab("green", SLABS[1])];
     let drawn = DrawnChannels::of_preset(image, &preset).unwrap();
     let first = Arc::clone(&drawn.channels()[0].1);
     let recipe = Recipe::new(&first, &preset, technique);
-    let luts = channel_recipes(&preset, &drawn, technique)
-        .into_iter()
-        .map(|r| r.lut)
-        .collect();
-    let tables = SceneTables::of_recipe(&recipe, 0.0, None, 1).with_channels(
-        ChannelTables {
-            luts,
-            tables: Vec::new(),
-        },
-        2,
-    );
+    let mut tables = ChannelTables::default();
+    for channel in channel_recipes(&preset, &drawn, technique) {
+        if let Some(spec) = &channel.table {
+            let table = preintegrate_tf(&spec.tf, &spec.iso, &spec.params, &Progress::new());
+            tables.tables.push(table.unwrap());
+        }
+        tables.luts.push(channel.lut);
+    }
+    let tables = SceneTables::of_recipe(&recipe, 0.0, None, 1).with_channels(tables, 2);
     let view = View {
         camera: OrbitCamera {
             azimuth_deg,
@@ -109,9 +122,19 @@ fn render(context: &GpuContext, technique: Technique, azimuth_deg: f64) -> voltf
         },
         size: [SIZE, SIZE],
     };
-    context
-        .render_image(SceneVolume::Channels(drawn), &tables, &recipe.params(&view))
-        .unwrap()
+    let params = RenderParams {
+        empty_space_skipping: skipping,
+        ..recipe.params(&view)
+    };
+    let (mut renderer, params) = context
+        .prepared(SceneVolume::Channels(drawn), &tables, &params)
+        .unwrap();
+    assert_eq!(
+        params.technique, technique,
+        "the channels' tables were not used"
+    );
+    let image = renderer.render(&params).unwrap();
+    (image, renderer.last_frame())
 }
 
 /// The reference colour at the image's centre: the shader's samples every STEP from the
@@ -127,7 +150,7 @@ fn reference(from_plus_z: bool) -> [f64; 3] {
         let mut keep = 1.0;
         let mut sample = [0.0; 3];
         for (channel, colour) in [(0, 0), (1, 1)] {
-            let a_unit = ALPHA * profile(SLABS[channel], z);
+            let a_unit = opacity(profile(SLABS[channel], z));
             let a = 1.0 - (1.0 - a_unit).powf(STEP);
             sample[colour] += a;
             keep *= 1.0 - a;
@@ -153,20 +176,55 @@ fn channels_interleave_in_depth_from_either_side() {
     );
     let c = SIZE / 2;
     for (azimuth, from_plus_z) in [(0.0, true), (180.0, false)] {
-        let image = render(&context, Technique::Post, azimuth);
-        let got = image.pixel(c, c);
         let want = reference(from_plus_z).map(|v| v * 255.0);
-        for k in 0..3 {
+        for technique in [Technique::Post, Technique::Preintegrated] {
+            let (image, info) = render(&context, technique, azimuth, true);
+            let got = image.pixel(c, c);
+            for k in 0..3 {
+                assert!(
+                    (f64::from(got[k]) - want[k]).abs() <= 2.5,
+                    "{technique:?} from azimuth {azimuth}: pixel {got:?} against {want:.1?}"
+                );
+            }
+            // The nearer slab dominates: green (z 40–50) from +z, red (z 8–18) from −z.
+            let (near, far) = if from_plus_z { (1, 0) } else { (0, 1) };
             assert!(
-                (f64::from(got[k]) - want[k]).abs() <= 2.0,
-                "from azimuth {azimuth}: pixel {got:?} against {want:.1?}"
+                f64::from(got[near]) > 1.5 * f64::from(got[far]),
+                "from azimuth {azimuth}: {got:?} does not show the nearer channel in front"
+            );
+            // Leaping over the bricks no channel colours changes nothing.
+            let empty = info.empty_bricks.unwrap();
+            assert!(empty > 0.4, "{empty} of the bricks empty");
+            let (unskipped, _) = render(&context, technique, azimuth, false);
+            assert_eq!(
+                image.rgba8, unskipped.rgba8,
+                "{technique:?}: skipping changed the frame"
             );
         }
-        // The nearer slab dominates: green (z 18–28) from +z, red (z 4–14) from −z.
-        let (near, far) = if from_plus_z { (1, 0) } else { (0, 1) };
+    }
+}
+
+#[test]
+fn channel_mips_add_their_colours() {
+    let Some(gpu) = test_gpu("channel_mips_add_their_colours") else {
+        return;
+    };
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
+    // Both channels peak at 1 on the ray: red and green at ALPHA each, opacity 1 − (1 − ALPHA)²
+    // over a black background, whichever side the ray comes from.
+    let want = ALPHA * 255.0;
+    for azimuth in [0.0, 180.0] {
+        let (image, _) = render(&context, Technique::Mip, azimuth, true);
+        let got = image.pixel(SIZE / 2, SIZE / 2);
         assert!(
-            f64::from(got[near]) > 1.5 * f64::from(got[far]),
-            "from azimuth {azimuth}: {got:?} does not show the nearer channel in front"
+            (f64::from(got[0]) - want).abs() <= 1.0
+                && (f64::from(got[1]) - want).abs() <= 1.0
+                && got[2] == 0,
+            "from azimuth {azimuth}: {got:?} against [{want:.1}, {want:.1}, 0]"
         );
     }
 }

@@ -13,12 +13,16 @@ use crate::error::RenderError;
 use crate::passes::raycast::RaycastUniforms;
 use crate::renderer::{Renderer, SkipSource, check_range};
 use crate::tables::channel_tables;
+use crate::volume::empty_space::SkipTexture;
 
-/// Each drawn channel's value range of its LUT row and of its table block.
+/// Each drawn channel's value range of its LUT row and of its table block, and what each
+/// can colour (for empty-space skipping).
 #[derive(Clone, Debug, Default)]
 pub struct ChannelRanges {
     lut: Vec<[f64; 2]>,
     table: Vec<[f64; 2]>,
+    lut_visible: Vec<VisibleValues>,
+    table_visible: Vec<VisibleValues>,
 }
 
 impl Renderer {
@@ -37,6 +41,7 @@ impl Renderer {
         let stacked = channel_tables::upload_luts(&self.device, &self.queue, luts)?;
         self.lut = Some(stacked.texture);
         self.channel_ranges.lut = stacked.ranges;
+        self.channel_ranges.lut_visible = luts.iter().map(VisibleValues::of_lut).collect();
         self.lut_columns = None;
         self.set_visible(SkipSource::Lut, VisibleValues::of_lut(&luts[0]));
         Ok(())
@@ -65,6 +70,7 @@ impl Renderer {
             first.opacity_unit_distance,
         ));
         self.channel_ranges.table = stacked.ranges;
+        self.channel_ranges.table_visible = tables.iter().map(VisibleValues::of_preint).collect();
         self.set_visible(SkipSource::Table, VisibleValues::of_preint(&tables[0]));
         Ok(())
     }
@@ -97,6 +103,26 @@ impl Renderer {
                 technique.name()
             ))),
         }
+    }
+
+    /// The distance texture of a multi-channel frame classified by `source` with `filter`:
+    /// a brick is empty when no channel's table colours its range.
+    pub(super) fn channel_skip_texture(
+        &self,
+        source: SkipSource,
+        tricubic: bool,
+    ) -> Result<SkipTexture, RenderError> {
+        let visible = match source {
+            SkipSource::Table => &self.channel_ranges.table_visible,
+            _ => &self.channel_ranges.lut_visible,
+        };
+        let bricks: Vec<_> = self
+            .gpu
+            .channel_bricks
+            .iter()
+            .map(|b| b.for_filter(tricubic))
+            .collect();
+        SkipTexture::build_channels(&self.device, &self.queue, &bricks, visible)
     }
 
     /// The channels' coordinate mappings (`map`: a value range to texel scale and offset);

@@ -34,6 +34,7 @@ pub fn brick_voxels_for(dims: [usize; 3]) -> usize {
 }
 
 /// The brick ranges of one uploaded volume, for each reconstruction filter's support.
+#[derive(Clone)]
 pub struct BrickGrids {
     /// Widened by 1 texel: what trilinear samples inside a brick read.
     pub trilinear: BrickRanges,
@@ -129,12 +130,44 @@ impl SkipTexture {
             Some(g) if g.len() == bricks.len() => visible.occupancy_with_gradients(bricks, g),
             _ => visible.occupancy(bricks),
         };
-        let distances = distance::chessboard(&occupied, bricks.counts);
+        Self::of_occupancy(device, queue, &occupied, bricks.counts, start)
+    }
+
+    /// The distance texture of a multi-channel image: a brick is occupied when any channel's
+    /// classification may colour it (channel i's `bricks[i]` under `visible[i]`; one grid).
+    pub fn build_channels(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        bricks: &[&BrickRanges],
+        visible: &[VisibleValues],
+    ) -> Result<Self, RenderError> {
+        let start = Instant::now();
+        let Some(first) = bricks.first() else {
+            return Self::placeholder(device, queue);
+        };
+        let mut occupied = vec![false; first.len()];
+        for (ranges, visible) in bricks.iter().zip(visible) {
+            for (slot, one) in occupied.iter_mut().zip(visible.occupancy(ranges)) {
+                *slot |= one;
+            }
+        }
+        Self::of_occupancy(device, queue, &occupied, first.counts, start)
+    }
+
+    /// Distances from `occupied` (bricks of `counts`, x fastest), uploaded; `start` times it.
+    fn of_occupancy(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        occupied: &[bool],
+        counts: [usize; 3],
+        start: Instant,
+    ) -> Result<Self, RenderError> {
+        let distances = distance::chessboard(occupied, counts);
         let build_time = start.elapsed();
-        let dims = bricks.counts.map(|c| c as u32);
+        let dims = counts.map(|c| c as u32);
         Ok(Self {
             view: upload(device, queue, dims, &distances)?,
-            empty_fraction: occupancy::empty_fraction(&occupied),
+            empty_fraction: occupancy::empty_fraction(occupied),
             build_time,
         })
     }

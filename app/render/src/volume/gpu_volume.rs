@@ -34,6 +34,8 @@ pub struct GpuVolume {
     /// How many channels `texture` holds (1: a scalar volume; more: an `rgba32float`
     /// texture, [`channel_texture`]).
     pub channels: u8,
+    /// A multi-channel image's brick ranges, one per channel (`bricks` is channel 0's).
+    pub channel_bricks: Vec<BrickGrids>,
 }
 
 impl GpuVolume {
@@ -92,6 +94,7 @@ impl GpuVolume {
             bricks,
             pool: None,
             channels: 1,
+            channel_bricks: Vec::new(),
         })
     }
 
@@ -126,6 +129,7 @@ impl GpuVolume {
             bricks,
             pool: Some(pool),
             channels: 1,
+            channel_bricks: Vec::new(),
         })
     }
 }
@@ -164,6 +168,7 @@ impl GpuVolume {
             bricks,
             pool: Some(pool),
             channels: 1,
+            channel_bricks: Vec::new(),
         })
     }
 }
@@ -172,7 +177,8 @@ impl GpuVolume {
     /// The drawn channels of a multi-channel image (one grid, 1 to
     /// [`MAX_DRAWN_CHANNELS`](voltf_core::preset::MAX_DRAWN_CHANNELS)) as one texture: no
     /// bricks, no gradient texture (central differences give every channel's gradient), and
-    /// channel 0's brick ranges (empty-space skipping is off for channels).
+    /// every channel's brick ranges (a brick is empty when every channel's classification
+    /// leaves it empty).
     pub fn upload_channels(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
@@ -180,14 +186,18 @@ impl GpuVolume {
         options: &RendererOptions,
     ) -> Result<Self, RenderError> {
         let texture = channel_texture::upload(device, queue, channels, options.max_texture_bytes)?;
-        let bricks = BrickGrids::unknown(channels[0].dims());
+        let channel_bricks: Vec<BrickGrids> = channels
+            .iter()
+            .map(|c| BrickGrids::build(c, &texture))
+            .collect();
         Ok(Self {
             channels: u8::try_from(channels.len()).unwrap_or(u8::MAX),
+            bricks: channel_bricks[0].clone(),
             texture,
             gradients: None,
             sampler_trilinear: false,
-            bricks,
             pool: None,
+            channel_bricks,
         })
     }
 }
