@@ -15,6 +15,7 @@ pub mod error;
 pub mod gradient;
 pub mod histogram;
 pub mod io;
+pub mod labels;
 pub mod limits;
 pub mod memory;
 pub mod occupancy;

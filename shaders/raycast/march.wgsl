@@ -3,7 +3,7 @@
 // compositing: the back edges over the background, the volume over that, the front edges on
 // top; a query pipeline also feeds its query (query.wgsl) from the compositing loop.
 //
-// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/query.wgsl, raycast/channel_march.wgsl
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/query.wgsl, raycast/channel_march.wgsl, raycast/labels.wgsl
 
 // How much of the pixel an edge of the volume box covers at q (volume space, on the box's
 // surface): the second-smallest world distance to a face is the distance to the nearest edge,
@@ -178,6 +178,11 @@ fn march(
     var look_from = 0u;
     // The probe's finding (QUERY_PROBE pipelines only).
     var probe = ProbeState(PROBE_NONE, 0.0, vec3<f32>(0.0), 0.0, 0.0);
+    // The label of the previous sample (LABELS pipelines only).
+    var label_prev = 0u;
+    if LABELS {
+        label_prev = label_sample(origin + dir * t0).label;
+    }
     for (var k = 0u; k < steps; k = k + 1u) {
         let p = origin + dir * (t0 + f32(k) * step);
         if SKIPPING && k >= look_from {
@@ -245,6 +250,33 @@ fn march(
             if rescale != 1.0 {
                 c = rescale_entry(c, rescale);
             }
+        }
+        if LABELS {
+            // The label map: the intensity inside the labels that show it, and the surfaces of
+            // the labels the ray left and entered since the previous sample, composited before
+            // this sample (they lie between the two).
+            let here = label_sample(p);
+            if runtime_u32(params.label_restrict) != 0u {
+                c = c * here.intensity;
+            }
+            let crossed = label_crossing(label_prev, here.label);
+            let surface_labels = array<u32, 2>(label_prev, here.label);
+            for (var j = 0u; j < 2u; j = j + 1u) {
+                var sc = crossed[j];
+                if sc.a > 0.0 {
+                    var lit_surface = vec2<f32>(1.0);
+                    if SHADOWS || OCCLUSION {
+                        lit_surface = light_factors(p);
+                    }
+                    if shading_on {
+                        sc = shade(sc, label_gradient(p, surface_labels[j]), to_eye, lit_surface);
+                    } else {
+                        sc = vec4<f32>(sc.rgb * (lit_surface.x * lit_surface.y), sc.a);
+                    }
+                    acc = acc + (1.0 - acc.a) * sc;
+                }
+            }
+            label_prev = here.label;
         }
         // Where the sample's light is read: the iso crossing of a crossing segment, else the
         // sample.

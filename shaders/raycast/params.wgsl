@@ -113,6 +113,12 @@ struct Params {
     channel_lut_offset: vec4<f32>,
     channel_table_scale: vec4<f32>,
     channel_table_offset: vec4<f32>,
+    // Label maps (LABELS; labels.wgsl): the label table's length (labels 0 to label_count − 1),
+    // and 1 when the intensity TF is drawn only inside the labels that show it.
+    label_count: u32,
+    label_restrict: u32,
+    label_pad0: u32,
+    label_pad1: u32,
 }
 
 // Branches and loop bounds on uniform values read them through runtime_u32 / runtime_f32.
@@ -155,6 +161,8 @@ override ENVIRONMENT: bool = false;
 // How many channels of a multi-channel image the volume texture holds (rgba32float, one per
 // component) and every sample classifies (channels.wgsl); 1: the scalar volume.
 override CHANNELS: u32 = 1u;
+// A label map is drawn with the volume (labels.wgsl).
+override LABELS: bool = false;
 
 const CLASSIFY_POST: u32 = 0u;
 const CLASSIFY_TABLE: u32 = 1u;

@@ -35,6 +35,7 @@ use voltf_core::bricks::pyramid::BRICK_EDGE;
 
 mod bind_groups;
 mod channels;
+mod labels;
 pub mod offscreen;
 mod path_accumulation;
 pub mod path_traced;
@@ -155,6 +156,8 @@ pub struct Renderer {
     /// A multi-channel image's LUT and table value ranges per drawn channel (its stacked
     /// tables are `lut` and `table`; [`Renderer::set_channel_luts`]).
     channel_ranges: channels::ChannelRanges,
+    /// The label map drawn with the volume, and its table.
+    labels: labels::Labels,
     last_frame: FrameInfo,
     /// The visibility and probe passes' buffers and targets.
     queries: QuerySlots,
@@ -271,6 +274,7 @@ impl Renderer {
             lighting,
             tables_generation: 0,
             channel_ranges: channels::ChannelRanges::default(),
+            labels: labels::Labels::new(device, queue)?,
             pipeline,
             gpu,
             lut: None,
@@ -667,7 +671,8 @@ impl Renderer {
             Some(skip) => {
                 info.empty_bricks = Some(skip.empty_fraction);
                 info.occupancy_ms = Some(skip.build_time.as_secs_f64() * 1e3);
-                skip.empty_fraction >= MIN_EMPTY_FRACTION
+                // A label's surface may lie where the intensity TF is empty.
+                skip.empty_fraction >= MIN_EMPTY_FRACTION && !self.labels.set
             }
             None => false,
         };
@@ -685,6 +690,7 @@ impl Renderer {
             bricked: self.gpu.pool.is_some(),
             environment: params.shading && params.environment.is_some(),
             channels: self.gpu.channels,
+            labels: self.labels.set,
         };
         // A query's pipeline compiles off the caller's (the UI's) thread; until it is ready
         // nothing is recorded (before the light passes, which mark their grids built).
@@ -849,6 +855,8 @@ impl Renderer {
             &classified.view,
             tf2d,
             &distances.view,
+            &self.labels.texture.view,
+            &self.labels.table.view,
         ]
         .map(Clone::clone);
         self.groups
@@ -1235,9 +1243,14 @@ impl Renderer {
             channel_lut_offset: [0.0; 4],
             channel_table_scale: [0.0; 4],
             channel_table_offset: [0.0; 4],
+            label_count: 0,
+            label_restrict: 0,
+            label_pad0: 0,
+            label_pad1: 0,
         };
         let mut uniforms = uniforms;
         self.channel_uniforms(&mut uniforms, map)?;
+        self.label_uniforms(&mut uniforms);
         Ok((uniforms, info))
     }
 

@@ -37,6 +37,7 @@ pub const RAYCAST: ShaderModule = joined!("raycast":
     "raycast/environment.wgsl",
     "raycast/shade.wgsl",
     "raycast/query.wgsl",
+    "raycast/labels.wgsl",
     "raycast/channel_march.wgsl",
     "raycast/march.wgsl",
 );

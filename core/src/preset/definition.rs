@@ -2,6 +2,7 @@
 //! importers and exporters return with it (what they dropped).
 
 use super::channels::ChannelTf;
+use super::labels::LabelStyle;
 use super::render::RenderSettings;
 use crate::tf::{IsoSurface, Tf1d, Tf2d};
 
@@ -38,6 +39,9 @@ pub struct Preset {
     pub iso: Vec<IsoSurface>,
     /// Per-channel TFs of a multi-channel image; empty: channel 0 with `tf1d`/`tf2d`.
     pub channels: Vec<ChannelTf>,
+    /// How a label map's labels are drawn; labels not listed are hidden (empty: every label
+    /// the map holds, in default colours).
+    pub labels: Vec<LabelStyle>,
     /// How to render.
     pub render: RenderSettings,
 }
@@ -53,6 +57,7 @@ impl Default for Preset {
             tf2d: Tf2d::default(),
             iso: Vec::new(),
             channels: Vec::new(),
+            labels: Vec::new(),
             render: RenderSettings::default(),
         }
     }

@@ -115,6 +115,7 @@ impl Preset {
             .map_err(|e| PresetProblem::key("tf2d", e.to_string()))?;
         IsoTable::new(self.iso.clone()).map_err(|e| PresetProblem::key("iso", e.to_string()))?;
         super::channels::validate(&self.channels)?;
+        super::labels::validate(&self.labels)?;
         Ok(())
     }
 

@@ -7,6 +7,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::channels::{self, ChannelTf};
+use super::labels::{self, LabelStyle};
 use super::{Imported, Positions, Preset, PresetProblem, RenderSettings};
 use crate::tf::iso::MAX_ISO_SURFACES;
 use crate::tf::{IsoSurface, Tf1d, Tf2d};
@@ -56,6 +57,12 @@ struct NativeFile {
         deserialize_with = "channels::at_most_max_channels"
     )]
     channels: Vec<ChannelTf>,
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        deserialize_with = "labels::at_most_max_labels"
+    )]
+    labels: Vec<LabelStyle>,
     #[serde(default)]
     render: RenderSettings,
 }
@@ -168,6 +175,7 @@ pub fn read(text: &str) -> Result<Vec<Imported>, PresetProblem> {
         tf2d: file.tf2d,
         iso: file.iso,
         channels: file.channels,
+        labels: file.labels,
         render: file.render,
     }
     .normalized()?;
@@ -221,6 +229,7 @@ pub fn write(preset: &Preset) -> Result<String, PresetProblem> {
         tf2d: preset.tf2d.clone(),
         iso: preset.iso.clone(),
         channels: preset.channels.clone(),
+        labels: preset.labels.clone(),
         render: preset.render.clone(),
     };
     let value = serde_json::to_value(&file)?;

@@ -10,6 +10,7 @@ mod environment;
 mod golden;
 mod intensity;
 mod jitter;
+mod labels;
 mod orientation;
 mod path_trace;
 mod projection;

@@ -93,16 +93,21 @@ pub struct Variant {
     /// How many channels the volume texture holds and every sample classifies (`CHANNELS`,
     /// 1–[`MAX_DRAWN_CHANNELS`]; 1: a scalar volume).
     pub channels: u8,
+    /// A label map is drawn with the volume (`LABELS`).
+    pub labels: bool,
 }
 
 impl Variant {
     /// How many variants there are.
-    pub const COUNT: usize = Classification::COUNT * 256 * MAX_DRAWN_CHANNELS * QueryKind::COUNT;
+    pub const COUNT: usize =
+        Classification::COUNT * 512 * MAX_DRAWN_CHANNELS * QueryKind::COUNT;
 
     /// A dense index in `0..COUNT`.
     fn index(self) -> usize {
         let channels = usize::from(self.channels.clamp(1, MAX_DRAWN_CHANNELS as u8) - 1);
-        (((((((((self.classification as usize) * MAX_DRAWN_CHANNELS + channels) * 2
+        ((((((((((self.classification as usize) * MAX_DRAWN_CHANNELS + channels) * 2
+            + usize::from(self.labels))
+            * 2
             + usize::from(self.environment))
             * 2
             + usize::from(self.bricked))
@@ -122,7 +127,7 @@ impl Variant {
     }
 
     /// The override constants.
-    fn constants(self) -> [(&'static str, f64); 11] {
+    fn constants(self) -> [(&'static str, f64); 12] {
         let filter = if self.tricubic {
             FILTER_TRICUBIC
         } else {
@@ -143,6 +148,7 @@ impl Variant {
             ("BRICKED", f64::from(u8::from(self.bricked))),
             ("ENVIRONMENT", f64::from(u8::from(self.environment))),
             ("CHANNELS", f64::from(self.channels.max(1))),
+            ("LABELS", f64::from(u8::from(self.labels))),
         ]
     }
 }
@@ -276,6 +282,14 @@ uniform_block! {
         pub channel_table_scale: [f32; 4],
         /// See `channel_table_scale`.
         pub channel_table_offset: [f32; 4],
+        /// Label maps: the label table's length.
+        pub label_count: u32,
+        /// 1: the intensity TF only inside the labels that show it.
+        pub label_restrict: u32,
+        /// Padding.
+        pub label_pad0: u32,
+        /// Padding.
+        pub label_pad1: u32,
     }
 }
 

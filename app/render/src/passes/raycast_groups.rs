@@ -7,8 +7,8 @@
 pub const FRAME: u32 = 0;
 /// The volume, its gradients, their samplers and the page table.
 pub const VOLUME: u32 = 1;
-/// The LUT, the pre-integrated table, the pre-classified volume, the 2D TF and the brick
-/// distances.
+/// The LUT, the pre-integrated table, the pre-classified volume, the 2D TF, the brick
+/// distances and the label map with its table.
 pub const CLASSIFICATION: u32 = 2;
 /// The light and occlusion grids, the query buffer and the environment maps (the light
 /// passes' own group there).
@@ -90,9 +90,9 @@ pub fn volume_entries(filterable: bool) -> [wgpu::BindGroupLayoutEntry; 5] {
     ]
 }
 
-/// Group 2: the LUT, the pre-integrated table, the pre-classified volume, the 2D TF and the
-/// brick distances.
-pub fn classification_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
+/// Group 2: the LUT, the pre-integrated table, the pre-classified volume, the 2D TF, the
+/// brick distances, the label map and its label table.
+pub fn classification_entries() -> [wgpu::BindGroupLayoutEntry; 7] {
     [
         texture(0, wgpu::TextureViewDimension::D2, float(false)),
         texture(1, wgpu::TextureViewDimension::D2, float(false)),
@@ -103,6 +103,12 @@ pub fn classification_entries() -> [wgpu::BindGroupLayoutEntry; 5] {
             wgpu::TextureViewDimension::D3,
             wgpu::TextureSampleType::Uint,
         ),
+        texture(
+            5,
+            wgpu::TextureViewDimension::D3,
+            wgpu::TextureSampleType::Uint,
+        ),
+        texture(6, wgpu::TextureViewDimension::D2, float(false)),
     ]
 }
 

@@ -58,7 +58,7 @@ pub(super) struct BindGroups {
     /// Group 1, fixed for the renderer's volume.
     pub volume: wgpu::BindGroup,
     frame: GroupCache<wgpu::Buffer>,
-    classification: GroupCache<[wgpu::TextureView; 5]>,
+    classification: GroupCache<[wgpu::TextureView; 7]>,
     lighting: GroupCache<([wgpu::Buffer; 3], wgpu::TextureView)>,
     /// How many groups were made since the renderer's start (the volume's not counted).
     made: u64,
@@ -109,12 +109,12 @@ impl BindGroups {
             })
     }
 
-    /// Group 2 for `[lut, table, classified, tf2d, brick distances]`.
+    /// Group 2 for `[lut, table, classified, tf2d, brick distances, labels, label table]`.
     pub fn classification(
         &mut self,
         device: &wgpu::Device,
         layouts: &RaycastLayouts,
-        views: [wgpu::TextureView; 5],
+        views: [wgpu::TextureView; 7],
     ) -> wgpu::BindGroup {
         self.classification.get(views, &mut self.made, |views| {
             device.create_bind_group(&wgpu::BindGroupDescriptor {

@@ -2,6 +2,7 @@
 //! pre-classified volume; and the environment's pre-filtered maps the shading reads.
 
 pub mod channel_tables;
+pub mod labels;
 pub mod environment;
 pub mod preclass;
 pub mod textures;

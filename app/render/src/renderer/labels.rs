@@ -1,0 +1,69 @@
+//! A label map drawn with the renderer's volume: its texture and table
+//! ([`crate::tables::labels`]), set with [`Renderer::set_labels`] and
+//! [`Renderer::set_label_styles`].
+
+use voltf_core::labels::LabelMap;
+use voltf_core::preset::LabelStyle;
+
+use crate::error::RenderError;
+use crate::passes::raycast::RaycastUniforms;
+use crate::renderer::Renderer;
+use crate::tables::labels::{self, LabelTable, LabelTexture};
+
+/// The label map and table a renderer binds (placeholders until set).
+pub struct Labels {
+    /// The map's texture, or the placeholder.
+    pub texture: LabelTexture,
+    /// The table, or the empty placeholder.
+    pub table: LabelTable,
+    /// Whether a map was set.
+    pub set: bool,
+}
+
+impl Labels {
+    /// The placeholders: no map.
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self, RenderError> {
+        Ok(Self {
+            texture: labels::placeholder_labels(device, queue)?,
+            table: labels::placeholder_table(device, queue)?,
+            set: false,
+        })
+    }
+}
+
+impl Renderer {
+    /// Draws `map` with the volume: a segmentation over the volume's box (any grid; usually
+    /// the volume's, [`LabelMap::on_grid_of`]). Its labels are drawn as the styles say
+    /// ([`Renderer::set_label_styles`]; none until then). Not for bricked volumes.
+    pub fn set_labels(&mut self, map: &LabelMap) -> Result<(), RenderError> {
+        if self.gpu.pool.is_some() || self.gpu.channels > 1 {
+            return Err(RenderError::Volume {
+                dims: map.dims(),
+                why: "a label map is drawn with a scalar volume in one texture; this one is \
+                      bricked or has several channels"
+                    .to_owned(),
+            });
+        }
+        self.labels.texture = labels::upload_labels(&self.device, &self.queue, map)?;
+        self.labels.set = true;
+        Ok(())
+    }
+
+    /// How each label is drawn: listed visible labels as surfaces of their colour and opacity,
+    /// the rest hidden; labels with `show_intensity` restrict the intensity TF to their inside.
+    pub fn set_label_styles(&mut self, styles: &[LabelStyle]) -> Result<(), RenderError> {
+        self.labels.table = labels::upload_table(&self.device, &self.queue, styles)?;
+        Ok(())
+    }
+
+    /// Whether a label map is drawn.
+    pub fn has_labels(&self) -> bool {
+        self.labels.set
+    }
+
+    /// The label part of the uniforms.
+    pub(super) fn label_uniforms(&self, uniforms: &mut RaycastUniforms) {
+        uniforms.label_count = self.labels.table.count;
+        uniforms.label_restrict = u32::from(self.labels.table.restrict);
+    }
+}
