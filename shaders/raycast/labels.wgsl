@@ -71,6 +71,15 @@ fn label_corners(p: vec3<f32>) -> LabelCorners {
 // The label whose interpolated indicator is largest at p (ties: the lower label).
 fn label_sample(p: vec3<f32>) -> LabelSample {
     let corners = label_corners(p);
+    // Most samples lie among voxels of one label.
+    let first = corners.label[0];
+    var uniform = true;
+    for (var c = 1u; c < 8u; c = c + 1u) {
+        uniform = uniform && corners.label[c] == first;
+    }
+    if uniform {
+        return LabelSample(first, 1.0, label_shows_intensity(first));
+    }
     var best = LabelSample(0u, -1.0, 0.0);
     for (var a = 0u; a < 8u; a = a + 1u) {
         let l = corners.label[a];

@@ -486,6 +486,7 @@ impl Renderer {
                 bricks,
                 visible,
                 gradient_max,
+                self.labels.boundaries.as_deref(),
             )?);
         }
         Ok(slot.as_ref())
@@ -671,8 +672,10 @@ impl Renderer {
             Some(skip) => {
                 info.empty_bricks = Some(skip.empty_fraction);
                 info.occupancy_ms = Some(skip.build_time.as_secs_f64() * 1e3);
-                // A label's surface may lie where the intensity TF is empty.
-                skip.empty_fraction >= MIN_EMPTY_FRACTION && !self.labels.set
+                // A label's surface may lie where the intensity TF is empty: the bricks that
+                // hold a label boundary are occupied (when the map's grid is the texture's).
+                skip.empty_fraction >= MIN_EMPTY_FRACTION
+                    && (!self.labels.set || self.labels.boundaries.is_some())
             }
             None => false,
         };

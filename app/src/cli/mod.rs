@@ -13,6 +13,7 @@ pub mod preintegrate;
 pub mod preset;
 mod preset_args;
 pub mod render;
+mod render_labels;
 mod render_query;
 mod streaming;
 pub mod suggest;

@@ -46,6 +46,18 @@ pub struct RenderArgs {
     #[arg(long, value_parser = parse_technique_arg)]
     technique: Option<TechniqueArg>,
 
+    /// A label map (segmentation) drawn with the volume: an integer volume in any format voltf
+    /// reads, on the volume's grid (or placed in the same patient frame: resampled by nearest
+    /// neighbour, with a note). Labels are drawn as the preset's `labels` say, else as
+    /// `--label-colors` says, else every label in distinct colours.
+    #[arg(long, value_name = "PATH")]
+    labels: Option<String>,
+
+    /// The label map's names and colours when the preset has no `labels`: a 3D Slicer colour
+    /// table (.ctbl, .txt) or an ITK-SNAP label description file.
+    #[arg(long, value_name = "FILE", requires = "labels")]
+    label_colors: Option<PathBuf>,
+
     /// Path-traced frames: paths per pixel (with `--technique pathtraced`; default 64).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     samples: Option<u32>,
@@ -579,7 +591,18 @@ fn run_scene(
     progress: &Progress,
 ) -> anyhow::Result<()> {
     let volume = scene.volume();
+    let label_styles = preset.labels.clone();
     let mut frame = prepare(args, scene, preset, progress)?;
+    if let Some(spec) = &args.labels {
+        super::render_labels::attach(
+            &mut frame.renderer,
+            volume,
+            spec,
+            args.label_colors.as_deref(),
+            &label_styles,
+            progress,
+        )?;
+    }
     let mut frame_ms = Vec::with_capacity(args.frames as usize);
     let mut image = None;
     for _ in 0..args.frames {

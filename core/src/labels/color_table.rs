@@ -47,12 +47,18 @@ pub fn read(text: &str) -> Result<Vec<LabelStyle>, ColorTableError> {
             slicer_line(content, line)?
         };
         if !seen.insert(style.label) {
-            return Err(error(line, format!("label {} is listed twice", style.label)));
+            return Err(error(
+                line,
+                format!("label {} is listed twice", style.label),
+            ));
         }
         styles.push(style);
     }
     if styles.is_empty() {
-        return Err(error(0, "no label entries (expected `index name r g b a` lines)"));
+        return Err(error(
+            0,
+            "no label entries (expected `index name r g b a` lines)",
+        ));
     }
     Ok(styles)
 }
@@ -85,7 +91,10 @@ fn slicer_line(content: &str, line: usize) -> Result<LabelStyle, ColorTableError
     if tokens.len() < 6 {
         return Err(error(
             line,
-            format!("{} fields; a Slicer colour table line is `index name r g b a`", tokens.len()),
+            format!(
+                "{} fields; a Slicer colour table line is `index name r g b a`",
+                tokens.len()
+            ),
         ));
     }
     let index = label(tokens[0], line)?;
@@ -104,7 +113,10 @@ fn itk_snap_line(content: &str, line: usize) -> Result<LabelStyle, ColorTableErr
     let Some(quote) = content.find('"') else {
         return Err(error(line, "no quoted label name"));
     };
-    let name = content[quote + 1..].trim_end().trim_end_matches('"').to_owned();
+    let name = content[quote + 1..]
+        .trim_end()
+        .trim_end_matches('"')
+        .to_owned();
     let tokens: Vec<&str> = content[..quote].split_whitespace().collect();
     if tokens.len() != 7 {
         return Err(error(

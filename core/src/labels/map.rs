@@ -90,39 +90,54 @@ impl LabelMap {
         Ok(Self { dims, labels })
     }
 
-    /// `labels` put on `volume`'s grid: as they are when the grids match (same dimensions;
-    /// `true`: no resampling), else resampled by nearest neighbour through both volumes'
-    /// placements in the patient frame (`false`). An error when the grids differ and either
-    /// has no patient frame, or when no voxel of `volume` falls inside the label map.
-    pub fn on_grid_of(
-        labels: &Volume,
-        volume: &Volume,
-    ) -> Result<(Self, bool), LabelError> {
+    /// `labels` put on `volume`'s grid: as they are when the grids match (same dimensions and
+    /// spacing, and the same placement when both have a patient frame; `true`: no
+    /// resampling), else resampled by nearest neighbour through both volumes' placements in the
+    /// patient frame (`false`; a flipped or coarser map lands where it belongs). An error when
+    /// the grids differ and either has no patient frame, or when no voxel of `volume` falls
+    /// inside the label map.
+    pub fn on_grid_of(labels: &Volume, volume: &Volume) -> Result<(Self, bool), LabelError> {
         let map = Self::from_volume(labels)?;
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-6 * b.abs().max(1.0);
         let same_spacing = labels
             .spacing()
             .iter()
             .zip(volume.spacing())
-            .all(|(a, b)| (a - b).abs() <= 1e-6 * b.abs().max(1e-12));
-        if labels.dims() == volume.dims() && same_spacing {
-            return Ok((map, true));
-        }
-        let (Some(from), Some(to)) = (
+            .all(|(&a, b)| close(a, b));
+        let frames = (
             labels.orientation().and_then(Orientation::in_ras),
             volume.orientation().and_then(Orientation::in_ras),
-        ) else {
-            if labels.dims() == volume.dims() {
-                // Same voxels, another spacing in one file's header: one grid.
-                return Ok((map, true));
+        );
+        let same_grid = labels.dims() == volume.dims() && same_spacing;
+        let (from, to) = match frames {
+            (Some(from), Some(to)) => {
+                let same_place = (0..3).all(|r| {
+                    close(from.origin[r], to.origin[r])
+                        && (0..3).all(|a| close(from.directions[a][r], to.directions[a][r]))
+                });
+                if same_grid && same_place {
+                    return Ok((map, true));
+                }
+                (from, to)
             }
-            return Err(LabelError::Grid {
-                label_dims: labels.dims(),
-                label_spacing: labels.spacing(),
-                dims: volume.dims(),
-                spacing: volume.spacing(),
-            });
+            // Without a frame on both sides the voxels can only be taken as they are.
+            _ if labels.dims() == volume.dims() => return Ok((map, true)),
+            _ => {
+                return Err(LabelError::Grid {
+                    label_dims: labels.dims(),
+                    label_spacing: labels.spacing(),
+                    dims: volume.dims(),
+                    spacing: volume.spacing(),
+                });
+            }
         };
-        let resampled = map.resampled(&from, labels.spacing(), &to, volume.dims(), volume.spacing());
+        let resampled = map.resampled(
+            &from,
+            labels.spacing(),
+            &to,
+            volume.dims(),
+            volume.spacing(),
+        );
         if resampled.labels.iter().all(|&l| l == 0) && map.labels.iter().any(|&l| l != 0) {
             return Err(LabelError::Outside);
         }
@@ -141,7 +156,10 @@ impl LabelMap {
     ) -> Self {
         let world = |o: &Orientation, s: [f64; 3], idx: [f64; 3]| -> [f64; 3] {
             std::array::from_fn(|r| {
-                o.origin[r] + (0..3).map(|a| o.directions[a][r] * s[a] * idx[a]).sum::<f64>()
+                o.origin[r]
+                    + (0..3)
+                        .map(|a| o.directions[a][r] * s[a] * idx[a])
+                        .sum::<f64>()
             })
         };
         // The label map's voxel index of a world point: its directions are orthonormal.
@@ -158,7 +176,10 @@ impl LabelMap {
                 for x in 0..nx {
                     let p = world(to, spacing, [x as f64, y as f64, z as f64]);
                     let q = index_in_map(p).map(f64::round);
-                    if q.iter().zip(self.dims).all(|(&c, n)| c >= 0.0 && c < n as f64) {
+                    if q.iter()
+                        .zip(self.dims)
+                        .all(|(&c, n)| c >= 0.0 && c < n as f64)
+                    {
                         let [i, j, k] = q.map(|c| c as usize);
                         labels[(z * ny + y) * nx + x] =
                             self.labels[(k * self.dims[1] + j) * self.dims[0] + i];

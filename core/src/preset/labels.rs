@@ -102,7 +102,10 @@ pub fn validate(labels: &[LabelStyle]) -> Result<(), PresetProblem> {
             ));
         }
         if let Some(c) = style.rgb.iter().find(|c| !(0.0..=1.0).contains(*c)) {
-            return Err(PresetProblem::key(key("rgb"), format!("{c} is outside [0, 1]")));
+            return Err(PresetProblem::key(
+                key("rgb"),
+                format!("{c} is outside [0, 1]"),
+            ));
         }
         if !(0.0..=1.0).contains(&style.opacity) {
             return Err(PresetProblem::key(

@@ -22,8 +22,8 @@ mod export_curve;
 pub mod files;
 pub mod format;
 mod interchange_util;
-pub mod labels;
 pub mod inviwo;
+pub mod labels;
 pub mod library;
 mod model;
 pub mod native;
@@ -45,7 +45,7 @@ pub use render::{
 };
 
 pub use channels::{ChannelTf, MAX_DRAWN_CHANNELS};
-pub use labels::{LabelStyle, default_label_styles};
 pub use default_preset::default_preset;
 pub use definition::{Exported, Imported, Positions, Preset};
+pub use labels::{LabelStyle, default_label_styles};
 pub use model::MAX_TABLE_SIZE;

@@ -17,6 +17,7 @@ mod io_metaimage;
 mod io_nifti;
 mod io_nrrd;
 mod io_raw;
+mod labels;
 mod library;
 mod paraview_colormaps;
 mod preint;

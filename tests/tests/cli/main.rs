@@ -9,4 +9,5 @@ mod preintegrate;
 mod preset;
 mod render;
 mod render_channels;
+mod render_labels;
 mod render_query;

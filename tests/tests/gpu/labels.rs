@@ -61,10 +61,15 @@ fn label_at(p: [f64; 3], nearest: bool) -> u16 {
     for c in 0..8 {
         let hi = [c & 1 != 0, c & 2 != 0, c & 4 != 0];
         let idx = [0, 1, 2].map(|a| if hi[a] { (i0[a] + 1).min(N - 1) } else { i0[a] });
-        let weight: f64 = (0..3).map(|a| if hi[a] { w[a] } else { 1.0 - w[a] }).product();
+        let weight: f64 = (0..3)
+            .map(|a| if hi[a] { w[a] } else { 1.0 - w[a] })
+            .product();
         sums[label_of_voxel(idx[0], idx[1], idx[2]) as usize] += weight;
     }
-    (0..3).rev().max_by(|&a, &b| sums[a].total_cmp(&sums[b])).unwrap() as u16
+    (0..3)
+        .rev()
+        .max_by(|&a, &b| sums[a].total_cmp(&sums[b]))
+        .unwrap() as u16
 }
 
 /// The first label ≠ 0 a pixel's ray enters visibly (`shown`), marching from z = N down.
@@ -138,7 +143,15 @@ fn scene(test: &str) -> Option<Scene> {
         gpu.queue.clone(),
         voltf_render::RendererOptions::default(),
     );
-    let volume = Arc::new(Volume::new("ones", [N; 3], [1.0; 3], VoxelData::F32(vec![1.0; N * N * N])).unwrap());
+    let volume = Arc::new(
+        Volume::new(
+            "ones",
+            [N; 3],
+            [1.0; 3],
+            VoxelData::F32(vec![1.0; N * N * N]),
+        )
+        .unwrap(),
+    );
     let map = LabelMap::from_volume(&label_volume()).unwrap();
     Some(Scene {
         context,
@@ -172,7 +185,10 @@ fn label_surfaces_follow_the_smooth_label_field() {
     // The disc of radius 12 voxels, 27 pixels of 0.45 voxels: about 2250 pixels, its edge
     // about 170.
     assert!(disc > 2000, "{disc} pixels in the disc");
-    assert!(smooth_misses <= 4, "{smooth_misses} pixels differ from the smooth reference");
+    assert!(
+        smooth_misses <= 4,
+        "{smooth_misses} pixels differ from the smooth reference"
+    );
     assert!(
         staircase_misses >= 20,
         "only {staircase_misses} pixels differ from nearest-neighbour labels"
@@ -217,7 +233,11 @@ fn hidden_labels_translucent_surfaces_and_restricted_intensity() {
     let beside = c + (15.0 / pixel) as u32;
     let restricted = scene.render(&[inside], true);
     let open = scene.render(&[hidden], true);
-    assert!(restricted.pixel(c, c)[0] > 20, "{:?}", restricted.pixel(c, c));
+    assert!(
+        restricted.pixel(c, c)[0] > 20,
+        "{:?}",
+        restricted.pixel(c, c)
+    );
     assert_eq!(restricted.pixel(beside, c)[..3], [0, 0, 0]);
     assert!(open.pixel(beside, c)[0] > 20, "{:?}", open.pixel(beside, c));
 }

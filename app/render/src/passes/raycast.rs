@@ -99,8 +99,7 @@ pub struct Variant {
 
 impl Variant {
     /// How many variants there are.
-    pub const COUNT: usize =
-        Classification::COUNT * 512 * MAX_DRAWN_CHANNELS * QueryKind::COUNT;
+    pub const COUNT: usize = Classification::COUNT * 512 * MAX_DRAWN_CHANNELS * QueryKind::COUNT;
 
     /// A dense index in `0..COUNT`.
     fn index(self) -> usize {

@@ -2,6 +2,8 @@
 //! ([`crate::tables::labels`]), set with [`Renderer::set_labels`] and
 //! [`Renderer::set_label_styles`].
 
+use voltf_core::Progress;
+use voltf_core::bricks::BrickRanges;
 use voltf_core::labels::LabelMap;
 use voltf_core::preset::LabelStyle;
 
@@ -18,6 +20,10 @@ pub struct Labels {
     pub table: LabelTable,
     /// Whether a map was set.
     pub set: bool,
+    /// Per brick of the empty-space grid, whether the map holds a label boundary there (two
+    /// labels within the brick and its one-voxel margin); `None` when the map's grid is not
+    /// the volume texture's.
+    pub boundaries: Option<Vec<bool>>,
 }
 
 impl Labels {
@@ -27,6 +33,7 @@ impl Labels {
             texture: labels::placeholder_labels(device, queue)?,
             table: labels::placeholder_table(device, queue)?,
             set: false,
+            boundaries: None,
         })
     }
 }
@@ -46,6 +53,8 @@ impl Renderer {
         }
         self.labels.texture = labels::upload_labels(&self.device, &self.queue, map)?;
         self.labels.set = true;
+        self.labels.boundaries = self.label_boundaries(map);
+        self.skip = std::array::from_fn(|_| [None, None]);
         Ok(())
     }
 
@@ -54,6 +63,20 @@ impl Renderer {
     pub fn set_label_styles(&mut self, styles: &[LabelStyle]) -> Result<(), RenderError> {
         self.labels.table = labels::upload_table(&self.device, &self.queue, styles)?;
         Ok(())
+    }
+
+    /// Which bricks of the empty-space grid hold a label boundary, when the map is on the
+    /// texture's grid.
+    fn label_boundaries(&self, map: &LabelMap) -> Option<Vec<bool>> {
+        let grid = &self.gpu.bricks.trilinear;
+        if map.dims() != self.gpu.texture.dims.map(|d| d as usize) {
+            return None;
+        }
+        let ranges =
+            BrickRanges::of_voxels(map.labels(), map.dims(), grid.brick, 1, &Progress::new())
+                .ok()?;
+        (ranges.counts == grid.counts)
+            .then(|| ranges.ranges.iter().map(|[lo, hi]| lo != hi).collect())
     }
 
     /// Whether a label map is drawn.

@@ -118,18 +118,26 @@ impl SkipTexture {
     /// The distance texture of `bricks` under `visible`, with each brick's largest gradient
     /// magnitude when the frame's gradients are bounded by it (the 2D TF from the gradient
     /// texture).
+    /// `also_occupied`, one per brick, marks bricks occupied whatever `visible` says (a label
+    /// map's bricks that hold a label boundary).
     pub fn build(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         bricks: &BrickRanges,
         visible: &VisibleValues,
         gradient_max: Option<&[f32]>,
+        also_occupied: Option<&[bool]>,
     ) -> Result<Self, RenderError> {
         let start = Instant::now();
-        let occupied = match gradient_max {
+        let mut occupied = match gradient_max {
             Some(g) if g.len() == bricks.len() => visible.occupancy_with_gradients(bricks, g),
             _ => visible.occupancy(bricks),
         };
+        if let Some(extra) = also_occupied.filter(|e| e.len() == occupied.len()) {
+            for (slot, &one) in occupied.iter_mut().zip(extra) {
+                *slot |= one;
+            }
+        }
         Self::of_occupancy(device, queue, &occupied, bricks.counts, start)
     }
 
