@@ -3,6 +3,12 @@
 //! through both placements — checked against a brute-force lookup), the colour tables of
 //! Slicer and ITK-SNAP, and the preset's `labels` and `channels` keys.
 
+#![allow(
+    clippy::unwrap_used,
+    clippy::float_cmp,
+    reason = "test code: a panic is a failure; the values compared are exact"
+)]
+
 use voltf_core::labels::{LabelError, LabelMap, color_table};
 use voltf_core::orientation::{Orientation, PatientFrame};
 use voltf_core::preset::{ChannelTf, LabelStyle, Positions, Preset, default_label_styles, native};
@@ -198,11 +204,13 @@ fn slicer_and_itk_snap_colour_tables_name_the_labels() {
 
 #[test]
 fn presets_keep_their_labels_and_channels() {
-    let mut tf = Tf1d::default();
-    tf.opacity = vec![
-        OpacityNode::linear(0.25, 0.0),
-        OpacityNode::linear(0.75, 0.5),
-    ];
+    let tf = Tf1d {
+        opacity: vec![
+            OpacityNode::linear(0.25, 0.0),
+            OpacityNode::linear(0.75, 0.5),
+        ],
+        ..Tf1d::default()
+    };
     let preset = Preset {
         name: "two".into(),
         positions: Positions::Relative,

@@ -57,13 +57,14 @@ fn profile(slab: [usize; 2], z: f64) -> f64 {
 /// A channel's TF: one colour, opacity 0 up to value 0.2, rising linearly to ALPHA at 0.8
 /// (so the zeros around the slabs are empty, and bricks of them can be leapt).
 fn tf(rgb: [f64; 3]) -> Tf1d {
-    let mut tf = Tf1d::default();
-    tf.colors = vec![ColorNode { x: 0.0, rgb }];
-    tf.opacity = vec![
-        OpacityNode::linear(0.2, 0.0),
-        OpacityNode::linear(0.8, ALPHA),
-    ];
-    tf
+    Tf1d {
+        colors: vec![ColorNode { x: 0.0, rgb }],
+        opacity: vec![
+            OpacityNode::linear(0.2, 0.0),
+            OpacityNode::linear(0.8, ALPHA),
+        ],
+        ..Tf1d::default()
+    }
 }
 
 /// The TF's opacity at value v.

@@ -33,10 +33,8 @@ fn label_of_voxel(x: usize, y: usize, z: usize) -> u16 {
         .sqrt();
     if d < RADII[1] {
         2
-    } else if d < RADII[0] {
-        1
     } else {
-        0
+        u16::from(d < RADII[0])
     }
 }
 

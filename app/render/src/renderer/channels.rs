@@ -54,8 +54,12 @@ impl Renderer {
         let first = &tables[0].params;
         for table in tables {
             check_range("a channel's pre-integrated table", table.params.range)?;
-            if table.params.step_len_world != first.step_len_world
-                || table.params.opacity_unit_distance != first.opacity_unit_distance
+            let differs = |a: f64, b: f64| (a - b).abs() > 1e-9 * b.abs();
+            if differs(table.params.step_len_world, first.step_len_world)
+                || differs(
+                    table.params.opacity_unit_distance,
+                    first.opacity_unit_distance,
+                )
             {
                 return Err(RenderError::Params(
                     "the channels' pre-integrated tables differ in step or opacity unit distance"

@@ -76,7 +76,7 @@ impl Renderer {
             BrickRanges::of_voxels(map.labels(), map.dims(), grid.brick, 1, &Progress::new())
                 .ok()?;
         (ranges.counts == grid.counts)
-            .then(|| ranges.ranges.iter().map(|[lo, hi]| lo != hi).collect())
+            .then(|| ranges.ranges.iter().map(|[lo, hi]| hi > lo).collect())
     }
 
     /// Whether a label map is drawn.
