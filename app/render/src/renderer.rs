@@ -23,7 +23,9 @@ use crate::scene::params::{
     ClipBox, ClipPlane, Filter, MAX_SHADED_ISO_VALUES, MAX_STEPS_PER_RAY, OUTLINE_WIDTH_PX,
     RenderParams, RendererOptions,
 };
+use crate::tables::channel_tables::ChannelRanges;
 use crate::tables::environment::{self, EnvironmentTexture};
+use crate::tables::labels::Labels;
 use crate::tables::preclass::{self, ClassifiedTexture};
 use crate::tables::textures::{self, TableTexture, Tf2dTexture};
 use crate::volume::brick_pool::{BrickStatus, BrickView};
@@ -155,9 +157,9 @@ pub struct Renderer {
     tables_generation: u64,
     /// A multi-channel image's LUT and table value ranges per drawn channel (its stacked
     /// tables are `lut` and `table`; [`Renderer::set_channel_luts`]).
-    channel_ranges: channels::ChannelRanges,
+    channel_ranges: ChannelRanges,
     /// The label map drawn with the volume, and its table.
-    labels: labels::Labels,
+    labels: Labels,
     last_frame: FrameInfo,
     /// The visibility and probe passes' buffers and targets.
     queries: QuerySlots,
@@ -273,8 +275,8 @@ impl Renderer {
             queue: queue.clone(),
             lighting,
             tables_generation: 0,
-            channel_ranges: channels::ChannelRanges::default(),
-            labels: labels::Labels::new(device, queue)?,
+            channel_ranges: ChannelRanges::default(),
+            labels: Labels::new(device, queue)?,
             pipeline,
             gpu,
             lut: None,

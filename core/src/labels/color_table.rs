@@ -4,8 +4,7 @@
 //! label description file (`IDX R G B A VIS MSH "LABEL"`, alpha in [0, 1]). Both become
 //! [`LabelStyle`]s. Written by hand: no crate reads either format.
 
-use crate::labels::MAX_LABEL;
-use crate::preset::LabelStyle;
+use crate::labels::{LabelStyle, MAX_LABEL};
 
 /// The most entries a table may have (one per label).
 const MAX_ENTRIES: usize = MAX_LABEL as usize + 1;

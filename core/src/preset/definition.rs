@@ -2,8 +2,8 @@
 //! importers and exporters return with it (what they dropped).
 
 use super::channels::ChannelTf;
-use super::labels::LabelStyle;
 use super::render::RenderSettings;
+use crate::labels::LabelStyle;
 use crate::tf::{IsoSurface, Tf1d, Tf2d};
 
 /// Whether the positions in a preset are data values or fractions of the value range.

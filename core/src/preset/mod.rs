@@ -44,8 +44,8 @@ pub use render::{
     Projection, RenderSettings, Shading, Shadows, Technique,
 };
 
+pub use crate::labels::{LabelStyle, default_label_styles};
 pub use channels::{ChannelTf, MAX_DRAWN_CHANNELS};
 pub use default_preset::default_preset;
 pub use definition::{Exported, Imported, Positions, Preset};
-pub use labels::{LabelStyle, default_label_styles};
 pub use model::MAX_TABLE_SIZE;

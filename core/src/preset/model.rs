@@ -204,3 +204,24 @@ fn resolved_tf2d(tf2d: &Tf2d, [lo, hi]: [f64; 2]) -> Tf2d {
     }
     out
 }
+
+impl Preset {
+    /// The one-channel preset that draws `channel` as this preset's entry for it does: its
+    /// TFs and value range at the top level, no channel list (a view of one channel is a
+    /// scalar view, with every technique). `None` when the preset does not list the channel.
+    pub fn channel_preset(&self, channel: usize) -> Option<Self> {
+        let entry = self.channels.iter().find(|e| e.channel == channel)?;
+        Some(Self {
+            name: if entry.name.is_empty() {
+                self.name.clone()
+            } else {
+                entry.name.clone()
+            },
+            value_range: entry.value_range,
+            tf1d: entry.tf1d.clone(),
+            tf2d: entry.tf2d.clone(),
+            channels: Vec::new(),
+            ..self.clone()
+        })
+    }
+}

@@ -7,8 +7,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::channels::{self, ChannelTf};
-use super::labels::{self, LabelStyle};
+use super::labels;
 use super::{Imported, Positions, Preset, PresetProblem, RenderSettings};
+use crate::labels::LabelStyle;
 use crate::tf::iso::MAX_ISO_SURFACES;
 use crate::tf::{IsoSurface, Tf1d, Tf2d};
 

@@ -15,16 +15,6 @@ use crate::renderer::{Renderer, SkipSource, check_range};
 use crate::tables::channel_tables;
 use crate::volume::empty_space::SkipTexture;
 
-/// Each drawn channel's value range of its LUT row and of its table block, and what each
-/// can colour (for empty-space skipping).
-#[derive(Clone, Debug, Default)]
-pub struct ChannelRanges {
-    lut: Vec<[f64; 2]>,
-    table: Vec<[f64; 2]>,
-    lut_visible: Vec<VisibleValues>,
-    table_visible: Vec<VisibleValues>,
-}
-
 impl Renderer {
     /// How many channels the uploaded volume holds (1: a scalar volume).
     pub fn channels(&self) -> u8 {

@@ -10,33 +10,7 @@ use voltf_core::preset::LabelStyle;
 use crate::error::RenderError;
 use crate::passes::raycast::RaycastUniforms;
 use crate::renderer::Renderer;
-use crate::tables::labels::{self, LabelTable, LabelTexture};
-
-/// The label map and table a renderer binds (placeholders until set).
-pub struct Labels {
-    /// The map's texture, or the placeholder.
-    pub texture: LabelTexture,
-    /// The table, or the empty placeholder.
-    pub table: LabelTable,
-    /// Whether a map was set.
-    pub set: bool,
-    /// Per brick of the empty-space grid, whether the map holds a label boundary there (two
-    /// labels within the brick and its one-voxel margin); `None` when the map's grid is not
-    /// the volume texture's.
-    pub boundaries: Option<Vec<bool>>,
-}
-
-impl Labels {
-    /// The placeholders: no map.
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self, RenderError> {
-        Ok(Self {
-            texture: labels::placeholder_labels(device, queue)?,
-            table: labels::placeholder_table(device, queue)?,
-            set: false,
-            boundaries: None,
-        })
-    }
-}
+use crate::tables::labels;
 
 impl Renderer {
     /// Draws `map` with the volume: a segmentation over the volume's box (any grid; usually

@@ -2,6 +2,7 @@
 //! texture, and one pre-integrated N × N block per channel stacked into an N × C·N texture
 //! (`shaders/raycast/channels.wgsl` reads row i and block i for drawn channel i).
 
+use voltf_core::occupancy::VisibleValues;
 use voltf_core::preint::PreintTable;
 use voltf_core::tf::Lut1d;
 
@@ -75,4 +76,18 @@ pub fn upload_tables(
         },
         ranges: tables.iter().map(|t| t.params.range).collect(),
     })
+}
+
+/// Each drawn channel's value range of its LUT row and of its table block, and what each
+/// can colour (for empty-space skipping).
+#[derive(Clone, Debug, Default)]
+pub struct ChannelRanges {
+    /// Each LUT row's value range.
+    pub lut: Vec<[f64; 2]>,
+    /// Each table block's value range.
+    pub table: Vec<[f64; 2]>,
+    /// What each LUT can colour.
+    pub lut_visible: Vec<VisibleValues>,
+    /// What each table can colour.
+    pub table_visible: Vec<VisibleValues>,
 }

@@ -127,3 +127,29 @@ fn table_view(
     let texture = upload_rgba32f(device, queue, "label table", &entries, width, rows)?;
     Ok(texture.create_view(&wgpu::TextureViewDescriptor::default()))
 }
+
+/// The label map and table a renderer binds (placeholders until set).
+pub struct Labels {
+    /// The map's texture, or the placeholder.
+    pub texture: LabelTexture,
+    /// The table, or the empty placeholder.
+    pub table: LabelTable,
+    /// Whether a map was set.
+    pub set: bool,
+    /// Per brick of the empty-space grid, whether the map holds a label boundary there (two
+    /// labels within the brick and its one-voxel margin); `None` when the map's grid is not
+    /// the volume texture's.
+    pub boundaries: Option<Vec<bool>>,
+}
+
+impl Labels {
+    /// The placeholders: no map.
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue) -> Result<Self, RenderError> {
+        Ok(Self {
+            texture: placeholder_labels(device, queue)?,
+            table: placeholder_table(device, queue)?,
+            set: false,
+            boundaries: None,
+        })
+    }
+}
