@@ -109,7 +109,10 @@ fn label_indicator(p: vec3<f32>, l: u32) -> f32 {
 // The gradient of label l's indicator at p (central differences, per world unit): the surface
 // normal's direction.
 fn label_gradient(p: vec3<f32>, l: u32) -> vec3<f32> {
-    let h = 1.0 / vec3<f32>(textureDimensions(labels));
+    // A stencil of 1.5 voxels each way: the trilinear indicator of a binary map has a constant
+    // gradient per voxel cell, and the wider stencil blends three cells, so the normals turn
+    // smoothly across the cells instead of in facets.
+    let h = 1.5 / vec3<f32>(textureDimensions(labels));
     let gx = label_indicator(p + vec3<f32>(h.x, 0.0, 0.0), l) - label_indicator(p - vec3<f32>(h.x, 0.0, 0.0), l);
     let gy = label_indicator(p + vec3<f32>(0.0, h.y, 0.0), l) - label_indicator(p - vec3<f32>(0.0, h.y, 0.0), l);
     let gz = label_indicator(p + vec3<f32>(0.0, 0.0, h.z), l) - label_indicator(p - vec3<f32>(0.0, 0.0, h.z), l);
