@@ -9,7 +9,9 @@ use crate::preset::PyPreset;
 use crate::volume::PyVolume;
 
 /// Renders `volume` with `preset` as `voltf render VOLUME --preset P --size WxH …` does and
-/// returns the frame: uint8 of shape (h, w, 4), rows from the top. Every other flag of `voltf
+/// returns the frame: uint8 of shape (h, w, 4), rows from the top. `volume` may also be a list
+/// of channels (`voltf.load_channels`), drawn as the preset's `channels` say; `labels="PATH"`
+/// draws a label map with it. Every other flag of `voltf
 /// render` is a keyword with `-` spelt `_` (`view="A"`, `azimuth=30`, `technique="tf2d"`,
 /// `shadows=True`, `adapter="cpu"`, `clip=(…)`, …); True/False become on/off, tuples and lists
 /// comma-separated values. Without a GPU it renders on lavapipe where Mesa is installed.
@@ -17,13 +19,27 @@ use crate::volume::PyVolume;
 #[pyo3(signature = (volume, preset, *, size = (512, 512), **options))]
 pub fn render<'py>(
     py: Python<'py>,
-    volume: &PyVolume,
+    volume: &Bound<'py, PyAny>,
     preset: &PyPreset,
     size: (u32, u32),
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyArray3<u8>>> {
+    // One volume, or a list of channels.
+    let (one, channels): (Option<std::sync::Arc<voltf_core::Volume>>, Vec<voltf_core::Volume>) =
+        match volume.extract::<PyRef<'py, PyVolume>>() {
+            Ok(v) => (Some(std::sync::Arc::clone(&v.inner)), Vec::new()),
+            Err(_) => {
+                let list: Vec<PyRef<'py, PyVolume>> = volume.extract()?;
+                (None, list.iter().map(|v| (*v.inner).clone()).collect())
+            }
+        };
+    let name = one
+        .as_ref()
+        .map(|v| v.name().to_owned())
+        .or_else(|| channels.first().map(|v| v.name().to_owned()))
+        .unwrap_or_default();
     let mut words: Vec<String> = vec![
-        volume.inner.name().to_owned(),
+        name,
         "--preset".into(),
         "(in memory)".into(),
         "--out".into(),
@@ -39,10 +55,12 @@ pub fn render<'py>(
         }
     }
     let args = check(voltf::cli::render::render_args(&words))?;
-    let owned = std::sync::Arc::clone(&volume.inner);
     let preset = preset.inner.clone();
     let ([w, h], rgba) = py
-        .detach(move || voltf::cli::render::render_image(&args, owned, preset))
+        .detach(move || match one {
+            Some(volume) => voltf::cli::render::render_image(&args, volume, preset),
+            None => voltf::cli::render::render_channels_image(&args, channels, preset),
+        })
         .map_err(|e| to_py(&e))?;
     check(numpy::PyArray1::from_vec(py, rgba).reshape([h as usize, w as usize, 4]))
 }

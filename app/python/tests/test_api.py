@@ -269,3 +269,36 @@ def test_2d_histogram_equals_numpys_gradient_and_histogram2d(mri_path):
         magnitude.ravel(), values.ravel(), bins=[32, 64], range=[h["gradient"]["range"], h["range"]]
     )
     np.testing.assert_array_equal(h["gradient"]["counts"], counts.astype(np.uint64))
+
+
+def test_channels_and_labels_render_as_the_cli_does(ct_path, cli, tmp_path):
+    # A channel list drawn by the preset's "channels", and a CT with its label map.
+    zarr = DATA / "channels" / "two-channel.zarr"
+    preset_path = tmp_path / "two.json"
+    preset_path.write_text(json.dumps({
+        "format": "voltf-preset", "version": 1, "name": "two",
+        "channels": [
+            {"channel": 0, "tf1d": {"colors": [{"x": 0, "rgb": [1, 0, 1]}],
+                                    "opacity": [{"x": 50, "a": 0}, {"x": 100, "a": 0.9}]}},
+            {"channel": 1, "tf1d": {"colors": [{"x": 0, "rgb": [0, 1, 0]}],
+                                    "opacity": [{"x": 0, "a": 0}, {"x": 190, "a": 0.2}]}},
+        ],
+    }))
+    out = tmp_path / "two.png"
+    cli("render", zarr, "--preset", preset_path, "--size", "40x32", "--adapter", "cpu",
+        "--out", out)
+    image = voltf.render(voltf.load_channels(str(zarr)), voltf.Preset.load(str(preset_path)),
+                         size=(40, 32), adapter="cpu")
+    np.testing.assert_array_equal(image, _png_rgba(out))
+    assert image[..., 1].max() > 0 and image[..., 2].max() > 0, "both channels are drawn"
+
+    labels = DATA / "labels" / "ct-head-labels.nii.gz"
+    ctbl = DATA / "labels" / "ct-head-labels.ctbl"
+    ct_preset = DATA / "preset-export" / "sources" / "ct-hsv.json"
+    out = tmp_path / "labels.png"
+    cli("render", ct_path, "--preset", ct_preset, "--labels", labels, "--label-colors", ctbl,
+        "--size", "40x32", "--adapter", "cpu", "--out", out)
+    image = voltf.render(voltf.load(str(ct_path)), voltf.Preset.load(str(ct_preset)),
+                         size=(40, 32), adapter="cpu", labels=str(labels),
+                         label_colors=str(ctbl))
+    np.testing.assert_array_equal(image, _png_rgba(out))

@@ -648,9 +648,49 @@ pub fn render_image(
     volume: Arc<Volume>,
     preset: Preset,
 ) -> anyhow::Result<([u32; 2], Vec<u8>)> {
+    render_scene_image(args, SceneVolume::InMemory(volume), preset)
+}
+
+/// [`render_image`] of a multi-channel image (its channels, one grid, in order) with a preset
+/// whose `channels` say what is drawn (the Python module's `render` of a channel list).
+pub fn render_channels_image(
+    args: &RenderArgs,
+    channels: Vec<Volume>,
+    preset: Preset,
+) -> anyhow::Result<([u32; 2], Vec<u8>)> {
+    anyhow::ensure!(
+        !preset.channels.is_empty(),
+        "the preset lists no channels: give one volume, or a preset with \"channels\""
+    );
+    let drawn = DrawnChannels::of_preset(channels, &preset).map_err(|e| anyhow::anyhow!("{e}"))?;
+    if let [(channel, volume)] = drawn.channels() {
+        let one = preset
+            .channel_preset(*channel)
+            .ok_or_else(|| anyhow::anyhow!("channel {channel} is not in the preset"))?;
+        return render_scene_image(args, SceneVolume::InMemory(Arc::clone(volume)), one);
+    }
+    render_scene_image(args, SceneVolume::Channels(drawn), preset)
+}
+
+/// One frame of `scene` with `preset` (and `args`' label map): the size and the pixels.
+fn render_scene_image(
+    args: &RenderArgs,
+    scene: SceneVolume,
+    preset: Preset,
+) -> anyhow::Result<([u32; 2], Vec<u8>)> {
     let progress = Progress::new();
-    let scene = SceneVolume::InMemory(volume);
+    let label_styles = preset.labels.clone();
     let mut frame = prepare(args, &scene, preset, &progress)?;
+    if let Some(spec) = &args.labels {
+        super::render_labels::attach(
+            &mut frame.renderer,
+            scene.volume(),
+            spec,
+            args.label_colors.as_deref(),
+            &label_styles,
+            &progress,
+        )?;
+    }
     let image = frame.draw();
     let image = frame
         .gpu
