@@ -1,6 +1,6 @@
 // Volume ray casting, multi-channel images: the channels' reconstruction and classification.
-// The volume texture holds up to four channels of one grid in its components (rgba32float, data
-// values), so one trilinear reconstruction — eight texel loads — gives every channel at once;
+// The volume texture holds up to four channels of one grid in its components (rgba16float, each
+// channel's range mapped onto [0, 1]), so one filtered fetch gives every channel at once;
 // `lut` holds one row per drawn channel and `table` one n × n block per channel, stacked
 // vertically. Each channel is classified by its own TF; a sample's channels combine with their
 // emissions added and opacity 1 − Π(1 − αᵢ), so channels interleave in depth along the ray
@@ -8,31 +8,14 @@
 //
 // imports: raycast/params.wgsl, raycast/classify.wgsl
 
-// Every channel at p (volume space), trilinear, clamped at the border voxels.
+// Every channel at p (volume space), trilinear (the sampler's filtering), clamped at the
+// border voxels; each in [0, 1] over its channel's range.
 fn sample_channels(p: vec3<f32>) -> vec4<f32> {
-    let dims = vec3<i32>(textureDimensions(volume));
-    let last = dims - vec3<i32>(1);
-    let f = clamp(p * vec3<f32>(dims) - 0.5, vec3<f32>(0.0), vec3<f32>(last));
-    let i0 = vec3<i32>(floor(f));
-    let i1 = min(i0 + vec3<i32>(1), last);
-    let w = f - vec3<f32>(i0);
-    let c000 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i0.z), 0);
-    let c100 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i0.z), 0);
-    let c010 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i0.z), 0);
-    let c110 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i0.z), 0);
-    let c001 = textureLoad(volume, vec3<i32>(i0.x, i0.y, i1.z), 0);
-    let c101 = textureLoad(volume, vec3<i32>(i1.x, i0.y, i1.z), 0);
-    let c011 = textureLoad(volume, vec3<i32>(i0.x, i1.y, i1.z), 0);
-    let c111 = textureLoad(volume, vec3<i32>(i1.x, i1.y, i1.z), 0);
-    let c00 = mix(c000, c100, w.x);
-    let c10 = mix(c010, c110, w.x);
-    let c01 = mix(c001, c101, w.x);
-    let c11 = mix(c011, c111, w.x);
-    return mix(mix(c00, c10, w.y), mix(c01, c11, w.y), w.z);
+    return textureSampleLevel(volume, volume_sampler, p, 0.0);
 }
 
-// Central differences of every channel at once (six reconstructions): the x, y and z
-// differences, each a vec4 over the channels, in data units per world unit.
+// Central differences of every channel at once (six fetches): the x, y and z differences, each
+// a vec4 over the channels, in texel units per world unit (only their directions shade).
 struct ChannelGradients {
     x: vec4<f32>,
     y: vec4<f32>,
@@ -53,7 +36,7 @@ fn channel_gradient(g: ChannelGradients, i: u32) -> vec3<f32> {
     return vec3<f32>(g.x[i], g.y[i], g.z[i]);
 }
 
-// Channel i's 1D TF (non-premultiplied RGBA) at its value v (data units), as lut_at on row i.
+// Channel i's 1D TF (non-premultiplied RGBA) at its texel value v, as lut_at on row i.
 fn channel_lut(v: f32, i: u32) -> vec4<f32> {
     let u = v * params.channel_lut_scale[i] + params.channel_lut_offset[i];
     let n = i32(textureDimensions(lut).x);
@@ -72,7 +55,7 @@ fn channel_post(v: f32, i: u32, exponent: f32) -> vec4<f32> {
     return vec4<f32>(tf.rgb * alpha, alpha);
 }
 
-// Channel i's pre-integrated segment (premultiplied RGBA) from front value v_f to back v_b,
+// Channel i's pre-integrated segment (premultiplied RGBA) from front texel value v_f to back v_b,
 // bilinear in its block of `table` as table_at in the whole texture.
 fn channel_table(v_f: f32, v_b: f32, i: u32) -> vec4<f32> {
     let n = i32(textureDimensions(table).x);

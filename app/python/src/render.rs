@@ -25,14 +25,16 @@ pub fn render<'py>(
     options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyArray3<u8>>> {
     // One volume, or a list of channels.
-    let (one, channels): (Option<std::sync::Arc<voltf_core::Volume>>, Vec<voltf_core::Volume>) =
-        match volume.extract::<PyRef<'py, PyVolume>>() {
-            Ok(v) => (Some(std::sync::Arc::clone(&v.inner)), Vec::new()),
-            Err(_) => {
-                let list: Vec<PyRef<'py, PyVolume>> = volume.extract()?;
-                (None, list.iter().map(|v| (*v.inner).clone()).collect())
-            }
-        };
+    let (one, channels): (
+        Option<std::sync::Arc<voltf_core::Volume>>,
+        Vec<voltf_core::Volume>,
+    ) = match volume.extract::<PyRef<'py, PyVolume>>() {
+        Ok(v) => (Some(std::sync::Arc::clone(&v.inner)), Vec::new()),
+        Err(_) => {
+            let list: Vec<PyRef<'py, PyVolume>> = volume.extract()?;
+            (None, list.iter().map(|v| (*v.inner).clone()).collect())
+        }
+    };
     let name = one
         .as_ref()
         .map(|v| v.name().to_owned())

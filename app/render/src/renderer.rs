@@ -1254,7 +1254,7 @@ impl Renderer {
             label_pad1: 0,
         };
         let mut uniforms = uniforms;
-        self.channel_uniforms(&mut uniforms, map)?;
+        self.channel_uniforms(&mut uniforms)?;
         self.label_uniforms(&mut uniforms);
         Ok((uniforms, info))
     }

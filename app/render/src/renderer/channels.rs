@@ -119,12 +119,12 @@ impl Renderer {
         SkipTexture::build_channels(&self.device, &self.queue, &bricks, visible)
     }
 
-    /// The channels' coordinate mappings (`map`: a value range to texel scale and offset);
-    /// nothing for a scalar volume.
+    /// The channels' coordinate mappings: channel i's texel t is the value lo + t · span
+    /// ([`GpuVolume::channel_texels`](crate::volume::gpu_volume::GpuVolume)), a table over
+    /// [d0, d1] reads it at (lo + t · span − d0) / (d1 − d0). Nothing for a scalar volume.
     pub(super) fn channel_uniforms(
         &self,
         uniforms: &mut RaycastUniforms,
-        map: impl Fn([f64; 2]) -> [f32; 2],
     ) -> Result<(), RenderError> {
         let channels = usize::from(self.gpu.channels);
         if channels < 2 {
@@ -133,17 +133,23 @@ impl Renderer {
         if self.channel_ranges.lut.len() != channels {
             return Err(RenderError::MissingTable("the channels' 1D TFs"));
         }
+        let texels = &self.gpu.channel_texels;
+        let map = |i: usize, [d0, d1]: [f64; 2]| {
+            let [lo, span] = texels.get(i).copied().unwrap_or([0.0, 1.0]);
+            let width = d1 - d0;
+            [(span / width) as f32, ((lo - d0) / width) as f32]
+        };
         for (i, &range) in self.channel_ranges.lut.iter().enumerate() {
             [
                 uniforms.channel_lut_scale[i],
                 uniforms.channel_lut_offset[i],
-            ] = map(range);
+            ] = map(i, range);
         }
         for (i, &range) in self.channel_ranges.table.iter().enumerate() {
             [
                 uniforms.channel_table_scale[i],
                 uniforms.channel_table_offset[i],
-            ] = map(range);
+            ] = map(i, range);
         }
         Ok(())
     }

@@ -1,7 +1,9 @@
-//! A multi-channel image as one `rgba32float` 3D texture: drawn channel i in component i (data
-//! values, unused components 0), so one trilinear reconstruction gives every channel
-//! (`shaders/raycast/channels.wgsl`). Box downsampled by an integer factor, as a scalar volume,
-//! when it exceeds the device's 3D texture size or the byte budget.
+//! A multi-channel image as one `rgba16float` 3D texture: drawn channel i in component i, its
+//! values mapped from the channel's range onto [0, 1] (unused components 0), so one filtered
+//! fetch of the sampler reconstructs every channel (`shaders/raycast/channels.wgsl`). Half
+//! floats keep 11 significant bits: a value lands within 1/4096 of its channel's range. Box
+//! downsampled by an integer factor, as a scalar volume, when it exceeds the device's 3D
+//! texture size or the byte budget.
 
 use voltf_core::Volume;
 use voltf_core::preset::MAX_DRAWN_CHANNELS;
@@ -10,15 +12,16 @@ use crate::error::RenderError;
 use crate::volume::texture::{self, VolumeTexture};
 
 /// Bytes per texel of the channel texture.
-const BYTES_PER_TEXEL: u64 = 16;
+const BYTES_PER_TEXEL: u64 = 8;
 
-/// Uploads 1 to [`MAX_DRAWN_CHANNELS`] channels of one grid.
+/// Uploads 1 to [`MAX_DRAWN_CHANNELS`] channels of one grid; with the texture, each channel's
+/// data value at texel 0 and the span texel 1 adds (value = lo + texel · span).
 pub fn upload(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     channels: &[&Volume],
     max_bytes: u64,
-) -> Result<VolumeTexture, RenderError> {
+) -> Result<(VolumeTexture, Vec<[f64; 2]>), RenderError> {
     let Some(first) = channels.first() else {
         return Err(RenderError::Params("no channel to draw".to_owned()));
     };
@@ -62,10 +65,15 @@ pub fn upload(
         .map(|c| texture::values_f32(c, factor))
         .collect();
     let texels = out_dims.iter().product::<usize>();
-    let mut rgba = vec![0f32; texels * 4];
-    for (i, channel) in values.iter().enumerate() {
+    let mut rgba = vec![half::f16::ZERO; texels * 4];
+    let mut mapping = Vec::with_capacity(channels.len());
+    for (i, (channel, volume)) in values.iter().zip(channels).enumerate() {
+        let [lo, hi] = volume.range();
+        let span = if hi > lo { hi - lo } else { 1.0 };
+        mapping.push([lo, span]);
+        let (lo, inv) = (lo as f32, (1.0 / span) as f32);
         for (k, &v) in channel.iter().enumerate() {
-            rgba[k * 4 + i] = v;
+            rgba[k * 4 + i] = half::f16::from_f32((v - lo) * inv);
         }
     }
     let size = out_dims.map(|d| u32::try_from(d).unwrap_or(u32::MAX));
@@ -73,14 +81,14 @@ pub fn upload(
         device,
         queue,
         first.name(),
-        wgpu::TextureFormat::Rgba32Float,
+        wgpu::TextureFormat::Rgba16Float,
         size,
         BYTES_PER_TEXEL as usize,
         bytemuck::cast_slice(&rgba),
     )?;
     let view = uploaded.create_view(&wgpu::TextureViewDescriptor::default());
     let spacing = first.spacing();
-    Ok(VolumeTexture {
+    let texture = VolumeTexture {
         texture: uploaded,
         view,
         dims: size,
@@ -88,7 +96,8 @@ pub fn upload(
         extent_world: std::array::from_fn(|a| dims[a] as f64 * spacing[a]),
         placement: crate::scene::placement::Placement::of(first),
         downsample: factor,
-        format: wgpu::TextureFormat::Rgba32Float,
+        format: wgpu::TextureFormat::Rgba16Float,
         value_per_texel: 1.0,
-    })
+    };
+    Ok((texture, mapping))
 }

@@ -36,6 +36,8 @@ pub struct GpuVolume {
     pub channels: u8,
     /// A multi-channel image's brick ranges, one per channel (`bricks` is channel 0's).
     pub channel_bricks: Vec<BrickGrids>,
+    /// A multi-channel image's texel mapping per channel: value = lo + texel · span.
+    pub channel_texels: Vec<[f64; 2]>,
 }
 
 impl GpuVolume {
@@ -95,6 +97,7 @@ impl GpuVolume {
             pool: None,
             channels: 1,
             channel_bricks: Vec::new(),
+            channel_texels: Vec::new(),
         })
     }
 
@@ -130,6 +133,7 @@ impl GpuVolume {
             pool: Some(pool),
             channels: 1,
             channel_bricks: Vec::new(),
+            channel_texels: Vec::new(),
         })
     }
 }
@@ -169,6 +173,7 @@ impl GpuVolume {
             pool: Some(pool),
             channels: 1,
             channel_bricks: Vec::new(),
+            channel_texels: Vec::new(),
         })
     }
 }
@@ -185,7 +190,8 @@ impl GpuVolume {
         channels: &[&Volume],
         options: &RendererOptions,
     ) -> Result<Self, RenderError> {
-        let texture = channel_texture::upload(device, queue, channels, options.max_texture_bytes)?;
+        let (texture, channel_texels) =
+            channel_texture::upload(device, queue, channels, options.max_texture_bytes)?;
         let channel_bricks: Vec<BrickGrids> = channels
             .iter()
             .map(|c| BrickGrids::build(c, &texture))
@@ -198,6 +204,7 @@ impl GpuVolume {
             sampler_trilinear: false,
             pool: None,
             channel_bricks,
+            channel_texels,
         })
     }
 }

@@ -117,10 +117,13 @@ pub struct VolumeTexture {
 }
 
 impl VolumeTexture {
-    /// Whether the format can be filtered by a linear sampler (`r8unorm`; `r32float` needs an
-    /// optional feature).
+    /// Whether the format can be filtered by a linear sampler (`r8unorm`, a multi-channel
+    /// image's `rgba16float`; `r32float` needs an optional feature).
     pub fn is_filterable(&self) -> bool {
-        self.format == wgpu::TextureFormat::R8Unorm
+        matches!(
+            self.format,
+            wgpu::TextureFormat::R8Unorm | wgpu::TextureFormat::Rgba16Float
+        )
     }
 
     /// Uploads `volume`, downsampling by the smallest integer factor that makes every dimension
