@@ -63,5 +63,6 @@ fn open_workbench(args: &cli::Cli) -> anyhow::Result<()> {
         volume: args.volume.as_deref().unwrap_or(gui::DEFAULT_VOLUME),
         max_texture_bytes,
         preset,
+        labels: args.labels.clone(),
     })
 }

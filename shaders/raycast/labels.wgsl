@@ -25,7 +25,7 @@ fn label_entry(e: u32) -> vec4<f32> {
 struct LabelSample {
     label: u32,
     weight: f32,
-    intensity: f32,
+    tf_weight: f32,
 }
 
 // Label l's surface colour and opacity (0 past the table).
@@ -91,7 +91,7 @@ fn label_sample(p: vec3<f32>) -> LabelSample {
             best.label = l;
             best.weight = sum;
         }
-        best.intensity = best.intensity + corners.weight[a] * label_shows_intensity(l);
+        best.tf_weight = best.tf_weight + corners.weight[a] * label_shows_intensity(l);
     }
     return best;
 }

@@ -4,7 +4,8 @@
 // here is reconstructed and classified exactly as the frame's own (`CLASSIFY`, `FILTER`,
 // `GRADIENT_TEXTURE`): what the frame shows is what casts shadows, pre-integrated segments and
 // iso-surfaces included; what the clip box and planes cut away casts none. A multi-channel
-// image's light is every channel's 1D TF together (channels_alpha).
+// image's light is every channel's 1D TF together (channels_alpha); a label map that restricts
+// the intensity to labels restricts its shadows alike (label surfaces cast none).
 //
 // Grids span the volume box with texel centres at (i + ½)/n (volume space), stored x fastest.
 //
@@ -26,7 +27,7 @@
 // and capped at 1 — a point on a flat open surface, half of whose directions the material below
 // it blocks, is unoccluded; in a pit or a crease it is darker; in empty space it is 1.
 //
-// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/channels.wgsl
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/channels.wgsl, raycast/labels.wgsl
 
 struct LightPass {
     // The light grid, texels per axis.
@@ -68,6 +69,14 @@ fn point_alpha(point: vec3<f32>, s: f32, over_unit: f32) -> f32 {
     if !kept(point) {
         return 0.0;
     }
+    if LABELS && runtime_u32(params.label_restrict) != 0u {
+        return point_alpha_unrestricted(point, s, over_unit) * label_sample(point).tf_weight;
+    }
+    return point_alpha_unrestricted(point, s, over_unit);
+}
+
+// point_alpha without the label map's restriction of the intensity.
+fn point_alpha_unrestricted(point: vec3<f32>, s: f32, over_unit: f32) -> f32 {
     if CHANNELS > 1u {
         return channels_alpha(point, over_unit);
     }
@@ -100,7 +109,11 @@ fn segment_alpha(middle: vec3<f32>, s_front: f32, s_back: f32, over_table: f32) 
     if runtime_u32(params.iso_count) > 0u {
         uv = snap_to_iso_sides(uv);
     }
-    return opacity_corrected(table_at(uv.x, uv.y).a, over_table);
+    let alpha = opacity_corrected(table_at(uv.x, uv.y).a, over_table);
+    if LABELS && runtime_u32(params.label_restrict) != 0u {
+        return alpha * label_sample(middle).tf_weight;
+    }
+    return alpha;
 }
 
 // The texel of the light grid at integer coordinates `i`.

@@ -191,6 +191,10 @@ fn march(
             let last = min(u32(max(floor((region.x - t0) / step), f32(k))), steps - 1u);
             if region.y == 0.0 {
                 look_from = last + 1u;
+            } else if LABELS && label_sample(p).label != label_prev {
+                // The ray entered another label on this sample: draw the crossing here, leap
+                // from the next sample on.
+                look_from = k + 1u;
             } else if last + 1u >= steps {
                 break;
             } else if last > k {
@@ -257,7 +261,7 @@ fn march(
             // this sample (they lie between the two).
             let here = label_sample(p);
             if runtime_u32(params.label_restrict) != 0u {
-                c = c * here.intensity;
+                c = c * here.tf_weight;
             }
             let crossed = label_crossing(label_prev, here.label);
             let surface_labels = array<u32, 2>(label_prev, here.label);

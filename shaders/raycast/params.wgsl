@@ -158,7 +158,7 @@ override BRICKED: bool = false;
 // Blinn–Phong terms (Engel & Ertl, EG 2002 STAR, §5.3).
 override ENVIRONMENT: bool = false;
 
-// How many channels of a multi-channel image the volume texture holds (rgba32float, one per
+// How many channels of a multi-channel image the volume texture holds (rgba16float, one per
 // component) and every sample classifies (channels.wgsl); 1: the scalar volume.
 override CHANNELS: u32 = 1u;
 // A label map is drawn with the volume (labels.wgsl).

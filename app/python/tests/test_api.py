@@ -302,3 +302,10 @@ def test_channels_and_labels_render_as_the_cli_does(ct_path, cli, tmp_path):
                          size=(40, 32), adapter="cpu", labels=str(labels),
                          label_colors=str(ctbl))
     np.testing.assert_array_equal(image, _png_rgba(out))
+
+
+def test_a_channel_preset_needs_the_channels():
+    preset = voltf.Preset.load(str(DATA / "preset-export" / "sources" / "ct-hsv.json"))
+    two = voltf.load_channels(str(DATA / "channels" / "two-channel.tif"))
+    with pytest.raises(voltf.VoltfError, match="lists no channels"):
+        voltf.render(two, preset, size=(8, 8), adapter="cpu")

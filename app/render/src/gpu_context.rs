@@ -98,9 +98,9 @@ impl GpuContext {
         };
         let found = uploads
             .iter()
-            .find(|(v, _)| std::ptr::eq(v.as_ptr(), Arc::as_ptr(volume)))
-            .and_then(|(_, g)| g.upgrade())
-            .filter(|g| usize::from(g.channels) == channels);
+            .filter(|(v, _)| std::ptr::eq(v.as_ptr(), Arc::as_ptr(volume)))
+            .filter_map(|(_, g)| g.upgrade())
+            .find(|g| usize::from(g.channels) == channels);
         if let Some(gpu) = found {
             return Ok(gpu);
         }

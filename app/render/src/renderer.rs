@@ -983,6 +983,7 @@ impl Renderer {
                     gradient_texture,
                     bricked: self.gpu.pool.is_some(),
                     channels: self.gpu.channels,
+                    labels: self.labels.set,
                 },
                 clip_and_units,
             },

@@ -49,6 +49,7 @@ pub const LIGHT: ShaderModule = joined!("light":
     "raycast/reconstruct.wgsl",
     "raycast/classify.wgsl",
     "raycast/channels.wgsl",
+    "raycast/labels.wgsl",
     "raycast/light.wgsl",
 );
 

@@ -44,6 +44,11 @@ pub struct Cli {
     #[command(flatten)]
     pub preset_choice: PresetChoice,
 
+    /// Draw this label map (segmentation) with the volume in the workbench, as File ▸ "Open
+    /// label map…" does.
+    #[arg(long, value_name = "PATH")]
+    pub labels: Option<String>,
+
     /// A subcommand; without one the workbench window opens.
     #[command(subcommand)]
     pub command: Option<Command>,

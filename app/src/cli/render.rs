@@ -593,16 +593,7 @@ fn run_scene(
     let volume = scene.volume();
     let label_styles = preset.labels.clone();
     let mut frame = prepare(args, scene, preset, progress)?;
-    if let Some(spec) = &args.labels {
-        super::render_labels::attach(
-            &mut frame.renderer,
-            volume,
-            spec,
-            args.label_colors.as_deref(),
-            &label_styles,
-            progress,
-        )?;
-    }
+    attach_labels(args, &mut frame, volume, &label_styles, progress)?;
     let mut frame_ms = Vec::with_capacity(args.frames as usize);
     let mut image = None;
     for _ in 0..args.frames {
@@ -648,6 +639,10 @@ pub fn render_image(
     volume: Arc<Volume>,
     preset: Preset,
 ) -> anyhow::Result<([u32; 2], Vec<u8>)> {
+    anyhow::ensure!(
+        preset.channels.is_empty(),
+        "the preset lists channels (\"channels\"): give the image's channels (voltf.load_channels)"
+    );
     render_scene_image(args, SceneVolume::InMemory(volume), preset)
 }
 
@@ -681,16 +676,7 @@ fn render_scene_image(
     let progress = Progress::new();
     let label_styles = preset.labels.clone();
     let mut frame = prepare(args, &scene, preset, &progress)?;
-    if let Some(spec) = &args.labels {
-        super::render_labels::attach(
-            &mut frame.renderer,
-            scene.volume(),
-            spec,
-            args.label_colors.as_deref(),
-            &label_styles,
-            &progress,
-        )?;
-    }
+    attach_labels(args, &mut frame, scene.volume(), &label_styles, &progress)?;
     let image = frame.draw();
     let image = frame
         .gpu
@@ -782,6 +768,34 @@ fn prepare(
     }
     let params = frame_params(args, &recipe, &view)?;
     prepare_gpu(args, scene, &tables, &params)
+}
+
+/// `--labels`' map on `frame`'s renderer, drawn as `styles` (the preset's `labels`) or
+/// `--label-colors` say; refused for frames that draw no label surfaces.
+fn attach_labels(
+    args: &RenderArgs,
+    frame: &mut Prepared,
+    volume: &Volume,
+    styles: &[voltf_core::preset::LabelStyle],
+    progress: &Progress,
+) -> anyhow::Result<()> {
+    let Some(spec) = &args.labels else {
+        return Ok(());
+    };
+    if frame.params.technique.is_intensity_projection() || frame.params.path_trace.is_some() {
+        anyhow::bail!(
+            "--labels draws label surfaces in the ray cast's post, preintegrated, pre and tf2d \
+             frames; not in an intensity projection or a path-traced frame"
+        );
+    }
+    super::render_labels::attach(
+        &mut frame.renderer,
+        volume,
+        spec,
+        args.label_colors.as_deref(),
+        styles,
+        progress,
+    )
 }
 
 /// The tables of every channel `drawn` shows, from `preset` (with the command line's

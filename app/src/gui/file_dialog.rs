@@ -20,6 +20,8 @@ pub enum Purpose {
     ExportPath,
     /// An environment map (Radiance `.hdr` or PNG) to light the view by.
     OpenEnvironment,
+    /// A label map (segmentation) to draw with the volume.
+    OpenLabels,
 }
 
 impl Purpose {
@@ -41,6 +43,10 @@ impl Purpose {
             Self::OpenEnvironment => dialog
                 .set_title("Open an environment map")
                 .add_filter("Equirectangular maps", &["hdr", "png"]),
+            Self::OpenLabels => dialog.set_title("Open a label map").add_filter(
+                "Label maps",
+                &["nii", "gz", "nrrd", "nhdr", "mha", "mhd", "tif", "tiff"],
+            ),
         }
     }
 }
@@ -70,9 +76,10 @@ impl FileDialogs {
             .spawn(move || {
                 let dialog = purpose.dialog();
                 let path = match purpose {
-                    Purpose::OpenVolume | Purpose::OpenPreset | Purpose::OpenEnvironment => {
-                        dialog.pick_file()
-                    }
+                    Purpose::OpenVolume
+                    | Purpose::OpenPreset
+                    | Purpose::OpenEnvironment
+                    | Purpose::OpenLabels => dialog.pick_file(),
                     Purpose::OpenDicomFolder => dialog.pick_folder(),
                     Purpose::SavePreset | Purpose::ExportPath => dialog.save_file(),
                 };

@@ -49,7 +49,8 @@ pub fn run(launch: Launch<'_>) -> anyhow::Result<()> {
         ..Default::default()
     };
     let volume = launch.volume.to_owned();
-    let (max_texture_bytes, preset) = (launch.max_texture_bytes, launch.preset);
+    let (max_texture_bytes, preset, labels) =
+        (launch.max_texture_bytes, launch.preset, launch.labels);
     let failure = Arc::new(Mutex::new(None));
     let app_failure = Arc::clone(&failure);
     eframe::run_native(
@@ -57,6 +58,7 @@ pub fn run(launch: Launch<'_>) -> anyhow::Result<()> {
         options,
         Box::new(move |cc| {
             let mut app = WorkbenchApp::new(cc, &volume, max_texture_bytes, preset);
+            app.workbench.set_first_labels(labels);
             app.failure = app_failure;
             Ok(Box::new(app))
         }),
@@ -84,6 +86,8 @@ pub struct Launch<'a> {
     pub max_texture_bytes: Option<u64>,
     /// The preset the first volume shows instead of its default one.
     pub preset: Option<voltf_core::preset::Preset>,
+    /// The label map drawn with the first volume.
+    pub labels: Option<String>,
 }
 
 /// The eframe shell around [`Workbench`]: installs the GPU bridge and opens the first volume.

@@ -40,6 +40,13 @@ pub enum LabelError {
         /// Its spacing.
         spacing: [f64; 3],
     },
+    /// A placement's axes are not perpendicular unit vectors (a sheared, gantry-tilted grid):
+    /// nearest-neighbour resampling through it is not supported.
+    #[error(
+        "the label map's or the volume's axes are not perpendicular (a sheared grid); resample \
+         the label map onto the volume's grid first"
+    )]
+    Sheared,
     /// Resampled onto the volume's grid, the label map covers none of it.
     #[error("the label map lies outside the volume: resampled onto its grid it labels no voxel")]
     Outside,
@@ -110,6 +117,9 @@ impl LabelMap {
         );
         let same_grid = labels.dims() == volume.dims() && same_spacing;
         let (from, to) = match frames {
+            (Some(from), Some(to)) if !(orthonormal(&from) && orthonormal(&to)) => {
+                return Err(LabelError::Sheared);
+            }
             (Some(from), Some(to)) => {
                 let same_place = (0..3).all(|r| {
                     close(from.origin[r], to.origin[r])
@@ -216,4 +226,16 @@ impl LabelMap {
             .map(|l| l as u16)
             .collect()
     }
+}
+
+/// Whether `o`'s axes are perpendicular unit vectors (within 10⁻⁶).
+fn orthonormal(o: &Orientation) -> bool {
+    let d = &o.directions;
+    (0..3).all(|a| {
+        (0..3).all(|b| {
+            let dot: f64 = (0..3).map(|r| d[a][r] * d[b][r]).sum();
+            let want = if a == b { 1.0 } else { 0.0 };
+            (dot - want).abs() <= 1e-6
+        })
+    })
 }

@@ -353,6 +353,18 @@ pub(super) fn push_losses(preset: &Preset, holds: Holds, dropped: &mut Vec<Strin
             preset.iso.len()
         ));
     }
+    if !preset.channels.is_empty() {
+        dropped.push(format!(
+            "the per-channel TFs ({} channel(s)) are not exported; the format holds one TF",
+            preset.channels.len()
+        ));
+    }
+    if !preset.labels.is_empty() {
+        dropped.push(format!(
+            "the label styles ({} label(s)) are not exported",
+            preset.labels.len()
+        ));
+    }
     let defaults = RenderSettings::default();
     let mut render = preset.render.clone();
     if holds.shading {

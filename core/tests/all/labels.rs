@@ -162,6 +162,19 @@ fn a_map_on_another_placement_is_resampled_by_nearest_neighbour() {
         LabelMap::on_grid_of(&away, &ct).unwrap_err(),
         LabelError::Outside
     );
+    // A sheared (gantry-tilted) placement is not resampled through.
+    let s = std::f64::consts::FRAC_1_SQRT_2;
+    let tilted = placed(
+        [3, 3, 3],
+        [1.0; 3],
+        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, s, s]],
+        [10.0, 20.0, 30.0],
+        VoxelData::U8(vec![1; 27]),
+    );
+    assert_eq!(
+        LabelMap::on_grid_of(&tilted, &ct).unwrap_err(),
+        LabelError::Sheared
+    );
 }
 
 #[test]

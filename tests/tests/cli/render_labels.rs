@@ -179,8 +179,26 @@ fn bad_label_maps_fail_with_one_line() {
         ];
         voltf_tests::cli::assert_one_line_error(exe, &args, must);
     }
-    // A colour table past the last label, and one that is not one.
+    // Frames that draw no label surfaces refuse them.
     let map = labels_file("ct-head-labels.nii.gz");
+    for extra in [
+        &["--technique", "mip"][..],
+        &["--technique", "pathtraced", "--samples", "1"],
+    ] {
+        let mut args = vec![
+            "render",
+            s(&ct),
+            "--preset",
+            s(&preset_path),
+            "--labels",
+            s(&map),
+            "--out",
+            s(&out),
+        ];
+        args.extend_from_slice(extra);
+        voltf_tests::cli::assert_one_line_error(exe, &args, "not in an intensity projection");
+    }
+    // A colour table past the last label, and one that is not one.
     let table = dir.path().join("t.ctbl");
     for (text, must) in [
         (

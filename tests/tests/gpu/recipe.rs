@@ -165,6 +165,8 @@ fn a_frame_from_the_shared_upload_equals_one_from_its_own() {
         tf2d: None,
         environment: None,
         channels: None,
+        labels: None,
+        label_styles: None,
         table_iso: recipe.shaded_iso.clone().into(),
     };
     let context = GpuContext::new(

@@ -14,6 +14,7 @@ mod editors;
 mod fault_server;
 mod flaky_server;
 mod idle;
+mod labels;
 mod library;
 mod loading;
 mod panels;

@@ -103,11 +103,13 @@ pub struct PassVariant {
     pub bricked: bool,
     /// The channels the volume texture holds (1: a scalar volume).
     pub channels: u8,
+    /// A label map is drawn (its restriction of the intensity restricts the light).
+    pub labels: bool,
 }
 
 impl PassVariant {
     /// The shader's override constants (the light passes' and the path tracer's).
-    pub fn constants(self) -> [(&'static str, f64); 5] {
+    pub fn constants(self) -> [(&'static str, f64); 6] {
         let filter = if self.tricubic {
             crate::passes::raycast::FILTER_TRICUBIC
         } else {
@@ -122,6 +124,7 @@ impl PassVariant {
             ),
             ("BRICKED", f64::from(u8::from(self.bricked))),
             ("CHANNELS", f64::from(self.channels.max(1))),
+            ("LABELS", f64::from(u8::from(self.labels))),
         ]
     }
 }

@@ -28,6 +28,7 @@ impl Renderer {
         self.labels.texture = labels::upload_labels(&self.device, &self.queue, map)?;
         self.labels.set = true;
         self.labels.boundaries = self.label_boundaries(map);
+        self.tables_generation += 1;
         self.skip = std::array::from_fn(|_| [None, None]);
         Ok(())
     }
@@ -36,6 +37,7 @@ impl Renderer {
     /// the rest hidden; labels with `show_intensity` restrict the intensity TF to their inside.
     pub fn set_label_styles(&mut self, styles: &[LabelStyle]) -> Result<(), RenderError> {
         self.labels.table = labels::upload_table(&self.device, &self.queue, styles)?;
+        self.tables_generation += 1;
         Ok(())
     }
 
@@ -51,6 +53,16 @@ impl Renderer {
                 .ok()?;
         (ranges.counts == grid.counts)
             .then(|| ranges.ranges.iter().map(|[lo, hi]| hi > lo).collect())
+    }
+
+    /// Stops drawing a label map (its styles kept for the next).
+    pub fn clear_labels(&mut self) -> Result<(), RenderError> {
+        self.labels.texture = labels::placeholder_labels(&self.device, &self.queue)?;
+        self.labels.set = false;
+        self.labels.boundaries = None;
+        self.tables_generation += 1;
+        self.skip = std::array::from_fn(|_| [None, None]);
+        Ok(())
     }
 
     /// Whether a label map is drawn.

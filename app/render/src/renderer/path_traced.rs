@@ -117,6 +117,7 @@ impl Renderer {
             gradient_texture: self.gpu.gradients.is_some() && params.filter == Filter::Trilinear,
             bricked: self.gpu.pool.is_some(),
             channels: 1,
+            labels: false,
         };
         let tracer = self.path_tracer.as_mut().expect("made above");
         let trace_pipeline = tracer.pipeline(&device, variant, false)?;

@@ -23,6 +23,10 @@ pub struct Uploaded {
     pub preclassified: Option<u64>,
     /// The environment's.
     pub environment: Option<u64>,
+    /// The label map's.
+    pub labels: Option<u64>,
+    /// The label styles'.
+    pub label_styles: Option<u64>,
 }
 
 /// What [`Uploaded::sync`] decided for the frame.
@@ -53,6 +57,7 @@ impl Uploaded {
         if renderer.channels() > 1 {
             return self.sync_channels(renderer, tables, technique);
         }
+        self.sync_labels(renderer, tables)?;
         let mut technique = technique;
         let mut preclassify_ms = None;
         if let Some(lut) = &tables.lut
@@ -161,5 +166,31 @@ impl Uploaded {
             preclassify_ms: None,
             used,
         })
+    }
+
+    /// Sets, replaces or clears the label map and its styles when their serials change.
+    fn sync_labels(
+        &mut self,
+        renderer: &mut Renderer,
+        tables: &SceneTables,
+    ) -> Result<(), RenderError> {
+        match &tables.labels {
+            Some(map) if self.labels != Some(map.serial) => {
+                renderer.set_labels(&map.value)?;
+                self.labels = Some(map.serial);
+            }
+            None if self.labels.is_some() => {
+                renderer.clear_labels()?;
+                self.labels = None;
+            }
+            _ => {}
+        }
+        if let Some(styles) = &tables.label_styles
+            && self.label_styles != Some(styles.serial)
+        {
+            renderer.set_label_styles(&styles.value)?;
+            self.label_styles = Some(styles.serial);
+        }
+        Ok(())
     }
 }

@@ -9,6 +9,7 @@ use std::time::Instant;
 
 use voltf_core::Volume;
 use voltf_core::histogram::Histogram2d;
+use voltf_core::labels::LabelMap;
 use voltf_core::preint::LinearTf;
 use voltf_core::preint::engine::{RequestId, TableEngine, TableRequest};
 use voltf_core::preset::Preset;
@@ -60,6 +61,8 @@ pub struct Scene {
     /// When the current document generation was first seen (for edit-to-frame latency).
     pub generation_seen_at: Option<(u64, Instant)>,
     environment: EnvironmentLoader,
+    /// The label map drawn with the volume ([`Scene::set_label_map`]).
+    label_map: Option<Versioned<LabelMap>>,
 }
 
 impl Default for Scene {
@@ -74,6 +77,7 @@ impl Default for Scene {
             table_state: TableState::NotNeeded,
             generation_seen_at: None,
             environment: EnvironmentLoader::default(),
+            label_map: None,
         }
     }
 }
@@ -124,6 +128,15 @@ impl Scene {
             self.recipe = Some(recipe);
             self.seen = Some(key);
         }
+        self.tables.labels.clone_from(&self.label_map);
+        let styles_stale = self
+            .tables
+            .label_styles
+            .as_ref()
+            .is_none_or(|s| s.generation != generation);
+        if styles_stale {
+            self.tables.label_styles = Some(self.versioned(generation, preset.labels.clone()));
+        }
         self.poll_table();
         self.environment.poll(&mut self.next_serial);
         self.tables.environment = self.environment.ready().map(|(serial, value)| Versioned {
@@ -153,6 +166,25 @@ impl Scene {
     /// Where the environment the preset asks for stands.
     pub fn environment_state(&self) -> EnvironmentState {
         self.environment.state()
+    }
+
+    /// Draws `map` with the volume (on its grid), or no label map; its labels are drawn as
+    /// the preset's `labels` say.
+    pub fn set_label_map(&mut self, map: Option<Arc<LabelMap>>) {
+        self.label_map = map.map(|value| {
+            let serial = self.next_serial;
+            self.next_serial += 1;
+            Versioned {
+                generation: serial,
+                serial,
+                value,
+            }
+        });
+    }
+
+    /// Whether a label map is drawn.
+    pub fn has_label_map(&self) -> bool {
+        self.label_map.is_some()
     }
 
     /// The tables to draw with.

@@ -4,6 +4,7 @@
 use std::sync::Arc;
 
 use voltf_core::environment::{EnvironmentError, Prefiltered};
+use voltf_core::labels::{LabelMap, LabelStyle};
 use voltf_core::preint::PreintTable;
 use voltf_core::preset::Technique;
 use voltf_core::tf::{Lut1d, Table2d};
@@ -52,6 +53,10 @@ pub struct SceneTables {
     /// A multi-channel image's tables, one per drawn channel (they replace `lut` and
     /// `table`).
     pub channels: Option<Versioned<ChannelTables>>,
+    /// A label map drawn with the volume.
+    pub labels: Option<Versioned<LabelMap>>,
+    /// How the label map's labels are drawn (the preset's `labels`).
+    pub label_styles: Option<Versioned<Vec<LabelStyle>>>,
 }
 
 impl Default for SceneTables {
@@ -63,6 +68,8 @@ impl Default for SceneTables {
             table_iso: Arc::new([]),
             environment: None,
             channels: None,
+            labels: None,
+            label_styles: None,
         }
     }
 }
@@ -91,6 +98,8 @@ impl SceneTables {
             table: table.map(|t| Versioned::once(serial, t)),
             environment: None,
             channels: None,
+            labels: None,
+            label_styles: None,
         }
     }
 

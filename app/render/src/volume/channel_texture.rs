@@ -26,6 +26,12 @@ pub fn upload(
         return Err(RenderError::Params("no channel to draw".to_owned()));
     };
     let dims = first.dims();
+    if channels.len() < 2 {
+        return Err(RenderError::Volume {
+            dims,
+            why: "one channel is drawn as a scalar volume, not as a channel image".to_owned(),
+        });
+    }
     if channels.len() > MAX_DRAWN_CHANNELS {
         return Err(RenderError::Volume {
             dims,

@@ -31,7 +31,7 @@ pub struct GpuVolume {
     pub bricks: BrickGrids,
     /// The brick pool and page table of a bricked volume.
     pub pool: Option<BrickPool>,
-    /// How many channels `texture` holds (1: a scalar volume; more: an `rgba32float`
+    /// How many channels `texture` holds (1: a scalar volume; more: an `rgba16float`
     /// texture, [`channel_texture`]).
     pub channels: u8,
     /// A multi-channel image's brick ranges, one per channel (`bricks` is channel 0's).

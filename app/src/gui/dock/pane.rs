@@ -16,17 +16,20 @@ pub enum Pane {
     Histograms,
     /// The preset library with thumbnails.
     Library,
+    /// The label map's labels.
+    Labels,
     /// One of the editors.
     Editor(Tab),
 }
 
 impl Pane {
     /// Every pane, each once in a valid layout.
-    pub const ALL: [Self; 10] = [
+    pub const ALL: [Self; 11] = [
         Self::Viewport,
         Self::Volume,
         Self::Histograms,
         Self::Library,
+        Self::Labels,
         Self::Editor(Tab::Tf1d),
         Self::Editor(Tab::Tf2d),
         Self::Editor(Tab::Iso),

@@ -105,7 +105,10 @@ impl Workbench {
             // The command line's preset wins over the default and the session's.
             self.doc = Document::new(preset);
         }
+        // A new volume draws no label map (the old one was on the old grid).
         self.scene = Scene::default();
+        self.label_map_name = None;
+        self.label_job = None;
         self.recent.retain(|s| s != &loaded.source);
         self.recent.insert(0, loaded.source.clone());
         self.recent.truncate(MAX_RECENT);

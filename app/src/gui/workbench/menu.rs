@@ -124,6 +124,12 @@ impl Workbench {
                 "Open environment map…",
                 "Light the view by an equirectangular Radiance .hdr or PNG map (one undo step)",
             ),
+            (
+                Purpose::OpenLabels,
+                "Open label map…",
+                "Draw a segmentation (an integer volume on the volume's grid or placed in its \
+                 patient frame) with the volume; the Labels pane styles its labels",
+            ),
         ];
         for (purpose, label, tip) in items {
             if ui
@@ -163,6 +169,7 @@ impl Workbench {
                     .run(&mut self.doc, FileAction::Save, &path, None);
             }
             Purpose::ExportPath => self.exporter.path = path.to_string_lossy().into_owned(),
+            Purpose::OpenLabels => self.open_label_map(ctx, &path.to_string_lossy()),
             Purpose::OpenEnvironment => {
                 let map = path.to_string_lossy().into_owned();
                 self.doc.edit("environment map", |p| {

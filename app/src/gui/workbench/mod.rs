@@ -8,6 +8,7 @@ pub mod budget;
 pub mod compare;
 pub mod compare_tables;
 pub mod export;
+mod label_map;
 mod load;
 pub mod loader;
 mod menu;
@@ -120,6 +121,11 @@ pub struct Workbench {
     first_preset: Option<voltf_core::preset::Preset>,
     /// The running "Balance" of the 1D editor.
     balancing: Option<balance_job::Balancing>,
+    /// The label map being read, and the name of the one drawn.
+    label_job: Option<crate::gui::job::Job<(String, std::sync::Arc<voltf_core::labels::LabelMap>)>>,
+    label_map_name: Option<String>,
+    /// The label map to open once the first volume is in (`voltf VOLUME --labels PATH`).
+    first_labels: Option<String>,
     /// The visibility histogram the feature shares last came from, the document generation
     /// when it arrived, and the shares.
     shares_seen: Option<(
@@ -158,6 +164,9 @@ impl Default for Workbench {
             reload_keeps_view: false,
             first_preset: None,
             balancing: None,
+            label_job: None,
+            label_map_name: None,
+            first_labels: None,
             shares_seen: None,
         }
     }
@@ -233,6 +242,12 @@ impl Workbench {
     /// Draws the whole window.
     pub fn ui(&mut self, ui: &mut egui::Ui) {
         self.poll_job();
+        if self.loaded.is_some()
+            && let Some(path) = self.first_labels.take()
+        {
+            self.open_label_map(&ui.ctx().clone(), &path);
+        }
+        self.poll_label_job();
         self.poll_stats_job(&ui.ctx().clone());
         self.poll_export();
         self.poll_balance(&ui.ctx().clone());

@@ -3,11 +3,13 @@
 //! [`editors::panes`](crate::gui::editors::panes)).
 
 mod histograms;
+mod labels;
 mod library;
 mod viewport;
 mod volume_info;
 
 use histograms::HistogramsPane;
+use labels::LabelsPane;
 use library::LibraryPane;
 use viewport::ViewportPane;
 use volume_info::VolumePane;
@@ -27,6 +29,7 @@ impl PaneHost for Workbench {
             Pane::Volume => &VolumePane,
             Pane::Histograms => &HistogramsPane,
             Pane::Library => &LibraryPane,
+            Pane::Labels => &LabelsPane,
             Pane::Editor(tab) => editor_panes::view(tab),
         })
     }

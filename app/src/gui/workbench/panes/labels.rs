@@ -1,0 +1,132 @@
+//! The labels pane: the label map drawn with the volume (File ▸ "Open label map…") and its
+//! labels — visibility, colour, opacity, name, and whether the volume's TF shows inside each —
+//! every change one undo step of the preset's `labels`.
+
+use voltf_core::preset::LabelStyle;
+
+use crate::gui::document::Document;
+use crate::gui::pane_view::PaneView;
+use crate::gui::workbench::Workbench;
+
+/// The labels pane.
+pub struct LabelsPane;
+
+impl PaneView<Workbench> for LabelsPane {
+    fn title(&self) -> &'static str {
+        "Labels"
+    }
+
+    fn tooltip(&self) -> &'static str {
+        "The label map drawn with the volume: each label's visibility, colour, opacity and name"
+    }
+
+    fn ui(&self, ui: &mut egui::Ui, bench: &mut Workbench) {
+        match bench.label_map_name().map(str::to_owned) {
+            Some(name) => {
+                ui.horizontal(|ui| {
+                    ui.label(format!("Label map: {name}"));
+                    if ui
+                        .button("Close")
+                        .on_hover_text("Stop drawing the label map (its styles stay in the preset)")
+                        .clicked()
+                    {
+                        bench.close_label_map();
+                    }
+                });
+            }
+            None if bench.label_map_pending() => {
+                ui.label("Reading the label map…");
+            }
+            None => {
+                ui.label(
+                    "No label map. File / Open label map… draws a segmentation with the volume.",
+                );
+            }
+        }
+        ui.separator();
+        egui::ScrollArea::vertical()
+            .id_salt("labels")
+            .show(ui, |ui| labels_ui(ui, &mut bench.doc));
+    }
+}
+
+/// One row per label of the preset.
+fn labels_ui(ui: &mut egui::Ui, doc: &mut Document) {
+    let rows = doc.preset().labels.clone();
+    if rows.is_empty() {
+        ui.label("The preset styles no labels: a label map shows every label in its own colour.");
+        return;
+    }
+    let restricted = rows.iter().any(|r| r.show_intensity);
+    egui::Grid::new("label rows").striped(true).show(ui, |ui| {
+        ui.label("show");
+        ui.label("colour");
+        ui.label("opacity");
+        ui.label("TF inside");
+        ui.label("label");
+        ui.end_row();
+        for row in &rows {
+            let mut edited = row.clone();
+            let l = row.label;
+            ui.checkbox(&mut edited.visible, "")
+                .on_hover_text("Draw this label's surface")
+                .widget_info(|| {
+                    egui::WidgetInfo::selected(
+                        egui::Role::CheckBox,
+                        true,
+                        edited.visible,
+                        format!("label {l} visible"),
+                    )
+                });
+            let mut rgb = edited.rgb.map(|c| c as f32);
+            let colour = egui::color_picker::color_edit_button_rgb(ui, &mut rgb);
+            colour.widget_info(|| {
+                egui::WidgetInfo::labeled(egui::Role::Button, true, format!("label {l} colour"))
+            });
+            if colour.changed() {
+                edited.rgb = rgb.map(f64::from);
+            }
+            let opacity = ui
+                .add(egui::Slider::new(&mut edited.opacity, 0.0..=1.0).max_decimals(2))
+                .on_hover_text("The surface's opacity at each crossing");
+            opacity.widget_info(|| {
+                egui::WidgetInfo::slider(true, edited.opacity, format!("label {l} opacity"))
+            });
+            ui.checkbox(&mut edited.show_intensity, "")
+                .on_hover_text(if restricted {
+                    "The volume's TF is drawn inside the checked labels only"
+                } else {
+                    "Draw the volume's TF inside this label only (and the other checked labels)"
+                });
+            ui.horizontal(|ui| {
+                ui.label(format!("{l}"));
+                ui.add(egui::TextEdit::singleline(&mut edited.name).desired_width(120.0))
+                    .on_hover_text("The label's name");
+            });
+            ui.end_row();
+            if edited != *row {
+                let what = what_changed(row, &edited);
+                doc.edit_merging(&format!("label {l}: {what}"), |p| {
+                    if let Some(slot) = p.labels.iter_mut().find(|s| s.label == l) {
+                        *slot = edited;
+                    }
+                });
+            }
+        }
+    });
+}
+
+/// The undo step's name for a row's change.
+fn what_changed(before: &LabelStyle, after: &LabelStyle) -> &'static str {
+    if before.visible != after.visible {
+        "visibility"
+    } else if before.rgb != after.rgb {
+        "colour"
+    } else if before.opacity != after.opacity {
+        "opacity"
+    } else if before.show_intensity != after.show_intensity {
+        "TF inside"
+    } else {
+        "name"
+    }
+}
