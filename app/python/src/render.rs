@@ -28,12 +28,11 @@ pub fn render<'py>(
     let (one, channels): (
         Option<std::sync::Arc<voltf_core::Volume>>,
         Vec<voltf_core::Volume>,
-    ) = match volume.extract::<PyRef<'py, PyVolume>>() {
-        Ok(v) => (Some(std::sync::Arc::clone(&v.inner)), Vec::new()),
-        Err(_) => {
-            let list: Vec<PyRef<'py, PyVolume>> = volume.extract()?;
-            (None, list.iter().map(|v| (*v.inner).clone()).collect())
-        }
+    ) = if let Ok(v) = volume.extract::<PyRef<'py, PyVolume>>() {
+        (Some(std::sync::Arc::clone(&v.inner)), Vec::new())
+    } else {
+        let list: Vec<PyRef<'py, PyVolume>> = volume.extract()?;
+        (None, list.iter().map(|v| (*v.inner).clone()).collect())
     };
     let name = one
         .as_ref()

@@ -643,7 +643,7 @@ pub fn render_image(
         preset.channels.is_empty(),
         "the preset lists channels (\"channels\"): give the image's channels (voltf.load_channels)"
     );
-    render_scene_image(args, SceneVolume::InMemory(volume), preset)
+    render_scene_image(args, &SceneVolume::InMemory(volume), preset)
 }
 
 /// [`render_image`] of a multi-channel image (its channels, one grid, in order) with a preset
@@ -662,20 +662,20 @@ pub fn render_channels_image(
         let one = preset
             .channel_preset(*channel)
             .ok_or_else(|| anyhow::anyhow!("channel {channel} is not in the preset"))?;
-        return render_scene_image(args, SceneVolume::InMemory(Arc::clone(volume)), one);
+        return render_scene_image(args, &SceneVolume::InMemory(Arc::clone(volume)), one);
     }
-    render_scene_image(args, SceneVolume::Channels(drawn), preset)
+    render_scene_image(args, &SceneVolume::Channels(drawn), preset)
 }
 
 /// One frame of `scene` with `preset` (and `args`' label map): the size and the pixels.
 fn render_scene_image(
     args: &RenderArgs,
-    scene: SceneVolume,
+    scene: &SceneVolume,
     preset: Preset,
 ) -> anyhow::Result<([u32; 2], Vec<u8>)> {
     let progress = Progress::new();
     let label_styles = preset.labels.clone();
-    let mut frame = prepare(args, &scene, preset, &progress)?;
+    let mut frame = prepare(args, scene, preset, &progress)?;
     attach_labels(args, &mut frame, scene.volume(), &label_styles, &progress)?;
     let image = frame.draw();
     let image = frame

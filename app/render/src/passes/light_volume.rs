@@ -92,6 +92,10 @@ uniform_block! {
 /// Which compute pipeline: the shader's override constants that the light passes and the path
 /// tracer read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[expect(
+    clippy::struct_excessive_bools,
+    reason = "one per boolean override constant of the shader"
+)]
 pub struct PassVariant {
     /// The classification path (not an intensity projection).
     pub classification: Classification,

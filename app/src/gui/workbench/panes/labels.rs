@@ -120,9 +120,14 @@ fn labels_ui(ui: &mut egui::Ui, doc: &mut Document) {
 fn what_changed(before: &LabelStyle, after: &LabelStyle) -> &'static str {
     if before.visible != after.visible {
         "visibility"
-    } else if before.rgb != after.rgb {
+    } else if before
+        .rgb
+        .iter()
+        .zip(after.rgb)
+        .any(|(a, b)| a.to_bits() != b.to_bits())
+    {
         "colour"
-    } else if before.opacity != after.opacity {
+    } else if before.opacity.to_bits() != after.opacity.to_bits() {
         "opacity"
     } else if before.show_intensity != after.show_intensity {
         "TF inside"
