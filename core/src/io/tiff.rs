@@ -1,10 +1,13 @@
 //! TIFF volumes through the `tiff` crate: a multi-page file (one page per z slice) or a folder
 //! of single-page slices sorted naturally (`slice_2.tif` before `slice_10.tif`).
 //!
-//! An ImageJ hyperstack's `channels=C` makes its pages C channels, channel fastest then z
-//! ([`read_file_channels`]; [`read_file`] keeps channel 0); several time frames are refused.
+//! An ImageJ hyperstack's `channels=C` makes its pages C channels, channel fastest then z; a
+//! page of several samples per pixel (`SamplesPerPixel` > 1, stored contiguously: grey with
+//! extra samples, multiband, RGB, RGBA) makes each sample a channel ([`read_file_channels`];
+//! [`read_file`] keeps channel 0); several time frames, separate sample planes, and both at
+//! once are refused.
 //!
-//! Grey pages only, one sample per pixel: 8/16-bit unsigned become u8/u16, 16-bit signed i16,
+//! Grey samples: 8/16-bit unsigned become u8/u16, 16-bit signed i16,
 //! 32-bit float f32; 8-bit signed widens to i16, and 32/64-bit integers and 16/64-bit floats
 //! become f32 (exact up to 2²⁴). Every page must have the first page's size and type.
 //!
@@ -121,8 +124,16 @@ pub fn read_file_channels(
         .seek_to_image(0)
         .map_err(|e| err(tiff_problem(&e)))?;
     let first = Page::read_header(&mut decoder).map_err(err)?;
-    let channels = imagej_channels(&mut decoder, pages).map_err(err)?;
-    let slices = pages / channels;
+    let page_channels = imagej_channels(&mut decoder, pages).map_err(err)?;
+    let samples = u64::from(first.samples);
+    if samples > 1 && page_channels > 1 {
+        return Err(err(Problem::Unsupported(format!(
+            "ImageJ's channels={page_channels} and {samples} samples per pixel: voltf reads \
+             channels as pages or as samples, not both"
+        ))));
+    }
+    let slices = pages / page_channels;
+    let channels = page_channels * samples;
     let count = limits
         .check_dims(&[u64::from(first.width), u64::from(first.height), slices])
         .map_err(err)?;
@@ -155,9 +166,30 @@ pub fn read_file_channels(
         let header = Page::read_header(&mut decoder).map_err(err)?;
         header.same_as(&first, page).map_err(err)?;
         let pixels = decoder.read_image().map_err(|e| err(tiff_problem(&e)))?;
-        stacks[(page % channels) as usize]
-            .push(pixels, &first)
-            .map_err(err)?;
+        if samples > 1 {
+            // One pixel's samples side by side: one slice of each channel.
+            let page_voxels = first.width as usize * first.height as usize;
+            let slice = convert(pixels);
+            if slice.len() != page_voxels * samples as usize {
+                return Err(err(Problem::Truncated {
+                    expected: page_voxels as u64 * samples,
+                    found: slice.len() as u64,
+                }));
+            }
+            let parts = channels::split(
+                slice,
+                page_voxels,
+                samples as usize,
+                channels::ChannelLayout::Interleaved,
+            );
+            for (stack, part) in stacks.iter_mut().zip(parts) {
+                stack.push_slice(part, page_voxels).map_err(err)?;
+            }
+        } else {
+            stacks[(page % page_channels) as usize]
+                .push(pixels, &first)
+                .map_err(err)?;
+        }
         progress.advance(1);
     }
     let dims = [first.width as usize, first.height as usize, slices as usize];
@@ -215,6 +247,15 @@ pub fn read_slices(
     };
     let mut decoder = open(first_file, limits)?;
     let first = Page::read_header(&mut decoder).map_err(|p| LoadError::new(first_file, p))?;
+    if first.samples > 1 {
+        return Err(LoadError::new(
+            first_file,
+            Problem::Unsupported(format!(
+                "{} samples per pixel: a folder of slices is read as grey slices of one sample",
+                first.samples
+            )),
+        ));
+    }
     let count = limits
         .check_dims(&[
             u64::from(first.width),
@@ -279,19 +320,15 @@ struct Page {
     width: u32,
     height: u32,
     color: tiff::ColorType,
+    /// Samples per pixel (1 for grey).
+    samples: u16,
 }
 
 impl Page {
     /// Checks that `count` voxels of this page's sample size (as kept: 8 bits in one byte, 16
     /// in two, 32 as f32) and the stack's growth beside them may still be allocated.
     fn check_memory(&self, count: u64) -> Result<(), Problem> {
-        let bits = match self.color {
-            tiff::ColorType::Gray(bits)
-            | tiff::ColorType::Multiband {
-                bit_depth: bits, ..
-            } => u64::from(bits),
-            _ => 32,
-        };
+        let bits = u64::from(bit_depth(self.color).unwrap_or(32));
         let bytes = count.saturating_mul(bits.div_ceil(8).clamp(1, 4));
         crate::memory::check(bytes, crate::memory::reserve(bytes))
     }
@@ -299,17 +336,38 @@ impl Page {
     fn read_header(decoder: &mut Decoder<BufReader<File>>) -> Result<Self, Problem> {
         let (width, height) = decoder.dimensions().map_err(|e| tiff_problem(&e))?;
         let color = decoder.colortype().map_err(|e| tiff_problem(&e))?;
-        let grey = matches!(color, tiff::ColorType::Gray(_))
-            || matches!(color, tiff::ColorType::Multiband { num_samples: 1, .. });
-        if !grey {
+        let samples = match color {
+            tiff::ColorType::Gray(_) => 1,
+            tiff::ColorType::GrayA(_) => 2,
+            tiff::ColorType::RGB(_) => 3,
+            tiff::ColorType::RGBA(_) => 4,
+            tiff::ColorType::Multiband { num_samples, .. }
+                if (1..=MAX_CHANNELS as u16).contains(&num_samples) =>
+            {
+                num_samples
+            }
+            _ => {
+                return Err(Problem::Unsupported(format!(
+                    "TIFF pixels {color:?}: voltf reads grey, multiband (up to {MAX_CHANNELS} \
+                     samples), RGB and RGBA pages"
+                )));
+            }
+        };
+        let planar = decoder
+            .find_tag_unsigned::<u16>(Tag::PlanarConfiguration)
+            .map_err(|e| tiff_problem(&e))?
+            .unwrap_or(1);
+        if samples > 1 && planar != 1 {
             return Err(Problem::Unsupported(format!(
-                "TIFF pixels {color:?}: voltf reads grey pages of one sample"
+                "{samples} samples per pixel in separate planes (PlanarConfiguration {planar}); \
+                 voltf reads them stored contiguously"
             )));
         }
         let page = Self {
             width,
             height,
             color,
+            samples,
         };
         page.check_backed(decoder)?;
         Ok(page)
@@ -319,11 +377,11 @@ impl Page {
     /// have the bytes the size asks for; compressed, the size may be at most
     /// [`MAX_COMPRESSION_RATIO`] times their bytes. Checked before the decoder allocates.
     fn check_backed(&self, decoder: &mut Decoder<BufReader<File>>) -> Result<(), Problem> {
-        let bits = match self.color {
-            tiff::ColorType::Gray(b) | tiff::ColorType::Multiband { bit_depth: b, .. } => b,
-            _ => 8,
-        };
-        let needed = u64::from(self.width) * u64::from(self.height) * u64::from(bits).div_ceil(8);
+        let bits = bit_depth(self.color).unwrap_or(8);
+        let needed = u64::from(self.width)
+            * u64::from(self.height)
+            * u64::from(self.samples)
+            * u64::from(bits).div_ceil(8);
         let file_len = decoder
             .inner()
             .get_ref()
@@ -376,11 +434,14 @@ struct Stack {
 
 impl Stack {
     fn push(&mut self, pixels: DecodingResult, page: &Page) -> Result<(), Problem> {
-        let expected = page.width as usize * page.height as usize;
-        let slice = convert(pixels);
-        if slice.len() != expected {
+        self.push_slice(convert(pixels), page.width as usize * page.height as usize)
+    }
+
+    /// Appends one channel's slice of `voxels` values (a multi-sample page split).
+    fn push_slice(&mut self, slice: VoxelData, voxels: usize) -> Result<(), Problem> {
+        if slice.len() != voxels {
             return Err(Problem::Truncated {
-                expected: expected as u64,
+                expected: voxels as u64,
                 found: slice.len() as u64,
             });
         }
@@ -397,6 +458,18 @@ impl Stack {
 
     fn finish(self) -> VoxelData {
         self.data.unwrap_or(VoxelData::U8(Vec::new()))
+    }
+}
+
+/// The bits per sample of a page's colour type (`None` for one voltf does not read).
+fn bit_depth(color: tiff::ColorType) -> Option<u8> {
+    match color {
+        tiff::ColorType::Gray(b)
+        | tiff::ColorType::GrayA(b)
+        | tiff::ColorType::RGB(b)
+        | tiff::ColorType::RGBA(b)
+        | tiff::ColorType::Multiband { bit_depth: b, .. } => Some(b),
+        _ => None,
     }
 }
 

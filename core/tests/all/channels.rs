@@ -52,6 +52,26 @@ fn nibabel_pynrrd_and_tifffile_two_channel_files_read_every_channel() {
     let scalar = format!("{DATA}/ct-head-headsq.nrrd");
     let image = load_channels(&scalar, &LoadOptions::default(), &Progress::new()).unwrap();
     assert_eq!(image.len(), 1);
+    // tifffile's two samples per pixel (SamplesPerPixel 2, contiguous; no spacing): the same
+    // voxels as the hyperstack's two channels.
+    let options = LoadOptions::default();
+    let hyperstack = load_channels(
+        &format!("{DATA}/channels/two-channel.tif"),
+        &options,
+        &Progress::new(),
+    )
+    .unwrap();
+    let samples = load_channels(
+        &format!("{DATA}/channels/two-sample.tif"),
+        &options,
+        &Progress::new(),
+    )
+    .unwrap();
+    assert_eq!(samples.len(), 2);
+    for (a, b) in samples.channels().iter().zip(hyperstack.channels()) {
+        assert_eq!(a.dims(), b.dims());
+        assert_eq!(a.data(), b.data());
+    }
 }
 
 /// `bytes` with the first `from` replaced by `to` (of the same length).

@@ -7,6 +7,8 @@
   axis (kinds: vector domain domain domain), so a voxel's channels lie side by side.
 - two-channel.tif: tifffile, the same two channels as uint16, an ImageJ hyperstack (axes
   ZCYX: pages channel fastest, then z) with spacing 0.5 × 0.5 × 1.
+- two-sample.tif: tifffile, the same two channels as uint16 samples of each pixel
+  (SamplesPerPixel 2, contiguous, minisblack with an extra sample), one page per z slice.
 - two-channel.zarr: zarr-python, the same two channels as uint16, an OME-Zarr v0.4 image
   (Zarr v2, gzip chunks) with axes c, z, y, x and scale 1, 1, 0.5, 0.5 in micrometres.
 
@@ -54,6 +56,15 @@ def main():
         imagej=True,
         resolution=(2.0, 2.0),
         metadata={"axes": "ZCYX", "spacing": 1.0, "unit": "um"},
+    )
+    # (z, y, x, c): each pixel's two samples side by side.
+    samples = np.stack([ball, ramp], axis=-1).astype(np.uint16).transpose(2, 1, 0, 3)
+    tifffile.imwrite(
+        HERE / "two-sample.tif",
+        np.ascontiguousarray(samples),
+        photometric="minisblack",
+        planarconfig="contig",
+        extrasamples=["unspecified"],
     )
     write_ome_zarr(ball, ramp)
 
