@@ -154,7 +154,19 @@ pub fn read_file_channels(
                 ),
             })
         })?;
-    first.check_memory(total).map_err(err)?;
+    // A multi-sample page is decoded, converted and split while the stacks grow: two more
+    // copies of a page beside them.
+    let page_values = u64::from(first.width)
+        .saturating_mul(u64::from(first.height))
+        .saturating_mul(samples);
+    let transient = if samples > 1 {
+        page_values.saturating_mul(2)
+    } else {
+        0
+    };
+    first
+        .check_memory(total.saturating_add(transient))
+        .map_err(err)?;
     let spacing = imagej_spacing(&mut decoder).unwrap_or([1.0; 3]);
     progress.set_total(pages);
     let mut stacks: Vec<Stack> = (0..channels).map(|_| Stack::default()).collect();
@@ -353,6 +365,16 @@ impl Page {
                 )));
             }
         };
+        let tagged = decoder
+            .find_tag_unsigned::<u16>(Tag::SamplesPerPixel)
+            .map_err(|e| tiff_problem(&e))?
+            .unwrap_or(1);
+        if tagged != samples {
+            return Err(Problem::Unsupported(format!(
+                "TIFF pixels {color:?} with SamplesPerPixel {tagged}: voltf reads each sample \
+                 as a channel only when the colour type names them all"
+            )));
+        }
         let planar = decoder
             .find_tag_unsigned::<u16>(Tag::PlanarConfiguration)
             .map_err(|e| tiff_problem(&e))?
@@ -379,9 +401,9 @@ impl Page {
     fn check_backed(&self, decoder: &mut Decoder<BufReader<File>>) -> Result<(), Problem> {
         let bits = bit_depth(self.color).unwrap_or(8);
         let needed = u64::from(self.width)
-            * u64::from(self.height)
-            * u64::from(self.samples)
-            * u64::from(bits).div_ceil(8);
+            .saturating_mul(u64::from(self.height))
+            .saturating_mul(u64::from(self.samples))
+            .saturating_mul(u64::from(bits).div_ceil(8));
         let file_len = decoder
             .inner()
             .get_ref()

@@ -117,9 +117,6 @@ impl LabelMap {
         );
         let same_grid = labels.dims() == volume.dims() && same_spacing;
         let (from, to) = match frames {
-            (Some(from), Some(to)) if !(orthonormal(&from) && orthonormal(&to)) => {
-                return Err(LabelError::Sheared);
-            }
             (Some(from), Some(to)) => {
                 let same_place = (0..3).all(|r| {
                     close(from.origin[r], to.origin[r])
@@ -127,6 +124,9 @@ impl LabelMap {
                 });
                 if same_grid && same_place {
                     return Ok((map, true));
+                }
+                if !(orthonormal(&from) && orthonormal(&to)) {
+                    return Err(LabelError::Sheared);
                 }
                 (from, to)
             }
@@ -228,14 +228,15 @@ impl LabelMap {
     }
 }
 
-/// Whether `o`'s axes are perpendicular unit vectors (within 10⁻⁶).
+/// Whether `o`'s axes are perpendicular unit vectors (within 10⁻³, as DICOM's rounded
+/// orientation text allows).
 fn orthonormal(o: &Orientation) -> bool {
     let d = &o.directions;
     (0..3).all(|a| {
         (0..3).all(|b| {
             let dot: f64 = (0..3).map(|r| d[a][r] * d[b][r]).sum();
             let want = if a == b { 1.0 } else { 0.0 };
-            (dot - want).abs() <= 1e-6
+            (dot - want).abs() <= 1e-3
         })
     })
 }

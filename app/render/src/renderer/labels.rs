@@ -36,8 +36,12 @@ impl Renderer {
     /// How each label is drawn: listed visible labels as surfaces of their colour and opacity,
     /// the rest hidden; labels with `show_intensity` restrict the intensity TF to their inside.
     pub fn set_label_styles(&mut self, styles: &[LabelStyle]) -> Result<(), RenderError> {
-        self.labels.table = labels::upload_table(&self.device, &self.queue, styles)?;
-        self.tables_generation += 1;
+        let table = labels::upload_table(&self.device, &self.queue, styles)?;
+        // The light passes read only which labels show the intensity.
+        if table.shown != self.labels.table.shown {
+            self.tables_generation += 1;
+        }
+        self.labels.table = table;
         Ok(())
     }
 

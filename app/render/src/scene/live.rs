@@ -187,6 +187,11 @@ impl Scene {
         self.label_map.is_some()
     }
 
+    /// The label map drawn, if any.
+    pub fn label_map(&self) -> Option<&LabelMap> {
+        self.label_map.as_ref().map(|m| m.value.as_ref())
+    }
+
     /// The tables to draw with.
     pub fn tables(&self) -> &SceneTables {
         &self.tables

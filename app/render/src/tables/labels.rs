@@ -70,6 +70,8 @@ pub struct LabelTable {
     pub count: u32,
     /// Some label shows the intensity TF, which is then drawn inside those labels only.
     pub restrict: bool,
+    /// The labels that show it, ascending (what the light passes depend on).
+    pub shown: Vec<u32>,
 }
 
 /// The table of `styles`: a visible label's surface, a hidden one's none; labels not listed
@@ -96,10 +98,17 @@ pub fn upload_table(
         entries[2 * l] = [r, g, b, a];
         entries[2 * l + 1] = [f32::from(u8::from(style.show_intensity)), 0.0, 0.0, 0.0];
     }
+    let mut shown: Vec<u32> = styles
+        .iter()
+        .filter(|s| s.show_intensity)
+        .map(|s| s.label)
+        .collect();
+    shown.sort_unstable();
     Ok(LabelTable {
         view: table_view(device, queue, entries)?,
         count,
-        restrict: styles.iter().any(|s| s.show_intensity),
+        restrict: !shown.is_empty(),
+        shown,
     })
 }
 
@@ -112,6 +121,7 @@ pub fn placeholder_table(
         view: table_view(device, queue, vec![[0.0; 4]; 2])?,
         count: 0,
         restrict: false,
+        shown: Vec::new(),
     })
 }
 

@@ -52,7 +52,11 @@ impl Workbench {
     pub(super) fn poll_job(&mut self) {
         match self.loader.poll() {
             Some(Ok(loaded)) => self.install_loaded(loaded),
-            Some(Err(e)) => self.error = Some(format!("{e:#}")),
+            Some(Err(e)) => {
+                self.error = Some(format!("{e:#}"));
+                // The command line's label map was for that volume.
+                self.first_labels = None;
+            }
             None => {}
         }
     }
@@ -64,8 +68,11 @@ impl Workbench {
         self.error = None;
         let same = self.loaded.as_ref().map(|l| l.source.as_str()) == Some(loaded.source.as_str());
         if std::mem::take(&mut self.reload_keeps_view) && same {
-            // The same volume again (a new GPU budget): the document and the view stay.
+            // The same volume again (a new GPU budget): the document and the view stay; the
+            // label map is closed (the upload may now be bricked).
             self.scene = Scene::default();
+            self.label_map_name = None;
+            self.label_job = None;
             self.loaded = Some(loaded);
             return;
         }

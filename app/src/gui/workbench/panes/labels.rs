@@ -2,7 +2,7 @@
 //! labels — visibility, colour, opacity, name, and whether the volume's TF shows inside each —
 //! every change one undo step of the preset's `labels`.
 
-use voltf_core::preset::LabelStyle;
+use voltf_core::preset::{LabelStyle, default_label_styles};
 
 use crate::gui::document::Document;
 use crate::gui::pane_view::PaneView;
@@ -43,6 +43,25 @@ impl PaneView<Workbench> for LabelsPane {
                 );
             }
         }
+        // Labels of the map the preset does not style (hidden until styled).
+        let unstyled: Vec<u16> = bench.scene.label_map().map_or_else(Vec::new, |map| {
+            let styled = &bench.doc.preset().labels;
+            map.present()
+                .into_iter()
+                .filter(|&l| styled.iter().all(|s| s.label != u32::from(l)))
+                .collect()
+        });
+        if !unstyled.is_empty()
+            && ui
+                .button(format!("Style the map's {} other label(s)", unstyled.len()))
+                .on_hover_text("Labels the preset does not list are hidden: give each a colour")
+                .clicked()
+        {
+            let styles = default_label_styles(&unstyled);
+            bench
+                .doc
+                .edit("style the map's labels", |p| p.labels.extend(styles));
+        }
         ui.separator();
         egui::ScrollArea::vertical()
             .id_salt("labels")
@@ -54,7 +73,7 @@ impl PaneView<Workbench> for LabelsPane {
 fn labels_ui(ui: &mut egui::Ui, doc: &mut Document) {
     let rows = doc.preset().labels.clone();
     if rows.is_empty() {
-        ui.label("The preset styles no labels: a label map shows every label in its own colour.");
+        ui.label("The preset styles no labels; labels it does not list are hidden.");
         return;
     }
     let restricted = rows.iter().any(|r| r.show_intensity);
