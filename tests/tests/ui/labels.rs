@@ -1,7 +1,7 @@
 //! The labels pane in the workbench: a label map nibabel wrote for the real CT opens on a job
 //! thread, its labels get one style each (one undo step), the pane's checkbox hides a label
 //! (one undo step, undone exactly), the viewport's scene carries the map and the preset's
-//! styles, and closing the map takes it out of the scene.
+//! styles (compare mode's columns too), and closing the map takes it out of the scene.
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
@@ -64,6 +64,20 @@ fn a_label_map_opens_into_the_labels_pane_and_its_edits_undo() {
     assert!(harness.state().doc.preset().labels[1].visible);
     harness.state_mut().doc.undo();
     assert_eq!(harness.state().doc.preset(), &before);
+
+    // Compare mode's columns draw the same map.
+    harness.state_mut().compare = Some(voltf::gui::workbench::compare::Compare::default());
+    harness.run_steps(3);
+    let compare = harness.state().compare.as_ref().unwrap();
+    let main_map = harness.state().scene.shared_label_map().unwrap();
+    for scene in &compare.scenes {
+        let theirs = scene.shared_label_map().unwrap();
+        assert!(
+            std::sync::Arc::ptr_eq(&theirs, &main_map),
+            "a column without the map"
+        );
+    }
+    harness.state_mut().compare = None;
 
     // Closed: the scene draws no map; the styles stay in the preset.
     harness.state_mut().close_label_map();

@@ -192,6 +192,23 @@ impl Scene {
         self.label_map.as_ref().map(|m| m.value.as_ref())
     }
 
+    /// The label map drawn, shared (for other scenes of the same volume to draw it too).
+    pub fn shared_label_map(&self) -> Option<Arc<LabelMap>> {
+        self.label_map.as_ref().map(|m| Arc::clone(&m.value))
+    }
+
+    /// Draws `map` unless this scene draws that very map already (compared by identity).
+    pub fn follow_label_map(&mut self, map: Option<Arc<LabelMap>>) {
+        let same = match (&self.label_map, &map) {
+            (Some(mine), Some(theirs)) => Arc::ptr_eq(&mine.value, theirs),
+            (None, None) => true,
+            _ => false,
+        };
+        if !same {
+            self.set_label_map(map);
+        }
+    }
+
     /// The tables to draw with.
     pub fn tables(&self) -> &SceneTables {
         &self.tables

@@ -89,8 +89,9 @@ impl Default for Compare {
 }
 
 impl Compare {
-    /// Draws the technique pickers, the side-by-side viewports and the difference; camera moves
-    /// in any of them move `main`'s camera, which all share.
+    /// Draws the technique pickers, the side-by-side viewports and the difference (each with
+    /// `labels`, the main view's label map); camera moves in any of them move `main`'s camera,
+    /// which all share.
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
@@ -98,8 +99,13 @@ impl Compare {
         loaded: &Loaded,
         doc: &Document,
         gpu: &JobGpu,
+        labels: Option<std::sync::Arc<voltf_core::labels::LabelMap>>,
     ) {
         self.poll_job();
+        // Every column draws the main view's label map.
+        for scene in &mut self.scenes {
+            scene.follow_label_map(labels.clone());
+        }
         ui.horizontal(|ui| {
             for (i, technique) in self.techniques.iter_mut().enumerate() {
                 egui::ComboBox::from_id_salt(("compare technique", i))

@@ -38,7 +38,15 @@ impl PaneView<Workbench> for ViewportPane {
                 &loaded.histogram_2d,
                 technique,
             );
-            compare.ui(ui, &mut bench.viewport, loaded, &bench.doc, &job_gpu);
+            let labels = bench.scene.shared_label_map();
+            compare.ui(
+                ui,
+                &mut bench.viewport,
+                loaded,
+                &bench.doc,
+                &job_gpu,
+                labels,
+            );
         } else {
             let generation = bench.doc.generation();
             bench.viewport.view_ui(
