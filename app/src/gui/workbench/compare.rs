@@ -99,12 +99,12 @@ impl Compare {
         loaded: &Loaded,
         doc: &Document,
         gpu: &JobGpu,
-        labels: Option<std::sync::Arc<voltf_core::labels::LabelMap>>,
+        labels: Option<&std::sync::Arc<voltf_core::labels::LabelMap>>,
     ) {
         self.poll_job();
         // Every column draws the main view's label map.
         for scene in &mut self.scenes {
-            scene.follow_label_map(labels.clone());
+            scene.follow_label_map(labels.cloned());
         }
         ui.horizontal(|ui| {
             for (i, technique) in self.techniques.iter_mut().enumerate() {

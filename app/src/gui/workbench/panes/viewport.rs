@@ -45,7 +45,7 @@ impl PaneView<Workbench> for ViewportPane {
                 loaded,
                 &bench.doc,
                 &job_gpu,
-                labels,
+                labels.as_ref(),
             );
         } else {
             let generation = bench.doc.generation();
