@@ -45,7 +45,7 @@ pub fn attach(
             .with_context(|| format!("{}: cannot read the colour table", path.display()))?;
         color_table::read(&text).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?
     } else {
-        default_label_styles(&map.present())
+        default_label_styles(map.present())
     };
     renderer
         .set_labels(&map)

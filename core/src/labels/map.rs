@@ -57,6 +57,8 @@ pub enum LabelError {
 pub struct LabelMap {
     dims: [usize; 3],
     labels: Vec<u16>,
+    /// The labels besides 0 that `labels` holds, ascending (counted once, when made).
+    present: Vec<u16>,
 }
 
 impl LabelMap {
@@ -94,7 +96,24 @@ impl LabelMap {
                 })
                 .collect::<Result<_, _>>()?,
         };
-        Ok(Self { dims, labels })
+        Ok(Self::new(dims, labels))
+    }
+
+    /// A map of `labels` on `dims`, its present labels counted.
+    fn new(dims: [usize; 3], labels: Vec<u16>) -> Self {
+        let mut seen = vec![false; MAX_LABEL as usize + 1];
+        for &l in &labels {
+            seen[usize::from(l)] = true;
+        }
+        let present = (1..=MAX_LABEL as usize)
+            .filter(|&l| seen[l])
+            .map(|l| l as u16)
+            .collect();
+        Self {
+            dims,
+            labels,
+            present,
+        }
     }
 
     /// `labels` put on `volume`'s grid: as they are when the grids match (same dimensions and
@@ -197,7 +216,7 @@ impl LabelMap {
                 }
             }
         }
-        Self { dims, labels }
+        Self::new(dims, labels)
     }
 
     /// The dimensions, voxels.
@@ -216,15 +235,8 @@ impl LabelMap {
     }
 
     /// The labels the map holds besides 0, ascending, each once.
-    pub fn present(&self) -> Vec<u16> {
-        let mut seen = vec![false; MAX_LABEL as usize + 1];
-        for &l in &self.labels {
-            seen[usize::from(l)] = true;
-        }
-        (1..=MAX_LABEL as usize)
-            .filter(|&l| seen[l])
-            .map(|l| l as u16)
-            .collect()
+    pub fn present(&self) -> &[u16] {
+        &self.present
     }
 }
 

@@ -108,34 +108,10 @@ pub fn validate(channels: &[ChannelTf]) -> Result<(), PresetProblem> {
     Ok(())
 }
 
-/// The `channels` list, refused at its [`MAX_CHANNELS`]` + 1`th entry while it is read (so a
-/// file of a million entries is not parsed whole first).
-pub(super) fn at_most_max_channels<'de, D: serde::Deserializer<'de>>(
-    deserializer: D,
-) -> Result<Vec<ChannelTf>, D::Error> {
-    struct Bounded;
-    impl<'de> serde::de::Visitor<'de> for Bounded {
-        type Value = Vec<ChannelTf>;
-
-        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-            write!(f, "a list of at most {MAX_CHANNELS} channels")
-        }
-
-        fn visit_seq<A: serde::de::SeqAccess<'de>>(
-            self,
-            mut seq: A,
-        ) -> Result<Self::Value, A::Error> {
-            let mut out = Vec::new();
-            while let Some(channel) = seq.next_element::<ChannelTf>()? {
-                if out.len() == MAX_CHANNELS {
-                    return Err(serde::de::Error::custom(format!(
-                        "more than {MAX_CHANNELS} channels; an image has at most {MAX_CHANNELS}"
-                    )));
-                }
-                out.push(channel);
-            }
-            Ok(out)
-        }
+impl super::bounded::ListBound for ChannelTf {
+    const MOST: usize = MAX_CHANNELS;
+    const NOUN: &'static str = "channels";
+    fn why() -> String {
+        format!("an image has at most {MAX_CHANNELS}")
     }
-    deserializer.deserialize_seq(Bounded)
 }

@@ -1,5 +1,5 @@
 //! A preset's label styles ([`LabelStyle`], `"labels"` in the native file): their checks and
-//! their bounded reading. A label the list does not name is hidden.
+//! their list's bound. A label the list does not name is hidden.
 
 use crate::labels::{LabelStyle, MAX_LABEL};
 
@@ -39,34 +39,10 @@ pub fn validate(labels: &[LabelStyle]) -> Result<(), PresetProblem> {
     Ok(())
 }
 
-/// The `labels` list, refused past [`MAX_LABEL`]` + 1` entries while it is read.
-pub(super) fn at_most_max_labels<'de, D: serde::Deserializer<'de>>(
-    deserializer: D,
-) -> Result<Vec<LabelStyle>, D::Error> {
-    struct Bounded;
-    impl<'de> serde::de::Visitor<'de> for Bounded {
-        type Value = Vec<LabelStyle>;
-
-        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-            write!(f, "a list of at most {} labels", MAX_LABEL + 1)
-        }
-
-        fn visit_seq<A: serde::de::SeqAccess<'de>>(
-            self,
-            mut seq: A,
-        ) -> Result<Self::Value, A::Error> {
-            let mut out = Vec::new();
-            while let Some(style) = seq.next_element::<LabelStyle>()? {
-                if out.len() > MAX_LABEL as usize {
-                    return Err(serde::de::Error::custom(format!(
-                        "more than {} labels; labels run from 0 to {MAX_LABEL}",
-                        MAX_LABEL + 1
-                    )));
-                }
-                out.push(style);
-            }
-            Ok(out)
-        }
+impl super::bounded::ListBound for LabelStyle {
+    const MOST: usize = MAX_LABEL as usize + 1;
+    const NOUN: &'static str = "labels";
+    fn why() -> String {
+        format!("labels run from 0 to {MAX_LABEL}")
     }
-    deserializer.deserialize_seq(Bounded)
 }

@@ -14,6 +14,7 @@
 //! Importers and exporters say what they could not carry over ([`Imported::dropped`],
 //! [`Exported::dropped`]) rather than losing it silently.
 
+mod bounded;
 pub mod channels;
 mod default_preset;
 mod definition;

@@ -6,8 +6,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::channels::{self, ChannelTf};
-use super::labels;
+use super::bounded::{self, ListBound};
+use super::channels::ChannelTf;
 use super::{Imported, Positions, Preset, PresetProblem, RenderSettings};
 use crate::labels::LabelStyle;
 use crate::tf::iso::MAX_ISO_SURFACES;
@@ -50,56 +50,30 @@ struct NativeFile {
     tf1d: Tf1d,
     #[serde(default)]
     tf2d: Tf2d,
-    #[serde(default, deserialize_with = "at_most_a_table_of_iso_surfaces")]
+    #[serde(default, deserialize_with = "bounded::at_most")]
     iso: Vec<IsoSurface>,
     #[serde(
         default,
         skip_serializing_if = "Vec::is_empty",
-        deserialize_with = "channels::at_most_max_channels"
+        deserialize_with = "bounded::at_most"
     )]
     channels: Vec<ChannelTf>,
     #[serde(
         default,
         skip_serializing_if = "Vec::is_empty",
-        deserialize_with = "labels::at_most_max_labels"
+        deserialize_with = "bounded::at_most"
     )]
     labels: Vec<LabelStyle>,
     #[serde(default)]
     render: RenderSettings,
 }
 
-/// The `iso` list, refused at its [`MAX_ISO_SURFACES`]` + 1`th entry while it is read (a
-/// 63 MB file of 10⁶ surfaces would otherwise be parsed whole, gigabytes, before the table's
-/// own limit refused it).
-fn at_most_a_table_of_iso_surfaces<'de, D: serde::Deserializer<'de>>(
-    deserializer: D,
-) -> Result<Vec<IsoSurface>, D::Error> {
-    struct Bounded;
-    impl<'de> serde::de::Visitor<'de> for Bounded {
-        type Value = Vec<IsoSurface>;
-
-        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-            write!(f, "a list of at most {MAX_ISO_SURFACES} iso-surfaces")
-        }
-
-        fn visit_seq<A: serde::de::SeqAccess<'de>>(
-            self,
-            mut seq: A,
-        ) -> Result<Self::Value, A::Error> {
-            let mut out = Vec::new();
-            while let Some(surface) = seq.next_element::<IsoSurface>()? {
-                if out.len() == MAX_ISO_SURFACES {
-                    return Err(serde::de::Error::custom(format!(
-                        "more than {MAX_ISO_SURFACES} iso-surfaces; a table holds at most \
-                         {MAX_ISO_SURFACES}"
-                    )));
-                }
-                out.push(surface);
-            }
-            Ok(out)
-        }
+impl ListBound for IsoSurface {
+    const MOST: usize = MAX_ISO_SURFACES;
+    const NOUN: &'static str = "iso-surfaces";
+    fn why() -> String {
+        format!("a table holds at most {MAX_ISO_SURFACES}")
     }
-    deserializer.deserialize_seq(Bounded)
 }
 
 /// The two keys read before the schema; every other key is skipped unread.

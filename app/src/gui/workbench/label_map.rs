@@ -60,7 +60,7 @@ impl Workbench {
         match result {
             Ok((name, map)) => {
                 if self.doc.preset().labels.is_empty() {
-                    let styles = default_label_styles(&map.present());
+                    let styles = default_label_styles(map.present());
                     self.doc.edit("label map's labels", |p| p.labels = styles);
                 }
                 self.scene.set_label_map(Some(map));

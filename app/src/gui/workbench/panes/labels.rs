@@ -47,7 +47,8 @@ impl PaneView<Workbench> for LabelsPane {
         let unstyled: Vec<u16> = bench.scene.label_map().map_or_else(Vec::new, |map| {
             let styled = &bench.doc.preset().labels;
             map.present()
-                .into_iter()
+                .iter()
+                .copied()
                 .filter(|&l| styled.iter().all(|s| s.label != u32::from(l)))
                 .collect()
         });
