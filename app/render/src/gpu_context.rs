@@ -91,13 +91,14 @@ impl GpuContext {
         self.health.check()?;
         let mut uploads = self.uploads.lock().unwrap_or_else(PoisonError::into_inner);
         uploads.retain(|(v, g)| v.strong_count() > 0 && g.strong_count() > 0);
-        // A channel image's upload is keyed by its first channel and its channel count.
         let channels = match &scene {
             SceneVolume::Channels(drawn) => drawn.channels().len(),
             _ => 1,
         };
+        // Channels are uploaded for each set drawn (another set may begin with the same one).
         let found = uploads
             .iter()
+            .filter(|_| channels == 1)
             .filter(|(v, _)| std::ptr::eq(v.as_ptr(), Arc::as_ptr(volume)))
             .filter_map(|(_, g)| g.upgrade())
             .find(|g| usize::from(g.channels) == channels);

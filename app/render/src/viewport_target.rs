@@ -3,7 +3,6 @@
 //! bridge) calls [`ViewportTarget::prepare`] before its pass and [`ViewportTarget::paint`]
 //! inside it.
 
-use std::sync::Arc;
 use std::time::Instant;
 
 mod path_traced;
@@ -167,9 +166,9 @@ impl ViewportTarget {
         }
     }
 
-    /// Whether this target draws `scene`'s volume.
+    /// Whether this target draws `scene`'s volume (or the same channels of it).
     pub fn draws(&self, scene: &SceneVolume) -> bool {
-        Arc::ptr_eq(self.scene.volume(), scene.volume())
+        self.scene.same_as(scene)
     }
 
     /// Uploads what changed and, unless the frame would be identical to the one in the target,

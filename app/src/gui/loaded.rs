@@ -29,4 +29,15 @@ pub struct Loaded {
     /// The histograms and boundary statistics are still the stand-in's: the full-resolution
     /// ones, streamed meanwhile, replace them (and give the bricks their ranges).
     pub stand_in: bool,
+    /// Every channel of a multi-channel image (`volume` is channel 0); `None` for one channel.
+    pub channels: Option<ImageChannels>,
+}
+
+/// The channels of a multi-channel image, each with its 1D histogram (the Channels pane's and
+/// the 1D editor's when it edits that channel).
+pub struct ImageChannels {
+    /// The channels, in the image's order, on one grid.
+    pub volumes: Vec<Arc<Volume>>,
+    /// Each channel's value histogram.
+    pub histograms: Vec<Histogram1d>,
 }

@@ -16,6 +16,7 @@
 
 mod bounded;
 pub mod channels;
+mod default_channels;
 mod default_preset;
 mod definition;
 pub mod error;
@@ -47,6 +48,7 @@ pub use render::{
 
 pub use crate::labels::{LabelStyle, default_label_styles};
 pub use channels::{ChannelTf, MAX_DRAWN_CHANNELS};
+pub use default_channels::{CHANNEL_COLORS, channel_color, default_channel, default_channels};
 pub use default_preset::default_preset;
 pub use definition::{Exported, Imported, Positions, Preset};
 pub use model::MAX_TABLE_SIZE;

@@ -4,6 +4,7 @@
 
 mod app_support;
 mod balance;
+mod channels;
 mod compare;
 mod dock;
 mod document;

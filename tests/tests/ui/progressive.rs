@@ -25,22 +25,19 @@ fn turn(harness: &mut Harness<'_, WorkbenchApp>) {
     harness.state_mut().workbench.viewport.camera.azimuth_deg += 7.0;
 }
 
-/// Times a view: the fastest of `whole_tries` UI frames drawing the frame whole, then the
-/// median of 10 UI frames drawing it in shares (ms).
-fn time_view(
+/// Sets the step to `step_voxels` and times a frame drawn whole: the fastest of `whole_tries`
+/// UI frames (a UI frame's time varies with the machine's other work), ms.
+fn whole_frame_ms(
     harness: &mut Harness<'_, WorkbenchApp>,
     step_voxels: f64,
     whole_tries: u32,
-) -> (f64, f64) {
-    harness.state_mut().workbench.doc.edit("step", |p| {
-        p.render.step = step_voxels;
-    });
+) -> f64 {
+    set_step(harness, step_voxels);
     // The edit's coarse frames, then still.
     step_until(harness, "the view to settle", |app| {
         app.workbench.viewport.is_settled() && !app.workbench.viewport.report().in_progress()
     });
     harness.state_mut().workbench.viewport.progressive = false;
-    // The fastest (a UI frame's time varies with the machine's other work).
     let mut whole_ms = f64::INFINITY;
     for _ in 0..whole_tries {
         turn(harness);
@@ -53,17 +50,28 @@ fn time_view(
         );
     }
     harness.state_mut().workbench.viewport.progressive = true;
+    whole_ms
+}
+
+/// Sets the step to `step_voxels`, turns to a new view and times the UI frames drawing it in
+/// shares: the median of UI frames 5 to 14 (the first shares of a new view are sized from the
+/// last view's cost per pixel; the pacer adjusts within a few UI frames), ms.
+fn share_frame_ms(harness: &mut Harness<'_, WorkbenchApp>, step_voxels: f64) -> f64 {
+    set_step(harness, step_voxels);
     turn(harness);
-    // The first shares of a new view are sized from the last view's cost per pixel; the pacer
-    // adjusts within a few UI frames. The steady state is what is compared: frames 5 to 14.
     let mut shares: Vec<f64> = (0..15).map(|_| ui_frame_ms(harness)).skip(5).collect();
-    let report = harness.state().workbench.viewport.report();
     assert!(
-        report.in_progress(),
+        harness.state().workbench.viewport.report().in_progress(),
         "the view finished within 15 UI frames: not a slow one"
     );
     shares.sort_by(f64::total_cmp);
-    (whole_ms, shares[5])
+    shares[5]
+}
+
+fn set_step(harness: &mut Harness<'_, WorkbenchApp>, step_voxels: f64) {
+    harness.state_mut().workbench.doc.edit("step", |p| {
+        p.render.step = step_voxels;
+    });
 }
 
 #[test]
@@ -91,8 +99,17 @@ fn a_ui_frame_takes_as_long_whatever_the_volume_frame_costs() {
     });
     // Fine steps make the frame slow (about 0.8 and 3 s on lavapipe); the UI frames drawing it
     // in shares take the same time for both.
-    let (heavy_whole, heavy_share) = time_view(&mut harness, 1.0 / 4.0, 2);
-    let (heavier_whole, heavier_share) = time_view(&mut harness, 1.0 / 16.0, 1);
+    let heavy = 1.0 / 4.0;
+    let heavier = 1.0 / 16.0;
+    let heavy_whole = whole_frame_ms(&mut harness, heavy, 2);
+    let heavier_whole = whole_frame_ms(&mut harness, heavier, 1);
+    // The two views' shares are timed in turn, three times, and each keeps its fastest: other
+    // work on the machine (the suite's other tests) then slows neither one alone.
+    let (mut heavy_share, mut heavier_share) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..3 {
+        heavy_share = heavy_share.min(share_frame_ms(&mut harness, heavy));
+        heavier_share = heavier_share.min(share_frame_ms(&mut harness, heavier));
+    }
     eprintln!(
         "UI frame: step 1/4 voxel {heavy_whole:.0} ms whole, {heavy_share:.0} ms in shares; \
          step 1/16 voxel {heavier_whole:.0} ms whole, {heavier_share:.0} ms in shares"

@@ -61,6 +61,7 @@ impl EditorHost for EditorState {
             doc: &mut self.doc,
             inputs: Some(EditorInputs {
                 histogram_1d: h1,
+                tf1d_histogram: h1,
                 histogram_2d: h2,
                 boundary: Some(boundary()),
                 table: TableInfo {

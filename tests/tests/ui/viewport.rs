@@ -48,7 +48,7 @@ fn wait_ready(harness: &mut Harness<'_, WorkbenchApp>) {
 
 /// Renders the window until the viewport's frame is finished (it is drawn a share per UI
 /// frame) and returns the viewport's pixels (RGB rows) and its size.
-fn viewport_pixels(harness: &mut Harness<'_, WorkbenchApp>) -> (Vec<[u8; 3]>, [u32; 2]) {
+pub(crate) fn viewport_pixels(harness: &mut Harness<'_, WorkbenchApp>) -> (Vec<[u8; 3]>, [u32; 2]) {
     let start = Instant::now();
     let image = loop {
         let image = harness.render().expect("the wgpu harness renders");

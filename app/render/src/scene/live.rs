@@ -7,19 +7,22 @@
 use std::sync::Arc;
 use std::time::Instant;
 
+use voltf_core::Progress;
 use voltf_core::Volume;
 use voltf_core::histogram::Histogram2d;
 use voltf_core::labels::LabelMap;
-use voltf_core::preint::LinearTf;
 use voltf_core::preint::engine::{RequestId, TableEngine, TableRequest};
+use voltf_core::preint::{LinearTf, preintegrate_tf};
 use voltf_core::preset::Preset;
 use voltf_core::preset::Technique;
 
 use crate::scene::camera::OrbitCamera;
+use crate::scene::channel_recipe::{ChannelTables, channel_recipes};
 use crate::scene::environment_loader::{EnvironmentLoader, EnvironmentState};
 use crate::scene::params::RenderParams;
 use crate::scene::recipe::{Recipe, TableSpec, View, step_len_world};
 use crate::scene::scene_tables::{SceneTables, Versioned};
+use crate::scene::volume::DrawnChannels;
 
 /// Where the pre-integrated table stands.
 #[derive(Clone, Debug, PartialEq)]
@@ -63,6 +66,8 @@ pub struct Scene {
     environment: EnvironmentLoader,
     /// The label map drawn with the volume ([`Scene::set_label_map`]).
     label_map: Option<Versioned<LabelMap>>,
+    /// What the channels' tables were made for: the generation, technique, step and channels.
+    channels_seen: Option<(u64, Technique, u64, Vec<usize>)>,
 }
 
 impl Default for Scene {
@@ -78,6 +83,7 @@ impl Default for Scene {
             generation_seen_at: None,
             environment: EnvironmentLoader::default(),
             label_map: None,
+            channels_seen: None,
         }
     }
 }
@@ -144,6 +150,57 @@ impl Scene {
             serial,
             value,
         });
+    }
+
+    /// Brings the channels' tables up to date after [`Scene::update`]: each channel of
+    /// `drawn` classified by its entry of `preset` (its LUT, and for pre-integration its table,
+    /// computed here: an exact table of the default size takes a fraction of a millisecond);
+    /// no channel tables when `drawn` is `None` (a one-channel view).
+    pub fn update_channels(
+        &mut self,
+        drawn: Option<&DrawnChannels>,
+        preset: &Preset,
+        generation: u64,
+        technique: Technique,
+    ) {
+        let Some(drawn) = drawn else {
+            self.tables.channels = None;
+            self.channels_seen = None;
+            return;
+        };
+        let step = drawn
+            .channels()
+            .first()
+            .map_or(0.0, |(_, v)| step_len_world(preset, v));
+        let key = (
+            generation,
+            technique,
+            step.to_bits(),
+            drawn.channel_numbers(),
+        );
+        if self.channels_seen.as_ref() == Some(&key) {
+            return;
+        }
+        let mut tables = ChannelTables::default();
+        let mut failed = None;
+        for recipe in channel_recipes(preset, drawn, technique) {
+            if let Some(spec) = &recipe.table {
+                match preintegrate_tf(&spec.tf, &spec.iso, &spec.params, &Progress::new()) {
+                    Ok(table) => tables.tables.push(table),
+                    Err(e) => failed = Some(format!("channel {}: {e}", recipe.channel)),
+                }
+            }
+            tables.luts.push(recipe.lut);
+        }
+        if failed.is_some() {
+            // Drawn post-classified while a channel's table cannot be made.
+            tables.tables.clear();
+        }
+        if let Some(e) = failed {
+            self.table_state = TableState::Failed(e);
+        }
+        self.tables.channels = Some(self.versioned(generation, tables));
+        self.channels_seen = Some(key);
     }
 
     /// The frame parameters for `camera` and `size` from the last [`Scene::update`]'s recipe

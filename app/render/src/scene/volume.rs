@@ -32,6 +32,13 @@ impl DrawnChannels {
     /// `channels` entries, in their order; an error names a channel the image does not have,
     /// or says that none is visible.
     pub fn of_preset(image: Vec<Volume>, preset: &Preset) -> Result<Self, String> {
+        let shared: Vec<Arc<Volume>> = image.into_iter().map(Arc::new).collect();
+        Self::of_shared(&shared, preset)
+    }
+
+    /// [`DrawnChannels::of_preset`] for channels already shared (the workbench keeps every
+    /// channel of the image it opened and draws those the preset shows).
+    pub fn of_shared(image: &[Arc<Volume>], preset: &Preset) -> Result<Self, String> {
         let count = image.len();
         let wanted: Vec<usize> = preset
             .channels
@@ -58,19 +65,25 @@ impl DrawnChannels {
                 wanted.len()
             ));
         }
-        let mut slots: Vec<Option<Volume>> = image.into_iter().map(Some).collect();
-        let channels = wanted
+        if wanted
             .iter()
-            .map(|&c| {
-                let volume = slots[c].take().ok_or("a channel is listed twice")?;
-                Ok((c, Arc::new(volume)))
-            })
-            .collect::<Result<Vec<_>, &str>>()?;
+            .enumerate()
+            .any(|(k, c)| wanted[..k].contains(c))
+        {
+            return Err("a channel is listed twice".to_owned());
+        }
+        let channels: Vec<(usize, Arc<Volume>)> =
+            wanted.iter().map(|&c| (c, Arc::clone(&image[c]))).collect();
         let dims = channels[0].1.dims();
         if channels.iter().any(|(_, v)| v.dims() != dims) {
             return Err("the channels differ in size; channels share one grid".to_owned());
         }
         Ok(Self { channels })
+    }
+
+    /// The image's channels this draws, in drawing order.
+    pub fn channel_numbers(&self) -> Vec<usize> {
+        self.channels.iter().map(|(c, _)| *c).collect()
     }
 
     /// The channels with their numbers, in drawing order.
@@ -98,6 +111,24 @@ impl SceneVolume {
             Self::InMemory(volume) => volume,
             Self::Bricked(image) => &image.stand_in,
             Self::Channels(drawn) => &drawn.channels[0].1,
+        }
+    }
+}
+
+impl SceneVolume {
+    /// Whether `other` draws the very same voxels (compared by identity): the same volume, or
+    /// the same channels in the same order.
+    pub fn same_as(&self, other: &Self) -> bool {
+        match (self, other) {
+            (Self::Channels(a), Self::Channels(b)) => {
+                a.channels.len() == b.channels.len()
+                    && a.channels
+                        .iter()
+                        .zip(&b.channels)
+                        .all(|((_, x), (_, y))| Arc::ptr_eq(x, y))
+            }
+            (Self::Channels(_), _) | (_, Self::Channels(_)) => false,
+            _ => Arc::ptr_eq(self.volume(), other.volume()),
         }
     }
 }

@@ -19,7 +19,10 @@ pub(super) fn tree() -> Tree<Pane> {
         let ids = panes.iter().map(|&p| tiles.insert_pane(p)).collect();
         tiles.insert_tab_tile(ids)
     };
-    let info = tabs(&mut tiles, &[Pane::Volume, Pane::Library, Pane::Labels]);
+    let info = tabs(
+        &mut tiles,
+        &[Pane::Volume, Pane::Library, Pane::Channels, Pane::Labels],
+    );
     let histograms = tabs(&mut tiles, &[Pane::Histograms]);
     let viewport = tabs(&mut tiles, &[Pane::Viewport]);
     let editors: Vec<Pane> = Tab::ALL.iter().map(|&t| Pane::Editor(t)).collect();

@@ -16,6 +16,8 @@ pub enum Pane {
     Histograms,
     /// The preset library with thumbnails.
     Library,
+    /// A multi-channel image's channels.
+    Channels,
     /// The label map's labels.
     Labels,
     /// One of the editors.
@@ -24,11 +26,12 @@ pub enum Pane {
 
 impl Pane {
     /// Every pane, each once in a valid layout.
-    pub const ALL: [Self; 11] = [
+    pub const ALL: [Self; 12] = [
         Self::Viewport,
         Self::Volume,
         Self::Histograms,
         Self::Library,
+        Self::Channels,
         Self::Labels,
         Self::Editor(Tab::Tf1d),
         Self::Editor(Tab::Tf2d),

@@ -72,6 +72,9 @@ pub struct Editors {
 pub struct EditorInputs<'a> {
     /// The value histogram.
     pub histogram_1d: &'a Histogram1d,
+    /// The histogram of the TF the 1D editor edits: `histogram_1d`, or the channel's when it
+    /// edits a channel of a multi-channel image.
+    pub tf1d_histogram: &'a Histogram1d,
     /// The value × |∇| histogram.
     pub histogram_2d: &'a Histogram2d,
     /// The boundary statistics, once computed.

@@ -103,7 +103,7 @@ editor_pane!(
         if let Some(inputs) = inputs {
             editors
                 .tf1d
-                .ui(ui, doc, inputs.histogram_1d, inputs.boundary);
+                .ui(ui, doc, inputs.tf1d_histogram, inputs.boundary);
         }
     }
 );

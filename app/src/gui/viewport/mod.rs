@@ -705,6 +705,11 @@ impl Viewport {
         let volume = scene_volume.volume();
         let technique = self.technique(preset);
         scene.update(preset, generation, volume, histogram_2d, technique);
+        let drawn = match scene_volume {
+            SceneVolume::Channels(drawn) => Some(drawn),
+            _ => None,
+        };
+        scene.update_channels(drawn, preset, generation, technique);
         self.generation_seen_at = scene.generation_seen_at;
         let (rect, response) = ui.allocate_exact_size(
             ui.available_size().max(egui::vec2(16.0, 16.0)),
@@ -781,8 +786,9 @@ impl Viewport {
                 width_px,
                 height_px,
             ],
+            // The probe and the visibility histogram read one scalar field.
             queries: self.probing.wants(
-                !interacting && !technique.is_intensity_projection(),
+                !interacting && !technique.is_intensity_projection() && drawn.is_none(),
                 histogram_2d.value_range,
             ),
             report: Arc::clone(&self.report),

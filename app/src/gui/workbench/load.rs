@@ -5,8 +5,9 @@ use voltf_render::Scene;
 
 use super::{MAX_RECENT, Workbench};
 use crate::gui::document::Document;
+use crate::gui::editors::tf1d::target::TfTarget;
 use crate::gui::loaded::Loaded;
-use voltf_core::preset::default_preset;
+use voltf_core::preset::{default_channels, default_preset};
 
 impl Workbench {
     /// Starts loading `source` (path, DICOM folder or `sample:…`) in the background.
@@ -81,16 +82,19 @@ impl Workbench {
             balancing.cancel();
         }
         self.editors.tf1d.balance = crate::gui::editors::tf1d::balance_ui::BalanceUi::default();
+        // The 1D editor edits the new volume's own TF, or a multi-channel image's first channel.
+        self.editors.tf1d.target = if loaded.channels.is_some() {
+            TfTarget::Channel(0)
+        } else {
+            TfTarget::Volume
+        };
         self.shares_seen = None;
         let restore = self.session.take_pending_for(&loaded.source);
         if let Some(restore) = &restore {
             if let Some(preset) = restore.preset() {
                 if restore.preset_dirty {
                     // Still unsaved: one undo step away from the volume's default preset.
-                    self.doc = Document::new(default_preset(
-                        &loaded.histogram_1d,
-                        loaded.volume.diagonal_world(),
-                    ));
+                    self.doc = Document::new(new_preset(&loaded));
                     self.doc.replace("restored session", preset);
                 } else {
                     self.doc = Document::new(preset);
@@ -105,8 +109,7 @@ impl Workbench {
             self.viewport.reset_view(&loaded.volume);
         }
         if restore.is_none() && !self.doc.is_dirty() {
-            let preset = default_preset(&loaded.histogram_1d, loaded.volume.diagonal_world());
-            self.doc = Document::new(preset);
+            self.doc = Document::new(new_preset(&loaded));
         }
         if let Some(preset) = self.first_preset.take() {
             // The command line's preset wins over the default and the session's.
@@ -114,6 +117,7 @@ impl Workbench {
         }
         // A new volume draws no label map (the old one was on the old grid).
         self.scene = Scene::default();
+        self.channel_view = super::channel_view::ChannelView::default();
         self.label_map_name = None;
         self.label_job = None;
         self.recent.retain(|s| s != &loaded.source);
@@ -128,4 +132,15 @@ impl Workbench {
             self.open(ctx, &path.to_string_lossy());
         }
     }
+}
+
+/// The preset a newly opened volume starts with: the default from its histogram, and for a
+/// multi-channel image one entry per channel (its own ramp, in its own colour).
+fn new_preset(loaded: &Loaded) -> voltf_core::preset::Preset {
+    let diagonal = loaded.volume.diagonal_world();
+    let mut preset = default_preset(&loaded.histogram_1d, diagonal);
+    if let Some(channels) = &loaded.channels {
+        preset.channels = default_channels(&channels.histograms, diagonal);
+    }
+    preset
 }

@@ -12,7 +12,8 @@ use voltf_core::io::LoadOptions;
 use voltf_render::SceneVolume;
 
 use crate::gui::job::{Job, JobContext, JobState};
-use crate::gui::loaded::Loaded;
+use crate::gui::loaded::{ImageChannels, Loaded};
+use voltf_core::Volume;
 
 /// Histogram bins along the value axis.
 pub const VALUE_BINS: usize = 256;
@@ -150,12 +151,15 @@ fn load_with_histograms(
         false,
         &job.progress,
     )?;
-    let (volume, bricks) = match bricked {
-        Some((stand_in, image)) => (stand_in, Some(image)),
-        None => (
-            voltf_core::io::load(source, &LoadOptions::default(), &job.progress)?,
-            None,
-        ),
+    let (volume, bricks, others) = match bricked {
+        Some((stand_in, image)) => (stand_in, Some(image), Vec::new()),
+        None => {
+            let mut channels = load_every_channel(source, &job.progress)?.into_iter();
+            let first = channels
+                .next()
+                .ok_or_else(|| anyhow::anyhow!("{source}: the image has no channel"))?;
+            (first, None, channels.collect())
+        }
     };
     job.set_stage("1D histogram");
     let histogram_1d = histogram_1d(&volume, VALUE_BINS, &job.progress).context("1D histogram")?;
@@ -166,6 +170,25 @@ fn load_with_histograms(
     let boundary =
         boundary_stats(&volume, VALUE_BINS, &job.progress).context("boundary statistics")?;
     let volume = Arc::new(volume);
+    let channels = if others.is_empty() {
+        None
+    } else {
+        job.set_stage("channel histograms");
+        let volumes: Vec<Arc<Volume>> = std::iter::once(Arc::clone(&volume))
+            .chain(others.into_iter().map(Arc::new))
+            .collect();
+        let mut histograms = vec![histogram_1d.clone()];
+        for (c, channel) in volumes.iter().enumerate().skip(1) {
+            histograms.push(
+                voltf_core::histogram::histogram_1d(channel, VALUE_BINS, &job.progress)
+                    .with_context(|| format!("channel {c}'s histogram"))?,
+            );
+        }
+        Some(ImageChannels {
+            volumes,
+            histograms,
+        })
+    };
     let scene = match &bricks {
         Some(image) => image.scene_volume(&volume),
         None => SceneVolume::InMemory(Arc::clone(&volume)),
@@ -179,7 +202,18 @@ fn load_with_histograms(
         boundary,
         stand_in: bricks.is_some(),
         bricks: bricks.map(|b| b.source),
+        channels,
     })
+}
+
+/// Every channel of `source` (one for a scalar volume), as [`voltf_core::io::load_channels`]
+/// reads them.
+fn load_every_channel(
+    source: &str,
+    progress: &voltf_core::Progress,
+) -> anyhow::Result<Vec<Volume>> {
+    let image = voltf_core::io::load_channels(source, &LoadOptions::default(), progress)?;
+    Ok(image.into_channels())
 }
 
 /// The full-resolution histograms of an OME-Zarr image the loader opened on a stand-in (too

@@ -5,6 +5,7 @@
 mod balance_job;
 mod balance_link;
 pub mod budget;
+mod channel_view;
 pub mod compare;
 pub mod compare_tables;
 pub mod export;
@@ -124,6 +125,8 @@ pub struct Workbench {
     /// The label map being read, and the name of the one drawn.
     label_job: Option<crate::gui::job::Job<(String, std::sync::Arc<voltf_core::labels::LabelMap>)>>,
     label_map_name: Option<String>,
+    /// What the viewport draws of a multi-channel image.
+    channel_view: channel_view::ChannelView,
     /// The label map to open once the first volume is in (`voltf VOLUME --labels PATH`).
     first_labels: Option<String>,
     /// The visibility histogram the feature shares last came from, the document generation
@@ -166,6 +169,7 @@ impl Default for Workbench {
             balancing: None,
             label_job: None,
             label_map_name: None,
+            channel_view: channel_view::ChannelView::default(),
             first_labels: None,
             shares_seen: None,
         }

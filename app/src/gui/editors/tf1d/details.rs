@@ -5,8 +5,9 @@ use std::ops::RangeInclusive;
 
 use egui::{DragValue, Rect, Sense, Shape, Stroke, pos2, vec2};
 use voltf_core::preset::Preset;
-use voltf_core::tf::{ColorNode, ColorSpace};
+use voltf_core::tf::{ColorNode, ColorSpace, Tf1d};
 
+use super::target::TfTarget;
 use super::transform::{PlotTransform1d, PositionMap};
 use super::{Selection1d, Tf1dEditor, clamp_between};
 use crate::gui::document::Document;
@@ -17,14 +18,12 @@ const BAR_HEIGHT: f32 = 22.0;
 
 /// The colour stop whose marker is within [`GRAB_RADIUS`] of screen x `pointer_x`, nearest first.
 fn hit_color_stop(
-    preset: &Preset,
+    tf: &Tf1d,
     t: &PlotTransform1d,
     map: &PositionMap,
     pointer_x: f32,
 ) -> Option<usize> {
-    preset
-        .tf1d
-        .colors
+    tf.colors
         .iter()
         .enumerate()
         .map(|(k, n)| (k, (t.screen_x(map.to_data(n.x)) - pointer_x).abs()))
@@ -54,7 +53,8 @@ impl Tf1dEditor {
 
         if response.drag_started() {
             let origin = ui.input(|i| i.pointer.press_origin());
-            self.color_drag = origin.and_then(|p| hit_color_stop(doc.preset(), t, map, p.x));
+            self.color_drag =
+                origin.and_then(|p| hit_color_stop(self.target.tf(doc.preset()), t, map, p.x));
             if let Some(k) = self.color_drag {
                 self.selection = Some(Selection1d::Color(k));
                 doc.begin_gesture(&format!("move colour stop {k}"));
@@ -66,7 +66,7 @@ impl Tf1dEditor {
         {
             let x = map.from_data(t.value_at(pointer.x));
             doc.edit_merging(&format!("move colour stop {k}"), |p| {
-                let colors = &mut p.tf1d.colors;
+                let colors = &mut self.target.tf_mut(p).colors;
                 let lo = k.checked_sub(1).and_then(|j| colors.get(j)).map(|n| n.x);
                 let hi = colors.get(k + 1).map(|n| n.x);
                 if let Some(node) = colors.get_mut(k) {
@@ -81,21 +81,25 @@ impl Tf1dEditor {
         if response.clicked()
             && let Some(pointer) = response.interact_pointer_pos()
         {
-            if let Some(k) = hit_color_stop(doc.preset(), t, map, pointer.x) {
+            if let Some(k) = hit_color_stop(self.target.tf(doc.preset()), t, map, pointer.x) {
                 self.selection = Some(Selection1d::Color(k));
             } else {
                 let x = map.from_data(t.value_at(pointer.x));
-                let rgb = doc.preset().tf1d.color_at(x);
-                let k = doc.preset().tf1d.colors.partition_point(|n| n.x <= x);
+                let rgb = self.target.tf(doc.preset()).color_at(x);
+                let k = self
+                    .target
+                    .tf(doc.preset())
+                    .colors
+                    .partition_point(|n| n.x <= x);
                 doc.edit(&format!("add colour stop {k}"), |p| {
-                    p.tf1d.colors.insert(k, ColorNode { x, rgb });
+                    self.target.tf_mut(p).colors.insert(k, ColorNode { x, rgb });
                 });
                 self.selection = Some(Selection1d::Color(k));
             }
         }
         if response.secondary_clicked()
             && let Some(pointer) = response.interact_pointer_pos()
-            && let Some(k) = hit_color_stop(doc.preset(), t, map, pointer.x)
+            && let Some(k) = hit_color_stop(self.target.tf(doc.preset()), t, map, pointer.x)
         {
             self.selection = Some(Selection1d::Color(k));
         }
@@ -110,7 +114,14 @@ impl Tf1dEditor {
             }
         });
 
-        paint_color_bar(ui, rect, t, doc.preset(), map, self.selection);
+        paint_color_bar(
+            ui,
+            rect,
+            t,
+            self.target.tf(doc.preset()),
+            map,
+            self.selection,
+        );
     }
 }
 
@@ -118,7 +129,7 @@ fn paint_color_bar(
     ui: &egui::Ui,
     rect: Rect,
     t: &PlotTransform1d,
-    preset: &Preset,
+    tf: &Tf1d,
     map: &PositionMap,
     selection: Option<Selection1d>,
 ) {
@@ -126,7 +137,7 @@ fn paint_color_bar(
     let bar = Rect::from_min_max(rect.min, pos2(rect.right(), rect.bottom() - 7.0));
     let mut mesh = egui::Mesh::default();
     let columns = (rect.width() / 2.0).ceil().max(1.0) as usize;
-    let mut sampler = preset.tf1d.sampler();
+    let mut sampler = tf.sampler();
     for c in 0..=columns {
         let sx = rect.left() + rect.width() * c as f32 / columns as f32;
         let color = color32(sampler.color_at(map.from_data(t.value_at(sx))), 1.0);
@@ -142,8 +153,8 @@ fn paint_color_bar(
     let visuals = ui.visuals();
     let line = Stroke::new(1.0, visuals.strong_text_color());
     // Sampled colour maps have hundreds of stops: mark them thinly, and the selected one fully.
-    let many = preset.tf1d.colors.len() > 32;
-    for (k, n) in preset.tf1d.colors.iter().enumerate() {
+    let many = tf.colors.len() > 32;
+    for (k, n) in tf.colors.iter().enumerate() {
         let x = t.screen_x(map.to_data(n.x));
         if x < rect.left() - 5.0 || x > rect.right() + 5.0 {
             continue;
@@ -189,6 +200,7 @@ impl Tf1dEditor {
         doc: &mut Document,
         map: &PositionMap,
     ) {
+        let target = self.target;
         let span = (map.domain[1] - map.domain[0]).abs().max(f64::MIN_POSITIVE);
         let speed = map.length_from_data(span) / 500.0;
         let Some(selection) = self.selection else {
@@ -200,7 +212,7 @@ impl Tf1dEditor {
             .num_columns(2)
             .show(ui, |ui| match selection {
                 Selection1d::Opacity(k) => {
-                    let tf = &doc.preset().tf1d;
+                    let tf = target.tf(doc.preset());
                     let Some(&node) = tf.opacity.get(k) else {
                         return;
                     };
@@ -244,11 +256,11 @@ impl Tf1dEditor {
                         0.0..=1.0,
                     );
                     write_back(doc, &format!("opacity node {k}: numbers"), node, n, |p| {
-                        p.tf1d.opacity.get_mut(k)
+                        target.tf_mut(p).opacity.get_mut(k)
                     });
                 }
                 Selection1d::Color(k) => {
-                    let tf = &doc.preset().tf1d;
+                    let tf = target.tf(doc.preset());
                     let Some(&node) = tf.colors.get(k) else {
                         return;
                     };
@@ -285,14 +297,14 @@ impl Tf1dEditor {
                     }
                     ui.end_row();
                     ui.label("interpolation");
-                    color_space_ui(ui, doc);
+                    color_space_ui(ui, doc, target);
                     ui.end_row();
                     write_back(doc, &format!("colour stop {k}: colour"), node, n, |p| {
-                        p.tf1d.colors.get_mut(k)
+                        target.tf_mut(p).colors.get_mut(k)
                     });
                 }
                 Selection1d::Gaussian(k) => {
-                    let Some(&g0) = doc.preset().tf1d.gaussians.get(k) else {
+                    let Some(&g0) = target.tf(doc.preset()).gaussians.get(k) else {
                         return;
                     };
                     remove = header_row(
@@ -343,7 +355,7 @@ impl Tf1dEditor {
                         0.0..=2.0,
                     );
                     write_back(doc, &format!("Gaussian {k}: numbers"), g0, g, |p| {
-                        p.tf1d.gaussians.get_mut(k)
+                        target.tf_mut(p).gaussians.get_mut(k)
                     });
                 }
             });
@@ -354,8 +366,8 @@ impl Tf1dEditor {
 }
 
 /// The colour interpolation space of the TF (shown with a selected colour stop).
-fn color_space_ui(ui: &mut egui::Ui, doc: &mut Document) {
-    let space = doc.preset().tf1d.color_space;
+fn color_space_ui(ui: &mut egui::Ui, doc: &mut Document, target: TfTarget) {
+    let space = target.tf(doc.preset()).color_space;
     egui::ComboBox::from_id_salt("tf1d_color_space")
         .selected_text(format!("{} colours", space.label()))
         .show_ui(ui, |ui| {
@@ -365,7 +377,7 @@ fn color_space_ui(ui: &mut egui::Ui, doc: &mut Document) {
                     .clicked()
                 {
                     doc.edit(&format!("colour space {}", candidate.label()), |p| {
-                        p.tf1d.color_space = candidate;
+                        target.tf_mut(p).color_space = candidate;
                     });
                 }
             }

@@ -9,13 +9,15 @@ use egui::{Pos2, Rect, Sense, Shape, Stroke, pos2, vec2};
 use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{Histogram1d, log_normalized, percentile_range};
 use voltf_core::preset::Preset;
-use voltf_core::tf::{Gaussian, OpacityNode, colormap};
+use voltf_core::tf::{Gaussian, OpacityNode, Tf1d, colormap};
 
 pub mod balance_ui;
 mod details;
 pub mod overlay;
+pub mod target;
 pub mod transform;
 
+use target::TfTarget;
 use transform::{PlotTransform1d, PositionMap};
 
 use super::shared::{GRAB_RADIUS, ZOOM_FRACTION, color32};
@@ -113,6 +115,8 @@ pub struct Tf1dEditor {
     pub suggest: SuggestTent,
     /// The "Balance" row.
     pub balance: balance_ui::BalanceUi,
+    /// The TF edited: the volume's or a channel's.
+    pub target: TfTarget,
 }
 
 impl Tf1dEditor {
@@ -135,10 +139,24 @@ impl Tf1dEditor {
         boundary: Option<&BoundaryStats>,
     ) {
         self.forget_stale_selection(doc.preset());
-        let map = PositionMap::new(doc.preset(), histogram.range);
+        if let TfTarget::Channel(c) = self.target
+            && let Some(entry) = doc.preset().channels.iter().find(|e| e.channel == c)
+        {
+            ui.strong(if entry.name.is_empty() {
+                format!("Channel {c}")
+            } else {
+                format!("Channel {c}: {}", entry.name)
+            })
+            .on_hover_text("The channel this editor edits (the Channels pane chooses it)");
+        }
+        let map = self.target.position_map(doc.preset(), histogram.range);
         self.toolbar_ui(ui, doc, histogram, &map);
-        balance_ui::balance_ui(ui, &mut self.balance, &self.overlay);
-        if let Some(stats) = boundary {
+        // The boundaries and the view's shares are the volume's, not a channel's.
+        let own = self.target.is_volume(doc.preset());
+        if own {
+            balance_ui::balance_ui(ui, &mut self.balance, &self.overlay);
+        }
+        if let Some(stats) = boundary.filter(|_| own) {
             ui.horizontal(|ui| self.suggest_ui(ui, doc, stats, &map));
         }
         let view = self.view_range(&map);
@@ -163,7 +181,9 @@ impl Tf1dEditor {
         );
         self.context_menu(&response, doc);
         paint_plot(ui, rect, &transform, doc.preset(), &map, histogram, self);
-        overlay::overlay_ui(&ui.painter_at(rect), &transform, &self.overlay);
+        if own {
+            overlay::overlay_ui(&ui.painter_at(rect), &transform, &self.overlay);
+        }
 
         self.color_bar_ui(ui, doc, &transform, &map);
         ui.add_space(4.0);
@@ -177,18 +197,18 @@ impl Tf1dEditor {
         };
         match selection {
             Selection1d::Opacity(k) => doc.edit(&format!("remove opacity node {k}"), |p| {
-                if k < p.tf1d.opacity.len() {
-                    p.tf1d.opacity.remove(k);
+                if k < self.target.tf_mut(p).opacity.len() {
+                    self.target.tf_mut(p).opacity.remove(k);
                 }
             }),
             Selection1d::Color(k) => doc.edit(&format!("remove colour stop {k}"), |p| {
-                if k < p.tf1d.colors.len() {
-                    p.tf1d.colors.remove(k);
+                if k < self.target.tf_mut(p).colors.len() {
+                    self.target.tf_mut(p).colors.remove(k);
                 }
             }),
             Selection1d::Gaussian(k) => doc.edit(&format!("remove Gaussian {k}"), |p| {
-                if k < p.tf1d.gaussians.len() {
-                    p.tf1d.gaussians.remove(k);
+                if k < self.target.tf_mut(p).gaussians.len() {
+                    self.target.tf_mut(p).gaussians.remove(k);
                 }
             }),
         }
@@ -206,7 +226,7 @@ impl Tf1dEditor {
     }
 
     fn forget_stale_selection(&mut self, preset: &Preset) {
-        let tf = &preset.tf1d;
+        let tf = self.target.tf(preset);
         let valid = match self.selection {
             Some(Selection1d::Opacity(k)) => k < tf.opacity.len(),
             Some(Selection1d::Color(k)) => k < tf.colors.len(),
@@ -235,7 +255,7 @@ impl Tf1dEditor {
                         {
                             let range = if map.relative { [0.0, 1.0] } else { map.domain };
                             doc.edit(&format!("colour map {name}"), |p| {
-                                map_colors.apply(&mut p.tf1d, range);
+                                map_colors.apply(self.target.tf_mut(p), range);
                             });
                             self.selection = None;
                         }
@@ -276,9 +296,12 @@ impl Tf1dEditor {
                 let [lo, hi] = self.view_range(map);
                 let centre = map.from_data(0.5 * (lo + hi));
                 let width = map.length_from_data(0.1 * (hi - lo));
-                let k = doc.preset().tf1d.gaussians.len();
+                let k = self.target.tf(doc.preset()).gaussians.len();
                 doc.edit(&format!("add Gaussian {k}"), |p| {
-                    p.tf1d.gaussians.push(Gaussian::new(centre, 0.5, width));
+                    self.target
+                        .tf_mut(p)
+                        .gaussians
+                        .push(Gaussian::new(centre, 0.5, width));
                 });
                 self.selection = Some(Selection1d::Gaussian(k));
             }
@@ -332,8 +355,8 @@ impl Tf1dEditor {
                     })
                     .collect();
             doc.edit("suggest opacity from the boundaries", |p| {
-                p.tf1d.opacity = nodes;
-                p.tf1d.gaussians.clear();
+                self.target.tf_mut(p).opacity = nodes;
+                self.target.tf_mut(p).gaussians.clear();
             });
             self.selection = None;
         }
@@ -350,7 +373,7 @@ impl Tf1dEditor {
         if response.drag_started_by(egui::PointerButton::Primary) {
             let origin = ui.input(|i| i.pointer.press_origin());
             let shift = ui.input(|i| i.modifiers.shift);
-            let handle = origin.and_then(|p| hit_handle(doc.preset(), t, map, p));
+            let handle = origin.and_then(|p| hit_handle(self.target.tf(doc.preset()), t, map, p));
             self.drag = match handle {
                 Some(h) if !shift => {
                     self.selection = Some(h.selection());
@@ -369,7 +392,7 @@ impl Tf1dEditor {
             let value = map.from_data(t.value_at(pointer.x));
             let a = t.opacity_at(pointer.y);
             doc.edit_merging(&handle.description(), |p| {
-                drag_handle(p, handle, value, a);
+                drag_handle(self.target.tf_mut(p), handle, value, a);
             });
         }
         if response.drag_stopped() {
@@ -383,21 +406,28 @@ impl Tf1dEditor {
         if response.clicked()
             && let Some(pointer) = response.interact_pointer_pos()
         {
-            if let Some(handle) = hit_handle(doc.preset(), t, map, pointer) {
+            if let Some(handle) = hit_handle(self.target.tf(doc.preset()), t, map, pointer) {
                 self.selection = Some(handle.selection());
             } else {
                 let x = map.from_data(t.value_at(pointer.x));
                 let a = t.opacity_at(pointer.y);
-                let k = doc.preset().tf1d.opacity.partition_point(|n| n.x <= x);
+                let k = self
+                    .target
+                    .tf(doc.preset())
+                    .opacity
+                    .partition_point(|n| n.x <= x);
                 doc.edit(&format!("add opacity node {k}"), |p| {
-                    p.tf1d.opacity.insert(k, OpacityNode::linear(x, a));
+                    self.target
+                        .tf_mut(p)
+                        .opacity
+                        .insert(k, OpacityNode::linear(x, a));
                 });
                 self.selection = Some(Selection1d::Opacity(k));
             }
         }
         if response.secondary_clicked()
             && let Some(pointer) = response.interact_pointer_pos()
-            && let Some(handle) = hit_handle(doc.preset(), t, map, pointer)
+            && let Some(handle) = hit_handle(self.target.tf(doc.preset()), t, map, pointer)
         {
             self.selection = Some(handle.selection());
         }
@@ -458,12 +488,11 @@ impl Tf1dEditor {
 
 /// The handle nearest to `pointer` within [`GRAB_RADIUS`]; opacity nodes win ties.
 pub fn hit_handle(
-    preset: &Preset,
+    tf: &Tf1d,
     t: &PlotTransform1d,
     map: &PositionMap,
     pointer: Pos2,
 ) -> Option<Handle1d> {
-    let tf = &preset.tf1d;
     let nodes = tf
         .opacity
         .iter()
@@ -496,8 +525,7 @@ pub fn gaussian_width_point(g: &Gaussian, t: &PlotTransform1d, map: &PositionMap
 
 /// Applies a drag of `handle` to (`value` in preset positions, opacity `a`). Opacity nodes stay
 /// between their neighbours, so the node list stays sorted and indices stay valid.
-pub fn drag_handle(p: &mut Preset, handle: Handle1d, value: f64, a: f64) {
-    let tf = &mut p.tf1d;
+pub fn drag_handle(tf: &mut Tf1d, handle: Handle1d, value: f64, a: f64) {
     match handle {
         Handle1d::Opacity(k) => {
             let lo = k
@@ -574,7 +602,8 @@ fn paint_plot(
     }
 
     // The TF, evaluated by core at every other screen column, filled with its colour.
-    let mut sampler = preset.tf1d.sampler();
+    let tf = editor.target.tf(preset);
+    let mut sampler = tf.sampler();
     let mut mesh = egui::Mesh::default();
     let mut curve = Vec::new();
     let columns = (rect.width() / 2.0).ceil().max(1.0) as usize;
@@ -598,8 +627,13 @@ fn paint_plot(
         Stroke::new(1.5, visuals.strong_text_color()),
     ));
 
-    // Iso-surface markers.
-    for iso in &preset.iso {
+    // Iso-surface markers (the volume's).
+    let iso: &[voltf_core::tf::IsoSurface] = if editor.target.is_volume(preset) {
+        &preset.iso
+    } else {
+        &[]
+    };
+    for iso in iso {
         let x = t.screen_x(map.to_data(iso.value));
         let color = color32([iso.front[0], iso.front[1], iso.front[2]], 1.0);
         let stroke = Stroke::new(if iso.enabled { 1.5 } else { 0.5 }, color);
@@ -615,7 +649,7 @@ fn paint_plot(
     let line = Stroke::new(1.0, visuals.strong_text_color());
     let handle_fill = visuals.widgets.inactive.bg_fill;
     let selected_fill = visuals.selection.bg_fill;
-    for (k, n) in preset.tf1d.opacity.iter().enumerate() {
+    for (k, n) in tf.opacity.iter().enumerate() {
         let fill = if editor.selection == Some(Selection1d::Opacity(k)) {
             selected_fill
         } else {
@@ -623,7 +657,7 @@ fn paint_plot(
         };
         painter.circle(t.point(map.to_data(n.x), n.a), 5.0, fill, line);
     }
-    for (k, g) in preset.tf1d.gaussians.iter().enumerate() {
+    for (k, g) in tf.gaussians.iter().enumerate() {
         let fill = if editor.selection == Some(Selection1d::Gaussian(k)) {
             selected_fill
         } else {

@@ -2,12 +2,14 @@
 //! dock (the workbench's own four here, the editors' from
 //! [`editors::panes`](crate::gui::editors::panes)).
 
+mod channels;
 mod histograms;
 mod labels;
 mod library;
 mod viewport;
 mod volume_info;
 
+use channels::ChannelsPane;
 use histograms::HistogramsPane;
 use labels::LabelsPane;
 use library::LibraryPane;
@@ -17,6 +19,7 @@ use volume_info::VolumePane;
 use super::Workbench;
 use crate::gui::dock::{Pane, PaneHost};
 use crate::gui::editors::panes::{self as editor_panes, EditorHost, EditorParts};
+use crate::gui::editors::tf1d::target::TfTarget;
 use crate::gui::editors::{EditorInputs, TableInfo};
 use crate::gui::pane_view::PaneView;
 
@@ -29,6 +32,7 @@ impl PaneHost for Workbench {
             Pane::Volume => &VolumePane,
             Pane::Histograms => &HistogramsPane,
             Pane::Library => &LibraryPane,
+            Pane::Channels => &ChannelsPane,
             Pane::Labels => &LabelsPane,
             Pane::Editor(tab) => editor_panes::view(tab),
         })
@@ -37,8 +41,17 @@ impl PaneHost for Workbench {
 
 impl EditorHost for Workbench {
     fn editor_parts(&mut self) -> EditorParts<'_> {
+        let target = self.editors.tf1d.target;
         let inputs = self.loaded.as_ref().map(|loaded| EditorInputs {
             histogram_1d: &loaded.histogram_1d,
+            tf1d_histogram: match target {
+                TfTarget::Channel(c) => loaded
+                    .channels
+                    .as_ref()
+                    .and_then(|ch| ch.histograms.get(c))
+                    .unwrap_or(&loaded.histogram_1d),
+                TfTarget::Volume => &loaded.histogram_1d,
+            },
             histogram_2d: &loaded.histogram_2d,
             boundary: Some(&loaded.boundary),
             table: TableInfo {

@@ -49,14 +49,28 @@ impl PaneView<Workbench> for ViewportPane {
             );
         } else {
             let generation = bench.doc.generation();
-            bench.viewport.view_ui(
-                ui,
-                &mut bench.scene,
-                &loaded.scene,
-                &loaded.histogram_2d,
-                bench.doc.preset(),
-                generation,
-            );
+            // A multi-channel image: the channels the preset shows.
+            match bench
+                .channel_view
+                .view_of(loaded, bench.doc.preset(), generation)
+            {
+                Ok(view) => {
+                    let preset = view.preset.as_deref().unwrap_or(bench.doc.preset());
+                    bench.viewport.view_ui(
+                        ui,
+                        &mut bench.scene,
+                        &view.scene,
+                        &loaded.histogram_2d,
+                        preset,
+                        generation,
+                    );
+                }
+                Err(e) => {
+                    ui.centered_and_justified(|ui| {
+                        ui.colored_label(ui.visuals().error_fg_color, format!("Channels: {e}"))
+                    });
+                }
+            }
         }
         bench.apply_window_level();
         // The viewport's probe and visibility histogram (probe_link.rs).

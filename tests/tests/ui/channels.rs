@@ -1,0 +1,179 @@
+//! The channels pane in the workbench, on the two-channel OME-Zarr zarr-python wrote (a ball
+//! in channel 0, a ramp along x in channel 1): the image opens with a TF per channel, the
+//! scene classifies each channel with its own TF, the pane picks the channel the 1D editor
+//! edits (the editor then edits that channel's TF over that channel's values, and nothing
+//! else), hiding a channel is one undo step that draws the other alone, and on the GPU the
+//! hidden channel's colour leaves the viewport.
+
+#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable as _;
+use voltf::gui::Workbench;
+use voltf::gui::editors::tf1d::target::TfTarget;
+use voltf_core::preset::Preset;
+use voltf_core::tf::Lut1d;
+
+use super::support::wait_until;
+
+fn two_channels() -> String {
+    voltf_tests::data::test_data()
+        .join("channels/two-channel.zarr")
+        .to_string_lossy()
+        .into_owned()
+}
+
+/// Channel `c`'s LUT as the preset's entry gives it over the channel's own values, computed
+/// here from core's TF (the scene must draw exactly this).
+fn channel_lut(preset: &Preset, c: usize, range: [f64; 2]) -> Lut1d {
+    let entry = preset.channels.iter().find(|e| e.channel == c).unwrap();
+    entry
+        .tf1d
+        .lut(range, preset.render.preintegration.lut_size())
+}
+
+#[test]
+fn the_channels_pane_chooses_what_the_1d_editor_edits_and_what_is_drawn() {
+    let config = tempfile::tempdir().unwrap();
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1400.0, 860.0))
+        .build_ui_state(
+            |ui, workbench: &mut Workbench| workbench.ui(ui),
+            Workbench::default(),
+        );
+    harness
+        .state_mut()
+        .start_session(Some(config.path().join("session.json")));
+    let ctx = harness.ctx.clone();
+    harness.state_mut().open(&ctx, &two_channels());
+    wait_until(&mut harness, "loading", |wb| {
+        !wb.is_busy() && wb.loaded().is_some()
+    });
+    let ranges: Vec<[f64; 2]> = {
+        let loaded = harness.state().loaded().unwrap();
+        let channels = loaded.channels.as_ref().expect("both channels are kept");
+        channels.volumes.iter().map(|v| v.range()).collect()
+    };
+    assert_eq!(ranges, [[0.0, 100.0], [0.0, 190.0]]);
+    let preset = harness.state().doc.preset().clone();
+    let listed: Vec<(usize, bool)> = preset
+        .channels
+        .iter()
+        .map(|e| (e.channel, e.visible))
+        .collect();
+    assert_eq!(
+        listed,
+        [(0, true), (1, true)],
+        "a TF per channel, both drawn"
+    );
+    assert_eq!(harness.state().editors.tf1d.target, TfTarget::Channel(0));
+
+    // The scene classifies each channel with its own TF, in the preset's order.
+    harness.run_steps(2);
+    let tables = harness.state().scene.tables().clone();
+    let luts = &tables
+        .channels
+        .as_ref()
+        .expect("the channels' tables")
+        .value
+        .luts;
+    assert_eq!(luts.len(), 2);
+    for (c, range) in ranges.iter().enumerate() {
+        assert_eq!(
+            luts[c],
+            channel_lut(&preset, c, *range),
+            "channel {c}'s LUT"
+        );
+    }
+
+    // The pane makes the 1D editor edit channel 1: over channel 1's values.
+    harness.get_by_label("Channels").click();
+    harness.run_steps(2);
+    harness.get_by_label("edit channel 1").click();
+    harness.run_steps(2);
+    assert_eq!(harness.state().editors.tf1d.target, TfTarget::Channel(1));
+    harness.get_by_label("1D TF").click();
+    harness.run_steps(2);
+    let view = harness.state().editors.tf1d.transform().unwrap().view;
+    assert_eq!(view, ranges[1], "the editor spans channel 1's values");
+    // A click on the plot adds a node to channel 1's TF, and to nothing else.
+    let before = harness.state().doc.preset().clone();
+    harness.get_by_label("1D transfer function plot").click();
+    harness.run_steps(2);
+    let after = harness.state().doc.preset().clone();
+    let nodes = |p: &Preset, c: usize| p.channels[c].tf1d.opacity.len();
+    assert_eq!(nodes(&after, 1), nodes(&before, 1) + 1);
+    assert_eq!(after.channels[0], before.channels[0]);
+    assert_eq!(after.tf1d, before.tf1d, "the volume's own TF is not edited");
+    // The scene's channel 1 table follows the edit.
+    let luts = harness.state().scene.tables().channels.clone().unwrap();
+    assert_eq!(luts.value.luts[1], channel_lut(&after, 1, ranges[1]));
+
+    // Hiding channel 1 is one undo step; the view then draws channel 0 alone as a scalar
+    // volume with channel 0's TF.
+    harness.get_by_label("Channels").click();
+    harness.run_steps(2);
+    let steps = harness.state().doc.undo_descriptions().count();
+    harness.get_by_label("channel 1 visible").click();
+    harness.run_steps(3);
+    let hidden = harness.state().doc.preset().clone();
+    assert!(!hidden.channels[1].visible);
+    assert_eq!(harness.state().doc.undo_descriptions().count(), steps + 1);
+    let tables = harness.state().scene.tables().clone();
+    assert!(
+        tables.channels.is_none(),
+        "one channel drawn: no channel tables"
+    );
+    assert_eq!(
+        *tables.lut.unwrap().value,
+        channel_lut(&hidden, 0, ranges[0]),
+        "channel 0 drawn alone with its own TF"
+    );
+    harness.state_mut().doc.undo();
+    harness.run_steps(3);
+    assert_eq!(*harness.state().doc.preset(), after, "undone exactly");
+    assert!(harness.state().scene.tables().channels.is_some());
+}
+
+/// On the GPU: both channels drawn show the ramp's magenta beside the ball's green; with the
+/// ramp hidden no pixel of the viewport is magenta, and the ball is green.
+#[test]
+fn a_hidden_channel_leaves_the_viewport() {
+    use super::app_support::{app, wait_ready};
+    let source: &'static str = Box::leak(two_channels().into_boxed_str());
+    let Some(mut harness) = app(source, "a_hidden_channel_leaves_the_viewport") else {
+        return;
+    };
+    wait_ready(&mut harness);
+    // Magenta: red and blue well above green (the orientation marker's red x and blue z axes
+    // are one or the other; a highlight on the green ball adds to all three).
+    let magenta = |pixels: &[[u8; 3]]| {
+        pixels
+            .iter()
+            .map(|p| p.map(i32::from))
+            .filter(|[r, g, b]| *r > g + 40 && *b > g + 40)
+            .count()
+    };
+    let green = |pixels: &[[u8; 3]]| {
+        pixels
+            .iter()
+            .map(|p| p.map(i32::from))
+            .filter(|[r, g, b]| *g > r + 40 && *g > b + 40)
+            .count()
+    };
+    let (both, _) = super::viewport::viewport_pixels(&mut harness);
+    assert!(magenta(&both) > 100, "the ramp's magenta is drawn");
+    harness
+        .state_mut()
+        .workbench
+        .doc
+        .edit("hide channel 1", |p| {
+            p.channels[1].visible = false;
+        });
+    // The edit's tables are asked for on the next UI frames.
+    harness.run_steps(2);
+    wait_ready(&mut harness);
+    let (one, _) = super::viewport::viewport_pixels(&mut harness);
+    assert_eq!(magenta(&one), 0, "channel 1 hidden: nothing of its colour");
+    assert!(green(&one) > 100, "the ball is drawn in green");
+}
