@@ -58,6 +58,10 @@ fn whole_frame_ms(
 /// last view's cost per pixel; the pacer adjusts within a few UI frames), ms.
 fn share_frame_ms(harness: &mut Harness<'_, WorkbenchApp>, step_voxels: f64) -> f64 {
     set_step(harness, step_voxels);
+    // Past the edit's coarse frames (each fits one share) to still frames.
+    step_until(harness, "the edit to settle", |app| {
+        app.workbench.viewport.is_settled()
+    });
     turn(harness);
     let mut shares: Vec<f64> = (0..15).map(|_| ui_frame_ms(harness)).skip(5).collect();
     assert!(
@@ -68,10 +72,13 @@ fn share_frame_ms(harness: &mut Harness<'_, WorkbenchApp>, step_voxels: f64) -> 
     shares[5]
 }
 
+/// Sets the step, and draws one UI frame so the viewport sees the edit (its coarse frames
+/// follow until it settles).
 fn set_step(harness: &mut Harness<'_, WorkbenchApp>, step_voxels: f64) {
     harness.state_mut().workbench.doc.edit("step", |p| {
         p.render.step = step_voxels;
     });
+    ui_frame_ms(harness);
 }
 
 #[test]
