@@ -43,6 +43,12 @@ fn whole_frame_ms(
         turn(harness);
         let frames = harness.state().workbench.viewport.report().frames;
         whole_ms = whole_ms.min(ui_frame_ms(harness));
+        let report = harness.state().workbench.viewport.report();
+        assert!(
+            report.work.rows == report.size[1] && report.shown_size == report.size,
+            "the frame was not drawn whole at full size: {:?}",
+            report.work
+        );
         assert_eq!(
             harness.state().workbench.viewport.report().frames,
             frames + 1,
@@ -108,10 +114,13 @@ fn a_ui_frame_takes_as_long_whatever_the_volume_frame_costs() {
     // in shares take the same time for both.
     let heavy = 1.0 / 4.0;
     let heavier = 1.0 / 16.0;
-    let heavy_whole = whole_frame_ms(&mut harness, heavy, 2);
-    let heavier_whole = whole_frame_ms(&mut harness, heavier, 1);
-    // The two views' shares are timed in turn, three times, and each keeps its fastest: other
-    // work on the machine (the suite's other tests) then slows neither one alone.
+    // The two views are timed in turn, and each keeps its fastest time: other work on the
+    // machine (the suite's other tests) then slows neither one alone.
+    let (mut heavy_whole, mut heavier_whole) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..2 {
+        heavy_whole = heavy_whole.min(whole_frame_ms(&mut harness, heavy, 2));
+        heavier_whole = heavier_whole.min(whole_frame_ms(&mut harness, heavier, 1));
+    }
     let (mut heavy_share, mut heavier_share) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..3 {
         heavy_share = heavy_share.min(share_frame_ms(&mut harness, heavy));
