@@ -121,3 +121,50 @@ fn an_imagej_description_that_does_not_fit_its_pages_is_refused_in_one_line() {
         );
     }
 }
+
+/// A new preset's channels for the script's image: both listed and drawn, each transparent at
+/// its background and 0.6 at its top, in one colour each (green, magenta) — the ramp channel's
+/// flat histogram included, whose most common value is no background.
+#[test]
+fn a_new_presets_channels_ramp_up_from_each_channels_background() {
+    use voltf_core::histogram::histogram_1d;
+    use voltf_core::preset::{channel_color, default_channels};
+    let progress = Progress::new();
+    let image = load_channels(
+        &format!("{DATA}/channels/two-channel.zarr"),
+        &LoadOptions::default(),
+        &progress,
+    )
+    .unwrap()
+    .into_channels();
+    let histograms: Vec<_> = image
+        .iter()
+        .map(|c| histogram_1d(c, 256, &progress).unwrap())
+        .collect();
+    let entries = default_channels(&histograms, 10.0);
+    assert_eq!(entries.len(), 2);
+    for (c, entry) in entries.iter().enumerate() {
+        let [lo, hi] = image[c].range();
+        assert_eq!(entry.channel, c);
+        assert!(entry.visible);
+        let tf = &entry.tf1d;
+        assert_eq!(tf.opacity_at(lo), 0.0, "channel {c}: its background is clear");
+        assert!(
+            (tf.opacity_at(hi) - 0.6).abs() < 1e-9,
+            "channel {c}: its top is drawn ({})",
+            tf.opacity_at(hi)
+        );
+        // Between, the opacity never falls.
+        let mut last = 0.0;
+        for k in 0..=100 {
+            let a = tf.opacity_at(lo + (hi - lo) * f64::from(k) / 100.0);
+            assert!(a >= last - 1e-12, "channel {c}: opacity falls at {k} %");
+            last = a;
+        }
+        assert_eq!(tf.color_at(0.5 * (lo + hi)), channel_color(c));
+    }
+    assert_eq!(channel_color(0), [0.0, 1.0, 0.0]);
+    assert_eq!(channel_color(1), [1.0, 0.0, 1.0]);
+    // One channel: no channel list.
+    assert!(default_channels(&histograms[..1], 10.0).is_empty());
+}
