@@ -6,8 +6,10 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use serde_json::json;
-use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
-use voltf_core::histogram::{Histogram1d, Histogram2d, MAX_CELLS, histogram_1d, histogram_2d};
+use voltf_core::histogram::boundary::BoundaryStats;
+use voltf_core::histogram::{
+    Histogram1d, Histogram2d, MAX_CELLS, histogram_1d, histogram_2d_and_boundary,
+};
 use voltf_core::{Progress, VoxelType};
 
 use super::streaming;
@@ -39,7 +41,7 @@ pub struct HistogramArgs {
     streamed: bool,
 
     /// Print the time of each pass and the throughput (voxels per second) on stdout: `histogram:
-    /// X×Y×Z voxels in T s (R M voxels/s): load …, 1D …, 2D …, boundary … s` (whole), or the
+    /// X×Y×Z voxels in T s (R M voxels/s): load …, 1D …, 2D + boundary … s` (whole), or the
     /// range and counting passes (streamed).
     #[arg(long)]
     time: bool,
@@ -71,17 +73,14 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
     let load_s = started.elapsed().as_secs_f64();
     let h1 = histogram_1d(&volume, args.bins as usize, &progress).context("1D histogram")?;
     let one_d_s = started.elapsed().as_secs_f64() - load_s;
-    let h2 = histogram_2d(
+    let (h2, boundary) = histogram_2d_and_boundary(
         &volume,
         args.bins as usize,
         args.gradient_bins as usize,
         &progress,
     )
-    .context("2D histogram")?;
-    let two_d_s = started.elapsed().as_secs_f64() - load_s - one_d_s;
-    let boundary =
-        boundary_stats(&volume, args.bins as usize, &progress).context("boundary statistics")?;
-    let boundary_s = started.elapsed().as_secs_f64() - load_s - one_d_s - two_d_s;
+    .context("2D histogram and boundary statistics")?;
+    let joint_s = started.elapsed().as_secs_f64() - load_s - one_d_s;
     let mut json = histogram_json(&h1, &h2, &boundary);
     integer_range(&mut json, h1.range, volume.voxel_type());
     let text = json.to_string();
@@ -90,10 +89,7 @@ pub fn run(args: &HistogramArgs) -> anyhow::Result<()> {
         print_time(
             volume.dims().map(|d| d as u64),
             started.elapsed().as_secs_f64(),
-            &format!(
-                "load {load_s:.3} s, 1D {one_d_s:.3} s, 2D {two_d_s:.3} s, boundary \
-                 {boundary_s:.3} s"
-            ),
+            &format!("load {load_s:.3} s, 1D {one_d_s:.3} s, 2D + boundary {joint_s:.3} s"),
         );
     }
     Ok(())

@@ -20,8 +20,11 @@
 
 use rayon::prelude::*;
 
+pub(crate) use super::cells::cell_scale;
+pub use super::cells::{CELL_GRADIENT_BINS, SumParts};
 use super::derivatives::{Scratch, plane_derivatives};
 use super::edges::UniformBins;
+use super::two_d::{Histogram2d, MAX_BINS, MAX_CELLS, histogram_2d};
 use crate::{Cancelled, Progress, Volume};
 
 /// Per value bin means of |∇f| and of f″ along ∇f.
@@ -53,9 +56,6 @@ pub struct Cells {
     /// Mean f″ along ∇f per cell (0 where no voxel had a non-zero gradient).
     pub h: Vec<f64>,
 }
-
-/// |∇| bins of [`Cells`].
-pub const CELL_GRADIENT_BINS: usize = 64;
 
 /// Bins whose mean gradient is below this fraction of the largest carry no boundary: the
 /// position function is undefined there (homogeneous material, noise).
@@ -138,7 +138,8 @@ impl BoundaryStats {
 
 /// The boundary statistics of `volume` in `bins` value bins. Progress counts slices (twice: the
 /// largest gradient for the cells' axis, then the statistics);
-/// cancellation is checked between slices.
+/// cancellation is checked between slices. An integer volume's derivatives are the f32 ones of
+/// the joint pass ([`histogram_2d_and_boundary`]), a float volume's f64.
 ///
 /// # Panics
 /// When `bins` is 0.
@@ -149,6 +150,14 @@ pub fn boundary_stats(
 ) -> Result<BoundaryStats, Cancelled> {
     let edges = UniformBins::new(volume.range(), bins);
     let nz = volume.dims()[2];
+    if super::joint::eligible(volume.voxel_type(), volume.range(), volume.spacing()) {
+        // An integer volume's: the joint pass's f32 kernel, as every other path takes it.
+        progress.set_total(2 * nz as u64);
+        let max_squared = crate::gradient::max_squared_in(volume, progress)?;
+        let (_, parts) = super::joint::joint_pass(volume, &edges, None, max_squared, progress)?;
+        let sums = Sums::from_parts(&parts).expect("sums over the edges' bins");
+        return Ok(sums.finish(edges.range(), max_squared.sqrt()));
+    }
     // The |∇| axis of the cells (the central differences of `gradient`, the same rule).
     let gradient_max = crate::gradient::max_gradient_magnitude(volume, progress)?;
     progress.set_total(nz as u64);
@@ -176,6 +185,57 @@ pub fn boundary_stats(
         .map(|r| r.map(|(sums, _)| sums))
         .try_reduce(|| Sums::new(bins), |a, b| Ok(a.merged(&b)))?;
     Ok(sums.finish(edges.range(), gradient_max))
+}
+
+/// The 2D histogram of `value_bins × gradient_bins` and the boundary statistics over
+/// `value_bins`: [`histogram_2d`] and [`boundary_stats`] of the volume, the boundary means up
+/// to f32's rounding of the derivatives, in one pass over an integer volume's voxels after
+/// the largest gradient's (the separate passes for a float volume). Progress counts two units
+/// per slice; cancellation is checked between slabs.
+///
+/// # Panics
+/// As [`histogram_2d`]: when a bin count is 0 or above [`MAX_BINS`], or their product
+/// is above [`MAX_CELLS`].
+pub fn histogram_2d_and_boundary(
+    volume: &Volume,
+    value_bins: usize,
+    gradient_bins: usize,
+    progress: &Progress,
+) -> Result<(Histogram2d, BoundaryStats), Cancelled> {
+    if !super::joint::eligible(volume.voxel_type(), volume.range(), volume.spacing()) {
+        let two_d = histogram_2d(volume, value_bins, gradient_bins, progress)?;
+        return Ok((two_d, boundary_stats(volume, value_bins, progress)?));
+    }
+    assert!(
+        (1..=MAX_BINS).contains(&value_bins) && (1..=MAX_BINS).contains(&gradient_bins),
+        "bin counts must be from 1 to {MAX_BINS}"
+    );
+    assert!(
+        value_bins * gradient_bins <= MAX_CELLS,
+        "at most {MAX_CELLS} bins in all"
+    );
+    progress.set_total(2 * volume.dims()[2] as u64);
+    let max_squared = crate::gradient::max_squared_in(volume, progress)?;
+    let values = UniformBins::new(volume.range(), value_bins);
+    let gradients = UniformBins::new([0.0, max_squared.sqrt()], gradient_bins);
+    let (counts, sums) = super::joint::joint_pass(
+        volume,
+        &values,
+        Some((&values, &gradients)),
+        max_squared,
+        progress,
+    )?;
+    let boundary = Sums::from_parts(&sums)
+        .expect("sums over the plan's bins")
+        .finish(values.range(), max_squared.sqrt());
+    let two_d = Histogram2d {
+        value_range: values.range(),
+        gradient_range: gradients.range(),
+        value_bins,
+        gradient_bins,
+        counts,
+    };
+    Ok((two_d, boundary))
 }
 
 /// A finite value's bin: looked up per integer value for 8- and 16-bit voxels (the same
@@ -215,36 +275,6 @@ impl<'a> ValueBins<'a> {
         }
         self.edges.bin_fast(v)
     }
-}
-
-/// Cells per unit of |∇|: `g · cell_scale(gradient_max)` truncated is a voxel's |∇| cell.
-pub(crate) fn cell_scale(gradient_max: f64) -> f64 {
-    if gradient_max > 0.0 {
-        CELL_GRADIENT_BINS as f64 / gradient_max
-    } else {
-        0.0
-    }
-}
-
-/// The boundary sums as plain arrays: per value bin the sums of |∇f| and f″ and their counts,
-/// per (value, |∇|) cell (value fastest, [`CELL_GRADIENT_BINS`] gradient rows) the sum of f″ and
-/// the counts. Parts of a volume add up element by element.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SumParts {
-    /// Σ |∇f| per value bin.
-    pub bin_g: Vec<f64>,
-    /// Σ f″ per value bin.
-    pub bin_h: Vec<f64>,
-    /// Voxels per value bin.
-    pub bin_count: Vec<u64>,
-    /// Voxels with a finite f″ per value bin.
-    pub bin_h_count: Vec<u64>,
-    /// Σ f″ per cell.
-    pub cell_h: Vec<f64>,
-    /// Voxels per cell.
-    pub cell_count: Vec<u64>,
-    /// Voxels with a finite f″ per cell.
-    pub cell_h_count: Vec<u64>,
 }
 
 /// One value bin's sums.

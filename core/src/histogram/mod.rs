@@ -5,6 +5,7 @@
 //!   2D transfer function is drawn on (Kniss et al.; Kindlmann & Durkin);
 //! - [`boundary::boundary_stats`]: per value bin, Kindlmann & Durkin's mean |∇f| and f″ along
 //!   the gradient, the position function and the boundary-emphasis opacity they give;
+//! - [`histogram_2d_and_boundary`]: both of the last two, in one pass over an integer volume;
 //! - [`log_normalized`] and [`percentile_range`] for display.
 //!
 //! [`edges`] holds the bin rule both share; `counter` the per-thread counting tables.
@@ -13,14 +14,17 @@
 
 pub mod blur;
 pub mod boundary;
+mod cells;
 mod counter;
 mod derivatives;
 mod display;
 pub mod edges;
+mod joint;
 mod one_d;
 pub mod streamed;
 mod two_d;
 
+pub use boundary::histogram_2d_and_boundary;
 pub use display::{log_normalized, percentile_range};
 pub use one_d::{Histogram1d, histogram_1d};
 pub use two_d::{Histogram2d, MAX_BINS, MAX_CELLS, histogram_2d};

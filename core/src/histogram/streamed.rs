@@ -18,13 +18,14 @@
 //! voxels; nothing else scales with the volume.
 
 use std::ops::Range;
-use std::sync::{Mutex, PoisonError};
+use std::sync::{Mutex, OnceLock, PoisonError};
 
 use rayon::prelude::*;
 
 use super::boundary::{BoundaryStats, CELL_GRADIENT_BINS, SumParts, Sums, cell_scale};
 use super::derivatives::{Scratch, row_derivatives};
 use super::edges::UniformBins;
+use super::joint::{self, JointCounts, JointPlan};
 use super::{Histogram1d, Histogram2d, MAX_BINS, MAX_CELLS};
 use crate::bricks::BrickRanges;
 use crate::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN};
@@ -138,36 +139,62 @@ impl Extremes {
     }
 }
 
-/// What pass 2 gathers: 1D counts, 2D counts, boundary sums (and the thread's rows).
+/// What pass 2 gathers: 1D counts, 2D counts, boundary sums (and the thread's rows), each
+/// allocated at the first slice that needs it (a pass holds several threads' at once).
 struct Counts {
+    /// A float volume's (empty until its first slice).
     one_d: Vec<u64>,
     two_d: Vec<u64>,
-    sums: Sums,
+    sums: Option<Sums>,
     scratch: Scratch,
+    /// An integer volume's counts and sums, all in one.
+    joint: Option<JointCounts>,
 }
 
 impl Counts {
-    fn new(bins: usize, cells: usize) -> Self {
+    fn new() -> Self {
         Self {
-            one_d: vec![0; bins],
-            two_d: vec![0; cells],
-            sums: Sums::new(bins),
+            one_d: Vec::new(),
+            two_d: Vec::new(),
+            sums: None,
             scratch: Scratch::default(),
+            joint: None,
         }
     }
 
-    fn merge(mut self, o: Self) -> Self {
-        self.one_d
-            .iter_mut()
-            .zip(o.one_d)
-            .for_each(|(a, b)| *a += b);
-        self.two_d
-            .iter_mut()
-            .zip(o.two_d)
-            .for_each(|(a, b)| *a += b);
-        self.sums = self.sums.merged(&o.sums);
-        self
+    /// The float path's tables, allocated if still empty.
+    fn float_tables(&mut self, bins: usize, cells: usize) -> &mut Sums {
+        if self.one_d.is_empty() {
+            self.one_d = vec![0; bins];
+            self.two_d = vec![0; cells];
+        }
+        self.sums.get_or_insert_with(|| Sums::new(bins))
     }
+
+    fn merge(self, o: Self) -> Self {
+        Self {
+            one_d: add_counts(self.one_d, o.one_d),
+            two_d: add_counts(self.two_d, o.two_d),
+            sums: match (self.sums, o.sums) {
+                (Some(a), Some(b)) => Some(a.merged(&b)),
+                (a, b) => a.or(b),
+            },
+            scratch: self.scratch,
+            joint: match (self.joint, o.joint) {
+                (Some(a), Some(b)) => Some(a.merge(b)),
+                (a, b) => a.or(b),
+            },
+        }
+    }
+}
+
+/// `a + b` entry by entry, either empty standing for zeros.
+fn add_counts(mut a: Vec<u64>, b: Vec<u64>) -> Vec<u64> {
+    if a.is_empty() {
+        return b;
+    }
+    a.iter_mut().zip(b).for_each(|(a, b)| *a += b);
+    a
 }
 
 /// The 1D histogram and boundary statistics of `bins` and the 2D histogram of `value_bins ×
@@ -271,6 +298,9 @@ impl RangePart {
 #[derive(Clone, Debug)]
 pub struct Edges {
     bins: Bins,
+    /// The finite value range and the largest squared gradient magnitude.
+    value_range: [f64; 2],
+    max_squared: f64,
     one: UniformBins,
     values: UniformBins,
     gradients: UniformBins,
@@ -291,6 +321,8 @@ impl Edges {
         let gradient_max = whole.max_squared.sqrt();
         Self {
             bins,
+            value_range: range,
+            max_squared: whole.max_squared,
             one: UniformBins::new(value_range, bins.bins),
             values: UniformBins::new(value_range, bins.value_bins),
             gradients: UniformBins::new([0.0, gradient_max], bins.gradient_bins),
@@ -443,14 +475,34 @@ pub fn count_pass(
     } = edges;
     let (value_bins, g_scale) = (bins.value_bins, *g_scale);
     let cells = value_bins * bins.gradient_bins;
+    // An integer volume's plan for the joint pass, made at its first slab (its voxel type).
+    let joint_plan = OnceLock::new();
     let counts = each_slice(
         source,
         zs,
         progress,
-        || Counts::new(bins.bins, cells),
+        Counts::new,
         Counts::merge,
         |mut c, w, z| {
             let local = z - w.first;
+            let voxel_type = w.volume.voxel_type();
+            let plan = joint_plan.get_or_init(|| {
+                joint::eligible(voxel_type, edges.value_range, source.spacing()).then(|| {
+                    JointPlan::for_type(
+                        voxel_type,
+                        one,
+                        Some((values, gradients)),
+                        edges.max_squared,
+                    )
+                })
+            });
+            if let Some(plan) = plan {
+                c.joint
+                    .get_or_insert_with(|| JointCounts::new(plan))
+                    .add_volume_slice(plan, &w.volume, local);
+                return c;
+            }
+            c.float_tables(bins.bins, cells);
             for_each_row(w, z, |y, row, squared| {
                 for (&v, &s) in row.iter().zip(squared) {
                     // Finite values lie within the edges of the finite range.
@@ -464,7 +516,14 @@ pub fn count_pass(
                         c.two_d[gb * value_bins + values.bin_fast(v)] += 1;
                     }
                 }
-                let Counts { sums, scratch, .. } = &mut c;
+                let Counts {
+                    sums: Some(sums),
+                    scratch,
+                    ..
+                } = &mut c
+                else {
+                    unreachable!("the float tables were allocated above")
+                };
                 row_derivatives(&w.volume, y, local, scratch, |x, _, g, h| {
                     let v = row[x];
                     if v.is_finite() {
@@ -476,10 +535,30 @@ pub fn count_pass(
             c
         },
     )?;
+    if let (Some(joint), Some(Some(plan))) = (counts.joint, joint_plan.get()) {
+        // Every voxel of an integer volume is finite: the 1D counts are the boundary bins'.
+        let (two_d, sums) = joint.finish(plan);
+        return Ok(CountPart {
+            one_d: sums.bin_count.clone(),
+            two_d,
+            sums,
+        });
+    }
+    // No slice counted leaves the tables empty: zeros.
+    let zeros = |n: usize, counts: Vec<u64>| {
+        if counts.is_empty() {
+            vec![0; n]
+        } else {
+            counts
+        }
+    };
     Ok(CountPart {
-        one_d: counts.one_d,
-        two_d: counts.two_d,
-        sums: counts.sums.into_parts(),
+        one_d: zeros(bins.bins, counts.one_d),
+        two_d: zeros(cells, counts.two_d),
+        sums: counts
+            .sums
+            .unwrap_or_else(|| Sums::new(bins.bins))
+            .into_parts(),
     })
 }
 

@@ -121,7 +121,11 @@ pub fn histogram_2d(
 }
 
 /// Value bin of every integer key (keys ascending with the values), for table lookups.
-fn value_lut(values: &UniformBins, keys: usize, value: impl Fn(usize) -> f64) -> Vec<u32> {
+pub(super) fn value_lut(
+    values: &UniformBins,
+    keys: usize,
+    value: impl Fn(usize) -> f64,
+) -> Vec<u32> {
     let [lo, hi] = values.range();
     let e = values.edges();
     let n = values.bins();
@@ -142,9 +146,9 @@ fn value_lut(values: &UniformBins, keys: usize, value: impl Fn(usize) -> f64) ->
 }
 
 /// Everything the gradient-bin computation needs, derived once from `gmax`.
-struct Plan {
-    value_bins: usize,
-    gradient_bins: usize,
+pub(super) struct Plan {
+    pub(super) value_bins: usize,
+    pub(super) gradient_bins: usize,
     /// `thresholds[j]`: the smallest s with `√s ≥ edge[j]`; `thresholds[M] = ∞` closes the
     /// last bin (every counted s has `√s ≤ gmax = edge[M]`).
     thresholds: Vec<f64>,
@@ -155,7 +159,7 @@ struct Plan {
 }
 
 impl Plan {
-    fn new(values: &UniformBins, gradients: &UniformBins, max_squared: f64) -> Self {
+    pub(super) fn new(values: &UniformBins, gradients: &UniformBins, max_squared: f64) -> Self {
         let m = gradients.bins();
         let mut thresholds: Vec<f64> = gradients
             .edges()
@@ -186,7 +190,7 @@ impl Plan {
     /// while edge j sits at q = j within M·2⁻⁵⁰; a fraction of q further than
     /// `margin = M·2⁻¹⁹` from an integer therefore fixes the bin. s = 0 is exact in f32.
     #[inline]
-    fn sure_bins_row(&self, approx: &[f32], codes: &mut [u32]) -> bool {
+    pub(super) fn sure_bins_row(&self, approx: &[f32], codes: &mut [u32]) -> bool {
         let m = self.gradient_bins as u32;
         if self.bins_f32 == 0.0 {
             // Degenerate: every gradient is exactly 0, in bin `base`.
@@ -198,7 +202,7 @@ impl Plan {
 
     /// The first guess for one squared magnitude (the scalar twin of `guess_row`).
     #[inline]
-    fn guess(&self, s: f64) -> u32 {
+    pub(super) fn guess(&self, s: f64) -> u32 {
         (((s * self.scale) as f32).sqrt() * self.bins_f32) as u32
     }
 
@@ -214,7 +218,7 @@ impl Plan {
 
     /// The exact gradient bin of squared magnitude `s` from its guess.
     #[inline]
-    fn gradient_bin(&self, s: f64, guess: u32) -> usize {
+    pub(super) fn gradient_bin(&self, s: f64, guess: u32) -> usize {
         let t = &self.thresholds;
         let mut g = (guess as usize).min(self.gradient_bins - 1) + self.base;
         while g > 0 && s < t[g] {
@@ -261,7 +265,7 @@ fn sure_bins(approx: &[f32], codes: &mut [u32], scale: f32, bins: f32, m: u32) -
 }
 
 /// Marks a gradient bin the f32 fast path could not settle.
-const UNSURE: u32 = u32::MAX;
+pub(super) const UNSURE: u32 = u32::MAX;
 
 /// Pass 2 for integer volumes: f32 kernels settle nearly every gradient bin; the rest (near
 /// an edge) are recomputed exactly. Falls back to [`count_2d`] when f32 could over- or
@@ -332,7 +336,7 @@ fn count_integer<T: Voxel>(
 }
 
 /// Interleaved sub-tables per thread for the 2D scatter.
-const WAYS: usize = 4;
+pub(super) const WAYS: usize = 4;
 
 /// Pass 2 over all slabs in parallel; `value_bin(v)` is `None` for voxels not counted.
 fn count_2d<T: Voxel>(

@@ -46,9 +46,9 @@ pub fn default_channels(histograms: &[Histogram1d], diagonal_world: f64) -> Vec<
         .collect()
 }
 
-/// Channel `channel`'s entry for a new preset, visible, named "channel C": opacity rising from
+/// Channel `channel`'s entry for a new preset, visible, unnamed: opacity rising from
 /// 0 just past the channel's background (the most common value, when it lies in the lower half
-/// of the range; else the low percentile) to [`MAX_OPACITY`] at its high percentile, in
+/// of the range; else the low percentile) to 0.6 at its high percentile, in
 /// [`channel_color`]. A channel's background is dark, as fluorescence's is; the 1D editor
 /// reshapes the rest.
 pub fn default_channel(channel: usize, histogram: &Histogram1d, diagonal_world: f64) -> ChannelTf {
@@ -90,8 +90,5 @@ pub fn default_channel(channel: usize, histogram: &Histogram1d, diagonal_world: 
     tf1d.opacity = opacity;
     tf1d.gaussians.clear();
     tf1d.colors = vec![ColorNode { x: lo, rgb }, ColorNode { x: hi, rgb }];
-    ChannelTf {
-        name: format!("channel {channel}"),
-        ..ChannelTf::new(channel, tf1d)
-    }
+    ChannelTf::new(channel, tf1d)
 }

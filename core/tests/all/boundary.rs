@@ -348,3 +348,97 @@ fn voxels_per_bin_equal_the_1d_histograms_for_every_voxel_type() {
         }
     }
 }
+
+/// The joint pass of an integer volume (f32 derivatives, one pass with the 2D histogram) gives
+/// the 2D histogram of [`histogram_2d`] exactly, and the boundary statistics of the same
+/// values stored as f32 (the f64 derivatives, voxel by voxel) up to f32's rounding: equal
+/// counts per value bin, means within 1e-5 of the largest, and almost every voxel in the
+/// same |∇| cell (only those within rounding of a cell edge may move one cell).
+#[test]
+fn an_integer_volumes_joint_pass_agrees_with_the_separate_f64_passes() {
+    use voltf_core::histogram::{histogram_2d, histogram_2d_and_boundary};
+    let dims = [29, 19, 13];
+    let n = dims.iter().product::<usize>();
+    let blob = |i: usize| {
+        let (x, y, z) = (
+            i % dims[0],
+            (i / dims[0]) % dims[1],
+            i / (dims[0] * dims[1]),
+        );
+        let r2 = (x as f64 - 14.0).powi(2) + (y as f64 - 9.0).powi(2) + (z as f64 - 6.0).powi(2);
+        200.0 * (-r2 / 40.0).exp() + ((i * 7919) % 13) as f64
+    };
+    let volumes = [
+        VoxelData::U8((0..n).map(|i| blob(i) as u8).collect()),
+        VoxelData::U16((0..n).map(|i| (blob(i) * 150.0) as u16).collect()),
+        VoxelData::I16((0..n).map(|i| (blob(i) * 60.0 - 9000.0) as i16).collect()),
+    ];
+    for spacing in [[1.0, 1.0, 2.0], [0.7, 0.9, 1.3]] {
+        for data in volumes.clone() {
+            let volume = Volume::new("t", dims, spacing, data).unwrap();
+            let progress = Progress::new();
+            let (two_d, joint) = histogram_2d_and_boundary(&volume, 64, 48, &progress).unwrap();
+            let what = format!("{:?} at {spacing:?}", volume.voxel_type());
+            assert_eq!(
+                two_d,
+                histogram_2d(&volume, 64, 48, &progress).unwrap(),
+                "{what}"
+            );
+            // The same kernel alone: the same sums, up to the order threads add them in.
+            let alone = boundary_stats(&volume, 64, &progress).unwrap();
+            assert_eq!(joint.counts, alone.counts, "{what}");
+            assert_eq!(joint.cells.counts, alone.cells.counts, "{what}");
+            for (a, b) in [
+                (&joint.g, &alone.g),
+                (&joint.h, &alone.h),
+                (&joint.cells.h, &alone.cells.h),
+            ] {
+                for (p, q) in a.iter().zip(b) {
+                    assert!(
+                        (p - q).abs() <= 1e-12 * p.abs().max(q.abs()),
+                        "{what}: {p} {q}"
+                    );
+                }
+            }
+            let floats: Vec<f32> = (0..n)
+                .map(|i| {
+                    let [x, y, z] = [
+                        i % dims[0],
+                        (i / dims[0]) % dims[1],
+                        i / (dims[0] * dims[1]),
+                    ];
+                    volume.value(x, y, z) as f32
+                })
+                .collect();
+            let float = Volume::new("f", dims, spacing, VoxelData::F32(floats)).unwrap();
+            let reference = boundary_stats(&float, 64, &progress).unwrap();
+            assert_eq!(joint.counts, reference.counts, "{what}");
+            assert_eq!(joint.value_range, reference.value_range, "{what}");
+            assert!(
+                (joint.cells.gradient_max - reference.cells.gradient_max).abs()
+                    <= 1e-12 * reference.cells.gradient_max,
+                "{what}"
+            );
+            for (name, a, b) in [("g", &joint.g, &reference.g), ("h", &joint.h, &reference.h)] {
+                let largest = b.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+                for (k, (p, q)) in a.iter().zip(b).enumerate() {
+                    assert!(
+                        (p - q).abs() <= 1e-5 * largest,
+                        "{what}: {name} of bin {k}: {p} against {q}"
+                    );
+                }
+            }
+            let moved: u64 = joint
+                .cells
+                .counts
+                .iter()
+                .zip(&reference.cells.counts)
+                .map(|(a, b)| a.abs_diff(*b))
+                .sum();
+            assert!(
+                moved <= n as u64 / 1000,
+                "{what}: {moved} voxels in other cells"
+            );
+        }
+    }
+}

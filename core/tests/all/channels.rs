@@ -148,7 +148,11 @@ fn a_new_presets_channels_ramp_up_from_each_channels_background() {
         assert_eq!(entry.channel, c);
         assert!(entry.visible);
         let tf = &entry.tf1d;
-        assert_eq!(tf.opacity_at(lo), 0.0, "channel {c}: its background is clear");
+        assert_eq!(
+            tf.opacity_at(lo),
+            0.0,
+            "channel {c}: its background is clear"
+        );
         assert!(
             (tf.opacity_at(hi) - 0.6).abs() < 1e-9,
             "channel {c}: its top is drawn ({})",

@@ -326,11 +326,12 @@ fn histogram_contract() {
             }
         }
     }
+    // An integer volume's |∇f| is taken in f32 (the README's contract): 1e-6 relative.
     for k in 0..64 {
         if counts[k] > 0 {
             let want = sums[k] / counts[k] as f64;
             assert!(
-                (g[k] - want).abs() <= 1e-9 * want.max(1.0),
+                (g[k] - want).abs() <= 1e-6 * want.max(1.0),
                 "bin {k}: g {} against {want}",
                 g[k]
             );

@@ -95,7 +95,13 @@ fn the_channels_pane_chooses_what_the_1d_editor_edits_and_what_is_drawn() {
     harness.get_by_label("1D TF").click();
     harness.run_steps(2);
     let view = harness.state().editors.tf1d.transform().unwrap().view;
-    assert_eq!(view, ranges[1], "the editor spans channel 1's values");
+    assert!(
+        view.iter()
+            .zip(ranges[1])
+            .all(|(a, b)| (a - b).abs() <= 1e-9 * b.abs().max(1.0)),
+        "the editor spans channel 1's values: {view:?} against {:?}",
+        ranges[1]
+    );
     // A click on the plot adds a node to channel 1's TF, and to nothing else.
     let before = harness.state().doc.preset().clone();
     harness.get_by_label("1D transfer function plot").click();

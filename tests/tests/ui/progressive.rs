@@ -25,20 +25,25 @@ fn turn(harness: &mut Harness<'_, WorkbenchApp>) {
     harness.state_mut().workbench.viewport.camera.azimuth_deg += 7.0;
 }
 
-/// Sets the step to `step_voxels` and times a frame drawn whole: the fastest of `whole_tries`
-/// UI frames (a UI frame's time varies with the machine's other work), ms.
+/// Sets the step to `step_voxels` and times a frame drawn whole at full resolution: the
+/// fastest of `whole_tries` UI frames (a UI frame's time varies with the machine's other
+/// work), ms, and the frame's size, pixels.
 fn whole_frame_ms(
     harness: &mut Harness<'_, WorkbenchApp>,
     step_voxels: f64,
     whole_tries: u32,
-) -> f64 {
+) -> (f64, [u32; 2]) {
     set_step(harness, step_voxels);
     // The edit's coarse frames, then still.
     step_until(harness, "the view to settle", |app| {
         app.workbench.viewport.is_settled() && !app.workbench.viewport.report().in_progress()
     });
-    harness.state_mut().workbench.viewport.progressive = false;
+    // Neither in shares nor, for a still view that takes many shares, at half resolution first.
+    let viewport = &mut harness.state_mut().workbench.viewport;
+    viewport.progressive = false;
+    viewport.adaptive_resolution = false;
     let mut whole_ms = f64::INFINITY;
+    let mut size = [0, 0];
     for _ in 0..whole_tries {
         turn(harness);
         let frames = harness.state().workbench.viewport.report().frames;
@@ -46,22 +51,26 @@ fn whole_frame_ms(
         let report = harness.state().workbench.viewport.report();
         assert!(
             report.work.rows == report.size[1] && report.shown_size == report.size,
-            "the frame was not drawn whole at full size: {:?}",
+            "the frame was not drawn whole: {:?}",
             report.work
         );
+        size = report.size;
         assert_eq!(
             harness.state().workbench.viewport.report().frames,
             frames + 1,
             "the frame was not drawn whole"
         );
     }
-    harness.state_mut().workbench.viewport.progressive = true;
-    whole_ms
+    let viewport = &mut harness.state_mut().workbench.viewport;
+    viewport.progressive = true;
+    viewport.adaptive_resolution = true;
+    (whole_ms, size)
 }
 
 /// Sets the step to `step_voxels`, turns to a new view and times the UI frames drawing it in
-/// shares: the median of UI frames 5 to 14 (the first shares of a new view are sized from the
-/// last view's cost per pixel; the pacer adjusts within a few UI frames), ms.
+/// shares: the median of UI frames 5 to 14 that leave the view unfinished (the first shares
+/// of a new view are sized from the last view's cost per pixel, and the pacer adjusts within
+/// a few UI frames; a frame after the last share draws nothing), ms.
 fn share_frame_ms(harness: &mut Harness<'_, WorkbenchApp>, step_voxels: f64) -> f64 {
     set_step(harness, step_voxels);
     // Past the edit's coarse frames (each fits one share) to still frames.
@@ -69,13 +78,23 @@ fn share_frame_ms(harness: &mut Harness<'_, WorkbenchApp>, step_voxels: f64) -> 
         app.workbench.viewport.is_settled()
     });
     turn(harness);
-    let mut shares: Vec<f64> = (0..15).map(|_| ui_frame_ms(harness)).skip(5).collect();
+    let mut shares = Vec::new();
+    for frame in 0..15 {
+        let ms = ui_frame_ms(harness);
+        if !harness.state().workbench.viewport.report().in_progress() {
+            break;
+        }
+        if frame >= 5 {
+            shares.push(ms);
+        }
+    }
     assert!(
-        harness.state().workbench.viewport.report().in_progress(),
-        "the view finished within 15 UI frames: not a slow one"
+        shares.len() >= 5,
+        "the view finished within {} UI frames: not a slow one",
+        shares.len() + 5
     );
     shares.sort_by(f64::total_cmp);
-    shares[5]
+    shares[shares.len() / 2]
 }
 
 /// Sets the step, and draws one UI frame so the viewport sees the edit (its coarse frames
@@ -117,10 +136,19 @@ fn a_ui_frame_takes_as_long_whatever_the_volume_frame_costs() {
     // The two views are timed in turn, and each keeps its fastest time: other work on the
     // machine (the suite's other tests) then slows neither one alone.
     let (mut heavy_whole, mut heavier_whole) = (f64::INFINITY, f64::INFINITY);
+    let mut sizes = Vec::new();
     for _ in 0..2 {
-        heavy_whole = heavy_whole.min(whole_frame_ms(&mut harness, heavy, 2));
-        heavier_whole = heavier_whole.min(whole_frame_ms(&mut harness, heavier, 1));
+        let (ms, size) = whole_frame_ms(&mut harness, heavy, 2);
+        heavy_whole = heavy_whole.min(ms);
+        sizes.push(size);
+        let (ms, size) = whole_frame_ms(&mut harness, heavier, 1);
+        heavier_whole = heavier_whole.min(ms);
+        sizes.push(size);
     }
+    assert!(
+        sizes.iter().all(|&size| size == sizes[0]),
+        "the whole frames differ in size: {sizes:?}"
+    );
     let (mut heavy_share, mut heavier_share) = (f64::INFINITY, f64::INFINITY);
     for _ in 0..3 {
         heavy_share = heavy_share.min(share_frame_ms(&mut harness, heavy));

@@ -29,7 +29,7 @@ pub use report::FrameReport;
 use report::{SharedReport, read_report};
 use voltf_render::{AnatomicalView, OrbitCamera, Placement, Projection, Technique};
 
-use voltf_render::{EnvironmentState, FrameBudget, Scene, SceneVolume, TableState};
+use voltf_render::{EnvironmentState, FrameBudget, QueryWants, Scene, SceneVolume, TableState};
 
 /// Degrees of orbit per point dragged.
 const ORBIT_DEG_PER_POINT: f64 = 0.4;
@@ -787,10 +787,14 @@ impl Viewport {
                 height_px,
             ],
             // The probe and the visibility histogram read one scalar field.
-            queries: self.probing.wants(
-                !interacting && !technique.is_intensity_projection() && drawn.is_none(),
-                histogram_2d.value_range,
-            ),
+            queries: if drawn.is_some() {
+                QueryWants::default()
+            } else {
+                self.probing.wants(
+                    !interacting && !technique.is_intensity_projection(),
+                    histogram_2d.value_range,
+                )
+            },
             report: Arc::clone(&self.report),
             retry_bricks: std::mem::take(&mut self.retry_bricks),
             budget: self.progressive.then(|| FrameBudget {

@@ -26,7 +26,7 @@ pub const IDLE_EVERY: u64 = 8;
 /// The fewest rows in a share.
 pub const MIN_ROWS: u32 = 2;
 
-/// How many of the UI's own frame times the pacer keeps (their median is the UI's cost).
+/// How many of the UI's own frame times the pacer keeps (the fastest is the UI's cost).
 const UI_SAMPLES: usize = 5;
 
 /// The pacer's state: unit costs, the UI's own cost, and when the last UI frame began.
@@ -98,11 +98,17 @@ impl Pacer {
         }
     }
 
-    /// The UI's own frame time: the median of the idle shares' (0 before any).
+    /// The UI's own frame time: the fastest of the recent idle shares' (0 before any). The
+    /// low end, not the median: an idle frame slowed by other work on the machine would make
+    /// the shares' work look free and the next shares grow into long UI frames, while an
+    /// underestimate only makes the shares smaller.
     fn ui_ms(&self) -> f64 {
-        let mut v: Vec<f64> = self.ui_samples.iter().copied().collect();
-        v.sort_by(f64::total_cmp);
-        v.get(v.len() / 2).copied().unwrap_or(0.0)
+        let fastest = self
+            .ui_samples
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min);
+        if fastest.is_finite() { fastest } else { 0.0 }
     }
 
     /// The pixels a share draws: what fits [`WORK_MS`] at the measured cost (the pacer's, or
@@ -167,6 +173,17 @@ mod tests {
         // A UI frame without a prepare in between (the viewport hidden) teaches nothing.
         let same = pacer.budget(&report(9, 0, 0, false), ms(at + 900), size, None, true);
         assert_eq!(same.rows, slower.rows);
+    }
+
+    #[test]
+    #[expect(clippy::float_cmp, reason = "the samples themselves are returned")]
+    fn the_uis_own_cost_is_its_fastest_recent_idle_frame() {
+        let mut pacer = Pacer::default();
+        assert_eq!(pacer.ui_ms(), 0.0);
+        // Idle frames slowed by other work on the machine do not raise the UI's cost (which
+        // would make the shares' work look free).
+        pacer.ui_samples.extend([300.0, 60.0, 310.0, 290.0]);
+        assert_eq!(pacer.ui_ms(), 60.0);
     }
 
     #[test]

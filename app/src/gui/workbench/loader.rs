@@ -5,9 +5,8 @@
 use std::sync::Arc;
 
 use anyhow::Context as _;
-use voltf_core::histogram::boundary::boundary_stats;
 use voltf_core::histogram::streamed::StreamedHistograms;
-use voltf_core::histogram::{histogram_1d, histogram_2d};
+use voltf_core::histogram::{histogram_1d, histogram_2d_and_boundary};
 use voltf_core::io::LoadOptions;
 use voltf_render::SceneVolume;
 
@@ -151,24 +150,21 @@ fn load_with_histograms(
         false,
         &job.progress,
     )?;
-    let (volume, bricks, others) = match bricked {
-        Some((stand_in, image)) => (stand_in, Some(image), Vec::new()),
-        None => {
-            let mut channels = load_every_channel(source, &job.progress)?.into_iter();
-            let first = channels
-                .next()
-                .ok_or_else(|| anyhow::anyhow!("{source}: the image has no channel"))?;
-            (first, None, channels.collect())
-        }
+    let (volume, bricks, others) = if let Some((stand_in, image)) = bricked {
+        (stand_in, Some(image), Vec::new())
+    } else {
+        let mut channels = load_every_channel(source, &job.progress)?.into_iter();
+        let first = channels
+            .next()
+            .ok_or_else(|| anyhow::anyhow!("{source}: the image has no channel"))?;
+        (first, None, channels.collect())
     };
     job.set_stage("1D histogram");
     let histogram_1d = histogram_1d(&volume, VALUE_BINS, &job.progress).context("1D histogram")?;
-    job.set_stage("2D histogram");
-    let histogram_2d =
-        histogram_2d(&volume, VALUE_BINS, GRADIENT_BINS, &job.progress).context("2D histogram")?;
-    job.set_stage("boundary statistics");
-    let boundary =
-        boundary_stats(&volume, VALUE_BINS, &job.progress).context("boundary statistics")?;
+    job.set_stage("2D histogram and boundary statistics");
+    let (histogram_2d, boundary) =
+        histogram_2d_and_boundary(&volume, VALUE_BINS, GRADIENT_BINS, &job.progress)
+            .context("2D histogram and boundary statistics")?;
     let volume = Arc::new(volume);
     let channels = if others.is_empty() {
         None

@@ -15,7 +15,7 @@ use crate::gui::pane_view::PaneView;
 use crate::gui::workbench::Workbench;
 
 /// The size of a channel's histogram, points.
-const SPARK_SIZE: egui::Vec2 = vec2(110.0, 22.0);
+const SPARK_SIZE: egui::Vec2 = vec2(72.0, 18.0);
 
 /// The channels pane.
 pub struct ChannelsPane;
@@ -167,7 +167,7 @@ fn channels_ui(
                 }
                 ui.horizontal(|ui| {
                     ui.label(format!("{c}"));
-                    ui.add(egui::TextEdit::singleline(&mut edited.name).desired_width(100.0))
+                    ui.add(egui::TextEdit::singleline(&mut edited.name).desired_width(64.0))
                         .on_hover_text("The channel's name");
                 });
                 sparkline_ui(ui, histogram, shown);
@@ -213,12 +213,11 @@ fn absent_row_ui(
 
 /// The colour a channel is shown in: its TF's colour at the top of its range.
 fn channel_rgb(entry: &ChannelTf, data_range: [f64; 2]) -> [f64; 3] {
-    match entry.tf1d.colors.last() {
-        Some(last) => last.rgb,
-        None => {
-            let [_, hi] = entry.domain(data_range);
-            entry.tf1d.color_at(hi)
-        }
+    if let Some(last) = entry.tf1d.colors.last() {
+        last.rgb
+    } else {
+        let [_, hi] = entry.domain(data_range);
+        entry.tf1d.color_at(hi)
     }
 }
 
