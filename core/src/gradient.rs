@@ -400,7 +400,7 @@ pub(crate) fn for_each_approx_row<T: Voxel>(
     "x86_64+avx512f+avx512bw+avx512vl+avx2+fma",
     "x86_64+avx2+fma",
 ))]
-fn row_max(values: &[f32]) -> f32 {
+pub(crate) fn row_max(values: &[f32]) -> f32 {
     let mut lanes = [0.0f32; 16];
     let mut chunks = values.chunks_exact(16);
     for chunk in &mut chunks {

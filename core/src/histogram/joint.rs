@@ -602,8 +602,13 @@ pub(super) fn joint_pass(
     let dims = volume.dims();
     let nz = dims[2];
     let slab = slab_slices(dims);
-    let counts = (0..nz.div_ceil(slab))
+    let items = nz.div_ceil(slab);
+    // A few items per task: each task's tables (about 2 MB at 256 bins) are zeroed and added up
+    // once, not once per slab.
+    let per_task = (items / (4 * rayon::current_num_threads())).max(1);
+    let counts = (0..items)
         .into_par_iter()
+        .with_min_len(per_task)
         .try_fold(
             || JointCounts::new(&plan),
             |mut counts, item| {

@@ -29,8 +29,11 @@ use super::joint::{self, JointCounts, JointPlan};
 use super::{Histogram1d, Histogram2d, MAX_BINS, MAX_CELLS};
 use crate::bricks::BrickRanges;
 use crate::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN};
-use crate::gradient::for_each_squared_row;
-use crate::voxel::Voxel;
+use crate::gradient::{
+    approx_squared_row, exact_squared_at, f32_fast_path_ok, f32_x_scales, for_each_squared_row,
+    row_max, row_neighbours,
+};
+use crate::voxel::{Voxel, VoxelType};
 use crate::{Cancelled, Problem, Progress, Volume, VoxelData, with_voxels};
 
 /// A volume read a run of z slices at a time.
@@ -426,19 +429,33 @@ pub fn range_pass(
         |e, w, z| {
             let mut e = e;
             let mut ranges = vec![[f32::INFINITY, f32::NEG_INFINITY]; plane];
-            for_each_row(w, z, |y, values, squared| {
-                for (&v, &s) in values.iter().zip(squared) {
-                    if v.is_finite() {
-                        e.range = [e.range[0].min(v), e.range[1].max(v)];
-                        if s.is_finite() {
-                            e.max_squared = e.max_squared.max(s);
-                        }
-                    } else {
-                        e.nonfinite += 1;
-                    }
-                }
+            let integer_max = integer_rows(w, z, |y, values| {
+                // Integers: every value finite.
+                let (lo, hi) = values
+                    .iter()
+                    .fold((e.range[0], e.range[1]), |(lo, hi), &v| {
+                        (lo.min(v), hi.max(v))
+                    });
+                e.range = [lo, hi];
                 row_brick_ranges(values, y, dims, grid, &mut ranges);
             });
+            if let Some(max_squared) = integer_max {
+                e.max_squared = e.max_squared.max(max_squared);
+            } else {
+                for_each_row(w, z, |y, values, squared| {
+                    for (&v, &s) in values.iter().zip(squared) {
+                        if v.is_finite() {
+                            e.range = [e.range[0].min(v), e.range[1].max(v)];
+                            if s.is_finite() {
+                                e.max_squared = e.max_squared.max(s);
+                            }
+                        } else {
+                            e.nonfinite += 1;
+                        }
+                    }
+                    row_brick_ranges(values, y, dims, grid, &mut ranges);
+                });
+            }
             let mut all = brick_ranges.lock().unwrap_or_else(PoisonError::into_inner);
             for k in touched_bricks(z, dims[2], grid[2]) {
                 let out = &mut all[k * plane..(k + 1) * plane];
@@ -589,14 +606,19 @@ fn row_brick_ranges(
     for i in 0..grid[0] {
         let start = (i * BRICK_EDGE).saturating_sub(BRICK_RANGE_MARGIN);
         let end = ((i + 1) * BRICK_EDGE + BRICK_RANGE_MARGIN).min(nx);
-        let mut r = [f32::INFINITY, f32::NEG_INFINITY];
-        for &v in &values[start..end] {
-            if v.is_finite() {
-                // Exact: every voxel type's values are f32s widened to f64.
-                let v = v as f32;
-                r = [r[0].min(v), r[1].max(v)];
-            }
-        }
+        // Branch-free compares (a non-finite value fails both), so the loop vectorizes.
+        let (lo, hi) =
+            values[start..end]
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+                    let finite = v.is_finite();
+                    (
+                        if finite && v < lo { v } else { lo },
+                        if finite && v > hi { v } else { hi },
+                    )
+                });
+        // Exact: every voxel type's values are f32s widened to f64.
+        let r = [lo as f32, hi as f32];
         for j in touched_bricks(y, dims[1], grid[1]) {
             widen(&mut ranges[j * grid[0] + i], r);
         }
@@ -608,6 +630,66 @@ fn row_brick_ranges(
 struct Window {
     volume: Volume,
     first: usize,
+}
+
+/// For an integer window whose type's whole span passes [`f32_fast_path_ok`]: calls
+/// `visit(y, values)` for every row of slice `z` (a global index inside `window`), values
+/// widened to f64, and returns the slice's exact largest squared gradient magnitude, from f32
+/// magnitudes per row and f64 ones over the rows whose f32 maximum comes within 2⁻¹⁸ of the
+/// slice's largest (the f32 error is below 2⁻²⁰: as `gradient::max_squared_in`). `None`
+/// (nothing visited) for other windows.
+fn integer_rows(window: &Window, z: usize, visit: impl FnMut(usize, &[f64])) -> Option<f64> {
+    let local = z - window.first;
+    let (dims, spacing) = (window.volume.dims(), window.volume.spacing());
+    let span = match window.volume.voxel_type() {
+        VoxelType::U8 => [0.0, 255.0],
+        VoxelType::U16 => [0.0, 65_535.0],
+        VoxelType::I16 => [-32_768.0, 32_767.0],
+        VoxelType::F32 => return None,
+    };
+    if !f32_fast_path_ok(span, spacing) {
+        return None;
+    }
+    Some(with_voxels!(window.volume.data(), voxels => {
+        typed_integer_rows(voxels, dims, spacing, local, visit)
+    }))
+}
+
+fn typed_integer_rows<T: Voxel>(
+    voxels: &[T],
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    z: usize,
+    mut visit: impl FnMut(usize, &[f64]),
+) -> f64 {
+    let [nx, ny, _] = dims;
+    let zeros = vec![<T as bytemuck::Zeroable>::zeroed(); nx];
+    let x_scales = f32_x_scales(spacing);
+    let mut approx = vec![0.0f32; nx];
+    let mut values = Vec::with_capacity(nx);
+    let mut maxima = Vec::with_capacity(ny);
+    for y in 0..ny {
+        let rows = row_neighbours(voxels, &zeros, dims, spacing, y, z);
+        approx_squared_row(&rows, x_scales, &mut approx);
+        maxima.push(row_max(&approx));
+        values.clear();
+        values.extend(rows.centre.iter().map(|v| v.to_f64()));
+        visit(y, &values);
+    }
+    let largest = maxima.iter().copied().fold(0.0f32, f32::max);
+    if largest == 0.0 {
+        // Every nonzero term is ≥ 10⁻³⁰ in f32: all gradients are exactly 0.
+        return 0.0;
+    }
+    let cut = largest * (1.0 - 1.0 / 262_144.0);
+    let mut best = 0.0f64;
+    for (y, _) in maxima.iter().enumerate().filter(|&(_, &m)| m >= cut) {
+        let rows = row_neighbours(voxels, &zeros, dims, spacing, y, z);
+        for x in 0..nx {
+            best = best.max(exact_squared_at(&rows, x, spacing[0]));
+        }
+    }
+    best
 }
 
 /// Calls `visit(y, values, squared gradient magnitudes)` for every row of slice `z` (a global
