@@ -5,9 +5,9 @@ use numpy::{IntoPyArray as _, PyArrayMethods as _};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use voltf_core::Progress;
-use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
+use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{
-    Histogram1d, Histogram2d, MAX_BINS, MAX_CELLS, histogram_1d, histogram_2d,
+    Histogram1d, Histogram2d, MAX_BINS, MAX_CELLS, histogram_1d, histogram_2d_and_boundary,
 };
 
 use crate::error::{VoltfError, check};
@@ -30,11 +30,9 @@ pub fn histogram<'py>(
     let (h1, h2, boundary) = py
         .detach(move || -> anyhow::Result<_> {
             let progress = Progress::new();
-            Ok((
-                histogram_1d(&inner, bins, &progress)?,
-                histogram_2d(&inner, bins, gradient_bins, &progress)?,
-                boundary_stats(&inner, bins, &progress)?,
-            ))
+            let h1 = histogram_1d(&inner, bins, &progress)?;
+            let (h2, boundary) = histogram_2d_and_boundary(&inner, bins, gradient_bins, &progress)?;
+            Ok((h1, h2, boundary))
         })
         .map_err(|e| crate::error::to_py(&e))?;
 

@@ -236,7 +236,8 @@ def test_errors_are_the_cli_one_line_messages(cli, tmp_path):
 
 
 def test_computation_releases_the_gil():
-    volume = voltf.load("sample:phantom?size=160")
+    # Large enough that the statistics take well over 50 ms on two cores.
+    volume = voltf.load("sample:phantom?size=288")
     done = threading.Event()
 
     def work():
