@@ -77,6 +77,9 @@ fn share_frame_ms(harness: &mut Harness<'_, WorkbenchApp>, step_voxels: f64) -> 
     step_until(harness, "the edit to settle", |app| {
         app.workbench.viewport.is_settled()
     });
+    // One full-resolution frame in shares (not a half-resolution one first, which a loaded
+    // machine may finish in a few UI frames and show as done before the refinement starts).
+    harness.state_mut().workbench.viewport.adaptive_resolution = false;
     turn(harness);
     let mut shares = Vec::new();
     for frame in 0..15 {
@@ -88,6 +91,7 @@ fn share_frame_ms(harness: &mut Harness<'_, WorkbenchApp>, step_voxels: f64) -> 
             shares.push(ms);
         }
     }
+    harness.state_mut().workbench.viewport.adaptive_resolution = true;
     assert!(
         shares.len() >= 5,
         "the view finished within {} UI frames: not a slow one",
