@@ -413,9 +413,7 @@ pub(crate) fn row_max(values: &[f32]) -> f32 {
 }
 
 /// Exact largest squared magnitude of an integer volume via the f32 kernel: the f32 maximum
-/// of every row first, then the exact f64 maximum over the few rows whose f32 maximum comes
-/// within 2⁻¹⁸ of the largest (no other row can hold the exact maximum: the f32 error is
-/// below 2⁻²⁰).
+/// of every row first, then [`exact_max_near`].
 fn max_squared_integer_fast<T: Voxel>(
     voxels: &[T],
     dims: [usize; 3],
@@ -441,24 +439,39 @@ fn max_squared_integer_fast<T: Voxel>(
             progress.advance(slices);
             Ok(())
         })?;
+    Ok(exact_max_near(voxels, dims, spacing, &row_maxima, 0))
+}
+
+/// The exact largest squared magnitude of rows whose f32 maxima ([`row_max`] of
+/// [`approx_squared_row`]) are `row_maxima`, row k being (y, z) = (k mod ny, `first_z` + k div
+/// ny): f64 over the few rows whose f32 maximum comes within 2⁻¹⁸ of the largest (no other row
+/// can hold the exact maximum: the f32 error is below 2⁻²⁰). Requires [`f32_fast_path_ok`].
+pub(crate) fn exact_max_near<T: Voxel>(
+    voxels: &[T],
+    dims: [usize; 3],
+    spacing: [f64; 3],
+    row_maxima: &[f32],
+    first_z: usize,
+) -> f64 {
+    let ny = dims[1];
     let largest = row_maxima.iter().copied().fold(0.0f32, f32::max);
     if largest == 0.0 {
         // Every nonzero term is ≥ 10⁻³⁰ in f32: all gradients are exactly 0.
-        return Ok(0.0);
+        return 0.0;
     }
     let cut = largest * (1.0 - 1.0 / 262_144.0);
     let mut out = vec![0.0; dims[0]];
     let zeros = vec![<T as bytemuck::Zeroable>::zeroed(); dims[0]];
     let mut best = 0.0f64;
     for (row, _) in row_maxima.iter().enumerate().filter(|&(_, &m)| m >= cut) {
-        let (y, z) = (row % ny, row / ny);
+        let (y, z) = (row % ny, first_z + row / ny);
         let rows = row_neighbours(voxels, &zeros, dims, spacing, y, z);
         for (x, o) in out.iter_mut().enumerate() {
             *o = exact_squared_at(&rows, x, spacing[0]);
         }
         best = out.iter().copied().fold(best, f64::max);
     }
-    Ok(best)
+    best
 }
 
 /// Slices per parallel work item in whole-volume passes: enough work to amortize a task,

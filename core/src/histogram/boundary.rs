@@ -24,7 +24,7 @@ pub(crate) use super::cells::cell_scale;
 pub use super::cells::{CELL_GRADIENT_BINS, SumParts};
 use super::derivatives::{Scratch, plane_derivatives};
 use super::edges::UniformBins;
-use super::two_d::{Histogram2d, MAX_BINS, MAX_CELLS, histogram_2d};
+use super::two_d::{Histogram2d, check_bins, histogram_2d};
 use crate::{Cancelled, Progress, Volume};
 
 /// Per value bin means of |∇f| and of f″ along ∇f.
@@ -194,8 +194,7 @@ pub fn boundary_stats(
 /// per slice; cancellation is checked between slabs.
 ///
 /// # Panics
-/// As [`histogram_2d`]: when a bin count is 0 or above [`MAX_BINS`], or their product
-/// is above [`MAX_CELLS`].
+/// As [`histogram_2d`]: when a bin count, or their product, is past its bounds.
 pub fn histogram_2d_and_boundary(
     volume: &Volume,
     value_bins: usize,
@@ -206,14 +205,7 @@ pub fn histogram_2d_and_boundary(
         let two_d = histogram_2d(volume, value_bins, gradient_bins, progress)?;
         return Ok((two_d, boundary_stats(volume, value_bins, progress)?));
     }
-    assert!(
-        (1..=MAX_BINS).contains(&value_bins) && (1..=MAX_BINS).contains(&gradient_bins),
-        "bin counts must be from 1 to {MAX_BINS}"
-    );
-    assert!(
-        value_bins * gradient_bins <= MAX_CELLS,
-        "at most {MAX_CELLS} bins in all"
-    );
+    check_bins(value_bins, gradient_bins);
     progress.set_total(2 * volume.dims()[2] as u64);
     let max_squared = crate::gradient::max_squared_in(volume, progress)?;
     let values = UniformBins::new(volume.range(), value_bins);

@@ -291,13 +291,17 @@ fn interior_row(r: &[&[f64]; 9], k: &Constants, g_out: &mut [f64], h_out: &mut [
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::VoxelData;
 
     /// The reference: |∇f| and f″ along ∇f (`None` where the gradient is 0) at voxel `p`,
-    /// voxel by voxel.
-    fn derivatives(volume: &Volume, p: [usize; 3], spacing: [f64; 3]) -> (f64, Option<f64>) {
+    /// voxel by voxel (also the joint pass's).
+    pub(in crate::histogram) fn derivatives(
+        volume: &Volume,
+        p: [usize; 3],
+        spacing: [f64; 3],
+    ) -> (f64, Option<f64>) {
         let dims = volume.dims();
         let f = |q: [usize; 3]| {
             let v = volume.value(q[0], q[1], q[2]);

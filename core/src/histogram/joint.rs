@@ -629,59 +629,8 @@ pub(super) fn joint_pass(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// The f64 reference: |∇f| and f″ along ∇f (0 where the gradient is 0) at voxel `p` of
-    /// an integer volume, voxel by voxel (clamped neighbours, spans of the clamped indices).
-    fn reference(volume: &Volume, p: [usize; 3]) -> (f64, f64) {
-        let (dims, spacing) = (volume.dims(), volume.spacing());
-        let f = |q: [usize; 3]| volume.value(q[0], q[1], q[2]);
-        let lo = |a: usize| {
-            let mut q = p;
-            q[a] = p[a].saturating_sub(1);
-            q
-        };
-        let hi = |a: usize| {
-            let mut q = p;
-            q[a] = (p[a] + 1).min(dims[a] - 1);
-            q
-        };
-        let span = |a: usize| (hi(a)[a] - lo(a)[a]) as f64 * spacing[a];
-        let mut grad = [0.0; 3];
-        let mut hess = [[0.0; 3]; 3];
-        for a in 0..3 {
-            if dims[a] < 2 {
-                continue;
-            }
-            grad[a] = (f(hi(a)) - f(lo(a))) / span(a);
-            hess[a][a] = (f(hi(a)) - 2.0 * f(p) + f(lo(a))) / (spacing[a] * spacing[a]);
-            for b in (a + 1)..3 {
-                if dims[b] < 2 {
-                    continue;
-                }
-                let corner = |da: bool, db: bool| {
-                    let mut q = if da { hi(a) } else { lo(a) };
-                    q[b] = if db { hi(b)[b] } else { lo(b)[b] };
-                    f(q)
-                };
-                let mixed = (corner(true, true) - corner(true, false) - corner(false, true)
-                    + corner(false, false))
-                    / (span(a) * span(b));
-                hess[a][b] = mixed;
-                hess[b][a] = mixed;
-            }
-        }
-        let g2: f64 = grad.iter().map(|c| c * c).sum();
-        if g2 <= 0.0 {
-            return (0.0, 0.0);
-        }
-        let mut along = 0.0;
-        for a in 0..3 {
-            for b in 0..3 {
-                along += grad[a] * hess[a][b] * grad[b];
-            }
-        }
-        (g2.sqrt(), along / g2)
-    }
+    // The f64 voxel-by-voxel reference of the f64 rows.
+    use crate::histogram::derivatives::tests::derivatives;
 
     /// Every voxel of integer volumes with flat axes and non-uniform spacing: |∇f| and f″
     /// within f32's rounding of the f64 reference (relative to the row's largest terms: f″ is
@@ -721,7 +670,8 @@ mod tests {
                     crate::gradient::approx_squared_row(&rows, x_scales, &mut approx);
                     for x in 0..nx {
                         assert_eq!(s[x].to_bits(), approx[x].to_bits(), "{dims:?} s at {x}");
-                        let (rg, rh) = reference(&volume, [x, y, z]);
+                        let (rg, rh) = derivatives(&volume, [x, y, z], volume.spacing());
+                        let rh = rh.unwrap_or(0.0);
                         let tol = 2e-6 * rg.max(1.0);
                         assert!(
                             (f64::from(g[x]) - rg).abs() <= tol,

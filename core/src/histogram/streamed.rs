@@ -23,6 +23,7 @@ use std::sync::{Mutex, OnceLock, PoisonError};
 use rayon::prelude::*;
 
 use super::boundary::{BoundaryStats, CELL_GRADIENT_BINS, SumParts, Sums, cell_scale};
+use super::counter::add_counts;
 use super::derivatives::{Scratch, row_derivatives};
 use super::edges::UniformBins;
 use super::joint::{self, JointCounts, JointPlan};
@@ -30,7 +31,7 @@ use super::{Histogram1d, Histogram2d, MAX_BINS, MAX_CELLS};
 use crate::bricks::BrickRanges;
 use crate::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN};
 use crate::gradient::{
-    approx_squared_row, exact_squared_at, f32_fast_path_ok, f32_x_scales, for_each_squared_row,
+    approx_squared_row, exact_max_near, f32_fast_path_ok, f32_x_scales, for_each_squared_row,
     row_max, row_neighbours,
 };
 use crate::voxel::{Voxel, VoxelType};
@@ -165,13 +166,13 @@ impl Counts {
         }
     }
 
-    /// The float path's tables, allocated if still empty.
-    fn float_tables(&mut self, bins: usize, cells: usize) -> &mut Sums {
+    /// Allocates the float path's tables if still empty.
+    fn float_tables(&mut self, bins: usize, cells: usize) {
         if self.one_d.is_empty() {
             self.one_d = vec![0; bins];
             self.two_d = vec![0; cells];
         }
-        self.sums.get_or_insert_with(|| Sums::new(bins))
+        self.sums.get_or_insert_with(|| Sums::new(bins));
     }
 
     fn merge(self, o: Self) -> Self {
@@ -189,15 +190,6 @@ impl Counts {
             },
         }
     }
-}
-
-/// `a + b` entry by entry, either empty standing for zeros.
-fn add_counts(mut a: Vec<u64>, b: Vec<u64>) -> Vec<u64> {
-    if a.is_empty() {
-        return b;
-    }
-    a.iter_mut().zip(b).for_each(|(a, b)| *a += b);
-    a
 }
 
 /// The 1D histogram and boundary statistics of `bins` and the 2D histogram of `value_bins ×
@@ -634,9 +626,8 @@ struct Window {
 
 /// For an integer window whose type's whole span passes [`f32_fast_path_ok`]: calls
 /// `visit(y, values)` for every row of slice `z` (a global index inside `window`), values
-/// widened to f64, and returns the slice's exact largest squared gradient magnitude, from f32
-/// magnitudes per row and f64 ones over the rows whose f32 maximum comes within 2⁻¹⁸ of the
-/// slice's largest (the f32 error is below 2⁻²⁰: as `gradient::max_squared_in`). `None`
+/// widened to f64, and returns the slice's exact largest squared gradient magnitude (f32
+/// magnitudes per row, then [`exact_max_near`], as `gradient::max_squared_in`). `None`
 /// (nothing visited) for other windows.
 fn integer_rows(window: &Window, z: usize, visit: impl FnMut(usize, &[f64])) -> Option<f64> {
     let local = z - window.first;
@@ -676,20 +667,7 @@ fn typed_integer_rows<T: Voxel>(
         values.extend(rows.centre.iter().map(|v| v.to_f64()));
         visit(y, &values);
     }
-    let largest = maxima.iter().copied().fold(0.0f32, f32::max);
-    if largest == 0.0 {
-        // Every nonzero term is ≥ 10⁻³⁰ in f32: all gradients are exactly 0.
-        return 0.0;
-    }
-    let cut = largest * (1.0 - 1.0 / 262_144.0);
-    let mut best = 0.0f64;
-    for (y, _) in maxima.iter().enumerate().filter(|&(_, &m)| m >= cut) {
-        let rows = row_neighbours(voxels, &zeros, dims, spacing, y, z);
-        for x in 0..nx {
-            best = best.max(exact_squared_at(&rows, x, spacing[0]));
-        }
-    }
-    best
+    exact_max_near(voxels, dims, spacing, &maxima, z)
 }
 
 /// Calls `visit(y, values, squared gradient magnitudes)` for every row of slice `z` (a global

@@ -77,14 +77,7 @@ pub fn histogram_2d(
     gradient_bins: usize,
     progress: &Progress,
 ) -> Result<Histogram2d, Cancelled> {
-    assert!(
-        (1..=MAX_BINS).contains(&value_bins) && (1..=MAX_BINS).contains(&gradient_bins),
-        "bin counts must be from 1 to {MAX_BINS}"
-    );
-    assert!(
-        value_bins * gradient_bins <= MAX_CELLS,
-        "at most {MAX_CELLS} bins in all"
-    );
+    check_bins(value_bins, gradient_bins);
     let nz = volume.dims()[2] as u64;
     progress.set_total(2 * nz);
     let max_squared = max_squared_in(volume, progress)?;
@@ -118,6 +111,19 @@ pub fn histogram_2d(
         gradient_bins,
         counts,
     })
+}
+
+/// Panics unless both bin counts are from 1 to [`MAX_BINS`] and their product at most
+/// [`MAX_CELLS`] (the 2D histograms' rule).
+pub(super) fn check_bins(value_bins: usize, gradient_bins: usize) {
+    assert!(
+        (1..=MAX_BINS).contains(&value_bins) && (1..=MAX_BINS).contains(&gradient_bins),
+        "bin counts must be from 1 to {MAX_BINS}"
+    );
+    assert!(
+        value_bins * gradient_bins <= MAX_CELLS,
+        "at most {MAX_CELLS} bins in all"
+    );
 }
 
 /// Value bin of every integer key (keys ascending with the values), for table lookups.
