@@ -12,6 +12,7 @@
 //! Counts are exact u64. Both histograms run in parallel (rayon), report progress and stop
 //! between chunks once cancelled.
 
+mod axes;
 pub mod blur;
 pub mod boundary;
 mod cells;
@@ -24,6 +25,10 @@ mod one_d;
 pub mod streamed;
 mod two_d;
 
+pub use axes::{
+    SECOND_DERIVATIVE_QUANTILE, histogram_2d_channels, histogram_2d_second_derivative,
+    second_derivative_range,
+};
 pub use boundary::histogram_2d_and_boundary;
 pub use display::{log_normalized, percentile_range};
 pub use one_d::{Histogram1d, histogram_1d};

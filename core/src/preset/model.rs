@@ -5,6 +5,7 @@ use super::channels::ChannelTf;
 use super::definition::{Positions, Preset};
 use super::error::PresetProblem;
 use crate::tf::IsoTable;
+use crate::tf::two_d::Axis;
 use crate::tf::{Tf2d, WidgetShape};
 
 /// The largest pre-integrated table size a preset may ask for.
@@ -156,7 +157,8 @@ impl Preset {
         let mut out = self.clone();
         out.positions = Positions::Absolute;
         out.tf1d = self.tf1d.rescaled([0.0, 1.0], [lo, hi]);
-        out.tf2d = resolved_tf2d(&self.tf2d, [lo, hi]);
+        let channel_range = |c: usize| channel_ranges.get(c).copied().unwrap_or(first);
+        out.tf2d = resolved_tf2d(&self.tf2d, [lo, hi], channel_range);
         for iso in &mut out.iso {
             iso.value = lo + iso.value * (hi - lo);
         }
@@ -168,7 +170,7 @@ impl Preset {
                 let domain = entry.domain(range);
                 ChannelTf {
                     tf1d: entry.tf1d.rescaled([0.0, 1.0], domain),
-                    tf2d: resolved_tf2d(&entry.tf2d, domain),
+                    tf2d: resolved_tf2d(&entry.tf2d, domain, channel_range),
                     ..entry.clone()
                 }
             })
@@ -177,29 +179,58 @@ impl Preset {
     }
 }
 
-/// A relative 2D TF's widgets with their value axis mapped from [0, 1] onto `[lo, hi]`.
-fn resolved_tf2d(tf2d: &Tf2d, [lo, hi]: [f64; 2]) -> Tf2d {
+/// A relative 2D TF's widgets with their value axis mapped from [0, 1] onto `[lo, hi]`, a
+/// channel's axis (vertical or third) onto that channel's range; |∇f| and f″ stay absolute.
+fn resolved_tf2d(
+    tf2d: &Tf2d,
+    [lo, hi]: [f64; 2],
+    channel_range: impl Fn(usize) -> [f64; 2],
+) -> Tf2d {
     let span = hi - lo;
     let at = |t: f64| lo + t * span;
+    // The vertical axis's map t ↦ y_lo + t·y_span, identity unless it is a channel.
+    let [y_lo, y_span] = match tf2d.axis {
+        Axis::Channel(c) => {
+            let [a, b] = channel_range(c);
+            [a, b - a]
+        }
+        _ => [0.0, 1.0],
+    };
+    let at_y = |t: f64| y_lo + t * y_span;
     let mut out = tf2d.clone();
     for widget in &mut out.widgets {
         match &mut widget.shape {
             WidgetShape::Triangle {
-                value, half_width, ..
+                value,
+                half_width,
+                gradient_top,
+                gradient_bottom,
             } => {
                 *value = at(*value);
                 *half_width *= span;
+                *gradient_top = at_y(*gradient_top);
+                *gradient_bottom = at_y(*gradient_bottom);
             }
-            WidgetShape::Box { value, .. } => *value = value.map(at),
+            WidgetShape::Box { value, gradient } => {
+                *value = value.map(at);
+                *gradient = gradient.map(at_y);
+            }
             WidgetShape::Ellipse { center, radii, .. } => {
                 center[0] = at(center[0]);
                 radii[0] *= span;
+                center[1] = at_y(center[1]);
+                radii[1] *= y_span;
             }
             WidgetShape::Polygon { points } => {
                 for p in points {
                     p[0] = at(p[0]);
+                    p[1] = at_y(p[1]);
                 }
             }
+        }
+        if let (Some(Axis::Channel(c)), Some(window)) = (tf2d.third, &mut widget.window) {
+            let [a, b] = channel_range(c);
+            window.range = window.range.map(|t| a + t * (b - a));
         }
     }
     out

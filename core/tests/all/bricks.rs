@@ -256,6 +256,8 @@ fn a_gradient_bound_empties_gentle_bricks_under_a_2d_tf() {
         domain,
         width,
         height,
+        depth: 1,
+        third_range: [0.0, 1.0],
         rgba,
     };
     let visible = VisibleValues::of_tf2d(&table);

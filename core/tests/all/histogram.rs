@@ -10,7 +10,8 @@
 
 use voltf_core::gradient::{gradient_at, magnitude_slice, max_gradient_magnitude};
 use voltf_core::histogram::{
-    Histogram1d, Histogram2d, histogram_1d, histogram_2d, log_normalized, percentile_range,
+    Histogram1d, Histogram2d, histogram_1d, histogram_2d, histogram_2d_channels,
+    histogram_2d_second_derivative, log_normalized, percentile_range, second_derivative_range,
 };
 use voltf_core::sample::{SampleKind, generate};
 use voltf_core::{Cancelled, Progress, Volume, VoxelData};
@@ -466,4 +467,81 @@ fn display_helpers() {
         .sum();
     assert!(kept as f64 >= 0.99 * h.total() as f64);
     assert_eq!(percentile_range(&h, 1.0), h.range);
+}
+
+/// f = c·x² (spacing 1): central differences give ∇f = (2cx, 0, 0) and the second difference
+/// 2c exactly inside, so every voxel off the x borders has f″ = 2c along its gradient.
+fn parabola(nx: usize, c: f32) -> Volume {
+    let [ny, nz] = [3, 2];
+    let data = (0..nx * ny * nz)
+        .map(|i| {
+            let x = (i % nx) as f32;
+            c * x * x
+        })
+        .collect();
+    Volume::new("parabola", [nx, ny, nz], [1.0; 3], VoxelData::F32(data)).unwrap()
+}
+
+#[test]
+fn the_second_derivative_histogram_puts_a_parabolas_interior_at_f2_equal_2c() {
+    for c in [1.0_f32, -0.5] {
+        let nx = 30;
+        let volume = parabola(nx, c);
+        let f_range = [-4.0, 4.0];
+        let bins = 16;
+        let h =
+            histogram_2d_second_derivative(&volume, f_range, 10, bins, &Progress::new()).unwrap();
+        assert_eq!(h.gradient_range, f_range);
+        // The f″ bin of 2c by numpy's rule: width 0.5, so 2 → bin 12, −1 → bin 6.
+        let row = ((2.0 * f64::from(c) + 4.0) / 0.5) as usize;
+        let values = ref_linspace(volume.range()[0], volume.range()[1], 11);
+        let value_bin = |v: f64| values.partition_point(|&e| e <= v).clamp(1, 10) - 1;
+        let mut expected = [0_u64; 10];
+        for x in 1..nx - 1 {
+            expected[value_bin(f64::from(c) * (x * x) as f64)] += 6;
+        }
+        let interior: u64 = expected.iter().sum();
+        let in_row: u64 = (0..10).map(|v| h.count(v, row)).sum();
+        assert!(
+            in_row >= interior,
+            "c = {c}: {in_row} voxels at f″ = 2c, {interior} inside"
+        );
+        assert!(
+            in_row <= interior + 12,
+            "c = {c}: only the 12 border voxels may join them"
+        );
+        for (v, &inside) in expected.iter().enumerate() {
+            assert!(h.count(v, row) >= inside, "c = {c}, value bin {v}");
+        }
+        let [lo, hi] = second_derivative_range(&volume);
+        assert!(
+            lo == -hi && hi >= 2.0 * f64::from(c).abs(),
+            "range {lo}..{hi}"
+        );
+    }
+}
+
+#[test]
+fn the_joint_channel_histogram_equals_a_brute_force_count() {
+    let dims = [17, 9, 5];
+    let n = dims[0] * dims[1] * dims[2];
+    let a: Vec<u16> = (0..n).map(|i| ((i * 7919) % 1000) as u16).collect();
+    let mut b: Vec<f32> = (0..n).map(|i| ((i as f32) * 0.37).sin() * 50.0).collect();
+    b[5] = f32::NAN;
+    let va = Volume::new("a", dims, [1.0; 3], VoxelData::U16(a.clone())).unwrap();
+    let vb = Volume::new("b", dims, [1.0; 3], VoxelData::F32(b.clone())).unwrap();
+    let (nx, ny) = (12, 7);
+    let h = histogram_2d_channels(&va, &vb, nx, ny, &Progress::new()).unwrap();
+    let ea = ref_linspace(va.range()[0], va.range()[1], nx + 1);
+    let eb = ref_linspace(vb.range()[0], vb.range()[1], ny + 1);
+    let bin =
+        |edges: &[f64], v: f64| edges.partition_point(|&e| e <= v).clamp(1, edges.len() - 1) - 1;
+    let mut expected = vec![0_u64; nx * ny];
+    for (&x, &y) in a.iter().zip(&b) {
+        if y.is_finite() {
+            expected[bin(&eb, f64::from(y)) * nx + bin(&ea, f64::from(x))] += 1;
+        }
+    }
+    assert_eq!(h.counts, expected);
+    assert_eq!(h.total(), n as u64 - 1);
 }

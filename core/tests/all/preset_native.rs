@@ -89,6 +89,7 @@ fn rich_preset() -> Preset {
                 color,
                 opacity: 0.5,
                 softness: 0.25,
+                window: None,
             },
             Widget2d {
                 shape: WidgetShape::Box {
@@ -98,6 +99,7 @@ fn rich_preset() -> Preset {
                 color,
                 opacity: 1.0,
                 softness: 0.0,
+                window: None,
             },
             Widget2d {
                 shape: WidgetShape::Ellipse {
@@ -108,6 +110,7 @@ fn rich_preset() -> Preset {
                 color,
                 opacity: 0.2,
                 softness: 1.0,
+                window: None,
             },
             Widget2d {
                 shape: WidgetShape::Polygon {
@@ -116,8 +119,10 @@ fn rich_preset() -> Preset {
                 color,
                 opacity: 0.9,
                 softness: 0.1,
+                window: None,
             },
         ],
+        ..Tf2d::default()
     };
     p.iso = vec![
         IsoSurface {

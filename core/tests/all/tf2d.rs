@@ -12,8 +12,8 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
 use voltf_core::tf::two_d::{
-    Domain2d, HandleId, HandleKind, Hit, HitTarget, Side, Tf2d, Tf2dError, Widget2d, WidgetShape,
-    edge_weight,
+    Axis, Domain2d, HandleId, HandleKind, Hit, HitTarget, Side, Tf2d, Tf2dError, Widget2d,
+    WidgetShape, Window, edge_weight,
 };
 
 /// Value 0..100, gradient 0..50: the normalized plane halves gradient lengths relative to
@@ -406,6 +406,98 @@ fn rasterization_equals_rgba_at_texel_centres() {
             "round {round}: only {covered} texels covered"
         );
     }
+}
+
+#[test]
+fn layers_equal_rgba_at_3d_at_their_centres_and_windows_weigh_as_derived_by_hand() {
+    let d = Domain2d::new([-10.0, 90.0], [0.0, 40.0]);
+    let mut rng = Rng(0x3d3d_0001);
+    let widgets: Vec<_> = (0..6)
+        .map(|k| {
+            let w = random_widget(&mut rng, &d);
+            if k % 3 == 2 {
+                w
+            } else {
+                let lo = rng.range(-2.0, 1.0);
+                w.with_window(Window::new([lo, lo + rng.range(0.2, 2.0)], rng.next_f64()))
+            }
+        })
+        .collect();
+    let tf = Tf2d::new(widgets).with_third(Axis::SecondDerivative);
+    tf.validate().unwrap();
+    let (width, height, depth) = (31, 17, 9);
+    let third = [-2.0, 2.0];
+    let table = tf.rasterize_3d(&d, third, width, height, depth);
+    assert_eq!(table.rgba.len(), width * height * depth);
+    let mut differs = 0;
+    for k in 0..depth {
+        let z = -2.0 + 4.0 * (k as f64 + 0.5) / depth as f64;
+        assert_eq!(table.layer_center(k), z);
+        for j in 0..height {
+            for i in 0..width {
+                let [v, g] = d.texel_center(i, j, width, height);
+                let expected = tf.rgba_at_3d([v, g], z, &d).map(|x| x as f32);
+                assert_eq!(
+                    table.get_3d(i, j, k),
+                    Some(expected),
+                    "texel ({i}, {j}, {k})"
+                );
+                differs += usize::from(expected != table.get_3d(i, j, 0).unwrap());
+            }
+        }
+    }
+    assert!(
+        differs > 50,
+        "the windows change only {differs} entries across layers"
+    );
+
+    // One hard box of opacity 0.8 windowed on [2, 4] with softness 0.5: half-range 1, so the
+    // weight is 1 on [2.5, 3.5] and (1 − |z − 3|)/0.5 beyond; the value × |∇| plane as before.
+    let boxed = Widget2d::boxed([0.0, 10.0], [0.0, 10.0])
+        .with_softness(0.0)
+        .with_opacity(0.8)
+        .with_window(Window::new([2.0, 4.0], 0.5));
+    let tf = Tf2d::new(vec![boxed]).with_third(Axis::Channel(1));
+    let at = |z: f64| tf.rgba_at_3d([5.0, 5.0], z, &d)[3];
+    assert_close(at(3.0), 0.8, 1e-15);
+    assert_close(at(2.25), 0.8 * 0.5, 1e-15);
+    assert_close(at(3.9), 0.8 * 0.2, 1e-12);
+    assert_eq!(at(1.99), 0.0);
+    // rgba_at, and a TF without a third axis, ignore the windows.
+    assert_close(tf.rgba_at([5.0, 5.0], &d)[3], 0.8, 1e-15);
+    let mut flat = tf.clone();
+    flat.third = None;
+    assert_eq!(flat.rgba_at_3d([5.0, 5.0], 0.0, &d)[3], 0.8);
+    assert!(
+        flat.validate().is_err(),
+        "a window without a third axis is refused"
+    );
+}
+
+#[test]
+fn axes_are_validated_and_round_trip_through_json() {
+    let tf = Tf2d::new(vec![
+        Widget2d::boxed([0.0, 1.0], [-3.0, 3.0]).with_window(Window::new([0.2, 0.6], 0.25)),
+    ])
+    .with_axis(Axis::SecondDerivative)
+    .with_third(Axis::Channel(1));
+    tf.validate().unwrap();
+    let json = serde_json::to_value(&tf).unwrap();
+    assert_eq!(json["axis"], "second_derivative");
+    assert_eq!(json["third"]["channel"], 1);
+    assert_eq!(json["widgets"][0]["window"]["range"][1], 0.6);
+    let back: Tf2d = serde_json::from_value(json).unwrap();
+    assert_eq!(back, tf);
+    // The default axis is not written, so older presets stay byte-identical.
+    let plain = serde_json::to_value(Tf2d::new(vec![])).unwrap();
+    assert!(plain.get("axis").is_none() && plain.get("third").is_none());
+    let same = Tf2d::new(vec![]).with_third(Axis::GradientMagnitude);
+    assert!(matches!(same.validate(), Err(Tf2dError::SameAxes(_))));
+    let far = Tf2d::new(vec![]).with_axis(Axis::Channel(16));
+    assert!(matches!(far.validate(), Err(Tf2dError::AxisChannel { .. })));
+    let mut inverted = tf.clone();
+    inverted.widgets[0].window = Some(Window::new([0.6, 0.2], 0.0));
+    assert!(inverted.validate().is_err());
 }
 
 #[test]

@@ -120,6 +120,8 @@ fn bricks_render_the_single_texture_image_without_seams() {
         },
         width: 64,
         height: rows,
+        depth: 1,
+        third_range: [0.0, 1.0],
         rgba: (0..rows)
             .flat_map(|j| {
                 (0..64).map(move |i| {

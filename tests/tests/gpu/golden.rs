@@ -142,6 +142,8 @@ fn phantom_tf2d(gradient_max: f64) -> Table2d {
         },
         width,
         height,
+        depth: 1,
+        third_range: [0.0, 1.0],
         rgba,
     }
 }

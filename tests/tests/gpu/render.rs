@@ -319,6 +319,8 @@ fn a_2d_tf_constant_along_the_gradient_is_the_1d_tf() {
         },
         width: lut.len(),
         height: rows,
+        depth: 1,
+        third_range: [0.0, 1.0],
         rgba: (0..rows)
             .flat_map(|j| {
                 let scale = row_opacity(j);
@@ -382,6 +384,8 @@ fn gradient_axis_check(renderer: &mut Renderer, gradient_texture: bool) {
         },
         width: 2,
         height: 8,
+        depth: 1,
+        third_range: [0.0, 1.0],
         rgba: (0..8)
             .flat_map(|j| {
                 let a = if rows.contains(&j) { 0.3 } else { 0.0 };
@@ -1215,6 +1219,8 @@ fn the_gradient_texture_matches_central_differences() {
         },
         width: 64,
         height: rows,
+        depth: 1,
+        third_range: [0.0, 1.0],
         rgba: (0..rows)
             .flat_map(|j| {
                 (0..64).map(move |i| {

@@ -123,6 +123,7 @@ fn random_preset(rng: &mut Lcg, range: [f64; 2], gradient_max: f64) -> Preset {
         color: [0.8, 0.8, 0.3],
         opacity: 0.7,
         softness: 0.2,
+        window: None,
     }];
     preset.render.step = 0.5 + 0.5 * rng.unit();
     preset

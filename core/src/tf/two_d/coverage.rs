@@ -394,12 +394,34 @@ impl Tf2d {
     /// The non-premultiplied RGBA of the TF at `p` (data coordinates):
     /// `a = min(1, Σ_k opacity_k·weight_k)`, colour the opacity-weighted mean of the widgets' colours, black
     /// where no widget covers `p` (see the module docs).
+    ///
+    /// Third-axis windows are not applied: this is the TF a view without the third field
+    /// classifies with ([`Tf2d::rgba_at_3d`] applies them).
     pub fn rgba_at(&self, p: [f64; 2], domain: &Domain2d) -> [f64; 4] {
+        self.rgba_with(p, domain, |_| 1.0)
+    }
+
+    /// The TF at `p` and third-axis value `z` (Kniss's 3D TF): as [`Tf2d::rgba_at`] with each
+    /// widget's weight multiplied by its window's weight at `z` (when [`Tf2d::third`] is set).
+    pub fn rgba_at_3d(&self, p: [f64; 2], z: f64, domain: &Domain2d) -> [f64; 4] {
+        let third = self.third.is_some();
+        self.rgba_with(p, domain, |w| match (third, w.window) {
+            (true, Some(window)) => window.weight(z),
+            _ => 1.0,
+        })
+    }
+
+    fn rgba_with(
+        &self,
+        p: [f64; 2],
+        domain: &Domain2d,
+        window: impl Fn(&Widget2d) -> f64,
+    ) -> [f64; 4] {
         let mut acc = Accumulator::default();
         for widget in &self.widgets {
             let d = Prepared::new(&widget.shape, domain, true).distance(p);
             acc.add(
-                widget.opacity * edge_weight(d, widget.softness),
+                widget.opacity * edge_weight(d, widget.softness) * window(widget),
                 widget.color,
             );
         }

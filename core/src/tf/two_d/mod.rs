@@ -36,6 +36,7 @@
 //! [`Widget2d::handles`], [`Tf2d::hit_test`], [`Widget2d::drag`] and [`Widget2d::outline`] are
 //! pure functions, so the UI only draws what they return and forwards pointer drags.
 
+mod axes;
 mod coverage;
 mod domain;
 mod handles;
@@ -45,6 +46,7 @@ mod raster;
 mod validate;
 mod widget;
 
+pub use axes::{Axis, Window};
 pub use coverage::{BOUNDARY_TOLERANCE, edge_weight};
 pub use domain::Domain2d;
 pub use handles::{Handle, HandleId, HandleKind, HitTarget, ROTATE_HANDLE_OFFSET, Side};

@@ -1,4 +1,5 @@
-//! Rasterization of the 2D TF into a W × H RGBA table sampled at texel centres.
+//! Rasterization of the 2D TF into a W × H RGBA table sampled at texel centres, or into D such
+//! layers over the third axis (Kniss's 3D TF) when its widgets carry windows.
 
 use rayon::prelude::*;
 
@@ -7,29 +8,49 @@ use super::domain::Domain2d;
 use super::domain::texel_coordinate;
 use super::widget::Tf2d;
 
-/// A rasterized 2D TF: `width` × `height` non-premultiplied RGBA entries, row-major, one row
-/// per gradient-magnitude bin with row 0 at the lowest gradient. Entry (i, j) is the TF at the
-/// texel centre [`Domain2d::texel_center`]`(i, j, width, height)`.
+/// A rasterized 2D TF: `depth` layers of `width` × `height` non-premultiplied RGBA entries,
+/// row-major, one row per bin of the vertical axis with row 0 at its low end, layer 0 at the
+/// third axis's low end. Entry (i, j, k) is the TF at the texel centre
+/// [`Domain2d::texel_center`]`(i, j, width, height)` and third-axis value
+/// `third_range[0] + (third_range[1] − third_range[0])(k + ½)/depth`; a TF without windows
+/// is one layer.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Table2d {
     /// The plane the table spans.
     pub domain: Domain2d,
     /// Entries along the value axis.
     pub width: usize,
-    /// Entries along the gradient-magnitude axis.
+    /// Entries along the vertical axis.
     pub height: usize,
-    /// `width * height` entries, index `j * width + i`.
+    /// Layers along the third axis (1 without one).
+    pub depth: usize,
+    /// The third axis's [lo, hi] the layers span ([0, 1] without one).
+    pub third_range: [f64; 2],
+    /// `width * height * depth` entries, index `(k * height + j) * width + i`: the layers stacked
+    /// as one `width` × `height · depth` image.
     pub rgba: Vec<[f32; 4]>,
 }
 
 impl Table2d {
-    /// Entry (i, j): column i (value), row j (gradient magnitude); `None` outside the table.
+    /// Entry (i, j) of layer 0: column i (value), row j (vertical axis); `None` outside.
     pub fn get(&self, i: usize, j: usize) -> Option<[f32; 4]> {
-        if i < self.width && j < self.height {
-            self.rgba.get(j * self.width + i).copied()
+        self.get_3d(i, j, 0)
+    }
+
+    /// Entry (i, j) of layer k; `None` outside the table.
+    pub fn get_3d(&self, i: usize, j: usize, k: usize) -> Option<[f32; 4]> {
+        if i < self.width && j < self.height && k < self.depth {
+            self.rgba
+                .get((k * self.height + j) * self.width + i)
+                .copied()
         } else {
             None
         }
+    }
+
+    /// The third-axis value of layer k's centre.
+    pub fn layer_center(&self, k: usize) -> f64 {
+        texel_coordinate(self.third_range, k, self.depth)
     }
 
     /// The table as tightly packed 8-bit RGBA (4 bytes per entry, same order), each channel
@@ -64,43 +85,83 @@ fn texel_span(range: [f64; 2], bounds: [f64; 2], n: usize) -> (usize, usize) {
 /// One widget ready for the rasterizer's inner loop.
 struct Job {
     shape: Prepared,
-    opacity: f64,
     softness: f64,
     color: [f64; 3],
     columns: (usize, usize),
     rows: (usize, usize),
+    /// The widget's opacity times its window's weight at each layer's centre.
+    opacity_per_layer: Vec<f64>,
 }
 
 impl Tf2d {
     /// Rasterizes the TF into a `width` × `height` table over `domain` (see [`Table2d`] for the
-    /// layout). Each widget is evaluated only over the texels of its bounding box, rows in
-    /// parallel; every entry equals [`Tf2d::rgba_at`] at its texel centre, rounded to f32.
+    /// layout), third-axis windows not applied. Each widget is evaluated only over the texels
+    /// of its bounding box, rows in parallel; every entry equals [`Tf2d::rgba_at`] at its
+    /// texel centre, rounded to f32.
     pub fn rasterize(&self, domain: &Domain2d, width: usize, height: usize) -> Table2d {
-        let mut rgba = vec![[0.0_f32; 4]; width * height];
+        self.rasterize_layers(domain, None, width, height, 1)
+    }
+
+    /// Rasterizes the TF into `depth` layers over the third axis's `third_range`: entry
+    /// (i, j, k) equals [`Tf2d::rgba_at_3d`] at its texel centre and layer centre, rounded to f32.
+    pub fn rasterize_3d(
+        &self,
+        domain: &Domain2d,
+        third_range: [f64; 2],
+        width: usize,
+        height: usize,
+        depth: usize,
+    ) -> Table2d {
+        self.rasterize_layers(domain, Some(third_range), width, height, depth)
+    }
+
+    fn rasterize_layers(
+        &self,
+        domain: &Domain2d,
+        third_range: Option<[f64; 2]>,
+        width: usize,
+        height: usize,
+        depth: usize,
+    ) -> Table2d {
+        let depth = depth.max(1);
+        let range = third_range.unwrap_or([0.0, 1.0]);
+        let mut rgba = vec![[0.0_f32; 4]; width * height * depth];
+        let table = |rgba| Table2d {
+            domain: *domain,
+            width,
+            height,
+            depth,
+            third_range: range,
+            rgba,
+        };
         if width == 0 || height == 0 {
-            return Table2d {
-                domain: *domain,
-                width,
-                height,
-                rgba,
-            };
+            return table(rgba);
         }
+        let windows = third_range.is_some() && self.third.is_some();
         let jobs: Vec<Job> = self
             .widgets
             .iter()
-            // A widget of zero opacity adds exactly nothing to either sum.
-            .filter(|w| w.opacity != 0.0)
             .map(|w| {
                 let b = w.bounds(domain);
+                let opacity_per_layer = (0..depth)
+                    .map(|k| match (windows, w.window) {
+                        (true, Some(window)) => {
+                            w.opacity * window.weight(texel_coordinate(range, k, depth))
+                        }
+                        _ => w.opacity,
+                    })
+                    .collect();
                 Job {
                     shape: Prepared::new(&w.shape, domain, true),
-                    opacity: w.opacity,
                     softness: w.softness,
                     color: w.color,
                     columns: texel_span(domain.value, b[0], width),
                     rows: texel_span(domain.gradient, b[1], height),
+                    opacity_per_layer,
                 }
             })
+            // A widget of zero opacity adds exactly nothing to either sum.
+            .filter(|job| job.opacity_per_layer.iter().any(|&a| a != 0.0))
             .collect();
         let values: Vec<f64> = (0..width)
             .map(|i| texel_coordinate(domain.value, i, width))
@@ -110,17 +171,19 @@ impl Tf2d {
             .with_min_len(8)
             .for_each_init(
                 || vec![Accumulator::default(); width],
-                |acc, (j, row)| {
+                |acc, (row_index, row)| {
+                    let (k, j) = (row_index / height, row_index % height);
                     let g = texel_coordinate(domain.gradient, j, height);
                     acc.fill(Accumulator::default());
                     for job in &jobs {
-                        if !(job.rows.0..job.rows.1).contains(&j) {
+                        let opacity = job.opacity_per_layer[k];
+                        if opacity == 0.0 || !(job.rows.0..job.rows.1).contains(&j) {
                             continue;
                         }
                         let (i0, i1) = job.columns;
                         let acc = &mut acc[i0..i1];
                         job.shape.for_each_in_row(g, &values[i0..i1], |i, d| {
-                            acc[i].add(job.opacity * edge_weight(d, job.softness), job.color);
+                            acc[i].add(opacity * edge_weight(d, job.softness), job.color);
                         });
                     }
                     for (out, a) in row.iter_mut().zip(acc.iter()) {
@@ -128,11 +191,6 @@ impl Tf2d {
                     }
                 },
             );
-        Table2d {
-            domain: *domain,
-            width,
-            height,
-            rgba,
-        }
+        table(rgba)
     }
 }

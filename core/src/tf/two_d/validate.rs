@@ -1,6 +1,10 @@
 //! Validation of widgets: what a loaded or edited 2D TF must satisfy before it is rasterized.
 
+use super::axes::Axis;
 use super::widget::{Tf2d, Widget2d, WidgetShape};
+
+/// The highest channel index an axis may name (an image has at most 16 channels).
+pub const MAX_AXIS_CHANNEL: usize = 15;
 
 /// Why a 2D TF widget was refused. `field` names the offending number as the serialized form
 /// spells it (`"radii[1]"`, `"points[3][0]"`).
@@ -46,6 +50,23 @@ pub enum Tf2dError {
         /// How many it has.
         count: usize,
     },
+    /// A widget carries a third-axis window but the TF names no third axis.
+    #[error("widget {index} has a third-axis window but the 2D TF names no \"third\" axis")]
+    WindowWithoutAxis {
+        /// Index into [`Tf2d::widgets`].
+        index: usize,
+    },
+    /// An axis names a channel beyond [`MAX_AXIS_CHANNEL`].
+    #[error("{field} names channel {channel}; channels are 0 to {MAX_AXIS_CHANNEL}")]
+    AxisChannel {
+        /// `"axis"` or `"third"`.
+        field: &'static str,
+        /// The channel named.
+        channel: usize,
+    },
+    /// The vertical and the third axis are the same field.
+    #[error("the third axis is the vertical axis ({0}): pick another field")]
+    SameAxes(String),
     /// Widget `index` of a [`Tf2d`] is invalid.
     #[error("2D TF widget {index}: {error}")]
     Widget {
@@ -115,6 +136,10 @@ impl Widget2d {
         }
         unit("opacity", self.opacity)?;
         unit("softness", self.softness)?;
+        if let Some(window) = &self.window {
+            ordered("window.range", window.range)?;
+            unit("window.softness", window.softness)?;
+        }
         match &self.shape {
             &WidgetShape::Triangle {
                 value,
@@ -164,9 +189,23 @@ impl Widget2d {
 
 impl Tf2d {
     /// Validates every widget ([`Widget2d::validate`]); the error names the first invalid
-    /// widget's index.
+    /// widget's index. Axes name channels 0–[`MAX_AXIS_CHANNEL`], the third axis differs from
+    /// the vertical one, and windows need a third axis.
     pub fn validate(&self) -> Result<(), Tf2dError> {
+        for (field, axis) in [("axis", Some(self.axis)), ("third", self.third)] {
+            if let Some(Axis::Channel(channel)) = axis
+                && channel > MAX_AXIS_CHANNEL
+            {
+                return Err(Tf2dError::AxisChannel { field, channel });
+            }
+        }
+        if self.third == Some(self.axis) {
+            return Err(Tf2dError::SameAxes(self.axis.label()));
+        }
         for (index, widget) in self.widgets.iter().enumerate() {
+            if widget.window.is_some() && self.third.is_none() {
+                return Err(Tf2dError::WindowWithoutAxis { index });
+            }
             widget.validate().map_err(|error| Tf2dError::Widget {
                 index,
                 error: Box::new(error),

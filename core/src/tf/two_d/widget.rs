@@ -1,7 +1,9 @@
-//! The 2D TF's model: widgets (shape, colour, opacity, softness) over the (value, |∇|)
-//! plane, in drawing order.
+//! The 2D TF's model: widgets (shape, colour, opacity, softness, an optional third-axis
+//! window) over the (value, vertical axis) plane, in drawing order.
 
 use serde::{Deserialize, Serialize};
+
+use super::axes::{Axis, Window};
 
 /// The shape of a 2D TF widget, in data coordinates: value (data units) × gradient magnitude
 /// (data units per world unit).
@@ -58,15 +60,29 @@ pub struct Widget2d {
     /// Width of the soft edge as a fraction of the shape, in [0, 1]: 0 is a hard edge.
     #[serde(default)]
     pub softness: f64,
+    /// A window on the TF's third axis ([`Tf2d::third`]) multiplied into the widget's weight
+    /// (Kniss's 3D TF); `None`: the whole third axis.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub window: Option<Window>,
 }
 
-/// The 2D transfer function: any number of widgets.
+/// The 2D transfer function: any number of widgets over (value, [`Tf2d::axis`]), each
+/// optionally windowed on a third field ([`Tf2d::third`]).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tf2d {
     /// The widgets, in drawing order.
     #[serde(default)]
     pub widgets: Vec<Widget2d>,
+    /// What the vertical axis measures: |∇f| (the default), f″ along ∇f or another channel's
+    /// value. The widgets' second coordinate (`gradient…`, `center[1]`, `points[k][1]`) is in
+    /// this axis's units.
+    #[serde(default, skip_serializing_if = "Axis::is_gradient_magnitude")]
+    pub axis: Axis,
+    /// The field the widgets' [`Widget2d::window`]s select on; `None`: no third axis (windows
+    /// are then refused by [`Tf2d::validate`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub third: Option<Axis>,
 }
 
 /// Colour of a new widget: white.
@@ -84,6 +100,7 @@ impl Widget2d {
             color: DEFAULT_COLOR,
             opacity: DEFAULT_OPACITY,
             softness: DEFAULT_SOFTNESS,
+            window: None,
         }
     }
 
@@ -140,11 +157,52 @@ impl Widget2d {
         self.softness = softness;
         self
     }
+
+    /// This widget windowed on the TF's third axis by `window`.
+    pub fn with_window(mut self, window: Window) -> Self {
+        self.window = Some(window);
+        self
+    }
 }
 
 impl Tf2d {
-    /// A TF of `widgets`, in drawing order.
+    /// A TF of `widgets`, in drawing order, over (value, |∇f|) with no third axis.
     pub fn new(widgets: Vec<Widget2d>) -> Self {
-        Self { widgets }
+        Self {
+            widgets,
+            axis: Axis::GradientMagnitude,
+            third: None,
+        }
+    }
+
+    /// This TF with `axis` as its vertical axis.
+    pub fn with_axis(mut self, axis: Axis) -> Self {
+        self.axis = axis;
+        self
+    }
+
+    /// This TF with `third` as the field its widgets' windows select on.
+    pub fn with_third(mut self, third: Axis) -> Self {
+        self.third = Some(third);
+        self
+    }
+
+    /// Whether any widget carries a third-axis window that classification applies (a third axis
+    /// is set): the TF then needs a 3D table.
+    pub fn has_windows(&self) -> bool {
+        self.third.is_some() && self.widgets.iter().any(|w| w.window.is_some())
+    }
+
+    /// The channels the TF reads besides the value's: those its vertical and third axes name.
+    pub fn channels_read(&self) -> Vec<usize> {
+        let mut out = Vec::new();
+        for axis in [Some(self.axis), self.third].into_iter().flatten() {
+            if let Axis::Channel(c) = axis
+                && !out.contains(&c)
+            {
+                out.push(c);
+            }
+        }
+        out
     }
 }
