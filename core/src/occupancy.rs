@@ -12,6 +12,7 @@ use rayon::prelude::*;
 
 use crate::bricks::BrickRanges;
 use crate::preint::PreintTable;
+use crate::tf::two_d::Axis;
 use crate::tf::{Lut1d, Table2d};
 
 /// Texels added on each side of a brick's span.
@@ -54,21 +55,29 @@ impl VisibleValues {
         }
     }
 
-    /// A 2D TF over (value, gradient magnitude): visible when the table's opacity is non-zero
-    /// in the value span at a gradient magnitude up to the brick's bound
-    /// ([`VisibleValues::occupancy_with_gradients`]), or at any magnitude without one.
+    /// A 2D TF: visible when the table's opacity is non-zero in the value span, in any layer,
+    /// at a gradient magnitude up to the brick's bound
+    /// ([`VisibleValues::occupancy_with_gradients`]) when the vertical axis is |∇f|; at any
+    /// row otherwise (f″ or another channel's value has no per-brick bound here).
     pub fn of_tf2d(table: &Table2d) -> Self {
-        let area = SummedArea::new(table.width, table.height, |i, j| {
-            table.get(i, j).is_some_and(|t| t[3] != 0.0)
-        });
+        let any_layer = |i: usize, j: usize| {
+            (0..table.depth).any(|k| table.get_3d(i, j, k).is_some_and(|t| t[3] != 0.0))
+        };
+        let query = if table.axis == Axis::GradientMagnitude {
+            Query::Rows {
+                area: SummedArea::new(table.width, table.height, any_layer),
+                gradient_range: table.domain.gradient,
+                rows: table.height,
+            }
+        } else {
+            Query::Span(PrefixCount::new(
+                (0..table.width).map(|i| (0..table.height).any(|j| any_layer(i, j))),
+            ))
+        };
         Self {
             range: table.domain.value,
             n: table.width,
-            query: Query::Rows {
-                area,
-                gradient_range: table.domain.gradient,
-                rows: table.height,
-            },
+            query,
         }
     }
 

@@ -39,6 +39,74 @@ fn bilinear(t: texture_2d<f32>, uv: vec2<f32>) -> vec4<f32> {
     return mix(mix(c00, c10, w.x), mix(c01, c11, w.x), w.y);
 }
 
+// Rows row0 to row0 + rows − 1 of a table (one layer of a stacked 2D TF) at uv ∈ [0, 1]²,
+// bilinear between texel centres, clamped at the layer's edges.
+fn bilinear_rows(t: texture_2d<f32>, uv: vec2<f32>, row0: i32, rows: i32) -> vec4<f32> {
+    let n = vec2<i32>(i32(textureDimensions(t).x), rows);
+    let last = n - vec2<i32>(1);
+    let f = clamp(uv * vec2<f32>(n) - 0.5, vec2<f32>(0.0), vec2<f32>(last));
+    let i0 = vec2<i32>(floor(f));
+    let i1 = min(i0 + vec2<i32>(1), last);
+    let w = f - vec2<f32>(i0);
+    let c00 = textureLoad(t, vec2<i32>(i0.x, row0 + i0.y), 0);
+    let c10 = textureLoad(t, vec2<i32>(i1.x, row0 + i0.y), 0);
+    let c01 = textureLoad(t, vec2<i32>(i0.x, row0 + i1.y), 0);
+    let c11 = textureLoad(t, vec2<i32>(i1.x, row0 + i1.y), 0);
+    return mix(mix(c00, c10, w.x), mix(c01, c11, w.x), w.y);
+}
+
+// The fields a 2D TF's vertical or third axis reads (params.tf2d_axis, tf2d_third_axis).
+const TF2D_AXIS_GRADIENT: u32 = 0u;
+const TF2D_AXIS_SECOND: u32 = 1u;
+const TF2D_AXIS_NONE: u32 = 3u;
+
+// f″ along the gradient at p (Kindlmann & Durkin; the report's §6), texel units per world unit²:
+// the second difference of the reconstructed field one smallest voxel spacing either side of p
+// along ∇f's direction (s the value at p, g its gradient); 0 where the gradient vanishes.
+fn second_derivative(p: vec3<f32>, s: f32, g: vec3<f32>) -> f32 {
+    let len = length(g);
+    if len <= 1e-20 {
+        return 0.0;
+    }
+    let k = params.inv_two_spacing_world;
+    let h_world = 0.5 / max(max(k.x, k.y), k.z);
+    // The gradient's components lie along the volume's axes, in world units.
+    let offset = (g / len) * h_world / params.extent_world;
+    return (sample_volume(p + offset) - 2.0 * s + sample_volume(p - offset)) / (h_world * h_world);
+}
+
+// The field `axis` names at p (value s, gradient g), texel units.
+fn tf2d_field(axis: u32, p: vec3<f32>, s: f32, g: vec3<f32>) -> f32 {
+    if axis == TF2D_AXIS_SECOND {
+        return second_derivative(p, s, g);
+    }
+    return length(g);
+}
+
+// The 2D TF (non-premultiplied RGBA) at p with value s and gradient g: bilinear in the
+// (value, vertical axis) plane, and with a third axis linear between the two layers around
+// its coordinate (Kniss's 3D TF, the report's §6), clamped at the ends.
+fn tf2d_classify(p: vec3<f32>, s: f32, g: vec3<f32>) -> vec4<f32> {
+    let y_field = tf2d_field(runtime_u32(params.tf2d_axis), p, s, g);
+    let uv = vec2<f32>(
+        s * params.tf2d_value_scale + params.tf2d_value_offset,
+        y_field * params.tf2d_gradient_scale + params.tf2d_gradient_offset,
+    );
+    let third = runtime_u32(params.tf2d_third_axis);
+    if third == TF2D_AXIS_NONE {
+        return bilinear(tf2d, uv);
+    }
+    let layers = i32(max(runtime_u32(params.tf2d_layers), 1u));
+    let rows = i32(textureDimensions(tf2d).y) / layers;
+    let z = tf2d_field(third, p, s, g) * params.tf2d_third_scale + params.tf2d_third_offset;
+    let fz = clamp(z * f32(layers) - 0.5, 0.0, f32(layers - 1));
+    let k0 = i32(floor(fz));
+    let k1 = min(k0 + 1, layers - 1);
+    let a = bilinear_rows(tf2d, uv, k0 * rows, rows);
+    let b = bilinear_rows(tf2d, uv, k1 * rows, rows);
+    return mix(a, b, fz - f32(k0));
+}
+
 // The pre-integrated table (premultiplied RGBA) for front u_f and back u_b, bilinear between
 // entry centres: x = front index, y = back index.
 fn table_at(u_f: f32, u_b: f32) -> vec4<f32> {

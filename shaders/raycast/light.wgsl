@@ -83,14 +83,7 @@ fn point_alpha_unrestricted(point: vec3<f32>, s: f32, over_unit: f32) -> f32 {
     if CLASSIFY == CLASSIFY_PRE {
         return opacity_corrected(sample_classified(point).a, over_unit);
     } else if CLASSIFY == CLASSIFY_TF2D {
-        let g = gradient(point);
-        let tf = bilinear(
-            tf2d,
-            vec2<f32>(
-                s * params.tf2d_value_scale + params.tf2d_value_offset,
-                length(g) * params.tf2d_gradient_scale + params.tf2d_gradient_offset,
-            ),
-        );
+        let tf = tf2d_classify(point, s, gradient(point));
         return opacity_corrected(tf.a, over_unit);
     }
     return opacity_corrected(lut_at(s * params.lut_scale + params.lut_offset).a, over_unit);

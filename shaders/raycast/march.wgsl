@@ -222,13 +222,7 @@ fn march(
         } else if classify == CLASSIFY_TF2D {
             g = gradient(p);
             g_valid = true;
-            let tf = bilinear(
-                tf2d,
-                vec2<f32>(
-                    s * params.tf2d_value_scale + params.tf2d_value_offset,
-                    length(g) * params.tf2d_gradient_scale + params.tf2d_gradient_offset,
-                ),
-            );
+            let tf = tf2d_classify(p, s, g);
             let alpha = opacity_corrected(tf.a, exponent);
             c = vec4<f32>(tf.rgb * alpha, alpha);
         } else if classify == CLASSIFY_PRE {

@@ -119,6 +119,17 @@ struct Params {
     label_restrict: u32,
     label_pad0: u32,
     label_pad1: u32,
+    // The 2D TF's axes (TF2D_AXIS_*; classify.wgsl): the vertical one and the third (NONE: the
+    // table is one layer), the third's coordinate z = field · tf2d_third_scale +
+    // tf2d_third_offset, and the table's layers, stacked vertically in `tf2d`.
+    tf2d_axis: u32,
+    tf2d_third_axis: u32,
+    tf2d_third_scale: f32,
+    tf2d_third_offset: f32,
+    tf2d_layers: u32,
+    tf2d_pad0: u32,
+    tf2d_pad1: u32,
+    tf2d_pad2: u32,
 }
 
 // Branches and loop bounds on uniform values read them through runtime_u32 / runtime_f32.

@@ -103,14 +103,7 @@ fn medium_at(p: vec3<f32>) -> vec4<f32> {
     let s = sample_volume(p);
     var tf: vec4<f32>;
     if CLASSIFY == CLASSIFY_TF2D {
-        let g = gradient(p);
-        tf = bilinear(
-            tf2d,
-            vec2<f32>(
-                s * params.tf2d_value_scale + params.tf2d_value_offset,
-                length(g) * params.tf2d_gradient_scale + params.tf2d_gradient_offset,
-            ),
-        );
+        tf = tf2d_classify(p, s, gradient(p));
     } else {
         tf = lut_at(s * params.lut_scale + params.lut_offset);
     }

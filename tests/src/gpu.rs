@@ -132,7 +132,12 @@ pub fn render_with_lut(
     let recipe = voltf_render::Recipe::new(volume, preset, technique);
     let tables = voltf_render::SceneTables {
         tf2d: None,
-        ..voltf_render::SceneTables::of_recipe(&recipe, 0.0, None, 1)
+        ..voltf_render::SceneTables::of_recipe(
+            &recipe,
+            &voltf_render::FieldRanges::default(),
+            None,
+            1,
+        )
     };
     match context.render_image(volume, &tables, &recipe.params(view)) {
         Ok(image) => image,

@@ -43,6 +43,7 @@ pub use renderer::{FrameInfo, MIN_EMPTY_FRACTION, QueryRequest, QueryResult, Ren
 pub use scene::camera::OrbitCamera;
 pub use scene::channel_recipe::{ChannelRecipe, ChannelTables, channel_recipes};
 pub use scene::environment_loader::EnvironmentState;
+pub use scene::field_ranges::FieldRanges;
 pub use scene::live::{Scene, TableState};
 pub use scene::params::{
     BlinnPhong, Bricking, ClipBox, ClipPlane, EnvironmentParams, Filter, MAX_SHADED_ISO_VALUES,

@@ -8,6 +8,7 @@ use voltf_core::environment::Prefiltered;
 use voltf_core::occupancy::VisibleValues;
 use voltf_core::preint::PreintTable;
 use voltf_core::preset::{Light, Technique};
+use voltf_core::tf::two_d::Axis;
 use voltf_core::tf::{Lut1d, Table2d};
 
 use crate::error::RenderError;
@@ -417,9 +418,28 @@ impl Renderer {
 
     /// Sets the rasterized 2D TF for [`Technique::Tf2d`]; its gradient axis is in data units per
     /// world unit, as the 2D histogram's.
+    ///
+    /// Its vertical and third axes may be |∇f| or f″ along ∇f (computed per sample from the
+    /// reconstructed field); an axis that reads another channel is refused here.
     pub fn set_tf2d(&mut self, table: &Table2d) -> Result<(), RenderError> {
         check_range("the 2D TF's value axis", table.domain.value)?;
         check_range("the 2D TF's gradient axis", table.domain.gradient)?;
+        for axis in [Some(table.axis), table.third].into_iter().flatten() {
+            if let Axis::Channel(c) = axis {
+                return Err(RenderError::Params(format!(
+                    "the 2D TF's {} reads channel {c}: a two-channel TF needs a multi-channel \
+                     image",
+                    if axis == table.axis {
+                        "vertical axis"
+                    } else {
+                        "third axis"
+                    }
+                )));
+            }
+        }
+        if table.third.is_some() {
+            check_range("the 2D TF's third axis", table.third_range)?;
+        }
         self.tf2d = Some(textures::upload_tf2d(&self.device, &self.queue, table)?);
         self.tf2d_columns = Some(OpacityColumns::of_rows(
             table.domain.value,
@@ -1139,6 +1159,10 @@ impl Renderer {
             let [c, d] = map(t.gradient_range);
             [a, b, c, d]
         });
+        let tf2d_third = self
+            .tf2d
+            .as_ref()
+            .and_then(|t| t.third.map(|axis| (axis, map(t.third_range))));
         let extent = self.gpu.texture.extent_world;
         let placement = self.gpu.texture.placement;
         let frame = params.camera.matrices(
@@ -1253,6 +1277,14 @@ impl Renderer {
             label_restrict: 0,
             label_pad0: 0,
             label_pad1: 0,
+            tf2d_axis: self.tf2d.as_ref().map_or(0, |t| axis_code(t.axis)),
+            tf2d_third_axis: tf2d_third.map_or(TF2D_AXIS_NONE, |(axis, _)| axis_code(axis)),
+            tf2d_third_scale: tf2d_third.map_or(0.0, |(_, m)| m[0]),
+            tf2d_third_offset: tf2d_third.map_or(0.0, |(_, m)| m[1]),
+            tf2d_layers: self.tf2d.as_ref().map_or(1, |t| t.layers as u32),
+            tf2d_pad0: 0,
+            tf2d_pad1: 0,
+            tf2d_pad2: 0,
         };
         let mut uniforms = uniforms;
         self.channel_uniforms(&mut uniforms)?;
@@ -1375,3 +1407,15 @@ fn check_range(what: &str, range: [f64; 2]) -> Result<(), RenderError> {
         )))
     }
 }
+
+/// The shader's code for a 2D TF axis (classify.wgsl's TF2D_AXIS_*): channels are refused by
+/// [`Renderer::set_tf2d`], so they never reach it.
+fn axis_code(axis: Axis) -> u32 {
+    match axis {
+        Axis::GradientMagnitude | Axis::Channel(_) => 0,
+        Axis::SecondDerivative => 1,
+    }
+}
+
+/// classify.wgsl's TF2D_AXIS_NONE: the 2D TF has no third axis.
+const TF2D_AXIS_NONE: u32 = 3;

@@ -8,14 +8,15 @@ use std::time::Instant;
 use anyhow::Context as _;
 use voltf_core::environment::Prefiltered;
 use voltf_core::preset::{Light, Preset};
+use voltf_core::tf::two_d::Axis;
 use voltf_core::{Progress, Volume};
 use voltf_render::device::AdapterPreference;
 use voltf_render::passes::query::VisibilityHistogram;
 use voltf_render::volume::texture::DEFAULT_MAX_TEXTURE_BYTES;
 use voltf_render::{
-    AnatomicalView, Bricking, ChannelTables, ClipBox, ClipPlane, DrawnChannels, Filter, GpuContext,
-    MAX_CLIP_PLANES, MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection, Recipe,
-    RenderParams, Renderer, RendererOptions, SceneTables, SceneVolume, Technique, Uploaded,
+    AnatomicalView, Bricking, ChannelTables, ClipBox, ClipPlane, DrawnChannels, FieldRanges,
+    Filter, GpuContext, MAX_CLIP_PLANES, MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection,
+    Recipe, RenderParams, Renderer, RendererOptions, SceneTables, SceneVolume, Technique, Uploaded,
     Versioned, View, channel_recipes,
 };
 
@@ -934,11 +935,18 @@ fn recipe_tables(
     volume: &Volume,
     progress: &Progress,
 ) -> anyhow::Result<SceneTables> {
-    let gradient_max = if recipe.technique() == Technique::Tf2d {
-        voltf_core::gradient::max_gradient_magnitude(volume, progress)
-            .map_err(|_| anyhow::anyhow!("cancelled"))?
+    let ranges = if recipe.technique() == Technique::Tf2d {
+        let gradient_max = voltf_core::gradient::max_gradient_magnitude(volume, progress)
+            .map_err(|_| anyhow::anyhow!("cancelled"))?;
+        let tf = &recipe.preset.tf2d;
+        let reads_second = [Some(tf.axis), tf.third].contains(&Some(Axis::SecondDerivative));
+        if reads_second {
+            FieldRanges::of(volume, gradient_max)
+        } else {
+            FieldRanges::gradient(gradient_max)
+        }
     } else {
-        0.0
+        FieldRanges::default()
     };
     let preset = &recipe.preset;
     let table = match &recipe.table {
@@ -987,7 +995,7 @@ fn recipe_tables(
         }
         None => None,
     };
-    Ok(SceneTables::of_recipe(recipe, gradient_max, table, 1).with_environment(environment))
+    Ok(SceneTables::of_recipe(recipe, &ranges, table, 1).with_environment(environment))
 }
 
 /// The recipe's frame for `view` with the command line's overrides.

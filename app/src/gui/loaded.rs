@@ -6,7 +6,7 @@ use voltf_core::Volume;
 use voltf_core::histogram::boundary::BoundaryStats;
 use voltf_core::histogram::{Histogram1d, Histogram2d};
 use voltf_core::io::zarr_bricks::ZarrBricks;
-use voltf_render::SceneVolume;
+use voltf_render::{FieldRanges, SceneVolume};
 
 /// A volume with its histograms, ready to show.
 pub struct Loaded {
@@ -31,6 +31,25 @@ pub struct Loaded {
     pub stand_in: bool,
     /// Every channel of a multi-channel image (`volume` is channel 0); `None` for one channel.
     pub channels: Option<ImageChannels>,
+    /// The f″ axis of its 2D TFs ([`voltf_core::histogram::second_derivative_range`]).
+    pub second_derivative_range: [f64; 2],
+}
+
+impl Loaded {
+    /// The extents the 2D TF's axes span: the 2D histogram's |∇f| axis, the f″ range, each
+    /// channel's value range.
+    pub fn field_ranges(&self) -> FieldRanges {
+        let channels = match &self.channels {
+            Some(c) => c.volumes.iter().map(|v| v.range()).collect(),
+            None => vec![self.volume.range()],
+        };
+        FieldRanges {
+            value_range: self.histogram_2d.value_range,
+            gradient_max: self.histogram_2d.gradient_range[1],
+            second_derivative: self.second_derivative_range,
+            channels,
+        }
+    }
 }
 
 /// The channels of a multi-channel image, each with its 1D histogram (the Channels pane's and

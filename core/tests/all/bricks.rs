@@ -258,6 +258,8 @@ fn a_gradient_bound_empties_gentle_bricks_under_a_2d_tf() {
         height,
         depth: 1,
         third_range: [0.0, 1.0],
+        axis: voltf_core::tf::two_d::Axis::GradientMagnitude,
+        third: None,
         rgba,
     };
     let visible = VisibleValues::of_tf2d(&table);

@@ -122,6 +122,8 @@ fn bricks_render_the_single_texture_image_without_seams() {
         height: rows,
         depth: 1,
         third_range: [0.0, 1.0],
+        axis: voltf_core::tf::two_d::Axis::GradientMagnitude,
+        third: None,
         rgba: (0..rows)
             .flat_map(|j| {
                 (0..64).map(move |i| {

@@ -114,7 +114,8 @@ fn render(
         }
         tables.luts.push(channel.lut);
     }
-    let tables = SceneTables::of_recipe(&recipe, 0.0, None, 1).with_channels(tables, 2);
+    let tables = SceneTables::of_recipe(&recipe, &voltf_render::FieldRanges::default(), None, 1)
+        .with_channels(tables, 2);
     let view = View {
         camera: OrbitCamera {
             azimuth_deg,

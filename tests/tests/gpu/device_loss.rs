@@ -30,7 +30,7 @@ fn phantom() -> Arc<Volume> {
 /// The default preset's post-classified frame of `volume`: its tables and parameters.
 fn frame(volume: &Volume) -> (SceneTables, voltf_render::RenderParams) {
     let recipe = Recipe::new(volume, &Preset::default(), Technique::Post);
-    let tables = SceneTables::of_recipe(&recipe, 0.0, None, 1);
+    let tables = SceneTables::of_recipe(&recipe, &voltf_render::FieldRanges::default(), None, 1);
     (
         tables,
         recipe.params(&View {

@@ -144,6 +144,8 @@ fn phantom_tf2d(gradient_max: f64) -> Table2d {
         height,
         depth: 1,
         third_range: [0.0, 1.0],
+        axis: voltf_core::tf::two_d::Axis::GradientMagnitude,
+        third: None,
         rgba,
     }
 }

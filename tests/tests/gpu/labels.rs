@@ -115,7 +115,8 @@ impl Scene {
         preset.render.jitter = Some(false);
         preset.render.shading.enabled = false;
         let recipe = Recipe::new(&self.volume, &preset, Technique::Post);
-        let tables = SceneTables::of_recipe(&recipe, 0.0, None, 1);
+        let tables =
+            SceneTables::of_recipe(&recipe, &voltf_render::FieldRanges::default(), None, 1);
         let view = View {
             camera: OrbitCamera {
                 azimuth_deg: 0.0,

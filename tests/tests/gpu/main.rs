@@ -21,3 +21,4 @@ mod shaders;
 mod shadows;
 mod skipping;
 mod texture;
+mod tf3d;

@@ -564,6 +564,8 @@ fn the_2d_tf_classifies_path_traced_frames() {
         height: 8,
         depth: 1,
         third_range: [0.0, 1.0],
+        axis: voltf_core::tf::two_d::Axis::GradientMagnitude,
+        third: None,
         rgba: (0..8)
             .flat_map(|j| {
                 let g = 0.5 * (j as f64 + 0.5);

@@ -321,6 +321,8 @@ fn a_2d_tf_constant_along_the_gradient_is_the_1d_tf() {
         height: rows,
         depth: 1,
         third_range: [0.0, 1.0],
+        axis: voltf_core::tf::two_d::Axis::GradientMagnitude,
+        third: None,
         rgba: (0..rows)
             .flat_map(|j| {
                 let scale = row_opacity(j);
@@ -386,6 +388,8 @@ fn gradient_axis_check(renderer: &mut Renderer, gradient_texture: bool) {
         height: 8,
         depth: 1,
         third_range: [0.0, 1.0],
+        axis: voltf_core::tf::two_d::Axis::GradientMagnitude,
+        third: None,
         rgba: (0..8)
             .flat_map(|j| {
                 let a = if rows.contains(&j) { 0.3 } else { 0.0 };
@@ -1221,6 +1225,8 @@ fn the_gradient_texture_matches_central_differences() {
         height: rows,
         depth: 1,
         third_range: [0.0, 1.0],
+        axis: voltf_core::tf::two_d::Axis::GradientMagnitude,
+        third: None,
         rgba: (0..rows)
             .flat_map(|j| {
                 (0..64).map(move |i| {

@@ -162,7 +162,9 @@ fn skipping_changes_no_pixel() {
             renderer.set_tf_lut(&recipe.lut).unwrap();
             match technique {
                 Technique::Pre => renderer.set_preclassified(&volume, &recipe.lut).unwrap(),
-                Technique::Tf2d => renderer.set_tf2d(&recipe.tf2d(gmax)).unwrap(),
+                Technique::Tf2d => renderer
+                    .set_tf2d(&recipe.tf2d(&voltf_render::FieldRanges::gradient(gmax)))
+                    .unwrap(),
                 Technique::Preintegrated | Technique::Iso => {
                     let spec = recipe.table.as_ref().unwrap();
                     let table = voltf_core::preint::preintegrate_tf(

@@ -61,7 +61,12 @@ fn direct_render(wb: &Workbench, preset: &voltf_core::preset::Preset) -> voltf_r
     )
     .unwrap();
     let gradient_max = loaded.histogram_2d.gradient_range[1];
-    let tables = SceneTables::of_recipe(&recipe, gradient_max, Some(table), 1);
+    let tables = SceneTables::of_recipe(
+        &recipe,
+        &voltf_render::FieldRanges::gradient(gradient_max),
+        Some(table),
+        1,
+    );
     let gpu = GpuContext::headless(
         voltf_render::device::AdapterPreference::Hardware,
         wb.budget.options(),

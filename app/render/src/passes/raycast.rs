@@ -289,6 +289,22 @@ uniform_block! {
         pub label_pad0: u32,
         /// Padding.
         pub label_pad1: u32,
+        /// The 2D TF's vertical axis: 0 |∇f|, 1 f″ along ∇f.
+        pub tf2d_axis: u32,
+        /// The 2D TF's third axis: 0 |∇f|, 1 f″ along ∇f, 3 none.
+        pub tf2d_third_axis: u32,
+        /// The third axis's coordinate: field (texel units) · scale + offset.
+        pub tf2d_third_scale: f32,
+        /// See `tf2d_third_scale`.
+        pub tf2d_third_offset: f32,
+        /// Layers of the 2D TF table (1 without a third axis).
+        pub tf2d_layers: u32,
+        /// Padding.
+        pub tf2d_pad0: u32,
+        /// Padding.
+        pub tf2d_pad1: u32,
+        /// Padding.
+        pub tf2d_pad2: u32,
     }
 }
 

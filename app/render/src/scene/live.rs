@@ -9,7 +9,6 @@ use std::time::Instant;
 
 use voltf_core::Progress;
 use voltf_core::Volume;
-use voltf_core::histogram::Histogram2d;
 use voltf_core::labels::LabelMap;
 use voltf_core::preint::engine::{RequestId, TableEngine, TableRequest};
 use voltf_core::preint::{LinearTf, preintegrate_tf};
@@ -19,6 +18,7 @@ use voltf_core::preset::Technique;
 use crate::scene::camera::OrbitCamera;
 use crate::scene::channel_recipe::{ChannelTables, channel_recipes};
 use crate::scene::environment_loader::{EnvironmentLoader, EnvironmentState};
+use crate::scene::field_ranges::FieldRanges;
 use crate::scene::params::RenderParams;
 use crate::scene::recipe::{Recipe, TableSpec, View, step_len_world};
 use crate::scene::scene_tables::{SceneTables, Versioned};
@@ -68,6 +68,8 @@ pub struct Scene {
     label_map: Option<Versioned<LabelMap>>,
     /// What the channels' tables were made for: the generation, technique, step and channels.
     channels_seen: Option<(u64, Technique, u64, Vec<usize>)>,
+    /// The field extents the 2D TF table was rasterized over.
+    tf2d_ranges: Option<FieldRanges>,
 }
 
 impl Default for Scene {
@@ -84,6 +86,7 @@ impl Default for Scene {
             environment: EnvironmentLoader::default(),
             label_map: None,
             channels_seen: None,
+            tf2d_ranges: None,
         }
     }
 }
@@ -97,7 +100,7 @@ impl Scene {
         preset: &Preset,
         generation: u64,
         volume: &Volume,
-        histogram_2d: &Histogram2d,
+        ranges: &FieldRanges,
         technique: Technique,
     ) {
         let step = step_len_world(preset, volume);
@@ -105,7 +108,9 @@ impl Scene {
         if self.generation_seen_at.is_none_or(|(g, _)| g != generation) {
             self.generation_seen_at = Some((generation, Instant::now()));
         }
-        if self.seen != Some(key) {
+        let ranges_changed =
+            technique == Technique::Tf2d && self.tf2d_ranges.as_ref() != Some(ranges);
+        if self.seen != Some(key) || ranges_changed {
             let recipe = Recipe::new(volume, preset, technique);
             let regenerate = self.seen.is_none_or(|(g, _, _)| g != generation);
             if regenerate || self.tables.lut.is_none() {
@@ -113,14 +118,16 @@ impl Scene {
             }
             if technique == Technique::Tf2d
                 && (regenerate
+                    || ranges_changed
                     || self
                         .tables
                         .tf2d
                         .as_ref()
                         .is_none_or(|t| t.generation != generation))
             {
-                let raster = recipe.tf2d(histogram_2d.gradient_range[1]);
+                let raster = recipe.tf2d(ranges);
                 self.tables.tf2d = Some(self.versioned(generation, raster));
+                self.tf2d_ranges = Some(ranges.clone());
             }
             match &recipe.table {
                 Some(spec) => {

@@ -6,6 +6,7 @@ pub mod area_light;
 pub mod camera;
 pub mod channel_recipe;
 pub mod environment_loader;
+pub mod field_ranges;
 pub mod live;
 pub mod params;
 pub mod placement;

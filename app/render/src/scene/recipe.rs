@@ -25,6 +25,7 @@ use voltf_core::tf::{Domain2d, IsoSurface, Lut1d, Table2d, Tf1d};
 use voltf_core::preset::Technique;
 
 use crate::scene::camera::OrbitCamera;
+use crate::scene::field_ranges::FieldRanges;
 use crate::scene::params::{
     BlinnPhong, EnvironmentParams, MAX_SHADED_ISO_VALUES, Occlusion, PathTrace, RenderParams,
     Shadows,
@@ -38,6 +39,10 @@ pub const PATH_SURFACE_FRACTION: f64 = 0.1;
 
 /// The rasterized 2D TF's size, entries per axis.
 pub const TF2D_SIZE: usize = 256;
+
+/// Layers of a 2D TF table over its third axis when its widgets carry windows (16 × 256 rows
+/// stay within every device's 8192-texel limit).
+pub const TF2D_LAYERS: usize = 16;
 
 /// Where a frame is seen from and how large it is: the frame part of the recipe.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -197,27 +202,35 @@ impl Recipe {
         }
     }
 
-    /// The 2D TF's domain: the value range × [0, `gradient_max`] (the 2D histogram's gradient
-    /// axis; [0, 1] for a constant volume).
+    /// The 2D TF's domain for a |∇f| axis: the value range × [0, `gradient_max`] (the 2D
+    /// histogram's gradient axis; [0, 1] for a constant volume).
     pub fn tf2d_domain(&self, gradient_max: f64) -> Domain2d {
+        self.tf2d_domain_over(&FieldRanges::gradient(gradient_max))
+    }
+
+    /// The 2D TF's domain: the value range × the extent of its vertical axis's field.
+    pub fn tf2d_domain_over(&self, ranges: &FieldRanges) -> Domain2d {
         Domain2d {
             value: self.range,
-            gradient: [
-                0.0,
-                if gradient_max > 0.0 {
-                    gradient_max
-                } else {
-                    1.0
-                },
-            ],
+            gradient: ranges.range(self.preset.tf2d.axis),
         }
     }
 
-    /// The preset's 2D TF rasterized over [`Recipe::tf2d_domain`].
-    pub fn tf2d(&self, gradient_max: f64) -> Table2d {
-        self.preset
-            .tf2d
-            .rasterize(&self.tf2d_domain(gradient_max), TF2D_SIZE, TF2D_SIZE)
+    /// The preset's 2D TF rasterized over [`Recipe::tf2d_domain_over`]; with third-axis windows
+    /// in [`TF2D_LAYERS`] layers over the third field's extent.
+    pub fn tf2d(&self, ranges: &FieldRanges) -> Table2d {
+        let tf = &self.preset.tf2d;
+        let domain = self.tf2d_domain_over(ranges);
+        match tf.third {
+            Some(third) if tf.has_windows() => tf.rasterize_3d(
+                &domain,
+                ranges.range(third),
+                TF2D_SIZE,
+                TF2D_SIZE,
+                TF2D_LAYERS,
+            ),
+            _ => tf.rasterize(&domain, TF2D_SIZE, TF2D_SIZE),
+        }
     }
 }
 

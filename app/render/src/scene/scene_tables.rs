@@ -10,6 +10,7 @@ use voltf_core::preset::Technique;
 use voltf_core::tf::{Lut1d, Table2d};
 
 use crate::scene::channel_recipe::ChannelTables;
+use crate::scene::field_ranges::FieldRanges;
 use crate::scene::recipe::Recipe;
 
 /// A table with the document generation it was computed from and a serial number that changes
@@ -77,19 +78,19 @@ impl Default for SceneTables {
 impl SceneTables {
     /// The tables of a one-off frame of `recipe` (`voltf render`, a thumbnail, a test), each
     /// with `serial` as serial number and generation: the LUT; for the 2D TF technique the 2D
-    /// TF rasterized over the value range × [0, `gradient_max`] (the 2D histogram's gradient
-    /// axis); and `table`, the pre-integrated table computed from [`Recipe::table`], with the
+    /// TF rasterized over the value range × its axes' extents in `ranges` (the 2D histogram's
+    /// axes); and `table`, the pre-integrated table computed from [`Recipe::table`], with the
     /// iso values it shades.
     pub fn of_recipe(
         recipe: &Recipe,
-        gradient_max: f64,
+        ranges: &FieldRanges,
         table: Option<PreintTable>,
         serial: u64,
     ) -> Self {
         Self {
             lut: Some(Versioned::once(serial, recipe.lut.clone())),
             tf2d: (recipe.technique() == Technique::Tf2d)
-                .then(|| Versioned::once(serial, recipe.tf2d(gradient_max))),
+                .then(|| Versioned::once(serial, recipe.tf2d(ranges))),
             table_iso: if table.is_some() {
                 recipe.shaded_iso.clone().into()
             } else {

@@ -4,6 +4,7 @@
 //! `rgba32float` is not filterable without an optional feature.
 
 use voltf_core::preint::PreintTable;
+use voltf_core::tf::two_d::Axis;
 use voltf_core::tf::{Lut1d, Table2d};
 
 use crate::error::RenderError;
@@ -69,25 +70,36 @@ pub struct Tf2dTexture {
     pub view: wgpu::TextureView,
     /// [lo, hi] data values of the x axis.
     pub value_range: [f64; 2],
-    /// [lo, hi] gradient magnitudes (data units per world unit) of the y axis.
+    /// [lo, hi] of the y axis, in its field's data units (gradient magnitudes in data units
+    /// per world unit, f″ per world unit², or another channel's values).
     pub gradient_range: [f64; 2],
+    /// What the y axis measures.
+    pub axis: Axis,
+    /// What the layers measure (`None`: one layer).
+    pub third: Option<Axis>,
+    /// [lo, hi] of the layers' axis.
+    pub third_range: [f64; 2],
+    /// Layers, stacked vertically (the texture is width × height · layers).
+    pub layers: usize,
 }
 
-/// Uploads a rasterized 2D TF (non-premultiplied RGBA, entry (i, j) at j·width + i).
+/// Uploads a rasterized 2D TF (non-premultiplied RGBA, entry (i, j, k) at (k·height + j)·width
+/// + i: the layers stacked vertically).
 pub fn upload_tf2d(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     table: &Table2d,
 ) -> Result<Tf2dTexture, RenderError> {
-    if table.rgba.len() != table.width * table.height {
+    if table.rgba.len() != table.width * table.height * table.depth {
         return Err(RenderError::Table {
             what: "2D TF table",
             len: table.width,
             why: format!(
-                "holds {} entries, not {} × {}",
+                "holds {} entries, not {} × {} × {}",
                 table.rgba.len(),
                 table.width,
-                table.height
+                table.height,
+                table.depth
             ),
         });
     }
@@ -97,7 +109,7 @@ pub fn upload_tf2d(
         "2D TF table",
         &table.rgba,
         table.width,
-        table.height,
+        table.height * table.depth,
     )?;
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     Ok(Tf2dTexture {
@@ -105,6 +117,10 @@ pub fn upload_tf2d(
         view,
         value_range: table.domain.value,
         gradient_range: table.domain.gradient,
+        axis: table.axis,
+        third: table.third,
+        third_range: table.third_range,
+        layers: table.depth,
     })
 }
 

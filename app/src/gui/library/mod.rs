@@ -59,8 +59,8 @@ pub struct LibraryInputs<'a> {
     pub volume: &'a Arc<Volume>,
     /// Its value histogram (the CT offset, the MR range).
     pub histogram_1d: &'a Histogram1d,
-    /// Its largest gradient magnitude.
-    pub gradient_max: f64,
+    /// The extents of the 2D TF's axes (the 2D histograms').
+    pub ranges: voltf_render::FieldRanges,
     /// The camera the thumbnails are rendered from.
     pub camera: OrbitCamera,
     /// What the thumbnails draw (the volume, or a large image's bricks).
@@ -513,7 +513,7 @@ impl Library {
         let batch = Batch {
             presets: missing,
             scene: inputs.scene.clone(),
-            gradient_max: inputs.gradient_max,
+            ranges: inputs.ranges.clone(),
             camera: inputs.camera,
         };
         match Thumbnails::spawn(batch, inputs.gpu.clone(), ctx) {

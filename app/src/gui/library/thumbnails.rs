@@ -21,8 +21,8 @@ pub struct Batch {
     pub presets: Vec<(String, Preset)>,
     /// What they draw (the volume, or a large image's bricks).
     pub scene: SceneVolume,
-    /// The largest gradient magnitude (the 2D TF's axis, as the 2D histogram's).
-    pub gradient_max: f64,
+    /// The extents of the 2D TF's axes (the 2D histograms').
+    pub ranges: voltf_render::FieldRanges,
     /// The camera.
     pub camera: OrbitCamera,
 }
@@ -136,7 +136,7 @@ fn render_one(
                 .with_context(|| format!("{}: cannot pre-integrate", preset.name))
         })
         .transpose()?;
-    let tables = SceneTables::of_recipe(&recipe, batch.gradient_max, table, serial)
+    let tables = SceneTables::of_recipe(&recipe, &batch.ranges, table, serial)
         .with_recipe_environment(&recipe, serial)?;
     let synced = uploaded.sync(renderer, volume, &tables, recipe.technique())?;
     let params = RenderParams {

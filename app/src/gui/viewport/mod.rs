@@ -11,7 +11,6 @@ use std::fmt::Write as _;
 use std::sync::Arc;
 
 use voltf_core::Volume;
-use voltf_core::histogram::Histogram2d;
 use voltf_core::preset::{AmbientOcclusion, EnvironmentLight, PathTracing, Preset, Shadows};
 
 pub mod clip_planes;
@@ -29,7 +28,9 @@ pub use report::FrameReport;
 use report::{SharedReport, read_report};
 use voltf_render::{AnatomicalView, OrbitCamera, Placement, Projection, Technique};
 
-use voltf_render::{EnvironmentState, FrameBudget, QueryWants, Scene, SceneVolume, TableState};
+use voltf_render::{
+    EnvironmentState, FieldRanges, FrameBudget, QueryWants, Scene, SceneVolume, TableState,
+};
 
 /// Degrees of orbit per point dragged.
 const ORBIT_DEG_PER_POINT: f64 = 0.4;
@@ -698,13 +699,13 @@ impl Viewport {
         ui: &mut egui::Ui,
         scene: &mut Scene,
         scene_volume: &SceneVolume,
-        histogram_2d: &Histogram2d,
+        ranges: &FieldRanges,
         preset: &Preset,
         generation: u64,
     ) {
         let volume = scene_volume.volume();
         let technique = self.technique(preset);
-        scene.update(preset, generation, volume, histogram_2d, technique);
+        scene.update(preset, generation, volume, ranges, technique);
         let drawn = match scene_volume {
             SceneVolume::Channels(drawn) => Some(drawn),
             _ => None,
@@ -792,7 +793,7 @@ impl Viewport {
             } else {
                 self.probing.wants(
                     !interacting && !technique.is_intensity_projection(),
-                    histogram_2d.value_range,
+                    ranges.value_range,
                 )
             },
             report: Arc::clone(&self.report),

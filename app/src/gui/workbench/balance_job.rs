@@ -73,8 +73,8 @@ pub struct Request {
     pub size: [u32; 2],
     /// The main view's technique.
     pub technique: Technique,
-    /// The 2D histogram's largest gradient (the 2D TF's axis).
-    pub gradient_max: f64,
+    /// The extents of the 2D TF's axes (the 2D histograms').
+    pub ranges: voltf_render::FieldRanges,
     /// The visibility bins' range (the histograms').
     pub range: [f64; 2],
     /// One weight per feature (extra ones are ignored).
@@ -199,7 +199,7 @@ fn shares_of(
             voltf_core::preint::preintegrate_tf(&spec.tf, &spec.iso, &spec.params, progress)
         })
         .transpose()?;
-    let tables = SceneTables::of_recipe(&recipe, request.gradient_max, table, 1);
+    let tables = SceneTables::of_recipe(&recipe, &request.ranges, table, 1);
     let synced = Uploaded::default().sync(renderer, volume, &tables, recipe.technique())?;
     let params = RenderParams {
         technique: synced.technique,

@@ -48,7 +48,7 @@ impl Workbench {
                 camera: self.viewport.camera,
                 size,
                 technique,
-                gradient_max: loaded.histogram_2d.gradient_range[1],
+                ranges: loaded.field_ranges(),
                 range: loaded.histogram_2d.value_range,
                 weights: self.editors.tf1d.balance.weights.clone(),
             };

@@ -195,7 +195,7 @@ impl Compare {
                     column,
                     &mut self.scenes[i],
                     &loaded.scene,
-                    &loaded.histogram_2d,
+                    &loaded.field_ranges(),
                     preset,
                     generation,
                 );

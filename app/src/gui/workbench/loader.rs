@@ -165,6 +165,7 @@ fn load_with_histograms(
     let (histogram_2d, boundary) =
         histogram_2d_and_boundary(&volume, VALUE_BINS, GRADIENT_BINS, &job.progress)
             .context("2D histogram and boundary statistics")?;
+    let second_derivative_range = voltf_core::histogram::second_derivative_range(&volume);
     let volume = Arc::new(volume);
     let channels = if others.is_empty() {
         None
@@ -199,6 +200,7 @@ fn load_with_histograms(
         stand_in: bricks.is_some(),
         bricks: bricks.map(|b| b.source),
         channels,
+        second_derivative_range,
     })
 }
 

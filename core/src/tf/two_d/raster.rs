@@ -3,6 +3,7 @@
 
 use rayon::prelude::*;
 
+use super::axes::Axis;
 use super::coverage::{Accumulator, Prepared, edge_weight};
 use super::domain::Domain2d;
 use super::domain::texel_coordinate;
@@ -26,6 +27,11 @@ pub struct Table2d {
     pub depth: usize,
     /// The third axis's [lo, hi] the layers span ([0, 1] without one).
     pub third_range: [f64; 2],
+    /// What the vertical axis measures (the TF's [`Tf2d::axis`]).
+    pub axis: Axis,
+    /// What the layers' axis measures (the TF's [`Tf2d::third`] when it was rasterized in
+    /// layers, else `None`).
+    pub third: Option<Axis>,
     /// `width * height * depth` entries, index `(k * height + j) * width + i`: the layers stacked
     /// as one `width` × `height · depth` image.
     pub rgba: Vec<[f32; 4]>,
@@ -126,18 +132,20 @@ impl Tf2d {
         let depth = depth.max(1);
         let range = third_range.unwrap_or([0.0, 1.0]);
         let mut rgba = vec![[0.0_f32; 4]; width * height * depth];
+        let windows = third_range.is_some() && self.third.is_some();
         let table = |rgba| Table2d {
             domain: *domain,
             width,
             height,
             depth,
             third_range: range,
+            axis: self.axis,
+            third: if windows { self.third } else { None },
             rgba,
         };
         if width == 0 || height == 0 {
             return table(rgba);
         }
-        let windows = third_range.is_some() && self.third.is_some();
         let jobs: Vec<Job> = self
             .widgets
             .iter()

@@ -24,7 +24,7 @@ impl PaneView<Workbench> for LibraryPane {
         let inputs = LibraryInputs {
             volume: &loaded.volume,
             histogram_1d: &loaded.histogram_1d,
-            gradient_max: loaded.histogram_2d.gradient_range[1],
+            ranges: loaded.field_ranges(),
             camera: bench.viewport.camera,
             scene: &loaded.scene,
             gpu: bench.job_gpu(),

@@ -35,7 +35,7 @@ impl PaneView<Workbench> for ViewportPane {
                 preset,
                 bench.doc.generation(),
                 &loaded.volume,
-                &loaded.histogram_2d,
+                &loaded.field_ranges(),
                 technique,
             );
             let labels = bench.scene.shared_label_map();
@@ -60,7 +60,7 @@ impl PaneView<Workbench> for ViewportPane {
                         ui,
                         &mut bench.scene,
                         &view.scene,
-                        &loaded.histogram_2d,
+                        &loaded.field_ranges(),
                         preset,
                         generation,
                     );
