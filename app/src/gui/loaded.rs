@@ -33,6 +33,9 @@ pub struct Loaded {
     pub channels: Option<ImageChannels>,
     /// The f″ axis of its 2D TFs ([`voltf_core::histogram::second_derivative_range`]).
     pub second_derivative_range: [f64; 2],
+    /// Its value × f″ histogram over that axis (the 2D editor's background for an f″ axis),
+    /// from every plane up to 16 M voxels, else evenly spaced planes.
+    pub histogram_second: Histogram2d,
 }
 
 impl Loaded {

@@ -58,7 +58,9 @@ pub fn second_derivative_range(volume: &Volume) -> [f64; 2] {
 /// The 2D histogram of (value, f″ along ∇f) over [`Volume::range`] × `f_range` (normally
 /// [`second_derivative_range`]): voxels whose value is finite, f″ counted as 0 where the gradient
 /// vanishes, those whose f″ lies outside `f_range` left out. Bins as numpy's (edges included).
-/// Progress counts one unit per plane; cancellation is checked between planes.
+/// Only every `plane_stride`-th plane is counted (z = 0, stride, 2·stride, …; 1 counts all): an
+/// editor's background of a large volume needs its shape, not every voxel. Progress counts one
+/// unit per counted plane; cancellation is checked between planes.
 ///
 /// # Panics
 /// When a bin count is 0 or above [`super::MAX_BINS`], or their product above
@@ -68,15 +70,16 @@ pub fn histogram_2d_second_derivative(
     f_range: [f64; 2],
     value_bins: usize,
     f_bins: usize,
+    plane_stride: usize,
     progress: &Progress,
 ) -> Result<Histogram2d, Cancelled> {
     check_bins(value_bins, f_bins);
-    let nz = volume.dims()[2];
-    progress.set_total(nz as u64);
+    let planes: Vec<usize> = (0..volume.dims()[2]).step_by(plane_stride.max(1)).collect();
+    progress.set_total(planes.len() as u64);
     let values = UniformBins::new(volume.range(), value_bins);
     let rows = UniformBins::new(f_range, f_bins);
     let [lo, hi] = rows.range();
-    let counts = (0..nz)
+    let counts = planes
         .into_par_iter()
         .try_fold(
             || (vec![0_u64; value_bins * f_bins], Scratch::default()),

@@ -489,8 +489,8 @@ fn the_second_derivative_histogram_puts_a_parabolas_interior_at_f2_equal_2c() {
         let volume = parabola(nx, c);
         let f_range = [-4.0, 4.0];
         let bins = 16;
-        let h =
-            histogram_2d_second_derivative(&volume, f_range, 10, bins, &Progress::new()).unwrap();
+        let h = histogram_2d_second_derivative(&volume, f_range, 10, bins, 1, &Progress::new())
+            .unwrap();
         assert_eq!(h.gradient_range, f_range);
         // The f″ bin of 2c by numpy's rule: width 0.5, so 2 → bin 12, −1 → bin 6.
         let row = ((2.0 * f64::from(c) + 4.0) / 0.5) as usize;

@@ -8,7 +8,11 @@
 //! along the third axis, as the table stores it, linear between the TF at its layers' centres
 //! (the exact windows differ from that by the layer spacing, checked within 7 %).
 
-#![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
+#![allow(
+    clippy::unwrap_used,
+    clippy::print_stderr,
+    reason = "test code: a panic is a failure, and the pixels compared are printed"
+)]
 
 use voltf_core::tf::two_d::{Axis, Domain2d, Tf2d, Widget2d, Window};
 use voltf_core::{Volume, VoxelData};

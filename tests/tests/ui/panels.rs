@@ -7,13 +7,16 @@
     reason = "test code: a panic is a failure, and exact values are the point"
 )]
 
-use crate::support::{click_at, default_size, drag, harness, histograms, tab_title};
+use crate::support::{
+    click_at, default_size, drag, harness, histograms, second_histogram, tab_title,
+};
 use egui::Key;
 use egui_kittest::kittest::Queryable as _;
 use voltf::gui::editors::Tab;
 use voltf::gui::editors::tf2d::{NewShape, editor_domain};
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::preset::{PreintegrationMode, Preset};
+use voltf_core::tf::two_d::Axis;
 use voltf_core::tf::{OpacityNode, WidgetShape};
 
 fn open_tab(harness: &mut egui_kittest::Harness<'_, crate::support::EditorState>, tab: Tab) {
@@ -384,4 +387,67 @@ fn suggest_uses_the_tent_the_user_sets() {
     assert_eq!(got, &want);
     let top = got.iter().map(|n| n.a).fold(0.0, f64::max);
     assert!((top - 0.3).abs() < 0.05, "the tallest node is {top}");
+}
+
+#[test]
+fn the_vertical_axis_becomes_f2_keeping_widgets_in_place_and_a_window_selects_on_the_third() {
+    let mut harness = harness(Preset::default(), default_size());
+    open_tab(&mut harness, Tab::Tf2d);
+    harness.get_by_label("+ Box").click();
+    harness.run_steps(2);
+    let before = harness.state().doc.preset().tf2d.widgets[0].clone();
+    let WidgetShape::Box { gradient: g0, .. } = before.shape else {
+        panic!("not a box");
+    };
+    let from = histograms().1.gradient_range;
+    let to = second_histogram().gradient_range;
+    assert!(to[0] < 0.0 && to[1] > 0.0, "f″ spans both signs: {to:?}");
+
+    harness.get_by_label("vertical axis").click();
+    harness.run_steps(2);
+    harness
+        .get_by_label("second derivative f'' along the gradient")
+        .click();
+    harness.run_steps(3);
+    let tf = &harness.state().doc.preset().tf2d;
+    assert_eq!(tf.axis, Axis::SecondDerivative);
+    let WidgetShape::Box { gradient: g1, .. } = tf.widgets[0].shape else {
+        panic!("not a box");
+    };
+    // The same fraction of the new axis as of the old (a hand-written linear map).
+    for (a, b) in g0.iter().zip(g1) {
+        let fraction = (a - from[0]) / (from[1] - from[0]);
+        let expected = to[0] + fraction * (to[1] - to[0]);
+        assert!(
+            (b - expected).abs() < 1e-9 * (to[1] - to[0]),
+            "{b} against {expected}"
+        );
+    }
+
+    // A third axis (|∇f| now), then a window on it for the box.
+    harness.get_by_label("third axis").click();
+    harness.run_steps(2);
+    harness.get_by_label("gradient magnitude").click();
+    harness.run_steps(3);
+    assert_eq!(
+        harness.state().doc.preset().tf2d.third,
+        Some(Axis::GradientMagnitude)
+    );
+    harness.get_by_label("window on gradient magnitude").click();
+    harness.run_steps(3);
+    let window = harness.state().doc.preset().tf2d.widgets[0].window.unwrap();
+    // The default window: the middle half of the |∇f| axis.
+    let span = from[1] - from[0];
+    assert!((window.range[0] - (from[0] + 0.25 * span)).abs() < 1e-9 * span);
+    assert!((window.range[1] - (from[1] - 0.25 * span)).abs() < 1e-9 * span);
+    harness.state().doc.preset().tf2d.validate().unwrap();
+
+    // Each change was one undo step: three undos give back the plain box over |∇f|.
+    for _ in 0..3 {
+        harness.state_mut().doc.undo();
+    }
+    harness.run_steps(2);
+    let tf = &harness.state().doc.preset().tf2d;
+    assert_eq!((tf.axis, tf.third), (Axis::GradientMagnitude, None));
+    assert_eq!(tf.widgets[0], before);
 }

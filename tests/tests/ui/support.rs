@@ -38,6 +38,20 @@ pub fn histograms() -> &'static (Histogram1d, Histogram2d) {
     })
 }
 
+/// The value × f″ histogram of [`SAMPLE`] over its f″ range (computed once per test binary).
+pub fn second_histogram() -> &'static Histogram2d {
+    static CELL: OnceLock<Histogram2d> = OnceLock::new();
+    CELL.get_or_init(|| {
+        let progress = Progress::new();
+        let volume = voltf_core::io::load(SAMPLE, &LoadOptions::default(), &progress).unwrap();
+        let range = voltf_core::histogram::second_derivative_range(&volume);
+        voltf_core::histogram::histogram_2d_second_derivative(
+            &volume, range, 256, 128, 1, &progress,
+        )
+        .unwrap()
+    })
+}
+
 /// The state a test harness drives: the editors, the document and what the workbench would
 /// pass in.
 pub struct EditorState {
@@ -63,6 +77,7 @@ impl EditorHost for EditorState {
                 histogram_1d: h1,
                 tf1d_histogram: h1,
                 histogram_2d: h2,
+                histogram_second: second_histogram(),
                 boundary: Some(boundary()),
                 table: TableInfo {
                     table: self.table.as_ref(),

@@ -77,6 +77,8 @@ pub struct EditorInputs<'a> {
     pub tf1d_histogram: &'a Histogram1d,
     /// The value × |∇| histogram.
     pub histogram_2d: &'a Histogram2d,
+    /// The value × f″ histogram (the 2D editor's plane when its vertical axis is f″).
+    pub histogram_second: &'a Histogram2d,
     /// The boundary statistics, once computed.
     pub boundary: Option<&'a BoundaryStats>,
     /// The pre-integrated table.

@@ -109,7 +109,7 @@ editor_pane!(
 );
 
 editor_pane!(
-    /// The 2D TF over the value × |∇| histogram.
+    /// The 2D TF over the value × |∇| (or value × f″) histogram.
     Tf2dPane,
     Tab::Tf2d,
     "2D TF",
@@ -120,7 +120,7 @@ editor_pane!(
             editors.tf2d.pane_height = Some(ui.available_height());
             editors
                 .tf2d
-                .ui(ui, doc, inputs.histogram_2d, inputs.boundary);
+                .ui(ui, doc, inputs.histogram_2d, inputs.histogram_second, inputs.boundary);
         }
     }
 );

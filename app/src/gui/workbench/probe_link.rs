@@ -42,7 +42,8 @@ pub fn classify_here(
     let preset: &Preset = doc.preset();
     let map = PositionMap::new(preset, histogram_2d.value_range);
     let position = map.from_data(hit.value);
-    if technique == Technique::Tf2d {
+    // The probe reports (value, |∇f|): a 2D TF over another axis gets the 1D TF's treatment.
+    if technique == Technique::Tf2d && preset.tf2d.axis.is_gradient_magnitude() {
         let domain = editor_domain(preset, histogram_2d);
         let dv = domain.value[1] - domain.value[0];
         let dg = domain.gradient[1] - domain.gradient[0];

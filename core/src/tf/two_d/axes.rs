@@ -5,8 +5,6 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::coverage::edge_weight;
-
 /// A field the 2D TF can classify on besides the value (the horizontal axis).
 ///
 /// Serialized as `"gradient_magnitude"`, `"second_derivative"` or `{"channel": C}`.
@@ -56,22 +54,6 @@ impl Window {
     /// A window over `range` with soft edges `softness`.
     pub fn new(range: [f64; 2], softness: f64) -> Self {
         Self { range, softness }
-    }
-
-    /// The weight at `z`: [`edge_weight`] of d = |z − centre| / half-range (a zero-width window
-    /// holds only its centre).
-    pub fn weight(&self, z: f64) -> f64 {
-        let center = 0.5 * (self.range[0] + self.range[1]);
-        let half = 0.5 * (self.range[1] - self.range[0]);
-        let offset = (z - center).abs();
-        let d = if half > 0.0 {
-            offset / half
-        } else if offset == 0.0 {
-            0.0
-        } else {
-            f64::INFINITY
-        };
-        edge_weight(d, self.softness)
     }
 }
 

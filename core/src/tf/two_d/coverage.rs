@@ -1,6 +1,7 @@
 //! Coverage of one widget at a point: the normalized shape distance d of each shape, the soft
 //! edge that turns d into a weight, bounding boxes, and the combination of overlapping widgets.
 
+use super::axes::Window;
 use super::domain::Domain2d;
 use super::polygon::{inradius, signed_distance};
 use super::widget::{Tf2d, Widget2d, WidgetShape};
@@ -426,5 +427,23 @@ impl Tf2d {
             );
         }
         acc.finish()
+    }
+}
+
+impl Window {
+    /// The weight at `z`: [`edge_weight`] of d = |z − centre| / half-range (a zero-width window
+    /// holds only its centre).
+    pub fn weight(&self, z: f64) -> f64 {
+        let center = 0.5 * (self.range[0] + self.range[1]);
+        let half = 0.5 * (self.range[1] - self.range[0]);
+        let offset = (z - center).abs();
+        let d = if half > 0.0 {
+            offset / half
+        } else if offset == 0.0 {
+            0.0
+        } else {
+            f64::INFINITY
+        };
+        edge_weight(d, self.softness)
     }
 }

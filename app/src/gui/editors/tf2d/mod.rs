@@ -1,6 +1,7 @@
-//! The 2D TF editor over the value × |∇| histogram: a toolbar that adds triangle, box, ellipse
-//! and polygon widgets; select, move, resize and rotate them with their handles; colour,
-//! opacity and softness of the selected one; the rasterized 2D TF drawn over the histogram.
+//! The 2D TF editor over the value × |∇| histogram (or value × f″ along ∇f, the vertical axis
+//! the TF names): a toolbar that adds triangle, box, ellipse and polygon widgets; select, move,
+//! resize and rotate them with their handles; colour, opacity, softness and third-axis window
+//! (Kniss's 3D TF) of the selected one; the rasterized 2D TF drawn over the histogram.
 //!
 //! All geometry is core's ([`voltf_core::tf::two_d`]): hit-testing, handles, drags and
 //! outlines are pure functions of the widget and the domain; this file maps screen points to
@@ -18,6 +19,8 @@ pub mod transform;
 
 use paint::Tf2dTextures;
 pub use transform::PlotTransform2d;
+
+mod axes;
 
 use super::shared::color_moved;
 use crate::gui::document::Document;
@@ -173,14 +176,22 @@ impl Tf2dEditor {
         self.transform
     }
 
-    /// Draws the editor for `doc` over `histogram`.
+    /// Draws the editor for `doc` over `gradient_histogram` (value × |∇f|) or
+    /// `second_histogram` (value × f″), whichever the TF's vertical axis is.
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
         doc: &mut Document,
-        histogram: &Histogram2d,
+        gradient_histogram: &Histogram2d,
+        second_histogram: &Histogram2d,
         boundary: Option<&BoundaryStats>,
     ) {
+        let histograms = axes::AxisHistograms {
+            gradient: gradient_histogram,
+            second: second_histogram,
+        };
+        axes::axes_ui(ui, doc, &histograms);
+        let histogram = histograms.of(doc.preset().tf2d.axis);
         if self
             .selection
             .is_some_and(|k| k >= doc.preset().tf2d.widgets.len())
@@ -268,10 +279,18 @@ impl Tf2dEditor {
             }
         }
         ui.label(format!(
-            "value [{:.4}, {:.4}] to the right · gradient magnitude [{:.4}, {:.4}] up (data units per world unit)",
-            domain.value[0], domain.value[1], domain.gradient[0], domain.gradient[1]
+            "value [{:.4}, {:.4}] to the right · {} [{:.4}, {:.4}] up ({})",
+            domain.value[0],
+            domain.value[1],
+            axes::axis_name(doc.preset().tf2d.axis),
+            domain.gradient[0],
+            domain.gradient[1],
+            axes::axis_unit(doc.preset().tf2d.axis),
         ));
         self.properties_ui(ui, doc);
+        if let Some(k) = self.selection {
+            axes::window_ui(ui, doc, k, &histograms);
+        }
     }
 
     /// Removes the selected widget; `false` when none was selected.

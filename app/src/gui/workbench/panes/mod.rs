@@ -53,6 +53,7 @@ impl EditorHost for Workbench {
                 TfTarget::Volume => &loaded.histogram_1d,
             },
             histogram_2d: &loaded.histogram_2d,
+            histogram_second: &loaded.histogram_second,
             boundary: Some(&loaded.boundary),
             table: TableInfo {
                 table: self.scene.tables().table.as_ref().map(|t| t.value.as_ref()),
