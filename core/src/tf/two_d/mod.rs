@@ -52,5 +52,5 @@ pub use domain::Domain2d;
 pub use handles::{Handle, HandleId, HandleKind, HitTarget, ROTATE_HANDLE_OFFSET, Side};
 pub use hit::Hit;
 pub use raster::Table2d;
-pub use validate::Tf2dError;
+pub use validate::{MAX_AXIS_CHANNEL, Tf2dError};
 pub use widget::{Tf2d, Widget2d, WidgetShape};
