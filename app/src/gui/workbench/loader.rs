@@ -18,7 +18,7 @@ use voltf_core::Volume;
 pub const VALUE_BINS: usize = 256;
 /// Histogram bins along the gradient-magnitude axis.
 pub const GRADIENT_BINS: usize = 128;
-/// Voxels the value × f″ histogram counts at most (evenly spaced planes beyond).
+/// Voxels the value × f'' histogram counts at most (evenly spaced planes beyond).
 const SECOND_HISTOGRAM_VOXELS: usize = 16 << 20;
 
 /// The load in progress and the streamed statistics of a stand-in.
@@ -167,7 +167,7 @@ fn load_with_histograms(
     let (histogram_2d, boundary) =
         histogram_2d_and_boundary(&volume, VALUE_BINS, GRADIENT_BINS, &job.progress)
             .context("2D histogram and boundary statistics")?;
-    job.set_stage("value × f″ histogram");
+    job.set_stage("value × f'' histogram");
     let second_derivative_range = voltf_core::histogram::second_derivative_range(&volume);
     let plane_stride = volume.voxel_count().div_ceil(SECOND_HISTOGRAM_VOXELS);
     let histogram_second = voltf_core::histogram::histogram_2d_second_derivative(
@@ -178,7 +178,7 @@ fn load_with_histograms(
         plane_stride,
         &job.progress,
     )
-    .context("value × f″ histogram")?;
+    .context("value × f'' histogram")?;
     let volume = Arc::new(volume);
     let channels = if others.is_empty() {
         None
