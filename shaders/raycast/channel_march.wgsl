@@ -1,7 +1,7 @@
 // Volume ray casting, multi-channel images: the march and the intensity projections over every
 // drawn channel (CHANNELS > 1). At each sample every channel is classified by its own TF
-// (post-classification, or its own pre-integrated table for the segment from the previous
-// sample), shaded with its own gradient (one set of central differences gives all four), and
+// (post-classification, its own pre-integrated table for the segment from the previous
+// sample, or its own 2D TF over its |∇|, its f″ or another channel's value), shaded with its own gradient (one set of central differences gives all four), and
 // the channels combine into one sample — emissions added, opacity 1 − Π(1 − αᵢ) — composited
 // front to back as the scalar march composites (Engel & Ertl, EG 2002 STAR, §2.3), leaping
 // over bricks no channel colours.
@@ -44,6 +44,11 @@ fn march_channels(
             }
         }
         let s = sample_channels(p);
+        // Every channel's gradient, when the 2D TFs or the shading read them.
+        var g = ChannelGradients(vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));
+        if CLASSIFY == CLASSIFY_TF2D {
+            g = channel_gradients(p);
+        }
         // Each channel's premultiplied contribution.
         var parts = array<vec4<f32>, 4>(vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));
         var keep = 1.0;
@@ -57,7 +62,7 @@ fn march_channels(
                     }
                 }
             } else {
-                c = channel_post(s[i], i, exponent);
+                c = channel_classified(p, s, g, i, exponent);
             }
             parts[i] = c;
             keep = keep * (1.0 - clamp(c.a, 0.0, 1.0));
@@ -73,7 +78,9 @@ fn march_channels(
         }
         var rgb = vec3<f32>(0.0);
         if SHADING {
-            let g = channel_gradients(p);
+            if CLASSIFY != CLASSIFY_TF2D {
+                g = channel_gradients(p);
+            }
             for (var i = 0u; i < CHANNELS; i = i + 1u) {
                 if parts[i].a > 0.0 {
                     rgb = rgb + shade(parts[i], channel_gradient(g, i), to_eye, lit).rgb;

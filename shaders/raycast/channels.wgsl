@@ -77,14 +77,68 @@ fn channel_table(v_f: f32, v_b: f32, i: u32) -> vec4<f32> {
     return mix(mix(c00, c10, w.x), mix(c01, c11, w.x), w.y);
 }
 
-// The opacity every channel's 1D TF together gives a stretch of `over_unit` opacity unit
-// distances at p: 1 − Π(1 − αᵢ) (the light passes' classification of a multi-channel image;
-// the diagonal of a pre-integrated table is its 1D TF, so a table technique's light uses it too).
+// Channel i's second derivative along its own gradient g_i at p (s_i its value there), texel
+// units per world unit², as classify.wgsl's second_derivative for the scalar field.
+fn channel_second_derivative(p: vec3<f32>, s_i: f32, g_i: vec3<f32>, i: u32) -> f32 {
+    let len = length(g_i);
+    if len <= 1e-20 {
+        return 0.0;
+    }
+    let k = params.inv_two_spacing_world;
+    let h_world = 0.5 / max(max(k.x, k.y), k.z);
+    let offset = (g_i / len) * h_world / params.extent_world;
+    let ahead = sample_channels(p + offset)[i];
+    let behind = sample_channels(p - offset)[i];
+    return (ahead - 2.0 * s_i + behind) / (h_world * h_world);
+}
+
+// Channel i's 2D TF (non-premultiplied RGBA) with every channel's values s and gradients g at
+// p, its vertical axis `axis` (TF2D_AXIS_*): bilinear in its block of `tf2d` (one block of
+// rows per drawn channel, stacked), clamped at the block's edges.
+fn channel_tf2d(p: vec3<f32>, s: vec4<f32>, g: ChannelGradients, i: u32, axis: u32) -> vec4<f32> {
+    var y = 0.0;
+    if axis >= TF2D_AXIS_CHANNEL {
+        y = s[axis - TF2D_AXIS_CHANNEL];
+    } else if axis == TF2D_AXIS_SECOND {
+        y = channel_second_derivative(p, s[i], channel_gradient(g, i), i);
+    } else {
+        y = length(channel_gradient(g, i));
+    }
+    let uv = vec2<f32>(
+        s[i] * params.channel_tf2d_u_scale[i] + params.channel_tf2d_u_offset[i],
+        y * params.channel_tf2d_v_scale[i] + params.channel_tf2d_v_offset[i],
+    );
+    let rows = i32(textureDimensions(tf2d).y) / i32(CHANNELS);
+    return bilinear_rows(tf2d, uv, i32(i) * rows, rows);
+}
+
+// Channel i's post-classified sample (premultiplied RGBA) for the frame's classification: its
+// 2D TF for CLASSIFY_TF2D when it has one, else its 1D TF; opacity corrected by `exponent`.
+fn channel_classified(p: vec3<f32>, s: vec4<f32>, g: ChannelGradients, i: u32, exponent: f32) -> vec4<f32> {
+    if CLASSIFY == CLASSIFY_TF2D {
+        let axis = runtime_u32(params.channel_tf2d_axis[i]);
+        if axis != TF2D_AXIS_NONE {
+            let tf = channel_tf2d(p, s, g, i, axis);
+            let alpha = opacity_corrected(tf.a, exponent);
+            return vec4<f32>(tf.rgb * alpha, alpha);
+        }
+    }
+    return channel_post(s[i], i, exponent);
+}
+
+// The opacity every channel's TF together gives a stretch of `over_unit` opacity unit
+// distances at p: 1 − Π(1 − αᵢ) (the light passes' classification of a multi-channel image:
+// each channel's 1D TF, or its 2D TF for CLASSIFY_TF2D; the diagonal of a pre-integrated table
+// is its 1D TF, so a table technique's light uses that).
 fn channels_alpha(p: vec3<f32>, over_unit: f32) -> f32 {
     let s = sample_channels(p);
+    var g = ChannelGradients(vec4<f32>(0.0), vec4<f32>(0.0), vec4<f32>(0.0));
+    if CLASSIFY == CLASSIFY_TF2D {
+        g = channel_gradients(p);
+    }
     var keep = 1.0;
     for (var i = 0u; i < CHANNELS; i = i + 1u) {
-        keep = keep * (1.0 - opacity_corrected(channel_lut(s[i], i).a, over_unit));
+        keep = keep * (1.0 - clamp(channel_classified(p, s, g, i, over_unit).a, 0.0, 1.0));
     }
     return 1.0 - keep;
 }

@@ -59,6 +59,8 @@ fn bilinear_rows(t: texture_2d<f32>, uv: vec2<f32>, row0: i32, rows: i32) -> vec
 const TF2D_AXIS_GRADIENT: u32 = 0u;
 const TF2D_AXIS_SECOND: u32 = 1u;
 const TF2D_AXIS_NONE: u32 = 3u;
+// A multi-channel image's 2D TF axis reading drawn channel j's value: TF2D_AXIS_CHANNEL + j.
+const TF2D_AXIS_CHANNEL: u32 = 4u;
 
 // f″ along the gradient at p (Kindlmann & Durkin; the report's §6), texel units per world unit²:
 // the second difference of the reconstructed field one smallest voxel spacing either side of p

@@ -130,6 +130,15 @@ struct Params {
     tf2d_pad0: u32,
     tf2d_pad1: u32,
     tf2d_pad2: u32,
+    // Multi-channel 2D TFs (CHANNELS > 1, CLASSIFY_TF2D; channels.wgsl): drawn channel i's
+    // vertical axis (TF2D_AXIS_GRADIENT, _SECOND, _NONE: its 1D TF, or TF2D_AXIS_CHANNEL + j:
+    // drawn channel j's value), and its coordinates u = texel_i · u_scale + u_offset,
+    // v = field · v_scale + v_offset in its block of rows (i·h to i·h + h − 1) of `tf2d`.
+    channel_tf2d_axis: vec4<u32>,
+    channel_tf2d_u_scale: vec4<f32>,
+    channel_tf2d_u_offset: vec4<f32>,
+    channel_tf2d_v_scale: vec4<f32>,
+    channel_tf2d_v_offset: vec4<f32>,
 }
 
 // Branches and loop bounds on uniform values read them through runtime_u32 / runtime_f32.

@@ -41,7 +41,9 @@ pub use renderer::offscreen::Image;
 pub use renderer::uploaded::{Synced, Uploaded};
 pub use renderer::{FrameInfo, MIN_EMPTY_FRACTION, QueryRequest, QueryResult, Renderer};
 pub use scene::camera::OrbitCamera;
-pub use scene::channel_recipe::{ChannelRecipe, ChannelTables, channel_recipes};
+pub use scene::channel_recipe::{
+    ChannelAxis, ChannelRecipe, ChannelTables, ChannelTf2d, channel_fields, channel_recipes,
+};
 pub use scene::environment_loader::EnvironmentState;
 pub use scene::field_ranges::FieldRanges;
 pub use scene::live::{Scene, TableState};

@@ -1285,6 +1285,11 @@ impl Renderer {
             tf2d_pad0: 0,
             tf2d_pad1: 0,
             tf2d_pad2: 0,
+            channel_tf2d_axis: [TF2D_AXIS_NONE; 4],
+            channel_tf2d_u_scale: [0.0; 4],
+            channel_tf2d_u_offset: [0.0; 4],
+            channel_tf2d_v_scale: [0.0; 4],
+            channel_tf2d_v_offset: [0.0; 4],
         };
         let mut uniforms = uniforms;
         self.channel_uniforms(&mut uniforms)?;
@@ -1412,10 +1417,16 @@ fn check_range(what: &str, range: [f64; 2]) -> Result<(), RenderError> {
 /// [`Renderer::set_tf2d`], so they never reach it.
 fn axis_code(axis: Axis) -> u32 {
     match axis {
-        Axis::GradientMagnitude | Axis::Channel(_) => 0,
-        Axis::SecondDerivative => 1,
+        Axis::GradientMagnitude | Axis::Channel(_) => TF2D_AXIS_GRADIENT,
+        Axis::SecondDerivative => TF2D_AXIS_SECOND,
     }
 }
 
-/// classify.wgsl's TF2D_AXIS_NONE: the 2D TF has no third axis.
+/// classify.wgsl's TF2D_AXIS_GRADIENT: the axis reads |∇f|.
+const TF2D_AXIS_GRADIENT: u32 = 0;
+/// classify.wgsl's TF2D_AXIS_SECOND: the axis reads f″ along ∇f.
+const TF2D_AXIS_SECOND: u32 = 1;
+/// classify.wgsl's TF2D_AXIS_NONE: the 2D TF has no third axis (a channel: no 2D TF).
 const TF2D_AXIS_NONE: u32 = 3;
+/// classify.wgsl's TF2D_AXIS_CHANNEL: the axis reads drawn channel j's value at code 4 + j.
+const TF2D_AXIS_CHANNEL: u32 = 4;

@@ -17,7 +17,7 @@ use voltf_render::{
     AnatomicalView, Bricking, ChannelTables, ClipBox, ClipPlane, DrawnChannels, FieldRanges,
     Filter, GpuContext, MAX_CLIP_PLANES, MAX_SHADED_ISO_VALUES, OrbitCamera, Placement, Projection,
     Recipe, RenderParams, Renderer, RendererOptions, SceneTables, SceneVolume, Technique, Uploaded,
-    Versioned, View, channel_recipes,
+    Versioned, View, channel_fields, channel_recipes,
 };
 
 use super::common::{self, print_line};
@@ -800,8 +800,8 @@ fn attach_labels(
 }
 
 /// The tables of every channel `drawn` shows, from `preset` (with the command line's
-/// overrides): each channel's LUT, and its pre-integrated table for the pre-integrated
-/// technique.
+/// overrides): each channel's LUT, its pre-integrated table for the pre-integrated technique,
+/// and its 2D TF for the 2D TF technique.
 fn channel_tables(
     args: &RenderArgs,
     preset: &Preset,
@@ -809,7 +809,12 @@ fn channel_tables(
     technique: Technique,
     progress: &Progress,
 ) -> anyhow::Result<ChannelTables> {
-    let recipes = channel_recipes(preset, drawn, technique);
+    let fields = if technique == Technique::Tf2d {
+        channel_fields(preset, drawn, progress).map_err(|_| anyhow::anyhow!("cancelled"))?
+    } else {
+        FieldRanges::default()
+    };
+    let recipes = channel_recipes(preset, drawn, technique, &fields);
     let mut tables = ChannelTables::default();
     for recipe in recipes {
         if let Some(spec) = &recipe.table {
@@ -824,6 +829,9 @@ fn channel_tables(
             )?);
         }
         tables.luts.push(recipe.lut);
+        if technique == Technique::Tf2d {
+            tables.tf2d.push(recipe.tf2d);
+        }
     }
     Ok(tables)
 }

@@ -51,6 +51,14 @@ impl Loaded {
             gradient_max: self.histogram_2d.gradient_range[1],
             second_derivative: self.second_derivative_range,
             channels,
+            channel_gradient_max: self
+                .channels
+                .as_ref()
+                .map_or_else(Vec::new, |c| c.gradient_max.clone()),
+            channel_second_derivative: self
+                .channels
+                .as_ref()
+                .map_or_else(Vec::new, |c| c.second_derivative.clone()),
         }
     }
 }
@@ -62,4 +70,8 @@ pub struct ImageChannels {
     pub volumes: Vec<Arc<Volume>>,
     /// Each channel's value histogram.
     pub histograms: Vec<Histogram1d>,
+    /// Each channel's largest gradient magnitude (its 2D TF's |∇| axis).
+    pub gradient_max: Vec<f64>,
+    /// Each channel's f″ axis ([`voltf_core::histogram::second_derivative_range`]).
+    pub second_derivative: Vec<[f64; 2]>,
 }

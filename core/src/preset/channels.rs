@@ -6,6 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::channels::MAX_CHANNELS;
+use crate::tf::two_d::Axis;
 use crate::tf::{Tf1d, Tf2d};
 
 use super::error::PresetProblem;
@@ -58,6 +59,38 @@ impl ChannelTf {
     pub fn domain(&self, channel_range: [f64; 2]) -> [f64; 2] {
         self.value_range.unwrap_or(channel_range)
     }
+
+    /// The other channel its 2D TF's vertical axis reads (a TF over two channels, drawn only
+    /// when it has widgets), if any.
+    pub fn paired_channel(&self) -> Option<usize> {
+        match self.tf2d.axis {
+            Axis::Channel(c) if c != self.channel && !self.tf2d.widgets.is_empty() => Some(c),
+            _ => None,
+        }
+    }
+}
+
+/// The image channels a view of `channels` draws, in drawing order: the visible entries'
+/// channels as listed, then every hidden channel a visible entry's 2D TF reads on its vertical
+/// axis ([`ChannelTf::paired_channel`]): that one is sampled for the pair but adds no colour
+/// of its own.
+pub fn drawn_channels(channels: &[ChannelTf]) -> Vec<usize> {
+    let mut drawn: Vec<usize> = channels
+        .iter()
+        .filter(|c| c.visible)
+        .map(|c| c.channel)
+        .collect();
+    let paired: Vec<usize> = channels
+        .iter()
+        .filter(|c| c.visible)
+        .filter_map(ChannelTf::paired_channel)
+        .collect();
+    for c in paired {
+        if !drawn.contains(&c) {
+            drawn.push(c);
+        }
+    }
+    drawn
 }
 
 /// Checks a channel list: each channel below [`MAX_CHANNELS`] and listed once, at most
@@ -103,6 +136,16 @@ pub fn validate(channels: &[ChannelTf]) -> Result<(), PresetProblem> {
         return Err(PresetProblem::key(
             "channels",
             format!("{visible} channels are visible; one view draws at most {MAX_DRAWN_CHANNELS}"),
+        ));
+    }
+    let drawn = drawn_channels(channels).len();
+    if drawn > MAX_DRAWN_CHANNELS {
+        return Err(PresetProblem::key(
+            "channels",
+            format!(
+                "the visible channels and the channels their 2D TFs read are {drawn}; one view \
+                 draws at most {MAX_DRAWN_CHANNELS}"
+            ),
         ));
     }
     Ok(())

@@ -47,7 +47,7 @@ pub use render::{
 };
 
 pub use crate::labels::{LabelStyle, default_label_styles};
-pub use channels::{ChannelTf, MAX_DRAWN_CHANNELS};
+pub use channels::{ChannelTf, MAX_DRAWN_CHANNELS, drawn_channels};
 pub use default_channels::{CHANNEL_COLORS, channel_color, default_channel, default_channels};
 pub use default_preset::default_preset;
 pub use definition::{Exported, Imported, Positions, Preset};

@@ -107,7 +107,8 @@ fn render(
     let first = Arc::clone(&drawn.channels()[0].1);
     let recipe = Recipe::new(&first, &preset, technique);
     let mut tables = ChannelTables::default();
-    for channel in channel_recipes(&preset, &drawn, technique) {
+    let fields = voltf_render::FieldRanges::default();
+    for channel in channel_recipes(&preset, &drawn, technique, &fields) {
         if let Some(spec) = &channel.table {
             let table = preintegrate_tf(&spec.tf, &spec.iso, &spec.params, &Progress::new());
             tables.tables.push(table.unwrap());

@@ -151,7 +151,7 @@ fn second_derivative_axes_classify_as_a_brute_force_march() {
         value_range: [0.0, 1.0],
         gradient_max: 0.2,
         second_derivative: [-M, M],
-        channels: Vec::new(),
+        ..FieldRanges::default()
     };
     let red = [1.0, 0.0, 0.0];
     let green = [0.0, 1.0, 0.0];

@@ -305,6 +305,17 @@ uniform_block! {
         pub tf2d_pad1: u32,
         /// Padding.
         pub tf2d_pad2: u32,
+        /// Multi-channel 2D TFs: drawn channel i's vertical axis (0 |∇|, 1 f″, 3 none: its 1D
+        /// TF, 4 + j: drawn channel j's value).
+        pub channel_tf2d_axis: [u32; 4],
+        /// Drawn channel i's 2D TF value coordinate u = texel · scale + offset.
+        pub channel_tf2d_u_scale: [f32; 4],
+        /// See `channel_tf2d_u_scale`.
+        pub channel_tf2d_u_offset: [f32; 4],
+        /// Drawn channel i's 2D TF vertical coordinate v = field (texel units) · scale + offset.
+        pub channel_tf2d_v_scale: [f32; 4],
+        /// See `channel_tf2d_v_scale`.
+        pub channel_tf2d_v_offset: [f32; 4],
     }
 }
 

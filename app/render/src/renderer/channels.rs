@@ -1,8 +1,9 @@
 //! A multi-channel image in the renderer: one 1D TF (and for pre-integration one table) per
 //! drawn channel, stacked into the textures the scalar classification binds (`lut`, `table`),
-//! and each channel's coordinate mapping in the uniforms. Post-classification, pre-integration
-//! and the intensity projections draw channels; pre-classification, the 2D TF, iso-surfaces,
-//! the queries and the path tracer take one scalar field and refuse them.
+//! and each channel's coordinate mapping in the uniforms. Post-classification, pre-integration,
+//! the 2D TF (each channel's own, over its |∇|, its f″ or another channel's value) and the
+//! intensity projections draw channels; pre-classification, iso-surfaces, the queries and the
+//! path tracer take one scalar field and refuse them.
 
 use voltf_core::occupancy::VisibleValues;
 use voltf_core::preint::PreintTable;
@@ -11,8 +12,12 @@ use voltf_core::tf::Lut1d;
 
 use crate::error::RenderError;
 use crate::passes::raycast::RaycastUniforms;
-use crate::renderer::{Renderer, SkipSource, check_range};
-use crate::tables::channel_tables;
+use crate::renderer::{
+    Renderer, SkipSource, TF2D_AXIS_CHANNEL, TF2D_AXIS_GRADIENT, TF2D_AXIS_NONE, TF2D_AXIS_SECOND,
+    check_range,
+};
+use crate::scene::channel_recipe::{ChannelAxis, ChannelTf2d};
+use crate::tables::channel_tables::{self, ChannelTf2dMap};
 use crate::volume::empty_space::SkipTexture;
 
 impl Renderer {
@@ -69,6 +74,63 @@ impl Renderer {
         Ok(())
     }
 
+    /// Sets every drawn channel's classification for [`Technique::Tf2d`]: its 2D TF, or `None`
+    /// for its 1D TF ([`Renderer::set_channel_luts`]); the 2D TFs one layer of one size. An
+    /// axis may read the channel's own |∇| or f″ or another drawn channel's value.
+    pub fn set_channel_tf2d(&mut self, tables: &[Option<ChannelTf2d>]) -> Result<(), RenderError> {
+        self.check_channel_count("2D TFs", tables.len())?;
+        if self.channel_ranges.lut_visible.len() != tables.len() {
+            return Err(RenderError::MissingTable("the channels' 1D TFs"));
+        }
+        let channels = tables.len();
+        for table in tables.iter().flatten() {
+            check_range("a channel's 2D TF value axis", table.table.domain.value)?;
+            check_range(
+                "a channel's 2D TF vertical axis",
+                table.table.domain.gradient,
+            )?;
+            if let ChannelAxis::Drawn(slot) = table.axis
+                && slot >= channels
+            {
+                return Err(RenderError::Params(format!(
+                    "a channel's 2D TF reads drawn channel {slot} of {channels}"
+                )));
+            }
+        }
+        let texture = channel_tables::upload_tf2d(&self.device, &self.queue, tables)?;
+        self.tf2d = Some(texture);
+        self.tf2d_columns = None;
+        self.channel_ranges.tf2d = tables
+            .iter()
+            .map(|t| {
+                t.as_ref().map(|t| ChannelTf2dMap {
+                    value: t.table.domain.value,
+                    vertical: t.table.domain.gradient,
+                    axis: t.axis,
+                })
+            })
+            .collect();
+        // Bricks have no bound on |∇|, f″ or another channel here: a value column with any
+        // colour is visible.
+        self.channel_ranges.tf2d_visible = tables
+            .iter()
+            .zip(&self.channel_ranges.lut_visible)
+            .map(|(t, lut)| {
+                t.as_ref().map_or_else(
+                    || lut.clone(),
+                    |t| {
+                        let mut table = t.table.clone();
+                        table.axis = voltf_core::tf::two_d::Axis::SecondDerivative;
+                        VisibleValues::of_tf2d(&table)
+                    },
+                )
+            })
+            .collect();
+        let first = self.channel_ranges.tf2d_visible[0].clone();
+        self.set_visible(SkipSource::Tf2d, first);
+        Ok(())
+    }
+
     /// An error unless `count` tables are one per uploaded channel.
     fn check_channel_count(&self, what: &str, count: usize) -> Result<(), RenderError> {
         let channels = usize::from(self.gpu.channels);
@@ -88,12 +150,13 @@ impl Renderer {
         match technique {
             Technique::Post
             | Technique::Preintegrated
+            | Technique::Tf2d
             | Technique::Mip
             | Technique::Minip
             | Technique::Average => Ok(()),
-            Technique::Pre | Technique::Tf2d | Technique::Iso => Err(RenderError::Params(format!(
+            Technique::Pre | Technique::Iso => Err(RenderError::Params(format!(
                 "the {} technique classifies one channel; a multi-channel view draws post, \
-                 preintegrated, mip, minip or average",
+                 preintegrated, tf2d, mip, minip or average",
                 technique.name()
             ))),
         }
@@ -108,6 +171,7 @@ impl Renderer {
     ) -> Result<SkipTexture, RenderError> {
         let visible = match source {
             SkipSource::Table => &self.channel_ranges.table_visible,
+            SkipSource::Tf2d => &self.channel_ranges.tf2d_visible,
             _ => &self.channel_ranges.lut_visible,
         };
         let bricks: Vec<_> = self
@@ -150,6 +214,33 @@ impl Renderer {
                 uniforms.channel_table_scale[i],
                 uniforms.channel_table_offset[i],
             ] = map(i, range);
+        }
+        uniforms.channel_tf2d_axis = [TF2D_AXIS_NONE; 4];
+        for (i, one) in self.channel_ranges.tf2d.iter().enumerate() {
+            let Some(one) = one else { continue };
+            [
+                uniforms.channel_tf2d_u_scale[i],
+                uniforms.channel_tf2d_u_offset[i],
+            ] = map(i, one.value);
+            // A derivative of texel t is span · (its derivative) in data units; a drawn
+            // channel's value maps as that channel's texels do.
+            let (code, [scale, offset]) = match one.axis {
+                ChannelAxis::GradientMagnitude | ChannelAxis::SecondDerivative => {
+                    let span = texels.get(i).map_or(1.0, |t| t[1]);
+                    let [d0, d1] = one.vertical;
+                    let width = d1 - d0;
+                    let code = if one.axis == ChannelAxis::GradientMagnitude {
+                        TF2D_AXIS_GRADIENT
+                    } else {
+                        TF2D_AXIS_SECOND
+                    };
+                    (code, [(span / width) as f32, (-d0 / width) as f32])
+                }
+                ChannelAxis::Drawn(j) => (TF2D_AXIS_CHANNEL + j as u32, map(j, one.vertical)),
+            };
+            uniforms.channel_tf2d_axis[i] = code;
+            uniforms.channel_tf2d_v_scale[i] = scale;
+            uniforms.channel_tf2d_v_offset[i] = offset;
         }
         Ok(())
     }

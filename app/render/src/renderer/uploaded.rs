@@ -120,9 +120,10 @@ impl Uploaded {
         })
     }
 
-    /// [`Uploaded::sync`] for a multi-channel renderer: the channels' LUTs, and their tables
-    /// for pre-integration (post-classification while they are missing). The serial numbers
-    /// are the channel tables' (in `lut` and `table`).
+    /// [`Uploaded::sync`] for a multi-channel renderer: the channels' LUTs, their tables for
+    /// pre-integration and their 2D TFs for the 2D TF technique (post-classification while
+    /// they are missing). The serial numbers are the channel tables' (in `lut`, `table` and
+    /// `tf2d`).
     fn sync_channels(
         &mut self,
         renderer: &mut Renderer,
@@ -155,8 +156,20 @@ impl Uploaded {
                 table_generation = Some(channels.generation);
             }
         }
+        if technique == Technique::Tf2d {
+            if channels.value.tf2d.iter().all(Option::is_none) {
+                // No channel has a 2D TF: each one's 1D TF.
+                technique = Technique::Post;
+            } else if self.tf2d != Some(channels.serial) {
+                renderer.set_channel_tf2d(&channels.value.tf2d)?;
+                self.tf2d = Some(channels.serial);
+            }
+        }
         let mut used = *self;
-        (used.tf2d, used.preclassified) = (None, None);
+        used.preclassified = None;
+        if technique != Technique::Tf2d {
+            used.tf2d = None;
+        }
         if technique != Technique::Preintegrated {
             used.table = None;
         }

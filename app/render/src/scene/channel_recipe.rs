@@ -1,13 +1,20 @@
 //! The recipe's part for a multi-channel image: which channels a preset draws (its visible
-//! `channels` entries, in their order) and each one's tables — its 1D TF over its own value
-//! range, and for pre-integration its own table for the frame's step — so every channel is
-//! classified as a one-channel preset would classify it.
+//! `channels` entries, in their order, then the hidden channels their 2D TFs pair with) and
+//! each one's tables — its 1D TF over its own value range, for pre-integration its own table
+//! for the frame's step, for the 2D TF technique its own 2D TF over (value, |∇value|), (value,
+//! f″) or (value, another drawn channel's value) — so every channel is classified as a
+//! one-channel preset would classify it. A hidden channel drawn for a pair is transparent.
 
+use voltf_core::gradient::max_gradient_magnitude;
+use voltf_core::histogram::second_derivative_range;
 use voltf_core::preint::{PreintParams, PreintTable};
 use voltf_core::preset::{ChannelTf, Preset, Technique};
-use voltf_core::tf::Lut1d;
+use voltf_core::tf::two_d::{Axis, Domain2d, Table2d};
+use voltf_core::tf::{Lut1d, Tf1d};
+use voltf_core::{Cancelled, Progress};
 
-use crate::scene::recipe::{TableSpec, step_len_world};
+use crate::scene::field_ranges::FieldRanges;
+use crate::scene::recipe::{TF2D_SIZE, TableSpec, step_len_world};
 use crate::scene::volume::DrawnChannels;
 
 /// One drawn channel: the image's channel, its name, the value range its tables span, its
@@ -24,6 +31,28 @@ pub struct ChannelRecipe {
     pub lut: Lut1d,
     /// Its pre-integrated table's source.
     pub table: Option<TableSpec>,
+    /// Its 2D TF (the 2D TF technique, an entry with widgets); `None`: its 1D TF classifies it.
+    pub tf2d: Option<ChannelTf2d>,
+}
+
+/// A drawn channel's rasterized 2D TF and what its vertical axis reads.
+#[derive(Clone, Debug)]
+pub struct ChannelTf2d {
+    /// The table over the channel's value range × the axis's extent (one layer).
+    pub table: Table2d,
+    /// The vertical axis.
+    pub axis: ChannelAxis,
+}
+
+/// What a drawn channel's 2D TF's vertical axis reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ChannelAxis {
+    /// The channel's own gradient magnitude.
+    GradientMagnitude,
+    /// Its own second derivative along its gradient.
+    SecondDerivative,
+    /// The value of the drawn channel at this drawing position (a TF over two channels).
+    Drawn(usize),
 }
 
 /// The tables of every drawn channel, in drawing order.
@@ -33,15 +62,20 @@ pub struct ChannelTables {
     pub luts: Vec<Lut1d>,
     /// One pre-integrated table per drawn channel, or none (not pre-integrated).
     pub tables: Vec<PreintTable>,
+    /// One entry per drawn channel for the 2D TF technique (its 2D TF, or `None` for its 1D
+    /// TF); empty for the other techniques.
+    pub tf2d: Vec<Option<ChannelTf2d>>,
 }
 
 /// The recipes of the channels `drawn` shows (chosen from `preset`, whose render settings and
 /// overrides these tables follow), in drawing order; relative positions resolve against each
-/// channel's own range.
+/// channel's own range. `fields` holds each channel's gradient and f″ extents (the 2D TF
+/// technique's |∇| and f″ axes, [`FieldRanges::of_channel`]).
 pub fn channel_recipes(
     preset: &Preset,
     drawn: &DrawnChannels,
     technique: Technique,
+    fields: &FieldRanges,
 ) -> Vec<ChannelRecipe> {
     let channels = drawn.channels();
     let count = channels.iter().map(|(c, _)| c + 1).max().unwrap_or(0);
@@ -59,16 +93,94 @@ pub fn channel_recipes(
         .iter()
         .filter_map(|(c, volume)| {
             let entry = resolved.channels.iter().find(|e| e.channel == *c)?;
-            Some(recipe(
-                &resolved,
-                entry,
-                volume.range(),
-                step,
-                lut_size,
-                technique,
-            ))
+            let mut one = recipe(&resolved, entry, volume.range(), step, lut_size, technique);
+            if technique == Technique::Tf2d && entry.visible && !entry.tf2d.widgets.is_empty() {
+                one.tf2d = channel_tf2d(entry, one.range, &fields.of_channel(*c), drawn);
+            }
+            Some(one)
         })
         .collect()
+}
+
+/// The gradient and f″ extents of the channels `drawn` holds whose 2D TF in `preset` reads
+/// them (as [`channel_recipes`] takes them; others stay unknown), and every drawn channel's
+/// value range: a pass over each such channel for its largest |∇|, one over 24 of its planes
+/// for f″.
+pub fn channel_fields(
+    preset: &Preset,
+    drawn: &DrawnChannels,
+    progress: &Progress,
+) -> Result<FieldRanges, Cancelled> {
+    let count = drawn
+        .channels()
+        .iter()
+        .map(|(c, _)| c + 1)
+        .max()
+        .unwrap_or(0);
+    let mut fields = FieldRanges {
+        channels: vec![[0.0, 1.0]; count],
+        channel_gradient_max: vec![0.0; count],
+        channel_second_derivative: vec![[-1.0, 1.0]; count],
+        ..FieldRanges::default()
+    };
+    for (c, volume) in drawn.channels() {
+        fields.channels[*c] = volume.range();
+        let Some(entry) = preset
+            .channels
+            .iter()
+            .find(|e| e.channel == *c && e.visible && !e.tf2d.widgets.is_empty())
+        else {
+            continue;
+        };
+        match entry.tf2d.axis {
+            Axis::GradientMagnitude => {
+                fields.channel_gradient_max[*c] = max_gradient_magnitude(volume, progress)?;
+            }
+            Axis::SecondDerivative => {
+                fields.channel_second_derivative[*c] = second_derivative_range(volume);
+            }
+            Axis::Channel(_) => {}
+        }
+    }
+    Ok(fields)
+}
+
+/// A visible channel's 2D TF rasterized over its value range × its vertical axis's extent;
+/// `None` when the axis reads a channel `drawn` does not hold.
+fn channel_tf2d(
+    entry: &ChannelTf,
+    range: [f64; 2],
+    field: &FieldRanges,
+    drawn: &DrawnChannels,
+) -> Option<ChannelTf2d> {
+    let (axis, vertical) = match entry.tf2d.axis {
+        Axis::GradientMagnitude => (
+            ChannelAxis::GradientMagnitude,
+            field.range(Axis::GradientMagnitude),
+        ),
+        Axis::SecondDerivative => (
+            ChannelAxis::SecondDerivative,
+            field.range(Axis::SecondDerivative),
+        ),
+        Axis::Channel(other) => {
+            let slot = drawn.slot_of(other)?;
+            let [lo, hi] = drawn.channels()[slot].1.range();
+            let span = if lo < hi {
+                [lo, hi]
+            } else {
+                [lo - 0.5, hi + 0.5]
+            };
+            (ChannelAxis::Drawn(slot), span)
+        }
+    };
+    let domain = Domain2d {
+        value: range,
+        gradient: vertical,
+    };
+    Some(ChannelTf2d {
+        table: entry.tf2d.rasterize(&domain, TF2D_SIZE, TF2D_SIZE),
+        axis,
+    })
 }
 
 /// One channel's recipe.
@@ -86,8 +198,15 @@ fn recipe(
     } else {
         [lo - 0.5, hi + 0.5]
     };
+    // A hidden channel is drawn only for the 2D TF that pairs with it: transparent itself.
+    let transparent = Tf1d::default();
+    let tf1d = if entry.visible {
+        &entry.tf1d
+    } else {
+        &transparent
+    };
     let table = (technique == Technique::Preintegrated).then(|| TableSpec {
-        tf: entry.tf1d.clone(),
+        tf: tf1d.clone(),
         iso: Vec::new(),
         params: PreintParams {
             opacity_unit_distance: preset.opacity_unit_distance,
@@ -99,7 +218,8 @@ fn recipe(
         channel: entry.channel,
         name: entry.name.clone(),
         range,
-        lut: entry.tf1d.lut(range, lut_size),
+        lut: tf1d.lut(range, lut_size),
         table,
+        tf2d: None,
     }
 }

@@ -17,6 +17,11 @@ pub struct FieldRanges {
     pub second_derivative: [f64; 2],
     /// Channel c's value range at index c (for an axis that reads another channel).
     pub channels: Vec<[f64; 2]>,
+    /// A multi-channel image's channel c's largest gradient magnitude at index c (its own 2D
+    /// TF's |∇| axis; 0 or absent: not known, the axis spans [0, 1]).
+    pub channel_gradient_max: Vec<f64>,
+    /// Channel c's f″ axis at index c (absent: [−1, 1]).
+    pub channel_second_derivative: Vec<[f64; 2]>,
 }
 
 impl Default for FieldRanges {
@@ -33,6 +38,8 @@ impl FieldRanges {
             gradient_max,
             second_derivative: [-1.0, 1.0],
             channels: Vec::new(),
+            channel_gradient_max: Vec::new(),
+            channel_second_derivative: Vec::new(),
         }
     }
 
@@ -59,6 +66,23 @@ impl FieldRanges {
             ],
             Axis::SecondDerivative => self.second_derivative,
             Axis::Channel(c) => self.channels.get(c).copied().unwrap_or([0.0, 1.0]),
+        }
+    }
+
+    /// The extents of image channel `c`'s own fields, as [`FieldRanges::range`] reads them for
+    /// a one-channel volume.
+    pub fn of_channel(&self, c: usize) -> Self {
+        Self {
+            value_range: self.channels.get(c).copied().unwrap_or([0.0, 1.0]),
+            gradient_max: self.channel_gradient_max.get(c).copied().unwrap_or(0.0),
+            second_derivative: self
+                .channel_second_derivative
+                .get(c)
+                .copied()
+                .unwrap_or([-1.0, 1.0]),
+            channels: self.channels.clone(),
+            channel_gradient_max: Vec::new(),
+            channel_second_derivative: Vec::new(),
         }
     }
 }

@@ -42,6 +42,10 @@ pub enum TableState {
     Failed(String),
 }
 
+/// What the channels' tables were last made for: the generation, technique, step, drawn
+/// channels and their gradient and f″ extents.
+type ChannelsKey = (u64, Technique, u64, Vec<usize>, Vec<u64>);
+
 /// What the scene asked the engine for last.
 struct Requested {
     id: RequestId,
@@ -67,7 +71,7 @@ pub struct Scene {
     /// The label map drawn with the volume ([`Scene::set_label_map`]).
     label_map: Option<Versioned<LabelMap>>,
     /// What the channels' tables were made for: the generation, technique, step and channels.
-    channels_seen: Option<(u64, Technique, u64, Vec<usize>)>,
+    channels_seen: Option<ChannelsKey>,
     /// The field extents the 2D TF table was rasterized over.
     tf2d_ranges: Option<FieldRanges>,
 }
@@ -160,15 +164,17 @@ impl Scene {
     }
 
     /// Brings the channels' tables up to date after [`Scene::update`]: each channel of
-    /// `drawn` classified by its entry of `preset` (its LUT, and for pre-integration its table,
-    /// computed here: an exact table of the default size takes a fraction of a millisecond);
-    /// no channel tables when `drawn` is `None` (a one-channel view).
+    /// `drawn` classified by its entry of `preset` (its LUT, for pre-integration its table,
+    /// computed here: an exact table of the default size takes a fraction of a millisecond;
+    /// for the 2D TF technique its 2D TF over its extents in `fields`, as [`channel_recipes`]
+    /// takes them); no channel tables when `drawn` is `None` (a one-channel view).
     pub fn update_channels(
         &mut self,
         drawn: Option<&DrawnChannels>,
         preset: &Preset,
         generation: u64,
         technique: Technique,
+        fields: &FieldRanges,
     ) {
         let Some(drawn) = drawn else {
             self.tables.channels = None;
@@ -184,13 +190,19 @@ impl Scene {
             technique,
             step.to_bits(),
             drawn.channel_numbers(),
+            fields
+                .channel_gradient_max
+                .iter()
+                .chain(fields.channel_second_derivative.iter().flatten())
+                .map(|g| g.to_bits())
+                .collect::<Vec<_>>(),
         );
         if self.channels_seen.as_ref() == Some(&key) {
             return;
         }
         let mut tables = ChannelTables::default();
         let mut failed = None;
-        for recipe in channel_recipes(preset, drawn, technique) {
+        for recipe in channel_recipes(preset, drawn, technique, fields) {
             if let Some(spec) = &recipe.table {
                 match preintegrate_tf(&spec.tf, &spec.iso, &spec.params, &Progress::new()) {
                     Ok(table) => tables.tables.push(table),
@@ -198,6 +210,9 @@ impl Scene {
                 }
             }
             tables.luts.push(recipe.lut);
+            if technique == Technique::Tf2d {
+                tables.tf2d.push(recipe.tf2d);
+            }
         }
         if failed.is_some() {
             // Drawn post-classified while a channel's table cannot be made.

@@ -7,7 +7,7 @@ use std::sync::Arc;
 
 use voltf_core::Volume;
 use voltf_core::bricks::pyramid::BrickSource;
-use voltf_core::preset::{MAX_DRAWN_CHANNELS, Preset};
+use voltf_core::preset::{MAX_DRAWN_CHANNELS, Preset, drawn_channels};
 
 /// A large image read brick by brick.
 #[derive(Clone)]
@@ -29,8 +29,9 @@ pub struct DrawnChannels {
 
 impl DrawnChannels {
     /// The channels of `image` (every channel of one grid) that `preset` shows: its visible
-    /// `channels` entries, in their order; an error names a channel the image does not have,
-    /// or says that none is visible.
+    /// `channels` entries, in their order, then the hidden channels their 2D TFs pair with
+    /// ([`drawn_channels`]); an error names a channel the image does not have, or says that
+    /// none is visible.
     pub fn of_preset(image: Vec<Volume>, preset: &Preset) -> Result<Self, String> {
         let shared: Vec<Arc<Volume>> = image.into_iter().map(Arc::new).collect();
         Self::of_shared(&shared, preset)
@@ -40,12 +41,13 @@ impl DrawnChannels {
     /// channel of the image it opened and draws those the preset shows).
     pub fn of_shared(image: &[Arc<Volume>], preset: &Preset) -> Result<Self, String> {
         let count = image.len();
-        let wanted: Vec<usize> = preset
-            .channels
-            .iter()
-            .filter(|c| c.visible)
-            .map(|c| c.channel)
-            .collect();
+        if !preset.channels.iter().any(|c| c.visible) {
+            return Err(
+                "the preset shows none of its channels (every one has \"visible\": false)"
+                    .to_owned(),
+            );
+        }
+        let wanted = drawn_channels(&preset.channels);
         if let Some(&missing) = wanted.iter().find(|&&c| c >= count) {
             return Err(format!(
                 "the preset draws channel {missing}, but the image has {count} channel{} (0 to {})",
@@ -53,15 +55,10 @@ impl DrawnChannels {
                 count.saturating_sub(1)
             ));
         }
-        if wanted.is_empty() {
-            return Err(
-                "the preset shows none of its channels (every one has \"visible\": false)"
-                    .to_owned(),
-            );
-        }
         if wanted.len() > MAX_DRAWN_CHANNELS {
             return Err(format!(
-                "the preset shows {} channels; one view draws at most {MAX_DRAWN_CHANNELS}",
+                "the preset draws {} channels (the visible ones and those their 2D TFs read); \
+                 one view draws at most {MAX_DRAWN_CHANNELS}",
                 wanted.len()
             ));
         }
@@ -79,6 +76,11 @@ impl DrawnChannels {
             return Err("the channels differ in size; channels share one grid".to_owned());
         }
         Ok(Self { channels })
+    }
+
+    /// The drawing position of image channel `channel`, if this draws it.
+    pub fn slot_of(&self, channel: usize) -> Option<usize> {
+        self.channels.iter().position(|(c, _)| *c == channel)
     }
 
     /// The image's channels this draws, in drawing order.

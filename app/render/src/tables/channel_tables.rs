@@ -1,13 +1,16 @@
 //! A multi-channel image's tables on the GPU: one 1D TF row per drawn channel in one n × C
-//! texture, and one pre-integrated N × N block per channel stacked into an N × C·N texture
+//! texture, one pre-integrated N × N block per channel stacked into an N × C·N texture, and
+//! one W × H 2D TF block per channel stacked into a W × C·H texture
 //! (`shaders/raycast/channels.wgsl` reads row i and block i for drawn channel i).
 
 use voltf_core::occupancy::VisibleValues;
 use voltf_core::preint::PreintTable;
 use voltf_core::tf::Lut1d;
+use voltf_core::tf::two_d::Axis;
 
 use crate::error::RenderError;
-use crate::tables::textures::{self, TableTexture};
+use crate::scene::channel_recipe::{ChannelAxis, ChannelTf2d};
+use crate::tables::textures::{self, TableTexture, Tf2dTexture};
 
 /// The stacked tables and each channel's value range.
 pub struct ChannelTableTexture {
@@ -78,6 +81,62 @@ pub fn upload_tables(
     })
 }
 
+/// Uploads one 2D TF block per channel (a transparent block for a channel its 1D TF
+/// classifies); every table must be one layer of the same size. The texture's ranges are the
+/// first 2D TF's.
+pub fn upload_tf2d(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    tables: &[Option<ChannelTf2d>],
+) -> Result<Tf2dTexture, RenderError> {
+    let Some(first) = tables.iter().flatten().next() else {
+        return Err(RenderError::MissingTable("a channel's 2D TF"));
+    };
+    let (w, h) = (first.table.width, first.table.height);
+    if let Some(other) = tables.iter().flatten().find(|t| {
+        t.table.width != w
+            || t.table.height != h
+            || t.table.depth != 1
+            || t.table.rgba.len() != w * h
+    }) {
+        return Err(RenderError::Table {
+            what: "channel 2D TFs",
+            len: other.table.width,
+            why: format!("every channel's 2D TF must be one layer of {w} × {h}"),
+        });
+    }
+    let mut rgba = Vec::with_capacity(w * h * tables.len());
+    for table in tables {
+        match table {
+            Some(t) => rgba.extend_from_slice(&t.table.rgba),
+            None => rgba.resize(rgba.len() + w * h, [0.0; 4]),
+        }
+    }
+    let texture =
+        textures::upload_rgba32f(device, queue, "channel 2D TFs", &rgba, w, h * tables.len())?;
+    Ok(Tf2dTexture {
+        view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
+        texture,
+        value_range: first.table.domain.value,
+        gradient_range: first.table.domain.gradient,
+        axis: Axis::GradientMagnitude,
+        third: None,
+        third_range: [0.0, 1.0],
+        layers: 1,
+    })
+}
+
+/// One drawn channel's 2D TF as the uniforms map it: its value and vertical ranges and axis.
+#[derive(Clone, Copy, Debug)]
+pub struct ChannelTf2dMap {
+    /// The value axis's data range.
+    pub value: [f64; 2],
+    /// The vertical axis's range (its field's units).
+    pub vertical: [f64; 2],
+    /// What the vertical axis reads.
+    pub axis: ChannelAxis,
+}
+
 /// Each drawn channel's value range of its LUT row and of its table block, and what each
 /// can colour (for empty-space skipping).
 #[derive(Clone, Debug, Default)]
@@ -90,4 +149,8 @@ pub struct ChannelRanges {
     pub lut_visible: Vec<VisibleValues>,
     /// What each table can colour.
     pub table_visible: Vec<VisibleValues>,
+    /// Each channel's 2D TF mapping (`None`: its 1D TF classifies it); empty without 2D TFs.
+    pub tf2d: Vec<Option<ChannelTf2dMap>>,
+    /// What each channel's 2D TF (else its 1D TF) can colour, by value.
+    pub tf2d_visible: Vec<VisibleValues>,
 }

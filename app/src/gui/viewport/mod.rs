@@ -710,7 +710,7 @@ impl Viewport {
             SceneVolume::Channels(drawn) => Some(drawn),
             _ => None,
         };
-        scene.update_channels(drawn, preset, generation, technique);
+        scene.update_channels(drawn, preset, generation, technique, ranges);
         self.generation_seen_at = scene.generation_seen_at;
         let (rect, response) = ui.allocate_exact_size(
             ui.available_size().max(egui::vec2(16.0, 16.0)),

@@ -1,11 +1,11 @@
-//! What the viewport draws of a multi-channel image: the channels the preset shows, drawn
-//! together in one ray (two to four), or the one it shows as a scalar volume with that
+//! What the viewport draws of a multi-channel image: the channels the preset shows (and those
+//! their 2D TFs pair with), drawn together in one ray (two to four), or the one it shows as a scalar volume with that
 //! channel's TF and every technique, or nothing when it hides them all. A one-channel volume
 //! or a preset without `channels` draws the volume with the preset as it is.
 
 use std::sync::Arc;
 
-use voltf_core::preset::Preset;
+use voltf_core::preset::{Preset, drawn_channels};
 use voltf_render::{DrawnChannels, SceneVolume};
 
 use crate::gui::loaded::Loaded;
@@ -46,12 +46,8 @@ impl ChannelView {
                 preset: None,
             });
         };
-        let visible: Vec<usize> = preset
-            .channels
-            .iter()
-            .filter(|e| e.visible)
-            .map(|e| e.channel)
-            .collect();
+        // The visible channels, then the hidden ones their 2D TFs pair with.
+        let visible = drawn_channels(&preset.channels);
         if let [one] = visible.as_slice() {
             let volume = channels.volumes.get(*one).ok_or_else(|| {
                 format!(

@@ -188,15 +188,24 @@ fn load_with_histograms(
             .chain(others.into_iter().map(Arc::new))
             .collect();
         let mut histograms = vec![histogram_1d.clone()];
+        let mut gradient_max = vec![histogram_2d.gradient_range[1]];
+        let mut second_derivative = vec![second_derivative_range];
         for (c, channel) in volumes.iter().enumerate().skip(1) {
             histograms.push(
                 voltf_core::histogram::histogram_1d(channel, VALUE_BINS, &job.progress)
                     .with_context(|| format!("channel {c}'s histogram"))?,
             );
+            gradient_max.push(
+                voltf_core::gradient::max_gradient_magnitude(channel, &job.progress)
+                    .with_context(|| format!("channel {c}'s gradients"))?,
+            );
+            second_derivative.push(voltf_core::histogram::second_derivative_range(channel));
         }
         Some(ImageChannels {
             volumes,
             histograms,
+            gradient_max,
+            second_derivative,
         })
     };
     let scene = match &bricks {
