@@ -183,3 +183,134 @@ fn a_hidden_channel_leaves_the_viewport() {
     assert_eq!(magenta(&one), 0, "channel 1 hidden: nothing of its colour");
     assert!(green(&one) > 100, "the ball is drawn in green");
 }
+
+/// The 2D editor edits the selected channel's 2D TF: a widget goes into that channel's entry
+/// only, its vertical axis may read the other channel's value (over the joint histogram of
+/// the two, computed in the background), the widget keeps its place in the plane, and the
+/// scene then classifies channel 0 with a 2D TF over (channel 0, channel 1).
+#[test]
+fn the_2d_editor_pairs_a_channel_with_another() {
+    use voltf_core::tf::WidgetShape;
+    use voltf_core::tf::two_d::Axis;
+    use voltf_render::ChannelAxis;
+
+    let config = tempfile::tempdir().unwrap();
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1400.0, 900.0))
+        .build_ui_state(
+            |ui, workbench: &mut Workbench| workbench.ui(ui),
+            Workbench::default(),
+        );
+    harness
+        .state_mut()
+        .start_session(Some(config.path().join("session.json")));
+    let ctx = harness.ctx.clone();
+    harness.state_mut().open(&ctx, &two_channels());
+    wait_until(&mut harness, "loading", |wb| {
+        !wb.is_busy() && wb.loaded().is_some()
+    });
+    assert_eq!(harness.state().editors.tf1d.target, TfTarget::Channel(0));
+    harness.get_by_label("2D TF").click();
+    harness.run_steps(2);
+    let before = harness.state().doc.preset().clone();
+    harness.get_by_label("+ Box").click();
+    harness.run_steps(2);
+    let added = harness.state().doc.preset().clone();
+    assert_eq!(
+        added.channels[0].tf2d.widgets.len(),
+        1,
+        "into channel 0's TF"
+    );
+    assert_eq!(
+        added.tf2d, before.tf2d,
+        "the volume's own 2D TF is not edited"
+    );
+    assert_eq!(added.channels[1], before.channels[1]);
+    let WidgetShape::Box { gradient: g0, .. } = added.channels[0].tf2d.widgets[0].shape else {
+        panic!("not a box");
+    };
+    let from = harness
+        .state()
+        .editors
+        .tf2d
+        .transform()
+        .unwrap()
+        .domain
+        .gradient;
+
+    harness.get_by_label("vertical axis").click();
+    harness.run_steps(2);
+    harness.get_by_label("channel 1's value").click();
+    harness.run_steps(3);
+    let paired = harness.state().doc.preset().clone();
+    assert_eq!(paired.channels[0].tf2d.axis, Axis::Channel(1));
+    wait_until(&mut harness, "the joint histogram", |wb| {
+        wb.channel_plane(0, Axis::Channel(1)).is_some()
+    });
+    harness.run_steps(2);
+    // The joint histogram of the two channels, as core counts it.
+    let (c0, c1) = {
+        let channels = harness.state().loaded().unwrap().channels.as_ref().unwrap();
+        (
+            std::sync::Arc::clone(&channels.volumes[0]),
+            std::sync::Arc::clone(&channels.volumes[1]),
+        )
+    };
+    let joint = voltf_core::histogram::histogram_2d_channels(
+        &c0,
+        &c1,
+        256,
+        128,
+        &voltf_core::Progress::new(),
+    )
+    .unwrap();
+    assert_eq!(
+        harness.state().channel_plane(0, Axis::Channel(1)),
+        Some(&joint)
+    );
+    let to = harness
+        .state()
+        .editors
+        .tf2d
+        .transform()
+        .unwrap()
+        .domain
+        .gradient;
+    assert_eq!(
+        to, joint.gradient_range,
+        "the plane spans channel 1's values"
+    );
+    // The box keeps its place: the same fractions of the new axis (a hand-written map).
+    let WidgetShape::Box { gradient: g1, .. } = paired.channels[0].tf2d.widgets[0].shape else {
+        panic!("not a box");
+    };
+    for (a, b) in g0.iter().zip(g1) {
+        let expected = to[0] + (a - from[0]) / (from[1] - from[0]) * (to[1] - to[0]);
+        assert!(
+            (b - expected).abs() < 1e-9 * (to[1] - to[0]),
+            "{b} against {expected}"
+        );
+    }
+
+    // With the 2D TF technique the scene classifies channel 0 by the pair, channel 1 by its
+    // 1D TF.
+    harness.state_mut().doc.edit("2D TF technique", |p| {
+        p.render.technique = voltf_core::preset::Technique::Tf2d;
+    });
+    harness.run_steps(3);
+    let tables = harness.state().scene.tables().channels.clone().unwrap();
+    let tf2d = &tables.value.tf2d;
+    assert_eq!(tf2d.len(), 2);
+    assert_eq!(
+        tf2d[0].as_ref().map(|t| t.axis),
+        Some(ChannelAxis::Drawn(1))
+    );
+    assert!(tf2d[1].is_none(), "channel 1 has no widgets: its 1D TF");
+
+    // Three undos: the technique, the axis, the box.
+    harness.state_mut().doc.undo();
+    harness.state_mut().doc.undo();
+    harness.state_mut().doc.undo();
+    harness.run_steps(2);
+    assert_eq!(*harness.state().doc.preset(), before, "undone exactly");
+}

@@ -13,6 +13,7 @@ use voltf::gui::Workbench;
 use voltf::gui::dock::{Dock, Pane, PaneHost};
 use voltf::gui::document::Document;
 use voltf::gui::editors::panes::{self, EditorHost, EditorParts};
+use voltf::gui::editors::tf2d::AxisHistograms;
 use voltf::gui::editors::{EditorInputs, Editors, Tab, TableInfo};
 use voltf::gui::pane_view::PaneView;
 use voltf_core::histogram::boundary::{BoundaryStats, boundary_stats};
@@ -76,8 +77,7 @@ impl EditorHost for EditorState {
             inputs: Some(EditorInputs {
                 histogram_1d: h1,
                 tf1d_histogram: h1,
-                histogram_2d: h2,
-                histogram_second: second_histogram(),
+                tf2d: AxisHistograms::of_volume(h2, second_histogram()),
                 boundary: Some(boundary()),
                 table: TableInfo {
                     table: self.table.as_ref(),

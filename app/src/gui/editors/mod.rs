@@ -2,8 +2,8 @@
 //! pre-integration table, the history and the help over one [`Document`], each drawn as a pane
 //! of the workbench's dock ([`panes`]); the workbench renders whatever the document holds.
 
+use voltf_core::histogram::Histogram1d;
 use voltf_core::histogram::boundary::BoundaryStats;
-use voltf_core::histogram::{Histogram1d, Histogram2d};
 
 pub mod iso;
 pub mod panes;
@@ -75,10 +75,9 @@ pub struct EditorInputs<'a> {
     /// The histogram of the TF the 1D editor edits: `histogram_1d`, or the channel's when it
     /// edits a channel of a multi-channel image.
     pub tf1d_histogram: &'a Histogram1d,
-    /// The value × |∇| histogram.
-    pub histogram_2d: &'a Histogram2d,
-    /// The value × f″ histogram (the 2D editor's plane when its vertical axis is f″).
-    pub histogram_second: &'a Histogram2d,
+    /// The planes of the TF the 2D editor edits (the volume's value × |∇| and value × f″
+    /// histograms, or a channel's).
+    pub tf2d: tf2d::AxisHistograms<'a>,
     /// The boundary statistics, once computed.
     pub boundary: Option<&'a BoundaryStats>,
     /// The pre-integrated table.

@@ -118,9 +118,10 @@ editor_pane!(
     |ui, editors, doc, inputs| {
         if let Some(inputs) = inputs {
             editors.tf2d.pane_height = Some(ui.available_height());
+            let target = editors.tf1d.target;
             editors
                 .tf2d
-                .ui(ui, doc, inputs.histogram_2d, inputs.histogram_second, inputs.boundary);
+                .ui(ui, doc, target, &inputs.tf2d, inputs.boundary);
         }
     }
 );

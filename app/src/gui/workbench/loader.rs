@@ -19,7 +19,7 @@ pub const VALUE_BINS: usize = 256;
 /// Histogram bins along the gradient-magnitude axis.
 pub const GRADIENT_BINS: usize = 128;
 /// Voxels the value × f'' histogram counts at most (evenly spaced planes beyond).
-const SECOND_HISTOGRAM_VOXELS: usize = 16 << 20;
+pub const SECOND_HISTOGRAM_VOXELS: usize = 16 << 20;
 
 /// The load in progress and the streamed statistics of a stand-in.
 #[derive(Default)]

@@ -5,6 +5,7 @@
 mod balance_job;
 mod balance_link;
 pub mod budget;
+mod channel_planes;
 mod channel_view;
 pub mod compare;
 pub mod compare_tables;
@@ -127,6 +128,8 @@ pub struct Workbench {
     label_map_name: Option<String>,
     /// What the viewport draws of a multi-channel image.
     channel_view: channel_view::ChannelView,
+    /// The 2D editor's histograms of a multi-channel image's channels.
+    channel_planes: channel_planes::ChannelPlanes,
     /// The label map to open once the first volume is in (`voltf VOLUME --labels PATH`).
     first_labels: Option<String>,
     /// The visibility histogram the feature shares last came from, the document generation
@@ -170,6 +173,7 @@ impl Default for Workbench {
             label_job: None,
             label_map_name: None,
             channel_view: channel_view::ChannelView::default(),
+            channel_planes: channel_planes::ChannelPlanes::default(),
             first_labels: None,
             shares_seen: None,
         }
@@ -255,6 +259,7 @@ impl Workbench {
         self.poll_stats_job(&ui.ctx().clone());
         self.poll_export();
         self.poll_balance(&ui.ctx().clone());
+        self.request_channel_plane(ui.ctx());
         self.poll_dialogs(ui.ctx());
         self.handle_dropped_files(ui.ctx());
         self.restore_ui(ui.ctx());
@@ -280,6 +285,34 @@ impl Workbench {
         }
         self.toasts.retain(|(_, at)| at.elapsed() < TOAST_DURATION);
         self.autosave();
+    }
+
+    /// The 2D editor's histogram of image channel `channel` over `axis`, once computed (it is
+    /// asked for while the editor edits that channel's 2D TF over that axis).
+    pub fn channel_plane(
+        &self,
+        channel: usize,
+        axis: voltf_core::tf::two_d::Axis,
+    ) -> Option<&voltf_core::histogram::Histogram2d> {
+        self.channel_planes.plane(channel, axis)
+    }
+
+    /// Asks for the histogram the 2D editor shows when it edits a channel's TF (computed once
+    /// per channel and axis, on a background thread).
+    fn request_channel_plane(&mut self, ctx: &egui::Context) {
+        let Some(loaded) = &self.loaded else {
+            return;
+        };
+        let Some(channels) = &loaded.channels else {
+            return;
+        };
+        let target = self.editors.tf1d.target;
+        let Some(c) = target.channel(self.doc.preset()) else {
+            return;
+        };
+        let axis = target.tf2d(self.doc.preset()).axis;
+        self.channel_planes
+            .request(ctx, channels, &channels.second_derivative, c, axis);
     }
 
     fn toolbar_ui(&mut self, ui: &mut egui::Ui) {

@@ -1,9 +1,9 @@
-//! Which TF the 1D editor edits: the volume's (the preset's top-level `tf1d`) or one channel's
-//! of a multi-channel image (its `channels` entry, chosen in the Channels pane), with the value
-//! axis that TF is written against.
+//! Which TFs the 1D and 2D editors edit: the volume's (the preset's top-level `tf1d` and
+//! `tf2d`) or one channel's of a multi-channel image (its `channels` entry, chosen in the
+//! Channels pane), with the value axis those TFs are written against.
 
 use voltf_core::preset::{Positions, Preset};
-use voltf_core::tf::Tf1d;
+use voltf_core::tf::{Tf1d, Tf2d};
 
 use super::transform::PositionMap;
 
@@ -33,6 +33,27 @@ impl TfTarget {
             Some(k) => &mut preset.channels[k].tf1d,
             None => &mut preset.tf1d,
         }
+    }
+
+    /// The 2D TF edited in `preset`, as [`TfTarget::tf`].
+    pub fn tf2d(self, preset: &Preset) -> &Tf2d {
+        match self.entry(preset) {
+            Some(k) => &preset.channels[k].tf2d,
+            None => &preset.tf2d,
+        }
+    }
+
+    /// [`TfTarget::tf2d`], to edit.
+    pub fn tf2d_mut(self, preset: &mut Preset) -> &mut Tf2d {
+        match self.entry(preset) {
+            Some(k) => &mut preset.channels[k].tf2d,
+            None => &mut preset.tf2d,
+        }
+    }
+
+    /// The image channel edited, when the target is a channel the preset lists.
+    pub fn channel(self, preset: &Preset) -> Option<usize> {
+        self.entry(preset).map(|k| preset.channels[k].channel)
     }
 
     /// The value axis of the edited TF, on data whose values span `data_range` (the volume's,

@@ -1,45 +1,109 @@
 //! The 2D editor's axes (Engel & Ertl, EG 2002 STAR, §6): which field the vertical axis and the
-//! third axis read (|∇f| or f″ along ∇f), and the selected widget's window on the third axis
-//! (Kniss's 3D TF). Switching the vertical axis keeps each widget where it was in the plane
-//! (its vertical coordinates mapped from the old axis's extent onto the new one's).
+//! third axis read (|∇f|, f″ along ∇f, or — for a channel of a multi-channel image — another
+//! channel's value, ParaView's 2D TF over two arrays), and the selected widget's window on the
+//! third axis (Kniss's 3D TF). Switching the vertical axis keeps each widget where it was in
+//! the plane (its vertical coordinates mapped from the old axis's extent onto the new one's).
 
 use voltf_core::histogram::Histogram2d;
 use voltf_core::tf::two_d::{Axis, Widget2d, WidgetShape, Window};
 
 use crate::gui::document::Document;
+use crate::gui::editors::tf1d::target::TfTarget;
 
-/// The fields the editor offers for the vertical and the third axis.
-const CHOICES: [Axis; 2] = [Axis::GradientMagnitude, Axis::SecondDerivative];
+/// The fields the editor offers for every TF's vertical and third axis.
+const FIELDS: [Axis; 2] = [Axis::GradientMagnitude, Axis::SecondDerivative];
 
-/// The histograms the plane may show, one per vertical axis.
+/// The planes the editor may show for the TF it edits: one histogram per vertical axis where
+/// it is known, and every axis's extent.
 pub struct AxisHistograms<'a> {
-    /// Value × |∇f|.
-    pub gradient: &'a Histogram2d,
-    /// Value × f″ along ∇f.
-    pub second: &'a Histogram2d,
+    /// Value × |∇f|, once computed.
+    pub gradient: Option<&'a Histogram2d>,
+    /// Value × f″ along ∇f, once computed.
+    pub second: Option<&'a Histogram2d>,
+    /// For a channel: every other channel c with the joint histogram (value, c's value), once
+    /// computed, and c's value range.
+    pub channels: Vec<(usize, Option<&'a Histogram2d>, [f64; 2])>,
+    /// The extents of |∇f| and f″ where their histograms are not known yet.
+    pub gradient_range: [f64; 2],
+    /// See `gradient_range`.
+    pub second_range: [f64; 2],
+    /// The data range of the edited field's values (the value axis).
+    pub value_range: [f64; 2],
+    /// Why a plane has no histogram yet (its progress), shown under the plot.
+    pub status: Option<String>,
+    /// Whether the TF may have a third axis (a multi-channel view draws its channels' 2D TFs
+    /// without windows).
+    pub third_axis: bool,
 }
 
-impl AxisHistograms<'_> {
-    /// The histogram over (value, `axis`).
-    pub fn of(&self, axis: Axis) -> &Histogram2d {
-        match axis {
-            Axis::SecondDerivative => self.second,
-            _ => self.gradient,
+impl<'a> AxisHistograms<'a> {
+    /// The planes of a one-channel volume (or of a multi-channel image's channel 0 without a
+    /// channel list): its value × |∇f| and value × f″ histograms.
+    pub fn of_volume(gradient: &'a Histogram2d, second: &'a Histogram2d) -> Self {
+        Self {
+            gradient: Some(gradient),
+            second: Some(second),
+            channels: Vec::new(),
+            gradient_range: gradient.gradient_range,
+            second_range: second.gradient_range,
+            value_range: gradient.value_range,
+            status: None,
+            third_axis: true,
         }
     }
 
-    /// The extent of `axis` (its histogram's vertical range).
+    /// The histogram over (value, `axis`), when known.
+    pub fn of(&self, axis: Axis) -> Option<&Histogram2d> {
+        match axis {
+            Axis::GradientMagnitude => self.gradient,
+            Axis::SecondDerivative => self.second,
+            Axis::Channel(c) => self.channels.iter().find(|e| e.0 == c).and_then(|e| e.1),
+        }
+    }
+
+    /// The extent of `axis`: its histogram's vertical range, else the field's extent.
     pub fn range(&self, axis: Axis) -> [f64; 2] {
-        self.of(axis).gradient_range
+        if let Some(h) = self.of(axis) {
+            return h.gradient_range;
+        }
+        match axis {
+            Axis::GradientMagnitude => self.gradient_range,
+            Axis::SecondDerivative => self.second_range,
+            Axis::Channel(c) => self
+                .channels
+                .iter()
+                .find(|e| e.0 == c)
+                .map_or([0.0, 1.0], |e| e.2),
+        }
+    }
+
+    /// The axes the vertical axis may read.
+    fn choices(&self) -> Vec<Axis> {
+        FIELDS
+            .into_iter()
+            .chain(self.channels.iter().map(|e| Axis::Channel(e.0)))
+            .collect()
+    }
+
+    /// The plane over (value, `axis`): its histogram, or an empty one over the axes' extents
+    /// while it is computed.
+    pub fn plane(&self, axis: Axis) -> Histogram2d {
+        self.of(axis).cloned().unwrap_or_else(|| Histogram2d {
+            value_range: self.value_range,
+            gradient_range: self.range(axis),
+            value_bins: 1,
+            gradient_bins: 1,
+            counts: vec![0],
+        })
     }
 }
 
 /// The axis's name in the editor.
-pub fn axis_name(axis: Axis) -> &'static str {
+pub fn axis_name(axis: Axis) -> String {
     match axis {
-        Axis::GradientMagnitude => "gradient magnitude",
-        Axis::SecondDerivative => "second derivative f'' along the gradient",
-        Axis::Channel(_) => "another channel's value",
+        Axis::GradientMagnitude => "gradient magnitude".to_owned(),
+        Axis::SecondDerivative => "second derivative f'' along the gradient".to_owned(),
+        Axis::Channel(c) => format!("channel {c}'s value"),
     }
 }
 
@@ -53,24 +117,33 @@ pub fn axis_unit(axis: Axis) -> &'static str {
 }
 
 /// The vertical- and third-axis choosers; a change is one undo step.
-pub fn axes_ui(ui: &mut egui::Ui, doc: &mut Document, histograms: &AxisHistograms<'_>) {
-    let (axis, third) = (doc.preset().tf2d.axis, doc.preset().tf2d.third);
+pub fn axes_ui(
+    ui: &mut egui::Ui,
+    doc: &mut Document,
+    target: TfTarget,
+    histograms: &AxisHistograms<'_>,
+) {
+    let tf = target.tf2d(doc.preset());
+    let (axis, third) = (tf.axis, tf.third);
     let (mut new_axis, mut new_third) = (axis, third);
     ui.horizontal_wrapped(|ui| {
         egui::ComboBox::from_label("vertical axis")
             .selected_text(axis_name(axis))
             .show_ui(ui, |ui| {
-                for choice in CHOICES {
+                for choice in histograms.choices() {
                     ui.selectable_value(&mut new_axis, choice, axis_name(choice));
                 }
             })
             .response
             .on_hover_text("The field the plane's vertical axis and the widgets' heights read");
+        if !histograms.third_axis {
+            return;
+        }
         egui::ComboBox::from_label("third axis")
-            .selected_text(third.map_or("none", axis_name))
+            .selected_text(third.map_or_else(|| "none".to_owned(), axis_name))
             .show_ui(ui, |ui| {
                 ui.selectable_value(&mut new_third, None, "none");
-                for choice in CHOICES.into_iter().filter(|&c| c != axis) {
+                for choice in FIELDS.into_iter().filter(|&c| c != axis) {
                     ui.selectable_value(&mut new_third, Some(choice), axis_name(choice));
                 }
             })
@@ -85,14 +158,15 @@ pub fn axes_ui(ui: &mut egui::Ui, doc: &mut Document, histograms: &AxisHistogram
         doc.edit(
             &format!("2D TF vertical axis: {}", axis_name(new_axis)),
             |p| {
-                for widget in &mut p.tf2d.widgets {
+                let tf = target.tf2d_mut(p);
+                for widget in &mut tf.widgets {
                     remap_vertical(widget, from, to);
                 }
-                p.tf2d.axis = new_axis;
+                tf.axis = new_axis;
                 // The third axis cannot be the vertical one: the two swap.
-                if p.tf2d.third == Some(new_axis) {
-                    p.tf2d.third = Some(axis);
-                    for widget in &mut p.tf2d.widgets {
+                if tf.third == Some(new_axis) {
+                    tf.third = Some(axis);
+                    for widget in &mut tf.widgets {
                         if let Some(window) = &mut widget.window {
                             window.range = window.range.map(|z| remap(z, to, from));
                         }
@@ -103,10 +177,11 @@ pub fn axes_ui(ui: &mut egui::Ui, doc: &mut Document, histograms: &AxisHistogram
     } else if new_third != third {
         let from = third.map(|a| histograms.range(a));
         let to = new_third.map(|a| histograms.range(a));
-        let name = new_third.map_or("none", axis_name);
+        let name = new_third.map_or_else(|| "none".to_owned(), axis_name);
         doc.edit(&format!("2D TF third axis: {name}"), |p| {
-            p.tf2d.third = new_third;
-            for widget in &mut p.tf2d.widgets {
+            let tf = target.tf2d_mut(p);
+            tf.third = new_third;
+            for widget in &mut tf.widgets {
                 match (from, to) {
                     (Some(from), Some(to)) => {
                         if let Some(window) = &mut widget.window {
@@ -122,12 +197,19 @@ pub fn axes_ui(ui: &mut egui::Ui, doc: &mut Document, histograms: &AxisHistogram
 }
 
 /// The selected widget `k`'s window on the third axis: on or off, its range and soft edges.
-pub fn window_ui(ui: &mut egui::Ui, doc: &mut Document, k: usize, histograms: &AxisHistograms<'_>) {
-    let Some(third) = doc.preset().tf2d.third else {
+pub fn window_ui(
+    ui: &mut egui::Ui,
+    doc: &mut Document,
+    target: TfTarget,
+    k: usize,
+    histograms: &AxisHistograms<'_>,
+) {
+    let tf = target.tf2d(doc.preset());
+    let Some(third) = tf.third else {
         ui.weak("Pick a third axis above to window widgets on a third field.");
         return;
     };
-    let Some(widget) = doc.preset().tf2d.widgets.get(k) else {
+    let Some(widget) = tf.widgets.get(k) else {
         return;
     };
     let [lo, hi] = histograms.range(third);
@@ -155,7 +237,7 @@ pub fn window_ui(ui: &mut egui::Ui, doc: &mut Document, k: usize, histograms: &A
     let new = on.then_some(window);
     if new != old {
         doc.edit_merging(&format!("widget {k}: window"), |p| {
-            if let Some(slot) = p.tf2d.widgets.get_mut(k) {
+            if let Some(slot) = target.tf2d_mut(p).widgets.get_mut(k) {
                 slot.window = new;
             }
         });

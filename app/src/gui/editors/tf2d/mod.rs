@@ -1,5 +1,6 @@
-//! The 2D TF editor over the value × |∇| histogram (or value × f″ along ∇f, the vertical axis
-//! the TF names): a toolbar that adds triangle, box, ellipse and polygon widgets; select, move,
+//! The 2D TF editor over the value × |∇| histogram (or value × f″ along ∇f, or for a channel of
+//! a multi-channel image value × another channel's value: the vertical axis the TF names), of
+//! the volume's 2D TF or the selected channel's: a toolbar that adds triangle, box, ellipse and polygon widgets; select, move,
 //! resize and rotate them with their handles; colour, opacity, softness and third-axis window
 //! (Kniss's 3D TF) of the selected one; the rasterized 2D TF drawn over the histogram.
 //!
@@ -22,7 +23,10 @@ pub use transform::PlotTransform2d;
 
 mod axes;
 
+pub use axes::AxisHistograms;
+
 use super::shared::color_moved;
+use super::tf1d::target::TfTarget;
 use crate::gui::document::Document;
 
 /// Smallest height of the plot, points.
@@ -110,16 +114,20 @@ pub struct Tf2dEditor {
     /// The viewport's probe at (value, |∇|), data units, drawn as a cross (set by the
     /// workbench each frame).
     pub probe_point: Option<[f64; 2]>,
+    /// The TF edited (the volume's or a channel's; the 1D editor's target, set each frame).
+    target: TfTarget,
 }
 
 /// The plane the editor shows for `preset` over `histogram`: the preset's value domain (the
 /// unit interval for relative presets) × the histogram's gradient range.
 pub fn editor_domain(preset: &Preset, histogram: &Histogram2d) -> Domain2d {
-    let value = if preset.positions == Positions::Relative {
-        [0.0, 1.0]
-    } else {
-        preset.domain(histogram.value_range)
-    };
+    target_domain(preset, TfTarget::Volume, histogram)
+}
+
+/// [`editor_domain`] for the TF `target` names: a channel's own value domain.
+fn target_domain(preset: &Preset, target: TfTarget, histogram: &Histogram2d) -> Domain2d {
+    let map = target.position_map(preset, histogram.value_range);
+    let value = if map.relative { [0.0, 1.0] } else { map.domain };
     Domain2d::new(value, histogram.gradient_range)
 }
 
@@ -176,29 +184,41 @@ impl Tf2dEditor {
         self.transform
     }
 
-    /// Draws the editor for `doc` over `gradient_histogram` (value × |∇f|) or
-    /// `second_histogram` (value × f″), whichever the TF's vertical axis is.
+    /// Draws the editor of `target`'s 2D TF in `doc` over the histogram of its vertical axis
+    /// in `histograms`; `boundary` offers "Suggest widgets" (the volume's TF only).
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
         doc: &mut Document,
-        gradient_histogram: &Histogram2d,
-        second_histogram: &Histogram2d,
+        target: TfTarget,
+        histograms: &AxisHistograms<'_>,
         boundary: Option<&BoundaryStats>,
     ) {
-        let histograms = axes::AxisHistograms {
-            gradient: gradient_histogram,
-            second: second_histogram,
-        };
-        axes::axes_ui(ui, doc, &histograms);
-        let histogram = histograms.of(doc.preset().tf2d.axis);
+        if self.target != target {
+            self.target = target;
+            self.selection = None;
+            self.drawing = None;
+        }
+        if let TfTarget::Channel(c) = target
+            && let Some(entry) = doc.preset().channels.iter().find(|e| e.channel == c)
+        {
+            ui.strong(if entry.name.is_empty() {
+                format!("Channel {c}")
+            } else {
+                format!("Channel {c}: {}", entry.name)
+            })
+            .on_hover_text("The channel this editor edits (the Channels pane chooses it)");
+        }
+        axes::axes_ui(ui, doc, target, histograms);
+        let plane = histograms.plane(target.tf2d(doc.preset()).axis);
+        let histogram = &plane;
         if self
             .selection
-            .is_some_and(|k| k >= doc.preset().tf2d.widgets.len())
+            .is_some_and(|k| k >= target.tf2d(doc.preset()).widgets.len())
         {
             self.selection = None;
         }
-        let domain = editor_domain(doc.preset(), histogram);
+        let domain = target_domain(doc.preset(), target, histogram);
         ui.horizontal_wrapped(|ui| {
             for shape in NewShape::ALL {
                 if ui
@@ -209,16 +229,16 @@ impl Tf2dEditor {
                     ))
                     .clicked()
                 {
-                    let k = doc.preset().tf2d.widgets.len();
+                    let k = target.tf2d(doc.preset()).widgets.len();
                     let widget = shape.widget(&domain);
                     doc.edit(&format!("add {} widget", shape.name()), |p| {
-                        p.tf2d.widgets.push(widget);
+                        target.tf2d_mut(p).widgets.push(widget);
                     });
                     self.selection = Some(k);
                 }
             }
             self.drawing_toolbar_ui(ui, doc);
-            if let Some(stats) = boundary {
+            if let Some(stats) = boundary.filter(|_| target.is_volume(doc.preset())) {
                 self.suggest_ui(ui, doc, stats, histogram);
             }
         });
@@ -252,13 +272,15 @@ impl Tf2dEditor {
         paint::plot_ui(
             ui,
             &transform,
-            doc.preset(),
-            doc.generation(),
+            target.tf2d(doc.preset()),
+            doc.preset().positions == Positions::Relative,
+            (doc.generation(), target.channel(doc.preset())),
             histogram,
             self.selection,
             &mut self.textures,
         );
-        if let Some([value, gradient]) = self.probe_point {
+        if let Some([value, gradient]) = self.probe_point.filter(|_| target.is_volume(doc.preset()))
+        {
             let map = crate::gui::editors::tf1d::transform::PositionMap::new(
                 doc.preset(),
                 histogram.value_range,
@@ -278,18 +300,24 @@ impl Tf2dEditor {
                 painter.circle_filled(p, 3.5, stroke.color);
             }
         }
+        let axis = target.tf2d(doc.preset()).axis;
         ui.label(format!(
             "value [{:.4}, {:.4}] to the right · {} [{:.4}, {:.4}] up ({})",
             domain.value[0],
             domain.value[1],
-            axes::axis_name(doc.preset().tf2d.axis),
+            axes::axis_name(axis),
             domain.gradient[0],
             domain.gradient[1],
-            axes::axis_unit(doc.preset().tf2d.axis),
+            axes::axis_unit(axis),
         ));
+        if let Some(status) = &histograms.status {
+            ui.weak(status);
+        }
         self.properties_ui(ui, doc);
-        if let Some(k) = self.selection {
-            axes::window_ui(ui, doc, k, &histograms);
+        if let Some(k) = self.selection
+            && histograms.third_axis
+        {
+            axes::window_ui(ui, doc, target, k, histograms);
         }
     }
 
@@ -298,9 +326,11 @@ impl Tf2dEditor {
         let Some(k) = self.selection.take() else {
             return false;
         };
+        let target = self.target;
         doc.edit(&format!("remove widget {k}"), |p| {
-            if k < p.tf2d.widgets.len() {
-                p.tf2d.widgets.remove(k);
+            let widgets = &mut target.tf2d_mut(p).widgets;
+            if k < widgets.len() {
+                widgets.remove(k);
             }
         });
         true
@@ -331,9 +361,10 @@ impl Tf2dEditor {
             .clicked()
             || ui.input(|i| i.key_pressed(egui::Key::Escape));
         if finish && let Some(points) = self.drawing.take() {
-            let k = doc.preset().tf2d.widgets.len();
+            let target = self.target;
+            let k = target.tf2d(doc.preset()).widgets.len();
             doc.edit("draw polygon widget", |p| {
-                p.tf2d.widgets.push(Widget2d::polygon(points));
+                target.tf2d_mut(p).widgets.push(Widget2d::polygon(points));
             });
             self.selection = Some(k);
         } else if cancel {
@@ -356,9 +387,10 @@ impl Tf2dEditor {
             }
             return;
         }
+        let target = self.target;
         let hit_at = |doc: &Document, s: Pos2| {
-            doc.preset()
-                .tf2d
+            target
+                .tf2d(doc.preset())
                 .hit_test(t.data(s), &t.domain, t.tolerance_normalized())
         };
         if response.drag_started_by(egui::PointerButton::Primary)
@@ -377,7 +409,7 @@ impl Tf2dEditor {
             let now = t.data(pointer);
             let domain = t.domain;
             doc.edit_merging(&drag_description(hit), |p| {
-                if let Some(widget) = p.tf2d.widgets.get_mut(hit.widget) {
+                if let Some(widget) = target.tf2d_mut(p).widgets.get_mut(hit.widget) {
                     widget.drag(hit.target, last, now, &domain);
                 }
             });
@@ -403,7 +435,8 @@ impl Tf2dEditor {
             ui.weak("Add a widget with the toolbar, or click one to select it.");
             return;
         };
-        let Some(widget) = doc.preset().tf2d.widgets.get(k).cloned() else {
+        let target = self.target;
+        let Some(widget) = target.tf2d(doc.preset()).widgets.get(k).cloned() else {
             return;
         };
         let mut edited = widget.clone();
@@ -459,7 +492,7 @@ impl Tf2dEditor {
                 "softness"
             };
             doc.edit_merging(&format!("widget {k}: {what}"), |p| {
-                if let Some(slot) = p.tf2d.widgets.get_mut(k) {
+                if let Some(slot) = target.tf2d_mut(p).widgets.get_mut(k) {
                     *slot = edited;
                 }
             });

@@ -3,7 +3,7 @@
 
 use egui::{Color32, ColorImage, Shape, Stroke, TextureHandle, TextureOptions, pos2, vec2};
 use voltf_core::histogram::{Histogram2d, log_normalized};
-use voltf_core::preset::Preset;
+use voltf_core::tf::Tf2d;
 use voltf_core::tf::two_d::{Domain2d, HandleKind};
 
 use super::transform::PlotTransform2d;
@@ -18,7 +18,7 @@ const ELLIPSE_SEGMENTS: usize = 64;
 #[derive(Default)]
 pub struct Tf2dTextures {
     histogram: Option<(HistogramKey, TextureHandle)>,
-    overlay: Option<((u64, [u64; 4]), TextureHandle)>,
+    overlay: Option<(((u64, Option<usize>), [u64; 4]), TextureHandle)>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -48,9 +48,9 @@ pub fn histogram_image(histogram: &Histogram2d) -> ColorImage {
 
 /// The 2D TF rasterized by core over `domain`, as an image to draw over the histogram:
 /// colour with the TF's opacity as alpha, |∇| increasing upwards.
-pub fn overlay_image(preset: &Preset, domain: &Domain2d) -> ColorImage {
+pub fn overlay_image(tf: &Tf2d, domain: &Domain2d) -> ColorImage {
     let [w, h] = OVERLAY_SIZE;
-    let table = preset.tf2d.rasterize(domain, w, h);
+    let table = tf.rasterize(domain, w, h);
     let mut pixels = Vec::with_capacity(w * h);
     for j in (0..h).rev() {
         for i in 0..w {
@@ -68,11 +68,18 @@ pub fn overlay_image(preset: &Preset, domain: &Domain2d) -> ColorImage {
 }
 
 /// Draws the plot: histogram, TF overlay, outlines, and handles of the `selected` widget.
+/// `relative`: the preset's positions are fractions of its domain; `tf_key` names the TF's
+/// version (the document's generation and the channel it belongs to).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "one call site passes each part of the plot it draws"
+)]
 pub fn plot_ui(
     ui: &egui::Ui,
     t: &PlotTransform2d,
-    preset: &Preset,
-    generation: u64,
+    tf: &Tf2d,
+    relative: bool,
+    tf_key: (u64, Option<usize>),
     histogram: &Histogram2d,
     selected: Option<usize>,
     textures: &mut Tf2dTextures,
@@ -97,13 +104,13 @@ pub fn plot_ui(
         t.domain.gradient[0].to_bits(),
         t.domain.gradient[1].to_bits(),
     ];
-    let overlay_key = (generation, domain_bits);
+    let overlay_key = (tf_key, domain_bits);
     if textures
         .overlay
         .as_ref()
         .is_none_or(|(k, _)| *k != overlay_key)
     {
-        let image = overlay_image(preset, &t.domain);
+        let image = overlay_image(tf, &t.domain);
         textures.overlay = Some((
             overlay_key,
             ctx.load_texture("tf2d_overlay", image, TextureOptions::LINEAR),
@@ -117,7 +124,6 @@ pub fn plot_ui(
         let lo = t.screen([histogram.value_range[0], histogram.gradient_range[1]]);
         let hi = t.screen([histogram.value_range[1], histogram.gradient_range[0]]);
         // A relative preset's plane is the unit interval over the histogram's whole range.
-        let relative = preset.positions == voltf_core::preset::Positions::Relative;
         let rect = if relative {
             t.rect
         } else {
@@ -128,7 +134,7 @@ pub fn plot_ui(
     if let Some((_, texture)) = &textures.overlay {
         painter.image(texture.id(), t.rect, uv, Color32::WHITE);
     }
-    for (k, widget) in preset.tf2d.widgets.iter().enumerate() {
+    for (k, widget) in tf.widgets.iter().enumerate() {
         let outline: Vec<egui::Pos2> = widget
             .outline(&t.domain, ELLIPSE_SEGMENTS)
             .into_iter()

@@ -20,8 +20,11 @@ use super::Workbench;
 use crate::gui::dock::{Pane, PaneHost};
 use crate::gui::editors::panes::{self as editor_panes, EditorHost, EditorParts};
 use crate::gui::editors::tf1d::target::TfTarget;
+use crate::gui::editors::tf2d::AxisHistograms;
 use crate::gui::editors::{EditorInputs, TableInfo};
+use crate::gui::loaded::{ImageChannels, Loaded};
 use crate::gui::pane_view::PaneView;
+use voltf_core::tf::two_d::Axis;
 
 impl PaneHost for Workbench {
     const FRAMED: bool = true;
@@ -39,6 +42,46 @@ impl PaneHost for Workbench {
     }
 }
 
+/// The 2D editor's planes for image channel `c` (the TF it edits is that channel's): its
+/// value × |∇| and value × f″ histograms and its joint histograms with the other channels, as
+/// far as they are computed ([`ChannelPlanes`](super::channel_planes::ChannelPlanes)).
+fn channel_planes_of<'a>(
+    planes: &'a super::channel_planes::ChannelPlanes,
+    loaded: &Loaded,
+    channels: &ImageChannels,
+    c: usize,
+    preset: &voltf_core::preset::Preset,
+) -> AxisHistograms<'a> {
+    let axis = TfTarget::Channel(c).tf2d(preset).axis;
+    let gradient_max = channels.gradient_max.get(c).copied().unwrap_or(0.0);
+    AxisHistograms {
+        gradient: planes.plane(c, Axis::GradientMagnitude),
+        second: planes.plane(c, Axis::SecondDerivative),
+        channels: (0..channels.volumes.len())
+            .filter(|&b| b != c)
+            .map(|b| {
+                (
+                    b,
+                    planes.plane(c, Axis::Channel(b)),
+                    channels.histograms[b].range,
+                )
+            })
+            .collect(),
+        gradient_range: [
+            0.0,
+            if gradient_max > 0.0 {
+                gradient_max
+            } else {
+                1.0
+            },
+        ],
+        second_range: loaded.field_ranges().of_channel(c).second_derivative,
+        value_range: channels.histograms.get(c).map_or([0.0, 1.0], |h| h.range),
+        status: planes.status(c, axis),
+        third_axis: false,
+    }
+}
+
 impl EditorHost for Workbench {
     fn editor_parts(&mut self) -> EditorParts<'_> {
         let target = self.editors.tf1d.target;
@@ -52,8 +95,12 @@ impl EditorHost for Workbench {
                     .unwrap_or(&loaded.histogram_1d),
                 TfTarget::Volume => &loaded.histogram_1d,
             },
-            histogram_2d: &loaded.histogram_2d,
-            histogram_second: &loaded.histogram_second,
+            tf2d: match (target.channel(self.doc.preset()), &loaded.channels) {
+                (Some(c), Some(channels)) => {
+                    channel_planes_of(&self.channel_planes, loaded, channels, c, self.doc.preset())
+                }
+                _ => AxisHistograms::of_volume(&loaded.histogram_2d, &loaded.histogram_second),
+            },
             boundary: Some(&loaded.boundary),
             table: TableInfo {
                 table: self.scene.tables().table.as_ref().map(|t| t.value.as_ref()),
