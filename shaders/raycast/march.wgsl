@@ -271,6 +271,10 @@ fn march(
                     } else {
                         sc = vec4<f32>(sc.rgb * (lit_surface.x * lit_surface.y), sc.a);
                     }
+                    if QUERY == QUERY_PROBE {
+                        // A label's surface is what a click on it points at.
+                        probe = probe_step(probe, s, p, sc.a * (1.0 - acc.a), acc.a + (1.0 - acc.a) * sc.a);
+                    }
                     acc = acc + (1.0 - acc.a) * sc;
                 }
             }

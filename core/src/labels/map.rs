@@ -234,6 +234,42 @@ impl LabelMap {
         self.labels[(z * self.dims[1] + y) * self.dims[0] + x]
     }
 
+    /// The label a point at voxel coordinates `voxel` (centres at integers) shows: its
+    /// nearest voxel's, or where that is 0 (the point lies just outside a surface, between
+    /// voxels) the label most voxels of the 3 × 3 × 3 block around it hold (the smaller on a
+    /// tie); `None` outside the map or with only 0 around.
+    pub fn label_near(&self, voxel: [f64; 3]) -> Option<u16> {
+        let inside = |c: f64, n: usize| c.is_finite() && c > -0.5 && c < n as f64 - 0.5;
+        if !voxel.iter().zip(self.dims).all(|(&c, n)| inside(c, n)) {
+            return None;
+        }
+        let [x, y, z] = voxel.map(|c| c.round() as usize);
+        let here = self.label(x, y, z);
+        if here != 0 {
+            return Some(here);
+        }
+        let mut counts: Vec<(u16, usize)> = Vec::new();
+        let around = |c: usize, n: usize| c.saturating_sub(1)..=(c + 1).min(n - 1);
+        for k in around(z, self.dims[2]) {
+            for j in around(y, self.dims[1]) {
+                for i in around(x, self.dims[0]) {
+                    let l = self.label(i, j, k);
+                    if l == 0 {
+                        continue;
+                    }
+                    match counts.iter_mut().find(|(m, _)| *m == l) {
+                        Some((_, n)) => *n += 1,
+                        None => counts.push((l, 1)),
+                    }
+                }
+            }
+        }
+        counts
+            .into_iter()
+            .max_by(|a, b| a.1.cmp(&b.1).then(b.0.cmp(&a.0)))
+            .map(|(l, _)| l)
+    }
+
     /// The labels the map holds besides 0, ascending, each once.
     pub fn present(&self) -> &[u16] {
         &self.present

@@ -283,3 +283,27 @@ fn presets_keep_their_labels_and_channels() {
         assert!(err.contains(must), "{edit:?}: {err}");
     }
 }
+
+/// A point picks the label it lies in, or beside a surface the label most voxels around it
+/// hold; nothing outside the map or in the background.
+#[test]
+fn a_point_picks_the_label_at_or_beside_it() {
+    // 4 × 3 × 1: labels 2 2 0 0 / 2 5 0 0 / 0 0 0 0 (x fastest).
+    let data = vec![2.0, 2.0, 0.0, 0.0, 2.0, 5.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+    let map = LabelMap::from_volume(&volume([4, 3, 1], VoxelData::F32(data))).unwrap();
+    assert_eq!(
+        map.label_near([1.2, 0.9, 0.0]),
+        Some(5),
+        "voxel (1, 1) itself"
+    );
+    assert_eq!(map.label_near([0.4, 0.0, 0.2]), Some(2));
+    // Voxel (2, 1) is 0; around it (x 1–3, y 0–2): 2 at (1, 0), 5 at (1, 1): a tie, the
+    // smaller wins.
+    assert_eq!(map.label_near([2.0, 1.0, 0.0]), Some(2));
+    // Voxel (2, 0) is 0; around it: 2 at (1, 0), 5 at (1, 1): the same tie.
+    assert_eq!(map.label_near([2.1, 0.2, 0.0]), Some(2));
+    // Voxel (3, 2): only zeros within one voxel.
+    assert_eq!(map.label_near([3.0, 2.0, 0.0]), None);
+    assert_eq!(map.label_near([-0.6, 0.0, 0.0]), None, "outside");
+    assert_eq!(map.label_near([0.0, f64::NAN, 0.0]), None);
+}

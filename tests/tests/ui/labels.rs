@@ -85,3 +85,85 @@ fn a_label_map_opens_into_the_labels_pane_and_its_edits_undo() {
     assert!(harness.state().scene.tables().labels.is_none());
     assert_eq!(harness.state().doc.preset().labels.len(), 2);
 }
+
+/// In the real app on the GPU: with the label map drawn (its surfaces alone), a plain click on
+/// the viewport selects the label whose surface is under the pointer — the label the CPU map
+/// (read here from the file) holds at the probed point — and the Labels pane comes to front.
+#[test]
+fn a_click_on_a_label_surface_selects_that_label() {
+    use super::app_support::{app, step_until, wait_ready};
+    use egui::{Event, Modifiers, PointerButton};
+
+    let ct: &'static str = Box::leak(
+        voltf_tests::data::test_file("ct-head-headsq.nrrd")
+            .to_string_lossy()
+            .into_owned()
+            .into_boxed_str(),
+    );
+    let Some(mut harness) = app(ct, "a_click_on_a_label_surface_selects_that_label") else {
+        return;
+    };
+    wait_ready(&mut harness);
+    let path = voltf_tests::data::test_data().join("labels/ct-head-labels.nii.gz");
+    let ctx = harness.ctx.clone();
+    harness
+        .state_mut()
+        .workbench
+        .open_label_map(&ctx, path.to_str().unwrap());
+    step_until(&mut harness, "the label map", |app| {
+        app.workbench.label_map_name().is_some()
+    });
+    // The surfaces alone: the CT's TF transparent.
+    harness.state_mut().workbench.doc.edit("no TF", |p| {
+        p.tf1d.opacity.clear();
+        p.tf1d.gaussians.clear();
+    });
+    harness.run_steps(2);
+    wait_ready(&mut harness);
+    assert_eq!(harness.state().workbench.selected_label(), None);
+
+    let centre = harness
+        .state()
+        .workbench
+        .viewport
+        .last_rect
+        .unwrap()
+        .center();
+    harness.hover_at(centre);
+    step_until(&mut harness, "the probe", |app| {
+        app.workbench.viewport.probing.hit.is_some()
+    });
+    let hit = harness.state().workbench.viewport.probing.hit.unwrap();
+    for pressed in [true, false] {
+        harness.event(Event::PointerButton {
+            pos: centre,
+            button: PointerButton::Primary,
+            pressed,
+            modifiers: Modifiers::NONE,
+        });
+        harness.step();
+    }
+    step_until(&mut harness, "the label picked", |app| {
+        app.workbench.selected_label().is_some()
+    });
+    harness.run_steps(2);
+    let progress = voltf_core::Progress::new();
+    let file = voltf_core::io::load(
+        path.to_str().unwrap(),
+        &voltf_core::io::LoadOptions::default(),
+        &progress,
+    )
+    .unwrap();
+    let map = voltf_core::labels::LabelMap::from_volume(&file).unwrap();
+    let expected = map.label_near(hit.voxel).map(u32::from);
+    assert!(expected.is_some(), "the probe lies on a label: {hit:?}");
+    assert_eq!(harness.state().workbench.selected_label(), expected);
+    assert!(
+        harness
+            .state()
+            .workbench
+            .dock
+            .is_shown(voltf::gui::dock::Pane::Labels),
+        "the Labels pane comes to front"
+    );
+}

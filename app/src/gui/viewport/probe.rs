@@ -1,7 +1,8 @@
 //! Probing by pointing: the probe of the ray under the pointer (a GPU query that never blocks
 //! a frame: asked in one frame, shown when it arrives), its readout beside the pointer, the
-//! visibility histogram asked for once the view is still, and Shift+click "classify here",
-//! handed to the workbench ([`Probing::take_classify`]).
+//! visibility histogram asked for once the view is still, Shift+click "classify here", and a
+//! plain click that picks a label while a label map is drawn, handed to the workbench
+//! ([`Probing::take_classify`], [`Probing::take_picked`]).
 
 use egui::{Color32, Rect, pos2, vec2};
 use voltf_render::QueryWants;
@@ -25,6 +26,12 @@ pub struct Probing {
     click_at: Option<[f64; 2]>,
     /// A Shift+click's probe, for the workbench to classify.
     classify: Option<ProbeHit>,
+    /// A plain click picks what it points at (a label of the label map) while this is on.
+    pub picking: bool,
+    /// A plain click whose probe has not arrived yet.
+    pick_at: Option<[f64; 2]>,
+    /// A plain click's probe, for the workbench to pick the label there.
+    picked: Option<ProbeHit>,
 }
 
 impl Default for Probing {
@@ -36,6 +43,9 @@ impl Default for Probing {
             hit: None,
             click_at: None,
             classify: None,
+            picking: false,
+            pick_at: None,
+            picked: None,
         }
     }
 }
@@ -83,12 +93,26 @@ impl Probing {
         {
             self.click_at = Some(fraction_in(rect, p));
         }
+        if response.clicked()
+            && self.picking
+            && !ui.input(|i| i.modifiers.shift)
+            && let Some(p) = response.interact_pointer_pos()
+        {
+            self.pick_at = Some(fraction_in(rect, p));
+        }
         if let Some(at) = self.click_at
             && let Some((probed, hit)) = report.probe
             && same_point(probed, Some(at))
         {
             self.classify = hit;
             self.click_at = None;
+        }
+        if let Some(at) = self.pick_at
+            && let Some((probed, hit)) = report.probe
+            && same_point(probed, Some(at))
+        {
+            self.picked = hit;
+            self.pick_at = None;
         }
     }
 
@@ -97,20 +121,25 @@ impl Probing {
     /// view is `still`.
     pub fn wants(&self, still: bool, value_range: [f64; 2]) -> QueryWants {
         QueryWants {
-            probe_at: self.click_at.or(self.hover_at),
+            probe_at: self.click_at.or(self.pick_at).or(self.hover_at),
             visibility_range: (self.want_visibility && still).then_some(value_range),
         }
     }
 
     /// Whether a probe is asked for and has not arrived (keep repainting).
     pub fn waiting(&self, report: &FrameReport) -> bool {
-        let asked = self.click_at.or(self.hover_at);
+        let asked = self.click_at.or(self.pick_at).or(self.hover_at);
         asked.is_some() && report.probe.is_none_or(|(at, _)| !same_point(at, asked))
     }
 
     /// The probe a Shift+click asked to classify, once.
     pub fn take_classify(&mut self) -> Option<ProbeHit> {
         self.classify.take()
+    }
+
+    /// The probe a plain click asked to pick at (while [`Probing::picking`]), once.
+    pub fn take_picked(&mut self) -> Option<ProbeHit> {
+        self.picked.take()
     }
 
     /// The probe's readout beside the pointer.

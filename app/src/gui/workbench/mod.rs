@@ -130,6 +130,11 @@ pub struct Workbench {
     channel_view: channel_view::ChannelView,
     /// The 2D editor's histograms of a multi-channel image's channels.
     channel_planes: channel_planes::ChannelPlanes,
+    /// The label the Labels pane highlights (clicked there or in the viewport).
+    selected_label: Option<u32>,
+    /// The selection came from the viewport: the Labels pane comes to front (after the dock is
+    /// drawn) and scrolls to it (when it is drawn next).
+    label_just_picked: bool,
     /// The label map to open once the first volume is in (`voltf VOLUME --labels PATH`).
     first_labels: Option<String>,
     /// The visibility histogram the feature shares last came from, the document generation
@@ -174,6 +179,8 @@ impl Default for Workbench {
             label_map_name: None,
             channel_view: channel_view::ChannelView::default(),
             channel_planes: channel_planes::ChannelPlanes::default(),
+            selected_label: None,
+            label_just_picked: false,
             first_labels: None,
             shares_seen: None,
         }
@@ -275,6 +282,10 @@ impl Workbench {
             let mut dock = std::mem::take(&mut self.dock);
             dock.ui(ui, self);
             self.dock = dock;
+            if self.label_just_picked && !self.dock.is_shown(crate::gui::dock::Pane::Labels) {
+                self.dock.show(crate::gui::dock::Pane::Labels);
+                ui.ctx().request_repaint();
+            }
         });
 
         if self.loader.is_busy() {
@@ -285,6 +296,12 @@ impl Workbench {
         }
         self.toasts.retain(|(_, at)| at.elapsed() < TOAST_DURATION);
         self.autosave();
+    }
+
+    /// The label the Labels pane highlights (a click on its row, or on its surface in the
+    /// viewport).
+    pub fn selected_label(&self) -> Option<u32> {
+        self.selected_label
     }
 
     /// The 2D editor's histogram of image channel `channel` over `axis`, once computed (it is

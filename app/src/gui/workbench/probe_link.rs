@@ -1,6 +1,7 @@
 //! The main viewport's queries linked to the editors: its probe (a value marker in the 1D
 //! editor, a cross at (value, |∇|) in the 2D editor), its visibility histogram (computed while
-//! the 1D editor's checkbox is on), and Shift+click "classify here" as one undo step.
+//! the 1D editor's checkbox is on), Shift+click "classify here" as one undo step, and a plain
+//! click on a label map's surface selecting that label in the Labels pane.
 
 use voltf_core::histogram::Histogram2d;
 use voltf_core::preset::{Preset, Technique};
@@ -94,6 +95,28 @@ impl Workbench {
         overlay.visibility = self.viewport.report().visibility;
         overlay.probe_value = hit.map(|h| h.value);
         self.editors.tf2d.probe_point = hit.map(|h| [h.value, h.gradient_magnitude]);
+        self.viewport.probing.picking = self.scene.label_map().is_some();
+        if let Some(hit) = self.viewport.probing.take_picked()
+            && let Some(map) = self.scene.label_map()
+        {
+            match map.label_near(hit.voxel) {
+                Some(label) => {
+                    let label = u32::from(label);
+                    self.selected_label = Some(label);
+                    self.label_just_picked = true;
+                    let name = self
+                        .doc
+                        .preset()
+                        .labels
+                        .iter()
+                        .find(|s| s.label == label)
+                        .map_or("", |s| s.name.as_str());
+                    let text = format!("label {label} {name}").trim_end().to_owned();
+                    self.toasts.push((text, std::time::Instant::now()));
+                }
+                None => self.selected_label = None,
+            }
+        }
         if let Some(hit) = self.viewport.probing.take_classify() {
             let technique = self.viewport.technique(self.doc.preset());
             match classify_here(&mut self.doc, &hit, technique, &loaded.histogram_2d) {

@@ -1,6 +1,7 @@
 //! The labels pane: the label map drawn with the volume (File ▸ "Open label map…") and its
 //! labels — visibility, colour, opacity, name, and whether the volume's TF shows inside each —
-//! every change one undo step of the preset's `labels`.
+//! every change one undo step of the preset's `labels`; the selected label (clicked here or on
+//! its surface in the viewport) is highlighted.
 
 use voltf_core::preset::{LabelStyle, default_label_styles};
 
@@ -64,14 +65,20 @@ impl PaneView<Workbench> for LabelsPane {
                 .edit("style the map's labels", |p| p.labels.extend(styles));
         }
         ui.separator();
+        let scroll_to = std::mem::take(&mut bench.label_just_picked);
+        let mut selected = bench.selected_label;
         egui::ScrollArea::vertical()
             .id_salt("labels")
-            .show(ui, |ui| labels_ui(ui, &mut bench.doc));
+            .show(ui, |ui| {
+                labels_ui(ui, &mut bench.doc, &mut selected, scroll_to);
+            });
+        bench.selected_label = selected;
     }
 }
 
-/// One row per label of the preset.
-fn labels_ui(ui: &mut egui::Ui, doc: &mut Document) {
+/// One row per label of the preset; `selected` is highlighted (and scrolled to when
+/// `scroll_to`), and a click on a row's number selects it.
+fn labels_ui(ui: &mut egui::Ui, doc: &mut Document, selected: &mut Option<u32>, scroll_to: bool) {
     let rows = doc.preset().labels.clone();
     if rows.is_empty() {
         ui.label("The preset styles no labels; labels it does not list are hidden.");
@@ -119,7 +126,15 @@ fn labels_ui(ui: &mut egui::Ui, doc: &mut Document) {
                     "Draw the volume's TF inside this label only (and the other checked labels)"
                 });
             ui.horizontal(|ui| {
-                ui.label(format!("{l}"));
+                let number = ui
+                    .selectable_label(*selected == Some(l), format!("{l}"))
+                    .on_hover_text("Select this label (a click on its surface does too)");
+                if number.clicked() {
+                    *selected = Some(l);
+                }
+                if scroll_to && *selected == Some(l) {
+                    number.scroll_to_me(Some(egui::Align::Center));
+                }
                 ui.add(egui::TextEdit::singleline(&mut edited.name).desired_width(120.0))
                     .on_hover_text("The label's name");
             });
