@@ -277,7 +277,8 @@ fn the_2d_editor_pairs_a_channel_with_another() {
         .domain
         .gradient;
     assert_eq!(
-        to, joint.gradient_range,
+        to.map(f64::to_bits),
+        joint.gradient_range.map(f64::to_bits),
         "the plane spans channel 1's values"
     );
     // The box keeps its place: the same fractions of the new axis (a hand-written map).

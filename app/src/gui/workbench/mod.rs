@@ -131,10 +131,7 @@ pub struct Workbench {
     /// The 2D editor's histograms of a multi-channel image's channels.
     channel_planes: channel_planes::ChannelPlanes,
     /// The label the Labels pane highlights (clicked there or in the viewport).
-    selected_label: Option<u32>,
-    /// The selection came from the viewport: the Labels pane comes to front (after the dock is
-    /// drawn) and scrolls to it (when it is drawn next).
-    label_just_picked: bool,
+    label_pick: LabelPick,
     /// The label map to open once the first volume is in (`voltf VOLUME --labels PATH`).
     first_labels: Option<String>,
     /// The visibility histogram the feature shares last came from, the document generation
@@ -144,6 +141,16 @@ pub struct Workbench {
         voltf_render::passes::query::VisibilityHistogram,
         Vec<crate::gui::editors::tf1d::overlay::FeatureShare>,
     )>,
+}
+
+/// The label the Labels pane highlights.
+#[derive(Clone, Copy, Debug, Default)]
+struct LabelPick {
+    /// The label selected, if any.
+    label: Option<u32>,
+    /// It was picked in the viewport: the Labels pane comes to front (after the dock is drawn)
+    /// and scrolls to it (when it is drawn next).
+    from_viewport: bool,
 }
 
 impl Default for Workbench {
@@ -179,8 +186,7 @@ impl Default for Workbench {
             label_map_name: None,
             channel_view: channel_view::ChannelView::default(),
             channel_planes: channel_planes::ChannelPlanes::default(),
-            selected_label: None,
-            label_just_picked: false,
+            label_pick: LabelPick::default(),
             first_labels: None,
             shares_seen: None,
         }
@@ -282,7 +288,8 @@ impl Workbench {
             let mut dock = std::mem::take(&mut self.dock);
             dock.ui(ui, self);
             self.dock = dock;
-            if self.label_just_picked && !self.dock.is_shown(crate::gui::dock::Pane::Labels) {
+            if self.label_pick.from_viewport && !self.dock.is_shown(crate::gui::dock::Pane::Labels)
+            {
                 self.dock.show(crate::gui::dock::Pane::Labels);
                 ui.ctx().request_repaint();
             }
@@ -301,7 +308,7 @@ impl Workbench {
     /// The label the Labels pane highlights (a click on its row, or on its surface in the
     /// viewport).
     pub fn selected_label(&self) -> Option<u32> {
-        self.selected_label
+        self.label_pick.label
     }
 
     /// The 2D editor's histogram of image channel `channel` over `axis`, once computed (it is

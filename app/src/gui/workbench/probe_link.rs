@@ -102,8 +102,8 @@ impl Workbench {
             match map.label_near(hit.voxel) {
                 Some(label) => {
                     let label = u32::from(label);
-                    self.selected_label = Some(label);
-                    self.label_just_picked = true;
+                    self.label_pick.label = Some(label);
+                    self.label_pick.from_viewport = true;
                     let name = self
                         .doc
                         .preset()
@@ -114,7 +114,7 @@ impl Workbench {
                     let text = format!("label {label} {name}").trim_end().to_owned();
                     self.toasts.push((text, std::time::Instant::now()));
                 }
-                None => self.selected_label = None,
+                None => self.label_pick.label = None,
             }
         }
         if let Some(hit) = self.viewport.probing.take_classify() {

@@ -14,11 +14,14 @@ const OVERLAY_SIZE: [usize; 2] = [192, 96];
 /// Sides an ellipse outline is drawn with.
 const ELLIPSE_SEGMENTS: usize = 64;
 
+/// What the overlay was drawn for: the TF's version (generation, channel) and the domain's bits.
+type OverlayKey = ((u64, Option<usize>), [u64; 4]);
+
 /// The textures of the 2D plot, re-made only when what they show changes.
 #[derive(Default)]
 pub struct Tf2dTextures {
     histogram: Option<(HistogramKey, TextureHandle)>,
-    overlay: Option<(((u64, Option<usize>), [u64; 4]), TextureHandle)>,
+    overlay: Option<(OverlayKey, TextureHandle)>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -65,14 +65,14 @@ impl PaneView<Workbench> for LabelsPane {
                 .edit("style the map's labels", |p| p.labels.extend(styles));
         }
         ui.separator();
-        let scroll_to = std::mem::take(&mut bench.label_just_picked);
-        let mut selected = bench.selected_label;
+        let scroll_to = std::mem::take(&mut bench.label_pick.from_viewport);
+        let mut selected = bench.label_pick.label;
         egui::ScrollArea::vertical()
             .id_salt("labels")
             .show(ui, |ui| {
                 labels_ui(ui, &mut bench.doc, &mut selected, scroll_to);
             });
-        bench.selected_label = selected;
+        bench.label_pick.label = selected;
     }
 }
 
