@@ -182,9 +182,45 @@ fn bad_channel_requests_fail_with_one_line() {
     one_line(
         &preset(0.15, [true, true]),
         &zarr,
-        &["--technique", "tf2d"],
+        &["--technique", "pre"],
         "classifies one channel",
     );
     let twice = preset(0.15, [true, true]).replace(r#""channel": 1,"#, r#""channel": 0,"#);
     one_line(&twice, &nrrd, &[], "channels[1].channel");
+}
+
+/// A 2D TF over two channels (`docs/images/two-channel-pair.json`: the ball coloured by the
+/// ramp, the ramp hidden): the ball shows magenta where the ramp is low and yellow where it is
+/// high, and no green of the ramp's own; the same widgets over the ball's |∇| instead colour it
+/// otherwise (the pair axis is what splits it).
+#[test]
+fn a_tf_over_two_channels_colours_one_by_the_other() {
+    if test_gpu("a_tf_over_two_channels_colours_one_by_the_other").is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let zarr = channels_file("two-channel.zarr");
+    let pair = std::fs::read_to_string(test_data().join("../../docs/images/two-channel-pair.json"))
+        .unwrap();
+    let image = render(dir.path(), &zarr, &pair, &[]);
+    let count = |image: &image::RgbaImage, want: fn([i32; 3]) -> bool| {
+        image
+            .pixels()
+            .filter(|p| want([p[0], p[1], p[2]].map(i32::from)))
+            .count()
+    };
+    let magenta = |[r, g, b]: [i32; 3]| r > g + 60 && b > g + 30;
+    let yellow = |[r, g, b]: [i32; 3]| r > b + 60 && g > b + 60;
+    let green = |[r, g, b]: [i32; 3]| g > r + 40 && g > b + 40;
+    let (m, y) = (count(&image, magenta), count(&image, yellow));
+    assert!(m > 20 && y > 20, "magenta {m} and yellow {y} px");
+    assert_eq!(count(&image, green), 0, "the hidden ramp adds no colour");
+    let over_gradient = pair.replace(r#""axis": {"channel": 1}, "#, "");
+    assert_ne!(over_gradient, pair);
+    let other = render(dir.path(), &zarr, &over_gradient, &[]);
+    assert_ne!(
+        (count(&other, magenta), count(&other, yellow)),
+        (m, y),
+        "the vertical axis read the ramp"
+    );
 }

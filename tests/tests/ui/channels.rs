@@ -315,3 +315,39 @@ fn the_2d_editor_pairs_a_channel_with_another() {
     harness.run_steps(2);
     assert_eq!(*harness.state().doc.preset(), before, "undone exactly");
 }
+
+/// Compare mode's columns draw what the main view draws: both channels, each with its own TF
+/// (the post-classified column gets every channel's LUT over its own values).
+#[test]
+fn compare_columns_draw_every_channel() {
+    let config = tempfile::tempdir().unwrap();
+    let mut harness = Harness::builder()
+        .with_size(egui::vec2(1400.0, 860.0))
+        .build_ui_state(
+            |ui, workbench: &mut Workbench| workbench.ui(ui),
+            Workbench::default(),
+        );
+    harness
+        .state_mut()
+        .start_session(Some(config.path().join("session.json")));
+    let ctx = harness.ctx.clone();
+    harness.state_mut().open(&ctx, &two_channels());
+    wait_until(&mut harness, "loading", |wb| {
+        !wb.is_busy() && wb.loaded().is_some()
+    });
+    harness.state_mut().compare = Some(voltf::gui::workbench::compare::Compare::default());
+    harness.run_steps(3);
+    let preset = harness.state().doc.preset().clone();
+    let compare = harness.state().compare.as_ref().unwrap();
+    let column = compare.scenes[0].tables();
+    let luts = &column
+        .channels
+        .as_ref()
+        .expect("the column draws the channels")
+        .value
+        .luts;
+    assert_eq!(luts.len(), 2);
+    for (c, range) in [[0.0, 100.0], [0.0, 190.0]].into_iter().enumerate() {
+        assert_eq!(luts[c], channel_lut(&preset, c, range), "channel {c}'s LUT");
+    }
+}

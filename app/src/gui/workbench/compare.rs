@@ -92,15 +92,21 @@ impl Compare {
     /// Draws the technique pickers, the side-by-side viewports and the difference (each with
     /// `labels`, the main view's label map); camera moves in any of them move `main`'s camera,
     /// which all share.
+    #[allow(
+        clippy::too_many_arguments,
+        reason = "the one call site hands over each part of the main view the columns follow"
+    )]
     pub fn ui(
         &mut self,
         ui: &mut egui::Ui,
         main: &mut Viewport,
         loaded: &Loaded,
+        drawn: (&SceneVolume, Option<&voltf_core::preset::Preset>),
         doc: &Document,
         gpu: &JobGpu,
         labels: Option<&std::sync::Arc<voltf_core::labels::LabelMap>>,
     ) {
+        let (scene, derived) = drawn;
         self.poll_job();
         // Every column draws the main view's label map.
         for scene in &mut self.scenes {
@@ -167,9 +173,9 @@ impl Compare {
             }
         });
 
-        let preset = doc.preset();
+        let preset = derived.unwrap_or(doc.preset());
         let generation = doc.generation();
-        self.tables.ui(ui, preset, generation, &loaded.volume);
+        self.tables.ui(ui, preset, generation, scene.volume());
         let n = self.techniques.len();
         let camera = main.camera;
         let mut new_view = None;
@@ -194,7 +200,7 @@ impl Compare {
                 viewport.view_ui(
                     column,
                     &mut self.scenes[i],
-                    &loaded.scene,
+                    scene,
                     &loaded.field_ranges(),
                     preset,
                     generation,
@@ -220,7 +226,7 @@ impl Compare {
         if let Some(c) = new_view {
             main.camera = c;
         }
-        self.maybe_start_difference(ui.ctx(), &loaded.scene, main, preset, gpu);
+        self.maybe_start_difference(ui.ctx(), scene, main, preset, gpu);
     }
 
     fn maybe_start_difference(

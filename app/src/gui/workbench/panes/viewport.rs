@@ -39,14 +39,26 @@ impl PaneView<Workbench> for ViewportPane {
                 technique,
             );
             let labels = bench.scene.shared_label_map();
-            compare.ui(
-                ui,
-                &mut bench.viewport,
-                loaded,
-                &bench.doc,
-                &job_gpu,
-                labels.as_ref(),
-            );
+            // The columns draw what the main view would: a multi-channel image's channels.
+            match bench
+                .channel_view
+                .view_of(loaded, bench.doc.preset(), bench.doc.generation())
+            {
+                Ok(view) => compare.ui(
+                    ui,
+                    &mut bench.viewport,
+                    loaded,
+                    (&view.scene, view.preset.as_deref()),
+                    &bench.doc,
+                    &job_gpu,
+                    labels.as_ref(),
+                ),
+                Err(e) => {
+                    ui.centered_and_justified(|ui| {
+                        ui.colored_label(ui.visuals().error_fg_color, format!("Channels: {e}"))
+                    });
+                }
+            }
         } else {
             let generation = bench.doc.generation();
             // A multi-channel image: the channels the preset shows.
