@@ -6,7 +6,7 @@
 //! its boundary). The centre pixel equals a march that samples where the shader samples
 //! (trilinear values, central-difference gradients), classifies each channel with its TF
 //! evaluated exactly ([`Tf2d::rgba_at`], not the table), adds the emissions and combines the
-//! opacities as 1 − Π(1 − αᵢ).
+//! opacities as 1 − Π(1 − αᵢ). Leaping over empty bricks changes no pixel.
 
 #![allow(
     clippy::unwrap_used,
@@ -118,9 +118,9 @@ fn preset(second: ChannelTf) -> Preset {
     preset
 }
 
-/// The centre pixel of the two-channel view from +z, drawn through the recipe, the channel
-/// tables and the renderer as the CLI draws it.
-fn render(context: &GpuContext, preset: &Preset) -> [u8; 4] {
+/// The two-channel view from +z, drawn through the recipe, the channel tables and the renderer
+/// as the CLI draws it, leaping over empty bricks or not.
+fn render_image(context: &GpuContext, preset: &Preset, skipping: bool) -> voltf_render::Image {
     let drawn = DrawnChannels::of_preset(vec![channel(0), channel(1)], preset).unwrap();
     assert_eq!(
         drawn.channel_numbers(),
@@ -148,11 +148,21 @@ fn render(context: &GpuContext, preset: &Preset) -> [u8; 4] {
     let mut params = recipe.params(&view);
     params.outline = None;
     params.background = [0.0; 3];
+    params.empty_space_skipping = skipping;
     let (mut renderer, params) = context
         .prepared(SceneVolume::Channels(drawn), &tables, &params)
         .unwrap();
     assert_eq!(params.technique, Technique::Tf2d, "the 2D TFs were used");
-    renderer.render(&params).unwrap().pixel(SIZE / 2, SIZE / 2)
+    renderer.render(&params).unwrap()
+}
+
+/// The centre pixel of [`render_image`]; leaping over the bricks no channel colours changes no
+/// pixel of the frame.
+fn render(context: &GpuContext, preset: &Preset) -> [u8; 4] {
+    let image = render_image(context, preset, true);
+    let unskipped = render_image(context, preset, false);
+    assert_eq!(image.rgba8, unskipped.rgba8, "skipping changed the frame");
+    image.pixel(SIZE / 2, SIZE / 2)
 }
 
 /// The march from +z: each sample classified by channel 0's pair TF and, when given,

@@ -101,7 +101,7 @@ impl Compare {
         ui: &mut egui::Ui,
         main: &mut Viewport,
         loaded: &Loaded,
-        drawn: (&SceneVolume, Option<&voltf_core::preset::Preset>),
+        drawn: (&SceneVolume, Option<&Preset>),
         doc: &Document,
         gpu: &JobGpu,
         labels: Option<&std::sync::Arc<voltf_core::labels::LabelMap>>,
