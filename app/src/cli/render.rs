@@ -815,23 +815,13 @@ fn channel_tables(
         FieldRanges::default()
     };
     let recipes = channel_recipes(preset, drawn, technique, &fields);
-    let mut tables = ChannelTables::default();
-    for recipe in recipes {
-        if let Some(spec) = &recipe.table {
-            let name = format!("{} (channel {})", preset.name, recipe.channel);
-            tables.tables.push(common::preintegrate_preset(
-                args.preset.path(),
-                &name,
-                &spec.tf,
-                &spec.iso,
-                &spec.params,
-                progress,
-            )?);
-        }
-        tables.luts.push(recipe.lut);
-        if technique == Technique::Tf2d {
-            tables.tf2d.push(recipe.tf2d);
-        }
+    let (tables, failed) = ChannelTables::build(recipes, technique, progress);
+    if let Some(e) = failed {
+        anyhow::bail!(
+            "{}: cannot pre-integrate preset {:?}: {e}",
+            args.preset.path().display(),
+            preset.name
+        );
     }
     Ok(tables)
 }

@@ -191,3 +191,81 @@ fn the_users_presets_save_rename_and_delete_in_the_config_folder() {
     assert!(!folder.join("renamed.json").exists());
     assert!(harness.state().library.user_presets().is_empty());
 }
+
+/// On a multi-channel image a saved preset with `channels` gets a thumbnail of every channel
+/// it shows, drawn together: the frame rendered directly from the channels and their tables.
+#[test]
+fn a_channel_presets_thumbnail_draws_its_channels() {
+    if test_gpu("library channel thumbnails").is_none() {
+        return;
+    }
+    let config = tempfile::tempdir().unwrap();
+    let mut harness = harness(config.path());
+    let zarr = voltf_tests::data::test_data().join("channels/two-channel.zarr");
+    open(&mut harness, zarr.to_str().unwrap());
+    let preset = harness.state().doc.preset().clone();
+    assert_eq!(preset.channels.len(), 2, "a TF per channel");
+    harness
+        .state_mut()
+        .library
+        .save(&preset, "Two channels")
+        .unwrap();
+    harness.get_by_label("Library").click();
+    harness.run_steps(2);
+    wait_until(&mut harness, "the channel preset's thumbnail", |wb| {
+        wb.library.thumbnail("Two channels").is_some()
+    });
+    let wb = harness.state();
+    let saved = &wb.library.user_presets()[0].preset;
+    let loaded = wb.loaded().unwrap();
+    let channels = loaded.channels.as_ref().unwrap();
+    let drawn = voltf_render::DrawnChannels::of_shared(&channels.volumes, saved).unwrap();
+    let first = Arc::clone(&drawn.channels()[0].1);
+    let technique = saved.render.technique;
+    let recipe = Recipe::new(&first, saved, technique);
+    let ranges = loaded.field_ranges();
+    let (channel_tables, failed) = voltf_render::ChannelTables::build(
+        voltf_render::channel_recipes(saved, &drawn, technique, &ranges),
+        technique,
+        &voltf_core::Progress::new(),
+    );
+    assert!(failed.is_none());
+    let tables = SceneTables::of_recipe(&recipe, &ranges, None, 1).with_channels(channel_tables, 1);
+    let view = View {
+        camera: wb.viewport.camera,
+        size: [THUMBNAIL_PX, THUMBNAIL_PX],
+    };
+    let gpu = GpuContext::headless(
+        voltf_render::device::AdapterPreference::Hardware,
+        wb.budget.options(),
+    )
+    .unwrap();
+    let direct = gpu
+        .render_image(
+            voltf_render::SceneVolume::Channels(drawn),
+            &tables,
+            &recipe.params(&view),
+        )
+        .unwrap();
+    let thumbnail = wb.library.thumbnail("Two channels").unwrap();
+    let worst = thumbnail
+        .rgba8
+        .iter()
+        .zip(&direct.rgba8)
+        .map(|(a, b)| a.abs_diff(*b))
+        .max()
+        .unwrap();
+    assert!(
+        worst <= 2,
+        "thumbnail differs from the direct frame by {worst} levels"
+    );
+    // The ramp's magenta (channel 1): a thumbnail of channel 0 alone has none (its ball is
+    // green).
+    let magenta = thumbnail
+        .rgba8
+        .chunks(4)
+        .map(|p| [p[0], p[1], p[2]].map(i32::from))
+        .filter(|[r, g, b]| *r > g + 40 && *b > g + 40)
+        .count();
+    assert!(magenta > 100, "{magenta} magenta px");
+}

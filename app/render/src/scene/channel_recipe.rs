@@ -7,7 +7,7 @@
 
 use voltf_core::gradient::max_gradient_magnitude;
 use voltf_core::histogram::second_derivative_range;
-use voltf_core::preint::{PreintParams, PreintTable};
+use voltf_core::preint::{PreintParams, PreintTable, preintegrate_tf};
 use voltf_core::preset::{ChannelTf, Preset, Technique};
 use voltf_core::tf::two_d::{Axis, Domain2d, Table2d};
 use voltf_core::tf::{Lut1d, Tf1d};
@@ -65,6 +65,37 @@ pub struct ChannelTables {
     /// One entry per drawn channel for the 2D TF technique (its 2D TF, or `None` for its 1D
     /// TF); empty for the other techniques.
     pub tf2d: Vec<Option<ChannelTf2d>>,
+}
+
+impl ChannelTables {
+    /// The tables of `recipes` (from [`channel_recipes`]) for `technique`: each channel's LUT,
+    /// its pre-integrated table (computed here, a fraction of a millisecond at the default
+    /// size) and its 2D TF. When a channel's table cannot be made, the error names it and the
+    /// tables are dropped (the view is drawn post-classified); the LUTs and 2D TFs stay.
+    pub fn build(
+        recipes: Vec<ChannelRecipe>,
+        technique: Technique,
+        progress: &Progress,
+    ) -> (Self, Option<String>) {
+        let mut tables = Self::default();
+        let mut failed = None;
+        for recipe in recipes {
+            if let Some(spec) = &recipe.table {
+                match preintegrate_tf(&spec.tf, &spec.iso, &spec.params, progress) {
+                    Ok(table) => tables.tables.push(table),
+                    Err(e) => failed = Some(format!("channel {}: {e}", recipe.channel)),
+                }
+            }
+            tables.luts.push(recipe.lut);
+            if technique == Technique::Tf2d {
+                tables.tf2d.push(recipe.tf2d);
+            }
+        }
+        if failed.is_some() {
+            tables.tables.clear();
+        }
+        (tables, failed)
+    }
 }
 
 /// The recipes of the channels `drawn` shows (chosen from `preset`, whose render settings and

@@ -10,8 +10,8 @@ use std::time::Instant;
 use voltf_core::Progress;
 use voltf_core::Volume;
 use voltf_core::labels::LabelMap;
+use voltf_core::preint::LinearTf;
 use voltf_core::preint::engine::{RequestId, TableEngine, TableRequest};
-use voltf_core::preint::{LinearTf, preintegrate_tf};
 use voltf_core::preset::Preset;
 use voltf_core::preset::Technique;
 
@@ -200,24 +200,11 @@ impl Scene {
         if self.channels_seen.as_ref() == Some(&key) {
             return;
         }
-        let mut tables = ChannelTables::default();
-        let mut failed = None;
-        for recipe in channel_recipes(preset, drawn, technique, fields) {
-            if let Some(spec) = &recipe.table {
-                match preintegrate_tf(&spec.tf, &spec.iso, &spec.params, &Progress::new()) {
-                    Ok(table) => tables.tables.push(table),
-                    Err(e) => failed = Some(format!("channel {}: {e}", recipe.channel)),
-                }
-            }
-            tables.luts.push(recipe.lut);
-            if technique == Technique::Tf2d {
-                tables.tf2d.push(recipe.tf2d);
-            }
-        }
-        if failed.is_some() {
-            // Drawn post-classified while a channel's table cannot be made.
-            tables.tables.clear();
-        }
+        let (tables, failed) = ChannelTables::build(
+            channel_recipes(preset, drawn, technique, fields),
+            technique,
+            &Progress::new(),
+        );
         if let Some(e) = failed {
             self.table_state = TableState::Failed(e);
         }

@@ -67,6 +67,8 @@ pub struct LibraryInputs<'a> {
     pub scene: &'a SceneVolume,
     /// The device they render on.
     pub gpu: JobGpu,
+    /// A multi-channel image's channels (empty for one channel).
+    pub channels: Vec<Arc<Volume>>,
 }
 
 /// One preset the library shows.
@@ -515,6 +517,7 @@ impl Library {
             scene: inputs.scene.clone(),
             ranges: inputs.ranges.clone(),
             camera: inputs.camera,
+            channels: inputs.channels.clone(),
         };
         match Thumbnails::spawn(batch, inputs.gpu.clone(), ctx) {
             Ok(t) => self.batch = Some(t),

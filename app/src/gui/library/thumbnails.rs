@@ -1,15 +1,18 @@
 //! Thumbnails of presets rendered headless on the current volume: one background thread per
 //! batch renders them one by one with one renderer (the pipelines compile once), sending each
-//! as it is done, so the library fills in progressively; cancelling stops it between two.
+//! as it is done, so the library fills in progressively; cancelling stops it between two. On a
+//! multi-channel image a preset with `channels` draws the channels it shows (their own
+//! upload), as the viewport does.
 
-use std::sync::mpsc;
+use std::sync::{Arc, mpsc};
 
 use anyhow::Context as _;
-use voltf_core::Progress;
 use voltf_core::preint::preintegrate_tf;
 use voltf_core::preset::Preset;
+use voltf_core::{Progress, Volume};
 use voltf_render::{
-    Image, JobGpu, OrbitCamera, Recipe, RenderParams, SceneTables, SceneVolume, Uploaded, View,
+    ChannelTables, DrawnChannels, GpuContext, Image, JobGpu, OrbitCamera, Recipe, RenderParams,
+    SceneTables, SceneVolume, Uploaded, View, channel_recipes,
 };
 
 /// A thumbnail's side, pixels.
@@ -25,6 +28,9 @@ pub struct Batch {
     pub ranges: voltf_render::FieldRanges,
     /// The camera.
     pub camera: OrbitCamera,
+    /// A multi-channel image's channels (empty for one): a preset with `channels` draws the
+    /// ones it shows, as the viewport does.
+    pub channels: Vec<Arc<Volume>>,
 }
 
 /// A running batch: its results arrive on [`Thumbnails::poll`].
@@ -103,6 +109,7 @@ fn render_batch(
             return;
         }
         let image = render_one(
+            &gpu,
             &mut renderer,
             &mut uploaded,
             batch,
@@ -119,6 +126,7 @@ fn render_batch(
 }
 
 fn render_one(
+    gpu: &GpuContext,
     renderer: &mut voltf_render::Renderer,
     uploaded: &mut Uploaded,
     batch: &Batch,
@@ -126,6 +134,9 @@ fn render_one(
     serial: u64,
     progress: &Progress,
 ) -> anyhow::Result<Image> {
+    if !preset.channels.is_empty() && batch.channels.len() > 1 {
+        return render_channels(gpu, batch, preset, serial, progress);
+    }
     let volume = batch.scene.volume();
     let recipe = Recipe::new(volume, preset, preset.render.technique);
     let table = recipe
@@ -146,5 +157,57 @@ fn render_one(
             size: [THUMBNAIL_PX, THUMBNAIL_PX],
         })
     };
+    Ok(renderer.render(&params)?)
+}
+
+/// A preset with `channels` on a multi-channel image: the channels it shows drawn together
+/// (their own upload), or the one it shows alone as a scalar volume with its TF.
+fn render_channels(
+    gpu: &GpuContext,
+    batch: &Batch,
+    preset: &Preset,
+    serial: u64,
+    progress: &Progress,
+) -> anyhow::Result<Image> {
+    let drawn = DrawnChannels::of_shared(&batch.channels, preset)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", preset.name))?;
+    let (scene, preset, ranges) = match drawn.channels() {
+        [(c, volume)] => (
+            SceneVolume::InMemory(Arc::clone(volume)),
+            preset
+                .channel_preset(*c)
+                .with_context(|| format!("{}: channel {c} is not listed", preset.name))?,
+            batch.ranges.of_channel(*c),
+        ),
+        _ => (
+            SceneVolume::Channels(drawn.clone()),
+            preset.clone(),
+            batch.ranges.clone(),
+        ),
+    };
+    let technique = preset.render.technique;
+    let recipe = Recipe::new(scene.volume(), &preset, technique);
+    let table = match (&scene, &recipe.table) {
+        (SceneVolume::InMemory(_), Some(spec)) => Some(
+            preintegrate_tf(&spec.tf, &spec.iso, &spec.params, progress)
+                .with_context(|| format!("{}: cannot pre-integrate", preset.name))?,
+        ),
+        _ => None,
+    };
+    let mut tables = SceneTables::of_recipe(&recipe, &ranges, table, serial)
+        .with_recipe_environment(&recipe, serial)?;
+    if let SceneVolume::Channels(drawn) = &scene {
+        let recipes = channel_recipes(&preset, drawn, technique, &ranges);
+        let (channel_tables, failed) = ChannelTables::build(recipes, technique, progress);
+        if let Some(e) = failed {
+            anyhow::bail!("{}: {e}", preset.name);
+        }
+        tables = tables.with_channels(channel_tables, serial);
+    }
+    let params = recipe.params(&View {
+        camera: batch.camera,
+        size: [THUMBNAIL_PX, THUMBNAIL_PX],
+    });
+    let (mut renderer, params) = gpu.prepared(&scene, &tables, &params)?;
     Ok(renderer.render(&params)?)
 }

@@ -28,6 +28,10 @@ impl PaneView<Workbench> for LibraryPane {
             camera: bench.viewport.camera,
             scene: &loaded.scene,
             gpu: bench.job_gpu(),
+            channels: loaded
+                .channels
+                .as_ref()
+                .map_or_else(Vec::new, |c| c.volumes.clone()),
         };
         if let Some(message) = bench.library.ui(ui, &mut bench.doc, &inputs) {
             bench.toast(message);
