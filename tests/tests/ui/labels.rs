@@ -65,6 +65,26 @@ fn a_label_map_opens_into_the_labels_pane_and_its_edits_undo() {
     harness.state_mut().doc.undo();
     assert_eq!(harness.state().doc.preset(), &before);
 
+    // Typing a name is one undo step, however many keystrokes.
+    let steps = harness.state().doc.undo_descriptions().count();
+    harness.get_by_label("label 2 name").focus();
+    harness.run_steps(2);
+    for ch in ["s", "k", "u", "l", "l"] {
+        harness.get_by_label("label 2 name").type_text(ch);
+        harness.run_steps(2);
+    }
+    harness.key_press(egui::Key::Tab);
+    harness.run_steps(3);
+    let named = harness.state().doc.preset().labels[1].name.clone();
+    assert!(named.ends_with("skull"), "{named:?}");
+    assert_eq!(harness.state().doc.undo_descriptions().count(), steps + 1);
+    harness.state_mut().doc.undo();
+    assert_eq!(
+        harness.state().doc.preset(),
+        &before,
+        "the name undone at once"
+    );
+
     // Compare mode's columns draw the same map.
     harness.state_mut().compare = Some(voltf::gui::workbench::compare::Compare::default());
     harness.run_steps(3);

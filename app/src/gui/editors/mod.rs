@@ -86,9 +86,11 @@ pub struct EditorInputs<'a> {
 
 impl Editors {
     /// Once per frame before any editor pane: ends a gesture (a drag of a handle or of a
-    /// number) when the pointer is released.
+    /// number) when the pointer is released and no text field has the focus.
     pub fn begin_frame(&mut self, ctx: &egui::Context, doc: &mut Document) {
-        if doc.in_gesture() && !ctx.input(|i| i.pointer.any_down()) {
+        // Typing in a text field (a label's or a channel's name) is one gesture until the
+        // field loses focus: one undo step per name, not per keystroke.
+        if doc.in_gesture() && !ctx.input(|i| i.pointer.any_down()) && !ctx.text_edit_focused() {
             doc.end_gesture();
         }
     }

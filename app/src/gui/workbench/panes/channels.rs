@@ -168,7 +168,14 @@ fn channels_ui(
                 ui.horizontal(|ui| {
                     ui.label(format!("{c}"));
                     ui.add(egui::TextEdit::singleline(&mut edited.name).desired_width(64.0))
-                        .on_hover_text("The channel's name");
+                        .on_hover_text("The channel's name (one undo step per name)")
+                        .widget_info(|| {
+                            egui::WidgetInfo::labeled(
+                                egui::Role::TextInput,
+                                true,
+                                format!("channel {c} name"),
+                            )
+                        });
                 });
                 sparkline_ui(ui, histogram, shown);
                 ui.end_row();

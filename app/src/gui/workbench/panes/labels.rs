@@ -136,7 +136,14 @@ fn labels_ui(ui: &mut egui::Ui, doc: &mut Document, selected: &mut Option<u32>, 
                     number.scroll_to_me(Some(egui::Align::Center));
                 }
                 ui.add(egui::TextEdit::singleline(&mut edited.name).desired_width(120.0))
-                    .on_hover_text("The label's name");
+                    .on_hover_text("The label's name (one undo step per name)")
+                    .widget_info(|| {
+                        egui::WidgetInfo::labeled(
+                            egui::Role::TextInput,
+                            true,
+                            format!("label {l} name"),
+                        )
+                    });
             });
             ui.end_row();
             if edited != *row {
