@@ -80,16 +80,13 @@ fn channel_table(v_f: f32, v_b: f32, i: u32) -> vec4<f32> {
 // Channel i's second derivative along its own gradient g_i at p (s_i its value there), texel
 // units per world unit², as classify.wgsl's second_derivative for the scalar field.
 fn channel_second_derivative(p: vec3<f32>, s_i: f32, g_i: vec3<f32>, i: u32) -> f32 {
-    let len = length(g_i);
-    if len <= 1e-20 {
+    if length(g_i) <= 1e-20 {
         return 0.0;
     }
-    let k = params.inv_two_spacing_world;
-    let h_world = 0.5 / max(max(k.x, k.y), k.z);
-    let offset = (g_i / len) * h_world / params.extent_world;
-    let ahead = sample_channels(p + offset)[i];
-    let behind = sample_channels(p - offset)[i];
-    return (ahead - 2.0 * s_i + behind) / (h_world * h_world);
+    let step = gradient_step(g_i);
+    let ahead = sample_channels(p + step.xyz)[i];
+    let behind = sample_channels(p - step.xyz)[i];
+    return (ahead - 2.0 * s_i + behind) / (step.w * step.w);
 }
 
 // Channel i's 2D TF (non-premultiplied RGBA) with every channel's values s and gradients g at

@@ -66,15 +66,21 @@ const TF2D_AXIS_CHANNEL: u32 = 4u;
 // the second difference of the reconstructed field one smallest voxel spacing either side of p
 // along ∇f's direction (s the value at p, g its gradient); 0 where the gradient vanishes.
 fn second_derivative(p: vec3<f32>, s: f32, g: vec3<f32>) -> f32 {
-    let len = length(g);
-    if len <= 1e-20 {
+    if length(g) <= 1e-20 {
         return 0.0;
     }
+    let step = gradient_step(g);
+    let h_world = step.w;
+    return (sample_volume(p + step.xyz) - 2.0 * s + sample_volume(p - step.xyz)) / (h_world * h_world);
+}
+
+// The second difference's step along a non-zero gradient g (world units per axis, along the
+// volume's axes): xyz the offset in volume space, one smallest voxel spacing long; w that
+// length in world units.
+fn gradient_step(g: vec3<f32>) -> vec4<f32> {
     let k = params.inv_two_spacing_world;
     let h_world = 0.5 / max(max(k.x, k.y), k.z);
-    // The gradient's components lie along the volume's axes, in world units.
-    let offset = (g / len) * h_world / params.extent_world;
-    return (sample_volume(p + offset) - 2.0 * s + sample_volume(p - offset)) / (h_world * h_world);
+    return vec4<f32>(normalize(g) * h_world / params.extent_world, h_world);
 }
 
 // The field `axis` names at p (value s, gradient g), texel units.

@@ -23,20 +23,12 @@ fn two_channels() -> String {
         .into_owned()
 }
 
-/// Channel `c`'s LUT as the preset's entry gives it over the channel's own values, computed
-/// here from core's TF (the scene must draw exactly this).
-fn channel_lut(preset: &Preset, c: usize, range: [f64; 2]) -> Lut1d {
-    let entry = preset.channels.iter().find(|e| e.channel == c).unwrap();
-    entry
-        .tf1d
-        .lut(range, preset.render.preintegration.lut_size())
-}
-
-#[test]
-fn the_channels_pane_chooses_what_the_1d_editor_edits_and_what_is_drawn() {
+/// The workbench `height` points tall (1400 wide) with its session in a temporary folder
+/// (kept alive by the second value), the two-channel image opened.
+fn opened(height: f32) -> (Harness<'static, Workbench>, tempfile::TempDir) {
     let config = tempfile::tempdir().unwrap();
     let mut harness = Harness::builder()
-        .with_size(egui::vec2(1400.0, 860.0))
+        .with_size(egui::vec2(1400.0, height))
         .build_ui_state(
             |ui, workbench: &mut Workbench| workbench.ui(ui),
             Workbench::default(),
@@ -49,6 +41,21 @@ fn the_channels_pane_chooses_what_the_1d_editor_edits_and_what_is_drawn() {
     wait_until(&mut harness, "loading", |wb| {
         !wb.is_busy() && wb.loaded().is_some()
     });
+    (harness, config)
+}
+
+/// Channel `c`'s LUT as the preset's entry gives it over the channel's own values, computed
+/// here from core's TF (the scene must draw exactly this).
+fn channel_lut(preset: &Preset, c: usize, range: [f64; 2]) -> Lut1d {
+    let entry = preset.channels.iter().find(|e| e.channel == c).unwrap();
+    entry
+        .tf1d
+        .lut(range, preset.render.preintegration.lut_size())
+}
+
+#[test]
+fn the_channels_pane_chooses_what_the_1d_editor_edits_and_what_is_drawn() {
+    let (mut harness, _config) = opened(860.0);
     let ranges: Vec<[f64; 2]> = {
         let loaded = harness.state().loaded().unwrap();
         let channels = loaded.channels.as_ref().expect("both channels are kept");
@@ -194,21 +201,7 @@ fn the_2d_editor_pairs_a_channel_with_another() {
     use voltf_core::tf::two_d::Axis;
     use voltf_render::ChannelAxis;
 
-    let config = tempfile::tempdir().unwrap();
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(1400.0, 900.0))
-        .build_ui_state(
-            |ui, workbench: &mut Workbench| workbench.ui(ui),
-            Workbench::default(),
-        );
-    harness
-        .state_mut()
-        .start_session(Some(config.path().join("session.json")));
-    let ctx = harness.ctx.clone();
-    harness.state_mut().open(&ctx, &two_channels());
-    wait_until(&mut harness, "loading", |wb| {
-        !wb.is_busy() && wb.loaded().is_some()
-    });
+    let (mut harness, _config) = opened(900.0);
     assert_eq!(harness.state().editors.tf1d.target, TfTarget::Channel(0));
     harness.get_by_label("2D TF").click();
     harness.run_steps(2);
@@ -320,21 +313,7 @@ fn the_2d_editor_pairs_a_channel_with_another() {
 /// (the post-classified column gets every channel's LUT over its own values).
 #[test]
 fn compare_columns_draw_every_channel() {
-    let config = tempfile::tempdir().unwrap();
-    let mut harness = Harness::builder()
-        .with_size(egui::vec2(1400.0, 860.0))
-        .build_ui_state(
-            |ui, workbench: &mut Workbench| workbench.ui(ui),
-            Workbench::default(),
-        );
-    harness
-        .state_mut()
-        .start_session(Some(config.path().join("session.json")));
-    let ctx = harness.ctx.clone();
-    harness.state_mut().open(&ctx, &two_channels());
-    wait_until(&mut harness, "loading", |wb| {
-        !wb.is_busy() && wb.loaded().is_some()
-    });
+    let (mut harness, _config) = opened(860.0);
     harness.state_mut().compare = Some(voltf::gui::workbench::compare::Compare::default());
     harness.run_steps(3);
     let preset = harness.state().doc.preset().clone();

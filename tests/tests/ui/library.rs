@@ -76,6 +76,16 @@ fn direct_render(wb: &Workbench, preset: &voltf_core::preset::Preset) -> voltf_r
         .unwrap()
 }
 
+/// The largest difference of two frames' bytes, levels.
+fn worst_difference(a: &voltf_render::Image, b: &voltf_render::Image) -> u8 {
+    a.rgba8
+        .iter()
+        .zip(&b.rgba8)
+        .map(|(x, y)| x.abs_diff(*y))
+        .max()
+        .unwrap()
+}
+
 #[test]
 fn thumbnails_render_on_the_volume_and_a_click_applies_one_undo_step() {
     if test_gpu("library thumbnails").is_none() {
@@ -102,13 +112,7 @@ fn thumbnails_render_on_the_volume_and_a_click_applies_one_undo_step() {
     let thumbnail = wb.library.thumbnail("CT bone").unwrap();
     let direct = direct_render(wb, &bone);
     assert_eq!(thumbnail.size, direct.size);
-    let worst = thumbnail
-        .rgba8
-        .iter()
-        .zip(&direct.rgba8)
-        .map(|(a, b)| a.abs_diff(*b))
-        .max()
-        .unwrap();
+    let worst = worst_difference(thumbnail, &direct);
     assert!(
         worst <= 2,
         "thumbnail differs from the direct frame by {worst} levels"
@@ -248,13 +252,7 @@ fn a_channel_presets_thumbnail_draws_its_channels() {
         )
         .unwrap();
     let thumbnail = wb.library.thumbnail("Two channels").unwrap();
-    let worst = thumbnail
-        .rgba8
-        .iter()
-        .zip(&direct.rgba8)
-        .map(|(a, b)| a.abs_diff(*b))
-        .max()
-        .unwrap();
+    let worst = worst_difference(thumbnail, &direct);
     assert!(
         worst <= 2,
         "thumbnail differs from the direct frame by {worst} levels"

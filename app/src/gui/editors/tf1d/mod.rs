@@ -139,16 +139,7 @@ impl Tf1dEditor {
         boundary: Option<&BoundaryStats>,
     ) {
         self.forget_stale_selection(doc.preset());
-        if let TfTarget::Channel(c) = self.target
-            && let Some(entry) = doc.preset().channels.iter().find(|e| e.channel == c)
-        {
-            ui.strong(if entry.name.is_empty() {
-                format!("Channel {c}")
-            } else {
-                format!("Channel {c}: {}", entry.name)
-            })
-            .on_hover_text("The channel this editor edits (the Channels pane chooses it)");
-        }
+        super::shared::channel_header_ui(ui, doc.preset(), self.target);
         let map = self.target.position_map(doc.preset(), histogram.range);
         self.toolbar_ui(ui, doc, histogram, &map);
         // The boundaries and the view's shares are the volume's, not a channel's.

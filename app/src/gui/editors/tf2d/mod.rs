@@ -199,16 +199,7 @@ impl Tf2dEditor {
             self.selection = None;
             self.drawing = None;
         }
-        if let TfTarget::Channel(c) = target
-            && let Some(entry) = doc.preset().channels.iter().find(|e| e.channel == c)
-        {
-            ui.strong(if entry.name.is_empty() {
-                format!("Channel {c}")
-            } else {
-                format!("Channel {c}: {}", entry.name)
-            })
-            .on_hover_text("The channel this editor edits (the Channels pane chooses it)");
-        }
+        super::shared::channel_header_ui(ui, doc.preset(), target);
         axes::axes_ui(ui, doc, target, histograms);
         let plane = histograms.plane(target.tf2d(doc.preset()).axis);
         let histogram = &plane;
