@@ -22,24 +22,3 @@ pub fn color32(rgb: [f64; 3], alpha: f64) -> Color32 {
     let [r, g, b] = rgb.map(|c| (c.clamp(0.0, 1.0) * 255.0).round() as u8);
     Color32::from_rgba_unmultiplied(r, g, b, (alpha.clamp(0.0, 1.0) * 255.0).round() as u8)
 }
-
-/// The header naming the channel an editor edits, when its target is a channel the preset
-/// lists (the Channels pane chooses it).
-pub fn channel_header_ui(
-    ui: &mut egui::Ui,
-    preset: &voltf_core::preset::Preset,
-    target: super::tf1d::target::TfTarget,
-) {
-    let Some(c) = target.channel(preset) else {
-        return;
-    };
-    let Some(entry) = preset.channels.iter().find(|e| e.channel == c) else {
-        return;
-    };
-    ui.strong(if entry.name.is_empty() {
-        format!("Channel {c}")
-    } else {
-        format!("Channel {c}: {}", entry.name)
-    })
-    .on_hover_text("The channel this editor edits (the Channels pane chooses it)");
-}

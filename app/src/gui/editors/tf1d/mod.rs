@@ -139,7 +139,7 @@ impl Tf1dEditor {
         boundary: Option<&BoundaryStats>,
     ) {
         self.forget_stale_selection(doc.preset());
-        super::shared::channel_header_ui(ui, doc.preset(), self.target);
+        self.target.header_ui(ui, doc.preset());
         let map = self.target.position_map(doc.preset(), histogram.range);
         self.toolbar_ui(ui, doc, histogram, &map);
         // The boundaries and the view's shares are the volume's, not a channel's.

@@ -73,6 +73,22 @@ impl TfTarget {
         self.entry(preset).is_none()
     }
 
+    /// The header naming the channel the editor edits, when the target is a channel `preset`
+    /// lists (the Channels pane chooses it).
+    pub fn header_ui(self, ui: &mut egui::Ui, preset: &Preset) {
+        let Some(k) = self.entry(preset) else {
+            return;
+        };
+        let entry = &preset.channels[k];
+        let c = entry.channel;
+        ui.strong(if entry.name.is_empty() {
+            format!("Channel {c}")
+        } else {
+            format!("Channel {c}: {}", entry.name)
+        })
+        .on_hover_text("The channel this editor edits (the Channels pane chooses it)");
+    }
+
     /// The channel's index in the preset's `channels`, if the target is a listed channel.
     fn entry(self, preset: &Preset) -> Option<usize> {
         match self {

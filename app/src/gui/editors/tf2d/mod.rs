@@ -199,7 +199,7 @@ impl Tf2dEditor {
             self.selection = None;
             self.drawing = None;
         }
-        super::shared::channel_header_ui(ui, doc.preset(), target);
+        target.header_ui(ui, doc.preset());
         axes::axes_ui(ui, doc, target, histograms);
         let plane = histograms.plane(target.tf2d(doc.preset()).axis);
         let histogram = &plane;
