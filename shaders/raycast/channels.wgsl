@@ -6,11 +6,18 @@
 // emissions added and opacity 1 − Π(1 − αᵢ), so channels interleave in depth along the ray
 // instead of lying one image over another.
 //
-// imports: raycast/params.wgsl, raycast/classify.wgsl
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl
 
 // Every channel at p (volume space), trilinear (the sampler's filtering), clamped at the
-// border voxels; each in [0, 1] over its channel's range.
+// border voxels; each in [0, 1] over its channel's range. A bricked image's pool texels carry
+// every channel too: the filtered fetch lands between the eight voxels the page table names
+// (inside the slot, whose border makes the blend seamless).
 fn sample_channels(p: vec3<f32>) -> vec4<f32> {
+    if BRICKED {
+        let c = bricked_corner(p);
+        let pool = vec3<f32>(textureDimensions(volume));
+        return textureSampleLevel(volume, volume_sampler, (vec3<f32>(c.i0) + c.w + 0.5) / pool, 0.0);
+    }
     return textureSampleLevel(volume, volume_sampler, p, 0.0);
 }
 
@@ -23,7 +30,7 @@ struct ChannelGradients {
 }
 
 fn channel_gradients(p: vec3<f32>) -> ChannelGradients {
-    let h = 1.0 / vec3<f32>(textureDimensions(volume));
+    let h = 1.0 / volume_texels();
     let k = params.inv_two_spacing_world;
     let gx = sample_channels(p + vec3<f32>(h.x, 0.0, 0.0)) - sample_channels(p - vec3<f32>(h.x, 0.0, 0.0));
     let gy = sample_channels(p + vec3<f32>(0.0, h.y, 0.0)) - sample_channels(p - vec3<f32>(0.0, h.y, 0.0));

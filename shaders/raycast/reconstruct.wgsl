@@ -104,6 +104,18 @@ fn volume_corners(i0: vec3<i32>, i1: vec3<i32>, w: vec3<f32>) -> f32 {
 // at level 0 the result is the single texture's, bit for bit up to rounding, and borders are
 // seamless.
 fn trilinear_bricked(p: vec3<f32>) -> f32 {
+    let c = bricked_corner(p);
+    return volume_corners(c.i0, c.i0 + vec3<i32>(1), c.w);
+}
+
+// Where a bricked sample reads: the pool texel of the lowest of its eight voxels and the
+// trilinear weights.
+struct BrickedCorner {
+    i0: vec3<i32>,
+    w: vec3<f32>,
+}
+
+fn bricked_corner(p: vec3<f32>) -> BrickedCorner {
     let dims0 = params.volume_dims;
     let f0 = clamp(p * dims0 - 0.5, vec3<f32>(0.0), dims0 - 1.0);
     let edge = params.brick_edge_voxels;
@@ -121,8 +133,7 @@ fn trilinear_bricked(p: vec3<f32>) -> f32 {
     let slot_xyz = vec3<u32>(slot % n.x, (slot / n.x) % n.y, slot / (n.x * n.y));
     let origin = vec3<i32>(slot_xyz * (edge + 2u));
     let i0f = floor(local);
-    let i0 = origin + vec3<i32>(i0f);
-    return volume_corners(i0, i0 + vec3<i32>(1), local - i0f);
+    return BrickedCorner(origin + vec3<i32>(i0f), local - i0f);
 }
 
 // Trilinear RGBA from the pre-classified volume, like sample_volume.

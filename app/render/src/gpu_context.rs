@@ -119,8 +119,11 @@ impl GpuContext {
                 GpuVolume::upload_shared(&self.device, &self.queue, volume, &options)?
             }
             SceneVolume::Channels(drawn) => {
-                let channels: Vec<&Volume> =
-                    drawn.channels().iter().map(|(_, v)| v.as_ref()).collect();
+                let channels: Vec<Arc<Volume>> = drawn
+                    .channels()
+                    .iter()
+                    .map(|(_, v)| Arc::clone(v))
+                    .collect();
                 GpuVolume::upload_channels(&self.device, &self.queue, &channels, &options)?
             }
         });

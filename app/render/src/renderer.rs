@@ -912,8 +912,14 @@ impl Renderer {
             pixel_world_per_distance: frame.view_height_per_distance / f64::from(h.max(1)),
             spacing_world: self.gpu.texture.spacing,
         };
-        let visible = SkipSource::of(params.technique)
-            .and_then(|source| self.visible[source as usize].as_ref());
+        let source = SkipSource::of(params.technique);
+        let visible = if self.gpu.channels > 1 {
+            source.map(|source| self.channel_visible(source))
+        } else {
+            source
+                .and_then(|source| self.visible[source as usize].as_ref())
+                .map(std::slice::from_ref)
+        };
         pool.update(&self.queue, &view, visible, wait).map(Some)
     }
 

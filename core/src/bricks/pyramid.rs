@@ -99,9 +99,16 @@ pub trait BrickSource: Send + Sync {
     /// The level-0 voxels per axis.
     fn dims(&self) -> [usize; 3];
 
-    /// Brick `key`'s (B + 2)³ values in data units, x fastest: level voxels
-    /// `key.index · B − 1 … key.index · B + B` per axis, each clamped to the level's voxels.
+    /// Brick `key`'s (B + 2)³ voxels, x fastest: level voxels `key.index · B − 1 … key.index
+    /// · B + B` per axis, each clamped to the level's voxels; [`BrickSource::components`]
+    /// values per voxel, in data units for a scalar image.
     fn brick(&self, key: BrickKey) -> Result<Vec<f32>, BrickError>;
+
+    /// Values per voxel in [`BrickSource::brick`], interleaved: 1 (the default) for a scalar
+    /// image; a source of several channels of one grid gives each voxel's channels together.
+    fn components(&self) -> usize {
+        1
+    }
 
     /// The value ranges of the level-0 bricks widened by [`BRICK_RANGE_MARGIN`], once known
     /// (refinement then skips what a classification cannot colour); `None` by default.

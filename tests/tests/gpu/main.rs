@@ -4,6 +4,7 @@
 
 mod bands;
 mod bricks;
+mod channel_bricks;
 mod channel_pairs;
 mod channels;
 mod device_loss;

@@ -162,6 +162,15 @@ impl Renderer {
         }
     }
 
+    /// What each drawn channel's classification by `source` may colour.
+    pub(super) fn channel_visible(&self, source: SkipSource) -> &[VisibleValues] {
+        match source {
+            SkipSource::Table => &self.channel_ranges.table_visible,
+            SkipSource::Tf2d => &self.channel_ranges.tf2d_visible,
+            _ => &self.channel_ranges.lut_visible,
+        }
+    }
+
     /// The distance texture of a multi-channel frame classified by `source` with `filter`:
     /// a brick is empty when no channel's table colours its range.
     pub(super) fn channel_skip_texture(
@@ -169,11 +178,7 @@ impl Renderer {
         source: SkipSource,
         tricubic: bool,
     ) -> Result<SkipTexture, RenderError> {
-        let visible = match source {
-            SkipSource::Table => &self.channel_ranges.table_visible,
-            SkipSource::Tf2d => &self.channel_ranges.tf2d_visible,
-            _ => &self.channel_ranges.lut_visible,
-        };
+        let visible = self.channel_visible(source);
         let bricks: Vec<_> = self
             .gpu
             .channel_bricks

@@ -27,6 +27,7 @@ use voltf_core::bricks::pyramid::{
 use voltf_core::occupancy::VisibleValues;
 
 use crate::error::{RenderError, captured};
+use crate::volume::channel_bricks;
 
 /// Voxels per slot edge: the brick and its border.
 pub const SLOT_EDGE: usize = BRICK_EDGE + 2;
@@ -124,9 +125,11 @@ pub struct BrickPool {
     format: wgpu::TextureFormat,
     dims: [usize; 3],
     coarsest: u32,
-    /// Level-0 brick ranges (margin 1) when known at the start: what the classification may
-    /// colour (else the source's, once it has them).
-    ranges: Option<BrickRanges>,
+    /// Level-0 brick ranges (margin 1) per channel when known at the start: what the
+    /// classification may colour (else, for a scalar source, the source's once it has them).
+    ranges: Vec<BrickRanges>,
+    /// Values per voxel: 1, or [`channel_bricks::COMPONENTS`] for a channel pool.
+    components: usize,
     /// Where the bricks come from (the loader thread holds it too).
     source: Arc<dyn BrickSource>,
     state: Mutex<Residency>,
@@ -150,18 +153,31 @@ impl BrickPool {
         Some([nx as u32, ny as u32, nz as u32])
     }
 
-    /// A pool of `slots_per_axis` for `source`, texels of `format` (`r8unorm` or `r32float`),
-    /// the root loaded before it returns; `ranges` are the level-0 bricks' value ranges if
-    /// known (refinement then skips what the classification cannot colour).
+    /// A pool of `slots_per_axis` for `source`, texels of `format` (`r8unorm` or `r32float`
+    /// for a scalar source, `rgba16float` for [`ChannelBricks`](channel_bricks::ChannelBricks)),
+    /// the root loaded before it returns; `ranges` are the level-0 bricks' value ranges, one
+    /// per channel, if known (refinement then skips what the classification cannot colour).
     pub fn new(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         source: Arc<dyn BrickSource>,
         format: wgpu::TextureFormat,
         slots_per_axis: [u32; 3],
-        ranges: Option<BrickRanges>,
+        ranges: Vec<BrickRanges>,
     ) -> Result<Self, RenderError> {
         let dims = source.dims();
+        let components = source.components();
+        let expected = if format == wgpu::TextureFormat::Rgba16Float {
+            channel_bricks::COMPONENTS
+        } else {
+            1
+        };
+        if components != expected {
+            return Err(RenderError::Volume {
+                dims,
+                why: format!("{components} values per voxel for a pool of {format:?} texels"),
+            });
+        }
         let grid = brick_grid(dims, 0);
         let page_grid = grid.map(|g| g as u32);
         let edge = SLOT_EDGE as u32;
@@ -208,6 +224,7 @@ impl BrickPool {
             dims,
             coarsest: coarsest_level(dims),
             ranges,
+            components,
             source,
             state: Mutex::new(Residency {
                 resident: HashMap::new(),
@@ -266,8 +283,8 @@ impl BrickPool {
         self.state.lock().unwrap_or_else(PoisonError::into_inner)
     }
 
-    /// Brings the pool towards what `view` wants under `visible` (what the classification may
-    /// colour; `None`: anything): uploads the bricks loaded since the last call, asks the
+    /// Brings the pool towards what `view` wants under `visible` (what each channel's
+    /// classification may colour, one per channel; `None`: anything): uploads the bricks loaded since the last call, asks the
     /// loader for the missing ones and rewrites the page table. With `wait` it returns only
     /// when every wanted brick is resident (offscreen renders); else at once (the viewport
     /// asks again on the next frame while [`BrickStatus::settled`] is false). A failed brick
@@ -276,7 +293,7 @@ impl BrickPool {
         &self,
         queue: &wgpu::Queue,
         view: &BrickView,
-        visible: Option<&VisibleValues>,
+        visible: Option<&[VisibleValues]>,
         wait: bool,
     ) -> Result<BrickStatus, RenderError> {
         let may_colour = self.colourable(visible);
@@ -358,20 +375,28 @@ impl BrickPool {
     }
 
     /// Which level-0 bricks the classification may colour, per level (`None` when the ranges,
-    /// given or the source's since, or the classification are unknown: everything may).
-    fn colourable(&self, visible: Option<&VisibleValues>) -> Option<Colourable> {
+    /// given or the source's since, or the classification are unknown: everything may). A
+    /// brick of several channels may be coloured when any channel's may.
+    fn colourable(&self, visible: Option<&[VisibleValues]>) -> Option<Colourable> {
         let visible = visible?;
         let late;
-        let ranges = if let Some(r) = &self.ranges {
-            r
-        } else {
+        let ranges: Vec<&BrickRanges> = if self.ranges.is_empty() {
             late = self.source.ranges()?;
-            &*late
+            vec![&*late]
+        } else {
+            self.ranges.iter().collect()
         };
-        let level0: Vec<bool> = ranges
-            .ranges
-            .par_iter()
-            .map(|&r| visible.any_in(r))
+        if ranges.len() != visible.len() {
+            return None;
+        }
+        let level0: Vec<bool> = (0..ranges[0].ranges.len())
+            .into_par_iter()
+            .map(|b| {
+                ranges
+                    .iter()
+                    .zip(visible)
+                    .any(|(r, v)| r.ranges.get(b).is_some_and(|&r| v.any_in(r)))
+            })
             .collect();
         Some(Colourable::new(self.dims, self.coarsest, &level0))
     }
@@ -430,31 +455,31 @@ impl BrickPool {
 
     /// Writes one brick into `slot`.
     fn upload(&self, queue: &wgpu::Queue, slot: u32, values: &[f32]) -> Result<(), RenderError> {
-        if values.len() != SLOT_EDGE.pow(3) {
+        let expected = SLOT_EDGE.pow(3) * self.components;
+        if values.len() != expected {
             return Err(RenderError::Volume {
                 dims: self.dims,
-                why: format!(
-                    "a brick of {} values, not {}",
-                    values.len(),
-                    SLOT_EDGE.pow(3)
-                ),
+                why: format!("a brick of {} values, not {expected}", values.len()),
             });
         }
         let [nx, ny, _] = self.slots_per_axis;
         let xyz = [slot % nx, (slot / nx) % ny, slot / (nx * ny)];
         let edge = SLOT_EDGE as u32;
-        let (bytes, bytes_per_texel): (Vec<u8>, u32) =
-            if self.format == wgpu::TextureFormat::R8Unorm {
-                (
-                    values
-                        .iter()
-                        .map(|v| v.round().clamp(0.0, 255.0) as u8)
-                        .collect(),
-                    1,
-                )
-            } else {
-                (bytemuck::cast_slice(values).to_vec(), 4)
-            };
+        let (bytes, bytes_per_texel): (Vec<u8>, u32) = match self.format {
+            wgpu::TextureFormat::R8Unorm => (
+                values
+                    .iter()
+                    .map(|v| v.round().clamp(0.0, 255.0) as u8)
+                    .collect(),
+                1,
+            ),
+            wgpu::TextureFormat::Rgba16Float => {
+                let halves: Vec<half::f16> =
+                    values.iter().map(|&v| half::f16::from_f32(v)).collect();
+                (bytemuck::cast_slice(&halves).to_vec(), 8)
+            }
+            _ => (bytemuck::cast_slice(values).to_vec(), 4),
+        };
         queue.write_texture(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.texture,

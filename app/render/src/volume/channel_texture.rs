@@ -11,37 +11,39 @@ use voltf_core::preset::MAX_DRAWN_CHANNELS;
 use crate::error::RenderError;
 use crate::volume::texture::{self, VolumeTexture};
 
-/// Bytes per texel of the channel texture.
-const BYTES_PER_TEXEL: u64 = 8;
+/// Bytes per texel of the channel texture (and of a channel pool's).
+pub const BYTES_PER_TEXEL: u64 = 8;
 
-/// Uploads 1 to [`MAX_DRAWN_CHANNELS`] channels of one grid; with the texture, each channel's
-/// data value at texel 0 and the span texel 1 adds (value = lo + texel · span).
-pub fn upload(
-    device: &wgpu::Device,
-    queue: &wgpu::Queue,
-    channels: &[&Volume],
-    max_bytes: u64,
-) -> Result<(VolumeTexture, Vec<[f64; 2]>), RenderError> {
-    let Some(first) = channels.first() else {
+/// Channel `volume`'s texel mapping `[lo, span]`: value = lo + texel · span over its range.
+pub fn texel_mapping(volume: &Volume) -> [f64; 2] {
+    let [lo, hi] = volume.range();
+    [lo, if hi > lo { hi - lo } else { 1.0 }]
+}
+
+/// The first of `channels` when they can be drawn together: 2 to [`MAX_DRAWN_CHANNELS`] of
+/// one grid, none of size zero.
+pub fn check_channels<'a>(
+    channels: impl ExactSizeIterator<Item = &'a Volume>,
+) -> Result<&'a Volume, RenderError> {
+    let count = channels.len();
+    let all: Vec<&Volume> = channels.collect();
+    let Some(&first) = all.first() else {
         return Err(RenderError::Params("no channel to draw".to_owned()));
     };
     let dims = first.dims();
-    if channels.len() < 2 {
+    if count < 2 {
         return Err(RenderError::Volume {
             dims,
             why: "one channel is drawn as a scalar volume, not as a channel image".to_owned(),
         });
     }
-    if channels.len() > MAX_DRAWN_CHANNELS {
+    if count > MAX_DRAWN_CHANNELS {
         return Err(RenderError::Volume {
             dims,
-            why: format!(
-                "{} channels to draw; one view draws at most {MAX_DRAWN_CHANNELS}",
-                channels.len()
-            ),
+            why: format!("{count} channels to draw; one view draws at most {MAX_DRAWN_CHANNELS}"),
         });
     }
-    if let Some(other) = channels.iter().find(|c| c.dims() != dims) {
+    if let Some(other) = all.iter().find(|c| c.dims() != dims) {
         return Err(RenderError::Volume {
             dims: other.dims(),
             why: format!(
@@ -56,6 +58,19 @@ pub fn upload(
             why: "a dimension is zero".to_owned(),
         });
     }
+    Ok(first)
+}
+
+/// Uploads 2 to [`MAX_DRAWN_CHANNELS`] channels of one grid; with the texture, each channel's
+/// data value at texel 0 and the span texel 1 adds (value = lo + texel · span).
+pub fn upload(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    channels: &[&Volume],
+    max_bytes: u64,
+) -> Result<(VolumeTexture, Vec<[f64; 2]>), RenderError> {
+    let first = check_channels(channels.iter().copied())?;
+    let dims = first.dims();
     let max_dim = u64::from(device.limits().max_texture_dimension_3d);
     let Some(factor) = texture::downsample_factor(dims, BYTES_PER_TEXEL, max_dim, max_bytes) else {
         return Err(RenderError::Volume {
@@ -74,8 +89,7 @@ pub fn upload(
     let mut rgba = vec![half::f16::ZERO; texels * 4];
     let mut mapping = Vec::with_capacity(channels.len());
     for (i, (channel, volume)) in values.iter().zip(channels).enumerate() {
-        let [lo, hi] = volume.range();
-        let span = if hi > lo { hi - lo } else { 1.0 };
+        let [lo, span] = texel_mapping(volume);
         mapping.push([lo, span]);
         let (lo, inv) = (lo as f32, (1.0 / span) as f32);
         for (k, &v) in channel.iter().enumerate() {

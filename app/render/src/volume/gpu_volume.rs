@@ -5,6 +5,7 @@
 
 use std::sync::Arc;
 
+use rayon::prelude::*;
 use voltf_core::bricks::BrickRanges;
 use voltf_core::bricks::pyramid::{BRICK_EDGE, BRICK_RANGE_MARGIN, BrickSource, VolumePyramid};
 use voltf_core::{Progress, Volume, VoxelData};
@@ -12,6 +13,7 @@ use voltf_core::{Progress, Volume, VoxelData};
 use crate::error::RenderError;
 use crate::scene::params::{Bricking, RendererOptions};
 use crate::volume::brick_pool::BrickPool;
+use crate::volume::channel_bricks::ChannelBricks;
 use crate::volume::channel_texture;
 use crate::volume::empty_space::BrickGrids;
 use crate::volume::gradients::{self, GradientTexture};
@@ -50,7 +52,7 @@ impl GpuVolume {
         volume: &Volume,
         options: &RendererOptions,
     ) -> Result<Self, RenderError> {
-        if wants_bricks(device, volume, options) {
+        if wants_bricks(device, texel_format(volume).1, &[volume], options) {
             return Self::upload_bricks(device, queue, &Arc::new(volume.clone()), options);
         }
         Self::upload_texture(device, queue, volume, options)
@@ -63,7 +65,7 @@ impl GpuVolume {
         volume: &Arc<Volume>,
         options: &RendererOptions,
     ) -> Result<Self, RenderError> {
-        if wants_bricks(device, volume, options) {
+        if wants_bricks(device, texel_format(volume).1, &[volume], options) {
             return Self::upload_bricks(device, queue, volume, options);
         }
         Self::upload_texture(device, queue, volume, options)
@@ -116,7 +118,14 @@ impl GpuVolume {
             || VolumePyramid::new(Arc::clone(volume)),
         );
         let source: Arc<dyn BrickSource> = Arc::new(pyramid);
-        let pool = BrickPool::new(device, queue, source, format, slots, ranges)?;
+        let pool = BrickPool::new(
+            device,
+            queue,
+            source,
+            format,
+            slots,
+            ranges.into_iter().collect(),
+        )?;
         let texture = VolumeTexture::of_pool(
             volume.dims(),
             volume.spacing(),
@@ -156,7 +165,7 @@ impl GpuVolume {
         let dims = source.dims();
         let (format, bytes_per_texel) = texel_format(like);
         let slots = pool_slots(device, options, bytes_per_texel, dims)?;
-        let pool = BrickPool::new(device, queue, source, format, slots, None)?;
+        let pool = BrickPool::new(device, queue, source, format, slots, Vec::new())?;
         let texture = VolumeTexture::of_pool(
             dims,
             spacing,
@@ -179,19 +188,28 @@ impl GpuVolume {
 }
 
 impl GpuVolume {
-    /// The drawn channels of a multi-channel image (one grid, 1 to
-    /// [`MAX_DRAWN_CHANNELS`](voltf_core::preset::MAX_DRAWN_CHANNELS)) as one texture: no
-    /// bricks, no gradient texture (central differences give every channel's gradient), and
-    /// every channel's brick ranges (a brick is empty when every channel's classification
-    /// leaves it empty).
+    /// The drawn channels of a multi-channel image (one grid, 2 to
+    /// [`MAX_DRAWN_CHANNELS`](voltf_core::preset::MAX_DRAWN_CHANNELS)): one `rgba16float`
+    /// texture when it fits, else (as [`GpuVolume::upload`] decides for a scalar volume) a
+    /// pool of bricks that carry every channel, else downsampled. No gradient texture (central
+    /// differences give every channel's gradient); every channel's brick ranges (a brick is
+    /// empty when every channel's classification leaves it empty).
     pub fn upload_channels(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        channels: &[&Volume],
+        channels: &[Arc<Volume>],
         options: &RendererOptions,
     ) -> Result<Self, RenderError> {
-        let (texture, channel_texels) =
-            channel_texture::upload(device, queue, channels, options.max_texture_bytes)?;
+        let refs: Vec<&Volume> = channels.iter().map(AsRef::as_ref).collect();
+        let (texture, channel_texels, pool) =
+            if wants_bricks(device, channel_texture::BYTES_PER_TEXEL, &refs, options) {
+                let (texture, texels, pool) = Self::channel_pool(device, queue, channels, options)?;
+                (texture, texels, Some(pool))
+            } else {
+                let (texture, texels) =
+                    channel_texture::upload(device, queue, &refs, options.max_texture_bytes)?;
+                (texture, texels, None)
+            };
         let channel_bricks: Vec<BrickGrids> = channels
             .iter()
             .map(|c| BrickGrids::build(c, &texture))
@@ -202,10 +220,64 @@ impl GpuVolume {
             texture,
             gradients: None,
             sampler_trilinear: false,
-            pool: None,
+            pool,
             channel_bricks,
             channel_texels,
         })
+    }
+
+    /// The channels as a pool of `options.max_texture_bytes` over their octrees: the pool
+    /// texture, each channel's texel mapping and the pool.
+    fn channel_pool(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        channels: &[Arc<Volume>],
+        options: &RendererOptions,
+    ) -> Result<(VolumeTexture, Vec<[f64; 2]>, BrickPool), RenderError> {
+        let first = channel_texture::check_channels(channels.iter().map(AsRef::as_ref))?;
+        let dims = first.dims();
+        let slots = pool_slots(device, options, channel_texture::BYTES_PER_TEXEL, dims)?;
+        let progress = Progress::new();
+        let built: Vec<(Option<BrickRanges>, VolumePyramid)> = channels
+            .par_iter()
+            .map(|c| {
+                rayon::join(
+                    || BrickRanges::new(c, BRICK_EDGE, BRICK_RANGE_MARGIN, &progress).ok(),
+                    || VolumePyramid::new(Arc::clone(c)),
+                )
+            })
+            .collect();
+        let texels: Vec<[f64; 2]> = channels
+            .iter()
+            .map(|c| channel_texture::texel_mapping(c))
+            .collect();
+        let ranges: Option<Vec<BrickRanges>> = built.iter().map(|(r, _)| r.clone()).collect();
+        let sources: Vec<Arc<dyn BrickSource>> = built
+            .into_iter()
+            .map(|(_, p)| Arc::new(p) as Arc<dyn BrickSource>)
+            .collect();
+        let source =
+            ChannelBricks::new(sources, texels.clone()).ok_or_else(|| RenderError::Volume {
+                dims,
+                why: "the channels do not make one brick source".to_owned(),
+            })?;
+        let format = wgpu::TextureFormat::Rgba16Float;
+        let pool = BrickPool::new(
+            device,
+            queue,
+            Arc::new(source),
+            format,
+            slots,
+            ranges.unwrap_or_default(),
+        )?;
+        let texture = VolumeTexture::of_pool(
+            dims,
+            first.spacing(),
+            crate::scene::placement::Placement::of(first),
+            &pool,
+            format,
+        );
+        Ok((texture, texels, pool))
     }
 }
 
@@ -236,25 +308,29 @@ fn texel_format(volume: &Volume) -> (wgpu::TextureFormat, u64) {
     }
 }
 
-/// Whether `options` make `volume` a brick pool.
-fn wants_bricks(device: &wgpu::Device, volume: &Volume, options: &RendererOptions) -> bool {
+/// Whether `options` make `volumes` (one, or the channels of one grid at `bytes_per_texel`) a
+/// brick pool.
+fn wants_bricks(
+    device: &wgpu::Device,
+    bytes_per_texel: u64,
+    volumes: &[&Volume],
+    options: &RendererOptions,
+) -> bool {
+    let Some(first) = volumes.first() else {
+        return false;
+    };
     match options.bricking {
         Bricking::Never => false,
         Bricking::Always => true,
         Bricking::WhenTooLarge => {
-            let (_, bytes_per_texel) = texel_format(volume);
-            let max_dim = u64::from(device.limits().max_texture_dimension_3d);
+            let max_dim = device.limits().max_texture_dimension_3d;
             let fits = texture::downsample_factor(
-                volume.dims(),
+                first.dims(),
                 bytes_per_texel,
-                max_dim,
+                u64::from(max_dim),
                 options.max_texture_bytes,
             ) == Some(1);
-            let pool = BrickPool::slots_for(
-                options.max_texture_bytes,
-                bytes_per_texel,
-                device.limits().max_texture_dimension_3d,
-            );
+            let pool = BrickPool::slots_for(options.max_texture_bytes, bytes_per_texel, max_dim);
             !fits && pool.is_some()
         }
     }
