@@ -77,25 +77,51 @@ impl ChannelTables {
         technique: Technique,
         progress: &Progress,
     ) -> (Self, Option<String>) {
+        let (mut tables, specs) = Self::without_tables(recipes, technique);
+        match preintegrate_channels(&specs, progress) {
+            Ok(done) => {
+                tables.tables = done;
+                (tables, None)
+            }
+            Err(e) => (tables, Some(e)),
+        }
+    }
+
+    /// The cheap part of [`ChannelTables::build`]: the LUTs and 2D TFs, no pre-integrated
+    /// table; with the channels' table sources (channel, spec) for
+    /// [`preintegrate_channels`], empty unless the technique pre-integrates.
+    pub fn without_tables(
+        recipes: Vec<ChannelRecipe>,
+        technique: Technique,
+    ) -> (Self, Vec<(usize, TableSpec)>) {
         let mut tables = Self::default();
-        let mut failed = None;
+        let mut specs = Vec::new();
         for recipe in recipes {
-            if let Some(spec) = &recipe.table {
-                match preintegrate_tf(&spec.tf, &spec.iso, &spec.params, progress) {
-                    Ok(table) => tables.tables.push(table),
-                    Err(e) => failed = Some(format!("channel {}: {e}", recipe.channel)),
-                }
+            if let Some(spec) = recipe.table {
+                specs.push((recipe.channel, spec));
             }
             tables.luts.push(recipe.lut);
             if technique == Technique::Tf2d {
                 tables.tf2d.push(recipe.tf2d);
             }
         }
-        if failed.is_some() {
-            tables.tables.clear();
-        }
-        (tables, failed)
+        (tables, specs)
     }
+}
+
+/// Every channel's pre-integrated table from its source, in order; the error names the
+/// channel whose table could not be made (or says the work was cancelled).
+pub fn preintegrate_channels(
+    specs: &[(usize, TableSpec)],
+    progress: &Progress,
+) -> Result<Vec<PreintTable>, String> {
+    specs
+        .iter()
+        .map(|(channel, spec)| {
+            preintegrate_tf(&spec.tf, &spec.iso, &spec.params, progress)
+                .map_err(|e| format!("channel {channel}: {e}"))
+        })
+        .collect()
 }
 
 /// The recipes of the channels `drawn` shows (chosen from `preset`, whose render settings and

@@ -7,7 +7,6 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use voltf_core::Progress;
 use voltf_core::Volume;
 use voltf_core::labels::LabelMap;
 use voltf_core::preint::LinearTf;
@@ -17,6 +16,7 @@ use voltf_core::preset::Technique;
 
 use crate::scene::camera::OrbitCamera;
 use crate::scene::channel_recipe::{ChannelTables, channel_recipes};
+use crate::scene::channel_table_job::ChannelTableJob;
 use crate::scene::environment_loader::{EnvironmentLoader, EnvironmentState};
 use crate::scene::field_ranges::FieldRanges;
 use crate::scene::params::RenderParams;
@@ -74,6 +74,8 @@ pub struct Scene {
     channels_seen: Option<ChannelsKey>,
     /// The field extents the 2D TF table was rasterized over.
     tf2d_ranges: Option<FieldRanges>,
+    /// The channels' pre-integrated tables being computed, and since when.
+    channel_job: Option<(ChannelTableJob, Instant)>,
 }
 
 impl Default for Scene {
@@ -91,6 +93,7 @@ impl Default for Scene {
             label_map: None,
             channels_seen: None,
             tf2d_ranges: None,
+            channel_job: None,
         }
     }
 }
@@ -164,10 +167,10 @@ impl Scene {
     }
 
     /// Brings the channels' tables up to date after [`Scene::update`]: each channel of
-    /// `drawn` classified by its entry of `preset` (its LUT, for pre-integration its table,
-    /// computed here: an exact table of the default size takes a fraction of a millisecond;
-    /// for the 2D TF technique its 2D TF over its extents in `fields`, as [`channel_recipes`]
-    /// takes them); no channel tables when `drawn` is `None` (a one-channel view).
+    /// `drawn` classified by its entry of `preset` (its LUT; for pre-integration its table,
+    /// requested from a worker thread and picked up by later calls; for the 2D TF technique
+    /// its 2D TF over its extents in `fields`, as [`channel_recipes`] takes them); no channel
+    /// tables when `drawn` is `None` (a one-channel view). Call every frame.
     pub fn update_channels(
         &mut self,
         drawn: Option<&DrawnChannels>,
@@ -179,6 +182,7 @@ impl Scene {
         let Some(drawn) = drawn else {
             self.tables.channels = None;
             self.channels_seen = None;
+            self.channel_job = None;
             return;
         };
         let step = drawn
@@ -198,18 +202,72 @@ impl Scene {
                 .collect::<Vec<_>>(),
         );
         if self.channels_seen.as_ref() == Some(&key) {
+            self.poll_channel_tables();
             return;
         }
-        let (tables, failed) = ChannelTables::build(
+        let (mut tables, specs) = ChannelTables::without_tables(
             channel_recipes(preset, drawn, technique, fields),
             technique,
-            &Progress::new(),
         );
-        if let Some(e) = failed {
-            self.table_state = TableState::Failed(e);
+        // The request it replaces stops.
+        self.channel_job = None;
+        if !specs.is_empty() {
+            match ChannelTableJob::start(specs) {
+                Ok(job) => {
+                    // Until the new tables arrive the previous ones classify (a TF edit's
+                    // frame lags a table behind, as the scalar one does), if made for the same
+                    // step and channels; else the view is drawn post-classified.
+                    tables.tables = self
+                        .tables
+                        .channels
+                        .as_ref()
+                        .filter(|_| {
+                            self.channels_seen.as_ref().is_some_and(|seen| {
+                                seen.1 == technique && seen.2 == key.2 && seen.3 == key.3
+                            })
+                        })
+                        .map(|c| c.value.tables.clone())
+                        .unwrap_or_default();
+                    self.channel_job = Some((job, Instant::now()));
+                }
+                Err(e) => self.table_state = TableState::Failed(e),
+            }
         }
         self.tables.channels = Some(self.versioned(generation, tables));
         self.channels_seen = Some(key);
+        self.poll_channel_tables();
+    }
+
+    /// Picks up the channels' pre-integrated tables once computed.
+    fn poll_channel_tables(&mut self) {
+        let Some((job, started)) = &self.channel_job else {
+            return;
+        };
+        let Some(result) = job.poll() else {
+            self.table_state = TableState::Pending(None);
+            return;
+        };
+        let compute_ms = started.elapsed().as_secs_f64() * 1e3;
+        self.channel_job = None;
+        let Some(current) = &self.tables.channels else {
+            return;
+        };
+        let mut value = ChannelTables::clone(&current.value);
+        let generation = current.generation;
+        match result {
+            Ok(tables) => {
+                value.tables = tables;
+                self.table_state = TableState::Ready {
+                    compute_ms,
+                    from_cache: false,
+                };
+            }
+            Err(e) => {
+                value.tables.clear();
+                self.table_state = TableState::Failed(e);
+            }
+        }
+        self.tables.channels = Some(self.versioned(generation, value));
     }
 
     /// The frame parameters for `camera` and `size` from the last [`Scene::update`]'s recipe
@@ -284,6 +342,7 @@ impl Scene {
     /// being read.
     pub fn is_pending(&self) -> bool {
         matches!(self.table_state, TableState::Pending(_))
+            || self.channel_job.is_some()
             || self.environment.state() == EnvironmentState::Pending
     }
 
@@ -379,5 +438,79 @@ impl Scene {
             }
             Err(e) => self.table_state = TableState::Failed(e.to_string()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+    use std::time::{Duration, Instant};
+
+    use voltf_core::preset::{ChannelTf, Preset, Technique};
+    use voltf_core::tf::Tf1d;
+    use voltf_core::{Progress, Volume, VoxelData};
+
+    use super::{Scene, TableState};
+    use crate::scene::channel_recipe::{ChannelTables, channel_recipes};
+    use crate::scene::field_ranges::FieldRanges;
+    use crate::scene::volume::DrawnChannels;
+
+    fn channel(name: &str, scale: f32) -> Arc<Volume> {
+        let data = (0..8 * 8 * 8).map(|i| (i % 8) as f32 * scale).collect();
+        Arc::new(Volume::new(name, [8; 3], [1.0; 3], VoxelData::F32(data)).unwrap())
+    }
+
+    /// The channels' pre-integrated tables are not computed in `update_channels`: it returns
+    /// with the LUTs and no table (the view draws post-classified), the scene is pending, and
+    /// later calls pick up exactly the tables a direct build makes.
+    #[test]
+    fn channel_tables_arrive_from_a_worker() {
+        let mut preset = Preset {
+            channels: vec![
+                ChannelTf::new(0, Tf1d::default()),
+                ChannelTf::new(1, Tf1d::default()),
+            ],
+            ..Preset::default()
+        };
+        preset.render.technique = Technique::Preintegrated;
+        let image = [channel("a", 1.0), channel("b", 3.0)];
+        let drawn = DrawnChannels::of_shared(&image, &preset).unwrap();
+        let fields = FieldRanges::default();
+        let technique = Technique::Preintegrated;
+        let mut scene = Scene::default();
+        scene.update_channels(Some(&drawn), &preset, 1, technique, &fields);
+        let first = scene.tables().channels.clone().unwrap();
+        assert_eq!(first.value.luts.len(), 2);
+        if first.value.tables.is_empty() {
+            assert!(scene.is_pending());
+            assert_eq!(scene.table_state, TableState::Pending(None));
+        }
+        let (want, failed) = ChannelTables::build(
+            channel_recipes(&preset, &drawn, technique, &fields),
+            technique,
+            &Progress::new(),
+        );
+        assert!(failed.is_none());
+        let deadline = Instant::now() + Duration::from_secs(20);
+        while scene.is_pending() && Instant::now() < deadline {
+            std::thread::sleep(Duration::from_millis(2));
+            scene.update_channels(Some(&drawn), &preset, 1, technique, &fields);
+        }
+        assert!(matches!(scene.table_state, TableState::Ready { .. }));
+        let got = scene.tables().channels.clone().unwrap();
+        assert_eq!(got.generation, 1);
+        assert!(
+            got.serial > first.serial,
+            "the arrival is a new table serial"
+        );
+        assert_eq!(got.value.tables.len(), 2);
+        for (g, w) in got.value.tables.iter().zip(&want.tables) {
+            assert_eq!(g.rgba, w.rgba);
+        }
+        // An edit keeps the previous tables (same step, same channels) until its own arrive.
+        scene.update_channels(Some(&drawn), &preset, 2, technique, &fields);
+        let during = scene.tables().channels.clone().unwrap();
+        assert_eq!(during.generation, 2);
+        assert_eq!(during.value.tables.len(), 2);
     }
 }

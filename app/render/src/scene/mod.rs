@@ -5,6 +5,7 @@
 pub mod area_light;
 pub mod camera;
 pub mod channel_recipe;
+pub mod channel_table_job;
 pub mod environment_loader;
 pub mod field_ranges;
 pub mod live;
