@@ -5,7 +5,9 @@
 // `GRADIENT_TEXTURE`): what the frame shows is what casts shadows, pre-integrated segments and
 // iso-surfaces included; what the clip box and planes cut away casts none. A multi-channel
 // image's light is every channel's 1D TF together (channels_alpha); a label map that restricts
-// the intensity to labels restricts its shadows alike (label surfaces cast none).
+// the intensity to labels restricts its shadows alike, and its surfaces cast shadows as the
+// frame draws them: light that changes label between two points crosses the surface it leaves
+// and the one it enters (label_surfaces_keep).
 //
 // Grids span the volume box with texel centres at (i + ½)/n (volume space), stored x fastest.
 //
@@ -109,6 +111,16 @@ fn segment_alpha(middle: vec3<f32>, s_front: f32, s_back: f32, over_table: f32) 
     return alpha;
 }
 
+// What the label surfaces between two points let through: 1 within one label; else the
+// transmittance of the surface of the label left (l_a) and of the label entered (l_b), as
+// label_crossing draws them; none where the clip cuts the crossing away.
+fn label_surfaces_keep(middle: vec3<f32>, l_a: u32, l_b: u32) -> f32 {
+    if l_a == l_b || !kept(middle) {
+        return 1.0;
+    }
+    return (1.0 - label_surface(l_a).a) * (1.0 - label_surface(l_b).a);
+}
+
 // The texel of the light grid at integer coordinates `i`.
 fn light_index(i: vec3<u32>) -> u32 {
     let n = light_pass.light_dims;
@@ -199,6 +211,10 @@ fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
     var s_a = sample_volume(x_a);
     let half_unit = 0.5 * light_pass.sub_over_unit;
     var keep_a = 1.0 - point_alpha(x_a, s_a, half_unit);
+    var l_a = 0u;
+    if LABELS {
+        l_a = label_sample(x_a).label;
+    }
     for (var j = 0u; j < m; j = j + 1u) {
         let x_b = mix(from_vol, to_vol, f32(j + 1u) / f32(m));
         let s_b = sample_volume(x_b);
@@ -208,6 +224,11 @@ fn sweep(@builtin(global_invocation_id) id: vec3<u32>) {
             let keep_b = 1.0 - point_alpha(x_b, s_b, half_unit);
             t = t * keep_a * keep_b;
             keep_a = keep_b;
+        }
+        if LABELS {
+            let l_b = label_sample(x_b).label;
+            t = t * label_surfaces_keep(0.5 * (x_a + x_b), l_a, l_b);
+            l_a = l_b;
         }
         x_a = x_b;
         s_a = s_b;
@@ -247,11 +268,16 @@ fn occlusion(@builtin(global_invocation_id) global_id: vec3<u32>) {
     let over_unit = h_world / params.step_len_world * params.step_over_unit;
     let over_table = h_world / light_pass.table_step_world;
     let s_p = sample_volume(p);
+    var l_p = 0u;
+    if LABELS {
+        l_p = label_sample(p).label;
+    }
     var open = 0.0;
     for (var d = 0u; d < 14u; d = d + 1u) {
         let delta = ao_direction(d) * h_world / params.extent_world;
         var t = 1.0;
         var s_prev = s_p;
+        var l_prev = l_p;
         for (var j = 1u; j <= steps; j = j + 1u) {
             let x = p + delta * f32(j);
             let s = sample_volume(x);
@@ -259,6 +285,11 @@ fn occlusion(@builtin(global_invocation_id) global_id: vec3<u32>) {
                 t = t * (1.0 - segment_alpha(x - 0.5 * delta, s_prev, s, over_table));
             } else {
                 t = t * (1.0 - point_alpha(x, s, over_unit));
+            }
+            if LABELS {
+                let l = label_sample(x).label;
+                t = t * label_surfaces_keep(x - 0.5 * delta, l_prev, l);
+                l_prev = l;
             }
             s_prev = s;
         }

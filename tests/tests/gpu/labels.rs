@@ -4,7 +4,8 @@
 //! indicator is largest) and draws the first surface crossed: the GPU's silhouette matches it,
 //! and differs clearly from nearest-neighbour labels (the voxel staircase). Hidden labels show
 //! nothing, a translucent surface counts on entry and exit, and the intensity TF can be
-//! restricted to a label.
+//! restricted to a label. Label surfaces cast shadows: lit from the side, the ball's far half
+//! lies in its own shadow, by the surfaces' opacity.
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
@@ -14,7 +15,9 @@ use voltf_core::labels::LabelMap;
 use voltf_core::preset::{LabelStyle, Preset, Projection};
 use voltf_core::tf::{ColorNode, OpacityNode};
 use voltf_core::{Volume, VoxelData};
-use voltf_render::{GpuContext, OrbitCamera, Recipe, SceneTables, Technique, View};
+use voltf_render::{
+    GpuContext, Light, OrbitCamera, Recipe, RenderParams, SceneTables, Shadows, Technique, View,
+};
 use voltf_tests::gpu::test_gpu;
 
 const SIZE: u32 = 160;
@@ -99,6 +102,16 @@ impl Scene {
     /// A frame of the scene's volume (`intensity`: a faint grey everywhere, else transparent)
     /// with the label map drawn as `styles` say.
     fn render(&self, styles: &[LabelStyle], intensity: bool) -> voltf_render::Image {
+        self.render_with(styles, intensity, |_| {})
+    }
+
+    /// [`Scene::render`] with `edit` applied to the frame's parameters.
+    fn render_with(
+        &self,
+        styles: &[LabelStyle],
+        intensity: bool,
+        edit: impl Fn(&mut RenderParams),
+    ) -> voltf_render::Image {
         let mut preset = Preset {
             value_range: Some([0.0, 1.0]),
             ..Preset::default()
@@ -125,9 +138,11 @@ impl Scene {
             },
             size: [SIZE, SIZE],
         };
+        let mut params = recipe.params(&view);
+        edit(&mut params);
         let (mut renderer, params) = self
             .context
-            .prepared(&self.volume, &tables, &recipe.params(&view))
+            .prepared(&self.volume, &tables, &params)
             .unwrap();
         renderer.set_labels(&self.map).unwrap();
         renderer.set_label_styles(styles).unwrap();
@@ -239,4 +254,57 @@ fn hidden_labels_translucent_surfaces_and_restricted_intensity() {
     );
     assert_eq!(restricted.pixel(beside, c)[..3], [0, 0, 0]);
     assert!(open.pixel(beside, c)[0] > 20, "{:?}", open.pixel(beside, c));
+}
+
+/// Lit along x with hard shadows, the opaque ball of label 1 shadows its own far half: the
+/// light reaching it has crossed the lit half's surface (opacity 1: nothing passes; 0.5: half
+/// of it). Without shadows, or across the lit half, the surface keeps its full colour.
+#[test]
+fn label_surfaces_cast_shadows() {
+    let Some(scene) = scene("label_surfaces_cast_shadows") else {
+        return;
+    };
+    let c = SIZE / 2;
+    let radius = 0.5 * ((3 * N * N) as f64).sqrt();
+    let pixel = 2.0 * radius / 15f64.to_radians().cos() / f64::from(SIZE);
+    let off = (0.6 * RADII[0] / pixel) as u32;
+    let lit = |shadows: Option<Shadows>, opacity: f64| {
+        let style = LabelStyle {
+            opacity,
+            ..LabelStyle::new(1, RED)
+        };
+        let image = scene.render_with(&[style], false, |p| {
+            p.light = Light::Fixed {
+                direction: [-1.0, 0.0, 0.0],
+            };
+            p.shadows = shadows;
+        });
+        [image.pixel(c - off, c)[0], image.pixel(c + off, c)[0]]
+    };
+    let hard = Some(Shadows {
+        strength: 1.0,
+        softness: 0.0,
+    });
+    let unlit = lit(None, 1.0);
+    assert_eq!(
+        unlit,
+        [255, 255],
+        "no shadows: the full colour on both halves"
+    );
+    let [a, b] = lit(hard, 1.0);
+    let (dark, bright) = (a.min(b), a.max(b));
+    assert!(
+        dark < 40 && bright > 200,
+        "an opaque surface shadows its far half: {a}, {b}"
+    );
+    // At half opacity the far half's surface gets the half the lit surface lets through. (The
+    // lit half reads a little of the shadow behind its surface, as the light grid's texels
+    // straddle it: 10 % here.)
+    let [a, b] = lit(hard, 0.5);
+    let (dark, bright) = (f64::from(a.min(b)), f64::from(a.max(b)));
+    eprintln!("half opacity, shadows: {a}, {b}");
+    assert!(
+        bright > 0.85 * 191.0 && (dark / bright - 0.5).abs() < 0.12,
+        "a translucent surface lets half the light through: {a}, {b}"
+    );
 }

@@ -37,8 +37,10 @@ impl Renderer {
     /// the rest hidden; labels with `show_intensity` restrict the intensity TF to their inside.
     pub fn set_label_styles(&mut self, styles: &[LabelStyle]) -> Result<(), RenderError> {
         let table = labels::upload_table(&self.device, &self.queue, styles)?;
-        // The light passes read only which labels show the intensity.
-        if table.shown != self.labels.table.shown {
+        // The light passes read which labels show the intensity and the surfaces' opacities.
+        if table.shown != self.labels.table.shown
+            || table.surface_alpha != self.labels.table.surface_alpha
+        {
             self.tables_generation += 1;
         }
         self.labels.table = table;

@@ -70,8 +70,10 @@ pub struct LabelTable {
     pub count: u32,
     /// Some label shows the intensity TF, which is then drawn inside those labels only.
     pub restrict: bool,
-    /// The labels that show it, ascending (what the light passes depend on).
+    /// The labels that show it, ascending (the light passes depend on it).
     pub shown: Vec<u32>,
+    /// Each label's surface opacity (0: none), from label 0 (the light passes depend on it).
+    pub surface_alpha: Vec<f32>,
 }
 
 /// The table of `styles`: a visible label's surface, a hidden one's none; labels not listed
@@ -104,11 +106,13 @@ pub fn upload_table(
         .map(|s| s.label)
         .collect();
     shown.sort_unstable();
+    let surface_alpha = entries.iter().step_by(2).map(|e| e[3]).collect();
     Ok(LabelTable {
         view: table_view(device, queue, entries)?,
         count,
         restrict: !shown.is_empty(),
         shown,
+        surface_alpha,
     })
 }
 
@@ -122,6 +126,7 @@ pub fn placeholder_table(
         count: 0,
         restrict: false,
         shown: Vec::new(),
+        surface_alpha: Vec::new(),
     })
 }
 
