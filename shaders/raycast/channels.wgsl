@@ -96,24 +96,42 @@ fn channel_second_derivative(p: vec3<f32>, s_i: f32, g_i: vec3<f32>, i: u32) -> 
     return (ahead - 2.0 * s_i + behind) / (step.w * step.w);
 }
 
+// The field a channel 2D TF axis reads for channel i (TF2D_AXIS_*; CHANNEL + j: drawn channel
+// j's value), from every channel's values s and gradients g at p.
+fn channel_field(p: vec3<f32>, s: vec4<f32>, g: ChannelGradients, i: u32, axis: u32) -> f32 {
+    if axis >= TF2D_AXIS_CHANNEL {
+        return s[axis - TF2D_AXIS_CHANNEL];
+    } else if axis == TF2D_AXIS_SECOND {
+        return channel_second_derivative(p, s[i], channel_gradient(g, i), i);
+    }
+    return length(channel_gradient(g, i));
+}
+
 // Channel i's 2D TF (non-premultiplied RGBA) with every channel's values s and gradients g at
 // p, its vertical axis `axis` (TF2D_AXIS_*): bilinear in its block of `tf2d` (one block of
-// rows per drawn channel, stacked), clamped at the block's edges.
+// rows per drawn channel, stacked), clamped at the block's edges; with a third axis linear
+// between the two layers of the block around its coordinate, as tf2d_classify.
 fn channel_tf2d(p: vec3<f32>, s: vec4<f32>, g: ChannelGradients, i: u32, axis: u32) -> vec4<f32> {
-    var y = 0.0;
-    if axis >= TF2D_AXIS_CHANNEL {
-        y = s[axis - TF2D_AXIS_CHANNEL];
-    } else if axis == TF2D_AXIS_SECOND {
-        y = channel_second_derivative(p, s[i], channel_gradient(g, i), i);
-    } else {
-        y = length(channel_gradient(g, i));
-    }
+    let y = channel_field(p, s, g, i, axis);
     let uv = vec2<f32>(
         s[i] * params.channel_tf2d_u_scale[i] + params.channel_tf2d_u_offset[i],
         y * params.channel_tf2d_v_scale[i] + params.channel_tf2d_v_offset[i],
     );
-    let rows = i32(textureDimensions(tf2d).y) / i32(CHANNELS);
-    return bilinear_rows(tf2d, uv, i32(i) * rows, rows);
+    let layers = i32(max(runtime_u32(params.tf2d_layers), 1u));
+    let block = i32(textureDimensions(tf2d).y) / i32(CHANNELS);
+    let rows = block / layers;
+    let start = i32(i) * block;
+    let third = runtime_u32(params.channel_tf2d_third_axis[i]);
+    if third == TF2D_AXIS_NONE {
+        return bilinear_rows(tf2d, uv, start, rows);
+    }
+    let z = channel_field(p, s, g, i, third) * params.channel_tf2d_w_scale[i] + params.channel_tf2d_w_offset[i];
+    let fz = clamp(z * f32(layers) - 0.5, 0.0, f32(layers - 1));
+    let k0 = i32(floor(fz));
+    let k1 = min(k0 + 1, layers - 1);
+    let a = bilinear_rows(tf2d, uv, start + k0 * rows, rows);
+    let b = bilinear_rows(tf2d, uv, start + k1 * rows, rows);
+    return mix(a, b, fz - f32(k0));
 }
 
 // Channel i's post-classified sample (premultiplied RGBA) for the frame's classification: its

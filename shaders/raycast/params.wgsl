@@ -139,6 +139,12 @@ struct Params {
     channel_tf2d_u_offset: vec4<f32>,
     channel_tf2d_v_scale: vec4<f32>,
     channel_tf2d_v_offset: vec4<f32>,
+    // Their third axes (Kniss's 3D TF; codes as channel_tf2d_axis, NONE: one layer) and the
+    // third coordinate w = field · w_scale + w_offset over the tf2d_layers layers of each
+    // channel's block (every block holds tf2d_layers layers of equal height).
+    channel_tf2d_third_axis: vec4<u32>,
+    channel_tf2d_w_scale: vec4<f32>,
+    channel_tf2d_w_offset: vec4<f32>,
 }
 
 // Branches and loop bounds on uniform values read them through runtime_u32 / runtime_f32.

@@ -53,7 +53,7 @@ pub use scene::params::{
     Shadows,
 };
 pub use scene::placement::{AnatomicalView, Placement};
-pub use scene::recipe::{Recipe, View, step_len_world, table_range};
+pub use scene::recipe::{Recipe, TF2D_LAYERS, View, step_len_world, table_range};
 pub use scene::scene_tables::{SceneTables, Versioned};
 pub use scene::volume::{BrickedImage, DrawnChannels, SceneVolume};
 pub use viewport_target::{FrameBudget, PreparedFrame, QueryNews, QueryWants, ViewportTarget};

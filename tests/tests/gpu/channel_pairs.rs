@@ -6,7 +6,8 @@
 //! its boundary). The centre pixel equals a march that samples where the shader samples
 //! (trilinear values, central-difference gradients), classifies each channel with its TF
 //! evaluated exactly ([`Tf2d::rgba_at`], not the table), adds the emissions and combines the
-//! opacities as 1 − Π(1 − αᵢ). Leaping over empty bricks changes no pixel.
+//! opacities as 1 − Π(1 − αᵢ). A window on a third axis (channel 0's value) multiplies channel
+//! 1's widget as its layered table says. Leaping over empty bricks changes no pixel.
 
 #![allow(
     clippy::unwrap_used,
@@ -179,7 +180,12 @@ fn reference(boundary: Option<(&Tf2d, f64)>) -> [f64; 3] {
         let mut parts = vec![pair.rgba_at([a, b], &pair_domain)];
         if let Some((tf, gradient_max)) = boundary {
             let g = (0.5 * (profile(1, z + 1.0) - profile(1, z - 1.0))).abs();
-            parts.push(tf.rgba_at([b, g], &Domain2d::new(range(1), [0.0, gradient_max])));
+            let domain = Domain2d::new(range(1), [0.0, gradient_max]);
+            parts.push(if tf.has_windows() {
+                layered(tf, [b, g], a, &domain, range(0))
+            } else {
+                tf.rgba_at([b, g], &domain)
+            });
         }
         let (mut sample, mut keep) = ([0.0; 3], 1.0);
         for c in parts {
@@ -196,6 +202,20 @@ fn reference(boundary: Option<(&Tf2d, f64)>) -> [f64; 3] {
         alpha += (1.0 - alpha) * a;
     }
     rgb
+}
+
+/// A TF with third-axis windows as its table of TF2D_LAYERS layers over `third_range` reads
+/// at third coordinate z: exact at the two layer centres around it, linear between (clamped to
+/// the first and last layer).
+fn layered(tf: &Tf2d, p: [f64; 2], z: f64, domain: &Domain2d, third_range: [f64; 2]) -> [f64; 4] {
+    let layers = voltf_render::TF2D_LAYERS;
+    let [lo, hi] = third_range;
+    let f = ((z - lo) / (hi - lo) * layers as f64 - 0.5).clamp(0.0, (layers - 1) as f64);
+    let k0 = f.floor() as usize;
+    let k1 = (k0 + 1).min(layers - 1);
+    let at = |k: usize| tf.rgba_at_3d(p, lo + (k as f64 + 0.5) / layers as f64 * (hi - lo), domain);
+    let (a, b, w) = (at(k0), at(k1), f - k0 as f64);
+    std::array::from_fn(|c| a[c] * (1.0 - w) + b[c] * w)
 }
 
 fn assert_matches(got: [u8; 4], want: [f64; 3], what: &str) {
@@ -248,4 +268,25 @@ fn two_channel_and_gradient_tfs_classify_as_a_brute_force_march() {
     );
     let got = render(&context, &preset(shown));
     assert_matches(got, want, "pair TF and channel 1's |∇| TF");
+
+    // Its widget windowed on a third axis, channel 0's value (Kniss's 3D TF): where channel 1's
+    // boundary lies channel 0 is near 1, on the window's soft lower edge, so part of the blue
+    // goes.
+    let mut windowed = ChannelTf::new(1, opaque_blue());
+    let mut tf = boundary_tf(gradient_max).with_third(Axis::Channel(0));
+    tf.widgets[0] = tf.widgets[0]
+        .clone()
+        .with_window(voltf_core::tf::two_d::Window::new([0.8, 1.8], 1.0));
+    windowed.tf2d = tf.clone();
+    let want_windowed = reference(Some((&tf, gradient_max)));
+    assert!(
+        want_windowed[2] > 0.02 && want_windowed[2] < 0.8 * want[2],
+        "the window takes part of the blue: {want_windowed:?} against {want:?}"
+    );
+    let got = render(&context, &preset(windowed));
+    assert_matches(
+        got,
+        want_windowed,
+        "channel 1's |∇| TF windowed on channel 0",
+    );
 }

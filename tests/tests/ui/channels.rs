@@ -301,10 +301,45 @@ fn the_2d_editor_pairs_a_channel_with_another() {
     );
     assert!(tf2d[1].is_none(), "channel 1 has no widgets: its 1D TF");
 
-    // Three undos: the technique, the axis, the box.
-    harness.state_mut().doc.undo();
-    harness.state_mut().doc.undo();
-    harness.state_mut().doc.undo();
+    // A third axis for channel 0 (its own |∇|) and a window on it for the box (Kniss's 3D TF):
+    // the scene's table for channel 0 gets its layers over the channel's |∇| extent.
+    harness.get_by_label("third axis").click();
+    harness.run_steps(2);
+    harness.get_by_label("gradient magnitude").click();
+    harness.run_steps(3);
+    assert_eq!(
+        harness.state().doc.preset().channels[0].tf2d.third,
+        Some(Axis::GradientMagnitude)
+    );
+    harness.get_by_label("window on gradient magnitude").click();
+    harness.run_steps(3);
+    let windowed = harness.state().doc.preset().clone();
+    assert!(windowed.channels[0].tf2d.widgets[0].window.is_some());
+    assert_eq!(
+        windowed.tf2d, before.tf2d,
+        "the volume's own 2D TF is not edited"
+    );
+    let tables = harness.state().scene.tables().channels.clone().unwrap();
+    let one = tables.value.tf2d[0].as_ref().unwrap();
+    assert_eq!(one.third, Some(ChannelAxis::GradientMagnitude));
+    assert_eq!(one.table.depth, voltf_render::TF2D_LAYERS);
+    let gradient_max = harness
+        .state()
+        .loaded()
+        .unwrap()
+        .channels
+        .as_ref()
+        .unwrap()
+        .gradient_max[0];
+    assert_eq!(
+        one.table.third_range.map(f64::to_bits),
+        [0.0, gradient_max].map(f64::to_bits)
+    );
+
+    // Five undos: the window, the third axis, the technique, the axis, the box.
+    for _ in 0..5 {
+        harness.state_mut().doc.undo();
+    }
     harness.run_steps(2);
     assert_eq!(*harness.state().doc.preset(), before, "undone exactly");
 }

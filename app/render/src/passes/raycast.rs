@@ -316,6 +316,12 @@ uniform_block! {
         pub channel_tf2d_v_scale: [f32; 4],
         /// See `channel_tf2d_v_scale`.
         pub channel_tf2d_v_offset: [f32; 4],
+        /// Drawn channel i's third axis (codes as `channel_tf2d_axis`; 3: none, one layer).
+        pub channel_tf2d_third_axis: [u32; 4],
+        /// Drawn channel i's third coordinate w = field (texel units) · scale + offset.
+        pub channel_tf2d_w_scale: [f32; 4],
+        /// See `channel_tf2d_w_scale`.
+        pub channel_tf2d_w_offset: [f32; 4],
     }
 }
 

@@ -89,12 +89,17 @@ impl Renderer {
                 "a channel's 2D TF vertical axis",
                 table.table.domain.gradient,
             )?;
-            if let ChannelAxis::Drawn(slot) = table.axis
-                && slot >= channels
-            {
-                return Err(RenderError::Params(format!(
-                    "a channel's 2D TF reads drawn channel {slot} of {channels}"
-                )));
+            for axis in [Some(table.axis), table.third].into_iter().flatten() {
+                if let ChannelAxis::Drawn(slot) = axis
+                    && slot >= channels
+                {
+                    return Err(RenderError::Params(format!(
+                        "a channel's 2D TF reads drawn channel {slot} of {channels}"
+                    )));
+                }
+            }
+            if table.third.is_some() {
+                check_range("a channel's 2D TF third axis", table.table.third_range)?;
             }
         }
         let texture = channel_tables::upload_tf2d(&self.device, &self.queue, tables)?;
@@ -107,6 +112,7 @@ impl Renderer {
                     value: t.table.domain.value,
                     vertical: t.table.domain.gradient,
                     axis: t.axis,
+                    third: t.third.map(|third| (third, t.table.third_range)),
                 })
             })
             .collect();
@@ -221,6 +227,7 @@ impl Renderer {
             ] = map(i, range);
         }
         uniforms.channel_tf2d_axis = [TF2D_AXIS_NONE; 4];
+        uniforms.channel_tf2d_third_axis = [TF2D_AXIS_NONE; 4];
         for (i, one) in self.channel_ranges.tf2d.iter().enumerate() {
             let Some(one) = one else { continue };
             [
@@ -229,23 +236,29 @@ impl Renderer {
             ] = map(i, one.value);
             // A derivative of texel t is span · (its derivative) in data units; a drawn
             // channel's value maps as that channel's texels do.
-            let (code, [scale, offset]) = match one.axis {
+            let axis_map = |axis: ChannelAxis, [d0, d1]: [f64; 2]| match axis {
                 ChannelAxis::GradientMagnitude | ChannelAxis::SecondDerivative => {
                     let span = texels.get(i).map_or(1.0, |t| t[1]);
-                    let [d0, d1] = one.vertical;
                     let width = d1 - d0;
-                    let code = if one.axis == ChannelAxis::GradientMagnitude {
+                    let code = if axis == ChannelAxis::GradientMagnitude {
                         TF2D_AXIS_GRADIENT
                     } else {
                         TF2D_AXIS_SECOND
                     };
                     (code, [(span / width) as f32, (-d0 / width) as f32])
                 }
-                ChannelAxis::Drawn(j) => (TF2D_AXIS_CHANNEL + j as u32, map(j, one.vertical)),
+                ChannelAxis::Drawn(j) => (TF2D_AXIS_CHANNEL + j as u32, map(j, [d0, d1])),
             };
+            let (code, [scale, offset]) = axis_map(one.axis, one.vertical);
             uniforms.channel_tf2d_axis[i] = code;
             uniforms.channel_tf2d_v_scale[i] = scale;
             uniforms.channel_tf2d_v_offset[i] = offset;
+            if let Some((third, range)) = one.third {
+                let (code, [scale, offset]) = axis_map(third, range);
+                uniforms.channel_tf2d_third_axis[i] = code;
+                uniforms.channel_tf2d_w_scale[i] = scale;
+                uniforms.channel_tf2d_w_offset[i] = offset;
+            }
         }
         Ok(())
     }

@@ -2,7 +2,8 @@
 //! `channels` entries, in their order, then the hidden channels their 2D TFs pair with) and
 //! each one's tables — its 1D TF over its own value range, for pre-integration its own table
 //! for the frame's step, for the 2D TF technique its own 2D TF over (value, |∇value|), (value,
-//! f″) or (value, another drawn channel's value) — so every channel is classified as a
+//! f″) or (value, another drawn channel's value), in layers over a third such field when its
+//! widgets have windows — so every channel is classified as a
 //! one-channel preset would classify it. A hidden channel drawn for a pair is transparent.
 
 use voltf_core::gradient::max_gradient_magnitude;
@@ -14,7 +15,7 @@ use voltf_core::tf::{Lut1d, Tf1d};
 use voltf_core::{Cancelled, Progress};
 
 use crate::scene::field_ranges::FieldRanges;
-use crate::scene::recipe::{TF2D_SIZE, TableSpec, step_len_world};
+use crate::scene::recipe::{TF2D_LAYERS, TF2D_SIZE, TableSpec, step_len_world};
 use crate::scene::volume::DrawnChannels;
 
 /// One drawn channel: the image's channel, its name, the value range its tables span, its
@@ -35,13 +36,17 @@ pub struct ChannelRecipe {
     pub tf2d: Option<ChannelTf2d>,
 }
 
-/// A drawn channel's rasterized 2D TF and what its vertical axis reads.
+/// A drawn channel's rasterized 2D TF and what its vertical and third axes read.
 #[derive(Clone, Debug)]
 pub struct ChannelTf2d {
-    /// The table over the channel's value range × the axis's extent (one layer).
+    /// The table over the channel's value range × the axis's extent: one layer, or with
+    /// third-axis windows [`TF2D_LAYERS`] layers over the third axis's extent
+    /// (`table.third_range`).
     pub table: Table2d,
     /// The vertical axis.
     pub axis: ChannelAxis,
+    /// The third axis, when the table has layers over it (Kniss's 3D TF).
+    pub third: Option<ChannelAxis>,
 }
 
 /// What a drawn channel's 2D TF's vertical axis reads.
@@ -189,28 +194,58 @@ pub fn channel_fields(
         else {
             continue;
         };
-        match entry.tf2d.axis {
-            Axis::GradientMagnitude => {
-                fields.channel_gradient_max[*c] = max_gradient_magnitude(volume, progress)?;
-            }
-            Axis::SecondDerivative => {
-                fields.channel_second_derivative[*c] = second_derivative_range(volume);
-            }
-            Axis::Channel(_) => {}
+        let third = entry.tf2d.third.filter(|_| entry.tf2d.has_windows());
+        let reads = |axis: Axis| entry.tf2d.axis == axis || third == Some(axis);
+        if reads(Axis::GradientMagnitude) {
+            fields.channel_gradient_max[*c] = max_gradient_magnitude(volume, progress)?;
+        }
+        if reads(Axis::SecondDerivative) {
+            fields.channel_second_derivative[*c] = second_derivative_range(volume);
         }
     }
     Ok(fields)
 }
 
-/// A visible channel's 2D TF rasterized over its value range × its vertical axis's extent;
-/// `None` when the axis reads a channel `drawn` does not hold.
+/// A visible channel's 2D TF rasterized over its value range × its vertical axis's extent
+/// (with third-axis windows, in layers over the third axis's extent); `None` when an axis
+/// reads a channel `drawn` does not hold.
 fn channel_tf2d(
     entry: &ChannelTf,
     range: [f64; 2],
     field: &FieldRanges,
     drawn: &DrawnChannels,
 ) -> Option<ChannelTf2d> {
-    let (axis, vertical) = match entry.tf2d.axis {
+    let tf = &entry.tf2d;
+    let (axis, vertical) = channel_axis(tf.axis, field, drawn)?;
+    let domain = Domain2d {
+        value: range,
+        gradient: vertical,
+    };
+    match tf.third.filter(|_| tf.has_windows()) {
+        Some(third) => {
+            let (third, third_range) = channel_axis(third, field, drawn)?;
+            Some(ChannelTf2d {
+                table: tf.rasterize_3d(&domain, third_range, TF2D_SIZE, TF2D_SIZE, TF2D_LAYERS),
+                axis,
+                third: Some(third),
+            })
+        }
+        None => Some(ChannelTf2d {
+            table: tf.rasterize(&domain, TF2D_SIZE, TF2D_SIZE),
+            axis,
+            third: None,
+        }),
+    }
+}
+
+/// What a channel's 2D TF axis reads in the drawn set, and its extent; `None` for a channel
+/// `drawn` does not hold.
+fn channel_axis(
+    axis: Axis,
+    field: &FieldRanges,
+    drawn: &DrawnChannels,
+) -> Option<(ChannelAxis, [f64; 2])> {
+    Some(match axis {
         Axis::GradientMagnitude => (
             ChannelAxis::GradientMagnitude,
             field.range(Axis::GradientMagnitude),
@@ -229,14 +264,6 @@ fn channel_tf2d(
             };
             (ChannelAxis::Drawn(slot), span)
         }
-    };
-    let domain = Domain2d {
-        value: range,
-        gradient: vertical,
-    };
-    Some(ChannelTf2d {
-        table: entry.tf2d.rasterize(&domain, TF2D_SIZE, TF2D_SIZE),
-        axis,
     })
 }
 

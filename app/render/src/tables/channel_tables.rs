@@ -82,8 +82,9 @@ pub fn upload_tables(
 }
 
 /// Uploads one 2D TF block per channel (a transparent block for a channel its 1D TF
-/// classifies); every table must be one layer of the same size. The texture's ranges are the
-/// first 2D TF's.
+/// classifies); every table of the same width and height, one layer or (third-axis windows)
+/// the most layers any has. Each block holds that many layers, stacked; a one-layer table fills
+/// the first. The texture's ranges are the first 2D TF's.
 pub fn upload_tf2d(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -93,27 +94,43 @@ pub fn upload_tf2d(
         return Err(RenderError::MissingTable("a channel's 2D TF"));
     };
     let (w, h) = (first.table.width, first.table.height);
+    let layers = tables
+        .iter()
+        .flatten()
+        .map(|t| t.table.depth)
+        .max()
+        .unwrap_or(1);
     if let Some(other) = tables.iter().flatten().find(|t| {
         t.table.width != w
             || t.table.height != h
-            || t.table.depth != 1
-            || t.table.rgba.len() != w * h
+            || (t.table.depth != 1 && t.table.depth != layers)
+            || t.table.rgba.len() != w * h * t.table.depth
     }) {
         return Err(RenderError::Table {
             what: "channel 2D TFs",
             len: other.table.width,
-            why: format!("every channel's 2D TF must be one layer of {w} × {h}"),
+            why: format!(
+                "every channel's 2D TF must be {w} × {h}, in one layer or {layers} layers"
+            ),
         });
     }
-    let mut rgba = Vec::with_capacity(w * h * tables.len());
+    let block = w * h * layers;
+    let mut rgba = Vec::with_capacity(block * tables.len());
     for table in tables {
-        match table {
-            Some(t) => rgba.extend_from_slice(&t.table.rgba),
-            None => rgba.resize(rgba.len() + w * h, [0.0; 4]),
+        let start = rgba.len();
+        if let Some(t) = table {
+            rgba.extend_from_slice(&t.table.rgba);
         }
+        rgba.resize(start + block, [0.0; 4]);
     }
-    let texture =
-        textures::upload_rgba32f(device, queue, "channel 2D TFs", &rgba, w, h * tables.len())?;
+    let texture = textures::upload_rgba32f(
+        device,
+        queue,
+        "channel 2D TFs",
+        &rgba,
+        w,
+        h * layers * tables.len(),
+    )?;
     Ok(Tf2dTexture {
         view: texture.create_view(&wgpu::TextureViewDescriptor::default()),
         texture,
@@ -122,7 +139,7 @@ pub fn upload_tf2d(
         axis: Axis::GradientMagnitude,
         third: None,
         third_range: [0.0, 1.0],
-        layers: 1,
+        layers,
     })
 }
 
@@ -135,6 +152,8 @@ pub struct ChannelTf2dMap {
     pub vertical: [f64; 2],
     /// What the vertical axis reads.
     pub axis: ChannelAxis,
+    /// What the third axis reads and its range, when the table has layers over it.
+    pub third: Option<(ChannelAxis, [f64; 2])>,
 }
 
 /// Each drawn channel's value range of its LUT row and of its table block, and what each

@@ -31,9 +31,6 @@ pub struct AxisHistograms<'a> {
     pub value_range: [f64; 2],
     /// Why a plane has no histogram yet (its progress), shown under the plot.
     pub status: Option<String>,
-    /// Whether the TF may have a third axis (a multi-channel view draws its channels' 2D TFs
-    /// without windows).
-    pub third_axis: bool,
 }
 
 impl<'a> AxisHistograms<'a> {
@@ -48,7 +45,6 @@ impl<'a> AxisHistograms<'a> {
             second_range: second.gradient_range,
             value_range: gradient.value_range,
             status: None,
-            third_axis: true,
         }
     }
 
@@ -77,7 +73,7 @@ impl<'a> AxisHistograms<'a> {
         }
     }
 
-    /// The axes the vertical axis may read.
+    /// The axes the vertical (and the third) axis may read.
     fn choices(&self) -> Vec<Axis> {
         FIELDS
             .into_iter()
@@ -136,14 +132,11 @@ pub fn axes_ui(
             })
             .response
             .on_hover_text("The field the plane's vertical axis and the widgets' heights read");
-        if !histograms.third_axis {
-            return;
-        }
         egui::ComboBox::from_label("third axis")
             .selected_text(third.map_or_else(|| "none".to_owned(), axis_name))
             .show_ui(ui, |ui| {
                 ui.selectable_value(&mut new_third, None, "none");
-                for choice in FIELDS.into_iter().filter(|&c| c != axis) {
+                for choice in histograms.choices().into_iter().filter(|&c| c != axis) {
                     ui.selectable_value(&mut new_third, Some(choice), axis_name(choice));
                 }
             })

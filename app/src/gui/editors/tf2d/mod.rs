@@ -305,9 +305,7 @@ impl Tf2dEditor {
             ui.weak(status);
         }
         self.properties_ui(ui, doc);
-        if let Some(k) = self.selection
-            && histograms.third_axis
-        {
+        if let Some(k) = self.selection {
             axes::window_ui(ui, doc, target, k, histograms);
         }
     }

@@ -78,7 +78,6 @@ fn channel_planes_of<'a>(
         second_range: loaded.field_ranges().of_channel(c).second_derivative,
         value_range: channels.histograms.get(c).map_or([0.0, 1.0], |h| h.range),
         status: planes.status(c, axis),
-        third_axis: false,
     }
 }
 
