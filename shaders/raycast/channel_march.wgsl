@@ -4,9 +4,11 @@
 // sample, or its own 2D TF over its |∇|, its f″ or another channel's value), shaded with its own gradient (one set of central differences gives all four), and
 // the channels combine into one sample — emissions added, opacity 1 − Π(1 − αᵢ) — composited
 // front to back as the scalar march composites (Engel & Ertl, EG 2002 STAR, §2.3), leaping
-// over bricks no channel colours.
+// over bricks no channel colours. A label map (LABELS) is drawn as the scalar march draws it:
+// its surfaces where the ray changes label, and the channels inside the labels that show the
+// intensity.
 //
-// imports: raycast/params.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/channels.wgsl
+// imports: raycast/params.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/channels.wgsl, raycast/labels.wgsl
 
 // Front-to-back compositing of every channel from t_enter to t1 (premultiplied RGBA), at the
 // samples `march` takes.
@@ -26,6 +28,11 @@ fn march_channels(
     var s_prev = sample_channels(origin + dir * t0);
     // The first sample at which to look the brick distances up again (after an occupied brick).
     var look_from = 0u;
+    // The label of the previous sample (LABELS pipelines only).
+    var label_prev = 0u;
+    if LABELS {
+        label_prev = label_sample(origin + dir * t0).label;
+    }
     for (var k = 0u; k < steps; k = k + 1u) {
         let p = origin + dir * (t0 + f32(k) * step);
         if SKIPPING && k >= look_from {
@@ -35,6 +42,9 @@ fn march_channels(
             let last = min(u32(max(floor((region.x - t0) / step), f32(k))), steps - 1u);
             if region.y == 0.0 {
                 look_from = last + 1u;
+            } else if LABELS && label_sample(p).label != label_prev {
+                // The ray entered another label on this sample: draw the crossing here.
+                look_from = k + 1u;
             } else if last + 1u >= steps {
                 break;
             } else if last > k {
@@ -68,6 +78,37 @@ fn march_channels(
             keep = keep * (1.0 - clamp(c.a, 0.0, 1.0));
         }
         s_prev = s;
+        if LABELS {
+            // The channels inside the labels that show the intensity, and the surfaces of the
+            // labels the ray left and entered since the previous sample, composited before
+            // this sample, as `march` draws them.
+            let here = label_sample(p);
+            if runtime_u32(params.label_restrict) != 0u {
+                keep = 1.0;
+                for (var i = 0u; i < CHANNELS; i = i + 1u) {
+                    parts[i] = parts[i] * here.tf_weight;
+                    keep = keep * (1.0 - clamp(parts[i].a, 0.0, 1.0));
+                }
+            }
+            let crossed = label_crossing(label_prev, here.label);
+            let surface_labels = array<u32, 2>(label_prev, here.label);
+            for (var j = 0u; j < 2u; j = j + 1u) {
+                var sc = crossed[j];
+                if sc.a > 0.0 {
+                    var lit_surface = vec2<f32>(1.0);
+                    if SHADOWS || OCCLUSION {
+                        lit_surface = light_factors(p);
+                    }
+                    if SHADING {
+                        sc = shade(sc, label_gradient(p, surface_labels[j]), to_eye, lit_surface);
+                    } else {
+                        sc = vec4<f32>(sc.rgb * (lit_surface.x * lit_surface.y), sc.a);
+                    }
+                    acc = acc + (1.0 - acc.a) * sc;
+                }
+            }
+            label_prev = here.label;
+        }
         let alpha = 1.0 - keep;
         if alpha <= 0.0 {
             continue;

@@ -5,14 +5,17 @@
 //! same at the shader's sample positions, so the nearer slab's colour dominates from either
 //! side. A view that laid one channel's image over the other's would look the same from both.
 //! Pre-integration (a table per channel) agrees with it, leaping over the bricks no channel
-//! colours changes no pixel, and the channels' MIPs add.
+//! colours changes no pixel, and the channels' MIPs add. A label map draws with the channels:
+//! an opaque label surface between the slabs hides the far one from either side, and a label
+//! that shows the intensity keeps only the channels inside it.
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 
 use std::sync::Arc;
 
+use voltf_core::labels::LabelMap;
 use voltf_core::preint::preintegrate_tf;
-use voltf_core::preset::{ChannelTf, Preset, Projection};
+use voltf_core::preset::{ChannelTf, LabelStyle, Preset, Projection};
 use voltf_core::tf::{ColorNode, OpacityNode, Tf1d};
 use voltf_core::{Progress, Volume, VoxelData};
 use voltf_render::{
@@ -101,6 +104,17 @@ fn render(
     azimuth_deg: f64,
     skipping: bool,
 ) -> (voltf_render::Image, voltf_render::FrameInfo) {
+    render_labelled(context, technique, azimuth_deg, skipping, None)
+}
+
+/// [`render`] with a label map drawn as `styles` say.
+fn render_labelled(
+    context: &GpuContext,
+    technique: Technique,
+    azimuth_deg: f64,
+    skipping: bool,
+    labels: Option<(&LabelMap, &[LabelStyle])>,
+) -> (voltf_render::Image, voltf_render::FrameInfo) {
     let preset = preset(technique);
     let image = vec![slab("red", SLABS[0]), slab("green", SLABS[1])];
     let drawn = DrawnChannels::of_preset(image, &preset).unwrap();
@@ -136,6 +150,10 @@ fn render(
         params.technique, technique,
         "the channels' tables were not used"
     );
+    if let Some((map, styles)) = labels {
+        renderer.set_labels(map).unwrap();
+        renderer.set_label_styles(styles).unwrap();
+    }
     let image = renderer.render(&params).unwrap();
     (image, renderer.last_frame())
 }
@@ -143,6 +161,15 @@ fn render(
 /// The reference colour at the image's centre: the shader's samples every STEP from the
 /// entry face, both channels classified, combined and composited front to back.
 fn reference(from_plus_z: bool) -> [f64; 3] {
+    reference_of(from_plus_z, [true; 2], |_| true).0
+}
+
+/// [`reference`] of the `shown` channels at the samples `keep_z` keeps; with the opacity.
+fn reference_of(
+    from_plus_z: bool,
+    shown: [bool; 2],
+    keep_z: impl Fn(f64) -> bool,
+) -> ([f64; 3], f64) {
     let nz = DIMS[2] as f64;
     let steps = (nz / STEP).floor() as usize + 1;
     let mut rgb = [0.0; 3];
@@ -150,9 +177,15 @@ fn reference(from_plus_z: bool) -> [f64; 3] {
     for k in 0..steps {
         let t = STEP * k as f64;
         let z = if from_plus_z { nz - t } else { t };
+        if !keep_z(z) {
+            continue;
+        }
         let mut keep = 1.0;
         let mut sample = [0.0; 3];
         for (channel, colour) in [(0, 0), (1, 1)] {
+            if !shown[channel] {
+                continue;
+            }
             let a_unit = opacity(profile(SLABS[channel], z));
             let a = 1.0 - (1.0 - a_unit).powf(STEP);
             sample[colour] += a;
@@ -164,7 +197,7 @@ fn reference(from_plus_z: bool) -> [f64; 3] {
         }
         alpha += (1.0 - alpha) * a;
     }
-    rgb
+    (rgb, alpha)
 }
 
 #[test]
@@ -229,5 +262,97 @@ fn channel_mips_add_their_colours() {
                 && got[2] == 0,
             "from azimuth {azimuth}: {got:?} against [{want:.1}, {want:.1}, 0]"
         );
+    }
+}
+
+/// Label 1 on the voxels with z below LABEL_Z (the red slab's side), 0 beyond.
+const LABEL_Z: usize = 30;
+
+fn half_label_map() -> LabelMap {
+    let [nx, ny, nz] = DIMS;
+    let data = (0..nx * ny * nz)
+        .map(|i| u16::from(i / (nx * ny) < LABEL_Z))
+        .collect();
+    LabelMap::from_volume(&Volume::new("half", DIMS, [1.0; 3], VoxelData::U16(data)).unwrap())
+        .unwrap()
+}
+
+#[test]
+fn a_label_map_draws_with_the_channels() {
+    let Some(gpu) = test_gpu("a_label_map_draws_with_the_channels") else {
+        return;
+    };
+    let context = GpuContext::new(
+        gpu.device.clone(),
+        gpu.queue.clone(),
+        voltf_render::RendererOptions::default(),
+    );
+    let map = half_label_map();
+    let c = SIZE / 2;
+    let close = |got: [u8; 4], want: [f64; 3], what: &str| {
+        let want = want.map(|v| v * 255.0);
+        for k in 0..3 {
+            assert!(
+                (f64::from(got[k]) - want[k]).abs() <= 3.0,
+                "{what}: pixel {got:?} against {want:.1?}"
+            );
+        }
+    };
+    // The label's indicator crosses ½ at z = LABEL_Z (the voxel faces between the labels).
+    let boundary = LABEL_Z as f64;
+    for technique in [Technique::Post, Technique::Preintegrated] {
+        // An opaque blue surface between the slabs: from +z green, then blue over red; from
+        // −z red, then blue over green.
+        let blue = LabelStyle::new(1, [0.0, 0.0, 1.0]);
+        for (azimuth, from_plus_z) in [(0.0, true), (180.0, false)] {
+            let (image, _) = render_labelled(
+                &context,
+                technique,
+                azimuth,
+                true,
+                Some((&map, std::slice::from_ref(&blue))),
+            );
+            let in_front = |z: f64| {
+                if from_plus_z {
+                    z > boundary
+                } else {
+                    z < boundary
+                }
+            };
+            let (rgb, alpha) = reference_of(from_plus_z, [true; 2], in_front);
+            let want = [rgb[0], rgb[1], rgb[2] + (1.0 - alpha)];
+            close(
+                image.pixel(c, c),
+                want,
+                &format!("{technique:?} from {azimuth}: surface"),
+            );
+        }
+        // The label shows the intensity, no surface: only the red slab (inside it) is drawn.
+        let inside = LabelStyle {
+            visible: false,
+            show_intensity: true,
+            ..LabelStyle::new(1, [0.0, 0.0, 1.0])
+        };
+        let (image, _) = render_labelled(
+            &context,
+            technique,
+            0.0,
+            true,
+            Some((&map, std::slice::from_ref(&inside))),
+        );
+        let (red_only, _) = reference_of(true, [true, false], |_| true);
+        close(
+            image.pixel(c, c),
+            red_only,
+            &format!("{technique:?}: restricted"),
+        );
+        let (unskipped, _) = render_labelled(
+            &context,
+            technique,
+            0.0,
+            false,
+            Some((&map, std::slice::from_ref(&inside))),
+        );
+        assert_eq!(image.rgba8, unskipped.rgba8, "skipping changed the frame");
     }
 }

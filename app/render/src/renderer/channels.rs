@@ -191,7 +191,13 @@ impl Renderer {
             .iter()
             .map(|b| b.for_filter(tricubic))
             .collect();
-        SkipTexture::build_channels(&self.device, &self.queue, &bricks, visible)
+        SkipTexture::build_channels(
+            &self.device,
+            &self.queue,
+            &bricks,
+            visible,
+            self.labels.boundaries.as_deref(),
+        )
     }
 
     /// The channels' coordinate mappings: channel i's texel t is the value lo + t · span

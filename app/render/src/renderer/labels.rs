@@ -15,13 +15,13 @@ use crate::tables::labels;
 impl Renderer {
     /// Draws `map` with the volume: a segmentation over the volume's box (any grid; usually
     /// the volume's, [`LabelMap::on_grid_of`]). Its labels are drawn as the styles say
-    /// ([`Renderer::set_label_styles`]; none until then). Not for bricked volumes.
+    /// ([`Renderer::set_label_styles`]; none until then). With a volume in one texture (a
+    /// scalar volume or the channels of a multi-channel image), not with bricks.
     pub fn set_labels(&mut self, map: &LabelMap) -> Result<(), RenderError> {
-        if self.gpu.pool.is_some() || self.gpu.channels > 1 {
+        if self.gpu.pool.is_some() {
             return Err(RenderError::Volume {
                 dims: map.dims(),
-                why: "a label map is drawn with a scalar volume in one texture; this one is \
-                      bricked or has several channels"
+                why: "a label map is drawn with a volume in one texture; this one is bricked"
                     .to_owned(),
             });
         }

@@ -142,12 +142,14 @@ impl SkipTexture {
     }
 
     /// The distance texture of a multi-channel image: a brick is occupied when any channel's
-    /// classification may colour it (channel i's `bricks[i]` under `visible[i]`; one grid).
+    /// classification may colour it (channel i's `bricks[i]` under `visible[i]`; one grid), or
+    /// when `labels` marks it (a label boundary in it).
     pub fn build_channels(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         bricks: &[&BrickRanges],
         visible: &[VisibleValues],
+        labels: Option<&[bool]>,
     ) -> Result<Self, RenderError> {
         let start = Instant::now();
         let Some(first) = bricks.first() else {
@@ -157,6 +159,11 @@ impl SkipTexture {
         for (ranges, visible) in bricks.iter().zip(visible) {
             for (slot, one) in occupied.iter_mut().zip(visible.occupancy(ranges)) {
                 *slot |= one;
+            }
+        }
+        if let Some(labels) = labels.filter(|l| l.len() == occupied.len()) {
+            for (slot, &boundary) in occupied.iter_mut().zip(labels) {
+                *slot |= boundary;
             }
         }
         Self::of_occupancy(device, queue, &occupied, first.counts, start)
