@@ -276,6 +276,118 @@ pub fn read_voxels(
     Ok(data)
 }
 
+/// [`read_voxels`] of `available` uncompressed bytes in a plain file, `reader` positioned at
+/// their start: positioned reads of disjoint chunks straight into the final buffer, on every
+/// core at once, so the kernel's copies from the page cache and the first touches of the
+/// buffer's pages run in parallel (a sequential read leaves one core copying). Where the
+/// platform has no positioned reads, [`read_voxels`] itself.
+pub(crate) fn read_raw_file(
+    path: &Path,
+    mut reader: std::io::BufReader<std::fs::File>,
+    spec: &DataSpec,
+    available: u64,
+    progress: &Progress,
+) -> Result<VoxelData, LoadError> {
+    let err = |problem| LoadError::new(path, problem);
+    let (Some(expected), true) = (spec.byte_len(), cfg!(any(unix, windows))) else {
+        return read_voxels(path, reader, spec, Backing::Raw { available }, progress);
+    };
+    if available < expected {
+        return Err(err(Problem::Truncated {
+            expected,
+            found: available,
+        }));
+    }
+    if available > expected {
+        return Err(err(Problem::SizeMismatch {
+            expected,
+            found: available,
+        }));
+    }
+    let count = usize::try_from(spec.count)
+        .map_err(|_| err(Problem::Header("too many voxels for this machine".into())))?;
+    let offset = reader.stream_position().map_err(|e| err(Problem::Io(e)))?;
+    let file = reader.into_inner();
+    progress.set_total(expected);
+    let storage = spec.ty.storage();
+    spec.check_memory().map_err(err)?;
+    let mut data;
+    if FileType::from(storage) == spec.ty {
+        data = VoxelData::zeroed(storage, count);
+        fill_at(path, &file, offset, data.as_bytes_mut(), progress)?;
+        if spec.endian != Endian::native() {
+            swap_in_place(&mut data);
+        }
+    } else {
+        let mut bytes = vec![0u8; expected as usize];
+        fill_at(path, &file, offset, &mut bytes, progress)?;
+        data = convert(&bytes, spec.ty, spec.endian, storage);
+    }
+    Ok(data)
+}
+
+/// Fills `out` from `file` at `offset`, chunks in parallel; a short file is truncation.
+fn fill_at(
+    path: &Path,
+    file: &std::fs::File,
+    offset: u64,
+    out: &mut [u8],
+    progress: &Progress,
+) -> Result<(), LoadError> {
+    use rayon::prelude::*;
+    let expected = out.len() as u64;
+    out.par_chunks_mut(CHUNK_BYTES)
+        .enumerate()
+        .try_for_each(|(i, chunk)| {
+            progress
+                .check()
+                .map_err(|c| LoadError::new(path, c.into()))?;
+            let at = (i * CHUNK_BYTES) as u64;
+            read_exact_at(file, chunk, offset + at).map_err(|e| {
+                let problem = if e.kind() == std::io::ErrorKind::UnexpectedEof {
+                    Problem::Truncated {
+                        expected,
+                        found: at,
+                    }
+                } else {
+                    classify_read_error(e)
+                };
+                LoadError::new(path, problem)
+            })?;
+            progress.advance(chunk.len() as u64);
+            Ok(())
+        })
+}
+
+/// Fills `buf` from `file` at `offset` without moving a shared cursor.
+#[cfg(unix)]
+fn read_exact_at(file: &std::fs::File, buf: &mut [u8], offset: u64) -> std::io::Result<()> {
+    std::os::unix::fs::FileExt::read_exact_at(file, buf, offset)
+}
+
+/// Fills `buf` from `file` at `offset` (Windows' positioned reads).
+#[cfg(windows)]
+fn read_exact_at(file: &std::fs::File, mut buf: &mut [u8], mut offset: u64) -> std::io::Result<()> {
+    while !buf.is_empty() {
+        match std::os::windows::fs::FileExt::seek_read(file, buf, offset) {
+            Ok(0) => return Err(std::io::ErrorKind::UnexpectedEof.into()),
+            Ok(n) => {
+                buf = &mut buf[n..];
+                offset += n as u64;
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(())
+}
+
+/// No positioned reads here: [`read_raw_file`] reads sequentially instead.
+#[cfg(not(any(unix, windows)))]
+fn read_exact_at(_: &std::fs::File, _: &mut [u8], _: u64) -> std::io::Result<()> {
+    Err(std::io::ErrorKind::Unsupported.into())
+}
+
 /// Fills `out` from `reader` in chunks, reporting a short stream as truncation.
 fn fill(
     path: &Path,

@@ -12,7 +12,8 @@ use std::path::{Path, PathBuf};
 
 use crate::channels::{self, ChannelLayout, MAX_CHANNELS, MultiVolume};
 use crate::io::decode::{
-    Backing, DataSpec, DataStart, EarlyEnd, Endian, FileType, read_voxels, seek_uncompressed,
+    Backing, DataSpec, DataStart, EarlyEnd, Endian, FileType, read_raw_file, read_voxels,
+    seek_uncompressed,
 };
 use crate::io::paths::{file_name, resolve_data_file};
 use crate::io::text::{next_line, read_text_voxels};
@@ -434,7 +435,7 @@ fn read_data(
     };
     let available = seek_uncompressed(path, &mut reader, start, remaining, expected, at)?;
     if header.binary {
-        read_voxels(path, reader, spec, Backing::Raw { available }, progress)
+        read_raw_file(path, reader, spec, available, progress)
     } else {
         read_text_voxels(path, reader.take(available), available, spec, progress)
     }

@@ -20,7 +20,8 @@ use std::path::Path;
 
 use crate::channels::{self, ChannelLayout, MAX_CHANNELS, MultiVolume};
 use crate::io::decode::{
-    Backing, DataSpec, DataStart, EarlyEnd, Endian, FileType, read_voxels, seek_uncompressed,
+    Backing, DataSpec, DataStart, EarlyEnd, Endian, FileType, read_raw_file, read_voxels,
+    seek_uncompressed,
 };
 use crate::io::paths::{file_name, resolve_data_file};
 use crate::io::text::{next_line, read_text_voxels};
@@ -620,7 +621,7 @@ fn read_data(
                 DataStart::Skip(header.byte_skip as u64)
             };
             let available = seek_uncompressed(path, &mut reader, pos, remaining, expected, at)?;
-            read_voxels(path, reader, spec, Backing::Raw { available }, progress)
+            read_raw_file(path, reader, spec, available, progress)
         }
         Encoding::Gzip => {
             if header.byte_skip < 0 {

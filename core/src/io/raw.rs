@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 
 use crate::atomic_write::{WriteError, write_atomically};
-use crate::io::decode::{Backing, DataSpec, Endian, FileType, read_voxels};
+use crate::io::decode::{DataSpec, Endian, FileType, read_raw_file};
 use crate::io::paths::file_name;
 use crate::{Limits, LoadError, Problem, Progress, Volume, VoxelType};
 
@@ -106,13 +106,7 @@ pub fn read(
     reader
         .seek(SeekFrom::Start(spec.header_bytes))
         .map_err(|e| err(Problem::Io(e)))?;
-    let data = read_voxels(
-        path,
-        reader,
-        &data_spec,
-        Backing::Raw { available },
-        progress,
-    )?;
+    let data = read_raw_file(path, reader, &data_spec, available, progress)?;
     let dims = spec.dims.map(|d| d as usize); // Bounded by `check_dims`.
     Volume::new(file_name(path), dims, spec.spacing, data)
         .map_err(|e| LoadError::header(path, e.to_string()))

@@ -1247,3 +1247,42 @@ fn reader_is_reachable_through_load() {
         read(Path::new(MRI_HEAD), &Limits::default(), &Progress::new()).unwrap()
     );
 }
+
+/// A raw file of several read chunks (8 MiB each, read in parallel at their offsets) after a
+/// header of odd length: every voxel equals its bytes decoded here, big-endian.
+#[test]
+fn a_raw_file_of_several_chunks_reads_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let [nx, ny, nz] = [256usize, 256, 81];
+    let mut state = 0x2545_f491_4f6c_dd1du64;
+    let values: Vec<u16> = (0..nx * ny * nz)
+        .map(|_| {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 48) as u16
+        })
+        .collect();
+    let data: Vec<u8> = values.iter().flat_map(|v| v.to_be_bytes()).collect();
+    let sizes = format!("sizes: {nx} {ny} {nz}");
+    let header = [
+        "NRRD0004",
+        "type: uint16",
+        "dimension: 3",
+        &sizes,
+        "endian: big",
+        "encoding: raw",
+        "# an odd-length comment",
+    ];
+    let path = attached(dir.path(), "chunks.nrrd", &header, &data);
+    let volume = load(&path).unwrap();
+    let VoxelData::U16(got) = volume.data() else {
+        panic!("not u16");
+    };
+    assert_eq!(got.len(), values.len());
+    assert!(got == &values, "a voxel differs");
+    // One byte short: truncated, named.
+    let short = attached(dir.path(), "short.nrrd", &header, &data[..data.len() - 1]);
+    let e = fails(&short, "short.nrrd");
+    assert!(matches!(e.problem, Problem::Truncated { .. }), "{e}");
+}
