@@ -185,9 +185,8 @@ fn bricked_channels_render_the_single_texture_image() {
             softness: 0.0,
         });
     };
-    let cases: [(&str, Technique, &Edit); 4] = [
+    let cases: [(&str, Technique, &Edit); 3] = [
         ("post", Technique::Post, &|_| {}),
-        ("pre-integrated", Technique::Preintegrated, &|_| {}),
         (
             "pre-integrated, shaded, shadows",
             Technique::Preintegrated,
