@@ -8,7 +8,7 @@
 // its surfaces where the ray changes label, and the channels inside the labels that show the
 // intensity.
 //
-// imports: raycast/params.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/channels.wgsl, raycast/labels.wgsl
+// imports: raycast/params.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/channels.wgsl, raycast/labels.wgsl, raycast/label_shading.wgsl
 
 // Front-to-back compositing of every channel from t_enter to t1 (premultiplied RGBA), at the
 // samples `march` takes.
@@ -93,17 +93,8 @@ fn march_channels(
             let crossed = label_crossing(label_prev, here.label);
             let surface_labels = array<u32, 2>(label_prev, here.label);
             for (var j = 0u; j < 2u; j = j + 1u) {
-                var sc = crossed[j];
-                if sc.a > 0.0 {
-                    var lit_surface = vec2<f32>(1.0);
-                    if SHADOWS || OCCLUSION {
-                        lit_surface = light_factors(p);
-                    }
-                    if SHADING {
-                        sc = shade(sc, label_gradient(p, surface_labels[j]), to_eye, lit_surface);
-                    } else {
-                        sc = vec4<f32>(sc.rgb * (lit_surface.x * lit_surface.y), sc.a);
-                    }
+                if crossed[j].a > 0.0 {
+                    let sc = lit_label_surface(crossed[j], p, surface_labels[j], to_eye, SHADING);
                     acc = acc + (1.0 - acc.a) * sc;
                 }
             }

@@ -3,7 +3,7 @@
 // compositing: the back edges over the background, the volume over that, the front edges on
 // top; a query pipeline also feeds its query (query.wgsl) from the compositing loop.
 //
-// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/query.wgsl, raycast/channel_march.wgsl, raycast/labels.wgsl
+// imports: raycast/params.wgsl, raycast/reconstruct.wgsl, raycast/classify.wgsl, raycast/shade.wgsl, raycast/query.wgsl, raycast/channel_march.wgsl, raycast/labels.wgsl, raycast/label_shading.wgsl
 
 // How much of the pixel an edge of the volume box covers at q (volume space, on the box's
 // surface): the second-smallest world distance to a face is the distance to the nearest edge,
@@ -260,17 +260,8 @@ fn march(
             let crossed = label_crossing(label_prev, here.label);
             let surface_labels = array<u32, 2>(label_prev, here.label);
             for (var j = 0u; j < 2u; j = j + 1u) {
-                var sc = crossed[j];
-                if sc.a > 0.0 {
-                    var lit_surface = vec2<f32>(1.0);
-                    if SHADOWS || OCCLUSION {
-                        lit_surface = light_factors(p);
-                    }
-                    if shading_on {
-                        sc = shade(sc, label_gradient(p, surface_labels[j]), to_eye, lit_surface);
-                    } else {
-                        sc = vec4<f32>(sc.rgb * (lit_surface.x * lit_surface.y), sc.a);
-                    }
+                if crossed[j].a > 0.0 {
+                    let sc = lit_label_surface(crossed[j], p, surface_labels[j], to_eye, shading_on);
                     if QUERY == QUERY_PROBE {
                         // A label's surface is what a click on it points at.
                         probe = probe_step(probe, s, p, sc.a * (1.0 - acc.a), acc.a + (1.0 - acc.a) * sc.a);

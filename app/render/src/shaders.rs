@@ -38,6 +38,7 @@ pub const RAYCAST: ShaderModule = joined!("raycast":
     "raycast/shade.wgsl",
     "raycast/query.wgsl",
     "raycast/labels.wgsl",
+    "raycast/label_shading.wgsl",
     "raycast/channel_march.wgsl",
     "raycast/march.wgsl",
 );

@@ -213,6 +213,31 @@ pub fn read_voxels(
     progress: &Progress,
 ) -> Result<VoxelData, LoadError> {
     let err = |problem| LoadError::new(path, problem);
+    let expected = expected_bytes(path, spec, backing)?;
+    let data = decode_samples(path, spec, expected, progress, |buf| {
+        fill(path, &mut reader, buf, progress)
+    })?;
+
+    // Anything left means the header undercounts the data.
+    let mut probe = [0u8; 1];
+    match reader.read(&mut probe) {
+        Ok(0) => {}
+        Ok(_) => {
+            let extra = 1 + std::io::copy(&mut reader, &mut std::io::sink()).unwrap_or(0);
+            return Err(err(Problem::SizeMismatch {
+                expected,
+                found: expected + extra,
+            }));
+        }
+        Err(e) => return Err(err(Problem::Decompress(e.to_string()))),
+    }
+    Ok(data)
+}
+
+/// The bytes `spec` asks for, checked against what `backing` holds (exactly that much raw
+/// data; compressed data that could inflate to it).
+fn expected_bytes(path: &Path, spec: &DataSpec, backing: Backing) -> Result<u64, LoadError> {
+    let err = |problem| LoadError::new(path, problem);
     let Some(expected) = spec.byte_len() else {
         return Err(err(Problem::Header("voxel data size overflows".into())));
     };
@@ -239,41 +264,37 @@ pub fn read_voxels(
             }
         }
     }
+    Ok(expected)
+}
+
+/// The `expected` bytes of `spec`'s samples that `fill_bytes` writes, in voltf's storage type:
+/// straight into the final buffer when the file's type is the storage type (no copy beyond
+/// decompression), else through a byte buffer converted after.
+fn decode_samples(
+    path: &Path,
+    spec: &DataSpec,
+    expected: u64,
+    progress: &Progress,
+    fill_bytes: impl FnOnce(&mut [u8]) -> Result<(), LoadError>,
+) -> Result<VoxelData, LoadError> {
+    let err = |problem| LoadError::new(path, problem);
     let count = usize::try_from(spec.count)
         .map_err(|_| err(Problem::Header("too many voxels for this machine".into())))?;
     progress.set_total(expected);
-
     let storage = spec.ty.storage();
-    let same_type = FileType::from(storage) == spec.ty;
     spec.check_memory().map_err(err)?;
-    let mut data;
-    if same_type {
-        // Read straight into the final buffer: no copy beyond decompression.
-        data = VoxelData::zeroed(storage, count);
-        fill(path, &mut reader, data.as_bytes_mut(), progress)?;
+    if FileType::from(storage) == spec.ty {
+        let mut data = VoxelData::zeroed(storage, count);
+        fill_bytes(data.as_bytes_mut())?;
         if spec.endian != Endian::native() {
             swap_in_place(&mut data);
         }
+        Ok(data)
     } else {
         let mut bytes = vec![0u8; expected as usize];
-        fill(path, &mut reader, &mut bytes, progress)?;
-        data = convert(&bytes, spec.ty, spec.endian, storage);
+        fill_bytes(&mut bytes)?;
+        Ok(convert(&bytes, spec.ty, spec.endian, storage))
     }
-
-    // Anything left means the header undercounts the data.
-    let mut probe = [0u8; 1];
-    match reader.read(&mut probe) {
-        Ok(0) => {}
-        Ok(_) => {
-            let extra = 1 + std::io::copy(&mut reader, &mut std::io::sink()).unwrap_or(0);
-            return Err(err(Problem::SizeMismatch {
-                expected,
-                found: expected + extra,
-            }));
-        }
-        Err(e) => return Err(err(Problem::Decompress(e.to_string()))),
-    }
-    Ok(data)
 }
 
 /// [`read_voxels`] of `available` uncompressed bytes in a plain file, `reader` positioned at
@@ -288,42 +309,17 @@ pub(crate) fn read_raw_file(
     available: u64,
     progress: &Progress,
 ) -> Result<VoxelData, LoadError> {
-    let err = |problem| LoadError::new(path, problem);
-    let (Some(expected), true) = (spec.byte_len(), cfg!(any(unix, windows))) else {
+    if !cfg!(any(unix, windows)) {
         return read_voxels(path, reader, spec, Backing::Raw { available }, progress);
-    };
-    if available < expected {
-        return Err(err(Problem::Truncated {
-            expected,
-            found: available,
-        }));
     }
-    if available > expected {
-        return Err(err(Problem::SizeMismatch {
-            expected,
-            found: available,
-        }));
-    }
-    let count = usize::try_from(spec.count)
-        .map_err(|_| err(Problem::Header("too many voxels for this machine".into())))?;
-    let offset = reader.stream_position().map_err(|e| err(Problem::Io(e)))?;
+    let expected = expected_bytes(path, spec, Backing::Raw { available })?;
+    let offset = reader
+        .stream_position()
+        .map_err(|e| LoadError::new(path, Problem::Io(e)))?;
     let file = reader.into_inner();
-    progress.set_total(expected);
-    let storage = spec.ty.storage();
-    spec.check_memory().map_err(err)?;
-    let mut data;
-    if FileType::from(storage) == spec.ty {
-        data = VoxelData::zeroed(storage, count);
-        fill_at(path, &file, offset, data.as_bytes_mut(), progress)?;
-        if spec.endian != Endian::native() {
-            swap_in_place(&mut data);
-        }
-    } else {
-        let mut bytes = vec![0u8; expected as usize];
-        fill_at(path, &file, offset, &mut bytes, progress)?;
-        data = convert(&bytes, spec.ty, spec.endian, storage);
-    }
-    Ok(data)
+    decode_samples(path, spec, expected, progress, |buf| {
+        fill_at(path, &file, offset, buf, progress)
+    })
 }
 
 /// Fills `out` from `file` at `offset`, chunks in parallel; a short file is truncation.

@@ -22,12 +22,9 @@ pub fn texel_mapping(volume: &Volume) -> [f64; 2] {
 
 /// The first of `channels` when they can be drawn together: 2 to [`MAX_DRAWN_CHANNELS`] of
 /// one grid, none of size zero.
-pub fn check_channels<'a>(
-    channels: impl ExactSizeIterator<Item = &'a Volume>,
-) -> Result<&'a Volume, RenderError> {
+pub fn check_channels<'a>(channels: &[&'a Volume]) -> Result<&'a Volume, RenderError> {
     let count = channels.len();
-    let all: Vec<&Volume> = channels.collect();
-    let Some(&first) = all.first() else {
+    let Some(&first) = channels.first() else {
         return Err(RenderError::Params("no channel to draw".to_owned()));
     };
     let dims = first.dims();
@@ -43,7 +40,7 @@ pub fn check_channels<'a>(
             why: format!("{count} channels to draw; one view draws at most {MAX_DRAWN_CHANNELS}"),
         });
     }
-    if let Some(other) = all.iter().find(|c| c.dims() != dims) {
+    if let Some(other) = channels.iter().find(|c| c.dims() != dims) {
         return Err(RenderError::Volume {
             dims: other.dims(),
             why: format!(
@@ -69,7 +66,7 @@ pub fn upload(
     channels: &[&Volume],
     max_bytes: u64,
 ) -> Result<(VolumeTexture, Vec<[f64; 2]>), RenderError> {
-    let first = check_channels(channels.iter().copied())?;
+    let first = check_channels(channels)?;
     let dims = first.dims();
     let max_dim = u64::from(device.limits().max_texture_dimension_3d);
     let Some(factor) = texture::downsample_factor(dims, BYTES_PER_TEXEL, max_dim, max_bytes) else {

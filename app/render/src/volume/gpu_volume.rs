@@ -203,7 +203,8 @@ impl GpuVolume {
         let refs: Vec<&Volume> = channels.iter().map(AsRef::as_ref).collect();
         let (texture, channel_texels, pool) =
             if wants_bricks(device, channel_texture::BYTES_PER_TEXEL, &refs, options) {
-                let (texture, texels, pool) = Self::channel_pool(device, queue, channels, options)?;
+                let (texture, texels, pool) =
+                    Self::channel_pool(device, queue, channels, &refs, options)?;
                 (texture, texels, Some(pool))
             } else {
                 let (texture, texels) =
@@ -226,19 +227,20 @@ impl GpuVolume {
         })
     }
 
-    /// The channels as a pool of `options.max_texture_bytes` over their octrees: the pool
-    /// texture, each channel's texel mapping and the pool.
+    /// The channels (`refs` the same, borrowed) as a pool of `options.max_texture_bytes` over
+    /// their octrees: the pool texture, each channel's texel mapping and the pool.
     fn channel_pool(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         channels: &[Arc<Volume>],
+        refs: &[&Volume],
         options: &RendererOptions,
     ) -> Result<(VolumeTexture, Vec<[f64; 2]>, BrickPool), RenderError> {
-        let first = channel_texture::check_channels(channels.iter().map(AsRef::as_ref))?;
+        let first = channel_texture::check_channels(refs)?;
         let dims = first.dims();
         let slots = pool_slots(device, options, channel_texture::BYTES_PER_TEXEL, dims)?;
         let progress = Progress::new();
-        let built: Vec<(Option<BrickRanges>, VolumePyramid)> = channels
+        let (ranges, pyramids): (Vec<Option<BrickRanges>>, Vec<VolumePyramid>) = channels
             .par_iter()
             .map(|c| {
                 rayon::join(
@@ -246,15 +248,15 @@ impl GpuVolume {
                     || VolumePyramid::new(Arc::clone(c)),
                 )
             })
-            .collect();
+            .unzip();
         let texels: Vec<[f64; 2]> = channels
             .iter()
             .map(|c| channel_texture::texel_mapping(c))
             .collect();
-        let ranges: Option<Vec<BrickRanges>> = built.iter().map(|(r, _)| r.clone()).collect();
-        let sources: Vec<Arc<dyn BrickSource>> = built
+        let ranges: Option<Vec<BrickRanges>> = ranges.into_iter().collect();
+        let sources: Vec<Arc<dyn BrickSource>> = pyramids
             .into_iter()
-            .map(|(_, p)| Arc::new(p) as Arc<dyn BrickSource>)
+            .map(|p| Arc::new(p) as Arc<dyn BrickSource>)
             .collect();
         let source =
             ChannelBricks::new(sources, texels.clone()).ok_or_else(|| RenderError::Volume {
