@@ -150,6 +150,11 @@ impl Volume {
         &self.data
     }
 
+    /// The voxels, taken out of the volume (to reuse their buffer).
+    pub fn into_data(self) -> VoxelData {
+        self.data
+    }
+
     /// The stored voxel type.
     pub fn voxel_type(&self) -> VoxelType {
         self.data.voxel_type()
@@ -182,20 +187,9 @@ fn finite_range<T: Voxel>(values: &[T]) -> ([f64; 2], u64) {
     use rayon::prelude::*;
     let (lo, hi, bad) = values
         .par_chunks(1 << 16)
-        .map(|chunk| {
-            let mut lo = f64::INFINITY;
-            let mut hi = f64::NEG_INFINITY;
-            let mut bad = 0u64;
-            for &v in chunk {
-                if v.is_finite() {
-                    let v = v.to_f64();
-                    lo = lo.min(v);
-                    hi = hi.max(v);
-                } else {
-                    bad += 1;
-                }
-            }
-            (lo, hi, bad)
+        .map(|chunk| match T::finite_extremes(chunk) {
+            (Some([lo, hi]), bad) => (lo.to_f64(), hi.to_f64(), bad),
+            (None, bad) => (f64::INFINITY, f64::NEG_INFINITY, bad),
         })
         .reduce(
             || (f64::INFINITY, f64::NEG_INFINITY, 0),

@@ -61,6 +61,9 @@ pub trait Voxel: Copy + Send + Sync + bytemuck::Pod + PartialOrd + 'static {
     fn to_f32(self) -> f32;
     /// Whether the value is finite (always true for integers).
     fn is_finite(self) -> bool;
+    /// The smallest and largest finite value of `values` (`None` when none is finite) and how
+    /// many are not finite, compared in the stored type (a loop that vectorizes).
+    fn finite_extremes(values: &[Self]) -> (Option<[Self; 2]>, u64);
 }
 
 macro_rules! impl_int_voxel {
@@ -78,6 +81,13 @@ macro_rules! impl_int_voxel {
             #[inline]
             fn is_finite(self) -> bool {
                 true
+            }
+            #[inline]
+            fn finite_extremes(values: &[Self]) -> (Option<[Self; 2]>, u64) {
+                let (lo, hi) = values.iter().fold((<$t>::MAX, <$t>::MIN), |(lo, hi), &v| {
+                    (lo.min(v), hi.max(v))
+                });
+                ((!values.is_empty()).then_some([lo, hi]), 0)
             }
         }
     };
@@ -99,6 +109,21 @@ impl Voxel for f32 {
     #[inline]
     fn is_finite(self) -> bool {
         f32::is_finite(self)
+    }
+    #[inline]
+    #[expect(
+        clippy::needless_bitwise_bool,
+        reason = "branch-free `&` so the loop vectorizes"
+    )]
+    fn finite_extremes(values: &[Self]) -> (Option<[Self; 2]>, u64) {
+        let (mut lo, mut hi, mut bad) = (f32::INFINITY, f32::NEG_INFINITY, 0u64);
+        for &v in values {
+            let finite = v.is_finite();
+            lo = if finite & (v < lo) { v } else { lo };
+            hi = if finite & (v > hi) { v } else { hi };
+            bad += u64::from(!finite);
+        }
+        ((lo <= hi).then_some([lo, hi]), bad)
     }
 }
 

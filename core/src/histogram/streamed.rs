@@ -10,9 +10,10 @@
 //! edges. Each pass reads z slabs of [`SlabSource::slab_depth`] slices in order, one slab
 //! ahead and the last slice of the one before kept, so every slice has its z neighbours (the
 //! gradient is [`crate::gradient`]'s, numpy's, by its row kernels, one-sided only at the
-//! volume's own faces); the slices of a slab are counted in parallel. **Memory bound:** three
-//! slabs (the slab, its copy with a neighbour slice on each side, the next slab) of
-//! `slab_depth · nx · ny` voxels in their stored type, plus per thread one 2D table of
+//! volume's own faces); the slices of a slab are counted in parallel, in the slab's buffer as read (its first and
+//! last slice in a copied window of three slices). **Memory bound:** two slabs (the slab and
+//! the next one, or the next one and the one being read) of `slab_depth · nx · ny` voxels in
+//! their stored type, plus per thread one 2D table of
 //! `value_bins · gradient_bins` u64, one 1D table and the boundary sums (`bins · 64` cells of
 //! 24 bytes), plus 8 bytes per level-0 brick of 30³
 //! voxels; nothing else scales with the volume.
@@ -421,31 +422,22 @@ pub fn range_pass(
         |e, w, z| {
             let mut e = e;
             let mut ranges = vec![[f32::INFINITY, f32::NEG_INFINITY]; plane];
-            let integer_max = integer_rows(w, z, |y, values| {
-                // Integers: every value finite.
-                let (lo, hi) = values
-                    .iter()
-                    .fold((e.range[0], e.range[1]), |(lo, hi), &v| {
-                        (lo.min(v), hi.max(v))
-                    });
-                e.range = [lo, hi];
-                row_brick_ranges(values, y, dims, grid, &mut ranges);
+            let (range, nonfinite) = with_voxels!(w.volume.data(), voxels => {
+                slice_brick_ranges(voxels, z - w.first, dims, grid, &mut ranges)
             });
-            if let Some(max_squared) = integer_max {
+            if let Some([lo, hi]) = range {
+                e.range = [e.range[0].min(lo), e.range[1].max(hi)];
+            }
+            e.nonfinite += nonfinite;
+            if let Some(max_squared) = integer_max_squared(w, z) {
                 e.max_squared = e.max_squared.max(max_squared);
             } else {
-                for_each_row(w, z, |y, values, squared| {
+                for_each_row(w, z, |_, values, squared| {
                     for (&v, &s) in values.iter().zip(squared) {
-                        if v.is_finite() {
-                            e.range = [e.range[0].min(v), e.range[1].max(v)];
-                            if s.is_finite() {
-                                e.max_squared = e.max_squared.max(s);
-                            }
-                        } else {
-                            e.nonfinite += 1;
+                        if v.is_finite() && s.is_finite() {
+                            e.max_squared = e.max_squared.max(s);
                         }
                     }
-                    row_brick_ranges(values, y, dims, grid, &mut ranges);
                 });
             }
             let mut all = brick_ranges.lock().unwrap_or_else(PoisonError::into_inner);
@@ -586,35 +578,42 @@ fn touched_bricks(i: usize, n: usize, count: usize) -> std::ops::RangeInclusive<
     first..=last
 }
 
-/// Widens the ranges of one slice's bricks (`ranges`, x fastest) by row `y`'s finite values.
-fn row_brick_ranges(
-    values: &[f64],
-    y: usize,
+/// Widens the ranges of one slice's bricks (`ranges`, x fastest) by the finite values of
+/// slice `z` of `voxels` (a volume of `dims[0] · dims[1]` voxels a slice); returns the
+/// slice's finite range and its non-finite voxels.
+fn slice_brick_ranges<T: Voxel>(
+    voxels: &[T],
+    z: usize,
     dims: [usize; 3],
     grid: [usize; 3],
     ranges: &mut [[f32; 2]],
-) {
-    let nx = dims[0];
-    for i in 0..grid[0] {
-        let start = (i * BRICK_EDGE).saturating_sub(BRICK_RANGE_MARGIN);
-        let end = ((i + 1) * BRICK_EDGE + BRICK_RANGE_MARGIN).min(nx);
-        // Branch-free compares (a non-finite value fails both), so the loop vectorizes.
-        let (lo, hi) =
-            values[start..end]
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
-                    let finite = v.is_finite();
-                    (
-                        if finite && v < lo { v } else { lo },
-                        if finite && v > hi { v } else { hi },
-                    )
-                });
-        // Exact: every voxel type's values are f32s widened to f64.
-        let r = [lo as f32, hi as f32];
-        for j in touched_bricks(y, dims[1], grid[1]) {
-            widen(&mut ranges[j * grid[0] + i], r);
+) -> (Option<[f64; 2]>, u64) {
+    let [nx, ny, _] = dims;
+    let slice = &voxels[z * nx * ny..(z + 1) * nx * ny];
+    let mut range: Option<[f64; 2]> = None;
+    let mut nonfinite = 0;
+    for (y, row) in slice.chunks_exact(nx).enumerate() {
+        for i in 0..grid[0] {
+            let start = (i * BRICK_EDGE).saturating_sub(BRICK_RANGE_MARGIN);
+            let end = ((i + 1) * BRICK_EDGE + BRICK_RANGE_MARGIN).min(nx);
+            let (extremes, _) = T::finite_extremes(&row[start..end]);
+            let Some([lo, hi]) = extremes else {
+                continue;
+            };
+            // The spans cover the row: their extremes are the row's.
+            let (lo, hi) = (lo.to_f64(), hi.to_f64());
+            range = Some(range.map_or([lo, hi], |r| [r[0].min(lo), r[1].max(hi)]));
+            // Exact: every voxel type's values are f32s.
+            let r = [lo as f32, hi as f32];
+            for j in touched_bricks(y, dims[1], grid[1]) {
+                widen(&mut ranges[j * grid[0] + i], r);
+            }
+        }
+        if T::TYPE == VoxelType::F32 {
+            nonfinite += T::finite_extremes(row).1;
         }
     }
+    (range, nonfinite)
 }
 
 /// A window of consecutive slices around the ones being visited: a volume of slices
@@ -624,12 +623,11 @@ struct Window {
     first: usize,
 }
 
-/// For an integer window whose type's whole span passes [`f32_fast_path_ok`]: calls
-/// `visit(y, values)` for every row of slice `z` (a global index inside `window`), values
-/// widened to f64, and returns the slice's exact largest squared gradient magnitude (f32
-/// magnitudes per row, then [`exact_max_near`], as `gradient::max_squared_in`). `None`
-/// (nothing visited) for other windows.
-fn integer_rows(window: &Window, z: usize, visit: impl FnMut(usize, &[f64])) -> Option<f64> {
+/// For an integer window whose type's whole span passes [`f32_fast_path_ok`]: the exact
+/// largest squared gradient magnitude of slice `z` (a global index inside `window`): f32
+/// magnitudes per row, then [`exact_max_near`], as `gradient::max_squared_in`. `None` for
+/// other windows.
+fn integer_max_squared(window: &Window, z: usize) -> Option<f64> {
     let local = z - window.first;
     let (dims, spacing) = (window.volume.dims(), window.volume.spacing());
     let span = match window.volume.voxel_type() {
@@ -642,31 +640,22 @@ fn integer_rows(window: &Window, z: usize, visit: impl FnMut(usize, &[f64])) -> 
         return None;
     }
     Some(with_voxels!(window.volume.data(), voxels => {
-        typed_integer_rows(voxels, dims, spacing, local, visit)
+        typed_max_squared(voxels, dims, spacing, local)
     }))
 }
 
-fn typed_integer_rows<T: Voxel>(
-    voxels: &[T],
-    dims: [usize; 3],
-    spacing: [f64; 3],
-    z: usize,
-    mut visit: impl FnMut(usize, &[f64]),
-) -> f64 {
+fn typed_max_squared<T: Voxel>(voxels: &[T], dims: [usize; 3], spacing: [f64; 3], z: usize) -> f64 {
     let [nx, ny, _] = dims;
     let zeros = vec![<T as bytemuck::Zeroable>::zeroed(); nx];
     let x_scales = f32_x_scales(spacing);
     let mut approx = vec![0.0f32; nx];
-    let mut values = Vec::with_capacity(nx);
-    let mut maxima = Vec::with_capacity(ny);
-    for y in 0..ny {
-        let rows = row_neighbours(voxels, &zeros, dims, spacing, y, z);
-        approx_squared_row(&rows, x_scales, &mut approx);
-        maxima.push(row_max(&approx));
-        values.clear();
-        values.extend(rows.centre.iter().map(|v| v.to_f64()));
-        visit(y, &values);
-    }
+    let maxima: Vec<f32> = (0..ny)
+        .map(|y| {
+            let rows = row_neighbours(voxels, &zeros, dims, spacing, y, z);
+            approx_squared_row(&rows, x_scales, &mut approx);
+            row_max(&approx)
+        })
+        .collect();
     exact_max_near(voxels, dims, spacing, &maxima, z)
 }
 
@@ -748,28 +737,28 @@ fn each_slice<A: Send>(
             break;
         };
         let z = slab(k);
-        let window = window_of(
+        let last = slice_of(&data, z.len() - 1, slice);
+        let windows = SlabWindows::new(
             previous.as_ref(),
-            &data,
+            data,
             next.as_ref(),
             [nx, ny],
             source.spacing(),
             z.clone(),
         )?;
-        previous = Some(last_slice(&data, slice));
-        drop(data);
+        previous = Some(last);
         let part = z
             .clone()
             .into_par_iter()
             .try_fold(&init, |acc, zz| {
                 progress.check()?;
-                let acc = per_slice(acc, &window, zz);
+                let acc = per_slice(acc, windows.holding(zz), zz);
                 progress.advance(1);
                 Ok(acc)
             })
             .try_reduce(&init, |a, b| Ok(merge(a, b)))
             .map_err(|c: Cancelled| StreamError::Cancelled(c))?;
-        drop(window);
+        drop(windows);
         acc = merge(acc, part);
         let after = read(slab(k + 2))?;
         current = next;
@@ -778,56 +767,109 @@ fn each_slice<A: Send>(
     Ok(acc)
 }
 
-/// The last slice (`slice` voxels) of a slab.
-fn last_slice(data: &VoxelData, slice: usize) -> VoxelData {
-    macro_rules! last {
-        ($variant:ident, $d:expr) => {
-            VoxelData::$variant($d[$d.len() - slice..].to_vec())
+/// The windows that give every slice of a slab its z neighbours: the slab itself (its
+/// buffer as read, not copied) for the slices inside it and at the volume's faces, and a
+/// copied window of up to three slices for its first (last) slice when the slab before
+/// (after) holds that slice's neighbour.
+struct SlabWindows {
+    slab: Window,
+    first: Option<Window>,
+    last: Option<Window>,
+}
+
+impl SlabWindows {
+    /// The windows of slab `z` (`data`), `previous` the slice before it and `next` the slab
+    /// after it, when those exist.
+    fn new(
+        previous: Option<&VoxelData>,
+        data: VoxelData,
+        next: Option<&VoxelData>,
+        [nx, ny]: [usize; 2],
+        spacing: [f64; 3],
+        z: Range<usize>,
+    ) -> Result<Self, Problem> {
+        let slice = nx * ny;
+        let depth = z.len();
+        let window = |data: VoxelData, first: usize| -> Result<Window, Problem> {
+            let depth = data.len() / slice.max(1);
+            let volume = Volume::new("slab", [nx, ny, depth], spacing, data)
+                .map_err(|e| Problem::Header(format!("slices {z:?}: {e}")))?;
+            Ok(Window { volume, first })
         };
+        // The window around slice `i` of the slab, when a neighbour lies outside it.
+        let border = |i: usize| -> Result<Option<Window>, Problem> {
+            let before = if i == 0 {
+                previous.map(|p| slice_of(p, p.len() / slice - 1, slice))
+            } else {
+                Some(slice_of(&data, i - 1, slice))
+            };
+            let after = if i + 1 == depth {
+                next.map(|n| slice_of(n, 0, slice))
+            } else {
+                Some(slice_of(&data, i + 1, slice))
+            };
+            let outside = (i == 0 && previous.is_some()) || (i + 1 == depth && next.is_some());
+            if !outside {
+                return Ok(None);
+            }
+            let first = z.start + i - usize::from(before.is_some());
+            let parts: Vec<VoxelData> = before
+                .into_iter()
+                .chain([slice_of(&data, i, slice)])
+                .chain(after)
+                .collect();
+            window(concat(parts), first).map(Some)
+        };
+        let first = border(0)?;
+        let last = if depth > 1 { border(depth - 1)? } else { None };
+        Ok(Self {
+            slab: window(data, z.start)?,
+            first,
+            last,
+        })
     }
-    match data {
-        VoxelData::U8(d) => last!(U8, d),
-        VoxelData::U16(d) => last!(U16, d),
-        VoxelData::I16(d) => last!(I16, d),
-        VoxelData::F32(d) => last!(F32, d),
+
+    /// The window to visit slice `z` (a global index inside the slab) in.
+    fn holding(&self, z: usize) -> &Window {
+        let i = z - self.slab.first;
+        let depth = self.slab.volume.dims()[2];
+        match (&self.first, &self.last) {
+            (Some(w), _) if i == 0 => w,
+            (_, Some(w)) if i + 1 == depth => w,
+            _ => &self.slab,
+        }
     }
 }
 
-/// The window of slab `z`: its slices with the previous slab's last slice (`previous`) before
-/// them and the next slab's first after them, when those exist.
-fn window_of(
-    previous: Option<&VoxelData>,
-    data: &VoxelData,
-    next: Option<&VoxelData>,
-    [nx, ny]: [usize; 2],
-    spacing: [f64; 3],
-    z: Range<usize>,
-) -> Result<Window, Problem> {
-    let slice = nx * ny;
-    macro_rules! join {
-        ($variant:ident, $d:expr) => {{
-            let mut out = Vec::with_capacity($d.len() + 2 * slice);
-            if let Some(VoxelData::$variant(p)) = previous {
-                out.extend_from_slice(&p[p.len() - slice..]);
-            }
-            out.extend_from_slice($d);
-            if let Some(VoxelData::$variant(n)) = next {
-                out.extend_from_slice(&n[..slice]);
-            }
-            VoxelData::$variant(out)
-        }};
+/// A copy of slice `k` (`slice` voxels) of `data`.
+fn slice_of(data: &VoxelData, k: usize, slice: usize) -> VoxelData {
+    macro_rules! copy {
+        ($variant:ident, $d:expr) => {
+            VoxelData::$variant($d[k * slice..(k + 1) * slice].to_vec())
+        };
     }
-    let joined = match data {
-        VoxelData::U8(d) => join!(U8, d),
-        VoxelData::U16(d) => join!(U16, d),
-        VoxelData::I16(d) => join!(I16, d),
-        VoxelData::F32(d) => join!(F32, d),
-    };
-    let first = z.start - usize::from(previous.is_some());
-    let depth = joined.len() / slice.max(1);
-    let volume = Volume::new("slab", [nx, ny, depth], spacing, joined)
-        .map_err(|e| Problem::Header(format!("slices {z:?}: {e}")))?;
-    Ok(Window { volume, first })
+    match data {
+        VoxelData::U8(d) => copy!(U8, d),
+        VoxelData::U16(d) => copy!(U16, d),
+        VoxelData::I16(d) => copy!(I16, d),
+        VoxelData::F32(d) => copy!(F32, d),
+    }
+}
+
+/// `parts` (of one voxel type) one after the other.
+fn concat(parts: Vec<VoxelData>) -> VoxelData {
+    let mut parts = parts.into_iter();
+    let mut out = parts.next().unwrap_or(VoxelData::U8(Vec::new()));
+    for part in parts {
+        match (&mut out, part) {
+            (VoxelData::U8(o), VoxelData::U8(p)) => o.extend(p),
+            (VoxelData::U16(o), VoxelData::U16(p)) => o.extend(p),
+            (VoxelData::I16(o), VoxelData::I16(p)) => o.extend(p),
+            (VoxelData::F32(o), VoxelData::F32(p)) => o.extend(p),
+            _ => unreachable!("one source reads one voxel type"),
+        }
+    }
+    out
 }
 
 #[cfg(test)]
@@ -896,13 +938,15 @@ mod tests {
             )
             .unwrap(),
         ];
-        for volume in &volumes {
+        // Slabs of one and two slices: a slice's both neighbours, or one, in other slabs.
+        for (volume, depth) in volumes.iter().flat_map(|v| [(v, 1), (v, 2), (v, 16)]) {
             let progress = Progress::new();
-            let streamed = histograms(&VolumeSlabs(volume), 64, 48, 40, &progress).unwrap();
+            let slabs = Depth(VolumeSlabs(volume), depth);
+            let streamed = histograms(&slabs, 64, 48, 40, &progress).unwrap();
             assert_eq!(
                 streamed.one_d,
                 histogram_1d(volume, 64, &progress).unwrap(),
-                "{}",
+                "{} in slabs of {depth}",
                 volume.name()
             );
             assert_eq!(
@@ -920,6 +964,24 @@ mod tests {
                 &streamed.boundary,
                 &boundary_stats(volume, 64, &progress).unwrap(),
             );
+        }
+    }
+
+    /// A slab source read `.1` slices at a time.
+    struct Depth<'a>(VolumeSlabs<'a>, usize);
+
+    impl SlabSource for Depth<'_> {
+        fn dims(&self) -> [usize; 3] {
+            self.0.dims()
+        }
+        fn spacing(&self) -> [f64; 3] {
+            self.0.spacing()
+        }
+        fn slab_depth(&self) -> usize {
+            self.1
+        }
+        fn read_slices(&self, z: Range<usize>) -> Result<VoxelData, Problem> {
+            self.0.read_slices(z)
         }
     }
 

@@ -769,13 +769,13 @@ impl SampleKind {
     ) -> Result<(), Problem> {
         let (a, s) = (array, subset);
         match (self, data) {
-            (Self::U8, VoxelData::U8(d)) => d.extend(a.fetch::<u8>(s)?),
-            (Self::U16, VoxelData::U16(d)) => d.extend(a.fetch::<u16>(s)?),
-            (Self::I16, VoxelData::I16(d)) => d.extend(a.fetch::<i16>(s)?),
+            (Self::U8, VoxelData::U8(d)) => extend(d, a.fetch::<u8>(s)?),
+            (Self::U16, VoxelData::U16(d)) => extend(d, a.fetch::<u16>(s)?),
+            (Self::I16, VoxelData::I16(d)) => extend(d, a.fetch::<i16>(s)?),
             (Self::I8, VoxelData::I16(d)) => {
                 d.extend(a.fetch::<i8>(s)?.into_iter().map(i16::from));
             }
-            (Self::F32, VoxelData::F32(d)) => d.extend(a.fetch::<f32>(s)?),
+            (Self::F32, VoxelData::F32(d)) => extend(d, a.fetch::<f32>(s)?),
             (Self::I32, VoxelData::F32(d)) => {
                 d.extend(a.fetch::<i32>(s)?.into_iter().map(|v| v as f32));
             }
@@ -794,6 +794,16 @@ impl SampleKind {
             _ => return Err(Problem::Header("inconsistent sample type".into())),
         }
         Ok(())
+    }
+}
+
+/// Appends `fetched` to `data`; moves it in when `data` is empty (one copy and one fresh
+/// allocation fewer: the usual read of one box).
+fn extend<T>(data: &mut Vec<T>, fetched: Vec<T>) {
+    if data.is_empty() {
+        *data = fetched;
+    } else {
+        data.extend(fetched);
     }
 }
 
