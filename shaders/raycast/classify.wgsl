@@ -15,12 +15,22 @@ fn opacity_corrected(a_unit: f32, exponent: f32) -> f32 {
 // The 1D TF (non-premultiplied RGBA) at u ∈ [0, 1], texel centres at (k + ½)/n, linear between
 // them and clamped at the ends — the convention the pre-integrator assumes.
 fn lut_at(u: f32) -> vec4<f32> {
+    return lut_row_at(u, 0);
+}
+
+// The 1D TF with its opacity corrected for the frame's step (row 1, written for
+// params.step_over_unit): the colour, and the opacity over one step.
+fn lut_corrected_at(u: f32) -> vec4<f32> {
+    return lut_row_at(u, 1);
+}
+
+fn lut_row_at(u: f32, row: i32) -> vec4<f32> {
     let n = i32(textureDimensions(lut).x);
     let f = clamp(u * f32(n) - 0.5, 0.0, f32(n - 1));
     let k0 = i32(floor(f));
     let k1 = min(k0 + 1, n - 1);
-    let a = textureLoad(lut, vec2<i32>(k0, 0), 0);
-    let b = textureLoad(lut, vec2<i32>(k1, 0), 0);
+    let a = textureLoad(lut, vec2<i32>(k0, row), 0);
+    let b = textureLoad(lut, vec2<i32>(k1, row), 0);
     return mix(a, b, f - f32(k0));
 }
 

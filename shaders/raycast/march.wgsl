@@ -216,9 +216,9 @@ fn march(
         var g_valid = false;
         var crossing = vec2<f32>(-1.0, 0.0);
         if classify == CLASSIFY_POST {
-            let tf = lut_at(s * params.lut_scale + params.lut_offset);
-            let alpha = opacity_corrected(tf.a, exponent);
-            c = vec4<f32>(tf.rgb * alpha, alpha);
+            // The opacity already corrected for the step (the table's row 1).
+            let tf = lut_corrected_at(s * params.lut_scale + params.lut_offset);
+            c = vec4<f32>(tf.rgb * tf.a, tf.a);
         } else if classify == CLASSIFY_TF2D {
             g = gradient(p);
             g_valid = true;

@@ -7,10 +7,10 @@
 // dims × spacing), volume (texture coordinates, the box is [0, 1]³). The ray parameter t is a
 // world distance from the near plane, so the step is in world units whatever the aspect.
 //
-// The tables and r32float volumes are read with textureLoad and interpolated here: r32float and
-// rgba32float are not filterable without an optional feature. r8unorm volumes may be filtered
-// by the sampler (sampler_filters_volume for trilinear, tricubic_uses_sampler for the
-// B-spline's fetches); the rgba16float gradient texture always is.
+// The tables are read with textureLoad and interpolated here: rgba32float is not filterable
+// without an optional feature. The volume is filtered by the sampler where its format is
+// filterable (SAMPLER: r8unorm, and r32float on a device with FLOAT32_FILTERABLE), else by
+// eight textureLoads here; the rgba16float gradient texture always is.
 //
 // imports: none
 
@@ -19,16 +19,13 @@ struct Params {
     volume_from_world: mat4x4<f32>,
     // Background colour (linear, [0, 1]).
     background_rgb: vec3<f32>,
-    // 1: the tricubic filter's eight fetches use the linear sampler (else textureLoad and
-    // trilinear weights here).
-    tricubic_uses_sampler: u32,
+    background_pad: u32,
     // The clip box in volume space (already intersected with [0, 1]³).
     clip_lo: vec3<f32>,
     // 1: jitter each ray's start by a per-pixel fraction of the step.
     jitter: u32,
     clip_hi: vec3<f32>,
-    // 1: trilinear reconstruction uses the linear sampler.
-    sampler_filters_volume: u32,
+    clip_pad: u32,
     eye_world: vec3<f32>,
     // The world size of one pixel at unit distance from the eye.
     pixel_world_per_distance: f32,
@@ -169,6 +166,10 @@ override CLASSIFY: u32 = 0u;
 override SHADING: bool = false;
 // The reconstruction filter: 0 trilinear, 1 tricubic B-spline (Sigg & Hadwiger).
 override FILTER: u32 = 0u;
+// Trilinear reconstruction (and the B-spline's eight trilinear fetches) through the linear
+// sampler, one fetch, instead of eight textureLoads: fixed per pipeline, since lavapipe would
+// run both on a uniform's branch.
+override SAMPLER: bool = false;
 // Gradients from the precomputed texture (one filtered fetch) instead of central differences
 // of the reconstructed field (six reconstructions).
 override GRADIENT_TEXTURE: bool = false;

@@ -17,16 +17,16 @@ fn sample_volume(p: vec3<f32>) -> f32 {
     if FILTER == FILTER_TRICUBIC {
         return tricubic_bspline(p);
     }
-    if runtime_u32(params.sampler_filters_volume) != 0u && !BRICKED {
+    if SAMPLER && !BRICKED {
         return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
     }
     return trilinear_loads(p);
 }
 
 // One trilinear fetch for the B-spline: the linear sampler when the format is filterable,
-// else the same interpolation from eight textureLoads (identical weights, slower).
+// else the same interpolation from eight textureLoads (slower).
 fn trilinear_fetch(p: vec3<f32>) -> f32 {
-    if runtime_u32(params.tricubic_uses_sampler) != 0u && !BRICKED {
+    if SAMPLER && !BRICKED {
         return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
     }
     return trilinear_loads(p);

@@ -80,7 +80,7 @@ fn try_test_gpu() -> Result<TestGpu, String> {
 fn request_device(adapter: &wgpu::Adapter) -> Result<(wgpu::Device, wgpu::Queue), String> {
     pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("voltf test device"),
-        required_features: wgpu::Features::empty(),
+        required_features: voltf_render::device::optional_features(adapter),
         required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
         ..Default::default()
     }))

@@ -25,6 +25,7 @@ use crate::scene::params::{
     RenderParams, RendererOptions,
 };
 use crate::tables::channel_tables::ChannelRanges;
+use crate::tables::corrected_lut::CorrectedLut;
 use crate::tables::environment::{self, EnvironmentTexture};
 use crate::tables::labels::Labels;
 use crate::tables::preclass::{self, ClassifiedTexture};
@@ -120,6 +121,8 @@ pub struct Renderer {
     pipeline: RaycastPipeline,
     gpu: Arc<GpuVolume>,
     lut: Option<TableTexture>,
+    /// The TF behind `lut`'s row of step-corrected opacities, and the step it holds.
+    lut_corrected: Option<CorrectedLut>,
     /// The pre-integrated table with the step and opacity unit distance it was computed for.
     table: Option<(TableTexture, f64, f64)>,
     classified: Option<ClassifiedTexture>,
@@ -224,7 +227,7 @@ impl Renderer {
         queue: &wgpu::Queue,
         gpu: Arc<GpuVolume>,
     ) -> Result<Self, RenderError> {
-        let filterable = gpu.texture.is_filterable();
+        let filterable = gpu.texture.is_filterable(device.features());
         let pipeline = captured(device, || RaycastPipeline::new(device, filterable))
             .map_err(|e| RenderError::Params(format!("the ray-casting pipeline failed: {e}")))?;
         let placeholder = textures::placeholder(device, queue)?;
@@ -299,6 +302,7 @@ impl Renderer {
             path_tracer: None,
             path: None,
             lut_columns: None,
+            lut_corrected: None,
             tf2d_columns: None,
             path_majorants: None,
             last_frame: FrameInfo::default(),
@@ -311,11 +315,12 @@ impl Renderer {
         &self.gpu
     }
 
-    /// Whether [`Filter::TricubicBspline`]'s eight trilinear fetches use the hardware linear
-    /// filter (`r8unorm` volumes) or are computed in the shader from `textureLoad`s
-    /// (`r32float`, not filterable on a device without optional features).
+    /// Whether trilinear reconstruction, and [`Filter::TricubicBspline`]'s eight trilinear
+    /// fetches, use the hardware linear filter ([`RendererOptions::sampler_filtering`] on a
+    /// filterable format: `r8unorm`, `r32float` with `FLOAT32_FILTERABLE`) or are computed in
+    /// the shader from `textureLoad`s.
     pub fn tricubic_uses_sampler(&self) -> bool {
-        self.pipeline.filterable
+        self.gpu.sampler_trilinear
     }
 
     /// Whether gradients come from the precomputed texture
@@ -374,6 +379,7 @@ impl Renderer {
     pub fn set_tf_lut(&mut self, lut: &Lut1d) -> Result<(), RenderError> {
         check_range("the 1D TF", lut.range)?;
         self.lut = Some(textures::upload_lut(&self.device, &self.queue, lut)?);
+        self.lut_corrected = Some(CorrectedLut::new(lut.rgba.clone()));
         self.lut_columns = Some(OpacityColumns::of_rows(
             lut.range,
             lut.rgba.len(),
@@ -677,6 +683,9 @@ impl Renderer {
             ));
         }
         let (mut uniforms, mut info) = self.uniforms(params)?;
+        if let (Some(lut), Some(corrected)) = (&self.lut, &mut self.lut_corrected) {
+            corrected.update(&self.queue, &lut.texture, uniforms.step_over_unit);
+        }
         info.bricks = self.update_bricks(params, wait_for_bricks)?;
         if let Some(query) = query {
             query.adjust(&mut uniforms);
@@ -707,6 +716,7 @@ impl Renderer {
             classification,
             shading: params.shading,
             tricubic: params.filter == Filter::TricubicBspline,
+            sampler: self.gpu.sampler_trilinear,
             gradient_texture,
             skipping,
             shadows: lit && params.shadows.is_some(),
@@ -1006,6 +1016,7 @@ impl Renderer {
                 variant: PassVariant {
                     classification,
                     tricubic: params.filter == Filter::TricubicBspline,
+                    sampler: self.gpu.sampler_trilinear,
                     gradient_texture,
                     bricked: self.gpu.pool.is_some(),
                     channels: self.gpu.channels,
@@ -1220,11 +1231,11 @@ impl Renderer {
             world_from_clip: frame.world_from_clip_f32().to_cols_array_2d(),
             volume_from_world: volume_from_world.to_cols_array_2d(),
             background_rgb: params.background,
-            tricubic_uses_sampler: u32::from(self.pipeline.filterable),
+            background_pad: 0,
             clip_lo: f32x3(clip.min),
             jitter: u32::from(params.jitter),
             clip_hi: f32x3(clip.max),
-            sampler_filters_volume: u32::from(self.gpu.sampler_trilinear),
+            clip_pad: 0,
             eye_world: f32x3(frame.eye_world.to_array()),
             pixel_world_per_distance: pixel_world_per_distance as f32,
             extent_world: f32x3(extent),

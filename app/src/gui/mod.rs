@@ -46,6 +46,7 @@ pub fn run(launch: Launch<'_>) -> anyhow::Result<()> {
         // egui's dithering costs a UI frame on lavapipe about a tenth of its time (9 of 86 ms
         // at 1400 × 860); the viewport's image does not go through it.
         dithering: false,
+        wgpu_options: wgpu_options(),
         ..Default::default()
     };
     let volume = launch.volume.to_owned();
@@ -77,6 +78,22 @@ pub fn run(launch: Launch<'_>) -> anyhow::Result<()> {
 }
 
 pub use smoke::SMOKE_EXIT_VAR;
+
+/// eframe's wgpu set-up with the renderer's optional features added to its device request
+/// where the adapter offers them ([`voltf_render::device::optional_features`]).
+fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
+    let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
+    let base = Arc::clone(&setup.device_descriptor);
+    setup.device_descriptor = Arc::new(move |adapter| {
+        let mut descriptor = base(adapter);
+        descriptor.required_features |= voltf_render::device::optional_features(adapter);
+        descriptor
+    });
+    egui_wgpu::WgpuConfiguration {
+        wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(setup),
+        ..Default::default()
+    }
+}
 
 /// What the command line opens the workbench with.
 pub struct Launch<'a> {

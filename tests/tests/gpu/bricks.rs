@@ -49,9 +49,11 @@ fn options(bricking: Bricking, max_texture_bytes: u64) -> RendererOptions {
     RendererOptions {
         bricking,
         max_texture_bytes,
-        // Bricks reconstruct gradients by central differences; so must the reference.
+        // Bricks reconstruct gradients by central differences, and samples from eight
+        // textureLoads in their slot; so must the reference (the sampler's 8-bit weights on
+        // r8unorm move a one-voxel sheet's pixels by tens of levels).
         gradient_texture: false,
-        ..RendererOptions::default()
+        sampler_filtering: false,
     }
 }
 

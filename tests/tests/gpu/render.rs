@@ -237,24 +237,56 @@ fn sampler_filtering_matches_the_shaders_trilinear() {
     let Some(gpu) = test_gpu("sampler_filtering_matches_the_shaders_trilinear") else {
         return;
     };
-    let volume = hydrogen();
-    let lut = ramp_lut();
-    let render = |sampler_filtering| {
-        let options = RendererOptions {
-            sampler_filtering,
-            ..RendererOptions::default()
+    // u8 (r8unorm) and u16 (r32float: filtered where the device has FLOAT32_FILTERABLE).
+    let phantom = voltf_core::io::load(
+        "sample:phantom?size=64",
+        &LoadOptions::default(),
+        &Progress::new(),
+    )
+    .unwrap();
+    let float_filterable = gpu
+        .device
+        .features()
+        .contains(wgpu::Features::FLOAT32_FILTERABLE);
+    for (volume, filterable) in [(hydrogen(), true), (phantom, float_filterable)] {
+        let range = volume.range();
+        let n = 256;
+        let rgba = (0..n)
+            .map(|k| {
+                let t =
+                    ((Lut1d::texel_center(range, n, k) - range[0]) / (range[1] - range[0])) as f32;
+                [1.0, t, 1.0 - t, 0.6 * t]
+            })
+            .collect();
+        let lut = Lut1d { range, rgba };
+        let render = |sampler_filtering| {
+            let options = RendererOptions {
+                sampler_filtering,
+                ..RendererOptions::default()
+            };
+            let mut renderer =
+                Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options).unwrap();
+            assert_eq!(
+                renderer.tricubic_uses_sampler(),
+                sampler_filtering && filterable,
+                "{}",
+                volume.name()
+            );
+            renderer.set_tf_lut(&lut).unwrap();
+            renderer.render(&params(Technique::Post, 0.5)).unwrap()
         };
-        let mut renderer =
-            Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options).unwrap();
-        renderer.set_tf_lut(&lut).unwrap();
-        renderer.render(&params(Technique::Post, 0.5)).unwrap()
-    };
-    let manual = render(false);
-    let sampled = render(true);
-    let err = rmse(&manual, &sampled);
-    eprintln!("sampler vs shader trilinear: RMSE {err:.3} levels");
-    // The sampler's filter weights may be quantized (8 bits on many GPUs).
-    assert!(err < 2.0, "RMSE {err}");
+        let manual = render(false);
+        let sampled = render(true);
+        let err = rmse(&manual, &sampled);
+        let content = non_background_pixels(&sampled);
+        eprintln!(
+            "{}: sampler vs shader trilinear: RMSE {err:.3} levels, {content} px",
+            volume.name()
+        );
+        assert!(content > 500, "{content} px");
+        // The sampler's filter weights may be quantized (8 bits on many GPUs).
+        assert!(err < 2.0, "RMSE {err}");
+    }
 }
 
 #[test]
@@ -1019,7 +1051,9 @@ fn the_tricubic_b_spline_reproduces_a_linear_ramp() {
             .unwrap();
         assert_eq!(
             renderer.tricubic_uses_sampler(),
-            renderer.volume_texture().format == wgpu::TextureFormat::R8Unorm
+            renderer
+                .volume_texture()
+                .is_filterable(gpu.device.features())
         );
         // Away from the x faces, where both filters clamp (the B-spline one voxel further in).
         let middle = |image: &Image| Image {

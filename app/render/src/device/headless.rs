@@ -27,7 +27,9 @@ pub struct HeadlessGpu {
 }
 
 /// Makes a device on the preferred adapter, with the downlevel limits raised to the adapter's
-/// texture sizes (so large volumes fit) and no optional features, as `voltf_tests::gpu` does.
+/// texture sizes (so large volumes fit) and the
+/// [`optional_features`](crate::device::features::optional_features)
+/// the adapter offers, as `voltf_tests::gpu` does.
 pub fn headless_gpu(preference: AdapterPreference) -> Result<HeadlessGpu, RenderError> {
     let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
         backends: wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY),
@@ -45,7 +47,7 @@ pub fn headless_gpu(preference: AdapterPreference) -> Result<HeadlessGpu, Render
     let info = adapter.get_info();
     let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("voltf headless device"),
-        required_features: wgpu::Features::empty(),
+        required_features: crate::device::features::optional_features(&adapter),
         required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
         ..Default::default()
     }))

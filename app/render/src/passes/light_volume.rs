@@ -101,6 +101,8 @@ pub struct PassVariant {
     pub classification: Classification,
     /// The tricubic B-spline.
     pub tricubic: bool,
+    /// Trilinear fetches through the linear sampler.
+    pub sampler: bool,
     /// Gradients from the precomputed texture.
     pub gradient_texture: bool,
     /// The volume is a brick pool behind a page table.
@@ -113,7 +115,7 @@ pub struct PassVariant {
 
 impl PassVariant {
     /// The shader's override constants (the light passes' and the path tracer's).
-    pub fn constants(self) -> [(&'static str, f64); 6] {
+    pub fn constants(self) -> [(&'static str, f64); 7] {
         let filter = if self.tricubic {
             crate::passes::raycast::FILTER_TRICUBIC
         } else {
@@ -122,6 +124,7 @@ impl PassVariant {
         [
             ("CLASSIFY", f64::from(self.classification as u32)),
             ("FILTER", f64::from(filter)),
+            ("SAMPLER", f64::from(u8::from(self.sampler))),
             (
                 "GRADIENT_TEXTURE",
                 f64::from(u8::from(self.gradient_texture)),

@@ -75,6 +75,8 @@ pub struct Variant {
     pub shading: bool,
     /// The tricubic B-spline instead of trilinear reconstruction.
     pub tricubic: bool,
+    /// Trilinear fetches through the linear sampler (`SAMPLER`).
+    pub sampler: bool,
     /// Gradients from the precomputed texture instead of central differences.
     pub gradient_texture: bool,
     /// Leap over empty bricks.
@@ -99,12 +101,12 @@ pub struct Variant {
 
 impl Variant {
     /// How many variants there are.
-    pub const COUNT: usize = Classification::COUNT * 512 * MAX_DRAWN_CHANNELS * QueryKind::COUNT;
+    pub const COUNT: usize = Classification::COUNT * 1024 * MAX_DRAWN_CHANNELS * QueryKind::COUNT;
 
     /// A dense index in `0..COUNT`.
     fn index(self) -> usize {
         let channels = usize::from(self.channels.clamp(1, MAX_DRAWN_CHANNELS as u8) - 1);
-        ((((((((((self.classification as usize) * MAX_DRAWN_CHANNELS + channels) * 2
+        (((((((((((self.classification as usize) * MAX_DRAWN_CHANNELS + channels) * 2
             + usize::from(self.labels))
             * 2
             + usize::from(self.environment))
@@ -114,6 +116,8 @@ impl Variant {
             + usize::from(self.shading))
             * 2
             + usize::from(self.tricubic))
+            * 2
+            + usize::from(self.sampler))
             * 2
             + usize::from(self.gradient_texture))
             * 2
@@ -126,7 +130,7 @@ impl Variant {
     }
 
     /// The override constants.
-    fn constants(self) -> [(&'static str, f64); 12] {
+    fn constants(self) -> [(&'static str, f64); 13] {
         let filter = if self.tricubic {
             FILTER_TRICUBIC
         } else {
@@ -136,6 +140,7 @@ impl Variant {
             ("CLASSIFY", f64::from(self.classification as u32)),
             ("SHADING", f64::from(u8::from(self.shading))),
             ("FILTER", f64::from(filter)),
+            ("SAMPLER", f64::from(u8::from(self.sampler))),
             (
                 "GRADIENT_TEXTURE",
                 f64::from(u8::from(self.gradient_texture)),
@@ -164,16 +169,16 @@ uniform_block! {
         pub volume_from_world: [[f32; 4]; 4],
         /// Background colour, linear RGB.
         pub background_rgb: [f32; 3],
-        /// 1: the tricubic filter's fetches use the linear sampler.
-        pub tricubic_uses_sampler: u32,
+        /// Padding.
+        pub background_pad: u32,
         /// The clip box's minimum corner, volume space.
         pub clip_lo: [f32; 3],
         /// 1: jitter each ray's start.
         pub jitter: u32,
         /// The clip box's maximum corner, volume space.
         pub clip_hi: [f32; 3],
-        /// 1: trilinear reconstruction uses the linear sampler.
-        pub sampler_filters_volume: u32,
+        /// Padding.
+        pub clip_pad: u32,
         /// The eye, world space.
         pub eye_world: [f32; 3],
         /// The world size of a pixel at unit distance from the eye.

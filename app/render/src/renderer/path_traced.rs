@@ -114,6 +114,7 @@ impl Renderer {
         let variant = PassVariant {
             classification,
             tricubic: params.filter == Filter::TricubicBspline,
+            sampler: self.gpu.sampler_trilinear,
             gradient_texture: self.gpu.gradients.is_some() && params.filter == Filter::Trilinear,
             bricked: self.gpu.pool.is_some(),
             channels: 1,

@@ -24,9 +24,8 @@ pub enum Filter {
     #[default]
     Trilinear,
     /// The tricubic uniform B-spline (approximating, C2) from eight trilinear fetches (Sigg &
-    /// Hadwiger). On `r8unorm` volumes the fetches use the linear sampler; `r32float` is not
-    /// filterable without an optional feature, so there each fetch is eight `textureLoad`s and
-    /// trilinear weights in the shader: the same values, slower (see
+    /// Hadwiger). Where the volume's format is filterable the fetches use the linear sampler,
+    /// else each is eight `textureLoad`s and trilinear weights in the shader (slower; see
     /// [`Renderer::tricubic_uses_sampler`](crate::Renderer::tricubic_uses_sampler)).
     TricubicBspline,
 }
@@ -274,10 +273,13 @@ pub struct RendererOptions {
     pub max_texture_bytes: u64,
     /// When the volume is kept as bricks in a pool instead of one texture.
     pub bricking: Bricking,
-    /// Filter `r8unorm` volumes with a linear sampler instead of eight `textureLoad`s and
-    /// trilinear weights in the shader. Off by default: on lavapipe the sampler was about 25 %
-    /// slower (512², 128³, post-classification: 860–996 ms against 650–740 ms); hardware GPUs
-    /// are expected to gain — measure before turning it on.
+    /// Filter the volume with a linear sampler, one fetch per sample, instead of eight
+    /// `textureLoad`s and trilinear weights in the shader, where the format is filterable
+    /// (`r8unorm`; `r32float` on a device with `FLOAT32_FILTERABLE`, which
+    /// [`optional_features`](crate::device::optional_features) asks for). On by default: on
+    /// lavapipe post-classified frames took half the time (`docs/PERFORMANCE.md`). The
+    /// sampler's weights may carry less precision than the shader's (8 fractional bits on
+    /// lavapipe and most GPUs): images differ by rounding.
     pub sampler_filtering: bool,
     /// Precompute the volume's gradients into an `rgba16float` texture (eight bytes per voxel,
     /// computed on the CPU when the renderer is made) for the 2D TF and shading, instead of
@@ -292,7 +294,7 @@ impl Default for RendererOptions {
     fn default() -> Self {
         Self {
             max_texture_bytes: DEFAULT_MAX_TEXTURE_BYTES,
-            sampler_filtering: false,
+            sampler_filtering: true,
             gradient_texture: true,
             bricking: Bricking::WhenTooLarge,
         }

@@ -2,6 +2,7 @@
 //! pre-classified volume; and the environment's pre-filtered maps the shading reads.
 
 pub mod channel_tables;
+pub mod corrected_lut;
 pub mod environment;
 pub mod labels;
 pub mod preclass;

@@ -1,4 +1,5 @@
-//! The classification tables as `rgba32float` textures: the 1D TF as an n × 1 texture and the
+//! The classification tables as `rgba32float` textures: the 1D TF as an n × 2 texture (row 1:
+//! its opacities corrected for the step, [`super::corrected_lut`]) and the
 //! pre-integrated table as an N × N texture (x = front index, y = back index). The shader reads
 //! them with `textureLoad` and interpolates between texel centres itself, because
 //! `rgba32float` is not filterable without an optional feature.
@@ -22,13 +23,15 @@ pub struct TableTexture {
     pub len: usize,
 }
 
-/// Uploads a 1D TF table (non-premultiplied RGBA).
+/// Uploads a 1D TF table (non-premultiplied RGBA) as row 0 and row 1 (row 1 until
+/// [`super::corrected_lut::CorrectedLut::update`] corrects it).
 pub fn upload_lut(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     lut: &Lut1d,
 ) -> Result<TableTexture, RenderError> {
-    let texture = upload_rgba32f(device, queue, "tf lut", &lut.rgba, lut.len(), 1)?;
+    let rows = [lut.rgba.as_slice(), lut.rgba.as_slice()].concat();
+    let texture = upload_rgba32f(device, queue, "tf lut", &rows, lut.len(), 2)?;
     let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
     Ok(TableTexture {
         texture,

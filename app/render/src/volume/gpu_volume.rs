@@ -89,7 +89,8 @@ impl GpuVolume {
         } else {
             None
         };
-        let sampler_trilinear = options.sampler_filtering && texture.is_filterable();
+        let sampler_trilinear =
+            options.sampler_filtering && texture.is_filterable(device.features());
         let bricks = BrickGrids::build(volume, &texture);
         Ok(Self {
             texture,

@@ -117,13 +117,15 @@ pub struct VolumeTexture {
 }
 
 impl VolumeTexture {
-    /// Whether the format can be filtered by a linear sampler (`r8unorm`, a multi-channel
-    /// image's `rgba16float`; `r32float` needs an optional feature).
-    pub fn is_filterable(&self) -> bool {
-        matches!(
-            self.format,
-            wgpu::TextureFormat::R8Unorm | wgpu::TextureFormat::Rgba16Float
-        )
+    /// Whether the format can be filtered by a linear sampler on a device with `features`
+    /// (`r8unorm`, a multi-channel image's `rgba16float`; `r32float` with
+    /// `FLOAT32_FILTERABLE`).
+    pub fn is_filterable(&self, features: wgpu::Features) -> bool {
+        match self.format {
+            wgpu::TextureFormat::R8Unorm | wgpu::TextureFormat::Rgba16Float => true,
+            wgpu::TextureFormat::R32Float => features.contains(wgpu::Features::FLOAT32_FILTERABLE),
+            _ => false,
+        }
     }
 
     /// Uploads `volume`, downsampling by the smallest integer factor that makes every dimension
