@@ -9,7 +9,8 @@ preset's opacities are per voxel step). vtkFixedPointVolumeRayCastMapper, linear
 interpolation, shading off, sample distance STEP voxels, image sample distance 1, automatic
 adjustment off, every core. The camera is voltf's default (azimuth 30, elevation 20, a 30°
 perspective fitting the bounding sphere); each timed `Render()` turns it by 0.01° so every frame
-is cast anew. Prints the median over FRAMES after one warm-up frame.
+is cast anew. Prints the median over FRAMES after one warm-up frame; `--out F.png` writes the
+last frame.
 """
 
 import argparse
@@ -62,6 +63,7 @@ def main():
     parser.add_argument("--step", type=float, default=0.5)
     parser.add_argument("--size", type=int, default=512)
     parser.add_argument("--frames", type=int, default=5)
+    parser.add_argument("--out", help="write the last frame to this PNG")
     args = parser.parse_args()
 
     voxels, spacing = read_nrrd(args.volume)
@@ -125,6 +127,13 @@ def main():
         start = time.perf_counter()
         window.Render()
         times.append(time.perf_counter() - start)
+    if args.out:
+        grab = vtk.vtkWindowToImageFilter()
+        grab.SetInput(window)
+        writer = vtk.vtkPNGWriter()
+        writer.SetFileName(args.out)
+        writer.SetInputConnection(grab.GetOutputPort())
+        writer.Write()
     print(f"vtk {vtk.vtkVersion.GetVTKVersion()}: {args.size}x{args.size} fixed-point ray cast "
           f"median {1000 * statistics.median(times):.2f} ms over {args.frames} frames "
           f"({mapper.GetNumberOfThreads()} threads)")

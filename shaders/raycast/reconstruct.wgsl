@@ -17,17 +17,28 @@ fn sample_volume(p: vec3<f32>) -> f32 {
     if FILTER == FILTER_TRICUBIC {
         return tricubic_bspline(p);
     }
-    if SAMPLER && !BRICKED {
-        return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
+    if SAMPLER {
+        return trilinear_sampled(p);
     }
     return trilinear_loads(p);
+}
+
+// Trilinear reconstruction by the linear sampler: at p in the texture, or inside the brick
+// slot that holds p (its one-voxel border holds the filter's eight voxels).
+fn trilinear_sampled(p: vec3<f32>) -> f32 {
+    if BRICKED {
+        let c = bricked_corner(p);
+        let pool = vec3<f32>(textureDimensions(volume));
+        return textureSampleLevel(volume, volume_sampler, (vec3<f32>(c.i0) + c.w + 0.5) / pool, 0.0).r;
+    }
+    return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
 }
 
 // One trilinear fetch for the B-spline: the linear sampler when the format is filterable,
 // else the same interpolation from eight textureLoads (slower).
 fn trilinear_fetch(p: vec3<f32>) -> f32 {
-    if SAMPLER && !BRICKED {
-        return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
+    if SAMPLER {
+        return trilinear_sampled(p);
     }
     return trilinear_loads(p);
 }

@@ -172,37 +172,43 @@ fn bricks_render_the_single_texture_image_without_seams() {
             },
         ),
     ];
-    let renderer = |bricking| {
-        let mut r = Renderer::with_options(
-            &gpu.device,
-            &gpu.queue,
-            &volume,
-            &options(bricking, 1 << 30),
-        )
-        .unwrap();
+    let renderer = |bricking, sampler_filtering| {
+        let options = RendererOptions {
+            sampler_filtering,
+            ..options(bricking, 1 << 30)
+        };
+        let mut r = Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options).unwrap();
         r.set_tf_lut(&tf).unwrap();
         r.set_preint_table(&table).unwrap();
         r.set_tf2d(&tf2d).unwrap();
         r
     };
-    let mut single = renderer(Bricking::Never);
-    let mut bricked = renderer(Bricking::Always);
-    assert!(single.gpu_volume().pool.is_none());
-    assert!(bricked.gpu_volume().pool.is_some());
-    for (name, p) in frames {
-        let a = single.render(&p).unwrap();
-        let b = bricked.render(&p).unwrap();
-        let status = bricked.last_frame().bricks.unwrap();
-        assert!(status.converged(), "{name}: {status:?}");
-        // 3³ level-0 bricks where the classification may colour them.
-        assert!(status.wanted_full_resolution > 0, "{name}: {status:?}");
-        let (max, mean) = difference(&a, &b);
-        eprintln!("{name}: bricked vs single texture: max {max}, mean {mean:.4} levels");
-        assert!(
-            non_background_pixels(&a) > 1000,
-            "{name}: an empty reference"
-        );
-        assert!(max <= 2 && mean < 0.05, "{name}: max {max}, mean {mean}");
+    // Both reconstructions: eight textureLoads, and the linear sampler (in the texture, or
+    // inside the brick's slot).
+    for sampler in [false, true] {
+        let mut single = renderer(Bricking::Never, sampler);
+        let mut bricked = renderer(Bricking::Always, sampler);
+        assert!(single.gpu_volume().pool.is_none());
+        assert!(bricked.gpu_volume().pool.is_some());
+        assert_eq!(bricked.tricubic_uses_sampler(), sampler);
+        for (name, p) in &frames {
+            let a = single.render(p).unwrap();
+            let b = bricked.render(p).unwrap();
+            let status = bricked.last_frame().bricks.unwrap();
+            assert!(status.converged(), "{name}: {status:?}");
+            // 3³ level-0 bricks where the classification may colour them.
+            assert!(status.wanted_full_resolution > 0, "{name}: {status:?}");
+            let (max, mean) = difference(&a, &b);
+            eprintln!(
+                "{name}, sampler {sampler}: bricked vs single texture: max {max}, mean \
+                 {mean:.4} levels"
+            );
+            assert!(
+                non_background_pixels(&a) > 1000,
+                "{name}: an empty reference"
+            );
+            assert!(max <= 2 && mean < 0.05, "{name}: max {max}, mean {mean}");
+        }
     }
 }
 

@@ -136,9 +136,10 @@ impl GpuVolume {
         );
         let bricks = BrickGrids::build(volume, &texture);
         Ok(Self {
+            sampler_trilinear: options.sampler_filtering
+                && texture.is_filterable(device.features()),
             texture,
             gradients: None,
-            sampler_trilinear: false,
             bricks,
             pool: Some(pool),
             channels: 1,
@@ -176,9 +177,10 @@ impl GpuVolume {
         );
         let bricks = BrickGrids::unknown(dims);
         Ok(Self {
+            sampler_trilinear: options.sampler_filtering
+                && texture.is_filterable(device.features()),
             texture,
             gradients: None,
-            sampler_trilinear: false,
             bricks,
             pool: Some(pool),
             channels: 1,
