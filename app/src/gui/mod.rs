@@ -79,8 +79,9 @@ pub fn run(launch: Launch<'_>) -> anyhow::Result<()> {
 
 pub use smoke::SMOKE_EXIT_VAR;
 
-/// eframe's wgpu set-up with the renderer's optional features added to its device request
-/// where the adapter offers them ([`voltf_render::device::optional_features`]).
+/// eframe's wgpu set-up (its low-latency surface: one frame in flight) with the renderer's
+/// optional features added to its device request where the adapter offers them
+/// ([`voltf_render::device::optional_features`]).
 fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
     let mut setup = egui_wgpu::WgpuSetupCreateNew::without_display_handle();
     let base = Arc::clone(&setup.device_descriptor);
@@ -91,7 +92,7 @@ fn wgpu_options() -> egui_wgpu::WgpuConfiguration {
     });
     egui_wgpu::WgpuConfiguration {
         wgpu_setup: egui_wgpu::WgpuSetup::CreateNew(setup),
-        ..Default::default()
+        ..eframe::NativeOptions::default().wgpu_options
     }
 }
 

@@ -799,7 +799,7 @@ impl SlabWindows {
         // The window around slice `i` of the slab, when a neighbour lies outside it.
         let border = |i: usize| -> Result<Option<Window>, Problem> {
             let before = if i == 0 {
-                previous.map(|p| slice_of(p, p.len() / slice - 1, slice))
+                previous.map(|p| slice_of(p, (p.len() / slice.max(1)).saturating_sub(1), slice))
             } else {
                 Some(slice_of(&data, i - 1, slice))
             };

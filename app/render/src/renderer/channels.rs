@@ -35,6 +35,8 @@ impl Renderer {
         }
         let stacked = channel_tables::upload_luts(&self.device, &self.queue, luts)?;
         self.lut = Some(stacked.texture);
+        // Row 1 is channel 1's TF here, not a corrected row.
+        self.lut_corrected = None;
         self.channel_ranges.lut = stacked.ranges;
         self.channel_ranges.lut_visible = luts.iter().map(VisibleValues::of_lut).collect();
         self.lut_columns = None;
