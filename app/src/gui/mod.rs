@@ -59,6 +59,8 @@ pub fn run(launch: Launch<'_>) -> anyhow::Result<()> {
         options,
         Box::new(move |cc| {
             let mut app = WorkbenchApp::new(cc, &volume, max_texture_bytes, preset);
+            // eframe clears the window to `clear_color`, the panels' fill.
+            app.workbench.pane_backgrounds = dock::PaneBackgrounds::WindowClear;
             app.workbench.set_first_labels(labels);
             app.failure = app_failure;
             Ok(Box::new(app))
@@ -173,6 +175,12 @@ impl WorkbenchApp {
 }
 
 impl eframe::App for WorkbenchApp {
+    /// The panels' fill, so the dock's panes need not paint it
+    /// ([`Workbench::pane_backgrounds`]).
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
     fn on_exit(&mut self) {
         self.workbench.save_session(true);
     }

@@ -18,6 +18,7 @@ mod idle;
 mod labels;
 mod library;
 mod loading;
+mod pane_backgrounds;
 mod panels;
 mod probe;
 mod progressive;

@@ -4,7 +4,7 @@
 
 use egui_tiles::{SimplificationOptions, TileId, Tiles, UiResponse};
 
-use super::pane::{Pane, PaneHost};
+use super::pane::{Pane, PaneBackgrounds, PaneHost};
 
 /// The behaviour for one frame, borrowing the host.
 pub(super) struct TilesBehavior<'a, H> {
@@ -24,7 +24,11 @@ impl<H: PaneHost> egui_tiles::Behavior<Pane> for TilesBehavior<'_, H> {
             view.focused(self.host);
         }
         if H::FRAMED {
-            egui::Frame::central_panel(ui.style()).show(ui, |ui| {
+            let mut frame = egui::Frame::central_panel(ui.style());
+            if self.host.pane_backgrounds() == PaneBackgrounds::WindowClear {
+                frame = frame.fill(egui::Color32::TRANSPARENT);
+            }
+            frame.show(ui, |ui| {
                 ui.set_min_size(ui.available_size());
                 view.ui(ui, self.host);
             });

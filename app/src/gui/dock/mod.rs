@@ -15,7 +15,7 @@ use egui_tiles::{Tile, Tree};
 use serde::{Deserialize, Serialize};
 
 use behavior::TilesBehavior;
-pub use pane::{Pane, PaneHost};
+pub use pane::{Pane, PaneBackgrounds, PaneHost};
 
 /// The arrangement of the panes.
 #[derive(Clone, PartialEq, Serialize, Deserialize)]

@@ -42,10 +42,25 @@ impl Pane {
     ];
 }
 
+/// Who paints the background of the dock's framed panes.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PaneBackgrounds {
+    /// Each pane fills its frame.
+    #[default]
+    Painted,
+    /// The window is cleared to the frames' fill colour: the panes paint none.
+    WindowClear,
+}
+
 /// What the dock draws the panes of: the workbench, or a test's host.
 pub trait PaneHost: Sized + 'static {
     /// Whether each pane is drawn in a central panel's frame (the window's margins and fill).
     const FRAMED: bool = false;
+
+    /// Who paints a framed pane's fill.
+    fn pane_backgrounds(&self) -> PaneBackgrounds {
+        PaneBackgrounds::Painted
+    }
 
     /// The view that draws `pane`: the host's registry of panes (`None`: the host shows no
     /// such pane).

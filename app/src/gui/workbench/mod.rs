@@ -30,7 +30,7 @@ use loader::Loader;
 use session_keeper::SessionKeeper;
 use voltf_render::{Scene, TableState};
 
-use super::dock::Dock;
+use super::dock::{Dock, PaneBackgrounds};
 use super::document::Document;
 use super::editors::Editors;
 use super::file_dialog::FileDialogs;
@@ -72,6 +72,11 @@ const WINDOW_LEVEL_EDIT: &str = "window/level of the TF";
 pub struct Workbench {
     /// The path field's text.
     pub volume_text: String,
+    /// Who paints the dock panes' background: the panes (the default: hosts that clear to
+    /// another colour, such as egui_kittest's transparent one), or the window's clear colour,
+    /// the panels' fill ([`WorkbenchApp`](crate::gui::WorkbenchApp)'s `clear_color`), which
+    /// saves a full-window fill per UI frame (tens of milliseconds on lavapipe).
+    pub pane_backgrounds: PaneBackgrounds,
     /// The volume on screen.
     loaded: Option<Loaded>,
     /// Show histogram counts as log(1 + count).
@@ -157,6 +162,7 @@ impl Default for Workbench {
     fn default() -> Self {
         Self {
             volume_text: String::new(),
+            pane_backgrounds: PaneBackgrounds::Painted,
             loaded: None,
             log_scale: true,
             zoom_to_data: false,

@@ -17,7 +17,7 @@ use viewport::ViewportPane;
 use volume_info::VolumePane;
 
 use super::Workbench;
-use crate::gui::dock::{Pane, PaneHost};
+use crate::gui::dock::{Pane, PaneBackgrounds, PaneHost};
 use crate::gui::editors::panes::{self as editor_panes, EditorHost, EditorParts};
 use crate::gui::editors::tf1d::target::TfTarget;
 use crate::gui::editors::tf2d::AxisHistograms;
@@ -28,6 +28,10 @@ use voltf_core::tf::two_d::Axis;
 
 impl PaneHost for Workbench {
     const FRAMED: bool = true;
+
+    fn pane_backgrounds(&self) -> PaneBackgrounds {
+        self.pane_backgrounds
+    }
 
     fn view(pane: Pane) -> Option<&'static dyn PaneView<Self>> {
         Some(match pane {
