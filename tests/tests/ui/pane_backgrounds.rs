@@ -1,7 +1,8 @@
-//! Who paints the dock panes' background: with [`PaneBackgrounds::Painted`] (the default)
-//! every pixel of the window is covered, with [`PaneBackgrounds::WindowClear`] (what the real
-//! window uses, whose clear colour is the panels' fill) the panes leave their background to
-//! the clear — egui_kittest's is transparent, so those pixels show through.
+//! Who paints the background of the dock's panes and the bars: with
+//! [`PaneBackgrounds::Painted`] (the default) every pixel of the window is covered, with
+//! [`PaneBackgrounds::WindowClear`] (what the real window uses, whose clear colour is the
+//! panels' fill) they leave it to the clear — egui_kittest's is transparent, so those pixels
+//! show through.
 
 #![allow(clippy::unwrap_used, reason = "test code: a panic is a failure")]
 

@@ -72,10 +72,11 @@ const WINDOW_LEVEL_EDIT: &str = "window/level of the TF";
 pub struct Workbench {
     /// The path field's text.
     pub volume_text: String,
-    /// Who paints the dock panes' background: the panes (the default: hosts that clear to
-    /// another colour, such as egui_kittest's transparent one), or the window's clear colour,
-    /// the panels' fill ([`WorkbenchApp`](crate::gui::WorkbenchApp)'s `clear_color`), which
-    /// saves a full-window fill per UI frame (tens of milliseconds on lavapipe).
+    /// Who paints the background of the dock's panes and of the menu, tool and status bars:
+    /// they do (the default: hosts that clear to another colour, such as egui_kittest's
+    /// transparent one), or the window's clear colour, the panels' fill
+    /// ([`WorkbenchApp`](crate::gui::WorkbenchApp)'s `clear_color`), which saves a
+    /// full-window fill per UI frame (tens of milliseconds on lavapipe).
     pub pane_backgrounds: PaneBackgrounds,
     /// The volume on screen.
     loaded: Option<Loaded>,
@@ -286,10 +287,21 @@ impl Workbench {
         self.editors.handle_shortcuts(ui.ctx(), &mut self.doc);
         self.editors.begin_frame(ui.ctx(), &mut self.doc);
 
-        egui::Panel::top("menu").show(ui, |ui| self.menu_ui(ui));
+        // The bars' frame, without its fill where the window's clear colour is that fill.
+        let mut bar = egui::Frame::side_top_panel(ui.style());
+        if self.pane_backgrounds == PaneBackgrounds::WindowClear {
+            bar = bar.fill(egui::Color32::TRANSPARENT);
+        }
+        egui::Panel::top("menu")
+            .frame(bar)
+            .show(ui, |ui| self.menu_ui(ui));
         self.editors.windows_ui(ui.ctx(), &mut self.doc);
-        egui::Panel::top("toolbar").show(ui, |ui| self.toolbar_ui(ui));
-        egui::Panel::bottom("status").show(ui, |ui| self.status_ui(ui));
+        egui::Panel::top("toolbar")
+            .frame(bar)
+            .show(ui, |ui| self.toolbar_ui(ui));
+        egui::Panel::bottom("status")
+            .frame(bar)
+            .show(ui, |ui| self.status_ui(ui));
         egui::CentralPanel::no_frame().show(ui, |ui| {
             let mut dock = std::mem::take(&mut self.dock);
             dock.ui(ui, self);
