@@ -28,6 +28,7 @@ fn march_channels(
     var s_prev = sample_channels(origin + dir * t0);
     // The first sample at which to look the brick distances up again (after an occupied brick).
     var look_from = 0u;
+    let grid = brick_grid();
     // The label of the previous sample (LABELS pipelines only).
     var label_prev = 0u;
     if LABELS {
@@ -38,7 +39,7 @@ fn march_channels(
         if SKIPPING && k >= look_from {
             // As `march`: a brick no channel colours is leapt to its region's last sample,
             // which is sampled as the front of the next segment.
-            let region = empty_region(origin, inv, p);
+            let region = empty_region(origin, inv, p, grid);
             let last = min(u32(max(floor((region.x - t0) / step), f32(k))), steps - 1u);
             if region.y == 0.0 {
                 look_from = last + 1u;

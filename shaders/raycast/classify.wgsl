@@ -217,21 +217,28 @@ fn ray_box(origin: vec3<f32>, inv: vec3<f32>, lo: vec3<f32>, hi: vec3<f32>) -> v
     return vec2<f32>(max(max(t_lo.x, t_lo.y), t_lo.z), min(min(t_hi.x, t_hi.y), t_hi.z));
 }
 
+// The brick grid in volume space: bricks per unit along each axis, and one brick's size (the
+// two taken once per ray, so the leap's look-up divides nothing).
+struct BrickGrid {
+    per_unit: vec3<f32>,
+    size: vec3<f32>,
+}
+
+fn brick_grid() -> BrickGrid {
+    let texels = volume_texels();
+    return BrickGrid(texels / params.brick_voxels, params.brick_voxels / texels);
+}
+
 // The region of empty space around p: (t where the ray leaves it, 1) when p's brick is at
 // distance d > 0 from every brick the classification may colour — so the cube of bricks within
 // d − 1 of it is empty — else (t where the ray leaves p's brick, 0).
-fn empty_region(origin: vec3<f32>, inv: vec3<f32>, p: vec3<f32>) -> vec2<f32> {
-    let texels = volume_texels();
+fn empty_region(origin: vec3<f32>, inv: vec3<f32>, p: vec3<f32>, grid: BrickGrid) -> vec2<f32> {
     let counts = vec3<i32>(textureDimensions(brick_distance));
-    let brick = clamp(
-        vec3<i32>(floor(p * texels / params.brick_voxels)),
-        vec3<i32>(0),
-        counts - vec3<i32>(1),
-    );
+    let brick = clamp(vec3<i32>(floor(p * grid.per_unit)), vec3<i32>(0), counts - vec3<i32>(1));
     let d = i32(textureLoad(brick_distance, brick, 0).r);
     let reach = vec3<i32>(max(d - 1, 0));
-    let lo = vec3<f32>(brick - reach) * params.brick_voxels / texels;
-    let hi = vec3<f32>(brick + reach + vec3<i32>(1)) * params.brick_voxels / texels;
+    let lo = vec3<f32>(brick - reach) * grid.size;
+    let hi = vec3<f32>(brick + reach + vec3<i32>(1)) * grid.size;
     return vec2<f32>(ray_box(origin, inv, lo, hi).y, select(0.0, 1.0, d > 0));
 }
 

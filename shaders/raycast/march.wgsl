@@ -176,6 +176,7 @@ fn march(
     var g_prev_valid = false;
     // The first sample at which to look the brick distances up again (after an occupied brick).
     var look_from = 0u;
+    let grid = brick_grid();
     // The probe's finding (QUERY_PROBE pipelines only).
     var probe = ProbeState(PROBE_NONE, 0.0, vec3<f32>(0.0), 0.0, 0.0);
     // The label of the previous sample (LABELS pipelines only).
@@ -186,7 +187,7 @@ fn march(
     for (var k = 0u; k < steps; k = k + 1u) {
         let p = origin + dir * (t0 + f32(k) * step);
         if SKIPPING && k >= look_from {
-            let region = empty_region(origin, inv, p);
+            let region = empty_region(origin, inv, p, grid);
             // The last sample inside the region (or the brick).
             let last = min(u32(max(floor((region.x - t0) / step), f32(k))), steps - 1u);
             if region.y == 0.0 {
