@@ -19,53 +19,12 @@ use rayon::prelude::*;
 use super::cells::{CELL_GRADIENT_BINS, SumParts, cell_scale};
 use super::counter::{Counter, add_counts};
 use super::edges::UniformBins;
-use super::two_d::{Plan, UNSURE, WAYS, value_lut};
+use super::keys::IntegerKey;
+use super::scatter::CellKeys;
+use super::two_d::{Plan, WAYS, settle_unsure, value_lut};
 use crate::gradient::{exact_squared_at, f32_fast_path_ok, row_neighbours, slab_slices, stencil};
 use crate::voxel::{Voxel, VoxelType};
 use crate::{Cancelled, Progress, Volume, VoxelData};
-
-/// An integer voxel type, its values keyed for table lookups (keys ascending with values).
-pub(super) trait IntegerKey: Voxel {
-    /// Distinct keys.
-    const KEYS: usize;
-    /// The voxel's key.
-    fn key(self) -> usize;
-    /// The value of a key.
-    fn key_value(key: usize) -> f64;
-}
-
-impl IntegerKey for u8 {
-    const KEYS: usize = 256;
-    #[inline]
-    fn key(self) -> usize {
-        usize::from(self)
-    }
-    fn key_value(key: usize) -> f64 {
-        key as f64
-    }
-}
-
-impl IntegerKey for u16 {
-    const KEYS: usize = 65_536;
-    #[inline]
-    fn key(self) -> usize {
-        usize::from(self)
-    }
-    fn key_value(key: usize) -> f64 {
-        key as f64
-    }
-}
-
-impl IntegerKey for i16 {
-    const KEYS: usize = 65_536;
-    #[inline]
-    fn key(self) -> usize {
-        usize::from(self.cast_unsigned() ^ 0x8000)
-    }
-    fn key_value(key: usize) -> f64 {
-        key as f64 - 32_768.0
-    }
-}
 
 /// Whether a volume of `voxel_type` with finite value `range` and `spacing` takes the joint
 /// pass: an integer type, and every term of s and of f″'s numerator far inside f32's range.
@@ -294,7 +253,7 @@ struct Cell {
 /// What one pass needs besides the voxels: the bins, as tables per integer key.
 pub(super) struct JointPlan {
     /// The 2D histogram's gradient bins and its value bin per key; `None`: boundary sums only.
-    two_d: Option<(Plan, Vec<u32>)>,
+    two_d: Option<(Plan, CellKeys)>,
     /// The boundary statistics' value bins, and the bin per key.
     bins: usize,
     cell_lut: Vec<u32>,
@@ -314,7 +273,11 @@ impl JointPlan {
         let two_d = two_d.map(|(values, gradients)| {
             (
                 Plan::new(values, gradients, max_squared),
-                value_lut(values, T::KEYS, T::key_value),
+                CellKeys::new(
+                    value_lut(values, T::KEYS, T::key_value),
+                    values.bins(),
+                    gradients.bins(),
+                ),
             )
         });
         let cell_lut = value_lut(bins, T::KEYS, T::key_value);
@@ -366,7 +329,7 @@ impl JointCounts {
             two_d: plan
                 .two_d
                 .as_ref()
-                .map(|(p, _)| Counter::new(p.value_bins * p.gradient_bins)),
+                .map(|(_, keys)| Counter::new(keys.table_len())),
             merged_2d: Vec::new(),
             cells: vec![Cell::default(); CELL_WAYS * plan.bins * CELL_GRADIENT_BINS],
             s: Vec::new(),
@@ -431,24 +394,17 @@ impl JointCounts {
             if let Some((two_d, _)) = &plan.two_d {
                 let any_unsure = two_d.sure_bins_row(&self.s, &mut self.codes);
                 if any_unsure {
-                    // Near a bin edge (rare): the exact f64 bin, as the 2D histogram's. Blocks
-                    // of 16 are scanned first, voxels only in a block with an unsure one.
+                    // Near a bin edge (rare): the exact f64 bin, as the 2D histogram's.
                     let rows = row_neighbours(voxels, &zeros, dims, spacing, y, z);
-                    for (b, block) in self.codes.chunks_mut(16).enumerate() {
-                        if block.contains(&UNSURE) {
-                            for (i, code) in block.iter_mut().enumerate() {
-                                if *code == UNSURE {
-                                    let s = exact_squared_at(&rows, 16 * b + i, spacing[0]);
-                                    *code = two_d.gradient_bin(s, two_d.guess(s)) as u32;
-                                }
-                            }
-                        }
-                    }
+                    settle_unsure(&mut self.codes, |x| {
+                        let s = exact_squared_at(&rows, x, spacing[0]);
+                        two_d.gradient_bin(s, two_d.guess(s)) as u32
+                    });
                 }
             }
             gradient_cells(&self.g, plan.g_scale, plan.bins as u32, &mut self.cell_of);
-            if let (Some((two_d, lut)), Some(counter)) = (&plan.two_d, &mut self.two_d) {
-                count_2d_row(counter, two_d.value_bins, lut, &self.codes, centre);
+            if let (Some((_, keys)), Some(counter)) = (&plan.two_d, &mut self.two_d) {
+                keys.count_row(counter.tables(centre.len()), &self.codes, centre);
             }
             // A loop of its own: folded into the 2D scatter above it made the pass a third
             // slower (the stores to both tables then wait on each other).
@@ -466,10 +422,11 @@ impl JointCounts {
             self.two_d.map_or_else(Vec::new, Counter::finish),
             self.merged_2d,
         );
-        if two_d.is_empty()
-            && let Some((p, _)) = &plan.two_d
-        {
-            two_d = vec![0; p.value_bins * p.gradient_bins];
+        if let Some((p, keys)) = &plan.two_d {
+            two_d = keys.unpack(two_d);
+            if two_d.is_empty() {
+                two_d = vec![0; p.value_bins * p.gradient_bins];
+            }
         }
         let n = bins * CELL_GRADIENT_BINS;
         let ways: Vec<&[Cell]> = self.cells.chunks_exact(n).collect();
@@ -524,30 +481,6 @@ fn gradient_cells(g: &[f32], g_scale: f32, bins: u32, out: &mut [u32]) {
         let shifted = q + 8_388_608.0;
         let over = shifted - 8_388_608.0 > q;
         *o = bins * ((shifted.to_bits() & 0x007F_FFFF) - u32::from(over));
-    }
-}
-
-/// Counts one row into the 2D tables: gradient bin `codes[x]`, value bin `lut[key]`; a
-/// branch-free scatter over four interleaved sub-tables (see `counter`).
-fn count_2d_row<T: IntegerKey>(
-    counter: &mut Counter<WAYS>,
-    value_bins: usize,
-    lut: &[u32],
-    codes: &[u32],
-    row: &[T],
-) {
-    let n = value_bins;
-    let [a, b, c, d] = counter.tables(row.len());
-    let quads = codes.chunks_exact(4).zip(row.chunks_exact(4));
-    for (g, v) in quads {
-        a[g[0] as usize * n + lut[v[0].key()] as usize] += 1;
-        b[g[1] as usize * n + lut[v[1].key()] as usize] += 1;
-        c[g[2] as usize * n + lut[v[2].key()] as usize] += 1;
-        d[g[3] as usize * n + lut[v[3].key()] as usize] += 1;
-    }
-    let done = row.len() / 4 * 4;
-    for (&g, &v) in codes[done..].iter().zip(&row[done..]) {
-        a[g as usize * n + lut[v.key()] as usize] += 1;
     }
 }
 

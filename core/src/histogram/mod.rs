@@ -21,7 +21,9 @@ mod derivatives;
 mod display;
 pub mod edges;
 mod joint;
+mod keys;
 mod one_d;
+mod scatter;
 pub mod streamed;
 mod two_d;
 

@@ -14,7 +14,8 @@
 //! last slice in a copied window of three slices). **Memory bound:** two slabs (the slab and
 //! the next one, or the next one and the one being read) of `slab_depth · nx · ny` voxels in
 //! their stored type, plus per thread one 2D table of
-//! `value_bins · gradient_bins` u64, one 1D table and the boundary sums (`bins · 64` cells of
+//! `value_bins · gradient_bins` u64 (65 536 for grids up to 256 × 256 of at least 16 384
+//! cells: see `scatter`), one 1D table and the boundary sums (`bins · 64` cells of
 //! 24 bytes), plus 8 bytes per level-0 brick of 30³
 //! voxels; nothing else scales with the volume.
 

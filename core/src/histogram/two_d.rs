@@ -14,6 +14,8 @@ use rayon::prelude::*;
 
 use super::counter::{Counter, add_counts};
 use super::edges::{UniformBins, sqrt_threshold};
+use super::keys::IntegerKey;
+use super::scatter::CellKeys;
 use crate::gradient::{
     exact_squared_at, f32_fast_path_ok, for_each_approx_row, for_each_squared_row, max_squared_in,
     slab_slices,
@@ -85,20 +87,9 @@ pub fn histogram_2d(
     let gradients = UniformBins::new([0.0, max_squared.sqrt()], gradient_bins);
     let plan = Plan::new(&values, &gradients, max_squared);
     let counts = match volume.data() {
-        VoxelData::U8(v) => {
-            let lut = value_lut(&values, 256, |key| key as f64);
-            count_integer(volume, v, &plan, progress, |x| lut[x as usize] as usize)?
-        }
-        VoxelData::U16(v) => {
-            let lut = value_lut(&values, 65_536, |key| key as f64);
-            count_integer(volume, v, &plan, progress, |x| lut[x as usize] as usize)?
-        }
-        VoxelData::I16(v) => {
-            let lut = value_lut(&values, 65_536, |key| f64::from(key as i32 - 32_768));
-            count_integer(volume, v, &plan, progress, |x| {
-                lut[(x as u16 ^ 0x8000) as usize] as usize
-            })?
-        }
+        VoxelData::U8(v) => count_integer(volume, v, &values, &plan, progress)?,
+        VoxelData::U16(v) => count_integer(volume, v, &values, &plan, progress)?,
+        VoxelData::I16(v) => count_integer(volume, v, &values, &plan, progress)?,
         VoxelData::F32(v) => count_2d(volume, v, &plan, progress, |x| {
             // Finite values lie within the edges: they span the finite range.
             x.is_finite().then(|| values.bin_fast(f64::from(x)))
@@ -273,60 +264,64 @@ fn sure_bins(approx: &[f32], codes: &mut [u32], scale: f32, bins: f32, m: u32) -
 /// Marks a gradient bin the f32 fast path could not settle.
 pub(super) const UNSURE: u32 = u32::MAX;
 
+/// Replaces every [`UNSURE`] code of a row by `exact(x)`. Blocks of 16 codes are tested
+/// first by a loop that vectorizes; voxels are visited only in a block holding an unsure one
+/// (a row holds a few at most).
+pub(super) fn settle_unsure(codes: &mut [u32], mut exact: impl FnMut(usize) -> u32) {
+    for (b, block) in codes.chunks_mut(16).enumerate() {
+        // A count, not `any`/`||`: branch-free, so the test vectorizes.
+        if block.iter().map(|&c| u32::from(c == UNSURE)).sum::<u32>() > 0 {
+            for (i, code) in block.iter_mut().enumerate() {
+                if *code == UNSURE {
+                    *code = exact(16 * b + i);
+                }
+            }
+        }
+    }
+}
+
 /// Pass 2 for integer volumes: f32 kernels settle nearly every gradient bin; the rest (near
 /// an edge) are recomputed exactly. Falls back to [`count_2d`] when f32 could over- or
 /// underflow.
-fn count_integer<T: Voxel>(
+fn count_integer<T: IntegerKey>(
     volume: &Volume,
     voxels: &[T],
+    values: &UniformBins,
     plan: &Plan,
     progress: &Progress,
-    value_bin: impl Fn(T) -> usize + Sync,
 ) -> Result<Vec<u64>, Cancelled> {
     let dims = volume.dims();
     let spacing = volume.spacing();
+    let value_bin = value_lut(values, T::KEYS, T::key_value);
     if !f32_fast_path_ok(volume.range(), spacing) {
-        return count_2d(volume, voxels, plan, progress, |v| Some(value_bin(v)));
+        return count_2d(volume, voxels, plan, progress, |v| {
+            Some(value_bin[v.key()] as usize)
+        });
     }
+    let keys = CellKeys::new(value_bin, plan.value_bins, plan.gradient_bins);
     let nz = dims[2];
     let slab = slab_slices(dims);
     let cells = plan.value_bins * plan.gradient_bins;
     let counts = (0..nz.div_ceil(slab))
         .into_par_iter()
         .try_fold(
-            || (Counter::<WAYS>::new(cells), vec![0u32; dims[0]]),
+            || (Counter::<WAYS>::new(keys.table_len()), vec![0u32; dims[0]]),
             |(mut counter, mut codes), item| {
                 progress.check()?;
                 let z_range = item * slab..((item + 1) * slab).min(nz);
                 let slices = z_range.len() as u64;
                 for_each_approx_row(voxels, dims, spacing, z_range, |rows, approx| {
                     let row = rows.centre;
-                    let any_unsure = plan.sure_bins_row(approx, &mut codes);
-                    let n = plan.value_bins;
-                    let [a, b, c, d] = counter.tables(row.len());
-                    if any_unsure {
+                    if plan.sure_bins_row(approx, &mut codes) {
                         // Rare (near a bin edge): settle each unsure bin exactly, in place, so
                         // the row still takes the fast scatter below. (A whole-row scalar
                         // fallback here cost ~40 % of rows on the 512³ phantom.)
-                        for (x, code) in codes.iter_mut().enumerate() {
-                            if *code == UNSURE {
-                                let s = exact_squared_at(rows, x, spacing[0]);
-                                *code = plan.gradient_bin(s, plan.guess(s)) as u32;
-                            }
-                        }
+                        settle_unsure(&mut codes, |x| {
+                            let s = exact_squared_at(rows, x, spacing[0]);
+                            plan.gradient_bin(s, plan.guess(s)) as u32
+                        });
                     }
-                    // The common case: a branch-free scatter over four sub-tables.
-                    let mut quads = codes.chunks_exact(4).zip(row.chunks_exact(4));
-                    for (g, v) in &mut quads {
-                        a[g[0] as usize * n + value_bin(v[0])] += 1;
-                        b[g[1] as usize * n + value_bin(v[1])] += 1;
-                        c[g[2] as usize * n + value_bin(v[2])] += 1;
-                        d[g[3] as usize * n + value_bin(v[3])] += 1;
-                    }
-                    let done = row.len() / 4 * 4;
-                    for (&g, &v) in codes[done..].iter().zip(&row[done..]) {
-                        a[g as usize * n + value_bin(v)] += 1;
-                    }
+                    keys.count_row(counter.tables(row.len()), &codes, row);
                 });
                 progress.advance(slices);
                 Ok((counter, codes))
@@ -334,6 +329,7 @@ fn count_integer<T: Voxel>(
         )
         .map(|state| state.map(|(counter, _)| counter.finish()))
         .try_reduce(Vec::new, |a, b| Ok(add_counts(a, b)))?;
+    let counts = keys.unpack(counts);
     Ok(if counts.is_empty() {
         vec![0; cells]
     } else {

@@ -379,6 +379,14 @@ fn an_integer_volumes_joint_pass_agrees_with_the_separate_f64_passes() {
             let progress = Progress::new();
             let (two_d, joint) = histogram_2d_and_boundary(&volume, 64, 48, &progress).unwrap();
             let what = format!("{:?} at {spacing:?}", volume.voxel_type());
+            // A grid whose cells take 16-bit keys (the scatter's fast path), against the
+            // brute-force reference.
+            let (wide, _) = histogram_2d_and_boundary(&volume, 256, 128, &progress).unwrap();
+            assert_eq!(
+                wide,
+                crate::histogram::ref_histogram_2d(&volume, 256, 128),
+                "{what}, 256 × 128"
+            );
             assert_eq!(
                 two_d,
                 histogram_2d(&volume, 64, 48, &progress).unwrap(),

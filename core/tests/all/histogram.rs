@@ -126,7 +126,7 @@ fn ref_histogram_1d(v: &Volume, bins: usize) -> Histogram1d {
     }
 }
 
-fn ref_histogram_2d(v: &Volume, vbins: usize, gbins: usize) -> Histogram2d {
+pub(crate) fn ref_histogram_2d(v: &Volume, vbins: usize, gbins: usize) -> Histogram2d {
     let (lo, hi) = ref_range(v);
     let mut points = Vec::new();
     let mut gmax = 0.0f64;
