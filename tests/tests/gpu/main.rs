@@ -3,6 +3,7 @@
 //! WGSL module (one test binary).
 
 mod bands;
+mod blit;
 mod bricks;
 mod channel_bricks;
 mod channel_pairs;
