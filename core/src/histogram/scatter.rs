@@ -6,8 +6,8 @@
 //! value bin of an integer key is a byte: every index is a `u16`, so the scatter indexes
 //! fixed-size arrays and needs no bounds check, and the key table is 64 KiB instead of
 //! 256 KiB. The counts are moved to `g · N + v` once, at the end. Other grids key cells
-//! `g · N + v` directly (a small grid in 65 536-entry tables would take more memory than a
-//! streamed pass allows for it).
+//! `g · N + v` directly (a small grid in 65 536-entry tables would multiply the memory a
+//! streamed pass documents for its tables).
 
 use super::keys::IntegerKey;
 
@@ -115,7 +115,9 @@ impl CellKeys {
     }
 }
 
-/// The 16-bit key of value bin `v` and gradient bin `g` (both below 256).
+/// The 16-bit key of value bin `v` and gradient bin `g` (both below 256: the sure-bin kernel
+/// and the exact fallback give codes below the gradient bins, at most 256 here, so the
+/// truncation to 16 bits never drops a bit).
 #[inline]
 fn small_key(g: u32, v: u8) -> usize {
     debug_assert!(g < SMALL_SIDE as u32, "gradient bin {g}");

@@ -13,10 +13,10 @@
 //! volume's own faces); the slices of a slab are counted in parallel, in the slab's buffer as read (its first and
 //! last slice in a copied window of three slices). **Memory bound:** two slabs (the slab and
 //! the next one, or the next one and the one being read) of `slab_depth · nx · ny` voxels in
-//! their stored type, plus per thread one 2D table of
-//! `value_bins · gradient_bins` u64 (65 536 for grids up to 256 × 256 of at least 16 384
-//! cells: see `scatter`), one 1D table and the boundary sums (`bins · 64` cells of
-//! 24 bytes), plus 8 bytes per level-0 brick of 30³
+//! their stored type, plus per thread a 2D table of 32 bytes per entry (four u32 copies, their
+//! u64 totals and the merged u64 counts) with `value_bins · gradient_bins` entries (65 536 for
+//! grids up to 256 × 256 of at least 16 384 cells: see `scatter`), one 1D table and the
+//! boundary sums (`bins · 64` cells of 24 bytes), plus 8 bytes per level-0 brick of 30³
 //! voxels; nothing else scales with the volume.
 
 use std::ops::Range;
@@ -964,6 +964,18 @@ mod tests {
             assert_close(
                 &streamed.boundary,
                 &boundary_stats(volume, 64, &progress).unwrap(),
+            );
+        }
+        // A grid whose cells take 16-bit keys (`scatter`), counted over many slabs and both
+        // threads, then unpacked once.
+        for volume in &volumes {
+            let progress = Progress::new();
+            let streamed = histograms(&Depth(VolumeSlabs(volume), 2), 64, 256, 128, &progress);
+            assert_eq!(
+                streamed.unwrap().two_d,
+                histogram_2d(volume, 256, 128, &progress).unwrap(),
+                "{} at 256 × 128",
+                volume.name()
             );
         }
     }

@@ -176,6 +176,16 @@ fn a_smaller_frame_is_stretched_over_its_rect_and_filtered() {
         let want = 0.75 * a + 0.25 * b;
         assert!((got - want).abs() <= 1.5, "x {i}: {got} against {want}");
     }
+    // And along y (green: 23 per texel).
+    for j in 0..3u32 {
+        let got = f32::from(at(rect[0], rect[1] + 2 * j + 1)[1]);
+        let (a, b) = (
+            f32::from(texels[(j * 5) as usize][1]),
+            f32::from(texels[((j + 1) * 5) as usize][1]),
+        );
+        let want = 0.75 * a + 0.25 * b;
+        assert!((got - want).abs() <= 1.5, "y {j}: {got} against {want}");
+    }
     // Outside the rect the clear stays.
     assert_eq!(at(0, 0), [255; 4]);
     assert_eq!(at(rect[0] + rect[2], rect[1] + rect[3]), [255; 4]);
