@@ -74,7 +74,11 @@ fn balance_is_one_undo_step_that_evens_the_shares() {
     });
     let wb = &harness.state().workbench;
     let status = wb.editors.tf1d.balance.status.clone().unwrap();
-    assert!(status.starts_with("balanced"), "{status}");
+    assert!(
+        status.starts_with("balanced"),
+        "{status}: {:?}",
+        wb.editors.tf1d.balance.detail
+    );
     assert_eq!(
         wb.doc.undo_descriptions().count(),
         steps_before + 1,

@@ -344,8 +344,11 @@ fn export_view_and_check(harness: &mut Harness<'_, Workbench>) {
         harness.state().error()
     );
     let image = image::open(&path).unwrap().to_rgba8();
-    // No frame was drawn in this harness (no wgpu renderer): the export's default size.
-    assert_eq!(image.dimensions(), (512, 512));
+    // The viewport's rect at full resolution (no frame was drawn in this harness: it has no
+    // wgpu renderer, so no frame size could stand in for it).
+    let [w, h] = harness.state().viewport.full_size_px;
+    assert!(w > 100 && h > 100, "the viewport was laid out: {w} × {h}");
+    assert_eq!(image.dimensions(), (w, h));
     let bg = harness
         .state()
         .doc
@@ -359,7 +362,7 @@ fn export_view_and_check(harness: &mut Harness<'_, Workbench>) {
         bg,
         "the corner is background"
     );
-    let centre = image.get_pixel(256, 256);
+    let centre = image.get_pixel(w / 2, h / 2);
     assert_ne!(
         [centre[0], centre[1], centre[2]],
         bg,

@@ -325,6 +325,9 @@ pub struct Viewport {
     measured_generation: Option<u64>,
     /// The rect of the image last frame (for tests and screenshots).
     pub last_rect: Option<egui::Rect>,
+    /// That rect in physical pixels: the full-resolution frame's size, whatever resolution
+    /// the frame on screen was drawn at (`[0, 0]` before the first layout).
+    pub full_size_px: [u32; 2],
     ms_per_pixel: Option<f64>,
     /// The share of a slow frame each UI frame draws.
     pacer: pacer::Pacer,
@@ -363,6 +366,7 @@ impl Viewport {
             frames_seen: 0,
             measured_generation: None,
             last_rect: None,
+            full_size_px: [0, 0],
             ms_per_pixel: None,
             pacer: pacer::Pacer::default(),
             last_interaction: None,
@@ -726,6 +730,7 @@ impl Viewport {
         let ppp = ui.ctx().pixels_per_point();
         let width_px = (rect.width() * ppp).round().max(1.0);
         let height_px = (rect.height() * ppp).round().max(1.0);
+        self.full_size_px = [width_px as u32, height_px as u32];
         if let (Some(gpu_ms), [w, h]) = (report.gpu_ms, report.size)
             && w * h > 0
             && report.refining.is_none()

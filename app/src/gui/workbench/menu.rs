@@ -190,14 +190,19 @@ impl Workbench {
         }
     }
 
-    /// The main viewport's technique (the one its last frame drew with) and size (512² before
-    /// its first frame): what a job rendering "the current view" draws.
+    /// The main viewport's technique (the one its last frame drew with) and size (its rect at
+    /// full resolution; 512² before its first layout): what a job rendering "the current view"
+    /// draws.
     pub(super) fn main_view(&self) -> (voltf_render::Technique, [u32; 2]) {
         let report = self.viewport.report();
         let technique = report
             .technique
             .unwrap_or_else(|| self.viewport.technique(self.doc.preset()));
-        let size = if report.size[0] > 0 {
+        // The viewport at full resolution, not the last frame's size: that one is coarser
+        // while the view refines or moves.
+        let size = if self.viewport.full_size_px[0] > 0 {
+            self.viewport.full_size_px
+        } else if report.size[0] > 0 {
             report.size
         } else {
             [512, 512]
