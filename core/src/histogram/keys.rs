@@ -6,12 +6,16 @@ use crate::voxel::Voxel;
 pub(super) trait IntegerKey: Voxel {
     /// Distinct keys.
     const KEYS: usize;
-    /// The voxel's key.
-    fn key(self) -> usize;
     /// The voxel's key as 16 bits (every key fits).
     fn key16(self) -> u16;
     /// The value of a key.
     fn key_value(key: usize) -> f64;
+
+    /// The voxel's key, as an index.
+    #[inline]
+    fn key(self) -> usize {
+        usize::from(self.key16())
+    }
 }
 
 impl IntegerKey for u8 {
@@ -19,10 +23,6 @@ impl IntegerKey for u8 {
     #[inline]
     fn key16(self) -> u16 {
         u16::from(self)
-    }
-    #[inline]
-    fn key(self) -> usize {
-        usize::from(self)
     }
     fn key_value(key: usize) -> f64 {
         key as f64
@@ -35,10 +35,6 @@ impl IntegerKey for u16 {
     fn key16(self) -> u16 {
         self
     }
-    #[inline]
-    fn key(self) -> usize {
-        usize::from(self)
-    }
     fn key_value(key: usize) -> f64 {
         key as f64
     }
@@ -49,10 +45,6 @@ impl IntegerKey for i16 {
     #[inline]
     fn key16(self) -> u16 {
         self.cast_unsigned() ^ 0x8000
-    }
-    #[inline]
-    fn key(self) -> usize {
-        usize::from(self.cast_unsigned() ^ 0x8000)
     }
     fn key_value(key: usize) -> f64 {
         key as f64 - 32_768.0

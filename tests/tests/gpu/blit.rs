@@ -165,26 +165,28 @@ fn a_smaller_frame_is_stretched_over_its_rect_and_filtered() {
     let rect = [2, 1, 10, 8];
     let pixels = composite(&gpu, &texture, rect);
     let at = |x: u32, y: u32| pixels[(y * TARGET[0] + x) as usize];
-    // Pixel (2i + 1) of the rect lies a quarter texel right of texel i's centre: three
-    // quarters of texel i and one of texel i + 1 along x (red: 37 per texel).
+    // A pixel a quarter texel past texel `a`'s centre towards texel `b`: ¾ of a, ¼ of b, in
+    // `channel`.
+    let quarter_blend = |got: [u8; 4], a: usize, b: usize, channel: usize, what: &str| {
+        let got = f32::from(got[channel]);
+        let want = 0.75 * f32::from(texels[a][channel]) + 0.25 * f32::from(texels[b][channel]);
+        assert!((got - want).abs() <= 1.5, "{what}: {got} against {want}");
+    };
+    // Pixel (2i + 1) of the rect lies a quarter texel right of texel i's centre (red: 37 per
+    // texel), and likewise down the first column (green: 23 per texel).
     for i in 0..4u32 {
-        let got = f32::from(at(rect[0] + 2 * i + 1, rect[1])[0]);
-        let (a, b) = (
-            f32::from(texels[i as usize][0]),
-            f32::from(texels[i as usize + 1][0]),
-        );
-        let want = 0.75 * a + 0.25 * b;
-        assert!((got - want).abs() <= 1.5, "x {i}: {got} against {want}");
+        let got = at(rect[0] + 2 * i + 1, rect[1]);
+        quarter_blend(got, i as usize, i as usize + 1, 0, &format!("x {i}"));
     }
-    // And along y (green: 23 per texel).
     for j in 0..3u32 {
-        let got = f32::from(at(rect[0], rect[1] + 2 * j + 1)[1]);
-        let (a, b) = (
-            f32::from(texels[(j * 5) as usize][1]),
-            f32::from(texels[((j + 1) * 5) as usize][1]),
+        let got = at(rect[0], rect[1] + 2 * j + 1);
+        quarter_blend(
+            got,
+            (j * 5) as usize,
+            ((j + 1) * 5) as usize,
+            1,
+            &format!("y {j}"),
         );
-        let want = 0.75 * a + 0.25 * b;
-        assert!((got - want).abs() <= 1.5, "y {j}: {got} against {want}");
     }
     // Outside the rect the clear stays.
     assert_eq!(at(0, 0), [255; 4]);
