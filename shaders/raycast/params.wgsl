@@ -19,13 +19,15 @@ struct Params {
     volume_from_world: mat4x4<f32>,
     // Background colour (linear, [0, 1]).
     background_rgb: vec3<f32>,
-    background_pad: u32,
+    // The reconstructed volume channel c is the texel value c · volume_texel_scale +
+    // volume_texel_offset (1 and 0 except for PACKED_SHORT_PAIR: 255 and the lowest voxel).
+    volume_texel_scale: f32,
     // The clip box in volume space (already intersected with [0, 1]³).
     clip_lo: vec3<f32>,
     // 1: jitter each ray's start by a per-pixel fraction of the step.
     jitter: u32,
     clip_hi: vec3<f32>,
-    clip_pad: u32,
+    volume_texel_offset: f32,
     eye_world: vec3<f32>,
     // The world size of one pixel at unit distance from the eye.
     pixel_world_per_distance: f32,
@@ -170,6 +172,17 @@ override FILTER: u32 = 0u;
 // sampler, one fetch, instead of eight textureLoads: fixed per pipeline, since lavapipe would
 // run both on a uniform's branch.
 override SAMPLER: bool = false;
+// How the volume texture holds voxels (passes/raycast.rs `TexelPacking`), chosen on CPU
+// adapters, whose sampler reads a filter's eight texels one lane at a time (llvmpipe: 64 scalar
+// byte loads per 8-ray group for r8unorm): PACKED_NEIGHBOURHOOD (u8 voxels) holds each voxel's
+// 2 × 2 neighbourhood in the xy plane (r: (x, y), g: (x + 1, y), b: (x, y + 1),
+// a: (x + 1, y + 1), clamped at the edge), so a trilinear sample is two textureLoads, of slices
+// z and z + 1; PACKED_SHORT_PAIR (16-bit voxels) holds the voxel and its +x neighbour as
+// offsets from the lowest voxel, low byte first (r, g: (x, y); b, a: (x + 1, y)), four loads.
+// Either is one 32-bit gather per load. The weights are the shader's, as in trilinear_loads.
+override PACKED: u32 = 0u;
+const PACKED_NEIGHBOURHOOD: u32 = 1u;
+const PACKED_SHORT_PAIR: u32 = 2u;
 // Gradients from the precomputed texture (one filtered fetch) instead of central differences
 // of the reconstructed field (six reconstructions).
 override GRADIENT_TEXTURE: bool = false;

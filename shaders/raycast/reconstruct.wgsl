@@ -12,15 +12,18 @@ fn volume_texels() -> vec3<f32> {
     return vec3<f32>(textureDimensions(volume));
 }
 
-// The reconstructed scalar at p (volume space): trilinear or tricubic B-spline.
+// The reconstructed scalar at p (volume space), texel units: trilinear or tricubic B-spline.
 fn sample_volume(p: vec3<f32>) -> f32 {
+    return sample_channel(p) * params.volume_texel_scale + params.volume_texel_offset;
+}
+
+// The reconstructed texture channel at p, before volume_texel_scale and _offset (an affine map
+// commutes with both filters: their weights sum to one).
+fn sample_channel(p: vec3<f32>) -> f32 {
     if FILTER == FILTER_TRICUBIC {
         return tricubic_bspline(p);
     }
-    if SAMPLER {
-        return trilinear_sampled(p);
-    }
-    return trilinear_loads(p);
+    return trilinear_fetch(p);
 }
 
 // Trilinear reconstruction by the linear sampler: at p in the texture, or inside the brick
@@ -34,9 +37,16 @@ fn trilinear_sampled(p: vec3<f32>) -> f32 {
     return textureSampleLevel(volume, volume_sampler, p, 0.0).r;
 }
 
-// One trilinear fetch for the B-spline: the linear sampler when the format is filterable,
-// else the same interpolation from eight textureLoads (slower).
+// One trilinear fetch (also each of the B-spline's eight): two or four loads of a PACKED texture, the
+// linear sampler when the format is filterable, else the same interpolation from eight
+// textureLoads (slower).
 fn trilinear_fetch(p: vec3<f32>) -> f32 {
+    if PACKED == PACKED_NEIGHBOURHOOD && !BRICKED {
+        return trilinear_neighbourhoods(p);
+    }
+    if PACKED == PACKED_SHORT_PAIR && !BRICKED {
+        return trilinear_short_pairs(p);
+    }
     if SAMPLER {
         return trilinear_sampled(p);
     }
@@ -88,6 +98,42 @@ fn trilinear_loads(p: vec3<f32>) -> f32 {
     let i0 = vec3<i32>(floor(f));
     let i1 = min(i0 + vec3<i32>(1), last);
     return volume_corners(i0, i1, f - vec3<f32>(i0));
+}
+
+// trilinear_loads from a PACKED_NEIGHBOURHOOD texture: two loads hold the eight corners.
+fn trilinear_neighbourhoods(p: vec3<f32>) -> f32 {
+    let dims = vec3<i32>(textureDimensions(volume));
+    let last = dims - vec3<i32>(1);
+    let f = clamp(p * vec3<f32>(dims) - 0.5, vec3<f32>(0.0), vec3<f32>(last));
+    let i0 = vec3<i32>(floor(f));
+    let w = f - vec3<f32>(i0);
+    let below = textureLoad(volume, i0, 0);
+    let above = textureLoad(volume, vec3<i32>(i0.xy, min(i0.z + 1, last.z)), 0);
+    let c = mix(below, above, w.z);
+    let y = mix(c.xy, c.zw, w.y);
+    return mix(y.x, y.y, w.x);
+}
+
+// trilinear_loads from a PACKED_SHORT_PAIR texture: four loads hold the eight corners, each
+// corner's 16-bit offset as its two unorm bytes (the channel is offset / 255).
+fn trilinear_short_pairs(p: vec3<f32>) -> f32 {
+    let dims = vec3<i32>(textureDimensions(volume));
+    let last = dims - vec3<i32>(1);
+    let f = clamp(p * vec3<f32>(dims) - 0.5, vec3<f32>(0.0), vec3<f32>(last));
+    let i0 = vec3<i32>(floor(f));
+    let w = f - vec3<f32>(i0);
+    let i1 = min(i0 + vec3<i32>(1), last);
+    let c00 = short_pair(textureLoad(volume, i0, 0));
+    let c10 = short_pair(textureLoad(volume, vec3<i32>(i0.x, i1.y, i0.z), 0));
+    let c01 = short_pair(textureLoad(volume, vec3<i32>(i0.x, i0.y, i1.z), 0));
+    let c11 = short_pair(textureLoad(volume, vec3<i32>(i0.x, i1.y, i1.z), 0));
+    let x = mix(mix(c00, c10, w.y), mix(c01, c11, w.y), w.z);
+    return mix(x.x, x.y, w.x);
+}
+
+// The two voxels of a PACKED_SHORT_PAIR texel, offset / 255 each.
+fn short_pair(t: vec4<f32>) -> vec2<f32> {
+    return t.xz + 256.0 * t.yw;
 }
 
 // The trilinear blend with weights w of the eight volume texels at the corners i0 and i1.

@@ -59,4 +59,4 @@ pub use scene::volume::{BrickedImage, DrawnChannels, SceneVolume};
 pub use viewport_target::{FrameBudget, PreparedFrame, QueryNews, QueryWants, ViewportTarget};
 pub use voltf_core::preset::{Light, Projection, Technique};
 pub use volume::gpu_volume::GpuVolume;
-pub use volume::texture::VolumeTexture;
+pub use volume::texture::{TexelPacking, VolumeTexture};

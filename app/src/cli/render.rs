@@ -239,6 +239,18 @@ pub struct RenderArgs {
     )]
     empty_space_skipping: bool,
 
+    /// On a CPU adapter, each texel holds a voxel's 2 × 2 neighbourhood, so a trilinear sample
+    /// is two texel loads (u8, u16 and i16 voxels; the same image up to rounding; `off` to
+    /// compare the time). No effect on a GPU.
+    #[arg(
+        long,
+        value_name = "on|off",
+        default_value = "on",
+        value_parser = parse_on_off,
+        action = clap::ArgAction::Set
+    )]
+    packed_texels: bool,
+
     /// Which adapter: hardware (a GPU when there is one) or cpu (lavapipe, the tests' choice).
     #[arg(long, default_value = "hardware", value_parser = parse_adapter)]
     adapter: AdapterPreference,
@@ -902,6 +914,7 @@ fn prepare_gpu(
                 .gradients
                 .unwrap_or(RendererOptions::default().gradient_texture),
             bricking: args.bricks,
+            pack_neighbours: args.packed_texels,
             ..RendererOptions::default()
         },
     )?;

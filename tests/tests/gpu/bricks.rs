@@ -54,6 +54,7 @@ fn options(bricking: Bricking, max_texture_bytes: u64) -> RendererOptions {
         // r8unorm move a one-voxel sheet's pixels by tens of levels).
         gradient_texture: false,
         sampler_filtering: false,
+        pack_neighbours: false,
     }
 }
 

@@ -14,7 +14,9 @@ use voltf_core::io::LoadOptions;
 use voltf_core::preint::{PreintParams, preintegrate};
 use voltf_core::tf::{Domain2d, Lut1d, Table2d};
 use voltf_core::{Progress, Volume, VoxelData};
-use voltf_render::{Image, RenderParams, Renderer, RendererOptions, Technique};
+use voltf_render::{
+    Filter, Image, RenderParams, Renderer, RendererOptions, Technique, TexelPacking,
+};
 use voltf_tests::gpu::test_gpu;
 
 const BACKGROUND: [f32; 3] = [0.1, 0.2, 0.3];
@@ -260,8 +262,10 @@ fn sampler_filtering_matches_the_shaders_trilinear() {
             .collect();
         let lut = Lut1d { range, rgba };
         let render = |sampler_filtering| {
+            // Packed texels take neither path.
             let options = RendererOptions {
                 sampler_filtering,
+                pack_neighbours: false,
                 ..RendererOptions::default()
             };
             let mut renderer =
@@ -290,6 +294,98 @@ fn sampler_filtering_matches_the_shaders_trilinear() {
 }
 
 #[test]
+fn packed_neighbourhoods_match_the_shaders_trilinear() {
+    let Some(gpu) = test_gpu("packed_neighbourhoods_match_the_shaders_trilinear") else {
+        return;
+    };
+    let cpu = gpu.info.device_type == wgpu::DeviceType::Cpu;
+    let load =
+        |spec: &str| voltf_core::io::load(spec, &LoadOptions::default(), &Progress::new()).unwrap();
+    // u8, u16, and i16 with negative values (the phantom shifted down), odd sizes so that
+    // the clamped last row and column are seen.
+    let phantom = load("sample:phantom?size=33");
+    let VoxelData::U16(values) = phantom.data() else {
+        panic!("the phantom is u16");
+    };
+    let shifted = values
+        .iter()
+        .map(|&v| (i32::from(v) - 30_000) as i16)
+        .collect();
+    let signed = Volume::new(
+        "i16",
+        phantom.dims(),
+        phantom.spacing(),
+        VoxelData::I16(shifted),
+    )
+    .unwrap();
+    let cases = [
+        (load("sample:hydrogen?size=31"), TexelPacking::Neighbourhood),
+        (phantom, TexelPacking::ShortPair),
+        (signed, TexelPacking::ShortPair),
+    ];
+    for (volume, packing) in cases {
+        let range = volume.range();
+        let n = 256;
+        let rgba = (0..n)
+            .map(|k| {
+                let t =
+                    ((Lut1d::texel_center(range, n, k) - range[0]) / (range[1] - range[0])) as f32;
+                [1.0, t, 1.0 - t, 0.6 * t]
+            })
+            .collect();
+        let lut = Lut1d { range, rgba };
+        let step = 0.5 * step_one_voxel(&volume);
+        let filters = [Filter::Trilinear, Filter::TricubicBspline];
+        // One renderer per packing draws both filters.
+        let render = |pack_neighbours| {
+            let options = RendererOptions {
+                sampler_filtering: false,
+                pack_neighbours,
+                ..RendererOptions::default()
+            };
+            let mut renderer =
+                Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options).unwrap();
+            let texture = renderer.volume_texture();
+            let expected = if pack_neighbours && cpu {
+                packing
+            } else {
+                TexelPacking::Single
+            };
+            assert_eq!(texture.packing, expected, "{}", volume.name());
+            renderer.set_tf_lut(&lut).unwrap();
+            filters.map(|filter| {
+                let shaded = RenderParams {
+                    shading: true,
+                    filter,
+                    ..params(Technique::Post, step)
+                };
+                renderer.render(&shaded).unwrap()
+            })
+        };
+        let (loads, packed) = (render(false), render(true));
+        for ((filter, loads), packed) in filters.iter().zip(&loads).zip(&packed) {
+            let err = rmse(loads, packed);
+            let largest = loads
+                .rgba8
+                .iter()
+                .zip(&packed.rgba8)
+                .map(|(a, b)| a.abs_diff(*b))
+                .max()
+                .unwrap_or(0);
+            let content = non_background_pixels(packed);
+            eprintln!(
+                "{} {filter:?}: packed vs eight loads: RMSE {err:.4} levels, largest {largest}, \
+                 {content} px",
+                volume.name()
+            );
+            assert!(content > 500, "{content} px");
+            // The same weights in another order of the blends: rounding only.
+            assert!(err < 0.05 && largest <= 2, "RMSE {err}, largest {largest}");
+        }
+    }
+}
+
+#[test]
 fn float_and_u16_volumes_render_through_r32float() {
     let Some(gpu) = test_gpu("float_and_u16_volumes_render_through_r32float") else {
         return;
@@ -297,7 +393,12 @@ fn float_and_u16_volumes_render_through_r32float() {
     // marschner-lobb is f32 in [0, 1]; the phantom is u16 with spacing (1, 1, 2).
     for spec in ["sample:marschner-lobb?size=24", "sample:phantom?size=24"] {
         let volume = voltf_core::io::load(spec, &LoadOptions::default(), &Progress::new()).unwrap();
-        let mut renderer = Renderer::new(&gpu.device, &gpu.queue, &volume).unwrap();
+        let options = RendererOptions {
+            pack_neighbours: false,
+            ..RendererOptions::default()
+        };
+        let mut renderer =
+            Renderer::with_options(&gpu.device, &gpu.queue, &volume, &options).unwrap();
         assert_eq!(
             renderer.volume_texture().format,
             wgpu::TextureFormat::R32Float
@@ -1045,7 +1146,7 @@ fn the_tricubic_b_spline_reproduces_a_linear_ramp() {
         let linear = renderer.render(&base).unwrap();
         let cubic = renderer
             .render(&RenderParams {
-                filter: voltf_render::Filter::TricubicBspline,
+                filter: Filter::TricubicBspline,
                 ..base
             })
             .unwrap();
@@ -1141,9 +1242,9 @@ fn the_tricubic_b_spline_on_marschner_lobb() {
         renderer.set_iso_values(&[0.5]).unwrap();
         renderer.render(&RenderParams { filter, ..frame }).unwrap()
     };
-    let reference = render(&fine, voltf_render::Filter::Trilinear);
-    let linear = render(&coarse, voltf_render::Filter::Trilinear);
-    let cubic = render(&coarse, voltf_render::Filter::TricubicBspline);
+    let reference = render(&fine, Filter::Trilinear);
+    let linear = render(&coarse, Filter::Trilinear);
+    let cubic = render(&coarse, Filter::TricubicBspline);
     // Roughness: the mean absolute Laplacian of the red channel over pixels showing the surface.
     let roughness = |image: &Image| {
         let [w, h] = image.size;

@@ -103,6 +103,8 @@ pub struct PassVariant {
     pub tricubic: bool,
     /// Trilinear fetches through the linear sampler.
     pub sampler: bool,
+    /// How the volume texture packs voxels into texels (`PACKED`).
+    pub packing: crate::passes::raycast::TexelPacking,
     /// Gradients from the precomputed texture.
     pub gradient_texture: bool,
     /// The volume is a brick pool behind a page table.
@@ -115,7 +117,7 @@ pub struct PassVariant {
 
 impl PassVariant {
     /// The shader's override constants (the light passes' and the path tracer's).
-    pub fn constants(self) -> [(&'static str, f64); 7] {
+    pub fn constants(self) -> [(&'static str, f64); 8] {
         let filter = if self.tricubic {
             crate::passes::raycast::FILTER_TRICUBIC
         } else {
@@ -125,6 +127,7 @@ impl PassVariant {
             ("CLASSIFY", f64::from(self.classification as u32)),
             ("FILTER", f64::from(filter)),
             ("SAMPLER", f64::from(u8::from(self.sampler))),
+            ("PACKED", f64::from(self.packing as u32)),
             (
                 "GRADIENT_TEXTURE",
                 f64::from(u8::from(self.gradient_texture)),

@@ -57,6 +57,21 @@ impl Classification {
 
 /// The shader's `FILTER` override for trilinear reconstruction.
 pub const FILTER_TRILINEAR: u32 = 0;
+/// How the volume texture holds voxels: the shader's `PACKED` override
+/// (`shaders/raycast/params.wgsl`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum TexelPacking {
+    /// One voxel per texel (`r8unorm`, `r32float`, or a bricked pool).
+    #[default]
+    Single = 0,
+    /// u8 voxels, `rgba8unorm`: each texel holds its voxel's 2 × 2 neighbourhood in the xy
+    /// plane (x, y), (x + 1, y), (x, y + 1), (x + 1, y + 1), clamped at the edge.
+    Neighbourhood = 1,
+    /// 16-bit voxels, `rgba8unorm`: each texel holds its voxel and the +x neighbour (clamped)
+    /// as offsets from the lowest voxel, low byte first.
+    ShortPair = 2,
+}
+
 /// The shader's `FILTER` override for the tricubic B-spline.
 pub const FILTER_TRICUBIC: u32 = 1;
 
@@ -77,6 +92,8 @@ pub struct Variant {
     pub tricubic: bool,
     /// Trilinear fetches through the linear sampler (`SAMPLER`).
     pub sampler: bool,
+    /// How the volume texture packs voxels into texels (`PACKED`).
+    pub packing: TexelPacking,
     /// Gradients from the precomputed texture instead of central differences.
     pub gradient_texture: bool,
     /// Leap over empty bricks.
@@ -101,12 +118,12 @@ pub struct Variant {
 
 impl Variant {
     /// How many variants there are.
-    pub const COUNT: usize = Classification::COUNT * 1024 * MAX_DRAWN_CHANNELS * QueryKind::COUNT;
+    pub const COUNT: usize = Classification::COUNT * 3072 * MAX_DRAWN_CHANNELS * QueryKind::COUNT;
 
     /// A dense index in `0..COUNT`.
     fn index(self) -> usize {
         let channels = usize::from(self.channels.clamp(1, MAX_DRAWN_CHANNELS as u8) - 1);
-        (((((((((((self.classification as usize) * MAX_DRAWN_CHANNELS + channels) * 2
+        ((((((((((((self.classification as usize) * MAX_DRAWN_CHANNELS + channels) * 2
             + usize::from(self.labels))
             * 2
             + usize::from(self.environment))
@@ -118,6 +135,8 @@ impl Variant {
             + usize::from(self.tricubic))
             * 2
             + usize::from(self.sampler))
+            * 3
+            + self.packing as usize)
             * 2
             + usize::from(self.gradient_texture))
             * 2
@@ -130,7 +149,7 @@ impl Variant {
     }
 
     /// The override constants.
-    fn constants(self) -> [(&'static str, f64); 13] {
+    fn constants(self) -> [(&'static str, f64); 14] {
         let filter = if self.tricubic {
             FILTER_TRICUBIC
         } else {
@@ -141,6 +160,7 @@ impl Variant {
             ("SHADING", f64::from(u8::from(self.shading))),
             ("FILTER", f64::from(filter)),
             ("SAMPLER", f64::from(u8::from(self.sampler))),
+            ("PACKED", f64::from(self.packing as u32)),
             (
                 "GRADIENT_TEXTURE",
                 f64::from(u8::from(self.gradient_texture)),
@@ -169,16 +189,17 @@ uniform_block! {
         pub volume_from_world: [[f32; 4]; 4],
         /// Background colour, linear RGB.
         pub background_rgb: [f32; 3],
-        /// Padding.
-        pub background_pad: u32,
+        /// A fetched volume channel times this, plus `volume_texel_offset`, is the texel value
+        /// (`VolumeTexture::unpack`).
+        pub volume_texel_scale: f32,
         /// The clip box's minimum corner, volume space.
         pub clip_lo: [f32; 3],
         /// 1: jitter each ray's start.
         pub jitter: u32,
         /// The clip box's maximum corner, volume space.
         pub clip_hi: [f32; 3],
-        /// Padding.
-        pub clip_pad: u32,
+        /// See `volume_texel_scale`.
+        pub volume_texel_offset: f32,
         /// The eye, world space.
         pub eye_world: [f32; 3],
         /// The world size of a pixel at unit distance from the eye.

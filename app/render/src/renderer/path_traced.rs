@@ -115,6 +115,7 @@ impl Renderer {
             classification,
             tricubic: params.filter == Filter::TricubicBspline,
             sampler: self.gpu.sampler_trilinear,
+            packing: self.gpu.texture.packing,
             gradient_texture: self.gpu.gradients.is_some() && params.filter == Filter::Trilinear,
             bricked: self.gpu.pool.is_some(),
             channels: 1,

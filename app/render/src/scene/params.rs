@@ -288,6 +288,16 @@ pub struct RendererOptions {
     /// (`docs/PERFORMANCE.md`). When the texture would exceed `max_texture_bytes` the renderer
     /// uses central differences ([`Renderer::has_gradient_texture`](crate::Renderer::has_gradient_texture) says which).
     pub gradient_texture: bool,
+    /// On a CPU adapter (lavapipe, WARP), pack neighbouring voxels into one `rgba8unorm`
+    /// texel ([`TexelPacking`](crate::TexelPacking): a u8 voxel's 2 × 2
+    /// neighbourhood, or a 16-bit voxel and its +x neighbour), so that a trilinear sample is
+    /// two or four `textureLoad`s, each one 32-bit gather, instead of the sampler's eight texel
+    /// reads, which a CPU sampler makes one lane at a time. Four times the plain texture's
+    /// bytes for u8 voxels, the same for 16-bit ones; used only at full resolution within
+    /// `max_texture_bytes`, else the plain format. The images match the shader's own
+    /// trilinear filter (`sampler_filtering` off) up to rounding. On by default
+    /// (`docs/PERFORMANCE.md`).
+    pub pack_neighbours: bool,
 }
 
 impl Default for RendererOptions {
@@ -296,6 +306,7 @@ impl Default for RendererOptions {
             max_texture_bytes: DEFAULT_MAX_TEXTURE_BYTES,
             sampler_filtering: true,
             gradient_texture: true,
+            pack_neighbours: true,
             bricking: Bricking::WhenTooLarge,
         }
     }

@@ -115,6 +115,8 @@ pub fn upload(
         downsample: factor,
         format: wgpu::TextureFormat::Rgba16Float,
         value_per_texel: 1.0,
+        packing: texture::TexelPacking::Single,
+        unpack: [1.0, 0.0],
     };
     Ok((texture, mapping))
 }

@@ -79,7 +79,10 @@ impl GpuVolume {
         volume: &Volume,
         options: &RendererOptions,
     ) -> Result<Self, RenderError> {
-        let texture = VolumeTexture::upload(device, queue, volume, options.max_texture_bytes)?;
+        let pack =
+            options.pack_neighbours && device.adapter_info().device_type == wgpu::DeviceType::Cpu;
+        let texture =
+            VolumeTexture::upload(device, queue, volume, options.max_texture_bytes, pack)?;
         let gradient_bytes = texture
             .dims
             .iter()
@@ -89,8 +92,10 @@ impl GpuVolume {
         } else {
             None
         };
-        let sampler_trilinear =
-            options.sampler_filtering && texture.is_filterable(device.features());
+        // Packed texels are filtered in the shader from two or four loads.
+        let sampler_trilinear = options.sampler_filtering
+            && texture.packing == texture::TexelPacking::Single
+            && texture.is_filterable(device.features());
         let bricks = BrickGrids::build(volume, &texture);
         Ok(Self {
             texture,

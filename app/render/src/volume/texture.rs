@@ -1,11 +1,13 @@
 //! A [`Volume`] as a 3D texture: `r8unorm` for u8 voxels, `r32float` for u16, i16 and f32, box
 //! downsampled by an integer factor when it exceeds the device's 3D texture size or the byte
-//! budget.
+//! budget; on a CPU adapter each texel may hold the voxel's 2 × 2 neighbourhood in the xy plane
+//! instead ([`TexelPacking`]).
 
 use voltf_core::{Volume, VoxelData};
 
 use crate::error::RenderError;
 use crate::error::captured;
+pub use crate::passes::raycast::TexelPacking;
 
 pub use crate::scene::params::DEFAULT_MAX_TEXTURE_BYTES;
 
@@ -114,6 +116,12 @@ pub struct VolumeTexture {
     pub format: wgpu::TextureFormat,
     /// A sampled texel times this is the data value (255 for `r8unorm`, 1 for `r32float`).
     pub value_per_texel: f64,
+    /// How texels hold voxels (the shader's `PACKED` reconstruction).
+    pub packing: TexelPacking,
+    /// (scale, offset): the shader's reconstructed channel c is the texel value c · scale +
+    /// offset, the value `value_per_texel` maps to data (1 and 0 except for
+    /// [`TexelPacking::ShortPair`]: 255 and the lowest voxel).
+    pub unpack: [f32; 2],
 }
 
 impl VolumeTexture {
@@ -130,12 +138,14 @@ impl VolumeTexture {
 
     /// Uploads `volume`, downsampling by the smallest integer factor that makes every dimension
     /// fit `max_texture_dimension_3d` and the texture fit `max_bytes`. Non-finite voxels are
-    /// uploaded as the volume's lowest finite value.
+    /// uploaded as the volume's lowest finite value. With `pack`, integer voxels that fit at
+    /// full resolution are packed with their neighbours ([`TexelPacking`]).
     pub fn upload(
         device: &wgpu::Device,
         queue: &wgpu::Queue,
         volume: &Volume,
         max_bytes: u64,
+        pack: bool,
     ) -> Result<Self, RenderError> {
         let dims = volume.dims();
         if dims.contains(&0) {
@@ -143,6 +153,19 @@ impl VolumeTexture {
                 dims,
                 why: "a dimension is zero".to_owned(),
             });
+        }
+        let max_dim = u64::from(device.limits().max_texture_dimension_3d);
+        if let Some((packing, unpack)) = packing_of(volume).filter(|_| pack)
+            && downsample_factor(dims, 4, max_dim, max_bytes) == Some(1)
+            && let Some(dims32) = dims_u32(dims)
+        {
+            let format = wgpu::TextureFormat::Rgba8Unorm;
+            let bytes = packed_bytes(volume);
+            let texture = upload_3d(device, queue, volume.name(), format, dims32, 4, &bytes)?;
+            let mut out = Self::of_texture(volume, texture, dims32, 1, format);
+            out.packing = packing;
+            out.unpack = unpack;
+            return Ok(out);
         }
         let format = match volume.data() {
             VoxelData::U8(_) => wgpu::TextureFormat::R8Unorm,
@@ -153,7 +176,6 @@ impl VolumeTexture {
         } else {
             4
         };
-        let max_dim = u64::from(device.limits().max_texture_dimension_3d);
         let Some(factor) = downsample_factor(dims, bytes_per_voxel, max_dim, max_bytes) else {
             return Err(RenderError::Volume {
                 dims,
@@ -183,9 +205,7 @@ impl VolumeTexture {
             VoxelData::U16(v) => f32_bytes(&box_average(v, dims, factor)),
             VoxelData::I16(v) => f32_bytes(&box_average(v, dims, factor)),
         };
-        let [w, h, d] = out_dims;
-        let (Ok(w32), Ok(h32), Ok(d32)) = (u32::try_from(w), u32::try_from(h), u32::try_from(d))
-        else {
+        let Some(dims32) = dims_u32(out_dims) else {
             return Err(RenderError::Volume {
                 dims,
                 why: "dimensions exceed u32".to_owned(),
@@ -196,33 +216,120 @@ impl VolumeTexture {
             queue,
             volume.name(),
             format,
-            [w32, h32, d32],
+            dims32,
             bytes_per_voxel as usize,
             &bytes,
         )?;
+        Ok(Self::of_texture(volume, texture, dims32, factor, format))
+    }
+
+    /// The uploaded `texture` of `volume` (`dims` texels, downsampled by `factor`), one
+    /// voxel per texel.
+    fn of_texture(
+        volume: &Volume,
+        texture: wgpu::Texture,
+        dims: [u32; 3],
+        factor: u32,
+        format: wgpu::TextureFormat,
+    ) -> Self {
         let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
         let spacing = volume.spacing();
+        let full = volume.dims();
         let f = f64::from(factor);
-        Ok(Self {
+        Self {
             texture,
             view,
-            dims: [w32, h32, d32],
+            dims,
             spacing: spacing.map(|s| s * f),
-            extent_world: [
-                dims[0] as f64 * spacing[0],
-                dims[1] as f64 * spacing[1],
-                dims[2] as f64 * spacing[2],
-            ],
+            extent_world: std::array::from_fn(|a| full[a] as f64 * spacing[a]),
             placement: crate::scene::placement::Placement::of(volume),
             downsample: factor,
             format,
-            value_per_texel: if format == wgpu::TextureFormat::R8Unorm {
+            value_per_texel: if matches!(volume.data(), VoxelData::U8(_)) {
                 255.0
             } else {
                 1.0
             },
-        })
+            packing: TexelPacking::Single,
+            unpack: [1.0, 0.0],
+        }
     }
+}
+
+/// Dimensions as u32, `None` past it.
+fn dims_u32(dims: [usize; 3]) -> Option<[u32; 3]> {
+    let [Ok(w), Ok(h), Ok(d)] = dims.map(u32::try_from) else {
+        return None;
+    };
+    Some([w, h, d])
+}
+
+/// How `volume` packs (u8: 2 × 2 neighbourhoods; u16 and i16: +x pairs; f32: not) and its
+/// `unpack`.
+fn packing_of(volume: &Volume) -> Option<(TexelPacking, [f32; 2])> {
+    match volume.data() {
+        VoxelData::U8(_) => Some((TexelPacking::Neighbourhood, [1.0, 0.0])),
+        VoxelData::U16(_) | VoxelData::I16(_) => Some((
+            TexelPacking::ShortPair,
+            [255.0, lowest_integer(volume) as f32],
+        )),
+        VoxelData::F32(_) => None,
+    }
+}
+
+/// The lowest voxel of a u16 or i16 volume (0 for other types).
+fn lowest_integer(volume: &Volume) -> i32 {
+    match volume.data() {
+        VoxelData::U16(v) => v.iter().copied().min().map_or(0, i32::from),
+        VoxelData::I16(v) => v.iter().copied().min().map_or(0, i32::from),
+        _ => 0,
+    }
+}
+
+/// The `rgba8unorm` texels of a packed texture (x fastest; [`TexelPacking`]): u8 voxels as
+/// their 2 × 2 neighbourhood, 16-bit ones as the pair (x, y), (x + 1, y) of offsets from the
+/// lowest voxel (every offset fits a u16), low byte first.
+fn packed_bytes(volume: &Volume) -> Vec<u8> {
+    let dims = volume.dims();
+    let lo = lowest_integer(volume);
+    let offset = |x: i32| ((x - lo) as u16).to_le_bytes();
+    match volume.data() {
+        VoxelData::U8(v) => texels(v, dims, |s, i, x1, y1| [s[i], s[x1], s[y1], s[x1 + y1 - i]]),
+        VoxelData::U16(v) => texels(v, dims, |s, i, x1, _| {
+            let ([a, b], [c, d]) = (offset(i32::from(s[i])), offset(i32::from(s[x1])));
+            [a, b, c, d]
+        }),
+        VoxelData::I16(v) => texels(v, dims, |s, i, x1, _| {
+            let ([a, b], [c, d]) = (offset(i32::from(s[i])), offset(i32::from(s[x1])));
+            [a, b, c, d]
+        }),
+        VoxelData::F32(_) => Vec::new(),
+    }
+}
+
+/// One four-byte texel per voxel from `texel(slice, i, x1, y1)`: the slice's values and the
+/// indices of the voxel, its +x and its +y neighbour (clamped at the edge); slices in parallel.
+fn texels<T: Copy + Sync>(
+    values: &[T],
+    dims: [usize; 3],
+    texel: impl Fn(&[T], usize, usize, usize) -> [u8; 4] + Sync,
+) -> Vec<u8> {
+    use rayon::prelude::*;
+    let [w, h, _] = dims;
+    let mut out = vec![0u8; values.len() * 4];
+    out.par_chunks_mut(w * h * 4)
+        .zip(values.par_chunks(w * h))
+        .for_each(|(bytes, slice)| {
+            for (y, row) in bytes.chunks_exact_mut(w * 4).enumerate() {
+                let above = (y + 1).min(h - 1) * w;
+                for (x, out) in row.chunks_exact_mut(4).enumerate() {
+                    let i = y * w + x;
+                    let x1 = y * w + (x + 1).min(w - 1);
+                    out.copy_from_slice(&texel(slice, i, x1, above + x));
+                }
+            }
+        });
+    out
 }
 
 impl VolumeTexture {
@@ -249,6 +356,8 @@ impl VolumeTexture {
             } else {
                 1.0
             },
+            packing: TexelPacking::Single,
+            unpack: [1.0, 0.0],
         }
     }
 }
