@@ -7,9 +7,10 @@ PRESET a voltf preset whose `tf1d` is drawn post-classified: its colour and opac
 become VTK's colour and scalar-opacity functions, scalar opacity unit distance one voxel (the
 preset's opacities are per voxel step). vtkFixedPointVolumeRayCastMapper, linear
 interpolation, shading off, sample distance STEP voxels, image sample distance 1, automatic
-adjustment off, every core. The camera is voltf's default (azimuth 30, elevation 20, a 30°
-perspective fitting the bounding sphere); each timed `Render()` turns it by 0.01° so every frame
-is cast anew. Prints the median over FRAMES after one warm-up frame; `--out F.png` writes the
+adjustment off, every core. The volume is turned as voltf turns it (a patient volume: RAS,
+superior up, anterior to the eye) and the camera is voltf's default (azimuth 30, elevation 20,
+or the anterior view for a patient volume; a 30° perspective fitting the bounding sphere);
+each timed `Render()` turns it by 0.01° so every frame is cast anew. Prints the median over FRAMES after one warm-up frame; `--out F.png` writes the
 last frame.
 """
 
@@ -53,7 +54,32 @@ def read_nrrd(path):
         vectors = fields["space directions"].replace("(", " ").replace(")", " ").split()
         rows = [[float(c) for c in v.split(",")] for v in vectors]
         spacing = [math.sqrt(sum(c * c for c in row)) for row in rows]
-    return voxels.astype(voxels.dtype.newbyteorder("=")), spacing
+    return voxels.astype(voxels.dtype.newbyteorder("=")), spacing, scene_from_world(fields)
+
+
+# RAS from each NRRD patient space (x, y, z signs), and the scene from RAS as voltf turns it
+# (`app/render/src/scene/placement.rs`): R, A, S go to scene -x, +z, +y.
+RAS_SIGNS = {"left-posterior-superior": (-1, -1, 1), "LPS": (-1, -1, 1),
+             "right-anterior-superior": (1, 1, 1), "RAS": (1, 1, 1),
+             "left-anterior-superior": (-1, 1, 1), "LAS": (-1, 1, 1)}
+SCENE_FROM_RAS = np.array([[-1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+
+
+def scene_from_world(fields):
+    """voltf's turn of the volume's axes into the scene: a patient volume is placed in RAS by
+    its direction cosines (made orthogonal from x), superior up and anterior towards the
+    default eye; any other volume is not turned."""
+    signs = RAS_SIGNS.get(fields.get("space", ""))
+    if signs is None or "space directions" not in fields:
+        return np.identity(3)
+    vectors = fields["space directions"].replace("(", " ").replace(")", " ").split()
+    axes = [np.array([float(c) for c in v.split(",")]) * signs for v in vectors]
+    ortho = []
+    for axis in axes:
+        for done in ortho:
+            axis = axis - np.dot(axis, done) * done
+        ortho.append(axis / np.linalg.norm(axis))
+    return SCENE_FROM_RAS @ np.column_stack(ortho)
 
 
 def main():
@@ -66,7 +92,7 @@ def main():
     parser.add_argument("--out", help="write the last frame to this PNG")
     args = parser.parse_args()
 
-    voxels, spacing = read_nrrd(args.volume)
+    voxels, spacing, turn = read_nrrd(args.volume)
     image = vtk.vtkImageData()
     image.SetDimensions(voxels.shape[2], voxels.shape[1], voxels.shape[0])
     image.SetSpacing(*spacing)
@@ -98,6 +124,12 @@ def main():
     volume = vtk.vtkVolume()
     volume.SetMapper(mapper)
     volume.SetProperty(prop)
+    # The same turn voltf gives the volume (about the origin: the camera fits the turned box).
+    matrix = vtk.vtkMatrix4x4()
+    for r in range(3):
+        for c in range(3):
+            matrix.SetElement(r, c, turn[r, c])
+    volume.SetUserMatrix(matrix)
 
     renderer = vtk.vtkRenderer()
     renderer.AddVolume(volume)
@@ -115,8 +147,11 @@ def main():
     distance = radius / math.sin(math.radians(15.0))
     camera.SetPosition(centre[0], centre[1], centre[2] + distance)
     camera.SetViewUp(0, 1, 0)
-    camera.Azimuth(30.0)
-    camera.Elevation(20.0)
+    # voltf's default orbit (azimuth 30°, elevation 20°), or for a patient volume the
+    # anterior view (`voltf render`'s default `--view A`).
+    patient = not np.array_equal(turn, np.identity(3))
+    camera.Azimuth(0.0 if patient else 30.0)
+    camera.Elevation(0.0 if patient else 20.0)
     camera.OrthogonalizeViewUp()
     renderer.ResetCameraClippingRange()
 
