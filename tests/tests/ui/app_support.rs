@@ -9,10 +9,20 @@ use voltf_tests::gpu::test_gpu;
 
 /// A harness on the real app with the wgpu renderer, or `None` (loudly) without an adapter.
 pub fn app(volume: &'static str, test: &str) -> Option<Harness<'static, WorkbenchApp>> {
+    app_sized(volume, test, egui::vec2(1200.0, 800.0))
+}
+
+/// [`app`] in a window of `size` points (a smaller one for tests that wait for full-resolution
+/// frames: lavapipe's time grows with the viewport's pixels).
+pub fn app_sized(
+    volume: &'static str,
+    test: &str,
+    size: egui::Vec2,
+) -> Option<Harness<'static, WorkbenchApp>> {
     test_gpu(test)?;
     Some(
         Harness::builder()
-            .with_size(egui::vec2(1200.0, 800.0))
+            .with_size(size)
             .wgpu()
             .build_eframe(move |cc| WorkbenchApp::with_session(cc, volume, None)),
     )

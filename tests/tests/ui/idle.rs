@@ -12,7 +12,10 @@ use egui_kittest::Harness;
 use voltf::gui::WorkbenchApp;
 use voltf_core::preset::{AreaLight, PathTracing, Technique};
 
-use crate::app_support::{app, step_until};
+use crate::app_support::{app_sized, step_until};
+
+/// The window: what idles does not depend on its size, the time to converge does.
+const WINDOW: egui::Vec2 = egui::vec2(900.0, 600.0);
 
 /// Steps as a window would (a pass, a frame, a little time) while the app asks for repaints;
 /// the time it took to stop asking.
@@ -57,7 +60,7 @@ fn assert_stays_idle(harness: &mut Harness<'_, WorkbenchApp>, what: &str) {
 
 #[test]
 fn a_still_workbench_draws_nothing_and_asks_for_nothing() {
-    let Some(mut harness) = app("sample:phantom?size=40", "idle") else {
+    let Some(mut harness) = app_sized("sample:phantom?size=40", "idle", WINDOW) else {
         return;
     };
     step_until(&mut harness, "the volume", |app| {
@@ -124,9 +127,10 @@ fn a_still_workbench_draws_nothing_and_asks_for_nothing() {
 /// the view settles with every wanted brick resident and its paths per pixel — then idles.
 #[test]
 fn a_path_traced_bricked_view_converges_with_its_bricks_then_idles() {
-    let Some(mut harness) = app(
+    let Some(mut harness) = app_sized(
         "sample:phantom?size=8",
         "a_path_traced_bricked_view_converges_with_its_bricks_then_idles",
+        WINDOW,
     ) else {
         return;
     };
