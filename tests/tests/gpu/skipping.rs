@@ -137,10 +137,10 @@ fn skipping_changes_no_pixel() {
     let mut rng = Lcg(2024);
     let mut frames = 0;
     let mut skipped = 0;
-    // Four cases: each voxel type, one twice; every case has both filters, both shadings,
-    // jitter and a clip plane. (Each case's renderer compiles its own pipeline variants: on
-    // lavapipe the cases are most of the test's time, about 16 s each.)
-    for case in 0..4 {
+    // Three cases: each voxel type once; every case has both filters, both shadings, jitter
+    // and a clip plane. (Each case's renderer compiles its own pipeline variants: on lavapipe
+    // the cases are most of the test's time, about 16 s each.)
+    for case in 0..3 {
         let volume = Arc::new(random_volume(&mut rng, case % 3));
         let gmax = voltf_core::gradient::max_gradient_magnitude(&volume, &Progress::new()).unwrap();
         let preset = random_preset(&mut rng, volume.range(), gmax);

@@ -13,7 +13,7 @@ use std::time::Duration;
 use egui_kittest::kittest::Queryable as _;
 use voltf::gui::workbench::budget::Budget;
 
-use crate::app_support::{app, step_until};
+use crate::app_support::{app_sized, step_until};
 use crate::fault_server::{Fault, serve_faulty};
 
 #[test]
@@ -37,7 +37,9 @@ fn a_server_that_refuses_chunks_leaves_the_view_and_recovers() {
             }
         }),
     );
-    let Some(mut harness) = app("sample:phantom?size=24", "flaky_server") else {
+    // A smaller window: the bricks' passes draw full-resolution frames on lavapipe.
+    let window = egui::vec2(900.0, 600.0);
+    let Some(mut harness) = app_sized("sample:phantom?size=24", "flaky_server", window) else {
         return;
     };
     step_until(&mut harness, "the sample", |app| {
