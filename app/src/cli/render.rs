@@ -239,9 +239,9 @@ pub struct RenderArgs {
     )]
     empty_space_skipping: bool,
 
-    /// On a CPU adapter, each texel holds a voxel's 2 × 2 neighbourhood, so a trilinear sample
-    /// is two texel loads (u8, u16 and i16 voxels; the same image up to rounding; `off` to
-    /// compare the time). No effect on a GPU.
+    /// On a CPU adapter, each texel holds a u8 voxel's 2 × 2 neighbourhood (a trilinear sample
+    /// is two texel loads) or a u16 or i16 voxel with its +x neighbour (four loads); the same
+    /// image up to rounding, `off` to compare the time. No effect on a GPU.
     #[arg(
         long,
         value_name = "on|off",

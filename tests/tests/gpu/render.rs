@@ -234,6 +234,18 @@ fn iso_surfaces_have_no_holes_at_one_voxel() {
     assert!(coarse.abs_diff(fine) * 50 <= fine, "{coarse} vs {fine}");
 }
 
+/// A 256-entry TF over `range`: colour and opacity ramps (opacity 0 to 0.6).
+fn channel_ramp_lut(range: [f64; 2]) -> Lut1d {
+    let n = 256;
+    let rgba = (0..n)
+        .map(|k| {
+            let t = ((Lut1d::texel_center(range, n, k) - range[0]) / (range[1] - range[0])) as f32;
+            [1.0, t, 1.0 - t, 0.6 * t]
+        })
+        .collect();
+    Lut1d { range, rgba }
+}
+
 #[test]
 fn sampler_filtering_matches_the_shaders_trilinear() {
     let Some(gpu) = test_gpu("sampler_filtering_matches_the_shaders_trilinear") else {
@@ -251,16 +263,7 @@ fn sampler_filtering_matches_the_shaders_trilinear() {
         .features()
         .contains(wgpu::Features::FLOAT32_FILTERABLE);
     for (volume, filterable) in [(hydrogen(), true), (phantom, float_filterable)] {
-        let range = volume.range();
-        let n = 256;
-        let rgba = (0..n)
-            .map(|k| {
-                let t =
-                    ((Lut1d::texel_center(range, n, k) - range[0]) / (range[1] - range[0])) as f32;
-                [1.0, t, 1.0 - t, 0.6 * t]
-            })
-            .collect();
-        let lut = Lut1d { range, rgba };
+        let lut = channel_ramp_lut(volume.range());
         let render = |sampler_filtering| {
             // Packed texels take neither path.
             let options = RendererOptions {
@@ -324,16 +327,7 @@ fn packed_neighbourhoods_match_the_shaders_trilinear() {
         (signed, TexelPacking::ShortPair),
     ];
     for (volume, packing) in cases {
-        let range = volume.range();
-        let n = 256;
-        let rgba = (0..n)
-            .map(|k| {
-                let t =
-                    ((Lut1d::texel_center(range, n, k) - range[0]) / (range[1] - range[0])) as f32;
-                [1.0, t, 1.0 - t, 0.6 * t]
-            })
-            .collect();
-        let lut = Lut1d { range, rgba };
+        let lut = channel_ramp_lut(volume.range());
         let step = 0.5 * step_one_voxel(&volume);
         let filters = [Filter::Trilinear, Filter::TricubicBspline];
         // One renderer per packing draws both filters.

@@ -277,11 +277,11 @@ fn packing_of(volume: &Volume) -> Option<(TexelPacking, [f32; 2])> {
     }
 }
 
-/// The lowest voxel of a u16 or i16 volume (0 for other types).
+/// The lowest voxel of a u16 or i16 volume (0 for other types): its range's low end, exact for
+/// integer voxels.
 fn lowest_integer(volume: &Volume) -> i32 {
     match volume.data() {
-        VoxelData::U16(v) => v.iter().copied().min().map_or(0, i32::from),
-        VoxelData::I16(v) => v.iter().copied().min().map_or(0, i32::from),
+        VoxelData::U16(_) | VoxelData::I16(_) => volume.range()[0] as i32,
         _ => 0,
     }
 }
@@ -292,16 +292,21 @@ fn lowest_integer(volume: &Volume) -> i32 {
 fn packed_bytes(volume: &Volume) -> Vec<u8> {
     let dims = volume.dims();
     let lo = lowest_integer(volume);
-    let offset = |x: i32| ((x - lo) as u16).to_le_bytes();
+    // The voxel's and its +x neighbour's offsets, low byte first.
+    let pair = |v: i32, x1: i32| {
+        let ([a, b], [c, d]) = (
+            ((v - lo) as u16).to_le_bytes(),
+            ((x1 - lo) as u16).to_le_bytes(),
+        );
+        [a, b, c, d]
+    };
     match volume.data() {
         VoxelData::U8(v) => texels(v, dims, |s, i, x1, y1| [s[i], s[x1], s[y1], s[x1 + y1 - i]]),
         VoxelData::U16(v) => texels(v, dims, |s, i, x1, _| {
-            let ([a, b], [c, d]) = (offset(i32::from(s[i])), offset(i32::from(s[x1])));
-            [a, b, c, d]
+            pair(i32::from(s[i]), i32::from(s[x1]))
         }),
         VoxelData::I16(v) => texels(v, dims, |s, i, x1, _| {
-            let ([a, b], [c, d]) = (offset(i32::from(s[i])), offset(i32::from(s[x1])));
-            [a, b, c, d]
+            pair(i32::from(s[i]), i32::from(s[x1]))
         }),
         VoxelData::F32(_) => Vec::new(),
     }
